@@ -1,0 +1,20 @@
+//! Polytope library: H- and V-representations and the operations the invariant-set
+//! procedures of the book need, in general dimension.
+//!
+//! Linear programs go through [`lp`] (the only module that knows Clarabel); vertex and
+//! facet enumeration results are checked before they are used, and redone in exact
+//! rational arithmetic when a check fails.
+
+mod error;
+pub mod lp;
+mod polytope;
+mod tol;
+
+mod enumerate;
+
+pub use enumerate::convex_hull;
+pub use error::GeometryError;
+pub use polytope::{Location, Polytope};
+pub use tol::Tol;
+
+pub(crate) use polytope::{cmp_points, cmp_rows};

@@ -1,0 +1,11 @@
+//! icgen: certified interpolating-control code generation for constrained, uncertain,
+//! time-varying linear discrete-time plants.
+//!
+//! The crate follows the data flow `spec → model → geometry → sets → control → pwa →
+//! bst → codegen`; each stage turns the previous stage's plain data into its own.
+
+pub mod geometry;
+#[doc(hidden)]
+pub mod testing;
+
+pub use geometry::{GeometryError, Polytope, Tol};
