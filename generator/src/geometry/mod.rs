@@ -10,8 +10,13 @@ pub mod lp;
 mod polytope;
 mod tol;
 
+mod chebyshev;
+mod compare;
 mod enumerate;
+mod ops;
+mod redundancy;
 
+pub use chebyshev::ChebyshevBall;
 pub use enumerate::convex_hull;
 pub use error::GeometryError;
 pub use polytope::{Location, Polytope};
