@@ -35,7 +35,12 @@ fn assert_rows_match(p: &Polytope, expected_a: &[[f64; 2]], expected_b: &[f64], 
 
 #[test]
 fn normalises_rows_and_drops_trivial_ones() {
-    let p = Polytope::try_new(dmatrix![2.0, 0.0; 0.0, 0.0; 0.0, -4.0], dvector![4.0, 1.0, 2.0], &tol()).unwrap();
+    let p = Polytope::try_new(
+        dmatrix![2.0, 0.0; 0.0, 0.0; 0.0, -4.0],
+        dvector![4.0, 1.0, 2.0],
+        &tol(),
+    )
+    .unwrap();
     assert_eq!(p.n_rows(), 2);
     assert_eq!(p.row(0), (dvector![1.0, 0.0], 2.0));
     assert_eq!(p.row(1), (dvector![0.0, -1.0], 0.5));
@@ -114,13 +119,29 @@ fn empty_and_unbounded_sets_are_detected() {
     assert!(!strip.is_bounded(&t).unwrap());
     let d = strip.recession_direction(&t).unwrap().unwrap();
     assert!(d[0].abs() < 1e-9 && (d[1].abs() - 1.0).abs() < 1e-9);
-    assert!(matches!(strip.support(&dvector![0.0, 1.0], &t), Err(GeometryError::Unbounded(_))));
-    let cone = Polytope::try_new(dmatrix![-1.0, 0.0; 0.0, -1.0; -1.0, -1.0], dvector![0.0, 0.0, 1.0], &t).unwrap();
+    assert!(matches!(
+        strip.support(&dvector![0.0, 1.0], &t),
+        Err(GeometryError::Unbounded(_))
+    ));
+    let cone = Polytope::try_new(
+        dmatrix![-1.0, 0.0; 0.0, -1.0; -1.0, -1.0],
+        dvector![0.0, 0.0, 1.0],
+        &t,
+    )
+    .unwrap();
     assert!(!cone.is_bounded(&t).unwrap());
     assert!(unit_box(3).is_bounded(&t).unwrap());
-    let triangle = Polytope::try_new(dmatrix![-1.0, 0.0; 0.0, -1.0; 1.0, 1.0], dvector![0.0, 0.0, 1.0], &t).unwrap();
+    let triangle = Polytope::try_new(
+        dmatrix![-1.0, 0.0; 0.0, -1.0; 1.0, 1.0],
+        dvector![0.0, 0.0, 1.0],
+        &t,
+    )
+    .unwrap();
     assert!(triangle.is_bounded(&t).unwrap());
-    assert!(matches!(Polytope::universe(2).chebyshev_ball(&t), Err(GeometryError::Unbounded(_))));
+    assert!(matches!(
+        Polytope::universe(2).chebyshev_ball(&t),
+        Err(GeometryError::Unbounded(_))
+    ));
 }
 
 #[test]
@@ -131,7 +152,12 @@ fn chebyshev_ball_of_a_rectangle_and_a_triangle() {
     assert!((ball.radius - 2.0).abs() < 1e-7);
     assert!(ball.center[1].abs() < 1e-7);
     // Right triangle with legs 1: inradius (2 - sqrt 2)/2.
-    let tri = Polytope::try_new(dmatrix![-1.0, 0.0; 0.0, -1.0; 1.0, 1.0], dvector![0.0, 0.0, 1.0], &t).unwrap();
+    let tri = Polytope::try_new(
+        dmatrix![-1.0, 0.0; 0.0, -1.0; 1.0, 1.0],
+        dvector![0.0, 0.0, 1.0],
+        &t,
+    )
+    .unwrap();
     let ball = tri.chebyshev_ball(&t).unwrap();
     let r = (2.0 - 2f64.sqrt()) / 2.0;
     assert!((ball.radius - r).abs() < 1e-7);
@@ -150,10 +176,20 @@ fn support_pontryagin_and_scaling_on_boxes() {
     assert!(d.set_eq(&expected, &t).unwrap());
     // A difference that is empty.
     let big = Polytope::from_box(&[-4.0, -4.0], &[4.0, 4.0]).unwrap();
-    assert!(p.pontryagin_difference(&big, &t).unwrap().is_empty(&t).unwrap());
-    assert!(p.scale(0.5).unwrap().set_eq(&Polytope::from_box(&[-1.5, -1.5], &[1.5, 1.5]).unwrap(), &t).unwrap());
+    assert!(p
+        .pontryagin_difference(&big, &t)
+        .unwrap()
+        .is_empty(&t)
+        .unwrap());
+    assert!(p
+        .scale(0.5)
+        .unwrap()
+        .set_eq(&Polytope::from_box(&[-1.5, -1.5], &[1.5, 1.5]).unwrap(), &t)
+        .unwrap());
     let shifted = unit_box(2).translate(&dvector![1.0, 0.0]).unwrap();
-    assert!(shifted.set_eq(&Polytope::from_box(&[0.0, -1.0], &[2.0, 1.0]).unwrap(), &t).unwrap());
+    assert!(shifted
+        .set_eq(&Polytope::from_box(&[0.0, -1.0], &[2.0, 1.0]).unwrap(), &t)
+        .unwrap());
 }
 
 #[test]
@@ -164,9 +200,16 @@ fn containment() {
     assert!(small.is_subset_of(&big, &t).unwrap());
     assert!(!big.is_subset_of(&small, &t).unwrap());
     assert!(small.set_eq(&small.minimal(&t).unwrap(), &t).unwrap());
-    let strip = Polytope::try_new(dmatrix![1.0, 0.0, 0.0; -1.0, 0.0, 0.0], dvector![1.0, 1.0], &t).unwrap();
+    let strip = Polytope::try_new(
+        dmatrix![1.0, 0.0, 0.0; -1.0, 0.0, 0.0],
+        dvector![1.0, 1.0],
+        &t,
+    )
+    .unwrap();
     assert!(!strip.is_subset_of(&big, &t).unwrap());
-    assert!(Polytope::canonical_empty(3).is_subset_of(&small, &t).unwrap());
+    assert!(Polytope::canonical_empty(3)
+        .is_subset_of(&small, &t)
+        .unwrap());
 }
 
 #[test]
@@ -180,14 +223,24 @@ fn projection_of_a_rotated_cube_and_a_simplex() {
     )
     .unwrap();
     let p = s.project(&[0, 1], &t).unwrap();
-    let tri = Polytope::try_new(dmatrix![-1.0, 0.0; 0.0, -1.0; 1.0, 1.0], dvector![0.0, 0.0, 1.0], &t).unwrap();
+    let tri = Polytope::try_new(
+        dmatrix![-1.0, 0.0; 0.0, -1.0; 1.0, 1.0],
+        dvector![0.0, 0.0, 1.0],
+        &t,
+    )
+    .unwrap();
     assert_eq!(p.n_rows(), 3);
     assert!(p.set_eq(&tri, &t).unwrap());
     // Keeping coordinates in another order permutes them.
     let q = s.project(&[2, 0], &t).unwrap();
     assert!(q.set_eq(&tri, &t).unwrap());
     // Projection of an unbounded set stays unbounded.
-    let slab = Polytope::try_new(dmatrix![0.0, 1.0, 1.0; 0.0, -1.0, -1.0], dvector![1.0, 1.0], &t).unwrap();
+    let slab = Polytope::try_new(
+        dmatrix![0.0, 1.0, 1.0; 0.0, -1.0, -1.0],
+        dvector![1.0, 1.0],
+        &t,
+    )
+    .unwrap();
     assert!(!slab.project(&[0, 1], &t).unwrap().is_bounded(&t).unwrap());
     assert!(s.project(&[3], &t).is_err());
     assert!(s.project(&[0, 0], &t).is_err());
@@ -224,7 +277,12 @@ fn book_example_2_1() {
     let xc = x.intersect(&xu).unwrap().minimal(&t).unwrap();
     assert_rows_match(
         &xc,
-        &[[1.0, 0.0], [-1.0, 0.0], [-0.3590, -0.9333], [0.3590, 0.9333]],
+        &[
+            [1.0, 0.0],
+            [-1.0, 0.0],
+            [-0.3590, -0.9333],
+            [0.3590, 0.9333],
+        ],
         &[3.0, 3.0, 0.9311, 0.9311],
         5e-5,
     );
@@ -233,7 +291,9 @@ fn book_example_2_1() {
     for ai in [&a1, &a2] {
         let ac: DMatrix<f64> = ai + &b * &k;
         let tightened = xc.pontryagin_difference(&w, &t).unwrap();
-        pre = pre.intersect(&tightened.preimage(&ac, &zero, &t).unwrap()).unwrap();
+        pre = pre
+            .intersect(&tightened.preimage(&ac, &zero, &t).unwrap())
+            .unwrap();
     }
     let pre = pre.minimal(&t).unwrap();
     assert_rows_match(

@@ -7,7 +7,11 @@ use super::{convex_hull, GeometryError, Polytope, Tol};
 
 impl Polytope {
     /// Support function `h_P(d) = max {d·x : x ∈ P}` and a maximiser.
-    pub fn support(&self, d: &DVector<f64>, tol: &Tol) -> Result<(f64, DVector<f64>), GeometryError> {
+    pub fn support(
+        &self,
+        d: &DVector<f64>,
+        tol: &Tol,
+    ) -> Result<(f64, DVector<f64>), GeometryError> {
         if d.len() != self.dim() {
             return Err(GeometryError::DimensionMismatch(format!(
                 "support direction has {} entries for a set in R^{}",
@@ -33,7 +37,11 @@ impl Polytope {
 
     /// Pontryagin difference `P ⊖ Q = {x : x + q ∈ P for every q ∈ Q}`, which for
     /// `P = {A x <= b}` is `{A x <= b - h_Q(A)}` row by row. Not reduced; may be empty.
-    pub fn pontryagin_difference(&self, q: &Polytope, tol: &Tol) -> Result<Polytope, GeometryError> {
+    pub fn pontryagin_difference(
+        &self,
+        q: &Polytope,
+        tol: &Tol,
+    ) -> Result<Polytope, GeometryError> {
         if q.dim() != self.dim() {
             return Err(GeometryError::DimensionMismatch(format!(
                 "Pontryagin difference of a set in R^{} by one in R^{}",
@@ -87,7 +95,12 @@ impl Polytope {
     /// An invertible square `M` maps rows exactly; otherwise a bounded set is mapped
     /// through its vertices, and an unbounded one by projecting the graph
     /// `{(x, y) : y = M x + t, x ∈ P}`.
-    pub fn affine_image(&self, m: &DMatrix<f64>, t: &DVector<f64>, tol: &Tol) -> Result<Polytope, GeometryError> {
+    pub fn affine_image(
+        &self,
+        m: &DMatrix<f64>,
+        t: &DVector<f64>,
+        tol: &Tol,
+    ) -> Result<Polytope, GeometryError> {
         if m.ncols() != self.dim() || t.len() != m.nrows() {
             return Err(GeometryError::DimensionMismatch(format!(
                 "affine image of a set in R^{} needs M with {} columns and t with M's row count; found M {}x{}, t of length {}",
@@ -116,11 +129,7 @@ impl Polytope {
             return Ok(Polytope::canonical_empty(p));
         }
         if self.is_bounded(tol)? {
-            let image: Vec<DVector<f64>> = self
-                .vertices(tol)?
-                .iter()
-                .map(|v| m * v + t)
-                .collect();
+            let image: Vec<DVector<f64>> = self.vertices(tol)?.iter().map(|v| m * v + t).collect();
             return convex_hull(&image, tol);
         }
         // Graph in (y, x) coordinates: y - M x <= t, -(y - M x) <= -t, A x <= b.
@@ -138,7 +147,8 @@ impl Polytope {
             h[i] = t[i];
             h[p + i] = -t[i];
         }
-        g.view_mut((2 * p, p), (self.n_rows(), n)).copy_from(self.a());
+        g.view_mut((2 * p, p), (self.n_rows(), n))
+            .copy_from(self.a());
         h.rows_mut(2 * p, self.n_rows()).copy_from(self.b());
         let graph = Polytope::try_new(g, h, tol)?;
         graph.project(&(0..p).collect::<Vec<_>>(), tol)

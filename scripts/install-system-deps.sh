@@ -1,0 +1,30 @@
+#!/usr/bin/env bash
+# Installs the Debian packages icgen's build and tests need, when they are missing:
+#   libopenblas-dev  BLAS/LAPACK behind Clarabel's SDP solver (ellipsoidal sets)
+#   libclang-dev     libclang for bindgen (the tests bind the emitted C headers)
+# Safe to run repeatedly: it does nothing when everything is present.
+set -euo pipefail
+
+packages=(libopenblas-dev libclang-dev)
+missing=()
+for p in "${packages[@]}"; do
+    if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+        missing+=("$p")
+    fi
+done
+if [ ${#missing[@]} -eq 0 ]; then
+    exit 0
+fi
+echo "installing system packages: ${missing[*]}" >&2
+sudo=""
+if [ "$(id -u)" -ne 0 ]; then
+    if command -v sudo >/dev/null; then
+        sudo="sudo"
+    else
+        echo "error: need root (or sudo) to install ${missing[*]}; install them and re-run" >&2
+        exit 1
+    fi
+fi
+export DEBIAN_FRONTEND=noninteractive
+$sudo apt-get update -qq
+$sudo apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
