@@ -4,8 +4,14 @@
 //! The crate follows the data flow `spec → model → geometry → sets → control → pwa →
 //! bst → codegen`; each stage turns the previous stage's plain data into its own.
 
+#[doc(hidden)]
+pub mod cli;
+mod error;
 pub mod geometry;
+pub mod spec;
 #[doc(hidden)]
 pub mod testing;
 
+pub use error::Error;
 pub use geometry::{GeometryError, Polytope, Tol};
+pub use spec::{LawFile, Problem, SpecError};

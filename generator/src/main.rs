@@ -1,1 +1,5 @@
-fn main(){}
+//! The `icgen` binary; everything lives in [`icgen::cli`].
+
+fn main() {
+    std::process::exit(icgen::cli::main());
+}

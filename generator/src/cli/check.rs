@@ -1,0 +1,87 @@
+//! `icgen check LAW.toml`: validate and summarise.
+
+use std::io::Write;
+use std::path::Path;
+
+use crate::geometry::{GeometryError, Polytope, Tol};
+use crate::spec::{load_problem, InnerController, OuterController, Problem};
+use crate::Error;
+
+/// Validates `path` and writes the summary to `out`.
+pub fn check(path: &Path, out: &mut dyn Write) -> Result<(), Error> {
+    let p = load_problem(path)?;
+    let text = summary(&p)?;
+    // A closed stdout (e.g. `| head`) is not an icgen failure.
+    let _ = out.write_all(text.as_bytes());
+    Ok(())
+}
+
+fn set_line(label: &str, p: &Polytope, tol: &Tol) -> Result<String, GeometryError> {
+    let v = p.vertices(tol)?;
+    Ok(format!(
+        "  {label}: {} rows, {} vertices\n",
+        p.n_rows(),
+        v.len()
+    ))
+}
+
+fn matrix_inline(m: &nalgebra::DMatrix<f64>) -> String {
+    let rows: Vec<String> = (0..m.nrows())
+        .map(|i| {
+            let r: Vec<String> = m.row(i).iter().map(|v| format!("{v}")).collect();
+            format!("[{}]", r.join(", "))
+        })
+        .collect();
+    format!("[{}]", rows.join(", "))
+}
+
+/// The human summary of a valid problem.
+pub fn summary(p: &Problem) -> Result<String, Error> {
+    let mut s = String::new();
+    s += &format!("{}: valid\n", p.name);
+    s += &format!("  nx = {}, nu = {}, nw = {}\n", p.nx, p.nu, p.nw);
+    s += &format!("  model vertices: {}\n", p.model.len());
+    s += "constraint sets:\n";
+    s += &set_line("X", &p.x, &p.tol)?;
+    s += &set_line("U", &p.u, &p.tol)?;
+    if let Some(w) = &p.w {
+        s += &set_line("W", w, &p.tol)?;
+    }
+    s += "controllers:\n";
+    s += &match &p.inner {
+        InnerController::Gain(k) => format!("  inner: gain K = {}\n", matrix_inline(k)),
+        InnerController::Lqr { q, r } => format!(
+            "  inner: LQR with Q = {}, R = {}\n",
+            matrix_inline(q),
+            matrix_inline(r)
+        ),
+    };
+    s += &match &p.outer {
+        None => "  outer: none\n".to_string(),
+        Some(OuterController::Vertex { horizon }) => {
+            format!("  outer: vertex control over C_N, N = {horizon}\n")
+        }
+        Some(OuterController::Saturated { gain }) => {
+            format!("  outer: saturated, K_s = {}\n", matrix_inline(gain))
+        }
+    };
+    s += &format!(
+        "law: {} ({}, {})\n",
+        p.law.kind.as_str(),
+        if p.law.explicit {
+            "explicit"
+        } else {
+            "implicit"
+        },
+        if p.law.merge {
+            "merge regions"
+        } else {
+            "no merging"
+        }
+    );
+    s += &format!(
+        "codegen: prefix {}, real {:?}, out of domain {:?}\n",
+        p.codegen.prefix, p.codegen.real, p.codegen.out_of_domain
+    );
+    Ok(s)
+}

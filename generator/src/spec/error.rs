@@ -1,0 +1,135 @@
+//! User-facing errors of the law.toml stage.
+
+use std::path::PathBuf;
+
+use thiserror::Error;
+
+/// Why a law.toml file was rejected.
+///
+/// Every variant except [`SpecError::Io`] and [`SpecError::Syntax`] names the key path of
+/// the offending value (`constraints.x.upper`, `plant.B[0]`); the message says what was
+/// expected, what was found, and how to fix it. All of them are input errors (exit 2).
+#[derive(Debug, Error)]
+pub enum SpecError {
+    /// The file could not be read.
+    #[error("cannot read {}: {source}", path.display())]
+    Io {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    /// TOML syntax or schema error (unknown key, missing key, wrong type), with position.
+    #[error("line {line}, column {column}: {message}")]
+    Syntax {
+        line: usize,
+        column: usize,
+        message: String,
+    },
+    /// A required key or section is absent, or keys that belong together are incomplete.
+    #[error("{key}: {message}")]
+    Missing { key: String, message: String },
+    /// A matrix or vector has the wrong shape.
+    #[error("{key}: {message}")]
+    Dimension { key: String, message: String },
+    /// A number is NaN or infinite.
+    #[error("{key}: {message}")]
+    NonFinite { key: String, message: String },
+    /// A value is out of its allowed range or is not one of the allowed choices.
+    #[error("{key}: {message}")]
+    Invalid { key: String, message: String },
+    /// A constraint set violates an assumption of the method (origin in the interior,
+    /// non-empty, bounded).
+    #[error("{key}: {message}")]
+    Assumption { key: String, message: String },
+    /// A weighting matrix is not symmetric or not (semi-)definite.
+    #[error("{key}: {message}")]
+    Matrix { key: String, message: String },
+}
+
+impl SpecError {
+    /// The key path the error is about (empty for I/O and syntax errors).
+    pub fn key(&self) -> &str {
+        match self {
+            SpecError::Io { .. } | SpecError::Syntax { .. } => "",
+            SpecError::Missing { key, .. }
+            | SpecError::Dimension { key, .. }
+            | SpecError::NonFinite { key, .. }
+            | SpecError::Invalid { key, .. }
+            | SpecError::Assumption { key, .. }
+            | SpecError::Matrix { key, .. } => key,
+        }
+    }
+
+    /// Converts a TOML error into [`SpecError::Syntax`], computing the 1-based line and
+    /// column of its span in `text`.
+    pub(crate) fn from_toml(err: &toml::de::Error, text: &str) -> SpecError {
+        let (line, column) = match err.span() {
+            Some(span) => line_column(text, span.start),
+            None => (1, 1),
+        };
+        SpecError::Syntax {
+            line,
+            column,
+            message: err.message().trim().to_string(),
+        }
+    }
+}
+
+/// 1-based line and column (in characters) of byte offset `pos` in `text`.
+fn line_column(text: &str, pos: usize) -> (usize, usize) {
+    let pos = pos.min(text.len());
+    let before = text.get(..pos).unwrap_or(text);
+    let line = before.matches('\n').count() + 1;
+    let line_start = before.rfind('\n').map_or(0, |i| i + 1);
+    let column = before[line_start..].chars().count() + 1;
+    (line, column)
+}
+
+pub(crate) fn missing(key: impl Into<String>, message: impl Into<String>) -> SpecError {
+    SpecError::Missing {
+        key: key.into(),
+        message: message.into(),
+    }
+}
+
+pub(crate) fn dimension(key: impl Into<String>, message: impl Into<String>) -> SpecError {
+    SpecError::Dimension {
+        key: key.into(),
+        message: message.into(),
+    }
+}
+
+pub(crate) fn invalid(key: impl Into<String>, message: impl Into<String>) -> SpecError {
+    SpecError::Invalid {
+        key: key.into(),
+        message: message.into(),
+    }
+}
+
+pub(crate) fn assumption(key: impl Into<String>, message: impl Into<String>) -> SpecError {
+    SpecError::Assumption {
+        key: key.into(),
+        message: message.into(),
+    }
+}
+
+pub(crate) fn matrix(key: impl Into<String>, message: impl Into<String>) -> SpecError {
+    SpecError::Matrix {
+        key: key.into(),
+        message: message.into(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::line_column;
+
+    #[test]
+    fn line_and_column_are_one_based() {
+        let t = "a = 1\nbc = 2\n";
+        assert_eq!(line_column(t, 0), (1, 1));
+        assert_eq!(line_column(t, 6), (2, 1));
+        assert_eq!(line_column(t, 8), (2, 3));
+        assert_eq!(line_column(t, 1000), (3, 1));
+    }
+}

@@ -1,0 +1,154 @@
+//! The validated problem: plain data that every later stage starts from.
+
+use nalgebra::{DMatrix, DVector};
+use serde::Serialize;
+
+use crate::geometry::{Polytope, Tol};
+
+/// A validated law.toml: the plant, its constraints, the controllers and the law to build.
+///
+/// Built by [`Problem::try_from`] from a [`super::LawFile`] (or by
+/// [`super::parse_problem`] from TOML text); every invariant listed on the fields holds.
+#[derive(Clone, Debug, Serialize)]
+pub struct Problem {
+    /// Name of the law (a C identifier).
+    pub name: String,
+    /// State dimension n.
+    pub nx: usize,
+    /// Input dimension m.
+    pub nu: usize,
+    /// Disturbance dimension d (0 without disturbance).
+    pub nw: usize,
+    /// Vertices `(A_j, B_j)` of the polytopic model, shared matrices already expanded;
+    /// at least one.
+    pub model: Vec<ModelVertex>,
+    /// Disturbance input matrix D (n×nw); `Some` exactly when `w` is `Some`.
+    pub d: Option<DMatrix<f64>>,
+    /// Output matrix C (p×n), when given.
+    pub c: Option<DMatrix<f64>>,
+    /// State constraints X, including the output constraints `F_y C x <= g_y`.
+    /// Bounded, with the origin in its interior. Not reduced to a minimal representation.
+    pub x: Polytope,
+    /// Input constraints U: bounded, origin in the interior.
+    pub u: Polytope,
+    /// The bounds of U when it was given as a box (the emitted code clamps per channel).
+    pub u_box: Option<BoxBounds>,
+    /// Disturbance set W (origin in the interior), when the plant has a disturbance.
+    pub w: Option<Polytope>,
+    /// The performance (inner) controller.
+    pub inner: InnerController,
+    /// The domain (outer) controller, when given.
+    pub outer: Option<OuterController>,
+    /// The law to build.
+    pub law: LawSettings,
+    /// Options of the emitted code.
+    pub codegen: CodegenSettings,
+    /// Numerical tolerances (defaults overridden by `[tolerances]`).
+    pub tol: Tol,
+}
+
+/// One vertex `(A_j, B_j)` of the polytopic model.
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct ModelVertex {
+    /// n×n state matrix.
+    pub a: DMatrix<f64>,
+    /// n×m input matrix.
+    pub b: DMatrix<f64>,
+}
+
+/// Lower and upper bounds of a box, `lower < upper` componentwise.
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct BoxBounds {
+    pub lower: DVector<f64>,
+    pub upper: DVector<f64>,
+}
+
+/// The inner (performance) controller.
+#[derive(Clone, Debug, Serialize, PartialEq)]
+#[serde(rename_all = "snake_case")]
+pub enum InnerController {
+    /// A given gain, `u = K x` (m×n).
+    Gain(DMatrix<f64>),
+    /// LQR with weights Q (n×n, symmetric PSD) and R (m×m, symmetric PD).
+    Lqr { q: DMatrix<f64>, r: DMatrix<f64> },
+}
+
+/// The outer (domain) controller.
+#[derive(Clone, Debug, Serialize, PartialEq)]
+#[serde(rename_all = "snake_case")]
+pub enum OuterController {
+    /// Vertex control over the controlled invariant set C_N, `horizon = N >= 1`.
+    Vertex { horizon: usize },
+    /// Saturated controller `sat(K_s x)` (m×n) over its invariant set Ω_s.
+    Saturated { gain: DMatrix<f64> },
+}
+
+/// Which control law to build, with its own parameters.
+#[derive(Clone, Copy, Debug, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum LawKind {
+    /// Vertex control (Sect. 3.4) over C_N.
+    Vertex,
+    /// Interpolating control via LP (Sect. 4.2–4.3, 5.2).
+    InterpolatingLp,
+    /// Two-level interpolating control (Sect. 4.4) with intermediate set C_s,
+    /// `1 <= intermediate_horizon < outer horizon`.
+    InterpolatingTwoLevel { intermediate_horizon: usize },
+    /// Interpolating control via QP (Sect. 4.5).
+    InterpolatingQp,
+    /// MPC with a quadratic cost (Sect. 3.3), the comparison peer.
+    Mpc { horizon: usize },
+}
+
+impl LawKind {
+    /// The name used in law.toml.
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            LawKind::Vertex => "vertex",
+            LawKind::InterpolatingLp => "interpolating-lp",
+            LawKind::InterpolatingTwoLevel { .. } => "interpolating-two-level",
+            LawKind::InterpolatingQp => "interpolating-qp",
+            LawKind::Mpc { .. } => "mpc",
+        }
+    }
+}
+
+/// `[law]` after validation.
+#[derive(Clone, Copy, Debug, Serialize, PartialEq, Eq)]
+pub struct LawSettings {
+    pub kind: LawKind,
+    /// Build the explicit PWA law (true) or evaluate it implicitly.
+    pub explicit: bool,
+    /// Merge regions with identical affine laws.
+    pub merge: bool,
+}
+
+/// Floating-point type of the emitted code.
+#[derive(Clone, Copy, Debug, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum Real {
+    Double,
+    Float,
+}
+
+/// What the emitted code outputs for a state outside the domain.
+#[derive(Clone, Copy, Debug, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum OutOfDomain {
+    /// The law of the leaf the tree reaches, brought into U.
+    Clamp,
+    /// `safe_input`.
+    Safe,
+}
+
+/// `[codegen]` after validation.
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct CodegenSettings {
+    /// C identifier (not a keyword, not reserved) that starts every public symbol.
+    pub prefix: String,
+    pub real: Real,
+    pub out_of_domain: OutOfDomain,
+    /// m numbers inside U.
+    pub safe_input: DVector<f64>,
+    pub emit_coefficient: bool,
+}

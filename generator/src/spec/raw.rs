@@ -1,0 +1,171 @@
+//! The law.toml file as written (version 1): serde types that mirror the file exactly.
+//!
+//! Nothing is checked here beyond TOML syntax, key names and value types (every table
+//! denies unknown keys); [`crate::spec::Problem`] does the validation.
+
+use serde::{Deserialize, Serialize};
+
+/// A matrix as written in TOML: a list of rows, each a list of numbers.
+pub type RawMatrix = Vec<Vec<f64>>;
+
+/// The whole law.toml file.
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct LawFile {
+    /// `version`: the file-format version. Optional; only `1` is accepted (default 1).
+    pub version: Option<i64>,
+    /// `name`: name of the law; a C identifier, used as the default symbol prefix.
+    pub name: String,
+    /// `[plant]`: the polytopic plant model.
+    pub plant: RawPlant,
+    /// `[constraints]`: state, input, disturbance and output constraints.
+    pub constraints: RawConstraints,
+    /// `[inner]`: the performance (inner, high-gain) controller.
+    pub inner: RawInner,
+    /// `[outer]`: the domain (outer, low-gain) controller. Needed by every law except `mpc`.
+    pub outer: Option<RawOuter>,
+    /// `[law]`: which control law to build.
+    pub law: RawLaw,
+    /// `[codegen]`: options of the emitted code. Optional.
+    pub codegen: Option<RawCodegen>,
+    /// `[tolerances]`: overrides of the numerical tolerances. Optional.
+    pub tolerances: Option<RawTolerances>,
+}
+
+/// One matrix or a list of matrices (the vertices of a polytopic model).
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(untagged, expecting = "a matrix (list of rows) or a list of matrices")]
+pub enum RawMatrixList {
+    /// A single matrix: a nominal (one-vertex) model for this coefficient.
+    One(RawMatrix),
+    /// One matrix per model vertex.
+    Many(Vec<RawMatrix>),
+}
+
+/// `[plant]`: `x(k+1) = A(k) x(k) + B(k) u(k) + D w(k)`, `y = C x`, with
+/// `(A(k), B(k))` in the convex hull of the vertices `(A_j, B_j)`.
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct RawPlant {
+    /// `A`: list of n×n matrices (a single matrix is accepted as a one-entry list).
+    #[serde(rename = "A")]
+    pub a: RawMatrixList,
+    /// `B`: list of n×m matrices. With q entries of `A` and one of `B`, B is shared (and
+    /// vice versa); equal counts pair up as `(A_j, B_j)`.
+    #[serde(rename = "B")]
+    pub b: RawMatrixList,
+    /// `D`: optional n×d disturbance input matrix. Requires `constraints.w`.
+    #[serde(rename = "D")]
+    pub d: Option<RawMatrix>,
+    /// `C`: optional p×n output matrix, needed by `constraints.y`.
+    #[serde(rename = "C")]
+    pub c: Option<RawMatrix>,
+}
+
+/// `[constraints]`.
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct RawConstraints {
+    /// `x`: state constraint set X.
+    pub x: RawSet,
+    /// `u`: input constraint set U.
+    pub u: RawSet,
+    /// `w`: disturbance set W (optional; required when `plant.D` is given).
+    pub w: Option<RawSet>,
+    /// `y`: output constraint set on `y = C x` (optional; requires `plant.C`).
+    pub y: Option<RawSet>,
+}
+
+/// A constraint set: either a box `{ lower = [...], upper = [...] }` or a polytope
+/// `{ F = [[...]], g = [...] }` meaning `{ v : F v <= g }`. Exactly one form.
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct RawSet {
+    /// `lower`: lower bounds of the box form.
+    pub lower: Option<Vec<f64>>,
+    /// `upper`: upper bounds of the box form.
+    pub upper: Option<Vec<f64>>,
+    /// `F`: row matrix of the polytope form.
+    #[serde(rename = "F")]
+    pub f: Option<RawMatrix>,
+    /// `g`: right-hand side of the polytope form.
+    pub g: Option<Vec<f64>>,
+}
+
+/// `[inner]`: exactly one of `gain` or `lqr`.
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct RawInner {
+    /// `gain`: m×n state-feedback gain K, `u = K x` (book sign convention).
+    pub gain: Option<RawMatrix>,
+    /// `lqr`: LQR weights; the gain is computed from the nominal (first) model vertex.
+    pub lqr: Option<RawLqr>,
+}
+
+/// `lqr = { Q = [[...]], R = [[...]] }`.
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct RawLqr {
+    /// `Q`: n×n state weight, symmetric positive semidefinite.
+    #[serde(rename = "Q")]
+    pub q: RawMatrix,
+    /// `R`: m×m input weight, symmetric positive definite.
+    #[serde(rename = "R")]
+    pub r: RawMatrix,
+}
+
+/// `[outer]`.
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct RawOuter {
+    /// `kind`: `"vertex"` or `"saturated"`.
+    pub kind: String,
+    /// `horizon`: N of the controlled invariant set C_N (kind `"vertex"`).
+    pub horizon: Option<i64>,
+    /// `gain`: m×n gain K_s of the saturated controller `sat(K_s x)` (kind `"saturated"`).
+    pub gain: Option<RawMatrix>,
+}
+
+/// `[law]`.
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct RawLaw {
+    /// `kind`: `"vertex"`, `"interpolating-lp"`, `"interpolating-two-level"`,
+    /// `"interpolating-qp"` or `"mpc"`.
+    pub kind: String,
+    /// `explicit`: build the explicit PWA law (default true) or solve online.
+    pub explicit: Option<bool>,
+    /// `merge`: merge regions with identical affine laws (default true).
+    pub merge: Option<bool>,
+    /// `intermediate_horizon`: s of the intermediate set C_s (`interpolating-two-level`).
+    pub intermediate_horizon: Option<i64>,
+    /// `horizon`: prediction horizon (`mpc`).
+    pub horizon: Option<i64>,
+}
+
+/// `[codegen]`.
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct RawCodegen {
+    /// `prefix`: C identifier that starts every public symbol (default: `name`).
+    pub prefix: Option<String>,
+    /// `real`: `"double"` (default) or `"float"`.
+    pub real: Option<String>,
+    /// `out_of_domain`: `"clamp"` (default) or `"safe"`.
+    pub out_of_domain: Option<String>,
+    /// `safe_input`: m numbers in U, output on NaN/infinite input (default zeros).
+    pub safe_input: Option<Vec<f64>>,
+    /// `emit_coefficient`: also emit an entry point returning c*(x) (default false).
+    pub emit_coefficient: Option<bool>,
+}
+
+/// `[tolerances]`: each key overrides the field of the same name of [`crate::Tol`].
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct RawTolerances {
+    pub feasibility: Option<f64>,
+    pub redundancy: Option<f64>,
+    pub containment: Option<f64>,
+    pub zero_pivot: Option<f64>,
+    pub solver: Option<f64>,
+}
