@@ -19,13 +19,18 @@ use crate::Error;
 /// Exit status: 0 success, 2 invalid input (message on stderr), 1 numerical or internal
 /// failure.
 #[derive(Debug, Parser)]
-#[command(name = "icgen", version, args_conflicts_with_subcommands = true)]
+#[command(
+    name = "icgen",
+    version,
+    args_conflicts_with_subcommands = true,
+    arg_required_else_help = true
+)]
 pub struct Cli {
     /// Emit code for this target (the main job; needs LAW).
     #[arg(long, value_enum, requires = "law")]
     pub target: Option<Target>,
     /// The law.toml file to generate code for (with --target).
-    #[arg(value_name = "LAW")]
+    #[arg(value_name = "LAW", requires = "target")]
     pub law: Option<PathBuf>,
     /// Output directory for the generated files (with --target; default: current directory).
     #[arg(short = 'o', long = "out", value_name = "DIR", requires = "target")]
@@ -95,13 +100,8 @@ pub fn run(cli: &Cli) -> Result<(), (Option<PathBuf>, Error)> {
                 )),
             ))
         }
-        (None, None, Some(_)) => Err((
-            None,
-            Error::NotImplemented(
-                "a LAW file without --target does nothing; use `icgen --target c LAW.toml` or `icgen check LAW.toml`".into(),
-            ),
-        )),
-        (None, _, None) => {
+        // clap makes LAW and --target require each other; with neither, show the help.
+        (None, _, _) => {
             use clap::CommandFactory;
             let _ = Cli::command().print_help();
             Ok(())

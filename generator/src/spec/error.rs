@@ -11,8 +11,8 @@ use thiserror::Error;
 /// expected, what was found, and how to fix it. All of them are input errors (exit 2).
 #[derive(Debug, Error)]
 pub enum SpecError {
-    /// The file could not be read.
-    #[error("cannot read {}: {source}", path.display())]
+    /// The file could not be read. (The message omits the path: the CLI prints it first.)
+    #[error("cannot read the file: {source}")]
     Io {
         path: PathBuf,
         #[source]
@@ -26,23 +26,23 @@ pub enum SpecError {
         message: String,
     },
     /// A required key or section is absent, or keys that belong together are incomplete.
-    #[error("{key}: {message}")]
+    #[error("{}", render(key, message))]
     Missing { key: String, message: String },
     /// A matrix or vector has the wrong shape.
-    #[error("{key}: {message}")]
+    #[error("{}", render(key, message))]
     Dimension { key: String, message: String },
     /// A number is NaN or infinite.
-    #[error("{key}: {message}")]
+    #[error("{}", render(key, message))]
     NonFinite { key: String, message: String },
     /// A value is out of its allowed range or is not one of the allowed choices.
-    #[error("{key}: {message}")]
+    #[error("{}", render(key, message))]
     Invalid { key: String, message: String },
     /// A constraint set violates an assumption of the method (origin in the interior,
     /// non-empty, bounded).
-    #[error("{key}: {message}")]
+    #[error("{}", render(key, message))]
     Assumption { key: String, message: String },
     /// A weighting matrix is not symmetric or not (semi-)definite.
-    #[error("{key}: {message}")]
+    #[error("{}", render(key, message))]
     Matrix { key: String, message: String },
 }
 
@@ -72,6 +72,17 @@ impl SpecError {
             column,
             message: err.message().trim().to_string(),
         }
+    }
+}
+
+/// `key: message`, or `key message` when the message continues a sentence about the key
+/// ("plant.B[0] has 3 rows but …").
+fn render(key: &str, message: &str) -> String {
+    const VERBS: [&str; 4] = ["has ", "is ", "mixes ", "must "];
+    if VERBS.iter().any(|v| message.starts_with(v)) {
+        format!("{key} {message}")
+    } else {
+        format!("{key}: {message}")
     }
 }
 

@@ -58,12 +58,14 @@ pub fn parse_law_file(text: &str) -> Result<LawFile, SpecError> {
         match probe.version {
             None => {}
             Some(toml::Value::Integer(v)) => validate::check_version(v)?,
-            Some(other) => return Err(SpecError::Invalid {
-                key: "version".into(),
-                message: format!(
+            Some(other) => {
+                return Err(SpecError::Invalid {
+                    key: "version".into(),
+                    message: format!(
                     "expected the integer {VERSION}, found {other}; write version = 1 or omit it"
                 ),
-            }),
+                })
+            }
         }
     }
     toml::from_str::<LawFile>(text).map_err(|e| SpecError::from_toml(&e, text))

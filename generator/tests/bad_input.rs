@@ -1,0 +1,403 @@
+//! One malformed law.toml per case: each must be rejected as invalid input (exit 2)
+//! with the right error kind and the key path in the message.
+
+use icgen::spec::parse_problem;
+use icgen::{Error, SpecError};
+
+/// A valid file (Example 4.1 with the box X written as a polytope) that the cases mutate.
+const BASE: &str = r#"
+name = "base"
+
+[plant]
+A = [[[1.0, 1.0], [0.0, 1.0]]]
+B = [[[1.0], [0.3]]]
+
+[constraints]
+x = { F = [[1, 0], [0, 1], [-1, 0], [0, -1]], g = [10, 5, 10, 5] }
+u = { lower = [-1], upper = [1] }
+
+[inner]
+lqr = { Q = [[1, 0], [0, 1]], R = [[1]] }
+
+[outer]
+kind = "vertex"
+horizon = 14
+
+[law]
+kind = "interpolating-lp"
+"#;
+
+fn with(from: &str, to: &str) -> String {
+    assert!(BASE.contains(from), "test bug: {from:?} not in BASE");
+    BASE.replacen(from, to, 1)
+}
+
+/// Validates `text`, expects an input error, and returns it with its message.
+fn reject(text: &str) -> (SpecError, String) {
+    match parse_problem(text) {
+        Ok(_) => panic!("accepted an invalid file:\n{text}"),
+        Err(e) => {
+            assert_eq!(e.exit_code(), 2, "not reported as invalid input: {e}");
+            let msg = e.to_string();
+            match e {
+                Error::Spec(s) => (s, msg),
+                other => panic!("expected a SpecError, got {other:?}"),
+            }
+        }
+    }
+}
+
+fn assert_has(msg: &str, parts: &[&str]) {
+    for p in parts {
+        assert!(msg.contains(p), "message {msg:?} does not contain {p:?}");
+    }
+}
+
+#[test]
+fn base_is_valid() {
+    let p = parse_problem(BASE).expect("BASE must be valid");
+    assert_eq!((p.nx, p.nu, p.nw), (2, 1, 0));
+}
+
+#[test]
+fn wrong_box_dimension() {
+    let (e, m) = reject(&with(
+        "u = { lower = [-1], upper = [1] }",
+        "u = { lower = [-1], upper = [1, 2] }",
+    ));
+    assert!(matches!(e, SpecError::Dimension { .. }), "{e:?}");
+    assert_has(&m, &["constraints.u.upper", "expected 1 number", "found 2"]);
+}
+
+#[test]
+fn state_box_dimension_names_state_dimension() {
+    let text = with(
+        "x = { F = [[1, 0], [0, 1], [-1, 0], [0, -1]], g = [10, 5, 10, 5] }",
+        "x = { lower = [-1, -1], upper = [1, 1, 1] }",
+    );
+    let (_, m) = reject(&text);
+    assert_has(
+        &m,
+        &["constraints.x.upper: expected 2 numbers (the state dimension from plant.A), found 3"],
+    );
+}
+
+#[test]
+fn b_rows_do_not_match_a() {
+    let (e, m) = reject(&with("B = [[[1.0], [0.3]]]", "B = [[[1.0], [0.3], [2.0]]]"));
+    assert!(matches!(e, SpecError::Dimension { .. }));
+    assert_has(
+        &m,
+        &["plant.B[0] has 3 rows but plant.A[0] is 2×2, so B needs 2 rows"],
+    );
+}
+
+#[test]
+fn ragged_matrix() {
+    let (e, m) = reject(&with("[[1.0, 1.0], [0.0, 1.0]]", "[[1.0, 1.0], [0.0]]"));
+    assert!(matches!(e, SpecError::Dimension { .. }));
+    assert_has(&m, &["plant.A[0][1]", "same length"]);
+}
+
+#[test]
+fn nan_in_matrix() {
+    let (e, m) = reject(&with(
+        "[[1.0, 1.0], [0.0, 1.0]]",
+        "[[1.0, nan], [0.0, 1.0]]",
+    ));
+    assert!(matches!(e, SpecError::NonFinite { .. }));
+    assert_has(&m, &["plant.A[0][0][1]", "finite", "NaN"]);
+}
+
+#[test]
+fn infinity_in_bound() {
+    let (e, m) = reject(&with("upper = [1] }", "upper = [inf] }"));
+    assert!(matches!(e, SpecError::NonFinite { .. }));
+    assert_has(&m, &["constraints.u.upper[0]", "inf"]);
+}
+
+#[test]
+fn lower_above_upper() {
+    let (e, m) = reject(&with(
+        "lower = [-1], upper = [1]",
+        "lower = [1], upper = [-1]",
+    ));
+    assert!(matches!(e, SpecError::Invalid { .. }));
+    assert_has(&m, &["constraints.u.lower[0]", "lower < upper"]);
+}
+
+#[test]
+fn origin_outside_x() {
+    let (e, m) = reject(&with("g = [10, 5, 10, 5]", "g = [10, 5, -1, 5]"));
+    assert!(matches!(e, SpecError::Assumption { .. }));
+    assert_has(
+        &m,
+        &["constraints.x", "interior", "standing assumption", "row 2"],
+    );
+}
+
+#[test]
+fn origin_on_box_boundary() {
+    let (e, m) = reject(&with(
+        "lower = [-1], upper = [1]",
+        "lower = [0], upper = [1]",
+    ));
+    assert!(matches!(e, SpecError::Assumption { .. }));
+    assert_has(&m, &["constraints.u", "interior"]);
+}
+
+#[test]
+fn unknown_key() {
+    let (e, m) = reject(&with("horizon = 14", "horizon = 14\nhorizn = 3"));
+    assert!(matches!(e, SpecError::Syntax { .. }));
+    assert_has(&m, &["horizn", "line"]);
+}
+
+#[test]
+fn unknown_key_reports_line() {
+    let (e, _) = reject(&with("horizon = 14", "horizon = 14\nhorizn = 3"));
+    let line = BASE.lines().position(|l| l == "horizon = 14").unwrap() + 2;
+    match e {
+        SpecError::Syntax {
+            line: l, column, ..
+        } => {
+            assert_eq!((l, column), (line, 1));
+        }
+        other => panic!("{other:?}"),
+    }
+}
+
+#[test]
+fn missing_section() {
+    let (e, m) = reject(&with("[law]\nkind = \"interpolating-lp\"", ""));
+    assert!(matches!(e, SpecError::Syntax { .. }));
+    assert_has(&m, &["law"]);
+}
+
+#[test]
+fn unbounded_x_polytope() {
+    let (e, m) = reject(&with(
+        "x = { F = [[1, 0], [0, 1], [-1, 0], [0, -1]], g = [10, 5, 10, 5] }",
+        "x = { F = [[1, 0], [0, 1], [0, -1]], g = [10, 5, 5] }",
+    ));
+    assert!(matches!(e, SpecError::Assumption { .. }), "{e:?}");
+    assert_has(&m, &["constraints.x", "unbounded", "-x_1"]);
+}
+
+#[test]
+fn r_not_positive_definite() {
+    let (e, m) = reject(&with("R = [[1]]", "R = [[0]]"));
+    assert!(matches!(e, SpecError::Matrix { .. }));
+    assert_has(&m, &["inner.lqr.R", "positive definite"]);
+}
+
+#[test]
+fn q_not_symmetric() {
+    let (e, m) = reject(&with("Q = [[1, 0], [0, 1]]", "Q = [[1, 0.5], [0, 1]]"));
+    assert!(matches!(e, SpecError::Matrix { .. }));
+    assert_has(&m, &["inner.lqr.Q", "symmetric"]);
+}
+
+#[test]
+fn q_not_psd() {
+    let (e, m) = reject(&with("Q = [[1, 0], [0, 1]]", "Q = [[1, 2], [2, 1]]"));
+    assert!(matches!(e, SpecError::Matrix { .. }));
+    assert_has(&m, &["inner.lqr.Q", "semidefinite"]);
+}
+
+#[test]
+fn bad_prefix() {
+    for bad in ["2fast", "my-law", "int", "__x", ""] {
+        let (e, m) = reject(&format!("{BASE}\n[codegen]\nprefix = \"{bad}\"\n"));
+        assert!(matches!(e, SpecError::Invalid { .. }), "{bad}: {e:?}");
+        assert_has(&m, &["codegen.prefix", "C identifier"]);
+    }
+}
+
+#[test]
+fn bad_name() {
+    let (_, m) = reject(&with("name = \"base\"", "name = \"my law\""));
+    assert_has(&m, &["name:", "C identifier"]);
+}
+
+#[test]
+fn model_count_mismatch() {
+    let text = with(
+        "A = [[[1.0, 1.0], [0.0, 1.0]]]\nB = [[[1.0], [0.3]]]",
+        "A = [[[1.0, 1.0], [0.0, 1.0]], [[1.0, 2.0], [0.0, 1.0]]]\n\
+         B = [[[1.0], [0.3]], [[1.0], [0.4]], [[1.0], [0.5]]]",
+    );
+    let (e, m) = reject(&text);
+    assert!(matches!(e, SpecError::Dimension { .. }));
+    assert_has(&m, &["plant.B", "3 matrices", "plant.A has 2", "shared"]);
+}
+
+#[test]
+fn w_without_d_has_wrong_dimension() {
+    let text = with(
+        "u = { lower = [-1], upper = [1] }",
+        "u = { lower = [-1], upper = [1] }\nw = { lower = [-0.1], upper = [0.1] }",
+    );
+    let (e, m) = reject(&text);
+    assert!(matches!(e, SpecError::Dimension { .. }));
+    assert_has(
+        &m,
+        &["constraints.w.lower", "expected 2 numbers", "identity"],
+    );
+}
+
+#[test]
+fn d_without_w() {
+    let (e, m) = reject(&with(
+        "B = [[[1.0], [0.3]]]",
+        "B = [[[1.0], [0.3]]]\nD = [[1], [0]]",
+    ));
+    assert!(matches!(e, SpecError::Missing { .. }));
+    assert_has(&m, &["constraints.w", "plant.D"]);
+}
+
+#[test]
+fn mixed_set_forms() {
+    let (e, m) = reject(&with(
+        "lower = [-1], upper = [1]",
+        "lower = [-1], upper = [1], g = [1]",
+    ));
+    assert!(matches!(e, SpecError::Invalid { .. }));
+    assert_has(&m, &["constraints.u", "mixes"]);
+}
+
+#[test]
+fn incomplete_box() {
+    let (e, m) = reject(&with("lower = [-1], upper = [1]", "lower = [-1]"));
+    assert!(matches!(e, SpecError::Missing { .. }));
+    assert_has(&m, &["constraints.u.upper"]);
+}
+
+#[test]
+fn y_without_c() {
+    let text = with(
+        "u = { lower = [-1], upper = [1] }",
+        "u = { lower = [-1], upper = [1] }\ny = { lower = [-1], upper = [1] }",
+    );
+    let (e, m) = reject(&text);
+    assert!(matches!(e, SpecError::Missing { .. }));
+    assert_has(&m, &["constraints.y", "plant.C"]);
+}
+
+#[test]
+fn gain_wrong_shape() {
+    let (e, m) = reject(&with(
+        "lqr = { Q = [[1, 0], [0, 1]], R = [[1]] }",
+        "gain = [[1, 2, 3]]",
+    ));
+    assert!(matches!(e, SpecError::Dimension { .. }));
+    assert_has(&m, &["inner.gain", "1×3", "1×2"]);
+}
+
+#[test]
+fn both_inner_forms() {
+    let (_, m) = reject(&with(
+        "lqr = { Q = [[1, 0], [0, 1]], R = [[1]] }",
+        "lqr = { Q = [[1, 0], [0, 1]], R = [[1]] }\ngain = [[1, 2]]",
+    ));
+    assert_has(&m, &["inner", "not both"]);
+}
+
+#[test]
+fn horizon_zero() {
+    let (e, m) = reject(&with("horizon = 14", "horizon = 0"));
+    assert!(matches!(e, SpecError::Invalid { .. }));
+    assert_has(&m, &["outer.horizon", "found 0"]);
+}
+
+#[test]
+fn two_level_needs_intermediate_below_horizon() {
+    let (_, m) = reject(&with(
+        "kind = \"interpolating-lp\"",
+        "kind = \"interpolating-two-level\"\nintermediate_horizon = 14",
+    ));
+    assert_has(&m, &["law.intermediate_horizon", "found 14"]);
+    let (_, m) = reject(&with(
+        "kind = \"interpolating-lp\"",
+        "kind = \"interpolating-two-level\"",
+    ));
+    assert_has(&m, &["law.intermediate_horizon", "needs"]);
+}
+
+#[test]
+fn law_needs_outer() {
+    let (e, m) = reject(&with("[outer]\nkind = \"vertex\"\nhorizon = 14", ""));
+    assert!(matches!(e, SpecError::Missing { .. }));
+    assert_has(&m, &["outer", "interpolating-lp"]);
+}
+
+#[test]
+fn vertex_law_needs_vertex_outer() {
+    let (_, m) = reject(
+        &with(
+            "kind = \"vertex\"\nhorizon = 14",
+            "kind = \"saturated\"\ngain = [[-0.5, -1]]",
+        )
+        .replace("kind = \"interpolating-lp\"", "kind = \"vertex\""),
+    );
+    assert_has(&m, &["outer.kind", "saturated"]);
+}
+
+#[test]
+fn mpc_needs_horizon_and_lqr() {
+    let (_, m) = reject(&with("kind = \"interpolating-lp\"", "kind = \"mpc\""));
+    assert_has(&m, &["law.horizon"]);
+    let text = with("kind = \"interpolating-lp\"", "kind = \"mpc\"\nhorizon = 5").replace(
+        "lqr = { Q = [[1, 0], [0, 1]], R = [[1]] }",
+        "gain = [[-0.5, -1]]",
+    );
+    let (_, m) = reject(&text);
+    assert_has(&m, &["inner", "inner.lqr"]);
+}
+
+#[test]
+fn unknown_law_kind() {
+    let (_, m) = reject(&with("kind = \"interpolating-lp\"", "kind = \"pid\""));
+    assert_has(&m, &["law.kind", "\"pid\"", "interpolating-lp"]);
+}
+
+#[test]
+fn wrong_version() {
+    let (e, m) = reject(&format!("version = 2\n{BASE}"));
+    assert!(matches!(e, SpecError::Invalid { .. }));
+    assert_has(&m, &["version", "version 1", "found version 2"]);
+}
+
+#[test]
+fn safe_input_outside_u() {
+    let (_, m) = reject(&format!("{BASE}\n[codegen]\nsafe_input = [2]\n"));
+    assert_has(&m, &["codegen.safe_input", "inside"]);
+}
+
+#[test]
+fn bad_real() {
+    let (_, m) = reject(&format!("{BASE}\n[codegen]\nreal = \"half\"\n"));
+    assert_has(&m, &["codegen.real", "\"half\""]);
+}
+
+#[test]
+fn bad_tolerances() {
+    let (_, m) = reject(&format!("{BASE}\n[tolerances]\nfeasibility = 0.5\n"));
+    assert_has(&m, &["tolerances", "feasibility"]);
+}
+
+#[test]
+fn toml_syntax_error_has_line_and_column() {
+    let (e, m) = reject("name = \"x\"\n[plant\nA = 1\n");
+    assert!(matches!(e, SpecError::Syntax { line: 2, .. }), "{e:?}");
+    assert_has(&m, &["line 2, column"]);
+}
+
+#[test]
+fn zero_row_in_polytope() {
+    let (_, m) = reject(&with(
+        "[0, 1], [-1, 0], [0, -1]]",
+        "[0, 0], [-1, 0], [0, -1]]",
+    ));
+    assert_has(&m, &["constraints.x.F[1]", "all zeros"]);
+}
