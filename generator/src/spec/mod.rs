@@ -26,9 +26,12 @@
 //! key path. The keys are documented on the [`raw`] types and in `README-law-toml.md`.
 
 mod check;
+mod controllers;
 mod error;
+mod plant;
 mod problem;
 pub mod raw;
+mod sets;
 mod validate;
 
 use std::path::Path;

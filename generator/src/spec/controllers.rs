@@ -1,0 +1,223 @@
+//! `[inner]`, `[outer]` and `[law]`: controllers and the law, and which law needs what.
+
+use nalgebra::DMatrix;
+
+use super::check::{definite, shape, to_matrix};
+use super::error::{dimension, invalid, missing, SpecError};
+use super::problem::{InnerController, LawKind, LawSettings, OuterController};
+use super::raw::{RawInner, RawLaw, RawOuter};
+use super::MAX_HORIZON;
+use crate::geometry::Tol;
+
+pub(crate) fn inner(
+    raw: &RawInner,
+    nx: usize,
+    nu: usize,
+    tol: &Tol,
+) -> Result<InnerController, SpecError> {
+    match (&raw.gain, &raw.lqr) {
+        (Some(_), Some(_)) => Err(invalid(
+            "inner",
+            "give either gain = [[...]] or lqr = { Q = ..., R = ... }, not both",
+        )),
+        (None, None) => Err(missing(
+            "inner",
+            "expected gain = [[...]] (an m×n matrix, u = K x) or lqr = { Q = [[...]], R = [[...]] }",
+        )),
+        (Some(k), None) => Ok(InnerController::Gain(gain("inner.gain", k, nx, nu)?)),
+        (None, Some(lqr)) => {
+            let q = to_matrix("inner.lqr.Q", &lqr.q)?;
+            if q.nrows() != nx || q.ncols() != nx {
+                return Err(dimension(
+                    "inner.lqr.Q",
+                    format!("is {} but the state has {nx} components (from plant.A), so Q must be {nx}×{nx}", shape(&q)),
+                ));
+            }
+            let r = to_matrix("inner.lqr.R", &lqr.r)?;
+            if r.nrows() != nu || r.ncols() != nu {
+                return Err(dimension(
+                    "inner.lqr.R",
+                    format!("is {} but the input has {nu} components (from plant.B), so R must be {nu}×{nu}", shape(&r)),
+                ));
+            }
+            definite("inner.lqr.Q", &q, false, tol)?;
+            definite("inner.lqr.R", &r, true, tol)?;
+            Ok(InnerController::Lqr { q, r })
+        }
+    }
+}
+
+/// An m×n gain.
+fn gain(key: &str, raw: &[Vec<f64>], nx: usize, nu: usize) -> Result<DMatrix<f64>, SpecError> {
+    let k = to_matrix(key, &raw.to_vec())?;
+    if k.nrows() != nu || k.ncols() != nx {
+        return Err(dimension(
+            key,
+            format!(
+                "is {} but u has {nu} component{} (columns of plant.B) and x has {nx} (from plant.A), so the gain must be {nu}×{nx} (u = K x)",
+                shape(&k),
+                if nu == 1 { "" } else { "s" }
+            ),
+        ));
+    }
+    Ok(k)
+}
+
+fn horizon(key: &str, v: i64, min: usize, max: usize, why: &str) -> Result<usize, SpecError> {
+    if v < min as i64 || v > max as i64 {
+        return Err(invalid(
+            key,
+            format!("expected an integer with {min} <= value <= {max}{why}, found {v}"),
+        ));
+    }
+    Ok(v as usize)
+}
+
+pub(crate) fn outer(raw: &RawOuter, nx: usize, nu: usize) -> Result<OuterController, SpecError> {
+    match raw.kind.as_str() {
+        "vertex" => {
+            if raw.gain.is_some() {
+                return Err(invalid(
+                    "outer.gain",
+                    "is only used with kind = \"saturated\"; vertex control takes its values from LPs at the vertices of C_N",
+                ));
+            }
+            let n = raw.horizon.ok_or_else(|| {
+                missing(
+                    "outer.horizon",
+                    "kind = \"vertex\" needs horizon = N (the N of C_N, N >= 1)",
+                )
+            })?;
+            Ok(OuterController::Vertex {
+                horizon: horizon("outer.horizon", n, 1, MAX_HORIZON, "")?,
+            })
+        }
+        "saturated" => {
+            if raw.horizon.is_some() {
+                return Err(invalid(
+                    "outer.horizon",
+                    "is only used with kind = \"vertex\"; a saturated controller's domain is its invariant set Ω_s",
+                ));
+            }
+            let k = raw.gain.as_ref().ok_or_else(|| {
+                missing(
+                    "outer.gain",
+                    "kind = \"saturated\" needs gain = [[...]] (m×n, u = sat(K_s x))",
+                )
+            })?;
+            Ok(OuterController::Saturated {
+                gain: gain("outer.gain", k, nx, nu)?,
+            })
+        }
+        other => Err(invalid(
+            "outer.kind",
+            format!("expected \"vertex\" or \"saturated\", found \"{other}\""),
+        )),
+    }
+}
+
+pub(crate) fn law(
+    raw: &RawLaw,
+    inner: &InnerController,
+    outer: Option<&OuterController>,
+) -> Result<LawSettings, SpecError> {
+    let kind_str = raw.kind.as_str();
+    let needs_outer = |what: &str| {
+        missing(
+            "outer",
+            format!("law.kind = \"{kind_str}\" needs an [outer] section with {what}"),
+        )
+    };
+    let vertex_horizon = || {
+        match outer {
+        Some(OuterController::Vertex { horizon }) => Ok(*horizon),
+        Some(OuterController::Saturated { .. }) => Err(invalid(
+            "outer.kind",
+            format!("law.kind = \"{kind_str}\" needs kind = \"vertex\" (with horizon = N), found \"saturated\""),
+        )),
+        None => Err(needs_outer("kind = \"vertex\" and horizon = N")),
+    }
+    };
+    let kind = match kind_str {
+        "vertex" => {
+            vertex_horizon()?;
+            LawKind::Vertex
+        }
+        "interpolating-lp" => {
+            if outer.is_none() {
+                return Err(needs_outer("kind = \"vertex\" (horizon = N) or kind = \"saturated\" (gain)"));
+            }
+            LawKind::InterpolatingLp
+        }
+        "interpolating-two-level" => {
+            let n = vertex_horizon()?;
+            let s = raw.intermediate_horizon.ok_or_else(|| {
+                missing(
+                    "law.intermediate_horizon",
+                    format!("kind = \"interpolating-two-level\" needs intermediate_horizon = s, the index of the intermediate set C_s (1 <= s < outer.horizon = {n})"),
+                )
+            })?;
+            if n < 2 {
+                return Err(invalid(
+                    "outer.horizon",
+                    "two-level interpolation needs outer.horizon >= 2, so that an intermediate set C_s with 1 <= s < N exists",
+                ));
+            }
+            LawKind::InterpolatingTwoLevel {
+                intermediate_horizon: horizon(
+                    "law.intermediate_horizon",
+                    s,
+                    1,
+                    n - 1,
+                    &format!(" (below outer.horizon = {n})"),
+                )?,
+            }
+        }
+        "interpolating-qp" => {
+            if outer.is_none() {
+                return Err(needs_outer("kind = \"saturated\" (the second gain) or kind = \"vertex\""));
+            }
+            LawKind::InterpolatingQp
+        }
+        "mpc" => {
+            let h = raw.horizon.ok_or_else(|| {
+                missing("law.horizon", "kind = \"mpc\" needs horizon = N (the prediction horizon, N >= 1)")
+            })?;
+            if !matches!(inner, InnerController::Lqr { .. }) {
+                return Err(invalid(
+                    "inner",
+                    "law.kind = \"mpc\" takes its stage cost from inner.lqr (Q, R) and its terminal set from the LQR gain; replace inner.gain by inner.lqr",
+                ));
+            }
+            LawKind::Mpc {
+                horizon: horizon("law.horizon", h, 1, MAX_HORIZON, "")?,
+            }
+        }
+        other => {
+            return Err(invalid(
+                "law.kind",
+                format!(
+                    "expected one of \"vertex\", \"interpolating-lp\", \"interpolating-two-level\", \"interpolating-qp\", \"mpc\"; found \"{other}\""
+                ),
+            ))
+        }
+    };
+    if raw.horizon.is_some() && !matches!(kind, LawKind::Mpc { .. }) {
+        return Err(invalid(
+            "law.horizon",
+            "is only used with kind = \"mpc\"; the horizon of C_N is outer.horizon",
+        ));
+    }
+    if raw.intermediate_horizon.is_some() && !matches!(kind, LawKind::InterpolatingTwoLevel { .. })
+    {
+        return Err(invalid(
+            "law.intermediate_horizon",
+            "is only used with kind = \"interpolating-two-level\"",
+        ));
+    }
+    Ok(LawSettings {
+        kind,
+        explicit: raw.explicit.unwrap_or(true),
+        merge: raw.merge.unwrap_or(true),
+    })
+}
