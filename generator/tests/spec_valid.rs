@@ -1,0 +1,159 @@
+//! Valid law.toml files: what validation builds.
+
+use icgen::spec::{parse_problem, InnerController, LawKind, OutOfDomain, OuterController, Real};
+use nalgebra::DVector;
+
+const HEAD: &str = r#"
+name = "t"
+[plant]
+A = [[[1.1, 1.0], [0.0, 1.0]], [[0.6, 1.0], [0.0, 1.0]]]
+B = [[0.0], [1.0]]
+"#;
+
+const REST: &str = r#"
+[inner]
+gain = [[-0.3856, -1.0024]]
+[outer]
+kind = "vertex"
+horizon = 7
+[law]
+kind = "interpolating-lp"
+"#;
+
+fn problem(constraints: &str) -> icgen::Problem {
+    let text = format!("{HEAD}\n[constraints]\n{constraints}\n{REST}");
+    parse_problem(&text).unwrap_or_else(|e| panic!("{e}\n{text}"))
+}
+
+#[test]
+fn shared_b_is_expanded() {
+    let p = problem("x = { lower = [-3, -3], upper = [3, 3] }\nu = { lower = [-1], upper = [1] }");
+    assert_eq!(p.model.len(), 2);
+    assert_eq!(p.model[0].b, p.model[1].b);
+    assert_eq!(p.model[1].a[(0, 0)], 0.6);
+    assert_eq!((p.nw, p.d.is_none(), p.w.is_none()), (0, true, true));
+    // Defaults.
+    assert_eq!(p.codegen.prefix, "t");
+    assert_eq!(p.codegen.real, Real::Double);
+    assert_eq!(p.codegen.out_of_domain, OutOfDomain::Clamp);
+    assert_eq!(p.codegen.safe_input, DVector::zeros(1));
+    assert!(!p.codegen.emit_coefficient);
+    assert!(p.law.explicit && p.law.merge);
+    assert_eq!(p.tol, icgen::Tol::default());
+}
+
+#[test]
+fn w_without_d_defaults_to_identity() {
+    let p = problem(
+        "x = { lower = [-3, -3], upper = [3, 3] }\nu = { lower = [-1], upper = [1] }\n\
+         w = { lower = [-0.2, -0.2], upper = [0.2, 0.2] }",
+    );
+    assert_eq!(p.nw, 2);
+    assert_eq!(p.d.unwrap(), nalgebra::DMatrix::identity(2, 2));
+    assert_eq!(p.w.unwrap().n_rows(), 4);
+}
+
+#[test]
+fn output_constraints_become_state_rows() {
+    let text = format!(
+        "{}C = [[1.0, 1.0]]\n[constraints]\nx = {{ lower = [-3, -3], upper = [3, 3] }}\n\
+         u = {{ lower = [-1], upper = [1] }}\ny = {{ lower = [-2], upper = [1] }}\n{REST}",
+        HEAD
+    );
+    let p = parse_problem(&text).unwrap();
+    assert_eq!(p.x.n_rows(), 6);
+    let s = std::f64::consts::FRAC_1_SQRT_2;
+    // x1 + x2 <= 1 normalised: [s, s] x <= s.
+    assert!(p
+        .x
+        .contains_point(&DVector::from_vec(vec![0.5, 0.5]), &p.tol));
+    assert!(!p
+        .x
+        .contains_point(&DVector::from_vec(vec![0.6, 0.6]), &p.tol));
+    assert!(p
+        .x
+        .contains_point(&DVector::from_vec(vec![-1.0, -1.0]), &p.tol));
+    assert!(!p
+        .x
+        .contains_point(&DVector::from_vec(vec![-1.1, -1.0]), &p.tol));
+    assert!((p.x.b().iter().cloned().fold(f64::INFINITY, f64::min) - s).abs() < 1e-12);
+}
+
+#[test]
+fn polytope_form_and_all_options() {
+    let text = r#"
+version = 1
+name = "full"
+[plant]
+A = [[1.0, 1.0], [0.0, 1.0]]
+B = [[[1.0], [0.3]], [[1.0], [0.5]]]
+D = [[1.0], [0.0]]
+[constraints]
+x = { F = [[1, 0], [0, 1], [-1, 0], [0, -1], [1, 1]], g = [10, 5, 10, 5, 12] }
+u = { F = [[1], [-1]], g = [1, 2] }
+w = { lower = [-0.1], upper = [0.1] }
+[inner]
+lqr = { Q = [[1, 0], [0, 0]], R = [[0.1]] }
+[outer]
+kind = "saturated"
+gain = [[-0.4, -1.0]]
+[law]
+kind = "interpolating-qp"
+explicit = false
+merge = false
+[codegen]
+prefix = "my_law"
+real = "float"
+out_of_domain = "safe"
+safe_input = [-0.5]
+emit_coefficient = true
+[tolerances]
+feasibility = 1e-7
+containment = 1e-6
+"#;
+    let p = parse_problem(text).unwrap();
+    assert_eq!((p.nx, p.nu, p.nw, p.model.len()), (2, 1, 1, 2));
+    assert_eq!(p.model[0].a, p.model[1].a);
+    assert_eq!(p.x.n_rows(), 5);
+    assert!(p.u_box.is_none());
+    assert!(matches!(p.inner, InnerController::Lqr { .. }));
+    assert!(matches!(p.outer, Some(OuterController::Saturated { .. })));
+    assert_eq!(p.law.kind, LawKind::InterpolatingQp);
+    assert!(!p.law.explicit && !p.law.merge);
+    assert_eq!(p.codegen.prefix, "my_law");
+    assert_eq!(p.codegen.real, Real::Float);
+    assert_eq!(p.codegen.out_of_domain, OutOfDomain::Safe);
+    assert!(p.codegen.emit_coefficient);
+    assert_eq!(p.tol.feasibility, 1e-7);
+    assert_eq!(p.tol.containment, 1e-6);
+    assert_eq!(p.tol.redundancy, icgen::Tol::default().redundancy);
+    // The validated problem serialises (every stage's output is plain data).
+    let json = serde_json::to_string(&p).unwrap();
+    assert!(json.contains("\"my_law\""));
+}
+
+#[test]
+fn two_level_and_mpc() {
+    let c = "x = { lower = [-3, -3], upper = [3, 3] }\nu = { lower = [-1], upper = [1] }";
+    let text = format!("{HEAD}\n[constraints]\n{c}\n{REST}").replace(
+        "kind = \"interpolating-lp\"",
+        "kind = \"interpolating-two-level\"\nintermediate_horizon = 3",
+    );
+    let p = parse_problem(&text).unwrap();
+    assert_eq!(
+        p.law.kind,
+        LawKind::InterpolatingTwoLevel {
+            intermediate_horizon: 3
+        }
+    );
+    assert_eq!(p.outer, Some(OuterController::Vertex { horizon: 7 }));
+
+    let text = format!("{HEAD}\n[constraints]\n{c}\n{REST}")
+        .replace("kind = \"interpolating-lp\"", "kind = \"mpc\"\nhorizon = 5")
+        .replace(
+            "gain = [[-0.3856, -1.0024]]",
+            "lqr = { Q = [[1, 0], [0, 1]], R = [[1]] }",
+        );
+    let p = parse_problem(&text).unwrap();
+    assert_eq!(p.law.kind, LawKind::Mpc { horizon: 5 });
+}
