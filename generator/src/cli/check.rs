@@ -80,8 +80,10 @@ pub fn summary(p: &Problem) -> Result<String, Error> {
         }
     );
     s += &format!(
-        "codegen: prefix {}, real {:?}, out of domain {:?}\n",
-        p.codegen.prefix, p.codegen.real, p.codegen.out_of_domain
+        "codegen: prefix {}, real {}, out of domain {}\n",
+        p.codegen.prefix,
+        p.codegen.real.as_str(),
+        p.codegen.out_of_domain.as_str()
     );
     Ok(s)
 }

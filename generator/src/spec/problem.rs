@@ -131,6 +131,16 @@ pub enum Real {
     Float,
 }
 
+impl Real {
+    /// The name used in law.toml (and the C type).
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            Real::Double => "double",
+            Real::Float => "float",
+        }
+    }
+}
+
 /// What the emitted code outputs for a state outside the domain.
 #[derive(Clone, Copy, Debug, Serialize, PartialEq, Eq)]
 #[serde(rename_all = "snake_case")]
@@ -139,6 +149,16 @@ pub enum OutOfDomain {
     Clamp,
     /// `safe_input`.
     Safe,
+}
+
+impl OutOfDomain {
+    /// The name used in law.toml.
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            OutOfDomain::Clamp => "clamp",
+            OutOfDomain::Safe => "safe",
+        }
+    }
 }
 
 /// `[codegen]` after validation.
