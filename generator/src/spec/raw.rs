@@ -34,7 +34,10 @@ pub struct LawFile {
 
 /// One matrix or a list of matrices (the vertices of a polytopic model).
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
-#[serde(untagged, expecting = "a matrix (list of rows) or a list of matrices")]
+#[serde(
+    untagged,
+    expecting = "plant.A and plant.B expect a matrix (a list of rows, e.g. [[1, 0], [0, 1]]) or a list of matrices (one per model vertex)"
+)]
 pub enum RawMatrixList {
     /// A single matrix: a nominal (one-vertex) model for this coefficient.
     One(RawMatrix),
