@@ -1,0 +1,237 @@
+//! `LawFile` → `Problem`: every check of law.toml version 1.
+
+use nalgebra::{DMatrix, DVector};
+
+use super::check::{bounded, c_identifier, finite, to_vector};
+use super::controllers::{inner, law, outer};
+use super::error::{invalid, missing, SpecError};
+use super::plant::plant;
+use super::problem::{CodegenSettings, OutOfDomain, Problem, Real};
+use super::raw::{LawFile, RawCodegen, RawTolerances};
+use super::sets::set;
+use crate::geometry::{Polytope, Tol};
+use crate::Error;
+
+/// Largest accepted horizon (`outer.horizon`, `law.horizon`, `law.intermediate_horizon`).
+/// Beyond it the sets' complexity, not the file, is the problem.
+pub const MAX_HORIZON: usize = 1000;
+
+/// The only law.toml version this icgen reads.
+pub const VERSION: i64 = 1;
+
+impl TryFrom<&LawFile> for Problem {
+    type Error = Error;
+
+    fn try_from(file: &LawFile) -> Result<Problem, Error> {
+        if let Some(v) = file.version {
+            check_version(v)?;
+        }
+        let tol = tolerances(file.tolerances.as_ref())?;
+        c_identifier("name", &file.name)?;
+
+        let plant = plant(&file.plant)?;
+        let (nx, nu) = (plant.nx, plant.nu);
+
+        // State constraints, with output constraints folded in.
+        let (mut x, _) = set(
+            "constraints.x",
+            &file.constraints.x,
+            nx,
+            "the state dimension from plant.A",
+            "x",
+            &tol,
+        )?;
+        if let Some(ry) = &file.constraints.y {
+            let c = plant.c.as_ref().ok_or_else(|| {
+                missing(
+                    "constraints.y",
+                    "output constraints need the output matrix plant.C (y = C x); add C = [[...]] to [plant]",
+                )
+            })?;
+            let (y, _) = set(
+                "constraints.y",
+                ry,
+                c.nrows(),
+                "the output dimension: rows of plant.C",
+                "y",
+                &tol,
+            )?;
+            let in_x = y.preimage(c, &DVector::zeros(c.nrows()), &tol)?;
+            x = x.intersect(&in_x)?;
+        }
+        bounded("constraints.x", &x, "x", &tol)?;
+
+        let (u, u_box) = set(
+            "constraints.u",
+            &file.constraints.u,
+            nu,
+            "the input dimension: columns of plant.B",
+            "u",
+            &tol,
+        )?;
+        bounded("constraints.u", &u, "u", &tol)?;
+
+        // Disturbance: D defaults to the identity when only w is given.
+        let (d, w) = match (&plant.d, &file.constraints.w) {
+            (None, None) => (None, None),
+            (Some(_), None) => {
+                return Err(missing(
+                    "constraints.w",
+                    "plant.D is given, so the disturbance set w is required; add w = { lower = [...], upper = [...] } or remove D",
+                )
+                .into())
+            }
+            (Some(d), Some(rw)) => {
+                let (w, _) = set("constraints.w", rw, d.ncols(), "the disturbance dimension: columns of plant.D", "w", &tol)?;
+                (Some(d.clone()), Some(w))
+            }
+            (None, Some(rw)) => {
+                let (w, _) = set(
+                    "constraints.w",
+                    rw,
+                    nx,
+                    "the state dimension from plant.A, because plant.D is not given and defaults to the identity",
+                    "w",
+                    &tol,
+                )?;
+                (Some(DMatrix::identity(nx, nx)), Some(w))
+            }
+        };
+        if let Some(w) = &w {
+            bounded("constraints.w", w, "w", &tol)?;
+        }
+        let nw = d.as_ref().map_or(0, |d| d.ncols());
+
+        let inner = inner(&file.inner, nx, nu, &tol)?;
+        let outer = file.outer.as_ref().map(|o| outer(o, nx, nu)).transpose()?;
+        let law = law(&file.law, &inner, outer.as_ref())?;
+        let codegen = codegen(file.codegen.as_ref(), &file.name, nu, &u, &tol)?;
+
+        Ok(Problem {
+            name: file.name.clone(),
+            nx,
+            nu,
+            nw,
+            model: plant.model,
+            d,
+            c: plant.c,
+            x,
+            u,
+            u_box,
+            w,
+            inner,
+            outer,
+            law,
+            codegen,
+            tol,
+        })
+    }
+}
+
+pub(crate) fn check_version(v: i64) -> Result<(), SpecError> {
+    if v == VERSION {
+        Ok(())
+    } else {
+        Err(invalid(
+            "version",
+            format!(
+                "this icgen reads law.toml version {VERSION}, found version {v}; \
+                 write version = 1 (or omit it) and use the keys documented for version 1"
+            ),
+        ))
+    }
+}
+
+fn tolerances(raw: Option<&RawTolerances>) -> Result<Tol, SpecError> {
+    let d = Tol::default();
+    let Some(r) = raw else { return Ok(d) };
+    let pick = |key: &str, v: Option<f64>, default: f64| -> Result<f64, SpecError> {
+        match v {
+            None => Ok(default),
+            Some(v) => {
+                finite(&format!("tolerances.{key}"), v)?;
+                Ok(v)
+            }
+        }
+    };
+    let tol = Tol::try_new(
+        pick("feasibility", r.feasibility, d.feasibility)?,
+        pick("redundancy", r.redundancy, d.redundancy)?,
+        pick("containment", r.containment, d.containment)?,
+        pick("zero_pivot", r.zero_pivot, d.zero_pivot)?,
+        pick("solver", r.solver, d.solver)?,
+    );
+    tol.map_err(|e| invalid("tolerances", e.to_string()))
+}
+
+fn codegen(
+    raw: Option<&RawCodegen>,
+    name: &str,
+    nu: usize,
+    u: &Polytope,
+    tol: &Tol,
+) -> Result<CodegenSettings, SpecError> {
+    let default = RawCodegen {
+        prefix: None,
+        real: None,
+        out_of_domain: None,
+        safe_input: None,
+        emit_coefficient: None,
+    };
+    let raw = raw.unwrap_or(&default);
+    let prefix = match &raw.prefix {
+        Some(p) => {
+            c_identifier("codegen.prefix", p)?;
+            p.clone()
+        }
+        None => name.to_string(),
+    };
+    let real = match raw.real.as_deref() {
+        None | Some("double") => Real::Double,
+        Some("float") => Real::Float,
+        Some(other) => {
+            return Err(invalid(
+                "codegen.real",
+                format!("expected \"double\" or \"float\", found \"{other}\""),
+            ))
+        }
+    };
+    let out_of_domain = match raw.out_of_domain.as_deref() {
+        None | Some("clamp") => OutOfDomain::Clamp,
+        Some("safe") => OutOfDomain::Safe,
+        Some(other) => {
+            return Err(invalid(
+                "codegen.out_of_domain",
+                format!("expected \"clamp\" or \"safe\", found \"{other}\""),
+            ))
+        }
+    };
+    let safe_input = match &raw.safe_input {
+        None => DVector::zeros(nu),
+        Some(s) => {
+            let s = to_vector(
+                "codegen.safe_input",
+                s,
+                nu,
+                "the input dimension: columns of plant.B",
+            )?;
+            if !u.contains_point(&s, tol) {
+                return Err(invalid(
+                    "codegen.safe_input",
+                    format!(
+                        "must lie inside the input set constraints.u, but it violates it by {:.6}; choose an admissible input",
+                        u.max_violation(&s)
+                    ),
+                ));
+            }
+            s
+        }
+    };
+    Ok(CodegenSettings {
+        prefix,
+        real,
+        out_of_domain,
+        safe_input,
+        emit_coefficient: raw.emit_coefficient.unwrap_or(false),
+    })
+}
