@@ -14,9 +14,6 @@ pub enum Error {
     /// A geometric computation failed (numerical trouble or a bug).
     #[error(transparent)]
     Geometry(#[from] GeometryError),
-    /// The requested feature does not exist yet.
-    #[error("{0}")]
-    NotImplemented(String),
 }
 
 impl Error {
@@ -24,7 +21,7 @@ impl Error {
     pub fn exit_code(&self) -> i32 {
         match self {
             Error::Spec(_) => 2,
-            Error::Geometry(_) | Error::NotImplemented(_) => 1,
+            Error::Geometry(_) => 1,
         }
     }
 }

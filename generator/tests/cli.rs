@@ -110,34 +110,11 @@ fn check_missing_file_exits_2() {
 }
 
 #[test]
-fn target_is_not_implemented_yet() {
-    for target in ["c", "rust"] {
-        let out = icgen()
-            .args(["--target", target])
-            .arg(example("ex4_1.toml"))
-            .args(["-o", "/tmp/icgen-never-written"])
-            .output()
-            .unwrap();
-        assert_eq!(out.status.code(), Some(1));
-        let stderr = String::from_utf8_lossy(&out.stderr);
-        assert!(stderr.contains("not implemented yet"), "{stderr}");
-        assert!(!stderr.contains("panicked"), "{stderr}");
-    }
-}
-
-#[test]
-fn target_on_invalid_file_exits_2() {
-    let path = write_tmp("bad2.toml", "name = \"x\"\n");
-    let out = icgen().args(["--target", "c"]).arg(&path).output().unwrap();
-    assert_eq!(out.status.code(), Some(2));
-}
-
-#[test]
 fn help_lists_commands() {
     let out = icgen().arg("--help").output().unwrap();
     assert_eq!(out.status.code(), Some(0));
     let s = String::from_utf8_lossy(&out.stdout);
-    for part in ["check", "--target", "-o", "Exit status"] {
+    for part in ["check", "Exit status"] {
         assert!(s.contains(part), "{part:?} not in\n{s}");
     }
 }
