@@ -8,6 +8,8 @@
 pub mod cli;
 mod error;
 pub mod geometry;
+pub mod model;
+pub mod sets;
 pub mod spec;
 #[doc(hidden)]
 pub mod testing;

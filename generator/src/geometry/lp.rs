@@ -12,7 +12,7 @@ use clarabel::solver::{
 use nalgebra::{DMatrix, DVector};
 use thiserror::Error;
 
-use super::Tol;
+use super::{simplex, Tol};
 
 /// Why a linear program has no usable optimum.
 #[derive(Debug, Error, Clone, PartialEq)]
@@ -61,8 +61,69 @@ pub fn maximize(
     Ok(s)
 }
 
-/// `minimize c·x s.t. A x <= b, E x = f`.
+/// `minimize c·x s.t. A x <= b, E x = f`, by the dense simplex method (an exact vertex
+/// of the optimal face). Equalities enter as pairs of opposite rows.
 pub fn minimize_eq(
+    c: &DVector<f64>,
+    a: &DMatrix<f64>,
+    b: &DVector<f64>,
+    e: &DMatrix<f64>,
+    f: &DVector<f64>,
+    tol: &Tol,
+) -> Result<LpSolution, LpError> {
+    check_data(c, a, b, e, f)?;
+    let n = c.len();
+    let (m_ineq, m_eq) = (a.nrows(), e.nrows());
+    let mut a_all = DMatrix::zeros(m_ineq + 2 * m_eq, n);
+    let mut b_all = DVector::zeros(m_ineq + 2 * m_eq);
+    a_all.view_mut((0, 0), (m_ineq, n)).copy_from(a);
+    b_all.rows_mut(0, m_ineq).copy_from(b);
+    a_all.view_mut((m_ineq, 0), (m_eq, n)).copy_from(e);
+    b_all.rows_mut(m_ineq, m_eq).copy_from(f);
+    a_all.view_mut((m_ineq + m_eq, 0), (m_eq, n)).copy_from(&-e);
+    b_all.rows_mut(m_ineq + m_eq, m_eq).copy_from(&-f);
+    let mut s = simplex::maximize(&-c, &a_all, &b_all, tol)?;
+    s.objective = -s.objective;
+    let y = s.duals.clone();
+    s.duals = y.rows(0, m_ineq).into_owned();
+    s.eq_duals = y.rows(m_ineq, m_eq) - y.rows(m_ineq + m_eq, m_eq);
+    Ok(s)
+}
+
+fn check_data(
+    c: &DVector<f64>,
+    a: &DMatrix<f64>,
+    b: &DVector<f64>,
+    e: &DMatrix<f64>,
+    f: &DVector<f64>,
+) -> Result<(), LpError> {
+    let n = c.len();
+    if a.ncols() != n || e.ncols() != n || a.nrows() != b.len() || e.nrows() != f.len() {
+        return Err(LpError::BadData(format!(
+            "c has {n} entries, A is {}x{}, b has {}, E is {}x{}, f has {}",
+            a.nrows(),
+            a.ncols(),
+            b.len(),
+            e.nrows(),
+            e.ncols(),
+            f.len()
+        )));
+    }
+    let mut all = c
+        .iter()
+        .chain(a.iter())
+        .chain(b.iter())
+        .chain(e.iter())
+        .chain(f.iter());
+    if let Some(v) = all.find(|v| !v.is_finite()) {
+        return Err(LpError::BadData(format!("non-finite coefficient {v}")));
+    }
+    Ok(())
+}
+
+/// `minimize c·x s.t. A x <= b, E x = f` by Clarabel's interior-point method: an
+/// independent second solver, used to cross-check the simplex method in tests.
+pub fn minimize_eq_interior_point(
     c: &DVector<f64>,
     a: &DMatrix<f64>,
     b: &DVector<f64>,
@@ -141,18 +202,17 @@ pub fn minimize_eq(
     if m_ineq > 0 {
         cones.push(SupportedConeT::NonnegativeConeT(m_ineq));
     }
-    let settings = DefaultSettingsBuilder::default()
-        .verbose(false)
-        .tol_gap_abs(tol.solver)
-        .tol_gap_rel(tol.solver)
-        .tol_feas(tol.solver)
-        .tol_ktratio(1e-7)
-        .build()
-        .map_err(|e| LpError::BadData(format!("solver settings: {e:?}")))?;
     let q: Vec<f64> = c.iter().copied().collect();
-    let mut solver = DefaultSolver::new(&p_csc, &q, &a_csc, &rhs, &cones, settings)
-        .map_err(|e| LpError::BadData(format!("{e}")))?;
-    solver.solve();
+    // Interior-point methods can stall on nearly parallel rows (sets with many almost
+    // equal facets); a second attempt without equilibration and with static
+    // regularisation off usually converges where the default did not.
+    let mut solver = run_clarabel(&p_csc, &q, &a_csc, &rhs, &cones, tol, true)?;
+    if !matches!(
+        solver.solution.status,
+        SolverStatus::Solved | SolverStatus::PrimalInfeasible | SolverStatus::DualInfeasible
+    ) {
+        solver = run_clarabel(&p_csc, &q, &a_csc, &rhs, &cones, tol, false)?;
+    }
     let sol = &solver.solution;
     match sol.status {
         SolverStatus::Solved => {
@@ -171,4 +231,32 @@ pub fn minimize_eq(
             status: format!("{other:?}"),
         }),
     }
+}
+
+fn run_clarabel(
+    p: &CscMatrix<f64>,
+    q: &[f64],
+    a: &CscMatrix<f64>,
+    b: &[f64],
+    cones: &[SupportedConeT<f64>],
+    tol: &Tol,
+    first_attempt: bool,
+) -> Result<DefaultSolver<f64>, LpError> {
+    let mut builder = DefaultSettingsBuilder::default();
+    builder
+        .verbose(false)
+        .tol_gap_abs(tol.solver)
+        .tol_gap_rel(tol.solver)
+        .tol_feas(tol.solver)
+        .tol_ktratio(1e-7);
+    if !first_attempt {
+        builder.equilibrate_enable(false).max_iter(400);
+    }
+    let settings = builder
+        .build()
+        .map_err(|e| LpError::BadData(format!("solver settings: {e:?}")))?;
+    let mut solver = DefaultSolver::new(p, q, a, b, cones, settings)
+        .map_err(|e| LpError::BadData(format!("{e}")))?;
+    solver.solve();
+    Ok(solver)
 }

@@ -15,6 +15,7 @@ mod compare;
 mod enumerate;
 mod ops;
 mod redundancy;
+mod simplex;
 
 pub use chebyshev::ChebyshevBall;
 pub use enumerate::convex_hull;

@@ -1,0 +1,16 @@
+//! Invariant-set procedures of the book's Chapter 2: the maximal robustly positively
+//! invariant set Ω_max (Proc. 2.2), N-step robustly controlled invariant sets C_N
+//! (Proc. 2.3), and the polyhedral sets of saturated controllers Ω_s (Proc. 2.4) and
+//! Ω_s^H (Proc. 2.5).
+
+mod controlled;
+mod disturbance;
+mod error;
+mod omega_max;
+mod saturated;
+
+pub use controlled::{controlled_invariant_set, one_step_controlled_set, ControlledSet};
+pub use disturbance::Disturbance;
+pub use error::SetError;
+pub use omega_max::{admissible_set, omega_max, InvariantSet};
+pub use saturated::{omega_s, omega_s_h, saturation_vertices};
