@@ -3,6 +3,8 @@
 use thiserror::Error;
 
 use crate::geometry::GeometryError;
+use crate::model::LqrError;
+use crate::sets::SetError;
 use crate::spec::SpecError;
 
 /// Any failure of icgen.
@@ -14,6 +16,15 @@ pub enum Error {
     /// A geometric computation failed (numerical trouble or a bug).
     #[error(transparent)]
     Geometry(#[from] GeometryError),
+    /// Controller design failed.
+    #[error(transparent)]
+    Lqr(#[from] LqrError),
+    /// Writing a result failed.
+    #[error("{0}")]
+    Output(String),
+    /// An invariant-set procedure failed.
+    #[error(transparent)]
+    Sets(#[from] SetError),
 }
 
 impl Error {
@@ -21,7 +32,11 @@ impl Error {
     pub fn exit_code(&self) -> i32 {
         match self {
             Error::Spec(_) => 2,
-            Error::Geometry(_) => 1,
+            // A plant no gain can stabilise, or a given gain that does not stabilise, is
+            // a property of the input, not a numerical failure.
+            Error::Lqr(LqrError::NotStabilisable { .. }) => 2,
+            Error::Sets(SetError::NotStabilising { .. }) => 2,
+            Error::Geometry(_) | Error::Lqr(_) | Error::Sets(_) | Error::Output(_) => 1,
         }
     }
 }

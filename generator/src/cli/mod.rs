@@ -1,6 +1,7 @@
 //! The `icgen` command line (clap derive). `main.rs` only calls [`main`].
 
 mod check;
+mod sets;
 
 use std::io::Write;
 use std::path::PathBuf;
@@ -14,7 +15,8 @@ use crate::Error;
 ///
 /// icgen reads a law.toml problem description (a polytopic uncertain plant, its
 /// constraint sets and the chosen controllers). This version validates problems and
-/// prints their summary; invariant sets, explicit laws and code generation follow.
+/// prints their summary, and computes their invariant sets; explicit laws and code
+/// generation follow.
 ///
 /// Exit status: 0 success, 2 invalid input (message on stderr), 1 numerical or internal
 /// failure.
@@ -34,6 +36,16 @@ pub enum Command {
         /// The law.toml file.
         #[arg(value_name = "LAW")]
         law: PathBuf,
+    },
+    /// Compute the invariant sets of LAW.toml (Ω_max and C_N or Ω_s) and print them in
+    /// minimal normalised H-representation with their vertices.
+    Sets {
+        /// The law.toml file.
+        #[arg(value_name = "LAW")]
+        law: PathBuf,
+        /// Also write the sets as JSON to FILE (`-`: standard output, instead of the listing).
+        #[arg(long, value_name = "FILE")]
+        json: Option<PathBuf>,
     },
 }
 
@@ -61,6 +73,11 @@ pub fn run(cli: &Cli) -> Result<(), (Option<PathBuf>, Error)> {
             let out = std::io::stdout();
             let mut out = out.lock();
             check::check(law, &mut out).map_err(|e| (Some(law.clone()), e))
+        }
+        Command::Sets { law, json } => {
+            let out = std::io::stdout();
+            let mut out = out.lock();
+            sets::sets(law, json.as_deref(), &mut out).map_err(|e| (Some(law.clone()), e))
         }
     }
 }

@@ -4,12 +4,14 @@
 //! Ω_s^H (Proc. 2.5).
 
 mod controlled;
+mod design;
 mod disturbance;
 mod error;
 mod omega_max;
 mod saturated;
 
 pub use controlled::{controlled_invariant_set, one_step_controlled_set, ControlledSet};
+pub use design::{ProblemSets, MAX_SET_ITERATIONS};
 pub use disturbance::Disturbance;
 pub use error::SetError;
 pub use omega_max::{admissible_set, omega_max, InvariantSet};

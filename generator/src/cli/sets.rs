@@ -1,0 +1,78 @@
+//! `icgen sets LAW.toml [--json FILE|-]`: the invariant sets of a problem.
+
+use std::io::Write;
+use std::path::Path;
+
+use crate::geometry::Polytope;
+use crate::sets::ProblemSets;
+use crate::spec::load_problem;
+use crate::Error;
+
+/// Computes the sets of `law` and writes the human listing to `out`, and the JSON
+/// document to `json` (`-` for standard output, replacing the listing).
+pub fn sets(law: &Path, json: Option<&Path>, out: &mut dyn Write) -> Result<(), Error> {
+    let p = load_problem(law)?;
+    let s = ProblemSets::compute(&p)?;
+    if let Some(target) = json {
+        let doc = serde_json::to_string_pretty(&s.to_json(&p)?)
+            .map_err(|e| Error::Output(format!("cannot serialise the sets: {e}")))?
+            + "\n";
+        if target == Path::new("-") {
+            let _ = out.write_all(doc.as_bytes());
+            return Ok(());
+        }
+        std::fs::write(target, doc)
+            .map_err(|e| Error::Output(format!("cannot write {}: {e}", target.display())))?;
+    }
+    let mut text = String::new();
+    text += &format!(
+        "{}: inner gain K = {}\n",
+        p.name,
+        fmt_row_matrix(&s.inner_gain)
+    );
+    text += &listing(
+        &format!("Ω_max ({} iterations)", s.omega_max.iterations),
+        &s.omega_max.set,
+        &p,
+    )?;
+    if let Some(c) = &s.c_n {
+        let conv = match c.converged_at {
+            Some(i) => format!("C_{i} = C_{}: the maximal controlled invariant set", i + 1),
+            None => format!("C_{} != C_{}", c.horizon, c.horizon + 1),
+        };
+        text += &listing(&format!("C_{} ({conv})", c.horizon), &c.set, &p)?;
+    }
+    if let Some(o) = &s.omega_s {
+        text += &listing(&format!("Ω_s ({} iterations)", o.iterations), &o.set, &p)?;
+    }
+    let _ = out.write_all(text.as_bytes());
+    Ok(())
+}
+
+fn fmt_row_matrix(m: &nalgebra::DMatrix<f64>) -> String {
+    let rows: Vec<String> = (0..m.nrows())
+        .map(|i| {
+            let r: Vec<String> = m.row(i).iter().map(|v| format!("{v:.4}")).collect();
+            format!("[{}]", r.join(" "))
+        })
+        .collect();
+    rows.join("; ")
+}
+
+/// `name: k rows, v vertices` then the rows `a·x <= b` and the vertices, 4 decimals
+/// (the book's format).
+fn listing(name: &str, set: &Polytope, p: &crate::Problem) -> Result<String, Error> {
+    let v = set.vertices(&p.tol)?;
+    let mut s = format!("{name}: {} rows, {} vertices\n", set.n_rows(), v.len());
+    for i in 0..set.n_rows() {
+        let (a, b) = set.row(i);
+        let a: Vec<String> = a.iter().map(|x| format!("{x:8.4}")).collect();
+        s += &format!("  [{}] x <= {b:.4}\n", a.join(" "));
+    }
+    s += "  vertices:\n";
+    for x in v {
+        let c: Vec<String> = x.iter().map(|x| format!("{x:8.4}")).collect();
+        s += &format!("    ({})\n", c.join(", "));
+    }
+    Ok(s)
+}
