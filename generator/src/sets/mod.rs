@@ -7,6 +7,7 @@ mod controlled;
 mod design;
 mod disturbance;
 mod error;
+mod mrpi;
 mod omega_max;
 mod saturated;
 
@@ -14,5 +15,6 @@ pub use controlled::{controlled_invariant_set, one_step_controlled_set, Controll
 pub use design::{ProblemSets, MAX_SET_ITERATIONS};
 pub use disturbance::Disturbance;
 pub use error::SetError;
+pub use mrpi::{minimal_rpi_outer, MinimalRpi, MRPI_ALPHA};
 pub use omega_max::{admissible_set, omega_max, InvariantSet};
 pub use saturated::{omega_s, omega_s_h, saturation_vertices};

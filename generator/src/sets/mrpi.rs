@@ -1,0 +1,92 @@
+//! Outer approximation of the minimal robustly positively invariant (mRPI) set of
+//! `x+ = A_c(k) x + D w` (book ref. [105], Raković et al. 2005), extended to polytopic
+//! `A_c(k)`: the set the closed loop converges to under persistent disturbances.
+//!
+//! `R_k = conv(⋃_j A_cj R_{k-1}) ⊕ D W` (R_0 = {0}) are outer approximations of the
+//! k-step reachable sets. If every product M of k closed-loop vertices maps R_k into
+//! `α R_k` with α < 1, then `Z = R_k / (1 - α)` contains every R_i (induction on
+//! `R_{i+k} ⊆ R_k ⊕ conv ⋃_M M R_i`), hence the mRPI set, and is within the factor
+//! `1/(1 - α)` of it. k grows until α is below [`MRPI_ALPHA`].
+
+use nalgebra::{DMatrix, DVector};
+use serde::Serialize;
+
+use super::{Disturbance, SetError};
+use crate::geometry::{convex_hull, Polytope, Tol};
+
+/// Accuracy of the outer approximation: `Z` is at most `1/(1 - MRPI_ALPHA)` times the
+/// mRPI set (about 1 %).
+pub const MRPI_ALPHA: f64 = 0.01;
+
+/// An outer approximation of the mRPI set.
+#[derive(Clone, Debug, Serialize)]
+pub struct MinimalRpi {
+    pub set: Polytope,
+    /// Steps k of the reachable-set recursion.
+    pub steps: usize,
+    /// The contraction factor α of k-step products on R_k; `set = R_k / (1 - α)`.
+    pub alpha: f64,
+}
+
+/// Computes the outer approximation, with at most `max_steps` reachable-set steps.
+pub fn minimal_rpi_outer(
+    a_cl: &[DMatrix<f64>],
+    dist: &Disturbance,
+    max_steps: usize,
+    tol: &Tol,
+) -> Result<MinimalRpi, SetError> {
+    let w_vertices: Vec<DVector<f64>> = dist.w.vertices(tol)?.iter().map(|w| &dist.d * w).collect();
+    // R_1 = D W as a point set; hull only once it is full-dimensional.
+    let mut points: Vec<DVector<f64>> = w_vertices.clone();
+    let mut alpha = f64::INFINITY;
+    for k in 1..=max_steps {
+        let hull = convex_hull(&points, tol)?;
+        let full = hull.is_full_dimensional(tol)? && hull.b().iter().all(|&b| b > tol.feasibility);
+        if full {
+            let reach = hull.vertices(tol)?;
+            // conv ⋃_M M R_k over products of k vertices, pruned to its vertices after
+            // every factor.
+            let mut image = reach.clone();
+            for _ in 0..k {
+                let mapped: Vec<DVector<f64>> = image.iter().flat_map(|v| a_cl.iter().map(move |a| a * v)).collect();
+                image = prune(&mapped, tol)?;
+            }
+            alpha = image.iter().map(|v| gauge(&hull, v)).fold(0.0, f64::max);
+            if alpha <= MRPI_ALPHA {
+                let set = hull.scale(1.0 / (1.0 - alpha))?.minimal(tol)?;
+                return Ok(MinimalRpi { set, steps: k, alpha });
+            }
+            points = reach;
+        }
+        let next: Vec<DVector<f64>> = points
+            .iter()
+            .flat_map(|v| a_cl.iter().map(move |a| a * v))
+            .flat_map(|v| w_vertices.iter().map(move |w| &v + w))
+            .collect();
+        points = prune(&next, tol)?;
+    }
+    Err(SetError::NoConvergence {
+        what: "the minimal RPI outer approximation".into(),
+        iterations: max_steps,
+        change: alpha,
+        hint: "the closed loop contracts too slowly (or D W is not full-dimensional in the \
+               reachable subspace); is A + BK stable for every model vertex?"
+            .into(),
+    })
+}
+
+/// Vertices of the convex hull of `points` (all points when they are not yet
+/// full-dimensional, where hull pruning would need the affine hull).
+fn prune(points: &[DVector<f64>], tol: &Tol) -> Result<Vec<DVector<f64>>, SetError> {
+    match convex_hull(points, tol) {
+        Ok(h) if h.is_full_dimensional(tol)? => Ok(h.vertices(tol)?),
+        _ => Ok(points.to_vec()),
+    }
+}
+
+/// Minkowski gauge `min {t >= 0 : v ∈ t P}` of a polytope with the origin inside.
+fn gauge(p: &Polytope, v: &DVector<f64>) -> f64 {
+    (0..p.n_rows())
+        .map(|i| p.a().row(i).transpose().dot(v) / p.b()[i])
+        .fold(0.0, f64::max)
+}
