@@ -1,16 +1,549 @@
-//! PLACEHOLDER (skeleton commit): vertex and facet enumeration are being written.
-use nalgebra::DVector;
+//! Vertex enumeration (H→V) and facet enumeration (V→H) by the double description
+//! method on homogenised cones.
+//!
+//! Both run the floating-point DD first and check its result with
+//! [`dd::verify_rays`]; when a check fails the combinatorial part is recomputed in exact
+//! rational arithmetic on the same (exactly converted) data, and the `f64` answer is
+//! rounded from the exact one. Only when that result fails its checks too is
+//! [`GeometryError::Enumeration`] returned.
 
-use super::{GeometryError, Polytope, Tol};
+use std::cmp::Ordering;
 
-impl Polytope {
-    /// H→V: the vertices of a bounded polytope, in canonical (lexicographic) order.
-    pub fn vertices(&self, _tol: &Tol) -> Result<Vec<DVector<f64>>, GeometryError> {
-        unimplemented!("skeleton")
+use nalgebra::{DMatrix, DVector};
+use num_rational::BigRational;
+
+use super::dd::{self, Bitset, DdError, DdScalar, Ray, VerifyTol};
+use super::{cmp_points, GeometryError, Polytope, Tol};
+
+/// Which arithmetic runs the combinatorial part.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Arith {
+    /// `f64` with checks, exact rationals when a check fails.
+    Auto,
+    /// Exact rationals directly (for tests of the fallback path).
+    Exact,
+}
+
+fn verify_tol(tol: &Tol) -> VerifyTol {
+    VerifyTol {
+        tight: tol.feasibility,
+        rank: tol.zero_pivot,
+        same: tol.containment,
     }
 }
 
-/// V→H: the minimal, normalised H-representation of the convex hull of `points`.
-pub fn convex_hull(_points: &[DVector<f64>], _tol: &Tol) -> Result<Polytope, GeometryError> {
-    unimplemented!("skeleton")
+/// Extreme rays of `{y : M y <= 0}` (unit rows), checked; `Err` carries the reason the
+/// exact path also failed, or the lineality rank.
+fn checked_rays(
+    m: &[Vec<f64>],
+    d: usize,
+    tol: &Tol,
+    arith: Arith,
+) -> Result<Vec<Ray<f64>>, RaysError> {
+    let vt = verify_tol(tol);
+    if arith == Arith::Auto {
+        let rays = dd::extreme_rays::<f64>(m, d, tol.feasibility).map_err(RaysError::from)?;
+        let coords: Vec<Vec<f64>> = rays.into_iter().map(|r| r.coords).collect();
+        if let Ok(checked) = dd::verify_rays(m, d, &coords, &vt) {
+            return Ok(checked);
+        }
+    }
+    let mq: Vec<Vec<BigRational>> = m
+        .iter()
+        .map(|r| r.iter().map(|&x| BigRational::from_f64(x)).collect())
+        .collect();
+    let exact = dd::extreme_rays::<BigRational>(&mq, d, 0.0).map_err(RaysError::from)?;
+    // Round each exact ray to f64 (unit norm); keep the exact zero sets.
+    Ok(exact
+        .into_iter()
+        .map(|r| {
+            let mut coords: Vec<f64> = r.coords.iter().map(|x| x.to_f64()).collect();
+            f64::normalize(&mut coords);
+            Ray {
+                coords,
+                zero: r.zero,
+            }
+        })
+        .collect())
+}
+
+enum RaysError {
+    NotPointed(usize),
+}
+
+impl From<DdError> for RaysError {
+    fn from(e: DdError) -> Self {
+        match e {
+            DdError::NotPointed { rank } => RaysError::NotPointed(rank),
+        }
+    }
+}
+
+/// The vector scaled to unit Euclidean norm.
+fn unit(v: &[f64]) -> Vec<f64> {
+    let mut v = v.to_vec();
+    f64::normalize(&mut v);
+    v
+}
+
+/// Least-squares solution of the active rows, with the smallest singular value.
+fn solve_active(p: &Polytope, rows: &[usize]) -> (DVector<f64>, f64) {
+    let n = p.dim();
+    let a = DMatrix::from_fn(rows.len(), n, |i, j| p.a()[(rows[i], j)]);
+    let b = DVector::from_fn(rows.len(), |i, _| p.b()[rows[i]]);
+    let svd = a.clone().svd(true, true);
+    let smin = if rows.len() >= n {
+        svd.singular_values.min()
+    } else {
+        0.0
+    };
+    let x = svd
+        .solve(&b, 0.0)
+        .unwrap_or_else(|_| DVector::zeros(n));
+    (x, smin)
+}
+
+impl Polytope {
+    /// H→V: the vertices of a bounded polytope, deduplicated and in canonical
+    /// (lexicographic) order. Works for redundant and lower-dimensional representations.
+    ///
+    /// Errors: [`GeometryError::Empty`], [`GeometryError::Unbounded`], and
+    /// [`GeometryError::Enumeration`] when even the exact recomputation fails its checks.
+    pub fn vertices(&self, tol: &Tol) -> Result<Vec<DVector<f64>>, GeometryError> {
+        self.vertices_with(tol, Arith::Auto)
+    }
+
+    /// [`Polytope::vertices`] with a choice of arithmetic; `Auto` redoes the whole
+    /// computation exactly when any check of the `f64` result fails.
+    pub(crate) fn vertices_with(
+        &self,
+        tol: &Tol,
+        arith: Arith,
+    ) -> Result<Vec<DVector<f64>>, GeometryError> {
+        if arith == Arith::Auto {
+            match self.vertices_once(tol, Arith::Auto) {
+                Err(GeometryError::Enumeration(_)) => {}
+                other => return other,
+            }
+        }
+        self.vertices_once(tol, Arith::Exact)
+    }
+
+    fn vertices_once(
+        &self,
+        tol: &Tol,
+        arith: Arith,
+    ) -> Result<Vec<DVector<f64>>, GeometryError> {
+        let n = self.dim();
+        let n_rows = self.n_rows();
+        // Homogenisation {(x, t) : a_i·x - b_i t <= 0, -t <= 0}.
+        let mut m: Vec<Vec<f64>> = (0..n_rows)
+            .map(|i| {
+                let mut r: Vec<f64> = self.a().row(i).iter().copied().collect();
+                r.push(-self.b()[i]);
+                unit(&r)
+            })
+            .collect();
+        let mut t_row = vec![0.0; n + 1];
+        t_row[n] = -1.0;
+        m.push(t_row);
+        let rays = match checked_rays(&m, n + 1, tol, arith) {
+            Ok(r) => r,
+            Err(RaysError::NotPointed(rank)) => return Err(self.lineality_error(rank, tol)),
+        };
+        let (mut vertices, mut recession) = (Vec::new(), 0usize);
+        for r in &rays {
+            let t = r.coords[n];
+            if t.sign(tol.zero_pivot) == Ordering::Greater {
+                let rows: Vec<usize> = r.zero.iter().filter(|&i| i < n_rows).collect();
+                vertices.push(self.vertex_from_rows(&rows, r, tol)?);
+            } else {
+                recession += 1;
+            }
+        }
+        if vertices.is_empty() {
+            return Err(GeometryError::Empty(format!(
+                "the {n_rows} rows in R^{n} admit no point"
+            )));
+        }
+        if recession > 0 {
+            return Err(GeometryError::Unbounded(format!(
+                "the polyhedron in R^{n} has {} vertices and {recession} recession directions",
+                vertices.len()
+            )));
+        }
+        Ok(dedupe_points(vertices, tol))
+    }
+
+    /// The vertex on the active rows `rows` of a homogenised ray, recomputed from the
+    /// rows and checked.
+    fn vertex_from_rows(
+        &self,
+        rows: &[usize],
+        ray: &Ray<f64>,
+        tol: &Tol,
+    ) -> Result<DVector<f64>, GeometryError> {
+        let n = self.dim();
+        let (x, smin) = solve_active(self, rows);
+        let from_ray = DVector::from_fn(n, |i, _| ray.coords[i] / ray.coords[n]);
+        let mut candidate = if smin > tol.zero_pivot { x } else { from_ray };
+        snap(candidate.as_mut_slice(), tol);
+        let viol = self.max_violation(&candidate);
+        if viol > tol.feasibility || smin <= tol.zero_pivot {
+            return Err(GeometryError::Enumeration(format!(
+                "vertex {:?} has {} active rows with smallest singular value {smin:.3e} and violates a row by {viol:.3e}",
+                candidate.as_slice(),
+                rows.len()
+            )));
+        }
+        Ok(candidate)
+    }
+
+    /// A representation whose rows have rank below `n` is empty or contains a line.
+    fn lineality_error(&self, rank: usize, tol: &Tol) -> GeometryError {
+        let n = self.dim();
+        let zero = DVector::zeros(n);
+        match super::lp::minimize(&zero, self.a(), self.b(), tol) {
+            Err(super::lp::LpError::Infeasible) => GeometryError::Empty(format!(
+                "the {} rows in R^{n} admit no point",
+                self.n_rows()
+            )),
+            _ => GeometryError::Unbounded(format!(
+                "the rows span only {} of {n} directions, so the set contains a line",
+                rank.saturating_sub(1)
+            )),
+        }
+    }
+}
+
+/// Rounds entries of magnitude at most `tol.zero_pivot` to zero, so that rounding noise
+/// (`1e-17` for an exact zero) does not perturb the canonical order. A vertex moves by at
+/// most `zero_pivot` per coordinate, far inside the feasibility tolerance.
+fn snap(v: &mut [f64], tol: &Tol) {
+    v.iter_mut()
+        .filter(|x| x.abs() <= tol.zero_pivot)
+        .for_each(|x| *x = 0.0);
+}
+
+/// A hull row with normal entries snapped to zero (see [`snap`]), renormalised, and the
+/// right-hand side moved out to the farthest of `on` so that no point is cut off.
+fn snap_row(a: &DVector<f64>, on: &[&DVector<f64>], tol: &Tol) -> (DVector<f64>, f64) {
+    let mut a = a.clone();
+    snap(a.as_mut_slice(), tol);
+    let a = &a / a.norm();
+    let b = on.iter().map(|p| a.dot(p)).fold(f64::NEG_INFINITY, f64::max);
+    (a, b)
+}
+
+/// Removes points within `tol.feasibility` (max-norm) of an earlier one and sorts.
+///
+/// The order is lexicographic on the coordinates rounded to a grid of `tol.feasibility`
+/// (ties broken exactly), so that last-bit noise does not reorder equal coordinates.
+pub(crate) fn dedupe_points(mut pts: Vec<DVector<f64>>, tol: &Tol) -> Vec<DVector<f64>> {
+    let grid = |p: &DVector<f64>| p.map(|x| (x / tol.feasibility).round());
+    pts.sort_by(|p, q| cmp_points(&grid(p), &grid(q)).then_with(|| cmp_points(p, q)));
+    let mut out: Vec<DVector<f64>> = Vec::with_capacity(pts.len());
+    for p in pts {
+        if !out.iter().any(|q| (q - &p).amax() <= tol.feasibility) {
+            out.push(p);
+        }
+    }
+    out
+}
+
+/// Facets of the convex hull of full-dimensional points, with the indices of the points
+/// on each facet.
+pub(crate) struct Hull {
+    pub(crate) facets: Vec<(DVector<f64>, f64)>,
+    pub(crate) on_facet: Vec<Bitset>,
+}
+
+/// The affine hull of `points`: a point `c` on it, an orthonormal basis `u` of its
+/// direction space (columns) and one `w` of the complement.
+pub(crate) fn affine_hull(
+    points: &[DVector<f64>],
+    tol: &Tol,
+) -> (DVector<f64>, DMatrix<f64>, DMatrix<f64>) {
+    let n = points[0].len();
+    let c = points.iter().fold(DVector::zeros(n), |s, p| s + p) / points.len() as f64;
+    let diffs = DMatrix::from_fn(points.len(), n, |i, j| points[i][j] - c[j]);
+    let eig = (diffs.transpose() * &diffs).symmetric_eigen();
+    let mut idx: Vec<usize> = (0..n).collect();
+    idx.sort_by(|&a, &b| eig.eigenvalues[b].total_cmp(&eig.eigenvalues[a]));
+    let basis = DMatrix::from_fn(n, n, |i, j| eig.eigenvectors[(i, idx[j])]);
+    // Smallest r such that every point is within feasibility of the r-dimensional flat.
+    let mut r = n;
+    while r > 0 {
+        let comp = basis.columns(r - 1, n - r + 1);
+        let off = (&diffs * comp).amax();
+        if off > tol.feasibility {
+            break;
+        }
+        r -= 1;
+    }
+    let u = basis.columns(0, r).into_owned();
+    let mut w = basis.columns(r, n - r).into_owned();
+    // Deterministic signs for the complement: first entry of largest magnitude positive.
+    for mut col in w.column_iter_mut() {
+        let k = col.iamax();
+        if col[k] < 0.0 {
+            col.neg_mut();
+        }
+    }
+    (c, u, w)
+}
+
+/// Facets of the hull of points that are full-dimensional in `R^n` (`n >= 1`).
+pub(crate) fn full_hull(
+    points: &[DVector<f64>],
+    tol: &Tol,
+    arith: Arith,
+) -> Result<Hull, GeometryError> {
+    if arith == Arith::Auto {
+        match full_hull_once(points, tol, Arith::Auto) {
+            Err(GeometryError::Enumeration(_)) => {}
+            other => return other,
+        }
+    }
+    full_hull_once(points, tol, Arith::Exact)
+}
+
+fn full_hull_once(
+    points: &[DVector<f64>],
+    tol: &Tol,
+    arith: Arith,
+) -> Result<Hull, GeometryError> {
+    let n = points[0].len();
+    let c = points.iter().fold(DVector::zeros(n), |s, p| s + p) / points.len() as f64;
+    if n == 1 {
+        let (lo, hi) = points.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), p| {
+            (l.min(p[0]), h.max(p[0]))
+        });
+        let mut on_hi = Bitset::new(points.len());
+        let mut on_lo = Bitset::new(points.len());
+        for (i, p) in points.iter().enumerate() {
+            if (p[0] - hi).abs() <= tol.feasibility {
+                on_hi.insert(i);
+            }
+            if (p[0] - lo).abs() <= tol.feasibility {
+                on_lo.insert(i);
+            }
+        }
+        return Ok(Hull {
+            facets: vec![
+                (DVector::from_element(1, 1.0), hi),
+                (DVector::from_element(1, -1.0), -lo),
+            ],
+            on_facet: vec![on_hi, on_lo],
+        });
+    }
+    // Cone {(a, β) : a·(v_i - c) - β <= 0}; c is interior, so every extreme ray has β > 0.
+    let m: Vec<Vec<f64>> = points
+        .iter()
+        .map(|p| {
+            let mut r: Vec<f64> = (p - &c).iter().copied().collect();
+            r.push(-1.0);
+            unit(&r)
+        })
+        .collect();
+    let rays = match checked_rays(&m, n + 1, tol, arith) {
+        Ok(r) => r,
+        Err(RaysError::NotPointed(rank)) => {
+            return Err(GeometryError::NotFullDimensional(format!(
+                "the points span an affine space of dimension {} in R^{n}",
+                rank.saturating_sub(1)
+            )))
+        }
+    };
+    let mut facets = Vec::with_capacity(rays.len());
+    let mut on_facet = Vec::with_capacity(rays.len());
+    for r in rays {
+        let a = DVector::from_fn(n, |i, _| r.coords[i]);
+        let norm = a.norm();
+        if norm <= tol.zero_pivot {
+            continue;
+        }
+        let a = a / norm;
+        let beta = r.coords[n] / norm;
+        let pts: Vec<usize> = r.zero.iter().collect();
+        // Right-hand side from the points on the facet (more accurate than the ray).
+        let b = pts.iter().map(|&i| a.dot(&points[i])).sum::<f64>() / pts.len().max(1) as f64;
+        let b = if pts.is_empty() { beta + a.dot(&c) } else { b };
+        let worst = points
+            .iter()
+            .map(|p| a.dot(p) - b)
+            .fold(f64::NEG_INFINITY, f64::max);
+        if worst > tol.feasibility {
+            return Err(GeometryError::Enumeration(format!(
+                "hull facet {:?}·x <= {b} is violated by {worst:.3e}",
+                a.as_slice()
+            )));
+        }
+        facets.push((a, b));
+        on_facet.push(r.zero);
+    }
+    Ok(Hull { facets, on_facet })
+}
+
+/// V→H: the minimal, normalised H-representation of the convex hull of `points`, rows
+/// in canonical order.
+///
+/// When the points are not full-dimensional, the result is the hull inside their affine
+/// hull plus each equality `w·x = w·c` of the affine hull as the pair of rows
+/// `w·x <= w·c`, `-w·x <= -w·c`.
+pub fn convex_hull(points: &[DVector<f64>], tol: &Tol) -> Result<Polytope, GeometryError> {
+    convex_hull_with(points, tol, Arith::Auto)
+}
+
+pub(crate) fn convex_hull_with(
+    points: &[DVector<f64>],
+    tol: &Tol,
+    arith: Arith,
+) -> Result<Polytope, GeometryError> {
+    check_points(points)?;
+    let n = points[0].len();
+    let (c, u, w) = affine_hull(points, tol);
+    let r = u.ncols();
+    let mut rows: Vec<(DVector<f64>, f64)> = Vec::new();
+    if r == n {
+        rows = full_hull(points, tol, arith)?.facets;
+    } else if r > 0 {
+        let local: Vec<DVector<f64>> = points.iter().map(|p| u.transpose() * (p - &c)).collect();
+        for (a, beta) in full_hull(&local, tol, arith)?.facets {
+            let ax = &u * a;
+            let b = beta + ax.dot(&c);
+            rows.push((ax, b));
+        }
+    }
+    for col in w.column_iter() {
+        let col = col.into_owned();
+        let b = col.dot(&c);
+        rows.push((-&col, -b));
+        rows.push((col, b));
+    }
+    let rows: Vec<(DVector<f64>, f64)> = rows
+        .iter()
+        .map(|(a, _)| {
+            // The farthest input point along a: the row's own facet points (every point
+            // satisfies the row, and the facet points attain the maximum).
+            let refs: Vec<&DVector<f64>> = points.iter().collect();
+            snap_row(a, &refs, tol)
+        })
+        .collect();
+    Ok(Polytope::from_rows(n, &rows).canonical_order())
+}
+
+/// Validates a point list: nonempty, one dimension `>= 1`, finite.
+pub(crate) fn check_points(points: &[DVector<f64>]) -> Result<(), GeometryError> {
+    let Some(first) = points.first() else {
+        return Err(GeometryError::Empty(
+            "the convex hull of no points is empty".into(),
+        ));
+    };
+    let n = first.len();
+    if n == 0 {
+        return Err(GeometryError::DimensionMismatch(
+            "points need at least one coordinate".into(),
+        ));
+    }
+    for (i, p) in points.iter().enumerate() {
+        if p.len() != n {
+            return Err(GeometryError::DimensionMismatch(format!(
+                "point {i} has {} coordinates but point 0 has {n}",
+                p.len()
+            )));
+        }
+        if let Some(v) = p.iter().find(|v| !v.is_finite()) {
+            return Err(GeometryError::NonFinite(format!("point {i} has coordinate {v}")));
+        }
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::testing::{random_halfspaces, random_points, SplitMix64};
+
+    fn close(a: &[DVector<f64>], b: &[DVector<f64>], eps: f64) -> bool {
+        a.len() == b.len() && a.iter().zip(b).all(|(x, y)| (x - y).amax() <= eps)
+    }
+
+    #[test]
+    fn triangle_vertices() {
+        let tol = Tol::default();
+        let a = DMatrix::from_row_slice(3, 2, &[-1.0, 0.0, 0.0, -1.0, 1.0, 1.0]);
+        let p = Polytope::try_new(a, DVector::from_vec(vec![0.0, 0.0, 1.0]), &tol).unwrap();
+        let v = p.vertices(&tol).unwrap();
+        let expected = [[0.0, 0.0], [0.0, 1.0], [1.0, 0.0]].map(|x| DVector::from_row_slice(&x));
+        assert!(close(&v, &expected, 1e-12), "{v:?}");
+    }
+
+    #[test]
+    fn empty_and_unbounded_are_reported() {
+        let tol = Tol::default();
+        let a = DMatrix::from_row_slice(3, 2, &[1.0, 0.0, -1.0, 0.0, 0.0, 1.0]);
+        let p = Polytope::try_new(a.clone(), DVector::from_vec(vec![1.0, 1.0, 1.0]), &tol).unwrap();
+        assert!(matches!(p.vertices(&tol), Err(GeometryError::Unbounded(_))));
+        let q = Polytope::try_new(a, DVector::from_vec(vec![-1.0, -1.0, 1.0]), &tol).unwrap();
+        assert!(matches!(q.vertices(&tol), Err(GeometryError::Empty(_))));
+        // Pointed but unbounded: the positive quadrant.
+        let a = DMatrix::from_row_slice(2, 2, &[-1.0, 0.0, 0.0, -1.0]);
+        let r = Polytope::try_new(a, DVector::zeros(2), &tol).unwrap();
+        assert!(matches!(r.vertices(&tol), Err(GeometryError::Unbounded(_))));
+    }
+
+    #[test]
+    fn exact_and_float_paths_agree() {
+        let tol = Tol::default();
+        let mut rng = SplitMix64::new(7);
+        for (n, m) in [(2, 9), (3, 16), (4, 18)] {
+            let (a, b) = random_halfspaces(&mut rng, n, m);
+            let p = Polytope::try_new(a, b, &tol).unwrap();
+            let Ok(v) = p.vertices_with(&tol, Arith::Auto) else {
+                continue;
+            };
+            let w = p.vertices_with(&tol, Arith::Exact).unwrap();
+            assert!(close(&v, &w, 1e-9), "n = {n}");
+            let pts = random_points(&mut rng, n, 12);
+            let h = convex_hull_with(&pts, &tol, Arith::Auto).unwrap();
+            let g = convex_hull_with(&pts, &tol, Arith::Exact).unwrap();
+            assert_eq!(h.n_rows(), g.n_rows());
+            assert!((h.a() - g.a()).amax() < 1e-9 && (h.b() - g.b()).amax() < 1e-9);
+        }
+    }
+
+    #[test]
+    fn cube_and_cross_polytope() {
+        let tol = Tol::default();
+        for n in 2..=5 {
+            let cube = Polytope::from_box(&vec![-1.0; n], &vec![1.0; n]).unwrap();
+            assert_eq!(cube.vertices(&tol).unwrap().len(), 1 << n);
+            // Cross-polytope: its vertices are ±e_i; its hull has 2^n facets.
+            let pts: Vec<DVector<f64>> = (0..2 * n)
+                .map(|k| {
+                    let mut e = DVector::zeros(n);
+                    e[k % n] = if k < n { 1.0 } else { -1.0 };
+                    e
+                })
+                .collect();
+            let cross = convex_hull(&pts, &tol).unwrap();
+            assert_eq!(cross.n_rows(), 1 << n);
+            let back = cross.vertices(&tol).unwrap();
+            assert!(close(&back, &dedupe_points(pts, &tol), 1e-9), "{n}: {back:?}");
+        }
+    }
+
+    #[test]
+    fn square_in_three_dimensions() {
+        let tol = Tol::default();
+        let pts: Vec<DVector<f64>> = [[0.0, 0.0, 1.0], [1.0, 0.0, 1.0], [0.0, 1.0, 1.0], [1.0, 1.0, 1.0]]
+            .iter()
+            .map(|x| DVector::from_row_slice(x))
+            .collect();
+        let h = convex_hull(&pts, &tol).unwrap();
+        assert_eq!(h.n_rows(), 6);
+        let v = h.vertices(&tol).unwrap();
+        assert!(close(&v, &dedupe_points(pts, &tol), 1e-9), "{v:?}");
+    }
 }

@@ -10,11 +10,15 @@ pub mod lp;
 mod polytope;
 mod tol;
 
+mod dd;
 mod enumerate;
+mod minkowski;
+mod triangulate;
 
 pub use enumerate::convex_hull;
 pub use error::GeometryError;
 pub use polytope::{Location, Polytope};
 pub use tol::Tol;
+pub use triangulate::{Incidence, Triangulation};
 
 pub(crate) use polytope::{cmp_points, cmp_rows};

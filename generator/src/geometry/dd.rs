@@ -1,0 +1,567 @@
+//! The double description method (Motzkin, Raiffa, Thompson, Thrall 1953; in the form of
+//! Fukuda and Prodon 1996): the extreme rays of a pointed polyhedral cone `{y : M y <= 0}`.
+//!
+//! The method is generic over [`DdScalar`], implemented for `f64` (sign decisions with a
+//! tolerance) and for exact rationals (`BigRational`, no tolerance), so that a result
+//! that fails its checks in floating point can be recomputed exactly with the same code.
+//!
+//! Rows are inserted one at a time (static lexicographic order after an initial
+//! simplicial cone). Two rays are adjacent when their common zero set has at least
+//! `d - 2` rows and no third ray's zero set contains it (the combinatorial test), which
+//! is exact under any degeneracy as long as sign decisions are right.
+//!
+//! [`verify_rays`] checks a floating-point result independently of how it was found:
+//! every ray is feasible, has `d - 1` linearly independent tight rows, and walking along
+//! every edge of the cone from every ray ends at a ray of the list (so, the graph of a
+//! pointed cone being connected, no ray is missing).
+
+use std::cmp::Ordering;
+use std::fmt::Debug;
+
+use nalgebra::{DMatrix, DVector};
+use num_bigint::BigInt;
+use num_rational::BigRational;
+use num_traits::{Signed, ToPrimitive, Zero};
+
+/// Number type of the double description method.
+pub(crate) trait DdScalar: Clone + Debug {
+    fn from_f64(v: f64) -> Self;
+    fn to_f64(&self) -> f64;
+    fn zero() -> Self;
+    /// Sign of the value; for `f64`, values within `eps` of zero are zero.
+    fn sign(&self, eps: f64) -> Ordering;
+    fn plus(&self, o: &Self) -> Self;
+    fn minus(&self, o: &Self) -> Self;
+    fn times(&self, o: &Self) -> Self;
+    fn over(&self, o: &Self) -> Self;
+    /// Rescales a ray by a positive factor to keep its entries well-sized.
+    fn normalize(v: &mut [Self]);
+}
+
+impl DdScalar for f64 {
+    fn from_f64(v: f64) -> Self {
+        v
+    }
+    fn to_f64(&self) -> f64 {
+        *self
+    }
+    fn zero() -> Self {
+        0.0
+    }
+    fn sign(&self, eps: f64) -> Ordering {
+        if *self > eps {
+            Ordering::Greater
+        } else if *self < -eps {
+            Ordering::Less
+        } else {
+            Ordering::Equal
+        }
+    }
+    fn plus(&self, o: &Self) -> Self {
+        self + o
+    }
+    fn minus(&self, o: &Self) -> Self {
+        self - o
+    }
+    fn times(&self, o: &Self) -> Self {
+        self * o
+    }
+    fn over(&self, o: &Self) -> Self {
+        self / o
+    }
+    /// Unit Euclidean norm, so that the sign tolerance is a distance.
+    fn normalize(v: &mut [Self]) {
+        let norm = v.iter().map(|x| x * x).sum::<f64>().sqrt();
+        if norm > 0.0 {
+            v.iter_mut().for_each(|x| *x /= norm);
+        }
+    }
+}
+
+impl DdScalar for BigRational {
+    /// Exact: every finite `f64` is a dyadic rational.
+    fn from_f64(v: f64) -> Self {
+        BigRational::from_float(v).unwrap_or_else(|| panic!("bug in icgen: non-finite {v} in DD"))
+    }
+    fn to_f64(&self) -> f64 {
+        ToPrimitive::to_f64(self).unwrap_or(f64::NAN)
+    }
+    fn zero() -> Self {
+        BigRational::from_integer(BigInt::zero())
+    }
+    fn sign(&self, _eps: f64) -> Ordering {
+        if self.is_positive() {
+            Ordering::Greater
+        } else if self.is_negative() {
+            Ordering::Less
+        } else {
+            Ordering::Equal
+        }
+    }
+    fn plus(&self, o: &Self) -> Self {
+        self + o
+    }
+    fn minus(&self, o: &Self) -> Self {
+        self - o
+    }
+    fn times(&self, o: &Self) -> Self {
+        self * o
+    }
+    fn over(&self, o: &Self) -> Self {
+        self / o
+    }
+    /// Divides by the absolute value of the first nonzero entry (keeps sizes bounded).
+    fn normalize(v: &mut [Self]) {
+        if let Some(p) = v.iter().find(|x| !x.is_zero()).map(|x| x.abs()) {
+            v.iter_mut().for_each(|x| *x = &*x / &p);
+        }
+    }
+}
+
+/// A fixed-size set of row indices.
+#[derive(Clone, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub(crate) struct Bitset(Vec<u64>);
+
+impl Bitset {
+    pub(crate) fn new(n: usize) -> Self {
+        Bitset(vec![0; n.div_ceil(64).max(1)])
+    }
+    pub(crate) fn insert(&mut self, i: usize) {
+        self.0[i / 64] |= 1 << (i % 64);
+    }
+    pub(crate) fn contains(&self, i: usize) -> bool {
+        self.0[i / 64] >> (i % 64) & 1 == 1
+    }
+    pub(crate) fn len(&self) -> usize {
+        self.0.iter().map(|w| w.count_ones() as usize).sum()
+    }
+    pub(crate) fn and(&self, o: &Bitset) -> Bitset {
+        Bitset(self.0.iter().zip(&o.0).map(|(a, b)| a & b).collect())
+    }
+    pub(crate) fn and_len(&self, o: &Bitset) -> usize {
+        self.0
+            .iter()
+            .zip(&o.0)
+            .map(|(a, b)| (a & b).count_ones() as usize)
+            .sum()
+    }
+    pub(crate) fn is_subset(&self, o: &Bitset) -> bool {
+        self.0.iter().zip(&o.0).all(|(a, b)| a & !b == 0)
+    }
+    pub(crate) fn iter(&self) -> impl Iterator<Item = usize> + '_ {
+        self.0.iter().enumerate().flat_map(|(k, &w)| {
+            (0..64).filter(move |b| w >> b & 1 == 1).map(move |b| 64 * k + b)
+        })
+    }
+}
+
+/// An extreme ray and the set of rows of `M` that are zero on it.
+#[derive(Clone, Debug)]
+pub(crate) struct Ray<S> {
+    pub(crate) coords: Vec<S>,
+    pub(crate) zero: Bitset,
+}
+
+/// Why the double description method could not run.
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) enum DdError {
+    /// `M` has rank below `d`: the cone contains a line.
+    NotPointed { rank: usize },
+}
+
+fn dot<S: DdScalar>(a: &[S], b: &[S]) -> S {
+    let mut s = S::zero();
+    for (x, y) in a.iter().zip(b) {
+        s = s.plus(&x.times(y));
+    }
+    s
+}
+
+/// Lexicographic order on the rows (by their `f64` values, identical for both scalars).
+fn lexmin_order<S: DdScalar>(m: &[Vec<S>]) -> Vec<usize> {
+    let mut order: Vec<usize> = (0..m.len()).collect();
+    order.sort_by(|&i, &j| {
+        for (x, y) in m[i].iter().zip(&m[j]) {
+            match x.to_f64().total_cmp(&y.to_f64()) {
+                Ordering::Equal => {}
+                o => return o,
+            }
+        }
+        i.cmp(&j)
+    });
+    order
+}
+
+/// Picks `d` linearly independent rows (in `order`), or reports the rank.
+fn initial_basis<S: DdScalar>(
+    m: &[Vec<S>],
+    d: usize,
+    order: &[usize],
+    eps: f64,
+) -> Result<Vec<usize>, DdError> {
+    let mut echelon: Vec<(usize, Vec<S>)> = Vec::new();
+    let mut chosen = Vec::new();
+    for &i in order {
+        let mut r = m[i].clone();
+        for (c, e) in &echelon {
+            if r[*c].sign(0.0) != Ordering::Equal {
+                let f = r[*c].over(&e[*c]);
+                for k in 0..d {
+                    r[k] = r[k].minus(&f.times(&e[k]));
+                }
+            }
+        }
+        let (c, mag) = r
+            .iter()
+            .enumerate()
+            .map(|(k, x)| (k, x.to_f64().abs()))
+            .fold((0, -1.0), |acc, x| if x.1 > acc.1 { x } else { acc });
+        if r[c].sign(eps) != Ordering::Equal && mag > 0.0 {
+            echelon.push((c, r));
+            chosen.push(i);
+            if chosen.len() == d {
+                return Ok(chosen);
+            }
+        }
+    }
+    Err(DdError::NotPointed { rank: chosen.len() })
+}
+
+/// Inverse of a square matrix by Gauss–Jordan elimination with partial pivoting
+/// (the matrix is known to be nonsingular).
+fn inverse<S: DdScalar>(b: &[Vec<S>]) -> Vec<Vec<S>> {
+    let d = b.len();
+    let mut a: Vec<Vec<S>> = b.to_vec();
+    let mut inv: Vec<Vec<S>> = (0..d)
+        .map(|i| {
+            (0..d)
+                .map(|j| S::from_f64(if i == j { 1.0 } else { 0.0 }))
+                .collect()
+        })
+        .collect();
+    for col in 0..d {
+        let p = (col..d)
+            .filter(|&r| a[r][col].sign(0.0) != Ordering::Equal)
+            .max_by(|&r, &s| a[r][col].to_f64().abs().total_cmp(&a[s][col].to_f64().abs()))
+            .expect("bug in icgen: DD initial basis is singular");
+        a.swap(col, p);
+        inv.swap(col, p);
+        let piv = a[col][col].clone();
+        for k in 0..d {
+            a[col][k] = a[col][k].over(&piv);
+            inv[col][k] = inv[col][k].over(&piv);
+        }
+        for r in 0..d {
+            if r != col && a[r][col].sign(0.0) != Ordering::Equal {
+                let f = a[r][col].clone();
+                for k in 0..d {
+                    a[r][k] = a[r][k].minus(&f.times(&a[col][k]));
+                    inv[r][k] = inv[r][k].minus(&f.times(&inv[col][k]));
+                }
+            }
+        }
+    }
+    inv
+}
+
+/// Extreme rays of the pointed cone `{y ∈ R^d : M y <= 0}` (rows of `m`, each of length
+/// `d >= 2`). For `f64`, rows should have unit norm; signs within `eps` count as zero.
+/// The zero set of each returned ray lists every row of `M` that vanishes on it.
+/// An empty result means the cone is `{0}`.
+pub(crate) fn extreme_rays<S: DdScalar>(
+    m: &[Vec<S>],
+    d: usize,
+    eps: f64,
+) -> Result<Vec<Ray<S>>, DdError> {
+    assert!(d >= 2, "bug in icgen: DD needs d >= 2, got {d}");
+    let n_rows = m.len();
+    let order = lexmin_order(m);
+    let basis = initial_basis(m, d, &order, eps)?;
+    // Initial simplicial cone {y : B y <= 0}: its rays are the columns of -B^{-1}.
+    let bmat: Vec<Vec<S>> = basis.iter().map(|&i| m[i].clone()).collect();
+    let inv = inverse(&bmat);
+    let mut rays: Vec<Ray<S>> = (0..d)
+        .map(|j| {
+            let mut coords: Vec<S> = (0..d).map(|k| S::zero().minus(&inv[k][j])).collect();
+            S::normalize(&mut coords);
+            let mut zero = Bitset::new(n_rows);
+            for (k, &i) in basis.iter().enumerate() {
+                if k != j {
+                    zero.insert(i);
+                }
+            }
+            Ray { coords, zero }
+        })
+        .collect();
+    let mut in_basis = vec![false; n_rows];
+    basis.iter().for_each(|&i| in_basis[i] = true);
+
+    for &i in order.iter().filter(|&&i| !in_basis[i]) {
+        let vals: Vec<S> = rays.iter().map(|r| dot(&m[i], &r.coords)).collect();
+        let signs: Vec<Ordering> = vals.iter().map(|v| v.sign(eps)).collect();
+        if signs.iter().all(|s| *s != Ordering::Greater) {
+            for (r, s) in rays.iter_mut().zip(&signs) {
+                if *s == Ordering::Equal {
+                    r.zero.insert(i);
+                }
+            }
+            continue;
+        }
+        let pos: Vec<usize> = (0..rays.len())
+            .filter(|&k| signs[k] == Ordering::Greater)
+            .collect();
+        let neg: Vec<usize> = (0..rays.len())
+            .filter(|&k| signs[k] == Ordering::Less)
+            .collect();
+        let mut new_rays = Vec::new();
+        for &p in &pos {
+            for &q in &neg {
+                if rays[p].zero.and_len(&rays[q].zero) + 2 < d {
+                    continue;
+                }
+                let z = rays[p].zero.and(&rays[q].zero);
+                let adjacent = rays
+                    .iter()
+                    .enumerate()
+                    .all(|(k, r)| k == p || k == q || !z.is_subset(&r.zero));
+                if !adjacent {
+                    continue;
+                }
+                // vals[p] > 0 > vals[q]: both coefficients below are positive.
+                let mut coords: Vec<S> = (0..d)
+                    .map(|k| {
+                        vals[p]
+                            .times(&rays[q].coords[k])
+                            .minus(&vals[q].times(&rays[p].coords[k]))
+                    })
+                    .collect();
+                S::normalize(&mut coords);
+                let mut zero = z;
+                zero.insert(i);
+                new_rays.push(Ray { coords, zero });
+            }
+        }
+        let mut kept = Vec::with_capacity(rays.len() - pos.len() + new_rays.len());
+        for (mut r, s) in rays.into_iter().zip(signs) {
+            match s {
+                Ordering::Greater => {}
+                Ordering::Equal => {
+                    r.zero.insert(i);
+                    kept.push(r);
+                }
+                Ordering::Less => kept.push(r),
+            }
+        }
+        kept.extend(new_rays);
+        rays = kept;
+        if rays.is_empty() {
+            return Ok(rays);
+        }
+    }
+    Ok(rays)
+}
+
+/// Tolerances of [`verify_rays`].
+pub(crate) struct VerifyTol {
+    /// A row is tight on a (unit) ray when `|m_i·r| <= tight`; feasible when `m_i·r <= tight`.
+    pub(crate) tight: f64,
+    /// Singular values of tight rows below this count as zero in the rank test.
+    pub(crate) rank: f64,
+    /// Two unit rays are the same when they differ by at most this in every entry.
+    pub(crate) same: f64,
+}
+
+/// Checks a floating-point list of extreme rays of `{y : M y <= 0}` (unit rows) and
+/// returns the rays refined to the null vector of their tight rows, with tight sets.
+/// Errors describe the first failed check.
+pub(crate) fn verify_rays(
+    m: &[Vec<f64>],
+    d: usize,
+    rays: &[Vec<f64>],
+    tol: &VerifyTol,
+) -> Result<Vec<Ray<f64>>, String> {
+    let n_rows = m.len();
+    let mm = DMatrix::from_fn(n_rows, d, |i, j| m[i][j]);
+    let tight_set = |r: &DVector<f64>| -> (Bitset, f64) {
+        let v = &mm * r;
+        let mut z = Bitset::new(n_rows);
+        for (i, x) in v.iter().enumerate() {
+            if x.abs() <= tol.tight {
+                z.insert(i);
+            }
+        }
+        (z, v.max())
+    };
+    // Pass 1: feasibility, rank d-1 of the tight rows, refinement.
+    let mut out: Vec<Ray<f64>> = Vec::with_capacity(rays.len());
+    let mut complements: Vec<DMatrix<f64>> = Vec::with_capacity(rays.len());
+    for (k, r0) in rays.iter().enumerate() {
+        let mut r = DVector::from_column_slice(r0);
+        r /= r.norm();
+        let (z, _) = tight_set(&r);
+        let rows: Vec<usize> = z.iter().collect();
+        let mt = DMatrix::from_fn(rows.len(), d, |a, j| m[rows[a]][j]);
+        let eig = (mt.transpose() * &mt).symmetric_eigen();
+        let mut idx: Vec<usize> = (0..d).collect();
+        idx.sort_by(|&a, &b| eig.eigenvalues[a].total_cmp(&eig.eigenvalues[b]));
+        let second = eig.eigenvalues[idx[1]].max(0.0).sqrt();
+        if second <= tol.rank {
+            return Err(format!(
+                "ray {k} has {} tight rows of rank below {} (second singular value {second:.3e})",
+                rows.len(),
+                d - 1
+            ));
+        }
+        let mut refined: DVector<f64> = eig.eigenvectors.column(idx[0]).into_owned();
+        if refined.dot(&r) < 0.0 {
+            refined = -refined;
+        }
+        let (z, worst) = tight_set(&refined);
+        if worst > tol.tight {
+            return Err(format!("ray {k} violates a row by {worst:.3e}"));
+        }
+        let q = DMatrix::from_fn(d, d - 1, |i, j| eig.eigenvectors[(i, idx[j + 1])]);
+        complements.push(q);
+        out.push(Ray {
+            coords: refined.iter().copied().collect(),
+            zero: z,
+        });
+    }
+    // Index: the rays on which each row is tight.
+    let mut on_row: Vec<Vec<usize>> = vec![Vec::new(); n_rows];
+    for (k, r) in out.iter().enumerate() {
+        r.zero.iter().for_each(|i| on_row[i].push(k));
+    }
+    let all: Vec<usize> = (0..out.len()).collect();
+    // Pass 2: every edge from every ray leads to a listed ray.
+    for (k, ray) in out.iter().enumerate() {
+        let r = DVector::from_column_slice(&ray.coords);
+        let q = &complements[k];
+        let rows: Vec<usize> = ray.zero.iter().collect();
+        let local: Vec<Vec<f64>> = rows
+            .iter()
+            .map(|&i| {
+                let mut v: Vec<f64> = (q.transpose() * DVector::from_column_slice(&m[i]))
+                    .iter()
+                    .copied()
+                    .collect();
+                f64::normalize(&mut v);
+                v
+            })
+            .collect();
+        let directions: Vec<DVector<f64>> = if d - 1 == 1 {
+            [1.0, -1.0]
+                .iter()
+                .filter(|&&s| local.iter().all(|row| s * row[0] <= tol.tight))
+                .map(|&s| q.column(0) * s)
+                .collect()
+        } else {
+            extreme_rays::<f64>(&local, d - 1, tol.tight)
+                .map_err(|e| format!("local cone of ray {k} is not pointed ({e:?})"))?
+                .into_iter()
+                .map(|w| q * DVector::from_column_slice(&w.coords))
+                .collect()
+        };
+        for e in directions {
+            let me = &mm * &e;
+            let mr = &mm * &r;
+            let mut best: Option<(f64, usize)> = None;
+            for i in 0..n_rows {
+                if !ray.zero.contains(i) && me[i] > tol.tight {
+                    let s = -mr[i] / me[i];
+                    if best.is_none_or(|(b, _)| s < b) {
+                        best = Some((s, i));
+                    }
+                }
+            }
+            let (mut nb, candidates) = match best {
+                Some((s, i)) => (&r + &e * s, &on_row[i]),
+                None => {
+                    let first = rows.iter().find(|&&i| me[i].abs() <= tol.tight);
+                    (e.clone(), first.map_or(&all, |&i| &on_row[i]))
+                }
+            };
+            nb /= nb.norm();
+            let found = candidates.iter().any(|&c| {
+                out[c]
+                    .coords
+                    .iter()
+                    .zip(nb.iter())
+                    .all(|(x, y)| (x - y).abs() <= tol.same)
+            });
+            if !found {
+                return Err(format!(
+                    "an edge from ray {k} ends at a ray that is not in the list: {:?}",
+                    nb.as_slice()
+                ));
+            }
+        }
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn square_cone() -> Vec<Vec<f64>> {
+        // {(x, y, t) : |x| <= t, |y| <= t}: the homogenised unit square.
+        let s = 0.5f64.sqrt();
+        vec![
+            vec![s, 0.0, -s],
+            vec![-s, 0.0, -s],
+            vec![0.0, s, -s],
+            vec![0.0, -s, -s],
+        ]
+    }
+
+    #[test]
+    fn square_has_four_rays_in_both_arithmetics() {
+        let m = square_cone();
+        let rays = extreme_rays::<f64>(&m, 3, 1e-9).unwrap();
+        assert_eq!(rays.len(), 4);
+        for r in &rays {
+            assert_eq!(r.zero.len(), 2);
+            let t = r.coords[2];
+            assert!((r.coords[0].abs() - t).abs() < 1e-12 && (r.coords[1].abs() - t).abs() < 1e-12);
+        }
+        let mq: Vec<Vec<BigRational>> = m
+            .iter()
+            .map(|r| r.iter().map(|&x| BigRational::from_f64(x)).collect())
+            .collect();
+        let exact = extreme_rays::<BigRational>(&mq, 3, 0.0).unwrap();
+        assert_eq!(exact.len(), 4);
+        let coords: Vec<Vec<f64>> = rays.iter().map(|r| r.coords.clone()).collect();
+        let tol = VerifyTol {
+            tight: 1e-9,
+            rank: 1e-9,
+            same: 1e-7,
+        };
+        assert!(verify_rays(&m, 3, &coords, &tol).is_ok());
+        // Dropping a ray is detected by the edge walk.
+        assert!(verify_rays(&m, 3, &coords[1..], &tol).is_err());
+    }
+
+    #[test]
+    fn lineality_is_reported() {
+        let m = vec![vec![1.0, 0.0, 0.0], vec![0.0, 1.0, 0.0]];
+        assert_eq!(
+            extreme_rays::<f64>(&m, 3, 1e-9).unwrap_err(),
+            DdError::NotPointed { rank: 2 }
+        );
+    }
+
+    #[test]
+    fn bitset_operations() {
+        let mut a = Bitset::new(130);
+        let mut b = Bitset::new(130);
+        for i in [1, 64, 129] {
+            a.insert(i);
+        }
+        b.insert(64);
+        assert!(b.is_subset(&a) && !a.is_subset(&b));
+        assert_eq!(a.and_len(&b), 1);
+        assert_eq!(a.iter().collect::<Vec<_>>(), vec![1, 64, 129]);
+        assert!(a.contains(129) && !a.contains(2));
+    }
+}
