@@ -1,7 +1,8 @@
 //! Polytope library: H- and V-representations and the operations the invariant-set
 //! procedures of the book need, in general dimension.
 //!
-//! Linear programs go through [`lp`] (the only module that knows Clarabel); vertex and
+//! Linear programs go through [`lp`] (a dense simplex method; Clarabel, behind the same
+//! module, is the cross-check and the SDP solver); vertex and
 //! facet enumeration results are checked before they are used, and redone in exact
 //! rational arithmetic when a check fails.
 
@@ -12,15 +13,19 @@ mod tol;
 
 mod chebyshev;
 mod compare;
+mod dd;
 mod enumerate;
+mod minkowski;
 mod ops;
 mod redundancy;
 mod simplex;
+mod triangulate;
 
 pub use chebyshev::ChebyshevBall;
 pub use enumerate::convex_hull;
 pub use error::GeometryError;
 pub use polytope::{Location, Polytope};
 pub use tol::Tol;
+pub use triangulate::{Incidence, Triangulation};
 
 pub(crate) use polytope::{cmp_points, cmp_rows};
