@@ -8,9 +8,15 @@
 pub mod cli;
 mod error;
 pub mod geometry;
+pub mod sets;
 pub mod spec;
 #[doc(hidden)]
 pub mod testing;
+
+// Clarabel's SDP support (feature `sdp`) calls BLAS/LAPACK; `blas-src`/`lapack-src`
+// leave the choice of library to us, and every binary links Debian's OpenBLAS.
+#[link(name = "openblas")]
+unsafe extern "C" {}
 
 pub use error::Error;
 pub use geometry::{GeometryError, Polytope, Tol};

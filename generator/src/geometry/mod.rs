@@ -7,6 +7,7 @@
 
 mod error;
 pub mod lp;
+pub mod sdp;
 mod polytope;
 mod tol;
 

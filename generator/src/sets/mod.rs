@@ -1,0 +1,3 @@
+//! Invariant-set procedures of the book (Chapter 2).
+
+pub mod ellipsoid;
