@@ -3,6 +3,7 @@
 use thiserror::Error;
 
 use crate::geometry::GeometryError;
+use crate::sets::SetError;
 use crate::spec::SpecError;
 
 /// Any failure of icgen.
@@ -14,6 +15,9 @@ pub enum Error {
     /// A geometric computation failed (numerical trouble or a bug).
     #[error(transparent)]
     Geometry(#[from] GeometryError),
+    /// An invariant-set computation failed.
+    #[error(transparent)]
+    Sets(#[from] SetError),
 }
 
 impl Error {
@@ -21,7 +25,7 @@ impl Error {
     pub fn exit_code(&self) -> i32 {
         match self {
             Error::Spec(_) => 2,
-            Error::Geometry(_) => 1,
+            Error::Geometry(_) | Error::Sets(_) => 1,
         }
     }
 }

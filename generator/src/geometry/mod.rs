@@ -7,8 +7,8 @@
 
 mod error;
 pub mod lp;
-pub mod sdp;
 mod polytope;
+pub mod sdp;
 mod tol;
 
 mod chebyshev;

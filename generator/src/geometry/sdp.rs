@@ -34,6 +34,12 @@ use super::Tol;
 /// book's design problems need 10–40).
 const SDP_MAX_ITER: u32 = 400;
 
+/// Most accurate gap/feasibility an SDP is asked for. Interior-point methods on PSD
+/// cones stall around 1e-9 (Clarabel reports `AlmostSolved` on the book's examples
+/// with the LP accuracy `Tol::solver = 1e-10`), so SDPs use
+/// `max(Tol::solver, SDP_ACCURACY)`, Clarabel's own default.
+pub const SDP_ACCURACY: f64 = 1e-8;
+
 /// Why a semidefinite program has no usable optimum.
 #[derive(Debug, Error, Clone, PartialEq)]
 pub enum SdpError {
@@ -104,6 +110,16 @@ impl Affine {
         self.map(|t| t * s)
     }
 
+    /// `s · M` for a 1×1 expression `s` and a constant matrix `M`.
+    pub fn times(&self, m: &DMatrix<f64>) -> Self {
+        assert_eq!(
+            (self.nrows(), self.ncols()),
+            (1, 1),
+            "bug in icgen: times needs a scalar expression"
+        );
+        self.map(|t| m * t[(0, 0)])
+    }
+
     /// `selfᵀ`.
     pub fn transpose(&self) -> Self {
         self.map(|t| t.transpose())
@@ -136,7 +152,11 @@ impl Affine {
 
     /// The trace, a 1×1 expression.
     pub fn trace(&self) -> Self {
-        assert_eq!(self.nrows(), self.ncols(), "bug in icgen: trace of non-square");
+        assert_eq!(
+            self.nrows(),
+            self.ncols(),
+            "bug in icgen: trace of non-square"
+        );
         self.map(|t| DMatrix::from_element(1, 1, t.trace()))
     }
 
@@ -305,6 +325,9 @@ pub struct SdpSolution {
     /// The objective at `x`, with the sign of the stated sense (including the log det
     /// term when there is one).
     pub objective: f64,
+    /// Clarabel stopped with `AlmostSolved` (only possible after
+    /// [`Sdp::accept_reduced_accuracy`]): the caller must verify the point itself.
+    pub reduced_accuracy: bool,
 }
 
 /// A semidefinite program under construction.
@@ -317,11 +340,20 @@ pub struct Sdp {
     zero: Vec<Affine>,
     /// `expr ⪰ 0` (symmetric).
     lmis: Vec<Affine>,
+    /// Return `AlmostSolved` answers as solutions (flagged) instead of errors.
+    accept_reduced_accuracy: bool,
 }
 
 impl Sdp {
     pub fn new() -> Self {
         Self::default()
+    }
+
+    /// Accept Clarabel's `AlmostSolved` (reduced accuracy) as a solution, flagged in
+    /// [`SdpSolution::reduced_accuracy`]. Only for callers that verify the returned
+    /// point themselves (e.g. with [`Sdp::margin`]); otherwise it is an error.
+    pub fn accept_reduced_accuracy(&mut self, accept: bool) {
+        self.accept_reduced_accuracy = accept;
     }
 
     /// Number of scalar variables declared so far.
@@ -402,8 +434,35 @@ impl Sdp {
         m
     }
 
+    /// Like [`Sdp::margin`], but each constraint's margin is divided by the size of its
+    /// value (largest absolute entry, at least 1), so that it can be compared with a
+    /// relative tolerance.
+    pub fn relative_margin(&self, x: &DVector<f64>) -> f64 {
+        let rel = |v: &DMatrix<f64>, margin: f64| margin / v.amax().max(1.0);
+        let mut m = f64::INFINITY;
+        for l in &self.lmis {
+            let v = l.value(x);
+            let v = (&v + v.transpose()) * 0.5;
+            m = m.min(rel(&v, v.symmetric_eigenvalues().min()));
+        }
+        for e in &self.nonneg {
+            let v = e.value(x);
+            m = m.min(rel(&v, v.min()));
+        }
+        for e in &self.zero {
+            let v = e.value(x);
+            m = m.min(rel(&v, -v.abs().max()));
+        }
+        m
+    }
+
     /// Optimises the linear objective `objective` (a 1×1 expression).
-    pub fn solve(&self, sense: Sense, objective: &Affine, tol: &Tol) -> Result<SdpSolution, SdpError> {
+    pub fn solve(
+        &self,
+        sense: Sense,
+        objective: &Affine,
+        tol: &Tol,
+    ) -> Result<SdpSolution, SdpError> {
         self.solve_with_log_det(sense, objective, None, tol)
     }
 
@@ -510,7 +569,10 @@ impl Sdp {
             }
             cones.push(SupportedConeT::PSDTriangleConeT(d));
         }
-        let all = q.iter().chain(rows_b.iter()).chain(cols.iter().flatten().map(|(_, v)| v));
+        let all = q
+            .iter()
+            .chain(rows_b.iter())
+            .chain(cols.iter().flatten().map(|(_, v)| v));
         if let Some(v) = all.into_iter().find(|v| !v.is_finite()) {
             return Err(SdpError::BadData(format!("non-finite coefficient {v}")));
         }
@@ -532,20 +594,22 @@ impl Sdp {
         }
         let a_csc = CscMatrix::new(m, n, colptr, rowval, nzval);
         let p_csc = CscMatrix::<f64>::zeros((n, n));
+        let accuracy = tol.solver.max(SDP_ACCURACY);
         let settings = DefaultSettingsBuilder::default()
             .verbose(false)
             .max_iter(SDP_MAX_ITER)
-            .tol_gap_abs(tol.solver)
-            .tol_gap_rel(tol.solver)
-            .tol_feas(tol.solver)
+            .tol_gap_abs(accuracy)
+            .tol_gap_rel(accuracy)
+            .tol_feas(accuracy)
             .build()
             .map_err(|e| SdpError::BadData(format!("solver settings: {e:?}")))?;
         let mut solver = DefaultSolver::new(&p_csc, &q, &a_csc, &rows_b, &cones, settings)
             .map_err(|e| SdpError::BadData(format!("{e}")))?;
         solver.solve();
         let sol = &solver.solution;
+        let almost = sol.status == SolverStatus::AlmostSolved && self.accept_reduced_accuracy;
         match sol.status {
-            SolverStatus::Solved => {
+            _ if almost || sol.status == SolverStatus::Solved => {
                 let x = DVector::from_vec(sol.x.clone());
                 let mut objective = objective.value(&x)[(0, 0)];
                 if let Some(p) = log_det {
@@ -556,6 +620,7 @@ impl Sdp {
                 Ok(SdpSolution {
                     x: x.rows(0, self.n_vars).into_owned(),
                     objective,
+                    reduced_accuracy: almost,
                 })
             }
             SolverStatus::PrimalInfeasible => Err(SdpError::Infeasible),

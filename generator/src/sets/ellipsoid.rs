@@ -1,0 +1,592 @@
+//! Ellipsoidal invariant sets by linear matrix inequalities (Sect. 2.3.3 and 2.4.3).
+//!
+//! * [`invariant_ellipsoid`]: the largest robustly invariant ellipsoid
+//!   `E(P) = {x : xᵀP⁻¹x <= 1}` with a linear gain `K = Y P⁻¹` (2.29), or for a given
+//!   gain, and optionally strictly contractive (2.30).
+//! * [`saturated_ellipsoid`]: the largest invariant ellipsoid of `u = sat(Kx)` for a
+//!   given K, with the auxiliary gain `H = Y P⁻¹` (2.55).
+//! * [`saturated_gain`]: the saturated gain K that makes a given `E(P)` contractive
+//!   with the largest factor `1 - g`, for a given auxiliary H (2.58).
+//!
+//! The book assumes symmetric constraints `|F_i x| <= 1`. Here X and U are any polytopes
+//! `{F x <= g}` with the origin inside (`g > 0`): a symmetric ellipsoid lies in the
+//! half-space `F_i x <= g_i` exactly when `F_i P F_iᵀ <= g_i²`, which is the book's
+//! LMI (2.26) with 1 replaced by `g_i²`; the same for the input rows (2.28).
+//!
+//! **Tie-break.** Maximising trace P often has a whole face of optima (Ex. 2.5: the
+//! state bounds pin the diagonal of P at 100 and P_12 may be anywhere in about
+//! [-98.9, -20.5]). So that results do not depend on the solver's path, every
+//! trace-maximising design is solved in two stages: stage 1 finds the optimal trace
+//! `J*`; stage 2 maximises the strictly concave `log det P` subject to the same LMIs
+//! and `trace P >= J* (1 - TRACE_TIE_REL)`. The maximiser of a strictly concave
+//! function over a convex set is unique, so P is reproducible; `trace` in the results
+//! is the stage-1 optimum. Y (and so K or H) is what the interior-point method returns
+//! in stage 2 for that P.
+
+use nalgebra::{DMatrix, DVector};
+use serde::Serialize;
+
+use crate::geometry::sdp::{Affine, Sdp, SdpError, SdpSolution, Sense, SymVar};
+use crate::geometry::{Polytope, Tol};
+use crate::spec::{BoxBounds, ModelVertex};
+
+use super::SetError;
+
+/// Relative slack on the optimal trace in the log-det tie-break stage (see the module
+/// docs): small against the 4 digits the book prints, and 100 times the SDP accuracy
+/// ([`crate::geometry::sdp::SDP_ACCURACY`]) so that stage 2 stays strictly feasible
+/// even when stage 1 overestimates the optimum (with 1e-9 Clarabel reports
+/// `AlmostPrimalInfeasible` on random plants).
+pub const TRACE_TIE_REL: f64 = 1e-6;
+
+/// Margin that turns the non-strict invariance LMI (2.25) into the strict (2.30):
+/// `[P, A_c P; P A_cᵀ, P] ⪰ CONTRACTION_MARGIN · diag(P, P)`, which is
+/// `A_c P A_cᵀ ⪯ (1 - CONTRACTION_MARGIN)² P`: every vertex contracts E(P) by at least
+/// this factor (scale-free, unlike a margin on the identity).
+pub const CONTRACTION_MARGIN: f64 = 1e-6;
+
+/// Interior-point SDP answers are accepted at Clarabel's reduced accuracy
+/// (`AlmostSolved`, which the trace-maximisation faces provoke) only after the point is
+/// checked directly: every LMI's smallest eigenvalue, relative to the size of the
+/// matrix, must be at least `-LMI_ACCEPT_REL`.
+pub const LMI_ACCEPT_REL: f64 = 1e-7;
+
+/// The ellipsoid `E(P) = {x : xᵀ P⁻¹ x <= 1}`, `P` symmetric positive definite.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Ellipsoid {
+    pub p: DMatrix<f64>,
+}
+
+impl Ellipsoid {
+    /// Whether `xᵀ P⁻¹ x <= 1 + tol.feasibility`.
+    pub fn contains(&self, x: &DVector<f64>, tol: &Tol) -> bool {
+        match self.p.clone().cholesky() {
+            Some(c) => x.dot(&c.solve(x)) <= 1.0 + tol.feasibility,
+            None => false,
+        }
+    }
+
+    /// Support function `max {dᵀx : x ∈ E(P)} = sqrt(dᵀ P d)`.
+    pub fn support(&self, d: &DVector<f64>) -> f64 {
+        d.dot(&(&self.p * d)).max(0.0).sqrt()
+    }
+}
+
+/// An invariant ellipsoid for a linear gain, (2.29) or (2.30).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct LinearEllipsoid {
+    pub p: DMatrix<f64>,
+    /// `Y = K P`.
+    pub y: DMatrix<f64>,
+    /// `K = Y P⁻¹` (the given gain when one was given).
+    pub k: DMatrix<f64>,
+    /// Optimal trace of P (stage 1).
+    pub trace: f64,
+}
+
+/// The invariant ellipsoid of a saturated controller `sat(Kx)`, (2.55).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SaturatedEllipsoid {
+    pub p: DMatrix<f64>,
+    /// `Y = H P`.
+    pub y: DMatrix<f64>,
+    /// The auxiliary gain `H = Y P⁻¹`.
+    pub h: DMatrix<f64>,
+    /// The given gain K.
+    pub k: DMatrix<f64>,
+    /// Optimal trace of P (stage 1).
+    pub trace: f64,
+}
+
+/// The contraction-maximising saturated gain (2.58).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SaturatedGain {
+    pub k: DMatrix<f64>,
+    /// The contraction factor of E(P) is `1 - g`.
+    pub g: f64,
+}
+
+impl LinearEllipsoid {
+    pub fn ellipsoid(&self) -> Ellipsoid {
+        Ellipsoid { p: self.p.clone() }
+    }
+}
+
+impl SaturatedEllipsoid {
+    pub fn ellipsoid(&self) -> Ellipsoid {
+        Ellipsoid { p: self.p.clone() }
+    }
+}
+
+/// Largest robustly invariant ellipsoid with a linear controller (2.29): maximise
+/// trace P subject to (2.25) for every model vertex, E(P) ⊆ X (2.26) and K·E(P) ⊆ U
+/// (2.28). With `gain = Some(K)`, K is fixed (`Y = K P`); otherwise it is designed. With
+/// `contractive`, the invariance LMIs are strict (2.30), see [`CONTRACTION_MARGIN`].
+/// Non-unique optima are resolved as the module docs describe.
+pub fn invariant_ellipsoid(
+    model: &[ModelVertex],
+    x: &Polytope,
+    u: &Polytope,
+    gain: Option<&DMatrix<f64>>,
+    contractive: bool,
+    tol: &Tol,
+) -> Result<LinearEllipsoid, SetError> {
+    let context = if contractive { "(2.30)" } else { "(2.29)" };
+    let (n, m) = check_model(model, context)?;
+    check_dim(x, n, "X", context)?;
+    check_dim(u, m, "U", context)?;
+    if let Some(k) = gain {
+        check_gain(k, n, m, "K", context)?;
+    }
+    let lmis = LinearLmis::build(model, x, u, gain, contractive, n, m);
+    let (sol, trace) = max_trace_then_log_det(
+        &lmis.sdp,
+        &lmis.p,
+        tol,
+        context,
+        format!(
+            "{context}: no P ≻ 0{} satisfies the invariance LMIs for the {} model vertices \
+             together with E(P) ⊆ X and K·E(P) ⊆ U; is every vertex stabilisable{}?",
+            if gain.is_some() { "" } else { " and Y" },
+            model.len(),
+            if gain.is_some() {
+                " by the given K"
+            } else {
+                ""
+            },
+        ),
+    )?;
+    let p = lmis.p.value(&sol);
+    let y = lmis.y.value(&sol);
+    let k = match gain {
+        Some(k) => k.clone(),
+        None => right_divide(&y, &p, context)?,
+    };
+    Ok(LinearEllipsoid { p, y, k, trace })
+}
+
+/// Smallest margin of the constraints of [`invariant_ellipsoid`] at `(P, Y)` (the
+/// smallest eigenvalue over all its LMIs): non-negative, up to rounding, exactly when
+/// `(P, Y)` is feasible. With a given gain, `y` must be `K P`. For checking published
+/// solutions.
+pub fn invariant_ellipsoid_margin(
+    model: &[ModelVertex],
+    x: &Polytope,
+    u: &Polytope,
+    gain: Option<&DMatrix<f64>>,
+    contractive: bool,
+    p: &DMatrix<f64>,
+    y: &DMatrix<f64>,
+) -> f64 {
+    let n = p.nrows();
+    let m = y.nrows();
+    let lmis = LinearLmis::build(model, x, u, gain, contractive, n, m);
+    let mut v = DVector::zeros(lmis.sdp.n_vars());
+    lmis.p.assign(p, &mut v);
+    if gain.is_none() {
+        lmis.y_var
+            .expect("bug in icgen: Y is a variable")
+            .assign(y, &mut v);
+    }
+    lmis.sdp.margin(&v)
+}
+
+/// Largest invariant ellipsoid of `u = sat(Kx)` for a given K (2.55): maximise trace P
+/// subject to (2.54) for every model vertex and each of the 2^m saturation patterns
+/// `E_j`, E(P) ⊆ X and H·E(P) ⊆ U with `H = Y P⁻¹`. U must be a box (the saturation
+/// bounds). Non-unique optima are resolved as the module docs describe.
+pub fn saturated_ellipsoid(
+    model: &[ModelVertex],
+    x: &Polytope,
+    u: &BoxBounds,
+    k: &DMatrix<f64>,
+    tol: &Tol,
+) -> Result<SaturatedEllipsoid, SetError> {
+    let context = "(2.55)";
+    let (n, m) = check_model(model, context)?;
+    check_dim(x, n, "X", context)?;
+    check_gain(k, n, m, "K", context)?;
+    let u_poly = box_polytope(u, m, context)?;
+    let lmis = SaturatedLmis::build(model, x, &u_poly, k, n, m);
+    let (sol, trace) = max_trace_then_log_det(
+        &lmis.sdp,
+        &lmis.p,
+        tol,
+        context,
+        format!(
+            "{context}: no P ≻ 0 and Y = H P satisfy (2.54) for the {} model vertices and \
+             the {} saturation patterns of K together with E(P) ⊆ X and H·E(P) ⊆ U",
+            model.len(),
+            1usize << m
+        ),
+    )?;
+    let p = lmis.p.value(&sol);
+    let y = lmis.y.value(&sol);
+    let h = right_divide(&y, &p, context)?;
+    Ok(SaturatedEllipsoid {
+        p,
+        y,
+        h,
+        k: k.clone(),
+        trace,
+    })
+}
+
+/// Smallest margin of the constraints of [`saturated_ellipsoid`] at `(P, Y)`.
+pub fn saturated_ellipsoid_margin(
+    model: &[ModelVertex],
+    x: &Polytope,
+    u: &BoxBounds,
+    k: &DMatrix<f64>,
+    p: &DMatrix<f64>,
+    y: &DMatrix<f64>,
+) -> Result<f64, SetError> {
+    let (n, m) = (p.nrows(), k.nrows());
+    let u_poly = box_polytope(u, m, "(2.55)")?;
+    let lmis = SaturatedLmis::build(model, x, &u_poly, k, n, m);
+    let mut v = DVector::zeros(lmis.sdp.n_vars());
+    lmis.p.assign(p, &mut v);
+    lmis.y_var.assign(y, &mut v);
+    Ok(lmis.sdp.margin(&v))
+}
+
+/// Saturated gain that makes a given invariant ellipsoid E(P) contractive with the
+/// largest factor `1 - g` (2.58): maximise g over (g, K) subject to (2.57),
+/// `[(1-g)P⁻¹, A_ijᵀ; A_ij, P] ⪰ 0` with `A_ij = A_i + B_i(E_j K + (I - E_j) H)`, for
+/// every model vertex and every saturation pattern `E_j ≠ 0`. H is the auxiliary gain
+/// of the first stage (from (2.29) or (2.55)).
+pub fn saturated_gain(
+    model: &[ModelVertex],
+    p: &DMatrix<f64>,
+    h: &DMatrix<f64>,
+    tol: &Tol,
+) -> Result<SaturatedGain, SetError> {
+    let context = "(2.58)";
+    let (n, m) = check_model(model, context)?;
+    check_gain(h, n, m, "H", context)?;
+    if p.shape() != (n, n) {
+        return Err(bad(
+            context,
+            format!("P is {}×{}, expected {n}×{n}", p.nrows(), p.ncols()),
+        ));
+    }
+    let p_sym = (p + p.transpose()) * 0.5;
+    let p_inv = p_sym
+        .clone()
+        .cholesky()
+        .ok_or_else(|| bad(context, "P is not positive definite".into()))?
+        .inverse();
+    let p_inv = (&p_inv + p_inv.transpose()) * 0.5;
+    let mut sdp = Sdp::new();
+    let g = sdp.scalar();
+    let kv = sdp.matrix(m, n);
+    let k_expr = kv.expr();
+    let lhs = Affine::constant(p_inv.clone()).sub(&g.times(&p_inv));
+    let p_c = Affine::constant(p_sym);
+    for v in model {
+        for mask in 1..(1usize << m) {
+            let (e, e_minus) = saturation_pattern(mask, m);
+            let a_c = Affine::constant(&v.a + &v.b * &e_minus * h).add(&k_expr.lmul(&(&v.b * &e)));
+            sdp.psd(Affine::block(&[
+                vec![lhs.clone(), a_c.transpose()],
+                vec![a_c, p_c.clone()],
+            ]));
+        }
+    }
+    sdp.accept_reduced_accuracy(true);
+    let sol = sdp.solve(Sense::Maximize, &g, tol).map_err(|e| match e {
+        SdpError::Infeasible => SetError::NoInvariantEllipsoid(format!(
+            "{context}: no saturated gain keeps E(P) invariant for the {} model vertices",
+            model.len()
+        )),
+        source => SetError::Solver {
+            context: context.into(),
+            source,
+        },
+    })?;
+    verify(&sdp, &sol, context, "maximising g")?;
+    Ok(SaturatedGain {
+        k: kv.value(&sol.x),
+        g: sol.objective,
+    })
+}
+
+/// The LMIs of (2.29)/(2.30) in the variables P (and Y unless the gain is given).
+struct LinearLmis {
+    sdp: Sdp,
+    p: SymVar,
+    y_var: Option<crate::geometry::sdp::MatVar>,
+    /// `Y` as an expression (`K P` for a given gain).
+    y: AffineValue,
+}
+
+impl LinearLmis {
+    fn build(
+        model: &[ModelVertex],
+        x: &Polytope,
+        u: &Polytope,
+        gain: Option<&DMatrix<f64>>,
+        contractive: bool,
+        n: usize,
+        m: usize,
+    ) -> Self {
+        let mut sdp = Sdp::new();
+        let p = sdp.symmetric(n);
+        let pe = p.expr();
+        let (y_var, ye) = match gain {
+            Some(k) => (None, pe.lmul(k)),
+            None => {
+                let y = sdp.matrix(m, n);
+                (Some(y), y.expr())
+            }
+        };
+        let margin = if contractive { CONTRACTION_MARGIN } else { 0.0 };
+        for v in model {
+            // (2.25): [P, A P + B Y; (A P + B Y)ᵀ, P] ⪰ 0.
+            let ap_by = pe.lmul(&v.a).add(&ye.lmul(&v.b));
+            invariance_lmi(&mut sdp, &pe, ap_by, margin);
+        }
+        containment_lmis(&mut sdp, &pe, &pe, x); // (2.26)
+        containment_lmis(&mut sdp, &pe, &ye, u); // (2.28)
+        LinearLmis {
+            sdp,
+            p,
+            y_var,
+            y: AffineValue(ye),
+        }
+    }
+}
+
+/// The LMIs of (2.55) in the variables P and Y = H P.
+struct SaturatedLmis {
+    sdp: Sdp,
+    p: SymVar,
+    y_var: crate::geometry::sdp::MatVar,
+    y: AffineValue,
+}
+
+impl SaturatedLmis {
+    fn build(
+        model: &[ModelVertex],
+        x: &Polytope,
+        u: &Polytope,
+        k: &DMatrix<f64>,
+        n: usize,
+        m: usize,
+    ) -> Self {
+        let mut sdp = Sdp::new();
+        let p = sdp.symmetric(n);
+        let y_var = sdp.matrix(m, n);
+        let pe = p.expr();
+        let ye = y_var.expr();
+        for v in model {
+            for mask in 0..(1usize << m) {
+                let (e, e_minus) = saturation_pattern(mask, m);
+                // (2.54): A P + B E_j K P + B E_j⁻ Y.
+                let acl_p = pe
+                    .lmul(&(&v.a + &v.b * &e * k))
+                    .add(&ye.lmul(&(&v.b * &e_minus)));
+                invariance_lmi(&mut sdp, &pe, acl_p, 0.0);
+            }
+        }
+        containment_lmis(&mut sdp, &pe, &pe, x);
+        containment_lmis(&mut sdp, &pe, &ye, u);
+        SaturatedLmis {
+            sdp,
+            p,
+            y_var,
+            y: AffineValue(ye),
+        }
+    }
+}
+
+/// An affine expression read back at a solution.
+struct AffineValue(Affine);
+
+impl AffineValue {
+    fn value(&self, x: &DVector<f64>) -> DMatrix<f64> {
+        self.0.value(x)
+    }
+}
+
+/// `[P, M; Mᵀ, P] ⪰ margin · diag(P, P)` with `M = A_c P`.
+fn invariance_lmi(sdp: &mut Sdp, p: &Affine, acl_p: Affine, margin: f64) {
+    let pm = p.scale(1.0 - margin);
+    sdp.psd(Affine::block(&[
+        vec![pm.clone(), acl_p.clone()],
+        vec![acl_p.transpose(), pm],
+    ]));
+}
+
+/// For every row `F_i z <= g_i` of `set` (in the space of `rows_of`, which is `Z P` for
+/// some Z): `[g_i², F_i Z P; (F_i Z P)ᵀ, P] ⪰ 0`, i.e. `F_i Z P Zᵀ F_iᵀ <= g_i²`
+/// ((2.26) with Z = I, (2.28) with Z = K).
+fn containment_lmis(sdp: &mut Sdp, p: &Affine, rows_of: &Affine, set: &Polytope) {
+    for (f, g) in set.rows() {
+        let f_row = DMatrix::from_row_slice(1, f.len(), f.as_slice());
+        let fz = rows_of.lmul(&f_row);
+        sdp.psd(Affine::block(&[
+            vec![Affine::scalar(g * g), fz.clone()],
+            vec![fz.transpose(), p.clone()],
+        ]));
+    }
+}
+
+/// Stage 1: maximise trace P; stage 2: maximise log det P with the trace within
+/// `TRACE_TIE_REL` of its optimum. Returns the stage-2 point and the stage-1 trace.
+fn max_trace_then_log_det(
+    sdp: &Sdp,
+    p: &SymVar,
+    tol: &Tol,
+    context: &str,
+    infeasible: String,
+) -> Result<(DVector<f64>, f64), SetError> {
+    let map = |stage: &'static str| {
+        let infeasible = infeasible.clone();
+        move |e: SdpError| match e {
+            SdpError::Infeasible => SetError::NoInvariantEllipsoid(infeasible),
+            source => SetError::Solver {
+                context: format!("{context} ({stage})"),
+                source,
+            },
+        }
+    };
+    let trace = p.expr().trace();
+    let mut stage1 = sdp.clone();
+    stage1.accept_reduced_accuracy(true);
+    let s1 = stage1
+        .solve(Sense::Maximize, &trace, tol)
+        .map_err(map("maximising trace P"))?;
+    verify(&stage1, &s1, context, "maximising trace P")?;
+    let j = s1.objective;
+    if !(j > tol.zero_pivot) {
+        return Err(SetError::NoInvariantEllipsoid(infeasible));
+    }
+    let mut tie = stage1;
+    tie.leq(&Affine::scalar(j * (1.0 - TRACE_TIE_REL)), &trace);
+    let s2 = tie
+        .maximize_with_log_det(&Affine::scalar(0.0), p, tol)
+        .map_err(map("log det tie-break"))?;
+    verify(&tie, &s2, context, "log det tie-break")?;
+    Ok((s2.x, j))
+}
+
+/// Accepts a reduced-accuracy answer only when its LMIs hold to [`LMI_ACCEPT_REL`].
+fn verify(sdp: &Sdp, sol: &SdpSolution, context: &str, stage: &str) -> Result<(), SetError> {
+    if !sol.reduced_accuracy {
+        return Ok(());
+    }
+    let margin = sdp.relative_margin(&sol.x);
+    if margin >= -LMI_ACCEPT_REL {
+        Ok(())
+    } else {
+        Err(SetError::Solver {
+            context: format!("{context} ({stage})"),
+            source: SdpError::Numerical {
+                status: format!(
+                    "AlmostSolved with an LMI violated by {:e} (relative)",
+                    -margin
+                ),
+            },
+        })
+    }
+}
+
+/// `E_j` (diagonal 0/1 with the bits of `mask`) and `E_j⁻ = I - E_j`.
+fn saturation_pattern(mask: usize, m: usize) -> (DMatrix<f64>, DMatrix<f64>) {
+    let e = DMatrix::from_fn(m, m, |i, j| {
+        if i == j && (mask >> i) & 1 == 1 {
+            1.0
+        } else {
+            0.0
+        }
+    });
+    let e_minus = DMatrix::identity(m, m) - &e;
+    (e, e_minus)
+}
+
+/// `Y P⁻¹` for symmetric positive definite P.
+fn right_divide(
+    y: &DMatrix<f64>,
+    p: &DMatrix<f64>,
+    context: &str,
+) -> Result<DMatrix<f64>, SetError> {
+    let c = p.clone().cholesky().ok_or_else(|| {
+        SetError::NoInvariantEllipsoid(format!(
+            "{context}: the optimal P is not positive definite (the ellipsoid is flat)"
+        ))
+    })?;
+    Ok(c.solve(&y.transpose()).transpose())
+}
+
+fn box_polytope(u: &BoxBounds, m: usize, context: &str) -> Result<Polytope, SetError> {
+    if u.lower.len() != m || u.upper.len() != m {
+        return Err(bad(
+            context,
+            format!("U has {} bounds, expected {m}", u.lower.len()),
+        ));
+    }
+    Polytope::from_box(u.lower.as_slice(), u.upper.as_slice())
+        .map_err(|e| bad(context, format!("U: {e}")))
+}
+
+fn check_model(model: &[ModelVertex], context: &str) -> Result<(usize, usize), SetError> {
+    let first = model
+        .first()
+        .ok_or_else(|| bad(context, "the model has no vertices".into()))?;
+    let (n, m) = (first.a.nrows(), first.b.ncols());
+    for (i, v) in model.iter().enumerate() {
+        if v.a.shape() != (n, n) || v.b.shape() != (n, m) {
+            return Err(bad(
+                context,
+                format!(
+                    "model vertex {i} has A {}×{} and B {}×{}, expected {n}×{n} and {n}×{m}",
+                    v.a.nrows(),
+                    v.a.ncols(),
+                    v.b.nrows(),
+                    v.b.ncols()
+                ),
+            ));
+        }
+    }
+    Ok((n, m))
+}
+
+fn check_dim(set: &Polytope, d: usize, name: &str, context: &str) -> Result<(), SetError> {
+    if set.dim() != d {
+        return Err(bad(
+            context,
+            format!("{name} has dimension {}, expected {d}", set.dim()),
+        ));
+    }
+    if let Some((_, g)) = set.rows().into_iter().find(|(_, g)| *g <= 0.0) {
+        return Err(bad(
+            context,
+            format!("{name} must contain the origin in its interior (a row has bound {g})"),
+        ));
+    }
+    Ok(())
+}
+
+fn check_gain(
+    k: &DMatrix<f64>,
+    n: usize,
+    m: usize,
+    name: &str,
+    context: &str,
+) -> Result<(), SetError> {
+    if k.shape() != (m, n) {
+        return Err(bad(
+            context,
+            format!("{name} is {}×{}, expected {m}×{n}", k.nrows(), k.ncols()),
+        ));
+    }
+    Ok(())
+}
+
+fn bad(context: &str, detail: String) -> SetError {
+    SetError::BadInput {
+        context: context.into(),
+        detail,
+    }
+}

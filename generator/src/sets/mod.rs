@@ -1,3 +1,6 @@
 //! Invariant-set procedures of the book (Chapter 2).
 
 pub mod ellipsoid;
+mod error;
+
+pub use error::SetError;
