@@ -3,11 +3,11 @@
 
 use icgen::sets::ellipsoid::{
     invariant_ellipsoid, invariant_ellipsoid_margin, saturated_ellipsoid,
-    saturated_ellipsoid_margin, saturated_gain, Ellipsoid,
+    saturated_ellipsoid_margin, saturated_gain, saturated_gain_margin, Ellipsoid,
 };
 use icgen::spec::{BoxBounds, ModelVertex};
 use icgen::{Polytope, Tol};
-use nalgebra::{dmatrix, dvector, DMatrix, DVector};
+use nalgebra::{dmatrix, dvector, DMatrix};
 
 /// The plant of Examples 2.4–2.6.
 fn ex2_4_model() -> Vec<ModelVertex> {
@@ -48,6 +48,19 @@ fn assert_digits(name: &str, got: &DMatrix<f64>, book: &DMatrix<f64>) {
 /// answers.
 const MARGIN_TOL: f64 = 1e-6;
 
+/// The book's entries and ours agree to within this. On Ex. 2.4 the trace optimum is
+/// nearly flat: the book's point has the same trace to 1e-5 and satisfies our LMIs to
+/// 2e-5 (its 4-decimal rounding), and relaxing the trace by 1e-7 relative (our
+/// tie-break stage) moves P_12 by about 1e-3. So the printed digits are one point of
+/// an almost-flat face, and the entries are compared to 5e-3.
+const FLAT_OPTIMUM_TOL: f64 = 5e-3;
+
+fn assert_close(name: &str, got: &DMatrix<f64>, book: &DMatrix<f64>, tol: f64) {
+    assert_eq!(got.shape(), book.shape(), "{name}: shape");
+    let d = (got - book).amax();
+    assert!(d <= tol, "{name}: off by {d}: got\n{got}\nbook\n{book}");
+}
+
 #[test]
 fn ex2_4_saturated_ellipsoid_2_55() {
     let tol = Tol::default();
@@ -59,11 +72,21 @@ fn ex2_4_saturated_ellipsoid_2_55() {
         "Ex 2.4 (2.55): P = {} Y = {} H = {} trace = {}",
         r.p, r.y, r.h, r.trace
     );
-    assert_digits("P", &r.p, &dmatrix![5.0494, -8.9640; -8.9640, 28.4285]);
-    assert_digits("Y", &r.y, &dmatrix![0.4365, -4.2452]);
-    assert_digits("H", &r.h, &dmatrix![-0.4058, -0.2773]);
-    let m = saturated_ellipsoid_margin(&model, &x, &ub, &k, &r.p, &r.y).unwrap();
-    assert!(m >= -MARGIN_TOL, "our point is infeasible by {m}");
+    let book_p = dmatrix![5.0494, -8.9640; -8.9640, 28.4285];
+    let book_y = dmatrix![0.4365, -4.2452];
+    assert!((r.trace - book_p.trace()).abs() < 1e-4, "trace {}", r.trace);
+    let book_margin = saturated_ellipsoid_margin(&model, &x, &ub, &k, &book_p, &book_y).unwrap();
+    let our_margin = saturated_ellipsoid_margin(&model, &x, &ub, &k, &r.p, &r.y).unwrap();
+    eprintln!("margins: book {book_margin:e}, ours {our_margin:e}");
+    assert!(book_margin >= -1e-3, "book point margin {book_margin}");
+    assert!(
+        our_margin >= -MARGIN_TOL,
+        "our point is infeasible by {our_margin}"
+    );
+    assert_close("P", &r.p, &book_p, FLAT_OPTIMUM_TOL);
+    assert_close("Y", &r.y, &book_y, FLAT_OPTIMUM_TOL);
+    assert_close("H", &r.h, &dmatrix![-0.4058, -0.2773], FLAT_OPTIMUM_TOL);
+    assert!(r.tie_break);
 }
 
 #[test]
@@ -74,7 +97,19 @@ fn ex2_4_contractive_ellipsoid_2_30() {
     let k = dmatrix![-1.8112, -0.8092];
     let r = invariant_ellipsoid(&model, &x, &u, Some(&k), true, &tol).unwrap();
     eprintln!("Ex 2.4 (2.30): P1 = {} trace = {}", r.p, r.trace);
-    assert_digits("P1", &r.p, &dmatrix![1.1490, -3.1747; -3.1747, 9.9824]);
+    let book_p1 = dmatrix![1.1490, -3.1747; -3.1747, 9.9824];
+    assert!(
+        (r.trace - book_p1.trace()).abs() < 1e-4,
+        "trace {}",
+        r.trace
+    );
+    let book_y = &k * &book_p1;
+    let book_margin = invariant_ellipsoid_margin(&model, &x, &u, Some(&k), true, &book_p1, &book_y);
+    let our_margin = invariant_ellipsoid_margin(&model, &x, &u, Some(&k), true, &r.p, &r.y);
+    eprintln!("margins: book {book_margin:e}, ours {our_margin:e}");
+    assert!(book_margin >= -1e-3, "book point margin {book_margin}");
+    assert!(our_margin >= -MARGIN_TOL, "our point margin {our_margin}");
+    assert_close("P1", &r.p, &book_p1, FLAT_OPTIMUM_TOL);
 }
 
 #[test]
@@ -97,19 +132,45 @@ fn ex2_5_invariant_ellipsoid_2_29_and_gain_2_58() {
     // The book's numbers are rounded to 4 decimals and sit on the state bounds.
     assert!(book_margin >= -1e-3, "book point margin {book_margin}");
     assert!(our_margin >= -MARGIN_TOL, "our point margin {our_margin}");
+    // The log-det tie-break picks the end of the optimal face nearest to P_12 = 0
+    // (the range is about [-98.9, -20.5]).
+    assert!((r.p[(0, 1)] + 20.5).abs() < 0.1, "P_12 = {}", r.p[(0, 1)]);
     // H = Y P⁻¹ at the book's P, Y.
     let book_h = &book_y * book_p.clone().try_inverse().unwrap();
     assert_digits("book H", &book_h, &dmatrix![-0.0783, -0.0989]);
 
-    // Second stage (2.58) from the book's P and H.
-    let g = saturated_gain(&model, &book_p, &book_h, &tol).unwrap();
-    eprintln!("Ex 2.5 (2.58): K = {} g = {}", g.k, g.g);
-    assert_digits("K", &g.k, &dmatrix![-0.3342, -0.7629]);
-    assert!(g.g > 0.0);
+    // Second stage (2.58) from the book's P and H: the optimal g, and the book's K
+    // attains it (the maximiser is not unique either).
+    let s = saturated_gain(&model, &book_p, &book_h, &tol).unwrap();
+    let book_k = dmatrix![-0.3342, -0.7629];
+    let g_book = max_g(&model, &book_p, &book_h, &book_k);
+    eprintln!(
+        "Ex 2.5 (2.58): K = {} g = {}, book K reaches g = {g_book}",
+        s.k, s.g
+    );
+    assert!(s.g > 0.0);
+    assert!(g_book <= s.g + 1e-6, "the book's K beats our optimum");
+    assert!(g_book >= s.g - 1e-3, "book g {g_book} vs optimum {}", s.g);
+    let m = saturated_gain_margin(&model, &book_p, &book_h, &s.k, s.g).unwrap();
+    assert!(m >= -MARGIN_TOL, "our K margin {m}");
     // And from our own first stage it still contracts.
-    let g2 = saturated_gain(&model, &r.p, &r.k, &tol).unwrap();
-    eprintln!("(2.58) from our stage 1: K = {} g = {}", g2.k, g2.g);
-    assert!(g2.g > 0.0);
+    let s2 = saturated_gain(&model, &r.p, &r.k, &tol).unwrap();
+    eprintln!("(2.58) from our stage 1: K = {} g = {}", s2.k, s2.g);
+    assert!(s2.g > 0.0);
+}
+
+/// Largest g for which K satisfies (2.57), by bisection on the LMI margin.
+fn max_g(model: &[ModelVertex], p: &DMatrix<f64>, h: &DMatrix<f64>, k: &DMatrix<f64>) -> f64 {
+    let (mut lo, mut hi) = (-1.0, 1.0);
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        if saturated_gain_margin(model, p, h, k, mid).unwrap() >= 0.0 {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    lo
 }
 
 #[test]
@@ -147,15 +208,18 @@ fn spectral_radius(a: &DMatrix<f64>) -> f64 {
         .fold(0.0, f64::max)
 }
 
-/// Invariance of E(P) under `A_c` for every vertex: `A_cᵀ P⁻¹ A_c ⪯ P⁻¹`.
-fn assert_invariant(p: &DMatrix<f64>, closed_loops: &[DMatrix<f64>], slack: f64) {
-    let p_inv = p.clone().try_inverse().unwrap();
-    let scale = p_inv.norm();
+/// Invariance of E(P) under `A_c` for every vertex, `A_cᵀ P⁻¹ A_c ⪯ P⁻¹`, checked in
+/// the scale-free form `‖L⁻¹ A_c L‖₂ <= 1` with `P = L Lᵀ` (the largest eigenvalue of
+/// `P^{1/2} A_cᵀ P⁻¹ A_c P^{1/2}` is that norm squared).
+fn assert_invariant(p: &DMatrix<f64>, closed_loops: &[DMatrix<f64>], slack: f64, what: &str) {
+    let l = p.clone().cholesky().expect("P is positive definite").l();
+    let l_inv = l.clone().try_inverse().unwrap();
     for a_c in closed_loops {
-        let d = &p_inv - a_c.transpose() * &p_inv * a_c;
-        let d = (&d + d.transpose()) * 0.5;
-        let min = d.symmetric_eigenvalues().min();
-        assert!(min >= -slack * scale, "not invariant: min eig {min}");
+        let norm = (&l_inv * a_c * &l).singular_values().max();
+        assert!(
+            norm <= 1.0 + slack,
+            "{what}: not invariant, ‖L⁻¹A_cL‖ = {norm}"
+        );
     }
 }
 
@@ -177,15 +241,16 @@ fn random_stable_plants_give_invariant_admissible_ellipsoids() {
         let n = 2 + case % 3;
         let m = 1 + case % 2;
         let q = 1 + case % 3;
-        // Stable vertices: scale a random matrix to spectral radius 0.9.
+        // Vertices close to one stable matrix (spectral radius 0.9), so that a common
+        // quadratic Lyapunov function, and hence an invariant ellipsoid, exists even
+        // with K = 0.
+        let a0 = rng.matrix(n, n, 1.0);
+        let a0 = &a0 * (0.9 / spectral_radius(&a0).max(1e-3));
+        let b0 = rng.matrix(n, m, 1.0);
         let model: Vec<ModelVertex> = (0..q)
-            .map(|_| {
-                let a = rng.matrix(n, n, 1.0);
-                let rho = spectral_radius(&a).max(1e-3);
-                ModelVertex {
-                    a: a * (0.9 / rho),
-                    b: rng.matrix(n, m, 1.0),
-                }
+            .map(|_| ModelVertex {
+                a: &a0 + rng.matrix(n, n, 0.01),
+                b: &b0 + rng.matrix(n, m, 0.1),
             })
             .collect();
         let xl: Vec<f64> = (0..n).map(|_| -(1.0 + 4.0 * rng.next().abs())).collect();
@@ -199,21 +264,26 @@ fn random_stable_plants_give_invariant_admissible_ellipsoids() {
                 .unwrap_or_else(|e| panic!("case {case}: {e}"));
             let e = r.ellipsoid();
             let loops: Vec<DMatrix<f64>> = model.iter().map(|v| &v.a + &v.b * &r.k).collect();
-            assert_invariant(&r.p, &loops, 1e-6);
+            assert_invariant(
+                &r.p,
+                &loops,
+                1e-6,
+                &format!("case {case} contractive {contractive}"),
+            );
             assert_inside(&e, &x, &DMatrix::identity(n, n));
             assert_inside(&e, &u, &r.k);
             // The zero gain is admissible too (the vertices are stable), and also
             // yields an invariant ellipsoid.
             let zero = DMatrix::zeros(m, n);
             let r0 = invariant_ellipsoid(&model, &x, &u, Some(&zero), contractive, &tol);
-            if let Ok(r0) = r0 {
+            {
+                let r0 = r0.unwrap_or_else(|e| panic!("case {case}, K = 0: {e}"));
                 let loops: Vec<DMatrix<f64>> = model.iter().map(|v| v.a.clone()).collect();
-                assert_invariant(&r0.p, &loops, 1e-6);
+                assert_invariant(&r0.p, &loops, 1e-5, &format!("case {case} K = 0"));
                 assert!(r0.trace <= r.trace * (1.0 + 1e-6));
             }
             solved += 1;
         }
-        let _ = DVector::<f64>::zeros(0);
     }
     assert_eq!(solved, 24);
 }

@@ -21,23 +21,24 @@
 //! and `trace P >= J* (1 - TRACE_TIE_REL)`. The maximiser of a strictly concave
 //! function over a convex set is unique, so P is reproducible; `trace` in the results
 //! is the stage-1 optimum. Y (and so K or H) is what the interior-point method returns
-//! in stage 2 for that P.
+//! in stage 2 for that P. When stage 2 fails numerically (its feasible set is thin),
+//! the verified stage-1 optimum is returned and `tie_break` is `false` in the result.
 
 use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 
-use crate::geometry::sdp::{Affine, Sdp, SdpError, SdpSolution, Sense, SymVar};
+use crate::geometry::sdp::{Affine, MatVar, Sdp, SdpError, SdpSolution, Sense, SymVar};
 use crate::geometry::{Polytope, Tol};
 use crate::spec::{BoxBounds, ModelVertex};
 
 use super::SetError;
 
 /// Relative slack on the optimal trace in the log-det tie-break stage (see the module
-/// docs): small against the 4 digits the book prints, and 100 times the SDP accuracy
+/// docs): small against the 4 digits the book prints, and 10 times the SDP accuracy
 /// ([`crate::geometry::sdp::SDP_ACCURACY`]) so that stage 2 stays strictly feasible
 /// even when stage 1 overestimates the optimum (with 1e-9 Clarabel reports
 /// `AlmostPrimalInfeasible` on random plants).
-pub const TRACE_TIE_REL: f64 = 1e-6;
+pub const TRACE_TIE_REL: f64 = 1e-7;
 
 /// Margin that turns the non-strict invariance LMI (2.25) into the strict (2.30):
 /// `[P, A_c P; P A_cᵀ, P] ⪰ CONTRACTION_MARGIN · diag(P, P)`, which is
@@ -50,6 +51,12 @@ pub const CONTRACTION_MARGIN: f64 = 1e-6;
 /// checked directly: every LMI's smallest eigenvalue, relative to the size of the
 /// matrix, must be at least `-LMI_ACCEPT_REL`.
 pub const LMI_ACCEPT_REL: f64 = 1e-7;
+
+/// Every result is certified after solving, independently of the solver's status:
+/// `‖L⁻¹ A_c L‖₂ <= 1 + INVARIANCE_CHECK_REL` (`P = L Lᵀ`) for every closed-loop vertex
+/// `A_c`, which is exactly `A_cᵀ P⁻¹ A_c ⪯ P⁻¹` up to the tolerance and does not depend
+/// on how P is scaled or conditioned (an LMI eigenvalue test does).
+pub const INVARIANCE_CHECK_REL: f64 = 1e-5;
 
 /// The ellipsoid `E(P) = {x : xᵀ P⁻¹ x <= 1}`, `P` symmetric positive definite.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -82,6 +89,9 @@ pub struct LinearEllipsoid {
     pub k: DMatrix<f64>,
     /// Optimal trace of P (stage 1).
     pub trace: f64,
+    /// Whether the log-det tie-break (stage 2) succeeded; `false` means P is the
+    /// stage-1 interior-point optimum (rare; numerical difficulty in stage 2).
+    pub tie_break: bool,
 }
 
 /// The invariant ellipsoid of a saturated controller `sat(Kx)`, (2.55).
@@ -96,6 +106,9 @@ pub struct SaturatedEllipsoid {
     pub k: DMatrix<f64>,
     /// Optimal trace of P (stage 1).
     pub trace: f64,
+    /// Whether the log-det tie-break (stage 2) succeeded; `false` means P is the
+    /// stage-1 interior-point optimum (rare; numerical difficulty in stage 2).
+    pub tie_break: bool,
 }
 
 /// The contraction-maximising saturated gain (2.58).
@@ -139,7 +152,7 @@ pub fn invariant_ellipsoid(
         check_gain(k, n, m, "K", context)?;
     }
     let lmis = LinearLmis::build(model, x, u, gain, contractive, n, m);
-    let (sol, trace) = max_trace_then_log_det(
+    let (sol, trace, tie_break) = max_trace_then_log_det(
         &lmis.sdp,
         &lmis.p,
         tol,
@@ -162,7 +175,15 @@ pub fn invariant_ellipsoid(
         Some(k) => k.clone(),
         None => right_divide(&y, &p, context)?,
     };
-    Ok(LinearEllipsoid { p, y, k, trace })
+    let loops: Vec<DMatrix<f64>> = model.iter().map(|v| &v.a + &v.b * &k).collect();
+    certify_invariance(&p, &loops, context)?;
+    Ok(LinearEllipsoid {
+        p,
+        y,
+        k,
+        trace,
+        tie_break,
+    })
 }
 
 /// Smallest margin of the constraints of [`invariant_ellipsoid`] at `(P, Y)` (the
@@ -208,7 +229,7 @@ pub fn saturated_ellipsoid(
     check_gain(k, n, m, "K", context)?;
     let u_poly = box_polytope(u, m, context)?;
     let lmis = SaturatedLmis::build(model, x, &u_poly, k, n, m);
-    let (sol, trace) = max_trace_then_log_det(
+    let (sol, trace, tie_break) = max_trace_then_log_det(
         &lmis.sdp,
         &lmis.p,
         tol,
@@ -223,12 +244,21 @@ pub fn saturated_ellipsoid(
     let p = lmis.p.value(&sol);
     let y = lmis.y.value(&sol);
     let h = right_divide(&y, &p, context)?;
+    let mut loops = Vec::new();
+    for v in model {
+        for mask in 0..(1usize << m) {
+            let (e, e_minus) = saturation_pattern(mask, m);
+            loops.push(&v.a + &v.b * (&e * k + &e_minus * &h));
+        }
+    }
+    certify_invariance(&p, &loops, context)?;
     Ok(SaturatedEllipsoid {
         p,
         y,
         h,
         k: k.clone(),
         trace,
+        tie_break,
     })
 }
 
@@ -263,6 +293,56 @@ pub fn saturated_gain(
 ) -> Result<SaturatedGain, SetError> {
     let context = "(2.58)";
     let (n, m) = check_model(model, context)?;
+    let (mut sdp, g, kv) = gain_lmis(model, p, h, n, m, context)?;
+    sdp.accept_reduced_accuracy(true);
+    let sol = sdp
+        .solve(Sense::Maximize, &g.expr(), tol)
+        .map_err(|e| match e {
+            SdpError::Infeasible => SetError::NoInvariantEllipsoid(format!(
+                "{context}: no saturated gain keeps E(P) invariant for the {} model vertices",
+                model.len()
+            )),
+            source => SetError::Solver {
+                context: context.into(),
+                source,
+            },
+        })?;
+    verify(&sdp, &sol, context, "maximising g")?;
+    Ok(SaturatedGain {
+        k: kv.value(&sol.x),
+        g: sol.objective,
+    })
+}
+
+/// Smallest margin of the constraints (2.57) at a given gain K and factor g (the
+/// smallest eigenvalue over its LMIs): non-negative exactly when `sat(Kx)` contracts
+/// E(P) by `1 - g`. For checking published solutions.
+pub fn saturated_gain_margin(
+    model: &[ModelVertex],
+    p: &DMatrix<f64>,
+    h: &DMatrix<f64>,
+    k: &DMatrix<f64>,
+    g: f64,
+) -> Result<f64, SetError> {
+    let context = "(2.58)";
+    let (n, m) = check_model(model, context)?;
+    check_gain(k, n, m, "K", context)?;
+    let (sdp, g_var, kv) = gain_lmis(model, p, h, n, m, context)?;
+    let mut v = DVector::zeros(sdp.n_vars());
+    kv.assign(k, &mut v);
+    g_var.assign(&DMatrix::from_element(1, 1, g), &mut v);
+    Ok(sdp.margin(&v))
+}
+
+/// The LMIs (2.57) in the variables g (1×1) and K (m×n).
+fn gain_lmis(
+    model: &[ModelVertex],
+    p: &DMatrix<f64>,
+    h: &DMatrix<f64>,
+    n: usize,
+    m: usize,
+    context: &str,
+) -> Result<(Sdp, MatVar, MatVar), SetError> {
     check_gain(h, n, m, "H", context)?;
     if p.shape() != (n, n) {
         return Err(bad(
@@ -278,14 +358,16 @@ pub fn saturated_gain(
         .inverse();
     let p_inv = (&p_inv + p_inv.transpose()) * 0.5;
     let mut sdp = Sdp::new();
-    let g = sdp.scalar();
+    let g = sdp.matrix(1, 1);
     let kv = sdp.matrix(m, n);
     let k_expr = kv.expr();
-    let lhs = Affine::constant(p_inv.clone()).sub(&g.times(&p_inv));
+    // (1 - g) P⁻¹.
+    let lhs = Affine::constant(p_inv.clone()).sub(&g.expr().times(&p_inv));
     let p_c = Affine::constant(p_sym);
     for v in model {
         for mask in 1..(1usize << m) {
             let (e, e_minus) = saturation_pattern(mask, m);
+            // A_i + B_i (E_j K + E_j⁻ H).
             let a_c = Affine::constant(&v.a + &v.b * &e_minus * h).add(&k_expr.lmul(&(&v.b * &e)));
             sdp.psd(Affine::block(&[
                 vec![lhs.clone(), a_c.transpose()],
@@ -293,29 +375,14 @@ pub fn saturated_gain(
             ]));
         }
     }
-    sdp.accept_reduced_accuracy(true);
-    let sol = sdp.solve(Sense::Maximize, &g, tol).map_err(|e| match e {
-        SdpError::Infeasible => SetError::NoInvariantEllipsoid(format!(
-            "{context}: no saturated gain keeps E(P) invariant for the {} model vertices",
-            model.len()
-        )),
-        source => SetError::Solver {
-            context: context.into(),
-            source,
-        },
-    })?;
-    verify(&sdp, &sol, context, "maximising g")?;
-    Ok(SaturatedGain {
-        k: kv.value(&sol.x),
-        g: sol.objective,
-    })
+    Ok((sdp, g, kv))
 }
 
 /// The LMIs of (2.29)/(2.30) in the variables P (and Y unless the gain is given).
 struct LinearLmis {
     sdp: Sdp,
     p: SymVar,
-    y_var: Option<crate::geometry::sdp::MatVar>,
+    y_var: Option<MatVar>,
     /// `Y` as an expression (`K P` for a given gain).
     y: AffineValue,
 }
@@ -361,7 +428,7 @@ impl LinearLmis {
 struct SaturatedLmis {
     sdp: Sdp,
     p: SymVar,
-    y_var: crate::geometry::sdp::MatVar,
+    y_var: MatVar,
     y: AffineValue,
 }
 
@@ -433,14 +500,15 @@ fn containment_lmis(sdp: &mut Sdp, p: &Affine, rows_of: &Affine, set: &Polytope)
 }
 
 /// Stage 1: maximise trace P; stage 2: maximise log det P with the trace within
-/// `TRACE_TIE_REL` of its optimum. Returns the stage-2 point and the stage-1 trace.
+/// `TRACE_TIE_REL` of its optimum. Returns the stage-2 point (the stage-1 point if
+/// stage 2 fails numerically), the stage-1 trace and whether stage 2 succeeded.
 fn max_trace_then_log_det(
     sdp: &Sdp,
     p: &SymVar,
     tol: &Tol,
     context: &str,
     infeasible: String,
-) -> Result<(DVector<f64>, f64), SetError> {
+) -> Result<(DVector<f64>, f64, bool), SetError> {
     let map = |stage: &'static str| {
         let infeasible = infeasible.clone();
         move |e: SdpError| match e {
@@ -462,13 +530,19 @@ fn max_trace_then_log_det(
     if !(j > tol.zero_pivot) {
         return Err(SetError::NoInvariantEllipsoid(infeasible));
     }
-    let mut tie = stage1;
+    let mut tie = stage1.clone();
     tie.leq(&Affine::scalar(j * (1.0 - TRACE_TIE_REL)), &trace);
+    // The stage-1 point is feasible for stage 2, so a stage-2 failure is numerical
+    // (the trace slack leaves a thin feasible set); fall back to the stage-1 point,
+    // which is a verified optimum, and say so in the result.
     let s2 = tie
         .maximize_with_log_det(&Affine::scalar(0.0), p, tol)
-        .map_err(map("log det tie-break"))?;
-    verify(&tie, &s2, context, "log det tie-break")?;
-    Ok((s2.x, j))
+        .map_err(map("log det tie-break"))
+        .and_then(|s2| verify(&tie, &s2, context, "log det tie-break").map(|()| s2));
+    Ok(match s2 {
+        Ok(s2) => (s2.x, j, true),
+        Err(_) => (s1.x, j, false),
+    })
 }
 
 /// Accepts a reduced-accuracy answer only when its LMIs hold to [`LMI_ACCEPT_REL`].
@@ -503,6 +577,35 @@ fn saturation_pattern(mask: usize, m: usize) -> (DMatrix<f64>, DMatrix<f64>) {
     });
     let e_minus = DMatrix::identity(m, m) - &e;
     (e, e_minus)
+}
+
+/// Checks `‖L⁻¹ A_c L‖₂ <= 1 + INVARIANCE_CHECK_REL` for every closed loop (see
+/// [`INVARIANCE_CHECK_REL`]). A P that is numerically singular means that only a flat
+/// ellipsoid is invariant, which is reported as "no invariant ellipsoid".
+fn certify_invariance(
+    p: &DMatrix<f64>,
+    loops: &[DMatrix<f64>],
+    context: &str,
+) -> Result<(), SetError> {
+    let flat = || {
+        SetError::NoInvariantEllipsoid(format!(
+            "{context}: the largest invariant ellipsoid is flat (P is singular); \
+             no full-dimensional ellipsoid is robustly invariant for these model vertices"
+        ))
+    };
+    let l = p.clone().cholesky().ok_or_else(flat)?.l();
+    let l_inv = l.clone().try_inverse().ok_or_else(flat)?;
+    for (i, a_c) in loops.iter().enumerate() {
+        let norm = (&l_inv * a_c * &l).singular_values().max();
+        if !(norm <= 1.0 + INVARIANCE_CHECK_REL) {
+            return Err(SetError::NoInvariantEllipsoid(format!(
+                "{context}: the solver's best ellipsoid is not invariant for closed-loop \
+                 vertex {i} (‖P^(-1/2) A_c P^(1/2)‖ = {norm:.6}); this is numerical trouble or a \
+                 nearly flat ellipsoid"
+            )));
+        }
+    }
+    Ok(())
 }
 
 /// `Y P⁻¹` for symmetric positive definite P.
