@@ -173,6 +173,38 @@ fn max_g(model: &[ModelVertex], p: &DMatrix<f64>, h: &DMatrix<f64>, k: &DMatrix<
     lo
 }
 
+fn load_example(name: &str) -> icgen::Problem {
+    let dir = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../examples");
+    icgen::spec::load_problem(&dir.join(name)).unwrap()
+}
+
+/// The example files drive the same computations: (2.55) from examples/ex2_4.toml's
+/// saturated gain, (2.58) from examples/ex2_5.toml's H.
+#[test]
+fn example_files_drive_the_ellipsoid_designs() {
+    let p = load_example("ex2_4.toml");
+    let Some(icgen::spec::OuterController::Saturated { gain }) = &p.outer else {
+        panic!("ex2_4.toml: expected a saturated outer controller");
+    };
+    let ub = p.u_box.as_ref().expect("box U");
+    let r = saturated_ellipsoid(&p.model, &p.x, ub, gain, &p.tol).unwrap();
+    assert!((r.trace - 33.4779).abs() < 1e-4, "trace {}", r.trace);
+
+    let p = load_example("ex2_5.toml");
+    let r = invariant_ellipsoid(&p.model, &p.x, &p.u, None, false, &p.tol).unwrap();
+    assert!((r.trace - 200.0).abs() < 1e-4, "trace {}", r.trace);
+    let icgen::spec::InnerController::Gain(h) = &p.inner else {
+        panic!("ex2_5.toml: expected inner.gain = H");
+    };
+    let book_p = dmatrix![100.0, -43.1051; -43.1051, 100.0];
+    let s = saturated_gain(&p.model, &book_p, h, &p.tol).unwrap();
+    let Some(icgen::spec::OuterController::Saturated { gain: book_k }) = &p.outer else {
+        panic!("ex2_5.toml: expected a saturated outer controller");
+    };
+    let g_book = max_g(&p.model, &book_p, h, book_k);
+    assert!((g_book - s.g).abs() < 1e-3, "book K g = {g_book}, optimum {}", s.g);
+}
+
 #[test]
 fn ellipsoid_support_and_contains() {
     let tol = Tol::default();
