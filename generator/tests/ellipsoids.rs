@@ -7,7 +7,7 @@ use icgen::sets::ellipsoid::{
 };
 use icgen::spec::{BoxBounds, ModelVertex};
 use icgen::{Polytope, Tol};
-use nalgebra::{dmatrix, dvector, DMatrix};
+use nalgebra::{dmatrix, dvector, DMatrix, DVector};
 
 /// The plant of Examples 2.4–2.6.
 fn ex2_4_model() -> Vec<ModelVertex> {
@@ -202,7 +202,11 @@ fn example_files_drive_the_ellipsoid_designs() {
         panic!("ex2_5.toml: expected a saturated outer controller");
     };
     let g_book = max_g(&p.model, &book_p, h, book_k);
-    assert!((g_book - s.g).abs() < 1e-3, "book K g = {g_book}, optimum {}", s.g);
+    assert!(
+        (g_book - s.g).abs() < 1e-3,
+        "book K g = {g_book}, optimum {}",
+        s.g
+    );
 }
 
 #[test]
@@ -316,6 +320,39 @@ fn random_stable_plants_give_invariant_admissible_ellipsoids() {
             }
             solved += 1;
         }
+        // Saturated controller with the designed K (2.55): H = K with the P of (2.29)
+        // is one feasible point, so this must succeed; E(P) is invariant for every
+        // saturation pattern.
+        let lin = invariant_ellipsoid(&model, &x, &u, None, false, &tol).unwrap();
+        let ub = BoxBounds {
+            lower: DVector::from_vec(ul.clone()),
+            upper: DVector::from_vec(uu.clone()),
+        };
+        let k_sat = lin.k.clone();
+        let sat = saturated_ellipsoid(&model, &x, &ub, &k_sat, &tol)
+            .unwrap_or_else(|e| panic!("case {case} (2.55): {e}"));
+        let mut loops = Vec::new();
+        for v in &model {
+            for mask in 0..(1usize << m) {
+                let e = DMatrix::from_fn(m, m, |i, j| {
+                    if i == j && (mask >> i) & 1 == 1 {
+                        1.0
+                    } else {
+                        0.0
+                    }
+                });
+                let e_minus = DMatrix::identity(m, m) - &e;
+                loops.push(&v.a + &v.b * (&e * &k_sat + &e_minus * &sat.h));
+            }
+        }
+        assert_invariant(&sat.p, &loops, 1e-5, &format!("case {case} (2.55)"));
+        let es = sat.ellipsoid();
+        assert_inside(&es, &x, &DMatrix::identity(n, n));
+        assert_inside(&es, &u, &sat.h);
+        // (2.58) on that ellipsoid: g >= 0 because K = H is feasible with g = 0.
+        let gain = saturated_gain(&model, &sat.p, &sat.h, &tol)
+            .unwrap_or_else(|e| panic!("case {case} (2.58): {e}"));
+        assert!(gain.g >= -1e-6, "case {case}: g = {}", gain.g);
     }
     assert_eq!(solved, 24);
 }

@@ -669,3 +669,131 @@ fn check_symmetric(l: &Affine, index: usize, tol: &Tol) -> Result<(), SdpError> 
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::dmatrix;
+
+    fn tol() -> Tol {
+        Tol::default()
+    }
+
+    #[test]
+    fn off_diagonal_bound_of_a_2x2_lmi() {
+        // max x s.t. [1 x; x 1] ⪰ 0 gives x = 1.
+        let mut sdp = Sdp::new();
+        let x = sdp.scalar();
+        sdp.psd(Affine::block(&[
+            vec![Affine::scalar(1.0), x.clone()],
+            vec![x.clone(), Affine::scalar(1.0)],
+        ]));
+        let s = sdp.solve(Sense::Maximize, &x, &tol()).unwrap();
+        assert!((s.objective - 1.0).abs() < 1e-6, "{}", s.objective);
+    }
+
+    #[test]
+    fn largest_eigenvalue_of_a_3x3_matrix() {
+        // min t s.t. t I - M ⪰ 0 gives t = λ_max(M): exercises the triangle order and
+        // the √2 scaling of every off-diagonal position.
+        let m = dmatrix![2.0, -1.0, 0.5; -1.0, 3.0, 0.25; 0.5, 0.25, 1.0];
+        let mut sdp = Sdp::new();
+        let t = sdp.scalar();
+        sdp.psd(
+            t.times(&DMatrix::identity(3, 3))
+                .sub(&Affine::constant(m.clone())),
+        );
+        let s = sdp.solve(Sense::Minimize, &t, &tol()).unwrap();
+        let want = m.symmetric_eigenvalues().max();
+        assert!(
+            (s.objective - want).abs() < 1e-6,
+            "{} vs {want}",
+            s.objective
+        );
+    }
+
+    #[test]
+    fn symmetric_and_matrix_variables_round_trip() {
+        let mut sdp = Sdp::new();
+        let _ = sdp.scalar();
+        let p = sdp.symmetric(3);
+        let y = sdp.matrix(2, 3);
+        assert_eq!(sdp.n_vars(), 1 + 6 + 6);
+        let pm = dmatrix![1.0, 2.0, 3.0; 2.0, 4.0, 5.0; 3.0, 5.0, 6.0];
+        let ym = dmatrix![1.0, 2.0, 3.0; 4.0, 5.0, 6.0];
+        let mut x = DVector::zeros(sdp.n_vars());
+        p.assign(&pm, &mut x);
+        y.assign(&ym, &mut x);
+        assert_eq!(p.value(&x), pm);
+        assert_eq!(p.expr().value(&x), pm);
+        assert_eq!(y.expr().value(&x), ym);
+        // Every scalar of P is used exactly once.
+        let mut seen: Vec<usize> = (0..3)
+            .flat_map(|i| (i..3).map(move |j| (i, j)))
+            .map(|(i, j)| p.index(i, j))
+            .collect();
+        seen.sort();
+        assert_eq!(seen, (1..7).collect::<Vec<_>>());
+    }
+
+    #[test]
+    fn log_det_under_a_trace_budget_is_a_multiple_of_the_identity() {
+        // max log det P s.t. trace P <= 3, P 2×2: P = 1.5 I.
+        let mut sdp = Sdp::new();
+        let p = sdp.symmetric(2);
+        sdp.leq(&p.expr().trace(), &Affine::scalar(3.0));
+        let s = sdp
+            .maximize_with_log_det(&Affine::scalar(0.0), &p, &tol())
+            .unwrap();
+        let v = p.value(&s.x);
+        assert!((&v - DMatrix::identity(2, 2) * 1.5).amax() < 1e-5, "{v}");
+        assert!((s.objective - 2.0 * 1.5f64.ln()).abs() < 1e-5);
+    }
+
+    #[test]
+    fn statuses_map_to_errors() {
+        let mut sdp = Sdp::new();
+        let x = sdp.scalar();
+        sdp.psd(Affine::block(&[
+            vec![Affine::scalar(-1.0), Affine::scalar(0.0)],
+            vec![Affine::scalar(0.0), x.clone()],
+        ]));
+        assert_eq!(
+            sdp.solve(Sense::Maximize, &x, &tol()).unwrap_err(),
+            SdpError::Infeasible
+        );
+        let mut sdp = Sdp::new();
+        let x = sdp.scalar();
+        sdp.psd(x.clone());
+        assert_eq!(
+            sdp.solve(Sense::Maximize, &x, &tol()).unwrap_err(),
+            SdpError::Unbounded
+        );
+        let mut sdp = Sdp::new();
+        let x = sdp.scalar();
+        let mut asym = Affine::zeros(2, 2);
+        asym = asym.add(&Affine::constant(dmatrix![1.0, 1.0; 0.0, 1.0]));
+        sdp.psd(asym);
+        assert!(matches!(
+            sdp.solve(Sense::Maximize, &x, &tol()),
+            Err(SdpError::BadData(_))
+        ));
+    }
+
+    #[test]
+    fn equalities_and_margin() {
+        // max x + y s.t. x = 2 y, [1 x; x 4] ⪰ 0 (|x| <= 2): x = 2, y = 1.
+        let mut sdp = Sdp::new();
+        let x = sdp.scalar();
+        let y = sdp.scalar();
+        sdp.eq(&x, &y.scale(2.0));
+        sdp.psd(Affine::block(&[
+            vec![Affine::scalar(1.0), x.clone()],
+            vec![x.clone(), Affine::scalar(4.0)],
+        ]));
+        let s = sdp.solve(Sense::Maximize, &x.add(&y), &tol()).unwrap();
+        assert!((s.objective - 3.0).abs() < 1e-6);
+        assert!(sdp.margin(&s.x) > -1e-7);
+        assert!(sdp.margin(&DVector::from_vec(vec![3.0, 1.5])) < 0.0);
+    }
+}

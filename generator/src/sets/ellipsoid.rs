@@ -598,10 +598,14 @@ fn certify_invariance(
     for (i, a_c) in loops.iter().enumerate() {
         let norm = (&l_inv * a_c * &l).singular_values().max();
         if !(norm <= 1.0 + INVARIANCE_CHECK_REL) {
+            let eig = p.symmetric_eigenvalues();
             return Err(SetError::NoInvariantEllipsoid(format!(
                 "{context}: the solver's best ellipsoid is not invariant for closed-loop \
-                 vertex {i} (‖P^(-1/2) A_c P^(1/2)‖ = {norm:.6}); this is numerical trouble or a \
-                 nearly flat ellipsoid"
+                 vertex {i} (‖P^(-1/2) A_c P^(1/2)‖ = {norm:.6}, eigenvalues of P from \
+                 {:.3e} to {:.3e}); a nearly flat P means that no full-dimensional \
+                 ellipsoid is invariant",
+                eig.min(),
+                eig.max()
             )));
         }
     }
