@@ -384,7 +384,7 @@ struct LinearLmis {
     p: SymVar,
     y_var: Option<MatVar>,
     /// `Y` as an expression (`K P` for a given gain).
-    y: AffineValue,
+    y: Affine,
 }
 
 impl LinearLmis {
@@ -419,7 +419,7 @@ impl LinearLmis {
             sdp,
             p,
             y_var,
-            y: AffineValue(ye),
+            y: ye,
         }
     }
 }
@@ -429,7 +429,7 @@ struct SaturatedLmis {
     sdp: Sdp,
     p: SymVar,
     y_var: MatVar,
-    y: AffineValue,
+    y: Affine,
 }
 
 impl SaturatedLmis {
@@ -462,17 +462,8 @@ impl SaturatedLmis {
             sdp,
             p,
             y_var,
-            y: AffineValue(ye),
+            y: ye,
         }
-    }
-}
-
-/// An affine expression read back at a solution.
-struct AffineValue(Affine);
-
-impl AffineValue {
-    fn value(&self, x: &DVector<f64>) -> DMatrix<f64> {
-        self.0.value(x)
     }
 }
 
@@ -527,7 +518,7 @@ fn max_trace_then_log_det(
         .map_err(map("maximising trace P"))?;
     verify(&stage1, &s1, context, "maximising trace P")?;
     let j = s1.objective;
-    if !(j > tol.zero_pivot) {
+    if j.is_nan() || j <= tol.zero_pivot {
         return Err(SetError::NoInvariantEllipsoid(infeasible));
     }
     let mut tie = stage1.clone();
@@ -597,7 +588,7 @@ fn certify_invariance(
     let l_inv = l.clone().try_inverse().ok_or_else(flat)?;
     for (i, a_c) in loops.iter().enumerate() {
         let norm = (&l_inv * a_c * &l).singular_values().max();
-        if !(norm <= 1.0 + INVARIANCE_CHECK_REL) {
+        if norm.is_nan() || norm > 1.0 + INVARIANCE_CHECK_REL {
             let eig = p.symmetric_eigenvalues();
             return Err(SetError::NoInvariantEllipsoid(format!(
                 "{context}: the solver's best ellipsoid is not invariant for closed-loop \
