@@ -356,3 +356,27 @@ fn random_stable_plants_give_invariant_admissible_ellipsoids() {
     }
     assert_eq!(solved, 24);
 }
+
+#[test]
+fn errors_name_the_problem() {
+    let tol = Tol::default();
+    // An unstable mode the input cannot reach: only the flat ellipsoid is invariant.
+    let model = vec![ModelVertex {
+        a: dmatrix![2.0, 0.0; 0.0, 0.5],
+        b: dmatrix![0.0; 1.0],
+    }];
+    let (x, u, _) = ex2_4_sets();
+    let e = invariant_ellipsoid(&model, &x, &u, None, false, &tol).unwrap_err();
+    assert!(
+        matches!(e, icgen::sets::SetError::NoInvariantEllipsoid(_)),
+        "{e:?}"
+    );
+    assert!(
+        e.to_string().starts_with("no invariant ellipsoid exists"),
+        "{e}"
+    );
+    // A gain of the wrong shape.
+    let e = invariant_ellipsoid(&model, &x, &u, Some(&dmatrix![1.0]), false, &tol).unwrap_err();
+    assert!(matches!(e, icgen::sets::SetError::BadInput { .. }), "{e:?}");
+    assert!(e.to_string().contains("K is 1×1, expected 1×2"), "{e}");
+}

@@ -177,6 +177,8 @@ pub fn invariant_ellipsoid(
     };
     let loops: Vec<DMatrix<f64>> = model.iter().map(|v| &v.a + &v.b * &k).collect();
     certify_invariance(&p, &loops, context)?;
+    certify_inside(&p, &DMatrix::identity(n, n), x, "X", context)?;
+    certify_inside(&p, &k, u, "U (through K)", context)?;
     Ok(LinearEllipsoid {
         p,
         y,
@@ -252,6 +254,8 @@ pub fn saturated_ellipsoid(
         }
     }
     certify_invariance(&p, &loops, context)?;
+    certify_inside(&p, &DMatrix::identity(n, n), x, "X", context)?;
+    certify_inside(&p, &h, &u_poly, "U (through H)", context)?;
     Ok(SaturatedEllipsoid {
         p,
         y,
@@ -598,6 +602,32 @@ fn certify_invariance(
                 eig.min(),
                 eig.max()
             )));
+        }
+    }
+    Ok(())
+}
+
+/// Checks `map · E(P) ⊆ set` by support functions, `sqrt(f map P mapᵀ fᵀ) <= g` for
+/// every row `f z <= g`, to the relative tolerance [`INVARIANCE_CHECK_REL`].
+fn certify_inside(
+    p: &DMatrix<f64>,
+    map: &DMatrix<f64>,
+    set: &Polytope,
+    name: &str,
+    context: &str,
+) -> Result<(), SetError> {
+    let e = Ellipsoid { p: p.clone() };
+    for (i, (f, g)) in set.rows().into_iter().enumerate() {
+        let h = e.support(&(map.transpose() * &f));
+        if h.is_nan() || h > g * (1.0 + INVARIANCE_CHECK_REL) {
+            return Err(SetError::Solver {
+                context: context.into(),
+                source: SdpError::Numerical {
+                    status: format!(
+                        "the computed ellipsoid leaves {name}: row {i} has support {h} > {g}"
+                    ),
+                },
+            });
         }
     }
     Ok(())
