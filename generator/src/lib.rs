@@ -20,4 +20,5 @@ unsafe extern "C" {}
 
 pub use error::Error;
 pub use geometry::{GeometryError, Polytope, Tol};
+pub use sets::SetError;
 pub use spec::{LawFile, Problem, SpecError};

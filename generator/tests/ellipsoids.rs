@@ -85,7 +85,8 @@ fn ex2_4_saturated_ellipsoid_2_55() {
     );
     assert_close("P", &r.p, &book_p, FLAT_OPTIMUM_TOL);
     assert_close("Y", &r.y, &book_y, FLAT_OPTIMUM_TOL);
-    assert_close("H", &r.h, &dmatrix![-0.4058, -0.2773], FLAT_OPTIMUM_TOL);
+    // H = Y P⁻¹ is determined much better than P and Y: it matches all 4 digits.
+    assert_digits("H", &r.h, &dmatrix![-0.4058, -0.2773]);
     assert!(r.tie_break);
 }
 
