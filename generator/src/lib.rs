@@ -14,6 +14,12 @@ pub mod spec;
 #[doc(hidden)]
 pub mod testing;
 
+// Clarabel's SDP support (feature `sdp`) calls BLAS/LAPACK; `blas-src`/`lapack-src`
+// leave the choice of library to us, and every binary links Debian's OpenBLAS.
+#[link(name = "openblas")]
+unsafe extern "C" {}
+
 pub use error::Error;
 pub use geometry::{GeometryError, Polytope, Tol};
+pub use sets::SetError;
 pub use spec::{LawFile, Problem, SpecError};

@@ -9,6 +9,7 @@
 mod error;
 pub mod lp;
 mod polytope;
+pub mod sdp;
 mod tol;
 
 mod chebyshev;

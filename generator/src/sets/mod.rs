@@ -1,10 +1,12 @@
 //! Invariant-set procedures of the book's Chapter 2: the maximal robustly positively
 //! invariant set Ω_max (Proc. 2.2), N-step robustly controlled invariant sets C_N
 //! (Proc. 2.3), and the polyhedral sets of saturated controllers Ω_s (Proc. 2.4) and
-//! Ω_s^H (Proc. 2.5).
+//! Ω_s^H (Proc. 2.5); and the ellipsoidal sets of Sects. 2.3.3 and 2.4.3 (LMIs (2.29),
+//! (2.30), (2.55), (2.58)).
 
 mod controlled;
 mod design;
+pub mod ellipsoid;
 mod disturbance;
 mod error;
 mod mrpi;
