@@ -7,8 +7,7 @@
 use icgen::geometry::{lp, Polytope, Tol};
 use icgen::model::{lqr, spectral_radius};
 use icgen::sets::{
-    admissible_set, controlled_invariant_set, minimal_rpi_outer, omega_max, Disturbance,
-    MRPI_ALPHA,
+    admissible_set, controlled_invariant_set, minimal_rpi_outer, omega_max, Disturbance, MRPI_ALPHA,
 };
 use icgen::testing::SplitMix64;
 use nalgebra::{DMatrix, DVector};
@@ -29,14 +28,25 @@ fn random_plant(seed: u64, n: usize, m: usize, q: usize, with_w: bool) -> Option
     let r0 = spectral_radius(&a0);
     let a0 = a0 * (rng.range(0.8, 1.2) / r0.max(1e-3));
     let b0 = DMatrix::from_fn(n, m, |_, _| rng.range(-1.0, 1.0));
-    let k = lqr(&a0, &b0, &DMatrix::identity(n, n), &DMatrix::identity(m, m), &t).ok()?.k;
+    let k = lqr(
+        &a0,
+        &b0,
+        &DMatrix::identity(n, n),
+        &DMatrix::identity(m, m),
+        &t,
+    )
+    .ok()?
+    .k;
     let mut model = vec![(a0.clone(), b0.clone())];
     for _ in 1..q {
         let da = DMatrix::from_fn(n, n, |_, _| rng.range(-0.03, 0.03));
         let db = DMatrix::from_fn(n, m, |_, _| rng.range(-0.03, 0.03));
         model.push((&a0 + da, &b0 + db));
     }
-    if model.iter().any(|(a, b)| spectral_radius(&(a + b * &k)) > 0.9) {
+    if model
+        .iter()
+        .any(|(a, b)| spectral_radius(&(a + b * &k)) > 0.9)
+    {
         return None;
     }
     let x = Polytope::from_box(&vec![-5.0; n], &vec![5.0; n]).unwrap();
@@ -48,16 +58,29 @@ fn random_plant(seed: u64, n: usize, m: usize, q: usize, with_w: bool) -> Option
         )
         .unwrap()
     });
-    Some(Plant { model, k, x, u, dist })
+    Some(Plant {
+        model,
+        k,
+        x,
+        u,
+        dist,
+    })
 }
 
 /// `max_{x ∈ P} f·(A x) + h_{DW}(f) <= g` for every row `(f, g)` of `P` and every model
 /// vertex: P is robustly positively invariant.
-fn assert_robustly_invariant(p: &Polytope, a_cl: &[DMatrix<f64>], dist: Option<&Disturbance>, t: &Tol) {
+fn assert_robustly_invariant(
+    p: &Polytope,
+    a_cl: &[DMatrix<f64>],
+    dist: Option<&Disturbance>,
+    t: &Tol,
+) {
     for a in a_cl {
         for i in 0..p.n_rows() {
             let (f, g) = p.row(i);
-            let h = lp::maximize(&(a.transpose() * &f), p.a(), p.b(), t).unwrap().objective;
+            let h = lp::maximize(&(a.transpose() * &f), p.a(), p.b(), t)
+                .unwrap()
+                .objective;
             let w = dist.map_or(0.0, |d| d.tightening(&f, t).unwrap());
             assert!(h + w <= g + 1e-7, "row {i}: {h} + {w} > {g}");
         }
@@ -134,5 +157,8 @@ fn minimal_rpi_of_a_scalar_contraction() {
     let z = minimal_rpi_outer(&[DMatrix::identity(2, 2) * 0.5], &d, 60, &t).unwrap();
     let two_w = Polytope::from_box(&[-2.0, -2.0], &[2.0, 2.0]).unwrap();
     assert!(two_w.is_subset_of(&z.set, &t).unwrap());
-    assert!(z.set.is_subset_of(&two_w.scale(1.0 / (1.0 - MRPI_ALPHA)).unwrap(), &t).unwrap());
+    assert!(z
+        .set
+        .is_subset_of(&two_w.scale(1.0 / (1.0 - MRPI_ALPHA)).unwrap(), &t)
+        .unwrap());
 }

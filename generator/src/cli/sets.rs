@@ -45,6 +45,29 @@ pub fn sets(law: &Path, json: Option<&Path>, out: &mut dyn Write) -> Result<(), 
     if let Some(o) = &s.omega_s {
         text += &listing(&format!("Ω_s ({} iterations)", o.iterations), &o.set, &p)?;
     }
+    if let Some(o) = &s.omega_s_h {
+        text += &listing(&format!("Ω_s^H ({} iterations)", o.iterations), &o.set, &p)?;
+    }
+    if let Some(e) = &s.ellipsoid {
+        text += &format!(
+            "saturated ellipsoid (2.55): P = {}, H = {}\n",
+            fmt_row_matrix(&e.p),
+            fmt_row_matrix(&e.h)
+        );
+    }
+    if let Some(z) = &s.mrpi {
+        text += &listing(
+            &format!(
+                "minimal RPI outer approximation ({} steps, within 1/(1-{:.4}))",
+                z.steps, z.alpha
+            ),
+            &z.set,
+            &p,
+        )?;
+    }
+    for n in &s.notes {
+        text += &format!("note: {n}\n");
+    }
     let _ = out.write_all(text.as_bytes());
     Ok(())
 }

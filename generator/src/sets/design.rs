@@ -4,9 +4,10 @@
 use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 
+use super::ellipsoid::{saturated_ellipsoid, SaturatedEllipsoid};
 use super::{
-    admissible_set, controlled_invariant_set, omega_max, omega_s, ControlledSet, Disturbance,
-    InvariantSet, SetError,
+    admissible_set, controlled_invariant_set, minimal_rpi_outer, omega_max, omega_s, omega_s_h,
+    ControlledSet, Disturbance, InvariantSet, MinimalRpi, SetError,
 };
 use crate::geometry::Polytope;
 use crate::model::{lqr, LqrSolution};
@@ -32,7 +33,20 @@ pub struct ProblemSets {
     pub c_n: Option<ControlledSet>,
     /// Ω_s for a saturated outer controller.
     pub omega_s: Option<InvariantSet>,
+    /// The saturated-controller ellipsoid (2.55) of a saturated outer gain (box U), whose
+    /// auxiliary gain H defines Ω_s^H.
+    pub ellipsoid: Option<SaturatedEllipsoid>,
+    /// Ω_s^H (Procedure 2.5) with the H of (2.55).
+    pub omega_s_h: Option<InvariantSet>,
+    /// Outer approximation of the minimal RPI set of `u = Kx` (with disturbances): where
+    /// the closed loop converges to.
+    pub mrpi: Option<MinimalRpi>,
+    /// Optional figures that could not be computed, and why (the sets above are valid).
+    pub notes: Vec<String>,
 }
+
+/// Steps allowed to the mRPI recursion.
+const MRPI_MAX_STEPS: usize = 60;
 
 impl ProblemSets {
     /// Model vertices as `(A_j, B_j)` pairs.
@@ -67,6 +81,16 @@ impl ProblemSets {
         let omega = omega_max(&closed, &x_c, dist.as_ref(), MAX_SET_ITERATIONS, tol)?;
         let mut c_n = None;
         let mut omega_s_set = None;
+        let mut ellipsoid = None;
+        let mut omega_s_h_set = None;
+        let mut notes = Vec::new();
+        let mut mrpi = None;
+        if let Some(d) = &dist {
+            match minimal_rpi_outer(&closed, d, MRPI_MAX_STEPS, tol) {
+                Ok(z) => mrpi = Some(z),
+                Err(e) => notes.push(format!("minimal RPI outer approximation: {e}")),
+            }
+        }
         match &p.outer {
             Some(OuterController::Vertex { horizon }) => {
                 c_n = Some(controlled_invariant_set(
@@ -94,6 +118,28 @@ impl ProblemSets {
                     MAX_SET_ITERATIONS,
                     tol,
                 )?);
+                match &p.u_box {
+                    Some(ub) => match saturated_ellipsoid(&p.model, &p.x, ub, gain, tol) {
+                        Ok(e) => {
+                            omega_s_h_set = Some(omega_s_h(
+                                &model,
+                                gain,
+                                &e.h,
+                                &p.x,
+                                &p.u,
+                                dist.as_ref(),
+                                MAX_SET_ITERATIONS,
+                                tol,
+                            )?);
+                            ellipsoid = Some(e);
+                        }
+                        Err(e) => notes.push(format!("saturated ellipsoid (2.55), so no Ω_s^H: {e}")),
+                    },
+                    None => notes.push(
+                        "U is not a box, so the saturated ellipsoid (2.55) and Ω_s^H are not computed"
+                            .into(),
+                    ),
+                }
             }
             None => {}
         }
@@ -105,6 +151,10 @@ impl ProblemSets {
             omega_max: omega,
             c_n,
             omega_s: omega_s_set,
+            ellipsoid,
+            omega_s_h: omega_s_h_set,
+            mrpi,
+            notes,
         })
     }
 
@@ -141,7 +191,24 @@ impl ProblemSets {
             m.insert("iterations".into(), json!(s.iterations));
             sets.insert("omega_s".into(), Value::Object(m));
         }
-        Ok(json!({ "state_dim": self.state_dim, "sets": Value::Object(sets) }))
+        if let Some(s) = &self.omega_s_h {
+            let mut m = h_rep(&s.set)?;
+            m.insert("iterations".into(), json!(s.iterations));
+            sets.insert("omega_s_h".into(), Value::Object(m));
+        }
+        if let Some(e) = &self.ellipsoid {
+            sets.insert(
+                "ellipsoid".into(),
+                json!({ "P": rows_of(&e.p), "gain": rows_of(&e.h), "equation": "2.55" }),
+            );
+        }
+        if let Some(z) = &self.mrpi {
+            let mut m = h_rep(&z.set)?;
+            m.insert("steps".into(), json!(z.steps));
+            m.insert("alpha".into(), json!(z.alpha));
+            sets.insert("mrpi_outer".into(), Value::Object(m));
+        }
+        Ok(json!({ "state_dim": self.state_dim, "sets": Value::Object(sets), "notes": self.notes }))
     }
 }
 

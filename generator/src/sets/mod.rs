@@ -6,8 +6,8 @@
 
 mod controlled;
 mod design;
-pub mod ellipsoid;
 mod disturbance;
+pub mod ellipsoid;
 mod error;
 mod mrpi;
 mod omega_max;

@@ -48,13 +48,20 @@ pub fn minimal_rpi_outer(
             // every factor.
             let mut image = reach.clone();
             for _ in 0..k {
-                let mapped: Vec<DVector<f64>> = image.iter().flat_map(|v| a_cl.iter().map(move |a| a * v)).collect();
+                let mapped: Vec<DVector<f64>> = image
+                    .iter()
+                    .flat_map(|v| a_cl.iter().map(move |a| a * v))
+                    .collect();
                 image = prune(&mapped, tol)?;
             }
             alpha = image.iter().map(|v| gauge(&hull, v)).fold(0.0, f64::max);
             if alpha <= MRPI_ALPHA {
                 let set = hull.scale(1.0 / (1.0 - alpha))?.minimal(tol)?;
-                return Ok(MinimalRpi { set, steps: k, alpha });
+                return Ok(MinimalRpi {
+                    set,
+                    steps: k,
+                    alpha,
+                });
             }
             points = reach;
         }
