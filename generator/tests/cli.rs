@@ -13,18 +13,6 @@ fn example(name: &str) -> PathBuf {
         .join(name)
 }
 
-/// `Polytope::vertices` is still the skeleton's placeholder (it panics) until the geometry
-/// work is merged; the summary of a valid file needs it.
-fn vertices_available() -> bool {
-    let p = icgen::Polytope::from_box(&[-1.0], &[1.0]).unwrap();
-    let tol = icgen::Tol::default();
-    let hook = std::panic::take_hook();
-    std::panic::set_hook(Box::new(|_| {}));
-    let ok = std::panic::catch_unwind(|| p.vertices(&tol).is_ok()).unwrap_or(false);
-    std::panic::set_hook(hook);
-    ok
-}
-
 fn write_tmp(name: &str, text: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("icgen-cli-test-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
@@ -35,10 +23,6 @@ fn write_tmp(name: &str, text: &str) -> PathBuf {
 
 #[test]
 fn check_valid_example() {
-    if !vertices_available() {
-        eprintln!("skipped: Polytope::vertices is a placeholder until the geometry merge");
-        return;
-    }
     let out = icgen()
         .arg("check")
         .arg(example("ex4_1.toml"))
@@ -65,10 +49,6 @@ fn check_valid_example() {
 
 #[test]
 fn check_every_example() {
-    if !vertices_available() {
-        eprintln!("skipped: Polytope::vertices is a placeholder until the geometry merge");
-        return;
-    }
     for f in std::fs::read_dir(example("")).unwrap() {
         let f = f.unwrap().path();
         let out = icgen().arg("check").arg(&f).output().unwrap();
@@ -117,4 +97,56 @@ fn help_lists_commands() {
     for part in ["check", "Exit status"] {
         assert!(s.contains(part), "{part:?} not in\n{s}");
     }
+}
+
+#[test]
+fn sets_prints_the_book_sets_of_example_4_1() {
+    let out = icgen().arg("sets").arg(example("ex4_1.toml")).output().unwrap();
+    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+    let s = String::from_utf8_lossy(&out.stdout);
+    assert!(s.contains("inner gain K = [-0.5609 -0.9758]"), "{s}");
+    assert!(s.contains("Ω_max (2 iterations): 6 rows, 6 vertices"), "{s}");
+    assert!(s.contains("C_14 (C_14 != C_15): 18 rows, 18 vertices"), "{s}");
+    assert!(s.contains("-10.0000,   3.8368"), "{s}");
+}
+
+#[test]
+fn sets_json_has_the_documented_shape() {
+    let out = icgen()
+        .args(["sets", "--json", "-"])
+        .arg(example("ex2_4.toml"))
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["state_dim"], 2);
+    let sets = &v["sets"];
+    for key in ["omega_max", "omega_s", "omega_s_h", "ellipsoid"] {
+        assert!(sets.get(key).is_some(), "missing {key} in {v}");
+    }
+    assert!(sets.get("c_n").is_none());
+    assert_eq!(sets["omega_s"]["A"].as_array().unwrap().len(), 18);
+    assert_eq!(sets["omega_s"]["vertices"].as_array().unwrap().len(), 18);
+    assert_eq!(sets["omega_s_h"]["b"].as_array().unwrap().len(), 12);
+    let h = sets["ellipsoid"]["gain"][0].as_array().unwrap();
+    assert!((h[0].as_f64().unwrap() - -0.4058).abs() < 5e-5);
+    // The same input gives the same bytes.
+    let again = icgen()
+        .args(["sets", "--json", "-"])
+        .arg(example("ex2_4.toml"))
+        .output()
+        .unwrap();
+    assert_eq!(out.stdout, again.stdout);
+}
+
+#[test]
+fn sets_rejects_a_destabilising_gain_with_exit_2() {
+    let text = std::fs::read_to_string(example("ex4_1.toml"))
+        .unwrap()
+        .replace("lqr = { Q = [[1, 0], [0, 1]], R = [[1]] }", "gain = [[0.5, 0.5]]");
+    let path = write_tmp("unstable.toml", &text);
+    let out = icgen().arg("sets").arg(&path).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("does not stabilise model vertex 0"), "{err}");
 }
