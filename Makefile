@@ -1,7 +1,7 @@
 # icgen: the two commands of the README quickstart, plus benchmarks.
 #   make run    runs the main job on a shipped example
 #   make test   formatting, lints and the whole test suite (what CI runs)
-#   make bench  release-mode benchmarks; prints the README performance table
+#   make bench  release-mode benchmarks; rewrites the README performance table
 
 EXAMPLE ?= examples/ex4_1.toml
 
@@ -12,6 +12,7 @@ deps:
 
 run: deps
 	cargo run --release --quiet -p icgen -- check $(EXAMPLE)
+	cargo run --release --quiet -p icgen -- sets $(EXAMPLE)
 
 test: deps
 	cargo fmt --all -- --check
@@ -19,4 +20,4 @@ test: deps
 	cargo test --workspace
 
 bench: deps
-	cargo bench --quiet -p icgen --bench geometry
+	scripts/bench-to-readme.sh

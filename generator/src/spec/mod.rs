@@ -23,7 +23,7 @@
 //!
 //! Parsing ([`parse_law_file`]) checks TOML syntax, key names and types and reports line
 //! and column; validation ([`Problem::try_from`]) checks everything else and names the
-//! key path. The keys are documented on the [`raw`] types and in `README-law-toml.md`.
+//! key path. The keys are documented on the [`raw`] types and in the README (law.toml reference).
 
 mod check;
 mod controllers;

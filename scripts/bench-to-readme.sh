@@ -1,0 +1,25 @@
+#!/usr/bin/env bash
+# Runs the release benchmarks and rewrites the performance section of README.md
+# (between the bench:start and bench:end markers) with their tables.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+out=$(mktemp)
+{
+    echo "Measured by \`make bench\` on $(nproc) cores ($(uname -m)), release build, median of repeated runs."
+    echo
+    echo "Geometry (random instances from \`icgen::testing\`, fixed seeds):"
+    echo
+    cargo bench --quiet -p icgen --bench geometry 2>/dev/null | grep '^|'
+    echo
+    echo "Invariant sets of the shipped examples (\`ProblemSets::compute\`: gain, X_c, Ω_max and the outer sets):"
+    echo
+    cargo bench --quiet -p icgen --bench sets 2>/dev/null | grep '^|'
+} > "$out"
+awk -v table="$out" '
+    /<!-- bench:start -->/ { print; while ((getline line < table) > 0) print line; skip = 1; next }
+    /<!-- bench:end -->/ { skip = 0 }
+    !skip { print }
+' README.md > README.md.new
+mv README.md.new README.md
+rm -f "$out"
+echo "README.md performance section updated" >&2
