@@ -432,7 +432,6 @@ pub(crate) fn verify_rays(
     for (k, r) in out.iter().enumerate() {
         r.zero.iter().for_each(|i| on_row[i].push(k));
     }
-    let all: Vec<usize> = (0..out.len()).collect();
     // Pass 2: every edge from every ray leads to a listed ray.
     for (k, ray) in out.iter().enumerate() {
         let r = DVector::from_column_slice(&ray.coords);
@@ -463,24 +462,25 @@ pub(crate) fn verify_rays(
                 .collect()
         };
         for e in directions {
+            // Rotate from r towards e inside the 2-face: y(θ) = cos θ r + sin θ e hits
+            // row i (slack at r) at θ_i = atan2(-m_i·r, m_i·e) ∈ (0, π); the first row
+            // hit gives the neighbouring ray, proportional to (m_i·e) r - (m_i·r) e.
             let me = &mm * &e;
             let mr = &mm * &r;
             let mut best: Option<(f64, usize)> = None;
             for i in 0..n_rows {
-                if !ray.zero.contains(i) && me[i] > tol.tight {
-                    let s = -mr[i] / me[i];
-                    if best.is_none_or(|(b, _)| s < b) {
-                        best = Some((s, i));
+                if !ray.zero.contains(i) {
+                    let theta = (-mr[i]).atan2(me[i]);
+                    if best.is_none_or(|(b, _)| theta < b) {
+                        best = Some((theta, i));
                     }
                 }
             }
-            let (mut nb, candidates) = match best {
-                Some((s, i)) => (&r + &e * s, &on_row[i]),
-                None => {
-                    let first = rows.iter().find(|&&i| me[i].abs() <= tol.tight);
-                    (e.clone(), first.map_or(&all, |&i| &on_row[i]))
-                }
+            let Some((_, i)) = best else {
+                return Err(format!("ray {k} has no slack row: the cone is not pointed"));
             };
+            let mut nb = &r * me[i] - &e * mr[i];
+            let candidates = &on_row[i];
             nb /= nb.norm();
             let found = candidates.iter().any(|&c| {
                 out[c]

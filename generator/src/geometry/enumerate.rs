@@ -97,9 +97,13 @@ fn solve_active(p: &Polytope, rows: &[usize]) -> (DVector<f64>, f64) {
     } else {
         0.0
     };
-    let x = svd
-        .solve(&b, 0.0)
-        .unwrap_or_else(|_| DVector::zeros(n));
+    // A square system is solved by LU (exact on axis-aligned rows); otherwise least squares.
+    let x = if rows.len() == n && smin > 0.0 {
+        a.lu().solve(&b)
+    } else {
+        None
+    };
+    let x = x.unwrap_or_else(|| svd.solve(&b, 0.0).unwrap_or_else(|_| DVector::zeros(n)));
     (x, smin)
 }
 
@@ -156,7 +160,16 @@ impl Polytope {
             let t = r.coords[n];
             if t.sign(tol.zero_pivot) == Ordering::Greater {
                 let rows: Vec<usize> = r.zero.iter().filter(|&i| i < n_rows).collect();
-                vertices.push(self.vertex_from_rows(&rows, r, tol)?);
+                match self.vertex_from_rows(&rows, r, tol) {
+                    Ok(v) => vertices.push(v),
+                    // An exact vertex whose numerically active rows have rank below n is
+                    // made by rows that are parallel within the tolerances (a sliver
+                    // facet): within the feasibility tolerance it is not extreme, it
+                    // lies on a face through the other vertices, so it is dropped.
+                    Err(GeometryError::Enumeration(_))
+                        if arith == Arith::Exact && self.sliver_vertex(r, tol) => {}
+                    Err(e) => return Err(e),
+                }
             } else {
                 recession += 1;
             }
@@ -175,8 +188,10 @@ impl Polytope {
         Ok(dedupe_points(vertices, tol))
     }
 
-    /// The vertex on the active rows `rows` of a homogenised ray, recomputed from the
-    /// rows and checked.
+    /// The vertex of a homogenised ray, recomputed in `f64` from the rows that are active
+    /// there (within the feasibility tolerance) and checked: it satisfies every row and
+    /// its active rows have rank `n`. Using the numerically active rows, not only the
+    /// ray's zero set, keeps sliver vertices of near-parallel rows well conditioned.
     fn vertex_from_rows(
         &self,
         rows: &[usize],
@@ -184,19 +199,37 @@ impl Polytope {
         tol: &Tol,
     ) -> Result<DVector<f64>, GeometryError> {
         let n = self.dim();
-        let (x, smin) = solve_active(self, rows);
         let from_ray = DVector::from_fn(n, |i, _| ray.coords[i] / ray.coords[n]);
-        let mut candidate = if smin > tol.zero_pivot { x } else { from_ray };
+        let (x0, s0) = solve_active(self, rows);
+        let x0 = if s0 > tol.zero_pivot { x0 } else { from_ray };
+        let slack = self.a() * &x0 - self.b();
+        let active: Vec<usize> = (0..self.n_rows())
+            .filter(|&i| slack[i].abs() <= tol.feasibility)
+            .collect();
+        let (x, smin) = solve_active(self, &active);
+        let mut candidate = if smin > tol.zero_pivot { x } else { x0 };
         snap(candidate.as_mut_slice(), tol);
         let viol = self.max_violation(&candidate);
         if viol > tol.feasibility || smin <= tol.zero_pivot {
             return Err(GeometryError::Enumeration(format!(
                 "vertex {:?} has {} active rows with smallest singular value {smin:.3e} and violates a row by {viol:.3e}",
                 candidate.as_slice(),
-                rows.len()
+                active.len()
             )));
         }
         Ok(candidate)
+    }
+
+    /// Is the exact ray's vertex feasible with numerically active rows of rank below n?
+    fn sliver_vertex(&self, ray: &Ray<f64>, tol: &Tol) -> bool {
+        let n = self.dim();
+        let x = DVector::from_fn(n, |i, _| ray.coords[i] / ray.coords[n]);
+        let slack = self.a() * &x - self.b();
+        let active: Vec<usize> = (0..self.n_rows())
+            .filter(|&i| slack[i].abs() <= tol.feasibility)
+            .collect();
+        let (_, smin) = solve_active(self, &active);
+        slack.max() <= tol.feasibility && smin <= tol.zero_pivot
     }
 
     /// A representation whose rows have rank below `n` is empty or contains a line.
@@ -356,7 +389,7 @@ fn full_hull_once(
         }
     };
     let mut facets = Vec::with_capacity(rays.len());
-    let mut on_facet = Vec::with_capacity(rays.len());
+    let mut on_facet: Vec<Bitset> = Vec::with_capacity(rays.len());
     for r in rays {
         let a = DVector::from_fn(n, |i, _| r.coords[i]);
         let norm = a.norm();
@@ -378,6 +411,15 @@ fn full_hull_once(
                 "hull facet {:?}·x <= {b} is violated by {worst:.3e}",
                 a.as_slice()
             )));
+        }
+        // Exact arithmetic splits facets whose points are coplanar only within the
+        // tolerance into slivers with (numerically) the same row: merge them.
+        if let Some(k) = facets.iter().position(|(fa, fb): &(DVector<f64>, f64)| {
+            (fa - &a).amax() <= tol.redundancy && (fb - b).abs() <= tol.redundancy
+        }) {
+            let merged: Vec<usize> = on_facet[k].iter().chain(r.zero.iter()).collect();
+            merged.into_iter().for_each(|i| on_facet[k].insert(i));
+            continue;
         }
         facets.push((a, b));
         on_facet.push(r.zero);
