@@ -296,7 +296,43 @@ pub(crate) fn extreme_rays<S: DdScalar>(
     let mut in_basis = vec![false; n_rows];
     basis.iter().for_each(|&i| in_basis[i] = true);
 
-    for &i in order.iter().filter(|&&i| !in_basis[i]) {
+    // Max-cutoff insertion order: next, the row that cuts off the most current rays,
+    // ties broken by the lexicographic order. The counts come from f64 approximations of
+    // M y, kept per ray; they only steer the order, never a sign decision.
+    let mf: Vec<Vec<f64>> = m
+        .iter()
+        .map(|r| r.iter().map(|x| x.to_f64()).collect())
+        .collect();
+    let approx_of = |r: &Ray<S>| -> Vec<f64> {
+        let c: Vec<f64> = r.coords.iter().map(|x| x.to_f64()).collect();
+        mf.iter()
+            .map(|row| row.iter().zip(&c).map(|(a, b)| a * b).sum())
+            .collect()
+    };
+    let mut approx: Vec<Vec<f64>> = rays.iter().map(approx_of).collect();
+    let mut count = vec![0usize; n_rows];
+    let tally = |count: &mut Vec<usize>, a: &[f64], add: bool| {
+        for (c, v) in count.iter_mut().zip(a) {
+            if *v > eps {
+                if add {
+                    *c += 1;
+                } else {
+                    *c -= 1;
+                }
+            }
+        }
+    };
+    approx.iter().for_each(|a| tally(&mut count, a, true));
+    let mut pending: Vec<usize> = order.iter().copied().filter(|&i| !in_basis[i]).collect();
+
+    while !pending.is_empty() {
+        let mut pick = 0;
+        for (k, &i) in pending.iter().enumerate() {
+            if count[i] > count[pending[pick]] {
+                pick = k;
+            }
+        }
+        let i = pending.remove(pick);
         let vals: Vec<S> = rays.iter().map(|r| dot(&m[i], &r.coords)).collect();
         let signs: Vec<Ordering> = vals.iter().map(|v| v.sign(eps)).collect();
         if signs.iter().all(|s| *s != Ordering::Greater) {
@@ -342,18 +378,29 @@ pub(crate) fn extreme_rays<S: DdScalar>(
             }
         }
         let mut kept = Vec::with_capacity(rays.len() - pos.len() + new_rays.len());
-        for (mut r, s) in rays.into_iter().zip(signs) {
+        let mut kept_approx = Vec::with_capacity(kept.capacity());
+        for ((mut r, a), s) in rays.into_iter().zip(approx).zip(signs) {
             match s {
-                Ordering::Greater => {}
+                Ordering::Greater => tally(&mut count, &a, false),
                 Ordering::Equal => {
                     r.zero.insert(i);
                     kept.push(r);
+                    kept_approx.push(a);
                 }
-                Ordering::Less => kept.push(r),
+                Ordering::Less => {
+                    kept.push(r);
+                    kept_approx.push(a);
+                }
             }
         }
-        kept.extend(new_rays);
+        for r in new_rays {
+            let a = approx_of(&r);
+            tally(&mut count, &a, true);
+            kept.push(r);
+            kept_approx.push(a);
+        }
         rays = kept;
+        approx = kept_approx;
         if rays.is_empty() {
             return Ok(rays);
         }
