@@ -26,9 +26,12 @@ pub fn bench_vertices(n: usize, m: usize, runs: usize) -> (usize, f64) {
     let (a, b) = random_halfspaces(&mut rng, n, m);
     let p = Polytope::try_new(a, b, &tol).expect("random polytope");
     let count = p.vertices(&tol).expect("bounded random polytope").len();
-    (count, median_ms(runs, || {
-        p.vertices(&tol).unwrap();
-    }))
+    (
+        count,
+        median_ms(runs, || {
+            p.vertices(&tol).unwrap();
+        }),
+    )
 }
 
 /// Convex hull of `k` random points in `[-1, 1]^n`.
@@ -37,9 +40,12 @@ pub fn bench_hull(n: usize, k: usize, runs: usize) -> (usize, f64) {
     let mut rng = SplitMix64::new(7 + n as u64);
     let pts = random_points(&mut rng, n, k);
     let count = convex_hull(&pts, &tol).unwrap().n_rows();
-    (count, median_ms(runs, || {
-        convex_hull(&pts, &tol).unwrap();
-    }))
+    (
+        count,
+        median_ms(runs, || {
+            convex_hull(&pts, &tol).unwrap();
+        }),
+    )
 }
 
 fn main() {

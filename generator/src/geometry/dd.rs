@@ -150,7 +150,9 @@ impl Bitset {
     }
     pub(crate) fn iter(&self) -> impl Iterator<Item = usize> + '_ {
         self.0.iter().enumerate().flat_map(|(k, &w)| {
-            (0..64).filter(move |b| w >> b & 1 == 1).map(move |b| 64 * k + b)
+            (0..64)
+                .filter(move |b| w >> b & 1 == 1)
+                .map(move |b| 64 * k + b)
         })
     }
 }
@@ -242,7 +244,12 @@ fn inverse<S: DdScalar>(b: &[Vec<S>]) -> Vec<Vec<S>> {
     for col in 0..d {
         let p = (col..d)
             .filter(|&r| a[r][col].sign(0.0) != Ordering::Equal)
-            .max_by(|&r, &s| a[r][col].to_f64().abs().total_cmp(&a[s][col].to_f64().abs()))
+            .max_by(|&r, &s| {
+                a[r][col]
+                    .to_f64()
+                    .abs()
+                    .total_cmp(&a[s][col].to_f64().abs())
+            })
             .expect("bug in icgen: DD initial basis is singular");
         a.swap(col, p);
         inv.swap(col, p);

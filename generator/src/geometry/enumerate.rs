@@ -133,11 +133,7 @@ impl Polytope {
         self.vertices_once(tol, Arith::Exact)
     }
 
-    fn vertices_once(
-        &self,
-        tol: &Tol,
-        arith: Arith,
-    ) -> Result<Vec<DVector<f64>>, GeometryError> {
+    fn vertices_once(&self, tol: &Tol, arith: Arith) -> Result<Vec<DVector<f64>>, GeometryError> {
         let n = self.dim();
         let n_rows = self.n_rows();
         // Homogenisation {(x, t) : a_i·x - b_i t <= 0, -t <= 0}.
@@ -264,7 +260,10 @@ fn snap_row(a: &DVector<f64>, on: &[&DVector<f64>], tol: &Tol) -> (DVector<f64>,
     let mut a = a.clone();
     snap(a.as_mut_slice(), tol);
     let a = &a / a.norm();
-    let b = on.iter().map(|p| a.dot(p)).fold(f64::NEG_INFINITY, f64::max);
+    let b = on
+        .iter()
+        .map(|p| a.dot(p))
+        .fold(f64::NEG_INFINITY, f64::max);
     (a, b)
 }
 
@@ -341,17 +340,15 @@ pub(crate) fn full_hull(
     full_hull_once(points, tol, Arith::Exact)
 }
 
-fn full_hull_once(
-    points: &[DVector<f64>],
-    tol: &Tol,
-    arith: Arith,
-) -> Result<Hull, GeometryError> {
+fn full_hull_once(points: &[DVector<f64>], tol: &Tol, arith: Arith) -> Result<Hull, GeometryError> {
     let n = points[0].len();
     let c = points.iter().fold(DVector::zeros(n), |s, p| s + p) / points.len() as f64;
     if n == 1 {
-        let (lo, hi) = points.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), p| {
-            (l.min(p[0]), h.max(p[0]))
-        });
+        let (lo, hi) = points
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), p| {
+                (l.min(p[0]), h.max(p[0]))
+            });
         let mut on_hi = Bitset::new(points.len());
         let mut on_lo = Bitset::new(points.len());
         for (i, p) in points.iter().enumerate() {
@@ -496,7 +493,9 @@ pub(crate) fn check_points(points: &[DVector<f64>]) -> Result<(), GeometryError>
             )));
         }
         if let Some(v) = p.iter().find(|v| !v.is_finite()) {
-            return Err(GeometryError::NonFinite(format!("point {i} has coordinate {v}")));
+            return Err(GeometryError::NonFinite(format!(
+                "point {i} has coordinate {v}"
+            )));
         }
     }
     Ok(())
@@ -572,17 +571,25 @@ mod tests {
             let cross = convex_hull(&pts, &tol).unwrap();
             assert_eq!(cross.n_rows(), 1 << n);
             let back = cross.vertices(&tol).unwrap();
-            assert!(close(&back, &dedupe_points(pts, &tol), 1e-9), "{n}: {back:?}");
+            assert!(
+                close(&back, &dedupe_points(pts, &tol), 1e-9),
+                "{n}: {back:?}"
+            );
         }
     }
 
     #[test]
     fn square_in_three_dimensions() {
         let tol = Tol::default();
-        let pts: Vec<DVector<f64>> = [[0.0, 0.0, 1.0], [1.0, 0.0, 1.0], [0.0, 1.0, 1.0], [1.0, 1.0, 1.0]]
-            .iter()
-            .map(|x| DVector::from_row_slice(x))
-            .collect();
+        let pts: Vec<DVector<f64>> = [
+            [0.0, 0.0, 1.0],
+            [1.0, 0.0, 1.0],
+            [0.0, 1.0, 1.0],
+            [1.0, 1.0, 1.0],
+        ]
+        .iter()
+        .map(|x| DVector::from_row_slice(x))
+        .collect();
         let h = convex_hull(&pts, &tol).unwrap();
         assert_eq!(h.n_rows(), 6);
         let v = h.vertices(&tol).unwrap();
