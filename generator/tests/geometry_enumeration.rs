@@ -384,3 +384,12 @@ fn unbounded_and_empty_are_detected() {
         Err(GeometryError::Empty(_))
     ));
 }
+
+/// A case that once produced a flat simplex (sliver facets in the incidence).
+#[test]
+fn triangulation_regression_seed() {
+    let tol = tol();
+    let p = random_bounded(5_094_049_522_497_275_452, 3, 6);
+    let t = p.triangulate(&tol).unwrap();
+    assert!(t.simplex_volumes().iter().all(|&v| v > 1e-12));
+}
