@@ -82,12 +82,7 @@ pub fn minimize_eq(
             f.len()
         )));
     }
-    let all_finite = c
-        .iter()
-        .chain(a.iter())
-        .chain(b.iter())
-        .chain(e.iter())
-        .chain(f.iter());
+    let all_finite = c.iter().chain(a.iter()).chain(b.iter()).chain(e.iter()).chain(f.iter());
     if let Some(v) = all_finite.into_iter().find(|v| !v.is_finite()) {
         return Err(LpError::BadData(format!("non-finite coefficient {v}")));
     }
