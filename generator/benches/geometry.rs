@@ -1,37 +1,78 @@
-//! Geometry benchmarks (release): `cargo bench -p icgen --bench geometry`.
-//! Prints one markdown table row per case with the median wall time.
+//! Geometry benchmarks: `cargo bench --bench geometry` prints one markdown table row per
+//! case (median of repeated runs, plain `std::time::Instant`).
 
 use std::time::Instant;
 
-use icgen::geometry::{Polytope, Tol};
-use icgen::testing::{random_halfspaces, SplitMix64};
+use icgen::geometry::{convex_hull, Polytope, Tol};
+use icgen::testing::{random_halfspaces, random_points, SplitMix64};
 
-fn median_ms(mut f: impl FnMut(), reps: usize) -> f64 {
-    f(); // warm-up
-    let mut times: Vec<f64> = (0..reps)
+/// Median wall time in milliseconds of `runs` calls of `f`.
+fn median_ms(runs: usize, mut f: impl FnMut()) -> f64 {
+    let mut times: Vec<f64> = (0..runs)
         .map(|_| {
-            let t0 = Instant::now();
+            let t = Instant::now();
             f();
-            t0.elapsed().as_secs_f64() * 1e3
+            t.elapsed().as_secs_f64() * 1e3
         })
         .collect();
     times.sort_by(f64::total_cmp);
-    times[reps / 2]
+    times[runs / 2]
+}
+
+/// Vertex enumeration of a random polytope with `m` half-spaces in `R^n`.
+pub fn bench_vertices(n: usize, m: usize, runs: usize) -> (usize, f64) {
+    let tol = Tol::default();
+    let mut rng = SplitMix64::new(42 + n as u64);
+    let (a, b) = random_halfspaces(&mut rng, n, m);
+    let p = Polytope::try_new(a, b, &tol).expect("random polytope");
+    let count = p.vertices(&tol).expect("bounded random polytope").len();
+    (
+        count,
+        median_ms(runs, || {
+            p.vertices(&tol).unwrap();
+        }),
+    )
+}
+
+/// Convex hull of `k` random points in `[-1, 1]^n`.
+pub fn bench_hull(n: usize, k: usize, runs: usize) -> (usize, f64) {
+    let tol = Tol::default();
+    let mut rng = SplitMix64::new(7 + n as u64);
+    let pts = random_points(&mut rng, n, k);
+    let count = convex_hull(&pts, &tol).unwrap().n_rows();
+    (
+        count,
+        median_ms(runs, || {
+            convex_hull(&pts, &tol).unwrap();
+        }),
+    )
 }
 
 fn main() {
-    let tol = Tol::default();
+    let runs = 11;
     println!("| case | median ms |");
-    println!("|---|---:|");
+    println!("|---|---|");
+    let (v4, t4) = bench_vertices(4, 60, runs);
+    println!("| vertices, 4-D, 60 half-spaces ({v4} vertices) | {t4:.2} |");
+    let (v6, t6) = bench_vertices(6, 40, runs);
+    println!("| vertices, 6-D, 40 half-spaces ({v6} vertices) | {t6:.2} |");
+    let (f4, th) = bench_hull(4, 200, runs);
+    println!("| convex hull, 200 points in 4-D ({f4} facets) | {th:.2} |");
+    let (kept, tr) = bench_redundancy(4, 200, runs);
+    println!("| redundancy removal, 200 rows in 4-D ({kept} kept) | {tr:.2} |");
+}
+
+/// Redundancy removal of `m` random rows in `R^n`.
+pub fn bench_redundancy(n: usize, m: usize, runs: usize) -> (usize, f64) {
+    let tol = Tol::default();
     let mut rng = SplitMix64::new(2);
-    let (a, b) = random_halfspaces(&mut rng, 4, 200);
-    let p = Polytope::try_new(a, b, &tol).unwrap();
+    let (a, b) = random_halfspaces(&mut rng, n, m);
+    let p = Polytope::try_new(a, b, &tol).expect("random polytope");
     let kept = p.minimal(&tol).unwrap().n_rows();
-    let t = median_ms(
-        || {
+    (
+        kept,
+        median_ms(runs, || {
             p.minimal(&tol).unwrap();
-        },
-        11,
-    );
-    println!("| redundancy removal, 200 rows in 4-D ({kept} kept) | {t:.2} |");
+        }),
+    )
 }

@@ -303,7 +303,43 @@ pub(crate) fn extreme_rays<S: DdScalar>(
     let mut in_basis = vec![false; n_rows];
     basis.iter().for_each(|&i| in_basis[i] = true);
 
-    for &i in order.iter().filter(|&&i| !in_basis[i]) {
+    // Max-cutoff insertion order: next, the row that cuts off the most current rays,
+    // ties broken by the lexicographic order. The counts come from f64 approximations of
+    // M y, kept per ray; they only steer the order, never a sign decision.
+    let mf: Vec<Vec<f64>> = m
+        .iter()
+        .map(|r| r.iter().map(|x| x.to_f64()).collect())
+        .collect();
+    let approx_of = |r: &Ray<S>| -> Vec<f64> {
+        let c: Vec<f64> = r.coords.iter().map(|x| x.to_f64()).collect();
+        mf.iter()
+            .map(|row| row.iter().zip(&c).map(|(a, b)| a * b).sum())
+            .collect()
+    };
+    let mut approx: Vec<Vec<f64>> = rays.iter().map(approx_of).collect();
+    let mut count = vec![0usize; n_rows];
+    let tally = |count: &mut Vec<usize>, a: &[f64], add: bool| {
+        for (c, v) in count.iter_mut().zip(a) {
+            if *v > eps {
+                if add {
+                    *c += 1;
+                } else {
+                    *c -= 1;
+                }
+            }
+        }
+    };
+    approx.iter().for_each(|a| tally(&mut count, a, true));
+    let mut pending: Vec<usize> = order.iter().copied().filter(|&i| !in_basis[i]).collect();
+
+    while !pending.is_empty() {
+        let mut pick = 0;
+        for (k, &i) in pending.iter().enumerate() {
+            if count[i] > count[pending[pick]] {
+                pick = k;
+            }
+        }
+        let i = pending.remove(pick);
         let vals: Vec<S> = rays.iter().map(|r| dot(&m[i], &r.coords)).collect();
         let signs: Vec<Ordering> = vals.iter().map(|v| v.sign(eps)).collect();
         if signs.iter().all(|s| *s != Ordering::Greater) {
@@ -349,18 +385,29 @@ pub(crate) fn extreme_rays<S: DdScalar>(
             }
         }
         let mut kept = Vec::with_capacity(rays.len() - pos.len() + new_rays.len());
-        for (mut r, s) in rays.into_iter().zip(signs) {
+        let mut kept_approx = Vec::with_capacity(kept.capacity());
+        for ((mut r, a), s) in rays.into_iter().zip(approx).zip(signs) {
             match s {
-                Ordering::Greater => {}
+                Ordering::Greater => tally(&mut count, &a, false),
                 Ordering::Equal => {
                     r.zero.insert(i);
                     kept.push(r);
+                    kept_approx.push(a);
                 }
-                Ordering::Less => kept.push(r),
+                Ordering::Less => {
+                    kept.push(r);
+                    kept_approx.push(a);
+                }
             }
         }
-        kept.extend(new_rays);
+        for r in new_rays {
+            let a = approx_of(&r);
+            tally(&mut count, &a, true);
+            kept.push(r);
+            kept_approx.push(a);
+        }
         rays = kept;
+        approx = kept_approx;
         if rays.is_empty() {
             return Ok(rays);
         }
@@ -439,7 +486,6 @@ pub(crate) fn verify_rays(
     for (k, r) in out.iter().enumerate() {
         r.zero.iter().for_each(|i| on_row[i].push(k));
     }
-    let all: Vec<usize> = (0..out.len()).collect();
     // Pass 2: every edge from every ray leads to a listed ray.
     for (k, ray) in out.iter().enumerate() {
         let r = DVector::from_column_slice(&ray.coords);
@@ -470,24 +516,25 @@ pub(crate) fn verify_rays(
                 .collect()
         };
         for e in directions {
+            // Rotate from r towards e inside the 2-face: y(θ) = cos θ r + sin θ e hits
+            // row i (slack at r) at θ_i = atan2(-m_i·r, m_i·e) ∈ (0, π); the first row
+            // hit gives the neighbouring ray, proportional to (m_i·e) r - (m_i·r) e.
             let me = &mm * &e;
             let mr = &mm * &r;
             let mut best: Option<(f64, usize)> = None;
             for i in 0..n_rows {
-                if !ray.zero.contains(i) && me[i] > tol.tight {
-                    let s = -mr[i] / me[i];
-                    if best.is_none_or(|(b, _)| s < b) {
-                        best = Some((s, i));
+                if !ray.zero.contains(i) {
+                    let theta = (-mr[i]).atan2(me[i]);
+                    if best.is_none_or(|(b, _)| theta < b) {
+                        best = Some((theta, i));
                     }
                 }
             }
-            let (mut nb, candidates) = match best {
-                Some((s, i)) => (&r + &e * s, &on_row[i]),
-                None => {
-                    let first = rows.iter().find(|&&i| me[i].abs() <= tol.tight);
-                    (e.clone(), first.map_or(&all, |&i| &on_row[i]))
-                }
+            let Some((_, i)) = best else {
+                return Err(format!("ray {k} has no slack row: the cone is not pointed"));
             };
+            let mut nb = &r * me[i] - &e * mr[i];
+            let candidates = &on_row[i];
             nb /= nb.norm();
             let found = candidates.iter().any(|&c| {
                 out[c]
