@@ -101,12 +101,27 @@ fn help_lists_commands() {
 
 #[test]
 fn sets_prints_the_book_sets_of_example_4_1() {
-    let out = icgen().arg("sets").arg(example("ex4_1.toml")).output().unwrap();
-    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = icgen()
+        .arg("sets")
+        .arg(example("ex4_1.toml"))
+        .output()
+        .unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let s = String::from_utf8_lossy(&out.stdout);
     assert!(s.contains("inner gain K = [-0.5609 -0.9758]"), "{s}");
-    assert!(s.contains("Ω_max (2 iterations): 6 rows, 6 vertices"), "{s}");
-    assert!(s.contains("C_14 (C_14 != C_15): 18 rows, 18 vertices"), "{s}");
+    assert!(
+        s.contains("Ω_max (2 iterations): 6 rows, 6 vertices"),
+        "{s}"
+    );
+    assert!(
+        s.contains("C_14 (C_14 != C_15): 18 rows, 18 vertices"),
+        "{s}"
+    );
     assert!(s.contains("-10.0000,   3.8368"), "{s}");
 }
 
@@ -117,7 +132,12 @@ fn sets_json_has_the_documented_shape() {
         .arg(example("ex2_4.toml"))
         .output()
         .unwrap();
-    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(v["state_dim"], 2);
     let sets = &v["sets"];
@@ -143,7 +163,10 @@ fn sets_json_has_the_documented_shape() {
 fn sets_rejects_a_destabilising_gain_with_exit_2() {
     let text = std::fs::read_to_string(example("ex4_1.toml"))
         .unwrap()
-        .replace("lqr = { Q = [[1, 0], [0, 1]], R = [[1]] }", "gain = [[0.5, 0.5]]");
+        .replace(
+            "lqr = { Q = [[1, 0], [0, 1]], R = [[1]] }",
+            "gain = [[0.5, 0.5]]",
+        );
     let path = write_tmp("unstable.toml", &text);
     let out = icgen().arg("sets").arg(&path).output().unwrap();
     assert_eq!(out.status.code(), Some(2));

@@ -42,7 +42,9 @@ pub fn minimal_rpi_outer(
     for k in 1..=max_steps {
         let hull = convex_hull(&points, tol)?;
         let full = hull.is_full_dimensional(tol)? && hull.b().iter().all(|&b| b > tol.feasibility);
-        if full {
+        // α is tested at k = 1, 2, 4, 8, …: the product images cost k hulls each, so
+        // testing every k would make the whole computation quadratic in k.
+        if full && k.is_power_of_two() {
             let reach = hull.vertices(tol)?;
             // conv ⋃_M M R_k over products of k vertices, pruned to its vertices after
             // every factor.
@@ -64,6 +66,8 @@ pub fn minimal_rpi_outer(
                 });
             }
             points = reach;
+        } else if full {
+            points = hull.vertices(tol)?;
         }
         let next: Vec<DVector<f64>> = points
             .iter()
