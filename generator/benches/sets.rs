@@ -28,7 +28,10 @@ fn main() {
     for (file, what) in [
         ("ex2_2.toml", "Ω_max (Ex. 2.2) and C_7 (Ex. 2.3)"),
         ("ex4_1.toml", "Ω_max and C_14 (Ex. 4.1)"),
-        ("ex2_4.toml", "Ω_max, Ω_s (137 iterations), (2.55) ellipsoid and Ω_s^H (Ex. 2.6)"),
+        (
+            "ex2_4.toml",
+            "Ω_max, Ω_s (137 iterations), (2.55) ellipsoid and Ω_s^H (Ex. 2.6)",
+        ),
         ("ex5_1.toml", "Ω_max and C_27 (Ex. 5.1)"),
         ("cstr.toml", "Ω_max and C_9 (Ch. 8 CSTR)"),
         ("sect7_2.toml", "Ω_max and Ω_s (Sect. 7.2, 4 states)"),
