@@ -6,9 +6,11 @@
 
 #[doc(hidden)]
 pub mod cli;
+pub mod control;
 mod error;
 pub mod geometry;
 pub mod model;
+pub mod pwa;
 pub mod sets;
 pub mod spec;
 #[doc(hidden)]

@@ -1,0 +1,23 @@
+use thiserror::Error;
+
+use crate::geometry::GeometryError;
+use crate::sets::SetError;
+
+/// Failures of the control-law stage.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum LawError {
+    #[error(transparent)]
+    Geometry(#[from] GeometryError),
+    #[error(transparent)]
+    Sets(#[from] SetError),
+    #[error(
+        "vertex {vertex} of the controlled invariant set {v:?} has no admissible input that \
+         keeps every successor inside the set (LP (3.40) is infeasible); the set is not \
+         robustly controlled invariant — recompute it with the same model and constraints"
+    )]
+    VertexInfeasible { vertex: usize, v: Vec<f64> },
+    #[error("the state {x:?} is outside the domain of the law ({what})")]
+    OutsideDomain { x: Vec<f64>, what: String },
+    #[error("{0}")]
+    Unsupported(String),
+}

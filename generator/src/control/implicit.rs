@@ -1,0 +1,116 @@
+//! Implicit interpolating control via linear programming (Algorithm 4.1 / 5.1): at each
+//! state, LP (4.10) splits x = r_v + r_o with r_v ∈ c·C (the outer controller's set)
+//! and r_o ∈ (1 - c)·Ω_max, minimising c; the input is u = u_outer(r_v) + K r_o.
+
+use nalgebra::{DMatrix, DVector};
+use serde::Serialize;
+
+use super::{LawError, VertexControl};
+use crate::geometry::{lp, Polytope, Tol};
+
+/// The outer (domain) controller an interpolating law blends with the inner gain.
+#[derive(Clone, Debug, Serialize)]
+pub enum OuterLaw {
+    /// Vertex control over C_N (Sect. 3.4).
+    Vertex(VertexControl),
+    /// `u = sat(K_s x)` over its invariant set Ω_s, with the box bounds of U.
+    Saturated {
+        gain: DMatrix<f64>,
+        set: Polytope,
+        lower: DVector<f64>,
+        upper: DVector<f64>,
+    },
+}
+
+impl OuterLaw {
+    /// The set the outer controller keeps invariant (the law's domain).
+    pub fn set(&self) -> &Polytope {
+        match self {
+            OuterLaw::Vertex(v) => &v.set,
+            OuterLaw::Saturated { set, .. } => set,
+        }
+    }
+
+    /// `u_outer` at `r_v ∈ c·C`: vertex control is positively homogeneous, so it is
+    /// evaluated at r_v directly; the saturated controller gives `c·sat(K_s r_v / c)`.
+    pub fn eval_scaled(&self, r_v: &DVector<f64>, c: f64, tol: &Tol) -> Option<DVector<f64>> {
+        match self {
+            OuterLaw::Vertex(v) => {
+                if r_v.amax() <= tol.feasibility {
+                    return Some(DVector::zeros(v.values[0].len()));
+                }
+                v.eval(r_v, tol)
+            }
+            OuterLaw::Saturated {
+                gain, lower, upper, ..
+            } => {
+                if c <= tol.feasibility {
+                    return Some(DVector::zeros(gain.nrows()));
+                }
+                let mut u = gain * r_v / c;
+                for i in 0..u.len() {
+                    u[i] = u[i].clamp(lower[i], upper[i]);
+                }
+                Some(u * c)
+            }
+        }
+    }
+}
+
+/// One step of the implicit interpolating controller.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct InterpolatingStep {
+    /// The interpolation coefficient c* of LP (4.10).
+    pub c: f64,
+    pub r_v: DVector<f64>,
+    pub r_o: DVector<f64>,
+    pub u: DVector<f64>,
+}
+
+/// Solves LP (4.10) at `x` and returns c*, the split and the input.
+pub fn implicit_interpolating_control(
+    outer: &OuterLaw,
+    omega_max: &Polytope,
+    k: &DMatrix<f64>,
+    x: &DVector<f64>,
+    tol: &Tol,
+) -> Result<InterpolatingStep, LawError> {
+    let c_set = outer.set();
+    let n = x.len();
+    let (nc, no) = (c_set.n_rows(), omega_max.n_rows());
+    // Variables z = (r_v, c).
+    let rows = nc + no + 2;
+    let mut a = DMatrix::zeros(rows, n + 1);
+    let mut b = DVector::zeros(rows);
+    for i in 0..nc {
+        a.view_mut((i, 0), (1, n)).copy_from(&c_set.a().row(i));
+        a[(i, n)] = -c_set.b()[i];
+    }
+    let fo_x = omega_max.a() * x;
+    for i in 0..no {
+        a.view_mut((nc + i, 0), (1, n))
+            .copy_from(&(-omega_max.a().row(i)));
+        a[(nc + i, n)] = omega_max.b()[i];
+        b[nc + i] = omega_max.b()[i] - fo_x[i];
+    }
+    a[(nc + no, n)] = 1.0;
+    b[nc + no] = 1.0;
+    a[(nc + no + 1, n)] = -1.0;
+    let mut cost = DVector::zeros(n + 1);
+    cost[n] = 1.0;
+    let s = lp::minimize(&cost, &a, &b, tol).map_err(|_| LawError::OutsideDomain {
+        x: x.iter().copied().collect(),
+        what: "LP (4.10) is infeasible".into(),
+    })?;
+    let c = s.x[n].clamp(0.0, 1.0);
+    let r_v = s.x.rows(0, n).into_owned();
+    let r_o = x - &r_v;
+    let u_v = outer
+        .eval_scaled(&r_v, c, tol)
+        .ok_or_else(|| LawError::OutsideDomain {
+            x: x.iter().copied().collect(),
+            what: "r_v lies in no vertex-control cone".into(),
+        })?;
+    let u = u_v + k * &r_o;
+    Ok(InterpolatingStep { c, r_v, r_o, u })
+}

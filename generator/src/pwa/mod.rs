@@ -1,0 +1,207 @@
+//! Piecewise-affine (PWA) control laws: regions with minimal H-representations, the
+//! distinct affine laws they use, in-process evaluation, and the certificate.
+
+mod certificate;
+mod merge;
+
+pub use certificate::{verify, Certificate, Violation};
+
+use nalgebra::{DMatrix, DVector};
+use serde::Serialize;
+
+use crate::geometry::{Polytope, Tol};
+
+/// `u = F x + g`.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct AffineLaw {
+    pub f: DMatrix<f64>,
+    pub g: DVector<f64>,
+}
+
+impl AffineLaw {
+    pub fn eval(&self, x: &DVector<f64>) -> DVector<f64> {
+        &self.f * x + &self.g
+    }
+
+    /// Same law up to `eps` in every coefficient.
+    pub fn approx_eq(&self, other: &AffineLaw, eps: f64) -> bool {
+        (&self.f - &other.f).amax() <= eps && (&self.g - &other.g).amax() <= eps
+    }
+}
+
+/// One region of the partition.
+#[derive(Clone, Debug, Serialize)]
+pub struct Region {
+    /// Minimal, normalised H-representation.
+    pub set: Polytope,
+    /// Vertices (the certificate checks them).
+    pub vertices: Vec<DVector<f64>>,
+    /// Index into [`PwaLaw::laws`].
+    pub law: usize,
+    /// The interpolation coefficient `c*(x) = a·x + b` on this region, for IC laws.
+    pub coefficient: Option<(DVector<f64>, f64)>,
+}
+
+/// An explicit PWA law over a polytopic domain.
+#[derive(Clone, Debug, Serialize)]
+pub struct PwaLaw {
+    pub nx: usize,
+    pub nu: usize,
+    pub domain: Polytope,
+    pub regions: Vec<Region>,
+    pub laws: Vec<AffineLaw>,
+    pub regions_before_merge: usize,
+}
+
+/// What the law says at one state.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Evaluation {
+    pub region: usize,
+    pub u: DVector<f64>,
+    pub coefficient: Option<f64>,
+}
+
+/// Two laws closer than this in every coefficient are the same law (they share a leaf
+/// in the emitted tree and may be merged).
+pub const LAW_IDENTITY_EPS: f64 = 1e-9;
+
+impl PwaLaw {
+    /// Assembles a law from regions with explicit affine laws, sharing identical laws.
+    pub fn from_regions(
+        domain: Polytope,
+        regions: Vec<(
+            Polytope,
+            Vec<DVector<f64>>,
+            AffineLaw,
+            Option<(DVector<f64>, f64)>,
+        )>,
+    ) -> PwaLaw {
+        let nx = domain.dim();
+        let mut laws: Vec<AffineLaw> = Vec::new();
+        let mut out = Vec::new();
+        for (set, vertices, law, coefficient) in regions {
+            let idx = match laws
+                .iter()
+                .position(|l| l.approx_eq(&law, LAW_IDENTITY_EPS))
+            {
+                Some(i) => i,
+                None => {
+                    laws.push(law);
+                    laws.len() - 1
+                }
+            };
+            out.push(Region {
+                set,
+                vertices,
+                law: idx,
+                coefficient,
+            });
+        }
+        let nu = laws.first().map_or(0, |l| l.g.len());
+        let n = out.len();
+        PwaLaw {
+            nx,
+            nu,
+            domain,
+            regions: out,
+            laws,
+            regions_before_merge: n,
+        }
+    }
+
+    /// The first region containing `x` (sequential search).
+    pub fn locate(&self, x: &DVector<f64>, tol: &Tol) -> Option<usize> {
+        self.regions
+            .iter()
+            .position(|r| r.set.contains_point(x, tol))
+    }
+
+    /// Evaluates the law at `x`; `None` outside the domain.
+    pub fn eval(&self, x: &DVector<f64>, tol: &Tol) -> Option<Evaluation> {
+        let region = self.locate(x, tol)?;
+        let r = &self.regions[region];
+        Some(Evaluation {
+            region,
+            u: self.laws[r.law].eval(x),
+            coefficient: r.coefficient.as_ref().map(|(a, b)| a.dot(x) + b),
+        })
+    }
+
+    /// A Lipschitz constant of the (continuous) law in the Euclidean norm: the largest
+    /// spectral norm of the region gains (Theorem 4.7).
+    pub fn lipschitz(&self) -> f64 {
+        self.laws
+            .iter()
+            .map(|l| l.f.clone().svd(false, false).singular_values.max())
+            .fold(0.0, f64::max)
+    }
+
+    /// The JSON document of `icgen law --json`.
+    pub fn to_json(&self) -> serde_json::Value {
+        use serde_json::json;
+        let rows = |m: &DMatrix<f64>| -> Vec<Vec<f64>> {
+            (0..m.nrows())
+                .map(|i| m.row(i).iter().copied().collect())
+                .collect()
+        };
+        let regions: Vec<serde_json::Value> = self
+            .regions
+            .iter()
+            .map(|r| {
+                let mut v = json!({
+                    "A": rows(r.set.a()),
+                    "b": r.set.b().as_slice(),
+                    "law": r.law,
+                });
+                if let Some((a, b)) = &r.coefficient {
+                    v["coefficient"] = json!({ "a": a.as_slice(), "b": b });
+                }
+                v
+            })
+            .collect();
+        let laws: Vec<serde_json::Value> = self
+            .laws
+            .iter()
+            .map(|l| json!({ "F": rows(&l.f), "g": l.g.as_slice() }))
+            .collect();
+        json!({
+            "state_dim": self.nx,
+            "input_dim": self.nu,
+            "domain": { "A": rows(self.domain.a()), "b": self.domain.b().as_slice() },
+            "regions": regions,
+            "laws": laws,
+            "regions_before_merge": self.regions_before_merge,
+            "regions_after_merge": self.regions.len(),
+            "lipschitz": self.lipschitz(),
+        })
+    }
+}
+
+/// The affine function through `n + 1` points `(x_k, y_k)` of a simplex:
+/// `y = F x + g`. `None` when the points are affinely dependent.
+pub(crate) fn affine_interpolant(xs: &[DVector<f64>], ys: &[DVector<f64>]) -> Option<AffineLaw> {
+    let n = xs[0].len();
+    let p = ys[0].len();
+    let m = DMatrix::from_fn(n + 1, n + 1, |k, j| if j < n { xs[k][j] } else { 1.0 });
+    let inv = m.try_inverse()?;
+    let y = DMatrix::from_fn(n + 1, p, |k, j| ys[k][j]);
+    let coef = inv * y; // (n+1) x p: [Fᵀ; gᵀ]
+    Some(AffineLaw {
+        f: coef.rows(0, n).transpose(),
+        g: coef.row(n).transpose(),
+    })
+}
+
+/// H-representation of the simplex `conv{x_0, …, x_n}` from its barycentric
+/// coordinates: `λ(x) = M⁻¹ [x; 1] >= 0`.
+pub(crate) fn simplex_polytope(xs: &[DVector<f64>], tol: &Tol) -> Option<Polytope> {
+    let n = xs[0].len();
+    let m = DMatrix::from_fn(n + 1, n + 1, |i, k| if i < n { xs[k][i] } else { 1.0 });
+    let inv = m.try_inverse()?;
+    // λ_k = inv[k, :n]·x + inv[k, n] >= 0  ⇔  -inv[k, :n]·x <= inv[k, n].
+    let a = DMatrix::from_fn(n + 1, n, |k, j| -inv[(k, j)]);
+    let b = DVector::from_fn(n + 1, |k, _| inv[(k, n)]);
+    Polytope::try_new(a, b, tol)
+        .ok()
+        .map(|p| p.canonical_order())
+}

@@ -1,0 +1,244 @@
+//! Vertex control and interpolating control on the book's examples: printed gains and
+//! region counts, the explicit law against the implicit LP, and the certificate.
+
+use icgen::control::{
+    explicit_interpolating_law, implicit_interpolating_control, vertex_control, OuterLaw,
+    VertexControl,
+};
+use icgen::geometry::Polytope;
+use icgen::pwa::{verify, PwaLaw};
+use icgen::sets::ProblemSets;
+use icgen::spec::{load_problem, Problem};
+use icgen::testing::SplitMix64;
+use nalgebra::{dvector, DMatrix, DVector};
+use std::path::PathBuf;
+
+fn example(name: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../examples")
+        .join(name)
+}
+
+struct Setup {
+    p: Problem,
+    s: ProblemSets,
+    model: Vec<(DMatrix<f64>, DMatrix<f64>)>,
+    vc: VertexControl,
+    law: PwaLaw,
+}
+
+fn setup(file: &str) -> Setup {
+    let p = load_problem(&example(file)).unwrap();
+    let t = p.tol;
+    let s = ProblemSets::compute(&p).unwrap();
+    let model = ProblemSets::model_pairs(&p);
+    let dist = ProblemSets::disturbance(&p).unwrap();
+    let c_n = s.c_n.as_ref().unwrap().set.clone();
+    let vc = vertex_control(&model, &c_n, &p.u, dist.as_ref(), &t).unwrap();
+    let law = explicit_interpolating_law(&vc, &s.omega_max.set, &s.inner_gain, &t).unwrap();
+    Setup {
+        p,
+        s,
+        model,
+        vc,
+        law,
+    }
+}
+
+/// Ex. 4.2: 25 regions before merging and 11 after, with the 11 printed affine laws.
+#[test]
+fn example_4_2_region_counts_and_printed_laws() {
+    let e = setup("ex4_1.toml");
+    let t = e.p.tol;
+    assert_eq!(e.law.regions.len(), 25);
+    let merged = e.law.merged(&t).unwrap();
+    assert_eq!(merged.regions.len(), 11);
+    assert_eq!(merged.regions_before_merge, 25);
+    let printed: [[f64; 3]; 11] = [
+        [0.0, 0.0, -1.0],
+        [-0.38, 0.59, -2.23],
+        [-0.02, -0.32, 0.02],
+        [-0.43, -1.80, 1.65],
+        [0.16, -0.41, 2.21],
+        [0.0, 0.0, 1.0],
+        [-0.38, 0.59, 2.23],
+        [-0.02, -0.32, -0.02],
+        [-0.43, -1.80, -1.65],
+        [0.16, -0.41, -2.21],
+        [-0.56, -0.98, 0.0],
+    ];
+    for want in printed {
+        let hit = merged.laws.iter().any(|l| {
+            (l.f[(0, 0)] - want[0]).abs() <= 0.005 + 1e-9
+                && (l.f[(0, 1)] - want[1]).abs() <= 0.005 + 1e-9
+                && (l.g[0] - want[2]).abs() <= 0.005 + 1e-9
+        });
+        assert!(hit, "printed law {want:?} not found in {:?}", merged.laws);
+    }
+    assert_eq!(merged.laws.len(), 11);
+    // Every merged region is a union of unmerged ones: the volumes add up.
+    let v0: f64 = e
+        .law
+        .regions
+        .iter()
+        .map(|r| r.set.volume(&t).unwrap())
+        .sum();
+    let v1: f64 = merged
+        .regions
+        .iter()
+        .map(|r| r.set.volume(&t).unwrap())
+        .sum();
+    let vd = e.vc.set.volume(&t).unwrap();
+    assert!((v0 - vd).abs() < 1e-6 * vd && (v1 - vd).abs() < 1e-6 * vd);
+}
+
+/// The explicit law equals the implicit LP (4.10): c* to 1e-7 at random points, region
+/// vertices and facet midpoints; u wherever the LP optimum is unique (checked at
+/// random points, where degenerate optima have measure zero).
+#[test]
+fn example_4_2_explicit_equals_implicit() {
+    let e = setup("ex4_1.toml");
+    let t = e.p.tol;
+    let outer = OuterLaw::Vertex(e.vc.clone());
+    let domain = &e.vc.set;
+    let mut points: Vec<DVector<f64>> = Vec::new();
+    let mut rng = SplitMix64::new(7);
+    while points.len() < 10_000 {
+        let x = dvector![rng.range(-10.0, 10.0), rng.range(-5.0, 5.0)];
+        if domain.contains_point(&x, &t) {
+            points.push(x);
+        }
+    }
+    let random = points.len();
+    for r in &e.law.regions {
+        points.extend(r.vertices.iter().cloned());
+        for i in 0..r.vertices.len() {
+            let j = (i + 1) % r.vertices.len();
+            points.push((&r.vertices[i] + &r.vertices[j]) * 0.5);
+        }
+    }
+    for (idx, x) in points.iter().enumerate() {
+        let ex = e
+            .law
+            .eval(x, &t)
+            .unwrap_or_else(|| panic!("{x:?} not located"));
+        let im = implicit_interpolating_control(&outer, &e.s.omega_max.set, &e.s.inner_gain, x, &t)
+            .unwrap();
+        assert!(
+            (ex.coefficient.unwrap() - im.c).abs() <= 1e-7,
+            "c* at {x:?}: {} vs {}",
+            ex.coefficient.unwrap(),
+            im.c
+        );
+        if idx < random {
+            assert!(
+                (&ex.u - &im.u).amax() <= 1e-7,
+                "u at {x:?}: {} vs {}",
+                ex.u,
+                im.u
+            );
+        }
+    }
+}
+
+/// The certificate holds for Ex. 4.2, and rejects corrupted laws naming the region.
+#[test]
+fn example_4_2_certificate() {
+    let e = setup("ex4_1.toml");
+    let t = e.p.tol;
+    let cert = verify(&e.law, &e.model, &e.p.u, None, &t).unwrap();
+    assert!(cert.holds(), "{:?}", cert.violations);
+    assert!(cert.coefficient_increase.unwrap() <= 1e-9);
+    let merged = e.law.merged(&t).unwrap();
+    assert!(verify(&merged, &e.model, &e.p.u, None, &t).unwrap().holds());
+    // A control value moved outside U.
+    let mut bad = e.law.clone();
+    let last = bad.regions.len() - 1;
+    let li = bad.regions[last].law;
+    bad.laws.push(bad.laws[li].clone());
+    let new = bad.laws.len() - 1;
+    bad.laws[new].g[0] += 3.0;
+    bad.regions[last].law = new;
+    let cert = verify(&bad, &e.model, &e.p.u, None, &t).unwrap();
+    assert!(!cert.holds());
+    assert!(cert
+        .violations
+        .iter()
+        .any(|v| v.region == last && v.what.contains("outside U")));
+    // A perturbed gain in Ω_max makes successors leave the domain or raise c*.
+    let mut bad = e.law.clone();
+    bad.laws[bad.regions[0].law].f[(0, 1)] += 0.5;
+    let cert = verify(&bad, &e.model, &e.p.u, None, &t).unwrap();
+    assert!(!cert.holds());
+    assert!(cert.violations.iter().any(|v| v.region == 0));
+}
+
+/// Ex. 4.1: from x(0) = [-2, 3.3284] the implicit interpolating controller reaches
+/// Ω_max (c* = 0) from k = 15 on.
+#[test]
+fn example_4_1_closed_loop_coefficient() {
+    let e = setup("ex4_1.toml");
+    let t = e.p.tol;
+    let outer = OuterLaw::Vertex(e.vc.clone());
+    let (a, b) = &e.model[0];
+    let mut x = dvector![-2.0, 3.3284];
+    let mut cs = Vec::new();
+    for _ in 0..40 {
+        let step =
+            implicit_interpolating_control(&outer, &e.s.omega_max.set, &e.s.inner_gain, &x, &t)
+                .unwrap();
+        assert!(e.p.u.contains_point(&step.u, &t));
+        cs.push(step.c);
+        x = a * &x + b * &step.u;
+        assert!(e.p.x.contains_point(&x, &t));
+    }
+    for w in cs.windows(2) {
+        assert!(w[1] <= w[0] + 1e-9, "c* increased: {cs:?}");
+    }
+    let first_zero = cs.iter().position(|&c| c <= 1e-9).unwrap();
+    assert_eq!(first_zero, 15, "c*(k) = {cs:?}");
+}
+
+/// Ex. 3.4: the four distinct vertex-control gains (3.53) (each appears on two opposite
+/// simplices), with the book's C_N vertices (3.52).
+#[test]
+fn example_3_4_vertex_gains() {
+    let p = load_problem(&example("ex3_4.toml")).unwrap();
+    let t = p.tol;
+    let model = ProblemSets::model_pairs(&p);
+    // C_N of (3.52), taken as printed: the example is about the vertex controller.
+    let v = [
+        [2.00, 1.00],
+        [1.30, 1.70],
+        [-0.10, 2.40],
+        [-2.00, 3.03],
+        [-2.00, -1.00],
+        [-1.30, -1.70],
+        [0.10, -2.40],
+        [2.00, -3.03],
+    ];
+    let pts: Vec<DVector<f64>> = v.iter().map(|r| dvector![r[0], r[1]]).collect();
+    let c_n: Polytope = icgen::geometry::convex_hull(&pts, &t).unwrap();
+    let vc = vertex_control(&model, &c_n, &p.u, None, &t).unwrap();
+    assert_eq!(vc.cones.len(), 8);
+    let printed = [
+        [-0.25, -0.50],
+        [-0.33, -0.33],
+        [-0.21, -0.43],
+        [-0.14, -0.42],
+    ];
+    for want in printed {
+        let count = vc
+            .gains
+            .iter()
+            .filter(|k| {
+                (k[(0, 0)] - want[0]).abs() <= 0.006 && (k[(0, 1)] - want[1]).abs() <= 0.006
+            })
+            .count();
+        assert_eq!(count, 2, "gain {want:?}: got {:?}", vc.gains);
+    }
+    // Vertex values are ±1 as printed in U_v.
+    for (x, u) in vc.vertices.iter().zip(&vc.values) {
+        assert!((u[0].abs() - 1.0).abs() < 1e-6, "u at {x:?} = {u}");
+    }
+}
