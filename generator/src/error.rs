@@ -2,6 +2,7 @@
 
 use thiserror::Error;
 
+use crate::control::LawError;
 use crate::geometry::GeometryError;
 use crate::model::LqrError;
 use crate::sets::SetError;
@@ -19,6 +20,9 @@ pub enum Error {
     /// Controller design failed.
     #[error(transparent)]
     Lqr(#[from] LqrError),
+    /// A control law could not be built.
+    #[error(transparent)]
+    Law(#[from] LawError),
     /// Writing a result failed.
     #[error("{0}")]
     Output(String),
@@ -36,7 +40,12 @@ impl Error {
             // a property of the input, not a numerical failure.
             Error::Lqr(LqrError::NotStabilisable { .. }) => 2,
             Error::Sets(SetError::NotStabilising { .. }) => 2,
-            Error::Geometry(_) | Error::Lqr(_) | Error::Sets(_) | Error::Output(_) => 1,
+            Error::Law(LawError::NotAvailable(_)) => 2,
+            Error::Geometry(_)
+            | Error::Lqr(_)
+            | Error::Sets(_)
+            | Error::Law(_)
+            | Error::Output(_) => 1,
         }
     }
 }

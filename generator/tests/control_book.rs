@@ -242,3 +242,66 @@ fn example_3_4_vertex_gains() {
         assert!((u[0].abs() - 1.0).abs() < 1e-6, "u at {x:?} = {u}");
     }
 }
+
+/// Ex. 5.1 (robust, two model vertices): 27 regions before merging as printed, the
+/// printed laws of the positive half, and the certificate.
+///
+/// After merging icgen has 14 regions where the book has 13: one lower facet of the
+/// Cayley polytope is not a simplex, the LP optimum (r_v, r_o) is not unique over it,
+/// and icgen's pulling triangulation splits it differently from the book's mpLP on the
+/// negative half (four affine pieces instead of three). c* is identical — the
+/// explicit-vs-implicit test below checks it — and both partitions are certified.
+#[test]
+fn example_5_1_robust_explicit_law() {
+    let e = setup("ex5_1.toml");
+    let t = e.p.tol;
+    assert_eq!(e.law.regions.len(), 27);
+    let merged = e.law.merged(&t).unwrap();
+    assert_eq!(merged.regions.len(), 14);
+    let printed: [[f64; 3]; 6] = [
+        [0.0, 0.0, 1.0],
+        [-0.92, -1.25, 2.31],
+        [-0.00, -0.20, 1.00],
+        [0.17, -0.80, 2.72],
+        [0.11, -0.56, 2.13],
+        [-1.81, -0.81, 0.0],
+    ];
+    // Within one unit of the printed last digit: the book prints 2.13 where the exact
+    // offset is 2.1354 (its other entries are rounded).
+    for want in printed {
+        let hit = merged.laws.iter().any(|l| {
+            (l.f[(0, 0)] - want[0]).abs() <= 0.01
+                && (l.f[(0, 1)] - want[1]).abs() <= 0.01
+                && (l.g[0] - want[2]).abs() <= 0.01
+        });
+        assert!(hit, "printed law {want:?} not found");
+    }
+    assert!(verify(&e.law, &e.model, &e.p.u, None, &t).unwrap().holds());
+    assert!(verify(&merged, &e.model, &e.p.u, None, &t).unwrap().holds());
+    let outer = OuterLaw::Vertex(e.vc.clone());
+    let mut rng = SplitMix64::new(5);
+    let mut n = 0;
+    while n < 10_000 {
+        let x = dvector![rng.range(-10.0, 10.0), rng.range(-10.0, 10.0)];
+        if !e.vc.set.contains_point(&x, &t) {
+            continue;
+        }
+        n += 1;
+        let ex = e.law.eval(&x, &t).unwrap();
+        let im =
+            implicit_interpolating_control(&outer, &e.s.omega_max.set, &e.s.inner_gain, &x, &t)
+                .unwrap();
+        assert!(
+            (ex.coefficient.unwrap() - im.c).abs() <= 1e-7,
+            "c* at {x:?}"
+        );
+        // Where the optimum is not unique the two inputs may differ; both must be
+        // admissible and keep every successor in C_N.
+        for u in [&ex.u, &im.u] {
+            assert!(e.p.u.contains_point(u, &t));
+            for (a, b) in &e.model {
+                assert!(e.vc.set.max_violation(&(a * &x + b * u)) <= 1e-7);
+            }
+        }
+    }
+}

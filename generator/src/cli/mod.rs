@@ -1,6 +1,7 @@
 //! The `icgen` command line (clap derive). `main.rs` only calls [`main`].
 
 mod check;
+mod law;
 mod sets;
 
 use std::io::Write;
@@ -15,8 +16,8 @@ use crate::Error;
 ///
 /// icgen reads a law.toml problem description (a polytopic uncertain plant, its
 /// constraint sets and the chosen controllers). This version validates problems and
-/// prints their summary, and computes their invariant sets; explicit laws and code
-/// generation follow.
+/// prints their summary, computes their invariant sets and explicit laws, and
+/// certifies them; code generation follows.
 ///
 /// Exit status: 0 success, 2 invalid input (message on stderr), 1 numerical or internal
 /// failure.
@@ -46,6 +47,24 @@ pub enum Command {
         /// Also write the sets as JSON to FILE (`-`: standard output, instead of the listing).
         #[arg(long, value_name = "FILE")]
         json: Option<PathBuf>,
+    },
+    /// Compute the explicit law of LAW.toml (PWA partition, merged when law.merge) and
+    /// print its affine laws and certificate.
+    Law {
+        /// The law.toml file.
+        #[arg(value_name = "LAW")]
+        law: PathBuf,
+        /// Also write the law as JSON to FILE (`-`: standard output, instead of the listing).
+        #[arg(long, value_name = "FILE")]
+        json: Option<PathBuf>,
+    },
+    /// Prove recursive feasibility of the explicit law: every region vertex, every model
+    /// vertex and every disturbance vertex keep u in U and the successor in the domain,
+    /// and c* never increases. Exit 0 only when it holds.
+    Verify {
+        /// The law.toml file.
+        #[arg(value_name = "LAW")]
+        law: PathBuf,
     },
 }
 
@@ -78,6 +97,16 @@ pub fn run(cli: &Cli) -> Result<(), (Option<PathBuf>, Error)> {
             let out = std::io::stdout();
             let mut out = out.lock();
             sets::sets(law, json.as_deref(), &mut out).map_err(|e| (Some(law.clone()), e))
+        }
+        Command::Law { law, json } => {
+            let out = std::io::stdout();
+            let mut out = out.lock();
+            law::law(law, json.as_deref(), &mut out).map_err(|e| (Some(law.clone()), e))
+        }
+        Command::Verify { law } => {
+            let out = std::io::stdout();
+            let mut out = out.lock();
+            law::verify(law, &mut out).map_err(|e| (Some(law.clone()), e))
         }
     }
 }

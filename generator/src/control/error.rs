@@ -18,6 +18,10 @@ pub enum LawError {
     VertexInfeasible { vertex: usize, v: Vec<f64> },
     #[error("the state {x:?} is outside the domain of the law ({what})")]
     OutsideDomain { x: Vec<f64>, what: String },
+    /// A combination of settings this version cannot build (input error).
+    #[error("{0}")]
+    NotAvailable(String),
+    /// An internal inconsistency (a bug).
     #[error("{0}")]
     Unsupported(String),
 }

@@ -19,6 +19,55 @@ impl PwaLaw {
             .iter()
             .map(|r| Ok((r.clone(), r.set.volume(tol)?)))
             .collect::<Result<_, GeometryError>>()?;
+        // First, whole groups: all regions of one law whose union is convex become one
+        // region (greedy pairwise merging can get stuck on an order-dependent pair).
+        let mut laws_in_order: Vec<usize> = regions.iter().map(|(r, _)| r.law).collect();
+        laws_in_order.dedup();
+        let mut seen = Vec::new();
+        for law in laws_in_order {
+            if seen.contains(&law) {
+                continue;
+            }
+            seen.push(law);
+            let idx: Vec<usize> = (0..regions.len())
+                .filter(|&i| regions[i].0.law == law)
+                .collect();
+            if idx.len() < 3 {
+                continue;
+            }
+            let pts: Vec<DVector<f64>> = idx
+                .iter()
+                .flat_map(|&i| regions[i].0.vertices.clone())
+                .collect();
+            let hull = convex_hull(&pts, tol)?;
+            let vol = hull.volume(tol)?;
+            let sum: f64 = idx.iter().map(|&i| regions[i].1).sum();
+            if (vol - sum).abs() <= MERGE_VOLUME_REL * sum.max(1.0) {
+                let coefficient = idx
+                    .iter()
+                    .skip(1)
+                    .try_fold(regions[idx[0]].0.clone(), |acc, &i| {
+                        common_coefficient(&acc, &regions[i].0).map(|c| Region {
+                            coefficient: Some(c),
+                            ..acc
+                        })
+                    })
+                    .and_then(|r| r.coefficient);
+                let vertices = hull.vertices(tol)?;
+                regions[idx[0]] = (
+                    Region {
+                        set: hull,
+                        vertices,
+                        law,
+                        coefficient,
+                    },
+                    sum,
+                );
+                for &i in idx.iter().skip(1).rev() {
+                    regions.remove(i);
+                }
+            }
+        }
         loop {
             let mut merged_any = false;
             'outer: for i in 0..regions.len() {

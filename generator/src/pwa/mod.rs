@@ -179,7 +179,7 @@ impl PwaLaw {
 
 /// The affine function through `n + 1` points `(x_k, y_k)` of a simplex:
 /// `y = F x + g`. `None` when the points are affinely dependent.
-pub(crate) fn affine_interpolant(xs: &[DVector<f64>], ys: &[DVector<f64>]) -> Option<AffineLaw> {
+pub fn affine_interpolant(xs: &[DVector<f64>], ys: &[DVector<f64>]) -> Option<AffineLaw> {
     let n = xs[0].len();
     let p = ys[0].len();
     let m = DMatrix::from_fn(n + 1, n + 1, |k, j| if j < n { xs[k][j] } else { 1.0 });
@@ -194,7 +194,7 @@ pub(crate) fn affine_interpolant(xs: &[DVector<f64>], ys: &[DVector<f64>]) -> Op
 
 /// H-representation of the simplex `conv{x_0, …, x_n}` from its barycentric
 /// coordinates: `λ(x) = M⁻¹ [x; 1] >= 0`.
-pub(crate) fn simplex_polytope(xs: &[DVector<f64>], tol: &Tol) -> Option<Polytope> {
+pub fn simplex_polytope(xs: &[DVector<f64>], tol: &Tol) -> Option<Polytope> {
     let n = xs[0].len();
     let m = DMatrix::from_fn(n + 1, n + 1, |i, k| if i < n { xs[k][i] } else { 1.0 });
     let inv = m.try_inverse()?;

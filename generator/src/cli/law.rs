@@ -1,0 +1,114 @@
+//! `icgen law LAW.toml [--json FILE|-]` and `icgen verify LAW.toml`.
+
+use std::io::Write;
+use std::path::Path;
+
+use crate::control::ProblemLaw;
+use crate::pwa::Certificate;
+use crate::sets::ProblemSets;
+use crate::spec::load_problem;
+use crate::Error;
+
+fn compute(law: &Path) -> Result<(crate::Problem, ProblemLaw), Error> {
+    let p = load_problem(law)?;
+    let sets = ProblemSets::compute(&p)?;
+    let l = ProblemLaw::compute(&p, &sets)?;
+    Ok((p, l))
+}
+
+/// Prints the explicit law's summary (or writes its JSON).
+pub fn law(path: &Path, json: Option<&Path>, out: &mut dyn Write) -> Result<(), Error> {
+    let (p, l) = compute(path)?;
+    let Some(e) = &l.explicit else {
+        let _ = writeln!(
+            out,
+            "{}: law.explicit = false: the {} law is evaluated online (implicit); nothing to list",
+            p.name,
+            l.kind.as_str()
+        );
+        return Ok(());
+    };
+    if let Some(target) = json {
+        let doc = serde_json::to_string_pretty(&e.to_json())
+            .map_err(|err| Error::Output(format!("cannot serialise the law: {err}")))?
+            + "\n";
+        if target == Path::new("-") {
+            let _ = out.write_all(doc.as_bytes());
+            return Ok(());
+        }
+        std::fs::write(target, doc)
+            .map_err(|err| Error::Output(format!("cannot write {}: {err}", target.display())))?;
+    }
+    let mut s = format!(
+        "{}: explicit {} law, {} regions ({} before merging), {} distinct affine laws, Lipschitz constant {:.4}\n",
+        p.name,
+        l.kind.as_str(),
+        e.regions.len(),
+        e.regions_before_merge,
+        e.laws.len(),
+        e.lipschitz()
+    );
+    for (i, law) in e.laws.iter().enumerate() {
+        let rows: Vec<String> = (0..law.f.nrows())
+            .map(|r| {
+                let c: Vec<String> = law.f.row(r).iter().map(|v| format!("{v:.4}")).collect();
+                format!("[{}] x + {:.4}", c.join(" "), law.g[r])
+            })
+            .collect();
+        let count = e.regions.iter().filter(|r| r.law == i).count();
+        s += &format!(
+            "  law {i}: u = {} ({count} region{})\n",
+            rows.join("; "),
+            if count == 1 { "" } else { "s" }
+        );
+    }
+    if let Some(c) = &l.certificate {
+        s += &certificate_text(c);
+    }
+    let _ = out.write_all(s.as_bytes());
+    Ok(())
+}
+
+fn certificate_text(c: &Certificate) -> String {
+    let mut s = format!(
+        "certificate: {} ({} vertex checks; worst input margin {:.3e}, worst domain margin {:.3e}{})\n",
+        if c.holds() { "holds" } else { "FAILS" },
+        c.checks,
+        c.input_margin,
+        c.domain_margin,
+        match c.coefficient_increase {
+            Some(v) => format!(", largest change of c* along a successor {v:.3e}"),
+            None => String::new(),
+        }
+    );
+    for v in c.violations.iter().take(20) {
+        s += &format!(
+            "  region {} vertex {:?}: {} (by {:.3e})\n",
+            v.region, v.vertex, v.what, v.amount
+        );
+    }
+    if c.violations.len() > 20 {
+        s += &format!("  … and {} more\n", c.violations.len() - 20);
+    }
+    s
+}
+
+/// Runs the certificate; an error (exit 1) when it does not hold.
+pub fn verify(path: &Path, out: &mut dyn Write) -> Result<(), Error> {
+    let (p, l) = compute(path)?;
+    let Some(c) = &l.certificate else {
+        return Err(Error::Output(format!(
+            "{}: there is no explicit law to verify (law.explicit = false)",
+            p.name
+        )));
+    };
+    let _ = write!(out, "{}: {}", p.name, certificate_text(c));
+    if c.holds() {
+        Ok(())
+    } else {
+        Err(Error::Output(format!(
+            "the certificate does not hold: {} violation(s), see above",
+            c.violations.len()
+        )))
+    }
+}
