@@ -305,3 +305,103 @@ fn example_5_1_robust_explicit_law() {
         }
     }
 }
+
+/// Ex. 4.3: two-level interpolation with the intermediate set C_4.
+///
+/// The book prints 8 vertices for C_4 (4.41) and gets 37 regions before merging and 19
+/// after. icgen's C_4 has those 8 vertices and two more, (-9.7986, 1.9268) and
+/// (-9.1072, 2.2615) (and their negatives), which lie outside the book's polygon. The
+/// test proves the first one belongs to C_4 with an explicit admissible 4-step input
+/// sequence into Ω_max (an LP over u_0..u_3, independent of the projection code), so
+/// the book's C_4 is a strict subset and icgen's partition is finer: 45 regions before
+/// merging, 23 after. The law is certified and equals the implicit two-level LPs.
+#[test]
+fn example_4_3_two_level() {
+    use icgen::control::{explicit_two_level_law, implicit_two_level_control};
+    use icgen::geometry::lp;
+    use icgen::sets::controlled_invariant_set;
+    let e = setup("ex4_1.toml");
+    let t = e.p.tol;
+    let c4 = controlled_invariant_set(&e.model, &e.p.x, &e.p.u, None, &e.s.omega_max.set, 4, &t)
+        .unwrap();
+    let vc_s = vertex_control(&e.model, &c4.set, &e.p.u, None, &t).unwrap();
+    assert_eq!(vc_s.vertices.len(), 12);
+    for v in [[10.0, -0.06], [-5.95, 2.72], [-7.71, 2.86], [-10.0, 1.78]] {
+        for s in [1.0, -1.0] {
+            let p = dvector![s * v[0], s * v[1]];
+            assert!(
+                vc_s.vertices.iter().any(|w| (w - &p).amax() < 6e-3),
+                "book vertex {p:?}"
+            );
+        }
+    }
+    // Witness: x0 = (-9.7986, 1.9268) reaches Ω_max in 4 admissible steps.
+    let (a, b) = &e.model[0];
+    let x0 = dvector![-9.79858, 1.92679];
+    let steps = 4;
+    let mut rows: Vec<(DVector<f64>, f64)> = Vec::new();
+    let mut powers = vec![DMatrix::identity(2, 2)];
+    for k in 1..=steps {
+        let next = a * &powers[k - 1];
+        powers.push(next);
+    }
+    for k in 1..=steps {
+        // x_k = A^k x0 + Σ_{j<k} A^{k-1-j} B u_j must satisfy X (and Ω_max at k = 4).
+        let set = if k == steps {
+            e.s.omega_max.set.clone()
+        } else {
+            e.p.x.clone()
+        };
+        for (f, g) in set.rows() {
+            let mut r = DVector::zeros(steps);
+            for j in 0..k {
+                r[j] = (f.transpose() * &powers[k - 1 - j] * b)[(0, 0)];
+            }
+            rows.push((r, g - (f.transpose() * &powers[k] * &x0)[(0, 0)]));
+        }
+    }
+    for j in 0..steps {
+        let mut r = DVector::zeros(steps);
+        r[j] = 1.0;
+        rows.push((r.clone(), 1.0));
+        rows.push((-r, 1.0));
+    }
+    let am = DMatrix::from_fn(rows.len(), steps, |i, j| rows[i].0[j]);
+    let bm = DVector::from_iterator(rows.len(), rows.iter().map(|r| r.1 + 1e-6));
+    assert!(
+        lp::minimize(&DVector::zeros(steps), &am, &bm, &t).is_ok(),
+        "witness must be in C_4"
+    );
+    let law =
+        explicit_two_level_law(&e.vc, &vc_s, &e.s.omega_max.set, &e.s.inner_gain, &t).unwrap();
+    assert_eq!(law.regions.len(), 45);
+    let merged = law.merged(&t).unwrap();
+    assert_eq!(merged.regions.len(), 23);
+    assert!(verify(&law, &e.model, &e.p.u, None, &t).unwrap().holds());
+    assert!(verify(&merged, &e.model, &e.p.u, None, &t).unwrap().holds());
+    let mut rng = SplitMix64::new(11);
+    let mut n = 0;
+    while n < 5_000 {
+        let x = dvector![rng.range(-10.0, 10.0), rng.range(-5.0, 5.0)];
+        if !e.vc.set.contains_point(&x, &t) {
+            continue;
+        }
+        n += 1;
+        let ex = law.eval(&x, &t).unwrap();
+        let im =
+            implicit_two_level_control(&e.vc, &vc_s, &e.s.omega_max.set, &e.s.inner_gain, &x, &t)
+                .unwrap();
+        assert!(
+            (ex.coefficient.unwrap() - im.c).abs() <= 1e-7,
+            "c at {x:?}: {} vs {}",
+            ex.coefficient.unwrap(),
+            im.c
+        );
+        assert!(
+            (&ex.u - &im.u).amax() <= 1e-7,
+            "u at {x:?}: {} vs {}",
+            ex.u,
+            im.u
+        );
+    }
+}

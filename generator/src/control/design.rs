@@ -5,9 +5,12 @@
 use nalgebra::DMatrix;
 use serde::Serialize;
 
-use super::{explicit_interpolating_law, vertex_control, LawError, OuterLaw, VertexControl};
+use super::{
+    explicit_interpolating_law, explicit_two_level_law, vertex_control, LawError, OuterLaw,
+    VertexControl,
+};
 use crate::pwa::{verify, AffineLaw, Certificate, PwaLaw};
-use crate::sets::ProblemSets;
+use crate::sets::{controlled_invariant_set, ProblemSets};
 use crate::spec::{LawKind, OuterController, Problem};
 use crate::Error;
 
@@ -19,6 +22,8 @@ pub struct ProblemLaw {
     pub outer: OuterLaw,
     /// The inner gain.
     pub inner_gain: DMatrix<f64>,
+    /// Vertex control over the intermediate set C_s (two-level laws).
+    pub intermediate: Option<VertexControl>,
     /// The explicit law before merging (carries c* on every region).
     pub unmerged: Option<PwaLaw>,
     /// The explicit law as emitted (merged when `law.merge`).
@@ -59,6 +64,26 @@ impl ProblemLaw {
                 .into())
             }
         };
+        let intermediate = match (&p.law.kind, &sets.c_n) {
+            (
+                LawKind::InterpolatingTwoLevel {
+                    intermediate_horizon,
+                },
+                Some(_),
+            ) => {
+                let c_s = controlled_invariant_set(
+                    &model,
+                    &p.x,
+                    &p.u,
+                    dist.as_ref(),
+                    &sets.omega_max.set,
+                    *intermediate_horizon,
+                    tol,
+                )?;
+                Some(vertex_control(&model, &c_s.set, &p.u, dist.as_ref(), tol)?)
+            }
+            _ => None,
+        };
         let mut unmerged = None;
         if p.law.explicit {
             unmerged = Some(match (&p.law.kind, &outer) {
@@ -66,6 +91,12 @@ impl ProblemLaw {
                     explicit_interpolating_law(vc, &sets.omega_max.set, &sets.inner_gain, tol)?
                 }
                 (LawKind::Vertex, OuterLaw::Vertex(vc)) => explicit_vertex_law(vc, tol)?,
+                (LawKind::InterpolatingTwoLevel { .. }, OuterLaw::Vertex(vc)) => {
+                    let vc_s = intermediate.as_ref().ok_or_else(|| {
+                        LawError::Unsupported("bug in icgen: no intermediate set".into())
+                    })?;
+                    explicit_two_level_law(vc, vc_s, &sets.omega_max.set, &sets.inner_gain, tol)?
+                }
                 (kind, outer) => {
                     return Err(LawError::NotAvailable(format!(
                         "the explicit form of law.kind = \"{}\" with a {} outer controller is not \
@@ -103,6 +134,7 @@ impl ProblemLaw {
             kind: p.law.kind,
             outer,
             inner_gain: sets.inner_gain.clone(),
+            intermediate,
             unmerged,
             explicit,
             certificate,

@@ -11,7 +11,7 @@ use nalgebra::{DMatrix, DVector};
 
 use super::{LawError, VertexControl};
 use crate::geometry::{Incidence, Polytope, Tol};
-use crate::pwa::{affine_interpolant, simplex_polytope, AffineLaw, PwaLaw};
+use crate::pwa::{affine_interpolant, simplex_polytope, AffineLaw, PwaLaw, RegionParts};
 
 /// Builds the explicit interpolating law between vertex control `vc` over C_N and the
 /// gain `k` over `omega_max` (unmerged; see [`PwaLaw::merged`]).
@@ -21,20 +21,89 @@ pub fn explicit_interpolating_law(
     k: &DMatrix<f64>,
     tol: &Tol,
 ) -> Result<PwaLaw, LawError> {
-    let n = vc.set.dim();
-    let m = k.nrows();
     let inner_vertices = omega_max.vertices(tol)?;
-    // Lifted points with their control values and heights.
+    let outer: Vec<(DVector<f64>, DVector<f64>)> = vc
+        .vertices
+        .iter()
+        .cloned()
+        .zip(vc.values.iter().cloned())
+        .collect();
+    let inner: Vec<(DVector<f64>, DVector<f64>)> =
+        inner_vertices.iter().map(|w| (w.clone(), k * w)).collect();
+    let mut all = vec![omega_max_region(omega_max, inner_vertices, k)];
+    all.extend(interpolation_partition(&outer, &inner, 0.0, tol)?);
+    Ok(PwaLaw::from_regions(vc.set.clone(), all))
+}
+
+/// The explicit two-level interpolating law of Sect. 4.4: between vertex control over
+/// C_N and vertex control over the intermediate set C_s on C_N \ C_s, between vertex
+/// control over C_s and the gain `k` on C_s \ Ω_max, and `u = Kx` on Ω_max. The
+/// coefficient reported is `1 + c_1*` on the outer level and `c_2*` on the inner one, a
+/// single quantity that never increases along the closed loop.
+pub fn explicit_two_level_law(
+    vc_n: &VertexControl,
+    vc_s: &VertexControl,
+    omega_max: &Polytope,
+    k: &DMatrix<f64>,
+    tol: &Tol,
+) -> Result<PwaLaw, LawError> {
+    let inner_vertices = omega_max.vertices(tol)?;
+    let outer: Vec<(DVector<f64>, DVector<f64>)> = vc_n
+        .vertices
+        .iter()
+        .cloned()
+        .zip(vc_n.values.iter().cloned())
+        .collect();
+    let middle: Vec<(DVector<f64>, DVector<f64>)> = vc_s
+        .vertices
+        .iter()
+        .cloned()
+        .zip(vc_s.values.iter().cloned())
+        .collect();
+    let inner: Vec<(DVector<f64>, DVector<f64>)> =
+        inner_vertices.iter().map(|w| (w.clone(), k * w)).collect();
+    let mut all = vec![omega_max_region(omega_max, inner_vertices, k)];
+    all.extend(interpolation_partition(&middle, &inner, 0.0, tol)?);
+    all.extend(interpolation_partition(&outer, &middle, 1.0, tol)?);
+    Ok(PwaLaw::from_regions(vc_n.set.clone(), all))
+}
+
+fn omega_max_region(
+    omega_max: &Polytope,
+    vertices: Vec<DVector<f64>>,
+    k: &DMatrix<f64>,
+) -> RegionParts {
+    let n = omega_max.dim();
+    (
+        omega_max.clone(),
+        vertices,
+        AffineLaw {
+            f: k.clone(),
+            g: DVector::zeros(k.nrows()),
+        },
+        Some((DVector::zeros(n), 0.0)),
+    )
+}
+
+/// The simplices of conv(outer × {1} ∪ inner × {0}) \ inner, from the lower facets of
+/// the Cayley polytope, with the affine interpolants of the control values and of the
+/// height (the interpolation coefficient, shifted by `offset`).
+fn interpolation_partition(
+    outer: &[(DVector<f64>, DVector<f64>)],
+    inner: &[(DVector<f64>, DVector<f64>)],
+    offset: f64,
+    tol: &Tol,
+) -> Result<Vec<RegionParts>, LawError> {
+    let n = outer[0].0.len();
     let mut lifted: Vec<(DVector<f64>, DVector<f64>, f64)> = Vec::new();
-    for (v, u) in vc.vertices.iter().zip(&vc.values) {
+    for (v, u) in outer {
         lifted.push((lift(v, 1.0), u.clone(), 1.0));
     }
-    for w in &inner_vertices {
-        lifted.push((lift(w, 0.0), k * w, 0.0));
+    for (w, u) in inner {
+        lifted.push((lift(w, 0.0), u.clone(), 0.0));
     }
     let points: Vec<DVector<f64>> = lifted.iter().map(|p| p.0.clone()).collect();
     let inc = Incidence::of_points(&points, tol)?;
-    // Values of the incidence's vertices (it keeps hull vertices only, reordered).
     let value_of = |p: &DVector<f64>| -> Result<(DVector<f64>, f64), LawError> {
         lifted
             .iter()
@@ -45,7 +114,7 @@ pub fn explicit_interpolating_law(
             })
     };
     let mut regions = Vec::new();
-    let mut omega_region = false;
+    let mut bottom = false;
     for (f, (normal, _)) in inc.facets.iter().enumerate() {
         if normal[n] >= -tol.zero_pivot {
             continue; // upper or vertical facet
@@ -55,7 +124,7 @@ pub fn explicit_interpolating_law(
             .iter()
             .all(|&i| inc.vertices[i][n].abs() <= tol.feasibility)
         {
-            omega_region = true; // Ω_max × {0}
+            bottom = true; // inner × {0}
             continue;
         }
         for simplex in inc.triangulate_facet(f)?.simplices {
@@ -67,7 +136,7 @@ pub fn explicit_interpolating_law(
                 let (u, h) = value_of(p)?;
                 xs.push(p.rows(0, n).into_owned());
                 us.push(u);
-                cs.push(DVector::from_element(1, h));
+                cs.push(DVector::from_element(1, h + offset));
             }
             let (Some(set), Some(law), Some(c)) = (
                 simplex_polytope(&xs, tol),
@@ -79,27 +148,15 @@ pub fn explicit_interpolating_law(
                     xs.iter().map(|x| x.as_slice().to_vec()).collect::<Vec<_>>()
                 )));
             };
-            let coefficient = (c.f.row(0).transpose(), c.g[0]);
-            regions.push((set, xs, law, Some(coefficient)));
+            regions.push((set, xs, law, Some((c.f.row(0).transpose(), c.g[0]))));
         }
     }
-    if !omega_region {
+    if !bottom {
         return Err(LawError::Unsupported(
-            "bug in icgen: Ω_max × {0} is not a facet of the Cayley polytope (is Ω_max full-dimensional and inside C_N?)".into(),
+            "bug in icgen: the inner set × {0} is not a facet of the Cayley polytope (is it full-dimensional and inside the outer set?)".into(),
         ));
     }
-    // Ω_max first: the emitted tree and the sequential search find it first.
-    let mut all = vec![(
-        omega_max.clone(),
-        inner_vertices,
-        AffineLaw {
-            f: k.clone(),
-            g: DVector::zeros(m),
-        },
-        Some((DVector::zeros(n), 0.0)),
-    )];
-    all.extend(regions);
-    Ok(PwaLaw::from_regions(vc.set.clone(), all))
+    Ok(regions)
 }
 
 fn lift(x: &DVector<f64>, h: f64) -> DVector<f64> {

@@ -75,35 +75,7 @@ pub fn implicit_interpolating_control(
     x: &DVector<f64>,
     tol: &Tol,
 ) -> Result<InterpolatingStep, LawError> {
-    let c_set = outer.set();
-    let n = x.len();
-    let (nc, no) = (c_set.n_rows(), omega_max.n_rows());
-    // Variables z = (r_v, c).
-    let rows = nc + no + 2;
-    let mut a = DMatrix::zeros(rows, n + 1);
-    let mut b = DVector::zeros(rows);
-    for i in 0..nc {
-        a.view_mut((i, 0), (1, n)).copy_from(&c_set.a().row(i));
-        a[(i, n)] = -c_set.b()[i];
-    }
-    let fo_x = omega_max.a() * x;
-    for i in 0..no {
-        a.view_mut((nc + i, 0), (1, n))
-            .copy_from(&(-omega_max.a().row(i)));
-        a[(nc + i, n)] = omega_max.b()[i];
-        b[nc + i] = omega_max.b()[i] - fo_x[i];
-    }
-    a[(nc + no, n)] = 1.0;
-    b[nc + no] = 1.0;
-    a[(nc + no + 1, n)] = -1.0;
-    let mut cost = DVector::zeros(n + 1);
-    cost[n] = 1.0;
-    let s = lp::minimize(&cost, &a, &b, tol).map_err(|_| LawError::OutsideDomain {
-        x: x.iter().copied().collect(),
-        what: "LP (4.10) is infeasible".into(),
-    })?;
-    let c = s.x[n].clamp(0.0, 1.0);
-    let r_v = s.x.rows(0, n).into_owned();
+    let (c, r_v) = split(outer.set(), omega_max, x, tol)?;
     let r_o = x - &r_v;
     let u_v = outer
         .eval_scaled(&r_v, c, tol)
@@ -113,4 +85,81 @@ pub fn implicit_interpolating_control(
         })?;
     let u = u_v + k * &r_o;
     Ok(InterpolatingStep { c, r_v, r_o, u })
+}
+
+/// The two-level interpolating controller of Sect. 4.4: on C_N \ C_s, LP (4.39)
+/// blends vertex control over C_N with vertex control over C_s; on C_s, LP (4.40)
+/// blends vertex control over C_s with the gain K. The coefficient returned is
+/// `1 + c_1*` outside C_s and `c_2*` inside (as in [`super::explicit_two_level_law`]).
+pub fn implicit_two_level_control(
+    vc_n: &VertexControl,
+    vc_s: &VertexControl,
+    omega_max: &Polytope,
+    k: &DMatrix<f64>,
+    x: &DVector<f64>,
+    tol: &Tol,
+) -> Result<InterpolatingStep, LawError> {
+    if vc_s.set.contains_point(x, tol) {
+        return implicit_interpolating_control(
+            &OuterLaw::Vertex(vc_s.clone()),
+            omega_max,
+            k,
+            x,
+            tol,
+        );
+    }
+    let (c, r_v) = split(&vc_n.set, &vc_s.set, x, tol)?;
+    let r_o = x - &r_v;
+    let none = || LawError::OutsideDomain {
+        x: x.iter().copied().collect(),
+        what: "a part of the split lies in no vertex-control cone".into(),
+    };
+    let u_v = OuterLaw::Vertex(vc_n.clone())
+        .eval_scaled(&r_v, c, tol)
+        .ok_or_else(none)?;
+    let u_s = OuterLaw::Vertex(vc_s.clone())
+        .eval_scaled(&r_o, 1.0 - c, tol)
+        .ok_or_else(none)?;
+    Ok(InterpolatingStep {
+        c: 1.0 + c,
+        r_v,
+        r_o,
+        u: u_v + u_s,
+    })
+}
+
+/// LP (4.10)/(4.39)/(4.40): `min c` with `r_v ∈ c·outer`, `x - r_v ∈ (1 - c)·inner`.
+fn split(
+    outer: &Polytope,
+    inner: &Polytope,
+    x: &DVector<f64>,
+    tol: &Tol,
+) -> Result<(f64, DVector<f64>), LawError> {
+    let n = x.len();
+    let (nc, no) = (outer.n_rows(), inner.n_rows());
+    // Variables z = (r_v, c).
+    let rows = nc + no + 2;
+    let mut a = DMatrix::zeros(rows, n + 1);
+    let mut b = DVector::zeros(rows);
+    for i in 0..nc {
+        a.view_mut((i, 0), (1, n)).copy_from(&outer.a().row(i));
+        a[(i, n)] = -outer.b()[i];
+    }
+    let fo_x = inner.a() * x;
+    for i in 0..no {
+        a.view_mut((nc + i, 0), (1, n))
+            .copy_from(&(-inner.a().row(i)));
+        a[(nc + i, n)] = inner.b()[i];
+        b[nc + i] = inner.b()[i] - fo_x[i];
+    }
+    a[(nc + no, n)] = 1.0;
+    b[nc + no] = 1.0;
+    a[(nc + no + 1, n)] = -1.0;
+    let mut cost = DVector::zeros(n + 1);
+    cost[n] = 1.0;
+    let s = lp::minimize(&cost, &a, &b, tol).map_err(|_| LawError::OutsideDomain {
+        x: x.iter().copied().collect(),
+        what: "the interpolation LP is infeasible".into(),
+    })?;
+    Ok((s.x[n].clamp(0.0, 1.0), s.x.rows(0, n).into_owned()))
 }

@@ -9,6 +9,8 @@ mod vertex;
 
 pub use design::ProblemLaw;
 pub use error::LawError;
-pub use explicit::explicit_interpolating_law;
-pub use implicit::{implicit_interpolating_control, InterpolatingStep, OuterLaw};
+pub use explicit::{explicit_interpolating_law, explicit_two_level_law};
+pub use implicit::{
+    implicit_interpolating_control, implicit_two_level_control, InterpolatingStep, OuterLaw,
+};
 pub use vertex::{vertex_control, VertexControl};

@@ -246,7 +246,7 @@ impl Polytope {
     /// minimal representations are equal row by row.
     pub fn canonical_order(&self) -> Polytope {
         let mut rows = self.rows();
-        rows.sort_by(|x, y| cmp_rows(x, y));
+        rows.sort_by(cmp_rows);
         Polytope::from_rows(self.dim(), &rows)
     }
 }

@@ -104,7 +104,8 @@ pub fn lqr(
             break;
         }
     }
-    if !(change <= tol.zero_pivot) {
+    // NaN (a diverged iteration) must fail this test too.
+    if change.is_nan() || change > tol.zero_pivot {
         return Err(LqrError::NoConvergence { iterations, change });
     }
     let p = hk;

@@ -29,6 +29,14 @@ impl AffineLaw {
     }
 }
 
+/// A region before its law is shared: set, vertices, affine law, coefficient.
+pub type RegionParts = (
+    Polytope,
+    Vec<DVector<f64>>,
+    AffineLaw,
+    Option<(DVector<f64>, f64)>,
+);
+
 /// One region of the partition.
 #[derive(Clone, Debug, Serialize)]
 pub struct Region {
@@ -67,15 +75,7 @@ pub const LAW_IDENTITY_EPS: f64 = 1e-9;
 
 impl PwaLaw {
     /// Assembles a law from regions with explicit affine laws, sharing identical laws.
-    pub fn from_regions(
-        domain: Polytope,
-        regions: Vec<(
-            Polytope,
-            Vec<DVector<f64>>,
-            AffineLaw,
-            Option<(DVector<f64>, f64)>,
-        )>,
-    ) -> PwaLaw {
+    pub fn from_regions(domain: Polytope, regions: Vec<RegionParts>) -> PwaLaw {
         let nx = domain.dim();
         let mut laws: Vec<AffineLaw> = Vec::new();
         let mut out = Vec::new();
