@@ -405,3 +405,31 @@ fn example_4_3_two_level() {
         );
     }
 }
+
+/// Saturated outer controller (Ex. 2.4/2.6 plant, u = sat(K_s x) over Ω_s): the explicit
+/// law with clamp-split pieces equals the implicit LP with `c·sat(K_s r_v / c)`, and is
+/// certified.
+#[test]
+fn saturated_outer_explicit_equals_implicit() {
+    use icgen::control::ProblemLaw;
+    let p = load_problem(&example("ex2_4.toml")).unwrap();
+    let t = p.tol;
+    let s = ProblemSets::compute(&p).unwrap();
+    let l = ProblemLaw::compute(&p, &s).unwrap();
+    let law = l.unmerged.as_ref().unwrap();
+    assert!(l.certificate.as_ref().unwrap().holds());
+    let domain = l.outer.set().clone();
+    let mut rng = SplitMix64::new(3);
+    let mut n = 0;
+    while n < 10_000 {
+        let x = dvector![rng.range(-10.0, 10.0), rng.range(-10.0, 10.0)];
+        if !domain.contains_point(&x, &t) {
+            continue;
+        }
+        n += 1;
+        let ex = law.eval(&x, &t).unwrap();
+        let im = implicit_interpolating_control(&l.outer, &s.omega_max.set, &s.inner_gain, &x, &t).unwrap();
+        assert!((ex.coefficient.unwrap() - im.c).abs() <= 1e-7, "c at {x:?}");
+        assert!((&ex.u - &im.u).amax() <= 1e-7, "u at {x:?}: {} vs {}", ex.u, im.u);
+    }
+}

@@ -6,8 +6,8 @@ use nalgebra::DMatrix;
 use serde::Serialize;
 
 use super::{
-    explicit_interpolating_law, explicit_two_level_law, vertex_control, LawError, OuterLaw,
-    VertexControl,
+    explicit_interpolating_law, explicit_saturated_law, explicit_two_level_law, vertex_control,
+    LawError, OuterLaw, VertexControl,
 };
 use crate::pwa::{verify, AffineLaw, Certificate, PwaLaw};
 use crate::sets::{controlled_invariant_set, ProblemSets};
@@ -91,6 +91,23 @@ impl ProblemLaw {
                     explicit_interpolating_law(vc, &sets.omega_max.set, &sets.inner_gain, tol)?
                 }
                 (LawKind::Vertex, OuterLaw::Vertex(vc)) => explicit_vertex_law(vc, tol)?,
+                (
+                    LawKind::InterpolatingLp,
+                    OuterLaw::Saturated {
+                        gain,
+                        set,
+                        lower,
+                        upper,
+                    },
+                ) => explicit_saturated_law(
+                    set,
+                    gain,
+                    lower,
+                    upper,
+                    &sets.omega_max.set,
+                    &sets.inner_gain,
+                    tol,
+                )?,
                 (LawKind::InterpolatingTwoLevel { .. }, OuterLaw::Vertex(vc)) => {
                     let vc_s = intermediate.as_ref().ok_or_else(|| {
                         LawError::Unsupported("bug in icgen: no intermediate set".into())

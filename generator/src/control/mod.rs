@@ -5,6 +5,7 @@ mod design;
 mod error;
 mod explicit;
 mod implicit;
+mod saturated;
 mod vertex;
 
 pub use design::ProblemLaw;
@@ -13,4 +14,5 @@ pub use explicit::{explicit_interpolating_law, explicit_two_level_law};
 pub use implicit::{
     implicit_interpolating_control, implicit_two_level_control, InterpolatingStep, OuterLaw,
 };
+pub use saturated::explicit_saturated_law;
 pub use vertex::{vertex_control, VertexControl};
