@@ -1,0 +1,446 @@
+//! The book's benchmark plants and remaining worked examples (Ch. 4-8): the figures the
+//! sets stage can reproduce, read from the shipped example files and compared to the
+//! digits the book prints (rows matched as sets).
+
+use std::path::PathBuf;
+
+use icgen::geometry::{Polytope, Tol};
+use icgen::sets::{
+    admissible_set, controlled_invariant_set, omega_max, omega_s_h, one_step_controlled_set,
+    ProblemSets,
+};
+use icgen::spec::{load_problem, LawKind, Problem};
+use nalgebra::{dmatrix, DMatrix, DVector};
+
+fn example(name: &str) -> (Problem, ProblemSets) {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../examples")
+        .join(format!("{name}.toml"));
+    let p = load_problem(&path).unwrap_or_else(|e| panic!("{name}: {e}"));
+    let s = ProblemSets::compute(&p).unwrap_or_else(|e| panic!("{name}: {e}"));
+    (p, s)
+}
+
+fn fmt_rows(p: &Polytope) -> String {
+    (0..p.n_rows())
+        .map(|i| {
+            let a: Vec<String> = p.a().row(i).iter().map(|v| format!("{v:.4}")).collect();
+            format!("[{}] <= {:.4}", a.join(" "), p.b()[i])
+        })
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+/// Rows match as sets, to `eps` (the book prints 4 decimals).
+fn assert_rows(p: &Polytope, expected: &[(Vec<f64>, f64)], eps: f64) {
+    assert_eq!(
+        p.n_rows(),
+        expected.len(),
+        "row count; got\n{}",
+        fmt_rows(p)
+    );
+    let mut used = vec![false; p.n_rows()];
+    for (a, b) in expected {
+        let hit = (0..p.n_rows()).find(|&i| {
+            !used[i]
+                && (p.b()[i] - b).abs() <= eps
+                && a.iter()
+                    .enumerate()
+                    .all(|(j, v)| (p.a()[(i, j)] - v).abs() <= eps)
+        });
+        match hit {
+            Some(i) => used[i] = true,
+            None => panic!("row {a:?} <= {b} not found; got\n{}", fmt_rows(p)),
+        }
+    }
+}
+
+/// Pairs each printed row with its negation (the book's symmetric sets).
+fn symmetric(rows: &[(&[f64], f64)]) -> Vec<(Vec<f64>, f64)> {
+    rows.iter()
+        .flat_map(|&(a, b)| [(a.to_vec(), b), (a.iter().map(|v| -v).collect(), b)])
+        .collect()
+}
+
+/// The vertices of `p` are exactly `expected`, to `eps` in every coordinate.
+fn assert_vertices(p: &Polytope, expected: &[Vec<f64>], eps: f64, t: &Tol) {
+    let got = p.vertices(t).unwrap();
+    let shown: Vec<String> = got
+        .iter()
+        .map(|v| format!("{:.4?}", v.as_slice()))
+        .collect();
+    assert_eq!(got.len(), expected.len(), "vertex count; got {shown:?}");
+    for e in expected {
+        assert!(
+            got.iter()
+                .any(|v| v.iter().zip(e).all(|(a, b)| (a - b).abs() <= eps)),
+            "vertex {e:?} not found; got {shown:?}"
+        );
+    }
+}
+
+fn assert_gain(k: &DMatrix<f64>, book: &DMatrix<f64>, eps: f64) {
+    assert_eq!(k.shape(), book.shape());
+    assert!((k - book).amax() <= eps, "K = {k:.4}, book {book:.4}");
+}
+
+fn ex4_1_model() -> Vec<(DMatrix<f64>, DMatrix<f64>)> {
+    vec![(dmatrix![1.0, 1.0; 0.0, 1.0], dmatrix![1.0; 0.3])]
+}
+
+fn ex4_1_constraints() -> (Polytope, Polytope) {
+    (
+        Polytope::from_box(&[-10.0, -5.0], &[10.0, 5.0]).unwrap(),
+        Polytope::from_box(&[-1.0], &[1.0]).unwrap(),
+    )
+}
+
+/// Ω_max of `u = K x` for the model of Ex. 4.1 (the plant of Ex. 4.4 and 4.5).
+fn ex4_1_omega(k: &DMatrix<f64>, t: &Tol) -> icgen::sets::InvariantSet {
+    let (x, u) = ex4_1_constraints();
+    let xc = admissible_set(&x, &u, k, t).unwrap();
+    let a_cl: Vec<DMatrix<f64>> = ex4_1_model().iter().map(|(a, b)| a + b * k).collect();
+    omega_max(&a_cl, &xc, None, 200, t).unwrap()
+}
+
+/// Every vertex of `set`, under every saturation vertex system of `u = sat(K_s x)` with a
+/// single input (E = 1: `(A + B K_s) x`; E = 0: `A x + B v` for some |v| <= v_max), maps
+/// into `set`: set ⊆ Pre(set), checked by direct interval arithmetic on v, no LP.
+fn assert_saturated_invariant(
+    set: &Polytope,
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    ks: &DMatrix<f64>,
+    v_max: f64,
+    t: &Tol,
+) {
+    assert_eq!(b.ncols(), 1);
+    for x in set.vertices(t).unwrap() {
+        let closed = (a + b * ks) * &x;
+        assert!(set.max_violation(&closed) <= 1e-7, "E = 1 leaves at {x:?}");
+        let ax = a * &x;
+        let (mut lo, mut hi) = (-v_max, v_max);
+        for i in 0..set.n_rows() {
+            let row = set.a().row(i);
+            let c = (row * b)[0];
+            let rhs = set.b()[i] - (row * &ax)[0];
+            if c.abs() < 1e-12 {
+                assert!(rhs >= -1e-7, "E = 0 leaves at {x:?}");
+            } else if c > 0.0 {
+                hi = hi.min(rhs / c);
+            } else {
+                lo = lo.max(rhs / c);
+            }
+        }
+        assert!(lo <= hi + 1e-7, "no admissible v at {x:?}: [{lo}, {hi}]");
+    }
+}
+
+/// Infinite-horizon LQR by plain Riccati value iteration (independent of icgen's
+/// doubling solver): returns K with u = K x.
+fn lqr_by_recursion(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    q: &DMatrix<f64>,
+    r: &DMatrix<f64>,
+) -> DMatrix<f64> {
+    let mut p = q.clone();
+    for _ in 0..20_000 {
+        let s = r + b.transpose() * &p * b;
+        let g = s.clone().lu().solve(&(b.transpose() * &p * a)).unwrap();
+        let next = q + a.transpose() * &p * a - a.transpose() * &p * b * &g;
+        let done = (&next - &p).amax() <= 1e-13 * next.amax();
+        p = next;
+        if done {
+            break;
+        }
+    }
+    let s = r + b.transpose() * &p * b;
+    -s.lu().solve(&(b.transpose() * &p * a)).unwrap()
+}
+
+/// Ch. 8 CSTR: Ω_max for K (8.5) and C_9 = C_10 with V(C_N) = [V_1 -V_1].
+///
+/// The book's Ω_max prints 4 rows but 5 right-hand sides (0.2501, 0.1760, 0.0291, 0.1760,
+/// 0.0291); the last four pair with the rows and are what icgen finds (0.2501 is a
+/// typesetting stray: no row of that value bounds the set). The book normalises
+/// [1 0.0151] with a leading 1.0000 (unit 2-norm gives 0.9999), hence eps = 2e-4.
+///
+/// The book says C_9 = C_10; the sequence is in fact stationary one step earlier
+/// (C_8 = C_9), which implies the book's statement.
+#[test]
+fn cstr_sets() {
+    let (p, s) = example("cstr");
+    let t = p.tol;
+    assert_eq!(p.model.len(), 4);
+    assert_rows(
+        &s.omega_max.set,
+        &symmetric(&[(&[-1.0, 0.0129], 0.1760), (&[1.0, 0.0151], 0.0291)]),
+        2e-4,
+    );
+    let c = s.c_n.as_ref().unwrap();
+    assert_eq!(c.horizon, 9);
+    assert_eq!(c.converged_at, Some(8), "C_8 = C_9 (hence C_9 = C_10)");
+    let v1 = [[0.3401, -20.0], [0.2385, -1.8031], [-0.0822, 20.0]];
+    let expected: Vec<Vec<f64>> = v1
+        .iter()
+        .flat_map(|v| [v.to_vec(), vec![-v[0], -v[1]]])
+        .collect();
+    assert_vertices(&c.set, &expected, 1e-4, &t);
+    // The book's control values U_v at the vertices keep every model vertex inside C_9
+    // (to the rounding of the printed 4 digits).
+    let u1 = [[-0.5, 1.0], [-0.5, 1.0], [0.3534, 1.0]];
+    for (v, u) in v1.iter().zip(u1) {
+        for sgn in [1.0, -1.0] {
+            let x = DVector::from_vec(vec![sgn * v[0], sgn * v[1]]);
+            let u = DVector::from_vec(vec![sgn * u[0], sgn * u[1]]);
+            assert!(p.u.contains_point(&u, &t));
+            for m in &p.model {
+                let next = &m.a * &x + &m.b * &u;
+                assert!(
+                    c.set.max_violation(&next) <= 2e-3,
+                    "book input {u:?} at {x:?} leaves C_9 by {}",
+                    c.set.max_violation(&next)
+                );
+            }
+        }
+    }
+}
+
+/// Sect. 7.2: LQR gain (7.12), Ω_s of K_s (7.13) by Procedure 2.4.
+///
+/// The book reports Ω_s "after 10 iterations"; icgen, starting (as Procedure 2.4 says)
+/// from Ω_max of u = K_s x, finds C_8 = C_9 and reports 8. The count depends on the start
+/// set and on how iterations are numbered, not the limit: starting instead from Ω_max of
+/// the LQR gain the recursion needs 39 steps and reaches the same 86-row set (checked
+/// once by hand, too slow for this test). The test checks independently that Ω_s is a
+/// fixed point of the recursion's inclusion (every vertex maps inside under both
+/// saturation vertex systems, no LP) and contains Ω_max of the LQR gain.
+#[test]
+fn sect7_2_sets() {
+    let (p, s) = example("sect7_2");
+    let t = p.tol;
+    assert_gain(
+        &s.inner_gain,
+        &dmatrix![-0.0047, -0.1082, -0.0496, 0.4110],
+        5e-5,
+    );
+    // Not printed by the book (only a 2-D cut in Fig. 7.7): icgen's figures.
+    assert_eq!(s.omega_max.set.n_rows(), 10);
+    assert_eq!(s.omega_max.iterations, 4);
+    let os = s.omega_s.as_ref().unwrap();
+    assert_eq!(os.iterations, 8, "book: 10, see the doc comment");
+    assert_eq!(os.set.n_rows(), 86);
+    assert!(os.set.is_subset_of(&p.x, &t).unwrap());
+    assert!(s.omega_max.set.is_subset_of(&os.set, &t).unwrap());
+    let ks = dmatrix![0.0104, -0.0064, -0.0100, 0.0439];
+    assert_saturated_invariant(&os.set, &p.model[0].a, &p.model[0].b, &ks, 0.2, &t);
+    // The printed x(0) of Fig. 7.8 lies in Ω_s (on its boundary: x_1 = 5).
+    let x0 = DVector::from_vec(vec![5.0, 3.0625, 2.5060, 4.6109]);
+    assert!(os.set.max_violation(&x0) <= 1e-3, "x(0) outside Ω_s");
+}
+
+/// Ex. 5.2: LQR gain, Ω_max (4 rows), Ω_s (12 rows), and the book's remark that Ω_s is
+/// the maximal robustly controlled invariant set (its one-step robustly controlled set
+/// equals it).
+#[test]
+fn example_5_2_sets() {
+    let (p, s) = example("ex5_2");
+    let t = p.tol;
+    assert_gain(&s.inner_gain, &dmatrix![-0.6136, -1.6099], 5e-5);
+    assert_rows(
+        &s.omega_max.set,
+        &symmetric(&[(&[-0.3562, -0.9344], 0.5804), (&[0.7129, 0.7013], 1.4813)]),
+        1e-4,
+    );
+    let os = s.omega_s.as_ref().unwrap();
+    assert_rows(
+        &os.set,
+        &symmetric(&[
+            (&[1.0, 0.0], 5.0),
+            (&[0.7071, 0.7071], 3.4648),
+            (&[0.4472, 0.8944], 2.5491),
+            (&[0.3162, 0.9487], 2.3401),
+            (&[0.2425, 0.9701], 2.4254),
+            (&[0.1961, 0.9806], 2.6476),
+        ]),
+        1e-4,
+    );
+    let model = ProblemSets::model_pairs(&p);
+    let dist = ProblemSets::disturbance(&p).unwrap();
+    let pre = one_step_controlled_set(&model, &p.x, &p.u, dist.as_ref(), &os.set, &t).unwrap();
+    assert!(pre.set_eq(&os.set, &t).unwrap(), "Ω_s is the maximal set");
+}
+
+/// Ex. 4.3: the intermediate set C_4 of Ex. 4.1 against the vertices V_s of (4.41)
+/// (printed to 2 decimals).
+///
+/// The book prints 8 vertices; icgen's C_4 has 12: the 8 printed ones plus
+/// ±(-9.7986, 1.9268) and ±(-9.1072, 2.2615), which lie outside the hull of the printed
+/// vertices. The test checks a witness independently of icgen's set recursion: a point
+/// between the two extra vertices, outside the printed hull, from which an explicit
+/// 4-step admissible input sequence (found by one LP over u_0..u_3) keeps the state in X
+/// and ends in the book's own Ω_max (4.16). So the printed V_s describes a strict subset
+/// of C_4 (the book's C_s may have been simplified; its other printed sets match).
+#[test]
+fn example_4_3_intermediate_set() {
+    let (p, s) = example("ex4_3");
+    let t = p.tol;
+    assert_eq!(
+        p.law.kind,
+        LawKind::InterpolatingTwoLevel {
+            intermediate_horizon: 4
+        }
+    );
+    let model = ProblemSets::model_pairs(&p);
+    let c4 = controlled_invariant_set(&model, &p.x, &p.u, None, &s.omega_max.set, 4, &t).unwrap();
+    let book = [[10.00, -0.06], [-5.95, 2.72], [-7.71, 2.86], [-10.00, 1.78]];
+    let extra = [[-9.7986, 1.9268], [-9.1072, 2.2615]];
+    let mut expected: Vec<Vec<f64>> = Vec::new();
+    for v in book.iter().chain(&extra) {
+        expected.push(v.to_vec());
+        expected.push(vec![-v[0], -v[1]]);
+    }
+    // 2-decimal book vertices to 5e-3, icgen's extra ones to 1e-4 (both within 5e-3).
+    assert_vertices(&c4.set, &expected, 5e-3 + 1e-9, &t);
+    assert!(c4.set.is_subset_of(&s.c_n.as_ref().unwrap().set, &t).unwrap());
+
+    // Witness: just inside the midpoint of the two extra vertices.
+    let w = DVector::from_vec(vec![
+        0.999 * (extra[0][0] + extra[1][0]) / 2.0,
+        0.999 * (extra[0][1] + extra[1][1]) / 2.0,
+    ]);
+    // Outside the printed hull: above the edge from (-10, 1.78) to (-7.71, 2.86).
+    let (p1, p2) = (book[3], book[2]);
+    let edge_y = p1[1] + (w[0] - p1[0]) * (p2[1] - p1[1]) / (p2[0] - p1[0]);
+    assert!(w[1] > edge_y + 0.04, "witness {w:?} must lie outside the printed hull");
+    // LP in u = (u_0..u_3): |u_k| <= 1, x_1..x_3 in X, x_4 in the book's Ω_max (4.16).
+    let (a, b) = (&model[0].0, &model[0].1);
+    let om_book = symmetric(&[
+        (&[0.1627, -0.9867], 1.9746),
+        (&[-0.1159, -0.9933], 1.4115),
+        (&[-0.4983, -0.8670], 0.8884),
+    ]);
+    let mut rows: Vec<(Vec<f64>, f64)> = Vec::new();
+    for k in 0..4 {
+        let mut e = vec![0.0; 4];
+        e[k] = 1.0;
+        rows.push((e.clone(), 1.0));
+        rows.push((e.iter().map(|v| -v).collect(), 1.0));
+    }
+    for step in 1..=4 {
+        // x_step = A^step w + sum_j A^(step-1-j) B u_j.
+        let free = a.pow(step as u32) * &w;
+        let mut g = DMatrix::zeros(2, 4);
+        for j in 0..step {
+            g.set_column(j, &(a.pow((step - 1 - j) as u32) * b).column(0));
+        }
+        let cons: Vec<(Vec<f64>, f64)> = if step < 4 {
+            vec![
+                (vec![1.0, 0.0], 10.0),
+                (vec![-1.0, 0.0], 10.0),
+                (vec![0.0, 1.0], 5.0),
+                (vec![0.0, -1.0], 5.0),
+            ]
+        } else {
+            om_book.clone()
+        };
+        for (f, h) in cons {
+            let f = DVector::from_vec(f);
+            let coeff = g.transpose() * &f;
+            rows.push((coeff.iter().copied().collect(), h - f.dot(&free)));
+        }
+    }
+    let am = DMatrix::from_fn(rows.len(), 4, |i, j| rows[i].0[j]);
+    let bm = DVector::from_iterator(rows.len(), rows.iter().map(|r| r.1));
+    let sol = icgen::geometry::lp::minimize(&DVector::zeros(4), &am, &bm, &t)
+        .expect("an admissible 4-step input sequence exists");
+    assert!((&am * &sol.x - &bm).max() <= 1e-7);
+}
+
+const EX4_4_OMEGA_2: [(&[f64], f64); 10] = [
+    (&[1.0, 0.0], 10.0),
+    (&[-0.2266, -0.9740], 3.3878),
+    (&[0.7948, 0.6069], 8.5177),
+    (&[-0.1796, -0.9837], 3.1696),
+    (&[-0.1425, -0.9898], 3.0552),
+    (&[-0.1117, -0.9937], 3.0182),
+    (&[-0.0850, -0.9964], 3.0449),
+    (&[-0.0610, -0.9981], 3.1299),
+    (&[-0.0386, -0.9993], 3.2732),
+    (&[-0.0170, -0.9999], 3.4795),
+];
+
+/// Ex. 4.4 (no example file: its law interpolates between two linear gains by the QP of
+/// Algorithm 4.3, which law.toml v1 cannot express): Ω_1 (4 rows) and Ω_2 (20 rows) of
+/// the gains (4.67) on the plant of Ex. 4.1.
+#[test]
+fn example_4_4_sets() {
+    let t = Tol::default();
+    let o1 = ex4_1_omega(&dmatrix![-0.0942, -0.7724], &t);
+    assert_rows(
+        &o1.set,
+        &symmetric(&[(&[1.0, 0.0], 10.0), (&[-0.1211, -0.9926], 1.2851)]),
+        1e-4,
+    );
+    let o2 = ex4_1_omega(&dmatrix![-0.0669, -0.2875], &t);
+    assert_rows(&o2.set, &symmetric(&EX4_4_OMEGA_2), 1e-4);
+}
+
+/// Ex. 4.5: Ω_1 of K_1 (4 rows) from the example file, and Ω_s^{H_2} (Proc. 2.5) with
+/// the printed H_2 (4.87), 20 rows; the book prints the same set as Ω_2 of Ex. 4.4
+/// (H_2 equals K_2 of Ex. 4.4). icgen's own Ω_s^H uses the H of the LMI (2.55) instead
+/// (12 rows), since law.toml cannot take a given H.
+#[test]
+fn example_4_5_sets() {
+    let (p, s) = example("ex4_5");
+    let t = p.tol;
+    assert_rows(
+        &s.omega_max.set,
+        &symmetric(&[(&[0.3919, -0.9200], 1.4521), (&[-0.6490, -0.7608], 0.6831)]),
+        1e-4,
+    );
+    let model = ProblemSets::model_pairs(&p);
+    let k2 = dmatrix![-0.4230, -2.0607];
+    let h2 = dmatrix![-0.0669, -0.2875];
+    let osh = omega_s_h(&model, &k2, &h2, &p.x, &p.u, None, 500, &t).unwrap();
+    assert_rows(&osh.set, &symmetric(&EX4_4_OMEGA_2), 1e-4);
+    assert_eq!(s.omega_s_h.as_ref().unwrap().set.n_rows(), 12);
+    // Both Ω_s^H are inner approximations of Ω_s.
+    let os = &s.omega_s.as_ref().unwrap().set;
+    assert!(osh.set.is_subset_of(os, &t).unwrap());
+    assert!(s.omega_s_h.as_ref().unwrap().set.is_subset_of(os, &t).unwrap());
+}
+
+/// Ex. 6.1 (output feedback, state-space realisation encoded by hand): LQR gain, Ω_max
+/// (6 rows) and the 8 vertices of C_3 (printed to 1 decimal). The book says C_3 = C_4;
+/// the sequence is stationary from C_2 = C_3 on, which implies it.
+#[test]
+fn example_6_1_sets() {
+    let (p, s) = example("ex6_1");
+    let t = p.tol;
+    assert_gain(&s.inner_gain, &dmatrix![-2.3548, -1.3895], 5e-5);
+    assert_rows(
+        &s.omega_max.set,
+        &symmetric(&[
+            (&[1.0, 0.0], 5.0),
+            (&[0.0, 1.0], 7.5),
+            (&[-0.8612, -0.5082], 1.8287),
+        ]),
+        1e-4,
+    );
+    let c = s.c_n.as_ref().unwrap();
+    assert_eq!(c.converged_at, Some(2), "C_2 = C_3 (hence C_3 = C_4)");
+    let cols = [
+        [-5.0, 7.5],
+        [-0.1, 7.5],
+        [5.0, -2.6],
+        [0.1, 7.2],
+        [-0.1, -7.2],
+        [-5.0, 2.6],
+        [0.1, -7.5],
+        [5.0, -7.5],
+    ];
+    let expected: Vec<Vec<f64>> = cols.iter().map(|v| v.to_vec()).collect();
+    assert_vertices(&c.set, &expected, 0.05, &t);
+}
