@@ -444,3 +444,43 @@ fn example_6_1_sets() {
     let expected: Vec<Vec<f64>> = cols.iter().map(|v| v.to_vec()).collect();
     assert_vertices(&c.set, &expected, 0.05, &t);
 }
+
+/// Sect. 7.1 truck: the LQR gain of (7.6) for the printed A, B against (7.7).
+///
+/// icgen's gain solves the Riccati equation of the printed (4-digit) data: an independent
+/// Riccati value iteration agrees with it to 1e-6. It differs from the printed (7.7) by
+/// up to 7.2e-3 (4.5233 vs 4.5305): the book's gain comes from the unrounded model, and
+/// the gain is that sensitive to the 4-digit rounding of A and B (the test shows a
+/// perturbation of A within its rounding, ±5e-5 per entry, moving K by more than 1e-3).
+#[test]
+fn truck_lqr_gain() {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../examples/truck.toml");
+    let p = load_problem(&path).unwrap();
+    let t = p.tol;
+    let (q, r) = match &p.inner {
+        icgen::spec::InnerController::Lqr { q, r } => (q.clone(), r.clone()),
+        other => panic!("truck inner must be an LQR, found {other:?}"),
+    };
+    let c = p.c.as_ref().unwrap();
+    let w = DMatrix::from_diagonal(&DVector::from_vec(vec![2.0, 4.0, 2.0, 2.0]));
+    assert!((c.transpose() * w * c - &q).amax() < 1e-12, "Q = C' diag(2,4,2,2) C");
+    let (a, b) = (&p.model[0].a, &p.model[0].b);
+    let sol = icgen::model::lqr(a, b, &q, &r, &t).unwrap();
+    let indep = lqr_by_recursion(a, b, &q, &r);
+    assert!((&sol.k - &indep).amax() < 1e-6, "K = {:.6}, recursion {indep:.6}", sol.k);
+    let book = dmatrix![
+        0.0057, 0.4661, 0.8373, 0.0194, 0.3996, 0.6023;
+        0.0291, 2.1493, 2.6772, 1.8025, 4.5305, 3.1107
+    ];
+    assert_gain(&sol.k, &book, 7.5e-3);
+    assert!((&sol.k - &book).amax() > 5e-3, "closer than expected: tighten the test");
+    // Sensitivity: a perturbation within the printed rounding moves K by > 1e-3.
+    let mut a2 = a.clone();
+    for i in 0..6 {
+        for j in 0..6 {
+            a2[(i, j)] += if (i + j) % 2 == 0 { 5e-5 } else { -5e-5 };
+        }
+    }
+    let k2 = lqr_by_recursion(&a2, b, &q, &r);
+    assert!((&k2 - &sol.k).amax() > 1e-3, "K moved only {}", (&k2 - &sol.k).amax());
+}
