@@ -244,6 +244,7 @@ fn sect7_2_sets() {
 /// the maximal robustly controlled invariant set (its one-step robustly controlled set
 /// equals it).
 #[test]
+#[allow(clippy::approx_constant)] // 0.7071 is the book's printed digit, not 1/sqrt(2)
 fn example_5_2_sets() {
     let (p, s) = example("ex5_2");
     let t = p.tol;
@@ -303,7 +304,10 @@ fn example_4_3_intermediate_set() {
     }
     // 2-decimal book vertices to 5e-3, icgen's extra ones to 1e-4 (both within 5e-3).
     assert_vertices(&c4.set, &expected, 5e-3 + 1e-9, &t);
-    assert!(c4.set.is_subset_of(&s.c_n.as_ref().unwrap().set, &t).unwrap());
+    assert!(c4
+        .set
+        .is_subset_of(&s.c_n.as_ref().unwrap().set, &t)
+        .unwrap());
 
     // Witness: just inside the midpoint of the two extra vertices.
     let w = DVector::from_vec(vec![
@@ -313,7 +317,10 @@ fn example_4_3_intermediate_set() {
     // Outside the printed hull: above the edge from (-10, 1.78) to (-7.71, 2.86).
     let (p1, p2) = (book[3], book[2]);
     let edge_y = p1[1] + (w[0] - p1[0]) * (p2[1] - p1[1]) / (p2[0] - p1[0]);
-    assert!(w[1] > edge_y + 0.04, "witness {w:?} must lie outside the printed hull");
+    assert!(
+        w[1] > edge_y + 0.04,
+        "witness {w:?} must lie outside the printed hull"
+    );
     // LP in u = (u_0..u_3): |u_k| <= 1, x_1..x_3 in X, x_4 in the book's Ω_max (4.16).
     let (a, b) = (&model[0].0, &model[0].1);
     let om_book = symmetric(&[
@@ -409,7 +416,13 @@ fn example_4_5_sets() {
     // Both Ω_s^H are inner approximations of Ω_s.
     let os = &s.omega_s.as_ref().unwrap().set;
     assert!(osh.set.is_subset_of(os, &t).unwrap());
-    assert!(s.omega_s_h.as_ref().unwrap().set.is_subset_of(os, &t).unwrap());
+    assert!(s
+        .omega_s_h
+        .as_ref()
+        .unwrap()
+        .set
+        .is_subset_of(os, &t)
+        .unwrap());
 }
 
 /// Ex. 6.1 (output feedback, state-space realisation encoded by hand): LQR gain, Ω_max
@@ -463,17 +476,27 @@ fn truck_lqr_gain() {
     };
     let c = p.c.as_ref().unwrap();
     let w = DMatrix::from_diagonal(&DVector::from_vec(vec![2.0, 4.0, 2.0, 2.0]));
-    assert!((c.transpose() * w * c - &q).amax() < 1e-12, "Q = C' diag(2,4,2,2) C");
+    assert!(
+        (c.transpose() * w * c - &q).amax() < 1e-12,
+        "Q = C' diag(2,4,2,2) C"
+    );
     let (a, b) = (&p.model[0].a, &p.model[0].b);
     let sol = icgen::model::lqr(a, b, &q, &r, &t).unwrap();
     let indep = lqr_by_recursion(a, b, &q, &r);
-    assert!((&sol.k - &indep).amax() < 1e-6, "K = {:.6}, recursion {indep:.6}", sol.k);
+    assert!(
+        (&sol.k - &indep).amax() < 1e-6,
+        "K = {:.6}, recursion {indep:.6}",
+        sol.k
+    );
     let book = dmatrix![
         0.0057, 0.4661, 0.8373, 0.0194, 0.3996, 0.6023;
         0.0291, 2.1493, 2.6772, 1.8025, 4.5305, 3.1107
     ];
     assert_gain(&sol.k, &book, 7.5e-3);
-    assert!((&sol.k - &book).amax() > 5e-3, "closer than expected: tighten the test");
+    assert!(
+        (&sol.k - &book).amax() > 5e-3,
+        "closer than expected: tighten the test"
+    );
     // Sensitivity: a perturbation within the printed rounding moves K by > 1e-3.
     let mut a2 = a.clone();
     for i in 0..6 {
@@ -482,5 +505,9 @@ fn truck_lqr_gain() {
         }
     }
     let k2 = lqr_by_recursion(&a2, b, &q, &r);
-    assert!((&k2 - &sol.k).amax() > 1e-3, "K moved only {}", (&k2 - &sol.k).amax());
+    assert!(
+        (&k2 - &sol.k).amax() > 1e-3,
+        "K moved only {}",
+        (&k2 - &sol.k).amax()
+    );
 }
