@@ -511,3 +511,52 @@ fn truck_lqr_gain() {
         (&k2 - &sol.k).amax()
     );
 }
+
+/// Sect. 7.1 truck: Ω_max of the LQR gain (Procedure 2.2; the book only draws it, Fig.
+/// 7.3), icgen's figures: 76 rows after 19 iterations.
+///
+/// X of the book is given by |y| <= 8 only, which leaves directions of R^6 open; the
+/// example file adds a loose box |x_i| <= 1000 to make X bounded. The test checks that
+/// the box does not shape the set: with a box ten times larger Ω_max is the same set.
+#[test]
+fn truck_omega_max() {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../examples/truck.toml");
+    let p = load_problem(&path).unwrap();
+    let t = p.tol;
+    let (q, r) = match &p.inner {
+        icgen::spec::InnerController::Lqr { q, r } => (q.clone(), r.clone()),
+        other => panic!("truck inner must be an LQR, found {other:?}"),
+    };
+    let (a, b) = (&p.model[0].a, &p.model[0].b);
+    let k = icgen::model::lqr(a, b, &q, &r, &t).unwrap().k;
+    let a_cl = vec![a + b * &k];
+    let xc = admissible_set(&p.x, &p.u, &k, &t).unwrap();
+    let om = omega_max(&a_cl, &xc, None, 1000, &t).unwrap();
+    assert_eq!(om.set.n_rows(), 76);
+    assert_eq!(om.iterations, 19);
+    assert!(om.set.is_subset_of(&p.x, &t).unwrap());
+    // The same problem with |x_i| <= 10^4 instead of 10^3.
+    let c = p.c.as_ref().unwrap();
+    let n = 6;
+    let mut f = DMatrix::zeros(2 * n + 8, n);
+    let mut g = DVector::zeros(2 * n + 8);
+    for i in 0..n {
+        f[(2 * i, i)] = 1.0;
+        f[(2 * i + 1, i)] = -1.0;
+        g[2 * i] = 1e4;
+        g[2 * i + 1] = 1e4;
+    }
+    for i in 0..4 {
+        f.set_row(2 * n + 2 * i, &c.row(i));
+        f.set_row(2 * n + 2 * i + 1, &(-c.row(i)));
+        g[2 * n + 2 * i] = 8.0;
+        g[2 * n + 2 * i + 1] = 8.0;
+    }
+    let x_wide = Polytope::try_new(f, g, &t).unwrap();
+    let xc_wide = admissible_set(&x_wide, &p.u, &k, &t).unwrap();
+    let om_wide = omega_max(&a_cl, &xc_wide, None, 1000, &t).unwrap();
+    assert!(
+        om_wide.set.set_eq(&om.set, &t).unwrap(),
+        "the box shapes Ω_max"
+    );
+}
