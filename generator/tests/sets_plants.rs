@@ -560,3 +560,23 @@ fn truck_omega_max() {
         "the box shapes Ω_max"
     );
 }
+
+/// Sect. 7.1 truck: Ω_s of u = sat(K_s x), K_s of (7.5), by Procedure 2.4 (the book: 5
+/// iterations), and the printed x(0) of Fig. 7.4 inside it.
+///
+/// Ignored: too slow for the test suite. One Procedure 2.4 step projects four
+/// 8-dimensional (x, v) polytopes by Fourier-Motzkin elimination; in release
+/// `icgen sets examples/truck.toml` did not finish within 20 minutes (see the
+/// session report), far over the 60 s target.
+#[test]
+#[ignore]
+fn truck_omega_s() {
+    let (p, s) = example("truck");
+    let t = p.tol;
+    let os = s.omega_s.as_ref().unwrap();
+    assert_eq!(os.iterations, 5, "book: 5 iterations");
+    assert!(os.set.is_subset_of(&p.x, &t).unwrap());
+    assert!(s.omega_max.set.is_subset_of(&os.set, &t).unwrap());
+    let x0 = DVector::from_vec(vec![-185.6830, 9.1019, 1.1120, 8.0000, -1.1019, -4.9729]);
+    assert!(os.set.max_violation(&x0) <= 1e-3, "x(0) outside Ω_s");
+}
