@@ -566,8 +566,10 @@ fn truck_omega_max() {
 ///
 /// Ignored: too slow for the test suite. One Procedure 2.4 step projects four
 /// 8-dimensional (x, v) polytopes by Fourier-Motzkin elimination; in release
-/// `icgen sets examples/truck.toml` did not finish within 20 minutes (see the
-/// session report), far over the 60 s target.
+/// `icgen sets examples/truck.toml` did not finish within 20 minutes wall clock (about
+/// 15 CPU minutes; Ω_max takes under a second, the time goes into the Fourier-Motzkin
+/// projections of Ω_s), far over the 60 s target. The asserted figures are the
+/// book's and have not been confirmed by icgen yet.
 #[test]
 #[ignore]
 fn truck_omega_s() {
