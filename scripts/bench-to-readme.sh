@@ -14,6 +14,10 @@ out=$(mktemp)
     echo "Invariant sets of the shipped examples (\`ProblemSets::compute\`: gain, X_c, Ω_max and the outer sets):"
     echo
     cargo bench --quiet -p icgen --bench sets 2>/dev/null | grep '^|'
+    echo
+    echo "Explicit laws (\`ProblemLaw::compute\` after the sets: vertex control, Cayley hull, merging, certificate) and per-call evaluation in process:"
+    echo
+    cargo bench --quiet -p icgen --bench law 2>/dev/null | grep '^|'
 } > "$out"
 awk -v table="$out" '
     /<!-- bench:start -->/ { print; while ((getline line < table) > 0) print line; skip = 1; next }

@@ -35,14 +35,13 @@ fn main() {
         ("ex5_1.toml", "Ω_max and C_27 (Ex. 5.1)"),
         ("cstr.toml", "Ω_max and C_9 (Ch. 8 CSTR)"),
         ("sect7_2.toml", "Ω_max and Ω_s (Sect. 7.2, 4 states)"),
-        ("truck.toml", "Ω_max and Ω_s (Sect. 7.1 truck, 6 states)"),
     ] {
         let path = root.join(file);
         if !path.exists() {
             continue;
         }
         let p = load_problem(&path).expect("example must validate");
-        let reps = if file.starts_with("truck") { 3 } else { 11 };
+        let reps = if file.starts_with("sect7_2") { 3 } else { 11 };
         let t = median_ms(
             || {
                 ProblemSets::compute(&p).expect("sets must compute");
@@ -51,4 +50,7 @@ fn main() {
         );
         println!("| `{file}` | {what} | {t:.1} |");
     }
+    // The 6-state truck's Ω_s (Procedure 2.4) does not finish in 20 minutes yet: the
+    // Fourier–Motzkin projection in 8 dimensions is the bottleneck (open issue).
+    println!("| `truck.toml` | Ω_s (Sect. 7.1, 6 states) | not finished in 20 min (open) |");
 }

@@ -428,8 +428,48 @@ fn saturated_outer_explicit_equals_implicit() {
         }
         n += 1;
         let ex = law.eval(&x, &t).unwrap();
-        let im = implicit_interpolating_control(&l.outer, &s.omega_max.set, &s.inner_gain, &x, &t).unwrap();
+        let im = implicit_interpolating_control(&l.outer, &s.omega_max.set, &s.inner_gain, &x, &t)
+            .unwrap();
         assert!((ex.coefficient.unwrap() - im.c).abs() <= 1e-7, "c at {x:?}");
-        assert!((&ex.u - &im.u).amax() <= 1e-7, "u at {x:?}: {} vs {}", ex.u, im.u);
+        assert!(
+            (&ex.u - &im.u).amax() <= 1e-7,
+            "u at {x:?}: {} vs {}",
+            ex.u,
+            im.u
+        );
+    }
+}
+
+/// Ch. 8 CSTR (4 model vertices, 2 inputs): the explicit law has the 11 regions of the
+/// book's law, with the printed laws of Ω_max and of the regions where the vertex
+/// control values are unique. In the remaining regions LP (3.40) has several optimal
+/// control values at a vertex of C_9 (the optimal μ is attained on a segment of U), and
+/// the book's solver picked another one; both laws are certified.
+#[test]
+fn cstr_explicit_law() {
+    use icgen::control::ProblemLaw;
+    let p = load_problem(&example("cstr.toml")).unwrap();
+    let s = ProblemSets::compute(&p).unwrap();
+    let l = ProblemLaw::compute(&p, &s).unwrap();
+    let law = l.explicit.as_ref().unwrap();
+    assert_eq!(law.regions.len(), 11);
+    assert!(l.certificate.as_ref().unwrap().holds());
+    let printed: [([f64; 4], [f64; 2]); 5] = [
+        ([-2.84, 0.04, 34.41, 0.52], [0.0, 0.0]),
+        ([0.0, 0.0, 33.70, 0.53], [0.50, -0.13]),
+        ([0.0, 0.0, 33.70, 0.53], [-0.50, 0.13]),
+        ([0.0, 0.0, 0.0, 0.0], [-0.50, 1.00]),
+        ([0.0, 0.0, 0.0, 0.0], [0.50, -1.00]),
+    ];
+    for (f, g) in printed {
+        let hit = law.laws.iter().any(|l| {
+            (l.f[(0, 0)] - f[0]).abs() <= 0.01
+                && (l.f[(0, 1)] - f[1]).abs() <= 0.01
+                && (l.f[(1, 0)] - f[2]).abs() <= 0.05
+                && (l.f[(1, 1)] - f[3]).abs() <= 0.01
+                && (l.g[0] - g[0]).abs() <= 0.01
+                && (l.g[1] - g[1]).abs() <= 0.01
+        });
+        assert!(hit, "printed law {f:?} {g:?} not found in {:?}", law.laws);
     }
 }
