@@ -51,6 +51,9 @@ impl Polytope {
 /// used as the interior point of ray shooting.
 const INTERIOR_MARGIN_FACTOR: f64 = 1e3;
 
+/// Ray shots used to seed Clarkson's method with known facets.
+const CLARKSON_SEEDS: usize = 64;
+
 /// Tests every row against all rows still kept, loosest first. Works for every set,
 /// including lower-dimensional ones.
 fn sequential(rows: &[(DVector<f64>, f64)], tol: &Tol) -> Result<Vec<bool>, GeometryError> {
@@ -112,9 +115,12 @@ fn clarkson(
             }
         }
     };
-    // Seed with the first row hit along each row's own normal.
-    for (a, _) in rows.iter() {
-        shoot(a, &mut facet, &mut suspect);
+    // Seed with the first row hit along the normals of the tightest rows (each shot
+    // costs one pass over all rows, so seeding with every row would be quadratic).
+    let mut by_slack: Vec<usize> = (0..m).collect();
+    by_slack.sort_by(|&i, &j| slack[i].total_cmp(&slack[j]).then(i.cmp(&j)));
+    for &i in by_slack.iter().take(CLARKSON_SEEDS) {
+        shoot(&rows[i].0, &mut facet, &mut suspect);
     }
     for i in 0..m {
         if facet[i] {
@@ -183,11 +189,27 @@ fn dedup_rows(mut rows: Vec<(DVector<f64>, f64)>, tol: &Tol) -> Vec<(DVector<f64
     rows.sort_by(cmp_rows);
     let mut out: Vec<(DVector<f64>, f64)> = Vec::with_capacity(rows.len());
     for r in rows {
-        match out
-            .iter_mut()
-            .find(|o| (&o.0 - &r.0).amax() <= tol.redundancy)
-        {
-            Some(o) => o.1 = o.1.min(r.1),
+        // Rows are sorted by their first coefficient, so every near-duplicate of `r`
+        // kept so far sits in the trailing window whose first coefficient is within
+        // the tolerance.
+        let first = r.0[0];
+        let mut hit = None;
+        for k in (0..out.len()).rev() {
+            if out[k].0[0] < first - tol.redundancy {
+                break;
+            }
+            let close = out[k]
+                .0
+                .iter()
+                .zip(r.0.iter())
+                .all(|(u, v)| (u - v).abs() <= tol.redundancy);
+            if close {
+                hit = Some(k);
+                break;
+            }
+        }
+        match hit {
+            Some(k) => out[k].1 = out[k].1.min(r.1),
             None => out.push(r),
         }
     }
