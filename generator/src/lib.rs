@@ -10,8 +10,10 @@ pub mod control;
 mod error;
 pub mod geometry;
 pub mod model;
+pub mod plot;
 pub mod pwa;
 pub mod sets;
+pub mod sim;
 pub mod spec;
 #[doc(hidden)]
 pub mod testing;

@@ -3,11 +3,13 @@
 mod check;
 mod law;
 mod sets;
+mod simulate;
+mod svg;
 
 use std::io::Write;
 use std::path::PathBuf;
 
-use clap::{Parser, Subcommand};
+use clap::{Parser, Subcommand, ValueEnum};
 
 use crate::Error;
 
@@ -47,6 +49,14 @@ pub enum Command {
         /// Also write the sets as JSON to FILE (`-`: standard output, instead of the listing).
         #[arg(long, value_name = "FILE")]
         json: Option<PathBuf>,
+        /// Also draw the sets as SVG polygons to FILE (projected onto two coordinates when
+        /// the plant has more than two states).
+        #[arg(long, value_name = "FILE")]
+        svg: Option<PathBuf>,
+        /// The two state coordinates (0-based) to draw with --svg: the sets' vertices are
+        /// projected onto them and their planar hull is drawn.
+        #[arg(long, value_name = "I,J", default_value = "0,1")]
+        plot_axes: String,
     },
     /// Compute the explicit law of LAW.toml (PWA partition, merged when law.merge) and
     /// print its affine laws and certificate.
@@ -57,6 +67,10 @@ pub enum Command {
         /// Also write the law as JSON to FILE (`-`: standard output, instead of the listing).
         #[arg(long, value_name = "FILE")]
         json: Option<PathBuf>,
+        /// Also draw the partition (2-state plants), each region coloured by its affine
+        /// law, as SVG to FILE.
+        #[arg(long, value_name = "FILE")]
+        svg: Option<PathBuf>,
     },
     /// Prove recursive feasibility of the explicit law: every region vertex, every model
     /// vertex and every disturbance vertex keep u in U and the successor in the domain,
@@ -66,6 +80,43 @@ pub enum Command {
         #[arg(value_name = "LAW")]
         law: PathBuf,
     },
+    /// Simulate the closed loop from X0: each step the plant is a random convex
+    /// combination of the model vertices and w is uniform in W (reproducible by seed).
+    /// Prints the constraint violations (exit 1 unless 0), c*(k) and the step at which the
+    /// state enters Ω_max.
+    Simulate {
+        /// The law.toml file.
+        #[arg(value_name = "LAW")]
+        law: PathBuf,
+        /// The initial state, comma-separated (e.g. --x0 -2,3.3284).
+        #[arg(long, value_name = "A,B,...", allow_hyphen_values = true)]
+        x0: String,
+        /// Number of steps.
+        #[arg(long, value_name = "K")]
+        steps: usize,
+        /// Seed of the model and disturbance sequences.
+        #[arg(long, value_name = "S", default_value_t = 1)]
+        seed: u64,
+        /// The form of the law (default: explicit when the law has one).
+        #[arg(long = "law", value_name = "FORM", value_enum)]
+        law_form: Option<LawFormArg>,
+        /// Write the trajectory as CSV (k,x1..xn,u1..um,c) to FILE.
+        #[arg(long, value_name = "FILE")]
+        csv: Option<PathBuf>,
+        /// Draw the trajectory (over the sets, for 2-state plants) and x(k), u(k), c*(k)
+        /// as SVG to FILE.
+        #[arg(long, value_name = "FILE")]
+        svg: Option<PathBuf>,
+    },
+}
+
+/// `--law implicit|explicit` of `icgen simulate`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum LawFormArg {
+    /// Solve LP (4.10) each step.
+    Implicit,
+    /// Evaluate the explicit PWA law.
+    Explicit,
 }
 
 /// Parses the command line, runs it, reports errors on stderr and returns the exit code.
@@ -93,15 +144,59 @@ pub fn run(cli: &Cli) -> Result<(), (Option<PathBuf>, Error)> {
             let mut out = out.lock();
             check::check(law, &mut out).map_err(|e| (Some(law.clone()), e))
         }
-        Command::Sets { law, json } => {
+        Command::Sets {
+            law,
+            json,
+            svg,
+            plot_axes,
+        } => {
             let out = std::io::stdout();
             let mut out = out.lock();
-            sets::sets(law, json.as_deref(), &mut out).map_err(|e| (Some(law.clone()), e))
+            let at = |e| (Some(law.clone()), e);
+            if svg.is_some() {
+                // Check the axes before the (longer) set computation.
+                let p = crate::spec::load_problem(law).map_err(at)?;
+                svg::parse_axes(Some(plot_axes), p.nx).map_err(at)?;
+            }
+            sets::sets(law, json.as_deref(), &mut out).map_err(at)?;
+            match svg {
+                Some(target) => svg::sets(law, target, Some(plot_axes)).map_err(at),
+                None => Ok(()),
+            }
         }
-        Command::Law { law, json } => {
+        Command::Law { law, json, svg } => {
             let out = std::io::stdout();
             let mut out = out.lock();
-            law::law(law, json.as_deref(), &mut out).map_err(|e| (Some(law.clone()), e))
+            let at = |e| (Some(law.clone()), e);
+            law::law(law, json.as_deref(), &mut out).map_err(at)?;
+            match svg {
+                Some(target) => svg::law(law, target).map_err(at),
+                None => Ok(()),
+            }
+        }
+        Command::Simulate {
+            law,
+            x0,
+            steps,
+            seed,
+            law_form,
+            csv,
+            svg,
+        } => {
+            let out = std::io::stdout();
+            let mut out = out.lock();
+            let o = simulate::Options {
+                x0,
+                steps: *steps,
+                seed: *seed,
+                form: law_form.map(|f| match f {
+                    LawFormArg::Implicit => crate::sim::LawForm::Implicit,
+                    LawFormArg::Explicit => crate::sim::LawForm::Explicit,
+                }),
+                csv: csv.as_deref(),
+                svg: svg.as_deref(),
+            };
+            simulate::simulate(law, &o, &mut out).map_err(|e| (Some(law.clone()), e))
         }
         Command::Verify { law } => {
             let out = std::io::stdout();

@@ -1,0 +1,118 @@
+//! `--svg FILE` for `icgen sets` and `icgen law`.
+
+use std::path::Path;
+
+use crate::control::ProblemLaw;
+use crate::plot::{partition_svg, sets_svg, Layer};
+use crate::sets::ProblemSets;
+use crate::spec::{load_problem, Problem, SpecError};
+use crate::Error;
+
+/// Parses `--plot-axes i,j` (0-based, distinct, below `nx`).
+pub fn parse_axes(text: Option<&str>, nx: usize) -> Result<(usize, usize), Error> {
+    let bad = |message: String| {
+        Error::Spec(SpecError::Invalid {
+            key: "--plot-axes".into(),
+            message,
+        })
+    };
+    let Some(text) = text else {
+        if nx < 2 {
+            return Err(bad(format!(
+                "the plant has {nx} state(s); drawing needs at least 2"
+            )));
+        }
+        return Ok((0, 1));
+    };
+    let parts: Vec<&str> = text.split(',').map(str::trim).collect();
+    let idx: Result<Vec<usize>, _> = parts.iter().map(|s| s.parse::<usize>()).collect();
+    match idx.as_deref() {
+        Ok([i, j]) if i != j && *i < nx && *j < nx => Ok((*i, *j)),
+        _ => Err(bad(format!(
+            "expected two distinct 0-based state indices below {nx} separated by a comma \
+             (e.g. 0,1), found {text:?}"
+        ))),
+    }
+}
+
+fn write(target: &Path, doc: &str) -> Result<(), Error> {
+    std::fs::write(target, doc)
+        .map_err(|e| Error::Output(format!("cannot write {}: {e}", target.display())))
+}
+
+/// The sets of a problem projected onto `axes`, largest first.
+pub fn set_layers(p: &Problem, s: &ProblemSets, axes: (usize, usize)) -> Result<Vec<Layer>, Error> {
+    let tol = &p.tol;
+    let mut layers = vec![Layer::from_vertices("X", &p.x.vertices(tol)?, axes)];
+    if let Some(c) = &s.c_n {
+        let name = format!("C_{}", c.horizon);
+        layers.push(Layer::from_vertices(&name, &c.set.vertices(tol)?, axes));
+    }
+    if let Some(o) = &s.omega_s {
+        layers.push(Layer::from_vertices("Ω_s", &o.set.vertices(tol)?, axes));
+    }
+    if let Some(o) = &s.omega_s_h {
+        layers.push(Layer::from_vertices("Ω_s^H", &o.set.vertices(tol)?, axes));
+    }
+    layers.push(Layer::from_vertices(
+        "Ω_max",
+        &s.omega_max.set.vertices(tol)?,
+        axes,
+    ));
+    if let Some(z) = &s.mrpi {
+        layers.push(Layer::from_vertices(
+            "minimal RPI (outer)",
+            &z.set.vertices(tol)?,
+            axes,
+        ));
+    }
+    Ok(layers)
+}
+
+/// `icgen sets LAW.toml --svg FILE [--plot-axes i,j]`.
+pub fn sets(law: &Path, target: &Path, axes: Option<&str>) -> Result<(), Error> {
+    let p = load_problem(law)?;
+    let axes = parse_axes(axes, p.nx)?;
+    let s = ProblemSets::compute(&p)?;
+    let layers = set_layers(&p, &s, axes)?;
+    let title = if p.nx == 2 {
+        format!("{}: invariant sets", p.name)
+    } else {
+        format!(
+            "{}: invariant sets projected onto (x{}, x{})",
+            p.name,
+            axes.0 + 1,
+            axes.1 + 1
+        )
+    };
+    write(target, &sets_svg(&title, axes, &layers)?)
+}
+
+/// `icgen law LAW.toml --svg FILE`: the partition coloured by law (2-state plants).
+pub fn law(law: &Path, target: &Path) -> Result<(), Error> {
+    let p = load_problem(law)?;
+    if p.nx != 2 {
+        return Err(Error::Spec(SpecError::Invalid {
+            key: "--svg".into(),
+            message: format!(
+                "draws the partition of 2-state plants only; this plant has {} states",
+                p.nx
+            ),
+        }));
+    }
+    let s = ProblemSets::compute(&p)?;
+    let l = ProblemLaw::compute(&p, &s)?;
+    let Some(e) = &l.explicit else {
+        return Err(Error::Spec(SpecError::Invalid {
+            key: "--svg".into(),
+            message: "needs an explicit law (law.explicit = true)".into(),
+        }));
+    };
+    let title = format!(
+        "{}: {} regions, {} affine laws",
+        p.name,
+        e.regions.len(),
+        e.laws.len()
+    );
+    write(target, &partition_svg(&title, e)?)
+}

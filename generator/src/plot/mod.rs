@@ -1,0 +1,326 @@
+//! SVG drawings (plotters, SVG backend, no system fonts): sets as polygons, PWA
+//! partitions coloured by law, and closed-loop trajectories.
+//!
+//! Sets of more than two dimensions are drawn as orthogonal projections onto two chosen
+//! coordinates: the vertices are projected and their 2-D convex hull is drawn.
+
+mod hull;
+
+use nalgebra::DVector;
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+use crate::pwa::PwaLaw;
+use crate::sim::Trajectory;
+use crate::Error;
+
+pub use hull::{convex_hull_2d, project_hull};
+
+/// A named polygon in the plane.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Layer {
+    pub name: String,
+    /// Counter-clockwise hull points.
+    pub points: Vec<(f64, f64)>,
+}
+
+impl Layer {
+    /// The projection of a set (given by its vertices) onto coordinates `axes`.
+    pub fn from_vertices(name: &str, vertices: &[DVector<f64>], axes: (usize, usize)) -> Self {
+        Layer {
+            name: name.to_string(),
+            points: project_hull(vertices, axes.0, axes.1),
+        }
+    }
+}
+
+/// Fill colours, cycled.
+const PALETTE: [RGBColor; 10] = [
+    RGBColor(31, 119, 180),
+    RGBColor(255, 127, 14),
+    RGBColor(44, 160, 44),
+    RGBColor(214, 39, 40),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(127, 127, 127),
+    RGBColor(188, 189, 34),
+    RGBColor(23, 190, 207),
+];
+
+fn color(i: usize) -> RGBColor {
+    PALETTE[i % PALETTE.len()]
+}
+
+fn draw_err<E: std::fmt::Debug>(e: E) -> Error {
+    Error::Output(format!("cannot draw the SVG: {e:?}"))
+}
+
+/// `[lo, hi]` padded by 5% (and never empty).
+fn padded(lo: f64, hi: f64) -> (f64, f64) {
+    let (lo, hi) = if lo.is_finite() && hi.is_finite() {
+        (lo, hi)
+    } else {
+        (-1.0, 1.0)
+    };
+    let span = (hi - lo).abs().max(1e-9 * lo.abs().max(hi.abs())).max(1e-12);
+    (lo - 0.05 * span, hi + 0.05 * span)
+}
+
+fn bounds<'a>(points: impl Iterator<Item = &'a (f64, f64)>) -> ((f64, f64), (f64, f64)) {
+    let (mut x0, mut x1, mut y0, mut y1) = (
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+    );
+    for &(x, y) in points {
+        x0 = x0.min(x);
+        x1 = x1.max(x);
+        y0 = y0.min(y);
+        y1 = y1.max(y);
+    }
+    (padded(x0, x1), padded(y0, y1))
+}
+
+/// Draws `layers` (filled, outlined, in order, so list the largest first) and an optional
+/// trajectory on one chart of `area`.
+fn draw_plane(
+    area: &DrawingArea<SVGBackend<'_>, Shift>,
+    title: &str,
+    labels: (&str, &str),
+    layers: &[Layer],
+    colors: &[RGBColor],
+    path: Option<&[(f64, f64)]>,
+) -> Result<(), Error> {
+    let all: Vec<(f64, f64)> = layers
+        .iter()
+        .flat_map(|l| l.points.iter().copied())
+        .chain(path.unwrap_or(&[]).iter().copied())
+        .collect();
+    let ((x0, x1), (y0, y1)) = bounds(all.iter());
+    let mut chart = ChartBuilder::on(area)
+        .caption(title, ("sans-serif", 18))
+        .margin(10)
+        .x_label_area_size(35)
+        .y_label_area_size(50)
+        .build_cartesian_2d(x0..x1, y0..y1)
+        .map_err(draw_err)?;
+    chart
+        .configure_mesh()
+        .x_desc(labels.0)
+        .y_desc(labels.1)
+        .light_line_style(WHITE.mix(0.0))
+        .draw()
+        .map_err(draw_err)?;
+    for (i, l) in layers.iter().enumerate() {
+        if l.points.len() < 2 {
+            continue;
+        }
+        let c = colors[i % colors.len()];
+        chart
+            .draw_series(std::iter::once(Polygon::new(
+                l.points.clone(),
+                c.mix(0.35).filled(),
+            )))
+            .map_err(draw_err)?
+            .label(l.name.clone())
+            .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 12, y + 5)], c.filled()));
+        let mut closed = l.points.clone();
+        closed.push(l.points[0]);
+        chart
+            .draw_series(std::iter::once(PathElement::new(closed, BLACK.stroke_width(1))))
+            .map_err(draw_err)?;
+    }
+    if let Some(p) = path {
+        chart
+            .draw_series(LineSeries::new(p.iter().copied(), BLACK.stroke_width(2)))
+            .map_err(draw_err)?
+            .label("trajectory")
+            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 12, y)], BLACK.stroke_width(2)));
+        chart
+            .draw_series(p.iter().map(|&q| Circle::new(q, 2, BLACK.filled())))
+            .map_err(draw_err)?;
+    }
+    if !layers.is_empty() || path.is_some() {
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.8))
+            .border_style(BLACK)
+            .draw()
+            .map_err(draw_err)?;
+    }
+    Ok(())
+}
+
+/// The sets of a problem as overlapping polygons.
+pub fn sets_svg(title: &str, axes: (usize, usize), layers: &[Layer]) -> Result<String, Error> {
+    let mut buf = String::new();
+    {
+        let root = SVGBackend::with_string(&mut buf, (800, 700)).into_drawing_area();
+        root.fill(&WHITE).map_err(draw_err)?;
+        let (lx, ly) = (format!("x{}", axes.0 + 1), format!("x{}", axes.1 + 1));
+        draw_plane(&root, title, (&lx, &ly), layers, &PALETTE, None)?;
+        root.present().map_err(draw_err)?;
+    }
+    Ok(buf)
+}
+
+/// A 2-D PWA partition, each region filled with the colour of its affine law.
+pub fn partition_svg(title: &str, law: &PwaLaw) -> Result<String, Error> {
+    if law.nx != 2 {
+        return Err(Error::Output(format!(
+            "the partition can be drawn for 2-state plants only (this one has {})",
+            law.nx
+        )));
+    }
+    let mut buf = String::new();
+    {
+        let root = SVGBackend::with_string(&mut buf, (800, 700)).into_drawing_area();
+        root.fill(&WHITE).map_err(draw_err)?;
+        let polys: Vec<(usize, Vec<(f64, f64)>)> = law
+            .regions
+            .iter()
+            .map(|r| (r.law, project_hull(&r.vertices, 0, 1)))
+            .collect();
+        let ((x0, x1), (y0, y1)) = bounds(polys.iter().flat_map(|(_, p)| p.iter()));
+        let mut chart = ChartBuilder::on(&root)
+            .caption(title, ("sans-serif", 18))
+            .margin(10)
+            .x_label_area_size(35)
+            .y_label_area_size(50)
+            .build_cartesian_2d(x0..x1, y0..y1)
+            .map_err(draw_err)?;
+        chart
+            .configure_mesh()
+            .x_desc("x1")
+            .y_desc("x2")
+            .light_line_style(WHITE.mix(0.0))
+            .draw()
+            .map_err(draw_err)?;
+        let mut labelled = vec![false; law.laws.len()];
+        for (li, pts) in &polys {
+            if pts.len() < 3 {
+                continue;
+            }
+            let c = color(*li);
+            let s = chart
+                .draw_series(std::iter::once(Polygon::new(pts.clone(), c.mix(0.6).filled())))
+                .map_err(draw_err)?;
+            if !labelled[*li] {
+                labelled[*li] = true;
+                s.label(format!("law {li}")).legend(move |(x, y)| {
+                    Rectangle::new([(x, y - 5), (x + 12, y + 5)], c.mix(0.6).filled())
+                });
+            }
+            let mut closed = pts.clone();
+            closed.push(pts[0]);
+            chart
+                .draw_series(std::iter::once(PathElement::new(closed, BLACK.stroke_width(1))))
+                .map_err(draw_err)?;
+        }
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.8))
+            .border_style(BLACK)
+            .draw()
+            .map_err(draw_err)?;
+        root.present().map_err(draw_err)?;
+    }
+    Ok(buf)
+}
+
+/// Time series `ys[k][i]` against k, one line per component.
+fn draw_series(
+    area: &DrawingArea<SVGBackend<'_>, Shift>,
+    title: &str,
+    name: &str,
+    ys: &[Vec<f64>],
+) -> Result<(), Error> {
+    let n = ys.first().map_or(0, Vec::len);
+    let pts: Vec<(f64, f64)> = ys
+        .iter()
+        .enumerate()
+        .flat_map(|(k, y)| y.iter().map(move |v| (k as f64, *v)))
+        .collect();
+    let ((_, _), (y0, y1)) = bounds(pts.iter());
+    let kmax = ys.len().saturating_sub(1).max(1) as f64;
+    let mut chart = ChartBuilder::on(area)
+        .caption(title, ("sans-serif", 16))
+        .margin(10)
+        .x_label_area_size(30)
+        .y_label_area_size(50)
+        .build_cartesian_2d(0.0..kmax, y0..y1)
+        .map_err(draw_err)?;
+    chart
+        .configure_mesh()
+        .x_desc("k")
+        .light_line_style(WHITE.mix(0.0))
+        .draw()
+        .map_err(draw_err)?;
+    for i in 0..n {
+        let c = color(i);
+        let label = if n == 1 {
+            name.to_string()
+        } else {
+            format!("{name}{}", i + 1)
+        };
+        chart
+            .draw_series(LineSeries::new(
+                ys.iter().enumerate().map(|(k, y)| (k as f64, y[i])),
+                c.stroke_width(2),
+            ))
+            .map_err(draw_err)?
+            .label(label)
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 12, y)], c.stroke_width(2)));
+    }
+    if n > 0 {
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.8))
+            .border_style(BLACK)
+            .draw()
+            .map_err(draw_err)?;
+    }
+    Ok(())
+}
+
+/// A closed-loop run: for 2-state plants the state trajectory over `layers` (e.g. the
+/// domain and Ω_max), plus the panels x(t), u(t) and c*(t).
+pub fn trajectory_svg(title: &str, t: &Trajectory, layers: &[Layer]) -> Result<String, Error> {
+    let nx = t.x.first().map_or(0, Vec::len);
+    let mut buf = String::new();
+    {
+        let plane = nx == 2;
+        let size = if plane { (1100, 900) } else { (800, 900) };
+        let root = SVGBackend::with_string(&mut buf, size).into_drawing_area();
+        root.fill(&WHITE).map_err(draw_err)?;
+        let root = root
+            .titled(title, ("sans-serif", 20))
+            .map_err(draw_err)?;
+        let panels = if plane {
+            root.split_evenly((2, 2))
+        } else {
+            root.split_evenly((3, 1))
+        };
+        let mut next = panels.iter();
+        if plane {
+            let path: Vec<(f64, f64)> = t.x.iter().map(|x| (x[0], x[1])).collect();
+            let area = next.next().expect("bug in icgen: missing panel");
+            draw_plane(area, "state trajectory", ("x1", "x2"), layers, &PALETTE, Some(&path))?;
+        }
+        let area = next.next().expect("bug in icgen: missing panel");
+        draw_series(area, "state x(k)", "x", &t.x)?;
+        let area = next.next().expect("bug in icgen: missing panel");
+        draw_series(area, "input u(k)", "u", &t.u)?;
+        let area = next.next().expect("bug in icgen: missing panel");
+        let cs: Vec<Vec<f64>> = t
+            .c
+            .as_ref()
+            .map(|c| c.iter().map(|v| vec![*v]).collect())
+            .unwrap_or_default();
+        draw_series(area, "interpolation coefficient c*(k)", "c*", &cs)?;
+        root.present().map_err(draw_err)?;
+    }
+    Ok(buf)
+}

@@ -1,0 +1,429 @@
+//! Closed-loop simulation of a law on its uncertain, time-varying plant.
+//!
+//! Each step draws the plant as a random convex combination of the model vertices,
+//! `(A(k), B(k)) = Σ λ_i (A_i, B_i)` with `λ` uniform on the simplex (normalised
+//! exponentials), and the disturbance `w(k)` uniform in W (rejection sampling in the
+//! bounding box of W's vertices). The input comes from the implicit law (an LP per step)
+//! or from the explicit PWA law. Everything is reproducible from the seed
+//! ([`SplitMix64`]).
+
+use nalgebra::{DMatrix, DVector};
+use serde::Serialize;
+use thiserror::Error;
+
+use crate::control::{implicit_interpolating_control, LawError, OuterLaw, ProblemLaw};
+use crate::geometry::{Polytope, Tol};
+use crate::pwa::PwaLaw;
+use crate::sets::ProblemSets;
+use crate::spec::{LawKind, Problem, SpecError};
+use crate::testing::SplitMix64;
+
+/// How far c*(k+1) may exceed c*(k) and still count as non-increasing: the LP returns
+/// c* to about the solver tolerance, and the acceptance tests compare c* to 1e-7.
+pub const COEFFICIENT_SLACK: f64 = 1e-7;
+
+/// Rejection sampling of w gives up after this many draws (W fills less than 1e-4 of
+/// its bounding box, which a well-posed disturbance set never does).
+pub const MAX_REJECTION_DRAWS: usize = 10_000;
+
+/// Failures of a simulation.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum SimError {
+    /// The initial state is unusable (input error).
+    #[error("{0}")]
+    InitialState(String),
+    /// The requested form of the law does not exist for this problem (input error).
+    #[error("{0}")]
+    NotAvailable(String),
+    /// The state left the law's domain (the law or its certificate is wrong).
+    #[error(
+        "step {step}: the state {x:?} is outside the domain of the law (by {by:.3e}); \
+         the closed loop is not recursively feasible from this initial state"
+    )]
+    OutsideDomain { step: usize, x: Vec<f64>, by: f64 },
+    /// The law could not be evaluated.
+    #[error("step {step}: {source}")]
+    Law {
+        step: usize,
+        #[source]
+        source: LawError,
+    },
+    /// Sampling W failed.
+    #[error("{0}")]
+    Sampling(String),
+}
+
+impl From<SimError> for crate::Error {
+    fn from(e: SimError) -> Self {
+        match e {
+            SimError::InitialState(message) => crate::Error::Spec(SpecError::Invalid {
+                key: "--x0".into(),
+                message,
+            }),
+            SimError::NotAvailable(m) => crate::Error::Law(LawError::NotAvailable(m)),
+            SimError::OutsideDomain { .. } | SimError::Law { .. } | SimError::Sampling(_) => {
+                crate::Error::Law(LawError::Unsupported(e.to_string()))
+            }
+        }
+    }
+}
+
+/// Which form of the law computes the input.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum LawForm {
+    /// LP (4.10) each step (vertex control: the simplicial-cone law (3.46)).
+    Implicit,
+    /// The explicit PWA law (sequential region search).
+    Explicit,
+}
+
+impl LawForm {
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            LawForm::Implicit => "implicit",
+            LawForm::Explicit => "explicit",
+        }
+    }
+}
+
+/// Constraint violations along a trajectory.
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct Violations {
+    /// Steps whose value exceeds some row by more than the feasibility tolerance.
+    pub count: usize,
+    /// The largest excess beyond the feasibility tolerance (0 when `count` is 0).
+    pub worst: f64,
+}
+
+impl Violations {
+    fn record(&mut self, set: &Polytope, v: &DVector<f64>, tol: &Tol) {
+        let excess = set.max_violation(v) - tol.feasibility;
+        if excess > 0.0 {
+            self.count += 1;
+            self.worst = self.worst.max(excess);
+        }
+    }
+}
+
+/// One closed-loop run.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Trajectory {
+    pub law: LawForm,
+    pub seed: u64,
+    /// x(0), …, x(K).
+    pub x: Vec<Vec<f64>>,
+    /// u(0), …, u(K-1).
+    pub u: Vec<Vec<f64>>,
+    /// w(0), …, w(K-1) (empty without a disturbance).
+    pub w: Vec<Vec<f64>>,
+    /// The convex weights of the model vertices at each step.
+    pub model_weights: Vec<Vec<f64>>,
+    /// c*(0), …, c*(K) when the law has an interpolation coefficient.
+    pub c: Option<Vec<f64>>,
+    pub x_violations: Violations,
+    pub u_violations: Violations,
+    /// The first k with x(k) ∈ Ω_max.
+    pub entered_omega_max: Option<usize>,
+    /// Whether c* never increased (by more than [`COEFFICIENT_SLACK`]).
+    pub c_non_increasing: Option<bool>,
+    /// The largest step-to-step increase of c* (negative when it always decreased).
+    pub c_largest_increase: Option<f64>,
+}
+
+impl Trajectory {
+    /// `true` when neither X nor U was violated.
+    pub fn admissible(&self) -> bool {
+        self.x_violations.count == 0 && self.u_violations.count == 0
+    }
+
+    /// The trajectory as CSV: `k,x1..xn,u1..um,c`; the last row (k = K) has no input.
+    pub fn to_csv(&self) -> String {
+        let nx = self.x.first().map_or(0, Vec::len);
+        let nu = self.u.first().map_or(0, Vec::len);
+        let mut head = vec!["k".to_string()];
+        head.extend((1..=nx).map(|i| format!("x{i}")));
+        head.extend((1..=nu).map(|i| format!("u{i}")));
+        head.push("c".into());
+        let mut s = head.join(",") + "\n";
+        for (k, x) in self.x.iter().enumerate() {
+            let mut row = vec![k.to_string()];
+            row.extend(x.iter().map(|v| format!("{v:e}")));
+            match self.u.get(k) {
+                Some(u) => row.extend(u.iter().map(|v| format!("{v:e}"))),
+                None => row.extend(std::iter::repeat_n(String::new(), nu)),
+            }
+            row.push(match &self.c {
+                Some(c) => format!("{:e}", c[k]),
+                None => String::new(),
+            });
+            s += &(row.join(",") + "\n");
+        }
+        s
+    }
+}
+
+/// A problem's closed loop, ready to simulate many times.
+pub struct ClosedLoop<'a> {
+    p: &'a Problem,
+    sets: &'a ProblemSets,
+    law: &'a ProblemLaw,
+    form: LawForm,
+    /// (D, vertices of W, bounding box of W).
+    w: Option<(DMatrix<f64>, Polytope, DVector<f64>, DVector<f64>)>,
+}
+
+impl<'a> ClosedLoop<'a> {
+    /// The closed loop with the given form of the law (`None`: explicit when the law has
+    /// an explicit form, implicit otherwise).
+    pub fn try_new(
+        p: &'a Problem,
+        sets: &'a ProblemSets,
+        law: &'a ProblemLaw,
+        form: Option<LawForm>,
+    ) -> Result<Self, crate::Error> {
+        let form = match form {
+            Some(LawForm::Explicit) if law.explicit.is_none() => {
+                return Err(SimError::NotAvailable(format!(
+                    "{}: the law has no explicit form (law.explicit = false or not available \
+                     for this outer controller); use --law implicit",
+                    p.name
+                ))
+                .into())
+            }
+            Some(f) => f,
+            None if law.explicit.is_some() => LawForm::Explicit,
+            None => LawForm::Implicit,
+        };
+        if form == LawForm::Implicit
+            && !matches!(law.kind, LawKind::Vertex | LawKind::InterpolatingLp)
+        {
+            return Err(SimError::NotAvailable(format!(
+                "the implicit form of law.kind = \"{}\" cannot be simulated in this version",
+                law.kind.as_str()
+            ))
+            .into());
+        }
+        let w = match ProblemSets::disturbance(p)? {
+            Some(dist) => {
+                let vs = dist.w.vertices(&p.tol)?;
+                let nw = dist.w.dim();
+                let mut lo = DVector::from_element(nw, f64::INFINITY);
+                let mut hi = DVector::from_element(nw, f64::NEG_INFINITY);
+                for v in &vs {
+                    for i in 0..nw {
+                        lo[i] = lo[i].min(v[i]);
+                        hi[i] = hi[i].max(v[i]);
+                    }
+                }
+                Some((dist.d.clone(), dist.w.clone(), lo, hi))
+            }
+            None => None,
+        };
+        Ok(ClosedLoop {
+            p,
+            sets,
+            law,
+            form,
+            w,
+        })
+    }
+
+    /// The form of the law in use.
+    pub fn form(&self) -> LawForm {
+        self.form
+    }
+
+    /// The law's domain (C_N or Ω_s).
+    pub fn domain(&self) -> &Polytope {
+        self.law.outer.set()
+    }
+
+    /// Checks an initial state: right length, finite, inside the domain.
+    pub fn check_initial_state(&self, x0: &[f64]) -> Result<DVector<f64>, SimError> {
+        let nx = self.p.nx;
+        if x0.len() != nx {
+            return Err(SimError::InitialState(format!(
+                "has {} component(s) but the plant has {nx} states, so give {nx} numbers \
+                 separated by commas",
+                x0.len()
+            )));
+        }
+        if let Some(i) = x0.iter().position(|v| !v.is_finite()) {
+            return Err(SimError::InitialState(format!(
+                "component {} is {}; every component must be a finite number",
+                i + 1,
+                x0[i]
+            )));
+        }
+        let x = DVector::from_column_slice(x0);
+        let by = self.domain().max_violation(&x);
+        if by > self.p.tol.feasibility {
+            return Err(SimError::InitialState(format!(
+                "{x0:?} is outside the domain of the law (it exceeds a row of the domain by \
+                 {by:.4}); pick a point inside (see `icgen sets` for its vertices)"
+            )));
+        }
+        Ok(x)
+    }
+
+    /// Input and c* at `x` (step `k` only names errors).
+    fn control(
+        &self,
+        k: usize,
+        x: &DVector<f64>,
+    ) -> Result<(DVector<f64>, Option<f64>), SimError> {
+        let tol = &self.p.tol;
+        let by = self.domain().max_violation(x);
+        if by > tol.feasibility {
+            return Err(SimError::OutsideDomain {
+                step: k,
+                x: x.iter().copied().collect(),
+                by,
+            });
+        }
+        let outside = |what: &str| SimError::Law {
+            step: k,
+            source: LawError::OutsideDomain {
+                x: x.iter().copied().collect(),
+                what: what.into(),
+            },
+        };
+        match self.form {
+            LawForm::Explicit => {
+                let e: &PwaLaw = self
+                    .law
+                    .explicit
+                    .as_ref()
+                    .ok_or_else(|| SimError::NotAvailable("no explicit law".into()))?;
+                let ev = e
+                    .eval(x, tol)
+                    .ok_or_else(|| outside("no region of the explicit law contains it"))?;
+                // Merged regions may lose the affine c*; the unmerged law carries it.
+                let c = match (ev.coefficient, &self.law.unmerged) {
+                    (Some(c), _) => Some(c),
+                    (None, Some(u)) => u.eval(x, tol).and_then(|e| e.coefficient),
+                    (None, None) => None,
+                };
+                Ok((ev.u, c.map(|c| c.clamp(0.0, 1.0))))
+            }
+            LawForm::Implicit => match (&self.law.kind, &self.law.outer) {
+                (LawKind::Vertex, OuterLaw::Vertex(vc)) => {
+                    let u = vc
+                        .eval(x, tol)
+                        .ok_or_else(|| outside("no vertex-control cone contains it"))?;
+                    Ok((u, None))
+                }
+                _ => {
+                    let s = implicit_interpolating_control(
+                        &self.law.outer,
+                        &self.sets.omega_max.set,
+                        &self.law.inner_gain,
+                        x,
+                        tol,
+                    )
+                    .map_err(|source| SimError::Law { step: k, source })?;
+                    Ok((s.u, Some(s.c)))
+                }
+            },
+        }
+    }
+
+    /// Uniform weights on the simplex: normalised exponentials.
+    fn model_weights(&self, rng: &mut SplitMix64) -> Vec<f64> {
+        let q = self.p.model.len();
+        if q == 1 {
+            return vec![1.0];
+        }
+        let e: Vec<f64> = (0..q)
+            .map(|_| -(1.0 - rng.uniform()).ln()) // 1 - U ∈ (0, 1]
+            .collect();
+        let s: f64 = e.iter().sum();
+        if s <= 0.0 {
+            return vec![1.0 / q as f64; q];
+        }
+        e.iter().map(|v| v / s).collect()
+    }
+
+    fn disturbance(&self, rng: &mut SplitMix64) -> Result<Option<DVector<f64>>, SimError> {
+        let Some((_, w, lo, hi)) = &self.w else {
+            return Ok(None);
+        };
+        for _ in 0..MAX_REJECTION_DRAWS {
+            let v = DVector::from_fn(lo.len(), |i, _| rng.range(lo[i], hi[i]));
+            if w.max_violation(&v) <= 0.0 {
+                return Ok(Some(v));
+            }
+        }
+        Err(SimError::Sampling(format!(
+            "no sample of W accepted in {MAX_REJECTION_DRAWS} draws from its bounding box"
+        )))
+    }
+
+    /// Simulates `steps` steps from `x0` with the random sequences of `seed`.
+    pub fn run(&self, x0: &[f64], steps: usize, seed: u64) -> Result<Trajectory, SimError> {
+        let tol = &self.p.tol;
+        let mut x = self.check_initial_state(x0)?;
+        let mut rng = SplitMix64::new(seed);
+        let omega_max = &self.sets.omega_max.set;
+        let mut t = Trajectory {
+            law: self.form,
+            seed,
+            x: vec![x.iter().copied().collect()],
+            u: Vec::with_capacity(steps),
+            w: Vec::new(),
+            model_weights: Vec::with_capacity(steps),
+            c: None,
+            x_violations: Violations::default(),
+            u_violations: Violations::default(),
+            entered_omega_max: None,
+            c_non_increasing: None,
+            c_largest_increase: None,
+        };
+        let mut cs = Vec::with_capacity(steps + 1);
+        let mut has_c = true;
+        for k in 0..=steps {
+            t.x_violations.record(&self.p.x, &x, tol);
+            if t.entered_omega_max.is_none() && omega_max.contains_point(&x, tol) {
+                t.entered_omega_max = Some(k);
+            }
+            let (u, c) = self.control(k, &x)?;
+            match c {
+                Some(c) => cs.push(c),
+                None => has_c = false,
+            }
+            if k == steps {
+                break;
+            }
+            t.u_violations.record(&self.p.u, &u, tol);
+            let lambda = self.model_weights(&mut rng);
+            let mut next = DVector::zeros(x.len());
+            for (l, m) in lambda.iter().zip(&self.p.model) {
+                next += (&m.a * &x + &m.b * &u) * *l;
+            }
+            if let Some(w) = self.disturbance(&mut rng)? {
+                let d = &self.w.as_ref().expect("bug in icgen: W without D").0;
+                next += d * &w;
+                t.w.push(w.iter().copied().collect());
+            }
+            t.u.push(u.iter().copied().collect());
+            t.model_weights.push(lambda);
+            x = next;
+            t.x.push(x.iter().copied().collect());
+        }
+        if has_c {
+            let inc = cs
+                .windows(2)
+                .map(|w| w[1] - w[0])
+                .fold(f64::NEG_INFINITY, f64::max);
+            if cs.len() > 1 {
+                t.c_largest_increase = Some(inc);
+                t.c_non_increasing = Some(inc <= COEFFICIENT_SLACK);
+            } else {
+                t.c_non_increasing = Some(true);
+            }
+            t.c = Some(cs);
+        }
+        Ok(t)
+    }
+}

@@ -1,0 +1,307 @@
+//! Closed-loop simulation (issue 4, item 8) and the SVG drawings (issue 3, item 7).
+//!
+//! Acceptance: from every vertex of the domain, 200 random model/disturbance sequences
+//! per example with zero constraint violations, and c* non-increasing without
+//! disturbances.
+
+use std::path::PathBuf;
+use std::process::Command;
+
+use icgen::control::ProblemLaw;
+use icgen::sets::ProblemSets;
+use icgen::sim::{ClosedLoop, LawForm, SimError};
+use icgen::spec::load_problem;
+
+const SEQUENCES: u64 = 200;
+const STEPS: usize = 30;
+
+fn example(name: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../examples")
+        .join(name)
+}
+
+fn icgen() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_icgen"))
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("icgen-sim-test-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir.join(name)
+}
+
+/// Runs `SEQUENCES` random sequences from every vertex of the domain and checks the
+/// acceptance properties; returns the number of runs.
+fn from_every_vertex(file: &str, form: LawForm, steps: usize) -> usize {
+    let mut p = load_problem(&example(file)).unwrap();
+    if form == LawForm::Implicit {
+        p.law.explicit = false;
+    }
+    let sets = ProblemSets::compute(&p).unwrap();
+    let law = ProblemLaw::compute(&p, &sets).unwrap();
+    let cl = ClosedLoop::try_new(&p, &sets, &law, Some(form)).unwrap();
+    assert_eq!(cl.form(), form);
+    let vertices = cl.domain().vertices(&p.tol).unwrap();
+    assert!(vertices.len() >= 3, "{file}: {} domain vertices", vertices.len());
+    let mut runs = 0;
+    for (i, v) in vertices.iter().enumerate() {
+        let x0: Vec<f64> = v.iter().copied().collect();
+        for j in 0..SEQUENCES {
+            let seed = 1000 * i as u64 + j;
+            let t = cl
+                .run(&x0, steps, seed)
+                .unwrap_or_else(|e| panic!("{file} vertex {i} seed {seed}: {e}"));
+            assert!(
+                t.admissible(),
+                "{file} vertex {i} seed {seed}: X {:?}, U {:?}",
+                t.x_violations,
+                t.u_violations
+            );
+            assert_eq!(t.x_violations.worst, 0.0);
+            assert_eq!(t.u_violations.worst, 0.0);
+            if p.w.is_none() {
+                assert_eq!(
+                    t.c_non_increasing,
+                    Some(true),
+                    "{file} vertex {i} seed {seed}: c* = {:?}",
+                    t.c
+                );
+            }
+            runs += 1;
+        }
+    }
+    runs
+}
+
+#[test]
+fn ex4_1_explicit_from_every_vertex() {
+    assert_eq!(from_every_vertex("ex4_1.toml", LawForm::Explicit, STEPS), 18 * 200);
+}
+
+#[test]
+fn ex5_1_explicit_from_every_vertex() {
+    assert_eq!(from_every_vertex("ex5_1.toml", LawForm::Explicit, STEPS), 18 * 200);
+}
+
+#[test]
+fn ex2_1_implicit_with_disturbance_from_every_vertex() {
+    assert!(from_every_vertex("ex2_1.toml", LawForm::Implicit, STEPS) >= 3 * 200);
+}
+
+#[test]
+fn ex2_4_implicit_saturated_outer_from_every_vertex() {
+    assert!(from_every_vertex("ex2_4.toml", LawForm::Implicit, STEPS) >= 3 * 200);
+}
+
+/// The trajectory through the library: the same seed gives the same run, x0 outside
+/// the domain is an error that names the problem, not a panic.
+#[test]
+fn library_reproducible_and_rejects_bad_initial_states() {
+    let p = load_problem(&example("ex5_1.toml")).unwrap();
+    let sets = ProblemSets::compute(&p).unwrap();
+    let law = ProblemLaw::compute(&p, &sets).unwrap();
+    let cl = ClosedLoop::try_new(&p, &sets, &law, None).unwrap();
+    assert_eq!(cl.form(), LawForm::Explicit);
+    let a = cl.run(&[1.0, 0.5], 20, 3).unwrap();
+    let b = cl.run(&[1.0, 0.5], 20, 3).unwrap();
+    let c = cl.run(&[1.0, 0.5], 20, 4).unwrap();
+    assert_eq!(a, b);
+    assert_ne!(a.x, c.x);
+    assert_eq!(a.x.len(), 21);
+    assert_eq!(a.u.len(), 20);
+    for w in &a.model_weights {
+        assert!((w.iter().sum::<f64>() - 1.0).abs() < 1e-12);
+        assert!(w.iter().all(|&l| l >= 0.0));
+    }
+    assert!(matches!(
+        cl.run(&[1.0], 5, 0),
+        Err(SimError::InitialState(_))
+    ));
+    assert!(matches!(
+        cl.run(&[f64::NAN, 0.0], 5, 0),
+        Err(SimError::InitialState(_))
+    ));
+    assert!(matches!(
+        cl.run(&[100.0, 0.0], 5, 0),
+        Err(SimError::InitialState(_))
+    ));
+}
+
+fn run_ok(args: &[&str]) -> String {
+    let out = icgen().args(args).output().unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "icgen {args:?}\nstdout: {}\nstderr: {}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout).unwrap()
+}
+
+/// The book's Ex. 4.1: from x(0) = [-2, 3.3284], c* = 0 (x ∈ Ω_max) from k = 15 on,
+/// with both forms of the law.
+#[test]
+fn cli_ex4_1_enters_omega_max_at_15() {
+    let law = example("ex4_1.toml");
+    let law = law.to_str().unwrap();
+    for form in ["explicit", "implicit"] {
+        let csv = tmp(&format!("ex4_1_{form}.csv"));
+        let s = run_ok(&[
+            "simulate",
+            law,
+            "--x0",
+            "-2,3.3284",
+            "--steps",
+            "30",
+            "--law",
+            form,
+            "--csv",
+            csv.to_str().unwrap(),
+        ]);
+        assert!(s.contains("entered Ω_max at k = 15"), "{s}");
+        assert!(s.contains("X 0 (worst excess 0.000e0)"), "{s}");
+        assert!(s.contains("U 0 (worst excess 0.000e0)"), "{s}");
+        assert!(s.contains("non-increasing"), "{s}");
+        assert!(s.contains(&format!("the {form} law")), "{s}");
+        let text = std::fs::read_to_string(&csv).unwrap();
+        let rows: Vec<&str> = text.lines().collect();
+        assert_eq!(rows[0], "k,x1,x2,u1,c");
+        assert_eq!(rows.len(), 32);
+        // c* = 0 from k = 15 on, positive before.
+        for (k, row) in rows[1..].iter().enumerate() {
+            let c: f64 = row.rsplit(',').next().unwrap().parse().unwrap();
+            if k >= 15 {
+                assert!(c <= 1e-7, "{form}: c*({k}) = {c}");
+            } else {
+                assert!(c > 1e-7, "{form}: c*({k}) = {c}");
+            }
+        }
+    }
+}
+
+#[test]
+fn cli_same_seed_same_csv_bytes() {
+    let law = example("ex5_1.toml");
+    let law = law.to_str().unwrap();
+    let mut docs = Vec::new();
+    for (name, seed) in [("a.csv", "7"), ("b.csv", "7"), ("c.csv", "8")] {
+        let f = tmp(name);
+        run_ok(&[
+            "simulate",
+            law,
+            "--x0",
+            "2,-1",
+            "--steps",
+            "25",
+            "--seed",
+            seed,
+            "--csv",
+            f.to_str().unwrap(),
+        ]);
+        docs.push(std::fs::read(&f).unwrap());
+    }
+    assert_eq!(docs[0], docs[1]);
+    assert_ne!(docs[0], docs[2]);
+}
+
+#[test]
+fn cli_bad_x0_exits_2() {
+    let law = example("ex4_1.toml");
+    let law = law.to_str().unwrap();
+    for (x0, expect) in [
+        ("1,2,3", "3 component(s) but the plant has 2 states"),
+        ("1", "1 component(s) but the plant has 2 states"),
+        ("NaN,0", "finite"),
+        ("1,abc", "not a number"),
+        ("9.9,4.9", "outside the domain"),
+    ] {
+        let out = icgen()
+            .args(["simulate", law, "--x0", x0, "--steps", "5"])
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "--x0 {x0}: {err}");
+        assert!(err.contains("--x0"), "--x0 {x0}: {err}");
+        assert!(err.contains(expect), "--x0 {x0}: {err}");
+    }
+}
+
+fn assert_svg(path: &PathBuf) {
+    let s = std::fs::read_to_string(path).unwrap();
+    assert!(s.starts_with("<svg"), "{}", &s[..s.len().min(200)]);
+    assert!(s.contains("<polygon") || s.contains("<path"), "no shapes");
+    assert!(s.contains("<text"), "no text");
+    assert!(s.trim_end().ends_with("</svg>"));
+}
+
+#[test]
+fn cli_svg_files() {
+    let ex4 = example("ex4_1.toml");
+    let ex4 = ex4.to_str().unwrap();
+    let sim = tmp("sim.svg");
+    run_ok(&[
+        "simulate",
+        ex4,
+        "--x0",
+        "-2,3.3284",
+        "--steps",
+        "20",
+        "--svg",
+        sim.to_str().unwrap(),
+    ]);
+    assert_svg(&sim);
+    let s = std::fs::read_to_string(&sim).unwrap();
+    assert!(s.contains("<polyline"), "trajectory lines");
+
+    let sets = tmp("sets.svg");
+    run_ok(&["sets", ex4, "--svg", sets.to_str().unwrap()]);
+    assert_svg(&sets);
+    let s = std::fs::read_to_string(&sets).unwrap();
+    assert!(s.contains("<polygon"));
+    assert!(s.contains("Ω_max") && s.contains("C_14"));
+
+    let law = tmp("law.svg");
+    run_ok(&["law", ex4, "--svg", law.to_str().unwrap()]);
+    assert_svg(&law);
+    let s = std::fs::read_to_string(&law).unwrap();
+    assert_eq!(s.matches("<polygon").count(), 11, "one polygon per region");
+}
+
+#[test]
+fn cli_sets_svg_disturbed_and_bad_axes() {
+    let ex2 = example("ex2_2.toml");
+    let ex2 = ex2.to_str().unwrap();
+    let f = tmp("sets_ex2_2.svg");
+    run_ok(&["sets", ex2, "--svg", f.to_str().unwrap(), "--plot-axes", "1,0"]);
+    assert_svg(&f);
+    for axes in ["0,2", "0,0", "a,b", "0"] {
+        let out = icgen()
+            .args(["sets", ex2, "--svg", f.to_str().unwrap(), "--plot-axes", axes])
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "--plot-axes {axes}: {err}");
+        assert!(err.contains("--plot-axes"), "{err}");
+    }
+}
+
+/// For n > 2 the sets are projected onto the chosen axes.
+#[test]
+fn projection_of_a_box_onto_two_axes() {
+    use icgen::plot::{sets_svg, Layer};
+    let mut v = Vec::new();
+    for a in [-1.0, 1.0] {
+        for b in [-2.0, 2.0] {
+            for c in [-3.0, 3.0] {
+                v.push(nalgebra::DVector::from_vec(vec![a, b, c]));
+            }
+        }
+    }
+    let l = Layer::from_vertices("box", &v, (1, 2));
+    assert_eq!(l.points.len(), 4);
+    assert!(l.points.contains(&(2.0, 3.0)));
+    let s = sets_svg("box", (1, 2), &[l]).unwrap();
+    assert!(s.starts_with("<svg") && s.contains("<polygon"));
+}
