@@ -10,7 +10,7 @@ use std::process::Command;
 use icgen::control::ProblemLaw;
 use icgen::sets::ProblemSets;
 use icgen::sim::{ClosedLoop, LawForm, SimError};
-use icgen::spec::load_problem;
+use icgen::spec::{load_problem, LawKind};
 
 const SEQUENCES: u64 = 200;
 const STEPS: usize = 30;
@@ -33,17 +33,30 @@ fn tmp(name: &str) -> PathBuf {
 
 /// Runs `SEQUENCES` random sequences from every vertex of the domain and checks the
 /// acceptance properties; returns the number of runs.
-fn from_every_vertex(file: &str, form: LawForm, steps: usize) -> usize {
+/// `form = None`: the explicit law when the example has one, the implicit law otherwise.
+fn from_every_vertex(file: &str, form: Option<LawForm>, steps: usize) -> usize {
     let mut p = load_problem(&example(file)).unwrap();
-    if form == LawForm::Implicit {
+    if form == Some(LawForm::Implicit) {
         p.law.explicit = false;
     }
     let sets = ProblemSets::compute(&p).unwrap();
-    let law = ProblemLaw::compute(&p, &sets).unwrap();
-    let cl = ClosedLoop::try_new(&p, &sets, &law, Some(form)).unwrap();
-    assert_eq!(cl.form(), form);
+    let law = match ProblemLaw::compute(&p, &sets) {
+        Err(icgen::Error::Law(icgen::control::LawError::NotAvailable(_))) if form.is_none() => {
+            p.law.explicit = false;
+            ProblemLaw::compute(&p, &sets).unwrap()
+        }
+        r => r.unwrap(),
+    };
+    let cl = ClosedLoop::try_new(&p, &sets, &law, form).unwrap();
+    if let Some(f) = form {
+        assert_eq!(cl.form(), f);
+    }
     let vertices = cl.domain().vertices(&p.tol).unwrap();
-    assert!(vertices.len() >= 3, "{file}: {} domain vertices", vertices.len());
+    assert!(
+        vertices.len() >= 3,
+        "{file}: {} domain vertices",
+        vertices.len()
+    );
     let mut runs = 0;
     for (i, v) in vertices.iter().enumerate() {
         let x0: Vec<f64> = v.iter().copied().collect();
@@ -61,12 +74,11 @@ fn from_every_vertex(file: &str, form: LawForm, steps: usize) -> usize {
             assert_eq!(t.x_violations.worst, 0.0);
             assert_eq!(t.u_violations.worst, 0.0);
             if p.w.is_none() {
-                assert_eq!(
-                    t.c_non_increasing,
-                    Some(true),
-                    "{file} vertex {i} seed {seed}: c* = {:?}",
-                    t.c
-                );
+                match t.c_non_increasing {
+                    Some(ok) => assert!(ok, "{file} vertex {i} seed {seed}: c* = {:?}", t.c),
+                    // Vertex control has no interpolation coefficient.
+                    None => assert_eq!(law.kind, LawKind::Vertex, "{file}: no c*"),
+                }
             }
             runs += 1;
         }
@@ -76,22 +88,46 @@ fn from_every_vertex(file: &str, form: LawForm, steps: usize) -> usize {
 
 #[test]
 fn ex4_1_explicit_from_every_vertex() {
-    assert_eq!(from_every_vertex("ex4_1.toml", LawForm::Explicit, STEPS), 18 * 200);
+    assert_eq!(
+        from_every_vertex("ex4_1.toml", Some(LawForm::Explicit), STEPS),
+        18 * 200
+    );
 }
 
 #[test]
 fn ex5_1_explicit_from_every_vertex() {
-    assert_eq!(from_every_vertex("ex5_1.toml", LawForm::Explicit, STEPS), 18 * 200);
+    assert_eq!(
+        from_every_vertex("ex5_1.toml", Some(LawForm::Explicit), STEPS),
+        18 * 200
+    );
 }
 
 #[test]
 fn ex2_1_implicit_with_disturbance_from_every_vertex() {
-    assert!(from_every_vertex("ex2_1.toml", LawForm::Implicit, STEPS) >= 3 * 200);
+    assert!(from_every_vertex("ex2_1.toml", Some(LawForm::Implicit), STEPS) >= 3 * 200);
 }
 
 #[test]
 fn ex2_4_implicit_saturated_outer_from_every_vertex() {
-    assert!(from_every_vertex("ex2_4.toml", LawForm::Implicit, STEPS) >= 3 * 200);
+    assert!(from_every_vertex("ex2_4.toml", Some(LawForm::Implicit), STEPS) >= 3 * 200);
+}
+
+/// Every other example in `examples/` (sorted), with its default form of the law (the
+/// four above are run with 30 steps in their own tests).
+#[test]
+fn every_example_from_every_vertex() {
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../examples");
+    let mut files: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .filter(|n| n.ends_with(".toml"))
+        .collect();
+    files.sort();
+    assert!(files.len() >= 8);
+    let covered = ["ex2_1.toml", "ex2_4.toml", "ex4_1.toml", "ex5_1.toml"];
+    for f in files.iter().filter(|f| !covered.contains(&f.as_str())) {
+        assert!(from_every_vertex(f, None, 20) >= 3 * 200, "{f}");
+    }
 }
 
 /// The trajectory through the library: the same seed gives the same run, x0 outside
@@ -274,11 +310,25 @@ fn cli_sets_svg_disturbed_and_bad_axes() {
     let ex2 = example("ex2_2.toml");
     let ex2 = ex2.to_str().unwrap();
     let f = tmp("sets_ex2_2.svg");
-    run_ok(&["sets", ex2, "--svg", f.to_str().unwrap(), "--plot-axes", "1,0"]);
+    run_ok(&[
+        "sets",
+        ex2,
+        "--svg",
+        f.to_str().unwrap(),
+        "--plot-axes",
+        "1,0",
+    ]);
     assert_svg(&f);
     for axes in ["0,2", "0,0", "a,b", "0"] {
         let out = icgen()
-            .args(["sets", ex2, "--svg", f.to_str().unwrap(), "--plot-axes", axes])
+            .args([
+                "sets",
+                ex2,
+                "--svg",
+                f.to_str().unwrap(),
+                "--plot-axes",
+                axes,
+            ])
             .output()
             .unwrap();
         let err = String::from_utf8_lossy(&out.stderr);

@@ -129,6 +129,9 @@ pub fn simulate(path: &Path, o: &Options<'_>, out: &mut dyn Write) -> Result<(),
             s += &format!("  c*({:>3}..): {}\n", i * 10, chunk.join(" "));
         }
     }
+    if t.c.is_none() {
+        s += "c*: none (the law has no interpolation coefficient)\n";
+    }
     s += &match t.entered_omega_max {
         Some(k) => format!("entered Ω_max at k = {k}\n"),
         None => format!("did not enter Ω_max within {} steps\n", o.steps),

@@ -26,16 +26,14 @@ pub fn convex_hull_2d(points: &[(f64, f64)]) -> Vec<(f64, f64)> {
     };
     let mut lower: Vec<(f64, f64)> = Vec::new();
     for &q in &p {
-        while lower.len() >= 2 && cross(lower[lower.len() - 2], lower[lower.len() - 1], q) <= eps
-        {
+        while lower.len() >= 2 && cross(lower[lower.len() - 2], lower[lower.len() - 1], q) <= eps {
             lower.pop();
         }
         lower.push(q);
     }
     let mut upper: Vec<(f64, f64)> = Vec::new();
     for &q in p.iter().rev() {
-        while upper.len() >= 2 && cross(upper[upper.len() - 2], upper[upper.len() - 1], q) <= eps
-        {
+        while upper.len() >= 2 && cross(upper[upper.len() - 2], upper[upper.len() - 1], q) <= eps {
             upper.pop();
         }
         upper.push(q);

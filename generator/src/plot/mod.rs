@@ -52,6 +52,18 @@ fn color(i: usize) -> RGBColor {
     PALETTE[i % PALETTE.len()]
 }
 
+/// `c` blended with white (`alpha` of the colour), opaque, so stacked sets keep the
+/// colour their legend shows.
+fn light(c: RGBColor, alpha: f64) -> RGBColor {
+    let f = |v: u8| (255.0 - (255.0 - v as f64) * alpha).round() as u8;
+    RGBColor(f(c.0), f(c.1), f(c.2))
+}
+
+/// Distinct colours for any number of affine laws (golden-angle hues).
+fn law_color(i: usize) -> HSLColor {
+    HSLColor((i as f64 * 0.618_033_988_75).fract(), 0.55, 0.62)
+}
+
 fn draw_err<E: std::fmt::Debug>(e: E) -> Error {
     Error::Output(format!("cannot draw the SVG: {e:?}"))
 }
@@ -63,7 +75,10 @@ fn padded(lo: f64, hi: f64) -> (f64, f64) {
     } else {
         (-1.0, 1.0)
     };
-    let span = (hi - lo).abs().max(1e-9 * lo.abs().max(hi.abs())).max(1e-12);
+    let span = (hi - lo)
+        .abs()
+        .max(1e-9 * lo.abs().max(hi.abs()))
+        .max(1e-12);
     (lo - 0.05 * span, hi + 0.05 * span)
 }
 
@@ -117,19 +132,19 @@ fn draw_plane(
         if l.points.len() < 2 {
             continue;
         }
-        let c = colors[i % colors.len()];
+        let c = light(colors[i % colors.len()], 0.4);
         chart
-            .draw_series(std::iter::once(Polygon::new(
-                l.points.clone(),
-                c.mix(0.35).filled(),
-            )))
+            .draw_series(std::iter::once(Polygon::new(l.points.clone(), c.filled())))
             .map_err(draw_err)?
             .label(l.name.clone())
             .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 12, y + 5)], c.filled()));
         let mut closed = l.points.clone();
         closed.push(l.points[0]);
         chart
-            .draw_series(std::iter::once(PathElement::new(closed, BLACK.stroke_width(1))))
+            .draw_series(std::iter::once(PathElement::new(
+                closed,
+                BLACK.stroke_width(1),
+            )))
             .map_err(draw_err)?;
     }
     if let Some(p) = path {
@@ -145,6 +160,7 @@ fn draw_plane(
     if !layers.is_empty() || path.is_some() {
         chart
             .configure_series_labels()
+            .position(SeriesLabelPosition::UpperRight)
             .background_style(WHITE.mix(0.8))
             .border_style(BLACK)
             .draw()
@@ -203,24 +219,28 @@ pub fn partition_svg(title: &str, law: &PwaLaw) -> Result<String, Error> {
             if pts.len() < 3 {
                 continue;
             }
-            let c = color(*li);
+            let c = law_color(*li);
             let s = chart
-                .draw_series(std::iter::once(Polygon::new(pts.clone(), c.mix(0.6).filled())))
+                .draw_series(std::iter::once(Polygon::new(pts.clone(), c.filled())))
                 .map_err(draw_err)?;
             if !labelled[*li] {
                 labelled[*li] = true;
                 s.label(format!("law {li}")).legend(move |(x, y)| {
-                    Rectangle::new([(x, y - 5), (x + 12, y + 5)], c.mix(0.6).filled())
+                    Rectangle::new([(x, y - 5), (x + 12, y + 5)], c.filled())
                 });
             }
             let mut closed = pts.clone();
             closed.push(pts[0]);
             chart
-                .draw_series(std::iter::once(PathElement::new(closed, BLACK.stroke_width(1))))
+                .draw_series(std::iter::once(PathElement::new(
+                    closed,
+                    BLACK.stroke_width(1),
+                )))
                 .map_err(draw_err)?;
         }
         chart
             .configure_series_labels()
+            .position(SeriesLabelPosition::UpperRight)
             .background_style(WHITE.mix(0.8))
             .border_style(BLACK)
             .draw()
@@ -236,6 +256,7 @@ fn draw_series(
     title: &str,
     name: &str,
     ys: &[Vec<f64>],
+    kmax: usize,
 ) -> Result<(), Error> {
     let n = ys.first().map_or(0, Vec::len);
     let pts: Vec<(f64, f64)> = ys
@@ -244,7 +265,7 @@ fn draw_series(
         .flat_map(|(k, y)| y.iter().map(move |v| (k as f64, *v)))
         .collect();
     let ((_, _), (y0, y1)) = bounds(pts.iter());
-    let kmax = ys.len().saturating_sub(1).max(1) as f64;
+    let kmax = kmax.max(1) as f64;
     let mut chart = ChartBuilder::on(area)
         .caption(title, ("sans-serif", 16))
         .margin(10)
@@ -277,6 +298,7 @@ fn draw_series(
     if n > 0 {
         chart
             .configure_series_labels()
+            .position(SeriesLabelPosition::UpperRight)
             .background_style(WHITE.mix(0.8))
             .border_style(BLACK)
             .draw()
@@ -289,15 +311,14 @@ fn draw_series(
 /// domain and Ω_max), plus the panels x(t), u(t) and c*(t).
 pub fn trajectory_svg(title: &str, t: &Trajectory, layers: &[Layer]) -> Result<String, Error> {
     let nx = t.x.first().map_or(0, Vec::len);
+    let steps = t.x.len().saturating_sub(1);
     let mut buf = String::new();
     {
         let plane = nx == 2;
         let size = if plane { (1100, 900) } else { (800, 900) };
         let root = SVGBackend::with_string(&mut buf, size).into_drawing_area();
         root.fill(&WHITE).map_err(draw_err)?;
-        let root = root
-            .titled(title, ("sans-serif", 20))
-            .map_err(draw_err)?;
+        let root = root.titled(title, ("sans-serif", 20)).map_err(draw_err)?;
         let panels = if plane {
             root.split_evenly((2, 2))
         } else {
@@ -307,19 +328,25 @@ pub fn trajectory_svg(title: &str, t: &Trajectory, layers: &[Layer]) -> Result<S
         if plane {
             let path: Vec<(f64, f64)> = t.x.iter().map(|x| (x[0], x[1])).collect();
             let area = next.next().expect("bug in icgen: missing panel");
-            draw_plane(area, "state trajectory", ("x1", "x2"), layers, &PALETTE, Some(&path))?;
+            draw_plane(
+                area,
+                "state trajectory",
+                ("x1", "x2"),
+                layers,
+                &PALETTE,
+                Some(&path),
+            )?;
         }
         let area = next.next().expect("bug in icgen: missing panel");
-        draw_series(area, "state x(k)", "x", &t.x)?;
+        draw_series(area, "state x(k)", "x", &t.x, steps)?;
         let area = next.next().expect("bug in icgen: missing panel");
-        draw_series(area, "input u(k)", "u", &t.u)?;
+        draw_series(area, "input u(k)", "u", &t.u, steps)?;
         let area = next.next().expect("bug in icgen: missing panel");
-        let cs: Vec<Vec<f64>> = t
-            .c
-            .as_ref()
-            .map(|c| c.iter().map(|v| vec![*v]).collect())
-            .unwrap_or_default();
-        draw_series(area, "interpolation coefficient c*(k)", "c*", &cs)?;
+        let cs: Vec<Vec<f64>> =
+            t.c.as_ref()
+                .map(|c| c.iter().map(|v| vec![*v]).collect())
+                .unwrap_or_default();
+        draw_series(area, "interpolation coefficient c*(k)", "c*", &cs, steps)?;
         root.present().map_err(draw_err)?;
     }
     Ok(buf)

@@ -163,14 +163,22 @@ impl Trajectory {
     }
 }
 
+/// The disturbance `D w` with what sampling W needs.
+struct Sampler {
+    d: DMatrix<f64>,
+    w: Polytope,
+    /// Bounding box of W (from its vertices).
+    lo: DVector<f64>,
+    hi: DVector<f64>,
+}
+
 /// A problem's closed loop, ready to simulate many times.
 pub struct ClosedLoop<'a> {
     p: &'a Problem,
     sets: &'a ProblemSets,
     law: &'a ProblemLaw,
     form: LawForm,
-    /// (D, vertices of W, bounding box of W).
-    w: Option<(DMatrix<f64>, Polytope, DVector<f64>, DVector<f64>)>,
+    w: Option<Sampler>,
 }
 
 impl<'a> ClosedLoop<'a> {
@@ -216,7 +224,12 @@ impl<'a> ClosedLoop<'a> {
                         hi[i] = hi[i].max(v[i]);
                     }
                 }
-                Some((dist.d.clone(), dist.w.clone(), lo, hi))
+                Some(Sampler {
+                    d: dist.d.clone(),
+                    w: dist.w.clone(),
+                    lo,
+                    hi,
+                })
             }
             None => None,
         };
@@ -268,11 +281,7 @@ impl<'a> ClosedLoop<'a> {
     }
 
     /// Input and c* at `x` (step `k` only names errors).
-    fn control(
-        &self,
-        k: usize,
-        x: &DVector<f64>,
-    ) -> Result<(DVector<f64>, Option<f64>), SimError> {
+    fn control(&self, k: usize, x: &DVector<f64>) -> Result<(DVector<f64>, Option<f64>), SimError> {
         let tol = &self.p.tol;
         let by = self.domain().max_violation(x);
         if by > tol.feasibility {
@@ -346,7 +355,7 @@ impl<'a> ClosedLoop<'a> {
     }
 
     fn disturbance(&self, rng: &mut SplitMix64) -> Result<Option<DVector<f64>>, SimError> {
-        let Some((_, w, lo, hi)) = &self.w else {
+        let Some(Sampler { w, lo, hi, .. }) = &self.w else {
             return Ok(None);
         };
         for _ in 0..MAX_REJECTION_DRAWS {
@@ -389,7 +398,8 @@ impl<'a> ClosedLoop<'a> {
             }
             let (u, c) = self.control(k, &x)?;
             match c {
-                Some(c) => cs.push(c),
+                // c* ∈ [0, 1]; `+ 0.0` turns a solver's -0 into 0.
+                Some(c) => cs.push(c.clamp(0.0, 1.0) + 0.0),
                 None => has_c = false,
             }
             if k == steps {
@@ -402,7 +412,7 @@ impl<'a> ClosedLoop<'a> {
                 next += (&m.a * &x + &m.b * &u) * *l;
             }
             if let Some(w) = self.disturbance(&mut rng)? {
-                let d = &self.w.as_ref().expect("bug in icgen: W without D").0;
+                let d = &self.w.as_ref().expect("bug in icgen: W without D").d;
                 next += d * &w;
                 t.w.push(w.iter().copied().collect());
             }
