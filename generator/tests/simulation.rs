@@ -355,3 +355,60 @@ fn projection_of_a_box_onto_two_axes() {
     let s = sets_svg("box", (1, 2), &[l]).unwrap();
     assert!(s.starts_with("<svg") && s.contains("<polygon"));
 }
+
+/// A 3-state plant: `icgen sets --svg` projects onto the chosen axes, and
+/// `icgen simulate --svg` draws the time panels (no phase plane).
+#[test]
+fn cli_three_state_projection_and_simulation() {
+    let law = tmp("three.toml");
+    std::fs::write(
+        &law,
+        r#"name = "three"
+[plant]
+A = [[0.9, 0.2, 0.0], [0.0, 0.8, 0.1], [0.0, 0.0, 0.7]]
+B = [[0.0], [0.0], [1.0]]
+[constraints]
+x = { lower = [-1, -2, -3], upper = [1, 2, 3] }
+u = { lower = [-1], upper = [1] }
+[inner]
+gain = [[0.0, 0.0, -0.2]]
+[outer]
+kind = "vertex"
+horizon = 2
+[law]
+kind = "interpolating-lp"
+explicit = false
+"#,
+    )
+    .unwrap();
+    let law = law.to_str().unwrap();
+    let sets = tmp("three_sets.svg");
+    run_ok(&[
+        "sets",
+        law,
+        "--svg",
+        sets.to_str().unwrap(),
+        "--plot-axes",
+        "1,2",
+    ]);
+    assert_svg(&sets);
+    let s = std::fs::read_to_string(&sets).unwrap();
+    assert!(s.contains("projected onto (x2, x3)"));
+    let sim = tmp("three_sim.svg");
+    let out = run_ok(&[
+        "simulate",
+        law,
+        "--x0",
+        "0.5,1,1.5",
+        "--steps",
+        "10",
+        "--svg",
+        sim.to_str().unwrap(),
+    ]);
+    assert!(out.contains("the implicit law"), "{out}");
+    // Time panels only: lines, no set polygons.
+    let s = std::fs::read_to_string(&sim).unwrap();
+    assert!(s.starts_with("<svg") && s.trim_end().ends_with("</svg>"));
+    assert!(s.contains("<polyline") && s.contains("<text"));
+    assert!(!s.contains("state trajectory"));
+}

@@ -75,10 +75,12 @@ fn padded(lo: f64, hi: f64) -> (f64, f64) {
     } else {
         (-1.0, 1.0)
     };
-    let span = (hi - lo)
-        .abs()
-        .max(1e-9 * lo.abs().max(hi.abs()))
-        .max(1e-12);
+    let scale = lo.abs().max(hi.abs()).max(1.0);
+    if hi - lo < 1e-9 * scale {
+        // A constant series: a unit-wide window around it.
+        return (lo - 0.5 * scale, hi + 0.5 * scale);
+    }
+    let span = hi - lo;
     (lo - 0.05 * span, hi + 0.05 * span)
 }
 
@@ -257,6 +259,7 @@ fn draw_series(
     name: &str,
     ys: &[Vec<f64>],
     kmax: usize,
+    y_range: Option<(f64, f64)>,
 ) -> Result<(), Error> {
     let n = ys.first().map_or(0, Vec::len);
     let pts: Vec<(f64, f64)> = ys
@@ -264,7 +267,7 @@ fn draw_series(
         .enumerate()
         .flat_map(|(k, y)| y.iter().map(move |v| (k as f64, *v)))
         .collect();
-    let ((_, _), (y0, y1)) = bounds(pts.iter());
+    let (y0, y1) = y_range.unwrap_or_else(|| bounds(pts.iter()).1);
     let kmax = kmax.max(1) as f64;
     let mut chart = ChartBuilder::on(area)
         .caption(title, ("sans-serif", 16))
@@ -338,15 +341,22 @@ pub fn trajectory_svg(title: &str, t: &Trajectory, layers: &[Layer]) -> Result<S
             )?;
         }
         let area = next.next().expect("bug in icgen: missing panel");
-        draw_series(area, "state x(k)", "x", &t.x, steps)?;
+        draw_series(area, "state x(k)", "x", &t.x, steps, None)?;
         let area = next.next().expect("bug in icgen: missing panel");
-        draw_series(area, "input u(k)", "u", &t.u, steps)?;
+        draw_series(area, "input u(k)", "u", &t.u, steps, None)?;
         let area = next.next().expect("bug in icgen: missing panel");
         let cs: Vec<Vec<f64>> =
             t.c.as_ref()
                 .map(|c| c.iter().map(|v| vec![*v]).collect())
                 .unwrap_or_default();
-        draw_series(area, "interpolation coefficient c*(k)", "c*", &cs, steps)?;
+        draw_series(
+            area,
+            "interpolation coefficient c*(k)",
+            "c*",
+            &cs,
+            steps,
+            Some((-0.05, 1.05)),
+        )?;
         root.present().map_err(draw_err)?;
     }
     Ok(buf)
