@@ -412,3 +412,24 @@ explicit = false
     assert!(s.contains("<polyline") && s.contains("<text"));
     assert!(!s.contains("state trajectory"));
 }
+
+/// A plant the law was not designed for leaves the domain: an error naming the step.
+#[test]
+fn leaving_the_domain_is_an_error_naming_the_step() {
+    let p = load_problem(&example("ex4_1.toml")).unwrap();
+    let sets = ProblemSets::compute(&p).unwrap();
+    let law = ProblemLaw::compute(&p, &sets).unwrap();
+    let mut wrong = p.clone();
+    wrong.model[0].a *= 1.5;
+    let cl = ClosedLoop::try_new(&wrong, &sets, &law, Some(LawForm::Explicit)).unwrap();
+    match cl.run(&[-2.0, 3.3284], 50, 0) {
+        Err(e @ SimError::OutsideDomain { step, .. }) => {
+            assert!(step > 0);
+            assert!(e.to_string().contains(&format!("step {step}")), "{e}");
+            let e: icgen::Error = e.into();
+            assert_eq!(e.exit_code(), 1);
+            assert!(e.to_string().contains("step"), "{e}");
+        }
+        other => panic!("expected OutsideDomain, got {other:?}"),
+    }
+}

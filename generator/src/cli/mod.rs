@@ -18,8 +18,9 @@ use crate::Error;
 ///
 /// icgen reads a law.toml problem description (a polytopic uncertain plant, its
 /// constraint sets and the chosen controllers). This version validates problems and
-/// prints their summary, computes their invariant sets and explicit laws, and
-/// certifies them; code generation follows.
+/// prints their summary, computes their invariant sets and explicit laws, certifies
+/// them, simulates their closed loops, and draws sets, partitions and trajectories as
+/// SVG; code generation follows.
 ///
 /// Exit status: 0 success, 2 invalid input (message on stderr), 1 numerical or internal
 /// failure.

@@ -61,7 +61,14 @@ impl From<SimError> for crate::Error {
                 message,
             }),
             SimError::NotAvailable(m) => crate::Error::Law(LawError::NotAvailable(m)),
-            SimError::OutsideDomain { .. } | SimError::Law { .. } | SimError::Sampling(_) => {
+            SimError::OutsideDomain { step, x, by } => crate::Error::Law(LawError::OutsideDomain {
+                x,
+                what: format!(
+                    "reached at step {step}, by {by:.3e}: the closed loop is not \
+                         recursively feasible from this initial state"
+                ),
+            }),
+            SimError::Law { .. } | SimError::Sampling(_) => {
                 crate::Error::Law(LawError::Unsupported(e.to_string()))
             }
         }
