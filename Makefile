@@ -13,6 +13,7 @@ deps:
 run: deps
 	cargo run --release --quiet -p icgen -- check $(EXAMPLE)
 	cargo run --release --quiet -p icgen -- sets $(EXAMPLE)
+	cargo run --release --quiet -p icgen -- law $(EXAMPLE)
 
 test: deps
 	cargo fmt --all -- --check
