@@ -355,7 +355,8 @@ proptest! {
     }
 
     /// Fourier–Motzkin projection has the support function of the original set in every
-    /// direction of the kept subspace, and each of its rows is tight.
+    /// direction of the kept subspace, each of its rows is tight, and it equals the hull
+    /// of the projected vertices.
     #[test]
     fn projection_matches_support_function(seed in any::<u64>(), n in 3usize..=5, k in 1usize..=2) {
         let t = tol();
@@ -379,6 +380,17 @@ proptest! {
             let (h, _) = p.support(&embed(&ai), &t).unwrap();
             prop_assert!((h - bi).abs() < 1e-6, "row {i} is not tight");
         }
+        // Second oracle: the hull of the projected vertices is the same set.
+        let projected: Vec<DVector<f64>> = p
+            .vertices(&t)
+            .unwrap()
+            .iter()
+            .map(|v| v.rows(0, n - k).into_owned())
+            .collect();
+        let hull = icgen::geometry::convex_hull(&projected, &t).unwrap();
+        let loose = Tol { containment: 1e-6, ..t };
+        let same = hull.set_eq(&q, &loose).unwrap();
+        prop_assert!(same, "the hull of the projected vertices differs");
     }
 
     /// Pontryagin difference by its definition: sampled points of P ⊖ Q stay in P when

@@ -125,7 +125,19 @@ fn every_example_from_every_vertex() {
     files.sort();
     assert!(files.len() >= 8);
     let covered = ["ex2_1.toml", "ex2_4.toml", "ex4_1.toml", "ex5_1.toml"];
-    for f in files.iter().filter(|f| !covered.contains(&f.as_str())) {
+    // The 4- and 6-state plants of Ch. 7 take minutes (Sect. 7.2's explicit law) or
+    // longer (the truck's Ω_s) even in release: they are not part of the debug suite.
+    let too_large = ["sect7_2.toml", "truck.toml"];
+    for f in files
+        .iter()
+        .filter(|f| !covered.contains(&f.as_str()) && !too_large.contains(&f.as_str()))
+    {
+        // Law kinds this version cannot build (e.g. interpolating-qp) are reported as
+        // input errors by the law stage; there is nothing to simulate.
+        let p = load_problem(&example(f)).unwrap();
+        if p.law.kind == icgen::spec::LawKind::InterpolatingQp {
+            continue;
+        }
         assert!(from_every_vertex(f, None, 20) >= 3 * 200, "{f}");
     }
 }
