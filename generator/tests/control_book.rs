@@ -406,13 +406,18 @@ fn example_4_3_two_level() {
     }
 }
 
-/// Saturated outer controller (Ex. 2.4/2.6 plant, u = sat(K_s x) over Ω_s): the explicit
-/// law with clamp-split pieces equals the implicit LP with `c·sat(K_s r_v / c)`, and is
-/// certified.
+/// Saturated outer controller (Ex. 2.4/2.6 plant, and Ex. 5.2 with its disturbance):
+/// the explicit law with clamp-split pieces equals the implicit LP with
+/// `c·sat(K_s r_v / c)`, and is certified.
 #[test]
 fn saturated_outer_explicit_equals_implicit() {
+    saturated_equivalence("ex2_4.toml", 10.0, 10.0);
+    saturated_equivalence("ex5_2.toml", 5.0, 5.0);
+}
+
+fn saturated_equivalence(file: &str, h1: f64, h2: f64) {
     use icgen::control::ProblemLaw;
-    let p = load_problem(&example("ex2_4.toml")).unwrap();
+    let p = load_problem(&example(file)).unwrap();
     let t = p.tol;
     let s = ProblemSets::compute(&p).unwrap();
     let l = ProblemLaw::compute(&p, &s).unwrap();
