@@ -173,3 +173,70 @@ fn sets_rejects_a_destabilising_gain_with_exit_2() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("does not stabilise model vertex 0"), "{err}");
 }
+
+#[test]
+fn law_json_has_the_documented_shape_and_is_deterministic() {
+    let run = || {
+        icgen()
+            .args(["law", "--json", "-"])
+            .arg(example("ex4_1.toml"))
+            .output()
+            .unwrap()
+    };
+    let out = run();
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["state_dim"], 2);
+    assert_eq!(v["input_dim"], 1);
+    assert_eq!(v["regions_before_merge"], 25);
+    assert_eq!(v["regions_after_merge"], 11);
+    assert_eq!(v["regions"].as_array().unwrap().len(), 11);
+    assert_eq!(v["laws"].as_array().unwrap().len(), 11);
+    assert!(v["domain"]["A"].as_array().unwrap().len() == 18);
+    for r in v["regions"].as_array().unwrap() {
+        assert!(r["law"].as_u64().unwrap() < 11);
+        assert_eq!(
+            r["A"].as_array().unwrap().len(),
+            r["b"].as_array().unwrap().len()
+        );
+    }
+    assert_eq!(out.stdout, run().stdout, "same input, same bytes");
+}
+
+#[test]
+fn verify_holds_on_the_book_examples() {
+    for f in [
+        "ex3_4.toml",
+        "ex4_1.toml",
+        "ex4_3.toml",
+        "ex5_1.toml",
+        "ex5_2.toml",
+        "cstr.toml",
+    ] {
+        let out = icgen().arg("verify").arg(example(f)).output().unwrap();
+        let s = String::from_utf8_lossy(&out.stdout);
+        assert_eq!(
+            out.status.code(),
+            Some(0),
+            "{f}: {s}{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        assert!(s.contains("certificate: holds"), "{f}: {s}");
+    }
+}
+
+#[test]
+fn verify_without_an_explicit_law_is_an_error() {
+    let text = std::fs::read_to_string(example("ex4_1.toml"))
+        .unwrap()
+        .replace("explicit = true", "explicit = false");
+    let path = write_tmp("implicit.toml", &text);
+    let out = icgen().arg("verify").arg(&path).output().unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("no explicit law to verify"));
+}
