@@ -11,7 +11,7 @@ use crate::Error;
 
 fn compute(law: &Path) -> Result<(crate::Problem, ProblemLaw), Error> {
     let p = load_problem(law)?;
-    let sets = ProblemSets::compute(&p)?;
+    let sets = ProblemSets::compute_observed(&p, super::progress::observer().as_mut())?;
     let l = ProblemLaw::compute(&p, &sets)?;
     Ok((p, l))
 }

@@ -2,6 +2,7 @@
 
 mod check;
 mod law;
+mod progress;
 mod sets;
 mod simulate;
 mod svg;

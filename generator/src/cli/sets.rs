@@ -12,7 +12,7 @@ use crate::Error;
 /// document to `json` (`-` for standard output, replacing the listing).
 pub fn sets(law: &Path, json: Option<&Path>, out: &mut dyn Write) -> Result<(), Error> {
     let p = load_problem(law)?;
-    let s = ProblemSets::compute(&p)?;
+    let s = ProblemSets::compute_observed(&p, super::progress::observer().as_mut())?;
     if let Some(target) = json {
         let doc = serde_json::to_string_pretty(&s.to_json(&p)?)
             .map_err(|e| Error::Output(format!("cannot serialise the sets: {e}")))?

@@ -4,6 +4,7 @@ use nalgebra::DMatrix;
 use serde::Serialize;
 
 use super::disturbance::tighten;
+use super::progress::{Observer, Silent};
 use super::{Disturbance, SetError};
 use crate::geometry::{Polytope, Tol};
 
@@ -87,9 +88,25 @@ pub fn controlled_invariant_set(
     horizon: usize,
     tol: &Tol,
 ) -> Result<ControlledSet, SetError> {
+    controlled_invariant_set_observed(model, x, u, dist, target, horizon, tol, &mut Silent)
+}
+
+/// [`controlled_invariant_set`] reporting every step to `observer`.
+#[allow(clippy::too_many_arguments)]
+pub fn controlled_invariant_set_observed(
+    model: &[(DMatrix<f64>, DMatrix<f64>)],
+    x: &Polytope,
+    u: &Polytope,
+    dist: Option<&Disturbance>,
+    target: &Polytope,
+    horizon: usize,
+    tol: &Tol,
+    observer: &mut dyn Observer,
+) -> Result<ControlledSet, SetError> {
     let mut current = target.minimal(tol)?;
     let mut rows_per_step = vec![current.n_rows()];
     for i in 0..=horizon {
+        observer.iteration("C_N", i, current.n_rows());
         let next = one_step_controlled_set(model, x, u, dist, &current, tol)?;
         if next.is_empty(tol)? {
             return Err(SetError::Empty {

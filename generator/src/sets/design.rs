@@ -6,8 +6,8 @@ use serde::Serialize;
 
 use super::ellipsoid::{saturated_ellipsoid, SaturatedEllipsoid};
 use super::{
-    admissible_set, controlled_invariant_set, minimal_rpi_outer, omega_max, omega_s, omega_s_h,
-    ControlledSet, Disturbance, InvariantSet, MinimalRpi, SetError,
+    admissible_set, minimal_rpi_outer, omega_max, omega_s_h, ControlledSet, Disturbance,
+    InvariantSet, MinimalRpi, SetError,
 };
 use crate::geometry::Polytope;
 use crate::model::{lqr, LqrSolution};
@@ -64,6 +64,14 @@ impl ProblemSets {
 
     /// Computes the inner gain and the sets the problem's controllers need.
     pub fn compute(p: &Problem) -> Result<Self, Error> {
+        Self::compute_observed(p, &mut super::Silent)
+    }
+
+    /// [`ProblemSets::compute`] reporting the iterations of C_N and Ω_s to `observer`.
+    pub fn compute_observed(
+        p: &Problem,
+        observer: &mut dyn super::Observer,
+    ) -> Result<Self, Error> {
         let tol = &p.tol;
         let (inner_gain, lqr_solution) = match &p.inner {
             InnerController::Gain(k) => (k.clone(), None),
@@ -93,7 +101,7 @@ impl ProblemSets {
         }
         match &p.outer {
             Some(OuterController::Vertex { horizon }) => {
-                c_n = Some(controlled_invariant_set(
+                c_n = Some(super::controlled_invariant_set_observed(
                     &model,
                     &p.x,
                     &p.u,
@@ -101,6 +109,7 @@ impl ProblemSets {
                     &omega.set,
                     *horizon,
                     tol,
+                    observer,
                 )?);
             }
             Some(OuterController::Saturated { gain }) => {
@@ -108,7 +117,7 @@ impl ProblemSets {
                 let xs = admissible_set(&p.x, &p.u, gain, tol)?;
                 let closed_s: Vec<DMatrix<f64>> = model.iter().map(|(a, b)| a + b * gain).collect();
                 let start = omega_max(&closed_s, &xs, dist.as_ref(), MAX_SET_ITERATIONS, tol)?;
-                omega_s_set = Some(omega_s(
+                omega_s_set = Some(super::omega_s_observed(
                     &model,
                     gain,
                     &p.x,
@@ -117,6 +126,7 @@ impl ProblemSets {
                     &start.set,
                     MAX_SET_ITERATIONS,
                     tol,
+                    observer,
                 )?);
                 match &p.u_box {
                     Some(ub) => match saturated_ellipsoid(&p.model, &p.x, ub, gain, tol) {

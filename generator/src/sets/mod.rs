@@ -11,12 +11,17 @@ pub mod ellipsoid;
 mod error;
 mod mrpi;
 mod omega_max;
+mod progress;
 mod saturated;
 
-pub use controlled::{controlled_invariant_set, one_step_controlled_set, ControlledSet};
+pub use controlled::{
+    controlled_invariant_set, controlled_invariant_set_observed, one_step_controlled_set,
+    ControlledSet,
+};
 pub use design::{ProblemSets, MAX_SET_ITERATIONS};
 pub use disturbance::Disturbance;
 pub use error::SetError;
 pub use mrpi::{minimal_rpi_outer, MinimalRpi, MRPI_ALPHA};
 pub use omega_max::{admissible_set, omega_max, InvariantSet};
-pub use saturated::{omega_s, omega_s_h, saturation_vertices};
+pub use progress::{Observer, Silent};
+pub use saturated::{omega_s, omega_s_h, omega_s_observed, saturation_vertices};

@@ -7,6 +7,7 @@ use nalgebra::DMatrix;
 
 use super::controlled::one_step_controlled_set;
 use super::omega_max::{admissible_set, omega_max};
+use super::progress::{Observer, Silent};
 use super::{Disturbance, InvariantSet, SetError};
 use crate::geometry::{Polytope, Tol};
 
@@ -41,6 +42,22 @@ pub fn omega_s(
     max_iter: usize,
     tol: &Tol,
 ) -> Result<InvariantSet, SetError> {
+    omega_s_observed(model, k, x, u, dist, start, max_iter, tol, &mut Silent)
+}
+
+/// [`omega_s`] reporting every iteration to `observer`.
+#[allow(clippy::too_many_arguments)]
+pub fn omega_s_observed(
+    model: &[(DMatrix<f64>, DMatrix<f64>)],
+    k: &DMatrix<f64>,
+    x: &Polytope,
+    u: &Polytope,
+    dist: Option<&Disturbance>,
+    start: &Polytope,
+    max_iter: usize,
+    tol: &Tol,
+    observer: &mut dyn Observer,
+) -> Result<InvariantSet, SetError> {
     let m = u.dim();
     let es = saturation_vertices(m);
     let eye = DMatrix::<f64>::identity(m, m);
@@ -57,6 +74,7 @@ pub fn omega_s(
     let mut current = start.minimal(tol)?;
     let mut change = f64::INFINITY;
     for iteration in 0..max_iter {
+        observer.iteration("Ω_s", iteration, current.n_rows());
         let mut next = x.clone();
         for sys in &systems {
             next = next.intersect(&one_step_controlled_set(sys, x, u, dist, &current, tol)?)?;
