@@ -4,6 +4,7 @@
 //! The crate follows the data flow `spec → model → geometry → sets → control → pwa →
 //! bst → codegen`; each stage turns the previous stage's plain data into its own.
 
+pub mod bst;
 #[doc(hidden)]
 pub mod cli;
 pub mod control;

@@ -1,0 +1,295 @@
+//! Binary search tree for point location in an explicit PWA law (Tøndel, Johansen and
+//! Bemporad 2003).
+//!
+//! Every internal node tests one hyperplane `a·x <= b` of the partition; every leaf names
+//! one affine law of the [`PwaLaw`]. Regions sharing a law share a leaf, and no leaf ever
+//! mixes two laws.
+//!
+//! **Tie rule** (identical in the generator, the C kernel and the Rust kernel): at a node
+//! with hyperplane `(a, b)`, the walk goes **left when `a·x <= b`** and right otherwise.
+//! A NaN makes the comparison false, so a NaN input goes right; the emitted kernels reject
+//! non-finite inputs before walking.
+//!
+//! The tree is plain data: [`Tree::nodes`] (enum form, for inspection and JSON) and
+//! [`Tree::tables`] (flat arrays, the form the code generators emit).
+
+mod build;
+mod hyperplanes;
+
+use nalgebra::DVector;
+use serde::Serialize;
+use thiserror::Error;
+
+use crate::geometry::lp::LpError;
+use crate::geometry::GeometryError;
+use crate::pwa::PwaLaw;
+
+/// Why a tree could not be built.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum BstError {
+    #[error("the PWA law has no regions, so there is nothing to locate")]
+    NoRegions,
+    #[error(
+        "the tree would be deeper than {max_depth} levels (a node at depth {depth} still holds \
+         {n_candidates} regions with different laws); merge regions with equal laws or raise \
+         `Limits::max_depth`"
+    )]
+    TooDeep {
+        depth: usize,
+        max_depth: usize,
+        n_candidates: usize,
+    },
+    #[error(
+        "the tree would have more than {max_nodes} nodes; merge regions with equal laws or \
+         raise `Limits::max_nodes`"
+    )]
+    TooManyNodes { max_nodes: usize },
+    #[error(
+        "no region hyperplane separates regions {regions:?} (laws {laws:?}) inside the cell \
+         of a node at depth {depth}: the regions overlap, so the PWA law is not a partition \
+         (check the law with `icgen verify`)"
+    )]
+    Inseparable {
+        depth: usize,
+        regions: Vec<usize>,
+        laws: Vec<usize>,
+    },
+    #[error("geometry failed while {context}: {source}")]
+    Geometry {
+        context: String,
+        #[source]
+        source: GeometryError,
+    },
+    #[error("linear program failed while {context}: {source}")]
+    Lp {
+        context: String,
+        #[source]
+        source: LpError,
+    },
+}
+
+/// Caps on the size of the tree; exceeding one is a [`BstError`], never a silent cut.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Limits {
+    /// Largest number of hyperplane tests on a root-to-leaf path.
+    pub max_depth: usize,
+    /// Largest number of nodes (internal and leaves).
+    pub max_nodes: usize,
+}
+
+impl Default for Limits {
+    /// 64 levels and 2^20 nodes: far above the book's laws (depth below 15), and small
+    /// enough that the node table fits in `uint32_t` indices.
+    fn default() -> Self {
+        Limits {
+            max_depth: 64,
+            max_nodes: 1 << 20,
+        }
+    }
+}
+
+/// One node of the tree. The root is `nodes[0]`.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub enum Node {
+    /// Test `hyperplanes[hyperplane]`: `a·x <= b` goes to `left`, otherwise to `right`
+    /// (indices into [`Tree::nodes`]).
+    Split {
+        hyperplane: usize,
+        left: usize,
+        right: usize,
+    },
+    /// The law index (into [`PwaLaw::laws`]) of every region reaching this leaf.
+    Leaf { law: usize },
+}
+
+/// A point-location tree over the hyperplanes of a PWA law.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Tree {
+    pub nx: usize,
+    /// The hyperplanes `(a, b)` the tree tests (unit-norm `a`), in order of first use.
+    pub hyperplanes: Vec<(DVector<f64>, f64)>,
+    /// Nodes in breadth-first order; the root is `nodes[0]`.
+    pub nodes: Vec<Node>,
+    /// Number of hyperplane tests on the longest root-to-leaf path.
+    pub depth: usize,
+    /// Number of leaf nodes (several leaves may name the same law).
+    pub n_leaves: usize,
+    /// Number of regions of the law the tree was built for.
+    pub n_regions: usize,
+    /// Number of affine laws of the law (leaves index into them).
+    pub n_laws: usize,
+    /// Number of affine laws some region uses.
+    pub n_used_laws: usize,
+    /// Number of distinct region hyperplanes (up to sign), the candidates of every split.
+    pub n_distinct_hyperplanes: usize,
+    /// Number of inputs (for the table size of the laws).
+    pub nu: usize,
+}
+
+/// The flat tables of a tree, as emitted into C or Rust.
+///
+/// Child indices below `n_internal` are internal nodes; an index `i >= n_internal` is the
+/// leaf of law `i - n_internal`, so leaves cost no table entries and laws are shared.
+/// The walk is
+/// `i = root; while i < n_internal { i = if a[h[i]]·x <= b[h[i]] { left[i] } else { right[i] } }`,
+/// then `law = i - n_internal`; it takes at most `depth` steps.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Tables {
+    pub n_internal: usize,
+    pub root: usize,
+    pub hyperplane: Vec<usize>,
+    pub left: Vec<usize>,
+    pub right: Vec<usize>,
+}
+
+/// Sizes of a tree and of its emitted tables.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Report {
+    pub n_regions: usize,
+    pub n_laws: usize,
+    pub n_used_laws: usize,
+    pub n_distinct_hyperplanes: usize,
+    pub n_used_hyperplanes: usize,
+    pub depth: usize,
+    pub n_nodes: usize,
+    pub n_internal: usize,
+    pub n_leaves: usize,
+    /// Bytes of one node-table entry: the smallest unsigned integer holding every index.
+    pub index_bytes: usize,
+    /// `f64` hyperplane coefficients and offsets.
+    pub hyperplane_bytes: usize,
+    /// Hyperplane index, left and right child of every internal node.
+    pub node_bytes: usize,
+    /// `f64` entries of `F` and `g` of every law.
+    pub law_bytes: usize,
+    pub table_bytes: usize,
+    /// Worst-case multiply-adds of one evaluation: `depth·nx` for the walk plus
+    /// `nu·nx` for the affine law.
+    pub worst_case_multiply_adds: usize,
+}
+
+/// Bytes of the smallest unsigned integer type holding `max`.
+pub fn index_bytes(max: usize) -> usize {
+    if max <= u8::MAX as usize {
+        1
+    } else if max <= u16::MAX as usize {
+        2
+    } else if max <= u32::MAX as usize {
+        4
+    } else {
+        8
+    }
+}
+
+impl Tree {
+    /// Builds the tree with the default [`Limits`].
+    pub fn build(law: &PwaLaw, tol: &crate::geometry::Tol) -> Result<Tree, BstError> {
+        Self::build_with_limits(law, tol, &Limits::default())
+    }
+
+    /// Builds the tree; see the module docs for the rule and `build.rs` for the method.
+    pub fn build_with_limits(
+        law: &PwaLaw,
+        tol: &crate::geometry::Tol,
+        limits: &Limits,
+    ) -> Result<Tree, BstError> {
+        build::build(law, tol, limits)
+    }
+
+    /// The law index reached by walking the tree from the root (`a·x <= b` goes left).
+    /// There is no domain check: a point outside the domain reaches some leaf.
+    pub fn eval(&self, x: &[f64]) -> usize {
+        let mut i = 0;
+        loop {
+            match &self.nodes[i] {
+                Node::Leaf { law } => return *law,
+                Node::Split {
+                    hyperplane,
+                    left,
+                    right,
+                } => {
+                    let (a, b) = &self.hyperplanes[*hyperplane];
+                    let ax: f64 = a.iter().zip(x).map(|(ai, xi)| ai * xi).sum();
+                    i = if ax <= *b { *left } else { *right };
+                }
+            }
+        }
+    }
+
+    /// The flat tables (see [`Tables`]).
+    pub fn tables(&self) -> Tables {
+        let mut flat = vec![usize::MAX; self.nodes.len()];
+        let mut n_internal = 0;
+        for (i, n) in self.nodes.iter().enumerate() {
+            if matches!(n, Node::Split { .. }) {
+                flat[i] = n_internal;
+                n_internal += 1;
+            }
+        }
+        let code = |i: usize| match &self.nodes[i] {
+            Node::Leaf { law } => n_internal + law,
+            Node::Split { .. } => flat[i],
+        };
+        let mut t = Tables {
+            n_internal,
+            root: code(0),
+            hyperplane: Vec::with_capacity(n_internal),
+            left: Vec::with_capacity(n_internal),
+            right: Vec::with_capacity(n_internal),
+        };
+        for n in &self.nodes {
+            if let Node::Split {
+                hyperplane,
+                left,
+                right,
+            } = n
+            {
+                t.hyperplane.push(*hyperplane);
+                t.left.push(code(*left));
+                t.right.push(code(*right));
+            }
+        }
+        t
+    }
+
+    /// Walks the flat tables (the emitted kernels' loop); equals [`Tree::eval`].
+    pub fn eval_tables(&self, t: &Tables, x: &[f64]) -> usize {
+        let mut i = t.root;
+        while i < t.n_internal {
+            let (a, b) = &self.hyperplanes[t.hyperplane[i]];
+            let ax: f64 = a.iter().zip(x).map(|(ai, xi)| ai * xi).sum();
+            i = if ax <= *b { t.left[i] } else { t.right[i] };
+        }
+        i - t.n_internal
+    }
+
+    /// Depth, node count, hyperplanes and table bytes.
+    pub fn report(&self) -> Report {
+        let t = self.tables();
+        let f64_bytes = std::mem::size_of::<f64>();
+        let max_index = (t.n_internal + self.n_laws)
+            .saturating_sub(1)
+            .max(self.hyperplanes.len().saturating_sub(1));
+        let idx = index_bytes(max_index);
+        let hyperplane_bytes = self.hyperplanes.len() * (self.nx + 1) * f64_bytes;
+        let node_bytes = t.n_internal * 3 * idx;
+        let law_bytes = self.n_laws * self.nu * (self.nx + 1) * f64_bytes;
+        Report {
+            n_regions: self.n_regions,
+            n_laws: self.n_laws,
+            n_used_laws: self.n_used_laws,
+            n_distinct_hyperplanes: self.n_distinct_hyperplanes,
+            n_used_hyperplanes: self.hyperplanes.len(),
+            depth: self.depth,
+            n_nodes: self.nodes.len(),
+            n_internal: t.n_internal,
+            n_leaves: self.n_leaves,
+            index_bytes: idx,
+            hyperplane_bytes,
+            node_bytes,
+            law_bytes,
+            table_bytes: hyperplane_bytes + node_bytes + law_bytes,
+            worst_case_multiply_adds: self.depth * self.nx + self.nu * self.nx,
+        }
+    }
+}
