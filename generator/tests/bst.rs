@@ -19,6 +19,9 @@ use nalgebra::{DMatrix, DVector};
 /// decisions, so points on shared facets accept either neighbour's law).
 const MEMBER_EPS: f64 = 1e-7;
 
+/// Margin of a point strictly inside a region.
+const MARGIN: f64 = 1e-6;
+
 fn example(name: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
         .join("../examples")
@@ -65,7 +68,12 @@ fn check_tree(name: &str, law: &PwaLaw, tol: &Tol, n_random: usize) -> Tree {
     let tables = tree.tables();
 
     // Depth bounds.
-    let n_used_laws = law.regions.iter().map(|r| r.law).collect::<BTreeSet<_>>().len();
+    let n_used_laws = law
+        .regions
+        .iter()
+        .map(|r| r.law)
+        .collect::<BTreeSet<_>>()
+        .len();
     let lower = (n_used_laws as f64).log2().ceil() as usize;
     assert!(
         tree.depth <= law.regions.len() && tree.depth >= lower,
@@ -105,7 +113,7 @@ fn check_tree(name: &str, law: &PwaLaw, tol: &Tol, n_random: usize) -> Tree {
         .map(|i| verts.iter().map(|v| v[i]).fold(f64::NEG_INFINITY, f64::max))
         .collect();
     let mut rng = SplitMix64::new(0xB57);
-    let (mut checked, mut tries) = (0, 0);
+    let (mut checked, mut tries, mut by_margin) = (0, 0, 0);
     while checked < n_random {
         tries += 1;
         assert!(tries < 100 * n_random, "{name}: rejection sampling stalled");
@@ -113,11 +121,29 @@ fn check_tree(name: &str, law: &PwaLaw, tol: &Tol, n_random: usize) -> Tree {
         if !law.domain.contains_point(&x, tol) {
             continue;
         }
-        assert_eq!(tree.eval(x.as_slice()), tree.eval_tables(&tables, x.as_slice()));
+        assert_eq!(
+            tree.eval(x.as_slice()),
+            tree.eval_tables(&tables, x.as_slice())
+        );
         if check_point(law, &tree, &x, "random point") {
             checked += 1;
         }
+        // Inside exactly one region by a margin: the tree must give that region's law.
+        let inside: Vec<usize> = law
+            .regions
+            .iter()
+            .filter(|r| r.set.max_violation(&x) < -MARGIN)
+            .map(|r| r.law)
+            .collect();
+        if let [l] = inside[..] {
+            assert_eq!(tree.eval(x.as_slice()), l, "{name}: point {x:?}");
+            by_margin += 1;
+        }
     }
+    assert!(
+        by_margin * 10 >= n_random * 9,
+        "{name}: only {by_margin} of {n_random} random points are inside a region by a margin"
+    );
 
     // Region vertices and facet midpoints.
     for (ri, r) in law.regions.iter().enumerate() {
@@ -263,7 +289,10 @@ fn intervals_four_laws_balanced() {
     let t = tree.tables();
     assert_eq!(t.n_internal, 3);
     assert_eq!((t.root, t.hyperplane.clone()), (0, vec![0, 1, 2]));
-    assert_eq!((t.left.clone(), t.right.clone()), (vec![1, 3, 5], vec![2, 4, 6]));
+    assert_eq!(
+        (t.left.clone(), t.right.clone()),
+        (vec![1, 3, 5], vec![2, 4, 6])
+    );
     for x in [-3.0, -2.0, -1.0, 0.0, 1.0, 2.0, 3.0] {
         assert_eq!(tree.eval_tables(&t, &[x]), tree.eval(&[x]));
     }
@@ -333,7 +362,10 @@ fn quadrants() {
         },
     )
     .unwrap_err();
-    assert!(matches!(err, BstError::TooDeep { max_depth: 1, .. }), "{err}");
+    assert!(
+        matches!(err, BstError::TooDeep { max_depth: 1, .. }),
+        "{err}"
+    );
     let err = Tree::build_with_limits(
         &law,
         &tol,

@@ -78,7 +78,9 @@ pub(super) fn build(law: &PwaLaw, tol: &Tol, limits: &Limits) -> Result<Tree, Bs
     while let Some(mut w) = queue.pop_front() {
         let laws: BTreeSet<usize> = w.candidates.iter().map(|&r| law.regions[r].law).collect();
         if laws.len() == 1 {
-            let l = *laws.first().expect("bug in icgen: a tree node has no regions");
+            let l = *laws
+                .first()
+                .expect("bug in icgen: a tree node has no regions");
             nodes[w.node] = Node::Leaf { law: l };
             n_leaves += 1;
             depth = depth.max(w.depth);

@@ -21,8 +21,7 @@ pub(crate) fn distinct_hyperplanes(law: &PwaLaw, tol: &Tol) -> Vec<(DVector<f64>
         for (a, b) in region.set.rows() {
             let known = out.iter().any(|(c, d)| {
                 let same = (&a - c).amax() <= tol.redundancy && (b - d).abs() <= tol.redundancy;
-                let opposite =
-                    (&a + c).amax() <= tol.redundancy && (b + d).abs() <= tol.redundancy;
+                let opposite = (&a + c).amax() <= tol.redundancy && (b + d).abs() <= tol.redundancy;
                 same || opposite
             });
             if known {
