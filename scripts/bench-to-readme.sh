@@ -18,6 +18,10 @@ out=$(mktemp)
     echo "Explicit laws (\`ProblemLaw::compute\` after the sets: vertex control, Cayley hull, merging, certificate) and per-call evaluation in process:"
     echo
     cargo bench --quiet -p icgen --bench law 2>/dev/null | grep '^|'
+    echo
+    echo "Point-location trees of the explicit laws (\`bst::Tree::build\`; the walk is the in-process Rust reference of the future emitted kernel):"
+    echo
+    cargo bench --quiet -p icgen --bench bst 2>/dev/null | grep '^|'
 } > "$out"
 awk -v table="$out" '
     /<!-- bench:start -->/ { print; while ((getline line < table) > 0) print line; skip = 1; next }

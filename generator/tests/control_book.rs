@@ -427,7 +427,7 @@ fn saturated_equivalence(file: &str, h1: f64, h2: f64) {
     let mut rng = SplitMix64::new(3);
     let mut n = 0;
     while n < 10_000 {
-        let x = dvector![rng.range(-10.0, 10.0), rng.range(-10.0, 10.0)];
+        let x = dvector![rng.range(-h1, h1), rng.range(-h2, h2)];
         if !domain.contains_point(&x, &t) {
             continue;
         }
