@@ -159,7 +159,8 @@ fn interpolation_partition(
     Ok(regions)
 }
 
-fn lift(x: &DVector<f64>, h: f64) -> DVector<f64> {
+/// `(x, h)` in R^{n+1}: a point of the Cayley polytope at height h.
+pub(super) fn lift(x: &DVector<f64>, h: f64) -> DVector<f64> {
     let n = x.len();
     let mut p = DVector::zeros(n + 1);
     p.rows_mut(0, n).copy_from(x);

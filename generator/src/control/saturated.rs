@@ -9,6 +9,7 @@
 
 use nalgebra::{DMatrix, DVector};
 
+use super::explicit::lift;
 use super::LawError;
 use crate::geometry::{Incidence, Polytope, Tol};
 use crate::pwa::{affine_interpolant, simplex_polytope, AffineLaw, PwaLaw, RegionParts};
@@ -146,11 +147,3 @@ pub fn explicit_saturated_law(
 /// Pieces whose inscribed ball is below this many feasibility tolerances are slivers
 /// of a clamp hyperplane through a vertex, not regions.
 const PIECE_MIN_RADIUS_FACTOR: f64 = 10.0;
-
-fn lift(x: &DVector<f64>, h: f64) -> DVector<f64> {
-    let n = x.len();
-    let mut p = DVector::zeros(n + 1);
-    p.rows_mut(0, n).copy_from(x);
-    p[n] = h;
-    p
-}

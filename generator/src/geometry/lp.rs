@@ -131,27 +131,8 @@ pub fn minimize_eq_interior_point(
     f: &DVector<f64>,
     tol: &Tol,
 ) -> Result<LpSolution, LpError> {
+    check_data(c, a, b, e, f)?;
     let n = c.len();
-    if a.ncols() != n || e.ncols() != n || a.nrows() != b.len() || e.nrows() != f.len() {
-        return Err(LpError::BadData(format!(
-            "c has {n} entries, A is {}x{}, b has {}, E is {}x{}, f has {}",
-            a.nrows(),
-            a.ncols(),
-            b.len(),
-            e.nrows(),
-            e.ncols(),
-            f.len()
-        )));
-    }
-    let all_finite = c
-        .iter()
-        .chain(a.iter())
-        .chain(b.iter())
-        .chain(e.iter())
-        .chain(f.iter());
-    if let Some(v) = all_finite.into_iter().find(|v| !v.is_finite()) {
-        return Err(LpError::BadData(format!("non-finite coefficient {v}")));
-    }
     let m_ineq = a.nrows();
     let m_eq = e.nrows();
     if m_ineq + m_eq == 0 {
