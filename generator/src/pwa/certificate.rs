@@ -103,7 +103,7 @@ pub fn verify(
                             let inc = c1 - c0;
                             coefficient_increase =
                                 Some(coefficient_increase.map_or(inc, |m: f64| m.max(inc)));
-                            if inc > tol.containment.sqrt() {
+                            if inc > tol.containment {
                                 violations.push(Violation {
                                     region: ri,
                                     vertex: v.iter().copied().collect(),
