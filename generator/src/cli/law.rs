@@ -9,16 +9,26 @@ use crate::sets::ProblemSets;
 use crate::spec::load_problem;
 use crate::Error;
 
-fn compute(law: &Path) -> Result<(crate::Problem, ProblemLaw), Error> {
-    let p = load_problem(law)?;
-    let sets = ProblemSets::compute_observed(&p, super::progress::observer().as_mut())?;
-    let l = ProblemLaw::compute(&p, &sets)?;
-    Ok((p, l))
+fn compute(p: &crate::Problem) -> Result<ProblemLaw, Error> {
+    let sets = ProblemSets::compute_observed(p, super::progress::observer().as_mut())?;
+    ProblemLaw::compute(p, &sets)
 }
 
-/// Prints the explicit law's summary (or writes its JSON).
-pub fn law(path: &Path, json: Option<&Path>, out: &mut dyn Write) -> Result<(), Error> {
-    let (p, l) = compute(path)?;
+/// Prints the explicit law's summary (or writes its JSON), and draws it to `svg`.
+pub fn law(
+    path: &Path,
+    json: Option<&Path>,
+    svg: Option<&Path>,
+    out: &mut dyn Write,
+) -> Result<(), Error> {
+    let p = load_problem(path)?;
+    if svg.is_some() {
+        super::svg::check_law_drawable(&p)?;
+    }
+    let l = compute(&p)?;
+    if let Some(target) = svg {
+        super::svg::law(&p, &l, target)?;
+    }
     let Some(e) = &l.explicit else {
         let _ = writeln!(
             out,
@@ -95,7 +105,8 @@ fn certificate_text(c: &Certificate) -> String {
 
 /// Runs the certificate; an error (exit 1) when it does not hold.
 pub fn verify(path: &Path, out: &mut dyn Write) -> Result<(), Error> {
-    let (p, l) = compute(path)?;
+    let p = load_problem(path)?;
+    let l = compute(&p)?;
     let Some(c) = &l.certificate else {
         return Err(Error::Output(format!(
             "{}: there is no explicit law to verify (law.explicit = false)",

@@ -154,27 +154,14 @@ pub fn run(cli: &Cli) -> Result<(), (Option<PathBuf>, Error)> {
         } => {
             let out = std::io::stdout();
             let mut out = out.lock();
-            let at = |e| (Some(law.clone()), e);
-            if svg.is_some() {
-                // Check the axes before the (longer) set computation.
-                let p = crate::spec::load_problem(law).map_err(at)?;
-                svg::parse_axes(Some(plot_axes), p.nx).map_err(at)?;
-            }
-            sets::sets(law, json.as_deref(), &mut out).map_err(at)?;
-            match svg {
-                Some(target) => svg::sets(law, target, Some(plot_axes)).map_err(at),
-                None => Ok(()),
-            }
+            let svg = svg.as_deref().map(|t| (t, plot_axes.as_str()));
+            sets::sets(law, json.as_deref(), svg, &mut out).map_err(|e| (Some(law.clone()), e))
         }
         Command::Law { law, json, svg } => {
             let out = std::io::stdout();
             let mut out = out.lock();
-            let at = |e| (Some(law.clone()), e);
-            law::law(law, json.as_deref(), &mut out).map_err(at)?;
-            match svg {
-                Some(target) => svg::law(law, target).map_err(at),
-                None => Ok(()),
-            }
+            law::law(law, json.as_deref(), svg.as_deref(), &mut out)
+                .map_err(|e| (Some(law.clone()), e))
         }
         Command::Simulate {
             law,

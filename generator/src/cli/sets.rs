@@ -8,11 +8,25 @@ use crate::sets::ProblemSets;
 use crate::spec::load_problem;
 use crate::Error;
 
-/// Computes the sets of `law` and writes the human listing to `out`, and the JSON
-/// document to `json` (`-` for standard output, replacing the listing).
-pub fn sets(law: &Path, json: Option<&Path>, out: &mut dyn Write) -> Result<(), Error> {
+/// Computes the sets of `law` and writes the human listing to `out`, the JSON document
+/// to `json` (`-` for standard output, replacing the listing), and the drawing to
+/// `svg = (FILE, axes)`.
+pub fn sets(
+    law: &Path,
+    json: Option<&Path>,
+    svg: Option<(&Path, &str)>,
+    out: &mut dyn Write,
+) -> Result<(), Error> {
     let p = load_problem(law)?;
+    // Check the axes before the (longer) set computation.
+    let axes = match svg {
+        Some((_, axes)) => Some(super::svg::parse_axes(Some(axes), p.nx)?),
+        None => None,
+    };
     let s = ProblemSets::compute_observed(&p, super::progress::observer().as_mut())?;
+    if let (Some((target, _)), Some(axes)) = (svg, axes) {
+        super::svg::sets(&p, &s, target, axes)?;
+    }
     if let Some(target) = json {
         let doc = serde_json::to_string_pretty(&s.to_json(&p)?)
             .map_err(|e| Error::Output(format!("cannot serialise the sets: {e}")))?

@@ -5,7 +5,7 @@ use std::path::Path;
 use crate::control::ProblemLaw;
 use crate::plot::{partition_svg, sets_svg, Layer};
 use crate::sets::ProblemSets;
-use crate::spec::{load_problem, Problem, SpecError};
+use crate::spec::{Problem, SpecError};
 use crate::Error;
 
 /// Parses `--plot-axes i,j` (0-based, distinct, below `nx`).
@@ -69,12 +69,14 @@ pub fn set_layers(p: &Problem, s: &ProblemSets, axes: (usize, usize)) -> Result<
     Ok(layers)
 }
 
-/// `icgen sets LAW.toml --svg FILE [--plot-axes i,j]`.
-pub fn sets(law: &Path, target: &Path, axes: Option<&str>) -> Result<(), Error> {
-    let p = load_problem(law)?;
-    let axes = parse_axes(axes, p.nx)?;
-    let s = ProblemSets::compute(&p)?;
-    let layers = set_layers(&p, &s, axes)?;
+/// `icgen sets LAW.toml --svg FILE [--plot-axes i,j]`: draws sets already computed.
+pub fn sets(
+    p: &Problem,
+    s: &ProblemSets,
+    target: &Path,
+    axes: (usize, usize),
+) -> Result<(), Error> {
+    let layers = set_layers(p, s, axes)?;
     let title = if p.nx == 2 {
         format!("{}: invariant sets", p.name)
     } else {
@@ -88,9 +90,8 @@ pub fn sets(law: &Path, target: &Path, axes: Option<&str>) -> Result<(), Error> 
     write(target, &sets_svg(&title, axes, &layers)?)
 }
 
-/// `icgen law LAW.toml --svg FILE`: the partition coloured by law (2-state plants).
-pub fn law(law: &Path, target: &Path) -> Result<(), Error> {
-    let p = load_problem(law)?;
+/// The partition drawing needs a 2-state plant; checked before the law is computed.
+pub fn check_law_drawable(p: &Problem) -> Result<(), Error> {
     if p.nx != 2 {
         return Err(Error::Spec(SpecError::Invalid {
             key: "--svg".into(),
@@ -100,8 +101,12 @@ pub fn law(law: &Path, target: &Path) -> Result<(), Error> {
             ),
         }));
     }
-    let s = ProblemSets::compute(&p)?;
-    let l = ProblemLaw::compute(&p, &s)?;
+    Ok(())
+}
+
+/// `icgen law LAW.toml --svg FILE`: the partition coloured by law (2-state plants).
+pub fn law(p: &Problem, l: &ProblemLaw, target: &Path) -> Result<(), Error> {
+    check_law_drawable(p)?;
     let Some(e) = &l.explicit else {
         return Err(Error::Spec(SpecError::Invalid {
             key: "--svg".into(),

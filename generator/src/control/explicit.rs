@@ -103,7 +103,6 @@ fn interpolation_partition(
         lifted.push((lift(w, 0.0), u.clone(), 0.0));
     }
     let points: Vec<DVector<f64>> = lifted.iter().map(|p| p.0.clone()).collect();
-    let inc = Incidence::of_points(&points, tol)?;
     let value_of = |p: &DVector<f64>| -> Result<(DVector<f64>, f64), LawError> {
         lifted
             .iter()
@@ -114,47 +113,27 @@ fn interpolation_partition(
             })
     };
     let mut regions = Vec::new();
-    let mut bottom = false;
-    for (f, (normal, _)) in inc.facets.iter().enumerate() {
-        if normal[n] >= -tol.zero_pivot {
-            continue; // upper or vertical facet
+    for simplex in lower_simplices(&points, tol)? {
+        let mut xs = Vec::with_capacity(n + 1);
+        let mut us = Vec::with_capacity(n + 1);
+        let mut cs = Vec::with_capacity(n + 1);
+        for p in &simplex {
+            let (u, h) = value_of(p)?;
+            xs.push(p.rows(0, n).into_owned());
+            us.push(u);
+            cs.push(DVector::from_element(1, h + offset));
         }
-        let on = &inc.facet_vertices[f];
-        if on
-            .iter()
-            .all(|&i| inc.vertices[i][n].abs() <= tol.feasibility)
-        {
-            bottom = true; // inner × {0}
-            continue;
-        }
-        for simplex in inc.triangulate_facet(f)?.simplices {
-            let mut xs = Vec::with_capacity(n + 1);
-            let mut us = Vec::with_capacity(n + 1);
-            let mut cs = Vec::with_capacity(n + 1);
-            for &i in &simplex {
-                let p = &inc.vertices[i];
-                let (u, h) = value_of(p)?;
-                xs.push(p.rows(0, n).into_owned());
-                us.push(u);
-                cs.push(DVector::from_element(1, h + offset));
-            }
-            let (Some(set), Some(law), Some(c)) = (
-                simplex_polytope(&xs, tol),
-                affine_interpolant(&xs, &us),
-                affine_interpolant(&xs, &cs),
-            ) else {
-                return Err(LawError::Unsupported(format!(
-                    "bug in icgen: a lower facet of the Cayley polytope gave a flat simplex {:?}",
-                    xs.iter().map(|x| x.as_slice().to_vec()).collect::<Vec<_>>()
-                )));
-            };
-            regions.push((set, xs, law, Some((c.f.row(0).transpose(), c.g[0]))));
-        }
-    }
-    if !bottom {
-        return Err(LawError::Unsupported(
-            "bug in icgen: the inner set × {0} is not a facet of the Cayley polytope (is it full-dimensional and inside the outer set?)".into(),
-        ));
+        let (Some(set), Some(law), Some(c)) = (
+            simplex_polytope(&xs, tol),
+            affine_interpolant(&xs, &us),
+            affine_interpolant(&xs, &cs),
+        ) else {
+            return Err(LawError::Unsupported(format!(
+                "bug in icgen: a lower facet of the Cayley polytope gave a flat simplex {:?}",
+                xs.iter().map(|x| x.as_slice().to_vec()).collect::<Vec<_>>()
+            )));
+        };
+        regions.push((set, xs, law, Some((c.f.row(0).transpose(), c.g[0]))));
     }
     Ok(regions)
 }
@@ -166,4 +145,40 @@ pub(super) fn lift(x: &DVector<f64>, h: f64) -> DVector<f64> {
     p.rows_mut(0, n).copy_from(x);
     p[n] = h;
     p
+}
+
+/// The simplices, as lifted points `(x, h)`, of a consistent triangulation of the lower
+/// facets of the Cayley polytope `conv(points)` other than its bottom facet (the inner
+/// set at height 0, which must be a facet).
+pub(super) fn lower_simplices(
+    points: &[DVector<f64>],
+    tol: &Tol,
+) -> Result<Vec<Vec<DVector<f64>>>, LawError> {
+    let n = points[0].len() - 1;
+    let inc = Incidence::of_points(points, tol)?;
+    let mut simplices = Vec::new();
+    let mut bottom = false;
+    for (f, (normal, _)) in inc.facets.iter().enumerate() {
+        if normal[n] >= -tol.zero_pivot {
+            continue; // upper or vertical facet
+        }
+        if inc.facet_vertices[f]
+            .iter()
+            .all(|&i| inc.vertices[i][n].abs() <= tol.feasibility)
+        {
+            bottom = true; // inner × {0}
+            continue;
+        }
+        for simplex in inc.triangulate_facet(f)?.simplices {
+            simplices.push(simplex.iter().map(|&i| inc.vertices[i].clone()).collect());
+        }
+    }
+    if !bottom {
+        return Err(LawError::Unsupported(
+            "bug in icgen: the inner set × {0} is not a facet of the Cayley polytope (is it \
+             full-dimensional and inside the outer set?)"
+                .into(),
+        ));
+    }
+    Ok(simplices)
 }

@@ -1,7 +1,7 @@
 //! From a validated [`Problem`] to every set its law needs: the inner gain (given or
 //! LQR), X_c, Ω_max, and C_N or Ω_s for the outer controller.
 
-use nalgebra::{DMatrix, DVector};
+use nalgebra::DMatrix;
 use serde::Serialize;
 
 use super::ellipsoid::{saturated_ellipsoid, SaturatedEllipsoid};
@@ -227,10 +227,4 @@ pub(crate) fn rows_of(m: &DMatrix<f64>) -> Vec<Vec<f64>> {
     (0..m.nrows())
         .map(|i| m.row(i).iter().copied().collect())
         .collect()
-}
-
-/// A vector as a list.
-#[allow(dead_code)]
-pub(crate) fn list_of(v: &DVector<f64>) -> Vec<f64> {
-    v.iter().copied().collect()
 }
