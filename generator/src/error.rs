@@ -2,6 +2,7 @@
 
 use thiserror::Error;
 
+use crate::codegen::CodegenError;
 use crate::control::LawError;
 use crate::geometry::GeometryError;
 use crate::model::LqrError;
@@ -29,6 +30,9 @@ pub enum Error {
     /// An invariant-set procedure failed.
     #[error(transparent)]
     Sets(#[from] SetError),
+    /// Code generation failed.
+    #[error(transparent)]
+    Codegen(#[from] CodegenError),
 }
 
 impl Error {
@@ -41,6 +45,7 @@ impl Error {
             Error::Lqr(LqrError::NotStabilisable { .. }) => 2,
             Error::Sets(SetError::NotStabilising { .. }) => 2,
             Error::Law(LawError::NotAvailable(_)) => 2,
+            Error::Codegen(e) => e.exit_code(),
             Error::Geometry(_)
             | Error::Lqr(_)
             | Error::Sets(_)

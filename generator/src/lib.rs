@@ -7,6 +7,7 @@
 pub mod bst;
 #[doc(hidden)]
 pub mod cli;
+pub mod codegen;
 pub mod control;
 mod error;
 pub mod geometry;

@@ -1,6 +1,7 @@
 //! The `icgen` command line (clap derive). `main.rs` only calls [`main`].
 
 mod check;
+mod emit;
 mod law;
 mod progress;
 mod sets;
@@ -18,18 +19,54 @@ use crate::Error;
 /// linear plants.
 ///
 /// icgen reads a law.toml problem description (a polytopic uncertain plant, its
-/// constraint sets and the chosen controllers). This version validates problems and
-/// prints their summary, computes their invariant sets and explicit laws, certifies
-/// them, simulates their closed loops, and draws sets, partitions and trajectories as
-/// SVG; code generation follows.
+/// constraint sets and the chosen controllers), computes the invariant sets and the
+/// explicit law, certifies it, and emits dependency-free C or Rust that evaluates it:
+///
+///   icgen --target c law.toml -o out/
+///
+/// The subcommands inspect each stage: check, sets, law, verify, simulate.
 ///
 /// Exit status: 0 success, 2 invalid input (message on stderr), 1 numerical or internal
-/// failure.
+/// failure (or an uncertified law).
 #[derive(Debug, Parser)]
-#[command(name = "icgen", version, arg_required_else_help = true)]
+#[command(
+    name = "icgen",
+    version,
+    arg_required_else_help = true,
+    args_conflicts_with_subcommands = true,
+    subcommand_negates_reqs = true
+)]
 pub struct Cli {
     #[command(subcommand)]
-    pub command: Command,
+    pub command: Option<Command>,
+    #[command(flatten)]
+    pub emit: EmitArgs,
+}
+
+/// The main job: `icgen --target c|rust LAW.toml [-o DIR] [--allow-uncertified]`.
+#[derive(Debug, clap::Args)]
+pub struct EmitArgs {
+    /// Emit code for TARGET: `c` writes PREFIX.h and PREFIX.c, `rust` writes PREFIX.rs.
+    #[arg(long, value_enum, value_name = "TARGET", requires = "law")]
+    pub target: Option<TargetArg>,
+    /// The law.toml file.
+    #[arg(value_name = "LAW", required = true)]
+    pub law: Option<PathBuf>,
+    /// The output directory (created when missing).
+    #[arg(short = 'o', long = "out", value_name = "DIR", default_value = ".")]
+    pub out: PathBuf,
+    /// Emit the law even when its certificate fails (the banner then says NOT CERTIFIED).
+    #[arg(long)]
+    pub allow_uncertified: bool,
+}
+
+/// `--target c|rust`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum TargetArg {
+    /// C99 (also valid C++): PREFIX.h and PREFIX.c.
+    C,
+    /// A no_std Rust module: PREFIX.rs.
+    Rust,
 }
 
 /// Subcommands.
@@ -140,7 +177,33 @@ pub fn main() -> i32 {
 
 /// Runs a parsed command line; an error comes with the file it is about.
 pub fn run(cli: &Cli) -> Result<(), (Option<PathBuf>, Error)> {
-    match &cli.command {
+    let Some(command) = &cli.command else {
+        let e = &cli.emit;
+        let Some(law) = &e.law else {
+            return Err((
+                None,
+                Error::Output("give a law.toml file: icgen --target c LAW.toml".into()),
+            ));
+        };
+        let Some(target) = e.target else {
+            return Err((
+                Some(law.clone()),
+                Error::Output(
+                    "say what to emit with --target c or --target rust, or use a subcommand (icgen --help)"
+                        .into(),
+                ),
+            ));
+        };
+        let target = match target {
+            TargetArg::C => crate::codegen::Target::C,
+            TargetArg::Rust => crate::codegen::Target::Rust,
+        };
+        let out = std::io::stdout();
+        let mut out = out.lock();
+        return emit::emit(law, target, &e.out, e.allow_uncertified, &mut out)
+            .map_err(|err| (Some(law.clone()), err));
+    };
+    match command {
         Command::Check { law } => {
             let out = std::io::stdout();
             let mut out = out.lock();

@@ -1,0 +1,53 @@
+//! `icgen --target c|rust LAW.toml [-o DIR] [--allow-uncertified]`: the main job.
+
+use std::io::Write;
+use std::path::Path;
+
+use crate::codegen::{generate, Target};
+use crate::control::ProblemLaw;
+use crate::sets::ProblemSets;
+use crate::spec::load_problem;
+use crate::Error;
+
+/// Computes, certifies and emits the law of `path` into `dir`; prints what it wrote.
+pub fn emit(
+    path: &Path,
+    target: Target,
+    dir: &Path,
+    allow_uncertified: bool,
+    out: &mut dyn Write,
+) -> Result<(), Error> {
+    let p = load_problem(path)?;
+    // The banner carries the hash of exactly the bytes that were read.
+    let source = std::fs::read(path)
+        .map_err(|e| Error::Output(format!("cannot read {}: {e}", path.display())))?;
+    let sets = ProblemSets::compute_observed(&p, super::progress::observer().as_mut())?;
+    let law = ProblemLaw::compute(&p, &sets)?;
+    let g = generate(&p, &source, &law, target, allow_uncertified)?;
+    std::fs::create_dir_all(dir)
+        .map_err(|e| Error::Output(format!("cannot create {}: {e}", dir.display())))?;
+    let r = &g.report;
+    let mut s = format!(
+        "{}: {} regions, {} affine laws; tree depth {}, {} nodes, {} hyperplanes; tables {} bytes; {}\n",
+        p.name,
+        r.n_regions,
+        r.n_laws,
+        r.depth,
+        r.n_nodes,
+        r.n_used_hyperplanes,
+        g.table_bytes,
+        if g.certified {
+            "certificate holds"
+        } else {
+            "NOT CERTIFIED (--allow-uncertified)"
+        }
+    );
+    for f in &g.files {
+        let target = dir.join(&f.name);
+        std::fs::write(&target, f.contents.as_bytes())
+            .map_err(|e| Error::Output(format!("cannot write {}: {e}", target.display())))?;
+        s += &format!("wrote {} ({} bytes)\n", target.display(), f.contents.len());
+    }
+    let _ = out.write_all(s.as_bytes());
+    Ok(())
+}

@@ -1,0 +1,170 @@
+/*
+ * icgen runtime kernel: evaluation of an explicit piecewise-affine law by binary-tree
+ * point location. C99, freestanding: no heap, no stdio, no libm, no recursion, no
+ * mutable state; every loop is bounded by a compile-time constant.
+ *
+ * This file is written once by hand and copied verbatim into every emitted <prefix>.c,
+ * after the tables. Everything here is `static`, so several laws link into one program.
+ *
+ * The including file provides:
+ *   icgen_real              float or double
+ *   icgen_index             the smallest unsigned integer type holding every index
+ *   ICGEN_NX, ICGEN_NU      state and input dimensions
+ *   ICGEN_NOUT              rows of every affine law: ICGEN_NU, or ICGEN_NU + 1 when the
+ *                           last row is the interpolation coefficient c*(x)
+ *   ICGEN_N_INTERNAL        internal tree nodes (0 when the law has a single piece)
+ *   ICGEN_ROOT, ICGEN_DEPTH root code and longest root-to-leaf path
+ *   ICGEN_N_DOMAIN          rows of the domain's H-representation
+ *   ICGEN_DOMAIN_SLACK      a state with a·x <= b + slack on every row is in the domain
+ *   ICGEN_U_IS_BOX          1: U is the box icgen_u_lower <= u <= icgen_u_upper;
+ *                           0: U is {u : icgen_u_a u <= icgen_u_b} (ICGEN_N_U rows,
+ *                           icgen_u_b > 0, so the origin is inside U)
+ *   ICGEN_OUT_OF_DOMAIN_SAFE 1: a state outside the domain gets icgen_safe_input;
+ *                           0: it gets the law of the leaf it reaches, brought into U
+ *   icgen_hyperplane_a[][ICGEN_NX], icgen_hyperplane_b[]   the tested hyperplanes
+ *   icgen_node_hyperplane[], icgen_node_left[], icgen_node_right[]
+ *                           per internal node: the hyperplane and the two child codes.
+ *                           A code below ICGEN_N_INTERNAL is an internal node; a code
+ *                           c >= ICGEN_N_INTERNAL is the leaf of law c - ICGEN_N_INTERNAL
+ *   icgen_law_f[][ICGEN_NOUT][ICGEN_NX], icgen_law_g[][ICGEN_NOUT]   out = F x + g
+ *   icgen_domain_a[][ICGEN_NX], icgen_domain_b[]
+ *   icgen_safe_input[ICGEN_NU]
+ *
+ * Tie rule (identical in the generator and the Rust kernel): a node with hyperplane
+ * (a, b) sends x left when a.x <= b, right otherwise.
+ */
+
+#define ICGEN_STATUS_IN_DOMAIN 0
+#define ICGEN_STATUS_OUT_OF_DOMAIN 1
+#define ICGEN_STATUS_NOT_FINITE 2
+
+/* v - v is 0 for every finite v and NaN for NaN and both infinities. (Compiled with
+ * -ffast-math this test may be folded away: do not build the law with it.) */
+static int icgen_is_finite(icgen_real v)
+{
+    return (v - v) == (icgen_real)0;
+}
+
+static icgen_real icgen_dot(const icgen_real a[ICGEN_NX], const icgen_real x[ICGEN_NX])
+{
+    icgen_real s = (icgen_real)0;
+    unsigned j;
+    for (j = 0u; j < ICGEN_NX; ++j) {
+        s += a[j] * x[j];
+    }
+    return s;
+}
+
+/* The output for a non-finite state (and, with ICGEN_OUT_OF_DOMAIN_SAFE, for a state
+ * outside the domain): the safe input, and c* = 1 (the outer controller alone). */
+static void icgen_safe_output(icgen_real out[ICGEN_NOUT])
+{
+    unsigned i;
+    for (i = 0u; i < ICGEN_NU; ++i) {
+        out[i] = icgen_safe_input[i];
+    }
+#if ICGEN_NOUT > ICGEN_NU
+    out[ICGEN_NU] = (icgen_real)1;
+#endif
+}
+
+/* Brings u into U. Inside the domain the law already lies in U (the certificate proves
+ * it up to rounding), so this is a last safety net there; outside the domain it is the
+ * documented fallback. A box is clamped per channel; a polytope is scaled radially
+ * towards the origin, which lies inside U. */
+static void icgen_into_input_set(icgen_real u[ICGEN_NOUT])
+{
+    unsigned i;
+#if ICGEN_U_IS_BOX
+    for (i = 0u; i < ICGEN_NU; ++i) {
+        if (u[i] < icgen_u_lower[i]) {
+            u[i] = icgen_u_lower[i];
+        } else if (u[i] > icgen_u_upper[i]) {
+            u[i] = icgen_u_upper[i];
+        }
+    }
+#else
+    icgen_real scale = (icgen_real)1;
+    unsigned r;
+    for (r = 0u; r < ICGEN_N_U; ++r) {
+        icgen_real s = (icgen_real)0;
+        for (i = 0u; i < ICGEN_NU; ++i) {
+            s += icgen_u_a[r][i] * u[i];
+        }
+        if (s > icgen_u_b[r]) {
+            const icgen_real q = icgen_u_b[r] / s;
+            if (q < scale) {
+                scale = q;
+            }
+        }
+    }
+    if (scale < (icgen_real)1) {
+        for (i = 0u; i < ICGEN_NU; ++i) {
+            u[i] *= scale;
+        }
+    }
+#endif
+}
+
+/* Evaluates the law at x into out[ICGEN_NOUT]; returns an ICGEN_STATUS_* code. */
+static int icgen_evaluate(const icgen_real x[ICGEN_NX], icgen_real out[ICGEN_NOUT])
+{
+    unsigned i;
+    unsigned node;
+    unsigned law;
+    int inside = 1;
+
+    for (i = 0u; i < ICGEN_NX; ++i) {
+        if (!icgen_is_finite(x[i])) {
+            icgen_safe_output(out);
+            return ICGEN_STATUS_NOT_FINITE;
+        }
+    }
+
+    for (i = 0u; i < ICGEN_N_DOMAIN; ++i) {
+        if (icgen_dot(icgen_domain_a[i], x) > icgen_domain_b[i] + ICGEN_DOMAIN_SLACK) {
+            inside = 0;
+            break;
+        }
+    }
+#if ICGEN_OUT_OF_DOMAIN_SAFE
+    if (!inside) {
+        icgen_safe_output(out);
+        return ICGEN_STATUS_OUT_OF_DOMAIN;
+    }
+#endif
+
+    node = ICGEN_ROOT;
+#if ICGEN_N_INTERNAL > 0
+    {
+        unsigned step;
+        for (step = 0u; step < ICGEN_DEPTH && node < ICGEN_N_INTERNAL; ++step) {
+            const unsigned h = icgen_node_hyperplane[node];
+            node = icgen_dot(icgen_hyperplane_a[h], x) <= icgen_hyperplane_b[h]
+                       ? (unsigned)icgen_node_left[node]
+                       : (unsigned)icgen_node_right[node];
+        }
+        if (node < ICGEN_N_INTERNAL) {
+            /* Unreachable: every path ends at a leaf within ICGEN_DEPTH tests. Kept so
+             * that corrupted tables cannot make the kernel read out of bounds. */
+            icgen_safe_output(out);
+            return ICGEN_STATUS_OUT_OF_DOMAIN;
+        }
+    }
+#endif
+    law = node - ICGEN_N_INTERNAL;
+
+    for (i = 0u; i < ICGEN_NOUT; ++i) {
+        out[i] = icgen_law_g[law][i] + icgen_dot(icgen_law_f[law][i], x);
+    }
+    icgen_into_input_set(out);
+#if ICGEN_NOUT > ICGEN_NU
+    /* c* lies in [0, 1] on the domain; outside it the outer controller is in charge. */
+    if (!inside || out[ICGEN_NU] > (icgen_real)1) {
+        out[ICGEN_NU] = (icgen_real)1;
+    } else if (out[ICGEN_NU] < (icgen_real)0) {
+        out[ICGEN_NU] = (icgen_real)0;
+    }
+#endif
+    return inside ? ICGEN_STATUS_IN_DOMAIN : ICGEN_STATUS_OUT_OF_DOMAIN;
+}

@@ -1,0 +1,95 @@
+/*
+ * Unit test of the runtime kernel with hand-written tables: a 2-state, 1-input law on
+ * the box |x_i| <= 1 with the input box |u| <= 1, a coefficient row, and the
+ * "clamp" out-of-domain policy.
+ *
+ * Tree: x0 <= 0 ? law 0 : (x1 <= 0.5 ? law 1 : law 2)
+ *   law 0: u = x0 + x1,   c = 0.5 x0 + 0.25
+ *   law 1: u = -x0,       c = x0 - 0.5
+ *   law 2: u = 2 (outside U, so the safety net clamps it to 1), c = 3 (clamped to 1)
+ */
+#include <stdint.h>
+
+#include "kernel_test.h"
+
+typedef double icgen_real;
+typedef uint8_t icgen_index;
+
+#define ICGEN_NX 2u
+#define ICGEN_NU 1u
+#define ICGEN_NOUT 2u
+#define ICGEN_N_INTERNAL 2u
+#define ICGEN_ROOT 0u
+#define ICGEN_DEPTH 2u
+#define ICGEN_N_DOMAIN 4u
+#define ICGEN_DOMAIN_SLACK 1e-9
+#define ICGEN_U_IS_BOX 1
+#define ICGEN_OUT_OF_DOMAIN_SAFE 0
+
+static const icgen_real icgen_hyperplane_a[2][2] = {{1.0, 0.0}, {0.0, 1.0}};
+static const icgen_real icgen_hyperplane_b[2] = {0.0, 0.5};
+static const icgen_index icgen_node_hyperplane[2] = {0u, 1u};
+static const icgen_index icgen_node_left[2] = {2u, 3u};
+static const icgen_index icgen_node_right[2] = {1u, 4u};
+static const icgen_real icgen_law_f[3][2][2] = {
+    {{1.0, 1.0}, {0.5, 0.0}},
+    {{-1.0, 0.0}, {1.0, 0.0}},
+    {{0.0, 0.0}, {0.0, 0.0}},
+};
+static const icgen_real icgen_law_g[3][2] = {{0.0, 0.25}, {0.0, -0.5}, {2.0, 3.0}};
+static const icgen_real icgen_domain_a[4][2] = {{1.0, 0.0}, {-1.0, 0.0}, {0.0, 1.0}, {0.0, -1.0}};
+static const icgen_real icgen_domain_b[4] = {1.0, 1.0, 1.0, 1.0};
+static const icgen_real icgen_u_lower[1] = {-1.0};
+static const icgen_real icgen_u_upper[1] = {1.0};
+static const icgen_real icgen_safe_input[1] = {0.125};
+
+#include "../icgen_kernel.c"
+
+static int near(icgen_real a, icgen_real b)
+{
+    const icgen_real d = a - b;
+    return d <= 1e-15 && d >= -1e-15;
+}
+
+static int check(icgen_real x0, icgen_real x1, int status, icgen_real u, icgen_real c)
+{
+    icgen_real x[2];
+    icgen_real out[2];
+    int s;
+    x[0] = x0;
+    x[1] = x1;
+    s = icgen_evaluate(x, out);
+    return (s == status && near(out[0], u) && near(out[1], c)) ? 0 : 1;
+}
+
+int icgen_kernel_test_box(void)
+{
+    const icgen_real zero = 0.0;
+    const icgen_real inf = 1.0 / zero;
+    const icgen_real nan = zero / zero;
+    int failures = 0;
+    /* Interior points of each leaf. */
+    failures += check(-0.5, 0.25, ICGEN_STATUS_IN_DOMAIN, -0.25, 0.0);
+    failures += check(0.5, 0.25, ICGEN_STATUS_IN_DOMAIN, -0.5, 0.0);
+    failures += check(0.75, -0.5, ICGEN_STATUS_IN_DOMAIN, -0.75, 0.25);
+    /* The law of leaf 2 leaves U and the coefficient leaves [0, 1]: both clamped. */
+    failures += check(0.5, 0.75, ICGEN_STATUS_IN_DOMAIN, 1.0, 1.0);
+    /* Tie rule: a.x == b goes left. */
+    failures += check(0.0, 0.25, ICGEN_STATUS_IN_DOMAIN, 0.25, 0.25);
+    failures += check(0.5, 0.5, ICGEN_STATUS_IN_DOMAIN, -0.5, 0.0);
+    /* A negative coefficient is clamped to 0. */
+    failures += check(-1.0, 0.0, ICGEN_STATUS_IN_DOMAIN, -1.0, 0.0);
+    /* On the domain boundary and within the slack: inside (u = -x0 then leaves U by
+     * 5e-10 and the safety net clamps it). */
+    failures += check(1.0, -1.0, ICGEN_STATUS_IN_DOMAIN, -1.0, 0.5);
+    failures += check(1.0 + 5e-10, 0.0, ICGEN_STATUS_IN_DOMAIN, -1.0, 0.5 + 5e-10);
+    /* Outside: the leaf's law clamped into U, c = 1. */
+    failures += check(3.0, 0.0, ICGEN_STATUS_OUT_OF_DOMAIN, -1.0, 1.0);
+    failures += check(-0.5, -2.0, ICGEN_STATUS_OUT_OF_DOMAIN, -1.0, 1.0);
+    failures += check(-0.5, 1.25, ICGEN_STATUS_OUT_OF_DOMAIN, 0.75, 1.0);
+    /* Non-finite: the safe input, c = 1. */
+    failures += check(nan, 0.0, ICGEN_STATUS_NOT_FINITE, 0.125, 1.0);
+    failures += check(0.0, inf, ICGEN_STATUS_NOT_FINITE, 0.125, 1.0);
+    failures += check(-inf, nan, ICGEN_STATUS_NOT_FINITE, 0.125, 1.0);
+    return failures;
+}

@@ -1,0 +1,68 @@
+/*
+ * Unit test of the runtime kernel with hand-written tables: a 1-state, 2-input law with
+ * a single piece (no internal node), a polytopic input set (radial scaling), no
+ * coefficient row, float arithmetic, and the "safe" out-of-domain policy.
+ *
+ * Domain: -1 <= x <= 2. Law: u = (x, 2x). U = {u : u0 + u1 <= 1, -u0 <= 1, -u1 <= 1}.
+ */
+#include <stdint.h>
+
+#include "kernel_test.h"
+
+typedef float icgen_real;
+typedef uint8_t icgen_index;
+
+#define ICGEN_NX 1u
+#define ICGEN_NU 2u
+#define ICGEN_NOUT 2u
+#define ICGEN_N_INTERNAL 0u
+#define ICGEN_ROOT 0u
+#define ICGEN_DEPTH 0u
+#define ICGEN_N_DOMAIN 2u
+#define ICGEN_DOMAIN_SLACK 1e-5f
+#define ICGEN_U_IS_BOX 0
+#define ICGEN_N_U 3u
+#define ICGEN_OUT_OF_DOMAIN_SAFE 1
+
+static const icgen_real icgen_law_f[1][2][1] = {{{1.0f}, {2.0f}}};
+static const icgen_real icgen_law_g[1][2] = {{0.0f, 0.0f}};
+static const icgen_real icgen_domain_a[2][1] = {{1.0f}, {-1.0f}};
+static const icgen_real icgen_domain_b[2] = {2.0f, 1.0f};
+static const icgen_real icgen_u_a[3][2] = {{0.70710677f, 0.70710677f}, {-1.0f, 0.0f}, {0.0f, -1.0f}};
+static const icgen_real icgen_u_b[3] = {0.70710677f, 1.0f, 1.0f};
+static const icgen_real icgen_safe_input[2] = {0.25f, -0.5f};
+
+#include "../icgen_kernel.c"
+
+static int near(icgen_real a, icgen_real b)
+{
+    const icgen_real d = a - b;
+    return d <= 1e-6f && d >= -1e-6f;
+}
+
+static int check(icgen_real x0, int status, icgen_real u0, icgen_real u1)
+{
+    icgen_real x[1];
+    icgen_real out[2];
+    int s;
+    x[0] = x0;
+    s = icgen_evaluate(x, out);
+    return (s == status && near(out[0], u0) && near(out[1], u1)) ? 0 : 1;
+}
+
+int icgen_kernel_test_polytope(void)
+{
+    const icgen_real zero = 0.0f;
+    int failures = 0;
+    /* Inside U: unchanged. */
+    failures += check(0.25f, ICGEN_STATUS_IN_DOMAIN, 0.25f, 0.5f);
+    /* u = (1, 2) leaves U through u0 + u1 <= 1: scaled by 1/3 towards the origin. */
+    failures += check(1.0f, ICGEN_STATUS_IN_DOMAIN, 1.0f / 3.0f, 2.0f / 3.0f);
+    /* u = (-1, -2) leaves U through -u1 <= 1: scaled by 1/2. */
+    failures += check(-1.0f, ICGEN_STATUS_IN_DOMAIN, -0.5f, -1.0f);
+    /* Outside the domain with the "safe" policy: the safe input. */
+    failures += check(2.5f, ICGEN_STATUS_OUT_OF_DOMAIN, 0.25f, -0.5f);
+    failures += check(-1.5f, ICGEN_STATUS_OUT_OF_DOMAIN, 0.25f, -0.5f);
+    failures += check(zero / zero, ICGEN_STATUS_NOT_FINITE, 0.25f, -0.5f);
+    return failures;
+}
