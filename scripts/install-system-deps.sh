@@ -2,10 +2,13 @@
 # Installs the Debian packages icgen's build and tests need, when they are missing:
 #   libopenblas-dev  BLAS/LAPACK behind Clarabel's SDP solver (ellipsoidal sets)
 #   libclang-dev     libclang for bindgen (the tests bind the emitted C headers)
+#   clang            the emitted C must also compile warning-free with clang
+#   valgrind         the tests run every emitted law's driver under memcheck, and the
+#                    benchmarks count instructions per call with callgrind
 # Safe to run repeatedly: it does nothing when everything is present.
 set -euo pipefail
 
-packages=(libopenblas-dev libclang-dev)
+packages=(libopenblas-dev libclang-dev clang valgrind)
 missing=()
 for p in "${packages[@]}"; do
     if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then

@@ -6,7 +6,8 @@
 // and without dependencies: `mod {{ m.prefix }};` (or `include!`) it into your crate.
 //
 // The kernel below (domain check, tree walk, affine law, clamp into U) is the same for
-// every law; it mirrors icgen's C kernel `runtime-c/icgen_kernel.c` step by step.
+// every law; it mirrors icgen's C kernel `runtime-c/icgen_kernel.c` step by step. The
+// tables allow clippy::approx_constant: a coefficient may happen to be close to 1/√2.
 
 /// The arithmetic type of the law.
 pub type Real = {{ m.real_type }};
@@ -31,11 +32,13 @@ const DOMAIN_SLACK: Real = {{ m.domain_slack }};
 const N_HYPERPLANES: usize = {{ m.n_hyperplanes }};
 
 /// Tested hyperplanes `a·x <= b` (left).
+#[allow(clippy::approx_constant)]
 static HYPERPLANE_A: [[Real; NX]; N_HYPERPLANES] = [
 {%- for row in m.hyperplane_a %}
     [{{ row }}],
 {%- endfor %}
 ];
+#[allow(clippy::approx_constant)]
 static HYPERPLANE_B: [Real; N_HYPERPLANES] = [{{ m.hyperplane_b }}];
 /// Per internal node: the hyperplane and the child codes (below `N_INTERNAL`: a node;
 /// otherwise the leaf of law `code - N_INTERNAL`).
@@ -45,6 +48,7 @@ static NODE_RIGHT: [{{ m.index_type }}; N_INTERNAL] = [{{ m.node_right }}];
 {%- endif %}
 
 /// Affine laws `out = F x + g`.
+#[allow(clippy::approx_constant)]
 static LAW_F: [[[Real; NX]; NOUT]; N_LAWS] = [
 {%- for law in m.law_f %}
     [
@@ -54,6 +58,7 @@ static LAW_F: [[[Real; NX]; NOUT]; N_LAWS] = [
     ],
 {%- endfor %}
 ];
+#[allow(clippy::approx_constant)]
 static LAW_G: [[Real; NOUT]; N_LAWS] = [
 {%- for g in m.law_g %}
     [{{ g }}],
@@ -61,29 +66,36 @@ static LAW_G: [[Real; NOUT]; N_LAWS] = [
 ];
 
 /// Domain: `a·x <= b` on every row.
+#[allow(clippy::approx_constant)]
 static DOMAIN_A: [[Real; NX]; N_DOMAIN] = [
 {%- for row in m.domain_a %}
     [{{ row }}],
 {%- endfor %}
 ];
+#[allow(clippy::approx_constant)]
 static DOMAIN_B: [Real; N_DOMAIN] = [{{ m.domain_b }}];
 {%- match m.u_box %}
 {%- when Some((lower, upper)) %}
 
 /// Input set U: a box.
+#[allow(clippy::approx_constant)]
 static U_LOWER: [Real; NU] = [{{ lower }}];
+#[allow(clippy::approx_constant)]
 static U_UPPER: [Real; NU] = [{{ upper }}];
 {%- when None %}
 
 /// Input set U: `a·u <= b` on every row, `b > 0`.
 const N_U: usize = {{ m.n_u }};
+#[allow(clippy::approx_constant)]
 static U_A: [[Real; NU]; N_U] = [
 {%- for row in m.u_a %}
     [{{ row }}],
 {%- endfor %}
 ];
+#[allow(clippy::approx_constant)]
 static U_B: [Real; N_U] = [{{ m.u_b }}];
 {%- endmatch %}
+#[allow(clippy::approx_constant)]
 static SAFE_INPUT: [Real; NU] = [{{ m.safe_input }}];
 
 /// What the state was; the banner above says which input each case gets.
@@ -140,11 +152,11 @@ fn safe_output() -> [Real; NOUT] {
 fn into_input_set(out: &mut [Real; NOUT]) {
 {%- match m.u_box %}
 {%- when Some(_) %}
-    for i in 0..NU {
-        if out[i] < U_LOWER[i] {
-            out[i] = U_LOWER[i];
-        } else if out[i] > U_UPPER[i] {
-            out[i] = U_UPPER[i];
+    for ((v, lower), upper) in out[..NU].iter_mut().zip(U_LOWER.iter()).zip(U_UPPER.iter()) {
+        if *v < *lower {
+            *v = *lower;
+        } else if *v > *upper {
+            *v = *upper;
         }
     }
 {%- when None %}

@@ -1,0 +1,84 @@
+//! Shared code of the equivalence suite: the bindings of the emitted C, the emitted Rust
+//! modules, the registry of generated laws (all produced by `build.rs`), and the point
+//! sets the tests evaluate.
+
+pub mod points;
+
+/// `bindgen` output for every emitted header and the kernel's unit tests.
+#[allow(
+    non_upper_case_globals,
+    non_camel_case_types,
+    non_snake_case,
+    dead_code,
+    clippy::all
+)]
+pub mod bindings {
+    include!(concat!(env!("OUT_DIR"), "/bindings.rs"));
+}
+
+/// Every emitted Rust module, under its prefix.
+pub mod rust_laws {
+    include!(concat!(env!("OUT_DIR"), "/rust_laws.rs"));
+}
+
+/// What one evaluation of an emitted law returned.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Output {
+    /// 0 in the domain, 1 outside, 2 non-finite state.
+    pub status: i32,
+    pub u: Vec<f64>,
+    /// c*(x), for laws emitted with `codegen.emit_coefficient`.
+    pub c: Option<f64>,
+}
+
+/// One generated law and its two emitted evaluators.
+pub struct EmittedLaw {
+    /// The example's file stem, or the variant's name.
+    pub name: &'static str,
+    pub prefix: &'static str,
+    /// The law.toml it was generated from.
+    pub toml: &'static str,
+    pub nx: usize,
+    pub nu: usize,
+    /// Emitted with `codegen.real = "float"`.
+    pub float: bool,
+    /// Emitted with `codegen.emit_coefficient = true`.
+    pub coefficient: bool,
+    /// The emitted C, called through bindgen.
+    pub c_eval: Evaluator,
+    /// The emitted Rust.
+    pub rust_eval: Evaluator,
+    /// The emitted C entry point itself, for double laws (benchmarks call it directly).
+    pub c_raw: Option<RawEval>,
+}
+
+/// An emitted law called from Rust: state in, [`Output`] out.
+pub type Evaluator = fn(&[f64]) -> Output;
+
+/// `int <prefix>_eval(const double x[NX], double u[NU])`.
+pub type RawEval = unsafe extern "C" fn(*const f64, *mut f64) -> std::os::raw::c_int;
+
+/// Driver executables of one law (see `runtime-c/test/driver.c`).
+pub struct Driver {
+    pub name: &'static str,
+    /// Built with -O2 -g, for valgrind and callgrind.
+    pub plain: &'static str,
+    /// Built with ASan and UBSan.
+    pub sanitized: &'static str,
+}
+
+/// The registry written by `build.rs` (`LAWS`, `SKIPPED`, `DRIVERS`, `CLANG_CHECKED`).
+/// Its adaptors convert to and from the law's real type, which is `f64` for most laws.
+#[allow(clippy::unnecessary_cast)]
+mod registry {
+    use super::{Driver, EmittedLaw, Output};
+    include!(concat!(env!("OUT_DIR"), "/registry.rs"));
+}
+pub use registry::{CLANG_CHECKED, DRIVERS, LAWS, SKIPPED};
+
+/// The law of `name` in the registry.
+pub fn law(name: &str) -> &'static EmittedLaw {
+    LAWS.iter()
+        .find(|l| l.name == name)
+        .unwrap_or_else(|| panic!("no generated law named {name}"))
+}

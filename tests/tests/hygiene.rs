@@ -1,0 +1,83 @@
+//! Build hygiene of the emitted code: which examples are generated, clang was used,
+//! generation is deterministic, and the golden files of one law are unchanged.
+//! (The warning-free builds themselves are done by build.rs: gcc and clang with
+//! -std=c99 -Wall -Wextra -Wpedantic -Wconversion -Wshadow -Werror, g++ as C++, rustc
+//! with #![no_std] and #![deny(warnings)]; a warning fails the build.)
+
+use std::path::PathBuf;
+
+use icgen::codegen::{generate, Target};
+use icgen_equivalence::points::Reference;
+use icgen_equivalence::{law, CLANG_CHECKED, LAWS, SKIPPED};
+
+#[test]
+fn every_explicit_example_is_generated() {
+    let skipped: Vec<&str> = SKIPPED.iter().map(|(n, _)| *n).collect();
+    // ex4_5: interpolating-qp has no explicit form yet; sect7_2: its explicit law is
+    // issue 6's scale work; truck: implicit law (law.explicit = false).
+    assert_eq!(skipped, ["ex4_5", "sect7_2", "truck"], "{SKIPPED:?}");
+    let examples = std::fs::read_dir(root().join("examples"))
+        .unwrap()
+        .filter(|e| {
+            e.as_ref()
+                .unwrap()
+                .path()
+                .extension()
+                .is_some_and(|x| x == "toml")
+        })
+        .count();
+    let generated_examples = LAWS
+        .iter()
+        .filter(|l| l.toml.contains("/examples/"))
+        .count();
+    assert_eq!(generated_examples + skipped.len(), examples);
+}
+
+#[test]
+fn emitted_c_was_also_compiled_with_clang() {
+    assert!(
+        CLANG_CHECKED,
+        "clang is not installed, so the emitted C was only checked with gcc; run \
+         scripts/install-system-deps.sh (make test does) and rebuild"
+    );
+}
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+/// Two generations from the same input are byte-identical, and equal to the files in
+/// tests/golden (ICGEN_BLESS=1 rewrites them after an intended change).
+#[test]
+fn generation_is_deterministic_and_matches_golden_files() {
+    for name in ["ex4_1", "ex4_1_polytope"] {
+        let l = law(name);
+        let r = Reference::compute(l.toml);
+        let source = std::fs::read(l.toml).unwrap();
+        for target in [Target::C, Target::Rust] {
+            let a = generate(&r.problem, &source, &r.law, target, false).unwrap();
+            let b = generate(&r.problem, &source, &r.law, target, false).unwrap();
+            assert_eq!(a.files, b.files, "{name}: two generations differ");
+            if name != "ex4_1" {
+                continue;
+            }
+            for f in &a.files {
+                assert!(f.contents.ends_with('\n') && !f.contents.contains('\r'));
+                let golden = root().join("tests/golden").join(&f.name);
+                if std::env::var_os("ICGEN_BLESS").is_some() {
+                    std::fs::create_dir_all(golden.parent().unwrap()).unwrap();
+                    std::fs::write(&golden, &f.contents).unwrap();
+                    continue;
+                }
+                let expected = std::fs::read_to_string(&golden).unwrap_or_else(|e| {
+                    panic!("{}: {e} (ICGEN_BLESS=1 writes it)", golden.display())
+                });
+                assert!(
+                    expected == f.contents,
+                    "{} differs from the emitted file; if the change is intended, rerun with ICGEN_BLESS=1",
+                    golden.display()
+                );
+            }
+        }
+    }
+}
