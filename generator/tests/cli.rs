@@ -240,3 +240,90 @@ fn verify_without_an_explicit_law_is_an_error() {
     assert_eq!(out.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&out.stderr).contains("no explicit law to verify"));
 }
+
+/// The main job: `icgen --target c|rust LAW -o DIR` writes the files it lists, the same
+/// bytes on a second run.
+#[test]
+fn target_c_and_rust_write_the_emitted_files() {
+    let dir = std::env::temp_dir().join(format!("icgen-cli-emit-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    for (target, files) in [("c", vec!["ex4_1.h", "ex4_1.c"]), ("rust", vec!["ex4_1.rs"])] {
+        let run = || {
+            icgen()
+                .args(["--target", target])
+                .arg(example("ex4_1.toml"))
+                .arg("-o")
+                .arg(&dir)
+                .output()
+                .unwrap()
+        };
+        let out = run();
+        assert_eq!(
+            out.status.code(),
+            Some(0),
+            "stderr: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let stdout = String::from_utf8_lossy(&out.stdout);
+        assert!(
+            stdout.contains("11 regions") && stdout.contains("certificate holds"),
+            "{stdout}"
+        );
+        let first: Vec<Vec<u8>> = files
+            .iter()
+            .map(|f| {
+                assert!(stdout.contains(&format!("{f} (")), "{f} not listed in {stdout}");
+                std::fs::read(dir.join(f)).unwrap()
+            })
+            .collect();
+        assert_eq!(run().status.code(), Some(0));
+        for (f, bytes) in files.iter().zip(first) {
+            assert_eq!(std::fs::read(dir.join(f)).unwrap(), bytes, "{f} changed");
+        }
+    }
+    let h = std::fs::read_to_string(dir.join("ex4_1.h")).unwrap();
+    for part in [
+        "int ex4_1_eval(const ex4_1_real x[EX4_1_NX], ex4_1_real u[EX4_1_NU]);",
+        "#define EX4_1_TREE_DEPTH",
+        "Certificate: HOLDS",
+        "SHA-256",
+    ] {
+        assert!(h.contains(part), "{part:?} not in the header");
+    }
+}
+
+#[test]
+fn target_needs_an_explicit_law_and_a_target() {
+    let text = std::fs::read_to_string(example("ex4_1.toml"))
+        .unwrap()
+        .replace("explicit = true", "explicit = false");
+    let path = write_tmp("implicit-emit.toml", &text);
+    let out = icgen().args(["--target", "c"]).arg(&path).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("law.explicit = false"), "{stderr}");
+
+    let out = icgen().arg(example("ex4_1.toml")).output().unwrap();
+    assert_ne!(out.status.code(), Some(0));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("--target"), "{stderr}");
+
+    let out = icgen()
+        .args(["--target", "fortran"])
+        .arg(example("ex4_1.toml"))
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+}
+
+/// emit_coefficient on a vertex-control law (no c*) is an input error naming the key.
+#[test]
+fn emit_coefficient_without_a_coefficient_is_an_input_error() {
+    let text = std::fs::read_to_string(example("ex3_4.toml")).unwrap()
+        + "\n[codegen]\nemit_coefficient = true\n";
+    let path = write_tmp("vertex-coefficient.toml", &text);
+    let out = icgen().args(["--target", "c"]).arg(&path).output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("codegen.emit_coefficient"), "{stderr}");
+}
