@@ -14,6 +14,7 @@ run: deps
 	cargo run --release --quiet -p icgen -- check $(EXAMPLE)
 	cargo run --release --quiet -p icgen -- sets $(EXAMPLE)
 	cargo run --release --quiet -p icgen -- law $(EXAMPLE)
+	cargo run --release --quiet -p icgen -- --target c $(EXAMPLE) -o out
 
 test: deps
 	cargo fmt --all -- --check
