@@ -14,7 +14,7 @@
  *                           last row is the interpolation coefficient c*(x)
  *   ICGEN_N_INTERNAL        internal tree nodes (0 when the law has a single piece)
  *   ICGEN_ROOT, ICGEN_DEPTH root code and longest root-to-leaf path
- *   ICGEN_N_DOMAIN          rows of the domain's H-representation
+ *   ICGEN_MAX_LEAF_ROWS     the most domain rows one leaf tests (0: none ever)
  *   ICGEN_DOMAIN_SLACK      a state with a·x <= b + slack on every row is in the domain
  *   ICGEN_U_IS_BOX          1: U is the box icgen_u_lower <= u <= icgen_u_upper;
  *                           0: U is {u : icgen_u_a u <= icgen_u_b} (ICGEN_N_U rows,
@@ -25,9 +25,16 @@
  *   icgen_node_hyperplane[], icgen_node_left[], icgen_node_right[]
  *                           per internal node: the hyperplane and the two child codes.
  *                           A code below ICGEN_N_INTERNAL is an internal node; a code
- *                           c >= ICGEN_N_INTERNAL is the leaf of law c - ICGEN_N_INTERNAL
+ *                           c >= ICGEN_N_INTERNAL is leaf c - ICGEN_N_INTERNAL
+ *   icgen_leaf_law[]        per leaf: its law
+ *   icgen_leaf_rows_begin[], icgen_leaf_rows[]
+ *                           per leaf l: the domain rows icgen_leaf_rows[begin[l] ..
+ *                           begin[l + 1]) that the leaf's cell (inside the box) reaches
+ *                           beyond; every other domain row holds on the whole cell
  *   icgen_law_f[][ICGEN_NOUT][ICGEN_NX], icgen_law_g[][ICGEN_NOUT]   out = F x + g
- *   icgen_domain_a[][ICGEN_NX], icgen_domain_b[]
+ *   icgen_box_lower[ICGEN_NX], icgen_box_upper[ICGEN_NX]   the domain's bounding box
+ *   icgen_domain_a[][ICGEN_NX], icgen_domain_b[]   the domain rows (when
+ *                           ICGEN_MAX_LEAF_ROWS > 0)
  *   icgen_safe_input[ICGEN_NU]
  *
  * Tie rule (identical in the generator and the Rust kernel): a node with hyperplane
@@ -106,11 +113,15 @@ static void icgen_into_input_set(icgen_real u[ICGEN_NOUT])
 #endif
 }
 
-/* Evaluates the law at x into out[ICGEN_NOUT]; returns an ICGEN_STATUS_* code. */
+/* Evaluates the law at x into out[ICGEN_NOUT]; returns an ICGEN_STATUS_* code.
+ * Domain membership is decided in two parts: the bounding box before the walk, and
+ * after it only the domain rows the reached leaf's cell extends beyond (the others hold
+ * on the whole cell, which x lies in). */
 static int icgen_evaluate(const icgen_real x[ICGEN_NX], icgen_real out[ICGEN_NOUT])
 {
     unsigned i;
     unsigned node;
+    unsigned leaf;
     unsigned law;
     int inside = 1;
 
@@ -120,19 +131,13 @@ static int icgen_evaluate(const icgen_real x[ICGEN_NX], icgen_real out[ICGEN_NOU
             return ICGEN_STATUS_NOT_FINITE;
         }
     }
-
-    for (i = 0u; i < ICGEN_N_DOMAIN; ++i) {
-        if (icgen_dot(icgen_domain_a[i], x) > icgen_domain_b[i] + ICGEN_DOMAIN_SLACK) {
+    for (i = 0u; i < ICGEN_NX; ++i) {
+        if (x[i] < icgen_box_lower[i] - ICGEN_DOMAIN_SLACK ||
+            x[i] > icgen_box_upper[i] + ICGEN_DOMAIN_SLACK) {
             inside = 0;
             break;
         }
     }
-#if ICGEN_OUT_OF_DOMAIN_SAFE
-    if (!inside) {
-        icgen_safe_output(out);
-        return ICGEN_STATUS_OUT_OF_DOMAIN;
-    }
-#endif
 
     node = ICGEN_ROOT;
 #if ICGEN_N_INTERNAL > 0
@@ -152,8 +157,30 @@ static int icgen_evaluate(const icgen_real x[ICGEN_NX], icgen_real out[ICGEN_NOU
         }
     }
 #endif
-    law = node - ICGEN_N_INTERNAL;
+    leaf = node - ICGEN_N_INTERNAL;
 
+#if ICGEN_MAX_LEAF_ROWS > 0
+    if (inside) {
+        const unsigned begin = icgen_leaf_rows_begin[leaf];
+        const unsigned end = icgen_leaf_rows_begin[leaf + 1u];
+        unsigned k;
+        for (k = 0u; k < ICGEN_MAX_LEAF_ROWS && begin + k < end; ++k) {
+            const unsigned r = icgen_leaf_rows[begin + k];
+            if (icgen_dot(icgen_domain_a[r], x) > icgen_domain_b[r] + ICGEN_DOMAIN_SLACK) {
+                inside = 0;
+                break;
+            }
+        }
+    }
+#endif
+#if ICGEN_OUT_OF_DOMAIN_SAFE
+    if (!inside) {
+        icgen_safe_output(out);
+        return ICGEN_STATUS_OUT_OF_DOMAIN;
+    }
+#endif
+
+    law = icgen_leaf_law[leaf];
     for (i = 0u; i < ICGEN_NOUT; ++i) {
         out[i] = icgen_law_g[law][i] + icgen_dot(icgen_law_f[law][i], x);
     }

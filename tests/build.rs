@@ -271,6 +271,38 @@ fn main() {
         }
     }
 
+    // Each law alone as an object: the symbols it needs from outside (none expected: no
+    // libc, no libm, not even memcpy).
+    let objects = out.join("objects");
+    std::fs::create_dir_all(&objects).unwrap();
+    let mut undefined_rows = String::new();
+    for l in &laws {
+        let object = objects.join(format!("{}.o", l.prefix));
+        run(
+            Command::new(compiler.path())
+                .args(C_FLAGS)
+                .args(["-O2", "-c"])
+                .arg("-I")
+                .arg(&l.dir)
+                .arg(l.dir.join(format!("{}.c", l.prefix)))
+                .arg("-o")
+                .arg(&object),
+            &format!("object of {}", l.name),
+        );
+        let nm = Command::new("nm")
+            .arg("-u")
+            .arg(&object)
+            .output()
+            .expect("nm (binutils) is needed to list the symbols of the emitted code");
+        assert!(nm.status.success(), "nm failed on {}", object.display());
+        let symbols: Vec<String> = String::from_utf8_lossy(&nm.stdout)
+            .split_whitespace()
+            .filter(|w| *w != "U")
+            .map(String::from)
+            .collect();
+        writeln!(undefined_rows, "    ({:?}, &{:?}),", l.name, symbols).unwrap();
+    }
+
     // Drivers for valgrind/callgrind (plain) and ASan + UBSan.
     let driver = root.join("runtime-c/test/driver.c");
     let drivers = out.join("drivers");
@@ -425,6 +457,8 @@ fn main() {
     for (n, why) in &skipped {
         writeln!(reg, "    ({n:?}, {why:?}),").unwrap();
     }
+    reg += "];\n\n/// Per law: the external symbols its object file needs (`nm -u`, gcc -O2).\npub static UNDEFINED_SYMBOLS: &[(&str, &[&str])] = &[\n";
+    reg += &undefined_rows;
     reg += "];\n\n/// Per law: the driver executables for the memory checkers.\npub static DRIVERS: &[Driver] = &[\n";
     reg += &driver_rows;
     reg += "];\n\n";

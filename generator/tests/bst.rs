@@ -401,3 +401,68 @@ fn no_regions_is_an_error() {
     let law = PwaLaw::from_regions(Polytope::from_box(&[0.0], &[1.0]).unwrap(), vec![]);
     assert_eq!(Tree::build(&law, &tol).unwrap_err(), BstError::NoRegions);
 }
+
+/// Per-leaf domain rows (`Tree::leaf_tables`) against brute force: at random states of
+/// an enlarged box, "inside the bounding box and every row of the reached leaf holds"
+/// equals "every domain row holds", away from the boundary; and the leaf codes walk to
+/// the same law as the tree.
+#[test]
+fn leaf_domain_rows_decide_domain_membership() {
+    for file in ["ex4_1.toml", "ex4_3.toml", "cstr.toml", "ex5_2.toml"] {
+        let (law, _, tol) = laws_of(file);
+        let tree = Tree::build(&law, &tol).unwrap();
+        let t = tree.leaf_tables(&law.domain, &tol).unwrap();
+        assert_eq!(t.leaf_law.len(), tree.n_leaves);
+        assert!(t.max_leaf_rows() <= law.domain.n_rows());
+        let rows = law.domain.rows();
+        let n = law.nx;
+        let mut rng = SplitMix64::new(17);
+        let (mut inside, mut outside) = (0, 0);
+        for _ in 0..20_000 {
+            let x = DVector::from_fn(n, |i, _| {
+                let (lo, hi) = (t.box_lower[i], t.box_upper[i]);
+                let w = hi - lo;
+                rng.range(lo - 0.2 * w, hi + 0.2 * w)
+            });
+            let violation = law.domain.max_violation(&x);
+            if violation.abs() < 1e-9 {
+                continue;
+            }
+            let mut code = t.root;
+            while code < t.n_internal {
+                let (a, b) = &tree.hyperplanes[t.hyperplane[code]];
+                code = if a.dot(&x) <= *b {
+                    t.left[code]
+                } else {
+                    t.right[code]
+                };
+            }
+            let leaf = code - t.n_internal;
+            assert_eq!(
+                t.leaf_law[leaf],
+                tree.eval(x.as_slice()),
+                "{file}: leaf law"
+            );
+            let in_box = (0..n).all(|i| x[i] >= t.box_lower[i] && x[i] <= t.box_upper[i]);
+            let decided = in_box
+                && t.leaf_rows[leaf]
+                    .iter()
+                    .all(|&r| rows[r].0.dot(&x) <= rows[r].1);
+            assert_eq!(
+                decided,
+                violation < 0.0,
+                "{file}: at {x} (violation {violation:e}) leaf {leaf} with rows {:?}",
+                t.leaf_rows[leaf]
+            );
+            if decided {
+                inside += 1;
+            } else {
+                outside += 1;
+            }
+        }
+        assert!(
+            inside > 1000 && outside > 1000,
+            "{file}: {inside} / {outside}"
+        );
+    }
+}

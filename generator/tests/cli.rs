@@ -247,7 +247,10 @@ fn verify_without_an_explicit_law_is_an_error() {
 fn target_c_and_rust_write_the_emitted_files() {
     let dir = std::env::temp_dir().join(format!("icgen-cli-emit-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
-    for (target, files) in [("c", vec!["ex4_1.h", "ex4_1.c"]), ("rust", vec!["ex4_1.rs"])] {
+    for (target, files) in [
+        ("c", vec!["ex4_1.h", "ex4_1.c"]),
+        ("rust", vec!["ex4_1.rs"]),
+    ] {
         let run = || {
             icgen()
                 .args(["--target", target])
@@ -272,7 +275,10 @@ fn target_c_and_rust_write_the_emitted_files() {
         let first: Vec<Vec<u8>> = files
             .iter()
             .map(|f| {
-                assert!(stdout.contains(&format!("{f} (")), "{f} not listed in {stdout}");
+                assert!(
+                    stdout.contains(&format!("{f} (")),
+                    "{f} not listed in {stdout}"
+                );
                 std::fs::read(dir.join(f)).unwrap()
             })
             .collect();

@@ -1,9 +1,10 @@
 /*
  * Unit test of the runtime kernel with hand-written tables: a 2-state, 1-input law on
- * the box |x_i| <= 1 with the input box |u| <= 1, a coefficient row, and the
- * "clamp" out-of-domain policy.
+ * the domain {|x_i| <= 1, x0 + x1 <= 1.5} with the input box |u| <= 1, a coefficient
+ * row, and the "clamp" out-of-domain policy.
  *
- * Tree: x0 <= 0 ? law 0 : (x1 <= 0.5 ? law 1 : law 2)
+ * Tree: x0 <= 0 ? leaf 0 : (x1 <= 0.5 ? leaf 1 : leaf 2), leaf i with law i. Only leaf 2's
+ * cell reaches beyond x0 + x1 <= 1.5 inside the box, so only leaf 2 tests that row.
  *   law 0: u = x0 + x1,   c = 0.5 x0 + 0.25
  *   law 1: u = -x0,       c = x0 - 0.5
  *   law 2: u = 2 (outside U, so the safety net clamps it to 1), c = 3 (clamped to 1)
@@ -21,7 +22,7 @@ typedef uint8_t icgen_index;
 #define ICGEN_N_INTERNAL 2u
 #define ICGEN_ROOT 0u
 #define ICGEN_DEPTH 2u
-#define ICGEN_N_DOMAIN 4u
+#define ICGEN_MAX_LEAF_ROWS 1u
 #define ICGEN_DOMAIN_SLACK 1e-9
 #define ICGEN_U_IS_BOX 1
 #define ICGEN_OUT_OF_DOMAIN_SAFE 0
@@ -37,8 +38,13 @@ static const icgen_real icgen_law_f[3][2][2] = {
     {{0.0, 0.0}, {0.0, 0.0}},
 };
 static const icgen_real icgen_law_g[3][2] = {{0.0, 0.25}, {0.0, -0.5}, {2.0, 3.0}};
-static const icgen_real icgen_domain_a[4][2] = {{1.0, 0.0}, {-1.0, 0.0}, {0.0, 1.0}, {0.0, -1.0}};
-static const icgen_real icgen_domain_b[4] = {1.0, 1.0, 1.0, 1.0};
+static const icgen_index icgen_leaf_law[3] = {0u, 1u, 2u};
+static const icgen_index icgen_leaf_rows_begin[4] = {0u, 0u, 0u, 1u};
+static const icgen_index icgen_leaf_rows[1] = {0u};
+static const icgen_real icgen_box_lower[2] = {-1.0, -1.0};
+static const icgen_real icgen_box_upper[2] = {1.0, 1.0};
+static const icgen_real icgen_domain_a[1][2] = {{0.7071067811865476, 0.7071067811865476}};
+static const icgen_real icgen_domain_b[1] = {1.0606601717798212};
 static const icgen_real icgen_u_lower[1] = {-1.0};
 static const icgen_real icgen_u_upper[1] = {1.0};
 static const icgen_real icgen_safe_input[1] = {0.125};
@@ -83,6 +89,9 @@ int icgen_kernel_test_box(void)
      * 5e-10 and the safety net clamps it). */
     failures += check(1.0, -1.0, ICGEN_STATUS_IN_DOMAIN, -1.0, 0.5);
     failures += check(1.0 + 5e-10, 0.0, ICGEN_STATUS_IN_DOMAIN, -1.0, 0.5 + 5e-10);
+    /* Leaf 2 tests its domain row: inside below x0 + x1 = 1.5, outside above. */
+    failures += check(0.6, 0.8, ICGEN_STATUS_IN_DOMAIN, 1.0, 1.0);
+    failures += check(0.9, 0.9, ICGEN_STATUS_OUT_OF_DOMAIN, 1.0, 1.0);
     /* Outside: the leaf's law clamped into U, c = 1. */
     failures += check(3.0, 0.0, ICGEN_STATUS_OUT_OF_DOMAIN, -1.0, 1.0);
     failures += check(-0.5, -2.0, ICGEN_STATUS_OUT_OF_DOMAIN, -1.0, 1.0);

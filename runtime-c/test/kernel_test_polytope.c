@@ -1,7 +1,8 @@
 /*
  * Unit test of the runtime kernel with hand-written tables: a 1-state, 2-input law with
  * a single piece (no internal node), a polytopic input set (radial scaling), no
- * coefficient row, float arithmetic, and the "safe" out-of-domain policy.
+ * coefficient row, float arithmetic, and the "safe" out-of-domain policy. The domain
+ * is its bounding box, so no leaf tests a domain row.
  *
  * Domain: -1 <= x <= 2. Law: u = (x, 2x). U = {u : u0 + u1 <= 1, -u0 <= 1, -u1 <= 1}.
  */
@@ -18,7 +19,7 @@ typedef uint8_t icgen_index;
 #define ICGEN_N_INTERNAL 0u
 #define ICGEN_ROOT 0u
 #define ICGEN_DEPTH 0u
-#define ICGEN_N_DOMAIN 2u
+#define ICGEN_MAX_LEAF_ROWS 0u
 #define ICGEN_DOMAIN_SLACK 1e-5f
 #define ICGEN_U_IS_BOX 0
 #define ICGEN_N_U 3u
@@ -26,8 +27,9 @@ typedef uint8_t icgen_index;
 
 static const icgen_real icgen_law_f[1][2][1] = {{{1.0f}, {2.0f}}};
 static const icgen_real icgen_law_g[1][2] = {{0.0f, 0.0f}};
-static const icgen_real icgen_domain_a[2][1] = {{1.0f}, {-1.0f}};
-static const icgen_real icgen_domain_b[2] = {2.0f, 1.0f};
+static const icgen_index icgen_leaf_law[1] = {0u};
+static const icgen_real icgen_box_lower[1] = {-1.0f};
+static const icgen_real icgen_box_upper[1] = {2.0f};
 static const icgen_real icgen_u_a[3][2] = {{0.70710677f, 0.70710677f}, {-1.0f, 0.0f}, {0.0f, -1.0f}};
 static const icgen_real icgen_u_b[3] = {0.70710677f, 1.0f, 1.0f};
 static const icgen_real icgen_safe_input[2] = {0.25f, -0.5f};

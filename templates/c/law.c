@@ -16,7 +16,7 @@ typedef {{ m.index_type }} icgen_index;
 #define ICGEN_N_INTERNAL {{ m.n_internal }}u
 #define ICGEN_ROOT {{ m.root }}u
 #define ICGEN_DEPTH {{ m.depth }}u
-#define ICGEN_N_DOMAIN {{ m.n_domain }}u
+#define ICGEN_MAX_LEAF_ROWS {{ m.max_leaf_rows }}u
 #define ICGEN_DOMAIN_SLACK {{ m.domain_slack }}
 {%- match m.u_box %}
 {%- when Some(_) %}
@@ -29,7 +29,7 @@ typedef {{ m.index_type }} icgen_index;
 {%- if m.n_internal > 0 %}
 
 /* Tree: hyperplanes a.x <= b (left) and, per internal node, the hyperplane and the child
- * codes (below ICGEN_N_INTERNAL: a node; otherwise the leaf of law code - ICGEN_N_INTERNAL). */
+ * codes (below ICGEN_N_INTERNAL: a node; otherwise leaf code - ICGEN_N_INTERNAL). */
 static const icgen_real icgen_hyperplane_a[{{ m.n_hyperplanes }}][ICGEN_NX] = {
 {%- for row in m.hyperplane_a %}
     { {{ row }} },
@@ -40,6 +40,9 @@ static const icgen_index icgen_node_hyperplane[ICGEN_N_INTERNAL] = { {{ m.node_h
 static const icgen_index icgen_node_left[ICGEN_N_INTERNAL] = { {{ m.node_left }} };
 static const icgen_index icgen_node_right[ICGEN_N_INTERNAL] = { {{ m.node_right }} };
 {%- endif %}
+
+/* Per leaf: its law. */
+static const icgen_index icgen_leaf_law[{{ m.n_leaves }}] = { {{ m.leaf_law }} };
 
 /* Affine laws: out = F x + g{% if m.emit_coefficient %} (last row: c*){% endif %}. */
 static const icgen_real icgen_law_f[{{ m.n_laws }}][ICGEN_NOUT][ICGEN_NX] = {
@@ -57,13 +60,20 @@ static const icgen_real icgen_law_g[{{ m.n_laws }}][ICGEN_NOUT] = {
 {%- endfor %}
 };
 
-/* Domain: a.x <= b on every row. */
-static const icgen_real icgen_domain_a[ICGEN_N_DOMAIN][ICGEN_NX] = {
+/* Domain: its bounding box{% if m.max_leaf_rows > 0 %}, and the rows a.x <= b each leaf tests (leaf l:
+ * icgen_leaf_rows[begin[l] .. begin[l + 1])){% endif %}. */
+static const icgen_real icgen_box_lower[ICGEN_NX] = { {{ m.box_lower }} };
+static const icgen_real icgen_box_upper[ICGEN_NX] = { {{ m.box_upper }} };
+{%- if m.max_leaf_rows > 0 %}
+static const icgen_index icgen_leaf_rows_begin[{{ m.leaf_rows_begin_len }}] = { {{ m.leaf_rows_begin }} };
+static const icgen_index icgen_leaf_rows[{{ m.n_leaf_rows }}] = { {{ m.leaf_rows }} };
+static const icgen_real icgen_domain_a[{{ m.n_domain }}][ICGEN_NX] = {
 {%- for row in m.domain_a %}
     { {{ row }} },
 {%- endfor %}
 };
-static const icgen_real icgen_domain_b[ICGEN_N_DOMAIN] = { {{ m.domain_b }} };
+static const icgen_real icgen_domain_b[{{ m.n_domain }}] = { {{ m.domain_b }} };
+{%- endif %}
 
 /* Input set U. */
 {%- match m.u_box %}

@@ -25,7 +25,7 @@ const NOUT: usize = {{ m.n_out }};
 const N_INTERNAL: usize = {{ m.n_internal }};
 const ROOT: usize = {{ m.root }};
 const N_LAWS: usize = {{ m.n_laws }};
-const N_DOMAIN: usize = {{ m.n_domain }};
+const N_LEAVES: usize = {{ m.n_leaves }};
 /// A state with `a·x <= b + DOMAIN_SLACK` on every domain row is in the domain.
 const DOMAIN_SLACK: Real = {{ m.domain_slack }};
 {%- if m.n_internal > 0 %}
@@ -47,6 +47,9 @@ static NODE_LEFT: [{{ m.index_type }}; N_INTERNAL] = [{{ m.node_left }}];
 static NODE_RIGHT: [{{ m.index_type }}; N_INTERNAL] = [{{ m.node_right }}];
 {%- endif %}
 
+/// Per leaf: its law.
+static LEAF_LAW: [{{ m.index_type }}; N_LEAVES] = [{{ m.leaf_law }}];
+
 /// Affine laws `out = F x + g`.
 #[allow(clippy::approx_constant)]
 static LAW_F: [[[Real; NX]; NOUT]; N_LAWS] = [
@@ -65,7 +68,20 @@ static LAW_G: [[Real; NOUT]; N_LAWS] = [
 {%- endfor %}
 ];
 
-/// Domain: `a·x <= b` on every row.
+/// The domain's bounding box, tested before the walk.
+#[allow(clippy::approx_constant)]
+static BOX_LOWER: [Real; NX] = [{{ m.box_lower }}];
+#[allow(clippy::approx_constant)]
+static BOX_UPPER: [Real; NX] = [{{ m.box_upper }}];
+{%- if m.max_leaf_rows > 0 %}
+/// Per leaf `l`: the domain rows `LEAF_ROWS[LEAF_ROWS_BEGIN[l]..LEAF_ROWS_BEGIN[l + 1]]` its
+/// cell extends beyond; every other row holds on the whole cell.
+static LEAF_ROWS_BEGIN: [{{ m.index_type }}; N_LEAVES + 1] = [{{ m.leaf_rows_begin }}];
+static LEAF_ROWS: [{{ m.index_type }}; {{ m.n_leaf_rows }}] = [{{ m.leaf_rows }}];
+/// The most domain rows one leaf tests.
+const MAX_LEAF_ROWS: usize = {{ m.max_leaf_rows }};
+const N_DOMAIN: usize = {{ m.n_domain }};
+/// Domain rows `a·x <= b`.
 #[allow(clippy::approx_constant)]
 static DOMAIN_A: [[Real; NX]; N_DOMAIN] = [
 {%- for row in m.domain_a %}
@@ -74,6 +90,7 @@ static DOMAIN_A: [[Real; NX]; N_DOMAIN] = [
 ];
 #[allow(clippy::approx_constant)]
 static DOMAIN_B: [Real; N_DOMAIN] = [{{ m.domain_b }}];
+{%- endif %}
 {%- match m.u_box %}
 {%- when Some((lower, upper)) %}
 
@@ -184,15 +201,10 @@ fn evaluate(x: &[Real; NX]) -> (Status, [Real; NOUT]) {
     if x.iter().any(|v| !v.is_finite()) {
         return (Status::NotFinite, safe_output());
     }
-    let inside = DOMAIN_A
+    let {% if m.max_leaf_rows > 0 %}mut {% endif %}inside = x
         .iter()
-        .zip(DOMAIN_B.iter())
-        .all(|(a, b)| dot(a, x) <= *b + DOMAIN_SLACK);
-{%- if m.out_of_domain_safe %}
-    if !inside {
-        return (Status::OutOfDomain, safe_output());
-    }
-{%- endif %}
+        .zip(BOX_LOWER.iter().zip(BOX_UPPER.iter()))
+        .all(|(v, (lo, hi))| *v >= *lo - DOMAIN_SLACK && *v <= *hi + DOMAIN_SLACK);
 {%- if m.n_internal > 0 %}
     let mut node = ROOT;
     let mut step = 0;
@@ -212,7 +224,26 @@ fn evaluate(x: &[Real; NX]) -> (Status, [Real; NOUT]) {
 {%- else %}
     let node = ROOT;
 {%- endif %}
-    let law = node - N_INTERNAL;
+    let leaf = node - N_INTERNAL;
+{%- if m.max_leaf_rows > 0 %}
+    if inside {
+        let begin = LEAF_ROWS_BEGIN[leaf] as usize;
+        let end = LEAF_ROWS_BEGIN[leaf + 1] as usize;
+        for &r in LEAF_ROWS[begin..end].iter().take(MAX_LEAF_ROWS) {
+            let r = r as usize;
+            if dot(&DOMAIN_A[r], x) > DOMAIN_B[r] + DOMAIN_SLACK {
+                inside = false;
+                break;
+            }
+        }
+    }
+{%- endif %}
+{%- if m.out_of_domain_safe %}
+    if !inside {
+        return (Status::OutOfDomain, safe_output());
+    }
+{%- endif %}
+    let law = LEAF_LAW[leaf] as usize;
     let mut out = [0.0; NOUT];
     for (o, (f, g)) in out.iter_mut().zip(LAW_F[law].iter().zip(LAW_G[law].iter())) {
         *o = *g + dot(f, x);

@@ -16,13 +16,13 @@ typedef uint8_t icgen_index;
 #define ICGEN_N_INTERNAL 17u
 #define ICGEN_ROOT 0u
 #define ICGEN_DEPTH 5u
-#define ICGEN_N_DOMAIN 18u
+#define ICGEN_MAX_LEAF_ROWS 8u
 #define ICGEN_DOMAIN_SLACK 1e-6
 #define ICGEN_U_IS_BOX 1
 #define ICGEN_OUT_OF_DOMAIN_SAFE 0
 
 /* Tree: hyperplanes a.x <= b (left) and, per internal node, the hyperplane and the child
- * codes (below ICGEN_N_INTERNAL: a node; otherwise the leaf of law code - ICGEN_N_INTERNAL). */
+ * codes (below ICGEN_N_INTERNAL: a node; otherwise leaf code - ICGEN_N_INTERNAL). */
 static const icgen_real icgen_hyperplane_a[16][ICGEN_NX] = {
     { 0.5386506767501531, -0.8425291973792969 },
     { 0.39097018822331475, 0.9204033419760197 },
@@ -43,8 +43,11 @@ static const icgen_real icgen_hyperplane_a[16][ICGEN_NX] = {
 };
 static const icgen_real icgen_hyperplane_b[16] = { 1.7482021364557059, -0.3783260934749196, -1.0576646480135965, -0.8884438002714611, -2.2997426510612398, -1.4114681377374432, -1.9746347072329498, -2.733644750289363, 1.9746347072329498, 1.4114681377374432, 2.2997426510612398, 0.3783260934749195, 0.8884438002714611, 1.0576646480135967, -1.7482021364557032, 2.733644750289363 };
 static const icgen_index icgen_node_hyperplane[ICGEN_N_INTERNAL] = { 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 12, 14, 15 };
-static const icgen_index icgen_node_left[ICGEN_N_INTERNAL] = { 1, 3, 5, 7, 8, 10, 11, 18, 17, 14, 20, 24, 17, 21, 17, 25, 26 };
-static const icgen_index icgen_node_right[ICGEN_N_INTERNAL] = { 2, 4, 6, 17, 9, 17, 12, 19, 13, 15, 22, 27, 16, 23, 26, 26, 27 };
+static const icgen_index icgen_node_left[ICGEN_N_INTERNAL] = { 1, 3, 5, 7, 8, 10, 11, 19, 21, 14, 22, 24, 26, 27, 29, 31, 33 };
+static const icgen_index icgen_node_right[ICGEN_N_INTERNAL] = { 2, 4, 6, 17, 9, 18, 12, 20, 13, 15, 23, 25, 16, 28, 30, 32, 34 };
+
+/* Per leaf: its law. */
+static const icgen_index icgen_leaf_law[18] = { 0, 0, 1, 2, 0, 3, 5, 7, 10, 0, 4, 6, 0, 9, 8, 9, 9, 10 };
 
 /* Affine laws: out = F x + g. */
 static const icgen_real icgen_law_f[11][ICGEN_NOUT][ICGEN_NX] = {
@@ -96,8 +99,13 @@ static const icgen_real icgen_law_g[11][ICGEN_NOUT] = {
     { -2.214848004838421 },
 };
 
-/* Domain: a.x <= b on every row. */
-static const icgen_real icgen_domain_a[ICGEN_N_DOMAIN][ICGEN_NX] = {
+/* Domain: its bounding box, and the rows a.x <= b each leaf tests (leaf l:
+ * icgen_leaf_rows[begin[l] .. begin[l + 1])). */
+static const icgen_real icgen_box_lower[ICGEN_NX] = { -10.0, -3.8367698461162636 };
+static const icgen_real icgen_box_upper[ICGEN_NX] = { 10.0, 3.8367698461162636 };
+static const icgen_index icgen_leaf_rows_begin[19] = { 0, 0, 0, 0, 8, 8, 8, 14, 14, 14, 14, 14, 20, 20, 20, 20, 28, 36, 36 };
+static const icgen_index icgen_leaf_rows[36] = { 1, 2, 3, 4, 5, 6, 7, 8, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 9, 10, 11, 12, 13, 14, 15, 16, 9, 10, 11, 12, 13, 14, 15, 16 };
+static const icgen_real icgen_domain_a[18][ICGEN_NX] = {
     { -1.0, 0.0 },
     { -0.7071067811865476, -0.7071067811865476 },
     { -0.4472135954999579, -0.8944271909999159 },
@@ -117,7 +125,7 @@ static const icgen_real icgen_domain_a[ICGEN_N_DOMAIN][ICGEN_NX] = {
     { 0.7071067811865476, 0.7071067811865476 },
     { 1.0, 0.0 },
 };
-static const icgen_real icgen_domain_b[ICGEN_N_DOMAIN] = { 10.0, 7.7781745930520225, 5.5007272246494825, 4.395565947634047, 3.8320628755740613, 3.530090432487313, 3.370179239759825, 3.295117600329312, 3.194995158615534, 3.194995158615534, 3.295117600329312, 3.370179239759825, 3.530090432487313, 3.8320628755740613, 4.395565947634047, 5.5007272246494825, 7.7781745930520225, 10.0 };
+static const icgen_real icgen_domain_b[18] = { 10.0, 7.7781745930520225, 5.5007272246494825, 4.395565947634047, 3.8320628755740613, 3.530090432487313, 3.370179239759825, 3.295117600329312, 3.194995158615534, 3.194995158615534, 3.295117600329312, 3.370179239759825, 3.530090432487313, 3.8320628755740613, 4.395565947634047, 5.5007272246494825, 7.7781745930520225, 10.0 };
 
 /* Input set U. */
 static const icgen_real icgen_u_lower[ICGEN_NU] = { -1.0 };
@@ -140,7 +148,7 @@ static const icgen_real icgen_safe_input[ICGEN_NU] = { 0.0 };
  *                           last row is the interpolation coefficient c*(x)
  *   ICGEN_N_INTERNAL        internal tree nodes (0 when the law has a single piece)
  *   ICGEN_ROOT, ICGEN_DEPTH root code and longest root-to-leaf path
- *   ICGEN_N_DOMAIN          rows of the domain's H-representation
+ *   ICGEN_MAX_LEAF_ROWS     the most domain rows one leaf tests (0: none ever)
  *   ICGEN_DOMAIN_SLACK      a state with a·x <= b + slack on every row is in the domain
  *   ICGEN_U_IS_BOX          1: U is the box icgen_u_lower <= u <= icgen_u_upper;
  *                           0: U is {u : icgen_u_a u <= icgen_u_b} (ICGEN_N_U rows,
@@ -151,9 +159,16 @@ static const icgen_real icgen_safe_input[ICGEN_NU] = { 0.0 };
  *   icgen_node_hyperplane[], icgen_node_left[], icgen_node_right[]
  *                           per internal node: the hyperplane and the two child codes.
  *                           A code below ICGEN_N_INTERNAL is an internal node; a code
- *                           c >= ICGEN_N_INTERNAL is the leaf of law c - ICGEN_N_INTERNAL
+ *                           c >= ICGEN_N_INTERNAL is leaf c - ICGEN_N_INTERNAL
+ *   icgen_leaf_law[]        per leaf: its law
+ *   icgen_leaf_rows_begin[], icgen_leaf_rows[]
+ *                           per leaf l: the domain rows icgen_leaf_rows[begin[l] ..
+ *                           begin[l + 1]) that the leaf's cell (inside the box) reaches
+ *                           beyond; every other domain row holds on the whole cell
  *   icgen_law_f[][ICGEN_NOUT][ICGEN_NX], icgen_law_g[][ICGEN_NOUT]   out = F x + g
- *   icgen_domain_a[][ICGEN_NX], icgen_domain_b[]
+ *   icgen_box_lower[ICGEN_NX], icgen_box_upper[ICGEN_NX]   the domain's bounding box
+ *   icgen_domain_a[][ICGEN_NX], icgen_domain_b[]   the domain rows (when
+ *                           ICGEN_MAX_LEAF_ROWS > 0)
  *   icgen_safe_input[ICGEN_NU]
  *
  * Tie rule (identical in the generator and the Rust kernel): a node with hyperplane
@@ -232,11 +247,15 @@ static void icgen_into_input_set(icgen_real u[ICGEN_NOUT])
 #endif
 }
 
-/* Evaluates the law at x into out[ICGEN_NOUT]; returns an ICGEN_STATUS_* code. */
+/* Evaluates the law at x into out[ICGEN_NOUT]; returns an ICGEN_STATUS_* code.
+ * Domain membership is decided in two parts: the bounding box before the walk, and
+ * after it only the domain rows the reached leaf's cell extends beyond (the others hold
+ * on the whole cell, which x lies in). */
 static int icgen_evaluate(const icgen_real x[ICGEN_NX], icgen_real out[ICGEN_NOUT])
 {
     unsigned i;
     unsigned node;
+    unsigned leaf;
     unsigned law;
     int inside = 1;
 
@@ -246,19 +265,13 @@ static int icgen_evaluate(const icgen_real x[ICGEN_NX], icgen_real out[ICGEN_NOU
             return ICGEN_STATUS_NOT_FINITE;
         }
     }
-
-    for (i = 0u; i < ICGEN_N_DOMAIN; ++i) {
-        if (icgen_dot(icgen_domain_a[i], x) > icgen_domain_b[i] + ICGEN_DOMAIN_SLACK) {
+    for (i = 0u; i < ICGEN_NX; ++i) {
+        if (x[i] < icgen_box_lower[i] - ICGEN_DOMAIN_SLACK ||
+            x[i] > icgen_box_upper[i] + ICGEN_DOMAIN_SLACK) {
             inside = 0;
             break;
         }
     }
-#if ICGEN_OUT_OF_DOMAIN_SAFE
-    if (!inside) {
-        icgen_safe_output(out);
-        return ICGEN_STATUS_OUT_OF_DOMAIN;
-    }
-#endif
 
     node = ICGEN_ROOT;
 #if ICGEN_N_INTERNAL > 0
@@ -278,8 +291,30 @@ static int icgen_evaluate(const icgen_real x[ICGEN_NX], icgen_real out[ICGEN_NOU
         }
     }
 #endif
-    law = node - ICGEN_N_INTERNAL;
+    leaf = node - ICGEN_N_INTERNAL;
 
+#if ICGEN_MAX_LEAF_ROWS > 0
+    if (inside) {
+        const unsigned begin = icgen_leaf_rows_begin[leaf];
+        const unsigned end = icgen_leaf_rows_begin[leaf + 1u];
+        unsigned k;
+        for (k = 0u; k < ICGEN_MAX_LEAF_ROWS && begin + k < end; ++k) {
+            const unsigned r = icgen_leaf_rows[begin + k];
+            if (icgen_dot(icgen_domain_a[r], x) > icgen_domain_b[r] + ICGEN_DOMAIN_SLACK) {
+                inside = 0;
+                break;
+            }
+        }
+    }
+#endif
+#if ICGEN_OUT_OF_DOMAIN_SAFE
+    if (!inside) {
+        icgen_safe_output(out);
+        return ICGEN_STATUS_OUT_OF_DOMAIN;
+    }
+#endif
+
+    law = icgen_leaf_law[leaf];
     for (i = 0u; i < ICGEN_NOUT; ++i) {
         out[i] = icgen_law_g[law][i] + icgen_dot(icgen_law_f[law][i], x);
     }

@@ -35,7 +35,8 @@
 //     [1.0, 0.0] . x <= 10.0
 //
 // Law: 11 regions (25 before merging), 11 affine laws; Lipschitz constant 1.847787.
-// Tree: depth 5, 35 nodes (17 tests, 18 leaves), 16 hyperplanes; tables 1155 bytes; at most 48 multiply-adds per call.
+// Tree: depth 5, 35 nodes (17 tests, 18 leaves), 16 hyperplanes; tables 1260 bytes; at most 28 multiply-adds per call.
+// Domain check: the bounding box, then at most 8 of the 18 domain rows (those the reached leaf's cell extends beyond).
 // Certificate: HOLDS. At every region vertex, for every model vertex and every vertex of W, u lies in U and the successor lies in the domain (50 checks; worst input margin -1.332e-15, worst domain margin -2.487e-14); c* never increases along a successor (largest change 9.437e-16).
 // Guarantee: for x in the domain and any plant in the convex hull of the model vertices
 // (and any w in W), u = law(x) lies in U and the successor lies in the domain again, so from
@@ -73,7 +74,7 @@ const NOUT: usize = 1;
 const N_INTERNAL: usize = 17;
 const ROOT: usize = 0;
 const N_LAWS: usize = 11;
-const N_DOMAIN: usize = 18;
+const N_LEAVES: usize = 18;
 /// A state with `a·x <= b + DOMAIN_SLACK` on every domain row is in the domain.
 const DOMAIN_SLACK: Real = 1e-6;
 const N_HYPERPLANES: usize = 16;
@@ -103,8 +104,11 @@ static HYPERPLANE_B: [Real; N_HYPERPLANES] = [1.7482021364557059, -0.37832609347
 /// Per internal node: the hyperplane and the child codes (below `N_INTERNAL`: a node;
 /// otherwise the leaf of law `code - N_INTERNAL`).
 static NODE_HYPERPLANE: [u8; N_INTERNAL] = [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 12, 14, 15];
-static NODE_LEFT: [u8; N_INTERNAL] = [1, 3, 5, 7, 8, 10, 11, 18, 17, 14, 20, 24, 17, 21, 17, 25, 26];
-static NODE_RIGHT: [u8; N_INTERNAL] = [2, 4, 6, 17, 9, 17, 12, 19, 13, 15, 22, 27, 16, 23, 26, 26, 27];
+static NODE_LEFT: [u8; N_INTERNAL] = [1, 3, 5, 7, 8, 10, 11, 19, 21, 14, 22, 24, 26, 27, 29, 31, 33];
+static NODE_RIGHT: [u8; N_INTERNAL] = [2, 4, 6, 17, 9, 18, 12, 20, 13, 15, 23, 25, 16, 28, 30, 32, 34];
+
+/// Per leaf: its law.
+static LEAF_LAW: [u8; N_LEAVES] = [0, 0, 1, 2, 0, 3, 5, 7, 10, 0, 4, 6, 0, 9, 8, 9, 9, 10];
 
 /// Affine laws `out = F x + g`.
 #[allow(clippy::approx_constant)]
@@ -158,7 +162,19 @@ static LAW_G: [[Real; NOUT]; N_LAWS] = [
     [-2.214848004838421],
 ];
 
-/// Domain: `a·x <= b` on every row.
+/// The domain's bounding box, tested before the walk.
+#[allow(clippy::approx_constant)]
+static BOX_LOWER: [Real; NX] = [-10.0, -3.8367698461162636];
+#[allow(clippy::approx_constant)]
+static BOX_UPPER: [Real; NX] = [10.0, 3.8367698461162636];
+/// Per leaf `l`: the domain rows `LEAF_ROWS[LEAF_ROWS_BEGIN[l]..LEAF_ROWS_BEGIN[l + 1]]` its
+/// cell extends beyond; every other row holds on the whole cell.
+static LEAF_ROWS_BEGIN: [u8; N_LEAVES + 1] = [0, 0, 0, 0, 8, 8, 8, 14, 14, 14, 14, 14, 20, 20, 20, 20, 28, 36, 36];
+static LEAF_ROWS: [u8; 36] = [1, 2, 3, 4, 5, 6, 7, 8, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 9, 10, 11, 12, 13, 14, 15, 16, 9, 10, 11, 12, 13, 14, 15, 16];
+/// The most domain rows one leaf tests.
+const MAX_LEAF_ROWS: usize = 8;
+const N_DOMAIN: usize = 18;
+/// Domain rows `a·x <= b`.
 #[allow(clippy::approx_constant)]
 static DOMAIN_A: [[Real; NX]; N_DOMAIN] = [
     [-1.0, 0.0],
@@ -242,10 +258,10 @@ fn evaluate(x: &[Real; NX]) -> (Status, [Real; NOUT]) {
     if x.iter().any(|v| !v.is_finite()) {
         return (Status::NotFinite, safe_output());
     }
-    let inside = DOMAIN_A
+    let mut inside = x
         .iter()
-        .zip(DOMAIN_B.iter())
-        .all(|(a, b)| dot(a, x) <= *b + DOMAIN_SLACK);
+        .zip(BOX_LOWER.iter().zip(BOX_UPPER.iter()))
+        .all(|(v, (lo, hi))| *v >= *lo - DOMAIN_SLACK && *v <= *hi + DOMAIN_SLACK);
     let mut node = ROOT;
     let mut step = 0;
     while step < TREE_DEPTH && node < N_INTERNAL {
@@ -261,7 +277,19 @@ fn evaluate(x: &[Real; NX]) -> (Status, [Real; NOUT]) {
         // Unreachable: every path ends at a leaf within TREE_DEPTH tests.
         return (Status::OutOfDomain, safe_output());
     }
-    let law = node - N_INTERNAL;
+    let leaf = node - N_INTERNAL;
+    if inside {
+        let begin = LEAF_ROWS_BEGIN[leaf] as usize;
+        let end = LEAF_ROWS_BEGIN[leaf + 1] as usize;
+        for &r in LEAF_ROWS[begin..end].iter().take(MAX_LEAF_ROWS) {
+            let r = r as usize;
+            if dot(&DOMAIN_A[r], x) > DOMAIN_B[r] + DOMAIN_SLACK {
+                inside = false;
+                break;
+            }
+        }
+    }
+    let law = LEAF_LAW[leaf] as usize;
     let mut out = [0.0; NOUT];
     for (o, (f, g)) in out.iter_mut().zip(LAW_F[law].iter().zip(LAW_G[law].iter())) {
         *o = *g + dot(f, x);

@@ -67,14 +67,14 @@ pub struct Driver {
     pub sanitized: &'static str,
 }
 
-/// The registry written by `build.rs` (`LAWS`, `SKIPPED`, `DRIVERS`, `CLANG_CHECKED`).
+/// The registry written by `build.rs` (`LAWS`, `SKIPPED`, `UNDEFINED_SYMBOLS`, `DRIVERS`, `CLANG_CHECKED`).
 /// Its adaptors convert to and from the law's real type, which is `f64` for most laws.
 #[allow(clippy::unnecessary_cast)]
 mod registry {
     use super::{Driver, EmittedLaw, Output};
     include!(concat!(env!("OUT_DIR"), "/registry.rs"));
 }
-pub use registry::{CLANG_CHECKED, DRIVERS, LAWS, SKIPPED};
+pub use registry::{CLANG_CHECKED, DRIVERS, LAWS, SKIPPED, UNDEFINED_SYMBOLS};
 
 /// The law of `name` in the registry.
 pub fn law(name: &str) -> &'static EmittedLaw {

@@ -8,7 +8,7 @@ use std::path::PathBuf;
 
 use icgen::codegen::{generate, Target};
 use icgen_equivalence::points::Reference;
-use icgen_equivalence::{law, CLANG_CHECKED, LAWS, SKIPPED};
+use icgen_equivalence::{law, CLANG_CHECKED, LAWS, SKIPPED, UNDEFINED_SYMBOLS};
 
 #[test]
 fn every_explicit_example_is_generated() {
@@ -40,6 +40,15 @@ fn emitted_c_was_also_compiled_with_clang() {
         "clang is not installed, so the emitted C was only checked with gcc; run \
          scripts/install-system-deps.sh (make test does) and rebuild"
     );
+}
+
+/// No heap, no stdio, no libm: the object file of every law needs no symbol at all.
+#[test]
+fn emitted_c_calls_no_library_function() {
+    assert_eq!(UNDEFINED_SYMBOLS.len(), LAWS.len());
+    for (name, symbols) in UNDEFINED_SYMBOLS {
+        assert!(symbols.is_empty(), "{name} needs {symbols:?}");
+    }
 }
 
 fn root() -> PathBuf {

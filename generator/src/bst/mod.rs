@@ -15,6 +15,9 @@
 
 mod build;
 mod hyperplanes;
+mod leaves;
+
+pub use leaves::LeafTables;
 
 use nalgebra::DVector;
 use serde::Serialize;

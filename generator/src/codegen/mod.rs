@@ -148,8 +148,7 @@ impl EmissionLaw {
                 return Err(CodegenError::NoCoefficient { kind }.into());
             };
             let law = &unmerged.laws[r.law];
-            let f = law.f.clone().insert_row(p.nu, 0.0);
-            let mut f = f;
+            let mut f = law.f.clone().insert_row(p.nu, 0.0);
             f.row_mut(p.nu).copy_from(&a.transpose());
             let g = law.g.clone().insert_row(p.nu, *b);
             parts.push((

@@ -45,6 +45,20 @@ pub struct LawModel {
     pub node_hyperplane: String,
     pub node_left: String,
     pub node_right: String,
+    pub n_leaves: usize,
+    /// Per leaf: its law.
+    pub leaf_law: String,
+    /// Per leaf l: its domain rows are `leaf_rows[begin[l]..begin[l + 1]]`.
+    pub leaf_rows_begin: String,
+    /// `n_leaves + 1`.
+    pub leaf_rows_begin_len: usize,
+    pub leaf_rows: String,
+    pub n_leaf_rows: usize,
+    /// The most domain rows one leaf tests (0: the bounding box decides alone).
+    pub max_leaf_rows: usize,
+    /// The domain's bounding box.
+    pub box_lower: String,
+    pub box_upper: String,
     /// Per law, per output row: the row of F.
     pub law_f: Vec<Vec<String>>,
     /// Per law: g.
@@ -81,7 +95,7 @@ impl LawModel {
         let law = &emission.law;
         let nx = p.nx;
         let n_out = emission.n_out();
-        let tables = tree.tables();
+        let tables = tree.leaf_tables(&law.domain, &p.tol)?;
         let lit = |v: f64, table: &str, index: String| real_literal(v, real, target, table, &index);
         let row = |values: &[f64], table: &str, index: &str| -> Result<String, CodegenError> {
             values
@@ -157,9 +171,20 @@ impl LawModel {
             .collect::<Result<Vec<_>, _>>()?;
         let u_b: Vec<f64> = u_rows.iter().map(|(_, b)| *b).collect();
 
+        let n_leaves = tables.leaf_law.len();
+        let n_leaf_rows = tables.n_leaf_rows();
+        let mut begin = vec![0];
+        let mut flat_rows = Vec::with_capacity(n_leaf_rows);
+        for rows in &tables.leaf_rows {
+            flat_rows.extend_from_slice(rows);
+            begin.push(flat_rows.len());
+        }
         let (index_c, index_rust, index_bytes) = index_type(
-            (tables.n_internal + law.laws.len())
+            (tables.n_internal + n_leaves)
                 .max(tree.hyperplanes.len())
+                .max(law.laws.len())
+                .max(domain_rows.len())
+                .max(n_leaf_rows + 1)
                 .saturating_sub(1),
         );
         let real_bytes = match real {
@@ -170,13 +195,27 @@ impl LawModel {
             Some(_) => 2 * p.nu,
             None => u_rows.len() * (p.nu + 1),
         };
+        let max_leaf_rows = tables.max_leaf_rows();
+        let domain_entries = if max_leaf_rows > 0 {
+            domain_rows.len() * (nx + 1)
+        } else {
+            0
+        };
         let table_bytes = real_bytes
             * (tree.hyperplanes.len() * (nx + 1)
                 + law.laws.len() * n_out * (nx + 1)
-                + domain_rows.len() * (nx + 1)
+                + domain_entries
+                + 2 * nx
                 + u_entries
                 + p.nu)
-            + index_bytes * 3 * tables.n_internal;
+            + index_bytes
+                * (3 * tables.n_internal
+                    + n_leaves
+                    + if max_leaf_rows > 0 {
+                        n_leaves + 1 + n_leaf_rows
+                    } else {
+                        0
+                    });
 
         let mut model = LawModel {
             prefix: p.codegen.prefix.clone(),
@@ -206,6 +245,15 @@ impl LawModel {
             node_hyperplane: join(&tables.hyperplane),
             node_left: join(&tables.left),
             node_right: join(&tables.right),
+            n_leaves,
+            leaf_law: join(&tables.leaf_law),
+            leaf_rows_begin: join(&begin),
+            leaf_rows_begin_len: begin.len(),
+            leaf_rows: join(&flat_rows),
+            n_leaf_rows,
+            max_leaf_rows,
+            box_lower: list(tables.box_lower.as_slice(), "box_lower")?,
+            box_upper: list(tables.box_upper.as_slice(), "box_upper")?,
             law_f,
             law_g,
             domain_a,
@@ -331,7 +379,11 @@ fn banner(
         report.n_leaves,
         report.n_used_hyperplanes,
         m.table_bytes,
-        (report.depth + m.n_domain + m.n_out) * p.nx
+        (report.depth + m.max_leaf_rows + m.n_out) * p.nx
+    ));
+    s.push(format!(
+        "Domain check: the bounding box, then at most {} of the {} domain rows (those the reached leaf's cell extends beyond).",
+        m.max_leaf_rows, m.n_domain
     ));
     if cert.holds() {
         s.push(format!(

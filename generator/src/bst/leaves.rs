@@ -1,0 +1,171 @@
+//! Per-leaf domain checks: which rows of the domain a state reaching a leaf must still
+//! be tested against.
+//!
+//! A state that reaches a leaf lies in the leaf's cell, the intersection of the
+//! half-spaces on its path. The emitted kernel first tests the domain's bounding box
+//! (2·nx comparisons); inside the box, a domain row `a·x <= b` needs testing at a leaf
+//! only when the cell ∩ box reaches beyond it — decided exactly by one LP per row and
+//! leaf. So instead of every domain row, a call tests the rows near its leaf: usually a
+//! handful, none for a leaf deep inside the domain.
+
+use nalgebra::{DMatrix, DVector};
+use serde::Serialize;
+
+use super::{BstError, Node, Tree};
+use crate::geometry::{lp, Polytope, Tol};
+
+/// The flat tables with one code per leaf, and each leaf's domain rows.
+///
+/// A child code below `n_internal` is an internal node; a code `i >= n_internal` is
+/// leaf `i - n_internal`, whose law is `leaf_law[i - n_internal]` and whose domain rows
+/// (indices into the domain's rows) are `leaf_rows[i - n_internal]`.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct LeafTables {
+    pub n_internal: usize,
+    pub root: usize,
+    pub hyperplane: Vec<usize>,
+    pub left: Vec<usize>,
+    pub right: Vec<usize>,
+    pub leaf_law: Vec<usize>,
+    pub leaf_rows: Vec<Vec<usize>>,
+    /// The domain's bounding box, tested before the walk.
+    pub box_lower: DVector<f64>,
+    pub box_upper: DVector<f64>,
+}
+
+impl LeafTables {
+    /// The largest number of domain rows tested at one leaf.
+    pub fn max_leaf_rows(&self) -> usize {
+        self.leaf_rows.iter().map(Vec::len).max().unwrap_or(0)
+    }
+
+    /// Total entries of the leaf row lists.
+    pub fn n_leaf_rows(&self) -> usize {
+        self.leaf_rows.iter().map(Vec::len).sum()
+    }
+}
+
+impl Tree {
+    /// The per-leaf tables for `domain` (see the module docs).
+    pub fn leaf_tables(&self, domain: &Polytope, tol: &Tol) -> Result<LeafTables, BstError> {
+        let n = self.nx;
+        let lp_err = |source| BstError::Lp {
+            context: "bounding the domain or a leaf cell".into(),
+            source,
+        };
+        let mut box_lower = DVector::zeros(n);
+        let mut box_upper = DVector::zeros(n);
+        for i in 0..n {
+            let e = DVector::from_fn(n, |j, _| if i == j { 1.0 } else { 0.0 });
+            box_upper[i] = lp::maximize(&e, domain.a(), domain.b(), tol)
+                .map_err(lp_err)?
+                .objective;
+            box_lower[i] = lp::minimize(&e, domain.a(), domain.b(), tol)
+                .map_err(lp_err)?
+                .objective;
+        }
+
+        // Codes: internal nodes in breadth-first order, then leaves in the same order.
+        let mut code = vec![0; self.nodes.len()];
+        let (mut n_internal, mut n_leaves) = (0, 0);
+        for (i, node) in self.nodes.iter().enumerate() {
+            if let Node::Split { .. } = node {
+                code[i] = n_internal;
+                n_internal += 1;
+            }
+        }
+        let mut leaf_law = Vec::new();
+        for (i, node) in self.nodes.iter().enumerate() {
+            if let Node::Leaf { law } = node {
+                code[i] = n_internal + n_leaves;
+                n_leaves += 1;
+                leaf_law.push(*law);
+            }
+        }
+        let (mut hyperplane, mut left, mut right) = (Vec::new(), Vec::new(), Vec::new());
+        for node in &self.nodes {
+            if let Node::Split {
+                hyperplane: h,
+                left: l,
+                right: r,
+            } = node
+            {
+                hyperplane.push(*h);
+                left.push(code[*l]);
+                right.push(code[*r]);
+            }
+        }
+
+        // The path constraints of every node, from the root down.
+        let mut paths: Vec<Vec<(usize, bool)>> = vec![Vec::new(); self.nodes.len()];
+        let mut leaf_rows = vec![Vec::new(); n_leaves];
+        for i in 0..self.nodes.len() {
+            match &self.nodes[i] {
+                Node::Split {
+                    hyperplane: h,
+                    left: l,
+                    right: r,
+                } => {
+                    let mut lp_path = paths[i].clone();
+                    lp_path.push((*h, true));
+                    paths[*l] = lp_path;
+                    let mut rp_path = paths[i].clone();
+                    rp_path.push((*h, false));
+                    paths[*r] = rp_path;
+                }
+                Node::Leaf { .. } => {
+                    let (a, b) = self.cell_in_box(&paths[i], &box_lower, &box_upper);
+                    let mut rows = Vec::new();
+                    for (k, (dk, ek)) in domain.rows().iter().enumerate() {
+                        match lp::maximize(dk, &a, &b, tol) {
+                            Ok(s) if s.objective <= ek + tol.feasibility => {}
+                            // Beyond the row, or an empty cell (every leaf's cell
+                            // holds a region, so this is only a tolerance effect):
+                            // keep the row, which is always safe.
+                            Ok(_) | Err(lp::LpError::Infeasible) => rows.push(k),
+                            Err(e) => return Err(lp_err(e)),
+                        }
+                    }
+                    leaf_rows[code[i] - n_internal] = rows;
+                }
+            }
+        }
+        Ok(LeafTables {
+            n_internal,
+            root: code[0],
+            hyperplane,
+            left,
+            right,
+            leaf_law,
+            leaf_rows,
+            box_lower,
+            box_upper,
+        })
+    }
+
+    /// `{x : path half-spaces, lower <= x <= upper}` as `A x <= b`.
+    fn cell_in_box(
+        &self,
+        path: &[(usize, bool)],
+        lower: &DVector<f64>,
+        upper: &DVector<f64>,
+    ) -> (DMatrix<f64>, DVector<f64>) {
+        let n = self.nx;
+        let m = path.len() + 2 * n;
+        let mut a = DMatrix::zeros(m, n);
+        let mut b = DVector::zeros(m);
+        for (k, &(h, is_left)) in path.iter().enumerate() {
+            let (c, d) = &self.hyperplanes[h];
+            let s = if is_left { 1.0 } else { -1.0 };
+            a.set_row(k, &(c.transpose() * s));
+            b[k] = s * d;
+        }
+        for i in 0..n {
+            a[(path.len() + 2 * i, i)] = 1.0;
+            b[path.len() + 2 * i] = upper[i];
+            a[(path.len() + 2 * i + 1, i)] = -1.0;
+            b[path.len() + 2 * i + 1] = -lower[i];
+        }
+        (a, b)
+    }
+}
