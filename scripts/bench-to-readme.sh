@@ -23,7 +23,7 @@ out=$(mktemp)
     echo
     cargo bench --quiet -p icgen --bench bst 2>/dev/null | grep '^|'
     echo
-    echo "The whole pipeline per example, law.toml to emitted C (each example in its own process, so the peak memory is its own; merge and certificate are part of law and also timed alone):"
+    echo "The whole pipeline per example, law.toml to emitted C (one run per example, each in its own process, so the peak memory is its own; merge and certificate are part of law and also timed alone):"
     echo
     cargo bench --quiet -p icgen-equivalence --bench pipeline 2>/dev/null | grep '^|'
     echo
