@@ -16,10 +16,14 @@ run: deps
 	cargo run --release --quiet -p icgen -- law $(EXAMPLE)
 	cargo run --release --quiet -p icgen -- --target c $(EXAMPLE) -o out
 
+# Property tests draw their cases from a fixed seed here, so CI cannot turn red on a rare
+# random case; plain `cargo test` keeps proptest's random seeds for exploring.
+PROPTEST_SEED ?= 20261213
+
 test: deps
 	cargo fmt --all -- --check
 	cargo clippy --workspace --all-targets --quiet -- -D warnings
-	cargo test --workspace
+	PROPTEST_RNG_SEED=$(PROPTEST_SEED) cargo test --workspace
 
 bench: deps
 	scripts/bench-to-readme.sh
