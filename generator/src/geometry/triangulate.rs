@@ -106,6 +106,78 @@ impl Incidence {
         })
     }
 
+    /// Incidence of `conv(points)` when a superset of its facet rows is already known:
+    /// `rows` (unit normals) must hold on every point, and every facet of the hull must be
+    /// among them — as for a union of polytopes that is known to be convex, whose facets
+    /// are facets of the parts. No enumeration is needed, so this is exact in structure
+    /// and costs only products: a row is a facet when the points on it (within
+    /// `tol.feasibility`) span a hyperplane, and a point is a vertex when the facets
+    /// through it have rank `n`, as in [`Incidence::of_points`].
+    pub(crate) fn from_candidate_rows(
+        points: &[DVector<f64>],
+        rows: &[(DVector<f64>, f64)],
+        tol: &Tol,
+    ) -> Result<Self, GeometryError> {
+        super::enumerate::check_points(points)?;
+        let n = points[0].len();
+        let points = super::enumerate::dedupe_points(points.to_vec(), tol);
+        let on = |(a, b): &(DVector<f64>, f64)| -> Vec<usize> {
+            (0..points.len())
+                .filter(|&i| (a.dot(&points[i]) - b).abs() <= tol.feasibility)
+                .collect()
+        };
+        let mut facets: Vec<(DVector<f64>, f64)> = Vec::new();
+        for row in rows {
+            let duplicate = facets.iter().any(|(a, b)| {
+                (a - &row.0).amax() <= tol.redundancy && (b - row.1).abs() <= tol.redundancy
+            });
+            if duplicate {
+                continue;
+            }
+            let tight: Vec<DVector<f64>> = on(row).into_iter().map(|i| points[i].clone()).collect();
+            if tight.len() >= n && affine_hull(&tight, tol).1.ncols() + 1 == n {
+                facets.push(row.clone());
+            }
+        }
+        facets.sort_by(cmp_rows);
+        let through: Vec<Vec<usize>> = facets.iter().map(on).collect();
+        let vertices: Vec<usize> = (0..points.len())
+            .filter(|&i| {
+                let at: Vec<usize> = (0..facets.len())
+                    .filter(|&f| through[f].contains(&i))
+                    .collect();
+                at.len() >= n && {
+                    let a = DMatrix::from_fn(at.len(), n, |r, c| facets[at[r]].0[c]);
+                    a.rank(tol.zero_pivot) == n
+                }
+            })
+            .collect();
+        let facet_vertices = through
+            .iter()
+            .map(|on_f| {
+                (0..vertices.len())
+                    .filter(|&k| on_f.contains(&vertices[k]))
+                    .collect()
+            })
+            .collect();
+        Ok(Incidence {
+            vertices: vertices.iter().map(|&i| points[i].clone()).collect(),
+            facets,
+            facet_vertices,
+        })
+    }
+
+    /// The facets as a (minimal, canonically ordered) H-representation.
+    pub fn polytope(&self) -> Polytope {
+        let n = self.vertices[0].len();
+        Polytope::from_rows(n, &self.facets)
+    }
+
+    /// Volume of the hull (pulling triangulation).
+    pub fn volume(&self) -> f64 {
+        self.triangulate().simplex_volumes().iter().sum()
+    }
+
     fn facet_sets(&self) -> Vec<Bitset> {
         self.facet_vertices
             .iter()
