@@ -2,13 +2,14 @@
 //!
 //! 1. Collect the distinct region hyperplanes ([`distinct_hyperplanes`]).
 //! 2. Decide, for every region and hyperplane, on which side the region lies: `Left`
-//!    (`max a·x <= b`), `Right` (`min a·x >= b`) or `Both`, up to `tol.feasibility`. The
-//!    region vertices give a fast answer when they straddle the hyperplane by more than
-//!    `tol.containment`; otherwise two LPs over the region decide exactly.
+//!    (`max a·x <= b`), `Right` (`min a·x >= b`) or `Both`, up to `tol.feasibility`. A
+//!    linear function attains its extremes over a polytope at vertices, so the region's
+//!    vertices decide (they are checked by the enumeration to satisfy every row within
+//!    `tol.feasibility`, the same accuracy as an LP answer, at a fraction of the cost).
 //! 3. Breadth-first from the root, whose cell is the whole space and whose candidates are
 //!    all regions. At a node whose candidates share one law, emit a leaf. Otherwise
-//!    re-decide every `Both` entry over `region ∩ cell` (two LPs; the cell is the
-//!    intersection of the half-spaces on the path), and choose the hyperplane minimising
+//!    re-decide every `Both` entry over `region ∩ cell` (from the vertices of that piece;
+//!    the cell is the intersection of the half-spaces on the path), and choose the hyperplane minimising
 //!    the larger side (a `Both` region counts on both sides); ties go to the smaller sum
 //!    of both sides, then to the lower hyperplane index. Only hyperplanes with a region on
 //!    each side qualify, so every split cuts the cell and the construction ends, at the
@@ -23,7 +24,7 @@ use nalgebra::{DMatrix, DVector};
 
 use super::hyperplanes::distinct_hyperplanes;
 use super::{BstError, Limits, Node, Tree};
-use crate::geometry::{lp, Polytope, Tol};
+use crate::geometry::{Polytope, Tol};
 use crate::pwa::{PwaLaw, Region};
 
 /// Where a region lies with respect to a hyperplane `a·x = b`.
@@ -45,6 +46,9 @@ struct Work {
     candidates: Vec<usize>,
     /// `sides[k][h]`: side of `candidates[k]` ∩ cell with respect to hyperplane `h`.
     sides: Vec<Vec<Side>>,
+    /// `cut[k]`: the last split cut `candidates[k]`, so its piece shrank and its `Both`
+    /// entries must be re-decided; the sides of an uncut piece are still exact.
+    cut: Vec<bool>,
     /// The path: hyperplane index and `true` for the left (`a·x <= b`) half-space.
     cell: Vec<(usize, bool)>,
 }
@@ -56,20 +60,23 @@ pub(super) fn build(law: &PwaLaw, tol: &Tol, limits: &Limits) -> Result<Tree, Bs
     let planes = distinct_hyperplanes(law, tol);
     let nh = planes.len();
 
-    let mut sides = Vec::with_capacity(law.regions.len());
-    for region in &law.regions {
-        let row = planes
-            .iter()
-            .map(|p| global_side(region, p, tol))
-            .collect::<Result<Vec<_>, _>>()?;
-        sides.push(row);
-    }
+    let sides: Vec<Vec<Side>> = law
+        .regions
+        .iter()
+        .map(|region| {
+            planes
+                .iter()
+                .map(|p| side_of_points(&region.vertices, p, tol))
+                .collect()
+        })
+        .collect();
 
     let mut nodes = vec![Node::Leaf { law: usize::MAX }];
     let mut queue = VecDeque::from([Work {
         node: 0,
         depth: 0,
         candidates: (0..law.regions.len()).collect(),
+        cut: vec![false; law.regions.len()],
         sides,
         cell: Vec::new(),
     }]);
@@ -101,13 +108,13 @@ pub(super) fn build(law: &PwaLaw, tol: &Tol, limits: &Limits) -> Result<Tree, Bs
         // Re-decide straddling regions inside the cell.
         if !w.cell.is_empty() {
             for (k, &r) in w.candidates.iter().enumerate() {
-                if !(0..nh).any(|h| !on_path[h] && w.sides[k][h] == Side::Both) {
+                if !w.cut[k] || !(0..nh).any(|h| !on_path[h] && w.sides[k][h] == Side::Both) {
                     continue;
                 }
-                let (a, b) = region_in_cell(&law.regions[r], &w.cell, &planes);
+                let piece = piece_vertices(&law.regions[r], &w.cell, &planes, tol)?;
                 for h in 0..nh {
                     if !on_path[h] && w.sides[k][h] == Side::Both {
-                        w.sides[k][h] = side_over(&a, &b, &planes[h], tol)?;
+                        w.sides[k][h] = side_of_points(&piece, &planes[h], tol);
                     }
                 }
             }
@@ -157,6 +164,7 @@ pub(super) fn build(law: &PwaLaw, tol: &Tol, limits: &Limits) -> Result<Tree, Bs
             cell.push((h, go_left));
             let mut candidates = Vec::new();
             let mut child_sides = Vec::new();
+            let mut cut = Vec::new();
             // The thickest dropped piece, kept if every piece is dropped.
             let mut thickest: Option<(f64, usize)> = None;
             for (k, &r) in w.candidates.iter().enumerate() {
@@ -164,11 +172,13 @@ pub(super) fn build(law: &PwaLaw, tol: &Tol, limits: &Limits) -> Result<Tree, Bs
                 if s == keep {
                     candidates.push(r);
                     child_sides.push(w.sides[k].clone());
+                    cut.push(false);
                 } else if s == Side::Both {
                     let radius = piece_radius(&law.regions[r], &cell, &planes, tol)?;
                     if radius > tol.feasibility {
                         candidates.push(r);
                         child_sides.push(w.sides[k].clone());
+                        cut.push(true);
                     } else if thickest.is_none_or(|(t, _)| radius > t) {
                         thickest = Some((radius, k));
                     }
@@ -178,6 +188,7 @@ pub(super) fn build(law: &PwaLaw, tol: &Tol, limits: &Limits) -> Result<Tree, Bs
                 let (_, k) = thickest.expect("bug in icgen: a split left a side without regions");
                 candidates.push(w.candidates[k]);
                 child_sides.push(w.sides[k].clone());
+                cut.push(true);
             }
             nodes.push(Node::Leaf { law: usize::MAX });
             children.push(nodes.len() - 1);
@@ -186,6 +197,7 @@ pub(super) fn build(law: &PwaLaw, tol: &Tol, limits: &Limits) -> Result<Tree, Bs
                 depth: w.depth + 1,
                 candidates,
                 sides: child_sides,
+                cut,
                 cell,
             });
         }
@@ -228,44 +240,43 @@ pub(super) fn build(law: &PwaLaw, tol: &Tol, limits: &Limits) -> Result<Tree, Bs
     })
 }
 
-/// Side of a whole region: vertices first, then two LPs when they do not settle it.
-fn global_side(region: &Region, plane: &(DVector<f64>, f64), tol: &Tol) -> Result<Side, BstError> {
+/// Side of the polytope with vertices `points` with respect to `plane`, up to
+/// `tol.feasibility`.
+fn side_of_points(points: &[DVector<f64>], plane: &(DVector<f64>, f64), tol: &Tol) -> Side {
     let (a, b) = plane;
-    let (lo, hi) = region
-        .vertices
+    let (lo, hi) = points
         .iter()
         .map(|v| a.dot(v))
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), t| {
             (lo.min(t), hi.max(t))
         });
-    if lo < b - tol.containment && hi > b + tol.containment {
-        return Ok(Side::Both);
+    if hi <= b + tol.feasibility {
+        Side::Left
+    } else if lo >= b - tol.feasibility {
+        Side::Right
+    } else {
+        Side::Both
     }
-    side_over(region.set.a(), region.set.b(), plane, tol)
 }
 
-/// Side of `{x : A x <= b}` (bounded, nonempty), decided by LPs.
-fn side_over(
-    a: &DMatrix<f64>,
-    b: &DVector<f64>,
-    plane: &(DVector<f64>, f64),
+/// Vertices of `region ∩ cell`.
+fn piece_vertices(
+    region: &Region,
+    cell: &[(usize, bool)],
+    planes: &[(DVector<f64>, f64)],
     tol: &Tol,
-) -> Result<Side, BstError> {
-    let (c, d) = plane;
-    let lp_err = |source| BstError::Lp {
-        context: "locating a region relative to a hyperplane".into(),
-        source,
-    };
-    let hi = lp::maximize(c, a, b, tol).map_err(lp_err)?.objective;
-    if hi <= d + tol.feasibility {
-        return Ok(Side::Left);
-    }
-    let lo = lp::minimize(c, a, b, tol).map_err(lp_err)?.objective;
-    if lo >= d - tol.feasibility {
-        Ok(Side::Right)
-    } else {
-        Ok(Side::Both)
-    }
+) -> Result<Vec<DVector<f64>>, BstError> {
+    let (a, b) = region_in_cell(region, cell, planes);
+    let n = a.ncols();
+    let rows: Vec<(DVector<f64>, f64)> = (0..a.nrows())
+        .map(|i| (a.row(i).transpose(), b[i]))
+        .collect();
+    Polytope::from_rows(n, &rows)
+        .vertices(tol)
+        .map_err(|source| BstError::Geometry {
+            context: "enumerating the vertices of a region piece inside a tree cell".into(),
+            source,
+        })
 }
 
 /// The rows of `region ∩ cell` (the cell given by its path).
