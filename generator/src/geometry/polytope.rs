@@ -176,8 +176,15 @@ impl Polytope {
     }
 
     /// `true` when `x` satisfies every row up to the feasibility tolerance.
+    ///
+    /// For finite `x`, equal to `locate(x, tol) != Outside`, but stops at the first violated row and
+    /// allocates nothing: point location scans many regions, most of which a point
+    /// leaves through one of their first rows.
     pub fn contains_point(&self, x: &DVector<f64>, tol: &Tol) -> bool {
-        self.locate(x, tol) != Location::Outside
+        (0..self.n_rows()).all(|i| {
+            let ax: f64 = self.a.row(i).iter().zip(x.iter()).map(|(a, x)| a * x).sum();
+            ax - self.b[i] <= tol.feasibility
+        })
     }
 
     /// Intersection: the rows of both sets (not reduced; call [`Polytope::minimal`]).
