@@ -515,18 +515,20 @@ pub(crate) fn verify_rays(
                 .map(|w| q * DVector::from_column_slice(&w.coords))
                 .collect()
         };
+        let mr = &mm * &r;
         for e in directions {
             // Rotate from r towards e inside the 2-face: y(θ) = cos θ r + sin θ e hits
-            // row i (slack at r) at θ_i = atan2(-m_i·r, m_i·e) ∈ (0, π); the first row
-            // hit gives the neighbouring ray, proportional to (m_i·e) r - (m_i·r) e.
+            // row i (slack at r, so m_i·r < 0) at θ_i ∈ (0, π) with
+            // cot θ_i = (m_i·e) / (-m_i·r); the first row hit (largest cotangent, the
+            // cotangent being decreasing on (0, π)) gives the neighbouring ray,
+            // proportional to (m_i·e) r - (m_i·r) e.
             let me = &mm * &e;
-            let mr = &mm * &r;
             let mut best: Option<(f64, usize)> = None;
             for i in 0..n_rows {
                 if !ray.zero.contains(i) {
-                    let theta = (-mr[i]).atan2(me[i]);
-                    if best.is_none_or(|(b, _)| theta < b) {
-                        best = Some((theta, i));
+                    let cot = me[i] / -mr[i];
+                    if best.is_none_or(|(b, _)| cot > b) {
+                        best = Some((cot, i));
                     }
                 }
             }

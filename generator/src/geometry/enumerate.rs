@@ -197,12 +197,18 @@ impl Polytope {
         let n = self.dim();
         let from_ray = DVector::from_fn(n, |i, _| ray.coords[i] / ray.coords[n]);
         let (x0, s0) = solve_active(self, rows);
-        let x0 = if s0 > tol.zero_pivot { x0 } else { from_ray };
+        let x0_solved = s0 > tol.zero_pivot;
+        let x0 = if x0_solved { x0 } else { from_ray };
         let slack = self.a() * &x0 - self.b();
         let active: Vec<usize> = (0..self.n_rows())
             .filter(|&i| slack[i].abs() <= tol.feasibility)
             .collect();
-        let (x, smin) = solve_active(self, &active);
+        // Usually the numerically active rows are the ray's zero set, already solved.
+        let (x, smin) = if x0_solved && active == rows {
+            (x0.clone(), s0)
+        } else {
+            solve_active(self, &active)
+        };
         let mut candidate = if smin > tol.zero_pivot { x } else { x0 };
         snap(candidate.as_mut_slice(), tol);
         let viol = self.max_violation(&candidate);
