@@ -18,14 +18,15 @@
 //!    on one side has a Chebyshev radius below `tol.feasibility` (empty or
 //!    lower-dimensional inside the child's cell): then it is dropped from that child.
 
-use std::collections::{BTreeSet, VecDeque};
+use std::collections::BTreeSet;
+use std::sync::Arc;
 
-use nalgebra::{DMatrix, DVector};
+use nalgebra::DVector;
 
 use super::hyperplanes::distinct_hyperplanes;
 use super::{BstError, Limits, Node, Tree};
-use crate::geometry::{Polytope, Tol};
-use crate::pwa::{PwaLaw, Region};
+use crate::geometry::{GeometryError, Polytope, Tol};
+use crate::pwa::PwaLaw;
 
 /// Where a region lies with respect to a hyperplane `a·x = b`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -38,19 +39,40 @@ enum Side {
     Both,
 }
 
+/// A region at a node, with what is known about its piece `region ∩ cell`.
+#[derive(Clone)]
+struct Candidate {
+    region: usize,
+    /// `sides[h]`: side of the piece with respect to hyperplane `h`.
+    sides: Vec<Side>,
+    /// An H-representation of the piece: the region's rows and those of the path, pruned
+    /// to the rows that touch the piece whenever its vertices are computed (a row that
+    /// holds strictly at every vertex of a polytope is implied by the others, and stays
+    /// so in every sub-piece), so enumerations deeper in the tree stay small.
+    rows: Arc<Vec<(DVector<f64>, f64)>>,
+    /// The last split cut the piece, so it shrank and its `Both` entries must be
+    /// re-decided; the sides of an uncut piece are still exact.
+    cut: bool,
+}
+
 /// A node still to be expanded.
 struct Work {
-    node: usize,
     depth: usize,
-    /// Region indices.
-    candidates: Vec<usize>,
-    /// `sides[k][h]`: side of `candidates[k]` ∩ cell with respect to hyperplane `h`.
-    sides: Vec<Vec<Side>>,
-    /// `cut[k]`: the last split cut `candidates[k]`, so its piece shrank and its `Both`
-    /// entries must be re-decided; the sides of an uncut piece are still exact.
-    cut: Vec<bool>,
+    candidates: Vec<Candidate>,
     /// The path: hyperplane index and `true` for the left (`a·x <= b`) half-space.
     cell: Vec<(usize, bool)>,
+}
+
+/// What a node becomes.
+enum Expansion {
+    Leaf {
+        law: usize,
+        depth: usize,
+    },
+    Split {
+        hyperplane: usize,
+        children: [Work; 2],
+    },
 }
 
 pub(super) fn build(law: &PwaLaw, tol: &Tol, limits: &Limits) -> Result<Tree, BstError> {
@@ -60,152 +82,66 @@ pub(super) fn build(law: &PwaLaw, tol: &Tol, limits: &Limits) -> Result<Tree, Bs
     let planes = distinct_hyperplanes(law, tol);
     let nh = planes.len();
 
-    let sides: Vec<Vec<Side>> = law
-        .regions
-        .iter()
-        .map(|region| {
-            planes
-                .iter()
-                .map(|p| side_of_points(&region.vertices, p, tol))
-                .collect()
-        })
-        .collect();
-
-    let mut nodes = vec![Node::Leaf { law: usize::MAX }];
-    let mut queue = VecDeque::from([Work {
-        node: 0,
+    let root = Work {
         depth: 0,
-        candidates: (0..law.regions.len()).collect(),
-        cut: vec![false; law.regions.len()],
-        sides,
+        candidates: law
+            .regions
+            .iter()
+            .enumerate()
+            .map(|(r, region)| Candidate {
+                region: r,
+                sides: planes
+                    .iter()
+                    .map(|p| side_of_points(&region.vertices, p, tol))
+                    .collect(),
+                rows: Arc::new(region.set.rows()),
+                cut: false,
+            })
+            .collect(),
         cell: Vec::new(),
-    }]);
+    };
+
+    // Breadth-first, one level at a time: the nodes of a level are expanded
+    // independently, then numbered in order, so the tree is the same as with a queue.
+    let mut nodes = vec![Node::Leaf { law: usize::MAX }];
+    let mut level = vec![(0usize, root)];
     let (mut depth, mut n_leaves) = (0, 0);
-
-    while let Some(mut w) = queue.pop_front() {
-        let laws: BTreeSet<usize> = w.candidates.iter().map(|&r| law.regions[r].law).collect();
-        if laws.len() == 1 {
-            let l = *laws
-                .first()
-                .expect("bug in icgen: a tree node has no regions");
-            nodes[w.node] = Node::Leaf { law: l };
-            n_leaves += 1;
-            depth = depth.max(w.depth);
-            continue;
-        }
-        if w.depth >= limits.max_depth {
-            return Err(BstError::TooDeep {
-                depth: w.depth,
-                max_depth: limits.max_depth,
-                n_candidates: w.candidates.len(),
-            });
-        }
-        let mut on_path = vec![false; nh];
-        for &(h, _) in &w.cell {
-            on_path[h] = true;
-        }
-
-        // Re-decide straddling regions inside the cell.
-        if !w.cell.is_empty() {
-            for (k, &r) in w.candidates.iter().enumerate() {
-                if !w.cut[k] || !(0..nh).any(|h| !on_path[h] && w.sides[k][h] == Side::Both) {
-                    continue;
+    while !level.is_empty() {
+        let expansions: Vec<(usize, Result<Expansion, BstError>)> = level
+            .into_iter()
+            .map(|(id, w)| (id, expand(w, law, &planes, tol, limits)))
+            .collect();
+        let mut next = Vec::new();
+        for (id, expansion) in expansions {
+            match expansion? {
+                Expansion::Leaf { law, depth: d } => {
+                    nodes[id] = Node::Leaf { law };
+                    n_leaves += 1;
+                    depth = depth.max(d);
                 }
-                let piece = piece_vertices(&law.regions[r], &w.cell, &planes, tol)?;
-                for h in 0..nh {
-                    if !on_path[h] && w.sides[k][h] == Side::Both {
-                        w.sides[k][h] = side_of_points(&piece, &planes[h], tol);
+                Expansion::Split {
+                    hyperplane,
+                    children: [left, right],
+                } => {
+                    if nodes.len() + 2 > limits.max_nodes {
+                        return Err(BstError::TooManyNodes {
+                            max_nodes: limits.max_nodes,
+                        });
                     }
+                    let (l, r) = (nodes.len(), nodes.len() + 1);
+                    nodes.push(Node::Leaf { law: usize::MAX });
+                    nodes.push(Node::Leaf { law: usize::MAX });
+                    nodes[id] = Node::Split {
+                        hyperplane,
+                        left: l,
+                        right: r,
+                    };
+                    next.push((l, left));
+                    next.push((r, right));
                 }
             }
         }
-
-        // The hyperplane minimising the larger side.
-        let mut best: Option<(usize, usize, usize)> = None;
-        for h in (0..nh).filter(|&h| !on_path[h]) {
-            let (mut l, mut r) = (0, 0);
-            for s in &w.sides {
-                match s[h] {
-                    Side::Left => l += 1,
-                    Side::Right => r += 1,
-                    Side::Both => {
-                        l += 1;
-                        r += 1;
-                    }
-                }
-            }
-            if l == 0 || r == 0 {
-                continue;
-            }
-            let key = (l.max(r), l + r, h);
-            if best.is_none_or(|b| key < b) {
-                best = Some(key);
-            }
-        }
-        let Some((_, _, h)) = best else {
-            let mut laws: Vec<usize> = laws.into_iter().collect();
-            laws.sort_unstable();
-            return Err(BstError::Inseparable {
-                depth: w.depth,
-                regions: w.candidates.clone(),
-                laws,
-            });
-        };
-
-        if nodes.len() + 2 > limits.max_nodes {
-            return Err(BstError::TooManyNodes {
-                max_nodes: limits.max_nodes,
-            });
-        }
-        let mut children = Vec::with_capacity(2);
-        for go_left in [true, false] {
-            let keep = if go_left { Side::Left } else { Side::Right };
-            let mut cell = w.cell.clone();
-            cell.push((h, go_left));
-            let mut candidates = Vec::new();
-            let mut child_sides = Vec::new();
-            let mut cut = Vec::new();
-            // The thickest dropped piece, kept if every piece is dropped.
-            let mut thickest: Option<(f64, usize)> = None;
-            for (k, &r) in w.candidates.iter().enumerate() {
-                let s = w.sides[k][h];
-                if s == keep {
-                    candidates.push(r);
-                    child_sides.push(w.sides[k].clone());
-                    cut.push(false);
-                } else if s == Side::Both {
-                    let radius = piece_radius(&law.regions[r], &cell, &planes, tol)?;
-                    if radius > tol.feasibility {
-                        candidates.push(r);
-                        child_sides.push(w.sides[k].clone());
-                        cut.push(true);
-                    } else if thickest.is_none_or(|(t, _)| radius > t) {
-                        thickest = Some((radius, k));
-                    }
-                }
-            }
-            if candidates.is_empty() {
-                let (_, k) = thickest.expect("bug in icgen: a split left a side without regions");
-                candidates.push(w.candidates[k]);
-                child_sides.push(w.sides[k].clone());
-                cut.push(true);
-            }
-            nodes.push(Node::Leaf { law: usize::MAX });
-            children.push(nodes.len() - 1);
-            queue.push_back(Work {
-                node: nodes.len() - 1,
-                depth: w.depth + 1,
-                candidates,
-                sides: child_sides,
-                cut,
-                cell,
-            });
-        }
-        nodes[w.node] = Node::Split {
-            hyperplane: h,
-            left: children[0],
-            right: children[1],
-        };
+        level = next;
     }
 
     // Keep only the hyperplanes the tree tests, numbered in order of first use.
@@ -240,13 +176,168 @@ pub(super) fn build(law: &PwaLaw, tol: &Tol, limits: &Limits) -> Result<Tree, Bs
     })
 }
 
+/// Expands one node: a leaf when its candidates share one law, else the split
+/// minimising the larger side, with the candidates of both children.
+fn expand(
+    mut w: Work,
+    law: &PwaLaw,
+    planes: &[(DVector<f64>, f64)],
+    tol: &Tol,
+    limits: &Limits,
+) -> Result<Expansion, BstError> {
+    let nh = planes.len();
+    let laws: BTreeSet<usize> = w
+        .candidates
+        .iter()
+        .map(|c| law.regions[c.region].law)
+        .collect();
+    if laws.len() == 1 {
+        let l = *laws
+            .first()
+            .expect("bug in icgen: a tree node has no regions");
+        return Ok(Expansion::Leaf {
+            law: l,
+            depth: w.depth,
+        });
+    }
+    if w.depth >= limits.max_depth {
+        return Err(BstError::TooDeep {
+            depth: w.depth,
+            max_depth: limits.max_depth,
+            n_candidates: w.candidates.len(),
+        });
+    }
+    let mut on_path = vec![false; nh];
+    for &(h, _) in &w.cell {
+        on_path[h] = true;
+    }
+
+    // Re-decide the straddling pieces the last split cut.
+    for c in w.candidates.iter_mut().filter(|c| c.cut) {
+        if !(0..nh).any(|h| !on_path[h] && c.sides[h] == Side::Both) {
+            continue;
+        }
+        let piece = match piece_vertices(&c.rows, law.nx, tol) {
+            Ok(v) => v,
+            // A piece kept only because every piece on its side was thinner than the
+            // tolerance may be empty in floating point; its old sides remain valid
+            // (they describe a larger set).
+            Err(BstError::Geometry {
+                source: GeometryError::Empty(_),
+                ..
+            }) => continue,
+            Err(e) => return Err(e),
+        };
+        for h in 0..nh {
+            if !on_path[h] && c.sides[h] == Side::Both {
+                c.sides[h] = side_of_points(&piece, &planes[h], tol);
+            }
+        }
+        let touching: Vec<(DVector<f64>, f64)> = c
+            .rows
+            .iter()
+            .filter(|(a, b)| {
+                piece
+                    .iter()
+                    .any(|v| (a.dot(v) - b).abs() <= tol.feasibility)
+            })
+            .cloned()
+            .collect();
+        c.rows = Arc::new(touching);
+    }
+
+    // The hyperplane minimising the larger side.
+    let mut best: Option<(usize, usize, usize)> = None;
+    for h in (0..nh).filter(|&h| !on_path[h]) {
+        let (mut l, mut r) = (0, 0);
+        for c in &w.candidates {
+            match c.sides[h] {
+                Side::Left => l += 1,
+                Side::Right => r += 1,
+                Side::Both => {
+                    l += 1;
+                    r += 1;
+                }
+            }
+        }
+        if l == 0 || r == 0 {
+            continue;
+        }
+        let key = (l.max(r), l + r, h);
+        if best.is_none_or(|b| key < b) {
+            best = Some(key);
+        }
+    }
+    let Some((_, _, h)) = best else {
+        let mut laws: Vec<usize> = laws.into_iter().collect();
+        laws.sort_unstable();
+        return Err(BstError::Inseparable {
+            depth: w.depth,
+            regions: w.candidates.iter().map(|c| c.region).collect(),
+            laws,
+        });
+    };
+
+    let mut children = Vec::with_capacity(2);
+    for go_left in [true, false] {
+        let keep = if go_left { Side::Left } else { Side::Right };
+        let (a, b) = &planes[h];
+        let half_space = if go_left { (a.clone(), *b) } else { (-a, -*b) };
+        let mut cell = w.cell.clone();
+        cell.push((h, go_left));
+        let mut candidates = Vec::new();
+        // The thickest dropped piece, kept if every piece is dropped.
+        let mut thickest: Option<(f64, Candidate)> = None;
+        for c in &w.candidates {
+            let s = c.sides[h];
+            if s == keep {
+                candidates.push(Candidate {
+                    cut: false,
+                    ..c.clone()
+                });
+            } else if s == Side::Both {
+                let mut rows = (*c.rows).clone();
+                rows.push(half_space.clone());
+                let radius = piece_radius(&rows, law.nx, tol)?;
+                let child = Candidate {
+                    region: c.region,
+                    sides: c.sides.clone(),
+                    rows: Arc::new(rows),
+                    cut: true,
+                };
+                if radius > tol.feasibility {
+                    candidates.push(child);
+                } else if thickest.as_ref().is_none_or(|(t, _)| radius > *t) {
+                    thickest = Some((radius, child));
+                }
+            }
+        }
+        if candidates.is_empty() {
+            let (_, c) = thickest.expect("bug in icgen: a split left a side without regions");
+            candidates.push(c);
+        }
+        children.push(Work {
+            depth: w.depth + 1,
+            candidates,
+            cell,
+        });
+    }
+    let right = children.pop().expect("bug in icgen: two children");
+    let left = children.pop().expect("bug in icgen: two children");
+    Ok(Expansion::Split {
+        hyperplane: h,
+        children: [left, right],
+    })
+}
+
 /// Side of the polytope with vertices `points` with respect to `plane`, up to
 /// `tol.feasibility`.
 fn side_of_points(points: &[DVector<f64>], plane: &(DVector<f64>, f64), tol: &Tol) -> Side {
     let (a, b) = plane;
+    let a = a.as_slice();
     let (lo, hi) = points
         .iter()
-        .map(|v| a.dot(v))
+        .map(|v| a.iter().zip(v.as_slice()).map(|(x, y)| x * y).sum::<f64>())
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), t| {
             (lo.min(t), hi.max(t))
         });
@@ -259,19 +350,13 @@ fn side_of_points(points: &[DVector<f64>], plane: &(DVector<f64>, f64), tol: &To
     }
 }
 
-/// Vertices of `region ∩ cell`.
+/// Vertices of the piece `{x : a·x <= b for every row}` in `R^nx`.
 fn piece_vertices(
-    region: &Region,
-    cell: &[(usize, bool)],
-    planes: &[(DVector<f64>, f64)],
+    rows: &[(DVector<f64>, f64)],
+    nx: usize,
     tol: &Tol,
 ) -> Result<Vec<DVector<f64>>, BstError> {
-    let (a, b) = region_in_cell(region, cell, planes);
-    let n = a.ncols();
-    let rows: Vec<(DVector<f64>, f64)> = (0..a.nrows())
-        .map(|i| (a.row(i).transpose(), b[i]))
-        .collect();
-    Polytope::from_rows(n, &rows)
+    Polytope::from_rows(nx, rows)
         .vertices(tol)
         .map_err(|source| BstError::Geometry {
             context: "enumerating the vertices of a region piece inside a tree cell".into(),
@@ -279,41 +364,9 @@ fn piece_vertices(
         })
 }
 
-/// The rows of `region ∩ cell` (the cell given by its path).
-fn region_in_cell(
-    region: &Region,
-    cell: &[(usize, bool)],
-    planes: &[(DVector<f64>, f64)],
-) -> (DMatrix<f64>, DVector<f64>) {
-    let (ra, rb) = (region.set.a(), region.set.b());
-    let n = ra.ncols();
-    let m = ra.nrows() + cell.len();
-    let mut a = DMatrix::zeros(m, n);
-    let mut b = DVector::zeros(m);
-    a.rows_mut(0, ra.nrows()).copy_from(ra);
-    b.rows_mut(0, ra.nrows()).copy_from(rb);
-    for (i, &(h, left)) in cell.iter().enumerate() {
-        let (c, d) = &planes[h];
-        let s = if left { 1.0 } else { -1.0 };
-        a.set_row(ra.nrows() + i, &(c.transpose() * s));
-        b[ra.nrows() + i] = s * d;
-    }
-    (a, b)
-}
-
-/// Chebyshev radius of `region ∩ cell` (negative when empty).
-fn piece_radius(
-    region: &Region,
-    cell: &[(usize, bool)],
-    planes: &[(DVector<f64>, f64)],
-    tol: &Tol,
-) -> Result<f64, BstError> {
-    let (a, b) = region_in_cell(region, cell, planes);
-    let n = a.ncols();
-    let rows: Vec<(DVector<f64>, f64)> = (0..a.nrows())
-        .map(|i| (a.row(i).transpose(), b[i]))
-        .collect();
-    Polytope::from_rows(n, &rows)
+/// Chebyshev radius of the piece `{x : a·x <= b for every row}` (negative when empty).
+fn piece_radius(rows: &[(DVector<f64>, f64)], nx: usize, tol: &Tol) -> Result<f64, BstError> {
+    Polytope::from_rows(nx, rows)
         .chebyshev_ball(tol)
         .map(|ball| ball.radius)
         .map_err(|source| BstError::Geometry {
