@@ -246,20 +246,19 @@ fn expand(
         c.rows = Arc::new(touching);
     }
 
-    // The hyperplane minimising the larger side.
+    // The hyperplane minimising the larger side. Counted candidate by candidate, so
+    // that each pass runs along one contiguous row of sides.
+    let mut n_left = vec![0usize; nh];
+    let mut n_right = vec![0usize; nh];
+    for c in &w.candidates {
+        for ((l, r), s) in n_left.iter_mut().zip(n_right.iter_mut()).zip(&c.sides) {
+            *l += usize::from(*s != Side::Right);
+            *r += usize::from(*s != Side::Left);
+        }
+    }
     let mut best: Option<(usize, usize, usize)> = None;
     for h in (0..nh).filter(|&h| !on_path[h]) {
-        let (mut l, mut r) = (0, 0);
-        for c in &w.candidates {
-            match c.sides[h] {
-                Side::Left => l += 1,
-                Side::Right => r += 1,
-                Side::Both => {
-                    l += 1;
-                    r += 1;
-                }
-            }
-        }
+        let (l, r) = (n_left[h], n_right[h]);
         if l == 0 || r == 0 {
             continue;
         }
