@@ -147,6 +147,13 @@ pub(super) fn lift(x: &DVector<f64>, h: f64) -> DVector<f64> {
     p
 }
 
+/// A lower facet of the Cayley polytope other than its bottom facet, as lifted points
+/// `(x, h)`, with the simplices of its part of a consistent triangulation.
+pub(super) struct LowerFacet {
+    pub(super) vertices: Vec<DVector<f64>>,
+    pub(super) simplices: Vec<Vec<DVector<f64>>>,
+}
+
 /// The simplices, as lifted points `(x, h)`, of a consistent triangulation of the lower
 /// facets of the Cayley polytope `conv(points)` other than its bottom facet (the inner
 /// set at height 0, which must be a facet).
@@ -154,9 +161,21 @@ pub(super) fn lower_simplices(
     points: &[DVector<f64>],
     tol: &Tol,
 ) -> Result<Vec<Vec<DVector<f64>>>, LawError> {
+    Ok(lower_facets(points, tol)?
+        .into_iter()
+        .flat_map(|f| f.simplices)
+        .collect())
+}
+
+/// The lower facets of the Cayley polytope `conv(points)` other than its bottom facet
+/// (which must be a facet), in canonical facet order.
+pub(super) fn lower_facets(
+    points: &[DVector<f64>],
+    tol: &Tol,
+) -> Result<Vec<LowerFacet>, LawError> {
     let n = points[0].len() - 1;
     let inc = Incidence::of_points(points, tol)?;
-    let mut simplices = Vec::new();
+    let mut facets = Vec::new();
     let mut bottom = false;
     for (f, (normal, _)) in inc.facets.iter().enumerate() {
         if normal[n] >= -tol.zero_pivot {
@@ -169,9 +188,19 @@ pub(super) fn lower_simplices(
             bottom = true; // inner × {0}
             continue;
         }
-        for simplex in inc.triangulate_facet(f)?.simplices {
-            simplices.push(simplex.iter().map(|&i| inc.vertices[i].clone()).collect());
-        }
+        let simplices = inc
+            .triangulate_facet(f)?
+            .simplices
+            .iter()
+            .map(|simplex| simplex.iter().map(|&i| inc.vertices[i].clone()).collect())
+            .collect();
+        facets.push(LowerFacet {
+            vertices: inc.facet_vertices[f]
+                .iter()
+                .map(|&i| inc.vertices[i].clone())
+                .collect(),
+            simplices,
+        });
     }
     if !bottom {
         return Err(LawError::Unsupported(
@@ -180,5 +209,5 @@ pub(super) fn lower_simplices(
                 .into(),
         ));
     }
-    Ok(simplices)
+    Ok(facets)
 }

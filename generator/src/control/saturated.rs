@@ -1,17 +1,26 @@
 //! Explicit interpolating control with a saturated outer controller (Sect. 5.2, used in
 //! Sect. 7.2 and Ch. 8).
 //!
-//! The lower facets of conv(Ω_s × {1} ∪ Ω_max × {0}) give simplices on which c*(x) and
-//! the outer part r_v(x) of the LP split are affine. The input
-//! `u = c·sat(K_s r_v / c) + K (x - r_v)` clamps each channel of the affine `K_s r_v`
-//! between the affine bounds `c·u_lower` and `c·u_upper`, so each simplex splits along
-//! at most 2m hyperplanes into convex pieces with an affine law each.
+//! The lower facets of conv(Ω_s × {1} ∪ Ω_max × {0}) project onto the cells of the
+//! parametric LP (4.10) on Ω_s \ Ω_max, on which c*(x) is affine. A lower facet is the
+//! hull of a face F of Ω_s at height 1 and a face G of Ω_max at height 0, and
+//! `dim F + dim G >= n - 1`. When equality holds (the usual, general-position case) the
+//! split `x = r_v + r_o`, `r_v ∈ c F`, `r_o ∈ (1 - c) G` is unique, so r_v(x) is affine
+//! on the whole cell, and — as the book notes in Sect. 7.2, step 2 of Algorithm 4.2 is
+//! not needed with a saturated global controller — the cell is used as it is. Otherwise
+//! the optimal r_v is not unique and the cell is triangulated, which selects one affine
+//! r_v per simplex, continuous across simplices.
+//!
+//! The input `u = c·sat(K_s r_v / c) + K (x - r_v)` clamps each channel of the affine
+//! `K_s r_v` between the affine bounds `c·u_lower` and `c·u_upper`, so each cell (or
+//! simplex) splits along at most 2m hyperplanes into convex pieces with an affine law
+//! each.
 
 use nalgebra::{DMatrix, DVector};
 
-use super::explicit::{lift, lower_simplices};
+use super::explicit::{lift, lower_facets};
 use super::LawError;
-use crate::geometry::{Polytope, Tol};
+use crate::geometry::{affine_dimension, convex_hull, Polytope, Tol};
 use crate::pwa::{affine_interpolant, simplex_polytope, AffineLaw, PwaLaw, RegionParts};
 
 /// Builds the explicit law between `sat(K_s x)` over `omega_s` and `u = K x` over
@@ -29,15 +38,8 @@ pub fn explicit_saturated_law(
     let m = k.nrows();
     let outer = omega_s.vertices(tol)?;
     let inner = omega_max.vertices(tol)?;
-    // Lifted points; each carries its r_v (the point itself at height 1, zero at 0).
-    let mut lifted: Vec<(DVector<f64>, DVector<f64>)> = Vec::new();
-    for v in &outer {
-        lifted.push((lift(v, 1.0), v.clone()));
-    }
-    for w in &inner {
-        lifted.push((lift(w, 0.0), DVector::zeros(n)));
-    }
-    let points: Vec<DVector<f64>> = lifted.iter().map(|p| p.0.clone()).collect();
+    let mut points: Vec<DVector<f64>> = outer.iter().map(|v| lift(v, 1.0)).collect();
+    points.extend(inner.iter().map(|w| lift(w, 0.0)));
     let mut regions: Vec<RegionParts> = vec![(
         omega_max.clone(),
         inner.clone(),
@@ -47,38 +49,103 @@ pub fn explicit_saturated_law(
         },
         Some((DVector::zeros(n), 0.0)),
     )];
-    for simplex in lower_simplices(&points, tol)? {
-        let mut xs = Vec::new();
-        let mut rvs = Vec::new();
-        let mut cs = Vec::new();
-        for p in &simplex {
-            let rv = lifted
+    let clamp = Clamp {
+        k_s,
+        lower,
+        upper,
+        k,
+    };
+    let flat = || LawError::Unsupported("bug in icgen: flat Cayley simplex".into());
+    for facet in lower_facets(&points, tol)? {
+        let project = |on_top: bool| -> Vec<DVector<f64>> {
+            facet
+                .vertices
                 .iter()
-                .find(|q| (&q.0 - p).amax() <= tol.feasibility)
-                .map(|q| q.1.clone())
-                .ok_or_else(|| {
-                    LawError::Unsupported("bug in icgen: unknown Cayley vertex".into())
-                })?;
-            xs.push(p.rows(0, n).into_owned());
-            rvs.push(rv);
-            cs.push(DVector::from_element(1, p[n]));
+                .filter(|p| (p[n] > 0.5) == on_top)
+                .map(|p| p.rows(0, n).into_owned())
+                .collect()
+        };
+        let (top, bottom) = (project(true), project(false));
+        if affine_dimension(&top, tol) + affine_dimension(&bottom, tol) + 1 == n {
+            // A fine cell: r_v and c are affine on all of it, so any simplex of the
+            // facet gives their (common) affine maps.
+            let simplex = facet.simplices.first().ok_or_else(flat)?;
+            let (rv, c) = interpolants(simplex, n).ok_or_else(flat)?;
+            let mut cell_points = top;
+            cell_points.extend(bottom);
+            let cell = convex_hull(&cell_points, tol)?;
+            regions.extend(clamp.pieces(&cell, &rv, &c, tol)?);
+        } else {
+            for simplex in &facet.simplices {
+                let (rv, c) = interpolants(simplex, n).ok_or_else(flat)?;
+                let xs: Vec<DVector<f64>> =
+                    simplex.iter().map(|p| p.rows(0, n).into_owned()).collect();
+                let set = simplex_polytope(&xs, tol).ok_or_else(flat)?;
+                regions.extend(clamp.pieces(&set, &rv, &c, tol)?);
+            }
         }
-        let flat = || LawError::Unsupported("bug in icgen: flat Cayley simplex".into());
-        let set = simplex_polytope(&xs, tol).ok_or_else(flat)?;
-        let rv = affine_interpolant(&xs, &rvs).ok_or_else(flat)?; // r_v = R x + r
-        let c = affine_interpolant(&xs, &cs).ok_or_else(flat)?; // c = γ·x + γ0
+    }
+    Ok(PwaLaw::from_regions(omega_s.clone(), regions))
+}
+
+/// The affine interpolants over a lifted simplex of r_v (the point itself at height 1,
+/// zero at height 0) and of c (the height); `None` when the simplex is flat.
+fn interpolants(simplex: &[DVector<f64>], n: usize) -> Option<(AffineLaw, AffineLaw)> {
+    let xs: Vec<DVector<f64>> = simplex.iter().map(|p| p.rows(0, n).into_owned()).collect();
+    let rvs: Vec<DVector<f64>> = simplex
+        .iter()
+        .zip(&xs)
+        .map(|(p, x)| {
+            if p[n] > 0.5 {
+                x.clone()
+            } else {
+                DVector::zeros(n)
+            }
+        })
+        .collect();
+    let cs: Vec<DVector<f64>> = simplex
+        .iter()
+        .map(|p| DVector::from_element(1, p[n]))
+        .collect();
+    let rv = affine_interpolant(&xs, &rvs)?; // r_v = R x + r
+    let c = affine_interpolant(&xs, &cs)?; // c = γ·x + γ0
+    Some((rv, c))
+}
+
+/// The saturated outer controller and the inner gain.
+struct Clamp<'a> {
+    k_s: &'a DMatrix<f64>,
+    lower: &'a DVector<f64>,
+    upper: &'a DVector<f64>,
+    k: &'a DMatrix<f64>,
+}
+
+impl Clamp<'_> {
+    /// The pieces of `set` (where r_v and c are the affine maps `rv`, `c`) on which each
+    /// channel of `c·sat(K_s r_v / c)` is in one mode (below, between, above the bounds),
+    /// with the law of each.
+    fn pieces(
+        &self,
+        set: &Polytope,
+        rv: &AffineLaw,
+        c: &AffineLaw,
+        tol: &Tol,
+    ) -> Result<Vec<RegionParts>, LawError> {
+        let n = set.dim();
+        let m = self.k.nrows();
         let gamma = c.f.row(0).transpose();
         let gamma0 = c.g[0];
         // Channel i: a_i(x) = (K_s r_v(x))_i; bounds c(x)·lower_i, c(x)·upper_i.
         let ksr = AffineLaw {
-            f: k_s * &rv.f,
-            g: k_s * &rv.g,
+            f: self.k_s * &rv.f,
+            g: self.k_s * &rv.g,
         };
         // The unsaturated part K (x - r_v).
         let base = AffineLaw {
-            f: k - k * &rv.f,
-            g: -(k * &rv.g),
+            f: self.k - self.k * &rv.f,
+            g: -(self.k * &rv.g),
         };
+        let mut out = Vec::new();
         for pattern in 0..3usize.pow(m as u32) {
             let mut rows: Vec<(DVector<f64>, f64)> = set.rows();
             let mut law = base.clone();
@@ -89,14 +156,14 @@ pub fn explicit_saturated_law(
                 let a_f = ksr.f.row(i).transpose();
                 let a_g = ksr.g[i];
                 // lo(x) = a(x) - c(x)·lower_i, hi(x) = a(x) - c(x)·upper_i.
-                let lo_f = &a_f - &gamma * lower[i];
-                let lo_g = a_g - gamma0 * lower[i];
-                let hi_f = &a_f - &gamma * upper[i];
-                let hi_g = a_g - gamma0 * upper[i];
+                let lo_f = &a_f - &gamma * self.lower[i];
+                let lo_g = a_g - gamma0 * self.lower[i];
+                let hi_f = &a_f - &gamma * self.upper[i];
+                let hi_g = a_g - gamma0 * self.upper[i];
                 let (add_f, add_g) = match mode {
                     0 => {
                         rows.push((lo_f.clone(), -lo_g)); // a <= c·lower
-                        (&gamma * lower[i], gamma0 * lower[i])
+                        (&gamma * self.lower[i], gamma0 * self.lower[i])
                     }
                     1 => {
                         rows.push((-lo_f.clone(), lo_g)); // a >= c·lower
@@ -105,7 +172,7 @@ pub fn explicit_saturated_law(
                     }
                     _ => {
                         rows.push((-hi_f.clone(), hi_g)); // a >= c·upper
-                        (&gamma * upper[i], gamma0 * upper[i])
+                        (&gamma * self.upper[i], gamma0 * self.upper[i])
                     }
                 };
                 let mut fr = law.f.row(i).transpose();
@@ -125,10 +192,10 @@ pub fn explicit_saturated_law(
             }
             let piece = piece.minimal(tol)?;
             let vertices = piece.vertices(tol)?;
-            regions.push((piece, vertices, law, Some((gamma.clone(), gamma0))));
+            out.push((piece, vertices, law, Some((gamma.clone(), gamma0))));
         }
+        Ok(out)
     }
-    Ok(PwaLaw::from_regions(omega_s.clone(), regions))
 }
 
 /// Pieces whose inscribed ball is below this many feasibility tolerances are slivers

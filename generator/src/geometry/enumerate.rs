@@ -331,6 +331,12 @@ pub(crate) fn affine_hull(
     (c, u, w)
 }
 
+/// Dimension of the affine hull of `points` (0 for a single point), within
+/// `tol.feasibility`.
+pub(crate) fn affine_dimension(points: &[DVector<f64>], tol: &Tol) -> usize {
+    affine_hull(points, tol).1.ncols()
+}
+
 /// Facets of the hull of points that are full-dimensional in `R^n` (`n >= 1`).
 pub(crate) fn full_hull(
     points: &[DVector<f64>],

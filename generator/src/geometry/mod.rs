@@ -29,4 +29,5 @@ pub use polytope::{Location, Polytope};
 pub use tol::Tol;
 pub use triangulate::{Incidence, Triangulation};
 
+pub(crate) use enumerate::affine_dimension;
 pub(crate) use polytope::{cmp_points, cmp_rows};
