@@ -201,3 +201,95 @@ impl Clamp<'_> {
 /// Pieces whose inscribed ball is below this many feasibility tolerances are slivers
 /// of a clamp hyperplane through a vertex, not regions.
 const PIECE_MIN_RADIUS_FACTOR: f64 = 10.0;
+
+#[cfg(test)]
+mod tests {
+    use nalgebra::{dvector, DMatrix, DVector};
+
+    use super::*;
+    use crate::control::{implicit_interpolating_control, OuterLaw};
+    use crate::testing::SplitMix64;
+
+    /// Ω_s the box [-2, 2]², Ω_max the octagon |x_i| <= 1, |x_1| + |x_2| <= 1.5. Each
+    /// axis edge of the octagon is parallel to an edge of the box, so the Cayley facet
+    /// over them is a trapezoid on which r_v is not unique (triangulated, 2 simplices);
+    /// each diagonal edge meets a box corner in a triangle (a fine cell, used whole).
+    #[test]
+    fn fine_cells_whole_degenerate_cells_triangulated() {
+        let tol = Tol::default();
+        let omega_s = Polytope::from_box(&[-2.0, -2.0], &[2.0, 2.0]).unwrap();
+        let mut rows = Polytope::from_box(&[-1.0, -1.0], &[1.0, 1.0])
+            .unwrap()
+            .rows();
+        for (s1, s2) in [(1.0, 1.0), (1.0, -1.0), (-1.0, 1.0), (-1.0, -1.0)] {
+            let a: DVector<f64> = dvector![s1, s2] / 2f64.sqrt();
+            rows.push((a, 1.5 / 2f64.sqrt()));
+        }
+        let omega_max = Polytope::from_rows(2, &rows);
+        let k_s = DMatrix::from_row_slice(1, 2, &[-0.4, -0.6]);
+        let k = DMatrix::from_row_slice(1, 2, &[-0.7, -1.1]);
+        let (lower, upper) = (dvector![-1.0], dvector![1.0]);
+        let law =
+            explicit_saturated_law(&omega_s, &k_s, &lower, &upper, &omega_max, &k, &tol).unwrap();
+        let corner_cells: Vec<Polytope> = [(1.0, 1.0), (1.0, -1.0), (-1.0, 1.0), (-1.0, -1.0)]
+            .iter()
+            .map(|&(s1, s2)| {
+                let xs = [
+                    dvector![2.0 * s1, 2.0 * s2],
+                    dvector![1.0 * s1, 0.5 * s2],
+                    dvector![0.5 * s1, 1.0 * s2],
+                ];
+                simplex_polytope(&xs, &tol).unwrap()
+            })
+            .collect();
+        // Each fine corner cell is one region (the clamp does not cut it here).
+        for cell in &corner_cells {
+            let whole = law
+                .regions
+                .iter()
+                .filter(|r| r.set.set_eq(cell, &tol).unwrap())
+                .count();
+            assert_eq!(whole, 1, "corner cell {cell:?}");
+        }
+        // Each trapezoid is two triangles (one of them cut once by the clamp here):
+        // 1 + 4 + 4 · 3 regions, every one but Ω_max a triangle, covering the box.
+        assert_eq!(law.regions.len(), 17);
+        assert!(law.regions[1..].iter().all(|r| r.vertices.len() == 3));
+        let area: f64 = law
+            .regions
+            .iter()
+            .map(|r| r.set.volume(&tol).unwrap())
+            .sum();
+        assert!((area - 16.0).abs() < 1e-9, "area {area}");
+        let outer = OuterLaw::Saturated {
+            gain: k_s.clone(),
+            set: omega_s.clone(),
+            lower,
+            upper,
+        };
+        let mut rng = SplitMix64::new(11);
+        let mut in_corners = 0;
+        for _ in 0..4000 {
+            let x = dvector![rng.range(-2.0, 2.0), rng.range(-2.0, 2.0)];
+            let ex = law.eval(&x, &tol).unwrap();
+            let im = implicit_interpolating_control(&outer, &omega_max, &k, &x, &tol).unwrap();
+            assert!(
+                (ex.coefficient.unwrap() - im.c).abs() <= 1e-7,
+                "c* at {x:?}"
+            );
+            // Off the trapezoids the split, hence u, is unique.
+            if corner_cells.iter().any(|c| c.max_violation(&x) < -1e-6)
+                || omega_max.max_violation(&x) < -1e-6
+            {
+                in_corners += 1;
+                assert!(
+                    (&ex.u - &im.u).amax() <= 1e-7,
+                    "u at {x:?}: {} vs {}",
+                    ex.u,
+                    im.u
+                );
+            }
+        }
+        assert!(in_corners > 500);
+    }
+}
