@@ -2,9 +2,10 @@
 //! method on homogenised cones.
 //!
 //! Both run the floating-point DD first and check its result with
-//! [`dd::verify_rays`]; when a check fails the combinatorial part is recomputed in exact
-//! rational arithmetic on the same (exactly converted) data, and the `f64` answer is
-//! rounded from the exact one. Only when that result fails its checks too is
+//! [`dd::verify_rays`]; when a check fails the DD is rerun in floating point with signs
+//! decided at the rounding level, and when that fails too the combinatorial part is
+//! recomputed in exact rational arithmetic on the same (exactly converted) data, and the
+//! `f64` answer is rounded from the exact one. Only when that result fails its checks too is
 //! [`GeometryError::Enumeration`] returned.
 
 use std::cmp::Ordering;
@@ -47,6 +48,20 @@ fn checked_rays(
         if let Ok(checked) = dd::verify_rays(m, d, &coords, &vt) {
             return Ok(checked);
         }
+        // With many rows passing within the feasibility tolerance of a vertex but not
+        // through it (slivers), zero sets decided at that tolerance during the
+        // iteration contradict each other, and the adjacency test then combines rays
+        // that are not adjacent. Deciding signs at the rounding level instead resolves
+        // the slivers into separate, nearby rays, which the same check accepts; this
+        // costs one more floating-point run instead of an exact one (about 100 µs
+        // against 100 ms for 27 rows in R^5).
+        let strict = tol.feasibility * STRICT_SIGN_FACTOR;
+        if let Ok(rays) = dd::extreme_rays::<f64>(m, d, strict) {
+            let coords: Vec<Vec<f64>> = rays.into_iter().map(|r| r.coords).collect();
+            if let Ok(checked) = dd::verify_rays(m, d, &coords, &vt) {
+                return Ok(checked);
+            }
+        }
     }
     let mq: Vec<Vec<BigRational>> = m
         .iter()
@@ -66,6 +81,11 @@ fn checked_rays(
         })
         .collect())
 }
+
+/// The sign tolerance of the second floating-point double description run, as a
+/// fraction of `tol.feasibility`: `1e-12` for the default tolerances, some thousand
+/// times the rounding error of products of unit vectors in the dimensions icgen meets.
+const STRICT_SIGN_FACTOR: f64 = 1e-4;
 
 enum RaysError {
     NotPointed(usize),
@@ -606,5 +626,215 @@ mod tests {
         assert_eq!(h.n_rows(), 6);
         let v = h.vertices(&tol).unwrap();
         assert!(close(&v, &dedupe_points(pts, &tol), 1e-9), "{v:?}");
+    }
+
+    /// Rows of a piece of the Sect. 7.2 point-location tree (a region of the law cut by
+    /// the hyperplanes on a tree path): many rows pass within 1e-8 of vertices without
+    /// passing through them, and the DD at the feasibility tolerance returns a ray that
+    /// violates a row by 1e-2. The strict floating-point rerun must pass the check and
+    /// agree with exact arithmetic.
+    #[test]
+    fn sliver_piece_needs_the_strict_rerun_not_exact_arithmetic() {
+        let tol = Tol::default();
+        let rows: [[f64; 5]; 25] = [
+            [
+                -0.49377625013519505,
+                -0.016097114676789984,
+                -0.5671810493200659,
+                -0.19054548352712086,
+                -0.6308121540531003,
+            ],
+            [
+                -0.455512179798503,
+                -0.12857779154520882,
+                -0.5278953404261622,
+                0.14592840852277977,
+                -0.689933195837777,
+            ],
+            [
+                -0.4440244897859964,
+                -0.07793035719590498,
+                -0.521994549126866,
+                0.15689927993115274,
+                -0.7068758154984012,
+            ],
+            [
+                -0.4388613903854805,
+                -0.09480109792879604,
+                -0.5155489760028228,
+                0.18652504590014365,
+                -0.7055714651648038,
+            ],
+            [
+                -0.42661450488526903,
+                -0.04367458013596024,
+                -0.5086840775832338,
+                0.19540303639922316,
+                -0.7205211709940957,
+            ],
+            [
+                -0.28555946329208587,
+                0.005575466293778723,
+                -0.47170327318636357,
+                0.37285142205206195,
+                -0.7462590342762819,
+            ],
+            [
+                -0.281526857294747,
+                0.035411363002550975,
+                -0.4666158917259488,
+                0.37062066762657914,
+                -0.751264663290422,
+            ],
+            [
+                -0.22499480332298405,
+                -0.5500134081292177,
+                -0.6392887618035298,
+                -0.36251159946323924,
+                -0.32673813466145596,
+            ],
+            [
+                -0.1720848523626526,
+                0.10589837068407924,
+                -0.5638169292534705,
+                -0.7263966364110824,
+                -0.3370915833592321,
+            ],
+            [
+                -0.05058213208623584,
+                0.3849005931879422,
+                -0.43086658196984695,
+                0.29434230492378727,
+                -0.7596114647311178,
+            ],
+            [
+                0.0,
+                0.0,
+                -0.5407399005792918,
+                0.39187269073394776,
+                -0.7443360492267141,
+            ],
+            [0.0, 0.0, 0.19611613513818388, 0.0, 0.9805806756909202],
+            [
+                0.07203355305177789,
+                0.44186538279856374,
+                -0.5685010267027727,
+                -0.3810705821855946,
+                -0.5754632436130399,
+            ],
+            [
+                0.08215175402322406,
+                0.4259316730574768,
+                -0.5754316324899307,
+                -0.40811053980569295,
+                -0.5604975671908359,
+            ],
+            [
+                0.08899621214326803,
+                -0.05476689978191429,
+                -0.5721685751041867,
+                0.3756667031910278,
+                -0.7215108527868842,
+            ],
+            [
+                0.276777351286875,
+                -0.8522888359777261,
+                -0.4409666844005124,
+                0.0321502579778032,
+                -0.03889449888010114,
+            ],
+            [
+                0.31284451392996093,
+                0.26804085839789793,
+                -0.6271764080787782,
+                -0.48758787589815283,
+                -0.4463073209793603,
+            ],
+            [
+                0.4750039126434976,
+                -0.5346003050663942,
+                -0.6286609800653638,
+                -0.24697563915650206,
+                -0.17989497659128875,
+            ],
+            [
+                0.5227027662796533,
+                -0.5156734537588024,
+                -0.617183699207599,
+                -0.22311268733617745,
+                -0.17368856437347693,
+            ],
+            [
+                0.5625226827122252,
+                0.16155363076534104,
+                -0.6263798966097807,
+                -0.29855930159434235,
+                -0.41949877756126547,
+            ],
+            [
+                0.5750752511476204,
+                0.142322697689299,
+                -0.6255173857160359,
+                -0.3112280834440769,
+                -0.40112066199916,
+            ],
+            [
+                0.5480218397691884,
+                0.0,
+                -0.6526566916924482,
+                0.0,
+                -0.5231742596162993,
+            ],
+            [
+                0.6113819638090685,
+                -0.22947975847549928,
+                -0.623910368119677,
+                0.0868062460509957,
+                -0.42041843796186723,
+            ],
+            [
+                0.6153845920438183,
+                -0.23868707363444974,
+                -0.6223279887208146,
+                0.08369185989844961,
+                -0.41235158760010826,
+            ],
+            [
+                -0.8331352009496922,
+                0.09224064641394532,
+                -0.07868184697433561,
+                0.3530496428397716,
+                -0.40809621014543934,
+            ],
+        ];
+        let a = DMatrix::from_fn(rows.len(), 4, |i, j| rows[i][j]);
+        let b = DVector::from_fn(rows.len(), |i, _| rows[i][4]);
+        let p = Polytope::try_new(a, b, &tol).unwrap();
+        let mut m: Vec<Vec<f64>> = p
+            .rows()
+            .iter()
+            .map(|(a, b)| {
+                let mut r: Vec<f64> = a.iter().copied().collect();
+                r.push(-b);
+                unit(&r)
+            })
+            .collect();
+        m.push(vec![0.0, 0.0, 0.0, 0.0, -1.0]);
+        let loose: Vec<Vec<f64>> = dd::extreme_rays::<f64>(&m, 5, tol.feasibility)
+            .unwrap()
+            .into_iter()
+            .map(|r| r.coords)
+            .collect();
+        assert!(dd::verify_rays(&m, 5, &loose, &verify_tol(&tol)).is_err());
+        let strict: Vec<Vec<f64>> =
+            dd::extreme_rays::<f64>(&m, 5, tol.feasibility * STRICT_SIGN_FACTOR)
+                .unwrap()
+                .into_iter()
+                .map(|r| r.coords)
+                .collect();
+        assert!(dd::verify_rays(&m, 5, &strict, &verify_tol(&tol)).is_ok());
+        let v = p.vertices_with(&tol, Arith::Auto).unwrap();
+        let w = p.vertices_with(&tol, Arith::Exact).unwrap();
+        assert!(close(&v, &w, 1e-9), "{} vs {} vertices", v.len(), w.len());
     }
 }
