@@ -3,9 +3,10 @@
 //! given auxiliary gain H). Both rest on Lemma 2.1: `sat(Kx)` is a convex combination of
 //! `E_j K x + E_j^- v` over the 2^m diagonal 0/1 matrices `E_j`.
 
-use nalgebra::DMatrix;
+use nalgebra::{DMatrix, DVector};
 
 use super::controlled::one_step_controlled_set;
+use super::disturbance::tighten;
 use super::omega_max::{admissible_set, omega_max};
 use super::progress::{Observer, Silent};
 use super::{Disturbance, InvariantSet, SetError};
@@ -25,6 +26,77 @@ pub fn saturation_vertices(m: usize) -> Vec<DMatrix<f64>> {
             })
         })
         .collect()
+}
+
+/// One saturation vertex system of (2.60) for a fixed `E_j`: the model vertices
+/// `(A_l + B_l E_j K, B_l E_j^-)` with `B_l E_j^-` cut down to the columns of the inputs
+/// that `E_j` leaves to the auxiliary input v (the other columns are zero).
+struct VertexSystem {
+    /// `(A_l + B_l E_j K, B_l restricted to free_inputs)` for every model vertex l.
+    model: Vec<(DMatrix<f64>, DMatrix<f64>)>,
+    /// The inputs taken by v under `E_j` (the ones on the diagonal of `E_j^-`).
+    free_inputs: Vec<usize>,
+    /// The range of those inputs: U projected onto them (U itself when all are free).
+    v_range: Option<Polytope>,
+}
+
+impl VertexSystem {
+    fn build(
+        model: &[(DMatrix<f64>, DMatrix<f64>)],
+        k: &DMatrix<f64>,
+        e: &DMatrix<f64>,
+        u: &Polytope,
+        tol: &Tol,
+    ) -> Result<Self, SetError> {
+        let m = u.dim();
+        let free_inputs: Vec<usize> = (0..m).filter(|&i| e[(i, i)] == 0.0).collect();
+        let model = model
+            .iter()
+            .map(|(a, b)| (a + b * e * k, b.select_columns(free_inputs.iter())))
+            .collect();
+        let v_range = match free_inputs.len() {
+            0 => None,
+            f if f == m => Some(u.clone()),
+            _ => Some(u.project(&free_inputs, tol)?),
+        };
+        Ok(VertexSystem {
+            model,
+            free_inputs,
+            v_range,
+        })
+    }
+
+    /// `bound ∩ P_j^{(n)}`: the states of `bound` from which some v steers every model
+    /// vertex of this system into `target` (for every disturbance).
+    ///
+    /// The rows of `bound` go into the lifted (x, v) polytope before v is eliminated: the
+    /// result is the same set as projecting first and intersecting after, but every row
+    /// of the lifted polytope that `bound` already implies is removed before
+    /// Fourier–Motzkin pairs it with others, which is what keeps the projection small.
+    fn controlled_within(
+        &self,
+        bound: &Polytope,
+        dist: Option<&Disturbance>,
+        target: &Polytope,
+        tol: &Tol,
+    ) -> Result<Polytope, SetError> {
+        match &self.v_range {
+            Some(v_range) => {
+                one_step_controlled_set(&self.model, bound, v_range, dist, target, tol)
+            }
+            None => {
+                // E_j = I: every input follows Kx, no auxiliary input, so P_j^{(n)} is a
+                // plain pre-image.
+                let tight = tighten(target, dist, tol)?;
+                let zero = DVector::zeros(bound.dim());
+                let mut next = bound.clone();
+                for (a_cl, _) in &self.model {
+                    next = next.intersect(&tight.preimage(a_cl, &zero, tol)?)?;
+                }
+                Ok(next.minimal(tol)?)
+            }
+        }
+    }
 }
 
 /// Ω_s by Procedure 2.4: starting from `start` (Ω_max of `u = Kx`), `C_{i+1}` is X
@@ -58,28 +130,22 @@ pub fn omega_s_observed(
     tol: &Tol,
     observer: &mut dyn Observer,
 ) -> Result<InvariantSet, SetError> {
-    let m = u.dim();
-    let es = saturation_vertices(m);
-    let eye = DMatrix::<f64>::identity(m, m);
-    let systems: Vec<Vec<(DMatrix<f64>, DMatrix<f64>)>> = es
+    let mut systems = saturation_vertices(u.dim())
         .iter()
-        .map(|e| {
-            let e_minus = &eye - e;
-            model
-                .iter()
-                .map(|(a, b)| (a + b * e * k, b * &e_minus))
-                .collect()
-        })
-        .collect();
+        .map(|e| VertexSystem::build(model, k, e, u, tol))
+        .collect::<Result<Vec<_>, _>>()?;
+    // The intersection over j does not depend on the order. Systems with fewer free
+    // inputs are cheap (no or short eliminations) and cut X down first, so the expensive
+    // eliminations of the systems with many free inputs start from a tight bound.
+    systems.sort_by_key(|s| s.free_inputs.len());
     let mut current = start.minimal(tol)?;
     let mut change = f64::INFINITY;
     for iteration in 0..max_iter {
         observer.iteration("Ω_s", iteration, current.n_rows());
-        let mut next = x.clone();
+        let mut next = x.minimal(tol)?;
         for sys in &systems {
-            next = next.intersect(&one_step_controlled_set(sys, x, u, dist, &current, tol)?)?;
+            next = sys.controlled_within(&next, dist, &current, tol)?;
         }
-        let next = next.minimal(tol)?;
         change = next.excess_over(&current, tol)?;
         if change <= tol.redundancy {
             return Ok(InvariantSet {
