@@ -120,15 +120,27 @@ fn solve_dual(
                     })
                 }
             };
-            // Price: reduced cost of column j is cost_j - col_jᵀ π.
+            // Price: reduced cost of column j is cost_j - col_jᵀ π; for the m original
+            // columns that is one matrix-vector product (A is column-major, so this
+            // streams through memory instead of striding row by row).
             let bland = degenerate_run >= DEGENERATE_RUN_BEFORE_BLAND;
+            let a_pi = a * &pi;
+            let mut in_basis = vec![false; m + n];
+            for &j in &basis {
+                in_basis[j] = true;
+            }
             let mut entering: Option<(usize, f64)> = None;
             let candidates = if phase == 1 { m + n } else { m };
             for j in 0..candidates {
-                if basis.contains(&j) {
+                if in_basis[j] {
                     continue;
                 }
-                let rc = cost(j) - column(a, &sigma, j).dot(&pi);
+                let col_pi = if j < m {
+                    a_pi[j]
+                } else {
+                    sigma[j - m] * pi[j - m]
+                };
+                let rc = cost(j) - col_pi;
                 let threshold = tol.feasibility * (1.0 + cost(j).abs());
                 if rc < -threshold {
                     match entering {
