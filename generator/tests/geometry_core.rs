@@ -246,6 +246,46 @@ fn projection_of_a_rotated_cube_and_a_simplex() {
     assert!(s.project(&[0, 0], &t).is_err());
 }
 
+/// The cross-polytope `{Σ|x_i| <= 1}` is as degenerate as a polytope gets: each of its
+/// 2n vertices lies on 2^(n-1) facets. Eliminating 2 or 3 coordinates (after a rotation,
+/// so no row is parallel to an axis) has to give the hull of the projected vertices;
+/// a Fourier–Motzkin pruning rule that counts the rows a combination comes from
+/// (Chernikov's) would drop facets here, the rank test must not.
+#[test]
+fn projection_of_a_rotated_cross_polytope() {
+    let t = tol();
+    for n in [4usize, 5] {
+        let mut rng = SplitMix64::new(n as u64);
+        let m = DMatrix::from_fn(n, n, |_, _| rng.range(-0.5, 0.5));
+        let rot = m.qr().q();
+        let mut rows: Vec<(DVector<f64>, f64)> = Vec::new();
+        for signs in 0..1usize << n {
+            let s = DVector::from_fn(n, |i, _| if signs >> i & 1 == 1 { 1.0 } else { -1.0 });
+            // {x : s·(Rᵀ x) <= 1} is the cross-polytope rotated by R.
+            rows.push((&rot * s, 1.0));
+        }
+        let a = DMatrix::from_fn(rows.len(), n, |i, j| rows[i].0[j]);
+        let b = DVector::from_iterator(rows.len(), rows.iter().map(|r| r.1));
+        let p = Polytope::try_new(a, b, &t).unwrap();
+        for k in [2usize, 3] {
+            let keep: Vec<usize> = (0..n - k).collect();
+            let q = p.project(&keep, &t).unwrap();
+            let projected: Vec<DVector<f64>> = (0..n)
+                .flat_map(|i| {
+                    let v = rot.column(i).rows(0, n - k).into_owned();
+                    [v.clone(), -v]
+                })
+                .collect();
+            let hull = icgen::geometry::convex_hull(&projected, &t).unwrap();
+            assert!(
+                hull.set_eq(&q, &t).unwrap(),
+                "n = {n}, k = {k}: projection differs from the hull"
+            );
+            assert_eq!(q.n_rows(), hull.n_rows(), "n = {n}, k = {k}");
+        }
+    }
+}
+
 #[test]
 fn invertible_affine_image_and_preimage() {
     let t = tol();

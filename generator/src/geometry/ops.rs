@@ -1,4 +1,4 @@
-//! Support function, Pontryagin difference, projection and affine image.
+//! Support function, Pontryagin difference and affine image.
 
 use nalgebra::{DMatrix, DVector};
 
@@ -55,39 +55,6 @@ impl Polytope {
             b[i] -= q.support(&ai, tol)?.0;
         }
         Polytope::try_new(self.a().clone(), b, tol)
-    }
-
-    /// Orthogonal projection onto the coordinates `keep` (in that order), by
-    /// Fourier–Motzkin elimination of the other coordinates with redundancy removal
-    /// after each step. Works for unbounded sets too; the result is minimal.
-    pub fn project(&self, keep: &[usize], tol: &Tol) -> Result<Polytope, GeometryError> {
-        let n = self.dim();
-        if keep.is_empty() || keep.iter().any(|&k| k >= n) {
-            return Err(GeometryError::DimensionMismatch(format!(
-                "projection onto coordinates {keep:?} of a set in R^{n}"
-            )));
-        }
-        let mut sorted = keep.to_vec();
-        sorted.sort_unstable();
-        sorted.dedup();
-        if sorted.len() != keep.len() {
-            return Err(GeometryError::DimensionMismatch(format!(
-                "projection coordinates {keep:?} repeat an index"
-            )));
-        }
-        if self.is_empty(tol)? {
-            return Ok(Polytope::canonical_empty(keep.len()));
-        }
-        // Reorder columns so the kept coordinates come first, then eliminate the last
-        // column repeatedly.
-        let eliminate: Vec<usize> = (0..n).filter(|j| !keep.contains(j)).collect();
-        let order: Vec<usize> = keep.iter().chain(eliminate.iter()).copied().collect();
-        let a = DMatrix::from_fn(self.n_rows(), n, |i, j| self.a()[(i, order[j])]);
-        let mut current = Polytope::try_new(a, self.b().clone(), tol)?.minimal(tol)?;
-        for width in (keep.len() + 1..=n).rev() {
-            current = eliminate_last(&current, width, tol)?.minimal(tol)?;
-        }
-        Ok(current)
     }
 
     /// Image under the affine map `x ↦ M x + t`.
@@ -153,45 +120,4 @@ impl Polytope {
         let graph = Polytope::try_new(g, h, tol)?;
         graph.project(&(0..p).collect::<Vec<_>>(), tol)
     }
-}
-
-/// One Fourier–Motzkin step: eliminates coordinate `width - 1` from a polytope whose
-/// coordinates at and beyond `width` were already eliminated (and are ignored).
-fn eliminate_last(p: &Polytope, width: usize, tol: &Tol) -> Result<Polytope, GeometryError> {
-    let j = width - 1;
-    let mut pos = Vec::new();
-    let mut neg = Vec::new();
-    let mut out: Vec<(DVector<f64>, f64)> = Vec::new();
-    for i in 0..p.n_rows() {
-        let (ai, bi) = p.row(i);
-        let ai = ai.rows(0, width).into_owned();
-        let c = ai[j];
-        if c > tol.zero_pivot {
-            pos.push((ai, bi));
-        } else if c < -tol.zero_pivot {
-            neg.push((ai, bi));
-        } else {
-            out.push((ai.rows(0, j).into_owned(), bi));
-        }
-    }
-    for (ap, bp) in &pos {
-        for (an, bn) in &neg {
-            let alpha = ap[j];
-            let beta = -an[j];
-            let a = (ap * beta + an * alpha).rows(0, j).into_owned();
-            out.push((a, bp * beta + bn * alpha));
-        }
-    }
-    let mut a = DMatrix::zeros(out.len(), j);
-    let mut b = DVector::zeros(out.len());
-    for (i, (ai, bi)) in out.iter().enumerate() {
-        a.set_row(i, &ai.transpose());
-        b[i] = *bi;
-    }
-    if j == 0 {
-        return Err(GeometryError::DimensionMismatch(
-            "bug in icgen: Fourier–Motzkin eliminated every coordinate".into(),
-        ));
-    }
-    Polytope::try_new(a, b, tol)
 }
