@@ -23,6 +23,7 @@ use nalgebra::DVector;
 use serde::Serialize;
 use thiserror::Error;
 
+use crate::geometry::lp::LpError;
 use crate::geometry::GeometryError;
 use crate::pwa::PwaLaw;
 
@@ -61,6 +62,12 @@ pub enum BstError {
         context: String,
         #[source]
         source: GeometryError,
+    },
+    #[error("linear program failed while {context}: {source}")]
+    Lp {
+        context: String,
+        #[source]
+        source: LpError,
     },
 }
 
