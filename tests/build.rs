@@ -20,11 +20,12 @@ use icgen::control::ProblemLaw;
 use icgen::sets::ProblemSets;
 use icgen::spec::{load_problem, Real};
 
-/// Examples whose explicit law is not generated here, with the reason. The suite
-/// asserts this list, so an example cannot drop out silently.
+/// Examples too slow for the default (debug) suite, with the reason; the suite asserts
+/// this list, so an example cannot drop out silently. `ICGEN_SCALE=1` generates them
+/// too (`make test-scale`).
 const SLOW_EXAMPLES: &[(&str, &str)] = &[(
     "sect7_2",
-    "its explicit law takes minutes to compute (issue 6: the Sect. 7.2 scale work)",
+    "its explicit law (945 cells) takes minutes in the debug build; make test-scale runs it",
 )];
 
 const C_FLAGS: &[&str] = &[
@@ -152,6 +153,7 @@ fn main() {
     }
     println!("cargo:rerun-if-changed=build.rs");
     println!("cargo:rerun-if-env-changed=PATH");
+    println!("cargo:rerun-if-env-changed=ICGEN_SCALE");
 
     // Every example in sorted order, then the variants.
     let mut inputs: Vec<(String, PathBuf)> = std::fs::read_dir(root.join("examples"))
@@ -181,7 +183,8 @@ fn main() {
     let mut skipped: Vec<(String, String)> = Vec::new();
     for (name, path) in &inputs {
         let p = load_problem(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-        if let Some((_, why)) = SLOW_EXAMPLES.iter().find(|(n, _)| n == name) {
+        let scale = std::env::var_os("ICGEN_SCALE").is_some();
+        if let Some((_, why)) = SLOW_EXAMPLES.iter().find(|(n, _)| !scale && n == name) {
             skipped.push((name.clone(), why.to_string()));
             continue;
         }

@@ -12,7 +12,7 @@ use std::time::Instant;
 
 use icgen::codegen::{generate, Target};
 use icgen_equivalence::points::{Reference, States};
-use icgen_equivalence::{law, DRIVERS};
+use icgen_equivalence::{DRIVERS, LAWS};
 
 const PASSES: usize = 51;
 
@@ -47,8 +47,11 @@ fn main() {
         "| law | regions | tree depth | table bytes | emitted C, ns/call | emitted C, instructions/call | sequential search, ns/call | implicit LP, µs/call |"
     );
     println!("|---|---:|---:|---:|---:|---:|---:|---:|");
-    for name in ["ex4_1", "ex5_1", "cstr", "ex4_3", "ex5_2"] {
-        let l = law(name);
+    // sect7_2 is generated only with ICGEN_SCALE=1 (make bench sets it).
+    for name in ["ex4_1", "ex5_1", "cstr", "ex4_3", "ex5_2", "sect7_2"] {
+        let Some(l) = LAWS.iter().find(|l| l.name == name) else {
+            continue;
+        };
         let r = Reference::compute(l.toml);
         let states = States::new(&r, 5);
         let xs: Vec<Vec<f64>> = states

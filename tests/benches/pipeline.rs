@@ -113,17 +113,8 @@ fn main() {
     for path in files {
         let p = load_problem(&path).unwrap();
         let name = path.file_stem().unwrap().to_string_lossy().into_owned();
-        // Examples without an explicit law this version can build, and the Sect. 7.2
-        // law (minutes, issue 6) are listed with the reason instead of a row.
-        let skip = if !p.law.explicit {
-            Some("implicit law (law.explicit = false)".to_string())
-        } else if name == "sect7_2" {
-            Some("explicit law not yet fast enough to benchmark".to_string())
-        } else {
-            None
-        };
-        if let Some(why) = skip {
-            println!("| `{name}` | {why} | | | | | | | | | | |");
+        if !p.law.explicit {
+            println!("| `{name}` | implicit law (law.explicit = false) | | | | | | | | | | |");
             continue;
         }
         let out = Command::new(&me)
