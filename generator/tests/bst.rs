@@ -192,6 +192,18 @@ fn check_example(file: &str, unmerged_too: bool) {
     }
 }
 
+/// Sect. 7.2: 967 regions in R^4 with 671 laws. The tree is built twice (determinism),
+/// about 11 s each in release on 2 shared cores, several times that in the debug profile:
+/// `cargo test --release --test bst -- --ignored sect7_2`.
+#[test]
+#[ignore = "about 25 s in release, minutes in the debug profile"]
+fn sect7_2() {
+    let (merged, _, tol) = laws_of("sect7_2.toml");
+    let t = check_tree("sect7_2.toml", &merged, &tol, 5_000);
+    println!("sect7_2.toml: {:?}", t.report());
+    assert_eq!(t.n_regions, 967);
+}
+
 #[test]
 fn ex4_1() {
     check_example("ex4_1.toml", true);

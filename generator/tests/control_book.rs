@@ -478,3 +478,68 @@ fn cstr_explicit_law() {
         assert!(hit, "printed law {f:?} {g:?} not found in {:?}", law.laws);
     }
 }
+
+/// Sect. 7.2 (4 states, saturated global controller over Ω_s with 326 vertices): the
+/// parametric LP (4.10) has the book's 945 cells — 944 lower facets of the Cayley
+/// polytope, each with its own affine c*, and Ω_max — which the saturation of
+/// `c·sat(K_s r_v / c)` splits into 971 regions, 967 after merging; the law is certified
+/// and equals the implicit LP (c* and u, the split being unique on every cell) at random
+/// states of Ω_s. (Its point-location tree is tested in `bst.rs`.)
+#[test]
+fn sect_7_2_explicit_law() {
+    use icgen::control::ProblemLaw;
+    let p = load_problem(&example("sect7_2.toml")).unwrap();
+    let t = p.tol;
+    let s = ProblemSets::compute(&p).unwrap();
+    let l = ProblemLaw::compute(&p, &s).unwrap();
+    let unmerged = l.unmerged.as_ref().unwrap();
+    let merged = l.explicit.as_ref().unwrap();
+    let mut cells: Vec<(Vec<f64>, f64)> = Vec::new();
+    for r in &unmerged.regions {
+        let (a, b) = r.coefficient.as_ref().unwrap();
+        let known = cells.iter().any(|(ca, cb)| {
+            ca.iter().zip(a.iter()).all(|(x, y)| (x - y).abs() <= 1e-9) && (cb - b).abs() <= 1e-9
+        });
+        if !known {
+            cells.push((a.iter().copied().collect(), *b));
+        }
+    }
+    assert_eq!(cells.len(), 945);
+    assert_eq!(unmerged.regions.len(), 971);
+    assert_eq!(merged.regions.len(), 967);
+    assert_eq!(merged.regions_before_merge, 971);
+    assert_eq!(merged.laws.len(), 671);
+    let certificate = l.certificate.as_ref().unwrap();
+    assert!(certificate.holds(), "{:?}", certificate.violations);
+
+    let domain = l.outer.set().clone();
+    let verts = domain.vertices(&t).unwrap();
+    let lo: Vec<f64> = (0..p.nx)
+        .map(|i| verts.iter().map(|v| v[i]).fold(f64::INFINITY, f64::min))
+        .collect();
+    let hi: Vec<f64> = (0..p.nx)
+        .map(|i| verts.iter().map(|v| v[i]).fold(f64::NEG_INFINITY, f64::max))
+        .collect();
+    let mut rng = SplitMix64::new(72);
+    let mut n = 0;
+    while n < 3000 {
+        let x = DVector::from_fn(p.nx, |i, _| rng.range(lo[i], hi[i]));
+        if !domain.contains_point(&x, &t) {
+            continue;
+        }
+        n += 1;
+        let im = implicit_interpolating_control(&l.outer, &s.omega_max.set, &s.inner_gain, &x, &t)
+            .unwrap();
+        for law in [unmerged, merged] {
+            let ex = law.eval(&x, &t).unwrap();
+            assert!(
+                (&ex.u - &im.u).amax() <= 1e-7,
+                "u at {x:?}: {} vs {}",
+                ex.u,
+                im.u
+            );
+        }
+        let c = unmerged.eval(&x, &t).unwrap().coefficient.unwrap();
+        assert!((c - im.c).abs() <= 1e-7, "c* at {x:?}: {c} vs {}", im.c);
+    }
+}
