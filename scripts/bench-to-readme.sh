@@ -17,7 +17,11 @@ out=$(mktemp)
     echo
     echo "Explicit laws (\`ProblemLaw::compute\` after the sets: vertex control, Cayley hull, merging, certificate) and per-call evaluation in process:"
     echo
-    cargo bench --quiet -p icgen --bench law 2>/dev/null | grep '^|'
+    cargo bench --quiet -p icgen --bench law -- examples 2>/dev/null | grep '^|'
+    echo
+    echo "The Sect. 7.2 law (4 states, Ω_s with 326 vertices) from the problem to the point-location tree, stage by stage:"
+    echo
+    cargo bench --quiet -p icgen --bench law -- sect7_2 2>/dev/null | grep '^|'
     echo
     echo "Point-location trees of the explicit laws (\`bst::Tree::build\`; the walk is the in-process Rust reference of the future emitted kernel):"
     echo

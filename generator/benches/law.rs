@@ -2,14 +2,20 @@
 //! For each example with an explicit law: the time from the validated problem to the
 //! certified explicit law (sets, law, merging, certificate), the region counts, and the
 //! per-call cost of the in-process explicit evaluation (sequential region search)
-//! against the implicit interpolation LP.
+//! against the implicit interpolation LP. Then the Sect. 7.2 pipeline stage by stage,
+//! from the problem to the point-location tree.
+//!
+//! `cargo bench -p icgen --bench law -- examples` or `-- sect7_2` runs one table only.
 
 use std::path::PathBuf;
 use std::time::Instant;
 
-use icgen::control::{implicit_interpolating_control, ProblemLaw};
+use icgen::bst::Tree;
+use icgen::control::{explicit_saturated_law, implicit_interpolating_control, ProblemLaw};
+use icgen::pwa::verify;
 use icgen::sets::ProblemSets;
 use icgen::spec::load_problem;
+use icgen::spec::OuterController;
 use icgen::testing::SplitMix64;
 use nalgebra::DVector;
 
@@ -19,6 +25,23 @@ fn median(mut v: Vec<f64>) -> f64 {
 }
 
 fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let only = |name: &str| {
+        let picked = ["examples", "sect7_2"];
+        !args.iter().any(|a| picked.contains(&a.as_str())) || args.iter().any(|a| a == name)
+    };
+    if only("examples") {
+        examples();
+    }
+    if only("examples") && only("sect7_2") {
+        println!();
+    }
+    if only("sect7_2") {
+        sect7_2();
+    }
+}
+
+fn examples() {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../examples");
     println!("| example | regions (before merging) | law from problem, ms | explicit eval, µs/call | implicit LP, µs/call |");
     println!("|---|---:|---:|---:|---:|");
@@ -118,5 +141,74 @@ fn main() {
             law.regions_before_merge,
             median(times)
         );
+    }
+}
+
+/// The Sect. 7.2 law (4 states, Ω_s with 326 vertices) stage by stage, median of 3 runs.
+fn sect7_2() {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../examples/sect7_2.toml");
+    let p = load_problem(&path).expect("example must validate");
+    let tol = p.tol;
+    let Some(OuterController::Saturated { gain }) = &p.outer else {
+        panic!("sect7_2.toml has a saturated outer controller");
+    };
+    let u_box = p.u_box.as_ref().expect("sect7_2.toml has a box U");
+    let model = ProblemSets::model_pairs(&p);
+    let mut stages: Vec<Vec<f64>> = vec![Vec::new(); 6];
+    let mut labels = Vec::new();
+    for _ in 0..3 {
+        let mut clock = Instant::now();
+        let mut lap = |k: usize, stages: &mut Vec<Vec<f64>>| {
+            stages[k].push(clock.elapsed().as_secs_f64() * 1e3);
+            clock = Instant::now();
+        };
+        let t0 = Instant::now();
+        let s = ProblemSets::compute(&p).unwrap();
+        lap(0, &mut stages);
+        let omega_s = &s.omega_s.as_ref().expect("Ω_s").set;
+        let unmerged = explicit_saturated_law(
+            omega_s,
+            gain,
+            &u_box.lower,
+            &u_box.upper,
+            &s.omega_max.set,
+            &s.inner_gain,
+            &tol,
+        )
+        .unwrap();
+        lap(1, &mut stages);
+        let merged = unmerged.merged(&tol).unwrap();
+        lap(2, &mut stages);
+        // As `ProblemLaw::compute`: merged regions lose c*, the unmerged law proves it.
+        let c = verify(&merged, &model, &p.u, None, &tol).unwrap();
+        let cu = verify(&unmerged, &model, &p.u, None, &tol).unwrap();
+        assert!(
+            c.holds() && cu.holds(),
+            "the Sect. 7.2 certificate must hold"
+        );
+        lap(3, &mut stages);
+        let tree = Tree::build(&merged, &tol).unwrap();
+        lap(4, &mut stages);
+        stages[5].push(t0.elapsed().as_secs_f64() * 1e3);
+        let r = tree.report();
+        labels = vec![
+            format!(
+                "sets (Ω_max, Ω_s: {} vertices)",
+                omega_s.vertices(&tol).unwrap().len()
+            ),
+            format!("explicit law ({} regions)", unmerged.regions.len()),
+            format!("merging ({} regions)", merged.regions.len()),
+            format!("certificate ({} + {} vertex checks)", c.checks, cu.checks),
+            format!(
+                "point-location tree (depth {}, {} nodes)",
+                r.depth, r.n_nodes
+            ),
+            "total".to_string(),
+        ];
+    }
+    println!("| Sect. 7.2 stage | median ms |");
+    println!("|---|---:|");
+    for (label, times) in labels.iter().zip(stages) {
+        println!("| {label} | {:.0} |", median(times));
     }
 }
