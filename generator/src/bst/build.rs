@@ -13,7 +13,9 @@
 //!    the larger side (a `Both` region counts on both sides); ties go to the smaller sum
 //!    of both sides, then to the lower hyperplane index. Only hyperplanes with a region on
 //!    each side qualify, so every split cuts the cell and the construction ends, at the
-//!    latest, at the cells of the hyperplane arrangement, each inside one region.
+//!    latest, at the cells of the hyperplane arrangement, each inside one region. A
+//!    hyperplane that does not qualify at a node never does below it, so each node
+//!    passes on only the hyperplanes that still may.
 //! 4. A region straddling the chosen hyperplane goes to both children, unless its piece
 //!    on one side has a Chebyshev radius below `tol.feasibility` (empty or
 //!    lower-dimensional inside the child's cell): then it is dropped from that child.
@@ -40,10 +42,9 @@ enum Side {
 }
 
 /// A region at a node, with what is known about its piece `region ∩ cell`.
-#[derive(Clone)]
 struct Candidate {
     region: usize,
-    /// `sides[h]`: side of the piece with respect to hyperplane `h`.
+    /// `sides[j]`: side of the piece with respect to hyperplane `live[j]` of the node.
     sides: Vec<Side>,
     /// An H-representation of the piece: the region's rows and those of the path, pruned
     /// to the rows that touch the piece whenever its vertices are computed (a row that
@@ -58,9 +59,12 @@ struct Candidate {
 /// A node still to be expanded.
 struct Work {
     depth: usize,
+    /// The hyperplanes that may still split, ascending: not on the path, and with
+    /// candidates on both sides at the parent. A hyperplane with every candidate on one
+    /// side stays so below (candidates only drop out, and only `Both` entries change),
+    /// so it is dropped for good, with its side entries.
+    live: Vec<usize>,
     candidates: Vec<Candidate>,
-    /// The path: hyperplane index and `true` for the left (`a·x <= b`) half-space.
-    cell: Vec<(usize, bool)>,
 }
 
 /// What a node becomes.
@@ -84,6 +88,7 @@ pub(super) fn build(law: &PwaLaw, tol: &Tol, limits: &Limits) -> Result<Tree, Bs
 
     let root = Work {
         depth: 0,
+        live: (0..nh).collect(),
         candidates: law
             .regions
             .iter()
@@ -98,7 +103,6 @@ pub(super) fn build(law: &PwaLaw, tol: &Tol, limits: &Limits) -> Result<Tree, Bs
                 cut: false,
             })
             .collect(),
-        cell: Vec::new(),
     };
 
     // Breadth-first, one level at a time: the nodes of a level are expanded
@@ -185,7 +189,6 @@ fn expand(
     tol: &Tol,
     limits: &Limits,
 ) -> Result<Expansion, BstError> {
-    let nh = planes.len();
     let laws: BTreeSet<usize> = w
         .candidates
         .iter()
@@ -207,14 +210,9 @@ fn expand(
             n_candidates: w.candidates.len(),
         });
     }
-    let mut on_path = vec![false; nh];
-    for &(h, _) in &w.cell {
-        on_path[h] = true;
-    }
-
     // Re-decide the straddling pieces the last split cut.
     for c in w.candidates.iter_mut().filter(|c| c.cut) {
-        if !(0..nh).any(|h| !on_path[h] && c.sides[h] == Side::Both) {
+        if !c.sides.contains(&Side::Both) {
             continue;
         }
         let piece = match piece_vertices(&c.rows, law.nx, tol) {
@@ -228,9 +226,9 @@ fn expand(
             }) => continue,
             Err(e) => return Err(e),
         };
-        for h in 0..nh {
-            if !on_path[h] && c.sides[h] == Side::Both {
-                c.sides[h] = side_of_points(&piece, &planes[h], tol);
+        for (s, &h) in c.sides.iter_mut().zip(&w.live) {
+            if *s == Side::Both {
+                *s = side_of_points(&piece, &planes[h], tol);
             }
         }
         let touching: Vec<(DVector<f64>, f64)> = c
@@ -248,26 +246,29 @@ fn expand(
 
     // The hyperplane minimising the larger side. Counted candidate by candidate, so
     // that each pass runs along one contiguous row of sides.
-    let mut n_left = vec![0usize; nh];
-    let mut n_right = vec![0usize; nh];
+    let n_live = w.live.len();
+    let mut n_left = vec![0usize; n_live];
+    let mut n_right = vec![0usize; n_live];
     for c in &w.candidates {
         for ((l, r), s) in n_left.iter_mut().zip(n_right.iter_mut()).zip(&c.sides) {
             *l += usize::from(*s != Side::Right);
             *r += usize::from(*s != Side::Left);
         }
     }
-    let mut best: Option<(usize, usize, usize)> = None;
-    for h in (0..nh).filter(|&h| !on_path[h]) {
-        let (l, r) = (n_left[h], n_right[h]);
+    let mut best: Option<(usize, usize, usize, usize)> = None;
+    let mut still_live = Vec::with_capacity(n_live);
+    for (j, &h) in w.live.iter().enumerate() {
+        let (l, r) = (n_left[j], n_right[j]);
         if l == 0 || r == 0 {
             continue;
         }
-        let key = (l.max(r), l + r, h);
+        still_live.push(j);
+        let key = (l.max(r), l + r, h, j);
         if best.is_none_or(|b| key < b) {
             best = Some(key);
         }
     }
-    let Some((_, _, h)) = best else {
+    let Some((_, _, h, chosen)) = best else {
         let mut laws: Vec<usize> = laws.into_iter().collect();
         laws.sort_unstable();
         return Err(BstError::Inseparable {
@@ -277,22 +278,26 @@ fn expand(
         });
     };
 
+    // The children's live hyperplanes, and their side entries.
+    let kept: Vec<usize> = still_live.into_iter().filter(|&j| j != chosen).collect();
+    let child_live: Vec<usize> = kept.iter().map(|&j| w.live[j]).collect();
+    let compress = |sides: &[Side]| -> Vec<Side> { kept.iter().map(|&j| sides[j]).collect() };
     let mut children = Vec::with_capacity(2);
     for go_left in [true, false] {
         let keep = if go_left { Side::Left } else { Side::Right };
         let (a, b) = &planes[h];
         let half_space = if go_left { (a.clone(), *b) } else { (-a, -*b) };
-        let mut cell = w.cell.clone();
-        cell.push((h, go_left));
         let mut candidates = Vec::new();
         // The thickest dropped piece, kept if every piece is dropped.
         let mut thickest: Option<(f64, Candidate)> = None;
         for c in &w.candidates {
-            let s = c.sides[h];
+            let s = c.sides[chosen];
             if s == keep {
                 candidates.push(Candidate {
+                    region: c.region,
+                    sides: compress(&c.sides),
+                    rows: Arc::clone(&c.rows),
                     cut: false,
-                    ..c.clone()
                 });
             } else if s == Side::Both {
                 let mut rows = (*c.rows).clone();
@@ -300,7 +305,7 @@ fn expand(
                 let radius = piece_radius(&rows, law.nx, tol)?;
                 let child = Candidate {
                     region: c.region,
-                    sides: c.sides.clone(),
+                    sides: compress(&c.sides),
                     rows: Arc::new(rows),
                     cut: true,
                 };
@@ -317,8 +322,8 @@ fn expand(
         }
         children.push(Work {
             depth: w.depth + 1,
+            live: child_live.clone(),
             candidates,
-            cell,
         });
     }
     let right = children.pop().expect("bug in icgen: two children");
