@@ -51,6 +51,10 @@ struct Candidate {
     /// holds strictly at every vertex of a polytope is implied by the others, and stays
     /// so in every sub-piece), so enumerations deeper in the tree stay small.
     rows: Arc<Vec<(DVector<f64>, f64)>>,
+    /// Vertices of the piece known without an enumeration: those of the last enumerated
+    /// (or the whole region) that every later split kept strictly inside. When they
+    /// already straddle a hyperplane, so does the piece.
+    known: Arc<Vec<DVector<f64>>>,
     /// The last split cut the piece, so it shrank and its `Both` entries must be
     /// re-decided; the sides of an uncut piece are still exact.
     cut: bool,
@@ -100,6 +104,7 @@ pub(super) fn build(law: &PwaLaw, tol: &Tol, limits: &Limits) -> Result<Tree, Bs
                     .map(|p| side_of_points(&region.vertices, p, tol))
                     .collect(),
                 rows: Arc::new(region.set.rows()),
+                known: Arc::new(region.vertices.clone()),
                 cut: false,
             })
             .collect(),
@@ -212,7 +217,10 @@ fn expand(
     }
     // Re-decide the straddling pieces the last split cut.
     for c in w.candidates.iter_mut().filter(|c| c.cut) {
-        if !c.sides.contains(&Side::Both) {
+        let confirmed = |s: &Side, h: usize| {
+            *s != Side::Both || side_of_points(&c.known, &planes[h], tol) == Side::Both
+        };
+        if c.sides.iter().zip(&w.live).all(|(s, &h)| confirmed(s, h)) {
             continue;
         }
         let piece = match piece_vertices(&c.rows, law.nx, tol) {
@@ -242,6 +250,7 @@ fn expand(
             .cloned()
             .collect();
         c.rows = Arc::new(touching);
+        c.known = Arc::new(piece);
     }
 
     // The hyperplane minimising the larger side. Counted candidate by candidate, so
@@ -297,16 +306,26 @@ fn expand(
                     region: c.region,
                     sides: compress(&c.sides),
                     rows: Arc::clone(&c.rows),
+                    known: Arc::clone(&c.known),
                     cut: false,
                 });
             } else if s == Side::Both {
                 let mut rows = (*c.rows).clone();
                 rows.push(half_space.clone());
                 let radius = piece_radius(&rows, law.nx, tol)?;
+                // Vertices strictly inside the kept half-space stay vertices.
+                let (a, b) = &half_space;
+                let known: Vec<DVector<f64>> = c
+                    .known
+                    .iter()
+                    .filter(|v| a.dot(v) - b < -tol.feasibility)
+                    .cloned()
+                    .collect();
                 let child = Candidate {
                     region: c.region,
                     sides: compress(&c.sides),
                     rows: Arc::new(rows),
+                    known: Arc::new(known),
                     cut: true,
                 };
                 if radius > tol.feasibility {
