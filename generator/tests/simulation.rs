@@ -125,8 +125,10 @@ fn every_example_from_every_vertex() {
     files.sort();
     assert!(files.len() >= 8);
     let covered = ["ex2_1.toml", "ex2_4.toml", "ex4_1.toml", "ex5_1.toml"];
-    // The 4- and 6-state plants of Ch. 7 take minutes (Sect. 7.2's explicit law) or
-    // longer (the truck's Ω_s) even in release: they are not part of the debug suite.
+    // The 4- and 6-state plants of Ch. 7 are not part of the debug suite: Sect. 7.2's
+    // closed loops from the 326 vertices of Ω_s (sequential search over 967 regions)
+    // add some 40 s in the debug profile, and the truck's Ω_s takes minutes even in
+    // release.
     let too_large = ["sect7_2.toml", "truck.toml"];
     for f in files
         .iter()
