@@ -441,6 +441,21 @@ fn full_hull_once(points: &[DVector<f64>], tol: &Tol, arith: Arith) -> Result<Hu
                 a.as_slice()
             )));
         }
+        // Exact arithmetic on rounded points also finds facets at ridges of the hull:
+        // where three or more points of a 2-face (n = 4; generally n - 1 or more
+        // points of an (n - 2)-face) are coplanar only up to rounding, some tilted
+        // hyperplane through them supports all the points. Within the tolerance its
+        // points span only the ridge, not a hyperplane, and it cuts off nothing the
+        // tolerance can see: drop it. (A floating-point result that passed its check
+        // has no such facet: its tight rows have full rank.)
+        let tight: Vec<DVector<f64>> = points
+            .iter()
+            .filter(|p| (a.dot(p) - b).abs() <= tol.feasibility)
+            .cloned()
+            .collect();
+        if affine_dimension(&tight, tol) + 1 < n {
+            continue;
+        }
         // Exact arithmetic splits facets whose points are coplanar only within the
         // tolerance into slivers with (numerically) the same row: merge them.
         if let Some(k) = facets.iter().position(|(fa, fb): &(DVector<f64>, f64)| {
