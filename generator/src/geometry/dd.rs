@@ -423,6 +423,8 @@ pub(crate) struct VerifyTol {
     pub(crate) rank: f64,
     /// Two unit rays are the same when they differ by at most this in every entry.
     pub(crate) same: f64,
+    /// Sign tolerance of the second try at a ray's local cone (see pass 2).
+    pub(crate) strict_sign: f64,
 }
 
 /// Checks a floating-point list of extreme rays of `{y : M y <= 0}` (unit rows) and
@@ -486,7 +488,11 @@ pub(crate) fn verify_rays(
     for (k, r) in out.iter().enumerate() {
         r.zero.iter().for_each(|i| on_row[i].push(k));
     }
-    // Pass 2: every edge from every ray leads to a listed ray.
+    // Pass 2: every edge from every ray leads to a listed ray. The edge directions are
+    // the extreme rays of the local cone of the tight rows, found by the DD again; when
+    // many tight rows are nearly parallel, signs decided at `tol.tight` can give a
+    // direction that is no edge, so a failed walk is retried with the local cone
+    // enumerated at `tol.strict_sign` before the list is rejected.
     for (k, ray) in out.iter().enumerate() {
         let r = DVector::from_column_slice(&ray.coords);
         let q = &complements[k];
@@ -502,56 +508,59 @@ pub(crate) fn verify_rays(
                 v
             })
             .collect();
-        let directions: Vec<DVector<f64>> = if d - 1 == 1 {
-            [1.0, -1.0]
-                .iter()
-                .filter(|&&s| local.iter().all(|row| s * row[0] <= tol.tight))
-                .map(|&s| q.column(0) * s)
-                .collect()
-        } else {
-            extreme_rays::<f64>(&local, d - 1, tol.tight)
-                .map_err(|e| format!("local cone of ray {k} is not pointed ({e:?})"))?
-                .into_iter()
-                .map(|w| q * DVector::from_column_slice(&w.coords))
-                .collect()
-        };
         let mr = &mm * &r;
-        for e in directions {
-            // Rotate from r towards e inside the 2-face: y(θ) = cos θ r + sin θ e hits
-            // row i (slack at r, so m_i·r < 0) at θ_i ∈ (0, π) with
-            // cot θ_i = (m_i·e) / (-m_i·r); the first row hit (largest cotangent, the
-            // cotangent being decreasing on (0, π)) gives the neighbouring ray,
-            // proportional to (m_i·e) r - (m_i·r) e.
-            let me = &mm * &e;
-            let mut best: Option<(f64, usize)> = None;
-            for i in 0..n_rows {
-                if !ray.zero.contains(i) {
-                    let cot = me[i] / -mr[i];
-                    if best.is_none_or(|(b, _)| cot > b) {
-                        best = Some((cot, i));
+        let walk = |sign_eps: f64| -> Result<(), String> {
+            let directions: Vec<DVector<f64>> = if d - 1 == 1 {
+                [1.0, -1.0]
+                    .iter()
+                    .filter(|&&s| local.iter().all(|row| s * row[0] <= tol.tight))
+                    .map(|&s| q.column(0) * s)
+                    .collect()
+            } else {
+                extreme_rays::<f64>(&local, d - 1, sign_eps)
+                    .map_err(|e| format!("local cone of ray {k} is not pointed ({e:?})"))?
+                    .into_iter()
+                    .map(|w| q * DVector::from_column_slice(&w.coords))
+                    .collect()
+            };
+            for e in directions {
+                // Rotate from r towards e inside the 2-face: y(θ) = cos θ r + sin θ e
+                // hits row i (slack at r, so m_i·r < 0) at θ_i ∈ (0, π) with
+                // cot θ_i = (m_i·e) / (-m_i·r); the first row hit (largest cotangent,
+                // the cotangent being decreasing on (0, π)) gives the neighbouring
+                // ray, proportional to (m_i·e) r - (m_i·r) e.
+                let me = &mm * &e;
+                let mut best: Option<(f64, usize)> = None;
+                for i in 0..n_rows {
+                    if !ray.zero.contains(i) {
+                        let cot = me[i] / -mr[i];
+                        if best.is_none_or(|(b, _)| cot > b) {
+                            best = Some((cot, i));
+                        }
                     }
                 }
+                let Some((_, i)) = best else {
+                    return Err(format!("ray {k} has no slack row: the cone is not pointed"));
+                };
+                let mut nb = &r * me[i] - &e * mr[i];
+                nb /= nb.norm();
+                let found = on_row[i].iter().any(|&c| {
+                    out[c]
+                        .coords
+                        .iter()
+                        .zip(nb.iter())
+                        .all(|(x, y)| (x - y).abs() <= tol.same)
+                });
+                if !found {
+                    return Err(format!(
+                        "an edge from ray {k} ends at a ray that is not in the list: {:?}",
+                        nb.as_slice()
+                    ));
+                }
             }
-            let Some((_, i)) = best else {
-                return Err(format!("ray {k} has no slack row: the cone is not pointed"));
-            };
-            let mut nb = &r * me[i] - &e * mr[i];
-            let candidates = &on_row[i];
-            nb /= nb.norm();
-            let found = candidates.iter().any(|&c| {
-                out[c]
-                    .coords
-                    .iter()
-                    .zip(nb.iter())
-                    .all(|(x, y)| (x - y).abs() <= tol.same)
-            });
-            if !found {
-                return Err(format!(
-                    "an edge from ray {k} ends at a ray that is not in the list: {:?}",
-                    nb.as_slice()
-                ));
-            }
-        }
+            Ok(())
+        };
+        walk(tol.tight).or_else(|_| walk(tol.strict_sign))?;
     }
     Ok(out)
 }
@@ -592,6 +601,7 @@ mod tests {
             tight: 1e-9,
             rank: 1e-9,
             same: 1e-7,
+            strict_sign: 1e-13,
         };
         assert!(verify_rays(&m, 3, &coords, &tol).is_ok());
         // Dropping a ray is detected by the edge walk.

@@ -30,6 +30,7 @@ fn verify_tol(tol: &Tol) -> VerifyTol {
         tight: tol.feasibility,
         rank: tol.zero_pivot,
         same: tol.containment,
+        strict_sign: tol.feasibility * STRICT_SIGN_FACTOR,
     }
 }
 
