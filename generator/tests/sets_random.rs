@@ -173,3 +173,58 @@ fn minimal_rpi_of_a_scalar_contraction() {
         .is_subset_of(&two_w.scale(1.0 / (1.0 - MRPI_ALPHA)).unwrap(), &t)
         .unwrap());
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(6))]
+
+    /// The one-step set of a target with many facets (where icgen restricts the first
+    /// Fourier–Motzkin step to target facets that meet in a ridge) is the plain
+    /// projection of the same (x, u) polytope, for one and for two model vertices.
+    #[test]
+    fn one_step_set_with_ridge_pruning_is_the_projection(
+        seed in any::<u64>(), m in 1usize..=2, q in 1usize..=2,
+    ) {
+        let t = Tol::default();
+        let n = 3;
+        let mut rng = SplitMix64::new(seed);
+        // 150 random tangent planes of the unit ball: each one is a facet.
+        let (fa, _) = icgen::testing::random_halfspaces(&mut rng, n, 150);
+        let fb = DVector::from_element(150, 1.0);
+        let target = Polytope::try_new(fa, fb, &t).unwrap().minimal(&t).unwrap();
+        prop_assume!(target.n_rows() >= 100);
+        let model: Vec<(DMatrix<f64>, DMatrix<f64>)> = (0..q)
+            .map(|_| {
+                let a = DMatrix::from_fn(n, n, |i, j| {
+                    f64::from(i == j) * 1.1 + rng.range(-0.3, 0.3)
+                });
+                let b = DMatrix::from_fn(n, m, |_, _| rng.range(-1.0, 1.0));
+                (a, b)
+            })
+            .collect();
+        let x = Polytope::from_box(&vec![-2.0; n], &vec![2.0; n]).unwrap();
+        let u = Polytope::from_box(&vec![-0.3; m], &vec![0.3; m]).unwrap();
+        let fast = icgen::sets::one_step_controlled_set(&model, &x, &u, None, &target, &t).unwrap();
+        // The (x, u) polytope, projected with every pair formed.
+        let mut rows: Vec<(DVector<f64>, f64)> = Vec::new();
+        for (a, b) in &model {
+            for i in 0..target.n_rows() {
+                let (f, g) = target.row(i);
+                let mut r = DVector::zeros(n + m);
+                r.rows_mut(0, n).copy_from(&(a.transpose() * &f));
+                r.rows_mut(n, m).copy_from(&(b.transpose() * &f));
+                rows.push((r, g));
+            }
+        }
+        for (f, g) in x.rows() {
+            rows.push((DVector::from_fn(n + m, |i, _| if i < n { f[i] } else { 0.0 }), g));
+        }
+        for (f, g) in u.rows() {
+            rows.push((DVector::from_fn(n + m, |i, _| if i < n { 0.0 } else { f[i - n] }), g));
+        }
+        let a = DMatrix::from_fn(rows.len(), n + m, |i, j| rows[i].0[j]);
+        let b = DVector::from_iterator(rows.len(), rows.iter().map(|r| r.1));
+        let plain = Polytope::try_new(a, b, &t).unwrap().project(&[0, 1, 2], &t).unwrap();
+        prop_assert!(fast.set_eq(&plain, &t).unwrap(), "the pruned one-step set differs");
+        prop_assert_eq!(fast.n_rows(), plain.n_rows());
+    }
+}

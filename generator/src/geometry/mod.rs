@@ -12,6 +12,7 @@ mod polytope;
 pub mod sdp;
 mod tol;
 
+mod adjacency;
 mod chebyshev;
 mod compare;
 mod dd;
@@ -24,6 +25,7 @@ mod redundancy;
 mod simplex;
 mod triangulate;
 
+pub use adjacency::Adjacency;
 pub use chebyshev::ChebyshevBall;
 pub use enumerate::convex_hull;
 pub use error::GeometryError;

@@ -36,6 +36,19 @@ impl Polytope {
     /// Fourier–Motzkin elimination of the other coordinates with redundancy removal
     /// after each step. Works for unbounded sets too; the result is minimal.
     pub fn project(&self, keep: &[usize], tol: &Tol) -> Result<Polytope, GeometryError> {
+        self.project_pairing(keep, &|_, _| true, tol)
+    }
+
+    /// [`Polytope::project`] told which pairs of rows of this representation can meet
+    /// in a face of the dimension a facet of the first elimination needs (`may_pair(i,
+    /// j)` false only when they cannot): the first step forms no other pairs. The
+    /// one-step sets know this from the ridges of their target set.
+    pub(crate) fn project_pairing(
+        &self,
+        keep: &[usize],
+        may_pair: &dyn Fn(usize, usize) -> bool,
+        tol: &Tol,
+    ) -> Result<Polytope, GeometryError> {
         let n = self.dim();
         if keep.is_empty() || keep.iter().any(|&k| k >= n) {
             return Err(GeometryError::DimensionMismatch(format!(
@@ -58,10 +71,22 @@ impl Polytope {
         let eliminate: Vec<usize> = (0..n).filter(|j| !keep.contains(j)).collect();
         let order: Vec<usize> = keep.iter().chain(eliminate.iter()).copied().collect();
         let a = DMatrix::from_fn(self.n_rows(), n, |i, j| self.a()[(i, order[j])]);
-        let start = Polytope::try_new(a, self.b().clone(), tol)?.minimal(tol)?;
+        let reordered = Polytope::try_new(a, self.b().clone(), tol)?;
         if eliminate.is_empty() {
-            return Ok(start);
+            return reordered.minimal(tol);
         }
+        // Unit rows are kept as they are by `try_new`, so row i is still row i of self.
+        let Some(kept) = minimal_rows(n, &reordered.rows(), None, tol)? else {
+            return Ok(Polytope::canonical_empty(keep.len()));
+        };
+        let start_rows: Vec<(DVector<f64>, f64)> = kept.iter().map(|(r, _)| r.clone()).collect();
+        let members: Vec<Vec<usize>> = kept.into_iter().map(|(_, m)| m).collect();
+        let start = Polytope::from_rows(n, &start_rows);
+        let start_pairs = |p: usize, q: usize| {
+            members[p]
+                .iter()
+                .any(|&i| members[q].iter().any(|&j| may_pair(i, j)))
+        };
         // A ball inside the set projects onto a ball of the same radius inside every
         // projection: its centre serves as the interior point of each reduction.
         let ball = match start.chebyshev_ball(tol) {
@@ -85,7 +110,8 @@ impl Polytope {
                 center: b.center.rows(0, width - 1).into_owned(),
                 radius: b.radius,
             });
-            let Some(raw) = eliminate_last(&rows, width, step + 1, &base, tol) else {
+            let first = (step == 0).then_some(&start_pairs as &dyn Fn(usize, usize) -> bool);
+            let Some(raw) = eliminate_last(&rows, width, step + 1, &base, first, tol) else {
                 return Ok(Polytope::canonical_empty(keep.len()));
             };
             let pairs: Vec<(DVector<f64>, f64)> = raw.iter().map(|r| (r.a.clone(), r.b)).collect();
@@ -129,13 +155,14 @@ fn merge_origins<'a>(lists: impl Iterator<Item = &'a Vec<Vec<u32>>>) -> Vec<Vec<
 /// One Fourier–Motzkin step: eliminates coordinate `width - 1` (the `eliminated`-th
 /// elimination) from rows whose coordinates at and beyond `width` were already
 /// eliminated. Rows come out unit-norm; a pair is formed only when some pair of the
-/// parents' origins passes the rank test. `None` when a combination proves the set
-/// empty.
+/// parents' origins passes the rank test (and, in the first step, `may_pair` of the
+/// two starting rows). `None` when a combination proves the set empty.
 fn eliminate_last(
     rows: &[FmRow],
     width: usize,
     eliminated: usize,
     base: &[DVector<f64>],
+    may_pair: Option<&dyn Fn(usize, usize) -> bool>,
     tol: &Tol,
 ) -> Option<Vec<FmRow>> {
     let j = width - 1;
@@ -158,6 +185,12 @@ fn eliminate_last(
     }
     for p in &pos {
         for q in &neg {
+            // In the first step every row is one row of the starting system.
+            if let Some(pair) = may_pair {
+                if !pair(p.origins[0][0] as usize, q.origins[0][0] as usize) {
+                    continue;
+                }
+            }
             let origins = joint_origins(&p.origins, &q.origins, eliminated, base, tol);
             if matches!(&origins, Some(o) if o.is_empty()) {
                 continue;

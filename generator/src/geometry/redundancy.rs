@@ -93,7 +93,7 @@ pub(crate) fn minimal_rows(
 
 /// How many feasibility tolerances the Chebyshev radius must exceed before its centre is
 /// used as the interior point of ray shooting.
-const INTERIOR_MARGIN_FACTOR: f64 = 1e3;
+pub(crate) const INTERIOR_MARGIN_FACTOR: f64 = 1e3;
 
 /// Ray shots used to seed Clarkson's method with known facets.
 const CLARKSON_SEEDS: usize = 64;

@@ -6,7 +6,7 @@ use serde::Serialize;
 use super::disturbance::tighten;
 use super::progress::{Observer, Silent};
 use super::{Disturbance, SetError};
-use crate::geometry::{Polytope, Tol};
+use crate::geometry::{Adjacency, Polytope, Tol};
 
 /// The result of Procedure 2.3.
 #[derive(Clone, Debug, Serialize)]
@@ -22,6 +22,48 @@ pub struct ControlledSet {
     pub rows_per_step: Vec<usize>,
 }
 
+/// Target sets with at least this many facets get their ridge adjacency computed, which
+/// restricts the first Fourier–Motzkin step to pairs of neighbouring facets. Below it
+/// the pairs are few and the adjacency (one small redundancy removal per facet) costs
+/// more than it saves.
+const ADJACENCY_MIN_FACETS: usize = 100;
+
+/// The target of a one-step set, prepared once for every system that steers into it:
+/// tightened by the disturbance, and with the ridges of its facets when it is large.
+pub(crate) struct Target {
+    tight: Polytope,
+    adjacency: Option<Adjacency>,
+}
+
+impl Target {
+    pub(crate) fn new(
+        target: &Polytope,
+        dist: Option<&Disturbance>,
+        tol: &Tol,
+    ) -> Result<Self, SetError> {
+        let tight = tighten(target, dist, tol)?;
+        if tight.n_rows() < ADJACENCY_MIN_FACETS {
+            return Ok(Target {
+                tight,
+                adjacency: None,
+            });
+        }
+        // The adjacency needs every row to be a facet of a full-dimensional set.
+        let tight = tight.minimal(tol)?;
+        let adjacency = if tight.is_full_dimensional(tol)? {
+            Some(tight.facet_adjacency(tol)?)
+        } else {
+            None
+        };
+        Ok(Target { tight, adjacency })
+    }
+
+    /// The target tightened by the disturbance (`target ⊖ D W`).
+    pub(crate) fn tightened(&self) -> &Polytope {
+        &self.tight
+    }
+}
+
 /// One-step robustly controlled set (2.36) of `target` inside `x`:
 /// `{x ∈ X : ∃u ∈ U, A_j x + B_j u + D w ∈ target ∀j, ∀w ∈ W}`, by projecting the
 /// `(x, u)` polytope onto `x`.
@@ -33,10 +75,26 @@ pub fn one_step_controlled_set(
     target: &Polytope,
     tol: &Tol,
 ) -> Result<Polytope, SetError> {
+    one_step_into(model, x, u, &Target::new(target, dist, tol)?, tol)
+}
+
+/// [`one_step_controlled_set`] with the target prepared by [`Target::new`].
+pub(crate) fn one_step_into(
+    model: &[(DMatrix<f64>, DMatrix<f64>)],
+    x: &Polytope,
+    u: &Polytope,
+    target: &Target,
+    tol: &Tol,
+) -> Result<Polytope, SetError> {
     let n = x.dim();
     let m = u.dim();
-    let tight = tighten(target, dist, tol)?;
+    let tight = &target.tight;
     let mut rows = Vec::new();
+    // The model vertices whose map (x, u) ↦ A x + B u is onto R^n (fibres of dimension
+    // m): for those, a pair of target rows forms a facet of the first elimination only
+    // if the two target facets meet in a ridge (a face of dimension n + m - 2 upstairs
+    // maps onto one of dimension n - 2 at least).
+    let mut onto = Vec::with_capacity(model.len());
     for (a, b) in model {
         if a.shape() != (n, n) || b.shape() != (n, m) {
             return Err(SetError::Dimensions(format!(
@@ -47,6 +105,10 @@ pub fn one_step_controlled_set(
                 b.ncols()
             )));
         }
+        let mut ab = DMatrix::zeros(n, n + m);
+        ab.view_mut((0, 0), (n, n)).copy_from(a);
+        ab.view_mut((0, n), (n, m)).copy_from(b);
+        onto.push(ab.svd(false, false).rank(tol.zero_pivot) == n);
         let fa = tight.a() * a;
         let fb = tight.a() * b;
         for i in 0..tight.n_rows() {
@@ -73,7 +135,28 @@ pub fn one_step_controlled_set(
         b_xu[i] = *g;
     }
     let xu = Polytope::try_new(a_xu, b_xu, tol)?;
-    Ok(xu.project(&(0..n).collect::<Vec<_>>(), tol)?)
+    let keep: Vec<usize> = (0..n).collect();
+    let k = tight.n_rows();
+    let n_target_rows = model.len() * k;
+    // `try_new` drops zero rows, which would shift the row indices the pairing uses.
+    let same_rows = xu.n_rows() == rows.len();
+    let projected = match &target.adjacency {
+        // Rows `l k + i` are target row i through model vertex l. Two of them can form
+        // a facet of the projection only if, through the same vertex, their target
+        // facets meet in a ridge.
+        Some(adj) if same_rows => xu.project_pairing(
+            &keep,
+            &|p, q| {
+                if p >= n_target_rows || q >= n_target_rows || p / k != q / k || !onto[p / k] {
+                    return true;
+                }
+                adj.may_meet(p % k, q % k)
+            },
+            tol,
+        )?,
+        _ => xu.project(&keep, tol)?,
+    };
+    Ok(projected)
 }
 
 /// Procedure 2.3: `C_0 = target` (usually Ω_max), `C_{i+1}` the one-step controlled set

@@ -5,8 +5,7 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use super::controlled::one_step_controlled_set;
-use super::disturbance::tighten;
+use super::controlled::{one_step_into, Target};
 use super::omega_max::{admissible_set, omega_max};
 use super::progress::{Observer, Silent};
 use super::{Disturbance, InvariantSet, SetError};
@@ -76,22 +75,18 @@ impl VertexSystem {
     fn controlled_within(
         &self,
         bound: &Polytope,
-        dist: Option<&Disturbance>,
-        target: &Polytope,
+        target: &Target,
         tol: &Tol,
     ) -> Result<Polytope, SetError> {
         match &self.v_range {
-            Some(v_range) => {
-                one_step_controlled_set(&self.model, bound, v_range, dist, target, tol)
-            }
+            Some(v_range) => one_step_into(&self.model, bound, v_range, target, tol),
             None => {
                 // E_j = I: every input follows Kx, no auxiliary input, so P_j^{(n)} is a
                 // plain pre-image.
-                let tight = tighten(target, dist, tol)?;
                 let zero = DVector::zeros(bound.dim());
                 let mut next = bound.clone();
                 for (a_cl, _) in &self.model {
-                    next = next.intersect(&tight.preimage(a_cl, &zero, tol)?)?;
+                    next = next.intersect(&target.tightened().preimage(a_cl, &zero, tol)?)?;
                 }
                 Ok(next.minimal(tol)?)
             }
@@ -142,9 +137,10 @@ pub fn omega_s_observed(
     let mut change = f64::INFINITY;
     for iteration in 0..max_iter {
         observer.iteration("Ω_s", iteration, current.n_rows());
+        let target = Target::new(&current, dist, tol)?;
         let mut next = x.minimal(tol)?;
         for sys in &systems {
-            next = sys.controlled_within(&next, dist, &current, tol)?;
+            next = sys.controlled_within(&next, &target, tol)?;
         }
         change = next.excess_over(&current, tol)?;
         if change <= tol.redundancy {
