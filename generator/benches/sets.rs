@@ -5,8 +5,8 @@
 use std::path::PathBuf;
 use std::time::Instant;
 
-use icgen::sets::ProblemSets;
-use icgen::spec::load_problem;
+use icgen::sets::{admissible_set, omega_max, omega_s_step, ProblemSets};
+use icgen::spec::{load_problem, OuterController};
 
 fn median_ms(mut f: impl FnMut(), reps: usize) -> f64 {
     f();
@@ -50,7 +50,44 @@ fn main() {
         );
         println!("| `{file}` | {what} | {t:.1} |");
     }
-    // The 6-state truck's Ω_s (Procedure 2.4) does not finish in 20 minutes yet: the
-    // Fourier–Motzkin projection in 8 dimensions is the bottleneck (open issue).
-    println!("| `truck.toml` | Ω_s (Sect. 7.1, 6 states) | not finished in 20 min (open) |");
+    truck_procedure_2_4(&root.join("truck.toml"));
+}
+
+/// The 6-state truck's Procedure 2.4 does not become stationary in reach (see
+/// `tests/sets_plants.rs::truck_omega_s`): time C_1..C_3 from Ω_max of K_s instead, one
+/// run each (a step takes seconds).
+fn truck_procedure_2_4(path: &std::path::Path) {
+    if !path.exists() {
+        return;
+    }
+    let p = load_problem(path).expect("example must validate");
+    let Some(OuterController::Saturated { gain }) = &p.outer else {
+        return;
+    };
+    let (a, b) = (&p.model[0].a, &p.model[0].b);
+    let model = vec![(a.clone(), b.clone())];
+    let t0 = Instant::now();
+    let xs = admissible_set(&p.x, &p.u, gain, &p.tol).expect("X_s");
+    let mut c = omega_max(&[a + b * gain], &xs, None, 1000, &p.tol)
+        .expect("Ω_max of K_s")
+        .set;
+    let mut steps = vec![format!(
+        "C_0 {} rows {:.1} s",
+        c.n_rows(),
+        t0.elapsed().as_secs_f64()
+    )];
+    for i in 1..=3 {
+        let t = Instant::now();
+        c = omega_s_step(&model, gain, &p.x, &p.u, None, &c, &p.tol).expect("Procedure 2.4 step");
+        steps.push(format!(
+            "C_{i} {} rows {:.1} s",
+            c.n_rows(),
+            t.elapsed().as_secs_f64()
+        ));
+    }
+    println!(
+        "| `truck.toml` | Procedure 2.4, first 3 steps (Sect. 7.1, 6 states; {}) | {:.1} |",
+        steps.join(", "),
+        t0.elapsed().as_secs_f64() * 1e3
+    );
 }

@@ -6,8 +6,8 @@ use std::path::PathBuf;
 
 use icgen::geometry::{Polytope, Tol};
 use icgen::sets::{
-    admissible_set, controlled_invariant_set, omega_max, omega_s_h, one_step_controlled_set,
-    ProblemSets,
+    admissible_set, controlled_invariant_set, omega_max, omega_s_h, omega_s_step,
+    one_step_controlled_set, ProblemSets,
 };
 use icgen::spec::{load_problem, LawKind, Problem};
 use nalgebra::{dmatrix, DMatrix, DVector};
@@ -561,24 +561,107 @@ fn truck_omega_max() {
     );
 }
 
-/// Sect. 7.1 truck: Ω_s of u = sat(K_s x), K_s of (7.5), by Procedure 2.4 (the book: 5
-/// iterations), and the printed x(0) of Fig. 7.4 inside it.
+/// Sect. 7.1 truck: Procedure 2.4 for u = sat(K_s x), K_s of (7.5) (the book: Ω_s after 5
+/// iterations), icgen's figures for the first three steps.
 ///
-/// Ignored: too slow for the test suite. One Procedure 2.4 step projects four
-/// 8-dimensional (x, v) polytopes by Fourier-Motzkin elimination; in release
-/// `icgen sets examples/truck.toml` did not finish within 20 minutes wall clock (about
-/// 15 CPU minutes; Ω_max takes under a second, the time goes into the Fourier-Motzkin
-/// projections of Ω_s), far over the 60 s target. The asserted figures are the
-/// book's and have not been confirmed by icgen yet.
+/// Ignored: about 20 s in release on this 2-core machine (C_1 in 1.6 s, C_2 in 4 s, C_3
+/// in 13 s; `cargo bench --bench sets` times it), minutes in the debug profile. The
+/// sequence does not become stationary in reach: C_1..C_5 have 266, 556, 1052, 1744,
+/// 2552 rows, the excess of C_{i+1} over C_i is 2.78, 1.94, 1.41, 1.18, 1.16 (icgen
+/// stops below 1e-8), and the set still widens along x_1 (sup x_1 = 587, 677, 769, 827,
+/// 869 for |x_1| <= 1000 in X) and x_5. Every C_i is invariant (Remark 2.4), which the
+/// test checks for C_3 independently of the projection code.
+///
+/// The book's x(0) of Fig. 7.4 is not in any C_i: u = K_s x(0) is not saturated, and
+/// (A + B K_s) x(0) exceeds a row of C_i by 0.11 that has not moved since C_1 (with the
+/// printed 4-digit A and B; the book's sets come from the unrounded model).
 #[test]
 #[ignore]
 fn truck_omega_s() {
-    let (p, s) = example("truck");
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../examples/truck.toml");
+    let p = load_problem(&path).unwrap();
     let t = p.tol;
-    let os = s.omega_s.as_ref().unwrap();
-    assert_eq!(os.iterations, 5, "book: 5 iterations");
-    assert!(os.set.is_subset_of(&p.x, &t).unwrap());
-    assert!(s.omega_max.set.is_subset_of(&os.set, &t).unwrap());
+    let ks = match &p.outer {
+        Some(icgen::spec::OuterController::Saturated { gain }) => gain.clone(),
+        other => panic!("truck outer must be saturated, found {other:?}"),
+    };
+    let (a, b) = (&p.model[0].a, &p.model[0].b);
+    let model = vec![(a.clone(), b.clone())];
+    let xs = admissible_set(&p.x, &p.u, &ks, &t).unwrap();
+    let c0 = omega_max(&[a + b * &ks], &xs, None, 1000, &t).unwrap().set;
+    assert_eq!(c0.n_rows(), 126);
+    let mut sets = vec![c0];
+    for rows in [266, 556, 1052] {
+        let next = omega_s_step(&model, &ks, &p.x, &p.u, None, sets.last().unwrap(), &t).unwrap();
+        assert_eq!(next.n_rows(), rows);
+        assert!(next.is_subset_of(&p.x, &t).unwrap());
+        assert!(
+            sets.last().unwrap().is_subset_of(&next, &t).unwrap(),
+            "C_i ⊆ C_(i+1)"
+        );
+        sets.push(next);
+    }
+    let c3 = sets.last().unwrap();
+    // E = I: u = K_s x everywhere, (A + B K_s) C_3 ⊆ C_3 by one LP per row.
+    let a_cl = a + b * &ks;
+    for i in 0..c3.n_rows() {
+        let (f, g) = c3.row(i);
+        let (h, _) = c3.support(&(a_cl.transpose() * &f), &t).unwrap();
+        assert!(
+            h <= g + 1e-7,
+            "E = I leaves C_3 through row {i} by {}",
+            h - g
+        );
+    }
+    // The other saturation vertex systems, and the saturated loop itself, at the
+    // vertices of C_3 that maximise its row normals: some v ∈ U steers each system in.
+    let eye = DMatrix::<f64>::identity(2, 2);
+    for i in 0..c3.n_rows() {
+        let (_, x) = c3.support(&c3.row(i).0, &t).unwrap();
+        let sat = (&ks * &x).map(|v| v.clamp(-0.5, 0.5));
+        assert!(
+            c3.max_violation(&(a * &x + b * sat)) <= 1e-7,
+            "sat(K_s x) leaves C_3"
+        );
+        for e in icgen::sets::saturation_vertices(2) {
+            let free = b * (&eye - &e);
+            let fixed = (a + b * &e * &ks) * &x;
+            // v ∈ [-0.5, 0.5]^2 with F (fixed + free v) <= g.
+            let mut rows_a = DMatrix::zeros(c3.n_rows() + 4, 2);
+            let mut rows_b = DVector::zeros(c3.n_rows() + 4);
+            rows_a
+                .view_mut((0, 0), (c3.n_rows(), 2))
+                .copy_from(&(c3.a() * &free));
+            rows_b
+                .rows_mut(0, c3.n_rows())
+                .copy_from(&(c3.b() - c3.a() * &fixed));
+            for k in 0..2 {
+                rows_a[(c3.n_rows() + 2 * k, k)] = 1.0;
+                rows_a[(c3.n_rows() + 2 * k + 1, k)] = -1.0;
+                rows_b[c3.n_rows() + 2 * k] = 0.5;
+                rows_b[c3.n_rows() + 2 * k + 1] = 0.5;
+            }
+            // Minimising the worst row excess s: feasible iff s* <= 0.
+            let mut a_s = DMatrix::zeros(rows_a.nrows(), 3);
+            a_s.view_mut((0, 0), (rows_a.nrows(), 2)).copy_from(&rows_a);
+            for r in 0..c3.n_rows() {
+                a_s[(r, 2)] = -1.0;
+            }
+            let c = DVector::from_vec(vec![0.0, 0.0, 1.0]);
+            let s = icgen::geometry::lp::minimize(&c, &a_s, &rows_b, &t).unwrap();
+            assert!(
+                s.objective <= 1e-7,
+                "E = diag({}, {}) has no admissible v at a vertex of C_3: {}",
+                e[(0, 0)],
+                e[(1, 1)],
+                s.objective
+            );
+        }
+    }
+    // The book's x(0): outside, as the doc comment explains.
     let x0 = DVector::from_vec(vec![-185.6830, 9.1019, 1.1120, 8.0000, -1.1019, -4.9729]);
-    assert!(os.set.max_violation(&x0) <= 1e-3, "x(0) outside Ω_s");
+    for set in &sets[1..] {
+        let v = set.max_violation(&x0);
+        assert!(v > 0.1 && v < 0.15, "x(0) exceeds C_i by {v}");
+    }
 }

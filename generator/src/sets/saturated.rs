@@ -125,23 +125,12 @@ pub fn omega_s_observed(
     tol: &Tol,
     observer: &mut dyn Observer,
 ) -> Result<InvariantSet, SetError> {
-    let mut systems = saturation_vertices(u.dim())
-        .iter()
-        .map(|e| VertexSystem::build(model, k, e, u, tol))
-        .collect::<Result<Vec<_>, _>>()?;
-    // The intersection over j does not depend on the order. Systems with fewer free
-    // inputs are cheap (no or short eliminations) and cut X down first, so the expensive
-    // eliminations of the systems with many free inputs start from a tight bound.
-    systems.sort_by_key(|s| s.free_inputs.len());
+    let systems = vertex_systems(model, k, u, tol)?;
     let mut current = start.minimal(tol)?;
     let mut change = f64::INFINITY;
     for iteration in 0..max_iter {
         observer.iteration("Ω_s", iteration, current.n_rows());
-        let target = Target::new(&current, dist, tol)?;
-        let mut next = x.minimal(tol)?;
-        for sys in &systems {
-            next = sys.controlled_within(&next, &target, tol)?;
-        }
+        let next = next_set(&systems, x, dist, &current, tol)?;
         change = next.excess_over(&current, tol)?;
         if change <= tol.redundancy {
             return Ok(InvariantSet {
@@ -160,6 +149,55 @@ pub fn omega_s_observed(
                approximation"
             .into(),
     })
+}
+
+/// One step of Procedure 2.4: `C_{i+1}` from `C_i = current`. Every `C_i` is invariant
+/// (Remark 2.4), so when the sequence approaches Ω_s only slowly, a few steps from Ω_max
+/// already give an invariant inner approximation of it.
+pub fn omega_s_step(
+    model: &[(DMatrix<f64>, DMatrix<f64>)],
+    k: &DMatrix<f64>,
+    x: &Polytope,
+    u: &Polytope,
+    dist: Option<&Disturbance>,
+    current: &Polytope,
+    tol: &Tol,
+) -> Result<Polytope, SetError> {
+    next_set(&vertex_systems(model, k, u, tol)?, x, dist, current, tol)
+}
+
+/// The 2^m saturation vertex systems, in the order their one-step sets are intersected:
+/// the intersection over j does not depend on it, and systems with fewer free inputs
+/// are cheap (no or short eliminations) and cut X down first, so the expensive
+/// eliminations of the systems with many free inputs start from a tight bound.
+fn vertex_systems(
+    model: &[(DMatrix<f64>, DMatrix<f64>)],
+    k: &DMatrix<f64>,
+    u: &Polytope,
+    tol: &Tol,
+) -> Result<Vec<VertexSystem>, SetError> {
+    let mut systems = saturation_vertices(u.dim())
+        .iter()
+        .map(|e| VertexSystem::build(model, k, e, u, tol))
+        .collect::<Result<Vec<_>, _>>()?;
+    systems.sort_by_key(|s| s.free_inputs.len());
+    Ok(systems)
+}
+
+/// `C_{i+1} = X ∩ ⋂_j P_j^{(n)}(C_i)` (minimal).
+fn next_set(
+    systems: &[VertexSystem],
+    x: &Polytope,
+    dist: Option<&Disturbance>,
+    current: &Polytope,
+    tol: &Tol,
+) -> Result<Polytope, SetError> {
+    let target = Target::new(current, dist, tol)?;
+    let mut next = x.minimal(tol)?;
+    for sys in systems {
+        next = sys.controlled_within(&next, &target, tol)?;
+    }
+    Ok(next)
 }
 
 /// Ω_s^H by Procedure 2.5: the maximal invariant set inside `X_H = X ∩ {H x ∈ U}` of the
