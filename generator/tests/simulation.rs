@@ -445,3 +445,71 @@ fn leaving_the_domain_is_an_error_naming_the_step() {
         other => panic!("expected OutsideDomain, got {other:?}"),
     }
 }
+
+/// Sect. 7.1 truck, implicit IC via LP (4.10) between sat(K_s x) and the LQR gain, with
+/// C_3 of Procedure 2.4 as the outer set (invariant by Remark 2.4; the sequence does not
+/// become stationary in reach, see `sets_plants.rs::truck_omega_s`). The book's x(0) is
+/// outside every C_i, so the run starts from the largest multiple of it inside C_3
+/// (0.988 x(0)). 500 steps: |y| <= 8 and |u| <= 0.5 hold, c* never increases and reaches
+/// 0 (Ω_max), the state converges.
+///
+/// Ignored: computing C_3 takes about 20 s in release (minutes in debug). In release the
+/// LP takes about 180 µs per step while c* > 0 (C_3 has 1052 rows; C_5, 2552 rows, would
+/// take about 420 µs), 75 µs inside Ω_max.
+#[test]
+#[ignore]
+fn truck_implicit_saturated_outer_from_the_books_x0_direction() {
+    use icgen::control::{implicit_interpolating_control, OuterLaw};
+    use icgen::sets::{admissible_set, omega_max, omega_s_step};
+    use nalgebra::DVector;
+    let p = load_problem(&example("truck.toml")).unwrap();
+    let t = p.tol;
+    let ks = match &p.outer {
+        Some(icgen::spec::OuterController::Saturated { gain }) => gain.clone(),
+        other => panic!("truck outer must be saturated, found {other:?}"),
+    };
+    let (a, b) = (&p.model[0].a, &p.model[0].b);
+    let model = vec![(a.clone(), b.clone())];
+    let xs = admissible_set(&p.x, &p.u, &ks, &t).unwrap();
+    let mut c_i = omega_max(&[a + b * &ks], &xs, None, 1000, &t).unwrap().set;
+    for _ in 0..3 {
+        c_i = omega_s_step(&model, &ks, &p.x, &p.u, None, &c_i, &t).unwrap();
+    }
+    // The inner controller as ProblemSets would build it (which would also try Ω_s).
+    let (q, r) = match &p.inner {
+        icgen::spec::InnerController::Lqr { q, r } => (q.clone(), r.clone()),
+        other => panic!("truck inner must be an LQR, found {other:?}"),
+    };
+    let k = icgen::model::lqr(a, b, &q, &r, &t).unwrap().k;
+    let xc = admissible_set(&p.x, &p.u, &k, &t).unwrap();
+    let om = omega_max(&[a + b * &k], &xc, None, 1000, &t).unwrap().set;
+    let outer = OuterLaw::Saturated {
+        gain: ks,
+        set: c_i.clone(),
+        lower: DVector::from_element(2, -0.5),
+        upper: DVector::from_element(2, 0.5),
+    };
+    let book_x0 = DVector::from_vec(vec![-185.6830, 9.1019, 1.1120, 8.0000, -1.1019, -4.9729]);
+    assert!(
+        c_i.max_violation(&book_x0) > 0.1,
+        "the book's x(0) is now inside C_3"
+    );
+    let mut scale = 1.0;
+    while c_i.max_violation(&(&book_x0 * scale)) > 0.0 {
+        scale *= 0.999;
+    }
+    assert!(scale > 0.985, "x(0) scaled by {scale}");
+    let c_out = p.c.as_ref().unwrap();
+    let mut x = &book_x0 * scale;
+    let mut last_c = f64::INFINITY;
+    for step in 0..500 {
+        let s = implicit_interpolating_control(&outer, &om, &k, &x, &t).unwrap();
+        assert!((c_out * &x).amax() <= 8.0 + 1e-7, "|y| > 8 at step {step}");
+        assert!(s.u.amax() <= 0.5 + 1e-9, "|u| > 0.5 at step {step}");
+        assert!(s.c <= last_c + t.containment, "c* rose at step {step}");
+        last_c = s.c;
+        x = a * &x + b * &s.u;
+    }
+    assert!(last_c <= t.feasibility, "c* = {last_c} after 500 steps");
+    assert!(x.amax() < 1e-6, "x(500) = {x}");
+}
