@@ -1,12 +1,11 @@
 # icgen: the two commands of the README quickstart, plus benchmarks.
 #   make run    runs the main job on a shipped example
 #   make test   formatting, lints and the whole test suite (what CI runs)
-#   make test-scale  the equivalence suite with the slow examples too (release)
 #   make bench  release-mode benchmarks; rewrites the README performance table
 
 EXAMPLE ?= examples/ex4_1.toml
 
-.PHONY: run test test-scale bench deps
+.PHONY: run test bench deps
 
 deps:
 	@scripts/install-system-deps.sh
@@ -25,10 +24,6 @@ test: deps
 	cargo fmt --all -- --check
 	cargo clippy --workspace --all-targets --quiet -- -D warnings
 	PROPTEST_RNG_SEED=$(PROPTEST_SEED) cargo test --workspace
-
-# The equivalence suite with the slow examples too (Sect. 7.2, 945 cells), in release.
-test-scale: deps
-	ICGEN_SCALE=1 PROPTEST_RNG_SEED=$(PROPTEST_SEED) cargo test --release -p icgen-equivalence
 
 bench: deps
 	scripts/bench-to-readme.sh

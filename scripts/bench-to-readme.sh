@@ -29,11 +29,11 @@ out=$(mktemp)
     echo
     echo "The whole pipeline per example, law.toml to emitted C (one run per example, each in its own process, so the peak memory is its own; merge and certificate are part of law and also timed alone):"
     echo
-    ICGEN_SCALE=1 cargo bench --quiet -p icgen-equivalence --bench pipeline 2>/dev/null | grep '^|'
+    cargo bench --quiet -p icgen-equivalence --bench pipeline 2>/dev/null | grep '^|'
     echo
     echo "The emitted C per call (gcc -O2, double; median over 10,000 random domain states × 51 passes; instructions counted by callgrind), next to the in-process sequential region search and the implicit LP:"
     echo
-    ICGEN_SCALE=1 cargo bench --quiet -p icgen-equivalence --bench emitted 2>/dev/null | grep '^|'
+    cargo bench --quiet -p icgen-equivalence --bench emitted 2>/dev/null | grep '^|'
 } > "$out"
 awk -v table="$out" '
     /<!-- bench:start -->/ { print; while ((getline line < table) > 0) print line; skip = 1; next }

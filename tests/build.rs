@@ -20,14 +20,6 @@ use icgen::control::ProblemLaw;
 use icgen::sets::ProblemSets;
 use icgen::spec::{load_problem, Real};
 
-/// Examples too slow for the default (debug) suite, with the reason; the suite asserts
-/// this list, so an example cannot drop out silently. `ICGEN_SCALE=1` generates them
-/// too (`make test-scale`).
-const SLOW_EXAMPLES: &[(&str, &str)] = &[(
-    "sect7_2",
-    "its explicit law (945 cells) takes minutes in the debug build; make test-scale runs it",
-)];
-
 const C_FLAGS: &[&str] = &[
     "-std=c99",
     "-Wall",
@@ -153,7 +145,6 @@ fn main() {
     }
     println!("cargo:rerun-if-changed=build.rs");
     println!("cargo:rerun-if-env-changed=PATH");
-    println!("cargo:rerun-if-env-changed=ICGEN_SCALE");
 
     // Every example in sorted order, then the variants.
     let mut inputs: Vec<(String, PathBuf)> = std::fs::read_dir(root.join("examples"))
@@ -183,11 +174,6 @@ fn main() {
     let mut skipped: Vec<(String, String)> = Vec::new();
     for (name, path) in &inputs {
         let p = load_problem(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-        let scale = std::env::var_os("ICGEN_SCALE").is_some();
-        if let Some((_, why)) = SLOW_EXAMPLES.iter().find(|(n, _)| !scale && n == name) {
-            skipped.push((name.clone(), why.to_string()));
-            continue;
-        }
         if !p.law.explicit {
             skipped.push((name.clone(), "law.explicit = false".into()));
             continue;

@@ -149,7 +149,7 @@ fn sect7_2() {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../examples/sect7_2.toml");
     let p = load_problem(&path).expect("example must validate");
     let tol = p.tol;
-    let Some(OuterController::Saturated { gain }) = &p.outer else {
+    let Some(OuterController::Saturated { gain, .. }) = &p.outer else {
         panic!("sect7_2.toml has a saturated outer controller");
     };
     let u_box = p.u_box.as_ref().expect("sect7_2.toml has a box U");

@@ -61,7 +61,7 @@ fn truck_procedure_2_4(path: &std::path::Path) {
         return;
     }
     let p = load_problem(path).expect("example must validate");
-    let Some(OuterController::Saturated { gain }) = &p.outer else {
+    let Some(OuterController::Saturated { gain, .. }) = &p.outer else {
         return;
     };
     let (a, b) = (&p.model[0].a, &p.model[0].b);

@@ -184,7 +184,7 @@ fn load_example(name: &str) -> icgen::Problem {
 #[test]
 fn example_files_drive_the_ellipsoid_designs() {
     let p = load_example("ex2_4.toml");
-    let Some(icgen::spec::OuterController::Saturated { gain }) = &p.outer else {
+    let Some(icgen::spec::OuterController::Saturated { gain, .. }) = &p.outer else {
         panic!("ex2_4.toml: expected a saturated outer controller");
     };
     let ub = p.u_box.as_ref().expect("box U");
@@ -199,7 +199,7 @@ fn example_files_drive_the_ellipsoid_designs() {
     };
     let book_p = dmatrix![100.0, -43.1051; -43.1051, 100.0];
     let s = saturated_gain(&p.model, &book_p, h, &p.tol).unwrap();
-    let Some(icgen::spec::OuterController::Saturated { gain: book_k }) = &p.outer else {
+    let Some(icgen::spec::OuterController::Saturated { gain: book_k, .. }) = &p.outer else {
         panic!("ex2_5.toml: expected a saturated outer controller");
     };
     let g_book = max_g(&p.model, &book_p, h, book_k);

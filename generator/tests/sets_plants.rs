@@ -582,7 +582,7 @@ fn truck_omega_s() {
     let p = load_problem(&path).unwrap();
     let t = p.tol;
     let ks = match &p.outer {
-        Some(icgen::spec::OuterController::Saturated { gain }) => gain.clone(),
+        Some(icgen::spec::OuterController::Saturated { gain, .. }) => gain.clone(),
         other => panic!("truck outer must be saturated, found {other:?}"),
     };
     let (a, b) = (&p.model[0].a, &p.model[0].b);

@@ -467,7 +467,7 @@ fn truck_implicit_saturated_outer_from_the_books_x0_direction() {
     let p = load_problem(&example("truck.toml")).unwrap();
     let t = p.tol;
     let ks = match &p.outer {
-        Some(icgen::spec::OuterController::Saturated { gain }) => gain.clone(),
+        Some(icgen::spec::OuterController::Saturated { gain, .. }) => gain.clone(),
         other => panic!("truck outer must be saturated, found {other:?}"),
     };
     let (a, b) = (&p.model[0].a, &p.model[0].b);

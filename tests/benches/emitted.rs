@@ -47,7 +47,6 @@ fn main() {
         "| law | regions | tree depth | table bytes | emitted C, ns/call | emitted C, instructions/call | sequential search, ns/call | implicit LP, µs/call |"
     );
     println!("|---|---:|---:|---:|---:|---:|---:|---:|");
-    // sect7_2 is generated only with ICGEN_SCALE=1 (make bench sets it).
     for name in ["ex4_1", "ex5_1", "cstr", "ex4_3", "ex5_2", "sect7_2"] {
         let Some(l) = LAWS.iter().find(|l| l.name == name) else {
             continue;

@@ -73,3 +73,57 @@ fn closed_loops_through_the_emitted_c_never_violate_a_constraint() {
         assert!(steps >= STEPS * 3, "{}: only {steps} steps", l.name);
     }
 }
+
+/// Sect. 7.2 (Fig. 7.8): the closed loop from the book's x(0) = [5 3.0625 2.5060 4.6109]
+/// through the emitted C. x(0) lies on the boundary of Ω_s (x_1 = 5); with the printed
+/// 4-digit data it is outside icgen's Ω_s by the amount asserted below, so the loop starts
+/// at the closest point of the ray through x(0) inside the domain. At every step: status
+/// 0, |x_i| <= 5, |u| <= 0.2, u equal to the implicit LP (4.10), and c* (from the LP)
+/// non-increasing — the book's Lyapunov function — until the state reaches Ω_max.
+#[test]
+fn sect7_2_from_the_books_initial_state() {
+    let l = LAWS
+        .iter()
+        .find(|l| l.name == "sect7_2")
+        .expect("sect7_2 is generated");
+    let r = Reference::compute(l.toml);
+    let p = &r.problem;
+    let tol = &p.tol;
+    let domain = r.domain();
+    let book_x0 = DVector::from_vec(vec![5.0, 3.0625, 2.5060, 4.6109]);
+    let excess = domain.max_violation(&book_x0);
+    assert!(excess <= 1e-3, "x(0) outside the domain by {excess}");
+    let mut scale = 1.0;
+    while domain.max_violation(&(&book_x0 * scale)) > 0.0 {
+        scale -= 1e-6;
+    }
+    assert!(scale > 1.0 - 1e-3, "x(0) scaled by {scale}");
+    let (a, b) = (&p.model[0].a, &p.model[0].b);
+    let mut x = &book_x0 * scale;
+    let mut last_c = f64::INFINITY;
+    for step in 0..200 {
+        let out = (l.c_eval)(x.as_slice());
+        let at = || format!("step {step}, x = {x}");
+        assert_eq!(out.status, 0, "{}: left the domain", at());
+        let u = DVector::from_vec(out.u.clone());
+        assert!(x.amax() <= 5.0 + 1e-9, "{}: |x| > 5", at());
+        assert!(
+            u.amax() <= 0.2 + 1e-12,
+            "{}: |u| = {} > 0.2",
+            at(),
+            u.amax()
+        );
+        let (u_lp, c) = r.implicit(&x).expect("the implicit LP");
+        let c = c.expect("c*");
+        assert!((&u - &u_lp).amax() <= 1e-7, "{}: C {u} vs LP {u_lp}", at());
+        assert!(
+            c <= last_c + tol.containment,
+            "{}: c* rose {last_c} -> {c}",
+            at()
+        );
+        last_c = c;
+        x = a * &x + b * &u;
+    }
+    assert!(last_c <= tol.feasibility, "c* = {last_c} after 200 steps");
+    assert!(x.amax() < 1e-3, "x(200) = {x}");
+}

@@ -61,9 +61,17 @@ pub fn summary(p: &Problem) -> Result<String, Error> {
         Some(OuterController::Vertex { horizon }) => {
             format!("  outer: vertex control over C_N, N = {horizon}\n")
         }
-        Some(OuterController::Saturated { gain }) => {
-            format!("  outer: saturated, K_s = {}\n", matrix_inline(gain))
-        }
+        Some(OuterController::Saturated {
+            gain,
+            max_iterations,
+        }) => format!(
+            "  outer: saturated, K_s = {}{}\n",
+            matrix_inline(gain),
+            match max_iterations {
+                Some(n) => format!(", Procedure 2.4 capped at {n} iterations"),
+                None => String::new(),
+            }
+        ),
     };
     s += &format!(
         "law: {} ({}, {})\n",

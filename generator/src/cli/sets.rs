@@ -57,7 +57,16 @@ pub fn sets(
         text += &listing(&format!("C_{} ({conv})", c.horizon), &c.set, &p)?;
     }
     if let Some(o) = &s.omega_s {
-        text += &listing(&format!("Ω_s ({} iterations)", o.iterations), &o.set, &p)?;
+        let title = if o.converged {
+            format!("Ω_s ({} iterations)", o.iterations)
+        } else {
+            format!(
+                "Ω_s: inner approximation C_{} (outer.max_iterations reached before Procedure 2.4 \
+                 became stationary; invariant by Remark 2.4)",
+                o.iterations
+            )
+        };
+        text += &listing(&title, &o.set, &p)?;
     }
     if let Some(o) = &s.omega_s_h {
         text += &listing(&format!("Ω_s^H ({} iterations)", o.iterations), &o.set, &p)?;

@@ -42,7 +42,7 @@ impl ProblemLaw {
             (Some(OuterController::Vertex { .. }), Some(c), _) => {
                 OuterLaw::Vertex(vertex_control(&model, &c.set, &p.u, dist.as_ref(), tol)?)
             }
-            (Some(OuterController::Saturated { gain }), _, Some(s)) => {
+            (Some(OuterController::Saturated { gain, .. }), _, Some(s)) => {
                 let Some(ub) = &p.u_box else {
                     return Err(LawError::NotAvailable(
                         "a saturated outer controller needs U as a box (constraints.u = { lower, upper })".into(),

@@ -14,9 +14,7 @@ use crate::model::{lqr, LqrSolution};
 use crate::spec::{InnerController, OuterController, Problem};
 use crate::Error;
 
-/// Iteration cap of the set recursions (Ω_max, Ω_s). Each iteration is cheap; plants whose
-/// sets need more are ill-conditioned and better rescaled.
-pub const MAX_SET_ITERATIONS: usize = 1000;
+pub use crate::spec::MAX_SET_ITERATIONS;
 
 /// The sets of one problem, plain data (serialisable, comparable, cacheable).
 #[derive(Clone, Debug, Serialize)]
@@ -112,7 +110,10 @@ impl ProblemSets {
                     observer,
                 )?);
             }
-            Some(OuterController::Saturated { gain }) => {
+            Some(OuterController::Saturated {
+                gain,
+                max_iterations,
+            }) => {
                 // Ω_s starts from Ω_max of the saturated gain itself (Procedure 2.4).
                 let xs = admissible_set(&p.x, &p.u, gain, tol)?;
                 let closed_s: Vec<DMatrix<f64>> = model.iter().map(|(a, b)| a + b * gain).collect();
@@ -124,7 +125,11 @@ impl ProblemSets {
                     &p.u,
                     dist.as_ref(),
                     &start.set,
-                    MAX_SET_ITERATIONS,
+                    max_iterations.unwrap_or(MAX_SET_ITERATIONS),
+                    match max_iterations {
+                        Some(_) => super::AtCap::InnerApproximation,
+                        None => super::AtCap::Fail,
+                    },
                     tol,
                     observer,
                 )?);
@@ -199,6 +204,7 @@ impl ProblemSets {
         if let Some(s) = &self.omega_s {
             let mut m = h_rep(&s.set)?;
             m.insert("iterations".into(), json!(s.iterations));
+            m.insert("converged".into(), json!(s.converged));
             sets.insert("omega_s".into(), Value::Object(m));
         }
         if let Some(s) = &self.omega_s_h {

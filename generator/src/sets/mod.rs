@@ -24,4 +24,6 @@ pub use error::SetError;
 pub use mrpi::{minimal_rpi_outer, MinimalRpi, MRPI_ALPHA};
 pub use omega_max::{admissible_set, omega_max, InvariantSet};
 pub use progress::{Observer, Silent};
-pub use saturated::{omega_s, omega_s_h, omega_s_observed, omega_s_step, saturation_vertices};
+pub use saturated::{
+    omega_s, omega_s_h, omega_s_observed, omega_s_step, saturation_vertices, AtCap,
+};

@@ -13,8 +13,12 @@ use crate::model::spectral_radius;
 #[derive(Clone, Debug, Serialize)]
 pub struct InvariantSet {
     pub set: Polytope,
-    /// Number of pre-image intersections performed before the set stopped changing.
+    /// Number of pre-image intersections performed before the set stopped changing (or,
+    /// when `converged` is false, before the iteration cap stopped them).
     pub iterations: usize,
+    /// False when a growing recursion (Procedure 2.4) was stopped at its cap: the set is
+    /// still invariant, but only an inner approximation of the limit.
+    pub converged: bool,
 }
 
 /// `X_c = X ∩ {x : K x ∈ U}` (2.33): the states where `u = Kx` is admissible.
@@ -90,6 +94,7 @@ pub fn omega_max(
             return Ok(InvariantSet {
                 set: current,
                 iterations: iteration,
+                converged: true,
             });
         }
         current = current.intersect(&pre)?.minimal(tol)?;

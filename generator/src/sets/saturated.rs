@@ -94,10 +94,22 @@ impl VertexSystem {
     }
 }
 
+/// What Procedure 2.4 does when its iteration cap is reached before the sequence C_i
+/// becomes stationary.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum AtCap {
+    /// Fail with [`SetError::NoConvergence`]: the caller asked for Ω_s itself.
+    Fail,
+    /// Return the last C_i with `converged = false`: it is invariant (Remark 2.4), an inner
+    /// approximation of Ω_s (`outer.max_iterations` in law.toml).
+    InnerApproximation,
+}
+
 /// Ω_s by Procedure 2.4: starting from `start` (Ω_max of `u = Kx`), `C_{i+1}` is X
 /// intersected, over every `E_j`, with the states from which some `v ∈ U` steers the
 /// system `(A_l + B_l E_j K) x + B_l E_j^- v` into `C_i` for every model vertex l.
 /// The sequence grows towards Ω_s; every `C_i` is itself invariant (Remark 2.4).
+/// Fails when the sequence has not become stationary after `max_iter` steps.
 #[allow(clippy::too_many_arguments)]
 pub fn omega_s(
     model: &[(DMatrix<f64>, DMatrix<f64>)],
@@ -109,10 +121,22 @@ pub fn omega_s(
     max_iter: usize,
     tol: &Tol,
 ) -> Result<InvariantSet, SetError> {
-    omega_s_observed(model, k, x, u, dist, start, max_iter, tol, &mut Silent)
+    omega_s_observed(
+        model,
+        k,
+        x,
+        u,
+        dist,
+        start,
+        max_iter,
+        AtCap::Fail,
+        tol,
+        &mut Silent,
+    )
 }
 
-/// [`omega_s`] reporting every iteration to `observer`.
+/// [`omega_s`] with a choice of what the cap means, reporting every iteration to
+/// `observer`.
 #[allow(clippy::too_many_arguments)]
 pub fn omega_s_observed(
     model: &[(DMatrix<f64>, DMatrix<f64>)],
@@ -122,6 +146,7 @@ pub fn omega_s_observed(
     dist: Option<&Disturbance>,
     start: &Polytope,
     max_iter: usize,
+    at_cap: AtCap,
     tol: &Tol,
     observer: &mut dyn Observer,
 ) -> Result<InvariantSet, SetError> {
@@ -136,9 +161,17 @@ pub fn omega_s_observed(
             return Ok(InvariantSet {
                 set: current,
                 iterations: iteration,
+                converged: true,
             });
         }
         current = next;
+    }
+    if at_cap == AtCap::InnerApproximation {
+        return Ok(InvariantSet {
+            set: current,
+            iterations: max_iter,
+            converged: false,
+        });
     }
     Err(SetError::NoConvergence {
         what: "Ω_s (Procedure 2.4)".into(),
@@ -146,7 +179,7 @@ pub fn omega_s_observed(
         change,
         hint: "the growing sequence C_i approaches Ω_s only asymptotically for some plants; \
                each C_i is already invariant, so raise the cap or accept an inner \
-               approximation"
+               approximation (outer.max_iterations in law.toml)"
             .into(),
     })
 }

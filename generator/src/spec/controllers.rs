@@ -6,7 +6,7 @@ use super::check::{definite, shape, to_matrix};
 use super::error::{dimension, invalid, missing, SpecError};
 use super::problem::{InnerController, LawKind, LawSettings, OuterController};
 use super::raw::{RawInner, RawLaw, RawOuter};
-use super::MAX_HORIZON;
+use super::{MAX_HORIZON, MAX_SET_ITERATIONS};
 use crate::geometry::Tol;
 
 pub(crate) fn inner(
@@ -82,6 +82,12 @@ pub(crate) fn outer(raw: &RawOuter, nx: usize, nu: usize) -> Result<OuterControl
                     "is only used with kind = \"saturated\"; vertex control takes its values from LPs at the vertices of C_N",
                 ));
             }
+            if raw.max_iterations.is_some() {
+                return Err(invalid(
+                    "outer.max_iterations",
+                    "is only used with kind = \"saturated\" (it caps Procedure 2.4); for vertex control the horizon N sets the iterations of C_N",
+                ));
+            }
             let n = raw.horizon.ok_or_else(|| {
                 missing(
                     "outer.horizon",
@@ -105,8 +111,21 @@ pub(crate) fn outer(raw: &RawOuter, nx: usize, nu: usize) -> Result<OuterControl
                     "kind = \"saturated\" needs gain = [[...]] (m×n, u = sat(K_s x))",
                 )
             })?;
+            let max_iterations = raw
+                .max_iterations
+                .map(|n| {
+                    horizon(
+                        "outer.max_iterations",
+                        n,
+                        1,
+                        MAX_SET_ITERATIONS,
+                        " (the number of Procedure 2.4 steps)",
+                    )
+                })
+                .transpose()?;
             Ok(OuterController::Saturated {
                 gain: gain("outer.gain", k, nx, nu)?,
+                max_iterations,
             })
         }
         other => Err(invalid(

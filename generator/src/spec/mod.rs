@@ -44,7 +44,7 @@ pub use problem::{
     OuterController, Problem, Real,
 };
 pub use raw::LawFile;
-pub use validate::{MAX_HORIZON, VERSION};
+pub use validate::{MAX_HORIZON, MAX_SET_ITERATIONS, VERSION};
 
 use crate::Error;
 

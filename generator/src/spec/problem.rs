@@ -79,8 +79,13 @@ pub enum InnerController {
 pub enum OuterController {
     /// Vertex control over the controlled invariant set C_N, `horizon = N >= 1`.
     Vertex { horizon: usize },
-    /// Saturated controller `sat(K_s x)` (m×n) over its invariant set Ω_s.
-    Saturated { gain: DMatrix<f64> },
+    /// Saturated controller `sat(K_s x)` (m×n) over its invariant set Ω_s. With
+    /// `max_iterations`, Procedure 2.4 stops there and the last C_i (invariant, an inner
+    /// approximation of Ω_s) stands in for Ω_s; without it, Ω_s must converge.
+    Saturated {
+        gain: DMatrix<f64>,
+        max_iterations: Option<usize>,
+    },
 }
 
 /// Which control law to build, with its own parameters.

@@ -127,6 +127,10 @@ pub struct RawOuter {
     pub horizon: Option<i64>,
     /// `gain`: m×n gain K_s of the saturated controller `sat(K_s x)` (kind `"saturated"`).
     pub gain: Option<RawMatrix>,
+    /// `max_iterations`: stop Procedure 2.4 after this many steps (kind `"saturated"`). When
+    /// the sequence C_i has not become stationary by then, the last C_i is used: it is
+    /// invariant for `sat(K_s x)` (Remark 2.4), an inner approximation of Ω_s.
+    pub max_iterations: Option<i64>,
 }
 
 /// `[law]`.

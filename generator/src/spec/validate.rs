@@ -16,6 +16,11 @@ use crate::Error;
 /// Beyond it the sets' complexity, not the file, is the problem.
 pub const MAX_HORIZON: usize = 1000;
 
+/// Iteration cap of the set recursions (Ω_max, Ω_s), and the largest accepted
+/// `outer.max_iterations`. Each iteration is cheap; plants whose sets need more are
+/// ill-conditioned and better rescaled.
+pub const MAX_SET_ITERATIONS: usize = 1000;
+
 /// The only law.toml version this icgen reads.
 pub const VERSION: i64 = 1;
 
