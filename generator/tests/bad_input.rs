@@ -311,6 +311,32 @@ fn horizon_zero() {
 }
 
 #[test]
+fn max_iterations_only_for_a_saturated_outer_controller() {
+    let (e, m) = reject(&with("horizon = 14", "horizon = 14\nmax_iterations = 5"));
+    assert!(matches!(e, SpecError::Invalid { .. }));
+    assert_has(&m, &["outer.max_iterations", "saturated"]);
+}
+
+#[test]
+fn max_iterations_zero_or_beyond_the_cap() {
+    let saturated = "kind = \"saturated\"\ngain = [[-0.5, -1.0]]\nmax_iterations = ";
+    for (n, found) in [("0", "found 0"), ("1001", "found 1001")] {
+        let (e, m) = reject(&with(
+            "kind = \"vertex\"\nhorizon = 14",
+            &format!("{saturated}{n}"),
+        ));
+        assert!(matches!(e, SpecError::Invalid { .. }), "{m}");
+        assert_has(&m, &["outer.max_iterations", found, "<= 1000"]);
+    }
+    let (_, m) = reject(&with(
+        "kind = \"vertex\"\nhorizon = 14",
+        &format!("{saturated}2.5"),
+    ));
+    // A type error is reported by the TOML layer with its line and column.
+    assert_has(&m, &["line 18", "expected i64"]);
+}
+
+#[test]
 fn two_level_needs_intermediate_below_horizon() {
     let (_, m) = reject(&with(
         "kind = \"interpolating-lp\"",

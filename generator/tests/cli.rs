@@ -148,6 +148,7 @@ fn sets_json_has_the_documented_shape() {
     assert_eq!(sets["omega_s"]["A"].as_array().unwrap().len(), 18);
     assert_eq!(sets["omega_s"]["vertices"].as_array().unwrap().len(), 18);
     assert_eq!(sets["omega_s_h"]["b"].as_array().unwrap().len(), 12);
+    assert_eq!(sets["omega_s"]["converged"], true);
     let h = sets["ellipsoid"]["gain"][0].as_array().unwrap();
     assert!((h[0].as_f64().unwrap() - -0.4058).abs() < 5e-5);
     // The same input gives the same bytes.
@@ -157,6 +158,48 @@ fn sets_json_has_the_documented_shape() {
         .output()
         .unwrap();
     assert_eq!(out.stdout, again.stdout);
+}
+
+/// `--vertices never` keeps the H-representations and drops the vertex listings (text and
+/// JSON); `outer.max_iterations` below the convergence index of Procedure 2.4 reports
+/// the last C_i as an inner approximation (this plant's Ω_s, Ex. 2.6, takes 137 steps;
+/// capped at 5 here).
+#[test]
+fn sets_without_vertices_and_with_a_capped_procedure_2_4() {
+    let text = std::fs::read_to_string(example("ex2_4.toml")).unwrap();
+    let capped = text.replace("[outer]\n", "[outer]\nmax_iterations = 5\n");
+    assert_ne!(capped, text, "ex2_4.toml has an [outer] table");
+    let dir = std::env::temp_dir().join(format!("icgen-cli-cap-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("ex2_4_capped.toml");
+    std::fs::write(&path, capped).unwrap();
+    let out = icgen()
+        .args(["sets", "--vertices", "never"])
+        .arg(&path)
+        .output()
+        .unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let s = String::from_utf8_lossy(&out.stdout);
+    assert!(s.contains("Ω_s: inner approximation C_5"), "{s}");
+    assert!(s.contains("vertices not listed"), "{s}");
+    assert!(!s.contains("vertices:"), "{s}");
+    let out = icgen()
+        .args(["sets", "--vertices", "never", "--json", "-"])
+        .arg(&path)
+        .output()
+        .unwrap();
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let omega_s = &v["sets"]["omega_s"];
+    assert_eq!(omega_s["converged"], false);
+    assert_eq!(omega_s["iterations"], 5);
+    assert!(omega_s.get("vertices").is_none());
+    assert!(v["sets"]["omega_max"].get("vertices").is_none());
+    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]

@@ -564,9 +564,9 @@ fn truck_omega_max() {
 /// Sect. 7.1 truck: Procedure 2.4 for u = sat(K_s x), K_s of (7.5) (the book: Ω_s after 5
 /// iterations), icgen's figures for the first three steps.
 ///
-/// Ignored: about 20 s in release on this 2-core machine (C_1 in 1.6 s, C_2 in 4 s, C_3
-/// in 13 s; `cargo bench --bench sets` times it), minutes in the debug profile. The
-/// sequence does not become stationary in reach: C_1..C_5 have 266, 556, 1052, 1744,
+/// About 20 s in the test profile (in release C_1 takes 0.9 s, C_2 2.2 s, C_3 7.8 s, C_4
+/// 31 s, C_5 102 s; `cargo bench --bench sets` times C_1..C_3). The sequence does not
+/// become stationary in reach: C_1..C_5 have 266, 556, 1052, 1744,
 /// 2552 rows, the excess of C_{i+1} over C_i is 2.78, 1.94, 1.41, 1.18, 1.16 (icgen
 /// stops below 1e-8), and the set still widens along x_1 (sup x_1 = 587, 677, 769, 827,
 /// 869 for |x_1| <= 1000 in X) and x_5. Every C_i is invariant (Remark 2.4), which the
@@ -574,9 +574,9 @@ fn truck_omega_max() {
 ///
 /// The book's x(0) of Fig. 7.4 is not in any C_i: u = K_s x(0) is not saturated, and
 /// (A + B K_s) x(0) exceeds a row of C_i by 0.11 that has not moved since C_1 (with the
-/// printed 4-digit A and B; the book's sets come from the unrounded model).
+/// printed 4-digit A and B; the book's sets come from the unrounded model). truck.toml
+/// therefore stops Procedure 2.4 at C_3 (`outer.max_iterations = 3`).
 #[test]
-#[ignore]
 fn truck_omega_s() {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../examples/truck.toml");
     let p = load_problem(&path).unwrap();

@@ -11,6 +11,7 @@ use icgen::control::ProblemLaw;
 use icgen::sets::ProblemSets;
 use icgen::sim::{ClosedLoop, LawForm, SimError};
 use icgen::spec::{load_problem, LawKind};
+use nalgebra::DVector;
 
 const SEQUENCES: u64 = 200;
 const STEPS: usize = 30;
@@ -125,10 +126,10 @@ fn every_example_from_every_vertex() {
     files.sort();
     assert!(files.len() >= 8);
     let covered = ["ex2_1.toml", "ex2_4.toml", "ex4_1.toml", "ex5_1.toml"];
-    // The 4- and 6-state plants of Ch. 7 are not part of the debug suite: Sect. 7.2's
-    // closed loops from the 326 vertices of Ω_s (sequential search over 967 regions)
-    // add some 40 s in the debug profile, and the truck's Ω_s takes minutes even in
-    // release.
+    // The 4- and 6-state plants of Ch. 7 have their own tests: Sect. 7.2's closed loops
+    // from the 326 vertices of Ω_s (sequential search over 967 regions) would add some
+    // 40 s here, so it runs through the emitted C in tests/tests/closed_loop.rs, and the
+    // truck runs from the book's x(0) direction below.
     let too_large = ["sect7_2.toml", "truck.toml"];
     for f in files
         .iter()
@@ -359,7 +360,7 @@ fn projection_of_a_box_onto_two_axes() {
     for a in [-1.0, 1.0] {
         for b in [-2.0, 2.0] {
             for c in [-3.0, 3.0] {
-                v.push(nalgebra::DVector::from_vec(vec![a, b, c]));
+                v.push(DVector::from_vec(vec![a, b, c]));
             }
         }
     }
@@ -448,70 +449,66 @@ fn leaving_the_domain_is_an_error_naming_the_step() {
     }
 }
 
-/// Sect. 7.1 truck, implicit IC via LP (4.10) between sat(K_s x) and the LQR gain, with
-/// C_3 of Procedure 2.4 as the outer set (invariant by Remark 2.4; the sequence does not
-/// become stationary in reach, see `sets_plants.rs::truck_omega_s`). The book's x(0) is
-/// outside every C_i, so the run starts from the largest multiple of it inside C_3
-/// (0.988 x(0)). 500 steps: |y| <= 8 and |u| <= 0.5 hold, c* never increases and reaches
-/// 0 (Ω_max), the state converges.
-///
-/// Ignored: computing C_3 takes about 20 s in release (minutes in debug). In release the
-/// LP takes about 180 µs per step while c* > 0 (C_3 has 1052 rows; C_5, 2552 rows, would
-/// take about 420 µs), 75 µs inside Ω_max.
+/// Sect. 7.1 truck end to end through the library, as `icgen simulate` runs it: the sets
+/// of truck.toml (Ω_max of the LQR gain; Ω_s stopped by `outer.max_iterations = 3` at
+/// C_3, an invariant inner approximation — Procedure 2.4 does not become stationary in
+/// reach, see `sets_plants.rs::truck_omega_s`), the implicit IC via LP (4.10) between
+/// sat(K_s x) and the LQR gain, 500 steps. The book's x(0) is outside every C_i (by the
+/// asserted margin: a row of C_1 that never moves again), so the run starts from the
+/// largest multiple of it inside C_3. Zero violations of |y| <= 8 and |u| <= 0.5, c*
+/// never increases and reaches 0 (Ω_max), the state converges.
 #[test]
-#[ignore]
-fn truck_implicit_saturated_outer_from_the_books_x0_direction() {
-    use icgen::control::{implicit_interpolating_control, OuterLaw};
-    use icgen::sets::{admissible_set, omega_max, omega_s_step};
-    use nalgebra::DVector;
+fn truck_implicit_law_from_the_books_x0_direction() {
     let p = load_problem(&example("truck.toml")).unwrap();
-    let t = p.tol;
-    let ks = match &p.outer {
-        Some(icgen::spec::OuterController::Saturated { gain, .. }) => gain.clone(),
-        other => panic!("truck outer must be saturated, found {other:?}"),
-    };
-    let (a, b) = (&p.model[0].a, &p.model[0].b);
-    let model = vec![(a.clone(), b.clone())];
-    let xs = admissible_set(&p.x, &p.u, &ks, &t).unwrap();
-    let mut c_i = omega_max(&[a + b * &ks], &xs, None, 1000, &t).unwrap().set;
-    for _ in 0..3 {
-        c_i = omega_s_step(&model, &ks, &p.x, &p.u, None, &c_i, &t).unwrap();
-    }
-    // The inner controller as ProblemSets would build it (which would also try Ω_s).
-    let (q, r) = match &p.inner {
-        icgen::spec::InnerController::Lqr { q, r } => (q.clone(), r.clone()),
-        other => panic!("truck inner must be an LQR, found {other:?}"),
-    };
-    let k = icgen::model::lqr(a, b, &q, &r, &t).unwrap().k;
-    let xc = admissible_set(&p.x, &p.u, &k, &t).unwrap();
-    let om = omega_max(&[a + b * &k], &xc, None, 1000, &t).unwrap().set;
-    let outer = OuterLaw::Saturated {
-        gain: ks,
-        set: c_i.clone(),
-        lower: DVector::from_element(2, -0.5),
-        upper: DVector::from_element(2, 0.5),
-    };
-    let book_x0 = DVector::from_vec(vec![-185.6830, 9.1019, 1.1120, 8.0000, -1.1019, -4.9729]);
+    let sets = ProblemSets::compute(&p).unwrap();
+    let os = sets.omega_s.as_ref().unwrap();
     assert!(
-        c_i.max_violation(&book_x0) > 0.1,
-        "the book's x(0) is now inside C_3"
+        !os.converged,
+        "Procedure 2.4 became stationary at {}",
+        os.iterations
+    );
+    assert_eq!((os.iterations, os.set.n_rows()), (3, 1052));
+    let law = ProblemLaw::compute(&p, &sets).unwrap();
+    let cl = ClosedLoop::try_new(&p, &sets, &law, None).unwrap();
+    assert_eq!(cl.form(), LawForm::Implicit);
+    let book_x0 = DVector::from_vec(vec![-185.6830, 9.1019, 1.1120, 8.0000, -1.1019, -4.9729]);
+    let excess = os.set.max_violation(&book_x0);
+    assert!(
+        (excess - 0.1287).abs() < 1e-3,
+        "x(0) outside C_3 by {excess}"
     );
     let mut scale = 1.0;
-    while c_i.max_violation(&(&book_x0 * scale)) > 0.0 {
-        scale *= 0.999;
+    while os.set.max_violation(&(&book_x0 * scale)) > 0.0 {
+        scale -= 1e-4;
     }
     assert!(scale > 0.985, "x(0) scaled by {scale}");
+    let x0 = &book_x0 * scale;
+    let run = cl.run(x0.as_slice(), 500, 1).unwrap();
+    assert!(
+        run.admissible(),
+        "{:?} {:?}",
+        run.x_violations,
+        run.u_violations
+    );
     let c_out = p.c.as_ref().unwrap();
-    let mut x = &book_x0 * scale;
-    let mut last_c = f64::INFINITY;
-    for step in 0..500 {
-        let s = implicit_interpolating_control(&outer, &om, &k, &x, &t).unwrap();
-        assert!((c_out * &x).amax() <= 8.0 + 1e-7, "|y| > 8 at step {step}");
-        assert!(s.u.amax() <= 0.5 + 1e-9, "|u| > 0.5 at step {step}");
-        assert!(s.c <= last_c + t.containment, "c* rose at step {step}");
-        last_c = s.c;
-        x = a * &x + b * &s.u;
+    for (k, x) in run.x.iter().enumerate() {
+        let y = c_out * DVector::from_column_slice(x);
+        assert!(y.amax() <= 8.0 + 1e-7, "|y| = {} > 8 at step {k}", y.amax());
     }
-    assert!(last_c <= t.feasibility, "c* = {last_c} after 500 steps");
-    assert!(x.amax() < 1e-6, "x(500) = {x}");
+    for (k, u) in run.u.iter().enumerate() {
+        let u = u.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+        assert!(u <= 0.5 + 1e-9, "|u| = {u} > 0.5 at step {k}");
+    }
+    assert_eq!(
+        run.c_non_increasing,
+        Some(true),
+        "{:?}",
+        run.c_largest_increase
+    );
+    let c = run.c.as_ref().unwrap();
+    assert!(c[0] > 0.99, "c*(0) = {}", c[0]);
+    assert!(c[500] <= p.tol.feasibility, "c*(500) = {}", c[500]);
+    assert!(run.entered_omega_max.is_some_and(|k| k < 100));
+    let x_end = run.x.last().unwrap();
+    assert!(x_end.iter().all(|v| v.abs() < 1e-6), "x(500) = {x_end:?}");
 }

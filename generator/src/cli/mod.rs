@@ -96,6 +96,10 @@ pub enum Command {
         /// projected onto them and their planar hull is drawn.
         #[arg(long, value_name = "I,J", default_value = "0,1")]
         plot_axes: String,
+        /// Whether to list each set's vertices (text and JSON): `auto` lists them for
+        /// plants with at most 4 states, where enumeration is quick.
+        #[arg(long, value_enum, default_value = "auto")]
+        vertices: sets::VertexListing,
     },
     /// Compute the explicit law of LAW.toml (PWA partition, merged when law.merge) and
     /// print its affine laws and certificate.
@@ -214,11 +218,13 @@ pub fn run(cli: &Cli) -> Result<(), (Option<PathBuf>, Error)> {
             json,
             svg,
             plot_axes,
+            vertices,
         } => {
             let out = std::io::stdout();
             let mut out = out.lock();
             let svg = svg.as_deref().map(|t| (t, plot_axes.as_str()));
-            sets::sets(law, json.as_deref(), svg, &mut out).map_err(|e| (Some(law.clone()), e))
+            sets::sets(law, json.as_deref(), svg, *vertices, &mut out)
+                .map_err(|e| (Some(law.clone()), e))
         }
         Command::Law { law, json, svg } => {
             let out = std::io::stdout();

@@ -15,9 +15,11 @@ pub fn sets(
     law: &Path,
     json: Option<&Path>,
     svg: Option<(&Path, &str)>,
+    vertices: VertexListing,
     out: &mut dyn Write,
 ) -> Result<(), Error> {
     let p = load_problem(law)?;
+    let list_vertices = vertices.lists(p.nx);
     // Check the axes before the (longer) set computation.
     let axes = match svg {
         Some((_, axes)) => Some(super::svg::parse_axes(Some(axes), p.nx)?),
@@ -28,7 +30,7 @@ pub fn sets(
         super::svg::sets(&p, &s, target, axes)?;
     }
     if let Some(target) = json {
-        let doc = serde_json::to_string_pretty(&s.to_json(&p)?)
+        let doc = serde_json::to_string_pretty(&s.to_json(&p, list_vertices)?)
             .map_err(|e| Error::Output(format!("cannot serialise the sets: {e}")))?
             + "\n";
         if target == Path::new("-") {
@@ -48,13 +50,19 @@ pub fn sets(
         &format!("Ω_max ({} iterations)", s.omega_max.iterations),
         &s.omega_max.set,
         &p,
+        list_vertices,
     )?;
     if let Some(c) = &s.c_n {
         let conv = match c.converged_at {
             Some(i) => format!("C_{i} = C_{}: the maximal controlled invariant set", i + 1),
             None => format!("C_{} != C_{}", c.horizon, c.horizon + 1),
         };
-        text += &listing(&format!("C_{} ({conv})", c.horizon), &c.set, &p)?;
+        text += &listing(
+            &format!("C_{} ({conv})", c.horizon),
+            &c.set,
+            &p,
+            list_vertices,
+        )?;
     }
     if let Some(o) = &s.omega_s {
         let title = if o.converged {
@@ -66,10 +74,15 @@ pub fn sets(
                 o.iterations
             )
         };
-        text += &listing(&title, &o.set, &p)?;
+        text += &listing(&title, &o.set, &p, list_vertices)?;
     }
     if let Some(o) = &s.omega_s_h {
-        text += &listing(&format!("Ω_s^H ({} iterations)", o.iterations), &o.set, &p)?;
+        text += &listing(
+            &format!("Ω_s^H ({} iterations)", o.iterations),
+            &o.set,
+            &p,
+            list_vertices,
+        )?;
     }
     if let Some(e) = &s.ellipsoid {
         text += &format!(
@@ -86,6 +99,7 @@ pub fn sets(
             ),
             &z.set,
             &p,
+            list_vertices,
         )?;
     }
     for n in &s.notes {
@@ -105,15 +119,53 @@ fn fmt_row_matrix(m: &nalgebra::DMatrix<f64>) -> String {
     rows.join("; ")
 }
 
+/// `--vertices auto|always|never` of `icgen sets`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum VertexListing {
+    /// List the vertices of plants with at most 4 states.
+    Auto,
+    /// Always list them.
+    Always,
+    /// Never list them (H-representations only).
+    Never,
+}
+
+impl VertexListing {
+    /// Vertex enumeration grows like rows^(n/2): in 6-D a set of a thousand rows can have
+    /// millions of vertices, so `auto` stops at 4 states (every book example up to Sect.
+    /// 7.2 lists in well under a second).
+    pub fn lists(self, nx: usize) -> bool {
+        match self {
+            VertexListing::Auto => nx <= 4,
+            VertexListing::Always => true,
+            VertexListing::Never => false,
+        }
+    }
+}
+
 /// `name: k rows, v vertices` then the rows `a·x <= b` and the vertices, 4 decimals
-/// (the book's format).
-fn listing(name: &str, set: &Polytope, p: &crate::Problem) -> Result<String, Error> {
+/// (the book's format); without the vertices when `!list_vertices`.
+fn listing(
+    name: &str,
+    set: &Polytope,
+    p: &crate::Problem,
+    list_vertices: bool,
+) -> Result<String, Error> {
+    if !list_vertices {
+        let mut s = format!(
+            "{name}: {} rows (vertices not listed for {} states: --vertices always lists them)\n",
+            set.n_rows(),
+            p.nx
+        );
+        for i in 0..set.n_rows() {
+            s += &row_line(set, i);
+        }
+        return Ok(s);
+    }
     let v = set.vertices(&p.tol)?;
     let mut s = format!("{name}: {} rows, {} vertices\n", set.n_rows(), v.len());
     for i in 0..set.n_rows() {
-        let (a, b) = set.row(i);
-        let a: Vec<String> = a.iter().map(|x| format!("{x:8.4}")).collect();
-        s += &format!("  [{}] x <= {b:.4}\n", a.join(" "));
+        s += &row_line(set, i);
     }
     s += "  vertices:\n";
     for x in v {
@@ -121,4 +173,10 @@ fn listing(name: &str, set: &Polytope, p: &crate::Problem) -> Result<String, Err
         s += &format!("    ({})\n", c.join(", "));
     }
     Ok(s)
+}
+
+fn row_line(set: &Polytope, i: usize) -> String {
+    let (a, b) = set.row(i);
+    let a: Vec<String> = a.iter().map(|x| format!("{x:8.4}")).collect();
+    format!("  [{}] x <= {b:.4}\n", a.join(" "))
 }

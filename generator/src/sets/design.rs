@@ -174,20 +174,23 @@ impl ProblemSets {
     }
 
     /// The JSON document of `icgen sets --json`: each set with its minimal normalised
-    /// H-representation, vertices and iteration figures. Keys are sorted.
-    pub fn to_json(&self, p: &Problem) -> Result<serde_json::Value, Error> {
+    /// H-representation, its vertices when `list_vertices`, and iteration figures. Keys
+    /// are sorted.
+    pub fn to_json(&self, p: &Problem, list_vertices: bool) -> Result<serde_json::Value, Error> {
         use serde_json::{json, Map, Value};
         let tol = &p.tol;
         let h_rep = |s: &Polytope| -> Result<Map<String, Value>, Error> {
             let mut m = Map::new();
             m.insert("A".into(), json!(rows_of(s.a())));
             m.insert("b".into(), json!(s.b().as_slice()));
-            let v: Vec<Vec<f64>> = s
-                .vertices(tol)?
-                .iter()
-                .map(|v| v.as_slice().to_vec())
-                .collect();
-            m.insert("vertices".into(), json!(v));
+            if list_vertices {
+                let v: Vec<Vec<f64>> = s
+                    .vertices(tol)?
+                    .iter()
+                    .map(|v| v.as_slice().to_vec())
+                    .collect();
+                m.insert("vertices".into(), json!(v));
+            }
             Ok(m)
         };
         let mut sets = Map::new();
