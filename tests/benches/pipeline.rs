@@ -8,6 +8,11 @@
 //! includes merging and the certificate — both are also timed on their own by running
 //! them again on the computed law; `tree` = `Tree::build` of the emitted law; `emit` =
 //! `codegen::generate` for C (emission law, tree, tables, rendering).
+//!
+//! Examples with an implicit law (law.explicit = false) get their sets and law stages and
+//! the implicit LP (4.10) per step: a 200-step closed loop from 0.98 times the domain's
+//! support point along (1, …, 1), each LP with c* > 0 timed again on its own (fastest of
+//! 5 solves per state; median and worst over the states).
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -15,10 +20,12 @@ use std::time::Instant;
 
 use icgen::bst::Tree;
 use icgen::codegen::{generate, EmissionLaw, Target};
-use icgen::control::ProblemLaw;
+use icgen::control::{implicit_interpolating_control, ProblemLaw};
 use icgen::pwa::verify;
 use icgen::sets::ProblemSets;
+use icgen::sim::ClosedLoop;
 use icgen::spec::load_problem;
+use nalgebra::DVector;
 
 fn ms(t0: Instant) -> f64 {
     t0.elapsed().as_secs_f64() * 1e3
@@ -55,7 +62,7 @@ fn one(path: &Path) {
     };
     let t_law = ms(t0);
     let (Some(unmerged), Some(explicit)) = (&law.unmerged, &law.explicit) else {
-        println!("| `{name}` | implicit law | | | | | | | | | | |");
+        implicit_row(&name, &p, &sets, &law, t_sets, t_law);
         return;
     };
     let t0 = Instant::now();
@@ -93,6 +100,63 @@ fn one(path: &Path) {
     );
 }
 
+/// The row of an example with an implicit law: sets and law stages, and the LP per step.
+fn implicit_row(
+    name: &str,
+    p: &icgen::Problem,
+    sets: &ProblemSets,
+    law: &ProblemLaw,
+    t_sets: f64,
+    t_law: f64,
+) {
+    let tol = &p.tol;
+    let cl = ClosedLoop::try_new(p, sets, law, None).unwrap();
+    let ones = DVector::from_element(p.nx, 1.0);
+    let (_, far) = cl.domain().support(&ones, tol).unwrap();
+    let x0 = far * 0.98;
+    let run = cl.run(x0.as_slice(), 200, 1).unwrap();
+    let c = run.c.as_ref().expect("an interpolating law has c*");
+    let mut per_step: Vec<f64> = Vec::new();
+    for (x, c) in run.x.iter().zip(c) {
+        if *c <= tol.feasibility {
+            continue;
+        }
+        let x = DVector::from_column_slice(x);
+        // The fastest of 5 solves: the LP's own cost, without the machine's other load.
+        let mut best = f64::INFINITY;
+        for _ in 0..5 {
+            let t0 = Instant::now();
+            std::hint::black_box(
+                implicit_interpolating_control(
+                    &law.outer,
+                    &sets.omega_max.set,
+                    &sets.inner_gain,
+                    &x,
+                    tol,
+                )
+                .unwrap(),
+            );
+            best = best.min(t0.elapsed().as_secs_f64() * 1e6);
+        }
+        per_step.push(best);
+    }
+    per_step.sort_by(f64::total_cmp);
+    let outer_rows = law.outer.set().n_rows();
+    println!(
+        "| `{name}` | {:.1} | {:.1} | {:.1} | implicit law: LP (4.10) per step {:.0} µs median, {:.0} µs worst over the {} steps with c* > 0 ({} + {} rows; {}) | | | | {:.0} | | | |",
+        t_sets + t_law,
+        t_sets,
+        t_law,
+        per_step.get(per_step.len() / 2).copied().unwrap_or(f64::NAN),
+        per_step.last().copied().unwrap_or(f64::NAN),
+        per_step.len(),
+        outer_rows,
+        sets.omega_max.set.n_rows(),
+        if run.admissible() { "no violations" } else { "VIOLATIONS" },
+        peak_rss_mib(),
+    );
+}
+
 fn main() {
     if let Some(path) = std::env::var_os("ICGEN_PIPELINE_ONE") {
         one(Path::new(&path));
@@ -111,12 +175,7 @@ fn main() {
     println!("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
     let me = std::env::current_exe().unwrap();
     for path in files {
-        let p = load_problem(&path).unwrap();
         let name = path.file_stem().unwrap().to_string_lossy().into_owned();
-        if !p.law.explicit {
-            println!("| `{name}` | implicit law (law.explicit = false) | | | | | | | | | | |");
-            continue;
-        }
         let out = Command::new(&me)
             .env("ICGEN_PIPELINE_ONE", &path)
             .output()

@@ -55,6 +55,24 @@ enum DualOutcome {
     DualInfeasible,
 }
 
+/// The basis matrix: the columns `basis` of `[Aᵀ | diag(σ)]`, built in place (this runs
+/// every pivot; building it entry by entry through [`column`] allocated n² vectors).
+fn basis_matrix(a: &DMatrix<f64>, sigma: &[f64], basis: &[usize]) -> DMatrix<f64> {
+    let m = a.nrows();
+    let n = a.ncols();
+    let mut out = DMatrix::zeros(n, n);
+    for (k, &j) in basis.iter().enumerate() {
+        if j < m {
+            for i in 0..n {
+                out[(i, k)] = a[(j, i)];
+            }
+        } else {
+            out[(j - m, k)] = sigma[j - m];
+        }
+    }
+    out
+}
+
 /// Column `j` of the dual's constraint matrix `[Aᵀ | diag(σ)]` (artificials after the m
 /// original columns).
 fn column(a: &DMatrix<f64>, sigma: &[f64], j: usize) -> DVector<f64> {
@@ -84,6 +102,7 @@ fn solve_dual(
     // Basis: one variable per dual equation; start with the artificials, y = 0.
     let mut basis: Vec<usize> = (m..m + n).collect();
     let max_pivots = 50 * (m + n) + 1000;
+    let mut in_basis = vec![false; m + n];
 
     // Phase 1 minimises the artificials, phase 2 minimises b·y with artificials barred.
     for phase in 1..=2 {
@@ -104,7 +123,7 @@ fn solve_dual(
                     status: format!("simplex exceeded {max_pivots} pivots"),
                 });
             }
-            let basis_matrix = DMatrix::from_fn(n, n, |i, k| column(a, &sigma, basis[k])[i]);
+            let basis_matrix = basis_matrix(a, &sigma, &basis);
             let lu = basis_matrix.clone().lu();
             // Basic values y_B = M⁻¹ c, recomputed every pivot so no error accumulates.
             let values = lu.solve(c).ok_or_else(|| LpError::Numerical {
@@ -125,7 +144,7 @@ fn solve_dual(
             // streams through memory instead of striding row by row).
             let bland = degenerate_run >= DEGENERATE_RUN_BEFORE_BLAND;
             let a_pi = a * &pi;
-            let mut in_basis = vec![false; m + n];
+            in_basis.fill(false);
             for &j in &basis {
                 in_basis[j] = true;
             }
@@ -197,7 +216,7 @@ fn solve_dual(
             basis[i_out] = j_in;
         }
         if phase == 1 {
-            let basis_matrix = DMatrix::from_fn(n, n, |i, k| column(a, &sigma, basis[k])[i]);
+            let basis_matrix = basis_matrix(a, &sigma, &basis);
             let values = basis_matrix
                 .lu()
                 .solve(c)
@@ -231,7 +250,7 @@ fn solve_dual(
     let x = mat.lu().solve(&rhs).ok_or_else(|| LpError::Numerical {
         status: "singular final basis".into(),
     })?;
-    let basis_matrix = DMatrix::from_fn(n, n, |i, k| column(a, &sigma, basis[k])[i]);
+    let basis_matrix = basis_matrix(a, &sigma, &basis);
     let y_b = basis_matrix
         .lu()
         .solve(c)
@@ -261,7 +280,7 @@ fn drive_out_artificials(a: &DMatrix<f64>, sigma: &[f64], basis: &mut [usize], t
         if basis[pos] < m {
             continue;
         }
-        let basis_matrix = DMatrix::from_fn(n, n, |i, k| column(a, sigma, basis[k])[i]);
+        let basis_matrix = basis_matrix(a, sigma, basis);
         let lu = basis_matrix.lu();
         let mut best: Option<(usize, f64)> = None;
         for j in 0..m {
