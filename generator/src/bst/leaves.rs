@@ -5,10 +5,12 @@
 //! half-spaces on its path. The emitted kernel first tests the domain's bounding box
 //! (2·nx comparisons); inside the box, a domain row `a·x <= b` needs testing at a leaf
 //! only when the cell ∩ box reaches beyond it — decided exactly by one LP per row and
-//! leaf. So instead of every domain row, a call tests the rows near its leaf: usually a
-//! handful, none for a leaf deep inside the domain.
+//! leaf, after a screen by the cell's own bounding box (2·nx LPs) that settles the rows
+//! far from the cell. So instead of every domain row, a call tests the rows near its
+//! leaf: usually a handful, none for a leaf deep inside the domain.
 
 use nalgebra::{DMatrix, DVector};
+use rayon::prelude::*;
 use serde::Serialize;
 
 use super::{BstError, Node, Tree};
@@ -98,7 +100,7 @@ impl Tree {
 
         // The path constraints of every node, from the root down.
         let mut paths: Vec<Vec<(usize, bool)>> = vec![Vec::new(); self.nodes.len()];
-        let mut leaf_rows = vec![Vec::new(); n_leaves];
+        let mut leaves = Vec::with_capacity(n_leaves);
         for i in 0..self.nodes.len() {
             match &self.nodes[i] {
                 Node::Split {
@@ -113,23 +115,16 @@ impl Tree {
                     rp_path.push((*h, false));
                     paths[*r] = rp_path;
                 }
-                Node::Leaf { .. } => {
-                    let (a, b) = self.cell_in_box(&paths[i], &box_lower, &box_upper);
-                    let mut rows = Vec::new();
-                    for (k, (dk, ek)) in domain.rows().iter().enumerate() {
-                        match lp::maximize(dk, &a, &b, tol) {
-                            Ok(s) if s.objective <= ek + tol.feasibility => {}
-                            // Beyond the row, or an empty cell (every leaf's cell
-                            // holds a region, so this is only a tolerance effect):
-                            // keep the row, which is always safe.
-                            Ok(_) | Err(lp::LpError::Infeasible) => rows.push(k),
-                            Err(e) => return Err(lp_err(e)),
-                        }
-                    }
-                    leaf_rows[code[i] - n_internal] = rows;
-                }
+                Node::Leaf { .. } => leaves.push(i),
             }
         }
+        // Leaves are independent: both cores, results in leaf order whatever the schedule.
+        leaves.sort_by_key(|&i| code[i]);
+        let leaf_rows = leaves
+            .par_iter()
+            .map(|&i| self.domain_rows_beyond(&paths[i], domain, &box_lower, &box_upper, tol))
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(lp_err)?;
         Ok(LeafTables {
             n_internal,
             root: code[0],
@@ -141,6 +136,54 @@ impl Tree {
             box_lower,
             box_upper,
         })
+    }
+
+    /// The domain rows that the cell of a leaf (its path half-spaces within the domain's
+    /// bounding box) extends beyond. A row that the cell's own bounding box already
+    /// satisfies needs no LP: most rows of a large domain are far from a small cell.
+    fn domain_rows_beyond(
+        &self,
+        path: &[(usize, bool)],
+        domain: &Polytope,
+        box_lower: &DVector<f64>,
+        box_upper: &DVector<f64>,
+        tol: &Tol,
+    ) -> Result<Vec<usize>, lp::LpError> {
+        let n = self.nx;
+        let (a, b) = self.cell_in_box(path, box_lower, box_upper);
+        let mut lower = DVector::zeros(n);
+        let mut upper = DVector::zeros(n);
+        for i in 0..n {
+            let e = DVector::from_fn(n, |j, _| if i == j { 1.0 } else { 0.0 });
+            match (lp::maximize(&e, &a, &b, tol), lp::minimize(&e, &a, &b, tol)) {
+                (Ok(hi), Ok(lo)) => {
+                    upper[i] = hi.objective;
+                    lower[i] = lo.objective;
+                }
+                // An empty cell (every leaf's cell holds a region, so this is only a
+                // tolerance effect): keep every row, which is always safe.
+                (Err(lp::LpError::Infeasible), _) | (_, Err(lp::LpError::Infeasible)) => {
+                    return Ok((0..domain.n_rows()).collect());
+                }
+                (Err(e), _) | (_, Err(e)) => return Err(e),
+            }
+        }
+        let mut rows = Vec::new();
+        for (k, (dk, ek)) in domain.rows().iter().enumerate() {
+            let box_max: f64 = (0..n)
+                .map(|i| (dk[i] * lower[i]).max(dk[i] * upper[i]))
+                .sum();
+            if box_max <= ek + tol.feasibility {
+                continue;
+            }
+            match lp::maximize(dk, &a, &b, tol) {
+                Ok(s) if s.objective <= ek + tol.feasibility => {}
+                // Beyond the row, or an empty cell: keep the row, which is always safe.
+                Ok(_) | Err(lp::LpError::Infeasible) => rows.push(k),
+                Err(e) => return Err(e),
+            }
+        }
+        Ok(rows)
     }
 
     /// `{x : path half-spaces, lower <= x <= upper}` as `A x <= b`.
