@@ -24,6 +24,7 @@ use std::collections::BTreeSet;
 use std::sync::Arc;
 
 use nalgebra::DVector;
+use rayon::prelude::*;
 
 use super::hyperplanes::distinct_hyperplanes;
 use super::{BstError, Limits, Node, Tree};
@@ -95,7 +96,7 @@ pub(super) fn build(law: &PwaLaw, tol: &Tol, limits: &Limits) -> Result<Tree, Bs
         live: (0..nh).collect(),
         candidates: law
             .regions
-            .iter()
+            .par_iter()
             .enumerate()
             .map(|(r, region)| Candidate {
                 region: r,
@@ -116,8 +117,10 @@ pub(super) fn build(law: &PwaLaw, tol: &Tol, limits: &Limits) -> Result<Tree, Bs
     let mut level = vec![(0usize, root)];
     let (mut depth, mut n_leaves) = (0, 0);
     while !level.is_empty() {
+        // Both cores; `collect` keeps the level's order, so the tree does not depend on
+        // the schedule.
         let expansions: Vec<(usize, Result<Expansion, BstError>)> = level
-            .into_iter()
+            .into_par_iter()
             .map(|(id, w)| (id, expand(w, law, &planes, tol, limits)))
             .collect();
         let mut next = Vec::new();
