@@ -192,11 +192,9 @@ fn check_example(file: &str, unmerged_too: bool) {
     }
 }
 
-/// Sect. 7.2: 967 regions in R^4 with 671 laws. The tree is built twice (determinism),
-/// about 11 s each in release on 2 shared cores, several times that in the debug profile:
-/// `cargo test --release --test bst -- --ignored sect7_2`.
+/// Sect. 7.2: 967 regions in R^4 with 671 laws. The tree is built twice (determinism:
+/// its levels are expanded in parallel), about 20 s in the test profile.
 #[test]
-#[ignore = "about 25 s in release, minutes in the debug profile"]
 fn sect7_2() {
     let (merged, _, tol) = laws_of("sect7_2.toml");
     let t = check_tree("sect7_2.toml", &merged, &tol, 5_000);
