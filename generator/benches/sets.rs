@@ -35,13 +35,21 @@ fn main() {
         ("ex5_1.toml", "Ω_max and C_27 (Ex. 5.1)"),
         ("cstr.toml", "Ω_max and C_9 (Ch. 8 CSTR)"),
         ("sect7_2.toml", "Ω_max and Ω_s (Sect. 7.2, 4 states)"),
+        (
+            "truck.toml",
+            "Ω_max and Ω_s stopped at C_3 by outer.max_iterations (Sect. 7.1, 6 states), Ω_s^H attempted",
+        ),
     ] {
         let path = root.join(file);
         if !path.exists() {
             continue;
         }
         let p = load_problem(&path).expect("example must validate");
-        let reps = if file.starts_with("sect7_2") { 3 } else { 11 };
+        let reps = match file {
+            "truck.toml" => 1,
+            "sect7_2.toml" => 3,
+            _ => 11,
+        };
         let t = median_ms(
             || {
                 ProblemSets::compute(&p).expect("sets must compute");
@@ -54,8 +62,8 @@ fn main() {
 }
 
 /// The 6-state truck's Procedure 2.4 does not become stationary in reach (see
-/// `tests/sets_plants.rs::truck_omega_s`): time C_1..C_3 from Ω_max of K_s instead, one
-/// run each (a step takes seconds).
+/// `tests/sets_plants.rs::truck_omega_s`): its steps C_1..C_3 from Ω_max of K_s one by
+/// one, one run each (a step takes seconds, and the next one several times more).
 fn truck_procedure_2_4(path: &std::path::Path) {
     if !path.exists() {
         return;
