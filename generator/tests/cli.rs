@@ -351,6 +351,18 @@ fn target_needs_an_explicit_law_and_a_target() {
     assert_eq!(out.status.code(), Some(2));
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(stderr.contains("law.explicit = false"), "{stderr}");
+    // Refused before the sets are computed (the truck's take seconds), nothing written.
+    let dir = std::env::temp_dir().join(format!("icgen-cli-truck-{}", std::process::id()));
+    let out = icgen()
+        .args(["--target", "c"])
+        .arg(example("truck.toml"))
+        .arg("-o")
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("law.explicit = false"));
+    assert!(!dir.exists(), "{} was created", dir.display());
 
     let out = icgen().arg(example("ex4_1.toml")).output().unwrap();
     assert_ne!(out.status.code(), Some(0));

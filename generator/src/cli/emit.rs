@@ -18,6 +18,13 @@ pub fn emit(
     out: &mut dyn Write,
 ) -> Result<(), Error> {
     let p = load_problem(path)?;
+    // An implicit law has nothing to emit: say so before the (possibly long) sets.
+    if !p.law.explicit {
+        return Err(crate::codegen::CodegenError::NoExplicitLaw {
+            kind: p.law.kind.as_str().to_string(),
+        }
+        .into());
+    }
     // The banner carries the hash of exactly the bytes that were read.
     let source = std::fs::read(path)
         .map_err(|e| Error::Output(format!("cannot read {}: {e}", path.display())))?;
