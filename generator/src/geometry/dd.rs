@@ -25,6 +25,10 @@ use num_traits::{Signed, ToPrimitive, Zero};
 
 /// Number type of the double description method.
 pub(crate) trait DdScalar: Clone + Debug {
+    /// The cost of one multiplication in units of one zero-set test (for the work
+    /// budget): exact rationals grow and reduce by gcd at every operation, so theirs is
+    /// set for the long numerators of a deep run (microseconds, not nanoseconds).
+    const MUL_COST: u64;
     fn from_f64(v: f64) -> Self;
     fn to_f64(&self) -> f64;
     fn zero() -> Self;
@@ -39,6 +43,7 @@ pub(crate) trait DdScalar: Clone + Debug {
 }
 
 impl DdScalar for f64 {
+    const MUL_COST: u64 = 1;
     fn from_f64(v: f64) -> Self {
         v
     }
@@ -79,6 +84,7 @@ impl DdScalar for f64 {
 }
 
 impl DdScalar for BigRational {
+    const MUL_COST: u64 = 10_000;
     /// Exact: every finite `f64` is a dyadic rational.
     fn from_f64(v: f64) -> Self {
         BigRational::from_float(v).unwrap_or_else(|| panic!("bug in icgen: non-finite {v} in DD"))
@@ -169,7 +175,22 @@ pub(crate) struct Ray<S> {
 pub(crate) enum DdError {
     /// `M` has rank below `d`: the cone contains a line.
     NotPointed { rank: usize },
+    /// The pair and adjacency tests exceeded [`WORK_BUDGET`] before every row was
+    /// inserted.
+    TooComplex {
+        rays: usize,
+        inserted: usize,
+        rows: usize,
+    },
 }
+
+/// Work allowed in one run, counted in zero-set tests (ray pairs, and each candidate
+/// pair's scan over the rays) plus the multiplications of the ray updates weighted by
+/// [`DdScalar::MUL_COST`]: about a minute on this project's 2-core reference machine. The method's cost
+/// grows with the cube of the intermediate ray count, so a set too complex to enumerate
+/// (a 6-D polytope of a thousand rows has up to millions of vertices) would otherwise
+/// run for hours; counting operations, not time, keeps the cut-off deterministic.
+pub(crate) const WORK_BUDGET: u64 = 10_000_000_000;
 
 fn dot<S: DdScalar>(a: &[S], b: &[S]) -> S {
     let mut s = S::zero();
@@ -280,6 +301,16 @@ pub(crate) fn extreme_rays<S: DdScalar>(
     d: usize,
     eps: f64,
 ) -> Result<Vec<Ray<S>>, DdError> {
+    extreme_rays_within(m, d, eps, WORK_BUDGET)
+}
+
+/// [`extreme_rays`] with a work budget (zero-set tests, see [`WORK_BUDGET`]).
+pub(crate) fn extreme_rays_within<S: DdScalar>(
+    m: &[Vec<S>],
+    d: usize,
+    eps: f64,
+    budget: u64,
+) -> Result<Vec<Ray<S>>, DdError> {
     assert!(d >= 2, "bug in icgen: DD needs d >= 2, got {d}");
     let n_rows = m.len();
     let order = lexmin_order(m);
@@ -331,6 +362,7 @@ pub(crate) fn extreme_rays<S: DdScalar>(
     };
     approx.iter().for_each(|a| tally(&mut count, a, true));
     let mut pending: Vec<usize> = order.iter().copied().filter(|&i| !in_basis[i]).collect();
+    let mut work = 0u64;
 
     while !pending.is_empty() {
         let mut pick = 0;
@@ -340,6 +372,7 @@ pub(crate) fn extreme_rays<S: DdScalar>(
             }
         }
         let i = pending.remove(pick);
+        work += (rays.len() * d) as u64 * S::MUL_COST;
         let vals: Vec<S> = rays.iter().map(|r| dot(&m[i], &r.coords)).collect();
         let signs: Vec<Ordering> = vals.iter().map(|v| v.sign(eps)).collect();
         if signs.iter().all(|s| *s != Ordering::Greater) {
@@ -358,9 +391,19 @@ pub(crate) fn extreme_rays<S: DdScalar>(
             .collect();
         let mut new_rays = Vec::new();
         for &p in &pos {
+            // Every pair costs a zero-set intersection; the pairs that pass it, a scan.
+            work += neg.len() as u64;
             for &q in &neg {
                 if rays[p].zero.and_len(&rays[q].zero) + 2 < d {
                     continue;
+                }
+                work += rays.len() as u64 + 2 * d as u64 * S::MUL_COST;
+                if work > budget {
+                    return Err(DdError::TooComplex {
+                        rays: rays.len() + new_rays.len(),
+                        inserted: n_rows - pending.len(),
+                        rows: n_rows,
+                    });
                 }
                 let z = rays[p].zero.and(&rays[q].zero);
                 let adjacent = rays
@@ -568,6 +611,33 @@ pub(crate) fn verify_rays(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The homogenised cube [-1, 1]^n: 2n rows in R^(n+1), 2^n extreme rays.
+    fn cube_cone(n: usize) -> Vec<Vec<f64>> {
+        let s = 0.5f64.sqrt();
+        (0..2 * n)
+            .map(|k| {
+                let mut r = vec![0.0; n + 1];
+                r[k / 2] = if k % 2 == 0 { s } else { -s };
+                r[n] = -s;
+                r
+            })
+            .collect()
+    }
+
+    #[test]
+    fn work_budget_stops_the_method_with_its_figures() {
+        let m = cube_cone(5);
+        let all = extreme_rays_within::<f64>(&m, 6, 1e-9, WORK_BUDGET).unwrap();
+        assert_eq!(all.len(), 32);
+        match extreme_rays_within::<f64>(&m, 6, 1e-9, 100) {
+            Err(DdError::TooComplex { rows, inserted, .. }) => {
+                assert_eq!(rows, 10);
+                assert!(inserted < rows);
+            }
+            other => panic!("expected TooComplex, got {:?}", other.map(|r| r.len())),
+        }
+    }
 
     fn square_cone() -> Vec<Vec<f64>> {
         // {(x, y, t) : |x| <= t, |y| <= t}: the homogenised unit square.

@@ -90,12 +90,21 @@ const STRICT_SIGN_FACTOR: f64 = 1e-4;
 
 enum RaysError {
     NotPointed(usize),
+    TooComplex(GeometryError),
 }
 
 impl From<DdError> for RaysError {
     fn from(e: DdError) -> Self {
         match e {
             DdError::NotPointed { rank } => RaysError::NotPointed(rank),
+            DdError::TooComplex {
+                rays,
+                inserted,
+                rows,
+            } => RaysError::TooComplex(GeometryError::TooComplex(format!(
+                "the double description method stopped at its work budget with {rays} \
+                 intermediate rays after {inserted} of {rows} rows"
+            ))),
         }
     }
 }
@@ -171,6 +180,7 @@ impl Polytope {
         let rays = match checked_rays(&m, n + 1, tol, arith) {
             Ok(r) => r,
             Err(RaysError::NotPointed(rank)) => return Err(self.lineality_error(rank, tol)),
+            Err(RaysError::TooComplex(e)) => return Err(e),
         };
         let (mut vertices, mut recession) = (Vec::new(), 0usize);
         for r in &rays {
@@ -417,6 +427,7 @@ fn full_hull_once(points: &[DVector<f64>], tol: &Tol, arith: Arith) -> Result<Hu
                 rank.saturating_sub(1)
             )))
         }
+        Err(RaysError::TooComplex(e)) => return Err(e),
     };
     let mut facets = Vec::with_capacity(rays.len());
     let mut on_facet: Vec<Bitset> = Vec::with_capacity(rays.len());

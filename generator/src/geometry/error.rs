@@ -25,6 +25,12 @@ pub enum GeometryError {
     Enumeration(String),
     #[error("invalid tolerance: {0}")]
     InvalidTolerance(String),
+    #[error(
+        "too complex to enumerate: {0}; the set has too many vertices or facets for this \
+         computation (in more than 4 dimensions a set of many rows can have millions) — \
+         use a smaller set or a law that does not need them (e.g. law.explicit = false)"
+    )]
+    TooComplex(String),
 }
 
 impl GeometryError {
