@@ -572,10 +572,13 @@ fn truck_omega_max() {
 /// 869 for |x_1| <= 1000 in X) and x_5. Every C_i is invariant (Remark 2.4), which the
 /// test checks for C_3 independently of the projection code.
 ///
-/// The book's x(0) of Fig. 7.4 is not in any C_i: u = K_s x(0) is not saturated, and
-/// (A + B K_s) x(0) exceeds a row of C_i by 0.11 that has not moved since C_1 (with the
-/// printed 4-digit A and B; the book's sets come from the unrounded model). truck.toml
-/// therefore stops Procedure 2.4 at C_3 (`outer.max_iterations = 3`).
+/// The book's x(0) of Fig. 7.4 cannot be in C_i for i <= 10: the saturation vertex
+/// system E = I has no auxiliary input, so x ∈ C_i implies (A + B K_s) x ∈ C_{i-1} and
+/// by induction (A + B K_s)^i x ∈ C_0 = Ω_max(K_s); the linear trajectory from x(0)
+/// enters Ω_max(K_s) only at step 11 (asserted below, with the printed 4-digit A and B).
+/// The book's "Ω_s after 5 iterations" containing x(0) is therefore not reproducible
+/// from the printed data. truck.toml stops Procedure 2.4 at C_3
+/// (`outer.max_iterations = 3`).
 #[test]
 fn truck_omega_s() {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../examples/truck.toml");
@@ -590,6 +593,17 @@ fn truck_omega_s() {
     let xs = admissible_set(&p.x, &p.u, &ks, &t).unwrap();
     let c0 = omega_max(&[a + b * &ks], &xs, None, 1000, &t).unwrap().set;
     assert_eq!(c0.n_rows(), 126);
+    let book_x0 = DVector::from_vec(vec![-185.6830, 9.1019, 1.1120, 8.0000, -1.1019, -4.9729]);
+    let a_s = a + b * &ks;
+    let entry = (0..100)
+        .scan(book_x0.clone(), |x, k| {
+            let here = (k, c0.max_violation(x) <= 0.0);
+            *x = &a_s * &*x;
+            Some(here)
+        })
+        .find(|&(_, inside)| inside)
+        .map(|(k, _)| k);
+    assert_eq!(entry, Some(11), "(A + B K_s)^k x(0) enters Ω_max(K_s)");
     let mut sets = vec![c0];
     for rows in [266, 556, 1052] {
         let next = omega_s_step(&model, &ks, &p.x, &p.u, None, sets.last().unwrap(), &t).unwrap();

@@ -453,9 +453,9 @@ fn leaving_the_domain_is_an_error_naming_the_step() {
 /// of truck.toml (Ω_max of the LQR gain; Ω_s stopped by `outer.max_iterations = 3` at
 /// C_3, an invariant inner approximation — Procedure 2.4 does not become stationary in
 /// reach, see `sets_plants.rs::truck_omega_s`), the implicit IC via LP (4.10) between
-/// sat(K_s x) and the LQR gain, 500 steps. The book's x(0) is outside every C_i (by the
-/// asserted margin: a row of C_1 that never moves again), so the run starts from the
-/// largest multiple of it inside C_3. Zero violations of |y| <= 8 and |u| <= 0.5, c*
+/// sat(K_s x) and the LQR gain, 500 steps. The book's x(0) is outside C_3 (by the
+/// asserted margin; it cannot lie in C_i for i <= 10, see `truck_omega_s`), so the run
+/// starts from the largest multiple of it inside C_3. Zero violations of |y| <= 8 and |u| <= 0.5, c*
 /// never increases and reaches 0 (Ω_max), the state converges.
 #[test]
 fn truck_implicit_law_from_the_books_x0_direction() {
