@@ -118,8 +118,8 @@ impl Tree {
                 Node::Leaf { .. } => leaves.push(i),
             }
         }
-        // Leaves are independent: both cores, results in leaf order whatever the schedule.
-        leaves.sort_by_key(|&i| code[i]);
+        // Leaves are independent: both cores. `leaves` is in node order, which is the order
+        // of the leaf codes, and `collect` keeps it whatever the schedule.
         let leaf_rows = leaves
             .par_iter()
             .map(|&i| self.domain_rows_beyond(&paths[i], domain, &box_lower, &box_upper, tol))

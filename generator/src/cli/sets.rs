@@ -151,32 +151,30 @@ fn listing(
     p: &crate::Problem,
     list_vertices: bool,
 ) -> Result<String, Error> {
-    if !list_vertices {
-        let mut s = format!(
+    let vertices = if list_vertices {
+        Some(set.vertices(&p.tol)?)
+    } else {
+        None
+    };
+    let mut s = match &vertices {
+        Some(v) => format!("{name}: {} rows, {} vertices\n", set.n_rows(), v.len()),
+        None => format!(
             "{name}: {} rows (vertices not listed for {} states: --vertices always lists them)\n",
             set.n_rows(),
             p.nx
-        );
-        for i in 0..set.n_rows() {
-            s += &row_line(set, i);
-        }
-        return Ok(s);
-    }
-    let v = set.vertices(&p.tol)?;
-    let mut s = format!("{name}: {} rows, {} vertices\n", set.n_rows(), v.len());
+        ),
+    };
     for i in 0..set.n_rows() {
-        s += &row_line(set, i);
+        let (a, b) = set.row(i);
+        let a: Vec<String> = a.iter().map(|x| format!("{x:8.4}")).collect();
+        s += &format!("  [{}] x <= {b:.4}\n", a.join(" "));
     }
-    s += "  vertices:\n";
-    for x in v {
-        let c: Vec<String> = x.iter().map(|x| format!("{x:8.4}")).collect();
-        s += &format!("    ({})\n", c.join(", "));
+    if let Some(v) = vertices {
+        s += "  vertices:\n";
+        for x in v {
+            let c: Vec<String> = x.iter().map(|x| format!("{x:8.4}")).collect();
+            s += &format!("    ({})\n", c.join(", "));
+        }
     }
     Ok(s)
-}
-
-fn row_line(set: &Polytope, i: usize) -> String {
-    let (a, b) = set.row(i);
-    let a: Vec<String> = a.iter().map(|x| format!("{x:8.4}")).collect();
-    format!("  [{}] x <= {b:.4}\n", a.join(" "))
 }
