@@ -3,8 +3,9 @@
 
 use std::time::Instant;
 
-use icgen::geometry::{convex_hull, Polytope, Tol};
+use icgen::geometry::{convex_hull, Polytope};
 use icgen::testing::{random_halfspaces, random_points, SplitMix64};
+use icgen::Tol;
 
 /// Median wall time in milliseconds of `runs` calls of `f`.
 fn median_ms(runs: usize, mut f: impl FnMut()) -> f64 {

@@ -19,6 +19,7 @@ pub mod sim;
 pub mod spec;
 #[doc(hidden)]
 pub mod testing;
+pub mod tol;
 
 // Clarabel's SDP support (feature `sdp`) calls BLAS/LAPACK; `blas-src`/`lapack-src`
 // leave the choice of library to us, and every binary links Debian's OpenBLAS.
@@ -26,6 +27,7 @@ pub mod testing;
 unsafe extern "C" {}
 
 pub use error::Error;
-pub use geometry::{GeometryError, Polytope, Tol};
+pub use geometry::{GeometryError, Polytope};
 pub use sets::SetError;
 pub use spec::{LawFile, Problem, SpecError};
+pub use tol::Tol;

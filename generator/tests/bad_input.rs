@@ -409,7 +409,12 @@ fn bad_real() {
 #[test]
 fn bad_tolerances() {
     let (_, m) = reject(&format!("{BASE}\n[tolerances]\nfeasibility = 0.5\n"));
-    assert_has(&m, &["tolerances", "feasibility"]);
+    assert_has(&m, &["tolerances.feasibility", "(0, 1e-2)"]);
+    let (e, m) = reject(&format!("{BASE}\n[tolerances]\nsdp = -1e-8\n"));
+    assert_eq!(e.key(), "tolerances.sdp", "{m}");
+    let (e, m) = reject(&format!("{BASE}\n[tolerances]\nsolver = 1e-6\n"));
+    assert_eq!(e.key(), "tolerances.solver", "{m}");
+    assert_has(&m, &["must not exceed `feasibility`"]);
 }
 
 #[test]

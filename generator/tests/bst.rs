@@ -7,11 +7,12 @@ use std::path::PathBuf;
 
 use icgen::bst::{BstError, Limits, Node, Tree};
 use icgen::control::ProblemLaw;
-use icgen::geometry::{Polytope, Tol};
+use icgen::geometry::Polytope;
 use icgen::pwa::{AffineLaw, PwaLaw, RegionParts};
 use icgen::sets::ProblemSets;
 use icgen::spec::load_problem;
 use icgen::testing::SplitMix64;
+use icgen::Tol;
 use nalgebra::{DMatrix, DVector};
 
 /// A point belongs to a region for these tests when it violates no row by more than this
@@ -260,7 +261,11 @@ fn intervals(gains: [f64; 4], tol: &Tol) -> PwaLaw {
     let regions = (0..4)
         .map(|i| boxed(&[cuts[i]], &[cuts[i + 1]], &[gains[i]], tol))
         .collect();
-    PwaLaw::from_regions(Polytope::from_box(&[-4.0], &[4.0]).unwrap(), regions)
+    PwaLaw::from_regions(
+        Polytope::from_box(&[-4.0], &[4.0]).unwrap(),
+        regions,
+        &Tol::default(),
+    )
 }
 
 fn split_value(tree: &Tree, node: usize) -> (f64, f64) {
@@ -355,6 +360,7 @@ fn quadrants() {
     let law = PwaLaw::from_regions(
         Polytope::from_box(&[-1.0, -1.0], &[1.0, 1.0]).unwrap(),
         regions,
+        &Tol::default(),
     );
     let tree = check_tree("quadrants", &law, &tol, 2_000);
     assert_eq!(tree.depth, 2);
@@ -399,6 +405,7 @@ fn overlapping_regions_are_an_error() {
             boxed(&[0.0], &[1.0], &[1.0], &tol),
             boxed(&[0.0], &[1.0], &[2.0], &tol),
         ],
+        &Tol::default(),
     );
     let err = Tree::build(&law, &tol).unwrap_err();
     assert!(matches!(err, BstError::Inseparable { .. }), "{err}");
@@ -408,7 +415,11 @@ fn overlapping_regions_are_an_error() {
 #[test]
 fn no_regions_is_an_error() {
     let tol = Tol::default();
-    let law = PwaLaw::from_regions(Polytope::from_box(&[0.0], &[1.0]).unwrap(), vec![]);
+    let law = PwaLaw::from_regions(
+        Polytope::from_box(&[0.0], &[1.0]).unwrap(),
+        vec![],
+        &Tol::default(),
+    );
     assert_eq!(Tree::build(&law, &tol).unwrap_err(), BstError::NoRegions);
 }
 

@@ -2,8 +2,9 @@
 //! support, Pontryagin difference, projection, containment) against hand-checkable cases,
 //! the book's Example 2.1, and LP-based oracles on random polytopes in 2–6 dimensions.
 
-use icgen::geometry::{GeometryError, Location, Polytope, Tol};
+use icgen::geometry::{GeometryError, Location, Polytope};
 use icgen::testing::{random_halfspaces, SplitMix64};
+use icgen::Tol;
 use nalgebra::{dmatrix, dvector, DMatrix, DVector};
 use proptest::prelude::*;
 
@@ -428,7 +429,7 @@ proptest! {
             .map(|v| v.rows(0, n - k).into_owned())
             .collect();
         let hull = icgen::geometry::convex_hull(&projected, &t).unwrap();
-        let loose = Tol { containment: 1e-6, ..t };
+        let loose = Tol::builder().containment(1e-6).build().unwrap();
         let same = hull.set_eq(&q, &loose).unwrap();
         prop_assert!(same, "the hull of the projected vertices differs");
     }

@@ -2,8 +2,9 @@
 //! independent oracles (brute force over row subsets, LPs, Monte Carlo) on random
 //! polytopes in 2–6 dimensions, and on degenerate inputs.
 
-use icgen::geometry::{convex_hull, lp, GeometryError, Incidence, Polytope, Tol};
+use icgen::geometry::{convex_hull, lp, GeometryError, Incidence, Polytope};
 use icgen::testing::{random_halfspaces, random_points, SplitMix64};
+use icgen::Tol;
 use nalgebra::{DMatrix, DVector};
 use proptest::prelude::*;
 

@@ -2,8 +2,8 @@
 //! plus hand-checkable cases for infeasible, unbounded and degenerate programs.
 
 use icgen::geometry::lp::{self, LpError};
-use icgen::geometry::Tol;
 use icgen::testing::{random_halfspaces, SplitMix64};
+use icgen::Tol;
 use nalgebra::{dmatrix, dvector, DMatrix, DVector};
 use proptest::prelude::*;
 

@@ -1,10 +1,11 @@
 //! The book's invariant sets and LQR gains, to the digits it prints.
 
-use icgen::geometry::{Location, Polytope, Tol};
+use icgen::geometry::{Location, Polytope};
 use icgen::model::lqr;
 use icgen::sets::{
     admissible_set, controlled_invariant_set, omega_max, omega_s, omega_s_h, Disturbance,
 };
+use icgen::Tol;
 use nalgebra::{dmatrix, DMatrix};
 
 fn tol() -> Tol {
@@ -182,10 +183,11 @@ fn example_4_1_sets() {
             assert_eq!(
                 c.set.locate(
                     &p,
-                    &Tol {
-                        feasibility: 2e-4,
-                        ..t
-                    }
+                    &Tol::builder()
+                        .feasibility(2e-4)
+                        .containment(2e-4)
+                        .build()
+                        .unwrap()
                 ),
                 Location::Boundary
             );

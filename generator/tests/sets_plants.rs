@@ -4,12 +4,13 @@
 
 use std::path::PathBuf;
 
-use icgen::geometry::{Polytope, Tol};
+use icgen::geometry::Polytope;
 use icgen::sets::{
     admissible_set, controlled_invariant_set, omega_max, omega_s_h, omega_s_step,
     one_step_controlled_set, ProblemSets,
 };
 use icgen::spec::{load_problem, LawKind, Problem};
+use icgen::Tol;
 use nalgebra::{dmatrix, DMatrix, DVector};
 
 fn example(name: &str) -> (Problem, ProblemSets) {

@@ -4,12 +4,13 @@
 //! (an admissible input exists at every vertex); the mRPI outer approximation contains
 //! simulated trajectories and is s-step invariant.
 
-use icgen::geometry::{lp, Polytope, Tol};
+use icgen::geometry::{lp, Polytope};
 use icgen::model::{lqr, spectral_radius};
 use icgen::sets::{
     admissible_set, controlled_invariant_set, minimal_rpi_outer, omega_max, Disturbance, MRPI_ALPHA,
 };
 use icgen::testing::SplitMix64;
+use icgen::Tol;
 use nalgebra::{DMatrix, DVector};
 use proptest::prelude::*;
 

@@ -507,7 +507,7 @@ fn truck_implicit_law_from_the_books_x0_direction() {
     );
     let c = run.c.as_ref().unwrap();
     assert!(c[0] > 0.99, "c*(0) = {}", c[0]);
-    assert!(c[500] <= p.tol.feasibility, "c*(500) = {}", c[500]);
+    assert!(c[500] <= p.tol.feasibility(), "c*(500) = {}", c[500]);
     assert!(run.entered_omega_max.is_some_and(|k| k < 100));
     let x_end = run.x.last().unwrap();
     assert!(x_end.iter().all(|v| v.abs() < 1e-6), "x(500) = {x_end:?}");

@@ -124,9 +124,9 @@ containment = 1e-6
     assert_eq!(p.codegen.real, Real::Float);
     assert_eq!(p.codegen.out_of_domain, OutOfDomain::Safe);
     assert!(p.codegen.emit_coefficient);
-    assert_eq!(p.tol.feasibility, 1e-7);
-    assert_eq!(p.tol.containment, 1e-6);
-    assert_eq!(p.tol.redundancy, icgen::Tol::default().redundancy);
+    assert_eq!(p.tol.feasibility(), 1e-7);
+    assert_eq!(p.tol.containment(), 1e-6);
+    assert_eq!(p.tol.redundancy(), icgen::Tol::default().redundancy());
     // The validated problem serialises (every stage's output is plain data).
     let json = serde_json::to_string(&p).unwrap();
     assert!(json.contains("\"my_law\""));

@@ -118,7 +118,7 @@ fn implicit_row(
     let c = run.c.as_ref().expect("an interpolating law has c*");
     let mut per_step: Vec<f64> = Vec::new();
     for (x, c) in run.x.iter().zip(c) {
-        if *c <= tol.feasibility {
+        if *c <= tol.feasibility() {
             continue;
         }
         let x = DVector::from_column_slice(x);

@@ -36,7 +36,7 @@ fn closed_loops_through_the_emitted_c_never_violate_a_constraint() {
         let slack = if l.float {
             1e-4 * scale
         } else {
-            tol.containment * scale
+            tol.containment() * scale
         };
         let mut rng = SplitMix64::new(42);
         let mut steps = 0;
@@ -117,13 +117,13 @@ fn sect7_2_from_the_books_initial_state() {
         let c = c.expect("c*");
         assert!((&u - &u_lp).amax() <= 1e-7, "{}: C {u} vs LP {u_lp}", at());
         assert!(
-            c <= last_c + tol.containment,
+            c <= last_c + tol.containment(),
             "{}: c* rose {last_c} -> {c}",
             at()
         );
         last_c = c;
         x = a * &x + b * &u;
     }
-    assert!(last_c <= tol.feasibility, "c* = {last_c} after 200 steps");
+    assert!(last_c <= tol.feasibility(), "c* = {last_c} after 200 steps");
     assert!(x.amax() < 1e-3, "x(200) = {x}");
 }

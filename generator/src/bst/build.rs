@@ -2,10 +2,10 @@
 //!
 //! 1. Collect the distinct region hyperplanes ([`distinct_hyperplanes`]).
 //! 2. Decide, for every region and hyperplane, on which side the region lies: `Left`
-//!    (`max a·x <= b`), `Right` (`min a·x >= b`) or `Both`, up to `tol.feasibility`. A
+//!    (`max a·x <= b`), `Right` (`min a·x >= b`) or `Both`, up to `tol.feasibility()`. A
 //!    linear function attains its extremes over a polytope at vertices, so the region's
 //!    vertices decide (they are checked by the enumeration to satisfy every row within
-//!    `tol.feasibility`, the same accuracy as an LP answer, at a fraction of the cost).
+//!    `tol.feasibility()`, the same accuracy as an LP answer, at a fraction of the cost).
 //! 3. Breadth-first from the root, whose cell is the whole space and whose candidates are
 //!    all regions. At a node whose candidates share one law, emit a leaf. Otherwise
 //!    re-decide every `Both` entry over `region ∩ cell` (from the vertices of that piece;
@@ -17,7 +17,7 @@
 //!    hyperplane that does not qualify at a node never does below it, so each node
 //!    passes on only the hyperplanes that still may.
 //! 4. A region straddling the chosen hyperplane goes to both children, unless its piece
-//!    on one side has a Chebyshev radius below `tol.feasibility` (empty or
+//!    on one side has a Chebyshev radius below `tol.feasibility()` (empty or
 //!    lower-dimensional inside the child's cell): then it is dropped from that child.
 
 use std::collections::BTreeSet;
@@ -28,8 +28,9 @@ use rayon::prelude::*;
 
 use super::hyperplanes::distinct_hyperplanes;
 use super::{BstError, Limits, Node, Tree};
-use crate::geometry::{GeometryError, Polytope, Tol};
+use crate::geometry::{GeometryError, Polytope};
 use crate::pwa::PwaLaw;
+use crate::Tol;
 
 /// Where a region lies with respect to a hyperplane `a·x = b`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -248,7 +249,7 @@ fn expand(
             .filter(|(a, b)| {
                 piece
                     .iter()
-                    .any(|v| (a.dot(v) - b).abs() <= tol.feasibility)
+                    .any(|v| (a.dot(v) - b).abs() <= tol.feasibility())
             })
             .cloned()
             .collect();
@@ -321,7 +322,7 @@ fn expand(
                 let known: Vec<DVector<f64>> = c
                     .known
                     .iter()
-                    .filter(|v| a.dot(v) - b < -tol.feasibility)
+                    .filter(|v| a.dot(v) - b < -tol.feasibility())
                     .cloned()
                     .collect();
                 let child = Candidate {
@@ -331,7 +332,7 @@ fn expand(
                     known: Arc::new(known),
                     cut: true,
                 };
-                if radius > tol.feasibility {
+                if radius > tol.feasibility() {
                     candidates.push(child);
                 } else if thickest.as_ref().is_none_or(|(t, _)| radius > *t) {
                     thickest = Some((radius, child));
@@ -357,7 +358,7 @@ fn expand(
 }
 
 /// Side of the polytope with vertices `points` with respect to `plane`, up to
-/// `tol.feasibility`.
+/// `tol.feasibility()`.
 fn side_of_points(points: &[DVector<f64>], plane: &(DVector<f64>, f64), tol: &Tol) -> Side {
     let (a, b) = plane;
     let a = a.as_slice();
@@ -367,9 +368,9 @@ fn side_of_points(points: &[DVector<f64>], plane: &(DVector<f64>, f64), tol: &To
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), t| {
             (lo.min(t), hi.max(t))
         });
-    if hi <= b + tol.feasibility {
+    if hi <= b + tol.feasibility() {
         Side::Left
-    } else if lo >= b - tol.feasibility {
+    } else if lo >= b - tol.feasibility() {
         Side::Right
     } else {
         Side::Both

@@ -2,12 +2,12 @@
 
 use nalgebra::DVector;
 
-use crate::geometry::Tol;
 use crate::pwa::PwaLaw;
+use crate::Tol;
 
 /// The distinct hyperplanes `a·x = b` of all region rows, in order of first appearance
 /// (regions in order, rows in order). Rows are unit-norm, so `a·x = b` and `-a·x = -b`
-/// are the same hyperplane when they agree up to `tol.redundancy` in every coefficient
+/// are the same hyperplane when they agree up to `tol.redundancy()` in every coefficient
 /// (the tolerance under which two rows are duplicates).
 ///
 /// Each hyperplane is stored with a canonical sign: the first coefficient of magnitude at
@@ -20,8 +20,9 @@ pub(crate) fn distinct_hyperplanes(law: &PwaLaw, tol: &Tol) -> Vec<(DVector<f64>
     for region in &law.regions {
         for (a, b) in region.set.rows() {
             let known = out.iter().any(|(c, d)| {
-                let same = (&a - c).amax() <= tol.redundancy && (b - d).abs() <= tol.redundancy;
-                let opposite = (&a + c).amax() <= tol.redundancy && (b + d).abs() <= tol.redundancy;
+                let same = (&a - c).amax() <= tol.redundancy() && (b - d).abs() <= tol.redundancy();
+                let opposite =
+                    (&a + c).amax() <= tol.redundancy() && (b + d).abs() <= tol.redundancy();
                 same || opposite
             });
             if known {

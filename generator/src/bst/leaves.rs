@@ -14,7 +14,8 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use super::{BstError, Node, Tree};
-use crate::geometry::{lp, Polytope, Tol};
+use crate::geometry::{lp, Polytope};
+use crate::Tol;
 
 /// The flat tables with one code per leaf, and each leaf's domain rows.
 ///
@@ -173,11 +174,11 @@ impl Tree {
             let box_max: f64 = (0..n)
                 .map(|i| (dk[i] * lower[i]).max(dk[i] * upper[i]))
                 .sum();
-            if box_max <= ek + tol.feasibility {
+            if box_max <= ek + tol.feasibility() {
                 continue;
             }
             match lp::maximize(dk, &a, &b, tol) {
-                Ok(s) if s.objective <= ek + tol.feasibility => {}
+                Ok(s) if s.objective <= ek + tol.feasibility() => {}
                 // Beyond the row, or an empty cell: keep the row, which is always safe.
                 Ok(_) | Err(lp::LpError::Infeasible) => rows.push(k),
                 Err(e) => return Err(e),

@@ -186,14 +186,14 @@ pub fn index_bytes(max: usize) -> usize {
 
 impl Tree {
     /// Builds the tree with the default [`Limits`].
-    pub fn build(law: &PwaLaw, tol: &crate::geometry::Tol) -> Result<Tree, BstError> {
+    pub fn build(law: &PwaLaw, tol: &crate::Tol) -> Result<Tree, BstError> {
         Self::build_with_limits(law, tol, &Limits::default())
     }
 
     /// Builds the tree; see the module docs for the rule and `build.rs` for the method.
     pub fn build_with_limits(
         law: &PwaLaw,
-        tol: &crate::geometry::Tol,
+        tol: &crate::Tol,
         limits: &Limits,
     ) -> Result<Tree, BstError> {
         build::build(law, tol, limits)

@@ -3,9 +3,10 @@
 use std::io::Write;
 use std::path::Path;
 
-use crate::geometry::{GeometryError, Polytope, Tol};
+use crate::geometry::{GeometryError, Polytope};
 use crate::spec::{load_problem, InnerController, OuterController, Problem};
 use crate::Error;
+use crate::Tol;
 
 /// Validates `path` and writes the summary to `out`.
 pub fn check(path: &Path, out: &mut dyn Write) -> Result<(), Error> {

@@ -158,7 +158,7 @@ impl EmissionLaw {
                 Some((a.clone(), *b)),
             ));
         }
-        let augmented = PwaLaw::from_regions(unmerged.domain.clone(), parts);
+        let augmented = PwaLaw::from_regions(unmerged.domain.clone(), parts, &p.tol);
         let augmented = if p.law.merge {
             augmented.merged(&p.tol)?
         } else {
@@ -185,6 +185,7 @@ impl EmissionLaw {
                     )
                 })
                 .collect(),
+            &p.tol,
         );
         let model = ProblemSets::model_pairs(p);
         let dist = ProblemSets::disturbance(p)?;

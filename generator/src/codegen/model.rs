@@ -11,11 +11,7 @@ use super::{CodegenError, EmissionLaw, Target};
 use crate::bst::Tree;
 use crate::control::ProblemLaw;
 use crate::spec::{OutOfDomain, Problem, Real};
-
-/// Factor on `f32::EPSILON · nx` in the float domain slack: the rounding error of a
-/// float dot product of `nx` terms is at most about `nx · ε · Σ|a_j x_j|`, and with
-/// unit-norm rows `Σ|a_j x_j| <= √nx |x|`; 8 covers `√nx` for nx <= 64 with margin.
-const FLOAT_SLACK_FACTOR: f64 = 8.0;
+use crate::tol::FLOAT_SLACK_FACTOR;
 
 /// Everything a template needs.
 #[derive(Clone, Debug, Serialize)]
@@ -148,10 +144,10 @@ impl LawModel {
         let domain_b: Vec<f64> = domain_rows.iter().map(|(_, b)| *b).collect();
         let scale = domain_b.iter().fold(1.0_f64, |m, b| m.max(b.abs()));
         let slack = match real {
-            Real::Double => p.tol.containment * scale,
+            Real::Double => p.tol.containment() * scale,
             Real::Float => {
                 p.tol
-                    .containment
+                    .containment()
                     .max(FLOAT_SLACK_FACTOR * nx as f64 * f32::EPSILON as f64)
                     * scale
             }
@@ -417,7 +413,7 @@ fn banner(
     }
     s.push(format!(
         "Tolerances: certificate containment {:e}; the domain check accepts a.x <= b + {slack:e}.",
-        p.tol.containment
+        p.tol.containment()
     ));
     s.push(String::new());
     let fallback = if m.out_of_domain_safe {

@@ -160,7 +160,7 @@ impl ProblemLaw {
 }
 
 /// Vertex control (3.38) as an explicit PWA law: one simplex C_N^(j) per cone, u = K^(j) x.
-fn explicit_vertex_law(vc: &VertexControl, tol: &crate::geometry::Tol) -> Result<PwaLaw, LawError> {
+fn explicit_vertex_law(vc: &VertexControl, tol: &crate::Tol) -> Result<PwaLaw, LawError> {
     let n = vc.set.dim();
     let m = vc.values[0].len();
     let mut regions = Vec::new();
@@ -180,5 +180,5 @@ fn explicit_vertex_law(vc: &VertexControl, tol: &crate::geometry::Tol) -> Result
             None,
         ));
     }
-    Ok(PwaLaw::from_regions(vc.set.clone(), regions))
+    Ok(PwaLaw::from_regions(vc.set.clone(), regions, tol))
 }

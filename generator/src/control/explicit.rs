@@ -10,8 +10,9 @@
 use nalgebra::{DMatrix, DVector};
 
 use super::{LawError, VertexControl};
-use crate::geometry::{Incidence, Polytope, Tol};
+use crate::geometry::{Incidence, Polytope};
 use crate::pwa::{affine_interpolant, simplex_polytope, AffineLaw, PwaLaw, RegionParts};
+use crate::Tol;
 
 /// Builds the explicit interpolating law between vertex control `vc` over C_N and the
 /// gain `k` over `omega_max` (unmerged; see [`PwaLaw::merged`]).
@@ -32,7 +33,7 @@ pub fn explicit_interpolating_law(
         inner_vertices.iter().map(|w| (w.clone(), k * w)).collect();
     let mut all = vec![omega_max_region(omega_max, inner_vertices, k)];
     all.extend(interpolation_partition(&outer, &inner, 0.0, tol)?);
-    Ok(PwaLaw::from_regions(vc.set.clone(), all))
+    Ok(PwaLaw::from_regions(vc.set.clone(), all, tol))
 }
 
 /// The explicit two-level interpolating law of Sect. 4.4: between vertex control over
@@ -65,7 +66,7 @@ pub fn explicit_two_level_law(
     let mut all = vec![omega_max_region(omega_max, inner_vertices, k)];
     all.extend(interpolation_partition(&middle, &inner, 0.0, tol)?);
     all.extend(interpolation_partition(&outer, &middle, 1.0, tol)?);
-    Ok(PwaLaw::from_regions(vc_n.set.clone(), all))
+    Ok(PwaLaw::from_regions(vc_n.set.clone(), all, tol))
 }
 
 fn omega_max_region(
@@ -106,7 +107,7 @@ fn interpolation_partition(
     let value_of = |p: &DVector<f64>| -> Result<(DVector<f64>, f64), LawError> {
         lifted
             .iter()
-            .find(|q| (&q.0 - p).amax() <= tol.feasibility)
+            .find(|q| (&q.0 - p).amax() <= tol.feasibility())
             .map(|q| (q.1.clone(), q.2))
             .ok_or_else(|| {
                 LawError::Unsupported("bug in icgen: a Cayley-polytope vertex has no source".into())
@@ -178,12 +179,12 @@ pub(super) fn lower_facets(
     let mut facets = Vec::new();
     let mut bottom = false;
     for (f, (normal, _)) in inc.facets.iter().enumerate() {
-        if normal[n] >= -tol.zero_pivot {
+        if normal[n] >= -tol.zero_pivot() {
             continue; // upper or vertical facet
         }
         if inc.facet_vertices[f]
             .iter()
-            .all(|&i| inc.vertices[i][n].abs() <= tol.feasibility)
+            .all(|&i| inc.vertices[i][n].abs() <= tol.feasibility())
         {
             bottom = true; // inner × {0}
             continue;

@@ -6,7 +6,8 @@ use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 
 use super::{LawError, VertexControl};
-use crate::geometry::{lp, Polytope, Tol};
+use crate::geometry::{lp, Polytope};
+use crate::Tol;
 
 /// The outer (domain) controller an interpolating law blends with the inner gain.
 #[derive(Clone, Debug, Serialize)]
@@ -36,7 +37,7 @@ impl OuterLaw {
     pub fn eval_scaled(&self, r_v: &DVector<f64>, c: f64, tol: &Tol) -> Option<DVector<f64>> {
         match self {
             OuterLaw::Vertex(v) => {
-                if r_v.amax() <= tol.feasibility {
+                if r_v.amax() <= tol.feasibility() {
                     return Some(DVector::zeros(v.values[0].len()));
                 }
                 v.eval(r_v, tol)
@@ -44,7 +45,7 @@ impl OuterLaw {
             OuterLaw::Saturated {
                 gain, lower, upper, ..
             } => {
-                if c <= tol.feasibility {
+                if c <= tol.feasibility() {
                     return Some(DVector::zeros(gain.nrows()));
                 }
                 let mut u = gain * r_v / c;

@@ -20,8 +20,10 @@ use nalgebra::{DMatrix, DVector};
 
 use super::explicit::{lift, lower_facets};
 use super::LawError;
-use crate::geometry::{affine_dimension, convex_hull, Polytope, Tol};
+use crate::geometry::{affine_dimension, convex_hull, Polytope};
 use crate::pwa::{affine_interpolant, simplex_polytope, AffineLaw, PwaLaw, RegionParts};
+use crate::tol::PIECE_MIN_RADIUS_FACTOR;
+use crate::Tol;
 
 /// Builds the explicit law between `sat(K_s x)` over `omega_s` and `u = K x` over
 /// `omega_max` (unmerged).
@@ -85,7 +87,7 @@ pub fn explicit_saturated_law(
             }
         }
     }
-    Ok(PwaLaw::from_regions(omega_s.clone(), regions))
+    Ok(PwaLaw::from_regions(omega_s.clone(), regions, tol))
 }
 
 /// The affine interpolants over a lifted simplex of r_v (the point itself at height 1,
@@ -187,7 +189,7 @@ impl Clamp<'_> {
                 Ok(ball) => ball,
                 Err(_) => continue,
             };
-            if ball.radius <= PIECE_MIN_RADIUS_FACTOR * tol.feasibility {
+            if ball.radius <= PIECE_MIN_RADIUS_FACTOR * tol.feasibility() {
                 continue; // empty or lower-dimensional piece
             }
             let piece = piece.minimal(tol)?;
@@ -197,10 +199,6 @@ impl Clamp<'_> {
         Ok(out)
     }
 }
-
-/// Pieces whose inscribed ball is below this many feasibility tolerances are slivers
-/// of a clamp hyperplane through a vertex, not regions.
-const PIECE_MIN_RADIUS_FACTOR: f64 = 10.0;
 
 #[cfg(test)]
 mod tests {

@@ -6,8 +6,9 @@ use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 
 use super::LawError;
-use crate::geometry::{lp, Incidence, Polytope, Tol};
+use crate::geometry::{lp, Incidence, Polytope};
 use crate::sets::Disturbance;
+use crate::Tol;
 
 /// The vertex controller of a controlled invariant set.
 #[derive(Clone, Debug, Serialize)]
@@ -118,7 +119,7 @@ impl VertexControl {
     /// The cone containing `x` (the first in order whose barycentric coordinates are all
     /// non-negative within the feasibility tolerance).
     pub fn cone_of(&self, x: &DVector<f64>, tol: &Tol) -> Option<usize> {
-        (0..self.cones.len()).find(|&j| (&self.inverses[j] * x).min() >= -tol.feasibility)
+        (0..self.cones.len()).find(|&j| (&self.inverses[j] * x).min() >= -tol.feasibility())
     }
 
     /// The vertex control law (3.38): `u = K^(j) x` on the cone containing x. It is

@@ -12,8 +12,10 @@
 use nalgebra::DVector;
 
 use super::growing_lp::{GrowingLp, Outcome};
-use super::redundancy::{minimal_rows, INTERIOR_MARGIN_FACTOR};
-use super::{ChebyshevBall, GeometryError, Polytope, Tol};
+use super::redundancy::minimal_rows;
+use super::{ChebyshevBall, GeometryError, Polytope};
+use crate::tol::INTERIOR_MARGIN_FACTOR;
+use crate::Tol;
 
 /// For each row of a polytope, the rows whose facets meet it in a ridge (sorted), or
 /// `None` when that could not be decided (a facet too thin for a reliable interior
@@ -53,7 +55,7 @@ impl Polytope {
             });
         }
         let rows = self.rows();
-        let margin = INTERIOR_MARGIN_FACTOR * tol.feasibility;
+        let margin = INTERIOR_MARGIN_FACTOR * tol.feasibility();
         let mut neighbours = Vec::with_capacity(k);
         for i in 0..k {
             let (a_i, b_i) = &rows[i];
@@ -70,7 +72,7 @@ impl Polytope {
                 let a = DVector::from_iterator(n - 1, basis.iter().map(|q| q.dot(a_j)));
                 let norm = a.norm();
                 let b = b_j - a_j.dot(&origin);
-                if norm <= tol.zero_pivot {
+                if norm <= tol.zero_pivot() {
                     // Parallel to row i: it never meets facet i in a ridge.
                     continue;
                 }
@@ -116,7 +118,7 @@ fn hyperplane_basis(a: &DVector<f64>, tol: &Tol) -> Vec<DVector<f64>> {
         }
         let norm = v.norm();
         debug_assert!(
-            norm > tol.zero_pivot,
+            norm > tol.zero_pivot(),
             "bug in icgen: degenerate hyperplane basis"
         );
         basis.push(v / norm);

@@ -3,7 +3,8 @@
 use nalgebra::{DMatrix, DVector};
 
 use super::lp::{self, LpError};
-use super::{GeometryError, Polytope, Tol};
+use super::{GeometryError, Polytope};
+use crate::Tol;
 
 /// The largest ball `{c + r·e : |e| <= 1}` inside a polytope.
 ///
@@ -49,7 +50,7 @@ impl Polytope {
     /// `true` when no point satisfies every row (up to the feasibility tolerance).
     pub fn is_empty(&self, tol: &Tol) -> Result<bool, GeometryError> {
         match self.chebyshev_ball(tol) {
-            Ok(ball) => Ok(ball.radius < -tol.feasibility),
+            Ok(ball) => Ok(ball.radius < -tol.feasibility()),
             Err(GeometryError::Unbounded(_)) => Ok(false),
             Err(e) => Err(e),
         }
@@ -58,7 +59,7 @@ impl Polytope {
     /// `true` when the set contains a ball of radius above the feasibility tolerance.
     pub fn is_full_dimensional(&self, tol: &Tol) -> Result<bool, GeometryError> {
         match self.chebyshev_ball(tol) {
-            Ok(ball) => Ok(ball.radius > tol.feasibility),
+            Ok(ball) => Ok(ball.radius > tol.feasibility()),
             Err(GeometryError::Unbounded(_)) => Ok(true),
             Err(e) => Err(e),
         }
@@ -75,7 +76,7 @@ impl Polytope {
         if m <= n {
             return Ok(false);
         }
-        let rank = self.a().clone().svd(false, false).rank(tol.zero_pivot);
+        let rank = self.a().clone().svd(false, false).rank(tol.zero_pivot());
         if rank < n {
             return Ok(false);
         }

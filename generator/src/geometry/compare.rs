@@ -1,6 +1,7 @@
 //! Containment and equality of polytopes.
 
-use super::{GeometryError, Polytope, Tol};
+use super::{GeometryError, Polytope};
+use crate::Tol;
 
 impl Polytope {
     /// The largest amount by which this set exceeds a row of `other`:
@@ -31,7 +32,7 @@ impl Polytope {
 
     /// `self ⊆ other` up to the containment tolerance.
     pub fn is_subset_of(&self, other: &Polytope, tol: &Tol) -> Result<bool, GeometryError> {
-        Ok(self.excess_over(other, tol)? <= tol.containment)
+        Ok(self.excess_over(other, tol)? <= tol.containment())
     }
 
     /// Set equality up to the containment tolerance (both inclusions).

@@ -14,7 +14,9 @@ use nalgebra::{DMatrix, DVector};
 use num_rational::BigRational;
 
 use super::dd::{self, Bitset, DdError, DdScalar, Ray, VerifyTol};
-use super::{cmp_points, GeometryError, Polytope, Tol};
+use super::{cmp_points, GeometryError, Polytope};
+use crate::tol::STRICT_SIGN_FACTOR;
+use crate::Tol;
 
 /// Which arithmetic runs the combinatorial part.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -27,10 +29,10 @@ pub(crate) enum Arith {
 
 fn verify_tol(tol: &Tol) -> VerifyTol {
     VerifyTol {
-        tight: tol.feasibility,
-        rank: tol.zero_pivot,
-        same: tol.containment,
-        strict_sign: tol.feasibility * STRICT_SIGN_FACTOR,
+        tight: tol.feasibility(),
+        rank: tol.zero_pivot(),
+        same: tol.containment(),
+        strict_sign: tol.feasibility() * STRICT_SIGN_FACTOR,
     }
 }
 
@@ -44,7 +46,7 @@ fn checked_rays(
 ) -> Result<Vec<Ray<f64>>, RaysError> {
     let vt = verify_tol(tol);
     if arith == Arith::Auto {
-        let rays = dd::extreme_rays::<f64>(m, d, tol.feasibility).map_err(RaysError::from)?;
+        let rays = dd::extreme_rays::<f64>(m, d, tol.feasibility()).map_err(RaysError::from)?;
         let coords: Vec<Vec<f64>> = rays.into_iter().map(|r| r.coords).collect();
         if let Ok(checked) = dd::verify_rays(m, d, &coords, &vt) {
             return Ok(checked);
@@ -56,7 +58,7 @@ fn checked_rays(
         // the slivers into separate, nearby rays, which the same check accepts; this
         // costs one more floating-point run instead of an exact one (about 100 µs
         // against 100 ms for 27 rows in R^5).
-        let strict = tol.feasibility * STRICT_SIGN_FACTOR;
+        let strict = tol.feasibility() * STRICT_SIGN_FACTOR;
         if let Ok(rays) = dd::extreme_rays::<f64>(m, d, strict) {
             let coords: Vec<Vec<f64>> = rays.into_iter().map(|r| r.coords).collect();
             if let Ok(checked) = dd::verify_rays(m, d, &coords, &vt) {
@@ -82,11 +84,6 @@ fn checked_rays(
         })
         .collect())
 }
-
-/// The sign tolerance of the second floating-point double description run, as a
-/// fraction of `tol.feasibility`: `1e-12` for the default tolerances, some thousand
-/// times the rounding error of products of unit vectors in the dimensions icgen meets.
-const STRICT_SIGN_FACTOR: f64 = 1e-4;
 
 enum RaysError {
     NotPointed(usize),
@@ -185,7 +182,7 @@ impl Polytope {
         let (mut vertices, mut recession) = (Vec::new(), 0usize);
         for r in &rays {
             let t = r.coords[n];
-            if t.sign(tol.zero_pivot) == Ordering::Greater {
+            if t.sign(tol.zero_pivot()) == Ordering::Greater {
                 let rows: Vec<usize> = r.zero.iter().filter(|&i| i < n_rows).collect();
                 match self.vertex_from_rows(&rows, r, tol) {
                     Ok(v) => vertices.push(v),
@@ -228,11 +225,11 @@ impl Polytope {
         let n = self.dim();
         let from_ray = DVector::from_fn(n, |i, _| ray.coords[i] / ray.coords[n]);
         let (x0, s0) = solve_active(self, rows);
-        let x0_solved = s0 > tol.zero_pivot;
+        let x0_solved = s0 > tol.zero_pivot();
         let x0 = if x0_solved { x0 } else { from_ray };
         let slack = self.a() * &x0 - self.b();
         let active: Vec<usize> = (0..self.n_rows())
-            .filter(|&i| slack[i].abs() <= tol.feasibility)
+            .filter(|&i| slack[i].abs() <= tol.feasibility())
             .collect();
         // Usually the numerically active rows are the ray's zero set, already solved.
         let (x, smin) = if x0_solved && active == rows {
@@ -240,10 +237,10 @@ impl Polytope {
         } else {
             solve_active(self, &active)
         };
-        let mut candidate = if smin > tol.zero_pivot { x } else { x0 };
+        let mut candidate = if smin > tol.zero_pivot() { x } else { x0 };
         snap(candidate.as_mut_slice(), tol);
         let viol = self.max_violation(&candidate);
-        if viol > tol.feasibility || smin <= tol.zero_pivot {
+        if viol > tol.feasibility() || smin <= tol.zero_pivot() {
             return Err(GeometryError::Enumeration(format!(
                 "vertex {:?} has {} active rows with smallest singular value {smin:.3e} and violates a row by {viol:.3e}",
                 candidate.as_slice(),
@@ -259,10 +256,10 @@ impl Polytope {
         let x = DVector::from_fn(n, |i, _| ray.coords[i] / ray.coords[n]);
         let slack = self.a() * &x - self.b();
         let active: Vec<usize> = (0..self.n_rows())
-            .filter(|&i| slack[i].abs() <= tol.feasibility)
+            .filter(|&i| slack[i].abs() <= tol.feasibility())
             .collect();
         let (_, smin) = solve_active(self, &active);
-        slack.max() <= tol.feasibility && smin <= tol.zero_pivot
+        slack.max() <= tol.feasibility() && smin <= tol.zero_pivot()
     }
 
     /// A representation whose rows have rank below `n` is empty or contains a line.
@@ -282,12 +279,12 @@ impl Polytope {
     }
 }
 
-/// Rounds entries of magnitude at most `tol.zero_pivot` to zero, so that rounding noise
+/// Rounds entries of magnitude at most `tol.zero_pivot()` to zero, so that rounding noise
 /// (`1e-17` for an exact zero) does not perturb the canonical order. A vertex moves by at
 /// most `zero_pivot` per coordinate, far inside the feasibility tolerance.
 fn snap(v: &mut [f64], tol: &Tol) {
     v.iter_mut()
-        .filter(|x| x.abs() <= tol.zero_pivot)
+        .filter(|x| x.abs() <= tol.zero_pivot())
         .for_each(|x| *x = 0.0);
 }
 
@@ -304,16 +301,16 @@ fn snap_row(a: &DVector<f64>, on: &[&DVector<f64>], tol: &Tol) -> (DVector<f64>,
     (a, b)
 }
 
-/// Removes points within `tol.feasibility` (max-norm) of an earlier one and sorts.
+/// Removes points within `tol.feasibility()` (max-norm) of an earlier one and sorts.
 ///
-/// The order is lexicographic on the coordinates rounded to a grid of `tol.feasibility`
+/// The order is lexicographic on the coordinates rounded to a grid of `tol.feasibility()`
 /// (ties broken exactly), so that last-bit noise does not reorder equal coordinates.
 pub(crate) fn dedupe_points(mut pts: Vec<DVector<f64>>, tol: &Tol) -> Vec<DVector<f64>> {
-    let grid = |p: &DVector<f64>| p.map(|x| (x / tol.feasibility).round());
+    let grid = |p: &DVector<f64>| p.map(|x| (x / tol.feasibility()).round());
     pts.sort_by(|p, q| cmp_points(&grid(p), &grid(q)).then_with(|| cmp_points(p, q)));
     let mut out: Vec<DVector<f64>> = Vec::with_capacity(pts.len());
     for p in pts {
-        if !out.iter().any(|q| (q - &p).amax() <= tol.feasibility) {
+        if !out.iter().any(|q| (q - &p).amax() <= tol.feasibility()) {
             out.push(p);
         }
     }
@@ -345,7 +342,7 @@ pub(crate) fn affine_hull(
     while r > 0 {
         let comp = basis.columns(r - 1, n - r + 1);
         let off = (&diffs * comp).amax();
-        if off > tol.feasibility {
+        if off > tol.feasibility() {
             break;
         }
         r -= 1;
@@ -363,7 +360,7 @@ pub(crate) fn affine_hull(
 }
 
 /// Dimension of the affine hull of `points` (0 for a single point), within
-/// `tol.feasibility`.
+/// `tol.feasibility()`.
 pub(crate) fn affine_dimension(points: &[DVector<f64>], tol: &Tol) -> usize {
     affine_hull(points, tol).1.ncols()
 }
@@ -395,10 +392,10 @@ fn full_hull_once(points: &[DVector<f64>], tol: &Tol, arith: Arith) -> Result<Hu
         let mut on_hi = Bitset::new(points.len());
         let mut on_lo = Bitset::new(points.len());
         for (i, p) in points.iter().enumerate() {
-            if (p[0] - hi).abs() <= tol.feasibility {
+            if (p[0] - hi).abs() <= tol.feasibility() {
                 on_hi.insert(i);
             }
-            if (p[0] - lo).abs() <= tol.feasibility {
+            if (p[0] - lo).abs() <= tol.feasibility() {
                 on_lo.insert(i);
             }
         }
@@ -434,7 +431,7 @@ fn full_hull_once(points: &[DVector<f64>], tol: &Tol, arith: Arith) -> Result<Hu
     for r in rays {
         let a = DVector::from_fn(n, |i, _| r.coords[i]);
         let norm = a.norm();
-        if norm <= tol.zero_pivot {
+        if norm <= tol.zero_pivot() {
             continue;
         }
         let a = a / norm;
@@ -447,7 +444,7 @@ fn full_hull_once(points: &[DVector<f64>], tol: &Tol, arith: Arith) -> Result<Hu
             .iter()
             .map(|p| a.dot(p) - b)
             .fold(f64::NEG_INFINITY, f64::max);
-        if worst > tol.feasibility {
+        if worst > tol.feasibility() {
             return Err(GeometryError::Enumeration(format!(
                 "hull facet {:?}·x <= {b} is violated by {worst:.3e}",
                 a.as_slice()
@@ -462,7 +459,7 @@ fn full_hull_once(points: &[DVector<f64>], tol: &Tol, arith: Arith) -> Result<Hu
         // has no such facet: its tight rows have full rank.)
         let tight: Vec<DVector<f64>> = points
             .iter()
-            .filter(|p| (a.dot(p) - b).abs() <= tol.feasibility)
+            .filter(|p| (a.dot(p) - b).abs() <= tol.feasibility())
             .cloned()
             .collect();
         if affine_dimension(&tight, tol) + 1 < n {
@@ -471,7 +468,7 @@ fn full_hull_once(points: &[DVector<f64>], tol: &Tol, arith: Arith) -> Result<Hu
         // Exact arithmetic splits facets whose points are coplanar only within the
         // tolerance into slivers with (numerically) the same row: merge them.
         if let Some(k) = facets.iter().position(|(fa, fb): &(DVector<f64>, f64)| {
-            (fa - &a).amax() <= tol.redundancy && (fb - b).abs() <= tol.redundancy
+            (fa - &a).amax() <= tol.redundancy() && (fb - b).abs() <= tol.redundancy()
         }) {
             let merged: Vec<usize> = on_facet[k].iter().chain(r.zero.iter()).collect();
             merged.into_iter().for_each(|i| on_facet[k].insert(i));
@@ -681,14 +678,14 @@ mod tests {
             })
             .collect();
         m.push(vec![0.0, 0.0, 0.0, 0.0, -1.0]);
-        let loose: Vec<Vec<f64>> = dd::extreme_rays::<f64>(&m, 5, tol.feasibility)
+        let loose: Vec<Vec<f64>> = dd::extreme_rays::<f64>(&m, 5, tol.feasibility())
             .unwrap()
             .into_iter()
             .map(|r| r.coords)
             .collect();
         assert!(dd::verify_rays(&m, 5, &loose, &verify_tol(&tol)).is_err());
         let strict: Vec<Vec<f64>> =
-            dd::extreme_rays::<f64>(&m, 5, tol.feasibility * STRICT_SIGN_FACTOR)
+            dd::extreme_rays::<f64>(&m, 5, tol.feasibility() * STRICT_SIGN_FACTOR)
                 .unwrap()
                 .into_iter()
                 .map(|r| r.coords)

@@ -28,10 +28,8 @@
 use nalgebra::{DMatrix, DVector};
 
 use super::lp::LpError;
-use super::Tol;
-
-/// Degenerate pivots in a row before pricing switches to Bland's rule.
-const DEGENERATE_RUN_BEFORE_BLAND: usize = 50;
+use crate::tol::DEGENERATE_RUN_BEFORE_BLAND;
+use crate::Tol;
 
 /// What one `maximize` call found.
 #[derive(Debug, Clone)]
@@ -106,7 +104,7 @@ impl GrowingLp {
     /// Rounding in `F_j·x` grows with the size of `x`: the scale below which a
     /// violation or a slack counts as zero.
     fn noise(&self, x: &DVector<f64>, tol: &Tol) -> f64 {
-        tol.zero_pivot * (1.0 + x.amax())
+        tol.zero_pivot() * (1.0 + x.amax())
     }
 
     /// `maximize d·x` over the rows added so far.
@@ -156,7 +154,7 @@ impl GrowingLp {
         // Unit rows give a basis matrix of norm at most sqrt(n), so the size of the
         // inverse is the condition number up to that factor.
         let size = inverse.amax();
-        if size.is_nan() || size * tol.zero_pivot >= 1.0 {
+        if size.is_nan() || size * tol.zero_pivot() >= 1.0 {
             return Ok(None);
         }
         let g_b = DVector::from_iterator(n, basis.iter().map(|&j| self.g[j]));
@@ -200,7 +198,7 @@ impl GrowingLp {
             // smallest y_k / w_k over w_k > 0 (ties: smallest row index).
             let f_r = DVector::from_column_slice(self.row(r));
             let w = v.inverse.transpose() * f_r;
-            let pivot_floor = tol.zero_pivot * w.amax();
+            let pivot_floor = tol.zero_pivot() * w.amax();
             let mut leave: Option<(usize, f64)> = None;
             for k in 0..self.n {
                 if w[k] > pivot_floor {
@@ -208,8 +206,8 @@ impl GrowingLp {
                     let better = match leave {
                         None => true,
                         Some((lk, best)) => {
-                            ratio < best - tol.zero_pivot
-                                || (ratio <= best + tol.zero_pivot && v.basis[k] < v.basis[lk])
+                            ratio < best - tol.zero_pivot()
+                                || (ratio <= best + tol.zero_pivot() && v.basis[k] < v.basis[lk])
                         }
                     };
                     if better {
@@ -253,7 +251,7 @@ impl GrowingLp {
         };
         while tight.len() < n {
             let p = project(d, &span);
-            let along_objective = p.norm() > tol.zero_pivot * (1.0 + d.norm());
+            let along_objective = p.norm() > tol.zero_pivot() * (1.0 + d.norm());
             let dir = if along_objective {
                 p
             } else {
@@ -286,7 +284,7 @@ impl GrowingLp {
             z += &dir * t;
             let mut q = project(&DVector::from_column_slice(self.row(j)), &span);
             let norm = q.norm();
-            if norm <= tol.zero_pivot {
+            if norm <= tol.zero_pivot() {
                 return Err(LpError::Numerical {
                     status: "dependent row while building a simplex vertex".into(),
                 });
@@ -325,7 +323,7 @@ impl GrowingLp {
                 continue;
             }
             let r = self.dot_row(j, dir);
-            if r <= tol.zero_pivot {
+            if r <= tol.zero_pivot() {
                 continue;
             }
             let s = (self.g[j] - self.dot_row(j, z)).max(0.0);
@@ -386,7 +384,7 @@ impl GrowingLp {
             // Leaving basis row: a negative multiplier. Steepest edge: the largest
             // objective gain per unit length of the edge (`-y_k / |e_k|`, with `e_k`
             // column k of the inverse), or under Bland the smallest row index.
-            let threshold = tol.zero_pivot * (1.0 + d.amax());
+            let threshold = tol.zero_pivot() * (1.0 + d.amax());
             let mut leave: Option<(usize, f64)> = None;
             for k in 0..n {
                 if y[k] < -threshold {

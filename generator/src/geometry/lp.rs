@@ -12,7 +12,9 @@ use clarabel::solver::{
 use nalgebra::{DMatrix, DVector};
 use thiserror::Error;
 
-use super::{simplex, Tol};
+use super::simplex;
+use crate::tol::INTERIOR_POINT_KTRATIO;
+use crate::Tol;
 
 /// Why a linear program has no usable optimum.
 #[derive(Debug, Error, Clone, PartialEq)]
@@ -226,10 +228,10 @@ fn run_clarabel(
     let mut builder = DefaultSettingsBuilder::default();
     builder
         .verbose(false)
-        .tol_gap_abs(tol.solver)
-        .tol_gap_rel(tol.solver)
-        .tol_feas(tol.solver)
-        .tol_ktratio(1e-7);
+        .tol_gap_abs(tol.solver())
+        .tol_gap_rel(tol.solver())
+        .tol_feas(tol.solver())
+        .tol_ktratio(INTERIOR_POINT_KTRATIO);
     if !first_attempt {
         builder.equilibrate_enable(false).max_iter(400);
     }

@@ -1,6 +1,7 @@
 //! Minkowski sum of two bounded polytopes, as the convex hull of pairwise vertex sums.
 
-use super::{convex_hull, GeometryError, Polytope, Tol};
+use super::{convex_hull, GeometryError, Polytope};
+use crate::Tol;
 
 impl Polytope {
     /// `P ⊕ Q = {p + q : p ∈ P, q ∈ Q}` for bounded `P` and `Q` (used for output-feedback

@@ -10,7 +10,6 @@ mod error;
 pub mod lp;
 mod polytope;
 pub mod sdp;
-mod tol;
 
 mod adjacency;
 mod chebyshev;
@@ -30,7 +29,6 @@ pub use chebyshev::ChebyshevBall;
 pub use enumerate::convex_hull;
 pub use error::GeometryError;
 pub use polytope::{Location, Polytope};
-pub use tol::Tol;
 pub use triangulate::{Incidence, Triangulation};
 
 pub(crate) use enumerate::affine_dimension;

@@ -3,7 +3,8 @@
 use nalgebra::{DMatrix, DVector};
 
 use super::lp::{self, LpError};
-use super::{convex_hull, GeometryError, Polytope, Tol};
+use super::{convex_hull, GeometryError, Polytope};
+use crate::Tol;
 
 impl Polytope {
     /// Support function `h_P(d) = max {d·x : x ∈ P}` and a maximiser.
@@ -83,7 +84,7 @@ impl Polytope {
             let svd = m.clone().svd(false, false);
             let smin = svd.singular_values.min();
             let smax = svd.singular_values.max();
-            if smin > tol.zero_pivot.sqrt() * smax.max(1.0) {
+            if smin > tol.zero_pivot().sqrt() * smax.max(1.0) {
                 if let Some(inv) = m.clone().try_inverse() {
                     // y = M x + t  ⇔  x = M⁻¹ (y - t):  A M⁻¹ y <= b + A M⁻¹ t.
                     let am = self.a() * &inv;

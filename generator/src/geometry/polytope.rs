@@ -6,7 +6,8 @@ use std::cmp::Ordering;
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
-use super::{GeometryError, Tol};
+use super::GeometryError;
+use crate::Tol;
 
 /// Where a point lies with respect to a closed set.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -58,8 +59,8 @@ impl Polytope {
             let ai: DVector<f64> = a.row(i).transpose();
             let norm = ai.norm();
             let bi = b[i];
-            if norm <= tol.zero_pivot * bi.abs().max(1.0) {
-                if bi < -tol.feasibility {
+            if norm <= tol.zero_pivot() * bi.abs().max(1.0) {
+                if bi < -tol.feasibility() {
                     empty = true;
                 }
                 continue;
@@ -166,9 +167,9 @@ impl Polytope {
     /// tolerance, `Boundary` when some row is within it, `Outside` otherwise.
     pub fn locate(&self, x: &DVector<f64>, tol: &Tol) -> Location {
         let v = self.max_violation(x);
-        if v > tol.feasibility {
+        if v > tol.feasibility() {
             Location::Outside
-        } else if v >= -tol.feasibility {
+        } else if v >= -tol.feasibility() {
             Location::Boundary
         } else {
             Location::Inside
@@ -183,7 +184,7 @@ impl Polytope {
     pub fn contains_point(&self, x: &DVector<f64>, tol: &Tol) -> bool {
         (0..self.n_rows()).all(|i| {
             let ax: f64 = self.a.row(i).iter().zip(x.iter()).map(|(a, x)| a * x).sum();
-            ax - self.b[i] <= tol.feasibility
+            ax - self.b[i] <= tol.feasibility()
         })
     }
 

@@ -16,7 +16,8 @@
 use nalgebra::{DMatrix, DVector};
 
 use super::redundancy::minimal_rows;
-use super::{ChebyshevBall, GeometryError, Polytope, Tol};
+use super::{ChebyshevBall, GeometryError, Polytope};
+use crate::Tol;
 
 /// Origins kept per row: merged near-duplicate rows bring theirs along, and any one of
 /// them passing the rank test keeps a pair; beyond this many the test is waived, which
@@ -171,9 +172,9 @@ fn eliminate_last(
     let mut out: Vec<FmRow> = Vec::new();
     for r in rows {
         let c = r.a[j];
-        if c > tol.zero_pivot {
+        if c > tol.zero_pivot() {
             pos.push(r);
-        } else if c < -tol.zero_pivot {
+        } else if c < -tol.zero_pivot() {
             neg.push(r);
         } else {
             out.push(FmRow {
@@ -209,9 +210,9 @@ fn eliminate_last(
     let mut normalised = Vec::with_capacity(out.len());
     for r in out {
         let norm = r.a.norm();
-        if norm <= tol.zero_pivot * r.b.abs().max(1.0) {
+        if norm <= tol.zero_pivot() * r.b.abs().max(1.0) {
             // 0 <= b: says nothing, unless b < 0, which no point satisfies.
-            if r.b < -tol.feasibility {
+            if r.b < -tol.feasibility() {
                 return None;
             }
             continue;
@@ -301,7 +302,7 @@ fn rank_at_most(idx: &[u32], limit: usize, base: &[DVector<f64>], tol: &Tol) -> 
             v -= q * c;
         }
         let norm = v.norm();
-        if norm > tol.zero_pivot.sqrt() {
+        if norm > tol.zero_pivot().sqrt() {
             span.push(v / norm);
             if span.len() > limit {
                 return false;

@@ -4,7 +4,9 @@ use nalgebra::{DMatrix, DVector};
 
 use super::growing_lp::{GrowingLp, Outcome};
 use super::lp;
-use super::{cmp_rows, ChebyshevBall, GeometryError, Polytope, Tol};
+use super::{cmp_rows, ChebyshevBall, GeometryError, Polytope};
+use crate::tol::INTERIOR_MARGIN_FACTOR;
+use crate::Tol;
 
 impl Polytope {
     /// The minimal representation of the same set: near-duplicate rows merged (keeping
@@ -60,12 +62,12 @@ pub(crate) fn minimal_rows(
     tol: &Tol,
 ) -> Result<Option<Vec<MergedRow>>, GeometryError> {
     let (mut merged, mut groups): (Vec<_>, Vec<_>) = dedup_rows(rows, tol).into_iter().unzip();
-    let margin = INTERIOR_MARGIN_FACTOR * tol.feasibility;
+    let margin = INTERIOR_MARGIN_FACTOR * tol.feasibility();
     let ball = match inside {
         Some(ball) if ball.radius > margin => Some(ball.clone()),
         // One Chebyshev LP answers emptiness and gives the interior point.
         _ => match Polytope::from_rows(n, &merged).chebyshev_ball(tol) {
-            Ok(ball) if ball.radius < -tol.feasibility => return Ok(None),
+            Ok(ball) if ball.radius < -tol.feasibility() => return Ok(None),
             Ok(ball) => Some(ball),
             // Balls of every radius: not empty, but no centre to shoot from.
             Err(GeometryError::Unbounded(_)) => None,
@@ -90,10 +92,6 @@ pub(crate) fn minimal_rows(
     kept.sort_by(|x, y| cmp_rows(&x.0, &y.0));
     Ok(Some(kept))
 }
-
-/// How many feasibility tolerances the Chebyshev radius must exceed before its centre is
-/// used as the interior point of ray shooting.
-pub(crate) const INTERIOR_MARGIN_FACTOR: f64 = 1e3;
 
 /// Ray shots used to seed Clarkson's method with known facets.
 const CLARKSON_SEEDS: usize = 64;
@@ -156,7 +154,7 @@ fn clarkson(
         let mut best = f64::INFINITY;
         for (j, a) in normals.chunks_exact(n).enumerate() {
             let rate: f64 = a.iter().zip(d).map(|(p, q)| p * q).sum();
-            steps[j] = if rate > tol.zero_pivot {
+            steps[j] = if rate > tol.zero_pivot() {
                 slack[j] / rate
             } else {
                 f64::INFINITY
@@ -166,7 +164,7 @@ fn clarkson(
         if best == f64::INFINITY {
             return false;
         }
-        let cutoff = best + tol.redundancy * (1.0 + best);
+        let cutoff = best + tol.redundancy() * (1.0 + best);
         let tied: Vec<usize> = (0..m).filter(|&j| steps[j] <= cutoff).collect();
         let unique = tied.len() == 1;
         for &j in &tied {
@@ -209,7 +207,7 @@ fn clarkson(
             let before = lp.n_rows();
             match outcome {
                 Outcome::Optimal { x, value } => {
-                    if value <= rows[i].1 + tol.redundancy {
+                    if value <= rows[i].1 + tol.redundancy() {
                         break;
                     }
                     shoot(&(&x - c), &mut facet, &mut suspect, &mut lp);
@@ -334,7 +332,7 @@ fn dedup_rows(rows: &[(DVector<f64>, f64)], tol: &Tol) -> Vec<MergedRow> {
         let first = r.0[0];
         let mut hit = None;
         for k in (0..out.len()).rev() {
-            if out[k].0 .0[0] < first - tol.redundancy {
+            if out[k].0 .0[0] < first - tol.redundancy() {
                 break;
             }
             let close = out[k]
@@ -342,7 +340,7 @@ fn dedup_rows(rows: &[(DVector<f64>, f64)], tol: &Tol) -> Vec<MergedRow> {
                  .0
                 .iter()
                 .zip(r.0.iter())
-                .all(|(u, v)| (u - v).abs() <= tol.redundancy);
+                .all(|(u, v)| (u - v).abs() <= tol.redundancy());
             if close {
                 hit = Some(k);
                 break;
@@ -371,7 +369,7 @@ fn is_redundant(
     probe[i] = true;
     let (a, b) = stack(rows, &probe, Some(i));
     match lp::maximize(&rows[i].0, &a, &b, tol) {
-        Ok(s) => Ok(s.objective <= rows[i].1 + tol.redundancy),
+        Ok(s) => Ok(s.objective <= rows[i].1 + tol.redundancy()),
         // The other rows alone are infeasible only if the whole set is empty, which the
         // caller has excluded, so every error here is a solver failure.
         Err(e) => Err(GeometryError::Lp {

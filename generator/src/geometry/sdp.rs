@@ -28,17 +28,11 @@ use clarabel::solver::{
 use nalgebra::{DMatrix, DVector};
 use thiserror::Error;
 
-use super::Tol;
+use crate::Tol;
 
 /// Iteration cap of the interior-point method for SDPs (Clarabel's default is 200; the
 /// book's design problems need 10–40).
 const SDP_MAX_ITER: u32 = 400;
-
-/// Most accurate gap/feasibility an SDP is asked for. Interior-point methods on PSD
-/// cones stall around 1e-9 (Clarabel reports `AlmostSolved` on the book's examples
-/// with the LP accuracy `Tol::solver = 1e-10`), so SDPs use
-/// `max(Tol::solver, SDP_ACCURACY)`, Clarabel's own default.
-pub const SDP_ACCURACY: f64 = 1e-8;
 
 /// Why a semidefinite program has no usable optimum.
 #[derive(Debug, Error, Clone, PartialEq)]
@@ -594,7 +588,7 @@ impl Sdp {
         }
         let a_csc = CscMatrix::new(m, n, colptr, rowval, nzval);
         let p_csc = CscMatrix::<f64>::zeros((n, n));
-        let accuracy = tol.solver.max(SDP_ACCURACY);
+        let accuracy = tol.sdp();
         let settings = DefaultSettingsBuilder::default()
             .verbose(false)
             .max_iter(SDP_MAX_ITER)
@@ -662,7 +656,7 @@ fn check_symmetric(l: &Affine, index: usize, tol: &Tol) -> Result<(), SdpError> 
         .chain(std::iter::once(&l.constant))
         .map(asym)
         .fold(0.0, f64::max);
-    if worst > tol.zero_pivot {
+    if worst > tol.zero_pivot() {
         return Err(SdpError::BadData(format!(
             "LMI {index} is not symmetric (relative asymmetry {worst:e})"
         )));

@@ -13,10 +13,8 @@
 use nalgebra::{DMatrix, DVector};
 
 use super::lp::{LpError, LpSolution};
-use super::Tol;
-
-/// Degenerate pivots in a row before pricing switches to Bland's rule.
-const DEGENERATE_RUN_BEFORE_BLAND: usize = 50;
+use crate::tol::DEGENERATE_RUN_BEFORE_BLAND;
+use crate::Tol;
 
 /// `maximize c·x s.t. A x <= b` (x free). The duals are the multipliers `y >= 0` with
 /// `Aᵀ y = c`.
@@ -160,7 +158,7 @@ fn solve_dual(
                     sigma[j - m] * pi[j - m]
                 };
                 let rc = cost(j) - col_pi;
-                let threshold = tol.feasibility * (1.0 + cost(j).abs());
+                let threshold = tol.feasibility() * (1.0 + cost(j).abs());
                 if rc < -threshold {
                     match entering {
                         None => entering = Some((j, rc)),
@@ -186,13 +184,13 @@ fn solve_dual(
             // Ratio test (Bland tie-break on the basic variable's index).
             let mut leave: Option<(usize, f64)> = None;
             for i in 0..n {
-                if d[i] > tol.zero_pivot {
+                if d[i] > tol.zero_pivot() {
                     let ratio = values[i].max(0.0) / d[i];
                     match leave {
                         None => leave = Some((i, ratio)),
                         Some((li, best)) => {
-                            if ratio < best - tol.zero_pivot
-                                || (ratio <= best + tol.zero_pivot && basis[i] < basis[li])
+                            if ratio < best - tol.zero_pivot()
+                                || (ratio <= best + tol.zero_pivot() && basis[i] < basis[li])
                             {
                                 leave = Some((i, ratio));
                             }
@@ -208,7 +206,7 @@ fn solve_dual(
                 }
                 return Ok(DualOutcome::DualUnbounded);
             };
-            if step <= tol.zero_pivot {
+            if step <= tol.zero_pivot() {
                 degenerate_run += 1;
             } else {
                 degenerate_run = 0;
@@ -229,7 +227,7 @@ fn solve_dual(
                 .filter(|(&j, _)| j >= m)
                 .map(|(_, &v)| v.abs())
                 .sum();
-            if infeasibility > tol.feasibility * scale * 10.0 {
+            if infeasibility > tol.feasibility() * scale * 10.0 {
                 return Ok(DualOutcome::DualInfeasible);
             }
             drive_out_artificials(a, &sigma, &mut basis, tol);
@@ -289,7 +287,7 @@ fn drive_out_artificials(a: &DMatrix<f64>, sigma: &[f64], basis: &mut [usize], t
             }
             if let Some(d) = lu.solve(&a.row(j).transpose()) {
                 let v = d[pos].abs();
-                if v > tol.zero_pivot.sqrt() && best.is_none_or(|(_, bv)| v > bv) {
+                if v > tol.zero_pivot().sqrt() && best.is_none_or(|(_, bv)| v > bv) {
                     best = Some((j, v));
                 }
             }

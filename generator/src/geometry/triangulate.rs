@@ -15,7 +15,8 @@ use serde::{Deserialize, Serialize};
 
 use super::dd::Bitset;
 use super::enumerate::{affine_hull, full_hull, Arith};
-use super::{cmp_rows, GeometryError, Polytope, Tol};
+use super::{cmp_rows, GeometryError, Polytope};
+use crate::Tol;
 
 /// Vertex–facet incidence of a bounded, full-dimensional polytope.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -83,12 +84,12 @@ impl Incidence {
                     .collect();
                 on.len() >= n && {
                     let a = DMatrix::from_fn(on.len(), n, |r, c| hull.facets[on[r]].0[c]);
-                    a.rank(tol.zero_pivot) == n
+                    a.rank(tol.zero_pivot()) == n
                 }
             })
             .collect();
         keep.sort_by(|&i, &j| super::cmp_points(&points[i], &points[j]));
-        keep.dedup_by(|i, j| (&points[*i] - &points[*j]).amax() <= tol.feasibility);
+        keep.dedup_by(|i, j| (&points[*i] - &points[*j]).amax() <= tol.feasibility());
         let mut order: Vec<usize> = (0..hull.facets.len()).collect();
         order.sort_by(|&i, &j| cmp_rows(&hull.facets[i], &hull.facets[j]));
         let facet_vertices = order
@@ -111,7 +112,7 @@ impl Incidence {
     /// among them — as for a union of polytopes that is known to be convex, whose facets
     /// are facets of the parts. No enumeration is needed, so this is exact in structure
     /// and costs only products: a row is a facet when the points on it (within
-    /// `tol.feasibility`) span a hyperplane, and a point is a vertex when the facets
+    /// `tol.feasibility()`) span a hyperplane, and a point is a vertex when the facets
     /// through it have rank `n`, as in [`Incidence::of_points`].
     pub(crate) fn from_candidate_rows(
         points: &[DVector<f64>],
@@ -123,13 +124,13 @@ impl Incidence {
         let points = super::enumerate::dedupe_points(points.to_vec(), tol);
         let on = |(a, b): &(DVector<f64>, f64)| -> Vec<usize> {
             (0..points.len())
-                .filter(|&i| (a.dot(&points[i]) - b).abs() <= tol.feasibility)
+                .filter(|&i| (a.dot(&points[i]) - b).abs() <= tol.feasibility())
                 .collect()
         };
         let mut facets: Vec<(DVector<f64>, f64)> = Vec::new();
         for row in rows {
             let duplicate = facets.iter().any(|(a, b)| {
-                (a - &row.0).amax() <= tol.redundancy && (b - row.1).abs() <= tol.redundancy
+                (a - &row.0).amax() <= tol.redundancy() && (b - row.1).abs() <= tol.redundancy()
             });
             if duplicate {
                 continue;
@@ -148,7 +149,7 @@ impl Incidence {
                     .collect();
                 at.len() >= n && {
                     let a = DMatrix::from_fn(at.len(), n, |r, c| facets[at[r]].0[c]);
-                    a.rank(tol.zero_pivot) == n
+                    a.rank(tol.zero_pivot()) == n
                 }
             })
             .collect();

@@ -8,7 +8,7 @@ use nalgebra::{Complex, DMatrix};
 use serde::Serialize;
 use thiserror::Error;
 
-use crate::geometry::Tol;
+use crate::Tol;
 
 /// Why no LQR gain could be computed.
 #[derive(Debug, Error, Clone, PartialEq)]
@@ -105,7 +105,7 @@ pub fn lqr(
         }
     }
     // NaN (a diverged iteration) must fail this test too.
-    if change.is_nan() || change > tol.zero_pivot {
+    if change.is_nan() || change > tol.zero_pivot() {
         return Err(LqrError::NoConvergence { iterations, change });
     }
     let p = hk;
@@ -118,7 +118,7 @@ pub fn lqr(
         a.transpose() * &p * a - &p - a.transpose() * &p * b * &s_inv * b.transpose() * &p * a + q;
     let residual = residual_m.amax() / p.amax().max(1.0);
     let radius = spectral_radius(&(a + b * &k));
-    if residual > tol.zero_pivot.sqrt() || radius >= 1.0 {
+    if residual > tol.zero_pivot().sqrt() || radius >= 1.0 {
         return Err(LqrError::BadSolution { residual, radius });
     }
     Ok(LqrSolution {
@@ -163,7 +163,7 @@ fn check_stabilisable(a: &DMatrix<f64>, b: &DMatrix<f64>, tol: &Tol) -> Result<(
         let sv = pbh.svd(false, false).singular_values;
         // Rank test relative to the data scale: eigenvalues carry rounding errors of
         // about sqrt(eps)·scale for defective matrices.
-        if sv.min() <= tol.zero_pivot.sqrt() * scale {
+        if sv.min() <= tol.zero_pivot().sqrt() * scale {
             return Err(LqrError::NotStabilisable {
                 re: lambda.re,
                 im: lambda.im,

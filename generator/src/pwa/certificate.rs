@@ -10,8 +10,9 @@ use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 
 use super::PwaLaw;
-use crate::geometry::{GeometryError, Polytope, Tol};
+use crate::geometry::{GeometryError, Polytope};
 use crate::sets::Disturbance;
+use crate::Tol;
 
 /// One failed check.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -45,7 +46,7 @@ impl Certificate {
 
 /// Checks recursive feasibility (and, for interpolating laws without disturbance, that
 /// c* never increases along a successor) of `law` for the model vertices `model`, input
-/// set `u` and disturbance `dist`. Violations beyond `tol.containment` are reported with
+/// set `u` and disturbance `dist`. Violations beyond `tol.containment()` are reported with
 /// the region and vertex.
 pub fn verify(
     law: &PwaLaw,
@@ -70,7 +71,7 @@ pub fn verify(
             let uv = affine.eval(v);
             let slack_u = -u.max_violation(&uv);
             input_margin = input_margin.min(slack_u);
-            if slack_u < -tol.containment {
+            if slack_u < -tol.containment() {
                 violations.push(Violation {
                     region: ri,
                     vertex: v.iter().copied().collect(),
@@ -85,7 +86,7 @@ pub fn verify(
                     let next = a * v + b * &uv + w;
                     let slack = -law.domain.max_violation(&next);
                     domain_margin = domain_margin.min(slack);
-                    if slack < -tol.containment {
+                    if slack < -tol.containment() {
                         violations.push(Violation {
                             region: ri,
                             vertex: v.iter().copied().collect(),
@@ -103,7 +104,7 @@ pub fn verify(
                             let inc = c1 - c0;
                             coefficient_increase =
                                 Some(coefficient_increase.map_or(inc, |m: f64| m.max(inc)));
-                            if inc > tol.containment {
+                            if inc > tol.containment() {
                                 violations.push(Violation {
                                     region: ri,
                                     vertex: v.iter().copied().collect(),
@@ -131,10 +132,7 @@ pub fn verify(
 /// The smallest c* over the regions containing `x` (a point on a shared facet belongs
 /// to several; c* is continuous, so they agree up to rounding).
 fn coefficient_at(law: &PwaLaw, x: &DVector<f64>, tol: &Tol) -> Option<f64> {
-    let loose = Tol {
-        feasibility: tol.containment,
-        ..*tol
-    };
+    let loose = tol.loosened_to_containment();
     law.regions
         .iter()
         .filter(|r| r.set.contains_point(x, &loose))

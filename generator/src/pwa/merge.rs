@@ -19,8 +19,10 @@ use std::collections::BTreeMap;
 
 use nalgebra::DVector;
 
-use super::{PwaLaw, Region, LAW_IDENTITY_EPS};
-use crate::geometry::{convex_hull, GeometryError, Incidence, Tol};
+use super::{PwaLaw, Region};
+use crate::geometry::{convex_hull, GeometryError, Incidence};
+use crate::tol::MERGE_VOLUME_REL;
+use crate::Tol;
 
 impl PwaLaw {
     /// Merges regions with identical laws whose union is convex: first whole groups of
@@ -90,7 +92,7 @@ fn merge_whole_groups(regions: &mut Vec<Region>, tol: &Tol) -> Result<(), Geomet
             .iter()
             .skip(1)
             .try_fold(regions[idx[0]].clone(), |acc, &i| {
-                common_coefficient(&acc, &regions[i]).map(|c| Region {
+                common_coefficient(&acc, &regions[i], tol).map(|c| Region {
                     coefficient: Some(c),
                     ..acc
                 })
@@ -120,7 +122,7 @@ fn group_may_be_convex(regions: &[Region], idx: &[usize], tol: &Tol) -> bool {
                 regions[j]
                     .vertices
                     .iter()
-                    .any(|v| row.0.dot(v) - row.1 > tol.feasibility)
+                    .any(|v| row.0.dot(v) - row.1 > tol.feasibility())
             });
             !violated
                 || idx
@@ -198,7 +200,7 @@ fn opposite_row(r: &Region, row: &(DVector<f64>, f64), tol: &Tol) -> Option<usiz
     let (a, b) = row;
     (0..r.set.n_rows()).find(|&k| {
         let (c, d) = r.set.row(k);
-        (&c + a).amax() <= tol.redundancy && (d + b).abs() <= tol.redundancy
+        (&c + a).amax() <= tol.redundancy() && (d + b).abs() <= tol.redundancy()
     })
 }
 
@@ -207,7 +209,7 @@ fn union_if_convex(p: &Region, q: &Region, tol: &Tol) -> Result<Option<Region>, 
     let holds_on = |row: &(DVector<f64>, f64), r: &Region| {
         r.vertices
             .iter()
-            .all(|v| row.0.dot(v) - row.1 <= tol.feasibility)
+            .all(|v| row.0.dot(v) - row.1 <= tol.feasibility())
     };
     let p_rows = p.set.rows();
     for (k, wall) in p_rows.iter().enumerate() {
@@ -239,19 +241,16 @@ fn union_if_convex(p: &Region, q: &Region, tol: &Tol) -> Result<Option<Region>, 
             set: inc.polytope(),
             vertices: inc.vertices,
             law: p.law,
-            coefficient: common_coefficient(p, q),
+            coefficient: common_coefficient(p, q, tol),
         }));
     }
     Ok(None)
 }
 
-/// Relative volume mismatch below which the union of a group counts as convex.
-const MERGE_VOLUME_REL: f64 = 1e-9;
-
-fn common_coefficient(a: &Region, b: &Region) -> Option<(DVector<f64>, f64)> {
+fn common_coefficient(a: &Region, b: &Region, tol: &Tol) -> Option<(DVector<f64>, f64)> {
     match (&a.coefficient, &b.coefficient) {
         (Some((ga, ca)), Some((gb, cb)))
-            if (ga - gb).amax() <= LAW_IDENTITY_EPS && (ca - cb).abs() <= LAW_IDENTITY_EPS =>
+            if (ga - gb).amax() <= tol.law_identity() && (ca - cb).abs() <= tol.law_identity() =>
         {
             a.coefficient.clone()
         }
@@ -301,6 +300,7 @@ mod tests {
                 square(1.0, 0.0, 1.0),
                 square(0.0, 1.0, 1.0),
             ],
+            &Tol::default(),
         );
         let m = l.merged(&tol).unwrap();
         assert_eq!(m.regions.len(), 2);
@@ -315,7 +315,11 @@ mod tests {
     fn different_laws_stay_apart() {
         let tol = Tol::default();
         let domain = Polytope::from_box(&[0.0, 0.0], &[2.0, 1.0]).unwrap();
-        let l = PwaLaw::from_regions(domain, vec![square(0.0, 0.0, 1.0), square(1.0, 0.0, 2.0)]);
+        let l = PwaLaw::from_regions(
+            domain,
+            vec![square(0.0, 0.0, 1.0), square(1.0, 0.0, 2.0)],
+            &Tol::default(),
+        );
         assert_eq!(l.merged(&tol).unwrap().regions.len(), 2);
     }
 
@@ -333,6 +337,7 @@ mod tests {
                 triangle([b, c, o], 1.0),
                 triangle([c, a, o], 1.0),
             ],
+            &Tol::default(),
         );
         let m = l.merged(&tol).unwrap();
         assert_eq!(m.regions.len(), 1);
@@ -348,7 +353,7 @@ mod tests {
         let p = triangle([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]], 1.0);
         let q = triangle([[0.0, 0.0], [1.0, 1.0], [0.0, 1.0]], 1.0);
         let domain = Polytope::from_box(&[0.0, 0.0], &[1.0, 1.0]).unwrap();
-        let l = PwaLaw::from_regions(domain.clone(), vec![p, q]);
+        let l = PwaLaw::from_regions(domain.clone(), vec![p, q], &Tol::default());
         let m = l.merged(&tol).unwrap();
         assert_eq!(m.regions.len(), 1);
         assert!(m.regions[0].set.set_eq(&domain, &tol).unwrap());

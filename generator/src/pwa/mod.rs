@@ -9,7 +9,8 @@ pub use certificate::{verify, Certificate, Violation};
 use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 
-use crate::geometry::{Polytope, Tol};
+use crate::geometry::Polytope;
+use crate::Tol;
 
 /// `u = F x + g`.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -69,20 +70,17 @@ pub struct Evaluation {
     pub coefficient: Option<f64>,
 }
 
-/// Two laws closer than this in every coefficient are the same law (they share a leaf
-/// in the emitted tree and may be merged).
-pub const LAW_IDENTITY_EPS: f64 = 1e-9;
-
 impl PwaLaw {
     /// Assembles a law from regions with explicit affine laws, sharing identical laws.
-    pub fn from_regions(domain: Polytope, regions: Vec<RegionParts>) -> PwaLaw {
+    /// Laws equal to within [`Tol::law_identity`] are one law.
+    pub fn from_regions(domain: Polytope, regions: Vec<RegionParts>, tol: &Tol) -> PwaLaw {
         let nx = domain.dim();
         let mut laws: Vec<AffineLaw> = Vec::new();
         let mut out = Vec::new();
         for (set, vertices, law, coefficient) in regions {
             let idx = match laws
                 .iter()
-                .position(|l| l.approx_eq(&law, LAW_IDENTITY_EPS))
+                .position(|l| l.approx_eq(&law, tol.law_identity()))
             {
                 Some(i) => i,
                 None => {

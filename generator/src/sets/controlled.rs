@@ -6,7 +6,8 @@ use serde::Serialize;
 use super::disturbance::tighten;
 use super::progress::{Observer, Silent};
 use super::{Disturbance, SetError};
-use crate::geometry::{Adjacency, Polytope, Tol};
+use crate::geometry::{Adjacency, Polytope};
+use crate::Tol;
 
 /// The result of Procedure 2.3.
 #[derive(Clone, Debug, Serialize)]
@@ -108,7 +109,7 @@ pub(crate) fn one_step_into(
         let mut ab = DMatrix::zeros(n, n + m);
         ab.view_mut((0, 0), (n, n)).copy_from(a);
         ab.view_mut((0, n), (n, m)).copy_from(b);
-        onto.push(ab.svd(false, false).rank(tol.zero_pivot) == n);
+        onto.push(ab.svd(false, false).rank(tol.zero_pivot()) == n);
         let fa = tight.a() * a;
         let fb = tight.a() * b;
         for i in 0..tight.n_rows() {

@@ -2,7 +2,8 @@ use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 
 use super::SetError;
-use crate::geometry::{Polytope, Tol};
+use crate::geometry::Polytope;
+use crate::Tol;
 
 /// The additive disturbance `D w`, `w ∈ W`.
 #[derive(Clone, Debug, Serialize)]

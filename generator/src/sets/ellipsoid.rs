@@ -28,35 +28,12 @@ use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 
 use crate::geometry::sdp::{Affine, MatVar, Sdp, SdpError, SdpSolution, Sense, SymVar};
-use crate::geometry::{Polytope, Tol};
+use crate::geometry::Polytope;
 use crate::spec::{BoxBounds, ModelVertex};
+use crate::tol::{CONTRACTION_MARGIN, INVARIANCE_CHECK_REL, LMI_ACCEPT_REL, TRACE_TIE_REL};
+use crate::Tol;
 
 use super::SetError;
-
-/// Relative slack on the optimal trace in the log-det tie-break stage (see the module
-/// docs): small against the 4 digits the book prints, and 10 times the SDP accuracy
-/// ([`crate::geometry::sdp::SDP_ACCURACY`]) so that stage 2 stays strictly feasible
-/// even when stage 1 overestimates the optimum (with 1e-9 Clarabel reports
-/// `AlmostPrimalInfeasible` on random plants).
-pub const TRACE_TIE_REL: f64 = 1e-7;
-
-/// Margin that turns the non-strict invariance LMI (2.25) into the strict (2.30):
-/// `[P, A_c P; P A_cᵀ, P] ⪰ CONTRACTION_MARGIN · diag(P, P)`, which is
-/// `A_c P A_cᵀ ⪯ (1 - CONTRACTION_MARGIN)² P`: every vertex contracts E(P) by at least
-/// this factor (scale-free, unlike a margin on the identity).
-pub const CONTRACTION_MARGIN: f64 = 1e-6;
-
-/// Interior-point SDP answers are accepted at Clarabel's reduced accuracy
-/// (`AlmostSolved`, which the trace-maximisation faces provoke) only after the point is
-/// checked directly: every LMI's smallest eigenvalue, relative to the size of the
-/// matrix, must be at least `-LMI_ACCEPT_REL`.
-pub const LMI_ACCEPT_REL: f64 = 1e-7;
-
-/// Every result is certified after solving, independently of the solver's status:
-/// `‖L⁻¹ A_c L‖₂ <= 1 + INVARIANCE_CHECK_REL` (`P = L Lᵀ`) for every closed-loop vertex
-/// `A_c`, which is exactly `A_cᵀ P⁻¹ A_c ⪯ P⁻¹` up to the tolerance and does not depend
-/// on how P is scaled or conditioned (an LMI eigenvalue test does).
-pub const INVARIANCE_CHECK_REL: f64 = 1e-5;
 
 /// The ellipsoid `E(P) = {x : xᵀ P⁻¹ x <= 1}`, `P` symmetric positive definite.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -65,10 +42,10 @@ pub struct Ellipsoid {
 }
 
 impl Ellipsoid {
-    /// Whether `xᵀ P⁻¹ x <= 1 + tol.feasibility`.
+    /// Whether `xᵀ P⁻¹ x <= 1 + tol.feasibility()`.
     pub fn contains(&self, x: &DVector<f64>, tol: &Tol) -> bool {
         match self.p.clone().cholesky() {
-            Some(c) => x.dot(&c.solve(x)) <= 1.0 + tol.feasibility,
+            Some(c) => x.dot(&c.solve(x)) <= 1.0 + tol.feasibility(),
             None => false,
         }
     }
@@ -522,7 +499,7 @@ fn max_trace_then_log_det(
         .map_err(map("maximising trace P"))?;
     verify(&stage1, &s1, context, "maximising trace P")?;
     let j = s1.objective;
-    if j.is_nan() || j <= tol.zero_pivot {
+    if j.is_nan() || j <= tol.zero_pivot() {
         return Err(SetError::NoInvariantEllipsoid(infeasible));
     }
     let mut tie = stage1.clone();

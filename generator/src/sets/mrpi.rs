@@ -12,7 +12,8 @@ use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 
 use super::{Disturbance, SetError};
-use crate::geometry::{convex_hull, Polytope, Tol};
+use crate::geometry::{convex_hull, Polytope};
+use crate::Tol;
 
 /// Accuracy of the outer approximation: `Z` is at most `1/(1 - MRPI_ALPHA)` times the
 /// mRPI set (about 1 %).
@@ -41,7 +42,8 @@ pub fn minimal_rpi_outer(
     let mut alpha = f64::INFINITY;
     for k in 1..=max_steps {
         let hull = convex_hull(&points, tol)?;
-        let full = hull.is_full_dimensional(tol)? && hull.b().iter().all(|&b| b > tol.feasibility);
+        let full =
+            hull.is_full_dimensional(tol)? && hull.b().iter().all(|&b| b > tol.feasibility());
         // α is tested at k = 1, 2, 4, 8, …: the product images cost k hulls each, so
         // testing every k would make the whole computation quadratic in k.
         if full && k.is_power_of_two() {

@@ -6,8 +6,9 @@ use serde::Serialize;
 
 use super::disturbance::tighten;
 use super::{Disturbance, SetError};
-use crate::geometry::{Polytope, Tol};
+use crate::geometry::Polytope;
 use crate::model::spectral_radius;
+use crate::Tol;
 
 /// An invariant set and the number of pre-image steps that produced it.
 #[derive(Clone, Debug, Serialize)]
@@ -90,7 +91,7 @@ pub fn omega_max(
             return Err(empty_hint());
         }
         change = current.excess_over(&pre, tol)?;
-        if change <= tol.redundancy {
+        if change <= tol.redundancy() {
             return Ok(InvariantSet {
                 set: current,
                 iterations: iteration,

@@ -9,7 +9,8 @@ use super::controlled::{one_step_into, Target};
 use super::omega_max::{admissible_set, omega_max};
 use super::progress::{Observer, Silent};
 use super::{Disturbance, InvariantSet, SetError};
-use crate::geometry::{Polytope, Tol};
+use crate::geometry::Polytope;
+use crate::Tol;
 
 /// The 2^m diagonal matrices with 0/1 diagonal (the set D_m of Lemma 2.1), in binary
 /// order of their diagonals.
@@ -157,7 +158,7 @@ pub fn omega_s_observed(
         observer.iteration("Ω_s", iteration, current.n_rows());
         let next = next_set(&systems, x, dist, &current, tol)?;
         change = next.excess_over(&current, tol)?;
-        if change <= tol.redundancy {
+        if change <= tol.redundancy() {
             return Ok(InvariantSet {
                 set: current,
                 iterations: iteration,

@@ -12,15 +12,13 @@ use serde::Serialize;
 use thiserror::Error;
 
 use crate::control::{implicit_interpolating_control, LawError, OuterLaw, ProblemLaw};
-use crate::geometry::{Polytope, Tol};
+use crate::geometry::Polytope;
 use crate::pwa::PwaLaw;
 use crate::sets::ProblemSets;
 use crate::spec::{LawKind, Problem, SpecError};
 use crate::testing::SplitMix64;
-
-/// How far c*(k+1) may exceed c*(k) and still count as non-increasing: the LP returns
-/// c* to about the solver tolerance, and the acceptance tests compare c* to 1e-7.
-pub const COEFFICIENT_SLACK: f64 = 1e-7;
+use crate::tol::COEFFICIENT_SLACK;
+use crate::Tol;
 
 /// Rejection sampling of w gives up after this many draws (W fills less than 1e-4 of
 /// its bounding box, which a well-posed disturbance set never does).
@@ -105,7 +103,7 @@ pub struct Violations {
 
 impl Violations {
     fn record(&mut self, set: &Polytope, v: &DVector<f64>, tol: &Tol) {
-        let excess = set.max_violation(v) - tol.feasibility;
+        let excess = set.max_violation(v) - tol.feasibility();
         if excess > 0.0 {
             self.count += 1;
             self.worst = self.worst.max(excess);
@@ -278,7 +276,7 @@ impl<'a> ClosedLoop<'a> {
         }
         let x = DVector::from_column_slice(x0);
         let by = self.domain().max_violation(&x);
-        if by > self.p.tol.feasibility {
+        if by > self.p.tol.feasibility() {
             return Err(SimError::InitialState(format!(
                 "{x0:?} is outside the domain of the law (it exceeds a row of the domain by \
                  {by:.4}); pick a point inside (see `icgen sets` for its vertices)"
@@ -291,7 +289,7 @@ impl<'a> ClosedLoop<'a> {
     fn control(&self, k: usize, x: &DVector<f64>) -> Result<(DVector<f64>, Option<f64>), SimError> {
         let tol = &self.p.tol;
         let by = self.domain().max_violation(x);
-        if by > tol.feasibility {
+        if by > tol.feasibility() {
             return Err(SimError::OutsideDomain {
                 step: k,
                 x: x.iter().copied().collect(),

@@ -8,8 +8,9 @@ use nalgebra::{DMatrix, DVector, SymmetricEigen};
 
 use super::error::{assumption, dimension, matrix, SpecError};
 use super::raw::RawMatrix;
-use crate::geometry::{lp, GeometryError, Polytope, Tol};
+use crate::geometry::{lp, GeometryError, Polytope};
 use crate::Error;
+use crate::Tol;
 
 /// Converts a list of rows into a matrix, checking that it is non-empty, not ragged and
 /// finite. Shape requirements are checked by the caller, which knows what to say.
@@ -95,8 +96,8 @@ pub(crate) fn origin_interior(
     tol: &Tol,
 ) -> Result<(), SpecError> {
     for (i, bi) in p.b().iter().enumerate() {
-        if *bi <= tol.feasibility {
-            let where_ = if *bi < -tol.feasibility {
+        if *bi <= tol.feasibility() {
+            let where_ = if *bi < -tol.feasibility() {
                 "outside"
             } else {
                 "on the boundary"
@@ -160,7 +161,7 @@ pub(crate) fn symmetric(key: &str, m: &DMatrix<f64>, tol: &Tol) -> Result<(), Sp
     let scale = m.amax().max(1.0);
     for i in 0..m.nrows() {
         for j in (i + 1)..m.ncols() {
-            if (m[(i, j)] - m[(j, i)]).abs() > tol.feasibility * scale {
+            if (m[(i, j)] - m[(j, i)]).abs() > tol.feasibility() * scale {
                 return Err(matrix(
                     key,
                     format!(
@@ -193,7 +194,7 @@ pub(crate) fn definite(
 ) -> Result<(), SpecError> {
     symmetric(key, m, tol)?;
     let lambda = min_eigenvalue(m);
-    let margin = tol.feasibility * m.amax().max(1.0);
+    let margin = tol.feasibility() * m.amax().max(1.0);
     if strict && lambda <= margin {
         return Err(matrix(
             key,

@@ -7,7 +7,7 @@ use super::error::{dimension, invalid, missing, SpecError};
 use super::problem::{InnerController, LawKind, LawSettings, OuterController};
 use super::raw::{RawInner, RawLaw, RawOuter};
 use super::{MAX_HORIZON, MAX_SET_ITERATIONS};
-use crate::geometry::Tol;
+use crate::Tol;
 
 pub(crate) fn inner(
     raw: &RawInner,

@@ -3,7 +3,8 @@
 use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 
-use crate::geometry::{Polytope, Tol};
+use crate::geometry::Polytope;
+use crate::Tol;
 
 /// A validated law.toml: the plant, its constraints, the controllers and the law to build.
 ///

@@ -175,4 +175,6 @@ pub struct RawTolerances {
     pub containment: Option<f64>,
     pub zero_pivot: Option<f64>,
     pub solver: Option<f64>,
+    pub sdp: Option<f64>,
+    pub law_identity: Option<f64>,
 }

@@ -4,8 +4,9 @@ use super::check::{origin_interior, to_matrix, to_vector};
 use super::error::{assumption, dimension, invalid, missing};
 use super::problem::BoxBounds;
 use super::raw::RawSet;
-use crate::geometry::{Polytope, Tol};
+use crate::geometry::Polytope;
 use crate::Error;
+use crate::Tol;
 
 /// A constraint set in either form, checked for shape, finiteness, `lower < upper` and the
 /// origin in its interior. Returns the polytope and, for the box form, its bounds.

@@ -9,8 +9,10 @@ use super::plant::plant;
 use super::problem::{CodegenSettings, OutOfDomain, Problem, Real};
 use super::raw::{LawFile, RawCodegen, RawTolerances};
 use super::sets::set;
-use crate::geometry::{Polytope, Tol};
+use crate::geometry::Polytope;
+use crate::tol::TolBuilder;
 use crate::Error;
+use crate::Tol;
 
 /// Largest accepted horizon (`outer.horizon`, `law.horizon`, `law.intermediate_horizon`).
 /// Beyond it the sets' complexity, not the file, is the problem.
@@ -148,25 +150,29 @@ pub(crate) fn check_version(v: i64) -> Result<(), SpecError> {
 }
 
 fn tolerances(raw: Option<&RawTolerances>) -> Result<Tol, SpecError> {
-    let d = Tol::default();
-    let Some(r) = raw else { return Ok(d) };
-    let pick = |key: &str, v: Option<f64>, default: f64| -> Result<f64, SpecError> {
-        match v {
-            None => Ok(default),
-            Some(v) => {
-                finite(&format!("tolerances.{key}"), v)?;
-                Ok(v)
-            }
-        }
+    let Some(r) = raw else {
+        return Ok(Tol::default());
     };
-    let tol = Tol::try_new(
-        pick("feasibility", r.feasibility, d.feasibility)?,
-        pick("redundancy", r.redundancy, d.redundancy)?,
-        pick("containment", r.containment, d.containment)?,
-        pick("zero_pivot", r.zero_pivot, d.zero_pivot)?,
-        pick("solver", r.solver, d.solver)?,
-    );
-    tol.map_err(|e| invalid("tolerances", e.to_string()))
+    let mut builder = Tol::builder();
+    type Setter = fn(TolBuilder, f64) -> TolBuilder;
+    let fields: [(&str, Option<f64>, Setter); 7] = [
+        ("feasibility", r.feasibility, TolBuilder::feasibility),
+        ("redundancy", r.redundancy, TolBuilder::redundancy),
+        ("containment", r.containment, TolBuilder::containment),
+        ("zero_pivot", r.zero_pivot, TolBuilder::zero_pivot),
+        ("solver", r.solver, TolBuilder::solver),
+        ("sdp", r.sdp, TolBuilder::sdp),
+        ("law_identity", r.law_identity, TolBuilder::law_identity),
+    ];
+    for (key, value, set) in fields {
+        if let Some(v) = value {
+            finite(&format!("tolerances.{key}"), v)?;
+            builder = set(builder, v);
+        }
+    }
+    builder
+        .build()
+        .map_err(|e| invalid(format!("tolerances.{}", e.field), e.message))
 }
 
 fn codegen(

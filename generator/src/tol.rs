@@ -1,0 +1,295 @@
+//! Every numerical tolerance of icgen, in one place.
+//!
+//! The tunable ones are fields of [`Tol`], passed explicitly to every algorithm that
+//! makes a decision on floating-point numbers and overridden by `[tolerances]` in
+//! law.toml. The others are fixed, documented constants below: each is relative to a
+//! field of [`Tol`] or to the data it is applied to, so it needs no tuning.
+//!
+//! H-representations are normalised to unit-norm rows, so the fields are absolute
+//! distances in state space and do not depend on how the user scaled a row.
+
+use serde::{Deserialize, Serialize};
+use thiserror::Error;
+
+/// Numerical tolerances. Built by [`Tol::builder`] (validated) or [`Tol::default`].
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Tol {
+    feasibility: f64,
+    redundancy: f64,
+    containment: f64,
+    zero_pivot: f64,
+    solver: f64,
+    sdp: f64,
+    law_identity: f64,
+}
+
+/// A tolerance outside its allowed range; `field` is the name of the [`Tol`] field (and
+/// of the `[tolerances]` key).
+#[derive(Clone, Debug, Error, PartialEq)]
+#[error("{message}")]
+pub struct ToleranceError {
+    /// The field (and `[tolerances]` key) at fault.
+    pub field: &'static str,
+    /// What is wrong and what would be accepted.
+    pub message: String,
+}
+
+impl Default for Tol {
+    /// Defaults chosen for problems whose sets have extents between about 1e-3 and 1e4,
+    /// the range of the book's examples and of scaled industrial plants.
+    fn default() -> Self {
+        Tol {
+            feasibility: 1e-8,
+            redundancy: 1e-8,
+            containment: 1e-7,
+            zero_pivot: 1e-10,
+            solver: 1e-10,
+            sdp: 1e-8,
+            law_identity: 1e-9,
+        }
+    }
+}
+
+impl Tol {
+    /// A builder starting from the defaults.
+    pub fn builder() -> TolBuilder {
+        TolBuilder {
+            tol: Tol::default(),
+        }
+    }
+
+    /// A point satisfies `a·x <= b` when `a·x <= b + feasibility` (unit-norm `a`).
+    pub fn feasibility(&self) -> f64 {
+        self.feasibility
+    }
+
+    /// A row is redundant when the rest of the system already implies
+    /// `a·x <= b + redundancy`; two rows are duplicates when they differ by less than this.
+    pub fn redundancy(&self) -> f64 {
+        self.redundancy
+    }
+
+    /// Set containment `P ⊆ Q` holds when `P` exceeds no row of `Q` by more than this;
+    /// the certificate accepts violations up to it.
+    pub fn containment(&self) -> f64 {
+        self.containment
+    }
+
+    /// Pivots, determinants and norms below this are treated as zero.
+    pub fn zero_pivot(&self) -> f64 {
+        self.zero_pivot
+    }
+
+    /// Accuracy asked of the interior-point LP solver (gap and feasibility).
+    pub fn solver(&self) -> f64 {
+        self.solver
+    }
+
+    /// Accuracy asked of the interior-point SDP solver: `max(solver, sdp)`. Interior-point
+    /// methods on PSD cones stall around 1e-9 (Clarabel reports `AlmostSolved` on the
+    /// book's examples at the LP accuracy 1e-10), so the default is Clarabel's own 1e-8.
+    pub fn sdp(&self) -> f64 {
+        self.solver.max(self.sdp)
+    }
+
+    /// Two affine laws closer than this in every coefficient are the same law: they
+    /// share a leaf of the emitted tree and may be merged.
+    pub fn law_identity(&self) -> f64 {
+        self.law_identity
+    }
+
+    /// The same tolerances with the feasibility test as loose as containment: for
+    /// deciding which regions a point computed in floating point belongs to.
+    pub(crate) fn loosened_to_containment(&self) -> Tol {
+        Tol {
+            feasibility: self.containment,
+            ..*self
+        }
+    }
+}
+
+/// Builds a [`Tol`]: set the fields to change, then [`TolBuilder::build`] validates.
+#[derive(Clone, Copy, Debug)]
+pub struct TolBuilder {
+    tol: Tol,
+}
+
+impl TolBuilder {
+    /// See [`Tol::feasibility`].
+    pub fn feasibility(mut self, v: f64) -> Self {
+        self.tol.feasibility = v;
+        self
+    }
+
+    /// See [`Tol::redundancy`].
+    pub fn redundancy(mut self, v: f64) -> Self {
+        self.tol.redundancy = v;
+        self
+    }
+
+    /// See [`Tol::containment`].
+    pub fn containment(mut self, v: f64) -> Self {
+        self.tol.containment = v;
+        self
+    }
+
+    /// See [`Tol::zero_pivot`].
+    pub fn zero_pivot(mut self, v: f64) -> Self {
+        self.tol.zero_pivot = v;
+        self
+    }
+
+    /// See [`Tol::solver`].
+    pub fn solver(mut self, v: f64) -> Self {
+        self.tol.solver = v;
+        self
+    }
+
+    /// See [`Tol::sdp`].
+    pub fn sdp(mut self, v: f64) -> Self {
+        self.tol.sdp = v;
+        self
+    }
+
+    /// See [`Tol::law_identity`].
+    pub fn law_identity(mut self, v: f64) -> Self {
+        self.tol.law_identity = v;
+        self
+    }
+
+    /// Validates the set: each tolerance must be finite and in (0, 1e-2), and they must
+    /// be ordered so that decisions are consistent (the solver is at least as accurate
+    /// as the feasibility test, which is at least as strict as containment).
+    pub fn build(self) -> Result<Tol, ToleranceError> {
+        let t = self.tol;
+        for (field, v) in [
+            ("feasibility", t.feasibility),
+            ("redundancy", t.redundancy),
+            ("containment", t.containment),
+            ("zero_pivot", t.zero_pivot),
+            ("solver", t.solver),
+            ("sdp", t.sdp),
+            ("law_identity", t.law_identity),
+        ] {
+            if !(v.is_finite() && v > 0.0 && v < 1e-2) {
+                return Err(ToleranceError {
+                    field,
+                    message: format!(
+                        "tolerance `{field}` must be a finite number in (0, 1e-2), found {v}"
+                    ),
+                });
+            }
+        }
+        if t.solver > t.feasibility {
+            return Err(ToleranceError {
+                field: "solver",
+                message: format!(
+                    "tolerance `solver` ({}) must not exceed `feasibility` ({})",
+                    t.solver, t.feasibility
+                ),
+            });
+        }
+        if t.feasibility > t.containment {
+            return Err(ToleranceError {
+                field: "feasibility",
+                message: format!(
+                    "tolerance `feasibility` ({}) must not exceed `containment` ({})",
+                    t.feasibility, t.containment
+                ),
+            });
+        }
+        Ok(t)
+    }
+}
+
+// ---- Fixed tolerances: each relative to a field above or to the data. ----
+
+/// How many feasibility tolerances the Chebyshev radius must exceed before its centre is
+/// used as the interior point of ray shooting (redundancy removal, facet adjacency).
+pub(crate) const INTERIOR_MARGIN_FACTOR: f64 = 1e3;
+
+/// The sign tolerance of the second floating-point double description run, as a
+/// fraction of `feasibility`: `1e-12` for the default tolerances, some thousand times
+/// the rounding error of products of unit vectors in the dimensions icgen meets.
+pub(crate) const STRICT_SIGN_FACTOR: f64 = 1e-4;
+
+/// Clamp-split pieces of a saturated law whose inscribed ball is below this many
+/// feasibility tolerances are slivers of a clamp hyperplane through a vertex, not
+/// regions.
+pub(crate) const PIECE_MIN_RADIUS_FACTOR: f64 = 10.0;
+
+/// Relative volume mismatch below which the union of a group of regions counts as
+/// convex when merging (the hull's volume against the sum of the pieces').
+pub(crate) const MERGE_VOLUME_REL: f64 = 1e-9;
+
+/// How far c*(k+1) may exceed c*(k) in a simulation and still count as non-increasing:
+/// the LP returns c* to about the solver tolerance, and the acceptance tests compare c*
+/// to 1e-7.
+pub const COEFFICIENT_SLACK: f64 = 1e-7;
+
+/// Relative slack on the optimal trace in the log-det tie-break stage of the ellipsoid
+/// designs (see `sets::ellipsoid`): small against the 4 digits the book prints, and ten
+/// times the default SDP accuracy so that stage 2 stays strictly feasible even when
+/// stage 1 overestimates the optimum (with 1e-9 Clarabel reports
+/// `AlmostPrimalInfeasible` on random plants).
+pub const TRACE_TIE_REL: f64 = 1e-7;
+
+/// Margin that turns the non-strict invariance LMI (2.25) into the strict (2.30):
+/// `[P, A_c P; P A_cᵀ, P] ⪰ CONTRACTION_MARGIN · diag(P, P)`, which is
+/// `A_c P A_cᵀ ⪯ (1 - CONTRACTION_MARGIN)² P`: every vertex contracts E(P) by at least
+/// this factor (scale-free, unlike a margin on the identity).
+pub const CONTRACTION_MARGIN: f64 = 1e-6;
+
+/// Interior-point SDP answers are accepted at Clarabel's reduced accuracy
+/// (`AlmostSolved`, which the trace-maximisation faces provoke) only after the point is
+/// checked directly: every LMI's smallest eigenvalue, relative to the size of the
+/// matrix, must be at least `-LMI_ACCEPT_REL`.
+pub const LMI_ACCEPT_REL: f64 = 1e-7;
+
+/// Every ellipsoid is certified after solving, independently of the solver's status:
+/// `‖L⁻¹ A_c L‖₂ <= 1 + INVARIANCE_CHECK_REL` (`P = L Lᵀ`) for every closed-loop vertex
+/// `A_c`, which is exactly `A_cᵀ P⁻¹ A_c ⪯ P⁻¹` up to the tolerance and does not depend
+/// on how P is scaled or conditioned (an LMI eigenvalue test does).
+pub const INVARIANCE_CHECK_REL: f64 = 1e-5;
+
+/// Clarabel's `tol_ktratio` for LPs (its default is 1e-6): the ratio κ/τ below which
+/// an iterate counts as a solution rather than a certificate of infeasibility. Tighter
+/// than the default so that nearly infeasible LPs are not reported as solved.
+pub(crate) const INTERIOR_POINT_KTRATIO: f64 = 1e-7;
+
+/// Factor on `f32::EPSILON · nx` in the domain slack of emitted `float` code: the
+/// rounding error of a float dot product of `nx` terms is at most about
+/// `nx · ε · Σ|a_j x_j|`, and with unit-norm rows `Σ|a_j x_j| <= √nx |x|`; 8 covers `√nx`
+/// for nx <= 64 with margin.
+pub(crate) const FLOAT_SLACK_FACTOR: f64 = 8.0;
+
+/// Degenerate pivots in a row (no objective progress) after which the simplex methods
+/// switch from the steepest rule to Bland's rule, which cannot cycle.
+pub(crate) const DEGENERATE_RUN_BEFORE_BLAND: usize = 50;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn builder_validates_range_and_order() {
+        assert_eq!(Tol::builder().build().unwrap(), Tol::default());
+        let t = Tol::builder().containment(1e-6).build().unwrap();
+        assert_eq!(t.containment(), 1e-6);
+        assert_eq!(t.feasibility(), 1e-8);
+        let e = Tol::builder().feasibility(f64::NAN).build().unwrap_err();
+        assert_eq!(e.field, "feasibility");
+        let e = Tol::builder().solver(1e-6).build().unwrap_err();
+        assert_eq!(e.field, "solver");
+        let e = Tol::builder().feasibility(1e-6).build().unwrap_err();
+        assert_eq!(e.field, "feasibility");
+        assert!(Tol::builder().law_identity(0.5).build().is_err());
+    }
+
+    #[test]
+    fn sdp_accuracy_is_never_finer_than_the_lp_accuracy() {
+        let t = Tol::builder().sdp(1e-12).build().unwrap();
+        assert_eq!(t.sdp(), t.solver());
+        assert_eq!(Tol::default().sdp(), 1e-8);
+    }
+}
