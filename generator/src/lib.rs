@@ -12,6 +12,7 @@ pub mod control;
 mod error;
 pub mod geometry;
 pub mod model;
+pub mod opt;
 pub mod plot;
 pub mod pwa;
 pub mod sets;

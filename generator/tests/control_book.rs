@@ -318,7 +318,7 @@ fn example_5_1_robust_explicit_law() {
 #[test]
 fn example_4_3_two_level() {
     use icgen::control::{explicit_two_level_law, implicit_two_level_control};
-    use icgen::geometry::lp;
+    use icgen::opt::lp;
     use icgen::sets::controlled_invariant_set;
     let e = setup("ex4_1.toml");
     let t = e.p.tol;

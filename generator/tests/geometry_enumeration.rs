@@ -2,7 +2,8 @@
 //! independent oracles (brute force over row subsets, LPs, Monte Carlo) on random
 //! polytopes in 2–6 dimensions, and on degenerate inputs.
 
-use icgen::geometry::{convex_hull, lp, GeometryError, Incidence, Polytope};
+use icgen::geometry::{convex_hull, GeometryError, Incidence, Polytope};
+use icgen::opt::lp;
 use icgen::testing::{random_halfspaces, random_points, SplitMix64};
 use icgen::Tol;
 use nalgebra::{DMatrix, DVector};

@@ -1,7 +1,8 @@
 //! The dense simplex method against Clarabel's interior-point method on random LPs,
 //! plus hand-checkable cases for infeasible, unbounded and degenerate programs.
 
-use icgen::geometry::lp::{self, LpError};
+use icgen::opt::lp;
+use icgen::opt::SolverError;
 use icgen::testing::{random_halfspaces, SplitMix64};
 use icgen::Tol;
 use nalgebra::{dmatrix, dvector, DMatrix, DVector};
@@ -24,11 +25,11 @@ fn small_cases() {
     let inf = dmatrix![1.0, 0.0; -1.0, 0.0];
     assert_eq!(
         lp::maximize(&dvector![0.0, 1.0], &inf, &dvector![-1.0, -1.0], &t).unwrap_err(),
-        LpError::Infeasible
+        SolverError::Infeasible
     );
     assert_eq!(
         lp::maximize(&dvector![0.0, 1.0], &inf, &dvector![1.0, 1.0], &t).unwrap_err(),
-        LpError::Unbounded
+        SolverError::Unbounded
     );
     assert_eq!(
         lp::maximize(
@@ -38,7 +39,7 @@ fn small_cases() {
             &t
         )
         .unwrap_err(),
-        LpError::Unbounded
+        SolverError::Unbounded
     );
     // Rank-deficient rows with the objective in their span: x_2 is free but irrelevant.
     let s = lp::maximize(&dvector![1.0, 0.0], &inf, &dvector![2.0, 1.0], &t).unwrap();
@@ -78,7 +79,7 @@ proptest! {
                 prop_assert!((a.transpose() * &sx.duals + &c).amax() < 1e-9);
                 prop_assert!(sx.duals.min() >= 0.0);
             }
-            (Err(LpError::Unbounded), Err(LpError::Unbounded)) => {}
+            (Err(SolverError::Unbounded), Err(SolverError::Unbounded)) => {}
             (ip, sx) => prop_assert!(false, "solvers disagree: {:?} vs {:?}", ip.map(|s| s.objective), sx.map(|s| s.objective)),
         }
     }

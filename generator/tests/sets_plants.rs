@@ -361,7 +361,7 @@ fn example_4_3_intermediate_set() {
     }
     let am = DMatrix::from_fn(rows.len(), 4, |i, j| rows[i].0[j]);
     let bm = DVector::from_iterator(rows.len(), rows.iter().map(|r| r.1));
-    let sol = icgen::geometry::lp::minimize(&DVector::zeros(4), &am, &bm, &t)
+    let sol = icgen::opt::lp::minimize(&DVector::zeros(4), &am, &bm, &t)
         .expect("an admissible 4-step input sequence exists");
     assert!((&am * &sol.x - &bm).max() <= 1e-7);
 }
@@ -663,7 +663,7 @@ fn truck_omega_s() {
                 a_s[(r, 2)] = -1.0;
             }
             let c = DVector::from_vec(vec![0.0, 0.0, 1.0]);
-            let s = icgen::geometry::lp::minimize(&c, &a_s, &rows_b, &t).unwrap();
+            let s = icgen::opt::lp::minimize(&c, &a_s, &rows_b, &t).unwrap();
             assert!(
                 s.objective <= 1e-7,
                 "E = diag({}, {}) has no admissible v at a vertex of C_3: {}",

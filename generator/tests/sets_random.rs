@@ -4,8 +4,9 @@
 //! (an admissible input exists at every vertex); the mRPI outer approximation contains
 //! simulated trajectories and is s-step invariant.
 
-use icgen::geometry::{lp, Polytope};
+use icgen::geometry::Polytope;
 use icgen::model::{lqr, spectral_radius};
+use icgen::opt::lp;
 use icgen::sets::{
     admissible_set, controlled_invariant_set, minimal_rpi_outer, omega_max, Disturbance, MRPI_ALPHA,
 };

@@ -14,7 +14,9 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use super::{BstError, Node, Tree};
-use crate::geometry::{lp, Polytope};
+use crate::geometry::Polytope;
+use crate::opt::lp;
+use crate::opt::SolverError;
 use crate::Tol;
 
 /// The flat tables with one code per leaf, and each leaf's domain rows.
@@ -149,7 +151,7 @@ impl Tree {
         box_lower: &DVector<f64>,
         box_upper: &DVector<f64>,
         tol: &Tol,
-    ) -> Result<Vec<usize>, lp::LpError> {
+    ) -> Result<Vec<usize>, SolverError> {
         let n = self.nx;
         let (a, b) = self.cell_in_box(path, box_lower, box_upper);
         let mut lower = DVector::zeros(n);
@@ -163,7 +165,7 @@ impl Tree {
                 }
                 // An empty cell (every leaf's cell holds a region, so this is only a
                 // tolerance effect): keep every row, which is always safe.
-                (Err(lp::LpError::Infeasible), _) | (_, Err(lp::LpError::Infeasible)) => {
+                (Err(SolverError::Infeasible), _) | (_, Err(SolverError::Infeasible)) => {
                     return Ok((0..domain.n_rows()).collect());
                 }
                 (Err(e), _) | (_, Err(e)) => return Err(e),
@@ -180,7 +182,7 @@ impl Tree {
             match lp::maximize(dk, &a, &b, tol) {
                 Ok(s) if s.objective <= ek + tol.feasibility() => {}
                 // Beyond the row, or an empty cell: keep the row, which is always safe.
-                Ok(_) | Err(lp::LpError::Infeasible) => rows.push(k),
+                Ok(_) | Err(SolverError::Infeasible) => rows.push(k),
                 Err(e) => return Err(e),
             }
         }

@@ -23,8 +23,8 @@ use nalgebra::DVector;
 use serde::Serialize;
 use thiserror::Error;
 
-use crate::geometry::lp::LpError;
 use crate::geometry::GeometryError;
+use crate::opt::SolverError;
 use crate::pwa::PwaLaw;
 
 /// Why a tree could not be built.
@@ -67,7 +67,7 @@ pub enum BstError {
     Lp {
         context: String,
         #[source]
-        source: LpError,
+        source: SolverError,
     },
 }
 

@@ -6,7 +6,8 @@ use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 
 use super::{LawError, VertexControl};
-use crate::geometry::{lp, Polytope};
+use crate::geometry::Polytope;
+use crate::opt::lp;
 use crate::Tol;
 
 /// The outer (domain) controller an interpolating law blends with the inner gain.

@@ -6,7 +6,8 @@ use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 
 use super::LawError;
-use crate::geometry::{lp, Incidence, Polytope};
+use crate::geometry::{Incidence, Polytope};
+use crate::opt::lp;
 use crate::sets::Disturbance;
 use crate::Tol;
 

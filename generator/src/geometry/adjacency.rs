@@ -11,9 +11,9 @@
 
 use nalgebra::DVector;
 
-use super::growing_lp::{GrowingLp, Outcome};
 use super::redundancy::minimal_rows;
 use super::{ChebyshevBall, GeometryError, Polytope};
+use crate::opt::growing_lp::{GrowingLp, Outcome};
 use crate::tol::INTERIOR_MARGIN_FACTOR;
 use crate::Tol;
 

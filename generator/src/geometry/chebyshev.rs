@@ -2,8 +2,9 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use super::lp::{self, LpError};
 use super::{GeometryError, Polytope};
+use crate::opt::lp;
+use crate::opt::SolverError;
 use crate::Tol;
 
 /// The largest ball `{c + r·e : |e| <= 1}` inside a polytope.
@@ -37,7 +38,7 @@ impl Polytope {
                 center: s.x.rows(0, n).into_owned(),
                 radius: s.x[n],
             }),
-            Err(LpError::Unbounded) => Err(GeometryError::Unbounded(
+            Err(SolverError::Unbounded) => Err(GeometryError::Unbounded(
                 "the set contains balls of every radius".into(),
             )),
             Err(e) => Err(GeometryError::Lp {
@@ -88,7 +89,7 @@ impl Polytope {
         let c = DVector::from_element(m, 1.0);
         match lp::minimize_eq(&c, &ineq, &rhs, &eq, &zero, tol) {
             Ok(_) => Ok(true),
-            Err(LpError::Infeasible) => Ok(false),
+            Err(SolverError::Infeasible) => Ok(false),
             Err(e) => Err(GeometryError::Lp {
                 context: "testing boundedness".into(),
                 source: e,

@@ -266,8 +266,8 @@ impl Polytope {
     fn lineality_error(&self, rank: usize, tol: &Tol) -> GeometryError {
         let n = self.dim();
         let zero = DVector::zeros(n);
-        match super::lp::minimize(&zero, self.a(), self.b(), tol) {
-            Err(super::lp::LpError::Infeasible) => GeometryError::Empty(format!(
+        match crate::opt::lp::minimize(&zero, self.a(), self.b(), tol) {
+            Err(crate::opt::SolverError::Infeasible) => GeometryError::Empty(format!(
                 "the {} rows in R^{n} admit no point",
                 self.n_rows()
             )),

@@ -1,6 +1,6 @@
 use thiserror::Error;
 
-use super::lp::LpError;
+use crate::opt::SolverError;
 
 /// Failures of the polytope library.
 #[derive(Debug, Error, Clone, PartialEq)]
@@ -19,12 +19,10 @@ pub enum GeometryError {
     Lp {
         context: String,
         #[source]
-        source: LpError,
+        source: SolverError,
     },
     #[error("vertex or facet enumeration failed its checks even in exact arithmetic: {0}")]
     Enumeration(String),
-    #[error("invalid tolerance: {0}")]
-    InvalidTolerance(String),
     #[error(
         "too complex to enumerate: {0}; the set has too many vertices or facets for this \
          computation (in more than 4 dimensions a set of many rows can have millions) — \
@@ -34,7 +32,7 @@ pub enum GeometryError {
 }
 
 impl GeometryError {
-    pub(crate) fn lp(context: impl Into<String>) -> impl FnOnce(LpError) -> GeometryError {
+    pub(crate) fn lp(context: impl Into<String>) -> impl FnOnce(SolverError) -> GeometryError {
         let context = context.into();
         move |source| GeometryError::Lp { context, source }
     }

@@ -1,27 +1,22 @@
 //! Polytope library: H- and V-representations and the operations the invariant-set
 //! procedures of the book need, in general dimension.
 //!
-//! Linear programs go through [`lp`] (a dense simplex method; Clarabel, behind the same
-//! module, is the cross-check and the SDP solver); vertex and
-//! facet enumeration results are checked before they are used, and redone in exact
-//! rational arithmetic when a check fails.
+//! Linear programs go through [`crate::opt::lp`] (the dense simplex method, exact active
+//! sets); vertex and facet enumeration results are checked before they are used, and
+//! redone in exact rational arithmetic when a check fails.
 
 mod error;
-pub mod lp;
 mod polytope;
-pub mod sdp;
 
 mod adjacency;
 mod chebyshev;
 mod compare;
 mod dd;
 mod enumerate;
-mod growing_lp;
 mod minkowski;
 mod ops;
 mod projection;
 mod redundancy;
-mod simplex;
 mod triangulate;
 
 pub use adjacency::Adjacency;

@@ -2,8 +2,9 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use super::lp::{self, LpError};
 use super::{convex_hull, GeometryError, Polytope};
+use crate::opt::lp;
+use crate::opt::SolverError;
 use crate::Tol;
 
 impl Polytope {
@@ -22,10 +23,10 @@ impl Polytope {
         }
         match lp::maximize(d, self.a(), self.b(), tol) {
             Ok(s) => Ok((s.objective, s.x)),
-            Err(LpError::Infeasible) => Err(GeometryError::Empty(
+            Err(SolverError::Infeasible) => Err(GeometryError::Empty(
                 "the support function of an empty set is -inf".into(),
             )),
-            Err(LpError::Unbounded) => Err(GeometryError::Unbounded(format!(
+            Err(SolverError::Unbounded) => Err(GeometryError::Unbounded(format!(
                 "the set is unbounded in direction {:?}",
                 d.as_slice()
             ))),

@@ -2,9 +2,9 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use super::growing_lp::{GrowingLp, Outcome};
-use super::lp;
 use super::{cmp_rows, ChebyshevBall, GeometryError, Polytope};
+use crate::opt::growing_lp::{GrowingLp, Outcome};
+use crate::opt::lp;
 use crate::tol::INTERIOR_MARGIN_FACTOR;
 use crate::Tol;
 

@@ -27,8 +27,9 @@
 use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 
-use crate::geometry::sdp::{Affine, MatVar, Sdp, SdpError, SdpSolution, Sense, SymVar};
 use crate::geometry::Polytope;
+use crate::opt::sdp::{Affine, MatVar, Sdp, SdpSolution, Sense, SymVar};
+use crate::opt::SolverError;
 use crate::spec::{BoxBounds, ModelVertex};
 use crate::tol::{CONTRACTION_MARGIN, INVARIANCE_CHECK_REL, LMI_ACCEPT_REL, TRACE_TIE_REL};
 use crate::Tol;
@@ -279,7 +280,7 @@ pub fn saturated_gain(
     let sol = sdp
         .solve(Sense::Maximize, &g.expr(), tol)
         .map_err(|e| match e {
-            SdpError::Infeasible => SetError::NoInvariantEllipsoid(format!(
+            SolverError::Infeasible => SetError::NoInvariantEllipsoid(format!(
                 "{context}: no saturated gain keeps E(P) invariant for the {} model vertices",
                 model.len()
             )),
@@ -483,8 +484,8 @@ fn max_trace_then_log_det(
 ) -> Result<(DVector<f64>, f64, bool), SetError> {
     let map = |stage: &'static str| {
         let infeasible = infeasible.clone();
-        move |e: SdpError| match e {
-            SdpError::Infeasible => SetError::NoInvariantEllipsoid(infeasible),
+        move |e: SolverError| match e {
+            SolverError::Infeasible => SetError::NoInvariantEllipsoid(infeasible),
             source => SetError::Solver {
                 context: format!("{context} ({stage})"),
                 source,
@@ -528,7 +529,7 @@ fn verify(sdp: &Sdp, sol: &SdpSolution, context: &str, stage: &str) -> Result<()
     } else {
         Err(SetError::Solver {
             context: format!("{context} ({stage})"),
-            source: SdpError::Numerical {
+            source: SolverError::Numerical {
                 status: format!(
                     "AlmostSolved with an LMI violated by {:e} (relative)",
                     -margin
@@ -599,7 +600,7 @@ fn certify_inside(
         if h.is_nan() || h > g * (1.0 + INVARIANCE_CHECK_REL) {
             return Err(SetError::Solver {
                 context: context.into(),
-                source: SdpError::Numerical {
+                source: SolverError::Numerical {
                     status: format!(
                         "the computed ellipsoid leaves {name}: row {i} has support {h} > {g}"
                     ),

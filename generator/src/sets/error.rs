@@ -2,8 +2,8 @@
 
 use thiserror::Error;
 
-use crate::geometry::sdp::SdpError;
 use crate::geometry::GeometryError;
+use crate::opt::SolverError;
 
 /// Why an invariant set could not be computed.
 #[derive(Debug, Error, Clone, PartialEq)]
@@ -37,7 +37,7 @@ pub enum SetError {
     Solver {
         context: String,
         #[source]
-        source: SdpError,
+        source: SolverError,
     },
     /// Inconsistent dimensions or data outside the method's assumptions.
     #[error("invalid input to {context}: {detail}")]

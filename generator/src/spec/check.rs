@@ -1,14 +1,16 @@
 //! Small numerical checks used by validation: shapes, finiteness, the origin in the
 //! interior, boundedness, symmetry and definiteness.
 //!
-//! They use [`crate::geometry::lp`] directly, so validation does not depend on the rest
+//! They use [`crate::opt::lp`] directly, so validation does not depend on the rest
 //! of the polytope library.
 
 use nalgebra::{DMatrix, DVector, SymmetricEigen};
 
 use super::error::{assumption, dimension, matrix, SpecError};
 use super::raw::RawMatrix;
-use crate::geometry::{lp, GeometryError, Polytope};
+use crate::geometry::{GeometryError, Polytope};
+use crate::opt::lp;
+use crate::opt::SolverError;
 use crate::Error;
 use crate::Tol;
 
@@ -127,7 +129,7 @@ pub(crate) fn bounded(key: &str, p: &Polytope, var: &str, tol: &Tol) -> Result<(
             c[i] = sign;
             match lp::maximize(&c, p.a(), p.b(), tol) {
                 Ok(_) => {}
-                Err(lp::LpError::Unbounded) => {
+                Err(SolverError::Unbounded) => {
                     let dir = if sign > 0.0 { "+" } else { "-" };
                     return Err(assumption(
                         key,
@@ -140,7 +142,7 @@ pub(crate) fn bounded(key: &str, p: &Polytope, var: &str, tol: &Tol) -> Result<(
                     )
                     .into());
                 }
-                Err(lp::LpError::Infeasible) => {
+                Err(SolverError::Infeasible) => {
                     return Err(
                         assumption(key, "the set is empty; it must contain the origin").into(),
                     )

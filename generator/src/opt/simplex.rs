@@ -12,7 +12,8 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use super::lp::{LpError, LpSolution};
+use super::lp::LpSolution;
+use super::SolverError;
 use crate::tol::DEGENERATE_RUN_BEFORE_BLAND;
 use crate::Tol;
 
@@ -23,7 +24,7 @@ pub(crate) fn maximize(
     a: &DMatrix<f64>,
     b: &DVector<f64>,
     tol: &Tol,
-) -> Result<LpSolution, LpError> {
+) -> Result<LpSolution, SolverError> {
     match solve_dual(c, a, b, tol)? {
         DualOutcome::Optimal { x, y } => Ok(LpSolution {
             objective: c.dot(&x),
@@ -31,12 +32,12 @@ pub(crate) fn maximize(
             duals: y,
             eq_duals: DVector::zeros(0),
         }),
-        DualOutcome::DualUnbounded => Err(LpError::Infeasible),
+        DualOutcome::DualUnbounded => Err(SolverError::Infeasible),
         DualOutcome::DualInfeasible => {
             // The primal is unbounded or infeasible: decide with the zero objective.
             match solve_dual(&DVector::zeros(c.len()), a, b, tol)? {
-                DualOutcome::Optimal { .. } => Err(LpError::Unbounded),
-                _ => Err(LpError::Infeasible),
+                DualOutcome::Optimal { .. } => Err(SolverError::Unbounded),
+                _ => Err(SolverError::Infeasible),
             }
         }
     }
@@ -89,7 +90,7 @@ fn solve_dual(
     a: &DMatrix<f64>,
     b: &DVector<f64>,
     tol: &Tol,
-) -> Result<DualOutcome, LpError> {
+) -> Result<DualOutcome, SolverError> {
     let m = a.nrows();
     let n = a.ncols();
     let scale = 1.0 + c.amax();
@@ -117,14 +118,14 @@ fn solve_dual(
         loop {
             pivots += 1;
             if pivots > max_pivots {
-                return Err(LpError::Numerical {
+                return Err(SolverError::Numerical {
                     status: format!("simplex exceeded {max_pivots} pivots"),
                 });
             }
             let basis_matrix = basis_matrix(a, &sigma, &basis);
             let lu = basis_matrix.clone().lu();
             // Basic values y_B = M⁻¹ c, recomputed every pivot so no error accumulates.
-            let values = lu.solve(c).ok_or_else(|| LpError::Numerical {
+            let values = lu.solve(c).ok_or_else(|| SolverError::Numerical {
                 status: "singular simplex basis".into(),
             })?;
             let c_b = DVector::from_iterator(n, basis.iter().map(|&j| cost(j)));
@@ -132,7 +133,7 @@ fn solve_dual(
             let pi = match lu_transpose_solve(&basis_matrix, &c_b) {
                 Some(p) => p,
                 None => {
-                    return Err(LpError::Numerical {
+                    return Err(SolverError::Numerical {
                         status: "singular simplex basis".into(),
                     })
                 }
@@ -176,7 +177,7 @@ fn solve_dual(
             let d = match lu.solve(&column(a, &sigma, j_in)) {
                 Some(d) => d,
                 None => {
-                    return Err(LpError::Numerical {
+                    return Err(SolverError::Numerical {
                         status: "singular simplex basis".into(),
                     })
                 }
@@ -200,7 +201,7 @@ fn solve_dual(
             }
             let Some((i_out, step)) = leave else {
                 if phase == 1 {
-                    return Err(LpError::Numerical {
+                    return Err(SolverError::Numerical {
                         status: "unbounded phase-1 simplex (bug in icgen)".into(),
                     });
                 }
@@ -218,7 +219,7 @@ fn solve_dual(
             let values = basis_matrix
                 .lu()
                 .solve(c)
-                .ok_or_else(|| LpError::Numerical {
+                .ok_or_else(|| SolverError::Numerical {
                     status: "singular simplex basis".into(),
                 })?;
             let infeasibility: f64 = basis
@@ -245,14 +246,14 @@ fn solve_dual(
             mat[(k, j - m)] = 1.0;
         }
     }
-    let x = mat.lu().solve(&rhs).ok_or_else(|| LpError::Numerical {
+    let x = mat.lu().solve(&rhs).ok_or_else(|| SolverError::Numerical {
         status: "singular final basis".into(),
     })?;
     let basis_matrix = basis_matrix(a, &sigma, &basis);
     let y_b = basis_matrix
         .lu()
         .solve(c)
-        .ok_or_else(|| LpError::Numerical {
+        .ok_or_else(|| SolverError::Numerical {
             status: "singular final basis".into(),
         })?;
     let mut y = DVector::zeros(m);

@@ -1,5 +1,5 @@
-//! Semidefinite programs (linear matrix inequalities), the second and last place where
-//! icgen talks to Clarabel (the first is [`super::lp`]).
+//! Semidefinite programs (linear matrix inequalities), solved by Clarabel through
+//! `super::clarabel`.
 //!
 //! A design problem is written the way the book writes it: declare matrix variables
 //! ([`Sdp::symmetric`] for P, [`Sdp::matrix`] for Y), combine them into affine matrix
@@ -17,35 +17,21 @@
 //! product); `log det P` uses the standard exponential-cone reformulation
 //! `[P Z; Zᵀ diag(Z)] ⪰ 0`, `Z` lower triangular, `t_i <= log Z_ii`.
 //!
-//! Only Clarabel's `Solved` counts as success, as in [`super::lp`].
+//! Only Clarabel's `Solved` counts as success, unless [`Sdp::accept_reduced_accuracy`]
+//! lets `AlmostSolved` through (the caller then checks the point itself).
 
 use std::collections::BTreeMap;
 
-use clarabel::algebra::CscMatrix;
-use clarabel::solver::{
-    DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
-};
 use nalgebra::{DMatrix, DVector};
-use thiserror::Error;
+
+use super::clarabel::{self, Cone, ConicProgram, Settings};
+use super::SolverError;
 
 use crate::Tol;
 
 /// Iteration cap of the interior-point method for SDPs (Clarabel's default is 200; the
 /// book's design problems need 10–40).
 const SDP_MAX_ITER: u32 = 400;
-
-/// Why a semidefinite program has no usable optimum.
-#[derive(Debug, Error, Clone, PartialEq)]
-pub enum SdpError {
-    #[error("the semidefinite program is infeasible")]
-    Infeasible,
-    #[error("the semidefinite program is unbounded")]
-    Unbounded,
-    #[error("the solver stopped with status {status} (numerical difficulty)")]
-    Numerical { status: String },
-    #[error("bad semidefinite program data: {0}")]
-    BadData(String),
-}
 
 /// An affine matrix expression `C + Σ_k x_k M_k` in the scalar variables `x` of one
 /// [`Sdp`]. Terms are stored sparsely by variable index.
@@ -456,7 +442,7 @@ impl Sdp {
         sense: Sense,
         objective: &Affine,
         tol: &Tol,
-    ) -> Result<SdpSolution, SdpError> {
+    ) -> Result<SdpSolution, SolverError> {
         self.solve_with_log_det(sense, objective, None, tol)
     }
 
@@ -466,7 +452,7 @@ impl Sdp {
         objective: &Affine,
         p: &SymVar,
         tol: &Tol,
-    ) -> Result<SdpSolution, SdpError> {
+    ) -> Result<SdpSolution, SolverError> {
         self.solve_with_log_det(Sense::Maximize, objective, Some(p), tol)
     }
 
@@ -476,9 +462,11 @@ impl Sdp {
         objective: &Affine,
         log_det: Option<&SymVar>,
         tol: &Tol,
-    ) -> Result<SdpSolution, SdpError> {
+    ) -> Result<SdpSolution, SolverError> {
         if (objective.nrows(), objective.ncols()) != (1, 1) {
-            return Err(SdpError::BadData("the objective must be a scalar".into()));
+            return Err(SolverError::BadData(
+                "the objective must be a scalar".into(),
+            ));
         }
         let mut prog = self.clone();
         // log det P >= Σ t_i via [P Z; Zᵀ diag(Z)] ⪰ 0, Z lower triangular, t_i <= log Z_ii.
@@ -537,9 +525,9 @@ impl Sdp {
             let cnt = rows_b.len() - start;
             if cnt > 0 {
                 cones.push(if is_eq {
-                    SupportedConeT::ZeroConeT(cnt)
+                    Cone::Zero(cnt)
                 } else {
-                    SupportedConeT::NonnegativeConeT(cnt)
+                    Cone::Nonnegative(cnt)
                 });
             }
         }
@@ -549,7 +537,7 @@ impl Sdp {
             rows_b.extend([0.0, 1.0, 0.0]);
             cols[t].push((r, -1.0));
             cols[z].push((r + 2, -1.0));
-            cones.push(SupportedConeT::ExponentialConeT());
+            cones.push(Cone::Exponential);
         }
         let sqrt2 = std::f64::consts::SQRT_2;
         for (li, l) in prog.lmis.iter().enumerate() {
@@ -561,68 +549,43 @@ impl Sdp {
                     push_entry(&mut rows_b, &mut cols, l, i, j, s);
                 }
             }
-            cones.push(SupportedConeT::PSDTriangleConeT(d));
+            cones.push(Cone::PsdTriangle(d));
         }
         let all = q
             .iter()
             .chain(rows_b.iter())
             .chain(cols.iter().flatten().map(|(_, v)| v));
         if let Some(v) = all.into_iter().find(|v| !v.is_finite()) {
-            return Err(SdpError::BadData(format!("non-finite coefficient {v}")));
+            return Err(SolverError::BadData(format!("non-finite coefficient {v}")));
         }
         if rows_b.is_empty() {
-            return Err(SdpError::BadData("no constraints".into()));
+            return Err(SolverError::BadData("no constraints".into()));
         }
-        let m = rows_b.len();
-        let mut colptr = Vec::with_capacity(n + 1);
-        let mut rowval = Vec::new();
-        let mut nzval = Vec::new();
-        colptr.push(0);
-        for col in &mut cols {
-            col.sort_by_key(|&(r, _)| r);
-            for &(r, v) in col.iter() {
-                rowval.push(r);
-                nzval.push(v);
-            }
-            colptr.push(rowval.len());
+        let program = ConicProgram {
+            q,
+            columns: cols,
+            b: rows_b,
+            cones,
+        };
+        let settings = Settings {
+            accuracy: tol.sdp(),
+            ktratio: None,
+            max_iter: Some(SDP_MAX_ITER),
+            equilibrate: true,
+        };
+        let sol = clarabel::solve(&program, &settings, self.accept_reduced_accuracy)?;
+        let x = DVector::from_vec(sol.x);
+        let mut objective = objective.value(&x)[(0, 0)];
+        if let Some(p) = log_det {
+            // The exact log det rather than its lower bound Σ t_i.
+            let eig = p.value(&x).symmetric_eigenvalues();
+            objective += eig.iter().map(|v| v.ln()).sum::<f64>();
         }
-        let a_csc = CscMatrix::new(m, n, colptr, rowval, nzval);
-        let p_csc = CscMatrix::<f64>::zeros((n, n));
-        let accuracy = tol.sdp();
-        let settings = DefaultSettingsBuilder::default()
-            .verbose(false)
-            .max_iter(SDP_MAX_ITER)
-            .tol_gap_abs(accuracy)
-            .tol_gap_rel(accuracy)
-            .tol_feas(accuracy)
-            .build()
-            .map_err(|e| SdpError::BadData(format!("solver settings: {e:?}")))?;
-        let mut solver = DefaultSolver::new(&p_csc, &q, &a_csc, &rows_b, &cones, settings)
-            .map_err(|e| SdpError::BadData(format!("{e}")))?;
-        solver.solve();
-        let sol = &solver.solution;
-        let almost = sol.status == SolverStatus::AlmostSolved && self.accept_reduced_accuracy;
-        match sol.status {
-            _ if almost || sol.status == SolverStatus::Solved => {
-                let x = DVector::from_vec(sol.x.clone());
-                let mut objective = objective.value(&x)[(0, 0)];
-                if let Some(p) = log_det {
-                    // The exact log det rather than its lower bound Σ t_i.
-                    let eig = p.value(&x).symmetric_eigenvalues();
-                    objective += eig.iter().map(|v| v.ln()).sum::<f64>();
-                }
-                Ok(SdpSolution {
-                    x: x.rows(0, self.n_vars).into_owned(),
-                    objective,
-                    reduced_accuracy: almost,
-                })
-            }
-            SolverStatus::PrimalInfeasible => Err(SdpError::Infeasible),
-            SolverStatus::DualInfeasible => Err(SdpError::Unbounded),
-            other => Err(SdpError::Numerical {
-                status: format!("{other:?}"),
-            }),
-        }
+        Ok(SdpSolution {
+            x: x.rows(0, self.n_vars).into_owned(),
+            objective,
+            reduced_accuracy: sol.reduced_accuracy,
+        })
     }
 }
 
@@ -645,7 +608,7 @@ fn push_entry(
     }
 }
 
-fn check_symmetric(l: &Affine, index: usize, tol: &Tol) -> Result<(), SdpError> {
+fn check_symmetric(l: &Affine, index: usize, tol: &Tol) -> Result<(), SolverError> {
     let asym = |m: &DMatrix<f64>| {
         let scale = m.amax().max(1.0);
         (m - m.transpose()).amax() / scale
@@ -657,7 +620,7 @@ fn check_symmetric(l: &Affine, index: usize, tol: &Tol) -> Result<(), SdpError> 
         .map(asym)
         .fold(0.0, f64::max);
     if worst > tol.zero_pivot() {
-        return Err(SdpError::BadData(format!(
+        return Err(SolverError::BadData(format!(
             "LMI {index} is not symmetric (relative asymmetry {worst:e})"
         )));
     }
@@ -754,14 +717,14 @@ mod tests {
         ]));
         assert_eq!(
             sdp.solve(Sense::Maximize, &x, &tol()).unwrap_err(),
-            SdpError::Infeasible
+            SolverError::Infeasible
         );
         let mut sdp = Sdp::new();
         let x = sdp.scalar();
         sdp.psd(x.clone());
         assert_eq!(
             sdp.solve(Sense::Maximize, &x, &tol()).unwrap_err(),
-            SdpError::Unbounded
+            SolverError::Unbounded
         );
         let mut sdp = Sdp::new();
         let x = sdp.scalar();
@@ -770,7 +733,7 @@ mod tests {
         sdp.psd(asym);
         assert!(matches!(
             sdp.solve(Sense::Maximize, &x, &tol()),
-            Err(SdpError::BadData(_))
+            Err(SolverError::BadData(_))
         ));
     }
 

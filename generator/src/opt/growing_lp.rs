@@ -27,7 +27,7 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use super::lp::LpError;
+use super::SolverError;
 use crate::tol::DEGENERATE_RUN_BEFORE_BLAND;
 use crate::Tol;
 
@@ -108,7 +108,7 @@ impl GrowingLp {
     }
 
     /// `maximize d·x` over the rows added so far.
-    pub(crate) fn maximize(&mut self, d: &DVector<f64>, tol: &Tol) -> Result<Outcome, LpError> {
+    pub(crate) fn maximize(&mut self, d: &DVector<f64>, tol: &Tol) -> Result<Outcome, SolverError> {
         let result = self.maximize_once(d, tol);
         if result.is_err() {
             // Start the next call afresh rather than from a doubtful basis.
@@ -118,7 +118,7 @@ impl GrowingLp {
         result
     }
 
-    fn maximize_once(&mut self, d: &DVector<f64>, tol: &Tol) -> Result<Outcome, LpError> {
+    fn maximize_once(&mut self, d: &DVector<f64>, tol: &Tol) -> Result<Outcome, SolverError> {
         let mut vertex = match self.basis.take() {
             Some(basis) => self.factor(basis, tol)?,
             None => None,
@@ -145,7 +145,7 @@ impl GrowingLp {
 
     /// Inverts the basis matrix and solves for its vertex; `None` when it is singular or
     /// so badly conditioned that the vertex would be mostly rounding error.
-    fn factor(&self, basis: Vec<usize>, tol: &Tol) -> Result<Option<Vertex>, LpError> {
+    fn factor(&self, basis: Vec<usize>, tol: &Tol) -> Result<Option<Vertex>, SolverError> {
         let n = self.n;
         let m = DMatrix::from_fn(n, n, |i, k| self.f[basis[i] * n + k]);
         let Some(inverse) = m.try_inverse() else {
@@ -160,7 +160,7 @@ impl GrowingLp {
         let g_b = DVector::from_iterator(n, basis.iter().map(|&j| self.g[j]));
         let x = &inverse * g_b;
         if x.iter().any(|v| !v.is_finite()) {
-            return Err(LpError::Numerical {
+            return Err(SolverError::Numerical {
                 status: "non-finite vertex in the warm-started simplex".into(),
             });
         }
@@ -187,7 +187,7 @@ impl GrowingLp {
         mut v: Vertex,
         d: &DVector<f64>,
         tol: &Tol,
-    ) -> Result<Option<Vertex>, LpError> {
+    ) -> Result<Option<Vertex>, SolverError> {
         let max_pivots = 10 * (self.n_rows() + self.n) + 100;
         for _ in 0..max_pivots {
             let Some(r) = self.most_violated(&v.x, 0, tol) else {
@@ -235,7 +235,7 @@ impl GrowingLp {
         &self,
         d: &DVector<f64>,
         tol: &Tol,
-    ) -> Result<Result<Vertex, Outcome>, LpError> {
+    ) -> Result<Result<Vertex, Outcome>, SolverError> {
         let n = self.n;
         let mut z = self.interior.clone();
         let mut tight: Vec<usize> = Vec::with_capacity(n);
@@ -285,7 +285,7 @@ impl GrowingLp {
             let mut q = project(&DVector::from_column_slice(self.row(j)), &span);
             let norm = q.norm();
             if norm <= tol.zero_pivot() {
-                return Err(LpError::Numerical {
+                return Err(SolverError::Numerical {
                     status: "dependent row while building a simplex vertex".into(),
                 });
             }
@@ -295,7 +295,7 @@ impl GrowingLp {
         }
         match self.factor(tight, tol)? {
             Some(v) => Ok(Ok(v)),
-            None => Err(LpError::Numerical {
+            None => Err(SolverError::Numerical {
                 status: "ill-conditioned basis while building a simplex vertex".into(),
             }),
         }
@@ -369,7 +369,7 @@ impl GrowingLp {
         mut v: Vertex,
         d: &DVector<f64>,
         tol: &Tol,
-    ) -> Result<Outcome, LpError> {
+    ) -> Result<Outcome, SolverError> {
         let n = self.n;
         let m = self.n_rows();
         let max_pivots = 50 * (m + n) + 1000;
@@ -427,13 +427,13 @@ impl GrowingLp {
             v = match self.factor(basis, tol)? {
                 Some(next) => next,
                 None => {
-                    return Err(LpError::Numerical {
+                    return Err(SolverError::Numerical {
                         status: "ill-conditioned basis in the warm-started simplex".into(),
                     })
                 }
             };
         }
-        Err(LpError::Numerical {
+        Err(SolverError::Numerical {
             status: format!("warm-started simplex exceeded {max_pivots} pivots"),
         })
     }

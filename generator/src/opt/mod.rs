@@ -1,0 +1,21 @@
+//! Optimisation: every solver icgen uses, behind small APIs that read like the book.
+//!
+//! - [`lp`]: `minimize c·x s.t. A x <= b, E x = f` by the project's dense dual simplex
+//!   method ([`simplex`], exact active sets), with Clarabel's interior-point method as
+//!   an independent cross-check;
+//! - `growing_lp`: many objectives over a row set that only grows, warm-started (the
+//!   redundancy removal of large polytopes);
+//! - [`sdp`]: the LMI modeller of the book's ellipsoid designs;
+//! - `clarabel`: the one file that talks to Clarabel (data assembly, settings, the
+//!   mapping of its statuses onto [`SolverError`]).
+//!
+//! One error type, [`SolverError`], for all of them.
+
+mod clarabel;
+mod error;
+pub(crate) mod growing_lp;
+pub mod lp;
+pub mod sdp;
+mod simplex;
+
+pub use error::SolverError;
