@@ -195,3 +195,23 @@ static int icgen_evaluate(const icgen_real x[ICGEN_NX], icgen_real out[ICGEN_NOU
 #endif
     return inside ? ICGEN_STATUS_IN_DOMAIN : ICGEN_STATUS_OUT_OF_DOMAIN;
 }
+
+/* The entry points' common body: evaluates the law at x, writes the inputs to u and,
+ * when the law has a coefficient row and c is not null, c* to *c. */
+static int icgen_eval_into(const icgen_real x[ICGEN_NX], icgen_real u[ICGEN_NU], icgen_real *c)
+{
+    icgen_real out[ICGEN_NOUT];
+    unsigned i;
+    const int status = icgen_evaluate(x, out);
+    for (i = 0u; i < ICGEN_NU; ++i) {
+        u[i] = out[i];
+    }
+#if ICGEN_NOUT > ICGEN_NU
+    if (c != 0) {
+        *c = out[ICGEN_NU];
+    }
+#else
+    (void)c;
+#endif
+    return status;
+}

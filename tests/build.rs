@@ -15,9 +15,10 @@ use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::process::Command;
 
+use icgen::bst::Tree;
 use icgen::codegen::{generate, Target};
 use icgen::control::ProblemLaw;
-use icgen::sets::ProblemSets;
+use icgen::sets::{ProblemSets, Silent};
 use icgen::spec::{load_problem, Real};
 
 const C_FLAGS: &[&str] = &[
@@ -140,7 +141,7 @@ fn main() {
     let manifest = PathBuf::from(std::env::var("CARGO_MANIFEST_DIR").unwrap());
     let root = manifest.parent().unwrap().to_path_buf();
     let out = PathBuf::from(std::env::var("OUT_DIR").unwrap());
-    for watched in ["examples", "runtime-c", "templates"] {
+    for watched in ["examples", "runtime-c", "runtime-rust", "templates"] {
         println!("cargo:rerun-if-changed={}", root.join(watched).display());
     }
     println!("cargo:rerun-if-changed=build.rs");
@@ -178,12 +179,13 @@ fn main() {
             skipped.push((name.clone(), "law.explicit = false".into()));
             continue;
         }
-        let sets = ProblemSets::compute(&p).unwrap_or_else(|e| panic!("{name}: sets: {e}"));
+        let sets =
+            ProblemSets::compute(&p, &Silent).unwrap_or_else(|e| panic!("{name}: sets: {e}"));
         let law = match ProblemLaw::compute(&p, &sets) {
             Ok(l) => l,
             // Input that asks for a law this version does not build is a skip with its
             // reason; any other failure is a bug and fails the build.
-            Err(e) if e.exit_code() == 2 => {
+            Err(e) if e.is_input_error() => {
                 skipped.push((name.clone(), e.to_string()));
                 continue;
             }
@@ -192,9 +194,15 @@ fn main() {
         let source = std::fs::read(path).unwrap();
         let dir = emitted.join(name);
         std::fs::create_dir_all(&dir).unwrap();
+        let explicit = law.explicit.as_ref().expect("an explicit law");
+        let tree = Tree::build(explicit, &p.tol).unwrap_or_else(|e| panic!("{name}: tree: {e}"));
         for target in [Target::C, Target::Rust] {
-            let g = generate(&p, &source, &law, target, false)
+            let g = generate(&p, &source, &law, &tree, target, false)
                 .unwrap_or_else(|e| panic!("{name}: generate {}: {e}", target.as_str()));
+            // Rendering twice from the same stages gives the same bytes (the stages'
+            // own determinism is checked by tests/hygiene.rs on a second computation).
+            let again = generate(&p, &source, &law, &tree, target, false).unwrap();
+            assert_eq!(g.files, again.files, "{name}: two renderings differ");
             for f in g.files {
                 std::fs::write(dir.join(&f.name), f.contents).unwrap();
             }
@@ -203,8 +211,8 @@ fn main() {
             name: name.clone(),
             prefix: p.codegen.prefix.clone(),
             toml: path.clone(),
-            nx: p.nx,
-            nu: p.nu,
+            nx: p.nx(),
+            nu: p.nu(),
             float: p.codegen.real == Real::Float,
             coefficient: p.codegen.emit_coefficient,
             dir,
@@ -425,10 +433,11 @@ fn main() {
     for l in &laws {
         writeln!(
             reg,
-            "    EmittedLaw {{ name: {:?}, prefix: {:?}, toml: {:?}, nx: {}, nu: {}, float: {}, coefficient: {}, c_eval: c_eval_{p}, rust_eval: rust_eval_{p}, c_raw: {} }},",
+            "    EmittedLaw {{ name: {:?}, prefix: {:?}, toml: {:?}, dir: {:?}, nx: {}, nu: {}, float: {}, coefficient: {}, c_eval: c_eval_{p}, rust_eval: rust_eval_{p}, c_raw: {} }},",
             l.name,
             l.prefix,
             l.toml.display().to_string(),
+            l.dir.display().to_string(),
             l.nx,
             l.nu,
             l.float,
@@ -485,4 +494,22 @@ fn main() {
         .unwrap();
     }
     std::fs::write(out.join("registry.rs"), reg).unwrap();
+
+    // One #[test] per law, so that a failure names its law: `per_law_tests!(check)`
+    // defines `fn <law>() { check(law("<law>")) }` for every generated law.
+    let mut per_law = String::from(
+        "/// One `#[test]` per generated law: `per_law_tests!(check)` calls\n\
+         /// `check(icgen_equivalence::law(name))` in a test named after the law.\n\
+         macro_rules! per_law_tests {\n    ($check:ident) => {\n",
+    );
+    for l in &laws {
+        writeln!(
+            per_law,
+            "        #[test]\n        fn {}() {{\n            $check(icgen_equivalence::law({:?}));\n        }}",
+            l.name, l.name
+        )
+        .unwrap();
+    }
+    per_law += "    };\n}\n";
+    std::fs::write(out.join("per_law_tests.rs"), per_law).unwrap();
 }

@@ -3,14 +3,14 @@
 //! nodes, table bytes, build time, and the per-call cost of the tree walk in Rust (plus
 //! the walk with the affine law, and the sequential region search for comparison).
 
-use std::path::PathBuf;
 use std::time::Instant;
 
 use icgen::bst::Tree;
+use icgen::codegen::{generate, Target};
 use icgen::control::ProblemLaw;
-use icgen::sets::ProblemSets;
+use icgen::sets::{ProblemSets, Silent};
 use icgen::spec::load_problem;
-use icgen::testing::SplitMix64;
+use icgen::testing::{examples, SplitMix64};
 use nalgebra::DVector;
 
 fn median(mut v: Vec<f64>) -> f64 {
@@ -19,28 +19,22 @@ fn median(mut v: Vec<f64>) -> f64 {
 }
 
 fn main() {
-    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../examples");
     println!(
         "| example | regions | distinct laws | hyperplanes (distinct / in tree) | depth | nodes (internal) | table bytes | build, ms | walk, ns/call | walk + law, ns/call | sequential search, ns/call |"
     );
     println!("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
-    for file in [
-        "ex4_1.toml",
-        "ex4_3.toml",
-        "ex5_1.toml",
-        "ex5_2.toml",
-        "ex2_4.toml",
-        "cstr.toml",
-        "ex3_4.toml",
-        "ex2_3.toml",
-    ] {
-        let path = root.join(file);
-        if !path.exists() {
+    // Every shipped example with an explicit law of at most 3 states (the 4-state Sect. 7.2
+    // tree has its own stage table in the `law` benchmark).
+    for path in examples() {
+        let file = path.file_name().unwrap().to_string_lossy().to_string();
+        let p = load_problem(&path).expect("example must validate");
+        if !p.law.explicit || p.nx() > 3 {
             continue;
         }
-        let p = load_problem(&path).expect("example must validate");
-        let s = ProblemSets::compute(&p).unwrap();
-        let l = ProblemLaw::compute(&p, &s).unwrap();
+        let s = ProblemSets::compute(&p, &Silent).unwrap();
+        let Ok(l) = ProblemLaw::compute(&p, &s) else {
+            continue;
+        };
         let Some(law) = l.explicit.as_ref() else {
             continue;
         };
@@ -55,18 +49,22 @@ fn main() {
         );
         let tree = Tree::build(law, &p.tol).unwrap();
         let r = tree.report();
+        let source = std::fs::read(&path).unwrap();
+        let table_bytes = generate(&p, &source, &l, &tree, Target::C, false)
+            .unwrap()
+            .table_bytes;
 
         let verts = law.domain.vertices(&p.tol).unwrap();
-        let lo: Vec<f64> = (0..p.nx)
+        let lo: Vec<f64> = (0..p.nx())
             .map(|i| verts.iter().map(|v| v[i]).fold(f64::INFINITY, f64::min))
             .collect();
-        let hi: Vec<f64> = (0..p.nx)
+        let hi: Vec<f64> = (0..p.nx())
             .map(|i| verts.iter().map(|v| v[i]).fold(f64::NEG_INFINITY, f64::max))
             .collect();
         let mut rng = SplitMix64::new(1);
         let mut xs: Vec<DVector<f64>> = Vec::new();
         while xs.len() < 4000 {
-            let x = DVector::from_fn(p.nx, |i, _| rng.range(lo[i], hi[i]));
+            let x = DVector::from_fn(p.nx(), |i, _| rng.range(lo[i], hi[i]));
             if law.domain.contains_point(&x, &p.tol) {
                 xs.push(x);
             }
@@ -89,7 +87,7 @@ fn main() {
         });
         let walk_law = per_call(&|x| {
             let k = tree.eval(std::hint::black_box(x.as_slice()));
-            std::hint::black_box(law.laws[k].eval(x));
+            std::hint::black_box(law.input(k, x));
         });
         let sequential = per_call(&|x| {
             std::hint::black_box(law.eval(std::hint::black_box(x), &p.tol));
@@ -103,7 +101,7 @@ fn main() {
             r.depth,
             r.n_nodes,
             r.n_internal,
-            r.table_bytes,
+            table_bytes,
         );
     }
 }

@@ -12,10 +12,10 @@ use std::time::Instant;
 
 use icgen::bst::Tree;
 use icgen::control::{explicit_saturated_law, implicit_interpolating_control, ProblemLaw};
-use icgen::pwa::verify;
-use icgen::sets::ProblemSets;
-use icgen::spec::load_problem;
+use icgen::pwa::certify;
+use icgen::sets::{ProblemSets, Silent};
 use icgen::spec::OuterController;
+use icgen::spec::{load_problem, LawKind};
 use icgen::testing::SplitMix64;
 use nalgebra::DVector;
 
@@ -42,36 +42,34 @@ fn main() {
 }
 
 fn examples() {
-    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../examples");
     println!("| example | regions (before merging) | law from problem, ms | explicit eval, µs/call | implicit LP, µs/call |");
     println!("|---|---:|---:|---:|---:|");
-    for file in [
-        "ex4_1.toml",
-        "ex4_3.toml",
-        "ex5_1.toml",
-        "ex5_2.toml",
-        "ex2_4.toml",
-        "cstr.toml",
-    ] {
-        let path = root.join(file);
-        if !path.exists() {
+    // Every shipped example with an explicit interpolating law of at most 3 states
+    // (Sect. 7.2 has its own stage table below).
+    for path in icgen::testing::examples() {
+        let file = path.file_name().unwrap().to_string_lossy().to_string();
+        let p = load_problem(&path).expect("example must validate");
+        let interpolating = matches!(
+            p.law.kind,
+            LawKind::InterpolatingLp | LawKind::InterpolatingTwoLevel { .. }
+        );
+        if !(p.law.explicit && interpolating && p.nx() <= 3) {
             continue;
         }
-        let p = load_problem(&path).expect("example must validate");
         let times: Vec<f64> = (0..7)
             .map(|_| {
                 let t0 = Instant::now();
-                let s = ProblemSets::compute(&p).unwrap();
+                let s = ProblemSets::compute(&p, &Silent).unwrap();
                 ProblemLaw::compute(&p, &s).unwrap();
                 t0.elapsed().as_secs_f64() * 1e3
             })
             .collect();
-        let s = ProblemSets::compute(&p).unwrap();
+        let s = ProblemSets::compute(&p, &Silent).unwrap();
         let l = ProblemLaw::compute(&p, &s).unwrap();
         let law = l.explicit.as_ref().expect("explicit law");
         let domain = l.outer.set().clone();
         // Random states of the domain by rejection from its bounding box.
-        let lo: Vec<f64> = (0..p.nx)
+        let lo: Vec<f64> = (0..p.nx())
             .map(|i| {
                 domain
                     .vertices(&p.tol)
@@ -81,7 +79,7 @@ fn examples() {
                     .fold(f64::INFINITY, f64::min)
             })
             .collect();
-        let hi: Vec<f64> = (0..p.nx)
+        let hi: Vec<f64> = (0..p.nx())
             .map(|i| {
                 domain
                     .vertices(&p.tol)
@@ -94,7 +92,7 @@ fn examples() {
         let mut rng = SplitMix64::new(1);
         let mut xs = Vec::new();
         while xs.len() < 2000 {
-            let x = DVector::from_fn(p.nx, |i, _| rng.range(lo[i], hi[i]));
+            let x = DVector::from_fn(p.nx(), |i, _| rng.range(lo[i], hi[i]));
             if domain.contains_point(&x, &p.tol) {
                 xs.push(x);
             }
@@ -152,8 +150,7 @@ fn sect7_2() {
     let Some(OuterController::Saturated { gain, .. }) = &p.outer else {
         panic!("sect7_2.toml has a saturated outer controller");
     };
-    let u_box = p.u_box.as_ref().expect("sect7_2.toml has a box U");
-    let model = ProblemSets::model_pairs(&p);
+    let u_box = p.system.u_box().expect("sect7_2.toml has a box U");
     let mut stages: Vec<Vec<f64>> = vec![Vec::new(); 6];
     let mut labels = Vec::new();
     for _ in 0..3 {
@@ -163,7 +160,7 @@ fn sect7_2() {
             clock = Instant::now();
         };
         let t0 = Instant::now();
-        let s = ProblemSets::compute(&p).unwrap();
+        let s = ProblemSets::compute(&p, &Silent).unwrap();
         lap(0, &mut stages);
         let omega_s = &s.omega_s.as_ref().expect("Ω_s").set;
         let unmerged = explicit_saturated_law(
@@ -180,12 +177,8 @@ fn sect7_2() {
         let merged = unmerged.merged(&tol).unwrap();
         lap(2, &mut stages);
         // As `ProblemLaw::compute`: merged regions lose c*, the unmerged law proves it.
-        let c = verify(&merged, &model, &p.u, None, &tol).unwrap();
-        let cu = verify(&unmerged, &model, &p.u, None, &tol).unwrap();
-        assert!(
-            c.holds() && cu.holds(),
-            "the Sect. 7.2 certificate must hold"
-        );
+        let c = certify(&merged, &unmerged, &p.system, &tol).unwrap();
+        assert!(c.holds(), "the Sect. 7.2 certificate must hold");
         lap(3, &mut stages);
         let tree = Tree::build(&merged, &tol).unwrap();
         lap(4, &mut stages);
@@ -198,7 +191,7 @@ fn sect7_2() {
             ),
             format!("explicit law ({} regions)", unmerged.regions.len()),
             format!("merging ({} regions)", merged.regions.len()),
-            format!("certificate ({} + {} vertex checks)", c.checks, cu.checks),
+            format!("certificate ({} vertex checks)", c.checks),
             format!(
                 "point-location tree (depth {}, {} nodes)",
                 r.depth, r.n_nodes

@@ -2,11 +2,11 @@
 //! Prints one markdown table row per case: median wall time of the whole set
 //! computation from the validated problem (LQR, X_c, Ω_max and the outer set).
 
-use std::path::PathBuf;
 use std::time::Instant;
 
-use icgen::sets::{admissible_set, omega_max, omega_s_step, ProblemSets};
+use icgen::sets::{omega_max, omega_s_step, ProblemSets, SetOptions, Silent};
 use icgen::spec::{load_problem, OuterController};
+use icgen::testing::examples;
 
 fn median_ms(mut f: impl FnMut(), reps: usize) -> f64 {
     f();
@@ -21,44 +21,65 @@ fn median_ms(mut f: impl FnMut(), reps: usize) -> f64 {
     times[reps / 2]
 }
 
+/// What the sets stage computed, for the table: every set with its row count.
+fn computed(s: &ProblemSets) -> String {
+    let mut parts = vec![format!("Ω_max ({} rows)", s.omega_max.set.n_rows())];
+    if let Some(c) = &s.c_n {
+        parts.push(format!("C_{} ({} rows)", c.horizon, c.set.n_rows()));
+    }
+    if let Some(c) = &s.c_s {
+        parts.push(format!("C_s = C_{} ({} rows)", c.horizon, c.set.n_rows()));
+    }
+    if let Some(o) = &s.omega_s {
+        parts.push(if o.converged {
+            format!("Ω_s ({} iterations, {} rows)", o.iterations, o.set.n_rows())
+        } else {
+            format!(
+                "Ω_s stopped at C_{} ({} rows)",
+                o.iterations,
+                o.set.n_rows()
+            )
+        });
+    }
+    if s.ellipsoid.is_some() {
+        parts.push("(2.55) ellipsoid".into());
+    }
+    if let Some(o) = &s.omega_s_h {
+        parts.push(format!("Ω_s^H ({} rows)", o.set.n_rows()));
+    }
+    if let Some(z) = &s.mrpi {
+        parts.push(format!("mRPI outer ({} rows)", z.set.n_rows()));
+    }
+    parts.join(", ")
+}
+
 fn main() {
-    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../examples");
-    println!("| example | sets computed | median ms |");
-    println!("|---|---|---:|");
-    for (file, what) in [
-        ("ex2_2.toml", "Ω_max (Ex. 2.2) and C_7 (Ex. 2.3)"),
-        ("ex4_1.toml", "Ω_max and C_14 (Ex. 4.1)"),
-        (
-            "ex2_4.toml",
-            "Ω_max, Ω_s (137 iterations), (2.55) ellipsoid and Ω_s^H (Ex. 2.6)",
-        ),
-        ("ex5_1.toml", "Ω_max and C_27 (Ex. 5.1)"),
-        ("cstr.toml", "Ω_max and C_9 (Ch. 8 CSTR)"),
-        ("sect7_2.toml", "Ω_max and Ω_s (Sect. 7.2, 4 states)"),
-        (
-            "truck.toml",
-            "Ω_max and Ω_s stopped at C_3 by outer.max_iterations (Sect. 7.1, 6 states), Ω_s^H attempted",
-        ),
-    ] {
-        let path = root.join(file);
-        if !path.exists() {
-            continue;
-        }
+    println!("| example | states | sets computed | median ms |");
+    println!("|---|---:|---|---:|");
+    for path in examples() {
+        let file = path.file_name().unwrap().to_string_lossy().to_string();
         let p = load_problem(&path).expect("example must validate");
-        let reps = match file {
-            "truck.toml" => 1,
-            "sect7_2.toml" => 3,
-            _ => 11,
+        // Large plants take seconds to minutes per run.
+        let reps = match p.nx() {
+            0..=3 => 11,
+            4..=5 => 3,
+            _ => 1,
         };
+        let mut sets = None;
         let t = median_ms(
             || {
-                ProblemSets::compute(&p).expect("sets must compute");
+                sets = Some(ProblemSets::compute(&p, &Silent).expect("sets must compute"));
             },
             reps,
         );
-        println!("| `{file}` | {what} | {t:.1} |");
+        let what = computed(sets.as_ref().unwrap());
+        println!("| `{file}` | {} | {what} | {t:.1} |", p.nx());
+        if p.nx() >= 6 {
+            if let Some(OuterController::Saturated { .. }) = &p.outer {
+                truck_procedure_2_4(&path);
+            }
+        }
     }
-    truck_procedure_2_4(&root.join("truck.toml"));
 }
 
 /// The 6-state truck's Procedure 2.4 does not become stationary in reach (see
@@ -72,11 +93,8 @@ fn truck_procedure_2_4(path: &std::path::Path) {
     let Some(OuterController::Saturated { gain, .. }) = &p.outer else {
         return;
     };
-    let (a, b) = (&p.model[0].a, &p.model[0].b);
-    let model = vec![(a.clone(), b.clone())];
     let t0 = Instant::now();
-    let xs = admissible_set(&p.x, &p.u, gain, &p.tol).expect("X_s");
-    let mut c = omega_max(&[a + b * gain], &xs, None, 1000, &p.tol)
+    let mut c = omega_max(&p.system, gain, &SetOptions::default(), &p.tol)
         .expect("Ω_max of K_s")
         .set;
     let mut steps = vec![format!(
@@ -86,7 +104,7 @@ fn truck_procedure_2_4(path: &std::path::Path) {
     )];
     for i in 1..=3 {
         let t = Instant::now();
-        c = omega_s_step(&model, gain, &p.x, &p.u, None, &c, &p.tol).expect("Procedure 2.4 step");
+        c = omega_s_step(&p.system, gain, &c, &p.tol).expect("Procedure 2.4 step");
         steps.push(format!(
             "C_{i} {} rows {:.1} s",
             c.n_rows(),

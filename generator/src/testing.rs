@@ -1,9 +1,15 @@
-//! Deterministic random problems for tests and benchmarks.
+//! Shared helpers of the tests and benchmarks: deterministic random problems, and
+//! constrained systems built from raw matrices.
 //!
 //! A tiny SplitMix64 generator keeps random instances identical across machines and
 //! dependency upgrades, so a benchmark or a failing seed means the same thing everywhere.
 
+use std::path::PathBuf;
+
 use nalgebra::{DMatrix, DVector};
+
+use crate::geometry::Polytope;
+use crate::model::{BoxBounds, ConstrainedSystem, Disturbance, PolytopicModel};
 
 /// SplitMix64 (Steele, Lea, Flood 2014): 64-bit state, passes BigCrush, trivially seedable.
 #[derive(Clone, Debug)]
@@ -75,4 +81,134 @@ pub fn random_points(rng: &mut SplitMix64, n: usize, k: usize) -> Vec<DVector<f6
     (0..k)
         .map(|_| DVector::from_fn(n, |_, _| rng.range(-1.0, 1.0)))
         .collect()
+}
+
+/// The constrained system with model vertices `pairs` (A_j, B_j), state set `x`, input
+/// set `u` and the disturbance `D w, w ∈ W` given as `(D, W)`. Panics on inconsistent
+/// data (a broken test).
+pub fn system(
+    pairs: &[(DMatrix<f64>, DMatrix<f64>)],
+    x: &Polytope,
+    u: &Polytope,
+    disturbance: Option<(DMatrix<f64>, Polytope)>,
+) -> ConstrainedSystem {
+    ConstrainedSystem::try_new(model(pairs, disturbance), x.clone(), u.clone(), None)
+        .expect("a consistent test system")
+}
+
+/// [`system`] with U the box `lower <= u <= upper` (saturation bounds).
+pub fn system_with_box(
+    pairs: &[(DMatrix<f64>, DMatrix<f64>)],
+    x: &Polytope,
+    lower: &[f64],
+    upper: &[f64],
+    disturbance: Option<(DMatrix<f64>, Polytope)>,
+) -> ConstrainedSystem {
+    let u = Polytope::from_box(lower, upper).expect("a test box");
+    let bounds = BoxBounds {
+        lower: DVector::from_column_slice(lower),
+        upper: DVector::from_column_slice(upper),
+    };
+    ConstrainedSystem::try_new(model(pairs, disturbance), x.clone(), u, Some(bounds))
+        .expect("a consistent test system")
+}
+
+/// The polytopic model with vertices `pairs` and the disturbance `(D, W)`.
+pub fn model(
+    pairs: &[(DMatrix<f64>, DMatrix<f64>)],
+    disturbance: Option<(DMatrix<f64>, Polytope)>,
+) -> PolytopicModel {
+    let m = PolytopicModel::from_pairs(pairs).expect("a consistent test model");
+    match disturbance {
+        Some((d, w)) => m
+            .with_disturbance(Disturbance::try_new(d, w).expect("a test disturbance"))
+            .expect("a consistent test disturbance"),
+        None => m,
+    }
+}
+
+/// The shipped example `name` (`examples/<name>`), from any crate of the workspace.
+pub fn example(name: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../examples")
+        .join(name)
+}
+
+/// Every shipped example, sorted, so a new example is tested the day it is added.
+pub fn examples() -> Vec<PathBuf> {
+    let mut v: Vec<PathBuf> = std::fs::read_dir(example(""))
+        .expect("the examples folder")
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        .collect();
+    v.sort();
+    v
+}
+
+/// Every stage of one law.toml, run in order (what `icgen --target` does): the problem,
+/// its sets, its law and, for an explicit law, the point-location tree.
+pub struct Pipeline {
+    /// The file.
+    pub path: PathBuf,
+    /// Its bytes (hashed into the banner of emitted code).
+    pub source: Vec<u8>,
+    /// The validated problem.
+    pub problem: crate::Problem,
+    /// The sets stage.
+    pub sets: crate::sets::ProblemSets,
+    /// The law stage.
+    pub law: crate::control::ProblemLaw,
+    /// The tree stage, for explicit laws.
+    pub tree: Option<crate::bst::Tree>,
+}
+
+impl Pipeline {
+    /// Runs the stages on `path`; panics naming the file and the stage on a failure.
+    pub fn run(path: &std::path::Path) -> Pipeline {
+        let name = path.display();
+        let source = std::fs::read(path).unwrap_or_else(|e| panic!("{name}: {e}"));
+        let problem = crate::spec::load_problem(path).unwrap_or_else(|e| panic!("{name}: {e}"));
+        Self::from_problem(path, source, problem)
+    }
+
+    /// Runs the stages after the spec on `problem`.
+    pub fn from_problem(
+        path: &std::path::Path,
+        source: Vec<u8>,
+        problem: crate::Problem,
+    ) -> Pipeline {
+        let name = path.display();
+        let sets = crate::sets::ProblemSets::compute(&problem, &crate::sets::Silent)
+            .unwrap_or_else(|e| panic!("{name}: sets: {e}"));
+        let law = crate::control::ProblemLaw::compute(&problem, &sets)
+            .unwrap_or_else(|e| panic!("{name}: law: {e}"));
+        let tree = law.explicit.as_ref().map(|l| {
+            crate::bst::Tree::build(l, &problem.tol).unwrap_or_else(|e| panic!("{name}: tree: {e}"))
+        });
+        Pipeline {
+            path: path.to_path_buf(),
+            source,
+            problem,
+            sets,
+            law,
+            tree,
+        }
+    }
+
+    /// The emitted code for `target` (the law must be explicit).
+    pub fn generate(
+        &self,
+        target: crate::codegen::Target,
+        allow_uncertified: bool,
+    ) -> Result<crate::codegen::Generated, crate::codegen::CodegenError> {
+        let tree = self.tree.as_ref().expect("an explicit law has a tree");
+        crate::codegen::generate(
+            &self.problem,
+            &self.source,
+            &self.law,
+            tree,
+            target,
+            allow_uncertified,
+        )
+    }
 }

@@ -37,8 +37,9 @@ fn reject(text: &str) -> (SpecError, String) {
     match parse_problem(text) {
         Ok(_) => panic!("accepted an invalid file:\n{text}"),
         Err(e) => {
-            assert_eq!(e.exit_code(), 2, "not reported as invalid input: {e}");
             let msg = e.to_string();
+            let e = Error::from(e);
+            assert_eq!(e.exit_code(), 2, "not reported as invalid input: {e}");
             match e {
                 Error::Spec(s) => (s, msg),
                 other => panic!("expected a SpecError, got {other:?}"),
@@ -56,7 +57,7 @@ fn assert_has(msg: &str, parts: &[&str]) {
 #[test]
 fn base_is_valid() {
     let p = parse_problem(BASE).expect("BASE must be valid");
-    assert_eq!((p.nx, p.nu, p.nw), (2, 1, 0));
+    assert_eq!((p.nx(), p.nu(), p.nw()), (2, 1, 0));
 }
 
 #[test]

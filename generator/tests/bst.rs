@@ -3,15 +3,12 @@
 //! depth bounds; determinism; hand-made laws with known optimal trees; the error cases.
 
 use std::collections::BTreeSet;
-use std::path::PathBuf;
 
 use icgen::bst::{BstError, Limits, Node, Tree};
 use icgen::control::ProblemLaw;
 use icgen::geometry::Polytope;
 use icgen::pwa::{AffineLaw, PwaLaw, RegionParts};
-use icgen::sets::ProblemSets;
-use icgen::spec::load_problem;
-use icgen::testing::SplitMix64;
+use icgen::testing::{example, Pipeline, SplitMix64};
 use icgen::Tol;
 use nalgebra::{DMatrix, DVector};
 
@@ -23,20 +20,13 @@ const MEMBER_EPS: f64 = 1e-7;
 /// Margin of a point strictly inside a region.
 const MARGIN: f64 = 1e-6;
 
-fn example(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../examples")
-        .join(name)
-}
-
 fn laws_of(file: &str) -> (PwaLaw, PwaLaw, Tol) {
-    let p = load_problem(&example(file)).unwrap();
-    let s = ProblemSets::compute(&p).unwrap();
-    let l = ProblemLaw::compute(&p, &s).unwrap();
+    let run = Pipeline::run(&example(file));
+    let l: ProblemLaw = run.law;
     (
         l.explicit.expect("example has an explicit law"),
         l.unmerged.expect("example has an unmerged law"),
-        p.tol,
+        run.problem.tol,
     )
 }
 
@@ -66,7 +56,6 @@ fn check_point(law: &PwaLaw, tree: &Tree, x: &DVector<f64>, what: &str) -> bool 
 fn check_tree(name: &str, law: &PwaLaw, tol: &Tol, n_random: usize) -> Tree {
     let tree = Tree::build(law, tol).unwrap_or_else(|e| panic!("{name}: {e}"));
     let report = tree.report();
-    let tables = tree.tables();
 
     // Depth bounds.
     let n_used_laws = law
@@ -122,10 +111,7 @@ fn check_tree(name: &str, law: &PwaLaw, tol: &Tol, n_random: usize) -> Tree {
         if !law.domain.contains_point(&x, tol) {
             continue;
         }
-        assert_eq!(
-            tree.eval(x.as_slice()),
-            tree.eval_tables(&tables, x.as_slice())
-        );
+        assert_eq!(tree.eval(x.as_slice()), tree.eval_nodes(x.as_slice()));
         if check_point(law, &tree, &x, "random point") {
             checked += 1;
         }
@@ -301,22 +287,21 @@ fn intervals_four_laws_balanced() {
     assert_eq!(tree.eval(&[1.0]), 2);
     assert_eq!(tree.eval(&[2.0]), 2);
     assert_eq!(tree.eval(&[3.0]), 3);
-    let t = tree.tables();
+    let t = &tree.tables;
     assert_eq!(t.n_internal, 3);
     assert_eq!((t.root, t.hyperplane.clone()), (0, vec![0, 1, 2]));
     assert_eq!(
         (t.left.clone(), t.right.clone()),
         (vec![1, 3, 5], vec![2, 4, 6])
     );
+    assert_eq!(t.leaf_law, vec![0, 1, 2, 3]);
     for x in [-3.0, -2.0, -1.0, 0.0, 1.0, 2.0, 3.0] {
-        assert_eq!(tree.eval_tables(&t, &[x]), tree.eval(&[x]));
+        assert_eq!(tree.eval_nodes(&[x]), tree.eval(&[x]));
     }
+    // The domain [-4, 4] is its own bounding box: no leaf tests a domain row.
+    assert_eq!(t.max_leaf_rows(), 0);
     let r = tree.report();
-    assert_eq!(r.index_bytes, 1);
-    assert_eq!(r.hyperplane_bytes, 3 * 2 * 8);
-    assert_eq!(r.node_bytes, 3 * 3);
-    assert_eq!(r.law_bytes, 4 * 2 * 8);
-    assert_eq!(r.table_bytes, 48 + 9 + 64);
+    assert_eq!(r.worst_case_multiply_adds, (2 + 1));
     check_tree("intervals", &law, &tol, 1_000);
 }
 
@@ -330,7 +315,7 @@ fn intervals_two_laws_share_leaves() {
     assert_eq!(tree.depth, 1);
     assert_eq!(tree.nodes.len(), 3);
     assert_eq!(split_value(&tree, 0), (1.0, 0.0));
-    assert_eq!(tree.tables().root, 0);
+    assert_eq!(tree.tables.root, 0);
 }
 
 /// One law everywhere: a single leaf, no tests.
@@ -341,10 +326,10 @@ fn single_law_is_a_leaf() {
     let tree = Tree::build(&law, &tol).unwrap();
     assert_eq!(tree.nodes, vec![Node::Leaf { law: 0 }]);
     assert_eq!(tree.depth, 0);
-    let t = tree.tables();
+    let t = &tree.tables;
     assert_eq!((t.n_internal, t.root), (0, 0));
-    assert_eq!(tree.eval_tables(&t, &[1.0]), 0);
-    assert_eq!(tree.report().node_bytes, 0);
+    assert_eq!(tree.eval(&[1.0]), 0);
+    assert_eq!(tree.report().n_internal, 0);
 }
 
 /// The four quadrants of a square with four laws: depth 2; a depth cap of 1 is an error.
@@ -423,7 +408,7 @@ fn no_regions_is_an_error() {
     assert_eq!(Tree::build(&law, &tol).unwrap_err(), BstError::NoRegions);
 }
 
-/// Per-leaf domain rows (`Tree::leaf_tables`) against brute force: at random states of
+/// Per-leaf domain rows (`Tree::tables`) against brute force: at random states of
 /// an enlarged box, "inside the bounding box and every row of the reached leaf holds"
 /// equals "every domain row holds", away from the boundary; and the leaf codes walk to
 /// the same law as the tree.
@@ -432,7 +417,7 @@ fn leaf_domain_rows_decide_domain_membership() {
     for file in ["ex4_1.toml", "ex4_3.toml", "cstr.toml", "ex5_2.toml"] {
         let (law, _, tol) = laws_of(file);
         let tree = Tree::build(&law, &tol).unwrap();
-        let t = tree.leaf_tables(&law.domain, &tol).unwrap();
+        let t = &tree.tables;
         assert_eq!(t.leaf_law.len(), tree.n_leaves);
         assert!(t.max_leaf_rows() <= law.domain.n_rows());
         let rows = law.domain.rows();

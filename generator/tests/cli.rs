@@ -3,14 +3,10 @@
 use std::path::PathBuf;
 use std::process::Command;
 
+use icgen::testing::example;
+
 fn icgen() -> Command {
     Command::new(env!("CARGO_BIN_EXE_icgen"))
-}
-
-fn example(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../examples")
-        .join(name)
 }
 
 fn write_tmp(name: &str, text: &str) -> PathBuf {
@@ -280,7 +276,8 @@ fn verify_without_an_explicit_law_is_an_error() {
         .replace("explicit = true", "explicit = false");
     let path = write_tmp("implicit.toml", &text);
     let out = icgen().arg("verify").arg(&path).output().unwrap();
-    assert_eq!(out.status.code(), Some(1));
+    // Asking to verify a law the file makes implicit is a usage error.
+    assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("no explicit law to verify"));
 }
 
@@ -364,10 +361,12 @@ fn target_needs_an_explicit_law_and_a_target() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("law.explicit = false"));
     assert!(!dir.exists(), "{} was created", dir.display());
 
+    // A law file without --target or a subcommand is bad usage: exit 2, one line.
     let out = icgen().arg(example("ex4_1.toml")).output().unwrap();
-    assert_ne!(out.status.code(), Some(0));
+    assert_eq!(out.status.code(), Some(2));
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(stderr.contains("--target"), "{stderr}");
+    assert_eq!(stderr.lines().count(), 1, "{stderr}");
 
     let out = icgen()
         .args(["--target", "fortran"])
@@ -387,4 +386,32 @@ fn emit_coefficient_without_a_coefficient_is_an_input_error() {
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "{stderr}");
     assert!(stderr.contains("codegen.emit_coefficient"), "{stderr}");
+}
+
+/// The two-level law's intermediate set C_s belongs to the sets stage: `icgen sets`
+/// lists it and the JSON has it.
+#[test]
+fn sets_lists_the_intermediate_set_of_a_two_level_law() {
+    let out = icgen()
+        .arg("sets")
+        .arg(example("ex4_3.toml"))
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(0));
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        stdout.contains("intermediate set C_s = C_4 of the two-level law"),
+        "{stdout}"
+    );
+    // icgen's C_4 has 12 vertices (the book prints 8; see tests/sets_plants.rs).
+    assert!(stdout.contains("12 vertices"), "{stdout}");
+    let out = icgen()
+        .arg("sets")
+        .arg(example("ex4_3.toml"))
+        .args(["--json", "-"])
+        .output()
+        .unwrap();
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(doc["sets"]["c_s"]["horizon"], 4);
+    assert_eq!(doc["sets"]["c_s"]["vertices"].as_array().unwrap().len(), 12);
 }

@@ -7,22 +7,14 @@ use icgen::control::{
 };
 use icgen::geometry::Polytope;
 use icgen::pwa::{verify, PwaLaw};
-use icgen::sets::ProblemSets;
+use icgen::sets::{ProblemSets, SetOptions, Silent};
 use icgen::spec::{load_problem, Problem};
-use icgen::testing::SplitMix64;
+use icgen::testing::{example, SplitMix64};
 use nalgebra::{dvector, DMatrix, DVector};
-use std::path::PathBuf;
-
-fn example(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../examples")
-        .join(name)
-}
 
 struct Setup {
     p: Problem,
     s: ProblemSets,
-    model: Vec<(DMatrix<f64>, DMatrix<f64>)>,
     vc: VertexControl,
     law: PwaLaw,
 }
@@ -30,19 +22,11 @@ struct Setup {
 fn setup(file: &str) -> Setup {
     let p = load_problem(&example(file)).unwrap();
     let t = p.tol;
-    let s = ProblemSets::compute(&p).unwrap();
-    let model = ProblemSets::model_pairs(&p);
-    let dist = ProblemSets::disturbance(&p).unwrap();
+    let s = ProblemSets::compute(&p, &Silent).unwrap();
     let c_n = s.c_n.as_ref().unwrap().set.clone();
-    let vc = vertex_control(&model, &c_n, &p.u, dist.as_ref(), &t).unwrap();
+    let vc = vertex_control(&p.system, &c_n, &t).unwrap();
     let law = explicit_interpolating_law(&vc, &s.omega_max.set, &s.inner_gain, &t).unwrap();
-    Setup {
-        p,
-        s,
-        model,
-        vc,
-        law,
-    }
+    Setup { p, s, vc, law }
 }
 
 /// Ex. 4.2: 25 regions before merging and 11 after, with the 11 printed affine laws.
@@ -146,11 +130,11 @@ fn example_4_2_explicit_equals_implicit() {
 fn example_4_2_certificate() {
     let e = setup("ex4_1.toml");
     let t = e.p.tol;
-    let cert = verify(&e.law, &e.model, &e.p.u, None, &t).unwrap();
+    let cert = verify(&e.law, &e.p.system, &t).unwrap();
     assert!(cert.holds(), "{:?}", cert.violations);
     assert!(cert.coefficient_increase.unwrap() <= 1e-9);
     let merged = e.law.merged(&t).unwrap();
-    assert!(verify(&merged, &e.model, &e.p.u, None, &t).unwrap().holds());
+    assert!(verify(&merged, &e.p.system, &t).unwrap().holds());
     // A control value moved outside U.
     let mut bad = e.law.clone();
     let last = bad.regions.len() - 1;
@@ -159,7 +143,7 @@ fn example_4_2_certificate() {
     let new = bad.laws.len() - 1;
     bad.laws[new].g[0] += 3.0;
     bad.regions[last].law = new;
-    let cert = verify(&bad, &e.model, &e.p.u, None, &t).unwrap();
+    let cert = verify(&bad, &e.p.system, &t).unwrap();
     assert!(!cert.holds());
     assert!(cert
         .violations
@@ -168,7 +152,7 @@ fn example_4_2_certificate() {
     // A perturbed gain in Ω_max makes successors leave the domain or raise c*.
     let mut bad = e.law.clone();
     bad.laws[bad.regions[0].law].f[(0, 1)] += 0.5;
-    let cert = verify(&bad, &e.model, &e.p.u, None, &t).unwrap();
+    let cert = verify(&bad, &e.p.system, &t).unwrap();
     assert!(!cert.holds());
     assert!(cert.violations.iter().any(|v| v.region == 0));
 }
@@ -180,17 +164,18 @@ fn example_4_1_closed_loop_coefficient() {
     let e = setup("ex4_1.toml");
     let t = e.p.tol;
     let outer = OuterLaw::Vertex(e.vc.clone());
-    let (a, b) = &e.model[0];
+    let nominal = e.p.system.model().nominal();
+    let (a, b) = (&nominal.a, &nominal.b);
     let mut x = dvector![-2.0, 3.3284];
     let mut cs = Vec::new();
     for _ in 0..40 {
         let step =
             implicit_interpolating_control(&outer, &e.s.omega_max.set, &e.s.inner_gain, &x, &t)
                 .unwrap();
-        assert!(e.p.u.contains_point(&step.u, &t));
+        assert!(e.p.system.u().contains_point(&step.u, &t));
         cs.push(step.c);
         x = a * &x + b * &step.u;
-        assert!(e.p.x.contains_point(&x, &t));
+        assert!(e.p.system.x().contains_point(&x, &t));
     }
     for w in cs.windows(2) {
         assert!(w[1] <= w[0] + 1e-9, "c* increased: {cs:?}");
@@ -205,7 +190,6 @@ fn example_4_1_closed_loop_coefficient() {
 fn example_3_4_vertex_gains() {
     let p = load_problem(&example("ex3_4.toml")).unwrap();
     let t = p.tol;
-    let model = ProblemSets::model_pairs(&p);
     // C_N of (3.52), taken as printed: the example is about the vertex controller.
     let v = [
         [2.00, 1.00],
@@ -219,7 +203,7 @@ fn example_3_4_vertex_gains() {
     ];
     let pts: Vec<DVector<f64>> = v.iter().map(|r| dvector![r[0], r[1]]).collect();
     let c_n: Polytope = icgen::geometry::convex_hull(&pts, &t).unwrap();
-    let vc = vertex_control(&model, &c_n, &p.u, None, &t).unwrap();
+    let vc = vertex_control(&p.system, &c_n, &t).unwrap();
     assert_eq!(vc.cones.len(), 8);
     let printed = [
         [-0.25, -0.50],
@@ -276,8 +260,8 @@ fn example_5_1_robust_explicit_law() {
         });
         assert!(hit, "printed law {want:?} not found");
     }
-    assert!(verify(&e.law, &e.model, &e.p.u, None, &t).unwrap().holds());
-    assert!(verify(&merged, &e.model, &e.p.u, None, &t).unwrap().holds());
+    assert!(verify(&e.law, &e.p.system, &t).unwrap().holds());
+    assert!(verify(&merged, &e.p.system, &t).unwrap().holds());
     let outer = OuterLaw::Vertex(e.vc.clone());
     let mut rng = SplitMix64::new(5);
     let mut n = 0;
@@ -298,9 +282,9 @@ fn example_5_1_robust_explicit_law() {
         // Where the optimum is not unique the two inputs may differ; both must be
         // admissible and keep every successor in C_N.
         for u in [&ex.u, &im.u] {
-            assert!(e.p.u.contains_point(u, &t));
-            for (a, b) in &e.model {
-                assert!(e.vc.set.max_violation(&(a * &x + b * u)) <= 1e-7);
+            assert!(e.p.system.u().contains_point(u, &t));
+            for v in e.p.system.model().vertices() {
+                assert!(e.vc.set.max_violation(&(&v.a * &x + &v.b * u)) <= 1e-7);
             }
         }
     }
@@ -322,9 +306,15 @@ fn example_4_3_two_level() {
     use icgen::sets::controlled_invariant_set;
     let e = setup("ex4_1.toml");
     let t = e.p.tol;
-    let c4 = controlled_invariant_set(&e.model, &e.p.x, &e.p.u, None, &e.s.omega_max.set, 4, &t)
-        .unwrap();
-    let vc_s = vertex_control(&e.model, &c4.set, &e.p.u, None, &t).unwrap();
+    let c4 = controlled_invariant_set(
+        &e.p.system,
+        &e.s.omega_max.set,
+        4,
+        &SetOptions::default(),
+        &t,
+    )
+    .unwrap();
+    let vc_s = vertex_control(&e.p.system, &c4.set, &t).unwrap();
     assert_eq!(vc_s.vertices.len(), 12);
     for v in [[10.0, -0.06], [-5.95, 2.72], [-7.71, 2.86], [-10.0, 1.78]] {
         for s in [1.0, -1.0] {
@@ -336,7 +326,8 @@ fn example_4_3_two_level() {
         }
     }
     // Witness: x0 = (-9.7986, 1.9268) reaches Ω_max in 4 admissible steps.
-    let (a, b) = &e.model[0];
+    let nominal = e.p.system.model().nominal();
+    let (a, b) = (&nominal.a, &nominal.b);
     let x0 = dvector![-9.79858, 1.92679];
     let steps = 4;
     let mut rows: Vec<(DVector<f64>, f64)> = Vec::new();
@@ -350,7 +341,7 @@ fn example_4_3_two_level() {
         let set = if k == steps {
             e.s.omega_max.set.clone()
         } else {
-            e.p.x.clone()
+            e.p.system.x().clone()
         };
         for (f, g) in set.rows() {
             let mut r = DVector::zeros(steps);
@@ -377,8 +368,8 @@ fn example_4_3_two_level() {
     assert_eq!(law.regions.len(), 45);
     let merged = law.merged(&t).unwrap();
     assert_eq!(merged.regions.len(), 23);
-    assert!(verify(&law, &e.model, &e.p.u, None, &t).unwrap().holds());
-    assert!(verify(&merged, &e.model, &e.p.u, None, &t).unwrap().holds());
+    assert!(verify(&law, &e.p.system, &t).unwrap().holds());
+    assert!(verify(&merged, &e.p.system, &t).unwrap().holds());
     let mut rng = SplitMix64::new(11);
     let mut n = 0;
     while n < 5_000 {
@@ -419,7 +410,7 @@ fn saturated_equivalence(file: &str, h1: f64, h2: f64) {
     use icgen::control::ProblemLaw;
     let p = load_problem(&example(file)).unwrap();
     let t = p.tol;
-    let s = ProblemSets::compute(&p).unwrap();
+    let s = ProblemSets::compute(&p, &Silent).unwrap();
     let l = ProblemLaw::compute(&p, &s).unwrap();
     let law = l.unmerged.as_ref().unwrap();
     assert!(l.certificate.as_ref().unwrap().holds());
@@ -454,7 +445,7 @@ fn saturated_equivalence(file: &str, h1: f64, h2: f64) {
 fn cstr_explicit_law() {
     use icgen::control::ProblemLaw;
     let p = load_problem(&example("cstr.toml")).unwrap();
-    let s = ProblemSets::compute(&p).unwrap();
+    let s = ProblemSets::compute(&p, &Silent).unwrap();
     let l = ProblemLaw::compute(&p, &s).unwrap();
     let law = l.explicit.as_ref().unwrap();
     assert_eq!(law.regions.len(), 11);
@@ -490,7 +481,7 @@ fn sect_7_2_explicit_law() {
     use icgen::control::ProblemLaw;
     let p = load_problem(&example("sect7_2.toml")).unwrap();
     let t = p.tol;
-    let s = ProblemSets::compute(&p).unwrap();
+    let s = ProblemSets::compute(&p, &Silent).unwrap();
     let l = ProblemLaw::compute(&p, &s).unwrap();
     let unmerged = l.unmerged.as_ref().unwrap();
     let merged = l.explicit.as_ref().unwrap();
@@ -514,16 +505,16 @@ fn sect_7_2_explicit_law() {
 
     let domain = l.outer.set().clone();
     let verts = domain.vertices(&t).unwrap();
-    let lo: Vec<f64> = (0..p.nx)
+    let lo: Vec<f64> = (0..p.nx())
         .map(|i| verts.iter().map(|v| v[i]).fold(f64::INFINITY, f64::min))
         .collect();
-    let hi: Vec<f64> = (0..p.nx)
+    let hi: Vec<f64> = (0..p.nx())
         .map(|i| verts.iter().map(|v| v[i]).fold(f64::NEG_INFINITY, f64::max))
         .collect();
     let mut rng = SplitMix64::new(72);
     let mut n = 0;
     while n < 3000 {
-        let x = DVector::from_fn(p.nx, |i, _| rng.range(lo[i], hi[i]));
+        let x = DVector::from_fn(p.nx(), |i, _| rng.range(lo[i], hi[i]));
         if !domain.contains_point(&x, &t) {
             continue;
         }

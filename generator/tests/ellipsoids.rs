@@ -1,11 +1,11 @@
 //! Ellipsoidal invariant sets (Sect. 2.3.3, 2.4.3): the book's Examples 2.4 and 2.5 to
 //! the printed digits, and invariance/containment properties on random plants.
 
+use icgen::model::{BoxBounds, ConstrainedSystem, ModelVertex, PolytopicModel};
 use icgen::sets::ellipsoid::{
     invariant_ellipsoid, invariant_ellipsoid_margin, saturated_ellipsoid,
     saturated_ellipsoid_margin, saturated_gain, saturated_gain_margin, Ellipsoid,
 };
-use icgen::spec::{BoxBounds, ModelVertex};
 use icgen::{Polytope, Tol};
 use nalgebra::{dmatrix, dvector, DMatrix, DVector};
 
@@ -23,14 +23,32 @@ fn ex2_4_model() -> Vec<ModelVertex> {
     ]
 }
 
-fn ex2_4_sets() -> (Polytope, Polytope, BoxBounds) {
-    let x = Polytope::from_box(&[-10.0, -10.0], &[10.0, 10.0]).unwrap();
-    let u = Polytope::from_box(&[-1.0], &[1.0]).unwrap();
+/// `model` with the box state set `[x_lower, x_upper]` and the box input set
+/// `[u_lower, u_upper]`.
+fn boxed_system(
+    model: &[ModelVertex],
+    x_lower: &[f64],
+    x_upper: &[f64],
+    u_lower: &[f64],
+    u_upper: &[f64],
+) -> ConstrainedSystem {
+    let x = Polytope::from_box(x_lower, x_upper).unwrap();
+    let u = Polytope::from_box(u_lower, u_upper).unwrap();
     let ub = BoxBounds {
-        lower: dvector![-1.0],
-        upper: dvector![1.0],
+        lower: DVector::from_column_slice(u_lower),
+        upper: DVector::from_column_slice(u_upper),
     };
-    (x, u, ub)
+    let m = PolytopicModel::try_new(model.to_vec(), None, None).unwrap();
+    ConstrainedSystem::try_new(m, x, u, Some(ub)).unwrap()
+}
+
+/// `model` with |x_i| <= 10 and |u| <= 1 (Examples 2.4–2.6).
+fn ex2_4_system(model: &[ModelVertex]) -> ConstrainedSystem {
+    boxed_system(model, &[-10.0, -10.0], &[10.0, 10.0], &[-1.0], &[1.0])
+}
+
+fn polytopic(model: &[ModelVertex]) -> PolytopicModel {
+    PolytopicModel::try_new(model.to_vec(), None, None).unwrap()
 }
 
 /// Every entry of `got` rounds to the printed `book` value (4 decimals).
@@ -65,9 +83,9 @@ fn assert_close(name: &str, got: &DMatrix<f64>, book: &DMatrix<f64>, tol: f64) {
 fn ex2_4_saturated_ellipsoid_2_55() {
     let tol = Tol::default();
     let model = ex2_4_model();
-    let (x, _, ub) = ex2_4_sets();
+    let sys = ex2_4_system(&model);
     let k = dmatrix![-1.8112, -0.8092];
-    let r = saturated_ellipsoid(&model, &x, &ub, &k, &tol).unwrap();
+    let r = saturated_ellipsoid(&sys, &k, &tol).unwrap();
     eprintln!(
         "Ex 2.4 (2.55): P = {} Y = {} H = {} trace = {}",
         r.p, r.y, r.h, r.trace
@@ -75,8 +93,8 @@ fn ex2_4_saturated_ellipsoid_2_55() {
     let book_p = dmatrix![5.0494, -8.9640; -8.9640, 28.4285];
     let book_y = dmatrix![0.4365, -4.2452];
     assert!((r.trace - book_p.trace()).abs() < 1e-4, "trace {}", r.trace);
-    let book_margin = saturated_ellipsoid_margin(&model, &x, &ub, &k, &book_p, &book_y).unwrap();
-    let our_margin = saturated_ellipsoid_margin(&model, &x, &ub, &k, &r.p, &r.y).unwrap();
+    let book_margin = saturated_ellipsoid_margin(&sys, &k, &book_p, &book_y).unwrap();
+    let our_margin = saturated_ellipsoid_margin(&sys, &k, &r.p, &r.y).unwrap();
     eprintln!("margins: book {book_margin:e}, ours {our_margin:e}");
     assert!(book_margin >= -1e-3, "book point margin {book_margin}");
     assert!(
@@ -94,9 +112,9 @@ fn ex2_4_saturated_ellipsoid_2_55() {
 fn ex2_4_contractive_ellipsoid_2_30() {
     let tol = Tol::default();
     let model = ex2_4_model();
-    let (x, u, _) = ex2_4_sets();
+    let sys = ex2_4_system(&model);
     let k = dmatrix![-1.8112, -0.8092];
-    let r = invariant_ellipsoid(&model, &x, &u, Some(&k), true, &tol).unwrap();
+    let r = invariant_ellipsoid(&sys, Some(&k), true, &tol).unwrap();
     eprintln!("Ex 2.4 (2.30): P1 = {} trace = {}", r.p, r.trace);
     let book_p1 = dmatrix![1.1490, -3.1747; -3.1747, 9.9824];
     assert!(
@@ -105,8 +123,8 @@ fn ex2_4_contractive_ellipsoid_2_30() {
         r.trace
     );
     let book_y = &k * &book_p1;
-    let book_margin = invariant_ellipsoid_margin(&model, &x, &u, Some(&k), true, &book_p1, &book_y);
-    let our_margin = invariant_ellipsoid_margin(&model, &x, &u, Some(&k), true, &r.p, &r.y);
+    let book_margin = invariant_ellipsoid_margin(&sys, Some(&k), true, &book_p1, &book_y);
+    let our_margin = invariant_ellipsoid_margin(&sys, Some(&k), true, &r.p, &r.y);
     eprintln!("margins: book {book_margin:e}, ours {our_margin:e}");
     assert!(book_margin >= -1e-3, "book point margin {book_margin}");
     assert!(our_margin >= -MARGIN_TOL, "our point margin {our_margin}");
@@ -117,8 +135,8 @@ fn ex2_4_contractive_ellipsoid_2_30() {
 fn ex2_5_invariant_ellipsoid_2_29_and_gain_2_58() {
     let tol = Tol::default();
     let model = ex2_4_model();
-    let (x, u, _) = ex2_4_sets();
-    let r = invariant_ellipsoid(&model, &x, &u, None, false, &tol).unwrap();
+    let sys = ex2_4_system(&model);
+    let r = invariant_ellipsoid(&sys, None, false, &tol).unwrap();
     eprintln!(
         "Ex 2.5 (2.29): P = {} Y = {} K = {} trace = {}",
         r.p, r.y, r.k, r.trace
@@ -127,8 +145,8 @@ fn ex2_5_invariant_ellipsoid_2_29_and_gain_2_58() {
     let book_p = dmatrix![100.0, -43.1051; -43.1051, 100.0];
     let book_y = dmatrix![-3.5691, -6.5121];
     assert!((r.trace - book_p.trace()).abs() < 1e-4, "trace {}", r.trace);
-    let book_margin = invariant_ellipsoid_margin(&model, &x, &u, None, false, &book_p, &book_y);
-    let our_margin = invariant_ellipsoid_margin(&model, &x, &u, None, false, &r.p, &r.y);
+    let book_margin = invariant_ellipsoid_margin(&sys, None, false, &book_p, &book_y);
+    let our_margin = invariant_ellipsoid_margin(&sys, None, false, &r.p, &r.y);
     eprintln!("margins: book {book_margin:e}, ours {our_margin:e}");
     // The book's numbers are rounded to 4 decimals and sit on the state bounds.
     assert!(book_margin >= -1e-3, "book point margin {book_margin}");
@@ -142,9 +160,9 @@ fn ex2_5_invariant_ellipsoid_2_29_and_gain_2_58() {
 
     // Second stage (2.58) from the book's P and H: the optimal g, and the book's K
     // attains it (the maximiser is not unique either).
-    let s = saturated_gain(&model, &book_p, &book_h, &tol).unwrap();
+    let s = saturated_gain(&polytopic(&model), &book_p, &book_h, &tol).unwrap();
     let book_k = dmatrix![-0.3342, -0.7629];
-    let g_book = max_g(&model, &book_p, &book_h, &book_k);
+    let g_book = max_g(&polytopic(&model), &book_p, &book_h, &book_k);
     eprintln!(
         "Ex 2.5 (2.58): K = {} g = {}, book K reaches g = {g_book}",
         s.k, s.g
@@ -152,16 +170,16 @@ fn ex2_5_invariant_ellipsoid_2_29_and_gain_2_58() {
     assert!(s.g > 0.0);
     assert!(g_book <= s.g + 1e-6, "the book's K beats our optimum");
     assert!(g_book >= s.g - 1e-3, "book g {g_book} vs optimum {}", s.g);
-    let m = saturated_gain_margin(&model, &book_p, &book_h, &s.k, s.g).unwrap();
+    let m = saturated_gain_margin(&polytopic(&model), &book_p, &book_h, &s.k, s.g).unwrap();
     assert!(m >= -MARGIN_TOL, "our K margin {m}");
     // And from our own first stage it still contracts.
-    let s2 = saturated_gain(&model, &r.p, &r.k, &tol).unwrap();
+    let s2 = saturated_gain(&polytopic(&model), &r.p, &r.k, &tol).unwrap();
     eprintln!("(2.58) from our stage 1: K = {} g = {}", s2.k, s2.g);
     assert!(s2.g > 0.0);
 }
 
 /// Largest g for which K satisfies (2.57), by bisection on the LMI margin.
-fn max_g(model: &[ModelVertex], p: &DMatrix<f64>, h: &DMatrix<f64>, k: &DMatrix<f64>) -> f64 {
+fn max_g(model: &PolytopicModel, p: &DMatrix<f64>, h: &DMatrix<f64>, k: &DMatrix<f64>) -> f64 {
     let (mut lo, mut hi) = (-1.0, 1.0);
     for _ in 0..60 {
         let mid = 0.5 * (lo + hi);
@@ -175,8 +193,7 @@ fn max_g(model: &[ModelVertex], p: &DMatrix<f64>, h: &DMatrix<f64>, k: &DMatrix<
 }
 
 fn load_example(name: &str) -> icgen::Problem {
-    let dir = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../examples");
-    icgen::spec::load_problem(&dir.join(name)).unwrap()
+    icgen::spec::load_problem(&icgen::testing::example(name)).unwrap()
 }
 
 /// The example files drive the same computations: (2.55) from examples/ex2_4.toml's
@@ -187,22 +204,21 @@ fn example_files_drive_the_ellipsoid_designs() {
     let Some(icgen::spec::OuterController::Saturated { gain, .. }) = &p.outer else {
         panic!("ex2_4.toml: expected a saturated outer controller");
     };
-    let ub = p.u_box.as_ref().expect("box U");
-    let r = saturated_ellipsoid(&p.model, &p.x, ub, gain, &p.tol).unwrap();
+    let r = saturated_ellipsoid(&p.system, gain, &p.tol).unwrap();
     assert!((r.trace - 33.4779).abs() < 1e-4, "trace {}", r.trace);
 
     let p = load_example("ex2_5.toml");
-    let r = invariant_ellipsoid(&p.model, &p.x, &p.u, None, false, &p.tol).unwrap();
+    let r = invariant_ellipsoid(&p.system, None, false, &p.tol).unwrap();
     assert!((r.trace - 200.0).abs() < 1e-4, "trace {}", r.trace);
     let icgen::spec::InnerController::Gain(h) = &p.inner else {
         panic!("ex2_5.toml: expected inner.gain = H");
     };
     let book_p = dmatrix![100.0, -43.1051; -43.1051, 100.0];
-    let s = saturated_gain(&p.model, &book_p, h, &p.tol).unwrap();
+    let s = saturated_gain(p.system.model(), &book_p, h, &p.tol).unwrap();
     let Some(icgen::spec::OuterController::Saturated { gain: book_k, .. }) = &p.outer else {
         panic!("ex2_5.toml: expected a saturated outer controller");
     };
-    let g_book = max_g(&p.model, &book_p, h, book_k);
+    let g_book = max_g(p.system.model(), &book_p, h, book_k);
     assert!(
         (g_book - s.g).abs() < 1e-3,
         "book K g = {g_book}, optimum {}",
@@ -294,10 +310,10 @@ fn random_stable_plants_give_invariant_admissible_ellipsoids() {
         let xu: Vec<f64> = (0..n).map(|_| 1.0 + 4.0 * rng.next().abs()).collect();
         let ul: Vec<f64> = (0..m).map(|_| -(0.5 + rng.next().abs())).collect();
         let uu: Vec<f64> = (0..m).map(|_| 0.5 + rng.next().abs()).collect();
-        let x = Polytope::from_box(&xl, &xu).unwrap();
-        let u = Polytope::from_box(&ul, &uu).unwrap();
+        let sys = boxed_system(&model, &xl, &xu, &ul, &uu);
+        let (x, u) = (sys.x().clone(), sys.u().clone());
         for contractive in [false, true] {
-            let r = invariant_ellipsoid(&model, &x, &u, None, contractive, &tol)
+            let r = invariant_ellipsoid(&sys, None, contractive, &tol)
                 .unwrap_or_else(|e| panic!("case {case}: {e}"));
             let e = r.ellipsoid();
             let loops: Vec<DMatrix<f64>> = model.iter().map(|v| &v.a + &v.b * &r.k).collect();
@@ -312,7 +328,7 @@ fn random_stable_plants_give_invariant_admissible_ellipsoids() {
             // The zero gain is admissible too (the vertices are stable), and also
             // yields an invariant ellipsoid.
             let zero = DMatrix::zeros(m, n);
-            let r0 = invariant_ellipsoid(&model, &x, &u, Some(&zero), contractive, &tol);
+            let r0 = invariant_ellipsoid(&sys, Some(&zero), contractive, &tol);
             {
                 let r0 = r0.unwrap_or_else(|e| panic!("case {case}, K = 0: {e}"));
                 let loops: Vec<DMatrix<f64>> = model.iter().map(|v| v.a.clone()).collect();
@@ -324,13 +340,9 @@ fn random_stable_plants_give_invariant_admissible_ellipsoids() {
         // Saturated controller with the designed K (2.55): H = K with the P of (2.29)
         // is one feasible point, so this must succeed; E(P) is invariant for every
         // saturation pattern.
-        let lin = invariant_ellipsoid(&model, &x, &u, None, false, &tol).unwrap();
-        let ub = BoxBounds {
-            lower: DVector::from_vec(ul.clone()),
-            upper: DVector::from_vec(uu.clone()),
-        };
+        let lin = invariant_ellipsoid(&sys, None, false, &tol).unwrap();
         let k_sat = lin.k.clone();
-        let sat = saturated_ellipsoid(&model, &x, &ub, &k_sat, &tol)
+        let sat = saturated_ellipsoid(&sys, &k_sat, &tol)
             .unwrap_or_else(|e| panic!("case {case} (2.55): {e}"));
         let mut loops = Vec::new();
         for v in &model {
@@ -351,7 +363,7 @@ fn random_stable_plants_give_invariant_admissible_ellipsoids() {
         assert_inside(&es, &x, &DMatrix::identity(n, n));
         assert_inside(&es, &u, &sat.h);
         // (2.58) on that ellipsoid: g >= 0 because K = H is feasible with g = 0.
-        let gain = saturated_gain(&model, &sat.p, &sat.h, &tol)
+        let gain = saturated_gain(&polytopic(&model), &sat.p, &sat.h, &tol)
             .unwrap_or_else(|e| panic!("case {case} (2.58): {e}"));
         assert!(gain.g >= -1e-6, "case {case}: g = {}", gain.g);
     }
@@ -366,8 +378,8 @@ fn errors_name_the_problem() {
         a: dmatrix![2.0, 0.0; 0.0, 0.5],
         b: dmatrix![0.0; 1.0],
     }];
-    let (x, u, _) = ex2_4_sets();
-    let e = invariant_ellipsoid(&model, &x, &u, None, false, &tol).unwrap_err();
+    let sys = ex2_4_system(&model);
+    let e = invariant_ellipsoid(&sys, None, false, &tol).unwrap_err();
     assert!(
         matches!(e, icgen::sets::SetError::NoInvariantEllipsoid(_)),
         "{e:?}"
@@ -377,7 +389,7 @@ fn errors_name_the_problem() {
         "{e}"
     );
     // A gain of the wrong shape.
-    let e = invariant_ellipsoid(&model, &x, &u, Some(&dmatrix![1.0]), false, &tol).unwrap_err();
+    let e = invariant_ellipsoid(&sys, Some(&dmatrix![1.0]), false, &tol).unwrap_err();
     assert!(matches!(e, icgen::sets::SetError::BadInput { .. }), "{e:?}");
     assert!(e.to_string().contains("K is 1×1, expected 1×2"), "{e}");
 }

@@ -4,14 +4,7 @@
 use std::path::PathBuf;
 
 fn example_files() -> Vec<PathBuf> {
-    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../examples");
-    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
-        .unwrap_or_else(|e| panic!("cannot list {}: {e}", dir.display()))
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
-        .collect();
-    files.sort();
-    files
+    icgen::testing::examples()
 }
 
 #[test]
@@ -30,7 +23,10 @@ fn every_example_validates() {
             "{}: name should match the file name",
             f.display()
         );
-        assert!(p.x.contains_point(&nalgebra::DVector::zeros(p.nx), &p.tol));
+        assert!(p
+            .system
+            .x()
+            .contains_point(&nalgebra::DVector::zeros(p.nx()), &p.tol));
     }
 }
 
@@ -52,16 +48,22 @@ fn book_examples_have_expected_structure() {
     let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../examples");
     let load = |n: &str| icgen::spec::load_problem(&dir.join(n)).unwrap();
     let p = load("ex2_1.toml");
-    assert_eq!((p.nx, p.nu, p.nw, p.model.len()), (2, 1, 2, 2));
+    assert_eq!(
+        (p.nx(), p.nu(), p.nw(), p.system.model().vertices().len()),
+        (2, 1, 2, 2)
+    );
     // B is shared by both A vertices.
-    assert_eq!(p.model[0].b, p.model[1].b);
-    assert!(p.w.is_some());
+    assert_eq!(
+        &p.system.model().vertices()[0].b,
+        &p.system.model().vertices()[1].b
+    );
+    assert!(p.system.model().disturbance().is_some());
     let p = load("ex5_1.toml");
-    assert_eq!(p.model.len(), 2);
-    assert_eq!(p.model[1].b[(1, 0)], 1.5);
-    assert_eq!(p.model[1].a[(0, 1)], 0.2);
+    assert_eq!(p.system.model().vertices().len(), 2);
+    assert_eq!(p.system.model().vertices()[1].b[(1, 0)], 1.5);
+    assert_eq!(p.system.model().vertices()[1].a[(0, 1)], 0.2);
     let p = load("ex4_1.toml");
     assert_eq!(p.law.kind, icgen::spec::LawKind::InterpolatingLp);
-    assert!(p.u_box.is_some());
+    assert!(p.system.u_box().is_some());
     assert_eq!(p.codegen.prefix, "ex4_1");
 }

@@ -2,9 +2,9 @@
 
 use icgen::geometry::{Location, Polytope};
 use icgen::model::lqr;
-use icgen::sets::{
-    admissible_set, controlled_invariant_set, omega_max, omega_s, omega_s_h, Disturbance,
-};
+use icgen::model::ConstrainedSystem;
+use icgen::sets::{controlled_invariant_set, omega_max, omega_s, omega_s_h, SetOptions};
+use icgen::testing::system;
 use icgen::Tol;
 use nalgebra::{dmatrix, DMatrix};
 
@@ -64,12 +64,18 @@ fn ex2_1_model() -> Vec<(DMatrix<f64>, DMatrix<f64>)> {
     ]
 }
 
-fn ex2_1_disturbance() -> Disturbance {
-    Disturbance::try_new(DMatrix::identity(2, 2), boxed(&[-0.2, -0.2], &[0.2, 0.2])).unwrap()
+/// Ex. 2.1 with |x| <= 3, |u| <= 1 and |w| <= 0.2.
+fn ex2_1_system() -> ConstrainedSystem {
+    system(
+        &ex2_1_model(),
+        &boxed(&[-3.0, -3.0], &[3.0, 3.0]),
+        &boxed(&[-1.0], &[1.0]),
+        Some((DMatrix::identity(2, 2), boxed(&[-0.2, -0.2], &[0.2, 0.2]))),
+    )
 }
 
-fn closed_loop(model: &[(DMatrix<f64>, DMatrix<f64>)], k: &DMatrix<f64>) -> Vec<DMatrix<f64>> {
-    model.iter().map(|(a, b)| a + b * k).collect()
+fn opts() -> SetOptions<'static> {
+    SetOptions::default()
 }
 
 /// Ex. 2.2: Ω_max of Ex. 2.1 (|u| <= 1), 8 rows.
@@ -77,11 +83,7 @@ fn closed_loop(model: &[(DMatrix<f64>, DMatrix<f64>)], k: &DMatrix<f64>) -> Vec<
 fn example_2_2_omega_max() {
     let t = tol();
     let k = dmatrix![-0.3856, -1.0024];
-    let x = boxed(&[-3.0, -3.0], &[3.0, 3.0]);
-    let u = boxed(&[-1.0], &[1.0]);
-    let xc = admissible_set(&x, &u, &k, &t).unwrap();
-    let d = ex2_1_disturbance();
-    let om = omega_max(&closed_loop(&ex2_1_model(), &k), &xc, Some(&d), 100, &t).unwrap();
+    let om = omega_max(&ex2_1_system(), &k, &opts(), &t).unwrap();
     assert_rows(
         &om.set,
         &symmetric(&[
@@ -103,13 +105,9 @@ fn example_2_2_omega_max() {
 fn example_2_3_controlled_invariant_set() {
     let t = tol();
     let k = dmatrix![-0.3856, -1.0024];
-    let x = boxed(&[-3.0, -3.0], &[3.0, 3.0]);
-    let u = boxed(&[-1.0], &[1.0]);
-    let xc = admissible_set(&x, &u, &k, &t).unwrap();
-    let d = ex2_1_disturbance();
-    let model = ex2_1_model();
-    let om = omega_max(&closed_loop(&model, &k), &xc, Some(&d), 100, &t).unwrap();
-    let c7 = controlled_invariant_set(&model, &x, &u, Some(&d), &om.set, 7, &t).unwrap();
+    let sys = ex2_1_system();
+    let om = omega_max(&sys, &k, &opts(), &t).unwrap();
+    let c7 = controlled_invariant_set(&sys, &om.set, 7, &opts(), &t).unwrap();
     assert_rows(
         &c7.set,
         &symmetric(&[
@@ -147,8 +145,8 @@ fn example_4_1_sets() {
     );
     let x = boxed(&[-10.0, -5.0], &[10.0, 5.0]);
     let u = boxed(&[-1.0], &[1.0]);
-    let xc = admissible_set(&x, &u, &sol.k, &t).unwrap();
-    let om = omega_max(&[&a + &b * &sol.k], &xc, None, 100, &t).unwrap();
+    let sys = system(&[(a.clone(), b.clone())], &x, &u, None);
+    let om = omega_max(&sys, &sol.k, &opts(), &t).unwrap();
     assert_rows(
         &om.set,
         &symmetric(&[
@@ -158,8 +156,7 @@ fn example_4_1_sets() {
         ]),
         1e-4,
     );
-    let model = vec![(a.clone(), b.clone())];
-    let c = controlled_invariant_set(&model, &x, &u, None, &om.set, 14, &t).unwrap();
+    let c = controlled_invariant_set(&sys, &om.set, 14, &opts(), &t).unwrap();
     assert_eq!(c.converged_at, None, "C_14 != C_15");
     // 18 vertices in the plane: 18 edges, and each printed vertex is a corner.
     assert_eq!(c.set.n_rows(), 18);
@@ -208,7 +205,7 @@ fn example_4_1_sets() {
         c.set.max_violation(&witness) > 0.1,
         "witness must lie outside C_14"
     );
-    let maximal = controlled_invariant_set(&model, &x, &u, None, &om.set, 40, &t).unwrap();
+    let maximal = controlled_invariant_set(&sys, &om.set, 40, &opts(), &t).unwrap();
     assert_eq!(maximal.converged_at, Some(19));
     assert_eq!(maximal.set.n_rows(), 26);
 }
@@ -230,8 +227,7 @@ fn example_3_3_lqr_and_terminal_set() {
     assert!((&sol.p - &p_book).amax() < 5e-5, "P = {}", sol.p);
     let x = boxed(&[-2.0, -5.0], &[2.0, 5.0]);
     let u = boxed(&[-1.0], &[1.0]);
-    let xc = admissible_set(&x, &u, &sol.k, &t).unwrap();
-    let om = omega_max(&[&a + &b * &sol.k], &xc, None, 100, &t).unwrap();
+    let om = omega_max(&system(&[(a, b)], &x, &u, None), &sol.k, &opts(), &t).unwrap();
     assert_rows(
         &om.set,
         &symmetric(&[
@@ -291,7 +287,8 @@ fn example_2_6_saturated_sets() {
     let h = dmatrix![-0.4058, -0.2773];
     let x = boxed(&[-10.0, -10.0], &[10.0, 10.0]);
     let u = boxed(&[-1.0], &[1.0]);
-    let osh = omega_s_h(&model, &k, &h, &x, &u, None, 500, &t).unwrap();
+    let sys = system(&model, &x, &u, None);
+    let osh = omega_s_h(&sys, &k, &h, &opts(), &t).unwrap();
     assert_rows(
         &osh.set,
         &symmetric(&[
@@ -304,9 +301,8 @@ fn example_2_6_saturated_sets() {
         ]),
         1e-4,
     );
-    let xc = admissible_set(&x, &u, &k, &t).unwrap();
-    let om = omega_max(&closed_loop(&model, &k), &xc, None, 200, &t).unwrap();
-    let os = omega_s(&model, &k, &x, &u, None, &om.set, 1000, &t).unwrap();
+    let om = omega_max(&sys, &k, &opts(), &t).unwrap();
+    let os = omega_s(&sys, &k, &om.set, &opts(), &t).unwrap();
     // The book needs 121 iterations; the sequence converges only asymptotically, and
     // with icgen's redundancy tolerance (1e-8) it becomes stationary after 137.
     assert_eq!(os.iterations, 137, "Ω_s iterations");

@@ -5,11 +5,13 @@
 use std::path::PathBuf;
 
 use icgen::geometry::Polytope;
+use icgen::model::ConstrainedSystem;
 use icgen::sets::{
-    admissible_set, controlled_invariant_set, omega_max, omega_s_h, omega_s_step,
-    one_step_controlled_set, ProblemSets,
+    controlled_invariant_set, omega_max, omega_s_h, omega_s_step, one_step_controlled_set,
+    ProblemSets, SetOptions, Silent,
 };
 use icgen::spec::{load_problem, LawKind, Problem};
+use icgen::testing::system;
 use icgen::Tol;
 use nalgebra::{dmatrix, DMatrix, DVector};
 
@@ -18,7 +20,7 @@ fn example(name: &str) -> (Problem, ProblemSets) {
         .join("../examples")
         .join(format!("{name}.toml"));
     let p = load_problem(&path).unwrap_or_else(|e| panic!("{name}: {e}"));
-    let s = ProblemSets::compute(&p).unwrap_or_else(|e| panic!("{name}: {e}"));
+    let s = ProblemSets::compute(&p, &Silent).unwrap_or_else(|e| panic!("{name}: {e}"));
     (p, s)
 }
 
@@ -99,9 +101,19 @@ fn ex4_1_constraints() -> (Polytope, Polytope) {
 /// Ω_max of `u = K x` for the model of Ex. 4.1 (the plant of Ex. 4.4 and 4.5).
 fn ex4_1_omega(k: &DMatrix<f64>, t: &Tol) -> icgen::sets::InvariantSet {
     let (x, u) = ex4_1_constraints();
-    let xc = admissible_set(&x, &u, k, t).unwrap();
-    let a_cl: Vec<DMatrix<f64>> = ex4_1_model().iter().map(|(a, b)| a + b * k).collect();
-    omega_max(&a_cl, &xc, None, 200, t).unwrap()
+    let sys = system(&ex4_1_model(), &x, &u, None);
+    omega_max(&sys, k, &SetOptions::default(), t).unwrap()
+}
+
+/// The truck of Sect. 7.1 with the state set `x` instead of its own.
+fn with_state_set(p: &Problem, x: Polytope) -> ConstrainedSystem {
+    ConstrainedSystem::try_new(
+        p.system.model().clone(),
+        x,
+        p.system.u().clone(),
+        p.system.u_box().cloned(),
+    )
+    .unwrap()
 }
 
 /// Every vertex of `set`, under every saturation vertex system of `u = sat(K_s x)` with a
@@ -173,7 +185,7 @@ fn lqr_by_recursion(
 fn cstr_sets() {
     let (p, s) = example("cstr");
     let t = p.tol;
-    assert_eq!(p.model.len(), 4);
+    assert_eq!(p.system.model().vertices().len(), 4);
     assert_rows(
         &s.omega_max.set,
         &symmetric(&[(&[-1.0, 0.0129], 0.1760), (&[1.0, 0.0151], 0.0291)]),
@@ -195,8 +207,8 @@ fn cstr_sets() {
         for sgn in [1.0, -1.0] {
             let x = DVector::from_vec(vec![sgn * v[0], sgn * v[1]]);
             let u = DVector::from_vec(vec![sgn * u[0], sgn * u[1]]);
-            assert!(p.u.contains_point(&u, &t));
-            for m in &p.model {
+            assert!(p.system.u().contains_point(&u, &t));
+            for m in p.system.model().vertices() {
                 let next = &m.a * &x + &m.b * &u;
                 assert!(
                     c.set.max_violation(&next) <= 2e-3,
@@ -232,10 +244,17 @@ fn sect7_2_sets() {
     let os = s.omega_s.as_ref().unwrap();
     assert_eq!(os.iterations, 8, "book: 10, see the doc comment");
     assert_eq!(os.set.n_rows(), 86);
-    assert!(os.set.is_subset_of(&p.x, &t).unwrap());
+    assert!(os.set.is_subset_of(p.system.x(), &t).unwrap());
     assert!(s.omega_max.set.is_subset_of(&os.set, &t).unwrap());
     let ks = dmatrix![0.0104, -0.0064, -0.0100, 0.0439];
-    assert_saturated_invariant(&os.set, &p.model[0].a, &p.model[0].b, &ks, 0.2, &t);
+    assert_saturated_invariant(
+        &os.set,
+        &p.system.model().vertices()[0].a,
+        &p.system.model().vertices()[0].b,
+        &ks,
+        0.2,
+        &t,
+    );
     // The printed x(0) of Fig. 7.8 lies in Ω_s (on its boundary: x_1 = 5).
     let x0 = DVector::from_vec(vec![5.0, 3.0625, 2.5060, 4.6109]);
     assert!(os.set.max_violation(&x0) <= 1e-3, "x(0) outside Ω_s");
@@ -268,9 +287,7 @@ fn example_5_2_sets() {
         ]),
         1e-4,
     );
-    let model = ProblemSets::model_pairs(&p);
-    let dist = ProblemSets::disturbance(&p).unwrap();
-    let pre = one_step_controlled_set(&model, &p.x, &p.u, dist.as_ref(), &os.set, &t).unwrap();
+    let pre = one_step_controlled_set(&p.system, &os.set, &t).unwrap();
     assert!(pre.set_eq(&os.set, &t).unwrap(), "Ω_s is the maximal set");
 }
 
@@ -294,8 +311,12 @@ fn example_4_3_intermediate_set() {
             intermediate_horizon: 4
         }
     );
-    let model = ProblemSets::model_pairs(&p);
-    let c4 = controlled_invariant_set(&model, &p.x, &p.u, None, &s.omega_max.set, 4, &t).unwrap();
+    let c4 = controlled_invariant_set(&p.system, &s.omega_max.set, 4, &SetOptions::default(), &t)
+        .unwrap();
+    assert!(
+        c4.set.set_eq(&s.c_s.as_ref().unwrap().set, &t).unwrap(),
+        "C_s of the sets stage"
+    );
     let book = [[10.00, -0.06], [-5.95, 2.72], [-7.71, 2.86], [-10.00, 1.78]];
     let extra = [[-9.7986, 1.9268], [-9.1072, 2.2615]];
     let mut expected: Vec<Vec<f64>> = Vec::new();
@@ -323,7 +344,8 @@ fn example_4_3_intermediate_set() {
         "witness {w:?} must lie outside the printed hull"
     );
     // LP in u = (u_0..u_3): |u_k| <= 1, x_1..x_3 in X, x_4 in the book's Ω_max (4.16).
-    let (a, b) = (&model[0].0, &model[0].1);
+    let nominal = p.system.model().nominal();
+    let (a, b) = (&nominal.a, &nominal.b);
     let om_book = symmetric(&[
         (&[0.1627, -0.9867], 1.9746),
         (&[-0.1159, -0.9933], 1.4115),
@@ -408,10 +430,9 @@ fn example_4_5_sets() {
         &symmetric(&[(&[0.3919, -0.9200], 1.4521), (&[-0.6490, -0.7608], 0.6831)]),
         1e-4,
     );
-    let model = ProblemSets::model_pairs(&p);
     let k2 = dmatrix![-0.4230, -2.0607];
     let h2 = dmatrix![-0.0669, -0.2875];
-    let osh = omega_s_h(&model, &k2, &h2, &p.x, &p.u, None, 500, &t).unwrap();
+    let osh = omega_s_h(&p.system, &k2, &h2, &SetOptions::default(), &t).unwrap();
     assert_rows(&osh.set, &symmetric(&EX4_4_OMEGA_2), 1e-4);
     assert_eq!(s.omega_s_h.as_ref().unwrap().set.n_rows(), 12);
     // Both Ω_s^H are inner approximations of Ω_s.
@@ -475,13 +496,16 @@ fn truck_lqr_gain() {
         icgen::spec::InnerController::Lqr { q, r } => (q.clone(), r.clone()),
         other => panic!("truck inner must be an LQR, found {other:?}"),
     };
-    let c = p.c.as_ref().unwrap();
+    let c = p.system.model().output().unwrap();
     let w = DMatrix::from_diagonal(&DVector::from_vec(vec![2.0, 4.0, 2.0, 2.0]));
     assert!(
         (c.transpose() * w * c - &q).amax() < 1e-12,
         "Q = C' diag(2,4,2,2) C"
     );
-    let (a, b) = (&p.model[0].a, &p.model[0].b);
+    let (a, b) = (
+        &p.system.model().vertices()[0].a,
+        &p.system.model().vertices()[0].b,
+    );
     let sol = icgen::model::lqr(a, b, &q, &r, &t).unwrap();
     let indep = lqr_by_recursion(a, b, &q, &r);
     assert!(
@@ -528,16 +552,16 @@ fn truck_omega_max() {
         icgen::spec::InnerController::Lqr { q, r } => (q.clone(), r.clone()),
         other => panic!("truck inner must be an LQR, found {other:?}"),
     };
-    let (a, b) = (&p.model[0].a, &p.model[0].b);
-    let k = icgen::model::lqr(a, b, &q, &r, &t).unwrap().k;
-    let a_cl = vec![a + b * &k];
-    let xc = admissible_set(&p.x, &p.u, &k, &t).unwrap();
-    let om = omega_max(&a_cl, &xc, None, 1000, &t).unwrap();
+    let nominal = p.system.model().nominal();
+    let k = icgen::model::lqr(&nominal.a, &nominal.b, &q, &r, &t)
+        .unwrap()
+        .k;
+    let om = omega_max(&p.system, &k, &SetOptions::default(), &t).unwrap();
     assert_eq!(om.set.n_rows(), 76);
     assert_eq!(om.iterations, 19);
-    assert!(om.set.is_subset_of(&p.x, &t).unwrap());
+    assert!(om.set.is_subset_of(p.system.x(), &t).unwrap());
     // The same problem with |x_i| <= 10^4 instead of 10^3.
-    let c = p.c.as_ref().unwrap();
+    let c = p.system.model().output().unwrap();
     let n = 6;
     let mut f = DMatrix::zeros(2 * n + 8, n);
     let mut g = DVector::zeros(2 * n + 8);
@@ -554,8 +578,8 @@ fn truck_omega_max() {
         g[2 * n + 2 * i + 1] = 8.0;
     }
     let x_wide = Polytope::try_new(f, g, &t).unwrap();
-    let xc_wide = admissible_set(&x_wide, &p.u, &k, &t).unwrap();
-    let om_wide = omega_max(&a_cl, &xc_wide, None, 1000, &t).unwrap();
+    let wide = with_state_set(&p, x_wide);
+    let om_wide = omega_max(&wide, &k, &SetOptions::default(), &t).unwrap();
     assert!(
         om_wide.set.set_eq(&om.set, &t).unwrap(),
         "the box shapes Ω_max"
@@ -589,10 +613,11 @@ fn truck_omega_s() {
         Some(icgen::spec::OuterController::Saturated { gain, .. }) => gain.clone(),
         other => panic!("truck outer must be saturated, found {other:?}"),
     };
-    let (a, b) = (&p.model[0].a, &p.model[0].b);
-    let model = vec![(a.clone(), b.clone())];
-    let xs = admissible_set(&p.x, &p.u, &ks, &t).unwrap();
-    let c0 = omega_max(&[a + b * &ks], &xs, None, 1000, &t).unwrap().set;
+    let nominal = p.system.model().nominal();
+    let (a, b) = (&nominal.a, &nominal.b);
+    let c0 = omega_max(&p.system, &ks, &SetOptions::default(), &t)
+        .unwrap()
+        .set;
     assert_eq!(c0.n_rows(), 126);
     let book_x0 = DVector::from_vec(vec![-185.6830, 9.1019, 1.1120, 8.0000, -1.1019, -4.9729]);
     let a_s = a + b * &ks;
@@ -607,9 +632,9 @@ fn truck_omega_s() {
     assert_eq!(entry, Some(11), "(A + B K_s)^k x(0) enters Ω_max(K_s)");
     let mut sets = vec![c0];
     for rows in [266, 556, 1052] {
-        let next = omega_s_step(&model, &ks, &p.x, &p.u, None, sets.last().unwrap(), &t).unwrap();
+        let next = omega_s_step(&p.system, &ks, sets.last().unwrap(), &t).unwrap();
         assert_eq!(next.n_rows(), rows);
-        assert!(next.is_subset_of(&p.x, &t).unwrap());
+        assert!(next.is_subset_of(p.system.x(), &t).unwrap());
         assert!(
             sets.last().unwrap().is_subset_of(&next, &t).unwrap(),
             "C_i ⊆ C_(i+1)"

@@ -6,21 +6,20 @@
 
 use icgen::geometry::Polytope;
 use icgen::model::{lqr, spectral_radius};
+use icgen::model::{ConstrainedSystem, Disturbance};
 use icgen::opt::lp;
 use icgen::sets::{
-    admissible_set, controlled_invariant_set, minimal_rpi_outer, omega_max, Disturbance, MRPI_ALPHA,
+    admissible_set, controlled_invariant_set, maximal_invariant_set, minimal_rpi_outer, omega_max,
+    SetOptions, MRPI_ALPHA,
 };
-use icgen::testing::SplitMix64;
+use icgen::testing::{model, system, SplitMix64};
 use icgen::Tol;
 use nalgebra::{DMatrix, DVector};
 use proptest::prelude::*;
 
 struct Plant {
-    model: Vec<(DMatrix<f64>, DMatrix<f64>)>,
+    sys: ConstrainedSystem,
     k: DMatrix<f64>,
-    x: Polytope,
-    u: Polytope,
-    dist: Option<Disturbance>,
 }
 
 fn random_plant(seed: u64, n: usize, m: usize, q: usize, with_w: bool) -> Option<Plant> {
@@ -54,18 +53,14 @@ fn random_plant(seed: u64, n: usize, m: usize, q: usize, with_w: bool) -> Option
     let x = Polytope::from_box(&vec![-5.0; n], &vec![5.0; n]).unwrap();
     let u = Polytope::from_box(&vec![-1.0; m], &vec![1.0; m]).unwrap();
     let dist = with_w.then(|| {
-        Disturbance::try_new(
+        (
             DMatrix::identity(n, n),
             Polytope::from_box(&vec![-0.02; n], &vec![0.02; n]).unwrap(),
         )
-        .unwrap()
     });
     Some(Plant {
-        model,
+        sys: system(&model, &x, &u, dist),
         k,
-        x,
-        u,
-        dist,
     })
 }
 
@@ -98,30 +93,32 @@ proptest! {
     ) {
         let t = Tol::default();
         let Some(pl) = random_plant(seed, n, m, q, with_w) else { return Ok(()); };
-        let xc = admissible_set(&pl.x, &pl.u, &pl.k, &t).unwrap();
-        let a_cl: Vec<DMatrix<f64>> = pl.model.iter().map(|(a, b)| a + b * &pl.k).collect();
-        let Ok(om) = omega_max(&a_cl, &xc, pl.dist.as_ref(), 200, &t) else { return Ok(()); };
-        assert_robustly_invariant(&om.set, &a_cl, pl.dist.as_ref(), &t);
+        let (sys, opts) = (&pl.sys, SetOptions::default());
+        let dist = sys.model().disturbance();
+        let xc = admissible_set(sys, &pl.k, &t).unwrap();
+        let a_cl = sys.model().closed_loop(&pl.k);
+        let Ok(om) = omega_max(sys, &pl.k, &opts, &t) else { return Ok(()); };
+        assert_robustly_invariant(&om.set, &a_cl, dist, &t);
         prop_assert!(om.set.is_subset_of(&xc, &t).unwrap());
         // A fixed point: one more pre-image step removes nothing.
-        let again = omega_max(&a_cl, &om.set, pl.dist.as_ref(), 200, &t).unwrap();
+        let again = maximal_invariant_set(&a_cl, &om.set, sys.model(), &opts, &t).unwrap();
         prop_assert_eq!(again.iterations, 0);
         prop_assert!(again.set.set_eq(&om.set, &t).unwrap());
 
         if n <= 3 {
-            let c = controlled_invariant_set(&pl.model, &pl.x, &pl.u, pl.dist.as_ref(), &om.set, 3, &t).unwrap();
+            let c = controlled_invariant_set(sys, &om.set, 3, &opts, &t).unwrap();
             prop_assert!(om.set.is_subset_of(&c.set, &t).unwrap());
-            prop_assert!(c.set.is_subset_of(&pl.x, &t).unwrap());
+            prop_assert!(c.set.is_subset_of(sys.x(), &t).unwrap());
             // At every vertex v of C_3 some u ∈ U keeps every successor in C_3.
-            let tight = match &pl.dist { Some(d) => d.tighten(&c.set, &t).unwrap(), None => c.set.clone() };
+            let tight = sys.model().tighten(&c.set, &t).unwrap();
             for v in c.set.vertices(&t).unwrap() {
                 let mut rows = Vec::new();
-                for (a, b) in &pl.model {
-                    let fb = tight.a() * b;
-                    let rhs = tight.b() - tight.a() * (a * &v);
+                for vertex in sys.model().vertices() {
+                    let fb = tight.a() * &vertex.b;
+                    let rhs = tight.b() - tight.a() * (&vertex.a * &v);
                     for i in 0..tight.n_rows() { rows.push((fb.row(i).transpose(), rhs[i])); }
                 }
-                for i in 0..pl.u.n_rows() { rows.push(pl.u.row(i)); }
+                for i in 0..sys.u().n_rows() { rows.push(sys.u().row(i)); }
                 let am = DMatrix::from_fn(rows.len(), m, |i, j| rows[i].0[j]);
                 let bm = DVector::from_iterator(rows.len(), rows.iter().map(|r| r.1 + 1e-7));
                 prop_assert!(lp::minimize(&DVector::zeros(m), &am, &bm, &t).is_ok(), "no admissible u at vertex {v:?}");
@@ -139,14 +136,13 @@ proptest! {
     fn minimal_rpi_outer_contains_trajectories(seed in any::<u64>(), n in 2usize..=2, q in 1usize..=2) {
         let t = Tol::default();
         let Some(pl) = random_plant(seed, n, 1, q, true) else { return Ok(()); };
-        let a_cl: Vec<DMatrix<f64>> = pl.model.iter().map(|(a, b)| a + b * &pl.k).collect();
+        let a_cl = pl.sys.model().closed_loop(&pl.k);
         // Slowly contracting loops need many reachable-set steps: fine in release, too
         // slow for the debug suite.
         if a_cl.iter().any(|a| spectral_radius(a) > 0.7) {
             return Ok(());
         }
-        let d = pl.dist.unwrap();
-        let z = minimal_rpi_outer(&a_cl, &d, 60, &t).unwrap();
+        let z = minimal_rpi_outer(pl.sys.model(), &pl.k, 60, &t).unwrap();
         prop_assert!(z.alpha <= MRPI_ALPHA);
         let mut rng = SplitMix64::new(seed ^ 99);
         for _ in 0..20 {
@@ -166,8 +162,11 @@ proptest! {
 fn minimal_rpi_of_a_scalar_contraction() {
     let t = Tol::default();
     let w = Polytope::from_box(&[-1.0, -1.0], &[1.0, 1.0]).unwrap();
-    let d = Disturbance::try_new(DMatrix::identity(2, 2), w).unwrap();
-    let z = minimal_rpi_outer(&[DMatrix::identity(2, 2) * 0.5], &d, 60, &t).unwrap();
+    let m = model(
+        &[(DMatrix::identity(2, 2) * 0.5, DMatrix::zeros(2, 1))],
+        Some((DMatrix::identity(2, 2), w)),
+    );
+    let z = minimal_rpi_outer(&m, &DMatrix::zeros(1, 2), 60, &t).unwrap();
     let two_w = Polytope::from_box(&[-2.0, -2.0], &[2.0, 2.0]).unwrap();
     assert!(two_w.is_subset_of(&z.set, &t).unwrap());
     assert!(z
@@ -205,7 +204,7 @@ proptest! {
             .collect();
         let x = Polytope::from_box(&vec![-2.0; n], &vec![2.0; n]).unwrap();
         let u = Polytope::from_box(&vec![-0.3; m], &vec![0.3; m]).unwrap();
-        let fast = icgen::sets::one_step_controlled_set(&model, &x, &u, None, &target, &t).unwrap();
+        let fast = icgen::sets::one_step_controlled_set(&system(&model, &x, &u, None), &target, &t).unwrap();
         // The (x, u) polytope, projected with every pair formed.
         let mut rows: Vec<(DVector<f64>, f64)> = Vec::new();
         for (a, b) in &model {

@@ -8,19 +8,15 @@ use std::path::PathBuf;
 use std::process::Command;
 
 use icgen::control::ProblemLaw;
-use icgen::sets::ProblemSets;
+use icgen::model::{ConstrainedSystem, PolytopicModel};
+use icgen::sets::{ProblemSets, Silent};
 use icgen::sim::{ClosedLoop, LawForm, SimError};
 use icgen::spec::{load_problem, LawKind};
+use icgen::testing::example;
 use nalgebra::DVector;
 
 const SEQUENCES: u64 = 200;
 const STEPS: usize = 30;
-
-fn example(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../examples")
-        .join(name)
-}
 
 fn icgen() -> Command {
     Command::new(env!("CARGO_BIN_EXE_icgen"))
@@ -40,9 +36,9 @@ fn from_every_vertex(file: &str, form: Option<LawForm>, steps: usize) -> usize {
     if form == Some(LawForm::Implicit) {
         p.law.explicit = false;
     }
-    let sets = ProblemSets::compute(&p).unwrap();
+    let sets = ProblemSets::compute(&p, &Silent).unwrap();
     let law = match ProblemLaw::compute(&p, &sets) {
-        Err(icgen::Error::Law(icgen::control::LawError::NotAvailable(_))) if form.is_none() => {
+        Err(icgen::control::LawError::NotAvailable(_)) if form.is_none() => {
             p.law.explicit = false;
             ProblemLaw::compute(&p, &sets).unwrap()
         }
@@ -74,7 +70,7 @@ fn from_every_vertex(file: &str, form: Option<LawForm>, steps: usize) -> usize {
             );
             assert_eq!(t.x_violations.worst, 0.0);
             assert_eq!(t.u_violations.worst, 0.0);
-            if p.w.is_none() {
+            if p.system.model().disturbance().is_none() {
                 match t.c_non_increasing {
                     Some(ok) => assert!(ok, "{file} vertex {i} seed {seed}: c* = {:?}", t.c),
                     // Vertex control has no interpolation coefficient.
@@ -150,7 +146,7 @@ fn every_example_from_every_vertex() {
 #[test]
 fn library_reproducible_and_rejects_bad_initial_states() {
     let p = load_problem(&example("ex5_1.toml")).unwrap();
-    let sets = ProblemSets::compute(&p).unwrap();
+    let sets = ProblemSets::compute(&p, &Silent).unwrap();
     let law = ProblemLaw::compute(&p, &sets).unwrap();
     let cl = ClosedLoop::try_new(&p, &sets, &law, None).unwrap();
     assert_eq!(cl.form(), LawForm::Explicit);
@@ -432,10 +428,18 @@ explicit = false
 #[test]
 fn leaving_the_domain_is_an_error_naming_the_step() {
     let p = load_problem(&example("ex4_1.toml")).unwrap();
-    let sets = ProblemSets::compute(&p).unwrap();
+    let sets = ProblemSets::compute(&p, &Silent).unwrap();
     let law = ProblemLaw::compute(&p, &sets).unwrap();
     let mut wrong = p.clone();
-    wrong.model[0].a *= 1.5;
+    let mut vertices = p.system.model().vertices().to_vec();
+    vertices[0].a *= 1.5;
+    wrong.system = ConstrainedSystem::try_new(
+        PolytopicModel::try_new(vertices, None, None).unwrap(),
+        p.system.x().clone(),
+        p.system.u().clone(),
+        p.system.u_box().cloned(),
+    )
+    .unwrap();
     let cl = ClosedLoop::try_new(&wrong, &sets, &law, Some(LawForm::Explicit)).unwrap();
     match cl.run(&[-2.0, 3.3284], 50, 0) {
         Err(e @ SimError::OutsideDomain { step, .. }) => {
@@ -460,7 +464,7 @@ fn leaving_the_domain_is_an_error_naming_the_step() {
 #[test]
 fn truck_implicit_law_from_the_books_x0_direction() {
     let p = load_problem(&example("truck.toml")).unwrap();
-    let sets = ProblemSets::compute(&p).unwrap();
+    let sets = ProblemSets::compute(&p, &Silent).unwrap();
     let os = sets.omega_s.as_ref().unwrap();
     assert!(
         !os.converged,
@@ -490,7 +494,7 @@ fn truck_implicit_law_from_the_books_x0_direction() {
         run.x_violations,
         run.u_violations
     );
-    let c_out = p.c.as_ref().unwrap();
+    let c_out = p.system.model().output().unwrap();
     for (k, x) in run.x.iter().enumerate() {
         let y = c_out * DVector::from_column_slice(x);
         assert!(y.amax() <= 8.0 + 1e-7, "|y| = {} > 8 at step {k}", y.amax());

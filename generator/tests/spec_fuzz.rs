@@ -82,8 +82,9 @@ proptest! {
     fn mutated_files_never_panic(ops in prop::collection::vec((0usize..10_000, 0usize..100, 0usize..3), 1..8)) {
         let text = mutate(&ops);
         if let Err(e) = icgen::spec::parse_problem(&text) {
-            prop_assert!(e.exit_code() == 1 || e.exit_code() == 2);
             prop_assert!(!e.to_string().is_empty());
+            let code = icgen::Error::from(e).exit_code();
+            prop_assert!(code == 1 || code == 2);
         }
     }
 

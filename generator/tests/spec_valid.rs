@@ -28,10 +28,16 @@ fn problem(constraints: &str) -> icgen::Problem {
 #[test]
 fn shared_b_is_expanded() {
     let p = problem("x = { lower = [-3, -3], upper = [3, 3] }\nu = { lower = [-1], upper = [1] }");
-    assert_eq!(p.model.len(), 2);
-    assert_eq!(p.model[0].b, p.model[1].b);
-    assert_eq!(p.model[1].a[(0, 0)], 0.6);
-    assert_eq!((p.nw, p.d.is_none(), p.w.is_none()), (0, true, true));
+    assert_eq!(p.system.model().vertices().len(), 2);
+    assert_eq!(
+        &p.system.model().vertices()[0].b,
+        &p.system.model().vertices()[1].b
+    );
+    assert_eq!(p.system.model().vertices()[1].a[(0, 0)], 0.6);
+    assert_eq!(
+        (p.nw(), p.system.model().disturbance().is_none()),
+        (0, true)
+    );
     // Defaults.
     assert_eq!(p.codegen.prefix, "t");
     assert_eq!(p.codegen.real, Real::Double);
@@ -48,9 +54,10 @@ fn w_without_d_defaults_to_identity() {
         "x = { lower = [-3, -3], upper = [3, 3] }\nu = { lower = [-1], upper = [1] }\n\
          w = { lower = [-0.2, -0.2], upper = [0.2, 0.2] }",
     );
-    assert_eq!(p.nw, 2);
-    assert_eq!(p.d.unwrap(), nalgebra::DMatrix::identity(2, 2));
-    assert_eq!(p.w.unwrap().n_rows(), 4);
+    assert_eq!(p.nw(), 2);
+    let d = p.system.model().disturbance().unwrap();
+    assert_eq!(d.d(), &nalgebra::DMatrix::identity(2, 2));
+    assert_eq!(d.w().n_rows(), 4);
 }
 
 #[test]
@@ -61,22 +68,36 @@ fn output_constraints_become_state_rows() {
         HEAD
     );
     let p = parse_problem(&text).unwrap();
-    assert_eq!(p.x.n_rows(), 6);
+    assert_eq!(p.system.x().n_rows(), 6);
     let s = std::f64::consts::FRAC_1_SQRT_2;
     // x1 + x2 <= 1 normalised: [s, s] x <= s.
     assert!(p
-        .x
+        .system
+        .x()
         .contains_point(&DVector::from_vec(vec![0.5, 0.5]), &p.tol));
     assert!(!p
-        .x
+        .system
+        .x()
         .contains_point(&DVector::from_vec(vec![0.6, 0.6]), &p.tol));
     assert!(p
-        .x
+        .system
+        .x()
         .contains_point(&DVector::from_vec(vec![-1.0, -1.0]), &p.tol));
     assert!(!p
-        .x
+        .system
+        .x()
         .contains_point(&DVector::from_vec(vec![-1.1, -1.0]), &p.tol));
-    assert!((p.x.b().iter().cloned().fold(f64::INFINITY, f64::min) - s).abs() < 1e-12);
+    assert!(
+        (p.system
+            .x()
+            .b()
+            .iter()
+            .cloned()
+            .fold(f64::INFINITY, f64::min)
+            - s)
+            .abs()
+            < 1e-12
+    );
 }
 
 #[test]
@@ -112,10 +133,16 @@ feasibility = 1e-7
 containment = 1e-6
 "#;
     let p = parse_problem(text).unwrap();
-    assert_eq!((p.nx, p.nu, p.nw, p.model.len()), (2, 1, 1, 2));
-    assert_eq!(p.model[0].a, p.model[1].a);
-    assert_eq!(p.x.n_rows(), 5);
-    assert!(p.u_box.is_none());
+    assert_eq!(
+        (p.nx(), p.nu(), p.nw(), p.system.model().vertices().len()),
+        (2, 1, 1, 2)
+    );
+    assert_eq!(
+        &p.system.model().vertices()[0].a,
+        &p.system.model().vertices()[1].a
+    );
+    assert_eq!(p.system.x().n_rows(), 5);
+    assert!(p.system.u_box().is_none());
     assert!(matches!(p.inner, InnerController::Lqr { .. }));
     assert!(matches!(p.outer, Some(OuterController::Saturated { .. })));
     assert_eq!(p.law.kind, LawKind::InterpolatingQp);

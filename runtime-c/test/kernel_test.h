@@ -9,6 +9,11 @@ extern "C" {
 int icgen_kernel_test_box(void);
 int icgen_kernel_test_polytope(void);
 
+/* The kernels' clamp into U of each test law, for the tests against the specification
+ * (icgen::codegen::InputSet::bring_into). */
+void icgen_kernel_test_box_clamp(const double u[1], double out[1]);
+void icgen_kernel_test_polytope_clamp(const float u[2], float out[2]);
+
 #ifdef __cplusplus
 }
 #endif

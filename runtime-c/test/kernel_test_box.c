@@ -61,10 +61,16 @@ static int check(icgen_real x0, icgen_real x1, int status, icgen_real u, icgen_r
 {
     icgen_real x[2];
     icgen_real out[2];
+    icgen_real u_entry[1];
+    icgen_real c_entry = (icgen_real)-1;
     int s;
     x[0] = x0;
     x[1] = x1;
     s = icgen_evaluate(x, out);
+    /* The entry points' body gives the same outputs. */
+    if (icgen_eval_into(x, u_entry, &c_entry) != s || u_entry[0] != out[0] || c_entry != out[1]) {
+        return 1;
+    }
     return (s == status && near(out[0], u) && near(out[1], c)) ? 0 : 1;
 }
 
@@ -101,4 +107,13 @@ int icgen_kernel_test_box(void)
     failures += check(0.0, inf, ICGEN_STATUS_NOT_FINITE, 0.125, 1.0);
     failures += check(-inf, nan, ICGEN_STATUS_NOT_FINITE, 0.125, 1.0);
     return failures;
+}
+
+void icgen_kernel_test_box_clamp(const double u[1], double out[1])
+{
+    icgen_real v[ICGEN_NOUT];
+    v[0] = u[0];
+    v[1] = (icgen_real)0;
+    icgen_into_input_set(v);
+    out[0] = v[0];
 }

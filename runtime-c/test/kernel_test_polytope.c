@@ -46,9 +46,14 @@ static int check(icgen_real x0, int status, icgen_real u0, icgen_real u1)
 {
     icgen_real x[1];
     icgen_real out[2];
+    icgen_real u_entry[2];
     int s;
     x[0] = x0;
     s = icgen_evaluate(x, out);
+    /* The entry points' body gives the same inputs (no coefficient row: c is untouched). */
+    if (icgen_eval_into(x, u_entry, 0) != s || u_entry[0] != out[0] || u_entry[1] != out[1]) {
+        return 1;
+    }
     return (s == status && near(out[0], u0) && near(out[1], u1)) ? 0 : 1;
 }
 
@@ -67,4 +72,14 @@ int icgen_kernel_test_polytope(void)
     failures += check(-1.5f, ICGEN_STATUS_OUT_OF_DOMAIN, 0.25f, -0.5f);
     failures += check(zero / zero, ICGEN_STATUS_NOT_FINITE, 0.25f, -0.5f);
     return failures;
+}
+
+void icgen_kernel_test_polytope_clamp(const float u[2], float out[2])
+{
+    icgen_real v[ICGEN_NOUT];
+    v[0] = u[0];
+    v[1] = u[1];
+    icgen_into_input_set(v);
+    out[0] = v[0];
+    out[1] = v[1];
 }

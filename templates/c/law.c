@@ -8,7 +8,7 @@
 #include "{{ m.prefix }}.h"
 
 typedef {{ m.prefix }}_real icgen_real;
-typedef {{ m.index_type }} icgen_index;
+typedef {{ m.index_bytes|index_type }} icgen_index;
 
 #define ICGEN_NX {{ m.nx }}u
 #define ICGEN_NU {{ m.nu }}u
@@ -17,101 +17,88 @@ typedef {{ m.index_type }} icgen_index;
 #define ICGEN_ROOT {{ m.root }}u
 #define ICGEN_DEPTH {{ m.depth }}u
 #define ICGEN_MAX_LEAF_ROWS {{ m.max_leaf_rows }}u
-#define ICGEN_DOMAIN_SLACK {{ m.domain_slack }}
-{%- match m.u_box %}
-{%- when Some(_) %}
+#define ICGEN_DOMAIN_SLACK {{ m.domain_slack|real(m.real) }}
+{%- match m.input_set %}
+{%- when InputSet::Box { .. } %}
 #define ICGEN_U_IS_BOX 1
-{%- when None %}
+{%- when InputSet::Polytope { b, .. } %}
 #define ICGEN_U_IS_BOX 0
-#define ICGEN_N_U {{ m.n_u }}u
+#define ICGEN_N_U {{ b.len() }}u
 {%- endmatch %}
-#define ICGEN_OUT_OF_DOMAIN_SAFE {% if m.out_of_domain_safe %}1{% else %}0{% endif %}
+#define ICGEN_OUT_OF_DOMAIN_SAFE {% if m.out_of_domain_safe() %}1{% else %}0{% endif %}
 {%- if m.n_internal > 0 %}
 
 /* Tree: hyperplanes a.x <= b (left) and, per internal node, the hyperplane and the child
  * codes (below ICGEN_N_INTERNAL: a node; otherwise leaf code - ICGEN_N_INTERNAL). */
-static const icgen_real icgen_hyperplane_a[{{ m.n_hyperplanes }}][ICGEN_NX] = {
+static const icgen_real icgen_hyperplane_a[{{ m.hyperplane_b.len() }}][ICGEN_NX] = {
 {%- for row in m.hyperplane_a %}
-    { {{ row }} },
+    { {{ row|reals(m.real) }} },
 {%- endfor %}
 };
-static const icgen_real icgen_hyperplane_b[{{ m.n_hyperplanes }}] = { {{ m.hyperplane_b }} };
-static const icgen_index icgen_node_hyperplane[ICGEN_N_INTERNAL] = { {{ m.node_hyperplane }} };
-static const icgen_index icgen_node_left[ICGEN_N_INTERNAL] = { {{ m.node_left }} };
-static const icgen_index icgen_node_right[ICGEN_N_INTERNAL] = { {{ m.node_right }} };
+static const icgen_real icgen_hyperplane_b[{{ m.hyperplane_b.len() }}] = { {{ m.hyperplane_b|reals(m.real) }} };
+static const icgen_index icgen_node_hyperplane[ICGEN_N_INTERNAL] = { {{ m.node_hyperplane|indices }} };
+static const icgen_index icgen_node_left[ICGEN_N_INTERNAL] = { {{ m.node_left|indices }} };
+static const icgen_index icgen_node_right[ICGEN_N_INTERNAL] = { {{ m.node_right|indices }} };
 {%- endif %}
 
 /* Per leaf: its law. */
-static const icgen_index icgen_leaf_law[{{ m.n_leaves }}] = { {{ m.leaf_law }} };
+static const icgen_index icgen_leaf_law[{{ m.n_leaves() }}] = { {{ m.leaf_law|indices }} };
 
 /* Affine laws: out = F x + g{% if m.emit_coefficient %} (last row: c*){% endif %}. */
-static const icgen_real icgen_law_f[{{ m.n_laws }}][ICGEN_NOUT][ICGEN_NX] = {
+static const icgen_real icgen_law_f[{{ m.n_laws() }}][ICGEN_NOUT][ICGEN_NX] = {
 {%- for law in m.law_f %}
     {
 {%- for row in law %}
-        { {{ row }} },
+        { {{ row|reals(m.real) }} },
 {%- endfor %}
     },
 {%- endfor %}
 };
-static const icgen_real icgen_law_g[{{ m.n_laws }}][ICGEN_NOUT] = {
+static const icgen_real icgen_law_g[{{ m.n_laws() }}][ICGEN_NOUT] = {
 {%- for g in m.law_g %}
-    { {{ g }} },
+    { {{ g|reals(m.real) }} },
 {%- endfor %}
 };
 
 /* Domain: its bounding box{% if m.max_leaf_rows > 0 %}, and the rows a.x <= b each leaf tests (leaf l:
  * icgen_leaf_rows[begin[l] .. begin[l + 1])){% endif %}. */
-static const icgen_real icgen_box_lower[ICGEN_NX] = { {{ m.box_lower }} };
-static const icgen_real icgen_box_upper[ICGEN_NX] = { {{ m.box_upper }} };
+static const icgen_real icgen_box_lower[ICGEN_NX] = { {{ m.box_lower|reals(m.real) }} };
+static const icgen_real icgen_box_upper[ICGEN_NX] = { {{ m.box_upper|reals(m.real) }} };
 {%- if m.max_leaf_rows > 0 %}
-static const icgen_index icgen_leaf_rows_begin[{{ m.leaf_rows_begin_len }}] = { {{ m.leaf_rows_begin }} };
-static const icgen_index icgen_leaf_rows[{{ m.n_leaf_rows }}] = { {{ m.leaf_rows }} };
+static const icgen_index icgen_leaf_rows_begin[{{ m.leaf_rows_begin.len() }}] = { {{ m.leaf_rows_begin|indices }} };
+static const icgen_index icgen_leaf_rows[{{ m.leaf_rows.len() }}] = { {{ m.leaf_rows|indices }} };
 static const icgen_real icgen_domain_a[{{ m.n_domain }}][ICGEN_NX] = {
 {%- for row in m.domain_a %}
-    { {{ row }} },
+    { {{ row|reals(m.real) }} },
 {%- endfor %}
 };
-static const icgen_real icgen_domain_b[{{ m.n_domain }}] = { {{ m.domain_b }} };
+static const icgen_real icgen_domain_b[{{ m.n_domain }}] = { {{ m.domain_b|reals(m.real) }} };
 {%- endif %}
 
 /* Input set U. */
-{%- match m.u_box %}
-{%- when Some((lower, upper)) %}
-static const icgen_real icgen_u_lower[ICGEN_NU] = { {{ lower }} };
-static const icgen_real icgen_u_upper[ICGEN_NU] = { {{ upper }} };
-{%- when None %}
+{%- match m.input_set %}
+{%- when InputSet::Box { lower, upper } %}
+static const icgen_real icgen_u_lower[ICGEN_NU] = { {{ lower|reals(m.real) }} };
+static const icgen_real icgen_u_upper[ICGEN_NU] = { {{ upper|reals(m.real) }} };
+{%- when InputSet::Polytope { a, b } %}
 static const icgen_real icgen_u_a[ICGEN_N_U][ICGEN_NU] = {
-{%- for row in m.u_a %}
-    { {{ row }} },
+{%- for row in a %}
+    { {{ row|reals(m.real) }} },
 {%- endfor %}
 };
-static const icgen_real icgen_u_b[ICGEN_N_U] = { {{ m.u_b }} };
+static const icgen_real icgen_u_b[ICGEN_N_U] = { {{ b|reals(m.real) }} };
 {%- endmatch %}
-static const icgen_real icgen_safe_input[ICGEN_NU] = { {{ m.safe_input }} };
+static const icgen_real icgen_safe_input[ICGEN_NU] = { {{ m.safe_input|reals(m.real) }} };
 
 {{ kernel }}
 int {{ m.prefix }}_eval(const {{ m.prefix }}_real x[{{ m.macro_prefix }}_NX], {{ m.prefix }}_real u[{{ m.macro_prefix }}_NU])
 {
-    icgen_real out[ICGEN_NOUT];
-    unsigned i;
-    const int status = icgen_evaluate(x, out);
-    for (i = 0u; i < ICGEN_NU; ++i) {
-        u[i] = out[i];
-    }
-    return status;
+    return icgen_eval_into(x, u, 0);
 }
 {%- if m.emit_coefficient %}
 
 int {{ m.prefix }}_eval_coefficient(const {{ m.prefix }}_real x[{{ m.macro_prefix }}_NX], {{ m.prefix }}_real u[{{ m.macro_prefix }}_NU], {{ m.prefix }}_real *c)
 {
-    icgen_real out[ICGEN_NOUT];
-    unsigned i;
-    const int status = icgen_evaluate(x, out);
-    for (i = 0u; i < ICGEN_NU; ++i) {
-        u[i] = out[i];
-    }
-    *c = out[ICGEN_NU];
-    return status;
+    return icgen_eval_into(x, u, c);
 }
 {%- endif %}

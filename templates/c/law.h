@@ -18,7 +18,7 @@
 extern "C" {
 #endif
 
-typedef {{ m.real_type }} {{ m.prefix }}_real;
+typedef {{ m.real|real_type }} {{ m.prefix }}_real;
 
 /*
  * Evaluates the law at the state x into the input u.

@@ -47,10 +47,12 @@ fn main() {
         "| law | regions | tree depth | table bytes | emitted C, ns/call | emitted C, instructions/call | sequential search, ns/call | implicit LP, µs/call |"
     );
     println!("|---|---:|---:|---:|---:|---:|---:|---:|");
-    for name in ["ex4_1", "ex5_1", "cstr", "ex4_3", "ex5_2", "sect7_2"] {
-        let Some(l) = LAWS.iter().find(|l| l.name == name) else {
-            continue;
-        };
+    // Every shipped example's law (the variants exercise options, not speed).
+    for l in LAWS
+        .iter()
+        .filter(|l| l.toml.contains("/examples/") && !l.float)
+    {
+        let name = l.name;
         let r = Reference::compute(l.toml);
         let states = States::new(&r, 5);
         let xs: Vec<Vec<f64>> = states
@@ -75,8 +77,7 @@ fn main() {
                 })
                 .collect(),
         );
-        let source = std::fs::read(l.toml).unwrap();
-        let table_bytes = generate(&r.problem, &source, &r.law, Target::C, false)
+        let table_bytes = generate(&r.problem, &r.source, &r.law, &r.tree, Target::C, false)
             .unwrap()
             .table_bytes;
 
@@ -100,7 +101,7 @@ fn main() {
         };
 
         let tol = &r.problem.tol;
-        let law_in_process = &r.emission.law;
+        let law_in_process = r.emitted();
         let seq_ns = median(
             (0..5)
                 .map(|_| {

@@ -6,23 +6,23 @@
 //! `ICGEN_PIPELINE_ONE=<law.toml>`), so its peak resident memory (VmHWM) is its own.
 //! Stages: `sets` = `ProblemSets::compute`; `law` = `ProblemLaw::compute`, which
 //! includes merging and the certificate — both are also timed on their own by running
-//! them again on the computed law; `tree` = `Tree::build` of the emitted law; `emit` =
-//! `codegen::generate` for C (emission law, tree, tables, rendering).
+//! them again on the computed law; `tree` = `Tree::build` of the emitted law (with the
+//! per-leaf domain rows); `emit` = `codegen::generate` for C (tables and rendering).
 //!
 //! Examples with an implicit law (law.explicit = false) get their sets and law stages and
 //! the implicit LP (4.10) per step: a 200-step closed loop from 0.98 times the domain's
 //! support point along (1, …, 1), each LP with c* > 0 timed again on its own (fastest of
 //! 5 solves per state; median and worst over the states).
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Command;
 use std::time::Instant;
 
 use icgen::bst::Tree;
-use icgen::codegen::{generate, EmissionLaw, Target};
+use icgen::codegen::{generate, Target};
 use icgen::control::{implicit_interpolating_control, ProblemLaw};
-use icgen::pwa::verify;
-use icgen::sets::ProblemSets;
+use icgen::pwa::certify;
+use icgen::sets::{ProblemSets, Silent};
 use icgen::sim::ClosedLoop;
 use icgen::spec::load_problem;
 use nalgebra::DVector;
@@ -48,7 +48,7 @@ fn one(path: &Path) {
     let name = path.file_stem().unwrap().to_string_lossy();
     let p = load_problem(path).unwrap();
     let t0 = Instant::now();
-    let sets = ProblemSets::compute(&p).unwrap();
+    let sets = ProblemSets::compute(&p, &Silent).unwrap();
     let t_sets = ms(t0);
     let t0 = Instant::now();
     let law = match ProblemLaw::compute(&p, &sets) {
@@ -70,22 +70,19 @@ fn one(path: &Path) {
         std::hint::black_box(unmerged.merged(&p.tol).unwrap());
     }
     let t_merge = ms(t0);
-    let model = ProblemSets::model_pairs(&p);
-    let dist = ProblemSets::disturbance(&p).unwrap();
     let t0 = Instant::now();
-    std::hint::black_box(verify(explicit, &model, &p.u, dist.as_ref(), &p.tol).unwrap());
+    std::hint::black_box(certify(explicit, unmerged, &p.system, &p.tol).unwrap());
     let t_cert = ms(t0);
-    let emission = EmissionLaw::build(&p, &law).unwrap();
     let t0 = Instant::now();
-    let tree = Tree::build(&emission.law, &p.tol).unwrap();
+    let tree = Tree::build(explicit, &p.tol).unwrap();
     let t_tree = ms(t0);
     let source = std::fs::read(path).unwrap();
     let t0 = Instant::now();
-    let g = generate(&p, &source, &law, Target::C, false).unwrap();
+    let g = generate(&p, &source, &law, &tree, Target::C, false).unwrap();
     let t_emit = ms(t0);
     println!(
         "| `{name}` | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {:.0} | {} ({}) | {} | {} |",
-        t_sets + t_law + t_emit,
+        t_sets + t_law + t_tree + t_emit,
         t_sets,
         t_law,
         t_merge,
@@ -111,7 +108,7 @@ fn implicit_row(
 ) {
     let tol = &p.tol;
     let cl = ClosedLoop::try_new(p, sets, law, None).unwrap();
-    let ones = DVector::from_element(p.nx, 1.0);
+    let ones = DVector::from_element(p.nx(), 1.0);
     let (_, far) = cl.domain().support(&ones, tol).unwrap();
     let x0 = far * 0.98;
     let run = cl.run(x0.as_slice(), 200, 1).unwrap();
@@ -162,13 +159,7 @@ fn main() {
         one(Path::new(&path));
         return;
     }
-    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../examples");
-    let mut files: Vec<PathBuf> = std::fs::read_dir(&root)
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
-        .collect();
-    files.sort();
+    let files = icgen::testing::examples();
     println!(
         "| example | total, ms | sets, ms | law, ms | merge, ms | certificate, ms | tree, ms | emit, ms | peak memory, MiB | regions (before merging) | tree depth | table bytes |"
     );

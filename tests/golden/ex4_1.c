@@ -330,7 +330,9 @@ static int icgen_evaluate(const icgen_real x[ICGEN_NX], icgen_real out[ICGEN_NOU
     return inside ? ICGEN_STATUS_IN_DOMAIN : ICGEN_STATUS_OUT_OF_DOMAIN;
 }
 
-int ex4_1_eval(const ex4_1_real x[EX4_1_NX], ex4_1_real u[EX4_1_NU])
+/* The entry points' common body: evaluates the law at x, writes the inputs to u and,
+ * when the law has a coefficient row and c is not null, c* to *c. */
+static int icgen_eval_into(const icgen_real x[ICGEN_NX], icgen_real u[ICGEN_NU], icgen_real *c)
 {
     icgen_real out[ICGEN_NOUT];
     unsigned i;
@@ -338,5 +340,17 @@ int ex4_1_eval(const ex4_1_real x[EX4_1_NX], ex4_1_real u[EX4_1_NU])
     for (i = 0u; i < ICGEN_NU; ++i) {
         u[i] = out[i];
     }
+#if ICGEN_NOUT > ICGEN_NU
+    if (c != 0) {
+        *c = out[ICGEN_NU];
+    }
+#else
+    (void)c;
+#endif
     return status;
+}
+
+int ex4_1_eval(const ex4_1_real x[EX4_1_NX], ex4_1_real u[EX4_1_NU])
+{
+    return icgen_eval_into(x, u, 0);
 }

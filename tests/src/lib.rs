@@ -38,6 +38,8 @@ pub struct EmittedLaw {
     pub prefix: &'static str,
     /// The law.toml it was generated from.
     pub toml: &'static str,
+    /// The folder holding its emitted files.
+    pub dir: &'static str,
     pub nx: usize,
     pub nu: usize,
     /// Emitted with `codegen.real = "float"`.
@@ -75,6 +77,23 @@ mod registry {
     include!(concat!(env!("OUT_DIR"), "/registry.rs"));
 }
 pub use registry::{CLANG_CHECKED, DRIVERS, LAWS, SKIPPED, UNDEFINED_SYMBOLS};
+
+/// `per_law_tests!(check)`: one `#[test]` per generated law, named after it, calling
+/// `check(law(name))` (written by build.rs).
+#[macro_export]
+macro_rules! include_per_law_tests {
+    () => {
+        include!(concat!(env!("OUT_DIR"), "/per_law_tests.rs"));
+    };
+}
+
+/// The driver executables of the law `name`.
+pub fn driver(name: &str) -> &'static Driver {
+    DRIVERS
+        .iter()
+        .find(|d| d.name == name)
+        .unwrap_or_else(|| panic!("no driver for the law {name}"))
+}
 
 /// The law of `name` in the registry.
 pub fn law(name: &str) -> &'static EmittedLaw {

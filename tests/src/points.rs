@@ -3,13 +3,14 @@
 use std::path::Path;
 
 use icgen::bst::Tree;
-use icgen::codegen::EmissionLaw;
+use icgen::codegen::InputSet;
 use icgen::control::{
     implicit_interpolating_control, implicit_two_level_control, OuterLaw, ProblemLaw,
 };
+use icgen::pwa::PwaLaw;
 use icgen::sets::ProblemSets;
-use icgen::spec::{load_problem, LawKind, OutOfDomain};
-use icgen::testing::SplitMix64;
+use icgen::spec::{LawKind, OutOfDomain};
+use icgen::testing::{Pipeline, SplitMix64};
 use icgen::{Polytope, Problem};
 use nalgebra::DVector;
 
@@ -22,8 +23,9 @@ pub struct Reference {
     pub problem: Problem,
     pub sets: ProblemSets,
     pub law: ProblemLaw,
-    pub emission: EmissionLaw,
     pub tree: Tree,
+    /// The law.toml bytes.
+    pub source: Vec<u8>,
 }
 
 /// What the emitted code must return at one state.
@@ -36,49 +38,40 @@ pub struct Expected {
 
 impl Reference {
     pub fn compute(toml: &str) -> Reference {
-        let problem = load_problem(Path::new(toml)).unwrap();
-        let sets = ProblemSets::compute(&problem).unwrap();
-        let law = ProblemLaw::compute(&problem, &sets).unwrap();
-        let emission = EmissionLaw::build(&problem, &law).unwrap();
-        let tree = Tree::build(&emission.law, &problem.tol).unwrap();
+        let run = Pipeline::run(Path::new(toml));
         Reference {
-            problem,
-            sets,
-            law,
-            emission,
-            tree,
+            problem: run.problem,
+            sets: run.sets,
+            law: run.law,
+            tree: run.tree.expect("an emitted law is explicit"),
+            source: run.source,
         }
+    }
+
+    /// The law as emitted (with c* as a last row when emitted with the coefficient).
+    pub fn emitted(&self) -> &PwaLaw {
+        self.law
+            .explicit
+            .as_ref()
+            .expect("an emitted law is explicit")
     }
 
     pub fn domain(&self) -> &Polytope {
-        &self.emission.law.domain
+        &self.emitted().domain
     }
 
-    /// Brings the inputs part of `u` into U the way the kernels do: per channel for a
-    /// box, radially towards the origin otherwise.
+    /// Brings the inputs part of `u` into U the way the kernels do (their specification,
+    /// which `tests/kernel.rs` checks both kernels against).
     pub fn into_input_set(&self, u: &DVector<f64>) -> DVector<f64> {
-        let p = &self.problem;
-        match &p.u_box {
-            Some(b) => DVector::from_fn(p.nu, |i, _| u[i].clamp(b.lower[i], b.upper[i])),
-            None => {
-                let mut scale: f64 = 1.0;
-                for (a, b) in p.u.rows() {
-                    let s = a.dot(u);
-                    if s > b {
-                        scale = scale.min(b / s);
-                    }
-                }
-                u * scale
-            }
-        }
+        DVector::from_vec(InputSet::of(&self.problem.system).bring_into(u.as_slice()))
     }
 
     fn split(&self, out: DVector<f64>, inside: bool) -> Expected {
-        let nu = self.problem.nu;
+        let nu = self.problem.nu();
         let u = self.into_input_set(&out.rows(0, nu).into_owned());
         let c =
-            self.emission
-                .with_coefficient
+            self.emitted()
+                .coefficient_row
                 .then(|| if inside { out[nu].clamp(0.0, 1.0) } else { 1.0 });
         Expected {
             status: if inside { 0 } else { 1 },
@@ -90,7 +83,7 @@ impl Reference {
     /// The expected output at a state in the domain: every region containing it gives
     /// one acceptable answer (a state on a shared facet may take either neighbour).
     pub fn expected_inside(&self, x: &DVector<f64>) -> Vec<Expected> {
-        let e = &self.emission.law;
+        let e = self.emitted();
         let tol = &self.problem.tol;
         e.regions
             .iter()
@@ -109,7 +102,7 @@ impl Reference {
             };
         }
         let law = self.tree.eval(x.as_slice());
-        self.split(self.emission.law.laws[law].eval(x), false)
+        self.split(self.emitted().laws[law].eval(x), false)
     }
 
     /// The expected output at a state with a NaN or an infinity.
@@ -117,7 +110,7 @@ impl Reference {
         Expected {
             status: 2,
             u: self.problem.codegen.safe_input.clone(),
-            c: self.emission.with_coefficient.then_some(1.0),
+            c: self.emitted().coefficient_row.then_some(1.0),
         }
     }
 
@@ -161,7 +154,7 @@ impl States {
     pub fn new(r: &Reference, seed: u64) -> States {
         let tol = &r.problem.tol;
         let domain = r.domain();
-        let nx = r.problem.nx;
+        let nx = r.problem.nx();
         let dv = domain.vertices(tol).unwrap();
         let lo: Vec<f64> = (0..nx)
             .map(|i| dv.iter().map(|v| v[i]).fold(f64::INFINITY, f64::min))
@@ -180,7 +173,7 @@ impl States {
 
         let mut vertices = Vec::new();
         let mut facets = Vec::new();
-        for region in &r.emission.law.regions {
+        for region in &r.emitted().regions {
             vertices.extend(region.vertices.iter().cloned());
             for (a, b) in region.set.rows() {
                 let on: Vec<&DVector<f64>> = region

@@ -5,7 +5,7 @@
 
 use icgen::testing::SplitMix64;
 use icgen_equivalence::points::Reference;
-use icgen_equivalence::LAWS;
+use icgen_equivalence::{EmittedLaw, LAWS};
 use nalgebra::{DMatrix, DVector};
 
 const STEPS: usize = 60;
@@ -22,57 +22,79 @@ fn convex_combination(points: &[DVector<f64>], rng: &mut SplitMix64) -> DVector<
         })
 }
 
-#[test]
-fn closed_loops_through_the_emitted_c_never_violate_a_constraint() {
-    for l in LAWS {
-        let r = Reference::compute(l.toml);
-        let p = &r.problem;
-        let tol = &p.tol;
-        let domain = r.domain();
-        let w_vertices = p.w.as_ref().map(|w| w.vertices(tol).unwrap());
-        let scale = domain.b().iter().fold(1.0_f64, |m, b| m.max(b.abs()));
-        // Float laws compute u in float: their successor may leave a set by the float
-        // rounding of u times |B|, far below 1e-4 of the domain's size.
-        let slack = if l.float {
-            1e-4 * scale
-        } else {
-            tol.containment() * scale
-        };
-        let mut rng = SplitMix64::new(42);
-        let mut steps = 0;
-        for (k, x0) in domain.vertices(tol).unwrap().iter().enumerate() {
-            let mut x = x0.clone();
-            for step in 0..STEPS {
-                let out = (l.c_eval)(x.as_slice());
-                let u = DVector::from_vec(out.u.clone());
-                let at = || format!("{}: from domain vertex {k}, step {step}, x = {x}", l.name);
-                assert_eq!(out.status, 0, "{} left the domain", at());
-                assert!(p.u.max_violation(&u) <= 1e-9, "{} u = {u} violates U", at());
-                assert!(p.x.max_violation(&x) <= slack, "{} violates X", at());
-                assert!(
-                    domain.max_violation(&x) <= slack,
-                    "{} outside the domain",
-                    at()
-                );
-                let lambda: Vec<f64> = p.model.iter().map(|_| rng.range(0.0, 1.0)).collect();
-                let total: f64 = lambda.iter().sum();
-                let mut a = DMatrix::zeros(p.nx, p.nx);
-                let mut b = DMatrix::zeros(p.nx, p.nu);
-                for (v, li) in p.model.iter().zip(&lambda) {
-                    a += &v.a * (li / total);
-                    b += &v.b * (li / total);
-                }
-                let mut next = &a * &x + &b * &u;
-                if let (Some(d), Some(wv)) = (&p.d, &w_vertices) {
-                    next += d * convex_combination(wv, &mut rng);
-                }
-                x = next;
-                steps += 1;
+/// Closed loops from every vertex of the domain through the emitted C.
+fn closed_loops_through_the_emitted_c_never_violate_a_constraint(l: &EmittedLaw) {
+    let r = Reference::compute(l.toml);
+    let p = &r.problem;
+    let tol = &p.tol;
+    let domain = r.domain();
+    let w_vertices = p
+        .system
+        .model()
+        .disturbance()
+        .map(|d| d.w())
+        .map(|w| w.vertices(tol).unwrap());
+    let scale = domain.b().iter().fold(1.0_f64, |m, b| m.max(b.abs()));
+    // Float laws compute u in float: their successor may leave a set by the float
+    // rounding of u times |B|, far below 1e-4 of the domain's size.
+    let slack = if l.float {
+        1e-4 * scale
+    } else {
+        tol.containment() * scale
+    };
+    let mut rng = SplitMix64::new(42);
+    let mut steps = 0;
+    for (k, x0) in domain.vertices(tol).unwrap().iter().enumerate() {
+        let mut x = x0.clone();
+        for step in 0..STEPS {
+            let out = (l.c_eval)(x.as_slice());
+            let u = DVector::from_vec(out.u.clone());
+            let at = || format!("{}: from domain vertex {k}, step {step}, x = {x}", l.name);
+            assert_eq!(out.status, 0, "{} left the domain", at());
+            assert!(
+                p.system.u().max_violation(&u) <= 1e-9,
+                "{} u = {u} violates U",
+                at()
+            );
+            assert!(
+                p.system.x().max_violation(&x) <= slack,
+                "{} violates X",
+                at()
+            );
+            assert!(
+                domain.max_violation(&x) <= slack,
+                "{} outside the domain",
+                at()
+            );
+            let lambda: Vec<f64> = p
+                .system
+                .model()
+                .vertices()
+                .iter()
+                .map(|_| rng.range(0.0, 1.0))
+                .collect();
+            let total: f64 = lambda.iter().sum();
+            let mut a = DMatrix::zeros(p.nx(), p.nx());
+            let mut b = DMatrix::zeros(p.nx(), p.nu());
+            for (v, li) in p.system.model().vertices().iter().zip(&lambda) {
+                a += &v.a * (li / total);
+                b += &v.b * (li / total);
             }
+            let mut next = &a * &x + &b * &u;
+            if let (Some(d), Some(wv)) =
+                (p.system.model().disturbance().map(|d| d.d()), &w_vertices)
+            {
+                next += d * convex_combination(wv, &mut rng);
+            }
+            x = next;
+            steps += 1;
         }
-        assert!(steps >= STEPS * 3, "{}: only {steps} steps", l.name);
     }
+    assert!(steps >= STEPS * 3, "{}: only {steps} steps", l.name);
 }
+
+icgen_equivalence::include_per_law_tests!();
+per_law_tests!(closed_loops_through_the_emitted_c_never_violate_a_constraint);
 
 /// Sect. 7.2 (Fig. 7.8): the closed loop from the book's x(0) = [5 3.0625 2.5060 4.6109]
 /// through the emitted C. x(0) lies on the boundary of Ω_s (x_1 = 5); with the printed
@@ -98,7 +120,10 @@ fn sect7_2_from_the_books_initial_state() {
         scale -= 1e-6;
     }
     assert!(scale > 1.0 - 1e-3, "x(0) scaled by {scale}");
-    let (a, b) = (&p.model[0].a, &p.model[0].b);
+    let (a, b) = (
+        &p.system.model().vertices()[0].a,
+        &p.system.model().vertices()[0].b,
+    );
     let mut x = &book_x0 * scale;
     let mut last_c = f64::INFINITY;
     for step in 0..200 {

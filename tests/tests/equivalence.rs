@@ -4,7 +4,7 @@
 //! just and far outside the domain, and non-finite states.
 
 use icgen_equivalence::points::{Expected, Reference, States, RANDOM_STATES};
-use icgen_equivalence::{EmittedLaw, Evaluator, Output, LAWS};
+use icgen_equivalence::{EmittedLaw, Evaluator, Output};
 use nalgebra::DVector;
 
 /// Largest accepted difference between an emitted output and the reference `v` for
@@ -41,7 +41,7 @@ fn agrees(law: &EmittedLaw, lipschitz: f64, x: &DVector<f64>, out: &Output, e: &
 /// Runs every check of one law; returns the number of states evaluated per target.
 fn check_law(law: &EmittedLaw) -> usize {
     let r = Reference::compute(law.toml);
-    let lipschitz = r.emission.law.lipschitz();
+    let lipschitz = r.emitted().lipschitz();
     let states = States::new(&r, 0x1c9e_u64 ^ law.nx as u64);
     let targets: [(&str, Evaluator); 2] = [("C", law.c_eval), ("Rust", law.rust_eval)];
     for (target, eval) in targets {
@@ -117,17 +117,10 @@ fn check_law(law: &EmittedLaw) -> usize {
     states.count()
 }
 
-#[test]
-fn emitted_code_equals_in_process_and_implicit_law() {
-    let counts: Vec<(&str, usize)> = std::thread::scope(|s| {
-        let handles: Vec<_> = LAWS
-            .iter()
-            .map(|law| s.spawn(move || (law.name, check_law(law))))
-            .collect();
-        handles.into_iter().map(|h| h.join().unwrap()).collect()
-    });
-    for (name, n) in &counts {
-        assert!(*n >= 10_000, "{name}: only {n} states");
-    }
-    assert!(counts.len() >= 8, "laws checked: {counts:?}");
+fn emitted_code_equals_in_process_and_implicit_law(law: &EmittedLaw) {
+    let n = check_law(law);
+    assert!(n >= 10_000, "{}: only {n} states", law.name);
 }
+
+icgen_equivalence::include_per_law_tests!();
+per_law_tests!(emitted_code_equals_in_process_and_implicit_law);

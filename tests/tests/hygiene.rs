@@ -55,36 +55,51 @@ fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..")
 }
 
-/// Two generations from the same input are byte-identical, and equal to the files in
-/// tests/golden (ICGEN_BLESS=1 rewrites them after an intended change).
+/// The files of every generated law are in tests/golden (`ICGEN_BLESS=1` rewrites them
+/// after an intended change): the header — banner and API, which state what the law
+/// guarantees — of every shipped example, and every file of Ex. 4.1. A second
+/// computation of every stage gives the same bytes (build.rs checks that rendering twice
+/// does).
 #[test]
-fn generation_is_deterministic_and_matches_golden_files() {
+fn emitted_files_match_the_golden_files_and_are_deterministic() {
+    let golden_dir = root().join("tests/golden");
+    let bless = std::env::var_os("ICGEN_BLESS").is_some();
+    for l in LAWS.iter().filter(|l| l.toml.contains("/examples/")) {
+        let dir = PathBuf::from(l.dir);
+        let mut files = vec![format!("{}.h", l.prefix)];
+        if l.name == "ex4_1" {
+            files.extend([format!("{}.c", l.prefix), format!("{}.rs", l.prefix)]);
+        }
+        for f in files {
+            let emitted = std::fs::read_to_string(dir.join(&f)).unwrap();
+            assert!(emitted.ends_with('\n') && !emitted.contains('\r'), "{f}");
+            let golden = golden_dir.join(&f);
+            if bless {
+                std::fs::create_dir_all(&golden_dir).unwrap();
+                std::fs::write(&golden, &emitted).unwrap();
+                continue;
+            }
+            let expected = std::fs::read_to_string(&golden)
+                .unwrap_or_else(|e| panic!("{}: {e} (ICGEN_BLESS=1 writes it)", golden.display()));
+            assert!(
+                expected == emitted,
+                "{} differs from the emitted file; if the change is intended, rerun with ICGEN_BLESS=1",
+                golden.display()
+            );
+        }
+    }
+    // The stages again, in this process: the same bytes as build.rs wrote.
     for name in ["ex4_1", "ex4_1_polytope"] {
         let l = law(name);
         let r = Reference::compute(l.toml);
-        let source = std::fs::read(l.toml).unwrap();
         for target in [Target::C, Target::Rust] {
-            let a = generate(&r.problem, &source, &r.law, target, false).unwrap();
-            let b = generate(&r.problem, &source, &r.law, target, false).unwrap();
-            assert_eq!(a.files, b.files, "{name}: two generations differ");
-            if name != "ex4_1" {
-                continue;
-            }
-            for f in &a.files {
-                assert!(f.contents.ends_with('\n') && !f.contents.contains('\r'));
-                let golden = root().join("tests/golden").join(&f.name);
-                if std::env::var_os("ICGEN_BLESS").is_some() {
-                    std::fs::create_dir_all(golden.parent().unwrap()).unwrap();
-                    std::fs::write(&golden, &f.contents).unwrap();
-                    continue;
-                }
-                let expected = std::fs::read_to_string(&golden).unwrap_or_else(|e| {
-                    panic!("{}: {e} (ICGEN_BLESS=1 writes it)", golden.display())
-                });
-                assert!(
-                    expected == f.contents,
-                    "{} differs from the emitted file; if the change is intended, rerun with ICGEN_BLESS=1",
-                    golden.display()
+            let g = generate(&r.problem, &r.source, &r.law, &r.tree, target, false).unwrap();
+            for f in &g.files {
+                let built = std::fs::read_to_string(PathBuf::from(l.dir).join(&f.name)).unwrap();
+                assert_eq!(
+                    built, f.contents,
+                    "{name}: {} differs on a second run",
+                    f.name
                 );
             }
         }

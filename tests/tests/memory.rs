@@ -7,7 +7,7 @@ use std::io::Write;
 use std::process::{Command, Stdio};
 
 use icgen_equivalence::points::{Reference, States};
-use icgen_equivalence::{law, DRIVERS};
+use icgen_equivalence::{driver, law, EmittedLaw, DRIVERS};
 
 fn format_state(x: &[f64]) -> String {
     x.iter()
@@ -92,45 +92,61 @@ fn check_output(name: &str, xs: &[Vec<f64>], stdout: &str) {
     }
 }
 
-#[test]
-fn emitted_c_is_clean_under_asan_and_ubsan() {
-    for d in DRIVERS {
-        let (xs, input) = states(d.name);
-        let (ok, stdout, stderr) = run(&[d.sanitized], &input);
-        assert!(
-            ok && stderr.is_empty(),
-            "{}: sanitizer report:\n{stderr}",
-            d.name
-        );
-        check_output(d.name, &xs, &stdout);
-    }
+/// The law's driver built with ASan and UBSan: no report, the right outputs.
+fn emitted_c_is_clean_under_asan_and_ubsan(l: &EmittedLaw) {
+    let d = driver(l.name);
+    let (xs, input) = states(d.name);
+    let (ok, stdout, stderr) = run(&[d.sanitized], &input);
+    assert!(
+        ok && stderr.is_empty(),
+        "{}: sanitizer report:\n{stderr}",
+        d.name
+    );
+    check_output(d.name, &xs, &stdout);
 }
 
-#[test]
-fn emitted_c_is_clean_under_valgrind() {
+/// The law's plain driver under valgrind memcheck: no report, the right outputs.
+fn emitted_c_is_clean_under_valgrind(l: &EmittedLaw) {
     let found = Command::new("valgrind").arg("--version").output().is_ok();
     assert!(
         found,
         "valgrind is not installed; run scripts/install-system-deps.sh (make test does)"
     );
-    for d in DRIVERS {
-        let (xs, input) = states(d.name);
-        let (ok, stdout, stderr) = run(
-            &[
-                "valgrind",
-                "--quiet",
-                "--error-exitcode=99",
-                "--leak-check=full",
-                "--errors-for-leak-kinds=all",
-                d.plain,
-            ],
-            &input,
-        );
-        assert!(
-            ok && stderr.is_empty(),
-            "{}: valgrind report:\n{stderr}",
-            d.name
-        );
-        check_output(d.name, &xs, &stdout);
-    }
+    let d = driver(l.name);
+    let (xs, input) = states(d.name);
+    let (ok, stdout, stderr) = run(
+        &[
+            "valgrind",
+            "--quiet",
+            "--error-exitcode=99",
+            "--leak-check=full",
+            "--errors-for-leak-kinds=all",
+            d.plain,
+        ],
+        &input,
+    );
+    assert!(
+        ok && stderr.is_empty(),
+        "{}: valgrind report:\n{stderr}",
+        d.name
+    );
+    check_output(d.name, &xs, &stdout);
+}
+
+icgen_equivalence::include_per_law_tests!();
+
+mod asan_ubsan {
+    use super::*;
+    per_law_tests!(emitted_c_is_clean_under_asan_and_ubsan);
+}
+
+mod valgrind {
+    use super::*;
+    per_law_tests!(emitted_c_is_clean_under_valgrind);
+}
+
+/// Every law has a driver.
+#[test]
+fn every_law_has_a_driver() {
+    assert_eq!(DRIVERS.len(), icgen_equivalence::LAWS.len());
 }

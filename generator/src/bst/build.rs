@@ -175,9 +175,10 @@ pub(super) fn build(law: &PwaLaw, tol: &Tol, limits: &Limits) -> Result<Tree, Bs
         .map(|r| r.law)
         .collect::<BTreeSet<_>>()
         .len();
+    let tables = super::leaves::tables(law.nx, &hyperplanes, &nodes, &law.domain, tol)?;
     Ok(Tree {
         nx: law.nx,
-        nu: law.nu,
+        n_out: law.n_out(),
         hyperplanes,
         nodes,
         depth,
@@ -186,6 +187,7 @@ pub(super) fn build(law: &PwaLaw, tol: &Tol, limits: &Limits) -> Result<Tree, Bs
         n_laws: law.laws.len(),
         n_used_laws,
         n_distinct_hyperplanes: nh,
+        tables,
     })
 }
 

@@ -11,13 +11,14 @@
 //! non-finite inputs before walking.
 //!
 //! The tree is plain data: [`Tree::nodes`] (enum form, for inspection and JSON) and
-//! [`Tree::tables`] (flat arrays, the form the code generators emit).
+//! [`Tree::tables`] (flat arrays with each leaf's domain rows: exactly what the code
+//! generators emit, and what [`Tree::eval`] walks).
 
 mod build;
 mod hyperplanes;
 mod leaves;
 
-pub use leaves::LeafTables;
+pub use leaves::Tables;
 
 use nalgebra::DVector;
 use serde::Serialize;
@@ -108,7 +109,10 @@ pub enum Node {
 /// A point-location tree over the hyperplanes of a PWA law.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Tree {
+    /// State dimension.
     pub nx: usize,
+    /// Rows of every affine law of the law the tree was built for (inputs, and c*).
+    pub n_out: usize,
     /// The hyperplanes `(a, b)` the tree tests (unit-norm `a`), in order of first use.
     pub hyperplanes: Vec<(DVector<f64>, f64)>,
     /// Nodes in breadth-first order; the root is `nodes[0]`.
@@ -125,27 +129,11 @@ pub struct Tree {
     pub n_used_laws: usize,
     /// Number of distinct region hyperplanes (up to sign), the candidates of every split.
     pub n_distinct_hyperplanes: usize,
-    /// Number of inputs (for the table size of the laws).
-    pub nu: usize,
+    /// The flat tables the code generators emit, with the domain rows of every leaf.
+    pub tables: Tables,
 }
 
-/// The flat tables of a tree, as emitted into C or Rust.
-///
-/// Child indices below `n_internal` are internal nodes; an index `i >= n_internal` is the
-/// leaf of law `i - n_internal`, so leaves cost no table entries and laws are shared.
-/// The walk is
-/// `i = root; while i < n_internal { i = if a[h[i]]·x <= b[h[i]] { left[i] } else { right[i] } }`,
-/// then `law = i - n_internal`; it takes at most `depth` steps.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct Tables {
-    pub n_internal: usize,
-    pub root: usize,
-    pub hyperplane: Vec<usize>,
-    pub left: Vec<usize>,
-    pub right: Vec<usize>,
-}
-
-/// Sizes of a tree and of its emitted tables.
+/// Sizes of a tree: what one evaluation costs.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Report {
     pub n_regions: usize,
@@ -157,17 +145,10 @@ pub struct Report {
     pub n_nodes: usize,
     pub n_internal: usize,
     pub n_leaves: usize,
-    /// Bytes of one node-table entry: the smallest unsigned integer holding every index.
-    pub index_bytes: usize,
-    /// `f64` hyperplane coefficients and offsets.
-    pub hyperplane_bytes: usize,
-    /// Hyperplane index, left and right child of every internal node.
-    pub node_bytes: usize,
-    /// `f64` entries of `F` and `g` of every law.
-    pub law_bytes: usize,
-    pub table_bytes: usize,
-    /// Worst-case multiply-adds of one evaluation: `depth·nx` for the walk plus
-    /// `nu·nx` for the affine law.
+    /// The most domain rows one leaf tests (0: the bounding box decides alone).
+    pub max_leaf_rows: usize,
+    /// Worst-case multiply-adds of one evaluation: `nx` per hyperplane test on the
+    /// longest path, per domain row tested at a leaf, and per output row of the law.
     pub worst_case_multiply_adds: usize,
 }
 
@@ -190,7 +171,8 @@ impl Tree {
         Self::build_with_limits(law, tol, &Limits::default())
     }
 
-    /// Builds the tree; see the module docs for the rule and `build.rs` for the method.
+    /// Builds the tree (see `build.rs` for the method) and its flat tables with the
+    /// domain rows of every leaf (`leaves.rs`).
     pub fn build_with_limits(
         law: &PwaLaw,
         tol: &crate::Tol,
@@ -199,9 +181,15 @@ impl Tree {
         build::build(law, tol, limits)
     }
 
-    /// The law index reached by walking the tree from the root (`a·x <= b` goes left).
-    /// There is no domain check: a point outside the domain reaches some leaf.
+    /// The law index reached by walking the flat tables from the root (`a·x <= b` goes
+    /// left), as the emitted kernels do. There is no domain check: a point outside the
+    /// domain reaches some leaf.
     pub fn eval(&self, x: &[f64]) -> usize {
+        self.tables.leaf_law[self.tables.leaf(&self.hyperplanes, x)]
+    }
+
+    /// The law index reached by walking [`Tree::nodes`]; equals [`Tree::eval`].
+    pub fn eval_nodes(&self, x: &[f64]) -> usize {
         let mut i = 0;
         loop {
             match &self.nodes[i] {
@@ -219,64 +207,9 @@ impl Tree {
         }
     }
 
-    /// The flat tables (see [`Tables`]).
-    pub fn tables(&self) -> Tables {
-        let mut flat = vec![usize::MAX; self.nodes.len()];
-        let mut n_internal = 0;
-        for (i, n) in self.nodes.iter().enumerate() {
-            if matches!(n, Node::Split { .. }) {
-                flat[i] = n_internal;
-                n_internal += 1;
-            }
-        }
-        let code = |i: usize| match &self.nodes[i] {
-            Node::Leaf { law } => n_internal + law,
-            Node::Split { .. } => flat[i],
-        };
-        let mut t = Tables {
-            n_internal,
-            root: code(0),
-            hyperplane: Vec::with_capacity(n_internal),
-            left: Vec::with_capacity(n_internal),
-            right: Vec::with_capacity(n_internal),
-        };
-        for n in &self.nodes {
-            if let Node::Split {
-                hyperplane,
-                left,
-                right,
-            } = n
-            {
-                t.hyperplane.push(*hyperplane);
-                t.left.push(code(*left));
-                t.right.push(code(*right));
-            }
-        }
-        t
-    }
-
-    /// Walks the flat tables (the emitted kernels' loop); equals [`Tree::eval`].
-    pub fn eval_tables(&self, t: &Tables, x: &[f64]) -> usize {
-        let mut i = t.root;
-        while i < t.n_internal {
-            let (a, b) = &self.hyperplanes[t.hyperplane[i]];
-            let ax: f64 = a.iter().zip(x).map(|(ai, xi)| ai * xi).sum();
-            i = if ax <= *b { t.left[i] } else { t.right[i] };
-        }
-        i - t.n_internal
-    }
-
-    /// Depth, node count, hyperplanes and table bytes.
+    /// Depth, node counts and the worst-case work of one evaluation.
     pub fn report(&self) -> Report {
-        let t = self.tables();
-        let f64_bytes = std::mem::size_of::<f64>();
-        let max_index = (t.n_internal + self.n_laws)
-            .saturating_sub(1)
-            .max(self.hyperplanes.len().saturating_sub(1));
-        let idx = index_bytes(max_index);
-        let hyperplane_bytes = self.hyperplanes.len() * (self.nx + 1) * f64_bytes;
-        let node_bytes = t.n_internal * 3 * idx;
-        let law_bytes = self.n_laws * self.nu * (self.nx + 1) * f64_bytes;
+        let t = &self.tables;
         Report {
             n_regions: self.n_regions,
             n_laws: self.n_laws,
@@ -287,12 +220,8 @@ impl Tree {
             n_nodes: self.nodes.len(),
             n_internal: t.n_internal,
             n_leaves: self.n_leaves,
-            index_bytes: idx,
-            hyperplane_bytes,
-            node_bytes,
-            law_bytes,
-            table_bytes: hyperplane_bytes + node_bytes + law_bytes,
-            worst_case_multiply_adds: self.depth * self.nx + self.nu * self.nx,
+            max_leaf_rows: t.max_leaf_rows(),
+            worst_case_multiply_adds: (self.depth + t.max_leaf_rows() + self.n_out) * self.nx,
         }
     }
 }

@@ -40,12 +40,12 @@ fn matrix_inline(m: &nalgebra::DMatrix<f64>) -> String {
 pub fn summary(p: &Problem) -> Result<String, Error> {
     let mut s = String::new();
     s += &format!("{}: valid\n", p.name);
-    s += &format!("  nx = {}, nu = {}, nw = {}\n", p.nx, p.nu, p.nw);
-    s += &format!("  model vertices: {}\n", p.model.len());
+    s += &format!("  nx = {}, nu = {}, nw = {}\n", p.nx(), p.nu(), p.nw());
+    s += &format!("  model vertices: {}\n", p.system.model().vertices().len());
     s += "constraint sets:\n";
-    s += &set_line("X", &p.x, &p.tol)?;
-    s += &set_line("U", &p.u, &p.tol)?;
-    if let Some(w) = &p.w {
+    s += &set_line("X", p.system.x(), &p.tol)?;
+    s += &set_line("U", p.system.u(), &p.tol)?;
+    if let Some(w) = p.system.model().disturbance().map(|d| d.w()) {
         s += &set_line("W", w, &p.tol)?;
     }
     s += "controllers:\n";

@@ -3,7 +3,9 @@
 use std::io::Write;
 use std::path::Path;
 
-use crate::codegen::{generate, Target};
+use super::CliError;
+use crate::bst::Tree;
+use crate::codegen::{generate, CodegenError, Target};
 use crate::control::ProblemLaw;
 use crate::sets::ProblemSets;
 use crate::spec::load_problem;
@@ -20,19 +22,24 @@ pub fn emit(
     let p = load_problem(path)?;
     // An implicit law has nothing to emit: say so before the (possibly long) sets.
     if !p.law.explicit {
-        return Err(crate::codegen::CodegenError::NoExplicitLaw {
+        return Err(CodegenError::NoExplicitLaw {
             kind: p.law.kind.as_str().to_string(),
         }
         .into());
     }
     // The banner carries the hash of exactly the bytes that were read.
-    let source = std::fs::read(path)
-        .map_err(|e| Error::Output(format!("cannot read {}: {e}", path.display())))?;
-    let sets = ProblemSets::compute_observed(&p, super::progress::observer().as_mut())?;
+    let source = std::fs::read(path).map_err(CliError::io("read", path))?;
+    let sets = ProblemSets::compute(&p, super::progress::observer().as_ref())?;
     let law = ProblemLaw::compute(&p, &sets)?;
-    let g = generate(&p, &source, &law, target, allow_uncertified)?;
-    std::fs::create_dir_all(dir)
-        .map_err(|e| Error::Output(format!("cannot create {}: {e}", dir.display())))?;
+    let explicit = law
+        .explicit
+        .as_ref()
+        .ok_or_else(|| CodegenError::NoExplicitLaw {
+            kind: p.law.kind.as_str().to_string(),
+        })?;
+    let tree = Tree::build(explicit, &p.tol)?;
+    let g = generate(&p, &source, &law, &tree, target, allow_uncertified)?;
+    std::fs::create_dir_all(dir).map_err(CliError::io("create", dir))?;
     let r = &g.report;
     let mut s = format!(
         "{}: {} regions, {} affine laws; tree depth {}, {} nodes, {} hyperplanes; tables {} bytes; {}\n",
@@ -51,8 +58,7 @@ pub fn emit(
     );
     for f in &g.files {
         let target = dir.join(&f.name);
-        std::fs::write(&target, f.contents.as_bytes())
-            .map_err(|e| Error::Output(format!("cannot write {}: {e}", target.display())))?;
+        std::fs::write(&target, f.contents.as_bytes()).map_err(CliError::io("write", &target))?;
         s += &format!("wrote {} ({} bytes)\n", target.display(), f.contents.len());
     }
     let _ = out.write_all(s.as_bytes());

@@ -3,6 +3,7 @@
 use std::io::Write;
 use std::path::Path;
 
+use super::CliError;
 use crate::control::ProblemLaw;
 use crate::pwa::Certificate;
 use crate::sets::ProblemSets;
@@ -10,8 +11,8 @@ use crate::spec::load_problem;
 use crate::Error;
 
 fn compute(p: &crate::Problem) -> Result<ProblemLaw, Error> {
-    let sets = ProblemSets::compute_observed(p, super::progress::observer().as_mut())?;
-    ProblemLaw::compute(p, &sets)
+    let sets = ProblemSets::compute(p, super::progress::observer().as_ref())?;
+    Ok(ProblemLaw::compute(p, &sets)?)
 }
 
 /// Prints the explicit law's summary (or writes its JSON), and draws it to `svg`.
@@ -39,15 +40,16 @@ pub fn law(
         return Ok(());
     };
     if let Some(target) = json {
-        let doc = serde_json::to_string_pretty(&e.to_json())
-            .map_err(|err| Error::Output(format!("cannot serialise the law: {err}")))?
-            + "\n";
+        let doc =
+            serde_json::to_string_pretty(&e.to_json()).map_err(|err| CliError::Serialise {
+                what: "the law",
+                message: err.to_string(),
+            })? + "\n";
         if target == Path::new("-") {
             let _ = out.write_all(doc.as_bytes());
             return Ok(());
         }
-        std::fs::write(target, doc)
-            .map_err(|err| Error::Output(format!("cannot write {}: {err}", target.display())))?;
+        std::fs::write(target, doc).map_err(CliError::io("write", target))?;
     }
     let mut s = format!(
         "{}: explicit {} law, {} regions ({} before merging), {} distinct affine laws, Lipschitz constant {:.4}\n",
@@ -108,18 +110,21 @@ pub fn verify(path: &Path, out: &mut dyn Write) -> Result<(), Error> {
     let p = load_problem(path)?;
     let l = compute(&p)?;
     let Some(c) = &l.certificate else {
-        return Err(Error::Output(format!(
+        return Err(CliError::Usage(format!(
             "{}: there is no explicit law to verify (law.explicit = false)",
             p.name
-        )));
+        ))
+        .into());
     };
     let _ = write!(out, "{}: {}", p.name, certificate_text(c));
     if c.holds() {
         Ok(())
     } else {
-        Err(Error::Output(format!(
-            "the certificate does not hold: {} violation(s), see above",
-            c.violations.len()
-        )))
+        Err(CliError::CertificateFails {
+            violations: c.violations.len(),
+            input_margin: c.input_margin,
+            domain_margin: c.domain_margin,
+        }
+        .into())
     }
 }

@@ -2,6 +2,7 @@
 
 mod check;
 mod emit;
+mod error;
 mod law;
 mod progress;
 mod sets;
@@ -14,6 +15,7 @@ use std::path::PathBuf;
 use clap::{Parser, Subcommand, ValueEnum};
 
 use crate::Error;
+pub use error::CliError;
 
 /// icgen — certified interpolating-control code generator for constrained, uncertain
 /// linear plants.
@@ -186,16 +188,17 @@ pub fn run(cli: &Cli) -> Result<(), (Option<PathBuf>, Error)> {
         let Some(law) = &e.law else {
             return Err((
                 None,
-                Error::Output("give a law.toml file: icgen --target c LAW.toml".into()),
+                CliError::Usage("give a law.toml file: icgen --target c LAW.toml".into()).into(),
             ));
         };
         let Some(target) = e.target else {
             return Err((
                 Some(law.clone()),
-                Error::Output(
+                CliError::Usage(
                     "say what to emit with --target c or --target rust, or use a subcommand (icgen --help)"
                         .into(),
-                ),
+                )
+                .into(),
             ));
         };
         let target = match target {

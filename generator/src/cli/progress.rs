@@ -2,6 +2,7 @@
 //! (so pipes, files and CI logs stay clean).
 
 use std::io::IsTerminal;
+use std::sync::OnceLock;
 use std::time::{Duration, Instant};
 
 use indicatif::{ProgressBar, ProgressStyle};
@@ -11,7 +12,7 @@ use crate::sets::{Observer, Silent};
 /// Shows `what`, the iteration and the row count once a recursion has run for longer
 /// than [`QUIET_PERIOD`].
 pub struct Spinner {
-    bar: Option<ProgressBar>,
+    bar: OnceLock<ProgressBar>,
     started: Instant,
 }
 
@@ -21,22 +22,24 @@ const QUIET_PERIOD: Duration = Duration::from_millis(500);
 impl Spinner {
     pub fn new() -> Self {
         Spinner {
-            bar: None,
+            bar: OnceLock::new(),
             started: Instant::now(),
         }
     }
 }
 
 impl Observer for Spinner {
-    fn iteration(&mut self, what: &str, iteration: usize, rows: usize) {
-        if self.bar.is_none() && self.started.elapsed() >= QUIET_PERIOD {
-            let bar = ProgressBar::new_spinner();
-            if let Ok(style) = ProgressStyle::with_template("{spinner} {elapsed} {msg}") {
-                bar.set_style(style);
-            }
-            self.bar = Some(bar);
+    fn iteration(&self, what: &str, iteration: usize, rows: usize) {
+        if self.bar.get().is_none() && self.started.elapsed() >= QUIET_PERIOD {
+            self.bar.get_or_init(|| {
+                let bar = ProgressBar::new_spinner();
+                if let Ok(style) = ProgressStyle::with_template("{spinner} {elapsed} {msg}") {
+                    bar.set_style(style);
+                }
+                bar
+            });
         }
-        if let Some(bar) = &self.bar {
+        if let Some(bar) = self.bar.get() {
             bar.set_message(format!("{what}: iteration {iteration}, {rows} rows"));
             bar.tick();
         }
@@ -45,7 +48,7 @@ impl Observer for Spinner {
 
 impl Drop for Spinner {
     fn drop(&mut self) {
-        if let Some(bar) = &self.bar {
+        if let Some(bar) = self.bar.get() {
             bar.finish_and_clear();
         }
     }

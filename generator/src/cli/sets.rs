@@ -3,6 +3,7 @@
 use std::io::Write;
 use std::path::Path;
 
+use super::CliError;
 use crate::geometry::Polytope;
 use crate::sets::ProblemSets;
 use crate::spec::load_problem;
@@ -19,26 +20,28 @@ pub fn sets(
     out: &mut dyn Write,
 ) -> Result<(), Error> {
     let p = load_problem(law)?;
-    let list_vertices = vertices.lists(p.nx);
+    let list_vertices = vertices.lists(p.nx());
     // Check the axes before the (longer) set computation.
     let axes = match svg {
-        Some((_, axes)) => Some(super::svg::parse_axes(Some(axes), p.nx)?),
+        Some((_, axes)) => Some(super::svg::parse_axes(Some(axes), p.nx())?),
         None => None,
     };
-    let s = ProblemSets::compute_observed(&p, super::progress::observer().as_mut())?;
+    let s = ProblemSets::compute(&p, super::progress::observer().as_ref())?;
     if let (Some((target, _)), Some(axes)) = (svg, axes) {
         super::svg::sets(&p, &s, target, axes)?;
     }
     if let Some(target) = json {
-        let doc = serde_json::to_string_pretty(&s.to_json(&p, list_vertices)?)
-            .map_err(|e| Error::Output(format!("cannot serialise the sets: {e}")))?
-            + "\n";
+        let doc = serde_json::to_string_pretty(&s.to_json(&p, list_vertices)?).map_err(|e| {
+            CliError::Serialise {
+                what: "the sets",
+                message: e.to_string(),
+            }
+        })? + "\n";
         if target == Path::new("-") {
             let _ = out.write_all(doc.as_bytes());
             return Ok(());
         }
-        std::fs::write(target, doc)
-            .map_err(|e| Error::Output(format!("cannot write {}: {e}", target.display())))?;
+        std::fs::write(target, doc).map_err(CliError::io("write", target))?;
     }
     let mut text = String::new();
     text += &format!(
@@ -59,6 +62,21 @@ pub fn sets(
         };
         text += &listing(
             &format!("C_{} ({conv})", c.horizon),
+            &c.set,
+            &p,
+            list_vertices,
+        )?;
+    }
+    if let Some(c) = &s.c_s {
+        let conv = match c.converged_at {
+            Some(i) => format!("C_{i} = C_{}", i + 1),
+            None => format!("C_{} != C_{}", c.horizon, c.horizon + 1),
+        };
+        text += &listing(
+            &format!(
+                "intermediate set C_s = C_{} of the two-level law ({conv})",
+                c.horizon
+            ),
             &c.set,
             &p,
             list_vertices,
@@ -161,7 +179,7 @@ fn listing(
         None => format!(
             "{name}: {} rows (vertices not listed for {} states: --vertices always lists them)\n",
             set.n_rows(),
-            p.nx
+            p.nx()
         ),
     };
     for i in 0..set.n_rows() {

@@ -4,11 +4,12 @@
 use std::io::Write;
 use std::path::Path;
 
+use super::CliError;
 use crate::control::{LawError, OuterLaw, ProblemLaw};
 use crate::plot::{trajectory_svg, Layer};
 use crate::sets::ProblemSets;
-use crate::sim::{ClosedLoop, LawForm, Trajectory};
-use crate::spec::{load_problem, SpecError};
+use crate::sim::{ClosedLoop, LawForm, SimError, Trajectory};
+use crate::spec::load_problem;
 use crate::Error;
 
 /// The options of `icgen simulate` after parsing.
@@ -23,13 +24,8 @@ pub struct Options<'a> {
 
 /// `a,b,...` as numbers of the right count (finiteness and the domain are checked by
 /// [`ClosedLoop::check_initial_state`]).
-fn parse_x0(text: &str, nx: usize) -> Result<Vec<f64>, Error> {
-    let bad = |message: String| {
-        Error::Spec(SpecError::Invalid {
-            key: "--x0".into(),
-            message,
-        })
-    };
+fn parse_x0(text: &str, nx: usize) -> Result<Vec<f64>, CliError> {
+    let bad = |message: String| CliError::usage("--x0", &message);
     let mut x = Vec::new();
     for (i, part) in text.split(',').enumerate() {
         let part = part.trim();
@@ -58,9 +54,8 @@ fn parse_x0(text: &str, nx: usize) -> Result<Vec<f64>, Error> {
     Ok(x)
 }
 
-fn write(target: &Path, doc: &str) -> Result<(), Error> {
-    std::fs::write(target, doc)
-        .map_err(|e| Error::Output(format!("cannot write {}: {e}", target.display())))
+fn write(target: &Path, doc: &str) -> Result<(), CliError> {
+    std::fs::write(target, doc).map_err(CliError::io("write", target))
 }
 
 fn fmt_vec(v: &[f64]) -> String {
@@ -71,15 +66,15 @@ fn fmt_vec(v: &[f64]) -> String {
 /// Runs the simulation and prints its summary.
 pub fn simulate(path: &Path, o: &Options<'_>, out: &mut dyn Write) -> Result<(), Error> {
     let mut p = load_problem(path)?;
-    let x0 = parse_x0(o.x0, p.nx)?;
+    let x0 = parse_x0(o.x0, p.nx())?;
     if o.form == Some(LawForm::Implicit) {
         // The explicit law is not needed (and not available for every outer controller).
         p.law.explicit = false;
     }
-    let sets = ProblemSets::compute(&p)?;
+    let sets = ProblemSets::compute(&p, super::progress::observer().as_ref())?;
     let mut note = None;
     let law = match ProblemLaw::compute(&p, &sets) {
-        Err(Error::Law(LawError::NotAvailable(m))) if o.form.is_none() && p.law.explicit => {
+        Err(LawError::NotAvailable(m)) if o.form.is_none() && p.law.explicit => {
             note = Some(format!(
                 "note: no explicit law ({m}); simulating the implicit law\n"
             ));
@@ -89,7 +84,10 @@ pub fn simulate(path: &Path, o: &Options<'_>, out: &mut dyn Write) -> Result<(),
         r => r?,
     };
     let cl = ClosedLoop::try_new(&p, &sets, &law, o.form)?;
-    let t = cl.run(&x0, o.steps, o.seed)?;
+    let t = cl.run(&x0, o.steps, o.seed).map_err(|e| match e {
+        SimError::InitialState(m) => Error::from(CliError::usage("--x0", &m)),
+        e => e.into(),
+    })?;
 
     let mut s = note.unwrap_or_default();
     s += &format!(
@@ -99,7 +97,10 @@ pub fn simulate(path: &Path, o: &Options<'_>, out: &mut dyn Write) -> Result<(),
         fmt_vec(&x0),
         t.law.as_str(),
         o.seed,
-        match (p.model.len(), &p.w) {
+        match (
+            p.system.model().vertices().len(),
+            p.system.model().disturbance().map(|d| d.w())
+        ) {
             (1, None) => String::new(),
             (q, w) => format!(
                 "; random convex combinations of {q} model vertices{}",
@@ -145,10 +146,11 @@ pub fn simulate(path: &Path, o: &Options<'_>, out: &mut dyn Write) -> Result<(),
         write(target, &svg(&p, &sets, &law, &t)?)?;
     }
     if !t.admissible() {
-        return Err(Error::Output(format!(
-            "the closed loop violated the constraints ({} state, {} input violations)",
-            t.x_violations.count, t.u_violations.count
-        )));
+        return Err(CliError::ClosedLoopViolations {
+            states: t.x_violations.count,
+            inputs: t.u_violations.count,
+        }
+        .into());
     }
     Ok(())
 }
@@ -160,7 +162,7 @@ fn svg(
     t: &Trajectory,
 ) -> Result<String, Error> {
     let mut layers = Vec::new();
-    if p.nx == 2 {
+    if p.nx() == 2 {
         let name = match (&law.outer, &sets.c_n) {
             (OuterLaw::Vertex(_), Some(c)) => format!("C_{}", c.horizon),
             (OuterLaw::Vertex(_), None) => "C_N".to_string(),
@@ -183,5 +185,5 @@ fn svg(
         t.law.as_str(),
         t.seed
     );
-    trajectory_svg(&title, t, &layers)
+    Ok(trajectory_svg(&title, t, &layers)?)
 }

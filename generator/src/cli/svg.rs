@@ -2,20 +2,16 @@
 
 use std::path::Path;
 
+use super::CliError;
 use crate::control::ProblemLaw;
 use crate::plot::{partition_svg, sets_svg, Layer};
 use crate::sets::ProblemSets;
-use crate::spec::{Problem, SpecError};
+use crate::spec::Problem;
 use crate::Error;
 
 /// Parses `--plot-axes i,j` (0-based, distinct, below `nx`).
-pub fn parse_axes(text: Option<&str>, nx: usize) -> Result<(usize, usize), Error> {
-    let bad = |message: String| {
-        Error::Spec(SpecError::Invalid {
-            key: "--plot-axes".into(),
-            message,
-        })
-    };
+pub fn parse_axes(text: Option<&str>, nx: usize) -> Result<(usize, usize), CliError> {
+    let bad = |message: String| CliError::usage("--plot-axes", &message);
     let Some(text) = text else {
         if nx < 2 {
             return Err(bad(format!(
@@ -36,14 +32,17 @@ pub fn parse_axes(text: Option<&str>, nx: usize) -> Result<(usize, usize), Error
 }
 
 fn write(target: &Path, doc: &str) -> Result<(), Error> {
-    std::fs::write(target, doc)
-        .map_err(|e| Error::Output(format!("cannot write {}: {e}", target.display())))
+    Ok(std::fs::write(target, doc).map_err(CliError::io("write", target))?)
 }
 
 /// The sets of a problem projected onto `axes`, largest first.
 pub fn set_layers(p: &Problem, s: &ProblemSets, axes: (usize, usize)) -> Result<Vec<Layer>, Error> {
     let tol = &p.tol;
-    let mut layers = vec![Layer::from_vertices("X", &p.x.vertices(tol)?, axes)];
+    let mut layers = vec![Layer::from_vertices(
+        "X",
+        &p.system.x().vertices(tol)?,
+        axes,
+    )];
     if let Some(c) = &s.c_n {
         let name = format!("C_{}", c.horizon);
         layers.push(Layer::from_vertices(&name, &c.set.vertices(tol)?, axes));
@@ -77,7 +76,7 @@ pub fn sets(
     axes: (usize, usize),
 ) -> Result<(), Error> {
     let layers = set_layers(p, s, axes)?;
-    let title = if p.nx == 2 {
+    let title = if p.nx() == 2 {
         format!("{}: invariant sets", p.name)
     } else {
         format!(
@@ -91,15 +90,15 @@ pub fn sets(
 }
 
 /// The partition drawing needs a 2-state plant; checked before the law is computed.
-pub fn check_law_drawable(p: &Problem) -> Result<(), Error> {
-    if p.nx != 2 {
-        return Err(Error::Spec(SpecError::Invalid {
-            key: "--svg".into(),
-            message: format!(
+pub fn check_law_drawable(p: &Problem) -> Result<(), CliError> {
+    if p.nx() != 2 {
+        return Err(CliError::usage(
+            "--svg",
+            &format!(
                 "draws the partition of 2-state plants only; this plant has {} states",
-                p.nx
+                p.nx()
             ),
-        }));
+        ));
     }
     Ok(())
 }
@@ -108,10 +107,7 @@ pub fn check_law_drawable(p: &Problem) -> Result<(), Error> {
 pub fn law(p: &Problem, l: &ProblemLaw, target: &Path) -> Result<(), Error> {
     check_law_drawable(p)?;
     let Some(e) = &l.explicit else {
-        return Err(Error::Spec(SpecError::Invalid {
-            key: "--svg".into(),
-            message: "needs an explicit law (law.explicit = true)".into(),
-        }));
+        return Err(CliError::usage("--svg", "needs an explicit law (law.explicit = true)").into());
     };
     let title = format!(
         "{}: {} regions, {} affine laws",

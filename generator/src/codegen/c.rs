@@ -1,9 +1,12 @@
 //! The C target: `<prefix>.h` (API, banner) and `<prefix>.c` (tables, entry points and
-//! the runtime kernel copied verbatim from `runtime-c/icgen_kernel.c`).
+//! the runtime kernel copied verbatim from `runtime-c/icgen_kernel.c`). The syntax of
+//! C — type names and literals — is the `filters` module; everything else comes from
+//! the [`Emission`] model.
 
 use askama::Template;
 
-use super::{CodegenError, EmittedFile, LawModel};
+use super::emission::InputSet;
+use super::{CodegenError, Emission, EmittedFile};
 
 /// The hand-written kernel, part of every emitted `.c`.
 pub(crate) const KERNEL: &str = include_str!("../../../runtime-c/icgen_kernel.c");
@@ -11,17 +14,57 @@ pub(crate) const KERNEL: &str = include_str!("../../../runtime-c/icgen_kernel.c"
 #[derive(Template)]
 #[template(path = "c/law.h")]
 struct Header<'a> {
-    m: &'a LawModel,
+    m: &'a Emission,
 }
 
 #[derive(Template)]
 #[template(path = "c/law.c")]
 struct Source<'a> {
-    m: &'a LawModel,
+    m: &'a Emission,
     kernel: &'a str,
 }
 
-pub(super) fn render(m: &LawModel) -> Result<Vec<EmittedFile>, CodegenError> {
+/// C spellings of the emission model's types and numbers.
+mod filters {
+    use askama::{Result, Values};
+
+    pub use super::super::literal::shared_filters::indices;
+    use super::super::literal::{real_list, real_literal};
+    use crate::spec::Real;
+
+    /// `double` or `float`.
+    #[askama::filter_fn]
+    pub fn real_type(real: &Real, _: &dyn Values) -> Result<&'static str> {
+        Ok(match real {
+            Real::Double => "double",
+            Real::Float => "float",
+        })
+    }
+
+    /// `uint8_t`, `uint16_t` or `uint32_t` for 1, 2 or 4 bytes.
+    #[askama::filter_fn]
+    pub fn index_type(bytes: &usize, _: &dyn Values) -> Result<&'static str> {
+        Ok(match bytes {
+            1 => "uint8_t",
+            2 => "uint16_t",
+            _ => "uint32_t",
+        })
+    }
+
+    /// One number as an exact C literal (`f` suffix for float).
+    #[askama::filter_fn]
+    pub fn real(v: &f64, _: &dyn Values, real: &Real) -> Result<String> {
+        Ok(real_literal(*v, *real, "f"))
+    }
+
+    /// Numbers as exact C literals, separated by ", ".
+    #[askama::filter_fn]
+    pub fn reals(v: &[f64], _: &dyn Values, real: &Real) -> Result<String> {
+        Ok(real_list(v, *real, "f"))
+    }
+}
+
+pub(super) fn render(m: &Emission) -> Result<Vec<EmittedFile>, CodegenError> {
     let header = Header { m }.render().map_err(|e| CodegenError::Template {
         template: "c/law.h",
         message: e.to_string(),

@@ -6,55 +6,38 @@
 //! (round to nearest, as a C compiler would) and printed as the shortest `f32` string,
 //! with an `f` suffix in C.
 
-use super::{CodegenError, Target};
 use crate::spec::Real;
 
-/// The literal of `v` in the real type `real` for `target`; `table` and `index` name
-/// the entry in the error.
-pub(super) fn real_literal(
-    v: f64,
-    real: Real,
-    target: Target,
-    table: &str,
-    index: &str,
-) -> Result<String, CodegenError> {
-    let bad = |hint: &'static str| CodegenError::NotRepresentable {
-        table: table.to_string(),
-        index: index.to_string(),
-        value: v,
-        real: real.as_str(),
-        hint,
-    };
-    if !v.is_finite() {
-        return Err(bad(
-            "the law has a non-finite coefficient; check the problem with `icgen law`",
-        ));
-    }
-    Ok(match real {
+/// The literal of `v` (finite, checked by the emission model) in the real type `real`:
+/// the shortest decimal that reads back to the same `f64`, or to the same `f32` after
+/// rounding, with `float_suffix` appended for `float` (C's `f`).
+pub(super) fn real_literal(v: f64, real: Real, float_suffix: &str) -> String {
+    match real {
         Real::Double => format!("{v:?}"),
-        Real::Float => {
-            let s = v as f32;
-            if !s.is_finite() {
-                return Err(bad(
-                    "it overflows float; use codegen.real = \"double\" or rescale the plant",
-                ));
-            }
-            match target {
-                Target::C => format!("{s:?}f"),
-                Target::Rust => format!("{s:?}"),
-            }
-        }
-    })
+        Real::Float => format!("{:?}{float_suffix}", v as f32),
+    }
 }
 
-/// The C and Rust names of the smallest unsigned integer type holding `max`.
-pub(super) fn index_type(max: usize) -> (&'static str, &'static str, usize) {
-    if max <= u8::MAX as usize {
-        ("uint8_t", "u8", 1)
-    } else if max <= u16::MAX as usize {
-        ("uint16_t", "u16", 2)
-    } else {
-        ("uint32_t", "u32", 4)
+/// `values` as literals separated by ", ".
+pub(super) fn real_list(values: &[f64], real: Real, float_suffix: &str) -> String {
+    values
+        .iter()
+        .map(|v| real_literal(*v, real, float_suffix))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// The filters every target shares: its templates' `filters` modules re-export them.
+pub(super) mod shared_filters {
+    use askama::{Result, Values};
+
+    /// Indices separated by ", ".
+    #[askama::filter_fn]
+    pub fn indices(v: &[usize], _: &dyn Values) -> Result<String> {
+        Ok(v.iter()
+            .map(|i| i.to_string())
+            .collect::<Vec<_>>()
+            .join(", "))
     }
 }
 
@@ -62,8 +45,8 @@ pub(super) fn index_type(max: usize) -> (&'static str, &'static str, usize) {
 mod tests {
     use super::*;
 
-    fn lit(v: f64, real: Real, target: Target) -> String {
-        real_literal(v, real, target, "t", "0").unwrap()
+    fn lit(v: f64, real: Real, suffix: &str) -> String {
+        real_literal(v, real, suffix)
     }
 
     #[test]
@@ -81,7 +64,7 @@ mod tests {
             1.0 / 3.0,
         ];
         for v in values {
-            let s = lit(v, Real::Double, Target::C);
+            let s = lit(v, Real::Double, "f");
             let back: f64 = s.parse().unwrap();
             assert_eq!(back.to_bits(), v.to_bits(), "{v:e} printed as {s}");
             assert!(
@@ -89,23 +72,16 @@ mod tests {
                 "{s} must read as a float"
             );
         }
-        assert_eq!(lit(1.0, Real::Double, Target::C), "1.0");
-        assert_eq!(lit(-0.0, Real::Double, Target::Rust), "-0.0");
+        assert_eq!(lit(1.0, Real::Double, "f"), "1.0");
+        assert_eq!(lit(-0.0, Real::Double, ""), "-0.0");
     }
 
     #[test]
     fn float_literals_are_the_rounded_f32() {
-        let s = lit(0.1, Real::Float, Target::C);
+        let s = lit(0.1, Real::Float, "f");
         assert_eq!(s, "0.1f");
         let v = 1.0 / 3.0;
-        let s = lit(v, Real::Float, Target::Rust);
+        let s = lit(v, Real::Float, "");
         assert_eq!(s.parse::<f32>().unwrap(), v as f32);
-        assert!(real_literal(1e300, Real::Float, Target::C, "law_f", "0][0").is_err());
-    }
-
-    #[test]
-    fn non_finite_is_an_error_naming_the_entry() {
-        let e = real_literal(f64::NAN, Real::Double, Target::C, "law_g", "3][1").unwrap_err();
-        assert!(e.to_string().contains("law_g[3][1]"), "{e}");
     }
 }

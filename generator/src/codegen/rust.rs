@@ -1,17 +1,70 @@
-//! The Rust target: `<prefix>.rs`, one module with the tables and the kernel.
+//! The Rust target: `<prefix>.rs`, one module with the tables, the entry points and the
+//! runtime kernel copied verbatim from `runtime-rust/icgen_kernel.rs`. The syntax of
+//! Rust — type names and literals — is the `filters` module; everything else comes from
+//! the [`Emission`] model.
 
 use askama::Template;
 
-use super::{CodegenError, EmittedFile, LawModel};
+use super::emission::InputSet;
+use super::{CodegenError, Emission, EmittedFile};
+
+/// The hand-written kernel, part of every emitted `.rs`.
+pub(crate) const KERNEL: &str = include_str!("../../../runtime-rust/icgen_kernel.rs");
 
 #[derive(Template)]
 #[template(path = "rust/law.rs")]
 struct Module<'a> {
-    m: &'a LawModel,
+    m: &'a Emission,
+    kernel: &'a str,
 }
 
-pub(super) fn render(m: &LawModel) -> Result<Vec<EmittedFile>, CodegenError> {
-    let module = Module { m }.render().map_err(|e| CodegenError::Template {
+/// Rust spellings of the emission model's types and numbers.
+mod filters {
+    use askama::{Result, Values};
+
+    pub use super::super::literal::shared_filters::indices;
+    use super::super::literal::{real_list, real_literal};
+    use crate::spec::Real;
+
+    /// `f64` or `f32`.
+    #[askama::filter_fn]
+    pub fn real_type(real: &Real, _: &dyn Values) -> Result<&'static str> {
+        Ok(match real {
+            Real::Double => "f64",
+            Real::Float => "f32",
+        })
+    }
+
+    /// `u8`, `u16` or `u32` for 1, 2 or 4 bytes.
+    #[askama::filter_fn]
+    pub fn index_type(bytes: &usize, _: &dyn Values) -> Result<&'static str> {
+        Ok(match bytes {
+            1 => "u8",
+            2 => "u16",
+            _ => "u32",
+        })
+    }
+
+    /// One number as an exact Rust literal.
+    #[askama::filter_fn]
+    pub fn real(v: &f64, _: &dyn Values, real: &Real) -> Result<String> {
+        Ok(real_literal(*v, *real, ""))
+    }
+
+    /// Numbers as exact Rust literals, separated by ", ".
+    #[askama::filter_fn]
+    pub fn reals(v: &[f64], _: &dyn Values, real: &Real) -> Result<String> {
+        Ok(real_list(v, *real, ""))
+    }
+}
+
+pub(super) fn render(m: &Emission) -> Result<Vec<EmittedFile>, CodegenError> {
+    let module = Module {
+        m,
+        kernel: KERNEL.trim_end(),
+    }
+    .render()
+    .map_err(|e| CodegenError::Template {
         template: "rust/law.rs",
         message: e.to_string(),
     })?;

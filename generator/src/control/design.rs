@@ -1,6 +1,7 @@
 //! From a problem and its sets to the control law it asks for (`[law]`): the outer
-//! controller, and for explicit laws the PWA partition (merged when `law.merge`) with
-//! its certificate.
+//! controller, and for explicit laws the PWA partition, the law to emit (with c* as a
+//! last output row when `codegen.emit_coefficient`, merged when `law.merge`) and its
+//! certificate. Merging and the certificate run here, once.
 
 use nalgebra::DMatrix;
 use serde::Serialize;
@@ -9,14 +10,15 @@ use super::{
     explicit_interpolating_law, explicit_saturated_law, explicit_two_level_law, vertex_control,
     LawError, OuterLaw, VertexControl,
 };
-use crate::pwa::{verify, AffineLaw, Certificate, PwaLaw};
-use crate::sets::{controlled_invariant_set, ProblemSets};
+use crate::pwa::{certify, AffineLaw, Certificate, PwaLaw};
+use crate::sets::ProblemSets;
 use crate::spec::{LawKind, OuterController, Problem};
-use crate::Error;
+use crate::Tol;
 
 /// The law of one problem.
 #[derive(Clone, Debug, Serialize)]
 pub struct ProblemLaw {
+    /// The law kind of law.toml.
     pub kind: LawKind,
     /// The outer controller the law uses.
     pub outer: OuterLaw,
@@ -24,30 +26,31 @@ pub struct ProblemLaw {
     pub inner_gain: DMatrix<f64>,
     /// Vertex control over the intermediate set C_s (two-level laws).
     pub intermediate: Option<VertexControl>,
-    /// The explicit law before merging (carries c* on every region).
+    /// The explicit law before merging (carries c* on every region of an interpolating
+    /// law).
     pub unmerged: Option<PwaLaw>,
-    /// The explicit law as emitted (merged when `law.merge`).
+    /// The explicit law as emitted: merged when `law.merge`; with
+    /// `codegen.emit_coefficient`, every affine law has c* as a last output row
+    /// ([`PwaLaw::coefficient_row`]).
     pub explicit: Option<PwaLaw>,
     /// Certificate of the emitted explicit law.
     pub certificate: Option<Certificate>,
 }
 
 impl ProblemLaw {
-    /// Builds the law; explicit laws are certified (see [`crate::pwa::verify`]).
-    pub fn compute(p: &Problem, sets: &ProblemSets) -> Result<Self, Error> {
+    /// Builds the law; explicit laws are certified (see [`crate::pwa::certify`]).
+    pub fn compute(p: &Problem, sets: &ProblemSets) -> Result<Self, LawError> {
         let tol = &p.tol;
-        let model = ProblemSets::model_pairs(p);
-        let dist = ProblemSets::disturbance(p)?;
+        let sys = &p.system;
         let outer = match (&p.outer, &sets.c_n, &sets.omega_s) {
             (Some(OuterController::Vertex { .. }), Some(c), _) => {
-                OuterLaw::Vertex(vertex_control(&model, &c.set, &p.u, dist.as_ref(), tol)?)
+                OuterLaw::Vertex(vertex_control(sys, &c.set, tol)?)
             }
             (Some(OuterController::Saturated { gain, .. }), _, Some(s)) => {
-                let Some(ub) = &p.u_box else {
+                let Some(ub) = sys.u_box() else {
                     return Err(LawError::NotAvailable(
                         "a saturated outer controller needs U as a box (constraints.u = { lower, upper })".into(),
-                    )
-                    .into());
+                    ));
                 };
                 OuterLaw::Saturated {
                     gain: gain.clone(),
@@ -60,91 +63,43 @@ impl ProblemLaw {
                 return Err(LawError::NotAvailable(format!(
                     "law.kind = \"{}\" needs an [outer] controller",
                     p.law.kind.as_str()
-                ))
-                .into())
+                )))
             }
         };
-        let intermediate = match (&p.law.kind, &sets.c_n) {
-            (
-                LawKind::InterpolatingTwoLevel {
-                    intermediate_horizon,
-                },
-                Some(_),
-            ) => {
-                let c_s = controlled_invariant_set(
-                    &model,
-                    &p.x,
-                    &p.u,
-                    dist.as_ref(),
-                    &sets.omega_max.set,
-                    *intermediate_horizon,
-                    tol,
-                )?;
-                Some(vertex_control(&model, &c_s.set, &p.u, dist.as_ref(), tol)?)
+        let intermediate = match (&p.law.kind, &sets.c_s) {
+            (LawKind::InterpolatingTwoLevel { .. }, Some(c_s)) => {
+                Some(vertex_control(sys, &c_s.set, tol)?)
             }
             _ => None,
         };
-        let mut unmerged = None;
-        if p.law.explicit {
-            unmerged = Some(match (&p.law.kind, &outer) {
-                (LawKind::InterpolatingLp, OuterLaw::Vertex(vc)) => {
-                    explicit_interpolating_law(vc, &sets.omega_max.set, &sets.inner_gain, tol)?
-                }
-                (LawKind::Vertex, OuterLaw::Vertex(vc)) => explicit_vertex_law(vc, tol)?,
-                (
-                    LawKind::InterpolatingLp,
-                    OuterLaw::Saturated {
-                        gain,
-                        set,
-                        lower,
-                        upper,
-                    },
-                ) => explicit_saturated_law(
-                    set,
-                    gain,
-                    lower,
-                    upper,
-                    &sets.omega_max.set,
-                    &sets.inner_gain,
-                    tol,
-                )?,
-                (LawKind::InterpolatingTwoLevel { .. }, OuterLaw::Vertex(vc)) => {
-                    let vc_s = intermediate.as_ref().ok_or_else(|| {
-                        LawError::Unsupported("bug in icgen: no intermediate set".into())
-                    })?;
-                    explicit_two_level_law(vc, vc_s, &sets.omega_max.set, &sets.inner_gain, tol)?
-                }
-                (kind, outer) => {
-                    return Err(LawError::NotAvailable(format!(
-                        "the explicit form of law.kind = \"{}\" with a {} outer controller is not \
-                         available in this version; set law.explicit = false for the implicit law",
-                        kind.as_str(),
-                        match outer {
-                            OuterLaw::Vertex(_) => "vertex",
-                            OuterLaw::Saturated { .. } => "saturated",
-                        }
-                    ))
-                    .into())
-                }
-            });
-        }
+        let unmerged = if p.law.explicit {
+            Some(explicit_law(p, sets, &outer, intermediate.as_ref())?)
+        } else {
+            None
+        };
         let explicit = match &unmerged {
-            Some(l) if p.law.merge => Some(l.merged(tol)?),
-            Some(l) => Some(l.clone()),
+            Some(l) => {
+                let to_emit = if p.codegen.emit_coefficient {
+                    l.with_coefficient_row(tol).ok_or_else(|| {
+                        LawError::Internal(format!(
+                            "the {} law has a region without c*, but validation accepted \
+                             codegen.emit_coefficient",
+                            p.law.kind.as_str()
+                        ))
+                    })?
+                } else {
+                    l.clone()
+                };
+                Some(if p.law.merge {
+                    to_emit.merged(tol)?
+                } else {
+                    to_emit
+                })
+            }
             None => None,
         };
         let certificate = match (&explicit, &unmerged) {
-            (Some(e), Some(u)) => {
-                let mut c = verify(e, &model, &p.u, dist.as_ref(), tol)?;
-                // Merged regions may lose the affine c*; the unmerged law proves that c*
-                // never increases.
-                if c.coefficient_increase.is_none() {
-                    let cu = verify(u, &model, &p.u, dist.as_ref(), tol)?;
-                    c.coefficient_increase = cu.coefficient_increase;
-                    c.violations.extend(cu.violations);
-                }
-                Some(c)
-            }
+            (Some(e), Some(u)) => Some(certify(e, u, sys, tol)?),
             _ => None,
         };
         Ok(ProblemLaw {
@@ -159,17 +114,64 @@ impl ProblemLaw {
     }
 }
 
+/// The unmerged explicit law of the problem's kind.
+fn explicit_law(
+    p: &Problem,
+    sets: &ProblemSets,
+    outer: &OuterLaw,
+    intermediate: Option<&VertexControl>,
+) -> Result<PwaLaw, LawError> {
+    let tol = &p.tol;
+    match (&p.law.kind, outer) {
+        (LawKind::InterpolatingLp, OuterLaw::Vertex(vc)) => {
+            explicit_interpolating_law(vc, &sets.omega_max.set, &sets.inner_gain, tol)
+        }
+        (LawKind::Vertex, OuterLaw::Vertex(vc)) => explicit_vertex_law(vc, tol),
+        (
+            LawKind::InterpolatingLp,
+            OuterLaw::Saturated {
+                gain,
+                set,
+                lower,
+                upper,
+            },
+        ) => explicit_saturated_law(
+            set,
+            gain,
+            lower,
+            upper,
+            &sets.omega_max.set,
+            &sets.inner_gain,
+            tol,
+        ),
+        (LawKind::InterpolatingTwoLevel { .. }, OuterLaw::Vertex(vc)) => {
+            let vc_s = intermediate.ok_or_else(|| {
+                LawError::Internal("the two-level law has no intermediate set C_s".into())
+            })?;
+            explicit_two_level_law(vc, vc_s, &sets.omega_max.set, &sets.inner_gain, tol)
+        }
+        (kind, outer) => Err(LawError::NotAvailable(format!(
+            "the explicit form of law.kind = \"{}\" with a {} outer controller is not \
+             available in this version; set law.explicit = false for the implicit law",
+            kind.as_str(),
+            match outer {
+                OuterLaw::Vertex(_) => "vertex",
+                OuterLaw::Saturated { .. } => "saturated",
+            }
+        ))),
+    }
+}
+
 /// Vertex control (3.38) as an explicit PWA law: one simplex C_N^(j) per cone, u = K^(j) x.
-fn explicit_vertex_law(vc: &VertexControl, tol: &crate::Tol) -> Result<PwaLaw, LawError> {
+fn explicit_vertex_law(vc: &VertexControl, tol: &Tol) -> Result<PwaLaw, LawError> {
     let n = vc.set.dim();
     let m = vc.values[0].len();
     let mut regions = Vec::new();
     for (cone, gain) in vc.cones.iter().zip(&vc.gains) {
         let mut xs: Vec<nalgebra::DVector<f64>> = vec![nalgebra::DVector::zeros(n)];
         xs.extend(cone.iter().map(|&i| vc.vertices[i].clone()));
-        let set = crate::pwa::simplex_polytope(&xs, tol).ok_or_else(|| {
-            LawError::Unsupported("bug in icgen: a vertex-control simplex is flat".into())
-        })?;
+        let set = crate::pwa::simplex_polytope(&xs, tol)
+            .ok_or_else(|| LawError::Internal("a vertex-control simplex is flat".into()))?;
         regions.push((
             set,
             xs,

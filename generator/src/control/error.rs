@@ -21,7 +21,19 @@ pub enum LawError {
     /// A combination of settings this version cannot build (input error).
     #[error("{0}")]
     NotAvailable(String),
-    /// An internal inconsistency (a bug).
-    #[error("{0}")]
-    Unsupported(String),
+    /// An internal inconsistency: a bug in icgen.
+    #[error("bug in icgen: {0}")]
+    Internal(String),
+}
+
+impl LawError {
+    /// Whether the input is at fault (exit 2): a combination of settings this version
+    /// cannot build, or a set stage input error.
+    pub fn is_input_error(&self) -> bool {
+        match self {
+            LawError::NotAvailable(_) => true,
+            LawError::Sets(e) => e.is_input_error(),
+            _ => false,
+        }
+    }
 }

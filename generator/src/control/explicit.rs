@@ -109,9 +109,7 @@ fn interpolation_partition(
             .iter()
             .find(|q| (&q.0 - p).amax() <= tol.feasibility())
             .map(|q| (q.1.clone(), q.2))
-            .ok_or_else(|| {
-                LawError::Unsupported("bug in icgen: a Cayley-polytope vertex has no source".into())
-            })
+            .ok_or_else(|| LawError::Internal("a Cayley-polytope vertex has no source".into()))
     };
     let mut regions = Vec::new();
     for simplex in lower_simplices(&points, tol)? {
@@ -129,8 +127,8 @@ fn interpolation_partition(
             affine_interpolant(&xs, &us),
             affine_interpolant(&xs, &cs),
         ) else {
-            return Err(LawError::Unsupported(format!(
-                "bug in icgen: a lower facet of the Cayley polytope gave a flat simplex {:?}",
+            return Err(LawError::Internal(format!(
+                "a lower facet of the Cayley polytope gave a flat simplex {:?}",
                 xs.iter().map(|x| x.as_slice().to_vec()).collect::<Vec<_>>()
             )));
         };
@@ -204,8 +202,8 @@ pub(super) fn lower_facets(
         });
     }
     if !bottom {
-        return Err(LawError::Unsupported(
-            "bug in icgen: the inner set × {0} is not a facet of the Cayley polytope (is it \
+        return Err(LawError::Internal(
+            "the inner set × {0} is not a facet of the Cayley polytope (is it \
              full-dimensional and inside the outer set?)"
                 .into(),
         ));

@@ -57,7 +57,7 @@ pub fn explicit_saturated_law(
         upper,
         k,
     };
-    let flat = || LawError::Unsupported("bug in icgen: flat Cayley simplex".into());
+    let flat = || LawError::Internal("flat Cayley simplex".into());
     for facet in lower_facets(&points, tol)? {
         let project = |on_top: bool| -> Vec<DVector<f64>> {
             facet

@@ -7,8 +7,8 @@ use serde::Serialize;
 
 use super::LawError;
 use crate::geometry::{Incidence, Polytope};
+use crate::model::ConstrainedSystem;
 use crate::opt::lp;
-use crate::sets::Disturbance;
 use crate::Tol;
 
 /// The vertex controller of a controlled invariant set.
@@ -35,12 +35,12 @@ pub struct VertexControl {
 /// successor furthest inside (minimal μ with `A_i v + B_i u + D w ∈ μ C_N` for every
 /// model vertex and every w), then builds the simplicial partition.
 pub fn vertex_control(
-    model: &[(DMatrix<f64>, DMatrix<f64>)],
+    sys: &ConstrainedSystem,
     c_n: &Polytope,
-    u_set: &Polytope,
-    dist: Option<&Disturbance>,
     tol: &Tol,
 ) -> Result<VertexControl, LawError> {
+    let u_set = sys.u();
+    let dist = sys.model().disturbance();
     let set = c_n.minimal(tol)?;
     let inc = Incidence::of_polytope(&set, tol)?;
     let n = set.dim();
@@ -54,9 +54,9 @@ pub fn vertex_control(
     for (idx, v) in inc.vertices.iter().enumerate() {
         // Variables (u, μ): F (A v + B u) + h <= μ g, F_u u <= g_u, 0 <= μ <= 1.
         let mut rows: Vec<(DVector<f64>, f64)> = Vec::new();
-        for (a, b) in model {
-            let fa = set.a() * (a * v);
-            let fb = set.a() * b;
+        for vertex in sys.model().vertices() {
+            let fa = set.a() * (&vertex.a * v);
+            let fb = set.a() * &vertex.b;
             for i in 0..set.n_rows() {
                 let mut r = DVector::zeros(m + 1);
                 r.rows_mut(0, m).copy_from(&fb.row(i).transpose());
@@ -97,8 +97,8 @@ pub fn vertex_control(
     for cone in &cones {
         let v = DMatrix::from_fn(n, n, |i, j| inc.vertices[cone[j]][i]);
         let inv = v.clone().try_inverse().ok_or_else(|| {
-            LawError::Unsupported(format!(
-                "bug in icgen: the cone on vertices {cone:?} is degenerate (does C_N contain the origin in its interior?)"
+            LawError::Internal(format!(
+                "the cone on vertices {cone:?} is degenerate (does C_N contain the origin in its interior?)"
             ))
         })?;
         let u = DMatrix::from_fn(m, n, |i, j| values[cone[j]][i]);

@@ -1,5 +1,15 @@
-//! Plant models and controller design: the polytopic model and the LQR gain.
+//! The plant: the polytopic model with its disturbance and output, the constrained
+//! system every set procedure takes, and the LQR design.
+//!
+//! [`PolytopicModel`] and [`ConstrainedSystem`] are built once from the validated
+//! law.toml and passed down the pipeline; no stage below the spec sees a spec type.
 
+mod disturbance;
 mod lqr;
+mod plant;
+mod system;
 
+pub use disturbance::Disturbance;
 pub use lqr::{lqr, spectral_radius, LqrError, LqrSolution};
+pub use plant::{ModelError, ModelVertex, PolytopicModel};
+pub use system::{BoxBounds, ConstrainedSystem};

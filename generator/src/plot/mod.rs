@@ -12,9 +12,27 @@ use plotters::prelude::*;
 
 use crate::pwa::PwaLaw;
 use crate::sim::Trajectory;
-use crate::Error;
+use thiserror::Error;
 
 pub use hull::{convex_hull_2d, project_hull};
+
+/// Why a picture could not be drawn.
+#[derive(Debug, Error)]
+pub enum PlotError {
+    /// The backend failed (a bug in icgen or in plotters).
+    #[error("cannot draw the SVG: {0}")]
+    Draw(String),
+    /// The picture does not exist for this problem (input error).
+    #[error("{0}")]
+    NotDrawable(String),
+}
+
+impl PlotError {
+    /// Whether the request is at fault (exit 2).
+    pub fn is_input_error(&self) -> bool {
+        matches!(self, PlotError::NotDrawable(_))
+    }
+}
 
 /// A named polygon in the plane.
 #[derive(Clone, Debug, PartialEq)]
@@ -64,8 +82,8 @@ fn law_color(i: usize) -> HSLColor {
     HSLColor((i as f64 * 0.618_033_988_75).fract(), 0.55, 0.62)
 }
 
-fn draw_err<E: std::fmt::Debug>(e: E) -> Error {
-    Error::Output(format!("cannot draw the SVG: {e:?}"))
+fn draw_err<E: std::fmt::Debug>(e: E) -> PlotError {
+    PlotError::Draw(format!("{e:?}"))
 }
 
 /// `[lo, hi]` padded by 5% (and never empty).
@@ -109,7 +127,7 @@ fn draw_plane(
     layers: &[Layer],
     colors: &[RGBColor],
     path: Option<&[(f64, f64)]>,
-) -> Result<(), Error> {
+) -> Result<(), PlotError> {
     let all: Vec<(f64, f64)> = layers
         .iter()
         .flat_map(|l| l.points.iter().copied())
@@ -172,7 +190,7 @@ fn draw_plane(
 }
 
 /// The sets of a problem as overlapping polygons.
-pub fn sets_svg(title: &str, axes: (usize, usize), layers: &[Layer]) -> Result<String, Error> {
+pub fn sets_svg(title: &str, axes: (usize, usize), layers: &[Layer]) -> Result<String, PlotError> {
     let mut buf = String::new();
     {
         let root = SVGBackend::with_string(&mut buf, (800, 700)).into_drawing_area();
@@ -185,9 +203,9 @@ pub fn sets_svg(title: &str, axes: (usize, usize), layers: &[Layer]) -> Result<S
 }
 
 /// A 2-D PWA partition, each region filled with the colour of its affine law.
-pub fn partition_svg(title: &str, law: &PwaLaw) -> Result<String, Error> {
+pub fn partition_svg(title: &str, law: &PwaLaw) -> Result<String, PlotError> {
     if law.nx != 2 {
-        return Err(Error::Output(format!(
+        return Err(PlotError::NotDrawable(format!(
             "the partition can be drawn for 2-state plants only (this one has {})",
             law.nx
         )));
@@ -260,7 +278,7 @@ fn draw_series(
     ys: &[Vec<f64>],
     kmax: usize,
     y_range: Option<(f64, f64)>,
-) -> Result<(), Error> {
+) -> Result<(), PlotError> {
     let n = ys.first().map_or(0, Vec::len);
     let pts: Vec<(f64, f64)> = ys
         .iter()
@@ -312,7 +330,7 @@ fn draw_series(
 
 /// A closed-loop run: for 2-state plants the state trajectory over `layers` (e.g. the
 /// domain and Ω_max), plus the panels x(t), u(t) and c*(t).
-pub fn trajectory_svg(title: &str, t: &Trajectory, layers: &[Layer]) -> Result<String, Error> {
+pub fn trajectory_svg(title: &str, t: &Trajectory, layers: &[Layer]) -> Result<String, PlotError> {
     let nx = t.x.first().map_or(0, Vec::len);
     let steps = t.x.len().saturating_sub(1);
     let mut buf = String::new();

@@ -6,12 +6,12 @@
 //! vertex of W (u ∈ U, successor in the domain) therefore proves that every state of
 //! the domain stays in the domain with an admissible input, exactly up to tolerance.
 
-use nalgebra::{DMatrix, DVector};
+use nalgebra::DVector;
 use serde::Serialize;
 
 use super::PwaLaw;
-use crate::geometry::{GeometryError, Polytope};
-use crate::sets::Disturbance;
+use crate::geometry::GeometryError;
+use crate::model::ConstrainedSystem;
 use crate::Tol;
 
 /// One failed check.
@@ -45,33 +45,70 @@ impl Certificate {
 }
 
 /// Checks recursive feasibility (and, for interpolating laws without disturbance, that
-/// c* never increases along a successor) of `law` for the model vertices `model`, input
-/// set `u` and disturbance `dist`. Violations beyond `tol.containment()` are reported with
-/// the region and vertex.
+/// c* never increases along a successor) of `law` for the model vertices, input set and
+/// disturbance of `sys`. Violations beyond `tol.containment()` are reported with the
+/// region and vertex.
 pub fn verify(
     law: &PwaLaw,
-    model: &[(DMatrix<f64>, DMatrix<f64>)],
-    u: &Polytope,
-    dist: Option<&Disturbance>,
+    sys: &ConstrainedSystem,
     tol: &Tol,
 ) -> Result<Certificate, GeometryError> {
+    check(law, sys, Checks::All, tol)
+}
+
+/// The certificate of a law to emit: [`verify`] on `law`, and, where merging left some
+/// regions without an affine c*, the c* condition checked on `unmerged` (the same
+/// function, on regions where c* is affine).
+pub fn certify(
+    law: &PwaLaw,
+    unmerged: &PwaLaw,
+    sys: &ConstrainedSystem,
+    tol: &Tol,
+) -> Result<Certificate, GeometryError> {
+    let mut c = verify(law, sys, tol)?;
+    if c.coefficient_increase.is_none() {
+        let cu = check(unmerged, sys, Checks::CoefficientOnly, tol)?;
+        c.coefficient_increase = cu.coefficient_increase;
+        c.violations.extend(cu.violations);
+    }
+    Ok(c)
+}
+
+/// Which conditions [`check`] tests.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Checks {
+    /// Inputs in U, successors in the domain, c* not increasing.
+    All,
+    /// Only that c* does not increase.
+    CoefficientOnly,
+}
+
+fn check(
+    law: &PwaLaw,
+    sys: &ConstrainedSystem,
+    which: Checks,
+    tol: &Tol,
+) -> Result<Certificate, GeometryError> {
+    let feasibility = which == Checks::All;
+    let u = sys.u();
+    let dist = sys.model().disturbance();
     let w_points: Vec<DVector<f64>> = match dist {
-        Some(d) => d.w.vertices(tol)?.iter().map(|w| &d.d * w).collect(),
+        Some(d) => d.extreme_inputs(tol)?,
         None => vec![DVector::zeros(law.nx)],
     };
     let mut checks = 0;
     let mut input_margin = f64::INFINITY;
     let mut domain_margin = f64::INFINITY;
     let mut coefficient_increase: Option<f64> = None;
-    let check_coefficient = dist.is_none() && law.regions.iter().all(|r| r.coefficient.is_some());
+    let check_coefficient = dist.is_none()
+        && (law.coefficient_row || law.regions.iter().all(|r| r.coefficient.is_some()));
     let mut violations = Vec::new();
     for (ri, region) in law.regions.iter().enumerate() {
-        let affine = &law.laws[region.law];
         for v in &region.vertices {
-            let uv = affine.eval(v);
+            let uv = law.input(region.law, v);
             let slack_u = -u.max_violation(&uv);
             input_margin = input_margin.min(slack_u);
-            if slack_u < -tol.containment() {
+            if feasibility && slack_u < -tol.containment() {
                 violations.push(Violation {
                     region: ri,
                     vertex: v.iter().copied().collect(),
@@ -79,14 +116,17 @@ pub fn verify(
                     amount: -slack_u,
                 });
             }
-            let c_here = region.coefficient.as_ref().map(|(a, b)| a.dot(v) + b);
-            for (j, (a, b)) in model.iter().enumerate() {
+            let c_here = law.coefficient(ri, v);
+            for (j, vertex) in sys.model().vertices().iter().enumerate() {
                 for w in &w_points {
                     checks += 1;
-                    let next = a * v + b * &uv + w;
+                    let next = &vertex.a * v + &vertex.b * &uv + w;
                     let slack = -law.domain.max_violation(&next);
                     domain_margin = domain_margin.min(slack);
                     if slack < -tol.containment() {
+                        if !feasibility {
+                            continue;
+                        }
                         violations.push(Violation {
                             region: ri,
                             vertex: v.iter().copied().collect(),
@@ -133,9 +173,8 @@ pub fn verify(
 /// to several; c* is continuous, so they agree up to rounding).
 fn coefficient_at(law: &PwaLaw, x: &DVector<f64>, tol: &Tol) -> Option<f64> {
     let loose = tol.loosened_to_containment();
-    law.regions
-        .iter()
-        .filter(|r| r.set.contains_point(x, &loose))
-        .filter_map(|r| r.coefficient.as_ref().map(|(a, b)| a.dot(x) + b))
+    (0..law.regions.len())
+        .filter(|&i| law.regions[i].set.contains_point(x, &loose))
+        .filter_map(|i| law.coefficient(i, x))
         .reduce(f64::min)
 }

@@ -52,6 +52,7 @@ impl PwaLaw {
             domain: self.domain.clone(),
             regions,
             laws,
+            coefficient_row: self.coefficient_row,
             regions_before_merge: self.regions_before_merge,
         })
     }

@@ -4,7 +4,7 @@
 mod certificate;
 mod merge;
 
-pub use certificate::{verify, Certificate, Violation};
+pub use certificate::{certify, verify, Certificate, Violation};
 
 use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
@@ -54,11 +54,22 @@ pub struct Region {
 /// An explicit PWA law over a polytopic domain.
 #[derive(Clone, Debug, Serialize)]
 pub struct PwaLaw {
+    /// State dimension.
     pub nx: usize,
+    /// Input dimension.
     pub nu: usize,
+    /// The set the law is defined (and certified) on.
     pub domain: Polytope,
+    /// The partition of the domain.
     pub regions: Vec<Region>,
+    /// The distinct affine laws the regions use: `nu` rows each, or `nu + 1` when
+    /// `coefficient_row` (the last row is then c*(x)).
     pub laws: Vec<AffineLaw>,
+    /// Every affine law carries the interpolation coefficient c*(x) as a last output
+    /// row, so that one affine evaluation (and one tree walk) gives u and c*, and
+    /// merging keeps c* affine on every region ([`PwaLaw::with_coefficient_row`]).
+    pub coefficient_row: bool,
+    /// Regions before merging (equal to `regions.len()` for an unmerged law).
     pub regions_before_merge: usize,
 }
 
@@ -103,8 +114,58 @@ impl PwaLaw {
             domain,
             regions: out,
             laws,
+            coefficient_row: false,
             regions_before_merge: n,
         }
+    }
+
+    /// The same law with c*(x) appended to every affine law as a last output row
+    /// (regions with equal inputs but different c* then use different laws). `None`
+    /// when a region has no coefficient (vertex control).
+    pub fn with_coefficient_row(&self, tol: &Tol) -> Option<PwaLaw> {
+        if self.coefficient_row {
+            return Some(self.clone());
+        }
+        let mut parts: Vec<RegionParts> = Vec::with_capacity(self.regions.len());
+        for r in &self.regions {
+            let (a, b) = r.coefficient.as_ref()?;
+            let law = &self.laws[r.law];
+            let mut f = law.f.clone().insert_row(self.nu, 0.0);
+            f.row_mut(self.nu).copy_from(&a.transpose());
+            let g = law.g.clone().insert_row(self.nu, *b);
+            parts.push((
+                r.set.clone(),
+                r.vertices.clone(),
+                AffineLaw { f, g },
+                Some((a.clone(), *b)),
+            ));
+        }
+        let mut law = PwaLaw::from_regions(self.domain.clone(), parts, tol);
+        law.nu = self.nu;
+        law.coefficient_row = true;
+        law.regions_before_merge = self.regions_before_merge;
+        Some(law)
+    }
+
+    /// Rows of every affine law: `nu`, plus one with the coefficient row.
+    pub fn n_out(&self) -> usize {
+        self.nu + usize::from(self.coefficient_row)
+    }
+
+    /// The input part of law `law` at `x`.
+    pub fn input(&self, law: usize, x: &DVector<f64>) -> DVector<f64> {
+        let l = &self.laws[law];
+        l.f.rows(0, self.nu) * x + l.g.rows(0, self.nu)
+    }
+
+    /// c*(x) on region `region`, for laws that have it.
+    pub fn coefficient(&self, region: usize, x: &DVector<f64>) -> Option<f64> {
+        let r = &self.regions[region];
+        if self.coefficient_row {
+            let l = &self.laws[r.law];
+            return Some(l.f.row(self.nu).transpose().dot(x) + l.g[self.nu]);
+        }
+        r.coefficient.as_ref().map(|(a, b)| a.dot(x) + b)
     }
 
     /// The first region containing `x` (sequential search).
@@ -117,20 +178,25 @@ impl PwaLaw {
     /// Evaluates the law at `x`; `None` outside the domain.
     pub fn eval(&self, x: &DVector<f64>, tol: &Tol) -> Option<Evaluation> {
         let region = self.locate(x, tol)?;
-        let r = &self.regions[region];
         Some(Evaluation {
             region,
-            u: self.laws[r.law].eval(x),
-            coefficient: r.coefficient.as_ref().map(|(a, b)| a.dot(x) + b),
+            u: self.input(self.regions[region].law, x),
+            coefficient: self.coefficient(region, x),
         })
     }
 
-    /// A Lipschitz constant of the (continuous) law in the Euclidean norm: the largest
-    /// spectral norm of the region gains (Theorem 4.7).
+    /// A Lipschitz constant of the (continuous) input law in the Euclidean norm: the
+    /// largest spectral norm of the region gains (Theorem 4.7).
     pub fn lipschitz(&self) -> f64 {
         self.laws
             .iter()
-            .map(|l| l.f.clone().svd(false, false).singular_values.max())
+            .map(|l| {
+                l.f.rows(0, self.nu)
+                    .into_owned()
+                    .svd(false, false)
+                    .singular_values
+                    .max()
+            })
             .fold(0.0, f64::max)
     }
 
@@ -151,7 +217,13 @@ impl PwaLaw {
                     "b": r.set.b().as_slice(),
                     "law": r.law,
                 });
-                if let Some((a, b)) = &r.coefficient {
+                let coefficient = if self.coefficient_row {
+                    let l = &self.laws[r.law];
+                    Some((l.f.row(self.nu).transpose(), l.g[self.nu]))
+                } else {
+                    r.coefficient.clone()
+                };
+                if let Some((a, b)) = coefficient {
                     v["coefficient"] = json!({ "a": a.as_slice(), "b": b });
                 }
                 v
@@ -160,7 +232,12 @@ impl PwaLaw {
         let laws: Vec<serde_json::Value> = self
             .laws
             .iter()
-            .map(|l| json!({ "F": rows(&l.f), "g": l.g.as_slice() }))
+            .map(|l| {
+                json!({
+                    "F": rows(&l.f.rows(0, self.nu).into_owned()),
+                    "g": l.g.rows(0, self.nu).as_slice(),
+                })
+            })
             .collect();
         json!({
             "state_dim": self.nx,

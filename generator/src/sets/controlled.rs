@@ -3,10 +3,9 @@
 use nalgebra::DMatrix;
 use serde::Serialize;
 
-use super::disturbance::tighten;
-use super::progress::{Observer, Silent};
-use super::{Disturbance, SetError};
+use super::{SetError, SetOptions};
 use crate::geometry::{Adjacency, Polytope};
+use crate::model::{ConstrainedSystem, ModelVertex, PolytopicModel};
 use crate::Tol;
 
 /// The result of Procedure 2.3.
@@ -30,7 +29,8 @@ pub struct ControlledSet {
 const ADJACENCY_MIN_FACETS: usize = 100;
 
 /// The target of a one-step set, prepared once for every system that steers into it:
-/// tightened by the disturbance, and with the ridges of its facets when it is large.
+/// tightened by the disturbance of the model, and with the ridges of its facets when it
+/// is large.
 pub(crate) struct Target {
     tight: Polytope,
     adjacency: Option<Adjacency>,
@@ -39,10 +39,10 @@ pub(crate) struct Target {
 impl Target {
     pub(crate) fn new(
         target: &Polytope,
-        dist: Option<&Disturbance>,
+        model: &PolytopicModel,
         tol: &Tol,
     ) -> Result<Self, SetError> {
-        let tight = tighten(target, dist, tol)?;
+        let tight = model.tighten(target, tol)?;
         if tight.n_rows() < ADJACENCY_MIN_FACETS {
             return Ok(Target {
                 tight,
@@ -65,23 +65,22 @@ impl Target {
     }
 }
 
-/// One-step robustly controlled set (2.36) of `target` inside `x`:
+/// One-step robustly controlled set (2.36) of `target` inside X:
 /// `{x ∈ X : ∃u ∈ U, A_j x + B_j u + D w ∈ target ∀j, ∀w ∈ W}`, by projecting the
 /// `(x, u)` polytope onto `x`.
 pub fn one_step_controlled_set(
-    model: &[(DMatrix<f64>, DMatrix<f64>)],
-    x: &Polytope,
-    u: &Polytope,
-    dist: Option<&Disturbance>,
+    sys: &ConstrainedSystem,
     target: &Polytope,
     tol: &Tol,
 ) -> Result<Polytope, SetError> {
-    one_step_into(model, x, u, &Target::new(target, dist, tol)?, tol)
+    let target = Target::new(target, sys.model(), tol)?;
+    one_step_into(sys.model().vertices(), sys.x(), sys.u(), &target, tol)
 }
 
-/// [`one_step_controlled_set`] with the target prepared by [`Target::new`].
+/// [`one_step_controlled_set`] for the vertices `model` inside `x` with inputs in `u`,
+/// into a target prepared by [`Target::new`].
 pub(crate) fn one_step_into(
-    model: &[(DMatrix<f64>, DMatrix<f64>)],
+    model: &[ModelVertex],
     x: &Polytope,
     u: &Polytope,
     target: &Target,
@@ -96,7 +95,7 @@ pub(crate) fn one_step_into(
     // if the two target facets meet in a ridge (a face of dimension n + m - 2 upstairs
     // maps onto one of dimension n - 2 at least).
     let mut onto = Vec::with_capacity(model.len());
-    for (a, b) in model {
+    for ModelVertex { a, b } in model {
         if a.shape() != (n, n) || b.shape() != (n, m) {
             return Err(SetError::Dimensions(format!(
                 "model vertex is A {}x{}, B {}x{} for n = {n}, m = {m}",
@@ -162,36 +161,20 @@ pub(crate) fn one_step_into(
 
 /// Procedure 2.3: `C_0 = target` (usually Ω_max), `C_{i+1}` the one-step controlled set
 /// of `C_i` in X. Stops at `C_N`, or earlier when `C_{i+1} = C_i`; when N is reached
-/// first, one more step tells whether `C_N` is already the maximal set.
+/// first, one more step tells whether `C_N` is already the maximal set. Every step is
+/// reported to `opts.observer`.
 pub fn controlled_invariant_set(
-    model: &[(DMatrix<f64>, DMatrix<f64>)],
-    x: &Polytope,
-    u: &Polytope,
-    dist: Option<&Disturbance>,
+    sys: &ConstrainedSystem,
     target: &Polytope,
     horizon: usize,
+    opts: &SetOptions,
     tol: &Tol,
-) -> Result<ControlledSet, SetError> {
-    controlled_invariant_set_observed(model, x, u, dist, target, horizon, tol, &mut Silent)
-}
-
-/// [`controlled_invariant_set`] reporting every step to `observer`.
-#[allow(clippy::too_many_arguments)]
-pub fn controlled_invariant_set_observed(
-    model: &[(DMatrix<f64>, DMatrix<f64>)],
-    x: &Polytope,
-    u: &Polytope,
-    dist: Option<&Disturbance>,
-    target: &Polytope,
-    horizon: usize,
-    tol: &Tol,
-    observer: &mut dyn Observer,
 ) -> Result<ControlledSet, SetError> {
     let mut current = target.minimal(tol)?;
     let mut rows_per_step = vec![current.n_rows()];
     for i in 0..=horizon {
-        observer.iteration("C_N", i, current.n_rows());
-        let next = one_step_controlled_set(model, x, u, dist, &current, tol)?;
+        opts.observer.iteration("C_N", i, current.n_rows());
+        let next = one_step_controlled_set(sys, &current, tol)?;
         if next.is_empty(tol)? {
             return Err(SetError::Empty {
                 what: format!("C_{}", i + 1),

@@ -1,24 +1,24 @@
 //! From a validated [`Problem`] to every set its law needs: the inner gain (given or
-//! LQR), X_c, Ω_max, and C_N or Ω_s for the outer controller.
+//! LQR), X_c, Ω_max, C_N (and the intermediate C_s of a two-level law) or Ω_s for the
+//! outer controller.
 
 use nalgebra::DMatrix;
 use serde::Serialize;
 
 use super::ellipsoid::{saturated_ellipsoid, SaturatedEllipsoid};
 use super::{
-    admissible_set, minimal_rpi_outer, omega_max, omega_s_h, ControlledSet, Disturbance,
-    InvariantSet, MinimalRpi, SetError,
+    admissible_set, controlled_invariant_set, minimal_rpi_outer, omega_max, omega_s, omega_s_h,
+    AtCap, ControlledSet, InvariantSet, MinimalRpi, Observer, SetError, SetOptions,
+    MAX_SET_ITERATIONS,
 };
 use crate::geometry::Polytope;
 use crate::model::{lqr, LqrSolution};
-use crate::spec::{InnerController, OuterController, Problem};
-use crate::Error;
-
-pub use crate::spec::MAX_SET_ITERATIONS;
+use crate::spec::{InnerController, LawKind, OuterController, Problem};
 
 /// The sets of one problem, plain data (serialisable, comparable, cacheable).
 #[derive(Clone, Debug, Serialize)]
 pub struct ProblemSets {
+    /// State dimension n.
     pub state_dim: usize,
     /// The inner (performance) gain `u = K x`.
     pub inner_gain: DMatrix<f64>,
@@ -26,9 +26,13 @@ pub struct ProblemSets {
     pub lqr: Option<LqrSolution>,
     /// `X_c = X ∩ {K x ∈ U}`.
     pub x_c: Polytope,
+    /// Ω_max of the inner gain (Procedure 2.2).
     pub omega_max: InvariantSet,
     /// C_N for vertex control.
     pub c_n: Option<ControlledSet>,
+    /// The intermediate set C_s of a two-level law (Sect. 4.4): `law.intermediate_horizon`
+    /// steps of Procedure 2.3 from Ω_max.
+    pub c_s: Option<ControlledSet>,
     /// Ω_s for a saturated outer controller.
     pub omega_s: Option<InvariantSet>,
     /// The saturated-controller ellipsoid (2.55) of a saturated outer gain (box U), whose
@@ -47,124 +51,100 @@ pub struct ProblemSets {
 const MRPI_MAX_STEPS: usize = 60;
 
 impl ProblemSets {
-    /// Model vertices as `(A_j, B_j)` pairs.
-    pub fn model_pairs(p: &Problem) -> Vec<(DMatrix<f64>, DMatrix<f64>)> {
-        p.model.iter().map(|v| (v.a.clone(), v.b.clone())).collect()
-    }
-
-    /// The disturbance of a problem, if any.
-    pub fn disturbance(p: &Problem) -> Result<Option<Disturbance>, SetError> {
-        match (&p.d, &p.w) {
-            (Some(d), Some(w)) => Ok(Some(Disturbance::try_new(d.clone(), w.clone())?)),
-            _ => Ok(None),
-        }
-    }
-
-    /// Computes the inner gain and the sets the problem's controllers need.
-    pub fn compute(p: &Problem) -> Result<Self, Error> {
-        Self::compute_observed(p, &mut super::Silent)
-    }
-
-    /// [`ProblemSets::compute`] reporting the iterations of C_N and Ω_s to `observer`.
-    pub fn compute_observed(
-        p: &Problem,
-        observer: &mut dyn super::Observer,
-    ) -> Result<Self, Error> {
+    /// Computes the inner gain and the sets the problem's controllers need, reporting
+    /// the iterations of the recursions to `observer`.
+    pub fn compute(p: &Problem, observer: &dyn Observer) -> Result<Self, SetError> {
         let tol = &p.tol;
+        let sys = &p.system;
+        let opts = SetOptions {
+            observer,
+            ..SetOptions::default()
+        };
         let (inner_gain, lqr_solution) = match &p.inner {
             InnerController::Gain(k) => (k.clone(), None),
             // The LQR is designed for the first model vertex (the nominal model); the
             // sets below are robust over all vertices regardless.
             InnerController::Lqr { q, r } => {
-                let s = lqr(&p.model[0].a, &p.model[0].b, q, r, tol)?;
+                let nominal = sys.model().nominal();
+                let s = lqr(&nominal.a, &nominal.b, q, r, tol)?;
                 (s.k.clone(), Some(s))
             }
         };
-        let model = Self::model_pairs(p);
-        let dist = Self::disturbance(p)?;
-        let x_c = admissible_set(&p.x, &p.u, &inner_gain, tol)?;
-        let closed: Vec<DMatrix<f64>> = model.iter().map(|(a, b)| a + b * &inner_gain).collect();
-        let omega = omega_max(&closed, &x_c, dist.as_ref(), MAX_SET_ITERATIONS, tol)?;
+        let x_c = admissible_set(sys, &inner_gain, tol)?;
+        let omega = omega_max(sys, &inner_gain, &opts, tol)?;
         let mut c_n = None;
+        let mut c_s = None;
         let mut omega_s_set = None;
         let mut ellipsoid = None;
         let mut omega_s_h_set = None;
         let mut notes = Vec::new();
         let mut mrpi = None;
-        if let Some(d) = &dist {
-            match minimal_rpi_outer(&closed, d, MRPI_MAX_STEPS, tol) {
+        if sys.model().disturbance().is_some() {
+            match minimal_rpi_outer(sys.model(), &inner_gain, MRPI_MAX_STEPS, tol) {
                 Ok(z) => mrpi = Some(z),
                 Err(e) => notes.push(format!("minimal RPI outer approximation: {e}")),
             }
         }
         match &p.outer {
             Some(OuterController::Vertex { horizon }) => {
-                c_n = Some(super::controlled_invariant_set_observed(
-                    &model,
-                    &p.x,
-                    &p.u,
-                    dist.as_ref(),
-                    &omega.set,
-                    *horizon,
-                    tol,
-                    observer,
+                c_n = Some(controlled_invariant_set(
+                    sys, &omega.set, *horizon, &opts, tol,
                 )?);
+                if let LawKind::InterpolatingTwoLevel {
+                    intermediate_horizon,
+                } = p.law.kind
+                {
+                    c_s = Some(controlled_invariant_set(
+                        sys,
+                        &omega.set,
+                        intermediate_horizon,
+                        &opts,
+                        tol,
+                    )?);
+                }
             }
             Some(OuterController::Saturated {
                 gain,
                 max_iterations,
             }) => {
                 // Ω_s starts from Ω_max of the saturated gain itself (Procedure 2.4).
-                let xs = admissible_set(&p.x, &p.u, gain, tol)?;
-                let closed_s: Vec<DMatrix<f64>> = model.iter().map(|(a, b)| a + b * gain).collect();
-                let start = omega_max(&closed_s, &xs, dist.as_ref(), MAX_SET_ITERATIONS, tol)?;
-                omega_s_set = Some(super::omega_s_observed(
-                    &model,
-                    gain,
-                    &p.x,
-                    &p.u,
-                    dist.as_ref(),
-                    &start.set,
-                    max_iterations.unwrap_or(MAX_SET_ITERATIONS),
-                    match max_iterations {
-                        Some(_) => super::AtCap::InnerApproximation,
-                        None => super::AtCap::Fail,
+                let start = omega_max(sys, gain, &opts, tol)?;
+                let growing = SetOptions {
+                    max_iterations: max_iterations.unwrap_or(MAX_SET_ITERATIONS),
+                    at_cap: match max_iterations {
+                        Some(_) => AtCap::InnerApproximation,
+                        None => AtCap::Fail,
                     },
-                    tol,
-                    observer,
-                )?);
-                match &p.u_box {
-                    Some(ub) => match saturated_ellipsoid(&p.model, &p.x, ub, gain, tol) {
+                    ..opts
+                };
+                omega_s_set = Some(omega_s(sys, gain, &start.set, &growing, tol)?);
+                if sys.u_box().is_some() {
+                    match saturated_ellipsoid(sys, gain, tol) {
                         Ok(e) => {
-                            omega_s_h_set = Some(omega_s_h(
-                                &model,
-                                gain,
-                                &e.h,
-                                &p.x,
-                                &p.u,
-                                dist.as_ref(),
-                                MAX_SET_ITERATIONS,
-                                tol,
-                            )?);
+                            omega_s_h_set = Some(omega_s_h(sys, gain, &e.h, &opts, tol)?);
                             ellipsoid = Some(e);
                         }
-                        Err(e) => notes.push(format!("saturated ellipsoid (2.55), so no Ω_s^H: {e}")),
-                    },
-                    None => notes.push(
+                        Err(e) => {
+                            notes.push(format!("saturated ellipsoid (2.55), so no Ω_s^H: {e}"))
+                        }
+                    }
+                } else {
+                    notes.push(
                         "U is not a box, so the saturated ellipsoid (2.55) and Ω_s^H are not computed"
                             .into(),
-                    ),
+                    );
                 }
             }
             None => {}
         }
         Ok(ProblemSets {
-            state_dim: p.nx,
+            state_dim: p.nx(),
             inner_gain,
             lqr: lqr_solution,
             x_c,
             omega_max: omega,
             c_n,
+            c_s,
             omega_s: omega_s_set,
             ellipsoid,
             omega_s_h: omega_s_h_set,
@@ -176,10 +156,10 @@ impl ProblemSets {
     /// The JSON document of `icgen sets --json`: each set with its minimal normalised
     /// H-representation, its vertices when `list_vertices`, and iteration figures. Keys
     /// are sorted.
-    pub fn to_json(&self, p: &Problem, list_vertices: bool) -> Result<serde_json::Value, Error> {
+    pub fn to_json(&self, p: &Problem, list_vertices: bool) -> Result<serde_json::Value, SetError> {
         use serde_json::{json, Map, Value};
         let tol = &p.tol;
-        let h_rep = |s: &Polytope| -> Result<Map<String, Value>, Error> {
+        let h_rep = |s: &Polytope| -> Result<Map<String, Value>, SetError> {
             let mut m = Map::new();
             m.insert("A".into(), json!(rows_of(s.a())));
             m.insert("b".into(), json!(s.b().as_slice()));
@@ -203,6 +183,12 @@ impl ProblemSets {
             m.insert("horizon".into(), json!(c.horizon));
             m.insert("converged_at".into(), json!(c.converged_at));
             sets.insert("c_n".into(), Value::Object(m));
+        }
+        if let Some(c) = &self.c_s {
+            let mut m = h_rep(&c.set)?;
+            m.insert("horizon".into(), json!(c.horizon));
+            m.insert("converged_at".into(), json!(c.converged_at));
+            sets.insert("c_s".into(), Value::Object(m));
         }
         if let Some(s) = &self.omega_s {
             let mut m = h_rep(&s.set)?;

@@ -28,9 +28,9 @@ use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 
 use crate::geometry::Polytope;
+use crate::model::{BoxBounds, ConstrainedSystem, ModelVertex, PolytopicModel};
 use crate::opt::sdp::{Affine, MatVar, Sdp, SdpSolution, Sense, SymVar};
 use crate::opt::SolverError;
-use crate::spec::{BoxBounds, ModelVertex};
 use crate::tol::{CONTRACTION_MARGIN, INVARIANCE_CHECK_REL, LMI_ACCEPT_REL, TRACE_TIE_REL};
 use crate::Tol;
 
@@ -115,15 +115,14 @@ impl SaturatedEllipsoid {
 /// `contractive`, the invariance LMIs are strict (2.30), see [`CONTRACTION_MARGIN`].
 /// Non-unique optima are resolved as the module docs describe.
 pub fn invariant_ellipsoid(
-    model: &[ModelVertex],
-    x: &Polytope,
-    u: &Polytope,
+    sys: &ConstrainedSystem,
     gain: Option<&DMatrix<f64>>,
     contractive: bool,
     tol: &Tol,
 ) -> Result<LinearEllipsoid, SetError> {
     let context = if contractive { "(2.30)" } else { "(2.29)" };
-    let (n, m) = check_model(model, context)?;
+    let (model, x, u) = (sys.model().vertices(), sys.x(), sys.u());
+    let (n, m) = (sys.nx(), sys.nu());
     check_dim(x, n, "X", context)?;
     check_dim(u, m, "U", context)?;
     if let Some(k) = gain {
@@ -171,9 +170,7 @@ pub fn invariant_ellipsoid(
 /// `(P, Y)` is feasible. With a given gain, `y` must be `K P`. For checking published
 /// solutions.
 pub fn invariant_ellipsoid_margin(
-    model: &[ModelVertex],
-    x: &Polytope,
-    u: &Polytope,
+    sys: &ConstrainedSystem,
     gain: Option<&DMatrix<f64>>,
     contractive: bool,
     p: &DMatrix<f64>,
@@ -181,6 +178,7 @@ pub fn invariant_ellipsoid_margin(
 ) -> f64 {
     let n = p.nrows();
     let m = y.nrows();
+    let (model, x, u) = (sys.model().vertices(), sys.x(), sys.u());
     let lmis = LinearLmis::build(model, x, u, gain, contractive, n, m);
     let mut v = DVector::zeros(lmis.sdp.n_vars());
     lmis.p.assign(p, &mut v);
@@ -197,17 +195,16 @@ pub fn invariant_ellipsoid_margin(
 /// `E_j`, E(P) ⊆ X and H·E(P) ⊆ U with `H = Y P⁻¹`. U must be a box (the saturation
 /// bounds). Non-unique optima are resolved as the module docs describe.
 pub fn saturated_ellipsoid(
-    model: &[ModelVertex],
-    x: &Polytope,
-    u: &BoxBounds,
+    sys: &ConstrainedSystem,
     k: &DMatrix<f64>,
     tol: &Tol,
 ) -> Result<SaturatedEllipsoid, SetError> {
     let context = "(2.55)";
-    let (n, m) = check_model(model, context)?;
+    let (model, x) = (sys.model().vertices(), sys.x());
+    let (n, m) = (sys.nx(), sys.nu());
     check_dim(x, n, "X", context)?;
     check_gain(k, n, m, "K", context)?;
-    let u_poly = box_polytope(u, m, context)?;
+    let u_poly = box_polytope(sys.u_box(), m, context)?;
     let lmis = SaturatedLmis::build(model, x, &u_poly, k, n, m);
     let (sol, trace, tie_break) = max_trace_then_log_det(
         &lmis.sdp,
@@ -246,15 +243,14 @@ pub fn saturated_ellipsoid(
 
 /// Smallest margin of the constraints of [`saturated_ellipsoid`] at `(P, Y)`.
 pub fn saturated_ellipsoid_margin(
-    model: &[ModelVertex],
-    x: &Polytope,
-    u: &BoxBounds,
+    sys: &ConstrainedSystem,
     k: &DMatrix<f64>,
     p: &DMatrix<f64>,
     y: &DMatrix<f64>,
 ) -> Result<f64, SetError> {
     let (n, m) = (p.nrows(), k.nrows());
-    let u_poly = box_polytope(u, m, "(2.55)")?;
+    let (model, x) = (sys.model().vertices(), sys.x());
+    let u_poly = box_polytope(sys.u_box(), m, "(2.55)")?;
     let lmis = SaturatedLmis::build(model, x, &u_poly, k, n, m);
     let mut v = DVector::zeros(lmis.sdp.n_vars());
     lmis.p.assign(p, &mut v);
@@ -268,13 +264,14 @@ pub fn saturated_ellipsoid_margin(
 /// every model vertex and every saturation pattern `E_j ≠ 0`. H is the auxiliary gain
 /// of the first stage (from (2.29) or (2.55)).
 pub fn saturated_gain(
-    model: &[ModelVertex],
+    model: &PolytopicModel,
     p: &DMatrix<f64>,
     h: &DMatrix<f64>,
     tol: &Tol,
 ) -> Result<SaturatedGain, SetError> {
     let context = "(2.58)";
-    let (n, m) = check_model(model, context)?;
+    let (n, m) = (model.nx(), model.nu());
+    let model = model.vertices();
     let (mut sdp, g, kv) = gain_lmis(model, p, h, n, m, context)?;
     sdp.accept_reduced_accuracy(true);
     let sol = sdp
@@ -300,14 +297,15 @@ pub fn saturated_gain(
 /// smallest eigenvalue over its LMIs): non-negative exactly when `sat(Kx)` contracts
 /// E(P) by `1 - g`. For checking published solutions.
 pub fn saturated_gain_margin(
-    model: &[ModelVertex],
+    model: &PolytopicModel,
     p: &DMatrix<f64>,
     h: &DMatrix<f64>,
     k: &DMatrix<f64>,
     g: f64,
 ) -> Result<f64, SetError> {
     let context = "(2.58)";
-    let (n, m) = check_model(model, context)?;
+    let (n, m) = (model.nx(), model.nu());
+    let model = model.vertices();
     check_gain(k, n, m, "K", context)?;
     let (sdp, g_var, kv) = gain_lmis(model, p, h, n, m, context)?;
     let mut v = DVector::zeros(sdp.n_vars());
@@ -625,7 +623,13 @@ fn right_divide(
     Ok(c.solve(&y.transpose()).transpose())
 }
 
-fn box_polytope(u: &BoxBounds, m: usize, context: &str) -> Result<Polytope, SetError> {
+fn box_polytope(u: Option<&BoxBounds>, m: usize, context: &str) -> Result<Polytope, SetError> {
+    let u = u.ok_or_else(|| {
+        bad(
+            context,
+            "U must be a box (constraints.u = { lower, upper }): the saturation bounds".into(),
+        )
+    })?;
     if u.lower.len() != m || u.upper.len() != m {
         return Err(bad(
             context,
@@ -634,28 +638,6 @@ fn box_polytope(u: &BoxBounds, m: usize, context: &str) -> Result<Polytope, SetE
     }
     Polytope::from_box(u.lower.as_slice(), u.upper.as_slice())
         .map_err(|e| bad(context, format!("U: {e}")))
-}
-
-fn check_model(model: &[ModelVertex], context: &str) -> Result<(usize, usize), SetError> {
-    let first = model
-        .first()
-        .ok_or_else(|| bad(context, "the model has no vertices".into()))?;
-    let (n, m) = (first.a.nrows(), first.b.ncols());
-    for (i, v) in model.iter().enumerate() {
-        if v.a.shape() != (n, n) || v.b.shape() != (n, m) {
-            return Err(bad(
-                context,
-                format!(
-                    "model vertex {i} has A {}×{} and B {}×{}, expected {n}×{n} and {n}×{m}",
-                    v.a.nrows(),
-                    v.a.ncols(),
-                    v.b.nrows(),
-                    v.b.ncols()
-                ),
-            ));
-        }
-    }
-    Ok((n, m))
 }
 
 fn check_dim(set: &Polytope, d: usize, name: &str, context: &str) -> Result<(), SetError> {

@@ -3,13 +3,18 @@
 use thiserror::Error;
 
 use crate::geometry::GeometryError;
+use crate::model::LqrError;
 use crate::opt::SolverError;
 
 /// Why an invariant set could not be computed.
 #[derive(Debug, Error, Clone, PartialEq)]
 pub enum SetError {
+    /// A polytope operation failed.
     #[error(transparent)]
     Geometry(#[from] GeometryError),
+    /// The LQR design of the inner gain failed.
+    #[error(transparent)]
+    Lqr(#[from] LqrError),
     #[error(
         "the gain does not stabilise model vertex {vertex} (A + B K has spectral radius \
          {radius:.6} >= 1), so no invariant set with u = Kx exists; choose a stabilising gain \
@@ -42,4 +47,15 @@ pub enum SetError {
     /// Inconsistent dimensions or data outside the method's assumptions.
     #[error("invalid input to {context}: {detail}")]
     BadInput { context: String, detail: String },
+}
+
+impl SetError {
+    /// Whether the input is at fault (exit 2): a plant no gain can stabilise, or a given
+    /// gain that does not stabilise. Everything else is a numerical failure (exit 1).
+    pub fn is_input_error(&self) -> bool {
+        matches!(
+            self,
+            SetError::NotStabilising { .. } | SetError::Lqr(LqrError::NotStabilisable { .. })
+        )
+    }
 }

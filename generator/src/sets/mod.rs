@@ -6,24 +6,17 @@
 
 mod controlled;
 mod design;
-mod disturbance;
 pub mod ellipsoid;
 mod error;
 mod mrpi;
 mod omega_max;
-mod progress;
+mod options;
 mod saturated;
 
-pub use controlled::{
-    controlled_invariant_set, controlled_invariant_set_observed, one_step_controlled_set,
-    ControlledSet,
-};
-pub use design::{ProblemSets, MAX_SET_ITERATIONS};
-pub use disturbance::Disturbance;
+pub use controlled::{controlled_invariant_set, one_step_controlled_set, ControlledSet};
+pub use design::ProblemSets;
 pub use error::SetError;
 pub use mrpi::{minimal_rpi_outer, MinimalRpi, MRPI_ALPHA};
-pub use omega_max::{admissible_set, omega_max, InvariantSet};
-pub use progress::{Observer, Silent};
-pub use saturated::{
-    omega_s, omega_s_h, omega_s_observed, omega_s_step, saturation_vertices, AtCap,
-};
+pub use omega_max::{admissible_set, maximal_invariant_set, omega_max, InvariantSet};
+pub use options::{AtCap, Observer, SetOptions, Silent, MAX_SET_ITERATIONS};
+pub use saturated::{omega_s, omega_s_h, omega_s_step, saturation_vertices};

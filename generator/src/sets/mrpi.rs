@@ -11,8 +11,9 @@
 use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 
-use super::{Disturbance, SetError};
+use super::SetError;
 use crate::geometry::{convex_hull, Polytope};
+use crate::model::PolytopicModel;
 use crate::Tol;
 
 /// Accuracy of the outer approximation: `Z` is at most `1/(1 - MRPI_ALPHA)` times the
@@ -29,14 +30,20 @@ pub struct MinimalRpi {
     pub alpha: f64,
 }
 
-/// Computes the outer approximation, with at most `max_steps` reachable-set steps.
+/// Computes the outer approximation for `u = K x` on `model` (which must have a
+/// disturbance), with at most `max_steps` reachable-set steps.
 pub fn minimal_rpi_outer(
-    a_cl: &[DMatrix<f64>],
-    dist: &Disturbance,
+    model: &PolytopicModel,
+    k: &DMatrix<f64>,
     max_steps: usize,
     tol: &Tol,
 ) -> Result<MinimalRpi, SetError> {
-    let w_vertices: Vec<DVector<f64>> = dist.w.vertices(tol)?.iter().map(|w| &dist.d * w).collect();
+    let dist = model.disturbance().ok_or_else(|| SetError::BadInput {
+        context: "the minimal RPI set".into(),
+        detail: "the plant has no disturbance, so the set is the origin".into(),
+    })?;
+    let a_cl = model.closed_loop(k);
+    let w_vertices: Vec<DVector<f64>> = dist.extreme_inputs(tol)?;
     // R_1 = D W as a point set; hull only once it is full-dimensional.
     let mut points: Vec<DVector<f64>> = w_vertices.clone();
     let mut alpha = f64::INFINITY;

@@ -4,10 +4,9 @@
 use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 
-use super::disturbance::tighten;
-use super::{Disturbance, SetError};
+use super::{SetError, SetOptions};
 use crate::geometry::Polytope;
-use crate::model::spectral_radius;
+use crate::model::{spectral_radius, ConstrainedSystem, PolytopicModel};
 use crate::Tol;
 
 /// An invariant set and the number of pre-image steps that produced it.
@@ -24,38 +23,49 @@ pub struct InvariantSet {
 
 /// `X_c = X ∩ {x : K x ∈ U}` (2.33): the states where `u = Kx` is admissible.
 pub fn admissible_set(
-    x: &Polytope,
-    u: &Polytope,
+    sys: &ConstrainedSystem,
     k: &DMatrix<f64>,
     tol: &Tol,
 ) -> Result<Polytope, SetError> {
-    if k.nrows() != u.dim() || k.ncols() != x.dim() {
+    if k.nrows() != sys.nu() || k.ncols() != sys.nx() {
         return Err(SetError::Dimensions(format!(
             "the gain is {}x{} but the plant has {} inputs and {} states",
             k.nrows(),
             k.ncols(),
-            u.dim(),
-            x.dim()
+            sys.nu(),
+            sys.nx()
         )));
     }
-    let ku = u.preimage(k, &DVector::zeros(u.dim()), tol)?;
-    Ok(x.intersect(&ku)?.minimal(tol)?)
+    let ku = sys.u().preimage(k, &DVector::zeros(sys.nu()), tol)?;
+    Ok(sys.x().intersect(&ku)?.minimal(tol)?)
 }
 
-/// Ω_max for the closed-loop vertices `a_cl` inside `x_c` (Procedure 2.2): repeatedly
-/// intersect with the pre-image `{x : F (A_ci x) <= g - max_w F D w}` of the current set
-/// until every new row is redundant.
+/// Ω_max of `u = K x` (Procedure 2.2): the maximal robustly positively invariant set of
+/// `x+ = (A_j + B_j K) x + D w` inside `X_c` ([`admissible_set`]).
+pub fn omega_max(
+    sys: &ConstrainedSystem,
+    k: &DMatrix<f64>,
+    opts: &SetOptions,
+    tol: &Tol,
+) -> Result<InvariantSet, SetError> {
+    let x_c = admissible_set(sys, k, tol)?;
+    maximal_invariant_set(&sys.model().closed_loop(k), &x_c, sys.model(), opts, tol)
+}
+
+/// Procedure 2.2 for the autonomous system with vertices `a_cl` inside `constraint`:
+/// repeatedly intersect with the pre-image `{x : F (A_ci x) <= g - max_w F D w}` of the
+/// current set until every new row is redundant. The disturbance is `model`'s.
 ///
 /// Each vertex's spectral radius is checked first (a necessary condition for
 /// stability of the polytopic system); the iteration cap catches the rest.
-pub fn omega_max(
+pub fn maximal_invariant_set(
     a_cl: &[DMatrix<f64>],
-    x_c: &Polytope,
-    dist: Option<&Disturbance>,
-    max_iter: usize,
+    constraint: &Polytope,
+    model: &PolytopicModel,
+    opts: &SetOptions,
     tol: &Tol,
 ) -> Result<InvariantSet, SetError> {
-    let n = x_c.dim();
+    let n = constraint.dim();
     for (j, a) in a_cl.iter().enumerate() {
         if a.shape() != (n, n) {
             return Err(SetError::Dimensions(format!(
@@ -75,14 +85,16 @@ pub fn omega_max(
                invariant set is not inside X_c; reduce W or relax X and U"
             .into(),
     };
-    let mut current = x_c.minimal(tol)?;
+    let mut current = constraint.minimal(tol)?;
     if current.is_empty(tol)? {
         return Err(empty_hint());
     }
     let zero = DVector::zeros(n);
     let mut change = f64::INFINITY;
-    for iteration in 0..=max_iter {
-        let target = tighten(&current, dist, tol)?;
+    for iteration in 0..=opts.max_iterations {
+        opts.observer
+            .iteration("Ω_max", iteration, current.n_rows());
+        let target = model.tighten(&current, tol)?;
         let mut pre = Polytope::universe(n);
         for a in a_cl {
             pre = pre.intersect(&target.preimage(a, &zero, tol)?)?;
@@ -105,7 +117,7 @@ pub fn omega_max(
     }
     Err(SetError::NoConvergence {
         what: "Ω_max".into(),
-        iterations: max_iter,
+        iterations: opts.max_iterations,
         change,
         hint: "is A+BK stable for every model vertex (the joint spectral radius must be \
                below 1, which the vertex spectral radii do not guarantee)? is the minimal \

@@ -6,10 +6,10 @@
 use nalgebra::{DMatrix, DVector};
 
 use super::controlled::{one_step_into, Target};
-use super::omega_max::{admissible_set, omega_max};
-use super::progress::{Observer, Silent};
-use super::{Disturbance, InvariantSet, SetError};
+use super::omega_max::{admissible_set, maximal_invariant_set};
+use super::{AtCap, InvariantSet, SetError, SetOptions};
 use crate::geometry::Polytope;
+use crate::model::{ConstrainedSystem, ModelVertex, PolytopicModel};
 use crate::Tol;
 
 /// The 2^m diagonal matrices with 0/1 diagonal (the set D_m of Lemma 2.1), in binary
@@ -33,7 +33,7 @@ pub fn saturation_vertices(m: usize) -> Vec<DMatrix<f64>> {
 /// that `E_j` leaves to the auxiliary input v (the other columns are zero).
 struct VertexSystem {
     /// `(A_l + B_l E_j K, B_l restricted to free_inputs)` for every model vertex l.
-    model: Vec<(DMatrix<f64>, DMatrix<f64>)>,
+    model: Vec<ModelVertex>,
     /// The inputs taken by v under `E_j` (the ones on the diagonal of `E_j^-`).
     free_inputs: Vec<usize>,
     /// The range of those inputs: U projected onto them (U itself when all are free).
@@ -42,7 +42,7 @@ struct VertexSystem {
 
 impl VertexSystem {
     fn build(
-        model: &[(DMatrix<f64>, DMatrix<f64>)],
+        model: &PolytopicModel,
         k: &DMatrix<f64>,
         e: &DMatrix<f64>,
         u: &Polytope,
@@ -51,8 +51,12 @@ impl VertexSystem {
         let m = u.dim();
         let free_inputs: Vec<usize> = (0..m).filter(|&i| e[(i, i)] == 0.0).collect();
         let model = model
+            .vertices()
             .iter()
-            .map(|(a, b)| (a + b * e * k, b.select_columns(free_inputs.iter())))
+            .map(|v| ModelVertex {
+                a: &v.a + &v.b * e * k,
+                b: v.b.select_columns(free_inputs.iter()),
+            })
             .collect();
         let v_range = match free_inputs.len() {
             0 => None,
@@ -86,8 +90,8 @@ impl VertexSystem {
                 // plain pre-image.
                 let zero = DVector::zeros(bound.dim());
                 let mut next = bound.clone();
-                for (a_cl, _) in &self.model {
-                    next = next.intersect(&target.tightened().preimage(a_cl, &zero, tol)?)?;
+                for v in &self.model {
+                    next = next.intersect(&target.tightened().preimage(&v.a, &zero, tol)?)?;
                 }
                 Ok(next.minimal(tol)?)
             }
@@ -95,68 +99,26 @@ impl VertexSystem {
     }
 }
 
-/// What Procedure 2.4 does when its iteration cap is reached before the sequence C_i
-/// becomes stationary.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum AtCap {
-    /// Fail with [`SetError::NoConvergence`]: the caller asked for Ω_s itself.
-    Fail,
-    /// Return the last C_i with `converged = false`: it is invariant (Remark 2.4), an inner
-    /// approximation of Ω_s (`outer.max_iterations` in law.toml).
-    InnerApproximation,
-}
-
 /// Ω_s by Procedure 2.4: starting from `start` (Ω_max of `u = Kx`), `C_{i+1}` is X
 /// intersected, over every `E_j`, with the states from which some `v ∈ U` steers the
 /// system `(A_l + B_l E_j K) x + B_l E_j^- v` into `C_i` for every model vertex l.
-/// The sequence grows towards Ω_s; every `C_i` is itself invariant (Remark 2.4).
-/// Fails when the sequence has not become stationary after `max_iter` steps.
-#[allow(clippy::too_many_arguments)]
+/// The sequence grows towards Ω_s; every `C_i` is itself invariant (Remark 2.4). After
+/// `opts.max_iterations` steps without becoming stationary it fails or returns the last
+/// `C_i`, as `opts.at_cap` says.
 pub fn omega_s(
-    model: &[(DMatrix<f64>, DMatrix<f64>)],
+    sys: &ConstrainedSystem,
     k: &DMatrix<f64>,
-    x: &Polytope,
-    u: &Polytope,
-    dist: Option<&Disturbance>,
     start: &Polytope,
-    max_iter: usize,
+    opts: &SetOptions,
     tol: &Tol,
 ) -> Result<InvariantSet, SetError> {
-    omega_s_observed(
-        model,
-        k,
-        x,
-        u,
-        dist,
-        start,
-        max_iter,
-        AtCap::Fail,
-        tol,
-        &mut Silent,
-    )
-}
-
-/// [`omega_s`] with a choice of what the cap means, reporting every iteration to
-/// `observer`.
-#[allow(clippy::too_many_arguments)]
-pub fn omega_s_observed(
-    model: &[(DMatrix<f64>, DMatrix<f64>)],
-    k: &DMatrix<f64>,
-    x: &Polytope,
-    u: &Polytope,
-    dist: Option<&Disturbance>,
-    start: &Polytope,
-    max_iter: usize,
-    at_cap: AtCap,
-    tol: &Tol,
-    observer: &mut dyn Observer,
-) -> Result<InvariantSet, SetError> {
-    let systems = vertex_systems(model, k, u, tol)?;
+    let systems = vertex_systems(sys.model(), k, sys.u(), tol)?;
     let mut current = start.minimal(tol)?;
     let mut change = f64::INFINITY;
+    let max_iter = opts.max_iterations;
     for iteration in 0..max_iter {
-        observer.iteration("Ω_s", iteration, current.n_rows());
-        let next = next_set(&systems, x, dist, &current, tol)?;
+        opts.observer.iteration("Ω_s", iteration, current.n_rows());
+        let next = next_set(&systems, sys, &current, tol)?;
         change = next.excess_over(&current, tol)?;
         if change <= tol.redundancy() {
             return Ok(InvariantSet {
@@ -167,7 +129,7 @@ pub fn omega_s_observed(
         }
         current = next;
     }
-    if at_cap == AtCap::InnerApproximation {
+    if opts.at_cap == AtCap::InnerApproximation {
         return Ok(InvariantSet {
             set: current,
             iterations: max_iter,
@@ -189,15 +151,13 @@ pub fn omega_s_observed(
 /// (Remark 2.4), so when the sequence approaches Ω_s only slowly, a few steps from Ω_max
 /// already give an invariant inner approximation of it.
 pub fn omega_s_step(
-    model: &[(DMatrix<f64>, DMatrix<f64>)],
+    sys: &ConstrainedSystem,
     k: &DMatrix<f64>,
-    x: &Polytope,
-    u: &Polytope,
-    dist: Option<&Disturbance>,
     current: &Polytope,
     tol: &Tol,
 ) -> Result<Polytope, SetError> {
-    next_set(&vertex_systems(model, k, u, tol)?, x, dist, current, tol)
+    let systems = vertex_systems(sys.model(), k, sys.u(), tol)?;
+    next_set(&systems, sys, current, tol)
 }
 
 /// The 2^m saturation vertex systems, in the order their one-step sets are intersected:
@@ -205,7 +165,7 @@ pub fn omega_s_step(
 /// are cheap (no or short eliminations) and cut X down first, so the expensive
 /// eliminations of the systems with many free inputs start from a tight bound.
 fn vertex_systems(
-    model: &[(DMatrix<f64>, DMatrix<f64>)],
+    model: &PolytopicModel,
     k: &DMatrix<f64>,
     u: &Polytope,
     tol: &Tol,
@@ -221,13 +181,12 @@ fn vertex_systems(
 /// `C_{i+1} = X ∩ ⋂_j P_j^{(n)}(C_i)` (minimal).
 fn next_set(
     systems: &[VertexSystem],
-    x: &Polytope,
-    dist: Option<&Disturbance>,
+    sys: &ConstrainedSystem,
     current: &Polytope,
     tol: &Tol,
 ) -> Result<Polytope, SetError> {
-    let target = Target::new(current, dist, tol)?;
-    let mut next = x.minimal(tol)?;
+    let target = Target::new(current, sys.model(), tol)?;
+    let mut next = sys.x().minimal(tol)?;
     for sys in systems {
         next = sys.controlled_within(&next, &target, tol)?;
     }
@@ -236,26 +195,20 @@ fn next_set(
 
 /// Ω_s^H by Procedure 2.5: the maximal invariant set inside `X_H = X ∩ {H x ∈ U}` of the
 /// polytopic system with vertices `A_l + B_l (E_j K + E_j^- H)`.
-#[allow(clippy::too_many_arguments)]
 pub fn omega_s_h(
-    model: &[(DMatrix<f64>, DMatrix<f64>)],
+    sys: &ConstrainedSystem,
     k: &DMatrix<f64>,
     h: &DMatrix<f64>,
-    x: &Polytope,
-    u: &Polytope,
-    dist: Option<&Disturbance>,
-    max_iter: usize,
+    opts: &SetOptions,
     tol: &Tol,
 ) -> Result<InvariantSet, SetError> {
-    let m = u.dim();
+    let m = sys.nu();
     let eye = DMatrix::<f64>::identity(m, m);
     let mut vertices = Vec::new();
     for e in saturation_vertices(m) {
         let gain = &e * k + (&eye - &e) * h;
-        for (a, b) in model {
-            vertices.push(a + b * &gain);
-        }
+        vertices.extend(sys.model().closed_loop(&gain));
     }
-    let x_h = admissible_set(x, u, h, tol)?;
-    omega_max(&vertices, &x_h, dist, max_iter, tol)
+    let x_h = admissible_set(sys, h, tol)?;
+    maximal_invariant_set(&vertices, &x_h, sys.model(), opts, tol)
 }

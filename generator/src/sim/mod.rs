@@ -12,10 +12,10 @@ use serde::Serialize;
 use thiserror::Error;
 
 use crate::control::{implicit_interpolating_control, LawError, OuterLaw, ProblemLaw};
-use crate::geometry::Polytope;
+use crate::geometry::{GeometryError, Polytope};
 use crate::pwa::PwaLaw;
 use crate::sets::ProblemSets;
-use crate::spec::{LawKind, Problem, SpecError};
+use crate::spec::{LawKind, Problem};
 use crate::testing::SplitMix64;
 use crate::tol::COEFFICIENT_SLACK;
 use crate::Tol;
@@ -27,8 +27,8 @@ pub const MAX_REJECTION_DRAWS: usize = 10_000;
 /// Failures of a simulation.
 #[derive(Debug, Error, Clone, PartialEq)]
 pub enum SimError {
-    /// The initial state is unusable (input error).
-    #[error("{0}")]
+    /// The initial state is unusable (input error); the message continues "x0 …".
+    #[error("x0 {0}")]
     InitialState(String),
     /// The requested form of the law does not exist for this problem (input error).
     #[error("{0}")]
@@ -49,27 +49,16 @@ pub enum SimError {
     /// Sampling W failed.
     #[error("{0}")]
     Sampling(String),
+    /// A polytope operation failed (the vertices of W).
+    #[error(transparent)]
+    Geometry(#[from] GeometryError),
 }
 
-impl From<SimError> for crate::Error {
-    fn from(e: SimError) -> Self {
-        match e {
-            SimError::InitialState(message) => crate::Error::Spec(SpecError::Invalid {
-                key: "--x0".into(),
-                message,
-            }),
-            SimError::NotAvailable(m) => crate::Error::Law(LawError::NotAvailable(m)),
-            SimError::OutsideDomain { step, x, by } => crate::Error::Law(LawError::OutsideDomain {
-                x,
-                what: format!(
-                    "reached at step {step}, by {by:.3e}: the closed loop is not \
-                         recursively feasible from this initial state"
-                ),
-            }),
-            SimError::Law { .. } | SimError::Sampling(_) => {
-                crate::Error::Law(LawError::Unsupported(e.to_string()))
-            }
-        }
+impl SimError {
+    /// Whether the input is at fault (exit 2): an unusable initial state or a form of
+    /// the law that does not exist.
+    pub fn is_input_error(&self) -> bool {
+        matches!(self, SimError::InitialState(_) | SimError::NotAvailable(_))
     }
 }
 
@@ -194,15 +183,14 @@ impl<'a> ClosedLoop<'a> {
         sets: &'a ProblemSets,
         law: &'a ProblemLaw,
         form: Option<LawForm>,
-    ) -> Result<Self, crate::Error> {
+    ) -> Result<Self, SimError> {
         let form = match form {
             Some(LawForm::Explicit) if law.explicit.is_none() => {
                 return Err(SimError::NotAvailable(format!(
                     "{}: the law has no explicit form (law.explicit = false or not available \
                      for this outer controller); use --law implicit",
                     p.name
-                ))
-                .into())
+                )))
             }
             Some(f) => f,
             None if law.explicit.is_some() => LawForm::Explicit,
@@ -214,13 +202,12 @@ impl<'a> ClosedLoop<'a> {
             return Err(SimError::NotAvailable(format!(
                 "the implicit form of law.kind = \"{}\" cannot be simulated in this version",
                 law.kind.as_str()
-            ))
-            .into());
+            )));
         }
-        let w = match ProblemSets::disturbance(p)? {
+        let w = match p.system.model().disturbance() {
             Some(dist) => {
-                let vs = dist.w.vertices(&p.tol)?;
-                let nw = dist.w.dim();
+                let vs = dist.w().vertices(&p.tol)?;
+                let nw = dist.nw();
                 let mut lo = DVector::from_element(nw, f64::INFINITY);
                 let mut hi = DVector::from_element(nw, f64::NEG_INFINITY);
                 for v in &vs {
@@ -230,8 +217,8 @@ impl<'a> ClosedLoop<'a> {
                     }
                 }
                 Some(Sampler {
-                    d: dist.d.clone(),
-                    w: dist.w.clone(),
+                    d: dist.d().clone(),
+                    w: dist.w().clone(),
                     lo,
                     hi,
                 })
@@ -259,7 +246,7 @@ impl<'a> ClosedLoop<'a> {
 
     /// Checks an initial state: right length, finite, inside the domain.
     pub fn check_initial_state(&self, x0: &[f64]) -> Result<DVector<f64>, SimError> {
-        let nx = self.p.nx;
+        let nx = self.p.nx();
         if x0.len() != nx {
             return Err(SimError::InitialState(format!(
                 "has {} component(s) but the plant has {nx} states, so give {nx} numbers \
@@ -345,7 +332,7 @@ impl<'a> ClosedLoop<'a> {
 
     /// Uniform weights on the simplex: normalised exponentials.
     fn model_weights(&self, rng: &mut SplitMix64) -> Vec<f64> {
-        let q = self.p.model.len();
+        let q = self.p.system.model().vertices().len();
         if q == 1 {
             return vec![1.0];
         }
@@ -397,7 +384,7 @@ impl<'a> ClosedLoop<'a> {
         let mut cs = Vec::with_capacity(steps + 1);
         let mut has_c = true;
         for k in 0..=steps {
-            t.x_violations.record(&self.p.x, &x, tol);
+            t.x_violations.record(self.p.system.x(), &x, tol);
             if t.entered_omega_max.is_none() && omega_max.contains_point(&x, tol) {
                 t.entered_omega_max = Some(k);
             }
@@ -410,10 +397,10 @@ impl<'a> ClosedLoop<'a> {
             if k == steps {
                 break;
             }
-            t.u_violations.record(&self.p.u, &u, tol);
+            t.u_violations.record(self.p.system.u(), &u, tol);
             let lambda = self.model_weights(&mut rng);
             let mut next = DVector::zeros(x.len());
-            for (l, m) in lambda.iter().zip(&self.p.model) {
+            for (l, m) in lambda.iter().zip(self.p.system.model().vertices()) {
                 next += (&m.a * &x + &m.b * &u) * *l;
             }
             if let Some(w) = self.disturbance(&mut rng)? {

@@ -6,12 +6,12 @@
 
 use nalgebra::{DMatrix, DVector, SymmetricEigen};
 
-use super::error::{assumption, dimension, matrix, SpecError};
+use super::error::{assumption, dimension, matrix, numerical, SpecError};
 use super::raw::RawMatrix;
 use crate::geometry::{GeometryError, Polytope};
 use crate::opt::lp;
 use crate::opt::SolverError;
-use crate::Error;
+
 use crate::Tol;
 
 /// Converts a list of rows into a matrix, checking that it is non-empty, not ragged and
@@ -121,7 +121,7 @@ pub(crate) fn origin_interior(
 
 /// `p` is bounded: `±x_i` is bounded above on `p` for every coordinate i (2n LPs). `p`
 /// must be non-empty (checked before by [`origin_interior`]).
-pub(crate) fn bounded(key: &str, p: &Polytope, var: &str, tol: &Tol) -> Result<(), Error> {
+pub(crate) fn bounded(key: &str, p: &Polytope, var: &str, tol: &Tol) -> Result<(), SpecError> {
     let n = p.dim();
     for i in 0..n {
         for sign in [1.0, -1.0] {
@@ -139,18 +139,18 @@ pub(crate) fn bounded(key: &str, p: &Polytope, var: &str, tol: &Tol) -> Result<(
                              component (or use the box form lower/upper)",
                             i + 1
                         ),
-                    )
-                    .into());
+                    ));
                 }
                 Err(SolverError::Infeasible) => {
-                    return Err(
-                        assumption(key, "the set is empty; it must contain the origin").into(),
-                    )
+                    return Err(assumption(
+                        key,
+                        "the set is empty; it must contain the origin",
+                    ))
                 }
                 Err(e) => {
-                    return Err(
-                        GeometryError::lp(format!("checking that {key} is bounded"))(e).into(),
-                    )
+                    return Err(numerical(key)(GeometryError::lp(format!(
+                        "checking that {key} is bounded"
+                    ))(e)))
                 }
             }
         }

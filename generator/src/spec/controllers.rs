@@ -6,7 +6,8 @@ use super::check::{definite, shape, to_matrix};
 use super::error::{dimension, invalid, missing, SpecError};
 use super::problem::{InnerController, LawKind, LawSettings, OuterController};
 use super::raw::{RawInner, RawLaw, RawOuter};
-use super::{MAX_HORIZON, MAX_SET_ITERATIONS};
+use super::MAX_HORIZON;
+use crate::sets::MAX_SET_ITERATIONS;
 use crate::Tol;
 
 pub(crate) fn inner(

@@ -4,11 +4,14 @@ use std::path::PathBuf;
 
 use thiserror::Error;
 
+use crate::geometry::GeometryError;
+
 /// Why a law.toml file was rejected.
 ///
 /// Every variant except [`SpecError::Io`] and [`SpecError::Syntax`] names the key path of
 /// the offending value (`constraints.x.upper`, `plant.B[0]`); the message says what was
-/// expected, what was found, and how to fix it. All of them are input errors (exit 2).
+/// expected, what was found, and how to fix it. All of them are input errors (exit 2),
+/// except [`SpecError::Numerical`].
 #[derive(Debug, Error)]
 pub enum SpecError {
     /// The file could not be read. (The message omits the path: the CLI prints it first.)
@@ -44,6 +47,14 @@ pub enum SpecError {
     /// A weighting matrix is not symmetric or not (semi-)definite.
     #[error("{}", render(key, message))]
     Matrix { key: String, message: String },
+    /// A computation needed to check the value failed (numerical trouble, not a fault
+    /// of the input: exit 1).
+    #[error("{key}: could not be checked: {source}")]
+    Numerical {
+        key: String,
+        #[source]
+        source: GeometryError,
+    },
 }
 
 impl SpecError {
@@ -56,8 +67,14 @@ impl SpecError {
             | SpecError::NonFinite { key, .. }
             | SpecError::Invalid { key, .. }
             | SpecError::Assumption { key, .. }
-            | SpecError::Matrix { key, .. } => key,
+            | SpecError::Matrix { key, .. }
+            | SpecError::Numerical { key, .. } => key,
         }
+    }
+
+    /// Whether the input is at fault (exit 2), rather than a computation (exit 1).
+    pub fn is_input_error(&self) -> bool {
+        !matches!(self, SpecError::Numerical { .. })
     }
 
     /// Converts a TOML error into [`SpecError::Syntax`], computing the 1-based line and
@@ -77,7 +94,7 @@ impl SpecError {
 
 /// `key: message`, or `key message` when the message continues a sentence about the key
 /// ("plant.B[0] has 3 rows but …").
-fn render(key: &str, message: &str) -> String {
+pub(crate) fn render(key: &str, message: &str) -> String {
     const VERBS: [&str; 4] = ["has ", "is ", "mixes ", "must "];
     if VERBS.iter().any(|v| message.starts_with(v)) {
         format!("{key} {message}")
@@ -94,6 +111,12 @@ fn line_column(text: &str, pos: usize) -> (usize, usize) {
     let line_start = before.rfind('\n').map_or(0, |i| i + 1);
     let column = before[line_start..].chars().count() + 1;
     (line, column)
+}
+
+/// Wraps a geometry failure met while checking `key`.
+pub(crate) fn numerical(key: impl Into<String>) -> impl FnOnce(GeometryError) -> SpecError {
+    let key = key.into();
+    move |source| SpecError::Numerical { key, source }
 }
 
 pub(crate) fn missing(key: impl Into<String>, message: impl Into<String>) -> SpecError {

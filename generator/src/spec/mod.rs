@@ -18,7 +18,8 @@
 //! kind = "interpolating-lp"
 //! "#;
 //! let p = icgen::spec::parse_problem(text).unwrap();
-//! assert_eq!((p.nx, p.nu, p.nw, p.model.len()), (2, 1, 0, 1));
+//! assert_eq!((p.nx(), p.nu(), p.nw()), (2, 1, 0));
+//! assert_eq!(p.system.model().vertices().len(), 1);
 //! ```
 //!
 //! Parsing ([`parse_law_file`]) checks TOML syntax, key names and types and reports line
@@ -38,15 +39,14 @@ use std::path::Path;
 
 use serde::Deserialize;
 
+pub(crate) use error::render as render_key_message;
 pub use error::SpecError;
 pub use problem::{
-    BoxBounds, CodegenSettings, InnerController, LawKind, LawSettings, ModelVertex, OutOfDomain,
-    OuterController, Problem, Real,
+    CodegenSettings, InnerController, LawKind, LawSettings, OutOfDomain, OuterController, Problem,
+    Real,
 };
 pub use raw::LawFile;
-pub use validate::{MAX_HORIZON, MAX_SET_ITERATIONS, VERSION};
-
-use crate::Error;
+pub use validate::{MAX_HORIZON, VERSION};
 
 /// Only the `version` key, read first so that a file of another version gets a version
 /// error rather than a confusing schema error.
@@ -75,13 +75,13 @@ pub fn parse_law_file(text: &str) -> Result<LawFile, SpecError> {
 }
 
 /// Parses and validates law.toml text.
-pub fn parse_problem(text: &str) -> Result<Problem, Error> {
+pub fn parse_problem(text: &str) -> Result<Problem, SpecError> {
     let file = parse_law_file(text)?;
     Problem::try_from(&file)
 }
 
 /// Reads, parses and validates a law.toml file.
-pub fn load_problem(path: &Path) -> Result<Problem, Error> {
+pub fn load_problem(path: &Path) -> Result<Problem, SpecError> {
     let text = std::fs::read_to_string(path).map_err(|source| SpecError::Io {
         path: path.to_path_buf(),
         source,

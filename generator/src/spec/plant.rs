@@ -4,8 +4,8 @@ use nalgebra::DMatrix;
 
 use super::check::{shape, to_matrix};
 use super::error::{dimension, SpecError};
-use super::problem::ModelVertex;
 use super::raw::{RawMatrixList, RawPlant};
+use crate::model::ModelVertex;
 
 pub(crate) struct Plant {
     pub nx: usize,

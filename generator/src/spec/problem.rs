@@ -3,7 +3,7 @@
 use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 
-use crate::geometry::Polytope;
+use crate::model::ConstrainedSystem;
 use crate::Tol;
 
 /// A validated law.toml: the plant, its constraints, the controllers and the law to build.
@@ -14,28 +14,12 @@ use crate::Tol;
 pub struct Problem {
     /// Name of the law (a C identifier).
     pub name: String,
-    /// State dimension n.
-    pub nx: usize,
-    /// Input dimension m.
-    pub nu: usize,
-    /// Disturbance dimension d (0 without disturbance).
-    pub nw: usize,
-    /// Vertices `(A_j, B_j)` of the polytopic model, shared matrices already expanded;
-    /// at least one.
-    pub model: Vec<ModelVertex>,
-    /// Disturbance input matrix D (n×nw); `Some` exactly when `w` is `Some`.
-    pub d: Option<DMatrix<f64>>,
-    /// Output matrix C (p×n), when given.
-    pub c: Option<DMatrix<f64>>,
-    /// State constraints X, including the output constraints `F_y C x <= g_y`.
-    /// Bounded, with the origin in its interior. Not reduced to a minimal representation.
-    pub x: Polytope,
-    /// Input constraints U: bounded, origin in the interior.
-    pub u: Polytope,
-    /// The bounds of U when it was given as a box (the emitted code clamps per channel).
-    pub u_box: Option<BoxBounds>,
-    /// Disturbance set W (origin in the interior), when the plant has a disturbance.
-    pub w: Option<Polytope>,
+    /// The plant with its constraints: the model vertices (shared matrices already
+    /// expanded; at least one), the disturbance D, W and the output C when given, X
+    /// (with the output constraints `F_y C x <= g_y` folded in; bounded, the origin in
+    /// its interior, not reduced to a minimal representation) and U (bounded, the origin
+    /// in its interior; with its bounds when given as a box).
+    pub system: ConstrainedSystem,
     /// The performance (inner) controller.
     pub inner: InnerController,
     /// The domain (outer) controller, when given.
@@ -48,20 +32,21 @@ pub struct Problem {
     pub tol: Tol,
 }
 
-/// One vertex `(A_j, B_j)` of the polytopic model.
-#[derive(Clone, Debug, Serialize, PartialEq)]
-pub struct ModelVertex {
-    /// n×n state matrix.
-    pub a: DMatrix<f64>,
-    /// n×m input matrix.
-    pub b: DMatrix<f64>,
-}
+impl Problem {
+    /// State dimension n.
+    pub fn nx(&self) -> usize {
+        self.system.nx()
+    }
 
-/// Lower and upper bounds of a box, `lower < upper` componentwise.
-#[derive(Clone, Debug, Serialize, PartialEq)]
-pub struct BoxBounds {
-    pub lower: DVector<f64>,
-    pub upper: DVector<f64>,
+    /// Input dimension m.
+    pub fn nu(&self) -> usize {
+        self.system.nu()
+    }
+
+    /// Disturbance dimension (0 without disturbance).
+    pub fn nw(&self) -> usize {
+        self.system.nw()
+    }
 }
 
 /// The inner (performance) controller.

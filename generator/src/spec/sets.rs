@@ -1,11 +1,11 @@
 //! `[constraints]`: one constraint set in box or polytope form.
 
 use super::check::{origin_interior, to_matrix, to_vector};
-use super::error::{assumption, dimension, invalid, missing};
-use super::problem::BoxBounds;
+use super::error::{assumption, dimension, invalid, missing, numerical, SpecError};
 use super::raw::RawSet;
 use crate::geometry::Polytope;
-use crate::Error;
+use crate::model::BoxBounds;
+
 use crate::Tol;
 
 /// A constraint set in either form, checked for shape, finiteness, `lower < upper` and the
@@ -17,7 +17,7 @@ pub(crate) fn set(
     what: &str,
     var: &str,
     tol: &Tol,
-) -> Result<(Polytope, Option<BoxBounds>), Error> {
+) -> Result<(Polytope, Option<BoxBounds>), SpecError> {
     let is_box = raw.lower.is_some() || raw.upper.is_some();
     let is_poly = raw.f.is_some() || raw.g.is_some();
     match (is_box, is_poly) {
@@ -25,13 +25,11 @@ pub(crate) fn set(
             key,
             "mixes the box form (lower, upper) and the polytope form (F, g); use one: \
              { lower = [...], upper = [...] } or { F = [[...]], g = [...] }",
-        )
-        .into()),
+        )),
         (false, false) => Err(missing(
             key,
             "expected a box { lower = [...], upper = [...] } or a polytope { F = [[...]], g = [...] }",
-        )
-        .into()),
+        )),
         (true, false) => {
             let lower = raw.lower.as_ref().ok_or_else(|| {
                 missing(format!("{key}.lower"), "the box form needs both lower and upper")
@@ -49,8 +47,7 @@ pub(crate) fn set(
                             "lower bound {} is not below the upper bound {} ({key}.upper[{i}]); a box needs lower < upper",
                             lower[i], upper[i]
                         ),
-                    )
-                    .into());
+                    ));
                 }
             }
             for i in 0..dim {
@@ -63,12 +60,12 @@ pub(crate) fn set(
                              lower[{i}] = {}, upper[{i}] = {}; shift the set or the operating point",
                             lower[i], upper[i]
                         ),
-                    )
-                    .into());
+                    ));
                 }
             }
-            let p = Polytope::from_box(lower.as_slice(), upper.as_slice())?;
-            let p = Polytope::try_new(p.a().clone(), p.b().clone(), tol)?;
+            let p = Polytope::from_box(lower.as_slice(), upper.as_slice())
+                .and_then(|p| Polytope::try_new(p.a().clone(), p.b().clone(), tol))
+                .map_err(numerical(key))?;
             origin_interior(key, &p, |i| format!("row {i} of the box"), tol)?;
             Ok((p, Some(BoxBounds { lower, upper })))
         }
@@ -84,8 +81,7 @@ pub(crate) fn set(
                 return Err(dimension(
                     format!("{key}.F"),
                     format!("expected {dim} columns ({what}), found {}", f.ncols()),
-                )
-                .into());
+                ));
             }
             let g = to_vector(&format!("{key}.g"), g, f.nrows(), &format!("one per row of {key}.F"))?;
             for i in 0..f.nrows() {
@@ -93,12 +89,11 @@ pub(crate) fn set(
                     return Err(invalid(
                         format!("{key}.F[{i}]"),
                         "is all zeros, which constrains nothing (or everything); remove the row",
-                    )
-                    .into());
+                    ));
                 }
             }
             // Check the origin on the rows as written, before normalisation drops any row.
-            let p = Polytope::try_new(f, g, tol)?;
+            let p = Polytope::try_new(f, g, tol).map_err(numerical(key))?;
             origin_interior(key, &p, |i| format!("row {i} ({key}.F[{i}]·{var} <= {key}.g[{i}])"), tol)?;
             Ok((p, None))
         }

@@ -4,32 +4,27 @@ use nalgebra::{DMatrix, DVector};
 
 use super::check::{bounded, c_identifier, finite, to_vector};
 use super::controllers::{inner, law, outer};
-use super::error::{invalid, missing, SpecError};
+use super::error::{invalid, missing, numerical, SpecError};
 use super::plant::plant;
-use super::problem::{CodegenSettings, OutOfDomain, Problem, Real};
+use super::problem::{CodegenSettings, LawKind, OutOfDomain, Problem, Real};
 use super::raw::{LawFile, RawCodegen, RawTolerances};
 use super::sets::set;
 use crate::geometry::Polytope;
+use crate::model::{ConstrainedSystem, Disturbance, ModelError, PolytopicModel};
 use crate::tol::TolBuilder;
-use crate::Error;
 use crate::Tol;
 
 /// Largest accepted horizon (`outer.horizon`, `law.horizon`, `law.intermediate_horizon`).
 /// Beyond it the sets' complexity, not the file, is the problem.
 pub const MAX_HORIZON: usize = 1000;
 
-/// Iteration cap of the set recursions (Ω_max, Ω_s), and the largest accepted
-/// `outer.max_iterations`. Each iteration is cheap; plants whose sets need more are
-/// ill-conditioned and better rescaled.
-pub const MAX_SET_ITERATIONS: usize = 1000;
-
 /// The only law.toml version this icgen reads.
 pub const VERSION: i64 = 1;
 
 impl TryFrom<&LawFile> for Problem {
-    type Error = Error;
+    type Error = SpecError;
 
-    fn try_from(file: &LawFile) -> Result<Problem, Error> {
+    fn try_from(file: &LawFile) -> Result<Problem, SpecError> {
         if let Some(v) = file.version {
             check_version(v)?;
         }
@@ -63,8 +58,11 @@ impl TryFrom<&LawFile> for Problem {
                 "y",
                 &tol,
             )?;
-            let in_x = y.preimage(c, &DVector::zeros(c.nrows()), &tol)?;
-            x = x.intersect(&in_x)?;
+            let in_x = y
+                .preimage(c, &DVector::zeros(c.nrows()), &tol)
+                .and_then(|in_x| x.intersect(&in_x))
+                .map_err(numerical("constraints.y"))?;
+            x = in_x;
         }
         bounded("constraints.x", &x, "x", &tol)?;
 
@@ -85,8 +83,7 @@ impl TryFrom<&LawFile> for Problem {
                 return Err(missing(
                     "constraints.w",
                     "plant.D is given, so the disturbance set w is required; add w = { lower = [...], upper = [...] } or remove D",
-                )
-                .into())
+                ))
             }
             (Some(d), Some(rw)) => {
                 let (w, _) = set("constraints.w", rw, d.ncols(), "the disturbance dimension: columns of plant.D", "w", &tol)?;
@@ -107,25 +104,29 @@ impl TryFrom<&LawFile> for Problem {
         if let Some(w) = &w {
             bounded("constraints.w", w, "w", &tol)?;
         }
-        let nw = d.as_ref().map_or(0, |d| d.ncols());
+        let disturbance = match (d, w) {
+            (Some(d), Some(w)) => Some(Disturbance::try_new(d, w).map_err(internal)?),
+            _ => None,
+        };
+        let model = PolytopicModel::try_new(plant.model, disturbance, plant.c).map_err(internal)?;
+        let system = ConstrainedSystem::try_new(model, x, u, u_box).map_err(internal)?;
 
         let inner = inner(&file.inner, nx, nu, &tol)?;
         let outer = file.outer.as_ref().map(|o| outer(o, nx, nu)).transpose()?;
         let law = law(&file.law, &inner, outer.as_ref())?;
-        let codegen = codegen(file.codegen.as_ref(), &file.name, nu, &u, &tol)?;
+        let codegen = codegen(file.codegen.as_ref(), &file.name, nu, system.u(), &tol)?;
+        if codegen.emit_coefficient && law.kind == LawKind::Vertex {
+            return Err(invalid(
+                "codegen.emit_coefficient",
+                "is true, but vertex control has no interpolation coefficient c*; use an \
+                 interpolating law (law.kind = \"interpolating-lp\" or \
+                 \"interpolating-two-level\") or set codegen.emit_coefficient = false",
+            ));
+        }
 
         Ok(Problem {
             name: file.name.clone(),
-            nx,
-            nu,
-            nw,
-            model: plant.model,
-            d,
-            c: plant.c,
-            x,
-            u,
-            u_box,
-            w,
+            system,
             inner,
             outer,
             law,
@@ -133,6 +134,11 @@ impl TryFrom<&LawFile> for Problem {
             tol,
         })
     }
+}
+
+/// A model that validation accepted but that does not fit together: a bug in icgen.
+fn internal(e: ModelError) -> SpecError {
+    invalid("plant", format!("bug in icgen: validation accepted an {e}"))
 }
 
 pub(crate) fn check_version(v: i64) -> Result<(), SpecError> {

@@ -1,0 +1,64 @@
+//! How a set recursion runs: its iteration cap, what reaching the cap means, and who
+//! hears of each iteration (a progress display on long computations).
+
+/// Iteration cap of the set recursions (Ω_max, Ω_s, Ω_s^H), and the largest accepted
+/// `outer.max_iterations`. Each iteration is cheap; plants whose sets need more are
+/// ill-conditioned and better rescaled.
+pub const MAX_SET_ITERATIONS: usize = 1000;
+
+/// Receives one call per iteration of a set recursion. Called from the thread that runs
+/// the recursion; `Sync` so that options can be shared with parallel helpers.
+pub trait Observer: Sync {
+    /// `what` (e.g. "Ω_s"), the iteration index and the row count of the current set.
+    fn iteration(&self, what: &str, iteration: usize, rows: usize);
+}
+
+/// An observer that ignores everything.
+pub struct Silent;
+
+impl Observer for Silent {
+    fn iteration(&self, _what: &str, _iteration: usize, _rows: usize) {}
+}
+
+/// What Procedure 2.4 does when its iteration cap is reached before the sequence C_i
+/// becomes stationary.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum AtCap {
+    /// Fail with [`super::SetError::NoConvergence`]: the caller asked for the limit set.
+    Fail,
+    /// Return the last C_i with `converged = false`: it is invariant (Remark 2.4), an inner
+    /// approximation of Ω_s (`outer.max_iterations` in law.toml).
+    InnerApproximation,
+}
+
+/// The options of a set recursion.
+#[derive(Clone, Copy)]
+pub struct SetOptions<'a> {
+    /// Iteration cap (Ω_max, Ω_s, Ω_s^H; C_N stops at its horizon).
+    pub max_iterations: usize,
+    /// What the cap means for the growing recursion of Ω_s (the shrinking ones always
+    /// fail at the cap: their intermediate sets are not invariant).
+    pub at_cap: AtCap,
+    /// Hears of every iteration.
+    pub observer: &'a dyn Observer,
+}
+
+impl Default for SetOptions<'_> {
+    /// [`MAX_SET_ITERATIONS`], failing at the cap, silent.
+    fn default() -> Self {
+        SetOptions {
+            max_iterations: MAX_SET_ITERATIONS,
+            at_cap: AtCap::Fail,
+            observer: &Silent,
+        }
+    }
+}
+
+impl std::fmt::Debug for SetOptions<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("SetOptions")
+            .field("max_iterations", &self.max_iterations)
+            .field("at_cap", &self.at_cap)
+            .finish_non_exhaustive()
+    }
+}
