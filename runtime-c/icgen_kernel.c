@@ -12,10 +12,12 @@
  *   ICGEN_NX, ICGEN_NU      state and input dimensions
  *   ICGEN_NOUT              rows of every affine law: ICGEN_NU, or ICGEN_NU + 1 when the
  *                           last row is the interpolation coefficient c*(x)
+ *   ICGEN_COEFFICIENT_MAX   the coefficient of the outer controller alone (1; 2 for a
+ *                           two-level law, whose coefficient is 1 + c_1* on the outer
+ *                           level), when ICGEN_NOUT > ICGEN_NU
  *   ICGEN_N_INTERNAL        internal tree nodes (0 when the law has a single piece)
  *   ICGEN_ROOT, ICGEN_DEPTH root code and longest root-to-leaf path
  *   ICGEN_MAX_LEAF_ROWS     the most domain rows one leaf tests (0: none ever)
- *   ICGEN_DOMAIN_SLACK      a state with a·x <= b + slack on every row is in the domain
  *   ICGEN_U_IS_BOX          1: U is the box icgen_u_lower <= u <= icgen_u_upper;
  *                           0: U is {u : icgen_u_a u <= icgen_u_b} (ICGEN_N_U rows,
  *                           icgen_u_b > 0, so the origin is inside U)
@@ -35,6 +37,8 @@
  *   icgen_box_lower[ICGEN_NX], icgen_box_upper[ICGEN_NX]   the domain's bounding box
  *   icgen_domain_a[][ICGEN_NX], icgen_domain_b[]   the domain rows (when
  *                           ICGEN_MAX_LEAF_ROWS > 0)
+ *                           (the box and domain_b include the domain check's slack, so a
+ *                           state is in the domain when it satisfies them as they are)
  *   icgen_safe_input[ICGEN_NU]
  *
  * Tie rule (identical in the generator and the Rust kernel): a node with hyperplane
@@ -63,7 +67,8 @@ static icgen_real icgen_dot(const icgen_real a[ICGEN_NX], const icgen_real x[ICG
 }
 
 /* The output for a non-finite state (and, with ICGEN_OUT_OF_DOMAIN_SAFE, for a state
- * outside the domain): the safe input, and c* = 1 (the outer controller alone). */
+ * outside the domain): the safe input, and the coefficient of the outer controller
+ * alone. */
 static void icgen_safe_output(icgen_real out[ICGEN_NOUT])
 {
     unsigned i;
@@ -71,7 +76,7 @@ static void icgen_safe_output(icgen_real out[ICGEN_NOUT])
         out[i] = icgen_safe_input[i];
     }
 #if ICGEN_NOUT > ICGEN_NU
-    out[ICGEN_NU] = (icgen_real)1;
+    out[ICGEN_NU] = ICGEN_COEFFICIENT_MAX;
 #endif
 }
 
@@ -132,8 +137,7 @@ static int icgen_evaluate(const icgen_real x[ICGEN_NX], icgen_real out[ICGEN_NOU
         }
     }
     for (i = 0u; i < ICGEN_NX; ++i) {
-        if (x[i] < icgen_box_lower[i] - ICGEN_DOMAIN_SLACK ||
-            x[i] > icgen_box_upper[i] + ICGEN_DOMAIN_SLACK) {
+        if (x[i] < icgen_box_lower[i] || x[i] > icgen_box_upper[i]) {
             inside = 0;
             break;
         }
@@ -166,7 +170,7 @@ static int icgen_evaluate(const icgen_real x[ICGEN_NX], icgen_real out[ICGEN_NOU
         unsigned k;
         for (k = 0u; k < ICGEN_MAX_LEAF_ROWS && begin + k < end; ++k) {
             const unsigned r = icgen_leaf_rows[begin + k];
-            if (icgen_dot(icgen_domain_a[r], x) > icgen_domain_b[r] + ICGEN_DOMAIN_SLACK) {
+            if (icgen_dot(icgen_domain_a[r], x) > icgen_domain_b[r]) {
                 inside = 0;
                 break;
             }
@@ -184,11 +188,20 @@ static int icgen_evaluate(const icgen_real x[ICGEN_NX], icgen_real out[ICGEN_NOU
     for (i = 0u; i < ICGEN_NOUT; ++i) {
         out[i] = icgen_law_g[law][i] + icgen_dot(icgen_law_f[law][i], x);
     }
+    for (i = 0u; i < ICGEN_NOUT; ++i) {
+        if (!icgen_is_finite(out[i])) {
+            /* A finite state so far outside the domain that the affine law overflows:
+             * the safe input, so that every output of every status is finite. */
+            icgen_safe_output(out);
+            return ICGEN_STATUS_OUT_OF_DOMAIN;
+        }
+    }
     icgen_into_input_set(out);
 #if ICGEN_NOUT > ICGEN_NU
-    /* c* lies in [0, 1] on the domain; outside it the outer controller is in charge. */
-    if (!inside || out[ICGEN_NU] > (icgen_real)1) {
-        out[ICGEN_NU] = (icgen_real)1;
+    /* The coefficient lies in [0, ICGEN_COEFFICIENT_MAX] on the domain (up to rounding);
+     * outside it the outer controller is in charge. */
+    if (!inside || out[ICGEN_NU] > ICGEN_COEFFICIENT_MAX) {
+        out[ICGEN_NU] = ICGEN_COEFFICIENT_MAX;
     } else if (out[ICGEN_NU] < (icgen_real)0) {
         out[ICGEN_NU] = (icgen_real)0;
     }

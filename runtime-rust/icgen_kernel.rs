@@ -10,10 +10,11 @@
 //   NX, NU                   state and input dimensions
 //   NOUT                     rows of every affine law: NU, or NU + 1 when the last row is
 //                            the interpolation coefficient c*(x)
+//   COEFFICIENT_MAX          the coefficient of the outer controller alone (1; 2 for a
+//                            two-level law, 1 + c_1* on its outer level)
 //   N_INTERNAL, ROOT         internal tree nodes and the root code
 //   TREE_DEPTH               longest root-to-leaf path
 //   MAX_LEAF_ROWS            the most domain rows one leaf tests (0: none ever)
-//   DOMAIN_SLACK             a state with a·x <= b + slack on every row is in the domain
 //   U_IS_BOX                 true: U is the box U_LOWER <= u <= U_UPPER; false: U is
 //                            {u : U_A u <= U_B} (U_B > 0, the origin inside U)
 //   OUT_OF_DOMAIN_SAFE       true: a state outside the domain gets SAFE_INPUT; false: it
@@ -27,7 +28,8 @@
 //                            its cell reaches beyond (empty tables when MAX_LEAF_ROWS = 0)
 //   LAW_F, LAW_G             out = F x + g
 //   BOX_LOWER, BOX_UPPER     the domain's bounding box
-//   DOMAIN_A, DOMAIN_B       the domain rows (empty when MAX_LEAF_ROWS = 0)
+//   DOMAIN_A, DOMAIN_B       the domain rows (empty when MAX_LEAF_ROWS = 0); the box and
+//                            DOMAIN_B include the domain check's slack
 //   U_LOWER, U_UPPER, U_A, U_B  the input set (the tables of the other form are empty)
 //   SAFE_INPUT
 //
@@ -58,14 +60,14 @@ fn dot(a: &[Real], x: &[Real]) -> Real {
 }
 
 /// The output for a non-finite state (and, with OUT_OF_DOMAIN_SAFE, for a state outside
-/// the domain): the safe input, and c* = 1 (the outer controller alone).
+/// the domain): the safe input, and the coefficient of the outer controller alone.
 fn safe_output() -> [Real; NOUT] {
     let mut out = [0.0; NOUT];
     for (o, s) in out.iter_mut().zip(SAFE_INPUT.iter()) {
         *o = *s;
     }
     if let Some(c) = out.get_mut(NU) {
-        *c = 1.0;
+        *c = COEFFICIENT_MAX;
     }
     out
 }
@@ -140,7 +142,7 @@ fn inside_leaf_rows(x: &[Real; NX], leaf: usize) -> bool {
         let (Some(a), Some(b)) = (DOMAIN_A.get(r as usize), DOMAIN_B.get(r as usize)) else {
             return false;
         };
-        if dot(a, x) > *b + DOMAIN_SLACK {
+        if dot(a, x) > *b {
             return false;
         }
     }
@@ -157,7 +159,7 @@ fn evaluate(x: &[Real; NX]) -> (Status, [Real; NOUT]) {
     let in_box = x
         .iter()
         .zip(BOX_LOWER.iter().zip(BOX_UPPER.iter()))
-        .all(|(v, (lo, hi))| *v >= *lo - DOMAIN_SLACK && *v <= *hi + DOMAIN_SLACK);
+        .all(|(v, (lo, hi))| *v >= *lo && *v <= *hi);
     // Unreachable with the emitted tables: every path ends at a leaf within TREE_DEPTH
     // tests. Kept so that corrupted tables cannot make the kernel read out of bounds.
     let Some(leaf) = leaf_of(x) else {
@@ -177,11 +179,17 @@ fn evaluate(x: &[Real; NX]) -> (Status, [Real; NOUT]) {
     for (o, (f, g)) in out.iter_mut().zip(f.iter().zip(g.iter())) {
         *o = *g + dot(f, x);
     }
+    if out.iter().any(|v| !v.is_finite()) {
+        // A finite state so far outside the domain that the affine law overflows: the
+        // safe input, so that every output of every status is finite.
+        return (Status::OutOfDomain, safe_output());
+    }
     into_input_set(&mut out);
     if let Some(c) = out.get_mut(NU) {
-        // c* lies in [0, 1] on the domain; outside it the outer controller is in charge.
-        if !inside || *c > 1.0 {
-            *c = 1.0;
+        // The coefficient lies in [0, COEFFICIENT_MAX] on the domain (up to rounding);
+        // outside it the outer controller is in charge.
+        if !inside || *c > COEFFICIENT_MAX {
+            *c = COEFFICIENT_MAX;
         } else if *c < 0.0 {
             *c = 0.0;
         }
@@ -194,13 +202,13 @@ fn evaluate(x: &[Real; NX]) -> (Status, [Real; NOUT]) {
     (status, out)
 }
 
-/// The entry points' common body: the status, the inputs, and c* (1 for a law without a
-/// coefficient row, which has none to report).
+/// The entry points' common body: the status, the inputs, and the coefficient
+/// (COEFFICIENT_MAX for a law without a coefficient row, which has none to report).
 fn evaluate_split(x: &[Real; NX]) -> (Status, [Real; NU], Real) {
     let (status, out) = evaluate(x);
     let mut u = [0.0; NU];
     for (ui, oi) in u.iter_mut().zip(out.iter()) {
         *ui = *oi;
     }
-    (status, u, out.get(NU).copied().unwrap_or(1.0))
+    (status, u, out.get(NU).copied().unwrap_or(COEFFICIENT_MAX))
 }

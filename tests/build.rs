@@ -102,6 +102,13 @@ fn variants() -> Vec<(&'static str, &'static str, Edits)> {
             "cstr_coefficient",
             vec![("codegen.emit_coefficient", Value::Boolean(true))],
         ),
+        // The two-level coefficient lies in [0, 2] (1 + c_1* on the outer level) and is
+        // emitted as it is.
+        (
+            "ex4_3",
+            "ex4_3_coefficient",
+            vec![("codegen.emit_coefficient", Value::Boolean(true))],
+        ),
     ]
 }
 

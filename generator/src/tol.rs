@@ -222,6 +222,12 @@ pub(crate) const PIECE_MIN_RADIUS_FACTOR: f64 = 10.0;
 /// convex when merging (the hull's volume against the sum of the pieces').
 pub(crate) const MERGE_VOLUME_REL: f64 = 1e-9;
 
+/// The certificate's partition check accepts regions whose volumes add up to the
+/// domain's within this fraction of it (volumes come from triangulations in floating
+/// point; a gap or overlap of this relative size is far below what a closed loop can
+/// reach between two samples).
+pub const COVERAGE_REL: f64 = 1e-6;
+
 /// How far c*(k+1) may exceed c*(k) in a simulation and still count as non-increasing:
 /// the LP returns c* to about the solver tolerance, and the acceptance tests compare c*
 /// to 1e-7.

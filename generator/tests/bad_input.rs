@@ -433,3 +433,44 @@ fn zero_row_in_polytope() {
     ));
     assert_has(&m, &["constraints.x.F[1]", "all zeros"]);
 }
+
+/// The prefix names the emitted macros in upper case and must stay clear of the
+/// kernels' own names.
+#[test]
+fn prefixes_that_would_collide_are_rejected() {
+    let (e, m) = reject(&format!("{BASE}\n[codegen]\nprefix = \"Law\"\n"));
+    assert_eq!(e.key(), "codegen.prefix", "{m}");
+    assert_has(&m, &["lower case", "\"law\""]);
+    let (e, m) = reject(&BASE.replace("name = \"base\"", "name = \"Base\""));
+    assert_eq!(e.key(), "name", "{m}");
+    assert_has(&m, &["lower case", "codegen.prefix"]);
+    for p in ["icgen", "icgen_law"] {
+        let (e, m) = reject(&format!("{BASE}\n[codegen]\nprefix = \"{p}\"\n"));
+        assert_eq!(e.key(), "codegen.prefix", "{m}");
+        assert_has(&m, &["must not start with \"icgen\""]);
+    }
+}
+
+/// A huge or multi-line value is quoted cut and escaped: the message stays one short
+/// line, and a newline in a value cannot forge a second `error:` line.
+#[test]
+fn quoted_values_are_cut_and_escaped() {
+    let long = "a".repeat(100_000);
+    let (_, m) = reject(&format!("{BASE}\n[codegen]\nprefix = \"{long}!\"\n"));
+    assert!(m.len() < 400, "{} characters", m.len());
+    assert!(!m.contains('\n'), "{m}");
+    let (_, m) = reject(&format!(
+        "{BASE}\n[codegen]\nprefix = \"a\\nerror: forged\"\n"
+    ));
+    assert!(!m.contains('\n'), "{m}");
+    assert_has(&m, &["\\n"]);
+    // Numbers in their shortest form, not hundreds of digits.
+    let (_, m) = reject(&with(
+        "u = { lower = [-1], upper = [1] }",
+        "u = { lower = [1e300], upper = [2e300] }",
+    ));
+    assert!(
+        m.contains("= 1e300") && m.contains("= 2e300") && m.len() < 600,
+        "{m}"
+    );
+}

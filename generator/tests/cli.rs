@@ -211,6 +211,26 @@ fn sets_rejects_a_destabilising_gain_with_exit_2() {
     assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("does not stabilise model vertex 0"), "{err}");
+    assert!(err.contains("the inner gain (inner.gain)"), "{err}");
+}
+
+/// A gain so large that A + B K overflows (spectral radius NaN) is not stabilising:
+/// exit 2 naming the key, where the NaN once passed the check and the law was
+/// "certified" on 4% of its domain.
+#[test]
+fn an_overflowing_gain_is_rejected() {
+    let text = std::fs::read_to_string(example("ex2_4.toml")).unwrap();
+    // The second gain of the file is the outer one.
+    let start = text.rfind("gain = [[").unwrap();
+    let end = start + text[start..].find('\n').unwrap();
+    let text = format!("{}gain = [[1e155, 1e155]]{}", &text[..start], &text[end..]);
+    let path = write_tmp("huge-gain.toml", &text);
+    for command in ["sets", "verify"] {
+        let out = icgen().arg(command).arg(&path).output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{command}: {err}");
+        assert!(err.contains("outer.gain") && err.contains("NaN"), "{err}");
+    }
 }
 
 #[test]

@@ -155,6 +155,31 @@ fn example_4_2_certificate() {
     let cert = verify(&bad, &e.p.system, &t).unwrap();
     assert!(!cert.holds());
     assert!(cert.violations.iter().any(|v| v.region == 0));
+    // The partition: a region counted twice overlaps, a missing region leaves a gap,
+    // both caught although every vertex condition still holds.
+    let partition = verify(&e.law, &e.p.system, &t).unwrap().partition.unwrap();
+    assert!(partition.pairs_tested > 0 && partition.largest_overlap < 1e-9);
+    assert!(
+        (partition.regions_volume - partition.domain_volume).abs() < 1e-9 * partition.domain_volume
+    );
+    let mut twice = e.law.clone();
+    twice.regions.push(twice.regions[3].clone());
+    let cert = verify(&twice, &e.p.system, &t).unwrap();
+    assert!(
+        cert.violations.iter().any(|v| v.what.contains("overlap")),
+        "{:?}",
+        cert.violations
+    );
+    let mut missing = e.law.clone();
+    missing.regions.remove(3);
+    let cert = verify(&missing, &e.p.system, &t).unwrap();
+    assert!(
+        cert.violations
+            .iter()
+            .any(|v| v.what.contains("leave gaps")),
+        "{:?}",
+        cert.violations
+    );
 }
 
 /// Ex. 4.1: from x(0) = [-2, 3.3284] the implicit interpolating controller reaches

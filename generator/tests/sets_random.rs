@@ -101,7 +101,7 @@ proptest! {
         assert_robustly_invariant(&om.set, &a_cl, dist, &t);
         prop_assert!(om.set.is_subset_of(&xc, &t).unwrap());
         // A fixed point: one more pre-image step removes nothing.
-        let again = maximal_invariant_set(&a_cl, &om.set, sys.model(), &opts, &t).unwrap();
+        let again = maximal_invariant_set("Ω_max", &a_cl, &om.set, sys.model(), &opts, &t).unwrap();
         prop_assert_eq!(again.iterations, 0);
         prop_assert!(again.set.set_eq(&om.set, &t).unwrap());
 

@@ -19,11 +19,11 @@ typedef uint8_t icgen_index;
 #define ICGEN_NX 2u
 #define ICGEN_NU 1u
 #define ICGEN_NOUT 2u
+#define ICGEN_COEFFICIENT_MAX ((icgen_real)1.0)
 #define ICGEN_N_INTERNAL 2u
 #define ICGEN_ROOT 0u
 #define ICGEN_DEPTH 2u
 #define ICGEN_MAX_LEAF_ROWS 1u
-#define ICGEN_DOMAIN_SLACK 1e-9
 #define ICGEN_U_IS_BOX 1
 #define ICGEN_OUT_OF_DOMAIN_SAFE 0
 
@@ -41,10 +41,11 @@ static const icgen_real icgen_law_g[3][2] = {{0.0, 0.25}, {0.0, -0.5}, {2.0, 3.0
 static const icgen_index icgen_leaf_law[3] = {0u, 1u, 2u};
 static const icgen_index icgen_leaf_rows_begin[4] = {0u, 0u, 0u, 1u};
 static const icgen_index icgen_leaf_rows[1] = {0u};
-static const icgen_real icgen_box_lower[2] = {-1.0, -1.0};
-static const icgen_real icgen_box_upper[2] = {1.0, 1.0};
+/* The box and domain_b include the domain check's slack, 1e-9 here. */
+static const icgen_real icgen_box_lower[2] = {-1.000000001, -1.000000001};
+static const icgen_real icgen_box_upper[2] = {1.000000001, 1.000000001};
 static const icgen_real icgen_domain_a[1][2] = {{0.7071067811865476, 0.7071067811865476}};
-static const icgen_real icgen_domain_b[1] = {1.0606601717798212};
+static const icgen_real icgen_domain_b[1] = {1.0606601727798213};
 static const icgen_real icgen_u_lower[1] = {-1.0};
 static const icgen_real icgen_u_upper[1] = {1.0};
 static const icgen_real icgen_safe_input[1] = {0.125};
@@ -102,6 +103,8 @@ int icgen_kernel_test_box(void)
     failures += check(3.0, 0.0, ICGEN_STATUS_OUT_OF_DOMAIN, -1.0, 1.0);
     failures += check(-0.5, -2.0, ICGEN_STATUS_OUT_OF_DOMAIN, -1.0, 1.0);
     failures += check(-0.5, 1.25, ICGEN_STATUS_OUT_OF_DOMAIN, 0.75, 1.0);
+    /* A finite state so far out that the law overflows: the safe input, c = 1. */
+    failures += check(-1e308, -1e308, ICGEN_STATUS_OUT_OF_DOMAIN, 0.125, 1.0);
     /* Non-finite: the safe input, c = 1. */
     failures += check(nan, 0.0, ICGEN_STATUS_NOT_FINITE, 0.125, 1.0);
     failures += check(0.0, inf, ICGEN_STATUS_NOT_FINITE, 0.125, 1.0);

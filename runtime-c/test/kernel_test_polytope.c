@@ -20,7 +20,6 @@ typedef uint8_t icgen_index;
 #define ICGEN_ROOT 0u
 #define ICGEN_DEPTH 0u
 #define ICGEN_MAX_LEAF_ROWS 0u
-#define ICGEN_DOMAIN_SLACK 1e-5f
 #define ICGEN_U_IS_BOX 0
 #define ICGEN_N_U 3u
 #define ICGEN_OUT_OF_DOMAIN_SAFE 1
@@ -28,8 +27,9 @@ typedef uint8_t icgen_index;
 static const icgen_real icgen_law_f[1][2][1] = {{{1.0f}, {2.0f}}};
 static const icgen_real icgen_law_g[1][2] = {{0.0f, 0.0f}};
 static const icgen_index icgen_leaf_law[1] = {0u};
-static const icgen_real icgen_box_lower[1] = {-1.0f};
-static const icgen_real icgen_box_upper[1] = {2.0f};
+/* The box includes the domain check's slack, 1e-5 here. */
+static const icgen_real icgen_box_lower[1] = {-1.00001f};
+static const icgen_real icgen_box_upper[1] = {2.00001f};
 static const icgen_real icgen_u_a[3][2] = {{0.70710677f, 0.70710677f}, {-1.0f, 0.0f}, {0.0f, -1.0f}};
 static const icgen_real icgen_u_b[3] = {0.70710677f, 1.0f, 1.0f};
 static const icgen_real icgen_safe_input[2] = {0.25f, -0.5f};

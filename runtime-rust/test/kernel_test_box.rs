@@ -15,11 +15,11 @@ type Real = f64;
 const NX: usize = 2;
 const NU: usize = 1;
 const NOUT: usize = 2;
+const COEFFICIENT_MAX: Real = 1.0;
 const N_INTERNAL: usize = 2;
 const ROOT: usize = 0;
 const TREE_DEPTH: usize = 2;
 const MAX_LEAF_ROWS: usize = 1;
-const DOMAIN_SLACK: Real = 1e-9;
 const U_IS_BOX: bool = true;
 const OUT_OF_DOMAIN_SAFE: bool = false;
 
@@ -37,11 +37,12 @@ static LAW_G: [[Real; NOUT]; 3] = [[0.0, 0.25], [0.0, -0.5], [2.0, 3.0]];
 static LEAF_LAW: [u8; 3] = [0, 1, 2];
 static LEAF_ROWS_BEGIN: [u8; 4] = [0, 0, 0, 1];
 static LEAF_ROWS: [u8; 1] = [0];
-static BOX_LOWER: [Real; NX] = [-1.0, -1.0];
-static BOX_UPPER: [Real; NX] = [1.0, 1.0];
+// The box and DOMAIN_B include the domain check's slack, 1e-9 here.
+static BOX_LOWER: [Real; NX] = [-1.000000001, -1.000000001];
+static BOX_UPPER: [Real; NX] = [1.000000001, 1.000000001];
 #[allow(clippy::approx_constant)]
 static DOMAIN_A: [[Real; NX]; 1] = [[0.7071067811865476, 0.7071067811865476]];
-static DOMAIN_B: [Real; 1] = [1.0606601717798212];
+static DOMAIN_B: [Real; 1] = [1.0606601727798213];
 static U_LOWER: [Real; NU] = [-1.0];
 static U_UPPER: [Real; NU] = [1.0];
 static U_A: [[Real; NU]; 0] = [];
@@ -54,7 +55,7 @@ include!("../icgen_kernel.rs");
 pub fn failures() -> Vec<String> {
     let inf = Real::INFINITY;
     let nan = Real::NAN;
-    let cases: [(Real, Real, Status, Real, Real); 17] = [
+    let cases: [(Real, Real, Status, Real, Real); 18] = [
         // Interior points of each leaf.
         (-0.5, 0.25, Status::InDomain, -0.25, 0.0),
         (0.5, 0.25, Status::InDomain, -0.5, 0.0),
@@ -76,6 +77,8 @@ pub fn failures() -> Vec<String> {
         (3.0, 0.0, Status::OutOfDomain, -1.0, 1.0),
         (-0.5, -2.0, Status::OutOfDomain, -1.0, 1.0),
         (-0.5, 1.25, Status::OutOfDomain, 0.75, 1.0),
+        // A finite state so far out that the law overflows: the safe input, c = 1.
+        (-1e308, -1e308, Status::OutOfDomain, 0.125, 1.0),
         // Non-finite: the safe input, c = 1.
         (nan, 0.0, Status::NotFinite, 0.125, 1.0),
         (0.0, inf, Status::NotFinite, 0.125, 1.0),

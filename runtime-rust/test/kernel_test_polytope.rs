@@ -12,11 +12,11 @@ type Real = f32;
 const NX: usize = 1;
 const NU: usize = 2;
 const NOUT: usize = 2;
+const COEFFICIENT_MAX: Real = 1.0;
 const N_INTERNAL: usize = 0;
 const ROOT: usize = 0;
 const TREE_DEPTH: usize = 0;
 const MAX_LEAF_ROWS: usize = 0;
-const DOMAIN_SLACK: Real = 1e-5;
 const U_IS_BOX: bool = false;
 const OUT_OF_DOMAIN_SAFE: bool = true;
 
@@ -30,8 +30,9 @@ static LAW_G: [[Real; NOUT]; 1] = [[0.0, 0.0]];
 static LEAF_LAW: [u8; 1] = [0];
 static LEAF_ROWS_BEGIN: [u8; 0] = [];
 static LEAF_ROWS: [u8; 0] = [];
-static BOX_LOWER: [Real; NX] = [-1.0];
-static BOX_UPPER: [Real; NX] = [2.0];
+// The box includes the domain check's slack, 1e-5 here.
+static BOX_LOWER: [Real; NX] = [-1.00001];
+static BOX_UPPER: [Real; NX] = [2.00001];
 static DOMAIN_A: [[Real; NX]; 0] = [];
 static DOMAIN_B: [Real; 0] = [];
 static U_LOWER: [Real; 0] = [];

@@ -13,11 +13,11 @@ typedef {{ m.index_bytes|index_type }} icgen_index;
 #define ICGEN_NX {{ m.nx }}u
 #define ICGEN_NU {{ m.nu }}u
 #define ICGEN_NOUT {{ m.n_out }}u
+#define ICGEN_COEFFICIENT_MAX ((icgen_real){{ m.coefficient_max|real(m.real) }})
 #define ICGEN_N_INTERNAL {{ m.n_internal }}u
 #define ICGEN_ROOT {{ m.root }}u
 #define ICGEN_DEPTH {{ m.depth }}u
 #define ICGEN_MAX_LEAF_ROWS {{ m.max_leaf_rows }}u
-#define ICGEN_DOMAIN_SLACK {{ m.domain_slack|real(m.real) }}
 {%- match m.input_set %}
 {%- when InputSet::Box { .. } %}
 #define ICGEN_U_IS_BOX 1

@@ -23,12 +23,12 @@ pub const N_REGIONS: usize = {{ m.n_regions }};
 
 /// Rows of every affine law{% if m.emit_coefficient %} (the inputs, then c*){% endif %}.
 const NOUT: usize = {{ m.n_out }};
+/// The coefficient of the outer controller alone (1; 2 for a two-level law).
+const COEFFICIENT_MAX: Real = {{ m.coefficient_max|real(m.real) }};
 const N_INTERNAL: usize = {{ m.n_internal }};
 const ROOT: usize = {{ m.root }};
 /// The most domain rows one leaf tests (0: the bounding box decides alone).
 const MAX_LEAF_ROWS: usize = {{ m.max_leaf_rows }};
-/// A state with `a·x <= b + DOMAIN_SLACK` on every domain row is in the domain.
-const DOMAIN_SLACK: Real = {{ m.domain_slack|real(m.real) }};
 /// U is a box (clamped per channel), not a polytope (scaled radially).
 const U_IS_BOX: bool = {{ m.u_is_box() }};
 /// A state outside the domain gets `SAFE_INPUT` (true) or its leaf's law brought into U.
@@ -70,7 +70,7 @@ static LAW_G: [[Real; NOUT]; {{ m.n_laws() }}] = [
 {%- endfor %}
 ];
 
-/// The domain's bounding box, tested before the walk.
+/// The domain's bounding box, tested before the walk (with the domain check's slack).
 #[allow(clippy::approx_constant)]
 static BOX_LOWER: [Real; NX] = [{{ m.box_lower|reals(m.real) }}];
 #[allow(clippy::approx_constant)]
@@ -79,7 +79,7 @@ static BOX_UPPER: [Real; NX] = [{{ m.box_upper|reals(m.real) }}];
 /// cell extends beyond; every other row holds on the whole cell.
 static LEAF_ROWS_BEGIN: [{{ m.index_bytes|index_type }}; {{ m.leaf_rows_begin.len() }}] = [{{ m.leaf_rows_begin|indices }}];
 static LEAF_ROWS: [{{ m.index_bytes|index_type }}; {{ m.leaf_rows.len() }}] = [{{ m.leaf_rows|indices }}];
-/// Domain rows `a·x <= b`.
+/// Domain rows `a·x <= b` (b with the domain check's slack).
 #[allow(clippy::approx_constant)]
 static DOMAIN_A: [[Real; NX]; {{ m.domain_b.len() }}] = [
 {%- for row in m.domain_a %}

@@ -21,7 +21,7 @@
  *     [0.0, 1.0] . x <= 0.2
  *     [-1.0, 0.0] . x <= 0.2
  *     [0.0, -1.0] . x <= 0.2
- * Domain (the set the law is certified on; table domain_a, domain_b):
+ * Domain (the set the law is certified on; the tables domain_a, domain_b and the box hold it with the slack below):
  *   domain: 12 rows a.x <= b
  *     [-1.0, -2.1632561136514706e-15] . x <= 3.0
  *     [-0.7399400733959438, -0.6726727939963125] . x <= 1.8834838231896727
@@ -39,15 +39,17 @@
  * Law: 15 regions (21 before merging), 13 affine laws; Lipschitz constant 1.479678.
  * Tree: depth 7, 47 nodes (23 tests, 24 leaves), 21 hyperplanes; tables 1315 bytes; at most 26 multiply-adds per call.
  * Domain check: the bounding box, then at most 5 of the 12 domain rows (those the reached leaf's cell extends beyond).
- * Certificate: HOLDS. At every region vertex, for every model vertex and every vertex of W, u lies in U and the successor lies in the domain (448 checks; worst input margin -1.332e-15, worst domain margin -4.441e-15).
+ * Certificate: HOLDS. At every region vertex, for every model vertex and every vertex of W, u lies in U and the successor lies in the domain (448 checks; worst input margin -1.332e-15, worst domain margin -4.441e-15); c* never increases along a successor (largest change 7.994e-15).
  * Guarantee: for x in the domain and any plant in the convex hull of the model vertices
  * (and any w in W), u = law(x) lies in U and the successor lies in the domain again, so from
  * any state of the domain every constraint holds for all time, up to the tolerances below and double rounding.
- * Tolerances: certificate containment 1e-7; the domain check accepts a.x <= b + 3e-7.
+ * Tolerances: certificate containment 1e-7; the domain check accepts a.x <= b + 1e-7·Σ_j |a_j|·M_j on every row
+ * (M_j: the largest |x_j| on the domain; each row's slack is relative to its own scale, folded into the tables).
  *
  * Status (return value):
  *   0  x is in the domain: u = law(x), brought into U as a last safety net against rounding.
  *   1  x is outside the domain: u = the law of the leaf the tree reaches, clamped to U per channel. No guarantee holds there.
+ *      (x so far outside that the law overflows gets the safe input [0.0]: every output is finite.)
  *   2  x has a NaN or an infinity: u = the safe input [0.0].
  * Tie rule: a state on a tested hyperplane a.x = b takes the a.x <= b side; on a facet shared
  * by two regions both laws agree (the law is continuous), up to rounding.

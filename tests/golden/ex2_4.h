@@ -15,7 +15,7 @@
  *     [-1.0, 0.0] . x <= 10.0
  *     [0.0, -1.0] . x <= 10.0
  *   U (input): box [-1.0] <= u <= [1.0]
- * Domain (the set the law is certified on; table domain_a, domain_b):
+ * Domain (the set the law is certified on; the tables domain_a, domain_b and the box hold it with the slack below):
  *   domain: 18 rows a.x <= b
  *     [-0.9996274125384839, -0.0272953494503361] . x <= 3.53401715873039
  *     [-0.9993190959221367, -0.03689640260734476] . x <= 3.510359590860426
@@ -36,18 +36,20 @@
  *     [0.9993190959221367, 0.03689640260734476] . x <= 3.510359590860426
  *     [0.9996274125384839, 0.0272953494503361] . x <= 3.53401715873039
  *
- * Law: 17 regions (33 before merging), 9 affine laws; Lipschitz constant 1.983746.
- * Tree: depth 5, 31 nodes (15 tests, 16 leaves), 14 hyperplanes; tables 1161 bytes; at most 30 multiply-adds per call.
+ * Law: 13 regions (29 before merging), 9 affine laws; Lipschitz constant 1.983746.
+ * Tree: depth 5, 27 nodes (13 tests, 14 leaves), 12 hyperplanes; tables 1103 bytes; at most 30 multiply-adds per call.
  * Domain check: the bounding box, then at most 9 of the 18 domain rows (those the reached leaf's cell extends beyond).
- * Certificate: HOLDS. At every region vertex, for every model vertex and every vertex of W, u lies in U and the successor lies in the domain (140 checks; worst input margin -4.352e-14, worst domain margin 4.277e-9); c* never increases along a successor (largest change 1.388e-15).
+ * Certificate: HOLDS. At every region vertex, for every model vertex and every vertex of W, u lies in U and the successor lies in the domain (116 checks; worst input margin -4.352e-14, worst domain margin 4.277e-9); c* never increases along a successor (largest change 9.992e-16).
  * Guarantee: for x in the domain and any plant in the convex hull of the model vertices
  * (and any w in W), u = law(x) lies in U and the successor lies in the domain again, so from
  * any state of the domain every constraint holds for all time, up to the tolerances below and double rounding.
- * Tolerances: certificate containment 1e-7; the domain check accepts a.x <= b + 5.826681894598556e-7.
+ * Tolerances: certificate containment 1e-7; the domain check accepts a.x <= b + 1e-7·Σ_j |a_j|·M_j on every row
+ * (M_j: the largest |x_j| on the domain; each row's slack is relative to its own scale, folded into the tables).
  *
  * Status (return value):
  *   0  x is in the domain: u = law(x), brought into U as a last safety net against rounding.
  *   1  x is outside the domain: u = the law of the leaf the tree reaches, clamped to U per channel. No guarantee holds there.
+ *      (x so far outside that the law overflows gets the safe input [0.0]: every output is finite.)
  *   2  x has a NaN or an infinity: u = the safe input [0.0].
  * Tie rule: a state on a tested hyperplane a.x = b takes the a.x <= b side; on a facet shared
  * by two regions both laws agree (the law is continuous), up to rounding.
@@ -59,7 +61,7 @@
 #define EX2_4_NX 2
 #define EX2_4_NU 1
 #define EX2_4_TREE_DEPTH 5
-#define EX2_4_N_REGIONS 17
+#define EX2_4_N_REGIONS 13
 #define EX2_4_STATUS_IN_DOMAIN 0
 #define EX2_4_STATUS_OUT_OF_DOMAIN 1
 #define EX2_4_STATUS_NOT_FINITE 2

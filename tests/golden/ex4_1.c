@@ -13,11 +13,11 @@ typedef uint8_t icgen_index;
 #define ICGEN_NX 2u
 #define ICGEN_NU 1u
 #define ICGEN_NOUT 1u
+#define ICGEN_COEFFICIENT_MAX ((icgen_real)1.0)
 #define ICGEN_N_INTERNAL 17u
 #define ICGEN_ROOT 0u
 #define ICGEN_DEPTH 5u
 #define ICGEN_MAX_LEAF_ROWS 8u
-#define ICGEN_DOMAIN_SLACK 1e-6
 #define ICGEN_U_IS_BOX 1
 #define ICGEN_OUT_OF_DOMAIN_SAFE 0
 
@@ -101,8 +101,8 @@ static const icgen_real icgen_law_g[11][ICGEN_NOUT] = {
 
 /* Domain: its bounding box, and the rows a.x <= b each leaf tests (leaf l:
  * icgen_leaf_rows[begin[l] .. begin[l + 1])). */
-static const icgen_real icgen_box_lower[ICGEN_NX] = { -10.0, -3.8367698461162636 };
-static const icgen_real icgen_box_upper[ICGEN_NX] = { 10.0, 3.8367698461162636 };
+static const icgen_real icgen_box_lower[ICGEN_NX] = { -10.000001, -3.836770229793248 };
+static const icgen_real icgen_box_upper[ICGEN_NX] = { 10.000001, 3.836770229793248 };
 static const icgen_index icgen_leaf_rows_begin[19] = { 0, 0, 0, 0, 8, 8, 8, 14, 14, 14, 14, 14, 20, 20, 20, 20, 28, 36, 36 };
 static const icgen_index icgen_leaf_rows[36] = { 1, 2, 3, 4, 5, 6, 7, 8, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 9, 10, 11, 12, 13, 14, 15, 16, 9, 10, 11, 12, 13, 14, 15, 16 };
 static const icgen_real icgen_domain_a[18][ICGEN_NX] = {
@@ -125,7 +125,7 @@ static const icgen_real icgen_domain_a[18][ICGEN_NX] = {
     { 0.7071067811865476, 0.7071067811865476 },
     { 1.0, 0.0 },
 };
-static const icgen_real icgen_domain_b[18] = { 10.0, 7.7781745930520225, 5.5007272246494825, 4.395565947634047, 3.8320628755740613, 3.530090432487313, 3.370179239759825, 3.295117600329312, 3.194995158615534, 3.194995158615534, 3.295117600329312, 3.370179239759825, 3.530090432487313, 3.8320628755740613, 4.395565947634047, 5.5007272246494825, 7.7781745930520225, 10.0 };
+static const icgen_real icgen_domain_b[18] = { 10.000001, 7.778175571459402, 5.5007280150342055, 4.39556662784976, 3.8320634903310355, 3.530091004829685, 3.370179782615459, 3.295118121571505, 3.194995604925956, 3.194995604925956, 3.295118121571505, 3.370179782615459, 3.530091004829685, 3.8320634903310355, 4.39556662784976, 5.5007280150342055, 7.778175571459402, 10.000001 };
 
 /* Input set U. */
 static const icgen_real icgen_u_lower[ICGEN_NU] = { -1.0 };
@@ -146,10 +146,12 @@ static const icgen_real icgen_safe_input[ICGEN_NU] = { 0.0 };
  *   ICGEN_NX, ICGEN_NU      state and input dimensions
  *   ICGEN_NOUT              rows of every affine law: ICGEN_NU, or ICGEN_NU + 1 when the
  *                           last row is the interpolation coefficient c*(x)
+ *   ICGEN_COEFFICIENT_MAX   the coefficient of the outer controller alone (1; 2 for a
+ *                           two-level law, whose coefficient is 1 + c_1* on the outer
+ *                           level), when ICGEN_NOUT > ICGEN_NU
  *   ICGEN_N_INTERNAL        internal tree nodes (0 when the law has a single piece)
  *   ICGEN_ROOT, ICGEN_DEPTH root code and longest root-to-leaf path
  *   ICGEN_MAX_LEAF_ROWS     the most domain rows one leaf tests (0: none ever)
- *   ICGEN_DOMAIN_SLACK      a state with a·x <= b + slack on every row is in the domain
  *   ICGEN_U_IS_BOX          1: U is the box icgen_u_lower <= u <= icgen_u_upper;
  *                           0: U is {u : icgen_u_a u <= icgen_u_b} (ICGEN_N_U rows,
  *                           icgen_u_b > 0, so the origin is inside U)
@@ -169,6 +171,8 @@ static const icgen_real icgen_safe_input[ICGEN_NU] = { 0.0 };
  *   icgen_box_lower[ICGEN_NX], icgen_box_upper[ICGEN_NX]   the domain's bounding box
  *   icgen_domain_a[][ICGEN_NX], icgen_domain_b[]   the domain rows (when
  *                           ICGEN_MAX_LEAF_ROWS > 0)
+ *                           (the box and domain_b include the domain check's slack, so a
+ *                           state is in the domain when it satisfies them as they are)
  *   icgen_safe_input[ICGEN_NU]
  *
  * Tie rule (identical in the generator and the Rust kernel): a node with hyperplane
@@ -197,7 +201,8 @@ static icgen_real icgen_dot(const icgen_real a[ICGEN_NX], const icgen_real x[ICG
 }
 
 /* The output for a non-finite state (and, with ICGEN_OUT_OF_DOMAIN_SAFE, for a state
- * outside the domain): the safe input, and c* = 1 (the outer controller alone). */
+ * outside the domain): the safe input, and the coefficient of the outer controller
+ * alone. */
 static void icgen_safe_output(icgen_real out[ICGEN_NOUT])
 {
     unsigned i;
@@ -205,7 +210,7 @@ static void icgen_safe_output(icgen_real out[ICGEN_NOUT])
         out[i] = icgen_safe_input[i];
     }
 #if ICGEN_NOUT > ICGEN_NU
-    out[ICGEN_NU] = (icgen_real)1;
+    out[ICGEN_NU] = ICGEN_COEFFICIENT_MAX;
 #endif
 }
 
@@ -266,8 +271,7 @@ static int icgen_evaluate(const icgen_real x[ICGEN_NX], icgen_real out[ICGEN_NOU
         }
     }
     for (i = 0u; i < ICGEN_NX; ++i) {
-        if (x[i] < icgen_box_lower[i] - ICGEN_DOMAIN_SLACK ||
-            x[i] > icgen_box_upper[i] + ICGEN_DOMAIN_SLACK) {
+        if (x[i] < icgen_box_lower[i] || x[i] > icgen_box_upper[i]) {
             inside = 0;
             break;
         }
@@ -300,7 +304,7 @@ static int icgen_evaluate(const icgen_real x[ICGEN_NX], icgen_real out[ICGEN_NOU
         unsigned k;
         for (k = 0u; k < ICGEN_MAX_LEAF_ROWS && begin + k < end; ++k) {
             const unsigned r = icgen_leaf_rows[begin + k];
-            if (icgen_dot(icgen_domain_a[r], x) > icgen_domain_b[r] + ICGEN_DOMAIN_SLACK) {
+            if (icgen_dot(icgen_domain_a[r], x) > icgen_domain_b[r]) {
                 inside = 0;
                 break;
             }
@@ -318,11 +322,20 @@ static int icgen_evaluate(const icgen_real x[ICGEN_NX], icgen_real out[ICGEN_NOU
     for (i = 0u; i < ICGEN_NOUT; ++i) {
         out[i] = icgen_law_g[law][i] + icgen_dot(icgen_law_f[law][i], x);
     }
+    for (i = 0u; i < ICGEN_NOUT; ++i) {
+        if (!icgen_is_finite(out[i])) {
+            /* A finite state so far outside the domain that the affine law overflows:
+             * the safe input, so that every output of every status is finite. */
+            icgen_safe_output(out);
+            return ICGEN_STATUS_OUT_OF_DOMAIN;
+        }
+    }
     icgen_into_input_set(out);
 #if ICGEN_NOUT > ICGEN_NU
-    /* c* lies in [0, 1] on the domain; outside it the outer controller is in charge. */
-    if (!inside || out[ICGEN_NU] > (icgen_real)1) {
-        out[ICGEN_NU] = (icgen_real)1;
+    /* The coefficient lies in [0, ICGEN_COEFFICIENT_MAX] on the domain (up to rounding);
+     * outside it the outer controller is in charge. */
+    if (!inside || out[ICGEN_NU] > ICGEN_COEFFICIENT_MAX) {
+        out[ICGEN_NU] = ICGEN_COEFFICIENT_MAX;
     } else if (out[ICGEN_NU] < (icgen_real)0) {
         out[ICGEN_NU] = (icgen_real)0;
     }

@@ -13,7 +13,7 @@
 //     [-1.0, 0.0] . x <= 10.0
 //     [0.0, -1.0] . x <= 5.0
 //   U (input): box [-1.0] <= u <= [1.0]
-// Domain (the set the law is certified on; table domain_a, domain_b):
+// Domain (the set the law is certified on; the tables domain_a, domain_b and the box hold it with the slack below):
 //   domain: 18 rows a.x <= b
 //     [-1.0, 0.0] . x <= 10.0
 //     [-0.7071067811865476, -0.7071067811865476] . x <= 7.7781745930520225
@@ -41,11 +41,13 @@
 // Guarantee: for x in the domain and any plant in the convex hull of the model vertices
 // (and any w in W), u = law(x) lies in U and the successor lies in the domain again, so from
 // any state of the domain every constraint holds for all time, up to the tolerances below and double rounding.
-// Tolerances: certificate containment 1e-7; the domain check accepts a.x <= b + 1e-6.
+// Tolerances: certificate containment 1e-7; the domain check accepts a.x <= b + 1e-7·Σ_j |a_j|·M_j on every row
+// (M_j: the largest |x_j| on the domain; each row's slack is relative to its own scale, folded into the tables).
 //
 // Status (return value):
 //   0  x is in the domain: u = law(x), brought into U as a last safety net against rounding.
 //   1  x is outside the domain: u = the law of the leaf the tree reaches, clamped to U per channel. No guarantee holds there.
+//      (x so far outside that the law overflows gets the safe input [0.0]: every output is finite.)
 //   2  x has a NaN or an infinity: u = the safe input [0.0].
 // Tie rule: a state on a tested hyperplane a.x = b takes the a.x <= b side; on a facet shared
 // by two regions both laws agree (the law is continuous), up to rounding.
@@ -72,12 +74,12 @@ pub const N_REGIONS: usize = 11;
 
 /// Rows of every affine law.
 const NOUT: usize = 1;
+/// The coefficient of the outer controller alone (1; 2 for a two-level law).
+const COEFFICIENT_MAX: Real = 1.0;
 const N_INTERNAL: usize = 17;
 const ROOT: usize = 0;
 /// The most domain rows one leaf tests (0: the bounding box decides alone).
 const MAX_LEAF_ROWS: usize = 8;
-/// A state with `a·x <= b + DOMAIN_SLACK` on every domain row is in the domain.
-const DOMAIN_SLACK: Real = 1e-6;
 /// U is a box (clamped per channel), not a polytope (scaled radially).
 const U_IS_BOX: bool = true;
 /// A state outside the domain gets `SAFE_INPUT` (true) or its leaf's law brought into U.
@@ -166,16 +168,16 @@ static LAW_G: [[Real; NOUT]; 11] = [
     [-2.214848004838421],
 ];
 
-/// The domain's bounding box, tested before the walk.
+/// The domain's bounding box, tested before the walk (with the domain check's slack).
 #[allow(clippy::approx_constant)]
-static BOX_LOWER: [Real; NX] = [-10.0, -3.8367698461162636];
+static BOX_LOWER: [Real; NX] = [-10.000001, -3.836770229793248];
 #[allow(clippy::approx_constant)]
-static BOX_UPPER: [Real; NX] = [10.0, 3.8367698461162636];
+static BOX_UPPER: [Real; NX] = [10.000001, 3.836770229793248];
 /// Per leaf `l`: the domain rows `LEAF_ROWS[LEAF_ROWS_BEGIN[l]..LEAF_ROWS_BEGIN[l + 1]]` its
 /// cell extends beyond; every other row holds on the whole cell.
 static LEAF_ROWS_BEGIN: [u8; 19] = [0, 0, 0, 0, 8, 8, 8, 14, 14, 14, 14, 14, 20, 20, 20, 20, 28, 36, 36];
 static LEAF_ROWS: [u8; 36] = [1, 2, 3, 4, 5, 6, 7, 8, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 9, 10, 11, 12, 13, 14, 15, 16, 9, 10, 11, 12, 13, 14, 15, 16];
-/// Domain rows `a·x <= b`.
+/// Domain rows `a·x <= b` (b with the domain check's slack).
 #[allow(clippy::approx_constant)]
 static DOMAIN_A: [[Real; NX]; 18] = [
     [-1.0, 0.0],
@@ -198,7 +200,7 @@ static DOMAIN_A: [[Real; NX]; 18] = [
     [1.0, 0.0],
 ];
 #[allow(clippy::approx_constant)]
-static DOMAIN_B: [Real; 18] = [10.0, 7.7781745930520225, 5.5007272246494825, 4.395565947634047, 3.8320628755740613, 3.530090432487313, 3.370179239759825, 3.295117600329312, 3.194995158615534, 3.194995158615534, 3.295117600329312, 3.370179239759825, 3.530090432487313, 3.8320628755740613, 4.395565947634047, 5.5007272246494825, 7.7781745930520225, 10.0];
+static DOMAIN_B: [Real; 18] = [10.000001, 7.778175571459402, 5.5007280150342055, 4.39556662784976, 3.8320634903310355, 3.530091004829685, 3.370179782615459, 3.295118121571505, 3.194995604925956, 3.194995604925956, 3.295118121571505, 3.370179782615459, 3.530091004829685, 3.8320634903310355, 4.39556662784976, 5.5007280150342055, 7.778175571459402, 10.000001];
 
 /// Input set U: a box.
 #[allow(clippy::approx_constant)]
@@ -228,10 +230,11 @@ pub fn eval(x: &[Real; NX]) -> (Status, [Real; NU]) {
 //   NX, NU                   state and input dimensions
 //   NOUT                     rows of every affine law: NU, or NU + 1 when the last row is
 //                            the interpolation coefficient c*(x)
+//   COEFFICIENT_MAX          the coefficient of the outer controller alone (1; 2 for a
+//                            two-level law, 1 + c_1* on its outer level)
 //   N_INTERNAL, ROOT         internal tree nodes and the root code
 //   TREE_DEPTH               longest root-to-leaf path
 //   MAX_LEAF_ROWS            the most domain rows one leaf tests (0: none ever)
-//   DOMAIN_SLACK             a state with a·x <= b + slack on every row is in the domain
 //   U_IS_BOX                 true: U is the box U_LOWER <= u <= U_UPPER; false: U is
 //                            {u : U_A u <= U_B} (U_B > 0, the origin inside U)
 //   OUT_OF_DOMAIN_SAFE       true: a state outside the domain gets SAFE_INPUT; false: it
@@ -245,7 +248,8 @@ pub fn eval(x: &[Real; NX]) -> (Status, [Real; NU]) {
 //                            its cell reaches beyond (empty tables when MAX_LEAF_ROWS = 0)
 //   LAW_F, LAW_G             out = F x + g
 //   BOX_LOWER, BOX_UPPER     the domain's bounding box
-//   DOMAIN_A, DOMAIN_B       the domain rows (empty when MAX_LEAF_ROWS = 0)
+//   DOMAIN_A, DOMAIN_B       the domain rows (empty when MAX_LEAF_ROWS = 0); the box and
+//                            DOMAIN_B include the domain check's slack
 //   U_LOWER, U_UPPER, U_A, U_B  the input set (the tables of the other form are empty)
 //   SAFE_INPUT
 //
@@ -276,14 +280,14 @@ fn dot(a: &[Real], x: &[Real]) -> Real {
 }
 
 /// The output for a non-finite state (and, with OUT_OF_DOMAIN_SAFE, for a state outside
-/// the domain): the safe input, and c* = 1 (the outer controller alone).
+/// the domain): the safe input, and the coefficient of the outer controller alone.
 fn safe_output() -> [Real; NOUT] {
     let mut out = [0.0; NOUT];
     for (o, s) in out.iter_mut().zip(SAFE_INPUT.iter()) {
         *o = *s;
     }
     if let Some(c) = out.get_mut(NU) {
-        *c = 1.0;
+        *c = COEFFICIENT_MAX;
     }
     out
 }
@@ -358,7 +362,7 @@ fn inside_leaf_rows(x: &[Real; NX], leaf: usize) -> bool {
         let (Some(a), Some(b)) = (DOMAIN_A.get(r as usize), DOMAIN_B.get(r as usize)) else {
             return false;
         };
-        if dot(a, x) > *b + DOMAIN_SLACK {
+        if dot(a, x) > *b {
             return false;
         }
     }
@@ -375,7 +379,7 @@ fn evaluate(x: &[Real; NX]) -> (Status, [Real; NOUT]) {
     let in_box = x
         .iter()
         .zip(BOX_LOWER.iter().zip(BOX_UPPER.iter()))
-        .all(|(v, (lo, hi))| *v >= *lo - DOMAIN_SLACK && *v <= *hi + DOMAIN_SLACK);
+        .all(|(v, (lo, hi))| *v >= *lo && *v <= *hi);
     // Unreachable with the emitted tables: every path ends at a leaf within TREE_DEPTH
     // tests. Kept so that corrupted tables cannot make the kernel read out of bounds.
     let Some(leaf) = leaf_of(x) else {
@@ -395,11 +399,17 @@ fn evaluate(x: &[Real; NX]) -> (Status, [Real; NOUT]) {
     for (o, (f, g)) in out.iter_mut().zip(f.iter().zip(g.iter())) {
         *o = *g + dot(f, x);
     }
+    if out.iter().any(|v| !v.is_finite()) {
+        // A finite state so far outside the domain that the affine law overflows: the
+        // safe input, so that every output of every status is finite.
+        return (Status::OutOfDomain, safe_output());
+    }
     into_input_set(&mut out);
     if let Some(c) = out.get_mut(NU) {
-        // c* lies in [0, 1] on the domain; outside it the outer controller is in charge.
-        if !inside || *c > 1.0 {
-            *c = 1.0;
+        // The coefficient lies in [0, COEFFICIENT_MAX] on the domain (up to rounding);
+        // outside it the outer controller is in charge.
+        if !inside || *c > COEFFICIENT_MAX {
+            *c = COEFFICIENT_MAX;
         } else if *c < 0.0 {
             *c = 0.0;
         }
@@ -412,13 +422,13 @@ fn evaluate(x: &[Real; NX]) -> (Status, [Real; NOUT]) {
     (status, out)
 }
 
-/// The entry points' common body: the status, the inputs, and c* (1 for a law without a
-/// coefficient row, which has none to report).
+/// The entry points' common body: the status, the inputs, and the coefficient
+/// (COEFFICIENT_MAX for a law without a coefficient row, which has none to report).
 fn evaluate_split(x: &[Real; NX]) -> (Status, [Real; NU], Real) {
     let (status, out) = evaluate(x);
     let mut u = [0.0; NU];
     for (ui, oi) in u.iter_mut().zip(out.iter()) {
         *ui = *oi;
     }
-    (status, u, out.get(NU).copied().unwrap_or(1.0))
+    (status, u, out.get(NU).copied().unwrap_or(COEFFICIENT_MAX))
 }

@@ -19,7 +19,7 @@
  *     [0.0, 1.0] . x <= 0.1
  *     [-1.0, 0.0] . x <= 0.1
  *     [0.0, -1.0] . x <= 0.1
- * Domain (the set the law is certified on; table domain_a, domain_b):
+ * Domain (the set the law is certified on; the tables domain_a, domain_b and the box hold it with the slack below):
  *   domain: 12 rows a.x <= b
  *     [-1.0, 0.0] . x <= 5.0
  *     [-0.7071067811865497, -0.7071067811865455] . x <= 3.464823227814083
@@ -37,15 +37,17 @@
  * Law: 9 regions (21 before merging), 9 affine laws; Lipschitz constant 1.722849.
  * Tree: depth 4, 27 nodes (13 tests, 14 leaves), 12 hyperplanes; tables 935 bytes; at most 20 multiply-adds per call.
  * Domain check: the bounding box, then at most 5 of the 12 domain rows (those the reached leaf's cell extends beyond).
- * Certificate: HOLDS. At every region vertex, for every model vertex and every vertex of W, u lies in U and the successor lies in the domain (160 checks; worst input margin -7.550e-15, worst domain margin -8.882e-15).
+ * Certificate: HOLDS. At every region vertex, for every model vertex and every vertex of W, u lies in U and the successor lies in the domain (160 checks; worst input margin -7.550e-15, worst domain margin -8.882e-15); c* never increases along a successor (largest change 7.017e-14).
  * Guarantee: for x in the domain and any plant in the convex hull of the model vertices
  * (and any w in W), u = law(x) lies in U and the successor lies in the domain again, so from
  * any state of the domain every constraint holds for all time, up to the tolerances below and double rounding.
- * Tolerances: certificate containment 1e-7; the domain check accepts a.x <= b + 5e-7.
+ * Tolerances: certificate containment 1e-7; the domain check accepts a.x <= b + 1e-7·Σ_j |a_j|·M_j on every row
+ * (M_j: the largest |x_j| on the domain; each row's slack is relative to its own scale, folded into the tables).
  *
  * Status (return value):
  *   0  x is in the domain: u = law(x), brought into U as a last safety net against rounding.
  *   1  x is outside the domain: u = the law of the leaf the tree reaches, clamped to U per channel. No guarantee holds there.
+ *      (x so far outside that the law overflows gets the safe input [0.0]: every output is finite.)
  *   2  x has a NaN or an infinity: u = the safe input [0.0].
  * Tie rule: a state on a tested hyperplane a.x = b takes the a.x <= b side; on a facet shared
  * by two regions both laws agree (the law is continuous), up to rounding.

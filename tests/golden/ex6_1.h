@@ -17,7 +17,7 @@
  *   W (disturbance): 2 rows a.x <= b
  *     [1.0] . x <= 0.1
  *     [-1.0] . x <= 0.1
- * Domain (the set the law is certified on; table domain_a, domain_b):
+ * Domain (the set the law is certified on; the tables domain_a, domain_b and the box hold it with the slack below):
  *   domain: 8 rows a.x <= b
  *     [-1.0, 0.0] . x <= 5.0
  *     [-0.8944271909999159, -0.4472135954999579] . x <= 3.309380606699689
@@ -31,15 +31,17 @@
  * Law: 3 regions (7 before merging), 3 affine laws; Lipschitz constant 2.734177.
  * Tree: depth 2, 5 nodes (2 tests, 3 leaves), 2 hyperplanes; tables 385 bytes; at most 10 multiply-adds per call.
  * Domain check: the bounding box, then at most 2 of the 8 domain rows (those the reached leaf's cell extends beyond).
- * Certificate: HOLDS. At every region vertex, for every model vertex and every vertex of W, u lies in U and the successor lies in the domain (32 checks; worst input margin -1.776e-15, worst domain margin -2.665e-15).
+ * Certificate: HOLDS. At every region vertex, for every model vertex and every vertex of W, u lies in U and the successor lies in the domain (32 checks; worst input margin -1.776e-15, worst domain margin -2.665e-15); c* never increases along a successor (largest change 5.773e-15).
  * Guarantee: for x in the domain and any plant in the convex hull of the model vertices
  * (and any w in W), u = law(x) lies in U and the successor lies in the domain again, so from
  * any state of the domain every constraint holds for all time, up to the tolerances below and double rounding.
- * Tolerances: certificate containment 1e-7; the domain check accepts a.x <= b + 7.5e-7.
+ * Tolerances: certificate containment 1e-7; the domain check accepts a.x <= b + 1e-7·Σ_j |a_j|·M_j on every row
+ * (M_j: the largest |x_j| on the domain; each row's slack is relative to its own scale, folded into the tables).
  *
  * Status (return value):
  *   0  x is in the domain: u = law(x), brought into U as a last safety net against rounding.
  *   1  x is outside the domain: u = the law of the leaf the tree reaches, clamped to U per channel. No guarantee holds there.
+ *      (x so far outside that the law overflows gets the safe input [0.0]: every output is finite.)
  *   2  x has a NaN or an infinity: u = the safe input [0.0].
  * Tie rule: a state on a tested hyperplane a.x = b takes the a.x <= b side; on a facet shared
  * by two regions both laws agree (the law is continuous), up to rounding.

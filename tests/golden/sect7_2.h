@@ -17,7 +17,7 @@
  *     [0.0, 0.0, -1.0, 0.0] . x <= 5.0
  *     [0.0, 0.0, 0.0, -1.0] . x <= 5.0
  *   U (input): box [-0.2] <= u <= [0.2]
- * Domain (the set the law is certified on; table domain_a, domain_b):
+ * Domain (the set the law is certified on; the tables domain_a, domain_b and the box hold it with the slack below):
  *   domain: 86 rows a.x <= b
  *     [-1.0, 0.0, 0.0, 0.0] . x <= 5.0
  *     [-0.8927010416916519, -0.029102070089978768, 0.28907735295114284, -0.34448832155804376] . x <= 5.431987781319392
@@ -113,11 +113,13 @@
  * Guarantee: for x in the domain and any plant in the convex hull of the model vertices
  * (and any w in W), u = law(x) lies in U and the successor lies in the domain again, so from
  * any state of the domain every constraint holds for all time, up to the tolerances below and double rounding.
- * Tolerances: certificate containment 1e-7; the domain check accepts a.x <= b + 6.610179524532972e-7.
+ * Tolerances: certificate containment 1e-7; the domain check accepts a.x <= b + 1e-7·Σ_j |a_j|·M_j on every row
+ * (M_j: the largest |x_j| on the domain; each row's slack is relative to its own scale, folded into the tables).
  *
  * Status (return value):
  *   0  x is in the domain: u = law(x), brought into U as a last safety net against rounding.
  *   1  x is outside the domain: u = the law of the leaf the tree reaches, clamped to U per channel. No guarantee holds there.
+ *      (x so far outside that the law overflows gets the safe input [0.0]: every output is finite.)
  *   2  x has a NaN or an infinity: u = the safe input [0.0].
  * Tie rule: a state on a tested hyperplane a.x = b takes the a.x <= b side; on a facet shared
  * by two regions both laws agree (the law is continuous), up to rounding.

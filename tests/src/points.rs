@@ -69,10 +69,14 @@ impl Reference {
     fn split(&self, out: DVector<f64>, inside: bool) -> Expected {
         let nu = self.problem.nu();
         let u = self.into_input_set(&out.rows(0, nu).into_owned());
-        let c =
-            self.emitted()
-                .coefficient_row
-                .then(|| if inside { out[nu].clamp(0.0, 1.0) } else { 1.0 });
+        let c = self.emitted().coefficient_row.then(|| {
+            let c_max = self.law.kind.coefficient_max();
+            if inside {
+                out[nu].clamp(0.0, c_max)
+            } else {
+                c_max
+            }
+        });
         Expected {
             status: if inside { 0 } else { 1 },
             u,
@@ -110,7 +114,10 @@ impl Reference {
         Expected {
             status: 2,
             u: self.problem.codegen.safe_input.clone(),
-            c: self.emitted().coefficient_row.then_some(1.0),
+            c: self
+                .emitted()
+                .coefficient_row
+                .then_some(self.law.kind.coefficient_max()),
         }
     }
 

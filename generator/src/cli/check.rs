@@ -17,7 +17,18 @@ pub fn check(path: &Path, out: &mut dyn Write) -> Result<(), Error> {
     Ok(())
 }
 
+/// Sets of more states than this are summarised without their vertex count: a set of
+/// n states can have exponentially many (a box: 2^n), and counting is not validation.
+const COUNT_VERTICES_UP_TO_STATES: usize = 4;
+
 fn set_line(label: &str, p: &Polytope, tol: &Tol) -> Result<String, GeometryError> {
+    if p.dim() > COUNT_VERTICES_UP_TO_STATES {
+        return Ok(format!(
+            "  {label}: {} rows (vertices not counted in {} dimensions)\n",
+            p.n_rows(),
+            p.dim()
+        ));
+    }
     let v = p.vertices(tol)?;
     Ok(format!(
         "  {label}: {} rows, {} vertices\n",

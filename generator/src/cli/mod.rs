@@ -172,13 +172,39 @@ pub fn main() -> i32 {
         Err((path, e)) => {
             let code = e.exit_code();
             let mut err = std::io::stderr().lock();
+            let message = one_line(&e.to_string());
             let _ = match path {
-                Some(p) => writeln!(err, "error: {}: {e}", p.display()),
-                None => writeln!(err, "error: {e}"),
+                Some(p) => writeln!(
+                    err,
+                    "error: {}: {message}",
+                    one_line(&p.display().to_string())
+                ),
+                None => writeln!(err, "error: {message}"),
             };
             code
         }
     }
+}
+
+/// Longest error message printed (a message quoting a huge value is cut).
+const MESSAGE_MAX_CHARS: usize = 2000;
+
+/// `s` on one line: control characters escaped (so no value can start a second
+/// `error:` line), cut after [`MESSAGE_MAX_CHARS`] characters.
+fn one_line(s: &str) -> String {
+    let mut out = String::new();
+    for (count, c) in s.chars().enumerate() {
+        if count == MESSAGE_MAX_CHARS {
+            out += " …";
+            break;
+        }
+        if c.is_control() {
+            out.extend(c.escape_default());
+        } else {
+            out.push(c);
+        }
+    }
+    out
 }
 
 /// Runs a parsed command line; an error comes with the file it is about.

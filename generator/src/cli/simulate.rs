@@ -12,6 +12,10 @@ use crate::sim::{ClosedLoop, LawForm, SimError, Trajectory};
 use crate::spec::load_problem;
 use crate::Error;
 
+/// Longest simulation `icgen simulate` runs: its trajectory (states, inputs, c*) stays
+/// in memory, about 100 bytes a step for a small plant.
+const MAX_STEPS: usize = 10_000_000;
+
 /// The options of `icgen simulate` after parsing.
 pub struct Options<'a> {
     pub x0: &'a str,
@@ -65,6 +69,17 @@ fn fmt_vec(v: &[f64]) -> String {
 
 /// Runs the simulation and prints its summary.
 pub fn simulate(path: &Path, o: &Options<'_>, out: &mut dyn Write) -> Result<(), Error> {
+    if o.steps > MAX_STEPS {
+        return Err(CliError::usage(
+            "--steps",
+            &format!(
+                "is {}, above the limit of {MAX_STEPS} steps (the trajectory is kept in \
+                 memory); run shorter simulations from the last state",
+                o.steps
+            ),
+        )
+        .into());
+    }
     let mut p = load_problem(path)?;
     let x0 = parse_x0(o.x0, p.nx())?;
     if o.form == Some(LawForm::Implicit) {

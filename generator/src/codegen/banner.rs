@@ -44,7 +44,6 @@ pub(super) fn banner(
     target: &str,
     m: &Emission,
 ) -> Vec<String> {
-    let slack = m.domain_slack;
     let hash: String = Sha256::digest(source)
         .iter()
         .map(|b| format!("{b:02x}"))
@@ -91,7 +90,7 @@ pub(super) fn banner(
     if let Some(w) = p.system.model().disturbance().map(|d| d.w()) {
         set_lines("W (disturbance)", w, &mut s);
     }
-    s.push("Domain (the set the law is certified on; table domain_a, domain_b):".into());
+    s.push("Domain (the set the law is certified on; the tables domain_a, domain_b and the box hold it with the slack below):".into());
     set_lines("domain", &law.domain, &mut s);
     s.push(String::new());
     s.push(format!(
@@ -151,9 +150,13 @@ pub(super) fn banner(
         s.push("this code was emitted with --allow-uncertified and carries NO guarantee.".into());
     }
     s.push(format!(
-        "Tolerances: certificate containment {:e}; the domain check accepts a.x <= b + {slack:e}.",
-        p.tol.containment()
+        "Tolerances: certificate containment {:e}; the domain check accepts a.x <= b + {:e}·Σ_j |a_j|·M_j on every row",
+        p.tol.containment(),
+        m.slack_rel
     ));
+    s.push(
+        "(M_j: the largest |x_j| on the domain; each row's slack is relative to its own scale, folded into the tables).".into(),
+    );
     s.push(String::new());
     let fallback = if m.out_of_domain_safe() {
         format!("the safe input {}", vector(&p.codegen.safe_input))
@@ -162,18 +165,31 @@ pub(super) fn banner(
     } else {
         "the law of the leaf the tree reaches, scaled towards the origin into U".to_string()
     };
-    let c_note = if law.coefficient_row { "; c* = 1" } else { "" };
+    let c_max = l.kind.coefficient_max();
+    let c_note = if law.coefficient_row {
+        format!("; c* = {c_max:?} (the outer controller alone)")
+    } else {
+        String::new()
+    };
     s.push("Status (return value):".into());
     s.push(format!(
         "  0  x is in the domain: u = law(x), brought into U as a last safety net against rounding{}.",
         if law.coefficient_row {
-            "; c* in [0, 1]"
+            if c_max > 1.0 {
+                "; c* in [0, 2] (1 + c_1* on the outer level, c_2* on the inner one)"
+            } else {
+                "; c* in [0, 1]"
+            }
         } else {
             ""
         }
     ));
     s.push(format!(
         "  1  x is outside the domain: u = {fallback}{c_note}. No guarantee holds there."
+    ));
+    s.push(format!(
+        "     (x so far outside that the law overflows gets the safe input {}{c_note}: every output is finite.)",
+        vector(&p.codegen.safe_input)
     ));
     s.push(format!(
         "  2  x has a NaN or an infinity: u = the safe input {}{c_note}.",

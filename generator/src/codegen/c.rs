@@ -28,8 +28,8 @@ struct Source<'a> {
 mod filters {
     use askama::{Result, Values};
 
+    use super::super::literal::real_list;
     pub use super::super::literal::shared_filters::indices;
-    use super::super::literal::{real_list, real_literal};
     use crate::spec::Real;
 
     /// `double` or `float`.
@@ -51,10 +51,10 @@ mod filters {
         })
     }
 
-    /// One number as an exact C literal (`f` suffix for float).
+    /// One number as an exact literal.
     #[askama::filter_fn]
     pub fn real(v: &f64, _: &dyn Values, real: &Real) -> Result<String> {
-        Ok(real_literal(*v, *real, "f"))
+        Ok(real_list(&[*v], *real, "f"))
     }
 
     /// Numbers as exact C literals, separated by ", ".

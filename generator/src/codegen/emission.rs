@@ -156,8 +156,12 @@ pub struct Emission {
     pub domain_a: Vec<Vec<f64>>,
     /// Their right-hand sides.
     pub domain_b: Vec<f64>,
-    /// A state with `a·x <= b + domain_slack` on every domain row is in the domain.
-    pub domain_slack: f64,
+    /// The domain check's relative slack τ: a state is in the domain when
+    /// `a·x <= b + τ·Σ_j |a_j|·M_j` on every domain row and `|x_j - box_j| <= τ·M_j`,
+    /// with `M_j` the largest |x_j| on the domain — so each row's slack is relative to
+    /// that row's own scale. The slack is folded into `box_lower`, `box_upper` and
+    /// `domain_b`, which the kernels compare against directly.
+    pub slack_rel: f64,
     /// The input set.
     pub input_set: InputSet,
     /// The input for non-finite states (and outside the domain with `safe`).
@@ -166,6 +170,9 @@ pub struct Emission {
     pub out_of_domain: OutOfDomain,
     /// Whether the last law row is c* (and the entry point that returns it exists).
     pub emit_coefficient: bool,
+    /// The coefficient of the outer controller alone: 1, or 2 for a two-level law (whose
+    /// coefficient is `1 + c_1*` on the outer level and `c_2*` on the inner one).
+    pub coefficient_max: f64,
     /// Comment lines (without comment markers) at the top of every file.
     pub banner: Vec<String>,
     /// Bytes of all emitted tables in the chosen real and index types.
@@ -194,17 +201,35 @@ impl Emission {
         let rows_of = |v: &nalgebra::DVector<f64>| v.iter().copied().collect::<Vec<f64>>();
 
         let domain_rows = law.domain.rows();
-        let domain_b: Vec<f64> = domain_rows.iter().map(|(_, b)| *b).collect();
-        let scale = domain_b.iter().fold(1.0_f64, |m, b| m.max(b.abs()));
-        let slack = match real {
-            Real::Double => p.tol.containment() * scale,
-            Real::Float => {
-                p.tol
-                    .containment()
-                    .max(FLOAT_SLACK_FACTOR * nx as f64 * f32::EPSILON as f64)
-                    * scale
-            }
+        // The slack of the domain check, relative to each row's scale (see slack_rel):
+        // the rounding of a float dot product of nx terms is at most about
+        // nx·ε·Σ|a_j x_j|, which FLOAT_SLACK_FACTOR·nx·ε·Σ|a_j|·M_j bounds with margin.
+        let slack_rel = match real {
+            Real::Double => p.tol.containment(),
+            Real::Float => p
+                .tol
+                .containment()
+                .max(FLOAT_SLACK_FACTOR * nx as f64 * f32::EPSILON as f64),
         };
+        let reach: Vec<f64> = (0..nx)
+            .map(|j| tables.box_lower[j].abs().max(tables.box_upper[j].abs()))
+            .collect();
+        let domain_b: Vec<f64> = domain_rows
+            .iter()
+            .map(|(a, b)| {
+                b + slack_rel
+                    * a.iter()
+                        .zip(&reach)
+                        .map(|(aj, mj)| aj.abs() * mj)
+                        .sum::<f64>()
+            })
+            .collect();
+        let box_lower: Vec<f64> = (0..nx)
+            .map(|j| tables.box_lower[j] - slack_rel * reach[j])
+            .collect();
+        let box_upper: Vec<f64> = (0..nx)
+            .map(|j| tables.box_upper[j] + slack_rel * reach[j])
+            .collect();
         let (leaf_rows_begin, leaf_rows, domain_a, domain_b) = if max_leaf_rows > 0 {
             let mut begin = vec![0];
             let mut flat = Vec::new();
@@ -264,15 +289,16 @@ impl Emission {
             leaf_rows,
             law_f,
             law_g,
-            box_lower: rows_of(&tables.box_lower),
-            box_upper: rows_of(&tables.box_upper),
+            box_lower,
+            box_upper,
             domain_a,
             domain_b,
-            domain_slack: slack,
+            slack_rel,
             input_set,
             safe_input: rows_of(&p.codegen.safe_input),
             out_of_domain: p.codegen.out_of_domain,
             emit_coefficient: law.coefficient_row,
+            coefficient_max: l.kind.coefficient_max(),
             banner: Vec::new(),
             table_bytes: 0,
         };
@@ -308,7 +334,6 @@ impl Emission {
             list("domain_a", r, &format!("{i}]["));
         }
         list("domain_b", &self.domain_b, "");
-        list("domain_slack", &[self.domain_slack], "");
         match &self.input_set {
             InputSet::Box { lower, upper } => {
                 list("u_lower", lower, "");
@@ -349,18 +374,13 @@ impl Emission {
         Ok(())
     }
 
-    /// Bytes of every emitted table (the real tables counted by their entries; the
-    /// domain slack is a macro, not a table).
+    /// Bytes of every emitted table.
     fn count_table_bytes(&self) -> usize {
         let real_bytes = match self.real {
             Real::Double => 8,
             Real::Float => 4,
         };
-        let reals = self
-            .real_entries()
-            .iter()
-            .filter(|(name, _, _)| *name != "domain_slack")
-            .count();
+        let reals = self.real_entries().len();
         let indices = self.node_hyperplane.len()
             + self.node_left.len()
             + self.node_right.len()

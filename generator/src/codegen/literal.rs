@@ -11,7 +11,7 @@ use crate::spec::Real;
 /// The literal of `v` (finite, checked by the emission model) in the real type `real`:
 /// the shortest decimal that reads back to the same `f64`, or to the same `f32` after
 /// rounding, with `float_suffix` appended for `float` (C's `f`).
-pub(super) fn real_literal(v: f64, real: Real, float_suffix: &str) -> String {
+fn real_literal(v: f64, real: Real, float_suffix: &str) -> String {
     match real {
         Real::Double => format!("{v:?}"),
         Real::Float => format!("{:?}{float_suffix}", v as f32),

@@ -22,8 +22,8 @@ struct Module<'a> {
 mod filters {
     use askama::{Result, Values};
 
+    use super::super::literal::real_list;
     pub use super::super::literal::shared_filters::indices;
-    use super::super::literal::{real_list, real_literal};
     use crate::spec::Real;
 
     /// `f64` or `f32`.
@@ -45,10 +45,10 @@ mod filters {
         })
     }
 
-    /// One number as an exact Rust literal.
+    /// One number as an exact literal.
     #[askama::filter_fn]
     pub fn real(v: &f64, _: &dyn Values, real: &Real) -> Result<String> {
-        Ok(real_literal(*v, *real, ""))
+        Ok(real_list(&[*v], *real, ""))
     }
 
     /// Numbers as exact Rust literals, separated by ", ".

@@ -147,8 +147,19 @@ impl Clamp<'_> {
             f: self.k - self.k * &rv.f,
             g: -(self.k * &rv.g),
         };
+        // lo_i(x) = a_i(x) - c(x)·lower_i and hi_i(x) = a_i(x) - c(x)·upper_i. When one
+        // vanishes on the whole set (a vertex of Ω_s on the saturation boundary, with
+        // r_v = c·v on the cell), the neighbouring modes give the same law on the same
+        // set: only the middle one is kept, or the set would be covered twice.
+        let corners = set.vertices(tol)?;
+        let vanishes = |f: &DVector<f64>, g: f64, bound: f64| {
+            corners.iter().all(|v| {
+                let c_v = gamma.dot(v) + gamma0;
+                (f.dot(v) + g).abs() <= tol.feasibility() * (1.0 + (bound * c_v).abs())
+            })
+        };
         let mut out = Vec::new();
-        for pattern in 0..3usize.pow(m as u32) {
+        'patterns: for pattern in 0..3usize.pow(m as u32) {
             let mut rows: Vec<(DVector<f64>, f64)> = set.rows();
             let mut law = base.clone();
             let mut code = pattern;
@@ -157,11 +168,15 @@ impl Clamp<'_> {
                 code /= 3;
                 let a_f = ksr.f.row(i).transpose();
                 let a_g = ksr.g[i];
-                // lo(x) = a(x) - c(x)·lower_i, hi(x) = a(x) - c(x)·upper_i.
                 let lo_f = &a_f - &gamma * self.lower[i];
                 let lo_g = a_g - gamma0 * self.lower[i];
                 let hi_f = &a_f - &gamma * self.upper[i];
                 let hi_g = a_g - gamma0 * self.upper[i];
+                if (mode == 0 && vanishes(&lo_f, lo_g, self.lower[i]))
+                    || (mode == 2 && vanishes(&hi_f, hi_g, self.upper[i]))
+                {
+                    continue 'patterns;
+                }
                 let (add_f, add_g) = match mode {
                     0 => {
                         rows.push((lo_f.clone(), -lo_g)); // a <= c·lower
@@ -185,10 +200,9 @@ impl Clamp<'_> {
             let a = DMatrix::from_fn(rows.len(), n, |r, j| rows[r].0[j]);
             let b = DVector::from_iterator(rows.len(), rows.iter().map(|r| r.1));
             let piece = Polytope::try_new(a, b, tol)?;
-            let ball = match piece.chebyshev_ball(tol) {
-                Ok(ball) => ball,
-                Err(_) => continue,
-            };
+            // The piece lies in the (bounded) cell, so every failure here is numerical:
+            // an error, never a silently missing piece.
+            let ball = piece.chebyshev_ball(tol)?;
             if ball.radius <= PIECE_MIN_RADIUS_FACTOR * tol.feasibility() {
                 continue; // empty or lower-dimensional piece
             }

@@ -175,6 +175,9 @@ pub(crate) struct Ray<S> {
 pub(crate) enum DdError {
     /// `M` has rank below `d`: the cone contains a line.
     NotPointed { rank: usize },
+    /// The initial basis chosen at the sign tolerance is singular when inverted
+    /// (floating point only: rows independent within the tolerance but not beyond it).
+    SingularBasis,
     /// The pair and adjacency tests exceeded [`WORK_BUDGET`] before every row was
     /// inserted.
     TooComplex {
@@ -250,9 +253,10 @@ fn initial_basis<S: DdScalar>(
     Err(DdError::NotPointed { rank: chosen.len() })
 }
 
-/// Inverse of a square matrix by Gauss–Jordan elimination with partial pivoting
-/// (the matrix is known to be nonsingular).
-fn inverse<S: DdScalar>(b: &[Vec<S>]) -> Vec<Vec<S>> {
+/// Inverse of a square matrix by Gauss–Jordan elimination with partial pivoting; `None`
+/// when a pivot column is zero (rows chosen independent at a sign tolerance can still
+/// be dependent in floating point).
+fn inverse<S: DdScalar>(b: &[Vec<S>]) -> Option<Vec<Vec<S>>> {
     let d = b.len();
     let mut a: Vec<Vec<S>> = b.to_vec();
     let mut inv: Vec<Vec<S>> = (0..d)
@@ -270,8 +274,7 @@ fn inverse<S: DdScalar>(b: &[Vec<S>]) -> Vec<Vec<S>> {
                     .to_f64()
                     .abs()
                     .total_cmp(&a[s][col].to_f64().abs())
-            })
-            .expect("bug in icgen: DD initial basis is singular");
+            })?;
         a.swap(col, p);
         inv.swap(col, p);
         let piv = a[col][col].clone();
@@ -289,7 +292,7 @@ fn inverse<S: DdScalar>(b: &[Vec<S>]) -> Vec<Vec<S>> {
             }
         }
     }
-    inv
+    Some(inv)
 }
 
 /// Extreme rays of the pointed cone `{y ∈ R^d : M y <= 0}` (rows of `m`, each of length
@@ -317,7 +320,7 @@ pub(crate) fn extreme_rays_within<S: DdScalar>(
     let basis = initial_basis(m, d, &order, eps)?;
     // Initial simplicial cone {y : B y <= 0}: its rays are the columns of -B^{-1}.
     let bmat: Vec<Vec<S>> = basis.iter().map(|&i| m[i].clone()).collect();
-    let inv = inverse(&bmat);
+    let inv = inverse(&bmat).ok_or(DdError::SingularBasis)?;
     let mut rays: Vec<Ray<S>> = (0..d)
         .map(|j| {
             let mut coords: Vec<S> = (0..d).map(|k| S::zero().minus(&inv[k][j])).collect();

@@ -46,10 +46,16 @@ fn checked_rays(
 ) -> Result<Vec<Ray<f64>>, RaysError> {
     let vt = verify_tol(tol);
     if arith == Arith::Auto {
-        let rays = dd::extreme_rays::<f64>(m, d, tol.feasibility()).map_err(RaysError::from)?;
-        let coords: Vec<Vec<f64>> = rays.into_iter().map(|r| r.coords).collect();
-        if let Ok(checked) = dd::verify_rays(m, d, &coords, &vt) {
-            return Ok(checked);
+        // A basis singular in floating point goes straight to exact arithmetic.
+        match dd::extreme_rays::<f64>(m, d, tol.feasibility()) {
+            Ok(rays) => {
+                let coords: Vec<Vec<f64>> = rays.into_iter().map(|r| r.coords).collect();
+                if let Ok(checked) = dd::verify_rays(m, d, &coords, &vt) {
+                    return Ok(checked);
+                }
+            }
+            Err(DdError::SingularBasis) => {}
+            Err(e) => return Err(e.into()),
         }
         // With many rows passing within the feasibility tolerance of a vertex but not
         // through it (slivers), zero sets decided at that tolerance during the
@@ -87,18 +93,23 @@ fn checked_rays(
 
 enum RaysError {
     NotPointed(usize),
-    TooComplex(GeometryError),
+    Failed(GeometryError),
 }
 
 impl From<DdError> for RaysError {
     fn from(e: DdError) -> Self {
         match e {
             DdError::NotPointed { rank } => RaysError::NotPointed(rank),
+            DdError::SingularBasis => RaysError::Failed(GeometryError::Enumeration(
+                "the double description method's initial basis is singular even in exact \
+                 arithmetic"
+                    .into(),
+            )),
             DdError::TooComplex {
                 rays,
                 inserted,
                 rows,
-            } => RaysError::TooComplex(GeometryError::TooComplex(format!(
+            } => RaysError::Failed(GeometryError::TooComplex(format!(
                 "the double description method stopped at its work budget with {rays} \
                  intermediate rays after {inserted} of {rows} rows"
             ))),
@@ -116,6 +127,11 @@ fn unit(v: &[f64]) -> Vec<f64> {
 /// Least-squares solution of the active rows, with the smallest singular value.
 fn solve_active(p: &Polytope, rows: &[usize]) -> (DVector<f64>, f64) {
     let n = p.dim();
+    if rows.is_empty() {
+        // No row is numerically active (tolerances far below the rounding of the data):
+        // no point, and a singular value of 0 makes the caller's check reject it.
+        return (DVector::zeros(n), 0.0);
+    }
     let a = DMatrix::from_fn(rows.len(), n, |i, j| p.a()[(rows[i], j)]);
     let b = DVector::from_fn(rows.len(), |i, _| p.b()[rows[i]]);
     let svd = a.clone().svd(true, true);
@@ -177,7 +193,7 @@ impl Polytope {
         let rays = match checked_rays(&m, n + 1, tol, arith) {
             Ok(r) => r,
             Err(RaysError::NotPointed(rank)) => return Err(self.lineality_error(rank, tol)),
-            Err(RaysError::TooComplex(e)) => return Err(e),
+            Err(RaysError::Failed(e)) => return Err(e),
         };
         let (mut vertices, mut recession) = (Vec::new(), 0usize);
         for r in &rays {
@@ -424,7 +440,7 @@ fn full_hull_once(points: &[DVector<f64>], tol: &Tol, arith: Arith) -> Result<Hu
                 rank.saturating_sub(1)
             )))
         }
-        Err(RaysError::TooComplex(e)) => return Err(e),
+        Err(RaysError::Failed(e)) => return Err(e),
     };
     let mut facets = Vec::with_capacity(rays.len());
     let mut on_facet: Vec<Bitset> = Vec::with_capacity(rays.len());

@@ -118,7 +118,7 @@ pub fn lqr(
         a.transpose() * &p * a - &p - a.transpose() * &p * b * &s_inv * b.transpose() * &p * a + q;
     let residual = residual_m.amax() / p.amax().max(1.0);
     let radius = spectral_radius(&(a + b * &k));
-    if residual > tol.zero_pivot().sqrt() || radius >= 1.0 {
+    if residual.is_nan() || residual > tol.zero_pivot().sqrt() || radius.is_nan() || radius >= 1.0 {
         return Err(LqrError::BadSolution { residual, radius });
     }
     Ok(LqrSolution {
@@ -129,12 +129,22 @@ pub fn lqr(
     })
 }
 
-/// Largest eigenvalue modulus.
+/// Largest eigenvalue modulus; NaN when the matrix or an eigenvalue is not finite (a
+/// gain so large that `A + B K` overflows), so that `radius < 1.0` fails for it.
 pub fn spectral_radius(a: &DMatrix<f64>) -> f64 {
+    if a.iter().any(|v| !v.is_finite()) {
+        return f64::NAN;
+    }
     a.complex_eigenvalues()
         .iter()
         .map(|l| l.norm())
-        .fold(0.0, f64::max)
+        .fold(0.0, |m: f64, v| {
+            if v.is_nan() || m.is_nan() {
+                f64::NAN
+            } else {
+                m.max(v)
+            }
+        })
 }
 
 /// PBH test: every eigenvalue with `|λ| >= 1` must leave `[A - λI, B]` with full row rank.

@@ -4,12 +4,21 @@
 //! vertex and disturbance, so the image of a region is the convex hull of the images of
 //! its vertices. Checking every region vertex against every model vertex and every
 //! vertex of W (u ∈ U, successor in the domain) therefore proves that every state of
-//! the domain stays in the domain with an admissible input, exactly up to tolerance.
+//! the regions stays in the domain with an admissible input, exactly up to tolerance;
+//! the partition check (`partition.rs`: regions inside the domain, interiors disjoint,
+//! volumes adding up to the domain's) proves that the regions are the whole domain.
+//!
+//! For interpolating laws c* is convex on the domain (the value of a parametric LP) and
+//! affine on each region, so `c*(successor) - c*(x)` is convex in (x, w) on a region ×
+//! W and its maximum is at the vertices: the vertex checks prove that c* never
+//! increases, with or without disturbance (Theorems 4.2 and 5.2), and for any convex
+//! combination of the model vertices.
 
 use nalgebra::DVector;
 use serde::Serialize;
 
-use super::PwaLaw;
+use super::partition::check_partition;
+use super::{Partition, PwaLaw};
 use crate::geometry::GeometryError;
 use crate::model::ConstrainedSystem;
 use crate::Tol;
@@ -32,9 +41,11 @@ pub struct Certificate {
     pub input_margin: f64,
     /// Smallest slack of "successor in the domain" (negative: violated).
     pub domain_margin: f64,
-    /// Largest increase of c* along a successor (nominal, disturbance-free checks);
-    /// `None` for laws without a coefficient or with disturbances.
+    /// Largest increase of c* along a successor, over every model vertex and every
+    /// vertex of W; `None` for laws without a coefficient.
     pub coefficient_increase: Option<f64>,
+    /// The partition check (`None` for the c*-only check of an unmerged law).
+    pub partition: Option<Partition>,
     pub violations: Vec<Violation>,
 }
 
@@ -44,9 +55,9 @@ impl Certificate {
     }
 }
 
-/// Checks recursive feasibility (and, for interpolating laws without disturbance, that
-/// c* never increases along a successor) of `law` for the model vertices, input set and
-/// disturbance of `sys`. Violations beyond `tol.containment()` are reported with the
+/// Checks recursive feasibility (and, for interpolating laws, that c* never increases
+/// along a successor) of `law` for the model vertices, input set and disturbance of
+/// `sys`, and that its regions partition its domain. Violations beyond `tol.containment()` are reported with the
 /// region and vertex.
 pub fn verify(
     law: &PwaLaw,
@@ -100,8 +111,8 @@ fn check(
     let mut input_margin = f64::INFINITY;
     let mut domain_margin = f64::INFINITY;
     let mut coefficient_increase: Option<f64> = None;
-    let check_coefficient = dist.is_none()
-        && (law.coefficient_row || law.regions.iter().all(|r| r.coefficient.is_some()));
+    let check_coefficient =
+        law.coefficient_row || law.regions.iter().all(|r| r.coefficient.is_some());
     let mut violations = Vec::new();
     for (ri, region) in law.regions.iter().enumerate() {
         for v in &region.vertices {
@@ -160,11 +171,17 @@ fn check(
             }
         }
     }
+    let partition = if feasibility {
+        Some(check_partition(law, &mut violations, tol)?)
+    } else {
+        None
+    };
     Ok(Certificate {
         checks,
         input_margin,
         domain_margin,
         coefficient_increase,
+        partition,
         violations,
     })
 }

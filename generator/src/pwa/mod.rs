@@ -3,8 +3,10 @@
 
 mod certificate;
 mod merge;
+mod partition;
 
 pub use certificate::{certify, verify, Certificate, Violation};
+pub use partition::Partition;
 
 use nalgebra::{DMatrix, DVector};
 use serde::Serialize;

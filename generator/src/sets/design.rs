@@ -70,8 +70,12 @@ impl ProblemSets {
                 (s.k.clone(), Some(s))
             }
         };
+        let inner_name = match &p.inner {
+            InnerController::Gain(_) => "the inner gain (inner.gain)",
+            InnerController::Lqr { .. } => "the LQR gain of inner.lqr",
+        };
         let x_c = admissible_set(sys, &inner_gain, tol)?;
-        let omega = omega_max(sys, &inner_gain, &opts, tol)?;
+        let omega = omega_max(sys, &inner_gain, &opts, tol).map_err(|e| e.for_gain(inner_name))?;
         let mut c_n = None;
         let mut c_s = None;
         let mut omega_s_set = None;
@@ -108,7 +112,8 @@ impl ProblemSets {
                 max_iterations,
             }) => {
                 // Ω_s starts from Ω_max of the saturated gain itself (Procedure 2.4).
-                let start = omega_max(sys, gain, &opts, tol)?;
+                let start = omega_max(sys, gain, &opts, tol)
+                    .map_err(|e| e.for_gain("the saturated gain (outer.gain)"))?;
                 let growing = SetOptions {
                     max_iterations: max_iterations.unwrap_or(MAX_SET_ITERATIONS),
                     at_cap: match max_iterations {
@@ -121,7 +126,12 @@ impl ProblemSets {
                 if sys.u_box().is_some() {
                     match saturated_ellipsoid(sys, gain, tol) {
                         Ok(e) => {
-                            omega_s_h_set = Some(omega_s_h(sys, gain, &e.h, &opts, tol)?);
+                            // Ω_s^H is a figure of the book, not needed by the law: its
+                            // failure is a note.
+                            match omega_s_h(sys, gain, &e.h, &opts, tol) {
+                                Ok(set) => omega_s_h_set = Some(set),
+                                Err(err) => notes.push(format!("Ω_s^H (Procedure 2.5): {err}")),
+                            }
                             ellipsoid = Some(e);
                         }
                         Err(e) => {

@@ -16,11 +16,16 @@ pub enum SetError {
     #[error(transparent)]
     Lqr(#[from] LqrError),
     #[error(
-        "the gain does not stabilise model vertex {vertex} (A + B K has spectral radius \
-         {radius:.6} >= 1), so no invariant set with u = Kx exists; choose a stabilising gain \
-         (e.g. [inner] lqr) or check the model vertex"
+        "{gain} does not stabilise model vertex {vertex} (A + B K has spectral radius \
+         {radius:.6}, which must be below 1; NaN means A + B K overflows: the gain is far too \
+         large), so no invariant set with u = Kx exists; choose a stabilising gain (e.g. \
+         [inner] lqr) or check the model vertex"
     )]
-    NotStabilising { vertex: usize, radius: f64 },
+    NotStabilising {
+        gain: String,
+        vertex: usize,
+        radius: f64,
+    },
     #[error(
         "{what} did not converge in {iterations} iterations (last change {change:.3e}): {hint}"
     )]
@@ -57,5 +62,20 @@ impl SetError {
             self,
             SetError::NotStabilising { .. } | SetError::Lqr(LqrError::NotStabilisable { .. })
         )
+    }
+}
+
+impl SetError {
+    /// The same error, naming the gain it is about (a law.toml key) when it is a
+    /// stabilisation failure.
+    pub fn for_gain(self, name: &str) -> SetError {
+        match self {
+            SetError::NotStabilising { vertex, radius, .. } => SetError::NotStabilising {
+                gain: name.to_string(),
+                vertex,
+                radius,
+            },
+            other => other,
+        }
     }
 }

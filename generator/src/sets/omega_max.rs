@@ -49,16 +49,25 @@ pub fn omega_max(
     tol: &Tol,
 ) -> Result<InvariantSet, SetError> {
     let x_c = admissible_set(sys, k, tol)?;
-    maximal_invariant_set(&sys.model().closed_loop(k), &x_c, sys.model(), opts, tol)
+    maximal_invariant_set(
+        "Ω_max",
+        &sys.model().closed_loop(k),
+        &x_c,
+        sys.model(),
+        opts,
+        tol,
+    )
 }
 
-/// Procedure 2.2 for the autonomous system with vertices `a_cl` inside `constraint`:
+/// Procedure 2.2 for the autonomous system with vertices `a_cl` inside `constraint`
+/// (`name` names the set in errors and progress):
 /// repeatedly intersect with the pre-image `{x : F (A_ci x) <= g - max_w F D w}` of the
 /// current set until every new row is redundant. The disturbance is `model`'s.
 ///
 /// Each vertex's spectral radius is checked first (a necessary condition for
 /// stability of the polytopic system); the iteration cap catches the rest.
 pub fn maximal_invariant_set(
+    name: &str,
     a_cl: &[DMatrix<f64>],
     constraint: &Polytope,
     model: &PolytopicModel,
@@ -75,15 +84,28 @@ pub fn maximal_invariant_set(
             )));
         }
         let radius = spectral_radius(a);
-        if radius >= 1.0 {
-            return Err(SetError::NotStabilising { vertex: j, radius });
+        // NaN (an overflowing gain) fails too.
+        if radius.is_nan() || radius >= 1.0 {
+            return Err(SetError::NotStabilising {
+                gain: "the gain".into(),
+                vertex: j,
+                radius,
+            });
         }
     }
     let empty_hint = || SetError::Empty {
-        what: "Ω_max".into(),
-        hint: "the disturbance is too large for the constraints: the minimal robustly \
-               invariant set is not inside X_c; reduce W or relax X and U"
-            .into(),
+        what: name.into(),
+        hint: if model.disturbance().is_some() {
+            "the disturbance is too large for the constraints: the minimal robustly \
+             invariant set is not inside the admissible set; reduce W or relax X and U"
+                .into()
+        } else {
+            // Without a disturbance the origin is in every step's set: an empty result
+            // is a numerical failure, not a property of the plant.
+            "without a disturbance the origin belongs to it, so this is a numerical \
+             failure (badly scaled data?): rescale the states or loosen [tolerances]"
+                .into()
+        },
     };
     let mut current = constraint.minimal(tol)?;
     if current.is_empty(tol)? {
@@ -92,8 +114,7 @@ pub fn maximal_invariant_set(
     let zero = DVector::zeros(n);
     let mut change = f64::INFINITY;
     for iteration in 0..=opts.max_iterations {
-        opts.observer
-            .iteration("Ω_max", iteration, current.n_rows());
+        opts.observer.iteration(name, iteration, current.n_rows());
         let target = model.tighten(&current, tol)?;
         let mut pre = Polytope::universe(n);
         for a in a_cl {
@@ -116,7 +137,7 @@ pub fn maximal_invariant_set(
         }
     }
     Err(SetError::NoConvergence {
-        what: "Ω_max".into(),
+        what: name.into(),
         iterations: opts.max_iterations,
         change,
         hint: "is A+BK stable for every model vertex (the joint spectral radius must be \

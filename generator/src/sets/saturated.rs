@@ -210,5 +210,5 @@ pub fn omega_s_h(
         vertices.extend(sys.model().closed_loop(&gain));
     }
     let x_h = admissible_set(sys, h, tol)?;
-    maximal_invariant_set(&vertices, &x_h, sys.model(), opts, tol)
+    maximal_invariant_set("Ω_s^H", &vertices, &x_h, sys.model(), opts, tol)
 }

@@ -306,7 +306,7 @@ impl<'a> ClosedLoop<'a> {
                     (None, Some(u)) => u.eval(x, tol).and_then(|e| e.coefficient),
                     (None, None) => None,
                 };
-                Ok((ev.u, c.map(|c| c.clamp(0.0, 1.0))))
+                Ok((ev.u, c))
             }
             LawForm::Implicit => match (&self.law.kind, &self.law.outer) {
                 (LawKind::Vertex, OuterLaw::Vertex(vc)) => {
@@ -390,8 +390,9 @@ impl<'a> ClosedLoop<'a> {
             }
             let (u, c) = self.control(k, &x)?;
             match c {
-                // c* ∈ [0, 1]; `+ 0.0` turns a solver's -0 into 0.
-                Some(c) => cs.push(c.clamp(0.0, 1.0) + 0.0),
+                // The coefficient lies in [0, 1] (two-level: [0, 2]); the clamp removes
+                // only the solver's rounding, and `+ 0.0` turns a -0 into 0.
+                Some(c) => cs.push(c.clamp(0.0, self.law.kind.coefficient_max()) + 0.0),
                 None => has_c = false,
             }
             if k == steps {

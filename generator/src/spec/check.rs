@@ -6,7 +6,7 @@
 
 use nalgebra::{DMatrix, DVector, SymmetricEigen};
 
-use super::error::{assumption, dimension, matrix, numerical, SpecError};
+use super::error::{assumption, dimension, matrix, num, numerical, quoted, SpecError};
 use super::raw::RawMatrix;
 use crate::geometry::{GeometryError, Polytope};
 use crate::opt::lp;
@@ -78,7 +78,7 @@ pub(crate) fn finite(key: &str, v: f64) -> Result<(), SpecError> {
     } else {
         Err(SpecError::NonFinite {
             key: key.to_string(),
-            message: format!("expected a finite number, found {v}"),
+            message: format!("expected a finite number, found {}", num(v)),
         })
     }
 }
@@ -109,9 +109,10 @@ pub(crate) fn origin_interior(
                 format!(
                     "the origin must lie in the interior of every constraint set (the book's \
                      standing assumption), but it is {where_} of {} (its distance from the \
-                     origin is {bi:.6}); shift the set or the operating point so that 0 is \
+                     origin is {}); shift the set or the operating point so that 0 is \
                      strictly inside",
-                    row_name(i)
+                    row_name(i),
+                    num(*bi)
                 ),
             ));
         }
@@ -301,7 +302,10 @@ pub(crate) fn c_identifier(key: &str, s: &str) -> Result<(), SpecError> {
     let bad = |why: String| {
         super::error::invalid(
             key,
-            format!("expected a C identifier (letters, digits and _, not starting with a digit), found \"{s}\": {why}"),
+            format!(
+                "expected a C identifier (letters, digits and _, not starting with a digit), found \"{}\": {why}",
+                quoted(s)
+            ),
         )
     };
     let first = match s.chars().next() {
@@ -312,7 +316,7 @@ pub(crate) fn c_identifier(key: &str, s: &str) -> Result<(), SpecError> {
         .chars()
         .find(|c| !(c.is_ascii_alphanumeric() || *c == '_'))
     {
-        return Err(bad(format!("'{c}' is not allowed")));
+        return Err(bad(format!("'{}' is not allowed", quoted(&c.to_string()))));
     }
     if first.is_ascii_digit() {
         return Err(bad("it starts with a digit".into()));

@@ -113,6 +113,34 @@ fn line_column(text: &str, pos: usize) -> (usize, usize) {
     (line, column)
 }
 
+/// Longest excerpt of a user's value quoted in a message.
+const QUOTE_MAX_CHARS: usize = 60;
+
+/// `s` as quoted in a message: control characters escaped (a newline in a value cannot
+/// start a second line of the message) and cut after [`QUOTE_MAX_CHARS`] characters.
+pub(crate) fn quoted(s: &str) -> String {
+    let mut out = String::new();
+    for (count, c) in s.chars().enumerate() {
+        if count == QUOTE_MAX_CHARS {
+            let rest = s.chars().count() - count;
+            out += &format!("… ({rest} more characters)");
+            break;
+        }
+        if c.is_control() {
+            out.extend(c.escape_default());
+        } else {
+            out.push(c);
+        }
+    }
+    out
+}
+
+/// A number as a message shows it: the shortest form that reads back to it (`1e300`,
+/// `1e-7`, `0.25`), never 300 digits or a rounded `0.000000`.
+pub(crate) fn num(v: f64) -> String {
+    format!("{v:?}")
+}
+
 /// Wraps a geometry failure met while checking `key`.
 pub(crate) fn numerical(key: impl Into<String>) -> impl FnOnce(GeometryError) -> SpecError {
     let key = key.into();
@@ -156,7 +184,21 @@ pub(crate) fn matrix(key: impl Into<String>, message: impl Into<String>) -> Spec
 
 #[cfg(test)]
 mod tests {
-    use super::line_column;
+    use super::{line_column, num, quoted};
+
+    #[test]
+    fn quoted_values_stay_on_one_short_line() {
+        assert_eq!(quoted("ab\ncd"), "ab\\ncd");
+        let long = "x".repeat(100_000);
+        let q = quoted(&long);
+        assert!(
+            q.len() < 100 && q.ends_with("(99940 more characters)"),
+            "{q}"
+        );
+        assert_eq!(num(1e300), "1e300");
+        assert_eq!(num(1e-7), "1e-7");
+        assert_eq!(num(0.25), "0.25");
+    }
 
     #[test]
     fn line_and_column_are_one_based() {

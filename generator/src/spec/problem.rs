@@ -92,6 +92,15 @@ pub enum LawKind {
 }
 
 impl LawKind {
+    /// The interpolation coefficient of the outer controller alone: 1, or 2 for the
+    /// two-level law, whose coefficient is `1 + c_1*` on the outer level (Sect. 4.4).
+    pub fn coefficient_max(&self) -> f64 {
+        match self {
+            LawKind::InterpolatingTwoLevel { .. } => 2.0,
+            _ => 1.0,
+        }
+    }
+
     /// The name used in law.toml.
     pub fn as_str(&self) -> &'static str {
         match self {

@@ -1,7 +1,7 @@
 //! `[constraints]`: one constraint set in box or polytope form.
 
 use super::check::{origin_interior, to_matrix, to_vector};
-use super::error::{assumption, dimension, invalid, missing, numerical, SpecError};
+use super::error::{assumption, dimension, invalid, missing, num, numerical, SpecError};
 use super::raw::RawSet;
 use crate::geometry::Polytope;
 use crate::model::BoxBounds;
@@ -58,7 +58,7 @@ pub(crate) fn set(
                             "the origin must lie in the interior of every constraint set (the book's \
                              standing assumption), so lower[{i}] < 0 < upper[{i}] is needed; found \
                              lower[{i}] = {}, upper[{i}] = {}; shift the set or the operating point",
-                            lower[i], upper[i]
+                            num(lower[i]), num(upper[i])
                         ),
                     ));
                 }

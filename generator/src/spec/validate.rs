@@ -141,6 +141,39 @@ fn internal(e: ModelError) -> SpecError {
     invalid("plant", format!("bug in icgen: validation accepted an {e}"))
 }
 
+/// The prefix names every public symbol of the emitted code (`<prefix>_eval`) and, in
+/// upper case, its macros and include guard (`<PREFIX>_NX`): lower case, so that two
+/// prefixes never differ only in case (their macros would collide), and not `icgen…`,
+/// which the kernels' internal names use.
+fn check_prefix(key: &str, prefix: &str) -> Result<(), SpecError> {
+    let used_as = if key == "name" {
+        " (name is the prefix of the emitted code when codegen.prefix is not given)"
+    } else {
+        ""
+    };
+    if prefix.chars().any(|c| c.is_ascii_uppercase()) {
+        return Err(invalid(
+            key,
+            format!(
+                "must be lower case{used_as}: its upper-case form names the emitted macros and \
+                 the include guard, so prefixes differing only in case would collide; write \
+                 \"{}\" (or set codegen.prefix)",
+                prefix.to_ascii_lowercase()
+            ),
+        ));
+    }
+    if prefix.starts_with("icgen") {
+        return Err(invalid(
+            key,
+            format!(
+                "must not start with \"icgen\"{used_as}: the emitted kernel's internal names \
+                 do; choose another prefix (e.g. \"law_{prefix}\")"
+            ),
+        ));
+    }
+    Ok(())
+}
+
 pub(crate) fn check_version(v: i64) -> Result<(), SpecError> {
     if v == VERSION {
         Ok(())
@@ -196,13 +229,14 @@ fn codegen(
         emit_coefficient: None,
     };
     let raw = raw.unwrap_or(&default);
-    let prefix = match &raw.prefix {
+    let (key, prefix) = match &raw.prefix {
         Some(p) => {
             c_identifier("codegen.prefix", p)?;
-            p.clone()
+            ("codegen.prefix", p.clone())
         }
-        None => name.to_string(),
+        None => ("name", name.to_string()),
     };
+    check_prefix(key, &prefix)?;
     let real = match raw.real.as_deref() {
         None | Some("double") => Real::Double,
         Some("float") => Real::Float,
@@ -236,7 +270,7 @@ fn codegen(
                 return Err(invalid(
                     "codegen.safe_input",
                     format!(
-                        "must lie inside the input set constraints.u, but it violates it by {:.6}; choose an admissible input",
+                        "must lie inside the input set constraints.u, but it violates it by {:.3e}; choose an admissible input",
                         u.max_violation(&s)
                     ),
                 ));
