@@ -13,24 +13,52 @@ use crate::Tol;
 /// Why no LQR gain could be computed.
 #[derive(Debug, Error, Clone, PartialEq)]
 pub enum LqrError {
+    /// A, B, Q, R do not have the shapes `nx × nx`, `nx × nu`, `nx × nx`, `nu × nu`,
+    /// or R (or `R + BᵀPB` at the solution) is singular; the text says which.
     #[error("LQR: {0}")]
     Dimensions(String),
+    /// The PBH test finds an eigenvalue of A with `|λ| >= 1` for which `[A - λI, B]`
+    /// loses rank: the input cannot move that mode.
     #[error(
         "LQR: (A, B) is not stabilisable: the mode λ = {re:.4}{im:+.4}i (|λ| = {abs:.4} >= 1) \
          cannot be moved by the input; no linear gain stabilises the plant"
     )]
-    NotStabilisable { re: f64, im: f64, abs: f64 },
+    NotStabilisable {
+        /// Real part of the uncontrollable eigenvalue λ of A.
+        re: f64,
+        /// Imaginary part of λ.
+        im: f64,
+        /// |λ|, at least 1.
+        abs: f64,
+    },
+    /// The doubling iteration did not reach a relative change below
+    /// `tol.zero_pivot()` within 60 steps, hit a singular `I + G_k H_k`, or diverged.
     #[error(
         "LQR: the Riccati iteration did not converge in {iterations} iterations (last change \
          {change:.3e}); is (Q, A) detectable? an unobservable mode on the unit circle has no \
          stabilising solution — add weight on it in Q"
     )]
-    NoConvergence { iterations: usize, change: f64 },
+    NoConvergence {
+        /// Doubling steps taken, at most 60.
+        iterations: usize,
+        /// Relative change of the P iterate in the last step (max-abs, scaled by
+        /// `max(1, |P|_max)`); infinite if the first step already failed, NaN or
+        /// infinite after a diverged iteration.
+        change: f64,
+    },
+    /// The converged P fails the acceptance check: its DARE residual is too large or
+    /// `A + BK` is not Schur stable.
     #[error(
         "LQR: the Riccati solution fails its check (residual {residual:.3e}, closed-loop \
          spectral radius {radius:.6}); is (Q, A) detectable?"
     )]
-    BadSolution { residual: f64, radius: f64 },
+    BadSolution {
+        /// Max-abs DARE residual relative to `max(1, |P|_max)`; accepted up to
+        /// `sqrt(tol.zero_pivot())`.
+        residual: f64,
+        /// Spectral radius of `A + BK`; accepted only below 1.
+        radius: f64,
+    },
 }
 
 /// The stabilising DARE solution and the gain in the book's sign convention `u = K x`.

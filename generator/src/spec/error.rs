@@ -17,41 +17,79 @@ pub enum SpecError {
     /// The file could not be read. (The message omits the path: the CLI prints it first.)
     #[error("cannot read the file: {source}")]
     Io {
+        /// The path as given on the command line.
         path: PathBuf,
+        /// The operating system's error (not found, permission denied, not UTF-8).
         #[source]
         source: std::io::Error,
     },
     /// TOML syntax or schema error (unknown key, missing key, wrong type), with position.
     #[error("line {line}, column {column}: {message}")]
     Syntax {
+        /// 1-based line of the start of the offending span (1 when TOML gives no span).
         line: usize,
+        /// 1-based column, in characters, of the start of the span.
         column: usize,
+        /// The TOML parser's message, trimmed.
         message: String,
     },
     /// A required key or section is absent, or keys that belong together are incomplete.
     #[error("{}", render(key, message))]
-    Missing { key: String, message: String },
+    Missing {
+        /// Key path of the absent key or section (`inner`, `outer.horizon`).
+        key: String,
+        /// What is needed, with the syntax to write it.
+        message: String,
+    },
     /// A matrix or vector has the wrong shape.
     #[error("{}", render(key, message))]
-    Dimension { key: String, message: String },
+    Dimension {
+        /// Key path of the matrix, vector or row (`plant.B[0]`, `constraints.x.upper`).
+        key: String,
+        /// The shape found and the shape expected (a message starting with "has", "is",
+        /// "mixes" or "must" continues the key as a sentence).
+        message: String,
+    },
     /// A number is NaN or infinite.
     #[error("{}", render(key, message))]
-    NonFinite { key: String, message: String },
+    NonFinite {
+        /// Key path of the entry (`plant.A[0][1][0]`).
+        key: String,
+        /// The value found and what is accepted instead.
+        message: String,
+    },
     /// A value is out of its allowed range or is not one of the allowed choices.
     #[error("{}", render(key, message))]
-    Invalid { key: String, message: String },
+    Invalid {
+        /// Key path of the value (`codegen.prefix`, `inner`).
+        key: String,
+        /// The allowed range or choices, and the value found.
+        message: String,
+    },
     /// A constraint set violates an assumption of the method (origin in the interior,
     /// non-empty, bounded).
     #[error("{}", render(key, message))]
-    Assumption { key: String, message: String },
+    Assumption {
+        /// Key path of the set (`constraints.x`, `constraints.w`).
+        key: String,
+        /// Which assumption fails and how to satisfy it.
+        message: String,
+    },
     /// A weighting matrix is not symmetric or not (semi-)definite.
     #[error("{}", render(key, message))]
-    Matrix { key: String, message: String },
+    Matrix {
+        /// Key path of the weight (`inner.lqr.Q`, `inner.lqr.R`).
+        key: String,
+        /// What fails (asymmetry, a negative eigenvalue) with the offending figure.
+        message: String,
+    },
     /// A computation needed to check the value failed (numerical trouble, not a fault
     /// of the input: exit 1).
     #[error("{key}: could not be checked: {source}")]
     Numerical {
+        /// Key path of the value whose check failed.
         key: String,
+        /// The polytope operation that failed.
         #[source]
         source: GeometryError,
     },

@@ -56,7 +56,12 @@ pub enum InnerController {
     /// A given gain, `u = K x` (m×n).
     Gain(DMatrix<f64>),
     /// LQR with weights Q (n×n, symmetric PSD) and R (m×m, symmetric PD).
-    Lqr { q: DMatrix<f64>, r: DMatrix<f64> },
+    Lqr {
+        /// State weight Q, `nx × nx`, symmetric positive semidefinite.
+        q: DMatrix<f64>,
+        /// Input weight R, `nu × nu`, symmetric positive definite.
+        r: DMatrix<f64>,
+    },
 }
 
 /// The outer (domain) controller.
@@ -64,12 +69,18 @@ pub enum InnerController {
 #[serde(rename_all = "snake_case")]
 pub enum OuterController {
     /// Vertex control over the controlled invariant set C_N, `horizon = N >= 1`.
-    Vertex { horizon: usize },
+    Vertex {
+        /// N of C_N, `1 <= N <= MAX_HORIZON`.
+        horizon: usize,
+    },
     /// Saturated controller `sat(K_s x)` (m×n) over its invariant set Ω_s. With
     /// `max_iterations`, Procedure 2.4 stops there and the last C_i (invariant, an inner
     /// approximation of Ω_s) stands in for Ω_s; without it, Ω_s must converge.
     Saturated {
+        /// K_s, `nu × nx`.
         gain: DMatrix<f64>,
+        /// Cap on the steps of Procedure 2.4, `1..=MAX_SET_ITERATIONS`; `None`: run to
+        /// convergence (failing at `MAX_SET_ITERATIONS`).
         max_iterations: Option<usize>,
     },
 }
@@ -84,11 +95,17 @@ pub enum LawKind {
     InterpolatingLp,
     /// Two-level interpolating control (Sect. 4.4) with intermediate set C_s,
     /// `1 <= intermediate_horizon < outer horizon`.
-    InterpolatingTwoLevel { intermediate_horizon: usize },
+    InterpolatingTwoLevel {
+        /// s of C_s, `1 <= s < outer.horizon`.
+        intermediate_horizon: usize,
+    },
     /// Interpolating control via QP (Sect. 4.5).
     InterpolatingQp,
     /// MPC with a quadratic cost (Sect. 3.3), the comparison peer.
-    Mpc { horizon: usize },
+    Mpc {
+        /// Prediction horizon N, `1 <= N <= MAX_HORIZON`.
+        horizon: usize,
+    },
 }
 
 impl LawKind {
@@ -107,6 +124,7 @@ impl LawKind {
 /// `[law]` after validation.
 #[derive(Clone, Copy, Debug, Serialize, PartialEq, Eq)]
 pub struct LawSettings {
+    /// The law to build, with its own parameters (`law.kind`).
     pub kind: LawKind,
     /// Build the explicit PWA law (true) or evaluate it implicitly.
     pub explicit: bool,
@@ -118,7 +136,9 @@ pub struct LawSettings {
 #[derive(Clone, Copy, Debug, Serialize, PartialEq, Eq)]
 #[serde(rename_all = "snake_case")]
 pub enum Real {
+    /// `double` in C, `f64` in Rust (the default).
     Double,
+    /// `float` in C, `f32` in Rust; tables are rounded to f32.
     Float,
 }
 
@@ -157,9 +177,13 @@ impl OutOfDomain {
 pub struct CodegenSettings {
     /// C identifier (not a keyword, not reserved) that starts every public symbol.
     pub prefix: String,
+    /// Floating-point type of the tables and of the entry points' arguments.
     pub real: Real,
+    /// What the emitted code outputs for a state outside the domain.
     pub out_of_domain: OutOfDomain,
     /// m numbers inside U.
     pub safe_input: DVector<f64>,
+    /// Also emit an entry point that returns c*(x) with u (`<prefix>_eval_coefficient`
+    /// in C, `eval_with_coefficient` in Rust); validation rejects it for `vertex`.
     pub emit_coefficient: bool,
 }

@@ -170,11 +170,25 @@ pub struct RawCodegen {
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct RawTolerances {
+    /// `feasibility`: slack of the test `a·x <= b` (default 1e-8;
+    /// [`crate::Tol::feasibility`]).
     pub feasibility: Option<f64>,
+    /// `redundancy`: slack for dropping implied or duplicate rows (default 1e-8;
+    /// [`crate::Tol::redundancy`]).
     pub redundancy: Option<f64>,
+    /// `containment`: slack of `P ⊆ Q` and of the certificate (default 1e-7;
+    /// [`crate::Tol::containment`]).
     pub containment: Option<f64>,
+    /// `zero_pivot`: magnitude below which pivots and norms count as zero (default 1e-10;
+    /// [`crate::Tol::zero_pivot`]).
     pub zero_pivot: Option<f64>,
+    /// `solver`: accuracy asked of the interior-point LP solver (default 1e-10;
+    /// [`crate::Tol::solver`]).
     pub solver: Option<f64>,
+    /// `sdp`: accuracy asked of the SDP solver, used as `max(solver, sdp)` (default 1e-8;
+    /// [`crate::Tol::sdp`]).
     pub sdp: Option<f64>,
+    /// `law_identity`: coefficient distance under which two affine laws are one (default
+    /// 1e-9; [`crate::Tol::law_identity`]).
     pub law_identity: Option<f64>,
 }
