@@ -13,7 +13,10 @@ use crate::Tol;
 /// and a negative optimum measures how far the system is from having a solution.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ChebyshevBall {
+    /// Centre `c` (length n); inside the set when `radius >= 0`.
     pub center: DVector<f64>,
+    /// Radius `r`, the smallest slack `b_i - a_i·c` (rows are unit-norm); negative when
+    /// the set is empty, about zero when it is lower-dimensional.
     pub radius: f64,
 }
 

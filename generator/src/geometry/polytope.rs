@@ -12,8 +12,11 @@ use crate::Tol;
 /// Where a point lies with respect to a closed set.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub enum Location {
+    /// Every row holds with slack larger than the feasibility tolerance.
     Inside,
+    /// No row is violated by more than the tolerance, and some row is within it.
     Boundary,
+    /// Some row is violated by more than the tolerance.
     Outside,
 }
 

@@ -32,6 +32,8 @@ pub struct Incidence {
 /// A triangulation: simplices given as indices into `points`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Triangulation {
+    /// Every vertex of the polytope, also for a facet triangulation (whose simplices
+    /// then use only the facet's vertices).
     pub points: Vec<DVector<f64>>,
     /// Each simplex lists `k + 1` point indices (sorted) for a `k`-dimensional simplex.
     pub simplices: Vec<Vec<usize>>,

@@ -14,7 +14,9 @@ use crate::Tol;
 /// An optimal point of a linear program.
 #[derive(Debug, Clone)]
 pub struct LpSolution {
+    /// The optimal point (length `c.len()`), a vertex of the optimal face.
     pub x: DVector<f64>,
+    /// `c·x` at `x`: the minimum, or for [`maximize`] the maximum.
     pub objective: f64,
     /// Multipliers of the inequality rows (`>= 0`), in row order.
     pub duals: DVector<f64>,

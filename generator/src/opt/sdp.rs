@@ -65,10 +65,12 @@ impl Affine {
         Self::constant(DMatrix::from_element(1, 1, v))
     }
 
+    /// Rows of the expression's matrix.
     pub fn nrows(&self) -> usize {
         self.constant.nrows()
     }
 
+    /// Columns of the expression's matrix.
     pub fn ncols(&self) -> usize {
         self.constant.ncols()
     }
@@ -243,6 +245,7 @@ impl SymVar {
         }
     }
 
+    /// The side n of the n×n matrix (it has n(n+1)/2 scalar variables).
     pub fn dim(&self) -> usize {
         self.n
     }
@@ -292,7 +295,10 @@ impl MatVar {
 /// Objective sense.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Sense {
+    /// Find the smallest value of the objective.
     Minimize,
+    /// Find the largest value of the objective (the only sense with a `log det` term,
+    /// see [`Sdp::maximize_with_log_det`]).
     Maximize,
 }
 
@@ -325,6 +331,7 @@ pub struct Sdp {
 }
 
 impl Sdp {
+    /// A program with no variables and no constraints; `AlmostSolved` is an error.
     pub fn new() -> Self {
         Self::default()
     }

@@ -39,6 +39,7 @@ use super::SetError;
 /// The ellipsoid `E(P) = {x : xᵀ P⁻¹ x <= 1}`, `P` symmetric positive definite.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Ellipsoid {
+    /// The shape matrix P, `nx × nx`, symmetric positive definite (not its inverse).
     pub p: DMatrix<f64>,
 }
 
@@ -60,6 +61,7 @@ impl Ellipsoid {
 /// An invariant ellipsoid for a linear gain, (2.29) or (2.30).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct LinearEllipsoid {
+    /// P of `E(P)`, `nx × nx`: the log-det tie-break maximiser (see the module docs).
     pub p: DMatrix<f64>,
     /// `Y = K P`.
     pub y: DMatrix<f64>,
@@ -75,6 +77,7 @@ pub struct LinearEllipsoid {
 /// The invariant ellipsoid of a saturated controller `sat(Kx)`, (2.55).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct SaturatedEllipsoid {
+    /// P of `E(P)`, `nx × nx`: the log-det tie-break maximiser (see the module docs).
     pub p: DMatrix<f64>,
     /// `Y = H P`.
     pub y: DMatrix<f64>,
@@ -92,18 +95,21 @@ pub struct SaturatedEllipsoid {
 /// The contraction-maximising saturated gain (2.58).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct SaturatedGain {
+    /// The designed gain K of `u = sat(K x)`, `nu × nx`.
     pub k: DMatrix<f64>,
     /// The contraction factor of E(P) is `1 - g`.
     pub g: f64,
 }
 
 impl LinearEllipsoid {
+    /// The set `E(P)` (a copy of P).
     pub fn ellipsoid(&self) -> Ellipsoid {
         Ellipsoid { p: self.p.clone() }
     }
 }
 
 impl SaturatedEllipsoid {
+    /// The set `E(P)` (a copy of P).
     pub fn ellipsoid(&self) -> Ellipsoid {
         Ellipsoid { p: self.p.clone() }
     }

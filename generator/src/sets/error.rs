@@ -15,23 +15,50 @@ pub enum SetError {
     /// The LQR design of the inner gain failed.
     #[error(transparent)]
     Lqr(#[from] LqrError),
+    /// Procedure 2.2 (Ω_max, Ω_s^H) was given a closed-loop vertex with spectral radius
+    /// at least 1, so the polytopic closed loop is not stable.
     #[error(
         "the gain does not stabilise model vertex {vertex} (A + B K has spectral radius \
          {radius:.6} >= 1), so no invariant set with u = Kx exists; choose a stabilising gain \
          (e.g. [inner] lqr) or check the model vertex"
     )]
-    NotStabilising { vertex: usize, radius: f64 },
+    NotStabilising {
+        /// Index of the closed-loop vertex: for Ω_max the model vertex j of
+        /// `A_j + B_j K`; for Ω_s^H an index over saturation patterns × model vertices.
+        vertex: usize,
+        /// Spectral radius of that closed-loop vertex, at least 1.
+        radius: f64,
+    },
+    /// A set recursion (Ω_max, Ω_s, the mRPI approximation) reached its iteration cap
+    /// without meeting its stopping test.
     #[error(
         "{what} did not converge in {iterations} iterations (last change {change:.3e}): {hint}"
     )]
     NoConvergence {
+        /// The set being computed ("Ω_max", "Ω_s (Procedure 2.4)", …).
         what: String,
+        /// The cap that was reached (`max_iterations` or `max_steps`).
         iterations: usize,
+        /// The last stopping-test value: for Ω_max and Ω_s the distance by which the
+        /// set still moved in the last step (`Polytope::excess_over`), to be at most
+        /// `tol.redundancy()`; for the mRPI set the contraction factor α, to be at most
+        /// [`MRPI_ALPHA`](super::MRPI_ALPHA).
         change: f64,
+        /// A likely cause and what to try, as a sentence.
         hint: String,
     },
+    /// A recursion produced an empty set (Ω_max under too large a disturbance, or an
+    /// empty step C_{i+1} of Procedure 2.3).
     #[error("{what} is empty: {hint}")]
-    Empty { what: String, hint: String },
+    Empty {
+        /// The set that came out empty ("Ω_max", "C_3", …).
+        what: String,
+        /// A likely cause and what to try, as a sentence.
+        hint: String,
+    },
+    /// A gain, model vertex or closed-loop matrix has the wrong shape for the system
+    /// (`nu × nx` for K, `nx × nx` for A and `A + BK`, `nx × nu` for B); the text gives
+    /// both shapes.
     #[error("{0}")]
     Dimensions(String),
     /// The LMIs have no solution: no ellipsoid of the requested kind exists.
@@ -40,13 +67,21 @@ pub enum SetError {
     /// The SDP solver failed (numerical difficulty, iteration cap).
     #[error("{context}: {source}")]
     Solver {
+        /// The design problem, by its book equation ("(2.29)", "(2.58)", …).
         context: String,
+        /// The underlying solver failure.
         #[source]
         source: SolverError,
     },
     /// Inconsistent dimensions or data outside the method's assumptions.
     #[error("invalid input to {context}: {detail}")]
-    BadInput { context: String, detail: String },
+    BadInput {
+        /// The procedure that rejected its input (an LMI design by its equation, or
+        /// "the minimal RPI set").
+        context: String,
+        /// What is wrong with the input.
+        detail: String,
+    },
 }
 
 impl SetError {

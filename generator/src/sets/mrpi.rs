@@ -23,6 +23,7 @@ pub const MRPI_ALPHA: f64 = 0.01;
 /// An outer approximation of the mRPI set.
 #[derive(Clone, Debug, Serialize)]
 pub struct MinimalRpi {
+    /// The outer approximation `Z = R_k / (1 - α)`, minimal H-representation.
     pub set: Polytope,
     /// Steps k of the reachable-set recursion.
     pub steps: usize,

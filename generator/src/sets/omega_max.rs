@@ -12,6 +12,7 @@ use crate::Tol;
 /// An invariant set and the number of pre-image steps that produced it.
 #[derive(Clone, Debug, Serialize)]
 pub struct InvariantSet {
+    /// The set, minimal H-representation (Ω_max, Ω_s or Ω_s^H).
     pub set: Polytope,
     /// Number of pre-image intersections performed before the set stopped changing (or,
     /// when `converged` is false, before the iteration cap stopped them).
