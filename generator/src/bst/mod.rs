@@ -31,42 +31,66 @@ use crate::pwa::PwaLaw;
 /// Why a tree could not be built.
 #[derive(Debug, Error, Clone, PartialEq)]
 pub enum BstError {
+    /// The law handed to [`Tree::build`] has an empty region list.
     #[error("the PWA law has no regions, so there is nothing to locate")]
     NoRegions,
+    /// A node at depth [`Limits::max_depth`] still holds regions with more than one law,
+    /// so it would need another split.
     #[error(
         "the tree would be deeper than {max_depth} levels (a node at depth {depth} still holds \
          {n_candidates} regions with different laws); merge regions with equal laws or raise \
          `Limits::max_depth`"
     )]
     TooDeep {
+        /// Depth of the node that could not become a leaf (number of tests above it).
         depth: usize,
+        /// The cap that was hit, [`Limits::max_depth`].
         max_depth: usize,
+        /// Regions (not laws) still reaching that node.
         n_candidates: usize,
     },
+    /// Splitting one more node would push the node count (internal nodes and leaves)
+    /// above [`Limits::max_nodes`].
     #[error(
         "the tree would have more than {max_nodes} nodes; merge regions with equal laws or \
          raise `Limits::max_nodes`"
     )]
-    TooManyNodes { max_nodes: usize },
+    TooManyNodes {
+        /// The cap that was hit, [`Limits::max_nodes`].
+        max_nodes: usize,
+    },
+    /// A node holds regions with different laws but no remaining region hyperplane has
+    /// a region on each side, so no split makes progress: the regions overlap.
     #[error(
         "no region hyperplane separates regions {regions:?} (laws {laws:?}) inside the cell \
          of a node at depth {depth}: the regions overlap, so the PWA law is not a partition \
          (check the law with `icgen verify`)"
     )]
     Inseparable {
+        /// Depth of the stuck node.
         depth: usize,
+        /// Indices into [`PwaLaw::regions`] of the regions reaching the node.
         regions: Vec<usize>,
+        /// The distinct law indices (into [`PwaLaw::laws`]) of those regions, ascending.
         laws: Vec<usize>,
     },
+    /// Enumerating the vertices of, or finding the Chebyshev ball of, a region piece
+    /// inside a node's cell failed (an empty piece while re-deciding sides is tolerated).
     #[error("geometry failed while {context}: {source}")]
     Geometry {
+        /// What the builder was doing, as a clause ("enumerating the vertices of …").
         context: String,
+        /// The underlying failure.
         #[source]
         source: GeometryError,
     },
+    /// An LP bounding the domain, a leaf cell or a domain row over a cell failed (an
+    /// infeasible cell is tolerated: the leaf then keeps every domain row).
     #[error("linear program failed while {context}: {source}")]
     Lp {
+        /// What the builder was doing, as a clause ("bounding the domain …").
         context: String,
+        /// The underlying solver failure.
         #[source]
         source: SolverError,
     },
@@ -98,12 +122,18 @@ pub enum Node {
     /// Test `hyperplanes[hyperplane]`: `a·x <= b` goes to `left`, otherwise to `right`
     /// (indices into [`Tree::nodes`]).
     Split {
+        /// Index into [`Tree::hyperplanes`] of the tested `(a, b)`.
         hyperplane: usize,
+        /// Index into [`Tree::nodes`] of the child taken when `a·x <= b`.
         left: usize,
+        /// Index into [`Tree::nodes`] of the child taken when `a·x > b` (or NaN).
         right: usize,
     },
     /// The law index (into [`PwaLaw::laws`]) of every region reaching this leaf.
-    Leaf { law: usize },
+    Leaf {
+        /// Index into [`PwaLaw::laws`]; the same for every region reaching the leaf.
+        law: usize,
+    },
 }
 
 /// A point-location tree over the hyperplanes of a PWA law.
@@ -136,14 +166,26 @@ pub struct Tree {
 /// Sizes of a tree: what one evaluation costs.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Report {
+    /// Regions of the law the tree was built for ([`Tree::n_regions`]).
     pub n_regions: usize,
+    /// Affine laws of that law, used or not ([`Tree::n_laws`]).
     pub n_laws: usize,
+    /// Affine laws some region uses ([`Tree::n_used_laws`]).
     pub n_used_laws: usize,
+    /// Distinct region hyperplanes up to sign, the split candidates
+    /// ([`Tree::n_distinct_hyperplanes`]).
     pub n_distinct_hyperplanes: usize,
+    /// Hyperplanes some node actually tests (the length of [`Tree::hyperplanes`]); at
+    /// most `n_distinct_hyperplanes`.
     pub n_used_hyperplanes: usize,
+    /// Hyperplane tests on the longest root-to-leaf path ([`Tree::depth`]).
     pub depth: usize,
+    /// All nodes, `n_internal + n_leaves`.
     pub n_nodes: usize,
+    /// Split nodes ([`Tables::n_internal`]).
     pub n_internal: usize,
+    /// Leaf nodes ([`Tree::n_leaves`]); at least `n_used_laws`, since leaves may share a
+    /// law.
     pub n_leaves: usize,
     /// The most domain rows one leaf tests (0: the bounding box decides alone).
     pub max_leaf_rows: usize,

@@ -38,27 +38,42 @@ pub enum CodegenError {
         "law.explicit = false: the {kind} law is evaluated online by an LP and has no tables \
          to emit; set law.explicit = true to generate code"
     )]
-    NoExplicitLaw { kind: String },
+    NoExplicitLaw {
+        /// The law.toml name of the law kind (`law.kind`, e.g. `"interpolating-lp"`).
+        kind: String,
+    },
     /// The certificate failed and the caller did not accept that.
     #[error(
         "the law is not certified: {violations} violation(s) of recursive feasibility \
          (see `icgen verify`); refusing to emit it (pass --allow-uncertified to emit it anyway, \
          marked UNCERTIFIED in the banner)"
     )]
-    Uncertified { violations: usize },
+    Uncertified {
+        /// Number of failed certificate checks (`Certificate::violations`), at least 1.
+        violations: usize,
+    },
     /// A table entry is not finite, or does not fit the chosen real type.
     #[error("{table}[{index}] = {value} cannot be emitted as a finite {real}; {hint}")]
     NotRepresentable {
+        /// Name of the emitted table (`hyperplane_a`, `law_f`, `domain_b`, …).
         table: String,
+        /// The entry's index inside the table, written as it appears between the outer
+        /// brackets (`"3"`, or `"2][0"` for a two-dimensional table).
         index: String,
+        /// The offending value in f64: NaN, infinite, or (for `float`) infinite once
+        /// rounded to f32.
         value: f64,
+        /// The chosen real type, `"double"` or `"float"` (`codegen.real`).
         real: &'static str,
+        /// What to do about it, as a clause appended to the message.
         hint: &'static str,
     },
     /// A template failed to render (a bug in icgen).
     #[error("bug in icgen: template {template} failed to render: {message}")]
     Template {
+        /// Template path under `templates/` (`"c/law.h"`, `"c/law.c"`, `"rust/law.rs"`).
         template: &'static str,
+        /// askama's error, as text.
         message: String,
     },
 }
@@ -84,6 +99,7 @@ pub enum Target {
 }
 
 impl Target {
+    /// The `--target` spelling (`"c"`, `"rust"`), also written into the banner.
     pub fn as_str(&self) -> &'static str {
         match self {
             Target::C => "c",
@@ -97,18 +113,24 @@ impl Target {
 pub struct EmittedFile {
     /// File name (no directory).
     pub name: String,
+    /// The whole file: LF line endings and a final newline.
     pub contents: String,
 }
 
 /// The result of code generation.
 #[derive(Clone, Debug, Serialize)]
 pub struct Generated {
+    /// The language the files are written in.
     pub target: Target,
+    /// The emitted files in a fixed order: for C the header then the source; for Rust
+    /// one module.
     pub files: Vec<EmittedFile>,
     /// Tree and table figures.
     pub report: Report,
     /// Bytes of the emitted tables in the chosen real type.
     pub table_bytes: usize,
+    /// Whether the certificate holds; `false` only when the caller passed
+    /// `allow_uncertified`, and then the banner says NOT CERTIFIED.
     pub certified: bool,
 }
 

@@ -6,18 +6,37 @@ use crate::sets::SetError;
 /// Failures of the control-law stage.
 #[derive(Debug, Error, Clone, PartialEq)]
 pub enum LawError {
+    /// A polytope operation failed: reducing, enumerating or triangulating the set of
+    /// vertex control, or merging or certifying the explicit law.
     #[error(transparent)]
     Geometry(#[from] GeometryError),
+    /// A set-stage failure carried into the law stage (for `?` on set procedures; no
+    /// path in `control/` currently produces it).
     #[error(transparent)]
     Sets(#[from] SetError),
+    /// LP (3.40) for one vertex of the vertex-control set failed, so that vertex has no
+    /// admissible input (any LP failure is reported as this).
     #[error(
         "vertex {vertex} of the controlled invariant set {v:?} has no admissible input that \
          keeps every successor inside the set (LP (3.40) is infeasible); the set is not \
          robustly controlled invariant — recompute it with the same model and constraints"
     )]
-    VertexInfeasible { vertex: usize, v: Vec<f64> },
+    VertexInfeasible {
+        /// Index of the vertex in [`VertexControl::vertices`](super::VertexControl::vertices).
+        vertex: usize,
+        /// The vertex's coordinates (length nx).
+        v: Vec<f64>,
+    },
+    /// An online evaluation (implicit LP, vertex control, or the explicit law in a
+    /// simulation) was asked for a state it cannot handle: the interpolation LP failed or
+    /// a split part lies in no vertex-control cone.
     #[error("the state {x:?} is outside the domain of the law ({what})")]
-    OutsideDomain { x: Vec<f64>, what: String },
+    OutsideDomain {
+        /// The state (length nx).
+        x: Vec<f64>,
+        /// Which step failed, as a clause ("the interpolation LP is infeasible").
+        what: String,
+    },
     /// A combination of settings this version cannot build (input error).
     #[error("{0}")]
     NotAvailable(String),

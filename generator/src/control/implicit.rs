@@ -17,9 +17,13 @@ pub enum OuterLaw {
     Vertex(VertexControl),
     /// `u = sat(K_s x)` over its invariant set Ω_s, with the box bounds of U.
     Saturated {
+        /// K_s, `nu × nx`.
         gain: DMatrix<f64>,
+        /// Ω_s, the set `sat(K_s x)` keeps invariant (Proc. 2.4); the law's domain.
         set: Polytope,
+        /// Lower bounds of the U box (length nu).
         lower: DVector<f64>,
+        /// Upper bounds of the U box (length nu).
         upper: DVector<f64>,
     },
 }
@@ -64,8 +68,13 @@ impl OuterLaw {
 pub struct InterpolatingStep {
     /// The interpolation coefficient c* of LP (4.10).
     pub c: f64,
+    /// The part of x in `c·C` handled by the outer controller (in the two-level law
+    /// outside C_s: the part in `c_1*·C_N`).
     pub r_v: DVector<f64>,
+    /// `x - r_v`, the part in `(1 - c)·Ω_max` handled by the gain K (in the two-level
+    /// law outside C_s: the part in `(1 - c_1*)·C_s`, handled by vertex control on C_s).
     pub r_o: DVector<f64>,
+    /// The input applied at x (length nu): the sum of both parts' inputs.
     pub u: DVector<f64>,
 }
 

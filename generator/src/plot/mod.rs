@@ -37,6 +37,7 @@ impl PlotError {
 /// A named polygon in the plane.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Layer {
+    /// Legend label (e.g. "Ω_max", "C_N").
     pub name: String,
     /// Counter-clockwise hull points.
     pub points: Vec<(f64, f64)>,

@@ -17,9 +17,15 @@ use crate::Tol;
 /// One failed check.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Violation {
+    /// Index into [`PwaLaw::regions`] of the region whose vertex fails.
     pub region: usize,
+    /// The region vertex checked (length nx).
     pub vertex: Vec<f64>,
+    /// Which condition fails, as a sentence with the offending input, successor or c*
+    /// values (and, for the last two, the model vertex).
     pub what: String,
+    /// By how much (positive): the distance outside U or the domain, or the increase
+    /// of c*; always above `tol.containment()`.
     pub amount: f64,
 }
 
@@ -35,10 +41,13 @@ pub struct Certificate {
     /// Largest increase of c* along a successor (nominal, disturbance-free checks);
     /// `None` for laws without a coefficient or with disturbances.
     pub coefficient_increase: Option<f64>,
+    /// Every failed check, in region, vertex, model-vertex order (for [`certify`], the
+    /// c* checks on the unmerged law follow); empty when the law is certified.
     pub violations: Vec<Violation>,
 }
 
 impl Certificate {
+    /// Whether the law is certified: no check failed beyond `tol.containment()`.
     pub fn holds(&self) -> bool {
         self.violations.is_empty()
     }

@@ -15,11 +15,14 @@ use crate::Tol;
 /// `u = F x + g`.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct AffineLaw {
+    /// Gain F, `n_out × nx` (`n_out` is `nu`, or `nu + 1` with the c* row).
     pub f: DMatrix<f64>,
+    /// Offset g, length `n_out`.
     pub g: DVector<f64>,
 }
 
 impl AffineLaw {
+    /// `F x + g`: every output row, including the c* row when the law carries one.
     pub fn eval(&self, x: &DVector<f64>) -> DVector<f64> {
         &self.f * x + &self.g
     }
@@ -76,8 +79,12 @@ pub struct PwaLaw {
 /// What the law says at one state.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Evaluation {
+    /// Index into [`PwaLaw::regions`] of the first region containing the state.
     pub region: usize,
+    /// The input (length nu; the c* row, if any, is not included).
     pub u: DVector<f64>,
+    /// c*(x) on that region, unclamped; `None` for laws without a coefficient (vertex
+    /// control).
     pub coefficient: Option<f64>,
 }
 

@@ -38,11 +38,21 @@ pub enum SimError {
         "step {step}: the state {x:?} is outside the domain of the law (by {by:.3e}); \
          the closed loop is not recursively feasible from this initial state"
     )]
-    OutsideDomain { step: usize, x: Vec<f64>, by: f64 },
+    OutsideDomain {
+        /// The step k at which x(k) is outside (0 is checked as an initial state instead).
+        step: usize,
+        /// x(k) (length nx).
+        x: Vec<f64>,
+        /// Largest row violation of the domain at x(k), above `tol.feasibility()`.
+        by: f64,
+    },
     /// The law could not be evaluated.
     #[error("step {step}: {source}")]
     Law {
+        /// The step k whose input could not be computed.
         step: usize,
+        /// Why: for the explicit law no region contains x(k); for the implicit law the
+        /// LP or a vertex-control cone failed.
         #[source]
         source: LawError,
     },
@@ -73,6 +83,7 @@ pub enum LawForm {
 }
 
 impl LawForm {
+    /// The `--law` spelling, also the serialised name (`"implicit"`, `"explicit"`).
     pub fn as_str(&self) -> &'static str {
         match self {
             LawForm::Implicit => "implicit",
@@ -103,7 +114,10 @@ impl Violations {
 /// One closed-loop run.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Trajectory {
+    /// The form of the law that computed the inputs.
     pub law: LawForm,
+    /// Seed of the model-weight and disturbance draws; the same seed and x(0) give the
+    /// same trajectory.
     pub seed: u64,
     /// x(0), …, x(K).
     pub x: Vec<Vec<f64>>,
@@ -115,7 +129,9 @@ pub struct Trajectory {
     pub model_weights: Vec<Vec<f64>>,
     /// c*(0), …, c*(K) when the law has an interpolation coefficient.
     pub c: Option<Vec<f64>>,
+    /// Violations of X by x(0), …, x(K).
     pub x_violations: Violations,
+    /// Violations of U by u(0), …, u(K-1).
     pub u_violations: Violations,
     /// The first k with x(k) ∈ Ω_max.
     pub entered_omega_max: Option<usize>,
