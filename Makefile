@@ -23,6 +23,7 @@ PROPTEST_SEED ?= 20261213
 test: deps
 	cargo fmt --all -- --check
 	cargo clippy --workspace --all-targets --quiet -- -D warnings
+	RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps
 	PROPTEST_RNG_SEED=$(PROPTEST_SEED) cargo test --workspace
 
 bench: deps

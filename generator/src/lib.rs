@@ -4,6 +4,8 @@
 //! The crate follows the data flow `spec → model → geometry → sets → control → pwa →
 //! bst → codegen`; each stage turns the previous stage's plain data into its own.
 
+#![warn(missing_docs)]
+
 pub mod bst;
 #[doc(hidden)]
 pub mod cli;

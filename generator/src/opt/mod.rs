@@ -1,7 +1,7 @@
 //! Optimisation: every solver icgen uses, behind small APIs that read like the book.
 //!
 //! - [`lp`]: `minimize c·x s.t. A x <= b, E x = f` by the project's dense dual simplex
-//!   method ([`simplex`], exact active sets), with Clarabel's interior-point method as
+//!   method (`simplex`, exact active sets), with Clarabel's interior-point method as
 //!   an independent cross-check;
 //! - `growing_lp`: many objectives over a row set that only grows, warm-started (the
 //!   redundancy removal of large polytopes);
