@@ -8,11 +8,11 @@
 //! H-representations are normalised to unit-norm rows, so the fields are absolute
 //! distances in state space and do not depend on how the user scaled a row.
 
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
 use thiserror::Error;
 
 /// Numerical tolerances. Built by [`Tol::builder`] (validated) or [`Tol::default`].
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct Tol {
     feasibility: f64,
     redundancy: f64,
@@ -80,7 +80,8 @@ impl Tol {
         self.zero_pivot
     }
 
-    /// Accuracy asked of the interior-point LP solver (gap and feasibility).
+    /// Accuracy asked of Clarabel's interior-point method on LPs (gap and feasibility):
+    /// the independent cross-check of the simplex method.
     pub fn solver(&self) -> f64 {
         self.solver
     }

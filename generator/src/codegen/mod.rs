@@ -46,7 +46,7 @@ pub enum CodegenError {
     #[error(
         "the law is not certified: {violations} violation(s) of recursive feasibility \
          (see `icgen verify`); refusing to emit it (pass --allow-uncertified to emit it anyway, \
-         marked UNCERTIFIED in the banner)"
+         marked NOT CERTIFIED in the banner)"
     )]
     Uncertified {
         /// Number of failed certificate checks (`Certificate::violations`), at least 1.

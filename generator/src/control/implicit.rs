@@ -6,8 +6,8 @@ use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 
 use super::{LawError, VertexControl};
-use crate::geometry::Polytope;
-use crate::opt::lp;
+use crate::geometry::{GeometryError, Polytope};
+use crate::opt::{lp, SolverError};
 use crate::Tol;
 
 /// The outer (domain) controller an interpolating law blends with the inner gain.
@@ -168,9 +168,13 @@ fn split(
     a[(nc + no + 1, n)] = -1.0;
     let mut cost = DVector::zeros(n + 1);
     cost[n] = 1.0;
-    let s = lp::minimize(&cost, &a, &b, tol).map_err(|_| LawError::OutsideDomain {
-        x: x.iter().copied().collect(),
-        what: "the interpolation LP is infeasible".into(),
+    // Only infeasibility says something about x; any other failure is numerical.
+    let s = lp::minimize(&cost, &a, &b, tol).map_err(|e| match e {
+        SolverError::Infeasible => LawError::OutsideDomain {
+            x: x.iter().copied().collect(),
+            what: "the interpolation LP is infeasible".into(),
+        },
+        e => LawError::Geometry(GeometryError::lp("solving the interpolation LP (4.10)")(e)),
     })?;
     Ok((s.x[n].clamp(0.0, 1.0), s.x.rows(0, n).into_owned()))
 }

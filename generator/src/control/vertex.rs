@@ -6,9 +6,9 @@ use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 
 use super::LawError;
-use crate::geometry::{Incidence, Polytope};
+use crate::geometry::{GeometryError, Incidence, Polytope};
 use crate::model::ConstrainedSystem;
-use crate::opt::lp;
+use crate::opt::{lp, SolverError};
 use crate::Tol;
 
 /// The vertex controller of a controlled invariant set.
@@ -75,9 +75,16 @@ pub fn vertex_control(
         rows.push((-up.clone(), 0.0));
         let a = DMatrix::from_fn(rows.len(), m + 1, |i, j| rows[i].0[j]);
         let b = DVector::from_iterator(rows.len(), rows.iter().map(|r| r.1));
-        let s = lp::minimize(&up, &a, &b, tol).map_err(|_| LawError::VertexInfeasible {
-            vertex: idx,
-            v: v.iter().copied().collect(),
+        // Only infeasibility says the set is not controlled invariant; any other
+        // failure is numerical.
+        let s = lp::minimize(&up, &a, &b, tol).map_err(|e| match e {
+            SolverError::Infeasible => LawError::VertexInfeasible {
+                vertex: idx,
+                v: v.iter().copied().collect(),
+            },
+            e => LawError::Geometry(GeometryError::lp(format!(
+                "solving LP (3.40) at vertex {idx} of the controlled invariant set"
+            ))(e)),
         })?;
         mus.push(s.x[m]);
         values.push(s.x.rows(0, m).into_owned());
