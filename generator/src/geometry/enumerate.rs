@@ -18,6 +18,19 @@ use super::{cmp_points, GeometryError, Polytope};
 use crate::tol::STRICT_SIGN_FACTOR;
 use crate::Tol;
 
+/// Says of an enumeration failure that exact arithmetic failed too.
+fn in_exact_arithmetic(e: GeometryError) -> GeometryError {
+    match e {
+        GeometryError::Enumeration(m) => {
+            GeometryError::Enumeration(format!("{m} (also in exact rational arithmetic)"))
+        }
+        e => e,
+    }
+}
+
+/// Most rows (or points) an [`Arith::Bounded`] computation redoes in exact arithmetic.
+pub(crate) const BOUNDED_EXACT_MAX_ROWS: usize = 200;
+
 /// Which arithmetic runs the combinatorial part.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(crate) enum Arith {
@@ -25,6 +38,12 @@ pub(crate) enum Arith {
     Auto,
     /// Exact rationals directly (for tests of the fallback path).
     Exact,
+    /// `f64` with checks, and the exact fallback only for planar sets or inputs of at
+    /// most [`BOUNDED_EXACT_MAX_ROWS`] rows (or points); a larger input whose check fails is
+    /// an [`GeometryError::Enumeration`] error. For optional figures whose exact
+    /// recomputation on many rows could take unbounded time (rational sizes grow with
+    /// every step).
+    Bounded,
 }
 
 fn verify_tol(tol: &Tol) -> VerifyTol {
@@ -45,7 +64,7 @@ fn checked_rays(
     arith: Arith,
 ) -> Result<Vec<Ray<f64>>, RaysError> {
     let vt = verify_tol(tol);
-    if arith == Arith::Auto {
+    if arith != Arith::Exact {
         // A basis singular in floating point goes straight to exact arithmetic.
         match dd::extreme_rays::<f64>(m, d, tol.feasibility()) {
             Ok(rays) => {
@@ -71,6 +90,14 @@ fn checked_rays(
                 return Ok(checked);
             }
         }
+    }
+    // In the plane (cones in R^3) exact arithmetic stays cheap on any number of rows.
+    if arith == Arith::Bounded && d > 3 && m.len() > BOUNDED_EXACT_MAX_ROWS {
+        return Err(RaysError::Failed(GeometryError::Enumeration(format!(
+            "the floating-point result failed its checks on {} rows, and exact arithmetic \
+             is not attempted for this figure beyond {BOUNDED_EXACT_MAX_ROWS}",
+            m.len()
+        ))));
     }
     let mq: Vec<Vec<BigRational>> = m
         .iter()
@@ -167,13 +194,16 @@ impl Polytope {
         tol: &Tol,
         arith: Arith,
     ) -> Result<Vec<DVector<f64>>, GeometryError> {
-        if arith == Arith::Auto {
-            match self.vertices_once(tol, Arith::Auto) {
+        match arith {
+            Arith::Bounded => return self.vertices_once(tol, Arith::Bounded),
+            Arith::Auto => match self.vertices_once(tol, Arith::Auto) {
                 Err(GeometryError::Enumeration(_)) => {}
                 other => return other,
-            }
+            },
+            Arith::Exact => {}
         }
         self.vertices_once(tol, Arith::Exact)
+            .map_err(in_exact_arithmetic)
     }
 
     fn vertices_once(&self, tol: &Tol, arith: Arith) -> Result<Vec<DVector<f64>>, GeometryError> {
@@ -387,13 +417,15 @@ pub(crate) fn full_hull(
     tol: &Tol,
     arith: Arith,
 ) -> Result<Hull, GeometryError> {
-    if arith == Arith::Auto {
-        match full_hull_once(points, tol, Arith::Auto) {
+    match arith {
+        Arith::Bounded => return full_hull_once(points, tol, Arith::Bounded),
+        Arith::Auto => match full_hull_once(points, tol, Arith::Auto) {
             Err(GeometryError::Enumeration(_)) => {}
             other => return other,
-        }
+        },
+        Arith::Exact => {}
     }
-    full_hull_once(points, tol, Arith::Exact)
+    full_hull_once(points, tol, Arith::Exact).map_err(in_exact_arithmetic)
 }
 
 fn full_hull_once(points: &[DVector<f64>], tol: &Tol, arith: Arith) -> Result<Hull, GeometryError> {

@@ -38,7 +38,7 @@ pub enum GeometryError {
     },
     /// A vertex or facet enumeration fails its checks (a vertex violating a row, a facet
     /// cutting off a point) even after the rerun in exact rational arithmetic.
-    #[error("vertex or facet enumeration failed its checks even in exact arithmetic: {0}")]
+    #[error("vertex or facet enumeration failed its checks: {0}")]
     Enumeration(String),
     /// The double description method hit its deterministic work budget; the text gives
     /// the intermediate ray count and how many rows had been inserted.

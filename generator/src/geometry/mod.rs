@@ -26,5 +26,5 @@ pub use error::GeometryError;
 pub use polytope::{Location, Polytope};
 pub use triangulate::{Incidence, Triangulation};
 
-pub(crate) use enumerate::affine_dimension;
+pub(crate) use enumerate::{affine_dimension, convex_hull_with, Arith};
 pub(crate) use polytope::{cmp_points, cmp_rows};

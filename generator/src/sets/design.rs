@@ -50,6 +50,15 @@ pub struct ProblemSets {
 /// Steps allowed to the mRPI recursion.
 const MRPI_MAX_STEPS: usize = 60;
 
+/// The optional mRPI outer approximation is computed for plants of at most this many
+/// states (its hulls of point sets grow quickly with the dimension).
+const OPTIONAL_MRPI_MAX_STATES: usize = 4;
+
+/// The optional (2.55) ellipsoid and Ω_s^H are computed for plants of at most this
+/// many states: the LMIs grow with 2^m·q blocks of size 2n, and the interior-point
+/// method's time with their cube, for figures the law does not use.
+const OPTIONAL_ELLIPSOID_MAX_STATES: usize = 8;
+
 impl ProblemSets {
     /// Computes the inner gain and the sets the problem's controllers need, reporting
     /// the iterations of the recursions to `observer`.
@@ -83,7 +92,14 @@ impl ProblemSets {
         let mut omega_s_h_set = None;
         let mut notes = Vec::new();
         let mut mrpi = None;
-        if sys.model().disturbance().is_some() {
+        if sys.model().disturbance().is_some() && sys.nx() > OPTIONAL_MRPI_MAX_STATES {
+            notes.push(format!(
+                "the minimal RPI outer approximation is an optional figure, computed for up to \
+                 {OPTIONAL_MRPI_MAX_STATES} states (this plant has {}): its reachable sets are \
+                 convex hulls whose size grows quickly with the dimension",
+                sys.nx()
+            ));
+        } else if sys.model().disturbance().is_some() {
             match minimal_rpi_outer(sys.model(), &inner_gain, MRPI_MAX_STEPS, tol) {
                 Ok(z) => mrpi = Some(z),
                 Err(e) => notes.push(format!("minimal RPI outer approximation: {e}")),
@@ -123,7 +139,14 @@ impl ProblemSets {
                     ..opts
                 };
                 omega_s_set = Some(omega_s(sys, gain, &start.set, &growing, tol)?);
-                if sys.u_box().is_some() {
+                if sys.nx() > OPTIONAL_ELLIPSOID_MAX_STATES {
+                    notes.push(format!(
+                        "the saturated ellipsoid (2.55) and Ω_s^H are figures of the book the law \
+                         does not need; they are computed for up to {OPTIONAL_ELLIPSOID_MAX_STATES} \
+                         states (this plant has {})",
+                        sys.nx()
+                    ));
+                } else if sys.u_box().is_some() {
                     match saturated_ellipsoid(sys, gain, tol) {
                         Ok(e) => {
                             // Ω_s^H is a figure of the book, not needed by the law: its

@@ -7,12 +7,17 @@
 //! `α R_k` with α < 1, then `Z = R_k / (1 - α)` contains every R_i (induction on
 //! `R_{i+k} ⊆ R_k ⊕ conv ⋃_M M R_i`), hence the mRPI set, and is within the factor
 //! `1/(1 - α)` of it. k grows until α is below [`MRPI_ALPHA`].
+//!
+//! The set is an optional figure (the law does not need it), so its hulls redo a failed
+//! floating-point check in exact arithmetic only for small point sets: on many points
+//! the exact computation could run without bound (rational sizes grow with every step);
+//! a failure here becomes a note.
 
 use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 
 use super::SetError;
-use crate::geometry::{convex_hull, Polytope};
+use crate::geometry::{convex_hull_with, Arith, Polytope};
 use crate::model::PolytopicModel;
 use crate::Tol;
 
@@ -49,13 +54,13 @@ pub fn minimal_rpi_outer(
     let mut points: Vec<DVector<f64>> = w_vertices.clone();
     let mut alpha = f64::INFINITY;
     for k in 1..=max_steps {
-        let hull = convex_hull(&points, tol)?;
+        let hull = convex_hull_with(&points, tol, Arith::Bounded)?;
         let full =
             hull.is_full_dimensional(tol)? && hull.b().iter().all(|&b| b > tol.feasibility());
         // α is tested at k = 1, 2, 4, 8, …: the product images cost k hulls each, so
         // testing every k would make the whole computation quadratic in k.
         if full && k.is_power_of_two() {
-            let reach = hull.vertices(tol)?;
+            let reach = hull.vertices_with(tol, Arith::Bounded)?;
             // conv ⋃_M M R_k over products of k vertices, pruned to its vertices after
             // every factor.
             let mut image = reach.clone();
@@ -77,7 +82,7 @@ pub fn minimal_rpi_outer(
             }
             points = reach;
         } else if full {
-            points = hull.vertices(tol)?;
+            points = hull.vertices_with(tol, Arith::Bounded)?;
         }
         let next: Vec<DVector<f64>> = points
             .iter()
@@ -99,8 +104,8 @@ pub fn minimal_rpi_outer(
 /// Vertices of the convex hull of `points` (all points when they are not yet
 /// full-dimensional, where hull pruning would need the affine hull).
 fn prune(points: &[DVector<f64>], tol: &Tol) -> Result<Vec<DVector<f64>>, SetError> {
-    match convex_hull(points, tol) {
-        Ok(h) if h.is_full_dimensional(tol)? => Ok(h.vertices(tol)?),
+    match convex_hull_with(points, tol, Arith::Bounded) {
+        Ok(h) if h.is_full_dimensional(tol)? => Ok(h.vertices_with(tol, Arith::Bounded)?),
         _ => Ok(points.to_vec()),
     }
 }
