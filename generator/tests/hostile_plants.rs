@@ -39,14 +39,17 @@
 //! - `ICGEN_BIN=PATH` — the icgen binary to test (default: this build's).
 //!
 //! The saved reproducers of every failure class found so far are in
-//! `tests/data/hostile/` (the first line of each says what happens); the ignored test
-//! `hostile_reproducers` runs them all and must pass once issue 19 is fixed.
+//! `tests/data/hostile/` (the first line of each says what happens and with which
+//! command); the ignored test `hostile_reproducers` runs them all through the same
+//! judge and must pass once issue 19 is fixed. A reproducer with the line
+//! `# expect: certified` is a problem known to have a certified law (in other units, or
+//! with the optional stage that fails left out): a clean refusal fails it too.
 
 mod hostile;
 
 use std::path::{Path, PathBuf};
 
-use hostile::harness::{env_or, run_case, summary, Report, Settings};
+use hostile::harness::{env_or, expect_certified, run_case, summary, Report, Settings};
 use hostile::plants::{from_file, generate, Case, Commands, Family, CYCLE};
 
 /// Cases of the default run: one of each family and a second plain plant.
@@ -135,7 +138,12 @@ fn hostile_reproducers() {
             (stem, case)
         })
         .collect();
-    let reports = run_all(&settings, &cases);
+    let mut reports = run_all(&settings, &cases);
+    for (report, (_, case)) in reports.iter_mut().zip(&cases) {
+        if case.toml.lines().any(|l| l.trim() == "# expect: certified") {
+            expect_certified(report);
+        }
+    }
     assert_clean(&settings, &reports);
 }
 

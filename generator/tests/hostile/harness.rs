@@ -209,6 +209,9 @@ pub enum Class {
     DomainMismatch,
     /// The emitted code returns a non-finite u.
     NonFinite,
+    /// A reproducer marked `# expect: certified` (a problem known to have a certified
+    /// law, e.g. in other units) gets no certified law.
+    Refused,
 }
 
 impl Class {
@@ -229,6 +232,7 @@ impl Class {
             Class::LeftDomain => "LEFT-DOMAIN",
             Class::DomainMismatch => "DOMAIN-MISMATCH",
             Class::NonFinite => "NON-FINITE",
+            Class::Refused => "REFUSED",
         }
     }
 }
@@ -333,6 +337,29 @@ impl Report {
             }
         }
         Some(format!("{}: {}", r.tag, shorten(&s, 160)))
+    }
+}
+
+/// For reproducers of false verdicts: every command must succeed and the law must be
+/// certified; otherwise a [`Class::Refused`] finding.
+pub fn expect_certified(report: &mut Report) {
+    let certified = report
+        .runs
+        .iter()
+        .find(|r| r.tag == "law")
+        .is_some_and(Run::certified);
+    if let Some(r) = report.runs.iter().find(|r| !r.ok()) {
+        report.findings.push(Finding {
+            class: Class::Refused,
+            command: r.tag.clone(),
+            detail: format!("expected a certified law, got {}", r.short()),
+        });
+    } else if !certified {
+        report.findings.push(Finding {
+            class: Class::Refused,
+            command: "law".into(),
+            detail: "expected a certified law, got no certificate line that holds".into(),
+        });
     }
 }
 
