@@ -36,6 +36,9 @@
 //! - `ICGEN_HOSTILE_TIMEOUT=SECS` — wall-clock limit per command (default 60);
 //! - `ICGEN_HOSTILE_KEEP=DIR` — keep every case's files in DIR (otherwise only failing
 //!   cases are kept, in a temporary directory printed at the end);
+//! - `ICGEN_HOSTILE_STARTS=N`, `ICGEN_HOSTILE_STEPS=K` — closed-loop start states per
+//!   emitted law (default 40, half on the domain's boundary) and steps from each
+//!   (default 80);
 //! - `ICGEN_BIN=PATH` — the icgen binary to test (default: this build's).
 //!
 //! The saved reproducers of every failure class found so far are in

@@ -20,6 +20,10 @@ pub struct Settings {
     pub work: PathBuf,
     /// Keep the files of passing cases too (`ICGEN_HOSTILE_KEEP`).
     pub keep_all: bool,
+    /// Closed-loop start states per case (half inside the domain, half on its
+    /// boundary) and steps from each (`ICGEN_HOSTILE_STARTS`, `ICGEN_HOSTILE_STEPS`).
+    pub starts: usize,
+    pub steps: usize,
 }
 
 fn env_value<T: std::str::FromStr>(key: &str) -> Option<T> {
@@ -38,7 +42,8 @@ pub fn env_or<T: std::str::FromStr>(key: &str, default: T) -> T {
 impl Settings {
     /// From the environment: `ICGEN_BIN` (default `default_bin`),
     /// `ICGEN_HOSTILE_TIMEOUT` (seconds per command, default 60), `ICGEN_HOSTILE_KEEP`
-    /// (a directory: keep every case there).
+    /// (a directory: keep every case there), `ICGEN_HOSTILE_STARTS` (closed-loop start
+    /// states, default 40), `ICGEN_HOSTILE_STEPS` (steps from each, default 80).
     pub fn from_env(default_bin: &str, tag: &str) -> Settings {
         let bin = std::env::var_os("ICGEN_BIN")
             .map(PathBuf::from)
@@ -57,6 +62,8 @@ impl Settings {
             limit,
             work,
             keep_all,
+            starts: env_or("ICGEN_HOSTILE_STARTS", 40),
+            steps: env_or("ICGEN_HOSTILE_STEPS", 80),
         }
     }
 }
@@ -585,7 +592,7 @@ pub fn run_case(settings: &Settings, case: &Case, slot: &str) -> Report {
         }
         if target.ok() {
             if let Some(plant) = &case.plant {
-                match closed_loop_check(plant, &json, &out, &dir, settings.limit) {
+                match closed_loop_check(plant, &json, &out, &dir, settings) {
                     Ok((stats, mut more)) => {
                         findings.append(&mut more);
                         closed_loop = Some(stats);
@@ -860,9 +867,6 @@ int main(void) {
 
 /// Relative excess over X (or U) the closed loop may show.
 pub const VIOLATION_LIMIT: f64 = 1e-6;
-const INTERIOR_STARTS: usize = 20;
-const BOUNDARY_STARTS: usize = 20;
-const STEPS: usize = 80;
 const COVERAGE_SAMPLES: usize = 300;
 
 fn closed_loop_check(
@@ -870,7 +874,7 @@ fn closed_loop_check(
     json: &Path,
     out: &Path,
     dir: &Path,
-    limit: Duration,
+    settings: &Settings,
 ) -> Result<(LoopStats, Vec<Finding>), String> {
     let text = std::fs::read_to_string(json).map_err(|e| format!("law.json: {e}"))?;
     let v: serde_json::Value =
@@ -920,8 +924,9 @@ fn closed_loop_check(
         });
     }
     // The closed loop through the emitted C.
-    let starts = domain_samples(&da, &db, INTERIOR_STARTS, BOUNDARY_STARTS, &mut rng);
-    let src = driver_source(plant, &starts, STEPS, rng.next_u64() >> 1);
+    let interior = settings.starts / 2;
+    let starts = domain_samples(&da, &db, interior, settings.starts - interior, &mut rng);
+    let src = driver_source(plant, &starts, settings.steps, rng.next_u64() >> 1);
     let driver_c = dir.join("driver.c");
     std::fs::write(&driver_c, src).map_err(|e| format!("driver.c: {e}"))?;
     let exe = dir.join("driver");
@@ -941,7 +946,7 @@ fn closed_loop_check(
             shorten(&String::from_utf8_lossy(&cc.stderr), 400)
         ));
     }
-    let run = run_program(&exe, dir, "driver", &[], limit);
+    let run = run_program(&exe, dir, "driver", &[], settings.limit);
     if !run.ok() {
         return Err(format!("the driver {}", run.short()));
     }
