@@ -46,7 +46,8 @@
 //! command); the ignored test `hostile_reproducers` runs them all through the same
 //! judge and must pass once issue 19 is fixed. A reproducer with the line
 //! `# expect: certified` is a problem known to have a certified law (in other units, or
-//! with the optional stage that fails left out): a clean refusal fails it too.
+//! with the optional stage that fails left out): a clean refusal fails it too; one with
+//! `# expect: invalid` must be rejected with exit 2 (like the absurd gains of 1e155).
 
 mod hostile;
 

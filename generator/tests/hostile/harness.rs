@@ -216,6 +216,9 @@ pub enum Class {
     DomainMismatch,
     /// The emitted code returns a non-finite u.
     NonFinite,
+    /// An input that is invalid by the README (a gain of 1e155 cannot stabilise the
+    /// plant) is not rejected with exit 2.
+    Accepted,
     /// A reproducer marked `# expect: certified` (a problem known to have a certified
     /// law, e.g. in other units) gets no certified law.
     Refused,
@@ -240,6 +243,7 @@ impl Class {
             Class::DomainMismatch => "DOMAIN-MISMATCH",
             Class::NonFinite => "NON-FINITE",
             Class::Refused => "REFUSED",
+            Class::Accepted => "ACCEPTED",
         }
     }
 }
@@ -433,6 +437,30 @@ fn judge(run: &Run) -> Option<Finding> {
     if lines[0].contains("bug in icgen") {
         return finding(Class::Bug, format!("exit {code}: {}", run.message()));
     }
+    let longest_digits = lines[0]
+        .split(|c: char| !c.is_ascii_digit())
+        .map(str::len)
+        .max()
+        .unwrap_or(0);
+    if longest_digits >= 20 {
+        return finding(
+            Class::Message,
+            format!(
+                "exit {code} with a {longest_digits}-digit number: {}",
+                run.message()
+            ),
+        );
+    }
+    if lines[0].chars().count() > 2000 {
+        return finding(
+            Class::Message,
+            format!(
+                "exit {code} with a message of {} characters: {}",
+                lines[0].chars().count(),
+                run.message()
+            ),
+        );
+    }
     None
 }
 
@@ -554,6 +582,15 @@ pub fn run_case(settings: &Settings, case: &Case, slot: &str) -> Report {
                 "--target/verify",
                 format!("--target exit 0 but {}", verify.short()),
             );
+        }
+        if let Some(why) = &case.expect_invalid {
+            if law_run.code != Some(2) && !law_run.timed_out {
+                findings.push(Finding {
+                    class: Class::Accepted,
+                    command: "law".into(),
+                    detail: format!("{why}, but {}", law_run.short()),
+                });
+            }
         }
         if let Some(twin) = &case.twin {
             let twin_path = dir.join("twin.toml");
