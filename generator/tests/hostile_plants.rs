@@ -24,15 +24,17 @@
 //! cargo test -p icgen --test hostile_plants -- --ignored --nocapture
 //! # a campaign through the release binary, one case at a time, on a busy machine:
 //! cargo build --release -p icgen
-//! ICGEN_BIN=target/release/icgen ICGEN_HOSTILE_CASES=300 RAYON_NUM_THREADS=1 \
+//! ICGEN_BIN=target/release/icgen ICGEN_HOSTILE_FIRST=0 ICGEN_HOSTILE_CASES=300 RAYON_NUM_THREADS=1 \
 //!   nice -n 19 cargo test -p icgen --test hostile_plants hostile_plants -- --ignored --nocapture
 //! ```
 //!
 //! Switches (environment variables):
 //! - `ICGEN_HOSTILE_CASES=N` — number of cases (default 9);
 //! - `ICGEN_HOSTILE_SEED=S` — seed (default 19);
-//! - `ICGEN_HOSTILE_FIRST=I` — first case index (default 0), to rerun one case:
-//!   `ICGEN_HOSTILE_FIRST=37 ICGEN_HOSTILE_CASES=1`;
+//! - `ICGEN_HOSTILE_FIRST=I` — first case index (default 7: cases 7..=15 cover every
+//!   family); case `i` is a function of the seed and `i` alone, so one case reruns with
+//!   `ICGEN_HOSTILE_FIRST=37 ICGEN_HOSTILE_CASES=1`, a campaign with
+//!   `ICGEN_HOSTILE_FIRST=0 ICGEN_HOSTILE_CASES=300`;
 //! - `ICGEN_HOSTILE_TIMEOUT=SECS` — wall-clock limit per command (default 60);
 //! - `ICGEN_HOSTILE_KEEP=DIR` — keep every case's files in DIR (otherwise only failing
 //!   cases are kept, in a temporary directory printed at the end);
@@ -56,9 +58,12 @@ use std::path::{Path, PathBuf};
 use hostile::harness::{env_or, expect_certified, run_case, summary, Report, Settings};
 use hostile::plants::{from_file, generate, Case, Commands, Family, CYCLE};
 
-/// Cases of the default run: one of each family and a second plain plant.
-const DEFAULT_CASES: usize = 9;
+/// The default run: seed 19, cases 7..=15 — one of each family (the large plant first)
+/// and a second badly scaled one, chosen so that the run takes about 1–2 minutes in a
+/// debug build on two cores even while today's failures hit their time limits.
 const DEFAULT_SEED: u64 = 19;
+const DEFAULT_FIRST: usize = 7;
+const DEFAULT_CASES: usize = 9;
 
 fn run_all(settings: &Settings, cases: &[(String, Case)]) -> Vec<Report> {
     let mut reports = Vec::new();
@@ -101,7 +106,7 @@ fn hostile_plants() {
     let settings = Settings::from_env(env!("CARGO_BIN_EXE_icgen"), "plants");
     let seed = env_or("ICGEN_HOSTILE_SEED", DEFAULT_SEED);
     let n = env_or("ICGEN_HOSTILE_CASES", DEFAULT_CASES);
-    let first = env_or("ICGEN_HOSTILE_FIRST", 0usize);
+    let first = env_or("ICGEN_HOSTILE_FIRST", DEFAULT_FIRST);
     println!(
         "hostile plants: seed {seed}, cases {first}..{}, {} s per command, binary {}, files in {}",
         first + n,
