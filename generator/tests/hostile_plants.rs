@@ -49,13 +49,15 @@
 //! judge and must pass once issue 19 is fixed. A reproducer with the line
 //! `# expect: certified` is a problem known to have a certified law (in other units, or
 //! with the optional stage that fails left out): a clean refusal fails it too; one with
-//! `# expect: invalid` must be rejected with exit 2 (like the absurd gains of 1e155).
+//! `# expect: invalid` must be rejected with exit 2 (like the absurd gains of 1e155); one
+//! with `# expect-not: TEXT` must not fail with a message containing TEXT (a wrong
+//! verdict such as a bounded box called unbounded).
 
 mod hostile;
 
 use std::path::{Path, PathBuf};
 
-use hostile::harness::{env_or, expect_certified, run_case, summary, Report, Settings};
+use hostile::harness::{env_or, expect_certified, expect_not, run_case, summary, Report, Settings};
 use hostile::plants::{from_file, generate, Case, Commands, Family, CYCLE};
 
 /// The default run: seed 19, cases 7..=15 — one of each family (the large plant first)
@@ -151,6 +153,11 @@ fn hostile_reproducers() {
     for (report, (_, case)) in reports.iter_mut().zip(&cases) {
         if case.toml.lines().any(|l| l.trim() == "# expect: certified") {
             expect_certified(report);
+        }
+        for line in case.toml.lines() {
+            if let Some(text) = line.trim().strip_prefix("# expect-not: ") {
+                expect_not(report, text);
+            }
         }
     }
     assert_clean(&settings, &reports);

@@ -219,6 +219,9 @@ pub enum Class {
     /// An input that is invalid by the README (a gain of 1e155 cannot stabilise the
     /// plant) is not rejected with exit 2.
     Accepted,
+    /// A reproducer marked `# expect-not: TEXT` fails with a message containing TEXT
+    /// (a wrong verdict, e.g. a bounded set called unbounded).
+    WrongVerdict,
     /// A reproducer marked `# expect: certified` (a problem known to have a certified
     /// law, e.g. in other units) gets no certified law.
     Refused,
@@ -244,6 +247,7 @@ impl Class {
             Class::NonFinite => "NON-FINITE",
             Class::Refused => "REFUSED",
             Class::Accepted => "ACCEPTED",
+            Class::WrongVerdict => "WRONG-VERDICT",
         }
     }
 }
@@ -370,6 +374,18 @@ pub fn expect_certified(report: &mut Report) {
             class: Class::Refused,
             command: "law".into(),
             detail: "expected a certified law, got no certificate line that holds".into(),
+        });
+    }
+}
+
+/// For reproducers of wrong verdicts: no command may fail with a message containing
+/// `text`; otherwise a [`Class::WrongVerdict`] finding.
+pub fn expect_not(report: &mut Report, text: &str) {
+    if let Some(r) = report.runs.iter().find(|r| r.stderr.contains(text)) {
+        report.findings.push(Finding {
+            class: Class::WrongVerdict,
+            command: r.tag.clone(),
+            detail: format!("the message must not say {text:?}: {}", r.short()),
         });
     }
 }
