@@ -994,19 +994,20 @@ pub fn from_file(path: &std::path::Path) -> Case {
 
 fn plant_from_text(text: &str) -> Option<PlantData> {
     let p = icgen::spec::parse_problem(text).ok()?;
-    let (d, w_vertices) = match (&p.w, &p.d) {
-        (Some(w), Some(d)) => (d.clone(), w.vertices(&p.tol).ok()?),
-        _ => (DMatrix::zeros(p.nx, 1), Vec::new()),
+    let sys = &p.system;
+    let (d, w_vertices) = match sys.model().disturbance() {
+        Some(dist) => (dist.d().clone(), dist.w().vertices(&p.tol).ok()?),
+        None => (DMatrix::zeros(sys.nx(), 1), Vec::new()),
     };
     Some(PlantData {
-        nx: p.nx,
-        nu: p.nu,
-        a: p.model.iter().map(|v| v.a.clone()).collect(),
-        b: p.model.iter().map(|v| v.b.clone()).collect(),
-        xf: p.x.a().clone(),
-        xg: p.x.b().clone(),
-        uf: p.u.a().clone(),
-        ug: p.u.b().clone(),
+        nx: sys.nx(),
+        nu: sys.nu(),
+        a: sys.model().vertices().iter().map(|v| v.a.clone()).collect(),
+        b: sys.model().vertices().iter().map(|v| v.b.clone()).collect(),
+        xf: sys.x().a().clone(),
+        xg: sys.x().b().clone(),
+        uf: sys.u().a().clone(),
+        ug: sys.u().b().clone(),
         d,
         w_vertices,
         prefix: p.codegen.prefix.clone(),
