@@ -158,7 +158,7 @@ impl TolBuilder {
         self
     }
 
-    /// Validates the set: each tolerance must be finite and in (0, 1e-2), and they must
+    /// Validates the set: each tolerance must be finite and in [`MIN_TOLERANCE`, 1e-2), and they must
     /// be ordered so that decisions are consistent (the solver is at least as accurate
     /// as the feasibility test, which is at least as strict as containment).
     pub fn build(self) -> Result<Tol, ToleranceError> {
@@ -172,11 +172,12 @@ impl TolBuilder {
             ("sdp", t.sdp),
             ("law_identity", t.law_identity),
         ] {
-            if !(v.is_finite() && v > 0.0 && v < 1e-2) {
+            if !(v.is_finite() && (MIN_TOLERANCE..1e-2).contains(&v)) {
                 return Err(ToleranceError {
                     field,
                     message: format!(
-                        "tolerance `{field}` must be a finite number in (0, 1e-2), found {v}"
+                        "tolerance `{field}` must be a finite number in [1e-12, 1e-2), found {v} \
+                         (below 1e-12 a tolerance lies under the rounding of the computation)"
                     ),
                 });
             }
@@ -263,6 +264,13 @@ pub const INVARIANCE_CHECK_REL: f64 = 1e-5;
 /// an iterate counts as a solution rather than a certificate of infeasibility. Tighter
 /// than the default so that nearly infeasible LPs are not reported as solved.
 pub(crate) const INTERIOR_POINT_KTRATIO: f64 = 1e-7;
+
+/// The smallest tolerance `[tolerances]` accepts. The computations run in normalised
+/// units (data of size about 1, [`crate::model::Scaling`]), where an LP answer or a
+/// vertex carries a rounding error of a few hundred ε times the conditioning of its
+/// rows; a tolerance below 1e-12 would judge that noise (the certificate then fails by
+/// 1e-15, a Cayley simplex comes out flat, no row of a vertex counts as active).
+pub const MIN_TOLERANCE: f64 = 1e-12;
 
 /// Factor on `f32::EPSILON · nx` in the domain slack of emitted `float` code: the
 /// rounding error of a float dot product of `nx` terms is at most about

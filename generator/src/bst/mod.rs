@@ -25,6 +25,7 @@ use serde::Serialize;
 use thiserror::Error;
 
 use crate::geometry::GeometryError;
+use crate::model::{Rescale, Scaling};
 use crate::opt::SolverError;
 use crate::pwa::PwaLaw;
 
@@ -215,12 +216,25 @@ impl Tree {
 
     /// Builds the tree (see `build.rs` for the method) and its flat tables with the
     /// domain rows of every leaf (`leaves.rs`).
+    ///
+    /// The construction runs in units where the law's domain has a unit-size bounding
+    /// box (powers of two, [`Scaling`]), so its tolerances are relative to the domain;
+    /// the tree is returned in the units of `law`.
     pub fn build_with_limits(
         law: &PwaLaw,
         tol: &crate::Tol,
         limits: &Limits,
     ) -> Result<Tree, BstError> {
-        build::build(law, tol, limits)
+        let mut extent = DVector::zeros(law.nx);
+        for v in law.regions.iter().flat_map(|r| &r.vertices) {
+            extent = extent.zip_map(v, |e: f64, x: f64| e.max(x.abs()));
+        }
+        let s = Scaling::from_extents(&extent, &DVector::zeros(0), &DVector::zeros(0));
+        if s.is_identity() {
+            return build::build(law, tol, limits);
+        }
+        let tree = build::build(&law.rescale(&s), tol, limits)?;
+        Ok(tree.rescale(&s.inverse()))
     }
 
     /// The law index reached by walking the flat tables from the root (`a·x <= b` goes
@@ -265,5 +279,22 @@ impl Tree {
             max_leaf_rows: t.max_leaf_rows(),
             worst_case_multiply_adds: (self.depth + t.max_leaf_rows() + self.n_out) * self.nx,
         }
+    }
+}
+
+impl Rescale for Tree {
+    /// Hyperplanes and the bounding box change units; the topology does not.
+    fn rescale(&self, s: &Scaling) -> Self {
+        let mut tree = self.clone();
+        for (a, b) in &mut tree.hyperplanes {
+            let mut row = s.state_functional(a);
+            let norm = row.norm();
+            row.unscale_mut(norm);
+            *a = row;
+            *b /= norm;
+        }
+        tree.tables.box_lower = s.state(&self.tables.box_lower);
+        tree.tables.box_upper = s.state(&self.tables.box_upper);
+        tree
     }
 }

@@ -3,13 +3,14 @@
 //! last output row when `codegen.emit_coefficient`, merged when `law.merge`) and its
 //! certificate. Merging and the certificate run here, once.
 
-use nalgebra::DMatrix;
+use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 
 use super::{
     explicit_interpolating_law, explicit_saturated_law, explicit_two_level_law, vertex_control,
     LawError, OuterLaw, VertexControl,
 };
+use crate::model::{Rescale, Scaling};
 use crate::pwa::{certify, AffineLaw, Certificate, PwaLaw};
 use crate::sets::ProblemSets;
 use crate::spec::{LawKind, OuterController, Problem};
@@ -33,13 +34,38 @@ pub struct ProblemLaw {
     /// `codegen.emit_coefficient`, every affine law has c* as a last output row
     /// ([`PwaLaw::coefficient_row`]).
     pub explicit: Option<PwaLaw>,
-    /// Certificate of the emitted explicit law.
+    /// Certificate of the emitted explicit law, computed in the units of the sets
+    /// ([`ProblemSets::units`]): its margins and amounts are distances in coordinates
+    /// where Ω_max, U and W have unit-size bounding boxes (up to a factor of two per
+    /// axis).
     pub certificate: Option<Certificate>,
 }
 
 impl ProblemLaw {
     /// Builds the law; explicit laws are certified (see [`crate::pwa::certify`]).
+    ///
+    /// The law and its certificate are computed in the units the sets were computed in
+    /// ([`ProblemSets::units`]) and returned in the units of `p` and `sets`.
     pub fn compute(p: &Problem, sets: &ProblemSets) -> Result<Self, LawError> {
+        let s = &sets.units;
+        let back = s.inverse();
+        let law =
+            Self::compute_normalised(&p.rescale(s), &sets.rescale(s)).map_err(|e| match e {
+                LawError::VertexInfeasible { vertex, v } => LawError::VertexInfeasible {
+                    vertex,
+                    v: back
+                        .state(&DVector::from_column_slice(&v))
+                        .iter()
+                        .copied()
+                        .collect(),
+                },
+                e => e,
+            })?;
+        Ok(law.rescale(&back))
+    }
+
+    /// [`ProblemLaw::compute`] on a normalised problem.
+    fn compute_normalised(p: &Problem, sets: &ProblemSets) -> Result<Self, LawError> {
         let tol = &p.tol;
         let sys = &p.system;
         let outer = match (&p.outer, &sets.c_n, &sets.omega_s) {
@@ -183,4 +209,58 @@ fn explicit_vertex_law(vc: &VertexControl, tol: &Tol) -> Result<PwaLaw, LawError
         ));
     }
     Ok(PwaLaw::from_regions(vc.set.clone(), regions, tol))
+}
+
+impl Rescale for VertexControl {
+    fn rescale(&self, s: &Scaling) -> Self {
+        VertexControl {
+            set: s.state_set(&self.set),
+            vertices: self.vertices.iter().map(|v| s.state(v)).collect(),
+            values: self.values.iter().map(|u| s.input(u)).collect(),
+            mu: self.mu.clone(),
+            cones: self.cones.clone(),
+            gains: self.gains.iter().map(|k| s.gain(k)).collect(),
+            // (S⁻¹ V)⁻¹ = V⁻¹ S: the barycentric coordinates are unitless.
+            inverses: self
+                .inverses
+                .iter()
+                .map(|inv| {
+                    DMatrix::from_fn(inv.nrows(), inv.ncols(), |i, j| inv[(i, j)] * s.x()[j])
+                })
+                .collect(),
+        }
+    }
+}
+
+impl Rescale for OuterLaw {
+    fn rescale(&self, s: &Scaling) -> Self {
+        match self {
+            OuterLaw::Vertex(vc) => OuterLaw::Vertex(vc.rescale(s)),
+            OuterLaw::Saturated {
+                gain,
+                set,
+                lower,
+                upper,
+            } => OuterLaw::Saturated {
+                gain: s.gain(gain),
+                set: s.state_set(set),
+                lower: s.input(lower),
+                upper: s.input(upper),
+            },
+        }
+    }
+}
+
+impl Rescale for ProblemLaw {
+    fn rescale(&self, s: &Scaling) -> Self {
+        ProblemLaw {
+            kind: self.kind,
+            outer: self.outer.rescale(s),
+            inner_gain: s.gain(&self.inner_gain),
+            intermediate: self.intermediate.rescale(s),
+            unmerged: self.unmerged.rescale(s),
+            explicit: self.explicit.rescale(s),
+            certificate: self.certificate.rescale(s),
+        }
+    }
 }

@@ -122,15 +122,15 @@ fn interpolation_partition(
             us.push(u);
             cs.push(DVector::from_element(1, h + offset));
         }
+        // A flat simplex (its points span less than R^n within the tolerances: nearly
+        // parallel rows, or a tiny cell) covers no volume, so it is no region; the
+        // certificate's partition check proves that the others still cover the domain.
         let (Some(set), Some(law), Some(c)) = (
             simplex_polytope(&xs, tol),
             affine_interpolant(&xs, &us),
             affine_interpolant(&xs, &cs),
         ) else {
-            return Err(LawError::Internal(format!(
-                "a lower facet of the Cayley polytope gave a flat simplex {:?}",
-                xs.iter().map(|x| x.as_slice().to_vec()).collect::<Vec<_>>()
-            )));
+            continue;
         };
         regions.push((set, xs, law, Some((c.f.row(0).transpose(), c.g[0]))));
     }

@@ -57,7 +57,6 @@ pub fn explicit_saturated_law(
         upper,
         k,
     };
-    let flat = || LawError::Internal("flat Cayley simplex".into());
     for facet in lower_facets(&points, tol)? {
         let project = |on_top: bool| -> Vec<DVector<f64>> {
             facet
@@ -71,18 +70,27 @@ pub fn explicit_saturated_law(
         if affine_dimension(&top, tol) + affine_dimension(&bottom, tol) + 1 == n {
             // A fine cell: r_v and c are affine on all of it, so any simplex of the
             // facet gives their (common) affine maps.
-            let simplex = facet.simplices.first().ok_or_else(flat)?;
-            let (rv, c) = interpolants(simplex, n).ok_or_else(flat)?;
+            // Any simplex of the facet that is not flat; a facet made of flat ones only
+            // covers no volume.
+            let Some((rv, c)) = facet.simplices.iter().find_map(|s| interpolants(s, n)) else {
+                continue;
+            };
             let mut cell_points = top;
             cell_points.extend(bottom);
             let cell = convex_hull(&cell_points, tol)?;
             regions.extend(clamp.pieces(&cell, &rv, &c, tol)?);
         } else {
             for simplex in &facet.simplices {
-                let (rv, c) = interpolants(simplex, n).ok_or_else(flat)?;
+                // A flat simplex covers no volume, so it is no region; the certificate's
+                // partition check proves that the others still cover the domain.
+                let Some((rv, c)) = interpolants(simplex, n) else {
+                    continue;
+                };
                 let xs: Vec<DVector<f64>> =
                     simplex.iter().map(|p| p.rows(0, n).into_owned()).collect();
-                let set = simplex_polytope(&xs, tol).ok_or_else(flat)?;
+                let Some(set) = simplex_polytope(&xs, tol) else {
+                    continue;
+                };
                 regions.extend(clamp.pieces(&set, &rv, &c, tol)?);
             }
         }

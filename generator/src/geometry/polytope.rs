@@ -119,6 +119,25 @@ impl Polytope {
         Ok(Polytope { a, b })
     }
 
+    /// The same set in coordinates `y` with `x = diag(s) y` (`s > 0`): every row
+    /// `a·x <= b` becomes `(a ⊙ s)·y <= b`, renormalised. Rows stay rows (no row
+    /// vanishes), so the representation keeps its order.
+    pub fn in_units(&self, s: &DVector<f64>) -> Polytope {
+        let mut a = self.a.clone();
+        let mut b = self.b.clone();
+        for i in 0..a.nrows() {
+            for j in 0..a.ncols() {
+                a[(i, j)] *= s[j];
+            }
+            let norm = a.row(i).norm();
+            if norm > 0.0 && norm.is_finite() {
+                a.row_mut(i).unscale_mut(norm);
+                b[i] /= norm;
+            }
+        }
+        Polytope { a, b }
+    }
+
     /// Assembles a polytope from rows that are already unit-norm and finite.
     pub(crate) fn from_rows(n: usize, rows: &[(DVector<f64>, f64)]) -> Self {
         let mut a = DMatrix::zeros(rows.len(), n);

@@ -68,3 +68,12 @@ impl Disturbance {
         Polytope::try_new(p.a().clone(), b, tol)
     }
 }
+
+impl crate::model::Rescale for Disturbance {
+    fn rescale(&self, s: &crate::model::Scaling) -> Self {
+        Disturbance {
+            d: s.disturbance_matrix(&self.d),
+            w: s.disturbance_set(&self.w),
+        }
+    }
+}

@@ -179,7 +179,20 @@ pub fn spectral_radius(a: &DMatrix<f64>) -> f64 {
 fn check_stabilisable(a: &DMatrix<f64>, b: &DMatrix<f64>, tol: &Tol) -> Result<(), LqrError> {
     let n = a.nrows();
     let m = b.ncols();
-    let scale = a.amax().max(b.amax()).max(1.0);
+    // The rank of [A - λI, B] does not change when a column of B or a row of the
+    // matrix is scaled, so both are equilibrated first: the verdict must not depend on
+    // the units of u (a tiny U makes B tiny in normalised units) or of x.
+    let a_scale = if a.amax() > 0.0 { a.amax() } else { 1.0 };
+    let b_cols: Vec<f64> = (0..m)
+        .map(|j| {
+            let c = b.column(j).amax();
+            if c > 0.0 {
+                a_scale / c
+            } else {
+                1.0
+            }
+        })
+        .collect();
     for lambda in a.complex_eigenvalues().iter() {
         if lambda.norm() < 1.0 {
             continue;
@@ -195,9 +208,29 @@ fn check_stabilisable(a: &DMatrix<f64>, b: &DMatrix<f64>, tol: &Tol) -> Result<(
                     };
             }
             for j in 0..m {
-                pbh[(i, n + j)] = Complex::new(b[(i, j)], 0.0);
+                pbh[(i, n + j)] = Complex::new(b[(i, j)] * b_cols[j], 0.0);
             }
         }
+        let global = pbh
+            .iter()
+            .map(|z| z.norm())
+            .fold(0.0, f64::max)
+            .max(f64::MIN_POSITIVE);
+        for i in 0..n {
+            let row = (0..n + m).map(|j| pbh[(i, j)].norm()).fold(0.0, f64::max);
+            // Rows of rounding noise are left alone: scaling them up would hide a
+            // rank deficiency.
+            if row > 1e-12 * global {
+                for j in 0..n + m {
+                    pbh[(i, j)] /= row;
+                }
+            }
+        }
+        let scale = pbh
+            .iter()
+            .map(|z| z.norm())
+            .fold(0.0, f64::max)
+            .max(f64::MIN_POSITIVE);
         let sv = pbh.svd(false, false).singular_values;
         // Rank test relative to the data scale: eigenvalues carry rounding errors of
         // about sqrt(eps)·scale for defective matrices.
@@ -210,4 +243,15 @@ fn check_stabilisable(a: &DMatrix<f64>, b: &DMatrix<f64>, tol: &Tol) -> Result<(
         }
     }
     Ok(())
+}
+
+impl super::Rescale for LqrSolution {
+    fn rescale(&self, s: &super::Scaling) -> Self {
+        LqrSolution {
+            k: s.gain(&self.k),
+            p: s.state_form(&self.p),
+            closed_loop_radius: self.closed_loop_radius,
+            iterations: self.iterations,
+        }
+    }
 }

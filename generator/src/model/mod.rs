@@ -7,9 +7,11 @@
 mod disturbance;
 mod lqr;
 mod plant;
+mod scaling;
 mod system;
 
 pub use disturbance::Disturbance;
 pub use lqr::{lqr, spectral_radius, LqrError, LqrSolution};
 pub use plant::{ModelError, ModelVertex, PolytopicModel};
+pub use scaling::{Rescale, Scaling};
 pub use system::{BoxBounds, ConstrainedSystem};

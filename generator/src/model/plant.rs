@@ -144,3 +144,20 @@ impl PolytopicModel {
         }
     }
 }
+
+impl super::Rescale for PolytopicModel {
+    fn rescale(&self, s: &super::Scaling) -> Self {
+        PolytopicModel {
+            vertices: self
+                .vertices
+                .iter()
+                .map(|v| ModelVertex {
+                    a: s.state_matrix(&v.a),
+                    b: s.input_matrix(&v.b),
+                })
+                .collect(),
+            disturbance: self.disturbance.rescale(s),
+            output: self.output.as_ref().map(|c| s.output_matrix(c)),
+        }
+    }
+}

@@ -90,3 +90,17 @@ impl ConstrainedSystem {
         self.model.nw()
     }
 }
+
+impl super::Rescale for ConstrainedSystem {
+    fn rescale(&self, s: &super::Scaling) -> Self {
+        ConstrainedSystem {
+            model: self.model.rescale(s),
+            x: s.state_set(&self.x),
+            u: s.input_set(&self.u),
+            u_box: self.u_box.as_ref().map(|bx| BoxBounds {
+                lower: s.input(&bx.lower),
+                upper: s.input(&bx.upper),
+            }),
+        }
+    }
+}

@@ -204,3 +204,29 @@ fn coefficient_at(law: &PwaLaw, x: &DVector<f64>, tol: &Tol) -> Option<f64> {
         .filter_map(|i| law.coefficient(i, x))
         .reduce(f64::min)
 }
+
+impl crate::model::Rescale for Certificate {
+    /// The violating vertices change units; the margins and amounts stay the
+    /// normalised figures the certificate was computed with.
+    fn rescale(&self, s: &crate::model::Scaling) -> Self {
+        Certificate {
+            violations: self
+                .violations
+                .iter()
+                .map(|v| Violation {
+                    // A partition failure names no vertex (an empty list).
+                    vertex: if v.vertex.len() == s.x().len() {
+                        s.state(&DVector::from_column_slice(&v.vertex))
+                            .iter()
+                            .copied()
+                            .collect()
+                    } else {
+                        v.vertex.clone()
+                    },
+                    ..v.clone()
+                })
+                .collect(),
+            ..self.clone()
+        }
+    }
+}

@@ -12,6 +12,7 @@ use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 
 use crate::geometry::Polytope;
+use crate::model::{Rescale, Scaling};
 use crate::Tol;
 
 /// `u = F x + g`.
@@ -288,4 +289,42 @@ pub fn simplex_polytope(xs: &[DVector<f64>], tol: &Tol) -> Option<Polytope> {
     Polytope::try_new(a, b, tol)
         .ok()
         .map(|p| p.canonical_order())
+}
+
+impl Rescale for AffineLaw {
+    /// Rows beyond the inputs (c* of [`PwaLaw::coefficient_row`]) are unitless.
+    fn rescale(&self, s: &Scaling) -> Self {
+        AffineLaw {
+            f: s.gain(&self.f),
+            g: s.input_offset(&self.g),
+        }
+    }
+}
+
+impl Rescale for Region {
+    fn rescale(&self, s: &Scaling) -> Self {
+        Region {
+            set: s.state_set(&self.set),
+            vertices: self.vertices.iter().map(|v| s.state(v)).collect(),
+            law: self.law,
+            coefficient: self
+                .coefficient
+                .as_ref()
+                .map(|(a, b)| (s.state_functional(a), *b)),
+        }
+    }
+}
+
+impl Rescale for PwaLaw {
+    fn rescale(&self, s: &Scaling) -> Self {
+        PwaLaw {
+            nx: self.nx,
+            nu: self.nu,
+            domain: s.state_set(&self.domain),
+            regions: self.regions.iter().map(|r| r.rescale(s)).collect(),
+            laws: self.laws.iter().map(|l| l.rescale(s)).collect(),
+            coefficient_row: self.coefficient_row,
+            regions_before_merge: self.regions_before_merge,
+        }
+    }
 }

@@ -2,7 +2,7 @@
 //! LQR), X_c, Ω_max, C_N (and the intermediate C_s of a two-level law) or Ω_s for the
 //! outer controller.
 
-use nalgebra::DMatrix;
+use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 
 use super::ellipsoid::{saturated_ellipsoid, SaturatedEllipsoid};
@@ -12,7 +12,7 @@ use super::{
     MAX_SET_ITERATIONS,
 };
 use crate::geometry::Polytope;
-use crate::model::{lqr, LqrSolution};
+use crate::model::{lqr, LqrSolution, Rescale, Scaling};
 use crate::spec::{InnerController, LawKind, OuterController, Problem};
 
 /// The sets of one problem, plain data (serialisable, comparable, cacheable).
@@ -20,6 +20,9 @@ use crate::spec::{InnerController, LawKind, OuterController, Problem};
 pub struct ProblemSets {
     /// State dimension n.
     pub state_dim: usize,
+    /// The units the sets were computed in, and the law is ([`Scaling`] from the
+    /// problem's units, refined to the box of Ω_max). [`Rescale`] leaves it as it is.
+    pub units: Scaling,
     /// The inner (performance) gain `u = K x`.
     pub inner_gain: DMatrix<f64>,
     /// The Riccati solution when the inner gain is an LQR.
@@ -62,23 +65,60 @@ const OPTIONAL_ELLIPSOID_MAX_STATES: usize = 8;
 impl ProblemSets {
     /// Computes the inner gain and the sets the problem's controllers need, reporting
     /// the iterations of the recursions to `observer`.
+    ///
+    /// The sets are computed in the problem's normalised units ([`Problem::scaling`])
+    /// and returned in the units of `p`; the (2.55) ellipsoid, whose trace objective
+    /// depends on the units, is designed in the units of `p`.
     pub fn compute(p: &Problem, observer: &dyn Observer) -> Result<Self, SetError> {
+        let units = Self::computing_units(p);
+        let mut sets = Self::compute_normalised(&p.rescale(&units), p, &units, observer)?;
+        sets.units = units.clone();
+        Ok(sets.rescale(&units.inverse()))
+    }
+
+    /// The units the sets and the law are computed in: those of X, U and W
+    /// ([`Problem::scaling`]), with each state axis refined to the bounding box of
+    /// Ω_max of the inner gain. Every set a law uses lies between Ω_max and X, so the
+    /// tolerances are relative to the sets themselves even when X is a loose box (the
+    /// truck's |x_i| <= 1000 around sets of size 10). Without Ω_max (its computation
+    /// fails in the units of X; the real computation then reports why), the units of X.
+    fn computing_units(p: &Problem) -> Scaling {
+        let first = p.normalised();
+        let refined = || -> Option<Scaling> {
+            let (k, _) = inner_gain(&first).ok()?;
+            let omega = omega_max(&first.system, &k, &SetOptions::default(), &first.tol).ok()?;
+            let n = p.nx();
+            let mut extent = DVector::zeros(n);
+            for i in 0..n {
+                for sign in [1.0, -1.0] {
+                    let mut d = DVector::zeros(n);
+                    d[i] = sign;
+                    let (h, _) = omega.set.support(&d, &first.tol).ok()?;
+                    extent[i] = f64::max(extent[i], h.abs());
+                }
+            }
+            Some(
+                p.scaling
+                    .with_state_extents(&extent.component_mul(p.scaling.x())),
+            )
+        };
+        refined().unwrap_or_else(|| p.scaling.clone())
+    }
+
+    /// [`ProblemSets::compute`] on `p`, the form of `user` in the units `units`.
+    fn compute_normalised(
+        p: &Problem,
+        user: &Problem,
+        units: &Scaling,
+        observer: &dyn Observer,
+    ) -> Result<Self, SetError> {
         let tol = &p.tol;
         let sys = &p.system;
         let opts = SetOptions {
             observer,
             ..SetOptions::default()
         };
-        let (inner_gain, lqr_solution) = match &p.inner {
-            InnerController::Gain(k) => (k.clone(), None),
-            // The LQR is designed for the first model vertex (the nominal model); the
-            // sets below are robust over all vertices regardless.
-            InnerController::Lqr { q, r } => {
-                let nominal = sys.model().nominal();
-                let s = lqr(&nominal.a, &nominal.b, q, r, tol)?;
-                (s.k.clone(), Some(s))
-            }
-        };
+        let (inner_gain, lqr_solution) = inner_gain(p)?;
         let inner_name = match &p.inner {
             InnerController::Gain(_) => "the inner gain (inner.gain)",
             InnerController::Lqr { .. } => "the LQR gain of inner.lqr",
@@ -147,8 +187,13 @@ impl ProblemSets {
                         sys.nx()
                     ));
                 } else if sys.u_box().is_some() {
-                    match saturated_ellipsoid(sys, gain, tol) {
+                    let user_gain = match &user.outer {
+                        Some(OuterController::Saturated { gain, .. }) => gain,
+                        _ => gain,
+                    };
+                    match saturated_ellipsoid(&user.system, user_gain, tol) {
                         Ok(e) => {
+                            let e = e.rescale(units);
                             // Ω_s^H is a figure of the book, not needed by the law: its
                             // failure is a note.
                             match omega_s_h(sys, gain, &e.h, &opts, tol) {
@@ -172,6 +217,7 @@ impl ProblemSets {
         }
         Ok(ProblemSets {
             state_dim: p.nx(),
+            units: Scaling::identity(p.nx(), p.nu(), p.nw()),
             inner_gain,
             lqr: lqr_solution,
             x_c,
@@ -255,4 +301,80 @@ pub(crate) fn rows_of(m: &DMatrix<f64>) -> Vec<Vec<f64>> {
     (0..m.nrows())
         .map(|i| m.row(i).iter().copied().collect())
         .collect()
+}
+
+impl Rescale for InvariantSet {
+    fn rescale(&self, s: &Scaling) -> Self {
+        InvariantSet {
+            set: s.state_set(&self.set),
+            ..self.clone()
+        }
+    }
+}
+
+impl Rescale for ControlledSet {
+    fn rescale(&self, s: &Scaling) -> Self {
+        ControlledSet {
+            set: s.state_set(&self.set),
+            ..self.clone()
+        }
+    }
+}
+
+impl Rescale for MinimalRpi {
+    fn rescale(&self, s: &Scaling) -> Self {
+        MinimalRpi {
+            set: s.state_set(&self.set),
+            ..self.clone()
+        }
+    }
+}
+
+impl Rescale for SaturatedEllipsoid {
+    fn rescale(&self, s: &Scaling) -> Self {
+        SaturatedEllipsoid {
+            p: s.state_shape(&self.p),
+            y: s.gain_times_shape(&self.y),
+            h: s.gain(&self.h),
+            k: s.gain(&self.k),
+            // The trace of stage 1 is a figure of the units it was optimised in.
+            trace: self.trace,
+            tie_break: self.tie_break,
+        }
+    }
+}
+
+impl Rescale for ProblemSets {
+    fn rescale(&self, s: &Scaling) -> Self {
+        ProblemSets {
+            state_dim: self.state_dim,
+            units: self.units.clone(),
+            inner_gain: s.gain(&self.inner_gain),
+            lqr: self.lqr.rescale(s),
+            x_c: s.state_set(&self.x_c),
+            omega_max: self.omega_max.rescale(s),
+            c_n: self.c_n.rescale(s),
+            c_s: self.c_s.rescale(s),
+            omega_s: self.omega_s.rescale(s),
+            ellipsoid: self.ellipsoid.rescale(s),
+            omega_s_h: self.omega_s_h.rescale(s),
+            mrpi: self.mrpi.rescale(s),
+            notes: self.notes.clone(),
+        }
+    }
+}
+
+/// The inner gain of `p` (given, or the LQR of the nominal model) with its Riccati
+/// solution.
+fn inner_gain(p: &Problem) -> Result<(DMatrix<f64>, Option<LqrSolution>), SetError> {
+    Ok(match &p.inner {
+        InnerController::Gain(k) => (k.clone(), None),
+        // The LQR is designed for the first model vertex (the nominal model); the sets
+        // are robust over all vertices regardless.
+        InnerController::Lqr { q, r } => {
+            let nominal = p.system.model().nominal();
+            let s = lqr(&nominal.a, &nominal.b, q, r, &p.tol)?;
+            (s.k.clone(), Some(s))
+        }
+    })
 }

@@ -121,15 +121,23 @@ pub(crate) fn origin_interior(
 }
 
 /// `p` is bounded: `±x_i` is bounded above on `p` for every coordinate i (2n LPs). `p`
-/// must be non-empty (checked before by [`origin_interior`]).
-pub(crate) fn bounded(key: &str, p: &Polytope, var: &str, tol: &Tol) -> Result<(), SpecError> {
+/// must be non-empty (checked before by [`origin_interior`]). Returns the half-extents
+/// `max(|min x_i|, |max x_i|)` of its bounding box, which set the normalised units
+/// ([`crate::model::Scaling`]).
+pub(crate) fn bounded(
+    key: &str,
+    p: &Polytope,
+    var: &str,
+    tol: &Tol,
+) -> Result<DVector<f64>, SpecError> {
     let n = p.dim();
+    let mut extent = DVector::zeros(n);
     for i in 0..n {
         for sign in [1.0, -1.0] {
             let mut c = DVector::zeros(n);
             c[i] = sign;
             match lp::maximize(&c, p.a(), p.b(), tol) {
-                Ok(_) => {}
+                Ok(s) => extent[i] = f64::max(extent[i], s.x[i].abs()),
                 Err(SolverError::Unbounded) => {
                     let dir = if sign > 0.0 { "+" } else { "-" };
                     return Err(assumption(
@@ -156,7 +164,7 @@ pub(crate) fn bounded(key: &str, p: &Polytope, var: &str, tol: &Tol) -> Result<(
             }
         }
     }
-    Ok(())
+    Ok(extent)
 }
 
 /// Symmetric up to a tolerance relative to the largest entry.

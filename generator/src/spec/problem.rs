@@ -3,7 +3,7 @@
 use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 
-use crate::model::ConstrainedSystem;
+use crate::model::{ConstrainedSystem, Rescale, Scaling};
 use crate::Tol;
 
 /// A validated law.toml: the plant, its constraints, the controllers and the law to build.
@@ -20,6 +20,10 @@ pub struct Problem {
     /// its interior, not reduced to a minimal representation) and U (bounded, the origin
     /// in its interior; with its bounds when given as a box).
     pub system: ConstrainedSystem,
+    /// The normalised units of this problem's data (powers of two near the half-extents
+    /// of X, U and W; see [`crate::model::Scaling`]): the computing stages run on
+    /// [`Problem::normalised`].
+    pub scaling: Scaling,
     /// The performance (inner) controller.
     pub inner: InnerController,
     /// The domain (outer) controller, when given.
@@ -46,6 +50,45 @@ impl Problem {
     /// Disturbance dimension (0 without disturbance).
     pub fn nw(&self) -> usize {
         self.system.nw()
+    }
+
+    /// The same problem in its normalised units ([`Problem::scaling`]), whose own
+    /// scaling is then the identity.
+    pub fn normalised(&self) -> Problem {
+        self.rescale(&self.scaling)
+    }
+}
+
+impl Rescale for Problem {
+    fn rescale(&self, s: &Scaling) -> Self {
+        Problem {
+            name: self.name.clone(),
+            system: self.system.rescale(s),
+            scaling: self.scaling.relative_to(s),
+            inner: match &self.inner {
+                InnerController::Gain(k) => InnerController::Gain(s.gain(k)),
+                InnerController::Lqr { q, r } => InnerController::Lqr {
+                    q: s.state_form(q),
+                    r: s.input_form(r),
+                },
+            },
+            outer: self.outer.as_ref().map(|o| match o {
+                OuterController::Saturated {
+                    gain,
+                    max_iterations,
+                } => OuterController::Saturated {
+                    gain: s.gain(gain),
+                    max_iterations: *max_iterations,
+                },
+                o @ OuterController::Vertex { .. } => o.clone(),
+            }),
+            law: self.law,
+            codegen: CodegenSettings {
+                safe_input: s.input(&self.codegen.safe_input),
+                ..self.codegen.clone()
+            },
+            tol: self.tol,
+        }
     }
 }
 

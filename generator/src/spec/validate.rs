@@ -10,7 +10,7 @@ use super::problem::{CodegenSettings, LawKind, OutOfDomain, Problem, Real};
 use super::raw::{LawFile, RawCodegen, RawTolerances};
 use super::sets::set;
 use crate::geometry::Polytope;
-use crate::model::{ConstrainedSystem, Disturbance, ModelError, PolytopicModel};
+use crate::model::{ConstrainedSystem, Disturbance, ModelError, PolytopicModel, Scaling};
 use crate::tol::TolBuilder;
 use crate::Tol;
 
@@ -64,7 +64,7 @@ impl TryFrom<&LawFile> for Problem {
                 .map_err(numerical("constraints.y"))?;
             x = in_x;
         }
-        bounded("constraints.x", &x, "x", &tol)?;
+        let x_extent = bounded("constraints.x", &x, "x", &tol)?;
 
         let (u, u_box) = set(
             "constraints.u",
@@ -74,7 +74,7 @@ impl TryFrom<&LawFile> for Problem {
             "u",
             &tol,
         )?;
-        bounded("constraints.u", &u, "u", &tol)?;
+        let u_extent = bounded("constraints.u", &u, "u", &tol)?;
 
         // Disturbance: D defaults to the identity when only w is given.
         let (d, w) = match (&plant.d, &file.constraints.w) {
@@ -101,9 +101,10 @@ impl TryFrom<&LawFile> for Problem {
                 (Some(DMatrix::identity(nx, nx)), Some(w))
             }
         };
-        if let Some(w) = &w {
-            bounded("constraints.w", w, "w", &tol)?;
-        }
+        let w_extent = match &w {
+            Some(w) => bounded("constraints.w", w, "w", &tol)?,
+            None => DVector::zeros(0),
+        };
         let disturbance = match (d, w) {
             (Some(d), Some(w)) => Some(Disturbance::try_new(d, w).map_err(internal)?),
             _ => None,
@@ -124,9 +125,11 @@ impl TryFrom<&LawFile> for Problem {
             ));
         }
 
+        let scaling = Scaling::from_extents(&x_extent, &u_extent, &w_extent);
         Ok(Problem {
             name: file.name.clone(),
             system,
+            scaling,
             inner,
             outer,
             law,
