@@ -33,7 +33,10 @@
  *                           per leaf l: the domain rows icgen_leaf_rows[begin[l] ..
  *                           begin[l + 1]) that the leaf's cell (inside the box) reaches
  *                           beyond; every other domain row holds on the whole cell
- *   icgen_law_f[][ICGEN_NOUT][ICGEN_NX], icgen_law_g[][ICGEN_NOUT]   out = F x + g
+ *   icgen_law_f[][ICGEN_NOUT][ICGEN_NX], icgen_law_g[][ICGEN_NOUT], icgen_law_x0[][ICGEN_NX]
+ *                           out = g + F (x - x0): each law is written around a point x0
+ *                           of its regions, so g is a value the law takes there (of the
+ *                           size of u) and the float evaluation does not cancel
  *   icgen_box_lower[ICGEN_NX], icgen_box_upper[ICGEN_NX]   the domain's bounding box
  *   icgen_domain_a[][ICGEN_NX], icgen_domain_b[]   the domain rows (when
  *                           ICGEN_MAX_LEAF_ROWS > 0)
@@ -129,6 +132,7 @@ static int icgen_evaluate(const icgen_real x[ICGEN_NX], icgen_real out[ICGEN_NOU
     unsigned leaf;
     unsigned law;
     int inside = 1;
+    icgen_real dx[ICGEN_NX];
 
     for (i = 0u; i < ICGEN_NX; ++i) {
         if (!icgen_is_finite(x[i])) {
@@ -185,8 +189,11 @@ static int icgen_evaluate(const icgen_real x[ICGEN_NX], icgen_real out[ICGEN_NOU
 #endif
 
     law = icgen_leaf_law[leaf];
+    for (i = 0u; i < ICGEN_NX; ++i) {
+        dx[i] = x[i] - icgen_law_x0[law][i];
+    }
     for (i = 0u; i < ICGEN_NOUT; ++i) {
-        out[i] = icgen_law_g[law][i] + icgen_dot(icgen_law_f[law][i], x);
+        out[i] = icgen_law_g[law][i] + icgen_dot(icgen_law_f[law][i], dx);
     }
     for (i = 0u; i < ICGEN_NOUT; ++i) {
         if (!icgen_is_finite(out[i])) {

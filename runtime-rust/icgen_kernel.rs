@@ -26,7 +26,9 @@
 //   LEAF_LAW                 per leaf: its law
 //   LEAF_ROWS_BEGIN, LEAF_ROWS  per leaf l: the domain rows LEAF_ROWS[begin[l]..begin[l+1]]
 //                            its cell reaches beyond (empty tables when MAX_LEAF_ROWS = 0)
-//   LAW_F, LAW_G             out = F x + g
+//   LAW_F, LAW_G, LAW_X0     out = g + F (x - x0): each law is written around a point x0
+//                            of its regions, so g is a value the law takes there (of the
+//                            size of u) and the float evaluation does not cancel
 //   BOX_LOWER, BOX_UPPER     the domain's bounding box
 //   DOMAIN_A, DOMAIN_B       the domain rows (empty when MAX_LEAF_ROWS = 0); the box and
 //                            DOMAIN_B include the domain check's slack
@@ -169,15 +171,19 @@ fn evaluate(x: &[Real; NX]) -> (Status, [Real; NOUT]) {
     if OUT_OF_DOMAIN_SAFE && !inside {
         return (Status::OutOfDomain, safe_output());
     }
-    let Some((f, g)) = LEAF_LAW
-        .get(leaf)
-        .and_then(|&law| Some((LAW_F.get(law as usize)?, LAW_G.get(law as usize)?)))
-    else {
+    let Some((f, g, x0)) = LEAF_LAW.get(leaf).and_then(|&law| {
+        let law = law as usize;
+        Some((LAW_F.get(law)?, LAW_G.get(law)?, LAW_X0.get(law)?))
+    }) else {
         return (Status::OutOfDomain, safe_output());
     };
+    let mut dx = [0.0; NX];
+    for (d, (xi, ci)) in dx.iter_mut().zip(x.iter().zip(x0.iter())) {
+        *d = *xi - *ci;
+    }
     let mut out = [0.0; NOUT];
     for (o, (f, g)) in out.iter_mut().zip(f.iter().zip(g.iter())) {
-        *o = *g + dot(f, x);
+        *o = *g + dot(f, &dx);
     }
     if out.iter().any(|v| !v.is_finite()) {
         // A finite state so far outside the domain that the affine law overflows: the

@@ -37,7 +37,9 @@ static const icgen_real icgen_law_f[3][2][2] = {
     {{-1.0, 0.0}, {1.0, 0.0}},
     {{0.0, 0.0}, {0.0, 0.0}},
 };
-static const icgen_real icgen_law_g[3][2] = {{0.0, 0.25}, {0.0, -0.5}, {2.0, 3.0}};
+/* Law 1 is u = (-x1, x1 - 0.5) written around x0 = (0.5, 0.25): g = law(x0). */
+static const icgen_real icgen_law_g[3][2] = {{0.0, 0.25}, {-0.5, 0.0}, {2.0, 3.0}};
+static const icgen_real icgen_law_x0[3][2] = {{0.0, 0.0}, {0.5, 0.25}, {0.0, 0.0}};
 static const icgen_index icgen_leaf_law[3] = {0u, 1u, 2u};
 static const icgen_index icgen_leaf_rows_begin[4] = {0u, 0u, 0u, 1u};
 static const icgen_index icgen_leaf_rows[1] = {0u};

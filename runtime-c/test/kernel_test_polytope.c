@@ -26,6 +26,7 @@ typedef uint8_t icgen_index;
 
 static const icgen_real icgen_law_f[1][2][1] = {{{1.0f}, {2.0f}}};
 static const icgen_real icgen_law_g[1][2] = {{0.0f, 0.0f}};
+static const icgen_real icgen_law_x0[1][1] = {{0.0f}};
 static const icgen_index icgen_leaf_law[1] = {0u};
 /* The box includes the domain check's slack, 1e-5 here. */
 static const icgen_real icgen_box_lower[1] = {-1.00001f};

@@ -33,7 +33,9 @@ static LAW_F: [[[Real; NX]; NOUT]; 3] = [
     [[-1.0, 0.0], [1.0, 0.0]],
     [[0.0, 0.0], [0.0, 0.0]],
 ];
-static LAW_G: [[Real; NOUT]; 3] = [[0.0, 0.25], [0.0, -0.5], [2.0, 3.0]];
+// Law 1 is u = (-x1, x1 - 0.5) written around x0 = (0.5, 0.25): g = law(x0).
+static LAW_G: [[Real; NOUT]; 3] = [[0.0, 0.25], [-0.5, 0.0], [2.0, 3.0]];
+static LAW_X0: [[Real; NX]; 3] = [[0.0, 0.0], [0.5, 0.25], [0.0, 0.0]];
 static LEAF_LAW: [u8; 3] = [0, 1, 2];
 static LEAF_ROWS_BEGIN: [u8; 4] = [0, 0, 0, 1];
 static LEAF_ROWS: [u8; 1] = [0];

@@ -27,6 +27,7 @@ static NODE_LEFT: [u8; N_INTERNAL] = [];
 static NODE_RIGHT: [u8; N_INTERNAL] = [];
 static LAW_F: [[[Real; NX]; NOUT]; 1] = [[[1.0], [2.0]]];
 static LAW_G: [[Real; NOUT]; 1] = [[0.0, 0.0]];
+static LAW_X0: [[Real; NX]; 1] = [[0.0]];
 static LEAF_LAW: [u8; 1] = [0];
 static LEAF_ROWS_BEGIN: [u8; 0] = [];
 static LEAF_ROWS: [u8; 0] = [];

@@ -44,7 +44,7 @@ static const icgen_index icgen_node_right[ICGEN_N_INTERNAL] = { {{ m.node_right|
 /* Per leaf: its law. */
 static const icgen_index icgen_leaf_law[{{ m.n_leaves() }}] = { {{ m.leaf_law|indices }} };
 
-/* Affine laws: out = F x + g{% if m.emit_coefficient %} (last row: c*){% endif %}. */
+/* Affine laws: out = g + F (x - x0){% if m.emit_coefficient %} (last row: c*){% endif %}, each around a point x0 of its regions. */
 static const icgen_real icgen_law_f[{{ m.n_laws() }}][ICGEN_NOUT][ICGEN_NX] = {
 {%- for law in m.law_f %}
     {
@@ -57,6 +57,11 @@ static const icgen_real icgen_law_f[{{ m.n_laws() }}][ICGEN_NOUT][ICGEN_NX] = {
 static const icgen_real icgen_law_g[{{ m.n_laws() }}][ICGEN_NOUT] = {
 {%- for g in m.law_g %}
     { {{ g|reals(m.real) }} },
+{%- endfor %}
+};
+static const icgen_real icgen_law_x0[{{ m.n_laws() }}][ICGEN_NX] = {
+{%- for x0 in m.law_x0 %}
+    { {{ x0|reals(m.real) }} },
 {%- endfor %}
 };
 

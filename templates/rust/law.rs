@@ -52,7 +52,7 @@ static NODE_RIGHT: [{{ m.index_bytes|index_type }}; N_INTERNAL] = [{{ m.node_rig
 /// Per leaf: its law.
 static LEAF_LAW: [{{ m.index_bytes|index_type }}; {{ m.n_leaves() }}] = [{{ m.leaf_law|indices }}];
 
-/// Affine laws `out = F x + g`.
+/// Affine laws `out = g + F (x - x0)`, each around a point `x0` of its regions.
 #[allow(clippy::approx_constant)]
 static LAW_F: [[[Real; NX]; NOUT]; {{ m.n_laws() }}] = [
 {%- for law in m.law_f %}
@@ -67,6 +67,12 @@ static LAW_F: [[[Real; NX]; NOUT]; {{ m.n_laws() }}] = [
 static LAW_G: [[Real; NOUT]; {{ m.n_laws() }}] = [
 {%- for g in m.law_g %}
     [{{ g|reals(m.real) }}],
+{%- endfor %}
+];
+#[allow(clippy::approx_constant)]
+static LAW_X0: [[Real; NX]; {{ m.n_laws() }}] = [
+{%- for x0 in m.law_x0 %}
+    [{{ x0|reals(m.real) }}],
 {%- endfor %}
 ];
 

@@ -139,9 +139,21 @@ pub(super) fn banner(
                 .into(),
         );
         s.push(format!(
-            "any state of the domain every constraint holds for all time, up to the tolerances below and {} rounding.",
+            "any state of the domain every constraint holds for all time, up to the tolerances below and {} rounding:",
             m.real.as_str()
         ));
+        s.push(format!(
+            "{} rounding moves u by at most {} per input (a proven bound over the domain, in the kernel's order of",
+            m.real.as_str(),
+            vector_e(&m.rounding[..m.nu])
+        ));
+        s.push(format!(
+            "operations), which moves a successor across a domain row by at most {:.3e} of the row's scale Σ_j |a_j|·M_j;",
+            m.successor_rounding_rel
+        ));
+        s.push(
+            "the domain check's slack below is at least twice that, so a successor of a domain state passes the check.".into(),
+        );
     } else {
         s.push(format!(
             "Certificate: NOT CERTIFIED. {} violation(s) of recursive feasibility were found (see `icgen verify`);",
@@ -199,4 +211,10 @@ pub(super) fn banner(
     s.push("by two regions both laws agree (the law is continuous), up to rounding.".into());
     s.push("Do not compile with -ffast-math: the NaN test relies on IEEE arithmetic.".into());
     s
+}
+
+/// `[1.234e-7, 5e-8]`: bounds in scientific notation.
+fn vector_e(v: &[f64]) -> String {
+    let parts: Vec<String> = v.iter().map(|x| format!("{x:.3e}")).collect();
+    format!("[{}]", parts.join(", "))
 }

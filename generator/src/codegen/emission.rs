@@ -4,6 +4,7 @@
 //! be snapshot-tested on its own. Every number is checked here: finite, and
 //! representable in the chosen real type.
 
+use nalgebra::DVector;
 use serde::Serialize;
 
 use super::banner::banner;
@@ -11,6 +12,7 @@ use super::CodegenError;
 use crate::bst::Tree;
 use crate::control::ProblemLaw;
 use crate::model::ConstrainedSystem;
+use crate::pwa::PwaLaw;
 use crate::spec::{OutOfDomain, Problem, Real};
 use crate::tol::FLOAT_SLACK_FACTOR;
 
@@ -146,8 +148,26 @@ pub struct Emission {
     pub leaf_rows: Vec<usize>,
     /// Per law, per output row: the row of F.
     pub law_f: Vec<Vec<Vec<f64>>>,
-    /// Per law: g.
+    /// Per law: its value `g = law(x0)` at the point `x0` it is written around
+    /// (`out = g + F (x - x0)`).
     pub law_g: Vec<Vec<f64>>,
+    /// Per law: the point `x0` (the mean of its regions' vertices, rounded to the real
+    /// type so that the table holds it exactly). Written around a point of its own
+    /// regions, a law adds terms of the size of u instead of cancelling a large offset
+    /// against a large `F x`.
+    pub law_x0: Vec<Vec<f64>>,
+    /// Per output row: a bound on `|out - law(x)|` from rounding in the emitted real
+    /// type, over every domain state (every region vertex, hence every point of the
+    /// regions, the bound being convex in x): `γ·(|g| + max_v Σ_j |F_j|·|v_j - x0_j|)`
+    /// with `γ = (nx + 3)·u / (1 - (nx + 3)·u)` for the unit roundoff u (the rounding of
+    /// the tables, of `x - x0`, and of the dot product and the offset in the kernel's
+    /// order).
+    pub rounding: Vec<f64>,
+    /// The largest effect of that rounding on a successor, relative to each domain row's
+    /// scale: `max_rows max_i Σ_k |(a·B_i)_k|·rounding_k / Σ_j |a_j|·M_j`. The domain
+    /// check's slack is at least twice this, so the successor of a domain state passes
+    /// the check despite the rounding of its input.
+    pub successor_rounding_rel: f64,
     /// The domain's bounding box.
     pub box_lower: Vec<f64>,
     /// Upper corner of the bounding box.
@@ -201,19 +221,46 @@ impl Emission {
         let rows_of = |v: &nalgebra::DVector<f64>| v.iter().copied().collect::<Vec<f64>>();
 
         let domain_rows = law.domain.rows();
+        let reach: Vec<f64> = (0..nx)
+            .map(|j| tables.box_lower[j].abs().max(tables.box_upper[j].abs()))
+            .collect();
+        let row_scale = |a: &nalgebra::DVector<f64>| -> f64 {
+            a.iter().zip(&reach).map(|(aj, mj)| aj.abs() * mj).sum()
+        };
+        let (law_x0, law_g, rounding) = centred_laws(law, real);
+        // How far the rounding of u can push a successor across a domain row, relative
+        // to the row's scale.
+        let successor_rounding_rel = domain_rows
+            .iter()
+            .map(|(a, _)| {
+                let worst = p
+                    .system
+                    .model()
+                    .vertices()
+                    .iter()
+                    .map(|v| {
+                        let ab = v.b.transpose() * a;
+                        ab.iter()
+                            .zip(&rounding)
+                            .map(|(c, e)| c.abs() * e)
+                            .sum::<f64>()
+                    })
+                    .fold(0.0, f64::max);
+                worst / row_scale(a).max(f64::MIN_POSITIVE)
+            })
+            .fold(0.0, f64::max);
         // The slack of the domain check, relative to each row's scale (see slack_rel):
         // the rounding of a float dot product of nx terms is at most about
-        // nx·ε·Σ|a_j x_j|, which FLOAT_SLACK_FACTOR·nx·ε·Σ|a_j|·M_j bounds with margin.
+        // nx·ε·Σ|a_j x_j|, which FLOAT_SLACK_FACTOR·nx·ε·Σ|a_j|·M_j bounds with margin;
+        // and twice the successor rounding, so that a successor stays accepted.
         let slack_rel = match real {
             Real::Double => p.tol.containment(),
             Real::Float => p
                 .tol
                 .containment()
                 .max(FLOAT_SLACK_FACTOR * nx as f64 * f32::EPSILON as f64),
-        };
-        let reach: Vec<f64> = (0..nx)
-            .map(|j| tables.box_lower[j].abs().max(tables.box_upper[j].abs()))
-            .collect();
+        }
+        .max(2.0 * successor_rounding_rel);
         let domain_b: Vec<f64> = domain_rows
             .iter()
             .map(|(a, b)| {
@@ -253,7 +300,6 @@ impl Emission {
                     .collect()
             })
             .collect();
-        let law_g = law.laws.iter().map(|al| rows_of(&al.g)).collect();
         let n_leaves = tables.leaf_law.len();
         let index_bytes = crate::bst::index_bytes(
             (tables.n_internal + n_leaves)
@@ -289,6 +335,9 @@ impl Emission {
             leaf_rows,
             law_f,
             law_g,
+            law_x0,
+            rounding,
+            successor_rounding_rel,
             box_lower,
             box_upper,
             domain_a,
@@ -327,6 +376,9 @@ impl Emission {
         }
         for (k, g) in self.law_g.iter().enumerate() {
             list("law_g", g, &format!("{k}]["));
+        }
+        for (k, x0) in self.law_x0.iter().enumerate() {
+            list("law_x0", x0, &format!("{k}]["));
         }
         list("box_lower", &self.box_lower, "");
         list("box_upper", &self.box_upper, "");
@@ -409,4 +461,63 @@ impl Emission {
     pub fn out_of_domain_safe(&self) -> bool {
         self.out_of_domain == OutOfDomain::Safe
     }
+}
+
+/// Each law written around the mean `x0` of its regions' vertices (rounded to `real`),
+/// its value `g = F x0 + g_law` there, and the rounding bound per output row (see
+/// [`Emission::rounding`]).
+#[allow(clippy::type_complexity)]
+fn centred_laws(law: &PwaLaw, real: Real) -> (Vec<Vec<f64>>, Vec<Vec<f64>>, Vec<f64>) {
+    let nx = law.nx;
+    let n_out = law.n_out();
+    let unit = match real {
+        Real::Double => f64::EPSILON / 2.0,
+        Real::Float => f32::EPSILON as f64 / 2.0,
+    };
+    let k = (nx + 3) as f64 * unit;
+    let gamma = k / (1.0 - k);
+    let to_real = |v: f64| match real {
+        Real::Double => v,
+        Real::Float => v as f32 as f64,
+    };
+    let mut rounding: Vec<f64> = vec![0.0; n_out];
+    let mut x0s = Vec::with_capacity(law.laws.len());
+    let mut gs = Vec::with_capacity(law.laws.len());
+    for (j, al) in law.laws.iter().enumerate() {
+        let vertices: Vec<&DVector<f64>> = law
+            .regions
+            .iter()
+            .filter(|r| r.law == j)
+            .flat_map(|r| &r.vertices)
+            .collect();
+        let mut x0 = DVector::zeros(nx);
+        if !vertices.is_empty() {
+            for v in &vertices {
+                x0 += *v;
+            }
+            x0 /= vertices.len() as f64;
+        }
+        let x0 = x0.map(to_real);
+        let g = &al.f * &x0 + &al.g;
+        for (r, bound) in rounding.iter_mut().enumerate() {
+            let spread = vertices
+                .iter()
+                .map(|v| {
+                    (0..nx)
+                        .map(|c| al.f[(r, c)].abs() * (v[c] - x0[c]).abs())
+                        .sum::<f64>()
+                })
+                .fold(0.0, f64::max);
+            // Forming g = F x0 + g_law in double rounds too.
+            let centring = (nx + 1) as f64 * f64::EPSILON / 2.0
+                * (al.g[r].abs()
+                    + (0..nx)
+                        .map(|c| al.f[(r, c)].abs() * x0[c].abs())
+                        .sum::<f64>());
+            *bound = f64::max(*bound, gamma * (g[r].abs() + spread) + centring);
+        }
+        x0s.push(x0.iter().copied().collect());
+        gs.push(g.iter().copied().collect());
+    }
+    (x0s, gs, rounding)
 }
