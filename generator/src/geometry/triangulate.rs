@@ -7,6 +7,17 @@
 //! after enumeration the recursion is purely combinatorial. Because the apex rule only
 //! depends on a face's vertex set, two faces that share a sub-face triangulate it the
 //! same way: the triangulations of neighbouring facets fit together.
+//!
+//! The argument needs only a total order of the vertices, not the index order. For a
+//! polytope symmetric under a reflection `R` (for C_N the point reflection x → −x; for
+//! the Cayley polytope of interpolating control the same map on x with the height
+//! kept), [`Incidence::triangulate_facet_mirrored`] pulls in the *paired* order: vertex
+//! `i` ranks as `min(i, σ(i))` (σ the vertex permutation of `R`, ties by index), so `v`
+//! and `R v` are adjacent in the order. A face that holds no pair `{v, R v}` — every
+//! proper face of a polytope with the fixed subspace of `R` through its interior — is
+//! then pulled from `R` of the apex of its mirror image, so the triangulation of the
+//! facet `R F` is exactly `R` applied to that of `F`: mirrored facets get mirrored
+//! simplices, and a law interpolated on them is odd when its vertex values are.
 
 use std::collections::HashMap;
 
@@ -198,7 +209,8 @@ impl Incidence {
         let facets = self.facet_sets();
         let mut all = Bitset::new(self.vertices.len());
         (0..self.vertices.len()).for_each(|i| all.insert(i));
-        let simplices = pull(&all, n, &facets, &mut HashMap::new());
+        let rank: Vec<usize> = (0..self.vertices.len()).collect();
+        let simplices = pull(&all, n, &facets, &rank, &mut HashMap::new());
         Triangulation {
             points: self.vertices.clone(),
             simplices,
@@ -209,6 +221,61 @@ impl Incidence {
     /// whose indices refer to all polytope vertices, consistent with the triangulations of
     /// the neighbouring facets.
     pub fn triangulate_facet(&self, facet: usize) -> Result<Triangulation, GeometryError> {
+        let rank: Vec<usize> = (0..self.vertices.len()).collect();
+        self.triangulate_facet_ranked(facet, &rank)
+    }
+
+    /// The permutation σ of the vertices under the reflection that negates the first
+    /// `flipped` coordinates and keeps the others (`flipped = n`: the point reflection
+    /// x → −x), when it maps the vertex set onto itself within `tol.feasibility()`;
+    /// `None` otherwise.
+    pub fn reflection(&self, flipped: usize, tol: &Tol) -> Option<Vec<usize>> {
+        let reflect = |v: &DVector<f64>| {
+            DVector::from_fn(v.len(), |i, _| if i < flipped { -v[i] } else { v[i] })
+        };
+        let sigma: Vec<usize> = self
+            .vertices
+            .iter()
+            .map(|v| {
+                let r = reflect(v);
+                self.vertices
+                    .iter()
+                    .position(|w| (w - &r).amax() <= tol.feasibility())
+            })
+            .collect::<Option<_>>()?;
+        // Within the tolerance two vertices could claim one image; a permutation that is
+        // its own inverse rules that out.
+        (0..sigma.len())
+            .all(|i| sigma[sigma[i]] == i)
+            .then_some(sigma)
+    }
+
+    /// [`Incidence::triangulate_facet`] pulled in the paired order of the vertex
+    /// permutation `mirror` of a reflection (see [`Incidence::reflection`] and the
+    /// module docs): the triangulation of facet `σ(F)` is σ applied to that of `F`,
+    /// and the triangulations of all facets still fit together.
+    pub fn triangulate_facet_mirrored(
+        &self,
+        facet: usize,
+        mirror: &[usize],
+    ) -> Result<Triangulation, GeometryError> {
+        if mirror.len() != self.vertices.len() {
+            return Err(GeometryError::DimensionMismatch(format!(
+                "the vertex permutation has {} entries for {} vertices",
+                mirror.len(),
+                self.vertices.len()
+            )));
+        }
+        let rank: Vec<usize> = mirror.iter().enumerate().map(|(i, &j)| i.min(j)).collect();
+        self.triangulate_facet_ranked(facet, &rank)
+    }
+
+    /// The pulling triangulation of facet `facet` in the order of `(rank[i], i)`.
+    fn triangulate_facet_ranked(
+        &self,
+        facet: usize,
+        rank: &[usize],
+    ) -> Result<Triangulation, GeometryError> {
         if facet >= self.facets.len() {
             return Err(GeometryError::DimensionMismatch(format!(
                 "facet index {facet} out of range: the polytope has {} facets",
@@ -217,7 +284,7 @@ impl Incidence {
         }
         let n = self.vertices[0].len();
         let facets = self.facet_sets();
-        let simplices = pull(&facets[facet], n - 1, &facets, &mut HashMap::new());
+        let simplices = pull(&facets[facet], n - 1, &facets, rank, &mut HashMap::new());
         Ok(Triangulation {
             points: self.vertices.clone(),
             simplices,
@@ -225,11 +292,13 @@ impl Incidence {
     }
 }
 
-/// Pulling triangulation of the face with vertex set `face` and dimension `dim`.
+/// Pulling triangulation of the face with vertex set `face` and dimension `dim`, pulling
+/// first the vertex that comes first in the order of `(rank[i], i)`.
 fn pull(
     face: &Bitset,
     dim: usize,
     facets: &[Bitset],
+    rank: &[usize],
     memo: &mut HashMap<Bitset, Vec<Vec<usize>>>,
 ) -> Vec<Vec<usize>> {
     if face.len() == dim + 1 {
@@ -240,7 +309,7 @@ fn pull(
     }
     let apex = face
         .iter()
-        .next()
+        .min_by_key(|&i| (rank[i], i))
         .expect("bug in icgen: empty face in triangulation");
     let mut subs: Vec<Bitset> = facets
         .iter()
@@ -255,7 +324,7 @@ fn pull(
         .collect();
     let mut out = Vec::new();
     for s in maximal.into_iter().filter(|s| !s.contains(apex)) {
-        for mut simplex in pull(s, dim - 1, facets, memo) {
+        for mut simplex in pull(s, dim - 1, facets, rank, memo) {
             simplex.push(apex);
             simplex.sort_unstable();
             out.push(simplex);
@@ -315,6 +384,98 @@ mod tests {
         let f = inc.triangulate_facet(0).unwrap();
         assert_eq!(f.simplices.len(), 2);
         assert!(f.simplices.iter().all(|s| s.len() == 3));
+    }
+
+    /// σ applied to a simplex, sorted.
+    fn mirrored(simplex: &[usize], sigma: &[usize]) -> Vec<usize> {
+        let mut m: Vec<usize> = simplex.iter().map(|&i| sigma[i]).collect();
+        m.sort_unstable();
+        m
+    }
+
+    /// The facet of `inc` whose vertex set is `σ` of that of facet `f`.
+    fn opposite_facet(inc: &Incidence, f: usize, sigma: &[usize]) -> usize {
+        let want = mirrored(&inc.facet_vertices[f], sigma);
+        (0..inc.facets.len())
+            .find(|&g| inc.facet_vertices[g] == want)
+            .unwrap()
+    }
+
+    #[test]
+    fn mirrored_pulling_triangulates_opposite_facets_as_mirror_images() {
+        let tol = Tol::default();
+        // A cube and a hexagonal prism, centred: every facet has 4 or 6 vertices, so
+        // a triangulation is a choice.
+        let cube = Polytope::from_box(&[-1.0, -2.0, -3.0], &[1.0, 2.0, 3.0]).unwrap();
+        let hexagon: Vec<[f64; 2]> = (0..6)
+            .map(|k| {
+                let t = std::f64::consts::PI / 3.0 * k as f64 + 0.1;
+                [2.0 * t.cos(), t.sin()]
+            })
+            .collect();
+        let prism_points: Vec<DVector<f64>> = hexagon
+            .iter()
+            .flat_map(|p| [-1.0, 1.0].map(|z| DVector::from_row_slice(&[p[0], p[1], z])))
+            .collect();
+        let prism = Incidence::of_points(&prism_points, &tol).unwrap();
+        let mut plain_breaks_symmetry = false;
+        for inc in [cube.incidence(&tol).unwrap(), prism] {
+            let sigma = inc.reflection(3, &tol).expect("a centred polytope");
+            assert!((0..sigma.len()).all(|i| sigma[i] != i && sigma[sigma[i]] == i));
+            let mut volume = 0.0;
+            for f in 0..inc.facets.len() {
+                let g = opposite_facet(&inc, f, &sigma);
+                let t = inc.triangulate_facet_mirrored(f, &sigma).unwrap();
+                let mut image: Vec<Vec<usize>> =
+                    t.simplices.iter().map(|s| mirrored(s, &sigma)).collect();
+                image.sort();
+                assert_eq!(
+                    image,
+                    inc.triangulate_facet_mirrored(g, &sigma).unwrap().simplices
+                );
+                let mut plain: Vec<Vec<usize>> = inc
+                    .triangulate_facet(f)
+                    .unwrap()
+                    .simplices
+                    .iter()
+                    .map(|s| mirrored(s, &sigma))
+                    .collect();
+                plain.sort();
+                plain_breaks_symmetry |= plain != inc.triangulate_facet(g).unwrap().simplices;
+                // Coned to the centre, the facet simplices tile the polytope.
+                let origin = DVector::zeros(3);
+                for s in &t.simplices {
+                    let mut v: Vec<&DVector<f64>> = s.iter().map(|&i| &inc.vertices[i]).collect();
+                    v.push(&origin);
+                    volume += simplex_volume(&v);
+                }
+            }
+            assert!((volume - inc.volume()).abs() < 1e-9 * inc.volume());
+        }
+        // The index order does not mirror (which is why the paired order exists).
+        assert!(plain_breaks_symmetry);
+    }
+
+    #[test]
+    fn reflection_of_some_coordinates_and_of_an_asymmetric_polytope() {
+        let tol = Tol::default();
+        // A box over [0, 1] in the last coordinate: symmetric in the first two only, as
+        // the Cayley polytope of a symmetric pair of sets.
+        let lifted = Polytope::from_box(&[-1.0, -1.0, 0.0], &[1.0, 1.0, 1.0]).unwrap();
+        let inc = lifted.incidence(&tol).unwrap();
+        let sigma = inc.reflection(2, &tol).unwrap();
+        for (i, &j) in sigma.iter().enumerate() {
+            let (v, w) = (&inc.vertices[i], &inc.vertices[j]);
+            assert_eq!((w[0], w[1], w[2]), (-v[0], -v[1], v[2]));
+        }
+        assert!(inc.reflection(3, &tol).is_none());
+        let shifted = Polytope::from_box(&[-1.0, -1.0, -1.0], &[1.0, 1.0, 1.5]).unwrap();
+        assert!(shifted
+            .incidence(&tol)
+            .unwrap()
+            .reflection(3, &tol)
+            .is_none());
+        assert!(inc.triangulate_facet_mirrored(0, &sigma[1..]).is_err());
     }
 
     #[test]
