@@ -2,8 +2,8 @@
 //! region counts, the explicit law against the implicit LP, and the certificate.
 
 use icgen::control::{
-    explicit_interpolating_law, implicit_interpolating_control, vertex_control, OuterLaw,
-    VertexControl,
+    explicit_interpolating_law, implicit_interpolating_control, vertex_control,
+    vertex_control_towards, OuterLaw, VertexControl,
 };
 use icgen::geometry::Polytope;
 use icgen::pwa::{verify, PwaLaw};
@@ -24,7 +24,8 @@ fn setup(file: &str) -> Setup {
     let t = p.tol;
     let s = ProblemSets::compute(&p, &Silent).unwrap();
     let c_n = s.c_n.as_ref().unwrap().set.clone();
-    let vc = vertex_control(&p.system, &c_n, &t).unwrap();
+    // As the pipeline does: ties of LP (3.40) go to the input nearest K v.
+    let vc = vertex_control_towards(&p.system, &c_n, &s.inner_gain, &t).unwrap();
     let law = explicit_interpolating_law(&vc, &s.omega_max.set, &s.inner_gain, &t).unwrap();
     Setup { p, s, vc, law }
 }
@@ -252,21 +253,49 @@ fn example_3_4_vertex_gains() {
     }
 }
 
-/// Ex. 5.1 (robust, two model vertices): 27 regions before merging as printed, the
-/// printed laws of the positive half, and the certificate.
+/// Ex. 5.1 (robust, two model vertices): the printed control matrix U_v = [U_1 −U_1] at
+/// V(C_N) = [V_1 −V_1], 27 regions before merging and 13 after as printed, the printed
+/// laws, and the certificate.
 ///
-/// After merging icgen has 14 regions where the book has 13: one lower facet of the
-/// Cayley polytope is not a simplex, the LP optimum (r_v, r_o) is not unique over it,
-/// and icgen's pulling triangulation splits it differently from the book's mpLP on the
-/// negative half (four affine pieces instead of three). c* is identical — the
-/// explicit-vs-implicit test below checks it — and both partitions are certified.
+/// LP (3.40) has a whole interval of optimal inputs at (±10, 0) (every u ∈ [−1, 0]
+/// reaches μ* = 1 at (10, 0)); the tie rule (the input nearest K v) picks the book's −1.
+/// Two lower facets of the Cayley polytope are not simplices and LP (4.10) has a face
+/// of optimal splits over them; the paired pulling order triangulates them as mirror
+/// images, so the law is odd like the book's (its second half is the first one negated).
+/// Before both rules icgen had 14 regions here: u(10, 0) = 0 and a triangulation of the
+/// negative half with four affine pieces instead of three.
 #[test]
 fn example_5_1_robust_explicit_law() {
     let e = setup("ex5_1.toml");
     let t = e.p.tol;
+    let v1 = [
+        [10.0, 0.0],
+        [9.7, 1.5],
+        [9.1, 3.0],
+        [8.2, 4.5],
+        [7.0, 6.0],
+        [5.5, 7.5],
+        [3.7, 9.0],
+        [2.3, 10.0],
+        [-10.0, 10.0],
+    ];
+    assert_eq!(e.vc.vertices.len(), 18);
+    for (sign, v) in v1.iter().flat_map(|v| [(1.0, v), (-1.0, v)]) {
+        let p = dvector![sign * v[0], sign * v[1]];
+        let i =
+            e.vc.vertices
+                .iter()
+                .position(|w| (w - &p).amax() < 1e-6)
+                .unwrap_or_else(|| panic!("printed vertex {p:?}"));
+        assert!(
+            (e.vc.values[i][0] + sign).abs() < 1e-9,
+            "U_v at {p:?}: {}",
+            e.vc.values[i]
+        );
+    }
     assert_eq!(e.law.regions.len(), 27);
     let merged = e.law.merged(&t).unwrap();
-    assert_eq!(merged.regions.len(), 14);
+    assert_eq!(merged.regions.len(), 13);
     let printed: [[f64; 3]; 6] = [
         [0.0, 0.0, 1.0],
         [-0.92, -1.25, 2.31],
@@ -339,7 +368,7 @@ fn example_4_3_two_level() {
         &t,
     )
     .unwrap();
-    let vc_s = vertex_control(&e.p.system, &c4.set, &t).unwrap();
+    let vc_s = vertex_control_towards(&e.p.system, &c4.set, &e.s.inner_gain, &t).unwrap();
     assert_eq!(vc_s.vertices.len(), 12);
     for v in [[10.0, -0.06], [-5.95, 2.72], [-7.71, 2.86], [-10.0, 1.78]] {
         for s in [1.0, -1.0] {
@@ -558,4 +587,186 @@ fn sect_7_2_explicit_law() {
         let c = unmerged.eval(&x, &t).unwrap().coefficient.unwrap();
         assert!((c - im.c).abs() <= 1e-7, "c* at {x:?}: {c} vs {}", im.c);
     }
+}
+
+/// `|u(x) + u(−x)|` and `|c*(x) − c*(−x)|` at `points` (both in the domain), the
+/// largest of each.
+fn odd_defect(law: &PwaLaw, points: &[DVector<f64>], t: &icgen::Tol) -> (f64, f64) {
+    let (mut du, mut dc) = (0.0f64, 0.0f64);
+    for x in points {
+        let a = law
+            .eval(x, t)
+            .unwrap_or_else(|| panic!("{x:?} not located"));
+        let b = law
+            .eval(&-x, t)
+            .unwrap_or_else(|| panic!("{:?} not located", -x));
+        du = du.max((&a.u + &b.u).amax());
+        if let (Some(ca), Some(cb)) = (a.coefficient, b.coefficient) {
+            dc = dc.max((ca - cb).abs());
+        }
+    }
+    (du, dc)
+}
+
+/// 10,000 random states of the domain and every region vertex of the unmerged law.
+fn states_of(law: &PwaLaw, seed: u64, t: &icgen::Tol) -> Vec<DVector<f64>> {
+    let verts = law.domain.vertices(t).unwrap();
+    let n = law.nx;
+    let lo: Vec<f64> = (0..n)
+        .map(|i| verts.iter().map(|v| v[i]).fold(f64::INFINITY, f64::min))
+        .collect();
+    let hi: Vec<f64> = (0..n)
+        .map(|i| verts.iter().map(|v| v[i]).fold(f64::NEG_INFINITY, f64::max))
+        .collect();
+    let mut rng = SplitMix64::new(seed);
+    let mut points = Vec::new();
+    while points.len() < 10_000 {
+        let x = DVector::from_fn(n, |i, _| rng.range(lo[i], hi[i]));
+        if law.domain.contains_point(&x, t) {
+            points.push(x);
+        }
+    }
+    points.extend(law.regions.iter().flat_map(|r| r.vertices.iter().cloned()));
+    points
+}
+
+/// Ex. 4.1/4.2 and Ex. 5.1 are symmetric under x → −x, and so are their laws: the
+/// vertex values, the unmerged explicit law and the merged law as emitted are odd (and
+/// c* even) at random states and at every region vertex, up to rounding.
+#[test]
+fn symmetric_book_examples_have_odd_laws() {
+    use icgen::testing::Pipeline;
+    for file in ["ex4_1.toml", "ex5_1.toml"] {
+        let run = Pipeline::run(&example(file));
+        let t = run.problem.tol;
+        let OuterLaw::Vertex(vc) = &run.law.outer else {
+            panic!("{file}: vertex outer controller expected")
+        };
+        let sigma = vc.mirror.as_ref().expect("a symmetric problem");
+        for (i, &j) in sigma.iter().enumerate() {
+            assert!((&vc.vertices[i] + &vc.vertices[j]).amax() < 1e-9);
+            assert!(
+                (&vc.values[i] + &vc.values[j]).amax() == 0.0,
+                "{file}: vertex {i}"
+            );
+        }
+        let unmerged = run.law.unmerged.as_ref().unwrap();
+        let merged = run.law.explicit.as_ref().unwrap();
+        let points = states_of(unmerged, 19, &t);
+        for law in [unmerged, merged] {
+            let (du, dc) = odd_defect(law, &points, &t);
+            assert!(
+                du <= 1e-9 && dc <= 1e-9,
+                "{file}: u defect {du:e}, c* defect {dc:e}"
+            );
+        }
+        // Vertex control alone is odd too.
+        for x in &points {
+            let (a, b) = (vc.eval(x, &t).unwrap(), vc.eval(&-x, &t).unwrap());
+            assert!((a + b).amax() <= 1e-9, "{file}: vertex control at {x:?}");
+        }
+    }
+}
+
+/// Random plants that are symmetric by construction (X, U and W symmetric about the
+/// origin, 2 and 3 states, one or two model vertices): the vertex controller over C_N
+/// and the explicit interpolating law are odd. In three states the facets of C_N and
+/// the lower facets of the Cayley polytope are polygons and polyhedra with many
+/// vertices, so the mirrored triangulation is exercised.
+#[test]
+fn random_symmetric_plants_have_odd_laws() {
+    use icgen::model::{lqr, spectral_radius};
+    use icgen::sets::{controlled_invariant_set, omega_max};
+    use icgen::testing::system;
+    let t = icgen::Tol::default();
+    let mut checked = [0usize; 2];
+    for seed in 0..200u64 {
+        let n = 2 + (seed % 2) as usize;
+        if checked[n - 2] >= 3 {
+            continue;
+        }
+        let mut rng = SplitMix64::new(seed);
+        let a0 = DMatrix::from_fn(n, n, |_, _| rng.range(-1.0, 1.0));
+        let a0 = &a0 * (rng.range(0.9, 1.2) / spectral_radius(&a0).max(1e-3));
+        let b0 = DMatrix::from_fn(n, 1, |_, _| rng.range(-1.0, 1.0));
+        let Ok(k) = lqr(
+            &a0,
+            &b0,
+            &DMatrix::identity(n, n),
+            &DMatrix::identity(1, 1),
+            &t,
+        ) else {
+            continue;
+        };
+        let k = k.k;
+        let mut pairs = vec![(a0.clone(), b0.clone())];
+        if rng.below(2) == 1 {
+            let da = DMatrix::from_fn(n, n, |_, _| rng.range(-0.02, 0.02));
+            pairs.push((&a0 + da, &b0 * rng.range(0.9, 1.1)));
+        }
+        if pairs
+            .iter()
+            .any(|(a, b)| spectral_radius(&(a + b * &k)) > 0.9)
+        {
+            continue;
+        }
+        // X: a box with two random pairs of opposite rows; U: a box; W: a small box.
+        let mut rows: Vec<(DVector<f64>, f64)> = Vec::new();
+        for i in 0..n {
+            let e = DVector::from_fn(n, |j, _| if i == j { 1.0 } else { 0.0 });
+            rows.push((e.clone(), 5.0));
+            rows.push((-e, 5.0));
+        }
+        for _ in 0..2 {
+            let a = rng.unit_vector(n);
+            let b = rng.range(3.0, 6.0);
+            rows.push((a.clone(), b));
+            rows.push((-a, b));
+        }
+        let x = Polytope::try_new(
+            DMatrix::from_fn(rows.len(), n, |i, j| rows[i].0[j]),
+            DVector::from_iterator(rows.len(), rows.iter().map(|r| r.1)),
+            &t,
+        )
+        .unwrap();
+        let u = Polytope::from_box(&[-1.0], &[1.0]).unwrap();
+        let w = (rng.below(2) == 1).then(|| {
+            (
+                DMatrix::identity(n, n),
+                Polytope::from_box(&vec![-0.01; n], &vec![0.01; n]).unwrap(),
+            )
+        });
+        let sys = system(&pairs, &x, &u, w);
+        let opts = SetOptions::default();
+        let Ok(om) = omega_max(&sys, &k, &opts, &t) else {
+            continue;
+        };
+        let Ok(c) = controlled_invariant_set(&sys, &om.set, 2, &opts, &t) else {
+            continue;
+        };
+        let Ok(vc) = vertex_control_towards(&sys, &c.set, &k, &t) else {
+            continue;
+        };
+        let Ok(law) = explicit_interpolating_law(&vc, &om.set, &k, &t) else {
+            continue;
+        };
+        let sigma = vc
+            .mirror
+            .as_ref()
+            .unwrap_or_else(|| panic!("seed {seed}: not detected as symmetric"));
+        for (i, &j) in sigma.iter().enumerate() {
+            assert!((&vc.values[i] + &vc.values[j]).amax() == 0.0, "seed {seed}");
+        }
+        let points = states_of(&law, seed, &t);
+        let (du, dc) = odd_defect(&law, &points, &t);
+        assert!(
+            du <= 1e-8 && dc <= 1e-8,
+            "seed {seed} (n = {n}): u defect {du:e}, c* defect {dc:e}"
+        );
+        let (du, _) = odd_defect(&law.merged(&t).unwrap(), &points, &t);
+        assert!(du <= 1e-8, "seed {seed} merged: u defect {du:e}");
+        assert!(verify(&law, &sys, &t).unwrap().holds(), "seed {seed}");
+        checked[n - 2] += 1;
+    }
+    assert_eq!(checked, [3, 3], "too few random plants got a law");
 }

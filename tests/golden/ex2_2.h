@@ -36,10 +36,10 @@
  *     [0.7399400733959437, 0.6726727939963125] . x <= 1.8834838231896764
  *     [1.0, -1.4421707424343175e-15] . x <= 3.0
  *
- * Law: 15 regions (21 before merging), 13 affine laws; Lipschitz constant 1.479678.
- * Tree: depth 7, 47 nodes (23 tests, 24 leaves), 21 hyperplanes; tables 1315 bytes; at most 26 multiply-adds per call.
+ * Law: 15 regions (21 before merging), 11 affine laws; Lipschitz constant 1.122412.
+ * Tree: depth 7, 47 nodes (23 tests, 24 leaves), 21 hyperplanes; tables 1267 bytes; at most 26 multiply-adds per call.
  * Domain check: the bounding box, then at most 5 of the 12 domain rows (those the reached leaf's cell extends beyond).
- * Certificate: HOLDS. At every region vertex, for every model vertex and every vertex of W, u lies in U and the successor lies in the domain (448 checks; worst input margin -1.332e-15, worst domain margin -4.441e-15); c* never increases along a successor (largest change 7.994e-15).
+ * Certificate: HOLDS. At every region vertex, for every model vertex and every vertex of W, u lies in U and the successor lies in the domain (448 checks; worst input margin -1.332e-15, worst domain margin -4.885e-15); c* never increases along a successor (largest change 9.770e-15).
  * Guarantee: for x in the domain and any plant in the convex hull of the model vertices
  * (and any w in W), u = law(x) lies in U and the successor lies in the domain again, so from
  * any state of the domain every constraint holds for all time, up to the tolerances below and double rounding.

@@ -36,10 +36,10 @@
  *     [0.7399400733959437, 0.6726727939963125] . x <= 1.8834838231896764
  *     [1.0, -1.4421707424343175e-15] . x <= 3.0
  *
- * Law: 12 regions (12 before merging), 8 affine laws; Lipschitz constant 1.385384.
- * Tree: depth 4, 23 nodes (11 tests, 12 leaves), 6 hyperplanes; tables 776 bytes; at most 20 multiply-adds per call.
+ * Law: 12 regions (12 before merging), 6 affine laws; Lipschitz constant 1.127449.
+ * Tree: depth 4, 23 nodes (11 tests, 12 leaves), 6 hyperplanes; tables 728 bytes; at most 20 multiply-adds per call.
  * Domain check: the bounding box, then at most 5 of the 12 domain rows (those the reached leaf's cell extends beyond).
- * Certificate: HOLDS. At every region vertex, for every model vertex and every vertex of W, u lies in U and the successor lies in the domain (288 checks; worst input margin -1.554e-15, worst domain margin -4.441e-15).
+ * Certificate: HOLDS. At every region vertex, for every model vertex and every vertex of W, u lies in U and the successor lies in the domain (288 checks; worst input margin -1.554e-15, worst domain margin -4.885e-15).
  * Guarantee: for x in the domain and any plant in the convex hull of the model vertices
  * (and any w in W), u = law(x) lies in U and the successor lies in the domain again, so from
  * any state of the domain every constraint holds for all time, up to the tolerances below and double rounding.

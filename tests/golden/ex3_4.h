@@ -27,7 +27,7 @@
  * Law: 8 regions (8 before merging), 4 affine laws; Lipschitz constant 0.556257.
  * Tree: depth 3, 15 nodes (7 tests, 8 leaves), 4 hyperplanes; tables 494 bytes; at most 14 multiply-adds per call.
  * Domain check: the bounding box, then at most 3 of the 8 domain rows (those the reached leaf's cell extends beyond).
- * Certificate: HOLDS. At every region vertex, for every model vertex and every vertex of W, u lies in U and the successor lies in the domain (24 checks; worst input margin -4.441e-16, worst domain margin -0.000e0).
+ * Certificate: HOLDS. At every region vertex, for every model vertex and every vertex of W, u lies in U and the successor lies in the domain (24 checks; worst input margin -0.000e0, worst domain margin -0.000e0).
  * Guarantee: for x in the domain and any plant in the convex hull of the model vertices
  * (and any w in W), u = law(x) lies in U and the successor lies in the domain again, so from
  * any state of the domain every constraint holds for all time, up to the tolerances below and double rounding.

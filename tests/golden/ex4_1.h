@@ -37,7 +37,7 @@
  * Law: 11 regions (25 before merging), 11 affine laws; Lipschitz constant 1.847787.
  * Tree: depth 5, 35 nodes (17 tests, 18 leaves), 16 hyperplanes; tables 1260 bytes; at most 28 multiply-adds per call.
  * Domain check: the bounding box, then at most 8 of the 18 domain rows (those the reached leaf's cell extends beyond).
- * Certificate: HOLDS. At every region vertex, for every model vertex and every vertex of W, u lies in U and the successor lies in the domain (50 checks; worst input margin -1.332e-15, worst domain margin -8.882e-16); c* never increases along a successor (largest change 9.437e-16).
+ * Certificate: HOLDS. At every region vertex, for every model vertex and every vertex of W, u lies in U and the successor lies in the domain (50 checks; worst input margin -8.882e-16, worst domain margin -8.882e-16); c* never increases along a successor (largest change 9.437e-16).
  * Guarantee: for x in the domain and any plant in the convex hull of the model vertices
  * (and any w in W), u = law(x) lies in U and the successor lies in the domain again, so from
  * any state of the domain every constraint holds for all time, up to the tolerances below and double rounding.

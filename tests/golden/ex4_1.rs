@@ -37,7 +37,7 @@
 // Law: 11 regions (25 before merging), 11 affine laws; Lipschitz constant 1.847787.
 // Tree: depth 5, 35 nodes (17 tests, 18 leaves), 16 hyperplanes; tables 1260 bytes; at most 28 multiply-adds per call.
 // Domain check: the bounding box, then at most 8 of the 18 domain rows (those the reached leaf's cell extends beyond).
-// Certificate: HOLDS. At every region vertex, for every model vertex and every vertex of W, u lies in U and the successor lies in the domain (50 checks; worst input margin -1.332e-15, worst domain margin -8.882e-16); c* never increases along a successor (largest change 9.437e-16).
+// Certificate: HOLDS. At every region vertex, for every model vertex and every vertex of W, u lies in U and the successor lies in the domain (50 checks; worst input margin -8.882e-16, worst domain margin -8.882e-16); c* never increases along a successor (largest change 9.437e-16).
 // Guarantee: for x in the domain and any plant in the convex hull of the model vertices
 // (and any w in W), u = law(x) lies in U and the successor lies in the domain again, so from
 // any state of the domain every constraint holds for all time, up to the tolerances below and double rounding.
@@ -123,7 +123,7 @@ static LAW_F: [[[Real; NX]; NOUT]; 11] = [
         [-0.5609036243899869, -0.9758486235772861],
     ],
     [
-        [0.16283471093298035, -0.4134991044913832],
+        [0.16283471093298024, -0.41349910449138283],
     ],
     [
         [-8.326672684688674e-17, 1.8041124150158794e-16],
@@ -132,16 +132,16 @@ static LAW_F: [[[Real; NX]; NOUT]; 11] = [
         [-0.3780941272780216, 0.5913950456932872],
     ],
     [
-        [-0.42534553842190703, -1.7981649524186696],
+        [-0.42534553842190714, -1.7981649524186691],
     ],
     [
-        [-0.02033660475021122, -0.3200936744160131],
+        [-0.020336604750211346, -0.3200936744160128],
     ],
     [
-        [-0.02033660475021122, -0.3200936744160131],
+        [-0.020336604750211332, -0.3200936744160128],
     ],
     [
-        [-0.425345538421907, -1.79816495241867],
+        [-0.4253455384219071, -1.7981649524186696],
     ],
     [
         [-0.37809412727802133, 0.5913950456932868],
@@ -150,22 +150,22 @@ static LAW_F: [[[Real; NX]; NOUT]; 11] = [
         [0.0, 0.0],
     ],
     [
-        [0.1628347109329804, -0.4134991044913833],
+        [0.16283471093298024, -0.41349910449138294],
     ],
 ];
 #[allow(clippy::approx_constant)]
 static LAW_G: [[Real; NOUT]; 11] = [
     [0.0],
-    [2.2148480048384207],
+    [2.21484800483842],
     [0.9999999999999996],
     [2.227112467539667],
-    [1.6456896835639685],
-    [-0.024759710429803905],
-    [0.024759710429803905],
-    [-1.6456896835639685],
+    [1.6456896835639674],
+    [-0.024759710429803072],
+    [0.024759710429803072],
+    [-1.6456896835639676],
     [-2.2271124675396656],
     [-0.9999999999999998],
-    [-2.214848004838421],
+    [-2.2148480048384203],
 ];
 
 /// The domain's bounding box, tested before the walk (with the domain check's slack).

@@ -37,7 +37,7 @@
  * Law: 23 regions (45 before merging), 19 affine laws; Lipschitz constant 3.852996.
  * Tree: depth 7, 89 nodes (44 tests, 45 leaves), 33 hyperplanes; tables 1993 bytes; at most 32 multiply-adds per call.
  * Domain check: the bounding box, then at most 8 of the 18 domain rows (those the reached leaf's cell extends beyond).
- * Certificate: HOLDS. At every region vertex, for every model vertex and every vertex of W, u lies in U and the successor lies in the domain (94 checks; worst input margin -1.421e-14, worst domain margin -8.882e-16); c* never increases along a successor (largest change 1.155e-14).
+ * Certificate: HOLDS. At every region vertex, for every model vertex and every vertex of W, u lies in U and the successor lies in the domain (94 checks; worst input margin -1.599e-14, worst domain margin -8.882e-16); c* never increases along a successor (largest change 1.155e-14).
  * Guarantee: for x in the domain and any plant in the convex hull of the model vertices
  * (and any w in W), u = law(x) lies in U and the successor lies in the domain again, so from
  * any state of the domain every constraint holds for all time, up to the tolerances below and double rounding.

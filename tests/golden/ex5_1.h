@@ -36,10 +36,10 @@
  *     [0.9805806756909187, 0.19611613513819204] . x <= 9.805806756909202
  *     [1.0, 0.0] . x <= 10.0
  *
- * Law: 14 regions (27 before merging), 12 affine laws; Lipschitz constant 1.983746.
- * Tree: depth 6, 43 nodes (21 tests, 22 leaves), 19 hyperplanes; tables 1365 bytes; at most 28 multiply-adds per call.
+ * Law: 13 regions (27 before merging), 11 affine laws; Lipschitz constant 1.983746.
+ * Tree: depth 6, 41 nodes (20 tests, 21 leaves), 18 hyperplanes; tables 1308 bytes; at most 28 multiply-adds per call.
  * Domain check: the bounding box, then at most 7 of the 18 domain rows (those the reached leaf's cell extends beyond).
- * Certificate: HOLDS. At every region vertex, for every model vertex and every vertex of W, u lies in U and the successor lies in the domain (120 checks; worst input margin -9.273e-13, worst domain margin -2.736e-13); c* never increases along a successor (largest change 4.219e-15).
+ * Certificate: HOLDS. At every region vertex, for every model vertex and every vertex of W, u lies in U and the successor lies in the domain (116 checks; worst input margin -2.665e-15, worst domain margin -2.736e-13); c* never increases along a successor (largest change 4.219e-15).
  * Guarantee: for x in the domain and any plant in the convex hull of the model vertices
  * (and any w in W), u = law(x) lies in U and the successor lies in the domain again, so from
  * any state of the domain every constraint holds for all time, up to the tolerances below and double rounding.
@@ -61,7 +61,7 @@
 #define EX5_1_NX 2
 #define EX5_1_NU 1
 #define EX5_1_TREE_DEPTH 6
-#define EX5_1_N_REGIONS 14
+#define EX5_1_N_REGIONS 13
 #define EX5_1_STATUS_IN_DOMAIN 0
 #define EX5_1_STATUS_OUT_OF_DOMAIN 1
 #define EX5_1_STATUS_NOT_FINITE 2

@@ -7,8 +7,8 @@ use nalgebra::DMatrix;
 use serde::Serialize;
 
 use super::{
-    explicit_interpolating_law, explicit_saturated_law, explicit_two_level_law, vertex_control,
-    LawError, OuterLaw, VertexControl,
+    explicit_interpolating_law, explicit_saturated_law, explicit_two_level_law,
+    vertex_control_towards, LawError, OuterLaw, VertexControl,
 };
 use crate::pwa::{certify, AffineLaw, Certificate, PwaLaw};
 use crate::sets::ProblemSets;
@@ -44,7 +44,7 @@ impl ProblemLaw {
         let sys = &p.system;
         let outer = match (&p.outer, &sets.c_n, &sets.omega_s) {
             (Some(OuterController::Vertex { .. }), Some(c), _) => {
-                OuterLaw::Vertex(vertex_control(sys, &c.set, tol)?)
+                OuterLaw::Vertex(vertex_control_towards(sys, &c.set, &sets.inner_gain, tol)?)
             }
             (Some(OuterController::Saturated { gain, .. }), _, Some(s)) => {
                 let Some(ub) = sys.u_box() else {
@@ -67,9 +67,12 @@ impl ProblemLaw {
             }
         };
         let intermediate = match (&p.law.kind, &sets.c_s) {
-            (LawKind::InterpolatingTwoLevel { .. }, Some(c_s)) => {
-                Some(vertex_control(sys, &c_s.set, tol)?)
-            }
+            (LawKind::InterpolatingTwoLevel { .. }, Some(c_s)) => Some(vertex_control_towards(
+                sys,
+                &c_s.set,
+                &sets.inner_gain,
+                tol,
+            )?),
             _ => None,
         };
         let unmerged = if p.law.explicit {

@@ -6,6 +6,13 @@
 //! simplicial partition of C_N \ Ω_max on which c* and the interpolated input are
 //! affine: vertex-control values at the vertices of C_N, u = Kv at those of Ω_max.
 //! Inside Ω_max the law is u = Kx.
+//!
+//! When C_N and Ω_max are symmetric about the origin, so is the Cayley polytope under
+//! `(x, h) → (−x, h)`, and its lower facets are triangulated in the paired pulling
+//! order ([`Incidence::triangulate_facet_mirrored`]): the simplices over `−F` are the
+//! mirror images of those over `F`. With the odd vertex values of a symmetric problem
+//! (see `vertex`) and `u = Kx` on Ω_max, the interpolating law is then odd,
+//! `u(−x) = −u(x)`, and c* even, up to rounding.
 
 use nalgebra::{DMatrix, DVector};
 
@@ -174,6 +181,7 @@ pub(super) fn lower_facets(
 ) -> Result<Vec<LowerFacet>, LawError> {
     let n = points[0].len() - 1;
     let inc = Incidence::of_points(points, tol)?;
+    let mirror = inc.reflection(n, tol);
     let mut facets = Vec::new();
     let mut bottom = false;
     for (f, (normal, _)) in inc.facets.iter().enumerate() {
@@ -187,8 +195,11 @@ pub(super) fn lower_facets(
             bottom = true; // inner × {0}
             continue;
         }
-        let simplices = inc
-            .triangulate_facet(f)?
+        let triangulation = match &mirror {
+            Some(sigma) => inc.triangulate_facet_mirrored(f, sigma)?,
+            None => inc.triangulate_facet(f)?,
+        };
+        let simplices = triangulation
             .simplices
             .iter()
             .map(|simplex| simplex.iter().map(|&i| inc.vertices[i].clone()).collect())

@@ -15,4 +15,4 @@ pub use implicit::{
     implicit_interpolating_control, implicit_two_level_control, InterpolatingStep, OuterLaw,
 };
 pub use saturated::explicit_saturated_law;
-pub use vertex::{vertex_control, VertexControl};
+pub use vertex::{vertex_control, vertex_control_towards, VertexControl};
