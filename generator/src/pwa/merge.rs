@@ -1,8 +1,22 @@
 //! Region merging: regions that share an affine control law are merged whenever their
-//! union is convex, greedily in index order, so the result is deterministic. As in the
-//! book (Ex. 4.2), only the control law counts: a merged region keeps the interpolation
+//! union is convex, into as few regions as possible, deterministically. As in the book
+//! (Ex. 4.2), only the control law counts: a merged region keeps the interpolation
 //! coefficient c* only when all its parts have the same one (c* of the unmerged law is
 //! still available for monitoring and for the certificate).
+//!
+//! In the spirit of optimal complexity reduction (Geyer, Torrisi, Morari; the book's
+//! ref. [45]), each group of regions with one law is partitioned exactly: the candidate
+//! blocks are the connected unions of regions of the group (neighbours share a wall)
+//! whose union is convex (the hull's volume equals the sum of the parts'), and a
+//! branch-and-bound search over exact covers of the group by such blocks finds one with
+//! the fewest blocks. The blocks are unions of whole regions, so the result is still a
+//! partition of the domain. A group whose candidate blocks or search nodes exceed the
+//! work caps (`MERGE_MAX_BLOCKS`, `MERGE_MAX_NODES`) falls back to the greedy merge
+//! below; the exact search is never worse than the greedy one, which is one of the
+//! covers it considers.
+//!
+//! The greedy merge: whole groups of one law when their union is convex, then pairs,
+//! always the first mergeable pair in index order.
 //!
 //! Two polytopes `P`, `Q` with disjoint interiors have a convex union exactly when a
 //! hyperplane `H` bounds both from opposite sides (`P ⊆ H⁻`, `Q ⊆ H⁺`, a row of each)
@@ -25,10 +39,12 @@ use crate::tol::MERGE_VOLUME_REL;
 use crate::Tol;
 
 impl PwaLaw {
-    /// Merges regions with identical laws whose union is convex: first whole groups of
-    /// one law, then pairs, always the first mergeable pair in index order.
+    /// Merges regions with identical laws whose union is convex into as few regions as
+    /// the exact search finds (module docs); groups beyond its work caps are merged
+    /// greedily: first whole groups of one law, then pairs, always the first mergeable
+    /// pair in index order.
     pub fn merged(&self, tol: &Tol) -> Result<PwaLaw, GeometryError> {
-        let mut regions: Vec<Region> = self.regions.clone();
+        let mut regions = merge_groups_exactly(&self.regions, tol)?;
         merge_whole_groups(&mut regions, tol)?;
         let regions = merge_pairs(regions, tol)?;
         // Renumber the laws still in use, in order of first use.
@@ -55,6 +71,254 @@ impl PwaLaw {
             coefficient_row: self.coefficient_row,
             regions_before_merge: self.regions_before_merge,
         })
+    }
+}
+
+/// Most candidate blocks (convex unions of connected regions) tested per group before the
+/// exact partition gives up on it; most groups of the book's examples have fewer than 100.
+const MERGE_MAX_BLOCKS: usize = 4096;
+
+/// Most nodes of the branch-and-bound search for the fewest blocks, per group.
+const MERGE_MAX_NODES: usize = 200_000;
+
+/// Groups of one law, each partitioned into the fewest convex unions of its regions when
+/// the search finishes within the work caps, and left as they are otherwise (for the
+/// greedy merge). A merged region takes the place of its first part; the others go.
+fn merge_groups_exactly(regions: &[Region], tol: &Tol) -> Result<Vec<Region>, GeometryError> {
+    let mut groups: BTreeMap<usize, Vec<usize>> = BTreeMap::new();
+    for (i, r) in regions.iter().enumerate() {
+        groups.entry(r.law).or_default().push(i);
+    }
+    let mut replaced: Vec<Option<Region>> = regions.iter().cloned().map(Some).collect();
+    for idx in groups.values() {
+        if idx.len() < 2 || idx.len() > 64 {
+            continue;
+        }
+        let Some(blocks) = fewest_convex_blocks(regions, idx, tol)? else {
+            continue;
+        };
+        for block in blocks {
+            let parts: Vec<usize> = (0..idx.len())
+                .filter(|&k| block & (1u64 << k) != 0)
+                .map(|k| idx[k])
+                .collect();
+            if parts.len() < 2 {
+                continue;
+            }
+            let merged = union_of(regions, &parts, tol)?;
+            replaced[parts[0]] = Some(merged);
+            for &i in &parts[1..] {
+                replaced[i] = None;
+            }
+        }
+    }
+    Ok(replaced.into_iter().flatten().collect())
+}
+
+/// The regions `parts` (whose union is convex) as one region: the hull, with c* when all
+/// parts share it.
+fn union_of(regions: &[Region], parts: &[usize], tol: &Tol) -> Result<Region, GeometryError> {
+    let pts: Vec<DVector<f64>> = parts
+        .iter()
+        .flat_map(|&i| regions[i].vertices.clone())
+        .collect();
+    let hull = Incidence::of_points(&pts, tol)?;
+    let coefficient = parts
+        .iter()
+        .skip(1)
+        .try_fold(regions[parts[0]].clone(), |acc, &i| {
+            common_coefficient(&acc, &regions[i], tol).map(|c| Region {
+                coefficient: Some(c),
+                ..acc
+            })
+        })
+        .and_then(|r| r.coefficient);
+    Ok(Region {
+        set: convex_hull(&pts, tol)?,
+        vertices: hull.vertices,
+        law: regions[parts[0]].law,
+        coefficient,
+    })
+}
+
+/// The fewest blocks (bit masks over positions in `idx`) that partition the group `idx`
+/// into convex unions of its regions, or `None` past the work caps.
+fn fewest_convex_blocks(
+    regions: &[Region],
+    idx: &[usize],
+    tol: &Tol,
+) -> Result<Option<Vec<u64>>, GeometryError> {
+    let k = idx.len();
+    // Neighbours: a row of one region is the opposite of a row of the other (a superset
+    // of the regions sharing a wall, which is all connectivity needs).
+    let adj: Vec<u64> = (0..k)
+        .map(|a| {
+            (0..k)
+                .filter(|&b| {
+                    b != a
+                        && regions[idx[a]]
+                            .set
+                            .rows()
+                            .iter()
+                            .any(|row| opposite_row(&regions[idx[b]], row, tol).is_some())
+                })
+                .fold(0u64, |m, b| m | (1u64 << b))
+        })
+        .collect();
+    let mut connected = Vec::new();
+    if !connected_subsets(&adj, MERGE_MAX_BLOCKS, &mut connected) {
+        return Ok(None);
+    }
+    let volumes: Vec<f64> = idx
+        .iter()
+        .map(|&i| Incidence::of_points(&regions[i].vertices, tol).map(|h| h.volume()))
+        .collect::<Result<_, _>>()?;
+    let mut blocks: Vec<u64> = (0..k).map(|b| 1u64 << b).collect();
+    for mask in connected {
+        let members: Vec<usize> = (0..k)
+            .filter(|&b| mask & (1u64 << b) != 0)
+            .map(|b| idx[b])
+            .collect();
+        if !group_may_be_convex(regions, &members, tol) {
+            continue;
+        }
+        let pts: Vec<DVector<f64>> = members
+            .iter()
+            .flat_map(|&i| regions[i].vertices.clone())
+            .collect();
+        let sum: f64 = (0..k)
+            .filter(|&b| mask & (1u64 << b) != 0)
+            .map(|b| volumes[b])
+            .sum();
+        let vol = Incidence::of_points(&pts, tol)?.volume();
+        if (vol - sum).abs() <= MERGE_VOLUME_REL * sum.max(1.0) {
+            blocks.push(mask);
+        }
+    }
+    Ok(exact_cover(k, &blocks, MERGE_MAX_NODES))
+}
+
+/// Every connected subset of at least two nodes of the graph `adj` (bit masks, at most
+/// 64 nodes), each once (Wernicke's ESU enumeration: a subset grows from its smallest
+/// node by exclusive neighbours above it). `false` when there are more than `cap`.
+fn connected_subsets(adj: &[u64], cap: usize, out: &mut Vec<u64>) -> bool {
+    fn grow(
+        sub: u64,
+        nbhd: u64,
+        mut ext: u64,
+        above: u64,
+        adj: &[u64],
+        cap: usize,
+        out: &mut Vec<u64>,
+    ) -> bool {
+        if sub.count_ones() >= 2 {
+            if out.len() >= cap {
+                return false;
+            }
+            out.push(sub);
+        }
+        while ext != 0 {
+            let w = ext.trailing_zeros() as usize;
+            ext &= ext - 1;
+            let new = adj[w] & above & !sub & !nbhd;
+            if !grow(
+                sub | (1u64 << w),
+                nbhd | adj[w],
+                ext | new,
+                above,
+                adj,
+                cap,
+                out,
+            ) {
+                return false;
+            }
+        }
+        true
+    }
+    let k = adj.len();
+    (0..k).all(|v| {
+        let above = if v + 1 >= 64 { 0 } else { !0u64 << (v + 1) };
+        let above = above & if k >= 64 { !0 } else { (1u64 << k) - 1 };
+        grow(1u64 << v, adj[v], adj[v] & above, above, adj, cap, out)
+    })
+}
+
+/// The fewest `blocks` (bit masks over `k` items, the singletons among them) that cover
+/// every item exactly once, by branch and bound: the lowest uncovered item is covered
+/// next, by its blocks from the largest down; a branch stops when even blocks of the
+/// largest size could not beat the best cover. `None` past `max_nodes` nodes.
+fn exact_cover(k: usize, blocks: &[u64], max_nodes: usize) -> Option<Vec<u64>> {
+    let mut by_item: Vec<Vec<u64>> = vec![Vec::new(); k];
+    for &b in blocks {
+        let first = b.trailing_zeros() as usize;
+        by_item[first].push(b);
+    }
+    for list in &mut by_item {
+        // Largest first, ties by mask: a deterministic order.
+        list.sort_by(|a, b| b.count_ones().cmp(&a.count_ones()).then(a.cmp(b)));
+        list.dedup();
+    }
+    let largest = blocks.iter().map(|b| b.count_ones()).max().unwrap_or(1) as usize;
+    struct Search<'a> {
+        by_item: &'a [Vec<u64>],
+        all: u64,
+        largest: usize,
+        nodes: usize,
+        max_nodes: usize,
+        best: Option<Vec<u64>>,
+        chosen: Vec<u64>,
+    }
+    impl Search<'_> {
+        fn run(&mut self, covered: u64) -> bool {
+            self.nodes += 1;
+            if self.nodes > self.max_nodes {
+                return false;
+            }
+            if covered == self.all {
+                if self
+                    .best
+                    .as_ref()
+                    .is_none_or(|b| self.chosen.len() < b.len())
+                {
+                    self.best = Some(self.chosen.clone());
+                }
+                return true;
+            }
+            let left = (self.all & !covered).count_ones() as usize;
+            let bound = self.chosen.len() + left.div_ceil(self.largest);
+            if self.best.as_ref().is_some_and(|b| bound >= b.len()) {
+                return true;
+            }
+            // A block is filed under its lowest item, so the lowest uncovered item is
+            // covered by one of its own blocks.
+            let item = (!covered & self.all).trailing_zeros() as usize;
+            for &b in &self.by_item[item] {
+                if b & covered != 0 {
+                    continue;
+                }
+                self.chosen.push(b);
+                let ok = self.run(covered | b);
+                self.chosen.pop();
+                if !ok {
+                    return false;
+                }
+            }
+            true
+        }
+    }
+    let mut search = Search {
+        by_item: &by_item,
+        all: if k >= 64 { !0 } else { (1u64 << k) - 1 },
+        largest,
+        nodes: 0,
+        max_nodes,
+        best: None,
+        chosen: Vec::new(),
+    };
+    if search.run(0) {
+        search.best
+    } else {
+        None
     }
 }
 
@@ -345,6 +609,54 @@ mod tests {
         assert_eq!(m.regions[0].vertices.len(), 3);
         assert_eq!(m.regions[0].set.n_rows(), 3);
         assert!((total_volume(&m, &tol) - 8.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn exact_partition_beats_greedy_pairs() {
+        // A plus without its right arm: middle, left, top, bottom. Greedy merges the
+        // first convex pair (middle, left) and is stuck with three regions; the column
+        // bottom–middle–top plus the left square is two.
+        let tol = Tol::default();
+        let domain = Polytope::from_box(&[0.0, 0.0], &[2.0, 3.0]).unwrap();
+        let l = PwaLaw::from_regions(
+            domain,
+            vec![
+                square(1.0, 1.0, 1.0),
+                square(0.0, 1.0, 1.0),
+                square(1.0, 2.0, 1.0),
+                square(1.0, 0.0, 1.0),
+            ],
+            &tol,
+        );
+        let m = l.merged(&tol).unwrap();
+        assert_eq!(m.regions.len(), 2);
+        let column = Polytope::from_box(&[1.0, 0.0], &[2.0, 3.0]).unwrap();
+        assert!(m.regions[0].set.set_eq(&column, &tol).unwrap());
+        assert_eq!(m.regions[0].vertices.len(), 4);
+        assert!((total_volume(&m, &tol) - 4.0).abs() < 1e-12);
+        // The greedy merge alone would have left three.
+        let mut greedy = l.regions.clone();
+        merge_whole_groups(&mut greedy, &tol).unwrap();
+        assert_eq!(merge_pairs(greedy, &tol).unwrap().len(), 3);
+    }
+
+    #[test]
+    fn connected_subsets_and_exact_covers_of_small_graphs() {
+        // A path 0 – 1 – 2: {0,1}, {1,2}, {0,1,2}, each once.
+        let adj = [0b010, 0b101, 0b010];
+        let mut out = Vec::new();
+        assert!(connected_subsets(&adj, 100, &mut out));
+        out.sort_unstable();
+        assert_eq!(out, vec![0b011, 0b110, 0b111]);
+        let mut capped = Vec::new();
+        assert!(!connected_subsets(&adj, 2, &mut capped));
+        // Items 0..4 with blocks {0,1}, {1,2,3} and singletons: taking {0,1} first leaves
+        // three blocks; the fewest exact cover is {0} + {1,2,3}.
+        let blocks = [0b0001, 0b0010, 0b0100, 0b1000, 0b0011, 0b1110];
+        let mut cover = exact_cover(4, &blocks, 1000).unwrap();
+        cover.sort_unstable();
+        assert_eq!(cover, vec![0b0001, 0b1110]);
+        assert!(exact_cover(4, &blocks, 1).is_none());
     }
 
     #[test]
