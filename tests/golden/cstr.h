@@ -21,20 +21,23 @@
  *   U (input): box [-0.5, -1.0] <= u <= [0.5, 1.0]
  * Domain (the set the law is certified on; the tables domain_a, domain_b and the box hold it with the slack below):
  *   domain: 6 rows a.x <= b
- *     [-0.999984407854113, -0.005584267960875725] . x <= 0.22844486020089083
- *     [-0.9998918334416528, -0.014707869209722215] . x <= 0.21197171668760229
+ *     [-0.9999844078541131, -0.005584267960875719] . x <= 0.228444860200891
+ *     [-0.9998918334416527, -0.014707869209722214] . x <= 0.21197171668760229
  *     [0.0, -1.0] . x <= 20.0
  *     [0.0, 1.0] . x <= 20.0
- *     [0.9998918334416527, 0.014707869209722215] . x <= 0.21197171668760229
- *     [0.999984407854113, 0.005584267960875728] . x <= 0.22844486020089078
+ *     [0.9998918334416527, 0.014707869209722215] . x <= 0.2119717166876023
+ *     [0.9999844078541131, 0.0055842679608757275] . x <= 0.2284448602008908
  *
  * Law: 11 regions (11 before merging), 11 affine laws; Lipschitz constant 34.535029.
- * Tree: depth 5, 31 nodes (15 tests, 16 leaves), 14 hyperplanes; tables 1177 bytes; at most 18 multiply-adds per call.
+ * Tree: depth 5, 31 nodes (15 tests, 16 leaves), 14 hyperplanes; tables 1353 bytes; at most 18 multiply-adds per call.
  * Domain check: the bounding box, then at most 2 of the 6 domain rows (those the reached leaf's cell extends beyond).
- * Certificate: HOLDS. At every region vertex, for every model vertex and every vertex of W, u lies in U and the successor lies in the domain (136 checks; worst input margin -1.998e-15, worst domain margin -7.105e-15); c* never increases along a successor (largest change 6.661e-16).
+ * Certificate: HOLDS. At every region vertex, for every model vertex and every vertex of W, u lies in U and the successor lies in the domain (136 checks; worst input margin -1.332e-15, worst domain margin -8.882e-16); c* never increases along a successor (largest change 2.220e-16).
  * Guarantee: for x in the domain and any plant in the convex hull of the model vertices
  * (and any w in W), u = law(x) lies in U and the successor lies in the domain again, so from
- * any state of the domain every constraint holds for all time, up to the tolerances below and double rounding.
+ * any state of the domain every constraint holds for all time, up to the tolerances below and double rounding:
+ * double rounding moves u by at most [6.130e-16, 9.863e-15] per input (a proven bound over the domain, in the kernel's order of
+ * operations), which moves a successor across a domain row by at most 4.498e-16 of the row's scale Σ_j |a_j|·M_j;
+ * the domain check's slack below is at least twice that, so a successor of a domain state passes the check.
  * Tolerances: certificate containment 1e-7; the domain check accepts a.x <= b + 1e-7·Σ_j |a_j|·M_j on every row
  * (M_j: the largest |x_j| on the domain; each row's slack is relative to its own scale, folded into the tables).
  *

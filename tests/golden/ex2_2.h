@@ -23,26 +23,29 @@
  *     [0.0, -1.0] . x <= 0.2
  * Domain (the set the law is certified on; the tables domain_a, domain_b and the box hold it with the slack below):
  *   domain: 12 rows a.x <= b
- *     [-1.0, -2.1632561136514706e-15] . x <= 3.0
- *     [-0.7399400733959438, -0.6726727939963125] . x <= 1.8834838231896727
- *     [-0.49924612478259073, -0.8664602165648264] . x <= 1.394588348566244
- *     [-0.37308153570946234, -0.9277985598785272] . x <= 1.3504934928987133
- *     [-0.21424249142024474, -0.9767805049600684] . x <= 1.421791079425259
- *     [-0.16958264457093578, -0.9855159697642285] . x <= 1.528876940122493
- *     [0.16958264457093575, 0.9855159697642285] . x <= 1.5288769401224942
- *     [0.21424249142024462, 0.9767805049600685] . x <= 1.4217910794252602
- *     [0.37308153570946223, 0.9277985598785273] . x <= 1.3504934928987151
- *     [0.4992461247825905, 0.8664602165648265] . x <= 1.3945883485662454
- *     [0.7399400733959437, 0.6726727939963125] . x <= 1.8834838231896764
- *     [1.0, -1.4421707424343175e-15] . x <= 3.0
+ *     [-1.0, -2.305777769024916e-15] . x <= 3.0
+ *     [-0.7399400733959438, -0.6726727939963125] . x <= 1.8834838231896749
+ *     [-0.4992461247825907, -0.8664602165648265] . x <= 1.3945883485662443
+ *     [-0.37308153570946234, -0.9277985598785273] . x <= 1.350493492898714
+ *     [-0.2142424914202447, -0.9767805049600685] . x <= 1.421791079425259
+ *     [-0.16958264457093586, -0.9855159697642285] . x <= 1.528876940122493
+ *     [0.1695826445709358, 0.9855159697642285] . x <= 1.5288769401224935
+ *     [0.21424249142024457, 0.9767805049600685] . x <= 1.4217910794252604
+ *     [0.37308153570946223, 0.9277985598785274] . x <= 1.3504934928987153
+ *     [0.49924612478259045, 0.8664602165648266] . x <= 1.3945883485662447
+ *     [0.7399400733959437, 0.6726727939963125] . x <= 1.8834838231896749
+ *     [1.0, -2.305777769024924e-15] . x <= 3.0
  *
  * Law: 15 regions (21 before merging), 11 affine laws; Lipschitz constant 1.122412.
- * Tree: depth 7, 47 nodes (23 tests, 24 leaves), 21 hyperplanes; tables 1267 bytes; at most 26 multiply-adds per call.
+ * Tree: depth 7, 47 nodes (23 tests, 24 leaves), 21 hyperplanes; tables 1443 bytes; at most 26 multiply-adds per call.
  * Domain check: the bounding box, then at most 5 of the 12 domain rows (those the reached leaf's cell extends beyond).
- * Certificate: HOLDS. At every region vertex, for every model vertex and every vertex of W, u lies in U and the successor lies in the domain (448 checks; worst input margin -1.332e-15, worst domain margin -4.885e-15); c* never increases along a successor (largest change 9.770e-15).
+ * Certificate: HOLDS. At every region vertex, for every model vertex and every vertex of W, u lies in U and the successor lies in the domain (448 checks; worst input margin -1.998e-15, worst domain margin -1.776e-15); c* never increases along a successor (largest change 6.217e-15).
  * Guarantee: for x in the domain and any plant in the convex hull of the model vertices
  * (and any w in W), u = law(x) lies in U and the successor lies in the domain again, so from
- * any state of the domain every constraint holds for all time, up to the tolerances below and double rounding.
+ * any state of the domain every constraint holds for all time, up to the tolerances below and double rounding:
+ * double rounding moves u by at most [1.709e-15] per input (a proven bound over the domain, in the kernel's order of
+ * operations), which moves a successor across a domain row by at most 6.612e-16 of the row's scale Σ_j |a_j|·M_j;
+ * the domain check's slack below is at least twice that, so a successor of a domain state passes the check.
  * Tolerances: certificate containment 1e-7; the domain check accepts a.x <= b + 1e-7·Σ_j |a_j|·M_j on every row
  * (M_j: the largest |x_j| on the domain; each row's slack is relative to its own scale, folded into the tables).
  *

@@ -17,32 +17,35 @@
  *   U (input): box [-1.0] <= u <= [1.0]
  * Domain (the set the law is certified on; the tables domain_a, domain_b and the box hold it with the slack below):
  *   domain: 18 rows a.x <= b
- *     [-0.9996274125384839, -0.0272953494503361] . x <= 3.53401715873039
- *     [-0.9993190959221367, -0.03689640260734476] . x <= 3.510359590860426
- *     [-0.9730629498081342, -0.2305395751507589] . x <= 3.472018749182227
- *     [-0.9163518757071847, -0.4003738751316381] . x <= 3.5953212978103046
- *     [-0.8434482829441393, -0.5372103815067084] . x <= 3.862063961900087
- *     [-0.7668662795424614, -0.6418069096704266] . x <= 4.244053224335627
- *     [-0.694175629713684, -0.7198056648232288] . x <= 4.7132185649552545
- *     [-0.6286977317808768, -0.7776497682463365] . x <= 5.246511030201501
- *     [-0.5712193783995668, -0.8207974303936463] . x <= 5.826681894598557
- *     [0.5712193783995668, 0.8207974303936463] . x <= 5.826681894598557
- *     [0.6286977317808768, 0.7776497682463365] . x <= 5.246511030201501
- *     [0.694175629713684, 0.7198056648232288] . x <= 4.7132185649552545
- *     [0.7668662795424614, 0.6418069096704266] . x <= 4.244053224335627
- *     [0.8434482829441393, 0.5372103815067084] . x <= 3.862063961900087
- *     [0.9163518757071847, 0.4003738751316381] . x <= 3.5953212978103046
- *     [0.9730629498081342, 0.2305395751507589] . x <= 3.472018749182227
- *     [0.9993190959221367, 0.03689640260734476] . x <= 3.510359590860426
- *     [0.9996274125384839, 0.0272953494503361] . x <= 3.53401715873039
+ *     [-0.9996274125384838, -0.027295349450336126] . x <= 3.534017141062608
+ *     [-0.9993190959221367, -0.036896402607344767] . x <= 3.510359574194195
+ *     [-0.9730629498081343, -0.23053957515075893] . x <= 3.472018726989954
+ *     [-0.9163518757071845, -0.4003738751316381] . x <= 3.5953212680697217
+ *     [-0.8434482829441392, -0.5372103815067086] . x <= 3.862063929079148
+ *     [-0.7668662795424613, -0.6418069096704269] . x <= 4.244053193435232
+ *     [-0.6941756297136837, -0.7198056648232288] . x <= 4.713218535858064
+ *     [-0.6286977317808766, -0.7776497682463367] . x <= 5.246511004398336
+ *     [-0.5712193783995667, -0.8207974303936463] . x <= 5.826681870767406
+ *     [0.5712193783995667, 0.8207974303936463] . x <= 5.826681870767406
+ *     [0.6286977317808766, 0.7776497682463367] . x <= 5.246511004398336
+ *     [0.6941756297136837, 0.7198056648232288] . x <= 4.713218535858064
+ *     [0.7668662795424613, 0.6418069096704269] . x <= 4.244053193435232
+ *     [0.8434482829441392, 0.5372103815067086] . x <= 3.862063929079148
+ *     [0.9163518757071845, 0.4003738751316381] . x <= 3.5953212680697217
+ *     [0.9730629498081343, 0.23053957515075893] . x <= 3.472018726989954
+ *     [0.9993190959221367, 0.036896402607344767] . x <= 3.510359574194195
+ *     [0.9996274125384838, 0.027295349450336126] . x <= 3.534017141062608
  *
  * Law: 13 regions (29 before merging), 9 affine laws; Lipschitz constant 1.983746.
- * Tree: depth 5, 27 nodes (13 tests, 14 leaves), 12 hyperplanes; tables 1103 bytes; at most 30 multiply-adds per call.
+ * Tree: depth 5, 27 nodes (13 tests, 14 leaves), 12 hyperplanes; tables 1247 bytes; at most 30 multiply-adds per call.
  * Domain check: the bounding box, then at most 9 of the 18 domain rows (those the reached leaf's cell extends beyond).
- * Certificate: HOLDS. At every region vertex, for every model vertex and every vertex of W, u lies in U and the successor lies in the domain (116 checks; worst input margin -4.352e-14, worst domain margin 4.277e-9); c* never increases along a successor (largest change 9.992e-16).
+ * Certificate: HOLDS. At every region vertex, for every model vertex and every vertex of W, u lies in U and the successor lies in the domain (116 checks; worst input margin -9.770e-15, worst domain margin 2.529e-9); c* never increases along a successor (largest change 2.859e-15).
  * Guarantee: for x in the domain and any plant in the convex hull of the model vertices
  * (and any w in W), u = law(x) lies in U and the successor lies in the domain again, so from
- * any state of the domain every constraint holds for all time, up to the tolerances below and double rounding.
+ * any state of the domain every constraint holds for all time, up to the tolerances below and double rounding:
+ * double rounding moves u by at most [8.199e-15] per input (a proven bound over the domain, in the kernel's order of
+ * operations), which moves a successor across a domain row by at most 9.926e-16 of the row's scale Σ_j |a_j|·M_j;
+ * the domain check's slack below is at least twice that, so a successor of a domain state passes the check.
  * Tolerances: certificate containment 1e-7; the domain check accepts a.x <= b + 1e-7·Σ_j |a_j|·M_j on every row
  * (M_j: the largest |x_j| on the domain; each row's slack is relative to its own scale, folded into the tables).
  *

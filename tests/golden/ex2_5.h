@@ -18,31 +18,34 @@
  * Domain (the set the law is certified on; the tables domain_a, domain_b and the box hold it with the slack below):
  *   domain: 18 rows a.x <= b
  *     [-1.0, 0.0] . x <= 10.0
- *     [-0.9805806756909202, -0.19611613513818424] . x <= 9.805806756909202
- *     [-0.9284766908852597, -0.37139067635410244] . x <= 9.563309916118172
- *     [-0.8574929257125448, -0.5144957554275256] . x <= 9.346672890266731
- *     [-0.7808688094430303, -0.6246950475544243] . x <= 9.214251951427757
- *     [-0.7071067811865477, -0.7071067811865472] . x <= 9.192388155425117
- *     [-0.6401843996644798, -0.7682212795973759] . x <= 9.282673795134954
- *     [-0.5812381937190964, -0.8137334712067351] . x <= 9.474182557621274
+ *     [-0.9805806756909203, -0.19611613513818368] . x <= 9.805806756909202
+ *     [-0.9284766908852595, -0.3713906763541033] . x <= 9.563309916118172
+ *     [-0.8574929257125443, -0.5144957554275265] . x <= 9.346672890266735
+ *     [-0.7808688094430303, -0.6246950475544244] . x <= 9.214251951427759
+ *     [-0.7071067811865476, -0.7071067811865476] . x <= 9.192388155425117
+ *     [-0.6401843996644799, -0.7682212795973759] . x <= 9.282673795134958
+ *     [-0.5812381937190965, -0.8137334712067349] . x <= 9.47418255762127
  *     [0.0, -1.0] . x <= 10.0
  *     [0.0, 1.0] . x <= 10.0
- *     [0.5812381937190964, 0.8137334712067351] . x <= 9.474182557621274
- *     [0.6401843996644797, 0.7682212795973759] . x <= 9.282673795134958
- *     [0.7071067811865474, 0.7071067811865478] . x <= 9.192388155425123
- *     [0.7808688094430296, 0.6246950475544253] . x <= 9.21425195142776
- *     [0.8574929257125434, 0.5144957554275278] . x <= 9.346672890266735
- *     [0.9284766908852586, 0.3713906763541054] . x <= 9.563309916118174
- *     [0.9805806756909198, 0.19611613513818524] . x <= 9.805806756909202
+ *     [0.5812381937190965, 0.8137334712067349] . x <= 9.47418255762127
+ *     [0.6401843996644799, 0.7682212795973757] . x <= 9.28267379513496
+ *     [0.7071067811865475, 0.7071067811865476] . x <= 9.192388155425121
+ *     [0.7808688094430304, 0.6246950475544244] . x <= 9.214251951427762
+ *     [0.8574929257125438, 0.5144957554275272] . x <= 9.346672890266735
+ *     [0.928476690885259, 0.3713906763541046] . x <= 9.563309916118172
+ *     [0.9805806756909202, 0.1961161351381841] . x <= 9.805806756909204
  *     [1.0, 0.0] . x <= 10.0
  *
  * Law: 11 regions (21 before merging), 9 affine laws; Lipschitz constant 3.590110.
- * Tree: depth 6, 29 nodes (14 tests, 15 leaves), 14 hyperplanes; tables 1150 bytes; at most 28 multiply-adds per call.
+ * Tree: depth 6, 29 nodes (14 tests, 15 leaves), 14 hyperplanes; tables 1294 bytes; at most 28 multiply-adds per call.
  * Domain check: the bounding box, then at most 7 of the 18 domain rows (those the reached leaf's cell extends beyond).
- * Certificate: HOLDS. At every region vertex, for every model vertex and every vertex of W, u lies in U and the successor lies in the domain (108 checks; worst input margin -2.615e-12, worst domain margin -5.436e-13); c* never increases along a successor (largest change 3.638e-12).
+ * Certificate: HOLDS. At every region vertex, for every model vertex and every vertex of W, u lies in U and the successor lies in the domain (108 checks; worst input margin -1.219e-13, worst domain margin -4.217e-13); c* never increases along a successor (largest change 1.253e-10).
  * Guarantee: for x in the domain and any plant in the convex hull of the model vertices
  * (and any w in W), u = law(x) lies in U and the successor lies in the domain again, so from
- * any state of the domain every constraint holds for all time, up to the tolerances below and double rounding.
+ * any state of the domain every constraint holds for all time, up to the tolerances below and double rounding:
+ * double rounding moves u by at most [2.429e-14] per input (a proven bound over the domain, in the kernel's order of
+ * operations), which moves a successor across a domain row by at most 3.644e-15 of the row's scale Σ_j |a_j|·M_j;
+ * the domain check's slack below is at least twice that, so a successor of a domain state passes the check.
  * Tolerances: certificate containment 1e-7; the domain check accepts a.x <= b + 1e-7·Σ_j |a_j|·M_j on every row
  * (M_j: the largest |x_j| on the domain; each row's slack is relative to its own scale, folded into the tables).
  *

@@ -17,20 +17,23 @@
  *   domain: 8 rows a.x <= b
  *     [-1.0, 0.0] . x <= 2.0
  *     [-0.7071067811865476, -0.7071067811865476] . x <= 2.121320343559643
- *     [-0.4472135954999579, -0.8944271909999159] . x <= 2.101903898849802
- *     [-0.3162277660168379, -0.9486832980505138] . x <= 2.245217138719549
- *     [0.3162277660168379, 0.9486832980505138] . x <= 2.245217138719549
- *     [0.4472135954999579, 0.8944271909999159] . x <= 2.101903898849802
+ *     [-0.447213595499958, -0.894427190999916] . x <= 2.1019038988498027
+ *     [-0.31622776601683794, -0.9486832980505139] . x <= 2.2452171387195494
+ *     [0.31622776601683794, 0.9486832980505139] . x <= 2.2452171387195494
+ *     [0.447213595499958, 0.894427190999916] . x <= 2.1019038988498027
  *     [0.7071067811865476, 0.7071067811865476] . x <= 2.121320343559643
  *     [1.0, 0.0] . x <= 2.0
  *
  * Law: 8 regions (8 before merging), 4 affine laws; Lipschitz constant 0.556257.
- * Tree: depth 3, 15 nodes (7 tests, 8 leaves), 4 hyperplanes; tables 494 bytes; at most 14 multiply-adds per call.
+ * Tree: depth 3, 15 nodes (7 tests, 8 leaves), 4 hyperplanes; tables 558 bytes; at most 14 multiply-adds per call.
  * Domain check: the bounding box, then at most 3 of the 8 domain rows (those the reached leaf's cell extends beyond).
  * Certificate: HOLDS. At every region vertex, for every model vertex and every vertex of W, u lies in U and the successor lies in the domain (24 checks; worst input margin -0.000e0, worst domain margin -0.000e0).
  * Guarantee: for x in the domain and any plant in the convex hull of the model vertices
  * (and any w in W), u = law(x) lies in U and the successor lies in the domain again, so from
- * any state of the domain every constraint holds for all time, up to the tolerances below and double rounding.
+ * any state of the domain every constraint holds for all time, up to the tolerances below and double rounding:
+ * double rounding moves u by at most [1.115e-15] per input (a proven bound over the domain, in the kernel's order of
+ * operations), which moves a successor across a domain row by at most 5.574e-16 of the row's scale Σ_j |a_j|·M_j;
+ * the domain check's slack below is at least twice that, so a successor of a domain state passes the check.
  * Tolerances: certificate containment 1e-7; the domain check accepts a.x <= b + 1e-7·Σ_j |a_j|·M_j on every row
  * (M_j: the largest |x_j| on the domain; each row's slack is relative to its own scale, folded into the tables).
  *

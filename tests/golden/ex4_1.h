@@ -16,31 +16,34 @@
  * Domain (the set the law is certified on; the tables domain_a, domain_b and the box hold it with the slack below):
  *   domain: 18 rows a.x <= b
  *     [-1.0, 0.0] . x <= 10.0
- *     [-0.7071067811865476, -0.7071067811865476] . x <= 7.7781745930520225
+ *     [-0.7071067811865475, -0.7071067811865475] . x <= 7.778174593052023
  *     [-0.4472135954999579, -0.8944271909999159] . x <= 5.5007272246494825
- *     [-0.31622776601683794, -0.9486832980505138] . x <= 4.395565947634047
- *     [-0.24253562503633297, -0.9701425001453319] . x <= 3.8320628755740613
- *     [-0.19611613513818402, -0.9805806756909201] . x <= 3.530090432487313
- *     [-0.16439898730535732, -0.9863939238321436] . x <= 3.370179239759825
- *     [-0.14142135623730953, -0.9899494936611666] . x <= 3.295117600329312
- *     [-0.06340545306211402, -0.9979878498869553] . x <= 3.194995158615534
- *     [0.06340545306211402, 0.9979878498869553] . x <= 3.194995158615534
- *     [0.14142135623730953, 0.9899494936611666] . x <= 3.295117600329312
- *     [0.16439898730535732, 0.9863939238321436] . x <= 3.370179239759825
- *     [0.19611613513818402, 0.9805806756909201] . x <= 3.530090432487313
- *     [0.24253562503633297, 0.9701425001453319] . x <= 3.8320628755740613
- *     [0.31622776601683794, 0.9486832980505138] . x <= 4.395565947634047
+ *     [-0.316227766016838, -0.9486832980505138] . x <= 4.395565947634047
+ *     [-0.24253562503633297, -0.9701425001453319] . x <= 3.83206287557406
+ *     [-0.19611613513818402, -0.9805806756909202] . x <= 3.5300904324873112
+ *     [-0.16439898730535726, -0.9863939238321437] . x <= 3.3701792397598234
+ *     [-0.14142135623730948, -0.9899494936611665] . x <= 3.2951176003293097
+ *     [-0.06340545306211404, -0.9979878498869553] . x <= 3.1949951586155345
+ *     [0.06340545306211404, 0.9979878498869553] . x <= 3.1949951586155345
+ *     [0.14142135623730948, 0.9899494936611665] . x <= 3.2951176003293097
+ *     [0.16439898730535726, 0.9863939238321437] . x <= 3.3701792397598234
+ *     [0.19611613513818402, 0.9805806756909202] . x <= 3.5300904324873112
+ *     [0.24253562503633297, 0.9701425001453319] . x <= 3.83206287557406
+ *     [0.316227766016838, 0.9486832980505138] . x <= 4.395565947634047
  *     [0.4472135954999579, 0.8944271909999159] . x <= 5.5007272246494825
- *     [0.7071067811865476, 0.7071067811865476] . x <= 7.7781745930520225
+ *     [0.7071067811865475, 0.7071067811865475] . x <= 7.778174593052023
  *     [1.0, 0.0] . x <= 10.0
  *
  * Law: 11 regions (25 before merging), 11 affine laws; Lipschitz constant 1.847787.
- * Tree: depth 5, 35 nodes (17 tests, 18 leaves), 16 hyperplanes; tables 1260 bytes; at most 28 multiply-adds per call.
+ * Tree: depth 5, 35 nodes (17 tests, 18 leaves), 16 hyperplanes; tables 1436 bytes; at most 28 multiply-adds per call.
  * Domain check: the bounding box, then at most 8 of the 18 domain rows (those the reached leaf's cell extends beyond).
- * Certificate: HOLDS. At every region vertex, for every model vertex and every vertex of W, u lies in U and the successor lies in the domain (50 checks; worst input margin -8.882e-16, worst domain margin -8.882e-16); c* never increases along a successor (largest change 9.437e-16).
+ * Certificate: HOLDS. At every region vertex, for every model vertex and every vertex of W, u lies in U and the successor lies in the domain (50 checks; worst input margin -2.220e-15, worst domain margin -4.441e-16); c* never increases along a successor (largest change 8.882e-16).
  * Guarantee: for x in the domain and any plant in the convex hull of the model vertices
  * (and any w in W), u = law(x) lies in U and the successor lies in the domain again, so from
- * any state of the domain every constraint holds for all time, up to the tolerances below and double rounding.
+ * any state of the domain every constraint holds for all time, up to the tolerances below and double rounding:
+ * double rounding moves u by at most [5.408e-15] per input (a proven bound over the domain, in the kernel's order of
+ * operations), which moves a successor across a domain row by at most 5.408e-16 of the row's scale Σ_j |a_j|·M_j;
+ * the domain check's slack below is at least twice that, so a successor of a domain state passes the check.
  * Tolerances: certificate containment 1e-7; the domain check accepts a.x <= b + 1e-7·Σ_j |a_j|·M_j on every row
  * (M_j: the largest |x_j| on the domain; each row's slack is relative to its own scale, folded into the tables).
  *

@@ -18,31 +18,34 @@
  * Domain (the set the law is certified on; the tables domain_a, domain_b and the box hold it with the slack below):
  *   domain: 18 rows a.x <= b
  *     [-1.0, 0.0] . x <= 10.0
- *     [-0.9805806756909203, -0.19611613513818385] . x <= 9.805806756909202
- *     [-0.9284766908852596, -0.37139067635410294] . x <= 9.563309916118174
- *     [-0.8574929257125479, -0.5144957554275204] . x <= 9.346672890266731
- *     [-0.7808688094430546, -0.6246950475543939] . x <= 9.214251951427725
- *     [-0.7071067811865495, -0.7071067811865456] . x <= 9.19238815542511
- *     [-0.640184399664497, -0.7682212795973615] . x <= 9.282673795134876
- *     [-0.5812381937190979, -0.8137334712067339] . x <= 9.474182557621258
+ *     [-0.9805806756909204, -0.19611613513818266] . x <= 9.805806756909178
+ *     [-0.9284766908852607, -0.3713906763541005] . x <= 9.563309916118104
+ *     [-0.8574929257125471, -0.5144957554275218] . x <= 9.346672890266618
+ *     [-0.7808688094430317, -0.6246950475544225] . x <= 9.214251951427702
+ *     [-0.7071067811865501, -0.7071067811865448] . x <= 9.192388155425016
+ *     [-0.6401843996644818, -0.7682212795973742] . x <= 9.282673795134876
+ *     [-0.581238193719098, -0.8137334712067339] . x <= 9.4741825576212
  *     [0.0, -1.0] . x <= 10.0
  *     [0.0, 1.0] . x <= 10.0
- *     [0.5812381937190875, 0.8137334712067413] . x <= 9.474182557621328
- *     [0.6401843996644793, 0.7682212795973763] . x <= 9.282673795134961
- *     [0.7071067811864824, 0.7071067811866125] . x <= 9.192388155425302
- *     [0.7808688094430285, 0.6246950475544264] . x <= 9.214251951427759
- *     [0.8574929257124793, 0.5144957554276348] . x <= 9.346672890266749
- *     [0.9284766908852098, 0.37139067635422757] . x <= 9.563309916118152
- *     [0.9805806756909187, 0.19611613513819204] . x <= 9.805806756909202
+ *     [0.5812381937190552, 0.8137334712067644] . x <= 9.474182557623081
+ *     [0.6401843996644507, 0.7682212795973999] . x <= 9.282673795136128
+ *     [0.7071067811864579, 0.7071067811866372] . x <= 9.192388155428524
+ *     [0.7808688094429537, 0.62469504755452] . x <= 9.214251951430624
+ *     [0.8574929257123947, 0.5144957554277758] . x <= 9.346672890272735
+ *     [0.9284766908851865, 0.3713906763542859] . x <= 9.563309916121861
+ *     [0.9805806756909192, 0.19611613513818874] . x <= 9.805806756909288
  *     [1.0, 0.0] . x <= 10.0
  *
  * Law: 13 regions (27 before merging), 11 affine laws; Lipschitz constant 1.983746.
- * Tree: depth 6, 41 nodes (20 tests, 21 leaves), 18 hyperplanes; tables 1308 bytes; at most 28 multiply-adds per call.
+ * Tree: depth 6, 41 nodes (20 tests, 21 leaves), 18 hyperplanes; tables 1484 bytes; at most 28 multiply-adds per call.
  * Domain check: the bounding box, then at most 7 of the 18 domain rows (those the reached leaf's cell extends beyond).
- * Certificate: HOLDS. At every region vertex, for every model vertex and every vertex of W, u lies in U and the successor lies in the domain (116 checks; worst input margin -2.665e-15, worst domain margin -2.736e-13); c* never increases along a successor (largest change 4.219e-15).
+ * Certificate: HOLDS. At every region vertex, for every model vertex and every vertex of W, u lies in U and the successor lies in the domain (116 checks; worst input margin -1.332e-15, worst domain margin -3.394e-12); c* never increases along a successor (largest change 3.391e-13).
  * Guarantee: for x in the domain and any plant in the convex hull of the model vertices
  * (and any w in W), u = law(x) lies in U and the successor lies in the domain again, so from
- * any state of the domain every constraint holds for all time, up to the tolerances below and double rounding.
+ * any state of the domain every constraint holds for all time, up to the tolerances below and double rounding:
+ * double rounding moves u by at most [1.076e-14] per input (a proven bound over the domain, in the kernel's order of
+ * operations), which moves a successor across a domain row by at most 1.613e-15 of the row's scale Σ_j |a_j|·M_j;
+ * the domain check's slack below is at least twice that, so a successor of a domain state passes the check.
  * Tolerances: certificate containment 1e-7; the domain check accepts a.x <= b + 1e-7·Σ_j |a_j|·M_j on every row
  * (M_j: the largest |x_j| on the domain; each row's slack is relative to its own scale, folded into the tables).
  *

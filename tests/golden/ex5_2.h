@@ -22,25 +22,28 @@
  * Domain (the set the law is certified on; the tables domain_a, domain_b and the box hold it with the slack below):
  *   domain: 12 rows a.x <= b
  *     [-1.0, 0.0] . x <= 5.0
- *     [-0.7071067811865497, -0.7071067811865455] . x <= 3.464823227814083
- *     [-0.44721359549995815, -0.8944271909999159] . x <= 2.54911749434976
- *     [-0.31622776601683844, -0.9486832980505137] . x <= 2.3400854685245975
- *     [-0.24253562503633297, -0.9701425001453319] . x <= 2.425356250363329
- *     [-0.196116135138184, -0.9805806756909201] . x <= 2.6475678243654834
- *     [0.196116135138184, 0.9805806756909201] . x <= 2.6475678243654834
- *     [0.24253562503633297, 0.9701425001453319] . x <= 2.42535625036333
- *     [0.31622776601683794, 0.9486832980505139] . x <= 2.340085468524601
- *     [0.447213595499958, 0.8944271909999159] . x <= 2.5491174943497605
- *     [0.7071067811865469, 0.7071067811865481] . x <= 3.464823227814083
+ *     [-0.7071067811865482, -0.7071067811865468] . x <= 3.464823227814086
+ *     [-0.44721359549995815, -0.8944271909999159] . x <= 2.549117494349761
+ *     [-0.31622776601683816, -0.9486832980505138] . x <= 2.3400854685246006
+ *     [-0.24253562503633302, -0.9701425001453319] . x <= 2.425356250363329
+ *     [-0.19611613513818404, -0.9805806756909202] . x <= 2.6475678243654848
+ *     [0.19611613513818404, 0.9805806756909202] . x <= 2.6475678243654848
+ *     [0.24253562503633297, 0.970142500145332] . x <= 2.42535625036333
+ *     [0.3162277660168379, 0.9486832980505138] . x <= 2.3400854685246006
+ *     [0.44721359549995765, 0.8944271909999161] . x <= 2.5491174943497596
+ *     [0.707106781186547, 0.7071067811865481] . x <= 3.4648232278140823
  *     [1.0, 0.0] . x <= 5.0
  *
  * Law: 9 regions (21 before merging), 9 affine laws; Lipschitz constant 1.722849.
- * Tree: depth 4, 27 nodes (13 tests, 14 leaves), 12 hyperplanes; tables 935 bytes; at most 20 multiply-adds per call.
+ * Tree: depth 4, 27 nodes (13 tests, 14 leaves), 12 hyperplanes; tables 1079 bytes; at most 20 multiply-adds per call.
  * Domain check: the bounding box, then at most 5 of the 12 domain rows (those the reached leaf's cell extends beyond).
- * Certificate: HOLDS. At every region vertex, for every model vertex and every vertex of W, u lies in U and the successor lies in the domain (160 checks; worst input margin -7.550e-15, worst domain margin -8.882e-15); c* never increases along a successor (largest change 7.017e-14).
+ * Certificate: HOLDS. At every region vertex, for every model vertex and every vertex of W, u lies in U and the successor lies in the domain (164 checks; worst input margin -7.994e-15, worst domain margin -1.110e-15); c* never increases along a successor (largest change 6.217e-15).
  * Guarantee: for x in the domain and any plant in the convex hull of the model vertices
  * (and any w in W), u = law(x) lies in U and the successor lies in the domain again, so from
- * any state of the domain every constraint holds for all time, up to the tolerances below and double rounding.
+ * any state of the domain every constraint holds for all time, up to the tolerances below and double rounding:
+ * double rounding moves u by at most [4.276e-15] per input (a proven bound over the domain, in the kernel's order of
+ * operations), which moves a successor across a domain row by at most 9.097e-16 of the row's scale Σ_j |a_j|·M_j;
+ * the domain check's slack below is at least twice that, so a successor of a domain state passes the check.
  * Tolerances: certificate containment 1e-7; the domain check accepts a.x <= b + 1e-7·Σ_j |a_j|·M_j on every row
  * (M_j: the largest |x_j| on the domain; each row's slack is relative to its own scale, folded into the tables).
  *

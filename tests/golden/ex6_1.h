@@ -20,21 +20,24 @@
  * Domain (the set the law is certified on; the tables domain_a, domain_b and the box hold it with the slack below):
  *   domain: 8 rows a.x <= b
  *     [-1.0, 0.0] . x <= 5.0
- *     [-0.8944271909999159, -0.4472135954999579] . x <= 3.309380606699689
- *     [-0.8320502943378436, -0.554700196225229] . x <= 4.077046442255434
+ *     [-0.8944271909999159, -0.4472135954999579] . x <= 3.3093806066996887
+ *     [-0.8320502943378437, -0.5547001962252291] . x <= 4.077046442255433
  *     [0.0, -1.0] . x <= 7.5
  *     [0.0, 1.0] . x <= 7.5
- *     [0.8320502943378436, 0.554700196225229] . x <= 4.077046442255434
- *     [0.8944271909999159, 0.4472135954999579] . x <= 3.309380606699689
+ *     [0.8320502943378437, 0.5547001962252291] . x <= 4.077046442255433
+ *     [0.8944271909999159, 0.4472135954999579] . x <= 3.3093806066996887
  *     [1.0, 0.0] . x <= 5.0
  *
  * Law: 3 regions (7 before merging), 3 affine laws; Lipschitz constant 2.734177.
- * Tree: depth 2, 5 nodes (2 tests, 3 leaves), 2 hyperplanes; tables 385 bytes; at most 10 multiply-adds per call.
+ * Tree: depth 2, 5 nodes (2 tests, 3 leaves), 2 hyperplanes; tables 433 bytes; at most 10 multiply-adds per call.
  * Domain check: the bounding box, then at most 2 of the 8 domain rows (those the reached leaf's cell extends beyond).
- * Certificate: HOLDS. At every region vertex, for every model vertex and every vertex of W, u lies in U and the successor lies in the domain (32 checks; worst input margin -1.776e-15, worst domain margin -2.665e-15); c* never increases along a successor (largest change 5.773e-15).
+ * Certificate: HOLDS. At every region vertex, for every model vertex and every vertex of W, u lies in U and the successor lies in the domain (32 checks; worst input margin -4.441e-16, worst domain margin -2.220e-16); c* never increases along a successor (largest change 8.882e-16).
  * Guarantee: for x in the domain and any plant in the convex hull of the model vertices
  * (and any w in W), u = law(x) lies in U and the successor lies in the domain again, so from
- * any state of the domain every constraint holds for all time, up to the tolerances below and double rounding.
+ * any state of the domain every constraint holds for all time, up to the tolerances below and double rounding:
+ * double rounding moves u by at most [1.232e-14] per input (a proven bound over the domain, in the kernel's order of
+ * operations), which moves a successor across a domain row by at most 1.232e-15 of the row's scale Σ_j |a_j|·M_j;
+ * the domain check's slack below is at least twice that, so a successor of a domain state passes the check.
  * Tolerances: certificate containment 1e-7; the domain check accepts a.x <= b + 1e-7·Σ_j |a_j|·M_j on every row
  * (M_j: the largest |x_j| on the domain; each row's slack is relative to its own scale, folded into the tables).
  *

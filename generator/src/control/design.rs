@@ -222,6 +222,7 @@ impl Rescale for VertexControl {
             values: self.values.iter().map(|u| s.input(u)).collect(),
             mu: self.mu.clone(),
             cones: self.cones.clone(),
+            mirror: self.mirror.clone(),
             gains: self.gains.iter().map(|k| s.gain(k)).collect(),
             // (S⁻¹ V)⁻¹ = V⁻¹ S: the barycentric coordinates are unitless.
             inverses: self
