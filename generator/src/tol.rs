@@ -176,8 +176,13 @@ impl TolBuilder {
                 return Err(ToleranceError {
                     field,
                     message: format!(
-                        "tolerance `{field}` must be a finite number in [1e-12, 1e-2), found {v} \
-                         (below 1e-12 a tolerance lies under the rounding of the computation)"
+                        "tolerance `{field}` must be a finite number in [1e-12, 1e-2), found \
+                         {v:.3e}{}",
+                        if v > 0.0 && v < MIN_TOLERANCE {
+                            " (below 1e-12 a tolerance lies under the rounding of the computation)"
+                        } else {
+                            ""
+                        }
                     ),
                 });
             }

@@ -410,7 +410,12 @@ fn bad_real() {
 #[test]
 fn bad_tolerances() {
     let (_, m) = reject(&format!("{BASE}\n[tolerances]\nfeasibility = 0.5\n"));
-    assert_has(&m, &["tolerances.feasibility", "(0, 1e-2)"]);
+    assert_has(&m, &["tolerances.feasibility", "[1e-12, 1e-2)", "5.000e-1"]);
+    // Below the rounding of the computation (the hostile plants' flat Cayley simplices,
+    // rounding-level certificate failures and empty active sets came from such values).
+    let (e, m) = reject(&format!("{BASE}\n[tolerances]\nfeasibility = 3e-14\n"));
+    assert_eq!(e.key(), "tolerances.feasibility", "{m}");
+    assert_has(&m, &["3.000e-14", "under the rounding"]);
     let (e, m) = reject(&format!("{BASE}\n[tolerances]\nsdp = -1e-8\n"));
     assert_eq!(e.key(), "tolerances.sdp", "{m}");
     let (e, m) = reject(&format!("{BASE}\n[tolerances]\nsolver = 1e-6\n"));

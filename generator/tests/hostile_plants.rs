@@ -20,12 +20,14 @@
 //! closed loop staying in X and U (relative excess at most 1e-6) and in the domain.
 //!
 //! ```sh
-//! # the default run (fixed seed, a few cases; ignored until issue 19 is fixed):
-//! cargo test -p icgen --test hostile_plants -- --ignored --nocapture
+//! # the default run (fixed seed, nine cases, and the saved reproducers; part of make test):
+//! cargo test -p icgen --test hostile_plants -- --nocapture
+//! # the slow reproducers too:
+//! cargo test -p icgen --test hostile_plants -- --include-ignored --nocapture
 //! # a campaign through the release binary, one case at a time, on a busy machine:
 //! cargo build --release -p icgen
 //! ICGEN_BIN=target/release/icgen ICGEN_HOSTILE_FIRST=0 ICGEN_HOSTILE_CASES=300 RAYON_NUM_THREADS=1 \
-//!   nice -n 19 cargo test -p icgen --test hostile_plants hostile_plants -- --ignored --nocapture
+//!   nice -n 19 cargo test -p icgen --test hostile_plants hostile_plants -- --exact --nocapture
 //! ```
 //!
 //! Switches (environment variables):
@@ -44,9 +46,9 @@
 //! - `ICGEN_BIN=PATH` — the icgen binary to test (default: this build's).
 //!
 //! The saved reproducers of every failure class found so far are in
-//! `tests/data/hostile/` (the first line of each says what happens and with which
-//! command); the ignored test `hostile_reproducers` runs them all through the same
-//! judge and must pass once issue 19 is fixed. A reproducer with the line
+//! `tests/data/hostile/` (the first line of each says what happened and with which
+//! command when it was found); `hostile_reproducers` runs them through the same judge
+//! (those marked `# slow` in the ignored `hostile_reproducers_slow`). A reproducer with the line
 //! `# expect: certified` is a problem known to have a certified law (in other units, or
 //! with the optional stage that fails left out): a clean refusal fails it too; one with
 //! `# expect: invalid` must be rejected with exit 2 (like the absurd gains of 1e155); one
@@ -103,7 +105,6 @@ fn assert_clean(settings: &Settings, reports: &[Report]) {
 }
 
 #[test]
-#[ignore = "issue 19: enable when the hostile-plant failures are fixed"]
 fn hostile_plants() {
     let settings = Settings::from_env(env!("CARGO_BIN_EXE_icgen"), "plants");
     let seed = env_or("ICGEN_HOSTILE_SEED", DEFAULT_SEED);
@@ -127,14 +128,30 @@ fn data_dir() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data/hostile")
 }
 
+/// Every saved reproducer but the slow ones (`# slow` in the file).
 #[test]
-#[ignore = "issue 19: enable when the hostile-plant failures are fixed"]
 fn hostile_reproducers() {
-    let settings = Settings::from_env(env!("CARGO_BIN_EXE_icgen"), "reproducers");
+    run_reproducers("reproducers", false);
+}
+
+/// The reproducers marked `# slow` (20–60 s per command in release: a recursion or an
+/// enumeration that now ends at its work budget).
+#[test]
+#[ignore = "slow: several minutes; run with --ignored"]
+fn hostile_reproducers_slow() {
+    run_reproducers("reproducers-slow", true);
+}
+
+fn run_reproducers(tag: &str, slow: bool) {
+    let settings = Settings::from_env(env!("CARGO_BIN_EXE_icgen"), tag);
     let mut files: Vec<PathBuf> = std::fs::read_dir(data_dir())
         .expect("tests/data/hostile")
         .map(|e| e.unwrap().path())
         .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        .filter(|p| {
+            let text = std::fs::read_to_string(p).unwrap_or_default();
+            text.lines().any(|l| l.starts_with("# slow")) == slow
+        })
         .collect();
     files.sort();
     let cases: Vec<(String, Case)> = files

@@ -37,7 +37,7 @@
  * Law: 9 regions (21 before merging), 9 affine laws; Lipschitz constant 1.722849.
  * Tree: depth 4, 27 nodes (13 tests, 14 leaves), 12 hyperplanes; tables 1079 bytes; at most 20 multiply-adds per call.
  * Domain check: the bounding box, then at most 5 of the 12 domain rows (those the reached leaf's cell extends beyond).
- * Certificate: HOLDS. At every region vertex, for every model vertex and every vertex of W, u lies in U and the successor lies in the domain (164 checks; worst input margin -7.994e-15, worst domain margin -1.110e-15); c* never increases along a successor (largest change 6.217e-15).
+ * Certificate: HOLDS. At every region vertex, for every model vertex and every vertex of W, u lies in U and the successor lies in the domain (168 checks; worst input margin -7.994e-15, worst domain margin -1.110e-15); c* never increases along a successor (largest change 6.217e-15).
  * Guarantee: for x in the domain and any plant in the convex hull of the model vertices
  * (and any w in W), u = law(x) lies in U and the successor lies in the domain again, so from
  * any state of the domain every constraint holds for all time, up to the tolerances below and double rounding:

@@ -54,10 +54,12 @@ pub fn summary(p: &Problem) -> Result<String, Error> {
     s += &format!("  nx = {}, nu = {}, nw = {}\n", p.nx(), p.nu(), p.nw());
     s += &format!("  model vertices: {}\n", p.system.model().vertices().len());
     s += "constraint sets:\n";
-    s += &set_line("X", p.system.x(), &p.tol)?;
-    s += &set_line("U", p.system.u(), &p.tol)?;
+    // Counted in normalised units: a W of ±1e9 is a box, not a line, for the rank tests
+    // of the enumeration.
+    s += &set_line("X", &p.scaling.state_set(p.system.x()), &p.tol)?;
+    s += &set_line("U", &p.scaling.input_set(p.system.u()), &p.tol)?;
     if let Some(w) = p.system.model().disturbance().map(|d| d.w()) {
-        s += &set_line("W", w, &p.tol)?;
+        s += &set_line("W", &p.scaling.disturbance_set(w), &p.tol)?;
     }
     s += "controllers:\n";
     s += &match &p.inner {

@@ -94,10 +94,14 @@ fn certificate_text(c: &Certificate) -> String {
         }
     );
     for v in c.violations.iter().take(20) {
-        s += &format!(
-            "  region {} vertex {:?}: {} (by {:.3e})\n",
-            v.region, v.vertex, v.what, v.amount
-        );
+        if v.vertex.is_empty() {
+            s += &format!("  partition: {} (by {:.3e})\n", v.what, v.amount);
+        } else {
+            s += &format!(
+                "  region {} vertex {:?}: {} (by {:.3e})\n",
+                v.region, v.vertex, v.what, v.amount
+            );
+        }
     }
     if c.violations.len() > 20 {
         s += &format!("  … and {} more\n", c.violations.len() - 20);

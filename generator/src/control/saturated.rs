@@ -2,7 +2,8 @@
 //! Sect. 7.2 and Ch. 8).
 //!
 //! The lower facets of conv(Ω_s × {1} ∪ Ω_max × {0}) project onto the cells of the
-//! parametric LP (4.10) on Ω_s \ Ω_max, on which c*(x) is affine. A lower facet is the
+//! parametric LP (4.10) on conv(Ω_s ∪ Ω_max) \ Ω_max (Ω_s \ Ω_max when Ω_max ⊆ Ω_s, the
+//! usual case), on which c*(x) is affine. A lower facet is the
 //! hull of a face F of Ω_s at height 1 and a face G of Ω_max at height 0, and
 //! `dim F + dim G >= n - 1`. When equality holds (the usual, general-position case) the
 //! split `x = r_v + r_o`, `r_v ∈ c F`, `r_o ∈ (1 - c) G` is unique, so r_v(x) is affine
@@ -95,7 +96,18 @@ pub fn explicit_saturated_law(
             }
         }
     }
-    Ok(PwaLaw::from_regions(omega_s.clone(), regions, tol))
+    // The lower facets cover conv(Ω_s ∪ Ω_max), which is the law's domain: its
+    // successors stay in c·Ω_s + (1 - c)·Ω_max. That is Ω_s itself when Ω_max ⊆ Ω_s
+    // (the usual case); Ω_s of a saturated gain need not contain Ω_max of the inner
+    // gain, and the law is then certified on the hull.
+    let domain = if inner.iter().all(|w| omega_s.contains_point(w, tol)) {
+        omega_s.clone()
+    } else {
+        let mut all = outer.clone();
+        all.extend(inner.iter().cloned());
+        convex_hull(&all, tol)?
+    };
+    Ok(PwaLaw::from_regions(domain, regions, tol))
 }
 
 /// The affine interpolants over a lifted simplex of r_v (the point itself at height 1,

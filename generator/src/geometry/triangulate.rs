@@ -311,6 +311,11 @@ fn pull(
         .iter()
         .min_by_key(|&i| (rank[i], i))
         .expect("bug in icgen: empty face in triangulation");
+    if dim == 0 {
+        // A vertex that the incidences list as several points (near-duplicate vertices
+        // of nearly parallel rows): one of them stands for it.
+        return vec![vec![apex]];
+    }
     let mut subs: Vec<Bitset> = facets
         .iter()
         .map(|f| face.and(f))

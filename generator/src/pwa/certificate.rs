@@ -132,7 +132,7 @@ fn check(
                 violations.push(Violation {
                     region: ri,
                     vertex: v.iter().copied().collect(),
-                    what: format!("u = {:?} is outside U", uv.as_slice()),
+                    what: "u is outside U".to_string(),
                     amount: -slack_u,
                 });
             }
@@ -150,10 +150,7 @@ fn check(
                         violations.push(Violation {
                             region: ri,
                             vertex: v.iter().copied().collect(),
-                            what: format!(
-                                "the successor {:?} under model vertex {j} leaves the domain",
-                                next.as_slice()
-                            ),
+                            what: format!("the successor under model vertex {j} leaves the domain"),
                             amount: -slack,
                         });
                         continue;

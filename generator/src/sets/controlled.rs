@@ -172,8 +172,16 @@ pub fn controlled_invariant_set(
 ) -> Result<ControlledSet, SetError> {
     let mut current = target.minimal(tol)?;
     let mut rows_per_step = vec![current.n_rows()];
+    let mut work = super::options::Work::default();
     for i in 0..=horizon {
         opts.observer.iteration("C_N", i, current.n_rows());
+        work.charge(
+            "C_N (Procedure 2.3)",
+            i,
+            current.n_rows(),
+            current.dim(),
+            "a smaller outer.horizon gives a smaller controlled invariant set within the budget",
+        )?;
         let next = one_step_controlled_set(sys, &current, tol)?;
         if next.is_empty(tol)? {
             return Err(SetError::Empty {

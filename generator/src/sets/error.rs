@@ -51,6 +51,26 @@ pub enum SetError {
         /// A likely cause and what to try, as a sentence.
         hint: String,
     },
+    /// A growing recursion (C_N, Ω_s) went past its work budget
+    /// ([`SET_WORK_BUDGET`](super::SET_WORK_BUDGET)) before it ended.
+    #[error(
+        "{what} grew to {rows} rows at iteration {iteration}, past the work budget of the set \
+         recursions (Σ rows²·n = {work:.2e} > {budget:.0e}): {hint}"
+    )]
+    TooComplex {
+        /// The set being computed ("C_N", "Ω_s (Procedure 2.4)").
+        what: String,
+        /// The iteration that went past the budget.
+        iteration: usize,
+        /// Rows of the set at that iteration.
+        rows: usize,
+        /// The work spent so far.
+        work: f64,
+        /// The budget.
+        budget: f64,
+        /// What to try, as a sentence.
+        hint: String,
+    },
     /// A recursion produced an empty set (Ω_max under too large a disturbance, or an
     /// empty step C_{i+1} of Procedure 2.3).
     #[error("{what} is empty: {hint}")]

@@ -18,5 +18,5 @@ pub use design::ProblemSets;
 pub use error::SetError;
 pub use mrpi::{minimal_rpi_outer, MinimalRpi, MRPI_ALPHA};
 pub use omega_max::{admissible_set, maximal_invariant_set, omega_max, InvariantSet};
-pub use options::{AtCap, Observer, SetOptions, Silent, MAX_SET_ITERATIONS};
+pub use options::{AtCap, Observer, SetOptions, Silent, MAX_SET_ITERATIONS, SET_WORK_BUDGET};
 pub use saturated::{omega_s, omega_s_h, omega_s_step, saturation_vertices};

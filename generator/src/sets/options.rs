@@ -6,6 +6,44 @@
 /// ill-conditioned and better rescaled.
 pub const MAX_SET_ITERATIONS: usize = 1000;
 
+/// Work budget of the growing set recursions (C_N by Procedure 2.3, Ω_s by Procedure
+/// 2.4): the sum over their iterations of `rows² · n`, a proxy for the redundancy
+/// removal each step runs (one LP over about `rows` rows per candidate row). The 6-state
+/// truck's C_3 (126, 266, 556, 1052 rows) costs 9e6, about 8 s in release; the budget
+/// stops a recursion after roughly half a minute of work with an error naming the set,
+/// where a growing Ω_s could otherwise run for hours.
+pub const SET_WORK_BUDGET: f64 = 2.5e7;
+
+/// The budget bookkeeping of one recursion.
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct Work(f64);
+
+impl Work {
+    /// Charges one iteration on a set of `rows` rows in `n` dimensions; past the budget,
+    /// the error for `what` with `hint`.
+    pub(crate) fn charge(
+        &mut self,
+        what: &str,
+        iteration: usize,
+        rows: usize,
+        n: usize,
+        hint: &str,
+    ) -> Result<(), super::SetError> {
+        self.0 += (rows as f64).powi(2) * n as f64;
+        if self.0 > SET_WORK_BUDGET {
+            return Err(super::SetError::TooComplex {
+                what: what.into(),
+                iteration,
+                rows,
+                work: self.0,
+                budget: SET_WORK_BUDGET,
+                hint: hint.into(),
+            });
+        }
+        Ok(())
+    }
+}
+
 /// Receives one call per iteration of a set recursion. Called from the thread that runs
 /// the recursion; `Sync` so that options can be shared with parallel helpers.
 pub trait Observer: Sync {

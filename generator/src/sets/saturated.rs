@@ -116,8 +116,17 @@ pub fn omega_s(
     let mut current = start.minimal(tol)?;
     let mut change = f64::INFINITY;
     let max_iter = opts.max_iterations;
+    let mut work = super::options::Work::default();
     for iteration in 0..max_iter {
         opts.observer.iteration("Ω_s", iteration, current.n_rows());
+        work.charge(
+            "Ω_s (Procedure 2.4)",
+            iteration,
+            current.n_rows(),
+            current.dim(),
+            "every C_i is invariant, so outer.max_iterations below this iteration gives an \
+             inner approximation of Ω_s within the budget",
+        )?;
         let next = next_set(&systems, sys, &current, tol)?;
         change = next.excess_over(&current, tol)?;
         if change <= tol.redundancy() {

@@ -381,7 +381,14 @@ pub fn expect_certified(report: &mut Report) {
 /// For reproducers of wrong verdicts: no command may fail with a message containing
 /// `text`; otherwise a [`Class::WrongVerdict`] finding.
 pub fn expect_not(report: &mut Report, text: &str) {
-    if let Some(r) = report.runs.iter().find(|r| r.stderr.contains(text)) {
+    // The message after the file name: the case's directory is named after the
+    // reproducer, whose name may well contain the text.
+    let says = |stderr: &str| {
+        stderr
+            .lines()
+            .any(|l| l.split_once(".toml: ").map_or(l, |(_, m)| m).contains(text))
+    };
+    if let Some(r) = report.runs.iter().find(|r| says(&r.stderr)) {
         report.findings.push(Finding {
             class: Class::WrongVerdict,
             command: r.tag.clone(),
