@@ -9,10 +9,11 @@ pub const MAX_SET_ITERATIONS: usize = 1000;
 /// Work budget of the growing set recursions (C_N by Procedure 2.3, Ω_s by Procedure
 /// 2.4): the sum over their iterations of `rows² · n`, a proxy for the redundancy
 /// removal each step runs (one LP over about `rows` rows per candidate row). The 6-state
-/// truck's C_3 (126, 266, 556, 1052 rows) costs 9e6, about 8 s in release; the budget
-/// stops a recursion after roughly half a minute of work with an error naming the set,
-/// where a growing Ω_s could otherwise run for hours.
-pub const SET_WORK_BUDGET: f64 = 2.5e7;
+/// truck's C_3 (126, 266, 556, 1052 rows) costs 9e6, about 8 s in release, and its C_5
+/// (after 1744 rows) 2.7e7, about 2 minutes: the last step within the budget. A growing
+/// Ω_s that could otherwise run for hours (the hostile reproducer
+/// omega-s-recursion-hang.toml, 3 states) stops with an error naming the set.
+pub const SET_WORK_BUDGET: f64 = 3e7;
 
 /// The budget bookkeeping of one recursion.
 #[derive(Clone, Copy, Debug, Default)]
@@ -98,5 +99,35 @@ impl std::fmt::Debug for SetOptions<'_> {
             .field("max_iterations", &self.max_iterations)
             .field("at_cap", &self.at_cap)
             .finish_non_exhaustive()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_work_budget_stops_a_growing_recursion_with_its_figures() {
+        let mut w = Work::default();
+        // The truck's C_0..C_4 (6 states) stay within the budget…
+        for (i, rows) in [126, 266, 556, 1052, 1744].into_iter().enumerate() {
+            w.charge("Ω_s", i, rows, 6, "hint").unwrap();
+        }
+        // …and the step from C_5 does not.
+        match w.charge("Ω_s", 5, 2552, 6, "lower outer.max_iterations") {
+            Err(crate::sets::SetError::TooComplex {
+                what,
+                iteration,
+                rows,
+                work,
+                budget,
+                hint,
+            }) => {
+                assert_eq!((what.as_str(), iteration, rows), ("Ω_s", 5, 2552));
+                assert!(work > budget && budget == SET_WORK_BUDGET);
+                assert_eq!(hint, "lower outer.max_iterations");
+            }
+            other => panic!("expected TooComplex, got {other:?}"),
+        }
     }
 }
