@@ -66,9 +66,10 @@ impl ProblemSets {
     /// Computes the inner gain and the sets the problem's controllers need, reporting
     /// the iterations of the recursions to `observer`.
     ///
-    /// The sets are computed in the problem's normalised units ([`Problem::scaling`])
-    /// and returned in the units of `p`; the (2.55) ellipsoid, whose trace objective
-    /// depends on the units, is designed in the units of `p`.
+    /// The sets are computed in normalised units ([`ProblemSets::units`]: those of
+    /// [`Problem::scaling`] with the state axes refined to the box of Ω_max) and
+    /// returned in the units of `p`; the (2.55) ellipsoid, whose trace objective depends
+    /// on the units, is designed in the units of `p`.
     pub fn compute(p: &Problem, observer: &dyn Observer) -> Result<Self, SetError> {
         let units = Self::computing_units(p);
         let mut sets = Self::compute_normalised(&p.rescale(&units), p, &units, observer)?;
