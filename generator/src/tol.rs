@@ -277,6 +277,12 @@ pub(crate) const INTERIOR_POINT_KTRATIO: f64 = 1e-7;
 /// 1e-15, a Cayley simplex comes out flat, no row of a vertex counts as active).
 pub const MIN_TOLERANCE: f64 = 1e-12;
 
+/// A row of the PBH matrix `[A - λI, B]` whose largest entry is below this fraction of
+/// the matrix's largest is rounding noise: the stabilisability test equilibrates every
+/// other row, and leaves such a row alone so that scaling it up cannot hide a rank
+/// deficiency.
+pub(crate) const PBH_NOISE_ROW_REL: f64 = 1e-12;
+
 /// Factor on `f32::EPSILON · nx` in the domain slack of emitted `float` code: the
 /// rounding error of a float dot product of `nx` terms is at most about
 /// `nx · ε · Σ|a_j x_j|`, and with unit-norm rows `Σ|a_j x_j| <= √nx |x|`; 8 covers `√nx`

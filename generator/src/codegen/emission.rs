@@ -263,13 +263,7 @@ impl Emission {
         .max(2.0 * successor_rounding_rel);
         let domain_b: Vec<f64> = domain_rows
             .iter()
-            .map(|(a, b)| {
-                b + slack_rel
-                    * a.iter()
-                        .zip(&reach)
-                        .map(|(aj, mj)| aj.abs() * mj)
-                        .sum::<f64>()
-            })
+            .map(|(a, b)| b + slack_rel * row_scale(a))
             .collect();
         let box_lower: Vec<f64> = (0..nx)
             .map(|j| tables.box_lower[j] - slack_rel * reach[j])

@@ -220,7 +220,7 @@ fn check_stabilisable(a: &DMatrix<f64>, b: &DMatrix<f64>, tol: &Tol) -> Result<(
             let row = (0..n + m).map(|j| pbh[(i, j)].norm()).fold(0.0, f64::max);
             // Rows of rounding noise are left alone: scaling them up would hide a
             // rank deficiency.
-            if row > 1e-12 * global {
+            if row > crate::tol::PBH_NOISE_ROW_REL * global {
                 for j in 0..n + m {
                     pbh[(i, j)] /= row;
                 }

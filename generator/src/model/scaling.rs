@@ -151,17 +151,18 @@ impl Scaling {
     /// only their columns change.
     pub fn gain(&self, k: &DMatrix<f64>) -> DMatrix<f64> {
         DMatrix::from_fn(k.nrows(), k.ncols(), |i, j| {
-            let su = if i < self.u.len() { self.u[i] } else { 1.0 };
-            k[(i, j)] * self.x[j] / su
+            k[(i, j)] * self.x[j] / self.output_unit(i)
         })
     }
 
     /// An offset of the input, `S_u⁻¹ g` (rows beyond the inputs unchanged).
     pub fn input_offset(&self, g: &DVector<f64>) -> DVector<f64> {
-        DVector::from_fn(g.len(), |i, _| {
-            let su = if i < self.u.len() { self.u[i] } else { 1.0 };
-            g[i] / su
-        })
+        DVector::from_fn(g.len(), |i, _| g[i] / self.output_unit(i))
+    }
+
+    /// The unit of output row `i` of a law: the input's, 1 for the rows beyond (c*).
+    fn output_unit(&self, i: usize) -> f64 {
+        self.u.get(i).copied().unwrap_or(1.0)
     }
 
     /// A state matrix `x+ = A x`: `S_x⁻¹ A S_x`.
