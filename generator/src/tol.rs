@@ -277,6 +277,20 @@ pub(crate) const INTERIOR_POINT_KTRATIO: f64 = 1e-7;
 /// 1e-15, a Cayley simplex comes out flat, no row of a vertex counts as active).
 pub const MIN_TOLERANCE: f64 = 1e-12;
 
+/// Rows of a constraint set (in normalised units, unit normals) whose normals differ by
+/// less than this in every coordinate are one constraint written twice with rounding:
+/// they are replaced by one row that keeps the set inside the given one (see
+/// `Polytope::merge_parallel_rows`). Normals 1e-6 apart meet in slivers whose vertices
+/// carry conditioning of 1e6 into every set and law built on them; 1e-5 still tightens
+/// a set of size 1 by at most about 1e-5.
+pub const PARALLEL_ROW_GAP: f64 = 1e-5;
+
+/// A triangulated hull whose facet areas, weighted by their unit normals, do not sum to
+/// zero within this fraction of the total area has a hole in its face lattice (see
+/// `Incidence::closure_defect`); its volume is then recomputed from the exact lattice.
+/// Rounding in the areas of a closed boundary is some 1e-14 of the total.
+pub const CLOSURE_REL: f64 = 1e-9;
+
 /// A row of the PBH matrix `[A - λI, B]` whose largest entry is below this fraction of
 /// the matrix's largest is rounding noise: the stabilisability test equilibrates every
 /// other row, and leaves such a row alone so that scaling it up cannot hide a rank

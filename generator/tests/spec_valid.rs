@@ -184,3 +184,49 @@ fn two_level_and_mpc() {
     let p = parse_problem(&text).unwrap();
     assert_eq!(p.law.kind, LawKind::Mpc { horizon: 5 });
 }
+
+/// A constraint written twice with rounding (normals 1e-6 apart) is one row of X, moved
+/// inwards so that the new X lies inside the given one, with a note saying so (issue 19:
+/// such slivers gave "the set is not full-dimensional" and laws with Lipschitz constants
+/// of 1e15). Rows 1e-3 apart are two constraints and stay.
+#[test]
+fn nearly_parallel_rows_are_merged_into_a_subset() {
+    let tol = icgen::Tol::default();
+    let p = problem(
+        "x = { F = [[1, 0], [-1, 0], [0, 1], [0, -1], [1, 1e-6], [0.5, 0.5]], \
+         g = [3, 3, 3, 3, 3.000001, 2] }\nu = { lower = [-1], upper = [1] }",
+    );
+    assert_eq!(p.system.x().n_rows(), 5, "{:?}", p.system.x());
+    assert_eq!(p.notes.len(), 1, "{:?}", p.notes);
+    assert!(p.notes[0].contains("rows 0, 4 of X"), "{}", p.notes[0]);
+    let given = [
+        ([1.0, 0.0], 3.0),
+        ([-1.0, 0.0], 3.0),
+        ([0.0, 1.0], 3.0),
+        ([0.0, -1.0], 3.0),
+        ([1.0, 1e-6], 3.000001),
+        ([0.5, 0.5], 2.0),
+    ];
+    for (a, b) in given {
+        let (h, _) = p
+            .system
+            .x()
+            .support(&DVector::from_row_slice(&a), &tol)
+            .unwrap();
+        assert!(h <= b + 1e-12, "row {a:?} <= {b}: max {h}");
+    }
+    // It loses only the corner that the rotated copy cut, about 3e-6.
+    let (h, _) = p
+        .system
+        .x()
+        .support(&DVector::from_row_slice(&[1.0, 0.0]), &tol)
+        .unwrap();
+    assert!(h > 3.0 - 1e-5, "{h}");
+
+    let p = problem(
+        "x = { F = [[1, 0], [-1, 0], [0, 1], [0, -1], [1, 1e-3]], g = [3, 3, 3, 3, 3.001] }\n\
+         u = { lower = [-1], upper = [1] }",
+    );
+    assert_eq!(p.system.x().n_rows(), 5);
+    assert!(p.notes.is_empty());
+}

@@ -107,5 +107,8 @@ pub fn summary(p: &Problem) -> Result<String, Error> {
         p.codegen.real.as_str(),
         p.codegen.out_of_domain.as_str()
     );
+    for n in &p.notes {
+        s += &format!("note: {n}\n");
+    }
     Ok(s)
 }

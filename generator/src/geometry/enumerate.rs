@@ -283,9 +283,25 @@ impl Polytope {
         } else {
             solve_active(self, &active)
         };
-        let mut candidate = if smin > tol.zero_pivot() { x } else { x0 };
+        // The re-solve on the numerically active rows can be worse than the ray's own
+        // rows: with nearly dependent rows (smallest singular value 1e-6) inconsistent at
+        // the tolerance, least squares moves along their near-null direction. Keep the
+        // better of the two.
+        let mut candidate = if smin > tol.zero_pivot() {
+            x
+        } else {
+            x0.clone()
+        };
         snap(candidate.as_mut_slice(), tol);
-        let viol = self.max_violation(&candidate);
+        let mut viol = self.max_violation(&candidate);
+        if x0_solved && viol > tol.feasibility() {
+            let mut alt = x0;
+            snap(alt.as_mut_slice(), tol);
+            let alt_viol = self.max_violation(&alt);
+            if alt_viol < viol {
+                (candidate, viol) = (alt, alt_viol);
+            }
+        }
         if viol > tol.feasibility() || smin <= tol.zero_pivot() {
             return Err(GeometryError::Enumeration(format!(
                 "vertex {:?} has {} active rows with smallest singular value {smin:.3e} and violates a row by {viol:.3e}",
@@ -526,6 +542,60 @@ fn full_hull_once(points: &[DVector<f64>], tol: &Tol, arith: Arith) -> Result<Hu
         on_facet.push(r.zero);
     }
     Ok(Hull { facets, on_facet })
+}
+
+/// A facet row `a·x <= b` (unit `a`) with the indices of the points on it.
+pub(crate) type LatticeFacet = ((DVector<f64>, f64), Bitset);
+
+/// The facets of the convex hull of full-dimensional `points` with their exact zero
+/// sets: the double description method in rational arithmetic on the (rounded) rows,
+/// every extreme ray kept, nothing decided at a tolerance. The zero sets then form the
+/// face lattice of the hull of (a rounding of) the points, consistent to the last point,
+/// which is what a triangulation needs; [`full_hull`]'s clean-up at the tolerances
+/// (dropping facets that only a rounding tilts, merging slivers) gives a better
+/// H-representation but can leave holes in that lattice.
+pub(crate) fn exact_hull_lattice(
+    points: &[DVector<f64>],
+) -> Result<Vec<LatticeFacet>, GeometryError> {
+    let n = points[0].len();
+    let c = points.iter().fold(DVector::zeros(n), |s, p| s + p) / points.len() as f64;
+    let m: Vec<Vec<f64>> = points
+        .iter()
+        .map(|p| {
+            let mut r: Vec<f64> = (p - &c).iter().copied().collect();
+            r.push(-1.0);
+            unit(&r)
+        })
+        .collect();
+    let mq: Vec<Vec<BigRational>> = m
+        .iter()
+        .map(|r| r.iter().map(|&x| BigRational::from_f64(x)).collect())
+        .collect();
+    let rays = match dd::extreme_rays::<BigRational>(&mq, n + 1, 0.0) {
+        Ok(r) => r,
+        Err(e) => match RaysError::from(e) {
+            RaysError::Failed(e) => return Err(e),
+            RaysError::NotPointed(rank) => {
+                return Err(GeometryError::NotFullDimensional(format!(
+                    "the points span an affine space of dimension {} in R^{n}",
+                    rank.saturating_sub(1)
+                )))
+            }
+        },
+    };
+    Ok(rays
+        .into_iter()
+        .filter_map(|r| {
+            let a = DVector::from_fn(n, |i, _| r.coords[i].to_f64());
+            let norm = a.norm();
+            (norm > 0.0).then(|| {
+                let a = a / norm;
+                let on: Vec<usize> = r.zero.iter().collect();
+                let b = on.iter().map(|&i| a.dot(&points[i])).sum::<f64>() / on.len().max(1) as f64;
+                ((a, b), r.zero)
+            })
+        })
+        .collect())
 }
 
 /// V→H: the minimal, normalised H-representation of the convex hull of `points`, rows

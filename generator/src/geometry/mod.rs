@@ -15,6 +15,7 @@ mod dd;
 mod enumerate;
 mod minkowski;
 mod ops;
+mod parallel;
 mod projection;
 mod redundancy;
 mod triangulate;
@@ -23,8 +24,9 @@ pub use adjacency::Adjacency;
 pub use chebyshev::ChebyshevBall;
 pub use enumerate::convex_hull;
 pub use error::GeometryError;
+pub use parallel::ParallelGroup;
 pub use polytope::{Location, Polytope};
-pub use triangulate::{Incidence, Triangulation};
+pub use triangulate::{hull_volume, Incidence, Triangulation};
 
 pub(crate) use enumerate::{affine_dimension, convex_hull_with, Arith};
 pub(crate) use polytope::{cmp_points, cmp_rows};

@@ -27,6 +27,7 @@ use serde::{Deserialize, Serialize};
 use super::dd::Bitset;
 use super::enumerate::{affine_hull, full_hull, Arith};
 use super::{cmp_rows, GeometryError, Polytope};
+use crate::tol::CLOSURE_REL;
 use crate::Tol;
 
 /// Vertex–facet incidence of a bounded, full-dimensional polytope.
@@ -58,6 +59,14 @@ impl Triangulation {
             .map(|s| simplex_volume(&s.iter().map(|&i| &self.points[i]).collect::<Vec<_>>()))
             .collect()
     }
+}
+
+/// Volume of the convex hull of full-dimensional `points`: the triangulation of
+/// [`Incidence::of_points`] when its facets close up ([`Incidence::closure_defect`]
+/// within [`CLOSURE_REL`]), otherwise that of the exact lattice
+/// ([`Incidence::of_points_exact`]).
+pub fn hull_volume(points: &[DVector<f64>], tol: &Tol) -> Result<f64, GeometryError> {
+    Incidence::of_points(points, tol)?.hull_volume_of(points, tol)
 }
 
 /// `|det(v_1 - v_0, …, v_n - v_0)| / n!` for `n + 1` points in `R^n`.
@@ -179,6 +188,97 @@ impl Incidence {
             facets,
             facet_vertices,
         })
+    }
+
+    /// Incidence of the convex hull of full-dimensional points from their exact face
+    /// lattice ([`super::enumerate::exact_hull_lattice`]): a point is a vertex when the
+    /// facets through it meet in it alone. The facets may include hyperplanes that only
+    /// a rounding of the points tilts (so this is no minimal H-representation), but the
+    /// lattice has no holes, so its triangulation covers the hull. Costs an exact
+    /// enumeration: [`hull_volume`] uses it only when [`Incidence::of_points`] fails
+    /// its closure test.
+    pub fn of_points_exact(points: &[DVector<f64>], tol: &Tol) -> Result<Self, GeometryError> {
+        super::enumerate::check_points(points)?;
+        let mut pts = points.to_vec();
+        pts.sort_by(super::cmp_points);
+        pts.dedup();
+        if pts[0].len() == 1 {
+            return Self::of_points(&pts, tol);
+        }
+        let lattice = super::enumerate::exact_hull_lattice(&pts)?;
+        let mut all = Bitset::new(pts.len());
+        (0..pts.len()).for_each(|i| all.insert(i));
+        let keep: Vec<usize> = (0..pts.len())
+            .filter(|&i| {
+                let mut meet = all.clone();
+                let mut on_any = false;
+                for (_, zero) in lattice.iter().filter(|(_, z)| z.contains(i)) {
+                    meet = meet.and(zero);
+                    on_any = true;
+                }
+                on_any && meet.len() == 1
+            })
+            .collect();
+        let mut order: Vec<usize> = (0..lattice.len()).collect();
+        order.sort_by(|&i, &j| cmp_rows(&lattice[i].0, &lattice[j].0));
+        Ok(Incidence {
+            vertices: keep.iter().map(|&i| pts[i].clone()).collect(),
+            facets: order.iter().map(|&j| lattice[j].0.clone()).collect(),
+            facet_vertices: order
+                .iter()
+                .map(|&j| {
+                    (0..keep.len())
+                        .filter(|&k| lattice[j].1.contains(keep[k]))
+                        .collect()
+                })
+                .collect(),
+        })
+    }
+
+    /// The volume of `conv(points)`, given that this is `Incidence::of_points(points)`:
+    /// its own triangulation's when it passes the closure test, otherwise that of the
+    /// exact lattice (see [`hull_volume`]).
+    pub fn hull_volume_of(&self, points: &[DVector<f64>], tol: &Tol) -> Result<f64, GeometryError> {
+        if self.closure_defect() <= CLOSURE_REL {
+            Ok(self.volume())
+        } else {
+            Ok(Incidence::of_points_exact(points, tol)?.volume())
+        }
+    }
+
+    /// `|Σ_F area(F) a_F| / Σ_F area(F)` over the facets, each facet's area from its
+    /// triangulation: 0 (up to rounding) for the boundary of a polytope, by the
+    /// divergence theorem; a lattice with a hole (a missing or truncated facet) leaves
+    /// a defect of the size of the hole.
+    pub fn closure_defect(&self) -> f64 {
+        let n = self.vertices[0].len();
+        if n == 1 {
+            return 0.0;
+        }
+        let facets = self.facet_sets();
+        let rank: Vec<usize> = (0..self.vertices.len()).collect();
+        let mut memo = HashMap::new();
+        let mut sum = DVector::zeros(n);
+        let mut total = 0.0;
+        let fact: f64 = (1..n).map(|k| k as f64).product();
+        for (f, (a, _)) in facets.iter().zip(&self.facets) {
+            for s in pull(f, n - 1, &facets, &rank, &mut memo) {
+                let v0 = &self.vertices[s[0]];
+                let mut m = DMatrix::zeros(n, n);
+                for (k, &i) in s.iter().enumerate().skip(1) {
+                    m.set_column(k - 1, &(&self.vertices[i] - v0));
+                }
+                m.set_column(n - 1, a);
+                let area = m.determinant().abs() / fact;
+                sum += a * area;
+                total += area;
+            }
+        }
+        if total > 0.0 {
+            sum.norm() / total
+        } else {
+            f64::INFINITY
+        }
     }
 
     /// The facets as a (minimal, canonically ordered) H-representation.
@@ -363,14 +463,49 @@ impl Polytope {
         if u.ncols() < self.dim() {
             return Ok(0.0);
         }
-        let t = Incidence::of_points(&vertices, tol)?.triangulate();
-        Ok(t.simplex_volumes().iter().sum())
+        hull_volume(&vertices, tol)
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// 90 points in R^4 (the vertices of a saturated law's regions, issue 19's
+    /// parallel-dd-singular-basis-panic plant): groups of them are coplanar only to
+    /// 1e-7..1e-4, and the hull's clean-up at the tolerances left holes in its lattice
+    /// (volume 550.8 instead of about 599, facet areas summing to a vector of length 41).
+    fn near_coplanar_points() -> Vec<DVector<f64>> {
+        let text = include_str!("testdata/near_coplanar_hull.json");
+        let pts: Vec<Vec<f64>> = serde_json::from_str(text).unwrap();
+        pts.into_iter().map(DVector::from_vec).collect()
+    }
+
+    #[test]
+    fn a_hull_with_a_hole_is_recomputed_from_its_exact_lattice() {
+        let tol = Tol::default();
+        let pts = near_coplanar_points();
+        let loose = Incidence::of_points(&pts, &tol).unwrap();
+        assert!(loose.closure_defect() > 1e-3, "{}", loose.closure_defect());
+        let exact = Incidence::of_points_exact(&pts, &tol).unwrap();
+        assert!(
+            exact.closure_defect() < CLOSURE_REL,
+            "{}",
+            exact.closure_defect()
+        );
+        let v = hull_volume(&pts, &tol).unwrap();
+        assert_eq!(v, exact.volume());
+        // A second method: the 107 regions of the law these points are the vertices of,
+        // each a well-conditioned hull of its own, add up to 598.9301 (and a Monte-Carlo
+        // estimate of 10^6 samples of the law's domain gave 599.0 ± 0.7).
+        assert!((v - 598.9301).abs() < 1e-4, "volume {v}");
+        assert!((loose.volume() - v).abs() > 40.0);
+        // The same set listed in another order and translated.
+        let shift = DVector::from_vec(vec![0.5, -0.25, 2.0, 1.0]);
+        let moved: Vec<DVector<f64>> = pts.iter().rev().map(|p| p + &shift).collect();
+        let w = hull_volume(&moved, &tol).unwrap();
+        assert!((w - v).abs() < 1e-9 * v, "{w} against {v}");
+    }
 
     #[test]
     fn cube_volume_and_triangulation() {

@@ -34,7 +34,7 @@ use std::collections::BTreeMap;
 use nalgebra::DVector;
 
 use super::{PwaLaw, Region};
-use crate::geometry::{convex_hull, GeometryError, Incidence};
+use crate::geometry::{convex_hull, hull_volume, GeometryError, Incidence};
 use crate::tol::MERGE_VOLUME_REL;
 use crate::Tol;
 
@@ -171,7 +171,7 @@ fn fewest_convex_blocks(
     }
     let volumes: Vec<f64> = idx
         .iter()
-        .map(|&i| Incidence::of_points(&regions[i].vertices, tol).map(|h| h.volume()))
+        .map(|&i| hull_volume(&regions[i].vertices, tol))
         .collect::<Result<_, _>>()?;
     let mut blocks: Vec<u64> = (0..k).map(|b| 1u64 << b).collect();
     for mask in connected {
@@ -190,7 +190,7 @@ fn fewest_convex_blocks(
             .filter(|&b| mask & (1u64 << b) != 0)
             .map(|b| volumes[b])
             .sum();
-        let vol = Incidence::of_points(&pts, tol)?.volume();
+        let vol = hull_volume(&pts, tol)?;
         if (vol - sum).abs() <= MERGE_VOLUME_REL * sum.max(1.0) {
             blocks.push(mask);
         }
@@ -345,10 +345,10 @@ fn merge_whole_groups(regions: &mut Vec<Region>, tol: &Tol) -> Result<(), Geomet
             .flat_map(|&i| regions[i].vertices.clone())
             .collect();
         let hull = Incidence::of_points(&pts, tol)?;
-        let vol = hull.volume();
+        let vol = hull.hull_volume_of(&pts, tol)?;
         let mut sum = 0.0;
         for &i in &idx {
-            sum += Incidence::of_points(&regions[i].vertices, tol)?.volume();
+            sum += hull_volume(&regions[i].vertices, tol)?;
         }
         if (vol - sum).abs() > MERGE_VOLUME_REL * sum.max(1.0) {
             continue;

@@ -12,7 +12,7 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use super::{PwaLaw, Violation};
-use crate::geometry::{GeometryError, Incidence};
+use crate::geometry::{hull_volume, GeometryError};
 use crate::tol::COVERAGE_REL;
 use crate::Tol;
 
@@ -59,7 +59,7 @@ pub(super) fn check_partition(
     // Volumes (each region's from its vertices: a triangulation of their hull).
     let volumes = regions
         .par_iter()
-        .map(|r| Incidence::of_points(&r.vertices, tol).map(|i| i.volume()))
+        .map(|r| hull_volume(&r.vertices, tol))
         .collect::<Result<Vec<f64>, GeometryError>>()?;
     let regions_volume: f64 = volumes.iter().sum();
     let domain_volume = law.domain.volume(tol)?;

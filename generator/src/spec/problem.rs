@@ -34,6 +34,9 @@ pub struct Problem {
     pub codegen: CodegenSettings,
     /// Numerical tolerances (defaults overridden by `[tolerances]`).
     pub tol: Tol,
+    /// What validation changed in the file's data and why (nearly parallel rows of X or U
+    /// merged into one), in words for `icgen check`.
+    pub notes: Vec<String>,
 }
 
 impl Problem {
@@ -88,6 +91,7 @@ impl Rescale for Problem {
                 ..self.codegen.clone()
             },
             tol: self.tol,
+            notes: self.notes.clone(),
         }
     }
 }

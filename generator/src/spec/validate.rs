@@ -9,7 +9,7 @@ use super::plant::plant;
 use super::problem::{CodegenSettings, LawKind, OutOfDomain, Problem, Real};
 use super::raw::{LawFile, RawCodegen, RawTolerances};
 use super::sets::set;
-use crate::geometry::Polytope;
+use crate::geometry::{GeometryError, Polytope};
 use crate::model::{ConstrainedSystem, Disturbance, ModelError, PolytopicModel, Scaling};
 use crate::tol::TolBuilder;
 use crate::Tol;
@@ -105,6 +105,30 @@ impl TryFrom<&LawFile> for Problem {
             Some(w) => bounded("constraints.w", w, "w", &tol)?,
             None => DVector::zeros(0),
         };
+        let scaling = Scaling::from_extents(&x_extent, &u_extent, &w_extent);
+        let mut notes = Vec::new();
+        let x = merge_parallel_rows(
+            "X (the rows of constraints.x, then those of constraints.y)",
+            &x,
+            &scaling.state_set(&x),
+            |p| scaling.inverse().state_set(p),
+            &mut notes,
+            &tol,
+        )
+        .map_err(numerical("constraints.x"))?;
+        let u = if u_box.is_some() {
+            u
+        } else {
+            merge_parallel_rows(
+                "U (the rows of constraints.u)",
+                &u,
+                &scaling.input_set(&u),
+                |p| scaling.inverse().input_set(p),
+                &mut notes,
+                &tol,
+            )
+            .map_err(numerical("constraints.u"))?
+        };
         let disturbance = match (d, w) {
             (Some(d), Some(w)) => Some(Disturbance::try_new(d, w).map_err(internal)?),
             _ => None,
@@ -125,7 +149,6 @@ impl TryFrom<&LawFile> for Problem {
             ));
         }
 
-        let scaling = Scaling::from_extents(&x_extent, &u_extent, &w_extent);
         Ok(Problem {
             name: file.name.clone(),
             system,
@@ -135,8 +158,39 @@ impl TryFrom<&LawFile> for Problem {
             law,
             codegen,
             tol,
+            notes,
         })
     }
+}
+
+/// `set` (in user units) with its nearly parallel rows merged
+/// ([`Polytope::merge_parallel_rows`], judged on `normalised`, the same set in normalised
+/// units, and mapped back by `to_user`); a note per merged group.
+fn merge_parallel_rows(
+    what: &str,
+    set: &Polytope,
+    normalised: &Polytope,
+    to_user: impl Fn(&Polytope) -> Polytope,
+    notes: &mut Vec<String>,
+    tol: &Tol,
+) -> Result<Polytope, GeometryError> {
+    let (merged, groups) = normalised.merge_parallel_rows(tol)?;
+    if groups.is_empty() {
+        return Ok(set.clone());
+    }
+    for g in &groups {
+        let rows: Vec<String> = g.rows.iter().map(|i| i.to_string()).collect();
+        notes.push(format!(
+            "rows {} of {what} are parallel to within {:.1e}: they are replaced by one row, \
+             which moves the constraint inwards by {:.1e} of the set's size; the law is built \
+             for this {set_name}, a subset of the given one (write the constraint once to avoid this)",
+            rows.join(", "),
+            g.normal_gap,
+            g.tightening,
+            set_name = &what[..1],
+        ));
+    }
+    Ok(to_user(&merged))
 }
 
 /// A model that validation accepted but that does not fit together: a bug in icgen.
