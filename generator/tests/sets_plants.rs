@@ -590,7 +590,7 @@ fn truck_omega_max() {
 /// iterations), icgen's figures for the first three steps.
 ///
 /// About 20 s in the test profile (in release C_1 takes 0.9 s, C_2 2.2 s, C_3 7.8 s, C_4
-/// 31 s, C_5 102 s; `cargo bench --bench sets` times C_1..C_3). The sequence does not
+/// 31 s, C_5 102 s, both past `SET_WORK_BUDGET`; `cargo bench --bench sets` times C_1..C_3). The sequence does not
 /// become stationary in reach: C_1..C_5 have 266, 556, 1052, 1744,
 /// 2552 rows, the excess of C_{i+1} over C_i is 2.78, 1.94, 1.41, 1.18, 1.16 (icgen
 /// stops below 1e-8), and the set still widens along x_1 (sup x_1 = 587, 677, 769, 827,

@@ -187,8 +187,8 @@ pub(crate) enum DdError {
     },
 }
 
-/// Work allowed in one run, counted in zero-set tests (ray pairs, and each candidate
-/// pair's scan over the rays) plus the multiplications of the ray updates weighted by
+/// Work allowed in one run, counted in zero-set tests (ray pairs, one unit per 64 rows
+/// of the system, and each candidate pair's scan over the rays) plus the multiplications of the ray updates weighted by
 /// [`DdScalar::MUL_COST`]: about a minute on this project's 2-core reference machine. The method's cost
 /// grows with the cube of the intermediate ray count, so a set too complex to enumerate
 /// (a 6-D polytope of a thousand rows has up to millions of vertices) would otherwise
@@ -393,9 +393,20 @@ pub(crate) fn extreme_rays_within<S: DdScalar>(
             .filter(|&k| signs[k] == Ordering::Less)
             .collect();
         let mut new_rays = Vec::new();
+        // A zero-set intersection costs one unit per 64 rows of the system.
+        let words = n_rows.div_ceil(64) as u64;
         for &p in &pos {
             // Every pair costs a zero-set intersection; the pairs that pass it, a scan.
-            work += neg.len() as u64;
+            // (Checked here too: in high dimension most pairs fail the cheap test, and
+            // those alone can take minutes.)
+            work += neg.len() as u64 * words;
+            if work > budget {
+                return Err(DdError::TooComplex {
+                    rays: rays.len() + new_rays.len(),
+                    inserted: n_rows - pending.len(),
+                    rows: n_rows,
+                });
+            }
             for &q in &neg {
                 if rays[p].zero.and_len(&rays[q].zero) + 2 < d {
                     continue;
@@ -461,6 +472,15 @@ pub(crate) fn extreme_rays_within<S: DdScalar>(
     Ok(rays)
 }
 
+/// Why [`verify_rays`] rejects a list.
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) enum VerifyFailure {
+    /// A ray is wrong or missing (the message says which).
+    Wrong(String),
+    /// The check itself went past [`WORK_BUDGET`] on a list of `rays` rays.
+    TooComplex { rays: usize },
+}
+
 /// Tolerances of [`verify_rays`].
 pub(crate) struct VerifyTol {
     /// A row is tight on a (unit) ray when `|m_i·r| <= tight`; feasible when `m_i·r <= tight`.
@@ -481,8 +501,22 @@ pub(crate) fn verify_rays(
     d: usize,
     rays: &[Vec<f64>],
     tol: &VerifyTol,
-) -> Result<Vec<Ray<f64>>, String> {
+) -> Result<Vec<Ray<f64>>, VerifyFailure> {
+    verify_rays_within(m, d, rays, tol, WORK_BUDGET)
+}
+
+/// [`verify_rays`] with a work budget (ray scans, in the units of [`WORK_BUDGET`]).
+fn verify_rays_within(
+    m: &[Vec<f64>],
+    d: usize,
+    rays: &[Vec<f64>],
+    tol: &VerifyTol,
+    budget: u64,
+) -> Result<Vec<Ray<f64>>, VerifyFailure> {
     let n_rows = m.len();
+    // The edge walk scans, for each edge of each ray, the rays on the row it reaches:
+    // for a 16-D box (65536 rays, half of them on each row) that alone is 1e11 scans.
+    let mut work = 0u64;
     let mm = DMatrix::from_fn(n_rows, d, |i, j| m[i][j]);
     let tight_set = |r: &DVector<f64>| -> (Bitset, f64) {
         let v = &mm * r;
@@ -508,11 +542,11 @@ pub(crate) fn verify_rays(
         idx.sort_by(|&a, &b| eig.eigenvalues[a].total_cmp(&eig.eigenvalues[b]));
         let second = eig.eigenvalues[idx[1]].max(0.0).sqrt();
         if second <= tol.rank {
-            return Err(format!(
+            return Err(VerifyFailure::Wrong(format!(
                 "ray {k} has {} tight rows of rank below {} (second singular value {second:.3e})",
                 rows.len(),
                 d - 1
-            ));
+            )));
         }
         let mut refined: DVector<f64> = eig.eigenvectors.column(idx[0]).into_owned();
         if refined.dot(&r) < 0.0 {
@@ -520,7 +554,9 @@ pub(crate) fn verify_rays(
         }
         let (z, worst) = tight_set(&refined);
         if worst > tol.tight {
-            return Err(format!("ray {k} violates a row by {worst:.3e}"));
+            return Err(VerifyFailure::Wrong(format!(
+                "ray {k} violates a row by {worst:.3e}"
+            )));
         }
         let q = DMatrix::from_fn(d, d - 1, |i, j| eig.eigenvectors[(i, idx[j + 1])]);
         complements.push(q);
@@ -555,7 +591,7 @@ pub(crate) fn verify_rays(
             })
             .collect();
         let mr = &mm * &r;
-        let walk = |sign_eps: f64| -> Result<(), String> {
+        let mut walk = |sign_eps: f64| -> Result<(), VerifyFailure> {
             let directions: Vec<DVector<f64>> = if d - 1 == 1 {
                 [1.0, -1.0]
                     .iter()
@@ -564,7 +600,11 @@ pub(crate) fn verify_rays(
                     .collect()
             } else {
                 extreme_rays::<f64>(&local, d - 1, sign_eps)
-                    .map_err(|e| format!("local cone of ray {k} is not pointed ({e:?})"))?
+                    .map_err(|e| {
+                        VerifyFailure::Wrong(format!(
+                            "local cone of ray {k} is not pointed ({e:?})"
+                        ))
+                    })?
                     .into_iter()
                     .map(|w| q * DVector::from_column_slice(&w.coords))
                     .collect()
@@ -586,10 +626,16 @@ pub(crate) fn verify_rays(
                     }
                 }
                 let Some((_, i)) = best else {
-                    return Err(format!("ray {k} has no slack row: the cone is not pointed"));
+                    return Err(VerifyFailure::Wrong(format!(
+                        "ray {k} has no slack row: the cone is not pointed"
+                    )));
                 };
                 let mut nb = &r * me[i] - &e * mr[i];
                 nb /= nb.norm();
+                work += (on_row[i].len() * d + n_rows) as u64;
+                if work > budget {
+                    return Err(VerifyFailure::TooComplex { rays: out.len() });
+                }
                 let found = on_row[i].iter().any(|&c| {
                     out[c]
                         .coords
@@ -598,10 +644,10 @@ pub(crate) fn verify_rays(
                         .all(|(x, y)| (x - y).abs() <= tol.same)
                 });
                 if !found {
-                    return Err(format!(
+                    return Err(VerifyFailure::Wrong(format!(
                         "an edge from ray {k} ends at a ray that is not in the list: {:?}",
                         nb.as_slice()
-                    ));
+                    )));
                 }
             }
             Ok(())
@@ -626,6 +672,28 @@ mod tests {
                 r
             })
             .collect()
+    }
+
+    #[test]
+    fn the_check_of_a_large_list_stops_at_its_budget() {
+        // The 8-cube's 256 rays: the edge walk scans 128 rays per edge.
+        let m = cube_cone(8);
+        let rays: Vec<Vec<f64>> = extreme_rays::<f64>(&m, 9, 1e-9)
+            .unwrap()
+            .into_iter()
+            .map(|r| r.coords)
+            .collect();
+        let tol = VerifyTol {
+            tight: 1e-9,
+            rank: 1e-9,
+            same: 1e-7,
+            strict_sign: 1e-12,
+        };
+        assert_eq!(verify_rays(&m, 9, &rays, &tol).map(|r| r.len()), Ok(256));
+        assert_eq!(
+            verify_rays_within(&m, 9, &rays, &tol, 10_000).map(|r| r.len()),
+            Err(VerifyFailure::TooComplex { rays: 256 })
+        );
     }
 
     #[test]

@@ -13,7 +13,7 @@ use std::cmp::Ordering;
 use nalgebra::{DMatrix, DVector};
 use num_rational::BigRational;
 
-use super::dd::{self, Bitset, DdError, DdScalar, Ray, VerifyTol};
+use super::dd::{self, Bitset, DdError, DdScalar, Ray, VerifyFailure, VerifyTol};
 use super::{cmp_points, GeometryError, Polytope};
 use crate::tol::STRICT_SIGN_FACTOR;
 use crate::Tol;
@@ -69,8 +69,15 @@ fn checked_rays(
         match dd::extreme_rays::<f64>(m, d, tol.feasibility()) {
             Ok(rays) => {
                 let coords: Vec<Vec<f64>> = rays.into_iter().map(|r| r.coords).collect();
-                if let Ok(checked) = dd::verify_rays(m, d, &coords, &vt) {
-                    return Ok(checked);
+                match dd::verify_rays(m, d, &coords, &vt) {
+                    Ok(checked) => return Ok(checked),
+                    Err(VerifyFailure::TooComplex { rays }) => {
+                        return Err(RaysError::Failed(GeometryError::TooComplex(format!(
+                            "checking the {rays} rays of the double description method went \
+                             past its work budget"
+                        ))))
+                    }
+                    Err(VerifyFailure::Wrong(_)) => {}
                 }
             }
             Err(DdError::SingularBasis) => {}

@@ -178,8 +178,11 @@ pub fn controlled_invariant_set(
         work.charge(
             "C_N (Procedure 2.3)",
             i,
-            current.n_rows(),
-            current.dim(),
+            (
+                current.n_rows(),
+                current.dim(),
+                sys.model().vertices().len(),
+            ),
             "a smaller outer.horizon gives a smaller controlled invariant set within the budget",
         )?;
         let next = one_step_controlled_set(sys, &current, tol)?;

@@ -71,8 +71,9 @@ impl ProblemSets {
     /// returned in the units of `p`; the (2.55) ellipsoid, whose trace objective depends
     /// on the units, is designed in the units of `p`.
     pub fn compute(p: &Problem, observer: &dyn Observer) -> Result<Self, SetError> {
-        let units = Self::computing_units(p);
-        let mut sets = Self::compute_normalised(&p.rescale(&units), p, &units, observer)?;
+        let (units, omega_in_units) = Self::computing_units(p);
+        let mut sets =
+            Self::compute_normalised(&p.rescale(&units), p, &units, omega_in_units, observer)?;
         sets.units = units.clone();
         Ok(sets.rescale(&units.inverse()))
     }
@@ -83,9 +84,11 @@ impl ProblemSets {
     /// tolerances are relative to the sets themselves even when X is a loose box (the
     /// truck's |x_i| <= 1000 around sets of size 10). Without Ω_max (its computation
     /// fails in the units of X; the real computation then reports why), the units of X.
-    fn computing_units(p: &Problem) -> Scaling {
+    /// When the refined units are those of X, the Ω_max computed to find them is returned
+    /// too (it is the one the sets need, in their units), so it is not computed twice.
+    fn computing_units(p: &Problem) -> (Scaling, Option<InvariantSet>) {
         let first = p.normalised();
-        let refined = || -> Option<Scaling> {
+        let refined = || -> Option<(Scaling, InvariantSet)> {
             let (k, _) = inner_gain(&first).ok()?;
             let omega = omega_max(&first.system, &k, &SetOptions::default(), &first.tol).ok()?;
             let n = p.nx();
@@ -98,12 +101,17 @@ impl ProblemSets {
                     extent[i] = f64::max(extent[i], h.abs());
                 }
             }
-            Some(
+            Some((
                 p.scaling
                     .with_state_extents(&extent.component_mul(p.scaling.x())),
-            )
+                omega,
+            ))
         };
-        refined().unwrap_or_else(|| p.scaling.clone())
+        match refined() {
+            Some((units, omega)) if units == p.scaling => (units, Some(omega)),
+            Some((units, _)) => (units, None),
+            None => (p.scaling.clone(), None),
+        }
     }
 
     /// [`ProblemSets::compute`] on `p`, the form of `user` in the units `units`.
@@ -111,6 +119,7 @@ impl ProblemSets {
         p: &Problem,
         user: &Problem,
         units: &Scaling,
+        omega_in_units: Option<InvariantSet>,
         observer: &dyn Observer,
     ) -> Result<Self, SetError> {
         let tol = &p.tol;
@@ -125,7 +134,10 @@ impl ProblemSets {
             InnerController::Lqr { .. } => "the LQR gain of inner.lqr",
         };
         let x_c = admissible_set(sys, &inner_gain, tol)?;
-        let omega = omega_max(sys, &inner_gain, &opts, tol).map_err(|e| e.for_gain(inner_name))?;
+        let omega = match omega_in_units {
+            Some(omega) => omega,
+            None => omega_max(sys, &inner_gain, &opts, tol).map_err(|e| e.for_gain(inner_name))?,
+        };
         let mut c_n = None;
         let mut c_s = None;
         let mut omega_s_set = None;

@@ -55,7 +55,7 @@ pub enum SetError {
     /// ([`SET_WORK_BUDGET`](super::SET_WORK_BUDGET)) before it ended.
     #[error(
         "{what} grew to {rows} rows at iteration {iteration}, past the work budget of the set \
-         recursions (Σ rows²·n = {work:.2e} > {budget:.0e}): {hint}"
+         recursions (Σ rows²·n·pre-images = {work:.2e} > {budget:.0e}): {hint}"
     )]
     TooComplex {
         /// The set being computed ("C_N", "Ω_s (Procedure 2.4)").

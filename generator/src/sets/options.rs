@@ -7,30 +7,32 @@
 pub const MAX_SET_ITERATIONS: usize = 1000;
 
 /// Work budget of the growing set recursions (C_N by Procedure 2.3, Ω_s by Procedure
-/// 2.4): the sum over their iterations of `rows² · n`, a proxy for the redundancy
-/// removal each step runs (one LP over about `rows` rows per candidate row). The 6-state
-/// truck's C_3 (126, 266, 556, 1052 rows) costs 9e6, about 8 s in release, and its C_5
-/// (after 1744 rows) 2.7e7, about 2 minutes: the last step within the budget. A growing
-/// Ω_s that could otherwise run for hours (the hostile reproducer
-/// omega-s-recursion-hang.toml, 3 states) stops with an error naming the set.
-pub const SET_WORK_BUDGET: f64 = 3e7;
+/// 2.4): the sum over their iterations of `rows² · n · k`, a proxy for the redundancy
+/// removal each step runs (one LP over about `rows` rows for each of the `k · rows`
+/// candidate rows, `k` the pre-images a step intersects: one per model vertex, for Ω_s
+/// one per model vertex and saturation pattern). The 6-state truck (k = 4) reaches its
+/// C_3 (after 126, 266, 556 rows) at 9.5e6, about 8 s in release; the step from C_3 (1052
+/// rows, another 30 s) would bring it to 3.6e7 and is refused. A 4-state Ω_s with three
+/// model vertices that grows by 20 % a step (the hostile reproducer
+/// omega-s-recursion-hang.toml) stops after about 5 s instead of running on for minutes.
+pub const SET_WORK_BUDGET: f64 = 2e7;
 
 /// The budget bookkeeping of one recursion.
 #[derive(Clone, Copy, Debug, Default)]
 pub(crate) struct Work(f64);
 
 impl Work {
-    /// Charges one iteration on a set of `rows` rows in `n` dimensions; past the budget,
-    /// the error for `what` with `hint`.
+    /// Charges one iteration on a set of `rows` rows in `n` dimensions whose step
+    /// intersects `preimages` pre-images; past the budget, the error for `what` with
+    /// `hint`.
     pub(crate) fn charge(
         &mut self,
         what: &str,
         iteration: usize,
-        rows: usize,
-        n: usize,
+        (rows, n, preimages): (usize, usize, usize),
         hint: &str,
     ) -> Result<(), super::SetError> {
-        self.0 += (rows as f64).powi(2) * n as f64;
+        self.0 += (rows as f64).powi(2) * n as f64 * preimages.max(1) as f64;
         if self.0 > SET_WORK_BUDGET {
             return Err(super::SetError::TooComplex {
                 what: what.into(),
@@ -109,12 +111,13 @@ mod tests {
     #[test]
     fn the_work_budget_stops_a_growing_recursion_with_its_figures() {
         let mut w = Work::default();
-        // The truck's C_0..C_4 (6 states) stay within the budget…
-        for (i, rows) in [126, 266, 556, 1052, 1744].into_iter().enumerate() {
-            w.charge("Ω_s", i, rows, 6, "hint").unwrap();
+        // The truck's C_0..C_2 (6 states, 2 inputs: four saturation patterns) stay
+        // within the budget…
+        for (i, rows) in [126, 266, 556].into_iter().enumerate() {
+            w.charge("Ω_s", i, (rows, 6, 4), "hint").unwrap();
         }
-        // …and the step from C_5 does not.
-        match w.charge("Ω_s", 5, 2552, 6, "lower outer.max_iterations") {
+        // …and the step from C_3 does not.
+        match w.charge("Ω_s", 3, (1052, 6, 4), "lower outer.max_iterations") {
             Err(crate::sets::SetError::TooComplex {
                 what,
                 iteration,
@@ -123,7 +126,7 @@ mod tests {
                 budget,
                 hint,
             }) => {
-                assert_eq!((what.as_str(), iteration, rows), ("Ω_s", 5, 2552));
+                assert_eq!((what.as_str(), iteration, rows), ("Ω_s", 3, 1052));
                 assert!(work > budget && budget == SET_WORK_BUDGET);
                 assert_eq!(hint, "lower outer.max_iterations");
             }

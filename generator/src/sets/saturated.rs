@@ -122,8 +122,11 @@ pub fn omega_s(
         work.charge(
             "Ω_s (Procedure 2.4)",
             iteration,
-            current.n_rows(),
-            current.dim(),
+            (
+                current.n_rows(),
+                current.dim(),
+                systems.len() * sys.model().vertices().len(),
+            ),
             "every C_i is invariant, so outer.max_iterations below this iteration gives an \
              inner approximation of Ω_s within the budget",
         )?;
