@@ -1,5 +1,6 @@
 //! The one file that talks to Clarabel: conic programs
-//! `minimize qᵀx s.t. b - A x ∈ K` in icgen's own terms, Clarabel's settings chosen in
+//! `minimize ½ xᵀP x + qᵀx s.t. b - A x ∈ K` in icgen's own terms (P is empty, `P = 0`,
+//! for the LPs and SDPs; [`solve_with_quadratic`] adds it for the QP cross-check), Clarabel's settings chosen in
 //! one place, and its statuses mapped onto [`SolverError`]. Only `Solved` is success;
 //! `AlmostSolved` reaches a caller only when it asks for it (the SDP modeller, which
 //! then checks the point itself).
@@ -34,6 +35,18 @@ pub(crate) struct ConicProgram {
     pub cones: Vec<Cone>,
 }
 
+/// The quadratic term `½ xᵀP x` of a conic program: the upper triangle of the symmetric
+/// positive semidefinite P (n×n), column by column as `(row, value)` pairs with
+/// `row <= column`. The default, no columns, is `P = 0` (a linear objective).
+///
+/// It is an argument of [`solve_with_quadratic`] rather than a field of
+/// [`ConicProgram`], so that every program built as a struct literal (the LP and SDP
+/// modellers) stays as it is.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct QuadraticTerm {
+    pub columns: Vec<Vec<(usize, f64)>>,
+}
+
 /// How hard Clarabel should try.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Settings {
@@ -58,12 +71,30 @@ pub(crate) struct ConicSolution {
     pub z: Vec<f64>,
     /// Clarabel stopped at reduced accuracy (`AlmostSolved`) and the caller accepted it.
     pub reduced_accuracy: bool,
+    /// Interior-point iterations taken.
+    pub iterations: u32,
 }
 
 /// Solves `program`. `accept_reduced_accuracy` lets `AlmostSolved` through (the caller
 /// must check the point); every other status but `Solved` is an error.
 pub(crate) fn solve(
     program: &ConicProgram,
+    settings: &Settings,
+    accept_reduced_accuracy: bool,
+) -> Result<ConicSolution, SolverError> {
+    solve_with_quadratic(
+        program,
+        &QuadraticTerm::default(),
+        settings,
+        accept_reduced_accuracy,
+    )
+}
+
+/// [`solve`] with the objective `½ xᵀP x + qᵀx`; `quadratic` has no columns (`P = 0`)
+/// or one per variable.
+pub(crate) fn solve_with_quadratic(
+    program: &ConicProgram,
+    quadratic: &QuadraticTerm,
     settings: &Settings,
     accept_reduced_accuracy: bool,
 ) -> Result<ConicSolution, SolverError> {
@@ -92,7 +123,7 @@ pub(crate) fn solve(
         colptr.push(rowval.len());
     }
     let a = CscMatrix::new(m, n, colptr, rowval, nzval);
-    let p = CscMatrix::<f64>::zeros((n, n));
+    let p = quadratic_matrix(n, quadratic)?;
     let cones: Vec<SupportedConeT<f64>> = program
         .cones
         .iter()
@@ -139,5 +170,44 @@ pub(crate) fn solve(
         x: sol.x.clone(),
         z: sol.z.clone(),
         reduced_accuracy: reduced,
+        iterations: sol.iterations,
     })
+}
+
+/// P as Clarabel's upper-triangular compressed-column matrix.
+fn quadratic_matrix(n: usize, quadratic: &QuadraticTerm) -> Result<CscMatrix<f64>, SolverError> {
+    if quadratic.columns.is_empty() {
+        return Ok(CscMatrix::<f64>::zeros((n, n)));
+    }
+    if quadratic.columns.len() != n {
+        return Err(SolverError::BadData(format!(
+            "the quadratic term has {} columns for {n} variables",
+            quadratic.columns.len()
+        )));
+    }
+    let mut colptr = Vec::with_capacity(n + 1);
+    let mut rowval = Vec::new();
+    let mut nzval = Vec::new();
+    colptr.push(0);
+    for (j, col) in quadratic.columns.iter().enumerate() {
+        let mut col = col.clone();
+        col.sort_by_key(|&(r, _)| r);
+        for (r, v) in col {
+            if r > j {
+                return Err(SolverError::BadData(format!(
+                    "quadratic term entry ({r}, {j}) lies below the diagonal; give the \
+                     upper triangle only"
+                )));
+            }
+            if !v.is_finite() {
+                return Err(SolverError::BadData(format!(
+                    "non-finite quadratic coefficient {v} at ({r}, {j})"
+                )));
+            }
+            rowval.push(r);
+            nzval.push(v);
+        }
+        colptr.push(rowval.len());
+    }
+    Ok(CscMatrix::new(n, n, colptr, rowval, nzval))
 }
