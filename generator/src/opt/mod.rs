@@ -3,6 +3,9 @@
 //! - [`lp`]: `minimize c·x s.t. A x <= b, E x = f` by the project's dense dual simplex
 //!   method (`simplex`, exact active sets), with Clarabel's interior-point method as
 //!   an independent cross-check;
+//! - [`qp`]: `minimize ½ zᵀH z + fᵀz s.t. G z <= w, E z = e` (H positive definite) by
+//!   the dual active-set method of Goldfarb and Idnani, cold or warm-started, with
+//!   Clarabel as the cross-check;
 //! - `growing_lp`: many objectives over a row set that only grows, warm-started (the
 //!   redundancy removal of large polytopes);
 //! - [`sdp`]: the LMI modeller of the book's ellipsoid designs;
@@ -15,6 +18,7 @@ mod clarabel;
 mod error;
 pub(crate) mod growing_lp;
 pub mod lp;
+pub mod qp;
 pub mod sdp;
 mod simplex;
 
