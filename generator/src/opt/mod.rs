@@ -6,18 +6,22 @@
 //! - [`qp`]: `minimize ½ zᵀH z + fᵀz s.t. G z <= w, E z = e` (H positive definite) by
 //!   the dual active-set method of Goldfarb and Idnani, cold or warm-started, with
 //!   Clarabel as the cross-check;
+//! - [`mpqp`]: the same QP with the linear term and the right-hand side affine in a
+//!   parameter θ: its critical regions and affine optimisers, by active-set enumeration;
 //! - `growing_lp`: many objectives over a row set that only grows, warm-started (the
 //!   redundancy removal of large polytopes);
 //! - [`sdp`]: the LMI modeller of the book's ellipsoid designs;
 //! - `clarabel`: the one file that talks to Clarabel (data assembly, settings, the
 //!   mapping of its statuses onto [`SolverError`]).
 //!
-//! One error type, [`SolverError`], for all of them.
+//! One error type, [`SolverError`], for all of them; the multiparametric QP adds its
+//! caps in [`mpqp::MpqpError`].
 
 mod clarabel;
 mod error;
 pub(crate) mod growing_lp;
 pub mod lp;
+pub mod mpqp;
 pub mod qp;
 pub mod sdp;
 mod simplex;

@@ -247,7 +247,7 @@ impl<'p> Data<'p> {
 
 /// The Cholesky factor L of `H = L Lᵀ`, or `BadData` saying why H is not symmetric
 /// positive definite.
-fn cholesky_factor(h: &DMatrix<f64>, tol: &Tol) -> Result<DMatrix<f64>, SolverError> {
+pub(crate) fn cholesky_factor(h: &DMatrix<f64>, tol: &Tol) -> Result<DMatrix<f64>, SolverError> {
     let n = h.nrows();
     let scale = h.amax().max(f64::MIN_POSITIVE);
     let asym = (h - h.transpose()).amax();
