@@ -48,12 +48,20 @@
  * (a, b) sends x left when a.x <= b, right otherwise.
  */
 
+/* The NaN and infinity test below (and the status 2 it gives) is what -ffast-math, or
+ * its part -ffinite-math-only, allows the compiler to fold away: a NaN state would then
+ * get status 1 and an arbitrary input. Refuse such a build rather than run it. (MSVC's
+ * /fp:fast defines no macro; do not use it either.) */
+#if defined(__FAST_MATH__) || (defined(__FINITE_MATH_ONLY__) && __FINITE_MATH_ONLY__)
+#error "icgen: this law detects NaN and infinite states, which -ffast-math and -ffinite-math-only assume away; compile this file without them (e.g. add -fno-fast-math for it)"
+#endif
+
 #define ICGEN_STATUS_IN_DOMAIN 0
 #define ICGEN_STATUS_OUT_OF_DOMAIN 1
 #define ICGEN_STATUS_NOT_FINITE 2
 
-/* v - v is 0 for every finite v and NaN for NaN and both infinities. (Compiled with
- * -ffast-math this test may be folded away: do not build the law with it.) */
+/* v - v is 0 for every finite v and NaN for NaN and both infinities (a build with
+ * -ffast-math, which may fold it away, stops at the #error above). */
 static int icgen_is_finite(icgen_real v)
 {
     return (v - v) == (icgen_real)0;

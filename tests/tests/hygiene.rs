@@ -105,3 +105,33 @@ fn emitted_files_match_the_golden_files_and_are_deterministic() {
         }
     }
 }
+
+/// `-ffast-math` (and `-ffinite-math-only`) would let the compiler fold away the NaN
+/// test, so a NaN state would get status 1 and the full actuator (issue 17): the
+/// emitted C refuses to compile under them, and compiles without them.
+#[test]
+fn emitted_c_refuses_fast_math() {
+    let golden = root().join("tests/golden");
+    let compile = |flags: &[&str]| {
+        std::process::Command::new("cc")
+            .args(["-std=c99", "-fsyntax-only"])
+            .args(flags)
+            .arg("-I")
+            .arg(&golden)
+            .arg(golden.join("ex4_1.c"))
+            .output()
+            .expect("cc runs")
+    };
+    let plain = compile(&[]);
+    assert!(
+        plain.status.success(),
+        "{}",
+        String::from_utf8_lossy(&plain.stderr)
+    );
+    for flag in ["-ffast-math", "-ffinite-math-only"] {
+        let out = compile(&[flag]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success(), "{flag} compiled");
+        assert!(err.contains("icgen: this law detects NaN"), "{flag}: {err}");
+    }
+}
