@@ -52,7 +52,7 @@ pub fn sets(
     text += &listing(
         &format!("Ω_max ({} iterations)", s.omega_max.iterations),
         &s.omega_max.set,
-        &p,
+        (&p, &s.units),
         list_vertices,
     )?;
     if let Some(c) = &s.c_n {
@@ -63,7 +63,7 @@ pub fn sets(
         text += &listing(
             &format!("C_{} ({conv})", c.horizon),
             &c.set,
-            &p,
+            (&p, &s.units),
             list_vertices,
         )?;
     }
@@ -78,7 +78,7 @@ pub fn sets(
                 c.horizon
             ),
             &c.set,
-            &p,
+            (&p, &s.units),
             list_vertices,
         )?;
     }
@@ -92,13 +92,13 @@ pub fn sets(
                 o.iterations
             )
         };
-        text += &listing(&title, &o.set, &p, list_vertices)?;
+        text += &listing(&title, &o.set, (&p, &s.units), list_vertices)?;
     }
     if let Some(o) = &s.omega_s_h {
         text += &listing(
             &format!("Ω_s^H ({} iterations)", o.iterations),
             &o.set,
-            &p,
+            (&p, &s.units),
             list_vertices,
         )?;
     }
@@ -116,7 +116,7 @@ pub fn sets(
                 z.steps, z.alpha
             ),
             &z.set,
-            &p,
+            (&p, &s.units),
             list_vertices,
         )?;
     }
@@ -166,11 +166,13 @@ impl VertexListing {
 fn listing(
     name: &str,
     set: &Polytope,
-    p: &crate::Problem,
+    (p, units): (&crate::Problem, &crate::model::Scaling),
     list_vertices: bool,
 ) -> Result<String, Error> {
+    // Enumerated in the units the sets were computed in, where the tolerances are
+    // relative to the sets.
     let vertices = if list_vertices {
-        Some(set.vertices(&p.tol)?)
+        Some(units.state_vertices(set, &p.tol)?)
     } else {
         None
     };

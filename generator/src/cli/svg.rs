@@ -40,28 +40,40 @@ pub fn set_layers(p: &Problem, s: &ProblemSets, axes: (usize, usize)) -> Result<
     let tol = &p.tol;
     let mut layers = vec![Layer::from_vertices(
         "X",
-        &p.system.x().vertices(tol)?,
+        &s.units.state_vertices(p.system.x(), tol)?,
         axes,
     )];
     if let Some(c) = &s.c_n {
         let name = format!("C_{}", c.horizon);
-        layers.push(Layer::from_vertices(&name, &c.set.vertices(tol)?, axes));
+        layers.push(Layer::from_vertices(
+            &name,
+            &s.units.state_vertices(&c.set, tol)?,
+            axes,
+        ));
     }
     if let Some(o) = &s.omega_s {
-        layers.push(Layer::from_vertices("Ω_s", &o.set.vertices(tol)?, axes));
+        layers.push(Layer::from_vertices(
+            "Ω_s",
+            &s.units.state_vertices(&o.set, tol)?,
+            axes,
+        ));
     }
     if let Some(o) = &s.omega_s_h {
-        layers.push(Layer::from_vertices("Ω_s^H", &o.set.vertices(tol)?, axes));
+        layers.push(Layer::from_vertices(
+            "Ω_s^H",
+            &s.units.state_vertices(&o.set, tol)?,
+            axes,
+        ));
     }
     layers.push(Layer::from_vertices(
         "Ω_max",
-        &s.omega_max.set.vertices(tol)?,
+        &s.units.state_vertices(&s.omega_max.set, tol)?,
         axes,
     ));
     if let Some(z) = &s.mrpi {
         layers.push(Layer::from_vertices(
             "minimal RPI (outer)",
-            &z.set.vertices(tol)?,
+            &s.units.state_vertices(&z.set, tol)?,
             axes,
         ));
     }

@@ -131,6 +131,23 @@ impl Scaling {
         p.in_units(&self.x)
     }
 
+    /// The vertices of a set of states (given in the old units), enumerated in the new
+    /// units, where the tolerances of the enumeration are relative to the set, and
+    /// returned in the old units (the factors are powers of two, so both conversions are
+    /// exact).
+    pub fn state_vertices(
+        &self,
+        p: &Polytope,
+        tol: &crate::Tol,
+    ) -> Result<Vec<DVector<f64>>, crate::GeometryError> {
+        Ok(self
+            .state_set(p)
+            .vertices(tol)?
+            .iter()
+            .map(|v| v.component_mul(&self.x))
+            .collect())
+    }
+
     /// A set of inputs in the new units.
     pub fn input_set(&self, p: &Polytope) -> Polytope {
         p.in_units(&self.u)
