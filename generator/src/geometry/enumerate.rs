@@ -38,8 +38,8 @@ pub(crate) enum Arith {
     Auto,
     /// Exact rationals directly (for tests of the fallback path).
     Exact,
-    /// `f64` with checks, and the exact fallback only for planar sets or inputs of at
-    /// most [`BOUNDED_EXACT_MAX_ROWS`] rows (or points); a larger input whose check fails is
+    /// `f64` with checks, and the exact fallback only for inputs of at most
+    /// [`BOUNDED_EXACT_MAX_ROWS`] rows (or points); a larger input whose check fails is
     /// an [`GeometryError::Enumeration`] error. For optional figures whose exact
     /// recomputation on many rows could take unbounded time (rational sizes grow with
     /// every step).
@@ -98,8 +98,10 @@ fn checked_rays(
             }
         }
     }
-    // In the plane (cones in R^3) exact arithmetic stays cheap on any number of rows.
-    if arith == Arith::Bounded && d > 3 && m.len() > BOUNDED_EXACT_MAX_ROWS {
+    // Even in the plane, exact arithmetic on many rows can take minutes: the rationals
+    // of points that are sums of products (the reachable sets of the mRPI recursion)
+    // have hundreds of digits.
+    if arith == Arith::Bounded && m.len() > BOUNDED_EXACT_MAX_ROWS {
         return Err(RaysError::Failed(GeometryError::Enumeration(format!(
             "the floating-point result failed its checks on {} rows, and exact arithmetic \
              is not attempted for this figure beyond {BOUNDED_EXACT_MAX_ROWS}",

@@ -19,9 +19,10 @@ pub enum SetError {
     /// at least 1, so the polytopic closed loop is not stable.
     #[error(
         "{gain} does not stabilise model vertex {vertex} (A + B K has spectral radius \
-         {radius:.6}, which must be below 1; NaN means A + B K overflows: the gain is far too \
+         {shown}, which must be below 1; NaN means A + B K overflows: the gain is far too \
          large), so no invariant set with u = Kx exists; choose a stabilising gain (e.g. \
-         [inner] lqr) or check the model vertex"
+         [inner] lqr) or check the model vertex",
+        shown = short_number(*.radius)
     )]
     NotStabilising {
         /// The law.toml key of the gain (or "the gain" when the caller did not say).
@@ -131,5 +132,15 @@ impl SetError {
             },
             other => other,
         }
+    }
+}
+
+/// Six decimals for numbers of ordinary size, scientific notation beyond (a gain of
+/// 1e155 gives a spectral radius of 156 digits).
+fn short_number(v: f64) -> String {
+    if v.is_finite() && v.abs() < 1e6 {
+        format!("{v:.6}")
+    } else {
+        format!("{v:.3e}")
     }
 }
