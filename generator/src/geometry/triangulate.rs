@@ -61,12 +61,19 @@ impl Triangulation {
     }
 }
 
-/// Volume of the convex hull of full-dimensional `points`: the triangulation of
+/// Volume of the convex hull of `points` (0 when they are not full-dimensional): the
+/// triangulation of
 /// [`Incidence::of_points`] when its facets close up ([`Incidence::closure_defect`]
 /// within [`CLOSURE_REL`]), otherwise that of the exact lattice
 /// ([`Incidence::of_points_exact`]).
 pub fn hull_volume(points: &[DVector<f64>], tol: &Tol) -> Result<f64, GeometryError> {
-    Incidence::of_points(points, tol)?.hull_volume_of(points, tol)
+    match Incidence::of_points(points, tol) {
+        Ok(inc) => inc.hull_volume_of(points, tol),
+        // Points that span less than R^n within the tolerances (a sliver region of
+        // nearly equal nested sets) have no volume.
+        Err(GeometryError::NotFullDimensional(_)) => Ok(0.0),
+        Err(e) => Err(e),
+    }
 }
 
 /// `|det(v_1 - v_0, …, v_n - v_0)| / n!` for `n + 1` points in `R^n`.
