@@ -67,7 +67,7 @@ fn examples() {
         let s = ProblemSets::compute(&p, &Silent).unwrap();
         let l = ProblemLaw::compute(&p, &s).unwrap();
         let law = l.explicit.as_ref().expect("explicit law");
-        let domain = l.outer.set().clone();
+        let domain = l.domain(&p).clone();
         // Random states of the domain by rejection from its bounding box.
         let lo: Vec<f64> = (0..p.nx())
             .map(|i| {
@@ -108,7 +108,24 @@ fn examples() {
                 })
                 .collect(),
         );
-        let implicit = if l.intermediate.is_none() {
+        let implicit = if let Some(mpc) = &l.mpc {
+            // The implicit MPC: one QP per state, warm-started from the previous one.
+            let v = median(
+                (0..3)
+                    .map(|_| {
+                        let t0 = Instant::now();
+                        let mut warm = Vec::new();
+                        for x in &xs {
+                            if let Ok(step) = mpc.control(x, &warm, &p.tol) {
+                                warm = std::hint::black_box(step).active;
+                            }
+                        }
+                        t0.elapsed().as_secs_f64() * 1e6 / xs.len() as f64
+                    })
+                    .collect(),
+            );
+            format!("{v:.2} (QP)")
+        } else if let (Some(outer), None) = (&l.outer, &l.intermediate) {
             let v = median(
                 (0..3)
                     .map(|_| {
@@ -116,7 +133,7 @@ fn examples() {
                         for x in &xs {
                             std::hint::black_box(
                                 implicit_interpolating_control(
-                                    &l.outer,
+                                    outer,
                                     &s.omega_max.set,
                                     &s.inner_gain,
                                     x,

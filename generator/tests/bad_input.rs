@@ -383,6 +383,21 @@ fn mpc_needs_horizon_and_lqr() {
 }
 
 #[test]
+fn mpc_takes_no_outer_and_terminal_only_with_mpc() {
+    // BASE has an [outer] section, which MPC does not use.
+    let (_, m) = reject(&with(
+        "kind = \"interpolating-lp\"",
+        "kind = \"mpc\"\nhorizon = 5",
+    ));
+    assert_has(&m, &["outer", "remove [outer]"]);
+    let (_, m) = reject(&with(
+        "kind = \"interpolating-lp\"",
+        "kind = \"interpolating-lp\"\nterminal = false",
+    ));
+    assert_has(&m, &["law.terminal", "mpc"]);
+}
+
+#[test]
 fn unknown_law_kind() {
     let (_, m) = reject(&with("kind = \"interpolating-lp\"", "kind = \"pid\""));
     assert_has(&m, &["law.kind", "\"pid\"", "interpolating-lp"]);

@@ -468,7 +468,7 @@ fn saturated_equivalence(file: &str, h1: f64, h2: f64) {
     let l = ProblemLaw::compute(&p, &s).unwrap();
     let law = l.unmerged.as_ref().unwrap();
     assert!(l.certificate.as_ref().unwrap().holds());
-    let domain = l.outer.set().clone();
+    let domain = l.outer.as_ref().unwrap().set().clone();
     let mut rng = SplitMix64::new(3);
     let mut n = 0;
     while n < 10_000 {
@@ -478,8 +478,14 @@ fn saturated_equivalence(file: &str, h1: f64, h2: f64) {
         }
         n += 1;
         let ex = law.eval(&x, &t).unwrap();
-        let im = implicit_interpolating_control(&l.outer, &s.omega_max.set, &s.inner_gain, &x, &t)
-            .unwrap();
+        let im = implicit_interpolating_control(
+            l.outer.as_ref().unwrap(),
+            &s.omega_max.set,
+            &s.inner_gain,
+            &x,
+            &t,
+        )
+        .unwrap();
         assert!((ex.coefficient.unwrap() - im.c).abs() <= 1e-7, "c at {x:?}");
         assert!(
             (&ex.u - &im.u).amax() <= 1e-7,
@@ -557,7 +563,7 @@ fn sect_7_2_explicit_law() {
     let certificate = l.certificate.as_ref().unwrap();
     assert!(certificate.holds(), "{:?}", certificate.violations);
 
-    let domain = l.outer.set().clone();
+    let domain = l.outer.as_ref().unwrap().set().clone();
     let verts = domain.vertices(&t).unwrap();
     let lo: Vec<f64> = (0..p.nx())
         .map(|i| verts.iter().map(|v| v[i]).fold(f64::INFINITY, f64::min))
@@ -573,8 +579,14 @@ fn sect_7_2_explicit_law() {
             continue;
         }
         n += 1;
-        let im = implicit_interpolating_control(&l.outer, &s.omega_max.set, &s.inner_gain, &x, &t)
-            .unwrap();
+        let im = implicit_interpolating_control(
+            l.outer.as_ref().unwrap(),
+            &s.omega_max.set,
+            &s.inner_gain,
+            &x,
+            &t,
+        )
+        .unwrap();
         for law in [unmerged, merged] {
             let ex = law.eval(&x, &t).unwrap();
             assert!(
@@ -639,7 +651,7 @@ fn symmetric_book_examples_have_odd_laws() {
     for file in ["ex4_1.toml", "ex5_1.toml"] {
         let run = Pipeline::run(&example(file));
         let t = run.problem.tol;
-        let OuterLaw::Vertex(vc) = &run.law.outer else {
+        let Some(OuterLaw::Vertex(vc)) = &run.law.outer else {
             panic!("{file}: vertex outer controller expected")
         };
         let sigma = vc.mirror.as_ref().expect("a symmetric problem");

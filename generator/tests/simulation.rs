@@ -73,8 +73,11 @@ fn from_every_vertex(file: &str, form: Option<LawForm>, steps: usize) -> usize {
             if p.system.model().disturbance().is_none() {
                 match t.c_non_increasing {
                     Some(ok) => assert!(ok, "{file} vertex {i} seed {seed}: c* = {:?}", t.c),
-                    // Vertex control has no interpolation coefficient.
-                    None => assert_eq!(law.kind, LawKind::Vertex, "{file}: no c*"),
+                    // Vertex control and MPC have no interpolation coefficient.
+                    None => assert!(
+                        matches!(law.kind, LawKind::Vertex | LawKind::Mpc { .. }),
+                        "{file}: no c*"
+                    ),
                 }
             }
             runs += 1;

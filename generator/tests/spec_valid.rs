@@ -181,8 +181,26 @@ fn two_level_and_mpc() {
             "gain = [[-0.3856, -1.0024]]",
             "lqr = { Q = [[1, 0], [0, 1]], R = [[1]] }",
         );
+    // MPC takes no [outer]: its domain is the feasible set of its QP.
+    assert!(parse_problem(&text).is_err());
+    let text = text.replace("[outer]\nkind = \"vertex\"\nhorizon = 7\n", "");
     let p = parse_problem(&text).unwrap();
-    assert_eq!(p.law.kind, LawKind::Mpc { horizon: 5 });
+    assert_eq!(
+        p.law.kind,
+        LawKind::Mpc {
+            horizon: 5,
+            terminal: true
+        }
+    );
+    assert_eq!(p.outer, None);
+    let p = parse_problem(&text.replace("horizon = 5", "horizon = 5\nterminal = false")).unwrap();
+    assert_eq!(
+        p.law.kind,
+        LawKind::Mpc {
+            horizon: 5,
+            terminal: false
+        }
+    );
 }
 
 /// A constraint written twice with rounding (normals 1e-6 apart) is one row of X, moved

@@ -125,7 +125,7 @@ fn implicit_row(
             let t0 = Instant::now();
             std::hint::black_box(
                 implicit_interpolating_control(
-                    &law.outer,
+                    law.outer.as_ref().unwrap(),
                     &sets.omega_max.set,
                     &sets.inner_gain,
                     &x,
@@ -138,7 +138,7 @@ fn implicit_row(
         per_step.push(best);
     }
     per_step.sort_by(f64::total_cmp);
-    let outer_rows = law.outer.set().n_rows();
+    let outer_rows = law.outer.as_ref().unwrap().set().n_rows();
     println!(
         "| `{name}` | {:.1} | {:.1} | {:.1} | implicit law: LP (4.10) per step {:.0} µs median, {:.0} µs worst over the {} steps with c* > 0 ({} + {} rows; {}) | | | | {:.0} | | | |",
         t_sets + t_law,

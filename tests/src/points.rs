@@ -126,17 +126,21 @@ impl Reference {
         let t = &self.problem.tol;
         let omega = &self.sets.omega_max.set;
         let k = &self.sets.inner_gain;
-        match (&self.law.kind, &self.law.outer) {
-            (LawKind::InterpolatingLp, outer) => {
+        match (&self.law.kind, self.law.outer.as_ref()) {
+            (LawKind::Mpc { .. }, _) => {
+                let mpc = self.law.mpc.as_ref().unwrap();
+                Some((mpc.control(x, &[], t).unwrap().u, None))
+            }
+            (LawKind::InterpolatingLp, Some(outer)) => {
                 let s = implicit_interpolating_control(outer, omega, k, x, t).unwrap();
                 Some((s.u, Some(s.c)))
             }
-            (LawKind::InterpolatingTwoLevel { .. }, OuterLaw::Vertex(vc)) => {
+            (LawKind::InterpolatingTwoLevel { .. }, Some(OuterLaw::Vertex(vc))) => {
                 let vc_s = self.law.intermediate.as_ref().unwrap();
                 let s = implicit_two_level_control(vc, vc_s, omega, k, x, t).unwrap();
                 Some((s.u, Some(s.c)))
             }
-            (LawKind::Vertex, OuterLaw::Vertex(vc)) => Some((vc.eval(x, t).unwrap(), None)),
+            (LawKind::Vertex, Some(OuterLaw::Vertex(vc))) => Some((vc.eval(x, t).unwrap(), None)),
             _ => None,
         }
     }

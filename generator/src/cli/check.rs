@@ -101,6 +101,16 @@ pub fn summary(p: &Problem) -> Result<String, Error> {
             "no merging"
         }
     );
+    if let crate::spec::LawKind::Mpc { horizon, terminal } = p.law.kind {
+        s += &format!(
+            "  horizon N = {horizon}, nominal model (first vertex), {}\n",
+            if terminal {
+                "terminal cost P and terminal set Ω_max of inner.lqr (3.24)"
+            } else {
+                "no terminal ingredients (Q on x_N, x_N ∈ X)"
+            }
+        );
+    }
     s += &format!(
         "codegen: prefix {}, real {}, out of domain {}\n",
         p.codegen.prefix,

@@ -179,13 +179,15 @@ fn svg(
     let mut layers = Vec::new();
     if p.nx() == 2 {
         let name = match (&law.outer, &sets.c_n) {
-            (OuterLaw::Vertex(_), Some(c)) => format!("C_{}", c.horizon),
-            (OuterLaw::Vertex(_), None) => "C_N".to_string(),
-            (OuterLaw::Saturated { .. }, _) => "Ω_s".to_string(),
+            (Some(OuterLaw::Vertex(_)), Some(c)) => format!("C_{}", c.horizon),
+            (Some(OuterLaw::Vertex(_)), None) => "C_N".to_string(),
+            (Some(OuterLaw::Saturated { .. }), _) => "Ω_s".to_string(),
+            (None, _) if law.explicit.is_some() => "feasible set".to_string(),
+            (None, _) => "X".to_string(),
         };
         layers.push(Layer::from_vertices(
             &name,
-            &law.outer.set().vertices(&p.tol)?,
+            &law.domain(p).vertices(&p.tol)?,
             (0, 1),
         ));
         layers.push(Layer::from_vertices(

@@ -7,13 +7,14 @@ use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 
 use super::{
-    explicit_interpolating_law, explicit_saturated_law, explicit_two_level_law,
-    vertex_control_towards, LawError, OuterLaw, VertexControl,
+    explicit_interpolating_law, explicit_mpc_law, explicit_saturated_law, explicit_two_level_law,
+    vertex_control_towards, LawError, MpcProblem, OuterLaw, Terminal, VertexControl,
 };
+use crate::geometry::Polytope;
 use crate::model::{Rescale, Scaling};
 use crate::pwa::{certify, AffineLaw, Certificate, PwaLaw};
 use crate::sets::ProblemSets;
-use crate::spec::{LawKind, OuterController, Problem};
+use crate::spec::{InnerController, LawKind, OuterController, Problem};
 use crate::Tol;
 
 /// The law of one problem.
@@ -21,8 +22,8 @@ use crate::Tol;
 pub struct ProblemLaw {
     /// The law kind of law.toml.
     pub kind: LawKind,
-    /// The outer controller the law uses.
-    pub outer: OuterLaw,
+    /// The outer controller the law uses (`None` for MPC, which has none).
+    pub outer: Option<OuterLaw>,
     /// The inner gain.
     pub inner_gain: DMatrix<f64>,
     /// Vertex control over the intermediate set C_s (two-level laws).
@@ -39,6 +40,9 @@ pub struct ProblemLaw {
     /// where Ω_max, U and W have unit-size bounding boxes (up to a factor of two per
     /// axis).
     pub certificate: Option<Certificate>,
+    /// The MPC problem (3.20) of an MPC law, solved online by the implicit law and
+    /// multiparametrically for the explicit one.
+    pub mpc: Option<MpcProblem>,
 }
 
 impl ProblemLaw {
@@ -66,6 +70,9 @@ impl ProblemLaw {
 
     /// [`ProblemLaw::compute`] on a normalised problem.
     fn compute_normalised(p: &Problem, sets: &ProblemSets) -> Result<Self, LawError> {
+        if let LawKind::Mpc { horizon, terminal } = p.law.kind {
+            return Self::compute_mpc(p, sets, horizon, terminal);
+        }
         let tol = &p.tol;
         let sys = &p.system;
         let outer = match (&p.outer, &sets.c_n, &sets.omega_s) {
@@ -133,13 +140,94 @@ impl ProblemLaw {
         };
         Ok(ProblemLaw {
             kind: p.law.kind,
-            outer,
+            outer: Some(outer),
             inner_gain: sets.inner_gain.clone(),
             intermediate,
             unmerged,
             explicit,
             certificate,
+            mpc: None,
         })
+    }
+
+    /// The MPC law (Sect. 3.3) of a normalised problem: the QP (3.20) for the nominal
+    /// model with the stage cost of `inner.lqr`, with the terminal cost P and set
+    /// Ω_max of the sets stage when `terminal`; the explicit law by multiparametric QP,
+    /// merged when `law.merge`, certified for the nominal model without disturbance
+    /// (the model MPC predicts with).
+    fn compute_mpc(
+        p: &Problem,
+        sets: &ProblemSets,
+        horizon: usize,
+        terminal: bool,
+    ) -> Result<Self, LawError> {
+        let tol = &p.tol;
+        let sys = &p.system;
+        let InnerController::Lqr { q, r } = &p.inner else {
+            return Err(LawError::Internal(
+                "validation accepted law.kind = \"mpc\" without inner.lqr".into(),
+            ));
+        };
+        let terminal = if terminal {
+            let lqr = sets.lqr.as_ref().ok_or_else(|| {
+                LawError::Internal(
+                    "the sets stage computed no Riccati solution for inner.lqr".into(),
+                )
+            })?;
+            // Ω_max is robust over every model vertex, hence invariant for the nominal one.
+            Some(Terminal {
+                p: lqr.p.clone(),
+                set: sets.omega_max.set.clone(),
+            })
+        } else {
+            None
+        };
+        let nominal = sys.model().nominal();
+        let mpc = MpcProblem::try_new(
+            &nominal.a,
+            &nominal.b,
+            q,
+            r,
+            sys.x(),
+            sys.u(),
+            terminal,
+            horizon,
+        )?;
+        let unmerged = if p.law.explicit {
+            Some(explicit_mpc_law(&mpc, tol)?)
+        } else {
+            None
+        };
+        let explicit = match &unmerged {
+            Some(l) if p.law.merge => Some(l.merged(tol)?),
+            Some(l) => Some(l.clone()),
+            None => None,
+        };
+        let certificate = match (&explicit, &unmerged) {
+            (Some(e), Some(u)) => Some(certify(e, u, &mpc.nominal_system(sys.u_box())?, tol)?),
+            _ => None,
+        };
+        Ok(ProblemLaw {
+            kind: p.law.kind,
+            outer: None,
+            inner_gain: sets.inner_gain.clone(),
+            intermediate: None,
+            unmerged,
+            explicit,
+            certificate,
+            mpc: Some(mpc),
+        })
+    }
+
+    /// The set the law is defined on: the outer controller's set, the explicit law's
+    /// domain (the feasible set of an explicit MPC), or X for an implicit MPC (whose
+    /// QP reports the states it cannot handle).
+    pub fn domain<'a>(&'a self, p: &'a Problem) -> &'a Polytope {
+        match (&self.outer, &self.explicit) {
+            (Some(o), _) => o.set(),
+            (None, Some(e)) => &e.domain,
+            (None, None) => p.system.x(),
+        }
     }
 }
 
@@ -265,6 +353,7 @@ impl Rescale for ProblemLaw {
             unmerged: self.unmerged.rescale(s),
             explicit: self.explicit.rescale(s),
             certificate: self.certificate.rescale(s),
+            mpc: self.mpc.rescale(s),
         }
     }
 }

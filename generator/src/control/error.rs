@@ -1,6 +1,8 @@
 use thiserror::Error;
 
 use crate::geometry::GeometryError;
+use crate::opt::mpqp::MpqpError;
+use crate::opt::SolverError;
 use crate::sets::SetError;
 
 /// Failures of the control-law stage.
@@ -36,6 +38,26 @@ pub enum LawError {
         x: Vec<f64>,
         /// Which step failed, as a clause ("the interpolation LP is infeasible").
         what: String,
+    },
+    /// The MPC QP (3.20) at one state failed other than by infeasibility (which is
+    /// [`LawError::OutsideDomain`]).
+    #[error("the MPC QP (3.20) at x = {x:?} failed: {source}")]
+    Qp {
+        /// The state (length nx).
+        x: Vec<f64>,
+        /// The solver's failure.
+        #[source]
+        source: SolverError,
+    },
+    /// The critical regions of the explicit MPC could not be computed (the region cap
+    /// [`crate::control::MPC_MAX_REGIONS`] included).
+    #[error("explicit MPC of horizon {horizon}: {source}")]
+    Mpqp {
+        /// Prediction horizon N.
+        horizon: usize,
+        /// The multiparametric QP's failure.
+        #[source]
+        source: MpqpError,
     },
     /// A combination of settings this version cannot build (input error).
     #[error("{0}")]

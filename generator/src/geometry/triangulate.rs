@@ -191,7 +191,7 @@ impl Incidence {
     }
 
     /// Incidence of the convex hull of full-dimensional points from their exact face
-    /// lattice ([`super::enumerate::exact_hull_lattice`]): a point is a vertex when the
+    /// lattice (`exact_hull_lattice` in `enumerate.rs`): a point is a vertex when the
     /// facets through it meet in it alone. The facets may include hyperplanes that only
     /// a rounding of the points tilts (so this is no minimal H-representation), but the
     /// lattice has no holes, so its triangulation covers the hull. Costs an exact

@@ -213,7 +213,10 @@ impl<'a> ClosedLoop<'a> {
             None => LawForm::Implicit,
         };
         if form == LawForm::Implicit
-            && !matches!(law.kind, LawKind::Vertex | LawKind::InterpolatingLp)
+            && !matches!(
+                law.kind,
+                LawKind::Vertex | LawKind::InterpolatingLp | LawKind::Mpc { .. }
+            )
         {
             return Err(SimError::NotAvailable(format!(
                 "the implicit form of law.kind = \"{}\" cannot be simulated in this version",
@@ -255,9 +258,10 @@ impl<'a> ClosedLoop<'a> {
         self.form
     }
 
-    /// The law's domain (C_N or Ω_s).
+    /// The law's domain (C_N, Ω_s, the feasible set of an explicit MPC, or X for an
+    /// implicit MPC, whose QP reports the states it cannot handle).
     pub fn domain(&self) -> &Polytope {
-        self.law.outer.set()
+        self.law.domain(self.p)
     }
 
     /// Checks an initial state: right length, finite, inside the domain.
@@ -288,8 +292,14 @@ impl<'a> ClosedLoop<'a> {
         Ok(x)
     }
 
-    /// Input and c* at `x` (step `k` only names errors).
-    fn control(&self, k: usize, x: &DVector<f64>) -> Result<(DVector<f64>, Option<f64>), SimError> {
+    /// Input and c* at `x` (step `k` only names errors); `warm` is the working set of
+    /// the previous implicit MPC step, replaced by this step's.
+    fn control(
+        &self,
+        k: usize,
+        x: &DVector<f64>,
+        warm: &mut Vec<usize>,
+    ) -> Result<(DVector<f64>, Option<f64>), SimError> {
         let tol = &self.p.tol;
         let by = self.domain().max_violation(x);
         if by > tol.feasibility() {
@@ -324,16 +334,23 @@ impl<'a> ClosedLoop<'a> {
                 };
                 Ok((ev.u, c))
             }
-            LawForm::Implicit => match (&self.law.kind, &self.law.outer) {
-                (LawKind::Vertex, OuterLaw::Vertex(vc)) => {
+            LawForm::Implicit => match (&self.law.kind, &self.law.outer, &self.law.mpc) {
+                (LawKind::Mpc { .. }, _, Some(mpc)) => {
+                    let step = mpc
+                        .control(x, warm, tol)
+                        .map_err(|source| SimError::Law { step: k, source })?;
+                    *warm = step.active;
+                    Ok((step.u, None))
+                }
+                (LawKind::Vertex, Some(OuterLaw::Vertex(vc)), _) => {
                     let u = vc
                         .eval(x, tol)
                         .ok_or_else(|| outside("no vertex-control cone contains it"))?;
                     Ok((u, None))
                 }
-                _ => {
+                (_, Some(outer), _) => {
                     let s = implicit_interpolating_control(
-                        &self.law.outer,
+                        outer,
                         &self.sets.omega_max.set,
                         &self.law.inner_gain,
                         x,
@@ -342,6 +359,10 @@ impl<'a> ClosedLoop<'a> {
                     .map_err(|source| SimError::Law { step: k, source })?;
                     Ok((s.u, Some(s.c)))
                 }
+                (kind, None, _) => Err(SimError::NotAvailable(format!(
+                    "the implicit form of law.kind = \"{}\" has no controller",
+                    kind.as_str()
+                ))),
             },
         }
     }
@@ -399,12 +420,13 @@ impl<'a> ClosedLoop<'a> {
         };
         let mut cs = Vec::with_capacity(steps + 1);
         let mut has_c = true;
+        let mut warm = Vec::new();
         for k in 0..=steps {
             t.x_violations.record(self.p.system.x(), &x, tol);
             if t.entered_omega_max.is_none() && omega_max.contains_point(&x, tol) {
                 t.entered_omega_max = Some(k);
             }
-            let (u, c) = self.control(k, &x)?;
+            let (u, c) = self.control(k, &x, &mut warm)?;
             match c {
                 // The coefficient lies in [0, 1] (two-level: [0, 2]); the clamp removes
                 // only the solver's rounding, and `+ 0.0` turns a -0 into 0.

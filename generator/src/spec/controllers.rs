@@ -209,8 +209,17 @@ pub(crate) fn law(
                     "law.kind = \"mpc\" takes its stage cost from inner.lqr (Q, R) and its terminal set from the LQR gain; replace inner.gain by inner.lqr",
                 ));
             }
+            if outer.is_some() {
+                return Err(invalid(
+                    "outer",
+                    "law.kind = \"mpc\" does not use an [outer] section (its domain is the \
+                     feasible set of the MPC problem, its terminal set Ω_max of inner.lqr); \
+                     remove [outer]",
+                ));
+            }
             LawKind::Mpc {
                 horizon: horizon("law.horizon", h, 1, MAX_HORIZON, "")?,
+                terminal: raw.terminal.unwrap_or(true),
             }
         }
         other => {
@@ -226,6 +235,12 @@ pub(crate) fn law(
         return Err(invalid(
             "law.horizon",
             "is only used with kind = \"mpc\"; the horizon of C_N is outer.horizon",
+        ));
+    }
+    if raw.terminal.is_some() && !matches!(kind, LawKind::Mpc { .. }) {
+        return Err(invalid(
+            "law.terminal",
+            "is only used with kind = \"mpc\" (it switches the terminal cost and set of (3.24))",
         ));
     }
     if raw.intermediate_horizon.is_some() && !matches!(kind, LawKind::InterpolatingTwoLevel { .. })

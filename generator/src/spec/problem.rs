@@ -152,6 +152,10 @@ pub enum LawKind {
     Mpc {
         /// Prediction horizon N, `1 <= N <= MAX_HORIZON`.
         horizon: usize,
+        /// Dual-mode MPC (3.24): terminal cost `x_Nᵀ P x_N` with P of the Riccati
+        /// equation (3.22) and terminal set `x_N ∈ Ω_max` of the LQR gain (3.23)
+        /// (`true`, the default); `false`: stage cost Q on x_N and `x_N ∈ X` (Ex. 3.1).
+        terminal: bool,
     },
 }
 

@@ -148,6 +148,9 @@ pub struct RawLaw {
     pub intermediate_horizon: Option<i64>,
     /// `horizon`: prediction horizon (`mpc`).
     pub horizon: Option<i64>,
+    /// `terminal`: dual-mode terminal ingredients (3.24), terminal cost P and terminal
+    /// set Ω_max of the LQR gain (`mpc`; default true).
+    pub terminal: Option<bool>,
 }
 
 /// `[codegen]`.

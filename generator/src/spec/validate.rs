@@ -140,6 +140,13 @@ impl TryFrom<&LawFile> for Problem {
         let outer = file.outer.as_ref().map(|o| outer(o, nx, nu)).transpose()?;
         let law = law(&file.law, &inner, outer.as_ref())?;
         let codegen = codegen(file.codegen.as_ref(), &file.name, nu, system.u(), &tol)?;
+        if codegen.emit_coefficient && matches!(law.kind, LawKind::Mpc { .. }) {
+            return Err(invalid(
+                "codegen.emit_coefficient",
+                "is true, but MPC has no interpolation coefficient c*; use an interpolating \
+                 law or set codegen.emit_coefficient = false",
+            ));
+        }
         if codegen.emit_coefficient && law.kind == LawKind::Vertex {
             return Err(invalid(
                 "codegen.emit_coefficient",
