@@ -31,6 +31,10 @@ fn in_exact_arithmetic(e: GeometryError) -> GeometryError {
 /// Most rows (or points) an [`Arith::Bounded`] computation redoes in exact arithmetic.
 pub(crate) const BOUNDED_EXACT_MAX_ROWS: usize = 200;
 
+/// [`BOUNDED_EXACT_MAX_ROWS`] for planar sets (cones in R^3): a random 2-state plant's
+/// reachable set of 224 points is redone exactly in a second, one of 800 took minutes.
+pub(crate) const BOUNDED_EXACT_MAX_ROWS_PLANE: usize = 500;
+
 /// Which arithmetic runs the combinatorial part.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(crate) enum Arith {
@@ -39,7 +43,8 @@ pub(crate) enum Arith {
     /// Exact rationals directly (for tests of the fallback path).
     Exact,
     /// `f64` with checks, and the exact fallback only for inputs of at most
-    /// [`BOUNDED_EXACT_MAX_ROWS`] rows (or points); a larger input whose check fails is
+    /// [`BOUNDED_EXACT_MAX_ROWS`] rows or points ([`BOUNDED_EXACT_MAX_ROWS_PLANE`] in the
+    /// plane); a larger input whose check fails is
     /// an [`GeometryError::Enumeration`] error. For optional figures whose exact
     /// recomputation on many rows could take unbounded time (rational sizes grow with
     /// every step).
@@ -100,11 +105,16 @@ fn checked_rays(
     }
     // Even in the plane, exact arithmetic on many rows can take minutes: the rationals
     // of points that are sums of products (the reachable sets of the mRPI recursion)
-    // have hundreds of digits.
-    if arith == Arith::Bounded && m.len() > BOUNDED_EXACT_MAX_ROWS {
+    // have hundreds of digits. Planar cones are cheaper per row, so they get more.
+    let cap = if d <= 3 {
+        BOUNDED_EXACT_MAX_ROWS_PLANE
+    } else {
+        BOUNDED_EXACT_MAX_ROWS
+    };
+    if arith == Arith::Bounded && m.len() > cap {
         return Err(RaysError::Failed(GeometryError::Enumeration(format!(
             "the floating-point result failed its checks on {} rows, and exact arithmetic \
-             is not attempted for this figure beyond {BOUNDED_EXACT_MAX_ROWS}",
+             is not attempted for this figure beyond {cap}",
             m.len()
         ))));
     }

@@ -256,8 +256,10 @@ impl ProblemSets {
             m.insert("A".into(), json!(rows_of(s.a())));
             m.insert("b".into(), json!(s.b().as_slice()));
             if list_vertices {
-                let v: Vec<Vec<f64>> = s
-                    .vertices(tol)?
+                // Enumerated in the units the sets were computed in.
+                let v: Vec<Vec<f64>> = self
+                    .units
+                    .state_vertices(s, tol)?
                     .iter()
                     .map(|v| v.as_slice().to_vec())
                     .collect();

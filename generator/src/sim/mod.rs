@@ -13,6 +13,7 @@ use thiserror::Error;
 
 use crate::control::{implicit_interpolating_control, LawError, OuterLaw, ProblemLaw};
 use crate::geometry::{GeometryError, Polytope};
+use crate::model::Rescale;
 use crate::pwa::PwaLaw;
 use crate::sets::ProblemSets;
 use crate::spec::{LawKind, Problem};
@@ -189,6 +190,10 @@ pub struct ClosedLoop<'a> {
     law: &'a ProblemLaw,
     form: LawForm,
     w: Option<Sampler>,
+    /// For the implicit form: the law and Ω_max in the units the sets were computed in
+    /// ([`ProblemSets::units`]), where the online LPs and QPs run, so that their
+    /// tolerances are relative to the sets as in every other stage.
+    normalised: Option<(ProblemLaw, Polytope)>,
 }
 
 impl<'a> ClosedLoop<'a> {
@@ -244,12 +249,19 @@ impl<'a> ClosedLoop<'a> {
             }
             None => None,
         };
+        let normalised = (form == LawForm::Implicit).then(|| {
+            (
+                law.rescale(&sets.units),
+                sets.units.state_set(&sets.omega_max.set),
+            )
+        });
         Ok(ClosedLoop {
             p,
             sets,
             law,
             form,
             w,
+            normalised,
         })
     }
 
@@ -334,36 +346,44 @@ impl<'a> ClosedLoop<'a> {
                 };
                 Ok((ev.u, c))
             }
-            LawForm::Implicit => match (&self.law.kind, &self.law.outer, &self.law.mpc) {
-                (LawKind::Mpc { .. }, _, Some(mpc)) => {
-                    let step = mpc
-                        .control(x, warm, tol)
+            LawForm::Implicit => {
+                let (law, omega_max) = self.normalised.as_ref().ok_or_else(|| {
+                    SimError::NotAvailable("bug in icgen: no normalised implicit law".into())
+                })?;
+                let units = &self.sets.units;
+                let xn = units.state(x);
+                let user_input = |u: &DVector<f64>| units.inverse().input(u);
+                match (&law.kind, &law.outer, &law.mpc) {
+                    (LawKind::Mpc { .. }, _, Some(mpc)) => {
+                        let step = mpc
+                            .control(&xn, warm, tol)
+                            .map_err(|source| SimError::Law { step: k, source })?;
+                        *warm = step.active;
+                        Ok((user_input(&step.u), None))
+                    }
+                    (LawKind::Vertex, Some(OuterLaw::Vertex(vc)), _) => {
+                        let u = vc
+                            .eval(&xn, tol)
+                            .ok_or_else(|| outside("no vertex-control cone contains it"))?;
+                        Ok((user_input(&u), None))
+                    }
+                    (_, Some(outer), _) => {
+                        let s = implicit_interpolating_control(
+                            outer,
+                            omega_max,
+                            &law.inner_gain,
+                            &xn,
+                            tol,
+                        )
                         .map_err(|source| SimError::Law { step: k, source })?;
-                    *warm = step.active;
-                    Ok((step.u, None))
+                        Ok((user_input(&s.u), Some(s.c)))
+                    }
+                    (kind, None, _) => Err(SimError::NotAvailable(format!(
+                        "the implicit form of law.kind = \"{}\" has no controller",
+                        kind.as_str()
+                    ))),
                 }
-                (LawKind::Vertex, Some(OuterLaw::Vertex(vc)), _) => {
-                    let u = vc
-                        .eval(x, tol)
-                        .ok_or_else(|| outside("no vertex-control cone contains it"))?;
-                    Ok((u, None))
-                }
-                (_, Some(outer), _) => {
-                    let s = implicit_interpolating_control(
-                        outer,
-                        &self.sets.omega_max.set,
-                        &self.law.inner_gain,
-                        x,
-                        tol,
-                    )
-                    .map_err(|source| SimError::Law { step: k, source })?;
-                    Ok((s.u, Some(s.c)))
-                }
-                (kind, None, _) => Err(SimError::NotAvailable(format!(
-                    "the implicit form of law.kind = \"{}\" has no controller",
-                    kind.as_str()
-                ))),
-            },
+            }
         }
     }
 
