@@ -435,3 +435,23 @@ fn sets_lists_the_intermediate_set_of_a_two_level_law() {
     assert_eq!(doc["sets"]["c_s"]["horizon"], 4);
     assert_eq!(doc["sets"]["c_s"]["vertices"].as_array().unwrap().len(), 12);
 }
+
+/// A law whose certificate fails is listed with its failures, but `icgen law` exits 1
+/// (it exited 0 after printing "certificate: FAILS", which read as a success; issue 19).
+#[test]
+fn law_exits_1_when_the_certificate_fails() {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/data/hostile/loose-tolerances-uncertified-exit-0.toml");
+    let out = icgen().arg("law").arg(&path).output().unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stdout}\n{stderr}");
+    assert!(stdout.contains("certificate: FAILS"), "{stdout}");
+    assert!(stderr.contains("the certificate does not hold"), "{stderr}");
+    let json = icgen()
+        .args(["law", "--json", "-"])
+        .arg(&path)
+        .output()
+        .unwrap();
+    assert_eq!(json.status.code(), Some(1));
+}

@@ -30,7 +30,7 @@ pub enum CliError {
         /// serde_json's reason.
         message: String,
     },
-    /// `icgen verify`: the certificate does not hold (exit 1).
+    /// `icgen law` and `icgen verify`: the certificate does not hold (exit 1).
     #[error(
         "the certificate does not hold: {violations} violation(s) (worst input margin \
          {input_margin:.3e}, worst domain margin {domain_margin:.3e}; negative is violated), \

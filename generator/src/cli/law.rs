@@ -39,6 +39,12 @@ pub fn law(
         );
         return Ok(());
     };
+    // A law that fails its certificate is listed (with the failures) but is no success:
+    // exit 1, as for `icgen verify`.
+    let verdict = match &l.certificate {
+        Some(c) if !c.holds() => Err(uncertified(c)),
+        _ => Ok(()),
+    };
     if let Some(target) = json {
         let doc =
             serde_json::to_string_pretty(&e.to_json()).map_err(|err| CliError::Serialise {
@@ -47,7 +53,7 @@ pub fn law(
             })? + "\n";
         if target == Path::new("-") {
             let _ = out.write_all(doc.as_bytes());
-            return Ok(());
+            return verdict;
         }
         std::fs::write(target, doc).map_err(CliError::io("write", target))?;
     }
@@ -78,7 +84,16 @@ pub fn law(
         s += &certificate_text(c);
     }
     let _ = out.write_all(s.as_bytes());
-    Ok(())
+    verdict
+}
+
+fn uncertified(c: &Certificate) -> Error {
+    CliError::CertificateFails {
+        violations: c.violations.len(),
+        input_margin: c.input_margin,
+        domain_margin: c.domain_margin,
+    }
+    .into()
 }
 
 fn certificate_text(c: &Certificate) -> String {
@@ -124,11 +139,6 @@ pub fn verify(path: &Path, out: &mut dyn Write) -> Result<(), Error> {
     if c.holds() {
         Ok(())
     } else {
-        Err(CliError::CertificateFails {
-            violations: c.violations.len(),
-            input_margin: c.input_margin,
-            domain_margin: c.domain_margin,
-        }
-        .into())
+        Err(uncertified(c))
     }
 }
