@@ -490,15 +490,7 @@ fn full_hull_once(points: &[DVector<f64>], tol: &Tol, arith: Arith) -> Result<Hu
             on_facet: vec![on_hi, on_lo],
         });
     }
-    // Cone {(a, β) : a·(v_i - c) - β <= 0}; c is interior, so every extreme ray has β > 0.
-    let m: Vec<Vec<f64>> = points
-        .iter()
-        .map(|p| {
-            let mut r: Vec<f64> = (p - &c).iter().copied().collect();
-            r.push(-1.0);
-            unit(&r)
-        })
-        .collect();
+    let m = hull_cone_rows(points, &c);
     let rays = match checked_rays(&m, n + 1, tol, arith) {
         Ok(r) => r,
         Err(RaysError::NotPointed(rank)) => {
@@ -563,6 +555,19 @@ fn full_hull_once(points: &[DVector<f64>], tol: &Tol, arith: Arith) -> Result<Hu
     Ok(Hull { facets, on_facet })
 }
 
+/// The rows (unit) of the cone `{(a, β) : a·(v_i - c) - β <= 0}` whose extreme rays are
+/// the facets of conv(points); `c` is interior, so every extreme ray has β > 0.
+fn hull_cone_rows(points: &[DVector<f64>], c: &DVector<f64>) -> Vec<Vec<f64>> {
+    points
+        .iter()
+        .map(|p| {
+            let mut r: Vec<f64> = (p - c).iter().copied().collect();
+            r.push(-1.0);
+            unit(&r)
+        })
+        .collect()
+}
+
 /// A facet row `a·x <= b` (unit `a`) with the indices of the points on it.
 pub(crate) type LatticeFacet = ((DVector<f64>, f64), Bitset);
 
@@ -578,14 +583,7 @@ pub(crate) fn exact_hull_lattice(
 ) -> Result<Vec<LatticeFacet>, GeometryError> {
     let n = points[0].len();
     let c = points.iter().fold(DVector::zeros(n), |s, p| s + p) / points.len() as f64;
-    let m: Vec<Vec<f64>> = points
-        .iter()
-        .map(|p| {
-            let mut r: Vec<f64> = (p - &c).iter().copied().collect();
-            r.push(-1.0);
-            unit(&r)
-        })
-        .collect();
+    let m = hull_cone_rows(points, &c);
     let mq: Vec<Vec<BigRational>> = m
         .iter()
         .map(|r| r.iter().map(|&x| BigRational::from_f64(x)).collect())
