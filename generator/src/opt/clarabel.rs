@@ -90,6 +90,33 @@ pub(crate) fn solve(
     )
 }
 
+/// Iteration cap of the second interior-point attempt (Clarabel's default is 200).
+const RETRY_MAX_ITER: u32 = 400;
+
+/// [`solve_with_quadratic`] (reduced accuracy refused), and when that stops on a
+/// numerical difficulty a second attempt without equilibration and with a higher
+/// iteration cap: interior-point methods can stall on nearly parallel rows (sets with
+/// many almost equal facets), and the second attempt usually converges.
+pub(crate) fn solve_with_retry(
+    program: &ConicProgram,
+    quadratic: &QuadraticTerm,
+    first: &Settings,
+) -> Result<ConicSolution, SolverError> {
+    match solve_with_quadratic(program, quadratic, first, false) {
+        Err(SolverError::Numerical { .. }) => solve_with_quadratic(
+            program,
+            quadratic,
+            &Settings {
+                max_iter: Some(RETRY_MAX_ITER),
+                equilibrate: false,
+                ..*first
+            },
+            false,
+        ),
+        other => other,
+    }
+}
+
 /// [`solve`] with the objective `½ xᵀP x + qᵀx`; `quadratic` has no columns (`P = 0`)
 /// or one per variable.
 pub(crate) fn solve_with_quadratic(

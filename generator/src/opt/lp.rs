@@ -6,7 +6,7 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use super::clarabel::{self, Cone, ConicProgram, Settings};
+use super::clarabel::{self, Cone, ConicProgram, QuadraticTerm, Settings};
 use super::{simplex, SolverError};
 use crate::tol::INTERIOR_POINT_KTRATIO;
 use crate::Tol;
@@ -163,21 +163,7 @@ pub fn minimize_eq_interior_point(
         max_iter: None,
         equilibrate: true,
     };
-    // Interior-point methods can stall on nearly parallel rows (sets with many almost
-    // equal facets); a second attempt without equilibration and with a higher cap
-    // usually converges where the default did not.
-    let sol = match clarabel::solve(&program, &first, false) {
-        Err(SolverError::Numerical { .. }) => clarabel::solve(
-            &program,
-            &Settings {
-                max_iter: Some(INTERIOR_POINT_RETRY_MAX_ITER),
-                equilibrate: false,
-                ..first
-            },
-            false,
-        )?,
-        other => other?,
-    };
+    let sol = clarabel::solve_with_retry(&program, &QuadraticTerm::default(), &first)?;
     let x = DVector::from_vec(sol.x);
     let objective = c.dot(&x);
     Ok(LpSolution {
@@ -187,6 +173,3 @@ pub fn minimize_eq_interior_point(
         eq_duals: DVector::from_iterator(m_eq, sol.z[..m_eq].iter().copied()),
     })
 }
-
-/// Iteration cap of the second interior-point attempt (Clarabel's default is 200).
-const INTERIOR_POINT_RETRY_MAX_ITER: u32 = 400;

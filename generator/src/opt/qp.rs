@@ -670,20 +670,7 @@ pub fn minimize_interior_point(
         max_iter: None,
         equilibrate: true,
     };
-    let sol = match clarabel::solve_with_quadratic(&program, &quadratic, &first, false) {
-        // As for LPs: a second attempt without equilibration and with a higher cap.
-        Err(SolverError::Numerical { .. }) => clarabel::solve_with_quadratic(
-            &program,
-            &quadratic,
-            &Settings {
-                max_iter: Some(INTERIOR_POINT_RETRY_MAX_ITER),
-                equilibrate: false,
-                ..first
-            },
-            false,
-        )?,
-        other => other?,
-    };
+    let sol = clarabel::solve_with_retry(&program, &quadratic, &first)?;
     let z = DVector::from_vec(sol.x);
     let duals = DVector::from_iterator(m, sol.z[m_eq..m_eq + m].iter().map(|v| v.max(0.0)));
     let slack = &problem.w - &problem.g * &z;
@@ -697,6 +684,3 @@ pub fn minimize_interior_point(
         iterations: sol.iterations as usize,
     })
 }
-
-/// Iteration cap of the second interior-point attempt (Clarabel's default is 200).
-const INTERIOR_POINT_RETRY_MAX_ITER: u32 = 400;
