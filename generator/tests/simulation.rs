@@ -128,8 +128,10 @@ fn every_example_from_every_vertex() {
     // The 4- and 6-state plants of Ch. 7 have their own tests: Sect. 7.2's closed loops
     // from the 326 vertices of Ω_s (sequential search over 967 regions) would add some
     // 40 s here, so it runs through the emitted C in tests/tests/closed_loop.rs, and the
-    // truck runs from the book's x(0) direction below.
-    let too_large = ["sect7_2.toml", "truck.toml"];
+    // truck runs from the book's x(0) direction below. The implicit MPC of Sect. 7.2 has
+    // X as its domain (its QP decides feasibility, and from X's corners it is
+    // infeasible); it runs from the book's x(0) in tests/comparison.rs.
+    let too_large = ["sect7_2.toml", "sect7_2_mpc.toml", "truck.toml"];
     for f in files
         .iter()
         .filter(|f| !covered.contains(&f.as_str()) && !too_large.contains(&f.as_str()))

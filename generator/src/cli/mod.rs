@@ -127,12 +127,14 @@ pub enum Command {
     },
     /// Simulate the closed loop from X0: each step the plant is a random convex
     /// combination of the model vertices and w is uniform in W (reproducible by seed).
-    /// Prints the constraint violations (exit 1 unless 0), c*(k) and the step at which the
-    /// state enters Ω_max.
+    /// Prints the constraint violations (exit 1 unless 0), c*(k), the step at which the
+    /// state enters Ω_max, the cost and the law's evaluation time. With several law
+    /// files of one plant, runs each from X0 with the same model and disturbance
+    /// sequence and prints a comparison table.
     Simulate {
-        /// The law.toml file.
-        #[arg(value_name = "LAW")]
-        law: PathBuf,
+        /// The law.toml file, or several of one plant to compare.
+        #[arg(value_name = "LAW", required = true, num_args = 1..)]
+        law: Vec<PathBuf>,
         /// The initial state, comma-separated (e.g. --x0 -2,3.3284).
         #[arg(long, value_name = "A,B,...", allow_hyphen_values = true)]
         x0: String,
@@ -145,11 +147,16 @@ pub enum Command {
         /// The form of the law (default: explicit when the law has one).
         #[arg(long = "law", value_name = "FORM", value_enum)]
         law_form: Option<LawFormArg>,
-        /// Write the trajectory as CSV (k,x1..xn,u1..um,c) to FILE.
+        /// Report the first step from which |x| <= R (Euclidean norm, state units)
+        /// holds to the end of the run.
+        #[arg(long, value_name = "R", default_value_t = 0.01)]
+        ball: f64,
+        /// Write the trajectory as CSV (k,x1..xn,u1..um,c) to FILE; with several laws,
+        /// one file with a first column naming the law.
         #[arg(long, value_name = "FILE")]
         csv: Option<PathBuf>,
         /// Draw the trajectory (over the sets, for 2-state plants) and x(k), u(k), c*(k)
-        /// as SVG to FILE.
+        /// as SVG to FILE; with several laws, their trajectories overlaid.
         #[arg(long, value_name = "FILE")]
         svg: Option<PathBuf>,
     },
@@ -158,7 +165,7 @@ pub enum Command {
 /// `--law implicit|explicit` of `icgen simulate`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum LawFormArg {
-    /// Solve LP (4.10) each step.
+    /// Solve the law's online problem each step (LP (4.10), vertex control's LP, MPC's QP).
     Implicit,
     /// Evaluate the explicit PWA law.
     Explicit,
@@ -267,6 +274,7 @@ pub fn run(cli: &Cli) -> Result<(), (Option<PathBuf>, Error)> {
             steps,
             seed,
             law_form,
+            ball,
             csv,
             svg,
         } => {
@@ -282,8 +290,12 @@ pub fn run(cli: &Cli) -> Result<(), (Option<PathBuf>, Error)> {
                 }),
                 csv: csv.as_deref(),
                 svg: svg.as_deref(),
+                ball: *ball,
             };
-            simulate::simulate(law, &o, &mut out).map_err(|e| (Some(law.clone()), e))
+            match law.as_slice() {
+                [one] => simulate::simulate(one, &o, &mut out).map_err(|e| (Some(one.clone()), e)),
+                several => simulate::compare(several, &o, &mut out),
+            }
         }
         Command::Verify { law } => {
             let out = std::io::stdout();

@@ -1,15 +1,22 @@
-//! `icgen simulate LAW.toml --x0 a,b,... --steps K [--seed S] [--law implicit|explicit]
-//! [--csv FILE] [--svg FILE]`.
+//! `icgen simulate LAW.toml [LAW2.toml ...] --x0 a,b,... --steps K [--seed S]
+//! [--law implicit|explicit] [--ball R] [--csv FILE] [--svg FILE]`.
+//!
+//! With one law file: the closed loop's summary. With several (one plant, several
+//! laws): every law runs from the same x(0) with the same model and disturbance
+//! sequence, and a table compares them (the book's comparisons of interpolating control
+//! with MPC).
 
 use std::io::Write;
-use std::path::Path;
+use std::path::{Path, PathBuf};
+
+use nalgebra::DMatrix;
 
 use super::CliError;
 use crate::control::{LawError, OuterLaw, ProblemLaw};
-use crate::plot::{trajectory_svg, Layer};
+use crate::plot::{comparison_svg, trajectory_svg, Layer};
 use crate::sets::ProblemSets;
-use crate::sim::{ClosedLoop, LawForm, SimError, Trajectory};
-use crate::spec::load_problem;
+use crate::sim::{ClosedLoop, EvaluationTimes, LawForm, SimError, Trajectory};
+use crate::spec::{load_problem, InnerController, LawKind, Problem};
 use crate::Error;
 
 /// Longest simulation `icgen simulate` runs: its trajectory (states, inputs, c*) stays
@@ -24,6 +31,8 @@ pub struct Options<'a> {
     pub form: Option<LawForm>,
     pub csv: Option<&'a Path>,
     pub svg: Option<&'a Path>,
+    /// Radius of the Euclidean ball around the origin whose entry time is reported.
+    pub ball: f64,
 }
 
 /// `a,b,...` as numbers of the right count (finiteness and the domain are checked by
@@ -67,44 +76,157 @@ fn fmt_vec(v: &[f64]) -> String {
     format!("[{}]", s.join(", "))
 }
 
-/// Runs the simulation and prints its summary.
-pub fn simulate(path: &Path, o: &Options<'_>, out: &mut dyn Write) -> Result<(), Error> {
-    if o.steps > MAX_STEPS {
+/// One law file, ready to simulate: the problem, its sets and its law.
+struct Prepared {
+    p: Problem,
+    sets: ProblemSets,
+    law: ProblemLaw,
+    /// Why the implicit form runs although the explicit one was the default.
+    note: Option<String>,
+}
+
+impl Prepared {
+    fn load(path: &Path, form: Option<LawForm>) -> Result<Self, Error> {
+        let mut p = load_problem(path)?;
+        if form == Some(LawForm::Implicit) {
+            // The explicit law is not needed (and not available for every outer controller).
+            p.law.explicit = false;
+        }
+        let sets = ProblemSets::compute(&p, super::progress::observer().as_ref())?;
+        let mut note = None;
+        let law = match ProblemLaw::compute(&p, &sets) {
+            Err(LawError::NotAvailable(m)) if form.is_none() && p.law.explicit => {
+                note = Some(format!(
+                    "no explicit law ({m}); simulating the implicit law"
+                ));
+                p.law.explicit = false;
+                ProblemLaw::compute(&p, &sets)?
+            }
+            r => r?,
+        };
+        Ok(Prepared { p, sets, law, note })
+    }
+
+    fn run(&self, x0: &[f64], o: &Options<'_>) -> Result<(Trajectory, EvaluationTimes), Error> {
+        let cl = ClosedLoop::try_new(&self.p, &self.sets, &self.law, o.form)?;
+        cl.run_timed(x0, o.steps, o.seed).map_err(|e| match e {
+            SimError::InitialState(m) => Error::from(CliError::usage("--x0", &m)),
+            e => e.into(),
+        })
+    }
+
+    /// Q and R of the stage cost: `[inner] lqr`'s, or identities for a given gain.
+    fn weights(&self) -> (DMatrix<f64>, DMatrix<f64>, &'static str) {
+        match &self.p.inner {
+            InnerController::Lqr { q, r } => (q.clone(), r.clone(), "[inner] lqr"),
+            InnerController::Gain(_) => (
+                DMatrix::identity(self.p.nx(), self.p.nx()),
+                DMatrix::identity(self.p.nu(), self.p.nu()),
+                "identities ([inner] gives a gain, not lqr weights)",
+            ),
+        }
+    }
+
+    /// How the law is evaluated: its region count, or the online problem.
+    fn evaluation(&self, t: &Trajectory) -> String {
+        match (t.law, &self.law.explicit) {
+            (LawForm::Explicit, Some(e)) => format!("{} regions", e.regions.len()),
+            _ => match self.law.kind {
+                LawKind::Mpc { .. } => "QP per step".into(),
+                LawKind::Vertex => "cone search per step".into(),
+                _ => "LP per step".into(),
+            },
+        }
+    }
+}
+
+/// The sampling of the plant: `None` for a single model without disturbance.
+fn sampling(p: &Problem) -> String {
+    match (
+        p.system.model().vertices().len(),
+        p.system.model().disturbance().map(|d| d.w()),
+    ) {
+        (1, None) => String::new(),
+        (q, w) => format!(
+            "; random convex combinations of {q} model vertices{}",
+            if w.is_some() { ", w uniform in W" } else { "" }
+        ),
+    }
+}
+
+fn check_steps(steps: usize) -> Result<(), Error> {
+    if steps > MAX_STEPS {
         return Err(CliError::usage(
             "--steps",
             &format!(
-                "is {}, above the limit of {MAX_STEPS} steps (the trajectory is kept in \
-                 memory); run shorter simulations from the last state",
-                o.steps
+                "is {steps}, above the limit of {MAX_STEPS} steps (the trajectory is kept in \
+                 memory); run shorter simulations from the last state"
             ),
         )
         .into());
     }
-    let mut p = load_problem(path)?;
-    let x0 = parse_x0(o.x0, p.nx())?;
-    if o.form == Some(LawForm::Implicit) {
-        // The explicit law is not needed (and not available for every outer controller).
-        p.law.explicit = false;
-    }
-    let sets = ProblemSets::compute(&p, super::progress::observer().as_ref())?;
-    let mut note = None;
-    let law = match ProblemLaw::compute(&p, &sets) {
-        Err(LawError::NotAvailable(m)) if o.form.is_none() && p.law.explicit => {
-            note = Some(format!(
-                "note: no explicit law ({m}); simulating the implicit law\n"
-            ));
-            p.law.explicit = false;
-            ProblemLaw::compute(&p, &sets)?
-        }
-        r => r?,
-    };
-    let cl = ClosedLoop::try_new(&p, &sets, &law, o.form)?;
-    let t = cl.run(&x0, o.steps, o.seed).map_err(|e| match e {
-        SimError::InitialState(m) => Error::from(CliError::usage("--x0", &m)),
-        e => e.into(),
-    })?;
+    Ok(())
+}
 
-    let mut s = note.unwrap_or_default();
+fn check_ball(ball: f64) -> Result<(), Error> {
+    if !(ball.is_finite() && ball > 0.0) {
+        return Err(CliError::usage(
+            "--ball",
+            &format!("is {ball}; give a positive radius (in the units of the states)"),
+        )
+        .into());
+    }
+    Ok(())
+}
+
+fn micros(d: std::time::Duration) -> String {
+    let us = d.as_secs_f64() * 1e6;
+    if us < 10.0 {
+        format!("{us:.2} µs")
+    } else {
+        format!("{us:.1} µs")
+    }
+}
+
+/// The lines every run reports: cost, time to the ball, largest input, evaluation time.
+fn performance_lines(
+    t: &Trajectory,
+    times: &EvaluationTimes,
+    (q, r, source): &(DMatrix<f64>, DMatrix<f64>, &str),
+    ball: f64,
+) -> String {
+    let mut s = format!(
+        "cost Σ x'Qx + u'Ru over the {} steps = {:.4} (Q, R: {source})\n",
+        t.u.len(),
+        t.cost(q, r)
+    );
+    s += &match t.settling_step(ball) {
+        Some(k) => format!("stays in the ball |x| <= {ball} from k = {k}\n"),
+        None => format!("not in the ball |x| <= {ball} at the last step\n"),
+    };
+    s += &format!(
+        "max |u| = {:.4}; law evaluation in process: mean {}, max {} per step\n",
+        t.max_abs_input(),
+        micros(times.mean()),
+        micros(times.max)
+    );
+    s
+}
+
+/// Runs the simulation of one law and prints its summary.
+pub fn simulate(path: &Path, o: &Options<'_>, out: &mut dyn Write) -> Result<(), Error> {
+    check_steps(o.steps)?;
+    check_ball(o.ball)?;
+    let run = Prepared::load(path, o.form)?;
+    let p = &run.p;
+    let x0 = parse_x0(o.x0, p.nx())?;
+    let (t, times) = run.run(&x0, o)?;
+
+    let mut s = run
+        .note
+        .as_ref()
+        .map(|n| format!("note: {n}\n"))
+        .unwrap_or_default();
     s += &format!(
         "{}: {} steps from x0 = {} with the {} law (seed {}{})\n",
         p.name,
@@ -112,16 +234,7 @@ pub fn simulate(path: &Path, o: &Options<'_>, out: &mut dyn Write) -> Result<(),
         fmt_vec(&x0),
         t.law.as_str(),
         o.seed,
-        match (
-            p.system.model().vertices().len(),
-            p.system.model().disturbance().map(|d| d.w())
-        ) {
-            (1, None) => String::new(),
-            (q, w) => format!(
-                "; random convex combinations of {q} model vertices{}",
-                if w.is_some() { ", w uniform in W" } else { "" }
-            ),
-        }
+        sampling(p)
     );
     s += &format!(
         "constraint violations: X {} (worst excess {:.3e}), U {} (worst excess {:.3e})\n",
@@ -152,13 +265,14 @@ pub fn simulate(path: &Path, o: &Options<'_>, out: &mut dyn Write) -> Result<(),
         Some(k) => format!("entered Ω_max at k = {k}\n"),
         None => format!("did not enter Ω_max within {} steps\n", o.steps),
     };
+    s += &performance_lines(&t, &times, &run.weights(), o.ball);
     let _ = out.write_all(s.as_bytes());
 
     if let Some(target) = o.csv {
         write(target, &t.to_csv())?;
     }
     if let Some(target) = o.svg {
-        write(target, &svg(&p, &sets, &law, &t)?)?;
+        write(target, &svg(p, &run.sets, &run.law, &t)?)?;
     }
     if !t.admissible() {
         return Err(CliError::ClosedLoopViolations {
@@ -168,6 +282,232 @@ pub fn simulate(path: &Path, o: &Options<'_>, out: &mut dyn Write) -> Result<(),
         .into());
     }
     Ok(())
+}
+
+/// Why the second plant is not the first one (the comparison needs one plant, so that
+/// one seed gives every law the same model and disturbance sequence).
+fn plant_difference(first: &Problem, other: &Problem) -> Option<String> {
+    let (m1, m2) = (first.system.model(), other.system.model());
+    if (first.nx(), first.nu()) != (other.nx(), other.nu()) {
+        return Some(format!(
+            "has {} states and {} inputs, the first file {} and {}",
+            other.nx(),
+            other.nu(),
+            first.nx(),
+            first.nu()
+        ));
+    }
+    if m1.vertices().len() != m2.vertices().len() {
+        return Some(format!(
+            "has {} model vertices, the first file {}",
+            m2.vertices().len(),
+            m1.vertices().len()
+        ));
+    }
+    for (i, (v1, v2)) in m1.vertices().iter().zip(m2.vertices()).enumerate() {
+        if v1.a != v2.a || v1.b != v2.b {
+            return Some(format!(
+                "has another A or B at model vertex {} than the first file",
+                i + 1
+            ));
+        }
+    }
+    match (m1.disturbance(), m2.disturbance()) {
+        (None, None) => None,
+        (Some(d1), Some(d2))
+            if d1.d() == d2.d() && d1.w().a() == d2.w().a() && d1.w().b() == d2.w().b() =>
+        {
+            None
+        }
+        _ => Some("has another disturbance (D or W) than the first file".into()),
+    }
+}
+
+/// Runs several laws of one plant from the same x(0) with the same model and
+/// disturbance sequence and prints a comparison table. An error comes with the file it
+/// is about.
+pub fn compare(
+    paths: &[PathBuf],
+    o: &Options<'_>,
+    out: &mut dyn Write,
+) -> Result<(), (Option<PathBuf>, Error)> {
+    check_steps(o.steps).map_err(|e| (None, e))?;
+    check_ball(o.ball).map_err(|e| (None, e))?;
+    let mut runs = Vec::new();
+    for path in paths {
+        let at = |e: Error| (Some(path.clone()), e);
+        let run = Prepared::load(path, o.form).map_err(at)?;
+        if let Some(first) = runs.first().map(|(_, r, _, _): &(_, Prepared, _, _)| &r.p) {
+            if let Some(why) = plant_difference(first, &run.p) {
+                return Err(at(CliError::Usage(format!(
+                    "the laws of a comparison must share one plant, but this file {why}"
+                ))
+                .into()));
+            }
+        }
+        let x0 = parse_x0(o.x0, run.p.nx()).map_err(|e| at(e.into()))?;
+        let (t, times) = run.run(&x0, o).map_err(at)?;
+        runs.push((path.clone(), run, t, times));
+    }
+    let (first_path, first, first_t, _) = &runs[0];
+    // The draws depend on the seed and the plant only; the same plant was checked above.
+    for (path, _, t, _) in &runs[1..] {
+        if t.model_weights != first_t.model_weights || t.w != first_t.w {
+            return Err((
+                Some(path.clone()),
+                CliError::Usage(
+                    "bug in icgen: the laws of the comparison saw different plant sequences".into(),
+                )
+                .into(),
+            ));
+        }
+    }
+    let weights = first.weights();
+    let x0 = &first_t.x[0];
+    let mut s = format!(
+        "{} laws of one plant: {} steps from x0 = {} (seed {}{}; the same model and \
+         disturbance sequence for every law)\n",
+        runs.len(),
+        o.steps,
+        fmt_vec(x0),
+        o.seed,
+        sampling(&first.p)
+    );
+    s += &format!(
+        "cost Σ x'Qx + u'Ru with Q, R of {} ({})\n",
+        first_path.display(),
+        weights.2
+    );
+    for (path, run, _, _) in &runs {
+        if let Some(n) = &run.note {
+            s += &format!("note: {}: {n}\n", path.display());
+        }
+        if run.weights().0 != weights.0 || run.weights().1 != weights.1 {
+            s += &format!(
+                "note: {} has other stage weights; its cost is measured with the first file's\n",
+                path.display()
+            );
+        }
+    }
+    let mut rows = vec![[
+        "law".to_string(),
+        "form".into(),
+        "evaluation".into(),
+        "cost".into(),
+        format!("in |x|<={} from k", o.ball),
+        "max |u|".into(),
+        "X viol.".into(),
+        "U viol.".into(),
+        "entered Ω_max".into(),
+        "mean / max per step".into(),
+    ]];
+    for (path, run, t, times) in &runs {
+        rows.push([
+            law_name(path),
+            t.law.as_str().into(),
+            run.evaluation(t),
+            format!("{:.4}", t.cost(&weights.0, &weights.1)),
+            t.settling_step(o.ball)
+                .map_or_else(|| "not reached".into(), |k| k.to_string()),
+            format!("{:.4}", t.max_abs_input()),
+            t.x_violations.count.to_string(),
+            t.u_violations.count.to_string(),
+            t.entered_omega_max
+                .map_or_else(|| "no".into(), |k| format!("k = {k}")),
+            format!("{} / {}", micros(times.mean()), micros(times.max)),
+        ]);
+    }
+    s += &table(&rows);
+    s += "(per-step times: the law's evaluation in process, domain check included)\n";
+    let _ = out.write_all(s.as_bytes());
+
+    let named: Vec<(String, &Trajectory)> =
+        runs.iter().map(|(p, _, t, _)| (law_name(p), t)).collect();
+    if let Some(target) = o.csv {
+        let mut doc = String::new();
+        for (i, (name, t)) in named.iter().enumerate() {
+            for (j, line) in t.to_csv().lines().enumerate() {
+                match (i, j) {
+                    (0, 0) => doc += &format!("law,{line}\n"),
+                    (_, 0) => {}
+                    _ => doc += &format!("{name},{line}\n"),
+                }
+            }
+        }
+        write(target, &doc).map_err(|e| (None, e.into()))?;
+    }
+    if let Some(target) = o.svg {
+        let doc = comparison_plot(&runs, &named).map_err(|e| (None, e))?;
+        write(target, &doc).map_err(|e| (None, e.into()))?;
+    }
+    let (states, inputs) = runs.iter().fold((0, 0), |(x, u), (_, _, t, _)| {
+        (x + t.x_violations.count, u + t.u_violations.count)
+    });
+    if states + inputs > 0 {
+        return Err((
+            None,
+            CliError::ClosedLoopViolations { states, inputs }.into(),
+        ));
+    }
+    Ok(())
+}
+
+/// A law's name in tables, CSV and legends: its file name without `.toml`.
+fn law_name(path: &Path) -> String {
+    path.file_stem().map_or_else(
+        || path.display().to_string(),
+        |s| s.to_string_lossy().into_owned(),
+    )
+}
+
+/// Left-aligned columns separated by two spaces.
+fn table<const N: usize>(rows: &[[String; N]]) -> String {
+    let mut width = [0usize; N];
+    for row in rows {
+        for (w, cell) in width.iter_mut().zip(row) {
+            *w = (*w).max(cell.chars().count());
+        }
+    }
+    let mut s = String::new();
+    for row in rows {
+        let cells: Vec<String> = row
+            .iter()
+            .zip(width)
+            .map(|(c, w)| format!("{c}{}", " ".repeat(w - c.chars().count())))
+            .collect();
+        s += cells.join("  ").trim_end();
+        s += "\n";
+    }
+    s
+}
+
+fn comparison_plot(
+    runs: &[(PathBuf, Prepared, Trajectory, EvaluationTimes)],
+    named: &[(String, &Trajectory)],
+) -> Result<String, Error> {
+    let first = &runs[0].1;
+    let mut layers = Vec::new();
+    if first.p.nx() == 2 {
+        for (path, run, _, _) in runs {
+            layers.push(Layer::from_vertices(
+                &format!("domain of {}", law_name(path)),
+                &run.law.domain(&run.p).vertices(&run.p.tol)?,
+                (0, 1),
+            ));
+        }
+        layers.push(Layer::from_vertices(
+            "Ω_max",
+            &first.sets.omega_max.set.vertices(&first.p.tol)?,
+            (0, 1),
+        ));
+    }
+    let title = format!(
+        "{}: {} laws, seed {}",
+        first.p.name,
+        runs.len(),
+        named[0].1.seed
+    );
+    Ok(comparison_svg(&title, named, &layers)?)
 }
 
 fn svg(

@@ -380,3 +380,193 @@ pub fn trajectory_svg(title: &str, t: &Trajectory, layers: &[Layer]) -> Result<S
     }
     Ok(buf)
 }
+
+/// One time series per law on one chart (colour by law, legend by law name).
+fn draw_laws(
+    area: &DrawingArea<SVGBackend<'_>, Shift>,
+    title: &str,
+    series: &[(&str, Vec<f64>)],
+    kmax: usize,
+    y_range: Option<(f64, f64)>,
+) -> Result<(), PlotError> {
+    let pts: Vec<(f64, f64)> = series
+        .iter()
+        .flat_map(|(_, ys)| ys.iter().enumerate().map(|(k, v)| (k as f64, *v)))
+        .collect();
+    let (y0, y1) = y_range.unwrap_or_else(|| bounds(pts.iter()).1);
+    let mut chart = ChartBuilder::on(area)
+        .caption(title, ("sans-serif", 16))
+        .margin(10)
+        .x_label_area_size(30)
+        .y_label_area_size(50)
+        .build_cartesian_2d(0.0..kmax.max(1) as f64, y0..y1)
+        .map_err(draw_err)?;
+    chart
+        .configure_mesh()
+        .x_desc("k")
+        .light_line_style(WHITE.mix(0.0))
+        .draw()
+        .map_err(draw_err)?;
+    for (i, (name, ys)) in series.iter().enumerate() {
+        let c = color(i);
+        chart
+            .draw_series(LineSeries::new(
+                ys.iter().enumerate().map(|(k, v)| (k as f64, *v)),
+                c.stroke_width(2),
+            ))
+            .map_err(draw_err)?
+            .label(name.to_string())
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 12, y)], c.stroke_width(2)));
+    }
+    if !series.is_empty() {
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperRight)
+            .background_style(WHITE.mix(0.8))
+            .border_style(BLACK)
+            .draw()
+            .map_err(draw_err)?;
+    }
+    Ok(())
+}
+
+/// Several laws' runs of one plant overlaid (the book's comparison figures): for
+/// 2-state plants the trajectories over `layers`, then one panel per state, one per
+/// input and one for c* (of the laws that have it), each with one line per law.
+pub fn comparison_svg(
+    title: &str,
+    runs: &[(String, &Trajectory)],
+    layers: &[Layer],
+) -> Result<String, PlotError> {
+    let Some((_, first)) = runs.first() else {
+        return Err(PlotError::NotDrawable("no run to draw".into()));
+    };
+    let nx = first.x.first().map_or(0, Vec::len);
+    let nu = first.u.first().map_or(0, Vec::len);
+    let steps = runs
+        .iter()
+        .map(|(_, t)| t.x.len().saturating_sub(1))
+        .max()
+        .unwrap_or(0);
+    let with_c: Vec<(&str, Vec<f64>)> = runs
+        .iter()
+        .filter_map(|(n, t)| t.c.clone().map(|c| (n.as_str(), c)))
+        .collect();
+    let plane = nx == 2;
+    let panels = usize::from(plane) + nx + nu + usize::from(!with_c.is_empty());
+    let rows = panels.div_ceil(2);
+    let mut buf = String::new();
+    {
+        let size = (1100, 80 + 320 * rows as u32);
+        let root = SVGBackend::with_string(&mut buf, size).into_drawing_area();
+        root.fill(&WHITE).map_err(draw_err)?;
+        let root = root.titled(title, ("sans-serif", 20)).map_err(draw_err)?;
+        let areas = root.split_evenly((rows, 2));
+        let mut next = areas.iter();
+        let mut area = || {
+            next.next()
+                .ok_or_else(|| PlotError::Draw("bug in icgen: missing panel".into()))
+        };
+        if plane {
+            let a = area()?;
+            let all: Vec<(f64, f64)> = layers
+                .iter()
+                .flat_map(|l| l.points.iter().copied())
+                .chain(
+                    runs.iter()
+                        .flat_map(|(_, t)| t.x.iter().map(|x| (x[0], x[1]))),
+                )
+                .collect();
+            let ((x0, x1), (y0, y1)) = bounds(all.iter());
+            let mut chart = ChartBuilder::on(a)
+                .caption("state trajectories", ("sans-serif", 16))
+                .margin(10)
+                .x_label_area_size(30)
+                .y_label_area_size(50)
+                .build_cartesian_2d(x0..x1, y0..y1)
+                .map_err(draw_err)?;
+            chart
+                .configure_mesh()
+                .x_desc("x1")
+                .y_desc("x2")
+                .light_line_style(WHITE.mix(0.0))
+                .draw()
+                .map_err(draw_err)?;
+            for (i, l) in layers.iter().enumerate() {
+                if l.points.len() < 2 {
+                    continue;
+                }
+                let mut closed = l.points.clone();
+                closed.push(l.points[0]);
+                let c =
+                    RGBColor(90, 90, 90).mix(0.3 + 0.7 * (i as f64 + 1.0) / layers.len() as f64);
+                chart
+                    .draw_series(std::iter::once(PathElement::new(closed, c.stroke_width(1))))
+                    .map_err(draw_err)?
+                    .label(l.name.clone())
+                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 12, y)], c));
+            }
+            for (i, (name, t)) in runs.iter().enumerate() {
+                let c = color(i);
+                chart
+                    .draw_series(LineSeries::new(
+                        t.x.iter().map(|x| (x[0], x[1])),
+                        c.stroke_width(2),
+                    ))
+                    .map_err(draw_err)?
+                    .label(name.clone())
+                    .legend(move |(x, y)| {
+                        PathElement::new(vec![(x, y), (x + 12, y)], c.stroke_width(2))
+                    });
+            }
+            chart
+                .configure_series_labels()
+                .position(SeriesLabelPosition::UpperRight)
+                .background_style(WHITE.mix(0.8))
+                .border_style(BLACK)
+                .draw()
+                .map_err(draw_err)?;
+        }
+        for i in 0..nx {
+            let series: Vec<(&str, Vec<f64>)> = runs
+                .iter()
+                .map(|(n, t)| (n.as_str(), t.x.iter().map(|x| x[i]).collect()))
+                .collect();
+            draw_laws(
+                area()?,
+                &format!("state x{}(k)", i + 1),
+                &series,
+                steps,
+                None,
+            )?;
+        }
+        for i in 0..nu {
+            let series: Vec<(&str, Vec<f64>)> = runs
+                .iter()
+                .map(|(n, t)| (n.as_str(), t.u.iter().map(|u| u[i]).collect()))
+                .collect();
+            let name = if nu == 1 {
+                "input u(k)".to_string()
+            } else {
+                format!("input u{}(k)", i + 1)
+            };
+            draw_laws(area()?, &name, &series, steps, None)?;
+        }
+        if !with_c.is_empty() {
+            // Two-level laws' coefficient runs to 2 (1 + c_1* on the outer level).
+            let top = with_c
+                .iter()
+                .flat_map(|(_, c)| c.iter().copied())
+                .fold(1.0, f64::max);
+            draw_laws(
+                area()?,
+                "interpolation coefficient c*(k)",
+                &with_c,
+                steps,
+                Some((-0.05 * top, 1.05 * top)),
+            )?;
+        }
+        root.present().map_err(draw_err)?;
+    }
+    Ok(buf)
+}

@@ -148,6 +148,40 @@ impl Trajectory {
         self.x_violations.count == 0 && self.u_violations.count == 0
     }
 
+    /// The quadratic cost `Σ_{k<K} x(k)ᵀ Q x(k) + u(k)ᵀ R u(k)` of the run (the steps
+    /// that have an input), the measure the book's comparisons use.
+    pub fn cost(&self, q: &DMatrix<f64>, r: &DMatrix<f64>) -> f64 {
+        let form = |m: &DMatrix<f64>, v: &[f64]| {
+            let v = DVector::from_column_slice(v);
+            (v.transpose() * m * &v)[(0, 0)]
+        };
+        self.u
+            .iter()
+            .zip(&self.x)
+            .map(|(u, x)| form(q, x) + form(r, u))
+            .sum()
+    }
+
+    /// The first k from which the state stays in the Euclidean ball of `radius` around
+    /// the origin until the end of the run (`None`: it is outside at the last step).
+    pub fn settling_step(&self, radius: f64) -> Option<usize> {
+        let inside = |x: &Vec<f64>| x.iter().map(|v| v * v).sum::<f64>().sqrt() <= radius;
+        let outside_after = self.x.iter().rposition(|x| !inside(x));
+        match outside_after {
+            None => Some(0),
+            Some(k) if k + 1 < self.x.len() => Some(k + 1),
+            Some(_) => None,
+        }
+    }
+
+    /// The largest |u_i(k)| over the run (0 for a run without steps).
+    pub fn max_abs_input(&self) -> f64 {
+        self.u
+            .iter()
+            .flatten()
+            .fold(0.0, |m: f64, v| m.max(v.abs()))
+    }
+
     /// The trajectory as CSV: `k,x1..xn,u1..um,c`; the last row (k = K) has no input.
     pub fn to_csv(&self) -> String {
         let nx = self.x.first().map_or(0, Vec::len);
@@ -171,6 +205,34 @@ impl Trajectory {
             s += &(row.join(",") + "\n");
         }
         s
+    }
+}
+
+/// Wall-clock time the law took per step of a run (the domain check, and the
+/// explicit law's region search or the implicit law's LP or QP), measured in process.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct EvaluationTimes {
+    /// Number of evaluations (K + 1: every state of the run, the last one included).
+    pub count: usize,
+    /// Sum over the evaluations.
+    pub total: std::time::Duration,
+    /// The slowest evaluation.
+    pub max: std::time::Duration,
+}
+
+impl EvaluationTimes {
+    fn record(&mut self, d: std::time::Duration) {
+        self.count += 1;
+        self.total += d;
+        self.max = self.max.max(d);
+    }
+
+    /// The mean time per evaluation (zero without evaluations).
+    pub fn mean(&self) -> std::time::Duration {
+        match u32::try_from(self.count) {
+            Ok(n) if n > 0 => self.total / n,
+            _ => std::time::Duration::ZERO,
+        }
     }
 }
 
@@ -420,7 +482,20 @@ impl<'a> ClosedLoop<'a> {
 
     /// Simulates `steps` steps from `x0` with the random sequences of `seed`.
     pub fn run(&self, x0: &[f64], steps: usize, seed: u64) -> Result<Trajectory, SimError> {
+        self.run_timed(x0, steps, seed).map(|(t, _)| t)
+    }
+
+    /// [`ClosedLoop::run`], also timing the law at every step. The model-weight and
+    /// disturbance sequences depend on the seed and the plant only, not on the law, so
+    /// two laws of one plant run with one seed see the same plant.
+    pub fn run_timed(
+        &self,
+        x0: &[f64],
+        steps: usize,
+        seed: u64,
+    ) -> Result<(Trajectory, EvaluationTimes), SimError> {
         let tol = &self.p.tol;
+        let mut times = EvaluationTimes::default();
         let mut x = self.check_initial_state(x0)?;
         let mut rng = SplitMix64::new(seed);
         let omega_max = &self.sets.omega_max.set;
@@ -446,7 +521,9 @@ impl<'a> ClosedLoop<'a> {
             if t.entered_omega_max.is_none() && omega_max.contains_point(&x, tol) {
                 t.entered_omega_max = Some(k);
             }
+            let started = std::time::Instant::now();
             let (u, c) = self.control(k, &x, &mut warm)?;
+            times.record(started.elapsed());
             match c {
                 // The coefficient lies in [0, 1] (two-level: [0, 2]); the clamp removes
                 // only the solver's rounding, and `+ 0.0` turns a -0 into 0.
@@ -485,6 +562,6 @@ impl<'a> ClosedLoop<'a> {
             }
             t.c = Some(cs);
         }
-        Ok(t)
+        Ok((t, times))
     }
 }
