@@ -17,6 +17,8 @@
 //! Without terminal ingredients (`law.terminal = false`, Ex. 3.1) every block of Q_a is
 //! Q and `x_N ∈ X`.
 
+use std::sync::OnceLock;
+
 use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 
@@ -24,7 +26,7 @@ use super::LawError;
 use crate::geometry::Polytope;
 use crate::model::{BoxBounds, ConstrainedSystem, PolytopicModel, Rescale, Scaling};
 use crate::opt::mpqp::MultiparametricQp;
-use crate::opt::qp::{self, QuadraticProgram};
+use crate::opt::qp::{PreparedQp, QuadraticProgram};
 use crate::opt::SolverError;
 use crate::Tol;
 
@@ -70,6 +72,9 @@ pub struct MpcProblem {
     pub e: DMatrix<f64>,
     /// S of (3.19): `g_u` for each u_t, then `g_x` (or Ω's right-hand side) per x_t.
     pub s: DVector<f64>,
+    /// `2H` factored and G's rows scaled, once for all the steps of the implicit law.
+    #[serde(skip)]
+    prepared: OnceLock<PreparedQp>,
 }
 
 /// The result of one implicit MPC step.
@@ -199,6 +204,7 @@ impl MpcProblem {
             g,
             e,
             s,
+            prepared: OnceLock::new(),
         })
     }
 
@@ -212,7 +218,7 @@ impl MpcProblem {
         self.b.ncols()
     }
 
-    /// QP (3.20) at `x`, scaled for [`qp::solve`]: `½ uᵀ(2H)u + (2Fᵀx)ᵀu` subject to
+    /// QP (3.20) at `x`, scaled for [`crate::opt::qp::solve`]: `½ uᵀ(2H)u + (2Fᵀx)ᵀu` subject to
     /// `G u <= S + E x`.
     pub fn qp_at(&self, x: &DVector<f64>) -> QuadraticProgram {
         QuadraticProgram::new(
@@ -245,13 +251,31 @@ impl MpcProblem {
         warm: &[usize],
         tol: &Tol,
     ) -> Result<MpcStep, LawError> {
-        let qp = self.qp_at(x);
+        let qp_error = |source| LawError::Qp {
+            x: x.iter().copied().collect(),
+            source,
+        };
+        let prepared = match self.prepared.get() {
+            Some(p) => p,
+            None => {
+                let p = PreparedQp::new(
+                    &(&self.h * 2.0),
+                    &self.g,
+                    &DMatrix::zeros(0, self.h.nrows()),
+                    tol,
+                )
+                .map_err(qp_error)?;
+                self.prepared.get_or_init(|| p)
+            }
+        };
         let warm: Vec<usize> = warm
             .iter()
             .copied()
             .filter(|&i| i < self.g.nrows())
             .collect();
-        match qp::solve_warm(&qp, &warm, tol) {
+        let f = self.f.transpose() * x * 2.0;
+        let w = &self.s + &self.e * x;
+        match prepared.solve_warm(&f, &w, &DVector::zeros(0), &warm, tol) {
             Ok(sol) => Ok(MpcStep {
                 u: sol.z.rows(0, self.nu()).into_owned(),
                 sequence: sol.z,
@@ -265,10 +289,7 @@ impl MpcProblem {
                     self.horizon
                 ),
             }),
-            Err(source) => Err(LawError::Qp {
-                x: x.iter().copied().collect(),
-                source,
-            }),
+            Err(source) => Err(qp_error(source)),
         }
     }
 

@@ -142,83 +142,164 @@ pub fn solve_warm(
     initial_active: &[usize],
     tol: &Tol,
 ) -> Result<QpSolution, SolverError> {
-    let data = Data::new(problem, tol)?;
-    let m_ineq = problem.g.nrows();
-    if let Some(&i) = initial_active.iter().find(|&&i| i >= m_ineq) {
-        return Err(SolverError::BadData(format!(
-            "the initial working set names row {i}, but G has {m_ineq} rows"
-        )));
-    }
-    DualActiveSet::new(&data).run(&data, initial_active, tol)
+    let prepared = PreparedQp::new(&problem.h, &problem.g, &problem.e, tol)?;
+    prepared.solve_warm(&problem.f, &problem.w, &problem.e_rhs, initial_active, tol)
 }
 
-/// Rows of the program scaled to unit norm: the equalities first (ids `0..m_eq`), then
-/// the inequalities (ids `m_eq..`); a row `a·z <= c` (or `= c`).
-struct Data<'p> {
-    problem: &'p QuadraticProgram,
-    /// `H = L Lᵀ`.
-    l: DMatrix<f64>,
+/// The part of a QP that an MPC keeps from step to step — H, G and E — prepared once:
+/// H checked and factored (`H = L Lᵀ`, `J₀ = L⁻ᵀ`), the rows scaled to unit norm. Each
+/// [`PreparedQp::solve_warm`] then only brings f and the right-hand sides, so a step
+/// costs the iterations alone (for the truck's N = 40 MPC, 80 variables and 1016 rows,
+/// the preparation is several times the cost of a warm-started solve).
+#[derive(Clone, Debug)]
+pub struct PreparedQp {
+    h: DMatrix<f64>,
+    j0: DMatrix<f64>,
+    /// Rows `[E; G]`, each divided by its norm (a zero row stays zero).
     a: DMatrix<f64>,
-    c: DVector<f64>,
     /// The norm each row was divided by; 0 for a zero row (never in a working set).
     norm: Vec<f64>,
     m_eq: usize,
 }
 
-impl<'p> Data<'p> {
-    fn new(p: &'p QuadraticProgram, tol: &Tol) -> Result<Data<'p>, SolverError> {
-        let n = p.f.len();
-        let (m, m_eq) = (p.g.nrows(), p.e.nrows());
-        if p.h.shape() != (n, n)
-            || p.g.ncols() != n
-            || p.w.len() != m
-            || p.e.ncols() != n
-            || p.e_rhs.len() != m_eq
-        {
+impl PreparedQp {
+    /// Checks shapes and finiteness, factors H (symmetric positive definite) and
+    /// scales the rows of E and G.
+    pub fn new(
+        h: &DMatrix<f64>,
+        g: &DMatrix<f64>,
+        e: &DMatrix<f64>,
+        tol: &Tol,
+    ) -> Result<PreparedQp, SolverError> {
+        let n = h.nrows();
+        let (m, m_eq) = (g.nrows(), e.nrows());
+        if h.shape() != (n, n) || g.ncols() != n || e.ncols() != n {
             return Err(SolverError::BadData(format!(
-                "f has {n} entries, so H must be {n}x{n}, G and E must have {n} columns: \
-                 found H {}x{}, G {}x{} with w of {}, E {}x{} with e of {}",
-                p.h.nrows(),
-                p.h.ncols(),
-                p.g.nrows(),
-                p.g.ncols(),
-                p.w.len(),
-                p.e.nrows(),
-                p.e.ncols(),
-                p.e_rhs.len()
+                "H must be square and G and E must have its {} columns: found H {}x{}, \
+                 G {}x{}, E {}x{}",
+                h.ncols(),
+                h.nrows(),
+                h.ncols(),
+                g.nrows(),
+                g.ncols(),
+                e.nrows(),
+                e.ncols()
             )));
         }
-        let all =
-            p.h.iter()
-                .chain(p.f.iter())
-                .chain(p.g.iter())
-                .chain(p.w.iter());
-        if let Some(v) = all
-            .chain(p.e.iter())
-            .chain(p.e_rhs.iter())
+        if let Some(v) = h
+            .iter()
+            .chain(g.iter())
+            .chain(e.iter())
             .find(|v| !v.is_finite())
         {
             return Err(SolverError::BadData(format!(
                 "non-finite coefficient {v} in the quadratic program"
             )));
         }
-        let l = cholesky_factor(&p.h, tol)?;
+        let l = cholesky_factor(h, tol)?;
+        let j0 = l
+            .tr_solve_lower_triangular(&DMatrix::identity(n, n))
+            .ok_or_else(|| {
+                SolverError::BadData("H's Cholesky factor is singular within rounding".into())
+            })?;
         let rows = m_eq + m;
         let mut a = DMatrix::zeros(rows, n);
-        let mut c = DVector::zeros(rows);
         let mut norm = vec![0.0; rows];
         let largest = (0..m_eq)
-            .map(|k| p.e.row(k).norm())
-            .chain((0..m).map(|i| p.g.row(i).norm()))
+            .map(|k| e.row(k).norm())
+            .chain((0..m).map(|i| g.row(i).norm()))
             .fold(1.0_f64, f64::max);
         for k in 0..rows {
-            let (row, rhs) = if k < m_eq {
-                (p.e.row(k), p.e_rhs[k])
-            } else {
-                (p.g.row(k - m_eq), p.w[k - m_eq])
-            };
+            let row = if k < m_eq { e.row(k) } else { g.row(k - m_eq) };
             let r = row.norm();
-            if r <= tol.zero_pivot() * largest {
+            if r > tol.zero_pivot() * largest {
+                norm[k] = r;
+                a.set_row(k, &(row / r));
+            }
+        }
+        Ok(PreparedQp {
+            h: h.clone(),
+            j0,
+            a,
+            norm,
+            m_eq,
+        })
+    }
+
+    /// Number of variables.
+    pub fn n_vars(&self) -> usize {
+        self.h.nrows()
+    }
+
+    /// Number of inequality rows (of G).
+    pub fn n_inequalities(&self) -> usize {
+        self.norm.len() - self.m_eq
+    }
+
+    /// `minimize ½ zᵀH z + fᵀz s.t. G z <= w, E z = e_rhs` from the working set
+    /// `initial_active`, as [`solve_warm`].
+    pub fn solve_warm(
+        &self,
+        f: &DVector<f64>,
+        w: &DVector<f64>,
+        e_rhs: &DVector<f64>,
+        initial_active: &[usize],
+        tol: &Tol,
+    ) -> Result<QpSolution, SolverError> {
+        let data = Data::new(self, f, w, e_rhs, tol)?;
+        let m_ineq = self.n_inequalities();
+        if let Some(&i) = initial_active.iter().find(|&&i| i >= m_ineq) {
+            return Err(SolverError::BadData(format!(
+                "the initial working set names row {i}, but G has {m_ineq} rows"
+            )));
+        }
+        DualActiveSet::new(&data).run(&data, initial_active, tol)
+    }
+}
+
+/// One solve's program: the prepared rows and factors, and this call's f and
+/// right-hand sides, scaled with the rows: the equalities first (ids `0..m_eq`), then
+/// the inequalities (ids `m_eq..`); a row `a·z <= c` (or `= c`).
+struct Data<'p> {
+    prepared: &'p PreparedQp,
+    f: &'p DVector<f64>,
+    c: DVector<f64>,
+}
+
+impl<'p> Data<'p> {
+    fn new(
+        prepared: &'p PreparedQp,
+        f: &'p DVector<f64>,
+        w: &DVector<f64>,
+        e_rhs: &DVector<f64>,
+        tol: &Tol,
+    ) -> Result<Data<'p>, SolverError> {
+        let n = prepared.n_vars();
+        let (m, m_eq) = (prepared.n_inequalities(), prepared.m_eq);
+        if f.len() != n || w.len() != m || e_rhs.len() != m_eq {
+            return Err(SolverError::BadData(format!(
+                "the program has {n} variables, {m} inequality and {m_eq} equality rows: \
+                 found f of {}, w of {}, e of {}",
+                f.len(),
+                w.len(),
+                e_rhs.len()
+            )));
+        }
+        if let Some(v) = f
+            .iter()
+            .chain(w.iter())
+            .chain(e_rhs.iter())
+            .find(|v| !v.is_finite())
+        {
+            return Err(SolverError::BadData(format!(
+                "non-finite coefficient {v} in the quadratic program"
+            )));
+        }
+        let mut c = DVector::zeros(m_eq + m);
+        for k in 0..m_eq + m {
+            let rhs = if k < m_eq { e_rhs[k] } else { w[k - m_eq] };
+            let r = prepared.norm[k];
+            if r == 0.0 {
                 // `0 = c` or `0 <= c`: holds or makes the program infeasible.
                 let violated = if k < m_eq { rhs.abs() } else { -rhs };
                 if violated > tol.feasibility() {
@@ -226,22 +307,25 @@ impl<'p> Data<'p> {
                 }
                 continue;
             }
-            norm[k] = r;
-            a.set_row(k, &(row / r));
             c[k] = rhs / r;
         }
-        Ok(Data {
-            problem: p,
-            l,
-            a,
-            c,
-            norm,
-            m_eq,
-        })
+        Ok(Data { prepared, f, c })
     }
 
     fn rows(&self) -> usize {
         self.c.len()
+    }
+
+    fn a(&self) -> &DMatrix<f64> {
+        &self.prepared.a
+    }
+
+    fn norm(&self) -> &[f64] {
+        &self.prepared.norm
+    }
+
+    fn m_eq(&self) -> usize {
+        self.prepared.m_eq
     }
 }
 
@@ -325,15 +409,11 @@ enum Step {
 
 impl DualActiveSet {
     fn new(data: &Data) -> DualActiveSet {
-        let n = data.problem.f.len();
-        // J = L⁻ᵀ, the factors of the empty working set.
-        let j = data
-            .l
-            .tr_solve_lower_triangular(&DMatrix::identity(n, n))
-            .unwrap_or_else(|| panic!("bug in icgen: a checked Cholesky factor is singular"));
+        let n = data.prepared.n_vars();
         DualActiveSet {
             n,
-            j,
+            // J = L⁻ᵀ, the factors of the empty working set.
+            j: data.prepared.j0.clone(),
             r: DMatrix::zeros(n, n),
             working: Vec::new(),
             lambda: Vec::new(),
@@ -349,7 +429,7 @@ impl DualActiveSet {
     /// `d = Jᵀ a` for row `k`, and whether the working set spans the row: the part of
     /// `d` outside the first q entries is below `zero_pivot` of `|d|`.
     fn direction(&self, data: &Data, k: usize, tol: &Tol) -> (DVector<f64>, bool) {
-        let d = self.j.tr_mul(&data.a.row(k).transpose());
+        let d = self.j.tr_mul(&data.a().row(k).transpose());
         let q = self.q();
         let spanned = d.rows(q, self.n - q).norm() <= tol.zero_pivot() * d.norm();
         (d, spanned)
@@ -433,7 +513,7 @@ impl DualActiveSet {
         let (n, q) = (self.n, self.q());
         let c_a: Vec<f64> = self.working.iter().map(|&k| data.c[k]).collect();
         let y1 = self.rt_solve(&c_a);
-        let jtf = self.j.tr_mul(&data.problem.f);
+        let jtf = self.j.tr_mul(data.f);
         let mut y = DVector::zeros(n);
         for i in 0..q {
             y[i] = y1[i];
@@ -452,11 +532,11 @@ impl DualActiveSet {
         initial_active: &[usize],
         tol: &Tol,
     ) -> Result<QpSolution, SolverError> {
-        let m_eq = data.m_eq;
+        let m_eq = data.m_eq();
         // Equalities first: always in the working set. One spanned by those before it
         // is consistent with them or makes the program infeasible (checked below).
         let mut spanned_eq = Vec::new();
-        for k in (0..m_eq).filter(|&k| data.norm[k] > 0.0) {
+        for k in (0..m_eq).filter(|&k| data.norm()[k] > 0.0) {
             let (d, spanned) = self.direction(data, k, tol);
             if spanned {
                 spanned_eq.push(k);
@@ -467,7 +547,7 @@ impl DualActiveSet {
         let mut seen = vec![false; data.rows()];
         for &i in initial_active {
             let k = m_eq + i;
-            if seen[k] || data.norm[k] == 0.0 {
+            if seen[k] || data.norm()[k] == 0.0 {
                 continue;
             }
             seen[k] = true;
@@ -489,7 +569,7 @@ impl DualActiveSet {
             }
         }
         for &k in &spanned_eq {
-            if (data.a.row(k).dot(&self.z.transpose()) - data.c[k]).abs() > tol.feasibility() {
+            if (data.a().row(k).dot(&self.z.transpose()) - data.c[k]).abs() > tol.feasibility() {
                 return Err(SolverError::Infeasible);
             }
         }
@@ -500,16 +580,16 @@ impl DualActiveSet {
     /// Goldfarb–Idnani steps 1 and 2 from a dual feasible working set; returns the
     /// number of working-set changes.
     fn iterate(&mut self, data: &Data, tol: &Tol) -> Result<usize, SolverError> {
-        let m_eq = data.m_eq;
+        let m_eq = data.m_eq();
         let n_rows = data.rows();
         let cap = iteration_cap(self.n, n_rows);
         let mut iterations = 0usize;
         loop {
             // Step 1: the most violated inequality row.
-            let az = &data.a * &self.z;
+            let az = data.a() * &self.z;
             let mut chosen: Option<(usize, f64)> = None;
             for k in m_eq..n_rows {
-                if self.in_working[k] || data.norm[k] == 0.0 {
+                if self.in_working[k] || data.norm()[k] == 0.0 {
                     continue;
                 }
                 let s = az[k] - data.c[k];
@@ -525,7 +605,7 @@ impl DualActiveSet {
             loop {
                 iterations += 1;
                 if iterations > cap {
-                    let s = data.a.row(p).dot(&self.z.transpose()) - data.c[p];
+                    let s = data.a().row(p).dot(&self.z.transpose()) - data.c[p];
                     return Err(SolverError::Numerical {
                         status: format!(
                             "the dual active-set method reached its cap of {cap} iterations \
@@ -540,7 +620,7 @@ impl DualActiveSet {
                 let (d, spanned) = self.direction(data, p, tol);
                 let q = self.q();
                 let r = self.r_solve(&d.as_slice()[..q]);
-                let s = data.a.row(p).dot(&self.z.transpose()) - data.c[p];
+                let s = data.a().row(p).dot(&self.z.transpose()) - data.c[p];
                 let d2_sq = d.rows(q, self.n - q).norm_squared();
                 // Partial step: the first inequality multiplier to reach zero.
                 let mut partial: Option<(f64, usize)> = None;
@@ -584,13 +664,12 @@ impl DualActiveSet {
     }
 
     fn solution(&self, data: &Data, iterations: usize) -> QpSolution {
-        let p = data.problem;
-        let m_eq = data.m_eq;
-        let mut duals = DVector::zeros(p.g.nrows());
+        let m_eq = data.m_eq();
+        let mut duals = DVector::zeros(data.prepared.n_inequalities());
         let mut eq_duals = DVector::zeros(m_eq);
         let mut active = Vec::new();
         for (pos, &k) in self.working.iter().enumerate() {
-            let v = self.lambda[pos] / data.norm[k];
+            let v = self.lambda[pos] / data.norm()[k];
             if k < m_eq {
                 eq_duals[k] = v;
             } else {
@@ -600,7 +679,7 @@ impl DualActiveSet {
         }
         active.sort_unstable();
         QpSolution {
-            objective: p.objective(&self.z),
+            objective: 0.5 * self.z.dot(&(&data.prepared.h * &self.z)) + data.f.dot(&self.z),
             z: self.z.clone(),
             duals,
             eq_duals,
@@ -619,7 +698,8 @@ pub fn minimize_interior_point(
     tol: &Tol,
 ) -> Result<QpSolution, SolverError> {
     // The same validation as the active-set method (shapes, finiteness, H definite).
-    Data::new(problem, tol)?;
+    let prepared = PreparedQp::new(&problem.h, &problem.g, &problem.e, tol)?;
+    Data::new(&prepared, &problem.f, &problem.w, &problem.e_rhs, tol)?;
     let n = problem.f.len();
     let (m, m_eq) = (problem.g.nrows(), problem.e.nrows());
     // Rows [E; G]; with none, one empty row `0 <= 1` (Clarabel needs at least one).
