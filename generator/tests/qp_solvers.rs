@@ -396,3 +396,40 @@ proptest! {
         }
     }
 }
+
+/// One prepared program (H, G, E fixed) solved for many f and right-hand sides, as the
+/// implicit MPC does from step to step, equals solving each whole program afresh, cold
+/// and warm-started from the previous solve's working set; a wrong-length f or w is
+/// named.
+#[test]
+fn prepared_program_equals_fresh_solves() {
+    let t = Tol::default();
+    let mut rng = SplitMix64::new(41);
+    for case in 0..40 {
+        let n = 1 + case % 8;
+        let base = random_qp(&mut rng, n, 3 * n + 4, case % 2, case % 3 == 0);
+        let prepared = qp::PreparedQp::new(&base.h, &base.g, &base.e, &t).unwrap();
+        let mut warm: Vec<usize> = Vec::new();
+        for _ in 0..10 {
+            let mut p = base.clone();
+            p.f = DVector::from_fn(n, |_, _| 3.0 * rng.normal());
+            // Loosen or tighten the rows a little (the point z0 stays feasible).
+            p.w = p.w.map(|v| v + rng.range(0.0, 0.3));
+            let fresh = qp::solve(&p, &t).unwrap();
+            for start in [&[][..], &warm[..]] {
+                let s = prepared
+                    .solve_warm(&p.f, &p.w, &p.e_rhs, start, &t)
+                    .unwrap();
+                assert!((&s.z - &fresh.z).amax() <= 1e-9 * (1.0 + fresh.z.amax()));
+                assert!(rel_close(s.objective, fresh.objective, 1e-9));
+                assert!(kkt_residual(&p, &s) < 1e-7);
+            }
+            warm = fresh.active;
+        }
+        let short = DVector::zeros(base.w.len() + 1);
+        assert!(matches!(
+            prepared.solve_warm(&base.f, &short, &base.e_rhs, &[], &t),
+            Err(SolverError::BadData(m)) if m.contains("inequality and")
+        ));
+    }
+}

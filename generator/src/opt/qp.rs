@@ -142,8 +142,35 @@ pub fn solve_warm(
     initial_active: &[usize],
     tol: &Tol,
 ) -> Result<QpSolution, SolverError> {
+    check_shapes(problem)?;
     let prepared = PreparedQp::new(&problem.h, &problem.g, &problem.e, tol)?;
     prepared.solve_warm(&problem.f, &problem.w, &problem.e_rhs, initial_active, tol)
+}
+
+/// The shapes of a whole program, named from f's length (the caller's view).
+fn check_shapes(p: &QuadraticProgram) -> Result<(), SolverError> {
+    let n = p.f.len();
+    let (m, m_eq) = (p.g.nrows(), p.e.nrows());
+    if p.h.shape() != (n, n)
+        || p.g.ncols() != n
+        || p.w.len() != m
+        || p.e.ncols() != n
+        || p.e_rhs.len() != m_eq
+    {
+        return Err(SolverError::BadData(format!(
+            "f has {n} entries, so H must be {n}x{n}, G and E must have {n} columns: \
+             found H {}x{}, G {}x{} with w of {}, E {}x{} with e of {}",
+            p.h.nrows(),
+            p.h.ncols(),
+            p.g.nrows(),
+            p.g.ncols(),
+            p.w.len(),
+            p.e.nrows(),
+            p.e.ncols(),
+            p.e_rhs.len()
+        )));
+    }
+    Ok(())
 }
 
 /// The part of a QP that an MPC keeps from step to step — H, G and E — prepared once:
@@ -698,6 +725,7 @@ pub fn minimize_interior_point(
     tol: &Tol,
 ) -> Result<QpSolution, SolverError> {
     // The same validation as the active-set method (shapes, finiteness, H definite).
+    check_shapes(problem)?;
     let prepared = PreparedQp::new(&problem.h, &problem.g, &problem.e, tol)?;
     Data::new(&prepared, &problem.f, &problem.w, &problem.e_rhs, tol)?;
     let n = problem.f.len();
