@@ -236,11 +236,11 @@ impl PreparedQp {
             .map(|k| e.row(k).norm())
             .chain((0..m).map(|i| g.row(i).norm()))
             .fold(1.0_f64, f64::max);
-        for k in 0..rows {
+        for (k, scale) in norm.iter_mut().enumerate() {
             let row = if k < m_eq { e.row(k) } else { g.row(k - m_eq) };
             let r = row.norm();
             if r > tol.zero_pivot() * largest {
-                norm[k] = r;
+                *scale = r;
                 a.set_row(k, &(row / r));
             }
         }
