@@ -73,9 +73,14 @@ fn from_every_vertex(file: &str, form: Option<LawForm>, steps: usize) -> usize {
             if p.system.model().disturbance().is_none() {
                 match t.c_non_increasing {
                     Some(ok) => assert!(ok, "{file} vertex {i} seed {seed}: c* = {:?}", t.c),
-                    // Vertex control and MPC have no interpolation coefficient.
+                    // Vertex control, MPC and the QP interpolation (whose Lyapunov
+                    // function is V_1, tested in tests/qp_interpolation.rs) have no
+                    // interpolation coefficient.
                     None => assert!(
-                        matches!(law.kind, LawKind::Vertex | LawKind::Mpc { .. }),
+                        matches!(
+                            law.kind,
+                            LawKind::Vertex | LawKind::Mpc { .. } | LawKind::InterpolatingQp
+                        ),
                         "{file}: no c*"
                     ),
                 }
@@ -136,10 +141,11 @@ fn every_example_from_every_vertex() {
         .iter()
         .filter(|f| !covered.contains(&f.as_str()) && !too_large.contains(&f.as_str()))
     {
-        // Law kinds this version cannot build (e.g. interpolating-qp) are reported as
-        // input errors by the law stage; there is nothing to simulate.
+        // Law kinds this version cannot build (interpolating-qp with a saturated
+        // controller) are reported as input errors by the law stage; there is nothing to
+        // simulate.
         let p = load_problem(&example(f)).unwrap();
-        if p.law.kind == icgen::spec::LawKind::InterpolatingQp {
+        if p.law.kind == icgen::spec::LawKind::InterpolatingQp && p.controllers.is_empty() {
             continue;
         }
         assert!(from_every_vertex(f, None, 20) >= 3 * 200, "{f}");

@@ -87,6 +87,25 @@ pub fn summary(p: &Problem) -> Result<String, Error> {
             }
         ),
     };
+    for (i, c) in p.controllers.iter().enumerate() {
+        s +=
+            &format!(
+            "  controller[{}] (controller {} of the interpolation): {}, weights Q = {}, R = {}{}\n",
+            i + 1,
+            i + 2,
+            match &c.gain {
+                InnerController::Gain(k) => format!("gain K = {}", matrix_inline(k)),
+                InnerController::Lqr { q, r } =>
+                    format!("LQR with Q = {}, R = {}", matrix_inline(q), matrix_inline(r)),
+            },
+            matrix_inline(&c.weight_q),
+            matrix_inline(&c.weight_r),
+            match &c.lyapunov {
+                Some(pm) => format!(", given P = {}", matrix_inline(pm)),
+                None => String::new(),
+            }
+        );
+    }
     s += &format!(
         "law: {} ({}, {})\n",
         p.law.kind.as_str(),

@@ -15,6 +15,35 @@ fn compute(p: &crate::Problem) -> Result<ProblemLaw, Error> {
     Ok(ProblemLaw::compute(p, &sets)?)
 }
 
+/// The P_i of a QP interpolation, in the units of law.toml, with how they were found.
+fn lyapunov_lines(l: &ProblemLaw) -> String {
+    let Some(qi) = &l.qp_interpolation else {
+        return String::new();
+    };
+    let mut s = String::new();
+    for (i, lm) in qi.lyapunov.iter().enumerate() {
+        let rows: Vec<String> = (0..lm.p.nrows())
+            .map(|r| {
+                let c: Vec<String> = lm.p.row(r).iter().map(|v| format!("{v:.4}")).collect();
+                format!("[{}]", c.join(" "))
+            })
+            .collect();
+        s += &format!(
+            "  P_{} ({}; trace {:.4}; decrease condition (5.25) holds with margin {:.3e} of max|P|): {}\n",
+            i + 2,
+            if lm.given {
+                "given"
+            } else {
+                "LMI (4.62)/(5.26), min trace"
+            },
+            lm.trace,
+            lm.margin,
+            rows.join(" ")
+        );
+    }
+    s
+}
+
 /// Prints the explicit law's summary (or writes its JSON), and draws it to `svg`.
 pub fn law(
     path: &Path,
@@ -30,10 +59,11 @@ pub fn law(
     if let Some(target) = svg {
         super::svg::law(&p, &l, target)?;
     }
+    let lyapunov = lyapunov_lines(&l);
     let Some(e) = &l.explicit else {
-        let _ = writeln!(
+        let _ = write!(
             out,
-            "{}: law.explicit = false: the {} law is evaluated online (implicit); nothing to list",
+            "{}: law.explicit = false: the {} law is evaluated online (implicit); nothing to list\n{lyapunov}",
             p.name,
             l.kind.as_str()
         );
@@ -65,7 +95,7 @@ pub fn law(
         e.regions_before_merge,
         e.laws.len(),
         e.lipschitz()
-    );
+    ) + &lyapunov;
     for (i, law) in e.laws.iter().enumerate() {
         let rows: Vec<String> = (0..law.f.nrows())
             .map(|r| {

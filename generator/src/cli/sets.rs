@@ -55,6 +55,20 @@ pub fn sets(
         (&p, &s.units),
         list_vertices,
     )?;
+    for (i, c) in s.controllers.iter().enumerate() {
+        text += &listing(
+            &format!(
+                "Ω_{} of controller[{}], K = {} ({} iterations)",
+                i + 2,
+                i + 1,
+                fmt_row_matrix(&c.gain),
+                c.omega.iterations
+            ),
+            &c.omega.set,
+            (&p, &s.units),
+            list_vertices,
+        )?;
+    }
     if let Some(c) = &s.c_n {
         let conv = match c.converged_at {
             Some(i) => format!("C_{i} = C_{}: the maximal controlled invariant set", i + 1),

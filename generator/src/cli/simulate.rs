@@ -132,7 +132,7 @@ impl Prepared {
         match (t.law, &self.law.explicit) {
             (LawForm::Explicit, Some(e)) => format!("{} regions", e.regions.len()),
             _ => match self.law.kind {
-                LawKind::Mpc { .. } => "QP per step".into(),
+                LawKind::Mpc { .. } | LawKind::InterpolatingQp => "QP per step".into(),
                 LawKind::Vertex => "cone search per step".into(),
                 _ => "LP per step".into(),
             },

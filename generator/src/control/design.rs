@@ -7,8 +7,10 @@ use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 
 use super::{
-    explicit_interpolating_law, explicit_mpc_law, explicit_saturated_law, explicit_two_level_law,
-    vertex_control_towards, LawError, MpcProblem, OuterLaw, Terminal, VertexControl,
+    explicit_interpolating_law, explicit_mpc_law, explicit_qp_interpolation_law,
+    explicit_saturated_law, explicit_two_level_law, given_lyapunov_matrix, lyapunov_matrix,
+    vertex_control_towards, LawError, LyapunovMatrix, MpcProblem, OuterLaw, QpInterpolation,
+    Terminal, VertexControl,
 };
 use crate::geometry::Polytope;
 use crate::model::{Rescale, Scaling};
@@ -43,6 +45,10 @@ pub struct ProblemLaw {
     /// The MPC problem (3.20) of an MPC law, solved online by the implicit law and
     /// multiparametrically for the explicit one.
     pub mpc: Option<MpcProblem>,
+    /// The QP interpolation (4.65)/(4.66) of an `interpolating-qp` law between linear
+    /// controllers, solved online by the implicit law and multiparametrically for the
+    /// explicit one.
+    pub qp_interpolation: Option<QpInterpolation>,
 }
 
 impl ProblemLaw {
@@ -53,25 +59,75 @@ impl ProblemLaw {
     pub fn compute(p: &Problem, sets: &ProblemSets) -> Result<Self, LawError> {
         let s = &sets.units;
         let back = s.inverse();
+        // The P_i of a QP interpolation minimise a trace, which depends on the units:
+        // they are designed in the units of law.toml, as the book prints them.
+        let lyapunov: Vec<LyapunovMatrix> = Self::lyapunov_matrices(p, sets)?
+            .iter()
+            .map(|l| l.rescale(s))
+            .collect();
         let law =
-            Self::compute_normalised(&p.rescale(s), &sets.rescale(s)).map_err(|e| match e {
-                LawError::VertexInfeasible { vertex, v } => LawError::VertexInfeasible {
-                    vertex,
-                    v: back
-                        .state(&DVector::from_column_slice(&v))
-                        .iter()
-                        .copied()
-                        .collect(),
-                },
-                e => e,
+            Self::compute_normalised(&p.rescale(s), &sets.rescale(s), &lyapunov).map_err(|e| {
+                match e {
+                    LawError::VertexInfeasible { vertex, v } => LawError::VertexInfeasible {
+                        vertex,
+                        v: back
+                            .state(&DVector::from_column_slice(&v))
+                            .iter()
+                            .copied()
+                            .collect(),
+                    },
+                    e => e,
+                }
             })?;
         Ok(law.rescale(&back))
     }
 
-    /// [`ProblemLaw::compute`] on a normalised problem.
-    fn compute_normalised(p: &Problem, sets: &ProblemSets) -> Result<Self, LawError> {
+    /// P_2 … P_s of a QP interpolation between linear controllers (`[[controller]]`),
+    /// given or by (4.62)/(5.26), for the model vertices; empty for other laws.
+    fn lyapunov_matrices(p: &Problem, sets: &ProblemSets) -> Result<Vec<LyapunovMatrix>, LawError> {
+        if sets.controllers.len() != p.controllers.len() {
+            return Err(LawError::Internal(format!(
+                "{} [[controller]] tables but {} controller sets",
+                p.controllers.len(),
+                sets.controllers.len()
+            )));
+        }
+        let model = p.system.model();
+        p.controllers
+            .iter()
+            .zip(&sets.controllers)
+            .enumerate()
+            .map(|(i, (c, cs))| {
+                let key = format!("controller[{}]", i + 1);
+                match &c.lyapunov {
+                    Some(given) => given_lyapunov_matrix(
+                        model,
+                        &cs.gain,
+                        &c.weight_q,
+                        &c.weight_r,
+                        given,
+                        &format!("{key}.lyapunov"),
+                    ),
+                    None => {
+                        lyapunov_matrix(model, &cs.gain, &c.weight_q, &c.weight_r, &key, &p.tol)
+                    }
+                }
+            })
+            .collect()
+    }
+
+    /// [`ProblemLaw::compute`] on a normalised problem (`lyapunov`: the P_i of a QP
+    /// interpolation in its units).
+    fn compute_normalised(
+        p: &Problem,
+        sets: &ProblemSets,
+        lyapunov: &[LyapunovMatrix],
+    ) -> Result<Self, LawError> {
         if let LawKind::Mpc { horizon, terminal } = p.law.kind {
             return Self::compute_mpc(p, sets, horizon, terminal);
+        }
+        if p.law.kind == LawKind::InterpolatingQp && !p.controllers.is_empty() {
+            return Self::compute_qp_interpolation(p, sets, lyapunov);
         }
         let tol = &p.tol;
         let sys = &p.system;
@@ -147,6 +203,52 @@ impl ProblemLaw {
             explicit,
             certificate,
             mpc: None,
+            qp_interpolation: None,
+        })
+    }
+
+    /// Interpolating control via QP between the linear controllers K_1 (inner) and
+    /// K_2 … K_s (`[[controller]]`) of a normalised problem (Sect. 4.5, robust 5.3): the
+    /// QP (4.65)/(4.66); the explicit law by multiparametric QP over X, merged when
+    /// `law.merge`, certified for every model vertex (and disturbance vertex).
+    fn compute_qp_interpolation(
+        p: &Problem,
+        sets: &ProblemSets,
+        lyapunov: &[LyapunovMatrix],
+    ) -> Result<Self, LawError> {
+        let tol = &p.tol;
+        let sys = &p.system;
+        let mut gains = vec![sets.inner_gain.clone()];
+        let mut omegas = vec![sets.omega_max.set.clone()];
+        for c in &sets.controllers {
+            gains.push(c.gain.clone());
+            omegas.push(c.omega.set.clone());
+        }
+        let qi = QpInterpolation::try_new(gains, omegas, lyapunov.to_vec(), tol)?;
+        let unmerged = if p.law.explicit {
+            Some(explicit_qp_interpolation_law(&qi, sys.x(), tol)?)
+        } else {
+            None
+        };
+        let explicit = match &unmerged {
+            Some(l) if p.law.merge => Some(l.merged(tol)?),
+            Some(l) => Some(l.clone()),
+            None => None,
+        };
+        let certificate = match (&explicit, &unmerged) {
+            (Some(e), Some(u)) => Some(certify(e, u, sys, tol)?),
+            _ => None,
+        };
+        Ok(ProblemLaw {
+            kind: p.law.kind,
+            outer: None,
+            inner_gain: sets.inner_gain.clone(),
+            intermediate: None,
+            unmerged,
+            explicit,
+            certificate,
+            mpc: None,
+            qp_interpolation: Some(qi),
         })
     }
 
@@ -216,17 +318,20 @@ impl ProblemLaw {
             explicit,
             certificate,
             mpc: Some(mpc),
+            qp_interpolation: None,
         })
     }
 
-    /// The set the law is defined on: the outer controller's set, the explicit law's
+    /// The set the law is defined on: the outer controller's set, conv(Ω_1 … Ω_s) of a
+    /// QP interpolation, the explicit law's
     /// domain (the feasible set of an explicit MPC), or X for an implicit MPC (whose
     /// QP reports the states it cannot handle).
     pub fn domain<'a>(&'a self, p: &'a Problem) -> &'a Polytope {
-        match (&self.outer, &self.explicit) {
-            (Some(o), _) => o.set(),
-            (None, Some(e)) => &e.domain,
-            (None, None) => p.system.x(),
+        match (&self.outer, &self.qp_interpolation, &self.explicit) {
+            (Some(o), _, _) => o.set(),
+            (None, Some(q), _) => &q.domain,
+            (None, None, Some(e)) => &e.domain,
+            (None, None, None) => p.system.x(),
         }
     }
 }
@@ -354,6 +459,7 @@ impl Rescale for ProblemLaw {
             explicit: self.explicit.rescale(s),
             certificate: self.certificate.rescale(s),
             mpc: self.mpc.rescale(s),
+            qp_interpolation: self.qp_interpolation.rescale(s),
         }
     }
 }

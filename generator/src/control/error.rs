@@ -59,6 +59,31 @@ pub enum LawError {
         #[source]
         source: MpqpError,
     },
+    /// The interpolation QP (4.66)/(5.29) at one state failed other than by
+    /// infeasibility (which is [`LawError::OutsideDomain`]).
+    #[error("the interpolation QP (4.66) at x = {x:?} failed: {source}")]
+    InterpolationQp {
+        /// The state (length nx).
+        x: Vec<f64>,
+        /// The solver's failure.
+        #[source]
+        source: SolverError,
+    },
+    /// The critical regions of the explicit QP interpolation could not be computed.
+    #[error("explicit interpolating control via QP: {0}")]
+    InterpolationMpqp(#[source] MpqpError),
+    /// The Lyapunov matrix P_i of a controller: the LMI (4.62)/(5.26) failed, or a given
+    /// P_i violates (4.61)/(5.25) (an input error, see [`LawError::is_input_error`]).
+    #[error("{key}: {detail}")]
+    Lyapunov {
+        /// The law.toml key of the controller (`controller[i]`, or `controller[i].lyapunov`
+        /// for a given P_i).
+        key: String,
+        /// What failed, with the figures.
+        detail: String,
+        /// Whether the law.toml data is at fault (a given P_i).
+        input: bool,
+    },
     /// A combination of settings this version cannot build (input error).
     #[error("{0}")]
     NotAvailable(String),
@@ -73,6 +98,7 @@ impl LawError {
     pub fn is_input_error(&self) -> bool {
         match self {
             LawError::NotAvailable(_) => true,
+            LawError::Lyapunov { input, .. } => *input,
             LawError::Sets(e) => e.is_input_error(),
             _ => false,
         }

@@ -1,6 +1,8 @@
 //! Control laws of the book: vertex control (Sect. 3.4), interpolating control via
 //! linear programming, implicit (Alg. 4.1 / 5.1) and explicit (Alg. 4.2), and MPC
-//! (Sect. 3.3), implicit (Alg. 3.1) and explicit (multiparametric QP).
+//! (Sect. 3.3), implicit (Alg. 3.1) and explicit (multiparametric QP), and interpolating
+//! control via QP between several linear controllers (Sect. 4.5, 5.3), implicit
+//! (Alg. 4.3) and explicit (multiparametric QP).
 
 mod design;
 mod error;
@@ -8,6 +10,7 @@ mod explicit;
 mod explicit_mpc;
 mod implicit;
 mod mpc;
+mod qp_interpolation;
 mod saturated;
 mod vertex;
 
@@ -19,5 +22,9 @@ pub use implicit::{
     implicit_interpolating_control, implicit_two_level_control, InterpolatingStep, OuterLaw,
 };
 pub use mpc::{MpcProblem, MpcStep, Terminal};
+pub use qp_interpolation::{
+    explicit_qp_interpolation_law, given_lyapunov_matrix, lyapunov_margin, lyapunov_matrix,
+    LyapunovMatrix, QpInterpolation, QpInterpolationStep, QP_INTERPOLATION_MAX_REGIONS,
+};
 pub use saturated::explicit_saturated_law;
 pub use vertex::{vertex_control, vertex_control_towards, VertexControl};

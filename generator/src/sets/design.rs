@@ -46,8 +46,20 @@ pub struct ProblemSets {
     /// Outer approximation of the minimal RPI set of `u = Kx` (with disturbances): where
     /// the closed loop converges to.
     pub mrpi: Option<MinimalRpi>,
+    /// Controllers 2..s of a QP interpolation (`[[controller]]`): each gain K_i (given
+    /// or LQR) with Ω_i, its maximal (robust) admissible set (Procedure 2.2).
+    pub controllers: Vec<ControllerSet>,
     /// Optional figures that could not be computed, and why (the sets above are valid).
     pub notes: Vec<String>,
+}
+
+/// A further linear controller of a QP interpolation and its invariant set.
+#[derive(Clone, Debug, Serialize)]
+pub struct ControllerSet {
+    /// The gain K_i, `u = K_i x`.
+    pub gain: DMatrix<f64>,
+    /// Ω_i of K_i (Procedure 2.2).
+    pub omega: InvariantSet,
 }
 
 /// Steps allowed to the mRPI recursion.
@@ -228,6 +240,13 @@ impl ProblemSets {
             }
             None => {}
         }
+        let mut controllers = Vec::with_capacity(p.controllers.len());
+        for (i, c) in p.controllers.iter().enumerate() {
+            let gain = controller_gain(p, &c.gain)?;
+            let name = format!("the gain of controller[{}]", i + 1);
+            let omega = omega_max(sys, &gain, &opts, tol).map_err(|e| e.for_gain(&name))?;
+            controllers.push(ControllerSet { gain, omega });
+        }
         Ok(ProblemSets {
             state_dim: p.nx(),
             units: Scaling::identity(p.nx(), p.nu(), p.nw()),
@@ -241,6 +260,7 @@ impl ProblemSets {
             ellipsoid,
             omega_s_h: omega_s_h_set,
             mrpi,
+            controllers,
             notes,
         })
     }
@@ -306,6 +326,16 @@ impl ProblemSets {
             m.insert("steps".into(), json!(z.steps));
             m.insert("alpha".into(), json!(z.alpha));
             sets.insert("mrpi_outer".into(), Value::Object(m));
+        }
+        if !self.controllers.is_empty() {
+            let mut list = Vec::new();
+            for c in &self.controllers {
+                let mut m = h_rep(&c.omega.set)?;
+                m.insert("iterations".into(), json!(c.omega.iterations));
+                m.insert("gain".into(), json!(rows_of(&c.gain)));
+                list.push(Value::Object(m));
+            }
+            sets.insert("controllers".into(), Value::Array(list));
         }
         Ok(json!({ "state_dim": self.state_dim, "sets": Value::Object(sets), "notes": self.notes }))
     }
@@ -374,9 +404,28 @@ impl Rescale for ProblemSets {
             ellipsoid: self.ellipsoid.rescale(s),
             omega_s_h: self.omega_s_h.rescale(s),
             mrpi: self.mrpi.rescale(s),
+            controllers: self
+                .controllers
+                .iter()
+                .map(|c| ControllerSet {
+                    gain: s.gain(&c.gain),
+                    omega: c.omega.rescale(s),
+                })
+                .collect(),
             notes: self.notes.clone(),
         }
     }
+}
+
+/// A controller's gain: given, or the LQR gain of the nominal model.
+fn controller_gain(p: &Problem, c: &InnerController) -> Result<DMatrix<f64>, SetError> {
+    Ok(match c {
+        InnerController::Gain(k) => k.clone(),
+        InnerController::Lqr { q, r } => {
+            let nominal = p.system.model().nominal();
+            lqr(&nominal.a, &nominal.b, q, r, &p.tol)?.k
+        }
+    })
 }
 
 /// The inner gain of `p` (given, or the LQR of the nominal model) with its Riccati

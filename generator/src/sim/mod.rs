@@ -279,7 +279,9 @@ impl<'a> ClosedLoop<'a> {
             None if law.explicit.is_some() => LawForm::Explicit,
             None => LawForm::Implicit,
         };
+        let implicit_qp = law.kind == LawKind::InterpolatingQp && law.qp_interpolation.is_some();
         if form == LawForm::Implicit
+            && !implicit_qp
             && !matches!(
                 law.kind,
                 LawKind::Vertex | LawKind::InterpolatingLp | LawKind::Mpc { .. }
@@ -415,6 +417,13 @@ impl<'a> ClosedLoop<'a> {
                 let units = &self.sets.units;
                 let xn = units.state(x);
                 let user_input = |u: &DVector<f64>| units.inverse().input(u);
+                if let Some(qi) = &law.qp_interpolation {
+                    let step = qi
+                        .control(&xn, warm, tol)
+                        .map_err(|source| SimError::Law { step: k, source })?;
+                    *warm = step.active;
+                    return Ok((user_input(&step.u), None));
+                }
                 match (&law.kind, &law.outer, &law.mpc) {
                     (LawKind::Mpc { .. }, _, Some(mpc)) => {
                         let step = mpc

@@ -4,8 +4,8 @@ use nalgebra::DMatrix;
 
 use super::check::{definite, shape, to_matrix};
 use super::error::{dimension, invalid, missing, SpecError};
-use super::problem::{InnerController, LawKind, LawSettings, OuterController};
-use super::raw::{RawInner, RawLaw, RawOuter};
+use super::problem::{InnerController, LawKind, LawSettings, OuterController, QpController};
+use super::raw::{RawController, RawInner, RawLaw, RawLqr, RawOuter};
 use super::MAX_HORIZON;
 use crate::sets::MAX_SET_ITERATIONS;
 use crate::Tol;
@@ -16,36 +16,115 @@ pub(crate) fn inner(
     nu: usize,
     tol: &Tol,
 ) -> Result<InnerController, SpecError> {
-    match (&raw.gain, &raw.lqr) {
+    gain_or_lqr("inner", raw.gain.as_ref(), raw.lqr.as_ref(), nx, nu, tol)
+}
+
+/// Exactly one of `<key>.gain` and `<key>.lqr`.
+fn gain_or_lqr(
+    key: &str,
+    gain_raw: Option<&Vec<Vec<f64>>>,
+    lqr: Option<&RawLqr>,
+    nx: usize,
+    nu: usize,
+    tol: &Tol,
+) -> Result<InnerController, SpecError> {
+    match (gain_raw, lqr) {
         (Some(_), Some(_)) => Err(invalid(
-            "inner",
+            key,
             "give either gain = [[...]] or lqr = { Q = ..., R = ... }, not both",
         )),
         (None, None) => Err(missing(
-            "inner",
+            key,
             "expected gain = [[...]] (an m×n matrix, u = K x) or lqr = { Q = [[...]], R = [[...]] }",
         )),
-        (Some(k), None) => Ok(InnerController::Gain(gain("inner.gain", k, nx, nu)?)),
+        (Some(k), None) => Ok(InnerController::Gain(gain(&format!("{key}.gain"), k, nx, nu)?)),
         (None, Some(lqr)) => {
-            let q = to_matrix("inner.lqr.Q", &lqr.q)?;
-            if q.nrows() != nx || q.ncols() != nx {
-                return Err(dimension(
-                    "inner.lqr.Q",
-                    format!("is {} but the state has {nx} components (from plant.A), so Q must be {nx}×{nx}", shape(&q)),
-                ));
-            }
-            let r = to_matrix("inner.lqr.R", &lqr.r)?;
-            if r.nrows() != nu || r.ncols() != nu {
-                return Err(dimension(
-                    "inner.lqr.R",
-                    format!("is {} but the input has {nu} components (from plant.B), so R must be {nu}×{nu}", shape(&r)),
-                ));
-            }
-            definite("inner.lqr.Q", &q, false, tol)?;
-            definite("inner.lqr.R", &r, true, tol)?;
+            let (q, r) = weights(&format!("{key}.lqr"), lqr, nx, nu, tol)?;
             Ok(InnerController::Lqr { q, r })
         }
     }
+}
+
+/// `{ Q, R }`: Q n×n symmetric positive semidefinite, R m×m symmetric positive definite.
+fn weights(
+    key: &str,
+    raw: &RawLqr,
+    nx: usize,
+    nu: usize,
+    tol: &Tol,
+) -> Result<(DMatrix<f64>, DMatrix<f64>), SpecError> {
+    let q = to_matrix(&format!("{key}.Q"), &raw.q)?;
+    if q.nrows() != nx || q.ncols() != nx {
+        return Err(dimension(
+            format!("{key}.Q"),
+            format!(
+                "is {} but the state has {nx} components (from plant.A), so Q must be {nx}×{nx}",
+                shape(&q)
+            ),
+        ));
+    }
+    let r = to_matrix(&format!("{key}.R"), &raw.r)?;
+    if r.nrows() != nu || r.ncols() != nu {
+        return Err(dimension(
+            format!("{key}.R"),
+            format!(
+                "is {} but the input has {nu} components (from plant.B), so R must be {nu}×{nu}",
+                shape(&r)
+            ),
+        ));
+    }
+    definite(&format!("{key}.Q"), &q, false, tol)?;
+    definite(&format!("{key}.R"), &r, true, tol)?;
+    Ok((q, r))
+}
+
+/// The `[[controller]]` tables: controllers 2..s of a QP interpolation. Keys are named
+/// `controller[i]` with i counting the tables from 1.
+pub(crate) fn qp_controllers(
+    raw: &[RawController],
+    nx: usize,
+    nu: usize,
+    tol: &Tol,
+) -> Result<Vec<QpController>, SpecError> {
+    raw.iter()
+        .enumerate()
+        .map(|(i, c)| {
+            let key = format!("controller[{}]", i + 1);
+            let gain = gain_or_lqr(&key, c.gain.as_ref(), c.lqr.as_ref(), nx, nu, tol)?;
+            let (weight_q, weight_r) = match (&c.weights, &gain) {
+                (Some(w), _) => weights(&format!("{key}.weights"), w, nx, nu, tol)?,
+                (None, InnerController::Lqr { q, r }) => (q.clone(), r.clone()),
+                (None, InnerController::Gain(_)) => {
+                    (DMatrix::identity(nx, nx), DMatrix::identity(nu, nu))
+                }
+            };
+            let lyapunov = c
+                .lyapunov
+                .as_ref()
+                .map(|p| {
+                    let lkey = format!("{key}.lyapunov");
+                    let m = to_matrix(&lkey, p)?;
+                    if m.nrows() != nx || m.ncols() != nx {
+                        return Err(dimension(
+                            &lkey,
+                            format!(
+                                "is {} but the state has {nx} components, so P must be {nx}×{nx}",
+                                shape(&m)
+                            ),
+                        ));
+                    }
+                    definite(&lkey, &m, true, tol)?;
+                    Ok(m)
+                })
+                .transpose()?;
+            Ok(QpController {
+                gain,
+                weight_q,
+                weight_r,
+                lyapunov,
+            })
+        })
+        .collect()
 }
 
 /// An m×n gain.
@@ -140,6 +219,7 @@ pub(crate) fn law(
     raw: &RawLaw,
     inner: &InnerController,
     outer: Option<&OuterController>,
+    controllers: usize,
 ) -> Result<LawSettings, SpecError> {
     let kind_str = raw.kind.as_str();
     let needs_outer = |what: &str| {
@@ -194,8 +274,31 @@ pub(crate) fn law(
             }
         }
         "interpolating-qp" => {
-            if outer.is_none() {
-                return Err(needs_outer("kind = \"saturated\" (the second gain) or kind = \"vertex\""));
+            match (outer, controllers) {
+                (Some(OuterController::Vertex { .. }), _) => {
+                    return Err(invalid(
+                        "outer.kind",
+                        "law.kind = \"interpolating-qp\" blends gains (Sect. 4.5, 4.6); give the \
+                         other controllers as [[controller]] tables (or a saturated [outer]), or \
+                         use law.kind = \"interpolating-lp\" with vertex control",
+                    ))
+                }
+                (Some(OuterController::Saturated { .. }), n) if n > 0 => {
+                    return Err(invalid(
+                        "controller",
+                        "give the controllers 2..s either as [[controller]] tables or as one \
+                         saturated [outer], not both",
+                    ))
+                }
+                (None, 0) => {
+                    return Err(missing(
+                        "controller",
+                        "law.kind = \"interpolating-qp\" needs at least two controllers: \
+                         [inner] (controller 1, the performance controller) and one or more \
+                         [[controller]] tables with gain = [[...]] or lqr = { Q, R }",
+                    ))
+                }
+                _ => {}
             }
             LawKind::InterpolatingQp
         }
@@ -231,6 +334,15 @@ pub(crate) fn law(
             ))
         }
     };
+    if controllers > 0 && kind != LawKind::InterpolatingQp {
+        return Err(invalid(
+            "controller",
+            format!(
+                "[[controller]] tables are only used with law.kind = \"interpolating-qp\" \
+                 (found \"{kind_str}\")"
+            ),
+        ));
+    }
     if raw.horizon.is_some() && !matches!(kind, LawKind::Mpc { .. }) {
         return Err(invalid(
             "law.horizon",

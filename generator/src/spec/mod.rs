@@ -43,7 +43,7 @@ pub(crate) use error::render as render_key_message;
 pub use error::SpecError;
 pub use problem::{
     CodegenSettings, InnerController, LawKind, LawSettings, OutOfDomain, OuterController, Problem,
-    Real,
+    QpController, Real,
 };
 pub use raw::LawFile;
 pub use validate::{MAX_HORIZON, VERSION};

@@ -28,6 +28,9 @@ pub struct Problem {
     pub inner: InnerController,
     /// The domain (outer) controller, when given.
     pub outer: Option<OuterController>,
+    /// Controllers 2..s of a QP interpolation (`[[controller]]`; empty for other laws).
+    /// Controller 1 is [`Problem::inner`].
+    pub controllers: Vec<QpController>,
     /// The law to build.
     pub law: LawSettings,
     /// Options of the emitted code.
@@ -75,6 +78,7 @@ impl Rescale for Problem {
                     r: s.input_form(r),
                 },
             },
+            controllers: self.controllers.iter().map(|c| c.rescale(s)).collect(),
             outer: self.outer.as_ref().map(|o| match o {
                 OuterController::Saturated {
                     gain,
@@ -109,6 +113,38 @@ pub enum InnerController {
         /// Input weight R, `nu × nu`, symmetric positive definite.
         r: DMatrix<f64>,
     },
+}
+
+/// One more linear controller of a QP interpolation (Sect. 4.5, 5.3): its gain, the
+/// weights of its Lyapunov decrease condition (4.60) and, optionally, a given Lyapunov
+/// matrix.
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct QpController {
+    /// The gain K_i: given, or the LQR gain of given weights.
+    pub gain: InnerController,
+    /// Q_i of (4.60) (n×n, symmetric positive semidefinite).
+    pub weight_q: DMatrix<f64>,
+    /// R_i of (4.60) (m×m, symmetric positive definite).
+    pub weight_r: DMatrix<f64>,
+    /// A given P_i (n×n, symmetric positive definite) instead of (4.62)/(5.26)'s.
+    pub lyapunov: Option<DMatrix<f64>>,
+}
+
+impl Rescale for QpController {
+    fn rescale(&self, s: &Scaling) -> Self {
+        QpController {
+            gain: match &self.gain {
+                InnerController::Gain(k) => InnerController::Gain(s.gain(k)),
+                InnerController::Lqr { q, r } => InnerController::Lqr {
+                    q: s.state_form(q),
+                    r: s.input_form(r),
+                },
+            },
+            weight_q: s.state_form(&self.weight_q),
+            weight_r: s.input_form(&self.weight_r),
+            lyapunov: self.lyapunov.as_ref().map(|p| s.state_form(p)),
+        }
+    }
 }
 
 /// The outer (domain) controller.

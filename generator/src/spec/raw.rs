@@ -22,8 +22,13 @@ pub struct LawFile {
     pub constraints: RawConstraints,
     /// `[inner]`: the performance (inner, high-gain) controller.
     pub inner: RawInner,
-    /// `[outer]`: the domain (outer, low-gain) controller. Needed by every law except `mpc`.
+    /// `[outer]`: the domain (outer, low-gain) controller. Needed by every law except `mpc`
+    /// and `interpolating-qp` with `[[controller]]` tables.
     pub outer: Option<RawOuter>,
+    /// `[[controller]]`: controllers 2..s of `law.kind = "interpolating-qp"` (controller 1,
+    /// the performance controller, is `[inner]`).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub controller: Vec<RawController>,
     /// `[law]`: which control law to build.
     pub law: RawLaw,
     /// `[codegen]`: options of the emitted code. Optional.
@@ -115,6 +120,22 @@ pub struct RawLqr {
     /// `R`: m×m input weight, symmetric positive definite.
     #[serde(rename = "R")]
     pub r: RawMatrix,
+}
+
+/// `[[controller]]`: one more linear controller of a QP interpolation (Sect. 4.5, 5.3).
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct RawController {
+    /// `gain`: m×n gain K_i, `u = K_i x`. Exactly one of `gain` and `lqr`.
+    pub gain: Option<RawMatrix>,
+    /// `lqr`: the gain K_i is the LQR gain of these weights (nominal model).
+    pub lqr: Option<RawLqr>,
+    /// `weights`: Q_i and R_i of the decrease condition (4.60) that the Lyapunov matrix
+    /// P_i of (4.62)/(5.26) satisfies; default: `lqr`'s weights, or identities.
+    pub weights: Option<RawLqr>,
+    /// `lyapunov`: a given n×n P_i (symmetric positive definite, satisfying (4.61) or
+    /// (5.25)) instead of the one computed by (4.62)/(5.26).
+    pub lyapunov: Option<RawMatrix>,
 }
 
 /// `[outer]`.

@@ -3,7 +3,7 @@
 use nalgebra::{DMatrix, DVector};
 
 use super::check::{bounded, c_identifier, finite, to_vector};
-use super::controllers::{inner, law, outer};
+use super::controllers::{inner, law, outer, qp_controllers};
 use super::error::{invalid, missing, numerical, SpecError};
 use super::plant::plant;
 use super::problem::{CodegenSettings, LawKind, OutOfDomain, Problem, Real};
@@ -138,7 +138,8 @@ impl TryFrom<&LawFile> for Problem {
 
         let inner = inner(&file.inner, nx, nu, &tol)?;
         let outer = file.outer.as_ref().map(|o| outer(o, nx, nu)).transpose()?;
-        let law = law(&file.law, &inner, outer.as_ref())?;
+        let controllers = qp_controllers(&file.controller, nx, nu, &tol)?;
+        let law = law(&file.law, &inner, outer.as_ref(), controllers.len())?;
         let codegen = codegen(file.codegen.as_ref(), &file.name, nu, system.u(), &tol)?;
         if codegen.emit_coefficient && matches!(law.kind, LawKind::Mpc { .. }) {
             return Err(invalid(
@@ -162,6 +163,7 @@ impl TryFrom<&LawFile> for Problem {
             scaling,
             inner,
             outer,
+            controllers,
             law,
             codegen,
             tol,

@@ -1,0 +1,445 @@
+//! Interpolating control via quadratic programming between s linear controllers
+//! (Sect. 4.5, Algorithm 4.3; robust: Sect. 5.3): every state of `Ω = conv(Ω_1 … Ω_s)`
+//! is split as `x = r_1 + … + r_s` with `r_i ∈ λ_i Ω_i`, `Σ λ_i = 1`, and the input is
+//! `u = Σ K_i r_i`. The split minimises `V_1 = Σ_{i>=2} r_iᵀ P_i r_i + λ_i²` (4.63),
+//! which favours controller 1, the performance controller; the P_i solve the LMI
+//! (4.62) (robust: (5.26)), which makes V_1 a Lyapunov function (Theorems 4.11, 5.3).
+//!
+//! The QP (4.65)/(4.66) in `z = [r_2 … r_s, λ_2 … λ_s]` has a constant Hessian and a
+//! right-hand side affine in x, so it is prepared once ([`PreparedQp`]) and solved per
+//! step from the previous working set (implicit law), or solved over all x by the
+//! multiparametric QP engine (explicit law).
+
+use std::sync::OnceLock;
+
+use nalgebra::{DMatrix, DVector};
+use serde::Serialize;
+
+use super::LawError;
+use crate::geometry::{convex_hull, Polytope};
+use crate::model::{PolytopicModel, Rescale, Scaling};
+use crate::opt::mpqp::{critical_regions, MpqpOptions, MultiparametricQp};
+use crate::opt::qp::PreparedQp;
+use crate::opt::sdp::{Affine, Sdp, Sense};
+use crate::opt::SolverError;
+use crate::pwa::{AffineLaw, PwaLaw, RegionParts};
+use crate::Tol;
+
+/// More critical regions than this ends the explicit law with an error naming the cap.
+pub const QP_INTERPOLATION_MAX_REGIONS: usize = 20_000;
+
+/// A P_i whose decrease condition (4.61)/(5.25) is violated by more than this (relative
+/// to P_i's largest entry) is refused.
+const LYAPUNOV_ACCEPT_REL: f64 = 1e-6;
+
+/// The Lyapunov matrix P_i of one controller i >= 2.
+#[derive(Clone, Debug, Serialize)]
+pub struct LyapunovMatrix {
+    /// P_i (n×n, symmetric positive definite).
+    pub p: DMatrix<f64>,
+    /// `trace(P_i)`, the objective of (4.62)/(5.26), in the units of law.toml.
+    pub trace: f64,
+    /// Whether P_i was given (`controller[i].lyapunov`) rather than computed.
+    pub given: bool,
+    /// The independent check: the smallest eigenvalue, over the model vertices, of
+    /// `P_i - Q_i - K_iᵀR_iK_i - A_cjᵀ P_i A_cj` (the Schur complement of (5.25)),
+    /// relative to P_i's largest entry; `>= 0` up to rounding when (5.25) holds.
+    pub margin: f64,
+}
+
+/// `min_j λ_min(P - Q - KᵀRK - A_cjᵀ P A_cj) / max|P|` over the model vertices.
+pub fn lyapunov_margin(
+    model: &PolytopicModel,
+    k: &DMatrix<f64>,
+    q: &DMatrix<f64>,
+    r: &DMatrix<f64>,
+    p: &DMatrix<f64>,
+) -> f64 {
+    let cost = q + k.transpose() * r * k;
+    let scale = p.amax().max(f64::MIN_POSITIVE);
+    model
+        .vertices()
+        .iter()
+        .map(|v| {
+            let acl = &v.a + &v.b * k;
+            let m = p - &cost - acl.transpose() * p * &acl;
+            let m = (&m + m.transpose()) * 0.5;
+            m.symmetric_eigenvalues().min() / scale
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// (4.62)/(5.26): `min trace(P)` subject to (5.25) for every model vertex j,
+/// `[P - Q - KᵀRK, A_cjᵀP; P A_cj, P] ⪰ 0` with `A_cj = A_j + B_j K`; checked
+/// independently ([`lyapunov_margin`]) before it is returned.
+pub fn lyapunov_matrix(
+    model: &PolytopicModel,
+    k: &DMatrix<f64>,
+    q: &DMatrix<f64>,
+    r: &DMatrix<f64>,
+    key: &str,
+    tol: &Tol,
+) -> Result<LyapunovMatrix, LawError> {
+    let n = k.ncols();
+    let mut sdp = Sdp::new();
+    let pv = sdp.symmetric(n);
+    let p = pv.expr();
+    let cost = q + k.transpose() * r * k;
+    for v in model.vertices() {
+        let acl = &v.a + &v.b * k;
+        let pa = p.rmul(&acl);
+        sdp.psd(Affine::block(&[
+            vec![p.sub(&Affine::constant(cost.clone())), pa.transpose()],
+            vec![pa, p.clone()],
+        ]));
+    }
+    let fail = |detail: String| LawError::Lyapunov {
+        key: key.to_string(),
+        detail,
+        input: false,
+    };
+    let sol = sdp
+        .solve(Sense::Minimize, &p.trace(), tol)
+        .map_err(|e| fail(format!("the LMI (5.26) for P failed: {e}")))?;
+    let pm = pv.value(&sol.x);
+    let pm = (&pm + pm.transpose()) * 0.5;
+    let margin = lyapunov_margin(model, k, q, r, &pm);
+    let definite = pm.clone().cholesky().is_some();
+    if !definite || margin < -LYAPUNOV_ACCEPT_REL {
+        return Err(fail(format!(
+            "the LMI solver's P violates (5.25) by {:.3e} (relative){}; the gain may be \
+             close to not stabilising a model vertex",
+            -margin,
+            if definite {
+                ""
+            } else {
+                " and is not positive definite"
+            }
+        )));
+    }
+    Ok(LyapunovMatrix {
+        trace: pm.trace(),
+        p: pm,
+        given: false,
+        margin,
+    })
+}
+
+/// A given P_i, accepted when it is positive definite (validated) and satisfies (5.25).
+pub fn given_lyapunov_matrix(
+    model: &PolytopicModel,
+    k: &DMatrix<f64>,
+    q: &DMatrix<f64>,
+    r: &DMatrix<f64>,
+    p: &DMatrix<f64>,
+    key: &str,
+) -> Result<LyapunovMatrix, LawError> {
+    let margin = lyapunov_margin(model, k, q, r, p);
+    if margin < -LYAPUNOV_ACCEPT_REL {
+        return Err(LawError::Lyapunov {
+            key: key.to_string(),
+            detail: format!(
+                "the given P does not satisfy the decrease condition (4.61)/(5.25) \
+                 P - Q - KᵀRK - A_cᵀPA_c ⪰ 0: its smallest eigenvalue is {:.3e} of P's \
+                 largest entry at some model vertex; give a P that satisfies it for every \
+                 vertex, or leave lyapunov out to have it computed",
+                margin
+            ),
+            input: true,
+        });
+    }
+    Ok(LyapunovMatrix {
+        p: p.clone(),
+        trace: p.trace(),
+        given: true,
+        margin,
+    })
+}
+
+/// One step of the implicit law.
+#[derive(Clone, Debug, PartialEq)]
+pub struct QpInterpolationStep {
+    /// The input `u = Σ K_i r_i` (length nu).
+    pub u: DVector<f64>,
+    /// `r_1 … r_s`, the split of x (`r_1 = x - Σ_{i>=2} r_i`).
+    pub r: Vec<DVector<f64>>,
+    /// `λ_1 … λ_s` (`λ_1 = 1 - Σ_{i>=2} λ_i`).
+    pub lambda: Vec<f64>,
+    /// `V_1 = Σ_{i>=2} r_iᵀ P_i r_i + λ_i²` at the optimum (4.64), the Lyapunov function.
+    pub v1: f64,
+    /// The optimal working set (rows of G), the warm start of the next step.
+    pub active: Vec<usize>,
+}
+
+/// The QP interpolation of one law: the controllers, their sets, the P_i and the QP.
+#[derive(Clone, Debug, Serialize)]
+pub struct QpInterpolation {
+    /// K_1 … K_s (`nu × nx`); K_1 is the performance controller.
+    pub gains: Vec<DMatrix<f64>>,
+    /// Ω_1 … Ω_s.
+    pub sets: Vec<Polytope>,
+    /// P_2 … P_s.
+    pub lyapunov: Vec<LyapunovMatrix>,
+    /// The law's domain `Ω = conv(Ω_1 … Ω_s)`.
+    pub domain: Polytope,
+    /// H of (4.66) (`(s-1)(n+1)` square): `diag(P_2 … P_s, I)`.
+    pub h: DMatrix<f64>,
+    /// G of (4.65).
+    pub g: DMatrix<f64>,
+    /// S of (4.65).
+    pub s: DVector<f64>,
+    /// E of (4.65) (`rows × nx`).
+    pub e: DMatrix<f64>,
+    #[serde(skip)]
+    prepared: OnceLock<PreparedQp>,
+}
+
+impl QpInterpolation {
+    /// Builds (4.65)/(4.66) for s >= 2 controllers with their sets and P_2 … P_s.
+    pub fn try_new(
+        gains: Vec<DMatrix<f64>>,
+        sets: Vec<Polytope>,
+        lyapunov: Vec<LyapunovMatrix>,
+        tol: &Tol,
+    ) -> Result<Self, LawError> {
+        let s_count = gains.len();
+        let n = sets.first().map_or(0, Polytope::dim);
+        let shapes = sets.iter().all(|p| p.dim() == n)
+            && gains
+                .iter()
+                .all(|k| k.ncols() == n && k.nrows() == gains[0].nrows())
+            && lyapunov.iter().all(|l| l.p.shape() == (n, n));
+        if s_count < 2 || sets.len() != s_count || lyapunov.len() + 1 != s_count || !shapes {
+            return Err(LawError::Internal(format!(
+                "a QP interpolation of {s_count} gains, {} sets and {} Lyapunov matrices",
+                sets.len(),
+                lyapunov.len()
+            )));
+        }
+        let mut points = Vec::new();
+        for set in &sets {
+            points.extend(set.vertices(tol)?);
+        }
+        let domain = convex_hull(&points, tol)?;
+        Ok(Self::assemble(gains, sets, lyapunov, domain))
+    }
+
+    /// The QP matrices of checked ingredients.
+    fn assemble(
+        gains: Vec<DMatrix<f64>>,
+        sets: Vec<Polytope>,
+        lyapunov: Vec<LyapunovMatrix>,
+        domain: Polytope,
+    ) -> Self {
+        let n = domain.dim();
+        let extra = gains.len() - 1;
+        let nz = extra * (n + 1);
+        let mut h = DMatrix::zeros(nz, nz);
+        for (i, l) in lyapunov.iter().enumerate() {
+            h.view_mut((i * n, i * n), (n, n)).copy_from(&l.p);
+        }
+        for i in 0..extra {
+            h[(extra * n + i, extra * n + i)] = 1.0;
+        }
+        let lam = |i: usize| extra * n + i;
+        let rows: usize = sets.iter().map(Polytope::n_rows).sum::<usize>() + extra + 1;
+        let mut g = DMatrix::zeros(rows, nz);
+        let mut s = DVector::zeros(rows);
+        let mut e = DMatrix::zeros(rows, n);
+        let mut row = 0;
+        // Ω_1: F_1 (x - Σ r_i) <= (1 - Σ λ_i) g_1.
+        let (f1, g1) = (sets[0].a(), sets[0].b());
+        for k in 0..f1.nrows() {
+            for i in 0..extra {
+                for j in 0..n {
+                    g[(row, i * n + j)] = -f1[(k, j)];
+                }
+                g[(row, lam(i))] = g1[k];
+            }
+            s[row] = g1[k];
+            for j in 0..n {
+                e[(row, j)] = -f1[(k, j)];
+            }
+            row += 1;
+        }
+        // Ω_i, i >= 2: F_i r_i <= λ_i g_i.
+        for (i, set) in sets.iter().enumerate().skip(1) {
+            for k in 0..set.n_rows() {
+                for j in 0..n {
+                    g[(row, (i - 1) * n + j)] = set.a()[(k, j)];
+                }
+                g[(row, lam(i - 1))] = -set.b()[k];
+                row += 1;
+            }
+        }
+        // λ_i >= 0 and Σ λ_i <= 1.
+        for i in 0..extra {
+            g[(row, lam(i))] = -1.0;
+            row += 1;
+        }
+        for i in 0..extra {
+            g[(row, lam(i))] = 1.0;
+        }
+        s[row] = 1.0;
+        QpInterpolation {
+            gains,
+            sets,
+            lyapunov,
+            domain,
+            h,
+            g,
+            s,
+            e,
+            prepared: OnceLock::new(),
+        }
+    }
+
+    fn nx(&self) -> usize {
+        self.e.ncols()
+    }
+
+    /// The input of a split `z = [r_2 … r_s, λ_2 … λ_s]` at x:
+    /// `u = K_1 x + Σ_{i>=2} (K_i - K_1) r_i`.
+    fn input(&self, x: &DVector<f64>, z: &DVector<f64>) -> DVector<f64> {
+        let n = self.nx();
+        let mut u = &self.gains[0] * x;
+        for (i, k) in self.gains.iter().enumerate().skip(1) {
+            u += (k - &self.gains[0]) * z.rows((i - 1) * n, n);
+        }
+        u
+    }
+
+    /// One step of Algorithm 4.3: QP (4.66)/(4.65) at `x`, warm-started from `warm`.
+    pub fn control(
+        &self,
+        x: &DVector<f64>,
+        warm: &[usize],
+        tol: &Tol,
+    ) -> Result<QpInterpolationStep, LawError> {
+        let qp_error = |source| LawError::InterpolationQp {
+            x: x.iter().copied().collect(),
+            source,
+        };
+        let nz = self.h.nrows();
+        let prepared = match self.prepared.get() {
+            Some(p) => p,
+            None => {
+                let p = PreparedQp::new(&(&self.h * 2.0), &self.g, &DMatrix::zeros(0, nz), tol)
+                    .map_err(qp_error)?;
+                self.prepared.get_or_init(|| p)
+            }
+        };
+        let warm: Vec<usize> = warm
+            .iter()
+            .copied()
+            .filter(|&i| i < self.g.nrows())
+            .collect();
+        let w = &self.s + &self.e * x;
+        let sol = match prepared.solve_warm(&DVector::zeros(nz), &w, &DVector::zeros(0), &warm, tol)
+        {
+            Ok(sol) => sol,
+            Err(SolverError::Infeasible) => {
+                return Err(LawError::OutsideDomain {
+                    x: x.iter().copied().collect(),
+                    what: "the interpolation QP (4.66) is infeasible (x is outside the convex \
+                           hull of the controllers' sets)"
+                        .into(),
+                })
+            }
+            Err(e) => return Err(qp_error(e)),
+        };
+        let n = self.nx();
+        let extra = self.gains.len() - 1;
+        let z = sol.z;
+        let mut r = vec![x.clone()];
+        let mut lambda = vec![1.0];
+        for i in 0..extra {
+            let ri = z.rows(i * n, n).into_owned();
+            r[0] -= &ri;
+            r.push(ri);
+            let li = z[extra * n + i];
+            lambda[0] -= li;
+            lambda.push(li);
+        }
+        Ok(QpInterpolationStep {
+            u: self.input(x, &z),
+            v1: z.dot(&(&self.h * &z)),
+            r,
+            lambda,
+            active: sol.active,
+        })
+    }
+
+    /// (4.66)/(4.65) with θ = x over `theta_set` (X): the infeasible parameters are those
+    /// outside Ω.
+    pub fn multiparametric(&self, theta_set: &Polytope) -> MultiparametricQp {
+        let nz = self.h.nrows();
+        MultiparametricQp {
+            h: &self.h * 2.0,
+            f_theta: DMatrix::zeros(nz, self.nx()),
+            f: DVector::zeros(nz),
+            g: self.g.clone(),
+            w: self.s.clone(),
+            s: self.e.clone(),
+            theta_set: (theta_set.a().clone(), theta_set.b().clone()),
+        }
+    }
+}
+
+/// The explicit law (Sect. 4.5 by multiparametric QP): one region per critical region of
+/// (4.66) over X, each with the affine input `u = K_1 x + Σ (K_i - K_1) r_i(x)`, on the
+/// domain Ω (the union of the critical regions).
+pub fn explicit_qp_interpolation_law(
+    qi: &QpInterpolation,
+    x_set: &Polytope,
+    tol: &Tol,
+) -> Result<PwaLaw, LawError> {
+    let opts = MpqpOptions {
+        max_regions: QP_INTERPOLATION_MAX_REGIONS,
+        max_explored: super::MPC_MAX_EXPLORED,
+    };
+    let regions = critical_regions(&qi.multiparametric(x_set), &opts, tol)
+        .map_err(LawError::InterpolationMpqp)?;
+    if regions.is_empty() {
+        return Err(LawError::Internal(
+            "the interpolation QP is feasible on no set of positive volume, but Ω_1 ⊆ Ω is \
+             full-dimensional"
+                .into(),
+        ));
+    }
+    let n = qi.nx();
+    let k1 = &qi.gains[0];
+    let mut parts: Vec<RegionParts> = Vec::with_capacity(regions.len());
+    for cr in regions {
+        let vertices = cr.polytope.vertices(tol)?;
+        let mut f = k1.clone();
+        let mut g = DVector::zeros(k1.nrows());
+        for (i, k) in qi.gains.iter().enumerate().skip(1) {
+            let dk = k - k1;
+            f += &dk * cr.z_gain.rows((i - 1) * n, n);
+            g += &dk * cr.z_offset.rows((i - 1) * n, n);
+        }
+        parts.push((cr.polytope, vertices, AffineLaw { f, g }, None));
+    }
+    Ok(PwaLaw::from_regions(qi.domain.clone(), parts, tol))
+}
+
+impl Rescale for LyapunovMatrix {
+    fn rescale(&self, s: &Scaling) -> Self {
+        LyapunovMatrix {
+            p: s.state_form(&self.p),
+            // Trace and margin are figures of the units P was designed in.
+            ..self.clone()
+        }
+    }
+}
+
+impl Rescale for QpInterpolation {
+    fn rescale(&self, sc: &Scaling) -> Self {
+        let gains: Vec<DMatrix<f64>> = self.gains.iter().map(|k| sc.gain(k)).collect();
+        let sets: Vec<Polytope> = self.sets.iter().map(|p| sc.state_set(p)).collect();
+        let lyapunov: Vec<LyapunovMatrix> = self.lyapunov.iter().map(|l| l.rescale(sc)).collect();
+        // The same construction in the new units, from the images of its ingredients.
+        QpInterpolation::assemble(gains, sets, lyapunov, sc.state_set(&self.domain))
+    }
+}
