@@ -38,6 +38,10 @@ out=$(mktemp)
     echo "MPC (\`cargo bench -p icgen --bench mpc\`): the explicit MPC of Ex. 4.1 (the multiparametric QP from the condensed problem to all critical regions, and the whole law), the implicit QP per step along the nominal closed loop from the book's x(0) (warm: from the previous step's working set; cold: from the unconstrained minimiser), and the explicit MPC of Sect. 7.2 up to the region cap:"
     echo
     cargo bench --quiet -p icgen --bench mpc 2>/dev/null | awk '/^\|/ { print; blank = 0; next } NF == 0 && !blank { print; blank = 1 }'
+    echo
+    echo "Interpolating control via QP (\`cargo bench -p icgen --bench qp_interpolation\`): the explicit law from the problem, and the QP (4.66) per step along the closed loop from the book's x(0):"
+    echo
+    cargo bench --quiet -p icgen --bench qp_interpolation 2>/dev/null | grep '^|'
 } > "$out"
 awk -v table="$out" '
     /<!-- bench:start -->/ { print; while ((getline line < table) > 0) print line; skip = 1; next }
