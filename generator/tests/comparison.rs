@@ -207,6 +207,7 @@ fn empty() -> Trajectory {
         entered_omega_max: None,
         c_non_increasing: None,
         c_largest_increase: None,
+        lyapunov: None,
     }
 }
 

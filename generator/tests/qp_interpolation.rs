@@ -319,3 +319,56 @@ fn bad_controllers_are_named() {
         assert!(err.contains(expect), "{name}: {err}");
     }
 }
+
+/// `icgen simulate` reports V_1 (non-increasing from the book's x(0)) and writes it as
+/// the CSV's `v1` column, which equals the QP's V_1 at the CSV's states in law.toml's
+/// units (V_1 does not depend on the units the QP is solved in).
+#[test]
+fn simulate_reports_v1() {
+    let tol = Tol::default();
+    let path = example("ex4_4.toml");
+    let csv = std::env::temp_dir().join(format!("icgen-qpi-v1-{}.csv", std::process::id()));
+    let out = icgen()
+        .args([
+            "simulate",
+            path.to_str().unwrap(),
+            "--x0",
+            "6.82,1.889",
+            "--steps",
+            "25",
+            "--law",
+            "implicit",
+            "--csv",
+            csv.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(out.status.code(), Some(0), "{text}");
+    assert!(text.contains("V_1 (Lyapunov function (4.64))"), "{text}");
+    assert!(text.contains("non-increasing"), "{text}");
+    let p = load_problem(&path).unwrap();
+    let (_, law) = law_of(&p);
+    let qi = law.qp_interpolation.as_ref().unwrap();
+    let doc = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = doc.lines();
+    assert_eq!(lines.next(), Some("k,x1,x2,u1,c,v1"));
+    for line in lines {
+        let cells: Vec<f64> = line
+            .split(',')
+            .map(|c| {
+                if c.is_empty() {
+                    f64::NAN
+                } else {
+                    c.parse().unwrap()
+                }
+            })
+            .collect();
+        let x = DVector::from_row_slice(&cells[1..3]);
+        let v1 = qi.control(&x, &[], &tol).unwrap().v1;
+        assert!(
+            (cells[5] - v1).abs() <= 1e-7 * (1.0 + v1),
+            "{line}: V_1 = {v1}"
+        );
+    }
+}

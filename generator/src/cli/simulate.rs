@@ -261,6 +261,25 @@ pub fn simulate(path: &Path, o: &Options<'_>, out: &mut dyn Write) -> Result<(),
     if t.c.is_none() {
         s += "c*: none (the law has no interpolation coefficient)\n";
     }
+    if let Some(v) = &t.lyapunov {
+        let rise = v
+            .windows(2)
+            .map(|w| w[1] - w[0])
+            .fold(f64::NEG_INFINITY, f64::max);
+        s += &format!(
+            "V_1 (Lyapunov function (4.64)): V_1(0) = {:.4e}, V_1({}) = {:.4e}, largest increase {:.3e}: {}\n",
+            v[0],
+            v.len() - 1,
+            v[v.len() - 1],
+            if v.len() > 1 { rise } else { 0.0 },
+            // Rounding of the QP: relative to the largest value.
+            if rise <= 1e-9 * v.iter().copied().fold(1.0, f64::max) {
+                "non-increasing"
+            } else {
+                "INCREASES"
+            }
+        );
+    }
     s += &match t.entered_omega_max {
         Some(k) => format!("entered Ω_max at k = {k}\n"),
         None => format!("did not enter Ω_max within {} steps\n", o.steps),

@@ -364,18 +364,26 @@ pub fn trajectory_svg(title: &str, t: &Trajectory, layers: &[Layer]) -> Result<S
         let area = next.next().expect("bug in icgen: missing panel");
         draw_series(area, "input u(k)", "u", &t.u, steps, None)?;
         let area = next.next().expect("bug in icgen: missing panel");
-        let cs: Vec<Vec<f64>> =
-            t.c.as_ref()
-                .map(|c| c.iter().map(|v| vec![*v]).collect())
-                .unwrap_or_default();
-        draw_series(
-            area,
-            "interpolation coefficient c*(k)",
-            "c*",
-            &cs,
-            steps,
-            Some((-0.05, 1.05)),
-        )?;
+        match (&t.c, &t.lyapunov) {
+            (None, Some(v)) => {
+                let vs: Vec<Vec<f64>> = v.iter().map(|v| vec![*v]).collect();
+                draw_series(area, "Lyapunov function V_1(k)", "V_1", &vs, steps, None)?;
+            }
+            _ => {
+                let cs: Vec<Vec<f64>> =
+                    t.c.as_ref()
+                        .map(|c| c.iter().map(|v| vec![*v]).collect())
+                        .unwrap_or_default();
+                draw_series(
+                    area,
+                    "interpolation coefficient c*(k)",
+                    "c*",
+                    &cs,
+                    steps,
+                    Some((-0.05, 1.05)),
+                )?;
+            }
+        }
         root.present().map_err(draw_err)?;
     }
     Ok(buf)

@@ -140,6 +140,9 @@ pub struct Trajectory {
     pub c_non_increasing: Option<bool>,
     /// The largest step-to-step increase of c* (negative when it always decreased).
     pub c_largest_increase: Option<f64>,
+    /// V_1(0), …, V_1(K), the Lyapunov function (4.64) of a QP interpolation (computed
+    /// by its QP at every state, whichever form of the law gave the input).
+    pub lyapunov: Option<Vec<f64>>,
 }
 
 impl Trajectory {
@@ -190,6 +193,9 @@ impl Trajectory {
         head.extend((1..=nx).map(|i| format!("x{i}")));
         head.extend((1..=nu).map(|i| format!("u{i}")));
         head.push("c".into());
+        if self.lyapunov.is_some() {
+            head.push("v1".into());
+        }
         let mut s = head.join(",") + "\n";
         for (k, x) in self.x.iter().enumerate() {
             let mut row = vec![k.to_string()];
@@ -202,6 +208,9 @@ impl Trajectory {
                 Some(c) => format!("{:e}", c[k]),
                 None => String::new(),
             });
+            if let Some(v) = &self.lyapunov {
+                row.push(format!("{:e}", v[k]));
+            }
             s += &(row.join(",") + "\n");
         }
         s
@@ -458,6 +467,20 @@ impl<'a> ClosedLoop<'a> {
         }
     }
 
+    /// The law's QP interpolation in the units the sets were computed in, where the
+    /// implicit law solves it. (V_1 does not depend on the units: the λ_i have none and
+    /// `r_iᵀP_i r_i` is a form.)
+    fn normalised_qp_interpolation(&self) -> Option<crate::control::QpInterpolation> {
+        match &self.normalised {
+            Some((law, _)) => law.qp_interpolation.clone(),
+            None => self
+                .law
+                .qp_interpolation
+                .as_ref()
+                .map(|q| q.rescale(&self.sets.units)),
+        }
+    }
+
     /// Uniform weights on the simplex: normalised exponentials.
     fn model_weights(&self, rng: &mut SplitMix64) -> Vec<f64> {
         let q = self.p.system.model().vertices().len();
@@ -521,7 +544,10 @@ impl<'a> ClosedLoop<'a> {
             entered_omega_max: None,
             c_non_increasing: None,
             c_largest_increase: None,
+            lyapunov: None,
         };
+        let qp_interpolation = self.normalised_qp_interpolation();
+        let mut v1 = Vec::new();
         let mut cs = Vec::with_capacity(steps + 1);
         let mut has_c = true;
         let mut warm = Vec::new();
@@ -533,6 +559,13 @@ impl<'a> ClosedLoop<'a> {
             let started = std::time::Instant::now();
             let (u, c) = self.control(k, &x, &mut warm)?;
             times.record(started.elapsed());
+            if let Some(qi) = &qp_interpolation {
+                // Outside the timed evaluation: a figure of the run, not of the law.
+                let step = qi
+                    .control(&self.sets.units.state(&x), &[], tol)
+                    .map_err(|source| SimError::Law { step: k, source })?;
+                v1.push(step.v1);
+            }
             match c {
                 // The coefficient lies in [0, 1] (two-level: [0, 2]); the clamp removes
                 // only the solver's rounding, and `+ 0.0` turns a -0 into 0.
@@ -570,6 +603,9 @@ impl<'a> ClosedLoop<'a> {
                 t.c_non_increasing = Some(true);
             }
             t.c = Some(cs);
+        }
+        if qp_interpolation.is_some() {
+            t.lyapunov = Some(v1);
         }
         Ok((t, times))
     }
