@@ -230,13 +230,27 @@ impl ProblemLaw {
         } else {
             None
         };
+        let mut law = Self::without_outer(p, sets, unmerged, sys)?;
+        law.qp_interpolation = Some(qi);
+        Ok(law)
+    }
+
+    /// A law without outer controller (MPC, QP interpolation) from its unmerged
+    /// explicit law, if any: merged when `law.merge`, certified for `system`.
+    fn without_outer(
+        p: &Problem,
+        sets: &ProblemSets,
+        unmerged: Option<PwaLaw>,
+        system: &crate::model::ConstrainedSystem,
+    ) -> Result<Self, LawError> {
+        let tol = &p.tol;
         let explicit = match &unmerged {
             Some(l) if p.law.merge => Some(l.merged(tol)?),
             Some(l) => Some(l.clone()),
             None => None,
         };
         let certificate = match (&explicit, &unmerged) {
-            (Some(e), Some(u)) => Some(certify(e, u, sys, tol)?),
+            (Some(e), Some(u)) => Some(certify(e, u, system, tol)?),
             _ => None,
         };
         Ok(ProblemLaw {
@@ -248,7 +262,7 @@ impl ProblemLaw {
             explicit,
             certificate,
             mpc: None,
-            qp_interpolation: Some(qi),
+            qp_interpolation: None,
         })
     }
 
@@ -300,26 +314,9 @@ impl ProblemLaw {
         } else {
             None
         };
-        let explicit = match &unmerged {
-            Some(l) if p.law.merge => Some(l.merged(tol)?),
-            Some(l) => Some(l.clone()),
-            None => None,
-        };
-        let certificate = match (&explicit, &unmerged) {
-            (Some(e), Some(u)) => Some(certify(e, u, &mpc.nominal_system(sys.u_box())?, tol)?),
-            _ => None,
-        };
-        Ok(ProblemLaw {
-            kind: p.law.kind,
-            outer: None,
-            inner_gain: sets.inner_gain.clone(),
-            intermediate: None,
-            unmerged,
-            explicit,
-            certificate,
-            mpc: Some(mpc),
-            qp_interpolation: None,
-        })
+        let mut law = Self::without_outer(p, sets, unmerged, &mpc.nominal_system(sys.u_box())?)?;
+        law.mpc = Some(mpc);
+        Ok(law)
     }
 
     /// The set the law is defined on: the outer controller's set, conv(Ω_1 … Ω_s) of a

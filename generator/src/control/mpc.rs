@@ -17,8 +17,6 @@
 //! Without terminal ingredients (`law.terminal = false`, Ex. 3.1) every block of Q_a is
 //! Q and `x_N ∈ X`.
 
-use std::sync::OnceLock;
-
 use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 
@@ -26,7 +24,7 @@ use super::LawError;
 use crate::geometry::Polytope;
 use crate::model::{BoxBounds, ConstrainedSystem, PolytopicModel, Rescale, Scaling};
 use crate::opt::mpqp::MultiparametricQp;
-use crate::opt::qp::{PreparedQp, QuadraticProgram};
+use crate::opt::qp::{QuadraticProgram, StepQp};
 use crate::opt::SolverError;
 use crate::Tol;
 
@@ -74,7 +72,7 @@ pub struct MpcProblem {
     pub s: DVector<f64>,
     /// `2H` factored and G's rows scaled, once for all the steps of the implicit law.
     #[serde(skip)]
-    prepared: OnceLock<PreparedQp>,
+    step_qp: StepQp,
 }
 
 /// The result of one implicit MPC step.
@@ -204,7 +202,7 @@ impl MpcProblem {
             g,
             e,
             s,
-            prepared: OnceLock::new(),
+            step_qp: StepQp::default(),
         })
     }
 
@@ -255,27 +253,9 @@ impl MpcProblem {
             x: x.iter().copied().collect(),
             source,
         };
-        let prepared = match self.prepared.get() {
-            Some(p) => p,
-            None => {
-                let p = PreparedQp::new(
-                    &(&self.h * 2.0),
-                    &self.g,
-                    &DMatrix::zeros(0, self.h.nrows()),
-                    tol,
-                )
-                .map_err(qp_error)?;
-                self.prepared.get_or_init(|| p)
-            }
-        };
-        let warm: Vec<usize> = warm
-            .iter()
-            .copied()
-            .filter(|&i| i < self.g.nrows())
-            .collect();
         let f = self.f.transpose() * x * 2.0;
         let w = &self.s + &self.e * x;
-        match prepared.solve_warm(&f, &w, &DVector::zeros(0), &warm, tol) {
+        match self.step_qp.solve(&self.h, &self.g, &f, &w, warm, tol) {
             Ok(sol) => Ok(MpcStep {
                 u: sol.z.rows(0, self.nu()).into_owned(),
                 sequence: sol.z,

@@ -6,11 +6,9 @@
 //! (4.62) (robust: (5.26)), which makes V_1 a Lyapunov function (Theorems 4.11, 5.3).
 //!
 //! The QP (4.65)/(4.66) in `z = [r_2 … r_s, λ_2 … λ_s]` has a constant Hessian and a
-//! right-hand side affine in x, so it is prepared once ([`PreparedQp`]) and solved per
+//! right-hand side affine in x, so it is prepared once ([`StepQp`]) and solved per
 //! step from the previous working set (implicit law), or solved over all x by the
 //! multiparametric QP engine (explicit law).
-
-use std::sync::OnceLock;
 
 use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
@@ -19,7 +17,7 @@ use super::LawError;
 use crate::geometry::{convex_hull, Polytope};
 use crate::model::{PolytopicModel, Rescale, Scaling};
 use crate::opt::mpqp::{critical_regions, MpqpOptions, MultiparametricQp};
-use crate::opt::qp::PreparedQp;
+use crate::opt::qp::StepQp;
 use crate::opt::sdp::{Affine, Sdp, Sense};
 use crate::opt::SolverError;
 use crate::pwa::{AffineLaw, PwaLaw, RegionParts};
@@ -191,7 +189,7 @@ pub struct QpInterpolation {
     /// E of (4.65) (`rows × nx`).
     pub e: DMatrix<f64>,
     #[serde(skip)]
-    prepared: OnceLock<PreparedQp>,
+    step_qp: StepQp,
 }
 
 impl QpInterpolation {
@@ -290,7 +288,7 @@ impl QpInterpolation {
             g,
             s,
             e,
-            prepared: OnceLock::new(),
+            step_qp: StepQp::default(),
         }
     }
 
@@ -321,21 +319,10 @@ impl QpInterpolation {
             source,
         };
         let nz = self.h.nrows();
-        let prepared = match self.prepared.get() {
-            Some(p) => p,
-            None => {
-                let p = PreparedQp::new(&(&self.h * 2.0), &self.g, &DMatrix::zeros(0, nz), tol)
-                    .map_err(qp_error)?;
-                self.prepared.get_or_init(|| p)
-            }
-        };
-        let warm: Vec<usize> = warm
-            .iter()
-            .copied()
-            .filter(|&i| i < self.g.nrows())
-            .collect();
         let w = &self.s + &self.e * x;
-        let sol = match prepared.solve_warm(&DVector::zeros(nz), &w, &DVector::zeros(0), &warm, tol)
+        let sol = match self
+            .step_qp
+            .solve(&self.h, &self.g, &DVector::zeros(nz), &w, warm, tol)
         {
             Ok(sol) => sol,
             Err(SolverError::Infeasible) => {

@@ -284,6 +284,35 @@ impl PreparedQp {
     }
 }
 
+/// The [`PreparedQp`] of `minimize ½ zᵀ(2H)z + fᵀz s.t. G z <= w`, whose H and G an
+/// implicit law keeps for all its steps: prepared on the first step, reused after.
+#[derive(Clone, Debug, Default)]
+pub struct StepQp(std::sync::OnceLock<PreparedQp>);
+
+impl StepQp {
+    /// Solves this step's program from the working set `warm` (rows beyond G's are
+    /// ignored). `h` and `g` must be the same at every call.
+    pub fn solve(
+        &self,
+        h: &DMatrix<f64>,
+        g: &DMatrix<f64>,
+        f: &DVector<f64>,
+        w: &DVector<f64>,
+        warm: &[usize],
+        tol: &Tol,
+    ) -> Result<QpSolution, SolverError> {
+        let prepared = match self.0.get() {
+            Some(p) => p,
+            None => {
+                let p = PreparedQp::new(&(h * 2.0), g, &DMatrix::zeros(0, h.nrows()), tol)?;
+                self.0.get_or_init(|| p)
+            }
+        };
+        let warm: Vec<usize> = warm.iter().copied().filter(|&i| i < g.nrows()).collect();
+        prepared.solve_warm(f, w, &DVector::zeros(0), &warm, tol)
+    }
+}
+
 /// One solve's program: the prepared rows and factors, and this call's f and
 /// right-hand sides, scaled with the rows: the equalities first (ids `0..m_eq`), then
 /// the inequalities (ids `m_eq..`); a row `a·z <= c` (or `= c`).
