@@ -188,6 +188,7 @@ pub struct QpInterpolation {
     pub s: DVector<f64>,
     /// E of (4.65) (`rows × nx`).
     pub e: DMatrix<f64>,
+    /// `2H` factored and G's rows scaled, once for all the steps of the implicit law.
     #[serde(skip)]
     step_qp: StepQp,
 }
