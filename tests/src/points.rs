@@ -126,6 +126,9 @@ impl Reference {
         let t = &self.problem.tol;
         let omega = &self.sets.omega_max.set;
         let k = &self.sets.inner_gain;
+        if let Some(qi) = &self.law.qp_interpolation {
+            return Some((qi.control(x, &[], t).unwrap().u, None));
+        }
         match (&self.law.kind, self.law.outer.as_ref()) {
             (LawKind::Mpc { .. }, _) => {
                 let mpc = self.law.mpc.as_ref().unwrap();
