@@ -138,9 +138,117 @@ fn example_5_3_book_numbers() {
     let k2 = &sets.controllers[0].gain;
     let (q2, r2) = (DMatrix::identity(2, 2), dmatrix![0.001]);
     let model = p.system.model();
+    let k2 = std::slice::from_ref(k2);
     assert!(lyapunov_margin(model, k2, &q2, &r2, p2) >= -1e-8);
     // The printed P satisfies (5.25) up to the rounding of its 4 digits.
     assert!(lyapunov_margin(model, k2, &q2, &r2, &book) >= -1e-4);
+}
+
+/// Ex. 4.5 (saturated controller, Sect. 4.6): Ω_1 (4 rows) and Ω_s^{H_2} (20 rows) as
+/// printed, with the book's H_2 (4.87); P_2 of (4.84) as printed, to one unit in the
+/// last printed digit off the diagonal (9.8906 against 9.8907: icgen's satisfies (4.83),
+/// checked independently, and the trace agrees with the printed P's to 1e-4); the
+/// input is `K_1 r_1 + λ_2 sat(K_2 r_2 / λ_2)`, in U even where K_2 x alone would not be.
+#[test]
+fn example_4_5_book_numbers() {
+    let p = load_problem(&example("ex4_5.toml")).unwrap();
+    let (sets, law) = law_of(&p);
+    let o1 = &sets.omega_max.set;
+    assert_rows(
+        "Ω_1",
+        o1.a(),
+        o1.b(),
+        &pairs(&[[0.3919, -0.9200, 1.4521], [-0.6490, -0.7608, 0.6831]]),
+    );
+    let c2 = &sets.controllers[0];
+    assert_eq!(
+        c2.auxiliary_gain.as_ref().unwrap(),
+        &dmatrix![-0.0669, -0.2875]
+    );
+    let o2 = &c2.omega.set;
+    assert_rows(
+        "Ω_s^H_2",
+        o2.a(),
+        o2.b(),
+        &pairs(&[
+            [-0.0170, -0.9999, 3.4795],
+            [-0.0386, -0.9993, 3.2732],
+            [-0.0610, -0.9981, 3.1299],
+            [-0.0850, -0.9964, 3.0449],
+            [-0.1117, -0.9937, 3.0182],
+            [-0.1425, -0.9898, 3.0552],
+            [0.7948, 0.6069, 8.5177],
+            [-0.1796, -0.9837, 3.1696],
+            [1.0, 0.0, 10.0],
+            [-0.2266, -0.9740, 3.3878],
+        ]),
+    );
+    let qi = law.qp_interpolation.as_ref().unwrap();
+    let p2 = &qi.lyapunov[0].p;
+    let book = dmatrix![5.4929, 9.8907; 9.8907, 104.1516];
+    assert!((p2[(0, 0)] - book[(0, 0)]).abs() <= 5.1e-5, "P_2 = {p2}");
+    assert!((p2[(1, 1)] - book[(1, 1)]).abs() <= 5.1e-5, "P_2 = {p2}");
+    assert!((p2[(0, 1)] - book[(0, 1)]).abs() <= 1.6e-4, "P_2 = {p2}");
+    assert!((p2.trace() - book.trace()).abs() <= 1e-4);
+    let gains = icgen::control::decrease_gains(&c2.gain, c2.auxiliary_gain.as_ref());
+    assert_eq!(gains.len(), 2);
+    let (q2, r2) = (DMatrix::identity(2, 2), dmatrix![0.001]);
+    assert!(lyapunov_margin(p.system.model(), &gains, &q2, &r2, p2) >= -1e-8);
+    // The book's x(0) lies where K_2 x alone exceeds |u| <= 1; the law's input does not.
+    let tol = Tol::default();
+    let x0 = DVector::from_row_slice(&[-9.79, -1.2]);
+    assert!((&c2.gain * &x0)[0].abs() > 1.0);
+    let s = qi.control(&x0, &[], &tol).unwrap();
+    assert!(s.u[0].abs() <= 1.0 + 1e-12, "u = {}", s.u);
+    let (l2, r2v) = (s.lambda[1], &s.r[1]);
+    let expect = &sets.inner_gain * &s.r[0]
+        + DVector::from_element(1, l2 * ((&c2.gain * r2v)[0] / l2).clamp(-1.0, 1.0));
+    assert!((&s.u - expect).amax() < 1e-12);
+}
+
+/// Ex. 5.4 (robust, saturated, the book's H_2 (5.51)): Ω_1 (8 rows) and Ω_s^{H_2}
+/// (12 rows) as printed (the same sets as Ex. 5.3's: H_2 here is K_2 there); P_2 of
+/// (4.84) with the printed diagonal and trace, and the off-diagonal entry one unit in
+/// the last printed digit away (7.9918 against 7.9919), checked against (4.83) at both
+/// model vertices.
+#[test]
+fn example_5_4_book_numbers() {
+    let p = load_problem(&example("ex5_4.toml")).unwrap();
+    let (sets, law) = law_of(&p);
+    assert_rows(
+        "Ω_1",
+        sets.omega_max.set.a(),
+        sets.omega_max.set.b(),
+        &pairs(&[
+            [1.0, 0.0036, 1.3699],
+            [0.9916, 0.1297, 1.1001],
+            [0.8985, -0.4391, 2.3202],
+            [-0.9130, -0.4079, 0.5041],
+        ]),
+    );
+    let c2 = &sets.controllers[0];
+    assert_rows(
+        "Ω_s^H_2",
+        c2.omega.set.a(),
+        c2.omega.set.b(),
+        &pairs(&[
+            [0.9352, 0.3541, 9.5779],
+            [0.9806, 0.1961, 9.8058],
+            [-0.5494, -0.8355, 8.2385],
+            [1.0, 0.0, 10.0],
+            [0.0, 1.0, 10.0],
+            [-0.6142, -0.7892, 7.8137],
+        ]),
+    );
+    let p2 = &law.qp_interpolation.as_ref().unwrap().lyapunov[0].p;
+    let book = dmatrix![17.5066, 7.9919; 7.9919, 16.7524];
+    assert!((p2[(0, 0)] - book[(0, 0)]).abs() <= 5.1e-5, "P_2 = {p2}");
+    assert!((p2[(1, 1)] - book[(1, 1)]).abs() <= 5.1e-5, "P_2 = {p2}");
+    assert!((p2[(0, 1)] - book[(0, 1)]).abs() <= 1.6e-4, "P_2 = {p2}");
+    assert!((p2.trace() - book.trace()).abs() <= 1.1e-4);
+    let gains = icgen::control::decrease_gains(&c2.gain, c2.auxiliary_gain.as_ref());
+    let (q2, r2) = (DMatrix::identity(2, 2), dmatrix![1e-4]);
+    assert!(lyapunov_margin(p.system.model(), &gains, &q2, &r2, p2) >= -1e-8);
 }
 
 /// The QP at random states of Ω equals Clarabel's solution of the same program (an
@@ -151,7 +259,7 @@ fn example_5_3_book_numbers() {
 fn implicit_equals_explicit_and_interior_point() {
     let tol = Tol::default();
     let oracle = Tol::builder().solver(1e-12).build().unwrap();
-    for file in ["ex4_4.toml", "ex5_3.toml"] {
+    for file in ["ex4_4.toml", "ex5_3.toml", "ex4_5.toml", "ex5_4.toml"] {
         let p = load_problem(&example(file)).unwrap();
         let (_, law) = law_of(&p);
         let qi = law.qp_interpolation.as_ref().unwrap();
@@ -296,6 +404,23 @@ fn bad_controllers_are_named() {
         "{PLANT}[[controller]]\ngain = [[-0.07, -0.29]]\nlyapunov = [[1, 2], [2, 1]]\n{law}"
     ));
     assert!(m.contains("controller[1].lyapunov"), "{m}");
+    let m = parse_err(&format!(
+        "{PLANT}[[controller]]\ngain = [[-0.07, -0.29]]\nauxiliary_gain = [[-0.06, -0.28]]\n{law}"
+    ));
+    assert!(
+        m.contains("controller[1].auxiliary_gain") && m.contains("saturated = true"),
+        "{m}"
+    );
+    let m = parse_err(
+        &format!("{PLANT}[[controller]]\ngain = [[-0.4, -2.0]]\nsaturated = true\n{law}").replace(
+            "u = { lower = [-1], upper = [1] }",
+            "u = { F = [[1], [-1]], g = [1, 1] }",
+        ),
+    );
+    assert!(
+        m.contains("controller[1].saturated") && m.contains("box"),
+        "{m}"
+    );
 
     let dir = std::env::temp_dir().join(format!("icgen-qpi-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();

@@ -417,10 +417,11 @@ fn example_4_4_sets() {
     assert_rows(&o2.set, &symmetric(&EX4_4_OMEGA_2), 1e-4);
 }
 
-/// Ex. 4.5: Ω_1 of K_1 (4 rows) from the example file, and Ω_s^{H_2} (Proc. 2.5) with
-/// the printed H_2 (4.87), 20 rows; the book prints the same set as Ω_2 of Ex. 4.4
-/// (H_2 equals K_2 of Ex. 4.4). icgen's own Ω_s^H uses the H of the LMI (2.55) instead
-/// (12 rows), since law.toml cannot take a given H.
+/// Ex. 4.5: Ω_1 of K_1 (4 rows) and Ω_s^{H_2} (Proc. 2.5) with the printed H_2 (4.87),
+/// 20 rows, from the example file (its [[controller]] gives H_2); the book prints the same
+/// set as Ω_2 of Ex. 4.4 (H_2 equals K_2 of Ex. 4.4). With the H of the LMI (2.55)
+/// instead (what icgen uses when auxiliary_gain is left out), Ω_s^H has 12 rows; both are
+/// inner approximations of Ω_s of sat(K_2 x) (Procedure 2.4).
 #[test]
 fn example_4_5_sets() {
     let (p, s) = example("ex4_5");
@@ -431,20 +432,21 @@ fn example_4_5_sets() {
         1e-4,
     );
     let k2 = dmatrix![-0.4230, -2.0607];
-    let h2 = dmatrix![-0.0669, -0.2875];
-    let osh = omega_s_h(&p.system, &k2, &h2, &SetOptions::default(), &t).unwrap();
-    assert_rows(&osh.set, &symmetric(&EX4_4_OMEGA_2), 1e-4);
-    assert_eq!(s.omega_s_h.as_ref().unwrap().set.n_rows(), 12);
-    // Both Ω_s^H are inner approximations of Ω_s.
-    let os = &s.omega_s.as_ref().unwrap().set;
-    assert!(osh.set.is_subset_of(os, &t).unwrap());
-    assert!(s
-        .omega_s_h
-        .as_ref()
+    let c2 = &s.controllers[0];
+    assert_eq!(c2.gain, k2);
+    assert_eq!(c2.auxiliary_gain, Some(dmatrix![-0.0669, -0.2875]));
+    let osh = &c2.omega.set;
+    assert_rows(osh, &symmetric(&EX4_4_OMEGA_2), 1e-4);
+    let h_255 = icgen::sets::ellipsoid::saturated_ellipsoid(&p.system, &k2, &t)
         .unwrap()
-        .set
-        .is_subset_of(os, &t)
-        .unwrap());
+        .h;
+    let opts = SetOptions::default();
+    let osh_255 = omega_s_h(&p.system, &k2, &h_255, &opts, &t).unwrap();
+    assert_eq!(osh_255.set.n_rows(), 12);
+    let start = omega_max(&p.system, &k2, &opts, &t).unwrap();
+    let os = icgen::sets::omega_s(&p.system, &k2, &start.set, &opts, &t).unwrap();
+    assert!(osh.is_subset_of(&os.set, &t).unwrap());
+    assert!(osh_255.set.is_subset_of(&os.set, &t).unwrap());
 }
 
 /// Ex. 6.1 (output feedback, state-space realisation encoded by hand): LQR gain, Ω_max

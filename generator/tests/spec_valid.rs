@@ -119,7 +119,7 @@ lqr = { Q = [[1, 0], [0, 0]], R = [[0.1]] }
 kind = "saturated"
 gain = [[-0.4, -1.0]]
 [law]
-kind = "interpolating-qp"
+kind = "interpolating-lp"
 explicit = false
 merge = false
 [codegen]
@@ -145,8 +145,25 @@ containment = 1e-6
     assert!(p.system.u_box().is_none());
     assert!(matches!(p.inner, InnerController::Lqr { .. }));
     assert!(matches!(p.outer, Some(OuterController::Saturated { .. })));
-    assert_eq!(p.law.kind, LawKind::InterpolatingQp);
+    assert_eq!(p.law.kind, LawKind::InterpolatingLp);
     assert!(!p.law.explicit && !p.law.merge);
+    // The same file as a QP interpolation: its saturated [outer] is controller 2, which
+    // needs U as a box, and the law has no c* to emit.
+    let qp = text.replace("kind = \"interpolating-lp\"", "kind = \"interpolating-qp\"");
+    let e = parse_problem(&qp).unwrap_err().to_string();
+    assert!(e.contains("outer.kind") && e.contains("box"), "{e}");
+    let qp_box = qp.replace(
+        "u = { F = [[1], [-1]], g = [1, 2] }",
+        "u = { lower = [-2], upper = [1] }",
+    );
+    let e = parse_problem(&qp_box).unwrap_err().to_string();
+    assert!(e.contains("codegen.emit_coefficient"), "{e}");
+    let as_qp =
+        parse_problem(&qp_box.replace("emit_coefficient = true", "emit_coefficient = false"))
+            .unwrap();
+    assert!(as_qp.outer.is_none());
+    assert_eq!(as_qp.controllers.len(), 1);
+    assert!(as_qp.controllers[0].saturated && as_qp.controllers[0].auxiliary_gain.is_none());
     assert_eq!(p.codegen.prefix, "my_law");
     assert_eq!(p.codegen.real, Real::Float);
     assert_eq!(p.codegen.out_of_domain, OutOfDomain::Safe);

@@ -13,9 +13,8 @@ use icgen_equivalence::{law, CLANG_CHECKED, LAWS, SKIPPED, UNDEFINED_SYMBOLS};
 #[test]
 fn every_explicit_example_is_generated() {
     let skipped: Vec<&str> = SKIPPED.iter().map(|(n, _)| *n).collect();
-    // ex4_5: interpolating-qp with a saturated controller has no explicit form yet;
     // sect7_2_mpc and truck: implicit laws (law.explicit = false).
-    assert_eq!(skipped, ["ex4_5", "sect7_2_mpc", "truck"], "{SKIPPED:?}");
+    assert_eq!(skipped, ["sect7_2_mpc", "truck"], "{SKIPPED:?}");
     let examples = std::fs::read_dir(root().join("examples"))
         .unwrap()
         .filter(|e| {

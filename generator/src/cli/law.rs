@@ -29,12 +29,12 @@ fn lyapunov_lines(l: &ProblemLaw) -> String {
             })
             .collect();
         s += &format!(
-            "  P_{} ({}; trace {:.4}; decrease condition (5.25) holds with margin {:.3e} of max|P|): {}\n",
+            "  P_{} ({}; trace {:.4}; decrease condition (5.25)/(4.83) holds with margin {:.3e} of max|P|): {}\n",
             i + 2,
-            if lm.given {
-                "given"
-            } else {
-                "LMI (4.62)/(5.26), min trace"
+            match (lm.given, qi.saturated.get(i + 1) == Some(&true)) {
+                (true, _) => "given",
+                (false, false) => "LMI (4.62)/(5.26), min trace",
+                (false, true) => "LMI (4.84)/(5.47), min trace",
             },
             lm.trace,
             lm.margin,

@@ -57,13 +57,23 @@ pub fn sets(
     )?;
     for (i, c) in s.controllers.iter().enumerate() {
         text += &listing(
-            &format!(
-                "Ω_{} of controller[{}], K = {} ({} iterations)",
-                i + 2,
-                i + 1,
-                fmt_row_matrix(&c.gain),
-                c.omega.iterations
-            ),
+            &match &c.auxiliary_gain {
+                None => format!(
+                    "Ω_{} of controller[{}], u = K x with K = {} ({} iterations)",
+                    i + 2,
+                    i + 1,
+                    fmt_row_matrix(&c.gain),
+                    c.omega.iterations
+                ),
+                Some(h) => format!(
+                    "Ω_s^H_{} of controller[{}], u = sat(K x) with K = {}, H = {} ({} iterations)",
+                    i + 2,
+                    i + 1,
+                    fmt_row_matrix(&c.gain),
+                    fmt_row_matrix(h),
+                    c.omega.iterations
+                ),
+            },
             &c.omega.set,
             (&p, &s.units),
             list_vertices,

@@ -7,7 +7,7 @@ use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 
 use super::{
-    explicit_interpolating_law, explicit_mpc_law, explicit_qp_interpolation_law,
+    decrease_gains, explicit_interpolating_law, explicit_mpc_law, explicit_qp_interpolation_law,
     explicit_saturated_law, explicit_two_level_law, given_lyapunov_matrix, lyapunov_matrix,
     vertex_control_towards, LawError, LyapunovMatrix, MpcProblem, OuterLaw, QpInterpolation,
     Terminal, VertexControl,
@@ -99,18 +99,17 @@ impl ProblemLaw {
             .enumerate()
             .map(|(i, (c, cs))| {
                 let key = format!("controller[{}]", i + 1);
+                let gains = decrease_gains(&cs.gain, cs.auxiliary_gain.as_ref());
                 match &c.lyapunov {
                     Some(given) => given_lyapunov_matrix(
                         model,
-                        &cs.gain,
+                        &gains,
                         &c.weight_q,
                         &c.weight_r,
                         given,
                         &format!("{key}.lyapunov"),
                     ),
-                    None => {
-                        lyapunov_matrix(model, &cs.gain, &c.weight_q, &c.weight_r, &key, &p.tol)
-                    }
+                    None => lyapunov_matrix(model, &gains, &c.weight_q, &c.weight_r, &key, &p.tol),
                 }
             })
             .collect()
@@ -219,12 +218,15 @@ impl ProblemLaw {
         let tol = &p.tol;
         let sys = &p.system;
         let mut gains = vec![sets.inner_gain.clone()];
+        let mut saturated = vec![false];
         let mut omegas = vec![sets.omega_max.set.clone()];
         for c in &sets.controllers {
             gains.push(c.gain.clone());
+            saturated.push(c.auxiliary_gain.is_some());
             omegas.push(c.omega.set.clone());
         }
-        let qi = QpInterpolation::try_new(gains, omegas, lyapunov.to_vec(), tol)?;
+        let u_box = sys.u_box().map(|b| (b.lower.clone(), b.upper.clone()));
+        let qi = QpInterpolation::try_new(gains, saturated, u_box, omegas, lyapunov.to_vec(), tol)?;
         let unmerged = if p.law.explicit {
             Some(explicit_qp_interpolation_law(&qi, sys.x(), tol)?)
         } else {

@@ -23,8 +23,9 @@ pub use implicit::{
 };
 pub use mpc::{MpcProblem, MpcStep, Terminal};
 pub use qp_interpolation::{
-    explicit_qp_interpolation_law, given_lyapunov_matrix, lyapunov_margin, lyapunov_matrix,
-    LyapunovMatrix, QpInterpolation, QpInterpolationStep, QP_INTERPOLATION_MAX_REGIONS,
+    decrease_gains, explicit_qp_interpolation_law, given_lyapunov_matrix, lyapunov_margin,
+    lyapunov_matrix, LyapunovMatrix, QpInterpolation, QpInterpolationStep,
+    QP_INTERPOLATION_MAX_REGIONS,
 };
 pub use saturated::explicit_saturated_law;
 pub use vertex::{vertex_control, vertex_control_towards, VertexControl};

@@ -13,6 +13,7 @@
 use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 
+use super::saturated::{saturation_pieces, SaturatedTerm};
 use super::LawError;
 use crate::geometry::{convex_hull, Polytope};
 use crate::model::{PolytopicModel, Rescale, Scaling};
@@ -45,51 +46,75 @@ pub struct LyapunovMatrix {
     pub margin: f64,
 }
 
-/// `min_j λ_min(P - Q - KᵀRK - A_cjᵀ P A_cj) / max|P|` over the model vertices.
+/// The gains whose closed loops a controller's P_i must make decrease: `[K]` for a
+/// linear controller; for `sat(K x)` with auxiliary gain H, every `Y = D K + (I - D) H`
+/// with D diagonal of 0s and 1s (Lemma 2.1: sat(K x) is a convex combination of them
+/// where H x ∈ U; the LMI is linear in each channel's α, so its vertices suffice, (4.83)).
+pub fn decrease_gains(k: &DMatrix<f64>, auxiliary: Option<&DMatrix<f64>>) -> Vec<DMatrix<f64>> {
+    let Some(h) = auxiliary else {
+        return vec![k.clone()];
+    };
+    let m = k.nrows();
+    (0..1usize << m)
+        .map(|mask| {
+            let mut y = h.clone();
+            for i in (0..m).filter(|i| mask >> i & 1 == 1) {
+                y.set_row(i, &k.row(i));
+            }
+            y
+        })
+        .collect()
+}
+
+/// `min λ_min(P - Q - YᵀRY - A_cᵀ P A_c) / max|P|` over the model vertices and the
+/// closed-loop gains Y (`A_c = A_j + B_j Y`).
 pub fn lyapunov_margin(
     model: &PolytopicModel,
-    k: &DMatrix<f64>,
+    gains: &[DMatrix<f64>],
     q: &DMatrix<f64>,
     r: &DMatrix<f64>,
     p: &DMatrix<f64>,
 ) -> f64 {
-    let cost = q + k.transpose() * r * k;
     let scale = p.amax().max(f64::MIN_POSITIVE);
-    model
-        .vertices()
-        .iter()
-        .map(|v| {
-            let acl = &v.a + &v.b * k;
+    let mut worst = f64::INFINITY;
+    for y in gains {
+        let cost = q + y.transpose() * r * y;
+        for v in model.vertices() {
+            let acl = &v.a + &v.b * y;
             let m = p - &cost - acl.transpose() * p * &acl;
             let m = (&m + m.transpose()) * 0.5;
-            m.symmetric_eigenvalues().min() / scale
-        })
-        .fold(f64::INFINITY, f64::min)
+            worst = worst.min(m.symmetric_eigenvalues().min() / scale);
+        }
+    }
+    worst
 }
 
-/// (4.62)/(5.26): `min trace(P)` subject to (5.25) for every model vertex j,
-/// `[P - Q - KᵀRK, A_cjᵀP; P A_cj, P] ⪰ 0` with `A_cj = A_j + B_j K`; checked
-/// independently ([`lyapunov_margin`]) before it is returned.
+/// (4.62)/(5.26) and (4.84)/(5.47): `min trace(P)` subject to
+/// `[P - Q - YᵀRY, A_cᵀP; P A_c, P] ⪰ 0` with `A_c = A_j + B_j Y` for every model vertex
+/// j and every gain Y of [`decrease_gains`] ((5.25); (4.83) is the same condition by a
+/// Schur complement); checked independently ([`lyapunov_margin`]) before it is returned.
 pub fn lyapunov_matrix(
     model: &PolytopicModel,
-    k: &DMatrix<f64>,
+    gains: &[DMatrix<f64>],
     q: &DMatrix<f64>,
     r: &DMatrix<f64>,
     key: &str,
     tol: &Tol,
 ) -> Result<LyapunovMatrix, LawError> {
-    let n = k.ncols();
+    let n = q.nrows();
     let mut sdp = Sdp::new();
     let pv = sdp.symmetric(n);
     let p = pv.expr();
-    let cost = q + k.transpose() * r * k;
-    for v in model.vertices() {
-        let acl = &v.a + &v.b * k;
-        let pa = p.rmul(&acl);
-        sdp.psd(Affine::block(&[
-            vec![p.sub(&Affine::constant(cost.clone())), pa.transpose()],
-            vec![pa, p.clone()],
-        ]));
+    for y in gains {
+        let cost = q + y.transpose() * r * y;
+        for v in model.vertices() {
+            let acl = &v.a + &v.b * y;
+            let pa = p.rmul(&acl);
+            sdp.psd(Affine::block(&[
+                vec![p.sub(&Affine::constant(cost.clone())), pa.transpose()],
+                vec![pa, p.clone()],
+            ]));
+        }
     }
     let fail = |detail: String| LawError::Lyapunov {
         key: key.to_string(),
@@ -101,7 +126,7 @@ pub fn lyapunov_matrix(
         .map_err(|e| fail(format!("the LMI (5.26) for P failed: {e}")))?;
     let pm = pv.value(&sol.x);
     let pm = (&pm + pm.transpose()) * 0.5;
-    let margin = lyapunov_margin(model, k, q, r, &pm);
+    let margin = lyapunov_margin(model, gains, q, r, &pm);
     let definite = pm.clone().cholesky().is_some();
     if !definite || margin < -LYAPUNOV_ACCEPT_REL {
         return Err(fail(format!(
@@ -126,19 +151,20 @@ pub fn lyapunov_matrix(
 /// A given P_i, accepted when it is positive definite (validated) and satisfies (5.25).
 pub fn given_lyapunov_matrix(
     model: &PolytopicModel,
-    k: &DMatrix<f64>,
+    gains: &[DMatrix<f64>],
     q: &DMatrix<f64>,
     r: &DMatrix<f64>,
     p: &DMatrix<f64>,
     key: &str,
 ) -> Result<LyapunovMatrix, LawError> {
-    let margin = lyapunov_margin(model, k, q, r, p);
+    let margin = lyapunov_margin(model, gains, q, r, p);
     if margin < -LYAPUNOV_ACCEPT_REL {
         return Err(LawError::Lyapunov {
             key: key.to_string(),
             detail: format!(
                 "the given P does not satisfy the decrease condition (4.61)/(5.25) \
-                 P - Q - KᵀRK - A_cᵀPA_c ⪰ 0: its smallest eigenvalue is {:.3e} of P's \
+                 P - Q - YᵀRY - A_cᵀPA_c ⪰ 0 (Y = K, or for a saturated controller every \
+                 mix of K and H, (4.83)): its smallest eigenvalue is {:.3e} of P's \
                  largest entry at some model vertex; give a P that satisfies it for every \
                  vertex, or leave lyapunov out to have it computed",
                 margin
@@ -174,6 +200,10 @@ pub struct QpInterpolationStep {
 pub struct QpInterpolation {
     /// K_1 … K_s (`nu × nx`); K_1 is the performance controller.
     pub gains: Vec<DMatrix<f64>>,
+    /// Which controllers are saturated, `u_i = λ_i sat(K_i r_i / λ_i)` (never the first).
+    pub saturated: Vec<bool>,
+    /// The bounds of the U box (needed by saturated controllers).
+    pub u_box: Option<(DVector<f64>, DVector<f64>)>,
     /// Ω_1 … Ω_s.
     pub sets: Vec<Polytope>,
     /// P_2 … P_s.
@@ -194,9 +224,12 @@ pub struct QpInterpolation {
 }
 
 impl QpInterpolation {
-    /// Builds (4.65)/(4.66) for s >= 2 controllers with their sets and P_2 … P_s.
+    /// Builds (4.65)/(4.66) for s >= 2 controllers (`saturated[i]`: controller i is
+    /// `sat(K_i x)`, which needs the U box `u_box`) with their sets and P_2 … P_s.
     pub fn try_new(
         gains: Vec<DMatrix<f64>>,
+        saturated: Vec<bool>,
+        u_box: Option<(DVector<f64>, DVector<f64>)>,
         sets: Vec<Polytope>,
         lyapunov: Vec<LyapunovMatrix>,
         tol: &Tol,
@@ -208,7 +241,15 @@ impl QpInterpolation {
                 .iter()
                 .all(|k| k.ncols() == n && k.nrows() == gains[0].nrows())
             && lyapunov.iter().all(|l| l.p.shape() == (n, n));
-        if s_count < 2 || sets.len() != s_count || lyapunov.len() + 1 != s_count || !shapes {
+        let saturation_ok = saturated.len() == s_count
+            && !saturated[0]
+            && (u_box.is_some() || !saturated.iter().any(|&b| b));
+        if s_count < 2
+            || sets.len() != s_count
+            || lyapunov.len() + 1 != s_count
+            || !shapes
+            || !saturation_ok
+        {
             return Err(LawError::Internal(format!(
                 "a QP interpolation of {s_count} gains, {} sets and {} Lyapunov matrices",
                 sets.len(),
@@ -220,12 +261,16 @@ impl QpInterpolation {
             points.extend(set.vertices(tol)?);
         }
         let domain = convex_hull(&points, tol)?;
-        Ok(Self::assemble(gains, sets, lyapunov, domain))
+        Ok(Self::assemble(
+            gains, saturated, u_box, sets, lyapunov, domain,
+        ))
     }
 
     /// The QP matrices of checked ingredients.
     fn assemble(
         gains: Vec<DMatrix<f64>>,
+        saturated: Vec<bool>,
+        u_box: Option<(DVector<f64>, DVector<f64>)>,
         sets: Vec<Polytope>,
         lyapunov: Vec<LyapunovMatrix>,
         domain: Polytope,
@@ -282,6 +327,8 @@ impl QpInterpolation {
         s[row] = 1.0;
         QpInterpolation {
             gains,
+            saturated,
+            u_box,
             sets,
             lyapunov,
             domain,
@@ -298,12 +345,27 @@ impl QpInterpolation {
     }
 
     /// The input of a split `z = [r_2 … r_s, λ_2 … λ_s]` at x:
-    /// `u = K_1 x + Σ_{i>=2} (K_i - K_1) r_i`.
-    fn input(&self, x: &DVector<f64>, z: &DVector<f64>) -> DVector<f64> {
+    /// `u = K_1 r_1 + Σ_{i>=2} u_i` with `u_i = K_i r_i`, or `λ_i sat(K_i r_i / λ_i)`
+    /// for a saturated controller (0 when λ_i vanishes, as r_i does with it).
+    fn input(&self, x: &DVector<f64>, z: &DVector<f64>, tol: &Tol) -> DVector<f64> {
         let n = self.nx();
+        let extra = self.gains.len() - 1;
         let mut u = &self.gains[0] * x;
         for (i, k) in self.gains.iter().enumerate().skip(1) {
-            u += (k - &self.gains[0]) * z.rows((i - 1) * n, n);
+            let r = z.rows((i - 1) * n, n);
+            u -= &self.gains[0] * r;
+            match (&self.u_box, self.saturated[i]) {
+                (Some((lo, hi)), true) => {
+                    let lambda = z[extra * n + i - 1];
+                    if lambda > tol.feasibility() {
+                        let v = k * r / lambda;
+                        for j in 0..u.len() {
+                            u[j] += lambda * v[j].clamp(lo[j], hi[j]);
+                        }
+                    }
+                }
+                _ => u += k * r,
+            }
         }
         u
     }
@@ -350,7 +412,7 @@ impl QpInterpolation {
             lambda.push(li);
         }
         Ok(QpInterpolationStep {
-            u: self.input(x, &z),
+            u: self.input(x, &z, tol),
             v1: z.dot(&(&self.h * &z)),
             r,
             lambda,
@@ -396,18 +458,56 @@ pub fn explicit_qp_interpolation_law(
         ));
     }
     let n = qi.nx();
+    let extra = qi.gains.len() - 1;
     let k1 = &qi.gains[0];
     let mut parts: Vec<RegionParts> = Vec::with_capacity(regions.len());
     for cr in regions {
-        let vertices = cr.polytope.vertices(tol)?;
-        let mut f = k1.clone();
-        let mut g = DVector::zeros(k1.nrows());
+        // u = K_1 x + Σ_linear (K_i - K_1) r_i - Σ_saturated K_1 r_i + the saturated
+        // terms λ_i sat(K_i r_i / λ_i), with r_i, λ_i affine on the region.
+        let mut base = AffineLaw {
+            f: k1.clone(),
+            g: DVector::zeros(k1.nrows()),
+        };
+        let mut terms = Vec::new();
         for (i, k) in qi.gains.iter().enumerate().skip(1) {
-            let dk = k - k1;
-            f += &dk * cr.z_gain.rows((i - 1) * n, n);
-            g += &dk * cr.z_offset.rows((i - 1) * n, n);
+            let r = AffineLaw {
+                f: cr.z_gain.rows((i - 1) * n, n).into_owned(),
+                g: cr.z_offset.rows((i - 1) * n, n).into_owned(),
+            };
+            base.f -= k1 * &r.f;
+            base.g -= k1 * &r.g;
+            if qi.saturated[i] {
+                let scale = AffineLaw {
+                    f: cr.z_gain.rows(extra * n + i - 1, 1).into_owned(),
+                    g: cr.z_offset.rows(extra * n + i - 1, 1).into_owned(),
+                };
+                terms.push(SaturatedTerm { gain: k, r, scale });
+            } else {
+                base.f += k * &r.f;
+                base.g += k * &r.g;
+            }
         }
-        parts.push((cr.polytope, vertices, AffineLaw { f, g }, None));
+        match (&qi.u_box, terms.is_empty()) {
+            (_, true) => {
+                let vertices = cr.polytope.vertices(tol)?;
+                parts.push((cr.polytope, vertices, base, None));
+            }
+            (Some((lo, hi)), false) => {
+                parts.extend(saturation_pieces(
+                    &cr.polytope,
+                    &base,
+                    &terms,
+                    (lo, hi),
+                    None,
+                    tol,
+                )?);
+            }
+            (None, false) => {
+                return Err(LawError::Internal(
+                    "a saturated controller without the U box".into(),
+                ))
+            }
+        }
     }
     Ok(PwaLaw::from_regions(qi.domain.clone(), parts, tol))
 }
@@ -428,6 +528,17 @@ impl Rescale for QpInterpolation {
         let sets: Vec<Polytope> = self.sets.iter().map(|p| sc.state_set(p)).collect();
         let lyapunov: Vec<LyapunovMatrix> = self.lyapunov.iter().map(|l| l.rescale(sc)).collect();
         // The same construction in the new units, from the images of its ingredients.
-        QpInterpolation::assemble(gains, sets, lyapunov, sc.state_set(&self.domain))
+        let u_box = self
+            .u_box
+            .as_ref()
+            .map(|(lo, hi)| (sc.input(lo), sc.input(hi)));
+        QpInterpolation::assemble(
+            gains,
+            self.saturated.clone(),
+            u_box,
+            sets,
+            lyapunov,
+            sc.state_set(&self.domain),
+        )
     }
 }

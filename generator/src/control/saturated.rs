@@ -153,85 +153,142 @@ impl Clamp<'_> {
         c: &AffineLaw,
         tol: &Tol,
     ) -> Result<Vec<RegionParts>, LawError> {
-        let n = set.dim();
-        let m = self.k.nrows();
-        let gamma = c.f.row(0).transpose();
-        let gamma0 = c.g[0];
-        // Channel i: a_i(x) = (K_s r_v(x))_i; bounds c(x)·lower_i, c(x)·upper_i.
-        let ksr = AffineLaw {
-            f: self.k_s * &rv.f,
-            g: self.k_s * &rv.g,
-        };
         // The unsaturated part K (x - r_v).
         let base = AffineLaw {
             f: self.k - self.k * &rv.f,
             g: -(self.k * &rv.g),
         };
-        // lo_i(x) = a_i(x) - c(x)·lower_i and hi_i(x) = a_i(x) - c(x)·upper_i. When one
-        // vanishes on the whole set (a vertex of Ω_s on the saturation boundary, with
-        // r_v = c·v on the cell), the neighbouring modes give the same law on the same
-        // set: only the middle one is kept, or the set would be covered twice.
-        let corners = set.vertices(tol)?;
-        let vanishes = |f: &DVector<f64>, g: f64, bound: f64| {
-            corners.iter().all(|v| {
-                let c_v = gamma.dot(v) + gamma0;
-                (f.dot(v) + g).abs() <= tol.feasibility() * (1.0 + (bound * c_v).abs())
-            })
+        let term = SaturatedTerm {
+            gain: self.k_s,
+            r: rv.clone(),
+            scale: c.clone(),
         };
-        let mut out = Vec::new();
-        'patterns: for pattern in 0..3usize.pow(m as u32) {
-            let mut rows: Vec<(DVector<f64>, f64)> = set.rows();
-            let mut law = base.clone();
-            let mut code = pattern;
-            for i in 0..m {
-                let mode = code % 3;
-                code /= 3;
-                let a_f = ksr.f.row(i).transpose();
-                let a_g = ksr.g[i];
-                let lo_f = &a_f - &gamma * self.lower[i];
-                let lo_g = a_g - gamma0 * self.lower[i];
-                let hi_f = &a_f - &gamma * self.upper[i];
-                let hi_g = a_g - gamma0 * self.upper[i];
-                if (mode == 0 && vanishes(&lo_f, lo_g, self.lower[i]))
-                    || (mode == 2 && vanishes(&hi_f, hi_g, self.upper[i]))
-                {
-                    continue 'patterns;
-                }
-                let (add_f, add_g) = match mode {
-                    0 => {
-                        rows.push((lo_f.clone(), -lo_g)); // a <= c·lower
-                        (&gamma * self.lower[i], gamma0 * self.lower[i])
-                    }
-                    1 => {
-                        rows.push((-lo_f.clone(), lo_g)); // a >= c·lower
-                        rows.push((hi_f.clone(), -hi_g)); // a <= c·upper
-                        (a_f.clone(), a_g)
-                    }
-                    _ => {
-                        rows.push((-hi_f.clone(), hi_g)); // a >= c·upper
-                        (&gamma * self.upper[i], gamma0 * self.upper[i])
-                    }
-                };
-                let mut fr = law.f.row(i).transpose();
-                fr += add_f;
-                law.f.set_row(i, &fr.transpose());
-                law.g[i] += add_g;
-            }
-            let a = DMatrix::from_fn(rows.len(), n, |r, j| rows[r].0[j]);
-            let b = DVector::from_iterator(rows.len(), rows.iter().map(|r| r.1));
-            let piece = Polytope::try_new(a, b, tol)?;
-            // The piece lies in the (bounded) cell, so every failure here is numerical:
-            // an error, never a silently missing piece.
-            let ball = piece.chebyshev_ball(tol)?;
-            if ball.radius <= PIECE_MIN_RADIUS_FACTOR * tol.feasibility() {
-                continue; // empty or lower-dimensional piece
-            }
-            let piece = piece.minimal(tol)?;
-            let vertices = piece.vertices(tol)?;
-            out.push((piece, vertices, law, Some((gamma.clone(), gamma0))));
-        }
-        Ok(out)
+        let coefficient = (c.f.row(0).transpose(), c.g[0]);
+        saturation_pieces(
+            set,
+            &base,
+            &[term],
+            (self.lower, self.upper),
+            Some(coefficient),
+            tol,
+        )
     }
+}
+
+/// A saturated part `λ(x)·sat(K r(x) / λ(x))` of an input, with r and λ affine on a set
+/// (λ as a one-row law): each channel clamps the affine `K r` between the affine bounds
+/// `λ·lower` and `λ·upper`.
+pub(super) struct SaturatedTerm<'a> {
+    /// The saturated gain K.
+    pub gain: &'a DMatrix<f64>,
+    /// r(x).
+    pub r: AffineLaw,
+    /// λ(x), one row.
+    pub scale: AffineLaw,
+}
+
+/// The pieces of `set` on which `base(x) + Σ_t λ_t sat(K_t r_t / λ_t)` is affine: every
+/// channel of every term in one mode (below, between, above its bounds), each piece
+/// with its affine law (and `coefficient`, the c* of every piece, when given).
+pub(super) fn saturation_pieces(
+    set: &Polytope,
+    base: &AffineLaw,
+    terms: &[SaturatedTerm<'_>],
+    (lower, upper): (&DVector<f64>, &DVector<f64>),
+    coefficient: Option<(DVector<f64>, f64)>,
+    tol: &Tol,
+) -> Result<Vec<RegionParts>, LawError> {
+    let n = set.dim();
+    let m = base.f.nrows();
+    // lo_i(x) = a_i(x) - λ(x)·lower_i and hi_i(x) = a_i(x) - λ(x)·upper_i, with
+    // a_i = (K r)_i. When one vanishes on the whole set (a vertex of the saturated
+    // controller's set on the saturation boundary, with r = λ·v there), the
+    // neighbouring modes give the same law on the same set: only the middle one is
+    // kept, or the set would be covered twice.
+    let corners = set.vertices(tol)?;
+    struct Channel {
+        lo: (DVector<f64>, f64),
+        hi: (DVector<f64>, f64),
+        a: (DVector<f64>, f64),
+        bound: (f64, f64),
+        gamma: (DVector<f64>, f64),
+        row: usize,
+    }
+    let mut channels = Vec::new();
+    for t in terms {
+        let kr = AffineLaw {
+            f: t.gain * &t.r.f,
+            g: t.gain * &t.r.g,
+        };
+        let gamma = t.scale.f.row(0).transpose();
+        let gamma0 = t.scale.g[0];
+        for i in 0..m {
+            let a_f = kr.f.row(i).transpose();
+            let a_g = kr.g[i];
+            channels.push(Channel {
+                lo: (&a_f - &gamma * lower[i], a_g - gamma0 * lower[i]),
+                hi: (&a_f - &gamma * upper[i], a_g - gamma0 * upper[i]),
+                a: (a_f, a_g),
+                bound: (lower[i], upper[i]),
+                gamma: (gamma.clone(), gamma0),
+                row: i,
+            });
+        }
+    }
+    let vanishes = |(f, g): &(DVector<f64>, f64), bound: f64, (gf, g0): &(DVector<f64>, f64)| {
+        corners.iter().all(|v| {
+            let lambda = gf.dot(v) + g0;
+            (f.dot(v) + g).abs() <= tol.feasibility() * (1.0 + (bound * lambda).abs())
+        })
+    };
+    let mut out = Vec::new();
+    'patterns: for pattern in 0..3usize.pow(channels.len() as u32) {
+        let mut rows: Vec<(DVector<f64>, f64)> = set.rows();
+        let mut law = base.clone();
+        let mut code = pattern;
+        for ch in &channels {
+            let mode = code % 3;
+            code /= 3;
+            if (mode == 0 && vanishes(&ch.lo, ch.bound.0, &ch.gamma))
+                || (mode == 2 && vanishes(&ch.hi, ch.bound.1, &ch.gamma))
+            {
+                continue 'patterns;
+            }
+            let (gamma, gamma0) = (&ch.gamma.0, ch.gamma.1);
+            let (add_f, add_g) = match mode {
+                0 => {
+                    rows.push((ch.lo.0.clone(), -ch.lo.1)); // a <= λ·lower
+                    (gamma * ch.bound.0, gamma0 * ch.bound.0)
+                }
+                1 => {
+                    rows.push((-ch.lo.0.clone(), ch.lo.1)); // a >= λ·lower
+                    rows.push((ch.hi.0.clone(), -ch.hi.1)); // a <= λ·upper
+                    (ch.a.0.clone(), ch.a.1)
+                }
+                _ => {
+                    rows.push((-ch.hi.0.clone(), ch.hi.1)); // a >= λ·upper
+                    (gamma * ch.bound.1, gamma0 * ch.bound.1)
+                }
+            };
+            let mut fr = law.f.row(ch.row).transpose();
+            fr += add_f;
+            law.f.set_row(ch.row, &fr.transpose());
+            law.g[ch.row] += add_g;
+        }
+        let a = DMatrix::from_fn(rows.len(), n, |r, j| rows[r].0[j]);
+        let b = DVector::from_iterator(rows.len(), rows.iter().map(|r| r.1));
+        let piece = Polytope::try_new(a, b, tol)?;
+        // The piece lies in the (bounded) set, so every failure here is numerical: an
+        // error, never a silently missing piece.
+        let ball = piece.chebyshev_ball(tol)?;
+        if ball.radius <= PIECE_MIN_RADIUS_FACTOR * tol.feasibility() {
+            continue; // empty or lower-dimensional piece
+        }
+        let piece = piece.minimal(tol)?;
+        let vertices = piece.vertices(tol)?;
+        out.push((piece, vertices, law, coefficient.clone()));
+    }
+    Ok(out)
 }
 
 #[cfg(test)]

@@ -53,12 +53,14 @@ pub struct ProblemSets {
     pub notes: Vec<String>,
 }
 
-/// A further linear controller of a QP interpolation and its invariant set.
+/// A further controller of a QP interpolation and its invariant set.
 #[derive(Clone, Debug, Serialize)]
 pub struct ControllerSet {
-    /// The gain K_i, `u = K_i x`.
+    /// The gain K_i: `u = K_i x`, or `u = sat(K_i x)` when `auxiliary_gain` is set.
     pub gain: DMatrix<f64>,
-    /// Ω_i of K_i (Procedure 2.2).
+    /// The auxiliary gain H_i of a saturated controller (given, or the H of (2.55)).
+    pub auxiliary_gain: Option<DMatrix<f64>>,
+    /// Ω_i of K_i (Procedure 2.2), or Ω_s^{H_i} of `sat(K_i x)` (Procedure 2.5).
     pub omega: InvariantSet,
 }
 
@@ -244,8 +246,36 @@ impl ProblemSets {
         for (i, c) in p.controllers.iter().enumerate() {
             let gain = controller_gain(p, &c.gain)?;
             let name = format!("the gain of controller[{}]", i + 1);
-            let omega = omega_max(sys, &gain, &opts, tol).map_err(|e| e.for_gain(&name))?;
-            controllers.push(ControllerSet { gain, omega });
+            if !c.saturated {
+                let omega = omega_max(sys, &gain, &opts, tol).map_err(|e| e.for_gain(&name))?;
+                controllers.push(ControllerSet {
+                    gain,
+                    auxiliary_gain: None,
+                    omega,
+                });
+                continue;
+            }
+            let h = match &c.auxiliary_gain {
+                Some(h) => h.clone(),
+                // (2.55) is designed in the units of law.toml, as the book prints H.
+                None => {
+                    let user_gain = controller_gain(user, &user.controllers[i].gain)?;
+                    saturated_ellipsoid(&user.system, &user_gain, tol)?
+                        .rescale(units)
+                        .h
+                }
+            };
+            let omega = omega_s_h(sys, &gain, &h, &opts, tol).map_err(|e| {
+                e.for_gain(&format!(
+                    "sat(K x) with the auxiliary gain H of controller[{}]",
+                    i + 1
+                ))
+            })?;
+            controllers.push(ControllerSet {
+                gain,
+                auxiliary_gain: Some(h),
+                omega,
+            });
         }
         Ok(ProblemSets {
             state_dim: p.nx(),
@@ -333,6 +363,9 @@ impl ProblemSets {
                 let mut m = h_rep(&c.omega.set)?;
                 m.insert("iterations".into(), json!(c.omega.iterations));
                 m.insert("gain".into(), json!(rows_of(&c.gain)));
+                if let Some(h) = &c.auxiliary_gain {
+                    m.insert("auxiliary_gain".into(), json!(rows_of(h)));
+                }
                 list.push(Value::Object(m));
             }
             sets.insert("controllers".into(), Value::Array(list));
@@ -409,6 +442,7 @@ impl Rescale for ProblemSets {
                 .iter()
                 .map(|c| ControllerSet {
                     gain: s.gain(&c.gain),
+                    auxiliary_gain: c.auxiliary_gain.as_ref().map(|h| s.gain(h)),
                     omega: c.omega.rescale(s),
                 })
                 .collect(),

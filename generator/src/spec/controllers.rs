@@ -91,6 +91,17 @@ pub(crate) fn qp_controllers(
         .map(|(i, c)| {
             let key = format!("controller[{}]", i + 1);
             let gain = gain_or_lqr(&key, c.gain.as_ref(), c.lqr.as_ref(), nx, nu, tol)?;
+            let saturated = c.saturated.unwrap_or(false);
+            let auxiliary_gain = match (&c.auxiliary_gain, saturated) {
+                (Some(_), false) => {
+                    return Err(invalid(
+                        format!("{key}.auxiliary_gain"),
+                        "is only used with saturated = true (the H of Theorem 2.3 belongs to a saturated controller)",
+                    ))
+                }
+                (Some(h), true) => Some(self::gain(&format!("{key}.auxiliary_gain"), h, nx, nu)?),
+                (None, _) => None,
+            };
             let (weight_q, weight_r) = match (&c.weights, &gain) {
                 (Some(w), _) => weights(&format!("{key}.weights"), w, nx, nu, tol)?,
                 (None, InnerController::Lqr { q, r }) => (q.clone(), r.clone()),
@@ -119,6 +130,8 @@ pub(crate) fn qp_controllers(
                 .transpose()?;
             Ok(QpController {
                 gain,
+                saturated,
+                auxiliary_gain,
                 weight_q,
                 weight_r,
                 lyapunov,

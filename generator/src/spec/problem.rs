@@ -115,13 +115,17 @@ pub enum InnerController {
     },
 }
 
-/// One more linear controller of a QP interpolation (Sect. 4.5, 5.3): its gain, the
-/// weights of its Lyapunov decrease condition (4.60) and, optionally, a given Lyapunov
-/// matrix.
+/// One more controller of a QP interpolation, linear (Sect. 4.5, 5.3) or saturated
+/// (Sect. 4.6, 5.4): its gain, the weights of its Lyapunov decrease condition (4.60),
+/// and optionally a given auxiliary gain and a given Lyapunov matrix.
 #[derive(Clone, Debug, Serialize, PartialEq)]
 pub struct QpController {
     /// The gain K_i: given, or the LQR gain of given weights.
     pub gain: InnerController,
+    /// `u = sat(K_i x)` over Ω_s^{H_i} (Sect. 4.6, 5.4) rather than `u = K_i x` over Ω_i.
+    pub saturated: bool,
+    /// A given auxiliary gain H_i (m×n) of a saturated controller; `None`: (2.55)'s.
+    pub auxiliary_gain: Option<DMatrix<f64>>,
     /// Q_i of (4.60) (n×n, symmetric positive semidefinite).
     pub weight_q: DMatrix<f64>,
     /// R_i of (4.60) (m×m, symmetric positive definite).
@@ -140,6 +144,8 @@ impl Rescale for QpController {
                     r: s.input_form(r),
                 },
             },
+            saturated: self.saturated,
+            auxiliary_gain: self.auxiliary_gain.as_ref().map(|h| s.gain(h)),
             weight_q: s.state_form(&self.weight_q),
             weight_r: s.input_form(&self.weight_r),
             lyapunov: self.lyapunov.as_ref().map(|p| s.state_form(p)),

@@ -122,7 +122,8 @@ pub struct RawLqr {
     pub r: RawMatrix,
 }
 
-/// `[[controller]]`: one more linear controller of a QP interpolation (Sect. 4.5, 5.3).
+/// `[[controller]]`: one more controller of a QP interpolation, linear (Sect. 4.5, 5.3)
+/// or saturated (Sect. 4.6, 5.4).
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct RawController {
@@ -130,6 +131,12 @@ pub struct RawController {
     pub gain: Option<RawMatrix>,
     /// `lqr`: the gain K_i is the LQR gain of these weights (nominal model).
     pub lqr: Option<RawLqr>,
+    /// `saturated`: the controller is `u = sat(K_i x)` over Ω_s^{H_i} (Sect. 4.6, 5.4)
+    /// instead of `u = K_i x` over Ω_i (default false).
+    pub saturated: Option<bool>,
+    /// `auxiliary_gain`: the m×n auxiliary gain H_i of Theorem 2.3 for a saturated
+    /// controller; default: the H of the LMI (2.55).
+    pub auxiliary_gain: Option<RawMatrix>,
     /// `weights`: Q_i and R_i of the decrease condition (4.60) that the Lyapunov matrix
     /// P_i of (4.62)/(5.26) satisfies; default: `lqr`'s weights, or identities.
     pub weights: Option<RawLqr>,

@@ -6,7 +6,10 @@ use super::check::{bounded, c_identifier, finite, to_vector};
 use super::controllers::{inner, law, outer, qp_controllers};
 use super::error::{invalid, missing, numerical, SpecError};
 use super::plant::plant;
-use super::problem::{CodegenSettings, LawKind, OutOfDomain, Problem, Real};
+use super::problem::{
+    CodegenSettings, InnerController, LawKind, OutOfDomain, OuterController, Problem, QpController,
+    Real,
+};
 use super::raw::{LawFile, RawCodegen, RawTolerances};
 use super::sets::set;
 use crate::geometry::{GeometryError, Polytope};
@@ -138,14 +141,61 @@ impl TryFrom<&LawFile> for Problem {
 
         let inner = inner(&file.inner, nx, nu, &tol)?;
         let outer = file.outer.as_ref().map(|o| outer(o, nx, nu)).transpose()?;
-        let controllers = qp_controllers(&file.controller, nx, nu, &tol)?;
+        let mut controllers = qp_controllers(&file.controller, nx, nu, &tol)?;
         let law = law(&file.law, &inner, outer.as_ref(), controllers.len())?;
+        // A saturated [outer] of a QP interpolation is its controller 2 (the form of the
+        // files written before [[controller]] existed).
+        let legacy_outer = law.kind == LawKind::InterpolatingQp
+            && matches!(outer, Some(OuterController::Saturated { .. }));
+        let outer = match outer {
+            Some(OuterController::Saturated {
+                gain,
+                max_iterations,
+            }) if law.kind == LawKind::InterpolatingQp => {
+                if max_iterations.is_some() {
+                    return Err(invalid(
+                        "outer.max_iterations",
+                        "is not used by law.kind = \"interpolating-qp\": its saturated controller's set is Ω_s^H of Procedure 2.5",
+                    ));
+                }
+                controllers.push(QpController {
+                    gain: InnerController::Gain(gain),
+                    saturated: true,
+                    auxiliary_gain: None,
+                    weight_q: DMatrix::identity(nx, nx),
+                    weight_r: DMatrix::identity(nu, nu),
+                    lyapunov: None,
+                });
+                None
+            }
+            o => o,
+        };
+        if let Some(i) = controllers.iter().position(|c| c.saturated) {
+            if system.u_box().is_none() {
+                let key = if legacy_outer {
+                    "outer.kind".to_string()
+                } else {
+                    format!("controller[{}].saturated", i + 1)
+                };
+                return Err(invalid(
+                    &key,
+                    "a saturated controller saturates each input channel, so it needs U as a box (constraints.u = { lower = [...], upper = [...] })",
+                ));
+            }
+        }
         let codegen = codegen(file.codegen.as_ref(), &file.name, nu, system.u(), &tol)?;
         if codegen.emit_coefficient && matches!(law.kind, LawKind::Mpc { .. }) {
             return Err(invalid(
                 "codegen.emit_coefficient",
                 "is true, but MPC has no interpolation coefficient c*; use an interpolating \
                  law or set codegen.emit_coefficient = false",
+            ));
+        }
+        if codegen.emit_coefficient && law.kind == LawKind::InterpolatingQp {
+            return Err(invalid(
+                "codegen.emit_coefficient",
+                "is true, but interpolating control via QP has no interpolation coefficient c* \
+                 (its Lyapunov function V_1 is quadratic); set codegen.emit_coefficient = false",
             ));
         }
         if codegen.emit_coefficient && law.kind == LawKind::Vertex {
