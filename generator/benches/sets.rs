@@ -50,6 +50,14 @@ fn computed(s: &ProblemSets) -> String {
     if let Some(z) = &s.mrpi {
         parts.push(format!("mRPI outer ({} rows)", z.set.n_rows()));
     }
+    for (i, c) in s.controllers.iter().enumerate() {
+        let name = if c.auxiliary_gain.is_some() {
+            "Ω_s^H"
+        } else {
+            "Ω"
+        };
+        parts.push(format!("{name}_{} ({} rows)", i + 2, c.omega.set.n_rows()));
+    }
     parts.join(", ")
 }
 
