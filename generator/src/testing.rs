@@ -212,3 +212,60 @@ impl Pipeline {
         )
     }
 }
+
+/// The law.toml of a random plant with a saturated outer controller and an implicit law:
+/// `n` states, `m` inputs, A with spectral radius in [1, 1.15) (open-loop unstable), B
+/// uniform in [-1, 1], X the box |x_i| <= 5, U the box |u_i| <= 1, the inner gain the
+/// LQR gain of Q = I, R = 0.1 I, the outer gain that of Q = I, R = 10 I (printed with
+/// 6 digits), Procedure 2.4 capped at `outer_iterations`. `None` when the LQR gains do not
+/// exist. The same seed gives the same text on every machine.
+pub fn random_saturated_law(
+    name: &str,
+    seed: u64,
+    n: usize,
+    m: usize,
+    outer_iterations: usize,
+) -> Option<String> {
+    let tol = crate::Tol::default();
+    let mut rng = SplitMix64::new(seed);
+    let a0 = DMatrix::from_fn(n, n, |_, _| rng.range(-1.0, 1.0));
+    let r0 = crate::model::spectral_radius(&a0);
+    let a = a0 * (rng.range(1.0, 1.15) / r0.max(1e-3));
+    let b = DMatrix::from_fn(n, m, |_, _| rng.range(-1.0, 1.0));
+    // Printed to 6 digits: the plant is what the file says.
+    let round = |v: f64| (v * 1e6).round() / 1e6;
+    let a = a.map(round);
+    let b = b.map(round);
+    let q = DMatrix::identity(n, n);
+    let k_s = crate::model::lqr(&a, &b, &q, &(DMatrix::identity(m, m) * 10.0), &tol)
+        .ok()?
+        .k
+        .map(round);
+    let matrix = |x: &DMatrix<f64>| {
+        let rows: Vec<String> = (0..x.nrows())
+            .map(|i| {
+                let r: Vec<String> = x.row(i).iter().map(|v| format!("{v:?}")).collect();
+                format!("[{}]", r.join(", "))
+            })
+            .collect();
+        format!("[{}]", rows.join(", "))
+    };
+    let ones = |v: f64, k: usize| format!("[{}]", vec![format!("{v:?}"); k].join(", "));
+    let identity = |k: usize, v: f64| matrix(&(DMatrix::identity(k, k) * v));
+    Some(format!(
+        "# A random plant (icgen::testing::random_saturated_law, seed {seed}).\n\
+         name = \"{name}\"\n\n[plant]\nA = {}\nB = {}\n\n[constraints]\n\
+         x = {{ lower = {}, upper = {} }}\nu = {{ lower = {}, upper = {} }}\n\n\
+         [inner]\nlqr = {{ Q = {}, R = {} }}\n\n[outer]\nkind = \"saturated\"\ngain = {}\n\
+         max_iterations = {outer_iterations}\n\n[law]\nkind = \"interpolating-lp\"\nexplicit = false\n",
+        matrix(&a),
+        matrix(&b),
+        ones(-5.0, n),
+        ones(5.0, n),
+        ones(-1.0, m),
+        ones(1.0, m),
+        identity(n, 1.0),
+        identity(m, 0.1),
+        matrix(&k_s),
+    ))
+}

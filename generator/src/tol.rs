@@ -307,6 +307,37 @@ pub(crate) const FLOAT_SLACK_FACTOR: f64 = 8.0;
 /// switch from the steepest rule to Bland's rule, which cannot cycle.
 pub(crate) const DEGENERATE_RUN_BEFORE_BLAND: usize = 50;
 
+/// The embedded LP kernels' primal and dual tolerances as a fraction of `feasibility`
+/// (rows of unit norm in normalised units): a row counts as violated beyond
+/// `0.1·feasibility`, so the LP point the kernels return satisfies every row of LP
+/// (4.10) ten times tighter than the in-process feasibility test accepts.
+pub(crate) const EMBEDDED_LP_PRIMAL_FACTOR: f64 = 0.1;
+
+/// The embedded LP kernels' ratio-test threshold as a multiple of `zero_pivot`
+/// (directions below it are rounding noise of a unit-norm row solved against a basis).
+pub(crate) const EMBEDDED_LP_PIVOT_FACTOR: f64 = 10.0;
+
+/// Degenerate pivots in a row after which the embedded LP kernels switch to Bland's rule
+/// for the rest of the call. Smaller than [`DEGENERATE_RUN_BEFORE_BLAND`]: the kernels'
+/// iteration cap is a few dozen pivots.
+pub(crate) const EMBEDDED_LP_DEGENERATE_RUN: usize = 8;
+
+/// Domain states sampled (along random rays) to choose an emitted LP's cold basis and
+/// iteration cap.
+pub(crate) const EMBEDDED_LP_SAMPLES: usize = 300;
+
+/// Optimal bases tried as the cold basis of an emitted LP (those of the first sampled
+/// states), besides the trivial dual-feasible one.
+pub(crate) const EMBEDDED_LP_START_CANDIDATES: usize = 8;
+
+/// The emitted LP's iteration cap is this multiple of the most pivots a cold run needed
+/// over the sample (warm starts need fewer; the cap only bounds a rare hard state, which
+/// then gets the outer controller alone).
+pub(crate) const EMBEDDED_LP_CAP_FACTOR: usize = 3;
+
+/// The least iteration cap of an emitted LP.
+pub(crate) const EMBEDDED_LP_CAP_MIN: usize = 16;
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -7,6 +7,7 @@ mod error;
 mod explicit;
 mod explicit_mpc;
 mod implicit;
+mod interpolation_lp;
 mod mpc;
 mod saturated;
 mod vertex;
@@ -18,6 +19,7 @@ pub use explicit_mpc::{explicit_mpc_law, MPC_MAX_EXPLORED, MPC_MAX_REGIONS};
 pub use implicit::{
     implicit_interpolating_control, implicit_two_level_control, InterpolatingStep, OuterLaw,
 };
+pub use interpolation_lp::{ray_reach, ray_samples, InterpolationLp};
 pub use mpc::{MpcProblem, MpcStep, Terminal};
 pub use saturated::explicit_saturated_law;
 pub use vertex::{vertex_control, vertex_control_towards, VertexControl};

@@ -8,6 +8,10 @@
 //!   Clarabel as the cross-check;
 //! - [`mpqp`]: the same QP with the linear term and the right-hand side affine in a
 //!   parameter θ: its critical regions and affine optimisers, by active-set enumeration;
+//! - [`embedded_lp`]: the dual simplex method of the emitted LP kernels
+//!   (`runtime-c/icgen_lp.c`), in process: from a dual-feasible basis, `nz` rows at a
+//!   time, with the kernels' rules and caps (cold bases and caps of emitted laws, and
+//!   the kernels' oracle);
 //! - `growing_lp`: many objectives over a row set that only grows, warm-started (the
 //!   redundancy removal of large polytopes);
 //! - [`sdp`]: the LMI modeller of the book's ellipsoid designs;
@@ -18,6 +22,7 @@
 //! caps in [`mpqp::MpqpError`].
 
 mod clarabel;
+pub mod embedded_lp;
 mod error;
 pub(crate) mod growing_lp;
 pub mod lp;
