@@ -5,7 +5,7 @@ use std::path::Path;
 
 use super::CliError;
 use crate::bst::Tree;
-use crate::codegen::{generate, CodegenError, Target};
+use crate::codegen::{check_implicit_emittable, generate, generate_implicit, CodegenError, Target};
 use crate::control::ProblemLaw;
 use crate::sets::ProblemSets;
 use crate::spec::load_problem;
@@ -20,17 +20,32 @@ pub fn emit(
     out: &mut dyn Write,
 ) -> Result<(), Error> {
     let p = load_problem(path)?;
-    // An implicit law has nothing to emit: say so before the (possibly long) sets.
+    // An implicit law this version has no embedded solver for: say so before the
+    // (possibly long) sets.
     if !p.law.explicit {
-        return Err(CodegenError::NoExplicitLaw {
-            kind: p.law.kind.as_str().to_string(),
-        }
-        .into());
+        check_implicit_emittable(&p)?;
     }
     // The banner carries the hash of exactly the bytes that were read.
     let source = std::fs::read(path).map_err(CliError::io("read", path))?;
     let sets = ProblemSets::compute(&p, super::progress::observer().as_ref())?;
     let law = ProblemLaw::compute(&p, &sets)?;
+    if !p.law.explicit {
+        let g = generate_implicit(&p, &source, &law, &sets, target)?;
+        std::fs::create_dir_all(dir).map_err(CliError::io("create", dir))?;
+        let mut s = format!(
+            "{}: implicit {} law, LP of {} rows in {} variables solved online; at most {} pivots, {} multiply-adds per call; tables {} bytes; no certificate (see the banner)\n",
+            p.name,
+            p.law.kind.as_str(),
+            g.n_rows,
+            g.nz,
+            g.iteration_cap,
+            g.worst_case_multiply_adds,
+            g.table_bytes
+        );
+        s += &write_files(dir, &g.files)?;
+        let _ = out.write_all(s.as_bytes());
+        return Ok(());
+    }
     let explicit = law
         .explicit
         .as_ref()
@@ -56,11 +71,18 @@ pub fn emit(
             "NOT CERTIFIED (--allow-uncertified)"
         }
     );
-    for f in &g.files {
+    s += &write_files(dir, &g.files)?;
+    let _ = out.write_all(s.as_bytes());
+    Ok(())
+}
+
+/// Writes `files` into `dir`; the lines that say so.
+fn write_files(dir: &Path, files: &[crate::codegen::EmittedFile]) -> Result<String, Error> {
+    let mut s = String::new();
+    for f in files {
         let target = dir.join(&f.name);
         std::fs::write(&target, f.contents.as_bytes()).map_err(CliError::io("write", &target))?;
         s += &format!("wrote {} ({} bytes)\n", target.display(), f.contents.len());
     }
-    let _ = out.write_all(s.as_bytes());
-    Ok(())
+    Ok(s)
 }

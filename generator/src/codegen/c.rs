@@ -6,10 +6,13 @@
 use askama::Template;
 
 use super::emission::InputSet;
-use super::{CodegenError, Emission, EmittedFile};
+use super::{CodegenError, Emission, EmittedFile, LpEmission};
 
-/// The hand-written kernel, part of every emitted `.c`.
+/// The hand-written kernel, part of every emitted `.c` of an explicit law.
 pub(crate) const KERNEL: &str = include_str!("../../../runtime-c/icgen_kernel.c");
+
+/// The hand-written LP kernel, part of every emitted `.c` of an implicit law.
+pub(crate) const LP_KERNEL: &str = include_str!("../../../runtime-c/icgen_lp.c");
 
 #[derive(Template)]
 #[template(path = "c/law.h")]
@@ -21,6 +24,19 @@ struct Header<'a> {
 #[template(path = "c/law.c")]
 struct Source<'a> {
     m: &'a Emission,
+    kernel: &'a str,
+}
+
+#[derive(Template)]
+#[template(path = "c/lp_law.h")]
+struct LpHeader<'a> {
+    m: &'a LpEmission,
+}
+
+#[derive(Template)]
+#[template(path = "c/lp_law.c")]
+struct LpSource<'a> {
+    m: &'a LpEmission,
     kernel: &'a str,
 }
 
@@ -75,6 +91,34 @@ pub(super) fn render(m: &Emission) -> Result<Vec<EmittedFile>, CodegenError> {
             template: "c/law.c",
             message: e.to_string(),
         })?;
+    Ok(vec![
+        EmittedFile {
+            name: format!("{}.h", m.prefix),
+            contents: header + "\n",
+        },
+        EmittedFile {
+            name: format!("{}.c", m.prefix),
+            contents: source + "\n",
+        },
+    ])
+}
+
+pub(super) fn render_lp(m: &LpEmission) -> Result<Vec<EmittedFile>, CodegenError> {
+    let header = LpHeader { m }
+        .render()
+        .map_err(|e| CodegenError::Template {
+            template: "c/lp_law.h",
+            message: e.to_string(),
+        })?;
+    let source = LpSource {
+        m,
+        kernel: LP_KERNEL,
+    }
+    .render()
+    .map_err(|e| CodegenError::Template {
+        template: "c/lp_law.c",
+        message: e.to_string(),
+    })?;
     Ok(vec![
         EmittedFile {
             name: format!("{}.h", m.prefix),

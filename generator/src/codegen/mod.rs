@@ -1,16 +1,21 @@
-//! Code generation: from a certified PWA law and its point-location tree to
-//! dependency-free C or Rust sources. This stage only renders: the law to emit (with
-//! c* as a last row when asked), its certificate and the tree with its per-leaf domain
-//! rows are computed by the stages before it.
+//! Code generation: from a certified PWA law and its point-location tree, or from an
+//! implicit interpolating law and its sets, to dependency-free C or Rust sources. This
+//! stage only renders: the law to emit (with c* as a last row when asked), its
+//! certificate and the tree with its per-leaf domain rows are computed by the stages
+//! before it; for an implicit law, the LP (4.10) in the kernels' form
+//! ([`crate::control::InterpolationLp`]) is built here.
 //!
 //! The emitted code is a fixed, hand-written kernel (`runtime-c/icgen_kernel.c`,
-//! `runtime-rust/icgen_kernel.rs`) plus `static const` tables. The steps:
+//! `runtime-rust/icgen_kernel.rs` for explicit laws; `runtime-c/icgen_lp.c`,
+//! `runtime-rust/icgen_lp.rs`, an embedded dual simplex method, for implicit ones) plus
+//! `static const` tables. The steps:
 //!
-//! 1. [`Emission::new`]: the target-neutral model — every table as typed numbers and
-//!    indices (checked finite and representable in the chosen real type), the
-//!    policies, the byte count, and the banner that states what the law guarantees;
-//! 2. `c::render` / `rust::render`: each target's templates and its syntax (type names,
-//!    literal formatting) as askama filters.
+//! 1. [`Emission::new`] / [`LpEmission::new`]: the target-neutral model — every table
+//!    as typed numbers and indices (checked finite and representable in the chosen real
+//!    type), the policies, the byte count, and the banner that states what the law
+//!    guarantees (or, for an implicit law, what it rests on);
+//! 2. `c::render` / `rust::render` (`render_lp`): each target's templates and its syntax
+//!    (type names, literal formatting) as askama filters.
 //!
 //! The output depends only on the input bytes and the icgen version: no timestamps, no
 //! paths, no hash-map order.
@@ -19,9 +24,11 @@ mod banner;
 mod c;
 mod emission;
 mod literal;
+mod lp_emission;
 mod rust;
 
 pub use emission::{Emission, InputSet};
+pub use lp_emission::LpEmission;
 
 use serde::Serialize;
 use thiserror::Error;
@@ -41,6 +48,14 @@ pub enum CodegenError {
     NoExplicitLaw {
         /// The law.toml name of the law kind (`law.kind`, e.g. `"interpolating-lp"`).
         kind: String,
+    },
+    /// The implicit law has no embedded solver in this version.
+    #[error("the implicit {kind} law cannot be emitted {what}")]
+    ImplicitNotEmittable {
+        /// The law.toml name of the law kind.
+        kind: String,
+        /// Which combination, and what to do instead, as a clause.
+        what: String,
     },
     /// The certificate failed and the caller did not accept that.
     #[error(
@@ -68,6 +83,9 @@ pub enum CodegenError {
         /// What to do about it, as a clause appended to the message.
         hint: &'static str,
     },
+    /// A stage before rendering failed where it cannot for valid input (a bug in icgen).
+    #[error("bug in icgen: {0}")]
+    Internal(String),
     /// A template failed to render (a bug in icgen).
     #[error("bug in icgen: template {template} failed to render: {message}")]
     Template {
@@ -83,7 +101,9 @@ impl CodegenError {
     pub fn is_input_error(&self) -> bool {
         matches!(
             self,
-            CodegenError::NoExplicitLaw { .. } | CodegenError::NotRepresentable { .. }
+            CodegenError::NoExplicitLaw { .. }
+                | CodegenError::ImplicitNotEmittable { .. }
+                | CodegenError::NotRepresentable { .. }
         )
     }
 }
@@ -167,5 +187,93 @@ pub fn generate(
         report: tree.report(),
         table_bytes: model.table_bytes,
         certified,
+    })
+}
+
+/// The result of code generation for an implicit law.
+#[derive(Clone, Debug, Serialize)]
+pub struct GeneratedLp {
+    /// The language the files are written in.
+    pub target: Target,
+    /// The emitted files in a fixed order, as for [`Generated`].
+    pub files: Vec<EmittedFile>,
+    /// LP rows.
+    pub n_rows: usize,
+    /// LP variables.
+    pub nz: usize,
+    /// Pivots per call at most.
+    pub iteration_cap: usize,
+    /// A bound on the multiply-adds of one call.
+    pub worst_case_multiply_adds: usize,
+    /// Bytes of the emitted tables.
+    pub table_bytes: usize,
+}
+
+/// Whether [`generate_implicit`] can emit the law of `p` (checked before the sets are
+/// computed, which may take long): `Err` with the reason otherwise.
+pub fn check_implicit_emittable(p: &Problem) -> Result<(), CodegenError> {
+    use crate::spec::{LawKind, OuterController, Real};
+    let kind = p.law.kind.as_str().to_string();
+    let refuse = |what: &str| {
+        Err(CodegenError::ImplicitNotEmittable {
+            kind: kind.clone(),
+            what: what.to_string(),
+        })
+    };
+    match (&p.law.kind, &p.outer) {
+        (LawKind::InterpolatingLp, Some(OuterController::Saturated { .. })) => {}
+        (LawKind::InterpolatingLp, _) => {
+            return refuse(
+                "with a vertex outer controller (its LP form over the stored vertices is not \
+                 emitted yet); use outer.kind = \"saturated\" or law.explicit = true",
+            )
+        }
+        (LawKind::Mpc { .. }, _) => {
+            return refuse(
+                "(the embedded QP solver for MPC is not emitted yet); use law.explicit = true for \
+                 the explicit MPC",
+            )
+        }
+        _ => {
+            return refuse(
+                "(only interpolating-lp with a saturated outer controller has an embedded solver \
+                 yet); use law.explicit = true",
+            )
+        }
+    }
+    if p.codegen.real != Real::Double {
+        return refuse(
+            "with codegen.real = \"float\" (the embedded LP solver's tolerances are set for \
+             double); use codegen.real = \"double\"",
+        );
+    }
+    Ok(())
+}
+
+/// Emits `target` code for the implicit law `l` of `p` (interpolating control via LP
+/// (4.10) with a saturated outer controller), solved online by the embedded LP kernel;
+/// `sets` are the problem's sets (Ω_max and the units), `source` the law.toml text,
+/// hashed into the banner.
+pub fn generate_implicit(
+    p: &Problem,
+    source: &[u8],
+    l: &ProblemLaw,
+    sets: &crate::sets::ProblemSets,
+    target: Target,
+) -> Result<GeneratedLp, CodegenError> {
+    check_implicit_emittable(p)?;
+    let model = LpEmission::new(p, source, l, sets, target.as_str())?;
+    let files = match target {
+        Target::C => c::render_lp(&model)?,
+        Target::Rust => rust::render_lp(&model)?,
+    };
+    Ok(GeneratedLp {
+        target,
+        files,
+        n_rows: model.n_rows,
+        nz: model.nz,
+        iteration_cap: model.iteration_cap,
+        worst_case_multiply_adds: model.worst_case_multiply_adds,
+        table_bytes: model.table_bytes,
     })
 }

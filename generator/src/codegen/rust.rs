@@ -6,15 +6,25 @@
 use askama::Template;
 
 use super::emission::InputSet;
-use super::{CodegenError, Emission, EmittedFile};
+use super::{CodegenError, Emission, EmittedFile, LpEmission};
 
-/// The hand-written kernel, part of every emitted `.rs`.
+/// The hand-written kernel, part of every emitted `.rs` of an explicit law.
 pub(crate) const KERNEL: &str = include_str!("../../../runtime-rust/icgen_kernel.rs");
+
+/// The hand-written LP kernel, part of every emitted `.rs` of an implicit law.
+pub(crate) const LP_KERNEL: &str = include_str!("../../../runtime-rust/icgen_lp.rs");
 
 #[derive(Template)]
 #[template(path = "rust/law.rs")]
 struct Module<'a> {
     m: &'a Emission,
+    kernel: &'a str,
+}
+
+#[derive(Template)]
+#[template(path = "rust/lp_law.rs")]
+struct LpModule<'a> {
+    m: &'a LpEmission,
     kernel: &'a str,
 }
 
@@ -66,6 +76,22 @@ pub(super) fn render(m: &Emission) -> Result<Vec<EmittedFile>, CodegenError> {
     .render()
     .map_err(|e| CodegenError::Template {
         template: "rust/law.rs",
+        message: e.to_string(),
+    })?;
+    Ok(vec![EmittedFile {
+        name: format!("{}.rs", m.prefix),
+        contents: module + "\n",
+    }])
+}
+
+pub(super) fn render_lp(m: &LpEmission) -> Result<Vec<EmittedFile>, CodegenError> {
+    let module = LpModule {
+        m,
+        kernel: LP_KERNEL.trim_end(),
+    }
+    .render()
+    .map_err(|e| CodegenError::Template {
+        template: "rust/lp_law.rs",
         message: e.to_string(),
     })?;
     Ok(vec![EmittedFile {

@@ -1,0 +1,321 @@
+//! The emission model of an implicit interpolating law solved online by the embedded LP
+//! kernel (`runtime-c/icgen_lp.c`, `runtime-rust/icgen_lp.rs`): LP (4.10) as tables in
+//! the normalised units the sets were computed in, the gains, the input box, the
+//! domain check, the kernel's tolerances and cap, and the banner. Target-neutral plain
+//! data, like [`super::Emission`] for explicit laws.
+//!
+//! Why normalised units: the LP's rows are those of Ω_s and Ω_max as icgen computed
+//! them, of unit-size data, so the kernel's absolute tolerances mean the same for every
+//! plant; the state is scaled in and the input out by powers of two, which is exact.
+
+use nalgebra::{DMatrix, DVector};
+use serde::Serialize;
+
+use super::banner::lp_banner;
+use super::CodegenError;
+use crate::control::{InterpolationLp, OuterLaw, ProblemLaw};
+use crate::model::Rescale;
+use crate::sets::ProblemSets;
+use crate::spec::{OutOfDomain, Problem, Real};
+
+/// Everything the LP templates need; names follow `runtime-c/icgen_lp.c`.
+#[derive(Clone, Debug, Serialize)]
+pub struct LpEmission {
+    /// Prefix of the public symbols and of the file names.
+    pub prefix: String,
+    /// Prefix of the public macros.
+    pub macro_prefix: String,
+    /// The arithmetic type (double only in this version).
+    pub real: Real,
+    /// Bytes of the smallest unsigned integer type holding every row index.
+    pub index_bytes: usize,
+    /// State dimension.
+    pub nx: usize,
+    /// Input dimension.
+    pub nu: usize,
+    /// LP variables, nx + 1 (the basis size).
+    pub nz: usize,
+    /// LP rows.
+    pub n_rows: usize,
+    /// Rows of Ω_max (the first; their right-hand side depends on x).
+    pub n_param: usize,
+    /// Rows of the outer set Ω_s (the domain).
+    pub n_domain: usize,
+    /// Pivots per call.
+    pub iteration_cap: usize,
+    /// Degenerate pivots in a row before Bland's rule.
+    pub degenerate_run: usize,
+    /// Primal tolerance of the kernel.
+    pub tol_primal: f64,
+    /// Dual tolerance of the kernel.
+    pub tol_dual: f64,
+    /// Ratio-test threshold.
+    pub tol_pivot: f64,
+    /// Smallest LU pivot of a basis matrix.
+    pub tol_singular: f64,
+    /// c at or below which the outer controller's part is 0 (`Tol::feasibility`, as in
+    /// the in-process law).
+    pub c_zero: f64,
+    /// Ω_max lies in the domain (with a margin inside the slack), so a state in Ω_max
+    /// needs no domain test.
+    pub inner_in_domain: bool,
+    /// What a state outside the domain gets.
+    pub out_of_domain: OutOfDomain,
+    /// LP rows `a·z <= b0 + e·x`, unit norm.
+    pub lp_a: Vec<Vec<f64>>,
+    /// Right-hand sides at x = 0.
+    pub lp_b0: Vec<f64>,
+    /// The state-dependent part of the first `n_param` right-hand sides.
+    pub lp_e: Vec<Vec<f64>>,
+    /// Per outer row: its slack in the units of its z-row.
+    pub domain_slack: Vec<f64>,
+    /// The cold basis.
+    pub cold_basis: Vec<usize>,
+    /// The domain's bounding box (normalised, with the slack).
+    pub box_lower: Vec<f64>,
+    /// Upper corner.
+    pub box_upper: Vec<f64>,
+    /// `1 / S_x` (powers of two).
+    pub x_unit_inv: Vec<f64>,
+    /// `S_u` (powers of two).
+    pub u_unit: Vec<f64>,
+    /// `S_x`, for the banner.
+    pub x_unit: Vec<f64>,
+    /// The inner gain K (normalised), per input.
+    pub gain_k: Vec<Vec<f64>>,
+    /// The outer gain K_s (normalised), per input.
+    pub gain_ks: Vec<Vec<f64>>,
+    /// The box U in normalised units (also the saturation bounds).
+    pub u_lower: Vec<f64>,
+    /// Upper bounds.
+    pub u_upper: Vec<f64>,
+    /// The input for non-finite states (user units).
+    pub safe_input: Vec<f64>,
+    /// The domain check's relative slack τ (see [`super::Emission::slack_rel`]).
+    pub slack_rel: f64,
+    /// Domain states sampled to choose the cold basis and the cap.
+    pub sample_states: usize,
+    /// The most pivots a cold start needed over them.
+    pub sample_max_pivots: usize,
+    /// The mean.
+    pub sample_mean_pivots: f64,
+    /// Multiply-adds of one simplex iteration (factorisation, three solves, row scan).
+    pub iteration_multiply_adds: usize,
+    /// A bound on the multiply-adds of one call.
+    pub worst_case_multiply_adds: usize,
+    /// About how many bytes of stack one call uses for its arrays.
+    pub stack_bytes: usize,
+    /// Comment lines at the top of every file.
+    pub banner: Vec<String>,
+    /// Bytes of the tables.
+    pub table_bytes: usize,
+}
+
+impl LpEmission {
+    /// The model of the implicit law `l` of `p` with the sets `sets`, for the target
+    /// called `target`; `source` is hashed into the banner.
+    pub fn new(
+        p: &Problem,
+        source: &[u8],
+        l: &ProblemLaw,
+        sets: &ProblemSets,
+        target: &str,
+    ) -> Result<LpEmission, CodegenError> {
+        super::check_implicit_emittable(p)?;
+        let units = &sets.units;
+        let tol = &p.tol;
+        let law = l.rescale(units);
+        let Some(OuterLaw::Saturated {
+            gain,
+            set,
+            lower,
+            upper,
+        }) = &law.outer
+        else {
+            return Err(CodegenError::Internal(format!(
+                "the {} law of a saturated outer controller has none",
+                l.kind.as_str()
+            )));
+        };
+        let omega_max = units.state_set(&sets.omega_max.set);
+        let lp = InterpolationLp::try_new(set, &omega_max, tol)
+            .map_err(|e| CodegenError::Internal(format!("the interpolation LP: {e}")))?;
+        let nx = p.nx();
+        let nu = p.nu();
+        let nz = nx + 1;
+        let n_rows = lp.n_rows();
+
+        // The domain's bounding box (two support LPs per axis) and the slack of each
+        // domain row relative to its own scale, as for explicit laws.
+        let geometry = |e: crate::GeometryError| {
+            CodegenError::Internal(format!("the bounding box of the domain: {e}"))
+        };
+        let mut lo = vec![0.0; nx];
+        let mut hi = vec![0.0; nx];
+        for j in 0..nx {
+            let mut d = DVector::zeros(nx);
+            d[j] = 1.0;
+            hi[j] = set.support(&d, tol).map_err(geometry)?.0;
+            d[j] = -1.0;
+            lo[j] = -set.support(&d, tol).map_err(geometry)?.0;
+        }
+        let reach: Vec<f64> = (0..nx).map(|j| lo[j].abs().max(hi[j].abs())).collect();
+        let slack_rel = tol.containment();
+        let row_scale =
+            |a: &DVector<f64>| -> f64 { a.iter().zip(&reach).map(|(aj, mj)| aj.abs() * mj).sum() };
+        let domain_slack: Vec<f64> = set
+            .rows()
+            .iter()
+            .zip(&lp.domain_row_norm)
+            .map(|((a, _), norm)| slack_rel * row_scale(a) / norm)
+            .collect();
+        let box_lower = (0..nx).map(|j| lo[j] - slack_rel * reach[j]).collect();
+        let box_upper = (0..nx).map(|j| hi[j] + slack_rel * reach[j]).collect();
+        // Ω_max inside the domain with half the slack to spare: then a state in Ω_max
+        // passes the domain test, which the kernel may skip.
+        let min_slack = set
+            .rows()
+            .iter()
+            .map(|(a, _)| slack_rel * row_scale(a))
+            .fold(f64::INFINITY, f64::min);
+        let inner_in_domain = omega_max
+            .excess_over(set, tol)
+            .map(|excess| excess <= 0.5 * min_slack)
+            .unwrap_or(false);
+
+        let rows = |m: &DMatrix<f64>| -> Vec<Vec<f64>> {
+            (0..m.nrows())
+                .map(|i| m.row(i).iter().copied().collect())
+                .collect()
+        };
+        let list = |v: &DVector<f64>| v.iter().copied().collect::<Vec<f64>>();
+        let lp_a: Vec<Vec<f64>> = lp.a.chunks(nz).map(|r| r.to_vec()).collect();
+        let lp_e: Vec<Vec<f64>> = lp.e.chunks(nx).map(|r| r.to_vec()).collect();
+
+        // Work: per iteration the LU factorisation (Σ_k (nz-1-k)² multiply-adds and
+        // nz - 1 - k divisions per column), three triangular solve pairs (nz² each) and
+        // the row scan (n_rows·nz); per call the right-hand sides, the domain rows and the
+        // input, and at most cap + 2 iterations (a rejected warm start costs one).
+        let lu: usize = (0..nz).map(|k| (nz - 1 - k) * (nz - k)).sum();
+        let iteration_multiply_adds = lu + 3 * nz * nz + n_rows * nz;
+        let worst_case_multiply_adds = lp.n_param * nx
+            + lp.n_domain * nx
+            + (lp.rules.iteration_cap + 2) * iteration_multiply_adds
+            + 2 * nu * nx;
+        let stack_bytes = 8 * (nz * nz + 6 * nz + lp.n_param + 2 * nx) + 4 * 2 * nz;
+
+        let mut m = LpEmission {
+            prefix: p.codegen.prefix.clone(),
+            macro_prefix: p.codegen.prefix.to_ascii_uppercase(),
+            real: p.codegen.real,
+            index_bytes: crate::bst::index_bytes(n_rows.saturating_sub(1)).min(4),
+            nx,
+            nu,
+            nz,
+            n_rows,
+            n_param: lp.n_param,
+            n_domain: lp.n_domain,
+            iteration_cap: lp.rules.iteration_cap,
+            degenerate_run: lp.rules.degenerate_run,
+            tol_primal: lp.rules.primal,
+            tol_dual: lp.rules.dual,
+            tol_pivot: lp.rules.pivot,
+            tol_singular: lp.rules.singular,
+            c_zero: tol.feasibility(),
+            inner_in_domain,
+            out_of_domain: p.codegen.out_of_domain,
+            lp_a,
+            lp_b0: lp.b0.clone(),
+            lp_e,
+            domain_slack,
+            cold_basis: lp.cold_basis.clone(),
+            box_lower,
+            box_upper,
+            x_unit_inv: units.x().iter().map(|s| 1.0 / s).collect(),
+            u_unit: list(units.u()),
+            x_unit: list(units.x()),
+            gain_k: rows(&law.inner_gain),
+            gain_ks: rows(gain),
+            u_lower: list(lower),
+            u_upper: list(upper),
+            safe_input: list(&p.codegen.safe_input),
+            slack_rel,
+            sample_states: lp.sample_states,
+            sample_max_pivots: lp.sample_max_pivots,
+            sample_mean_pivots: lp.sample_mean_pivots,
+            iteration_multiply_adds,
+            worst_case_multiply_adds,
+            stack_bytes,
+            banner: Vec::new(),
+            table_bytes: 0,
+        };
+        m.check_finite()?;
+        m.table_bytes = m.count_table_bytes();
+        m.banner = lp_banner(p, source, l, sets, set, target, &m);
+        Ok(m)
+    }
+
+    /// Every real table as `(name, flattened index, value)`.
+    fn real_entries(&self) -> Vec<(&'static str, String, f64)> {
+        let mut out = Vec::new();
+        let mut list = |name: &'static str, v: &[f64], prefix: &str| {
+            for (j, x) in v.iter().enumerate() {
+                out.push((name, format!("{prefix}{j}"), *x));
+            }
+        };
+        for (i, r) in self.lp_a.iter().enumerate() {
+            list("lp_a", r, &format!("{i}]["));
+        }
+        list("lp_b0", &self.lp_b0, "");
+        for (i, r) in self.lp_e.iter().enumerate() {
+            list("lp_e", r, &format!("{i}]["));
+        }
+        list("lp_domain_slack", &self.domain_slack, "");
+        list("box_lower", &self.box_lower, "");
+        list("box_upper", &self.box_upper, "");
+        list("x_unit_inv", &self.x_unit_inv, "");
+        list("u_unit", &self.u_unit, "");
+        for (i, r) in self.gain_k.iter().enumerate() {
+            list("gain_k", r, &format!("{i}]["));
+        }
+        for (i, r) in self.gain_ks.iter().enumerate() {
+            list("gain_ks", r, &format!("{i}]["));
+        }
+        list("u_lower", &self.u_lower, "");
+        list("u_upper", &self.u_upper, "");
+        list("safe_input", &self.safe_input, "");
+        out
+    }
+
+    /// Every real entry is finite.
+    fn check_finite(&self) -> Result<(), CodegenError> {
+        match self.real_entries().into_iter().find(|e| !e.2.is_finite()) {
+            Some((table, index, value)) => Err(CodegenError::NotRepresentable {
+                table: table.to_string(),
+                index,
+                value,
+                real: self.real.as_str(),
+                hint: "the law has a non-finite coefficient; check the problem with `icgen sets`",
+            }),
+            None => Ok(()),
+        }
+    }
+
+    fn count_table_bytes(&self) -> usize {
+        8 * self.real_entries().len() + self.index_bytes * self.cold_basis.len()
+    }
+
+    /// Whether a state outside the domain gets the safe input.
+    pub fn out_of_domain_safe(&self) -> bool {
+        self.out_of_domain == OutOfDomain::Safe
+    }
+
+    /// The rows of Ω_s in the banner are listed up to this many; beyond, the banner
+    /// points to the tables.
+    pub fn lists_domain_rows(&self) -> bool {
+        self.n_domain <= BANNER_MAX_ROWS
+    }
+}
+
+/// The most rows of a set the banner lists one per line.
+pub(super) const BANNER_MAX_ROWS: usize = 64;
