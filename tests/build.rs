@@ -1,11 +1,15 @@
 //! Generates the code of every example with an explicit law (and of a few variants that
-//! exercise `float`, c*, a polytopic U and the "safe" fallback), then proves it builds
-//! cleanly:
+//! exercise `float`, c*, a polytopic U and the "safe" fallback), and of every implicit
+//! law the embedded LP solver handles (the truck, implicit variants of shipped examples,
+//! seeded random plants), then proves it builds cleanly:
 //!
 //! - C: compiled with `cc` under `-std=c99 -Wall -Wextra -Wpedantic -Wconversion
 //!   -Wshadow -Werror` into one library (two laws link into one program), checked as C++
 //!   and with clang under the same flags, bound with `bindgen`;
 //! - drivers per law for the memory checkers (plain, and with ASan + UBSan);
+//! - for two implicit laws a second build with an iteration cap of 1 (the `ICGEN_LP_
+//!   ITERATION_CAP` override in C, the `ITERATION_CAP` constant rewritten in Rust), so
+//!   that the tests meet the solver fallback on real tables;
 //! - Rust: each module compiled on its own as a `#![no_std]`, `#![deny(warnings)]` crate,
 //!   and included into this crate.
 //!
@@ -16,7 +20,7 @@ use std::path::PathBuf;
 use std::process::Command;
 
 use icgen::bst::Tree;
-use icgen::codegen::{generate, Target};
+use icgen::codegen::{check_implicit_emittable, generate, generate_implicit, Target};
 use icgen::control::ProblemLaw;
 use icgen::sets::{ProblemSets, Silent};
 use icgen::spec::{load_problem, Real};
@@ -56,6 +60,28 @@ struct Generated {
     coefficient: bool,
     dir: PathBuf,
 }
+
+/// One generated implicit (LP) law.
+struct GeneratedLp {
+    name: String,
+    prefix: String,
+    toml: PathBuf,
+    nx: usize,
+    nu: usize,
+    dir: PathBuf,
+    /// Also built with an iteration cap of 1 (prefix `<prefix>_cap1`).
+    capped: bool,
+}
+
+/// Implicit laws also built with an iteration cap of 1.
+const CAPPED: &[&str] = &["truck", "random3"];
+
+/// Seeded random plants with a saturated outer controller and an implicit law
+/// (`icgen::testing::random_saturated_law`): (name, seed, states, inputs, Procedure 2.4
+/// iterations). The seeds are ones whose Ω_max lies inside Ω_s (so the domain is
+/// invariant), found by trying 1, 2, ...
+const RANDOM_PLANTS: &[(&str, u64, usize, usize, usize)] =
+    &[("random3", 2, 3, 1, 4), ("random4", 3, 4, 2, 4)];
 
 /// `(key path, value)` edits of a law.toml.
 type Edits = Vec<(&'static str, toml::Value)>;
@@ -101,6 +127,22 @@ fn variants() -> Vec<(&'static str, &'static str, Edits)> {
             "cstr",
             "cstr_coefficient",
             vec![("codegen.emit_coefficient", Value::Boolean(true))],
+        ),
+        // Implicit laws of saturated examples: a disturbance (ex5_2), two model vertices
+        // and the "safe" policy (ex2_5).
+        (
+            "ex5_2",
+            "ex5_2_implicit",
+            vec![("law.explicit", Value::Boolean(false))],
+        ),
+        (
+            "ex2_5",
+            "ex2_5_implicit",
+            vec![
+                ("law.explicit", Value::Boolean(false)),
+                ("codegen.out_of_domain", Value::String("safe".into())),
+                ("codegen.safe_input", arr(vec![f(0.25)])),
+            ],
         ),
         // The two-level coefficient lies in [0, 2] (1 + c_1* on the outer level) and is
         // emitted as it is.
@@ -176,14 +218,51 @@ fn main() {
         std::fs::write(&path, toml::to_string(&doc).unwrap()).unwrap();
         inputs.push((name.to_string(), path));
     }
+    for &(name, seed, n, m, iterations) in RANDOM_PLANTS {
+        let text = icgen::testing::random_saturated_law(name, seed, n, m, iterations)
+            .unwrap_or_else(|| panic!("{name}: the random plant of seed {seed} has no LQR gain"));
+        let path = variant_dir.join(format!("{name}.toml"));
+        std::fs::write(&path, text).unwrap();
+        inputs.push((name.to_string(), path));
+    }
 
     let emitted = out.join("emitted");
     let mut laws: Vec<Generated> = Vec::new();
+    let mut lp_laws: Vec<GeneratedLp> = Vec::new();
     let mut skipped: Vec<(String, String)> = Vec::new();
     for (name, path) in &inputs {
         let p = load_problem(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
         if !p.law.explicit {
-            skipped.push((name.clone(), "law.explicit = false".into()));
+            // An implicit law this version has no embedded solver for is a skip with its
+            // reason; any failure after that is a bug and fails the build.
+            if let Err(e) = check_implicit_emittable(&p) {
+                skipped.push((name.clone(), e.to_string()));
+                continue;
+            }
+            let sets =
+                ProblemSets::compute(&p, &Silent).unwrap_or_else(|e| panic!("{name}: sets: {e}"));
+            let law = ProblemLaw::compute(&p, &sets).unwrap_or_else(|e| panic!("{name}: law: {e}"));
+            let source = std::fs::read(path).unwrap();
+            let dir = emitted.join(name);
+            std::fs::create_dir_all(&dir).unwrap();
+            for target in [Target::C, Target::Rust] {
+                let g = generate_implicit(&p, &source, &law, &sets, target)
+                    .unwrap_or_else(|e| panic!("{name}: generate {}: {e}", target.as_str()));
+                let again = generate_implicit(&p, &source, &law, &sets, target).unwrap();
+                assert_eq!(g.files, again.files, "{name}: two renderings differ");
+                for f in g.files {
+                    std::fs::write(dir.join(&f.name), f.contents).unwrap();
+                }
+            }
+            lp_laws.push(GeneratedLp {
+                name: name.clone(),
+                prefix: p.codegen.prefix.clone(),
+                toml: path.clone(),
+                nx: p.nx(),
+                nu: p.nu(),
+                dir,
+                capped: CAPPED.contains(&name.as_str()),
+            });
             continue;
         }
         let sets =
@@ -238,8 +317,49 @@ fn main() {
         build.file(l.dir.join(format!("{}.c", l.prefix)));
         build.include(&l.dir);
     }
-    build.file(kernel_tests.join("kernel_test_box.c"));
-    build.file(kernel_tests.join("kernel_test_polytope.c"));
+    // The capped builds: the emitted .c under another cap and other public names.
+    let capped_dir = out.join("capped");
+    std::fs::create_dir_all(&capped_dir).unwrap();
+    let mut capped_sources: Vec<PathBuf> = Vec::new();
+    let mut capped_header = String::new();
+    for l in &lp_laws {
+        build.file(l.dir.join(format!("{}.c", l.prefix)));
+        build.include(&l.dir);
+        if !l.capped {
+            continue;
+        }
+        let (p, up) = (&l.prefix, l.prefix.to_ascii_uppercase());
+        let src = capped_dir.join(format!("{p}_cap1.c"));
+        std::fs::write(
+            &src,
+            format!(
+                "/* {p}.c with an iteration cap of 1 and its public names renamed (a test build). */\n\
+                 #define ICGEN_LP_ITERATION_CAP 1u\n\
+                 #define {p}_eval {p}_cap1_eval\n\
+                 #define {p}_eval_coefficient {p}_cap1_eval_coefficient\n\
+                 #define {p}_workspace_init {p}_cap1_workspace_init\n\
+                 #include \"{p}.c\"\n"
+            ),
+        )
+        .unwrap();
+        build.file(&src);
+        capped_sources.push(src);
+        writeln!(
+            capped_header,
+            "#include \"{}\"\n\
+             int {p}_cap1_eval_coefficient(const {p}_real x[{up}_NX], {p}_real u[{up}_NU], {p}_real *c, {p}_workspace *ws);\n\
+             void {p}_cap1_workspace_init({p}_workspace *ws);",
+            l.dir.join(format!("{p}.h")).display()
+        )
+        .unwrap();
+    }
+    let lp_tests = ["lp_test_1d.c", "lp_test_1d_cap.c", "lp_test_2d.c"];
+    for f in ["kernel_test_box.c", "kernel_test_polytope.c"]
+        .iter()
+        .chain(lp_tests.iter())
+    {
+        build.file(kernel_tests.join(f));
+    }
     let compiler = build.get_compiler();
     build.compile("icgen_laws");
 
@@ -249,9 +369,18 @@ fn main() {
     let mut c_sources: Vec<PathBuf> = laws
         .iter()
         .map(|l| l.dir.join(format!("{}.c", l.prefix)))
+        .chain(
+            lp_laws
+                .iter()
+                .map(|l| l.dir.join(format!("{}.c", l.prefix))),
+        )
         .collect();
-    c_sources.push(kernel_tests.join("kernel_test_box.c"));
-    c_sources.push(kernel_tests.join("kernel_test_polytope.c"));
+    for f in ["kernel_test_box.c", "kernel_test_polytope.c"]
+        .iter()
+        .chain(lp_tests.iter())
+    {
+        c_sources.push(kernel_tests.join(f));
+    }
     for src in &c_sources {
         let dir = src.parent().unwrap();
         run(
@@ -280,18 +409,23 @@ fn main() {
     let objects = out.join("objects");
     std::fs::create_dir_all(&objects).unwrap();
     let mut undefined_rows = String::new();
-    for l in &laws {
-        let object = objects.join(format!("{}.o", l.prefix));
+    let every_law: Vec<(&String, &String, &PathBuf)> = laws
+        .iter()
+        .map(|l| (&l.name, &l.prefix, &l.dir))
+        .chain(lp_laws.iter().map(|l| (&l.name, &l.prefix, &l.dir)))
+        .collect();
+    for &(name, prefix, dir) in &every_law {
+        let object = objects.join(format!("{prefix}.o"));
         run(
             Command::new(compiler.path())
                 .args(C_FLAGS)
                 .args(["-O2", "-c"])
                 .arg("-I")
-                .arg(&l.dir)
-                .arg(l.dir.join(format!("{}.c", l.prefix)))
+                .arg(dir)
+                .arg(dir.join(format!("{prefix}.c")))
                 .arg("-o")
                 .arg(&object),
-            &format!("object of {}", l.name),
+            &format!("object of {name}"),
         );
         let nm = Command::new("nm")
             .arg("-u")
@@ -304,7 +438,7 @@ fn main() {
             .filter(|w| *w != "U")
             .map(String::from)
             .collect();
-        writeln!(undefined_rows, "    ({:?}, &{:?}),", l.name, symbols).unwrap();
+        writeln!(undefined_rows, "    ({name:?}, &{symbols:?}),").unwrap();
     }
 
     // Drivers for valgrind/callgrind (plain) and ASan + UBSan.
@@ -365,24 +499,88 @@ fn main() {
         .unwrap();
     }
 
-    // bindgen over every header.
-    let mut wrapper = String::from("#include \"kernel_test.h\"\n");
-    for l in &laws {
+    // Drivers of the implicit laws (runtime-c/test/lp_driver.c), plain and sanitized.
+    let lp_driver = root.join("runtime-c/test/lp_driver.c");
+    let mut lp_driver_rows = String::new();
+    for l in &lp_laws {
+        let (p, up) = (&l.prefix, l.prefix.to_ascii_uppercase());
+        let defines = [
+            format!("-DDRIVER_HEADER=\"{p}.h\""),
+            format!("-DDRIVER_EVAL={p}_eval_coefficient"),
+            format!("-DDRIVER_INIT={p}_workspace_init"),
+            format!("-DDRIVER_WORKSPACE={p}_workspace"),
+            format!("-DDRIVER_REAL={p}_real"),
+            format!("-DDRIVER_NX={up}_NX"),
+            format!("-DDRIVER_NU={up}_NU"),
+        ];
+        let src = l.dir.join(format!("{p}.c"));
+        let plain = drivers.join(p);
+        let asan = drivers.join(format!("{p}_asan"));
+        run(
+            Command::new(compiler.path())
+                .args(["-std=c99", "-O2", "-g"])
+                .args(&defines)
+                .arg("-I")
+                .arg(&l.dir)
+                .arg(&lp_driver)
+                .arg(&src)
+                .arg("-o")
+                .arg(&plain),
+            &format!("driver of {}", l.name),
+        );
+        run(
+            Command::new(compiler.path())
+                .args([
+                    "-std=c99",
+                    "-O1",
+                    "-g",
+                    "-fsanitize=address,undefined",
+                    "-fno-sanitize-recover=all",
+                    "-fno-omit-frame-pointer",
+                ])
+                .args(&defines)
+                .arg("-I")
+                .arg(&l.dir)
+                .arg(&lp_driver)
+                .arg(&src)
+                .arg("-o")
+                .arg(&asan),
+            &format!("ASan/UBSan driver of {}", l.name),
+        );
         writeln!(
-            wrapper,
-            "#include \"{}\"",
-            l.dir.join(format!("{}.h", l.prefix)).display()
+            lp_driver_rows,
+            "    Driver {{ name: {:?}, plain: {:?}, sanitized: {:?} }},",
+            l.name,
+            plain.display().to_string(),
+            asan.display().to_string()
         )
         .unwrap();
     }
+
+    // bindgen over every header.
+    let mut wrapper = String::from("#include \"kernel_test.h\"\n#include \"lp_test.h\"\n");
+    for &(_, prefix, dir) in &every_law {
+        writeln!(
+            wrapper,
+            "#include \"{}\"",
+            dir.join(format!("{prefix}.h")).display()
+        )
+        .unwrap();
+    }
+    wrapper += &capped_header;
     let wrapper_path = out.join("wrapper.h");
     std::fs::write(&wrapper_path, wrapper).unwrap();
     let bindings = bindgen::Builder::default()
         .header(wrapper_path.display().to_string())
         .clang_arg(format!("-I{}", kernel_tests.display()))
-        .allowlist_function(".*_eval(_coefficient)?|icgen_kernel_test_.*")
-        .allowlist_type(".*_real")
-        .allowlist_var(".*_(NX|NU|TREE_DEPTH|N_REGIONS|STATUS_[A-Z_]+)")
+        .allowlist_function(
+            ".*_eval(_coefficient)?|.*_workspace_init|icgen_kernel_test_.*|icgen_lp_test_.*",
+        )
+        .allowlist_type(".*_real|.*_workspace")
+        .derive_default(true)
+        .allowlist_var(
+            ".*_(NX|NU|TREE_DEPTH|N_REGIONS|LP_NZ|LP_ROWS|LP_ITERATION_CAP|STATUS_[A-Z_]+)",
+        )
         .generate()
         .expect("bindgen failed on the emitted headers");
     bindings
@@ -395,9 +593,32 @@ fn main() {
     let nostd = out.join("nostd");
     std::fs::create_dir_all(&nostd).unwrap();
     let mut modules = String::new();
-    for l in &laws {
-        let module = l.dir.join(format!("{}.rs", l.prefix));
-        let lib = nostd.join(format!("{}.rs", l.prefix));
+    // The capped Rust modules: ITERATION_CAP rewritten to 1.
+    let mut rust_modules: Vec<(String, String, PathBuf)> = every_law
+        .iter()
+        .map(|&(name, prefix, dir)| {
+            (
+                name.clone(),
+                prefix.clone(),
+                dir.join(format!("{prefix}.rs")),
+            )
+        })
+        .collect();
+    for l in lp_laws.iter().filter(|l| l.capped) {
+        let p = &l.prefix;
+        let text = std::fs::read_to_string(l.dir.join(format!("{p}.rs"))).unwrap();
+        let line = text
+            .lines()
+            .find(|line| line.starts_with("pub const ITERATION_CAP: usize = "))
+            .unwrap_or_else(|| panic!("{p}.rs has no ITERATION_CAP line"))
+            .to_string();
+        let capped = text.replacen(&line, "pub const ITERATION_CAP: usize = 1;", 1);
+        let path = capped_dir.join(format!("{p}_cap1.rs"));
+        std::fs::write(&path, capped).unwrap();
+        rust_modules.push((format!("{}_cap1", l.name), format!("{p}_cap1"), path));
+    }
+    for (name, prefix, module) in &rust_modules {
+        let lib = nostd.join(format!("{prefix}.rs"));
         std::fs::write(
             &lib,
             format!(
@@ -417,17 +638,16 @@ fn main() {
                     "metadata",
                 ])
                 .arg("--crate-name")
-                .arg(format!("law_{}", l.prefix))
+                .arg(format!("law_{prefix}"))
                 .arg("--out-dir")
                 .arg(&nostd)
                 .arg(&lib),
-            &format!("no_std compile of the Rust module of {}", l.name),
+            &format!("no_std compile of the Rust module of {name}"),
         );
         writeln!(
             modules,
-            "#[path = {:?}]\npub mod {};",
-            module.display().to_string(),
-            l.prefix
+            "#[path = {:?}]\npub mod {prefix};",
+            module.display().to_string()
         )
         .unwrap();
     }
@@ -500,6 +720,101 @@ fn main() {
         )
         .unwrap();
     }
+    // The implicit laws: adaptors with a warm start carried by the caller (`LpWarm`),
+    // the capped builds, and a loop over a state sequence for the benchmarks.
+    reg += "/// Every generated implicit (LP) law, in the order of `examples/` then the variants.\npub static LP_LAWS: &[LpLaw] = &[\n";
+    for l in &lp_laws {
+        let p = &l.prefix;
+        let capped = |side: &str| {
+            if l.capped {
+                format!("Some({side}_lp_eval_{p}_cap1)")
+            } else {
+                "None".to_string()
+            }
+        };
+        writeln!(
+            reg,
+            "    LpLaw {{ name: {:?}, prefix: {p:?}, toml: {:?}, dir: {:?}, nx: {}, nu: {}, c_eval: c_lp_eval_{p}, rust_eval: rust_lp_eval_{p}, c_capped: {}, rust_capped: {}, c_run: c_lp_run_{p} }},",
+            l.name,
+            l.toml.display().to_string(),
+            l.dir.display().to_string(),
+            l.nx,
+            l.nu,
+            capped("c"),
+            capped("rust"),
+        )
+        .unwrap();
+    }
+    reg += "];\n\n/// Per implicit law: the driver executables for the memory checkers.\npub static LP_DRIVERS: &[Driver] = &[\n";
+    reg += &lp_driver_rows;
+    reg += "];\n\n";
+    for l in &lp_laws {
+        let (p, nx, nu) = (&l.prefix, l.nx, l.nu);
+        let mut names = vec![(p.clone(), p.clone())];
+        if l.capped {
+            names.push((format!("{p}_cap1"), format!("{p}_cap1")));
+        }
+        for (c_name, rust_name) in names {
+            writeln!(
+                reg,
+                "fn c_lp_eval_{c_name}(state: &[f64], warm: &mut LpWarm) -> LpOutput {{\n\
+                 \x20   let mut ws = crate::bindings::{p}_workspace::default();\n\
+                 \x20   if warm.basis.is_empty() {{\n\
+                 \x20       unsafe {{ crate::bindings::{c_name}_workspace_init(&mut ws) }};\n\
+                 \x20   }} else {{\n\
+                 \x20       for (b, w) in ws.basis.iter_mut().zip(&warm.basis) {{\n\
+                 \x20           *b = *w as _;\n\
+                 \x20       }}\n\
+                 \x20   }}\n\
+                 \x20   let mut u = vec![0.0; {nu}];\n\
+                 \x20   let mut c = 0.0;\n\
+                 \x20   let status = unsafe {{ crate::bindings::{c_name}_eval_coefficient(state.as_ptr(), u.as_mut_ptr(), &mut c, &mut ws) }};\n\
+                 \x20   warm.basis = ws.basis.iter().map(|&b| b as u32).collect();\n\
+                 \x20   LpOutput {{ status, u, c, pivots: ws.pivots }}\n\
+                 }}\n"
+            )
+            .unwrap();
+            writeln!(
+                reg,
+                "fn rust_lp_eval_{rust_name}(state: &[f64], warm: &mut LpWarm) -> LpOutput {{\n\
+                 \x20   use crate::rust_laws::{rust_name} as law;\n\
+                 \x20   let mut x = [0.0; {nx}];\n\
+                 \x20   x.copy_from_slice(&state[..{nx}]);\n\
+                 \x20   let mut ws = if warm.basis.is_empty() {{\n\
+                 \x20       law::Workspace::new()\n\
+                 \x20   }} else {{\n\
+                 \x20       let mut b = [0 as law::Index; law::NZ];\n\
+                 \x20       for (bi, w) in b.iter_mut().zip(&warm.basis) {{\n\
+                 \x20           *bi = *w as law::Index;\n\
+                 \x20       }}\n\
+                 \x20       law::Workspace::from_basis(b)\n\
+                 \x20   }};\n\
+                 \x20   let (status, u, c) = law::eval_with_coefficient(&x, &mut ws);\n\
+                 \x20   warm.basis = ws.basis().iter().map(|&b| b as u32).collect();\n\
+                 \x20   LpOutput {{ status: status as i32, u: u.to_vec(), c, pivots: ws.pivots() }}\n\
+                 }}\n"
+            )
+            .unwrap();
+        }
+        writeln!(
+            reg,
+            "fn c_lp_run_{p}(states: &[f64], starts: &[bool], cold: bool) -> f64 {{\n\
+             \x20   let mut ws = crate::bindings::{p}_workspace::default();\n\
+             \x20   let mut u = [0.0; {nu}];\n\
+             \x20   let mut c = 0.0;\n\
+             \x20   let mut sum = 0.0;\n\
+             \x20   for (x, &start) in states.chunks_exact({nx}).zip(starts) {{\n\
+             \x20       if cold || start {{\n\
+             \x20           unsafe {{ crate::bindings::{p}_workspace_init(&mut ws) }};\n\
+             \x20       }}\n\
+             \x20       let s = unsafe {{ crate::bindings::{p}_eval_coefficient(std::hint::black_box(x.as_ptr()), u.as_mut_ptr(), &mut c, &mut ws) }};\n\
+             \x20       sum += s as f64 + u[0] + c;\n\
+             \x20   }}\n\
+             \x20   sum\n\
+             }}\n"
+        )
+        .unwrap();
+    }
     std::fs::write(out.join("registry.rs"), reg).unwrap();
 
     // One #[test] per law, so that a failure names its law: `per_law_tests!(check)`
@@ -507,12 +822,26 @@ fn main() {
     let mut per_law = String::from(
         "/// One `#[test]` per generated law: `per_law_tests!(check)` calls\n\
          /// `check(icgen_equivalence::law(name))` in a test named after the law.\n\
+         #[allow(unused_macros)]\n\
          macro_rules! per_law_tests {\n    ($check:ident) => {\n",
     );
     for l in &laws {
         writeln!(
             per_law,
             "        #[test]\n        fn {}() {{\n            $check(icgen_equivalence::law({:?}));\n        }}",
+            l.name, l.name
+        )
+        .unwrap();
+    }
+    per_law += "    };\n}\n";
+    per_law += "/// One `#[test]` per generated implicit law: `per_lp_law_tests!(check)` calls\n\
+                /// `check(icgen_equivalence::lp_law(name))` in a test named after the law.\n\
+                #[allow(unused_macros)]\n\
+                macro_rules! per_lp_law_tests {\n    ($check:ident) => {\n";
+    for l in &lp_laws {
+        writeln!(
+            per_law,
+            "        #[test]\n        fn {}() {{\n            $check(icgen_equivalence::lp_law({:?}));\n        }}",
             l.name, l.name
         )
         .unwrap();

@@ -301,6 +301,56 @@ fn verify_without_an_explicit_law_is_an_error() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("no explicit law to verify"));
 }
 
+/// An implicit interpolating law with a saturated outer controller is emitted with the
+/// embedded LP solver: the files it lists, the same bytes on a second run, a summary
+/// that says what the code rests on.
+#[test]
+fn target_emits_an_implicit_saturated_law() {
+    let text = std::fs::read_to_string(example("ex5_2.toml"))
+        .unwrap()
+        .replace("explicit = true", "explicit = false");
+    let path = write_tmp("ex5_2-implicit.toml", &text);
+    let dir = std::env::temp_dir().join(format!("icgen-cli-emit-lp-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    for (target, files) in [
+        ("c", vec!["ex5_2.h", "ex5_2.c"]),
+        ("rust", vec!["ex5_2.rs"]),
+    ] {
+        let run = || {
+            icgen()
+                .args(["--target", target])
+                .arg(&path)
+                .arg("-o")
+                .arg(&dir)
+                .output()
+                .unwrap()
+        };
+        let out = run();
+        assert_eq!(
+            out.status.code(),
+            Some(0),
+            "stderr: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let stdout = String::from_utf8_lossy(&out.stdout);
+        assert!(stdout.contains("implicit interpolating-lp law"), "{stdout}");
+        assert!(stdout.contains("no certificate"), "{stdout}");
+        let first: Vec<Vec<u8>> = files
+            .iter()
+            .map(|f| {
+                assert!(stdout.contains(f), "{f} not listed in {stdout}");
+                std::fs::read(dir.join(f)).unwrap()
+            })
+            .collect();
+        assert!(String::from_utf8_lossy(&first[0]).contains("Certificate: NONE"));
+        assert_eq!(run().status.code(), Some(0));
+        for (f, bytes) in files.iter().zip(&first) {
+            assert_eq!(&std::fs::read(dir.join(f)).unwrap(), bytes, "{f} changed");
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 /// The main job: `icgen --target c|rust LAW -o DIR` writes the files it lists, the same
 /// bytes on a second run.
 #[test]
@@ -359,26 +409,46 @@ fn target_c_and_rust_write_the_emitted_files() {
 }
 
 #[test]
-fn target_needs_an_explicit_law_and_a_target() {
+fn target_refuses_implicit_laws_it_has_no_solver_for_and_needs_a_target() {
+    // The implicit law with a vertex outer controller: no embedded solver yet. Refused
+    // before the sets are computed, with advice, nothing written.
     let text = std::fs::read_to_string(example("ex4_1.toml"))
         .unwrap()
         .replace("explicit = true", "explicit = false");
     let path = write_tmp("implicit-emit.toml", &text);
-    let out = icgen().args(["--target", "c"]).arg(&path).output().unwrap();
-    assert_eq!(out.status.code(), Some(2));
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(stderr.contains("law.explicit = false"), "{stderr}");
-    // Refused before the sets are computed (the truck's take seconds), nothing written.
-    let dir = std::env::temp_dir().join(format!("icgen-cli-truck-{}", std::process::id()));
+    let dir = std::env::temp_dir().join(format!("icgen-cli-implicit-{}", std::process::id()));
     let out = icgen()
         .args(["--target", "c"])
-        .arg(example("truck.toml"))
+        .arg(&path)
         .arg("-o")
         .arg(&dir)
         .output()
         .unwrap();
     assert_eq!(out.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("law.explicit = false"));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("vertex outer controller"), "{stderr}");
+    assert!(stderr.contains("outer.kind = \"saturated\""), "{stderr}");
+    assert!(!dir.exists(), "{} was created", dir.display());
+    // The truck's implicit law in float: refused before its sets (they take seconds).
+    let text =
+        std::fs::read_to_string(example("truck.toml")).unwrap() + "\n[codegen]\nreal = \"float\"\n";
+    let path = write_tmp("truck-float.toml", &text);
+    let started = std::time::Instant::now();
+    let out = icgen()
+        .args(["--target", "rust"])
+        .arg(&path)
+        .arg("-o")
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("codegen.real = \"double\""), "{stderr}");
+    assert!(
+        started.elapsed().as_secs() < 5,
+        "refused after {:?}",
+        started.elapsed()
+    );
     assert!(!dir.exists(), "{} was created", dir.display());
 
     // A law file without --target or a subcommand is bad usage: exit 2, one line.

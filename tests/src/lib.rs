@@ -2,6 +2,7 @@
 //! modules, the registry of generated laws (all produced by `build.rs`), and the point
 //! sets the tests evaluate.
 
+pub mod implicit;
 pub mod points;
 
 /// `bindgen` output for every emitted header and the kernel's unit tests.
@@ -69,14 +70,62 @@ pub struct Driver {
     pub sanitized: &'static str,
 }
 
-/// The registry written by `build.rs` (`LAWS`, `SKIPPED`, `UNDEFINED_SYMBOLS`, `DRIVERS`, `CLANG_CHECKED`).
-/// Its adaptors convert to and from the law's real type, which is `f64` for most laws.
+/// What one evaluation of an emitted implicit (LP) law returned.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LpOutput {
+    /// 0 in the domain, 1 outside, 2 non-finite state, 3 solver fallback.
+    pub status: i32,
+    pub u: Vec<f64>,
+    /// c* (1 for statuses 1, 2 and 3).
+    pub c: f64,
+    /// The pivots of this call.
+    pub pivots: u32,
+}
+
+/// The warm start an implicit law's adaptor carries between calls: the workspace's basis
+/// (empty: a freshly initialised workspace, the cold basis).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct LpWarm {
+    pub basis: Vec<u32>,
+}
+
+/// An emitted implicit law called from Rust: state in, [`LpOutput`] out, the warm start
+/// read from and written back to `LpWarm`.
+pub type LpEvaluator = fn(&[f64], &mut LpWarm) -> LpOutput;
+
+/// One generated implicit law and its emitted evaluators.
+pub struct LpLaw {
+    /// The example's file stem, or the variant's name.
+    pub name: &'static str,
+    pub prefix: &'static str,
+    /// The law.toml it was generated from.
+    pub toml: &'static str,
+    /// The folder holding its emitted files.
+    pub dir: &'static str,
+    pub nx: usize,
+    pub nu: usize,
+    /// The emitted C, called through bindgen.
+    pub c_eval: LpEvaluator,
+    /// The emitted Rust.
+    pub rust_eval: LpEvaluator,
+    /// The same C and Rust built with an iteration cap of 1, for some laws.
+    pub c_capped: Option<LpEvaluator>,
+    pub rust_capped: Option<LpEvaluator>,
+    /// The emitted C over a sequence of states (flattened), with one workspace: initialised
+    /// where `starts` is true (or before every call when `cold`); returns a checksum.
+    /// For the benchmarks.
+    pub c_run: fn(&[f64], &[bool], bool) -> f64,
+}
+
+/// The registry written by `build.rs` (`LAWS`, `LP_LAWS`, `SKIPPED`, `UNDEFINED_SYMBOLS`,
+/// `DRIVERS`, `LP_DRIVERS`, `CLANG_CHECKED`). Its adaptors convert to and from the law's
+/// real type, which is `f64` for most laws.
 #[allow(clippy::unnecessary_cast)]
 mod registry {
-    use super::{Driver, EmittedLaw, Output};
+    use super::{Driver, EmittedLaw, LpLaw, LpOutput, LpWarm, Output};
     include!(concat!(env!("OUT_DIR"), "/registry.rs"));
 }
-pub use registry::{CLANG_CHECKED, DRIVERS, LAWS, SKIPPED, UNDEFINED_SYMBOLS};
+pub use registry::{CLANG_CHECKED, DRIVERS, LAWS, LP_DRIVERS, LP_LAWS, SKIPPED, UNDEFINED_SYMBOLS};
 
 /// `per_law_tests!(check)`: one `#[test]` per generated law, named after it, calling
 /// `check(law(name))` (written by build.rs).
@@ -93,6 +142,22 @@ pub fn driver(name: &str) -> &'static Driver {
         .iter()
         .find(|d| d.name == name)
         .unwrap_or_else(|| panic!("no driver for the law {name}"))
+}
+
+/// The driver executables of the implicit law `name`.
+pub fn lp_driver(name: &str) -> &'static Driver {
+    LP_DRIVERS
+        .iter()
+        .find(|d| d.name == name)
+        .unwrap_or_else(|| panic!("no driver for the implicit law {name}"))
+}
+
+/// The implicit law of `name` in the registry.
+pub fn lp_law(name: &str) -> &'static LpLaw {
+    LP_LAWS
+        .iter()
+        .find(|l| l.name == name)
+        .unwrap_or_else(|| panic!("no generated implicit law named {name}"))
 }
 
 /// The law of `name` in the registry.

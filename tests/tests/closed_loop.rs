@@ -152,3 +152,75 @@ fn sect7_2_from_the_books_initial_state() {
     assert!(last_c <= tol.feasibility(), "c* = {last_c} after 200 steps");
     assert!(x.amax() < 1e-3, "x(200) = {x}");
 }
+
+/// Sect. 7.1 (Figs. 7.4–7.6): the truck's closed loop through the emitted C of its
+/// implicit law, warm-started from step to step, from the largest multiple of the book's
+/// x(0) = [-185.6830 9.1019 1.1120 8.0000 -1.1019 -4.9729] inside the domain (the book's
+/// x(0) lies outside C_3, see generator/tests/simulation.rs). At every step: status 0, no
+/// violation of |y_i| <= 8 and |u_i| <= 0.5, c* equal to the in-process LP's and
+/// non-increasing; c* reaches 0 (Ω_max) and the state converges.
+#[test]
+fn truck_from_the_books_initial_state_direction() {
+    use icgen_equivalence::implicit::LpReference;
+    use icgen_equivalence::{lp_law, LpWarm};
+    let l = lp_law("truck");
+    let r = LpReference::get(l.toml);
+    let p = &r.problem;
+    let book_x0 = DVector::from_vec(vec![-185.6830, 9.1019, 1.1120, 8.0000, -1.1019, -4.9729]);
+    assert!(!r.in_domain(&book_x0), "the book's x(0) lies outside C_3");
+    let mut scale = 1.0;
+    while !r.in_domain(&(&book_x0 * scale)) {
+        scale -= 1e-4;
+    }
+    assert!(scale > 0.985, "x(0) scaled by {scale}");
+    let (a, b) = (
+        &p.system.model().vertices()[0].a,
+        &p.system.model().vertices()[0].b,
+    );
+    let c_out = p
+        .system
+        .model()
+        .output()
+        .expect("the truck has outputs y = C x");
+    let mut x = &book_x0 * scale;
+    let mut warm = LpWarm::default();
+    let mut last_c = f64::INFINITY;
+    let mut first_c = None;
+    let mut pivots = 0u64;
+    for step in 0..500 {
+        let out = (l.c_eval)(x.as_slice(), &mut warm);
+        let at = || format!("step {step}, x = {x}");
+        assert_eq!(out.status, 0, "{}: {out:?}", at());
+        let u = DVector::from_vec(out.u.clone());
+        let y = c_out * &x;
+        assert!(y.amax() <= 8.0 + 1e-7, "{}: |y| = {} > 8", at(), y.amax());
+        assert!(
+            u.amax() <= 0.5 + 1e-12,
+            "{}: |u| = {} > 0.5",
+            at(),
+            u.amax()
+        );
+        let lp = r.implicit(&x);
+        assert!(
+            (out.c - lp.c).abs() <= 1e-7,
+            "{}: c* {} vs {}",
+            at(),
+            out.c,
+            lp.c
+        );
+        assert!(
+            out.c <= last_c + 1e-7,
+            "{}: c* rose {last_c} -> {}",
+            at(),
+            out.c
+        );
+        first_c.get_or_insert(out.c);
+        last_c = out.c;
+        pivots += out.pivots as u64;
+        x = a * &x + b * &u;
+    }
+    assert!(first_c.unwrap() > 0.99, "c*(0) = {first_c:?}");
+    assert!(last_c <= p.tol.feasibility(), "c*(499) = {last_c}");
+    assert!(x.amax() < 1e-6, "x(500) = {x}");
+    assert!(pivots > 0, "the loop never needed a pivot");
+}

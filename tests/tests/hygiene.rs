@@ -6,16 +6,17 @@
 
 use std::path::PathBuf;
 
-use icgen::codegen::{generate, Target};
+use icgen::codegen::{generate, generate_implicit, Target};
+use icgen_equivalence::implicit::LpReference;
 use icgen_equivalence::points::Reference;
-use icgen_equivalence::{law, CLANG_CHECKED, LAWS, SKIPPED, UNDEFINED_SYMBOLS};
+use icgen_equivalence::{law, lp_law, CLANG_CHECKED, LAWS, LP_LAWS, SKIPPED, UNDEFINED_SYMBOLS};
 
 #[test]
-fn every_explicit_example_is_generated() {
+fn every_emittable_example_is_generated() {
     let skipped: Vec<&str> = SKIPPED.iter().map(|(n, _)| *n).collect();
-    // ex4_5: interpolating-qp has no explicit form yet; truck: implicit law
-    // (law.explicit = false).
-    assert_eq!(skipped, ["ex4_5", "truck"], "{SKIPPED:?}");
+    // ex4_5: interpolating-qp has no explicit form yet (the truck's implicit law is
+    // emitted with the embedded LP solver).
+    assert_eq!(skipped, ["ex4_5"], "{SKIPPED:?}");
     let examples = std::fs::read_dir(root().join("examples"))
         .unwrap()
         .filter(|e| {
@@ -28,7 +29,9 @@ fn every_explicit_example_is_generated() {
         .count();
     let generated_examples = LAWS
         .iter()
-        .filter(|l| l.toml.contains("/examples/"))
+        .map(|l| l.toml)
+        .chain(LP_LAWS.iter().map(|l| l.toml))
+        .filter(|t| t.contains("/examples/"))
         .count();
     assert_eq!(generated_examples + skipped.len(), examples);
 }
@@ -45,7 +48,7 @@ fn emitted_c_was_also_compiled_with_clang() {
 /// No heap, no stdio, no libm: the object file of every law needs no symbol at all.
 #[test]
 fn emitted_c_calls_no_library_function() {
-    assert_eq!(UNDEFINED_SYMBOLS.len(), LAWS.len());
+    assert_eq!(UNDEFINED_SYMBOLS.len(), LAWS.len() + LP_LAWS.len());
     for (name, symbols) in UNDEFINED_SYMBOLS {
         assert!(symbols.is_empty(), "{name} needs {symbols:?}");
     }
@@ -64,11 +67,21 @@ fn root() -> PathBuf {
 fn emitted_files_match_the_golden_files_and_are_deterministic() {
     let golden_dir = root().join("tests/golden");
     let bless = std::env::var_os("ICGEN_BLESS").is_some();
-    for l in LAWS.iter().filter(|l| l.toml.contains("/examples/")) {
-        let dir = PathBuf::from(l.dir);
-        let mut files = vec![format!("{}.h", l.prefix)];
-        if l.name == "ex4_1" {
-            files.extend([format!("{}.c", l.prefix), format!("{}.rs", l.prefix)]);
+    // Every shipped example's header, and every file of Ex. 4.1 and of the implicit law
+    // of Ex. 5.2 (the LP kernels and templates).
+    let shipped = LAWS
+        .iter()
+        .map(|l| (l.name, l.prefix, l.toml, l.dir))
+        .chain(LP_LAWS.iter().map(|l| (l.name, l.prefix, l.toml, l.dir)));
+    for (name, prefix, toml, dir) in shipped {
+        let whole = name == "ex4_1" || name == "ex5_2_implicit";
+        if !toml.contains("/examples/") && !whole {
+            continue;
+        }
+        let dir = PathBuf::from(dir);
+        let mut files = vec![format!("{prefix}.h")];
+        if whole {
+            files.extend([format!("{prefix}.c"), format!("{prefix}.rs")]);
         }
         for f in files {
             let emitted = std::fs::read_to_string(dir.join(&f)).unwrap();
@@ -89,6 +102,21 @@ fn emitted_files_match_the_golden_files_and_are_deterministic() {
         }
     }
     // The stages again, in this process: the same bytes as build.rs wrote.
+    for name in ["random3", "ex2_5_implicit"] {
+        let l = lp_law(name);
+        let r = LpReference::get(l.toml);
+        for target in [Target::C, Target::Rust] {
+            let g = generate_implicit(&r.problem, &r.source, &r.law, &r.sets, target).unwrap();
+            for f in &g.files {
+                let built = std::fs::read_to_string(PathBuf::from(l.dir).join(&f.name)).unwrap();
+                assert_eq!(
+                    built, f.contents,
+                    "{name}: {} differs on a second run",
+                    f.name
+                );
+            }
+        }
+    }
     for name in ["ex4_1", "ex4_1_polytope"] {
         let l = law(name);
         let r = Reference::compute(l.toml);
@@ -108,30 +136,36 @@ fn emitted_files_match_the_golden_files_and_are_deterministic() {
 
 /// `-ffast-math` (and `-ffinite-math-only`) would let the compiler fold away the NaN
 /// test, so a NaN state would get status 1 and the full actuator (issue 17): the
-/// emitted C refuses to compile under them, and compiles without them.
+/// emitted C of explicit and implicit laws refuses to compile under them, and compiles
+/// without them.
 #[test]
 fn emitted_c_refuses_fast_math() {
     let golden = root().join("tests/golden");
-    let compile = |flags: &[&str]| {
-        std::process::Command::new("cc")
-            .args(["-std=c99", "-fsyntax-only"])
-            .args(flags)
-            .arg("-I")
-            .arg(&golden)
-            .arg(golden.join("ex4_1.c"))
-            .output()
-            .expect("cc runs")
-    };
-    let plain = compile(&[]);
-    assert!(
-        plain.status.success(),
-        "{}",
-        String::from_utf8_lossy(&plain.stderr)
-    );
-    for flag in ["-ffast-math", "-ffinite-math-only"] {
-        let out = compile(&[flag]);
-        let err = String::from_utf8_lossy(&out.stderr);
-        assert!(!out.status.success(), "{flag} compiled");
-        assert!(err.contains("icgen: this law detects NaN"), "{flag}: {err}");
+    for source in ["ex4_1.c", "ex5_2_implicit.c"] {
+        let compile = |flags: &[&str]| {
+            std::process::Command::new("cc")
+                .args(["-std=c99", "-fsyntax-only"])
+                .args(flags)
+                .arg("-I")
+                .arg(&golden)
+                .arg(golden.join(source))
+                .output()
+                .expect("cc runs")
+        };
+        let plain = compile(&[]);
+        assert!(
+            plain.status.success(),
+            "{}",
+            String::from_utf8_lossy(&plain.stderr)
+        );
+        for flag in ["-ffast-math", "-ffinite-math-only"] {
+            let out = compile(&[flag]);
+            let err = String::from_utf8_lossy(&out.stderr);
+            assert!(!out.status.success(), "{source}: {flag} compiled");
+            assert!(
+                err.contains("icgen: this law detects NaN"),
+                "{source}: {flag}: {err}"
+            );
+        }
     }
 }

@@ -103,3 +103,186 @@ fn both_kernels_scale_into_a_polytope_as_specified() {
         }
     }
 }
+
+// ---- The LP kernel (runtime-c/icgen_lp.c, runtime-rust/icgen_lp.rs) ----
+
+mod rust_lp_1d {
+    include!("../../runtime-rust/test/lp_test_1d.rs");
+}
+
+mod rust_lp_1d_cap {
+    include!("../../runtime-rust/test/lp_test_1d_cap.rs");
+}
+
+mod rust_lp_2d {
+    include!("../../runtime-rust/test/lp_test_2d.rs");
+}
+
+/// Hand-derived answers of the 1-state law: one pivot, a degenerate pivot, warm starts,
+/// Ω_max, the slack, the "clamp" policy, NaN, bad workspaces, no basis, no scratch.
+#[test]
+fn c_lp_kernel_hand_checked_law() {
+    use icgen_equivalence::bindings::icgen_lp_test_1d;
+    assert_eq!(unsafe { icgen_lp_test_1d() }, 0, "failed checks");
+}
+
+/// The iteration cap: the solver fallback, and an optimal warm basis still solving.
+#[test]
+fn c_lp_kernel_cap_fallback() {
+    use icgen_equivalence::bindings::icgen_lp_test_1d_cap;
+    assert_eq!(unsafe { icgen_lp_test_1d_cap() }, 0, "failed checks");
+}
+
+/// A degenerate 2-state law in units other than 1 with the "safe" policy.
+#[test]
+fn c_lp_kernel_degenerate_law_in_units() {
+    use icgen_equivalence::bindings::icgen_lp_test_2d;
+    assert_eq!(unsafe { icgen_lp_test_2d() }, 0, "failed checks");
+}
+
+#[test]
+fn rust_lp_kernel_hand_checked_law() {
+    let failed = rust_lp_1d::failures();
+    assert!(failed.is_empty(), "{failed:#?}");
+}
+
+#[test]
+fn rust_lp_kernel_cap_fallback() {
+    let failed = rust_lp_1d_cap::failures();
+    assert!(failed.is_empty(), "{failed:#?}");
+}
+
+/// The 1-state law at random states, cold and warm-started from the previous state, in
+/// both kernels (uncapped and capped): the same status, u, c, basis and pivots, bit for
+/// bit.
+#[test]
+fn both_lp_kernels_agree_bit_for_bit_on_the_1d_law() {
+    use icgen_equivalence::bindings::{icgen_lp_test_1d_cap_eval, icgen_lp_test_1d_eval};
+    let mut rng = SplitMix64::new(5);
+    type CEval = unsafe extern "C" fn(*const f64, *mut f64, *mut f64, *mut u8, *mut u32) -> i32;
+    type RustEval = fn(&[f64; 1], [u8; 2]) -> (i32, [f64; 1], f64, [u8; 2], u32);
+    let pairs: [(CEval, RustEval); 2] = [
+        (icgen_lp_test_1d_eval, rust_lp_1d::eval),
+        (icgen_lp_test_1d_cap_eval, rust_lp_1d_cap::eval),
+    ];
+    for (c_eval, rust_eval) in pairs {
+        let mut warm = [2u8, 5u8];
+        for k in 0..4000 {
+            let x = if k % 97 == 0 {
+                f64::NAN
+            } else {
+                rng.range(-2.5, 2.5)
+            };
+            let start = if k % 3 == 0 { [2u8, 5u8] } else { warm };
+            let (mut u, mut c, mut basis, mut pivots) = ([0.0], 0.0, start, 0u32);
+            let s = unsafe { c_eval(&x, u.as_mut_ptr(), &mut c, basis.as_mut_ptr(), &mut pivots) };
+            let r = rust_eval(&[x], start);
+            assert_eq!(
+                (s, u[0].to_bits(), c.to_bits(), basis, pivots),
+                (r.0, r.1[0].to_bits(), r.2.to_bits(), r.3, r.4),
+                "x = {x} from {start:?}"
+            );
+            warm = basis;
+        }
+    }
+}
+
+/// The degenerate 2-state law on a grid and at random states, warm-started along the
+/// sequence: C and Rust agree bit for bit (status, u, c, basis, pivots); the generator's
+/// in-process method takes the same pivots to the same basis and vertex; c* is the
+/// closed form |x~|_inf - 1 outside Ω_max; u lies in U.
+#[test]
+fn lp_kernels_and_the_in_process_method_agree_on_the_degenerate_law() {
+    use icgen::opt::embedded_lp::{BasisLp, KernelOutcome, KernelRules};
+    use icgen_equivalence::bindings::icgen_lp_test_2d_eval;
+    let (a, b0, e, cold, x_unit_inv) = rust_lp_2d::tables();
+    let lp = BasisLp { nz: 3, a: &a };
+    let rules = KernelRules {
+        primal: 1e-9,
+        dual: 1e-9,
+        pivot: 1e-9,
+        singular: 1e-10,
+        degenerate_run: 8,
+        iteration_cap: 8,
+    };
+    let mut states: Vec<[f64; 2]> = Vec::new();
+    for i in -10..=10 {
+        for j in -10..=10 {
+            // Grid points of x~ in [-2, 2]^2 (exact ties included), in user units.
+            states.push([0.2 * i as f64 * 2.0, 0.2 * j as f64 * 0.5]);
+        }
+    }
+    let mut rng = SplitMix64::new(9);
+    for _ in 0..3000 {
+        states.push([rng.range(-4.2, 4.2), rng.range(-1.05, 1.05)]);
+    }
+    let mut warm = [4u8, 5, 9];
+    let mut ws = rust_lp_2d::Workspace::from_basis([4, 5, 9]);
+    assert_eq!(ws, rust_lp_2d::Workspace::new());
+    let mut solved = 0;
+    for x in &states {
+        let start = warm;
+        let (mut u, mut c, mut basis, mut pivots) = ([0.0], 0.0, start, 0u32);
+        let s = unsafe {
+            icgen_lp_test_2d_eval(
+                x.as_ptr(),
+                u.as_mut_ptr(),
+                &mut c,
+                basis.as_mut_ptr(),
+                &mut pivots,
+            )
+        };
+        let r = rust_lp_2d::eval(x, &mut ws);
+        assert_eq!(
+            (s, u[0].to_bits(), c.to_bits(), basis, pivots),
+            (
+                r.0,
+                r.1[0].to_bits(),
+                r.2.to_bits(),
+                ws.basis(),
+                ws.pivots()
+            ),
+            "C and Rust at {x:?}"
+        );
+        warm = basis;
+        let xn = [x[0] * x_unit_inv[0], x[1] * x_unit_inv[1]];
+        let inf_norm = xn[0].abs().max(xn[1].abs());
+        if inf_norm > 2.0 + 1e-8 {
+            assert_eq!((s, u[0], c), (1, 0.5, 1.0), "outside at {x:?}");
+            continue;
+        }
+        assert_eq!(s, 0, "at {x:?}");
+        assert!(
+            (c - (inf_norm - 1.0).max(0.0)).abs() <= 1e-9,
+            "c = {c} at {x:?}"
+        );
+        assert!(u[0].abs() <= 4.0, "u = {} at {x:?}", u[0]);
+        if inf_norm <= 1.0 {
+            assert_eq!(pivots, 0, "Ω_max at {x:?}");
+            continue;
+        }
+        let mut rhs = b0.clone();
+        for i in 0..4 {
+            rhs[i] = b0[i] + (e[2 * i] * xn[0] + e[2 * i + 1] * xn[1]);
+        }
+        let starts: Vec<usize> = start.iter().map(|&v| v as usize).collect();
+        match lp.run(&rhs, &starts, &rules) {
+            KernelOutcome::Optimal {
+                z,
+                basis: b,
+                pivots: p,
+            } => {
+                let b: Vec<u8> = b.iter().map(|&v| v as u8).collect();
+                assert_eq!((b.as_slice(), p as u32), (&basis[..], pivots), "at {x:?}");
+                assert_eq!(z[2].clamp(0.0, 1.0).to_bits(), c.to_bits(), "c at {x:?}");
+                solved += 1;
+            }
+            KernelOutcome::BadStart => {
+                // Never: every basis a kernel leaves in the workspace is dual feasible.
+                panic!("bad start {start:?} at {x:?} (cold {cold:?})");
+            }
+            other => panic!("{other:?} at {x:?}"),
+        }
+    }
+    assert!(solved > 1500, "{solved} states needed the simplex");
+}

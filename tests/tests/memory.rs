@@ -6,8 +6,9 @@
 use std::io::Write;
 use std::process::{Command, Stdio};
 
+use icgen_equivalence::implicit::LpReference;
 use icgen_equivalence::points::{Reference, States};
-use icgen_equivalence::{driver, law, EmittedLaw, DRIVERS};
+use icgen_equivalence::{driver, law, lp_driver, EmittedLaw, LpLaw, LpWarm, DRIVERS, LP_DRIVERS};
 
 fn format_state(x: &[f64]) -> String {
     x.iter()
@@ -133,7 +134,133 @@ fn emitted_c_is_clean_under_valgrind(l: &EmittedLaw) {
     check_output(d.name, &xs, &stdout);
 }
 
+/// States for one implicit law, as the LP driver reads them: sequences (separated by an
+/// empty line, each warm-started from its own start) of random domain states, a closed
+/// loop's worth of nearby states, states outside the domain, and non-finite ones.
+fn lp_states(l: &LpLaw, count: usize) -> (Vec<Vec<Vec<f64>>>, String) {
+    let r = LpReference::get(l.toml);
+    let mut sequences: Vec<Vec<Vec<f64>>> = Vec::new();
+    let random: Vec<Vec<f64>> = r
+        .random_states(count, 21)
+        .iter()
+        .map(|x| x.as_slice().to_vec())
+        .collect();
+    // Two sequences of random states: the second starts from a fresh workspace.
+    let (first, second) = random.split_at(random.len() / 2);
+    sequences.push(first.to_vec());
+    sequences.push(second.to_vec());
+    // States close to one another along a ray (warm starts with few pivots).
+    let ray: Vec<Vec<f64>> = (0..50)
+        .map(|k| {
+            r.ray_states(1, 5, 0.999 - 0.01 * k as f64)[0]
+                .as_slice()
+                .to_vec()
+        })
+        .collect();
+    sequences.push(ray);
+    let mut odd: Vec<Vec<f64>> = r
+        .outside_states(3)
+        .iter()
+        .take(60)
+        .map(|x| x.as_slice().to_vec())
+        .collect();
+    odd.extend(r.non_finite_states());
+    sequences.push(odd);
+    let input: String = sequences
+        .iter()
+        .map(|seq| {
+            seq.iter()
+                .map(|x| format_state(x) + "\n")
+                .collect::<String>()
+        })
+        .collect::<Vec<_>>()
+        .join("\n");
+    (sequences, input)
+}
+
+/// The LP driver's printed outputs ("status c pivots u...") equal the emitted C called
+/// in process with the same warm starts.
+fn check_lp_output(l: &LpLaw, sequences: &[Vec<Vec<f64>>], stdout: &str) {
+    let mut lines = stdout.lines();
+    for seq in sequences {
+        let mut warm = LpWarm::default();
+        for x in seq {
+            let line = lines
+                .next()
+                .unwrap_or_else(|| panic!("{}: the driver printed too few lines", l.name));
+            let mut it = line.split_whitespace();
+            let status: i32 = it.next().unwrap().parse().unwrap();
+            let c: f64 = it.next().unwrap().parse().unwrap();
+            let pivots: u32 = it.next().unwrap().parse().unwrap();
+            let u: Vec<f64> = it.map(|v| v.parse().unwrap()).collect();
+            let direct = (l.c_eval)(x, &mut warm);
+            assert_eq!(
+                (status, c, pivots, u),
+                (direct.status, direct.c, direct.pivots, direct.u),
+                "{}: at {x:?}",
+                l.name
+            );
+        }
+    }
+    assert!(
+        lines.next().is_none(),
+        "{}: the driver printed too many lines",
+        l.name
+    );
+}
+
+/// The implicit law's driver built with ASan and UBSan: no report, the right outputs.
+fn emitted_lp_c_is_clean_under_asan_and_ubsan(l: &LpLaw) {
+    let d = lp_driver(l.name);
+    let (sequences, input) = lp_states(l, 2000);
+    let (ok, stdout, stderr) = run(&[d.sanitized], &input);
+    assert!(
+        ok && stderr.is_empty(),
+        "{}: sanitizer report:\n{stderr}",
+        d.name
+    );
+    check_lp_output(l, &sequences, &stdout);
+}
+
+/// The implicit law's plain driver under valgrind memcheck: no report, the right outputs.
+fn emitted_lp_c_is_clean_under_valgrind(l: &LpLaw) {
+    let found = Command::new("valgrind").arg("--version").output().is_ok();
+    assert!(
+        found,
+        "valgrind is not installed; run scripts/install-system-deps.sh (make test does)"
+    );
+    let d = lp_driver(l.name);
+    let (sequences, input) = lp_states(l, 300);
+    let (ok, stdout, stderr) = run(
+        &[
+            "valgrind",
+            "--quiet",
+            "--error-exitcode=99",
+            "--leak-check=full",
+            "--errors-for-leak-kinds=all",
+            d.plain,
+        ],
+        &input,
+    );
+    assert!(
+        ok && stderr.is_empty(),
+        "{}: valgrind report:\n{stderr}",
+        d.name
+    );
+    check_lp_output(l, &sequences, &stdout);
+}
+
 icgen_equivalence::include_per_law_tests!();
+
+mod lp_asan_ubsan {
+    use super::*;
+    per_lp_law_tests!(emitted_lp_c_is_clean_under_asan_and_ubsan);
+}
+
+mod lp_valgrind {
+    use super::*;
+    per_lp_law_tests!(emitted_lp_c_is_clean_under_valgrind);
+}
 
 mod asan_ubsan {
     use super::*;
@@ -149,4 +276,5 @@ mod valgrind {
 #[test]
 fn every_law_has_a_driver() {
     assert_eq!(DRIVERS.len(), icgen_equivalence::LAWS.len());
+    assert_eq!(LP_DRIVERS.len(), icgen_equivalence::LP_LAWS.len());
 }

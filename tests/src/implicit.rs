@@ -1,0 +1,276 @@
+//! The in-process reference of one implicit (LP) law and the states the suite evaluates.
+//!
+//! The sets of a law are computed once per test binary (the truck's take some 15 s) and
+//! kept for the binary's lifetime.
+
+use std::collections::HashMap;
+use std::path::Path;
+use std::sync::{Mutex, OnceLock};
+
+use icgen::codegen::LpEmission;
+use icgen::control::{
+    implicit_interpolating_control, ray_reach, ray_samples, InterpolatingStep, InterpolationLp,
+    OuterLaw, ProblemLaw,
+};
+use icgen::model::Rescale;
+use icgen::opt::embedded_lp::KernelOutcome;
+use icgen::sets::ProblemSets;
+use icgen::spec::OutOfDomain;
+use icgen::testing::{Pipeline, SplitMix64};
+use icgen::{Polytope, Problem};
+use nalgebra::{DMatrix, DVector};
+
+/// Everything the generator computed for one implicit law, in process.
+pub struct LpReference {
+    pub problem: Problem,
+    pub sets: ProblemSets,
+    pub law: ProblemLaw,
+    /// The law.toml bytes.
+    pub source: Vec<u8>,
+    /// The law and Ω_max in the units the sets were computed in, where the LPs run (as
+    /// `icgen simulate` runs them).
+    pub law_n: ProblemLaw,
+    pub omega_max_n: Polytope,
+    /// The emission model of the C code (its tables, slack and box).
+    pub emission: LpEmission,
+    /// LP (4.10) in the kernels' form, the same tables as emitted.
+    pub lp: InterpolationLp,
+    /// The outer set (the domain) in user units and in normalised ones.
+    pub domain: Polytope,
+    pub domain_n: Polytope,
+    /// Vertices of W (empty without a disturbance).
+    pub w_vertices: Vec<DVector<f64>>,
+}
+
+impl LpReference {
+    /// The reference of the law in `toml`, computed on the first call in this process.
+    pub fn get(toml: &'static str) -> &'static LpReference {
+        static CACHE: OnceLock<Mutex<HashMap<&'static str, &'static LpReference>>> =
+            OnceLock::new();
+        let cache = CACHE.get_or_init(|| Mutex::new(HashMap::new()));
+        // Held while computing: a second test asking for the same law waits for it.
+        let mut map = cache.lock().unwrap_or_else(|e| e.into_inner());
+        if let Some(r) = map.get(toml) {
+            return r;
+        }
+        let r: &'static LpReference = Box::leak(Box::new(LpReference::compute(toml)));
+        map.insert(toml, r);
+        r
+    }
+
+    fn compute(toml: &str) -> LpReference {
+        let run = Pipeline::run(Path::new(toml));
+        let units = &run.sets.units;
+        let law_n = run.law.rescale(units);
+        let omega_max_n = units.state_set(&run.sets.omega_max.set);
+        let Some(OuterLaw::Saturated { set, .. }) = &law_n.outer else {
+            panic!("{toml}: an emitted implicit law has a saturated outer controller");
+        };
+        let domain_n = set.clone();
+        let lp = InterpolationLp::try_new(&domain_n, &omega_max_n, &run.problem.tol).unwrap();
+        let emission =
+            LpEmission::new(&run.problem, &run.source, &run.law, &run.sets, "c").unwrap();
+        let domain = run.law.domain(&run.problem).clone();
+        let w_vertices = run
+            .problem
+            .system
+            .model()
+            .disturbance()
+            .map(|d| d.w().vertices(&run.problem.tol).unwrap())
+            .unwrap_or_default();
+        LpReference {
+            problem: run.problem,
+            sets: run.sets,
+            law: run.law,
+            source: run.source,
+            law_n,
+            omega_max_n,
+            emission,
+            lp,
+            domain,
+            domain_n,
+            w_vertices,
+        }
+    }
+
+    /// A state in normalised units.
+    pub fn normalise(&self, x: &DVector<f64>) -> DVector<f64> {
+        self.sets.units.state(x)
+    }
+
+    /// A state in user units.
+    pub fn user_state(&self, xn: &DVector<f64>) -> DVector<f64> {
+        self.sets.units.inverse().state(xn)
+    }
+
+    /// An input in user units.
+    pub fn user_input(&self, un: &DVector<f64>) -> DVector<f64> {
+        self.sets.units.inverse().input(un)
+    }
+
+    /// The in-process implicit law at x (user units), LP (4.10) solved in normalised
+    /// units as `icgen simulate` does: c*, the split (normalised) and u (user units).
+    pub fn implicit(&self, x: &DVector<f64>) -> InterpolatingStep {
+        let xn = self.normalise(x);
+        let mut s = implicit_interpolating_control(
+            self.law_n.outer.as_ref().unwrap(),
+            &self.omega_max_n,
+            &self.law_n.inner_gain,
+            &xn,
+            &self.problem.tol,
+        )
+        .unwrap_or_else(|e| panic!("the in-process LP at {x}: {e}"));
+        s.u = self.user_input(&s.u);
+        s
+    }
+
+    /// The generator's in-process version of the kernels' simplex at x (user units)
+    /// from `warm` (the cold basis when it is not a valid start); `None` in Ω_max.
+    pub fn replica(&self, x: &DVector<f64>, warm: Option<&[usize]>) -> Option<KernelOutcome> {
+        self.lp.kernel_solve(self.normalise(x).as_slice(), warm)
+    }
+
+    fn gains(&self) -> (&DMatrix<f64>, &DMatrix<f64>, &DVector<f64>, &DVector<f64>) {
+        let Some(OuterLaw::Saturated {
+            gain, lower, upper, ..
+        }) = &self.law_n.outer
+        else {
+            unreachable!("checked in compute")
+        };
+        (gain, &self.law_n.inner_gain, lower, upper)
+    }
+
+    /// The kernels' input at x (user units) for the LP point z = (r', c) (normalised):
+    /// clamp(K_s r', c lower, c upper) + K (x~ - r'), clamped into U, in user units.
+    pub fn input_at(&self, x: &DVector<f64>, z: &[f64]) -> DVector<f64> {
+        let (k_s, k, lower, upper) = self.gains();
+        let n = self.problem.nx();
+        let xn = self.normalise(x);
+        let r = DVector::from_column_slice(&z[..n]);
+        let c = z[n].clamp(0.0, 1.0);
+        let mut u = DVector::zeros(k.nrows());
+        for i in 0..u.len() {
+            let outer = if c > self.problem.tol.feasibility() {
+                (k_s.row(i) * &r)[0].clamp(c * lower[i], c * upper[i])
+            } else {
+                0.0
+            };
+            u[i] = (outer + (k.row(i) * (&xn - &r))[0]).clamp(lower[i], upper[i]);
+        }
+        self.user_input(&u)
+    }
+
+    /// The outer controller alone, sat(K_s x), in user units.
+    pub fn outer_alone(&self, x: &DVector<f64>) -> DVector<f64> {
+        let (k_s, _, lower, upper) = self.gains();
+        let mut u = k_s * self.normalise(x);
+        for i in 0..u.len() {
+            u[i] = u[i].clamp(lower[i], upper[i]);
+        }
+        self.user_input(&u)
+    }
+
+    /// What a state outside the domain gets.
+    pub fn outside_input(&self, x: &DVector<f64>) -> DVector<f64> {
+        match self.problem.codegen.out_of_domain {
+            OutOfDomain::Safe => self.problem.codegen.safe_input.clone(),
+            OutOfDomain::Clamp => self.outer_alone(x),
+        }
+    }
+
+    /// Whether x (user units) passes the kernels' domain test (the box and every outer
+    /// row with its slack, in normalised units), evaluated in f64 as they do.
+    pub fn in_domain(&self, x: &DVector<f64>) -> bool {
+        let m = &self.emission;
+        let xn = self.normalise(x);
+        let n = xn.len();
+        (0..n).all(|j| xn[j] >= m.box_lower[j] && xn[j] <= m.box_upper[j])
+            && m.lp_a[m.n_param..m.n_param + m.n_domain]
+                .iter()
+                .zip(&m.domain_slack)
+                .all(|(a, slack)| {
+                    let mut s = 0.0;
+                    for j in 0..n {
+                        s += a[j] * xn[j];
+                    }
+                    s + a[n] <= *slack
+                })
+    }
+
+    /// Why u at x (user units) is not admissible: u outside U, or a successor (any model
+    /// vertex, any vertex of W) outside the domain beyond `slack` (user units, relative
+    /// to each row's right-hand side scale of 1). `None` when admissible.
+    pub fn inadmissible(&self, x: &DVector<f64>, u: &DVector<f64>, slack: f64) -> Option<String> {
+        let sys = &self.problem.system;
+        let u_excess = sys.u().max_violation(u);
+        if u_excess > 1e-9 {
+            return Some(format!("u = {u} leaves U by {u_excess:e}"));
+        }
+        let zero = [DVector::zeros(self.problem.nw().max(1))];
+        let ws: &[DVector<f64>] = if self.w_vertices.is_empty() {
+            &zero
+        } else {
+            &self.w_vertices
+        };
+        for (j, v) in sys.model().vertices().iter().enumerate() {
+            for w in ws {
+                let mut next = &v.a * x + &v.b * u;
+                if let Some(d) = sys.model().disturbance() {
+                    next += d.d() * w;
+                }
+                let by = self.domain_n.max_violation(&self.normalise(&next));
+                if by > slack {
+                    return Some(format!(
+                        "the successor {next} (model vertex {j}, w = {w}) leaves the domain by {by:e}"
+                    ));
+                }
+            }
+        }
+        None
+    }
+
+    /// `count` states of the domain (user units), along random rays of the normalised
+    /// outer set at a uniform fraction of the distance to its boundary.
+    pub fn random_states(&self, count: usize, seed: u64) -> Vec<DVector<f64>> {
+        ray_samples(&self.domain_n, count, seed)
+            .iter()
+            .map(|x| self.user_state(x))
+            .collect()
+    }
+
+    /// States on random rays at `fraction` of the distance to the boundary (user units).
+    pub fn ray_states(&self, count: usize, seed: u64, fraction: f64) -> Vec<DVector<f64>> {
+        let n = self.problem.nx();
+        let mut rng = SplitMix64::new(seed);
+        (0..count)
+            .filter_map(|_| {
+                let d = rng.unit_vector(n);
+                ray_reach(&self.domain_n, &d).map(|rho| self.user_state(&(d * (rho * fraction))))
+            })
+            .collect()
+    }
+
+    /// Finite states outside the domain: just (1e-4 of the distance) and far beyond the
+    /// boundary along random rays, and huge ones.
+    pub fn outside_states(&self, seed: u64) -> Vec<DVector<f64>> {
+        let mut out = self.ray_states(200, seed, 1.0 + 1e-4);
+        out.extend(self.ray_states(100, seed + 1, 2.0));
+        out.extend(self.ray_states(20, seed + 2, 1e200));
+        out
+    }
+
+    /// States with a NaN or an infinity.
+    pub fn non_finite_states(&self) -> Vec<Vec<f64>> {
+        let nx = self.problem.nx();
+        let mut out = Vec::new();
+        for i in 0..nx {
+            for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+                let mut x = vec![0.0; nx];
+                x[i] = bad;
+                out.push(x);
+            }
+        }
+        out.push(vec![f64::NAN; nx]);
+        out
+    }
+}

@@ -1,0 +1,375 @@
+//! The emitted implicit (LP) laws, C through bindgen and Rust, against the in-process
+//! implicit law (LP (4.10) solved by icgen's simplex method in normalised units, as
+//! `icgen simulate` does) and against the generator's in-process version of the
+//! kernels' method (`icgen::opt::embedded_lp`), per law:
+//!
+//! - 10,000 random domain states, cold: c* equal to the in-process LP's to 1e-7; u equal
+//!   to 1e-7 where the two split x alike, and where they do not, the emitted split is
+//!   proven a second optimum (it is feasible with the same c*) and its u admissible (in
+//!   U, every successor in the domain); C and Rust equal bit for bit; the same pivots to
+//!   the same basis as the in-process method;
+//! - warm-started closed loops (time-varying model combinations, disturbances): the same
+//!   checks at every step, status 0 throughout;
+//! - states outside the domain and with NaN or infinities: the documented outputs;
+//! - the builds with an iteration cap of 1: the solver fallback (status 3, the outer
+//!   controller alone, c = 1) where a pivot more was needed, the LP's answer otherwise.
+
+use icgen::opt::embedded_lp::KernelOutcome;
+use icgen::testing::SplitMix64;
+use icgen_equivalence::implicit::LpReference;
+use icgen_equivalence::{LpEvaluator, LpLaw, LpOutput, LpWarm};
+use nalgebra::{DMatrix, DVector};
+
+/// Random domain states per law.
+const RANDOM_STATES: usize = 10_000;
+
+/// How far a successor may leave the (normalised) domain: the kernel's LP tolerance and
+/// the rounding are some 1e-9; the domain check's slack is 1e-7 relative.
+const SUCCESSOR_SLACK: f64 = 1e-7;
+
+fn bits(o: &LpOutput) -> (i32, Vec<u64>, u64, u32) {
+    (
+        o.status,
+        o.u.iter().map(|v| v.to_bits()).collect(),
+        o.c.to_bits(),
+        o.pivots,
+    )
+}
+
+/// One state of the domain: the emitted C and Rust from `warm` (updated), checked
+/// against the in-process LP and the in-process kernel method. Returns the C output and
+/// whether the two splits differed (a second optimum).
+fn check_state(
+    l: &LpLaw,
+    r: &LpReference,
+    x: &DVector<f64>,
+    warm_c: &mut LpWarm,
+    warm_rust: &mut LpWarm,
+) -> (LpOutput, bool) {
+    let start: Option<Vec<usize>> =
+        (!warm_c.basis.is_empty()).then(|| warm_c.basis.iter().map(|&b| b as usize).collect());
+    let c_out = (l.c_eval)(x.as_slice(), warm_c);
+    let rust_out = (l.rust_eval)(x.as_slice(), warm_rust);
+    let at = || format!("{} at x = {x}", l.name);
+    assert_eq!(
+        bits(&c_out),
+        bits(&rust_out),
+        "{}: C {c_out:?} vs Rust {rust_out:?}",
+        at()
+    );
+    assert_eq!(warm_c.basis, warm_rust.basis, "{}: bases", at());
+    assert_eq!(c_out.status, 0, "{}: {c_out:?}", at());
+    let s = r.implicit(x);
+    assert!(
+        (c_out.c - s.c).abs() <= 1e-7,
+        "{}: c* = {} emitted, {} in process",
+        at(),
+        c_out.c,
+        s.c
+    );
+    let u = DVector::from_vec(c_out.u.clone());
+    let z = match r.replica(x, start.as_deref()) {
+        None => {
+            // Ω_max: u = K x, no pivot.
+            assert_eq!(c_out.pivots, 0, "{}", at());
+            assert!((&u - &s.u).amax() <= 1e-9, "{}: u = {u} vs {}", at(), s.u);
+            return (c_out, false);
+        }
+        Some(KernelOutcome::Optimal { z, basis, pivots }) => {
+            let basis: Vec<u32> = basis.iter().map(|&b| b as u32).collect();
+            assert_eq!(
+                (&basis, pivots as u32),
+                (&warm_c.basis, c_out.pivots),
+                "{}: the in-process method's basis and pivots",
+                at()
+            );
+            z
+        }
+        Some(other) => panic!("{}: the in-process method: {other:?}", at()),
+    };
+    // The emitted u is the kernels' input at their LP point.
+    let u_z = r.input_at(x, &z);
+    assert!(
+        (&u - &u_z).amax() <= 1e-12 * (1.0 + u.amax()),
+        "{}: u = {u}, at the LP point {u_z}",
+        at()
+    );
+    if (&u - &s.u).amax() <= 1e-7 {
+        return (c_out, false);
+    }
+    // Two different inputs: both splits must be optimal (the same c* to 1e-7, and the
+    // emitted LP point feasible: every row within the kernel's tolerance), the split
+    // points different, and the emitted input admissible.
+    let n = r.problem.nx();
+    let b = r.lp.rhs(r.normalise(x).as_slice());
+    let lp = r.lp.basis_lp();
+    for (i, bi) in b.iter().enumerate() {
+        let v: f64 = lp.row(i).iter().zip(&z).map(|(a, zj)| a * zj).sum();
+        assert!(
+            v - bi <= 1e-8,
+            "{}: the emitted LP point violates row {i}",
+            at()
+        );
+    }
+    let r_emitted = DVector::from_column_slice(&z[..n]);
+    assert!(
+        (&r_emitted - &s.r_v).amax() > 1e-9,
+        "{}: the same split {r_emitted}, yet u = {u} vs {}",
+        at(),
+        s.u
+    );
+    if let Some(why) = r.inadmissible(x, &u, SUCCESSOR_SLACK) {
+        panic!("{}: a second optimum, but {why}", at());
+    }
+    (c_out, true)
+}
+
+/// 10,000 random domain states, each from a fresh workspace (the cold basis).
+fn cold_states_match_the_in_process_lp(l: &LpLaw) {
+    let r = LpReference::get(l.toml);
+    let states = r.random_states(RANDOM_STATES, 0x1c9e ^ l.nx as u64);
+    let mut second_optima = 0;
+    for x in &states {
+        if check_state(l, r, x, &mut LpWarm::default(), &mut LpWarm::default()).1 {
+            second_optima += 1;
+        }
+    }
+    // A second optimum needs a degenerate LP at x: rare at random states, never most.
+    assert!(
+        second_optima * 10 < states.len(),
+        "{}: {second_optima} of {} states had a second optimum",
+        l.name,
+        states.len()
+    );
+}
+
+/// A random point of the convex hull of `points`.
+fn convex_combination(points: &[DVector<f64>], rng: &mut SplitMix64) -> DVector<f64> {
+    let w: Vec<f64> = points.iter().map(|_| rng.range(0.0, 1.0)).collect();
+    let total: f64 = w.iter().sum();
+    points
+        .iter()
+        .zip(&w)
+        .fold(DVector::zeros(points[0].len()), |s, (p, wi)| {
+            s + p * (wi / total)
+        })
+}
+
+/// Closed loops from states near the domain's boundary, through the emitted C and Rust
+/// each with its own warm-started workspace: every step checked as above, status 0, the
+/// state in X and in the domain, c* non-increasing for a single nominal model without
+/// disturbance (Theorem 4.2).
+fn warm_closed_loops_match_the_in_process_lp(l: &LpLaw) {
+    let r = LpReference::get(l.toml);
+    let p = &r.problem;
+    let sys = &p.system;
+    let mut rng = SplitMix64::new(42);
+    let lyapunov = sys.model().vertices().len() == 1 && sys.model().disturbance().is_none();
+    let mut steps = 0;
+    let mut warm_pivots = 0u64;
+    for x0 in r.ray_states(12, 7, 0.999) {
+        let (mut warm_c, mut warm_rust) = (LpWarm::default(), LpWarm::default());
+        let mut x = x0.clone();
+        let mut last_c = f64::INFINITY;
+        for step in 0..60 {
+            let (out, _) = check_state(l, r, &x, &mut warm_c, &mut warm_rust);
+            warm_pivots += out.pivots as u64;
+            let at = format!("{}: from {x0}, step {step}, x = {x}", l.name);
+            assert!(sys.x().max_violation(&x) <= 1e-6, "{at}: violates X");
+            assert!(r.in_domain(&x), "{at}: outside the domain");
+            if lyapunov {
+                assert!(
+                    out.c <= last_c + 1e-7,
+                    "{at}: c* rose {last_c} -> {}",
+                    out.c
+                );
+            }
+            last_c = out.c;
+            let lambda: Vec<f64> = sys
+                .model()
+                .vertices()
+                .iter()
+                .map(|_| rng.range(0.0, 1.0))
+                .collect();
+            let total: f64 = lambda.iter().sum();
+            let mut a = DMatrix::zeros(p.nx(), p.nx());
+            let mut b = DMatrix::zeros(p.nx(), p.nu());
+            for (v, li) in sys.model().vertices().iter().zip(&lambda) {
+                a += &v.a * (li / total);
+                b += &v.b * (li / total);
+            }
+            let u = DVector::from_vec(out.u.clone());
+            let mut next = &a * &x + &b * &u;
+            if let Some(d) = sys.model().disturbance() {
+                next += d.d() * convex_combination(&r.w_vertices, &mut rng);
+            }
+            x = next;
+            steps += 1;
+        }
+    }
+    assert!(steps >= 600, "{}: {steps} steps", l.name);
+    // Warm starts along a trajectory need far fewer pivots than the cap.
+    let mean = warm_pivots as f64 / steps as f64;
+    assert!(
+        mean < r.emission.iteration_cap as f64 / 4.0,
+        "{}: {mean} pivots per warm step",
+        l.name
+    );
+}
+
+/// Outside the domain: status 1, the documented input (the outer controller alone, or
+/// the safe input), c = 1, no pivot, the workspace untouched; NaN and infinities:
+/// status 2, the safe input.
+fn outside_and_non_finite_states_get_the_documented_outputs(l: &LpLaw) {
+    let r = LpReference::get(l.toml);
+    let evaluators: [(&str, LpEvaluator); 2] = [("C", l.c_eval), ("Rust", l.rust_eval)];
+    for (target, eval) in evaluators {
+        let mut warm = LpWarm::default();
+        eval(r.random_states(1, 3)[0].as_slice(), &mut warm);
+        let kept = warm.clone();
+        for x in r.outside_states(11) {
+            assert!(!r.in_domain(&x), "{}: {x} should be outside", l.name);
+            let out = eval(x.as_slice(), &mut warm);
+            let want = r.outside_input(&x);
+            assert_eq!(
+                (out.status, out.c, out.pivots),
+                (1, 1.0, 0),
+                "{} ({target}) at {x}",
+                l.name
+            );
+            assert!(
+                (DVector::from_vec(out.u.clone()) - &want).amax() <= 1e-12 * (1.0 + want.amax()),
+                "{} ({target}) at {x}: u = {:?}, expected {want}",
+                l.name,
+                out.u
+            );
+            assert!(out.u.iter().all(|v| v.is_finite()));
+            assert!(
+                r.problem
+                    .system
+                    .u()
+                    .max_violation(&DVector::from_vec(out.u.clone()))
+                    <= 1e-12
+            );
+            assert_eq!(warm, kept, "{} ({target}): the workspace changed", l.name);
+        }
+        for x in r.non_finite_states() {
+            let out = eval(&x, &mut warm);
+            assert_eq!(
+                (out.status, out.c),
+                (2, 1.0),
+                "{} ({target}) at {x:?}",
+                l.name
+            );
+            assert_eq!(
+                out.u,
+                r.problem.codegen.safe_input.as_slice().to_vec(),
+                "{} ({target})",
+                l.name
+            );
+            assert_eq!(warm, kept);
+        }
+    }
+}
+
+/// The builds with an iteration cap of 1: where the cold basis needs more than one
+/// pivot, the solver fallback (status 3, sat(K_s x), c = 1, the workspace back at the
+/// cold basis); where it needs at most one, the LP's answer. C and Rust alike.
+fn capped_builds_fall_back_to_the_outer_controller(l: &LpLaw) {
+    let (Some(c_capped), Some(rust_capped)) = (l.c_capped, l.rust_capped) else {
+        return;
+    };
+    let r = LpReference::get(l.toml);
+    let cold: Vec<u32> = r.lp.cold_basis.iter().map(|&b| b as u32).collect();
+    let (mut fallbacks, mut solved) = (0, 0);
+    for x in r.random_states(2000, 17) {
+        let Some(outcome) = r.replica(&x, None) else {
+            continue;
+        };
+        let KernelOutcome::Optimal { pivots, .. } = outcome else {
+            panic!("{}: {outcome:?} at {x}", l.name);
+        };
+        let mut warm_c = LpWarm::default();
+        let mut warm_rust = LpWarm::default();
+        let c_out = c_capped(x.as_slice(), &mut warm_c);
+        let rust_out = rust_capped(x.as_slice(), &mut warm_rust);
+        assert_eq!(bits(&c_out), bits(&rust_out), "{} at {x}", l.name);
+        if pivots <= 1 {
+            solved += 1;
+            assert_eq!(c_out.status, 0, "{} at {x}", l.name);
+            assert!(
+                (c_out.c - r.implicit(&x).c).abs() <= 1e-7,
+                "{} at {x}",
+                l.name
+            );
+        } else {
+            fallbacks += 1;
+            assert_eq!((c_out.status, c_out.c), (3, 1.0), "{} at {x}", l.name);
+            let want = r.outer_alone(&x);
+            assert!(
+                (DVector::from_vec(c_out.u.clone()) - &want).amax() <= 1e-12 * (1.0 + want.amax()),
+                "{} at {x}: u = {:?}, expected sat(K_s x) = {want}",
+                l.name,
+                c_out.u
+            );
+            assert_eq!(
+                warm_c.basis, cold,
+                "{}: the workspace was not reset",
+                l.name
+            );
+            // The fallback is admissible: the outer controller keeps Ω_s invariant.
+            let u = DVector::from_vec(c_out.u.clone());
+            if let Some(why) = r.inadmissible(&x, &u, SUCCESSOR_SLACK) {
+                panic!("{} at {x}: the fallback is not admissible: {why}", l.name);
+            }
+        }
+    }
+    assert!(fallbacks > 100, "{}: {fallbacks} fallbacks", l.name);
+    assert!(solved > 0, "{}: no state solved within the cap", l.name);
+}
+
+icgen_equivalence::include_per_law_tests!();
+
+mod cold {
+    use super::*;
+    per_lp_law_tests!(cold_states_match_the_in_process_lp);
+}
+
+mod warm {
+    use super::*;
+    per_lp_law_tests!(warm_closed_loops_match_the_in_process_lp);
+}
+
+mod outside {
+    use super::*;
+    per_lp_law_tests!(outside_and_non_finite_states_get_the_documented_outputs);
+}
+
+mod capped {
+    use super::*;
+    per_lp_law_tests!(capped_builds_fall_back_to_the_outer_controller);
+}
+
+/// The implicit laws the suite generates: the truck, implicit variants of saturated
+/// examples and random plants.
+#[test]
+fn every_emittable_implicit_law_is_generated() {
+    let names: Vec<&str> = icgen_equivalence::LP_LAWS.iter().map(|l| l.name).collect();
+    assert_eq!(
+        names,
+        [
+            "truck",
+            "ex5_2_implicit",
+            "ex2_5_implicit",
+            "random3",
+            "random4"
+        ]
+    );
+    assert!(
+        icgen_equivalence::LP_LAWS
+            .iter()
+            .filter(|l| l.c_capped.is_some())
+            .count()
+            == 2
+    );
+}
