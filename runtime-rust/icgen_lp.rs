@@ -492,12 +492,8 @@ fn lp_evaluate(x: &[Real; NX], ws: &mut Workspace) -> (Status, [Real; NU], Real)
     };
     ws.basis = work;
 
-    let mut coefficient = z.get(NX).copied().unwrap_or(1.0);
-    if coefficient < 0.0 {
-        coefficient = 0.0;
-    } else if coefficient > 1.0 {
-        coefficient = 1.0;
-    }
+    // z is finite (checked by the run), so the clamp equals the C kernel's comparisons.
+    let coefficient = z.get(NX).copied().unwrap_or(1.0).clamp(0.0, 1.0);
     let mut u = [0.0; NU];
     for (i, v) in u.iter_mut().enumerate() {
         let mut outer: Real = 0.0;

@@ -5,14 +5,23 @@
 //! callgrind on the law's driver (the difference of two runs with different repeat
 //! counts, so reading the input does not count), and in the same run the in-process
 //! sequential region search and the in-process implicit LP.
+//!
+//! Then the implicit laws (the truck, and the 2-state implicit law of Ex. 5.2 as the
+//! Ex. 4.1-sized case): the emitted C's embedded LP per call, warm-started along closed
+//! loops up to Ω_max (every step solves an LP with c* > 0) and cold at random domain
+//! states with c* > 0, the slowest cold state, instructions per call (callgrind on the LP
+//! driver), and in the same run the in-process LP (4.10). `ICGEN_BENCH_IMPLICIT_ONLY=1`
+//! runs only these.
 
 use std::io::Write;
 use std::process::{Command, Stdio};
 use std::time::Instant;
 
 use icgen::codegen::{generate, Target};
+use icgen_equivalence::implicit::LpReference;
 use icgen_equivalence::points::{Reference, States};
-use icgen_equivalence::{DRIVERS, LAWS};
+use icgen_equivalence::{LpLaw, LpWarm, DRIVERS, LAWS, LP_DRIVERS, LP_LAWS};
+use nalgebra::DVector;
 
 const PASSES: usize = 51;
 
@@ -43,6 +52,14 @@ fn instructions(program: &str, repeat: usize, input: &str) -> Option<f64> {
 }
 
 fn main() {
+    if std::env::var_os("ICGEN_BENCH_IMPLICIT_ONLY").is_none() {
+        explicit_laws();
+    }
+    implicit_laws();
+}
+
+/// The explicit laws.
+fn explicit_laws() {
     println!(
         "| law | regions | tree depth | table bytes | emitted C, ns/call | emitted C, instructions/call | sequential search, ns/call | implicit LP, µs/call |"
     );
@@ -128,6 +145,189 @@ fn main() {
         println!(
             "| {name} | {} | {} | {} | {c_ns:.1} | {per_call} | {seq_ns:.0} | {lp_us:.1} |",
             report.n_regions, report.depth, table_bytes
+        );
+    }
+}
+
+/// States of closed loops through the emitted C of an implicit law, from near the
+/// boundary along random rays, up to the step that enters Ω_max (where the law needs no
+/// LP): the sequences a warm-started controller meets. Flattened, with the sequence
+/// starts.
+fn lp_trajectories(l: &LpLaw, r: &LpReference, count: usize) -> (Vec<f64>, Vec<bool>) {
+    let p = &r.problem;
+    let v = &p.system.model().vertices()[0];
+    let mut states = Vec::new();
+    let mut starts = Vec::new();
+    for x0 in r.ray_states(count, 99, 0.999) {
+        let mut x = x0;
+        let mut warm = LpWarm::default();
+        for step in 0..400 {
+            let out = (l.c_eval)(x.as_slice(), &mut warm);
+            if out.status != 0 || out.c <= 0.0 {
+                break;
+            }
+            states.extend(x.iter().copied());
+            starts.push(step == 0);
+            x = &v.a * &x + &v.b * DVector::from_vec(out.u);
+        }
+    }
+    (states, starts)
+}
+
+/// Median µs per call of the emitted C over `states` (warm along the sequences, or cold).
+fn lp_time(l: &LpLaw, states: &[f64], starts: &[bool], cold: bool) -> f64 {
+    let n = starts.len().max(1) as f64;
+    median(
+        (0..PASSES)
+            .map(|_| {
+                let t0 = Instant::now();
+                std::hint::black_box((l.c_run)(std::hint::black_box(states), starts, cold));
+                t0.elapsed().as_secs_f64() * 1e6 / n
+            })
+            .collect(),
+    )
+}
+
+/// The slowest state: per state the fastest of 5 timed cold calls, then the largest.
+fn lp_worst_cold(l: &LpLaw, states: &[f64]) -> f64 {
+    let mut worst: f64 = 0.0;
+    for x in states.chunks_exact(l.nx) {
+        let best = (0..5)
+            .map(|_| {
+                let t0 = Instant::now();
+                std::hint::black_box((l.c_run)(std::hint::black_box(x), &[true], true));
+                t0.elapsed().as_secs_f64() * 1e6
+            })
+            .fold(f64::INFINITY, f64::min);
+        worst = worst.max(best);
+    }
+    worst
+}
+
+/// Instructions per call of the LP driver (callgrind; two repeat counts).
+fn lp_instructions(driver: &str, input: &str, calls: usize, cold: bool) -> String {
+    let run = |repeat: usize| {
+        let mut args = vec!["--tool=callgrind", "--callgrind-out-file=/dev/null", driver];
+        let repeat = repeat.to_string();
+        args.push(&repeat);
+        if cold {
+            args.push("cold");
+        }
+        let mut child = Command::new("valgrind")
+            .args(&args)
+            .stdin(Stdio::piped())
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped())
+            .spawn()
+            .ok()?;
+        child.stdin.take()?.write_all(input.as_bytes()).ok()?;
+        let out = child.wait_with_output().ok()?;
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        let line = stderr.lines().find(|l| l.contains("Collected :"))?;
+        line.split(':').nth(1)?.trim().parse::<f64>().ok()
+    };
+    match (run(1), run(3)) {
+        (Some(a), Some(b)) => format!("{:.0}", (b - a) / (2.0 * calls as f64)),
+        _ => "n/a (valgrind missing)".to_string(),
+    }
+}
+
+/// The driver's input: one state per line, an empty line between sequences.
+fn lp_input(nx: usize, states: &[f64], starts: &[bool]) -> String {
+    let mut s = String::new();
+    for (x, &start) in states.chunks_exact(nx).zip(starts) {
+        if start && !s.is_empty() {
+            s.push('\n');
+        }
+        s += &x
+            .iter()
+            .map(|v| format!("{v:e}"))
+            .collect::<Vec<_>>()
+            .join(" ");
+        s.push('\n');
+    }
+    s
+}
+
+/// The implicit laws: the shipped examples' and the 2-state implicit variant of Ex. 5.2.
+fn implicit_laws() {
+    println!();
+    println!(
+        "| implicit law | LP rows × variables | cap | emitted C warm, µs/call (pivots) | emitted C cold, µs/call (pivots) | cold, slowest state µs | instructions/call warm | instructions/call cold | in-process LP, µs/call |"
+    );
+    println!("|---|---:|---:|---:|---:|---:|---:|---:|---:|");
+    for l in LP_LAWS
+        .iter()
+        .filter(|l| l.toml.contains("/examples/") || l.name == "ex5_2_implicit")
+    {
+        let r = LpReference::get(l.toml);
+        let m = &r.emission;
+        let (warm_states, warm_starts) = lp_trajectories(l, r, 30);
+        let cold: Vec<f64> = r
+            .random_states(2000, 5)
+            .iter()
+            .filter(|x| r.implicit(x).c > 0.0)
+            .flat_map(|x| x.iter().copied().collect::<Vec<f64>>())
+            .collect();
+        let cold_starts = vec![true; cold.len() / l.nx];
+        let pivots = |states: &[f64], starts: &[bool], cold: bool| {
+            let mut warm = LpWarm::default();
+            let mut total = 0u64;
+            for (x, &start) in states.chunks_exact(l.nx).zip(starts) {
+                if cold || start {
+                    warm = LpWarm::default();
+                }
+                total += (l.c_eval)(x, &mut warm).pivots as u64;
+            }
+            total as f64 / starts.len().max(1) as f64
+        };
+        let warm_us = lp_time(l, &warm_states, &warm_starts, false);
+        let cold_us = lp_time(l, &cold, &cold_starts, true);
+        let worst = lp_worst_cold(l, &cold);
+        let driver = LP_DRIVERS.iter().find(|d| d.name == l.name).unwrap().plain;
+        let warm_instr = lp_instructions(
+            driver,
+            &lp_input(l.nx, &warm_states, &warm_starts),
+            warm_starts.len(),
+            false,
+        );
+        let cold_instr = lp_instructions(
+            driver,
+            &lp_input(l.nx, &cold, &cold_starts),
+            cold_starts.len(),
+            true,
+        );
+        let sample: Vec<DVector<f64>> = cold
+            .chunks_exact(l.nx)
+            .take(500)
+            .map(DVector::from_column_slice)
+            .collect();
+        let lp_us = median(
+            (0..3)
+                .map(|_| {
+                    let t0 = Instant::now();
+                    for x in &sample {
+                        std::hint::black_box(r.implicit(x));
+                    }
+                    t0.elapsed().as_secs_f64() * 1e6 / sample.len() as f64
+                })
+                .collect(),
+        );
+        println!(
+            "| {} | {} × {} | {} | {warm_us:.2} ({:.2}) | {cold_us:.2} ({:.2}) | {worst:.2} | {warm_instr} | {cold_instr} | {lp_us:.1} |",
+            l.name,
+            m.n_rows,
+            m.nz,
+            m.iteration_cap,
+            pivots(&warm_states, &warm_starts, false),
+            pivots(&cold, &cold_starts, true),
+        );
+        println!(
+            "<!-- {}: warm over {} steps of {} closed loops up to Ω_max, cold over {} random domain states with c* > 0 -->",
+            l.name,
+            warm_starts.len(),
+            warm_starts.iter().filter(|s| **s).count(),
+            cold_starts.len()
         );
     }
 }

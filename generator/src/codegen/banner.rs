@@ -296,7 +296,12 @@ pub(super) fn lp_banner(
             m.n_param + m.n_domain - 1
         ));
     }
-    if !m.inner_in_domain {
+    if m.inner_in_domain {
+        s.push(
+            "  Ω_max lies inside it (checked row by row with an LP), so a state in Ω_max needs no domain test."
+                .into(),
+        );
+    } else {
         s.push(
             "  WARNING: Ω_max does not lie in the outer set, so a successor may leave the domain (status 1)."
                 .into(),
@@ -319,6 +324,10 @@ pub(super) fn lp_banner(
     s.push(format!(
         "Work: at most {} pivots per call (ICGEN_LP_ITERATION_CAP), each iteration {} multiply-adds (LU of the basis matrix, three solves, the scan of every row); at most {} multiply-adds per call; about {} bytes of stack.",
         m.iteration_cap, m.iteration_multiply_adds, m.worst_case_multiply_adds, m.stack_bytes
+    ));
+    s.push(format!(
+        "Workspace: {}_workspace, {} bytes before padding (the warm-start basis, the last call's pivots, scratch for the row scans), owned by the caller: one per control loop.",
+        m.prefix, m.workspace_bytes
     ));
     s.push(
         "Inside Ω_max the LP's only optimum is c = 0, r' = 0: u = K x without a simplex iteration."

@@ -105,6 +105,9 @@ pub struct LpEmission {
     pub worst_case_multiply_adds: usize,
     /// About how many bytes of stack one call uses for its arrays.
     pub stack_bytes: usize,
+    /// Bytes of the caller's workspace (the basis, the pivot count, the scan scratch),
+    /// without padding.
+    pub workspace_bytes: usize,
     /// Comment lines at the top of every file.
     pub banner: Vec<String>,
     /// Bytes of the tables.
@@ -203,12 +206,14 @@ impl LpEmission {
             + (lp.rules.iteration_cap + 2) * iteration_multiply_adds
             + 2 * nu * nx;
         let stack_bytes = 8 * (nz * nz + 6 * nz + lp.n_param + 2 * nx) + 4 * 2 * nz;
+        let index_bytes = crate::bst::index_bytes(n_rows.saturating_sub(1)).min(4);
+        let workspace_bytes = index_bytes * nz + 4 + 8 * n_rows;
 
         let mut m = LpEmission {
             prefix: p.codegen.prefix.clone(),
             macro_prefix: p.codegen.prefix.to_ascii_uppercase(),
             real: p.codegen.real,
-            index_bytes: crate::bst::index_bytes(n_rows.saturating_sub(1)).min(4),
+            index_bytes,
             nx,
             nu,
             nz,
@@ -246,6 +251,7 @@ impl LpEmission {
             iteration_multiply_adds,
             worst_case_multiply_adds,
             stack_bytes,
+            workspace_bytes,
             banner: Vec::new(),
             table_bytes: 0,
         };

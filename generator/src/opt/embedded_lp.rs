@@ -228,8 +228,8 @@ impl BasisLp<'_> {
             }
             let mut worst = rules.primal;
             let mut entering = None;
-            for i in 0..n_rows {
-                let v = dot(self.row(i), &z) - b[i];
+            for (i, bi) in b.iter().enumerate() {
+                let v = dot(self.row(i), &z) - bi;
                 if v > worst {
                     worst = v;
                     entering = Some(i);
