@@ -46,7 +46,9 @@
  *                 y_k / d_k <= t_max the largest d_k (Bland: the smallest row index),
  *                 ties to the smallest row index; so every multiplier stays above
  *                 -ICGEN_LP_TOL_DUAL / 2
- *   optimal       no row violated by more than ICGEN_LP_TOL_PRIMAL
+ *   optimal       no row violated by more than ICGEN_LP_TOL_PRIMAL (a row scan may skip
+ *                 rows that provably cannot be violated, see icgen_lp_scan_state: the
+ *                 same decision as a full scan)
  *   failure       a basis matrix pivot below ICGEN_LP_TOL_SINGULAR, a multiplier below
  *                 -ICGEN_LP_TOL_DUAL, no d_k > ICGEN_LP_TOL_PIVOT (the LP is infeasible),
  *                 or ICGEN_LP_ITERATION_CAP pivots without reaching the optimum.
@@ -66,8 +68,9 @@
  * clamped into the box U as a last safety net, and u = S_u u~.
  *
  * The including file provides:
- *   icgen_real, icgen_index       float or double; the smallest unsigned type holding
- *                                 every row index
+ *   icgen_real, icgen_index       double (the generator emits implicit laws in double
+ *                                 only: the tolerances below are set for it); the
+ *                                 smallest unsigned type holding every row index
  *   ICGEN_NX, ICGEN_NU            state and input dimensions
  *   ICGEN_LP_NZ                   LP variables, ICGEN_NX + 1 (the basis size)
  *   ICGEN_LP_N_ROWS               LP rows
@@ -80,6 +83,12 @@
  *   ICGEN_LP_INNER_IN_DOMAIN      1: Omega_max lies in the domain (checked by the
  *                                 generator), so a state in Omega_max skips the domain
  *                                 rows
+ *   ICGEN_LP_DOMAIN_IMPLIED       1: every LP point the kernel accepts proves that x
+ *                                 passes the domain test (the generator's bound, see
+ *                                 the banner), so the domain rows are tested only after
+ *                                 a failed LP (to tell status 1 from status 3): the same
+ *                                 statuses as testing them first, one scan of the outer
+ *                                 rows less per call
  *   ICGEN_OUT_OF_DOMAIN_SAFE      1: a state outside the domain gets icgen_safe_input;
  *                                 0: it gets the outer controller sat(K_s x~)
  *   icgen_lp_a[ICGEN_LP_N_ROWS][ICGEN_LP_NZ], icgen_lp_b0[ICGEN_LP_N_ROWS]
@@ -381,13 +390,40 @@ static void icgen_lp_solve_transposed(const icgen_lp_lu *f, const icgen_real c[I
     }
 }
 
-/* The row scans of one run. A full scan records, per row, w_i = v_i^2 when the row's
- * violation v_i = a_i.z_ref - b_i at its vertex z_ref is negative, and -1 otherwise. A
- * later scan at z skips the rows with w_i > |z - z_ref|_2^2 (1 + 1e-6): for a row of unit
- * norm |a.(z - z_ref)| <= |z - z_ref|_2, so such a row has v < 0 at z, up to rounding far
- * below ICGEN_LP_TOL_PRIMAL, and a full scan would not pick it either: both pick the same
- * row. After a scan that visited more than half of the rows the next one is full again
- * and moves z_ref. Without scratch space (w null) every scan is full. */
+/* The row scans of one run. A full scan records every row's violation v_i = a_i.z_ref - b_i
+ * at its vertex z_ref. A later scan at z skips the rows with v_i < -rho, where rho >=
+ * |z - z_ref|_2 (an upper bound computed without a square root, see icgen_lp_radius): for
+ * a row of unit norm |a.(z - z_ref)| <= |z - z_ref|_2, so such a row has v < 0 at z, up to
+ * rounding far below ICGEN_LP_TOL_PRIMAL, and a full scan would not pick it either: both
+ * pick the same row. After a scan that visited more than half of the rows the next one
+ * is full again and moves z_ref. Without scratch space (w null) every scan is full. */
+/* An upper bound on |z - z_ref|_2 without a square root: Newton's step g -> (g + m/g)/2
+ * for sqrt(m), m = |z - z_ref|_2^2, never goes below sqrt(m) from any g > 0 (the mean of
+ * g and m/g is at least their geometric mean), and three steps from g = max_k |z_k -
+ * z_ref_k| (at least sqrt(m / NZ)) come within a few per mille of it; the factor
+ * 1 + 1e-9 covers the rounding. */
+static icgen_real icgen_lp_radius(const icgen_real z[ICGEN_LP_NZ], const icgen_real z_ref[ICGEN_LP_NZ])
+{
+    icgen_real m = (icgen_real)0;
+    icgen_real g = (icgen_real)0;
+    unsigned k;
+    for (k = 0u; k < ICGEN_LP_NZ; ++k) {
+        const icgen_real d = z[k] - z_ref[k];
+        const icgen_real a = icgen_abs(d);
+        m += d * d;
+        if (a > g) {
+            g = a;
+        }
+    }
+    if (!(g > (icgen_real)0)) {
+        return (icgen_real)0;
+    }
+    for (k = 0u; k < 3u; ++k) {
+        g = (icgen_real)0.5 * (g + m / g);
+    }
+    return g * (icgen_real)1.000000001;
+}
+
 typedef struct {
     icgen_real *w;
     icgen_real z_ref[ICGEN_LP_NZ];
@@ -399,7 +435,7 @@ static void icgen_lp_record(icgen_lp_scan_state *scan, unsigned r, icgen_real v,
                             unsigned *entering)
 {
     if (scan->w != 0) {
-        scan->w[r] = v < (icgen_real)0 ? v * v : (icgen_real)-1;
+        scan->w[r] = v;
     }
     icgen_lp_price(r, v, bland, worst, entering);
 }
@@ -422,15 +458,10 @@ static void icgen_lp_scan(icgen_lp_scan_state *scan, const icgen_real bp[ICGEN_L
         }
         scan->full = 0;
     } else {
-        icgen_real moved = (icgen_real)0;
+        const icgen_real radius = icgen_lp_radius(z, scan->z_ref);
         unsigned visited = 0u;
-        for (k = 0u; k < ICGEN_LP_NZ; ++k) {
-            const icgen_real dz = z[k] - scan->z_ref[k];
-            moved += dz * dz;
-        }
-        moved *= (icgen_real)1.000001;
         for (i = 0u; i < ICGEN_LP_N_ROWS; ++i) {
-            if (scan->w[i] > moved) {
+            if (scan->w[i] < -radius) {
                 continue;
             }
             ++visited;
@@ -595,6 +626,19 @@ static void icgen_safe_output(icgen_real u[ICGEN_NU])
     }
 }
 
+/* The output for a finite state outside the domain: the safe input, or with the "clamp"
+ * policy the outer controller alone; c = 1. */
+static void icgen_outside_output(const icgen_real xs[ICGEN_NX], icgen_real u[ICGEN_NU], icgen_real *c)
+{
+#if ICGEN_OUT_OF_DOMAIN_SAFE
+    (void)xs;
+    icgen_safe_output(u);
+#else
+    icgen_outer_alone(xs, u);
+#endif
+    *c = (icgen_real)1;
+}
+
 /* Whether the normalised state xs, inside the bounding box, is in the domain: every
  * outer row holds at z = (xs, 1) within its slack. Written so that a NaN fails. */
 static int icgen_lp_in_domain(const icgen_real xs[ICGEN_NX])
@@ -656,13 +700,11 @@ static int icgen_lp_evaluate(const icgen_real x[ICGEN_NX], icgen_real u[ICGEN_NU
             }
         }
     }
-    if (!in_box || !((ICGEN_LP_INNER_IN_DOMAIN && in_omega_max) || icgen_lp_in_domain(xs))) {
-#if ICGEN_OUT_OF_DOMAIN_SAFE
-        icgen_safe_output(u);
-#else
-        icgen_outer_alone(xs, u);
-#endif
-        *c = (icgen_real)1;
+    /* The domain rows: skipped in Omega_max when it lies in the domain, and deferred to
+     * a failed LP when every solved LP implies them (ICGEN_LP_DOMAIN_IMPLIED). */
+    if (!in_box || !((ICGEN_LP_INNER_IN_DOMAIN && in_omega_max) || ICGEN_LP_DOMAIN_IMPLIED ||
+                     icgen_lp_in_domain(xs))) {
+        icgen_outside_output(xs, u, c);
         return ICGEN_STATUS_OUT_OF_DOMAIN;
     }
     if (in_omega_max) {
@@ -690,6 +732,12 @@ static int icgen_lp_evaluate(const icgen_real x[ICGEN_NX], icgen_real u[ICGEN_NU
         *pivots = made;
     }
     if (run != ICGEN_LP_OPTIMAL) {
+        if (ICGEN_LP_DOMAIN_IMPLIED && !icgen_lp_in_domain(xs)) {
+            /* The status the domain test would have given before the LP; the workspace is
+             * left as it is, as for every state outside the domain. */
+            icgen_outside_output(xs, u, c);
+            return ICGEN_STATUS_OUT_OF_DOMAIN;
+        }
         if (basis != 0) {
             for (k = 0u; k < ICGEN_LP_NZ; ++k) {
                 basis[k] = icgen_lp_cold_basis[k];

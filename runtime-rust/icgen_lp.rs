@@ -17,6 +17,8 @@
 //   DEGENERATE_RUN            degenerate pivots in a row before Bland's rule
 //   TOL_PRIMAL, TOL_DUAL, TOL_PIVOT, TOL_SINGULAR, C_ZERO   the tolerances
 //   INNER_IN_DOMAIN           Ω_max lies in the domain: a state in Ω_max skips the rows
+//   DOMAIN_IMPLIED            every accepted LP point proves the domain test: the rows are
+//                             tested only after a failed LP
 //   OUT_OF_DOMAIN_SAFE        true: outside the domain SAFE_INPUT; false: sat(K_s x~)
 //   LP_A, LP_B0, LP_E         rows a·z <= b0 + e·x~ (e for the first N_PARAM rows)
 //   DOMAIN_SLACK              per outer row: its slack at z = (x~, 1)
@@ -229,15 +231,36 @@ fn rhs(bp: &[Real; N_PARAM], r: usize) -> Real {
 }
 
 /// The row scans of one run (see `icgen_lp_scan_state` in the C kernel): a full scan
-/// records, per row, `w_i = v_i²` when the row's violation `v_i` at the vertex `z_ref` is
-/// negative and -1 otherwise; a later scan at z skips the rows with
-/// `w_i > |z - z_ref|₂² (1 + 1e-6)`, which cannot be violated at z (a row has unit norm),
-/// so it picks the same row as a full scan. After a scan that visited more than half of
-/// the rows the next one is full again.
+/// records every row's violation `v_i` at the vertex `z_ref`; a later scan at z skips the
+/// rows with `v_i < -ρ`, `ρ >= |z - z_ref|₂` (`radius`), which cannot be violated at z (a
+/// row has unit norm), so it picks the same row as a full scan. After a scan that visited
+/// more than half of the rows the next one is full again.
 struct Scan<'a> {
     w: &'a mut [Real; N_ROWS],
     z_ref: [Real; NZ],
     full: bool,
+}
+
+/// An upper bound on `|z - z_ref|₂` without a square root (as `icgen_lp_radius` in the C
+/// kernel): three Newton steps for `sqrt(m)` from `max_k |z_k - z_ref_k|`, which never go
+/// below `sqrt(m)`, times 1 + 1e-9 for the rounding.
+fn radius(z: &[Real; NZ], z_ref: &[Real; NZ]) -> Real {
+    let mut m: Real = 0.0;
+    let mut g: Real = 0.0;
+    for (zk, rk) in z.iter().zip(z_ref.iter()) {
+        let d = zk - rk;
+        m += d * d;
+        if d.abs() > g {
+            g = d.abs();
+        }
+    }
+    if g.is_nan() || g <= 0.0 {
+        return 0.0;
+    }
+    for _ in 0..3 {
+        g = 0.5 * (g + m / g);
+    }
+    g * 1.000000001
 }
 
 /// Pricing of row r with violation v: the most violated row so far, or with Bland's rule
@@ -257,21 +280,16 @@ impl Scan<'_> {
         if self.full {
             for (i, (a, w)) in LP_A.iter().zip(self.w.iter_mut()).enumerate() {
                 let v = dot(a, z) - rhs(bp, i);
-                *w = if v < 0.0 { v * v } else { -1.0 };
+                *w = v;
                 price(i, v, bland, &mut worst, &mut entering);
             }
             self.z_ref = *z;
             self.full = false;
         } else {
-            let mut moved: Real = 0.0;
-            for (zk, rk) in z.iter().zip(self.z_ref.iter()) {
-                let dz = zk - rk;
-                moved += dz * dz;
-            }
-            moved *= 1.000001;
+            let radius = radius(z, &self.z_ref);
             let mut visited = 0usize;
             for (i, (a, w)) in LP_A.iter().zip(self.w.iter()).enumerate() {
-                if *w > moved {
+                if *w < -radius {
                     continue;
                 }
                 visited += 1;
@@ -416,6 +434,16 @@ fn outer_alone(xs: &[Real; NX]) -> [Real; NU] {
     u
 }
 
+/// The input for a finite state outside the domain: the safe input, or with the "clamp"
+/// policy the outer controller alone.
+fn outside_output(xs: &[Real; NX]) -> [Real; NU] {
+    if OUT_OF_DOMAIN_SAFE {
+        SAFE_INPUT
+    } else {
+        outer_alone(xs)
+    }
+}
+
 /// Whether the normalised state xs, inside the bounding box, is in the domain: every
 /// outer row holds at z = (xs, 1) within its slack. Written so that a NaN fails.
 fn in_domain(xs: &[Real; NX]) -> bool {
@@ -456,13 +484,10 @@ fn lp_evaluate(x: &[Real; NX], ws: &mut Workspace) -> (Status, [Real; NU], Real)
             }
         }
     }
-    if !in_box || !((INNER_IN_DOMAIN && in_omega_max) || in_domain(&xs)) {
-        let u = if OUT_OF_DOMAIN_SAFE {
-            SAFE_INPUT
-        } else {
-            outer_alone(&xs)
-        };
-        return (Status::OutOfDomain, u, 1.0);
+    // The domain rows: skipped in Ω_max when it lies in the domain, and deferred to a
+    // failed LP when every solved LP implies them (DOMAIN_IMPLIED).
+    if !in_box || !((INNER_IN_DOMAIN && in_omega_max) || DOMAIN_IMPLIED || in_domain(&xs)) {
+        return (Status::OutOfDomain, outside_output(&xs), 1.0);
     }
     if in_omega_max {
         // In Ω_max: z = 0 is the only optimum, u = K x~.
@@ -486,6 +511,11 @@ fn lp_evaluate(x: &[Real; NX], ws: &mut Workspace) -> (Status, [Real; NU], Real)
     let z = match outcome {
         Run::Optimal(z) => z,
         Run::BadStart | Run::Failed => {
+            if DOMAIN_IMPLIED && !in_domain(&xs) {
+                // The status the domain test would have given before the LP; the
+                // workspace's basis is left as it is.
+                return (Status::OutOfDomain, outside_output(&xs), 1.0);
+            }
             ws.basis = COLD_BASIS;
             return (Status::SolverFallback, outer_alone(&xs), 1.0);
         }

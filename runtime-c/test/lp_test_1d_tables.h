@@ -36,6 +36,7 @@ typedef uint8_t icgen_index;
 #define ICGEN_LP_TOL_SINGULAR ((icgen_real)1e-10)
 #define ICGEN_LP_C_ZERO ((icgen_real)1e-8)
 #define ICGEN_LP_INNER_IN_DOMAIN 1
+#define ICGEN_LP_DOMAIN_IMPLIED 0
 #define ICGEN_OUT_OF_DOMAIN_SAFE 0
 
 static const icgen_real icgen_lp_a[ICGEN_LP_N_ROWS][ICGEN_LP_NZ] = {

@@ -12,6 +12,9 @@
  *   4..7  Omega_s,   (f, -2) s5 . z <= 0         for f = e1, e2, -e1, -e2
  *   8, 9  c <= 1, -c <= 0
  * Cold basis {4, 5, 9}: multipliers (0, 0, 1), vertex 0.
+ * Domain slack 1e-7 relative (the box [-2 - 2e-7, 2 + 2e-7]^2, 2e-7 s5 on each outer row),
+ * wide enough for the LP to imply the domain test (ICGEN_LP_DOMAIN_IMPLIED): the bound
+ * 1e-9 (1 + (sqrt 2 + 2) / sqrt 5) is far below half of it.
  */
 #include <stdint.h>
 
@@ -34,6 +37,7 @@ typedef uint8_t icgen_index;
 #define ICGEN_LP_TOL_SINGULAR ((icgen_real)1e-10)
 #define ICGEN_LP_C_ZERO ((icgen_real)1e-8)
 #define ICGEN_LP_INNER_IN_DOMAIN 1
+#define ICGEN_LP_DOMAIN_IMPLIED 1
 #define ICGEN_OUT_OF_DOMAIN_SAFE 1
 
 static const icgen_real icgen_lp_a[ICGEN_LP_N_ROWS][ICGEN_LP_NZ] = {
@@ -58,11 +62,11 @@ static const icgen_real icgen_lp_e[ICGEN_LP_N_PARAM][ICGEN_NX] = {
     {0.0, 0.7071067811865476},
 };
 static const icgen_real icgen_lp_domain_slack[ICGEN_LP_N_DOMAIN] = {
-    8.94427190999916e-10, 8.94427190999916e-10, 8.94427190999916e-10, 8.94427190999916e-10,
+    8.94427190999916e-8, 8.94427190999916e-8, 8.94427190999916e-8, 8.94427190999916e-8,
 };
 static const icgen_index icgen_lp_cold_basis[ICGEN_LP_NZ] = {4u, 5u, 9u};
-static const icgen_real icgen_box_lower[ICGEN_NX] = {-2.000000002, -2.000000002};
-static const icgen_real icgen_box_upper[ICGEN_NX] = {2.000000002, 2.000000002};
+static const icgen_real icgen_box_lower[ICGEN_NX] = {-2.0000002, -2.0000002};
+static const icgen_real icgen_box_upper[ICGEN_NX] = {2.0000002, 2.0000002};
 static const icgen_real icgen_x_unit_inv[ICGEN_NX] = {0.5, 2.0};
 static const icgen_real icgen_u_unit[ICGEN_NU] = {4.0};
 static const icgen_real icgen_gain_k[ICGEN_NU][ICGEN_NX] = {{-0.5, -0.4}};

@@ -18,6 +18,7 @@ const TOL_PIVOT: Real = 1e-9;
 const TOL_SINGULAR: Real = 1e-10;
 const C_ZERO: Real = 1e-8;
 const INNER_IN_DOMAIN: bool = true;
+const DOMAIN_IMPLIED: bool = false;
 const OUT_OF_DOMAIN_SAFE: bool = false;
 
 #[allow(clippy::approx_constant)]

@@ -1,6 +1,7 @@
 // The hand-written 2-state law of `runtime-c/test/lp_test_2d.c` (Ω_s = [-2, 2]², Ω_max =
 // [-1, 1]², units x~ = (x_1 / 2, x_2 / 0.5), u = 4 u~, the "safe" policy) for the Rust LP
-// kernel. Included by `tests/tests/kernel.rs` into a module of its own, which compares
+// kernel, with its domain slack of 1e-7 and the domain test implied by the LP. Included
+// by `tests/tests/kernel.rs` into a module of its own, which compares
 // this kernel with the C kernel and the generator's in-process method state by state.
 
 type Real = f64;
@@ -19,6 +20,7 @@ const TOL_PIVOT: Real = 1e-9;
 const TOL_SINGULAR: Real = 1e-10;
 const C_ZERO: Real = 1e-8;
 const INNER_IN_DOMAIN: bool = true;
+const DOMAIN_IMPLIED: bool = true;
 const OUT_OF_DOMAIN_SAFE: bool = true;
 
 #[allow(clippy::approx_constant)]
@@ -39,10 +41,10 @@ static LP_A: [[Real; NZ]; N_ROWS] = [
 ];
 static LP_B0: [Real; N_ROWS] = [S2, S2, S2, S2, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0];
 static LP_E: [[Real; NX]; N_PARAM] = [[-S2, 0.0], [0.0, -S2], [S2, 0.0], [0.0, S2]];
-static DOMAIN_SLACK: [Real; N_DOMAIN] = [8.94427190999916e-10; N_DOMAIN];
+static DOMAIN_SLACK: [Real; N_DOMAIN] = [8.94427190999916e-8; N_DOMAIN];
 const COLD_BASIS: [Index; NZ] = [4, 5, 9];
-static BOX_LOWER: [Real; NX] = [-2.000000002, -2.000000002];
-static BOX_UPPER: [Real; NX] = [2.000000002, 2.000000002];
+static BOX_LOWER: [Real; NX] = [-2.0000002, -2.0000002];
+static BOX_UPPER: [Real; NX] = [2.0000002, 2.0000002];
 static X_UNIT_INV: [Real; NX] = [0.5, 2.0];
 static U_UNIT: [Real; NU] = [4.0];
 static GAIN_K: [[Real; NX]; NU] = [[-0.5, -0.4]];

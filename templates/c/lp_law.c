@@ -28,6 +28,7 @@ typedef {{ m.index_bytes|index_type }} icgen_index;
 #define ICGEN_LP_TOL_SINGULAR ((icgen_real){{ m.tol_singular|real(m.real) }})
 #define ICGEN_LP_C_ZERO ((icgen_real){{ m.c_zero|real(m.real) }})
 #define ICGEN_LP_INNER_IN_DOMAIN {% if m.inner_in_domain %}1{% else %}0{% endif %}
+#define ICGEN_LP_DOMAIN_IMPLIED {% if m.domain_implied %}1{% else %}0{% endif %}
 #define ICGEN_OUT_OF_DOMAIN_SAFE {% if m.out_of_domain_safe() %}1{% else %}0{% endif %}
 
 /* LP rows a.z <= b0 + e.x~, z = (r', c), unit norm: Omega_max (the first

@@ -37,6 +37,9 @@ const TOL_SINGULAR: Real = {{ m.tol_singular|real(m.real) }};
 const C_ZERO: Real = {{ m.c_zero|real(m.real) }};
 /// Ω_max lies in the domain: a state in Ω_max needs no domain test.
 const INNER_IN_DOMAIN: bool = {{ m.inner_in_domain }};
+/// Every LP point the kernel accepts proves the domain test: the domain rows are tested
+/// only after a failed LP.
+const DOMAIN_IMPLIED: bool = {{ m.domain_implied }};
 /// A state outside the domain gets `SAFE_INPUT` (true) or the outer controller alone.
 const OUT_OF_DOMAIN_SAFE: bool = {{ m.out_of_domain_safe() }};
 

@@ -39,6 +39,9 @@
  *     [0.707106781186547, 0.7071067811865481] . x <= 3.4648232278140823
  *     [1.0, 0.0] . x <= 5.0
  *   Ω_max lies inside it (checked row by row with an LP), so a state in Ω_max needs no domain test.
+ *   Every LP point the kernel accepts implies the domain test (per outer row i, by weak duality over Ω_max:
+ *   F_i x - g_i <= τ (ν_i + Λ_i + g_i) + max(0, h_i - g_i), checked to be at most half of the row's slack), so
+ *   the domain rows are tested only after a failed LP, to tell status 1 from 3: the same statuses as testing first.
  *
  * Units: the tables are in icgen's normalised units x~ = x / S_x, u = S_u u~, S_x = [4.0, 2.0], S_u = [1.0] (powers of two: exact).
  * LP: 3 variables z = (r', c), 18 rows a.z <= b0 + e.x~ of unit norm: 4 of Ω_max (their right-hand side depends on x), 12 of the outer set, c <= 1, -c <= 0; tables 851 bytes.

@@ -37,6 +37,9 @@
  * Domain: the outer set. A state is in the domain when it lies in its bounding box and every row holds with the slack below.
  *   (1052 rows: too many to list here; they are rows 76 .. 1127 of the table lp_a, in normalised units, z = (x~, 1).)
  *   Ω_max lies inside it (checked row by row with an LP), so a state in Ω_max needs no domain test.
+ *   Every LP point the kernel accepts implies the domain test (per outer row i, by weak duality over Ω_max:
+ *   F_i x - g_i <= τ (ν_i + Λ_i + g_i) + max(0, h_i - g_i), checked to be at most half of the row's slack), so
+ *   the domain rows are tested only after a failed LP, to tell status 1 from 3: the same statuses as testing first.
  *
  * Units: the tables are in icgen's normalised units x~ = x / S_x, u = S_u u~, S_x = [256.0, 8.0, 4.0, 4.0, 1.0, 2.0], S_u = [0.5, 0.5] (powers of two: exact).
  * LP: 7 variables z = (r', c), 1130 rows a.z <= b0 + e.x~ of unit norm: 76 of Ω_max (their right-hand side depends on x), 1052 of the outer set, c <= 1, -c <= 0; tables 84798 bytes.

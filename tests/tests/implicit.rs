@@ -218,8 +218,8 @@ fn warm_closed_loops_match_the_in_process_lp(l: &LpLaw) {
 }
 
 /// Outside the domain: status 1, the documented input (the outer controller alone, or
-/// the safe input), c = 1, no pivot, the workspace untouched; NaN and infinities:
-/// status 2, the safe input.
+/// the safe input), c = 1, the workspace's basis untouched; NaN and infinities: status
+/// 2, the safe input.
 fn outside_and_non_finite_states_get_the_documented_outputs(l: &LpLaw) {
     let r = LpReference::get(l.toml);
     let evaluators: [(&str, LpEvaluator); 2] = [("C", l.c_eval), ("Rust", l.rust_eval)];
@@ -231,9 +231,11 @@ fn outside_and_non_finite_states_get_the_documented_outputs(l: &LpLaw) {
             assert!(!r.in_domain(&x), "{}: {x} should be outside", l.name);
             let out = eval(x.as_slice(), &mut warm);
             let want = r.outside_input(&x);
+            // (With the domain test implied by the LP, a state inside the box runs the LP
+            // before its domain rows are tested: pivots are not 0 then.)
             assert_eq!(
-                (out.status, out.c, out.pivots),
-                (1, 1.0, 0),
+                (out.status, out.c),
+                (1, 1.0),
                 "{} ({target}) at {x}",
                 l.name
             );
@@ -252,6 +254,34 @@ fn outside_and_non_finite_states_get_the_documented_outputs(l: &LpLaw) {
                     <= 1e-12
             );
             assert_eq!(warm, kept, "{} ({target}): the workspace changed", l.name);
+        }
+        // Around the boundary, within and just beyond the domain test's slack: status 1
+        // exactly where the kernels' domain test fails (whether it runs before the LP or,
+        // implied by the LP, after a failed one), else 0 (or 3 where the LP has no point
+        // within its tolerance, in the slack band).
+        for (k, fraction) in [
+            1.0 - 1e-9,
+            1.0,
+            1.0 + 1e-9,
+            1.0 + 1e-8,
+            1.0 + 1e-7,
+            1.0 + 1e-6,
+        ]
+        .iter()
+        .enumerate()
+        {
+            for x in r.ray_states(50, 100 + k as u64, *fraction) {
+                let out = eval(x.as_slice(), &mut LpWarm::default());
+                if r.in_domain(&x) {
+                    assert!(
+                        out.status == 0 || out.status == 3,
+                        "{} ({target}) at {x} (in the domain): {out:?}",
+                        l.name
+                    );
+                } else {
+                    assert_eq!(out.status, 1, "{} ({target}) at {x} (outside)", l.name);
+                }
+            }
         }
         for x in r.non_finite_states() {
             let out = eval(&x, &mut warm);

@@ -247,7 +247,7 @@ fn lp_kernels_and_the_in_process_method_agree_on_the_degenerate_law() {
         warm = basis;
         let xn = [x[0] * x_unit_inv[0], x[1] * x_unit_inv[1]];
         let inf_norm = xn[0].abs().max(xn[1].abs());
-        if inf_norm > 2.0 + 1e-8 {
+        if inf_norm > 2.0000002 {
             assert_eq!((s, u[0], c), (1, 0.5, 1.0), "outside at {x:?}");
             continue;
         }

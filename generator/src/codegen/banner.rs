@@ -301,6 +301,11 @@ pub(super) fn lp_banner(
             "  Ω_max lies inside it (checked row by row with an LP), so a state in Ω_max needs no domain test."
                 .into(),
         );
+        if m.domain_implied {
+            s.push("  Every LP point the kernel accepts implies the domain test (per outer row i, by weak duality over Ω_max:".into());
+            s.push("  F_i x - g_i <= τ (ν_i + Λ_i + g_i) + max(0, h_i - g_i), checked to be at most half of the row's slack), so".into());
+            s.push("  the domain rows are tested only after a failed LP, to tell status 1 from 3: the same statuses as testing first.".into());
+        }
     } else {
         s.push(
             "  WARNING: Ω_max does not lie in the outer set, so a successor may leave the domain (status 1)."

@@ -59,6 +59,9 @@ pub struct LpEmission {
     /// Ω_max lies in the domain (with a margin inside the slack), so a state in Ω_max
     /// needs no domain test.
     pub inner_in_domain: bool,
+    /// Every LP point the kernel accepts proves that x passes the domain test (see
+    /// `domain_shortcuts`), so the kernel tests the domain rows only after a failed LP.
+    pub domain_implied: bool,
     /// What a state outside the domain gets.
     pub out_of_domain: OutOfDomain,
     /// LP rows `a·z <= b0 + e·x`, unit norm.
@@ -174,17 +177,8 @@ impl LpEmission {
             .collect();
         let box_lower = (0..nx).map(|j| lo[j] - slack_rel * reach[j]).collect();
         let box_upper = (0..nx).map(|j| hi[j] + slack_rel * reach[j]).collect();
-        // Ω_max inside the domain with half the slack to spare: then a state in Ω_max
-        // passes the domain test, which the kernel may skip.
-        let min_slack = set
-            .rows()
-            .iter()
-            .map(|(a, _)| slack_rel * row_scale(a))
-            .fold(f64::INFINITY, f64::min);
-        let inner_in_domain = omega_max
-            .excess_over(set, tol)
-            .map(|excess| excess <= 0.5 * min_slack)
-            .unwrap_or(false);
+        let (inner_in_domain, domain_implied) =
+            domain_shortcuts(set, &omega_max, &lp, &domain_slack, tol)?;
 
         let rows = |m: &DMatrix<f64>| -> Vec<Vec<f64>> {
             (0..m.nrows())
@@ -228,6 +222,7 @@ impl LpEmission {
             tol_singular: lp.rules.singular,
             c_zero: tol.feasibility(),
             inner_in_domain,
+            domain_implied,
             out_of_domain: p.codegen.out_of_domain,
             lp_a,
             lp_b0: lp.b0.clone(),
@@ -325,3 +320,61 @@ impl LpEmission {
 
 /// The most rows of a set the banner lists one per line.
 pub(super) const BANNER_MAX_ROWS: usize = 64;
+
+/// Whether Ω_max lies in the domain (a state in Ω_max then needs no domain test), and
+/// whether a successful LP implies the domain test (the kernel then tests the domain
+/// rows only after a failed LP): one support LP of each outer row over Ω_max.
+///
+/// Why an LP point implies the domain test. In z-row units (rows of unit norm) the kernel
+/// accepts z = (r', c) when every row holds within τ: `F_i r' - g_i c <= ν_i τ` for the
+/// outer rows and `G_j (x - r') <= (1 - c) h_j + μ_j τ` for the rows of Ω_max (ν, μ: the
+/// norms the z-rows were divided by). For a multiplier vector λ_i >= 0 with `Gᵀ λ_i = F_i`
+/// (the dual solution of `h_i = max {F_i y : G y <= h}`), weak duality gives
+/// `F_i (x - r') <= λ_i·((1 - c) h + μ τ) = (1 - c) h_i + τ Λ_i`, `Λ_i = Σ_j λ_ij μ_j`, so
+///
+/// ```text
+/// (F_i x - g_i) / ν_i <= τ + ((1 - c)(h_i - g_i) + τ Λ_i) / ν_i
+///                     <= τ (1 + (Λ_i + g_i) / ν_i) + max(0, h_i - g_i) / ν_i
+/// ```
+///
+/// for every c in [-τ, 1 + τ] (h_i >= 0, the origin lying in Ω_max). When that bound is at
+/// most half of row i's slack for every row, the domain test passes at every state whose
+/// LP the kernel solves: testing the rows first would change no status.
+fn domain_shortcuts(
+    outer: &crate::Polytope,
+    omega_max: &crate::Polytope,
+    lp: &InterpolationLp,
+    domain_slack: &[f64],
+    tol: &crate::Tol,
+) -> Result<(bool, bool), CodegenError> {
+    let tau = lp.rules.primal;
+    // μ_j: the norm each Ω_max row's z-row was divided by.
+    let mu: Vec<f64> = omega_max
+        .rows()
+        .iter()
+        .map(|(g, h)| (g.norm_squared() + h * h).sqrt())
+        .collect();
+    let mut inner_in_domain = true;
+    let mut implied = true;
+    for (((f, g), nu), slack) in outer
+        .rows()
+        .iter()
+        .zip(&lp.domain_row_norm)
+        .zip(domain_slack)
+    {
+        let s = crate::opt::lp::maximize(f, omega_max.a(), omega_max.b(), tol).map_err(|e| {
+            CodegenError::Internal(format!("a support LP of an outer row over Ω_max: {e}"))
+        })?;
+        let h = s.objective;
+        let lambda: f64 = s.duals.iter().zip(&mu).map(|(l, m)| l.max(0.0) * m).sum();
+        // In Ω_max with half the slack to spare.
+        if (h - g) / nu > 0.5 * slack {
+            inner_in_domain = false;
+        }
+        let bound = tau * (1.0 + (lambda + g) / nu) + (h - g).max(0.0) / nu;
+        if bound.is_nan() || bound > 0.5 * slack {
+            implied = false;
+        }
+    }
+    Ok((inner_in_domain, inner_in_domain && implied))
+}
