@@ -174,18 +174,20 @@ fn lp_trajectories(l: &LpLaw, r: &LpReference, count: usize) -> (Vec<f64>, Vec<b
     (states, starts)
 }
 
-/// Median µs per call of the emitted C over `states` (warm along the sequences, or cold).
-fn lp_time(l: &LpLaw, states: &[f64], starts: &[bool], cold: bool) -> f64 {
+/// µs per call of the emitted C over `states` (warm along the sequences, or cold): the
+/// median and the fastest of the passes (on a shared machine the fastest is the figure
+/// that repeats).
+fn lp_time(l: &LpLaw, states: &[f64], starts: &[bool], cold: bool) -> (f64, f64) {
     let n = starts.len().max(1) as f64;
-    median(
-        (0..PASSES)
-            .map(|_| {
-                let t0 = Instant::now();
-                std::hint::black_box((l.c_run)(std::hint::black_box(states), starts, cold));
-                t0.elapsed().as_secs_f64() * 1e6 / n
-            })
-            .collect(),
-    )
+    let passes: Vec<f64> = (0..PASSES)
+        .map(|_| {
+            let t0 = Instant::now();
+            std::hint::black_box((l.c_run)(std::hint::black_box(states), starts, cold));
+            t0.elapsed().as_secs_f64() * 1e6 / n
+        })
+        .collect();
+    let fastest = passes.iter().copied().fold(f64::INFINITY, f64::min);
+    (median(passes), fastest)
 }
 
 /// The slowest state: per state the fastest of 5 timed cold calls, then the largest.
@@ -253,7 +255,7 @@ fn lp_input(nx: usize, states: &[f64], starts: &[bool]) -> String {
 fn implicit_laws() {
     println!();
     println!(
-        "| implicit law | LP rows × variables | cap | emitted C warm, µs/call (pivots) | emitted C cold, µs/call (pivots) | cold, slowest state µs | instructions/call warm | instructions/call cold | in-process LP, µs/call |"
+        "| implicit law | LP rows × variables | cap | emitted C warm, µs/call: median, fastest pass (pivots) | emitted C cold, µs/call: median, fastest pass (pivots) | cold, slowest state µs | instructions/call warm | instructions/call cold | in-process LP, µs/call |"
     );
     println!("|---|---:|---:|---:|---:|---:|---:|---:|---:|");
     for l in LP_LAWS
@@ -314,12 +316,16 @@ fn implicit_laws() {
                 .collect(),
         );
         println!(
-            "| {} | {} × {} | {} | {warm_us:.2} ({:.2}) | {cold_us:.2} ({:.2}) | {worst:.2} | {warm_instr} | {cold_instr} | {lp_us:.1} |",
+            "| {} | {} × {} | {} | {:.2}, {:.2} ({:.2}) | {:.2}, {:.2} ({:.2}) | {worst:.2} | {warm_instr} | {cold_instr} | {lp_us:.1} |",
             l.name,
             m.n_rows,
             m.nz,
             m.iteration_cap,
+            warm_us.0,
+            warm_us.1,
             pivots(&warm_states, &warm_starts, false),
+            cold_us.0,
+            cold_us.1,
             pivots(&cold, &cold_starts, true),
         );
         println!(

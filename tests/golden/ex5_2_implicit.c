@@ -516,43 +516,57 @@ typedef struct {
     int full;
 } icgen_lp_scan_state;
 
-/* Records row r's violation v in a full scan and prices it. */
-static void icgen_lp_record(icgen_lp_scan_state *scan, unsigned r, icgen_real v, int bland, icgen_real *worst,
-                            unsigned *entering)
+/* One scan at z over the rows first .. end - 1, whose right-hand sides are b[0 ..]:
+ * prices every row that the recorded violations (w, when not null) do not rule out, and
+ * with `record` stores each row's violation in w. Returns the rows visited. */
+static unsigned icgen_lp_scan_rows(unsigned first, unsigned end, const icgen_real *b, const icgen_real z[ICGEN_LP_NZ],
+                                   icgen_real *w, int record, icgen_real radius, int bland, icgen_real *worst,
+                                   unsigned *entering)
 {
-    if (scan->w != 0) {
-        scan->w[r] = v;
+    unsigned visited = 0u;
+    unsigned i;
+    if (w == 0) {
+        for (i = first; i < end; ++i) {
+            icgen_lp_price(i, icgen_dot_nz(icgen_lp_a[i], z) - b[i - first], bland, worst, entering);
+        }
+        return end - first;
     }
-    icgen_lp_price(r, v, bland, worst, entering);
+    if (record) {
+        for (i = first; i < end; ++i) {
+            const icgen_real v = icgen_dot_nz(icgen_lp_a[i], z) - b[i - first];
+            w[i] = v;
+            icgen_lp_price(i, v, bland, worst, entering);
+        }
+        return end - first;
+    }
+    for (i = first; i < end; ++i) {
+        if (w[i] < -radius) {
+            continue;
+        }
+        ++visited;
+        icgen_lp_price(i, icgen_dot_nz(icgen_lp_a[i], z) - b[i - first], bland, worst, entering);
+    }
+    return visited;
 }
 
 /* One scan at z: the entering row (ICGEN_LP_N_ROWS when none is violated). */
 static void icgen_lp_scan(icgen_lp_scan_state *scan, const icgen_real bp[ICGEN_LP_N_PARAM],
                           const icgen_real z[ICGEN_LP_NZ], int bland, icgen_real *worst, unsigned *entering)
 {
-    unsigned i;
+    const int full = scan->w == 0 || scan->full;
+    const icgen_real radius = full ? (icgen_real)0 : icgen_lp_radius(z, scan->z_ref);
+    unsigned visited;
     unsigned k;
-    if (scan->w == 0 || scan->full) {
-        for (i = 0u; i < ICGEN_LP_N_PARAM; ++i) {
-            icgen_lp_record(scan, i, icgen_dot_nz(icgen_lp_a[i], z) - bp[i], bland, worst, entering);
-        }
-        for (i = ICGEN_LP_N_PARAM; i < ICGEN_LP_N_ROWS; ++i) {
-            icgen_lp_record(scan, i, icgen_dot_nz(icgen_lp_a[i], z) - icgen_lp_b0[i], bland, worst, entering);
-        }
+    /* Rows in ascending order: the state-dependent ones, then the others. */
+    visited = icgen_lp_scan_rows(0u, ICGEN_LP_N_PARAM, bp, z, scan->w, full, radius, bland, worst, entering);
+    visited += icgen_lp_scan_rows(ICGEN_LP_N_PARAM, ICGEN_LP_N_ROWS, icgen_lp_b0 + ICGEN_LP_N_PARAM, z, scan->w,
+                                  full, radius, bland, worst, entering);
+    if (full) {
         for (k = 0u; k < ICGEN_LP_NZ; ++k) {
             scan->z_ref[k] = z[k];
         }
         scan->full = 0;
     } else {
-        const icgen_real radius = icgen_lp_radius(z, scan->z_ref);
-        unsigned visited = 0u;
-        for (i = 0u; i < ICGEN_LP_N_ROWS; ++i) {
-            if (scan->w[i] < -radius) {
-                continue;
-            }
-            ++visited;
-            icgen_lp_price(i, icgen_dot_nz(icgen_lp_a[i], z) - icgen_lp_rhs(bp, i), bland, worst, entering);
-        }
         scan->full = visited > ICGEN_LP_N_ROWS / 2u;
     }
 }
