@@ -9,6 +9,7 @@ mod error;
 mod explicit;
 mod explicit_mpc;
 mod implicit;
+mod interpolation_lp;
 mod mpc;
 mod qp_interpolation;
 mod saturated;
@@ -21,6 +22,7 @@ pub use explicit_mpc::{explicit_mpc_law, MPC_MAX_EXPLORED, MPC_MAX_REGIONS};
 pub use implicit::{
     implicit_interpolating_control, implicit_two_level_control, InterpolatingStep, OuterLaw,
 };
+pub use interpolation_lp::{ray_reach, ray_samples, InterpolationLp};
 pub use mpc::{MpcProblem, MpcStep, Terminal};
 pub use qp_interpolation::{
     decrease_gains, explicit_qp_interpolation_law, given_lyapunov_matrix, lyapunov_margin,
