@@ -107,3 +107,6 @@ int {{ m.prefix }}_eval_coefficient(const {{ m.prefix }}_real x[{{ m.macro_prefi
     return icgen_eval_into(x, u, c);
 }
 {%- endif %}
+{%- if let Some(of) = m.output_feedback %}
+{% include "c/output_feedback.c" %}
+{%- endif %}

@@ -102,3 +102,6 @@ int {{ m.prefix }}_eval_coefficient(const {{ m.prefix }}_real x[{{ m.macro_prefi
     }
     return status;
 }
+{%- if let Some(of) = m.output_feedback %}
+{% include "c/output_feedback.c" %}
+{%- endif %}

@@ -59,6 +59,10 @@ int {{ m.prefix }}_eval(const {{ m.prefix }}_real x[{{ m.macro_prefix }}_NX], {{
  */
 int {{ m.prefix }}_eval_coefficient(const {{ m.prefix }}_real x[{{ m.macro_prefix }}_NX], {{ m.prefix }}_real u[{{ m.macro_prefix }}_NU], {{ m.prefix }}_real *c, {{ m.prefix }}_workspace *ws);
 
+{%- if let Some(of) = m.output_feedback %}
+{% include "c/output_feedback.h" %}
+{%- endif %}
+
 #ifdef __cplusplus
 }
 #endif

@@ -135,4 +135,8 @@ pub fn eval_with_coefficient(x: &[Real; NX]) -> (Status, [Real; NU], Real) {
 }
 {%- endif %}
 
+{%- if let Some(of) = m.output_feedback %}
+{% include "rust/output_feedback.rs" %}
+{%- endif %}
+
 {{ kernel }}

@@ -106,4 +106,8 @@ pub fn eval_with_coefficient(x: &[Real; NX], ws: &mut Workspace) -> (Status, [Re
     lp_evaluate(x, ws)
 }
 
+{%- if let Some(of) = m.output_feedback %}
+{% include "rust/output_feedback.rs" %}
+{%- endif %}
+
 {{ kernel }}

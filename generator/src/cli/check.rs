@@ -4,6 +4,7 @@ use std::io::Write;
 use std::path::Path;
 
 use crate::geometry::{GeometryError, Polytope};
+use crate::model::{Realisation, RealisationKind};
 use crate::spec::{load_problem, InnerController, OuterController, Problem};
 use crate::Error;
 use crate::Tol;
@@ -47,12 +48,88 @@ fn matrix_inline(m: &nalgebra::DMatrix<f64>) -> String {
     format!("[{}]", rows.join(", "))
 }
 
+/// The realisation of an input–output plant: how the state is built, the matrices, and
+/// the state constraints with their bounding box.
+fn realisation(r: &Realisation, x: &Polytope, tol: &Tol) -> Result<String, GeometryError> {
+    let io = &r.io;
+    let (s_ord, p, m) = (io.order(), io.ny(), io.nu());
+    let plural = |n: usize, word: &str| format!("{n} {word}{}", if n == 1 { "" } else { "s" });
+    let mut s = format!(
+        "input-output plant (6.1): order s = {s_ord}, {}, {}, {}; {} realisation {}\n",
+        plural(p, "output"),
+        plural(m, "input"),
+        plural(io.vertices().len(), "coefficient set"),
+        r.kind.as_str(),
+        match r.kind {
+            RealisationKind::Nominal => "(6.4)-(6.6)",
+            RealisationKind::Robust => "(6.12)-(6.14)",
+        }
+    );
+    let mut z: Vec<String> = (0..s_ord)
+        .map(|i| {
+            if i == 0 {
+                "y(k)".into()
+            } else {
+                format!("y(k-{i})")
+            }
+        })
+        .collect();
+    z.extend((1..s_ord).map(|i| format!("u(k-{i})")));
+    s += &format!("  x = T z, z = [{}]\n", z.join("; "));
+    s += &format!("  T = {}\n", matrix_inline(&r.t));
+    for (j, v) in r.vertices.iter().enumerate() {
+        let tag = if r.vertices.len() == 1 {
+            String::new()
+        } else {
+            format!("_{}", j + 1)
+        };
+        s += &format!(
+            "  A{tag} = {}, B{tag} = {}\n",
+            matrix_inline(&v.a),
+            matrix_inline(&v.b)
+        );
+    }
+    if let Some(d) = &r.d {
+        s += &format!("  D = {}\n", matrix_inline(d));
+    }
+    s += &format!("  C = {}\n", matrix_inline(&r.c));
+    let bounds: Vec<String> = (0..x.dim())
+        .map(|i| {
+            let e = nalgebra::DVector::from_fn(x.dim(), |k, _| if k == i { 1.0 } else { 0.0 });
+            let hi = x.support(&e, tol)?.0;
+            let lo = -x.support(&-e, tol)?.0;
+            Ok(format!("x_{} in [{}, {}]", i + 1, fmt_num(lo), fmt_num(hi)))
+        })
+        .collect::<Result<_, GeometryError>>()?;
+    s += &format!(
+        "  X by {}: {} rows, {}\n",
+        match r.kind {
+            RealisationKind::Nominal => "(6.10)",
+            RealisationKind::Robust => "Y^s x U^(s-1)",
+        },
+        x.n_rows(),
+        bounds.join(", ")
+    );
+    Ok(s)
+}
+
+/// A number to 6 significant digits without trailing zeros or a negative zero.
+fn fmt_num(v: f64) -> String {
+    let v = if v.abs() < 1e-12 { 0.0 } else { v };
+    let t = format!("{:.6}", v);
+    let t = t.trim_end_matches('0').trim_end_matches('.');
+    t.to_string()
+}
+
 /// The human summary of a valid problem.
 pub fn summary(p: &Problem) -> Result<String, Error> {
     let mut s = String::new();
     s += &format!("{}: valid\n", p.name);
     s += &format!("  nx = {}, nu = {}, nw = {}\n", p.nx(), p.nu(), p.nw());
     s += &format!("  model vertices: {}\n", p.system.model().vertices().len());
+    if let Some(r) = &p.realisation {
+        s += &realisation(r, p.system.x(), &p.tol)?;
+    }
     s += "constraint sets:\n";
     // Counted in normalised units: a W of ±1e9 is a box, not a line, for the rank tests
     // of the enumeration.

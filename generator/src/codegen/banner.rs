@@ -11,7 +11,7 @@ use crate::pwa::{Certificate, PwaLaw};
 use crate::sets::ProblemSets;
 use crate::spec::Problem;
 
-fn matrix(m: &DMatrix<f64>) -> String {
+pub(super) fn matrix(m: &DMatrix<f64>) -> String {
     let rows: Vec<String> = (0..m.nrows())
         .map(|i| {
             let r: Vec<String> = m.row(i).iter().map(|v| format!("{v:?}")).collect();
@@ -50,6 +50,12 @@ fn plant_lines(p: &Problem, s: &mut Vec<String>) {
     }
     if let Some(d) = p.system.model().disturbance().map(|d| d.d()) {
         s.push(format!("  D = {}", matrix(d)));
+    }
+    if let Some(c) = p.system.model().output() {
+        s.push(format!("  C = {} (y = C x)", matrix(c)));
+    }
+    if let Some(r) = &p.realisation {
+        super::output_feedback::banner_lines(r, &p.codegen.prefix, s);
     }
     s.push("Constraints:".into());
     set_lines("X (state)", p.system.x(), s);

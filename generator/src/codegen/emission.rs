@@ -8,6 +8,7 @@ use nalgebra::DVector;
 use serde::Serialize;
 
 use super::banner::banner;
+use super::output_feedback::OutputFeedback;
 use super::CodegenError;
 use crate::bst::Tree;
 use crate::control::ProblemLaw;
@@ -193,6 +194,8 @@ pub struct Emission {
     /// The coefficient of the outer controller alone: 1, or 2 for a two-level law (whose
     /// coefficient is `1 + c_1*` on the outer level and `c_2*` on the inner one).
     pub coefficient_max: f64,
+    /// For an input–output plant: the step function's history and T.
+    pub output_feedback: Option<OutputFeedback>,
     /// Comment lines (without comment markers) at the top of every file.
     pub banner: Vec<String>,
     /// Bytes of all emitted tables in the chosen real and index types.
@@ -306,6 +309,7 @@ impl Emission {
         .min(4);
 
         let mut m = Emission {
+            output_feedback: OutputFeedback::of(p, false)?,
             prefix: p.codegen.prefix.clone(),
             macro_prefix: p.codegen.prefix.to_ascii_uppercase(),
             real,
@@ -346,7 +350,10 @@ impl Emission {
             table_bytes: 0,
         };
         m.check_representable()?;
-        m.table_bytes = m.count_table_bytes();
+        m.table_bytes = m.count_table_bytes()
+            + m.output_feedback
+                .as_ref()
+                .map_or(0, |o| o.table_bytes(m.real));
         m.banner = banner(p, source, l, law, certificate, tree, target, &m);
         Ok(m)
     }

@@ -12,6 +12,7 @@ use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 
 use super::banner::lp_banner;
+use super::output_feedback::OutputFeedback;
 use super::CodegenError;
 use crate::control::{InterpolationLp, OuterLaw, ProblemLaw};
 use crate::model::Rescale;
@@ -111,6 +112,8 @@ pub struct LpEmission {
     /// Bytes of the caller's workspace (the basis, the pivot count, the scan scratch),
     /// without padding.
     pub workspace_bytes: usize,
+    /// For an input–output plant: the step function's history and T.
+    pub output_feedback: Option<OutputFeedback>,
     /// Comment lines at the top of every file.
     pub banner: Vec<String>,
     /// Bytes of the tables.
@@ -204,6 +207,7 @@ impl LpEmission {
         let workspace_bytes = index_bytes * nz + 4 + 8 * n_rows;
 
         let mut m = LpEmission {
+            output_feedback: OutputFeedback::of(p, true)?,
             prefix: p.codegen.prefix.clone(),
             macro_prefix: p.codegen.prefix.to_ascii_uppercase(),
             real: p.codegen.real,
@@ -251,7 +255,10 @@ impl LpEmission {
             table_bytes: 0,
         };
         m.check_finite()?;
-        m.table_bytes = m.count_table_bytes();
+        m.table_bytes = m.count_table_bytes()
+            + m.output_feedback
+                .as_ref()
+                .map_or(0, |o| o.table_bytes(m.real));
         m.banner = lp_banner(p, source, l, sets, set, target, &m);
         Ok(m)
     }

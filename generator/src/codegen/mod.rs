@@ -25,10 +25,12 @@ mod c;
 mod emission;
 mod literal;
 mod lp_emission;
+mod output_feedback;
 mod rust;
 
 pub use emission::{Emission, InputSet};
 pub use lp_emission::LpEmission;
+pub use output_feedback::OutputFeedback;
 
 use serde::Serialize;
 use thiserror::Error;

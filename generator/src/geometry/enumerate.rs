@@ -49,6 +49,10 @@ pub(crate) enum Arith {
     /// recomputation on many rows could take unbounded time (rational sizes grow with
     /// every step).
     Bounded,
+    /// `f64` with checks and never exact arithmetic: a failed check is an
+    /// [`GeometryError::Enumeration`] error. For callers with a cheaper correct answer
+    /// than the exact one (the mRPI recursion keeps the unpruned points).
+    FloatOnly,
 }
 
 fn verify_tol(tol: &Tol) -> VerifyTol {
@@ -111,6 +115,12 @@ fn checked_rays(
     } else {
         BOUNDED_EXACT_MAX_ROWS
     };
+    if arith == Arith::FloatOnly {
+        return Err(RaysError::Failed(GeometryError::Enumeration(format!(
+            "the floating-point result failed its checks on {} rows (exact arithmetic not asked for)",
+            m.len()
+        ))));
+    }
     if arith == Arith::Bounded && m.len() > cap {
         return Err(RaysError::Failed(GeometryError::Enumeration(format!(
             "the floating-point result failed its checks on {} rows, and exact arithmetic \
@@ -214,7 +224,7 @@ impl Polytope {
         arith: Arith,
     ) -> Result<Vec<DVector<f64>>, GeometryError> {
         match arith {
-            Arith::Bounded => return self.vertices_once(tol, Arith::Bounded),
+            Arith::Bounded | Arith::FloatOnly => return self.vertices_once(tol, arith),
             Arith::Auto => match self.vertices_once(tol, Arith::Auto) {
                 Err(GeometryError::Enumeration(_)) => {}
                 other => return other,
@@ -453,7 +463,7 @@ pub(crate) fn full_hull(
     arith: Arith,
 ) -> Result<Hull, GeometryError> {
     match arith {
-        Arith::Bounded => return full_hull_once(points, tol, Arith::Bounded),
+        Arith::Bounded | Arith::FloatOnly => return full_hull_once(points, tol, arith),
         Arith::Auto => match full_hull_once(points, tol, Arith::Auto) {
             Err(GeometryError::Enumeration(_)) => {}
             other => return other,

@@ -17,7 +17,7 @@ use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 
 use super::SetError;
-use crate::geometry::{convex_hull_with, Arith, Polytope};
+use crate::geometry::{convex_hull_with, Arith, GeometryError, Polytope};
 use crate::model::PolytopicModel;
 use crate::Tol;
 
@@ -101,13 +101,45 @@ pub fn minimal_rpi_outer(
     })
 }
 
-/// Vertices of the convex hull of `points` (all points when they are not yet
-/// full-dimensional, where hull pruning would need the affine hull).
+/// Most points the recursion carries: when pruning fails, the points are kept
+/// unpruned (still correct), and this bounds the work that can cost.
+const MRPI_MAX_POINTS: usize = 50_000;
+
+/// The points of `points` that can be vertices of their hull: the hull's vertices, or
+/// all of them when they are not yet full-dimensional (pruning would need the affine
+/// hull) or when the floating-point hull fails its checks.
+///
+/// The points are kept rather than pruned in exact arithmetic: every later use (the
+/// next hull, the gauges) is as correct on a superset of the vertices, while exact
+/// hulls of these points (images of R_k under long products of a fast closed loop:
+/// clustered, nearly coplanar, with rationals of hundreds of digits) took minutes for
+/// the 3-state Example 6.2. The hull is taken of the points divided by their largest
+/// coordinate, since the checks' tolerances are absolute and the images shrink.
 fn prune(points: &[DVector<f64>], tol: &Tol) -> Result<Vec<DVector<f64>>, SetError> {
-    match convex_hull_with(points, tol, Arith::Bounded) {
-        Ok(h) if h.is_full_dimensional(tol)? => Ok(h.vertices_with(tol, Arith::Bounded)?),
-        _ => Ok(points.to_vec()),
+    let scale = points.iter().map(|p| p.amax()).fold(0.0, f64::max);
+    if scale == 0.0 {
+        return Ok(points.iter().take(1).cloned().collect());
     }
+    let scaled: Vec<DVector<f64>> = points.iter().map(|p| p / scale).collect();
+    let pruned = match convex_hull_with(&scaled, tol, Arith::FloatOnly) {
+        Ok(h) if h.is_full_dimensional(tol)? => match h.vertices_with(tol, Arith::FloatOnly) {
+            Ok(v) => v.into_iter().map(|v| v * scale).collect(),
+            Err(GeometryError::Enumeration(_)) => points.to_vec(),
+            Err(e) => return Err(e.into()),
+        },
+        Ok(_) | Err(GeometryError::Enumeration(_)) => points.to_vec(),
+        Err(e) => return Err(e.into()),
+    };
+    if pruned.len() > MRPI_MAX_POINTS {
+        return Err(SetError::BadInput {
+            context: "the minimal RPI outer approximation".into(),
+            detail: format!(
+                "the reachable-set recursion carries {} points (more than {MRPI_MAX_POINTS}) whose hull cannot be pruned in floating point",
+                pruned.len()
+            ),
+        });
+    }
+    Ok(pruned)
 }
 
 /// Minkowski gauge `min {t >= 0 : v ∈ t P}` of a polytope with the origin inside.

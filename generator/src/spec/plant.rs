@@ -1,11 +1,12 @@
-//! `[plant]`: the polytopic model, its vertex pairing, D and C.
+//! `[plant]`: the polytopic model, its vertex pairing, D and C; or the input–output
+//! model of `[[plant.io]]` and its realisation.
 
 use nalgebra::DMatrix;
 
 use super::check::{shape, to_matrix};
-use super::error::{dimension, SpecError};
-use super::raw::{RawMatrixList, RawPlant};
-use crate::model::ModelVertex;
+use super::error::{dimension, invalid, missing, SpecError};
+use super::raw::{RawCoefficients, RawMatrixList, RawPlant};
+use crate::model::{IoCoefficients, IoModel, ModelVertex, Realisation, RealisationKind};
 
 pub(crate) struct Plant {
     pub nx: usize,
@@ -13,6 +14,8 @@ pub(crate) struct Plant {
     pub model: Vec<ModelVertex>,
     pub d: Option<DMatrix<f64>>,
     pub c: Option<DMatrix<f64>>,
+    /// The realisation, for an input–output plant.
+    pub realisation: Option<Realisation>,
 }
 
 /// The matrices of `plant.A` or `plant.B` with their key paths.
@@ -36,9 +39,36 @@ fn matrix_list(name: &str, raw: &RawMatrixList) -> Result<Vec<(String, DMatrix<f
         .collect()
 }
 
-pub(crate) fn plant(raw: &RawPlant) -> Result<Plant, SpecError> {
-    let a = matrix_list("A", &raw.a)?;
-    let b = matrix_list("B", &raw.b)?;
+/// The plant of `[plant]`; `has_w` says whether `constraints.w` is given (an
+/// input–output model's disturbance matrix defaults to the identity then).
+pub(crate) fn plant(raw: &RawPlant, has_w: bool) -> Result<Plant, SpecError> {
+    if !raw.io.is_empty() {
+        return io_plant(raw, has_w);
+    }
+    if let Some(r) = &raw.realisation {
+        return Err(invalid(
+            "plant.realisation",
+            format!(
+                "= \"{}\" realises an input-output model, but [plant] has none; add [[plant.io]] tables with E and N, or remove realisation",
+                super::error::quoted(r)
+            ),
+        ));
+    }
+    let (a, b) = match (&raw.a, &raw.b) {
+        (Some(a), Some(b)) => (matrix_list("A", a)?, matrix_list("B", b)?),
+        (None, _) => {
+            return Err(missing(
+                "plant.A",
+                "[plant] needs the state-space matrices A and B, or an input-output model as [[plant.io]] tables (E, N)",
+            ))
+        }
+        (Some(_), None) => {
+            return Err(missing(
+                "plant.B",
+                "[plant] gives A but not B; add B = [[...]] (n×m)",
+            ))
+        }
+    };
     let (a0_key, a0) = &a[0];
     let nx = a0.nrows();
     if a0.ncols() != nx {
@@ -152,5 +182,146 @@ pub(crate) fn plant(raw: &RawPlant) -> Result<Plant, SpecError> {
         model,
         d,
         c,
+        realisation: None,
+    })
+}
+
+/// The coefficient matrices of `key` (`plant.io[j].E`), numbers read as 1×1 matrices.
+fn coefficients(key: &str, raw: &RawCoefficients) -> Result<Vec<DMatrix<f64>>, SpecError> {
+    match raw {
+        RawCoefficients::Numbers(v) => v
+            .iter()
+            .enumerate()
+            .map(|(i, &x)| to_matrix(&format!("{key}[{i}]"), &vec![vec![x]]))
+            .collect(),
+        RawCoefficients::Matrices(ms) => ms
+            .iter()
+            .enumerate()
+            .map(|(i, m)| to_matrix(&format!("{key}[{i}]"), m))
+            .collect(),
+    }
+}
+
+/// `[[plant.io]]`: the coefficient sets, checked against the first one, and the
+/// realisation of `plant.realisation`.
+fn io_plant(raw: &RawPlant, has_w: bool) -> Result<Plant, SpecError> {
+    for (key, given) in [
+        ("plant.A", raw.a.is_some()),
+        ("plant.B", raw.b.is_some()),
+        ("plant.C", raw.c.is_some()),
+    ] {
+        if given {
+            return Err(invalid(
+                key,
+                "cannot be given with [[plant.io]]: icgen builds the realisation's A, B and C from E and N; remove it (or the [[plant.io]] tables)",
+            ));
+        }
+    }
+    let mut sets = Vec::new();
+    let (mut p, mut m, mut s) = (0, 0, 0);
+    for (j, io) in raw.io.iter().enumerate() {
+        let e_key = format!("plant.io[{j}].E");
+        let n_key = format!("plant.io[{j}].N");
+        let mut e = coefficients(&e_key, &io.e)?;
+        let mut n = coefficients(&n_key, &io.n)?;
+        if e.is_empty() || n.is_empty() {
+            let key = if e.is_empty() { e_key } else { n_key };
+            return Err(dimension(
+                key,
+                "is empty; the model needs at least one output coefficient E_1 and one input coefficient N_1 (write 0 for a coefficient that is zero)",
+            ));
+        }
+        if j == 0 {
+            p = e[0].nrows();
+            m = n[0].ncols();
+            s = e.len().max(n.len());
+        }
+        for (i, ei) in e.iter().enumerate() {
+            if ei.shape() != (p, p) {
+                return Err(dimension(
+                    format!("{e_key}[{i}]"),
+                    format!(
+                        "is {} but E_i must be p×p with p = {p} outputs (from plant.io[0].E[0])",
+                        shape(ei)
+                    ),
+                ));
+            }
+        }
+        for (i, ni) in n.iter().enumerate() {
+            if ni.shape() != (p, m) {
+                return Err(dimension(
+                    format!("{n_key}[{i}]"),
+                    format!(
+                        "is {} but N_i must be p×m = {p}×{m} (outputs from plant.io[0].E[0], inputs from plant.io[0].N[0])",
+                        shape(ni)
+                    ),
+                ));
+            }
+        }
+        if j > 0 && e.len().max(n.len()) != s {
+            return Err(dimension(
+                format!("plant.io[{j}]"),
+                format!(
+                    "has order {} but plant.io[0] has order {s}; every coefficient set needs the same number of coefficients (pad with zeros)",
+                    e.len().max(n.len())
+                ),
+            ));
+        }
+        // (6.1) with r ≠ s: the missing coefficients are zero.
+        e.resize(s, DMatrix::zeros(p, p));
+        n.resize(s, DMatrix::zeros(p, m));
+        sets.push(IoCoefficients { e, n });
+    }
+    let d_y = match &raw.d {
+        Some(d) => {
+            let d = to_matrix("plant.D", d)?;
+            if d.nrows() != p {
+                return Err(dimension(
+                    "plant.D",
+                    format!(
+                        "has {} rows but the input-output model has {p} outputs, so D (the matrix of w(k) in the model equation) needs {p} rows",
+                        d.nrows()
+                    ),
+                ));
+            }
+            Some(d)
+        }
+        None if has_w => Some(DMatrix::identity(p, p)),
+        None => None,
+    };
+    let q = sets.len();
+    let io = IoModel::try_new(sets, d_y).map_err(|e| invalid("plant.io", e.0))?;
+    let kind = match raw.realisation.as_deref() {
+        None if q == 1 => RealisationKind::Nominal,
+        None | Some("robust") => RealisationKind::Robust,
+        Some("nominal") => RealisationKind::Nominal,
+        Some(other) => {
+            return Err(invalid(
+                "plant.realisation",
+                format!(
+                    "= \"{}\" is not a realisation; use \"nominal\" ((6.4)-(6.6), known coefficients) or \"robust\" ((6.12)-(6.14))",
+                    super::error::quoted(other)
+                ),
+            ))
+        }
+    };
+    let realisation = match kind {
+        RealisationKind::Robust => Realisation::robust(&io),
+        RealisationKind::Nominal => Realisation::nominal(&io).map_err(|_| {
+            invalid(
+                "plant.realisation",
+                format!(
+                    "= \"nominal\" builds the state from known coefficients, but [[plant.io]] gives {q} coefficient sets (an uncertain model); use realisation = \"robust\""
+                ),
+            )
+        })?,
+    };
+    Ok(Plant {
+        nx: realisation.nx(),
+        nu: m,
+        model: realisation.vertices.clone(),
+        d: realisation.d.clone(),
+        c: Some(realisation.c.clone()),
+        realisation: Some(realisation),
     })
 }

@@ -3,7 +3,7 @@
 use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 
-use crate::model::{ConstrainedSystem, Rescale, Scaling};
+use crate::model::{ConstrainedSystem, Realisation, Rescale, Scaling};
 use crate::Tol;
 
 /// A validated law.toml: the plant, its constraints, the controllers and the law to build.
@@ -20,6 +20,10 @@ pub struct Problem {
     /// its interior, not reduced to a minimal representation) and U (bounded, the origin
     /// in its interior; with its bounds when given as a box).
     pub system: ConstrainedSystem,
+    /// For an input–output plant (`[[plant.io]]`), the realisation the system comes from:
+    /// how the state is built from measured outputs and past inputs. Always in the
+    /// file's units (the computing stages never read it).
+    pub realisation: Option<Realisation>,
     /// The normalised units of this problem's data (powers of two near the half-extents
     /// of X, U and W; see [`crate::model::Scaling`]): the computing stages run on
     /// [`Problem::normalised`].
@@ -70,6 +74,7 @@ impl Rescale for Problem {
         Problem {
             name: self.name.clone(),
             system: self.system.rescale(s),
+            realisation: self.realisation.clone(),
             scaling: self.scaling.relative_to(s),
             inner: match &self.inner {
                 InnerController::Gain(k) => InnerController::Gain(s.gain(k)),

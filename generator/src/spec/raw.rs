@@ -51,36 +51,77 @@ pub enum RawMatrixList {
 }
 
 /// `[plant]`: `x(k+1) = A(k) x(k) + B(k) u(k) + D w(k)`, `y = C x`, with
-/// `(A(k), B(k))` in the convex hull of the vertices `(A_j, B_j)`.
+/// `(A(k), B(k))` in the convex hull of the vertices `(A_j, B_j)`; or, with `[[plant.io]]`
+/// tables instead of `A` and `B`, the input–output model (6.1)/(6.2) that icgen realises
+/// in state space (Ch. 6).
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct RawPlant {
     /// `A`: list of n×n matrices (a single matrix is accepted as a one-entry list).
     #[serde(rename = "A")]
-    pub a: RawMatrixList,
+    pub a: Option<RawMatrixList>,
     /// `B`: list of n×m matrices. With q entries of `A` and one of `B`, B is shared (and
     /// vice versa); equal counts pair up as `(A_j, B_j)`.
     #[serde(rename = "B")]
-    pub b: RawMatrixList,
-    /// `D`: optional n×d disturbance input matrix. Requires `constraints.w`.
+    pub b: Option<RawMatrixList>,
+    /// `D`: optional n×d disturbance input matrix. Requires `constraints.w`. With
+    /// `[[plant.io]]`: the p×d matrix multiplying w(k) in (6.1) (default the identity).
     #[serde(rename = "D")]
     pub d: Option<RawMatrix>,
-    /// `C`: optional p×n output matrix, needed by `constraints.y`.
+    /// `C`: optional p×n output matrix, needed by `constraints.y` (not with
+    /// `[[plant.io]]`: the realisation's C is `[I 0 … 0]`).
     #[serde(rename = "C")]
     pub c: Option<RawMatrix>,
+    /// `[[plant.io]]`: one table per extreme coefficient set of the input–output model
+    /// `y(k+1) + E_1 y(k) + … + E_s y(k−s+1) = N_1 u(k) + … + N_s u(k−s+1) + D w(k)`.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub io: Vec<RawIoCoefficients>,
+    /// `realisation`: `"nominal"` ((6.4)–(6.6), minimal for SISO; one coefficient set) or
+    /// `"robust"` ((6.12)–(6.14), state = past outputs and inputs). Default: nominal with
+    /// one `[[plant.io]]` table, robust with several.
+    pub realisation: Option<String>,
+}
+
+/// `[[plant.io]]`: the coefficients `E_1..E_s` and `N_1..N_r` of one extreme realisation
+/// of (6.2). The shorter list is padded with zero matrices.
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct RawIoCoefficients {
+    /// `E`: the output coefficients, p×p matrices (or numbers when p = 1).
+    #[serde(rename = "E")]
+    pub e: RawCoefficients,
+    /// `N`: the input coefficients, p×m matrices (or numbers when p = m = 1).
+    #[serde(rename = "N")]
+    pub n: RawCoefficients,
+}
+
+/// A list of coefficient matrices, or of numbers for a single-output (and, for `N`,
+/// single-input) model.
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(
+    untagged,
+    expecting = "plant.io.E and plant.io.N expect a list of numbers (one output and one input) or a list of matrices (E_i is p×p, N_i is p×m)"
+)]
+pub enum RawCoefficients {
+    /// One number per coefficient (1×1 matrices).
+    Numbers(Vec<f64>),
+    /// One matrix per coefficient.
+    Matrices(Vec<RawMatrix>),
 }
 
 /// `[constraints]`.
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct RawConstraints {
-    /// `x`: state constraint set X.
-    pub x: RawSet,
+    /// `x`: state constraint set X (required for a state-space plant; not with
+    /// `[[plant.io]]`, whose X icgen computes from `y` and `u`).
+    pub x: Option<RawSet>,
     /// `u`: input constraint set U.
     pub u: RawSet,
     /// `w`: disturbance set W (optional; required when `plant.D` is given).
     pub w: Option<RawSet>,
-    /// `y`: output constraint set on `y = C x` (optional; requires `plant.C`).
+    /// `y`: output constraint set on `y = C x` (optional; requires `plant.C`; required
+    /// with `[[plant.io]]`).
     pub y: Option<RawSet>,
 }
 

@@ -13,7 +13,9 @@ use super::problem::{
 use super::raw::{LawFile, RawCodegen, RawTolerances};
 use super::sets::set;
 use crate::geometry::{GeometryError, Polytope};
-use crate::model::{ConstrainedSystem, Disturbance, ModelError, PolytopicModel, Scaling};
+use crate::model::{
+    ConstrainedSystem, Disturbance, ModelError, PolytopicModel, Realisation, Scaling,
+};
 use crate::tol::TolBuilder;
 use crate::Tol;
 
@@ -34,50 +36,28 @@ impl TryFrom<&LawFile> for Problem {
         let tol = tolerances(file.tolerances.as_ref())?;
         c_identifier("name", &file.name)?;
 
-        let plant = plant(&file.plant)?;
+        let plant = plant(&file.plant, file.constraints.w.is_some())?;
         let (nx, nu) = (plant.nx, plant.nu);
-
-        // State constraints, with output constraints folded in.
-        let (mut x, _) = set(
-            "constraints.x",
-            &file.constraints.x,
-            nx,
-            "the state dimension from plant.A",
-            "x",
-            &tol,
-        )?;
-        if let Some(ry) = &file.constraints.y {
-            let c = plant.c.as_ref().ok_or_else(|| {
-                missing(
-                    "constraints.y",
-                    "output constraints need the output matrix plant.C (y = C x); add C = [[...]] to [plant]",
-                )
-            })?;
-            let (y, _) = set(
-                "constraints.y",
-                ry,
-                c.nrows(),
-                "the output dimension: rows of plant.C",
-                "y",
-                &tol,
-            )?;
-            let in_x = y
-                .preimage(c, &DVector::zeros(c.nrows()), &tol)
-                .and_then(|in_x| x.intersect(&in_x))
-                .map_err(numerical("constraints.y"))?;
-            x = in_x;
-        }
-        let x_extent = bounded("constraints.x", &x, "x", &tol)?;
 
         let (u, u_box) = set(
             "constraints.u",
             &file.constraints.u,
             nu,
-            "the input dimension: columns of plant.B",
+            if plant.realisation.is_some() {
+                "the input dimension: columns of plant.io.N"
+            } else {
+                "the input dimension: columns of plant.B"
+            },
             "u",
             &tol,
         )?;
         let u_extent = bounded("constraints.u", &u, "u", &tol)?;
+
+        let x = match &plant.realisation {
+            Some(r) => realised_state_constraints(r, file, &u, &tol)?,
+            None => state_constraints(file, nx, plant.c.as_ref(), &tol)?,
+        };
+        let x_extent = bounded("constraints.x", &x, "x", &tol)?;
 
         // Disturbance: D defaults to the identity when only w is given.
         let (d, w) = match (&plant.d, &file.constraints.w) {
@@ -136,6 +116,7 @@ impl TryFrom<&LawFile> for Problem {
             (Some(d), Some(w)) => Some(Disturbance::try_new(d, w).map_err(internal)?),
             _ => None,
         };
+        let realisation = plant.realisation;
         let model = PolytopicModel::try_new(plant.model, disturbance, plant.c).map_err(internal)?;
         let system = ConstrainedSystem::try_new(model, x, u, u_box).map_err(internal)?;
 
@@ -210,6 +191,7 @@ impl TryFrom<&LawFile> for Problem {
         Ok(Problem {
             name: file.name.clone(),
             system,
+            realisation,
             scaling,
             inner,
             outer,
@@ -220,6 +202,95 @@ impl TryFrom<&LawFile> for Problem {
             notes,
         })
     }
+}
+
+/// X of a state-space plant: `constraints.x` with the output constraints
+/// `F_y C x <= g_y` of `constraints.y` folded in.
+fn state_constraints(
+    file: &LawFile,
+    nx: usize,
+    c: Option<&DMatrix<f64>>,
+    tol: &Tol,
+) -> Result<Polytope, SpecError> {
+    let rx = file.constraints.x.as_ref().ok_or_else(|| {
+        missing(
+            "constraints.x",
+            "a state-space plant needs the state constraint set; add x = { lower = [...], upper = [...] }",
+        )
+    })?;
+    let (mut x, _) = set(
+        "constraints.x",
+        rx,
+        nx,
+        "the state dimension from plant.A",
+        "x",
+        tol,
+    )?;
+    if let Some(ry) = &file.constraints.y {
+        let c = c.ok_or_else(|| {
+            missing(
+                "constraints.y",
+                "output constraints need the output matrix plant.C (y = C x); add C = [[...]] to [plant]",
+            )
+        })?;
+        let (y, _) = set(
+            "constraints.y",
+            ry,
+            c.nrows(),
+            "the output dimension: rows of plant.C",
+            "y",
+            tol,
+        )?;
+        x = y
+            .preimage(c, &DVector::zeros(c.nrows()), tol)
+            .and_then(|in_x| x.intersect(&in_x))
+            .map_err(numerical("constraints.y"))?;
+    }
+    Ok(x)
+}
+
+/// X of an input–output plant: computed from Y and U by the realisation ((6.10), or
+/// `Y^s × U^(s−1)`), never given.
+fn realised_state_constraints(
+    r: &Realisation,
+    file: &LawFile,
+    u: &Polytope,
+    tol: &Tol,
+) -> Result<Polytope, SpecError> {
+    if file.constraints.x.is_some() {
+        return Err(invalid(
+            "constraints.x",
+            "cannot be given with [[plant.io]]: the realisation's state constraints follow from constraints.y and constraints.u ((6.10) of the book); remove x",
+        ));
+    }
+    let ry = file.constraints.y.as_ref().ok_or_else(|| {
+        missing(
+            "constraints.y",
+            "an input-output plant needs the output constraint set Y; add y = { lower = [...], upper = [...] }",
+        )
+    })?;
+    let (y, _) = set(
+        "constraints.y",
+        ry,
+        r.io.ny(),
+        "the output dimension: rows of plant.io.E",
+        "y",
+        tol,
+    )?;
+    bounded("constraints.y", &y, "y", tol)?;
+    let x = r
+        .state_constraints(&y, u, tol)
+        .map_err(numerical("plant.io"))?;
+    if !x.is_full_dimensional(tol).map_err(numerical("plant.io"))? {
+        return Err(invalid(
+            "plant.io",
+            format!(
+                "the {} realisation's state constraints (6.10) are flat: a part of its state can only take values in a lower-dimensional set (singular E_i and N_i), so the realisation is not minimal; use realisation = \"robust\", or a model of lower order",
+                r.kind.as_str()
+            ),
+        ));
+    }
+    Ok(x)
 }
 
 /// `set` (in user units) with its nearly parallel rows merged
