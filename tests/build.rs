@@ -83,6 +83,54 @@ const CAPPED: &[&str] = &["truck", "random3"];
 const RANDOM_PLANTS: &[(&str, u64, usize, usize, usize)] =
     &[("random3", 2, 3, 1, 4), ("random4", 3, 4, 2, 4)];
 
+/// Input-output plants beyond the book's two (order 3, whose history shifts; two
+/// outputs with s = 1, whose history is empty): (name, law.toml).
+const IO_PLANTS: &[(&str, &str)] = &[
+    (
+        "io_order3",
+        r#"name = "io_order3"
+[plant]
+realisation = "nominal"
+[[plant.io]]
+E = [-1.5, 0.7, -0.1]
+N = [0.4, 0.3, 0.2]
+[constraints]
+y = { lower = [-5], upper = [5] }
+u = { lower = [-2], upper = [2] }
+w = { lower = [-0.05], upper = [0.05] }
+[inner]
+lqr = { Q = [[1, 0, 0], [0, 0.1, 0], [0, 0, 0.1]], R = [[1]] }
+[outer]
+kind = "vertex"
+horizon = 4
+[law]
+kind = "interpolating-lp""#,
+    ),
+    (
+        "io_mimo",
+        r#"name = "io_mimo"
+[plant]
+realisation = "robust"
+[[plant.io]]
+E = [[[-1.1, -0.2], [0.0, -0.9]]]
+N = [[[0.5], [1.0]]]
+[[plant.io]]
+E = [[[-1.0, -0.2], [0.0, -0.95]]]
+N = [[[0.5], [1.0]]]
+[constraints]
+y = { lower = [-4, -4], upper = [4, 4] }
+u = { lower = [-1], upper = [1] }
+w = { lower = [-0.02, -0.02], upper = [0.02, 0.02] }
+[inner]
+lqr = { Q = [[1, 0], [0, 1]], R = [[1]] }
+[outer]
+kind = "vertex"
+horizon = 6
+[law]
+kind = "interpolating-lp""#,
+    ),
+];
+
 /// `(key path, value)` edits of a law.toml.
 type Edits = Vec<(&'static str, toml::Value)>;
 
@@ -143,6 +191,13 @@ fn variants() -> Vec<(&'static str, &'static str, Edits)> {
                 ("codegen.out_of_domain", Value::String("safe".into())),
                 ("codegen.safe_input", arr(vec![f(0.25)])),
             ],
+        ),
+        // Output feedback through the embedded LP solver (a robust realisation with two
+        // coefficient sets and a disturbance).
+        (
+            "ex6_2",
+            "ex6_2_implicit",
+            vec![("law.explicit", Value::Boolean(false))],
         ),
         // The two-level coefficient lies in [0, 2] (1 + c_1* on the outer level) and is
         // emitted as it is.
@@ -218,6 +273,11 @@ fn main() {
         std::fs::write(&path, toml::to_string(&doc).unwrap()).unwrap();
         inputs.push((name.to_string(), path));
     }
+    for &(name, text) in IO_PLANTS {
+        let path = variant_dir.join(format!("{name}.toml"));
+        std::fs::write(&path, text).unwrap();
+        inputs.push((name.to_string(), path));
+    }
     for &(name, seed, n, m, iterations) in RANDOM_PLANTS {
         let text = icgen::testing::random_saturated_law(name, seed, n, m, iterations)
             .unwrap_or_else(|| panic!("{name}: the random plant of seed {seed} has no LQR gain"));
@@ -230,8 +290,16 @@ fn main() {
     let mut laws: Vec<Generated> = Vec::new();
     let mut lp_laws: Vec<GeneratedLp> = Vec::new();
     let mut skipped: Vec<(String, String)> = Vec::new();
+    // Laws of input-output plants (double only): (name, prefix, toml, ny, nu, past,
+    // implicit).
+    let mut output_feedback: Vec<(String, String, PathBuf, usize, usize, usize, bool)> = Vec::new();
     for (name, path) in &inputs {
         let p = load_problem(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        let of = p
+            .realisation
+            .as_ref()
+            .filter(|_| p.codegen.real == Real::Double)
+            .map(|r| (r.io.ny(), r.io.order() - 1));
         if !p.law.explicit {
             // An implicit law this version has no embedded solver for is a skip with its
             // reason; any failure after that is a bug and fails the build.
@@ -253,6 +321,17 @@ fn main() {
                 for f in g.files {
                     std::fs::write(dir.join(&f.name), f.contents).unwrap();
                 }
+            }
+            if let Some((ny, past)) = of {
+                output_feedback.push((
+                    name.clone(),
+                    p.codegen.prefix.clone(),
+                    path.clone(),
+                    ny,
+                    p.nu(),
+                    past,
+                    true,
+                ));
             }
             lp_laws.push(GeneratedLp {
                 name: name.clone(),
@@ -292,6 +371,17 @@ fn main() {
             for f in g.files {
                 std::fs::write(dir.join(&f.name), f.contents).unwrap();
             }
+        }
+        if let Some((ny, past)) = of {
+            output_feedback.push((
+                name.clone(),
+                p.codegen.prefix.clone(),
+                path.clone(),
+                ny,
+                p.nu(),
+                past,
+                false,
+            ));
         }
         laws.push(Generated {
             name: name.clone(),
@@ -574,12 +664,12 @@ fn main() {
         .header(wrapper_path.display().to_string())
         .clang_arg(format!("-I{}", kernel_tests.display()))
         .allowlist_function(
-            ".*_eval(_coefficient)?|.*_workspace_init|icgen_kernel_test_.*|icgen_lp_test_.*",
+            ".*_eval(_coefficient)?|.*_workspace_init|.*_step|.*_history_(init|set_input)|icgen_kernel_test_.*|icgen_lp_test_.*",
         )
-        .allowlist_type(".*_real|.*_workspace")
+        .allowlist_type(".*_real|.*_workspace|.*_history")
         .derive_default(true)
         .allowlist_var(
-            ".*_(NX|NU|TREE_DEPTH|N_REGIONS|LP_NZ|LP_ROWS|LP_ITERATION_CAP|STATUS_[A-Z_]+)",
+            ".*_(NX|NU|NY|PAST|HISTORY_LEN|TREE_DEPTH|N_REGIONS|LP_NZ|LP_ROWS|LP_ITERATION_CAP|STATUS_[A-Z_]+)",
         )
         .generate()
         .expect("bindgen failed on the emitted headers");
@@ -811,6 +901,78 @@ fn main() {
              \x20       sum += s as f64 + u[0] + c;\n\
              \x20   }}\n\
              \x20   sum\n\
+             }}\n"
+        )
+        .unwrap();
+    }
+    // The output-feedback loops: a C and a Rust loop object per law, each keeping the
+    // emitted history (and workspace) across steps.
+    reg += "/// Every generated law of an input-output plant (double laws).\npub static OUTPUT_FEEDBACK: &[OutputFeedbackLaw] = &[\n";
+    for (name, p, toml, ny, nu, past, implicit) in &output_feedback {
+        writeln!(
+            reg,
+            "    OutputFeedbackLaw {{ name: {name:?}, prefix: {p:?}, toml: {:?}, ny: {ny}, nu: {nu}, past: {past}, implicit: {implicit}, c_loop: c_of_loop_{p}, rust_loop: rust_of_loop_{p} }},",
+            toml.display().to_string()
+        )
+        .unwrap();
+    }
+    reg += "];\n\n";
+    for (_, p, _, ny, nu, _, implicit) in &output_feedback {
+        let (c_ws_field, c_ws_init, c_ws_arg, r_ws_field, r_ws_init, r_ws_arg) = if *implicit {
+            (
+                format!(" ws: crate::bindings::{p}_workspace,"),
+                format!(" unsafe {{ crate::bindings::{p}_workspace_init(&mut l.ws) }};"),
+                ", &mut self.ws",
+                format!(" ws: crate::rust_laws::{p}::Workspace,"),
+                format!(", ws: crate::rust_laws::{p}::Workspace::new()"),
+                ", &mut self.ws",
+            )
+        } else {
+            (
+                String::new(),
+                String::new(),
+                "",
+                String::new(),
+                String::new(),
+                "",
+            )
+        };
+        writeln!(
+            reg,
+            "#[derive(Default)]\nstruct COfLoop_{p} {{ h: crate::bindings::{p}_history,{c_ws_field} }}\n\
+             impl OutputFeedbackLoop for COfLoop_{p} {{\n\
+             \x20   fn step(&mut self, y: &[f64]) -> Output {{\n\
+             \x20       let mut u = [0.0; {nu}];\n\
+             \x20       let status = unsafe {{ crate::bindings::{p}_step(&mut self.h, y[..{ny}].as_ptr(), u.as_mut_ptr(){c_ws_arg}) }};\n\
+             \x20       Output {{ status, u: u.to_vec(), c: None }}\n\
+             \x20   }}\n\
+             \x20   fn set_input(&mut self, u: &[f64]) {{ unsafe {{ crate::bindings::{p}_history_set_input(&mut self.h, u[..{nu}].as_ptr()) }} }}\n\
+             \x20   fn last_status(&self) -> i32 {{ self.h.last_status }}\n\
+             }}\n\
+             fn c_of_loop_{p}(y_past: Option<&[f64]>, u_past: Option<&[f64]>) -> Box<dyn OutputFeedbackLoop> {{\n\
+             \x20   let mut l = COfLoop_{p}::default();\n\
+             \x20   let ptr = |v: Option<&[f64]>| v.map_or(std::ptr::null(), |v| v.as_ptr());\n\
+             \x20   unsafe {{ crate::bindings::{p}_history_init(&mut l.h, ptr(y_past), ptr(u_past)) }};{c_ws_init}\n\
+             \x20   Box::new(l)\n\
+             }}\n\
+             struct RustOfLoop_{p} {{ h: crate::rust_laws::{p}::History, last: i32,{r_ws_field} }}\n\
+             impl OutputFeedbackLoop for RustOfLoop_{p} {{\n\
+             \x20   fn step(&mut self, y: &[f64]) -> Output {{\n\
+             \x20       let mut yy = [0.0; {ny}];\n\
+             \x20       yy.copy_from_slice(&y[..{ny}]);\n\
+             \x20       let (status, u) = crate::rust_laws::{p}::step(&mut self.h, &yy{r_ws_arg});\n\
+             \x20       self.last = status as i32;\n\
+             \x20       Output {{ status: status as i32, u: u.to_vec(), c: None }}\n\
+             \x20   }}\n\
+             \x20   fn set_input(&mut self, u: &[f64]) {{ let mut uu = [0.0; {nu}]; uu.copy_from_slice(&u[..{nu}]); self.h.set_input(&uu) }}\n\
+             \x20   fn last_status(&self) -> i32 {{ self.last }}\n\
+             }}\n\
+             fn rust_of_loop_{p}(y_past: Option<&[f64]>, u_past: Option<&[f64]>) -> Box<dyn OutputFeedbackLoop> {{\n\
+             \x20   use crate::rust_laws::{p} as law;\n\
+             \x20   let mut h = law::History::zero();\n\
+             \x20   if let Some(v) = y_past {{ for (d, s) in h.y_past.iter_mut().flatten().zip(v) {{ *d = *s; }} }}\n\
+             \x20   if let Some(v) = u_past {{ for (d, s) in h.u_past.iter_mut().flatten().zip(v) {{ *d = *s; }} }}\n\
+             \x20   Box::new(RustOfLoop_{p} {{ h, last: -1{r_ws_init} }})\n\
              }}\n"
         )
         .unwrap();

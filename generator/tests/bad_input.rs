@@ -494,3 +494,128 @@ fn quoted_values_are_cut_and_escaped() {
         "{m}"
     );
 }
+
+/// A valid input-output plant (Ex. 6.1) that the cases below mutate.
+const IO_BASE: &str = r#"
+name = "io"
+
+[plant]
+[[plant.io]]
+E = [-2.0, 1.0]
+N = [0.5, 0.5]
+
+[constraints]
+y = { lower = [-5], upper = [5] }
+u = { lower = [-5], upper = [5] }
+w = { lower = [-0.1], upper = [0.1] }
+
+[inner]
+lqr = { Q = [[1, 0], [0, 0]], R = [[0.1]] }
+
+[outer]
+kind = "vertex"
+horizon = 3
+
+[law]
+kind = "interpolating-lp"
+"#;
+
+fn io_with(from: &str, to: &str) -> String {
+    assert!(IO_BASE.contains(from), "test bug: {from:?} not in IO_BASE");
+    IO_BASE.replacen(from, to, 1)
+}
+
+#[test]
+fn io_base_is_valid_and_realised() {
+    let p = parse_problem(IO_BASE).expect("IO_BASE must be valid");
+    assert_eq!((p.nx(), p.nu(), p.nw()), (2, 1, 1));
+    let r = p.realisation.as_ref().unwrap();
+    assert_eq!(r.kind, icgen::model::RealisationKind::Nominal);
+}
+
+#[test]
+fn io_plant_rejects_state_space_keys() {
+    let (_, m) = reject(&io_with(
+        "[plant]\n",
+        "[plant]\nA = [[1.0, 0.0], [0.0, 1.0]]\n",
+    ));
+    assert_has(&m, &["plant.A", "cannot be given with [[plant.io]]"]);
+    let (_, m) = reject(&io_with("[plant]\n", "[plant]\nC = [[1.0, 0.0]]\n"));
+    assert_has(&m, &["plant.C"]);
+    let (_, m) = reject(&io_with(
+        "y = { lower",
+        "x = { lower = [-5, -7.5], upper = [5, 7.5] }\ny = { lower",
+    ));
+    assert_has(&m, &["constraints.x", "remove x"]);
+}
+
+#[test]
+fn io_plant_needs_output_constraints() {
+    let (_, m) = reject(&io_with("y = { lower = [-5], upper = [5] }\n", ""));
+    assert_has(&m, &["constraints.y", "output constraint set Y"]);
+    let (_, m) = reject(&io_with(
+        "y = { lower = [-5], upper = [5] }",
+        "y = { lower = [-5, -1], upper = [5, 1] }",
+    ));
+    assert_has(&m, &["constraints.y", "output dimension"]);
+}
+
+#[test]
+fn io_coefficient_shapes_are_checked_with_key_paths() {
+    let (_, m) = reject(&io_with("N = [0.5, 0.5]", "N = [[[0.5, 1.0]], [[0.5]]]"));
+    assert_has(&m, &["plant.io[0].N[1]", "p×m = 1×2"]);
+    let (_, m) = reject(&io_with("E = [-2.0, 1.0]", "E = [[[-2.0, 0.0]], [[1.0]]]"));
+    assert_has(&m, &["plant.io[0].E[0]"]);
+    let (_, m) = reject(&io_with("E = [-2.0, 1.0]", "E = []"));
+    assert_has(&m, &["plant.io[0].E", "is empty"]);
+    let (_, m) = reject(&io_with(
+        "N = [0.5, 0.5]\n",
+        "N = [0.5, 0.5]\n[[plant.io]]\nE = [-2.0, 1.0, 0.3]\nN = [0.5]\n",
+    ));
+    assert_has(&m, &["plant.io[1]", "order 3", "order 2"]);
+    let (_, m) = reject(&io_with("E = [-2.0, 1.0]", "E = [-2.0, nan]"));
+    assert_has(&m, &["plant.io[0].E[1]"]);
+}
+
+#[test]
+fn io_realisation_is_checked() {
+    let (_, m) = reject(&io_with(
+        "[plant]\n",
+        "[plant]\nrealisation = \"minimal\"\n",
+    ));
+    assert_has(
+        &m,
+        &["plant.realisation", "\"minimal\"", "nominal", "robust"],
+    );
+    // Two coefficient sets cannot be realised by the nominal construction.
+    let (_, m) = reject(&io_with(
+        "[plant]\n",
+        "[plant]\nrealisation = \"nominal\"\n[[plant.io]]\nE = [-1.9, 0.9]\nN = [0.5, 0.5]\n",
+    ));
+    assert_has(&m, &["plant.realisation", "2 coefficient sets", "robust"]);
+    // A realisation without an input-output model.
+    let (_, m) = reject(&with("[plant]\n", "[plant]\nrealisation = \"robust\"\n"));
+    assert_has(&m, &["plant.realisation", "[[plant.io]]"]);
+    // Neither A/B nor [[plant.io]].
+    let (_, m) = reject(&with(
+        "A = [[[1.0, 1.0], [0.0, 1.0]]]\nB = [[[1.0], [0.3]]]\n",
+        "",
+    ));
+    assert_has(&m, &["plant.A", "[[plant.io]]"]);
+}
+
+#[test]
+fn io_flat_state_constraints_are_refused() {
+    // E_2 = 0 and N_2 = 0: x_2 = -E_2 y(k-1) + N_2 u(k-1) is always 0 (order 2 is fake).
+    let (_, m) = reject(&io_with(
+        "E = [-2.0, 1.0]\nN = [0.5, 0.5]",
+        "E = [-2.0, 0.0]\nN = [0.5, 0.0]",
+    ));
+    assert_has(&m, &["plant.io", "lower-dimensional", "not minimal"]);
+}
+
+#[test]
+fn io_disturbance_matrix_rows_are_checked() {
+    let (_, m) = reject(&io_with("[plant]\n", "[plant]\nD = [[1.0], [0.0]]\n"));
+    assert_has(&m, &["plant.D", "1 output(s)", "needs 1 row(s)"]);
+}

@@ -525,3 +525,65 @@ fn law_exits_1_when_the_certificate_fails() {
         .unwrap();
     assert_eq!(json.status.code(), Some(1));
 }
+
+/// An input-output plant: `check` prints the realisation (A, B, D, C, T and X's bounds),
+/// `sets --json` carries it, and `simulate` writes the outputs.
+#[test]
+fn input_output_plant_realisation_is_shown() {
+    let out = icgen()
+        .arg("check")
+        .arg(example("ex6_1.toml"))
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(0));
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    for part in [
+        "input-output plant (6.1): order s = 2, 1 output, 1 input, 1 coefficient set; nominal realisation (6.4)-(6.6)",
+        "x = T z, z = [y(k); y(k-1); u(k-1)]",
+        "T = [[1, 0, 0], [0, -1, 0.5]]",
+        "A = [[2, 1], [-1, 0]], B = [[0.5], [0.5]]",
+        "D = [[1], [0]]",
+        "C = [[1, 0]]",
+        "X by (6.10): 4 rows, x_1 in [-5, 5], x_2 in [-7.5, 7.5]",
+    ] {
+        assert!(stdout.contains(part), "missing {part:?} in\n{stdout}");
+    }
+    let out = icgen()
+        .args(["sets", "--json", "-"])
+        .arg(example("ex6_2.toml"))
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(0));
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let r = &doc["realisation"];
+    assert_eq!(r["kind"], "robust");
+    assert_eq!(r["order"], 2);
+    assert_eq!(r["A"].as_array().unwrap().len(), 2);
+    assert_eq!(
+        r["T"],
+        serde_json::json!([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]])
+    );
+    assert_eq!(r["X"]["b"].as_array().unwrap().len(), 6);
+    let csv = std::env::temp_dir().join(format!("icgen-cli-io-{}.csv", std::process::id()));
+    let out = icgen()
+        .arg("simulate")
+        .arg(example("ex6_1.toml"))
+        .args(["--x0", "-0.1,7.4", "--steps", "5", "--csv"])
+        .arg(&csv)
+        .output()
+        .unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some("k,x1,x2,y1,u1,c"));
+    // y = C x = x_1.
+    for line in lines {
+        let f: Vec<&str> = line.split(',').collect();
+        assert_eq!(f[1], f[3], "{line}");
+    }
+}

@@ -449,13 +449,34 @@ fn example_4_5_sets() {
     assert!(osh_255.set.is_subset_of(&os.set, &t).unwrap());
 }
 
-/// Ex. 6.1 (output feedback, state-space realisation encoded by hand): LQR gain, Ω_max
-/// (6 rows) and the 8 vertices of C_3 (printed to 1 decimal). The book says C_3 = C_4;
-/// the sequence is stationary from C_2 = C_3 on, which implies it.
+/// Ex. 6.1 (output feedback, nominal realisation of the input-output model (6.11), built
+/// by icgen): the realisation (A, B, D, C, T and the state constraints (6.10)), the LQR
+/// gain with Q = C'C, R = 0.1, Ω_max (6 rows) and the 8 vertices of C_3 (printed to 1
+/// decimal). The book says C_3 = C_4; the sequence is stationary from C_2 = C_3 on,
+/// which implies it.
 #[test]
 fn example_6_1_sets() {
     let (p, s) = example("ex6_1");
     let t = p.tol;
+    let r = p
+        .realisation
+        .as_ref()
+        .expect("ex6_1 is an input-output plant");
+    assert_eq!(r.vertices[0].a, dmatrix![2.0, 1.0; -1.0, 0.0]);
+    assert_eq!(r.vertices[0].b, dmatrix![0.5; 0.5]);
+    assert_eq!(r.d.as_ref().unwrap(), &dmatrix![1.0; 0.0]);
+    assert_eq!(r.c, dmatrix![1.0, 0.0]);
+    assert_eq!(r.t, dmatrix![1.0, 0.0, 0.0; 0.0, -1.0, 0.5]);
+    assert!(p
+        .system
+        .x()
+        .set_eq(&Polytope::from_box(&[-5.0, -7.5], &[5.0, 7.5]).unwrap(), &t)
+        .unwrap());
+    // Q = C'C of the book's weights.
+    match &p.inner {
+        icgen::spec::InnerController::Lqr { q, .. } => assert_eq!(q, &(r.c.transpose() * &r.c)),
+        other => panic!("ex6_1 inner must be an LQR, found {other:?}"),
+    }
     assert_gain(&s.inner_gain, &dmatrix![-2.3548, -1.3895], 5e-5);
     assert_rows(
         &s.omega_max.set,
@@ -480,6 +501,51 @@ fn example_6_1_sets() {
     ];
     let expected: Vec<Vec<f64>> = cols.iter().map(|v| v.to_vec()).collect();
     assert_vertices(&c.set, &expected, 0.05, &t);
+}
+
+/// Ex. 6.2 (output feedback, robust realisation (6.12)-(6.14) of the Euler model (6.16)
+/// with k_2 in [0.1, 3]): the printed A_1, A_2, B, D, C and X = Y x Y x U; Ω_max of the
+/// book's K by Procedure 2.2 and Ω_s of its K_s by Procedure 2.4 (the book draws them,
+/// Fig. 6.6, without printing them), with Ω_max inside Ω_s, and the book's x(0) of
+/// Fig. 6.7 a vertex of Ω_s, the law's domain (to the printed digits).
+#[test]
+fn example_6_2_sets() {
+    let (p, s) = example("ex6_2");
+    let t = p.tol;
+    let r = p
+        .realisation
+        .as_ref()
+        .expect("ex6_2 is an input-output plant");
+    assert_eq!(r.kind, icgen::model::RealisationKind::Robust);
+    let a1 = dmatrix![1.99, -0.99, -0.0687; 1.0, 0.0, 0.0; 0.0, 0.0, 0.0];
+    let a2 = dmatrix![1.7, -0.7, -0.0687; 1.0, 0.0, 0.0; 0.0, 0.0, 0.0];
+    let model = p.system.model().vertices();
+    assert_eq!(model.len(), 2);
+    assert!((&model[0].a - a1).amax() < 1e-12 && (&model[1].a - a2).amax() < 1e-12);
+    for v in model {
+        assert_eq!(v.b, dmatrix![0.0787; 0.0; 1.0]);
+    }
+    assert_eq!(r.d.as_ref().unwrap(), &dmatrix![1.0; 0.0; 0.0]);
+    assert_eq!(r.c, dmatrix![1.0, 0.0, 0.0]);
+    let x_box = Polytope::from_box(&[-10.0, -10.0, -5.0], &[10.0, 10.0, 5.0]).unwrap();
+    assert!(p.system.x().set_eq(&x_box, &t).unwrap());
+    assert_gain(&s.inner_gain, &dmatrix![-22.7252, 10.7369, 0.8729], 0.0);
+    let omega_s = s.omega_s.as_ref().expect("a saturated outer controller");
+    assert!(omega_s.converged);
+    assert!(s.omega_max.set.is_subset_of(&omega_s.set, &t).unwrap());
+    // The book starts on the boundary: x(0) is a vertex of Ω_s to the 4 printed digits.
+    let x0 = DVector::from_vec(vec![6.6970, 7.7760, 5.0]);
+    let nearest = omega_s
+        .set
+        .vertices(&t)
+        .unwrap()
+        .iter()
+        .map(|v| (v - &x0).amax())
+        .fold(f64::INFINITY, f64::min);
+    assert!(
+        nearest <= 5e-5,
+        "the book's x(0) is {nearest:.2e} from the nearest vertex of Ω_s"
+    );
 }
 
 /// Sect. 7.1 truck: the LQR gain of (7.6) for the printed A, B against (7.7).

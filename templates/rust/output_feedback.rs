@@ -72,16 +72,18 @@ pub fn step(h: &mut History, y: &[Real; NY]{% if of.workspace %}, ws: &mut Works
         *xi = s;
     }
     let (status, u) = eval(&x{% if of.workspace %}, ws{% endif %});
-    // Newest first: shift by one and put y(k), u(k) in front (nothing when PAST = 0).
-    if PAST > 0 {
-        h.y_past.rotate_right(1);
-        h.u_past.rotate_right(1);
-    }
-    if let Some(newest) = h.y_past.first_mut() {
-        *newest = *y;
-    }
-    if let Some(newest) = h.u_past.first_mut() {
-        *newest = u;
-    }
+    push_front(&mut h.y_past, *y);
+    push_front(&mut h.u_past, u);
     (status, u)
+}
+
+/// Puts `newest` in front of the history `past`, dropping its oldest entry (nothing
+/// when the history is empty).
+fn push_front<T: Copy>(past: &mut [T], newest: T) {
+    if let Some(last) = past.len().checked_sub(1) {
+        past.copy_within(..last, 1);
+        if let Some(front) = past.first_mut() {
+            *front = newest;
+        }
+    }
 }

@@ -117,15 +117,48 @@ pub struct LpLaw {
     pub c_run: fn(&[f64], &[bool], bool) -> f64,
 }
 
+/// One control loop of an emitted output-feedback step function: the emitted history
+/// (and, for an implicit law, the workspace) kept across steps.
+pub trait OutputFeedbackLoop {
+    /// `<prefix>_step` with the measured output `y`.
+    fn step(&mut self, y: &[f64]) -> Output;
+    /// `<prefix>_history_set_input`.
+    fn set_input(&mut self, u: &[f64]);
+    /// The status of the last step as the history records it (-1 before the first).
+    fn last_status(&self) -> i32;
+}
+
+/// A new loop from the past outputs and inputs (flat, newest first; `None`: zeros).
+pub type OutputFeedbackStart = fn(Option<&[f64]>, Option<&[f64]>) -> Box<dyn OutputFeedbackLoop>;
+
+/// One generated law of an input-output plant, with its step functions.
+pub struct OutputFeedbackLaw {
+    pub name: &'static str,
+    pub prefix: &'static str,
+    pub toml: &'static str,
+    pub ny: usize,
+    pub nu: usize,
+    /// Past outputs and inputs kept (the model's order minus one).
+    pub past: usize,
+    /// Whether the law is implicit (an entry of `LP_LAWS`) rather than explicit (`LAWS`).
+    pub implicit: bool,
+    pub c_loop: OutputFeedbackStart,
+    pub rust_loop: OutputFeedbackStart,
+}
+
 /// The registry written by `build.rs` (`LAWS`, `LP_LAWS`, `SKIPPED`, `UNDEFINED_SYMBOLS`,
 /// `DRIVERS`, `LP_DRIVERS`, `CLANG_CHECKED`). Its adaptors convert to and from the law's
 /// real type, which is `f64` for most laws.
-#[allow(clippy::unnecessary_cast)]
+#[allow(clippy::unnecessary_cast, non_camel_case_types)]
 mod registry {
-    use super::{Driver, EmittedLaw, LpLaw, LpOutput, LpWarm, Output};
+    use super::{
+        Driver, EmittedLaw, LpLaw, LpOutput, LpWarm, Output, OutputFeedbackLaw, OutputFeedbackLoop,
+    };
     include!(concat!(env!("OUT_DIR"), "/registry.rs"));
 }
-pub use registry::{CLANG_CHECKED, DRIVERS, LAWS, LP_DRIVERS, LP_LAWS, SKIPPED, UNDEFINED_SYMBOLS};
+pub use registry::{
+    CLANG_CHECKED, DRIVERS, LAWS, LP_DRIVERS, LP_LAWS, OUTPUT_FEEDBACK, SKIPPED, UNDEFINED_SYMBOLS,
+};
 
 /// `per_law_tests!(check)`: one `#[test]` per generated law, named after it, calling
 /// `check(law(name))` (written by build.rs).

@@ -65,17 +65,18 @@ fn realisation(r: &Realisation, x: &Polytope, tol: &Tol) -> Result<String, Geome
             RealisationKind::Robust => "(6.12)-(6.14)",
         }
     );
-    let mut z: Vec<String> = (0..s_ord)
-        .map(|i| {
-            if i == 0 {
-                "y(k)".into()
-            } else {
-                format!("y(k-{i})")
-            }
-        })
-        .collect();
-    z.extend((1..s_ord).map(|i| format!("u(k-{i})")));
-    s += &format!("  x = T z, z = [{}]\n", z.join("; "));
+    s += &format!("  x = T z, z = [{}]\n", r.history_labels().join("; "));
+    for (j, c) in io.vertices().iter().enumerate() {
+        let list = |ms: &[nalgebra::DMatrix<f64>]| {
+            ms.iter().map(matrix_inline).collect::<Vec<_>>().join(", ")
+        };
+        s += &format!(
+            "  coefficient set {}: E = {}; N = {}\n",
+            j + 1,
+            list(&c.e),
+            list(&c.n)
+        );
+    }
     s += &format!("  T = {}\n", matrix_inline(&r.t));
     for (j, v) in r.vertices.iter().enumerate() {
         let tag = if r.vertices.len() == 1 {

@@ -135,7 +135,8 @@ pub enum Command {
         /// The law.toml file, or several of one plant to compare.
         #[arg(value_name = "LAW", required = true, num_args = 1..)]
         law: Vec<PathBuf>,
-        /// The initial state, comma-separated (e.g. --x0 -2,3.3284).
+        /// The initial state, comma-separated (e.g. --x0 -2,3.3284). For an
+        /// input-output plant: the realisation's state x = T z (see `icgen check`).
         #[arg(long, value_name = "A,B,...", allow_hyphen_values = true)]
         x0: String,
         /// Number of steps.
@@ -151,12 +152,14 @@ pub enum Command {
         /// holds to the end of the run.
         #[arg(long, value_name = "R", default_value_t = 0.01)]
         ball: f64,
-        /// Write the trajectory as CSV (k,x1..xn,u1..um,c) to FILE; with several laws,
-        /// one file with a first column naming the law.
+        /// Write the trajectory as CSV (k,x1..xn,u1..um,c; an input-output plant's
+        /// outputs y1..yp after the states) to FILE; with several laws, one file with a
+        /// first column naming the law.
         #[arg(long, value_name = "FILE")]
         csv: Option<PathBuf>,
-        /// Draw the trajectory (over the sets, for 2-state plants) and x(k), u(k), c*(k)
-        /// as SVG to FILE; with several laws, their trajectories overlaid.
+        /// Draw the trajectory (over the sets, for 2-state plants) and x(k) (y(k) for an
+        /// input-output plant), u(k), c*(k) as SVG to FILE; with several laws, their
+        /// trajectories overlaid.
         #[arg(long, value_name = "FILE")]
         svg: Option<PathBuf>,
     },

@@ -90,21 +90,37 @@ impl OutputFeedback {
 pub(super) fn banner_lines(r: &Realisation, prefix: &str, s: &mut Vec<String>) {
     let io = &r.io;
     s.push(format!(
-        "  Realisation of the input-output model y(k+1) + E_1 y(k) + ... + E_s y(k-s+1) = N_1 u(k) + ... + N_s u(k-s+1){}, s = {}, {} coefficient set(s):",
+        "  Input-output model y(k+1) + E_1 y(k) + ... + E_s y(k-s+1) = N_1 u(k) + ... + N_s u(k-s+1){}, s = {}, {} coefficient set(s) (any convex combination):",
         if io.disturbance().is_some() { " + D_y w(k)" } else { "" },
         io.order(),
         io.vertices().len()
     ));
+    for (j, c) in io.vertices().iter().enumerate() {
+        let list = |ms: &[nalgebra::DMatrix<f64>]| {
+            ms.iter()
+                .map(super::banner::matrix)
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        s.push(format!(
+            "    set {}: E = {}; N = {}",
+            j + 1,
+            list(&c.e),
+            list(&c.n)
+        ));
+    }
+    if let Some(d) = io.disturbance() {
+        s.push(format!("    D_y = {}", super::banner::matrix(d)));
+    }
     s.push(format!(
-        "  {} ({}); the state is x = T z with z = [y(k); ...; y(k-{}); u(k-1); ...; u(k-{})]:",
+        "  {} realisation ({}); the state is x = T z with z = [{}]:",
         r.kind.as_str(),
         match r.kind {
             RealisationKind::Nominal => "(6.4)-(6.6) of the book, exact for the coefficients above",
             RealisationKind::Robust =>
                 "(6.12)-(6.14) of the book, x = z, for every coefficient set in their hull",
         },
-        io.order() - 1,
-        io.order() - 1
+        r.history_labels().join("; ")
     ));
     s.push(format!("  T = {}", super::banner::matrix(&r.t)));
     s.push(format!(

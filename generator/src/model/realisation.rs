@@ -168,7 +168,9 @@ impl IoModel {
 
 /// Writes `m` into `big` with its top-left corner at entry (`row`, `col`).
 fn put(big: &mut DMatrix<f64>, row: usize, col: usize, m: &DMatrix<f64>) {
-    big.view_mut((row, col), m.shape()).copy_from(m);
+    // + 0.0: the negated zeros of −E_i are printed and emitted as 0, not −0.
+    big.view_mut((row, col), m.shape())
+        .copy_from(&m.map(|v| v + 0.0));
 }
 
 impl Realisation {
@@ -282,6 +284,23 @@ impl Realisation {
     /// State dimension n.
     pub fn nx(&self) -> usize {
         self.t.nrows()
+    }
+
+    /// The names of the entries of the history z, block by block: `y(k)`, `y(k-1)`, …,
+    /// `u(k-1)`, …
+    pub fn history_labels(&self) -> Vec<String> {
+        let s = self.io.order();
+        let mut z: Vec<String> = (0..s)
+            .map(|i| {
+                if i == 0 {
+                    "y(k)".into()
+                } else {
+                    format!("y(k-{i})")
+                }
+            })
+            .collect();
+        z.extend((1..s).map(|i| format!("u(k-{i})")));
+        z
     }
 
     /// The state `T z` of the history `z = [y(k); …; y(k−s+1); u(k−1); …; u(k−s+1)]`.

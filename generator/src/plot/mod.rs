@@ -359,8 +359,13 @@ pub fn trajectory_svg(title: &str, t: &Trajectory, layers: &[Layer]) -> Result<S
                 Some(&path),
             )?;
         }
+        // An input-output plant's state is made of past outputs and inputs: its
+        // measured output is the signal to show.
         let area = next.next().expect("bug in icgen: missing panel");
-        draw_series(area, "state x(k)", "x", &t.x, steps, None)?;
+        match &t.y {
+            Some(y) => draw_series(area, "output y(k)", "y", y, steps, None)?,
+            None => draw_series(area, "state x(k)", "x", &t.x, steps, None)?,
+        }
         let area = next.next().expect("bug in icgen: missing panel");
         draw_series(area, "input u(k)", "u", &t.u, steps, None)?;
         let area = next.next().expect("bug in icgen: missing panel");

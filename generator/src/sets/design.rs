@@ -370,7 +370,23 @@ impl ProblemSets {
             }
             sets.insert("controllers".into(), Value::Array(list));
         }
-        Ok(json!({ "state_dim": self.state_dim, "sets": Value::Object(sets), "notes": self.notes }))
+        let mut doc = json!({ "state_dim": self.state_dim, "sets": Value::Object(sets), "notes": self.notes });
+        if let Some(r) = &p.realisation {
+            let x = &p.system.x();
+            doc["realisation"] = json!({
+                "kind": r.kind.as_str(),
+                "order": r.io.order(),
+                "outputs": r.io.ny(),
+                "inputs": r.io.nu(),
+                "A": r.vertices.iter().map(|v| rows_of(&v.a)).collect::<Vec<_>>(),
+                "B": r.vertices.iter().map(|v| rows_of(&v.b)).collect::<Vec<_>>(),
+                "D": r.d.as_ref().map(rows_of),
+                "C": rows_of(&r.c),
+                "T": rows_of(&r.t),
+                "X": { "A": rows_of(x.a()), "b": x.b().as_slice() },
+            });
+        }
+        Ok(doc)
     }
 }
 

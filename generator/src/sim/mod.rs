@@ -143,6 +143,9 @@ pub struct Trajectory {
     /// V_1(0), …, V_1(K), the Lyapunov function (4.64) of a QP interpolation (computed
     /// by its QP at every state, whichever form of the law gave the input).
     pub lyapunov: Option<Vec<f64>>,
+    /// y(0), …, y(K) = C x(k), the measured outputs, for an input-output plant (whose
+    /// state is made of past outputs and inputs).
+    pub y: Option<Vec<Vec<f64>>>,
 }
 
 impl Trajectory {
@@ -185,12 +188,15 @@ impl Trajectory {
             .fold(0.0, |m: f64, v| m.max(v.abs()))
     }
 
-    /// The trajectory as CSV: `k,x1..xn,u1..um,c`; the last row (k = K) has no input.
+    /// The trajectory as CSV: `k,x1..xn,[y1..yp,]u1..um,c[,v1]`; the last row (k = K)
+    /// has no input.
     pub fn to_csv(&self) -> String {
         let nx = self.x.first().map_or(0, Vec::len);
         let nu = self.u.first().map_or(0, Vec::len);
+        let ny = self.y.as_ref().and_then(|y| y.first()).map_or(0, Vec::len);
         let mut head = vec!["k".to_string()];
         head.extend((1..=nx).map(|i| format!("x{i}")));
+        head.extend((1..=ny).map(|i| format!("y{i}")));
         head.extend((1..=nu).map(|i| format!("u{i}")));
         head.push("c".into());
         if self.lyapunov.is_some() {
@@ -200,6 +206,9 @@ impl Trajectory {
         for (k, x) in self.x.iter().enumerate() {
             let mut row = vec![k.to_string()];
             row.extend(x.iter().map(|v| format!("{v:e}")));
+            if let Some(y) = &self.y {
+                row.extend(y[k].iter().map(|v| format!("{v:e}")));
+            }
             match self.u.get(k) {
                 Some(u) => row.extend(u.iter().map(|v| format!("{v:e}"))),
                 None => row.extend(std::iter::repeat_n(String::new(), nu)),
@@ -545,6 +554,7 @@ impl<'a> ClosedLoop<'a> {
             c_non_increasing: None,
             c_largest_increase: None,
             lyapunov: None,
+            y: None,
         };
         let qp_interpolation = self.normalised_qp_interpolation();
         let mut v1 = Vec::new();
@@ -606,6 +616,18 @@ impl<'a> ClosedLoop<'a> {
         }
         if qp_interpolation.is_some() {
             t.lyapunov = Some(v1);
+        }
+        if let Some(r) = &self.p.realisation {
+            t.y = Some(
+                t.x.iter()
+                    .map(|x| {
+                        (&r.c * DVector::from_column_slice(x))
+                            .iter()
+                            .copied()
+                            .collect()
+                    })
+                    .collect(),
+            );
         }
         Ok((t, times))
     }

@@ -279,7 +279,7 @@ fn io_plant(raw: &RawPlant, has_w: bool) -> Result<Plant, SpecError> {
                 return Err(dimension(
                     "plant.D",
                     format!(
-                        "has {} rows but the input-output model has {p} outputs, so D (the matrix of w(k) in the model equation) needs {p} rows",
+                        "has {} rows but the input-output model has {p} output(s), so D (the matrix of w(k) in the model equation) needs {p} row(s)",
                         d.nrows()
                     ),
                 ));
