@@ -295,11 +295,23 @@ fn main() {
     let mut output_feedback: Vec<(String, String, PathBuf, usize, usize, usize, bool)> = Vec::new();
     for (name, path) in &inputs {
         let p = load_problem(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-        let of = p
-            .realisation
-            .as_ref()
-            .filter(|_| p.codegen.real == Real::Double)
-            .map(|r| (r.io.ny(), r.io.order() - 1));
+        // The registry entry of an input-output law, once it is generated.
+        let of = |implicit: bool| {
+            p.realisation
+                .as_ref()
+                .filter(|_| p.codegen.real == Real::Double)
+                .map(|r| {
+                    (
+                        name.clone(),
+                        p.codegen.prefix.clone(),
+                        path.clone(),
+                        r.io.ny(),
+                        p.nu(),
+                        r.io.order() - 1,
+                        implicit,
+                    )
+                })
+        };
         if !p.law.explicit {
             // An implicit law this version has no embedded solver for is a skip with its
             // reason; any failure after that is a bug and fails the build.
@@ -322,17 +334,7 @@ fn main() {
                     std::fs::write(dir.join(&f.name), f.contents).unwrap();
                 }
             }
-            if let Some((ny, past)) = of {
-                output_feedback.push((
-                    name.clone(),
-                    p.codegen.prefix.clone(),
-                    path.clone(),
-                    ny,
-                    p.nu(),
-                    past,
-                    true,
-                ));
-            }
+            output_feedback.extend(of(true));
             lp_laws.push(GeneratedLp {
                 name: name.clone(),
                 prefix: p.codegen.prefix.clone(),
@@ -372,17 +374,7 @@ fn main() {
                 std::fs::write(dir.join(&f.name), f.contents).unwrap();
             }
         }
-        if let Some((ny, past)) = of {
-            output_feedback.push((
-                name.clone(),
-                p.codegen.prefix.clone(),
-                path.clone(),
-                ny,
-                p.nu(),
-                past,
-                false,
-            ));
-        }
+        output_feedback.extend(of(false));
         laws.push(Generated {
             name: name.clone(),
             prefix: p.codegen.prefix.clone(),

@@ -619,3 +619,38 @@ fn io_disturbance_matrix_rows_are_checked() {
     let (_, m) = reject(&io_with("[plant]\n", "[plant]\nD = [[1.0], [0.0]]\n"));
     assert_has(&m, &["plant.D", "1 output(s)", "needs 1 row(s)"]);
 }
+
+#[test]
+fn continuous_time_plant_keys_are_checked() {
+    let continuous = |extra: &str| {
+        with(
+            "A = [[[1.0, 1.0], [0.0, 1.0]]]\nB = [[[1.0], [0.3]]]\n",
+            &format!("A_c = [[0.0, 1.0], [0.0, 0.0]]\nB_c = [[0.0], [1.0]]\n{extra}"),
+        )
+    };
+    assert!(parse_problem(&continuous("sample_time = 0.5\n")).is_ok());
+    let (_, m) = reject(&continuous(""));
+    assert_has(&m, &["plant.sample_time", "sampling period"]);
+    let (_, m) = reject(&continuous("sample_time = -1.0\n"));
+    assert_has(&m, &["plant.sample_time", "> 0"]);
+    let (_, m) = reject(&continuous(
+        "sample_time = 0.5\ndiscretisation = \"tustin\"\n",
+    ));
+    assert_has(&m, &["plant.discretisation", "\"tustin\"", "zoh", "euler"]);
+    let (_, m) = reject(&continuous("sample_time = 1e300\n"));
+    assert_has(&m, &["plant.sample_time", "overflow"]);
+    let (_, m) = reject(&continuous("sample_time = 0.5\nD = [[1.0], [0.0]]\n"));
+    assert_has(&m, &["plant.D", "continuous-time"]);
+    let (_, m) = reject(&with(
+        "B = [[[1.0], [0.3]]]\n",
+        "B = [[[1.0], [0.3]]]\nsample_time = 0.1\n",
+    ));
+    assert_has(&m, &["plant.A", "continuous-time"]);
+    // Zero-order hold of two vertices gives two disturbance matrices.
+    let (_, m) = reject(&with(
+        "A = [[[1.0, 1.0], [0.0, 1.0]]]\nB = [[[1.0], [0.3]]]\n",
+        "A_c = [[[0.0, 1.0], [0.0, 0.0]], [[0.0, 1.0], [0.0, -1.0]]]\nB_c = [[0.0], [1.0]]\nD_c = [[0.0], [1.0]]\nsample_time = 0.5\n",
+    )
+    .replace("[constraints]\n", "[constraints]\nw = { lower = [-0.1], upper = [0.1] }\n"));
+    assert_has(&m, &["plant.discretisation", "zero-order hold", "euler"]);
+}

@@ -548,6 +548,66 @@ fn example_6_2_sets() {
     );
 }
 
+/// Ch. 8 CSTR in continuous form (cstr_continuous.toml): its A_c vertices are (8.2) at
+/// Table 8.1's parameters and the corners of k_0 and −ΔH_rxn (recomputed here from the
+/// table), and their forward-Euler discretisation at 0.15 min is the printed (8.3):
+/// A_1..A_4 and B to one unit in the last printed digit (the book truncates: A_4's 1.4517
+/// to 1.451, B's −0.91263 to −0.912). Zero-order hold gives other matrices (A_4's entry (2, 1) differs by more
+/// than 10), so Euler is what the book used. The law has the printed 11 regions.
+#[test]
+fn cstr_continuous_model_reproduces_the_printed_discretisation() {
+    let (p, s) = example("cstr_continuous");
+    let sm = p.sampling.as_ref().expect("a continuous-time plant");
+    assert_eq!(sm.method, icgen::model::Discretisation::ForwardEuler);
+    assert_eq!(sm.sample_time, 0.15);
+    // (8.2) at Table 8.1.
+    let (f_v, rho_cp, e_r, ua, t_s, c_as) = (1.0, 1e6, 8330.1, 5.34e6, 394.0_f64, 0.265);
+    let mut corners = Vec::new();
+    for k0 in [1e9, 1e10] {
+        for dh in [-1e7, -1e8] {
+            let k = k0 * (-e_r / t_s).exp();
+            corners.push(dmatrix![
+                -f_v - k, -e_r / (t_s * t_s) * k * c_as;
+                -dh * k / rho_cp, -f_v - ua / rho_cp - dh * e_r / (rho_cp * t_s * t_s) * k * c_as
+            ]);
+        }
+    }
+    let b_c = dmatrix![f_v, 0.0; 0.0, -2.098e5 * (t_s - 365.0) / rho_cp];
+    for (v, a_c) in sm.continuous.iter().zip(&corners) {
+        assert!(
+            (&v.a - a_c).amax() <= 1e-12 * a_c.amax(),
+            "A_c {} vs (8.2) {a_c}",
+            v.a
+        );
+        assert!((&v.b - &b_c).amax() <= 1e-12);
+    }
+    let printed = [
+        dmatrix![0.751, -0.0014; 0.986, 0.063],
+        dmatrix![0.751, -0.0014; 9.864, 0.189],
+        dmatrix![-0.136, -0.014; 9.864, 0.189],
+        dmatrix![-0.136, -0.014; 98.644, 1.451],
+    ];
+    let model = p.system.model().vertices();
+    for (j, (v, a)) in model.iter().zip(&printed).enumerate() {
+        assert!(
+            (&v.a - a).amax() <= 1e-3,
+            "A_{}: {} vs printed {a}",
+            j + 1,
+            v.a
+        );
+        assert!((&v.b - dmatrix![0.15, 0.0; 0.0, -0.912]).amax() <= 1e-3);
+    }
+    let (a_zoh, _) = icgen::model::discretise(
+        icgen::model::Discretisation::ZeroOrderHold,
+        &corners[3],
+        &[&b_c],
+        0.15,
+    );
+    assert!((a_zoh[(1, 0)] - printed[3][(1, 0)]).abs() > 10.0, "{a_zoh}");
+    let law = icgen::control::ProblemLaw::compute(&p, &s).unwrap();
+    assert_eq!(law.explicit.as_ref().unwrap().regions.len(), 11);
+}
+
 /// Sect. 7.1 truck: the LQR gain of (7.6) for the printed A, B against (7.7).
 ///
 /// icgen's gain solves the Riccati equation of the printed (4-digit) data: an independent

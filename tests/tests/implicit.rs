@@ -381,7 +381,7 @@ mod capped {
 }
 
 /// The implicit laws the suite generates: the truck, implicit variants of saturated
-/// examples and random plants.
+/// examples (one of an input-output plant) and random plants.
 #[test]
 fn every_emittable_implicit_law_is_generated() {
     let names: Vec<&str> = icgen_equivalence::LP_LAWS.iter().map(|l| l.name).collect();
@@ -391,6 +391,7 @@ fn every_emittable_implicit_law_is_generated() {
             "truck",
             "ex5_2_implicit",
             "ex2_5_implicit",
+            "ex6_2_implicit",
             "random3",
             "random4"
         ]

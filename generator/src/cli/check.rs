@@ -4,7 +4,7 @@ use std::io::Write;
 use std::path::Path;
 
 use crate::geometry::{GeometryError, Polytope};
-use crate::model::{Realisation, RealisationKind};
+use crate::model::{Discretisation, Realisation, RealisationKind, Sampling};
 use crate::spec::{load_problem, InnerController, OuterController, Problem};
 use crate::Error;
 use crate::Tol;
@@ -114,6 +114,36 @@ fn realisation(r: &Realisation, x: &Polytope, tol: &Tol) -> Result<String, Geome
     Ok(s)
 }
 
+/// A continuous-time plant: how it was sampled and the discrete-time model it gave.
+fn sampled(sm: &Sampling, p: &Problem) -> String {
+    let mut s = format!(
+        "continuous-time plant sampled every T = {} by {}:\n",
+        sm.sample_time,
+        match sm.method {
+            Discretisation::ZeroOrderHold =>
+                "zero-order hold (A = e^(A_c T), B = ∫ e^(A_c t) dt B_c)",
+            Discretisation::ForwardEuler => "forward Euler (A = I + T A_c, B = T B_c)",
+        }
+    );
+    let q = p.system.model().vertices().len();
+    for (j, v) in p.system.model().vertices().iter().enumerate() {
+        let tag = if q == 1 {
+            String::new()
+        } else {
+            format!("_{}", j + 1)
+        };
+        s += &format!(
+            "  A{tag} = {}, B{tag} = {}\n",
+            matrix_inline(&v.a),
+            matrix_inline(&v.b)
+        );
+    }
+    if let Some(d) = p.system.model().disturbance().map(|d| d.d()) {
+        s += &format!("  D = {}\n", matrix_inline(d));
+    }
+    s
+}
+
 /// A number to 6 significant digits without trailing zeros or a negative zero.
 fn fmt_num(v: f64) -> String {
     let v = if v.abs() < 1e-12 { 0.0 } else { v };
@@ -130,6 +160,9 @@ pub fn summary(p: &Problem) -> Result<String, Error> {
     s += &format!("  model vertices: {}\n", p.system.model().vertices().len());
     if let Some(r) = &p.realisation {
         s += &realisation(r, p.system.x(), &p.tol)?;
+    }
+    if let Some(sm) = &p.sampling {
+        s += &sampled(sm, p);
     }
     s += "constraint sets:\n";
     // Counted in normalised units: a W of ±1e9 is a box, not a line, for the rank tests

@@ -5,6 +5,7 @@
 //! [`PolytopicModel`] and [`ConstrainedSystem`] are built once from the validated
 //! law.toml and passed down the pipeline; no stage below the spec sees a spec type.
 
+mod discretise;
 mod disturbance;
 mod lqr;
 mod plant;
@@ -12,6 +13,7 @@ mod realisation;
 mod scaling;
 mod system;
 
+pub use discretise::{discretise, scaled_norm, Discretisation, Sampling, MAX_SCALED_NORM};
 pub use disturbance::Disturbance;
 pub use lqr::{lqr, spectral_radius, LqrError, LqrSolution};
 pub use plant::{ModelError, ModelVertex, PolytopicModel};

@@ -6,7 +6,10 @@ use nalgebra::DMatrix;
 use super::check::{shape, to_matrix};
 use super::error::{dimension, invalid, missing, SpecError};
 use super::raw::{RawCoefficients, RawMatrixList, RawPlant};
-use crate::model::{IoCoefficients, IoModel, ModelVertex, Realisation, RealisationKind};
+use crate::model::{
+    discretise, scaled_norm, Discretisation, IoCoefficients, IoModel, ModelVertex, Realisation,
+    RealisationKind, Sampling, MAX_SCALED_NORM,
+};
 
 pub(crate) struct Plant {
     pub nx: usize,
@@ -16,6 +19,8 @@ pub(crate) struct Plant {
     pub c: Option<DMatrix<f64>>,
     /// The realisation, for an input–output plant.
     pub realisation: Option<Realisation>,
+    /// What was sampled, for a continuous-time plant.
+    pub sampling: Option<Sampling>,
 }
 
 /// The matrices of `plant.A` or `plant.B` with their key paths.
@@ -54,8 +59,43 @@ pub(crate) fn plant(raw: &RawPlant, has_w: bool) -> Result<Plant, SpecError> {
             ),
         ));
     }
-    let (a, b) = match (&raw.a, &raw.b) {
-        (Some(a), Some(b)) => (matrix_list("A", a)?, matrix_list("B", b)?),
+    let continuous = raw.a_c.is_some()
+        || raw.b_c.is_some()
+        || raw.d_c.is_some()
+        || raw.sample_time.is_some()
+        || raw.discretisation.is_some();
+    let (an, bn, dn) = if continuous {
+        ("A_c", "B_c", "D_c")
+    } else {
+        ("A", "B", "D")
+    };
+    if continuous {
+        for (key, given) in [
+            ("plant.A", raw.a.is_some()),
+            ("plant.B", raw.b.is_some()),
+            ("plant.D", raw.d.is_some()),
+        ] {
+            if given {
+                return Err(invalid(
+                    key,
+                    "cannot be given with a continuous-time plant (A_c, B_c, D_c, sample_time); give either the discrete-time A, B, D or the continuous-time A_c, B_c, D_c with sample_time",
+                ));
+            }
+        }
+    }
+    let (raw_a, raw_b) = if continuous {
+        (&raw.a_c, &raw.b_c)
+    } else {
+        (&raw.a, &raw.b)
+    };
+    let (a, b) = match (raw_a, raw_b) {
+        (Some(a), Some(b)) => (matrix_list(an, a)?, matrix_list(bn, b)?),
+        (None, _) if continuous => {
+            return Err(missing(
+                "plant.A_c",
+                "a continuous-time plant needs A_c and B_c (and sample_time)",
+            ))
+        }
         (None, _) => {
             return Err(missing(
                 "plant.A",
@@ -64,8 +104,8 @@ pub(crate) fn plant(raw: &RawPlant, has_w: bool) -> Result<Plant, SpecError> {
         }
         (Some(_), None) => {
             return Err(missing(
-                "plant.B",
-                "[plant] gives A but not B; add B = [[...]] (n×m)",
+                format!("plant.{bn}"),
+                format!("[plant] gives {an} but not {bn}; add {bn} = [[...]] (n×m)"),
             ))
         }
     };
@@ -135,23 +175,23 @@ pub(crate) fn plant(raw: &RawPlant, has_w: bool) -> Result<Plant, SpecError> {
             .collect()
     } else {
         return Err(dimension(
-            "plant.B",
+            format!("plant.{bn}"),
             format!(
-                "has {qb} matrices but plant.A has {qa}; give one B (shared by every A), \
-                 one A (shared by every B), or equally many of each (paired as (A_j, B_j))"
+                "has {qb} matrices but plant.{an} has {qa}; give one {bn} (shared by every {an}), \
+                 one {an} (shared by every {bn}), or equally many of each (paired as vertices)"
             ),
         ));
     };
-    let d = raw
-        .d
+    let d_key = format!("plant.{dn}");
+    let d = if continuous { &raw.d_c } else { &raw.d }
         .as_ref()
         .map(|d| {
-            let d = to_matrix("plant.D", d)?;
+            let d = to_matrix(&d_key, d)?;
             if d.nrows() != nx {
                 return Err(dimension(
-                    "plant.D",
+                    &d_key,
                     format!(
-                        "has {} rows but {a0_key} is {nx}×{nx}, so D needs {nx} rows",
+                        "has {} rows but {a0_key} is {nx}×{nx}, so {dn} needs {nx} rows",
                         d.nrows()
                     ),
                 ));
@@ -159,6 +199,11 @@ pub(crate) fn plant(raw: &RawPlant, has_w: bool) -> Result<Plant, SpecError> {
             Ok(d)
         })
         .transpose()?;
+    let (model, d, sampling) = if continuous {
+        sample(raw, model, d, has_w)?
+    } else {
+        (model, d, None)
+    };
     let c = raw
         .c
         .as_ref()
@@ -183,7 +228,96 @@ pub(crate) fn plant(raw: &RawPlant, has_w: bool) -> Result<Plant, SpecError> {
         d,
         c,
         realisation: None,
+        sampling,
     })
+}
+
+/// `[plant] sample_time`, `discretisation`: the discrete-time model of a continuous-time
+/// plant, vertex by vertex, and what was sampled. `has_w`: D_c defaults to the identity
+/// when `constraints.w` is given, as D does.
+#[allow(clippy::type_complexity)]
+fn sample(
+    raw: &RawPlant,
+    continuous: Vec<ModelVertex>,
+    d_c: Option<DMatrix<f64>>,
+    has_w: bool,
+) -> Result<(Vec<ModelVertex>, Option<DMatrix<f64>>, Option<Sampling>), SpecError> {
+    let t = raw.sample_time.ok_or_else(|| {
+        missing(
+            "plant.sample_time",
+            "a continuous-time plant (A_c, B_c) needs the sampling period: add sample_time = T (in the time unit of A_c)",
+        )
+    })?;
+    if !(t.is_finite() && t > 0.0) {
+        return Err(invalid(
+            "plant.sample_time",
+            format!("= {t}, but the sampling period must be a finite number > 0"),
+        ));
+    }
+    let method = match raw.discretisation.as_deref() {
+        None | Some("zoh") => Discretisation::ZeroOrderHold,
+        Some("euler") => Discretisation::ForwardEuler,
+        Some(other) => {
+            return Err(invalid(
+                "plant.discretisation",
+                format!(
+                    "= \"{}\" is not a discretisation; use \"zoh\" (zero-order hold, exact) or \"euler\" (forward Euler, I + T A_c)",
+                    super::error::quoted(other)
+                ),
+            ))
+        }
+    };
+    let n = continuous[0].a.nrows();
+    let d_c = d_c.or_else(|| has_w.then(|| DMatrix::identity(n, n)));
+    let mut model = Vec::with_capacity(continuous.len());
+    let mut ds: Vec<DMatrix<f64>> = Vec::new();
+    for (j, v) in continuous.iter().enumerate() {
+        let mut inputs = vec![&v.b];
+        if let Some(d) = &d_c {
+            inputs.push(d);
+        }
+        let size = scaled_norm(&v.a, &inputs, t);
+        if size > MAX_SCALED_NORM {
+            return Err(invalid(
+                "plant.sample_time",
+                format!(
+                    "times the size of model vertex {j} (T·‖[A_c B_c]‖_1 = {size:.3e}) exceeds {MAX_SCALED_NORM}: the sampled model would overflow or lose every digit; use a shorter sample time or rescale the model"
+                ),
+            ));
+        }
+        let (a, mut bs) = discretise(method, &v.a, &inputs, t);
+        if d_c.is_some() {
+            ds.push(bs.pop().expect("the disturbance block"));
+        }
+        model.push(ModelVertex {
+            a,
+            b: bs.pop().expect("the input block"),
+        });
+    }
+    // The model has one D: under zero-order hold each vertex has its own.
+    let d = match ds.split_first() {
+        None => None,
+        Some((first, rest)) => {
+            let scale = first.amax().max(f64::MIN_POSITIVE);
+            if rest.iter().any(|d| (d - first).amax() > 1e-12 * scale) {
+                return Err(invalid(
+                    "plant.discretisation",
+                    "is zero-order hold, under which each model vertex has its own disturbance matrix ∫e^{A_c τ}dτ·D_c, but the model holds one D; use discretisation = \"euler\" (D = T·D_c), or the discrete-time A, B, D",
+                ));
+            }
+            Some(first.clone())
+        }
+    };
+    Ok((
+        model,
+        d,
+        Some(Sampling {
+            method,
+            sample_time: t,
+            continuous,
+            d_c,
+        }),
+    ))
 }
 
 /// The coefficient matrices of `key` (`plant.io[j].E`), numbers read as 1×1 matrices.
@@ -323,5 +457,6 @@ fn io_plant(raw: &RawPlant, has_w: bool) -> Result<Plant, SpecError> {
         d: realisation.d.clone(),
         c: Some(realisation.c.clone()),
         realisation: Some(realisation),
+        sampling: None,
     })
 }

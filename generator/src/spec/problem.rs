@@ -3,7 +3,7 @@
 use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 
-use crate::model::{ConstrainedSystem, Realisation, Rescale, Scaling};
+use crate::model::{ConstrainedSystem, Realisation, Rescale, Sampling, Scaling};
 use crate::Tol;
 
 /// A validated law.toml: the plant, its constraints, the controllers and the law to build.
@@ -24,6 +24,9 @@ pub struct Problem {
     /// how the state is built from measured outputs and past inputs. Always in the
     /// file's units (the computing stages never read it).
     pub realisation: Option<Realisation>,
+    /// For a continuous-time plant (`A_c`, `B_c`, `sample_time`): what was sampled and
+    /// how; `system` holds the sampled model. In the file's units.
+    pub sampling: Option<Sampling>,
     /// The normalised units of this problem's data (powers of two near the half-extents
     /// of X, U and W; see [`crate::model::Scaling`]): the computing stages run on
     /// [`Problem::normalised`].
@@ -75,6 +78,7 @@ impl Rescale for Problem {
             name: self.name.clone(),
             system: self.system.rescale(s),
             realisation: self.realisation.clone(),
+            sampling: self.sampling.clone(),
             scaling: self.scaling.relative_to(s),
             inner: match &self.inner {
                 InnerController::Gain(k) => InnerController::Gain(s.gain(k)),

@@ -72,6 +72,21 @@ pub struct RawPlant {
     /// `[[plant.io]]`: the realisation's C is `[I 0 … 0]`).
     #[serde(rename = "C")]
     pub c: Option<RawMatrix>,
+    /// `A_c`: continuous-time state matrices (n×n, one per vertex), instead of `A`;
+    /// needs `sample_time`.
+    #[serde(rename = "A_c")]
+    pub a_c: Option<RawMatrixList>,
+    /// `B_c`: continuous-time input matrices, instead of `B` (paired with `A_c` as `B`
+    /// is with `A`).
+    #[serde(rename = "B_c")]
+    pub b_c: Option<RawMatrixList>,
+    /// `D_c`: continuous-time disturbance input, instead of `D`.
+    #[serde(rename = "D_c")]
+    pub d_c: Option<RawMatrix>,
+    /// `sample_time`: the sampling period T of a continuous-time plant (> 0).
+    pub sample_time: Option<f64>,
+    /// `discretisation`: `"zoh"` (zero-order hold, default) or `"euler"` (forward Euler).
+    pub discretisation: Option<String>,
     /// `[[plant.io]]`: one table per extreme coefficient set of the input–output model
     /// `y(k+1) + E_1 y(k) + … + E_s y(k−s+1) = N_1 u(k) + … + N_s u(k−s+1) + D w(k)`.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]

@@ -117,6 +117,7 @@ impl TryFrom<&LawFile> for Problem {
             _ => None,
         };
         let realisation = plant.realisation;
+        let sampling = plant.sampling;
         let model = PolytopicModel::try_new(plant.model, disturbance, plant.c).map_err(internal)?;
         let system = ConstrainedSystem::try_new(model, x, u, u_box).map_err(internal)?;
 
@@ -192,6 +193,7 @@ impl TryFrom<&LawFile> for Problem {
             name: file.name.clone(),
             system,
             realisation,
+            sampling,
             scaling,
             inner,
             outer,
