@@ -33,12 +33,14 @@ pub fn emit(
         let g = generate_implicit(&p, &source, &law, &sets, target)?;
         std::fs::create_dir_all(dir).map_err(CliError::io("create", dir))?;
         let mut s = format!(
-            "{}: implicit {} law, LP of {} rows in {} variables solved online; at most {} pivots, {} multiply-adds per call; tables {} bytes; no certificate (see the banner)\n",
+            "{}: implicit {} law, {} of {} rows in {} variables solved online; at most {} {}, {} multiply-adds per call; tables {} bytes; no certificate (see the banner)\n",
             p.name,
             p.law.kind.as_str(),
+            g.solver.problem(),
             g.n_rows,
             g.nz,
             g.iteration_cap,
+            g.solver.iterations(),
             g.worst_case_multiply_adds,
             g.table_bytes
         );

@@ -6,13 +6,16 @@
 use askama::Template;
 
 use super::emission::InputSet;
-use super::{CodegenError, Emission, EmittedFile, LpEmission};
+use super::{CodegenError, Emission, EmittedFile, LpEmission, QpEmission};
 
 /// The hand-written kernel, part of every emitted `.c` of an explicit law.
 pub(crate) const KERNEL: &str = include_str!("../../../runtime-c/icgen_kernel.c");
 
-/// The hand-written LP kernel, part of every emitted `.c` of an implicit law.
+/// The hand-written LP kernel, part of every emitted `.c` of an implicit LP law.
 pub(crate) const LP_KERNEL: &str = include_str!("../../../runtime-c/icgen_lp.c");
+
+/// The hand-written QP kernel, part of every emitted `.c` of an implicit QP law.
+pub(crate) const QP_KERNEL: &str = include_str!("../../../runtime-c/icgen_qp.c");
 
 #[derive(Template)]
 #[template(path = "c/law.h")]
@@ -37,6 +40,19 @@ struct LpHeader<'a> {
 #[template(path = "c/lp_law.c")]
 struct LpSource<'a> {
     m: &'a LpEmission,
+    kernel: &'a str,
+}
+
+#[derive(Template)]
+#[template(path = "c/qp_law.h")]
+struct QpHeader<'a> {
+    m: &'a QpEmission,
+}
+
+#[derive(Template)]
+#[template(path = "c/qp_law.c")]
+struct QpSource<'a> {
+    m: &'a QpEmission,
     kernel: &'a str,
 }
 
@@ -80,53 +96,54 @@ mod filters {
     }
 }
 
-pub(super) fn render(m: &Emission) -> Result<Vec<EmittedFile>, CodegenError> {
-    let header = Header { m }.render().map_err(|e| CodegenError::Template {
-        template: "c/law.h",
+/// One template rendered, its failure named.
+fn rendered<T: Template>(t: &T, template: &'static str) -> Result<String, CodegenError> {
+    t.render().map_err(|e| CodegenError::Template {
+        template,
         message: e.to_string(),
-    })?;
-    let source = Source { m, kernel: KERNEL }
-        .render()
-        .map_err(|e| CodegenError::Template {
-            template: "c/law.c",
-            message: e.to_string(),
-        })?;
-    Ok(vec![
+    })
+}
+
+/// `<prefix>.h` and `<prefix>.c`, each with a final newline.
+fn pair(prefix: &str, header: String, source: String) -> Vec<EmittedFile> {
+    vec![
         EmittedFile {
-            name: format!("{}.h", m.prefix),
+            name: format!("{prefix}.h"),
             contents: header + "\n",
         },
         EmittedFile {
-            name: format!("{}.c", m.prefix),
+            name: format!("{prefix}.c"),
             contents: source + "\n",
         },
-    ])
+    ]
+}
+
+pub(super) fn render(m: &Emission) -> Result<Vec<EmittedFile>, CodegenError> {
+    let header = rendered(&Header { m }, "c/law.h")?;
+    let source = rendered(&Source { m, kernel: KERNEL }, "c/law.c")?;
+    Ok(pair(&m.prefix, header, source))
 }
 
 pub(super) fn render_lp(m: &LpEmission) -> Result<Vec<EmittedFile>, CodegenError> {
-    let header = LpHeader { m }
-        .render()
-        .map_err(|e| CodegenError::Template {
-            template: "c/lp_law.h",
-            message: e.to_string(),
-        })?;
-    let source = LpSource {
-        m,
-        kernel: LP_KERNEL,
-    }
-    .render()
-    .map_err(|e| CodegenError::Template {
-        template: "c/lp_law.c",
-        message: e.to_string(),
-    })?;
-    Ok(vec![
-        EmittedFile {
-            name: format!("{}.h", m.prefix),
-            contents: header + "\n",
+    let header = rendered(&LpHeader { m }, "c/lp_law.h")?;
+    let source = rendered(
+        &LpSource {
+            m,
+            kernel: LP_KERNEL,
         },
-        EmittedFile {
-            name: format!("{}.c", m.prefix),
-            contents: source + "\n",
+        "c/lp_law.c",
+    )?;
+    Ok(pair(&m.prefix, header, source))
+}
+
+pub(super) fn render_qp(m: &QpEmission) -> Result<Vec<EmittedFile>, CodegenError> {
+    let header = rendered(&QpHeader { m }, "c/qp_law.h")?;
+    let source = rendered(
+        &QpSource {
+            m,
+            kernel: QP_KERNEL,
         },
-    ])
+        "c/qp_law.c",
+    )?;
+    Ok(pair(&m.prefix, header, source))
 }

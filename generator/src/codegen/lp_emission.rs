@@ -12,6 +12,7 @@ use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 
 use super::banner::lp_banner;
+use super::implicit::{DomainExtent, RealEntries};
 use super::CodegenError;
 use crate::control::{InterpolationLp, OuterLaw, ProblemLaw};
 use crate::model::Rescale;
@@ -151,32 +152,17 @@ impl LpEmission {
         let nz = nx + 1;
         let n_rows = lp.n_rows();
 
-        // The domain's bounding box (two support LPs per axis) and the slack of each
-        // domain row relative to its own scale, as for explicit laws.
-        let geometry = |e: crate::GeometryError| {
-            CodegenError::Internal(format!("the bounding box of the domain: {e}"))
-        };
-        let mut lo = vec![0.0; nx];
-        let mut hi = vec![0.0; nx];
-        for j in 0..nx {
-            let mut d = DVector::zeros(nx);
-            d[j] = 1.0;
-            hi[j] = set.support(&d, tol).map_err(geometry)?.0;
-            d[j] = -1.0;
-            lo[j] = -set.support(&d, tol).map_err(geometry)?.0;
-        }
-        let reach: Vec<f64> = (0..nx).map(|j| lo[j].abs().max(hi[j].abs())).collect();
+        // The domain's bounding box and the slack of each domain row relative to its own
+        // scale, as for explicit laws.
+        let extent = DomainExtent::of(set, tol)?;
         let slack_rel = tol.containment();
-        let row_scale =
-            |a: &DVector<f64>| -> f64 { a.iter().zip(&reach).map(|(aj, mj)| aj.abs() * mj).sum() };
         let domain_slack: Vec<f64> = set
             .rows()
             .iter()
             .zip(&lp.domain_row_norm)
-            .map(|((a, _), norm)| slack_rel * row_scale(a) / norm)
+            .map(|((a, _), norm)| slack_rel * extent.row_scale(a) / norm)
             .collect();
-        let box_lower = (0..nx).map(|j| lo[j] - slack_rel * reach[j]).collect();
-        let box_upper = (0..nx).map(|j| hi[j] + slack_rel * reach[j]).collect();
+        let (box_lower, box_upper) = extent.widened(slack_rel);
         let (inner_in_domain, domain_implied) =
             domain_shortcuts(set, &omega_max, &lp, &domain_slack, tol)?;
 
@@ -256,54 +242,32 @@ impl LpEmission {
         Ok(m)
     }
 
-    /// Every real table as `(name, flattened index, value)`.
-    fn real_entries(&self) -> Vec<(&'static str, String, f64)> {
-        let mut out = Vec::new();
-        let mut list = |name: &'static str, v: &[f64], prefix: &str| {
-            for (j, x) in v.iter().enumerate() {
-                out.push((name, format!("{prefix}{j}"), *x));
-            }
-        };
-        for (i, r) in self.lp_a.iter().enumerate() {
-            list("lp_a", r, &format!("{i}]["));
-        }
-        list("lp_b0", &self.lp_b0, "");
-        for (i, r) in self.lp_e.iter().enumerate() {
-            list("lp_e", r, &format!("{i}]["));
-        }
-        list("lp_domain_slack", &self.domain_slack, "");
-        list("box_lower", &self.box_lower, "");
-        list("box_upper", &self.box_upper, "");
-        list("x_unit_inv", &self.x_unit_inv, "");
-        list("u_unit", &self.u_unit, "");
-        for (i, r) in self.gain_k.iter().enumerate() {
-            list("gain_k", r, &format!("{i}]["));
-        }
-        for (i, r) in self.gain_ks.iter().enumerate() {
-            list("gain_ks", r, &format!("{i}]["));
-        }
-        list("u_lower", &self.u_lower, "");
-        list("u_upper", &self.u_upper, "");
-        list("safe_input", &self.safe_input, "");
+    /// Every real table entry.
+    fn real_entries(&self) -> RealEntries {
+        let mut out = RealEntries::default();
+        out.rows("lp_a", &self.lp_a);
+        out.list("lp_b0", &self.lp_b0);
+        out.rows("lp_e", &self.lp_e);
+        out.list("lp_domain_slack", &self.domain_slack);
+        out.list("box_lower", &self.box_lower);
+        out.list("box_upper", &self.box_upper);
+        out.list("x_unit_inv", &self.x_unit_inv);
+        out.list("u_unit", &self.u_unit);
+        out.rows("gain_k", &self.gain_k);
+        out.rows("gain_ks", &self.gain_ks);
+        out.list("u_lower", &self.u_lower);
+        out.list("u_upper", &self.u_upper);
+        out.list("safe_input", &self.safe_input);
         out
     }
 
     /// Every real entry is finite.
     fn check_finite(&self) -> Result<(), CodegenError> {
-        match self.real_entries().into_iter().find(|e| !e.2.is_finite()) {
-            Some((table, index, value)) => Err(CodegenError::NotRepresentable {
-                table: table.to_string(),
-                index,
-                value,
-                real: self.real.as_str(),
-                hint: "the law has a non-finite coefficient; check the problem with `icgen sets`",
-            }),
-            None => Ok(()),
-        }
+        self.real_entries().check_finite(self.real)
     }
 
     fn count_table_bytes(&self) -> usize {
-        8 * self.real_entries().len() + self.index_bytes * self.cold_basis.len()
+        8 * self.real_entries().0.len() + self.index_bytes * self.cold_basis.len()
     }
 
     /// Whether a state outside the domain gets the safe input.

@@ -7,14 +7,17 @@
 //!
 //! The emitted code is a fixed, hand-written kernel (`runtime-c/icgen_kernel.c`,
 //! `runtime-rust/icgen_kernel.rs` for explicit laws; `runtime-c/icgen_lp.c`,
-//! `runtime-rust/icgen_lp.rs`, an embedded dual simplex method, for implicit ones) plus
-//! `static const` tables. The steps:
+//! `runtime-rust/icgen_lp.rs`, an embedded dual simplex method, for implicit LP laws;
+//! `runtime-c/icgen_qp.c`, `runtime-rust/icgen_qp.rs`, an embedded dual active-set QP
+//! method, for implicit MPC and QP-interpolation laws) plus `static const` tables. The
+//! steps:
 //!
-//! 1. [`Emission::new`] / [`LpEmission::new`]: the target-neutral model — every table
+//! 1. [`Emission::new`] / [`LpEmission::new`] / [`QpEmission::new`]: the target-neutral
+//!    model — every table
 //!    as typed numbers and indices (checked finite and representable in the chosen real
 //!    type), the policies, the byte count, and the banner that states what the law
 //!    guarantees (or, for an implicit law, what it rests on);
-//! 2. `c::render` / `rust::render` (`render_lp`): each target's templates and its syntax
+//! 2. `c::render` / `rust::render` (`render_lp`, `render_qp`): each target's templates and its syntax
 //!    (type names, literal formatting) as askama filters.
 //!
 //! The output depends only on the input bytes and the icgen version: no timestamps, no
@@ -23,12 +26,15 @@
 mod banner;
 mod c;
 mod emission;
+mod implicit;
 mod literal;
 mod lp_emission;
+mod qp_emission;
 mod rust;
 
 pub use emission::{Emission, InputSet};
 pub use lp_emission::LpEmission;
+pub use qp_emission::{QpEmission, QpLawKind};
 
 use serde::Serialize;
 use thiserror::Error;
@@ -42,8 +48,8 @@ use crate::spec::Problem;
 pub enum CodegenError {
     /// The law is implicit: there are no tables to emit.
     #[error(
-        "law.explicit = false: the {kind} law is evaluated online by an LP and has no tables \
-         to emit; set law.explicit = true to generate code"
+        "law.explicit = false: the {kind} law is evaluated online and has no tables to emit; \
+         set law.explicit = true to generate code"
     )]
     NoExplicitLaw {
         /// The law.toml name of the law kind (`law.kind`, e.g. `"interpolating-lp"`).
@@ -190,18 +196,48 @@ pub fn generate(
     })
 }
 
+/// The embedded solver of an implicit law.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ImplicitSolver {
+    /// The dual simplex method of `runtime-c/icgen_lp.c` (LP (4.10)).
+    Lp,
+    /// The dual active-set method of `runtime-c/icgen_qp.c` (MPC, interpolation via QP).
+    Qp,
+}
+
+impl ImplicitSolver {
+    /// `"LP"` or `"QP"`.
+    pub fn problem(&self) -> &'static str {
+        match self {
+            ImplicitSolver::Lp => "LP",
+            ImplicitSolver::Qp => "QP",
+        }
+    }
+
+    /// What the iteration cap counts: `"pivots"` or `"working-set changes"`.
+    pub fn iterations(&self) -> &'static str {
+        match self {
+            ImplicitSolver::Lp => "pivots",
+            ImplicitSolver::Qp => "working-set changes",
+        }
+    }
+}
+
 /// The result of code generation for an implicit law.
 #[derive(Clone, Debug, Serialize)]
 pub struct GeneratedLp {
     /// The language the files are written in.
     pub target: Target,
+    /// The embedded solver.
+    pub solver: ImplicitSolver,
     /// The emitted files in a fixed order, as for [`Generated`].
     pub files: Vec<EmittedFile>,
-    /// LP rows.
+    /// LP or QP rows.
     pub n_rows: usize,
-    /// LP variables.
+    /// LP or QP variables.
     pub nz: usize,
-    /// Pivots per call at most.
+    /// Pivots (LP) or working-set changes (QP, per solve) per call at most.
     pub iteration_cap: usize,
     /// A bound on the multiply-adds of one call.
     pub worst_case_multiply_adds: usize,
@@ -220,40 +256,42 @@ pub fn check_implicit_emittable(p: &Problem) -> Result<(), CodegenError> {
             what: what.to_string(),
         })
     };
-    match (&p.law.kind, &p.outer) {
-        (LawKind::InterpolatingLp, Some(OuterController::Saturated { .. })) => {}
-        (LawKind::InterpolatingLp, _) => {
-            return refuse(
-                "with a vertex outer controller (its LP form over the stored vertices is not \
+    let solver =
+        match (&p.law.kind, &p.outer) {
+            (LawKind::InterpolatingLp, Some(OuterController::Saturated { .. })) => "LP",
+            (LawKind::InterpolatingLp, _) => {
+                return refuse(
+                    "with a vertex outer controller (its LP form over the stored vertices is not \
                  emitted yet); use outer.kind = \"saturated\" or law.explicit = true",
-            )
-        }
-        (LawKind::Mpc { .. }, _) => {
-            return refuse(
-                "(the embedded QP solver for MPC is not emitted yet); use law.explicit = true for \
-                 the explicit MPC",
-            )
-        }
-        _ => {
-            return refuse(
-                "(only interpolating-lp with a saturated outer controller has an embedded solver \
-                 yet); use law.explicit = true",
-            )
-        }
+                )
+            }
+            (LawKind::Mpc { .. }, _) => "QP",
+            (LawKind::InterpolatingQp, _) if !p.controllers.is_empty() => "QP",
+            _ => return refuse(
+                "(interpolating-lp with a saturated outer controller, interpolating-qp and mpc \
+                 have an embedded solver; this law kind has none yet); use law.explicit = true",
+            ),
+        };
+    if solver == "QP" && p.system.u_box().is_none() {
+        return refuse(
+            "with a polytopic U (the embedded QP solver's safety net and fallbacks clamp into a \
+             box); give constraints.u as { lower, upper } or use law.explicit = true",
+        );
     }
     if p.codegen.real != Real::Double {
-        return refuse(
-            "with codegen.real = \"float\" (the embedded LP solver's tolerances are set for \
-             double); use codegen.real = \"double\"",
-        );
+        return refuse(&format!(
+            "with codegen.real = \"float\" (the embedded {solver} solver's tolerances are set for \
+             double); use codegen.real = \"double\""
+        ));
     }
     Ok(())
 }
 
-/// Emits `target` code for the implicit law `l` of `p` (interpolating control via LP
-/// (4.10) with a saturated outer controller), solved online by the embedded LP kernel;
-/// `sets` are the problem's sets (Ω_max and the units), `source` the law.toml text,
-/// hashed into the banner.
+/// Emits `target` code for the implicit law `l` of `p`: interpolating control via LP
+/// (4.10) with a saturated outer controller, solved online by the embedded LP kernel,
+/// or MPC and interpolation via QP, solved online by the embedded QP kernel; `sets` are
+/// the problem's sets (Ω_max and the units), `source` the law.toml text, hashed into the
+/// banner.
 pub fn generate_implicit(
     p: &Problem,
     source: &[u8],
@@ -262,6 +300,23 @@ pub fn generate_implicit(
     target: Target,
 ) -> Result<GeneratedLp, CodegenError> {
     check_implicit_emittable(p)?;
+    if l.mpc.is_some() || l.qp_interpolation.is_some() {
+        let model = QpEmission::new(p, source, l, sets, target.as_str())?;
+        let files = match target {
+            Target::C => c::render_qp(&model)?,
+            Target::Rust => rust::render_qp(&model)?,
+        };
+        return Ok(GeneratedLp {
+            target,
+            solver: ImplicitSolver::Qp,
+            files,
+            n_rows: model.n_rows,
+            nz: model.nz,
+            iteration_cap: model.iteration_cap,
+            worst_case_multiply_adds: model.worst_case_multiply_adds,
+            table_bytes: model.table_bytes,
+        });
+    }
     let model = LpEmission::new(p, source, l, sets, target.as_str())?;
     let files = match target {
         Target::C => c::render_lp(&model)?,
@@ -269,6 +324,7 @@ pub fn generate_implicit(
     };
     Ok(GeneratedLp {
         target,
+        solver: ImplicitSolver::Lp,
         files,
         n_rows: model.n_rows,
         nz: model.nz,

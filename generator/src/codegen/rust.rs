@@ -6,13 +6,16 @@
 use askama::Template;
 
 use super::emission::InputSet;
-use super::{CodegenError, Emission, EmittedFile, LpEmission};
+use super::{CodegenError, Emission, EmittedFile, LpEmission, QpEmission};
 
 /// The hand-written kernel, part of every emitted `.rs` of an explicit law.
 pub(crate) const KERNEL: &str = include_str!("../../../runtime-rust/icgen_kernel.rs");
 
-/// The hand-written LP kernel, part of every emitted `.rs` of an implicit law.
+/// The hand-written LP kernel, part of every emitted `.rs` of an implicit LP law.
 pub(crate) const LP_KERNEL: &str = include_str!("../../../runtime-rust/icgen_lp.rs");
+
+/// The hand-written QP kernel, part of every emitted `.rs` of an implicit QP law.
+pub(crate) const QP_KERNEL: &str = include_str!("../../../runtime-rust/icgen_qp.rs");
 
 #[derive(Template)]
 #[template(path = "rust/law.rs")]
@@ -25,6 +28,13 @@ struct Module<'a> {
 #[template(path = "rust/lp_law.rs")]
 struct LpModule<'a> {
     m: &'a LpEmission,
+    kernel: &'a str,
+}
+
+#[derive(Template)]
+#[template(path = "rust/qp_law.rs")]
+struct QpModule<'a> {
+    m: &'a QpEmission,
     kernel: &'a str,
 }
 
@@ -68,34 +78,33 @@ mod filters {
     }
 }
 
-pub(super) fn render(m: &Emission) -> Result<Vec<EmittedFile>, CodegenError> {
-    let module = Module {
-        m,
-        kernel: KERNEL.trim_end(),
-    }
-    .render()
-    .map_err(|e| CodegenError::Template {
-        template: "rust/law.rs",
+/// `<prefix>.rs` from one template, with a final newline.
+fn module<T: Template>(
+    prefix: &str,
+    t: &T,
+    template: &'static str,
+) -> Result<Vec<EmittedFile>, CodegenError> {
+    let text = t.render().map_err(|e| CodegenError::Template {
+        template,
         message: e.to_string(),
     })?;
     Ok(vec![EmittedFile {
-        name: format!("{}.rs", m.prefix),
-        contents: module + "\n",
+        name: format!("{prefix}.rs"),
+        contents: text + "\n",
     }])
 }
 
+pub(super) fn render(m: &Emission) -> Result<Vec<EmittedFile>, CodegenError> {
+    let kernel = KERNEL.trim_end();
+    module(&m.prefix, &Module { m, kernel }, "rust/law.rs")
+}
+
 pub(super) fn render_lp(m: &LpEmission) -> Result<Vec<EmittedFile>, CodegenError> {
-    let module = LpModule {
-        m,
-        kernel: LP_KERNEL.trim_end(),
-    }
-    .render()
-    .map_err(|e| CodegenError::Template {
-        template: "rust/lp_law.rs",
-        message: e.to_string(),
-    })?;
-    Ok(vec![EmittedFile {
-        name: format!("{}.rs", m.prefix),
-        contents: module + "\n",
-    }])
+    let kernel = LP_KERNEL.trim_end();
+    module(&m.prefix, &LpModule { m, kernel }, "rust/lp_law.rs")
+}
+
+pub(super) fn render_qp(m: &QpEmission) -> Result<Vec<EmittedFile>, CodegenError> {
+    let kernel = QP_KERNEL.trim_end();
+    module(&m.prefix, &QpModule { m, kernel }, "rust/qp_law.rs")
 }

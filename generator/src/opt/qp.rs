@@ -223,12 +223,7 @@ impl PreparedQp {
                 "non-finite coefficient {v} in the quadratic program"
             )));
         }
-        let l = cholesky_factor(h, tol)?;
-        let j0 = l
-            .tr_solve_lower_triangular(&DMatrix::identity(n, n))
-            .ok_or_else(|| {
-                SolverError::BadData("H's Cholesky factor is singular within rounding".into())
-            })?;
+        let j0 = inverse_factor(h, tol)?;
         let rows = m_eq + m;
         let mut a = DMatrix::zeros(rows, n);
         let mut norm = vec![0.0; rows];
@@ -383,6 +378,17 @@ impl<'p> Data<'p> {
     fn m_eq(&self) -> usize {
         self.prepared.m_eq
     }
+}
+
+/// `L⁻ᵀ` for the Cholesky factor L of `H = L Lᵀ` (upper triangular): the factors of the
+/// empty working set, which the dual active-set method (and the emitted QP kernel, which
+/// stores it as a table) starts from.
+pub(crate) fn inverse_factor(h: &DMatrix<f64>, tol: &Tol) -> Result<DMatrix<f64>, SolverError> {
+    let l = cholesky_factor(h, tol)?;
+    l.tr_solve_lower_triangular(&DMatrix::identity(h.nrows(), h.nrows()))
+        .ok_or_else(|| {
+            SolverError::BadData("H's Cholesky factor is singular within rounding".into())
+        })
 }
 
 /// The Cholesky factor L of `H = L Lᵀ`, or `BadData` saying why H is not symmetric
