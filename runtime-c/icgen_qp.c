@@ -168,6 +168,10 @@ static icgen_real icgen_sqrt(icgen_real v)
     return y * scale;
 }
 
+/* No loop below is a plain copy or fill of an array (each is a select or arithmetic),
+ * because compilers turn such loops into calls of memcpy, memmove or memset, and the
+ * emitted code links against nothing. */
+
 /* Dot products, summed from the first term (as the Rust kernel does). */
 static icgen_real icgen_dot_nx(const icgen_real a[ICGEN_NX], const icgen_real x[ICGEN_NX])
 {
@@ -277,10 +281,13 @@ static void icgen_qp_remove(icgen_qp_solver *st, unsigned pos)
     const unsigned q = st->q;
     unsigned i;
     unsigned col;
+    st->in_set[st->act[pos]] = 0u;
     for (col = pos; col + 1u < q; ++col) {
         for (i = 0u; i < q; ++i) {
             st->r[i][col] = st->r[i][col + 1u];
         }
+        st->act[col] = st->act[col + 1u];
+        st->lambda[col] = st->lambda[col + 1u];
     }
     for (i = 0u; i < q; ++i) {
         st->r[i][q - 1u] = (icgen_real)0;
@@ -301,11 +308,6 @@ static void icgen_qp_remove(icgen_qp_solver *st, unsigned pos)
             st->r[i + 1u][i] = (icgen_real)0;
             icgen_qp_rotate_j(st, i, c, s);
         }
-    }
-    st->in_set[st->act[pos]] = 0u;
-    for (i = pos; i + 1u < q; ++i) {
-        st->act[i] = st->act[i + 1u];
-        st->lambda[i] = st->lambda[i + 1u];
     }
     st->q = q - 1u;
 }
@@ -363,15 +365,16 @@ static int icgen_qp_solve(icgen_qp_solver *st, const icgen_index *warm, unsigned
     unsigned outer;
     unsigned changes = 0u;
 
+    /* J = J0 + 0 and R = 0 * J0 (the signs of zeros aside, J0 and 0), and no row in the
+     * working set (w is finite, so w != w is 0): arithmetic, not copies and fills. */
     for (i = 0u; i < ICGEN_QP_NZ; ++i) {
         for (k = 0u; k < ICGEN_QP_NZ; ++k) {
-            st->j[i][k] = icgen_qp_j0[i][k];
-            st->r[i][k] = (icgen_real)0;
+            st->j[i][k] = icgen_qp_j0[i][k] + (icgen_real)0;
+            st->r[i][k] = icgen_qp_j0[i][k] * (icgen_real)0;
         }
-        st->lambda[i] = (icgen_real)0;
     }
     for (k = 0u; k < ICGEN_QP_N_ROWS; ++k) {
-        st->in_set[k] = 0u;
+        st->in_set[k] = (unsigned char)(st->w[k] != st->w[k]);
     }
     st->q = 0u;
     *made = 0u;
@@ -534,7 +537,7 @@ static void icgen_qp_input(const icgen_real xs[ICGEN_NX], const icgen_real z[ICG
 #if ICGEN_QP_MPC
     (void)xs;
     for (i = 0u; i < ICGEN_NU; ++i) {
-        u[i] = z[i];
+        u[i] = z[i] + (icgen_real)0;
     }
 #else
     unsigned c;
@@ -569,15 +572,38 @@ static void icgen_qp_input(const icgen_real xs[ICGEN_NX], const icgen_real z[ICG
 
 #if ICGEN_QP_MPC
 /* The shifted sequence (z_1 .. z_{N-1}, K x_N) of the sequence z at the normalised state
- * xs, into out (which may not alias z). */
-static void icgen_qp_shift(const icgen_real xs[ICGEN_NX], const icgen_real z[ICGEN_QP_NZ], icgen_real out[ICGEN_QP_NZ])
+ * xs, into out; out may be z itself (K x_N is computed first, and every entry is read
+ * before it is written). */
+static void icgen_qp_shift(const icgen_real xs[ICGEN_NX], const icgen_real *z, icgen_real *out)
 {
+    icgen_real tail[ICGEN_NU];
     unsigned i;
+    for (i = 0u; i < ICGEN_NU; ++i) {
+        tail[i] = icgen_dot_nx(icgen_tail_x[i], xs) + icgen_dot_nz(icgen_tail_z[i], z);
+    }
     for (i = 0u; i + ICGEN_NU < ICGEN_QP_NZ; ++i) {
-        out[i] = z[i + ICGEN_NU];
+        out[i] = z[i + ICGEN_NU] + (icgen_real)0;
     }
     for (i = 0u; i < ICGEN_NU; ++i) {
-        out[ICGEN_QP_NZ - ICGEN_NU + i] = icgen_dot_nx(icgen_tail_x[i], xs) + icgen_dot_nz(icgen_tail_z[i], z);
+        out[ICGEN_QP_NZ - ICGEN_NU + i] = tail[i];
+    }
+}
+#endif
+
+#if !ICGEN_QP_MPC
+/* The point of controller c alone (0-based): r_c = x~, lambda_c = 1, the rest 0 (z = 0
+ * for the first controller). */
+static void icgen_qp_alone(const icgen_real xs[ICGEN_NX], unsigned c, icgen_real z[ICGEN_QP_NZ])
+{
+    const unsigned r0 = (c - 1u) * ICGEN_NX;
+    const unsigned lambda = (ICGEN_QP_N_CONTROLLERS - 1u) * ICGEN_NX + c - 1u;
+    unsigned i;
+    for (i = 0u; i < ICGEN_QP_NZ; ++i) {
+        if (c > 0u && i >= r0 && i < r0 + ICGEN_NX) {
+            z[i] = xs[i - r0];
+        } else {
+            z[i] = c > 0u && i == lambda ? (icgen_real)1 : (icgen_real)0;
+        }
     }
 }
 #endif
@@ -594,14 +620,7 @@ static void icgen_qp_simple_input(const icgen_real xs[ICGEN_NX], icgen_real u[IC
     icgen_qp_output(u);
 #else
     icgen_real z[ICGEN_QP_NZ];
-    unsigned i;
-    for (i = 0u; i < ICGEN_QP_NZ; ++i) {
-        z[i] = (icgen_real)0;
-    }
-    for (i = 0u; i < ICGEN_NX; ++i) {
-        z[(ICGEN_QP_N_CONTROLLERS - 2u) * ICGEN_NX + i] = xs[i];
-    }
-    z[ICGEN_QP_NZ - 1u] = (icgen_real)1;
+    icgen_qp_alone(xs, ICGEN_QP_N_CONTROLLERS - 1u, z);
     icgen_qp_input(xs, z, u);
 #endif
 }
@@ -620,34 +639,21 @@ static void icgen_qp_outside(const icgen_real xs[ICGEN_NX], icgen_real u[ICGEN_N
 #endif
 }
 
-/* A feasible point for the fallback into z, or 0 (see the header). */
-static int icgen_qp_candidate(const icgen_real xs[ICGEN_NX], icgen_qp_workspace *ws, icgen_real z[ICGEN_QP_NZ])
+/* A point for the fallback, checked feasible at this call's right-hand sides (see the
+ * header), or null: MPC the workspace's shifted sequence, interpolation a controller
+ * alone built in z. */
+static const icgen_real *icgen_qp_candidate(const icgen_real xs[ICGEN_NX], icgen_qp_workspace *ws, icgen_real z[ICGEN_QP_NZ])
 {
-    unsigned i;
 #if ICGEN_QP_MPC
     (void)xs;
-    if (!ws->candidate_valid) {
-        return 0;
-    }
-    for (i = 0u; i < ICGEN_QP_NZ; ++i) {
-        z[i] = ws->candidate[i];
-    }
-    return icgen_qp_feasible(z, ws->scratch.w);
+    (void)z;
+    return ws->candidate_valid && icgen_qp_feasible(ws->candidate, ws->scratch.w) ? ws->candidate : 0;
 #else
     unsigned c;
-    (void)ws;
     for (c = ICGEN_QP_N_CONTROLLERS; c-- > 0u;) {
-        for (i = 0u; i < ICGEN_QP_NZ; ++i) {
-            z[i] = (icgen_real)0;
-        }
-        if (c > 0u) {
-            for (i = 0u; i < ICGEN_NX; ++i) {
-                z[(c - 1u) * ICGEN_NX + i] = xs[i];
-            }
-            z[(ICGEN_QP_N_CONTROLLERS - 1u) * ICGEN_NX + c - 1u] = (icgen_real)1;
-        }
+        icgen_qp_alone(xs, c, z);
         if (icgen_qp_feasible(z, ws->scratch.w)) {
-            return 1;
+            return z;
         }
     }
     return 0;
@@ -670,6 +676,7 @@ static int icgen_qp_evaluate(const icgen_real x[ICGEN_NX], icgen_real u[ICGEN_NU
     icgen_qp_workspace local;
     icgen_real xs[ICGEN_NX];
     icgen_real zc[ICGEN_QP_NZ];
+    const icgen_real *fallback;
     unsigned made = 0u;
     unsigned i;
     unsigned k;
@@ -721,8 +728,8 @@ static int icgen_qp_evaluate(const icgen_real x[ICGEN_NX], icgen_real u[ICGEN_NU
     }
     ws->iterations = made;
     if (run == ICGEN_QP_OPTIMAL) {
-        for (i = 0u; i < ws->scratch.q; ++i) {
-            ws->active[i] = ws->scratch.act[i];
+        for (i = 0u; i < ICGEN_QP_NZ; ++i) {
+            ws->active[i] = i < ws->scratch.q ? ws->scratch.act[i] : (icgen_index)0;
         }
         ws->n_active = ws->scratch.q;
         icgen_qp_input(xs, ws->scratch.z, u);
@@ -733,10 +740,11 @@ static int icgen_qp_evaluate(const icgen_real x[ICGEN_NX], icgen_real u[ICGEN_NU
         return ICGEN_STATUS_IN_DOMAIN;
     }
     ws->n_active = 0u;
-    if (icgen_qp_candidate(xs, ws, zc)) {
-        icgen_qp_input(xs, zc, u);
+    fallback = icgen_qp_candidate(xs, ws, zc);
+    if (fallback != 0) {
+        icgen_qp_input(xs, fallback, u);
 #if ICGEN_QP_MPC
-        icgen_qp_shift(xs, zc, ws->candidate);
+        icgen_qp_shift(xs, ws->candidate, ws->candidate);
 #endif
         return ICGEN_STATUS_SOLVER_FALLBACK;
     }

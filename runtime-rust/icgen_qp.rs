@@ -327,9 +327,13 @@ impl Solver {
         let mut d = [0.0; NZ];
         let mut step = [0.0; NZ];
         let mut changes: usize = 0;
-        self.j = QP_J0;
-        self.r = [[0.0; NZ]; NZ];
-        self.lambda = [0.0; NZ];
+        // As the C kernel: J = J0 + 0 and R = 0 * J0 (the same signs of zeros).
+        for ((j, r), j0) in self.j.iter_mut().zip(self.r.iter_mut()).zip(QP_J0.iter()) {
+            for ((jv, rv), v) in j.iter_mut().zip(r.iter_mut()).zip(j0.iter()) {
+                *jv = v + 0.0;
+                *rv = v * 0.0;
+            }
+        }
         self.in_set = [false; N_ROWS];
         self.q = 0;
         for &row in warm.iter().take(NZ) {
@@ -477,7 +481,7 @@ fn input(xs: &[Real; NX], z: &[Real; NZ]) -> [Real; NU] {
     let mut u = [0.0; NU];
     if MPC {
         for i in 0..NU {
-            u[i] = z[i];
+            u[i] = z[i] + 0.0;
         }
     } else {
         for i in 0..NU {
@@ -519,7 +523,7 @@ fn input(xs: &[Real; NX], z: &[Real; NZ]) -> [Real; NU] {
 fn shift(xs: &[Real; NX], z: &[Real; NZ]) -> [Real; NZ] {
     let mut out = [0.0; NZ];
     for (o, v) in out.iter_mut().zip(z.iter().skip(NU)) {
-        *o = *v;
+        *o = *v + 0.0;
     }
     for (i, o) in out.iter_mut().skip(NZ - NU).enumerate() {
         *o = mpc_tail(i, xs, z);

@@ -1,15 +1,17 @@
 //! Generates the code of every example with an explicit law (and of a few variants that
 //! exercise `float`, c*, a polytopic U and the "safe" fallback), and of every implicit
-//! law the embedded LP solver handles (the truck, implicit variants of shipped examples,
-//! seeded random plants), then proves it builds cleanly:
+//! law the embedded LP and QP solvers handle (the truck, implicit MPC and QP-interpolation
+//! laws, implicit variants of shipped examples, seeded random plants), then proves it
+//! builds cleanly:
 //!
 //! - C: compiled with `cc` under `-std=c99 -Wall -Wextra -Wpedantic -Wconversion
 //!   -Wshadow -Werror` into one library (two laws link into one program), checked as C++
 //!   and with clang under the same flags, bound with `bindgen`;
 //! - drivers per law for the memory checkers (plain, and with ASan + UBSan);
-//! - for two implicit laws a second build with an iteration cap of 1 (the `ICGEN_LP_
-//!   ITERATION_CAP` override in C, the `ITERATION_CAP` constant rewritten in Rust), so
-//!   that the tests meet the solver fallback on real tables;
+//! - for some implicit laws a second build with an iteration cap of 1 (the `ICGEN_LP_
+//!   ITERATION_CAP` / `ICGEN_QP_ITERATION_CAP` override in C, the `ITERATION_CAP`
+//!   constant rewritten in Rust), so that the tests meet the solver fallback on real
+//!   tables;
 //! - Rust: each module compiled on its own as a `#![no_std]`, `#![deny(warnings)]` crate,
 //!   and included into this crate.
 //!
@@ -20,7 +22,9 @@ use std::path::PathBuf;
 use std::process::Command;
 
 use icgen::bst::Tree;
-use icgen::codegen::{check_implicit_emittable, generate, generate_implicit, Target};
+use icgen::codegen::{
+    check_implicit_emittable, generate, generate_implicit, ImplicitSolver, Target,
+};
 use icgen::control::ProblemLaw;
 use icgen::sets::{ProblemSets, Silent};
 use icgen::spec::{load_problem, Real};
@@ -71,10 +75,70 @@ struct GeneratedLp {
     dir: PathBuf,
     /// Also built with an iteration cap of 1 (prefix `<prefix>_cap1`).
     capped: bool,
+    /// Solved by the QP kernel (else the LP kernel).
+    qp: bool,
 }
 
 /// Implicit laws also built with an iteration cap of 1.
-const CAPPED: &[&str] = &["truck", "random3"];
+const CAPPED: &[&str] = &[
+    "truck",
+    "random3",
+    "ex4_1_mpc_implicit",
+    "ex4_4_implicit",
+    "ex5_4_implicit",
+    "sect7_2_mpc",
+];
+
+/// Seeded random plants with an implicit MPC (`law.horizon` N) or QP interpolation law,
+/// made from `icgen::testing::random_saturated_law`'s plant: (name, seed, states,
+/// inputs, kind). MPC keeps its LQR stage cost; the interpolation interpolates between
+/// the LQR gain and the outer gain (linear).
+const RANDOM_QP_PLANTS: &[(&str, u64, usize, usize, RandomQp)] = &[
+    ("random3_mpc", 2, 3, 1, RandomQp::Mpc(6)),
+    ("random4_mpc", 3, 4, 2, RandomQp::Mpc(4)),
+    ("random3_qpi", 2, 3, 1, RandomQp::Interpolation),
+];
+
+/// The QP law of a random plant.
+#[derive(Clone, Copy)]
+enum RandomQp {
+    Mpc(usize),
+    Interpolation,
+}
+
+/// The law.toml of a random QP law (see [`RANDOM_QP_PLANTS`]).
+fn random_qp_law(name: &str, seed: u64, n: usize, m: usize, kind: RandomQp) -> String {
+    let text = icgen::testing::random_saturated_law(name, seed, n, m, 4)
+        .unwrap_or_else(|| panic!("{name}: the random plant of seed {seed} has no LQR gain"));
+    let mut doc: toml::Table = text.parse().unwrap();
+    let outer = doc.remove("outer").expect("a saturated [outer]");
+    let law = doc
+        .get_mut("law")
+        .and_then(|l| l.as_table_mut())
+        .expect("a [law] table");
+    match kind {
+        RandomQp::Mpc(horizon) => {
+            law.insert("kind".into(), toml::Value::String("mpc".into()));
+            law.insert("horizon".into(), toml::Value::Integer(horizon as i64));
+        }
+        RandomQp::Interpolation => {
+            law.insert(
+                "kind".into(),
+                toml::Value::String("interpolating-qp".into()),
+            );
+            let mut controller = toml::Table::new();
+            controller.insert(
+                "gain".into(),
+                outer.get("gain").expect("an outer gain").clone(),
+            );
+            doc.insert(
+                "controller".into(),
+                toml::Value::Array(vec![toml::Value::Table(controller)]),
+            );
+        }
+    }
+    toml::to_string(&doc).unwrap()
+}
 
 /// Seeded random plants with a saturated outer controller and an implicit law
 /// (`icgen::testing::random_saturated_law`): (name, seed, states, inputs, Procedure 2.4
@@ -143,6 +207,33 @@ fn variants() -> Vec<(&'static str, &'static str, Edits)> {
                 ("codegen.out_of_domain", Value::String("safe".into())),
                 ("codegen.safe_input", arr(vec![f(0.25)])),
             ],
+        ),
+        // Implicit QP laws of shipped examples: MPC with terminal ingredients (ex4_1_mpc),
+        // linear (ex4_4), robust with the "safe" policy (ex5_3) and robust saturated
+        // (ex5_4) interpolation; sect7_2_mpc is implicit as shipped.
+        (
+            "ex4_1_mpc",
+            "ex4_1_mpc_implicit",
+            vec![("law.explicit", Value::Boolean(false))],
+        ),
+        (
+            "ex4_4",
+            "ex4_4_implicit",
+            vec![("law.explicit", Value::Boolean(false))],
+        ),
+        (
+            "ex5_3",
+            "ex5_3_implicit",
+            vec![
+                ("law.explicit", Value::Boolean(false)),
+                ("codegen.out_of_domain", Value::String("safe".into())),
+                ("codegen.safe_input", arr(vec![f(0.25)])),
+            ],
+        ),
+        (
+            "ex5_4",
+            "ex5_4_implicit",
+            vec![("law.explicit", Value::Boolean(false))],
         ),
         // The two-level coefficient lies in [0, 2] (1 + c_1* on the outer level) and is
         // emitted as it is.
@@ -225,10 +316,16 @@ fn main() {
         std::fs::write(&path, text).unwrap();
         inputs.push((name.to_string(), path));
     }
+    for &(name, seed, n, m, kind) in RANDOM_QP_PLANTS {
+        let path = variant_dir.join(format!("{name}.toml"));
+        std::fs::write(&path, random_qp_law(name, seed, n, m, kind)).unwrap();
+        inputs.push((name.to_string(), path));
+    }
 
     let emitted = out.join("emitted");
     let mut laws: Vec<Generated> = Vec::new();
     let mut lp_laws: Vec<GeneratedLp> = Vec::new();
+    let mut qp_laws: Vec<GeneratedLp> = Vec::new();
     let mut skipped: Vec<(String, String)> = Vec::new();
     for (name, path) in &inputs {
         let p = load_problem(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
@@ -245,16 +342,23 @@ fn main() {
             let source = std::fs::read(path).unwrap();
             let dir = emitted.join(name);
             std::fs::create_dir_all(&dir).unwrap();
+            let mut solver = ImplicitSolver::Lp;
             for target in [Target::C, Target::Rust] {
                 let g = generate_implicit(&p, &source, &law, &sets, target)
                     .unwrap_or_else(|e| panic!("{name}: generate {}: {e}", target.as_str()));
                 let again = generate_implicit(&p, &source, &law, &sets, target).unwrap();
                 assert_eq!(g.files, again.files, "{name}: two renderings differ");
+                solver = g.solver;
                 for f in g.files {
                     std::fs::write(dir.join(&f.name), f.contents).unwrap();
                 }
             }
-            lp_laws.push(GeneratedLp {
+            let target_list = if solver == ImplicitSolver::Qp {
+                &mut qp_laws
+            } else {
+                &mut lp_laws
+            };
+            target_list.push(GeneratedLp {
                 name: name.clone(),
                 prefix: p.codegen.prefix.clone(),
                 toml: path.clone(),
@@ -262,6 +366,7 @@ fn main() {
                 nu: p.nu(),
                 dir,
                 capped: CAPPED.contains(&name.as_str()),
+                qp: solver == ImplicitSolver::Qp,
             });
             continue;
         }
@@ -322,7 +427,7 @@ fn main() {
     std::fs::create_dir_all(&capped_dir).unwrap();
     let mut capped_sources: Vec<PathBuf> = Vec::new();
     let mut capped_header = String::new();
-    for l in &lp_laws {
+    for l in lp_laws.iter().chain(&qp_laws) {
         build.file(l.dir.join(format!("{}.c", l.prefix)));
         build.include(&l.dir);
         if !l.capped {
@@ -330,11 +435,16 @@ fn main() {
         }
         let (p, up) = (&l.prefix, l.prefix.to_ascii_uppercase());
         let src = capped_dir.join(format!("{p}_cap1.c"));
+        let (cap, entry) = if l.qp {
+            ("ICGEN_QP_ITERATION_CAP", "eval")
+        } else {
+            ("ICGEN_LP_ITERATION_CAP", "eval_coefficient")
+        };
         std::fs::write(
             &src,
             format!(
                 "/* {p}.c with an iteration cap of 1 and its public names renamed (a test build). */\n\
-                 #define ICGEN_LP_ITERATION_CAP 1u\n\
+                 #define {cap} 1u\n\
                  #define {p}_eval {p}_cap1_eval\n\
                  #define {p}_eval_coefficient {p}_cap1_eval_coefficient\n\
                  #define {p}_workspace_init {p}_cap1_workspace_init\n\
@@ -344,12 +454,14 @@ fn main() {
         .unwrap();
         build.file(&src);
         capped_sources.push(src);
+        let coefficient = if l.qp { "" } else { ", {p}_real *c" };
         writeln!(
             capped_header,
             "#include \"{}\"\n\
-             int {p}_cap1_eval_coefficient(const {p}_real x[{up}_NX], {p}_real u[{up}_NU], {p}_real *c, {p}_workspace *ws);\n\
+             int {p}_cap1_{entry}(const {p}_real x[{up}_NX], {p}_real u[{up}_NU]{}, {p}_workspace *ws);\n\
              void {p}_cap1_workspace_init({p}_workspace *ws);",
-            l.dir.join(format!("{p}.h")).display()
+            l.dir.join(format!("{p}.h")).display(),
+            coefficient.replace("{p}", p)
         )
         .unwrap();
     }
@@ -372,6 +484,7 @@ fn main() {
         .chain(
             lp_laws
                 .iter()
+                .chain(&qp_laws)
                 .map(|l| l.dir.join(format!("{}.c", l.prefix))),
         )
         .collect();
@@ -412,7 +525,12 @@ fn main() {
     let every_law: Vec<(&String, &String, &PathBuf)> = laws
         .iter()
         .map(|l| (&l.name, &l.prefix, &l.dir))
-        .chain(lp_laws.iter().map(|l| (&l.name, &l.prefix, &l.dir)))
+        .chain(
+            lp_laws
+                .iter()
+                .chain(&qp_laws)
+                .map(|l| (&l.name, &l.prefix, &l.dir)),
+        )
         .collect();
     for &(name, prefix, dir) in &every_law {
         let object = objects.join(format!("{prefix}.o"));
@@ -441,121 +559,88 @@ fn main() {
         writeln!(undefined_rows, "    ({name:?}, &{symbols:?}),").unwrap();
     }
 
-    // Drivers for valgrind/callgrind (plain) and ASan + UBSan.
-    let driver = root.join("runtime-c/test/driver.c");
+    // Drivers for valgrind/callgrind (plain) and ASan + UBSan: explicit laws
+    // (runtime-c/test/driver.c), implicit LP laws (lp_driver.c), implicit QP laws
+    // (qp_driver.c).
     let drivers = out.join("drivers");
     std::fs::create_dir_all(&drivers).unwrap();
-    let mut driver_rows = String::new();
-    for l in &laws {
-        let up = l.prefix.to_ascii_uppercase();
-        let defines = [
-            format!("-DDRIVER_HEADER=\"{}.h\"", l.prefix),
-            format!("-DDRIVER_EVAL={}_eval", l.prefix),
-            format!("-DDRIVER_REAL={}_real", l.prefix),
-            format!("-DDRIVER_NX={up}_NX"),
-            format!("-DDRIVER_NU={up}_NU"),
-        ];
-        let src = l.dir.join(format!("{}.c", l.prefix));
-        let plain = drivers.join(&l.prefix);
-        let asan = drivers.join(format!("{}_asan", l.prefix));
-        run(
-            Command::new(compiler.path())
-                .args(["-std=c99", "-O2", "-g"])
-                .args(&defines)
-                .arg("-I")
-                .arg(&l.dir)
-                .arg(&driver)
-                .arg(&src)
-                .arg("-o")
-                .arg(&plain),
-            &format!("driver of {}", l.name),
-        );
-        run(
-            Command::new(compiler.path())
-                .args([
-                    "-std=c99",
-                    "-O1",
-                    "-g",
-                    "-fsanitize=address,undefined",
-                    "-fno-sanitize-recover=all",
-                    "-fno-omit-frame-pointer",
-                ])
-                .args(&defines)
-                .arg("-I")
-                .arg(&l.dir)
-                .arg(&driver)
-                .arg(&src)
-                .arg("-o")
-                .arg(&asan),
-            &format!("ASan/UBSan driver of {}", l.name),
-        );
-        writeln!(
-            driver_rows,
-            "    Driver {{ name: {:?}, plain: {:?}, sanitized: {:?} }},",
-            l.name,
-            plain.display().to_string(),
-            asan.display().to_string()
-        )
-        .unwrap();
-    }
-
-    // Drivers of the implicit laws (runtime-c/test/lp_driver.c), plain and sanitized.
-    let lp_driver = root.join("runtime-c/test/lp_driver.c");
-    let mut lp_driver_rows = String::new();
-    for l in &lp_laws {
-        let (p, up) = (&l.prefix, l.prefix.to_ascii_uppercase());
-        let defines = [
-            format!("-DDRIVER_HEADER=\"{p}.h\""),
-            format!("-DDRIVER_EVAL={p}_eval_coefficient"),
-            format!("-DDRIVER_INIT={p}_workspace_init"),
-            format!("-DDRIVER_WORKSPACE={p}_workspace"),
-            format!("-DDRIVER_REAL={p}_real"),
-            format!("-DDRIVER_NX={up}_NX"),
-            format!("-DDRIVER_NU={up}_NU"),
-        ];
-        let src = l.dir.join(format!("{p}.c"));
-        let plain = drivers.join(p);
-        let asan = drivers.join(format!("{p}_asan"));
-        run(
-            Command::new(compiler.path())
-                .args(["-std=c99", "-O2", "-g"])
-                .args(&defines)
-                .arg("-I")
-                .arg(&l.dir)
-                .arg(&lp_driver)
-                .arg(&src)
-                .arg("-o")
-                .arg(&plain),
-            &format!("driver of {}", l.name),
-        );
-        run(
-            Command::new(compiler.path())
-                .args([
-                    "-std=c99",
-                    "-O1",
-                    "-g",
-                    "-fsanitize=address,undefined",
-                    "-fno-sanitize-recover=all",
-                    "-fno-omit-frame-pointer",
-                ])
-                .args(&defines)
-                .arg("-I")
-                .arg(&l.dir)
-                .arg(&lp_driver)
-                .arg(&src)
-                .arg("-o")
-                .arg(&asan),
-            &format!("ASan/UBSan driver of {}", l.name),
-        );
-        writeln!(
-            lp_driver_rows,
-            "    Driver {{ name: {:?}, plain: {:?}, sanitized: {:?} }},",
-            l.name,
-            plain.display().to_string(),
-            asan.display().to_string()
-        )
-        .unwrap();
-    }
+    let build_drivers =
+        |driver: &str, name: &str, prefix: &str, dir: &PathBuf, eval: &str, init: bool| {
+            let up = prefix.to_ascii_uppercase();
+            let mut defines = vec![
+                format!("-DDRIVER_HEADER=\"{prefix}.h\""),
+                format!("-DDRIVER_EVAL={prefix}_{eval}"),
+                format!("-DDRIVER_REAL={prefix}_real"),
+                format!("-DDRIVER_NX={up}_NX"),
+                format!("-DDRIVER_NU={up}_NU"),
+            ];
+            if init {
+                defines.push(format!("-DDRIVER_INIT={prefix}_workspace_init"));
+                defines.push(format!("-DDRIVER_WORKSPACE={prefix}_workspace"));
+            }
+            let driver = root.join("runtime-c/test").join(driver);
+            let src = dir.join(format!("{prefix}.c"));
+            let plain = drivers.join(prefix);
+            let asan = drivers.join(format!("{prefix}_asan"));
+            run(
+                Command::new(compiler.path())
+                    .args(["-std=c99", "-O2", "-g"])
+                    .args(&defines)
+                    .arg("-I")
+                    .arg(dir)
+                    .arg(&driver)
+                    .arg(&src)
+                    .arg("-o")
+                    .arg(&plain),
+                &format!("driver of {name}"),
+            );
+            run(
+                Command::new(compiler.path())
+                    .args([
+                        "-std=c99",
+                        "-O1",
+                        "-g",
+                        "-fsanitize=address,undefined",
+                        "-fno-sanitize-recover=all",
+                        "-fno-omit-frame-pointer",
+                    ])
+                    .args(&defines)
+                    .arg("-I")
+                    .arg(dir)
+                    .arg(&driver)
+                    .arg(&src)
+                    .arg("-o")
+                    .arg(&asan),
+                &format!("ASan/UBSan driver of {name}"),
+            );
+            format!(
+                "    Driver {{ name: {:?}, plain: {:?}, sanitized: {:?} }},\n",
+                name,
+                plain.display().to_string(),
+                asan.display().to_string()
+            )
+        };
+    let driver_rows: String = laws
+        .iter()
+        .map(|l| build_drivers("driver.c", &l.name, &l.prefix, &l.dir, "eval", false))
+        .collect();
+    let lp_driver_rows: String = lp_laws
+        .iter()
+        .map(|l| {
+            build_drivers(
+                "lp_driver.c",
+                &l.name,
+                &l.prefix,
+                &l.dir,
+                "eval_coefficient",
+                true,
+            )
+        })
+        .collect();
+    let qp_driver_rows: String = qp_laws
+        .iter()
+        .map(|l| build_drivers("qp_driver.c", &l.name, &l.prefix, &l.dir, "eval", true))
+        .collect();
 
     // bindgen over every header.
     let mut wrapper = String::from("#include \"kernel_test.h\"\n#include \"lp_test.h\"\n");
@@ -579,7 +664,7 @@ fn main() {
         .allowlist_type(".*_real|.*_workspace")
         .derive_default(true)
         .allowlist_var(
-            ".*_(NX|NU|TREE_DEPTH|N_REGIONS|LP_NZ|LP_ROWS|LP_ITERATION_CAP|STATUS_[A-Z_]+)",
+            ".*_(NX|NU|TREE_DEPTH|N_REGIONS|LP_NZ|LP_ROWS|LP_ITERATION_CAP|QP_NZ|QP_ROWS|QP_ITERATION_CAP|STATUS_[A-Z_]+)",
         )
         .generate()
         .expect("bindgen failed on the emitted headers");
@@ -604,7 +689,7 @@ fn main() {
             )
         })
         .collect();
-    for l in lp_laws.iter().filter(|l| l.capped) {
+    for l in lp_laws.iter().chain(&qp_laws).filter(|l| l.capped) {
         let p = &l.prefix;
         let text = std::fs::read_to_string(l.dir.join(format!("{p}.rs"))).unwrap();
         let line = text
@@ -815,6 +900,100 @@ fn main() {
         )
         .unwrap();
     }
+    // The implicit QP laws: adaptors with the workspace carried by the caller (`QpWarm`),
+    // a null-workspace call, the capped builds, and a loop for the benchmarks.
+    reg += "/// Every generated implicit QP law, in the order of `examples/` then the variants.\npub static QP_LAWS: &[QpLaw] = &[\n";
+    for l in &qp_laws {
+        let p = &l.prefix;
+        let capped = |side: &str| {
+            if l.capped {
+                format!("Some({side}_qp_eval_{p}_cap1)")
+            } else {
+                "None".to_string()
+            }
+        };
+        writeln!(
+            reg,
+            "    QpLaw {{ name: {:?}, prefix: {p:?}, toml: {:?}, dir: {:?}, nx: {}, nu: {}, c_eval: c_qp_eval_{p}, c_null: c_qp_null_{p}, rust_eval: rust_qp_eval_{p}, c_capped: {}, rust_capped: {}, c_run: c_qp_run_{p} }},",
+            l.name,
+            l.toml.display().to_string(),
+            l.dir.display().to_string(),
+            l.nx,
+            l.nu,
+            capped("c"),
+            capped("rust"),
+        )
+        .unwrap();
+    }
+    reg += "];\n\n/// Per implicit QP law: the driver executables for the memory checkers.\npub static QP_DRIVERS: &[Driver] = &[\n";
+    reg += &qp_driver_rows;
+    reg += "];\n\n";
+    for l in &qp_laws {
+        let (p, nx, nu) = (&l.prefix, l.nx, l.nu);
+        let mut names = vec![p.clone()];
+        if l.capped {
+            names.push(format!("{p}_cap1"));
+        }
+        for name in names {
+            writeln!(
+                reg,
+                "fn c_qp_eval_{name}(state: &[f64], warm: &mut QpWarm) -> QpOutput {{\n\
+                 \x20   type Ws = crate::bindings::{p}_workspace;\n\
+                 \x20   if !warm.c.as_ref().is_some_and(|w| w.is::<Ws>()) {{\n\
+                 \x20       let mut ws: Box<Ws> = Box::default();\n\
+                 \x20       unsafe {{ crate::bindings::{name}_workspace_init(&mut *ws) }};\n\
+                 \x20       warm.c = Some(ws);\n\
+                 \x20   }}\n\
+                 \x20   let ws = warm.c.as_mut().and_then(|w| w.downcast_mut::<Ws>()).expect(\"a C workspace\");\n\
+                 \x20   let mut u = vec![0.0; {nu}];\n\
+                 \x20   let status = unsafe {{ crate::bindings::{name}_eval(state.as_ptr(), u.as_mut_ptr(), &mut *ws) }};\n\
+                 \x20   QpOutput {{ status, u, iterations: ws.iterations }}\n\
+                 }}\n"
+            )
+            .unwrap();
+            writeln!(
+                reg,
+                "fn rust_qp_eval_{name}(state: &[f64], warm: &mut QpWarm) -> QpOutput {{\n\
+                 \x20   use crate::rust_laws::{name} as law;\n\
+                 \x20   if !warm.rust.as_ref().is_some_and(|w| w.is::<law::Workspace>()) {{\n\
+                 \x20       warm.rust = Some(Box::new(law::Workspace::new()));\n\
+                 \x20   }}\n\
+                 \x20   let ws = warm.rust.as_mut().and_then(|w| w.downcast_mut::<law::Workspace>()).expect(\"a Rust workspace\");\n\
+                 \x20   let mut x = [0.0; {nx}];\n\
+                 \x20   x.copy_from_slice(&state[..{nx}]);\n\
+                 \x20   let (status, u) = law::eval(&x, ws);\n\
+                 \x20   QpOutput {{ status: status as i32, u: u.to_vec(), iterations: ws.iterations() }}\n\
+                 }}\n"
+            )
+            .unwrap();
+        }
+        writeln!(
+            reg,
+            "fn c_qp_null_{p}(state: &[f64]) -> QpOutput {{\n\
+             \x20   let mut u = vec![0.0; {nu}];\n\
+             \x20   let status = unsafe {{ crate::bindings::{p}_eval(state.as_ptr(), u.as_mut_ptr(), std::ptr::null_mut()) }};\n\
+             \x20   QpOutput {{ status, u, iterations: 0 }}\n\
+             }}\n"
+        )
+        .unwrap();
+        writeln!(
+            reg,
+            "fn c_qp_run_{p}(states: &[f64], starts: &[bool], cold: bool) -> f64 {{\n\
+             \x20   let mut ws: Box<crate::bindings::{p}_workspace> = Box::default();\n\
+             \x20   let mut u = [0.0; {nu}];\n\
+             \x20   let mut sum = 0.0;\n\
+             \x20   for (x, &start) in states.chunks_exact({nx}).zip(starts) {{\n\
+             \x20       if cold || start {{\n\
+             \x20           unsafe {{ crate::bindings::{p}_workspace_init(&mut *ws) }};\n\
+             \x20       }}\n\
+             \x20       let s = unsafe {{ crate::bindings::{p}_eval(std::hint::black_box(x.as_ptr()), u.as_mut_ptr(), &mut *ws) }};\n\
+             \x20       sum += s as f64 + u[0];\n\
+             \x20   }}\n\
+             \x20   sum\n\
+             }}\n"
+        )
+        .unwrap();
+    }
     std::fs::write(out.join("registry.rs"), reg).unwrap();
 
     // One #[test] per law, so that a failure names its law: `per_law_tests!(check)`
@@ -842,6 +1021,20 @@ fn main() {
         writeln!(
             per_law,
             "        #[test]\n        fn {}() {{\n            $check(icgen_equivalence::lp_law({:?}));\n        }}",
+            l.name, l.name
+        )
+        .unwrap();
+    }
+    per_law += "    };\n}\n";
+    per_law +=
+        "/// One `#[test]` per generated implicit QP law: `per_qp_law_tests!(check)` calls\n\
+                /// `check(icgen_equivalence::qp_law(name))` in a test named after the law.\n\
+                #[allow(unused_macros)]\n\
+                macro_rules! per_qp_law_tests {\n    ($check:ident) => {\n";
+    for l in &qp_laws {
+        writeln!(
+            per_law,
+            "        #[test]\n        fn {}() {{\n            $check(icgen_equivalence::qp_law({:?}));\n        }}",
             l.name, l.name
         )
         .unwrap();

@@ -240,13 +240,9 @@ impl LpReference {
 
     /// States on random rays at `fraction` of the distance to the boundary (user units).
     pub fn ray_states(&self, count: usize, seed: u64, fraction: f64) -> Vec<DVector<f64>> {
-        let n = self.problem.nx();
-        let mut rng = SplitMix64::new(seed);
-        (0..count)
-            .filter_map(|_| {
-                let d = rng.unit_vector(n);
-                ray_reach(&self.domain_n, &d).map(|rho| self.user_state(&(d * (rho * fraction))))
-            })
+        ray_states(&self.domain_n, count, seed, fraction)
+            .iter()
+            .map(|x| self.user_state(x))
             .collect()
     }
 
@@ -261,16 +257,32 @@ impl LpReference {
 
     /// States with a NaN or an infinity.
     pub fn non_finite_states(&self) -> Vec<Vec<f64>> {
-        let nx = self.problem.nx();
-        let mut out = Vec::new();
-        for i in 0..nx {
-            for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
-                let mut x = vec![0.0; nx];
-                x[i] = bad;
-                out.push(x);
-            }
-        }
-        out.push(vec![f64::NAN; nx]);
-        out
+        non_finite_states(self.problem.nx())
     }
+}
+
+/// States on random rays of `domain` at `fraction` of the distance to its boundary (in
+/// the domain's units).
+pub fn ray_states(domain: &Polytope, count: usize, seed: u64, fraction: f64) -> Vec<DVector<f64>> {
+    let mut rng = SplitMix64::new(seed);
+    (0..count)
+        .filter_map(|_| {
+            let d = rng.unit_vector(domain.dim());
+            ray_reach(domain, &d).map(|rho| d * (rho * fraction))
+        })
+        .collect()
+}
+
+/// States of dimension `nx` with a NaN or an infinity.
+pub fn non_finite_states(nx: usize) -> Vec<Vec<f64>> {
+    let mut out = Vec::new();
+    for i in 0..nx {
+        for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            let mut x = vec![0.0; nx];
+            x[i] = bad;
+            out.push(x);
+        }
+    }
+    out.push(vec![f64::NAN; nx]);
+    out
 }

@@ -3,6 +3,7 @@
 //! sets the tests evaluate.
 
 pub mod implicit;
+pub mod implicit_qp;
 pub mod points;
 
 /// `bindgen` output for every emitted header and the kernel's unit tests.
@@ -117,15 +118,66 @@ pub struct LpLaw {
     pub c_run: fn(&[f64], &[bool], bool) -> f64,
 }
 
+/// What one evaluation of an emitted implicit QP law returned.
+#[derive(Clone, Debug, PartialEq)]
+pub struct QpOutput {
+    /// 0 in the domain, 1 outside, 2 non-finite state, 3 solver fallback with a feasible
+    /// point, 4 solver fallback with u in U only.
+    pub status: i32,
+    pub u: Vec<f64>,
+    /// The working-set changes of this call (0 for a null workspace).
+    pub iterations: u32,
+}
+
+/// The workspaces an implicit QP law's adaptors carry between calls (C and Rust each
+/// their own; `None`: a freshly initialised one on the next call).
+#[derive(Default)]
+pub struct QpWarm {
+    pub c: Option<Box<dyn std::any::Any>>,
+    pub rust: Option<Box<dyn std::any::Any>>,
+}
+
+/// An emitted implicit QP law called from Rust: state in, [`QpOutput`] out, the
+/// workspace kept in `QpWarm`.
+pub type QpEvaluator = fn(&[f64], &mut QpWarm) -> QpOutput;
+
+/// One generated implicit QP law and its emitted evaluators.
+pub struct QpLaw {
+    /// The example's file stem, or the variant's name.
+    pub name: &'static str,
+    pub prefix: &'static str,
+    /// The law.toml it was generated from.
+    pub toml: &'static str,
+    /// The folder holding its emitted files.
+    pub dir: &'static str,
+    pub nx: usize,
+    pub nu: usize,
+    /// The emitted C, called through bindgen.
+    pub c_eval: QpEvaluator,
+    /// The emitted C with a null workspace (a cold start in a workspace on its stack).
+    pub c_null: fn(&[f64]) -> QpOutput,
+    /// The emitted Rust.
+    pub rust_eval: QpEvaluator,
+    /// The same C and Rust built with an iteration cap of 1, for some laws.
+    pub c_capped: Option<QpEvaluator>,
+    pub rust_capped: Option<QpEvaluator>,
+    /// The emitted C over a sequence of states (flattened), with one workspace: initialised
+    /// where `starts` is true (or before every call when `cold`); returns a checksum.
+    pub c_run: fn(&[f64], &[bool], bool) -> f64,
+}
+
 /// The registry written by `build.rs` (`LAWS`, `LP_LAWS`, `SKIPPED`, `UNDEFINED_SYMBOLS`,
 /// `DRIVERS`, `LP_DRIVERS`, `CLANG_CHECKED`). Its adaptors convert to and from the law's
 /// real type, which is `f64` for most laws.
 #[allow(clippy::unnecessary_cast)]
 mod registry {
-    use super::{Driver, EmittedLaw, LpLaw, LpOutput, LpWarm, Output};
+    use super::{Driver, EmittedLaw, LpLaw, LpOutput, LpWarm, Output, QpLaw, QpOutput, QpWarm};
     include!(concat!(env!("OUT_DIR"), "/registry.rs"));
 }
-pub use registry::{CLANG_CHECKED, DRIVERS, LAWS, LP_DRIVERS, LP_LAWS, SKIPPED, UNDEFINED_SYMBOLS};
+pub use registry::{
+    CLANG_CHECKED, DRIVERS, LAWS, LP_DRIVERS, LP_LAWS, QP_DRIVERS, QP_LAWS, SKIPPED,
+    UNDEFINED_SYMBOLS,
+};
 
 /// `per_law_tests!(check)`: one `#[test]` per generated law, named after it, calling
 /// `check(law(name))` (written by build.rs).
@@ -150,6 +202,22 @@ pub fn lp_driver(name: &str) -> &'static Driver {
         .iter()
         .find(|d| d.name == name)
         .unwrap_or_else(|| panic!("no driver for the implicit law {name}"))
+}
+
+/// The driver executables of the implicit QP law `name`.
+pub fn qp_driver(name: &str) -> &'static Driver {
+    QP_DRIVERS
+        .iter()
+        .find(|d| d.name == name)
+        .unwrap_or_else(|| panic!("no driver for the implicit QP law {name}"))
+}
+
+/// The implicit QP law of `name` in the registry.
+pub fn qp_law(name: &str) -> &'static QpLaw {
+    QP_LAWS
+        .iter()
+        .find(|l| l.name == name)
+        .unwrap_or_else(|| panic!("no generated implicit QP law named {name}"))
 }
 
 /// The implicit law of `name` in the registry.

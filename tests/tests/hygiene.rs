@@ -8,15 +8,18 @@ use std::path::PathBuf;
 
 use icgen::codegen::{generate, generate_implicit, Target};
 use icgen_equivalence::implicit::LpReference;
+use icgen_equivalence::implicit_qp::QpReference;
 use icgen_equivalence::points::Reference;
-use icgen_equivalence::{law, lp_law, CLANG_CHECKED, LAWS, LP_LAWS, SKIPPED, UNDEFINED_SYMBOLS};
+use icgen_equivalence::{
+    law, lp_law, qp_law, CLANG_CHECKED, LAWS, LP_LAWS, QP_LAWS, SKIPPED, UNDEFINED_SYMBOLS,
+};
 
 #[test]
 fn every_emittable_example_is_generated() {
     let skipped: Vec<&str> = SKIPPED.iter().map(|(n, _)| *n).collect();
-    // sect7_2_mpc: an implicit MPC, which has no emitted form yet (the truck's implicit
-    // law is emitted with the embedded LP solver).
-    assert_eq!(skipped, ["sect7_2_mpc"], "{SKIPPED:?}");
+    // Every example has an emitted form: explicit laws, implicit LP laws (the truck) and
+    // implicit QP laws (sect7_2_mpc).
+    assert!(skipped.is_empty(), "{SKIPPED:?}");
     let examples = std::fs::read_dir(root().join("examples"))
         .unwrap()
         .filter(|e| {
@@ -31,6 +34,7 @@ fn every_emittable_example_is_generated() {
         .iter()
         .map(|l| l.toml)
         .chain(LP_LAWS.iter().map(|l| l.toml))
+        .chain(QP_LAWS.iter().map(|l| l.toml))
         .filter(|t| t.contains("/examples/"))
         .count();
     assert_eq!(generated_examples + skipped.len(), examples);
@@ -48,7 +52,10 @@ fn emitted_c_was_also_compiled_with_clang() {
 /// No heap, no stdio, no libm: the object file of every law needs no symbol at all.
 #[test]
 fn emitted_c_calls_no_library_function() {
-    assert_eq!(UNDEFINED_SYMBOLS.len(), LAWS.len() + LP_LAWS.len());
+    assert_eq!(
+        UNDEFINED_SYMBOLS.len(),
+        LAWS.len() + LP_LAWS.len() + QP_LAWS.len()
+    );
     for (name, symbols) in UNDEFINED_SYMBOLS {
         assert!(symbols.is_empty(), "{name} needs {symbols:?}");
     }
@@ -67,14 +74,16 @@ fn root() -> PathBuf {
 fn emitted_files_match_the_golden_files_and_are_deterministic() {
     let golden_dir = root().join("tests/golden");
     let bless = std::env::var_os("ICGEN_BLESS").is_some();
-    // Every shipped example's header, and every file of Ex. 4.1 and of the implicit law
-    // of Ex. 5.2 (the LP kernels and templates).
+    // Every shipped example's header, and every file of Ex. 4.1, of the implicit law of
+    // Ex. 5.2 (the LP kernels and templates) and of the implicit law of Ex. 4.4 (the QP
+    // kernels and templates).
     let shipped = LAWS
         .iter()
         .map(|l| (l.name, l.prefix, l.toml, l.dir))
-        .chain(LP_LAWS.iter().map(|l| (l.name, l.prefix, l.toml, l.dir)));
+        .chain(LP_LAWS.iter().map(|l| (l.name, l.prefix, l.toml, l.dir)))
+        .chain(QP_LAWS.iter().map(|l| (l.name, l.prefix, l.toml, l.dir)));
     for (name, prefix, toml, dir) in shipped {
-        let whole = name == "ex4_1" || name == "ex5_2_implicit";
+        let whole = name == "ex4_1" || name == "ex5_2_implicit" || name == "ex4_4_implicit";
         if !toml.contains("/examples/") && !whole {
             continue;
         }
@@ -117,6 +126,21 @@ fn emitted_files_match_the_golden_files_and_are_deterministic() {
             }
         }
     }
+    for name in ["random3_mpc", "ex5_4_implicit"] {
+        let l = qp_law(name);
+        let r = QpReference::get(l.toml);
+        for target in [Target::C, Target::Rust] {
+            let g = generate_implicit(&r.problem, &r.source, &r.law, &r.sets, target).unwrap();
+            for f in &g.files {
+                let built = std::fs::read_to_string(PathBuf::from(l.dir).join(&f.name)).unwrap();
+                assert_eq!(
+                    built, f.contents,
+                    "{name}: {} differs on a second run",
+                    f.name
+                );
+            }
+        }
+    }
     for name in ["ex4_1", "ex4_1_polytope"] {
         let l = law(name);
         let r = Reference::compute(l.toml);
@@ -141,7 +165,7 @@ fn emitted_files_match_the_golden_files_and_are_deterministic() {
 #[test]
 fn emitted_c_refuses_fast_math() {
     let golden = root().join("tests/golden");
-    for source in ["ex4_1.c", "ex5_2_implicit.c"] {
+    for source in ["ex4_1.c", "ex5_2_implicit.c", "ex4_4_implicit.c"] {
         let compile = |flags: &[&str]| {
             std::process::Command::new("cc")
                 .args(["-std=c99", "-fsyntax-only"])

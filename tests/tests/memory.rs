@@ -7,8 +7,12 @@ use std::io::Write;
 use std::process::{Command, Stdio};
 
 use icgen_equivalence::implicit::LpReference;
+use icgen_equivalence::implicit_qp::QpReference;
 use icgen_equivalence::points::{Reference, States};
-use icgen_equivalence::{driver, law, lp_driver, EmittedLaw, LpLaw, LpWarm, DRIVERS, LP_DRIVERS};
+use icgen_equivalence::{
+    driver, law, lp_driver, qp_driver, EmittedLaw, LpLaw, LpWarm, QpLaw, QpWarm, DRIVERS,
+    LP_DRIVERS, QP_DRIVERS,
+};
 
 fn format_state(x: &[f64]) -> String {
     x.iter()
@@ -250,6 +254,122 @@ fn emitted_lp_c_is_clean_under_valgrind(l: &LpLaw) {
     check_lp_output(l, &sequences, &stdout);
 }
 
+/// States for one implicit QP law, as the QP driver reads them: two sequences of random
+/// domain states, a closed loop's worth of nearby states, states outside the domain and
+/// non-finite ones; the first state of each sequence is also evaluated with a null
+/// workspace (a "null" line before it).
+fn qp_states(l: &QpLaw, count: usize) -> (Vec<Vec<Vec<f64>>>, String) {
+    let r = QpReference::get(l.toml);
+    let random: Vec<Vec<f64>> = r
+        .random_states(count, 21)
+        .iter()
+        .map(|x| x.as_slice().to_vec())
+        .collect();
+    let (first, second) = random.split_at(random.len() / 2);
+    let x0 = r.random_states(1, 5)[0].clone();
+    let ray: Vec<Vec<f64>> = (0..50)
+        .map(|k| (&x0 * (1.0 - 0.02 * k as f64)).as_slice().to_vec())
+        .collect();
+    let mut odd: Vec<Vec<f64>> = r
+        .outside_states(3)
+        .iter()
+        .take(60)
+        .map(|x| x.as_slice().to_vec())
+        .collect();
+    odd.extend(r.non_finite_states());
+    let sequences = vec![first.to_vec(), second.to_vec(), ray, odd];
+    let input: String = sequences
+        .iter()
+        .map(|seq| {
+            let mut text = String::from("null\n");
+            text += &format_state(&seq[0]);
+            text += "\n";
+            text + &seq
+                .iter()
+                .map(|x| format_state(x) + "\n")
+                .collect::<String>()
+        })
+        .collect::<Vec<_>>()
+        .join("\n");
+    (sequences, input)
+}
+
+/// The QP driver's printed outputs ("status iterations u...") equal the emitted C called
+/// in process with the same workspaces (the null-workspace call first).
+fn check_qp_output(l: &QpLaw, sequences: &[Vec<Vec<f64>>], stdout: &str) {
+    let mut lines = stdout.lines();
+    let mut next = |x: &[f64]| -> (i32, u32, Vec<f64>) {
+        let line = lines
+            .next()
+            .unwrap_or_else(|| panic!("{}: the driver printed too few lines at {x:?}", l.name));
+        let mut it = line.split_whitespace();
+        let status: i32 = it.next().unwrap().parse().unwrap();
+        let iterations: u32 = it.next().unwrap().parse().unwrap();
+        (status, iterations, it.map(|v| v.parse().unwrap()).collect())
+    };
+    for seq in sequences {
+        let null = (l.c_null)(&seq[0]);
+        assert_eq!(
+            next(&seq[0]),
+            (null.status, 0, null.u),
+            "{}: null workspace",
+            l.name
+        );
+        let mut warm = QpWarm::default();
+        for x in seq {
+            let direct = (l.c_eval)(x, &mut warm);
+            assert_eq!(
+                next(x),
+                (direct.status, direct.iterations, direct.u),
+                "{}: at {x:?}",
+                l.name
+            );
+        }
+    }
+}
+
+/// The implicit QP law's driver built with ASan and UBSan: no report, the right outputs.
+fn emitted_qp_c_is_clean_under_asan_and_ubsan(l: &QpLaw) {
+    let d = qp_driver(l.name);
+    let (sequences, input) = qp_states(l, 2000);
+    let (ok, stdout, stderr) = run(&[d.sanitized], &input);
+    assert!(
+        ok && stderr.is_empty(),
+        "{}: sanitizer report:\n{stderr}",
+        d.name
+    );
+    check_qp_output(l, &sequences, &stdout);
+}
+
+/// The implicit QP law's plain driver under valgrind memcheck: no report, the right
+/// outputs.
+fn emitted_qp_c_is_clean_under_valgrind(l: &QpLaw) {
+    let found = Command::new("valgrind").arg("--version").output().is_ok();
+    assert!(
+        found,
+        "valgrind is not installed; run scripts/install-system-deps.sh (make test does)"
+    );
+    let d = qp_driver(l.name);
+    let (sequences, input) = qp_states(l, 300);
+    let (ok, stdout, stderr) = run(
+        &[
+            "valgrind",
+            "--quiet",
+            "--error-exitcode=99",
+            "--leak-check=full",
+            "--errors-for-leak-kinds=all",
+            d.plain,
+        ],
+        &input,
+    );
+    assert!(
+        ok && stderr.is_empty(),
+        "{}: valgrind report:\n{stderr}",
+        d.name
+    );
+    check_qp_output(l, &sequences, &stdout);
+}
+
 icgen_equivalence::include_per_law_tests!();
 
 mod lp_asan_ubsan {
@@ -260,6 +380,16 @@ mod lp_asan_ubsan {
 mod lp_valgrind {
     use super::*;
     per_lp_law_tests!(emitted_lp_c_is_clean_under_valgrind);
+}
+
+mod qp_asan_ubsan {
+    use super::*;
+    per_qp_law_tests!(emitted_qp_c_is_clean_under_asan_and_ubsan);
+}
+
+mod qp_valgrind {
+    use super::*;
+    per_qp_law_tests!(emitted_qp_c_is_clean_under_valgrind);
 }
 
 mod asan_ubsan {
@@ -277,4 +407,5 @@ mod valgrind {
 fn every_law_has_a_driver() {
     assert_eq!(DRIVERS.len(), icgen_equivalence::LAWS.len());
     assert_eq!(LP_DRIVERS.len(), icgen_equivalence::LP_LAWS.len());
+    assert_eq!(QP_DRIVERS.len(), icgen_equivalence::QP_LAWS.len());
 }
