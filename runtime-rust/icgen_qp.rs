@@ -485,19 +485,19 @@ fn input(xs: &[Real; NX], z: &[Real; NZ]) -> [Real; NU] {
         }
     } else {
         for i in 0..NU {
-            // K_1 r_1 with r_1 = x~ - Σ r_i.
+            // K_1 r_1 with r_1 = x~ - Σ r_i (r_2 … r_s: the first s - 1 blocks of z).
             let mut v: Real = 0.0;
             for j in 0..NX {
                 let mut r1 = xs[j];
-                for c in 1..N_CONTROLLERS {
-                    r1 -= z[(c - 1) * NX + j];
+                for r in z.chunks_exact(NX).take(N_CONTROLLERS - 1) {
+                    r1 -= r[j];
                 }
                 v += GAINS[0][i][j] * r1;
             }
-            for c in 1..N_CONTROLLERS {
+            for (c, gain) in GAINS.iter().enumerate().skip(1) {
                 let r = &z[(c - 1) * NX..c * NX];
                 let lambda = z[(N_CONTROLLERS - 1) * NX + c - 1];
-                let kr = dot(&GAINS[c][i], r);
+                let kr = dot(&gain[i], r);
                 if !SATURATED[c] {
                     v += kr;
                 } else if lambda > C_ZERO {

@@ -351,6 +351,82 @@ fn target_emits_an_implicit_saturated_law() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// Implicit MPC and QP-interpolation laws are emitted with the embedded QP solver: the
+/// shipped implicit MPC of Sect. 7.2 in C, Ex. 4.4's implicit law in Rust, each summary
+/// and banner saying what the code rests on and what the fallbacks give; an implicit MPC
+/// with a polytopic U is refused before its sets, with advice.
+#[test]
+fn target_emits_implicit_qp_laws() {
+    let dir = std::env::temp_dir().join(format!("icgen-cli-emit-qp-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let ex4_4 = write_tmp(
+        "ex4_4-implicit.toml",
+        &std::fs::read_to_string(example("ex4_4.toml"))
+            .unwrap()
+            .replace("explicit = true", "explicit = false"),
+    );
+    for (target, path, file, summary) in [
+        (
+            "c",
+            example("sect7_2_mpc.toml"),
+            "sect7_2_mpc.h",
+            "implicit mpc law, QP of",
+        ),
+        (
+            "rust",
+            ex4_4,
+            "ex4_4.rs",
+            "implicit interpolating-qp law, QP of",
+        ),
+    ] {
+        let out = icgen()
+            .args(["--target", target])
+            .arg(&path)
+            .arg("-o")
+            .arg(&dir)
+            .output()
+            .unwrap();
+        assert_eq!(
+            out.status.code(),
+            Some(0),
+            "stderr: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let stdout = String::from_utf8_lossy(&out.stdout);
+        assert!(stdout.contains(summary), "{stdout}");
+        assert!(stdout.contains("working-set changes"), "{stdout}");
+        let text = std::fs::read_to_string(dir.join(file)).unwrap();
+        for part in [
+            "Certificate: NONE",
+            "  3  solver fallback",
+            "  4  solver fallback",
+        ] {
+            assert!(text.contains(part), "{part:?} not in {file}");
+        }
+    }
+    let text = std::fs::read_to_string(example("ex4_1_mpc.toml"))
+        .unwrap()
+        .replace("explicit = true", "explicit = false")
+        .replace(
+            "u = { lower = [-1], upper = [1] }",
+            "u = { F = [[1.0], [-1.0]], g = [1.0, 1.0] }",
+        );
+    let path = write_tmp("mpc-polytope-u.toml", &text);
+    let refused = dir.join("refused");
+    let out = icgen()
+        .args(["--target", "c"])
+        .arg(&path)
+        .arg("-o")
+        .arg(&refused)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("polytopic U"), "{stderr}");
+    assert!(!refused.exists(), "{} was created", refused.display());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 /// The main job: `icgen --target c|rust LAW -o DIR` writes the files it lists, the same
 /// bytes on a second run.
 #[test]
