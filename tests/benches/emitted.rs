@@ -10,8 +10,15 @@
 //! Ex. 4.1-sized case): the emitted C's embedded LP per call, warm-started along closed
 //! loops up to Ω_max (every step solves an LP with c* > 0) and cold at random domain
 //! states with c* > 0, the slowest cold state, instructions per call (callgrind on the LP
-//! driver), and in the same run the in-process LP (4.10). `ICGEN_BENCH_IMPLICIT_ONLY=1`
-//! runs only these.
+//! driver), and in the same run the in-process LP (4.10).
+//!
+//! Then the implicit QP laws (MPC of Ex. 4.1 with N = 14 and of Sect. 7.2 with N = 17,
+//! the QP interpolations of Ex. 4.4 and Ex. 5.4): the emitted C's embedded QP per call,
+//! warm-started along nominal closed loops from random domain states and cold at random
+//! domain states, the slowest cold state, instructions per call (callgrind on the QP
+//! driver), and in the same run the in-process `PreparedQp` warm and cold.
+//! `ICGEN_BENCH_IMPLICIT_ONLY=1` runs only the implicit laws, `ICGEN_BENCH_QP_ONLY=1`
+//! only the QP laws.
 
 use std::io::Write;
 use std::process::{Command, Stdio};
@@ -19,11 +26,17 @@ use std::time::Instant;
 
 use icgen::codegen::{generate, Target};
 use icgen_equivalence::implicit::LpReference;
+use icgen_equivalence::implicit_qp::QpReference;
 use icgen_equivalence::points::{Reference, States};
-use icgen_equivalence::{LpLaw, LpWarm, DRIVERS, LAWS, LP_DRIVERS, LP_LAWS};
+use icgen_equivalence::{
+    LpLaw, LpWarm, QpLaw, QpWarm, DRIVERS, LAWS, LP_DRIVERS, LP_LAWS, QP_DRIVERS, QP_LAWS,
+};
 use nalgebra::DVector;
 
 const PASSES: usize = 51;
+
+/// An emitted law's C over a state sequence (see `LpLaw::c_run`, `QpLaw::c_run`).
+type CRun = fn(&[f64], &[bool], bool) -> f64;
 
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);
@@ -52,10 +65,14 @@ fn instructions(program: &str, repeat: usize, input: &str) -> Option<f64> {
 }
 
 fn main() {
-    if std::env::var_os("ICGEN_BENCH_IMPLICIT_ONLY").is_none() {
+    let qp_only = std::env::var_os("ICGEN_BENCH_QP_ONLY").is_some();
+    if std::env::var_os("ICGEN_BENCH_IMPLICIT_ONLY").is_none() && !qp_only {
         explicit_laws();
     }
-    implicit_laws();
+    if !qp_only {
+        implicit_laws();
+    }
+    implicit_qp_laws();
 }
 
 /// The explicit laws.
@@ -177,12 +194,12 @@ fn lp_trajectories(l: &LpLaw, r: &LpReference, count: usize) -> (Vec<f64>, Vec<b
 /// µs per call of the emitted C over `states` (warm along the sequences, or cold): the
 /// median and the fastest of the passes (on a shared machine the fastest is the figure
 /// that repeats).
-fn lp_time(l: &LpLaw, states: &[f64], starts: &[bool], cold: bool) -> (f64, f64) {
+fn lp_time(run: CRun, states: &[f64], starts: &[bool], cold: bool) -> (f64, f64) {
     let n = starts.len().max(1) as f64;
     let passes: Vec<f64> = (0..PASSES)
         .map(|_| {
             let t0 = Instant::now();
-            std::hint::black_box((l.c_run)(std::hint::black_box(states), starts, cold));
+            std::hint::black_box(run(std::hint::black_box(states), starts, cold));
             t0.elapsed().as_secs_f64() * 1e6 / n
         })
         .collect();
@@ -191,13 +208,13 @@ fn lp_time(l: &LpLaw, states: &[f64], starts: &[bool], cold: bool) -> (f64, f64)
 }
 
 /// The slowest state: per state the fastest of 5 timed cold calls, then the largest.
-fn lp_worst_cold(l: &LpLaw, states: &[f64]) -> f64 {
+fn lp_worst_cold(run: CRun, nx: usize, states: &[f64]) -> f64 {
     let mut worst: f64 = 0.0;
-    for x in states.chunks_exact(l.nx) {
+    for x in states.chunks_exact(nx) {
         let best = (0..5)
             .map(|_| {
                 let t0 = Instant::now();
-                std::hint::black_box((l.c_run)(std::hint::black_box(x), &[true], true));
+                std::hint::black_box(run(std::hint::black_box(x), &[true], true));
                 t0.elapsed().as_secs_f64() * 1e6
             })
             .fold(f64::INFINITY, f64::min);
@@ -283,9 +300,9 @@ fn implicit_laws() {
             }
             total as f64 / starts.len().max(1) as f64
         };
-        let warm_us = lp_time(l, &warm_states, &warm_starts, false);
-        let cold_us = lp_time(l, &cold, &cold_starts, true);
-        let worst = lp_worst_cold(l, &cold);
+        let warm_us = lp_time(l.c_run, &warm_states, &warm_starts, false);
+        let cold_us = lp_time(l.c_run, &cold, &cold_starts, true);
+        let worst = lp_worst_cold(l.c_run, l.nx, &cold);
         let driver = LP_DRIVERS.iter().find(|d| d.name == l.name).unwrap().plain;
         let warm_instr = lp_instructions(
             driver,
@@ -330,6 +347,144 @@ fn implicit_laws() {
         );
         println!(
             "<!-- {}: warm over {} steps of {} closed loops up to Ω_max, cold over {} random domain states with c* > 0 -->",
+            l.name,
+            warm_starts.len(),
+            warm_starts.iter().filter(|s| **s).count(),
+            cold_starts.len()
+        );
+    }
+}
+
+/// States of nominal closed loops through the emitted C of an implicit QP law from random
+/// domain states (`steps` each, or until the QP is infeasible): the sequences a
+/// warm-started controller meets. Flattened, with the sequence starts.
+fn qp_trajectories(
+    l: &QpLaw,
+    r: &QpReference,
+    count: usize,
+    steps: usize,
+) -> (Vec<f64>, Vec<bool>) {
+    let v = &r.problem.system.model().vertices()[0];
+    let mut states = Vec::new();
+    let mut starts = Vec::new();
+    for x0 in r.random_states(count, 99) {
+        let mut x = x0;
+        let mut warm = QpWarm::default();
+        for step in 0..steps {
+            let out = (l.c_eval)(x.as_slice(), &mut warm);
+            if out.status != 0 {
+                break;
+            }
+            states.extend(x.iter().copied());
+            starts.push(step == 0);
+            x = &v.a * &x + &v.b * DVector::from_vec(out.u);
+        }
+    }
+    (states, starts)
+}
+
+/// µs per call of the in-process law (PreparedQp) over a state sequence, warm-started
+/// along it (or cold): the median of 5 passes.
+fn in_process_qp_time(
+    r: &QpReference,
+    nx: usize,
+    states: &[f64],
+    starts: &[bool],
+    cold: bool,
+) -> f64 {
+    let xs: Vec<DVector<f64>> = states
+        .chunks_exact(nx)
+        .map(DVector::from_column_slice)
+        .collect();
+    median(
+        (0..5)
+            .map(|_| {
+                let mut active: Vec<usize> = Vec::new();
+                let t0 = Instant::now();
+                for (x, &start) in xs.iter().zip(starts) {
+                    if cold || start {
+                        active.clear();
+                    }
+                    if let Ok(s) = r.implicit(x, &active) {
+                        active = s.active;
+                    }
+                }
+                t0.elapsed().as_secs_f64() * 1e6 / xs.len().max(1) as f64
+            })
+            .collect(),
+    )
+}
+
+/// The implicit QP laws: Ex. 4.1 MPC (N = 14), Sect. 7.2 MPC (N = 17), Ex. 4.4 and
+/// Ex. 5.4 QP interpolation.
+fn implicit_qp_laws() {
+    println!();
+    println!(
+        "| implicit QP law | QP rows × variables | cap | emitted C warm, µs/call: median, fastest pass (changes) | emitted C cold, µs/call: median, fastest pass (changes) | cold, slowest state µs | instructions/call warm | instructions/call cold | in-process PreparedQp warm, cold µs/call |"
+    );
+    println!("|---|---:|---:|---:|---:|---:|---:|---:|---:|");
+    for name in [
+        "ex4_1_mpc_implicit",
+        "sect7_2_mpc",
+        "ex4_4_implicit",
+        "ex5_4_implicit",
+    ] {
+        let Some(l) = QP_LAWS.iter().find(|l| l.name == name) else {
+            continue;
+        };
+        let r = QpReference::get(l.toml);
+        let m = &r.emission;
+        let (warm_states, warm_starts) = qp_trajectories(l, r, 30, 40);
+        let cold: Vec<f64> = r
+            .random_states(2000, 5)
+            .iter()
+            .flat_map(|x| x.iter().copied().collect::<Vec<f64>>())
+            .collect();
+        let cold_starts = vec![true; cold.len() / l.nx];
+        let changes = |states: &[f64], starts: &[bool], cold: bool| {
+            let mut warm = QpWarm::default();
+            let mut total = 0u64;
+            for (x, &start) in states.chunks_exact(l.nx).zip(starts) {
+                if cold || start {
+                    warm = QpWarm::default();
+                }
+                total += (l.c_eval)(x, &mut warm).iterations as u64;
+            }
+            total as f64 / starts.len().max(1) as f64
+        };
+        let warm_us = lp_time(l.c_run, &warm_states, &warm_starts, false);
+        let cold_us = lp_time(l.c_run, &cold, &cold_starts, true);
+        let worst = lp_worst_cold(l.c_run, l.nx, &cold);
+        let driver = QP_DRIVERS.iter().find(|d| d.name == l.name).unwrap().plain;
+        let warm_instr = lp_instructions(
+            driver,
+            &lp_input(l.nx, &warm_states, &warm_starts),
+            warm_starts.len(),
+            false,
+        );
+        let cold_instr = lp_instructions(
+            driver,
+            &lp_input(l.nx, &cold, &cold_starts),
+            cold_starts.len(),
+            true,
+        );
+        let in_warm = in_process_qp_time(r, l.nx, &warm_states, &warm_starts, false);
+        let in_cold = in_process_qp_time(r, l.nx, &cold, &cold_starts, true);
+        println!(
+            "| {} | {} × {} | {} | {:.2}, {:.2} ({:.2}) | {:.2}, {:.2} ({:.2}) | {worst:.2} | {warm_instr} | {cold_instr} | {in_warm:.2}, {in_cold:.2} |",
+            l.name,
+            m.n_rows,
+            m.nz,
+            m.iteration_cap,
+            warm_us.0,
+            warm_us.1,
+            changes(&warm_states, &warm_starts, false),
+            cold_us.0,
+            cold_us.1,
+            changes(&cold, &cold_starts, true),
+        );
+        println!(
+            "<!-- {}: warm over {} steps of {} nominal closed loops from random domain states, cold over {} random domain states -->",
             l.name,
             warm_starts.len(),
             warm_starts.iter().filter(|s| **s).count(),
