@@ -31,9 +31,9 @@ out=$(mktemp)
     echo
     cargo bench --quiet -p icgen-equivalence --bench pipeline 2>/dev/null | grep '^|'
     echo
-    echo "The emitted C per call (gcc -O2, double; median over 10,000 random domain states × 51 passes; instructions counted by callgrind), next to the in-process sequential region search and the implicit LP:"
+    echo "The emitted C per call (gcc -O2, double; median over 10,000 random domain states × 51 passes; instructions counted by callgrind), next to the in-process sequential region search and the implicit LP; then the emitted implicit LP laws (the embedded dual simplex, warm along closed loops and cold, next to the in-process LP) and the emitted implicit QP laws (the embedded dual active-set method, warm along nominal closed loops and cold, next to the in-process PreparedQp):"
     echo
-    cargo bench --quiet -p icgen-equivalence --bench emitted 2>/dev/null | grep '^|'
+    cargo bench --quiet -p icgen-equivalence --bench emitted 2>/dev/null | awk '/^\|/ { print; blank = 0; next } NF == 0 && !blank { print; blank = 1 }'
     echo
     echo "MPC (\`cargo bench -p icgen --bench mpc\`): the explicit MPC of Ex. 4.1 (the multiparametric QP from the condensed problem to all critical regions, and the whole law), the implicit QP per step along the nominal closed loop from the book's x(0) (warm: from the previous step's working set; cold: from the unconstrained minimiser), and the explicit MPC of Sect. 7.2 up to the region cap:"
     echo

@@ -51,7 +51,7 @@
  * to check). What the code rests on:
  *   1. each Ω_i is invariant for its controller, for every model vertex (and every w in W), by the procedures
  *      that built them (not re-checked independently);
- *   2. then every feasible point of the QP gives u in U and a successor in the domain (Theorems 4.10, 4.13,
+ *   2. then every feasible point of the QP gives u in U and a successor in the domain (Theorems 4.11, 4.12,
  *      5.3, 5.4), and at the optimum V_1 does not increase;
  *   3. the kernel returns only points that satisfy every row within the primal tolerance below.
  * icgen's tests check this numerically (closed loops through this code, u against the in-process QP); they are

@@ -51,7 +51,7 @@
 // to check). What the code rests on:
 //   1. each Ω_i is invariant for its controller, for every model vertex (and every w in W), by the procedures
 //      that built them (not re-checked independently);
-//   2. then every feasible point of the QP gives u in U and a successor in the domain (Theorems 4.10, 4.13,
+//   2. then every feasible point of the QP gives u in U and a successor in the domain (Theorems 4.11, 4.12,
 //      5.3, 5.4), and at the optimum V_1 does not increase;
 //   3. the kernel returns only points that satisfy every row within the primal tolerance below.
 // icgen's tests check this numerically (closed loops through this code, u against the in-process QP); they are
@@ -734,19 +734,19 @@ fn input(xs: &[Real; NX], z: &[Real; NZ]) -> [Real; NU] {
         }
     } else {
         for i in 0..NU {
-            // K_1 r_1 with r_1 = x~ - Σ r_i.
+            // K_1 r_1 with r_1 = x~ - Σ r_i (r_2 … r_s: the first s - 1 blocks of z).
             let mut v: Real = 0.0;
             for j in 0..NX {
                 let mut r1 = xs[j];
-                for c in 1..N_CONTROLLERS {
-                    r1 -= z[(c - 1) * NX + j];
+                for r in z.chunks_exact(NX).take(N_CONTROLLERS - 1) {
+                    r1 -= r[j];
                 }
                 v += GAINS[0][i][j] * r1;
             }
-            for c in 1..N_CONTROLLERS {
+            for (c, gain) in GAINS.iter().enumerate().skip(1) {
                 let r = &z[(c - 1) * NX..c * NX];
                 let lambda = z[(N_CONTROLLERS - 1) * NX + c - 1];
-                let kr = dot(&GAINS[c][i], r);
+                let kr = dot(&gain[i], r);
                 if !SATURATED[c] {
                     v += kr;
                 } else if lambda > C_ZERO {

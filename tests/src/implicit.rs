@@ -45,17 +45,8 @@ pub struct LpReference {
 impl LpReference {
     /// The reference of the law in `toml`, computed on the first call in this process.
     pub fn get(toml: &'static str) -> &'static LpReference {
-        static CACHE: OnceLock<Mutex<HashMap<&'static str, &'static LpReference>>> =
-            OnceLock::new();
-        let cache = CACHE.get_or_init(|| Mutex::new(HashMap::new()));
-        // Held while computing: a second test asking for the same law waits for it.
-        let mut map = cache.lock().unwrap_or_else(|e| e.into_inner());
-        if let Some(r) = map.get(toml) {
-            return r;
-        }
-        let r: &'static LpReference = Box::leak(Box::new(LpReference::compute(toml)));
-        map.insert(toml, r);
-        r
+        static CACHE: Cache<LpReference> = Cache::new();
+        CACHE.get(toml, || LpReference::compute(toml))
     }
 
     fn compute(toml: &str) -> LpReference {
@@ -285,4 +276,47 @@ pub fn non_finite_states(nx: usize) -> Vec<Vec<f64>> {
     }
     out.push(vec![f64::NAN; nx]);
     out
+}
+
+/// References computed once per test binary, by law.toml path, kept for its lifetime.
+pub struct Cache<T: 'static>(OnceLock<Mutex<HashMap<&'static str, &'static T>>>);
+
+impl<T: 'static> Cache<T> {
+    pub const fn new() -> Self {
+        Cache(OnceLock::new())
+    }
+
+    /// The value for `key`, computed by `compute` on the first call; the lock is held
+    /// while computing, so a second test asking for the same law waits for it.
+    pub fn get(&self, key: &'static str, compute: impl FnOnce() -> T) -> &'static T {
+        let mut map = self
+            .0
+            .get_or_init(|| Mutex::new(HashMap::new()))
+            .lock()
+            .unwrap_or_else(|e| e.into_inner());
+        if let Some(r) = map.get(key) {
+            return r;
+        }
+        let r: &'static T = Box::leak(Box::new(compute()));
+        map.insert(key, r);
+        r
+    }
+}
+
+impl<T: 'static> Default for Cache<T> {
+    fn default() -> Self {
+        Cache::new()
+    }
+}
+
+/// A random point of the convex hull of `points`.
+pub fn convex_combination(points: &[DVector<f64>], rng: &mut SplitMix64) -> DVector<f64> {
+    let w: Vec<f64> = points.iter().map(|_| rng.range(0.0, 1.0)).collect();
+    let total: f64 = w.iter().sum();
+    points
+        .iter()
+        .zip(&w)
+        .fold(DVector::zeros(points[0].len()), |s, (p, wi)| {
+            s + p * (wi / total)
+        })
 }

@@ -2,9 +2,7 @@
 //! states the suite evaluates. The law is solved in the normalised units the sets were
 //! computed in, as `icgen simulate` does.
 
-use std::collections::HashMap;
 use std::path::Path;
-use std::sync::{Mutex, OnceLock};
 
 use icgen::codegen::QpEmission;
 use icgen::control::{ray_samples, LawError, ProblemLaw};
@@ -14,6 +12,8 @@ use icgen::spec::OutOfDomain;
 use icgen::testing::Pipeline;
 use icgen::{Polytope, Problem};
 use nalgebra::DVector;
+
+use super::implicit::Cache;
 
 /// One in-process step: u (user units) and the optimal working set.
 pub struct QpStep {
@@ -41,16 +41,8 @@ pub struct QpReference {
 impl QpReference {
     /// The reference of the law in `toml`, computed on the first call in this process.
     pub fn get(toml: &'static str) -> &'static QpReference {
-        static CACHE: OnceLock<Mutex<HashMap<&'static str, &'static QpReference>>> =
-            OnceLock::new();
-        let cache = CACHE.get_or_init(|| Mutex::new(HashMap::new()));
-        let mut map = cache.lock().unwrap_or_else(|e| e.into_inner());
-        if let Some(r) = map.get(toml) {
-            return r;
-        }
-        let r: &'static QpReference = Box::leak(Box::new(QpReference::compute(toml)));
-        map.insert(toml, r);
-        r
+        static CACHE: Cache<QpReference> = Cache::new();
+        CACHE.get(toml, || QpReference::compute(toml))
     }
 
     fn compute(toml: &str) -> QpReference {

@@ -111,19 +111,22 @@ fn emitted_files_match_the_golden_files_and_are_deterministic() {
         }
     }
     // The stages again, in this process: the same bytes as build.rs wrote.
+    let same_as_built = |name: &str, dir: &str, files: &[icgen::codegen::EmittedFile]| {
+        for f in files {
+            let built = std::fs::read_to_string(PathBuf::from(dir).join(&f.name)).unwrap();
+            assert_eq!(
+                built, f.contents,
+                "{name}: {} differs on a second run",
+                f.name
+            );
+        }
+    };
     for name in ["random3", "ex2_5_implicit"] {
         let l = lp_law(name);
         let r = LpReference::get(l.toml);
         for target in [Target::C, Target::Rust] {
             let g = generate_implicit(&r.problem, &r.source, &r.law, &r.sets, target).unwrap();
-            for f in &g.files {
-                let built = std::fs::read_to_string(PathBuf::from(l.dir).join(&f.name)).unwrap();
-                assert_eq!(
-                    built, f.contents,
-                    "{name}: {} differs on a second run",
-                    f.name
-                );
-            }
+            same_as_built(name, l.dir, &g.files);
         }
     }
     for name in ["random3_mpc", "ex5_4_implicit"] {
@@ -131,14 +134,7 @@ fn emitted_files_match_the_golden_files_and_are_deterministic() {
         let r = QpReference::get(l.toml);
         for target in [Target::C, Target::Rust] {
             let g = generate_implicit(&r.problem, &r.source, &r.law, &r.sets, target).unwrap();
-            for f in &g.files {
-                let built = std::fs::read_to_string(PathBuf::from(l.dir).join(&f.name)).unwrap();
-                assert_eq!(
-                    built, f.contents,
-                    "{name}: {} differs on a second run",
-                    f.name
-                );
-            }
+            same_as_built(name, l.dir, &g.files);
         }
     }
     for name in ["ex4_1", "ex4_1_polytope"] {
@@ -146,14 +142,7 @@ fn emitted_files_match_the_golden_files_and_are_deterministic() {
         let r = Reference::compute(l.toml);
         for target in [Target::C, Target::Rust] {
             let g = generate(&r.problem, &r.source, &r.law, &r.tree, target, false).unwrap();
-            for f in &g.files {
-                let built = std::fs::read_to_string(PathBuf::from(l.dir).join(&f.name)).unwrap();
-                assert_eq!(
-                    built, f.contents,
-                    "{name}: {} differs on a second run",
-                    f.name
-                );
-            }
+            same_as_built(name, l.dir, &g.files);
         }
     }
 }

@@ -16,7 +16,7 @@
 
 use icgen::opt::embedded_lp::KernelOutcome;
 use icgen::testing::SplitMix64;
-use icgen_equivalence::implicit::LpReference;
+use icgen_equivalence::implicit::{convex_combination, LpReference};
 use icgen_equivalence::{LpEvaluator, LpLaw, LpOutput, LpWarm};
 use nalgebra::{DMatrix, DVector};
 
@@ -141,18 +141,6 @@ fn cold_states_match_the_in_process_lp(l: &LpLaw) {
         l.name,
         states.len()
     );
-}
-
-/// A random point of the convex hull of `points`.
-fn convex_combination(points: &[DVector<f64>], rng: &mut SplitMix64) -> DVector<f64> {
-    let w: Vec<f64> = points.iter().map(|_| rng.range(0.0, 1.0)).collect();
-    let total: f64 = w.iter().sum();
-    points
-        .iter()
-        .zip(&w)
-        .fold(DVector::zeros(points[0].len()), |s, (p, wi)| {
-            s + p * (wi / total)
-        })
 }
 
 /// Closed loops from states near the domain's boundary, through the emitted C and Rust

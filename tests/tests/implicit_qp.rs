@@ -16,6 +16,7 @@
 //!   of an MPC with terminal ingredients, the shifted sequences keep X.
 
 use icgen::testing::SplitMix64;
+use icgen_equivalence::implicit::convex_combination;
 use icgen_equivalence::implicit_qp::QpReference;
 use icgen_equivalence::{QpEvaluator, QpLaw, QpOutput, QpWarm};
 use nalgebra::{DMatrix, DVector};
@@ -103,18 +104,6 @@ fn cold_states_match_the_in_process_law(l: &QpLaw) {
         l.name,
         r.emission.sample_mean_iterations
     );
-}
-
-/// A random point of the convex hull of `points`.
-fn convex_combination(points: &[DVector<f64>], rng: &mut SplitMix64) -> DVector<f64> {
-    let w: Vec<f64> = points.iter().map(|_| rng.range(0.0, 1.0)).collect();
-    let total: f64 = w.iter().sum();
-    points
-        .iter()
-        .zip(&w)
-        .fold(DVector::zeros(points[0].len()), |s, (p, wi)| {
-            s + p * (wi / total)
-        })
 }
 
 /// The successor of x under u: MPC the nominal model (first vertex, no disturbance);

@@ -10,7 +10,7 @@ use icgen_equivalence::implicit::LpReference;
 use icgen_equivalence::implicit_qp::QpReference;
 use icgen_equivalence::points::{Reference, States};
 use icgen_equivalence::{
-    driver, law, lp_driver, qp_driver, EmittedLaw, LpLaw, LpWarm, QpLaw, QpWarm, DRIVERS,
+    driver, law, lp_driver, qp_driver, Driver, EmittedLaw, LpLaw, LpWarm, QpLaw, QpWarm, DRIVERS,
     LP_DRIVERS, QP_DRIVERS,
 };
 
@@ -49,6 +49,43 @@ fn run(program: &[&str], input: &str) -> (bool, String, String) {
         String::from_utf8_lossy(&out.stdout).into_owned(),
         String::from_utf8_lossy(&out.stderr).into_owned(),
     )
+}
+
+/// The stdout of a driver built with ASan and UBSan on `input`; fails on any report.
+fn sanitized_output(d: &Driver, input: &str) -> String {
+    let (ok, stdout, stderr) = run(&[d.sanitized], input);
+    assert!(
+        ok && stderr.is_empty(),
+        "{}: sanitizer report:\n{stderr}",
+        d.name
+    );
+    stdout
+}
+
+/// The stdout of a plain driver under valgrind memcheck on `input`; fails on any report.
+fn valgrind_output(d: &Driver, input: &str) -> String {
+    let found = Command::new("valgrind").arg("--version").output().is_ok();
+    assert!(
+        found,
+        "valgrind is not installed; run scripts/install-system-deps.sh (make test does)"
+    );
+    let (ok, stdout, stderr) = run(
+        &[
+            "valgrind",
+            "--quiet",
+            "--error-exitcode=99",
+            "--leak-check=full",
+            "--errors-for-leak-kinds=all",
+            d.plain,
+        ],
+        input,
+    );
+    assert!(
+        ok && stderr.is_empty(),
+        "{}: valgrind report:\n{stderr}",
+        d.name
+    );
+    stdout
 }
 
 /// States for one law (a subset of the equivalence suite's: memcheck is slow).
@@ -101,41 +138,14 @@ fn check_output(name: &str, xs: &[Vec<f64>], stdout: &str) {
 fn emitted_c_is_clean_under_asan_and_ubsan(l: &EmittedLaw) {
     let d = driver(l.name);
     let (xs, input) = states(d.name);
-    let (ok, stdout, stderr) = run(&[d.sanitized], &input);
-    assert!(
-        ok && stderr.is_empty(),
-        "{}: sanitizer report:\n{stderr}",
-        d.name
-    );
-    check_output(d.name, &xs, &stdout);
+    check_output(d.name, &xs, &sanitized_output(d, &input));
 }
 
 /// The law's plain driver under valgrind memcheck: no report, the right outputs.
 fn emitted_c_is_clean_under_valgrind(l: &EmittedLaw) {
-    let found = Command::new("valgrind").arg("--version").output().is_ok();
-    assert!(
-        found,
-        "valgrind is not installed; run scripts/install-system-deps.sh (make test does)"
-    );
     let d = driver(l.name);
     let (xs, input) = states(d.name);
-    let (ok, stdout, stderr) = run(
-        &[
-            "valgrind",
-            "--quiet",
-            "--error-exitcode=99",
-            "--leak-check=full",
-            "--errors-for-leak-kinds=all",
-            d.plain,
-        ],
-        &input,
-    );
-    assert!(
-        ok && stderr.is_empty(),
-        "{}: valgrind report:\n{stderr}",
-        d.name
-    );
-    check_output(d.name, &xs, &stdout);
+    check_output(d.name, &xs, &valgrind_output(d, &input));
 }
 
 /// States for one implicit law, as the LP driver reads them: sequences (separated by an
@@ -215,43 +225,14 @@ fn check_lp_output(l: &LpLaw, sequences: &[Vec<Vec<f64>>], stdout: &str) {
 
 /// The implicit law's driver built with ASan and UBSan: no report, the right outputs.
 fn emitted_lp_c_is_clean_under_asan_and_ubsan(l: &LpLaw) {
-    let d = lp_driver(l.name);
     let (sequences, input) = lp_states(l, 2000);
-    let (ok, stdout, stderr) = run(&[d.sanitized], &input);
-    assert!(
-        ok && stderr.is_empty(),
-        "{}: sanitizer report:\n{stderr}",
-        d.name
-    );
-    check_lp_output(l, &sequences, &stdout);
+    check_lp_output(l, &sequences, &sanitized_output(lp_driver(l.name), &input));
 }
 
 /// The implicit law's plain driver under valgrind memcheck: no report, the right outputs.
 fn emitted_lp_c_is_clean_under_valgrind(l: &LpLaw) {
-    let found = Command::new("valgrind").arg("--version").output().is_ok();
-    assert!(
-        found,
-        "valgrind is not installed; run scripts/install-system-deps.sh (make test does)"
-    );
-    let d = lp_driver(l.name);
     let (sequences, input) = lp_states(l, 300);
-    let (ok, stdout, stderr) = run(
-        &[
-            "valgrind",
-            "--quiet",
-            "--error-exitcode=99",
-            "--leak-check=full",
-            "--errors-for-leak-kinds=all",
-            d.plain,
-        ],
-        &input,
-    );
-    assert!(
-        ok && stderr.is_empty(),
-        "{}: valgrind report:\n{stderr}",
-        d.name
-    );
-    check_lp_output(l, &sequences, &stdout);
+    check_lp_output(l, &sequences, &valgrind_output(lp_driver(l.name), &input));
 }
 
 /// States for one implicit QP law, as the QP driver reads them: two sequences of random
@@ -330,44 +311,15 @@ fn check_qp_output(l: &QpLaw, sequences: &[Vec<Vec<f64>>], stdout: &str) {
 
 /// The implicit QP law's driver built with ASan and UBSan: no report, the right outputs.
 fn emitted_qp_c_is_clean_under_asan_and_ubsan(l: &QpLaw) {
-    let d = qp_driver(l.name);
     let (sequences, input) = qp_states(l, 2000);
-    let (ok, stdout, stderr) = run(&[d.sanitized], &input);
-    assert!(
-        ok && stderr.is_empty(),
-        "{}: sanitizer report:\n{stderr}",
-        d.name
-    );
-    check_qp_output(l, &sequences, &stdout);
+    check_qp_output(l, &sequences, &sanitized_output(qp_driver(l.name), &input));
 }
 
 /// The implicit QP law's plain driver under valgrind memcheck: no report, the right
 /// outputs.
 fn emitted_qp_c_is_clean_under_valgrind(l: &QpLaw) {
-    let found = Command::new("valgrind").arg("--version").output().is_ok();
-    assert!(
-        found,
-        "valgrind is not installed; run scripts/install-system-deps.sh (make test does)"
-    );
-    let d = qp_driver(l.name);
     let (sequences, input) = qp_states(l, 300);
-    let (ok, stdout, stderr) = run(
-        &[
-            "valgrind",
-            "--quiet",
-            "--error-exitcode=99",
-            "--leak-check=full",
-            "--errors-for-leak-kinds=all",
-            d.plain,
-        ],
-        &input,
-    );
-    assert!(
-        ok && stderr.is_empty(),
-        "{}: valgrind report:\n{stderr}",
-        d.name
-    );
-    check_qp_output(l, &sequences, &stdout);
+    check_qp_output(l, &sequences, &valgrind_output(qp_driver(l.name), &input));
 }
 
 icgen_equivalence::include_per_law_tests!();

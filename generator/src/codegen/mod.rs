@@ -300,36 +300,47 @@ pub fn generate_implicit(
     target: Target,
 ) -> Result<GeneratedLp, CodegenError> {
     check_implicit_emittable(p)?;
-    if l.mpc.is_some() || l.qp_interpolation.is_some() {
-        let model = QpEmission::new(p, source, l, sets, target.as_str())?;
-        let files = match target {
-            Target::C => c::render_qp(&model)?,
-            Target::Rust => rust::render_qp(&model)?,
+    let generated =
+        |solver, files, n_rows, nz, iteration_cap, worst_case_multiply_adds, table_bytes| {
+            GeneratedLp {
+                target,
+                solver,
+                files,
+                n_rows,
+                nz,
+                iteration_cap,
+                worst_case_multiply_adds,
+                table_bytes,
+            }
         };
-        return Ok(GeneratedLp {
-            target,
-            solver: ImplicitSolver::Qp,
+    if l.mpc.is_some() || l.qp_interpolation.is_some() {
+        let m = QpEmission::new(p, source, l, sets, target.as_str())?;
+        let files = match target {
+            Target::C => c::render_qp(&m)?,
+            Target::Rust => rust::render_qp(&m)?,
+        };
+        return Ok(generated(
+            ImplicitSolver::Qp,
             files,
-            n_rows: model.n_rows,
-            nz: model.nz,
-            iteration_cap: model.iteration_cap,
-            worst_case_multiply_adds: model.worst_case_multiply_adds,
-            table_bytes: model.table_bytes,
-        });
+            m.n_rows,
+            m.nz,
+            m.iteration_cap,
+            m.worst_case_multiply_adds,
+            m.table_bytes,
+        ));
     }
-    let model = LpEmission::new(p, source, l, sets, target.as_str())?;
+    let m = LpEmission::new(p, source, l, sets, target.as_str())?;
     let files = match target {
-        Target::C => c::render_lp(&model)?,
-        Target::Rust => rust::render_lp(&model)?,
+        Target::C => c::render_lp(&m)?,
+        Target::Rust => rust::render_lp(&m)?,
     };
-    Ok(GeneratedLp {
-        target,
-        solver: ImplicitSolver::Lp,
+    Ok(generated(
+        ImplicitSolver::Lp,
         files,
-        n_rows: model.n_rows,
-        nz: model.nz,
-        iteration_cap: model.iteration_cap,
-        worst_case_multiply_adds: model.worst_case_multiply_adds,
-        table_bytes: model.table_bytes,
-    })
+        m.n_rows,
+        m.nz,
+        m.iteration_cap,
+        m.worst_case_multiply_adds,
+        m.table_bytes,
+    ))
 }
