@@ -465,7 +465,13 @@ fn main() {
         )
         .unwrap();
     }
-    let lp_tests = ["lp_test_1d.c", "lp_test_1d_cap.c", "lp_test_2d.c"];
+    let lp_tests = [
+        "lp_test_1d.c",
+        "lp_test_1d_cap.c",
+        "lp_test_2d.c",
+        "qp_test_mpc.c",
+        "qp_test_mpc_cap.c",
+    ];
     for f in ["kernel_test_box.c", "kernel_test_polytope.c"]
         .iter()
         .chain(lp_tests.iter())
@@ -643,7 +649,9 @@ fn main() {
         .collect();
 
     // bindgen over every header.
-    let mut wrapper = String::from("#include \"kernel_test.h\"\n#include \"lp_test.h\"\n");
+    let mut wrapper = String::from(
+        "#include \"kernel_test.h\"\n#include \"lp_test.h\"\n#include \"qp_test.h\"\n",
+    );
     for &(_, prefix, dir) in &every_law {
         writeln!(
             wrapper,
@@ -659,7 +667,7 @@ fn main() {
         .header(wrapper_path.display().to_string())
         .clang_arg(format!("-I{}", kernel_tests.display()))
         .allowlist_function(
-            ".*_eval(_coefficient)?|.*_workspace_init|icgen_kernel_test_.*|icgen_lp_test_.*",
+            ".*_eval(_coefficient)?|.*_workspace_init|icgen_kernel_test_.*|icgen_lp_test_.*|icgen_qp_test_.*",
         )
         .allowlist_type(".*_real|.*_workspace")
         .derive_default(true)

@@ -20,6 +20,22 @@ mod rust_polytope {
     include!("../../runtime-rust/test/kernel_test_polytope.rs");
 }
 
+/// The QP kernel on a hand-written 1-state MPC (`runtime-c/test/qp_test_mpc.c`): the
+/// hand-derived optima, warm starts, corrupted and null workspaces, outside and NaN.
+#[test]
+fn c_qp_kernel_on_a_hand_written_mpc() {
+    use icgen_equivalence::bindings::icgen_qp_test_mpc;
+    assert_eq!(unsafe { icgen_qp_test_mpc() }, 0, "failed checks");
+}
+
+/// The same law with an iteration cap of 0 (`runtime-c/test/qp_test_mpc_cap.c`): the
+/// shifted sequence (status 3) and K x clamped (status 4).
+#[test]
+fn c_qp_kernel_falls_back_as_documented() {
+    use icgen_equivalence::bindings::icgen_qp_test_mpc_cap;
+    assert_eq!(unsafe { icgen_qp_test_mpc_cap() }, 0, "failed checks");
+}
+
 #[test]
 fn c_kernel_box_input_set_clamp_policy() {
     assert_eq!(unsafe { icgen_kernel_test_box() }, 0, "failed checks");
