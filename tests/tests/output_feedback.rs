@@ -17,9 +17,10 @@ use icgen::model::Realisation;
 use icgen::testing::{Pipeline, SplitMix64};
 use icgen::Polytope;
 use icgen_equivalence::implicit::LpReference;
+use icgen_equivalence::implicit_qp::QpReference;
 use icgen_equivalence::points::Reference;
 use icgen_equivalence::{
-    law, lp_law, Output, OutputFeedbackLaw, OutputFeedbackLoop, OUTPUT_FEEDBACK,
+    law, lp_law, qp_law, Output, OutputFeedbackLaw, OutputFeedbackLoop, QpWarm, OUTPUT_FEEDBACK,
 };
 use nalgebra::DVector;
 
@@ -49,7 +50,7 @@ impl Case {
         let run = Pipeline::run(std::path::Path::new(of.toml));
         let p = &run.problem;
         let realisation = p.realisation.clone().expect("an input-output plant");
-        let emission = OutputFeedback::of(p, of.implicit)
+        let emission = OutputFeedback::of(p, of.form != "explicit")
             .unwrap()
             .expect("output feedback emitted");
         let tol = p.tol;
@@ -61,31 +62,56 @@ impl Case {
             .project(&(0..of.ny).collect::<Vec<_>>(), &tol)
             .unwrap();
         let u_set = p.system.u().clone();
-        let (reference, c_eval): (InProcess, EmittedEval) = if of.implicit {
-            let r = LpReference::get(of.toml);
-            let l = lp_law(of.name);
-            (
-                Box::new(move |x| r.implicit(x).u),
-                Box::new(move |x| {
-                    let o = (l.c_eval)(x, &mut Default::default());
-                    Output {
-                        status: o.status,
-                        u: o.u,
-                        c: None,
-                    }
-                }),
-            )
+        let (reference, c_eval): (InProcess, EmittedEval) = match of.form {
+            "lp" => {
+                let r = LpReference::get(of.toml);
+                let l = lp_law(of.name);
+                (
+                    Box::new(move |x| r.implicit(x).u),
+                    Box::new(move |x| {
+                        let o = (l.c_eval)(x, &mut Default::default());
+                        Output {
+                            status: o.status,
+                            u: o.u,
+                            c: None,
+                        }
+                    }),
+                )
+            }
+            "qp" => {
+                let r = QpReference::get(of.toml);
+                let l = qp_law(of.name);
+                (
+                    Box::new(move |x| r.implicit(x, &[]).unwrap().u),
+                    Box::new(move |x| {
+                        let o = (l.c_eval)(x, &mut QpWarm::default());
+                        Output {
+                            status: o.status,
+                            u: o.u,
+                            c: None,
+                        }
+                    }),
+                )
+            }
+            _ => {
+                let r = Reference::compute(of.toml);
+                let l = law(of.name);
+                (
+                    Box::new(move |x| {
+                        let e = r.expected_inside(x);
+                        assert!(!e.is_empty(), "{x} is in no region of the law");
+                        e[0].u.clone()
+                    }),
+                    Box::new(move |x| (l.c_eval)(x)),
+                )
+            }
+        };
+        // An MPC's domain is X, where its QP may be infeasible: its tests start in the
+        // terminal set Ω_max, from which the nominal closed loop stays feasible.
+        let domain = if of.form == "qp" && run.law.mpc.is_some() {
+            run.sets.omega_max.set.clone()
         } else {
-            let r = Reference::compute(of.toml);
-            let l = law(of.name);
-            (
-                Box::new(move |x| {
-                    let e = r.expected_inside(x);
-                    assert!(!e.is_empty(), "{x} is in no region of the law");
-                    e[0].u.clone()
-                }),
-                Box::new(move |x| (l.c_eval)(x)),
-            )
+            domain
         };
         Case {
             of,
@@ -185,7 +211,14 @@ fn close(a: &[f64], b: &[f64], eps: f64) -> bool {
 #[test]
 fn every_input_output_example_is_emitted_with_a_step_function() {
     let names: Vec<&str> = OUTPUT_FEEDBACK.iter().map(|l| l.name).collect();
-    for expected in ["ex6_1", "ex6_2", "ex6_2_implicit", "io_order3", "io_mimo"] {
+    for expected in [
+        "ex6_1",
+        "ex6_2",
+        "ex6_2_implicit",
+        "io_order3",
+        "io_mpc",
+        "io_mimo",
+    ] {
         assert!(
             names.contains(&expected),
             "{expected} missing from {names:?}"
@@ -200,7 +233,7 @@ fn every_input_output_example_is_emitted_with_a_step_function() {
 fn step_is_eval_at_the_realised_state() {
     for of in OUTPUT_FEEDBACK {
         let case = Case::new(of);
-        let eps = if of.implicit { 1e-7 } else { 1e-9 };
+        let eps = if of.form == "explicit" { 1e-9 } else { 1e-7 };
         for (seed, x0) in case.domain_states(20, 7).iter().enumerate() {
             let (mut h, y0) = History::from_z(&case, &case.history_of(x0));
             let mut loops = loops(&case, &h);
