@@ -22,6 +22,7 @@ pub mod sim;
 pub mod spec;
 #[doc(hidden)]
 pub mod testing;
+pub mod text;
 pub mod tol;
 
 // Clarabel's SDP support (feature `sdp`) calls BLAS/LAPACK; `blas-src`/`lapack-src`

@@ -663,3 +663,35 @@ fn input_output_plant_realisation_is_shown() {
         assert_eq!(f[1], f[3], "{line}");
     }
 }
+
+/// Wording of the reports: an affine law's negative offset reads `x - 2.2148`, never
+/// `x + -2.2148`, no number is printed as `-0.0000`, the certificate says which sign of
+/// its margins is good, and one model vertex with a disturbance is not "1 model
+/// vertices".
+#[test]
+fn reports_read_as_written_by_hand() {
+    let out = icgen()
+        .arg("law")
+        .arg(example("ex4_1.toml"))
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(!stdout.contains("+ -"), "{stdout}");
+    assert!(!stdout.contains("-0.0000"), "{stdout}");
+    assert!(stdout.contains("x - "), "{stdout}");
+    assert!(stdout.contains("<= 0 where the law holds"), "{stdout}");
+    let out = icgen()
+        .arg("simulate")
+        .arg(example("ex5_2.toml"))
+        .args(["--x0", "1,1", "--steps", "3"])
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(stdout.contains("; w uniform in W)"), "{stdout}");
+    assert!(!stdout.contains("1 model vertices"), "{stdout}");
+}

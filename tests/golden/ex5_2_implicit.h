@@ -22,7 +22,7 @@
  * Controllers (in the units of law.toml):
  *   inner: u = K x, K = [[-0.6136304386315613, -1.6098650154794099]]
  *   outer: u = sat(K_s x), K_s = [[-0.1782, -0.5205]]
- *   Ω_max of K: 4 rows (Procedure 2.2, stationary after 1 iterations).
+ *   Ω_max of K: 4 rows (Procedure 2.2, stationary after 1 iteration).
  *   outer set: 12 rows (Procedure 2.4, stationary after 4 iterations: Ω_s).
  * Domain: the outer set. A state is in the domain when it lies in its bounding box and every row holds with the slack below.
  *   domain: 12 rows a.x <= b

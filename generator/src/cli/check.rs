@@ -53,7 +53,7 @@ fn matrix_inline(m: &nalgebra::DMatrix<f64>) -> String {
 fn realisation(r: &Realisation, x: &Polytope, tol: &Tol) -> Result<String, GeometryError> {
     let io = &r.io;
     let (s_ord, p, m) = (io.order(), io.ny(), io.nu());
-    let plural = |n: usize, word: &str| format!("{n} {word}{}", if n == 1 { "" } else { "s" });
+    let plural = |n: usize, word: &str| crate::text::count(n, word, &format!("{word}s"));
     let mut s = format!(
         "input-output plant (6.1): order s = {s_ord}, {}, {}, {}; {} realisation {}\n",
         plural(p, "output"),

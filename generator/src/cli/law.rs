@@ -1,5 +1,6 @@
 //! `icgen law LAW.toml [--json FILE|-]` and `icgen verify LAW.toml`.
 
+use crate::text::{fixed, offset};
 use std::io::Write;
 use std::path::Path;
 
@@ -99,8 +100,8 @@ pub fn law(
     for (i, law) in e.laws.iter().enumerate() {
         let rows: Vec<String> = (0..law.f.nrows())
             .map(|r| {
-                let c: Vec<String> = law.f.row(r).iter().map(|v| format!("{v:.4}")).collect();
-                format!("[{}] x + {:.4}", c.join(" "), law.g[r])
+                let c: Vec<String> = law.f.row(r).iter().map(|v| fixed(*v, 4)).collect();
+                format!("[{}] x {}", c.join(" "), offset(law.g[r], 4))
             })
             .collect();
         let count = e.regions.iter().filter(|r| r.law == i).count();
@@ -128,7 +129,7 @@ fn uncertified(c: &Certificate) -> Error {
 
 fn certificate_text(c: &Certificate) -> String {
     let mut s = format!(
-        "certificate: {} ({} vertex checks; worst input margin {:.3e}, worst domain margin {:.3e}{})\n",
+        "certificate: {} ({} vertex checks; worst input margin {:.3e}, worst domain margin {:.3e}: the largest excess of an input over U and of a successor over the domain, <= 0 where the law holds{})\n",
         if c.holds() { "holds" } else { "FAILS" },
         c.checks,
         c.input_margin,

@@ -1,5 +1,6 @@
 //! `icgen sets LAW.toml [--json FILE|-]`: the invariant sets of a problem.
 
+use crate::text::count;
 use std::io::Write;
 use std::path::Path;
 
@@ -50,7 +51,10 @@ pub fn sets(
         fmt_row_matrix(&s.inner_gain)
     );
     text += &listing(
-        &format!("Ω_max ({} iterations)", s.omega_max.iterations),
+        &format!(
+            "Ω_max ({})",
+            count(s.omega_max.iterations, "iteration", "iterations")
+        ),
         &s.omega_max.set,
         (&p, &s.units),
         list_vertices,
@@ -59,19 +63,19 @@ pub fn sets(
         text += &listing(
             &match &c.auxiliary_gain {
                 None => format!(
-                    "Ω_{} of controller[{}], u = K x with K = {} ({} iterations)",
+                    "Ω_{} of controller[{}], u = K x with K = {} ({})",
                     i + 2,
                     i + 1,
                     fmt_row_matrix(&c.gain),
-                    c.omega.iterations
+                    count(c.omega.iterations, "iteration", "iterations")
                 ),
                 Some(h) => format!(
-                    "Ω_s^H_{} of controller[{}], u = sat(K x) with K = {}, H = {} ({} iterations)",
+                    "Ω_s^H_{} of controller[{}], u = sat(K x) with K = {}, H = {} ({})",
                     i + 2,
                     i + 1,
                     fmt_row_matrix(&c.gain),
                     fmt_row_matrix(h),
-                    c.omega.iterations
+                    count(c.omega.iterations, "iteration", "iterations")
                 ),
             },
             &c.omega.set,
@@ -108,7 +112,7 @@ pub fn sets(
     }
     if let Some(o) = &s.omega_s {
         let title = if o.converged {
-            format!("Ω_s ({} iterations)", o.iterations)
+            format!("Ω_s ({})", count(o.iterations, "iteration", "iterations"))
         } else {
             format!(
                 "Ω_s: inner approximation C_{} (outer.max_iterations reached before Procedure 2.4 \
@@ -120,7 +124,7 @@ pub fn sets(
     }
     if let Some(o) = &s.omega_s_h {
         text += &listing(
-            &format!("Ω_s^H ({} iterations)", o.iterations),
+            &format!("Ω_s^H ({})", count(o.iterations, "iteration", "iterations")),
             &o.set,
             (&p, &s.units),
             list_vertices,

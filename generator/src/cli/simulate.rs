@@ -147,6 +147,7 @@ fn sampling(p: &Problem) -> String {
         p.system.model().disturbance().map(|d| d.w()),
     ) {
         (1, None) => String::new(),
+        (1, Some(_)) => "; w uniform in W".to_string(),
         (q, w) => format!(
             "; random convex combinations of {q} model vertices{}",
             if w.is_some() { ", w uniform in W" } else { "" }

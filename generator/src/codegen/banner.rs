@@ -250,9 +250,9 @@ pub(super) fn lp_banner(
     s.push(format!("  outer: u = sat(K_s x), K_s = {k_s}"));
     let omega = &sets.omega_max;
     s.push(format!(
-        "  Ω_max of K: {} rows (Procedure 2.2, stationary after {} iterations).",
+        "  Ω_max of K: {} rows (Procedure 2.2, stationary after {}).",
         omega.set.n_rows(),
-        omega.iterations
+        crate::text::count(omega.iterations, "iteration", "iterations")
     ));
     let outer_how = match &sets.omega_s {
         Some(os) if os.converged => format!(

@@ -18,7 +18,7 @@ use serde::Serialize;
 
 use super::SetError;
 use crate::geometry::{convex_hull_with, Arith, GeometryError, Polytope};
-use crate::model::PolytopicModel;
+use crate::model::{spectral_radius, PolytopicModel};
 use crate::Tol;
 
 /// Accuracy of the outer approximation: `Z` is at most `1/(1 - MRPI_ALPHA)` times the
@@ -95,10 +95,25 @@ pub fn minimal_rpi_outer(
         what: "the minimal RPI outer approximation".into(),
         iterations: max_steps,
         change: alpha,
-        hint: "the closed loop contracts too slowly (or D W is not full-dimensional in the \
-               reachable subspace); is A + BK stable for every model vertex?"
-            .into(),
+        hint: slow_contraction_hint(&a_cl),
     })
+}
+
+/// Why the recursion did not converge, in words that fit the plant: an unstable
+/// closed-loop vertex is named; otherwise the loop is stable but too slow.
+fn slow_contraction_hint(a_cl: &[DMatrix<f64>]) -> String {
+    let radii: Vec<f64> = a_cl.iter().map(spectral_radius).collect();
+    match radii.iter().position(|r| r.is_nan() || *r >= 1.0) {
+        Some(j) => format!(
+            "A + BK of model vertex {} has spectral radius {:.4} >= 1: the closed loop is not stable there, so no bounded set is invariant under it",
+            j + 1,
+            radii[j]
+        ),
+        None => format!(
+            "A + BK is stable at every model vertex (largest spectral radius {:.4}), but the polytopic loop contracts too slowly for the reachable-set recursion (or D W is not full-dimensional in the reachable subspace); the figure is optional and the law does not use it",
+            radii.iter().copied().fold(0.0, f64::max)
+        ),
+    }
 }
 
 /// Most points the recursion carries: when pruning fails, the points are kept
@@ -147,4 +162,25 @@ fn gauge(p: &Polytope, v: &DVector<f64>) -> f64 {
     (0..p.n_rows())
         .map(|i| p.a().row(i).transpose().dot(v) / p.b()[i])
         .fold(0.0, f64::max)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::dmatrix;
+
+    /// The hint of a non-converging recursion asks about stability only when a closed-loop
+    /// vertex is unstable, and names it.
+    #[test]
+    fn the_hint_says_whether_the_loop_is_stable() {
+        let stable = dmatrix![0.99, 0.0; 0.0, 0.5];
+        let unstable = dmatrix![1.01, 0.0; 0.0, 0.5];
+        let h = slow_contraction_hint(std::slice::from_ref(&stable));
+        assert!(h.contains("stable at every model vertex"), "{h}");
+        let h = slow_contraction_hint(&[stable, unstable]);
+        assert!(
+            h.contains("model vertex 2") && h.contains("not stable"),
+            "{h}"
+        );
+    }
 }
