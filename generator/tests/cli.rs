@@ -182,7 +182,7 @@ fn sets_without_vertices_and_with_a_capped_procedure_2_4() {
     );
     let s = String::from_utf8_lossy(&out.stdout);
     assert!(s.contains("Ω_s: inner approximation C_5"), "{s}");
-    assert!(s.contains("vertices not listed"), "{s}");
+    assert!(s.contains("(vertices not listed: --vertices never)"), "{s}");
     assert!(!s.contains("vertices:"), "{s}");
     let out = icgen()
         .args(["sets", "--vertices", "never", "--json", "-"])
@@ -694,4 +694,46 @@ fn reports_read_as_written_by_hand() {
     );
     assert!(stdout.contains("; w uniform in W)"), "{stdout}");
     assert!(!stdout.contains("1 model vertices"), "{stdout}");
+}
+
+/// `check` runs the cheap controllability checks: a plant no gain can stabilise, and a
+/// given gain that does not stabilise a model vertex, are warnings naming the vertex
+/// and the key, and the verdict says so.
+#[test]
+fn check_warns_about_unstabilisable_plants_and_gains() {
+    let path = write_tmp(
+        "unstabilisable.toml",
+        r#"
+name = "unstabilisable"
+[plant]
+A = [[1.2, 0.0], [0.0, 1.0]]
+B = [[0.0], [1.0]]
+[constraints]
+x = { lower = [-1, -1], upper = [1, 1] }
+u = { lower = [-1], upper = [1] }
+[inner]
+gain = [[0.0, -0.5]]
+[outer]
+kind = "vertex"
+horizon = 3
+[law]
+kind = "interpolating-lp"
+"#,
+    );
+    let out = icgen().arg("check").arg(&path).output().unwrap();
+    assert_eq!(out.status.code(), Some(0));
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    for part in [
+        "unstabilisable: valid, with 2 warnings",
+        "warning: model vertex 1: (A, B) is not stabilisable: the mode λ = 1.2000",
+        "warning: inner.gain does not stabilise model vertex 1 (spectral radius of A + B K = 1.2000 >= 1)",
+    ] {
+        assert!(stdout.contains(part), "missing {part:?} in\n{stdout}");
+    }
+    let out = icgen()
+        .arg("check")
+        .arg(example("ex4_1.toml"))
+        .output()
+        .unwrap();
+    assert!(!String::from_utf8_lossy(&out.stdout).contains("warning"));
 }

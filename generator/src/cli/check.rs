@@ -4,7 +4,9 @@ use std::io::Write;
 use std::path::Path;
 
 use crate::geometry::{GeometryError, Polytope};
-use crate::model::{Discretisation, Realisation, RealisationKind, Sampling};
+use crate::model::{
+    check_stabilisable, spectral_radius, Discretisation, Realisation, RealisationKind, Sampling,
+};
 use crate::spec::{load_problem, InnerController, OuterController, Problem};
 use crate::Error;
 use crate::Tol;
@@ -152,10 +154,59 @@ fn fmt_num(v: f64) -> String {
     t.to_string()
 }
 
+/// What `check` can test cheaply beyond validity: every model vertex stabilisable (PBH),
+/// and every given gain stabilising every model vertex (spectral radius of A_j + B_j K).
+fn warnings(p: &Problem) -> Vec<String> {
+    let vertices = p.system.model().vertices();
+    let mut out = Vec::new();
+    for (j, v) in vertices.iter().enumerate() {
+        if let Err(e) = check_stabilisable(&v.a, &v.b, &p.tol) {
+            out.push(format!(
+                "model vertex {}: {}",
+                j + 1,
+                e.to_string().trim_start_matches("LQR: ")
+            ));
+        }
+    }
+    let mut gains: Vec<(String, &nalgebra::DMatrix<f64>)> = Vec::new();
+    if let InnerController::Gain(k) = &p.inner {
+        gains.push(("inner.gain".into(), k));
+    }
+    if let Some(OuterController::Saturated { gain, .. }) = &p.outer {
+        gains.push(("outer.gain".into(), gain));
+    }
+    for (i, c) in p.controllers.iter().enumerate() {
+        if let InnerController::Gain(k) = &c.gain {
+            gains.push((format!("controller[{}].gain", i + 1), k));
+        }
+    }
+    for (key, k) in gains {
+        for (j, v) in vertices.iter().enumerate() {
+            let r = spectral_radius(&(&v.a + &v.b * k));
+            if r.is_nan() || r >= 1.0 {
+                out.push(format!(
+                    "{key} does not stabilise model vertex {} (spectral radius of A + B K = {r:.4} >= 1): no set is invariant under it; choose a stabilising gain (or lqr weights)",
+                    j + 1
+                ));
+            }
+        }
+    }
+    out
+}
+
 /// The human summary of a valid problem.
 pub fn summary(p: &Problem) -> Result<String, Error> {
     let mut s = String::new();
-    s += &format!("{}: valid\n", p.name);
+    let warnings = warnings(p);
+    if warnings.is_empty() {
+        s += &format!("{}: valid\n", p.name);
+    } else {
+        s += &format!(
+            "{}: valid, with {} (the later stages will fail or give a weak law)\n",
+            p.name,
+            crate::text::count(warnings.len(), "warning", "warnings")
+        );
+    }
     s += &format!("  nx = {}, nu = {}, nw = {}\n", p.nx(), p.nu(), p.nw());
     s += &format!("  model vertices: {}\n", p.system.model().vertices().len());
     if let Some(r) = &p.realisation {
@@ -249,6 +300,9 @@ pub fn summary(p: &Problem) -> Result<String, Error> {
     );
     for n in &p.notes {
         s += &format!("note: {n}\n");
+    }
+    for w in &warnings {
+        s += &format!("warning: {w}\n");
     }
     Ok(s)
 }

@@ -22,6 +22,7 @@ pub fn sets(
 ) -> Result<(), Error> {
     let p = load_problem(law)?;
     let list_vertices = vertices.lists(p.nx());
+    let omitted = vertices.omission(p.nx());
     // Check the axes before the (longer) set computation.
     let axes = match svg {
         Some((_, axes)) => Some(super::svg::parse_axes(Some(axes), p.nx())?),
@@ -57,7 +58,7 @@ pub fn sets(
         ),
         &s.omega_max.set,
         (&p, &s.units),
-        list_vertices,
+        omitted.as_deref(),
     )?;
     for (i, c) in s.controllers.iter().enumerate() {
         text += &listing(
@@ -80,7 +81,7 @@ pub fn sets(
             },
             &c.omega.set,
             (&p, &s.units),
-            list_vertices,
+            omitted.as_deref(),
         )?;
     }
     if let Some(c) = &s.c_n {
@@ -92,7 +93,7 @@ pub fn sets(
             &format!("C_{} ({conv})", c.horizon),
             &c.set,
             (&p, &s.units),
-            list_vertices,
+            omitted.as_deref(),
         )?;
     }
     if let Some(c) = &s.c_s {
@@ -107,7 +108,7 @@ pub fn sets(
             ),
             &c.set,
             (&p, &s.units),
-            list_vertices,
+            omitted.as_deref(),
         )?;
     }
     if let Some(o) = &s.omega_s {
@@ -120,14 +121,14 @@ pub fn sets(
                 o.iterations
             )
         };
-        text += &listing(&title, &o.set, (&p, &s.units), list_vertices)?;
+        text += &listing(&title, &o.set, (&p, &s.units), omitted.as_deref())?;
     }
     if let Some(o) = &s.omega_s_h {
         text += &listing(
             &format!("Ω_s^H ({})", count(o.iterations, "iteration", "iterations")),
             &o.set,
             (&p, &s.units),
-            list_vertices,
+            omitted.as_deref(),
         )?;
     }
     if let Some(e) = &s.ellipsoid {
@@ -145,7 +146,7 @@ pub fn sets(
             ),
             &z.set,
             (&p, &s.units),
-            list_vertices,
+            omitted.as_deref(),
         )?;
     }
     for n in &s.notes {
@@ -187,29 +188,39 @@ impl VertexListing {
             VertexListing::Never => false,
         }
     }
+
+    /// Why the vertices are not listed (`None` when they are), for the listing's heading.
+    pub fn omission(self, nx: usize) -> Option<String> {
+        match self {
+            _ if self.lists(nx) => None,
+            VertexListing::Never => Some("vertices not listed: --vertices never".into()),
+            _ => Some(format!(
+                "vertices not listed for {nx} states: --vertices always lists them"
+            )),
+        }
+    }
 }
 
 /// `name: k rows, v vertices` then the rows `a·x <= b` and the vertices, 4 decimals
-/// (the book's format); without the vertices when `!list_vertices`.
+/// (the book's format); without the vertices when `omitted` says why.
 fn listing(
     name: &str,
     set: &Polytope,
     (p, units): (&crate::Problem, &crate::model::Scaling),
-    list_vertices: bool,
+    omitted: Option<&str>,
 ) -> Result<String, Error> {
     // Enumerated in the units the sets were computed in, where the tolerances are
     // relative to the sets.
-    let vertices = if list_vertices {
-        Some(units.state_vertices(set, &p.tol)?)
-    } else {
-        None
+    let vertices = match omitted {
+        None => Some(units.state_vertices(set, &p.tol)?),
+        Some(_) => None,
     };
     let mut s = match &vertices {
         Some(v) => format!("{name}: {} rows, {} vertices\n", set.n_rows(), v.len()),
         None => format!(
-            "{name}: {} rows (vertices not listed for {} states: --vertices always lists them)\n",
+            "{name}: {} rows ({})\n",
             set.n_rows(),
-            p.nx()
+            omitted.unwrap_or_default()
         ),
     };
     for i in 0..set.n_rows() {

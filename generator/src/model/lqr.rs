@@ -175,8 +175,9 @@ pub fn spectral_radius(a: &DMatrix<f64>) -> f64 {
         })
 }
 
-/// PBH test: every eigenvalue with `|λ| >= 1` must leave `[A - λI, B]` with full row rank.
-fn check_stabilisable(a: &DMatrix<f64>, b: &DMatrix<f64>, tol: &Tol) -> Result<(), LqrError> {
+/// PBH test: every eigenvalue with `|λ| >= 1` must leave `[A - λI, B]` with full row rank
+/// (`Err(NotStabilisable)` names the first mode that does not).
+pub fn check_stabilisable(a: &DMatrix<f64>, b: &DMatrix<f64>, tol: &Tol) -> Result<(), LqrError> {
     let n = a.nrows();
     let m = b.ncols();
     // The rank of [A - λI, B] does not change when a column of B or a row of the

@@ -15,7 +15,7 @@ mod system;
 
 pub use discretise::{discretise, scaled_norm, Discretisation, Sampling, MAX_SCALED_NORM};
 pub use disturbance::Disturbance;
-pub use lqr::{lqr, spectral_radius, LqrError, LqrSolution};
+pub use lqr::{check_stabilisable, lqr, spectral_radius, LqrError, LqrSolution};
 pub use plant::{ModelError, ModelVertex, PolytopicModel};
 pub use realisation::{IoCoefficients, IoModel, Realisation, RealisationKind};
 pub use scaling::{Rescale, Scaling};
