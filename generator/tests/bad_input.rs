@@ -542,6 +542,8 @@ fn io_plant_rejects_state_space_keys() {
     assert_has(&m, &["plant.A", "cannot be given with [[plant.io]]"]);
     let (_, m) = reject(&io_with("[plant]\n", "[plant]\nC = [[1.0, 0.0]]\n"));
     assert_has(&m, &["plant.C"]);
+    let (_, m) = reject(&io_with("[plant]\n", "[plant]\nsample_time = 0.1\n"));
+    assert_has(&m, &["plant.sample_time", "discrete-time"]);
     let (_, m) = reject(&io_with(
         "y = { lower",
         "x = { lower = [-5, -7.5], upper = [5, 7.5] }\ny = { lower",

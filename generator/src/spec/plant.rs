@@ -343,11 +343,16 @@ fn io_plant(raw: &RawPlant, has_w: bool) -> Result<Plant, SpecError> {
         ("plant.A", raw.a.is_some()),
         ("plant.B", raw.b.is_some()),
         ("plant.C", raw.c.is_some()),
+        ("plant.A_c", raw.a_c.is_some()),
+        ("plant.B_c", raw.b_c.is_some()),
+        ("plant.D_c", raw.d_c.is_some()),
+        ("plant.sample_time", raw.sample_time.is_some()),
+        ("plant.discretisation", raw.discretisation.is_some()),
     ] {
         if given {
             return Err(invalid(
                 key,
-                "cannot be given with [[plant.io]]: icgen builds the realisation's A, B and C from E and N; remove it (or the [[plant.io]] tables)",
+                "cannot be given with [[plant.io]]: an input-output model is discrete-time, and icgen builds the realisation's A, B and C from E and N; remove it (or the [[plant.io]] tables)",
             ));
         }
     }
