@@ -27,6 +27,18 @@ pub fn offset(v: f64, digits: usize) -> String {
     }
 }
 
+/// `v` to `digits` significant digits in its shortest form (`5`, `-7.5`, `0.000075`,
+/// `1.2e-9`), the same for a value in any unit; zero (and −0) as `0`.
+pub fn significant(v: f64, digits: usize) -> String {
+    if v == 0.0 || !v.is_finite() {
+        return if v == 0.0 { "0".into() } else { format!("{v}") };
+    }
+    let rounded: f64 = format!("{v:.*e}", digits.saturating_sub(1))
+        .parse()
+        .unwrap_or(v);
+    format!("{rounded}")
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -47,5 +59,10 @@ mod tests {
         assert_eq!(offset(0.0248, 4), "+ 0.0248");
         assert_eq!(offset(-0.00001, 4), "+ 0.0000");
         assert_eq!(offset(-2.0, 4), "- 2.0000");
+        assert_eq!(significant(-7.5, 6), "-7.5");
+        assert_eq!(significant(7.500000000001, 6), "7.5");
+        assert_eq!(significant(7.5e-5, 6), "0.000075");
+        assert_eq!(significant(1.23456789e-12, 6), "0.00000000000123457");
+        assert_eq!(significant(-0.0, 6), "0");
     }
 }

@@ -606,6 +606,27 @@ fn io_realisation_is_checked() {
     assert_has(&m, &["plant.A", "[[plant.io]]"]);
 }
 
+/// Flatness is judged in units of X's own extent (a guard: the constraint sets' own
+/// checks already refuse sets much smaller than this): Ex. 6.1 with y, w and N in units
+/// 1e5 times larger (y within ±5e-5) is as valid as Ex. 6.1.
+#[test]
+fn io_plant_in_small_units_is_not_flat() {
+    let small = io_with(
+        "E = [-2.0, 1.0]\nN = [0.5, 0.5]",
+        "E = [-2.0, 1.0]\nN = [0.5e-5, 0.5e-5]",
+    )
+    .replace(
+        "y = { lower = [-5], upper = [5] }",
+        "y = { lower = [-5e-5], upper = [5e-5] }",
+    )
+    .replace(
+        "w = { lower = [-0.1], upper = [0.1] }",
+        "w = { lower = [-1e-6], upper = [1e-6] }",
+    );
+    let p = parse_problem(&small).expect("Ex. 6.1 in small units");
+    assert_eq!(p.nx(), 2);
+}
+
 #[test]
 fn io_flat_state_constraints_are_refused() {
     // E_2 = 0 and N_2 = 0: x_2 = -E_2 y(k-1) + N_2 u(k-1) is always 0 (order 2 is fake).
@@ -641,6 +662,19 @@ fn continuous_time_plant_keys_are_checked() {
     assert_has(&m, &["plant.discretisation", "\"tustin\"", "zoh", "euler"]);
     let (_, m) = reject(&continuous("sample_time = 1e300\n"));
     assert_has(&m, &["plant.sample_time", "overflow"]);
+    // The size test is the fastest mode, which no choice of units changes: the double
+    // integrator with its position in units 1e4 times smaller is accepted.
+    let rescaled = with(
+        "A = [[[1.0, 1.0], [0.0, 1.0]]]\nB = [[[1.0], [0.3]]]\n",
+        "A_c = [[0.0, 1e4], [0.0, 0.0]]\nB_c = [[0.0], [1.0]]\nsample_time = 0.5\n",
+    );
+    assert!(parse_problem(&rescaled).is_ok());
+    let fast = with(
+        "A = [[[1.0, 1.0], [0.0, 1.0]]]\nB = [[[1.0], [0.3]]]\n",
+        "A_c = [[-2000.0, 0.0], [0.0, -1.0]]\nB_c = [[0.0], [1.0]]\nsample_time = 0.5\n",
+    );
+    let (_, m) = reject(&fast);
+    assert_has(&m, &["plant.sample_time", "fastest mode", "1.000e3"]);
     let (_, m) = reject(&continuous("sample_time = 0.5\nD = [[1.0], [0.0]]\n"));
     assert_has(&m, &["plant.D", "continuous-time"]);
     let (_, m) = reject(&with(

@@ -8,6 +8,7 @@ use crate::model::{
     check_stabilisable, spectral_radius, Discretisation, Realisation, RealisationKind, Sampling,
 };
 use crate::spec::{load_problem, InnerController, OuterController, Problem};
+use crate::text::count;
 use crate::Error;
 use crate::Tol;
 
@@ -55,7 +56,7 @@ fn matrix_inline(m: &nalgebra::DMatrix<f64>) -> String {
 fn realisation(r: &Realisation, x: &Polytope, tol: &Tol) -> Result<String, GeometryError> {
     let io = &r.io;
     let (s_ord, p, m) = (io.order(), io.ny(), io.nu());
-    let plural = |n: usize, word: &str| crate::text::count(n, word, &format!("{word}s"));
+    let plural = |n: usize, word: &str| count(n, word, &format!("{word}s"));
     let mut s = format!(
         "input-output plant (6.1): order s = {s_ord}, {}, {}, {}; {} realisation {}\n",
         plural(p, "output"),
@@ -101,7 +102,12 @@ fn realisation(r: &Realisation, x: &Polytope, tol: &Tol) -> Result<String, Geome
             let e = nalgebra::DVector::from_fn(x.dim(), |k, _| if k == i { 1.0 } else { 0.0 });
             let hi = x.support(&e, tol)?.0;
             let lo = -x.support(&-e, tol)?.0;
-            Ok(format!("x_{} in [{}, {}]", i + 1, fmt_num(lo), fmt_num(hi)))
+            Ok(format!(
+                "x_{} in [{}, {}]",
+                i + 1,
+                crate::text::significant(lo, 6),
+                crate::text::significant(hi, 6)
+            ))
         })
         .collect::<Result<_, GeometryError>>()?;
     s += &format!(
@@ -144,14 +150,6 @@ fn sampled(sm: &Sampling, p: &Problem) -> String {
         s += &format!("  D = {}\n", matrix_inline(d));
     }
     s
-}
-
-/// A number to 6 significant digits without trailing zeros or a negative zero.
-fn fmt_num(v: f64) -> String {
-    let v = if v.abs() < 1e-12 { 0.0 } else { v };
-    let t = format!("{:.6}", v);
-    let t = t.trim_end_matches('0').trim_end_matches('.');
-    t.to_string()
 }
 
 /// What `check` can test cheaply beyond validity: every model vertex stabilisable (PBH),
@@ -204,7 +202,7 @@ pub fn summary(p: &Problem) -> Result<String, Error> {
         s += &format!(
             "{}: valid, with {} (the later stages will fail or give a weak law)\n",
             p.name,
-            crate::text::count(warnings.len(), "warning", "warnings")
+            count(warnings.len(), "warning", "warnings")
         );
     }
     s += &format!("  nx = {}, nu = {}, nw = {}\n", p.nx(), p.nu(), p.nw());

@@ -45,27 +45,15 @@ pub struct Sampling {
     pub d_c: Option<DMatrix<f64>>,
 }
 
-/// Largest `T·‖[A_c B_c D_c]‖_1` accepted: beyond it e^{A_c T} overflows or loses every
-/// digit, and the plant is sampled far too slowly to be controlled anyway.
-pub const MAX_SCALED_NORM: f64 = 500.0;
-
-/// `T·‖[A_c, B_c, D_c]‖_1` (the largest column sum of the block), the size that
-/// decides whether the exponential is computable.
-pub fn scaled_norm(a_c: &DMatrix<f64>, inputs: &[&DMatrix<f64>], t: f64) -> f64 {
-    let col_sums = |m: &DMatrix<f64>| {
-        (0..m.ncols())
-            .map(|j| m.column(j).iter().map(|v| v.abs()).sum::<f64>())
-            .fold(0.0, f64::max)
-    };
-    t * inputs
-        .iter()
-        .map(|m| col_sums(m))
-        .fold(col_sums(a_c), f64::max)
-}
+/// Largest `T·ρ(A_c)` accepted (ρ: the spectral radius, which no choice of units
+/// changes): beyond it e^{A_c T} has modes of e^{500} ≈ 1e217 or 1e-217, and a plant
+/// sampled that slowly cannot be controlled anyway.
+pub const MAX_SCALED_SPECTRAL_RADIUS: f64 = 500.0;
 
 /// The discrete-time `(A, [B_1 … B_r])` of `ẋ = A_c x + Σ B_i v_i` sampled every `t`
 /// (`inputs` are the input and disturbance matrices, each held constant over a sample).
-/// The caller checks `scaled_norm(..) <= MAX_SCALED_NORM` and that the data are finite.
+/// The caller checks `T·ρ(A_c) <= MAX_SCALED_SPECTRAL_RADIUS`, that the data are finite,
+/// and that the result is (a badly scaled plant can still overflow).
 pub fn discretise(
     method: Discretisation,
     a_c: &DMatrix<f64>,

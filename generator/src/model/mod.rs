@@ -13,7 +13,7 @@ mod realisation;
 mod scaling;
 mod system;
 
-pub use discretise::{discretise, scaled_norm, Discretisation, Sampling, MAX_SCALED_NORM};
+pub use discretise::{discretise, Discretisation, Sampling, MAX_SCALED_SPECTRAL_RADIUS};
 pub use disturbance::Disturbance;
 pub use lqr::{check_stabilisable, lqr, spectral_radius, LqrError, LqrSolution};
 pub use plant::{ModelError, ModelVertex, PolytopicModel};

@@ -7,8 +7,8 @@ use super::check::{shape, to_matrix};
 use super::error::{dimension, invalid, missing, SpecError};
 use super::raw::{RawCoefficients, RawMatrixList, RawPlant};
 use crate::model::{
-    discretise, scaled_norm, Discretisation, IoCoefficients, IoModel, ModelVertex, Realisation,
-    RealisationKind, Sampling, MAX_SCALED_NORM,
+    discretise, spectral_radius, Discretisation, IoCoefficients, IoModel, ModelVertex, Realisation,
+    RealisationKind, Sampling, MAX_SCALED_SPECTRAL_RADIUS,
 };
 
 pub(crate) struct Plant {
@@ -276,16 +276,24 @@ fn sample(
         if let Some(d) = &d_c {
             inputs.push(d);
         }
-        let size = scaled_norm(&v.a, &inputs, t);
-        if size > MAX_SCALED_NORM {
+        let rate = spectral_radius(&v.a) * t;
+        if rate.is_nan() || rate > MAX_SCALED_SPECTRAL_RADIUS {
             return Err(invalid(
                 "plant.sample_time",
                 format!(
-                    "times the size of model vertex {j} (T·‖[A_c B_c]‖_1 = {size:.3e}) exceeds {MAX_SCALED_NORM}: the sampled model would overflow or lose every digit; use a shorter sample time or rescale the model"
+                    "times the fastest mode of model vertex {j} (T·ρ(A_c) = {rate:.3e}) exceeds {MAX_SCALED_SPECTRAL_RADIUS}: the sampled model would overflow or lose every digit; use a shorter sample time"
                 ),
             ));
         }
         let (a, mut bs) = discretise(method, &v.a, &inputs, t);
+        if a.iter().chain(bs.iter().flatten()).any(|x| !x.is_finite()) {
+            return Err(invalid(
+                "plant.sample_time",
+                format!(
+                    "= {t} makes the sampled model of vertex {j} overflow (a non-finite entry); use a shorter sample time or rescale the model"
+                ),
+            ));
+        }
         if d_c.is_some() {
             ds.push(bs.pop().expect("the disturbance block"));
         }

@@ -283,7 +283,14 @@ fn realised_state_constraints(
     let x = r
         .state_constraints(&y, u, tol)
         .map_err(numerical("plant.io"))?;
-    if !x.is_full_dimensional(tol).map_err(numerical("plant.io"))? {
+    // Judged in units of X's own extent: a state measured in µm is not flat.
+    let extent = bounded("plant.io", &x, "x", tol)?;
+    let flat = extent.iter().any(|e| e.is_nan() || *e <= 0.0)
+        || !x
+            .in_units(&extent)
+            .is_full_dimensional(tol)
+            .map_err(numerical("plant.io"))?;
+    if flat {
         return Err(invalid(
             "plant.io",
             format!(
