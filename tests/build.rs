@@ -77,12 +77,15 @@ struct GeneratedLp {
     capped: bool,
     /// Solved by the QP kernel (else the LP kernel).
     qp: bool,
+    /// LP law with a vertex outer controller (its workspace has vertex control's basis).
+    vertex_outer: bool,
 }
 
 /// Implicit laws also built with an iteration cap of 1.
 const CAPPED: &[&str] = &[
     "truck",
     "random3",
+    "ex4_1_implicit",
     "ex4_1_mpc_implicit",
     "ex4_4_implicit",
     "ex5_4_implicit",
@@ -146,6 +149,11 @@ fn random_qp_law(name: &str, seed: u64, n: usize, m: usize, kind: RandomQp) -> S
 /// invariant), found by trying 1, 2, ...
 const RANDOM_PLANTS: &[(&str, u64, usize, usize, usize)] =
     &[("random3", 2, 3, 1, 4), ("random4", 3, 4, 2, 4)];
+
+/// The plants of `RANDOM_PLANTS`' generator with a vertex outer controller over C_N
+/// instead and a disturbance |w_i| <= 0.005 (the facets of a 3-D C_N have many vertices:
+/// vertex control's LP is degenerate there): (name, seed, states, inputs, N).
+const RANDOM_VERTEX_PLANTS: &[(&str, u64, usize, usize, usize)] = &[("random3_vertex", 2, 3, 1, 3)];
 
 /// Input-output plants beyond the book's two (order 3, whose history shifts; an
 /// implicit MPC, through the QP solver; two outputs with s = 1, whose history is
@@ -274,6 +282,22 @@ fn variants() -> Vec<(&'static str, &'static str, Edits)> {
                 ("codegen.safe_input", arr(vec![f(0.25)])),
             ],
         ),
+        // Implicit laws with a vertex outer controller (vertex control's LP (3.46) in the
+        // emitted code): nominal (ex4_1), two model vertices and the "safe" policy (ex5_1).
+        (
+            "ex4_1",
+            "ex4_1_implicit",
+            vec![("law.explicit", Value::Boolean(false))],
+        ),
+        (
+            "ex5_1",
+            "ex5_1_implicit",
+            vec![
+                ("law.explicit", Value::Boolean(false)),
+                ("codegen.out_of_domain", Value::String("safe".into())),
+                ("codegen.safe_input", arr(vec![f(-0.5)])),
+            ],
+        ),
         // Output feedback through the embedded LP solver (a robust realisation with two
         // coefficient sets and a disturbance).
         (
@@ -394,6 +418,23 @@ fn main() {
         std::fs::write(&path, text).unwrap();
         inputs.push((name.to_string(), path));
     }
+    for &(name, seed, n, m, horizon) in RANDOM_VERTEX_PLANTS {
+        let text = icgen::testing::random_saturated_law(name, seed, n, m, 1)
+            .unwrap_or_else(|| panic!("{name}: the random plant of seed {seed} has no LQR gain"));
+        let mut doc: toml::Table = text.parse().unwrap();
+        let mut outer = toml::Table::new();
+        outer.insert("kind".into(), toml::Value::String("vertex".into()));
+        outer.insert("horizon".into(), toml::Value::Integer(horizon as i64));
+        doc.insert("outer".into(), toml::Value::Table(outer));
+        let bound = |v: f64| toml::Value::Array(vec![toml::Value::Float(v); n]);
+        let mut w = toml::Table::new();
+        w.insert("lower".into(), bound(-0.005));
+        w.insert("upper".into(), bound(0.005));
+        set_path(&mut doc, "constraints.w", toml::Value::Table(w));
+        let path = variant_dir.join(format!("{name}.toml"));
+        std::fs::write(&path, toml::to_string(&doc).unwrap()).unwrap();
+        inputs.push((name.to_string(), path));
+    }
     for &(name, seed, n, m, kind) in RANDOM_QP_PLANTS {
         let path = variant_dir.join(format!("{name}.toml"));
         std::fs::write(&path, random_qp_law(name, seed, n, m, kind)).unwrap();
@@ -470,6 +511,8 @@ fn main() {
                 dir,
                 capped: CAPPED.contains(&name.as_str()),
                 qp: solver == ImplicitSolver::Qp,
+                vertex_outer: solver == ImplicitSolver::Lp
+                    && matches!(p.outer, Some(icgen::spec::OuterController::Vertex { .. })),
             });
             continue;
         }
@@ -951,6 +994,25 @@ fn main() {
         if l.capped {
             names.push((format!("{p}_cap1"), format!("{p}_cap1")));
         }
+        // The vertex control part of the workspace, for a vertex outer controller.
+        let (c_vertex_in, c_vertex_out, c_vertex_pivots) = if l.vertex_outer {
+            (
+                "for (b, w) in ws.vertex_basis.iter_mut().zip(&warm.vertex_basis) { *b = *w as _; }",
+                "warm.vertex_basis = ws.vertex_basis.iter().map(|&b| b as u32).collect();",
+                "ws.vertex_pivots",
+            )
+        } else {
+            ("", "", "0")
+        };
+        let (rust_from, rust_vertex_out, rust_vertex_pivots) = if l.vertex_outer {
+            (
+                "let mut vb = [0 as law::VIndex; law::NX]; for (bi, w) in vb.iter_mut().zip(&warm.vertex_basis) { *bi = *w as law::VIndex; } law::Workspace::from_bases(b, vb)",
+                "warm.vertex_basis = ws.vertex_basis().iter().map(|&b| b as u32).collect();",
+                "ws.vertex_pivots()",
+            )
+        } else {
+            ("law::Workspace::from_basis(b)", "", "0")
+        };
         for (c_name, rust_name) in names {
             writeln!(
                 reg,
@@ -962,12 +1024,14 @@ fn main() {
                  \x20       for (b, w) in ws.basis.iter_mut().zip(&warm.basis) {{\n\
                  \x20           *b = *w as _;\n\
                  \x20       }}\n\
+                 \x20       {c_vertex_in}\n\
                  \x20   }}\n\
                  \x20   let mut u = vec![0.0; {nu}];\n\
                  \x20   let mut c = 0.0;\n\
                  \x20   let status = unsafe {{ crate::bindings::{c_name}_eval_coefficient(state.as_ptr(), u.as_mut_ptr(), &mut c, &mut ws) }};\n\
                  \x20   warm.basis = ws.basis.iter().map(|&b| b as u32).collect();\n\
-                 \x20   LpOutput {{ status, u, c, pivots: ws.pivots }}\n\
+                 \x20   {c_vertex_out}\n\
+                 \x20   LpOutput {{ status, u, c, pivots: ws.pivots, vertex_pivots: {c_vertex_pivots} }}\n\
                  }}\n"
             )
             .unwrap();
@@ -984,11 +1048,12 @@ fn main() {
                  \x20       for (bi, w) in b.iter_mut().zip(&warm.basis) {{\n\
                  \x20           *bi = *w as law::Index;\n\
                  \x20       }}\n\
-                 \x20       law::Workspace::from_basis(b)\n\
+                 \x20       {rust_from}\n\
                  \x20   }};\n\
                  \x20   let (status, u, c) = law::eval_with_coefficient(&x, &mut ws);\n\
                  \x20   warm.basis = ws.basis().iter().map(|&b| b as u32).collect();\n\
-                 \x20   LpOutput {{ status: status as i32, u: u.to_vec(), c, pivots: ws.pivots() }}\n\
+                 \x20   {rust_vertex_out}\n\
+                 \x20   LpOutput {{ status: status as i32, u: u.to_vec(), c, pivots: ws.pivots(), vertex_pivots: {rust_vertex_pivots} }}\n\
                  }}\n"
             )
             .unwrap();

@@ -486,13 +486,43 @@ fn target_c_and_rust_write_the_emitted_files() {
 
 #[test]
 fn target_refuses_implicit_laws_it_has_no_solver_for_and_needs_a_target() {
-    // The implicit law with a vertex outer controller: no embedded solver yet. Refused
-    // before the sets are computed, with advice, nothing written.
+    // The implicit law with a vertex outer controller is emitted with vertex control's
+    // LP (3.46) over the stored vertices; with a polytopic U it is refused before the
+    // sets are computed, with advice, nothing written.
     let text = std::fs::read_to_string(example("ex4_1.toml"))
         .unwrap()
         .replace("explicit = true", "explicit = false");
-    let path = write_tmp("implicit-emit.toml", &text);
     let dir = std::env::temp_dir().join(format!("icgen-cli-implicit-{}", std::process::id()));
+    let path = write_tmp("implicit-emit.toml", &text);
+    let out = icgen()
+        .args(["--target", "c"])
+        .arg(&path)
+        .arg("-o")
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let h = std::fs::read_to_string(dir.join("ex4_1.h")).unwrap();
+    for part in [
+        "in its LP form (3.46)",
+        "vertex_basis[EX4_1_NX];",
+        "u = vertex control at x",
+    ] {
+        assert!(h.contains(part), "{part:?} not in the header");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+    let path = write_tmp(
+        "implicit-emit-polytope-u.toml",
+        &text.replace(
+            "u = { lower = [-1], upper = [1] }",
+            "u = { F = [[1.0], [-1.0]], g = [1.0, 1.0] }",
+        ),
+    );
     let out = icgen()
         .args(["--target", "c"])
         .arg(&path)
@@ -502,8 +532,11 @@ fn target_refuses_implicit_laws_it_has_no_solver_for_and_needs_a_target() {
         .unwrap();
     assert_eq!(out.status.code(), Some(2));
     let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(stderr.contains("vertex outer controller"), "{stderr}");
-    assert!(stderr.contains("outer.kind = \"saturated\""), "{stderr}");
+    assert!(
+        stderr.contains("vertex outer controller and a polytopic U"),
+        "{stderr}"
+    );
+    assert!(stderr.contains("{ lower, upper }"), "{stderr}");
     assert!(!dir.exists(), "{} was created", dir.display());
     // The truck's implicit law in float: refused before its sets (they take seconds).
     let text =

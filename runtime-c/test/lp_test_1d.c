@@ -12,6 +12,7 @@
 #define ICGEN_LP_ITERATION_CAP 8u
 
 #include "../icgen_lp.c"
+#include "../icgen_lp_saturated.c"
 
 static int near(icgen_real a, icgen_real b, icgen_real tol)
 {
@@ -30,7 +31,7 @@ static int check(icgen_real x, icgen_index *basis, icgen_real *scratch, int stat
     unsigned made = 99u;
     int s;
     xs[0] = x;
-    s = icgen_lp_evaluate(xs, us, &cs, basis, &made, scratch);
+    s = icgen_lp_evaluate(xs, us, &cs, basis, &made, scratch, 0, 0);
     if (s != status || !near(us[0], u, 1e-12) || !near(cs, c, 1e-12)) {
         return 1;
     }
@@ -102,5 +103,5 @@ int icgen_lp_test_1d(void)
 int icgen_lp_test_1d_eval(const double x[1], double u[1], double *c, uint8_t basis[2], unsigned *pivots)
 {
     icgen_real scratch[ICGEN_LP_N_ROWS];
-    return icgen_lp_evaluate(x, u, c, basis, pivots, scratch);
+    return icgen_lp_evaluate(x, u, c, basis, pivots, scratch, 0, 0);
 }

@@ -10,6 +10,7 @@
 #define ICGEN_LP_ITERATION_CAP 0u
 
 #include "../icgen_lp.c"
+#include "../icgen_lp_saturated.c"
 
 static int near(icgen_real a, icgen_real b)
 {
@@ -26,7 +27,7 @@ static int check(icgen_real x, icgen_index *basis, int status, icgen_real u, icg
     unsigned made = 99u;
     int s;
     xs[0] = x;
-    s = icgen_lp_evaluate(xs, us, &cs, basis, &made, scratch);
+    s = icgen_lp_evaluate(xs, us, &cs, basis, &made, scratch, 0, 0);
     return (s == status && near(us[0], u) && near(cs, c) && made == 0u) ? 0 : 1;
 }
 
@@ -56,5 +57,5 @@ int icgen_lp_test_1d_cap(void)
 int icgen_lp_test_1d_cap_eval(const double x[1], double u[1], double *c, uint8_t basis[2], unsigned *pivots)
 {
     icgen_real scratch[ICGEN_LP_N_ROWS];
-    return icgen_lp_evaluate(x, u, c, basis, pivots, scratch);
+    return icgen_lp_evaluate(x, u, c, basis, pivots, scratch, 0, 0);
 }

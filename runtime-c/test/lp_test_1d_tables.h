@@ -22,6 +22,7 @@
 
 typedef double icgen_real;
 typedef uint8_t icgen_index;
+typedef uint8_t icgen_vindex;
 
 #define ICGEN_NX 1u
 #define ICGEN_NU 1u

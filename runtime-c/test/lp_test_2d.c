@@ -22,6 +22,7 @@
 
 typedef double icgen_real;
 typedef uint8_t icgen_index;
+typedef uint8_t icgen_vindex;
 
 #define ICGEN_NX 2u
 #define ICGEN_NU 1u
@@ -76,6 +77,7 @@ static const icgen_real icgen_u_upper[ICGEN_NU] = {1.0};
 static const icgen_real icgen_safe_input[ICGEN_NU] = {0.5};
 
 #include "../icgen_lp.c"
+#include "../icgen_lp_saturated.c"
 
 static int near(icgen_real a, icgen_real b)
 {
@@ -98,7 +100,7 @@ static int check(icgen_real x0, icgen_real x1, int status, icgen_real u, icgen_r
     basis[0] = 4u;
     basis[1] = 5u;
     basis[2] = 9u;
-    s = icgen_lp_evaluate(x, us, &cs, basis, &made, scratch);
+    s = icgen_lp_evaluate(x, us, &cs, basis, &made, scratch, 0, 0);
     if (s != status || !near(cs, c)) {
         return 1;
     }
@@ -132,5 +134,5 @@ int icgen_lp_test_2d(void)
 int icgen_lp_test_2d_eval(const double x[2], double u[1], double *c, uint8_t basis[3], unsigned *pivots)
 {
     icgen_real scratch[ICGEN_LP_N_ROWS];
-    return icgen_lp_evaluate(x, u, c, basis, pivots, scratch);
+    return icgen_lp_evaluate(x, u, c, basis, pivots, scratch, 0, 0);
 }

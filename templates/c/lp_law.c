@@ -9,6 +9,11 @@
 
 typedef {{ m.prefix }}_real icgen_real;
 typedef {{ m.index_bytes|index_type }} icgen_index;
+{%- if let Some(v) = m.vertex_outer %}
+typedef {{ v.index_bytes|index_type }} icgen_vindex;
+{%- else %}
+typedef uint8_t icgen_vindex; /* unused: the outer controller is a saturated gain */
+{%- endif %}
 
 #define ICGEN_NX {{ m.nx }}u
 #define ICGEN_NU {{ m.nu }}u
@@ -57,6 +62,37 @@ static const icgen_real icgen_box_upper[ICGEN_NX] = { {{ m.box_upper|reals(m.rea
 static const icgen_real icgen_x_unit_inv[ICGEN_NX] = { {{ m.x_unit_inv|reals(m.real) }} };
 static const icgen_real icgen_u_unit[ICGEN_NU] = { {{ m.u_unit|reals(m.real) }} };
 
+{%- if let Some(v) = m.vertex_outer %}
+/* Gains (normalised): inner K; the box U. */
+static const icgen_real icgen_gain_k[ICGEN_NU][ICGEN_NX] = {
+{%- for row in m.gain_k %}
+    { {{ row|reals(m.real) }} },
+{%- endfor %}
+};
+
+/* Vertex control's LP (3.46) (icgen_lp_vertex.c): the vertices of C_N and their control
+ * values (normalised), the cold basis (a facet), the rules. */
+#define ICGEN_VX_N {{ v.n_vertices }}u
+#ifndef ICGEN_VX_ITERATION_CAP
+#define ICGEN_VX_ITERATION_CAP {{ v.iteration_cap }}u
+#endif
+#define ICGEN_VX_DEGENERATE_RUN {{ v.degenerate_run }}u
+#define ICGEN_VX_TOL_PRIMAL ((icgen_real){{ v.tol_primal|real(m.real) }})
+#define ICGEN_VX_TOL_DUAL ((icgen_real){{ v.tol_dual|real(m.real) }})
+#define ICGEN_VX_TOL_PIVOT ((icgen_real){{ v.tol_pivot|real(m.real) }})
+#define ICGEN_VX_TOL_SINGULAR ((icgen_real){{ v.tol_singular|real(m.real) }})
+static const icgen_real icgen_vx_v[ICGEN_VX_N][ICGEN_NX] = {
+{%- for row in v.vertices %}
+    { {{ row|reals(m.real) }} },
+{%- endfor %}
+};
+static const icgen_real icgen_vx_u[ICGEN_VX_N][ICGEN_NU] = {
+{%- for row in v.values %}
+    { {{ row|reals(m.real) }} },
+{%- endfor %}
+};
+static const icgen_vindex icgen_vx_cold_basis[ICGEN_NX] = { {{ v.cold_basis|indices }} };
+{%- else %}
 /* Gains (normalised): inner K, outer K_s; the box U, also the saturation bounds. */
 static const icgen_real icgen_gain_k[ICGEN_NU][ICGEN_NX] = {
 {%- for row in m.gain_k %}
@@ -68,6 +104,7 @@ static const icgen_real icgen_gain_ks[ICGEN_NU][ICGEN_NX] = {
     { {{ row|reals(m.real) }} },
 {%- endfor %}
 };
+{%- endif %}
 static const icgen_real icgen_u_lower[ICGEN_NU] = { {{ m.u_lower|reals(m.real) }} };
 static const icgen_real icgen_u_upper[ICGEN_NU] = { {{ m.u_upper|reals(m.real) }} };
 static const icgen_real icgen_safe_input[ICGEN_NU] = { {{ m.safe_input|reals(m.real) }} };
@@ -83,20 +120,27 @@ void {{ m.prefix }}_workspace_init({{ m.prefix }}_workspace *ws)
         ws->basis[k] = icgen_lp_cold_basis[k];
     }
     ws->pivots = 0u;
+{%- if m.vertex_outer.is_some() %}
+    for (k = 0u; k < ICGEN_NX; ++k) {
+        ws->vertex_basis[k] = icgen_vx_cold_basis[k];
+    }
+    ws->vertex_pivots = 0u;
+{%- endif %}
 }
 
 int {{ m.prefix }}_eval(const {{ m.prefix }}_real x[{{ m.macro_prefix }}_NX], {{ m.prefix }}_real u[{{ m.macro_prefix }}_NU], {{ m.prefix }}_workspace *ws)
 {
     icgen_real c;
     return icgen_lp_evaluate(x, u, &c, ws != 0 ? ws->basis : 0, ws != 0 ? &ws->pivots : 0,
-                             ws != 0 ? ws->scratch : 0);
+                             ws != 0 ? ws->scratch : 0, {% if m.vertex_outer.is_some() %}ws != 0 ? ws->vertex_basis : 0, ws != 0 ? &ws->vertex_pivots : 0{% else %}0, 0{% endif %});
 }
 
 int {{ m.prefix }}_eval_coefficient(const {{ m.prefix }}_real x[{{ m.macro_prefix }}_NX], {{ m.prefix }}_real u[{{ m.macro_prefix }}_NU], {{ m.prefix }}_real *c, {{ m.prefix }}_workspace *ws)
 {
     icgen_real coefficient;
     const int status = icgen_lp_evaluate(x, u, &coefficient, ws != 0 ? ws->basis : 0,
-                                         ws != 0 ? &ws->pivots : 0, ws != 0 ? ws->scratch : 0);
+                                         ws != 0 ? &ws->pivots : 0, ws != 0 ? ws->scratch : 0,
+                                         {% if m.vertex_outer.is_some() %}ws != 0 ? ws->vertex_basis : 0, ws != 0 ? &ws->vertex_pivots : 0{% else %}0, 0{% endif %});
     if (c != 0) {
         *c = coefficient;
     }

@@ -27,7 +27,8 @@ typedef {{ m.real|real_type }} {{ m.prefix }}_real;
 /*
  * The caller-owned state of the LP solver: the warm start (the rows of the last optimal
  * basis), the pivots of the last call (a diagnostic), and scratch space for the row
- * scans (no value in it is carried from one call to the next). One per control loop;
+ * scans (no value in it is carried from one call to the next){% if m.vertex_outer.is_some() %}; and the same two for
+ * vertex control's LP (3.46): the vertices of its last optimal basis and its pivots{% endif %}. One per control loop;
  * initialise it with {{ m.prefix }}_workspace_init before the first call. A workspace that
  * was not initialised or got corrupted costs one cold start, nothing else.
  */
@@ -35,6 +36,10 @@ typedef struct {
     {{ m.index_bytes|index_type }} basis[{{ m.macro_prefix }}_LP_NZ];
     unsigned int pivots;
     {{ m.prefix }}_real scratch[{{ m.macro_prefix }}_LP_ROWS];
+{%- if let Some(v) = m.vertex_outer %}
+    {{ v.index_bytes|index_type }} vertex_basis[{{ m.macro_prefix }}_NX];
+    unsigned int vertex_pivots;
+{%- endif %}
 } {{ m.prefix }}_workspace;
 
 /* Sets the workspace to the cold basis (ws may be null: nothing happens). */

@@ -7,7 +7,7 @@
 //
 // The tables are followed by the LP kernel (domain check, dual simplex, input), which is
 // the same for every law: `runtime-rust/icgen_lp.rs`, mirroring icgen's C kernel step by
-// step. The tables allow clippy::approx_constant: a coefficient may happen to be close
+// step, and its outer controller (`runtime-rust/icgen_lp_{% if m.vertex_outer.is_some() %}vertex{% else %}saturated{% endif %}.rs`). The tables allow clippy::approx_constant: a coefficient may happen to be close
 // to 1/√2.
 
 /// The arithmetic type of the law.
@@ -73,19 +73,49 @@ static BOX_UPPER: [Real; NX] = [{{ m.box_upper|reals(m.real) }}];
 /// Units: `x~ = x * X_UNIT_INV`, `u = u~ * U_UNIT` (powers of two).
 static X_UNIT_INV: [Real; NX] = [{{ m.x_unit_inv|reals(m.real) }}];
 static U_UNIT: [Real; NU] = [{{ m.u_unit|reals(m.real) }}];
-/// The inner gain K and the outer gain K_s (normalised).
+/// The inner gain K{% if m.vertex_outer.is_none() %} and the outer gain K_s{% endif %} (normalised).
 #[allow(clippy::approx_constant)]
 static GAIN_K: [[Real; NX]; NU] = [
 {%- for row in m.gain_k %}
     [{{ row|reals(m.real) }}],
 {%- endfor %}
 ];
+{%- if let Some(v) = m.vertex_outer %}
+
+/// The type of a vertex index of vertex control's LP (3.46) (its workspace basis).
+pub type VIndex = {{ v.index_bytes|index_type }};
+/// Vertices of C_N.
+pub const N_VERTICES: usize = {{ v.n_vertices }};
+/// Pivots per solve of vertex control's LP at most.
+pub const VX_ITERATION_CAP: usize = {{ v.iteration_cap }};
+const VX_DEGENERATE_RUN: usize = {{ v.degenerate_run }};
+const VX_TOL_PRIMAL: Real = {{ v.tol_primal|real(m.real) }};
+const VX_TOL_DUAL: Real = {{ v.tol_dual|real(m.real) }};
+const VX_TOL_PIVOT: Real = {{ v.tol_pivot|real(m.real) }};
+const VX_TOL_SINGULAR: Real = {{ v.tol_singular|real(m.real) }};
+/// The vertices of C_N and their vertex control values (normalised).
+#[allow(clippy::approx_constant)]
+static VX_V: [[Real; NX]; N_VERTICES] = [
+{%- for row in v.vertices %}
+    [{{ row|reals(m.real) }}],
+{%- endfor %}
+];
+#[allow(clippy::approx_constant)]
+static VX_U: [[Real; NU]; N_VERTICES] = [
+{%- for row in v.values %}
+    [{{ row|reals(m.real) }}],
+{%- endfor %}
+];
+/// The cold basis of vertex control's LP: vertices of one facet of C_N.
+const VX_COLD_BASIS: [VIndex; NX] = [{{ v.cold_basis|indices }}];
+{%- else %}
 #[allow(clippy::approx_constant)]
 static GAIN_KS: [[Real; NX]; NU] = [
 {%- for row in m.gain_ks %}
     [{{ row|reals(m.real) }}],
 {%- endfor %}
 ];
+{%- endif %}
 /// The box U (normalised), also the saturation bounds.
 #[allow(clippy::approx_constant)]
 static U_LOWER: [Real; NU] = [{{ m.u_lower|reals(m.real) }}];

@@ -9,6 +9,7 @@
 
 typedef ex5_2_implicit_real icgen_real;
 typedef uint8_t icgen_index;
+typedef uint8_t icgen_vindex; /* unused: the outer controller is a saturated gain */
 
 #define ICGEN_NX 2u
 #define ICGEN_NU 1u
@@ -72,7 +73,6 @@ static const icgen_real icgen_box_upper[ICGEN_NX] = { 1.250000125, 1.850000185 }
 /* Units: x~ = x * x_unit_inv, u = u~ * u_unit (powers of two). */
 static const icgen_real icgen_x_unit_inv[ICGEN_NX] = { 0.25, 0.5 };
 static const icgen_real icgen_u_unit[ICGEN_NU] = { 1.0 };
-
 /* Gains (normalised): inner K, outer K_s; the box U, also the saturation bounds. */
 static const icgen_real icgen_gain_k[ICGEN_NU][ICGEN_NX] = {
     { -2.454521754526245, -3.2197300309588197 },
@@ -85,8 +85,10 @@ static const icgen_real icgen_u_upper[ICGEN_NU] = { 1.0 };
 static const icgen_real icgen_safe_input[ICGEN_NU] = { 0.0 };
 
 /*
- * icgen runtime LP kernel: implicit interpolating control via LP (4.10) with a saturated
- * outer controller, solved online by a dense dual simplex method. C99, freestanding: no
+ * icgen runtime LP kernel: implicit interpolating control via LP (4.10), solved online by
+ * a dense dual simplex method, with a saturated outer controller (icgen_lp_saturated.c)
+ * or vertex control over C_N in its LP form (3.46) (icgen_lp_vertex.c), whichever file
+ * the generator inserts after this one. C99, freestanding: no
  * heap, no stdio, no libm, no recursion, no global mutable state (the caller owns the
  * workspace); every loop is bounded by a compile-time constant.
  *
@@ -140,18 +142,23 @@ static const icgen_real icgen_safe_input[ICGEN_NU] = { 0.0 };
  *                 or ICGEN_LP_ITERATION_CAP pivots without reaching the optimum.
  * A failure on the warm basis before the first pivot (an uninitialised or corrupted
  * workspace) restarts from the cold basis; any other failure gives the outer controller
- * alone, u = sat(K_s x~), c = 1, with ICGEN_STATUS_SOLVER_FALLBACK (c = 1, r' = x~ is
- * feasible at every state of the domain, and sat(K_s x) keeps Omega_s invariant), and
- * resets the workspace to the cold basis.
+ * alone, u = u_outer(x~) (sat(K_s x~), or vertex control at x~), c = 1, with
+ * ICGEN_STATUS_SOLVER_FALLBACK (c = 1, r' = x~ is feasible at every state of the domain,
+ * and the outer controller keeps its set invariant), and resets the workspace to the
+ * cold basis. Vertex control has an LP of its own; when that fails too (it never did on
+ * icgen's test states), the safe input, still with ICGEN_STATUS_SOLVER_FALLBACK.
  *
  * Inside Omega_max (every b_i(x~) of its rows >= -ICGEN_LP_TOL_PRIMAL) z = 0 is feasible,
  * hence optimal (c >= 0), and the only optimum (Omega_s is bounded, so c = 0 forces
  * r' = 0): u = K x~ without a simplex iteration. The workspace is left as it is.
  *
- * The input: u~ = c sat(K_s r' / c) + K (x~ - r'), computed without a division as
- * clamp(K_s r', c u_lower, c u_upper) + K (x~ - r') (the same number for c > 0), the
- * outer part 0 when c <= ICGEN_LP_C_ZERO (as the generator's in-process law does); then
- * clamped into the box U as a last safety net, and u = S_u u~.
+ * The input: u~ = u_part(r', c) + K (x~ - r'), the outer part 0 when c <= ICGEN_LP_C_ZERO
+ * (as the generator's in-process law does); then clamped into the box U as a last safety
+ * net, and u = S_u u~. The outer part is the outer controller's share of x~ in c C:
+ * c sat(K_s r' / c) for the saturated controller, computed without a division as
+ * clamp(K_s r', c u_lower, c u_upper) (the same number for c > 0); vertex control is
+ * positively homogeneous and is evaluated at r' itself. When vertex control's LP fails
+ * at r', the outer controller alone as above.
  *
  * The including file provides:
  *   icgen_real, icgen_index       double (the generator emits implicit laws in double
@@ -176,7 +183,7 @@ static const icgen_real icgen_safe_input[ICGEN_NU] = { 0.0 };
  *                                 statuses as testing them first, one scan of the outer
  *                                 rows less per call
  *   ICGEN_OUT_OF_DOMAIN_SAFE      1: a state outside the domain gets icgen_safe_input;
- *                                 0: it gets the outer controller sat(K_s x~)
+ *                                 0: it gets the outer controller alone, u_outer(x~)
  *   icgen_lp_a[ICGEN_LP_N_ROWS][ICGEN_LP_NZ], icgen_lp_b0[ICGEN_LP_N_ROWS]
  *   icgen_lp_e[ICGEN_LP_N_PARAM][ICGEN_NX]
  *   icgen_lp_domain_slack[ICGEN_LP_N_DOMAIN]
@@ -187,11 +194,15 @@ static const icgen_real icgen_safe_input[ICGEN_NU] = { 0.0 };
  *                                 the domain's bounding box in normalised units, with
  *                                 the domain check's slack
  *   icgen_x_unit_inv[ICGEN_NX], icgen_u_unit[ICGEN_NU]   1 / S_x and S_u
- *   icgen_gain_k[ICGEN_NU][ICGEN_NX], icgen_gain_ks[ICGEN_NU][ICGEN_NX]
- *                                 the inner gain K and the outer gain K_s (normalised)
+ *   icgen_gain_k[ICGEN_NU][ICGEN_NX]
+ *                                 the inner gain K (normalised)
+ *   icgen_vindex                  the type of a vertex index of vertex control (any
+ *                                 unsigned type with a saturated outer controller)
  *   icgen_u_lower[ICGEN_NU], icgen_u_upper[ICGEN_NU]
  *                                 the box U (normalised), also the saturation bounds
  *   icgen_safe_input[ICGEN_NU]    in the user's units
+ * and the outer controller's file, inserted after this one, defines the two functions
+ * declared below (and reads its own tables, listed in its header).
  */
 
 /* The NaN and infinity test below (and the status 2 it gives) is what -ffast-math, or
@@ -206,6 +217,18 @@ static const icgen_real icgen_safe_input[ICGEN_NU] = { 0.0 };
 #define ICGEN_STATUS_OUT_OF_DOMAIN 1
 #define ICGEN_STATUS_NOT_FINITE 2
 #define ICGEN_STATUS_SOLVER_FALLBACK 3
+
+/* The outer controller, defined by the file that follows this one. Both write the
+ * normalised input, before the box, and return 1, or 0 when the controller's own solver
+ * failed (vertex control's LP; u is then unspecified). vbasis is vertex control's warm
+ * start in the caller's workspace (null: cold), *vpivots (when not null) counts its
+ * pivots; the saturated controller ignores both. */
+/* The outer controller alone at the normalised state xs. */
+static int icgen_outer_input(const icgen_real xs[ICGEN_NX], icgen_real u[ICGEN_NU], icgen_vindex *vbasis,
+                             unsigned *vpivots);
+/* Its part at z = (r', c), c in (ICGEN_LP_C_ZERO, 1]: the input for r' in c C. */
+static int icgen_outer_part(const icgen_real z[ICGEN_LP_NZ], icgen_real coefficient, icgen_real u[ICGEN_NU],
+                            icgen_vindex *vbasis, unsigned *vpivots);
 
 /* Outcomes of one simplex run. */
 #define ICGEN_LP_OPTIMAL 0
@@ -704,18 +727,6 @@ static void icgen_to_user_input(icgen_real u[ICGEN_NU])
     }
 }
 
-/* The outer controller alone at the normalised state xs: sat(K_s xs), in the user's
- * units. */
-static void icgen_outer_alone(const icgen_real xs[ICGEN_NX], icgen_real u[ICGEN_NU])
-{
-    unsigned i;
-    for (i = 0u; i < ICGEN_NU; ++i) {
-        u[i] = icgen_dot_nx(icgen_gain_ks[i], xs);
-    }
-    icgen_into_input_box(u);
-    icgen_to_user_input(u);
-}
-
 /* The output for a non-finite state (and, with ICGEN_OUT_OF_DOMAIN_SAFE, for a state
  * outside the domain): the safe input, in the user's units. */
 static void icgen_safe_output(icgen_real u[ICGEN_NU])
@@ -726,15 +737,31 @@ static void icgen_safe_output(icgen_real u[ICGEN_NU])
     }
 }
 
+/* The outer controller alone at the normalised state xs, clamped into U, in the user's
+ * units; the safe input when its solver fails. */
+static void icgen_outer_alone(const icgen_real xs[ICGEN_NX], icgen_real u[ICGEN_NU], icgen_vindex *vbasis,
+                              unsigned *vpivots)
+{
+    if (!icgen_outer_input(xs, u, vbasis, vpivots)) {
+        icgen_safe_output(u);
+        return;
+    }
+    icgen_into_input_box(u);
+    icgen_to_user_input(u);
+}
+
 /* The output for a finite state outside the domain: the safe input, or with the "clamp"
- * policy the outer controller alone; c = 1. */
-static void icgen_outside_output(const icgen_real xs[ICGEN_NX], icgen_real u[ICGEN_NU], icgen_real *c)
+ * policy the outer controller alone (vertex control from its cold basis: the workspace
+ * is left as it is outside the domain); c = 1. */
+static void icgen_outside_output(const icgen_real xs[ICGEN_NX], icgen_real u[ICGEN_NU], icgen_real *c,
+                                 unsigned *vpivots)
 {
 #if ICGEN_OUT_OF_DOMAIN_SAFE
     (void)xs;
+    (void)vpivots;
     icgen_safe_output(u);
 #else
-    icgen_outer_alone(xs, u);
+    icgen_outer_alone(xs, u, 0, vpivots);
 #endif
     *c = (icgen_real)1;
 }
@@ -759,15 +786,18 @@ static int icgen_lp_in_domain(const icgen_real xs[ICGEN_NX])
  * call (by the cold basis after a fallback), or null for a cold start on every call;
  * *pivots (when not null) receives the pivots this call made; scratch (null, or
  * ICGEN_LP_N_ROWS reals of the caller's workspace, no value carried between calls)
- * speeds up the row scans without changing any decision. */
+ * speeds up the row scans without changing any decision; vbasis and *vpivots are the
+ * same for vertex control's LP (unused with a saturated outer controller). */
 static int icgen_lp_evaluate(const icgen_real x[ICGEN_NX], icgen_real u[ICGEN_NU], icgen_real *c,
-                             icgen_index *basis, unsigned *pivots, icgen_real *scratch)
+                             icgen_index *basis, unsigned *pivots, icgen_real *scratch, icgen_vindex *vbasis,
+                             unsigned *vpivots)
 {
     icgen_real xs[ICGEN_NX];
     icgen_real bp[ICGEN_LP_N_PARAM];
     icgen_real z[ICGEN_LP_NZ];
     icgen_index work[ICGEN_LP_NZ];
     icgen_real coefficient;
+    icgen_real outer[ICGEN_NU];
     unsigned made = 0u;
     unsigned i;
     unsigned k;
@@ -777,6 +807,9 @@ static int icgen_lp_evaluate(const icgen_real x[ICGEN_NX], icgen_real u[ICGEN_NU
 
     if (pivots != 0) {
         *pivots = 0u;
+    }
+    if (vpivots != 0) {
+        *vpivots = 0u;
     }
     for (i = 0u; i < ICGEN_NX; ++i) {
         if (!icgen_is_finite(x[i])) {
@@ -804,7 +837,7 @@ static int icgen_lp_evaluate(const icgen_real x[ICGEN_NX], icgen_real u[ICGEN_NU
      * a failed LP when every solved LP implies them (ICGEN_LP_DOMAIN_IMPLIED). */
     if (!in_box || !((ICGEN_LP_INNER_IN_DOMAIN && in_omega_max) || ICGEN_LP_DOMAIN_IMPLIED ||
                      icgen_lp_in_domain(xs))) {
-        icgen_outside_output(xs, u, c);
+        icgen_outside_output(xs, u, c, vpivots);
         return ICGEN_STATUS_OUT_OF_DOMAIN;
     }
     if (in_omega_max) {
@@ -835,7 +868,7 @@ static int icgen_lp_evaluate(const icgen_real x[ICGEN_NX], icgen_real u[ICGEN_NU
         if (ICGEN_LP_DOMAIN_IMPLIED && !icgen_lp_in_domain(xs)) {
             /* The status the domain test would have given before the LP; the workspace is
              * left as it is, as for every state outside the domain. */
-            icgen_outside_output(xs, u, c);
+            icgen_outside_output(xs, u, c, vpivots);
             return ICGEN_STATUS_OUT_OF_DOMAIN;
         }
         if (basis != 0) {
@@ -843,7 +876,7 @@ static int icgen_lp_evaluate(const icgen_real x[ICGEN_NX], icgen_real u[ICGEN_NU
                 basis[k] = icgen_lp_cold_basis[k];
             }
         }
-        icgen_outer_alone(xs, u);
+        icgen_outer_alone(xs, u, vbasis, vpivots);
         *c = (icgen_real)1;
         return ICGEN_STATUS_SOLVER_FALLBACK;
     }
@@ -860,28 +893,69 @@ static int icgen_lp_evaluate(const icgen_real x[ICGEN_NX], icgen_real u[ICGEN_NU
         coefficient = (icgen_real)1;
     }
     for (i = 0u; i < ICGEN_NU; ++i) {
-        icgen_real outer = (icgen_real)0;
+        outer[i] = (icgen_real)0;
+    }
+    if (coefficient > ICGEN_LP_C_ZERO && !icgen_outer_part(z, coefficient, outer, vbasis, vpivots)) {
+        /* Vertex control's LP failed at r': the outer controller alone (the LP's basis,
+         * optimal, stays). */
+        icgen_outer_alone(xs, u, vbasis, vpivots);
+        *c = (icgen_real)1;
+        return ICGEN_STATUS_SOLVER_FALLBACK;
+    }
+    for (i = 0u; i < ICGEN_NU; ++i) {
         icgen_real linear = (icgen_real)0;
         unsigned j;
-        if (coefficient > ICGEN_LP_C_ZERO) {
-            const icgen_real lo = coefficient * icgen_u_lower[i];
-            const icgen_real hi = coefficient * icgen_u_upper[i];
-            outer = icgen_dot_nx(icgen_gain_ks[i], z);
-            if (outer < lo) {
-                outer = lo;
-            } else if (outer > hi) {
-                outer = hi;
-            }
-        }
         for (j = 0u; j < ICGEN_NX; ++j) {
             linear += icgen_gain_k[i][j] * (xs[j] - z[j]);
         }
-        u[i] = outer + linear;
+        u[i] = outer[i] + linear;
     }
     icgen_into_input_box(u);
     icgen_to_user_input(u);
     *c = coefficient;
     return ICGEN_STATUS_IN_DOMAIN;
+}
+
+/*
+ * icgen runtime LP kernel, the outer controller: sat(K_s x) over its invariant set
+ * Omega_s (Proc. 2.4). Inserted after icgen_lp.c, whose header explains the law; it
+ * defines the two functions icgen_lp.c declares. Reads
+ *   icgen_gain_ks[ICGEN_NU][ICGEN_NX]   the outer gain K_s (normalised)
+ *   icgen_u_lower, icgen_u_upper        the box U, the saturation bounds
+ * Closed form: it cannot fail.
+ */
+
+static int icgen_outer_input(const icgen_real xs[ICGEN_NX], icgen_real u[ICGEN_NU], icgen_vindex *vbasis,
+                             unsigned *vpivots)
+{
+    unsigned i;
+    (void)vbasis;
+    (void)vpivots;
+    for (i = 0u; i < ICGEN_NU; ++i) {
+        u[i] = icgen_dot_nx(icgen_gain_ks[i], xs);
+    }
+    return 1;
+}
+
+/* c sat(K_s r' / c) as clamp(K_s r', c u_lower, c u_upper). */
+static int icgen_outer_part(const icgen_real z[ICGEN_LP_NZ], icgen_real coefficient, icgen_real u[ICGEN_NU],
+                            icgen_vindex *vbasis, unsigned *vpivots)
+{
+    unsigned i;
+    (void)vbasis;
+    (void)vpivots;
+    for (i = 0u; i < ICGEN_NU; ++i) {
+        const icgen_real lo = coefficient * icgen_u_lower[i];
+        const icgen_real hi = coefficient * icgen_u_upper[i];
+        icgen_real v = icgen_dot_nx(icgen_gain_ks[i], z);
+        if (v < lo) {
+            v = lo;
+        } else if (v > hi) {
+            v = hi;
+        }
+        u[i] = v;
+    }
+    return 1;
 }
 
 void ex5_2_implicit_workspace_init(ex5_2_implicit_workspace *ws)
@@ -900,14 +974,15 @@ int ex5_2_implicit_eval(const ex5_2_implicit_real x[EX5_2_IMPLICIT_NX], ex5_2_im
 {
     icgen_real c;
     return icgen_lp_evaluate(x, u, &c, ws != 0 ? ws->basis : 0, ws != 0 ? &ws->pivots : 0,
-                             ws != 0 ? ws->scratch : 0);
+                             ws != 0 ? ws->scratch : 0, 0, 0);
 }
 
 int ex5_2_implicit_eval_coefficient(const ex5_2_implicit_real x[EX5_2_IMPLICIT_NX], ex5_2_implicit_real u[EX5_2_IMPLICIT_NU], ex5_2_implicit_real *c, ex5_2_implicit_workspace *ws)
 {
     icgen_real coefficient;
     const int status = icgen_lp_evaluate(x, u, &coefficient, ws != 0 ? ws->basis : 0,
-                                         ws != 0 ? &ws->pivots : 0, ws != 0 ? ws->scratch : 0);
+                                         ws != 0 ? &ws->pivots : 0, ws != 0 ? ws->scratch : 0,
+                                         0, 0);
     if (c != 0) {
         *c = coefficient;
     }

@@ -65,7 +65,7 @@
  *
  * Status (return value); every output is finite and lies in U:
  *   0  x is in the domain: u from the optimal split of LP (4.10), clamped into U as a last safety net; c* in [0, 1].
- *   1  x is outside the domain: u = the outer controller alone, sat(K_s x) (codegen.out_of_domain = "clamp"); c* = 1. No guarantee holds there.
+ *   1  x is outside the domain: u = the outer controller alone, sat(K_s x), clamped into U (codegen.out_of_domain = "clamp"); c* = 1. No guarantee holds there.
  *   2  x has a NaN or an infinity: u = the safe input [0.0]; c* = 1.
  *   3  solver fallback (iteration cap, singular basis, or any numerical failure): u = sat(K_s x), the outer
  *      controller alone, which is admissible at every state of the domain; c* = 1. The workspace is reset

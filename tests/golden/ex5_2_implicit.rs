@@ -65,7 +65,7 @@
 //
 // Status (return value); every output is finite and lies in U:
 //   0  x is in the domain: u from the optimal split of LP (4.10), clamped into U as a last safety net; c* in [0, 1].
-//   1  x is outside the domain: u = the outer controller alone, sat(K_s x) (codegen.out_of_domain = "clamp"); c* = 1. No guarantee holds there.
+//   1  x is outside the domain: u = the outer controller alone, sat(K_s x), clamped into U (codegen.out_of_domain = "clamp"); c* = 1. No guarantee holds there.
 //   2  x has a NaN or an infinity: u = the safe input [0.0]; c* = 1.
 //   3  solver fallback (iteration cap, singular basis, or any numerical failure): u = sat(K_s x), the outer
 //      controller alone, which is admissible at every state of the domain; c* = 1. The workspace is reset
@@ -77,7 +77,7 @@
 //
 // The tables are followed by the LP kernel (domain check, dual simplex, input), which is
 // the same for every law: `runtime-rust/icgen_lp.rs`, mirroring icgen's C kernel step by
-// step. The tables allow clippy::approx_constant: a coefficient may happen to be close
+// step, and its outer controller (`runtime-rust/icgen_lp_saturated.rs`). The tables allow clippy::approx_constant: a coefficient may happen to be close
 // to 1/√2.
 
 /// The arithmetic type of the law.
@@ -188,8 +188,10 @@ pub fn eval_with_coefficient(x: &[Real; NX], ws: &mut Workspace) -> (Status, [Re
     lp_evaluate(x, ws)
 }
 
-// icgen runtime LP kernel (Rust): implicit interpolating control via LP (4.10) with a
-// saturated outer controller, solved online by a dense dual simplex method. `no_std`, no
+// icgen runtime LP kernel (Rust): implicit interpolating control via LP (4.10), solved
+// online by a dense dual simplex method, with a saturated outer controller
+// (`icgen_lp_saturated.rs`) or vertex control in its LP form (3.46)
+// (`icgen_lp_vertex.rs`), whichever file the generator appends. `no_std`, no
 // `unsafe`, no heap, no recursion, no global mutable state (the caller owns the
 // `Workspace`); every loop is bounded by a compile-time constant.
 //
@@ -209,15 +211,20 @@ pub fn eval_with_coefficient(x: &[Real; NX], ws: &mut Workspace) -> (Status, [Re
 //   INNER_IN_DOMAIN           Ω_max lies in the domain: a state in Ω_max skips the rows
 //   DOMAIN_IMPLIED            every accepted LP point proves the domain test: the rows are
 //                             tested only after a failed LP
-//   OUT_OF_DOMAIN_SAFE        true: outside the domain SAFE_INPUT; false: sat(K_s x~)
+//   OUT_OF_DOMAIN_SAFE        true: outside the domain SAFE_INPUT; false: the outer
+//                             controller alone
 //   LP_A, LP_B0, LP_E         rows a·z <= b0 + e·x~ (e for the first N_PARAM rows)
 //   DOMAIN_SLACK              per outer row: its slack at z = (x~, 1)
 //   COLD_BASIS                the cold basis (a const, so `Workspace::new` is const)
 //   BOX_LOWER, BOX_UPPER      the domain's bounding box (normalised, with the slack)
 //   X_UNIT_INV, U_UNIT        1 / S_x and S_u
-//   GAIN_K, GAIN_KS           the inner gain K and the outer gain K_s (normalised)
+//   GAIN_K                    the inner gain K (normalised)
 //   U_LOWER, U_UPPER          the box U (normalised), also the saturation bounds
 //   SAFE_INPUT                in the user's units
+// and the outer controller's file defines `OuterWorkspace` (its part of the workspace),
+// `outer_input(xs, ows)` (the outer controller alone) and `outer_part(z, c, ows)` (its
+// part for r' in c·C), both `Option<[Real; NU]>`, normalised, before the box: `None`
+// when the controller's own solver failed.
 //
 // Tables are read with `get` where an index comes from data (the workspace, the basis):
 // a corrupted workspace costs a cold start, never a panic. The row scans skip the rows
@@ -233,7 +240,8 @@ pub enum Status {
     /// x has a NaN or an infinity: the safe input.
     NotFinite = 2,
     /// The solver failed (iteration cap, singular basis, numerical failure): the outer
-    /// controller alone, which is admissible at every state of the domain.
+    /// controller alone, which is admissible at every state of the domain (the safe
+    /// input should vertex control's own LP fail too).
     SolverFallback = 3,
 }
 
@@ -245,6 +253,7 @@ pub struct Workspace {
     basis: [Index; NZ],
     pivots: u32,
     scratch: [Real; N_ROWS],
+    outer: OuterWorkspace,
 }
 
 impl Workspace {
@@ -254,6 +263,7 @@ impl Workspace {
             basis: COLD_BASIS,
             pivots: 0,
             scratch: [0.0; N_ROWS],
+            outer: OuterWorkspace::new(),
         }
     }
 
@@ -264,6 +274,7 @@ impl Workspace {
             basis,
             pivots: 0,
             scratch: [0.0; N_ROWS],
+            outer: OuterWorkspace::new(),
         }
     }
 
@@ -612,25 +623,28 @@ fn to_user_input(u: &mut [Real; NU]) {
     }
 }
 
-/// The outer controller alone at the normalised state xs: sat(K_s xs), in the user's
-/// units.
-fn outer_alone(xs: &[Real; NX]) -> [Real; NU] {
-    let mut u = [0.0; NU];
-    for (v, k) in u.iter_mut().zip(GAIN_KS.iter()) {
-        *v = dot(k, xs);
-    }
+/// The outer controller alone at the normalised state xs, clamped into U, in the user's
+/// units; the safe input when its solver fails.
+fn outer_alone(xs: &[Real; NX], ows: &mut OuterWorkspace) -> [Real; NU] {
+    let Some(mut u) = outer_input(xs, ows) else {
+        return SAFE_INPUT;
+    };
     into_input_box(&mut u);
     to_user_input(&mut u);
     u
 }
 
 /// The input for a finite state outside the domain: the safe input, or with the "clamp"
-/// policy the outer controller alone.
-fn outside_output(xs: &[Real; NX]) -> [Real; NU] {
+/// policy the outer controller alone (vertex control from its cold basis: the workspace
+/// is left as it is outside the domain, but for the pivot count).
+fn outside_output(xs: &[Real; NX], ows: &mut OuterWorkspace) -> [Real; NU] {
     if OUT_OF_DOMAIN_SAFE {
         SAFE_INPUT
     } else {
-        outer_alone(xs)
+        let mut cold = OuterWorkspace::new();
+        let u = outer_alone(xs, &mut cold);
+        ows.count_pivots_of(&cold);
+        u
     }
 }
 
@@ -652,6 +666,7 @@ fn in_domain(xs: &[Real; NX]) -> bool {
 /// cold basis after a fallback).
 fn lp_evaluate(x: &[Real; NX], ws: &mut Workspace) -> (Status, [Real; NU], Real) {
     ws.pivots = 0;
+    ws.outer.start_call();
     if x.iter().any(|v| !v.is_finite()) {
         return (Status::NotFinite, SAFE_INPUT, 1.0);
     }
@@ -677,7 +692,7 @@ fn lp_evaluate(x: &[Real; NX], ws: &mut Workspace) -> (Status, [Real; NU], Real)
     // The domain rows: skipped in Ω_max when it lies in the domain, and deferred to a
     // failed LP when every solved LP implies them (DOMAIN_IMPLIED).
     if !in_box || !((INNER_IN_DOMAIN && in_omega_max) || DOMAIN_IMPLIED || in_domain(&xs)) {
-        return (Status::OutOfDomain, outside_output(&xs), 1.0);
+        return (Status::OutOfDomain, outside_output(&xs, &mut ws.outer), 1.0);
     }
     if in_omega_max {
         // In Ω_max: z = 0 is the only optimum, u = K x~.
@@ -704,40 +719,83 @@ fn lp_evaluate(x: &[Real; NX], ws: &mut Workspace) -> (Status, [Real; NU], Real)
             if DOMAIN_IMPLIED && !in_domain(&xs) {
                 // The status the domain test would have given before the LP; the
                 // workspace's basis is left as it is.
-                return (Status::OutOfDomain, outside_output(&xs), 1.0);
+                return (Status::OutOfDomain, outside_output(&xs, &mut ws.outer), 1.0);
             }
             ws.basis = COLD_BASIS;
-            return (Status::SolverFallback, outer_alone(&xs), 1.0);
+            return (Status::SolverFallback, outer_alone(&xs, &mut ws.outer), 1.0);
         }
     };
     ws.basis = work;
 
     // z is finite (checked by the run), so the clamp equals the C kernel's comparisons.
     let coefficient = z.get(NX).copied().unwrap_or(1.0).clamp(0.0, 1.0);
+    let mut outer = [0.0; NU];
+    if coefficient > C_ZERO {
+        match outer_part(&z, coefficient, &mut ws.outer) {
+            Some(part) => outer = part,
+            // Vertex control's LP failed at r': the outer controller alone (the LP's
+            // basis, optimal, stays).
+            None => return (Status::SolverFallback, outer_alone(&xs, &mut ws.outer), 1.0),
+        }
+    }
     let mut u = [0.0; NU];
     for (i, v) in u.iter_mut().enumerate() {
-        let mut outer: Real = 0.0;
-        if coefficient > C_ZERO {
-            let lo = coefficient * U_LOWER.get(i).copied().unwrap_or(0.0);
-            let hi = coefficient * U_UPPER.get(i).copied().unwrap_or(0.0);
-            outer = GAIN_KS
-                .get(i)
-                .map_or(0.0, |k| dot(k, z.get(..NX).unwrap_or(&[])));
-            if outer < lo {
-                outer = lo;
-            } else if outer > hi {
-                outer = hi;
-            }
-        }
         let mut linear: Real = 0.0;
         if let Some(k) = GAIN_K.get(i) {
             for ((kj, xj), zj) in k.iter().zip(xs.iter()).zip(z.iter()) {
                 linear += kj * (xj - zj);
             }
         }
-        *v = outer + linear;
+        *v = outer.get(i).copied().unwrap_or(0.0) + linear;
     }
     into_input_box(&mut u);
     to_user_input(&mut u);
     (Status::InDomain, u, coefficient)
+}
+
+// icgen runtime LP kernel (Rust), the outer controller: sat(K_s x) over its invariant
+// set Ω_s, mirroring `runtime-c/icgen_lp_saturated.c`. Appended after `icgen_lp.rs`;
+// reads GAIN_KS (the outer gain K_s, normalised) and U_LOWER, U_UPPER (the saturation
+// bounds). Closed form: it cannot fail, and it keeps nothing in the workspace.
+
+/// The outer controller's part of the workspace: nothing, for a saturated gain.
+#[derive(Clone, Debug, PartialEq)]
+struct OuterWorkspace;
+
+impl OuterWorkspace {
+    const fn new() -> OuterWorkspace {
+        OuterWorkspace
+    }
+
+    fn start_call(&mut self) {}
+
+    fn count_pivots_of(&mut self, _other: &OuterWorkspace) {}
+}
+
+/// sat(K_s xs) before the box.
+fn outer_input(xs: &[Real; NX], _ows: &mut OuterWorkspace) -> Option<[Real; NU]> {
+    let mut u = [0.0; NU];
+    for (v, k) in u.iter_mut().zip(GAIN_KS.iter()) {
+        *v = dot(k, xs);
+    }
+    Some(u)
+}
+
+/// c sat(K_s r' / c) as clamp(K_s r', c u_lower, c u_upper).
+fn outer_part(z: &[Real; NZ], coefficient: Real, _ows: &mut OuterWorkspace) -> Option<[Real; NU]> {
+    let mut u = [0.0; NU];
+    for (i, v) in u.iter_mut().enumerate() {
+        let lo = coefficient * U_LOWER.get(i).copied().unwrap_or(0.0);
+        let hi = coefficient * U_UPPER.get(i).copied().unwrap_or(0.0);
+        let mut part = GAIN_KS
+            .get(i)
+            .map_or(0.0, |k| dot(k, z.get(..NX).unwrap_or(&[])));
+        if part < lo {
+            part = lo;
+        } else if part > hi {
+            part = hi;
+        }
+        *v = part;
+    }
+    Some(u)
 }

@@ -10,15 +10,16 @@ use std::sync::{Mutex, OnceLock};
 use icgen::codegen::LpEmission;
 use icgen::control::{
     implicit_interpolating_control, ray_reach, ray_samples, InterpolatingStep, InterpolationLp,
-    OuterLaw, ProblemLaw,
+    OuterLaw, ProblemLaw, VertexControlLp,
 };
 use icgen::model::Rescale;
 use icgen::opt::embedded_lp::KernelOutcome;
+use icgen::opt::vertex_lp::VertexOutcome;
 use icgen::sets::ProblemSets;
 use icgen::spec::OutOfDomain;
 use icgen::testing::{Pipeline, SplitMix64};
 use icgen::{Polytope, Problem};
-use nalgebra::{DMatrix, DVector};
+use nalgebra::DVector;
 
 /// Everything the generator computed for one implicit law, in process.
 pub struct LpReference {
@@ -35,6 +36,9 @@ pub struct LpReference {
     pub emission: LpEmission,
     /// LP (4.10) in the kernels' form, the same tables as emitted.
     pub lp: InterpolationLp,
+    /// With a vertex outer controller: its LP (3.46) in the kernels' form, the same
+    /// tables as emitted.
+    pub vertex: Option<VertexControlLp>,
     /// The outer set (the domain) in user units and in normalised ones.
     pub domain: Polytope,
     pub domain_n: Polytope,
@@ -54,10 +58,14 @@ impl LpReference {
         let units = &run.sets.units;
         let law_n = run.law.rescale(units);
         let omega_max_n = units.state_set(&run.sets.omega_max.set);
-        let Some(OuterLaw::Saturated { set, .. }) = &law_n.outer else {
-            panic!("{toml}: an emitted implicit law has a saturated outer controller");
+        let (domain_n, vertex) = match &law_n.outer {
+            Some(OuterLaw::Saturated { set, .. }) => (set.clone(), None),
+            Some(OuterLaw::Vertex(vc)) => (
+                vc.set.clone(),
+                Some(VertexControlLp::try_new(vc, &run.problem.tol).unwrap()),
+            ),
+            None => panic!("{toml}: an implicit LP law without an outer controller"),
         };
-        let domain_n = set.clone();
         let lp = InterpolationLp::try_new(&domain_n, &omega_max_n, &run.problem.tol).unwrap();
         let emission =
             LpEmission::new(&run.problem, &run.source, &run.law, &run.sets, "c").unwrap();
@@ -78,6 +86,7 @@ impl LpReference {
             omega_max_n,
             emission,
             lp,
+            vertex,
             domain,
             domain_n,
             w_vertices,
@@ -121,51 +130,109 @@ impl LpReference {
         self.lp.kernel_solve(self.normalise(x).as_slice(), warm)
     }
 
-    fn gains(&self) -> (&DMatrix<f64>, &DMatrix<f64>, &DVector<f64>, &DVector<f64>) {
-        let Some(OuterLaw::Saturated {
-            gain, lower, upper, ..
-        }) = &self.law_n.outer
-        else {
-            unreachable!("checked in compute")
-        };
-        (gain, &self.law_n.inner_gain, lower, upper)
+    /// The box U in normalised units.
+    fn input_box(&self) -> (DVector<f64>, DVector<f64>) {
+        match &self.law_n.outer {
+            Some(OuterLaw::Saturated { lower, upper, .. }) => (lower.clone(), upper.clone()),
+            _ => {
+                let b = self
+                    .problem
+                    .system
+                    .u_box()
+                    .expect("emitted laws have a box U");
+                (
+                    self.sets.units.input(&b.lower),
+                    self.sets.units.input(&b.upper),
+                )
+            }
+        }
+    }
+
+    /// The generator's in-process version of vertex control's kernel at r (normalised)
+    /// from `warm` (the cold basis when `None` or not a valid start).
+    pub fn vertex_replica(&self, r: &[f64], warm: Option<&[usize]>) -> VertexOutcome {
+        self.vertex
+            .as_ref()
+            .expect("a vertex outer controller")
+            .solve(r, warm)
+    }
+
+    /// The outer controller's part for the LP point z = (r', c) (normalised), before the
+    /// box: clamp(K_s r', c lower, c upper), or vertex control at r' from `vertex_warm`
+    /// (`None` when its LP fails).
+    fn outer_part(&self, z: &[f64], vertex_warm: Option<&[usize]>) -> Option<DVector<f64>> {
+        let n = self.problem.nx();
+        let r = &z[..n];
+        let c = z[n].clamp(0.0, 1.0);
+        match &self.law_n.outer {
+            Some(OuterLaw::Saturated {
+                gain, lower, upper, ..
+            }) => {
+                let mut u = gain * DVector::from_column_slice(r);
+                for i in 0..u.len() {
+                    u[i] = u[i].clamp(c * lower[i], c * upper[i]);
+                }
+                Some(u)
+            }
+            _ => match self.vertex_replica(r, vertex_warm) {
+                VertexOutcome::Optimal { u, .. } => Some(DVector::from_vec(u)),
+                _ => None,
+            },
+        }
     }
 
     /// The kernels' input at x (user units) for the LP point z = (r', c) (normalised):
-    /// clamp(K_s r', c lower, c upper) + K (x~ - r'), clamped into U, in user units.
-    pub fn input_at(&self, x: &DVector<f64>, z: &[f64]) -> DVector<f64> {
-        let (k_s, k, lower, upper) = self.gains();
+    /// the outer part + K (x~ - r'), clamped into U, in user units; vertex control's LP
+    /// from `vertex_warm`. `None` when that LP fails (the kernels fall back then).
+    pub fn input_at(
+        &self,
+        x: &DVector<f64>,
+        z: &[f64],
+        vertex_warm: Option<&[usize]>,
+    ) -> Option<DVector<f64>> {
+        let k = &self.law_n.inner_gain;
+        let (lower, upper) = self.input_box();
         let n = self.problem.nx();
         let xn = self.normalise(x);
         let r = DVector::from_column_slice(&z[..n]);
         let c = z[n].clamp(0.0, 1.0);
+        let outer = if c > self.problem.tol.feasibility() {
+            self.outer_part(z, vertex_warm)?
+        } else {
+            DVector::zeros(k.nrows())
+        };
         let mut u = DVector::zeros(k.nrows());
         for i in 0..u.len() {
-            let outer = if c > self.problem.tol.feasibility() {
-                (k_s.row(i) * &r)[0].clamp(c * lower[i], c * upper[i])
-            } else {
-                0.0
-            };
-            u[i] = (outer + (k.row(i) * (&xn - &r))[0]).clamp(lower[i], upper[i]);
+            u[i] = (outer[i] + (k.row(i) * (&xn - &r))[0]).clamp(lower[i], upper[i]);
         }
-        self.user_input(&u)
+        Some(self.user_input(&u))
     }
 
-    /// The outer controller alone, sat(K_s x), in user units.
-    pub fn outer_alone(&self, x: &DVector<f64>) -> DVector<f64> {
-        let (k_s, _, lower, upper) = self.gains();
-        let mut u = k_s * self.normalise(x);
+    /// The outer controller alone at x (user units), clamped into U, in user units:
+    /// sat(K_s x), or vertex control from `vertex_warm` (the safe input when its LP
+    /// fails, as the kernels do).
+    pub fn outer_alone(&self, x: &DVector<f64>, vertex_warm: Option<&[usize]>) -> DVector<f64> {
+        let (lower, upper) = self.input_box();
+        let xn = self.normalise(x);
+        let mut u = match &self.law_n.outer {
+            Some(OuterLaw::Saturated { gain, .. }) => gain * &xn,
+            _ => match self.vertex_replica(xn.as_slice(), vertex_warm) {
+                VertexOutcome::Optimal { u, .. } => DVector::from_vec(u),
+                _ => return self.problem.codegen.safe_input.clone(),
+            },
+        };
         for i in 0..u.len() {
             u[i] = u[i].clamp(lower[i], upper[i]);
         }
         self.user_input(&u)
     }
 
-    /// What a state outside the domain gets.
+    /// What a state outside the domain gets (vertex control from its cold basis, as the
+    /// kernels leave the workspace alone there).
     pub fn outside_input(&self, x: &DVector<f64>) -> DVector<f64> {
         match self.problem.codegen.out_of_domain {
             OutOfDomain::Safe => self.problem.codegen.safe_input.clone(),
-            OutOfDomain::Clamp => self.outer_alone(x),
+            OutOfDomain::Clamp => self.outer_alone(x, None),
         }
     }
 

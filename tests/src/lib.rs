@@ -81,13 +81,18 @@ pub struct LpOutput {
     pub c: f64,
     /// The pivots of this call.
     pub pivots: u32,
+    /// The pivots of vertex control's LP in this call (0 with a saturated outer
+    /// controller).
+    pub vertex_pivots: u32,
 }
 
 /// The warm start an implicit law's adaptor carries between calls: the workspace's basis
-/// (empty: a freshly initialised workspace, the cold basis).
+/// (empty: a freshly initialised workspace, the cold basis) and, with a vertex outer
+/// controller, the basis of vertex control's LP (empty otherwise).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct LpWarm {
     pub basis: Vec<u32>,
+    pub vertex_basis: Vec<u32>,
 }
 
 /// An emitted implicit law called from Rust: state in, [`LpOutput`] out, the warm start

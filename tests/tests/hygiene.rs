@@ -74,16 +74,23 @@ fn root() -> PathBuf {
 fn emitted_files_match_the_golden_files_and_are_deterministic() {
     let golden_dir = root().join("tests/golden");
     let bless = std::env::var_os("ICGEN_BLESS").is_some();
-    // Every shipped example's header, and every file of Ex. 4.1, of the implicit law of
-    // Ex. 5.2 (the LP kernels and templates) and of the implicit law of Ex. 4.4 (the QP
-    // kernels and templates).
+    // Every shipped example's header, and every file of Ex. 4.1, of the implicit laws of
+    // Ex. 5.2 and Ex. 4.1 (the LP kernels and templates, with a saturated and with a
+    // vertex outer controller) and of the implicit law of Ex. 4.4 (the QP kernels and
+    // templates).
     let shipped = LAWS
         .iter()
         .map(|l| (l.name, l.prefix, l.toml, l.dir))
         .chain(LP_LAWS.iter().map(|l| (l.name, l.prefix, l.toml, l.dir)))
         .chain(QP_LAWS.iter().map(|l| (l.name, l.prefix, l.toml, l.dir)));
     for (name, prefix, toml, dir) in shipped {
-        let whole = name == "ex4_1" || name == "ex5_2_implicit" || name == "ex4_4_implicit";
+        let whole = [
+            "ex4_1",
+            "ex5_2_implicit",
+            "ex4_1_implicit",
+            "ex4_4_implicit",
+        ]
+        .contains(&name);
         if !toml.contains("/examples/") && !whole {
             continue;
         }

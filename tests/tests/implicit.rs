@@ -7,7 +7,10 @@
 //!   to 1e-7 where the two split x alike, and where they do not, the emitted split is
 //!   proven a second optimum (it is feasible with the same c*) and its u admissible (in
 //!   U, every successor in the domain); C and Rust equal bit for bit; the same pivots to
-//!   the same basis as the in-process method;
+//!   the same basis as the in-process method (for a vertex outer controller also those
+//!   of vertex control's LP (3.46)); vertex control over the stored vertices may pick
+//!   another convex combination than the in-process law's triangulation where a facet of
+//!   C_N has more than nx vertices: there its u must be admissible;
 //! - warm-started closed loops (time-varying model combinations, disturbances): the same
 //!   checks at every step, status 0 throughout;
 //! - states outside the domain and with NaN or infinities: the documented outputs;
@@ -15,6 +18,7 @@
 //!   controller alone, c = 1) where a pivot more was needed, the LP's answer otherwise.
 
 use icgen::opt::embedded_lp::KernelOutcome;
+use icgen::opt::vertex_lp::VertexOutcome;
 use icgen::testing::SplitMix64;
 use icgen_equivalence::implicit::{convex_combination, LpReference};
 use icgen_equivalence::{LpEvaluator, LpLaw, LpOutput, LpWarm};
@@ -27,27 +31,43 @@ const RANDOM_STATES: usize = 10_000;
 /// the rounding are some 1e-9; the domain check's slack is 1e-7 relative.
 const SUCCESSOR_SLACK: f64 = 1e-7;
 
-fn bits(o: &LpOutput) -> (i32, Vec<u64>, u64, u32) {
+fn bits(o: &LpOutput) -> (i32, Vec<u64>, u64, u32, u32) {
     (
         o.status,
         o.u.iter().map(|v| v.to_bits()).collect(),
         o.c.to_bits(),
         o.pivots,
+        o.vertex_pivots,
     )
+}
+
+/// How the emitted input at a state related to the in-process law's.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Agreement {
+    /// The same u to 1e-7.
+    Same,
+    /// Another optimal split of LP (4.10), its u admissible.
+    SecondOptimum,
+    /// The same split, another convex combination of vertex control (a facet of C_N with
+    /// more than nx vertices), its u admissible.
+    OtherVertexCombination,
 }
 
 /// One state of the domain: the emitted C and Rust from `warm` (updated), checked
 /// against the in-process LP and the in-process kernel method. Returns the C output and
-/// whether the two splits differed (a second optimum).
+/// how it agreed with the in-process law.
 fn check_state(
     l: &LpLaw,
     r: &LpReference,
     x: &DVector<f64>,
     warm_c: &mut LpWarm,
     warm_rust: &mut LpWarm,
-) -> (LpOutput, bool) {
+) -> (LpOutput, Agreement) {
     let start: Option<Vec<usize>> =
         (!warm_c.basis.is_empty()).then(|| warm_c.basis.iter().map(|&b| b as usize).collect());
+    let vertex_start: Option<Vec<usize>> = (!warm_c.vertex_basis.is_empty())
+        .then(|| warm_c.vertex_basis.iter().map(|&b| b as usize).collect());
+    let vertex_before = warm_c.vertex_basis.clone();
     let c_out = (l.c_eval)(x.as_slice(), warm_c);
     let rust_out = (l.rust_eval)(x.as_slice(), warm_rust);
     let at = || format!("{} at x = {x}", l.name);
@@ -58,6 +78,12 @@ fn check_state(
         at()
     );
     assert_eq!(warm_c.basis, warm_rust.basis, "{}: bases", at());
+    assert_eq!(
+        warm_c.vertex_basis,
+        warm_rust.vertex_basis,
+        "{}: vertex control's bases",
+        at()
+    );
     assert_eq!(c_out.status, 0, "{}: {c_out:?}", at());
     let s = r.implicit(x);
     assert!(
@@ -71,9 +97,12 @@ fn check_state(
     let z = match r.replica(x, start.as_deref()) {
         None => {
             // Ω_max: u = K x, no pivot.
-            assert_eq!(c_out.pivots, 0, "{}", at());
+            assert_eq!((c_out.pivots, c_out.vertex_pivots), (0, 0), "{}", at());
             assert!((&u - &s.u).amax() <= 1e-9, "{}: u = {u} vs {}", at(), s.u);
-            return (c_out, false);
+            if !vertex_before.is_empty() {
+                assert_eq!(warm_c.vertex_basis, vertex_before, "{}", at());
+            }
+            return (c_out, Agreement::Same);
         }
         Some(KernelOutcome::Optimal { z, basis, pivots }) => {
             let basis: Vec<u32> = basis.iter().map(|&b| b as u32).collect();
@@ -87,20 +116,37 @@ fn check_state(
         }
         Some(other) => panic!("{}: the in-process method: {other:?}", at()),
     };
+    // Vertex control's LP at r': the in-process method's basis and pivots.
+    let n = r.problem.nx();
+    if r.vertex.is_some() && z[n].clamp(0.0, 1.0) > r.problem.tol.feasibility() {
+        match r.vertex_replica(&z[..n], vertex_start.as_deref()) {
+            VertexOutcome::Optimal { basis, pivots, .. } => {
+                let basis: Vec<u32> = basis.iter().map(|&b| b as u32).collect();
+                assert_eq!(
+                    (&basis, pivots as u32),
+                    (&warm_c.vertex_basis, c_out.vertex_pivots),
+                    "{}: vertex control's basis and pivots",
+                    at()
+                );
+            }
+            other => panic!("{}: vertex control's LP in process: {other:?}", at()),
+        }
+    }
     // The emitted u is the kernels' input at their LP point.
-    let u_z = r.input_at(x, &z);
+    let u_z = r
+        .input_at(x, &z, vertex_start.as_deref())
+        .unwrap_or_else(|| panic!("{}: vertex control's LP failed in process", at()));
     assert!(
         (&u - &u_z).amax() <= 1e-12 * (1.0 + u.amax()),
         "{}: u = {u}, at the LP point {u_z}",
         at()
     );
     if (&u - &s.u).amax() <= 1e-7 {
-        return (c_out, false);
+        return (c_out, Agreement::Same);
     }
     // Two different inputs: both splits must be optimal (the same c* to 1e-7, and the
     // emitted LP point feasible: every row within the kernel's tolerance), the split
     // points different, and the emitted input admissible.
-    let n = r.problem.nx();
     let b = r.lp.rhs(r.normalise(x).as_slice());
     let lp = r.lp.basis_lp();
     for (i, bi) in b.iter().enumerate() {
@@ -112,16 +158,21 @@ fn check_state(
         );
     }
     let r_emitted = DVector::from_column_slice(&z[..n]);
+    let same_split = (&r_emitted - &s.r_v).amax() <= 1e-9;
     assert!(
-        (&r_emitted - &s.r_v).amax() > 1e-9,
+        !same_split || r.vertex.is_some(),
         "{}: the same split {r_emitted}, yet u = {u} vs {}",
         at(),
         s.u
     );
     if let Some(why) = r.inadmissible(x, &u, SUCCESSOR_SLACK) {
-        panic!("{}: a second optimum, but {why}", at());
+        panic!("{}: another optimum ({same_split}), but {why}", at());
     }
-    (c_out, true)
+    if same_split {
+        (c_out, Agreement::OtherVertexCombination)
+    } else {
+        (c_out, Agreement::SecondOptimum)
+    }
 }
 
 /// 10,000 random domain states, each from a fresh workspace (the cold basis).
@@ -130,7 +181,8 @@ fn cold_states_match_the_in_process_lp(l: &LpLaw) {
     let states = r.random_states(RANDOM_STATES, 0x1c9e ^ l.nx as u64);
     let mut second_optima = 0;
     for x in &states {
-        if check_state(l, r, x, &mut LpWarm::default(), &mut LpWarm::default()).1 {
+        let agreement = check_state(l, r, x, &mut LpWarm::default(), &mut LpWarm::default()).1;
+        if agreement == Agreement::SecondOptimum {
             second_optima += 1;
         }
     }
@@ -291,7 +343,7 @@ fn outside_and_non_finite_states_get_the_documented_outputs(l: &LpLaw) {
 }
 
 /// The builds with an iteration cap of 1: where the cold basis needs more than one
-/// pivot, the solver fallback (status 3, sat(K_s x), c = 1, the workspace back at the
+/// pivot, the solver fallback (status 3, the outer controller alone, c = 1, the workspace back at the
 /// cold basis); where it needs at most one, the LP's answer. C and Rust alike.
 fn capped_builds_fall_back_to_the_outer_controller(l: &LpLaw) {
     let (Some(c_capped), Some(rust_capped)) = (l.c_capped, l.rust_capped) else {
@@ -323,10 +375,10 @@ fn capped_builds_fall_back_to_the_outer_controller(l: &LpLaw) {
         } else {
             fallbacks += 1;
             assert_eq!((c_out.status, c_out.c), (3, 1.0), "{} at {x}", l.name);
-            let want = r.outer_alone(&x);
+            let want = r.outer_alone(&x, None);
             assert!(
                 (DVector::from_vec(c_out.u.clone()) - &want).amax() <= 1e-12 * (1.0 + want.amax()),
-                "{} at {x}: u = {:?}, expected sat(K_s x) = {want}",
+                "{} at {x}: u = {:?}, expected the outer controller alone, {want}",
                 l.name,
                 c_out.u
             );
@@ -335,6 +387,7 @@ fn capped_builds_fall_back_to_the_outer_controller(l: &LpLaw) {
                 "{}: the workspace was not reset",
                 l.name
             );
+            assert_eq!(warm_c.vertex_basis, warm_rust.vertex_basis, "{}", l.name);
             // The fallback is admissible: the outer controller keeps Ω_s invariant.
             let u = DVector::from_vec(c_out.u.clone());
             if let Some(why) = r.inadmissible(&x, &u, SUCCESSOR_SLACK) {
@@ -379,9 +432,12 @@ fn every_emittable_implicit_law_is_generated() {
             "truck",
             "ex5_2_implicit",
             "ex2_5_implicit",
+            "ex4_1_implicit",
+            "ex5_1_implicit",
             "ex6_2_implicit",
             "random3",
-            "random4"
+            "random4",
+            "random3_vertex"
         ]
     );
     assert!(
@@ -389,6 +445,6 @@ fn every_emittable_implicit_law_is_generated() {
             .iter()
             .filter(|l| l.c_capped.is_some())
             .count()
-            == 2
+            == 3
     );
 }

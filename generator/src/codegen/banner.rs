@@ -241,13 +241,29 @@ pub(super) fn lp_banner(
     m: &LpEmission,
 ) -> Vec<String> {
     let mut s = implicit_header(p, source, l, "LP (4.10)", target);
-    let k_s = match &l.outer {
-        Some(OuterLaw::Saturated { gain, .. }) => matrix(gain),
-        _ => String::from("?"),
+    // The outer controller, as a formula for the status lines.
+    let (outer_u, outer_name) = match (&l.outer, &m.vertex_outer) {
+        (Some(OuterLaw::Saturated { gain, .. }), _) => (
+            "sat(K_s x)".to_string(),
+            format!("u = sat(K_s x), K_s = {}", matrix(gain)),
+        ),
+        (_, Some(v)) => (
+            "vertex control at x".to_string(),
+            format!(
+                "vertex control over the {} vertices of {} (Sect. 3.4), in its LP form (3.46): u = Σ β_i u_i with",
+                v.n_vertices,
+                c_n_name(sets)
+            ),
+        ),
+        _ => ("?".to_string(), "?".to_string()),
     };
     s.push("Controllers (in the units of law.toml):".into());
     s.push(format!("  inner: u = K x, K = {}", matrix(&l.inner_gain)));
-    s.push(format!("  outer: u = sat(K_s x), K_s = {k_s}"));
+    s.push(format!("  outer: {outer_name}"));
+    if m.vertex_outer.is_some() {
+        s.push("    x = Σ β_i v_i, β >= 0, Σ β_i least (no triangulation: the tables hold the vertices v_i and the values u_i".into());
+        s.push("    of LP (3.40) at them).".into());
+    }
     let omega = &sets.omega_max;
     s.push(format!(
         "  Ω_max of K: {} rows (Procedure 2.2, stationary after {}).",
@@ -255,6 +271,9 @@ pub(super) fn lp_banner(
         crate::text::count(omega.iterations, "iteration", "iterations")
     ));
     let outer_how = match &sets.omega_s {
+        _ if m.vertex_outer.is_some() => {
+            format!("{}, the controlled invariant set of Procedure 2.3", c_n_name(sets))
+        }
         Some(os) if os.converged => format!(
             "Procedure 2.4, stationary after {} iterations: Ω_s",
             os.iterations
@@ -317,9 +336,17 @@ pub(super) fn lp_banner(
         "Work: at most {} pivots per call (ICGEN_LP_ITERATION_CAP), each iteration {} multiply-adds (LU of the basis matrix, three solves, the scan of every row); at most {} multiply-adds per call; about {} bytes of stack.",
         m.iteration_cap, m.iteration_multiply_adds, m.worst_case_multiply_adds, m.stack_bytes
     ));
+    if let Some(v) = &m.vertex_outer {
+        s.push(format!(
+            "Vertex control: dual of (3.46), max r.y s.t. v_i.y <= 1, by the primal simplex method over bases of {} vertices, warm-started from the workspace; a facet of C_N as the cold basis; cold starts over {} sampled states of C_N needed at most {} pivots (mean {:.1}); at most {} pivots per solve, {} multiply-adds per iteration, at most {} per solve.",
+            m.nx, v.sample_states, v.sample_max_pivots, v.sample_mean_pivots, v.iteration_cap, v.iteration_multiply_adds, v.worst_case_multiply_adds
+        ));
+    }
     s.push(format!(
-        "Workspace: {}_workspace, {} bytes before padding (the warm-start basis, the last call's pivots, scratch for the row scans), owned by the caller: one per control loop.",
-        m.prefix, m.workspace_bytes
+        "Workspace: {}_workspace, {} bytes before padding (the warm-start basis, the last call's pivots, scratch for the row scans{}), owned by the caller: one per control loop.",
+        m.prefix,
+        m.workspace_bytes,
+        if m.vertex_outer.is_some() { ", vertex control's basis and pivots" } else { "" }
     ));
     s.push(
         "Inside Ω_max the LP's only optimum is c = 0, r' = 0: u = K x without a simplex iteration."
@@ -328,7 +355,7 @@ pub(super) fn lp_banner(
     s.push(String::new());
     s.push("Certificate: NONE. An implicit law has no regions whose vertices could be checked, so there is no".into());
     s.push("certificate like an explicit law's (`icgen verify` has nothing to check). What the code rests on:".into());
-    s.push("  1. Ω_max is invariant for u = K x and the outer set for u = sat(K_s x), for every model vertex (and".into());
+    s.push(format!("  1. Ω_max is invariant for u = K x and the outer set for u = {outer_u}, for every model vertex (and"));
     s.push(
         "     every w in W), by the procedures that built them (not re-checked independently);"
             .into(),
@@ -340,6 +367,12 @@ pub(super) fn lp_banner(
         m.tol_primal
     ));
     s.push("     unit norm), else status 3 and the outer controller alone, which keeps the outer set invariant.".into());
+    if let Some(v) = &m.vertex_outer {
+        s.push(format!(
+            "     Vertex control's β are the multipliers of an optimal basis (each at least -{:e}, negative ones set to 0).",
+            v.tol_dual
+        ));
+    }
     s.push("icgen's tests check 2 and 3 numerically (closed loops through this code, c* against the in-process LP); they are".into());
     s.push("not a proof. Rounding of double arithmetic is not bounded here.".into());
     s.push(format!(
@@ -354,7 +387,7 @@ pub(super) fn lp_banner(
     let outside = if m.out_of_domain_safe() {
         format!("the safe input {}", vector(&p.codegen.safe_input))
     } else {
-        "the outer controller alone, sat(K_s x) (codegen.out_of_domain = \"clamp\")".to_string()
+        format!("the outer controller alone, {outer_u}, clamped into U (codegen.out_of_domain = \"clamp\")")
     };
     s.push("Status (return value); every output is finite and lies in U:".into());
     s.push("  0  x is in the domain: u from the optimal split of LP (4.10), clamped into U as a last safety net; c* in [0, 1].".into());
@@ -365,11 +398,28 @@ pub(super) fn lp_banner(
         "  2  x has a NaN or an infinity: u = the safe input {}; c* = 1.",
         vector(&p.codegen.safe_input)
     ));
-    s.push("  3  solver fallback (iteration cap, singular basis, or any numerical failure): u = sat(K_s x), the outer".into());
+    s.push(format!("  3  solver fallback (iteration cap, singular basis, or any numerical failure): u = {outer_u}, the outer"));
     s.push("     controller alone, which is admissible at every state of the domain; c* = 1. The workspace is reset".into());
     s.push("     to the cold basis.".into());
+    if m.vertex_outer.is_some() {
+        s.push(format!(
+            "     Should vertex control's own LP fail as well: u = the safe input {}, still status 3.",
+            vector(&p.codegen.safe_input)
+        ));
+    }
     s.push("Do not compile with -ffast-math: the NaN test relies on IEEE arithmetic.".into());
     s
+}
+
+/// `C_7`, or `C_44 (= C_∞)` when Procedure 2.3 converged.
+fn c_n_name(sets: &ProblemSets) -> String {
+    match &sets.c_n {
+        Some(c) => match c.converged_at {
+            Some(i) => format!("C_{i} (= C_∞, converged)"),
+            None => format!("C_{}", c.horizon),
+        },
+        None => "C_N".into(),
+    }
 }
 
 /// `[0.5, 8]`.

@@ -14,6 +14,12 @@ pub(crate) const KERNEL: &str = include_str!("../../../runtime-c/icgen_kernel.c"
 /// The hand-written LP kernel, part of every emitted `.c` of an implicit LP law.
 pub(crate) const LP_KERNEL: &str = include_str!("../../../runtime-c/icgen_lp.c");
 
+/// Its outer controller, inserted after it: a saturated gain.
+pub(crate) const LP_SATURATED: &str = include_str!("../../../runtime-c/icgen_lp_saturated.c");
+
+/// Or vertex control in its LP form (3.46).
+pub(crate) const LP_VERTEX: &str = include_str!("../../../runtime-c/icgen_lp_vertex.c");
+
 /// The hand-written QP kernel, part of every emitted `.c` of an implicit QP law.
 pub(crate) const QP_KERNEL: &str = include_str!("../../../runtime-c/icgen_qp.c");
 
@@ -126,13 +132,13 @@ pub(super) fn render(m: &Emission) -> Result<Vec<EmittedFile>, CodegenError> {
 
 pub(super) fn render_lp(m: &LpEmission) -> Result<Vec<EmittedFile>, CodegenError> {
     let header = rendered(&LpHeader { m }, "c/lp_law.h")?;
-    let source = rendered(
-        &LpSource {
-            m,
-            kernel: LP_KERNEL,
-        },
-        "c/lp_law.c",
-    )?;
+    let outer = if m.vertex_outer.is_some() {
+        LP_VERTEX
+    } else {
+        LP_SATURATED
+    };
+    let kernel = format!("{LP_KERNEL}\n{outer}");
+    let source = rendered(&LpSource { m, kernel: &kernel }, "c/lp_law.c")?;
     Ok(pair(&m.prefix, header, source))
 }
 

@@ -1,8 +1,10 @@
 //! The emission model of an implicit interpolating law solved online by the embedded LP
 //! kernel (`runtime-c/icgen_lp.c`, `runtime-rust/icgen_lp.rs`): LP (4.10) as tables in
 //! the normalised units the sets were computed in, the gains, the input box, the
-//! domain check, the kernel's tolerances and cap, and the banner. Target-neutral plain
-//! data, like [`super::Emission`] for explicit laws.
+//! domain check, the kernel's tolerances and cap, the outer controller (a saturated gain,
+//! or vertex control over the stored vertices of C_N in its LP form (3.46), solved by a
+//! second small kernel), and the banner. Target-neutral plain data, like
+//! [`super::Emission`] for explicit laws.
 //!
 //! Why normalised units: the LP's rows are those of Ω_s and Ω_max as icgen computed
 //! them, of unit-size data, so the kernel's absolute tolerances mean the same for every
@@ -15,7 +17,7 @@ use super::banner::lp_banner;
 use super::implicit::{DomainExtent, RealEntries};
 use super::output_feedback::OutputFeedback;
 use super::CodegenError;
-use crate::control::{InterpolationLp, OuterLaw, ProblemLaw};
+use crate::control::{InterpolationLp, OuterLaw, ProblemLaw, VertexControlLp};
 use crate::model::Rescale;
 use crate::sets::ProblemSets;
 use crate::spec::{OutOfDomain, Problem, Real};
@@ -88,8 +90,10 @@ pub struct LpEmission {
     pub x_unit: Vec<f64>,
     /// The inner gain K (normalised), per input.
     pub gain_k: Vec<Vec<f64>>,
-    /// The outer gain K_s (normalised), per input.
+    /// The outer gain K_s (normalised), per input; empty with a vertex outer controller.
     pub gain_ks: Vec<Vec<f64>>,
+    /// Vertex control's LP (3.46), with a vertex outer controller.
+    pub vertex_outer: Option<VertexOuter>,
     /// The box U in normalised units (also the saturation bounds).
     pub u_lower: Vec<f64>,
     /// Upper bounds.
@@ -121,6 +125,75 @@ pub struct LpEmission {
     pub table_bytes: usize,
 }
 
+/// The tables and rules of vertex control's LP (3.46) (`runtime-c/icgen_lp_vertex.c`).
+#[derive(Clone, Debug, Serialize)]
+pub struct VertexOuter {
+    /// Vertices of C_N.
+    pub n_vertices: usize,
+    /// Bytes of the smallest unsigned integer type holding every vertex index.
+    pub index_bytes: usize,
+    /// The vertices (normalised), one row each.
+    pub vertices: Vec<Vec<f64>>,
+    /// Their vertex control values (normalised).
+    pub values: Vec<Vec<f64>>,
+    /// The cold basis (vertex indices, a facet of C_N).
+    pub cold_basis: Vec<usize>,
+    /// Pivots per solve.
+    pub iteration_cap: usize,
+    /// Degenerate pivots in a row before Bland's rule.
+    pub degenerate_run: usize,
+    /// Primal tolerance (a start outside the polar set by more is a bad start).
+    pub tol_primal: f64,
+    /// Dual tolerance (a multiplier below its negative leaves the basis).
+    pub tol_dual: f64,
+    /// Ratio-test threshold.
+    pub tol_pivot: f64,
+    /// Smallest LU pivot of a basis matrix.
+    pub tol_singular: f64,
+    /// States of C_N sampled to choose the cold basis and the cap.
+    pub sample_states: usize,
+    /// The most pivots a cold start needed over them.
+    pub sample_max_pivots: usize,
+    /// The mean.
+    pub sample_mean_pivots: f64,
+    /// Multiply-adds of one iteration (factorisation, three solves, the vertex scan).
+    pub iteration_multiply_adds: usize,
+    /// A bound on the multiply-adds of one solve (the feasibility scan of the start, the
+    /// cap's iterations, a restart, the input).
+    pub worst_case_multiply_adds: usize,
+}
+
+impl VertexOuter {
+    fn of(vc: &VertexControlLp) -> VertexOuter {
+        let lp = &vc.lp;
+        let (nx, nu, nv) = (lp.nx, lp.nu, lp.n_vertices());
+        let lu: usize = (0..nx).map(|k| (nx - 1 - k) * (nx - k)).sum();
+        let iteration_multiply_adds = lu + 3 * nx * nx + 2 * nv * nx;
+        // Per run: the start's feasibility scan and at most cap + 1 factorisations; a bad
+        // warm start costs one more run's start; then the input.
+        let run = nv * nx + (vc.rules.iteration_cap + 1) * iteration_multiply_adds;
+        let worst_case_multiply_adds = 2 * run + nx * nu;
+        VertexOuter {
+            n_vertices: nv,
+            index_bytes: crate::bst::index_bytes(nv.saturating_sub(1)).min(4),
+            vertices: (0..nv).map(|j| lp.vertex(j).to_vec()).collect(),
+            values: (0..nv).map(|j| lp.value(j).to_vec()).collect(),
+            cold_basis: vc.cold_basis.clone(),
+            iteration_cap: vc.rules.iteration_cap,
+            degenerate_run: vc.rules.degenerate_run,
+            tol_primal: vc.rules.primal,
+            tol_dual: vc.rules.dual,
+            tol_pivot: vc.rules.pivot,
+            tol_singular: vc.rules.singular,
+            sample_states: vc.sample_states,
+            sample_max_pivots: vc.sample_max_pivots,
+            sample_mean_pivots: vc.sample_mean_pivots,
+            iteration_multiply_adds,
+            worst_case_multiply_adds,
+        }
+    }
+}
+
 impl LpEmission {
     /// The model of the implicit law `l` of `p` with the sets `sets`, for the target
     /// called `target`; `source` is hashed into the banner.
@@ -135,17 +208,37 @@ impl LpEmission {
         let units = &sets.units;
         let tol = &p.tol;
         let law = l.rescale(units);
-        let Some(OuterLaw::Saturated {
-            gain,
-            set,
-            lower,
-            upper,
-        }) = &law.outer
-        else {
-            return Err(CodegenError::Internal(format!(
-                "the {} law of a saturated outer controller has none",
-                l.kind.as_str()
-            )));
+        // The outer controller: its set (the domain), K_s or vertex control's LP, and the
+        // box U in normalised units.
+        let (set, gain, vertex_outer, lower, upper) = match &law.outer {
+            Some(OuterLaw::Saturated {
+                gain,
+                set,
+                lower,
+                upper,
+            }) => (set, rows_of(gain), None, list_of(lower), list_of(upper)),
+            Some(OuterLaw::Vertex(vc)) => {
+                let u_box = p.system.u_box().ok_or_else(|| {
+                    CodegenError::Internal(
+                        "an emitted vertex outer controller needs a box U".into(),
+                    )
+                })?;
+                let vlp = VertexControlLp::try_new(vc, tol)
+                    .map_err(|e| CodegenError::Internal(format!("vertex control's LP: {e}")))?;
+                (
+                    &vc.set,
+                    Vec::new(),
+                    Some(VertexOuter::of(&vlp)),
+                    list_of(&units.input(&u_box.lower)),
+                    list_of(&units.input(&u_box.upper)),
+                )
+            }
+            None => {
+                return Err(CodegenError::Internal(format!(
+                    "the implicit {} law has no outer controller",
+                    l.kind.as_str()
+                )))
+            }
         };
         let omega_max = units.state_set(&sets.omega_max.set);
         let lp = InterpolationLp::try_new(set, &omega_max, tol)
@@ -169,12 +262,6 @@ impl LpEmission {
         let (inner_in_domain, domain_implied) =
             domain_shortcuts(set, &omega_max, &lp, &domain_slack, tol)?;
 
-        let rows = |m: &DMatrix<f64>| -> Vec<Vec<f64>> {
-            (0..m.nrows())
-                .map(|i| m.row(i).iter().copied().collect())
-                .collect()
-        };
-        let list = |v: &DVector<f64>| v.iter().copied().collect::<Vec<f64>>();
         let lp_a: Vec<Vec<f64>> = lp.a.chunks(nz).map(|r| r.to_vec()).collect();
         let lp_e: Vec<Vec<f64>> = lp.e.chunks(nx).map(|r| r.to_vec()).collect();
 
@@ -184,13 +271,25 @@ impl LpEmission {
         // input, and at most cap + 2 iterations (a rejected warm start costs one).
         let lu: usize = (0..nz).map(|k| (nz - 1 - k) * (nz - k)).sum();
         let iteration_multiply_adds = lu + 3 * nz * nz + n_rows * nz;
+        // With vertex control, its LP runs once per call, twice when it fails at r' (the
+        // outer controller alone then solves it again at x).
         let worst_case_multiply_adds = lp.n_param * nx
             + lp.n_domain * nx
             + (lp.rules.iteration_cap + 2) * iteration_multiply_adds
-            + 2 * nu * nx;
+            + 2 * nu * nx
+            + vertex_outer
+                .as_ref()
+                .map_or(0, |v| 2 * v.worst_case_multiply_adds);
         let stack_bytes = 8 * (nz * nz + 6 * nz + lp.n_param + 2 * nx) + 4 * 2 * nz;
         let index_bytes = crate::bst::index_bytes(n_rows.saturating_sub(1)).min(4);
-        let workspace_bytes = index_bytes * nz + 4 + 8 * n_rows;
+        let workspace_bytes = index_bytes * nz
+            + 4
+            + 8 * n_rows
+            + vertex_outer.as_ref().map_or(0, |v| v.index_bytes * nx + 4);
+        let stack_bytes = stack_bytes
+            + vertex_outer
+                .as_ref()
+                .map_or(0, |_| 8 * (nx * nx + 6 * nx) + 4 * 2 * nx);
 
         let mut m = LpEmission {
             output_feedback: OutputFeedback::of(p, true)?,
@@ -222,13 +321,14 @@ impl LpEmission {
             box_lower,
             box_upper,
             x_unit_inv: units.x().iter().map(|s| 1.0 / s).collect(),
-            u_unit: list(units.u()),
-            x_unit: list(units.x()),
-            gain_k: rows(&law.inner_gain),
-            gain_ks: rows(gain),
-            u_lower: list(lower),
-            u_upper: list(upper),
-            safe_input: list(&p.codegen.safe_input),
+            u_unit: list_of(units.u()),
+            x_unit: list_of(units.x()),
+            gain_k: rows_of(&law.inner_gain),
+            gain_ks: gain,
+            vertex_outer,
+            u_lower: lower,
+            u_upper: upper,
+            safe_input: list_of(&p.codegen.safe_input),
             slack_rel,
             sample_states: lp.sample_states,
             sample_max_pivots: lp.sample_max_pivots,
@@ -262,6 +362,10 @@ impl LpEmission {
         out.list("u_unit", &self.u_unit);
         out.rows("gain_k", &self.gain_k);
         out.rows("gain_ks", &self.gain_ks);
+        if let Some(v) = &self.vertex_outer {
+            out.rows("vx_v", &v.vertices);
+            out.rows("vx_u", &v.values);
+        }
         out.list("u_lower", &self.u_lower);
         out.list("u_upper", &self.u_upper);
         out.list("safe_input", &self.safe_input);
@@ -274,7 +378,12 @@ impl LpEmission {
     }
 
     fn count_table_bytes(&self) -> usize {
-        8 * self.real_entries().0.len() + self.index_bytes * self.cold_basis.len()
+        8 * self.real_entries().0.len()
+            + self.index_bytes * self.cold_basis.len()
+            + self
+                .vertex_outer
+                .as_ref()
+                .map_or(0, |v| v.index_bytes * v.cold_basis.len())
     }
 
     /// Whether a state outside the domain gets the safe input.
@@ -287,6 +396,16 @@ impl LpEmission {
     pub fn lists_domain_rows(&self) -> bool {
         self.n_domain <= BANNER_MAX_ROWS
     }
+}
+
+fn rows_of(m: &DMatrix<f64>) -> Vec<Vec<f64>> {
+    (0..m.nrows())
+        .map(|i| m.row(i).iter().copied().collect())
+        .collect()
+}
+
+fn list_of(v: &DVector<f64>) -> Vec<f64> {
+    v.iter().copied().collect()
 }
 
 /// The most rows of a set the banner lists one per line.

@@ -7,7 +7,9 @@
 //!
 //! The emitted code is a fixed, hand-written kernel (`runtime-c/icgen_kernel.c`,
 //! `runtime-rust/icgen_kernel.rs` for explicit laws; `runtime-c/icgen_lp.c`,
-//! `runtime-rust/icgen_lp.rs`, an embedded dual simplex method, for implicit LP laws;
+//! `runtime-rust/icgen_lp.rs`, an embedded dual simplex method, for implicit LP laws,
+//! followed by their outer controller, `icgen_lp_saturated.*` or `icgen_lp_vertex.*`
+//! (vertex control's LP (3.46) by a primal simplex method over the stored vertices);
 //! `runtime-c/icgen_qp.c`, `runtime-rust/icgen_qp.rs`, an embedded dual active-set QP
 //! method, for implicit MPC and QP-interpolation laws) plus `static const` tables. The
 //! steps:
@@ -261,17 +263,19 @@ pub fn check_implicit_emittable(p: &Problem) -> Result<(), CodegenError> {
     let solver =
         match (&p.law.kind, &p.outer) {
             (LawKind::InterpolatingLp, Some(OuterController::Saturated { .. })) => "LP",
-            (LawKind::InterpolatingLp, _) => {
+            (LawKind::InterpolatingLp, _) if p.system.u_box().is_none() => {
                 return refuse(
-                    "with a vertex outer controller (its LP form over the stored vertices is not \
-                 emitted yet); use outer.kind = \"saturated\" or law.explicit = true",
+                    "with a vertex outer controller and a polytopic U (the embedded solver's \
+                     safety net clamps into a box); give constraints.u as { lower, upper } or \
+                     use law.explicit = true",
                 )
             }
+            (LawKind::InterpolatingLp, _) => "LP",
             (LawKind::Mpc { .. }, _) => "QP",
             (LawKind::InterpolatingQp, _) if !p.controllers.is_empty() => "QP",
             _ => return refuse(
-                "(interpolating-lp with a saturated outer controller, interpolating-qp and mpc \
-                 have an embedded solver; this law kind has none yet); use law.explicit = true",
+                "(interpolating-lp, interpolating-qp and mpc have an embedded solver; this law \
+                 kind has none yet); use law.explicit = true",
             ),
         };
     if solver == "QP" && p.system.u_box().is_none() {
@@ -290,7 +294,8 @@ pub fn check_implicit_emittable(p: &Problem) -> Result<(), CodegenError> {
 }
 
 /// Emits `target` code for the implicit law `l` of `p`: interpolating control via LP
-/// (4.10) with a saturated outer controller, solved online by the embedded LP kernel,
+/// (4.10) with a saturated outer controller or vertex control over C_N (its LP form
+/// (3.46) over the stored vertices), solved online by the embedded LP kernel,
 /// or MPC and interpolation via QP, solved online by the embedded QP kernel; `sets` are
 /// the problem's sets (Ω_max and the units), `source` the law.toml text, hashed into the
 /// banner.

@@ -14,6 +14,12 @@ pub(crate) const KERNEL: &str = include_str!("../../../runtime-rust/icgen_kernel
 /// The hand-written LP kernel, part of every emitted `.rs` of an implicit LP law.
 pub(crate) const LP_KERNEL: &str = include_str!("../../../runtime-rust/icgen_lp.rs");
 
+/// Its outer controller, appended to it: a saturated gain.
+pub(crate) const LP_SATURATED: &str = include_str!("../../../runtime-rust/icgen_lp_saturated.rs");
+
+/// Or vertex control in its LP form (3.46).
+pub(crate) const LP_VERTEX: &str = include_str!("../../../runtime-rust/icgen_lp_vertex.rs");
+
 /// The hand-written QP kernel, part of every emitted `.rs` of an implicit QP law.
 pub(crate) const QP_KERNEL: &str = include_str!("../../../runtime-rust/icgen_qp.rs");
 
@@ -100,8 +106,17 @@ pub(super) fn render(m: &Emission) -> Result<Vec<EmittedFile>, CodegenError> {
 }
 
 pub(super) fn render_lp(m: &LpEmission) -> Result<Vec<EmittedFile>, CodegenError> {
-    let kernel = LP_KERNEL.trim_end();
-    module(&m.prefix, &LpModule { m, kernel }, "rust/lp_law.rs")
+    let outer = if m.vertex_outer.is_some() {
+        LP_VERTEX
+    } else {
+        LP_SATURATED
+    };
+    let kernel = format!("{}\n\n{}", LP_KERNEL.trim_end(), outer.trim_end());
+    module(
+        &m.prefix,
+        &LpModule { m, kernel: &kernel },
+        "rust/lp_law.rs",
+    )
 }
 
 pub(super) fn render_qp(m: &QpEmission) -> Result<Vec<EmittedFile>, CodegenError> {

@@ -14,6 +14,7 @@ mod mpc;
 mod qp_interpolation;
 mod saturated;
 mod vertex;
+mod vertex_lp;
 
 pub use design::ProblemLaw;
 pub use error::LawError;
@@ -31,3 +32,4 @@ pub use qp_interpolation::{
 };
 pub use saturated::explicit_saturated_law;
 pub use vertex::{vertex_control, vertex_control_towards, VertexControl};
+pub use vertex_lp::VertexControlLp;

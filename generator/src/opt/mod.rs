@@ -12,6 +12,9 @@
 //!   (`runtime-c/icgen_lp.c`), in process: from a dual-feasible basis, `nz` rows at a
 //!   time, with the kernels' rules and caps (cold bases and caps of emitted laws, and
 //!   the kernels' oracle);
+//! - [`vertex_lp`]: vertex control's LP (3.46) by the primal simplex method of the
+//!   emitted kernels (`runtime-c/icgen_lp_vertex.c`) over bases of `nx` vertices, in
+//!   process (their oracle, and the cold basis and cap of emitted laws);
 //! - `growing_lp`: many objectives over a row set that only grows, warm-started (the
 //!   redundancy removal of large polytopes);
 //! - [`sdp`]: the LMI modeller of the book's ellipsoid designs;
@@ -30,5 +33,6 @@ pub mod mpqp;
 pub mod qp;
 pub mod sdp;
 mod simplex;
+pub mod vertex_lp;
 
 pub use error::SolverError;
