@@ -209,7 +209,7 @@ static int icgen_vx_run(const icgen_real r[ICGEN_NX], icgen_vindex basis[ICGEN_N
             }
             return ICGEN_VX_OPTIMAL;
         }
-        if (*made >= ICGEN_VX_ITERATION_CAP) {
+        if (iteration == ICGEN_VX_ITERATION_CAP) {
             return ICGEN_VX_FAILED;
         }
         for (k = 0u; k < ICGEN_NX; ++k) {

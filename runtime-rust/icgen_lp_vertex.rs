@@ -190,7 +190,7 @@ fn vertex_run(r: &[Real; NX], basis: &mut [VIndex; NX], made: &mut u32) -> Verte
     let ones = [1.0; NX];
     let mut degenerate = 0usize;
     let mut bland = false;
-    for _ in 0..=VX_ITERATION_CAP {
+    for iteration in 0..=VX_ITERATION_CAP {
         let Some(f) = vertex_factor(basis) else {
             return if *made == 0 {
                 VertexRun::BadStart
@@ -238,7 +238,7 @@ fn vertex_run(r: &[Real; NX], basis: &mut [VIndex; NX], made: &mut u32) -> Verte
             }
             return VertexRun::Optimal(u);
         }
-        if *made as usize >= VX_ITERATION_CAP {
+        if iteration == VX_ITERATION_CAP {
             return VertexRun::Failed;
         }
         let mut e = [0.0; NX];

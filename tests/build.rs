@@ -151,8 +151,8 @@ const RANDOM_PLANTS: &[(&str, u64, usize, usize, usize)] =
     &[("random3", 2, 3, 1, 4), ("random4", 3, 4, 2, 4)];
 
 /// The plants of `RANDOM_PLANTS`' generator with a vertex outer controller over C_N
-/// instead and a disturbance |w_i| <= 0.005 (the facets of a 3-D C_N have many vertices:
-/// vertex control's LP is degenerate there): (name, seed, states, inputs, N).
+/// instead and a disturbance |w_i| <= 0.005 (54 of the 56 facets of its C_3 have 4 to 11
+/// vertices: vertex control's β is rarely unique): (name, seed, states, inputs, N).
 const RANDOM_VERTEX_PLANTS: &[(&str, u64, usize, usize, usize)] = &[("random3_vertex", 2, 3, 1, 3)];
 
 /// Input-output plants beyond the book's two (order 3, whose history shifts; an
@@ -616,6 +616,7 @@ fn main() {
         "lp_test_1d.c",
         "lp_test_1d_cap.c",
         "lp_test_2d.c",
+        "lp_test_vertex.c",
         "qp_test_mpc.c",
         "qp_test_mpc_cap.c",
     ];

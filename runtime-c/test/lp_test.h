@@ -14,10 +14,13 @@ extern "C" {
 int icgen_lp_test_1d(void);
 int icgen_lp_test_1d_cap(void);
 int icgen_lp_test_2d(void);
+int icgen_lp_test_vertex(void);
 
 int icgen_lp_test_1d_eval(const double x[1], double u[1], double *c, uint8_t basis[2], unsigned *pivots);
 int icgen_lp_test_1d_cap_eval(const double x[1], double u[1], double *c, uint8_t basis[2], unsigned *pivots);
 int icgen_lp_test_2d_eval(const double x[2], double u[1], double *c, uint8_t basis[3], unsigned *pivots);
+int icgen_lp_test_vertex_eval(const double x[2], double u[1], double *c, uint8_t basis[3], uint8_t vbasis[2],
+                              unsigned *pivots, unsigned *vpivots);
 
 #ifdef __cplusplus
 }

@@ -268,17 +268,17 @@ fn lp_input(nx: usize, states: &[f64], starts: &[bool]) -> String {
     s
 }
 
-/// The implicit laws: the shipped examples' and the 2-state implicit variant of Ex. 5.2.
+/// The implicit laws: the shipped examples' and the 2-state implicit variants of Ex. 5.2
+/// (saturated outer controller) and Ex. 4.1 (vertex control's LP (3.46) as well).
 fn implicit_laws() {
     println!();
     println!(
         "| implicit law | LP rows × variables | cap | emitted C warm, µs/call: median, fastest pass (pivots) | emitted C cold, µs/call: median, fastest pass (pivots) | cold, slowest state µs | instructions/call warm | instructions/call cold | in-process LP, µs/call |"
     );
     println!("|---|---:|---:|---:|---:|---:|---:|---:|---:|");
-    for l in LP_LAWS
-        .iter()
-        .filter(|l| l.toml.contains("/examples/") || l.name == "ex5_2_implicit")
-    {
+    for l in LP_LAWS.iter().filter(|l| {
+        l.toml.contains("/examples/") || ["ex5_2_implicit", "ex4_1_implicit"].contains(&l.name)
+    }) {
         let r = LpReference::get(l.toml);
         let m = &r.emission;
         let (warm_states, warm_starts) = lp_trajectories(l, r, 30);
@@ -289,16 +289,25 @@ fn implicit_laws() {
             .flat_map(|x| x.iter().copied().collect::<Vec<f64>>())
             .collect();
         let cold_starts = vec![true; cold.len() / l.nx];
+        // Mean pivots per call, of LP (4.10) and (with a vertex outer controller, after
+        // a "+") of vertex control's LP.
         let pivots = |states: &[f64], starts: &[bool], cold: bool| {
             let mut warm = LpWarm::default();
-            let mut total = 0u64;
+            let (mut total, mut vertex) = (0u64, 0u64);
             for (x, &start) in states.chunks_exact(l.nx).zip(starts) {
                 if cold || start {
                     warm = LpWarm::default();
                 }
-                total += (l.c_eval)(x, &mut warm).pivots as u64;
+                let out = (l.c_eval)(x, &mut warm);
+                total += out.pivots as u64;
+                vertex += out.vertex_pivots as u64;
             }
-            total as f64 / starts.len().max(1) as f64
+            let calls = starts.len().max(1) as f64;
+            if r.vertex.is_some() {
+                format!("{:.2} + {:.2}", total as f64 / calls, vertex as f64 / calls)
+            } else {
+                format!("{:.2}", total as f64 / calls)
+            }
         };
         let warm_us = lp_time(l.c_run, &warm_states, &warm_starts, false);
         let cold_us = lp_time(l.c_run, &cold, &cold_starts, true);
@@ -333,7 +342,7 @@ fn implicit_laws() {
                 .collect(),
         );
         println!(
-            "| {} | {} × {} | {} | {:.2}, {:.2} ({:.2}) | {:.2}, {:.2} ({:.2}) | {worst:.2} | {warm_instr} | {cold_instr} | {lp_us:.1} |",
+            "| {} | {} × {} | {} | {:.2}, {:.2} ({}) | {:.2}, {:.2} ({}) | {worst:.2} | {warm_instr} | {cold_instr} | {lp_us:.1} |",
             l.name,
             m.n_rows,
             m.nz,

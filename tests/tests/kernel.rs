@@ -134,6 +134,10 @@ mod rust_lp_2d {
     include!("../../runtime-rust/test/lp_test_2d.rs");
 }
 
+mod rust_lp_vertex {
+    include!("../../runtime-rust/test/lp_test_vertex.rs");
+}
+
 /// Hand-derived answers of the 1-state law: one pivot, a degenerate pivot, warm starts,
 /// Ω_max, the slack, the "clamp" policy, NaN, bad workspaces, no basis, no scratch.
 #[test]
@@ -154,6 +158,89 @@ fn c_lp_kernel_cap_fallback() {
 fn c_lp_kernel_degenerate_law_in_units() {
     use icgen_equivalence::bindings::icgen_lp_test_2d;
     assert_eq!(unsafe { icgen_lp_test_2d() }, 0, "failed checks");
+}
+
+/// Vertex control as the outer controller, its LP capped at 0 pivots: solved where no
+/// pivot is needed, the fallback to the safe input where it is, warm, singular and
+/// out-of-range vertex bases, the "clamp" policy leaving the workspace alone.
+#[test]
+fn c_lp_kernel_vertex_outer_controller() {
+    use icgen_equivalence::bindings::icgen_lp_test_vertex;
+    assert_eq!(unsafe { icgen_lp_test_vertex() }, 0, "failed checks");
+}
+
+/// The vertex law at random states (and NaN), both kernels from random bases of both LPs
+/// (some of them invalid): the same status, u, c, bases and pivots, bit for bit; and the
+/// statuses the cap of 0 allows.
+#[test]
+fn both_lp_kernels_agree_bit_for_bit_on_the_vertex_law() {
+    use icgen_equivalence::bindings::icgen_lp_test_vertex_eval;
+    let mut rng = SplitMix64::new(11);
+    let mut seen = [0usize; 4];
+    for k in 0..4000 {
+        let x = if k % 97 == 0 {
+            [f64::NAN, 0.0]
+        } else {
+            [rng.range(-5.0, 5.0), rng.range(-1.2, 1.2)]
+        };
+        let basis = if k % 5 == 0 { [0u8, 1, 2] } else { [4u8, 5, 9] };
+        let vertex_basis = [rng.below(5) as u8, rng.below(5) as u8];
+        let (mut u, mut c, mut b, mut vb, mut p, mut vp) =
+            ([0.0], 0.0, basis, vertex_basis, 0u32, 0u32);
+        let s = unsafe {
+            icgen_lp_test_vertex_eval(
+                x.as_ptr(),
+                u.as_mut_ptr(),
+                &mut c,
+                b.as_mut_ptr(),
+                vb.as_mut_ptr(),
+                &mut p,
+                &mut vp,
+            )
+        };
+        let r = rust_lp_vertex::eval(&x, basis, vertex_basis);
+        assert_eq!(
+            (s, u[0].to_bits(), c.to_bits(), b, vb, p, vp),
+            (r.0, r.1[0].to_bits(), r.2.to_bits(), r.3, r.4, r.5, r.6),
+            "x = {x:?} from {basis:?}, {vertex_basis:?}"
+        );
+        assert!(
+            u[0].is_finite() && (-4.0..=4.0).contains(&u[0]),
+            "u = {u:?}"
+        );
+        seen[s as usize] += 1;
+    }
+    // Every status occurs: in the domain, outside, NaN, and the cap's fallback.
+    assert!(seen.iter().all(|&n| n > 0), "{seen:?}");
+}
+
+#[test]
+fn rust_lp_kernel_vertex_outer_controller() {
+    // The C test's checks, through the Rust kernel: x, the vertex basis, the status, u
+    // (NaN: only checked to lie in U), c and the vertex basis after the call.
+    type Case = ([f64; 2], [u8; 2], i32, f64, f64, [u8; 2]);
+    let cases: [Case; 8] = [
+        ([3.0, 0.75], [0, 3], 0, -3.8, 0.5, [0, 3]),
+        ([0.0, 0.9], [0, 3], 3, 0.5, 1.0, [0, 3]),
+        ([0.0, 0.9], [0, 1], 0, f64::NAN, 0.8, [0, 1]),
+        ([3.0, 0.75], [0, 2], 0, -3.8, 0.5, [0, 3]),
+        ([3.0, 0.75], [9, 1], 0, -3.8, 0.5, [0, 3]),
+        ([6.0, 0.0], [0, 1], 1, -3.6, 1.0, [0, 1]),
+        ([1.0, -0.25], [0, 1], 0, -0.2, 0.0, [0, 1]),
+        ([f64::NAN, 0.0], [0, 1], 2, 0.5, 1.0, [0, 1]),
+    ];
+    for (x, vb, status, u, c, vb_after) in cases {
+        let r = rust_lp_vertex::eval(&x, [4, 5, 9], vb);
+        let near = |a: f64, b: f64| (a - b).abs() <= 1e-12;
+        assert!(
+            r.0 == status
+                && near(r.2, c)
+                && r.4 == vb_after
+                && (-4.0..=4.0).contains(&r.1[0])
+                && (u.is_nan() || near(r.1[0], u)),
+            "x = {x:?} from {vb:?}: {r:?}"
+        );
+    }
 }
 
 #[test]
