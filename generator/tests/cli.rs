@@ -770,3 +770,71 @@ kind = "interpolating-lp"
         .unwrap();
     assert!(!String::from_utf8_lossy(&out.stdout).contains("warning"));
 }
+
+/// A 4-state two-cart plant (ZOH of two unit masses and a unit spring, 0.1 s) whose C_1
+/// (568 rows in R^4) has vertices the enumeration cannot reach (its floating-point
+/// result fails its checks, and the exact rerun is estimated past its budget).
+const TWO_CART: &str = r#"name = "twocart"
+[plant]
+A_c = [[0, 1, 0, 0], [-1, 0, 1, 0], [0, 0, 0, 1], [1, 0, -1, 0]]
+B_c = [[0], [1], [0], [0]]
+sample_time = 0.1
+[constraints]
+x = { lower = [-2, -1, -2, -1], upper = [2, 1, 2, 1] }
+u = { lower = [-1], upper = [1] }
+[inner]
+lqr = { Q = [[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]], R = [[1]] }
+[outer]
+kind = "vertex"
+horizon = 1
+[law]
+kind = "interpolating-lp"
+explicit = false
+"#;
+
+/// Vertex control over a C_N whose vertices are out of reach: the implicit law is
+/// refused naming the set and the estimate, with advice that works (a saturated outer
+/// controller needs no vertex), not `law.explicit = false` (it already is); `icgen sets`
+/// lists the set without its vertices and says why.
+#[test]
+fn vertices_out_of_reach_get_advice_that_works() {
+    let path = write_tmp("twocart.toml", TWO_CART);
+    let dir = std::env::temp_dir().join(format!("icgen-cli-twocart-{}", std::process::id()));
+    let out = icgen()
+        .args(["--target", "c"])
+        .arg(&path)
+        .arg("-o")
+        .arg(&dir)
+        .output()
+        .unwrap();
+    // Exit 1, as for the other work budgets: the input is valid, the set out of reach.
+    assert_eq!(out.status.code(), Some(1));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    for part in [
+        "vertex control over C_1 (568 rows in R^4) needs its vertices",
+        "the rerun in exact arithmetic would take about",
+        "use outer.kind = \"saturated\"",
+        "shorter outer.horizon",
+    ] {
+        assert!(stderr.contains(part), "{part:?} not in {stderr}");
+    }
+    assert!(!stderr.contains("law.explicit = false"), "{stderr}");
+    assert!(!dir.exists());
+    let out = icgen().arg("sets").arg(&path).output().unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        stdout
+            .contains("C_1 (C_1 != C_2): 568 rows (vertices not listed: too complex to enumerate"),
+        "{stdout}"
+    );
+    assert!(
+        stdout.contains("--vertices never skips the attempt"),
+        "{stdout}"
+    );
+}

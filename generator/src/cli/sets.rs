@@ -5,7 +5,7 @@ use std::io::Write;
 use std::path::Path;
 
 use super::CliError;
-use crate::geometry::Polytope;
+use crate::geometry::{GeometryError, Polytope};
 use crate::sets::ProblemSets;
 use crate::spec::load_problem;
 use crate::Error;
@@ -210,9 +210,20 @@ fn listing(
     omitted: Option<&str>,
 ) -> Result<String, Error> {
     // Enumerated in the units the sets were computed in, where the tolerances are
-    // relative to the sets.
+    // relative to the sets. A set too complex to enumerate is listed without its
+    // vertices, saying why, rather than failing the whole listing.
+    let mut why_not = omitted.map(str::to_string);
     let vertices = match omitted {
-        None => Some(units.state_vertices(set, &p.tol)?),
+        None => match units.state_vertices(set, &p.tol) {
+            Ok(v) => Some(v),
+            Err(e @ (GeometryError::TooComplex(_) | GeometryError::Enumeration(_))) => {
+                why_not = Some(format!(
+                    "vertices not listed: {e}; --vertices never skips the attempt"
+                ));
+                None
+            }
+            Err(e) => return Err(e.into()),
+        },
         Some(_) => None,
     };
     let mut s = match &vertices {
@@ -220,7 +231,7 @@ fn listing(
         None => format!(
             "{name}: {} rows ({})\n",
             set.n_rows(),
-            omitted.unwrap_or_default()
+            why_not.unwrap_or_default()
         ),
     };
     for i in 0..set.n_rows() {

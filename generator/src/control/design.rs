@@ -12,7 +12,7 @@ use super::{
     vertex_control_towards, LawError, LyapunovMatrix, MpcProblem, OuterLaw, QpInterpolation,
     Terminal, VertexControl,
 };
-use crate::geometry::Polytope;
+use crate::geometry::{GeometryError, Polytope};
 use crate::model::{Rescale, Scaling};
 use crate::pwa::{certify, AffineLaw, Certificate, PwaLaw};
 use crate::sets::ProblemSets;
@@ -131,9 +131,11 @@ impl ProblemLaw {
         let tol = &p.tol;
         let sys = &p.system;
         let outer = match (&p.outer, &sets.c_n, &sets.omega_s) {
-            (Some(OuterController::Vertex { .. }), Some(c), _) => {
-                OuterLaw::Vertex(vertex_control_towards(sys, &c.set, &sets.inner_gain, tol)?)
-            }
+            (Some(OuterController::Vertex { .. }), Some(c), _) => OuterLaw::Vertex(
+                vertex_control_towards(sys, &c.set, &sets.inner_gain, tol).map_err(|e| {
+                    out_of_reach_vertices(p, &format!("C_{}", c.horizon), &c.set, e)
+                })?,
+            ),
             (Some(OuterController::Saturated { gain, .. }), _, Some(s)) => {
                 let Some(ub) = sys.u_box() else {
                     return Err(LawError::NotAvailable(
@@ -155,16 +157,28 @@ impl ProblemLaw {
             }
         };
         let intermediate = match (&p.law.kind, &sets.c_s) {
-            (LawKind::InterpolatingTwoLevel { .. }, Some(c_s)) => Some(vertex_control_towards(
-                sys,
-                &c_s.set,
-                &sets.inner_gain,
-                tol,
-            )?),
+            (LawKind::InterpolatingTwoLevel { .. }, Some(c_s)) => Some(
+                vertex_control_towards(sys, &c_s.set, &sets.inner_gain, tol).map_err(|e| {
+                    out_of_reach_vertices(p, &format!("C_{} (C_s)", c_s.horizon), &c_s.set, e)
+                })?,
+            ),
             _ => None,
         };
         let unmerged = if p.law.explicit {
-            Some(explicit_law(p, sets, &outer, intermediate.as_ref())?)
+            Some(
+                explicit_law(p, sets, &outer, intermediate.as_ref()).map_err(|e| match e {
+                    LawError::Geometry(
+                        source @ (GeometryError::TooComplex(_) | GeometryError::Enumeration(_)),
+                    ) => LawError::OutOfReach {
+                        what: format!("the explicit {} law", p.law.kind.as_str()),
+                        source: Box::new(source),
+                        advice: "set law.explicit = false for the implicit law (emitted with an \
+                                 embedded solver)"
+                            .into(),
+                    },
+                    e => e,
+                })?,
+            )
         } else {
             None
         };
@@ -460,5 +474,37 @@ impl Rescale for ProblemLaw {
             mpc: self.mpc.rescale(s),
             qp_interpolation: self.qp_interpolation.rescale(s),
         }
+    }
+}
+
+/// The error of a vertex control over `set` (`name` in the messages) whose vertices are
+/// out of the enumeration's reach, with advice that works for the law kind: a saturated
+/// outer controller needs no vertex at all (no stage of its implicit law enumerates).
+fn out_of_reach_vertices(p: &Problem, name: &str, set: &Polytope, e: LawError) -> LawError {
+    let LawError::Geometry(source @ (GeometryError::TooComplex(_) | GeometryError::Enumeration(_))) =
+        e
+    else {
+        return e;
+    };
+    let advice = match p.law.kind {
+        LawKind::Vertex => "give a shorter outer.horizon (a smaller C_N), or use law.kind = \
+                            \"interpolating-lp\" with outer.kind = \"saturated\", which needs no vertex"
+            .to_string(),
+        LawKind::InterpolatingTwoLevel { .. } => "give a shorter outer.horizon or \
+                            law.intermediate_horizon, or use law.kind = \"interpolating-lp\" with \
+                            outer.kind = \"saturated\", which needs no vertex"
+            .to_string(),
+        _ => "use outer.kind = \"saturated\" with a gain (the implicit interpolating law then \
+              enumerates no vertex), or give a shorter outer.horizon (a smaller C_N)"
+            .to_string(),
+    };
+    LawError::OutOfReach {
+        what: format!(
+            "vertex control over {name} ({} rows in R^{}) needs its vertices",
+            set.n_rows(),
+            set.dim()
+        ),
+        source: Box::new(source),
+        advice,
     }
 }

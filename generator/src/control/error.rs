@@ -12,6 +12,18 @@ pub enum LawError {
     /// vertex control, or merging or certifying the explicit law.
     #[error(transparent)]
     Geometry(#[from] GeometryError),
+    /// A set the law needs enumerated (the vertices of vertex control's C_N, the pieces
+    /// of an explicit law) is out of the enumeration's reach: too complex, or a
+    /// floating-point result that failed its checks with exact arithmetic too costly.
+    #[error("{what}: {source}; {advice}")]
+    OutOfReach {
+        /// What needed the enumeration.
+        what: String,
+        /// Why it failed (boxed: errors travel by value).
+        source: Box<GeometryError>,
+        /// What to do instead, as a clause.
+        advice: String,
+    },
     /// A set-stage failure carried into the law stage (for `?` on set procedures; no
     /// path in `control/` currently produces it).
     #[error(transparent)]

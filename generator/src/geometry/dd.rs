@@ -307,6 +307,25 @@ pub(crate) fn extreme_rays<S: DdScalar>(
     extreme_rays_within(m, d, eps, WORK_BUDGET)
 }
 
+/// What one run of the method cost, in the units of [`WORK_BUDGET`].
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub(crate) struct DdWork {
+    /// The work counted against the budget.
+    pub(crate) total: u64,
+    /// The scalar multiplications in it (each counted [`DdScalar::MUL_COST`] times).
+    pub(crate) multiplications: u64,
+}
+
+impl DdWork {
+    /// The work of the same steps in a scalar type with multiplications of `mul_cost`:
+    /// an estimate of what a rerun in that arithmetic costs (its zero sets, decided
+    /// exactly, may differ).
+    pub(crate) fn in_arithmetic(&self, from_mul_cost: u64, mul_cost: u64) -> u64 {
+        let combinatorial = self.total - from_mul_cost * self.multiplications;
+        combinatorial.saturating_add(mul_cost.saturating_mul(self.multiplications))
+    }
+}
+
 /// [`extreme_rays`] with a work budget (zero-set tests, see [`WORK_BUDGET`]).
 pub(crate) fn extreme_rays_within<S: DdScalar>(
     m: &[Vec<S>],
@@ -314,6 +333,16 @@ pub(crate) fn extreme_rays_within<S: DdScalar>(
     eps: f64,
     budget: u64,
 ) -> Result<Vec<Ray<S>>, DdError> {
+    extreme_rays_counted(m, d, eps, budget).map(|(rays, _)| rays)
+}
+
+/// [`extreme_rays_within`], also returning the work the run took.
+pub(crate) fn extreme_rays_counted<S: DdScalar>(
+    m: &[Vec<S>],
+    d: usize,
+    eps: f64,
+    budget: u64,
+) -> Result<(Vec<Ray<S>>, DdWork), DdError> {
     assert!(d >= 2, "bug in icgen: DD needs d >= 2, got {d}");
     let n_rows = m.len();
     let order = lexmin_order(m);
@@ -366,6 +395,7 @@ pub(crate) fn extreme_rays_within<S: DdScalar>(
     approx.iter().for_each(|a| tally(&mut count, a, true));
     let mut pending: Vec<usize> = order.iter().copied().filter(|&i| !in_basis[i]).collect();
     let mut work = 0u64;
+    let mut multiplications = 0u64;
 
     while !pending.is_empty() {
         let mut pick = 0;
@@ -376,6 +406,7 @@ pub(crate) fn extreme_rays_within<S: DdScalar>(
         }
         let i = pending.remove(pick);
         work += (rays.len() * d) as u64 * S::MUL_COST;
+        multiplications += (rays.len() * d) as u64;
         let vals: Vec<S> = rays.iter().map(|r| dot(&m[i], &r.coords)).collect();
         let signs: Vec<Ordering> = vals.iter().map(|v| v.sign(eps)).collect();
         if signs.iter().all(|s| *s != Ordering::Greater) {
@@ -412,6 +443,7 @@ pub(crate) fn extreme_rays_within<S: DdScalar>(
                     continue;
                 }
                 work += rays.len() as u64 + 2 * d as u64 * S::MUL_COST;
+                multiplications += 2 * d as u64;
                 if work > budget {
                     return Err(DdError::TooComplex {
                         rays: rays.len() + new_rays.len(),
@@ -466,10 +498,22 @@ pub(crate) fn extreme_rays_within<S: DdScalar>(
         rays = kept;
         approx = kept_approx;
         if rays.is_empty() {
-            return Ok(rays);
+            return Ok((
+                rays,
+                DdWork {
+                    total: work,
+                    multiplications,
+                },
+            ));
         }
     }
-    Ok(rays)
+    Ok((
+        rays,
+        DdWork {
+            total: work,
+            multiplications,
+        },
+    ))
 }
 
 /// Why [`verify_rays`] rejects a list.

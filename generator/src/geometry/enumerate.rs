@@ -31,6 +31,14 @@ fn in_exact_arithmetic(e: GeometryError) -> GeometryError {
 /// Most rows (or points) an [`Arith::Bounded`] computation redoes in exact arithmetic.
 pub(crate) const BOUNDED_EXACT_MAX_ROWS: usize = 200;
 
+/// The exact rerun after a failed floating-point result is not started when its work,
+/// estimated from the floating-point run, exceeds this many times the budget: it would
+/// spend the minute the budget allows and fail. (Exact zero sets can merge the sliver rays
+/// that made the floating-point run fail, so the estimate errs high at times; a 4-state
+/// plant's C_1 of 569 rows was estimated at 3.3 budgets and stopped at its budget after
+/// 255 rows.)
+const EXACT_RERUN_REFUSAL: u64 = 1;
+
 /// [`BOUNDED_EXACT_MAX_ROWS`] for planar sets (cones in R^3): a random 2-state plant's
 /// reachable set of 224 points is redone exactly in a second, one of 800 took minutes.
 pub(crate) const BOUNDED_EXACT_MAX_ROWS_PLANE: usize = 500;
@@ -73,10 +81,13 @@ fn checked_rays(
     arith: Arith,
 ) -> Result<Vec<Ray<f64>>, RaysError> {
     let vt = verify_tol(tol);
+    // The most work a floating-point run took: the exact rerun's cost is estimated from it.
+    let mut float_work: Option<dd::DdWork> = None;
     if arith != Arith::Exact {
         // A basis singular in floating point goes straight to exact arithmetic.
-        match dd::extreme_rays::<f64>(m, d, tol.feasibility()) {
-            Ok(rays) => {
+        match dd::extreme_rays_counted::<f64>(m, d, tol.feasibility(), dd::WORK_BUDGET) {
+            Ok((rays, work)) => {
+                float_work = Some(work);
                 let coords: Vec<Vec<f64>> = rays.into_iter().map(|r| r.coords).collect();
                 match dd::verify_rays(m, d, &coords, &vt) {
                     Ok(checked) => return Ok(checked),
@@ -100,7 +111,10 @@ fn checked_rays(
         // costs one more floating-point run instead of an exact one (about 100 µs
         // against 100 ms for 27 rows in R^5).
         let strict = tol.feasibility() * STRICT_SIGN_FACTOR;
-        if let Ok(rays) = dd::extreme_rays::<f64>(m, d, strict) {
+        if let Ok((rays, work)) = dd::extreme_rays_counted::<f64>(m, d, strict, dd::WORK_BUDGET) {
+            if float_work.is_none_or(|w| work.total > w.total) {
+                float_work = Some(work);
+            }
             let coords: Vec<Vec<f64>> = rays.into_iter().map(|r| r.coords).collect();
             if let Ok(checked) = dd::verify_rays(m, d, &coords, &vt) {
                 return Ok(checked);
@@ -127,6 +141,23 @@ fn checked_rays(
              is not attempted for this figure beyond {cap}",
             m.len()
         ))));
+    }
+    // Say at once when the exact rerun would go far past its budget (it would take the
+    // minute the budget allows and then fail): its steps are about those of the
+    // floating-point run, each multiplication a rational one.
+    if let Some(w) = float_work {
+        let predicted = w.in_arithmetic(f64::MUL_COST, BigRational::MUL_COST);
+        if predicted > EXACT_RERUN_REFUSAL * dd::WORK_BUDGET {
+            return Err(RaysError::Failed(GeometryError::TooComplex(format!(
+                "the floating-point result failed its checks on {} rows in R^{}, and the rerun \
+                 in exact arithmetic would take about {:.1} times the work budget (estimated \
+                 from the floating-point run, which took {:.1e} units)",
+                m.len(),
+                d - 1,
+                predicted as f64 / dd::WORK_BUDGET as f64,
+                w.total as f64
+            ))));
+        }
     }
     let mq: Vec<Vec<BigRational>> = m
         .iter()

@@ -44,8 +44,7 @@ pub enum GeometryError {
     /// the intermediate ray count and how many rows had been inserted.
     #[error(
         "too complex to enumerate: {0}; the set has too many vertices or facets for this \
-         computation (in more than 4 dimensions a set of many rows can have millions) — \
-         use a smaller set or a law that does not need them (e.g. law.explicit = false)"
+         computation (in more than 4 dimensions a set of many rows can have millions)"
     )]
     TooComplex(String),
 }
