@@ -13,7 +13,9 @@
 //!   constant rewritten in Rust), so that the tests meet the solver fallback on real
 //!   tables;
 //! - Rust: each module compiled on its own as a `#![no_std]`, `#![deny(warnings)]` crate,
-//!   and included into this crate.
+//!   and included into this crate;
+//! - Structured Text: `<prefix>.st` of every explicit law the ST target emits, next to
+//!   its C (parsed and executed by `tests/tests/st.rs`), and the reasons for the others.
 //!
 //! `registry.rs` in OUT_DIR lists what was generated; the tests iterate over it.
 
@@ -23,7 +25,7 @@ use std::process::Command;
 
 use icgen::bst::Tree;
 use icgen::codegen::{
-    check_implicit_emittable, generate, generate_implicit, ImplicitSolver, Target,
+    check_emittable, check_implicit_emittable, generate, generate_implicit, ImplicitSolver, Target,
 };
 use icgen::control::ProblemLaw;
 use icgen::sets::{ProblemSets, Silent};
@@ -354,7 +356,13 @@ fn main() {
     let manifest = PathBuf::from(std::env::var("CARGO_MANIFEST_DIR").unwrap());
     let root = manifest.parent().unwrap().to_path_buf();
     let out = PathBuf::from(std::env::var("OUT_DIR").unwrap());
-    for watched in ["examples", "runtime-c", "runtime-rust", "templates"] {
+    for watched in [
+        "examples",
+        "runtime-c",
+        "runtime-rust",
+        "runtime-st",
+        "templates",
+    ] {
         println!("cargo:rerun-if-changed={}", root.join(watched).display());
     }
     println!("cargo:rerun-if-changed=build.rs");
@@ -405,6 +413,8 @@ fn main() {
     let mut lp_laws: Vec<GeneratedLp> = Vec::new();
     let mut qp_laws: Vec<GeneratedLp> = Vec::new();
     let mut skipped: Vec<(String, String)> = Vec::new();
+    // Laws the Structured Text target refuses, with the reason (tests/tests/st.rs).
+    let mut st_skipped: Vec<(String, String)> = Vec::new();
     // Laws of input-output plants (double only): (name, prefix, toml, ny, nu, past,
     // form: "explicit", "lp" or "qp").
     let mut output_feedback: Vec<(String, String, PathBuf, usize, usize, usize, &str)> = Vec::new();
@@ -433,6 +443,9 @@ fn main() {
             if let Err(e) = check_implicit_emittable(&p) {
                 skipped.push((name.clone(), e.to_string()));
                 continue;
+            }
+            if let Err(e) = check_emittable(&p, Target::St) {
+                st_skipped.push((name.clone(), e.to_string()));
             }
             let sets =
                 ProblemSets::compute(&p, &Silent).unwrap_or_else(|e| panic!("{name}: sets: {e}"));
@@ -500,6 +513,18 @@ fn main() {
             for f in g.files {
                 std::fs::write(dir.join(&f.name), f.contents).unwrap();
             }
+        }
+        // Structured Text (tests/tests/st.rs): <prefix>.st next to the C, or the reason.
+        match generate(&p, &source, &law, &tree, Target::St, false) {
+            Ok(g) => {
+                let again = generate(&p, &source, &law, &tree, Target::St, false).unwrap();
+                assert_eq!(g.files, again.files, "{name}: two ST renderings differ");
+                for f in g.files {
+                    std::fs::write(dir.join(&f.name), f.contents).unwrap();
+                }
+            }
+            Err(e) if e.is_input_error() => st_skipped.push((name.clone(), e.to_string())),
+            Err(e) => panic!("{name}: generate st: {e}"),
         }
         output_feedback.extend(of("explicit"));
         laws.push(Generated {
@@ -877,6 +902,10 @@ fn main() {
     }
     reg += "];\n\n/// Examples that have no generated law, with the reason.\npub static SKIPPED: &[(&str, &str)] = &[\n";
     for (n, why) in &skipped {
+        writeln!(reg, "    ({n:?}, {why:?}),").unwrap();
+    }
+    reg += "];\n\n/// Laws (explicit and implicit) that the Structured Text target does not emit, with the reason.\npub static ST_SKIPPED: &[(&str, &str)] = &[\n";
+    for (n, why) in &st_skipped {
         writeln!(reg, "    ({n:?}, {why:?}),").unwrap();
     }
     reg += "];\n\n/// Per law: the external symbols its object file needs (`nm -u`, gcc -O2).\npub static UNDEFINED_SYMBOLS: &[(&str, &[&str])] = &[\n";

@@ -5,6 +5,7 @@
 pub mod implicit;
 pub mod implicit_qp;
 pub mod points;
+pub mod st;
 
 /// `bindgen` output for every emitted header and the kernel's unit tests.
 #[allow(
@@ -195,7 +196,7 @@ pub struct QpLaw {
     pub c_run: fn(&[f64], &[bool], bool) -> f64,
 }
 
-/// The registry written by `build.rs` (`LAWS`, `LP_LAWS`, `SKIPPED`, `UNDEFINED_SYMBOLS`,
+/// The registry written by `build.rs` (`LAWS`, `LP_LAWS`, `SKIPPED`, `ST_SKIPPED`, `UNDEFINED_SYMBOLS`,
 /// `DRIVERS`, `LP_DRIVERS`, `CLANG_CHECKED`). Its adaptors convert to and from the law's
 /// real type, which is `f64` for most laws.
 #[allow(clippy::unnecessary_cast, non_camel_case_types)]
@@ -208,7 +209,7 @@ mod registry {
 }
 pub use registry::{
     CLANG_CHECKED, DRIVERS, LAWS, LP_DRIVERS, LP_LAWS, OUTPUT_FEEDBACK, QP_DRIVERS, QP_LAWS,
-    SKIPPED, UNDEFINED_SYMBOLS,
+    SKIPPED, ST_SKIPPED, UNDEFINED_SYMBOLS,
 };
 
 /// `per_law_tests!(check)`: one `#[test]` per generated law, named after it, calling

@@ -1,11 +1,11 @@
-//! `icgen --target c|rust LAW.toml [-o DIR] [--allow-uncertified]`: the main job.
+//! `icgen --target c|rust|st LAW.toml [-o DIR] [--allow-uncertified]`: the main job.
 
 use std::io::Write;
 use std::path::Path;
 
 use super::CliError;
 use crate::bst::Tree;
-use crate::codegen::{check_implicit_emittable, generate, generate_implicit, CodegenError, Target};
+use crate::codegen::{check_emittable, generate, generate_implicit, CodegenError, Target};
 use crate::control::ProblemLaw;
 use crate::sets::ProblemSets;
 use crate::spec::load_problem;
@@ -22,9 +22,7 @@ pub fn emit(
     let p = load_problem(path)?;
     // An implicit law this version has no embedded solver for: say so before the
     // (possibly long) sets.
-    if !p.law.explicit {
-        check_implicit_emittable(&p)?;
-    }
+    check_emittable(&p, target)?;
     // The banner carries the hash of exactly the bytes that were read.
     let source = std::fs::read(path).map_err(CliError::io("read", path))?;
     let sets = ProblemSets::compute(&p, super::progress::observer().as_ref())?;

@@ -22,7 +22,8 @@ pub use error::CliError;
 ///
 /// icgen reads a law.toml problem description (a polytopic uncertain plant, its
 /// constraint sets and the chosen controllers), computes the invariant sets and the
-/// explicit law, certifies it, and emits dependency-free C or Rust that evaluates it:
+/// explicit law, certifies it, and emits dependency-free C, Rust or IEC 61131-3
+/// Structured Text that evaluates it:
 ///
 ///   icgen --target c law.toml -o out/
 ///
@@ -45,10 +46,11 @@ pub struct Cli {
     pub emit: EmitArgs,
 }
 
-/// The main job: `icgen --target c|rust LAW.toml [-o DIR] [--allow-uncertified]`.
+/// The main job: `icgen --target c|rust|st LAW.toml [-o DIR] [--allow-uncertified]`.
 #[derive(Debug, clap::Args)]
 pub struct EmitArgs {
-    /// Emit code for TARGET: `c` writes PREFIX.h and PREFIX.c, `rust` writes PREFIX.rs.
+    /// Emit code for TARGET: `c` writes PREFIX.h and PREFIX.c, `rust` writes PREFIX.rs,
+    /// `st` writes PREFIX.st (IEC 61131-3 Structured Text, explicit laws).
     #[arg(long, value_enum, value_name = "TARGET", requires = "law")]
     pub target: Option<TargetArg>,
     /// The law.toml file.
@@ -62,13 +64,15 @@ pub struct EmitArgs {
     pub allow_uncertified: bool,
 }
 
-/// `--target c|rust`.
+/// `--target c|rust|st`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum TargetArg {
     /// C99 (also valid C++): PREFIX.h and PREFIX.c.
     C,
     /// A no_std Rust module: PREFIX.rs.
     Rust,
+    /// IEC 61131-3 Structured Text: PREFIX.st, one FUNCTION_BLOCK (explicit laws).
+    St,
 }
 
 /// Subcommands.
@@ -231,7 +235,7 @@ pub fn run(cli: &Cli) -> Result<(), (Option<PathBuf>, Error)> {
             return Err((
                 Some(law.clone()),
                 CliError::Usage(
-                    "say what to emit with --target c or --target rust, or use a subcommand (icgen --help)"
+                    "say what to emit with --target c, --target rust or --target st, or use a subcommand (icgen --help)"
                         .into(),
                 )
                 .into(),
@@ -240,6 +244,7 @@ pub fn run(cli: &Cli) -> Result<(), (Option<PathBuf>, Error)> {
         let target = match target {
             TargetArg::C => crate::codegen::Target::C,
             TargetArg::Rust => crate::codegen::Target::Rust,
+            TargetArg::St => crate::codegen::Target::St,
         };
         let out = std::io::stdout();
         let mut out = out.lock();

@@ -17,7 +17,7 @@
 //!    as typed numbers and indices (checked finite and representable in the chosen real
 //!    type), the policies, the byte count, and the banner that states what the law
 //!    guarantees (or, for an implicit law, what it rests on);
-//! 2. `c::render` / `rust::render` (`render_lp`, `render_qp`): each target's templates and its syntax
+//! 2. `c::render` / `rust::render` (`render_lp`, `render_qp`) / `st::render`: each target's templates and its syntax
 //!    (type names, literal formatting) as askama filters.
 //!
 //! The output depends only on the input bytes and the icgen version: no timestamps, no
@@ -32,6 +32,7 @@ mod lp_emission;
 mod output_feedback;
 mod qp_emission;
 mod rust;
+mod st;
 
 pub use emission::{Emission, InputSet};
 pub use lp_emission::LpEmission;
@@ -91,6 +92,14 @@ pub enum CodegenError {
         /// What to do about it, as a clause appended to the message.
         hint: &'static str,
     },
+    /// The law cannot be written in this target.
+    #[error("cannot emit --target {target}: {what}")]
+    TargetUnsupported {
+        /// The `--target` spelling.
+        target: &'static str,
+        /// Why, and what to do instead, as a clause.
+        what: String,
+    },
     /// A stage before rendering failed where it cannot for valid input (a bug in icgen).
     #[error("bug in icgen: {0}")]
     Internal(String),
@@ -112,6 +121,7 @@ impl CodegenError {
             CodegenError::NoExplicitLaw { .. }
                 | CodegenError::ImplicitNotEmittable { .. }
                 | CodegenError::NotRepresentable { .. }
+                | CodegenError::TargetUnsupported { .. }
         )
     }
 }
@@ -124,6 +134,8 @@ pub enum Target {
     C,
     /// `<prefix>.rs`, a `#![no_std]`-compatible module without `unsafe`.
     Rust,
+    /// `<prefix>.st`, an IEC 61131-3 Structured Text function block.
+    St,
 }
 
 impl Target {
@@ -132,6 +144,7 @@ impl Target {
         match self {
             Target::C => "c",
             Target::Rust => "rust",
+            Target::St => "st",
         }
     }
 }
@@ -151,7 +164,7 @@ pub struct Generated {
     /// The language the files are written in.
     pub target: Target,
     /// The emitted files in a fixed order: for C the header then the source; for Rust
-    /// one module.
+    /// one module; for ST one function block.
     pub files: Vec<EmittedFile>,
     /// Tree and table figures.
     pub report: Report,
@@ -188,6 +201,7 @@ pub fn generate(
     let files = match target {
         Target::C => c::render(&model)?,
         Target::Rust => rust::render(&model)?,
+        Target::St => st::render(&model)?,
     };
     Ok(Generated {
         target,
@@ -289,6 +303,27 @@ pub fn check_implicit_emittable(p: &Problem) -> Result<(), CodegenError> {
     Ok(())
 }
 
+/// Whether the law of `p` can be emitted as `target` (checked before the sets are
+/// computed): [`check_implicit_emittable`] for an implicit law, and the implicit laws
+/// that a target has no embedded solver for.
+pub fn check_emittable(p: &Problem, target: Target) -> Result<(), CodegenError> {
+    if p.law.explicit {
+        return Ok(());
+    }
+    check_implicit_emittable(p)?;
+    if target == Target::St {
+        return Err(CodegenError::TargetUnsupported {
+            target: "st",
+            what: format!(
+                "the implicit {} law needs an embedded solver, which the Structured Text target \
+                 does not have yet; use --target c or --target rust, or law.explicit = true",
+                p.law.kind.as_str()
+            ),
+        });
+    }
+    Ok(())
+}
+
 /// Emits `target` code for the implicit law `l` of `p`: interpolating control via LP
 /// (4.10) with a saturated outer controller, solved online by the embedded LP kernel,
 /// or MPC and interpolation via QP, solved online by the embedded QP kernel; `sets` are
@@ -301,7 +336,7 @@ pub fn generate_implicit(
     sets: &crate::sets::ProblemSets,
     target: Target,
 ) -> Result<GeneratedLp, CodegenError> {
-    check_implicit_emittable(p)?;
+    check_emittable(p, target)?;
     let generated =
         |solver, files, n_rows, nz, iteration_cap, worst_case_multiply_adds, table_bytes| {
             GeneratedLp {
@@ -320,6 +355,11 @@ pub fn generate_implicit(
         let files = match target {
             Target::C => c::render_qp(&m)?,
             Target::Rust => rust::render_qp(&m)?,
+            Target::St => {
+                return Err(CodegenError::Internal(
+                    "generate_implicit reached the ST target, which check_emittable refuses".into(),
+                ))
+            }
         };
         return Ok(generated(
             ImplicitSolver::Qp,
@@ -335,6 +375,11 @@ pub fn generate_implicit(
     let files = match target {
         Target::C => c::render_lp(&m)?,
         Target::Rust => rust::render_lp(&m)?,
+        Target::St => {
+            return Err(CodegenError::Internal(
+                "generate_implicit reached the ST target, which check_emittable refuses".into(),
+            ))
+        }
     };
     Ok(generated(
         ImplicitSolver::Lp,

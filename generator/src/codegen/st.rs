@@ -1,0 +1,663 @@
+//! The IEC 61131-3 Structured Text target: `<prefix>.st`, one `FUNCTION_BLOCK <prefix>`
+//! with the tables as `VAR CONSTANT` arrays and the runtime kernel copied verbatim from
+//! `runtime-st/icgen_kernel.st` as its body. The syntax of ST — type names, literals,
+//! array bounds — is the `filters` module; the tables come from the [`Emission`]
+//! model, padded to one entry where the law has none (ST has no empty arrays).
+//!
+//! Why a `FUNCTION_BLOCK` and not a `FUNCTION`: the law has several outputs (u, the
+//! status, c*), which a function block returns as named outputs in every IEC 61131-3
+//! implementation (`VAR_OUTPUT` of functions is not accepted everywhere), and a function
+//! block is what PLC programmers instantiate per control loop.
+//!
+//! Names: the function block is the only global name, and it is the prefix; its
+//! constants and work variables are local to it (IEC 61131-3 scopes a POU's variables
+//! to the POU), so two laws coexist in one project. The prefix is checked to be a
+//! standard ST identifier that is neither a keyword nor one of those local names (ST is
+//! case-insensitive).
+
+use askama::Template;
+
+use super::emission::InputSet;
+use super::{CodegenError, Emission, EmittedFile};
+
+/// The hand-written kernel, the body of every emitted explicit law's function block.
+pub(crate) const KERNEL: &str = include_str!("../../../runtime-st/icgen_kernel.st");
+
+/// The names the emitted function block declares inside itself (its interface, its
+/// constants, its tables and the kernel's work variables).
+const LOCAL_NAMES: &[&str] = &[
+    "x",
+    "u",
+    "c",
+    "status",
+    "status_in_domain",
+    "status_out_of_domain",
+    "status_not_finite",
+    "nx",
+    "nu",
+    "nout",
+    "coefficient_max",
+    "n_internal",
+    "root",
+    "depth",
+    "max_leaf_rows",
+    "u_is_box",
+    "n_u",
+    "out_of_domain_safe",
+    "hyperplane_a",
+    "hyperplane_b",
+    "node_hyperplane",
+    "node_left",
+    "node_right",
+    "leaf_law",
+    "law_f",
+    "law_g",
+    "law_x0",
+    "box_lower",
+    "box_upper",
+    "leaf_rows_begin",
+    "leaf_rows",
+    "domain_a",
+    "domain_b",
+    "u_lower",
+    "u_upper",
+    "u_a",
+    "u_b",
+    "safe_input",
+    "i",
+    "j",
+    "k",
+    "r",
+    "h",
+    "node",
+    "leaf",
+    "law",
+    "level",
+    "first",
+    "last",
+    "s",
+    "q",
+    "scale",
+    "inside",
+    "safe",
+    "dx",
+    "out",
+];
+
+/// IEC 61131-3 (3rd edition) keywords and standard type and function names that a prefix
+/// must not be (lower case; ST is case-insensitive).
+const RESERVED: &[&str] = &[
+    "abs",
+    "acos",
+    "action",
+    "add",
+    "and",
+    "and_then",
+    "any",
+    "array",
+    "asin",
+    "at",
+    "atan",
+    "bool",
+    "by",
+    "byte",
+    "case",
+    "char",
+    "class",
+    "concat",
+    "configuration",
+    "constant",
+    "continue",
+    "cos",
+    "ctd",
+    "ctu",
+    "ctud",
+    "date",
+    "date_and_time",
+    "dint",
+    "div",
+    "do",
+    "dt",
+    "dword",
+    "else",
+    "elsif",
+    "end_action",
+    "end_case",
+    "end_class",
+    "end_configuration",
+    "end_for",
+    "end_function",
+    "end_function_block",
+    "end_if",
+    "end_interface",
+    "end_method",
+    "end_namespace",
+    "end_program",
+    "end_repeat",
+    "end_resource",
+    "end_step",
+    "end_struct",
+    "end_transition",
+    "end_type",
+    "end_var",
+    "end_while",
+    "eq",
+    "exit",
+    "exp",
+    "expt",
+    "extends",
+    "false",
+    "final",
+    "for",
+    "from",
+    "function",
+    "function_block",
+    "ge",
+    "gt",
+    "if",
+    "implements",
+    "initial_step",
+    "int",
+    "interface",
+    "internal",
+    "limit",
+    "lint",
+    "ln",
+    "ldate",
+    "ldt",
+    "le",
+    "log",
+    "lreal",
+    "lt",
+    "ltime",
+    "lword",
+    "max",
+    "method",
+    "min",
+    "mod",
+    "move",
+    "mul",
+    "mux",
+    "namespace",
+    "ne",
+    "non_retain",
+    "not",
+    "null",
+    "of",
+    "on",
+    "or",
+    "or_else",
+    "overlap",
+    "override",
+    "priority",
+    "private",
+    "program",
+    "protected",
+    "public",
+    "read_only",
+    "read_write",
+    "real",
+    "ref",
+    "ref_to",
+    "repeat",
+    "resource",
+    "retain",
+    "return",
+    "rol",
+    "ror",
+    "sel",
+    "shl",
+    "shr",
+    "sin",
+    "single",
+    "sint",
+    "sqrt",
+    "step",
+    "string",
+    "struct",
+    "sub",
+    "super",
+    "tan",
+    "task",
+    "then",
+    "this",
+    "time",
+    "time_of_day",
+    "to",
+    "tod",
+    "tof",
+    "ton",
+    "tp",
+    "transition",
+    "true",
+    "trunc",
+    "type",
+    "udint",
+    "uint",
+    "ulint",
+    "until",
+    "using",
+    "usint",
+    "var",
+    "var_access",
+    "var_config",
+    "var_external",
+    "var_global",
+    "var_in_out",
+    "var_input",
+    "var_output",
+    "var_temp",
+    "wchar",
+    "while",
+    "with",
+    "word",
+    "wstring",
+    "xor",
+];
+
+/// Values of one emitted table, row by row (the last index varies fastest, as IEC
+/// 61131-3 initialises multi-dimensional arrays).
+enum Values {
+    Real(Vec<Vec<f64>>),
+    Index(Vec<Vec<usize>>),
+}
+
+/// One `VAR CONSTANT` array.
+struct Table {
+    name: &'static str,
+    doc: &'static str,
+    /// Length of each dimension (all indices start at 0).
+    dims: Vec<usize>,
+    values: Values,
+}
+
+#[derive(Template)]
+#[template(path = "st/law.st", escape = "none")]
+struct Source<'a> {
+    m: &'a Emission,
+    banner: Vec<String>,
+    tables: Vec<Table>,
+    n_u: usize,
+    kernel: &'a str,
+}
+
+/// ST spellings of the emission model's types and numbers.
+mod filters {
+    use askama::{Result, Values};
+
+    pub use super::super::literal::shared_filters::indices;
+    use crate::spec::Real;
+
+    /// `LREAL` or `REAL`.
+    #[askama::filter_fn]
+    pub fn real_type(real: &Real, _: &dyn Values) -> Result<&'static str> {
+        Ok(match real {
+            Real::Double => "LREAL",
+            Real::Float => "REAL",
+        })
+    }
+
+    /// `USINT`, `UINT` or `UDINT` for 1, 2 or 4 bytes.
+    #[askama::filter_fn]
+    pub fn index_type(bytes: &usize, _: &dyn Values) -> Result<&'static str> {
+        Ok(match bytes {
+            1 => "USINT",
+            2 => "UINT",
+            _ => "UDINT",
+        })
+    }
+
+    /// `TRUE` or `FALSE`.
+    #[askama::filter_fn]
+    pub fn boolean(b: bool, _: &dyn Values) -> Result<&'static str> {
+        Ok(if b { "TRUE" } else { "FALSE" })
+    }
+
+    /// The last index of a dimension of `n >= 1` entries counted from 0.
+    #[askama::filter_fn]
+    pub fn last(n: &usize, _: &dyn Values) -> Result<usize> {
+        Ok(n.saturating_sub(1))
+    }
+
+    /// Array bounds `0..n1 - 1, 0..n2 - 1, ...`.
+    #[askama::filter_fn]
+    pub fn bounds(dims: &[usize], _: &dyn Values) -> Result<String> {
+        Ok(dims
+            .iter()
+            .map(|n| format!("0..{}", n.saturating_sub(1)))
+            .collect::<Vec<_>>()
+            .join(", "))
+    }
+
+    /// One number as an exact ST literal.
+    #[askama::filter_fn]
+    pub fn real(v: &f64, _: &dyn Values, real: &Real) -> Result<String> {
+        Ok(super::real_literal(*v, *real))
+    }
+
+    /// Numbers as exact ST literals, separated by ", ".
+    #[askama::filter_fn]
+    pub fn reals(v: &[f64], _: &dyn Values, real: &Real) -> Result<String> {
+        Ok(v.iter()
+            .map(|x| super::real_literal(*x, *real))
+            .collect::<Vec<_>>()
+            .join(", "))
+    }
+}
+
+/// The ST literal of the finite `v` in the real type `real`.
+///
+/// IEC 61131-3 writes a real literal as `digits.digits` with an optional exponent
+/// (`E-7`); a bare `1e-7` is not one. So this is Rust's shortest round-trip decimal
+/// (`{:?}`, the string C and Rust get too, see `literal.rs`) with `.0` added to an
+/// exponent form that has no point and the exponent letter written `E`.
+///
+/// For `REAL` the value is first rounded to f32, then printed as the shortest decimal
+/// of *that f32 value as an f64* (`0.1` becomes `0.10000000149011612`): an IDE that
+/// reads the literal as LREAL and converts it to REAL, and one that reads it as REAL
+/// directly, both get exactly the rounded f32 (the decimal is within half an f64 unit
+/// of an f32 value, so no double rounding can cross an f32 midpoint). The shortest f32
+/// string would be ambiguous under the first reading.
+pub(crate) fn real_literal(v: f64, real: crate::spec::Real) -> String {
+    let v = match real {
+        crate::spec::Real::Double => v,
+        crate::spec::Real::Float => v as f32 as f64,
+    };
+    let s = format!("{v:?}");
+    match s.split_once('e') {
+        Some((mantissa, exponent)) if mantissa.contains('.') => format!("{mantissa}E{exponent}"),
+        Some((mantissa, exponent)) => format!("{mantissa}.0E{exponent}"),
+        None => s,
+    }
+}
+
+/// Whether `name` is an IEC 61131-3 identifier: a letter or an underscore followed by a
+/// letter or digit, then letters and digits with single underscores between them, not
+/// ending in an underscore.
+fn is_st_identifier(name: &str) -> bool {
+    let b = name.as_bytes();
+    let Some(&first) = b.first() else {
+        return false;
+    };
+    if !(first.is_ascii_alphabetic() || first == b'_') || name.ends_with('_') {
+        return false;
+    }
+    if name.contains("__") {
+        return false;
+    }
+    b.iter().all(|c| c.is_ascii_alphanumeric() || *c == b'_')
+}
+
+/// Refuses a prefix that cannot name the function block.
+fn check_prefix(prefix: &str) -> Result<(), CodegenError> {
+    let refuse = |why: String| {
+        Err(CodegenError::TargetUnsupported {
+            target: "st",
+            what: format!(
+                "codegen.prefix = {prefix:?} cannot name the Structured Text function block: {why}; \
+                 choose another codegen.prefix"
+            ),
+        })
+    };
+    let lower = prefix.to_ascii_lowercase();
+    if !is_st_identifier(prefix) {
+        return refuse(
+            "an IEC 61131-3 identifier has no double underscore and does not end in one".into(),
+        );
+    }
+    if RESERVED.contains(&lower.as_str()) {
+        return refuse("it is an IEC 61131-3 keyword or standard name".into());
+    }
+    if LOCAL_NAMES.contains(&lower.as_str()) {
+        return refuse(
+            "the function block declares a variable of that name (ST is case-insensitive)".into(),
+        );
+    }
+    Ok(())
+}
+
+/// The banner in an ST comment: the C banner's lines, with the C-specific compiler
+/// advice replaced and no comment delimiter inside.
+fn st_banner(lines: &[String]) -> Vec<String> {
+    lines
+        .iter()
+        .map(|line| {
+            if line.starts_with("Do not compile with -ffast-math") {
+                "The NaN test ((v - v) = 0.0) relies on IEEE 754 arithmetic: do not enable floating-point exceptions for this POU.".to_string()
+            } else if line.starts_with("Status (return value)") {
+                line.replacen("Status (return value)", "Status (output status)", 1)
+            } else {
+                line.replace("(*", "( *").replace("*)", "* )")
+            }
+        })
+        .collect()
+}
+
+/// `rows`, or one row of `width` zeros when there are none.
+fn padded_real(rows: &[Vec<f64>], width: usize) -> Vec<Vec<f64>> {
+    if rows.is_empty() {
+        vec![vec![0.0; width.max(1)]]
+    } else {
+        rows.to_vec()
+    }
+}
+
+/// `v` as one row, or `[0]` when empty.
+fn padded_index(v: &[usize]) -> Vec<Vec<usize>> {
+    vec![if v.is_empty() { vec![0] } else { v.to_vec() }]
+}
+
+/// The tables of `m` in the kernel's names and order.
+fn tables(m: &Emission) -> (Vec<Table>, usize) {
+    let nx = m.nx;
+    let nu = m.nu;
+    let real1 = |name, doc, v: &[f64]| Table {
+        name,
+        doc,
+        dims: vec![v.len().max(1)],
+        values: Values::Real(vec![if v.is_empty() { vec![0.0] } else { v.to_vec() }]),
+    };
+    let real2 = |name, doc, rows: &[Vec<f64>], width: usize| {
+        let rows = padded_real(rows, width);
+        Table {
+            name,
+            doc,
+            dims: vec![rows.len(), width],
+            values: Values::Real(rows),
+        }
+    };
+    let index1 = |name, doc, v: &[usize]| Table {
+        name,
+        doc,
+        dims: vec![v.len().max(1)],
+        values: Values::Index(padded_index(v)),
+    };
+    let mut t = vec![
+        real2(
+            "hyperplane_a",
+            "Tree: the tested hyperplanes a.x <= b (left).",
+            &m.hyperplane_a,
+            nx,
+        ),
+        real1("hyperplane_b", "Their offsets.", &m.hyperplane_b),
+        index1(
+            "node_hyperplane",
+            "Per internal node: its hyperplane, and the child codes (below N_INTERNAL: a node; otherwise leaf code - N_INTERNAL).",
+            &m.node_hyperplane,
+        ),
+        index1("node_left", "Child for a.x <= b.", &m.node_left),
+        index1("node_right", "Child for a.x > b.", &m.node_right),
+        index1("leaf_law", "Per leaf: its law.", &m.leaf_law),
+    ];
+    let law_f: Vec<Vec<f64>> = m.law_f.iter().flatten().cloned().collect();
+    t.push(Table {
+        name: "law_f",
+        doc: if m.emit_coefficient {
+            "Affine laws out = g + F (x - x0), the last row c*, each around a point x0 of its regions: F."
+        } else {
+            "Affine laws out = g + F (x - x0), each around a point x0 of its regions: F."
+        },
+        dims: vec![m.n_laws(), m.n_out, nx],
+        values: Values::Real(law_f),
+    });
+    t.push(real2("law_g", "g.", &m.law_g, m.n_out));
+    t.push(real2("law_x0", "x0.", &m.law_x0, nx));
+    t.push(real1(
+        "box_lower",
+        "Domain: its bounding box (with the slack).",
+        &m.box_lower,
+    ));
+    t.push(real1("box_upper", "Upper corner.", &m.box_upper));
+    t.push(index1(
+        "leaf_rows_begin",
+        "Per leaf l: its domain rows are leaf_rows[begin[l] .. begin[l + 1] - 1].",
+        &m.leaf_rows_begin,
+    ));
+    t.push(index1("leaf_rows", "The rows.", &m.leaf_rows));
+    t.push(real2(
+        "domain_a",
+        "Domain rows a.x <= b (with the slack).",
+        &m.domain_a,
+        nx,
+    ));
+    t.push(real1("domain_b", "Their offsets.", &m.domain_b));
+    let n_u = match &m.input_set {
+        InputSet::Box { lower, upper } => {
+            t.push(real1("u_lower", "Input set U: lower bounds.", lower));
+            t.push(real1("u_upper", "Upper bounds.", upper));
+            t.push(real2("u_a", "Unused (U is a box).", &[], nu));
+            t.push(real1("u_b", "Unused (U is a box).", &[]));
+            1
+        }
+        InputSet::Polytope { a, b } => {
+            t.push(real1("u_lower", "Unused (U is a polytope).", &[]));
+            t.push(real1("u_upper", "Unused (U is a polytope).", &[]));
+            t.push(real2("u_a", "Input set U: rows a.u <= b.", a, nu));
+            t.push(real1("u_b", "Their offsets (positive).", b));
+            b.len()
+        }
+    };
+    t.push(real1(
+        "safe_input",
+        "The input for non-finite states (and outside the domain with the safe policy).",
+        &m.safe_input,
+    ));
+    (t, n_u)
+}
+
+/// `<prefix>.st` of an explicit law.
+pub(super) fn render(m: &Emission) -> Result<Vec<EmittedFile>, CodegenError> {
+    check_prefix(&m.prefix)?;
+    if m.output_feedback.is_some() {
+        return Err(CodegenError::TargetUnsupported {
+            target: "st",
+            what: "the step function of an input-output plant ([[plant.io]]) is not emitted in \
+                   Structured Text yet; use --target c or --target rust"
+                .into(),
+        });
+    }
+    let (tables, n_u) = tables(m);
+    let source = Source {
+        m,
+        banner: st_banner(&m.banner),
+        tables,
+        n_u,
+        kernel: KERNEL.trim_end(),
+    };
+    let text = source.render().map_err(|e| CodegenError::Template {
+        template: "st/law.st",
+        message: e.to_string(),
+    })?;
+    Ok(vec![EmittedFile {
+        name: format!("{}.st", m.prefix),
+        contents: text + "\n",
+    }])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::spec::Real;
+
+    #[test]
+    fn literals_are_iec_reals_that_round_trip() {
+        for v in [
+            0.0,
+            -0.0,
+            1.0,
+            0.1,
+            -0.5609,
+            1e-7,
+            5e-324,
+            f64::MAX,
+            f64::MIN_POSITIVE,
+            1.0 / 3.0,
+            -2.5e300,
+        ] {
+            let s = real_literal(v, Real::Double);
+            let back: f64 = s.parse().unwrap();
+            assert_eq!(back.to_bits(), v.to_bits(), "{v:e} printed as {s}");
+            let (mantissa, _) = s.split_once('E').unwrap_or((&s, ""));
+            assert!(mantissa.contains('.'), "{s} has no decimal point");
+            assert!(!s.contains('e'), "{s}: exponent letter E");
+        }
+        assert_eq!(real_literal(1e-7, Real::Double), "1.0E-7");
+        assert_eq!(real_literal(1.5e300, Real::Double), "1.5E300");
+        assert_eq!(real_literal(-0.0, Real::Double), "-0.0");
+    }
+
+    #[test]
+    fn float_literals_read_back_to_the_f32_either_way() {
+        for v in [0.1, 1.0 / 3.0, 1e-30, 3.0e38, -7.25, 1e-45] {
+            let s = real_literal(v, Real::Float);
+            let as_f32: f32 = s.parse().unwrap();
+            let via_f64 = s.parse::<f64>().unwrap() as f32;
+            assert_eq!(as_f32.to_bits(), (v as f32).to_bits(), "{v:e}: {s}");
+            assert_eq!(via_f64.to_bits(), (v as f32).to_bits(), "{v:e}: {s}");
+        }
+        assert_eq!(real_literal(0.1, Real::Float), "0.10000000149011612");
+    }
+
+    #[test]
+    fn prefixes_that_cannot_name_a_function_block_are_refused() {
+        for bad in ["a__b", "law_", "step", "real", "out", "node"] {
+            assert!(check_prefix(bad).is_err(), "{bad} accepted");
+        }
+        for good in ["ex4_1", "_law", "cstr_coefficient", "plant2"] {
+            assert!(check_prefix(good).is_ok(), "{good} refused");
+        }
+    }
+
+    #[test]
+    fn local_names_cover_the_kernel() {
+        // Every identifier the kernel body assigns or reads is one the function block
+        // declares, so a prefix cannot shadow it.
+        let mut body = String::new();
+        let mut rest = KERNEL;
+        while let Some(start) = rest.find("(*") {
+            body.push_str(&rest[..start]);
+            let end = rest[start..].find("*)").expect("a closed comment") + start + 2;
+            rest = &rest[end..];
+        }
+        body.push_str(rest);
+        let mut word = String::new();
+        let mut words = Vec::new();
+        for ch in body.chars().chain(std::iter::once(' ')) {
+            if ch.is_ascii_alphanumeric() || ch == '_' {
+                word.push(ch);
+            } else if !word.is_empty() {
+                words.push(std::mem::take(&mut word));
+            }
+        }
+        for w in words {
+            let lower = w.to_ascii_lowercase();
+            if w.chars().next().is_some_and(|c| c.is_ascii_digit()) {
+                continue;
+            }
+            assert!(
+                LOCAL_NAMES.contains(&lower.as_str()) || RESERVED.contains(&lower.as_str()),
+                "{w} in runtime-st/icgen_kernel.st is neither declared nor a keyword"
+            );
+        }
+    }
+}

@@ -1,0 +1,592 @@
+//! The Structured Text target: every emitted `<prefix>.st` (written by build.rs next to
+//! the law's C) is parsed and statically checked by the third-party `iec61131` parser,
+//! and executed by the test crate's interpreter of the emitted subset
+//! (`icgen_equivalence::st`, IEC 61131-3 semantics: bounds-checked arrays, inclusive FOR
+//! bounds, REAL in f32 and LREAL in f64 arithmetic); the executed ST must equal the
+//! emitted C bit for bit (u, c* and status) at every equivalence test point — random
+//! states of the domain, region vertices, points on region facets and tree hyperplanes,
+//! states just and far outside the domain, huge states whose law overflows, NaN and
+//! infinities.
+
+use std::path::PathBuf;
+
+use icgen_equivalence::points::{Reference, States};
+use icgen_equivalence::st::{parse, Instance};
+use icgen_equivalence::{EmittedLaw, Output, LAWS, LP_LAWS, QP_LAWS, ST_SKIPPED};
+
+fn st_path(dir: &str, prefix: &str) -> PathBuf {
+    PathBuf::from(dir).join(format!("{prefix}.st"))
+}
+
+/// The emitted ST of `law`, or `None` when the ST target refuses it (with its reason in
+/// `ST_SKIPPED`).
+fn st_source(law: &EmittedLaw) -> Option<String> {
+    let path = st_path(law.dir, law.prefix);
+    match std::fs::read_to_string(&path) {
+        Ok(text) => Some(text),
+        Err(_) => {
+            assert!(
+                ST_SKIPPED.iter().any(|(n, _)| *n == law.name),
+                "{}: no {} and no reason in ST_SKIPPED",
+                law.name,
+                path.display()
+            );
+            None
+        }
+    }
+}
+
+/// A fresh instance of the single function block of `text`, named `prefix`.
+fn instance(name: &str, prefix: &str, text: &str) -> Instance {
+    let fbs = parse(text).unwrap_or_else(|e| panic!("{name}: the ST interpreter rejects it: {e}"));
+    assert_eq!(fbs.len(), 1, "{name}: one function block");
+    assert_eq!(fbs[0].name, prefix.to_ascii_uppercase());
+    Instance::new(&fbs[0]).unwrap_or_else(|e| panic!("{name}: {e}"))
+}
+
+/// One call of the function block at `x`.
+fn st_eval(inst: &mut Instance, law: &EmittedLaw, x: &[f64]) -> Output {
+    inst.set_reals("x", x).unwrap();
+    inst.call()
+        .unwrap_or_else(|e| panic!("{}: at x = {x:?} the ST fails: {e}", law.name));
+    Output {
+        status: inst.int("status").unwrap() as i32,
+        u: inst.reals("u").unwrap(),
+        c: if law.coefficient {
+            Some(inst.reals("c").unwrap()[0])
+        } else {
+            None
+        },
+    }
+}
+
+/// `a.x - b` in the kernel's order and the law's real type.
+fn tie_residual(a: &[f64], b: f64, x: &[f64], float: bool) -> f64 {
+    if float {
+        let mut s = 0.0f32;
+        for (aj, xj) in a.iter().zip(x) {
+            s += (*aj as f32) * (*xj as f32);
+        }
+        (s - b as f32) as f64
+    } else {
+        let mut s = 0.0f64;
+        for (aj, xj) in a.iter().zip(x) {
+            s += aj * xj;
+        }
+        s - b
+    }
+}
+
+/// One unit in the last place up (`dir > 0`) or down, in the law's real type.
+fn next_real(v: f64, dir: f64, float: bool) -> f64 {
+    if float {
+        let f = v as f32;
+        let up = dir > 0.0;
+        let bits = f.to_bits();
+        let next = if f == 0.0 {
+            f32::from_bits(1) * if up { 1.0 } else { -1.0 }
+        } else if (f > 0.0) == up {
+            f32::from_bits(bits + 1)
+        } else {
+            f32::from_bits(bits - 1)
+        };
+        next as f64
+    } else if dir > 0.0 {
+        v.next_up()
+    } else {
+        v.next_down()
+    }
+}
+
+/// States on which some tested hyperplane's `a.x <= b` holds with equality, as the
+/// kernel computes it (see `st_equals_c`).
+fn exact_ties(law: &EmittedLaw, r: &Reference, facets: &[nalgebra::DVector<f64>]) -> Vec<Vec<f64>> {
+    let mut out = Vec::new();
+    for x in facets.iter().take(400) {
+        for (a, b) in &r.tree.hyperplanes {
+            let (a, b) = (a.as_slice(), *b);
+            let x: Vec<f64> = x
+                .iter()
+                .map(|v| if law.float { *v as f32 as f64 } else { *v })
+                .collect();
+            if tie_residual(a, b, &x, law.float).abs() > 1e-5 * (1.0 + b.abs()) {
+                continue;
+            }
+            'coordinates: for j in 0..x.len() {
+                if a[j] == 0.0 {
+                    continue;
+                }
+                let mut y = x.clone();
+                for _ in 0..64 {
+                    let d = tie_residual(a, b, &y, law.float);
+                    if d == 0.0 {
+                        out.push(y);
+                        break 'coordinates;
+                    }
+                    y[j] = next_real(y[j], -d * a[j], law.float);
+                }
+            }
+        }
+    }
+    out
+}
+
+fn same_bits(a: &Output, b: &Output) -> bool {
+    a.status == b.status
+        && a.u.len() == b.u.len()
+        && a.u
+            .iter()
+            .zip(&b.u)
+            .all(|(x, y)| x.to_bits() == y.to_bits())
+        && match (a.c, b.c) {
+            (Some(x), Some(y)) => x.to_bits() == y.to_bits(),
+            (None, None) => true,
+            _ => false,
+        }
+}
+
+/// Every explicit law's ST equals its C bit for bit at every test point, with one
+/// instance kept across all calls (an FB instance keeps its VAR between calls, so a
+/// result that depended on a previous call would show).
+fn st_equals_c(law: &EmittedLaw) {
+    let Some(text) = st_source(law) else {
+        return;
+    };
+    let mut inst = instance(law.name, law.prefix, &text);
+    let r = Reference::compute(law.toml);
+    let states = States::new(&r, 0x51_u64 ^ law.nx as u64);
+    let mut points: Vec<Vec<f64>> = states
+        .inside()
+        .chain(&states.outside)
+        .map(|x| x.as_slice().to_vec())
+        .collect();
+    points.extend(states.non_finite.iter().cloned());
+    // Exact ties: points of region facets moved by a few units in the last place until
+    // the kernel's dot product equals the tested hyperplane's offset (the tie goes left
+    // in both).
+    let ties = exact_ties(law, &r, &states.facets);
+    if !r.tree.hyperplanes.is_empty() {
+        assert!(!ties.is_empty(), "{}: no exact tie found", law.name);
+    }
+    points.extend(ties);
+    // States whose affine law overflows (status 1, the safe input), the extremes of
+    // the real type, subnormals and signed zeros.
+    let nx = law.nx;
+    for v in [
+        1e300,
+        -1e300,
+        f64::MAX,
+        -f64::MAX,
+        1e-310,
+        -0.0,
+        0.0,
+        3.0e38,
+    ] {
+        points.push(vec![v; nx]);
+        let mut one = vec![0.0; nx];
+        one[nx - 1] = v;
+        points.push(one);
+    }
+    let mut statuses = [0usize; 3];
+    for x in &points {
+        let c = (law.c_eval)(x);
+        let st = st_eval(&mut inst, law, x);
+        assert!(
+            same_bits(&c, &st),
+            "{}: at x = {x:?} the ST returned {st:?}, the C {c:?}",
+            law.name
+        );
+        statuses[st.status as usize] += 1;
+    }
+    assert!(
+        points.len() >= 10_000,
+        "{}: only {} points",
+        law.name,
+        points.len()
+    );
+    assert!(
+        statuses.iter().all(|&n| n > 0),
+        "{}: every status is met: {statuses:?}",
+        law.name
+    );
+}
+
+icgen_equivalence::include_per_law_tests!();
+per_law_tests!(st_equals_c);
+
+/// Every law of the registry either has its ST, or the ST target said why not; the
+/// reasons are the documented ones (an implicit law, an input-output plant).
+#[test]
+fn every_law_has_its_st_or_a_reason() {
+    let mut emitted = 0;
+    for law in LAWS {
+        if st_source(law).is_some() {
+            emitted += 1;
+        }
+    }
+    assert!(emitted >= 10, "only {emitted} ST files");
+    for (name, why) in ST_SKIPPED {
+        assert!(
+            why.starts_with("cannot emit --target st: ")
+                && (why.contains("input-output plant") || why.contains("implicit")),
+            "{name}: {why}"
+        );
+    }
+    for l in LP_LAWS {
+        assert!(ST_SKIPPED.iter().any(|(n, _)| *n == l.name), "{}", l.name);
+        assert!(!st_path(l.dir, l.prefix).exists(), "{}", l.name);
+    }
+    for l in QP_LAWS {
+        assert!(ST_SKIPPED.iter().any(|(n, _)| *n == l.name), "{}", l.name);
+    }
+}
+
+/// The file with its array initialisers `:= [ ... ]` removed. `iec61131` 0.7.0 has no
+/// array initialisation (its expression parser has no case for `[`, so
+/// `a : ARRAY[0..1] OF LREAL := [1.0, 2.0];` fails with "Unexpected token in expression:
+/// LBracket"), and standard ST has no other way to give a constant array its values;
+/// the interpreter's parser reads the lists and checks each one's length against its
+/// array (see `st_equals_c`).
+fn without_array_initialisers(text: &str) -> String {
+    let mut out = String::new();
+    let mut rest = text;
+    while let Some(at) = rest.find(":= [") {
+        out.push_str(&rest[..at]);
+        let close = rest[at..].find(']').expect("a closed initialiser") + at;
+        rest = &rest[close + 1..];
+    }
+    out.push_str(rest);
+    out
+}
+
+/// Names a statement list reads or writes, upper case.
+fn names_in(stmts: &[iec61131::Statement], out: &mut Vec<String>) {
+    use iec61131::Statement as S;
+    for s in stmts {
+        match s {
+            S::Assignment { target, value, .. } => {
+                variable_names(target, out);
+                expression_names(value, out);
+            }
+            S::If {
+                condition,
+                then_body,
+                elsif_parts,
+                else_body,
+                ..
+            } => {
+                expression_names(condition, out);
+                names_in(then_body, out);
+                for (c, b) in elsif_parts {
+                    expression_names(c, out);
+                    names_in(b, out);
+                }
+                if let Some(b) = else_body {
+                    names_in(b, out);
+                }
+            }
+            S::For {
+                control_var,
+                start,
+                end,
+                step,
+                body,
+                ..
+            } => {
+                out.push(control_var.to_ascii_uppercase());
+                expression_names(start, out);
+                expression_names(end, out);
+                if let Some(s) = step {
+                    expression_names(s, out);
+                }
+                names_in(body, out);
+            }
+            S::Exit { .. } => {}
+            other => panic!("statement outside the emitted subset: {other:?}"),
+        }
+    }
+}
+
+fn variable_names(v: &iec61131::Variable, out: &mut Vec<String>) {
+    use iec61131::Variable as V;
+    match v {
+        V::Simple(n) => out.push(n.to_ascii_uppercase()),
+        V::ArrayAccess { base, indices } => {
+            variable_names(base, out);
+            for i in indices {
+                expression_names(i, out);
+            }
+        }
+        other => panic!("a pointer, direct or member access in the emitted ST: {other:?}"),
+    }
+}
+
+fn expression_names(e: &iec61131::Expression, out: &mut Vec<String>) {
+    use iec61131::Expression as E;
+    match e {
+        E::Literal(_) => {}
+        E::Variable(v) => variable_names(v, out),
+        E::Unary { operand, .. } => expression_names(operand, out),
+        E::Binary { left, right, .. } => {
+            expression_names(left, out);
+            expression_names(right, out);
+        }
+        E::Parenthesized(x) => expression_names(x, out),
+        E::Call { function, .. } => panic!("a call of {function} in the emitted ST"),
+    }
+}
+
+/// Every emitted ST file parses with `iec61131` (one FUNCTION_BLOCK named after the
+/// prefix), and its statements stay in the emitted subset: only assignments, IF, FOR and
+/// EXIT (no WHILE, REPEAT, CASE, RETURN, calls or pointers), every name declared, FOR
+/// bounds that are constants, no unreachable code, and a bounded nesting depth.
+#[test]
+fn emitted_st_parses_with_iec61131() {
+    use iec61131::analysis::{max_nesting_depth, CfgBuilder};
+    use iec61131::{Parser, PouDeclaration, TypeSpec};
+    let mut checked = 0;
+    for law in LAWS {
+        let Some(text) = st_source(law) else {
+            continue;
+        };
+        // The file as emitted fails exactly at its first array initialiser.
+        let whole = Parser::new(&text).parse();
+        let e = whole.expect_err("iec61131 0.7.0 has no array initialisation");
+        assert!(
+            e.message.contains("LBracket"),
+            "{}: iec61131 fails elsewhere than at an array initialiser: {e}",
+            law.name
+        );
+        let stripped = without_array_initialisers(&text);
+        let cu = Parser::new(&stripped)
+            .parse()
+            .unwrap_or_else(|e| panic!("{}: iec61131 rejects the ST: {e}", law.name));
+        assert_eq!(cu.declarations.len(), 1, "{}", law.name);
+        let PouDeclaration::FunctionBlock(fb) = &cu.declarations[0] else {
+            panic!("{}: not a FUNCTION_BLOCK", law.name);
+        };
+        assert_eq!(fb.name, law.prefix);
+        let body = fb.body.as_ref().expect("a body");
+        let declared: Vec<&iec61131::VarDecl> = fb
+            .inputs
+            .iter()
+            .chain(&fb.outputs)
+            .chain(&fb.vars)
+            .collect();
+        for d in &declared {
+            assert!(
+                !matches!(d.var_type, TypeSpec::Ref(_) | TypeSpec::UserDefined(_)),
+                "{}: {} has a pointer or user type",
+                law.name,
+                d.name
+            );
+        }
+        let constants: Vec<String> = fb
+            .vars
+            .iter()
+            .filter(|d| d.is_constant)
+            .map(|d| d.name.to_ascii_uppercase())
+            .collect();
+        assert!(
+            constants.len() >= 20,
+            "{}: the VAR CONSTANT tables",
+            law.name
+        );
+        let names: Vec<String> = declared
+            .iter()
+            .map(|d| d.name.to_ascii_uppercase())
+            .collect();
+        let mut used = Vec::new();
+        names_in(body, &mut used);
+        for n in &used {
+            assert!(names.contains(n), "{}: {n} is not declared", law.name);
+        }
+        // FOR loops run between constants.
+        fn for_ends(stmts: &[iec61131::Statement], out: &mut Vec<iec61131::Expression>) {
+            use iec61131::Statement as S;
+            for s in stmts {
+                match s {
+                    S::For { end, body, .. } => {
+                        out.push(end.clone());
+                        for_ends(body, out);
+                    }
+                    S::If {
+                        then_body,
+                        elsif_parts,
+                        else_body,
+                        ..
+                    } => {
+                        for_ends(then_body, out);
+                        for (_, b) in elsif_parts {
+                            for_ends(b, out);
+                        }
+                        if let Some(b) = else_body {
+                            for_ends(b, out);
+                        }
+                    }
+                    _ => {}
+                }
+            }
+        }
+        let mut ends = Vec::new();
+        for_ends(body, &mut ends);
+        assert!(ends.len() >= 10, "{}", law.name);
+        for end in &ends {
+            let mut refs = Vec::new();
+            expression_names(end, &mut refs);
+            for n in refs {
+                assert!(
+                    constants.contains(&n),
+                    "{}: a FOR bound reads the variable {n}",
+                    law.name
+                );
+            }
+        }
+        let cfg = CfgBuilder::new().build(body);
+        assert!(
+            cfg.unreachable_nodes().is_empty(),
+            "{}: unreachable code",
+            law.name
+        );
+        let depth = max_nesting_depth(body);
+        assert!(
+            (3..=6).contains(&depth),
+            "{}: nesting depth {depth}",
+            law.name
+        );
+        checked += 1;
+    }
+    assert!(checked >= 10, "only {checked} ST files checked");
+}
+
+/// The interpreter itself: bounds, FOR semantics, REAL arithmetic, no short circuit,
+/// and the refusals that make it a checker of the subset.
+#[test]
+fn interpreter_follows_the_standard() {
+    let run = |body: &str| -> Result<Instance, String> {
+        let text = format!(
+            "FUNCTION_BLOCK t\nVAR_INPUT x : REAL; END_VAR\nVAR_OUTPUT y : REAL; cnt : DINT; b : BOOL; END_VAR\n\
+             VAR CONSTANT N : DINT := 3; a : ARRAY[0..2] OF REAL := [0.1, 0.2, 0.3]; END_VAR\n\
+             VAR i : DINT; k : USINT; END_VAR\n{body}\nEND_FUNCTION_BLOCK\n"
+        );
+        let fbs = parse(&text).map_err(|e| e.to_string())?;
+        let mut inst = Instance::new(&fbs[0]).map_err(|e| e.to_string())?;
+        inst.call().map_err(|e| e.to_string())?;
+        Ok(inst)
+    };
+    // FOR bounds are inclusive; the sum is in f32, from the f32 table entries.
+    let i =
+        run("y := 0.0; FOR i := 0 TO N - 1 DO y := y + a[i]; cnt := cnt + 1; END_FOR;").unwrap();
+    assert_eq!(i.int("cnt").unwrap(), 3);
+    let want = 0.0f32 + 0.1f32 + 0.2f32 + 0.3f32;
+    assert_eq!(i.reals("y").unwrap()[0], want as f64);
+    // EXIT leaves the innermost loop only.
+    let i = run("FOR i := 0 TO 4 DO IF i = 2 THEN EXIT; END_IF; cnt := cnt + 1; END_FOR;").unwrap();
+    assert_eq!(i.int("cnt").unwrap(), 2);
+    // Out of bounds, overflow, type mixing, assignment to constants and unbounded loops
+    // are errors.
+    for bad in [
+        "FOR i := 0 TO N DO y := a[i]; END_FOR;",
+        "k := 255; k := k + 1;",
+        "y := 1;",
+        "N := 2;",
+        "x := 1.0;",
+        "FOR i := 0 TO cnt DO y := 0.0; END_FOR;",
+        "FOR i := 0 TO 2 DO i := 5; END_FOR;",
+        "WHILE b DO y := 0.0; END_WHILE;",
+        "y := SQRT(x);",
+        "y := a;",
+        "cnt := 1; cnt := cnt / 2;",
+    ] {
+        assert!(run(bad).is_err(), "accepted: {bad}");
+    }
+    // Both operands of AND are evaluated: an out-of-bounds right operand fails even when
+    // the left one is FALSE.
+    assert!(run("i := 7; b := FALSE AND a[i] > 0.0;").is_err());
+    assert!(run("i := 2; b := FALSE AND a[i] > 0.0;").is_ok());
+}
+
+/// `--target st` for a law it cannot emit is invalid input (exit 2) with a message that
+/// says why and what to do, before any set is computed.
+#[test]
+fn refuses_what_it_cannot_emit() {
+    use icgen::cli::{run, Cli, EmitArgs, TargetArg};
+    let dir = std::env::temp_dir().join(format!("icgen-st-refusals-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..");
+    let cases = [
+        (
+            "ex4_1_mpc_implicit",
+            std::fs::read_to_string(root.join("examples/ex4_1_mpc.toml"))
+                .unwrap()
+                .replace("explicit = true", "explicit = false"),
+            "implicit mpc law needs an embedded solver",
+        ),
+        (
+            "io",
+            std::fs::read_to_string(root.join("examples/ex6_1.toml")).unwrap(),
+            "input-output plant",
+        ),
+        (
+            "bad_prefix",
+            std::fs::read_to_string(root.join("examples/ex4_1.toml"))
+                .unwrap()
+                .replace("prefix = \"ex4_1\"", "prefix = \"node\""),
+            "function block declares a variable of that name",
+        ),
+    ];
+    for (name, text, why) in cases {
+        let law = dir.join(format!("{name}.toml"));
+        std::fs::write(&law, text).unwrap();
+        let cli = Cli {
+            command: None,
+            emit: EmitArgs {
+                target: Some(TargetArg::St),
+                law: Some(law.clone()),
+                out: dir.join("out"),
+                allow_uncertified: false,
+            },
+        };
+        let (_, e) = run(&cli).expect_err(name);
+        assert_eq!(e.exit_code(), 2, "{name}: {e}");
+        let msg = e.to_string();
+        assert!(
+            msg.contains("--target st") && msg.contains(why),
+            "{name}: {msg}"
+        );
+        assert!(!dir.join("out").join(format!("{name}.st")).exists());
+    }
+}
+
+/// The ST of Ex. 4.1 (double) and of its float variant is in tests/golden
+/// (`ICGEN_BLESS=1` rewrites it after an intended change), and a second computation of
+/// every stage gives the bytes build.rs wrote.
+#[test]
+fn emitted_st_matches_the_golden_files_and_is_deterministic() {
+    use icgen::codegen::{generate, Target};
+    let golden_dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("golden");
+    let bless = std::env::var_os("ICGEN_BLESS").is_some();
+    for name in ["ex4_1", "ex4_1_float"] {
+        let law = icgen_equivalence::law(name);
+        let file = format!("{}.st", law.prefix);
+        let emitted = std::fs::read_to_string(st_path(law.dir, law.prefix)).unwrap();
+        assert!(emitted.ends_with('\n') && !emitted.contains('\r'), "{file}");
+        let golden = golden_dir.join(&file);
+        if bless {
+            std::fs::write(&golden, &emitted).unwrap();
+        } else {
+            let expected = std::fs::read_to_string(&golden)
+                .unwrap_or_else(|e| panic!("{}: {e} (ICGEN_BLESS=1 writes it)", golden.display()));
+            assert!(
+                expected == emitted,
+                "{} differs from the emitted file; if the change is intended, rerun with ICGEN_BLESS=1",
+                golden.display()
+            );
+        }
+        let r = Reference::compute(law.toml);
+        let g = generate(&r.problem, &r.source, &r.law, &r.tree, Target::St, false).unwrap();
+        assert_eq!(g.files.len(), 1);
+        assert_eq!(g.files[0].name, file);
+        assert_eq!(g.files[0].contents, emitted, "{name}: a second run differs");
+    }
+}
