@@ -11,7 +11,8 @@
  *
  * The function block provides (REAL_T below is LREAL, or REAL with
  * codegen.real = "float"; the integer tables are USINT, UINT or UDINT):
- *   VAR_INPUT  x : ARRAY[0..NX - 1] OF REAL_T            the state
+ *   x : ARRAY[0..NX - 1] OF REAL_T    the state: VAR_INPUT, or for an input-output
+ *                            plant a VAR the function block computes from its history
  *   VAR_OUTPUT status : INT                              STATUS_* below
  *   VAR CONSTANT
  *     STATUS_IN_DOMAIN (0), STATUS_OUT_OF_DOMAIN (1), STATUS_NOT_FINITE (2) : INT

@@ -5,11 +5,25 @@
  *)
 FUNCTION_BLOCK {{ m.prefix }}
 (*
+{%- if let Some(of) = m.output_feedback %}
+ * Interface. Call the instance once per sample with the newest measured output:
+ * ctrl(y := measured); then read ctrl.u and ctrl.status. The instance keeps the
+ * history (y(k-1) .. y(k-{{ of.past }}), u(k-1) .. u(k-{{ of.past }})) between calls, so use one
+ * instance per control loop; it starts from a zero history.
+ *   y           the measured output y(k) (NY entries)
+ *   reset       TRUE: first set the history to y_init, u_init (row i: y(k-1-i),
+ *               u(k-1-i)), as after {{ of.past }} samples with those values
+ *   use_applied TRUE: first record u_applied as u(k-1) instead of the input this
+ *               instance returned (the actuator applied something else)
+ *   u       the input to apply (NU entries), written on every call; the state the law
+ *           is evaluated at is x = T z, z = [y(k), y(k-1), .., u(k-1), ..]
+{%- else %}
  * Interface. Call the instance once per sample: ctrl(x := state); then read ctrl.u
  * and ctrl.status. No state is kept between calls (the VAR block is work space), so
  * one instance may serve any number of calls.
  *   x       the state (NX entries)
  *   u       the input to apply (NU entries), written on every call
+{%- endif %}
 {%- if m.emit_coefficient %}
  *   c       the interpolation coefficient c*(x): 0 when the performance controller
  *           alone acts, {{ m.coefficient_max|real(m.real) }} when the outer controller alone acts
@@ -17,7 +31,16 @@ FUNCTION_BLOCK {{ m.prefix }}
  *   status  0 in the domain, 1 outside it, 2 a NaN or infinite state (see the banner)
  *)
 VAR_INPUT
+{%- if let Some(of) = m.output_feedback %}
+    y : ARRAY[0..{{ of.ny|last }}] OF {{ m.real|real_type }};
+    reset : BOOL;
+    y_init : ARRAY[0..{{ past_rows|last }}, 0..{{ of.ny|last }}] OF {{ m.real|real_type }};
+    u_init : ARRAY[0..{{ past_rows|last }}, 0..{{ m.nu|last }}] OF {{ m.real|real_type }};
+    use_applied : BOOL;
+    u_applied : ARRAY[0..{{ m.nu|last }}] OF {{ m.real|real_type }};
+{%- else %}
     x : ARRAY[0..{{ m.nx|last }}] OF {{ m.real|real_type }};
+{%- endif %}
 END_VAR
 VAR_OUTPUT
     u : ARRAY[0..{{ m.nu|last }}] OF {{ m.real|real_type }};
@@ -41,6 +64,17 @@ VAR CONSTANT
     U_IS_BOX : BOOL := {{ m.u_is_box()|boolean }};
     N_U : DINT := {{ n_u }};
     OUT_OF_DOMAIN_SAFE : BOOL := {{ m.out_of_domain_safe()|boolean }};
+{%- if let Some(of) = m.output_feedback %}
+    NY : DINT := {{ of.ny }};
+    PAST : DINT := {{ of.past }};
+    HISTORY_LEN : DINT := {{ of.nz }};
+    (* Output feedback ({{ of.kind }} realisation): x = T z. *)
+    of_t : ARRAY[0..{{ m.nx|last }}, 0..{{ of.nz|last }}] OF {{ m.real|real_type }} := [
+{%- for row in of.t %}
+        {{ row|reals(m.real) }}{% if !loop.last %},{% endif %}
+{%- endfor %}
+    ];
+{%- endif %}
 {%- for t in tables %}
     (* {{ t.doc }} *)
 {%- match t.values %}
@@ -78,7 +112,17 @@ VAR
     safe : BOOL;
     dx : ARRAY[0..{{ m.nx|last }}] OF {{ m.real|real_type }};
     out : ARRAY[0..{{ m.nu }}] OF {{ m.real|real_type }};
+{%- if let Some(of) = m.output_feedback %}
+    x : ARRAY[0..{{ m.nx|last }}] OF {{ m.real|real_type }};
+    z : ARRAY[0..{{ of.nz|last }}] OF {{ m.real|real_type }};
+    (* The history, kept between calls (row i: y(k-1-i), u(k-1-i)). *)
+    y_past : ARRAY[0..{{ past_rows|last }}, 0..{{ of.ny|last }}] OF {{ m.real|real_type }};
+    u_past : ARRAY[0..{{ past_rows|last }}, 0..{{ m.nu|last }}] OF {{ m.real|real_type }};
+{%- endif %}
 END_VAR
+{%- if m.output_feedback.is_some() %}
+{% include "st/output_feedback_state.st" %}
+{%- endif %}
 {{ kernel }}
 
 FOR i := 0 TO NU - 1 DO
@@ -86,5 +130,8 @@ FOR i := 0 TO NU - 1 DO
 END_FOR;
 {%- if m.emit_coefficient %}
 c := out[NU];
+{%- endif %}
+{%- if m.output_feedback.is_some() %}
+{% include "st/output_feedback_record.st" %}
 {%- endif %}
 END_FUNCTION_BLOCK

@@ -12,7 +12,9 @@ use std::path::PathBuf;
 
 use icgen_equivalence::points::{Reference, States};
 use icgen_equivalence::st::{parse, Instance};
-use icgen_equivalence::{EmittedLaw, Output, LAWS, LP_LAWS, QP_LAWS, ST_SKIPPED};
+use icgen_equivalence::{
+    EmittedLaw, Output, OutputFeedbackLoop, LAWS, LP_LAWS, OUTPUT_FEEDBACK, QP_LAWS, ST_SKIPPED,
+};
 
 fn st_path(dir: &str, prefix: &str) -> PathBuf {
     PathBuf::from(dir).join(format!("{prefix}.st"))
@@ -145,13 +147,18 @@ fn same_bits(a: &Output, b: &Output) -> bool {
         }
 }
 
-/// Every explicit law's ST equals its C bit for bit at every test point, with one
+/// Every explicit law of a state-space plant: its ST equals its C bit for bit at every
+/// test point, with one
 /// instance kept across all calls (an FB instance keeps its VAR between calls, so a
 /// result that depended on a previous call would show).
 fn st_equals_c(law: &EmittedLaw) {
     let Some(text) = st_source(law) else {
         return;
     };
+    if OUTPUT_FEEDBACK.iter().any(|o| o.name == law.name) {
+        // Its function block takes y, not x: `output_feedback_st_equals_c_step`.
+        return;
+    }
     let mut inst = instance(law.name, law.prefix, &text);
     let r = Reference::compute(law.toml);
     let states = States::new(&r, 0x51_u64 ^ law.nx as u64);
@@ -215,7 +222,7 @@ icgen_equivalence::include_per_law_tests!();
 per_law_tests!(st_equals_c);
 
 /// Every law of the registry either has its ST, or the ST target said why not; the
-/// reasons are the documented ones (an implicit law, an input-output plant).
+/// reason is the documented one (an implicit law).
 #[test]
 fn every_law_has_its_st_or_a_reason() {
     let mut emitted = 0;
@@ -224,11 +231,10 @@ fn every_law_has_its_st_or_a_reason() {
             emitted += 1;
         }
     }
-    assert!(emitted >= 10, "only {emitted} ST files");
+    assert_eq!(emitted, LAWS.len(), "every explicit law has its ST");
     for (name, why) in ST_SKIPPED {
         assert!(
-            why.starts_with("cannot emit --target st: ")
-                && (why.contains("input-output plant") || why.contains("implicit")),
+            why.starts_with("cannot emit --target st: the implicit "),
             "{name}: {why}"
         );
     }
@@ -523,11 +529,6 @@ fn refuses_what_it_cannot_emit() {
             "implicit mpc law needs an embedded solver",
         ),
         (
-            "io",
-            std::fs::read_to_string(root.join("examples/ex6_1.toml")).unwrap(),
-            "input-output plant",
-        ),
-        (
             "bad_prefix",
             std::fs::read_to_string(root.join("examples/ex4_1.toml"))
                 .unwrap()
@@ -589,4 +590,90 @@ fn emitted_st_matches_the_golden_files_and_is_deterministic() {
         assert_eq!(g.files[0].name, file);
         assert_eq!(g.files[0].contents, emitted, "{name}: a second run differs");
     }
+}
+
+/// The ST of an input-output plant's law against the emitted C step function: along
+/// random output sequences (from a zero history, and from a given one), with NaN and
+/// infinite outputs (which poison the state for the next PAST steps), outputs beyond Y,
+/// and recorded inputs replaced (`use_applied` against `<prefix>_history_set_input`), one
+/// instance returns the C's status and u bit for bit at every step.
+#[test]
+fn output_feedback_st_equals_c_step() {
+    use icgen::testing::SplitMix64;
+    let mut checked = 0;
+    for of in OUTPUT_FEEDBACK.iter().filter(|o| o.form == "explicit") {
+        let law = icgen_equivalence::law(of.name);
+        let text = st_source(law).expect("the ST of an explicit law");
+        let r = Reference::compute(law.toml);
+        let (lo, hi) = (&r.tree.tables.box_lower, &r.tree.tables.box_upper);
+        let mut rng = SplitMix64::new(0x57 ^ of.past as u64);
+        let mut statuses = [0usize; 3];
+        for run in 0..3 {
+            let mut inst = instance(of.name, of.prefix, &text);
+            // Run 0: the zero history both start from; runs 1, 2: a given history.
+            let y_init: Vec<f64> = (0..of.past * of.ny)
+                .map(|k| 0.3 * rng.range(lo[k % of.ny], hi[k % of.ny]))
+                .collect();
+            let u_init: Vec<f64> = (0..of.past * of.nu).map(|_| rng.range(-0.5, 0.5)).collect();
+            let mut c_loop: Box<dyn OutputFeedbackLoop> = if run == 0 {
+                (of.c_loop)(None, None)
+            } else {
+                (of.c_loop)(Some(&y_init), Some(&u_init))
+            };
+            let rows = of.past.max(1);
+            let pad = |v: &[f64], w: usize| {
+                let mut p = v.to_vec();
+                p.resize(rows * w, 0.0);
+                p
+            };
+            inst.set_reals("y_init", &pad(&y_init, of.ny)).unwrap();
+            inst.set_reals("u_init", &pad(&u_init, of.nu)).unwrap();
+            for k in 0..300 {
+                let scale = if k % 40 < 30 { 0.3 } else { 1.5 };
+                let mut y: Vec<f64> = (0..of.ny)
+                    .map(|j| scale * rng.range(lo[j], hi[j]))
+                    .collect();
+                if k == 50 {
+                    y[0] = f64::NAN;
+                }
+                if k == 120 {
+                    y[of.ny - 1] = f64::NEG_INFINITY;
+                }
+                let applied = (run == 2 && k % 7 == 3).then(|| {
+                    (0..of.nu)
+                        .map(|_| rng.range(-0.5, 0.5))
+                        .collect::<Vec<f64>>()
+                });
+                if let Some(a) = &applied {
+                    c_loop.set_input(a);
+                    inst.set_reals("u_applied", a).unwrap();
+                }
+                inst.set_bool("use_applied", applied.is_some()).unwrap();
+                inst.set_bool("reset", run > 0 && k == 0).unwrap();
+                inst.set_reals("y", &y).unwrap();
+                inst.call()
+                    .unwrap_or_else(|e| panic!("{}: step {k} of run {run}: {e}", of.name));
+                let st = Output {
+                    status: inst.int("status").unwrap() as i32,
+                    u: inst.reals("u").unwrap(),
+                    c: None,
+                };
+                let c = c_loop.step(&y);
+                let c = Output { c: None, ..c };
+                assert!(
+                    same_bits(&c, &st),
+                    "{}: step {k} of run {run} (y = {y:?}): the ST returned {st:?}, the C {c:?}",
+                    of.name
+                );
+                statuses[st.status as usize] += 1;
+            }
+        }
+        assert!(
+            statuses.iter().all(|&n| n > 0),
+            "{}: every status is met: {statuses:?}",
+            of.name
+        );
+        checked += 1;
+    }
+    assert!(checked >= 4, "only {checked} input-output laws");
 }

@@ -6,8 +6,10 @@
 //!
 //! Why a `FUNCTION_BLOCK` and not a `FUNCTION`: the law has several outputs (u, the
 //! status, c*), which a function block returns as named outputs in every IEC 61131-3
-//! implementation (`VAR_OUTPUT` of functions is not accepted everywhere), and a function
-//! block is what PLC programmers instantiate per control loop.
+//! implementation (`VAR_OUTPUT` of functions is not accepted everywhere); for an
+//! input–output plant the instance keeps the history of outputs and inputs between
+//! calls, which a function cannot; and a function block is what PLC programmers
+//! instantiate per control loop.
 //!
 //! Names: the function block is the only global name, and it is the prefix; its
 //! constants and work variables are local to it (IEC 61131-3 scopes a POU's variables
@@ -82,6 +84,19 @@ const LOCAL_NAMES: &[&str] = &[
     "safe",
     "dx",
     "out",
+    "y",
+    "reset",
+    "y_init",
+    "u_init",
+    "use_applied",
+    "u_applied",
+    "ny",
+    "past",
+    "history_len",
+    "of_t",
+    "z",
+    "y_past",
+    "u_past",
 ];
 
 /// IEC 61131-3 (3rd edition) keywords and standard type and function names that a prefix
@@ -278,6 +293,9 @@ struct Source<'a> {
     banner: Vec<String>,
     tables: Vec<Table>,
     n_u: usize,
+    /// Rows of the history arrays: the past samples kept, at least 1 (ST has no empty
+    /// arrays).
+    past_rows: usize,
     kernel: &'a str,
 }
 
@@ -424,6 +442,8 @@ fn st_banner(lines: &[String]) -> Vec<String> {
         .map(|line| {
             if line.starts_with("Do not compile with -ffast-math") {
                 "The NaN test ((v - v) = 0.0) relies on IEEE 754 arithmetic: do not enable floating-point exceptions for this POU.".to_string()
+            } else if line.contains("_step(h, y, u) takes the measured y(k)") {
+                "  The function block takes the measured y(k) as its input y, builds x from it and the history it keeps, evaluates the law and records u in the history.".to_string()
             } else if line.starts_with("Status (return value)") {
                 line.replacen("Status (return value)", "Status (output status)", 1)
             } else {
@@ -442,10 +462,13 @@ fn padded_real(rows: &[Vec<f64>], width: usize) -> Vec<Vec<f64>> {
     }
 }
 
-/// `v` as one row, or `[0]` when empty.
-fn padded_index(v: &[usize]) -> Vec<Vec<usize>> {
-    vec![if v.is_empty() { vec![0] } else { v.to_vec() }]
+/// A one-dimensional table as lines of at most [`PER_LINE`] entries.
+fn lines<T: Clone>(v: &[T]) -> Vec<Vec<T>> {
+    v.chunks(PER_LINE).map(|c| c.to_vec()).collect()
 }
+
+/// Entries per line of a one-dimensional table.
+const PER_LINE: usize = 8;
 
 /// The tables of `m` in the kernel's names and order.
 fn tables(m: &Emission) -> (Vec<Table>, usize) {
@@ -455,7 +478,7 @@ fn tables(m: &Emission) -> (Vec<Table>, usize) {
         name,
         doc,
         dims: vec![v.len().max(1)],
-        values: Values::Real(vec![if v.is_empty() { vec![0.0] } else { v.to_vec() }]),
+        values: Values::Real(lines(if v.is_empty() { &[0.0] } else { v })),
     };
     let real2 = |name, doc, rows: &[Vec<f64>], width: usize| {
         let rows = padded_real(rows, width);
@@ -470,7 +493,7 @@ fn tables(m: &Emission) -> (Vec<Table>, usize) {
         name,
         doc,
         dims: vec![v.len().max(1)],
-        values: Values::Index(padded_index(v)),
+        values: Values::Index(lines(if v.is_empty() { &[0] } else { v })),
     };
     let mut t = vec![
         real2(
@@ -548,20 +571,13 @@ fn tables(m: &Emission) -> (Vec<Table>, usize) {
 /// `<prefix>.st` of an explicit law.
 pub(super) fn render(m: &Emission) -> Result<Vec<EmittedFile>, CodegenError> {
     check_prefix(&m.prefix)?;
-    if m.output_feedback.is_some() {
-        return Err(CodegenError::TargetUnsupported {
-            target: "st",
-            what: "the step function of an input-output plant ([[plant.io]]) is not emitted in \
-                   Structured Text yet; use --target c or --target rust"
-                .into(),
-        });
-    }
     let (tables, n_u) = tables(m);
     let source = Source {
         m,
         banner: st_banner(&m.banner),
         tables,
         n_u,
+        past_rows: m.output_feedback.as_ref().map_or(1, |of| of.past.max(1)),
         kernel: KERNEL.trim_end(),
     };
     let text = source.render().map_err(|e| CodegenError::Template {

@@ -516,6 +516,21 @@ impl Instance {
         Ok(())
     }
 
+    /// Sets the BOOL input `name`.
+    pub fn set_bool(&mut self, name: &str, value: bool) -> RResult<()> {
+        let key = name.to_ascii_uppercase();
+        let &s = self
+            .names
+            .get(&key)
+            .ok_or_else(|| RunError(format!("no input {key}")))?;
+        let slot = &mut self.slots[s];
+        if slot.section != Section::Input || slot.elem != Elem::Bool || !slot.dims.is_empty() {
+            return fail(format!("{key} is not a BOOL input"));
+        }
+        slot.data[0] = Val::B(value);
+        Ok(())
+    }
+
     /// The real variable `name`, all its elements, as f64 (REAL widened exactly).
     pub fn reals(&self, name: &str) -> RResult<Vec<f64>> {
         let slot = self.slot_named(name)?;
