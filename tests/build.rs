@@ -444,9 +444,6 @@ fn main() {
                 skipped.push((name.clone(), e.to_string()));
                 continue;
             }
-            if let Err(e) = check_emittable(&p, Target::St) {
-                st_skipped.push((name.clone(), e.to_string()));
-            }
             let sets =
                 ProblemSets::compute(&p, &Silent).unwrap_or_else(|e| panic!("{name}: sets: {e}"));
             let law = ProblemLaw::compute(&p, &sets).unwrap_or_else(|e| panic!("{name}: law: {e}"));
@@ -463,6 +460,20 @@ fn main() {
                 for f in g.files {
                     std::fs::write(dir.join(&f.name), f.contents).unwrap();
                 }
+            }
+            // Structured Text (tests/tests/st.rs): <prefix>.st of the laws it has a solver
+            // for, or the reason.
+            match check_emittable(&p, Target::St) {
+                Ok(()) => {
+                    let g = generate_implicit(&p, &source, &law, &sets, Target::St)
+                        .unwrap_or_else(|e| panic!("{name}: generate st: {e}"));
+                    let again = generate_implicit(&p, &source, &law, &sets, Target::St).unwrap();
+                    assert_eq!(g.files, again.files, "{name}: two ST renderings differ");
+                    for f in g.files {
+                        std::fs::write(dir.join(&f.name), f.contents).unwrap();
+                    }
+                }
+                Err(e) => st_skipped.push((name.clone(), e.to_string())),
             }
             output_feedback.extend(of(if solver == ImplicitSolver::Qp {
                 "qp"

@@ -114,7 +114,7 @@ VAR
     out : ARRAY[0..{{ m.nu }}] OF {{ m.real|real_type }};
 {%- if let Some(of) = m.output_feedback %}
     x : ARRAY[0..{{ m.nx|last }}] OF {{ m.real|real_type }};
-    z : ARRAY[0..{{ of.nz|last }}] OF {{ m.real|real_type }};
+    history : ARRAY[0..{{ of.nz|last }}] OF {{ m.real|real_type }};
     (* The history, kept between calls (row i: y(k-1-i), u(k-1-i)). *)
     y_past : ARRAY[0..{{ past_rows|last }}, 0..{{ of.ny|last }}] OF {{ m.real|real_type }};
     u_past : ARRAY[0..{{ past_rows|last }}, 0..{{ m.nu|last }}] OF {{ m.real|real_type }};

@@ -10,10 +10,12 @@
 
 use std::path::PathBuf;
 
+use icgen_equivalence::implicit::{convex_combination, LpReference};
 use icgen_equivalence::points::{Reference, States};
 use icgen_equivalence::st::{parse, Instance};
 use icgen_equivalence::{
-    EmittedLaw, Output, OutputFeedbackLoop, LAWS, LP_LAWS, OUTPUT_FEEDBACK, QP_LAWS, ST_SKIPPED,
+    EmittedLaw, LpEvaluator, LpLaw, LpOutput, LpWarm, Output, OutputFeedbackLoop, LAWS, LP_LAWS,
+    OUTPUT_FEEDBACK, QP_LAWS, ST_SKIPPED,
 };
 
 fn st_path(dir: &str, prefix: &str) -> PathBuf {
@@ -222,7 +224,7 @@ icgen_equivalence::include_per_law_tests!();
 per_law_tests!(st_equals_c);
 
 /// Every law of the registry either has its ST, or the ST target said why not; the
-/// reason is the documented one (an implicit law).
+/// reason is the documented one (an implicit law that needs the QP solver).
 #[test]
 fn every_law_has_its_st_or_a_reason() {
     let mut emitted = 0;
@@ -234,17 +236,19 @@ fn every_law_has_its_st_or_a_reason() {
     assert_eq!(emitted, LAWS.len(), "every explicit law has its ST");
     for (name, why) in ST_SKIPPED {
         assert!(
-            why.starts_with("cannot emit --target st: the implicit "),
+            why.starts_with("cannot emit --target st: the implicit ")
+                && why.contains("needs the embedded QP solver"),
             "{name}: {why}"
         );
     }
     for l in LP_LAWS {
-        assert!(ST_SKIPPED.iter().any(|(n, _)| *n == l.name), "{}", l.name);
-        assert!(!st_path(l.dir, l.prefix).exists(), "{}", l.name);
+        assert!(st_path(l.dir, l.prefix).exists(), "{}: no ST", l.name);
     }
     for l in QP_LAWS {
         assert!(ST_SKIPPED.iter().any(|(n, _)| *n == l.name), "{}", l.name);
+        assert!(!st_path(l.dir, l.prefix).exists(), "{}", l.name);
     }
+    assert_eq!(ST_SKIPPED.len(), QP_LAWS.len());
 }
 
 /// The file with its array initialisers `:= [ ... ]` removed. `iec61131` 0.7.0 has no
@@ -263,6 +267,12 @@ fn without_array_initialisers(text: &str) -> String {
     }
     out.push_str(rest);
     out
+}
+
+/// A law's name and prefix.
+struct Named {
+    name: &'static str,
+    prefix: &'static str,
 }
 
 /// Names a statement list reads or writes, upper case.
@@ -351,10 +361,15 @@ fn emitted_st_parses_with_iec61131() {
     use iec61131::analysis::{max_nesting_depth, CfgBuilder};
     use iec61131::{Parser, PouDeclaration, TypeSpec};
     let mut checked = 0;
-    for law in LAWS {
-        let Some(text) = st_source(law) else {
-            continue;
-        };
+    let files = LAWS
+        .iter()
+        .filter_map(|l| st_source(l).map(|t| (l.name, l.prefix, t)))
+        .chain(LP_LAWS.iter().map(|l| {
+            let text = std::fs::read_to_string(st_path(l.dir, l.prefix)).unwrap();
+            (l.name, l.prefix, text)
+        }));
+    for (name, prefix, text) in files {
+        let law = Named { name, prefix };
         // The file as emitted fails exactly at its first array initialiser.
         let whole = Parser::new(&text).parse();
         let e = whole.expect_err("iec61131 0.7.0 has no array initialisation");
@@ -456,7 +471,7 @@ fn emitted_st_parses_with_iec61131() {
         );
         let depth = max_nesting_depth(body);
         assert!(
-            (3..=6).contains(&depth),
+            (3..=12).contains(&depth),
             "{}: nesting depth {depth}",
             law.name
         );
@@ -526,7 +541,7 @@ fn refuses_what_it_cannot_emit() {
             std::fs::read_to_string(root.join("examples/ex4_1_mpc.toml"))
                 .unwrap()
                 .replace("explicit = true", "explicit = false"),
-            "implicit mpc law needs an embedded solver",
+            "implicit mpc law needs the embedded QP solver",
         ),
         (
             "bad_prefix",
@@ -559,7 +574,8 @@ fn refuses_what_it_cannot_emit() {
     }
 }
 
-/// The ST of Ex. 4.1 (double) and of its float variant is in tests/golden
+/// The ST of Ex. 4.1 (double), of its float variant and of the implicit LP law of Ex. 5.2
+/// is in tests/golden
 /// (`ICGEN_BLESS=1` rewrites it after an intended change), and a second computation of
 /// every stage gives the bytes build.rs wrote.
 #[test]
@@ -590,6 +606,29 @@ fn emitted_st_matches_the_golden_files_and_is_deterministic() {
         assert_eq!(g.files[0].name, file);
         assert_eq!(g.files[0].contents, emitted, "{name}: a second run differs");
     }
+    // The implicit LP law of Ex. 5.2 (the LP kernel and template).
+    let l = icgen_equivalence::lp_law("ex5_2_implicit");
+    let file = format!("{}.st", l.prefix);
+    let emitted = std::fs::read_to_string(st_path(l.dir, l.prefix)).unwrap();
+    let golden = golden_dir.join(&file);
+    if bless {
+        std::fs::write(&golden, &emitted).unwrap();
+    } else {
+        let expected = std::fs::read_to_string(&golden)
+            .unwrap_or_else(|e| panic!("{}: {e} (ICGEN_BLESS=1 writes it)", golden.display()));
+        assert!(
+            expected == emitted,
+            "{} differs from the emitted file; if the change is intended, rerun with ICGEN_BLESS=1",
+            golden.display()
+        );
+    }
+    let r = LpReference::get(l.toml);
+    let g = icgen::codegen::generate_implicit(&r.problem, &r.source, &r.law, &r.sets, Target::St)
+        .unwrap();
+    assert_eq!(
+        g.files[0].contents, emitted,
+        "ex5_2_implicit: a second run differs"
+    );
 }
 
 /// The ST of an input-output plant's law against the emitted C step function: along
@@ -601,11 +640,25 @@ fn emitted_st_matches_the_golden_files_and_is_deterministic() {
 fn output_feedback_st_equals_c_step() {
     use icgen::testing::SplitMix64;
     let mut checked = 0;
-    for of in OUTPUT_FEEDBACK.iter().filter(|o| o.form == "explicit") {
-        let law = icgen_equivalence::law(of.name);
-        let text = st_source(law).expect("the ST of an explicit law");
-        let r = Reference::compute(law.toml);
-        let (lo, hi) = (&r.tree.tables.box_lower, &r.tree.tables.box_upper);
+    for of in OUTPUT_FEEDBACK.iter().filter(|o| o.form != "qp") {
+        let (text, lo, hi) = if of.form == "explicit" {
+            let law = icgen_equivalence::law(of.name);
+            let text = st_source(law).expect("the ST of an explicit law");
+            let r = Reference::compute(law.toml);
+            let t = &r.tree.tables;
+            (
+                text,
+                t.box_lower.as_slice().to_vec(),
+                t.box_upper.as_slice().to_vec(),
+            )
+        } else {
+            let l = icgen_equivalence::lp_law(of.name);
+            let text = std::fs::read_to_string(st_path(l.dir, l.prefix)).unwrap();
+            let e = &LpReference::get(l.toml).emission;
+            let user =
+                |b: &[f64]| -> Vec<f64> { b.iter().zip(&e.x_unit).map(|(v, s)| v * s).collect() };
+            (text, user(&e.box_lower), user(&e.box_upper))
+        };
         let mut rng = SplitMix64::new(0x57 ^ of.past as u64);
         let mut statuses = [0usize; 3];
         for run in 0..3 {
@@ -675,5 +728,161 @@ fn output_feedback_st_equals_c_step() {
         );
         checked += 1;
     }
-    assert!(checked >= 4, "only {checked} input-output laws");
+    assert!(checked >= 5, "only {checked} input-output laws");
+}
+
+/// One call of an implicit LP law's function block at `x`; `cold`: reset the workspace
+/// to the cold basis first.
+fn st_lp_eval(inst: &mut Instance, name: &str, x: &[f64], cold: bool) -> LpOutput {
+    inst.set_reals("x", x).unwrap();
+    inst.set_bool("cold_start", cold).unwrap();
+    inst.call()
+        .unwrap_or_else(|e| panic!("{name}: at x = {x:?} the ST fails: {e}"));
+    LpOutput {
+        status: inst.int("status").unwrap() as i32,
+        u: inst.reals("u").unwrap(),
+        c: inst.reals("c").unwrap()[0],
+        pivots: inst.int("pivots").unwrap() as u32,
+    }
+}
+
+fn same_lp_bits(a: &LpOutput, b: &LpOutput) -> bool {
+    a.status == b.status
+        && a.pivots == b.pivots
+        && a.c.to_bits() == b.c.to_bits()
+        && a.u.len() == b.u.len()
+        && a.u
+            .iter()
+            .zip(&b.u)
+            .all(|(x, y)| x.to_bits() == y.to_bits())
+}
+
+/// The ST with its iteration cap set to `cap` (the C's `ICGEN_LP_ITERATION_CAP` override
+/// of the capped builds).
+fn with_cap(text: &str, cap: usize) -> String {
+    let line = text
+        .lines()
+        .find(|l| l.trim_start().starts_with("ITERATION_CAP : DINT := "))
+        .expect("an ITERATION_CAP line");
+    text.replacen(line, &format!("    ITERATION_CAP : DINT := {cap};"), 1)
+}
+
+/// Every implicit LP law of a state-space plant: its ST equals its C bit for bit (status,
+/// u, c*, pivots) — from a cold start at random domain states, states outside the domain
+/// and NaN/infinities; warm-started along that state sequence and along closed loops with
+/// random time-varying model combinations and disturbances, one instance against one C
+/// workspace; and, for the laws whose C is also built with an iteration cap of 1, with
+/// the same cap, where the solver falls back to the outer controller (status 3).
+fn st_lp_equals_c(l: &LpLaw) {
+    use icgen::testing::SplitMix64;
+    use nalgebra::{DMatrix, DVector};
+    if OUTPUT_FEEDBACK.iter().any(|o| o.name == l.name) {
+        // Its function block takes y, not x: `output_feedback_st_equals_c_step`.
+        return;
+    }
+    let text = std::fs::read_to_string(st_path(l.dir, l.prefix)).unwrap();
+    let r = LpReference::get(l.toml);
+    let mut statuses = [0usize; 4];
+    let mut check = |inst: &mut Instance,
+                     eval: LpEvaluator,
+                     warm: &mut LpWarm,
+                     x: &[f64],
+                     cold: bool,
+                     what: &str| {
+        if cold {
+            *warm = LpWarm::default();
+        }
+        let c = eval(x, warm);
+        let st = st_lp_eval(inst, l.name, x, cold);
+        assert!(
+            same_lp_bits(&c, &st),
+            "{} ({what}): at x = {x:?} the ST returned {st:?}, the C {c:?}",
+            l.name
+        );
+        statuses[st.status as usize] += 1;
+        c
+    };
+    // The interpreter scans every row at every pivot: fewer states for large LPs.
+    let count = (2_000_000 / (r.emission.n_rows * r.emission.nz)).clamp(100, 1500);
+    let random: Vec<Vec<f64>> = r
+        .random_states(count, 11)
+        .iter()
+        .map(|x| x.as_slice().to_vec())
+        .collect();
+    let mut others: Vec<Vec<f64>> = r
+        .outside_states(12)
+        .iter()
+        .map(|x| x.as_slice().to_vec())
+        .collect();
+    others.extend(r.non_finite_states());
+    let mut inst = instance(l.name, l.prefix, &text);
+    let mut warm = LpWarm::default();
+    for x in random.iter().chain(&others) {
+        check(&mut inst, l.c_eval, &mut warm, x, true, "cold");
+    }
+    // Warm starts from whatever the previous state left.
+    let mut inst = instance(l.name, l.prefix, &text);
+    let mut warm = LpWarm::default();
+    for (k, x) in random.iter().chain(&others).enumerate() {
+        check(&mut inst, l.c_eval, &mut warm, x, k == 0, "warm sequence");
+    }
+    // Closed loops.
+    let sys = &r.problem.system;
+    let mut rng = SplitMix64::new(42);
+    for x0 in r.ray_states(6, 7, 0.999) {
+        let mut inst = instance(l.name, l.prefix, &text);
+        let mut warm = LpWarm::default();
+        let mut x = x0.clone();
+        for step in 0..40 {
+            let out = check(
+                &mut inst,
+                l.c_eval,
+                &mut warm,
+                x.as_slice(),
+                step == 0,
+                "closed loop",
+            );
+            let lambda: Vec<f64> = sys
+                .model()
+                .vertices()
+                .iter()
+                .map(|_| rng.range(0.0, 1.0))
+                .collect();
+            let total: f64 = lambda.iter().sum();
+            let mut a = DMatrix::zeros(r.problem.nx(), r.problem.nx());
+            let mut b = DMatrix::zeros(r.problem.nx(), r.problem.nu());
+            for (v, li) in sys.model().vertices().iter().zip(&lambda) {
+                a += &v.a * (li / total);
+                b += &v.b * (li / total);
+            }
+            let mut next = &a * &x + &b * DVector::from_vec(out.u.clone());
+            if let Some(d) = sys.model().disturbance() {
+                next += d.d() * convex_combination(&r.w_vertices, &mut rng);
+            }
+            x = next;
+        }
+    }
+    if let Some(capped) = l.c_capped {
+        let capped_text = with_cap(&text, 1);
+        let mut inst = instance(l.name, l.prefix, &capped_text);
+        let mut warm = LpWarm::default();
+        for (k, x) in random.iter().take(count.min(500)).enumerate() {
+            check(&mut inst, capped, &mut warm, x, k % 50 == 0, "cap 1");
+        }
+        assert!(
+            statuses[3] > 0,
+            "{}: the cap-1 build never fell back",
+            l.name
+        );
+    }
+    assert!(
+        statuses[..3].iter().all(|&n| n > 0),
+        "{}: every status is met: {statuses:?}",
+        l.name
+    );
+}
+
+mod lp {
+    use super::*;
+    per_lp_law_tests!(st_lp_equals_c);
 }

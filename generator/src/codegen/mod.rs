@@ -311,12 +311,13 @@ pub fn check_emittable(p: &Problem, target: Target) -> Result<(), CodegenError> 
         return Ok(());
     }
     check_implicit_emittable(p)?;
-    if target == Target::St {
+    if target == Target::St && p.law.kind != crate::spec::LawKind::InterpolatingLp {
         return Err(CodegenError::TargetUnsupported {
             target: "st",
             what: format!(
-                "the implicit {} law needs an embedded solver, which the Structured Text target \
-                 does not have yet; use --target c or --target rust, or law.explicit = true",
+                "the implicit {} law needs the embedded QP solver, which the Structured Text \
+                 target does not have yet (it has the LP solver of interpolating-lp); use \
+                 --target c or --target rust, or law.explicit = true",
                 p.law.kind.as_str()
             ),
         });
@@ -357,7 +358,7 @@ pub fn generate_implicit(
             Target::Rust => rust::render_qp(&m)?,
             Target::St => {
                 return Err(CodegenError::Internal(
-                    "generate_implicit reached the ST target, which check_emittable refuses".into(),
+                    "generate_implicit reached the ST target with a QP law, which check_emittable refuses".into(),
                 ))
             }
         };
@@ -375,11 +376,7 @@ pub fn generate_implicit(
     let files = match target {
         Target::C => c::render_lp(&m)?,
         Target::Rust => rust::render_lp(&m)?,
-        Target::St => {
-            return Err(CodegenError::Internal(
-                "generate_implicit reached the ST target, which check_emittable refuses".into(),
-            ))
-        }
+        Target::St => st::render_lp(&m)?,
     };
     Ok(generated(
         ImplicitSolver::Lp,

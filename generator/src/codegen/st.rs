@@ -20,10 +20,13 @@
 use askama::Template;
 
 use super::emission::InputSet;
-use super::{CodegenError, Emission, EmittedFile};
+use super::{CodegenError, Emission, EmittedFile, LpEmission};
 
 /// The hand-written kernel, the body of every emitted explicit law's function block.
 pub(crate) const KERNEL: &str = include_str!("../../../runtime-st/icgen_kernel.st");
+
+/// The hand-written LP kernel, the body of every emitted implicit LP law's function block.
+pub(crate) const LP_KERNEL: &str = include_str!("../../../runtime-st/icgen_lp.st");
 
 /// The names the emitted function block declares inside itself (its interface, its
 /// constants, its tables and the kernel's work variables).
@@ -97,6 +100,78 @@ const LOCAL_NAMES: &[&str] = &[
     "z",
     "y_past",
     "u_past",
+    "history",
+    // The LP function block's own names.
+    "cold_start",
+    "pivots",
+    "status_solver_fallback",
+    "lp_optimal",
+    "lp_bad_start",
+    "lp_failed",
+    "nz",
+    "n_rows",
+    "n_param",
+    "n_domain",
+    "iteration_cap",
+    "degenerate_run",
+    "tol_primal",
+    "tol_dual",
+    "tol_pivot",
+    "tol_singular",
+    "c_zero",
+    "inner_in_domain",
+    "domain_implied",
+    "lp_a",
+    "lp_b0",
+    "lp_e",
+    "domain_slack",
+    "cold_basis",
+    "x_unit_inv",
+    "u_unit",
+    "gain_k",
+    "gain_ks",
+    "basis",
+    "p",
+    "it",
+    "attempt",
+    "entering",
+    "leaving",
+    "degenerate",
+    "made",
+    "failure",
+    "run_result",
+    "swap",
+    "v",
+    "t",
+    "t_max",
+    "best",
+    "l",
+    "worst",
+    "coefficient",
+    "outer",
+    "linear",
+    "lo",
+    "hi",
+    "in_box",
+    "in_omega_max",
+    "outside",
+    "in_dom",
+    "bad",
+    "finished",
+    "singular",
+    "bland",
+    "better",
+    "not_finite",
+    "xs",
+    "bp",
+    "cost",
+    "mult",
+    "d",
+    "rhs",
+    "tv",
+    "work",
+    "perm",
+    "m",
 ];
 
 /// IEC 61131-3 (3rd edition) keywords and standard type and function names that a prefix
@@ -444,6 +519,19 @@ fn st_banner(lines: &[String]) -> Vec<String> {
                 "The NaN test ((v - v) = 0.0) relies on IEEE 754 arithmetic: do not enable floating-point exceptions for this POU.".to_string()
             } else if line.contains("_step(h, y, u) takes the measured y(k)") {
                 "  The function block takes the measured y(k) as its input y, builds x from it and the history it keeps, evaluates the law and records u in the history.".to_string()
+            } else if line.starts_with("Workspace: ") {
+                "Workspace: the function block's variable basis (the warm-start basis), kept in the instance: one instance per control loop; cold_start := TRUE resets it.".to_string()
+            } else if line.starts_with("Work: at most ") {
+                line.replace("(ICGEN_LP_ITERATION_CAP)", "(ITERATION_CAP)")
+                    .replace(
+                        "three solves, the scan of every row",
+                        "three solves, the scan of every row (the ST always scans every row)",
+                    )
+                    .split("; about ")
+                    .next()
+                    .unwrap_or_default()
+                    .to_string()
+                    + "."
             } else if line.starts_with("Status (return value)") {
                 line.replacen("Status (return value)", "Status (output status)", 1)
             } else {
@@ -568,6 +656,106 @@ fn tables(m: &Emission) -> (Vec<Table>, usize) {
     (t, n_u)
 }
 
+#[derive(Template)]
+#[template(path = "st/lp_law.st", escape = "none")]
+struct LpSource<'a> {
+    m: &'a LpEmission,
+    banner: Vec<String>,
+    tables: Vec<Table>,
+    past_rows: usize,
+    kernel: &'a str,
+}
+
+/// The tables of an implicit LP law in the LP kernel's names and order.
+fn lp_tables(m: &LpEmission) -> Vec<Table> {
+    let real1 = |name, doc, v: &[f64]| Table {
+        name,
+        doc,
+        dims: vec![v.len().max(1)],
+        values: Values::Real(lines(if v.is_empty() { &[0.0] } else { v })),
+    };
+    let real2 = |name, doc, rows: &[Vec<f64>], width: usize| {
+        let rows = padded_real(rows, width);
+        Table {
+            name,
+            doc,
+            dims: vec![rows.len(), width],
+            values: Values::Real(rows),
+        }
+    };
+    vec![
+        real2(
+            "lp_a",
+            "LP rows a.z <= b0 + e.x~, z = (r', c), unit norm: Omega_max (the first N_PARAM, with e), the outer set (the next N_DOMAIN), c <= 1, -c <= 0.",
+            &m.lp_a,
+            m.nz,
+        ),
+        real1("lp_b0", "b0.", &m.lp_b0),
+        real2("lp_e", "e.", &m.lp_e, m.nx),
+        real1(
+            "domain_slack",
+            "Per outer row: the domain check's slack at z = (x~, 1).",
+            &m.domain_slack,
+        ),
+        Table {
+            name: "cold_basis",
+            doc: "The cold basis: optimal at a domain state, checked dual feasible.",
+            dims: vec![m.cold_basis.len()],
+            values: Values::Index(lines(&m.cold_basis)),
+        },
+        real1(
+            "box_lower",
+            "The domain's bounding box (normalised, with the slack).",
+            &m.box_lower,
+        ),
+        real1("box_upper", "Upper corner.", &m.box_upper),
+        real1(
+            "x_unit_inv",
+            "Units: x~ = x * x_unit_inv, u = u~ * u_unit (powers of two).",
+            &m.x_unit_inv,
+        ),
+        real1("u_unit", "u_unit.", &m.u_unit),
+        real2(
+            "gain_k",
+            "Gains (normalised): inner K.",
+            &m.gain_k,
+            m.nx,
+        ),
+        real2("gain_ks", "Outer K_s.", &m.gain_ks, m.nx),
+        real1(
+            "u_lower",
+            "The box U (normalised), also the saturation bounds.",
+            &m.u_lower,
+        ),
+        real1("u_upper", "Upper bounds.", &m.u_upper),
+        real1(
+            "safe_input",
+            "The input for non-finite states (and outside the domain with the safe policy), in the user's units.",
+            &m.safe_input,
+        ),
+    ]
+}
+
+/// `<prefix>.st` of an implicit LP law.
+pub(super) fn render_lp(m: &LpEmission) -> Result<Vec<EmittedFile>, CodegenError> {
+    check_prefix(&m.prefix)?;
+    let source = LpSource {
+        m,
+        banner: st_banner(&m.banner),
+        tables: lp_tables(m),
+        past_rows: m.output_feedback.as_ref().map_or(1, |of| of.past.max(1)),
+        kernel: LP_KERNEL.trim_end(),
+    };
+    let text = source.render().map_err(|e| CodegenError::Template {
+        template: "st/lp_law.st",
+        message: e.to_string(),
+    })?;
+    Ok(vec![EmittedFile {
+        name: format!("{}.st", m.prefix),
+        contents: text + "\n",
+    }])
+}
+
 /// `<prefix>.st` of an explicit law.
 pub(super) fn render(m: &Emission) -> Result<Vec<EmittedFile>, CodegenError> {
     check_prefix(&m.prefix)?;
@@ -645,11 +833,12 @@ mod tests {
     }
 
     #[test]
-    fn local_names_cover_the_kernel() {
-        // Every identifier the kernel body assigns or reads is one the function block
+    fn local_names_cover_the_kernels() {
+        // Every identifier the kernel bodies assign or read is one the function block
         // declares, so a prefix cannot shadow it.
+        let kernels = format!("{KERNEL}\n{LP_KERNEL}");
         let mut body = String::new();
-        let mut rest = KERNEL;
+        let mut rest = kernels.as_str();
         while let Some(start) = rest.find("(*") {
             body.push_str(&rest[..start]);
             let end = rest[start..].find("*)").expect("a closed comment") + start + 2;
@@ -672,7 +861,7 @@ mod tests {
             }
             assert!(
                 LOCAL_NAMES.contains(&lower.as_str()) || RESERVED.contains(&lower.as_str()),
-                "{w} in runtime-st/icgen_kernel.st is neither declared nor a keyword"
+                "{w} in runtime-st/ is neither declared nor a keyword"
             );
         }
     }
