@@ -1,0 +1,888 @@
+//! The Structured Text target: every emitted `<prefix>.st` (written by build.rs next to
+//! the law's C) is parsed and statically checked by the third-party `iec61131` parser,
+//! and executed by the test crate's interpreter of the emitted subset
+//! (`icgen_equivalence::st`, IEC 61131-3 semantics: bounds-checked arrays, inclusive FOR
+//! bounds, REAL in f32 and LREAL in f64 arithmetic); the executed ST must equal the
+//! emitted C bit for bit (u, c* and status) at every equivalence test point — random
+//! states of the domain, region vertices, points on region facets and tree hyperplanes,
+//! states just and far outside the domain, huge states whose law overflows, NaN and
+//! infinities.
+
+use std::path::PathBuf;
+
+use icgen_equivalence::implicit::{convex_combination, LpReference};
+use icgen_equivalence::points::{Reference, States};
+use icgen_equivalence::st::{parse, Instance};
+use icgen_equivalence::{
+    EmittedLaw, LpEvaluator, LpLaw, LpOutput, LpWarm, Output, OutputFeedbackLoop, LAWS, LP_LAWS,
+    OUTPUT_FEEDBACK, QP_LAWS, ST_SKIPPED,
+};
+
+fn st_path(dir: &str, prefix: &str) -> PathBuf {
+    PathBuf::from(dir).join(format!("{prefix}.st"))
+}
+
+/// The emitted ST of `law`, or `None` when the ST target refuses it (with its reason in
+/// `ST_SKIPPED`).
+fn st_source(law: &EmittedLaw) -> Option<String> {
+    let path = st_path(law.dir, law.prefix);
+    match std::fs::read_to_string(&path) {
+        Ok(text) => Some(text),
+        Err(_) => {
+            assert!(
+                ST_SKIPPED.iter().any(|(n, _)| *n == law.name),
+                "{}: no {} and no reason in ST_SKIPPED",
+                law.name,
+                path.display()
+            );
+            None
+        }
+    }
+}
+
+/// A fresh instance of the single function block of `text`, named `prefix`.
+fn instance(name: &str, prefix: &str, text: &str) -> Instance {
+    let fbs = parse(text).unwrap_or_else(|e| panic!("{name}: the ST interpreter rejects it: {e}"));
+    assert_eq!(fbs.len(), 1, "{name}: one function block");
+    assert_eq!(fbs[0].name, prefix.to_ascii_uppercase());
+    Instance::new(&fbs[0]).unwrap_or_else(|e| panic!("{name}: {e}"))
+}
+
+/// One call of the function block at `x`.
+fn st_eval(inst: &mut Instance, law: &EmittedLaw, x: &[f64]) -> Output {
+    inst.set_reals("x", x).unwrap();
+    inst.call()
+        .unwrap_or_else(|e| panic!("{}: at x = {x:?} the ST fails: {e}", law.name));
+    Output {
+        status: inst.int("status").unwrap() as i32,
+        u: inst.reals("u").unwrap(),
+        c: if law.coefficient {
+            Some(inst.reals("c").unwrap()[0])
+        } else {
+            None
+        },
+    }
+}
+
+/// `a.x - b` in the kernel's order and the law's real type.
+fn tie_residual(a: &[f64], b: f64, x: &[f64], float: bool) -> f64 {
+    if float {
+        let mut s = 0.0f32;
+        for (aj, xj) in a.iter().zip(x) {
+            s += (*aj as f32) * (*xj as f32);
+        }
+        (s - b as f32) as f64
+    } else {
+        let mut s = 0.0f64;
+        for (aj, xj) in a.iter().zip(x) {
+            s += aj * xj;
+        }
+        s - b
+    }
+}
+
+/// One unit in the last place up (`dir > 0`) or down, in the law's real type.
+fn next_real(v: f64, dir: f64, float: bool) -> f64 {
+    if float {
+        let f = v as f32;
+        let up = dir > 0.0;
+        let bits = f.to_bits();
+        let next = if f == 0.0 {
+            f32::from_bits(1) * if up { 1.0 } else { -1.0 }
+        } else if (f > 0.0) == up {
+            f32::from_bits(bits + 1)
+        } else {
+            f32::from_bits(bits - 1)
+        };
+        next as f64
+    } else if dir > 0.0 {
+        v.next_up()
+    } else {
+        v.next_down()
+    }
+}
+
+/// States on which some tested hyperplane's `a.x <= b` holds with equality, as the
+/// kernel computes it (see `st_equals_c`).
+fn exact_ties(law: &EmittedLaw, r: &Reference, facets: &[nalgebra::DVector<f64>]) -> Vec<Vec<f64>> {
+    let mut out = Vec::new();
+    for x in facets.iter().take(400) {
+        for (a, b) in &r.tree.hyperplanes {
+            let (a, b) = (a.as_slice(), *b);
+            let x: Vec<f64> = x
+                .iter()
+                .map(|v| if law.float { *v as f32 as f64 } else { *v })
+                .collect();
+            if tie_residual(a, b, &x, law.float).abs() > 1e-5 * (1.0 + b.abs()) {
+                continue;
+            }
+            'coordinates: for j in 0..x.len() {
+                if a[j] == 0.0 {
+                    continue;
+                }
+                let mut y = x.clone();
+                for _ in 0..64 {
+                    let d = tie_residual(a, b, &y, law.float);
+                    if d == 0.0 {
+                        out.push(y);
+                        break 'coordinates;
+                    }
+                    y[j] = next_real(y[j], -d * a[j], law.float);
+                }
+            }
+        }
+    }
+    out
+}
+
+fn same_bits(a: &Output, b: &Output) -> bool {
+    a.status == b.status
+        && a.u.len() == b.u.len()
+        && a.u
+            .iter()
+            .zip(&b.u)
+            .all(|(x, y)| x.to_bits() == y.to_bits())
+        && match (a.c, b.c) {
+            (Some(x), Some(y)) => x.to_bits() == y.to_bits(),
+            (None, None) => true,
+            _ => false,
+        }
+}
+
+/// Every explicit law of a state-space plant: its ST equals its C bit for bit at every
+/// test point, with one
+/// instance kept across all calls (an FB instance keeps its VAR between calls, so a
+/// result that depended on a previous call would show).
+fn st_equals_c(law: &EmittedLaw) {
+    let Some(text) = st_source(law) else {
+        return;
+    };
+    if OUTPUT_FEEDBACK.iter().any(|o| o.name == law.name) {
+        // Its function block takes y, not x: `output_feedback_st_equals_c_step`.
+        return;
+    }
+    let mut inst = instance(law.name, law.prefix, &text);
+    let r = Reference::compute(law.toml);
+    let states = States::new(&r, 0x51_u64 ^ law.nx as u64);
+    let mut points: Vec<Vec<f64>> = states
+        .inside()
+        .chain(&states.outside)
+        .map(|x| x.as_slice().to_vec())
+        .collect();
+    points.extend(states.non_finite.iter().cloned());
+    // Exact ties: points of region facets moved by a few units in the last place until
+    // the kernel's dot product equals the tested hyperplane's offset (the tie goes left
+    // in both).
+    let ties = exact_ties(law, &r, &states.facets);
+    if !r.tree.hyperplanes.is_empty() {
+        assert!(!ties.is_empty(), "{}: no exact tie found", law.name);
+    }
+    points.extend(ties);
+    // States whose affine law overflows (status 1, the safe input), the extremes of
+    // the real type, subnormals and signed zeros.
+    let nx = law.nx;
+    for v in [
+        1e300,
+        -1e300,
+        f64::MAX,
+        -f64::MAX,
+        1e-310,
+        -0.0,
+        0.0,
+        3.0e38,
+    ] {
+        points.push(vec![v; nx]);
+        let mut one = vec![0.0; nx];
+        one[nx - 1] = v;
+        points.push(one);
+    }
+    let mut statuses = [0usize; 3];
+    for x in &points {
+        let c = (law.c_eval)(x);
+        let st = st_eval(&mut inst, law, x);
+        assert!(
+            same_bits(&c, &st),
+            "{}: at x = {x:?} the ST returned {st:?}, the C {c:?}",
+            law.name
+        );
+        statuses[st.status as usize] += 1;
+    }
+    assert!(
+        points.len() >= 10_000,
+        "{}: only {} points",
+        law.name,
+        points.len()
+    );
+    assert!(
+        statuses.iter().all(|&n| n > 0),
+        "{}: every status is met: {statuses:?}",
+        law.name
+    );
+}
+
+icgen_equivalence::include_per_law_tests!();
+per_law_tests!(st_equals_c);
+
+/// Every law of the registry either has its ST, or the ST target said why not; the
+/// reason is the documented one (an implicit law that needs the QP solver).
+#[test]
+fn every_law_has_its_st_or_a_reason() {
+    let mut emitted = 0;
+    for law in LAWS {
+        if st_source(law).is_some() {
+            emitted += 1;
+        }
+    }
+    assert_eq!(emitted, LAWS.len(), "every explicit law has its ST");
+    for (name, why) in ST_SKIPPED {
+        assert!(
+            why.starts_with("cannot emit --target st: the implicit ")
+                && why.contains("needs the embedded QP solver"),
+            "{name}: {why}"
+        );
+    }
+    for l in LP_LAWS {
+        assert!(st_path(l.dir, l.prefix).exists(), "{}: no ST", l.name);
+    }
+    for l in QP_LAWS {
+        assert!(ST_SKIPPED.iter().any(|(n, _)| *n == l.name), "{}", l.name);
+        assert!(!st_path(l.dir, l.prefix).exists(), "{}", l.name);
+    }
+    assert_eq!(ST_SKIPPED.len(), QP_LAWS.len());
+}
+
+/// The file with its array initialisers `:= [ ... ]` removed. `iec61131` 0.7.0 has no
+/// array initialisation (its expression parser has no case for `[`, so
+/// `a : ARRAY[0..1] OF LREAL := [1.0, 2.0];` fails with "Unexpected token in expression:
+/// LBracket"), and standard ST has no other way to give a constant array its values;
+/// the interpreter's parser reads the lists and checks each one's length against its
+/// array (see `st_equals_c`).
+fn without_array_initialisers(text: &str) -> String {
+    let mut out = String::new();
+    let mut rest = text;
+    while let Some(at) = rest.find(":= [") {
+        out.push_str(&rest[..at]);
+        let close = rest[at..].find(']').expect("a closed initialiser") + at;
+        rest = &rest[close + 1..];
+    }
+    out.push_str(rest);
+    out
+}
+
+/// A law's name and prefix.
+struct Named {
+    name: &'static str,
+    prefix: &'static str,
+}
+
+/// Names a statement list reads or writes, upper case.
+fn names_in(stmts: &[iec61131::Statement], out: &mut Vec<String>) {
+    use iec61131::Statement as S;
+    for s in stmts {
+        match s {
+            S::Assignment { target, value, .. } => {
+                variable_names(target, out);
+                expression_names(value, out);
+            }
+            S::If {
+                condition,
+                then_body,
+                elsif_parts,
+                else_body,
+                ..
+            } => {
+                expression_names(condition, out);
+                names_in(then_body, out);
+                for (c, b) in elsif_parts {
+                    expression_names(c, out);
+                    names_in(b, out);
+                }
+                if let Some(b) = else_body {
+                    names_in(b, out);
+                }
+            }
+            S::For {
+                control_var,
+                start,
+                end,
+                step,
+                body,
+                ..
+            } => {
+                out.push(control_var.to_ascii_uppercase());
+                expression_names(start, out);
+                expression_names(end, out);
+                if let Some(s) = step {
+                    expression_names(s, out);
+                }
+                names_in(body, out);
+            }
+            S::Exit { .. } => {}
+            other => panic!("statement outside the emitted subset: {other:?}"),
+        }
+    }
+}
+
+fn variable_names(v: &iec61131::Variable, out: &mut Vec<String>) {
+    use iec61131::Variable as V;
+    match v {
+        V::Simple(n) => out.push(n.to_ascii_uppercase()),
+        V::ArrayAccess { base, indices } => {
+            variable_names(base, out);
+            for i in indices {
+                expression_names(i, out);
+            }
+        }
+        other => panic!("a pointer, direct or member access in the emitted ST: {other:?}"),
+    }
+}
+
+fn expression_names(e: &iec61131::Expression, out: &mut Vec<String>) {
+    use iec61131::Expression as E;
+    match e {
+        E::Literal(_) => {}
+        E::Variable(v) => variable_names(v, out),
+        E::Unary { operand, .. } => expression_names(operand, out),
+        E::Binary { left, right, .. } => {
+            expression_names(left, out);
+            expression_names(right, out);
+        }
+        E::Parenthesized(x) => expression_names(x, out),
+        E::Call { function, .. } => panic!("a call of {function} in the emitted ST"),
+    }
+}
+
+/// Every emitted ST file parses with `iec61131` (one FUNCTION_BLOCK named after the
+/// prefix), and its statements stay in the emitted subset: only assignments, IF, FOR and
+/// EXIT (no WHILE, REPEAT, CASE, RETURN, calls or pointers), every name declared, FOR
+/// bounds that are constants, no unreachable code, and a bounded nesting depth.
+#[test]
+fn emitted_st_parses_with_iec61131() {
+    use iec61131::analysis::{max_nesting_depth, CfgBuilder};
+    use iec61131::{Parser, PouDeclaration, TypeSpec};
+    let mut checked = 0;
+    let files = LAWS
+        .iter()
+        .filter_map(|l| st_source(l).map(|t| (l.name, l.prefix, t)))
+        .chain(LP_LAWS.iter().map(|l| {
+            let text = std::fs::read_to_string(st_path(l.dir, l.prefix)).unwrap();
+            (l.name, l.prefix, text)
+        }));
+    for (name, prefix, text) in files {
+        let law = Named { name, prefix };
+        // The file as emitted fails exactly at its first array initialiser.
+        let whole = Parser::new(&text).parse();
+        let e = whole.expect_err("iec61131 0.7.0 has no array initialisation");
+        assert!(
+            e.message.contains("LBracket"),
+            "{}: iec61131 fails elsewhere than at an array initialiser: {e}",
+            law.name
+        );
+        let stripped = without_array_initialisers(&text);
+        let cu = Parser::new(&stripped)
+            .parse()
+            .unwrap_or_else(|e| panic!("{}: iec61131 rejects the ST: {e}", law.name));
+        assert_eq!(cu.declarations.len(), 1, "{}", law.name);
+        let PouDeclaration::FunctionBlock(fb) = &cu.declarations[0] else {
+            panic!("{}: not a FUNCTION_BLOCK", law.name);
+        };
+        assert_eq!(fb.name, law.prefix);
+        let body = fb.body.as_ref().expect("a body");
+        let declared: Vec<&iec61131::VarDecl> = fb
+            .inputs
+            .iter()
+            .chain(&fb.outputs)
+            .chain(&fb.vars)
+            .collect();
+        for d in &declared {
+            assert!(
+                !matches!(d.var_type, TypeSpec::Ref(_) | TypeSpec::UserDefined(_)),
+                "{}: {} has a pointer or user type",
+                law.name,
+                d.name
+            );
+        }
+        let constants: Vec<String> = fb
+            .vars
+            .iter()
+            .filter(|d| d.is_constant)
+            .map(|d| d.name.to_ascii_uppercase())
+            .collect();
+        assert!(
+            constants.len() >= 20,
+            "{}: the VAR CONSTANT tables",
+            law.name
+        );
+        let names: Vec<String> = declared
+            .iter()
+            .map(|d| d.name.to_ascii_uppercase())
+            .collect();
+        let mut used = Vec::new();
+        names_in(body, &mut used);
+        for n in &used {
+            assert!(names.contains(n), "{}: {n} is not declared", law.name);
+        }
+        // FOR loops run between constants.
+        fn for_ends(stmts: &[iec61131::Statement], out: &mut Vec<iec61131::Expression>) {
+            use iec61131::Statement as S;
+            for s in stmts {
+                match s {
+                    S::For { end, body, .. } => {
+                        out.push(end.clone());
+                        for_ends(body, out);
+                    }
+                    S::If {
+                        then_body,
+                        elsif_parts,
+                        else_body,
+                        ..
+                    } => {
+                        for_ends(then_body, out);
+                        for (_, b) in elsif_parts {
+                            for_ends(b, out);
+                        }
+                        if let Some(b) = else_body {
+                            for_ends(b, out);
+                        }
+                    }
+                    _ => {}
+                }
+            }
+        }
+        let mut ends = Vec::new();
+        for_ends(body, &mut ends);
+        assert!(ends.len() >= 10, "{}", law.name);
+        for end in &ends {
+            let mut refs = Vec::new();
+            expression_names(end, &mut refs);
+            for n in refs {
+                assert!(
+                    constants.contains(&n),
+                    "{}: a FOR bound reads the variable {n}",
+                    law.name
+                );
+            }
+        }
+        let cfg = CfgBuilder::new().build(body);
+        assert!(
+            cfg.unreachable_nodes().is_empty(),
+            "{}: unreachable code",
+            law.name
+        );
+        let depth = max_nesting_depth(body);
+        assert!(
+            (3..=12).contains(&depth),
+            "{}: nesting depth {depth}",
+            law.name
+        );
+        checked += 1;
+    }
+    assert!(checked >= 10, "only {checked} ST files checked");
+}
+
+/// The interpreter itself: bounds, FOR semantics, REAL arithmetic, no short circuit,
+/// and the refusals that make it a checker of the subset.
+#[test]
+fn interpreter_follows_the_standard() {
+    let run = |body: &str| -> Result<Instance, String> {
+        let text = format!(
+            "FUNCTION_BLOCK t\nVAR_INPUT x : REAL; END_VAR\nVAR_OUTPUT y : REAL; cnt : DINT; b : BOOL; END_VAR\n\
+             VAR CONSTANT N : DINT := 3; a : ARRAY[0..2] OF REAL := [0.1, 0.2, 0.3]; END_VAR\n\
+             VAR i : DINT; k : USINT; END_VAR\n{body}\nEND_FUNCTION_BLOCK\n"
+        );
+        let fbs = parse(&text).map_err(|e| e.to_string())?;
+        let mut inst = Instance::new(&fbs[0]).map_err(|e| e.to_string())?;
+        inst.call().map_err(|e| e.to_string())?;
+        Ok(inst)
+    };
+    // FOR bounds are inclusive; the sum is in f32, from the f32 table entries.
+    let i =
+        run("y := 0.0; FOR i := 0 TO N - 1 DO y := y + a[i]; cnt := cnt + 1; END_FOR;").unwrap();
+    assert_eq!(i.int("cnt").unwrap(), 3);
+    let want = 0.0f32 + 0.1f32 + 0.2f32 + 0.3f32;
+    assert_eq!(i.reals("y").unwrap()[0], want as f64);
+    // EXIT leaves the innermost loop only.
+    let i = run("FOR i := 0 TO 4 DO IF i = 2 THEN EXIT; END_IF; cnt := cnt + 1; END_FOR;").unwrap();
+    assert_eq!(i.int("cnt").unwrap(), 2);
+    // Out of bounds, overflow, type mixing, assignment to constants and unbounded loops
+    // are errors.
+    for bad in [
+        "FOR i := 0 TO N DO y := a[i]; END_FOR;",
+        "k := 255; k := k + 1;",
+        "y := 1;",
+        "N := 2;",
+        "x := 1.0;",
+        "FOR i := 0 TO cnt DO y := 0.0; END_FOR;",
+        "FOR i := 0 TO 2 DO i := 5; END_FOR;",
+        "WHILE b DO y := 0.0; END_WHILE;",
+        "y := SQRT(x);",
+        "y := a;",
+        "cnt := 1; cnt := cnt / 2;",
+    ] {
+        assert!(run(bad).is_err(), "accepted: {bad}");
+    }
+    // Both operands of AND are evaluated: an out-of-bounds right operand fails even when
+    // the left one is FALSE.
+    assert!(run("i := 7; b := FALSE AND a[i] > 0.0;").is_err());
+    assert!(run("i := 2; b := FALSE AND a[i] > 0.0;").is_ok());
+}
+
+/// `--target st` for a law it cannot emit is invalid input (exit 2) with a message that
+/// says why and what to do, before any set is computed.
+#[test]
+fn refuses_what_it_cannot_emit() {
+    use icgen::cli::{run, Cli, EmitArgs, TargetArg};
+    let dir = std::env::temp_dir().join(format!("icgen-st-refusals-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..");
+    let cases = [
+        (
+            "ex4_1_mpc_implicit",
+            std::fs::read_to_string(root.join("examples/ex4_1_mpc.toml"))
+                .unwrap()
+                .replace("explicit = true", "explicit = false"),
+            "implicit mpc law needs the embedded QP solver",
+        ),
+        (
+            "bad_prefix",
+            std::fs::read_to_string(root.join("examples/ex4_1.toml"))
+                .unwrap()
+                .replace("prefix = \"ex4_1\"", "prefix = \"node\""),
+            "function block declares a variable of that name",
+        ),
+    ];
+    for (name, text, why) in cases {
+        let law = dir.join(format!("{name}.toml"));
+        std::fs::write(&law, text).unwrap();
+        let cli = Cli {
+            command: None,
+            emit: EmitArgs {
+                target: Some(TargetArg::St),
+                law: Some(law.clone()),
+                out: dir.join("out"),
+                allow_uncertified: false,
+            },
+        };
+        let (_, e) = run(&cli).expect_err(name);
+        assert_eq!(e.exit_code(), 2, "{name}: {e}");
+        let msg = e.to_string();
+        assert!(
+            msg.contains("--target st") && msg.contains(why),
+            "{name}: {msg}"
+        );
+        assert!(!dir.join("out").join(format!("{name}.st")).exists());
+    }
+}
+
+/// The ST of Ex. 4.1 (double), of its float variant and of the implicit LP law of Ex. 5.2
+/// is in tests/golden
+/// (`ICGEN_BLESS=1` rewrites it after an intended change), and a second computation of
+/// every stage gives the bytes build.rs wrote.
+#[test]
+fn emitted_st_matches_the_golden_files_and_is_deterministic() {
+    use icgen::codegen::{generate, Target};
+    let golden_dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("golden");
+    let bless = std::env::var_os("ICGEN_BLESS").is_some();
+    for name in ["ex4_1", "ex4_1_float"] {
+        let law = icgen_equivalence::law(name);
+        let file = format!("{}.st", law.prefix);
+        let emitted = std::fs::read_to_string(st_path(law.dir, law.prefix)).unwrap();
+        assert!(emitted.ends_with('\n') && !emitted.contains('\r'), "{file}");
+        let golden = golden_dir.join(&file);
+        if bless {
+            std::fs::write(&golden, &emitted).unwrap();
+        } else {
+            let expected = std::fs::read_to_string(&golden)
+                .unwrap_or_else(|e| panic!("{}: {e} (ICGEN_BLESS=1 writes it)", golden.display()));
+            assert!(
+                expected == emitted,
+                "{} differs from the emitted file; if the change is intended, rerun with ICGEN_BLESS=1",
+                golden.display()
+            );
+        }
+        let r = Reference::compute(law.toml);
+        let g = generate(&r.problem, &r.source, &r.law, &r.tree, Target::St, false).unwrap();
+        assert_eq!(g.files.len(), 1);
+        assert_eq!(g.files[0].name, file);
+        assert_eq!(g.files[0].contents, emitted, "{name}: a second run differs");
+    }
+    // The implicit LP law of Ex. 5.2 (the LP kernel and template).
+    let l = icgen_equivalence::lp_law("ex5_2_implicit");
+    let file = format!("{}.st", l.prefix);
+    let emitted = std::fs::read_to_string(st_path(l.dir, l.prefix)).unwrap();
+    let golden = golden_dir.join(&file);
+    if bless {
+        std::fs::write(&golden, &emitted).unwrap();
+    } else {
+        let expected = std::fs::read_to_string(&golden)
+            .unwrap_or_else(|e| panic!("{}: {e} (ICGEN_BLESS=1 writes it)", golden.display()));
+        assert!(
+            expected == emitted,
+            "{} differs from the emitted file; if the change is intended, rerun with ICGEN_BLESS=1",
+            golden.display()
+        );
+    }
+    let r = LpReference::get(l.toml);
+    let g = icgen::codegen::generate_implicit(&r.problem, &r.source, &r.law, &r.sets, Target::St)
+        .unwrap();
+    assert_eq!(
+        g.files[0].contents, emitted,
+        "ex5_2_implicit: a second run differs"
+    );
+}
+
+/// The ST of an input-output plant's law against the emitted C step function: along
+/// random output sequences (from a zero history, and from a given one), with NaN and
+/// infinite outputs (which poison the state for the next PAST steps), outputs beyond Y,
+/// and recorded inputs replaced (`use_applied` against `<prefix>_history_set_input`), one
+/// instance returns the C's status and u bit for bit at every step.
+#[test]
+fn output_feedback_st_equals_c_step() {
+    use icgen::testing::SplitMix64;
+    let mut checked = 0;
+    for of in OUTPUT_FEEDBACK.iter().filter(|o| o.form != "qp") {
+        let (text, lo, hi) = if of.form == "explicit" {
+            let law = icgen_equivalence::law(of.name);
+            let text = st_source(law).expect("the ST of an explicit law");
+            let r = Reference::compute(law.toml);
+            let t = &r.tree.tables;
+            (
+                text,
+                t.box_lower.as_slice().to_vec(),
+                t.box_upper.as_slice().to_vec(),
+            )
+        } else {
+            let l = icgen_equivalence::lp_law(of.name);
+            let text = std::fs::read_to_string(st_path(l.dir, l.prefix)).unwrap();
+            let e = &LpReference::get(l.toml).emission;
+            let user =
+                |b: &[f64]| -> Vec<f64> { b.iter().zip(&e.x_unit).map(|(v, s)| v * s).collect() };
+            (text, user(&e.box_lower), user(&e.box_upper))
+        };
+        let mut rng = SplitMix64::new(0x57 ^ of.past as u64);
+        let mut statuses = [0usize; 3];
+        for run in 0..3 {
+            let mut inst = instance(of.name, of.prefix, &text);
+            // Run 0: the zero history both start from; runs 1, 2: a given history.
+            let y_init: Vec<f64> = (0..of.past * of.ny)
+                .map(|k| 0.3 * rng.range(lo[k % of.ny], hi[k % of.ny]))
+                .collect();
+            let u_init: Vec<f64> = (0..of.past * of.nu).map(|_| rng.range(-0.5, 0.5)).collect();
+            let mut c_loop: Box<dyn OutputFeedbackLoop> = if run == 0 {
+                (of.c_loop)(None, None)
+            } else {
+                (of.c_loop)(Some(&y_init), Some(&u_init))
+            };
+            let rows = of.past.max(1);
+            let pad = |v: &[f64], w: usize| {
+                let mut p = v.to_vec();
+                p.resize(rows * w, 0.0);
+                p
+            };
+            inst.set_reals("y_init", &pad(&y_init, of.ny)).unwrap();
+            inst.set_reals("u_init", &pad(&u_init, of.nu)).unwrap();
+            for k in 0..300 {
+                let scale = if k % 40 < 30 { 0.3 } else { 1.5 };
+                let mut y: Vec<f64> = (0..of.ny)
+                    .map(|j| scale * rng.range(lo[j], hi[j]))
+                    .collect();
+                if k == 50 {
+                    y[0] = f64::NAN;
+                }
+                if k == 120 {
+                    y[of.ny - 1] = f64::NEG_INFINITY;
+                }
+                let applied = (run == 2 && k % 7 == 3).then(|| {
+                    (0..of.nu)
+                        .map(|_| rng.range(-0.5, 0.5))
+                        .collect::<Vec<f64>>()
+                });
+                if let Some(a) = &applied {
+                    c_loop.set_input(a);
+                    inst.set_reals("u_applied", a).unwrap();
+                }
+                inst.set_bool("use_applied", applied.is_some()).unwrap();
+                inst.set_bool("reset", run > 0 && k == 0).unwrap();
+                inst.set_reals("y", &y).unwrap();
+                inst.call()
+                    .unwrap_or_else(|e| panic!("{}: step {k} of run {run}: {e}", of.name));
+                let st = Output {
+                    status: inst.int("status").unwrap() as i32,
+                    u: inst.reals("u").unwrap(),
+                    c: None,
+                };
+                let c = c_loop.step(&y);
+                let c = Output { c: None, ..c };
+                assert!(
+                    same_bits(&c, &st),
+                    "{}: step {k} of run {run} (y = {y:?}): the ST returned {st:?}, the C {c:?}",
+                    of.name
+                );
+                statuses[st.status as usize] += 1;
+            }
+        }
+        assert!(
+            statuses.iter().all(|&n| n > 0),
+            "{}: every status is met: {statuses:?}",
+            of.name
+        );
+        checked += 1;
+    }
+    assert!(checked >= 5, "only {checked} input-output laws");
+}
+
+/// One call of an implicit LP law's function block at `x`; `cold`: reset the workspace
+/// to the cold basis first.
+fn st_lp_eval(inst: &mut Instance, name: &str, x: &[f64], cold: bool) -> LpOutput {
+    inst.set_reals("x", x).unwrap();
+    inst.set_bool("cold_start", cold).unwrap();
+    inst.call()
+        .unwrap_or_else(|e| panic!("{name}: at x = {x:?} the ST fails: {e}"));
+    LpOutput {
+        status: inst.int("status").unwrap() as i32,
+        u: inst.reals("u").unwrap(),
+        c: inst.reals("c").unwrap()[0],
+        pivots: inst.int("pivots").unwrap() as u32,
+    }
+}
+
+fn same_lp_bits(a: &LpOutput, b: &LpOutput) -> bool {
+    a.status == b.status
+        && a.pivots == b.pivots
+        && a.c.to_bits() == b.c.to_bits()
+        && a.u.len() == b.u.len()
+        && a.u
+            .iter()
+            .zip(&b.u)
+            .all(|(x, y)| x.to_bits() == y.to_bits())
+}
+
+/// The ST with its iteration cap set to `cap` (the C's `ICGEN_LP_ITERATION_CAP` override
+/// of the capped builds).
+fn with_cap(text: &str, cap: usize) -> String {
+    let line = text
+        .lines()
+        .find(|l| l.trim_start().starts_with("ITERATION_CAP : DINT := "))
+        .expect("an ITERATION_CAP line");
+    text.replacen(line, &format!("    ITERATION_CAP : DINT := {cap};"), 1)
+}
+
+/// Every implicit LP law of a state-space plant: its ST equals its C bit for bit (status,
+/// u, c*, pivots) — from a cold start at random domain states, states outside the domain
+/// and NaN/infinities; warm-started along that state sequence and along closed loops with
+/// random time-varying model combinations and disturbances, one instance against one C
+/// workspace; and, for the laws whose C is also built with an iteration cap of 1, with
+/// the same cap, where the solver falls back to the outer controller (status 3).
+fn st_lp_equals_c(l: &LpLaw) {
+    use icgen::testing::SplitMix64;
+    use nalgebra::{DMatrix, DVector};
+    if OUTPUT_FEEDBACK.iter().any(|o| o.name == l.name) {
+        // Its function block takes y, not x: `output_feedback_st_equals_c_step`.
+        return;
+    }
+    let text = std::fs::read_to_string(st_path(l.dir, l.prefix)).unwrap();
+    let r = LpReference::get(l.toml);
+    let mut statuses = [0usize; 4];
+    let mut check = |inst: &mut Instance,
+                     eval: LpEvaluator,
+                     warm: &mut LpWarm,
+                     x: &[f64],
+                     cold: bool,
+                     what: &str| {
+        if cold {
+            *warm = LpWarm::default();
+        }
+        let c = eval(x, warm);
+        let st = st_lp_eval(inst, l.name, x, cold);
+        assert!(
+            same_lp_bits(&c, &st),
+            "{} ({what}): at x = {x:?} the ST returned {st:?}, the C {c:?}",
+            l.name
+        );
+        statuses[st.status as usize] += 1;
+        c
+    };
+    // The interpreter scans every row at every pivot: fewer states for large LPs.
+    let count = (2_000_000 / (r.emission.n_rows * r.emission.nz)).clamp(100, 1500);
+    let random: Vec<Vec<f64>> = r
+        .random_states(count, 11)
+        .iter()
+        .map(|x| x.as_slice().to_vec())
+        .collect();
+    let mut others: Vec<Vec<f64>> = r
+        .outside_states(12)
+        .iter()
+        .map(|x| x.as_slice().to_vec())
+        .collect();
+    others.extend(r.non_finite_states());
+    let mut inst = instance(l.name, l.prefix, &text);
+    let mut warm = LpWarm::default();
+    for x in random.iter().chain(&others) {
+        check(&mut inst, l.c_eval, &mut warm, x, true, "cold");
+    }
+    // Warm starts from whatever the previous state left.
+    let mut inst = instance(l.name, l.prefix, &text);
+    let mut warm = LpWarm::default();
+    for (k, x) in random.iter().chain(&others).enumerate() {
+        check(&mut inst, l.c_eval, &mut warm, x, k == 0, "warm sequence");
+    }
+    // Closed loops.
+    let sys = &r.problem.system;
+    let mut rng = SplitMix64::new(42);
+    for x0 in r.ray_states(6, 7, 0.999) {
+        let mut inst = instance(l.name, l.prefix, &text);
+        let mut warm = LpWarm::default();
+        let mut x = x0.clone();
+        for step in 0..40 {
+            let out = check(
+                &mut inst,
+                l.c_eval,
+                &mut warm,
+                x.as_slice(),
+                step == 0,
+                "closed loop",
+            );
+            let lambda: Vec<f64> = sys
+                .model()
+                .vertices()
+                .iter()
+                .map(|_| rng.range(0.0, 1.0))
+                .collect();
+            let total: f64 = lambda.iter().sum();
+            let mut a = DMatrix::zeros(r.problem.nx(), r.problem.nx());
+            let mut b = DMatrix::zeros(r.problem.nx(), r.problem.nu());
+            for (v, li) in sys.model().vertices().iter().zip(&lambda) {
+                a += &v.a * (li / total);
+                b += &v.b * (li / total);
+            }
+            let mut next = &a * &x + &b * DVector::from_vec(out.u.clone());
+            if let Some(d) = sys.model().disturbance() {
+                next += d.d() * convex_combination(&r.w_vertices, &mut rng);
+            }
+            x = next;
+        }
+    }
+    if let Some(capped) = l.c_capped {
+        let capped_text = with_cap(&text, 1);
+        let mut inst = instance(l.name, l.prefix, &capped_text);
+        let mut warm = LpWarm::default();
+        for (k, x) in random.iter().take(count.min(500)).enumerate() {
+            check(&mut inst, capped, &mut warm, x, k % 50 == 0, "cap 1");
+        }
+        assert!(
+            statuses[3] > 0,
+            "{}: the cap-1 build never fell back",
+            l.name
+        );
+    }
+    assert!(
+        statuses[..3].iter().all(|&n| n > 0),
+        "{}: every status is met: {statuses:?}",
+        l.name
+    );
+}
+
+mod lp {
+    use super::*;
+    per_lp_law_tests!(st_lp_equals_c);
+}
