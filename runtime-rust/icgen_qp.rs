@@ -205,15 +205,20 @@ impl Solver {
     /// Columns k and k + 1 of J replaced by `c J_k + s J_{k+1}` and `-s J_k + c J_{k+1}`.
     fn rotate_j(&mut self, k: usize, c: Real, s: Real) {
         for row in self.j.iter_mut() {
-            let (x, y) = (row[k], row[k + 1]);
-            row[k] = c * x + s * y;
-            row[k + 1] = -s * x + c * y;
+            if let [x, y, ..] = row.get_mut(k..).unwrap_or(&mut []) {
+                let (a, b) = (*x, *y);
+                *x = c * a + s * b;
+                *y = -s * a + c * b;
+            }
         }
     }
 
     /// `d = Jᵀ a_k`; whether the working set spans row k.
     fn direction(&self, k: usize, d: &mut [Real; NZ]) -> bool {
-        let a = &QP_A[k];
+        // (k is a row index: the callers check it; a bad one counts as spanned.)
+        let Some(a) = QP_A.get(k) else {
+            return true;
+        };
         let mut all: Real = 0.0;
         let mut free: Real = 0.0;
         for col in 0..NZ {
@@ -233,6 +238,10 @@ impl Solver {
     /// Appends row k with `d = Jᵀ a_k` (not spanned).
     fn add(&mut self, k: usize, d: &mut [Real; NZ], lambda: Real) {
         let q = self.q;
+        // A full working set takes no row (the callers never ask it to).
+        if q >= NZ {
+            return;
+        }
         let mut i = NZ - 1;
         while i > q {
             let (c, s, r) = givens(d[i - 1], d[i]);
@@ -248,13 +257,19 @@ impl Solver {
         }
         self.act[q] = k;
         self.lambda[q] = lambda;
-        self.in_set[k] = true;
+        if let Some(member) = self.in_set.get_mut(k) {
+            *member = true;
+        }
         self.q = q + 1;
     }
 
     /// Removes the row at working-set position `pos`.
     fn remove(&mut self, pos: usize) {
         let q = self.q;
+        // Only a position of the working set can go (the callers never ask otherwise).
+        if pos >= q || q > NZ {
+            return;
+        }
         for col in pos..q.saturating_sub(1) {
             for i in 0..q {
                 self.r[i][col] = self.r[i][col + 1];
@@ -276,7 +291,9 @@ impl Solver {
                 self.rotate_j(i, c, s);
             }
         }
-        self.in_set[self.act[pos]] = false;
+        if let Some(member) = self.in_set.get_mut(self.act[pos]) {
+            *member = false;
+        }
         for i in pos..q.saturating_sub(1) {
             self.act[i] = self.act[i + 1];
             self.lambda[i] = self.lambda[i + 1];
@@ -286,11 +303,11 @@ impl Solver {
 
     /// The minimiser on the working set and its multipliers, from the factors.
     fn refresh(&mut self) {
-        let q = self.q;
+        let q = self.q.min(NZ);
         let mut y = [0.0; NZ];
         let mut jtf = [0.0; NZ];
         for i in 0..q {
-            let mut v = self.w[self.act[i]];
+            let mut v = self.w.get(self.act[i]).copied().unwrap_or(0.0);
             for k in 0..i {
                 v -= self.r[k][i] * y[k];
             }
@@ -347,7 +364,7 @@ impl Solver {
             self.refresh();
             let mut worst = NZ;
             let mut most: Real = 0.0;
-            for i in 0..self.q {
+            for i in 0..self.q.min(NZ) {
                 if self.lambda[i] < most {
                     most = self.lambda[i];
                     worst = i;
@@ -382,7 +399,7 @@ impl Solver {
             let mut lambda_p: Real = 0.0;
             loop {
                 let spanned = self.direction(p, &mut d);
-                let q = self.q;
+                let q = self.q.min(NZ);
                 changes += 1;
                 if changes > ITERATION_CAP {
                     return (Run::Failed, (changes - 1) as u32);
@@ -394,7 +411,8 @@ impl Solver {
                     }
                     step[i] = v / self.r[i][i];
                 }
-                let viol = dot(&QP_A[p], &self.z) - self.w[p];
+                let viol = QP_A.get(p).map_or(0.0, |a| dot(a, &self.z))
+                    - self.w.get(p).copied().unwrap_or(0.0);
                 let mut d2: Real = 0.0;
                 for i in q..NZ {
                     d2 += d[i] * d[i];

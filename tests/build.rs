@@ -5,11 +5,13 @@
 //! builds cleanly:
 //!
 //! - C: compiled with `cc` under `-std=c99 -Wall -Wextra -Wpedantic -Wconversion
-//!   -Wshadow -Werror` into one library (two laws link into one program), checked as C++
+//!   -Wshadow -Wdouble-promotion -Wcast-qual -Wstrict-prototypes -Wmissing-prototypes
+//!   -Wundef -Werror` into one library (two laws link into one program), checked as C++
 //!   and with clang under the same flags, bound with `bindgen`;
 //! - drivers per law for the memory checkers (plain, and with ASan + UBSan);
 //! - for some implicit laws a second build with an iteration cap of 1 (the `ICGEN_LP_
-//!   ITERATION_CAP` / `ICGEN_QP_ITERATION_CAP` override in C, the `ITERATION_CAP`
+//!   ITERATION_CAP` / `ICGEN_QP_ITERATION_CAP` override in C, prefixed with the law's
+//!   `<PREFIX>_` like every internal name of the emitted C, the `ITERATION_CAP`
 //!   constant rewritten in Rust), so that the tests meet the solver fallback on real
 //!   tables;
 //! - Rust: each module compiled on its own as a `#![no_std]`, `#![deny(warnings)]` crate,
@@ -38,6 +40,11 @@ const C_FLAGS: &[&str] = &[
     "-Wpedantic",
     "-Wconversion",
     "-Wshadow",
+    "-Wdouble-promotion",
+    "-Wcast-qual",
+    "-Wstrict-prototypes",
+    "-Wmissing-prototypes",
+    "-Wundef",
     "-Werror",
     "-ffp-contract=off",
 ];
@@ -618,10 +625,11 @@ fn main() {
         }
         let (p, up) = (&l.prefix, l.prefix.to_ascii_uppercase());
         let src = capped_dir.join(format!("{p}_cap1.c"));
+        // The emitted C's internal macros carry the law's prefix.
         let (cap, entry) = if l.qp {
-            ("ICGEN_QP_ITERATION_CAP", "eval")
+            (format!("{up}_ICGEN_QP_ITERATION_CAP"), "eval")
         } else {
-            ("ICGEN_LP_ITERATION_CAP", "eval_coefficient")
+            (format!("{up}_ICGEN_LP_ITERATION_CAP"), "eval_coefficient")
         };
         std::fs::write(
             &src,
@@ -894,6 +902,9 @@ fn main() {
         std::fs::write(&path, capped).unwrap();
         rust_modules.push((format!("{}_cap1", l.name), format!("{p}_cap1"), path));
     }
+    // Per module: the panic symbols its release object references (none: see the hygiene
+    // test; `nm -u` of an opt-level 2, panic = abort build).
+    let mut panic_rows = String::new();
     for (name, prefix, module) in &rust_modules {
         let lib = nostd.join(format!("{prefix}.rs"));
         std::fs::write(
@@ -912,7 +923,11 @@ fn main() {
                     "--crate-type",
                     "rlib",
                     "--emit",
-                    "metadata",
+                    "metadata,obj",
+                    "-C",
+                    "opt-level=2",
+                    "-C",
+                    "panic=abort",
                 ])
                 .arg("--crate-name")
                 .arg(format!("law_{prefix}"))
@@ -921,6 +936,19 @@ fn main() {
                 .arg(&lib),
             &format!("no_std compile of the Rust module of {name}"),
         );
+        let object = nostd.join(format!("law_{prefix}.o"));
+        let nm = Command::new("nm")
+            .arg("-u")
+            .arg(&object)
+            .output()
+            .expect("nm (binutils) is needed to list the symbols of the emitted code");
+        assert!(nm.status.success(), "nm failed on {}", object.display());
+        let panics: Vec<String> = String::from_utf8_lossy(&nm.stdout)
+            .split_whitespace()
+            .filter(|w| *w != "U" && (w.contains("panic") || w.contains("slice_index")))
+            .map(String::from)
+            .collect();
+        writeln!(panic_rows, "    ({name:?}, &{panics:?}),").unwrap();
         writeln!(
             modules,
             "#[path = {:?}]\npub mod {prefix};",
@@ -965,6 +993,8 @@ fn main() {
     }
     reg += "];\n\n/// Per law: the external symbols its object file needs (`nm -u`, gcc -O2).\npub static UNDEFINED_SYMBOLS: &[(&str, &[&str])] = &[\n";
     reg += &undefined_rows;
+    reg += "];\n\n/// Per Rust module (capped builds too): the panic symbols its object references (`nm -u`, rustc opt-level 2, panic = abort).\npub static RUST_PANIC_SYMBOLS: &[(&str, &[&str])] = &[\n";
+    reg += &panic_rows;
     reg += "];\n\n/// Per law: the driver executables for the memory checkers.\npub static DRIVERS: &[Driver] = &[\n";
     reg += &driver_rows;
     reg += "];\n\n";

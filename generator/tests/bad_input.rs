@@ -469,6 +469,13 @@ fn prefixes_that_would_collide_are_rejected() {
         assert_eq!(e.key(), "codegen.prefix", "{m}");
         assert_has(&m, &["must not start with \"icgen\""]);
     }
+    // The emitted C's internal names become <prefix>_icgen_…: a prefix containing
+    // "_icgen" could name its public symbols like another law's internal ones.
+    for p in ["law_icgen", "a_icgen_b"] {
+        let (e, m) = reject(&format!("{BASE}\n[codegen]\nprefix = \"{p}\"\n"));
+        assert_eq!(e.key(), "codegen.prefix", "{m}");
+        assert_has(&m, &["must not contain \"_icgen\"", "<prefix>_icgen_"]);
+    }
 }
 
 /// A huge or multi-line value is quoted cut and escaped: the message stays one short

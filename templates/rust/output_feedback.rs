@@ -54,6 +54,7 @@ impl History {
 
 /// One control step from the measured output y(k): the status and input of [`eval`] at
 /// `x = T z`{% if of.workspace %} (warm-started from `ws`){% endif %}; y(k) and u(k) are recorded in `h`.
+#[must_use]
 pub fn step(h: &mut History, y: &[Real; NY]{% if of.workspace %}, ws: &mut Workspace{% endif %}) -> (Status, [Real; NU]) {
     let mut z = [0.0; HISTORY_LEN];
     let (z_y, z_u) = z.split_at_mut((PAST + 1) * NY);

@@ -48,7 +48,7 @@
  * Units: the tables are in icgen's normalised units x~ = x / S_x, u = S_u u~, S_x = [4.0, 2.0], S_u = [1.0] (powers of two: exact).
  * LP: 3 variables z = (r', c), 26 rows a.z <= b0 + e.x~ of unit norm: 6 of Ω_max (their right-hand side depends on x), 18 of the outer set, c <= 1, -c <= 0; tables 1605 bytes.
  * Solver: dense dual simplex over a basis of 3 rows, warm-started from the workspace (the previous call's optimal basis), cold start from a stored basis optimal at a domain state; cold starts over 194 sampled domain states needed at most 8 pivots (mean 3.5).
- * Work: at most 24 pivots per call (ICGEN_LP_ITERATION_CAP), each iteration 113 multiply-adds (LU of the basis matrix, three solves, the scan of every row); at most 12770 multiply-adds per call; about 464 bytes of stack.
+ * Work: at most 24 pivots per call (EX4_1_IMPLICIT_ICGEN_LP_ITERATION_CAP), each iteration 113 multiply-adds (LU of the basis matrix, three solves, the scan of every row); at most 12770 multiply-adds per call; about 464 bytes of stack.
  * Vertex control: dual of (3.46), max r.y s.t. v_i.y <= 1, by the primal simplex method over bases of 2 vertices, warm-started from the workspace; a facet of C_N as the cold basis; cold starts over 300 sampled states of C_N needed at most 9 pivots (mean 4.3); at most 27 pivots per solve, 86 multiply-adds per iteration, at most 4890 per solve.
  * Workspace: ex4_1_implicit_workspace, 221 bytes before padding (the warm-start basis, the last call's pivots, scratch for the row scans, vertex control's basis and pivots), owned by the caller: one per control loop.
  * Inside Ω_max the LP's only optimum is c = 0, r' = 0: u = K x without a simplex iteration.

@@ -44,7 +44,7 @@
  * Units: the tables are in icgen's normalised units x~ = x / S_x, u = S_u u~, S_x = [8.0, 2.0], S_u = [1.0] (powers of two: exact).
  * QP: 3 variables, min 1/2 z'Hz + f(x~)'z s.t. 26 rows a.z <= b0 + e.x~ of unit norm, f = 0; 20 domain rows; tables 1914 bytes.
  * Solver: dense dual active-set method (Goldfarb-Idnani) with H's factor L^-T precomputed, warm-started from the workspace (the previous call's working set); a failed warm start is retried cold; cold starts over 300 sampled domain states needed at most 9 working-set changes (mean 2.0).
- * Work: at most 27 working-set changes per solve (ICGEN_QP_ITERATION_CAP), each 168 multiply-adds (the row scan, the direction, the factor update); at most 10162 multiply-adds per call; about 144 bytes of stack (496 more with a null workspace).
+ * Work: at most 27 working-set changes per solve (EX4_4_IMPLICIT_ICGEN_QP_ITERATION_CAP), each 168 multiply-adds (the row scan, the direction, the factor update); at most 10162 multiply-adds per call; about 144 bytes of stack (496 more with a null workspace).
  * Workspace: ex4_4_implicit_workspace, 496 bytes before padding (the warm-start working set, the last call's iterations, the solver's scratch), owned by the caller: one per control loop.
  *
  * Certificate: NONE. An implicit law has no regions whose vertices could be checked (`icgen verify` has nothing

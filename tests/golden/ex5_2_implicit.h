@@ -46,7 +46,7 @@
  * Units: the tables are in icgen's normalised units x~ = x / S_x, u = S_u u~, S_x = [4.0, 2.0], S_u = [1.0] (powers of two: exact).
  * LP: 3 variables z = (r', c), 18 rows a.z <= b0 + e.x~ of unit norm: 4 of Ω_max (their right-hand side depends on x), 12 of the outer set, c <= 1, -c <= 0; tables 851 bytes.
  * Solver: dense dual simplex over a basis of 3 rows, warm-started from the workspace (the previous call's optimal basis), cold start from a stored basis optimal at a domain state; cold starts over 175 sampled domain states needed at most 6 pivots (mean 2.9).
- * Work: at most 18 pivots per call (ICGEN_LP_ITERATION_CAP), each iteration 89 multiply-adds (LU of the basis matrix, three solves, the scan of every row); at most 1816 multiply-adds per call; about 304 bytes of stack.
+ * Work: at most 18 pivots per call (EX5_2_IMPLICIT_ICGEN_LP_ITERATION_CAP), each iteration 89 multiply-adds (LU of the basis matrix, three solves, the scan of every row); at most 1816 multiply-adds per call; about 304 bytes of stack.
  * Workspace: ex5_2_implicit_workspace, 151 bytes before padding (the warm-start basis, the last call's pivots, scratch for the row scans), owned by the caller: one per control loop.
  * Inside Ω_max the LP's only optimum is c = 0, r' = 0: u = K x without a simplex iteration.
  *

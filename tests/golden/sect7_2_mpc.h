@@ -37,7 +37,7 @@
  * Units: the tables are in icgen's normalised units x~ = x / S_x, u = S_u u~, S_x = [1.0, 1.0, 1.0, 1.0], S_u = [0.25] (powers of two: exact).
  * QP: 17 variables, min 1/2 z'Hz + f(x~)'z s.t. 170 rows a.z <= b0 + e.x~ of unit norm, f = F x~; 8 domain rows; tables 33457 bytes.
  * Solver: dense dual active-set method (Goldfarb-Idnani) with H's factor L^-T precomputed, warm-started from the workspace (the previous call's working set); a failed warm start is retried cold; cold starts over 281 sampled domain states needed at most 16 working-set changes (mean 6.7).
- * Work: at most 48 working-set changes per solve (ICGEN_QP_ITERATION_CAP), each 5780 multiply-adds (the row scan, the direction, the factor update); at most 650498 multiply-adds per call; about 720 bytes of stack (6748 more with a null workspace).
+ * Work: at most 48 working-set changes per solve (SECT7_2_MPC_ICGEN_QP_ITERATION_CAP), each 5780 multiply-adds (the row scan, the direction, the factor update); at most 650498 multiply-adds per call; about 720 bytes of stack (6748 more with a null workspace).
  * Workspace: sect7_2_mpc_workspace, 6748 bytes before padding (the warm-start working set, the last call's iterations, the shifted sequence of the fallback, the solver's scratch), owned by the caller: one per control loop.
  *
  * Certificate: NONE. An implicit law has no regions whose vertices could be checked (`icgen verify` has nothing

@@ -45,7 +45,7 @@
  * Units: the tables are in icgen's normalised units x~ = x / S_x, u = S_u u~, S_x = [256.0, 8.0, 4.0, 4.0, 1.0, 2.0], S_u = [0.5, 0.5] (powers of two: exact).
  * LP: 7 variables z = (r', c), 1130 rows a.z <= b0 + e.x~ of unit norm: 76 of Ω_max (their right-hand side depends on x), 1052 of the outer set, c <= 1, -c <= 0; tables 84798 bytes.
  * Solver: dense dual simplex over a basis of 7 rows, warm-started from the workspace (the previous call's optimal basis), cold start from a stored basis optimal at a domain state; cold starts over 281 sampled domain states needed at most 22 pivots (mean 11.7).
- * Work: at most 66 pivots per call (ICGEN_LP_ITERATION_CAP), each iteration 8169 multiply-adds (LU of the basis matrix, three solves, the scan of every row); at most 562284 multiply-adds per call; about 1488 bytes of stack.
+ * Work: at most 66 pivots per call (TRUCK_ICGEN_LP_ITERATION_CAP), each iteration 8169 multiply-adds (LU of the basis matrix, three solves, the scan of every row); at most 562284 multiply-adds per call; about 1488 bytes of stack.
  * Workspace: truck_workspace, 9058 bytes before padding (the warm-start basis, the last call's pivots, scratch for the row scans), owned by the caller: one per control loop.
  * Inside Ω_max the LP's only optimum is c = 0, r' = 0: u = K x without a simplex iteration.
  *

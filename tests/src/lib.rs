@@ -214,7 +214,7 @@ mod registry {
 }
 pub use registry::{
     CLANG_CHECKED, DRIVERS, LAWS, LP_DRIVERS, LP_LAWS, OUTPUT_FEEDBACK, QP_DRIVERS, QP_LAWS,
-    SKIPPED, ST_SKIPPED, UNDEFINED_SYMBOLS,
+    RUST_PANIC_SYMBOLS, SKIPPED, ST_SKIPPED, UNDEFINED_SYMBOLS,
 };
 
 /// `per_law_tests!(check)`: one `#[test]` per generated law, named after it, calling

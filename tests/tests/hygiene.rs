@@ -11,7 +11,8 @@ use icgen_equivalence::implicit::LpReference;
 use icgen_equivalence::implicit_qp::QpReference;
 use icgen_equivalence::points::Reference;
 use icgen_equivalence::{
-    law, lp_law, qp_law, CLANG_CHECKED, LAWS, LP_LAWS, QP_LAWS, SKIPPED, UNDEFINED_SYMBOLS,
+    law, lp_law, qp_law, CLANG_CHECKED, LAWS, LP_LAWS, QP_LAWS, RUST_PANIC_SYMBOLS, SKIPPED,
+    UNDEFINED_SYMBOLS,
 };
 
 #[test]
@@ -188,4 +189,141 @@ fn emitted_c_refuses_fast_math() {
             );
         }
     }
+}
+
+/// Any number of laws compile into one translation unit (a unity build, as some
+/// embedded build systems do): every internal name of the emitted C carries its law's
+/// prefix. Every generated law's `.c` (explicit, implicit LP, implicit QP), and Ex. 2.3
+/// generated again with the prefix `law` (whose public names are those of the internal
+/// ones without `icgen_`, `law_real` next to `law_icgen_real`), are `#include`d into
+/// one file and compiled with the strict flags of build.rs; a function naming each
+/// law's entry point keeps them all in use.
+#[test]
+fn every_law_compiles_into_one_translation_unit() {
+    let dir = std::env::temp_dir().join(format!("icgen-unity-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let text = std::fs::read_to_string(root().join("examples/ex2_3.toml")).unwrap();
+    let toml = dir.join("law.toml");
+    std::fs::write(&toml, format!("{text}\n[codegen]\nprefix = \"law\"\n")).unwrap();
+    let run = icgen::testing::Pipeline::run(&toml);
+    let tree = run.tree.as_ref().expect("Ex. 2.3 is explicit");
+    for f in generate(&run.problem, &run.source, &run.law, tree, Target::C, false)
+        .unwrap()
+        .files
+    {
+        std::fs::write(dir.join(&f.name), f.contents).unwrap();
+    }
+    let mut unity = String::from("/* A unity build of every generated law. */\n");
+    let mut calls = String::new();
+    let mut add = |source: PathBuf, prefix: &str| {
+        unity += &format!("#include \"{}\"\n", source.display());
+        calls += &format!("    (void){prefix}_eval;\n");
+    };
+    add(dir.join("law.c"), "law");
+    let dirs = LAWS
+        .iter()
+        .map(|l| (l.dir, l.prefix))
+        .chain(LP_LAWS.iter().map(|l| (l.dir, l.prefix)))
+        .chain(QP_LAWS.iter().map(|l| (l.dir, l.prefix)));
+    let mut count = 1;
+    for (law_dir, prefix) in dirs {
+        add(PathBuf::from(law_dir).join(format!("{prefix}.c")), prefix);
+        count += 1;
+    }
+    assert!(count > 40, "{count} laws");
+    unity += "\nvoid unity_uses(void);\nvoid unity_uses(void)\n{\n";
+    unity += &calls;
+    unity += "}\n";
+    let source = dir.join("unity.c");
+    std::fs::write(&source, unity).unwrap();
+    let out = std::process::Command::new("cc")
+        .args([
+            "-std=c99",
+            "-Wall",
+            "-Wextra",
+            "-Wpedantic",
+            "-Wconversion",
+            "-Wshadow",
+            "-Wdouble-promotion",
+            "-Wcast-qual",
+            "-Wstrict-prototypes",
+            "-Wmissing-prototypes",
+            "-Wundef",
+            "-Werror",
+            "-c",
+            "-o",
+        ])
+        .arg(dir.join("unity.o"))
+        .arg(&source)
+        .output()
+        .expect("cc runs");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        out.status.success(),
+        "{}",
+        &stderr[..stderr.len().min(4000)]
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// No emitted Rust module has a panic path in a release build: its object (rustc
+/// opt-level 2, `panic = abort`, built by build.rs for every law, capped builds too)
+/// references no `core::panicking` function and no slice-index failure, so firmware
+/// rules that forbid panics hold (indices that come from data are read with `get`,
+/// loop bounds are provably in range).
+#[test]
+fn emitted_rust_has_no_panic_path_in_release() {
+    assert!(
+        RUST_PANIC_SYMBOLS.len() >= LAWS.len() + LP_LAWS.len() + QP_LAWS.len(),
+        "{} modules checked",
+        RUST_PANIC_SYMBOLS.len()
+    );
+    for (name, symbols) in RUST_PANIC_SYMBOLS {
+        assert!(symbols.is_empty(), "{name}: {symbols:?}");
+    }
+}
+
+/// The emitted Rust modules are clean under `clippy::pedantic` (the user's crate may
+/// deny it): every generated module, as a module of one `#![no_std]` crate, checked by
+/// `clippy-driver -D warnings -D clippy::pedantic`.
+#[test]
+fn emitted_rust_is_clean_under_clippy_pedantic() {
+    let dir = std::env::temp_dir().join(format!("icgen-pedantic-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut lib = String::from("#![no_std]\n");
+    let modules = LAWS
+        .iter()
+        .map(|l| (l.dir, l.prefix))
+        .chain(LP_LAWS.iter().map(|l| (l.dir, l.prefix)))
+        .chain(QP_LAWS.iter().map(|l| (l.dir, l.prefix)));
+    for (law_dir, prefix) in modules {
+        let path = PathBuf::from(law_dir).join(format!("{prefix}.rs"));
+        lib += &format!(
+            "#[path = {:?}]\npub mod {prefix};\n",
+            path.display().to_string()
+        );
+    }
+    let source = dir.join("lib.rs");
+    std::fs::write(&source, lib).unwrap();
+    let out = std::process::Command::new("clippy-driver")
+        .args([
+            "--edition",
+            "2021",
+            "--crate-type",
+            "lib",
+            "--emit",
+            "metadata",
+        ])
+        .args(["-D", "warnings", "-D", "clippy::pedantic", "-o"])
+        .arg(dir.join("lib.rmeta"))
+        .arg(&source)
+        .output()
+        .expect("clippy-driver (rustup's clippy component) runs");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        out.status.success(),
+        "{}",
+        &stderr[..stderr.len().min(4000)]
+    );
+    let _ = std::fs::remove_dir_all(&dir);
 }

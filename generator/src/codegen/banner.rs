@@ -333,8 +333,9 @@ pub(super) fn lp_banner(
         m.nz, m.sample_states, m.sample_max_pivots, m.sample_mean_pivots
     ));
     s.push(format!(
-        "Work: at most {} pivots per call (ICGEN_LP_ITERATION_CAP), each iteration {} multiply-adds (LU of the basis matrix, three solves, the scan of every row); at most {} multiply-adds per call; about {} bytes of stack.",
-        m.iteration_cap, m.iteration_multiply_adds, m.worst_case_multiply_adds, m.stack_bytes
+        "Work: at most {} pivots per call ({}_ICGEN_LP_ITERATION_CAP), each iteration {} multiply-adds (LU of the basis matrix, three solves, the scan of every row); at most {} multiply-adds per call; about {} bytes of stack.",
+        m.iteration_cap,
+        m.macro_prefix, m.iteration_multiply_adds, m.worst_case_multiply_adds, m.stack_bytes
     ));
     if let Some(v) = &m.vertex_outer {
         s.push(format!(
@@ -567,8 +568,8 @@ pub(super) fn qp_banner(
         m.sample_states, m.sample_max_iterations, m.sample_mean_iterations
     ));
     s.push(format!(
-        "Work: at most {} working-set changes per solve (ICGEN_QP_ITERATION_CAP), each {} multiply-adds (the row scan, the direction, the factor update); at most {} multiply-adds per call; about {} bytes of stack ({} more with a null workspace).",
-        m.iteration_cap, m.iteration_multiply_adds, m.worst_case_multiply_adds, m.stack_bytes, m.workspace_bytes
+        "Work: at most {} working-set changes per solve ({}_ICGEN_QP_ITERATION_CAP), each {} multiply-adds (the row scan, the direction, the factor update); at most {} multiply-adds per call; about {} bytes of stack ({} more with a null workspace).",
+        m.iteration_cap, m.macro_prefix, m.iteration_multiply_adds, m.worst_case_multiply_adds, m.stack_bytes, m.workspace_bytes
     ));
     s.push(format!(
         "Workspace: {}_workspace, {} bytes before padding (the warm-start working set, the last call's iterations{}, the solver's scratch), owned by the caller: one per control loop.",

@@ -110,18 +110,100 @@ fn rendered<T: Template>(t: &T, template: &'static str) -> Result<String, Codege
     })
 }
 
-/// `<prefix>.h` and `<prefix>.c`, each with a final newline.
+/// `<prefix>.h` and `<prefix>.c`, each with a final newline, the internal names
+/// prefixed (see [`prefix_internal_names`]).
 fn pair(prefix: &str, header: String, source: String) -> Vec<EmittedFile> {
     vec![
         EmittedFile {
             name: format!("{prefix}.h"),
-            contents: header + "\n",
+            contents: prefix_internal_names(&header, prefix) + "\n",
         },
         EmittedFile {
             name: format!("{prefix}.c"),
-            contents: source + "\n",
+            contents: prefix_internal_names(&source, prefix) + "\n",
         },
     ]
+}
+
+/// Every identifier of the C text that starts with `icgen_` or `ICGEN_` (the kernels'
+/// and templates' internal names, `static` or macros) gets the law's prefix in front,
+/// `<prefix>_icgen_…` and `<PREFIX>_ICGEN_…`, so that any number of laws compile into
+/// one translation unit (a unity build) and a prefix of `icgen` clashes with nothing.
+/// Comments and string and character literals are left as they are (they name the
+/// runtime files). No public name contains `_icgen`: the spec refuses such prefixes, so
+/// the internal names of one law never equal the public names of another.
+pub(crate) fn prefix_internal_names(text: &str, prefix: &str) -> String {
+    let upper = prefix.to_ascii_uppercase();
+    let bytes = text.as_bytes();
+    let mut out = String::with_capacity(text.len() + text.len() / 8);
+    let mut i = 0;
+    // Copies text[from..to] unchanged.
+    let copy = |out: &mut String, from: usize, to: usize| out.push_str(&text[from..to]);
+    while i < bytes.len() {
+        let c = bytes[i];
+        if c == b'/' && bytes.get(i + 1) == Some(&b'*') {
+            let end = text[i + 2..]
+                .find("*/")
+                .map_or(bytes.len(), |k| i + 2 + k + 2);
+            copy(&mut out, i, end);
+            i = end;
+        } else if c == b'/' && bytes.get(i + 1) == Some(&b'/') {
+            let end = text[i..].find('\n').map_or(bytes.len(), |k| i + k);
+            copy(&mut out, i, end);
+            i = end;
+        } else if c == b'"' || c == b'\'' {
+            // A literal up to its unescaped closing quote (or the end of the line).
+            let mut j = i + 1;
+            while j < bytes.len() && bytes[j] != c && bytes[j] != b'\n' {
+                j += if bytes[j] == b'\\' { 2 } else { 1 };
+            }
+            let end = (j + 1).min(bytes.len());
+            copy(&mut out, i, end);
+            i = end;
+        } else if c.is_ascii_alphabetic() || c == b'_' {
+            let mut j = i + 1;
+            while j < bytes.len() && (bytes[j].is_ascii_alphanumeric() || bytes[j] == b'_') {
+                j += 1;
+            }
+            let word = &text[i..j];
+            if word.starts_with("icgen_") {
+                out.push_str(prefix);
+                out.push('_');
+            } else if word.starts_with("ICGEN_") {
+                out.push_str(&upper);
+                out.push('_');
+            }
+            out.push_str(word);
+            i = j;
+        } else if c.is_ascii_digit() {
+            // A number, suffixes included (`16u`, `1e-9`), is no identifier.
+            let mut j = i + 1;
+            while j < bytes.len() && (bytes[j].is_ascii_alphanumeric() || bytes[j] == b'.') {
+                j += 1;
+            }
+            copy(&mut out, i, j);
+            i = j;
+        } else {
+            let len = text[i..].chars().next().map_or(1, char::len_utf8);
+            copy(&mut out, i, i + len);
+            i += len;
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::prefix_internal_names;
+
+    #[test]
+    fn internal_names_get_the_prefix_outside_comments_and_literals() {
+        let text = "/* icgen_lp.c: ICGEN_NX */\n#define ICGEN_NX 2u\nstatic const icgen_real icgen_a[ICGEN_NX] = {1e-9, 2.0};\n#error \"icgen: no\" // icgen_x\nint law_eval(void); char q = 'i'; int xicgen_y, icgen2;";
+        assert_eq!(
+            prefix_internal_names(text, "law"),
+            "/* icgen_lp.c: ICGEN_NX */\n#define LAW_ICGEN_NX 2u\nstatic const law_icgen_real law_icgen_a[LAW_ICGEN_NX] = {1e-9, 2.0};\n#error \"icgen: no\" // icgen_x\nint law_eval(void); char q = 'i'; int xicgen_y, icgen2;"
+        );
+    }
 }
 
 pub(super) fn render(m: &Emission) -> Result<Vec<EmittedFile>, CodegenError> {

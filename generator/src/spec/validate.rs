@@ -339,8 +339,11 @@ fn internal(e: ModelError) -> SpecError {
 
 /// The prefix names every public symbol of the emitted code (`<prefix>_eval`) and, in
 /// upper case, its macros and include guard (`<PREFIX>_NX`): lower case, so that two
-/// prefixes never differ only in case (their macros would collide), and not `icgen…`,
-/// which the kernels' internal names use.
+/// prefixes never differ only in case (their macros would collide), not `icgen…`, which
+/// the kernels' and templates' internal names use before the emitted C gives them the
+/// law's prefix, and without `_icgen`: those internal names become `<prefix>_icgen_…`
+/// (`<PREFIX>_ICGEN_…`), so a prefix `q_icgen` would name its public symbols like the
+/// internal ones of a law with prefix `q` in the same program.
 fn check_prefix(key: &str, prefix: &str) -> Result<(), SpecError> {
     let used_as = if key == "name" {
         " (name is the prefix of the emitted code when codegen.prefix is not given)"
@@ -362,8 +365,20 @@ fn check_prefix(key: &str, prefix: &str) -> Result<(), SpecError> {
         return Err(invalid(
             key,
             format!(
-                "must not start with \"icgen\"{used_as}: the emitted kernel's internal names \
-                 do; choose another prefix (e.g. \"law_{prefix}\")"
+                "must not start with \"icgen\"{used_as}: the emitted C's internal names \
+                 do (before they get the law's prefix); choose another prefix (e.g. \
+                 \"law_{prefix}\")"
+            ),
+        ));
+    }
+    if prefix.contains("_icgen") {
+        return Err(invalid(
+            key,
+            format!(
+                "must not contain \"_icgen\"{used_as}: the emitted C's internal names are \
+                 <prefix>_icgen_…, so this prefix's public names could be another law's \
+                 internal ones in the same program; choose another prefix (e.g. \"{}\")",
+                prefix.replace("_icgen", "_law")
             ),
         ));
     }
