@@ -192,19 +192,6 @@ pub(crate) fn prefix_internal_names(text: &str, prefix: &str) -> String {
     out
 }
 
-#[cfg(test)]
-mod tests {
-    use super::prefix_internal_names;
-
-    #[test]
-    fn internal_names_get_the_prefix_outside_comments_and_literals() {
-        let text = "/* icgen_lp.c: ICGEN_NX */\n#define ICGEN_NX 2u\nstatic const icgen_real icgen_a[ICGEN_NX] = {1e-9, 2.0};\n#error \"icgen: no\" // icgen_x\nint law_eval(void); char q = 'i'; int xicgen_y, icgen2;";
-        assert_eq!(
-            prefix_internal_names(text, "law"),
-            "/* icgen_lp.c: ICGEN_NX */\n#define LAW_ICGEN_NX 2u\nstatic const law_icgen_real law_icgen_a[LAW_ICGEN_NX] = {1e-9, 2.0};\n#error \"icgen: no\" // icgen_x\nint law_eval(void); char q = 'i'; int xicgen_y, icgen2;"
-        );
-    }
-}
 
 pub(super) fn render(m: &Emission) -> Result<Vec<EmittedFile>, CodegenError> {
     let header = rendered(&Header { m }, "c/law.h")?;
@@ -234,4 +221,18 @@ pub(super) fn render_qp(m: &QpEmission) -> Result<Vec<EmittedFile>, CodegenError
         "c/qp_law.c",
     )?;
     Ok(pair(&m.prefix, header, source))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::prefix_internal_names;
+
+    #[test]
+    fn internal_names_get_the_prefix_outside_comments_and_literals() {
+        let text = "/* icgen_lp.c: ICGEN_NX */\n#define ICGEN_NX 2u\nstatic const icgen_real icgen_a[ICGEN_NX] = {1e-9, 2.0};\n#error \"icgen: no\" // icgen_x\nint law_eval(void); char q = 'i'; int xicgen_y, icgen2;";
+        assert_eq!(
+            prefix_internal_names(text, "law"),
+            "/* icgen_lp.c: ICGEN_NX */\n#define LAW_ICGEN_NX 2u\nstatic const law_icgen_real law_icgen_a[LAW_ICGEN_NX] = {1e-9, 2.0};\n#error \"icgen: no\" // icgen_x\nint law_eval(void); char q = 'i'; int xicgen_y, icgen2;"
+        );
+    }
 }
