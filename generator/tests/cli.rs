@@ -264,7 +264,24 @@ fn law_json_has_the_documented_shape_and_is_deterministic() {
             r["b"].as_array().unwrap().len()
         );
     }
+    // The certificate, as `icgen verify --json` writes it.
+    let c = &v["certificate"];
+    assert_eq!(c["holds"], true, "{c}");
+    assert_eq!(c["checks"], 50, "{c}");
+    assert!(c["input_margin"].as_f64().unwrap() <= 1e-9, "{c}");
+    assert!(c["domain_margin"].as_f64().unwrap() <= 1e-9, "{c}");
+    assert!(c["violations"].as_array().unwrap().is_empty(), "{c}");
+    assert!(c["units"].as_str().unwrap().contains("normalised"), "{c}");
     assert_eq!(out.stdout, run().stdout, "same input, same bytes");
+    let out = icgen()
+        .args(["verify", "--json", "-"])
+        .arg(example("ex4_1.toml"))
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(0));
+    let w: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(w["name"], "ex4_1");
+    assert_eq!(&w["certificate"], c, "law --json and verify --json agree");
 }
 
 #[test]
@@ -837,4 +854,67 @@ fn vertices_out_of_reach_get_advice_that_works() {
         stdout.contains("--vertices never skips the attempt"),
         "{stdout}"
     );
+}
+
+/// The vertices of a 2-state set are listed in cyclic order (counter-clockwise from the
+/// lexicographically smallest): consecutive vertices, and the last and the first, share
+/// a row of the set, so a plot can join them as they come.
+#[test]
+fn planar_vertices_are_listed_in_cyclic_order() {
+    let out = icgen()
+        .args(["sets", "--json", "-"])
+        .arg(example("ex4_1.toml"))
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(0));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    for name in ["omega_max", "c_n"] {
+        let set = &v["sets"][name];
+        let rows: Vec<(Vec<f64>, f64)> = set["A"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .zip(set["b"].as_array().unwrap())
+            .map(|(a, b)| {
+                let a: Vec<f64> = a
+                    .as_array()
+                    .unwrap()
+                    .iter()
+                    .map(|x| x.as_f64().unwrap())
+                    .collect();
+                (a, b.as_f64().unwrap())
+            })
+            .collect();
+        let vertices: Vec<Vec<f64>> = set["vertices"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|p| {
+                p.as_array()
+                    .unwrap()
+                    .iter()
+                    .map(|x| x.as_f64().unwrap())
+                    .collect()
+            })
+            .collect();
+        assert!(vertices.len() >= 6, "{name}");
+        let on = |(a, b): &(Vec<f64>, f64), p: &[f64]| {
+            (a[0] * p[0] + a[1] * p[1] - b).abs() <= 1e-6 * (1.0 + b.abs())
+        };
+        for i in 0..vertices.len() {
+            let (p, q) = (&vertices[i], &vertices[(i + 1) % vertices.len()]);
+            assert!(
+                rows.iter().any(|r| on(r, p) && on(r, q)),
+                "{name}: vertices {i} and the next share no row: {p:?} {q:?}"
+            );
+        }
+        // Counter-clockwise: a positive signed area.
+        let area: f64 = (0..vertices.len())
+            .map(|i| {
+                let (p, q) = (&vertices[i], &vertices[(i + 1) % vertices.len()]);
+                p[0] * q[1] - q[0] * p[1]
+            })
+            .sum();
+        assert!(area > 0.0, "{name}: signed area {area}");
+    }
 }

@@ -1,4 +1,4 @@
-//! `icgen law LAW.toml [--json FILE|-]` and `icgen verify LAW.toml`.
+//! `icgen law LAW.toml [--json FILE|-]` and `icgen verify LAW.toml [--json FILE|-]`.
 
 use crate::text::{fixed, offset};
 use std::io::Write;
@@ -77,11 +77,14 @@ pub fn law(
         _ => Ok(()),
     };
     if let Some(target) = json {
-        let doc =
-            serde_json::to_string_pretty(&e.to_json()).map_err(|err| CliError::Serialise {
-                what: "the law",
-                message: err.to_string(),
-            })? + "\n";
+        let mut doc = e.to_json();
+        if let Some(c) = &l.certificate {
+            doc["certificate"] = certificate_json(c)?;
+        }
+        let doc = serde_json::to_string_pretty(&doc).map_err(|err| CliError::Serialise {
+            what: "the law",
+            message: err.to_string(),
+        })? + "\n";
         if target == Path::new("-") {
             let _ = out.write_all(doc.as_bytes());
             return verdict;
@@ -155,8 +158,25 @@ fn certificate_text(c: &Certificate) -> String {
     s
 }
 
-/// Runs the certificate; an error (exit 1) when it does not hold.
-pub fn verify(path: &Path, out: &mut dyn Write) -> Result<(), Error> {
+/// The certificate as JSON: its fields (margins and amounts in the normalised units the
+/// law was certified in), `holds`, and a note on those units.
+fn certificate_json(c: &Certificate) -> Result<serde_json::Value, Error> {
+    let mut v = serde_json::to_value(c).map_err(|err| CliError::Serialise {
+        what: "the certificate",
+        message: err.to_string(),
+    })?;
+    v["holds"] = serde_json::Value::Bool(c.holds());
+    v["units"] = serde_json::Value::String(
+        "margins, amounts and vertices in icgen's normalised units (Ω_max, U and W have \
+         unit-size bounding boxes up to a factor of two); a margin <= 0 means the check holds"
+            .into(),
+    );
+    Ok(v)
+}
+
+/// Runs the certificate (and writes it as JSON to `json`, `-` for standard output
+/// instead of the listing); an error (exit 1) when it does not hold.
+pub fn verify(path: &Path, json: Option<&Path>, out: &mut dyn Write) -> Result<(), Error> {
     let p = load_problem(path)?;
     let l = compute(&p)?;
     let Some(c) = &l.certificate else {
@@ -166,6 +186,22 @@ pub fn verify(path: &Path, out: &mut dyn Write) -> Result<(), Error> {
         ))
         .into());
     };
+    if let Some(target) = json {
+        let doc = serde_json::json!({ "name": p.name, "certificate": certificate_json(c)? });
+        let doc = serde_json::to_string_pretty(&doc).map_err(|err| CliError::Serialise {
+            what: "the certificate",
+            message: err.to_string(),
+        })? + "\n";
+        if target == Path::new("-") {
+            let _ = out.write_all(doc.as_bytes());
+            return if c.holds() {
+                Ok(())
+            } else {
+                Err(uncertified(c))
+            };
+        }
+        std::fs::write(target, doc).map_err(CliError::io("write", target))?;
+    }
     let _ = write!(out, "{}: {}", p.name, certificate_text(c));
     if c.holds() {
         Ok(())

@@ -128,6 +128,10 @@ pub enum Command {
         /// The law.toml file.
         #[arg(value_name = "LAW")]
         law: PathBuf,
+        /// Also write the certificate as JSON to FILE (`-`: standard output, instead of
+        /// the listing).
+        #[arg(long, value_name = "FILE")]
+        json: Option<PathBuf>,
     },
     /// Simulate the closed loop from X0: each step the plant is a random convex
     /// combination of the model vertices and w is uniform in W (reproducible by seed).
@@ -305,10 +309,10 @@ pub fn run(cli: &Cli) -> Result<(), (Option<PathBuf>, Error)> {
                 several => simulate::compare(several, &o, &mut out),
             }
         }
-        Command::Verify { law } => {
+        Command::Verify { law, json } => {
             let out = std::io::stdout();
             let mut out = out.lock();
-            law::verify(law, &mut out).map_err(|e| (Some(law.clone()), e))
+            law::verify(law, json.as_deref(), &mut out).map_err(|e| (Some(law.clone()), e))
         }
     }
 }

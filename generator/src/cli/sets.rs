@@ -214,7 +214,7 @@ fn listing(
     // vertices, saying why, rather than failing the whole listing.
     let mut why_not = omitted.map(str::to_string);
     let vertices = match omitted {
-        None => match units.state_vertices(set, &p.tol) {
+        None => match units.listed_state_vertices(set, &p.tol) {
             Ok(v) => Some(v),
             Err(e @ (GeometryError::TooComplex(_) | GeometryError::Enumeration(_))) => {
                 why_not = Some(format!(

@@ -192,7 +192,6 @@ pub(crate) fn prefix_internal_names(text: &str, prefix: &str) -> String {
     out
 }
 
-
 pub(super) fn render(m: &Emission) -> Result<Vec<EmittedFile>, CodegenError> {
     let header = rendered(&Header { m }, "c/law.h")?;
     let source = rendered(&Source { m, kernel: KERNEL }, "c/law.c")?;

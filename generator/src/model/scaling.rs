@@ -148,6 +148,38 @@ impl Scaling {
             .collect())
     }
 
+    /// [`Scaling::state_vertices`] for listing: a polygon's vertices (two states) in
+    /// cyclic order, counter-clockwise from the lexicographically smallest, so that
+    /// consecutive vertices share an edge and a plot can join them as they come; in more
+    /// dimensions the canonical (lexicographic) order.
+    pub fn listed_state_vertices(
+        &self,
+        p: &Polytope,
+        tol: &crate::Tol,
+    ) -> Result<Vec<DVector<f64>>, crate::GeometryError> {
+        let mut v = self.state_vertices(p, tol)?;
+        if v.len() >= 3 && v[0].len() == 2 {
+            // The centroid is inside the polygon, so the angles around it order the
+            // vertices along the boundary.
+            let n = v.len() as f64;
+            let (cx, cy) = (
+                v.iter().map(|p| p[0]).sum::<f64>() / n,
+                v.iter().map(|p| p[1]).sum::<f64>() / n,
+            );
+            let angle = |p: &DVector<f64>| (p[1] - cy).atan2(p[0] - cx);
+            v.sort_by(|a, b| angle(a).total_cmp(&angle(b)));
+            let first = (0..v.len())
+                .min_by(|&i, &j| {
+                    v[i][0]
+                        .total_cmp(&v[j][0])
+                        .then(v[i][1].total_cmp(&v[j][1]))
+                })
+                .unwrap_or(0);
+            v.rotate_left(first);
+        }
+        Ok(v)
+    }
+
     /// A set of inputs in the new units.
     pub fn input_set(&self, p: &Polytope) -> Polytope {
         p.in_units(&self.u)

@@ -309,7 +309,7 @@ impl ProblemSets {
                 // Enumerated in the units the sets were computed in.
                 let v: Vec<Vec<f64>> = self
                     .units
-                    .state_vertices(s, tol)?
+                    .listed_state_vertices(s, tol)?
                     .iter()
                     .map(|v| v.as_slice().to_vec())
                     .collect();
