@@ -84,8 +84,8 @@ VAR CONSTANT
         {{ row|reals(m.real) }}{% if !loop.last %},{% endif %}
 {%- endfor %}
     ];
-{%- when Values::Index(rows) %}
-    {{ t.name }} : ARRAY[{{ t.dims|bounds }}] OF {{ m.index_bytes|index_type }} := [
+{%- when Values::Index(bytes, rows) %}
+    {{ t.name }} : ARRAY[{{ t.dims|bounds }}] OF {{ bytes|index_type }} := [
 {%- for row in rows %}
         {{ row|indices }}{% if !loop.last %},{% endif %}
 {%- endfor %}

@@ -26,6 +26,11 @@ FUNCTION_BLOCK {{ m.prefix }}
  *   status      0 in the domain, 1 outside it, 2 a NaN or infinite state, 3 the solver
  *               did not finish (the outer controller alone; see the banner)
  *   pivots      the simplex pivots of this call
+{%- if m.vertex_outer.is_some() %}
+ *   vertex_pivots  the pivots of the outer controller's LP (vertex control (3.46))
+ *               in this call; the instance also keeps that LP's last optimal basis,
+ *               reset by cold_start as well
+{%- endif %}
  *)
 VAR_INPUT
 {%- if let Some(of) = m.output_feedback %}
@@ -45,6 +50,9 @@ VAR_OUTPUT
     c : {{ m.real|real_type }};
     status : INT;
     pivots : DINT;
+{%- if m.vertex_outer.is_some() %}
+    vertex_pivots : DINT;
+{%- endif %}
 END_VAR
 VAR CONSTANT
     STATUS_IN_DOMAIN : INT := 0;
@@ -71,6 +79,19 @@ VAR CONSTANT
     INNER_IN_DOMAIN : BOOL := {% if m.inner_in_domain %}TRUE{% else %}FALSE{% endif %};
     DOMAIN_IMPLIED : BOOL := {% if m.domain_implied %}TRUE{% else %}FALSE{% endif %};
     OUT_OF_DOMAIN_SAFE : BOOL := {{ m.out_of_domain_safe()|boolean }};
+{%- if let Some(v) = m.vertex_outer %}
+    (* Vertex control's LP (3.46): the outer controller. *)
+    VX_OPTIMAL : DINT := 0;
+    VX_BAD_START : DINT := 1;
+    VX_FAILED : DINT := 2;
+    VX_N : DINT := {{ v.n_vertices }};
+    VX_ITERATION_CAP : DINT := {{ v.iteration_cap }};
+    VX_DEGENERATE_RUN : DINT := {{ v.degenerate_run }};
+    VX_TOL_PRIMAL : {{ m.real|real_type }} := {{ v.tol_primal|real(m.real) }};
+    VX_TOL_DUAL : {{ m.real|real_type }} := {{ v.tol_dual|real(m.real) }};
+    VX_TOL_PIVOT : {{ m.real|real_type }} := {{ v.tol_pivot|real(m.real) }};
+    VX_TOL_SINGULAR : {{ m.real|real_type }} := {{ v.tol_singular|real(m.real) }};
+{%- endif %}
 {%- if let Some(of) = m.output_feedback %}
     NY : DINT := {{ of.ny }};
     PAST : DINT := {{ of.past }};
@@ -91,8 +112,8 @@ VAR CONSTANT
         {{ row|reals(m.real) }}{% if !loop.last %},{% endif %}
 {%- endfor %}
     ];
-{%- when Values::Index(rows) %}
-    {{ t.name }} : ARRAY[{{ t.dims|bounds }}] OF {{ m.index_bytes|index_type }} := [
+{%- when Values::Index(bytes, rows) %}
+    {{ t.name }} : ARRAY[{{ t.dims|bounds }}] OF {{ bytes|index_type }} := [
 {%- for row in rows %}
         {{ row|indices }}{% if !loop.last %},{% endif %}
 {%- endfor %}
@@ -149,6 +170,43 @@ VAR
     work : ARRAY[0..{{ m.nz|last }}] OF DINT;
     perm : ARRAY[0..{{ m.nz|last }}] OF DINT;
     m : ARRAY[0..{{ m.nz|last }}, 0..{{ m.nz|last }}] OF {{ m.real|real_type }};
+    pass : DINT;
+    lp_solved : BOOL;
+    run_outer : BOOL;
+    outer_part : BOOL;
+    outer_warm : BOOL;
+    outer_ok : BOOL;
+    alone_done : BOOL;
+    boxed : BOOL;
+    ro : ARRAY[0..{{ m.nx|last }}] OF {{ m.real|real_type }};
+    uo : ARRAY[0..{{ m.nu|last }}] OF {{ m.real|real_type }};
+{%- if let Some(v) = m.vertex_outer %}
+    (* Vertex control's workspace, kept between calls: its warm-start basis (rows of
+       vx_v). *)
+    vertex_basis : ARRAY[0..{{ m.nx|last }}] OF DINT := [{{ v.cold_basis|indices }}];
+    vattempt : DINT;
+    vit : DINT;
+    vmade : DINT;
+    vdegenerate : DINT;
+    vleave : DINT;
+    venter : DINT;
+    vresult : DINT;
+    best_t : {{ m.real|real_type }};
+    best_a : {{ m.real|real_type }};
+    va : {{ m.real|real_type }};
+    slack : {{ m.real|real_type }};
+    beta : {{ m.real|real_type }};
+    vbland : BOOL;
+    vfinished : BOOL;
+    in_basis : BOOL;
+    vwork : ARRAY[0..{{ m.nx|last }}] OF DINT;
+    vperm : ARRAY[0..{{ m.nx|last }}] OF DINT;
+    vm : ARRAY[0..{{ m.nx|last }}, 0..{{ m.nx|last }}] OF {{ m.real|real_type }};
+    vy : ARRAY[0..{{ m.nx|last }}] OF {{ m.real|real_type }};
+    vlam : ARRAY[0..{{ m.nx|last }}] OF {{ m.real|real_type }};
+    vd : ARRAY[0..{{ m.nx|last }}] OF {{ m.real|real_type }};
+    vw : ARRAY[0..{{ m.nx|last }}] OF {{ m.real|real_type }};
+{%- endif %}
 {%- if let Some(of) = m.output_feedback %}
     x : ARRAY[0..{{ m.nx|last }}] OF {{ m.real|real_type }};
     history : ARRAY[0..{{ of.nz|last }}] OF {{ m.real|real_type }};

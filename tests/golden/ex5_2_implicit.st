@@ -65,7 +65,7 @@
  *
  * Status (output status); every output is finite and lies in U:
  *   0  x is in the domain: u from the optimal split of LP (4.10), clamped into U as a last safety net; c* in [0, 1].
- *   1  x is outside the domain: u = the outer controller alone, sat(K_s x) (codegen.out_of_domain = "clamp"); c* = 1. No guarantee holds there.
+ *   1  x is outside the domain: u = the outer controller alone, sat(K_s x), clamped into U (codegen.out_of_domain = "clamp"); c* = 1. No guarantee holds there.
  *   2  x has a NaN or an infinity: u = the safe input [0.0]; c* = 1.
  *   3  solver fallback (iteration cap, singular basis, or any numerical failure): u = sat(K_s x), the outer
  *      controller alone, which is admissible at every state of the domain; c* = 1. The workspace is reset
@@ -250,23 +250,40 @@ VAR
     work : ARRAY[0..2] OF DINT;
     perm : ARRAY[0..2] OF DINT;
     m : ARRAY[0..2, 0..2] OF LREAL;
+    pass : DINT;
+    lp_solved : BOOL;
+    run_outer : BOOL;
+    outer_part : BOOL;
+    outer_warm : BOOL;
+    outer_ok : BOOL;
+    alone_done : BOOL;
+    boxed : BOOL;
+    ro : ARRAY[0..1] OF LREAL;
+    uo : ARRAY[0..0] OF LREAL;
 END_VAR
 (*
  * icgen runtime LP kernel, IEC 61131-3 Structured Text: implicit interpolating control
- * via LP (4.10) with a saturated outer controller, solved online by a dense dual
- * simplex method. The statements of the function block body: no recursion, no
- * pointers, no dynamic memory, no library calls; every FOR loop ends at a constant.
+ * via LP (4.10), solved online by a dense dual simplex method, with a saturated outer
+ * controller (runtime-st/icgen_lp_saturated.st) or vertex control over C_N in its LP
+ * form (3.46) (runtime-st/icgen_lp_vertex.st), whichever piece the generator puts in
+ * place of the comment line "icgen: the outer controller" below. The statements of the
+ * function block body: no recursion, no pointers, no dynamic memory, no library calls;
+ * every FOR loop ends at a constant.
  *
  * Written once by hand and copied verbatim into every emitted <prefix>.st of an
  * implicit LP law. It is runtime-c/icgen_lp.c step by step, with the same operations
  * in the same order (see that file for the LP, the method and every rule), so that
- * the ST and the C give the same bits. Two differences, neither of which changes a
+ * the ST and the C give the same bits. Three differences, none of which changes a
  * decision or a number:
  *   - every row scan is a full scan (the C may skip rows that provably cannot be
  *     violated, which picks the same row);
  *   - the workspace (the warm-start basis) is the function block's own variable
  *     basis, kept in the instance between calls; the input cold_start = TRUE resets
- *     it to cold_basis first (the C's <prefix>_workspace_init).
+ *     it to cold_basis first (the C's <prefix>_workspace_init);
+ *   - ST has no functions inside a function block, so the C's calls of the outer
+ *     controller (icgen_outer_part at r', then icgen_outer_input at x~ if that fails;
+ *     or icgen_outer_input alone) are the passes of one loop over its piece, in the
+ *     C's order, after the LP; the output is formed after it.
  *
  * The function block provides (REAL_T is LREAL: implicit laws are emitted in double):
  *   VAR_INPUT  x : ARRAY[0..NX - 1] OF REAL_T (or, for an input-output plant, a VAR
@@ -284,15 +301,18 @@ END_VAR
  *     INNER_IN_DOMAIN, DOMAIN_IMPLIED, OUT_OF_DOMAIN_SAFE : BOOL
  *     lp_a[N_ROWS, NZ], lp_b0[N_ROWS], lp_e[N_PARAM, NX], domain_slack[N_DOMAIN],
  *     cold_basis[NZ], box_lower[NX], box_upper[NX], x_unit_inv[NX], u_unit[NU],
- *     gain_k[NU, NX], gain_ks[NU, NX], u_lower[NU], u_upper[NU], safe_input[NU]
+ *     gain_k[NU, NX], u_lower[NU], u_upper[NU], safe_input[NU]
  *   VAR (work variables)
  *     i, j, k, p, it, attempt, entering, leaving, degenerate, made, failure,
  *     run_result, swap : DINT
- *     s, v, t, t_max, best, l, worst, coefficient, outer, linear, lo, hi : REAL_T
+ *     s, v, t, t_max, best, l, worst, coefficient, outer, linear : REAL_T
  *     in_box, in_omega_max, outside, in_dom, bad, finished, singular, bland,
  *     better, not_finite : BOOL
  *     xs[NX], bp[N_PARAM], z[NZ], cost[NZ], mult[NZ], d[NZ], rhs[NZ], tv[NZ] : REAL_T
  *     work[NZ], perm[NZ] : DINT;  m[NZ, NZ] : REAL_T
+ *     pass : DINT; lp_solved, run_outer, outer_part, outer_warm, outer_ok, alone_done,
+ *     boxed : BOOL; ro[NX], uo[NU] : REAL_T
+ *   and the outer controller's piece its own (listed in its header).
  *
  * Non-finite test: v - v is 0 for every finite v, NaN for NaN and both infinities.
  * AND and OR evaluate both operands in IEC 61131-3: no condition below relies on
@@ -300,6 +320,7 @@ END_VAR
  * positive.
  *)
 pivots := 0;
+lp_solved := FALSE;
 IF cold_start THEN
     FOR k := 0 TO NZ - 1 DO
         basis[k] := cold_basis[k];
@@ -668,59 +689,120 @@ ELSE
             ELSIF coefficient > 1.0 THEN
                 coefficient := 1.0;
             END_IF;
-            FOR i := 0 TO NU - 1 DO
-                outer := 0.0;
-                linear := 0.0;
-                IF coefficient > C_ZERO THEN
-                    lo := coefficient * u_lower[i];
-                    hi := coefficient * u_upper[i];
-                    s := 0.0;
-                    FOR j := 0 TO NX - 1 DO
-                        s := s + gain_ks[i, j] * z[j];
-                    END_FOR;
-                    outer := s;
-                    IF outer < lo THEN
-                        outer := lo;
-                    ELSIF outer > hi THEN
-                        outer := hi;
-                    END_IF;
-                END_IF;
-                FOR j := 0 TO NX - 1 DO
-                    linear := linear + gain_k[i, j] * (xs[j] - z[j]);
-                END_FOR;
-                u[i] := outer + linear;
-            END_FOR;
-            c := coefficient;
+            lp_solved := TRUE;
             status := STATUS_IN_DOMAIN;
         END_IF;
     END_IF;
+END_IF;
 
-    IF status = STATUS_OUT_OF_DOMAIN AND OUT_OF_DOMAIN_SAFE THEN
-        FOR i := 0 TO NU - 1 DO
-            u[i] := safe_input[i];
+(* The outer controller (the C's icgen_outer_part and icgen_outer_input), at most twice
+   per call: on pass 1 its part at r' (z[0 .. NX - 1]) when the LP was solved with
+   c > C_ZERO; the outer controller alone at x~ on the pass after a failure of that
+   part, or on pass 1 for statuses 3 and (with the clamp policy) 1. Its piece reads
+   run_outer, outer_part (TRUE: the part at ro with the coefficient; FALSE: alone at
+   ro), outer_warm (TRUE: from the workspace's state, which it updates; FALSE: from the
+   cold state, the workspace left alone) and ro, and writes uo (the normalised input,
+   before the box) and outer_ok (FALSE: its own solver failed). *)
+alone_done := FALSE;
+FOR pass := 1 TO 2 DO
+    run_outer := FALSE;
+    IF pass = 1 AND lp_solved AND coefficient > C_ZERO THEN
+        run_outer := TRUE;
+        outer_part := TRUE;
+        outer_warm := TRUE;
+        FOR j := 0 TO NX - 1 DO
+            ro[j] := z[j];
         END_FOR;
-        c := 1.0;
-    ELSIF status = STATUS_OUT_OF_DOMAIN OR status = STATUS_SOLVER_FALLBACK THEN
-        (* The outer controller alone: sat(K_s x~), c = 1. *)
+    ELSIF NOT alone_done AND (status = STATUS_SOLVER_FALLBACK OR (status = STATUS_OUT_OF_DOMAIN AND NOT OUT_OF_DOMAIN_SAFE)) THEN
+        run_outer := TRUE;
+        outer_part := FALSE;
+        (* Outside the domain from the cold state, the workspace left as it is. *)
+        outer_warm := status = STATUS_SOLVER_FALLBACK;
+        FOR j := 0 TO NX - 1 DO
+            ro[j] := xs[j];
+        END_FOR;
+    END_IF;
+    (*
+     * icgen runtime LP kernel, the outer controller: sat(K_s x) over its invariant set
+     * Omega_s (Proc. 2.4), runtime-c/icgen_lp_saturated.c in Structured Text. Put by
+     * the generator in place of the comment line "icgen: the outer controller" of
+     * runtime-st/icgen_lp.st, whose header explains the interface. Reads
+     *   gain_ks[NU, NX]          the outer gain K_s (normalised)
+     *   u_lower[NU], u_upper[NU] the box U, the saturation bounds
+     * and the work variables lo, hi : REAL_T. Closed form: it cannot fail. Its part
+     * c sat(K_s r' / c) is clamp(K_s r', c u_lower, c u_upper).
+     *)
+    IF run_outer THEN
         FOR i := 0 TO NU - 1 DO
             s := 0.0;
             FOR j := 0 TO NX - 1 DO
-                s := s + gain_ks[i, j] * xs[j];
+                s := s + gain_ks[i, j] * ro[j];
             END_FOR;
-            u[i] := s;
-        END_FOR;
-        c := 1.0;
-    END_IF;
-    IF NOT (status = STATUS_OUT_OF_DOMAIN AND OUT_OF_DOMAIN_SAFE) THEN
-        (* Into the box U, then into the user's units. *)
-        FOR i := 0 TO NU - 1 DO
-            IF u[i] < u_lower[i] THEN
-                u[i] := u_lower[i];
-            ELSIF u[i] > u_upper[i] THEN
-                u[i] := u_upper[i];
+            IF outer_part THEN
+                lo := coefficient * u_lower[i];
+                hi := coefficient * u_upper[i];
+                IF s < lo THEN
+                    s := lo;
+                ELSIF s > hi THEN
+                    s := hi;
+                END_IF;
             END_IF;
-            u[i] := u[i] * u_unit[i];
+            uo[i] := s;
         END_FOR;
+        outer_ok := TRUE;
     END_IF;
+    IF run_outer THEN
+        IF NOT outer_part THEN
+            alone_done := TRUE;
+        ELSIF NOT outer_ok THEN
+            (* Its part failed at r': the outer controller alone on pass 2 (the LP's
+               basis, optimal, stays). *)
+            lp_solved := FALSE;
+            status := STATUS_SOLVER_FALLBACK;
+        END_IF;
+    END_IF;
+END_FOR;
+
+IF lp_solved THEN
+    (* u~ = u_part(r', c) + K (x~ - r'), the part 0 when c <= C_ZERO. *)
+    FOR i := 0 TO NU - 1 DO
+        outer := 0.0;
+        IF coefficient > C_ZERO THEN
+            outer := uo[i];
+        END_IF;
+        linear := 0.0;
+        FOR j := 0 TO NX - 1 DO
+            linear := linear + gain_k[i, j] * (xs[j] - z[j]);
+        END_FOR;
+        u[i] := outer + linear;
+    END_FOR;
+    c := coefficient;
+END_IF;
+boxed := status = STATUS_IN_DOMAIN;
+IF status = STATUS_OUT_OF_DOMAIN OR status = STATUS_SOLVER_FALLBACK THEN
+    IF (status = STATUS_OUT_OF_DOMAIN AND OUT_OF_DOMAIN_SAFE) OR NOT outer_ok THEN
+        (* The safe input (with the safe policy, or when the outer controller's own
+           solver failed too). *)
+        FOR i := 0 TO NU - 1 DO
+            u[i] := safe_input[i];
+        END_FOR;
+    ELSE
+        FOR i := 0 TO NU - 1 DO
+            u[i] := uo[i];
+        END_FOR;
+        boxed := TRUE;
+    END_IF;
+    c := 1.0;
+END_IF;
+IF boxed THEN
+    (* Into the box U, then into the user's units. *)
+    FOR i := 0 TO NU - 1 DO
+        IF u[i] < u_lower[i] THEN
+            u[i] := u_lower[i];
+        ELSIF u[i] > u_upper[i] THEN
+            u[i] := u_upper[i];
+        END_IF;
+        u[i] := u[i] * u_unit[i];
+    END_FOR;
 END_IF;
 END_FUNCTION_BLOCK

@@ -574,8 +574,8 @@ fn refuses_what_it_cannot_emit() {
     }
 }
 
-/// The ST of Ex. 4.1 (double), of its float variant and of the implicit LP law of Ex. 5.2
-/// is in tests/golden
+/// The ST of Ex. 4.1 (double), of its float variant and of the implicit LP laws of Ex. 5.2
+/// and Ex. 4.1 is in tests/golden
 /// (`ICGEN_BLESS=1` rewrites it after an intended change), and a second computation of
 /// every stage gives the bytes build.rs wrote.
 #[test]
@@ -606,29 +606,31 @@ fn emitted_st_matches_the_golden_files_and_is_deterministic() {
         assert_eq!(g.files[0].name, file);
         assert_eq!(g.files[0].contents, emitted, "{name}: a second run differs");
     }
-    // The implicit LP law of Ex. 5.2 (the LP kernel and template).
-    let l = icgen_equivalence::lp_law("ex5_2_implicit");
-    let file = format!("{}.st", l.prefix);
-    let emitted = std::fs::read_to_string(st_path(l.dir, l.prefix)).unwrap();
-    let golden = golden_dir.join(&file);
-    if bless {
-        std::fs::write(&golden, &emitted).unwrap();
-    } else {
-        let expected = std::fs::read_to_string(&golden)
-            .unwrap_or_else(|e| panic!("{}: {e} (ICGEN_BLESS=1 writes it)", golden.display()));
-        assert!(
-            expected == emitted,
-            "{} differs from the emitted file; if the change is intended, rerun with ICGEN_BLESS=1",
-            golden.display()
-        );
+    // The implicit LP laws of Ex. 5.2 (the LP kernel and template, a saturated outer
+    // controller) and of Ex. 4.1 (vertex control's LP as the outer controller).
+    for name in ["ex5_2_implicit", "ex4_1_implicit"] {
+        let l = icgen_equivalence::lp_law(name);
+        let file = format!("{}.st", l.prefix);
+        let emitted = std::fs::read_to_string(st_path(l.dir, l.prefix)).unwrap();
+        assert!(emitted.ends_with('\n') && !emitted.contains('\r'), "{file}");
+        let golden = golden_dir.join(&file);
+        if bless {
+            std::fs::write(&golden, &emitted).unwrap();
+        } else {
+            let expected = std::fs::read_to_string(&golden)
+                .unwrap_or_else(|e| panic!("{}: {e} (ICGEN_BLESS=1 writes it)", golden.display()));
+            assert!(
+                expected == emitted,
+                "{} differs from the emitted file; if the change is intended, rerun with ICGEN_BLESS=1",
+                golden.display()
+            );
+        }
+        let r = LpReference::get(l.toml);
+        let g =
+            icgen::codegen::generate_implicit(&r.problem, &r.source, &r.law, &r.sets, Target::St)
+                .unwrap();
+        assert_eq!(g.files[0].contents, emitted, "{name}: a second run differs");
     }
-    let r = LpReference::get(l.toml);
-    let g = icgen::codegen::generate_implicit(&r.problem, &r.source, &r.law, &r.sets, Target::St)
-        .unwrap();
-    assert_eq!(
-        g.files[0].contents, emitted,
-        "ex5_2_implicit: a second run differs"
-    );
 }
 
 /// The ST of an input-output plant's law against the emitted C step function: along
@@ -732,7 +734,8 @@ fn output_feedback_st_equals_c_step() {
 }
 
 /// One call of an implicit LP law's function block at `x`; `cold`: reset the workspace
-/// to the cold basis first.
+/// to the cold basis first. The vertex pivots are 0 for a law whose function block has
+/// none (a saturated outer controller, as in the C).
 fn st_lp_eval(inst: &mut Instance, name: &str, x: &[f64], cold: bool) -> LpOutput {
     inst.set_reals("x", x).unwrap();
     inst.set_bool("cold_start", cold).unwrap();
@@ -743,12 +746,38 @@ fn st_lp_eval(inst: &mut Instance, name: &str, x: &[f64], cold: bool) -> LpOutpu
         u: inst.reals("u").unwrap(),
         c: inst.reals("c").unwrap()[0],
         pivots: inst.int("pivots").unwrap() as u32,
+        vertex_pivots: if inst.has("vertex_pivots") {
+            inst.int("vertex_pivots").unwrap() as u32
+        } else {
+            0
+        },
+    }
+}
+
+/// The function block's workspace after a call, as the C adaptor's `LpWarm`: the LP's
+/// basis and, with a vertex outer controller, vertex control's basis.
+fn st_lp_warm(inst: &Instance) -> LpWarm {
+    let ints = |name: &str| -> Vec<u32> {
+        inst.ints(name)
+            .unwrap()
+            .iter()
+            .map(|&v| u32::try_from(v).expect("a basis index"))
+            .collect()
+    };
+    LpWarm {
+        basis: ints("basis"),
+        vertex_basis: if inst.has("vertex_basis") {
+            ints("vertex_basis")
+        } else {
+            Vec::new()
+        },
     }
 }
 
 fn same_lp_bits(a: &LpOutput, b: &LpOutput) -> bool {
     a.status == b.status
         && a.pivots == b.pivots
+        && a.vertex_pivots == b.vertex_pivots
         && a.c.to_bits() == b.c.to_bits()
         && a.u.len() == b.u.len()
         && a.u
@@ -783,6 +812,8 @@ fn st_lp_equals_c(l: &LpLaw) {
     let text = std::fs::read_to_string(st_path(l.dir, l.prefix)).unwrap();
     let r = LpReference::get(l.toml);
     let mut statuses = [0usize; 4];
+    // Calls in which vertex control's LP pivoted.
+    let mut vertex_calls = 0usize;
     let mut check = |inst: &mut Instance,
                      eval: LpEvaluator,
                      warm: &mut LpWarm,
@@ -799,7 +830,17 @@ fn st_lp_equals_c(l: &LpLaw) {
             "{} ({what}): at x = {x:?} the ST returned {st:?}, the C {c:?}",
             l.name
         );
+        // The workspaces agree too: the warm start of the next call.
+        let st_warm = st_lp_warm(inst);
+        assert_eq!(
+            &st_warm, warm,
+            "{} ({what}): at x = {x:?} the ST's workspace differs from the C's",
+            l.name
+        );
         statuses[st.status as usize] += 1;
+        if c.vertex_pivots > 0 {
+            vertex_calls += 1;
+        }
         c
     };
     // The interpreter scans every row at every pivot: fewer states for large LPs.
@@ -880,9 +921,87 @@ fn st_lp_equals_c(l: &LpLaw) {
         "{}: every status is met: {statuses:?}",
         l.name
     );
+    if r.emission.vertex_outer.is_some() {
+        assert!(
+            vertex_calls > 0,
+            "{}: vertex control's LP never pivoted",
+            l.name
+        );
+    }
 }
 
 mod lp {
     use super::*;
     per_lp_law_tests!(st_lp_equals_c);
+}
+
+/// The ST with vertex control's iteration cap set to `cap`.
+fn with_vertex_cap(text: &str, cap: usize) -> String {
+    let line = text
+        .lines()
+        .find(|l| l.trim_start().starts_with("VX_ITERATION_CAP : DINT := "))
+        .expect("a VX_ITERATION_CAP line");
+    text.replacen(line, &format!("    VX_ITERATION_CAP : DINT := {cap};"), 1)
+}
+
+/// Vertex control's failure paths in the ST (no C is built with vertex control capped,
+/// so the C's cold starts are the oracle, as in `runtime-c/test/lp_test_vertex.c`): with
+/// a cap of 0 pivots for its LP, at every random domain state and state outside the
+/// domain, from a cold start, where the C's vertex control needed no pivot the ST equals
+/// the C bit for bit; where it needed some, the ST's vertex control fails: the LP's part
+/// is as in the C, the status is 3 (1 outside the domain, or with the LP's own fallback
+/// 3) with c* = 1, the vertex basis is reset to the cold basis, and when the outer
+/// controller alone cannot be evaluated either the input is the safe input.
+#[test]
+fn st_vertex_control_failure_paths() {
+    let mut checked = 0;
+    for l in LP_LAWS {
+        let r = LpReference::get(l.toml);
+        let Some(v) = &r.emission.vertex_outer else {
+            continue;
+        };
+        let text = std::fs::read_to_string(st_path(l.dir, l.prefix)).unwrap();
+        let mut inst = instance(l.name, l.prefix, &with_vertex_cap(&text, 0));
+        let cold: Vec<u32> = v.cold_basis.iter().map(|&b| b as u32).collect();
+        let mut states: Vec<Vec<f64>> = r
+            .random_states(300, 13)
+            .iter()
+            .chain(&r.outside_states(12))
+            .map(|x| x.as_slice().to_vec())
+            .collect();
+        states.extend(r.non_finite_states());
+        let (mut same, mut failed) = (0, 0);
+        for x in &states {
+            let mut warm = LpWarm::default();
+            let c = (l.c_eval)(x, &mut warm);
+            let st = st_lp_eval(&mut inst, l.name, x, true);
+            let st_warm = st_lp_warm(&inst);
+            let what = format!("{}, vertex cap 0, at x = {x:?}: ST {st:?}, C {c:?}", l.name);
+            if c.vertex_pivots == 0 {
+                assert!(same_lp_bits(&c, &st), "{what}");
+                assert_eq!(st_warm, warm, "{what}");
+                same += 1;
+                continue;
+            }
+            failed += 1;
+            assert_eq!(st.vertex_pivots, 0, "{what}");
+            assert_eq!(st.pivots, c.pivots, "{what}");
+            assert_eq!(st_warm.basis, warm.basis, "{what}");
+            assert_eq!(st_warm.vertex_basis, cold, "{what}");
+            assert_eq!(st.c, 1.0, "{what}");
+            let expected_status = if c.status == 0 { 3 } else { c.status };
+            assert_eq!(st.status, expected_status, "{what}");
+            if c.status != 0 {
+                // The outer controller alone from the cold basis needed pivots in the C.
+                assert_eq!(st.u, r.emission.safe_input, "{what}");
+            }
+        }
+        assert!(
+            same > 0 && failed > 0,
+            "{}: {same} equal, {failed} failed",
+            l.name
+        );
+        checked += 1;
+    }
+    assert!(checked >= 3, "only {checked} laws with vertex control");
 }

@@ -25,8 +25,35 @@ use super::{CodegenError, Emission, EmittedFile, LpEmission};
 /// The hand-written kernel, the body of every emitted explicit law's function block.
 pub(crate) const KERNEL: &str = include_str!("../../../runtime-st/icgen_kernel.st");
 
-/// The hand-written LP kernel, the body of every emitted implicit LP law's function block.
+/// The hand-written LP kernel, the body of every emitted implicit LP law's function block,
+/// with the outer controller's piece in place of [`OUTER_MARKER`].
 pub(crate) const LP_KERNEL: &str = include_str!("../../../runtime-st/icgen_lp.st");
+
+/// The LP kernel's outer controller: sat(K_s x) (`runtime-c/icgen_lp_saturated.c`).
+pub(crate) const LP_SATURATED: &str = include_str!("../../../runtime-st/icgen_lp_saturated.st");
+
+/// The LP kernel's outer controller: vertex control's LP (3.46)
+/// (`runtime-c/icgen_lp_vertex.c`).
+pub(crate) const LP_VERTEX: &str = include_str!("../../../runtime-st/icgen_lp_vertex.st");
+
+/// The line of [`LP_KERNEL`] that the outer controller's piece replaces (the place of the
+/// C's calls of `icgen_outer_part` / `icgen_outer_input`).
+const OUTER_MARKER: &str = "(* icgen: the outer controller *)\n";
+
+/// The body of an implicit LP law's function block: the LP kernel with the piece of its
+/// outer controller in place of the marker line.
+fn lp_kernel(vertex: bool) -> String {
+    let piece = if vertex { LP_VERTEX } else { LP_SATURATED };
+    assert_eq!(
+        LP_KERNEL.matches(OUTER_MARKER).count(),
+        1,
+        "bug in icgen: runtime-st/icgen_lp.st has not exactly one outer controller marker"
+    );
+    LP_KERNEL
+        .replacen(OUTER_MARKER, piece, 1)
+        .trim_end()
+        .to_string()
+}
 
 /// The names the emitted function block declares inside itself (its interface, its
 /// constants, its tables and the kernel's work variables).
@@ -131,6 +158,55 @@ const LOCAL_NAMES: &[&str] = &[
     "gain_k",
     "gain_ks",
     "basis",
+    // The outer controller's interface in the LP kernel.
+    "pass",
+    "lp_solved",
+    "run_outer",
+    "outer_part",
+    "outer_warm",
+    "outer_ok",
+    "alone_done",
+    "boxed",
+    "ro",
+    "uo",
+    // Vertex control's LP (3.46).
+    "vertex_pivots",
+    "vertex_basis",
+    "vx_optimal",
+    "vx_bad_start",
+    "vx_failed",
+    "vx_n",
+    "vx_iteration_cap",
+    "vx_degenerate_run",
+    "vx_tol_primal",
+    "vx_tol_dual",
+    "vx_tol_pivot",
+    "vx_tol_singular",
+    "vx_v",
+    "vx_u",
+    "vx_cold_basis",
+    "vattempt",
+    "vit",
+    "vmade",
+    "vdegenerate",
+    "vleave",
+    "venter",
+    "vresult",
+    "best_t",
+    "best_a",
+    "va",
+    "slack",
+    "beta",
+    "vbland",
+    "vfinished",
+    "in_basis",
+    "vwork",
+    "vperm",
+    "vm",
+    "vy",
+    "vlam",
+    "vd",
+    "vw",
     "p",
     "it",
     "attempt",
@@ -349,7 +425,8 @@ const RESERVED: &[&str] = &[
 /// 61131-3 initialises multi-dimensional arrays).
 enum Values {
     Real(Vec<Vec<f64>>),
-    Index(Vec<Vec<usize>>),
+    /// Indices, in the smallest unsigned type of that many bytes.
+    Index(usize, Vec<Vec<usize>>),
 }
 
 /// One `VAR CONSTANT` array.
@@ -581,7 +658,7 @@ fn tables(m: &Emission) -> (Vec<Table>, usize) {
         name,
         doc,
         dims: vec![v.len().max(1)],
-        values: Values::Index(lines(if v.is_empty() { &[0] } else { v })),
+        values: Values::Index(m.index_bytes, lines(if v.is_empty() { &[0] } else { v })),
     };
     let mut t = vec![
         real2(
@@ -683,7 +760,7 @@ fn lp_tables(m: &LpEmission) -> Vec<Table> {
             values: Values::Real(rows),
         }
     };
-    vec![
+    let mut t = vec![
         real2(
             "lp_a",
             "LP rows a.z <= b0 + e.x~, z = (r', c), unit norm: Omega_max (the first N_PARAM, with e), the outer set (the next N_DOMAIN), c <= 1, -c <= 0.",
@@ -701,7 +778,7 @@ fn lp_tables(m: &LpEmission) -> Vec<Table> {
             name: "cold_basis",
             doc: "The cold basis: optimal at a domain state, checked dual feasible.",
             dims: vec![m.cold_basis.len()],
-            values: Values::Index(lines(&m.cold_basis)),
+            values: Values::Index(m.index_bytes, lines(&m.cold_basis)),
         },
         real1(
             "box_lower",
@@ -721,7 +798,31 @@ fn lp_tables(m: &LpEmission) -> Vec<Table> {
             &m.gain_k,
             m.nx,
         ),
-        real2("gain_ks", "Outer K_s.", &m.gain_ks, m.nx),
+    ];
+    match &m.vertex_outer {
+        Some(v) => {
+            t.push(real2(
+                "vx_v",
+                "Vertex control's LP (3.46): the vertices of C_N (normalised).",
+                &v.vertices,
+                m.nx,
+            ));
+            t.push(real2(
+                "vx_u",
+                "Their control values (normalised).",
+                &v.values,
+                m.nu,
+            ));
+            t.push(Table {
+                name: "vx_cold_basis",
+                doc: "Its cold basis (vertex indices, a facet of C_N).",
+                dims: vec![v.cold_basis.len()],
+                values: Values::Index(v.index_bytes, lines(&v.cold_basis)),
+            });
+        }
+        None => t.push(real2("gain_ks", "Outer K_s.", &m.gain_ks, m.nx)),
+    }
+    t.extend([
         real1(
             "u_lower",
             "The box U (normalised), also the saturation bounds.",
@@ -733,18 +834,20 @@ fn lp_tables(m: &LpEmission) -> Vec<Table> {
             "The input for non-finite states (and outside the domain with the safe policy), in the user's units.",
             &m.safe_input,
         ),
-    ]
+    ]);
+    t
 }
 
 /// `<prefix>.st` of an implicit LP law.
 pub(super) fn render_lp(m: &LpEmission) -> Result<Vec<EmittedFile>, CodegenError> {
     check_prefix(&m.prefix)?;
+    let kernel = lp_kernel(m.vertex_outer.is_some());
     let source = LpSource {
         m,
         banner: st_banner(&m.banner),
         tables: lp_tables(m),
         past_rows: m.output_feedback.as_ref().map_or(1, |of| of.past.max(1)),
-        kernel: LP_KERNEL.trim_end(),
+        kernel: &kernel,
     };
     let text = source.render().map_err(|e| CodegenError::Template {
         template: "st/lp_law.st",
@@ -836,7 +939,7 @@ mod tests {
     fn local_names_cover_the_kernels() {
         // Every identifier the kernel bodies assign or read is one the function block
         // declares, so a prefix cannot shadow it.
-        let kernels = format!("{KERNEL}\n{LP_KERNEL}");
+        let kernels = format!("{KERNEL}\n{}\n{}", lp_kernel(false), lp_kernel(true));
         let mut body = String::new();
         let mut rest = kernels.as_str();
         while let Some(start) = rest.find("(*") {

@@ -553,6 +553,18 @@ impl Instance {
         }
     }
 
+    /// The integer variable `name`, all its elements.
+    pub fn ints(&self, name: &str) -> RResult<Vec<i64>> {
+        let slot = self.slot_named(name)?;
+        slot.data
+            .iter()
+            .map(|v| match v {
+                Val::I(i) => Ok(*i),
+                _ => fail(format!("{} is not an integer", slot.name)),
+            })
+            .collect()
+    }
+
     /// One call of the function block.
     pub fn call(&mut self) -> RResult<()> {
         self.executed = 0;
