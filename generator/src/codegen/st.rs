@@ -599,8 +599,18 @@ fn st_banner(lines: &[String]) -> Vec<String> {
             } else if line.starts_with("Workspace: ") {
                 "Workspace: the function block's variable basis (the warm-start basis), kept in the instance: one instance per control loop; cold_start := TRUE resets it.".to_string()
             } else if line.starts_with("Work: at most ") {
-                line.replace("(ICGEN_LP_ITERATION_CAP)", "(ITERATION_CAP)")
-                    .replace(
+                // The C's cap macro, `(<PREFIX>_ICGEN_LP_ITERATION_CAP)`, is the ST's
+                // constant ITERATION_CAP.
+                let marker = "_ICGEN_LP_ITERATION_CAP)";
+                let line = match (line.find(marker), line.find('(')) {
+                    (Some(end), Some(start)) if start < end => format!(
+                        "{}(ITERATION_CAP){}",
+                        &line[..start],
+                        &line[end + marker.len()..]
+                    ),
+                    _ => line.clone(),
+                };
+                line.replace(
                         "three solves, the scan of every row",
                         "three solves, the scan of every row (the ST always scans every row)",
                     )
