@@ -1000,6 +1000,11 @@ fn main() {
     reg += "];\n\n";
     writeln!(
         reg,
+        "/// The strict flags every emitted .c is compiled with.\npub static C_FLAGS: &[&str] = &{C_FLAGS:?};\n"
+    )
+    .unwrap();
+    writeln!(
+        reg,
         "/// Whether the emitted C was also compiled with clang (it is not installed otherwise).\npub static CLANG_CHECKED: bool = {};\n",
         clang.is_some()
     )

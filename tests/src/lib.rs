@@ -213,8 +213,8 @@ mod registry {
     include!(concat!(env!("OUT_DIR"), "/registry.rs"));
 }
 pub use registry::{
-    CLANG_CHECKED, DRIVERS, LAWS, LP_DRIVERS, LP_LAWS, OUTPUT_FEEDBACK, QP_DRIVERS, QP_LAWS,
-    RUST_PANIC_SYMBOLS, SKIPPED, ST_SKIPPED, UNDEFINED_SYMBOLS,
+    CLANG_CHECKED, C_FLAGS, DRIVERS, LAWS, LP_DRIVERS, LP_LAWS, OUTPUT_FEEDBACK, QP_DRIVERS,
+    QP_LAWS, RUST_PANIC_SYMBOLS, SKIPPED, ST_SKIPPED, UNDEFINED_SYMBOLS,
 };
 
 /// `per_law_tests!(check)`: one `#[test]` per generated law, named after it, calling

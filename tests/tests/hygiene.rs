@@ -1,8 +1,9 @@
 //! Build hygiene of the emitted code: which examples are generated, clang was used,
 //! generation is deterministic, and the golden files of one law are unchanged.
-//! (The warning-free builds themselves are done by build.rs: gcc and clang with
-//! -std=c99 -Wall -Wextra -Wpedantic -Wconversion -Wshadow -Werror, g++ as C++, rustc
-//! with #![no_std] and #![deny(warnings)]; a warning fails the build.)
+//! (The warning-free builds themselves are done by build.rs: gcc and clang with its
+//! strict flags, `C_FLAGS`, g++ as C++, rustc with #![no_std] and #![deny(warnings)]; a
+//! warning fails the build.) Here: a unity build of every law, the Rust modules' panic
+//! symbols and `clippy::pedantic`.
 
 use std::path::PathBuf;
 
@@ -11,8 +12,8 @@ use icgen_equivalence::implicit::LpReference;
 use icgen_equivalence::implicit_qp::QpReference;
 use icgen_equivalence::points::Reference;
 use icgen_equivalence::{
-    law, lp_law, qp_law, CLANG_CHECKED, LAWS, LP_LAWS, QP_LAWS, RUST_PANIC_SYMBOLS, SKIPPED,
-    UNDEFINED_SYMBOLS,
+    law, lp_law, qp_law, CLANG_CHECKED, C_FLAGS, LAWS, LP_LAWS, QP_LAWS, RUST_PANIC_SYMBOLS,
+    SKIPPED, UNDEFINED_SYMBOLS,
 };
 
 #[test]
@@ -237,22 +238,8 @@ fn every_law_compiles_into_one_translation_unit() {
     let source = dir.join("unity.c");
     std::fs::write(&source, unity).unwrap();
     let out = std::process::Command::new("cc")
-        .args([
-            "-std=c99",
-            "-Wall",
-            "-Wextra",
-            "-Wpedantic",
-            "-Wconversion",
-            "-Wshadow",
-            "-Wdouble-promotion",
-            "-Wcast-qual",
-            "-Wstrict-prototypes",
-            "-Wmissing-prototypes",
-            "-Wundef",
-            "-Werror",
-            "-c",
-            "-o",
-        ])
+        .args(C_FLAGS)
+        .args(["-c", "-o"])
         .arg(dir.join("unity.o"))
         .arg(&source)
         .output()
