@@ -316,7 +316,7 @@ fn variants() -> Vec<(&'static str, &'static str, Edits)> {
         ),
         // Implicit QP laws of shipped examples: MPC with terminal ingredients (ex4_1_mpc),
         // linear (ex4_4), robust with the "safe" policy (ex5_3) and robust saturated
-        // (ex5_4) interpolation; sect7_2_mpc is implicit as shipped.
+        // (ex5_4) interpolation; sect7_2_mpc and ex5_5 (ISS) are implicit as shipped.
         (
             "ex4_1_mpc",
             "ex4_1_mpc_implicit",
@@ -340,6 +340,13 @@ fn variants() -> Vec<(&'static str, &'static str, Edits)> {
             "ex5_4",
             "ex5_4_implicit",
             vec![("law.explicit", Value::Boolean(false))],
+        ),
+        // The ISS cost (Sect. 5.5) with a full P couples x with the shares: the QP gets
+        // a linear term f = F x (ex5_5 as shipped has the block-diagonal P of (5.78)).
+        (
+            "ex5_5",
+            "ex5_5_full",
+            vec![("law.iss.structure", Value::String("full".into()))],
         ),
         // The two-level coefficient lies in [0, 2] (1 + c_1* on the outer level) and is
         // emitted as it is.

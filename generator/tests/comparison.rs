@@ -208,6 +208,7 @@ fn empty() -> Trajectory {
         c_non_increasing: None,
         c_largest_increase: None,
         lyapunov: None,
+        iss_bound: None,
         y: None,
     }
 }

@@ -5,7 +5,9 @@
 
 use std::process::Command;
 
-use icgen::control::{lyapunov_margin, ProblemLaw, QpInterpolation};
+use icgen::control::{
+    lyapunov_margin, InterpolationCost, LyapunovMatrix, ProblemLaw, QpInterpolation,
+};
 use icgen::opt::qp::{self, QuadraticProgram};
 use icgen::sets::{ProblemSets, Silent};
 use icgen::spec::{load_problem, parse_problem, Problem};
@@ -21,6 +23,14 @@ fn law_of(p: &Problem) -> (ProblemSets, ProblemLaw) {
     let sets = ProblemSets::compute(p, &Silent).unwrap();
     let law = ProblemLaw::compute(p, &sets).unwrap();
     (sets, law)
+}
+
+/// The P_i of a law with the cost of Sect. 4.5–5.4.
+fn per_controller(qi: &QpInterpolation) -> &[LyapunovMatrix] {
+    match &qi.cost {
+        InterpolationCost::PerController(l) => l,
+        InterpolationCost::Iss(_) => panic!("an ISS cost"),
+    }
 }
 
 /// `rows` (normalised, any order) equal the printed rows to the printed 4 digits.
@@ -75,11 +85,11 @@ fn example_4_4_book_numbers() {
         ]),
     );
     let qi = law.qp_interpolation.as_ref().unwrap();
-    let p2 = &qi.lyapunov[0].p;
+    let p2 = &per_controller(qi)[0].p;
     let book = dmatrix![5.1917, 9.9813; 9.9813, 101.2651];
     assert!((p2 - &book).amax() <= 5.1e-5, "P_2 = {p2}");
-    assert!(!qi.lyapunov[0].given);
-    assert!(qi.lyapunov[0].margin >= -1e-8);
+    assert!(!per_controller(qi)[0].given);
+    assert!(per_controller(qi)[0].margin >= -1e-8);
     // Inside Ω_1: r_2 = 0, λ_2 = 0, u = K_1 x.
     let tol = Tol::default();
     for x in [[0.0, 0.0], [5.0, -0.5], [-9.0, 1.0]] {
@@ -129,7 +139,7 @@ fn example_5_3_book_numbers() {
         ]),
     );
     let qi = law.qp_interpolation.as_ref().unwrap();
-    let p2 = &qi.lyapunov[0].p;
+    let p2 = &per_controller(qi)[0].p;
     let book = dmatrix![17.5066, 7.9919; 7.9919, 16.7525];
     assert!((p2[(0, 0)] - book[(0, 0)]).abs() <= 5.1e-5, "P_2 = {p2}");
     assert!((p2[(1, 1)] - book[(1, 1)]).abs() <= 5.1e-5, "P_2 = {p2}");
@@ -184,7 +194,7 @@ fn example_4_5_book_numbers() {
         ]),
     );
     let qi = law.qp_interpolation.as_ref().unwrap();
-    let p2 = &qi.lyapunov[0].p;
+    let p2 = &per_controller(qi)[0].p;
     let book = dmatrix![5.4929, 9.8907; 9.8907, 104.1516];
     assert!((p2[(0, 0)] - book[(0, 0)]).abs() <= 5.1e-5, "P_2 = {p2}");
     assert!((p2[(1, 1)] - book[(1, 1)]).abs() <= 5.1e-5, "P_2 = {p2}");
@@ -240,7 +250,7 @@ fn example_5_4_book_numbers() {
             [-0.6142, -0.7892, 7.8137],
         ]),
     );
-    let p2 = &law.qp_interpolation.as_ref().unwrap().lyapunov[0].p;
+    let p2 = &per_controller(law.qp_interpolation.as_ref().unwrap())[0].p;
     let book = dmatrix![17.5066, 7.9919; 7.9919, 16.7524];
     assert!((p2[(0, 0)] - book[(0, 0)]).abs() <= 5.1e-5, "P_2 = {p2}");
     assert!((p2[(1, 1)] - book[(1, 1)]).abs() <= 5.1e-5, "P_2 = {p2}");

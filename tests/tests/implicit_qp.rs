@@ -360,11 +360,13 @@ fn every_emittable_implicit_qp_law_is_generated() {
     assert_eq!(
         names,
         [
+            "ex5_5",
             "sect7_2_mpc",
             "ex4_1_mpc_implicit",
             "ex4_4_implicit",
             "ex5_3_implicit",
             "ex5_4_implicit",
+            "ex5_5_full",
             "io_mpc",
             "random3_mpc",
             "random4_mpc",

@@ -248,21 +248,46 @@ pub fn summary(p: &Problem) -> Result<String, Error> {
         ),
     };
     for (i, c) in p.controllers.iter().enumerate() {
-        s +=
-            &format!(
-            "  controller[{}] (controller {} of the interpolation): {}, weights Q = {}, R = {}{}\n",
+        let gain = match &c.gain {
+            InnerController::Gain(k) => format!("gain K = {}", matrix_inline(k)),
+            InnerController::Lqr { q, r } => {
+                format!(
+                    "LQR with Q = {}, R = {}",
+                    matrix_inline(q),
+                    matrix_inline(r)
+                )
+            }
+        };
+        // With the ISS cost the controllers have no weights of their own.
+        let cost = match (&p.iss, &c.lyapunov) {
+            (Some(_), _) => String::new(),
+            (None, Some(pm)) => format!(
+                ", weights Q = {}, R = {}, given P = {}",
+                matrix_inline(&c.weight_q),
+                matrix_inline(&c.weight_r),
+                matrix_inline(pm)
+            ),
+            (None, None) => format!(
+                ", weights Q = {}, R = {}",
+                matrix_inline(&c.weight_q),
+                matrix_inline(&c.weight_r)
+            ),
+        };
+        s += &format!(
+            "  controller[{}] (controller {} of the interpolation): {gain}{cost}{}\n",
             i + 1,
             i + 2,
-            match &c.gain {
-                InnerController::Gain(k) => format!("gain K = {}", matrix_inline(k)),
-                InnerController::Lqr { q, r } =>
-                    format!("LQR with Q = {}, R = {}", matrix_inline(q), matrix_inline(r)),
-            },
-            matrix_inline(&c.weight_q),
-            matrix_inline(&c.weight_r),
-            match &c.lyapunov {
-                Some(pm) => format!(", given P = {}", matrix_inline(pm)),
-                None => String::new(),
+            if c.saturated { ", saturated" } else { "" }
+        );
+    }
+    if let Some(iss) = &p.iss {
+        s += &format!(
+            "  ISS cost (Sect. 5.5, [law.iss]): Q = {}, R = {}, {}\n",
+            matrix_inline(&iss.q),
+            matrix_inline(&iss.r),
+            match &iss.given {
+                Some(pm) => format!("given P = {}", matrix_inline(pm)),
+                None => format!("P by the LMI (5.73), {} (min θ)", iss.structure.as_str()),
             }
         );
     }

@@ -5,7 +5,7 @@ use std::io::Write;
 use std::path::Path;
 
 use super::CliError;
-use crate::control::ProblemLaw;
+use crate::control::{InterpolationCost, ProblemLaw};
 use crate::pwa::Certificate;
 use crate::sets::ProblemSets;
 use crate::spec::load_problem;
@@ -16,31 +16,54 @@ fn compute(p: &crate::Problem) -> Result<ProblemLaw, Error> {
     Ok(ProblemLaw::compute(p, &sets)?)
 }
 
-/// The P_i of a QP interpolation, in the units of law.toml, with how they were found.
+/// The P_i (or the ISS P) of a QP interpolation, in the units of law.toml, with how
+/// they were found.
 fn lyapunov_lines(l: &ProblemLaw) -> String {
     let Some(qi) = &l.qp_interpolation else {
         return String::new();
     };
-    let mut s = String::new();
-    for (i, lm) in qi.lyapunov.iter().enumerate() {
-        let rows: Vec<String> = (0..lm.p.nrows())
+    let matrix = |p: &nalgebra::DMatrix<f64>| -> String {
+        let rows: Vec<String> = (0..p.nrows())
             .map(|r| {
-                let c: Vec<String> = lm.p.row(r).iter().map(|v| format!("{v:.4}")).collect();
+                let c: Vec<String> = p.row(r).iter().map(|v| format!("{v:.4}")).collect();
                 format!("[{}]", c.join(" "))
             })
             .collect();
-        s += &format!(
-            "  P_{} ({}; trace {:.4}; decrease condition (5.25)/(4.83) holds with margin {:.3e} of max|P|): {}\n",
-            i + 2,
-            match (lm.given, qi.saturated.get(i + 1) == Some(&true)) {
-                (true, _) => "given",
-                (false, false) => "LMI (4.62)/(5.26), min trace",
-                (false, true) => "LMI (4.84)/(5.47), min trace",
-            },
-            lm.trace,
-            lm.margin,
-            rows.join(" ")
-        );
+        rows.join(" ")
+    };
+    let mut s = String::new();
+    match &qi.cost {
+        InterpolationCost::PerController(lyapunov) => {
+            for (i, lm) in lyapunov.iter().enumerate() {
+                s += &format!(
+                    "  P_{} ({}; trace {:.4}; decrease condition (5.25)/(4.83) holds with margin {:.3e} of max|P|): {}\n",
+                    i + 2,
+                    match (lm.given, qi.saturated.get(i + 1) == Some(&true)) {
+                        (true, _) => "given",
+                        (false, false) => "LMI (4.62)/(5.26), min trace",
+                        (false, true) => "LMI (4.84)/(5.47), min trace",
+                    },
+                    lm.trace,
+                    lm.margin,
+                    matrix(&lm.p)
+                );
+            }
+        }
+        InterpolationCost::Iss(m) => {
+            s += &format!(
+                "  ISS cost P over [x, r_2 … r_s] ({}, {}): θ = {:.6} (the ISS gain bound of \
+                 (5.67)); (5.70) holds with margin {:.3e} of max|P|\n  P = {}\n",
+                if m.given {
+                    "given"
+                } else {
+                    "LMI (5.73), min θ"
+                },
+                m.structure.as_str(),
+                m.theta,
+                m.margin,
+                matrix(&m.p)
+            );
+        }
     }
     s
 }

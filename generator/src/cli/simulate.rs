@@ -262,7 +262,39 @@ pub fn simulate(path: &Path, o: &Options<'_>, out: &mut dyn Write) -> Result<(),
     if t.c.is_none() {
         s += "c*: none (the law has no interpolation coefficient)\n";
     }
-    if let Some(v) = &t.lyapunov {
+    if let (Some(v), Some(bound)) = (&t.lyapunov, &t.iss_bound) {
+        // Rounding of the QP: relative to the largest value.
+        let scale = 1e-9 * v.iter().copied().fold(1.0, f64::max);
+        let worst = v
+            .windows(2)
+            .zip(bound)
+            .map(|(w, b)| b - (w[1] - w[0]))
+            .enumerate()
+            .fold((0, f64::INFINITY), |acc, (k, slack)| {
+                if slack < acc.1 {
+                    (k, slack)
+                } else {
+                    acc
+                }
+            });
+        s += &format!(
+            "V_1 (ISS Lyapunov function (5.75)): V_1(0) = {:.4e}, V_1({}) = {:.4e}; the ISS \
+             decrease (5.77) V_1(k+1) - V_1(k) <= -x'Qx - u'Ru + θ ω'ω {}\n",
+            v[0],
+            v.len() - 1,
+            v[v.len() - 1],
+            if bound.is_empty() {
+                "(no step)".to_string()
+            } else if worst.1 >= -scale {
+                format!(
+                    "holds at every step (smallest slack {:.3e} at k = {})",
+                    worst.1, worst.0
+                )
+            } else {
+                format!("FAILS at k = {} by {:.3e}", worst.0, -worst.1)
+            }
+        );
+    } else if let Some(v) = &t.lyapunov {
         let rise = v
             .windows(2)
             .map(|w| w[1] - w[0])

@@ -531,12 +531,22 @@ pub(super) fn qp_banner(
                 }
             ));
         }
-        for (i, lm) in qi.lyapunov.iter().enumerate() {
-            s.push(format!(
-                "  P_{} = {} (V_1 = Σ r_i'P_i r_i + λ_i²)",
-                i + 2,
-                matrix(&lm.p)
-            ));
+        match &qi.cost {
+            crate::control::InterpolationCost::PerController(lyapunov) => {
+                for (i, lm) in lyapunov.iter().enumerate() {
+                    s.push(format!(
+                        "  P_{} = {} (V_1 = Σ r_i'P_i r_i + λ_i²)",
+                        i + 2,
+                        matrix(&lm.p)
+                    ));
+                }
+            }
+            crate::control::InterpolationCost::Iss(iss) => s.push(format!(
+                "  ISS cost (Sect. 5.5, {}): P = {} (V_1 = [x; r_2..r_s]'P[x; r_2..r_s] + Σ λ_i², θ = {:.6})",
+                iss.structure.as_str(),
+                matrix(&iss.p),
+                iss.theta
+            )),
         }
         s.push("Domain: conv(Ω_1 ... Ω_s) (the rows below); a state is in the domain when it lies in its bounding box".into());
         s.push("and every row holds with the slack below; a state where the QP is infeasible gets status 1 as well.".into());

@@ -208,7 +208,8 @@ impl QpEmission {
                 QpLawKind::Interpolation,
                 RawQp {
                     h: &qi.h * 2.0,
-                    f: DMatrix::zeros(qi.h.nrows(), nx),
+                    // Zero but for the ISS cost, which couples x with the shares.
+                    f: qi.f_x.clone(),
                     g: qi.g.clone(),
                     w: qi.s.clone(),
                     e: qi.e.clone(),

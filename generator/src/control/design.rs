@@ -8,9 +8,9 @@ use serde::Serialize;
 
 use super::{
     decrease_gains, explicit_interpolating_law, explicit_mpc_law, explicit_qp_interpolation_law,
-    explicit_saturated_law, explicit_two_level_law, given_lyapunov_matrix, lyapunov_matrix,
-    vertex_control_towards, LawError, LyapunovMatrix, MpcProblem, OuterLaw, QpInterpolation,
-    Terminal, VertexControl,
+    explicit_saturated_law, explicit_two_level_law, given_iss_matrix, given_lyapunov_matrix,
+    iss_matrix, lyapunov_matrix, vertex_control_towards, InterpolationCost, IssData, LawError,
+    LyapunovMatrix, MpcProblem, OuterLaw, QpInterpolation, Terminal, VertexControl,
 };
 use crate::geometry::{GeometryError, Polytope};
 use crate::model::{Rescale, Scaling};
@@ -59,15 +59,18 @@ impl ProblemLaw {
     pub fn compute(p: &Problem, sets: &ProblemSets) -> Result<Self, LawError> {
         let s = &sets.units;
         let back = s.inverse();
-        // The P_i of a QP interpolation minimise a trace, which depends on the units:
-        // they are designed in the units of law.toml, as the book prints them.
-        let lyapunov: Vec<LyapunovMatrix> = Self::lyapunov_matrices(p, sets)?
-            .iter()
-            .map(|l| l.rescale(s))
-            .collect();
+        // The P_i (or the ISS P) of a QP interpolation minimise a trace (or θ), which
+        // depends on the units: they are designed in the units of law.toml, as the book
+        // prints them.
+        let cost = Self::interpolation_cost(p, sets)?.map(|c| match c {
+            InterpolationCost::PerController(l) => {
+                InterpolationCost::PerController(l.iter().map(|l| l.rescale(s)).collect())
+            }
+            InterpolationCost::Iss(m) => InterpolationCost::Iss(m.rescale(s)),
+        });
         let law =
-            Self::compute_normalised(&p.rescale(s), &sets.rescale(s), &lyapunov).map_err(|e| {
-                match e {
+            Self::compute_normalised(&p.rescale(s), &sets.rescale(s), cost).map_err(
+                |e| match e {
                     LawError::VertexInfeasible { vertex, v } => LawError::VertexInfeasible {
                         vertex,
                         v: back
@@ -77,13 +80,43 @@ impl ProblemLaw {
                             .collect(),
                     },
                     e => e,
-                }
-            })?;
+                },
+            )?;
         Ok(law.rescale(&back))
     }
 
+    /// The cost of a QP interpolation (`[[controller]]`): the ISS P of `[law.iss]`, given
+    /// or by (5.73), or else P_2 … P_s, given or by (4.62)/(5.26), for the model
+    /// vertices; `None` for other laws.
+    fn interpolation_cost(
+        p: &Problem,
+        sets: &ProblemSets,
+    ) -> Result<Option<InterpolationCost>, LawError> {
+        if p.controllers.is_empty() {
+            return Ok(None);
+        }
+        let Some(iss) = &p.iss else {
+            return Ok(Some(InterpolationCost::PerController(
+                Self::lyapunov_matrices(p, sets)?,
+            )));
+        };
+        let mut gains = vec![sets.inner_gain.clone()];
+        gains.extend(sets.controllers.iter().map(|c| c.gain.clone()));
+        let data = IssData {
+            model: p.system.model(),
+            gains: &gains,
+            q: &iss.q,
+            r: &iss.r,
+        };
+        let m = match &iss.given {
+            Some(given) => given_iss_matrix(&data, given, "law.iss.P")?,
+            None => iss_matrix(&data, iss.structure, "law.iss", &p.tol)?,
+        };
+        Ok(Some(InterpolationCost::Iss(m)))
+    }
+
     /// P_2 … P_s of a QP interpolation between linear controllers (`[[controller]]`),
-    /// given or by (4.62)/(5.26), for the model vertices; empty for other laws.
+    /// given or by (4.62)/(5.26), for the model vertices.
     fn lyapunov_matrices(p: &Problem, sets: &ProblemSets) -> Result<Vec<LyapunovMatrix>, LawError> {
         if sets.controllers.len() != p.controllers.len() {
             return Err(LawError::Internal(format!(
@@ -115,18 +148,18 @@ impl ProblemLaw {
             .collect()
     }
 
-    /// [`ProblemLaw::compute`] on a normalised problem (`lyapunov`: the P_i of a QP
+    /// [`ProblemLaw::compute`] on a normalised problem (`cost`: the cost of a QP
     /// interpolation in its units).
     fn compute_normalised(
         p: &Problem,
         sets: &ProblemSets,
-        lyapunov: &[LyapunovMatrix],
+        cost: Option<InterpolationCost>,
     ) -> Result<Self, LawError> {
         if let LawKind::Mpc { horizon, terminal } = p.law.kind {
             return Self::compute_mpc(p, sets, horizon, terminal);
         }
-        if p.law.kind == LawKind::InterpolatingQp && !p.controllers.is_empty() {
-            return Self::compute_qp_interpolation(p, sets, lyapunov);
+        if let (LawKind::InterpolatingQp, Some(cost)) = (p.law.kind, cost) {
+            return Self::compute_qp_interpolation(p, sets, cost);
         }
         let tol = &p.tol;
         let sys = &p.system;
@@ -227,7 +260,7 @@ impl ProblemLaw {
     fn compute_qp_interpolation(
         p: &Problem,
         sets: &ProblemSets,
-        lyapunov: &[LyapunovMatrix],
+        cost: InterpolationCost,
     ) -> Result<Self, LawError> {
         let tol = &p.tol;
         let sys = &p.system;
@@ -240,7 +273,7 @@ impl ProblemLaw {
             omegas.push(c.omega.set.clone());
         }
         let u_box = sys.u_box().map(|b| (b.lower.clone(), b.upper.clone()));
-        let qi = QpInterpolation::try_new(gains, saturated, u_box, omegas, lyapunov.to_vec(), tol)?;
+        let qi = QpInterpolation::try_new(gains, saturated, u_box, omegas, cost, tol)?;
         let unmerged = if p.law.explicit {
             Some(explicit_qp_interpolation_law(&qi, sys.x(), tol)?)
         } else {

@@ -10,6 +10,7 @@ mod explicit;
 mod explicit_mpc;
 mod implicit;
 mod interpolation_lp;
+mod iss;
 mod mpc;
 mod qp_interpolation;
 mod saturated;
@@ -24,10 +25,11 @@ pub use implicit::{
     implicit_interpolating_control, implicit_two_level_control, InterpolatingStep, OuterLaw,
 };
 pub use interpolation_lp::{ray_reach, ray_samples, InterpolationLp};
+pub use iss::{given_iss_matrix, iss_matrix, IssData, IssMatrix, IssStructure};
 pub use mpc::{MpcProblem, MpcStep, Terminal};
 pub use qp_interpolation::{
     decrease_gains, explicit_qp_interpolation_law, given_lyapunov_matrix, lyapunov_margin,
-    lyapunov_matrix, LyapunovMatrix, QpInterpolation, QpInterpolationStep,
+    lyapunov_matrix, InterpolationCost, LyapunovMatrix, QpInterpolation, QpInterpolationStep,
     QP_INTERPOLATION_MAX_REGIONS,
 };
 pub use saturated::explicit_saturated_law;

@@ -4,15 +4,19 @@
 //! `u = Σ K_i r_i`. The split minimises `V_1 = Σ_{i>=2} r_iᵀ P_i r_i + λ_i²` (4.63),
 //! which favours controller 1, the performance controller; the P_i solve the LMI
 //! (4.62) (robust: (5.26)), which makes V_1 a Lyapunov function (Theorems 4.11, 5.3).
+//! With a disturbance, the ISS cost of Sect. 5.5 replaces them: `V_1 = z_1ᵀ P_1 z_1`
+//! (5.74) with one P over `[x, r_2 … r_s]` from (5.73) ([`super::iss`]), which couples x
+//! with the shares, so the cost has a part linear in z and a part constant in z.
 //!
-//! The QP (4.65)/(4.66) in `z = [r_2 … r_s, λ_2 … λ_s]` has a constant Hessian and a
-//! right-hand side affine in x, so it is prepared once ([`StepQp`]) and solved per
-//! step from the previous working set (implicit law), or solved over all x by the
-//! multiparametric QP engine (explicit law).
+//! The QP (4.65)/(4.66) (ISS: (5.75)) in `z = [r_2 … r_s, λ_2 … λ_s]` has a constant
+//! Hessian, a linear term and a right-hand side affine in x, so it is prepared once
+//! ([`StepQp`]) and solved per step from the previous working set (implicit law), or
+//! solved over all x by the multiparametric QP engine (explicit law).
 
 use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 
+use super::iss::IssMatrix;
 use super::saturated::{saturation_pieces, SaturatedTerm};
 use super::LawError;
 use crate::geometry::{convex_hull, Polytope};
@@ -189,13 +193,25 @@ pub struct QpInterpolationStep {
     pub r: Vec<DVector<f64>>,
     /// `λ_1 … λ_s` (`λ_1 = 1 - Σ_{i>=2} λ_i`).
     pub lambda: Vec<f64>,
-    /// `V_1 = Σ_{i>=2} r_iᵀ P_i r_i + λ_i²` at the optimum (4.64), the Lyapunov function.
+    /// `V_1 = Σ_{i>=2} r_iᵀ P_i r_i + λ_i²` at the optimum (4.64), the Lyapunov function
+    /// (ISS: `z_1ᵀ P_1 z_1` (5.75), the ISS Lyapunov function).
     pub v1: f64,
     /// The optimal working set (rows of G), the warm start of the next step.
     pub active: Vec<usize>,
 }
 
-/// The QP interpolation of one law: the controllers, their sets, the P_i and the QP.
+/// The cost the split of x minimises.
+#[derive(Clone, Debug, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum InterpolationCost {
+    /// (4.63): `Σ_{i>=2} r_iᵀ P_i r_i + λ_i²` with P_2 … P_s of (4.62)/(5.26) or
+    /// (4.84)/(5.47).
+    PerController(Vec<LyapunovMatrix>),
+    /// (5.74): `[x, r_2 … r_s]ᵀ P [x, r_2 … r_s] + Σ_{i>=2} λ_i²` with P of (5.73).
+    Iss(IssMatrix),
+}
+
+/// The QP interpolation of one law: the controllers, their sets, the cost and the QP.
 #[derive(Clone, Debug, Serialize)]
 pub struct QpInterpolation {
     /// K_1 … K_s (`nu × nx`); K_1 is the performance controller.
@@ -206,12 +222,18 @@ pub struct QpInterpolation {
     pub u_box: Option<(DVector<f64>, DVector<f64>)>,
     /// Ω_1 … Ω_s.
     pub sets: Vec<Polytope>,
-    /// P_2 … P_s.
-    pub lyapunov: Vec<LyapunovMatrix>,
+    /// The cost of the split: the P_i, or the ISS cost.
+    pub cost: InterpolationCost,
     /// The law's domain `Ω = conv(Ω_1 … Ω_s)`.
     pub domain: Polytope,
-    /// H of (4.66) (`(s-1)(n+1)` square): `diag(P_2 … P_s, I)`.
+    /// H of (4.66) (`(s-1)(n+1)` square): `diag(P_2 … P_s, I)` (ISS: `diag(P_ss, I)`
+    /// with P_ss the block of P for the shares).
     pub h: DMatrix<f64>,
+    /// The linear term of the QP, `f = F x` (`(s-1)(n+1) × n`): zero for the P_i; ISS:
+    /// `2 [P_sx; 0]`, the coupling of x with the shares.
+    pub f_x: DMatrix<f64>,
+    /// The part of V_1 constant in z, `xᵀ V_x x`: zero for the P_i; ISS: P_11.
+    pub v_x: DMatrix<f64>,
     /// G of (4.65).
     pub g: DMatrix<f64>,
     /// S of (4.65).
@@ -225,35 +247,35 @@ pub struct QpInterpolation {
 
 impl QpInterpolation {
     /// Builds (4.65)/(4.66) for s >= 2 controllers (`saturated[i]`: controller i is
-    /// `sat(K_i x)`, which needs the U box `u_box`) with their sets and P_2 … P_s.
+    /// `sat(K_i x)`, which needs the U box `u_box`) with their sets and the cost.
     pub fn try_new(
         gains: Vec<DMatrix<f64>>,
         saturated: Vec<bool>,
         u_box: Option<(DVector<f64>, DVector<f64>)>,
         sets: Vec<Polytope>,
-        lyapunov: Vec<LyapunovMatrix>,
+        cost: InterpolationCost,
         tol: &Tol,
     ) -> Result<Self, LawError> {
         let s_count = gains.len();
         let n = sets.first().map_or(0, Polytope::dim);
+        let cost_ok = match &cost {
+            InterpolationCost::PerController(l) => {
+                l.len() + 1 == s_count && l.iter().all(|l| l.p.shape() == (n, n))
+            }
+            InterpolationCost::Iss(m) => m.p.shape() == (s_count * n, s_count * n),
+        };
         let shapes = sets.iter().all(|p| p.dim() == n)
             && gains
                 .iter()
                 .all(|k| k.ncols() == n && k.nrows() == gains[0].nrows())
-            && lyapunov.iter().all(|l| l.p.shape() == (n, n));
+            && cost_ok;
         let saturation_ok = saturated.len() == s_count
             && !saturated[0]
             && (u_box.is_some() || !saturated.iter().any(|&b| b));
-        if s_count < 2
-            || sets.len() != s_count
-            || lyapunov.len() + 1 != s_count
-            || !shapes
-            || !saturation_ok
-        {
+        if s_count < 2 || sets.len() != s_count || !shapes || !saturation_ok {
             return Err(LawError::Internal(format!(
-                "a QP interpolation of {s_count} gains, {} sets and {} Lyapunov matrices",
+                "a QP interpolation of {s_count} gains and {} sets with a cost of another shape",
                 sets.len(),
-                lyapunov.len()
             )));
         }
         let mut points = Vec::new();
@@ -261,9 +283,7 @@ impl QpInterpolation {
             points.extend(set.vertices(tol)?);
         }
         let domain = convex_hull(&points, tol)?;
-        Ok(Self::assemble(
-            gains, saturated, u_box, sets, lyapunov, domain,
-        ))
+        Ok(Self::assemble(gains, saturated, u_box, sets, cost, domain))
     }
 
     /// The QP matrices of checked ingredients.
@@ -272,15 +292,30 @@ impl QpInterpolation {
         saturated: Vec<bool>,
         u_box: Option<(DVector<f64>, DVector<f64>)>,
         sets: Vec<Polytope>,
-        lyapunov: Vec<LyapunovMatrix>,
+        cost: InterpolationCost,
         domain: Polytope,
     ) -> Self {
         let n = domain.dim();
         let extra = gains.len() - 1;
         let nz = extra * (n + 1);
         let mut h = DMatrix::zeros(nz, nz);
-        for (i, l) in lyapunov.iter().enumerate() {
-            h.view_mut((i * n, i * n), (n, n)).copy_from(&l.p);
+        let mut f_x = DMatrix::zeros(nz, n);
+        let mut v_x = DMatrix::zeros(n, n);
+        match &cost {
+            InterpolationCost::PerController(lyapunov) => {
+                for (i, l) in lyapunov.iter().enumerate() {
+                    h.view_mut((i * n, i * n), (n, n)).copy_from(&l.p);
+                }
+            }
+            InterpolationCost::Iss(m) => {
+                // zᵀPz over [x, r_e] = xᵀP_11x + 2 r_eᵀP_sx x + r_eᵀP_ss r_e.
+                let shares = extra * n;
+                h.view_mut((0, 0), (shares, shares))
+                    .copy_from(&m.p.view((n, n), (shares, shares)));
+                f_x.view_mut((0, 0), (shares, n))
+                    .copy_from(&(m.p.view((n, 0), (shares, n)) * 2.0));
+                v_x.copy_from(&m.p.view((0, 0), (n, n)));
+            }
         }
         for i in 0..extra {
             h[(extra * n + i, extra * n + i)] = 1.0;
@@ -330,9 +365,11 @@ impl QpInterpolation {
             saturated,
             u_box,
             sets,
-            lyapunov,
+            cost,
             domain,
             h,
+            f_x,
+            v_x,
             g,
             s,
             e,
@@ -381,12 +418,9 @@ impl QpInterpolation {
             x: x.iter().copied().collect(),
             source,
         };
-        let nz = self.h.nrows();
         let w = &self.s + &self.e * x;
-        let sol = match self
-            .step_qp
-            .solve(&self.h, &self.g, &DVector::zeros(nz), &w, warm, tol)
-        {
+        let f = &self.f_x * x;
+        let sol = match self.step_qp.solve(&self.h, &self.g, &f, &w, warm, tol) {
             Ok(sol) => sol,
             Err(SolverError::Infeasible) => {
                 return Err(LawError::OutsideDomain {
@@ -413,7 +447,7 @@ impl QpInterpolation {
         }
         Ok(QpInterpolationStep {
             u: self.input(x, &z, tol),
-            v1: z.dot(&(&self.h * &z)),
+            v1: z.dot(&(&self.h * &z)) + f.dot(&z) + x.dot(&(&self.v_x * x)),
             r,
             lambda,
             active: sol.active,
@@ -426,7 +460,7 @@ impl QpInterpolation {
         let nz = self.h.nrows();
         MultiparametricQp {
             h: &self.h * 2.0,
-            f_theta: DMatrix::zeros(nz, self.nx()),
+            f_theta: self.f_x.clone(),
             f: DVector::zeros(nz),
             g: self.g.clone(),
             w: self.s.clone(),
@@ -526,7 +560,12 @@ impl Rescale for QpInterpolation {
     fn rescale(&self, sc: &Scaling) -> Self {
         let gains: Vec<DMatrix<f64>> = self.gains.iter().map(|k| sc.gain(k)).collect();
         let sets: Vec<Polytope> = self.sets.iter().map(|p| sc.state_set(p)).collect();
-        let lyapunov: Vec<LyapunovMatrix> = self.lyapunov.iter().map(|l| l.rescale(sc)).collect();
+        let cost = match &self.cost {
+            InterpolationCost::PerController(l) => {
+                InterpolationCost::PerController(l.iter().map(|l| l.rescale(sc)).collect())
+            }
+            InterpolationCost::Iss(m) => InterpolationCost::Iss(m.rescale(sc)),
+        };
         // The same construction in the new units, from the images of its ingredients.
         let u_box = self
             .u_box
@@ -537,7 +576,7 @@ impl Rescale for QpInterpolation {
             self.saturated.clone(),
             u_box,
             sets,
-            lyapunov,
+            cost,
             sc.state_set(&self.domain),
         )
     }

@@ -247,6 +247,15 @@ impl Scaling {
         })
     }
 
+    /// A quadratic form of a stack of states `z = [x_1 … x_k]` (each of n components,
+    /// all in the state's units): `diag(S_x … S_x) P diag(S_x … S_x)`.
+    pub fn stacked_state_form(&self, p: &DMatrix<f64>) -> DMatrix<f64> {
+        let n = self.x.len();
+        DMatrix::from_fn(p.nrows(), p.ncols(), |i, j| {
+            p[(i, j)] * self.x[i % n] * self.x[j % n]
+        })
+    }
+
     /// A quadratic form of the input, `uᵀ R u`: `S_u R S_u`.
     pub fn input_form(&self, r: &DMatrix<f64>) -> DMatrix<f64> {
         DMatrix::from_fn(r.nrows(), r.ncols(), |i, j| {

@@ -143,6 +143,10 @@ pub struct Trajectory {
     /// V_1(0), …, V_1(K), the Lyapunov function (4.64) of a QP interpolation (computed
     /// by its QP at every state, whichever form of the law gave the input).
     pub lyapunov: Option<Vec<f64>>,
+    /// With the ISS cost of Sect. 5.5, for k < K the bound (5.77) on the step of V_1:
+    /// `V_1(k+1) - V_1(k) <= -x(k)ᵀQx(k) - u(k)ᵀRu(k) + θ ω(k)ᵀω(k)`, with
+    /// `ω = [w, λ_2 w … λ_s w]` (Theorem 5.6); V_1 may rise near the origin, this may not.
+    pub iss_bound: Option<Vec<f64>>,
     /// y(0), …, y(K) = C x(k), the measured outputs, for an input-output plant (whose
     /// state is made of past outputs and inputs).
     pub y: Option<Vec<Vec<f64>>>,
@@ -554,10 +558,20 @@ impl<'a> ClosedLoop<'a> {
             c_non_increasing: None,
             c_largest_increase: None,
             lyapunov: None,
+            iss_bound: None,
             y: None,
         };
         let qp_interpolation = self.normalised_qp_interpolation();
+        let iss = match (&qp_interpolation, &self.p.iss) {
+            (Some(qi), Some(settings)) => match &qi.cost {
+                crate::control::InterpolationCost::Iss(m) => Some((settings, m.theta)),
+                crate::control::InterpolationCost::PerController(_) => None,
+            },
+            _ => None,
+        };
         let mut v1 = Vec::new();
+        let mut iss_bound = Vec::new();
+        let mut shares = 0.0;
         let mut cs = Vec::with_capacity(steps + 1);
         let mut has_c = true;
         let mut warm = Vec::new();
@@ -575,6 +589,8 @@ impl<'a> ClosedLoop<'a> {
                     .control(&self.sets.units.state(&x), &[], tol)
                     .map_err(|source| SimError::Law { step: k, source })?;
                 v1.push(step.v1);
+                // ωᵀω = wᵀw (1 + Σ_{i>=2} λ_i²).
+                shares = 1.0 + step.lambda.iter().skip(1).map(|l| l * l).sum::<f64>();
             }
             match c {
                 // The coefficient lies in [0, 1] (two-level: [0, 2]); the clamp removes
@@ -594,7 +610,16 @@ impl<'a> ClosedLoop<'a> {
             if let Some(w) = self.disturbance(&mut rng)? {
                 let d = &self.w.as_ref().expect("bug in icgen: W without D").d;
                 next += d * &w;
+                if let Some((settings, theta)) = iss {
+                    iss_bound.push(
+                        theta * w.norm_squared() * shares
+                            - x.dot(&(&settings.q * &x))
+                            - u.dot(&(&settings.r * &u)),
+                    );
+                }
                 t.w.push(w.iter().copied().collect());
+            } else if let Some((settings, _)) = iss {
+                iss_bound.push(-x.dot(&(&settings.q * &x)) - u.dot(&(&settings.r * &u)));
             }
             t.u.push(u.iter().copied().collect());
             t.model_weights.push(lambda);
@@ -616,6 +641,9 @@ impl<'a> ClosedLoop<'a> {
         }
         if qp_interpolation.is_some() {
             t.lyapunov = Some(v1);
+        }
+        if iss.is_some() {
+            t.iss_bound = Some(iss_bound);
         }
         if let Some(r) = &self.p.realisation {
             t.y = Some(

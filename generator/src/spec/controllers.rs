@@ -4,8 +4,10 @@ use nalgebra::DMatrix;
 
 use super::check::{definite, shape, to_matrix};
 use super::error::{dimension, invalid, missing, SpecError};
-use super::problem::{InnerController, LawKind, LawSettings, OuterController, QpController};
-use super::raw::{RawController, RawInner, RawLaw, RawLqr, RawOuter};
+use super::problem::{
+    InnerController, IssSettings, LawKind, LawSettings, OuterController, QpController,
+};
+use super::raw::{RawController, RawInner, RawIss, RawLaw, RawLqr, RawOuter};
 use super::MAX_HORIZON;
 use crate::sets::MAX_SET_ITERATIONS;
 use crate::Tol;
@@ -138,6 +140,135 @@ pub(crate) fn qp_controllers(
             })
         })
         .collect()
+}
+
+/// `[law.iss]` of a QP interpolation between the linear controllers `controllers`
+/// (2..s; `raw_controllers` their tables, to name the keys that the ISS cost replaces).
+pub(crate) fn iss(
+    raw: &RawIss,
+    raw_controllers: &[RawController],
+    controllers: &[QpController],
+    nx: usize,
+    nu: usize,
+    tol: &Tol,
+) -> Result<IssSettings, SpecError> {
+    use crate::control::IssStructure;
+    if let Some(i) = controllers.iter().position(|c| c.saturated) {
+        let key = if i < raw_controllers.len() {
+            format!("controller[{}].saturated", i + 1)
+        } else {
+            "outer.kind".to_string()
+        };
+        return Err(invalid(
+            key,
+            "the ISS cost of Sect. 5.5 ([law.iss]) is designed for linear controllers u = K_i x; \
+             remove [law.iss] to interpolate with a saturated controller, or make every \
+             controller linear",
+        ));
+    }
+    for (i, c) in raw_controllers.iter().enumerate() {
+        let key = format!("controller[{}]", i + 1);
+        if c.weights.is_some() {
+            return Err(invalid(
+                format!("{key}.weights"),
+                "is not used with [law.iss]: the ISS cost has one pair of weights for the whole \
+                 loop (law.iss.Q and law.iss.R, (5.67)); remove it",
+            ));
+        }
+        if c.lyapunov.is_some() {
+            return Err(invalid(
+                format!("{key}.lyapunov"),
+                "is not used with [law.iss]: the ISS cost is one matrix P over [x, r_2 … r_s] \
+                 (give it as law.iss.P, or law.iss.P11 and law.iss.Pss); remove it",
+            ));
+        }
+    }
+    let (q, r) = weights(
+        "law.iss",
+        &RawLqr {
+            q: raw.q.clone(),
+            r: raw.r.clone(),
+        },
+        nx,
+        nu,
+        tol,
+    )?;
+    let s = controllers.len() + 1;
+    let square = |key: &str, m: &Vec<Vec<f64>>, size: usize, what: &str| {
+        let m = to_matrix(key, m)?;
+        if m.nrows() != size || m.ncols() != size {
+            return Err(dimension(
+                key,
+                format!("is {} but {what}, so it must be {size}×{size}", shape(&m)),
+            ));
+        }
+        definite(key, &m, true, tol)?;
+        Ok(m)
+    };
+    let given = match (&raw.p, &raw.p11, &raw.pss) {
+        (Some(_), Some(_), _) | (Some(_), _, Some(_)) => {
+            return Err(invalid(
+                "law.iss.P",
+                "give either the full P or its blocks P11 and Pss (5.78), not both",
+            ))
+        }
+        (Some(p), None, None) => Some(square(
+            "law.iss.P",
+            p,
+            s * nx,
+            &format!("z = [x, r_2 … r_s] has {s}·{nx} components ({s} controllers)"),
+        )?),
+        (None, Some(p11), Some(pss)) => {
+            let p11 = square("law.iss.P11", p11, nx, &format!("x has {nx} components"))?;
+            let pss = square(
+                "law.iss.Pss",
+                pss,
+                (s - 1) * nx,
+                &format!("[r_2 … r_s] has {}·{nx} components", s - 1),
+            )?;
+            let mut p = DMatrix::zeros(s * nx, s * nx);
+            p.view_mut((0, 0), (nx, nx)).copy_from(&p11);
+            p.view_mut((nx, nx), ((s - 1) * nx, (s - 1) * nx))
+                .copy_from(&pss);
+            Some(p)
+        }
+        (None, Some(_), None) => {
+            return Err(missing(
+                "law.iss.Pss",
+                "a given P11 needs its block Pss (the block of r_2 … r_s, (5.78))",
+            ))
+        }
+        (None, None, Some(_)) => {
+            return Err(missing(
+                "law.iss.P11",
+                "a given Pss needs its block P11 (the block of x, (5.78))",
+            ))
+        }
+        (None, None, None) => None,
+    };
+    let structure = match (raw.structure.as_deref(), &given) {
+        (Some(_), Some(_)) => {
+            return Err(invalid(
+                "law.iss.structure",
+                "is the structure of the P that (5.73) designs; a given P has its own: remove \
+                 one of them",
+            ))
+        }
+        (None | Some("block-diagonal"), _) => IssStructure::BlockDiagonal,
+        (Some("full"), _) => IssStructure::Full,
+        (Some(other), _) => {
+            return Err(invalid(
+                "law.iss.structure",
+                format!("expected \"block-diagonal\" (5.78) or \"full\", found \"{other}\""),
+            ))
+        }
+    };
+    Ok(IssSettings {
+        q,
+        r,
+        structure,
+        given,
+    })
 }
 
 /// An m×n gain.

@@ -42,8 +42,8 @@ use serde::Deserialize;
 pub(crate) use error::render as render_key_message;
 pub use error::SpecError;
 pub use problem::{
-    CodegenSettings, InnerController, LawKind, LawSettings, OutOfDomain, OuterController, Problem,
-    QpController, Real,
+    CodegenSettings, InnerController, IssSettings, LawKind, LawSettings, OutOfDomain,
+    OuterController, Problem, QpController, Real,
 };
 pub use raw::LawFile;
 pub use validate::{MAX_HORIZON, VERSION};

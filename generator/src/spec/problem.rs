@@ -38,6 +38,8 @@ pub struct Problem {
     /// Controllers 2..s of a QP interpolation (`[[controller]]`; empty for other laws).
     /// Controller 1 is [`Problem::inner`].
     pub controllers: Vec<QpController>,
+    /// The ISS cost of a QP interpolation (`[law.iss]`, Sect. 5.5), when given.
+    pub iss: Option<IssSettings>,
     /// The law to build.
     pub law: LawSettings,
     /// Options of the emitted code.
@@ -88,6 +90,7 @@ impl Rescale for Problem {
                 },
             },
             controllers: self.controllers.iter().map(|c| c.rescale(s)).collect(),
+            iss: self.iss.as_ref().map(|i| i.rescale(s)),
             outer: self.outer.as_ref().map(|o| match o {
                 OuterController::Saturated {
                     gain,
@@ -158,6 +161,31 @@ impl Rescale for QpController {
             weight_q: s.state_form(&self.weight_q),
             weight_r: s.input_form(&self.weight_r),
             lyapunov: self.lyapunov.as_ref().map(|p| s.state_form(p)),
+        }
+    }
+}
+
+/// `[law.iss]` after validation: the weights of the ISS cost (5.67), the structure of
+/// its P, and a given P.
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct IssSettings {
+    /// Q of (5.67) (n×n, symmetric positive semidefinite).
+    pub q: DMatrix<f64>,
+    /// R of (5.67) (m×m, symmetric positive definite).
+    pub r: DMatrix<f64>,
+    /// The structure of P designed by (5.73).
+    pub structure: crate::control::IssStructure,
+    /// A given P (s·n square, symmetric positive definite) instead of (5.73)'s.
+    pub given: Option<DMatrix<f64>>,
+}
+
+impl Rescale for IssSettings {
+    fn rescale(&self, s: &Scaling) -> Self {
+        IssSettings {
+            q: s.state_form(&self.q),
+            r: s.input_form(&self.r),
+            structure: self.structure,
+            given: self.given.as_ref().map(|p| s.stacked_state_form(p)),
         }
     }
 }

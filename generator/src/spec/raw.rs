@@ -235,6 +235,33 @@ pub struct RawLaw {
     /// `terminal`: dual-mode terminal ingredients (3.24), terminal cost P and terminal
     /// set Ω_max of the LQR gain (`mpc`; default true).
     pub terminal: Option<bool>,
+    /// `[law.iss]`: the ISS cost of Sect. 5.5 (`interpolating-qp` between linear
+    /// controllers) instead of the P_i of (4.62)/(5.26).
+    pub iss: Option<RawIss>,
+}
+
+/// `[law.iss]`: one quadratic cost over `z = [x, r_2 … r_s]` designed by the LMI
+/// (5.72)/(5.73) (Sect. 5.5).
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct RawIss {
+    /// `Q`: n×n state weight of (5.67), symmetric positive semidefinite.
+    #[serde(rename = "Q")]
+    pub q: RawMatrix,
+    /// `R`: m×m input weight of (5.67), symmetric positive definite.
+    #[serde(rename = "R")]
+    pub r: RawMatrix,
+    /// `structure`: `"block-diagonal"` (5.78) (default) or `"full"`.
+    pub structure: Option<String>,
+    /// `P11`: a given n×n block of P for x (with `Pss`, block-diagonal).
+    #[serde(rename = "P11")]
+    pub p11: Option<RawMatrix>,
+    /// `Pss`: a given (s-1)n square block of P for `r_2 … r_s` (with `P11`).
+    #[serde(rename = "Pss")]
+    pub pss: Option<RawMatrix>,
+    /// `P`: a given full s·n square P.
+    #[serde(rename = "P")]
+    pub p: Option<RawMatrix>,
 }
 
 /// `[codegen]`.

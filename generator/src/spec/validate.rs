@@ -3,7 +3,7 @@
 use nalgebra::{DMatrix, DVector};
 
 use super::check::{bounded, c_identifier, finite, to_vector};
-use super::controllers::{inner, law, outer, qp_controllers};
+use super::controllers::{inner, iss, law, outer, qp_controllers};
 use super::error::{invalid, missing, numerical, SpecError};
 use super::plant::plant;
 use super::problem::{
@@ -165,6 +165,19 @@ impl TryFrom<&LawFile> for Problem {
                 ));
             }
         }
+        let iss = match (&file.law.iss, law.kind) {
+            (None, _) => None,
+            (Some(raw), LawKind::InterpolatingQp) => {
+                Some(iss(raw, &file.controller, &controllers, nx, nu, &tol)?)
+            }
+            (Some(_), _) => {
+                return Err(invalid(
+                    "law.iss",
+                    "is only used with law.kind = \"interpolating-qp\" (the ISS cost of \
+                     Sect. 5.5); remove it",
+                ))
+            }
+        };
         let codegen = codegen(file.codegen.as_ref(), &file.name, nu, system.u(), &tol)?;
         if codegen.emit_coefficient && matches!(law.kind, LawKind::Mpc { .. }) {
             return Err(invalid(
@@ -198,6 +211,7 @@ impl TryFrom<&LawFile> for Problem {
             inner,
             outer,
             controllers,
+            iss,
             law,
             codegen,
             tol,
