@@ -1,7 +1,8 @@
 //! Interpolating control via QP (release): `cargo bench -p icgen --bench qp_interpolation`.
 //! For the shipped QP-interpolation examples: the explicit law from the problem (sets,
-//! P_i, critical regions, merging, certificate) and the implicit QP (4.66) per step along
-//! the closed loop from the book's x(0), warm-started from the previous working set and
+//! P_i, critical regions, merging, certificate; for the implicit Ex. 5.5 the sets and
+//! the ISS cost) and the implicit QP (4.66) (ISS: (5.75)) per step along the nominal
+//! closed loop from the book's x(0), warm-started from the previous working set and
 //! cold.
 
 use std::time::Instant;
@@ -25,6 +26,8 @@ fn main() {
     for (file, x0) in [
         ("ex4_4.toml", [6.82, 1.889]),
         ("ex5_3.toml", [0.338, 9.6181]),
+        // The book's x(0) is a vertex of Ω_3 rounded to 4 decimals, 2e-5 outside it.
+        ("ex5_5.toml", [9.6135, 1.1771]),
     ] {
         let p = load_problem(&example(file)).unwrap();
         let build: Vec<f64> = (0..11)
@@ -37,7 +40,10 @@ fn main() {
             .collect();
         let sets = ProblemSets::compute(&p, &Silent).unwrap();
         let law = ProblemLaw::compute(&p, &sets).unwrap();
-        let e = law.explicit.as_ref().unwrap();
+        let regions = match &law.explicit {
+            Some(e) => format!("{} ({})", e.regions.len(), e.regions_before_merge),
+            None => "implicit".to_string(),
+        };
         // The QP in the units the implicit law solves it in.
         let qi = law.qp_interpolation.as_ref().unwrap().rescale(&sets.units);
         let tol = Tol::default();
@@ -68,11 +74,9 @@ fn main() {
         sorted.sort_by(f64::total_cmp);
         let p99 = sorted[sorted.len() * 99 / 100];
         println!(
-            "| `{file}` | {} / {} | {} ({}) | {:.1} | {:.2} | {:.2} | {:.2} |",
+            "| `{file}` | {} / {} | {regions} | {:.1} | {:.2} | {:.2} | {:.2} |",
             qi.h.nrows(),
             qi.g.nrows(),
-            e.regions.len(),
-            e.regions_before_merge,
             median(build),
             median(warm_times),
             p99,

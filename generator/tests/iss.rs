@@ -362,6 +362,21 @@ fn cli_reports_the_iss_cost() {
         "{text}"
     );
     let out = icgen()
+        .args(["law", path.to_str().unwrap(), "--json", "-"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(0));
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(doc["explicit"], false);
+    let iss = &doc["cost"]["iss"];
+    assert!(
+        (iss["theta"].as_f64().unwrap() - 41150.0).abs() < 0.5,
+        "{doc}"
+    );
+    assert_eq!(iss["structure"], "block-diagonal");
+    assert_eq!(iss["p"].as_array().unwrap().len(), 6);
+    assert!((iss["p"][0][0].as_f64().unwrap() - 76.2384).abs() <= 3e-4);
+    let out = icgen()
         .args([
             "simulate",
             path.to_str().unwrap(),

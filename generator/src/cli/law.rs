@@ -68,6 +68,39 @@ fn lyapunov_lines(l: &ProblemLaw) -> String {
     s
 }
 
+/// The cost of a QP interpolation as JSON, matrices as lists of rows:
+/// `{"per_controller": [{"p", "trace", "given", "margin"}, …]}` (P_2 … P_s) or
+/// `{"iss": {"p", "theta", "structure", "given", "margin"}}`.
+fn cost_json(cost: &InterpolationCost) -> serde_json::Value {
+    let rows = |m: &nalgebra::DMatrix<f64>| -> Vec<Vec<f64>> {
+        (0..m.nrows())
+            .map(|i| m.row(i).iter().copied().collect())
+            .collect()
+    };
+    match cost {
+        InterpolationCost::PerController(lyapunov) => serde_json::json!({
+            "per_controller": lyapunov
+                .iter()
+                .map(|lm| serde_json::json!({
+                    "p": rows(&lm.p),
+                    "trace": lm.trace,
+                    "given": lm.given,
+                    "margin": lm.margin,
+                }))
+                .collect::<Vec<_>>(),
+        }),
+        InterpolationCost::Iss(m) => serde_json::json!({
+            "iss": {
+                "p": rows(&m.p),
+                "theta": m.theta,
+                "structure": m.structure.as_str(),
+                "given": m.given,
+                "margin": m.margin,
+            }
+        }),
+    }
+}
+
 /// Prints the explicit law's summary (or writes its JSON), and draws it to `svg`.
 pub fn law(
     path: &Path,
@@ -84,7 +117,35 @@ pub fn law(
         super::svg::law(&p, &l, target)?;
     }
     let lyapunov = lyapunov_lines(&l);
+    // The cost of a QP interpolation (its P_i, or the ISS P and θ), in law.toml's units.
+    let cost = l.qp_interpolation.as_ref().map(|qi| cost_json(&qi.cost));
+    let write_json = |doc: serde_json::Value, target: &Path, out: &mut dyn Write| {
+        let doc = serde_json::to_string_pretty(&doc).map_err(|err| CliError::Serialise {
+            what: "the law",
+            message: err.to_string(),
+        })? + "\n";
+        if target == Path::new("-") {
+            let _ = out.write_all(doc.as_bytes());
+            return Ok(true);
+        }
+        std::fs::write(target, doc).map_err(CliError::io("write", target))?;
+        Ok::<bool, CliError>(false)
+    };
     let Some(e) = &l.explicit else {
+        if let Some(target) = json {
+            // An implicit law has no regions: its name, kind and cost.
+            let mut doc = serde_json::json!({
+                "name": p.name,
+                "kind": l.kind.as_str(),
+                "explicit": false,
+            });
+            if let Some(c) = cost {
+                doc["cost"] = c;
+            }
+            if write_json(doc, target, out)? {
+                return Ok(());
+            }
+        }
         let _ = write!(
             out,
             "{}: law.explicit = false: the {} law is evaluated online (implicit); nothing to list\n{lyapunov}",
@@ -104,15 +165,12 @@ pub fn law(
         if let Some(c) = &l.certificate {
             doc["certificate"] = certificate_json(c)?;
         }
-        let doc = serde_json::to_string_pretty(&doc).map_err(|err| CliError::Serialise {
-            what: "the law",
-            message: err.to_string(),
-        })? + "\n";
-        if target == Path::new("-") {
-            let _ = out.write_all(doc.as_bytes());
+        if let Some(c) = cost {
+            doc["cost"] = c;
+        }
+        if write_json(doc, target, out)? {
             return verdict;
         }
-        std::fs::write(target, doc).map_err(CliError::io("write", target))?;
     }
     let mut s = format!(
         "{}: explicit {} law, {} regions ({} before merging), {} distinct affine laws, Lipschitz constant {:.4}\n",
