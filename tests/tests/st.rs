@@ -6,16 +6,20 @@
 //! emitted C bit for bit (u, c* and status) at every equivalence test point — random
 //! states of the domain, region vertices, points on region facets and tree hyperplanes,
 //! states just and far outside the domain, huge states whose law overflows, NaN and
-//! infinities.
+//! infinities. The implicit LP and QP laws' ST (the embedded solvers of
+//! `runtime-st/icgen_lp.st` and `runtime-st/icgen_qp.st`) equals their C bit for bit
+//! too, the iteration counts included, cold and warm-started, along closed loops and
+//! with the iteration cap of the capped C builds.
 
 use std::path::PathBuf;
 
 use icgen_equivalence::implicit::{convex_combination, LpReference};
+use icgen_equivalence::implicit_qp::QpReference;
 use icgen_equivalence::points::{Reference, States};
 use icgen_equivalence::st::{parse, Instance};
 use icgen_equivalence::{
-    EmittedLaw, LpEvaluator, LpLaw, LpOutput, LpWarm, Output, OutputFeedbackLoop, LAWS, LP_LAWS,
-    OUTPUT_FEEDBACK, QP_LAWS, ST_SKIPPED,
+    EmittedLaw, LpEvaluator, LpLaw, LpOutput, LpWarm, Output, OutputFeedbackLoop, QpEvaluator,
+    QpLaw, QpOutput, QpWarm, LAWS, LP_LAWS, OUTPUT_FEEDBACK, QP_LAWS, ST_SKIPPED,
 };
 
 fn st_path(dir: &str, prefix: &str) -> PathBuf {
@@ -223,10 +227,14 @@ fn st_equals_c(law: &EmittedLaw) {
 icgen_equivalence::include_per_law_tests!();
 per_law_tests!(st_equals_c);
 
-/// Every law of the registry either has its ST, or the ST target said why not; the
-/// reason is the documented one (an implicit law that needs the QP solver).
+/// Every law of the registry has its ST: every explicit law, every implicit LP law and
+/// every implicit QP law (MPC and interpolation via QP); the ST target refuses none.
 #[test]
-fn every_law_has_its_st_or_a_reason() {
+fn every_law_has_its_st() {
+    assert!(
+        ST_SKIPPED.is_empty(),
+        "laws the ST target refused: {ST_SKIPPED:?}"
+    );
     let mut emitted = 0;
     for law in LAWS {
         if st_source(law).is_some() {
@@ -234,21 +242,17 @@ fn every_law_has_its_st_or_a_reason() {
         }
     }
     assert_eq!(emitted, LAWS.len(), "every explicit law has its ST");
-    for (name, why) in ST_SKIPPED {
-        assert!(
-            why.starts_with("cannot emit --target st: the implicit ")
-                && why.contains("needs the embedded QP solver"),
-            "{name}: {why}"
-        );
-    }
     for l in LP_LAWS {
         assert!(st_path(l.dir, l.prefix).exists(), "{}: no ST", l.name);
     }
     for l in QP_LAWS {
-        assert!(ST_SKIPPED.iter().any(|(n, _)| *n == l.name), "{}", l.name);
-        assert!(!st_path(l.dir, l.prefix).exists(), "{}", l.name);
+        assert!(st_path(l.dir, l.prefix).exists(), "{}: no ST", l.name);
     }
-    assert_eq!(ST_SKIPPED.len(), QP_LAWS.len());
+    assert!(
+        QP_LAWS.len() >= 9,
+        "only {} implicit QP laws",
+        QP_LAWS.len()
+    );
 }
 
 /// The file with its array initialisers `:= [ ... ]` removed. `iec61131` 0.7.0 has no
@@ -365,6 +369,10 @@ fn emitted_st_parses_with_iec61131() {
         .iter()
         .filter_map(|l| st_source(l).map(|t| (l.name, l.prefix, t)))
         .chain(LP_LAWS.iter().map(|l| {
+            let text = std::fs::read_to_string(st_path(l.dir, l.prefix)).unwrap();
+            (l.name, l.prefix, text)
+        }))
+        .chain(QP_LAWS.iter().map(|l| {
             let text = std::fs::read_to_string(st_path(l.dir, l.prefix)).unwrap();
             (l.name, l.prefix, text)
         }));
@@ -537,11 +545,14 @@ fn refuses_what_it_cannot_emit() {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..");
     let cases = [
         (
+            // An implicit MPC law is emitted, but not under a name its function block
+            // declares (a variable of the QP kernel).
             "ex4_1_mpc_implicit",
             std::fs::read_to_string(root.join("examples/ex4_1_mpc.toml"))
                 .unwrap()
-                .replace("explicit = true", "explicit = false"),
-            "implicit mpc law needs the embedded QP solver",
+                .replace("explicit = true", "explicit = false")
+                .replace("prefix = \"ex4_1_mpc\"", "prefix = \"lambda\""),
+            "function block declares a variable of that name",
         ),
         (
             "bad_prefix",
@@ -574,8 +585,8 @@ fn refuses_what_it_cannot_emit() {
     }
 }
 
-/// The ST of Ex. 4.1 (double), of its float variant and of the implicit LP laws of Ex. 5.2
-/// and Ex. 4.1 is in tests/golden
+/// The ST of Ex. 4.1 (double), of its float variant, of the implicit LP laws of Ex. 5.2
+/// and Ex. 4.1 and of the implicit QP laws of Ex. 4.1's MPC and Ex. 4.4 is in tests/golden
 /// (`ICGEN_BLESS=1` rewrites it after an intended change), and a second computation of
 /// every stage gives the bytes build.rs wrote.
 #[test]
@@ -631,9 +642,35 @@ fn emitted_st_matches_the_golden_files_and_is_deterministic() {
                 .unwrap();
         assert_eq!(g.files[0].contents, emitted, "{name}: a second run differs");
     }
+    // The implicit QP laws of Ex. 4.1's MPC (the QP kernel and template, MPC) and of
+    // Ex. 4.4 (interpolation via QP).
+    for name in ["ex4_1_mpc_implicit", "ex4_4_implicit"] {
+        let l = icgen_equivalence::qp_law(name);
+        let file = format!("{}.st", l.prefix);
+        let emitted = std::fs::read_to_string(st_path(l.dir, l.prefix)).unwrap();
+        assert!(emitted.ends_with('\n') && !emitted.contains('\r'), "{file}");
+        let golden = golden_dir.join(&file);
+        if bless {
+            std::fs::write(&golden, &emitted).unwrap();
+        } else {
+            let expected = std::fs::read_to_string(&golden)
+                .unwrap_or_else(|e| panic!("{}: {e} (ICGEN_BLESS=1 writes it)", golden.display()));
+            assert!(
+                expected == emitted,
+                "{} differs from the emitted file; if the change is intended, rerun with ICGEN_BLESS=1",
+                golden.display()
+            );
+        }
+        let r = QpReference::get(l.toml);
+        let g =
+            icgen::codegen::generate_implicit(&r.problem, &r.source, &r.law, &r.sets, Target::St)
+                .unwrap();
+        assert_eq!(g.files[0].contents, emitted, "{name}: a second run differs");
+    }
 }
 
-/// The ST of an input-output plant's law against the emitted C step function: along
+/// The ST of an input-output plant's law (explicit, implicit LP or implicit QP) against
+/// the emitted C step function: along
 /// random output sequences (from a zero history, and from a given one), with NaN and
 /// infinite outputs (which poison the state for the next PAST steps), outputs beyond Y,
 /// and recorded inputs replaced (`use_applied` against `<prefix>_history_set_input`), one
@@ -642,7 +679,7 @@ fn emitted_st_matches_the_golden_files_and_is_deterministic() {
 fn output_feedback_st_equals_c_step() {
     use icgen::testing::SplitMix64;
     let mut checked = 0;
-    for of in OUTPUT_FEEDBACK.iter().filter(|o| o.form != "qp") {
+    for of in OUTPUT_FEEDBACK {
         let (text, lo, hi) = if of.form == "explicit" {
             let law = icgen_equivalence::law(of.name);
             let text = st_source(law).expect("the ST of an explicit law");
@@ -653,16 +690,23 @@ fn output_feedback_st_equals_c_step() {
                 t.box_lower.as_slice().to_vec(),
                 t.box_upper.as_slice().to_vec(),
             )
-        } else {
+        } else if of.form == "lp" {
             let l = icgen_equivalence::lp_law(of.name);
             let text = std::fs::read_to_string(st_path(l.dir, l.prefix)).unwrap();
             let e = &LpReference::get(l.toml).emission;
             let user =
                 |b: &[f64]| -> Vec<f64> { b.iter().zip(&e.x_unit).map(|(v, s)| v * s).collect() };
             (text, user(&e.box_lower), user(&e.box_upper))
+        } else {
+            let l = icgen_equivalence::qp_law(of.name);
+            let text = std::fs::read_to_string(st_path(l.dir, l.prefix)).unwrap();
+            let e = &QpReference::get(l.toml).emission;
+            let user =
+                |b: &[f64]| -> Vec<f64> { b.iter().zip(&e.x_unit).map(|(v, s)| v * s).collect() };
+            (text, user(&e.box_lower), user(&e.box_upper))
         };
         let mut rng = SplitMix64::new(0x57 ^ of.past as u64);
-        let mut statuses = [0usize; 3];
+        let mut statuses = [0usize; 5];
         for run in 0..3 {
             let mut inst = instance(of.name, of.prefix, &text);
             // Run 0: the zero history both start from; runs 1, 2: a given history.
@@ -724,13 +768,13 @@ fn output_feedback_st_equals_c_step() {
             }
         }
         assert!(
-            statuses.iter().all(|&n| n > 0),
-            "{}: every status is met: {statuses:?}",
+            statuses[..3].iter().all(|&n| n > 0),
+            "{}: statuses 0, 1 and 2 are met: {statuses:?}",
             of.name
         );
         checked += 1;
     }
-    assert!(checked >= 5, "only {checked} input-output laws");
+    assert!(checked >= 6, "only {checked} input-output laws");
 }
 
 /// One call of an implicit LP law's function block at `x`; `cold`: reset the workspace
@@ -1004,4 +1048,239 @@ fn st_vertex_control_failure_paths() {
         checked += 1;
     }
     assert!(checked >= 3, "only {checked} laws with vertex control");
+}
+
+/// One call of an implicit QP law's function block at `x`; `cold`: reset the workspace
+/// first (`<prefix>_workspace_init` in C).
+fn st_qp_eval(inst: &mut Instance, name: &str, x: &[f64], cold: bool) -> QpOutput {
+    inst.set_reals("x", x).unwrap();
+    inst.set_bool("cold_start", cold).unwrap();
+    inst.call()
+        .unwrap_or_else(|e| panic!("{name}: at x = {x:?} the ST fails: {e}"));
+    QpOutput {
+        status: inst.int("status").unwrap() as i32,
+        u: inst.reals("u").unwrap(),
+        iterations: u32::try_from(inst.int("iterations").unwrap()).expect("a count"),
+    }
+}
+
+fn same_qp_bits(a: &QpOutput, b: &QpOutput) -> bool {
+    a.status == b.status
+        && a.iterations == b.iterations
+        && a.u.len() == b.u.len()
+        && a.u
+            .iter()
+            .zip(&b.u)
+            .all(|(x, y)| x.to_bits() == y.to_bits())
+}
+
+/// The successor of x under u: MPC the nominal model it predicts with (the first model
+/// vertex, no disturbance); interpolation a random combination of the model vertices
+/// and of W's vertices.
+fn qp_successor(
+    r: &QpReference,
+    x: &nalgebra::DVector<f64>,
+    u: &[f64],
+    rng: &mut icgen::testing::SplitMix64,
+) -> nalgebra::DVector<f64> {
+    use nalgebra::{DMatrix, DVector};
+    let p = &r.problem;
+    let sys = &p.system;
+    let u = DVector::from_column_slice(u);
+    if r.is_mpc() {
+        let v = &sys.model().vertices()[0];
+        return &v.a * x + &v.b * &u;
+    }
+    let lambda: Vec<f64> = sys
+        .model()
+        .vertices()
+        .iter()
+        .map(|_| rng.range(0.0, 1.0))
+        .collect();
+    let total: f64 = lambda.iter().sum();
+    let mut a = DMatrix::zeros(p.nx(), p.nx());
+    let mut b = DMatrix::zeros(p.nx(), p.nu());
+    for (v, li) in sys.model().vertices().iter().zip(&lambda) {
+        a += &v.a * (li / total);
+        b += &v.b * (li / total);
+    }
+    let mut next = &a * x + &b * &u;
+    if let Some(d) = sys.model().disturbance() {
+        next += d.d() * convex_combination(&r.w_vertices, rng);
+    }
+    next
+}
+
+/// Every implicit QP law (MPC and interpolation via QP) of a state-space plant: its ST
+/// equals its C bit for bit (status, u and the working-set changes of the call), one
+/// function block instance against one C workspace:
+/// - cold starts (`cold_start := TRUE` on every call, a fresh C workspace) at random
+///   domain states, states outside the domain (for an MPC also states of X where its QP
+///   is infeasible: status 1 from the solver's proof) and NaN/infinities; the same
+///   status and u as the C with a null workspace;
+/// - warm starts along that sequence, from whatever the previous state left;
+/// - closed loops from random domain states (MPC: the nominal model; interpolation:
+///   random time-varying model combinations and disturbances), warm-started;
+/// - for the laws whose C is also built with an iteration cap of 1: the ST with the
+///   same cap, from cold starts and along warm-started closed loops, where the solver
+///   falls back (status 3 from a point checked feasible: an MPC's kept shifted
+///   sequence, an interpolation's controller alone; or status 4).
+fn st_qp_equals_c(l: &QpLaw) {
+    use icgen::testing::SplitMix64;
+    if OUTPUT_FEEDBACK.iter().any(|o| o.name == l.name) {
+        // Its function block takes y, not x: `output_feedback_st_equals_c_step`.
+        return;
+    }
+    let text = std::fs::read_to_string(st_path(l.dir, l.prefix)).unwrap();
+    let r = QpReference::get(l.toml);
+    let statuses = std::cell::RefCell::new([0usize; 5]);
+    let check = |inst: &mut Instance,
+                 eval: QpEvaluator,
+                 warm: &mut QpWarm,
+                 x: &[f64],
+                 cold: bool,
+                 what: &str| {
+        if cold {
+            *warm = QpWarm::default();
+        }
+        let c = eval(x, warm);
+        let st = st_qp_eval(inst, l.name, x, cold);
+        assert!(
+            same_qp_bits(&c, &st),
+            "{} ({what}): at x = {x:?} the ST returned {st:?}, the C {c:?}",
+            l.name
+        );
+        statuses.borrow_mut()[st.status as usize] += 1;
+        c
+    };
+    // The interpreter is slow: fewer states for large QPs.
+    let (n_rows, nz) = (r.emission.n_rows, r.emission.nz);
+    let count = (3_000_000 / (n_rows * nz + 10 * nz * nz)).clamp(100, 1000);
+    let random: Vec<Vec<f64>> = r
+        .random_states(count, 0x57)
+        .iter()
+        .map(|x| x.as_slice().to_vec())
+        .collect();
+    let mut others: Vec<Vec<f64>> = r
+        .outside_states(12)
+        .iter()
+        .take(40)
+        .map(|x| x.as_slice().to_vec())
+        .collect();
+    if r.is_mpc() {
+        // States of X outside the feasible set of the horizon.
+        let infeasible: Vec<Vec<f64>> = icgen::control::ray_samples(&r.domain_n, 400, 5)
+            .iter()
+            .map(|xn| r.user_state(xn))
+            .filter(|x| r.implicit(x, &[]).is_err())
+            .take(20)
+            .map(|x| x.as_slice().to_vec())
+            .collect();
+        others.extend(infeasible);
+    }
+    others.extend(r.non_finite_states());
+    let mut inst = instance(l.name, l.prefix, &text);
+    let mut warm = QpWarm::default();
+    for x in random.iter().chain(&others) {
+        let c = check(&mut inst, l.c_eval, &mut warm, x, true, "cold");
+        let null = (l.c_null)(x);
+        assert_eq!(
+            (null.status, &null.u),
+            (c.status, &c.u),
+            "{}: the C with a null workspace at x = {x:?}",
+            l.name
+        );
+    }
+    // Warm starts from whatever the previous state left.
+    let mut inst = instance(l.name, l.prefix, &text);
+    let mut warm = QpWarm::default();
+    for (k, x) in random.iter().chain(&others).enumerate() {
+        check(&mut inst, l.c_eval, &mut warm, x, k == 0, "warm sequence");
+    }
+    // Closed loops.
+    let mut rng = SplitMix64::new(42);
+    for x0 in r.random_states(6, 7) {
+        let mut inst = instance(l.name, l.prefix, &text);
+        let mut warm = QpWarm::default();
+        let mut x = x0.clone();
+        for step in 0..30 {
+            let out = check(
+                &mut inst,
+                l.c_eval,
+                &mut warm,
+                x.as_slice(),
+                step == 0,
+                "closed loop",
+            );
+            if out.status == 1 {
+                // An MPC without terminal ingredients left its feasible set.
+                break;
+            }
+            x = qp_successor(r, &x, &out.u, &mut rng);
+        }
+    }
+    let met = *statuses.borrow();
+    assert!(
+        met[..3].iter().all(|&n| n > 0),
+        "{}: statuses 0, 1 and 2 are met: {met:?}",
+        l.name
+    );
+    if let Some(capped) = l.c_capped {
+        let capped_text = with_cap(&text, 1);
+        let before = met;
+        let mut inst = instance(l.name, l.prefix, &capped_text);
+        let mut warm = QpWarm::default();
+        for x in random.iter().take(300) {
+            check(&mut inst, capped, &mut warm, x, true, "cap 1, cold");
+        }
+        // Closed loops whose first step is taken by the uncapped law, whose workspace
+        // (the MPC's shifted sequence included) the capped one continues from, as in
+        // tests/tests/implicit_qp.rs.
+        for x0 in r.random_states(8, 9) {
+            let mut first = instance(l.name, l.prefix, &text);
+            let mut warm = QpWarm::default();
+            let out = check(
+                &mut first,
+                l.c_eval,
+                &mut warm,
+                x0.as_slice(),
+                true,
+                "closed loop, uncapped first step",
+            );
+            let mut inst = instance(l.name, l.prefix, &capped_text);
+            for name in ["active", "n_active", "candidate", "candidate_valid"] {
+                inst.copy_var(&first, name).unwrap();
+            }
+            let mut x = qp_successor(r, &x0, &out.u, &mut rng);
+            for _ in 0..30 {
+                let out = check(
+                    &mut inst,
+                    capped,
+                    &mut warm,
+                    x.as_slice(),
+                    false,
+                    "cap 1, closed loop",
+                );
+                if out.status == 1 {
+                    break;
+                }
+                x = qp_successor(r, &x, &out.u, &mut rng);
+            }
+        }
+        let after = *statuses.borrow();
+        let fallbacks = after[3] - before[3] + after[4] - before[4];
+        assert!(fallbacks > 0, "{}: the cap-1 build never fell back", l.name);
+        if r.is_mpc() {
+            assert!(
+                after[3] > before[3],
+                "{}: no fallback to the kept sequence: {after:?}",
+                l.name
+            );
+        }
+    }
+}
+
+mod qp {
+    use super::*;
+    per_qp_law_tests!(st_qp_equals_c);
 }

@@ -50,7 +50,7 @@ pub struct Cli {
 #[derive(Debug, clap::Args)]
 pub struct EmitArgs {
     /// Emit code for TARGET: `c` writes PREFIX.h and PREFIX.c, `rust` writes PREFIX.rs,
-    /// `st` writes PREFIX.st (IEC 61131-3 Structured Text, explicit laws).
+    /// `st` writes PREFIX.st (IEC 61131-3 Structured Text, explicit and implicit laws).
     #[arg(long, value_enum, value_name = "TARGET", requires = "law")]
     pub target: Option<TargetArg>,
     /// The law.toml file.
@@ -71,7 +71,7 @@ pub enum TargetArg {
     C,
     /// A no_std Rust module: PREFIX.rs.
     Rust,
-    /// IEC 61131-3 Structured Text: PREFIX.st, one FUNCTION_BLOCK (explicit laws).
+    /// IEC 61131-3 Structured Text: PREFIX.st, one FUNCTION_BLOCK (explicit and implicit laws).
     St,
 }
 

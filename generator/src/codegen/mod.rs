@@ -19,7 +19,7 @@
 //!    as typed numbers and indices (checked finite and representable in the chosen real
 //!    type), the policies, the byte count, and the banner that states what the law
 //!    guarantees (or, for an implicit law, what it rests on);
-//! 2. `c::render` / `rust::render` (`render_lp`, `render_qp`) / `st::render`: each target's templates and its syntax
+//! 2. `c::render` / `rust::render` / `st::render` (and their `render_lp`, `render_qp`): each target's templates and its syntax
 //!    (type names, literal formatting) as askama filters.
 //!
 //! The output depends only on the input bytes and the icgen version: no timestamps, no
@@ -308,25 +308,14 @@ pub fn check_implicit_emittable(p: &Problem) -> Result<(), CodegenError> {
 }
 
 /// Whether the law of `p` can be emitted as `target` (checked before the sets are
-/// computed): [`check_implicit_emittable`] for an implicit law, and the implicit laws
-/// that a target has no embedded solver for.
-pub fn check_emittable(p: &Problem, target: Target) -> Result<(), CodegenError> {
+/// computed): [`check_implicit_emittable`] for an implicit law. Every target has both
+/// embedded solvers (the Structured Text ones in `runtime-st/icgen_lp.st` and
+/// `runtime-st/icgen_qp.st`), so the target refuses no implicit law of its own.
+pub fn check_emittable(p: &Problem, _target: Target) -> Result<(), CodegenError> {
     if p.law.explicit {
         return Ok(());
     }
-    check_implicit_emittable(p)?;
-    if target == Target::St && p.law.kind != crate::spec::LawKind::InterpolatingLp {
-        return Err(CodegenError::TargetUnsupported {
-            target: "st",
-            what: format!(
-                "the implicit {} law needs the embedded QP solver, which the Structured Text \
-                 target does not have yet (it has the LP solver of interpolating-lp); use \
-                 --target c or --target rust, or law.explicit = true",
-                p.law.kind.as_str()
-            ),
-        });
-    }
-    Ok(())
+    check_implicit_emittable(p)
 }
 
 /// Emits `target` code for the implicit law `l` of `p`: interpolating control via LP
@@ -361,11 +350,7 @@ pub fn generate_implicit(
         let files = match target {
             Target::C => c::render_qp(&m)?,
             Target::Rust => rust::render_qp(&m)?,
-            Target::St => {
-                return Err(CodegenError::Internal(
-                    "generate_implicit reached the ST target with a QP law, which check_emittable refuses".into(),
-                ))
-            }
+            Target::St => st::render_qp(&m)?,
         };
         return Ok(generated(
             ImplicitSolver::Qp,

@@ -20,7 +20,7 @@
 use askama::Template;
 
 use super::emission::InputSet;
-use super::{CodegenError, Emission, EmittedFile, LpEmission};
+use super::{CodegenError, Emission, EmittedFile, LpEmission, QpEmission};
 
 /// The hand-written kernel, the body of every emitted explicit law's function block.
 pub(crate) const KERNEL: &str = include_str!("../../../runtime-st/icgen_kernel.st");
@@ -35,6 +35,10 @@ pub(crate) const LP_SATURATED: &str = include_str!("../../../runtime-st/icgen_lp
 /// The LP kernel's outer controller: vertex control's LP (3.46)
 /// (`runtime-c/icgen_lp_vertex.c`).
 pub(crate) const LP_VERTEX: &str = include_str!("../../../runtime-st/icgen_lp_vertex.st");
+
+/// The hand-written QP kernel, the body of every emitted implicit MPC and
+/// QP-interpolation law's function block (`runtime-c/icgen_qp.c` step by step).
+pub(crate) const QP_KERNEL: &str = include_str!("../../../runtime-st/icgen_qp.st");
 
 /// The line of [`LP_KERNEL`] that the outer controller's piece replaces (the place of the
 /// C's calls of `icgen_outer_part` / `icgen_outer_input`).
@@ -207,6 +211,115 @@ const LOCAL_NAMES: &[&str] = &[
     "vlam",
     "vd",
     "vw",
+    // The QP function block's own names.
+    "iterations",
+    "status_solver_fallback_input_only",
+    "qp_optimal",
+    "qp_infeasible",
+    "qp_failed",
+    "phase_warm",
+    "phase_dual",
+    "phase_scan",
+    "phase_step",
+    "upd_none",
+    "upd_add",
+    "upd_remove",
+    "out_safe",
+    "out_point",
+    "out_simple",
+    "n_controllers",
+    "zero_pivot",
+    "two_64",
+    "two_m64",
+    "two_32",
+    "two_m32",
+    "has_linear",
+    "is_mpc",
+    "qp_a",
+    "qp_b0",
+    "qp_e",
+    "qp_f",
+    "qp_j0",
+    "tail_x",
+    "tail_z",
+    "gains",
+    "saturated",
+    "active",
+    "n_active",
+    "candidate",
+    "candidate_valid",
+    "jm",
+    "rm",
+    "lambda",
+    "f",
+    "w",
+    "in_set",
+    "act",
+    "col",
+    "ctl",
+    "ev",
+    "gi",
+    "g",
+    "phase",
+    "upd",
+    "out_mode",
+    "wi",
+    "kd",
+    "scans",
+    "changes",
+    "solve_made",
+    "n_warm",
+    "row",
+    "pos",
+    "rm_pos",
+    "pending_pos",
+    "add_row",
+    "r0",
+    "lam_at",
+    "all_sq",
+    "free_sq",
+    "viol",
+    "d2",
+    "t1",
+    "ti",
+    "li",
+    "lambda_p",
+    "add_lambda",
+    "most",
+    "ax",
+    "ay",
+    "gm",
+    "gxs",
+    "gys",
+    "gh",
+    "gc",
+    "gs",
+    "gr",
+    "gx",
+    "gy",
+    "tx",
+    "ty",
+    "sv",
+    "sc",
+    "sy",
+    "sq",
+    "r1",
+    "lam",
+    "kr",
+    "spanned",
+    "full",
+    "do_dir",
+    "do_refresh",
+    "pending",
+    "found",
+    "have",
+    "feasible",
+    "shift",
+    "zi",
+    "rate",
+    "yv",
+    "jtf",
+    "tail",
     "p",
     "it",
     "attempt",
@@ -586,9 +699,25 @@ fn check_prefix(prefix: &str) -> Result<(), CodegenError> {
     Ok(())
 }
 
+/// The workspace line of an implicit LP law's ST banner.
+const LP_WORKSPACE: &str = "Workspace: the function block's variable basis (the warm-start basis), kept in the instance: one instance per control loop; cold_start := TRUE resets it.";
+
+/// The workspace line of an implicit QP law's ST banner.
+fn qp_workspace(m: &QpEmission) -> String {
+    format!(
+        "Workspace: the function block's variables active and n_active (the warm-start working set){} and the solver's scratch, kept in the instance: one instance per control loop; cold_start := TRUE resets it.",
+        if m.is_mpc() {
+            ", candidate and candidate_valid (the shifted sequence of the fallback)"
+        } else {
+            ""
+        }
+    )
+}
+
 /// The banner in an ST comment: the C banner's lines, with the C-specific compiler
-/// advice replaced and no comment delimiter inside.
-fn st_banner(lines: &[String]) -> Vec<String> {
+/// advice replaced, the C workspace line replaced by `workspace` (the function block's
+/// own variables), and no comment delimiter inside.
+fn st_banner(lines: &[String], workspace: &str) -> Vec<String> {
     lines
         .iter()
         .map(|line| {
@@ -597,11 +726,15 @@ fn st_banner(lines: &[String]) -> Vec<String> {
             } else if line.contains("_step(h, y, u) takes the measured y(k)") {
                 "  The function block takes the measured y(k) as its input y, builds x from it and the history it keeps, evaluates the law and records u in the history.".to_string()
             } else if line.starts_with("Workspace: ") {
-                "Workspace: the function block's variable basis (the warm-start basis), kept in the instance: one instance per control loop; cold_start := TRUE resets it.".to_string()
+                workspace.to_string()
             } else if line.starts_with("Work: at most ") {
-                // The C's cap macro, `(<PREFIX>_ICGEN_LP_ITERATION_CAP)`, is the ST's
-                // constant ITERATION_CAP.
-                let marker = "_ICGEN_LP_ITERATION_CAP)";
+                // The C's cap macro, `(<PREFIX>_ICGEN_LP_ITERATION_CAP)` or
+                // `(<PREFIX>_ICGEN_QP_ITERATION_CAP)`, is the ST's constant ITERATION_CAP.
+                let marker = if line.contains("_ICGEN_QP_ITERATION_CAP)") {
+                    "_ICGEN_QP_ITERATION_CAP)"
+                } else {
+                    "_ICGEN_LP_ITERATION_CAP)"
+                };
                 let line = match (line.find(marker), line.find('(')) {
                     (Some(end), Some(start)) if start < end => format!(
                         "{}(ITERATION_CAP){}",
@@ -854,7 +987,7 @@ pub(super) fn render_lp(m: &LpEmission) -> Result<Vec<EmittedFile>, CodegenError
     let kernel = lp_kernel(m.vertex_outer.is_some());
     let source = LpSource {
         m,
-        banner: st_banner(&m.banner),
+        banner: st_banner(&m.banner, LP_WORKSPACE),
         tables: lp_tables(m),
         past_rows: m.output_feedback.as_ref().map_or(1, |of| of.past.max(1)),
         kernel: &kernel,
@@ -869,13 +1002,159 @@ pub(super) fn render_lp(m: &LpEmission) -> Result<Vec<EmittedFile>, CodegenError
     }])
 }
 
+#[derive(Template)]
+#[template(path = "st/qp_law.st", escape = "none")]
+struct QpSource<'a> {
+    m: &'a QpEmission,
+    banner: Vec<String>,
+    tables: Vec<Table>,
+    past_rows: usize,
+    kernel: &'a str,
+}
+
+/// The tables of an implicit QP law in the QP kernel's names and order (those of
+/// `templates/c/qp_law.c`); the tables of the other law kind (MPC: the controllers'
+/// gains beyond the terminal one; interpolation: the terminal gain and the tail of
+/// K x_N) and the linear term of an interpolation hold one row of zeros, never read.
+fn qp_tables(m: &QpEmission) -> Vec<Table> {
+    let real1 = |name, doc, v: &[f64]| Table {
+        name,
+        doc,
+        dims: vec![v.len().max(1)],
+        values: Values::Real(lines(if v.is_empty() { &[0.0] } else { v })),
+    };
+    let real2 = |name, doc, rows: &[Vec<f64>], width: usize| {
+        let rows = padded_real(rows, width);
+        Table {
+            name,
+            doc,
+            dims: vec![rows.len(), width],
+            values: Values::Real(rows),
+        }
+    };
+    let gains: Vec<Vec<f64>> = m.gains.iter().flatten().cloned().collect();
+    vec![
+        real2("qp_a", "QP rows a.z <= b0 + e.x~, unit norm.", &m.qp_a, m.nz),
+        real1("qp_b0", "b0.", &m.qp_b0),
+        real2("qp_e", "e.", &m.qp_e, m.nx),
+        real2(
+            "qp_f",
+            if m.has_linear {
+                "The linear term f = F x~."
+            } else {
+                "Unused (f = 0)."
+            },
+            &m.qp_f,
+            m.nx,
+        ),
+        real2(
+            "qp_j0",
+            "L^-T for H = L L' (upper triangular): the factors of the empty working set.",
+            &m.qp_j0,
+            m.nz,
+        ),
+        real2(
+            "domain_a",
+            "The domain rows a.x~ <= b, the slack folded into b.",
+            &m.domain_a,
+            m.nx,
+        ),
+        real1("domain_b", "b.", &m.domain_b),
+        real1(
+            "box_lower",
+            "The domain's bounding box (normalised, with the slack).",
+            &m.box_lower,
+        ),
+        real1("box_upper", "Upper corner.", &m.box_upper),
+        real1(
+            "x_unit_inv",
+            "Units: x~ = x * x_unit_inv, u = u~ * u_unit (powers of two).",
+            &m.x_unit_inv,
+        ),
+        real1("u_unit", "u_unit.", &m.u_unit),
+        real2(
+            "gain_k",
+            if m.is_mpc() {
+                "MPC: the terminal gain K (normalised)."
+            } else {
+                "Unused (an interpolation law)."
+            },
+            &m.gain_k,
+            m.nx,
+        ),
+        real2(
+            "tail_x",
+            if m.is_mpc() {
+                "MPC: K x_N = tail_x x~ + tail_z z of a sequence z."
+            } else {
+                "Unused (an interpolation law)."
+            },
+            &m.tail_x,
+            m.nx,
+        ),
+        real2(
+            "tail_z",
+            if m.is_mpc() {
+                "tail_z."
+            } else {
+                "Unused (an interpolation law)."
+            },
+            &m.tail_z,
+            m.nz,
+        ),
+        Table {
+            name: "gains",
+            doc: if m.is_mpc() {
+                "Unused (an MPC law; its one entry is the terminal gain)."
+            } else {
+                "The controllers' gains K_1 ... K_s (normalised)."
+            },
+            dims: vec![m.n_controllers, m.nu, m.nx],
+            values: Values::Real(gains),
+        },
+        Table {
+            name: "saturated",
+            doc: "Per controller: 1 saturated, 0 linear.",
+            dims: vec![m.n_controllers],
+            values: Values::Index(1, lines(m.saturated_flags())),
+        },
+        real1("u_lower", "The box U (normalised).", &m.u_lower),
+        real1("u_upper", "Upper bounds.", &m.u_upper),
+        real1(
+            "safe_input",
+            "The input for non-finite states (and outside the domain with the safe policy), in the user's units.",
+            &m.safe_input,
+        ),
+    ]
+}
+
+/// `<prefix>.st` of an implicit MPC or QP-interpolation law.
+pub(super) fn render_qp(m: &QpEmission) -> Result<Vec<EmittedFile>, CodegenError> {
+    check_prefix(&m.prefix)?;
+    let source = QpSource {
+        m,
+        banner: st_banner(&m.banner, &qp_workspace(m)),
+        tables: qp_tables(m),
+        past_rows: m.output_feedback.as_ref().map_or(1, |of| of.past.max(1)),
+        kernel: QP_KERNEL.trim_end(),
+    };
+    let text = source.render().map_err(|e| CodegenError::Template {
+        template: "st/qp_law.st",
+        message: e.to_string(),
+    })?;
+    Ok(vec![EmittedFile {
+        name: format!("{}.st", m.prefix),
+        contents: text + "\n",
+    }])
+}
+
 /// `<prefix>.st` of an explicit law.
 pub(super) fn render(m: &Emission) -> Result<Vec<EmittedFile>, CodegenError> {
     check_prefix(&m.prefix)?;
     let (tables, n_u) = tables(m);
     let source = Source {
         m,
-        banner: st_banner(&m.banner),
+        banner: st_banner(&m.banner, LP_WORKSPACE),
         tables,
         n_u,
         past_rows: m.output_feedback.as_ref().map_or(1, |of| of.past.max(1)),
@@ -949,7 +1228,11 @@ mod tests {
     fn local_names_cover_the_kernels() {
         // Every identifier the kernel bodies assign or read is one the function block
         // declares, so a prefix cannot shadow it.
-        let kernels = format!("{KERNEL}\n{}\n{}", lp_kernel(false), lp_kernel(true));
+        let kernels = format!(
+            "{KERNEL}\n{}\n{}\n{QP_KERNEL}",
+            lp_kernel(false),
+            lp_kernel(true)
+        );
         let mut body = String::new();
         let mut rest = kernels.as_str();
         while let Some(start) = rest.find("(*") {

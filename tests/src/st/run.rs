@@ -516,6 +516,32 @@ impl Instance {
         Ok(())
     }
 
+    /// Copies the variable `name` (a `VAR` of the body, every element) from `other`, an
+    /// instance of a function block that declares it alike. A harness operation, not an
+    /// ST statement: the tests use it to continue one instance's kept state (an implicit
+    /// law's workspace) in an instance of a variant of the same function block, as the
+    /// C tests pass one workspace to two builds of a law.
+    pub fn copy_var(&mut self, other: &Instance, name: &str) -> RResult<()> {
+        let key = name.to_ascii_uppercase();
+        let from = other.slot_named(&key)?;
+        let &s = self
+            .names
+            .get(&key)
+            .ok_or_else(|| RunError(format!("{}: no variable {key}", self.name)))?;
+        let to = &mut self.slots[s];
+        if to.section != Section::Var
+            || from.section != Section::Var
+            || to.elem != from.elem
+            || to.dims != from.dims
+        {
+            return fail(format!(
+                "{key} is not a VAR declared alike in both instances"
+            ));
+        }
+        to.data.clone_from(&from.data);
+        Ok(())
+    }
+
     /// Sets the BOOL input `name`.
     pub fn set_bool(&mut self, name: &str, value: bool) -> RResult<()> {
         let key = name.to_ascii_uppercase();
