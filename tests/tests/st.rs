@@ -533,6 +533,17 @@ fn interpreter_follows_the_standard() {
     // the left one is FALSE.
     assert!(run("i := 7; b := FALSE AND a[i] > 0.0;").is_err());
     assert!(run("i := 2; b := FALSE AND a[i] > 0.0;").is_ok());
+    // The harness's copy of a kept variable: a VAR of the body, declared alike in both
+    // instances, continues from the other instance's value; inputs, outputs, constants
+    // and unknown names are refused.
+    let from = run("i := 2; k := 3;").unwrap();
+    let mut to = run("").unwrap();
+    to.copy_var(&from, "i").unwrap();
+    to.copy_var(&from, "k").unwrap();
+    assert_eq!((to.int("i").unwrap(), to.int("k").unwrap()), (2, 3));
+    for name in ["x", "y", "a", "none"] {
+        assert!(to.copy_var(&from, name).is_err(), "{name} copied");
+    }
 }
 
 /// `--target st` for a law it cannot emit is invalid input (exit 2) with a message that
