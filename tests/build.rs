@@ -358,15 +358,18 @@ fn variants() -> Vec<(&'static str, &'static str, Edits)> {
     ]
 }
 
+/// Sets `section.key` (or `section.table.key`, and so on) of a law.toml document.
 fn set_path(doc: &mut toml::Table, path: &str, value: toml::Value) {
     let (section, key) = path.split_once('.').expect("variant keys are section.key");
     let entry = doc
         .entry(section.to_string())
         .or_insert_with(|| toml::Value::Table(toml::Table::new()));
-    entry
-        .as_table_mut()
-        .expect("a law.toml section is a table")
-        .insert(key.to_string(), value);
+    let table = entry.as_table_mut().expect("a law.toml section is a table");
+    if key.contains('.') {
+        set_path(table, key, value);
+    } else {
+        table.insert(key.to_string(), value);
+    }
 }
 
 fn run(cmd: &mut Command, what: &str) {
