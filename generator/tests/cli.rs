@@ -918,3 +918,98 @@ fn planar_vertices_are_listed_in_cyclic_order() {
         assert!(area > 0.0, "{name}: signed area {area}");
     }
 }
+
+/// `icgen init` writes a commented law.toml that checks, builds a certified law and
+/// emits C; it refuses to overwrite without --force; `-` writes the same text to
+/// standard output; and the alternatives it shows as comments are valid when
+/// uncommented (a given gain, a continuous-time plant, a disturbance).
+#[test]
+fn init_writes_a_valid_commented_template() {
+    let dir = std::env::temp_dir().join(format!("icgen-init-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("law.toml");
+    let _ = std::fs::remove_file(&file);
+    let out = icgen()
+        .args(["init", file.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = std::fs::read_to_string(&file).unwrap();
+    assert!(
+        text.lines().filter(|l| l.starts_with('#')).count() > 40,
+        "{text}"
+    );
+    for args in [
+        vec!["check"],
+        vec!["law"],
+        vec!["--target", "c", "-o", dir.to_str().unwrap()],
+    ] {
+        let mut a = args.clone();
+        a.insert(
+            if a[0] == "--target" { 2 } else { 1 },
+            file.to_str().unwrap(),
+        );
+        let out = icgen().args(&a).output().unwrap();
+        assert_eq!(
+            out.status.code(),
+            Some(0),
+            "{a:?}: {}{}",
+            String::from_utf8_lossy(&out.stdout),
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+    assert!(dir.join("my_law.c").exists());
+
+    let out = icgen()
+        .args(["init", file.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--force"));
+    let out = icgen()
+        .args(["init", file.to_str().unwrap(), "--force"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(0));
+    let out = icgen().args(["init", "-"]).output().unwrap();
+    assert_eq!(String::from_utf8_lossy(&out.stdout), text);
+
+    for (what, from, to) in [
+        (
+            "a given gain",
+            "lqr = { Q = [[1, 0], [0, 1]], R = [[1]] }\n# gain = [[-0.5, -1.0]]",
+            "gain = [[-0.5, -1.0]]",
+        ),
+        (
+            "a continuous-time plant",
+            "A = [[1.0, 1.0], [0.0, 1.0]]\nB = [[1.0], [0.3]]",
+            "",
+        ),
+        ("a disturbance", "# w = { lower", "w = { lower"),
+    ] {
+        assert!(text.contains(from), "{what}: {from}");
+        let mut edited = text.replace(from, to);
+        if what == "a continuous-time plant" {
+            edited = edited
+                .replace("# A_c = ", "A_c = ")
+                .replace("# B_c = ", "B_c = ")
+                .replace("# sample_time = ", "sample_time = ");
+        }
+        let f = write_tmp(&format!("init_{}.toml", what.replace(' ', "_")), &edited);
+        let out = icgen()
+            .args(["check", f.to_str().unwrap()])
+            .output()
+            .unwrap();
+        assert_eq!(
+            out.status.code(),
+            Some(0),
+            "{what}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+}

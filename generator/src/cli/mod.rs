@@ -10,7 +10,7 @@ mod simulate;
 mod svg;
 
 use std::io::Write;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use clap::{Parser, Subcommand, ValueEnum};
 
@@ -78,6 +78,17 @@ pub enum TargetArg {
 /// Subcommands.
 #[derive(Debug, Subcommand)]
 pub enum Command {
+    /// Write a commented law.toml to start from (the double integrator of Example 4.1
+    /// with interpolating control via LP; every section, with the alternatives as
+    /// comments) to FILE, `-` for standard output.
+    Init {
+        /// Where to write it.
+        #[arg(value_name = "FILE", default_value = "law.toml")]
+        file: PathBuf,
+        /// Overwrite FILE when it exists.
+        #[arg(long)]
+        force: bool,
+    },
     /// Validate LAW.toml and print a summary: dimensions, model vertices, constraint sets
     /// (rows and vertices), controllers and law.
     Check {
@@ -256,6 +267,11 @@ pub fn run(cli: &Cli) -> Result<(), (Option<PathBuf>, Error)> {
             .map_err(|err| (Some(law.clone()), err));
     };
     match command {
+        Command::Init { file, force } => {
+            let out = std::io::stdout();
+            let mut out = out.lock();
+            init(file, *force, &mut out).map_err(|e| (None, e.into()))
+        }
         Command::Check { law } => {
             let out = std::io::stdout();
             let mut out = out.lock();
@@ -315,4 +331,30 @@ pub fn run(cli: &Cli) -> Result<(), (Option<PathBuf>, Error)> {
             law::verify(law, json.as_deref(), &mut out).map_err(|e| (Some(law.clone()), e))
         }
     }
+}
+
+/// The template `icgen init` writes.
+pub const INIT_TEMPLATE: &str = include_str!("init_template.toml");
+
+/// `icgen init`: the template to `file` (`-`: `out`), refusing to overwrite unless
+/// `force`.
+fn init(file: &Path, force: bool, out: &mut dyn Write) -> Result<(), CliError> {
+    if file == Path::new("-") {
+        let _ = out.write_all(INIT_TEMPLATE.as_bytes());
+        return Ok(());
+    }
+    if file.exists() && !force {
+        return Err(CliError::Usage(format!(
+            "{} exists; choose another file, or add --force to overwrite it",
+            file.display()
+        )));
+    }
+    std::fs::write(file, INIT_TEMPLATE).map_err(CliError::io("write", file))?;
+    let _ = writeln!(
+        out,
+        "wrote {}: a commented law.toml (Example 4.1's plant); next: icgen check {}",
+        file.display(),
+        file.display()
+    );
+    Ok(())
 }
