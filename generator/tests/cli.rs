@@ -965,6 +965,41 @@ fn init_writes_a_valid_commented_template() {
     }
     assert!(dir.join("my_law.c").exists());
 
+    // The template's [signals] name the CSV columns and label the pictures.
+    let csv = dir.join("run.csv");
+    let svg = dir.join("run.svg");
+    let out = icgen()
+        .args([
+            "simulate",
+            file.to_str().unwrap(),
+            "--x0",
+            "5,-2",
+            "--steps",
+            "10",
+            "--csv",
+            csv.to_str().unwrap(),
+            "--svg",
+            svg.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let doc = std::fs::read_to_string(&csv).unwrap();
+    assert_eq!(doc.lines().next(), Some("k,position,velocity,force,c"));
+    let picture = std::fs::read_to_string(&svg).unwrap();
+    assert!(picture.contains("position [m]") && picture.contains("force [N]"));
+    let out = icgen()
+        .args(["check", file.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(String::from_utf8_lossy(&out.stdout)
+        .contains("signals: x = position [m], velocity [m/s]; u = force [N]"));
+
     let out = icgen()
         .args(["init", file.to_str().unwrap()])
         .output()
@@ -1012,4 +1047,52 @@ fn init_writes_a_valid_commented_template() {
             String::from_utf8_lossy(&out.stderr)
         );
     }
+}
+
+/// Bad `[signals]` are refused with the key named: a wrong count, a name that is not an
+/// identifier, a duplicate name, a unit with a quote, outputs without plant.C, and state
+/// names for an input–output plant.
+#[test]
+fn bad_signals_are_named() {
+    let base = std::fs::read_to_string(example("ex4_1.toml")).unwrap();
+    for (signals, key) in [
+        ("x = [{ name = \"p\" }]", "signals.x"),
+        ("u = [{ name = \"2f\" }]", "signals.u[1].name"),
+        (
+            "x = [{ name = \"p\" }, { name = \"p\" }]",
+            "signals.x[2].name",
+        ),
+        (
+            "u = [{ name = \"f\", unit = \"N'\\\"\" }]",
+            "signals.u[1].unit",
+        ),
+        ("y = [{ name = \"y\" }]", "signals.y"),
+    ] {
+        let f = write_tmp(
+            "bad_signals.toml",
+            &format!("{base}\n[signals]\n{signals}\n"),
+        );
+        let out = icgen()
+            .args(["check", f.to_str().unwrap()])
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{signals}: {err}");
+        assert!(err.contains(key), "{signals}: {err}");
+    }
+    let io = std::fs::read_to_string(example("ex6_1.toml")).unwrap();
+    let f = write_tmp(
+        "io_signals.toml",
+        &format!("{io}\n[signals]\nx = [{{ name = \"a\" }}, {{ name = \"b\" }}]\n"),
+    );
+    let out = icgen()
+        .args(["check", f.to_str().unwrap()])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("signals.x") && err.contains("input–output"),
+        "{err}"
+    );
 }

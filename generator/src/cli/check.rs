@@ -207,6 +207,22 @@ pub fn summary(p: &Problem) -> Result<String, Error> {
     }
     s += &format!("  nx = {}, nu = {}, nw = {}\n", p.nx(), p.nu(), p.nw());
     s += &format!("  model vertices: {}\n", p.system.model().vertices().len());
+    if p.signals.given {
+        let list = |n: usize, label: &dyn Fn(usize) -> String| {
+            (0..n).map(label).collect::<Vec<_>>().join(", ")
+        };
+        let sg = &p.signals;
+        s += &format!(
+            "  signals: x = {}; u = {}{}\n",
+            list(sg.x.len(), &|i| sg.x_label(i)),
+            list(sg.u.len(), &|i| sg.u_label(i)),
+            if sg.y.is_empty() {
+                String::new()
+            } else {
+                format!("; y = {}", list(sg.y.len(), &|i| sg.y_label(i)))
+            }
+        );
+    }
     if let Some(r) = &p.realisation {
         s += &realisation(r, p.system.x(), &p.tol)?;
     }

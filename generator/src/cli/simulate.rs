@@ -321,7 +321,7 @@ pub fn simulate(path: &Path, o: &Options<'_>, out: &mut dyn Write) -> Result<(),
     let _ = out.write_all(s.as_bytes());
 
     if let Some(target) = o.csv {
-        write(target, &t.to_csv())?;
+        write(target, &t.to_csv_named(&p.signals))?;
     }
     if let Some(target) = o.svg {
         write(target, &svg(p, &run.sets, &run.law, &t)?)?;
@@ -477,8 +477,9 @@ pub fn compare(
         runs.iter().map(|(p, _, t, _)| (law_name(p), t)).collect();
     if let Some(target) = o.csv {
         let mut doc = String::new();
+        let signals = &runs[0].1.p.signals;
         for (i, (name, t)) in named.iter().enumerate() {
-            for (j, line) in t.to_csv().lines().enumerate() {
+            for (j, line) in t.to_csv_named(signals).lines().enumerate() {
                 match (i, j) {
                     (0, 0) => doc += &format!("law,{line}\n"),
                     (_, 0) => {}
@@ -559,7 +560,7 @@ fn comparison_plot(
         runs.len(),
         named[0].1.seed
     );
-    Ok(comparison_svg(&title, named, &layers)?)
+    Ok(comparison_svg(&title, named, &layers, &first.p.signals)?)
 }
 
 fn svg(
@@ -594,5 +595,5 @@ fn svg(
         t.law.as_str(),
         t.seed
     );
-    Ok(trajectory_svg(&title, t, &layers)?)
+    Ok(trajectory_svg(&title, t, &layers, &p.signals)?)
 }

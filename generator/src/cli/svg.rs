@@ -92,13 +92,11 @@ pub fn sets(
         format!("{}: invariant sets", p.name)
     } else {
         format!(
-            "{}: invariant sets projected onto (x{}, x{})",
-            p.name,
-            axes.0 + 1,
-            axes.1 + 1
+            "{}: invariant sets projected onto ({}, {})",
+            p.name, p.signals.x[axes.0].name, p.signals.x[axes.1].name
         )
     };
-    write(target, &sets_svg(&title, axes, &layers)?)
+    write(target, &sets_svg(&title, axes, &layers, &p.signals)?)
 }
 
 /// The partition drawing needs a 2-state plant; checked before the law is computed.
@@ -127,5 +125,5 @@ pub fn law(p: &Problem, l: &ProblemLaw, target: &Path) -> Result<(), Error> {
         e.regions.len(),
         e.laws.len()
     );
-    write(target, &partition_svg(&title, e)?)
+    write(target, &partition_svg(&title, e, &p.signals)?)
 }

@@ -12,6 +12,7 @@ use plotters::prelude::*;
 
 use crate::pwa::PwaLaw;
 use crate::sim::Trajectory;
+use crate::spec::Signals;
 use thiserror::Error;
 
 pub use hull::{convex_hull_2d, project_hull};
@@ -191,12 +192,17 @@ fn draw_plane(
 }
 
 /// The sets of a problem as overlapping polygons.
-pub fn sets_svg(title: &str, axes: (usize, usize), layers: &[Layer]) -> Result<String, PlotError> {
+pub fn sets_svg(
+    title: &str,
+    axes: (usize, usize),
+    layers: &[Layer],
+    signals: &Signals,
+) -> Result<String, PlotError> {
     let mut buf = String::new();
     {
         let root = SVGBackend::with_string(&mut buf, (800, 700)).into_drawing_area();
         root.fill(&WHITE).map_err(draw_err)?;
-        let (lx, ly) = (format!("x{}", axes.0 + 1), format!("x{}", axes.1 + 1));
+        let (lx, ly) = (signals.x_label(axes.0), signals.x_label(axes.1));
         draw_plane(&root, title, (&lx, &ly), layers, &PALETTE, None)?;
         root.present().map_err(draw_err)?;
     }
@@ -204,7 +210,7 @@ pub fn sets_svg(title: &str, axes: (usize, usize), layers: &[Layer]) -> Result<S
 }
 
 /// A 2-D PWA partition, each region filled with the colour of its affine law.
-pub fn partition_svg(title: &str, law: &PwaLaw) -> Result<String, PlotError> {
+pub fn partition_svg(title: &str, law: &PwaLaw, signals: &Signals) -> Result<String, PlotError> {
     if law.nx != 2 {
         return Err(PlotError::NotDrawable(format!(
             "the partition can be drawn for 2-state plants only (this one has {})",
@@ -230,8 +236,8 @@ pub fn partition_svg(title: &str, law: &PwaLaw) -> Result<String, PlotError> {
             .map_err(draw_err)?;
         chart
             .configure_mesh()
-            .x_desc("x1")
-            .y_desc("x2")
+            .x_desc(signals.x_label(0))
+            .y_desc(signals.x_label(1))
             .light_line_style(WHITE.mix(0.0))
             .draw()
             .map_err(draw_err)?;
@@ -275,7 +281,7 @@ pub fn partition_svg(title: &str, law: &PwaLaw) -> Result<String, PlotError> {
 fn draw_series(
     area: &DrawingArea<SVGBackend<'_>, Shift>,
     title: &str,
-    name: &str,
+    names: &[String],
     ys: &[Vec<f64>],
     kmax: usize,
     y_range: Option<(f64, f64)>,
@@ -303,11 +309,10 @@ fn draw_series(
         .map_err(draw_err)?;
     for i in 0..n {
         let c = color(i);
-        let label = if n == 1 {
-            name.to_string()
-        } else {
-            format!("{name}{}", i + 1)
-        };
+        let label = names
+            .get(i)
+            .cloned()
+            .unwrap_or_else(|| format!("{}", i + 1));
         chart
             .draw_series(LineSeries::new(
                 ys.iter().enumerate().map(|(k, y)| (k as f64, y[i])),
@@ -331,7 +336,12 @@ fn draw_series(
 
 /// A closed-loop run: for 2-state plants the state trajectory over `layers` (e.g. the
 /// domain and Ω_max), plus the panels x(t), u(t) and c*(t).
-pub fn trajectory_svg(title: &str, t: &Trajectory, layers: &[Layer]) -> Result<String, PlotError> {
+pub fn trajectory_svg(
+    title: &str,
+    t: &Trajectory,
+    layers: &[Layer],
+    signals: &Signals,
+) -> Result<String, PlotError> {
     let nx = t.x.first().map_or(0, Vec::len);
     let steps = t.x.len().saturating_sub(1);
     let mut buf = String::new();
@@ -353,7 +363,7 @@ pub fn trajectory_svg(title: &str, t: &Trajectory, layers: &[Layer]) -> Result<S
             draw_plane(
                 area,
                 "state trajectory",
-                ("x1", "x2"),
+                (&signals.x_label(0), &signals.x_label(1)),
                 layers,
                 &PALETTE,
                 Some(&path),
@@ -363,16 +373,30 @@ pub fn trajectory_svg(title: &str, t: &Trajectory, layers: &[Layer]) -> Result<S
         // measured output is the signal to show.
         let area = next.next().expect("bug in icgen: missing panel");
         match &t.y {
-            Some(y) => draw_series(area, "output y(k)", "y", y, steps, None)?,
-            None => draw_series(area, "state x(k)", "x", &t.x, steps, None)?,
+            Some(y) => {
+                let names: Vec<String> = (0..signals.y.len()).map(|i| signals.y_label(i)).collect();
+                draw_series(area, "output y(k)", &names, y, steps, None)?
+            }
+            None => {
+                let names: Vec<String> = (0..signals.x.len()).map(|i| signals.x_label(i)).collect();
+                draw_series(area, "state x(k)", &names, &t.x, steps, None)?
+            }
         }
         let area = next.next().expect("bug in icgen: missing panel");
-        draw_series(area, "input u(k)", "u", &t.u, steps, None)?;
+        let names: Vec<String> = (0..signals.u.len()).map(|i| signals.u_label(i)).collect();
+        draw_series(area, "input u(k)", &names, &t.u, steps, None)?;
         let area = next.next().expect("bug in icgen: missing panel");
         match (&t.c, &t.lyapunov) {
             (None, Some(v)) => {
                 let vs: Vec<Vec<f64>> = v.iter().map(|v| vec![*v]).collect();
-                draw_series(area, "Lyapunov function V_1(k)", "V_1", &vs, steps, None)?;
+                draw_series(
+                    area,
+                    "Lyapunov function V_1(k)",
+                    &["V_1".to_string()],
+                    &vs,
+                    steps,
+                    None,
+                )?;
             }
             _ => {
                 let cs: Vec<Vec<f64>> =
@@ -382,7 +406,7 @@ pub fn trajectory_svg(title: &str, t: &Trajectory, layers: &[Layer]) -> Result<S
                 draw_series(
                     area,
                     "interpolation coefficient c*(k)",
-                    "c*",
+                    &["c*".to_string()],
                     &cs,
                     steps,
                     Some((-0.05, 1.05)),
@@ -450,6 +474,7 @@ pub fn comparison_svg(
     title: &str,
     runs: &[(String, &Trajectory)],
     layers: &[Layer],
+    signals: &Signals,
 ) -> Result<String, PlotError> {
     let Some((_, first)) = runs.first() else {
         return Err(PlotError::NotDrawable("no run to draw".into()));
@@ -500,8 +525,8 @@ pub fn comparison_svg(
                 .map_err(draw_err)?;
             chart
                 .configure_mesh()
-                .x_desc("x1")
-                .y_desc("x2")
+                .x_desc(signals.x_label(0))
+                .y_desc(signals.x_label(1))
                 .light_line_style(WHITE.mix(0.0))
                 .draw()
                 .map_err(draw_err)?;
@@ -547,7 +572,7 @@ pub fn comparison_svg(
                 .collect();
             draw_laws(
                 area()?,
-                &format!("state x{}(k)", i + 1),
+                &format!("state {}", signals.x_series(i)),
                 &series,
                 steps,
                 None,
@@ -558,10 +583,10 @@ pub fn comparison_svg(
                 .iter()
                 .map(|(n, t)| (n.as_str(), t.u.iter().map(|u| u[i]).collect()))
                 .collect();
-            let name = if nu == 1 {
+            let name = if nu == 1 && !signals.given {
                 "input u(k)".to_string()
             } else {
-                format!("input u{}(k)", i + 1)
+                format!("input {}", signals.u_series(i))
             };
             draw_laws(area()?, &name, &series, steps, None)?;
         }

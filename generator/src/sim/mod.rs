@@ -198,10 +198,19 @@ impl Trajectory {
         let nx = self.x.first().map_or(0, Vec::len);
         let nu = self.u.first().map_or(0, Vec::len);
         let ny = self.y.as_ref().and_then(|y| y.first()).map_or(0, Vec::len);
+        self.to_csv_named(&crate::spec::Signals::numbered(nx, nu, ny))
+    }
+
+    /// [`Trajectory::to_csv`] with the columns of x, y and u named by `signals`
+    /// (`[signals]`; the units are not in the header, which stays one word per column).
+    pub fn to_csv_named(&self, signals: &crate::spec::Signals) -> String {
+        let nu = self.u.first().map_or(signals.u.len(), Vec::len);
         let mut head = vec!["k".to_string()];
-        head.extend((1..=nx).map(|i| format!("x{i}")));
-        head.extend((1..=ny).map(|i| format!("y{i}")));
-        head.extend((1..=nu).map(|i| format!("u{i}")));
+        head.extend(signals.x.iter().map(|s| s.name.clone()));
+        if self.y.is_some() {
+            head.extend(signals.y.iter().map(|s| s.name.clone()));
+        }
+        head.extend(signals.u.iter().map(|s| s.name.clone()));
         head.push("c".into());
         if self.lyapunov.is_some() {
             head.push("v1".into());

@@ -33,6 +33,7 @@ mod plant;
 mod problem;
 pub mod raw;
 mod sets;
+mod signals;
 mod validate;
 
 use std::path::Path;
@@ -46,6 +47,7 @@ pub use problem::{
     OuterController, Problem, QpController, Real,
 };
 pub use raw::LawFile;
+pub use signals::{Signal, Signals};
 pub use validate::{MAX_HORIZON, VERSION};
 
 /// Only the `version` key, read first so that a file of another version gets a version

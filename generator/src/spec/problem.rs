@@ -38,6 +38,8 @@ pub struct Problem {
     /// Controllers 2..s of a QP interpolation (`[[controller]]`; empty for other laws).
     /// Controller 1 is [`Problem::inner`].
     pub controllers: Vec<QpController>,
+    /// Names and units of x, u and y (`[signals]`; numbered when not given).
+    pub signals: super::Signals,
     /// The ISS cost of a QP interpolation (`[law.iss]`, Sect. 5.5), when given.
     pub iss: Option<IssSettings>,
     /// The law to build.
@@ -91,6 +93,7 @@ impl Rescale for Problem {
             },
             controllers: self.controllers.iter().map(|c| c.rescale(s)).collect(),
             iss: self.iss.as_ref().map(|i| i.rescale(s)),
+            signals: self.signals.clone(),
             outer: self.outer.as_ref().map(|o| match o {
                 OuterController::Saturated {
                     gain,

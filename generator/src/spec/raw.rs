@@ -35,6 +35,30 @@ pub struct LawFile {
     pub codegen: Option<RawCodegen>,
     /// `[tolerances]`: overrides of the numerical tolerances. Optional.
     pub tolerances: Option<RawTolerances>,
+    /// `[signals]`: names and units of the states, inputs and outputs. Optional.
+    pub signals: Option<RawSignals>,
+}
+
+/// `[signals]`: `x`, `u` and `y`, each a list of `{ name, unit }`, one per component.
+#[derive(Clone, Debug, Default, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct RawSignals {
+    /// The states (state-space plants only).
+    pub x: Option<Vec<RawSignal>>,
+    /// The inputs.
+    pub u: Option<Vec<RawSignal>>,
+    /// The outputs (with `plant.C`, or an input–output plant).
+    pub y: Option<Vec<RawSignal>>,
+}
+
+/// One signal: a name (an identifier) and an optional unit.
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct RawSignal {
+    /// `name`: letters, digits and `_`, starting with a letter.
+    pub name: String,
+    /// `unit`: free text such as `"m/s"`.
+    pub unit: Option<String>,
 }
 
 /// One matrix or a list of matrices (the vertices of a polytopic model).

@@ -178,6 +178,13 @@ impl TryFrom<&LawFile> for Problem {
                 ))
             }
         };
+        let ny = match (&realisation, system.model().output()) {
+            (Some(r), _) => r.c.nrows(),
+            (None, Some(c)) => c.nrows(),
+            (None, None) => 0,
+        };
+        let signals =
+            super::signals::signals(file.signals.as_ref(), nx, nu, ny, realisation.is_none())?;
         let codegen = codegen(file.codegen.as_ref(), &file.name, nu, system.u(), &tol)?;
         if codegen.emit_coefficient && matches!(law.kind, LawKind::Mpc { .. }) {
             return Err(invalid(
@@ -211,6 +218,7 @@ impl TryFrom<&LawFile> for Problem {
             inner,
             outer,
             controllers,
+            signals,
             iss,
             law,
             codegen,
