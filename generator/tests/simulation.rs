@@ -374,7 +374,17 @@ fn projection_of_a_box_onto_two_axes() {
     let l = Layer::from_vertices("box", &v, (1, 2));
     assert_eq!(l.points.len(), 4);
     assert!(l.points.contains(&(2.0, 3.0)));
-    let s = sets_svg("box", (1, 2), &[l]).unwrap();
+    let s = sets_svg(
+        "box",
+        (1, 2),
+        &[l],
+        &icgen::spec::Signals::numbered(3, 1, 0),
+    )
+    .unwrap();
+    assert!(
+        s.contains("x2") && s.contains("x3"),
+        "the axes are x2 and x3"
+    );
     assert!(s.starts_with("<svg") && s.contains("<polygon"));
 }
 
