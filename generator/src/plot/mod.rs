@@ -304,6 +304,7 @@ fn draw_series(
     chart
         .configure_mesh()
         .x_desc("k")
+        .x_label_formatter(&|k| format!("{k:.0}"))
         .light_line_style(WHITE.mix(0.0))
         .draw()
         .map_err(draw_err)?;
@@ -441,6 +442,7 @@ fn draw_laws(
     chart
         .configure_mesh()
         .x_desc("k")
+        .x_label_formatter(&|k| format!("{k:.0}"))
         .light_line_style(WHITE.mix(0.0))
         .draw()
         .map_err(draw_err)?;
