@@ -393,3 +393,46 @@ fn cli_reports_the_iss_cost() {
     assert!(text.contains("ISS Lyapunov function (5.75)"), "{text}");
     assert!(text.contains("holds at every step"), "{text}");
 }
+
+/// With two controllers the explicit ISS law is reached (the cone of Ω_3 that stops the
+/// multiparametric QP of Ex. 5.5 is gone): Ex. 5.5 without K_3, block-diagonal and full
+/// P (the full one puts the linear term into the multiparametric QP), certified, and
+/// equal to the implicit law at random domain states.
+#[test]
+fn explicit_iss_law_with_two_controllers_equals_the_implicit_one() {
+    let tol = Tol::default();
+    let text = std::fs::read_to_string(example("ex5_5.toml")).unwrap();
+    let two = text
+        .replace("[[controller]]\ngain = [[-0.0979, -0.0499]]\n", "")
+        .replace("explicit = false", "explicit = true");
+    for structure in ["block-diagonal", "full"] {
+        let p = parse_problem(&two.replace(
+            "structure = \"block-diagonal\"",
+            &format!("structure = \"{structure}\""),
+        ))
+        .unwrap();
+        let (sets, law) = law_of(&p);
+        assert!(law.certificate.as_ref().unwrap().holds(), "{structure}");
+        let explicit = law.explicit.as_ref().unwrap();
+        let qi = law.qp_interpolation.as_ref().unwrap().rescale(&sets.units);
+        let back = sets.units.inverse();
+        let vs = qi.domain.vertices(&tol).unwrap();
+        let mut rng = SplitMix64::new(17);
+        for _ in 0..1000 {
+            let w: Vec<f64> = vs.iter().map(|_| -(1.0 - rng.uniform()).ln()).collect();
+            let total: f64 = w.iter().sum();
+            let xs = vs
+                .iter()
+                .zip(&w)
+                .fold(DVector::zeros(2), |acc, (v, wi)| acc + v * (wi / total));
+            let implicit = back.input(&qi.control(&xs, &[], &tol).unwrap().u);
+            let x = back.state(&xs);
+            let e = explicit.eval(&x, &tol).expect("x in the explicit domain");
+            assert!(
+                (&e.u - &implicit).amax() <= 1e-7,
+                "{structure} x = {x}: {} against {implicit}",
+                e.u
+            );
+        }
+    }
+}
