@@ -265,3 +265,58 @@ fn nearly_parallel_rows_are_merged_into_a_subset() {
     assert_eq!(p.system.x().n_rows(), 5);
     assert!(p.notes.is_empty());
 }
+
+/// `plant.vertices = "product"` (Theorem 2.1): two A's and two B's that vary
+/// independently give the four model vertices (A_i, B_j), and the same Ω_max as the
+/// four pairs listed by hand; a bad value and the key on an input–output plant are
+/// refused with the key named.
+#[test]
+fn product_vertices_are_every_pair() {
+    use icgen::sets::{ProblemSets, Silent};
+    let common = r#"
+[constraints]
+x = { lower = [-10, -10], upper = [10, 10] }
+u = { lower = [-1], upper = [1] }
+[inner]
+gain = [[-0.5, -1.0]]
+[outer]
+kind = "vertex"
+horizon = 2
+[law]
+kind = "interpolating-lp"
+"#;
+    let product = format!(
+        "name = \"p\"\n[plant]\nvertices = \"product\"\nA = [ [[1.0, 0.1], [0.0, 1.0]], [[1.0, 0.2], [0.0, 1.0]] ]\nB = [ [[0.0], [1.0]], [[0.0], [1.5]] ]\n{common}"
+    );
+    let listed = format!(
+        "name = \"p\"\n[plant]\nA = [ [[1.0, 0.1], [0.0, 1.0]], [[1.0, 0.1], [0.0, 1.0]], [[1.0, 0.2], [0.0, 1.0]], [[1.0, 0.2], [0.0, 1.0]] ]\nB = [ [[0.0], [1.0]], [[0.0], [1.5]], [[0.0], [1.0]], [[0.0], [1.5]] ]\n{common}"
+    );
+    let p = parse_problem(&product).unwrap();
+    let q = parse_problem(&listed).unwrap();
+    assert_eq!(p.system.model().vertices(), q.system.model().vertices());
+    assert_eq!(p.system.model().vertices().len(), 4);
+    let paired = parse_problem(&product.replace("vertices = \"product\"\n", "")).unwrap();
+    assert_eq!(paired.system.model().vertices().len(), 2);
+    let (sp, sq) = (
+        ProblemSets::compute(&p, &Silent).unwrap(),
+        ProblemSets::compute(&q, &Silent).unwrap(),
+    );
+    let tol = icgen::Tol::default();
+    assert!(sp
+        .omega_max
+        .set
+        .is_subset_of(&sq.omega_max.set, &tol)
+        .unwrap());
+    assert!(sq
+        .omega_max
+        .set
+        .is_subset_of(&sp.omega_max.set, &tol)
+        .unwrap());
+
+    let e = parse_problem(&product.replace("\"product\"", "\"cross\"")).unwrap_err();
+    assert!(e.to_string().contains("plant.vertices"), "{e}");
+    let io = std::fs::read_to_string(icgen::testing::example("ex6_1.toml")).unwrap();
+    let e =
+        parse_problem(&io.replace("[plant]\n", "[plant]\nvertices = \"product\"\n")).unwrap_err();
+    assert!(e.to_string().contains("plant.vertices"), "{e}");
+}

@@ -151,7 +151,30 @@ pub(crate) fn plant(raw: &RawPlant, has_w: bool) -> Result<Plant, SpecError> {
         }
     }
     let (qa, qb) = (a.len(), b.len());
-    let model: Vec<ModelVertex> = if qa == qb {
+    let product = match raw.vertices.as_deref() {
+        None | Some("paired") => false,
+        Some("product") => true,
+        Some(other) => {
+            return Err(invalid(
+                "plant.vertices",
+                format!(
+                    "expected \"paired\" (A_j with B_j, or one matrix shared) or \"product\" \
+                     (Theorem 2.1: every A_i with every B_j), found \"{other}\""
+                ),
+            ))
+        }
+    };
+    let model: Vec<ModelVertex> = if product {
+        // Theorem 2.1: x+ = Σ α_i A_i x + Σ β_j B_j u = Σ_i Σ_j α_i β_j (A_i x + B_j u).
+        a.iter()
+            .flat_map(|(_, a)| {
+                b.iter().map(move |(_, b)| ModelVertex {
+                    a: a.clone(),
+                    b: b.clone(),
+                })
+            })
+            .collect()
+    } else if qa == qb {
         a.iter()
             .zip(&b)
             .map(|((_, a), (_, b))| ModelVertex {
@@ -178,7 +201,8 @@ pub(crate) fn plant(raw: &RawPlant, has_w: bool) -> Result<Plant, SpecError> {
             format!("plant.{bn}"),
             format!(
                 "has {qb} matrices but plant.{an} has {qa}; give one {bn} (shared by every {an}), \
-                 one {an} (shared by every {bn}), or equally many of each (paired as vertices)"
+                 one {an} (shared by every {bn}), or equally many of each (paired as vertices); or \
+                 vertices = \"product\" when A and B vary independently (Theorem 2.1)"
             ),
         ));
     };
@@ -356,6 +380,7 @@ fn io_plant(raw: &RawPlant, has_w: bool) -> Result<Plant, SpecError> {
         ("plant.D_c", raw.d_c.is_some()),
         ("plant.sample_time", raw.sample_time.is_some()),
         ("plant.discretisation", raw.discretisation.is_some()),
+        ("plant.vertices", raw.vertices.is_some()),
     ] {
         if given {
             return Err(invalid(

@@ -109,6 +109,10 @@ pub struct RawPlant {
     pub d_c: Option<RawMatrix>,
     /// `sample_time`: the sampling period T of a continuous-time plant (> 0).
     pub sample_time: Option<f64>,
+    /// `vertices`: `"paired"` (default: A_j with B_j, or one matrix shared) or
+    /// `"product"` (Theorem 2.1: A and B vary independently, every (A_i, B_j) is a model
+    /// vertex).
+    pub vertices: Option<String>,
     /// `discretisation`: `"zoh"` (zero-order hold, default) or `"euler"` (forward Euler).
     pub discretisation: Option<String>,
     /// `[[plant.io]]`: one table per extreme coefficient set of the input–output model
