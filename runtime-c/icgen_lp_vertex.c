@@ -1,8 +1,10 @@
 /*
  * icgen runtime LP kernel, the outer controller: vertex control over C_N (Sect. 3.4) in
  * its LP form (3.46), over the stored vertices, without a triangulation. Inserted after
- * icgen_lp.c, whose header explains the law; it defines the two functions icgen_lp.c
- * declares.
+ * icgen_lp_base.c (icgen_abs, icgen_dot_nx) and, in an interpolating law, after
+ * icgen_lp.c, whose header explains that law (icgen_lp_vertex_outer.c then follows and
+ * defines the two functions icgen_lp.c declares); in the implicit vertex control law
+ * (law.kind = "vertex") icgen_lp_vertex_law.c follows instead.
  *
  * (3.46): minimise sum beta_i subject to sum beta_i v_i = r, 0 <= beta_i <= 1, and
  * u = sum beta_i u_i. For r in C_N (the origin in its interior) sum beta* is the gauge of
@@ -291,19 +293,4 @@ static int icgen_vx_control(const icgen_real r[ICGEN_NX], icgen_real u[ICGEN_NU]
         }
     }
     return run == ICGEN_VX_OPTIMAL;
-}
-
-static int icgen_outer_input(const icgen_real xs[ICGEN_NX], icgen_real u[ICGEN_NU], icgen_vindex *vbasis,
-                             unsigned *vpivots)
-{
-    return icgen_vx_control(xs, u, vbasis, vpivots);
-}
-
-/* Vertex control is positively homogeneous: its input for r' in c C_N is its value at
- * r' (sum beta = gauge(r') <= c). */
-static int icgen_outer_part(const icgen_real z[ICGEN_LP_NZ], icgen_real coefficient, icgen_real u[ICGEN_NU],
-                            icgen_vindex *vbasis, unsigned *vpivots)
-{
-    (void)coefficient;
-    return icgen_vx_control(z, u, vbasis, vpivots);
 }

@@ -2,7 +2,9 @@
 // LP form (3.46), over the stored vertices, by the primal simplex method over bases of
 // NX vertices. It mirrors `runtime-c/icgen_lp_vertex.c` step by step (same operations in
 // the same order, so both round alike); the header of that file explains the LP and the
-// rules. Appended after `icgen_lp.rs`; reads
+// rules. Appended after `icgen_lp.rs` (then followed by `icgen_lp_vertex_outer.rs`, the
+// outer controller of the interpolating law) or after `icgen_lp_vertex_law.rs` (the
+// implicit vertex control law); uses `dot` of either and reads
 //
 //   VIndex                    the smallest unsigned type holding every vertex index
 //   N_VERTICES, VX_ITERATION_CAP, VX_DEGENERATE_RUN, VX_TOL_PRIMAL, VX_TOL_DUAL,
@@ -36,26 +38,6 @@ impl OuterWorkspace {
     /// Adds the pivots of a solve made in a scratch workspace.
     fn count_pivots_of(&mut self, other: &OuterWorkspace) {
         self.pivots += other.pivots;
-    }
-}
-
-impl Workspace {
-    /// A workspace warm-started from stored bases of LP (4.10) and of vertex control's
-    /// LP; invalid ones cost a cold start on the next call.
-    pub const fn from_bases(basis: [Index; NZ], vertex_basis: [VIndex; NX]) -> Workspace {
-        let mut ws = Workspace::from_basis(basis);
-        ws.outer.basis = vertex_basis;
-        ws
-    }
-
-    /// The vertices of the basis vertex control's LP starts from next.
-    pub fn vertex_basis(&self) -> [VIndex; NX] {
-        self.outer.basis
-    }
-
-    /// The pivots vertex control's LP made in the last call.
-    pub fn vertex_pivots(&self) -> u32 {
-        self.outer.pivots
     }
 }
 
@@ -309,19 +291,4 @@ fn vertex_control(r: &[Real; NX], ows: &mut OuterWorkspace) -> Option<[Real; NU]
             None
         }
     }
-}
-
-/// Vertex control alone at xs, before the box.
-fn outer_input(xs: &[Real; NX], ows: &mut OuterWorkspace) -> Option<[Real; NU]> {
-    vertex_control(xs, ows)
-}
-
-/// Vertex control is positively homogeneous: its input for r' in c·C_N is its value at
-/// r' (Σβ = gauge(r') <= c).
-fn outer_part(z: &[Real; NZ], _coefficient: Real, ows: &mut OuterWorkspace) -> Option<[Real; NU]> {
-    let mut r = [0.0; NX];
-    for (ri, zi) in r.iter_mut().zip(z.iter()) {
-        *ri = *zi;
-    }
-    vertex_control(&r, ows)
 }

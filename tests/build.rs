@@ -88,6 +88,9 @@ struct GeneratedLp {
     qp: bool,
     /// LP law with a vertex outer controller (its workspace has vertex control's basis).
     vertex_outer: bool,
+    /// The implicit vertex control law (law.kind = "vertex"): its workspace holds vertex
+    /// control's basis as `basis`; registered in `VERTEX_LAWS`, not `LP_LAWS`.
+    vertex_law: bool,
 }
 
 /// Implicit laws also built with an iteration cap of 1.
@@ -99,6 +102,8 @@ const CAPPED: &[&str] = &[
     "ex4_4_implicit",
     "ex5_4_implicit",
     "sect7_2_mpc",
+    "ex3_4_implicit",
+    "random3_vertex_law",
 ];
 
 /// Seeded random plants with an implicit MPC (`law.horizon` N) or QP interpolation law,
@@ -163,6 +168,11 @@ const RANDOM_PLANTS: &[(&str, u64, usize, usize, usize)] =
 /// instead and a disturbance |w_i| <= 0.005 (54 of the 56 facets of its C_3 have 4 to 11
 /// vertices: vertex control's β is rarely unique): (name, seed, states, inputs, N).
 const RANDOM_VERTEX_PLANTS: &[(&str, u64, usize, usize, usize)] = &[("random3_vertex", 2, 3, 1, 3)];
+
+/// The same plants with the implicit vertex control law itself (law.kind = "vertex"):
+/// (name, seed, states, inputs, N).
+const RANDOM_VERTEX_LAW_PLANTS: &[(&str, u64, usize, usize, usize)] =
+    &[("random3_vertex_law", 2, 3, 1, 3)];
 
 /// Input-output plants beyond the book's two (order 3, whose history shifts; an
 /// implicit MPC, through the QP solver; two outputs with s = 1, whose history is
@@ -307,6 +317,12 @@ fn variants() -> Vec<(&'static str, &'static str, Edits)> {
                 ("codegen.safe_input", arr(vec![f(-0.5)])),
             ],
         ),
+        // The implicit vertex control law (vertex control's LP (3.46) at x): Example 3.4.
+        (
+            "ex3_4",
+            "ex3_4_implicit",
+            vec![("law.explicit", Value::Boolean(false))],
+        ),
         // Output feedback through the embedded LP solver (a robust realisation with two
         // coefficient sets and a disturbance).
         (
@@ -433,7 +449,15 @@ fn main() {
         std::fs::write(&path, text).unwrap();
         inputs.push((name.to_string(), path));
     }
-    for &(name, seed, n, m, horizon) in RANDOM_VERTEX_PLANTS {
+    for (name, seed, n, m, horizon, law_kind) in RANDOM_VERTEX_PLANTS
+        .iter()
+        .map(|&(a, b, c, d, e)| (a, b, c, d, e, "interpolating-lp"))
+        .chain(
+            RANDOM_VERTEX_LAW_PLANTS
+                .iter()
+                .map(|&(a, b, c, d, e)| (a, b, c, d, e, "vertex")),
+        )
+    {
         let text = icgen::testing::random_saturated_law(name, seed, n, m, 1)
             .unwrap_or_else(|| panic!("{name}: the random plant of seed {seed} has no LQR gain"));
         let mut doc: toml::Table = text.parse().unwrap();
@@ -446,6 +470,7 @@ fn main() {
         w.insert("lower".into(), bound(-0.005));
         w.insert("upper".into(), bound(0.005));
         set_path(&mut doc, "constraints.w", toml::Value::Table(w));
+        set_path(&mut doc, "law.kind", toml::Value::String(law_kind.into()));
         let path = variant_dir.join(format!("{name}.toml"));
         std::fs::write(&path, toml::to_string(&doc).unwrap()).unwrap();
         inputs.push((name.to_string(), path));
@@ -543,7 +568,9 @@ fn main() {
                 capped: CAPPED.contains(&name.as_str()),
                 qp: solver == ImplicitSolver::Qp,
                 vertex_outer: solver == ImplicitSolver::Lp
+                    && p.law.kind == icgen::spec::LawKind::InterpolatingLp
                     && matches!(p.outer, Some(icgen::spec::OuterController::Vertex { .. })),
+                vertex_law: p.law.kind == icgen::spec::LawKind::Vertex,
             });
             continue;
         }
@@ -628,6 +655,8 @@ fn main() {
         // The emitted C's internal macros carry the law's prefix.
         let (cap, entry) = if l.qp {
             (format!("{up}_ICGEN_QP_ITERATION_CAP"), "eval")
+        } else if l.vertex_law {
+            (format!("{up}_ICGEN_VX_ITERATION_CAP"), "eval_coefficient")
         } else {
             (format!("{up}_ICGEN_LP_ITERATION_CAP"), "eval_coefficient")
         };
@@ -824,6 +853,21 @@ fn main() {
         .collect();
     let lp_driver_rows: String = lp_laws
         .iter()
+        .filter(|l| !l.vertex_law)
+        .map(|l| {
+            build_drivers(
+                "lp_driver.c",
+                &l.name,
+                &l.prefix,
+                &l.dir,
+                "eval_coefficient",
+                true,
+            )
+        })
+        .collect();
+    let vertex_driver_rows: String = lp_laws
+        .iter()
+        .filter(|l| l.vertex_law)
         .map(|l| {
             build_drivers(
                 "lp_driver.c",
@@ -1038,9 +1082,25 @@ fn main() {
     }
     // The implicit laws: adaptors with a warm start carried by the caller (`LpWarm`),
     // the capped builds, and a loop over a state sequence for the benchmarks.
-    reg += "/// Every generated implicit (LP) law, in the order of `examples/` then the variants.\npub static LP_LAWS: &[LpLaw] = &[\n";
-    for l in &lp_laws {
-        let p = &l.prefix;
+    for (list, what, laws_of_list) in [
+        (
+            "LP_LAWS",
+            "Every generated implicit interpolating LP law",
+            lp_laws.iter().filter(|l| !l.vertex_law).collect::<Vec<_>>(),
+        ),
+        (
+            "VERTEX_LAWS",
+            "Every generated implicit vertex control law (law.kind = \"vertex\"; `LpWarm::basis` is vertex control's basis, `c` the gauge)",
+            lp_laws.iter().filter(|l| l.vertex_law).collect::<Vec<_>>(),
+        ),
+    ] {
+        writeln!(
+            reg,
+            "/// {what}, in the order of `examples/` then the variants.\npub static {list}: &[LpLaw] = &["
+        )
+        .unwrap();
+        for l in laws_of_list {
+            let p = &l.prefix;
         let capped = |side: &str| {
             if l.capped {
                 format!("Some({side}_lp_eval_{p}_cap1)")
@@ -1061,8 +1121,12 @@ fn main() {
         )
         .unwrap();
     }
-    reg += "];\n\n/// Per implicit law: the driver executables for the memory checkers.\npub static LP_DRIVERS: &[Driver] = &[\n";
+        reg += "];\n\n";
+    }
+    reg += "/// Per implicit interpolating LP law: the driver executables for the memory checkers.\npub static LP_DRIVERS: &[Driver] = &[\n";
     reg += &lp_driver_rows;
+    reg += "];\n\n/// Per implicit vertex control law: the driver executables for the memory checkers.\npub static VERTEX_DRIVERS: &[Driver] = &[\n";
+    reg += &vertex_driver_rows;
     reg += "];\n\n";
     for l in &lp_laws {
         let (p, nx, nu) = (&l.prefix, l.nx, l.nu);
@@ -1079,6 +1143,12 @@ fn main() {
             )
         } else {
             ("", "", "0")
+        };
+        // The vertex control law's basis has NX vertex indices.
+        let (rust_index, rust_basis_len) = if l.vertex_law {
+            ("VIndex", "NX")
+        } else {
+            ("Index", "NZ")
         };
         let (rust_from, rust_vertex_out, rust_vertex_pivots) = if l.vertex_outer {
             (
@@ -1120,9 +1190,9 @@ fn main() {
                  \x20   let mut ws = if warm.basis.is_empty() {{\n\
                  \x20       law::Workspace::new()\n\
                  \x20   }} else {{\n\
-                 \x20       let mut b = [0 as law::Index; law::NZ];\n\
+                 \x20       let mut b = [0 as law::{rust_index}; law::{rust_basis_len}];\n\
                  \x20       for (bi, w) in b.iter_mut().zip(&warm.basis) {{\n\
-                 \x20           *bi = *w as law::Index;\n\
+                 \x20           *bi = *w as law::{rust_index};\n\
                  \x20       }}\n\
                  \x20       {rust_from}\n\
                  \x20   }};\n\
@@ -1343,10 +1413,23 @@ fn main() {
                 /// `check(icgen_equivalence::lp_law(name))` in a test named after the law.\n\
                 #[allow(unused_macros)]\n\
                 macro_rules! per_lp_law_tests {\n    ($check:ident) => {\n";
-    for l in &lp_laws {
+    for l in lp_laws.iter().filter(|l| !l.vertex_law) {
         writeln!(
             per_law,
             "        #[test]\n        fn {}() {{\n            $check(icgen_equivalence::lp_law({:?}));\n        }}",
+            l.name, l.name
+        )
+        .unwrap();
+    }
+    per_law += "    };\n}\n";
+    per_law += "/// One `#[test]` per generated implicit vertex control law: `per_vertex_law_tests!(check)`\n\
+                /// calls `check(icgen_equivalence::vertex_law(name))` in a test named after the law.\n\
+                #[allow(unused_macros)]\n\
+                macro_rules! per_vertex_law_tests {\n    ($check:ident) => {\n";
+    for l in lp_laws.iter().filter(|l| l.vertex_law) {
+        writeln!(
+            per_law,
+            "        #[test]\n        fn {}() {{\n            $check(icgen_equivalence::vertex_law({:?}));\n        }}",
             l.name, l.name
         )
         .unwrap();

@@ -11,6 +11,7 @@
 
 #define ICGEN_LP_ITERATION_CAP 8u
 
+#include "../icgen_lp_base.c"
 #include "../icgen_lp.c"
 #include "../icgen_lp_saturated.c"
 

@@ -9,6 +9,7 @@
 
 #define ICGEN_LP_ITERATION_CAP 0u
 
+#include "../icgen_lp_base.c"
 #include "../icgen_lp.c"
 #include "../icgen_lp_saturated.c"
 

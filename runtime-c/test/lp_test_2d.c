@@ -76,6 +76,7 @@ static const icgen_real icgen_u_lower[ICGEN_NU] = {-1.0};
 static const icgen_real icgen_u_upper[ICGEN_NU] = {1.0};
 static const icgen_real icgen_safe_input[ICGEN_NU] = {0.5};
 
+#include "../icgen_lp_base.c"
 #include "../icgen_lp.c"
 #include "../icgen_lp_saturated.c"
 

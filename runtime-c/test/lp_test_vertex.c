@@ -80,8 +80,10 @@ static const icgen_real icgen_vx_v[ICGEN_VX_N][ICGEN_NX] = {{2.0, 2.0}, {-2.0, 2
 static const icgen_real icgen_vx_u[ICGEN_VX_N][ICGEN_NU] = {{-1.0}, {0.2}, {1.0}, {-0.2}};
 static const icgen_vindex icgen_vx_cold_basis[ICGEN_NX] = {0u, 3u};
 
+#include "../icgen_lp_base.c"
 #include "../icgen_lp.c"
 #include "../icgen_lp_vertex.c"
+#include "../icgen_lp_vertex_outer.c"
 
 static int near(icgen_real a, icgen_real b)
 {

@@ -147,6 +147,105 @@ static const ex4_1_implicit_icgen_real ex4_1_implicit_icgen_u_upper[EX4_1_IMPLIC
 static const ex4_1_implicit_icgen_real ex4_1_implicit_icgen_safe_input[EX4_1_IMPLICIT_ICGEN_NU] = { 0.0 };
 
 /*
+ * icgen runtime LP kernels, the common part: the status codes, the refusal of fast-math
+ * builds, and the scalar helpers of the interpolating LP law (icgen_lp.c) and of the
+ * implicit vertex control law (icgen_lp_vertex_law.c), inserted before either. C99,
+ * freestanding; everything `static`. The including file provides icgen_real and
+ * ICGEN_NX.
+ */
+
+/* The NaN and infinity test below (and the status 2 it gives) is what -ffast-math, or
+ * its part -ffinite-math-only, allows the compiler to fold away: a NaN state would then
+ * get an arbitrary status and input. Refuse such a build rather than run it. (MSVC's
+ * /fp:fast defines no macro; do not use it either.) */
+#if defined(__FAST_MATH__) || (defined(__FINITE_MATH_ONLY__) && __FINITE_MATH_ONLY__)
+#error "icgen: this law detects NaN and infinite states, which -ffast-math and -ffinite-math-only assume away; compile this file without them (e.g. add -fno-fast-math for it)"
+#endif
+
+#define EX4_1_IMPLICIT_ICGEN_STATUS_IN_DOMAIN 0
+#define EX4_1_IMPLICIT_ICGEN_STATUS_OUT_OF_DOMAIN 1
+#define EX4_1_IMPLICIT_ICGEN_STATUS_NOT_FINITE 2
+#define EX4_1_IMPLICIT_ICGEN_STATUS_SOLVER_FALLBACK 3
+
+/* v - v is 0 for every finite v and NaN for NaN and both infinities. */
+static int ex4_1_implicit_icgen_is_finite(ex4_1_implicit_icgen_real v)
+{
+    return (v - v) == (ex4_1_implicit_icgen_real)0;
+}
+
+static ex4_1_implicit_icgen_real ex4_1_implicit_icgen_abs(ex4_1_implicit_icgen_real v)
+{
+    return v < (ex4_1_implicit_icgen_real)0 ? -v : v;
+}
+
+/* Dot products, summed from the first term (the Rust kernel and the generator's
+ * in-process version sum in the same order, so all three round alike). The first 16
+ * terms are written out, each kept or dropped by the preprocessor, so that the compiler
+ * needs no loop for them at any optimisation level (the row scans are nearly all of the
+ * work); beyond 16 a loop takes the rest. */
+static inline ex4_1_implicit_icgen_real ex4_1_implicit_icgen_dot_nx(const ex4_1_implicit_icgen_real a[EX4_1_IMPLICIT_ICGEN_NX], const ex4_1_implicit_icgen_real x[EX4_1_IMPLICIT_ICGEN_NX])
+{
+    ex4_1_implicit_icgen_real s = (ex4_1_implicit_icgen_real)0;
+#if EX4_1_IMPLICIT_ICGEN_NX > 0
+    s += a[0] * x[0];
+#endif
+#if EX4_1_IMPLICIT_ICGEN_NX > 1
+    s += a[1] * x[1];
+#endif
+#if EX4_1_IMPLICIT_ICGEN_NX > 2
+    s += a[2] * x[2];
+#endif
+#if EX4_1_IMPLICIT_ICGEN_NX > 3
+    s += a[3] * x[3];
+#endif
+#if EX4_1_IMPLICIT_ICGEN_NX > 4
+    s += a[4] * x[4];
+#endif
+#if EX4_1_IMPLICIT_ICGEN_NX > 5
+    s += a[5] * x[5];
+#endif
+#if EX4_1_IMPLICIT_ICGEN_NX > 6
+    s += a[6] * x[6];
+#endif
+#if EX4_1_IMPLICIT_ICGEN_NX > 7
+    s += a[7] * x[7];
+#endif
+#if EX4_1_IMPLICIT_ICGEN_NX > 8
+    s += a[8] * x[8];
+#endif
+#if EX4_1_IMPLICIT_ICGEN_NX > 9
+    s += a[9] * x[9];
+#endif
+#if EX4_1_IMPLICIT_ICGEN_NX > 10
+    s += a[10] * x[10];
+#endif
+#if EX4_1_IMPLICIT_ICGEN_NX > 11
+    s += a[11] * x[11];
+#endif
+#if EX4_1_IMPLICIT_ICGEN_NX > 12
+    s += a[12] * x[12];
+#endif
+#if EX4_1_IMPLICIT_ICGEN_NX > 13
+    s += a[13] * x[13];
+#endif
+#if EX4_1_IMPLICIT_ICGEN_NX > 14
+    s += a[14] * x[14];
+#endif
+#if EX4_1_IMPLICIT_ICGEN_NX > 15
+    s += a[15] * x[15];
+#endif
+#if EX4_1_IMPLICIT_ICGEN_NX > 16
+    {
+        unsigned j;
+        for (j = 16u; j < EX4_1_IMPLICIT_ICGEN_NX; ++j) {
+            s += a[j] * x[j];
+        }
+    }
+#endif
+    return s;
+}
+
+/*
  * icgen runtime LP kernel: implicit interpolating control via LP (4.10), solved online by
  * a dense dual simplex method, with a saturated outer controller (icgen_lp_saturated.c)
  * or vertex control over C_N in its LP form (3.46) (icgen_lp_vertex.c), whichever file
@@ -264,21 +363,9 @@ static const ex4_1_implicit_icgen_real ex4_1_implicit_icgen_safe_input[EX4_1_IMP
  *                                 the box U (normalised), also the saturation bounds
  *   icgen_safe_input[ICGEN_NU]    in the user's units
  * and the outer controller's file, inserted after this one, defines the two functions
- * declared below (and reads its own tables, listed in its header).
+ * declared below (and reads its own tables, listed in its header). icgen_lp_base.c
+ * (the status codes, icgen_is_finite, icgen_abs, icgen_dot_nx) comes before this file.
  */
-
-/* The NaN and infinity test below (and the status 2 it gives) is what -ffast-math, or
- * its part -ffinite-math-only, allows the compiler to fold away: a NaN state would then
- * get an arbitrary status and input. Refuse such a build rather than run it. (MSVC's
- * /fp:fast defines no macro; do not use it either.) */
-#if defined(__FAST_MATH__) || (defined(__FINITE_MATH_ONLY__) && __FINITE_MATH_ONLY__)
-#error "icgen: this law detects NaN and infinite states, which -ffast-math and -ffinite-math-only assume away; compile this file without them (e.g. add -fno-fast-math for it)"
-#endif
-
-#define EX4_1_IMPLICIT_ICGEN_STATUS_IN_DOMAIN 0
-#define EX4_1_IMPLICIT_ICGEN_STATUS_OUT_OF_DOMAIN 1
-#define EX4_1_IMPLICIT_ICGEN_STATUS_NOT_FINITE 2
-#define EX4_1_IMPLICIT_ICGEN_STATUS_SOLVER_FALLBACK 3
 
 /* The outer controller, defined by the file that follows this one. Both write the
  * normalised input, before the box, and return 1, or 0 when the controller's own solver
@@ -297,84 +384,7 @@ static int ex4_1_implicit_icgen_outer_part(const ex4_1_implicit_icgen_real z[EX4
 #define EX4_1_IMPLICIT_ICGEN_LP_BAD_START 1
 #define EX4_1_IMPLICIT_ICGEN_LP_FAILED 2
 
-/* v - v is 0 for every finite v and NaN for NaN and both infinities. */
-static int ex4_1_implicit_icgen_is_finite(ex4_1_implicit_icgen_real v)
-{
-    return (v - v) == (ex4_1_implicit_icgen_real)0;
-}
-
-static ex4_1_implicit_icgen_real ex4_1_implicit_icgen_abs(ex4_1_implicit_icgen_real v)
-{
-    return v < (ex4_1_implicit_icgen_real)0 ? -v : v;
-}
-
-/* Dot products, summed from the first term (the Rust kernel and the generator's
- * in-process version sum in the same order, so all three round alike). The first 16
- * terms are written out, each kept or dropped by the preprocessor, so that the compiler
- * needs no loop for them at any optimisation level (the row scans are nearly all of the
- * work); beyond 16 a loop takes the rest. */
-static inline ex4_1_implicit_icgen_real ex4_1_implicit_icgen_dot_nx(const ex4_1_implicit_icgen_real a[EX4_1_IMPLICIT_ICGEN_NX], const ex4_1_implicit_icgen_real x[EX4_1_IMPLICIT_ICGEN_NX])
-{
-    ex4_1_implicit_icgen_real s = (ex4_1_implicit_icgen_real)0;
-#if EX4_1_IMPLICIT_ICGEN_NX > 0
-    s += a[0] * x[0];
-#endif
-#if EX4_1_IMPLICIT_ICGEN_NX > 1
-    s += a[1] * x[1];
-#endif
-#if EX4_1_IMPLICIT_ICGEN_NX > 2
-    s += a[2] * x[2];
-#endif
-#if EX4_1_IMPLICIT_ICGEN_NX > 3
-    s += a[3] * x[3];
-#endif
-#if EX4_1_IMPLICIT_ICGEN_NX > 4
-    s += a[4] * x[4];
-#endif
-#if EX4_1_IMPLICIT_ICGEN_NX > 5
-    s += a[5] * x[5];
-#endif
-#if EX4_1_IMPLICIT_ICGEN_NX > 6
-    s += a[6] * x[6];
-#endif
-#if EX4_1_IMPLICIT_ICGEN_NX > 7
-    s += a[7] * x[7];
-#endif
-#if EX4_1_IMPLICIT_ICGEN_NX > 8
-    s += a[8] * x[8];
-#endif
-#if EX4_1_IMPLICIT_ICGEN_NX > 9
-    s += a[9] * x[9];
-#endif
-#if EX4_1_IMPLICIT_ICGEN_NX > 10
-    s += a[10] * x[10];
-#endif
-#if EX4_1_IMPLICIT_ICGEN_NX > 11
-    s += a[11] * x[11];
-#endif
-#if EX4_1_IMPLICIT_ICGEN_NX > 12
-    s += a[12] * x[12];
-#endif
-#if EX4_1_IMPLICIT_ICGEN_NX > 13
-    s += a[13] * x[13];
-#endif
-#if EX4_1_IMPLICIT_ICGEN_NX > 14
-    s += a[14] * x[14];
-#endif
-#if EX4_1_IMPLICIT_ICGEN_NX > 15
-    s += a[15] * x[15];
-#endif
-#if EX4_1_IMPLICIT_ICGEN_NX > 16
-    {
-        unsigned j;
-        for (j = 16u; j < EX4_1_IMPLICIT_ICGEN_NX; ++j) {
-            s += a[j] * x[j];
-        }
-    }
-#endif
-    return s;
-}
-
+/* As icgen_dot_nx (icgen_lp_base.c), over the NZ terms of an LP row. */
 static inline ex4_1_implicit_icgen_real ex4_1_implicit_icgen_dot_nz(const ex4_1_implicit_icgen_real a[EX4_1_IMPLICIT_ICGEN_LP_NZ], const ex4_1_implicit_icgen_real x[EX4_1_IMPLICIT_ICGEN_LP_NZ])
 {
     ex4_1_implicit_icgen_real s = (ex4_1_implicit_icgen_real)0;
@@ -981,8 +991,10 @@ static int ex4_1_implicit_icgen_lp_evaluate(const ex4_1_implicit_icgen_real x[EX
 /*
  * icgen runtime LP kernel, the outer controller: vertex control over C_N (Sect. 3.4) in
  * its LP form (3.46), over the stored vertices, without a triangulation. Inserted after
- * icgen_lp.c, whose header explains the law; it defines the two functions icgen_lp.c
- * declares.
+ * icgen_lp_base.c (icgen_abs, icgen_dot_nx) and, in an interpolating law, after
+ * icgen_lp.c, whose header explains that law (icgen_lp_vertex_outer.c then follows and
+ * defines the two functions icgen_lp.c declares); in the implicit vertex control law
+ * (law.kind = "vertex") icgen_lp_vertex_law.c follows instead.
  *
  * (3.46): minimise sum beta_i subject to sum beta_i v_i = r, 0 <= beta_i <= 1, and
  * u = sum beta_i u_i. For r in C_N (the origin in its interior) sum beta* is the gauge of
@@ -1272,6 +1284,12 @@ static int ex4_1_implicit_icgen_vx_control(const ex4_1_implicit_icgen_real r[EX4
     }
     return run == EX4_1_IMPLICIT_ICGEN_VX_OPTIMAL;
 }
+
+/*
+ * icgen runtime LP kernel: vertex control (icgen_lp_vertex.c) as the outer controller of
+ * the interpolating law of icgen_lp.c; inserted after both, it defines the two functions
+ * icgen_lp.c declares.
+ */
 
 static int ex4_1_implicit_icgen_outer_input(const ex4_1_implicit_icgen_real xs[EX4_1_IMPLICIT_ICGEN_NX], ex4_1_implicit_icgen_real u[EX4_1_IMPLICIT_ICGEN_NU], ex4_1_implicit_icgen_vindex *vbasis,
                              unsigned *vpivots)

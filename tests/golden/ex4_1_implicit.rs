@@ -833,7 +833,9 @@ fn lp_evaluate(x: &[Real; NX], ws: &mut Workspace) -> (Status, [Real; NU], Real)
 // LP form (3.46), over the stored vertices, by the primal simplex method over bases of
 // NX vertices. It mirrors `runtime-c/icgen_lp_vertex.c` step by step (same operations in
 // the same order, so both round alike); the header of that file explains the LP and the
-// rules. Appended after `icgen_lp.rs`; reads
+// rules. Appended after `icgen_lp.rs` (then followed by `icgen_lp_vertex_outer.rs`, the
+// outer controller of the interpolating law) or after `icgen_lp_vertex_law.rs` (the
+// implicit vertex control law); uses `dot` of either and reads
 //
 //   VIndex                    the smallest unsigned type holding every vertex index
 //   N_VERTICES, VX_ITERATION_CAP, VX_DEGENERATE_RUN, VX_TOL_PRIMAL, VX_TOL_DUAL,
@@ -867,26 +869,6 @@ impl OuterWorkspace {
     /// Adds the pivots of a solve made in a scratch workspace.
     fn count_pivots_of(&mut self, other: &OuterWorkspace) {
         self.pivots += other.pivots;
-    }
-}
-
-impl Workspace {
-    /// A workspace warm-started from stored bases of LP (4.10) and of vertex control's
-    /// LP; invalid ones cost a cold start on the next call.
-    pub const fn from_bases(basis: [Index; NZ], vertex_basis: [VIndex; NX]) -> Workspace {
-        let mut ws = Workspace::from_basis(basis);
-        ws.outer.basis = vertex_basis;
-        ws
-    }
-
-    /// The vertices of the basis vertex control's LP starts from next.
-    pub fn vertex_basis(&self) -> [VIndex; NX] {
-        self.outer.basis
-    }
-
-    /// The pivots vertex control's LP made in the last call.
-    pub fn vertex_pivots(&self) -> u32 {
-        self.outer.pivots
     }
 }
 
@@ -1139,6 +1121,30 @@ fn vertex_control(r: &[Real; NX], ows: &mut OuterWorkspace) -> Option<[Real; NU]
             ows.basis = VX_COLD_BASIS;
             None
         }
+    }
+}
+
+// icgen runtime LP kernel (Rust): vertex control (`icgen_lp_vertex.rs`) as the outer
+// controller of the interpolating law of `icgen_lp.rs`, mirroring
+// `runtime-c/icgen_lp_vertex_outer.c`; appended after both.
+
+impl Workspace {
+    /// A workspace warm-started from stored bases of LP (4.10) and of vertex control's
+    /// LP; invalid ones cost a cold start on the next call.
+    pub const fn from_bases(basis: [Index; NZ], vertex_basis: [VIndex; NX]) -> Workspace {
+        let mut ws = Workspace::from_basis(basis);
+        ws.outer.basis = vertex_basis;
+        ws
+    }
+
+    /// The vertices of the basis vertex control's LP starts from next.
+    pub fn vertex_basis(&self) -> [VIndex; NX] {
+        self.outer.basis
+    }
+
+    /// The pivots vertex control's LP made in the last call.
+    pub fn vertex_pivots(&self) -> u32 {
+        self.outer.pivots
     }
 }
 

@@ -1,4 +1,5 @@
-//! The in-process reference of one implicit (LP) law and the states the suite evaluates.
+//! The in-process reference of one implicit (LP) law (an interpolating LP law, or the
+//! implicit vertex control law) and the states the suite evaluates.
 //!
 //! The sets of a law are computed once per test binary (the truck's take some 15 s) and
 //! kept for the binary's lifetime.
@@ -10,7 +11,7 @@ use std::sync::{Mutex, OnceLock};
 use icgen::codegen::LpEmission;
 use icgen::control::{
     implicit_interpolating_control, ray_reach, ray_samples, InterpolatingStep, InterpolationLp,
-    OuterLaw, ProblemLaw, VertexControlLp,
+    OuterLaw, ProblemLaw, VertexControl, VertexControlLp,
 };
 use icgen::model::Rescale;
 use icgen::opt::embedded_lp::KernelOutcome;
@@ -386,4 +387,206 @@ pub fn convex_combination(points: &[DVector<f64>], rng: &mut SplitMix64) -> DVec
         .fold(DVector::zeros(points[0].len()), |s, (p, wi)| {
             s + p * (wi / total)
         })
+}
+
+/// The states a suite draws from a law's domain (user units).
+pub trait DomainStates {
+    /// `count` states of the domain along random rays.
+    fn random_states(&self, count: usize, seed: u64) -> Vec<DVector<f64>>;
+    /// States on random rays at `fraction` of the distance to the boundary.
+    fn ray_states(&self, count: usize, seed: u64, fraction: f64) -> Vec<DVector<f64>>;
+    /// Finite states outside the domain.
+    fn outside_states(&self, seed: u64) -> Vec<DVector<f64>>;
+    /// States with a NaN or an infinity.
+    fn non_finite_states(&self) -> Vec<Vec<f64>>;
+}
+
+impl DomainStates for LpReference {
+    fn random_states(&self, count: usize, seed: u64) -> Vec<DVector<f64>> {
+        LpReference::random_states(self, count, seed)
+    }
+    fn ray_states(&self, count: usize, seed: u64, fraction: f64) -> Vec<DVector<f64>> {
+        LpReference::ray_states(self, count, seed, fraction)
+    }
+    fn outside_states(&self, seed: u64) -> Vec<DVector<f64>> {
+        LpReference::outside_states(self, seed)
+    }
+    fn non_finite_states(&self) -> Vec<Vec<f64>> {
+        LpReference::non_finite_states(self)
+    }
+}
+
+/// Everything the generator computed for one implicit vertex control law
+/// (`law.kind = "vertex"`), in process.
+pub struct VertexReference {
+    pub problem: Problem,
+    pub sets: ProblemSets,
+    /// The law in the units the sets were computed in.
+    pub law_n: ProblemLaw,
+    /// Vertex control over C_N (normalised), as `icgen simulate` evaluates it (its cones).
+    pub vc_n: VertexControl,
+    /// The emission model of the C code (its tables, slack and box).
+    pub emission: LpEmission,
+    /// (3.46) in the kernels' form, the same tables as emitted.
+    pub vertex: VertexControlLp,
+    /// C_N in normalised units.
+    pub domain_n: Polytope,
+    /// Vertices of W (empty without a disturbance).
+    pub w_vertices: Vec<DVector<f64>>,
+}
+
+impl VertexReference {
+    /// The reference of the law in `toml`, computed on the first call in this process.
+    pub fn get(toml: &'static str) -> &'static VertexReference {
+        static CACHE: Cache<VertexReference> = Cache::new();
+        CACHE.get(toml, || VertexReference::compute(toml))
+    }
+
+    fn compute(toml: &str) -> VertexReference {
+        let run = Pipeline::run(Path::new(toml));
+        let units = &run.sets.units;
+        let law_n = run.law.rescale(units);
+        let Some(OuterLaw::Vertex(vc_n)) = law_n.outer.clone() else {
+            panic!("{toml}: a vertex law without vertex control");
+        };
+        let vertex = VertexControlLp::try_new(&vc_n, &run.problem.tol).unwrap();
+        let emission =
+            LpEmission::new(&run.problem, &run.source, &run.law, &run.sets, "c").unwrap();
+        assert!(emission.vertex_law, "{toml}: not emitted as a vertex law");
+        let w_vertices = run
+            .problem
+            .system
+            .model()
+            .disturbance()
+            .map(|d| d.w().vertices(&run.problem.tol).unwrap())
+            .unwrap_or_default();
+        VertexReference {
+            domain_n: vc_n.set.clone(),
+            problem: run.problem,
+            sets: run.sets,
+            law_n,
+            vc_n,
+            emission,
+            vertex,
+            w_vertices,
+        }
+    }
+
+    /// A state in normalised units.
+    pub fn normalise(&self, x: &DVector<f64>) -> DVector<f64> {
+        self.sets.units.state(x)
+    }
+
+    /// The in-process law at x (user units) as `icgen simulate` evaluates it (vertex
+    /// control on the cone of the triangulation containing x), in user units.
+    pub fn in_process(&self, x: &DVector<f64>) -> DVector<f64> {
+        let u = self
+            .vc_n
+            .eval(&self.normalise(x), &self.problem.tol)
+            .unwrap_or_else(|| panic!("the in-process vertex law at {x}: no cone"));
+        self.sets.units.inverse().input(&u)
+    }
+
+    /// The generator's in-process version of the kernels' method at x (user units), from
+    /// `warm` (the cold basis when `None`), with the cold retry after a failed warm run.
+    pub fn replica(&self, x: &DVector<f64>, warm: Option<&[usize]>) -> VertexOutcome {
+        self.vertex.solve_law(self.normalise(x).as_slice(), warm)
+    }
+
+    /// The kernels' input for the normalised input `un`: clamped into U, in user units.
+    pub fn kernel_input(&self, un: &[f64]) -> DVector<f64> {
+        let m = &self.emission;
+        let u: Vec<f64> = un
+            .iter()
+            .enumerate()
+            .map(|(i, v)| v.clamp(m.u_lower[i], m.u_upper[i]))
+            .collect();
+        self.sets.units.inverse().input(&DVector::from_vec(u))
+    }
+
+    /// What a state outside the domain gets (vertex control from the cold basis, or the
+    /// safe input).
+    pub fn outside_input(&self, x: &DVector<f64>) -> DVector<f64> {
+        match self.problem.codegen.out_of_domain {
+            OutOfDomain::Safe => self.problem.codegen.safe_input.clone(),
+            OutOfDomain::Clamp => match self.vertex.solve(self.normalise(x).as_slice(), None) {
+                VertexOutcome::Optimal { u, .. } => self.kernel_input(&u),
+                _ => self.problem.codegen.safe_input.clone(),
+            },
+        }
+    }
+
+    /// Whether x (user units) passes the kernels' domain test, evaluated in f64 as they
+    /// do.
+    pub fn in_domain(&self, x: &DVector<f64>) -> bool {
+        let m = &self.emission;
+        let xn = self.normalise(x);
+        let n = xn.len();
+        (0..n).all(|j| xn[j] >= m.box_lower[j] && xn[j] <= m.box_upper[j])
+            && m.domain_rows.iter().zip(&m.domain_slack).all(|(a, slack)| {
+                let mut s = 0.0;
+                for j in 0..n {
+                    s += a[j] * xn[j];
+                }
+                s + a[n] <= *slack
+            })
+    }
+
+    /// Why u at x (user units) is not admissible: u outside U, or a successor (any model
+    /// vertex, any vertex of W) outside C_N beyond `slack` (normalised). `None` when
+    /// admissible.
+    pub fn inadmissible(&self, x: &DVector<f64>, u: &DVector<f64>, slack: f64) -> Option<String> {
+        let sys = &self.problem.system;
+        let u_excess = sys.u().max_violation(u);
+        if u_excess > 1e-9 {
+            return Some(format!("u = {u} leaves U by {u_excess:e}"));
+        }
+        let zero = [DVector::zeros(self.problem.nw().max(1))];
+        let ws: &[DVector<f64>] = if self.w_vertices.is_empty() {
+            &zero
+        } else {
+            &self.w_vertices
+        };
+        for (j, v) in sys.model().vertices().iter().enumerate() {
+            for w in ws {
+                let mut next = &v.a * x + &v.b * u;
+                if let Some(d) = sys.model().disturbance() {
+                    next += d.d() * w;
+                }
+                let by = self.domain_n.max_violation(&self.normalise(&next));
+                if by > slack {
+                    return Some(format!(
+                        "the successor {next} (model vertex {j}, w = {w}) leaves C_N by {by:e}"
+                    ));
+                }
+            }
+        }
+        None
+    }
+}
+
+impl DomainStates for VertexReference {
+    fn random_states(&self, count: usize, seed: u64) -> Vec<DVector<f64>> {
+        let back = self.sets.units.inverse();
+        ray_samples(&self.domain_n, count, seed)
+            .iter()
+            .map(|x| back.state(x))
+            .collect()
+    }
+    fn ray_states(&self, count: usize, seed: u64, fraction: f64) -> Vec<DVector<f64>> {
+        let back = self.sets.units.inverse();
+        ray_states(&self.domain_n, count, seed, fraction)
+            .iter()
+            .map(|x| back.state(x))
+            .collect()
+    }
+    fn outside_states(&self, seed: u64) -> Vec<DVector<f64>> {
+        let mut out = self.ray_states(200, seed, 1.0 + 1e-4);
+        out.extend(self.ray_states(100, seed + 1, 2.0));
+        out.extend(self.ray_states(20, seed + 2, 1e200));
+        out
+    }
+    fn non_finite_states(&self) -> Vec<Vec<f64>> {
+        non_finite_states(self.problem.nx())
+    }
 }

@@ -214,7 +214,8 @@ mod registry {
 }
 pub use registry::{
     CLANG_CHECKED, C_FLAGS, DRIVERS, LAWS, LP_DRIVERS, LP_LAWS, OUTPUT_FEEDBACK, QP_DRIVERS,
-    QP_LAWS, RUST_PANIC_SYMBOLS, SKIPPED, ST_SKIPPED, UNDEFINED_SYMBOLS,
+    QP_LAWS, RUST_PANIC_SYMBOLS, SKIPPED, ST_SKIPPED, UNDEFINED_SYMBOLS, VERTEX_DRIVERS,
+    VERTEX_LAWS,
 };
 
 /// `per_law_tests!(check)`: one `#[test]` per generated law, named after it, calling
@@ -240,6 +241,24 @@ pub fn lp_driver(name: &str) -> &'static Driver {
         .iter()
         .find(|d| d.name == name)
         .unwrap_or_else(|| panic!("no driver for the implicit law {name}"))
+}
+
+/// The driver executables of the implicit vertex control law `name`.
+pub fn vertex_driver(name: &str) -> &'static Driver {
+    VERTEX_DRIVERS
+        .iter()
+        .find(|d| d.name == name)
+        .unwrap_or_else(|| panic!("no driver for the implicit vertex law {name}"))
+}
+
+/// The implicit vertex control law (`law.kind = "vertex"`) of `name` in the registry:
+/// its evaluators' `LpWarm::basis` is vertex control's basis (`vertex_basis` stays
+/// empty), `LpOutput::c` the gauge of x in C_N and `pivots` those of (3.46).
+pub fn vertex_law(name: &str) -> &'static LpLaw {
+    VERTEX_LAWS
+        .iter()
+        .find(|l| l.name == name)
+        .unwrap_or_else(|| panic!("no generated implicit vertex law named {name}"))
 }
 
 /// The driver executables of the implicit QP law `name`.

@@ -8,12 +8,12 @@
 use std::path::PathBuf;
 
 use icgen::codegen::{generate, generate_implicit, Target};
-use icgen_equivalence::implicit::LpReference;
+use icgen_equivalence::implicit::{LpReference, VertexReference};
 use icgen_equivalence::implicit_qp::QpReference;
 use icgen_equivalence::points::Reference;
 use icgen_equivalence::{
-    law, lp_law, qp_law, CLANG_CHECKED, C_FLAGS, LAWS, LP_LAWS, QP_LAWS, RUST_PANIC_SYMBOLS,
-    SKIPPED, UNDEFINED_SYMBOLS,
+    law, lp_law, qp_law, vertex_law, CLANG_CHECKED, C_FLAGS, LAWS, LP_LAWS, QP_LAWS,
+    RUST_PANIC_SYMBOLS, SKIPPED, UNDEFINED_SYMBOLS, VERTEX_LAWS,
 };
 
 #[test]
@@ -36,6 +36,7 @@ fn every_emittable_example_is_generated() {
         .iter()
         .map(|l| l.toml)
         .chain(LP_LAWS.iter().map(|l| l.toml))
+        .chain(VERTEX_LAWS.iter().map(|l| l.toml))
         .chain(QP_LAWS.iter().map(|l| l.toml))
         .filter(|t| t.contains("/examples/"))
         .count();
@@ -56,7 +57,7 @@ fn emitted_c_was_also_compiled_with_clang() {
 fn emitted_c_calls_no_library_function() {
     assert_eq!(
         UNDEFINED_SYMBOLS.len(),
-        LAWS.len() + LP_LAWS.len() + QP_LAWS.len()
+        LAWS.len() + LP_LAWS.len() + VERTEX_LAWS.len() + QP_LAWS.len()
     );
     for (name, symbols) in UNDEFINED_SYMBOLS {
         assert!(symbols.is_empty(), "{name} needs {symbols:?}");
@@ -84,6 +85,11 @@ fn emitted_files_match_the_golden_files_and_are_deterministic() {
         .iter()
         .map(|l| (l.name, l.prefix, l.toml, l.dir))
         .chain(LP_LAWS.iter().map(|l| (l.name, l.prefix, l.toml, l.dir)))
+        .chain(
+            VERTEX_LAWS
+                .iter()
+                .map(|l| (l.name, l.prefix, l.toml, l.dir)),
+        )
         .chain(QP_LAWS.iter().map(|l| (l.name, l.prefix, l.toml, l.dir)));
     for (name, prefix, toml, dir) in shipped {
         let whole = [
@@ -91,6 +97,7 @@ fn emitted_files_match_the_golden_files_and_are_deterministic() {
             "ex5_2_implicit",
             "ex4_1_implicit",
             "ex4_4_implicit",
+            "ex3_4_implicit",
         ]
         .contains(&name);
         if !toml.contains("/examples/") && !whole {
@@ -138,6 +145,16 @@ fn emitted_files_match_the_golden_files_and_are_deterministic() {
             same_as_built(name, l.dir, &g.files);
         }
     }
+    for name in ["random3_vertex_law"] {
+        let l = vertex_law(name);
+        let r = VertexReference::get(l.toml);
+        let law = icgen::control::ProblemLaw::compute(&r.problem, &r.sets).unwrap();
+        let source = std::fs::read(l.toml).unwrap();
+        for target in [Target::C, Target::Rust] {
+            let g = generate_implicit(&r.problem, &source, &law, &r.sets, target).unwrap();
+            same_as_built(name, l.dir, &g.files);
+        }
+    }
     for name in ["random3_mpc", "ex5_4_implicit"] {
         let l = qp_law(name);
         let r = QpReference::get(l.toml);
@@ -163,7 +180,12 @@ fn emitted_files_match_the_golden_files_and_are_deterministic() {
 #[test]
 fn emitted_c_refuses_fast_math() {
     let golden = root().join("tests/golden");
-    for source in ["ex4_1.c", "ex5_2_implicit.c", "ex4_4_implicit.c"] {
+    for source in [
+        "ex4_1.c",
+        "ex5_2_implicit.c",
+        "ex4_4_implicit.c",
+        "ex3_4_implicit.c",
+    ] {
         let compile = |flags: &[&str]| {
             std::process::Command::new("cc")
                 .args(["-std=c99", "-fsyntax-only"])
@@ -225,6 +247,7 @@ fn every_law_compiles_into_one_translation_unit() {
         .iter()
         .map(|l| (l.dir, l.prefix))
         .chain(LP_LAWS.iter().map(|l| (l.dir, l.prefix)))
+        .chain(VERTEX_LAWS.iter().map(|l| (l.dir, l.prefix)))
         .chain(QP_LAWS.iter().map(|l| (l.dir, l.prefix)));
     let mut count = 1;
     for (law_dir, prefix) in dirs {
@@ -261,7 +284,7 @@ fn every_law_compiles_into_one_translation_unit() {
 #[test]
 fn emitted_rust_has_no_panic_path_in_release() {
     assert!(
-        RUST_PANIC_SYMBOLS.len() >= LAWS.len() + LP_LAWS.len() + QP_LAWS.len(),
+        RUST_PANIC_SYMBOLS.len() >= LAWS.len() + LP_LAWS.len() + VERTEX_LAWS.len() + QP_LAWS.len(),
         "{} modules checked",
         RUST_PANIC_SYMBOLS.len()
     );
@@ -282,6 +305,7 @@ fn emitted_rust_is_clean_under_clippy_pedantic() {
         .iter()
         .map(|l| (l.dir, l.prefix))
         .chain(LP_LAWS.iter().map(|l| (l.dir, l.prefix)))
+        .chain(VERTEX_LAWS.iter().map(|l| (l.dir, l.prefix)))
         .chain(QP_LAWS.iter().map(|l| (l.dir, l.prefix)));
     for (law_dir, prefix) in modules {
         let path = PathBuf::from(law_dir).join(format!("{prefix}.rs"));

@@ -6,12 +6,12 @@
 use std::io::Write;
 use std::process::{Command, Stdio};
 
-use icgen_equivalence::implicit::LpReference;
+use icgen_equivalence::implicit::{DomainStates, LpReference, VertexReference};
 use icgen_equivalence::implicit_qp::QpReference;
 use icgen_equivalence::points::{Reference, States};
 use icgen_equivalence::{
-    driver, law, lp_driver, qp_driver, Driver, EmittedLaw, LpLaw, LpWarm, QpLaw, QpWarm, DRIVERS,
-    LP_DRIVERS, QP_DRIVERS,
+    driver, law, lp_driver, qp_driver, vertex_driver, Driver, EmittedLaw, LpLaw, LpWarm, QpLaw,
+    QpWarm, DRIVERS, LP_DRIVERS, QP_DRIVERS, VERTEX_DRIVERS,
 };
 
 fn format_state(x: &[f64]) -> String {
@@ -151,8 +151,7 @@ fn emitted_c_is_clean_under_valgrind(l: &EmittedLaw) {
 /// States for one implicit law, as the LP driver reads them: sequences (separated by an
 /// empty line, each warm-started from its own start) of random domain states, a closed
 /// loop's worth of nearby states, states outside the domain, and non-finite ones.
-fn lp_states(l: &LpLaw, count: usize) -> (Vec<Vec<Vec<f64>>>, String) {
-    let r = LpReference::get(l.toml);
+fn lp_states(r: &dyn DomainStates, count: usize) -> (Vec<Vec<Vec<f64>>>, String) {
     let mut sequences: Vec<Vec<Vec<f64>>> = Vec::new();
     let random: Vec<Vec<f64>> = r
         .random_states(count, 21)
@@ -225,14 +224,36 @@ fn check_lp_output(l: &LpLaw, sequences: &[Vec<Vec<f64>>], stdout: &str) {
 
 /// The implicit law's driver built with ASan and UBSan: no report, the right outputs.
 fn emitted_lp_c_is_clean_under_asan_and_ubsan(l: &LpLaw) {
-    let (sequences, input) = lp_states(l, 2000);
+    let (sequences, input) = lp_states(LpReference::get(l.toml), 2000);
     check_lp_output(l, &sequences, &sanitized_output(lp_driver(l.name), &input));
 }
 
 /// The implicit law's plain driver under valgrind memcheck: no report, the right outputs.
 fn emitted_lp_c_is_clean_under_valgrind(l: &LpLaw) {
-    let (sequences, input) = lp_states(l, 300);
+    let (sequences, input) = lp_states(LpReference::get(l.toml), 300);
     check_lp_output(l, &sequences, &valgrind_output(lp_driver(l.name), &input));
+}
+
+/// The implicit vertex law's driver (the LP driver: its workspace has `pivots` too)
+/// built with ASan and UBSan: no report, the right outputs.
+fn emitted_vertex_c_is_clean_under_asan_and_ubsan(l: &LpLaw) {
+    let (sequences, input) = lp_states(VertexReference::get(l.toml), 2000);
+    check_lp_output(
+        l,
+        &sequences,
+        &sanitized_output(vertex_driver(l.name), &input),
+    );
+}
+
+/// The implicit vertex law's plain driver under valgrind memcheck: no report, the right
+/// outputs.
+fn emitted_vertex_c_is_clean_under_valgrind(l: &LpLaw) {
+    let (sequences, input) = lp_states(VertexReference::get(l.toml), 300);
+    check_lp_output(
+        l,
+        &sequences,
+        &valgrind_output(vertex_driver(l.name), &input),
+    );
 }
 
 /// States for one implicit QP law, as the QP driver reads them: two sequences of random
@@ -334,6 +355,16 @@ mod lp_valgrind {
     per_lp_law_tests!(emitted_lp_c_is_clean_under_valgrind);
 }
 
+mod vertex_asan_ubsan {
+    use super::*;
+    per_vertex_law_tests!(emitted_vertex_c_is_clean_under_asan_and_ubsan);
+}
+
+mod vertex_valgrind {
+    use super::*;
+    per_vertex_law_tests!(emitted_vertex_c_is_clean_under_valgrind);
+}
+
 mod qp_asan_ubsan {
     use super::*;
     per_qp_law_tests!(emitted_qp_c_is_clean_under_asan_and_ubsan);
@@ -359,5 +390,8 @@ mod valgrind {
 fn every_law_has_a_driver() {
     assert_eq!(DRIVERS.len(), icgen_equivalence::LAWS.len());
     assert_eq!(LP_DRIVERS.len(), icgen_equivalence::LP_LAWS.len());
+    assert_eq!(VERTEX_DRIVERS.len(), icgen_equivalence::VERTEX_LAWS.len());
+    let vertex: Vec<&str> = VERTEX_DRIVERS.iter().map(|d| d.name).collect();
+    assert_eq!(vertex, ["ex3_4_implicit", "random3_vertex_law"]);
     assert_eq!(QP_DRIVERS.len(), icgen_equivalence::QP_LAWS.len());
 }

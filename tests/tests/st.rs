@@ -234,12 +234,21 @@ fn every_law_has_its_st_or_a_reason() {
         }
     }
     assert_eq!(emitted, LAWS.len(), "every explicit law has its ST");
+    // The implicit vertex control laws (law.kind = "vertex") are emitted by the C and
+    // Rust targets only.
+    let vertex_laws = ["ex3_4_implicit", "random3_vertex_law"];
     for (name, why) in ST_SKIPPED {
-        assert!(
+        let reason = if vertex_laws.contains(name) {
+            why.starts_with("cannot emit --target st: the implicit vertex law ")
+                && why.contains("--target c and --target rust")
+        } else {
             why.starts_with("cannot emit --target st: the implicit ")
-                && why.contains("needs the embedded QP solver"),
-            "{name}: {why}"
-        );
+                && why.contains("needs the embedded QP solver")
+        };
+        assert!(reason, "{name}: {why}");
+    }
+    for name in vertex_laws {
+        assert!(ST_SKIPPED.iter().any(|(n, _)| *n == name), "{name}");
     }
     for l in LP_LAWS {
         assert!(st_path(l.dir, l.prefix).exists(), "{}: no ST", l.name);
@@ -248,7 +257,7 @@ fn every_law_has_its_st_or_a_reason() {
         assert!(ST_SKIPPED.iter().any(|(n, _)| *n == l.name), "{}", l.name);
         assert!(!st_path(l.dir, l.prefix).exists(), "{}", l.name);
     }
-    assert_eq!(ST_SKIPPED.len(), QP_LAWS.len());
+    assert_eq!(ST_SKIPPED.len(), QP_LAWS.len() + vertex_laws.len());
 }
 
 /// The file with its array initialisers `:= [ ... ]` removed. `iec61131` 0.7.0 has no

@@ -412,6 +412,114 @@ pub(super) fn lp_banner(
     s
 }
 
+/// The banner of the implicit vertex control law (`law.kind = "vertex"`): vertex
+/// control's LP (3.46) at x solved online by the embedded kernel.
+pub(super) fn vertex_law_banner(
+    p: &Problem,
+    source: &[u8],
+    l: &ProblemLaw,
+    sets: &ProblemSets,
+    domain: &Polytope,
+    target: &str,
+    m: &LpEmission,
+) -> Vec<String> {
+    let mut s = implicit_header(p, source, l, "LP (3.46)", target);
+    let n_vertices = m.vertex_outer.as_ref().map_or(0, |v| v.n_vertices);
+    s.push("Controller (in the units of law.toml):".into());
+    s.push(format!(
+        "  vertex control over the {n_vertices} vertices of {} (Sect. 3.4), in its LP form (3.46): u = Σ β_i u_i with",
+        c_n_name(sets)
+    ));
+    s.push("    x = Σ β_i v_i, β >= 0, Σ β_i least (no triangulation: the tables hold the vertices v_i and the values u_i".into());
+    s.push(
+        "    of LP (3.40) at them). Σ β_i*, the gauge of x in C_N, is returned as the coefficient."
+            .into(),
+    );
+    s.push(String::new());
+    s.push(format!(
+        "Domain: {}, the controlled invariant set of Procedure 2.3, {} rows. A state is in the domain when it lies in its",
+        c_n_name(sets),
+        m.n_domain
+    ));
+    s.push("bounding box and every row holds with the slack below.".into());
+    if m.lists_domain_rows() {
+        set_lines("domain", &sets.units.inverse().state_set(domain), &mut s);
+    } else {
+        s.push(format!(
+            "  ({} rows: too many to list here; they are the table vx_domain, in normalised units, at (x~, 1).)",
+            m.n_domain
+        ));
+    }
+    s.push(String::new());
+    s.push(format!(
+        "Units: the tables are in icgen's normalised units x~ = x / S_x, u = S_u u~, S_x = {}, S_u = {} (powers of two: exact).",
+        list(&m.x_unit),
+        list(&m.u_unit)
+    ));
+    if let Some(v) = &m.vertex_outer {
+        s.push(format!(
+            "Solver: the dual of (3.46), max x~.y s.t. v_i.y <= 1, by the primal simplex method over bases of {} vertices, warm-started from the workspace (the previous call's optimal basis); a facet of C_N as the cold basis; cold starts over {} sampled states of C_N needed at most {} pivots (mean {:.1}).",
+            m.nx, v.sample_states, v.sample_max_pivots, v.sample_mean_pivots
+        ));
+        s.push(format!(
+            "Work: at most {} pivots per run ({}_ICGEN_VX_ITERATION_CAP), two runs per call at most (a warm one and, after a failure, a cold one), each iteration {} multiply-adds (LU of the basis matrix, three solves, the scan of every vertex); at most {} multiply-adds per call; about {} bytes of stack; tables {} bytes.",
+            v.iteration_cap, m.macro_prefix, v.iteration_multiply_adds, m.worst_case_multiply_adds, m.stack_bytes, m.table_bytes
+        ));
+    }
+    s.push(format!(
+        "Workspace: {}_workspace, {} bytes before padding (the warm-start basis, the last call's pivots), owned by the caller: one per control loop.",
+        m.prefix, m.workspace_bytes
+    ));
+    s.push(String::new());
+    s.push("Certificate: NONE. An implicit law has no regions whose vertices could be checked. What the code rests on:".into());
+    s.push("  1. every vertex value u_i is in U and sends v_i into C_N for every model vertex (and every w in W), by LP (3.40)".into());
+    s.push("     (checked when the law was built);".into());
+    s.push("  2. then for x = Σ β_i v_i with β >= 0, Σ β_i <= 1, u = Σ β_i u_i is in U and every successor in C_N (convexity,".into());
+    s.push("     with the origin and input 0 for the rest 1 - Σ β_i: with a disturbance this needs D·W in C_N), and Σ β_i*".into());
+    s.push("     does not increase along the nominal loop (Sect. 3.4);".into());
+    if let Some(v) = &m.vertex_outer {
+        s.push(format!(
+            "  3. the kernel's β are the multipliers of an optimal basis, each at least -{:e} (negative ones set to 0), and u",
+            v.tol_dual
+        ));
+    }
+    s.push("     is clamped into U as a last safety net.".into());
+    s.push("icgen's tests check 2 and 3 numerically (closed loops through this code, u against the in-process law); they are".into());
+    s.push("not a proof. Rounding of double arithmetic is not bounded here.".into());
+    s.push(format!(
+        "Tolerances: the domain check accepts a.x <= b + {:e}·Σ_j |a_j|·M_j on every row (M_j: the largest |x~_j| on the domain);",
+        m.slack_rel
+    ));
+    s.push(format!(
+        "LP: primal {:e}, dual {:e}, ratio test {:e}, singular pivot {:e}; Bland's rule after {} degenerate pivots in a row.",
+        m.tol_primal, m.tol_dual, m.tol_pivot, m.tol_singular, m.degenerate_run
+    ));
+    s.push(String::new());
+    let outside = if m.out_of_domain_safe() {
+        format!("the safe input {}", vector(&p.codegen.safe_input))
+    } else {
+        "vertex control at x from the cold basis, clamped into U (codegen.out_of_domain = \"clamp\")".to_string()
+    };
+    s.push("Status (return value); every output is finite and lies in U:".into());
+    s.push("  0  x is in the domain: u from vertex control's LP (3.46), clamped into U as a last safety net; the gauge in [0, 1].".into());
+    s.push(format!(
+        "  1  x is outside the domain: u = {outside}; coefficient 1. No guarantee holds there."
+    ));
+    s.push(format!(
+        "  2  x has a NaN or an infinity: u = the safe input {}; coefficient 1.",
+        vector(&p.codegen.safe_input)
+    ));
+    s.push(format!(
+        "  3  solver fallback (the iteration cap or a singular basis, from the warm and then from the cold basis): u = the safe input {},",
+        vector(&p.codegen.safe_input)
+    ));
+    s.push("     coefficient 1; the workspace is reset to the cold basis. Nothing short of solving (3.46) is admissible at".into());
+    s.push("     every state of C_N: the safe input lies in U, but its successor need not lie in C_N. It never happened on".into());
+    s.push("     icgen's test states with this cap.".into());
+    s.push("Do not compile with -ffast-math: the NaN test relies on IEEE arithmetic.".into());
+    s
+}
+
 /// `C_7`, or `C_44 (= C_∞)` when Procedure 2.3 converged.
 fn c_n_name(sets: &ProblemSets) -> String {
     match &sets.c_n {

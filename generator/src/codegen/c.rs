@@ -11,14 +11,26 @@ use super::{CodegenError, Emission, EmittedFile, LpEmission, QpEmission};
 /// The hand-written kernel, part of every emitted `.c` of an explicit law.
 pub(crate) const KERNEL: &str = include_str!("../../../runtime-c/icgen_kernel.c");
 
+/// The common part of the LP kernels (status codes, scalar helpers), first in every
+/// emitted `.c` of an implicit LP law.
+pub(crate) const LP_BASE: &str = include_str!("../../../runtime-c/icgen_lp_base.c");
+
 /// The hand-written LP kernel, part of every emitted `.c` of an implicit LP law.
 pub(crate) const LP_KERNEL: &str = include_str!("../../../runtime-c/icgen_lp.c");
 
 /// Its outer controller, inserted after it: a saturated gain.
 pub(crate) const LP_SATURATED: &str = include_str!("../../../runtime-c/icgen_lp_saturated.c");
 
-/// Or vertex control in its LP form (3.46).
+/// Vertex control in its LP form (3.46): the outer controller of LP (4.10) (with
+/// [`LP_VERTEX_OUTER`]) or the implicit vertex control law (with [`LP_VERTEX_LAW`]).
 pub(crate) const LP_VERTEX: &str = include_str!("../../../runtime-c/icgen_lp_vertex.c");
+
+/// Vertex control as the outer controller of LP (4.10).
+pub(crate) const LP_VERTEX_OUTER: &str = include_str!("../../../runtime-c/icgen_lp_vertex_outer.c");
+
+/// The implicit vertex control law: vertex control's LP (3.46) at x, after
+/// [`LP_VERTEX`].
+pub(crate) const LP_VERTEX_LAW: &str = include_str!("../../../runtime-c/icgen_lp_vertex_law.c");
 
 /// The hand-written QP kernel, part of every emitted `.c` of an implicit QP law.
 pub(crate) const QP_KERNEL: &str = include_str!("../../../runtime-c/icgen_qp.c");
@@ -45,6 +57,19 @@ struct LpHeader<'a> {
 #[derive(Template)]
 #[template(path = "c/lp_law.c")]
 struct LpSource<'a> {
+    m: &'a LpEmission,
+    kernel: &'a str,
+}
+
+#[derive(Template)]
+#[template(path = "c/vertex_law.h")]
+struct VertexHeader<'a> {
+    m: &'a LpEmission,
+}
+
+#[derive(Template)]
+#[template(path = "c/vertex_law.c")]
+struct VertexSource<'a> {
     m: &'a LpEmission,
     kernel: &'a str,
 }
@@ -199,13 +224,18 @@ pub(super) fn render(m: &Emission) -> Result<Vec<EmittedFile>, CodegenError> {
 }
 
 pub(super) fn render_lp(m: &LpEmission) -> Result<Vec<EmittedFile>, CodegenError> {
+    if m.vertex_law {
+        let header = rendered(&VertexHeader { m }, "c/vertex_law.h")?;
+        let kernel = format!("{LP_BASE}\n{LP_VERTEX}\n{LP_VERTEX_LAW}");
+        let source = rendered(&VertexSource { m, kernel: &kernel }, "c/vertex_law.c")?;
+        return Ok(pair(&m.prefix, header, source));
+    }
     let header = rendered(&LpHeader { m }, "c/lp_law.h")?;
-    let outer = if m.vertex_outer.is_some() {
-        LP_VERTEX
+    let kernel = if m.vertex_outer.is_some() {
+        format!("{LP_BASE}\n{LP_KERNEL}\n{LP_VERTEX}\n{LP_VERTEX_OUTER}")
     } else {
-        LP_SATURATED
+        format!("{LP_BASE}\n{LP_KERNEL}\n{LP_SATURATED}")
     };
-    let kernel = format!("{LP_KERNEL}\n{outer}");
     let source = rendered(&LpSource { m, kernel: &kernel }, "c/lp_law.c")?;
     Ok(pair(&m.prefix, header, source))
 }

@@ -31,6 +31,10 @@ pub struct LpEmission {
     pub macro_prefix: String,
     /// The arithmetic type (double only in this version).
     pub real: Real,
+    /// The implicit vertex control law (`law.kind = "vertex"`): vertex control's LP
+    /// (3.46) at x itself, no LP (4.10) (its tables are then empty, `n_rows` and
+    /// `n_param` 0, the cold basis empty, and the cap is vertex control's).
+    pub vertex_law: bool,
     /// Bytes of the smallest unsigned integer type holding every row index.
     pub index_bytes: usize,
     /// State dimension.
@@ -74,6 +78,9 @@ pub struct LpEmission {
     pub lp_b0: Vec<f64>,
     /// The state-dependent part of the first `n_param` right-hand sides.
     pub lp_e: Vec<Vec<f64>>,
+    /// The rows of the outer set (the domain) as `(F_i, -g_i) / ‖(F_i, -g_i)‖` (the
+    /// domain test at `(x~, 1)`; in an interpolating law the same numbers as its z-rows).
+    pub domain_rows: Vec<Vec<f64>>,
     /// Per outer row: its slack in the units of its z-row.
     pub domain_slack: Vec<f64>,
     /// The cold basis.
@@ -205,6 +212,9 @@ impl LpEmission {
         target: &str,
     ) -> Result<LpEmission, CodegenError> {
         super::check_implicit_emittable(p)?;
+        if p.law.kind == crate::spec::LawKind::Vertex {
+            return Self::vertex_law(p, source, l, sets, target);
+        }
         let units = &sets.units;
         let tol = &p.tol;
         let law = l.rescale(units);
@@ -263,6 +273,7 @@ impl LpEmission {
             domain_shortcuts(set, &omega_max, &lp, &domain_slack, tol)?;
 
         let lp_a: Vec<Vec<f64>> = lp.a.chunks(nz).map(|r| r.to_vec()).collect();
+        let domain_rows = lp_a[lp.n_param..lp.n_param + lp.n_domain].to_vec();
         let lp_e: Vec<Vec<f64>> = lp.e.chunks(nx).map(|r| r.to_vec()).collect();
 
         // Work: per iteration the LU factorisation (Σ_k (nz-1-k)² multiply-adds and
@@ -296,6 +307,7 @@ impl LpEmission {
             prefix: p.codegen.prefix.clone(),
             macro_prefix: p.codegen.prefix.to_ascii_uppercase(),
             real: p.codegen.real,
+            vertex_law: false,
             index_bytes,
             nx,
             nu,
@@ -316,6 +328,7 @@ impl LpEmission {
             lp_a,
             lp_b0: lp.b0.clone(),
             lp_e,
+            domain_rows,
             domain_slack,
             cold_basis: lp.cold_basis.clone(),
             box_lower,
@@ -349,12 +362,123 @@ impl LpEmission {
         Ok(m)
     }
 
+    /// The model of the implicit vertex control law of `p` (`law.kind = "vertex"`):
+    /// vertex control's LP (3.46) at x over the stored vertices of C_N, the domain test
+    /// of C_N's rows, the box U and the units; no LP (4.10).
+    fn vertex_law(
+        p: &Problem,
+        source: &[u8],
+        l: &ProblemLaw,
+        sets: &ProblemSets,
+        target: &str,
+    ) -> Result<LpEmission, CodegenError> {
+        let units = &sets.units;
+        let tol = &p.tol;
+        let law = l.rescale(units);
+        let Some(OuterLaw::Vertex(vc)) = &law.outer else {
+            return Err(CodegenError::Internal(
+                "the implicit vertex control law has no vertex controller".into(),
+            ));
+        };
+        let u_box = p.system.u_box().ok_or_else(|| {
+            CodegenError::Internal("an emitted vertex control law needs a box U".into())
+        })?;
+        let vlp = VertexControlLp::try_new(vc, tol)
+            .map_err(|e| CodegenError::Internal(format!("vertex control's LP: {e}")))?;
+        let v = VertexOuter::of(&vlp);
+        let set = &vc.set;
+        let (nx, nu) = (p.nx(), p.nu());
+        let extent = DomainExtent::of(set, tol)?;
+        let slack_rel = tol.containment();
+        let mut domain_rows = Vec::with_capacity(set.n_rows());
+        let mut domain_slack = Vec::with_capacity(set.n_rows());
+        for (f, g) in set.rows() {
+            let norm = (f.norm_squared() + g * g).sqrt();
+            let mut row: Vec<f64> = f.iter().map(|a| a / norm).collect();
+            row.push(-g / norm);
+            domain_rows.push(row);
+            domain_slack.push(slack_rel * extent.row_scale(&f) / norm);
+        }
+        let (box_lower, box_upper) = extent.widened(slack_rel);
+        let n_domain = domain_rows.len();
+        // Per call: the domain rows, at most two solves of (3.46) (a warm one and, after
+        // a failure, a cold one; each with its restart after a bad start and the
+        // factorisation of the gauge), the units.
+        let worst_case_multiply_adds = n_domain * (nx + 1)
+            + 2 * (v.worst_case_multiply_adds + v.iteration_multiply_adds)
+            + nx
+            + nu;
+        let stack_bytes = 8 * (2 * nx * nx + 7 * nx + nu) + 4 * 2 * nx;
+        let workspace_bytes = v.index_bytes * nx + 4;
+        let mut m = LpEmission {
+            output_feedback: OutputFeedback::of(p, true)?,
+            prefix: p.codegen.prefix.clone(),
+            macro_prefix: p.codegen.prefix.to_ascii_uppercase(),
+            real: p.codegen.real,
+            vertex_law: true,
+            index_bytes: v.index_bytes,
+            nx,
+            nu,
+            nz: nx,
+            n_rows: 0,
+            n_param: 0,
+            n_domain,
+            iteration_cap: v.iteration_cap,
+            degenerate_run: v.degenerate_run,
+            tol_primal: v.tol_primal,
+            tol_dual: v.tol_dual,
+            tol_pivot: v.tol_pivot,
+            tol_singular: v.tol_singular,
+            c_zero: tol.feasibility(),
+            inner_in_domain: false,
+            domain_implied: false,
+            out_of_domain: p.codegen.out_of_domain,
+            lp_a: Vec::new(),
+            lp_b0: Vec::new(),
+            lp_e: Vec::new(),
+            domain_rows,
+            domain_slack,
+            cold_basis: Vec::new(),
+            box_lower,
+            box_upper,
+            x_unit_inv: units.x().iter().map(|s| 1.0 / s).collect(),
+            u_unit: list_of(units.u()),
+            x_unit: list_of(units.x()),
+            gain_k: Vec::new(),
+            gain_ks: Vec::new(),
+            u_lower: list_of(&units.input(&u_box.lower)),
+            u_upper: list_of(&units.input(&u_box.upper)),
+            safe_input: list_of(&p.codegen.safe_input),
+            slack_rel,
+            sample_states: v.sample_states,
+            sample_max_pivots: v.sample_max_pivots,
+            sample_mean_pivots: v.sample_mean_pivots,
+            iteration_multiply_adds: v.iteration_multiply_adds,
+            worst_case_multiply_adds,
+            stack_bytes,
+            workspace_bytes,
+            vertex_outer: Some(v),
+            banner: Vec::new(),
+            table_bytes: 0,
+        };
+        m.check_finite()?;
+        m.table_bytes = m.count_table_bytes()
+            + m.output_feedback
+                .as_ref()
+                .map_or(0, |o| o.table_bytes(m.real));
+        m.banner = super::banner::vertex_law_banner(p, source, l, sets, set, target, &m);
+        Ok(m)
+    }
+
     /// Every real table entry.
     fn real_entries(&self) -> RealEntries {
         let mut out = RealEntries::default();
         out.rows("lp_a", &self.lp_a);
         out.list("lp_b0", &self.lp_b0);
         out.rows("lp_e", &self.lp_e);
+        if self.vertex_law {
+            out.rows("vx_domain", &self.domain_rows);
+        }
         out.list("lp_domain_slack", &self.domain_slack);
         out.list("box_lower", &self.box_lower);
         out.list("box_upper", &self.box_upper);

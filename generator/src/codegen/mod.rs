@@ -274,24 +274,32 @@ pub fn check_implicit_emittable(p: &Problem) -> Result<(), CodegenError> {
             what: what.to_string(),
         })
     };
-    let solver =
-        match (&p.law.kind, &p.outer) {
-            (LawKind::InterpolatingLp, Some(OuterController::Saturated { .. })) => "LP",
-            (LawKind::InterpolatingLp, _) if p.system.u_box().is_none() => {
-                return refuse(
-                    "with a vertex outer controller and a polytopic U (the embedded solver's \
+    let solver = match (&p.law.kind, &p.outer) {
+        (LawKind::InterpolatingLp, Some(OuterController::Saturated { .. })) => "LP",
+        (LawKind::InterpolatingLp, _) if p.system.u_box().is_none() => {
+            return refuse(
+                "with a vertex outer controller and a polytopic U (the embedded solver's \
                      safety net clamps into a box); give constraints.u as { lower, upper } or \
                      use law.explicit = true",
-                )
-            }
-            (LawKind::InterpolatingLp, _) => "LP",
-            (LawKind::Mpc { .. }, _) => "QP",
-            (LawKind::InterpolatingQp, _) if !p.controllers.is_empty() => "QP",
-            _ => return refuse(
-                "(interpolating-lp, interpolating-qp and mpc have an embedded solver; this law \
-                 kind has none yet); use law.explicit = true",
-            ),
-        };
+            )
+        }
+        (LawKind::InterpolatingLp, _) => "LP",
+        (LawKind::Vertex, _) if p.system.u_box().is_none() => {
+            return refuse(
+                "with a polytopic U (the embedded solver's safety net clamps into a box); \
+                     give constraints.u as { lower, upper } or use law.explicit = true",
+            )
+        }
+        (LawKind::Vertex, Some(OuterController::Vertex { .. })) => "LP",
+        (LawKind::Mpc { .. }, _) => "QP",
+        (LawKind::InterpolatingQp, _) if !p.controllers.is_empty() => "QP",
+        _ => {
+            return refuse(
+                "(vertex, interpolating-lp, interpolating-qp and mpc have an embedded solver; \
+                 this law kind has none yet); use law.explicit = true",
+            )
+        }
+    };
     if solver == "QP" && p.system.u_box().is_none() {
         return refuse(
             "with a polytopic U (the embedded QP solver's safety net and fallbacks clamp into a \
@@ -315,6 +323,15 @@ pub fn check_emittable(p: &Problem, target: Target) -> Result<(), CodegenError> 
         return Ok(());
     }
     check_implicit_emittable(p)?;
+    if target == Target::St && p.law.kind == crate::spec::LawKind::Vertex {
+        return Err(CodegenError::TargetUnsupported {
+            target: "st",
+            what: "the implicit vertex law (vertex control's LP (3.46) at x) is emitted by \
+                   --target c and --target rust; the Structured Text target does not have it \
+                   yet; use --target c or --target rust, or law.explicit = true"
+                .into(),
+        });
+    }
     if target == Target::St && p.law.kind != crate::spec::LawKind::InterpolatingLp {
         return Err(CodegenError::TargetUnsupported {
             target: "st",
@@ -331,7 +348,8 @@ pub fn check_emittable(p: &Problem, target: Target) -> Result<(), CodegenError> 
 
 /// Emits `target` code for the implicit law `l` of `p`: interpolating control via LP
 /// (4.10) with a saturated outer controller or vertex control over C_N (its LP form
-/// (3.46) over the stored vertices), solved online by the embedded LP kernel,
+/// (3.46) over the stored vertices), solved online by the embedded LP kernel, vertex
+/// control itself (`law.kind = "vertex"`: (3.46) at x, the same kernel, C and Rust),
 /// or MPC and interpolation via QP, solved online by the embedded QP kernel; `sets` are
 /// the problem's sets (Ω_max and the units), `source` the law.toml text, hashed into the
 /// banner.
@@ -381,12 +399,22 @@ pub fn generate_implicit(
     let files = match target {
         Target::C => c::render_lp(&m)?,
         Target::Rust => rust::render_lp(&m)?,
+        Target::St if m.vertex_law => {
+            return Err(CodegenError::Internal(
+                "generate_implicit reached the ST target with a vertex law, which check_emittable refuses".into(),
+            ))
+        }
         Target::St => st::render_lp(&m)?,
+    };
+    // The vertex law's LP is the dual of (3.46): one row v_j.y <= 1 per vertex of C_N.
+    let n_rows = match &m.vertex_outer {
+        Some(v) if m.vertex_law => v.n_vertices,
+        _ => m.n_rows,
     };
     Ok(generated(
         ImplicitSolver::Lp,
         files,
-        m.n_rows,
+        n_rows,
         m.nz,
         m.iteration_cap,
         m.worst_case_multiply_adds,

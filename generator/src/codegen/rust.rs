@@ -17,8 +17,17 @@ pub(crate) const LP_KERNEL: &str = include_str!("../../../runtime-rust/icgen_lp.
 /// Its outer controller, appended to it: a saturated gain.
 pub(crate) const LP_SATURATED: &str = include_str!("../../../runtime-rust/icgen_lp_saturated.rs");
 
-/// Or vertex control in its LP form (3.46).
+/// Vertex control in its LP form (3.46): the outer controller of LP (4.10) (with
+/// [`LP_VERTEX_OUTER`]) or the implicit vertex control law (after [`LP_VERTEX_LAW`]).
 pub(crate) const LP_VERTEX: &str = include_str!("../../../runtime-rust/icgen_lp_vertex.rs");
+
+/// Vertex control as the outer controller of LP (4.10).
+pub(crate) const LP_VERTEX_OUTER: &str =
+    include_str!("../../../runtime-rust/icgen_lp_vertex_outer.rs");
+
+/// The implicit vertex control law (status, workspace, evaluation), before
+/// [`LP_VERTEX`].
+pub(crate) const LP_VERTEX_LAW: &str = include_str!("../../../runtime-rust/icgen_lp_vertex_law.rs");
 
 /// The hand-written QP kernel, part of every emitted `.rs` of an implicit QP law.
 pub(crate) const QP_KERNEL: &str = include_str!("../../../runtime-rust/icgen_qp.rs");
@@ -33,6 +42,13 @@ struct Module<'a> {
 #[derive(Template)]
 #[template(path = "rust/lp_law.rs")]
 struct LpModule<'a> {
+    m: &'a LpEmission,
+    kernel: &'a str,
+}
+
+#[derive(Template)]
+#[template(path = "rust/vertex_law.rs")]
+struct VertexModule<'a> {
     m: &'a LpEmission,
     kernel: &'a str,
 }
@@ -106,12 +122,25 @@ pub(super) fn render(m: &Emission) -> Result<Vec<EmittedFile>, CodegenError> {
 }
 
 pub(super) fn render_lp(m: &LpEmission) -> Result<Vec<EmittedFile>, CodegenError> {
-    let outer = if m.vertex_outer.is_some() {
-        LP_VERTEX
+    let parts: &[&str] = if m.vertex_law {
+        &[LP_VERTEX_LAW, LP_VERTEX]
+    } else if m.vertex_outer.is_some() {
+        &[LP_KERNEL, LP_VERTEX, LP_VERTEX_OUTER]
     } else {
-        LP_SATURATED
+        &[LP_KERNEL, LP_SATURATED]
     };
-    let kernel = format!("{}\n\n{}", LP_KERNEL.trim_end(), outer.trim_end());
+    let kernel = parts
+        .iter()
+        .map(|p| p.trim_end())
+        .collect::<Vec<_>>()
+        .join("\n\n");
+    if m.vertex_law {
+        return module(
+            &m.prefix,
+            &VertexModule { m, kernel: &kernel },
+            "rust/vertex_law.rs",
+        );
+    }
     module(
         &m.prefix,
         &LpModule { m, kernel: &kernel },

@@ -148,4 +148,15 @@ impl VertexControlLp {
             (outcome, _) => outcome,
         }
     }
+
+    /// The implicit vertex control law's answer at `r` (normalised), as the emitted
+    /// kernels compute it: [`VertexControlLp::solve`] from `warm`, and after a failure
+    /// from a warm start once more from the cold basis. The pivots reported are those of
+    /// the run that answered (the kernels add those of a failed warm run).
+    pub fn solve_law(&self, r: &[f64], warm: Option<&[usize]>) -> VertexOutcome {
+        match (self.solve(r, warm), warm) {
+            (VertexOutcome::Failed | VertexOutcome::BadStart, Some(_)) => self.solve(r, None),
+            (outcome, _) => outcome,
+        }
+    }
 }

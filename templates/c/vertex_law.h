@@ -1,0 +1,67 @@
+/*
+{%- for line in m.banner %}
+ *{% if !line.is_empty() %} {{ line }}{% endif %}
+{%- endfor %}
+ */
+#ifndef {{ m.macro_prefix }}_H
+#define {{ m.macro_prefix }}_H
+
+#include <stdint.h>
+
+#define {{ m.macro_prefix }}_NX {{ m.nx }}
+#define {{ m.macro_prefix }}_NU {{ m.nu }}
+#define {{ m.macro_prefix }}_VX_ITERATION_CAP {{ m.iteration_cap }}
+#define {{ m.macro_prefix }}_STATUS_IN_DOMAIN 0
+#define {{ m.macro_prefix }}_STATUS_OUT_OF_DOMAIN 1
+#define {{ m.macro_prefix }}_STATUS_NOT_FINITE 2
+#define {{ m.macro_prefix }}_STATUS_SOLVER_FALLBACK 3
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef {{ m.real|real_type }} {{ m.prefix }}_real;
+
+/*
+ * The caller-owned state of the solver of vertex control's LP (3.46): the warm start (the
+ * vertices of the last optimal basis) and the pivots of the last call (a diagnostic). One
+ * per control loop; initialise it with {{ m.prefix }}_workspace_init before the first call.
+ * A workspace that was not initialised or got corrupted costs one cold start, nothing
+ * else.
+ */
+typedef struct {
+    {% if let Some(v) = m.vertex_outer %}{{ v.index_bytes|index_type }}{% endif %} basis[{{ m.macro_prefix }}_NX];
+    unsigned int pivots;
+} {{ m.prefix }}_workspace;
+
+/* Sets the workspace to the cold basis (ws may be null: nothing happens). */
+void {{ m.prefix }}_workspace_init({{ m.prefix }}_workspace *ws);
+
+/*
+ * Evaluates vertex control at the state x into the input u, warm-started from ws (which
+ * it updates); ws may be null for a cold start on every call (and no second, cold run
+ * after a failed one).
+ * Returns {{ m.macro_prefix }}_STATUS_IN_DOMAIN (0), {{ m.macro_prefix }}_STATUS_OUT_OF_DOMAIN (1),
+ * {{ m.macro_prefix }}_STATUS_NOT_FINITE (2) or {{ m.macro_prefix }}_STATUS_SOLVER_FALLBACK (3); u is written
+ * in every case (see the status list above).
+ * Reentrant: no global state, no heap, no library calls; at most
+ * 2 x {{ m.macro_prefix }}_VX_ITERATION_CAP pivots (a warm run and, after a failed one, a cold run).
+ */
+int {{ m.prefix }}_eval(const {{ m.prefix }}_real x[{{ m.macro_prefix }}_NX], {{ m.prefix }}_real u[{{ m.macro_prefix }}_NU], {{ m.prefix }}_workspace *ws);
+
+/*
+ * As {{ m.prefix }}_eval, and also writes the gauge of x in C_N to *c (c may be null): the
+ * least sum of the beta of (3.46), 0 at the origin, at most 1 in the domain (vertex
+ * control's Lyapunov function); 1 for the statuses 1, 2 and 3.
+ */
+int {{ m.prefix }}_eval_coefficient(const {{ m.prefix }}_real x[{{ m.macro_prefix }}_NX], {{ m.prefix }}_real u[{{ m.macro_prefix }}_NU], {{ m.prefix }}_real *c, {{ m.prefix }}_workspace *ws);
+
+{%- if let Some(of) = m.output_feedback %}
+{% include "c/output_feedback.h" %}
+{%- endif %}
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif
