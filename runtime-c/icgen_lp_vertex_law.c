@@ -18,8 +18,10 @@
  *   3. (3.46) at x~ from the workspace's basis (a bad start restarts from the cold
  *      basis); should the warm run fail otherwise (the iteration cap, a singular basis,
  *      no entering vertex), once more from the cold basis; the optimal basis goes to the
- *      workspace; u = sum beta_k u_{B_k}, clamped into the box U as a last safety net,
- *      status 0;
+ *      workspace; u = sum beta_k u_{B_k}, clamped into the box U as a last safety net
+ *      (with a polytopic U: into its bounding box, and then every row of U must hold
+ *      within ICGEN_U_TOL, else the safe input with status 3: the vertex values lie in U,
+ *      so only a numerical failure can get there), status 0;
  *   4. should the cold run fail too: the safe input, status 3, the workspace at the cold
  *      basis. Nothing else is known admissible at every state of C_N without solving
  *      (3.46): the safe input is in U, but its successor need not lie in C_N (it does at
@@ -36,7 +38,12 @@
  *   icgen_box_lower[ICGEN_NX], icgen_box_upper[ICGEN_NX]   the bounding box of C_N,
  *                                      with the slack
  *   icgen_x_unit_inv[ICGEN_NX], icgen_u_unit[ICGEN_NU]     1 / S_x and S_u
- *   icgen_u_lower[ICGEN_NU], icgen_u_upper[ICGEN_NU]       the box U
+ *   icgen_u_lower[ICGEN_NU], icgen_u_upper[ICGEN_NU]       the box U (a polytopic U: its
+ *                                      bounding box)
+ *   ICGEN_N_U_ROWS                     rows of a polytopic U (0 for a box U), and when
+ *                                      not 0: icgen_u_rows[ICGEN_N_U_ROWS][ICGEN_NU],
+ *                                      icgen_u_rhs[ICGEN_N_U_ROWS] (normalised, unit
+ *                                      norm) and ICGEN_U_TOL
  *   icgen_safe_input[ICGEN_NU]         in the user's units
  *   ICGEN_OUT_OF_DOMAIN_SAFE           1: outside, the safe input; 0: vertex control
  */
@@ -63,14 +70,29 @@ static void icgen_vx_safe_output(icgen_real u[ICGEN_NU])
     }
 }
 
-/* u (normalised) clamped into U and scaled into the user's units. */
-static void icgen_vx_user_output(icgen_real u[ICGEN_NU])
+/* u (normalised) clamped into the box U (a polytopic U: its bounding box), then checked
+ * against the rows of a polytopic U; scaled into the user's units. Returns 0 (u then
+ * unspecified) when a row of U fails by more than ICGEN_U_TOL, or on a NaN. */
+static int icgen_vx_user_output(icgen_real u[ICGEN_NU])
 {
     unsigned i;
     icgen_vx_into_input_box(u);
+#if ICGEN_N_U_ROWS > 0
+    for (i = 0u; i < ICGEN_N_U_ROWS; ++i) {
+        icgen_real s = (icgen_real)0;
+        unsigned j;
+        for (j = 0u; j < ICGEN_NU; ++j) {
+            s += icgen_u_rows[i][j] * u[j];
+        }
+        if (!(s - icgen_u_rhs[i] <= ICGEN_U_TOL)) {
+            return 0;
+        }
+    }
+#endif
     for (i = 0u; i < ICGEN_NU; ++i) {
         u[i] *= icgen_u_unit[i];
     }
+    return 1;
 }
 
 /* Vertex control at xs from work (updated as icgen_vx_control does) into u, and the
@@ -147,9 +169,7 @@ static int icgen_vx_evaluate(const icgen_real x[ICGEN_NX], icgen_real u[ICGEN_NU
         for (k = 0u; k < ICGEN_NX; ++k) {
             work[k] = icgen_vx_cold_basis[k];
         }
-        if (icgen_vx_control(xs, u, work, &made)) {
-            icgen_vx_user_output(u);
-        } else {
+        if (!icgen_vx_control(xs, u, work, &made) || !icgen_vx_user_output(u)) {
             icgen_vx_safe_output(u);
         }
         if (pivots != 0) {
@@ -176,11 +196,10 @@ static int icgen_vx_evaluate(const icgen_real x[ICGEN_NX], icgen_real u[ICGEN_NU
             basis[k] = solved ? work[k] : icgen_vx_cold_basis[k];
         }
     }
-    if (!solved) {
+    if (!solved || !icgen_vx_user_output(u)) {
         icgen_vx_safe_output(u);
         return ICGEN_STATUS_SOLVER_FALLBACK;
     }
-    icgen_vx_user_output(u);
     *c = gauge;
     return ICGEN_STATUS_IN_DOMAIN;
 }

@@ -13,7 +13,9 @@
 //   VX_DOMAIN, DOMAIN_SLACK   the rows (F_i, -g_i) / |(F_i, -g_i)| and their slack
 //   BOX_LOWER, BOX_UPPER      the bounding box of C_N (normalised, with the slack)
 //   X_UNIT_INV, U_UNIT        1 / S_x and S_u
-//   U_LOWER, U_UPPER          the box U (normalised)
+//   U_LOWER, U_UPPER          the box U (normalised; a polytopic U: its bounding box)
+//   U_ROWS, U_RHS, U_TOL      the rows of a polytopic U (none for a box U), unit norm,
+//                             and how far an input may violate one
 //   SAFE_INPUT                in the user's units
 //   OUT_OF_DOMAIN_SAFE        true: outside, SAFE_INPUT; false: vertex control
 //
@@ -82,22 +84,29 @@ fn dot(a: &[Real], x: &[Real]) -> Real {
     s
 }
 
-/// u (normalised) clamped into U and scaled into the user's units.
-fn vx_user_output(mut u: [Real; NU]) -> [Real; NU] {
-    for (((v, lower), upper), s) in u
-        .iter_mut()
-        .zip(U_LOWER.iter())
-        .zip(U_UPPER.iter())
-        .zip(U_UNIT.iter())
-    {
+/// u (normalised) clamped into the box U (a polytopic U: its bounding box), checked
+/// against the rows of a polytopic U and scaled into the user's units; `None` when a
+/// row fails by more than U_TOL, or on a NaN.
+fn vx_user_output(mut u: [Real; NU]) -> Option<[Real; NU]> {
+    for ((v, lower), upper) in u.iter_mut().zip(U_LOWER.iter()).zip(U_UPPER.iter()) {
         if *v < *lower {
             *v = *lower;
         } else if *v > *upper {
             *v = *upper;
         }
+    }
+    // Written so that a NaN fails.
+    let admissible = U_ROWS
+        .iter()
+        .zip(U_RHS.iter())
+        .all(|(row, rhs)| dot(row, &u) - rhs <= U_TOL);
+    if !admissible {
+        return None;
+    }
+    for (v, s) in u.iter_mut().zip(U_UNIT.iter()) {
         *v *= s;
     }
-    u
+    Some(u)
 }
 
 /// Vertex control at xs from the workspace (updated as `vertex_control` does): u
@@ -147,10 +156,9 @@ fn vx_evaluate(x: &[Real; NX], ws: &mut Workspace) -> (Status, [Real; NU], Real)
         // Vertex control from the cold basis (the workspace is left as it is outside
         // the domain, but for the pivot count); the safe input should its LP fail.
         let mut cold = OuterWorkspace::new();
-        let u = match vertex_control(&xs, &mut cold) {
-            Some(u) => vx_user_output(u),
-            None => SAFE_INPUT,
-        };
+        let u = vertex_control(&xs, &mut cold)
+            .and_then(vx_user_output)
+            .unwrap_or(SAFE_INPUT);
         ws.outer.count_pivots_of(&cold);
         return (Status::OutOfDomain, u, 1.0);
     }
@@ -164,7 +172,11 @@ fn vx_evaluate(x: &[Real; NX], ws: &mut Workspace) -> (Status, [Real; NU], Real)
         }
     };
     match solved {
-        Some((u, gauge)) => (Status::InDomain, vx_user_output(u), gauge),
+        Some((u, gauge)) => match vx_user_output(u) {
+            Some(u) => (Status::InDomain, u, gauge),
+            // A row of a polytopic U failed: the optimal basis stays.
+            None => (Status::SolverFallback, SAFE_INPUT, 1.0),
+        },
         None => {
             ws.outer.basis = VX_COLD_BASIS;
             (Status::SolverFallback, SAFE_INPUT, 1.0)

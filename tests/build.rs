@@ -104,6 +104,7 @@ const CAPPED: &[&str] = &[
     "sect7_2_mpc",
     "ex3_4_implicit",
     "random3_vertex_law",
+    "vertex_diamond",
 ];
 
 /// Seeded random plants with an implicit MPC (`law.horizon` N) or QP interpolation law,
@@ -239,6 +240,30 @@ horizon = 6
 kind = "interpolating-lp""#,
     ),
 ];
+
+/// Plants whose U is a polytope, not a box (the emitted safety net checks U's rows):
+/// (name, law.toml).
+const POLYTOPE_U_PLANTS: &[(&str, &str)] = &[(
+    "vertex_diamond",
+    r#"name = "vertex_diamond"
+[plant]
+A = [[1.0, 1.0], [0.0, 1.0]]
+B = [[1.0, 0.2], [0.3, 1.0]]
+[constraints]
+x = { lower = [-5, -5], upper = [5, 5] }
+u = { F = [[1, 1], [1, -1], [-1, 1], [-1, -1]], g = [1, 1, 1, 1] }
+w = { lower = [-0.02, -0.02], upper = [0.02, 0.02] }
+[inner]
+lqr = { Q = [[1, 0], [0, 1]], R = [[1, 0], [0, 1]] }
+[outer]
+kind = "vertex"
+horizon = 4
+[law]
+kind = "vertex"
+explicit = false
+[codegen]
+prefix = "vertex_diamond""#,
+)];
 
 /// `(key path, value)` edits of a law.toml.
 type Edits = Vec<(&'static str, toml::Value)>;
@@ -437,7 +462,7 @@ fn main() {
         std::fs::write(&path, toml::to_string(&doc).unwrap()).unwrap();
         inputs.push((name.to_string(), path));
     }
-    for &(name, text) in IO_PLANTS {
+    for &(name, text) in IO_PLANTS.iter().chain(POLYTOPE_U_PLANTS) {
         let path = variant_dir.join(format!("{name}.toml"));
         std::fs::write(&path, text).unwrap();
         inputs.push((name.to_string(), path));

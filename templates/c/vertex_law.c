@@ -61,9 +61,20 @@ static const icgen_real icgen_box_upper[ICGEN_NX] = { {{ m.box_upper|reals(m.rea
 static const icgen_real icgen_x_unit_inv[ICGEN_NX] = { {{ m.x_unit_inv|reals(m.real) }} };
 static const icgen_real icgen_u_unit[ICGEN_NU] = { {{ m.u_unit|reals(m.real) }} };
 
-/* The box U (normalised), the last safety net; the safe input (user units). */
+/* The box U (normalised; a polytopic U: its bounding box, and its rows, unit norm),
+ * the last safety net; the safe input (user units). */
 static const icgen_real icgen_u_lower[ICGEN_NU] = { {{ m.u_lower|reals(m.real) }} };
 static const icgen_real icgen_u_upper[ICGEN_NU] = { {{ m.u_upper|reals(m.real) }} };
+#define ICGEN_N_U_ROWS {{ m.u_rows.len() }}u
+{%- if !m.u_rows.is_empty() %}
+#define ICGEN_U_TOL ((icgen_real){{ m.tol_input|real(m.real) }})
+static const icgen_real icgen_u_rows[ICGEN_N_U_ROWS][ICGEN_NU] = {
+{%- for row in m.u_rows %}
+    { {{ row|reals(m.real) }} },
+{%- endfor %}
+};
+static const icgen_real icgen_u_rhs[ICGEN_N_U_ROWS] = { {{ m.u_rhs|reals(m.real) }} };
+{%- endif %}
 static const icgen_real icgen_safe_input[ICGEN_NU] = { {{ m.safe_input|reals(m.real) }} };
 
 {{ kernel }}

@@ -76,11 +76,22 @@ static BOX_UPPER: [Real; NX] = [{{ m.box_upper|reals(m.real) }}];
 /// Units: `x~ = x * X_UNIT_INV`, `u = u~ * U_UNIT` (powers of two).
 static X_UNIT_INV: [Real; NX] = [{{ m.x_unit_inv|reals(m.real) }}];
 static U_UNIT: [Real; NU] = [{{ m.u_unit|reals(m.real) }}];
-/// The box U (normalised), the last safety net.
+/// The box U (normalised; a polytopic U: its bounding box), the last safety net.
 #[allow(clippy::approx_constant)]
 static U_LOWER: [Real; NU] = [{{ m.u_lower|reals(m.real) }}];
 #[allow(clippy::approx_constant)]
 static U_UPPER: [Real; NU] = [{{ m.u_upper|reals(m.real) }}];
+/// The rows of a polytopic U (normalised, unit norm; none for a box U) and how far an
+/// input may violate one.
+#[allow(clippy::approx_constant)]
+static U_ROWS: [[Real; NU]; {{ m.u_rows.len() }}] = [
+{%- for row in m.u_rows %}
+    [{{ row|reals(m.real) }}],
+{%- endfor %}
+];
+#[allow(clippy::approx_constant)]
+static U_RHS: [Real; {{ m.u_rows.len() }}] = [{{ m.u_rhs|reals(m.real) }}];
+const U_TOL: Real = {{ m.tol_input|real(m.real) }};
 #[allow(clippy::approx_constant)]
 static SAFE_INPUT: [Real; NU] = [{{ m.safe_input|reals(m.real) }}];
 

@@ -74,9 +74,11 @@ static const ex3_4_implicit_icgen_real ex3_4_implicit_icgen_box_upper[EX3_4_IMPL
 static const ex3_4_implicit_icgen_real ex3_4_implicit_icgen_x_unit_inv[EX3_4_IMPLICIT_ICGEN_NX] = { 0.5, 0.5 };
 static const ex3_4_implicit_icgen_real ex3_4_implicit_icgen_u_unit[EX3_4_IMPLICIT_ICGEN_NU] = { 1.0 };
 
-/* The box U (normalised), the last safety net; the safe input (user units). */
+/* The box U (normalised; a polytopic U: its bounding box, and its rows, unit norm),
+ * the last safety net; the safe input (user units). */
 static const ex3_4_implicit_icgen_real ex3_4_implicit_icgen_u_lower[EX3_4_IMPLICIT_ICGEN_NU] = { -1.0 };
 static const ex3_4_implicit_icgen_real ex3_4_implicit_icgen_u_upper[EX3_4_IMPLICIT_ICGEN_NU] = { 1.0 };
+#define EX3_4_IMPLICIT_ICGEN_N_U_ROWS 0u
 static const ex3_4_implicit_icgen_real ex3_4_implicit_icgen_safe_input[EX3_4_IMPLICIT_ICGEN_NU] = { 0.0 };
 
 /*
@@ -495,8 +497,10 @@ static int ex3_4_implicit_icgen_vx_control(const ex3_4_implicit_icgen_real r[EX3
  *   3. (3.46) at x~ from the workspace's basis (a bad start restarts from the cold
  *      basis); should the warm run fail otherwise (the iteration cap, a singular basis,
  *      no entering vertex), once more from the cold basis; the optimal basis goes to the
- *      workspace; u = sum beta_k u_{B_k}, clamped into the box U as a last safety net,
- *      status 0;
+ *      workspace; u = sum beta_k u_{B_k}, clamped into the box U as a last safety net
+ *      (with a polytopic U: into its bounding box, and then every row of U must hold
+ *      within ICGEN_U_TOL, else the safe input with status 3: the vertex values lie in U,
+ *      so only a numerical failure can get there), status 0;
  *   4. should the cold run fail too: the safe input, status 3, the workspace at the cold
  *      basis. Nothing else is known admissible at every state of C_N without solving
  *      (3.46): the safe input is in U, but its successor need not lie in C_N (it does at
@@ -513,7 +517,12 @@ static int ex3_4_implicit_icgen_vx_control(const ex3_4_implicit_icgen_real r[EX3
  *   icgen_box_lower[ICGEN_NX], icgen_box_upper[ICGEN_NX]   the bounding box of C_N,
  *                                      with the slack
  *   icgen_x_unit_inv[ICGEN_NX], icgen_u_unit[ICGEN_NU]     1 / S_x and S_u
- *   icgen_u_lower[ICGEN_NU], icgen_u_upper[ICGEN_NU]       the box U
+ *   icgen_u_lower[ICGEN_NU], icgen_u_upper[ICGEN_NU]       the box U (a polytopic U: its
+ *                                      bounding box)
+ *   ICGEN_N_U_ROWS                     rows of a polytopic U (0 for a box U), and when
+ *                                      not 0: icgen_u_rows[ICGEN_N_U_ROWS][ICGEN_NU],
+ *                                      icgen_u_rhs[ICGEN_N_U_ROWS] (normalised, unit
+ *                                      norm) and ICGEN_U_TOL
  *   icgen_safe_input[ICGEN_NU]         in the user's units
  *   ICGEN_OUT_OF_DOMAIN_SAFE           1: outside, the safe input; 0: vertex control
  */
@@ -540,14 +549,29 @@ static void ex3_4_implicit_icgen_vx_safe_output(ex3_4_implicit_icgen_real u[EX3_
     }
 }
 
-/* u (normalised) clamped into U and scaled into the user's units. */
-static void ex3_4_implicit_icgen_vx_user_output(ex3_4_implicit_icgen_real u[EX3_4_IMPLICIT_ICGEN_NU])
+/* u (normalised) clamped into the box U (a polytopic U: its bounding box), then checked
+ * against the rows of a polytopic U; scaled into the user's units. Returns 0 (u then
+ * unspecified) when a row of U fails by more than ICGEN_U_TOL, or on a NaN. */
+static int ex3_4_implicit_icgen_vx_user_output(ex3_4_implicit_icgen_real u[EX3_4_IMPLICIT_ICGEN_NU])
 {
     unsigned i;
     ex3_4_implicit_icgen_vx_into_input_box(u);
+#if EX3_4_IMPLICIT_ICGEN_N_U_ROWS > 0
+    for (i = 0u; i < EX3_4_IMPLICIT_ICGEN_N_U_ROWS; ++i) {
+        ex3_4_implicit_icgen_real s = (ex3_4_implicit_icgen_real)0;
+        unsigned j;
+        for (j = 0u; j < EX3_4_IMPLICIT_ICGEN_NU; ++j) {
+            s += ex3_4_implicit_icgen_u_rows[i][j] * u[j];
+        }
+        if (!(s - ex3_4_implicit_icgen_u_rhs[i] <= EX3_4_IMPLICIT_ICGEN_U_TOL)) {
+            return 0;
+        }
+    }
+#endif
     for (i = 0u; i < EX3_4_IMPLICIT_ICGEN_NU; ++i) {
         u[i] *= ex3_4_implicit_icgen_u_unit[i];
     }
+    return 1;
 }
 
 /* Vertex control at xs from work (updated as icgen_vx_control does) into u, and the
@@ -624,9 +648,7 @@ static int ex3_4_implicit_icgen_vx_evaluate(const ex3_4_implicit_icgen_real x[EX
         for (k = 0u; k < EX3_4_IMPLICIT_ICGEN_NX; ++k) {
             work[k] = ex3_4_implicit_icgen_vx_cold_basis[k];
         }
-        if (ex3_4_implicit_icgen_vx_control(xs, u, work, &made)) {
-            ex3_4_implicit_icgen_vx_user_output(u);
-        } else {
+        if (!ex3_4_implicit_icgen_vx_control(xs, u, work, &made) || !ex3_4_implicit_icgen_vx_user_output(u)) {
             ex3_4_implicit_icgen_vx_safe_output(u);
         }
         if (pivots != 0) {
@@ -653,11 +675,10 @@ static int ex3_4_implicit_icgen_vx_evaluate(const ex3_4_implicit_icgen_real x[EX
             basis[k] = solved ? work[k] : ex3_4_implicit_icgen_vx_cold_basis[k];
         }
     }
-    if (!solved) {
+    if (!solved || !ex3_4_implicit_icgen_vx_user_output(u)) {
         ex3_4_implicit_icgen_vx_safe_output(u);
         return EX3_4_IMPLICIT_ICGEN_STATUS_SOLVER_FALLBACK;
     }
-    ex3_4_implicit_icgen_vx_user_output(u);
     *c = gauge;
     return EX3_4_IMPLICIT_ICGEN_STATUS_IN_DOMAIN;
 }

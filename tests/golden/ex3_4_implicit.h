@@ -42,7 +42,7 @@
  *      with the origin and input 0 for the rest 1 - Σ β_i: with a disturbance this needs D·W in C_N), and Σ β_i*
  *      does not increase along the nominal loop (Sect. 3.4);
  *   3. the kernel's β are the multipliers of an optimal basis, each at least -1e-9 (negative ones set to 0), and u
- *      is clamped into U as a last safety net.
+ *      is clamped into U (a polytopic U: its bounding box, then its rows are checked) as a last safety net.
  * icgen's tests check 2 and 3 numerically (closed loops through this code, u against the in-process law); they are
  * not a proof. Rounding of double arithmetic is not bounded here.
  * Tolerances: the domain check accepts a.x <= b + 1e-7·Σ_j |a_j|·M_j on every row (M_j: the largest |x~_j| on the domain);

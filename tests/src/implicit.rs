@@ -493,15 +493,26 @@ impl VertexReference {
         self.vertex.solve_law(self.normalise(x).as_slice(), warm)
     }
 
-    /// The kernels' input for the normalised input `un`: clamped into U, in user units.
-    pub fn kernel_input(&self, un: &[f64]) -> DVector<f64> {
+    /// The kernels' input for the normalised input `un`: clamped into the box U (a
+    /// polytopic U: its bounding box), in user units; `None` where a row of a polytopic
+    /// U fails by more than the kernels' tolerance (they fall back then).
+    pub fn kernel_input(&self, un: &[f64]) -> Option<DVector<f64>> {
         let m = &self.emission;
         let u: Vec<f64> = un
             .iter()
             .enumerate()
             .map(|(i, v)| v.clamp(m.u_lower[i], m.u_upper[i]))
             .collect();
-        self.sets.units.inverse().input(&DVector::from_vec(u))
+        for (row, rhs) in m.u_rows.iter().zip(&m.u_rhs) {
+            let mut s = 0.0;
+            for (a, v) in row.iter().zip(&u) {
+                s += a * v;
+            }
+            if s - rhs > m.tol_input {
+                return None;
+            }
+        }
+        Some(self.sets.units.inverse().input(&DVector::from_vec(u)))
     }
 
     /// What a state outside the domain gets (vertex control from the cold basis, or the
@@ -510,7 +521,9 @@ impl VertexReference {
         match self.problem.codegen.out_of_domain {
             OutOfDomain::Safe => self.problem.codegen.safe_input.clone(),
             OutOfDomain::Clamp => match self.vertex.solve(self.normalise(x).as_slice(), None) {
-                VertexOutcome::Optimal { u, .. } => self.kernel_input(&u),
+                VertexOutcome::Optimal { u, .. } => self
+                    .kernel_input(&u)
+                    .unwrap_or_else(|| self.problem.codegen.safe_input.clone()),
                 _ => self.problem.codegen.safe_input.clone(),
             },
         }

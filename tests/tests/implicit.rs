@@ -443,7 +443,9 @@ fn check_vertex_state(
         at()
     );
     let u = DVector::from_vec(c_out.u.clone());
-    let u_kernel = r.kernel_input(&u_n);
+    let u_kernel = r
+        .kernel_input(&u_n)
+        .unwrap_or_else(|| panic!("{}: the in-process method's u = {u_n:?} leaves U", at()));
     assert!(
         (&u - &u_kernel).amax() <= 1e-12 * (1.0 + u.amax()),
         "{}: u = {u}, in-process method {u_kernel}",
@@ -651,7 +653,9 @@ fn vertex_capped_builds_fall_back_to_the_safe_input(l: &LpLaw) {
         if pivots <= 1 {
             solved += 1;
             assert_eq!(c_out.status, 0, "{} at {x}", l.name);
-            let want = r.kernel_input(&u);
+            let want = r
+                .kernel_input(&u)
+                .expect("an admissible vertex control input");
             assert!(
                 (DVector::from_vec(c_out.u.clone()) - &want).amax() <= 1e-12 * (1.0 + want.amax()),
                 "{} at {x}",
@@ -792,7 +796,10 @@ fn every_emittable_implicit_law_is_generated() {
         .iter()
         .map(|l| l.name)
         .collect();
-    assert_eq!(vertex, ["ex3_4_implicit", "random3_vertex_law"]);
+    assert_eq!(
+        vertex,
+        ["ex3_4_implicit", "random3_vertex_law", "vertex_diamond"]
+    );
     assert!(icgen_equivalence::VERTEX_LAWS
         .iter()
         .all(|l| l.c_capped.is_some() && l.rust_capped.is_some()));

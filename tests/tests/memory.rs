@@ -392,6 +392,9 @@ fn every_law_has_a_driver() {
     assert_eq!(LP_DRIVERS.len(), icgen_equivalence::LP_LAWS.len());
     assert_eq!(VERTEX_DRIVERS.len(), icgen_equivalence::VERTEX_LAWS.len());
     let vertex: Vec<&str> = VERTEX_DRIVERS.iter().map(|d| d.name).collect();
-    assert_eq!(vertex, ["ex3_4_implicit", "random3_vertex_law"]);
+    assert_eq!(
+        vertex,
+        ["ex3_4_implicit", "random3_vertex_law", "vertex_diamond"]
+    );
     assert_eq!(QP_DRIVERS.len(), icgen_equivalence::QP_LAWS.len());
 }

@@ -236,7 +236,7 @@ fn every_law_has_its_st_or_a_reason() {
     assert_eq!(emitted, LAWS.len(), "every explicit law has its ST");
     // The implicit vertex control laws (law.kind = "vertex") are emitted by the C and
     // Rust targets only.
-    let vertex_laws = ["ex3_4_implicit", "random3_vertex_law"];
+    let vertex_laws = ["ex3_4_implicit", "random3_vertex_law", "vertex_diamond"];
     for (name, why) in ST_SKIPPED {
         let reason = if vertex_laws.contains(name) {
             why.starts_with("cannot emit --target st: the implicit vertex law ")

@@ -483,7 +483,7 @@ pub(super) fn vertex_law_banner(
             v.tol_dual
         ));
     }
-    s.push("     is clamped into U as a last safety net.".into());
+    s.push("     is clamped into U (a polytopic U: its bounding box, then its rows are checked) as a last safety net.".into());
     s.push("icgen's tests check 2 and 3 numerically (closed loops through this code, u against the in-process law); they are".into());
     s.push("not a proof. Rounding of double arithmetic is not bounded here.".into());
     s.push(format!(
@@ -501,7 +501,16 @@ pub(super) fn vertex_law_banner(
         "vertex control at x from the cold basis, clamped into U (codegen.out_of_domain = \"clamp\")".to_string()
     };
     s.push("Status (return value); every output is finite and lies in U:".into());
-    s.push("  0  x is in the domain: u from vertex control's LP (3.46), clamped into U as a last safety net; the gauge in [0, 1].".into());
+    if m.u_rows.is_empty() {
+        s.push("  0  x is in the domain: u from vertex control's LP (3.46), clamped into U as a last safety net; the gauge in [0, 1].".into());
+    } else {
+        s.push("  0  x is in the domain: u from vertex control's LP (3.46), clamped into the bounding box of the polytope U and".into());
+        s.push(format!(
+            "     checked against its {} rows (within {:e}, normalised) as a last safety net (status 3 on a failure); the gauge in [0, 1].",
+            m.u_rows.len(),
+            m.tol_input
+        ));
+    }
     s.push(format!(
         "  1  x is outside the domain: u = {outside}; coefficient 1. No guarantee holds there."
     ));

@@ -101,10 +101,21 @@ pub struct LpEmission {
     pub gain_ks: Vec<Vec<f64>>,
     /// Vertex control's LP (3.46), with a vertex outer controller.
     pub vertex_outer: Option<VertexOuter>,
-    /// The box U in normalised units (also the saturation bounds).
+    /// The box U in normalised units (also the saturation bounds); for the vertex law
+    /// with a polytopic U, the bounding box of U (the input is then also checked against
+    /// `u_rows`).
     pub u_lower: Vec<f64>,
     /// Upper bounds.
     pub u_upper: Vec<f64>,
+    /// The rows of a polytopic U in normalised units, unit norm (`u_rows·u~ <= u_rhs`);
+    /// empty for a box U (the vertex law only).
+    pub u_rows: Vec<Vec<f64>>,
+    /// Their right-hand sides.
+    pub u_rhs: Vec<f64>,
+    /// How far an input may violate a row of a polytopic U before the safety net acts:
+    /// the feasibility tolerance the vertex values of LP (3.40) are solved to, and what
+    /// the domain test's slack lets the gauge exceed 1 by (see `vertex_law`).
+    pub tol_input: f64,
     /// The input for non-finite states (user units).
     pub safe_input: Vec<f64>,
     /// The domain check's relative slack τ (see [`super::Emission::slack_rel`]).
@@ -341,6 +352,9 @@ impl LpEmission {
             vertex_outer,
             u_lower: lower,
             u_upper: upper,
+            u_rows: Vec::new(),
+            u_rhs: Vec::new(),
+            tol_input: tol.feasibility(),
             safe_input: list_of(&p.codegen.safe_input),
             slack_rel,
             sample_states: lp.sample_states,
@@ -380,9 +394,28 @@ impl LpEmission {
                 "the implicit vertex control law has no vertex controller".into(),
             ));
         };
-        let u_box = p.system.u_box().ok_or_else(|| {
-            CodegenError::Internal("an emitted vertex control law needs a box U".into())
-        })?;
+        // The box U, or a polytopic U's bounding box and rows (normalised, unit norm).
+        let (u_lower, u_upper, u_rows, u_rhs) = match p.system.u_box() {
+            Some(b) => (
+                list_of(&units.input(&b.lower)),
+                list_of(&units.input(&b.upper)),
+                Vec::new(),
+                Vec::new(),
+            ),
+            None => {
+                let u_set = p.system.u().in_units(units.u());
+                let u_extent = DomainExtent::of(&u_set, tol)?;
+                let (lower, upper) = u_extent.widened(0.0);
+                let mut rows = Vec::with_capacity(u_set.n_rows());
+                let mut rhs = Vec::with_capacity(u_set.n_rows());
+                for (f, g) in u_set.rows() {
+                    let norm = f.norm();
+                    rows.push(f.iter().map(|a| a / norm).collect::<Vec<f64>>());
+                    rhs.push(g / norm);
+                }
+                (lower, upper, rows, rhs)
+            }
+        };
         let vlp = VertexControlLp::try_new(vc, tol)
             .map_err(|e| CodegenError::Internal(format!("vertex control's LP: {e}")))?;
         let v = VertexOuter::of(&vlp);
@@ -401,6 +434,18 @@ impl LpEmission {
         }
         let (box_lower, box_upper) = extent.widened(slack_rel);
         let n_domain = domain_rows.len();
+        // The domain test accepts states beyond C_N by its slack: row i of C_N
+        // (F_i x <= g_i, g_i > 0 with the origin inside) at g_i + ν_i s_i, so the gauge
+        // up to 1 + ε, ε = max_i ν_i s_i / g_i, and vertex control's input, Σβ u_i with
+        // Σβ <= 1 + ε, may leave a row u_rows_j·u~ <= u_rhs_j of U by ε |u_rhs_j|. The
+        // safety net allows that, and the feasibility tolerance of the vertex values.
+        let epsilon = domain_rows
+            .iter()
+            .zip(&domain_slack)
+            .map(|(row, slack)| slack / (-row[nx]).max(f64::MIN_POSITIVE))
+            .fold(0.0, f64::max);
+        let tol_input =
+            tol.feasibility() + epsilon * u_rhs.iter().map(|b: &f64| b.abs()).fold(0.0, f64::max);
         // Per call: the domain rows, at most two solves of (3.46) (a warm one and, after
         // a failure, a cold one; each with its restart after a bad start and the
         // factorisation of the gauge), the units.
@@ -446,8 +491,11 @@ impl LpEmission {
             x_unit: list_of(units.x()),
             gain_k: Vec::new(),
             gain_ks: Vec::new(),
-            u_lower: list_of(&units.input(&u_box.lower)),
-            u_upper: list_of(&units.input(&u_box.upper)),
+            u_lower,
+            u_upper,
+            u_rows,
+            u_rhs,
+            tol_input,
             safe_input: list_of(&p.codegen.safe_input),
             slack_rel,
             sample_states: v.sample_states,
@@ -492,6 +540,8 @@ impl LpEmission {
         }
         out.list("u_lower", &self.u_lower);
         out.list("u_upper", &self.u_upper);
+        out.rows("u_rows", &self.u_rows);
+        out.list("u_rhs", &self.u_rhs);
         out.list("safe_input", &self.safe_input);
         out
     }

@@ -284,12 +284,6 @@ pub fn check_implicit_emittable(p: &Problem) -> Result<(), CodegenError> {
             )
         }
         (LawKind::InterpolatingLp, _) => "LP",
-        (LawKind::Vertex, _) if p.system.u_box().is_none() => {
-            return refuse(
-                "with a polytopic U (the embedded solver's safety net clamps into a box); \
-                     give constraints.u as { lower, upper } or use law.explicit = true",
-            )
-        }
         (LawKind::Vertex, Some(OuterController::Vertex { .. })) => "LP",
         (LawKind::Mpc { .. }, _) => "QP",
         (LawKind::InterpolatingQp, _) if !p.controllers.is_empty() => "QP",
