@@ -501,9 +501,11 @@ fn vertex_warm_closed_loops_match_the_in_process_law(l: &LpLaw) {
     let sys = &p.system;
     let mut rng = SplitMix64::new(43);
     let (mut steps, mut warm_pivots, mut cold_pivots) = (0, 0u64, 0u64);
+    let nominal = sys.model().vertices().len() == 1 && sys.model().disturbance().is_none();
     for x0 in r.ray_states(12, 7, 0.999) {
         let (mut warm_c, mut warm_rust) = (LpWarm::default(), LpWarm::default());
         let mut x = x0.clone();
+        let mut last_gauge = f64::INFINITY;
         for step in 0..60 {
             let (out, _) = check_vertex_state(l, r, &x, &mut warm_c, &mut warm_rust);
             if step > 0 {
@@ -515,6 +517,16 @@ fn vertex_warm_closed_loops_match_the_in_process_law(l: &LpLaw) {
             let at = format!("{}: from {x0}, step {step}, x = {x}", l.name);
             assert!(sys.x().max_violation(&x) <= 1e-6, "{at}: violates X");
             assert!(r.in_domain(&x), "{at}: outside C_N");
+            // The gauge is vertex control's Lyapunov function: it does not increase for a
+            // single nominal model without disturbance.
+            if nominal {
+                assert!(
+                    out.c <= last_gauge + 1e-9,
+                    "{at}: the gauge rose {last_gauge} -> {}",
+                    out.c
+                );
+            }
+            last_gauge = out.c;
             let lambda: Vec<f64> = sys
                 .model()
                 .vertices()
