@@ -810,7 +810,7 @@ fn every_emittable_implicit_law_is_generated() {
         .collect();
     assert_eq!(
         vertex,
-        ["ex3_4_implicit", "random3_vertex_law", "vertex_diamond"]
+        ["ex3_4_implicit", "vertex_diamond", "random3_vertex_law"]
     );
     assert!(icgen_equivalence::VERTEX_LAWS
         .iter()

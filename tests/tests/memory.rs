@@ -394,7 +394,7 @@ fn every_law_has_a_driver() {
     let vertex: Vec<&str> = VERTEX_DRIVERS.iter().map(|d| d.name).collect();
     assert_eq!(
         vertex,
-        ["ex3_4_implicit", "random3_vertex_law", "vertex_diamond"]
+        ["ex3_4_implicit", "vertex_diamond", "random3_vertex_law"]
     );
     assert_eq!(QP_DRIVERS.len(), icgen_equivalence::QP_LAWS.len());
 }
