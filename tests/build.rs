@@ -715,6 +715,7 @@ fn main() {
         "lp_test_1d_cap.c",
         "lp_test_2d.c",
         "lp_test_vertex.c",
+        "lp_test_vertex_law.c",
         "qp_test_mpc.c",
         "qp_test_mpc_cap.c",
     ];

@@ -16,6 +16,9 @@ int icgen_lp_test_1d_cap(void);
 int icgen_lp_test_2d(void);
 int icgen_lp_test_vertex(void);
 
+/* The implicit vertex control law with a polytopic U and a corrupt vertex value
+ * (lp_test_vertex_law.c): the number of failed hand-derived checks. */
+int icgen_lp_test_vertex_law(void);
 int icgen_lp_test_1d_eval(const double x[1], double u[1], double *c, uint8_t basis[2], unsigned *pivots);
 int icgen_lp_test_1d_cap_eval(const double x[1], double u[1], double *c, uint8_t basis[2], unsigned *pivots);
 int icgen_lp_test_2d_eval(const double x[2], double u[1], double *c, uint8_t basis[3], unsigned *pivots);

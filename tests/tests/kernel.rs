@@ -138,6 +138,10 @@ mod rust_lp_vertex {
     include!("../../runtime-rust/test/lp_test_vertex.rs");
 }
 
+mod rust_lp_vertex_law {
+    include!("../../runtime-rust/test/lp_test_vertex_law.rs");
+}
+
 /// Hand-derived answers of the 1-state law: one pivot, a degenerate pivot, warm starts,
 /// Ω_max, the slack, the "clamp" policy, NaN, bad workspaces, no basis, no scratch.
 #[test]
@@ -158,6 +162,33 @@ fn c_lp_kernel_cap_fallback() {
 fn c_lp_kernel_degenerate_law_in_units() {
     use icgen_equivalence::bindings::icgen_lp_test_2d;
     assert_eq!(unsafe { icgen_lp_test_2d() }, 0, "failed checks");
+}
+
+/// The implicit vertex control law with a polytopic U and a corrupt vertex value: the
+/// safety net checks U's rows (status 3, the safe input, where vertex control's input
+/// leaves U), C and Rust with the same hand-derived answers.
+#[test]
+fn lp_kernel_vertex_law_checks_a_polytopic_u() {
+    use icgen_equivalence::bindings::icgen_lp_test_vertex_law;
+    assert_eq!(unsafe { icgen_lp_test_vertex_law() }, 0, "failed checks");
+    let cases: [([f64; 2], i32, f64, [f64; 2]); 7] = [
+        ([0.0, 0.0], 0, 0.0, [0.0, 0.0]),
+        ([-0.5, -0.5], 0, 0.5, [0.25, 0.0]),
+        ([0.5, 0.5], 0, 0.5, [0.4, 0.4]),
+        ([0.7, 0.7], 3, 1.0, [0.0, 0.25]),
+        ([1.0, 0.0], 0, 1.0, [0.15, 0.4]),
+        ([1.5, 0.0], 1, 1.0, [0.0, 0.25]),
+        ([f64::NAN, 0.0], 2, 1.0, [0.0, 0.25]),
+    ];
+    for (x, status, c, u) in cases {
+        let (s, got, gauge, basis, pivots) = rust_lp_vertex_law::eval(&x);
+        assert_eq!(s, status, "at {x:?}");
+        assert!(basis.iter().all(|&b| b < 4) && pivots <= 8, "at {x:?}");
+        assert!((gauge - c).abs() <= 1e-12, "at {x:?}: gauge {gauge}");
+        for (a, b) in got.iter().zip(&u) {
+            assert!((a - b).abs() <= 1e-12, "at {x:?}: u = {got:?}");
+        }
+    }
 }
 
 /// Vertex control as the outer controller, its LP capped at 0 pivots: solved where no
