@@ -228,13 +228,24 @@ icgen_equivalence::include_per_law_tests!();
 per_law_tests!(st_equals_c);
 
 /// Every law of the registry has its ST: every explicit law, every implicit LP law and
-/// every implicit QP law (MPC and interpolation via QP); the ST target refuses none.
+/// every implicit QP law (MPC and interpolation via QP); the ST target refuses only the
+/// implicit vertex control laws (law.kind = "vertex"), which the C and Rust targets
+/// emit, with a reason that names them.
 #[test]
 fn every_law_has_its_st() {
-    assert!(
-        ST_SKIPPED.is_empty(),
-        "laws the ST target refused: {ST_SKIPPED:?}"
-    );
+    let vertex_laws = ["ex3_4_implicit", "random3_vertex_law", "vertex_diamond"];
+    for (name, why) in ST_SKIPPED {
+        assert!(
+            vertex_laws.contains(name)
+                && why.starts_with("cannot emit --target st: the implicit vertex law ")
+                && why.contains("--target c and --target rust"),
+            "{name}: {why}"
+        );
+    }
+    for name in vertex_laws {
+        assert!(ST_SKIPPED.iter().any(|(n, _)| *n == name), "{name}");
+    }
+    assert_eq!(ST_SKIPPED.len(), vertex_laws.len());
     let mut emitted = 0;
     for law in LAWS {
         if st_source(law).is_some() {
