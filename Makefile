@@ -5,12 +5,16 @@
 
 EXAMPLE ?= examples/ex4_1.toml
 
-.PHONY: run test bench deps
+.PHONY: run test bench deps deps-run
+
+# What running needs (make run) and what testing needs (make test, make bench).
+deps-run:
+	@scripts/install-system-deps.sh run
 
 deps:
-	@scripts/install-system-deps.sh
+	@scripts/install-system-deps.sh test
 
-run: deps
+run: deps-run
 	cargo run --release --quiet -p icgen -- check $(EXAMPLE)
 	cargo run --release --quiet -p icgen -- sets $(EXAMPLE)
 	cargo run --release --quiet -p icgen -- law $(EXAMPLE)

@@ -1,14 +1,21 @@
 #!/usr/bin/env bash
-# Installs the Debian packages icgen's build and tests need, when they are missing:
-#   libopenblas-dev  BLAS/LAPACK behind Clarabel's SDP solver (ellipsoidal sets)
-#   libclang-dev     libclang for bindgen (the tests bind the emitted C headers)
-#   clang            the emitted C must also compile warning-free with clang
-#   valgrind         the tests run every emitted law's driver under memcheck, and the
-#                    benchmarks count instructions per call with callgrind
+# Installs the Debian packages icgen needs, when they are missing.
+#   scripts/install-system-deps.sh run    what building and running icgen needs:
+#     libopenblas-dev  BLAS/LAPACK behind Clarabel's SDP solver (ellipsoidal sets,
+#                      the Lyapunov matrices of QP interpolation)
+#   scripts/install-system-deps.sh [test] that, and what the test suite needs:
+#     libclang-dev     libclang for bindgen (the tests bind the emitted C headers)
+#     clang            the emitted C must also compile warning-free with clang
+#     valgrind         the tests run every emitted law's driver under memcheck, and the
+#                      benchmarks count instructions per call with callgrind
 # Safe to run repeatedly: it does nothing when everything is present.
 set -euo pipefail
 
-packages=(libopenblas-dev libclang-dev clang valgrind)
+case "${1:-test}" in
+    run) packages=(libopenblas-dev) ;;
+    test) packages=(libopenblas-dev libclang-dev clang valgrind) ;;
+    *) echo "usage: $0 [run|test]" >&2; exit 2 ;;
+esac
 missing=()
 for p in "${packages[@]}"; do
     if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
