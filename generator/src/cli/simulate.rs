@@ -575,6 +575,8 @@ fn svg(
             (Some(OuterLaw::Vertex(_)), Some(c)) => format!("C_{}", c.horizon),
             (Some(OuterLaw::Vertex(_)), None) => "C_N".to_string(),
             (Some(OuterLaw::Saturated { .. }), _) => "Ω_s".to_string(),
+            // A QP interpolation's domain is the hull of its controllers' sets.
+            (None, _) if law.qp_interpolation.is_some() => "conv(Ω_1 … Ω_s)".to_string(),
             (None, _) if law.explicit.is_some() => "feasible set".to_string(),
             (None, _) => "X".to_string(),
         };
