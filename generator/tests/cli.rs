@@ -964,6 +964,11 @@ fn init_writes_a_valid_commented_template() {
         );
     }
     assert!(dir.join("my_law.c").exists());
+    let header = std::fs::read_to_string(dir.join("my_law.h")).unwrap();
+    assert!(
+        header.contains(" * Signals: x[0] position [m], x[1] velocity [m/s]; u[0] force [N]"),
+        "the banner names the signals"
+    );
 
     // The template's [signals] name the CSV columns and label the pictures.
     let csv = dir.join("run.csv");

@@ -57,6 +57,25 @@ fn plant_lines(p: &Problem, s: &mut Vec<String>) {
     if let Some(r) = &p.realisation {
         super::output_feedback::banner_lines(r, &p.codegen.prefix, s);
     }
+    if p.signals.given {
+        // Names and units ([signals]) are identifiers and comment-safe text (validated).
+        let sg = &p.signals;
+        let list = |c: &str, n: usize, label: &dyn Fn(usize) -> String| {
+            (0..n)
+                .map(|i| format!("{c}[{i}] {}", label(i)))
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        let mut line = format!(
+            "Signals: {}; {}",
+            list("x", sg.x.len(), &|i| sg.x_label(i)),
+            list("u", sg.u.len(), &|i| sg.u_label(i))
+        );
+        if !sg.y.is_empty() {
+            line += &format!("; {}", list("y", sg.y.len(), &|i| sg.y_label(i)));
+        }
+        s.push(line);
+    }
     s.push("Constraints:".into());
     set_lines("X (state)", p.system.x(), s);
     match p.system.u_box() {
