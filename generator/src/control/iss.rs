@@ -120,26 +120,27 @@ impl IssData<'_> {
     }
 
     /// The matrix of (5.70) at the model vertex `(a, b)`:
-    /// `[P - W - ΦᵀPΦ, -ΦᵀPΓ; -ΓᵀPΦ, θI - ΓᵀPΓ]` (without disturbance the first block).
+    /// `[P - W - ΦᵀPΦ, -ΦᵀPΓ; -ΓᵀPΦ, θI - ΓᵀPΓ]` (without disturbance the first block),
+    /// with `W` = [`IssData::stage_weight`] and Γ = [`IssData::gamma`].
     fn decrease_matrix(
         &self,
-        p: &DMatrix<f64>,
-        theta: f64,
+        (p, theta): (&DMatrix<f64>, f64),
+        (weight, gamma): (&DMatrix<f64>, Option<&DMatrix<f64>>),
         a: &DMatrix<f64>,
         b: &DMatrix<f64>,
     ) -> DMatrix<f64> {
         let phi = self.phi(a, b);
-        let top = p - self.stage_weight() - phi.transpose() * p * &phi;
-        let m = match self.gamma() {
+        let top = p - weight - phi.transpose() * p * &phi;
+        let m = match gamma {
             None => top,
             Some(g) => {
                 let (nz, nom) = (top.nrows(), g.ncols());
                 let mut m = DMatrix::zeros(nz + nom, nz + nom);
                 m.view_mut((0, 0), (nz, nz)).copy_from(&top);
-                let cross = -(phi.transpose() * p * &g);
+                let cross = -(phi.transpose() * p * g);
                 m.view_mut((0, nz), (nz, nom)).copy_from(&cross);
                 m.view_mut((nz, 0), (nom, nz)).copy_from(&cross.transpose());
-                let tail = DMatrix::identity(nom, nom) * theta - g.transpose() * p * &g;
+                let tail = DMatrix::identity(nom, nom) * theta - g.transpose() * p * g;
                 m.view_mut((nz, nz), (nom, nom)).copy_from(&tail);
                 m
             }
@@ -151,11 +152,12 @@ impl IssData<'_> {
     /// model vertices, relative to P's largest entry.
     pub fn margin(&self, p: &DMatrix<f64>, theta: f64) -> f64 {
         let scale = p.amax().max(f64::MIN_POSITIVE);
+        let (weight, gamma) = (self.stage_weight(), self.gamma());
         self.model
             .vertices()
             .iter()
             .map(|v| {
-                self.decrease_matrix(p, theta, &v.a, &v.b)
+                self.decrease_matrix((p, theta), (&weight, gamma.as_ref()), &v.a, &v.b)
                     .symmetric_eigenvalues()
                     .min()
                     / scale
@@ -254,10 +256,11 @@ pub fn given_iss_matrix(
         )));
     }
     let scale = p.amax().max(f64::MIN_POSITIVE);
+    let (weight, gamma) = (data.stage_weight(), data.gamma());
     let mut theta: f64 = 0.0;
     for (j, v) in data.model.vertices().iter().enumerate() {
         let phi = data.phi(&v.a, &v.b);
-        let a = p - data.stage_weight() - phi.transpose() * p * &phi;
+        let a = p - &weight - phi.transpose() * p * &phi;
         let a = (&a + a.transpose()) * 0.5;
         let smallest = a.symmetric_eigenvalues().min() / scale;
         let Some(chol) = a.clone().cholesky().filter(|_| smallest > ISS_ACCEPT_REL) else {
@@ -269,9 +272,9 @@ pub fn given_iss_matrix(
                 j + 1
             )));
         };
-        if let Some(g) = data.gamma() {
-            let c = phi.transpose() * p * &g;
-            let m = g.transpose() * p * &g + c.transpose() * chol.solve(&c);
+        if let Some(g) = &gamma {
+            let c = phi.transpose() * p * g;
+            let m = g.transpose() * p * g + c.transpose() * chol.solve(&c);
             let m = (&m + m.transpose()) * 0.5;
             theta = theta.max(m.symmetric_eigenvalues().max());
         }

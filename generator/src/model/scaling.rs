@@ -242,9 +242,7 @@ impl Scaling {
 
     /// A quadratic form of the state, `xᵀ Q x`: `S_x Q S_x`.
     pub fn state_form(&self, q: &DMatrix<f64>) -> DMatrix<f64> {
-        DMatrix::from_fn(q.nrows(), q.ncols(), |i, j| {
-            q[(i, j)] * self.x[i] * self.x[j]
-        })
+        self.stacked_state_form(q)
     }
 
     /// A quadratic form of a stack of states `z = [x_1 … x_k]` (each of n components,
