@@ -20,8 +20,15 @@ use icgen_equivalence::{
 fn every_emittable_example_is_generated() {
     let skipped: Vec<&str> = SKIPPED.iter().map(|(n, _)| *n).collect();
     // Every example has an emitted form: explicit laws, implicit LP laws (the truck) and
-    // implicit QP laws (sect7_2_mpc).
-    assert!(skipped.is_empty(), "{SKIPPED:?}");
+    // implicit QP laws (sect7_2_mpc); all but the interpolation over ellipsoids, whose
+    // embedded conic solver is not written yet (issue 16), refused with that reason.
+    assert_eq!(skipped, ["ex4_6", "ex5_6"], "{SKIPPED:?}");
+    for (name, reason) in SKIPPED {
+        assert!(
+            reason.contains("interpolating-ellipsoids") && reason.contains("no embedded solver"),
+            "{name}: {reason}"
+        );
+    }
     let examples = std::fs::read_dir(root().join("examples"))
         .unwrap()
         .filter(|e| {

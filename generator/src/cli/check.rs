@@ -274,8 +274,16 @@ pub fn summary(p: &Problem) -> Result<String, Error> {
                 )
             }
         };
-        // With the ISS cost the controllers have no weights of their own.
+        // With the ISS cost, or over ellipsoids, the controllers have no weights.
+        let ellipsoidal = p.law.kind == crate::spec::LawKind::InterpolatingEllipsoids;
         let cost = match (&p.iss, &c.lyapunov) {
+            _ if ellipsoidal => match p.ellipsoids.get(i + 1).and_then(|e| e.given.as_ref()) {
+                Some(pm) => format!(", given ellipsoid P = {}", matrix_inline(pm)),
+                None => format!(
+                    ", ellipsoid by the LMI ({})",
+                    if c.saturated { "2.55" } else { "2.29" }
+                ),
+            },
             (Some(_), _) => String::new(),
             (None, Some(pm)) => format!(
                 ", weights Q = {}, R = {}, given P = {}",
@@ -307,6 +315,23 @@ pub fn summary(p: &Problem) -> Result<String, Error> {
             }
         );
     }
+    if let Some(e) = p.ellipsoids.first() {
+        s += &format!(
+            "  controller 1 ([inner]) of the interpolation over ellipsoids: {}{}\n",
+            if e.saturated {
+                "saturated, u = sat(K_1 x)"
+            } else {
+                "linear, u = K_1 x"
+            },
+            match &e.given {
+                Some(pm) => format!(", given ellipsoid P = {}", matrix_inline(pm)),
+                None => format!(
+                    ", ellipsoid by the LMI ({})",
+                    if e.saturated { "2.55" } else { "2.29" }
+                ),
+            }
+        );
+    }
     s += &format!(
         "law: {} ({}, {})\n",
         p.law.kind.as_str(),
@@ -315,7 +340,9 @@ pub fn summary(p: &Problem) -> Result<String, Error> {
         } else {
             "implicit"
         },
-        if p.law.merge {
+        if !p.law.explicit {
+            "no regions"
+        } else if p.law.merge {
             "merge regions"
         } else {
             "no merging"

@@ -116,7 +116,10 @@ pub fn law(
     if let Some(target) = svg {
         super::svg::law(&p, &l, target)?;
     }
-    let lyapunov = lyapunov_lines(&l);
+    let mut lyapunov = lyapunov_lines(&l);
+    if let Some(ei) = &l.ellipsoid_interpolation {
+        lyapunov += &super::sets::ellipsoid_lines(&ei.controllers);
+    }
     // The cost of a QP interpolation (its P_i, or the ISS P and θ), in law.toml's units.
     let cost = l.qp_interpolation.as_ref().map(|qi| cost_json(&qi.cost));
     let write_json = |doc: serde_json::Value, target: &Path, out: &mut dyn Write| {
@@ -141,6 +144,9 @@ pub fn law(
             });
             if let Some(c) = cost {
                 doc["cost"] = c;
+            }
+            if let Some(ei) = &l.ellipsoid_interpolation {
+                doc["ellipsoids"] = ei.controllers.iter().map(|e| e.to_json()).collect();
             }
             if write_json(doc, target, out)? {
                 return Ok(());

@@ -138,6 +138,7 @@ pub fn sets(
             fmt_row_matrix(&e.h)
         );
     }
+    text += &ellipsoid_lines(&s.ellipsoids);
     if let Some(z) = &s.mrpi {
         text += &listing(
             &format!(
@@ -154,6 +155,45 @@ pub fn sets(
     }
     let _ = out.write_all(text.as_bytes());
     Ok(())
+}
+
+/// The controllers of an interpolation over ellipsoids with their ellipsoids, one
+/// paragraph each (empty for other laws).
+pub(crate) fn ellipsoid_lines(list: &[crate::sets::ControllerEllipsoid]) -> String {
+    let mut text = String::new();
+    if list.is_empty() {
+        return text;
+    }
+    text += &format!(
+        "invariant ellipsoids E(P_i) = {{x : x'P_i^-1 x <= 1}} of the {} controllers; the law's \
+         domain is their convex hull\n",
+        list.len()
+    );
+    for (i, e) in list.iter().enumerate() {
+        let how = match (e.given, e.contraction) {
+            (true, Some(t)) => {
+                format!("given; the auxiliary gain H contracts it by the factor 1 - {t:.3e}")
+            }
+            (true, None) => "given; invariant, inside X, K E(P) inside U".to_string(),
+            (false, _) => format!("LMI ({}), max trace {:.4}", e.equation(), e.trace),
+        };
+        text += &format!(
+            "  controller {} ({}): E(P_{}) {how}\n    K = {}\n    P = {}\n",
+            i + 1,
+            if e.saturated {
+                "u = sat(K x)"
+            } else {
+                "u = K x"
+            },
+            i + 1,
+            fmt_row_matrix(&e.gain),
+            fmt_row_matrix(&e.p),
+        );
+        if let Some(h) = &e.auxiliary_gain {
+            text += &format!("    H = {}\n", fmt_row_matrix(h));
+        }
+    }
+    text
 }
 
 fn fmt_row_matrix(m: &nalgebra::DMatrix<f64>) -> String {

@@ -134,6 +134,7 @@ impl Prepared {
             _ => match self.law.kind {
                 LawKind::Mpc { .. } | LawKind::InterpolatingQp => "QP per step".into(),
                 LawKind::Vertex => "cone search per step".into(),
+                LawKind::InterpolatingEllipsoids => "second-order cone program per step".into(),
                 _ => "LP per step".into(),
             },
         }
@@ -241,7 +242,34 @@ pub fn simulate(path: &Path, o: &Options<'_>, out: &mut dyn Write) -> Result<(),
         "constraint violations: X {} (worst excess {:.3e}), U {} (worst excess {:.3e})\n",
         t.x_violations.count, t.x_violations.worst, t.u_violations.count, t.u_violations.worst
     );
-    if let Some(c) = &t.c {
+    if let (Some(c), Some(l)) = (&t.c, &t.lambda) {
+        // The c* of an interpolation over ellipsoids is its Lyapunov function.
+        let v = match l.first().map_or(0, Vec::len) {
+            0..=2 => "λ_2".to_string(),
+            3 => "λ_2 + λ_3".to_string(),
+            s => format!("λ_2 + … + λ_{s}"),
+        };
+        s += &format!(
+            "V = {v} (Lyapunov function (4.92) of the interpolation over ellipsoids, shown as \
+             c*): V(0) = {:.4}, V({}) = {:.4}, largest increase {:.3e}: {}\n",
+            c[0],
+            c.len() - 1,
+            c[c.len() - 1],
+            t.c_largest_increase.unwrap_or(0.0),
+            if t.c_non_increasing == Some(true) {
+                "non-increasing"
+            } else {
+                "INCREASES"
+            }
+        );
+        for (k, lk) in l.iter().enumerate().take(10) {
+            let vals: Vec<String> = lk.iter().map(|v| format!("{v:.4}")).collect();
+            s += &format!("  λ({k:>3}) = [{}]\n", vals.join(" "));
+        }
+        if l.len() > 10 {
+            s += &format!("  … ({} steps more in --csv)\n", l.len() - 10);
+        }
+    } else if let Some(c) = &t.c {
         s += &format!(
             "c*: c*(0) = {:.4}, c*({}) = {:.4}, largest increase {:.3e}: {}\n",
             c[0],

@@ -287,6 +287,13 @@ pub fn check_implicit_emittable(p: &Problem) -> Result<(), CodegenError> {
         (LawKind::Vertex, Some(OuterController::Vertex { .. })) => "LP",
         (LawKind::Mpc { .. }, _) => "QP",
         (LawKind::InterpolatingQp, _) if !p.controllers.is_empty() => "QP",
+        (LawKind::InterpolatingEllipsoids, _) => {
+            return refuse(
+                "(the interpolation over ellipsoids has no polyhedral explicit form, and its \
+                 embedded second-order cone solver is not written yet: no embedded solver in \
+                 this version); run it in process with icgen simulate",
+            )
+        }
         _ => {
             return refuse(
                 "(vertex, interpolating-lp, interpolating-qp and mpc have an embedded solver; \

@@ -9,8 +9,9 @@ use serde::Serialize;
 use super::{
     decrease_gains, explicit_interpolating_law, explicit_mpc_law, explicit_qp_interpolation_law,
     explicit_saturated_law, explicit_two_level_law, given_iss_matrix, given_lyapunov_matrix,
-    iss_matrix, lyapunov_matrix, vertex_control_towards, InterpolationCost, IssData, LawError,
-    LyapunovMatrix, MpcProblem, OuterLaw, QpInterpolation, Terminal, VertexControl,
+    iss_matrix, lyapunov_matrix, vertex_control_towards, EllipsoidInterpolation, InterpolationCost,
+    IssData, LawError, LyapunovMatrix, MpcProblem, OuterLaw, QpInterpolation, Terminal,
+    VertexControl,
 };
 use crate::geometry::{GeometryError, Polytope};
 use crate::model::{Rescale, Scaling};
@@ -49,6 +50,9 @@ pub struct ProblemLaw {
     /// controllers, solved online by the implicit law and multiparametrically for the
     /// explicit one.
     pub qp_interpolation: Option<QpInterpolation>,
+    /// The interpolation over ellipsoids (4.94) of an `interpolating-ellipsoids` law,
+    /// solved online (it has no explicit form).
+    pub ellipsoid_interpolation: Option<EllipsoidInterpolation>,
 }
 
 impl ProblemLaw {
@@ -92,7 +96,7 @@ impl ProblemLaw {
         p: &Problem,
         sets: &ProblemSets,
     ) -> Result<Option<InterpolationCost>, LawError> {
-        if p.controllers.is_empty() {
+        if p.controllers.is_empty() || p.law.kind != LawKind::InterpolatingQp {
             return Ok(None);
         }
         let Some(iss) = &p.iss else {
@@ -160,6 +164,24 @@ impl ProblemLaw {
         }
         if let (LawKind::InterpolatingQp, Some(cost)) = (p.law.kind, cost) {
             return Self::compute_qp_interpolation(p, sets, cost);
+        }
+        if p.law.kind == LawKind::InterpolatingEllipsoids {
+            let law = EllipsoidInterpolation::try_new(
+                sets.ellipsoids.clone(),
+                p.system.u_box().cloned(),
+            )?;
+            return Ok(ProblemLaw {
+                kind: p.law.kind,
+                outer: None,
+                inner_gain: sets.inner_gain.clone(),
+                intermediate: None,
+                unmerged: None,
+                explicit: None,
+                certificate: None,
+                mpc: None,
+                qp_interpolation: None,
+                ellipsoid_interpolation: Some(law),
+            });
         }
         let tol = &p.tol;
         let sys = &p.system;
@@ -250,6 +272,7 @@ impl ProblemLaw {
             certificate,
             mpc: None,
             qp_interpolation: None,
+            ellipsoid_interpolation: None,
         })
     }
 
@@ -312,6 +335,7 @@ impl ProblemLaw {
             certificate,
             mpc: None,
             qp_interpolation: None,
+            ellipsoid_interpolation: None,
         })
     }
 
@@ -506,6 +530,7 @@ impl Rescale for ProblemLaw {
             certificate: self.certificate.rescale(s),
             mpc: self.mpc.rescale(s),
             qp_interpolation: self.qp_interpolation.rescale(s),
+            ellipsoid_interpolation: self.ellipsoid_interpolation.rescale(s),
         }
     }
 }

@@ -81,6 +81,16 @@ pub enum LawError {
         #[source]
         source: SolverError,
     },
+    /// The decomposition (4.94)/(5.87) of the interpolation over ellipsoids at one state
+    /// failed other than by infeasibility (which is [`LawError::OutsideDomain`]).
+    #[error("the decomposition over the ellipsoids (4.94) at x = {x:?} failed: {source}")]
+    EllipsoidDecomposition {
+        /// The state (length nx).
+        x: Vec<f64>,
+        /// The solver's failure.
+        #[source]
+        source: SolverError,
+    },
     /// The critical regions of the explicit QP interpolation could not be computed.
     #[error("explicit interpolating control via QP: {0}")]
     InterpolationMpqp(#[source] MpqpError),

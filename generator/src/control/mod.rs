@@ -5,6 +5,7 @@
 //! (Alg. 4.3) and explicit (multiparametric QP).
 
 mod design;
+mod ellipsoid_interpolation;
 mod error;
 mod explicit;
 mod explicit_mpc;
@@ -18,6 +19,7 @@ mod vertex;
 mod vertex_lp;
 
 pub use design::ProblemLaw;
+pub use ellipsoid_interpolation::{EllipsoidInterpolation, EllipsoidStep};
 pub use error::LawError;
 pub use explicit::{explicit_interpolating_law, explicit_two_level_law};
 pub use explicit_mpc::{explicit_mpc_law, MPC_MAX_EXPLORED, MPC_MAX_REGIONS};

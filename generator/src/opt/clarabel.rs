@@ -21,6 +21,8 @@ pub(crate) enum Cone {
     Nonnegative(usize),
     /// Three rows `(a, b, c)` with `b > 0, b·exp(a / b) <= c`.
     Exponential,
+    /// `d` rows `(t, z)` with `t >= ‖z‖` (the second-order cone).
+    SecondOrder(usize),
     /// The upper triangle of a d×d symmetric matrix, column by column, off-diagonal
     /// entries scaled by √2: `d(d+1)/2` rows that form a PSD matrix.
     PsdTriangle(usize),
@@ -158,6 +160,7 @@ pub(crate) fn solve_with_quadratic(
             Cone::Zero(k) => SupportedConeT::ZeroConeT(k),
             Cone::Nonnegative(k) => SupportedConeT::NonnegativeConeT(k),
             Cone::Exponential => SupportedConeT::ExponentialConeT(),
+            Cone::SecondOrder(d) => SupportedConeT::SecondOrderConeT(d),
             Cone::PsdTriangle(d) => SupportedConeT::PSDTriangleConeT(d),
         })
         .collect();

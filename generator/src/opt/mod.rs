@@ -17,6 +17,9 @@
 //!   process (their oracle, and the cold basis and cap of emitted laws);
 //! - `growing_lp`: many objectives over a row set that only grows, warm-started (the
 //!   redundancy removal of large polytopes);
+//! - [`ellipsoid_hull`]: the decomposition of a state over a convex hull of ellipsoids
+//!   (4.94), the online problem of interpolation over ellipsoids (second-order cones,
+//!   by Clarabel);
 //! - [`sdp`]: the LMI modeller of the book's ellipsoid designs;
 //! - `clarabel`: the one file that talks to Clarabel (data assembly, settings, the
 //!   mapping of its statuses onto [`SolverError`]).
@@ -25,6 +28,7 @@
 //! caps in [`mpqp::MpqpError`].
 
 mod clarabel;
+pub mod ellipsoid_hull;
 pub mod embedded_lp;
 mod error;
 pub(crate) mod growing_lp;

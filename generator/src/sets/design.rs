@@ -5,7 +5,10 @@
 use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 
-use super::ellipsoid::{saturated_ellipsoid, SaturatedEllipsoid};
+use super::ellipsoid::{
+    given_invariant_ellipsoid, given_saturated_ellipsoid, invariant_ellipsoid, saturated_ellipsoid,
+    SaturatedEllipsoid,
+};
 use super::{
     admissible_set, controlled_invariant_set, minimal_rpi_outer, omega_max, omega_s, omega_s_h,
     AtCap, ControlledSet, InvariantSet, MinimalRpi, Observer, SetError, SetOptions,
@@ -49,8 +52,60 @@ pub struct ProblemSets {
     /// Controllers 2..s of a QP interpolation (`[[controller]]`): each gain K_i (given
     /// or LQR) with Ω_i, its maximal (robust) admissible set (Procedure 2.2).
     pub controllers: Vec<ControllerSet>,
+    /// Controllers 1..s of an interpolation over ellipsoids, each with its invariant
+    /// ellipsoid (empty for other laws).
+    pub ellipsoids: Vec<ControllerEllipsoid>,
     /// Optional figures that could not be computed, and why (the sets above are valid).
     pub notes: Vec<String>,
+}
+
+/// One controller of an interpolation over ellipsoids (Sect. 4.7, 5.6) with its
+/// invariant ellipsoid E(P_i).
+#[derive(Clone, Debug, Serialize)]
+pub struct ControllerEllipsoid {
+    /// The gain K_i.
+    pub gain: DMatrix<f64>,
+    /// `u = sat(K_i x)` (E(P_i) of (2.55)) rather than `u = K_i x` (E(P_i) of (2.29)).
+    pub saturated: bool,
+    /// P_i of `E(P_i) = {x : xᵀP_i⁻¹x <= 1}`, robustly invariant for the controller,
+    /// inside X, with admissible inputs.
+    pub p: DMatrix<f64>,
+    /// The auxiliary gain H_i of a saturated controller (Theorem 2.3): `H_i E(P_i) ⊆ U`
+    /// and (2.54) holds.
+    pub auxiliary_gain: Option<DMatrix<f64>>,
+    /// P_i was given (`ellipsoid = [[...]]`) rather than designed.
+    pub given: bool,
+    /// trace P_i (in the units of law.toml, where it was designed).
+    pub trace: f64,
+    /// For a given P_i of a saturated controller: the largest t with
+    /// `A_c E(P_i) ⊆ (1 - t) E(P_i)` over the closed-loop vertices with H_i (> 0:
+    /// contractive; >= -1e-7: invariant to rounding).
+    pub contraction: Option<f64>,
+}
+
+impl ControllerEllipsoid {
+    /// The equation E(P_i) comes from: "2.55" (saturated) or "2.29" (linear).
+    pub fn equation(&self) -> &'static str {
+        if self.saturated {
+            "2.55"
+        } else {
+            "2.29"
+        }
+    }
+
+    /// The JSON object of `icgen sets --json` and `icgen law --json` (matrices as rows).
+    pub fn to_json(&self) -> serde_json::Value {
+        serde_json::json!({
+            "P": rows_of(&self.p),
+            "gain": rows_of(&self.gain),
+            "saturated": self.saturated,
+            "auxiliary_gain": self.auxiliary_gain.as_ref().map(rows_of),
+            "given": self.given,
+            "trace": self.trace,
+            "contraction": self.contraction,
+            "equation": self.equation(),
+        })
+    }
 }
 
 /// A further controller of a QP interpolation and its invariant set.
@@ -89,7 +144,9 @@ impl ProblemSets {
         let mut sets =
             Self::compute_normalised(&p.rescale(&units), p, &units, omega_in_units, observer)?;
         sets.units = units.clone();
-        Ok(sets.rescale(&units.inverse()))
+        let mut sets = sets.rescale(&units.inverse());
+        sets.ellipsoids = controller_ellipsoids(p)?;
+        Ok(sets)
     }
 
     /// The units the sets and the law are computed in: those of X, U and W
@@ -243,7 +300,10 @@ impl ProblemSets {
             None => {}
         }
         let mut controllers = Vec::with_capacity(p.controllers.len());
-        for (i, c) in p.controllers.iter().enumerate() {
+        // The controllers of an interpolation over ellipsoids have ellipsoids, not Ω_i
+        // (designed in the units of law.toml by `controller_ellipsoids`).
+        let polyhedral = p.law.kind != LawKind::InterpolatingEllipsoids;
+        for (i, c) in p.controllers.iter().enumerate().filter(|_| polyhedral) {
             let gain = controller_gain(p, &c.gain)?;
             let name = format!("the gain of controller[{}]", i + 1);
             if !c.saturated {
@@ -291,6 +351,7 @@ impl ProblemSets {
             omega_s_h: omega_s_h_set,
             mrpi,
             controllers,
+            ellipsoids: Vec::new(),
             notes,
         })
     }
@@ -350,6 +411,10 @@ impl ProblemSets {
                 "ellipsoid".into(),
                 json!({ "P": rows_of(&e.p), "gain": rows_of(&e.h), "equation": "2.55" }),
             );
+        }
+        if !self.ellipsoids.is_empty() {
+            let list: Vec<Value> = self.ellipsoids.iter().map(|e| e.to_json()).collect();
+            sets.insert("ellipsoids".into(), Value::Array(list));
         }
         if let Some(z) = &self.mrpi {
             let mut m = h_rep(&z.set)?;
@@ -462,9 +527,107 @@ impl Rescale for ProblemSets {
                     omega: c.omega.rescale(s),
                 })
                 .collect(),
+            ellipsoids: self.ellipsoids.iter().map(|e| e.rescale(s)).collect(),
             notes: self.notes.clone(),
         }
     }
+}
+
+impl Rescale for ControllerEllipsoid {
+    fn rescale(&self, s: &Scaling) -> Self {
+        ControllerEllipsoid {
+            gain: s.gain(&self.gain),
+            p: s.state_shape(&self.p),
+            auxiliary_gain: self.auxiliary_gain.as_ref().map(|h| s.gain(h)),
+            ..self.clone()
+        }
+    }
+}
+
+/// The controllers of an interpolation over ellipsoids with their ellipsoids, in the
+/// units of `p` (the trace objective of (2.29)/(2.55) depends on the units, and the
+/// book prints its P_i in the units of the plant): each E(P_i) designed, or given and
+/// checked. Empty for other laws.
+fn controller_ellipsoids(p: &Problem) -> Result<Vec<ControllerEllipsoid>, SetError> {
+    if p.law.kind != LawKind::InterpolatingEllipsoids {
+        return Ok(Vec::new());
+    }
+    let mut gains = vec![controller_gain(p, &p.inner)?];
+    for c in &p.controllers {
+        gains.push(controller_gain(p, &c.gain)?);
+    }
+    gains
+        .into_iter()
+        .zip(&p.ellipsoids)
+        .enumerate()
+        .map(|(i, (k, e))| {
+            let key = match i {
+                0 => "inner.ellipsoid".to_string(),
+                i => format!("controller[{i}].ellipsoid"),
+            };
+            let who = match i {
+                0 => "controller 1 ([inner])".to_string(),
+                i => format!("controller {} (controller[{i}])", i + 1),
+            };
+            let named = |e: SetError| match e {
+                SetError::NoInvariantEllipsoid(m) => {
+                    SetError::NoInvariantEllipsoid(format!("{who}: {m}"))
+                }
+                e => e,
+            };
+            let tol = &p.tol;
+            Ok(match (e.saturated, &e.given) {
+                (true, None) => {
+                    let s = saturated_ellipsoid(&p.system, &k, tol).map_err(named)?;
+                    ControllerEllipsoid {
+                        gain: k,
+                        saturated: true,
+                        trace: s.trace,
+                        p: s.p,
+                        auxiliary_gain: Some(s.h),
+                        given: false,
+                        contraction: None,
+                    }
+                }
+                (true, Some(given)) => {
+                    let (s, t) = given_saturated_ellipsoid(&p.system, &k, given, &key, tol)?;
+                    ControllerEllipsoid {
+                        gain: k,
+                        saturated: true,
+                        trace: s.trace,
+                        p: s.p,
+                        auxiliary_gain: Some(s.h),
+                        given: true,
+                        contraction: Some(t),
+                    }
+                }
+                (false, None) => {
+                    let l = invariant_ellipsoid(&p.system, Some(&k), false, tol).map_err(named)?;
+                    ControllerEllipsoid {
+                        gain: k,
+                        saturated: false,
+                        trace: l.trace,
+                        p: l.p,
+                        auxiliary_gain: None,
+                        given: false,
+                        contraction: None,
+                    }
+                }
+                (false, Some(given)) => {
+                    let l = given_invariant_ellipsoid(&p.system, &k, given, &key)?;
+                    ControllerEllipsoid {
+                        gain: k,
+                        saturated: false,
+                        trace: l.trace,
+                        p: l.p,
+                        auxiliary_gain: None,
+                        given: true,
+                        contraction: None,
+                    }
+                }
+            })
+        })
+        .collect()
 }
 
 /// A controller's gain: given, or the LQR gain of the nominal model.

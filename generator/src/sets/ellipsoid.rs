@@ -247,6 +247,183 @@ pub fn saturated_ellipsoid(
     })
 }
 
+/// A given ellipsoid E(P) for `u = sat(Kx)` (the book's printed P, or the user's): the
+/// auxiliary gain `H = Y P⁻¹` of (2.54) that makes E(P) contract the most, by
+/// maximising t subject to `[(1-t)P, A_c P; (A_c P)ᵀ, (1-t)P] ⪰ 0` for every model
+/// vertex and saturation pattern (`A_c P = A P + B E_j K P + B E_j⁻ Y`) and
+/// `H·E(P) ⊆ U`. E(P) ⊆ X is checked directly. Refused when no H makes E(P) invariant
+/// (`t < -LMI_ACCEPT_REL`), naming `key`; the result's `trace` is trace P and
+/// `tie_break` is `false` (nothing was maximised over P). Returns the ellipsoid and t.
+pub fn given_saturated_ellipsoid(
+    sys: &ConstrainedSystem,
+    k: &DMatrix<f64>,
+    p: &DMatrix<f64>,
+    key: &str,
+    tol: &Tol,
+) -> Result<(SaturatedEllipsoid, f64), SetError> {
+    let context = "(2.55)";
+    let (model, x) = (sys.model().vertices(), sys.x());
+    let (n, m) = (sys.nx(), sys.nu());
+    check_dim(x, n, "X", context)?;
+    check_gain(k, n, m, "K", context)?;
+    let p = given_shape(p, n, key)?;
+    let u_poly = box_polytope(sys.u_box(), m, context)?;
+    check_given_inside(&p, &DMatrix::identity(n, n), x, "X", key)?;
+    let mut sdp = Sdp::new();
+    let y_var = sdp.matrix(m, n);
+    let t = sdp.matrix(1, 1);
+    let ye = y_var.expr();
+    let shrunk = Affine::constant(p.clone()).sub(&t.expr().times(&p));
+    for v in model {
+        for mask in 0..(1usize << m) {
+            let (e, e_minus) = saturation_pattern(mask, m);
+            let acl_p =
+                Affine::constant(&(&v.a + &v.b * &e * k) * &p).add(&ye.lmul(&(&v.b * &e_minus)));
+            sdp.psd(Affine::block(&[
+                vec![shrunk.clone(), acl_p.clone()],
+                vec![acl_p.transpose(), shrunk.clone()],
+            ]));
+        }
+    }
+    containment_lmis(&mut sdp, &Affine::constant(p.clone()), &ye, &u_poly);
+    sdp.accept_reduced_accuracy(true);
+    let refused = |why: String| SetError::GivenEllipsoid {
+        key: key.into(),
+        detail: format!(
+            "E(P) is not invariant for u = sat(K x) with any auxiliary gain H (2.54): \
+                 {why}; give a smaller or differently shaped P, or leave the key out so \
+                 that icgen designs P by (2.55)"
+        ),
+    };
+    let sol = sdp
+        .solve(Sense::Maximize, &t.expr(), tol)
+        .map_err(|e| match e {
+            SolverError::Infeasible => refused("no H keeps H·E(P) inside U".into()),
+            source => SetError::Solver {
+                context: format!("{context} for the given {key}"),
+                source,
+            },
+        })?;
+    verify(
+        &sdp,
+        &sol,
+        context,
+        "maximising the contraction of the given P",
+    )?;
+    let margin = sol.objective;
+    if !(margin >= -LMI_ACCEPT_REL) {
+        return Err(refused(format!(
+            "the best H still lets E(P) grow by a factor 1 + {:.3e}",
+            -margin
+        )));
+    }
+    let y = y_var.value(&sol.x);
+    let h = right_divide(&y, &p, context)?;
+    let mut loops = Vec::new();
+    for v in model {
+        for mask in 0..(1usize << m) {
+            let (e, e_minus) = saturation_pattern(mask, m);
+            loops.push(&v.a + &v.b * (&e * k + &e_minus * &h));
+        }
+    }
+    certify_invariance(&p, &loops, context)?;
+    certify_inside(&p, &h, &u_poly, "U (through H)", context)?;
+    Ok((
+        SaturatedEllipsoid {
+            trace: p.trace(),
+            p,
+            y,
+            h,
+            k: k.clone(),
+            tie_break: false,
+        },
+        margin,
+    ))
+}
+
+/// A given ellipsoid E(P) for `u = K x`: checked to be robustly invariant (2.25),
+/// inside X (2.26) and mapped into U by K (2.28), to [`INVARIANCE_CHECK_REL`]. Refused
+/// naming `key` otherwise. The result's `trace` is trace P, `tie_break` is `false`.
+pub fn given_invariant_ellipsoid(
+    sys: &ConstrainedSystem,
+    k: &DMatrix<f64>,
+    p: &DMatrix<f64>,
+    key: &str,
+) -> Result<LinearEllipsoid, SetError> {
+    let context = "(2.29)";
+    let (model, x, u) = (sys.model().vertices(), sys.x(), sys.u());
+    let (n, m) = (sys.nx(), sys.nu());
+    check_dim(x, n, "X", context)?;
+    check_dim(u, m, "U", context)?;
+    check_gain(k, n, m, "K", context)?;
+    let p = given_shape(p, n, key)?;
+    check_given_inside(&p, &DMatrix::identity(n, n), x, "X", key)?;
+    check_given_inside(&p, k, u, "U (through K)", key)?;
+    let loops: Vec<DMatrix<f64>> = model.iter().map(|v| &v.a + &v.b * k).collect();
+    certify_invariance(&p, &loops, context).map_err(|e| SetError::GivenEllipsoid {
+        key: key.into(),
+        detail: format!("E(P) is not invariant for u = K x: {e}"),
+    })?;
+    Ok(LinearEllipsoid {
+        trace: p.trace(),
+        y: k * &p,
+        k: k.clone(),
+        p,
+        tie_break: false,
+    })
+}
+
+/// A given P checked for its shape and for being symmetric positive definite;
+/// returned symmetrised.
+fn given_shape(p: &DMatrix<f64>, n: usize, key: &str) -> Result<DMatrix<f64>, SetError> {
+    if p.shape() != (n, n) {
+        return Err(given(
+            key,
+            format!("P is {}×{}, expected {n}×{n}", p.nrows(), p.ncols()),
+        ));
+    }
+    if p.iter().any(|v| !v.is_finite()) {
+        return Err(given(key, "P has a non-finite entry".into()));
+    }
+    let asym = (p - p.transpose()).abs().max();
+    if asym > 1e-9 * p.abs().max().max(1.0) {
+        return Err(given(
+            key,
+            format!("P is not symmetric (entries differ by {asym:e})"),
+        ));
+    }
+    let p = (p + p.transpose()) * 0.5;
+    if p.clone().cholesky().is_none() {
+        return Err(given(key, "P is not positive definite".into()));
+    }
+    Ok(p)
+}
+
+/// `map · E(P) ⊆ set` for a given P, refused naming `key` (see [`certify_inside`]).
+fn check_given_inside(
+    p: &DMatrix<f64>,
+    map: &DMatrix<f64>,
+    set: &Polytope,
+    name: &str,
+    key: &str,
+) -> Result<(), SetError> {
+    certify_inside(p, map, set, name, key).map_err(|e| match e {
+        SetError::Solver {
+            source: SolverError::Numerical { status },
+            ..
+        } => given(key, format!("E(P) is not admissible: {status}")),
+        e => e,
+    })
+}
+
+/// The error of a given P, naming its key.
+fn given(key: &str, detail: String) -> SetError {
+    SetError::GivenEllipsoid {
+        key: key.into(),
+        detail,
+    }
+}
+
 /// Smallest margin of the constraints of [`saturated_ellipsoid`] at `(P, Y)`.
 pub fn saturated_ellipsoid_margin(
     sys: &ConstrainedSystem,
@@ -605,9 +782,7 @@ fn certify_inside(
             return Err(SetError::Solver {
                 context: context.into(),
                 source: SolverError::Numerical {
-                    status: format!(
-                        "the computed ellipsoid leaves {name}: row {i} has support {h} > {g}"
-                    ),
+                    status: format!("the ellipsoid leaves {name}: row {i} has support {h} > {g}"),
                 },
             });
         }

@@ -107,6 +107,15 @@ pub enum SetError {
         /// What is wrong with the input.
         detail: String,
     },
+    /// A given ellipsoid (law.toml's `ellipsoid = [[...]]`) that is not what its
+    /// controller needs: not invariant, not admissible, or not a valid P (input error).
+    #[error("{key}: {detail}")]
+    GivenEllipsoid {
+        /// The law.toml key of the given P.
+        key: String,
+        /// What is wrong, with the figures.
+        detail: String,
+    },
 }
 
 impl SetError {
@@ -115,7 +124,9 @@ impl SetError {
     pub fn is_input_error(&self) -> bool {
         matches!(
             self,
-            SetError::NotStabilising { .. } | SetError::Lqr(LqrError::NotStabilisable { .. })
+            SetError::NotStabilising { .. }
+                | SetError::Lqr(LqrError::NotStabilisable { .. })
+                | SetError::GivenEllipsoid { .. }
         )
     }
 }

@@ -14,7 +14,7 @@ mod options;
 mod saturated;
 
 pub use controlled::{controlled_invariant_set, one_step_controlled_set, ControlledSet};
-pub use design::{ControllerSet, ProblemSets};
+pub use design::{ControllerEllipsoid, ControllerSet, ProblemSets};
 pub use error::SetError;
 pub use mrpi::{minimal_rpi_outer, MinimalRpi, MRPI_ALPHA};
 pub use omega_max::{admissible_set, maximal_invariant_set, omega_max, InvariantSet};

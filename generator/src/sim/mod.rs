@@ -147,6 +147,9 @@ pub struct Trajectory {
     /// `V_1(k+1) - V_1(k) <= -x(k)ᵀQx(k) - u(k)ᵀRu(k) + θ ω(k)ᵀω(k)`, with
     /// `ω = [w, λ_2 w … λ_s w]` (Theorem 5.6); V_1 may rise near the origin, this may not.
     pub iss_bound: Option<Vec<f64>>,
+    /// λ_1(k) … λ_s(k), k = 0 … K, of an interpolation over ellipsoids (4.94), whose
+    /// c* is `λ_2 + … + λ_s`, its Lyapunov function (4.92).
+    pub lambda: Option<Vec<Vec<f64>>>,
     /// y(0), …, y(K) = C x(k), the measured outputs, for an input-output plant (whose
     /// state is made of past outputs and inputs).
     pub y: Option<Vec<Vec<f64>>>,
@@ -215,6 +218,12 @@ impl Trajectory {
         if self.lyapunov.is_some() {
             head.push("v1".into());
         }
+        let s_count = self
+            .lambda
+            .as_ref()
+            .and_then(|l| l.first())
+            .map_or(0, Vec::len);
+        head.extend((1..=s_count).map(|i| format!("lambda{i}")));
         let mut s = head.join(",") + "\n";
         for (k, x) in self.x.iter().enumerate() {
             let mut row = vec![k.to_string()];
@@ -232,6 +241,9 @@ impl Trajectory {
             });
             if let Some(v) = &self.lyapunov {
                 row.push(format!("{:e}", v[k]));
+            }
+            if let Some(l) = &self.lambda {
+                row.extend(l[k].iter().map(|v| format!("{v:e}")));
             }
             s += &(row.join(",") + "\n");
         }
@@ -310,7 +322,8 @@ impl<'a> ClosedLoop<'a> {
             None if law.explicit.is_some() => LawForm::Explicit,
             None => LawForm::Implicit,
         };
-        let implicit_qp = law.kind == LawKind::InterpolatingQp && law.qp_interpolation.is_some();
+        let implicit_qp = (law.kind == LawKind::InterpolatingQp && law.qp_interpolation.is_some())
+            || law.ellipsoid_interpolation.is_some();
         if form == LawForm::Implicit
             && !implicit_qp
             && !matches!(
@@ -400,12 +413,14 @@ impl<'a> ClosedLoop<'a> {
     }
 
     /// Input and c* at `x` (step `k` only names errors); `warm` is the working set of
-    /// the previous implicit MPC step, replaced by this step's.
+    /// the previous implicit MPC step, replaced by this step's; `lambda` receives the
+    /// λ_1 … λ_s of an interpolation over ellipsoids (whose c* is λ_2 + … + λ_s).
     fn control(
         &self,
         k: usize,
         x: &DVector<f64>,
         warm: &mut Vec<usize>,
+        lambda: &mut Option<Vec<f64>>,
     ) -> Result<(DVector<f64>, Option<f64>), SimError> {
         let tol = &self.p.tol;
         let by = self.domain().max_violation(x);
@@ -448,6 +463,14 @@ impl<'a> ClosedLoop<'a> {
                 let units = &self.sets.units;
                 let xn = units.state(x);
                 let user_input = |u: &DVector<f64>| units.inverse().input(u);
+                if let Some(ei) = &law.ellipsoid_interpolation {
+                    let step = ei
+                        .control(&xn, tol)
+                        .map_err(|source| SimError::Law { step: k, source })?;
+                    let c = step.outer_weight();
+                    *lambda = Some(step.lambda);
+                    return Ok((user_input(&step.u), Some(c)));
+                }
                 if let Some(qi) = &law.qp_interpolation {
                     let step = qi
                         .control(&xn, warm, tol)
@@ -568,6 +591,7 @@ impl<'a> ClosedLoop<'a> {
             c_largest_increase: None,
             lyapunov: None,
             iss_bound: None,
+            lambda: None,
             y: None,
         };
         let qp_interpolation = self.normalised_qp_interpolation();
@@ -584,14 +608,19 @@ impl<'a> ClosedLoop<'a> {
         let mut cs = Vec::with_capacity(steps + 1);
         let mut has_c = true;
         let mut warm = Vec::new();
+        let mut lambdas = Vec::new();
         for k in 0..=steps {
             t.x_violations.record(self.p.system.x(), &x, tol);
             if t.entered_omega_max.is_none() && omega_max.contains_point(&x, tol) {
                 t.entered_omega_max = Some(k);
             }
             let started = std::time::Instant::now();
-            let (u, c) = self.control(k, &x, &mut warm)?;
+            let mut lambda = None;
+            let (u, c) = self.control(k, &x, &mut warm, &mut lambda)?;
             times.record(started.elapsed());
+            if let Some(l) = lambda {
+                lambdas.push(l);
+            }
             if let Some(qi) = &qp_interpolation {
                 // Outside the timed evaluation: a figure of the run, not of the law.
                 let step = qi
@@ -650,6 +679,9 @@ impl<'a> ClosedLoop<'a> {
         }
         if qp_interpolation.is_some() {
             t.lyapunov = Some(v1);
+        }
+        if !lambdas.is_empty() {
+            t.lambda = Some(lambdas);
         }
         if iss.is_some() {
             t.iss_bound = Some(iss_bound);

@@ -5,7 +5,8 @@ use nalgebra::DMatrix;
 use super::check::{definite, shape, to_matrix};
 use super::error::{dimension, invalid, missing, SpecError};
 use super::problem::{
-    InnerController, IssSettings, LawKind, LawSettings, OuterController, QpController,
+    EllipsoidSettings, InnerController, IssSettings, LawKind, LawSettings, OuterController,
+    QpController,
 };
 use super::raw::{RawController, RawInner, RawIss, RawLaw, RawLqr, RawOuter};
 use super::MAX_HORIZON;
@@ -446,6 +447,33 @@ pub(crate) fn law(
             }
             LawKind::InterpolatingQp
         }
+        "interpolating-ellipsoids" => {
+            if outer.is_some() {
+                return Err(invalid(
+                    "outer",
+                    "law.kind = \"interpolating-ellipsoids\" interpolates between [inner] \
+                     (controller 1) and the [[controller]] tables, each with its invariant \
+                     ellipsoid; remove [outer] and give its gain as a [[controller]] table",
+                ));
+            }
+            if controllers == 0 {
+                return Err(missing(
+                    "controller",
+                    "law.kind = \"interpolating-ellipsoids\" needs at least two controllers: \
+                     [inner] (controller 1, the performance controller) and one or more \
+                     [[controller]] tables with gain = [[...]] or lqr = { Q, R }",
+                ));
+            }
+            if raw.explicit == Some(true) {
+                return Err(invalid(
+                    "law.explicit",
+                    "is true, but the interpolation over ellipsoids has no polyhedral explicit \
+                     form (its cells are bounded by quadrics); set law.explicit = false or \
+                     leave it out",
+                ));
+            }
+            LawKind::InterpolatingEllipsoids
+        }
         "mpc" => {
             let h = raw.horizon.ok_or_else(|| {
                 missing("law.horizon", "kind = \"mpc\" needs horizon = N (the prediction horizon, N >= 1)")
@@ -473,17 +501,22 @@ pub(crate) fn law(
             return Err(invalid(
                 "law.kind",
                 format!(
-                    "expected one of \"vertex\", \"interpolating-lp\", \"interpolating-two-level\", \"interpolating-qp\", \"mpc\"; found \"{other}\""
+                    "expected one of \"vertex\", \"interpolating-lp\", \"interpolating-two-level\", \"interpolating-qp\", \"interpolating-ellipsoids\", \"mpc\"; found \"{other}\""
                 ),
             ))
         }
     };
-    if controllers > 0 && kind != LawKind::InterpolatingQp {
+    if controllers > 0
+        && !matches!(
+            kind,
+            LawKind::InterpolatingQp | LawKind::InterpolatingEllipsoids
+        )
+    {
         return Err(invalid(
             "controller",
             format!(
                 "[[controller]] tables are only used with law.kind = \"interpolating-qp\" \
-                 (found \"{kind_str}\")"
+                 or \"interpolating-ellipsoids\" (found \"{kind_str}\")"
             ),
         ));
     }
@@ -508,7 +541,91 @@ pub(crate) fn law(
     }
     Ok(LawSettings {
         kind,
-        explicit: raw.explicit.unwrap_or(true),
+        explicit: raw
+            .explicit
+            .unwrap_or(kind != LawKind::InterpolatingEllipsoids),
         merge: raw.merge.unwrap_or(true),
     })
+}
+
+/// The ellipsoid of each controller of an interpolation over ellipsoids (`[inner]`
+/// first, then the `[[controller]]` tables), and the keys of other laws that it does
+/// not use; for other laws, the check that no ellipsoid key is given.
+pub(crate) fn ellipsoid_settings(
+    kind: LawKind,
+    raw_inner: &RawInner,
+    raw_controllers: &[RawController],
+    nx: usize,
+    tol: &Tol,
+) -> Result<Vec<EllipsoidSettings>, SpecError> {
+    let keys = std::iter::once((
+        "inner".to_string(),
+        raw_inner.saturated,
+        raw_inner.ellipsoid.as_ref(),
+    ))
+    .chain(raw_controllers.iter().enumerate().map(|(i, c)| {
+        (
+            format!("controller[{}]", i + 1),
+            c.saturated,
+            c.ellipsoid.as_ref(),
+        )
+    }));
+    if kind != LawKind::InterpolatingEllipsoids {
+        if raw_inner.saturated.is_some() {
+            return Err(invalid(
+                "inner.saturated",
+                "is only used with law.kind = \"interpolating-ellipsoids\" (controller 1 of \
+                 the other laws is linear, u = K x); remove it",
+            ));
+        }
+        for (key, _, given) in keys {
+            if given.is_some() {
+                return Err(invalid(
+                    format!("{key}.ellipsoid"),
+                    "is only used with law.kind = \"interpolating-ellipsoids\" (the invariant \
+                     ellipsoid E(P) of that controller); remove it",
+                ));
+            }
+        }
+        return Ok(Vec::new());
+    }
+    for (i, c) in raw_controllers.iter().enumerate() {
+        let key = format!("controller[{}]", i + 1);
+        for (name, given, why) in [
+            ("weights", c.weights.is_some(), "the weights of the QP interpolation's decrease condition (4.60)"),
+            ("lyapunov", c.lyapunov.is_some(), "the Lyapunov matrix of the QP interpolation; give the ellipsoid's P as ellipsoid = [[...]]"),
+            ("auxiliary_gain", c.auxiliary_gain.is_some(), "the auxiliary gain H: icgen computes the H that makes E(P) contract the most, with the ellipsoid"),
+        ] {
+            if given {
+                return Err(invalid(
+                    format!("{key}.{name}"),
+                    format!("is not used by law.kind = \"interpolating-ellipsoids\" ({why}); remove it"),
+                ));
+            }
+        }
+    }
+    keys.map(|(key, saturated, given)| {
+        let given = given
+            .map(|p| {
+                let ekey = format!("{key}.ellipsoid");
+                let m = to_matrix(&ekey, p)?;
+                if m.nrows() != nx || m.ncols() != nx {
+                    return Err(dimension(
+                        &ekey,
+                        format!(
+                            "is {} but the state has {nx} components, so P must be {nx}×{nx}",
+                            shape(&m)
+                        ),
+                    ));
+                }
+                definite(&ekey, &m, true, tol)?;
+                Ok(m)
+            })
+            .transpose()?;
+        Ok(EllipsoidSettings {
+            saturated: saturated.unwrap_or(false),
+            given,
+        })
+    })
+    .collect()
 }

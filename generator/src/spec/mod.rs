@@ -43,8 +43,8 @@ use serde::Deserialize;
 pub(crate) use error::render as render_key_message;
 pub use error::SpecError;
 pub use problem::{
-    CodegenSettings, InnerController, IssSettings, LawKind, LawSettings, OutOfDomain,
-    OuterController, Problem, QpController, Real,
+    CodegenSettings, EllipsoidSettings, InnerController, IssSettings, LawKind, LawSettings,
+    OutOfDomain, OuterController, Problem, QpController, Real,
 };
 pub use raw::LawFile;
 pub use signals::{Signal, Signals};

@@ -42,6 +42,11 @@ pub struct Problem {
     pub signals: super::Signals,
     /// The ISS cost of a QP interpolation (`[law.iss]`, Sect. 5.5), when given.
     pub iss: Option<IssSettings>,
+    /// The ellipsoid of each controller 1..s of an interpolation over ellipsoids
+    /// (`law.kind = "interpolating-ellipsoids"`; empty for other laws): controller 1
+    /// from `[inner]`, 2..s from `[[controller]]` (whose gains are in
+    /// [`Problem::controllers`]).
+    pub ellipsoids: Vec<EllipsoidSettings>,
     /// The law to build.
     pub law: LawSettings,
     /// Options of the emitted code.
@@ -93,6 +98,14 @@ impl Rescale for Problem {
             },
             controllers: self.controllers.iter().map(|c| c.rescale(s)).collect(),
             iss: self.iss.as_ref().map(|i| i.rescale(s)),
+            ellipsoids: self
+                .ellipsoids
+                .iter()
+                .map(|e| EllipsoidSettings {
+                    saturated: e.saturated,
+                    given: e.given.as_ref().map(|p| s.state_shape(p)),
+                })
+                .collect(),
             signals: self.signals.clone(),
             outer: self.outer.as_ref().map(|o| match o {
                 OuterController::Saturated {
@@ -168,6 +181,19 @@ impl Rescale for QpController {
     }
 }
 
+/// How the invariant ellipsoid E(P_i) of one controller of an interpolation over
+/// ellipsoids is obtained.
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct EllipsoidSettings {
+    /// `u = sat(K_i x)` with E(P_i) of (2.55) (box U), rather than `u = K_i x` with
+    /// E(P_i) of (2.29) (`K_i E(P_i) ⊆ U`).
+    pub saturated: bool,
+    /// A given P_i (n×n, symmetric positive definite) instead of the designed one; it
+    /// is checked (and, when saturated, given the auxiliary gain H_i that contracts it
+    /// the most).
+    pub given: Option<DMatrix<f64>>,
+}
+
 /// `[law.iss]` after validation: the weights of the ISS cost (5.67), the structure of
 /// its P, and a given P.
 #[derive(Clone, Debug, Serialize, PartialEq)]
@@ -230,6 +256,9 @@ pub enum LawKind {
     },
     /// Interpolating control via QP (Sect. 4.5).
     InterpolatingQp,
+    /// Interpolation over the convex hull of invariant ellipsoids (Sect. 4.7, 5.6),
+    /// implicit only: the conic problem (4.94)/(5.87) at every step.
+    InterpolatingEllipsoids,
     /// MPC with a quadratic cost (Sect. 3.3), the comparison peer.
     Mpc {
         /// Prediction horizon N, `1 <= N <= MAX_HORIZON`.
@@ -258,6 +287,7 @@ impl LawKind {
             LawKind::InterpolatingLp => "interpolating-lp",
             LawKind::InterpolatingTwoLevel { .. } => "interpolating-two-level",
             LawKind::InterpolatingQp => "interpolating-qp",
+            LawKind::InterpolatingEllipsoids => "interpolating-ellipsoids",
             LawKind::Mpc { .. } => "mpc",
         }
     }

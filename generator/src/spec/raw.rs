@@ -192,6 +192,13 @@ pub struct RawInner {
     pub gain: Option<RawMatrix>,
     /// `lqr`: LQR weights; the gain is computed from the nominal (first) model vertex.
     pub lqr: Option<RawLqr>,
+    /// `saturated`: for `law.kind = "interpolating-ellipsoids"`, controller 1 is
+    /// `u = sat(K_1 x)` with its ellipsoid of (2.55) (default false: `u = K_1 x` with
+    /// its ellipsoid of (2.29)).
+    pub saturated: Option<bool>,
+    /// `ellipsoid`: for `law.kind = "interpolating-ellipsoids"`, a given n×n P_1 of the
+    /// invariant ellipsoid E(P_1) instead of the designed one.
+    pub ellipsoid: Option<RawMatrix>,
 }
 
 /// `lqr = { Q = [[...]], R = [[...]] }`.
@@ -227,6 +234,9 @@ pub struct RawController {
     /// `lyapunov`: a given n×n P_i (symmetric positive definite, satisfying (4.61) or
     /// (5.25)) instead of the one computed by (4.62)/(5.26).
     pub lyapunov: Option<RawMatrix>,
+    /// `ellipsoid`: for `law.kind = "interpolating-ellipsoids"`, a given n×n P_i of the
+    /// invariant ellipsoid E(P_i) instead of the designed one.
+    pub ellipsoid: Option<RawMatrix>,
 }
 
 /// `[outer]`.

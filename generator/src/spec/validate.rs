@@ -3,7 +3,7 @@
 use nalgebra::{DMatrix, DVector};
 
 use super::check::{bounded, c_identifier, finite, to_vector};
-use super::controllers::{inner, iss, law, outer, qp_controllers};
+use super::controllers::{ellipsoid_settings, inner, iss, law, outer, qp_controllers};
 use super::error::{invalid, missing, numerical, SpecError};
 use super::plant::plant;
 use super::problem::{
@@ -165,6 +165,30 @@ impl TryFrom<&LawFile> for Problem {
                 ));
             }
         }
+        let ellipsoids = ellipsoid_settings(law.kind, &file.inner, &file.controller, nx, &tol)?;
+        if law.kind == LawKind::InterpolatingEllipsoids {
+            if system.model().disturbance().is_some() {
+                return Err(invalid(
+                    "plant.D",
+                    "law.kind = \"interpolating-ellipsoids\" is designed for plants without \
+                     additive disturbance (Sect. 4.7, 5.6: invariant ellipsoids of \
+                     x+ = A(k)x + B(k)u); remove plant.D and constraints.w, or use an \
+                     interpolating law over polytopes",
+                ));
+            }
+            if let Some(i) = ellipsoids.iter().position(|e| e.saturated) {
+                if system.u_box().is_none() {
+                    let key = match i {
+                        0 => "inner.saturated".to_string(),
+                        i => format!("controller[{i}].saturated"),
+                    };
+                    return Err(invalid(
+                        &key,
+                        "a saturated controller saturates each input channel, so it needs U as a box (constraints.u = { lower = [...], upper = [...] })",
+                    ));
+                }
+            }
+        }
         let iss = match (&file.law.iss, law.kind) {
             (None, _) => None,
             (Some(raw), LawKind::InterpolatingQp) => {
@@ -191,6 +215,14 @@ impl TryFrom<&LawFile> for Problem {
                 "codegen.emit_coefficient",
                 "is true, but MPC has no interpolation coefficient c*; use an interpolating \
                  law or set codegen.emit_coefficient = false",
+            ));
+        }
+        if codegen.emit_coefficient && law.kind == LawKind::InterpolatingEllipsoids {
+            return Err(invalid(
+                "codegen.emit_coefficient",
+                "is true, but the interpolation over ellipsoids has no single interpolation \
+                 coefficient c* (its Lyapunov function is λ_2 + … + λ_s); set \
+                 codegen.emit_coefficient = false",
             ));
         }
         if codegen.emit_coefficient && law.kind == LawKind::InterpolatingQp {
@@ -220,6 +252,7 @@ impl TryFrom<&LawFile> for Problem {
             controllers,
             signals,
             iss,
+            ellipsoids,
             law,
             codegen,
             tol,
