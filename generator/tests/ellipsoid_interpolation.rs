@@ -7,7 +7,8 @@
 use std::process::Command;
 
 use icgen::control::{EllipsoidInterpolation, ProblemLaw};
-use icgen::opt::ellipsoid_hull::EllipsoidHull;
+use icgen::opt::ellipsoid_hull::{EllipsoidHull, BARRIER_MAX_STEPS, BARRIER_TAU_MAX};
+use icgen::opt::SolverError;
 use icgen::sets::ellipsoid::given_saturated_ellipsoid;
 use icgen::sets::{ProblemSets, Silent};
 use icgen::sim::ClosedLoop;
@@ -175,6 +176,7 @@ fn example_5_6_book_numbers() {
 fn decomposition_agrees_with_the_support_function_oracle() {
     let tol = Tol::default();
     let mut rng = SplitMix64::new(46);
+    let mut max_steps = 0;
     for name in ["ex4_6.toml", "ex5_6.toml"] {
         let p = load_problem(&example(name)).unwrap();
         let (_, law) = law_of(&p);
@@ -192,6 +194,19 @@ fn decomposition_agrees_with_the_support_function_oracle() {
             }
             let d = hull.decompose(&x, &tol).unwrap();
             assert_decomposes(hull, &x, &d.lambda, &d.pieces);
+            // The emitted kernels' barrier method: exact decomposition, weight within
+            // its gap 2s/τ of Clarabel's.
+            let b = hull.barrier_decompose(&x).unwrap();
+            let bd = &b.decomposition;
+            assert_decomposes(hull, &x, &bd.lambda, &bd.pieces);
+            let gap = 2.0 * shapes.len() as f64 / BARRIER_TAU_MAX;
+            assert!(
+                (bd.outer_weight() - d.outer_weight()).abs() <= gap + 1e-7,
+                "{name} at {x}: barrier {} against Clarabel {}",
+                bd.outer_weight(),
+                d.outer_weight()
+            );
+            max_steps = max_steps.max(b.steps);
             let oracle = oracle_outer_weight(&shapes, &x);
             assert!(
                 (d.outer_weight() - oracle).abs() < 2e-6,
@@ -201,7 +216,12 @@ fn decomposition_agrees_with_the_support_function_oracle() {
         }
         let far = DVector::from_row_slice(&[30.0, 30.0]);
         assert!(hull.decompose(&far, &tol).is_err());
+        assert_eq!(hull.barrier_decompose(&far), Err(SolverError::Infeasible));
     }
+    assert!(
+        max_steps < BARRIER_MAX_STEPS / 2,
+        "{max_steps} Newton steps"
+    );
 }
 
 /// A random plant with two random gains: the controllers' ellipsoids by (2.55), and one
@@ -255,6 +275,9 @@ fn one_step_of_the_law_keeps_the_hull_and_does_not_raise_the_weight() {
             }
             let s = ei.control(&x, &tol).unwrap();
             assert_decomposes(hull, &x, &s.lambda, &s.pieces);
+            let b = hull.barrier_decompose(&x).unwrap().decomposition;
+            assert_decomposes(hull, &x, &b.lambda, &b.pieces);
+            assert!((b.outer_weight() - s.outer_weight()).abs() <= 4.0 / BARRIER_TAU_MAX + 1e-7);
             assert!(s.u.amax() <= 1.0 + 1e-12, "u = {}", s.u);
             let alpha = rng.uniform();
             let next = (&model[0].a * alpha + &model[1].a * (1.0 - alpha)) * &x

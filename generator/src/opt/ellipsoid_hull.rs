@@ -17,6 +17,31 @@
 //! absorb the equality residuals, so that `Σ r_i = x` and `Σ λ_i = 1` hold to rounding
 //! and the first piece is checked to lie in `λ_1 E(P_1)`. Inside `E(P_1)` the answer is
 //! the trivial one of Remark 4.12, `λ_1 = 1, r_1 = x`, without a solver call.
+//!
+//! [`EllipsoidHull::barrier_decompose`] is the method of the emitted kernels, in
+//! process (their specification and oracle): a log-barrier method on the dual
+//!
+//! ```text
+//! maximise  dᵀx + μ   s.t.  μ + sqrt(dᵀP_i d) <= c_i   (c_1 = 0, c_i = 1 for i >= 2)
+//! ```
+//!
+//! over (d, μ) ∈ R^{n+1}, which has a strictly feasible start `(0, -1)` everywhere, so
+//! no phase 1: minimise `f_τ = -τ(dᵀx + μ) - Σ log q_i`, `q_i = (c_i - μ)² - dᵀP_i d`,
+//! by damped Newton steps (`1/(1+δ)` with δ the Newton decrement, full steps once
+//! δ <= 1/4: the barrier is self-concordant, so the damped step stays feasible and
+//! needs no logarithm), raising τ by [`BARRIER_GROWTH`] whenever δ <= [`BARRIER_CENTRED`],
+//! up to [`BARRIER_TAU_MAX`], where it centres to δ <= [`BARRIER_FINAL_CENTRED`]. At a centre, `λ_i = 2(c_i - μ)/(τ q_i)` and
+//! `r_i = 2 P_i d/(τ q_i)` satisfy `Σ r_i = x`, `Σ λ_i = 1` (the stationarity of f_τ),
+//! each `r_i / λ_i = P_i d/(c_i - μ)` strictly inside E(P_i), with duality gap
+//! `2s/τ`; the first piece then takes the residuals as above. A dual point with
+//! `dᵀx + μ > 1` proves x outside the hull (the primal optimum is at most 1).
+//!
+//! Why the barrier stops at τ = 10⁷: `q_i` of an active cone is of order `1/τ` and is
+//! the difference of two numbers of order 1, so λ_i carries a relative rounding error of
+//! order `ε τ`, while `r_1 / λ_1` lies only `1/τ` inside E(P_1); the residual that r_1
+//! absorbs stays below that margin while `ε τ² ≪ 1`. The price is a weight
+//! `λ_2 + … + λ_s` at most `2s·10⁻⁷` above the optimum (checked against Clarabel in
+//! the tests).
 
 use nalgebra::{DMatrix, DVector};
 
@@ -24,6 +49,32 @@ use super::clarabel::{self, Cone, ConicProgram, QuadraticTerm, Settings};
 use super::SolverError;
 use crate::tol::INTERIOR_POINT_KTRATIO;
 use crate::Tol;
+
+/// The first barrier weight τ of [`EllipsoidHull::barrier_decompose`].
+pub const BARRIER_TAU_START: f64 = 1.0;
+/// The factor τ grows by at each centre.
+pub const BARRIER_GROWTH: f64 = 10.0;
+/// The last τ: the weight is within `2s/τ` of the optimum (see the module docs).
+pub const BARRIER_TAU_MAX: f64 = 1e7;
+/// A point counts as centred when its Newton decrement is at most this.
+pub const BARRIER_CENTRED: f64 = 0.05;
+/// At the last τ the point is centred further, to this Newton decrement: the primal
+/// point of a centre is exact only at the centre (a few full Newton steps, quadratic
+/// convergence).
+pub const BARRIER_FINAL_CENTRED: f64 = 1e-7;
+/// The cap on Newton steps of one decomposition (the emitted kernels' work bound).
+pub const BARRIER_MAX_STEPS: usize = 200;
+/// The cap on step halvings when rounding makes a damped step leave the cones.
+pub const BARRIER_MAX_HALVINGS: usize = 60;
+
+/// A decomposition by [`EllipsoidHull::barrier_decompose`], with its work.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BarrierDecomposition {
+    /// The decomposition.
+    pub decomposition: HullDecomposition,
+    /// Newton steps taken (0 inside E(P_1)).
+    pub steps: usize,
+}
 
 /// The ellipsoids `E(P_1) … E(P_s)` of an interpolation, prepared for decompositions.
 #[derive(Clone, Debug, PartialEq)]
@@ -147,6 +198,146 @@ impl EllipsoidHull {
             .map(|i| DVector::from_column_slice(&sol.x[s + i * n..s + (i + 1) * n]))
             .collect();
         self.exact(x, lambda, pieces, tol)
+    }
+
+    /// The decomposition of `x` by the barrier method of the emitted kernels (see the
+    /// module docs): [`SolverError::Infeasible`] outside the hull (proved by a dual
+    /// point), [`SolverError::Numerical`] at the step cap or when the first piece does
+    /// not fit after the residuals (the kernels' fallback cases).
+    pub fn barrier_decompose(&self, x: &DVector<f64>) -> Result<BarrierDecomposition, SolverError> {
+        let (n, s) = (self.dim(), self.count());
+        if x.len() != n || x.iter().any(|v| !v.is_finite()) {
+            return Err(SolverError::BadData(format!(
+                "the state has {} entries (expected {n}) or a non-finite one",
+                x.len()
+            )));
+        }
+        if self.gauge(0, x) <= 1.0 {
+            return Ok(BarrierDecomposition {
+                decomposition: self.trivial(x),
+                steps: 0,
+            });
+        }
+        let c = |i: usize| if i == 0 { 0.0 } else { 1.0 };
+        // y = (d, μ).
+        let mut y = DVector::zeros(n + 1);
+        y[n] = -1.0;
+        let mut tau = BARRIER_TAU_START;
+        // P_i d, (c_i - μ) and q_i at y.
+        let slacks = |y: &DVector<f64>| -> Option<Vec<(DVector<f64>, f64, f64)>> {
+            let d = y.rows(0, n).into_owned();
+            (0..s)
+                .map(|i| {
+                    let v = &self.shapes[i] * &d;
+                    let head = c(i) - y[n];
+                    let q = head * head - d.dot(&v);
+                    (head > 0.0 && q > 0.0).then_some((v, head, q))
+                })
+                .collect()
+        };
+        let mut at = slacks(&y).ok_or_else(|| SolverError::Numerical {
+            status: "the barrier's start is not strictly feasible".into(),
+        })?;
+        for step in 1..=BARRIER_MAX_STEPS {
+            // Gradient and Hessian of f_τ.
+            let mut g = DVector::zeros(n + 1);
+            g.rows_mut(0, n).copy_from(&(-tau * x));
+            g[n] = -tau;
+            let mut h = DMatrix::zeros(n + 1, n + 1);
+            for (i, (v, head, q)) in at.iter().enumerate() {
+                let w = 2.0 / q;
+                for a in 0..n {
+                    g[a] += w * v[a];
+                }
+                g[n] += w * head;
+                let mut gi = DVector::zeros(n + 1);
+                gi.rows_mut(0, n).copy_from(v);
+                gi[n] = *head;
+                for a in 0..n {
+                    for b in 0..n {
+                        h[(a, b)] += w * self.shapes[i][(a, b)];
+                    }
+                }
+                h[(n, n)] -= w;
+                h.ger(w * w, &gi, &gi, 1.0);
+            }
+            let chol = h.cholesky().ok_or_else(|| SolverError::Numerical {
+                status: "the barrier's Hessian is not positive definite".into(),
+            })?;
+            let delta_y = -chol.solve(&g);
+            let decrement = (-g.dot(&delta_y)).max(0.0).sqrt();
+            if tau >= BARRIER_TAU_MAX && decrement <= BARRIER_FINAL_CENTRED {
+                return self.barrier_primal(x, &at, tau, step - 1);
+            }
+            if tau < BARRIER_TAU_MAX && decrement <= BARRIER_CENTRED {
+                tau *= BARRIER_GROWTH;
+                continue;
+            }
+            let mut alpha = if decrement > 0.25 {
+                1.0 / (1.0 + decrement)
+            } else {
+                1.0
+            };
+            let mut next = None;
+            for _ in 0..BARRIER_MAX_HALVINGS {
+                let candidate = &y + &delta_y * alpha;
+                if let Some(a) = slacks(&candidate) {
+                    next = Some((candidate, a));
+                    break;
+                }
+                alpha *= 0.5;
+            }
+            let (candidate, a) = next.ok_or_else(|| SolverError::Numerical {
+                status: "no barrier step stays inside the cones".into(),
+            })?;
+            y = candidate;
+            at = a;
+            // A strictly dual-feasible point above the primal bound 1 proves x outside.
+            if y.rows(0, n).dot(x) + y[n] > 1.0 + 1e-9 {
+                return Err(SolverError::Infeasible);
+            }
+        }
+        Err(SolverError::Numerical {
+            status: format!("the barrier method took {BARRIER_MAX_STEPS} Newton steps"),
+        })
+    }
+
+    /// The primal point of a barrier centre, with the first piece taking the residuals.
+    fn barrier_primal(
+        &self,
+        x: &DVector<f64>,
+        at: &[(DVector<f64>, f64, f64)],
+        tau: f64,
+        steps: usize,
+    ) -> Result<BarrierDecomposition, SolverError> {
+        let s = self.count();
+        let mut lambda = vec![0.0; s];
+        let mut pieces = vec![DVector::zeros(x.len()); s];
+        let mut first = x.clone();
+        let mut outer = 0.0;
+        for i in 1..s {
+            let (v, head, q) = &at[i];
+            lambda[i] = 2.0 * head / (tau * q);
+            pieces[i] = v * (lambda[i] / head);
+            outer += lambda[i];
+            first -= &pieces[i];
+        }
+        lambda[0] = 1.0 - outer;
+        let g = self.gauge(0, &first);
+        if !(lambda[0] >= 0.0 && g <= lambda[0]) {
+            return Err(SolverError::Numerical {
+                status: format!(
+                    "the first piece does not fit after the residuals: gauge {g:.3e} for λ_1 = \
+                     {:.3e}",
+                    lambda[0]
+                ),
+            });
+        }
+        pieces[0] = first;
+        Ok(BarrierDecomposition {
+            decomposition: HullDecomposition { lambda, pieces },
+            steps,
+        })
     }
 
     /// Remark 4.12: inside E(P_1), `λ_1 = 1` and `r_1 = x`.
@@ -281,6 +472,31 @@ mod tests {
         }
         assert_eq!(
             h.decompose(&dvector![2.1, 0.0], &tol),
+            Err(SolverError::Infeasible)
+        );
+    }
+
+    /// The barrier method of the kernels against the concentric-disc answer: within its
+    /// gap 2s/τ, exact decompositions, and infeasibility proved outside.
+    #[test]
+    fn barrier_method_finds_the_concentric_answer() {
+        let h = EllipsoidHull::try_new(&[disc(1.0), disc(2.0)]).unwrap();
+        for rho in [1.001, 1.2, 1.5, 1.99, 1.9999] {
+            let x = dvector![rho * 0.6, rho * 0.8];
+            let b = h.barrier_decompose(&x).unwrap();
+            let d = &b.decomposition;
+            assert!(
+                (d.outer_weight() - (rho - 1.0)).abs() <= 4.0 / BARRIER_TAU_MAX,
+                "{rho}: {d:?}"
+            );
+            let sum = &d.pieces[0] + &d.pieces[1];
+            assert!((sum - &x).norm() < 1e-14);
+            assert!(h.gauge(0, &d.pieces[0]) <= d.lambda[0]);
+            assert!(h.gauge(1, &d.pieces[1]) <= d.lambda[1]);
+            assert!(b.steps < BARRIER_MAX_STEPS, "{} steps", b.steps);
+        }
+        assert_eq!(
+            h.barrier_decompose(&dvector![2.01, 0.0]),
             Err(SolverError::Infeasible)
         );
     }
