@@ -310,30 +310,21 @@ pub fn check_implicit_emittable(p: &Problem) -> Result<(), CodegenError> {
 }
 
 /// Whether the law of `p` can be emitted as `target` (checked before the sets are
-/// computed): [`check_implicit_emittable`] for an implicit law. Every target has both
-/// embedded solvers (the Structured Text ones in `runtime-st/icgen_lp.st` and
-/// `runtime-st/icgen_qp.st`), so the target refuses no implicit law of its own.
-pub fn check_emittable(p: &Problem, target: Target) -> Result<(), CodegenError> {
+/// computed): [`check_implicit_emittable`] for an implicit law. Every target has every
+/// embedded solver (the Structured Text ones in `runtime-st/icgen_lp.st`,
+/// `runtime-st/icgen_lp_vertex_law.st` and `runtime-st/icgen_qp.st`), so the target
+/// refuses no implicit law of its own.
+pub fn check_emittable(p: &Problem, _target: Target) -> Result<(), CodegenError> {
     if p.law.explicit {
         return Ok(());
     }
-    check_implicit_emittable(p)?;
-    if target == Target::St && p.law.kind == crate::spec::LawKind::Vertex {
-        return Err(CodegenError::TargetUnsupported {
-            target: "st",
-            what: "the implicit vertex law (vertex control's LP (3.46) at x) is emitted by \
-                   --target c and --target rust; the Structured Text target does not have it \
-                   yet; use --target c or --target rust, or law.explicit = true"
-                .into(),
-        });
-    }
-    Ok(())
+    check_implicit_emittable(p)
 }
 
 /// Emits `target` code for the implicit law `l` of `p`: interpolating control via LP
 /// (4.10) with a saturated outer controller or vertex control over C_N (its LP form
 /// (3.46) over the stored vertices), solved online by the embedded LP kernel, vertex
-/// control itself (`law.kind = "vertex"`: (3.46) at x, the same kernel, C and Rust),
+/// control itself (`law.kind = "vertex"`: (3.46) at x, the same kernel),
 /// or MPC and interpolation via QP, solved online by the embedded QP kernel; `sets` are
 /// the problem's sets (Ω_max and the units), `source` the law.toml text, hashed into the
 /// banner.
@@ -379,11 +370,6 @@ pub fn generate_implicit(
     let files = match target {
         Target::C => c::render_lp(&m)?,
         Target::Rust => rust::render_lp(&m)?,
-        Target::St if m.vertex_law => {
-            return Err(CodegenError::Internal(
-                "generate_implicit reached the ST target with a vertex law, which check_emittable refuses".into(),
-            ))
-        }
         Target::St => st::render_lp(&m)?,
     };
     // The vertex law's LP is the dual of (3.46): one row v_j.y <= 1 per vertex of C_N.

@@ -20,6 +20,7 @@
 use askama::Template;
 
 use super::emission::InputSet;
+use super::lp_emission::VertexOuter;
 use super::{CodegenError, Emission, EmittedFile, LpEmission, QpEmission};
 
 /// The hand-written kernel, the body of every emitted explicit law's function block.
@@ -36,27 +37,41 @@ pub(crate) const LP_SATURATED: &str = include_str!("../../../runtime-st/icgen_lp
 /// (`runtime-c/icgen_lp_vertex.c`).
 pub(crate) const LP_VERTEX: &str = include_str!("../../../runtime-st/icgen_lp_vertex.st");
 
+/// The hand-written kernel of the implicit vertex control law (`law.kind = "vertex"`),
+/// the body of its function block (`runtime-c/icgen_lp_vertex_law.c` step by step), with
+/// [`LP_VERTEX`] in place of [`OUTER_MARKER`].
+pub(crate) const LP_VERTEX_LAW: &str = include_str!("../../../runtime-st/icgen_lp_vertex_law.st");
+
 /// The hand-written QP kernel, the body of every emitted implicit MPC and
 /// QP-interpolation law's function block (`runtime-c/icgen_qp.c` step by step).
 pub(crate) const QP_KERNEL: &str = include_str!("../../../runtime-st/icgen_qp.st");
 
 /// The line of [`LP_KERNEL`] that the outer controller's piece replaces (the place of the
-/// C's calls of `icgen_outer_part` / `icgen_outer_input`).
+/// C's calls of `icgen_outer_part` / `icgen_outer_input`), and of [`LP_VERTEX_LAW`] that
+/// [`LP_VERTEX`] replaces (the place of the C's calls of `icgen_vx_control`).
 const OUTER_MARKER: &str = "(* icgen: the outer controller *)\n";
+
+/// `host` (the file `file` of `runtime-st/`) with `piece` in place of its marker line.
+fn with_piece(host: &str, file: &str, piece: &str) -> String {
+    assert_eq!(
+        host.matches(OUTER_MARKER).count(),
+        1,
+        "bug in icgen: runtime-st/{file} has not exactly one outer controller marker"
+    );
+    host.replacen(OUTER_MARKER, piece, 1).trim_end().to_string()
+}
 
 /// The body of an implicit LP law's function block: the LP kernel with the piece of its
 /// outer controller in place of the marker line.
 fn lp_kernel(vertex: bool) -> String {
     let piece = if vertex { LP_VERTEX } else { LP_SATURATED };
-    assert_eq!(
-        LP_KERNEL.matches(OUTER_MARKER).count(),
-        1,
-        "bug in icgen: runtime-st/icgen_lp.st has not exactly one outer controller marker"
-    );
-    LP_KERNEL
-        .replacen(OUTER_MARKER, piece, 1)
-        .trim_end()
-        .to_string()
+    with_piece(LP_KERNEL, "icgen_lp.st", piece)
+}
+
+/// The body of an implicit vertex control law's function block: its kernel with vertex
+/// control's LP (3.46) in place of the marker line.
+fn vertex_law_kernel() -> String {
+    with_piece(LP_VERTEX_LAW, "icgen_lp_vertex_law.st", LP_VERTEX)
 }
 
 /// The names the emitted function block declares inside itself (its interface, its
@@ -211,6 +226,13 @@ const LOCAL_NAMES: &[&str] = &[
     "vlam",
     "vd",
     "vw",
+    // The implicit vertex control law's own names.
+    "vx_domain",
+    "vx_domain_slack",
+    "n_u_rows",
+    "u_tol",
+    "u_rows",
+    "u_rhs",
     // The QP function block's own names.
     "iterations",
     "status_solver_fallback_input_only",
@@ -702,6 +724,9 @@ fn check_prefix(prefix: &str) -> Result<(), CodegenError> {
 /// The workspace line of an implicit LP law's ST banner.
 const LP_WORKSPACE: &str = "Workspace: the function block's variable basis (the warm-start basis), kept in the instance: one instance per control loop; cold_start := TRUE resets it.";
 
+/// The workspace line of an implicit vertex control law's ST banner.
+const VERTEX_WORKSPACE: &str = "Workspace: the function block's variable vertex_basis (the warm-start basis), kept in the instance: one instance per control loop; cold_start := TRUE resets it.";
+
 /// The workspace line of an implicit QP law's ST banner.
 fn qp_workspace(m: &QpEmission) -> String {
     format!(
@@ -729,15 +754,18 @@ fn st_banner(lines: &[String], workspace: &str) -> Vec<String> {
                 workspace.to_string()
             } else if line.starts_with("Work: at most ") {
                 // The C's cap macro, `(<PREFIX>_ICGEN_LP_ITERATION_CAP)` or
-                // `(<PREFIX>_ICGEN_QP_ITERATION_CAP)`, is the ST's constant ITERATION_CAP.
-                let marker = if line.contains("_ICGEN_QP_ITERATION_CAP)") {
-                    "_ICGEN_QP_ITERATION_CAP)"
+                // `(<PREFIX>_ICGEN_QP_ITERATION_CAP)`, is the ST's constant ITERATION_CAP;
+                // the vertex law's `(<PREFIX>_ICGEN_VX_ITERATION_CAP)` its VX_ITERATION_CAP.
+                let (marker, constant) = if line.contains("_ICGEN_QP_ITERATION_CAP)") {
+                    ("_ICGEN_QP_ITERATION_CAP)", "ITERATION_CAP")
+                } else if line.contains("_ICGEN_VX_ITERATION_CAP)") {
+                    ("_ICGEN_VX_ITERATION_CAP)", "VX_ITERATION_CAP")
                 } else {
-                    "_ICGEN_LP_ITERATION_CAP)"
+                    ("_ICGEN_LP_ITERATION_CAP)", "ITERATION_CAP")
                 };
                 let line = match (line.find(marker), line.find('(')) {
                     (Some(end), Some(start)) if start < end => format!(
-                        "{}(ITERATION_CAP){}",
+                        "{}({constant}){}",
                         &line[..start],
                         &line[end + marker.len()..]
                     ),
@@ -981,9 +1009,12 @@ fn lp_tables(m: &LpEmission) -> Vec<Table> {
     t
 }
 
-/// `<prefix>.st` of an implicit LP law.
+/// `<prefix>.st` of an implicit LP law, or of the implicit vertex control law.
 pub(super) fn render_lp(m: &LpEmission) -> Result<Vec<EmittedFile>, CodegenError> {
     check_prefix(&m.prefix)?;
+    if m.vertex_law {
+        return render_vertex_law(m);
+    }
     let kernel = lp_kernel(m.vertex_outer.is_some());
     let source = LpSource {
         m,
@@ -994,6 +1025,135 @@ pub(super) fn render_lp(m: &LpEmission) -> Result<Vec<EmittedFile>, CodegenError
     };
     let text = source.render().map_err(|e| CodegenError::Template {
         template: "st/lp_law.st",
+        message: e.to_string(),
+    })?;
+    Ok(vec![EmittedFile {
+        name: format!("{}.st", m.prefix),
+        contents: text + "\n",
+    }])
+}
+
+#[derive(Template)]
+#[template(path = "st/vertex_law.st", escape = "none")]
+struct VertexSource<'a> {
+    m: &'a LpEmission,
+    banner: Vec<String>,
+    tables: Vec<Table>,
+    past_rows: usize,
+    kernel: &'a str,
+}
+
+/// The tables of an implicit vertex control law in its kernel's names and order (those
+/// of `templates/c/vertex_law.c`); a box U's rows are one unused row of zeros.
+fn vertex_law_tables(m: &LpEmission, v: &VertexOuter) -> Vec<Table> {
+    let real1 = |name, doc, v: &[f64]| Table {
+        name,
+        doc,
+        dims: vec![v.len().max(1)],
+        values: Values::Real(lines(if v.is_empty() { &[0.0] } else { v })),
+    };
+    let real2 = |name, doc, rows: &[Vec<f64>], width: usize| {
+        let rows = padded_real(rows, width);
+        Table {
+            name,
+            doc,
+            dims: vec![rows.len(), width],
+            values: Values::Real(rows),
+        }
+    };
+    let polytope_u = !m.u_rows.is_empty();
+    vec![
+        real2(
+            "vx_v",
+            "Vertex control's LP (3.46): the vertices of C_N (normalised).",
+            &v.vertices,
+            m.nx,
+        ),
+        real2(
+            "vx_u",
+            "Their control values (normalised).",
+            &v.values,
+            m.nu,
+        ),
+        Table {
+            name: "vx_cold_basis",
+            doc: "Its cold basis (vertex indices, a facet of C_N).",
+            dims: vec![v.cold_basis.len()],
+            values: Values::Index(v.index_bytes, lines(&v.cold_basis)),
+        },
+        real2(
+            "vx_domain",
+            "The domain C_N: rows (F_i, -g_i) / |(F_i, -g_i)|, at (x~, 1).",
+            &m.domain_rows,
+            m.nx + 1,
+        ),
+        real1("vx_domain_slack", "Their slack.", &m.domain_slack),
+        real1(
+            "box_lower",
+            "The domain's bounding box (normalised, with the slack).",
+            &m.box_lower,
+        ),
+        real1("box_upper", "Upper corner.", &m.box_upper),
+        real1(
+            "x_unit_inv",
+            "Units: x~ = x * x_unit_inv, u = u~ * u_unit (powers of two).",
+            &m.x_unit_inv,
+        ),
+        real1("u_unit", "u_unit.", &m.u_unit),
+        real1(
+            "u_lower",
+            if polytope_u {
+                "The bounding box of the polytope U (normalised), the last safety net."
+            } else {
+                "The box U (normalised), the last safety net."
+            },
+            &m.u_lower,
+        ),
+        real1("u_upper", "Upper bounds.", &m.u_upper),
+        real2(
+            "u_rows",
+            if polytope_u {
+                "The rows of U: u_rows.u~ <= u_rhs (normalised, unit norm)."
+            } else {
+                "Unused (U is a box)."
+            },
+            &m.u_rows,
+            m.nu,
+        ),
+        real1(
+            "u_rhs",
+            if polytope_u {
+                "u_rhs."
+            } else {
+                "Unused (U is a box)."
+            },
+            &m.u_rhs,
+        ),
+        real1(
+            "safe_input",
+            "The input for non-finite states (and outside the domain with the safe policy), in the user's units.",
+            &m.safe_input,
+        ),
+    ]
+}
+
+/// `<prefix>.st` of an implicit vertex control law (`law.kind = "vertex"`).
+fn render_vertex_law(m: &LpEmission) -> Result<Vec<EmittedFile>, CodegenError> {
+    let Some(v) = &m.vertex_outer else {
+        return Err(CodegenError::Internal(
+            "the implicit vertex control law has no vertex control tables".into(),
+        ));
+    };
+    let kernel = vertex_law_kernel();
+    let source = VertexSource {
+        m,
+        banner: st_banner(&m.banner, VERTEX_WORKSPACE),
+        tables: vertex_law_tables(m, v),
+        past_rows: m.output_feedback.as_ref().map_or(1, |of| of.past.max(1)),
+        kernel: &kernel,
+    };
+    let text = source.render().map_err(|e| CodegenError::Template {
+        template: "st/vertex_law.st",
         message: e.to_string(),
     })?;
     Ok(vec![EmittedFile {
@@ -1229,9 +1389,10 @@ mod tests {
         // Every identifier the kernel bodies assign or read is one the function block
         // declares, so a prefix cannot shadow it.
         let kernels = format!(
-            "{KERNEL}\n{}\n{}\n{QP_KERNEL}",
+            "{KERNEL}\n{}\n{}\n{}\n{QP_KERNEL}",
             lp_kernel(false),
-            lp_kernel(true)
+            lp_kernel(true),
+            vertex_law_kernel()
         );
         let mut body = String::new();
         let mut rest = kernels.as_str();
