@@ -828,7 +828,9 @@ FOR pass := 1 TO 2 DO
      * step by step, with the same operations in the same order (see that file for the
      * LP, the method and every rule). Put by the generator in place of the comment
      * line "icgen: the outer controller" of runtime-st/icgen_lp.st, whose header
-     * explains the interface; the one call of icgen_vx_control that a pass makes.
+     * explains the interface, or of runtime-st/icgen_lp_vertex_law.st (the implicit
+     * vertex control law, whose vertex_pivots is a VAR it copies to its output
+     * pivots); the one call of icgen_vx_control that a pass makes.
      * Vertex control is positively homogeneous: its part at z = (r', c) is its value at
      * r', so outer_part makes no difference here.
      *

@@ -6,20 +6,21 @@
 //! emitted C bit for bit (u, c* and status) at every equivalence test point — random
 //! states of the domain, region vertices, points on region facets and tree hyperplanes,
 //! states just and far outside the domain, huge states whose law overflows, NaN and
-//! infinities. The implicit LP and QP laws' ST (the embedded solvers of
-//! `runtime-st/icgen_lp.st` and `runtime-st/icgen_qp.st`) equals their C bit for bit
-//! too, the iteration counts included, cold and warm-started, along closed loops and
-//! with the iteration cap of the capped C builds.
+//! infinities. The implicit LP, vertex control and QP laws' ST (the embedded solvers of
+//! `runtime-st/icgen_lp.st`, `runtime-st/icgen_lp_vertex_law.st` and
+//! `runtime-st/icgen_qp.st`) equals their C bit for bit too, the iteration counts and
+//! the workspaces included, cold and warm-started, along closed loops and with the
+//! iteration cap of the capped C builds.
 
 use std::path::PathBuf;
 
-use icgen_equivalence::implicit::{convex_combination, LpReference};
+use icgen_equivalence::implicit::{convex_combination, DomainStates, LpReference, VertexReference};
 use icgen_equivalence::implicit_qp::QpReference;
 use icgen_equivalence::points::{Reference, States};
 use icgen_equivalence::st::{parse, Instance};
 use icgen_equivalence::{
     EmittedLaw, LpEvaluator, LpLaw, LpOutput, LpWarm, Output, OutputFeedbackLoop, QpEvaluator,
-    QpLaw, QpOutput, QpWarm, LAWS, LP_LAWS, OUTPUT_FEEDBACK, QP_LAWS, ST_SKIPPED,
+    QpLaw, QpOutput, QpWarm, LAWS, LP_LAWS, OUTPUT_FEEDBACK, QP_LAWS, ST_SKIPPED, VERTEX_LAWS,
 };
 
 fn st_path(dir: &str, prefix: &str) -> PathBuf {
@@ -227,25 +228,15 @@ fn st_equals_c(law: &EmittedLaw) {
 icgen_equivalence::include_per_law_tests!();
 per_law_tests!(st_equals_c);
 
-/// Every law of the registry has its ST: every explicit law, every implicit LP law and
-/// every implicit QP law (MPC and interpolation via QP); the ST target refuses only the
-/// implicit vertex control laws (law.kind = "vertex"), which the C and Rust targets
-/// emit, with a reason that names them.
+/// Every law of the registry has its ST: every explicit law, every implicit LP law,
+/// every implicit vertex control law (law.kind = "vertex") and every implicit QP law
+/// (MPC and interpolation via QP); the ST target refuses none of them.
 #[test]
 fn every_law_has_its_st() {
-    let vertex_laws = ["ex3_4_implicit", "random3_vertex_law", "vertex_diamond"];
-    for (name, why) in ST_SKIPPED {
-        assert!(
-            vertex_laws.contains(name)
-                && why.starts_with("cannot emit --target st: the implicit vertex law ")
-                && why.contains("--target c and --target rust"),
-            "{name}: {why}"
-        );
-    }
-    for name in vertex_laws {
-        assert!(ST_SKIPPED.iter().any(|(n, _)| *n == name), "{name}");
-    }
-    assert_eq!(ST_SKIPPED.len(), vertex_laws.len());
+    assert!(
+        ST_SKIPPED.is_empty(),
+        "laws the ST target refuses: {ST_SKIPPED:?}"
+    );
     let mut emitted = 0;
     for law in LAWS {
         if st_source(law).is_some() {
@@ -257,6 +248,14 @@ fn every_law_has_its_st() {
         assert!(st_path(l.dir, l.prefix).exists(), "{}: no ST", l.name);
     }
     for l in QP_LAWS {
+        assert!(st_path(l.dir, l.prefix).exists(), "{}: no ST", l.name);
+    }
+    let vertex_laws: Vec<&str> = VERTEX_LAWS.iter().map(|l| l.name).collect();
+    assert_eq!(
+        vertex_laws,
+        ["ex3_4_implicit", "vertex_diamond", "random3_vertex_law"]
+    );
+    for l in VERTEX_LAWS {
         assert!(st_path(l.dir, l.prefix).exists(), "{}: no ST", l.name);
     }
     assert!(
@@ -367,8 +366,8 @@ fn expression_names(e: &iec61131::Expression, out: &mut Vec<String>) {
     }
 }
 
-/// Every emitted ST file parses with `iec61131` (one FUNCTION_BLOCK named after the
-/// prefix), and its statements stay in the emitted subset: only assignments, IF, FOR and
+/// Every emitted ST file (explicit, implicit LP, QP and vertex control laws) parses with
+/// `iec61131` (one FUNCTION_BLOCK named after the prefix), and its statements stay in the emitted subset: only assignments, IF, FOR and
 /// EXIT (no WHILE, REPEAT, CASE, RETURN, calls or pointers), every name declared, FOR
 /// bounds that are constants, no unreachable code, and a bounded nesting depth.
 #[test]
@@ -384,6 +383,10 @@ fn emitted_st_parses_with_iec61131() {
             (l.name, l.prefix, text)
         }))
         .chain(QP_LAWS.iter().map(|l| {
+            let text = std::fs::read_to_string(st_path(l.dir, l.prefix)).unwrap();
+            (l.name, l.prefix, text)
+        }))
+        .chain(VERTEX_LAWS.iter().map(|l| {
             let text = std::fs::read_to_string(st_path(l.dir, l.prefix)).unwrap();
             (l.name, l.prefix, text)
         }));
@@ -608,7 +611,8 @@ fn refuses_what_it_cannot_emit() {
 }
 
 /// The ST of Ex. 4.1 (double), of its float variant, of the implicit LP laws of Ex. 5.2
-/// and Ex. 4.1 and of the implicit QP laws of Ex. 4.1's MPC and Ex. 4.4 is in tests/golden
+/// and Ex. 4.1, of the implicit QP laws of Ex. 4.1's MPC and Ex. 4.4 and of the implicit
+/// vertex control laws of Ex. 3.4 and of the diamond plant is in tests/golden
 /// (`ICGEN_BLESS=1` rewrites it after an intended change), and a second computation of
 /// every stage gives the bytes build.rs wrote.
 #[test]
@@ -687,6 +691,32 @@ fn emitted_st_matches_the_golden_files_and_is_deterministic() {
         let g =
             icgen::codegen::generate_implicit(&r.problem, &r.source, &r.law, &r.sets, Target::St)
                 .unwrap();
+        assert_eq!(g.files[0].contents, emitted, "{name}: a second run differs");
+    }
+    // The implicit vertex control laws of Ex. 3.4 (a box U, the clamp policy) and of the
+    // diamond plant (a polytopic U, its rows checked).
+    for name in ["ex3_4_implicit", "vertex_diamond"] {
+        let l = icgen_equivalence::vertex_law(name);
+        let file = format!("{}.st", l.prefix);
+        let emitted = std::fs::read_to_string(st_path(l.dir, l.prefix)).unwrap();
+        assert!(emitted.ends_with('\n') && !emitted.contains('\r'), "{file}");
+        let golden = golden_dir.join(&file);
+        if bless {
+            std::fs::write(&golden, &emitted).unwrap();
+        } else {
+            let expected = std::fs::read_to_string(&golden)
+                .unwrap_or_else(|e| panic!("{}: {e} (ICGEN_BLESS=1 writes it)", golden.display()));
+            assert!(
+                expected == emitted,
+                "{} differs from the emitted file; if the change is intended, rerun with ICGEN_BLESS=1",
+                golden.display()
+            );
+        }
+        let r = VertexReference::get(l.toml);
+        let law = icgen::control::ProblemLaw::compute(&r.problem, &r.sets).unwrap();
+        let source = std::fs::read(l.toml).unwrap();
+        let g = icgen::codegen::generate_implicit(&r.problem, &source, &law, &r.sets, Target::St)
+            .unwrap();
         assert_eq!(g.files[0].contents, emitted, "{name}: a second run differs");
     }
 }
@@ -999,6 +1029,218 @@ fn st_lp_equals_c(l: &LpLaw) {
 mod lp {
     use super::*;
     per_lp_law_tests!(st_lp_equals_c);
+}
+
+/// One call of an implicit vertex control law's function block at `x`; `cold`: reset the
+/// workspace to the cold basis first. Its pivots are those of vertex control's LP (3.46),
+/// the law's only LP, as in the C adaptor (whose `vertex_pivots` is 0).
+fn st_vertex_eval(inst: &mut Instance, name: &str, x: &[f64], cold: bool) -> LpOutput {
+    inst.set_reals("x", x).unwrap();
+    inst.set_bool("cold_start", cold).unwrap();
+    inst.call()
+        .unwrap_or_else(|e| panic!("{name}: at x = {x:?} the ST fails: {e}"));
+    LpOutput {
+        status: inst.int("status").unwrap() as i32,
+        u: inst.reals("u").unwrap(),
+        c: inst.reals("c").unwrap()[0],
+        pivots: inst.int("pivots").unwrap() as u32,
+        vertex_pivots: 0,
+    }
+}
+
+/// The vertex control law's workspace after a call, as the C adaptor's `LpWarm`: vertex
+/// control's basis as `basis`.
+fn st_vertex_warm(inst: &Instance) -> LpWarm {
+    LpWarm {
+        basis: inst
+            .ints("vertex_basis")
+            .unwrap()
+            .iter()
+            .map(|&v| u32::try_from(v).expect("a basis index"))
+            .collect(),
+        vertex_basis: Vec::new(),
+    }
+}
+
+/// Every implicit vertex control law (law.kind = "vertex") of a state-space plant: its
+/// ST (`runtime-st/icgen_lp_vertex_law.st` around vertex control's LP (3.46)) equals its
+/// C bit for bit (status, u, the gauge c and the pivots) and leaves the same workspace,
+/// one function block instance against one C workspace — from a cold start at random
+/// states of C_N, states on rays just inside and just outside its boundary (where the
+/// domain test's slack decides), states far outside and NaN/infinities; warm-started
+/// along that sequence and along closed loops with random time-varying model
+/// combinations and disturbances; and, for the laws whose C is also built with vertex
+/// control's iteration cap at 1, with the same cap along a warm-started sequence and
+/// from the optimal basis at -x, where warm runs fail and cold runs answer or the law
+/// falls back to the safe input (status 3).
+fn st_vertex_law_equals_c(l: &LpLaw) {
+    use icgen::testing::SplitMix64;
+    use nalgebra::{DMatrix, DVector};
+    if OUTPUT_FEEDBACK.iter().any(|o| o.name == l.name) {
+        // Its function block takes y, not x: `output_feedback_st_equals_c_step`.
+        return;
+    }
+    let text = std::fs::read_to_string(st_path(l.dir, l.prefix)).unwrap();
+    let r = VertexReference::get(l.toml);
+    let mut statuses = [0usize; 4];
+    // Calls that pivoted, and calls that needed a second (cold) run.
+    let mut pivoted = 0usize;
+    let mut retried = 0usize;
+    let mut check = |inst: &mut Instance,
+                     eval: LpEvaluator,
+                     warm: &mut LpWarm,
+                     x: &[f64],
+                     cold: bool,
+                     what: &str| {
+        if cold {
+            *warm = LpWarm::default();
+        }
+        let before = warm.clone();
+        let c = eval(x, warm);
+        let st = st_vertex_eval(inst, l.name, x, cold);
+        assert!(
+            same_lp_bits(&c, &st),
+            "{} ({what}): at x = {x:?} the ST returned {st:?}, the C {c:?}",
+            l.name
+        );
+        let st_warm = st_vertex_warm(inst);
+        assert_eq!(
+            &st_warm, warm,
+            "{} ({what}): at x = {x:?} the ST's workspace differs from the C's (before: {before:?})",
+            l.name
+        );
+        statuses[st.status as usize] += 1;
+        if c.pivots > 0 {
+            pivoted += 1;
+        }
+        c
+    };
+    let random: Vec<Vec<f64>> = r
+        .random_states(1500, 11)
+        .iter()
+        .map(|x| x.as_slice().to_vec())
+        .collect();
+    let mut others: Vec<Vec<f64>> = r
+        .outside_states(12)
+        .iter()
+        .map(|x| x.as_slice().to_vec())
+        .collect();
+    for (k, fraction) in [1.0 - 1e-9, 1.0, 1.0 + 1e-9, 1.0 + 1e-7, 1.0 + 1e-6]
+        .iter()
+        .enumerate()
+    {
+        others.extend(
+            r.ray_states(20, 100 + k as u64, *fraction)
+                .iter()
+                .map(|x| x.as_slice().to_vec()),
+        );
+    }
+    others.extend(r.non_finite_states());
+    let mut inst = instance(l.name, l.prefix, &text);
+    let mut warm = LpWarm::default();
+    for x in random.iter().chain(&others) {
+        check(&mut inst, l.c_eval, &mut warm, x, true, "cold");
+    }
+    // Warm starts from whatever the previous state left.
+    let mut inst = instance(l.name, l.prefix, &text);
+    let mut warm = LpWarm::default();
+    for (k, x) in random.iter().chain(&others).enumerate() {
+        check(&mut inst, l.c_eval, &mut warm, x, k == 0, "warm sequence");
+    }
+    // Closed loops.
+    let sys = &r.problem.system;
+    let mut rng = SplitMix64::new(42);
+    for x0 in r.ray_states(6, 7, 0.999) {
+        let mut inst = instance(l.name, l.prefix, &text);
+        let mut warm = LpWarm::default();
+        let mut x = x0.clone();
+        for step in 0..40 {
+            let out = check(
+                &mut inst,
+                l.c_eval,
+                &mut warm,
+                x.as_slice(),
+                step == 0,
+                "closed loop",
+            );
+            let lambda: Vec<f64> = sys
+                .model()
+                .vertices()
+                .iter()
+                .map(|_| rng.range(0.0, 1.0))
+                .collect();
+            let total: f64 = lambda.iter().sum();
+            let mut a = DMatrix::zeros(r.problem.nx(), r.problem.nx());
+            let mut b = DMatrix::zeros(r.problem.nx(), r.problem.nu());
+            for (v, li) in sys.model().vertices().iter().zip(&lambda) {
+                a += &v.a * (li / total);
+                b += &v.b * (li / total);
+            }
+            let mut next = &a * &x + &b * DVector::from_vec(out.u.clone());
+            if let Some(d) = sys.model().disturbance() {
+                next += d.d() * convex_combination(&r.w_vertices, &mut rng);
+            }
+            x = next;
+        }
+    }
+    if let Some(capped) = l.c_capped {
+        let capped_text = with_vertex_cap(&text, 1);
+        let mut inst = instance(l.name, l.prefix, &capped_text);
+        let mut warm = LpWarm::default();
+        let mut fallbacks = 0;
+        for (k, x) in random.iter().take(500).enumerate() {
+            let out = check(&mut inst, capped, &mut warm, x, k % 50 == 0, "vertex cap 1");
+            // A run makes at most one pivot under the cap: two are a warm run that
+            // failed and a cold one after it.
+            if out.status == 0 && out.pivots > 1 {
+                retried += 1;
+            }
+            if out.status == 3 {
+                fallbacks += 1;
+            }
+        }
+        assert!(fallbacks > 0, "{}: the cap-1 build never fell back", l.name);
+        // From a warm basis far from the optimum (the optimal basis at -x, from an
+        // uncapped instance, as in tests/tests/implicit.rs): the warm run hits the cap
+        // and the cold run answers where one pivot is enough for it.
+        let mut uncapped = instance(l.name, l.prefix, &text);
+        for x in &random {
+            let minus: Vec<f64> = x.iter().map(|v| -v).collect();
+            let mut far = LpWarm::default();
+            let first = check(&mut uncapped, l.c_eval, &mut far, &minus, true, "at -x");
+            if first.status != 0 {
+                continue;
+            }
+            inst.copy_var(&uncapped, "vertex_basis").unwrap();
+            let out = check(
+                &mut inst,
+                capped,
+                &mut far,
+                x,
+                false,
+                "vertex cap 1, from -x",
+            );
+            if out.status == 0 && out.pivots > 1 {
+                retried += 1;
+            }
+        }
+        assert!(
+            retried > 0,
+            "{}: no warm run failed before a cold one under the cap",
+            l.name
+        );
+    }
+    assert!(
+        statuses[..3].iter().all(|&n| n > 0),
+        "{}: every status is met: {statuses:?}",
+        l.name
+    );
+    assert!(pivoted > 0, "{}: vertex control's LP never pivoted", l.name);
+}
+
+mod vertex_law {
+    use super::*;
+    per_vertex_law_tests!(st_vertex_law_equals_c);
 }
 
 /// The ST with vertex control's iteration cap set to `cap`.
