@@ -39,7 +39,7 @@
  * Law: 21 regions (21 before merging), 21 affine laws; Lipschitz constant 0.778123.
  * Tree: depth 5, 41 nodes (20 tests, 21 leaves), 20 hyperplanes; tables 2073 bytes; at most 30 multiply-adds per call.
  * Domain check: the bounding box, then at most 9 of the 20 domain rows (those the reached leaf's cell extends beyond).
- * Certificate: HOLDS. At every region vertex, for every model vertex and every vertex of W, u lies in U and the successor lies in the domain (64 checks; worst input margin -4.765e-11, worst domain margin -1.339e-12).
+ * Certificate: HOLDS. At every region vertex, for every model vertex and every vertex of W, u lies in U and the successor lies in the domain (64 checks; worst input margin -4.160e-11, worst domain margin -2.080e-12).
  * Guarantee: for x in the domain and any plant in the convex hull of the model vertices
  * (and any w in W), u = law(x) lies in U and the successor lies in the domain again, so from
  * any state of the domain every constraint holds for all time, up to the tolerances below and double rounding:

@@ -92,8 +92,8 @@ static const ex4_4_implicit_icgen_real ex4_4_implicit_icgen_qp_e[EX4_4_IMPLICIT_
 };
 /* L^-T for H = L L' (upper triangular): the factors of the empty working set. */
 static const ex4_4_implicit_icgen_real ex4_4_implicit_icgen_qp_j0[EX4_4_IMPLICIT_ICGEN_QP_NZ][EX4_4_IMPLICIT_ICGEN_QP_NZ] = {
-    { 0.03879168313679473, -0.0187570277653445, 0.0 },
-    { 0.0, 0.039025467891735034, 0.0 },
+    { 0.038791683136434406, -0.01875702776531018, 0.0 },
+    { 0.0, 0.03902546789170092, 0.0 },
     { 0.0, 0.0, 0.7071067811865475 },
 };
 

@@ -16,7 +16,7 @@
 // Interpolation via QP between 2 controllers (Sects. 4.5/4.6, robust 5.3/5.4), x = r_1 + ... + r_s, r_i in λ_i Ω_i:
 //   K_1 = [[-0.0942, -0.7724]]; Ω_1 4 rows (controller 1: the performance controller)
 //   K_2 = [[-0.0669, -0.2875]]; Ω_2 20 rows
-//   P_2 = [[5.191738182487672, 9.981336035173515], [9.981336035173515, 101.26508536875592]] (V_1 = Σ r_i'P_i r_i + λ_i²)
+//   P_2 = [[5.19173818258412, 9.981336035349399], [9.981336035349399, 101.26508536921921]] (V_1 = Σ r_i'P_i r_i + λ_i²)
 // Domain: conv(Ω_1 ... Ω_s) (the rows below); a state is in the domain when it lies in its bounding box
 // and every row holds with the slack below; a state where the QP is infeasible gets status 1 as well.
 //   domain: 20 rows a.x <= b
@@ -176,8 +176,8 @@ static QP_E: [[Real; NX]; N_ROWS] = [
 /// `L⁻ᵀ` for `H = L Lᵀ` (upper triangular): the factors of the empty working set.
 #[allow(clippy::approx_constant)]
 static QP_J0: [[Real; NZ]; NZ] = [
-    [0.03879168313679473, -0.0187570277653445, 0.0],
-    [0.0, 0.039025467891735034, 0.0],
+    [0.038791683136434406, -0.01875702776531018, 0.0],
+    [0.0, 0.03902546789170092, 0.0],
     [0.0, 0.0, 0.7071067811865475],
 ];
 

@@ -39,7 +39,7 @@
  * Law: 11 regions (33 before merging), 9 affine laws; Lipschitz constant 2.642886.
  * Tree: depth 5, 29 nodes (14 tests, 15 leaves), 13 hyperplanes; tables 1314 bytes; at most 30 multiply-adds per call.
  * Domain check: the bounding box, then at most 9 of the 20 domain rows (those the reached leaf's cell extends beyond).
- * Certificate: HOLDS. At every region vertex, for every model vertex and every vertex of W, u lies in U and the successor lies in the domain (56 checks; worst input margin -1.772e-13, worst domain margin -2.336e-13).
+ * Certificate: HOLDS. At every region vertex, for every model vertex and every vertex of W, u lies in U and the successor lies in the domain (57 checks; worst input margin -4.374e-14, worst domain margin -1.705e-13).
  * Guarantee: for x in the domain and any plant in the convex hull of the model vertices
  * (and any w in W), u = law(x) lies in U and the successor lies in the domain again, so from
  * any state of the domain every constraint holds for all time, up to the tolerances below and double rounding:

@@ -33,7 +33,7 @@
  * Law: 29 regions (29 before merging), 29 affine laws; Lipschitz constant 1.983746.
  * Tree: depth 7, 79 nodes (39 tests, 40 leaves), 36 hyperplanes; tables 2590 bytes; at most 24 multiply-adds per call.
  * Domain check: the bounding box, then at most 4 of the 12 domain rows (those the reached leaf's cell extends beyond).
- * Certificate: HOLDS. At every region vertex, for every model vertex and every vertex of W, u lies in U and the successor lies in the domain (184 checks; worst input margin -4.706e-12, worst domain margin -1.258e-12).
+ * Certificate: HOLDS. At every region vertex, for every model vertex and every vertex of W, u lies in U and the successor lies in the domain (184 checks; worst input margin -3.351e-12, worst domain margin -1.021e-12).
  * Guarantee: for x in the domain and any plant in the convex hull of the model vertices
  * (and any w in W), u = law(x) lies in U and the successor lies in the domain again, so from
  * any state of the domain every constraint holds for all time, up to the tolerances below and double rounding:

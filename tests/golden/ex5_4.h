@@ -33,7 +33,7 @@
  * Law: 25 regions (33 before merging), 25 affine laws; Lipschitz constant 1.983746.
  * Tree: depth 6, 75 nodes (37 tests, 38 leaves), 32 hyperplanes; tables 2313 bytes; at most 22 multiply-adds per call.
  * Domain check: the bounding box, then at most 4 of the 12 domain rows (those the reached leaf's cell extends beyond).
- * Certificate: HOLDS. At every region vertex, for every model vertex and every vertex of W, u lies in U and the successor lies in the domain (176 checks; worst input margin -2.321e-12, worst domain margin -5.134e-13).
+ * Certificate: HOLDS. At every region vertex, for every model vertex and every vertex of W, u lies in U and the successor lies in the domain (176 checks; worst input margin -1.139e-13, worst domain margin -9.138e-12).
  * Guarantee: for x in the domain and any plant in the convex hull of the model vertices
  * (and any w in W), u = law(x) lies in U and the successor lies in the domain again, so from
  * any state of the domain every constraint holds for all time, up to the tolerances below and double rounding:
