@@ -2,6 +2,7 @@
 //! modules, the registry of generated laws (all produced by `build.rs`), and the point
 //! sets the tests evaluate.
 
+pub mod golden;
 pub mod implicit;
 pub mod implicit_qp;
 pub mod points;

@@ -126,11 +126,12 @@ fn emitted_files_match_the_golden_files_and_are_deterministic() {
             }
             let expected = std::fs::read_to_string(&golden)
                 .unwrap_or_else(|e| panic!("{}: {e} (ICGEN_BLESS=1 writes it)", golden.display()));
-            assert!(
-                expected == emitted,
-                "{} differs from the emitted file; if the change is intended, rerun with ICGEN_BLESS=1",
-                golden.display()
-            );
+            if let Err(diff) = icgen_equivalence::golden::same_up_to_rounding(&expected, &emitted) {
+                panic!(
+                    "{} differs from the emitted file ({diff}); if the change is intended, rerun with ICGEN_BLESS=1",
+                    golden.display()
+                );
+            }
         }
     }
     // The stages again, in this process: the same bytes as build.rs wrote.

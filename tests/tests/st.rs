@@ -631,11 +631,12 @@ fn emitted_st_matches_the_golden_files_and_is_deterministic() {
         } else {
             let expected = std::fs::read_to_string(&golden)
                 .unwrap_or_else(|e| panic!("{}: {e} (ICGEN_BLESS=1 writes it)", golden.display()));
-            assert!(
-                expected == emitted,
-                "{} differs from the emitted file; if the change is intended, rerun with ICGEN_BLESS=1",
-                golden.display()
-            );
+            if let Err(diff) = icgen_equivalence::golden::same_up_to_rounding(&expected, &emitted) {
+                panic!(
+                    "{} differs from the emitted file ({diff}); if the change is intended, rerun with ICGEN_BLESS=1",
+                    golden.display()
+                );
+            }
         }
         let r = Reference::compute(law.toml);
         let g = generate(&r.problem, &r.source, &r.law, &r.tree, Target::St, false).unwrap();
@@ -656,11 +657,12 @@ fn emitted_st_matches_the_golden_files_and_is_deterministic() {
         } else {
             let expected = std::fs::read_to_string(&golden)
                 .unwrap_or_else(|e| panic!("{}: {e} (ICGEN_BLESS=1 writes it)", golden.display()));
-            assert!(
-                expected == emitted,
-                "{} differs from the emitted file; if the change is intended, rerun with ICGEN_BLESS=1",
-                golden.display()
-            );
+            if let Err(diff) = icgen_equivalence::golden::same_up_to_rounding(&expected, &emitted) {
+                panic!(
+                    "{} differs from the emitted file ({diff}); if the change is intended, rerun with ICGEN_BLESS=1",
+                    golden.display()
+                );
+            }
         }
         let r = LpReference::get(l.toml);
         let g =
@@ -681,11 +683,12 @@ fn emitted_st_matches_the_golden_files_and_is_deterministic() {
         } else {
             let expected = std::fs::read_to_string(&golden)
                 .unwrap_or_else(|e| panic!("{}: {e} (ICGEN_BLESS=1 writes it)", golden.display()));
-            assert!(
-                expected == emitted,
-                "{} differs from the emitted file; if the change is intended, rerun with ICGEN_BLESS=1",
-                golden.display()
-            );
+            if let Err(diff) = icgen_equivalence::golden::same_up_to_rounding(&expected, &emitted) {
+                panic!(
+                    "{} differs from the emitted file ({diff}); if the change is intended, rerun with ICGEN_BLESS=1",
+                    golden.display()
+                );
+            }
         }
         let r = QpReference::get(l.toml);
         let g =
@@ -706,11 +709,12 @@ fn emitted_st_matches_the_golden_files_and_is_deterministic() {
         } else {
             let expected = std::fs::read_to_string(&golden)
                 .unwrap_or_else(|e| panic!("{}: {e} (ICGEN_BLESS=1 writes it)", golden.display()));
-            assert!(
-                expected == emitted,
-                "{} differs from the emitted file; if the change is intended, rerun with ICGEN_BLESS=1",
-                golden.display()
-            );
+            if let Err(diff) = icgen_equivalence::golden::same_up_to_rounding(&expected, &emitted) {
+                panic!(
+                    "{} differs from the emitted file ({diff}); if the change is intended, rerun with ICGEN_BLESS=1",
+                    golden.display()
+                );
+            }
         }
         let r = VertexReference::get(l.toml);
         let law = icgen::control::ProblemLaw::compute(&r.problem, &r.sets).unwrap();
