@@ -425,3 +425,75 @@ fn cli_reports_ellipsoids_and_lambdas() {
     assert!(header.ends_with(",c,lambda1,lambda2,lambda3"), "{header}");
     assert!(text.contains("Lyapunov function (4.92)") && text.contains("non-increasing"));
 }
+
+/// The truck (Sect. 7.1, 6 states) with the interpolation over ellipsoids between its
+/// saturated LQR gain and its saturated outer gain, against the polyhedral domain of the
+/// shipped truck law (Ω_s, Procedure 2.4 capped at C_3): the extent of either domain along
+/// random directions. Slow (two 6-state set computations): run with
+/// `cargo test --release -p icgen --test ellipsoid_interpolation -- --ignored --nocapture`;
+/// the README reports its figures.
+#[test]
+#[ignore]
+fn truck_region_of_attraction_against_c3() {
+    let tol = Tol::default();
+    let text = std::fs::read_to_string(example("truck.toml")).unwrap();
+    let polyhedral = parse_problem(&text).unwrap();
+    let c3 = ProblemSets::compute(&polyhedral, &Silent)
+        .unwrap()
+        .omega_s
+        .unwrap()
+        .set;
+    let outer_start = text.find("[outer]").unwrap();
+    let law_start = text.find("[law]").unwrap();
+    let controller = text[outer_start..law_start]
+        .replace("[outer]\nkind = \"saturated\"\n", "[[controller]]\n")
+        .replace("max_iterations = 3\n", "saturated = true\n");
+    let law_end = text[law_start..]
+        .find("\n[")
+        .map_or(text.len(), |e| law_start + e + 1);
+    let ellipsoidal = format!(
+        "{}{controller}[law]\nkind = \"interpolating-ellipsoids\"\n{}",
+        &text[..outer_start].replacen("[inner]\n", "[inner]\nsaturated = true\n", 1),
+        &text[law_end..]
+    );
+    let p = parse_problem(&ellipsoidal).unwrap();
+    let (_, law) = law_of(&p);
+    let hull = ellipsoid_law(&law).hull();
+    let mut rng = SplitMix64::new(7);
+    let mut ratios = Vec::new();
+    for _ in 0..200 {
+        let d = rng.unit_vector(6);
+        // Extent of C_3 along d: min over rows with a·d > 0 of b / (a·d).
+        let poly = c3
+            .rows()
+            .into_iter()
+            .filter_map(|(a, b)| (a.dot(&d) > 0.0).then(|| b / a.dot(&d)))
+            .fold(f64::INFINITY, f64::min);
+        // Extent of the hull along d, by bisection on membership.
+        let (mut lo, mut hi) = (0.0, 2.0 * poly.max(1.0));
+        while hull.decompose(&(&d * hi), &tol).is_ok() {
+            hi *= 2.0;
+        }
+        for _ in 0..40 {
+            let mid = 0.5 * (lo + hi);
+            if hull.decompose(&(&d * mid), &tol).is_ok() {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        ratios.push(lo / poly);
+    }
+    ratios.sort_by(f64::total_cmp);
+    let q = |f: f64| ratios[((ratios.len() - 1) as f64 * f) as usize];
+    println!(
+        "truck: extent of conv(E(P_1), E(P_2)) over the extent of C_3 along 200 random \
+         directions: min {:.3}, median {:.3}, max {:.3}; trace P_1 {:.4e}, P_2 {:.4e}",
+        q(0.0),
+        q(0.5),
+        q(1.0),
+        hull.shapes()[0].trace(),
+        hull.shapes()[1].trace()
+    );
+    assert!(ratios.iter().all(|r| r.is_finite() && *r > 0.0));
+}

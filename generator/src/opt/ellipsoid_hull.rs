@@ -324,7 +324,7 @@ impl EllipsoidHull {
         }
         lambda[0] = 1.0 - outer;
         let g = self.gauge(0, &first);
-        if !(lambda[0] >= 0.0 && g <= lambda[0]) {
+        if lambda[0].is_nan() || g.is_nan() || lambda[0] < 0.0 || g > lambda[0] {
             return Err(SolverError::Numerical {
                 status: format!(
                     "the first piece does not fit after the residuals: gauge {g:.3e} for λ_1 = \

@@ -145,7 +145,23 @@ impl ProblemSets {
             Self::compute_normalised(&p.rescale(&units), p, &units, omega_in_units, observer)?;
         sets.units = units.clone();
         let mut sets = sets.rescale(&units.inverse());
-        sets.ellipsoids = controller_ellipsoids(p)?;
+        sets.ellipsoids = match controller_ellipsoids(p) {
+            // The trace objective is a figure of law.toml's units, as the book prints
+            // it; when those units make the LMIs too ill-conditioned for the solver
+            // (the truck: |x_i| <= 1000 around sets of size 10), the designs run in the
+            // units the sets are computed in instead, and say so.
+            Err(SetError::Solver { context, source }) if !units.is_identity() => {
+                let designed = controller_ellipsoids(&p.rescale(&units))?;
+                sets.notes.push(format!(
+                    "the ellipsoids were designed in the normalised units of the sets (their \
+                     trace is that of the normalised state): in the units of law.toml the \
+                     LMI {context} stopped ({source})"
+                ));
+                let back = units.inverse();
+                designed.iter().map(|e| e.rescale(&back)).collect()
+            }
+            other => other?,
+        };
         Ok(sets)
     }
 

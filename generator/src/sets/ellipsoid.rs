@@ -311,7 +311,7 @@ pub fn given_saturated_ellipsoid(
         "maximising the contraction of the given P",
     )?;
     let margin = sol.objective;
-    if !(margin >= -LMI_ACCEPT_REL) {
+    if margin.is_nan() || margin < -LMI_ACCEPT_REL {
         return Err(refused(format!(
             "the best H still lets E(P) grow by a factor 1 + {:.3e}",
             -margin
