@@ -338,10 +338,10 @@ fn cli_sets_svg_disturbed_and_bad_axes() {
         "--svg",
         f.to_str().unwrap(),
         "--plot-axes",
-        "1,0",
+        "2,1",
     ]);
     assert_svg(&f);
-    for axes in ["0,2", "0,0", "a,b", "0"] {
+    for axes in ["0,2", "0,1", "1,3", "2,2", "0,0", "a,b", "1", "1,2,3"] {
         let out = icgen()
             .args([
                 "sets",
@@ -356,6 +356,12 @@ fn cli_sets_svg_disturbed_and_bad_axes() {
         let err = String::from_utf8_lossy(&out.stderr);
         assert_eq!(out.status.code(), Some(2), "--plot-axes {axes}: {err}");
         assert!(err.contains("--plot-axes"), "{err}");
+        if axes.starts_with('0') {
+            // Counted from 1, as the labels x1, x2 and the CSV columns are.
+            assert!(err.contains("count from 1"), "--plot-axes {axes}: {err}");
+        } else {
+            assert!(err.contains("from 1 to 2"), "--plot-axes {axes}: {err}");
+        }
     }
 }
 
@@ -421,7 +427,7 @@ explicit = false
         "--svg",
         sets.to_str().unwrap(),
         "--plot-axes",
-        "1,2",
+        "2,3",
     ]);
     assert_svg(&sets);
     let s = std::fs::read_to_string(&sets).unwrap();

@@ -101,20 +101,23 @@ fn cost_json(cost: &InterpolationCost) -> serde_json::Value {
     }
 }
 
-/// Prints the explicit law's summary (or writes its JSON), and draws it to `svg`.
+/// Prints the explicit law's summary (or writes its JSON), and draws it to `svg =
+/// (FILE, --slice-at)`.
 pub fn law(
     path: &Path,
     json: Option<&Path>,
-    svg: Option<&Path>,
+    svg: Option<(&Path, Option<&str>)>,
     out: &mut dyn Write,
 ) -> Result<(), Error> {
     let p = load_problem(path)?;
-    if svg.is_some() {
-        super::svg::check_law_drawable(&p)?;
-    }
+    // Check the slice before the (longer) law computation.
+    let slice = match svg {
+        Some((_, at)) => super::svg::parse_slice(at, &p)?,
+        None => None,
+    };
     let l = compute(&p)?;
-    if let Some(target) = svg {
-        super::svg::law(&p, &l, target)?;
+    if let Some((target, _)) = svg {
+        super::svg::law(&p, &l, target, slice.as_ref())?;
     }
     let lyapunov = lyapunov_lines(&l);
     // The cost of a QP interpolation (its P_i, or the ISS P and θ), in law.toml's units.

@@ -109,9 +109,10 @@ pub enum Command {
         /// the plant has more than two states).
         #[arg(long, value_name = "FILE")]
         svg: Option<PathBuf>,
-        /// The two state coordinates (0-based) to draw with --svg: the sets' vertices are
-        /// projected onto them and their planar hull is drawn.
-        #[arg(long, value_name = "I,J", default_value = "0,1")]
+        /// The two states to draw with --svg, numbered from 1 as in the labels x1 … xn and
+        /// the CSV columns: the sets' vertices are projected onto them and their planar
+        /// hull is drawn.
+        #[arg(long, value_name = "I,J", default_value = "1,2")]
         plot_axes: String,
         /// Whether to list each set's vertices (text and JSON): `auto` lists them for
         /// plants with at most 4 states, where enumeration is quick.
@@ -127,10 +128,22 @@ pub enum Command {
         /// Also write the law as JSON to FILE (`-`: standard output, instead of the listing).
         #[arg(long, value_name = "FILE")]
         json: Option<PathBuf>,
-        /// Also draw the partition (2-state plants), each region coloured by its affine
-        /// law, as SVG to FILE.
+        /// Also draw the partition as SVG to FILE, each region coloured by its affine law
+        /// and numbered by its index (from 0, as in --json); for more than 2 states, its
+        /// slice through the point of --slice-at.
         #[arg(long, value_name = "FILE")]
         svg: Option<PathBuf>,
+        /// For --svg of a plant with n > 2 states: the states fixed to cut the partition
+        /// down to the plane of the other two, e.g. `x3=0.5` (states by number from 1 or
+        /// by their [signals] name, n - 2 of them, in law.toml's units). Default: x3 … xn
+        /// fixed at 0.
+        #[arg(
+            long,
+            value_name = "X=V,...",
+            requires = "svg",
+            allow_hyphen_values = true
+        )]
+        slice_at: Option<String>,
     },
     /// Prove recursive feasibility of the explicit law: every region vertex, every model
     /// vertex and every disturbance vertex keep u in U and the successor in the domain,
@@ -290,11 +303,16 @@ pub fn run(cli: &Cli) -> Result<(), (Option<PathBuf>, Error)> {
             sets::sets(law, json.as_deref(), svg, *vertices, &mut out)
                 .map_err(|e| (Some(law.clone()), e))
         }
-        Command::Law { law, json, svg } => {
+        Command::Law {
+            law,
+            json,
+            svg,
+            slice_at,
+        } => {
             let out = std::io::stdout();
             let mut out = out.lock();
-            law::law(law, json.as_deref(), svg.as_deref(), &mut out)
-                .map_err(|e| (Some(law.clone()), e))
+            let svg = svg.as_deref().map(|t| (t, slice_at.as_deref()));
+            law::law(law, json.as_deref(), svg, &mut out).map_err(|e| (Some(law.clone()), e))
         }
         Command::Simulate {
             law,

@@ -13,7 +13,7 @@ use nalgebra::DMatrix;
 
 use super::CliError;
 use crate::control::{LawError, OuterLaw, ProblemLaw};
-use crate::plot::{comparison_svg, trajectory_svg, Layer};
+use crate::plot::{comparison_svg, trajectory_svg, Layer, PanelLimits};
 use crate::sets::ProblemSets;
 use crate::sim::{ClosedLoop, EvaluationTimes, LawForm, SimError, Trajectory};
 use crate::spec::{load_problem, InnerController, LawKind, Problem};
@@ -560,7 +560,21 @@ fn comparison_plot(
         runs.len(),
         named[0].1.seed
     );
-    Ok(comparison_svg(&title, named, &layers, &first.p.signals)?)
+    Ok(comparison_svg(
+        &title,
+        named,
+        &layers,
+        &panel_limits(&first.p)?,
+        &first.p.signals,
+    )?)
+}
+
+/// The X and U limits of the time panels.
+fn panel_limits(p: &crate::Problem) -> Result<PanelLimits, Error> {
+    Ok(PanelLimits {
+        x: Some(super::svg::limits(p.system.x(), "X", &p.tol)?),
+        u: Some(super::svg::limits(p.system.u(), "U", &p.tol)?),
+    })
 }
 
 fn svg(
@@ -572,7 +586,7 @@ fn svg(
     let mut layers = Vec::new();
     if p.nx() == 2 {
         let name = match (&law.outer, &sets.c_n) {
-            (Some(OuterLaw::Vertex(_)), Some(c)) => format!("C_{}", c.horizon),
+            (Some(OuterLaw::Vertex(_)), Some(c)) => super::svg::c_n_label(c),
             (Some(OuterLaw::Vertex(_)), None) => "C_N".to_string(),
             (Some(OuterLaw::Saturated { .. }), _) => "Ω_s".to_string(),
             // A QP interpolation's domain is the hull of its controllers' sets.
@@ -597,5 +611,11 @@ fn svg(
         t.law.as_str(),
         t.seed
     );
-    Ok(trajectory_svg(&title, t, &layers, &p.signals)?)
+    Ok(trajectory_svg(
+        &title,
+        t,
+        &layers,
+        &panel_limits(p)?,
+        &p.signals,
+    )?)
 }

@@ -5,17 +5,21 @@
 //! coordinates: the vertices are projected and their 2-D convex hull is drawn.
 
 mod hull;
+mod partition;
+mod planar;
 
 use nalgebra::DVector;
+use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use crate::pwa::PwaLaw;
 use crate::sim::Trajectory;
 use crate::spec::Signals;
 use thiserror::Error;
 
 pub use hull::{convex_hull_2d, project_hull};
+pub use partition::{partition_svg, Slice};
+pub use planar::{polygon_area, slice_polygon};
 
 /// Why a picture could not be drawn.
 #[derive(Debug, Error)]
@@ -72,16 +76,82 @@ fn color(i: usize) -> RGBColor {
     PALETTE[i % PALETTE.len()]
 }
 
-/// `c` blended with white (`alpha` of the colour), opaque, so stacked sets keep the
-/// colour their legend shows.
-fn light(c: RGBColor, alpha: f64) -> RGBColor {
-    let f = |v: u8| (255.0 - (255.0 - v as f64) * alpha).round() as u8;
-    RGBColor(f(c.0), f(c.1), f(c.2))
+/// Limits of a signal drawn on its time panel as dashed lines, one pair per component.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Limits {
+    /// Per component: the lower and the upper limit.
+    pub intervals: Vec<(f64, f64)>,
+    /// What they are, for the legend: e.g. "bounds of X" or "extent of X (polytopic)".
+    pub label: String,
 }
 
-/// Distinct colours for any number of affine laws (golden-angle hues).
-fn law_color(i: usize) -> HSLColor {
-    HSLColor((i as f64 * 0.618_033_988_75).fract(), 0.55, 0.62)
+/// The limits of the time panels of a closed-loop run.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct PanelLimits {
+    /// On the x(k) panel (the box of X, or the extent of a polytopic X per state).
+    pub x: Option<Limits>,
+    /// On the u(k) panel.
+    pub u: Option<Limits>,
+}
+
+/// The dash and gap lengths (pixels) of a limit line.
+const DASH: (i32, i32) = (7, 5);
+
+/// Dashed horizontal lines at `lo` and `hi` from k = 0 to `kmax`.
+fn draw_limit<DB: DrawingBackend>(
+    chart: &mut ChartContext<'_, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
+    (lo, hi): (f64, f64),
+    kmax: f64,
+    style: ShapeStyle,
+) -> Result<(), PlotError> {
+    for v in [lo, hi] {
+        chart
+            .draw_series(DashedLineSeries::new(
+                vec![(0.0, v), (kmax, v)],
+                DASH.0,
+                DASH.1,
+                style,
+            ))
+            .map_err(draw_err)?;
+    }
+    Ok(())
+}
+
+/// `(lo, hi)` widened to hold every limit.
+fn with_limits(range: (f64, f64), limits: &[(f64, f64)]) -> (f64, f64) {
+    if limits.is_empty() {
+        return range;
+    }
+    let lo = limits.iter().map(|l| l.0).fold(f64::INFINITY, f64::min);
+    let hi = limits.iter().map(|l| l.1).fold(f64::NEG_INFINITY, f64::max);
+    let (a, b) = padded(lo, hi);
+    (range.0.min(a), range.1.max(b))
+}
+
+/// Opacity of a set's fill: low enough that three nested sets still show the smallest.
+const SET_FILL_OPACITY: f64 = 0.22;
+
+/// Tick labels for an axis spanning `span`: three significant digits of the span, no
+/// trailing zeros, and never "-0".
+fn tick(span: f64) -> impl Fn(&f64) -> String {
+    let decimals = if span.is_finite() && span > 0.0 {
+        (2.0 - span.log10().floor()).clamp(0.0, 12.0) as usize
+    } else {
+        2
+    };
+    move |v: &f64| {
+        let s = format!("{v:.decimals$}");
+        let s = if s.contains('.') {
+            s.trim_end_matches('0').trim_end_matches('.')
+        } else {
+            &s
+        };
+        if s == "-0" {
+            "0".to_string()
+        } else {
+            s.to_string()
+        }
+    }
 }
 
 fn draw_err<E: std::fmt::Debug>(e: E) -> PlotError {
@@ -120,8 +190,9 @@ fn bounds<'a>(points: impl Iterator<Item = &'a (f64, f64)>) -> ((f64, f64), (f64
     (padded(x0, x1), padded(y0, y1))
 }
 
-/// Draws `layers` (filled, outlined, in order, so list the largest first) and an optional
-/// trajectory on one chart of `area`.
+/// Draws `layers` (translucent fills with outlines in the layer's colour, the largest
+/// area first, so nested sets stay visible even where projections coincide) and an
+/// optional trajectory on one chart of `area`.
 fn draw_plane(
     area: &DrawingArea<SVGBackend<'_>, Shift>,
     title: &str,
@@ -147,25 +218,47 @@ fn draw_plane(
         .configure_mesh()
         .x_desc(labels.0)
         .y_desc(labels.1)
+        .x_label_formatter(&tick(x1 - x0))
+        .y_label_formatter(&tick(y1 - y0))
         .light_line_style(WHITE.mix(0.0))
         .draw()
         .map_err(draw_err)?;
-    for (i, l) in layers.iter().enumerate() {
+    // Outer first: by area, largest first (stable, so equal sets keep their order).
+    let mut order: Vec<usize> = (0..layers.len()).collect();
+    order.sort_by(|&i, &j| {
+        polygon_area(&layers[j].points)
+            .abs()
+            .total_cmp(&polygon_area(&layers[i].points).abs())
+    });
+    // Outer outlines wider, so where projections share an edge every set's colour
+    // still shows, as nested stripes.
+    let n_layers = order.len();
+    for (depth, i) in order.into_iter().enumerate() {
+        let l = &layers[i];
         if l.points.len() < 2 {
             continue;
         }
-        let c = light(colors[i % colors.len()], 0.4);
+        let width = 1 + 3 * (n_layers - 1 - depth) as u32;
+        let c = colors[i % colors.len()];
+        let fill = c.mix(SET_FILL_OPACITY);
         chart
-            .draw_series(std::iter::once(Polygon::new(l.points.clone(), c.filled())))
+            .draw_series(std::iter::once(Polygon::new(
+                l.points.clone(),
+                fill.filled(),
+            )))
             .map_err(draw_err)?
             .label(l.name.clone())
-            .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 12, y + 5)], c.filled()));
+            .legend(move |(x, y)| {
+                EmptyElement::at((x, y))
+                    + Rectangle::new([(0, -5), (12, 5)], fill.filled())
+                    + Rectangle::new([(0, -5), (12, 5)], c.stroke_width(2))
+            });
         let mut closed = l.points.clone();
         closed.push(l.points[0]);
         chart
             .draw_series(std::iter::once(PathElement::new(
                 closed,
-                BLACK.stroke_width(1),
+                c.stroke_width(width),
             )))
             .map_err(draw_err)?;
     }
@@ -209,75 +302,8 @@ pub fn sets_svg(
     Ok(buf)
 }
 
-/// A 2-D PWA partition, each region filled with the colour of its affine law.
-pub fn partition_svg(title: &str, law: &PwaLaw, signals: &Signals) -> Result<String, PlotError> {
-    if law.nx != 2 {
-        return Err(PlotError::NotDrawable(format!(
-            "the partition can be drawn for 2-state plants only (this one has {})",
-            law.nx
-        )));
-    }
-    let mut buf = String::new();
-    {
-        let root = SVGBackend::with_string(&mut buf, (800, 700)).into_drawing_area();
-        root.fill(&WHITE).map_err(draw_err)?;
-        let polys: Vec<(usize, Vec<(f64, f64)>)> = law
-            .regions
-            .iter()
-            .map(|r| (r.law, project_hull(&r.vertices, 0, 1)))
-            .collect();
-        let ((x0, x1), (y0, y1)) = bounds(polys.iter().flat_map(|(_, p)| p.iter()));
-        let mut chart = ChartBuilder::on(&root)
-            .caption(title, ("sans-serif", 18))
-            .margin(10)
-            .x_label_area_size(35)
-            .y_label_area_size(50)
-            .build_cartesian_2d(x0..x1, y0..y1)
-            .map_err(draw_err)?;
-        chart
-            .configure_mesh()
-            .x_desc(signals.x_label(0))
-            .y_desc(signals.x_label(1))
-            .light_line_style(WHITE.mix(0.0))
-            .draw()
-            .map_err(draw_err)?;
-        let mut labelled = vec![false; law.laws.len()];
-        for (li, pts) in &polys {
-            if pts.len() < 3 {
-                continue;
-            }
-            let c = law_color(*li);
-            let s = chart
-                .draw_series(std::iter::once(Polygon::new(pts.clone(), c.filled())))
-                .map_err(draw_err)?;
-            if !labelled[*li] {
-                labelled[*li] = true;
-                s.label(format!("law {li}")).legend(move |(x, y)| {
-                    Rectangle::new([(x, y - 5), (x + 12, y + 5)], c.filled())
-                });
-            }
-            let mut closed = pts.clone();
-            closed.push(pts[0]);
-            chart
-                .draw_series(std::iter::once(PathElement::new(
-                    closed,
-                    BLACK.stroke_width(1),
-                )))
-                .map_err(draw_err)?;
-        }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .draw()
-            .map_err(draw_err)?;
-        root.present().map_err(draw_err)?;
-    }
-    Ok(buf)
-}
-
-/// Time series `ys[k][i]` against k, one line per component.
+/// Time series `ys[k][i]` against k, one line per component, with the component's
+/// limits (when given) as dashed lines of its colour.
 fn draw_series(
     area: &DrawingArea<SVGBackend<'_>, Shift>,
     title: &str,
@@ -285,6 +311,7 @@ fn draw_series(
     ys: &[Vec<f64>],
     kmax: usize,
     y_range: Option<(f64, f64)>,
+    limits: Option<&Limits>,
 ) -> Result<(), PlotError> {
     let n = ys.first().map_or(0, Vec::len);
     let pts: Vec<(f64, f64)> = ys
@@ -292,7 +319,12 @@ fn draw_series(
         .enumerate()
         .flat_map(|(k, y)| y.iter().map(move |v| (k as f64, *v)))
         .collect();
-    let (y0, y1) = y_range.unwrap_or_else(|| bounds(pts.iter()).1);
+    let (y0, y1) = y_range.unwrap_or_else(|| {
+        with_limits(
+            bounds(pts.iter()).1,
+            limits.map_or(&[][..], |l| &l.intervals[..]),
+        )
+    });
     let kmax = kmax.max(1) as f64;
     let mut chart = ChartBuilder::on(area)
         .caption(title, ("sans-serif", 16))
@@ -305,6 +337,7 @@ fn draw_series(
         .configure_mesh()
         .x_desc("k")
         .x_label_formatter(&|k| format!("{k:.0}"))
+        .y_label_formatter(&tick(y1 - y0))
         .light_line_style(WHITE.mix(0.0))
         .draw()
         .map_err(draw_err)?;
@@ -322,6 +355,22 @@ fn draw_series(
             .map_err(draw_err)?
             .label(label)
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 12, y)], c.stroke_width(2)));
+        if let Some(&range) = limits.and_then(|l| l.intervals.get(i)) {
+            draw_limit(&mut chart, range, kmax, c.stroke_width(1))?;
+        }
+    }
+    if let Some(l) = limits.filter(|l| !l.intervals.is_empty()) {
+        // The legend entry of the limits: an empty series with a dashed sample.
+        let grey = RGBColor(90, 90, 90);
+        chart
+            .draw_series(std::iter::empty::<PathElement<(f64, f64)>>())
+            .map_err(draw_err)?
+            .label(format!("{} (dashed)", l.label))
+            .legend(move |(x, y)| {
+                EmptyElement::at((x, y))
+                    + PathElement::new(vec![(0, 0), (4, 0)], grey.stroke_width(1))
+                    + PathElement::new(vec![(8, 0), (12, 0)], grey.stroke_width(1))
+            });
     }
     if n > 0 {
         chart
@@ -336,11 +385,12 @@ fn draw_series(
 }
 
 /// A closed-loop run: for 2-state plants the state trajectory over `layers` (e.g. the
-/// domain and Ω_max), plus the panels x(t), u(t) and c*(t).
+/// domain and Ω_max), plus the panels x(t), u(t) (with `limits` dashed) and c*(t).
 pub fn trajectory_svg(
     title: &str,
     t: &Trajectory,
     layers: &[Layer],
+    limits: &PanelLimits,
     signals: &Signals,
 ) -> Result<String, PlotError> {
     let nx = t.x.first().map_or(0, Vec::len);
@@ -376,16 +426,32 @@ pub fn trajectory_svg(
         match &t.y {
             Some(y) => {
                 let names: Vec<String> = (0..signals.y.len()).map(|i| signals.y_label(i)).collect();
-                draw_series(area, "output y(k)", &names, y, steps, None)?
+                draw_series(area, "output y(k)", &names, y, steps, None, None)?
             }
             None => {
                 let names: Vec<String> = (0..signals.x.len()).map(|i| signals.x_label(i)).collect();
-                draw_series(area, "state x(k)", &names, &t.x, steps, None)?
+                draw_series(
+                    area,
+                    "state x(k)",
+                    &names,
+                    &t.x,
+                    steps,
+                    None,
+                    limits.x.as_ref(),
+                )?
             }
         }
         let area = next.next().expect("bug in icgen: missing panel");
         let names: Vec<String> = (0..signals.u.len()).map(|i| signals.u_label(i)).collect();
-        draw_series(area, "input u(k)", &names, &t.u, steps, None)?;
+        draw_series(
+            area,
+            "input u(k)",
+            &names,
+            &t.u,
+            steps,
+            None,
+            limits.u.as_ref(),
+        )?;
         let area = next.next().expect("bug in icgen: missing panel");
         match (&t.c, &t.lyapunov) {
             (None, Some(v)) => {
@@ -396,6 +462,7 @@ pub fn trajectory_svg(
                     &["V_1".to_string()],
                     &vs,
                     steps,
+                    None,
                     None,
                 )?;
             }
@@ -411,6 +478,7 @@ pub fn trajectory_svg(
                     &cs,
                     steps,
                     Some((-0.05, 1.05)),
+                    None,
                 )?;
             }
         }
@@ -419,19 +487,24 @@ pub fn trajectory_svg(
     Ok(buf)
 }
 
-/// One time series per law on one chart (colour by law, legend by law name).
+/// One time series per law on one chart (colour by law, legend by law name), with the
+/// signal's `limit` (its interval and what it is) dashed.
 fn draw_laws(
     area: &DrawingArea<SVGBackend<'_>, Shift>,
     title: &str,
     series: &[(&str, Vec<f64>)],
     kmax: usize,
     y_range: Option<(f64, f64)>,
+    limit: Option<((f64, f64), &str)>,
 ) -> Result<(), PlotError> {
     let pts: Vec<(f64, f64)> = series
         .iter()
         .flat_map(|(_, ys)| ys.iter().enumerate().map(|(k, v)| (k as f64, *v)))
         .collect();
-    let (y0, y1) = y_range.unwrap_or_else(|| bounds(pts.iter()).1);
+    let (y0, y1) = y_range.unwrap_or_else(|| {
+        let limits: Vec<(f64, f64)> = limit.iter().map(|l| l.0).collect();
+        with_limits(bounds(pts.iter()).1, &limits)
+    });
     let mut chart = ChartBuilder::on(area)
         .caption(title, ("sans-serif", 16))
         .margin(10)
@@ -443,6 +516,7 @@ fn draw_laws(
         .configure_mesh()
         .x_desc("k")
         .x_label_formatter(&|k| format!("{k:.0}"))
+        .y_label_formatter(&tick(y1 - y0))
         .light_line_style(WHITE.mix(0.0))
         .draw()
         .map_err(draw_err)?;
@@ -457,6 +531,19 @@ fn draw_laws(
             .label(name.to_string())
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 12, y)], c.stroke_width(2)));
     }
+    if let Some((range, label)) = limit {
+        let grey = RGBColor(90, 90, 90);
+        draw_limit(&mut chart, range, kmax.max(1) as f64, grey.stroke_width(1))?;
+        chart
+            .draw_series(std::iter::empty::<PathElement<(f64, f64)>>())
+            .map_err(draw_err)?
+            .label(format!("{label} (dashed)"))
+            .legend(move |(x, y)| {
+                EmptyElement::at((x, y))
+                    + PathElement::new(vec![(0, 0), (4, 0)], grey.stroke_width(1))
+                    + PathElement::new(vec![(8, 0), (12, 0)], grey.stroke_width(1))
+            });
+    }
     if !series.is_empty() {
         chart
             .configure_series_labels()
@@ -469,6 +556,11 @@ fn draw_laws(
     Ok(())
 }
 
+/// Component `i` of `limits`, with their label.
+fn limit_of(limits: Option<&Limits>, i: usize) -> Option<((f64, f64), &str)> {
+    limits.and_then(|l| Some((*l.intervals.get(i)?, l.label.as_str())))
+}
+
 /// Several laws' runs of one plant overlaid (the book's comparison figures): for
 /// 2-state plants the trajectories over `layers`, then one panel per state, one per
 /// input and one for c* (of the laws that have it), each with one line per law.
@@ -476,6 +568,7 @@ pub fn comparison_svg(
     title: &str,
     runs: &[(String, &Trajectory)],
     layers: &[Layer],
+    limits: &PanelLimits,
     signals: &Signals,
 ) -> Result<String, PlotError> {
     let Some((_, first)) = runs.first() else {
@@ -529,6 +622,8 @@ pub fn comparison_svg(
                 .configure_mesh()
                 .x_desc(signals.x_label(0))
                 .y_desc(signals.x_label(1))
+                .x_label_formatter(&tick(x1 - x0))
+                .y_label_formatter(&tick(y1 - y0))
                 .light_line_style(WHITE.mix(0.0))
                 .draw()
                 .map_err(draw_err)?;
@@ -578,6 +673,7 @@ pub fn comparison_svg(
                 &series,
                 steps,
                 None,
+                limit_of(limits.x.as_ref(), i),
             )?;
         }
         for i in 0..nu {
@@ -590,7 +686,14 @@ pub fn comparison_svg(
             } else {
                 format!("input {}", signals.u_series(i))
             };
-            draw_laws(area()?, &name, &series, steps, None)?;
+            draw_laws(
+                area()?,
+                &name,
+                &series,
+                steps,
+                None,
+                limit_of(limits.u.as_ref(), i),
+            )?;
         }
         if !with_c.is_empty() {
             // Two-level laws' coefficient runs to 2 (1 + c_1* on the outer level).
@@ -604,9 +707,31 @@ pub fn comparison_svg(
                 &with_c,
                 steps,
                 Some((-0.05 * top, 1.05 * top)),
+                None,
             )?;
         }
         root.present().map_err(draw_err)?;
     }
     Ok(buf)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn tick_labels_have_no_negative_zero_and_no_trailing_zeros() {
+        let t = tick(2.1);
+        assert_eq!(t(&-0.0), "0");
+        assert_eq!(t(&-1e-17), "0");
+        assert_eq!(t(&0.8), "0.8");
+        assert_eq!(t(&-0.6000000000000001), "-0.6");
+        assert_eq!(t(&1.0), "1");
+        let t = tick(20.0);
+        assert_eq!(t(&-10.0), "-10");
+        assert_eq!(t(&2.5), "2.5");
+        // Small ranges keep their digits.
+        let t = tick(2e-4);
+        assert_eq!(t(&1.5e-4), "0.00015");
+    }
 }
