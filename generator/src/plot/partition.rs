@@ -46,8 +46,11 @@ const SIZE: (u32, u32) = (960, 780);
 const LEGEND_WIDTH: u32 = 150;
 /// Height of the caption lines under the chart.
 const CAPTION_HEIGHT: u32 = 80;
-/// Smallest font size (pixels) a region number is drawn at.
-const MIN_LABEL_SIZE: f64 = 8.0;
+/// Smallest font size a region number is drawn at, in plotters' units: the SVG
+/// `font-size` is this times [`EM_PER_SIZE`], 8 px.
+const MIN_LABEL_SIZE: f64 = 10.0;
+/// plotters writes a font of size s as `font-size = s / 1.24`.
+const EM_PER_SIZE: f64 = 1.0 / 1.24;
 
 /// The plane of an n > 2 partition: the slice through `point` (its coordinates other than
 /// `axes` are fixed), drawn over the coordinates `axes`.
@@ -231,11 +234,14 @@ pub fn partition_svg(
     Ok(buf)
 }
 
-/// The font size (pixels) at which `text` fits into a disc of radius `r` (pixels):
+/// The font size at which `text` fits into a disc of radius `r` (pixels):
 /// `size` when it fits, smaller down to [`MIN_LABEL_SIZE`], otherwise none.
 fn label_size(text: &str, r: f64, size: f64) -> Option<f64> {
     // Digits of a sans-serif font are about 0.6 em wide and 0.75 em high.
-    let half_diagonal = |s: f64| 0.5 * (0.6 * s * text.len() as f64).hypot(0.75 * s);
+    let half_diagonal = |s: f64| {
+        let em = s * EM_PER_SIZE;
+        0.5 * (0.6 * em * text.len() as f64).hypot(0.75 * em)
+    };
     let fit = size * (r / half_diagonal(size)).min(1.0);
     (fit >= MIN_LABEL_SIZE).then_some(fit)
 }
