@@ -135,7 +135,7 @@ pub enum Command {
         svg: Option<PathBuf>,
         /// For --svg of a plant with n > 2 states: the states fixed to cut the partition
         /// down to the plane of the other two, e.g. `x3=0.5` (states by number from 1 or
-        /// by their [signals] name, n - 2 of them, in law.toml's units). Default: x3 … xn
+        /// by their `[signals]` name, n - 2 of them, in law.toml's units). Default: x3 … xn
         /// fixed at 0.
         #[arg(
             long,
