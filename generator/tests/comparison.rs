@@ -209,6 +209,7 @@ fn empty() -> Trajectory {
         c_largest_increase: None,
         lyapunov: None,
         iss_bound: None,
+        lambda: None,
         y: None,
     }
 }
