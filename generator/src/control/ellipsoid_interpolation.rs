@@ -102,6 +102,25 @@ impl EllipsoidInterpolation {
         Ok(self.step_of(d))
     }
 
+    /// The law at `x` with the decomposition of the emitted kernels,
+    /// [`EllipsoidHull::barrier_decompose`] (their oracle), and its Newton steps:
+    /// [`LawError::OutsideDomain`] when the barrier proves x outside the hull,
+    /// [`LawError::EllipsoidDecomposition`] at the step cap or on a numerical failure
+    /// (where the kernels take their fallback).
+    pub fn control_barrier(&self, x: &DVector<f64>) -> Result<(EllipsoidStep, usize), LawError> {
+        let b = self.hull.barrier_decompose(x).map_err(|e| match e {
+            SolverError::Infeasible => LawError::OutsideDomain {
+                x: x.iter().copied().collect(),
+                what: "it lies outside the convex hull of the controllers' ellipsoids".into(),
+            },
+            source => LawError::EllipsoidDecomposition {
+                x: x.iter().copied().collect(),
+                source,
+            },
+        })?;
+        Ok((self.step_of(b.decomposition), b.steps))
+    }
+
     /// The input (4.90) of a decomposition.
     pub fn step_of(&self, d: HullDecomposition) -> EllipsoidStep {
         let m = self.controllers[0].gain.nrows();
