@@ -3,7 +3,7 @@
 use nalgebra::{DMatrix, DVector};
 use sha2::{Digest, Sha256};
 
-use super::{Emission, LpEmission, QpEmission};
+use super::{EllipsoidEmission, Emission, LpEmission, QpEmission};
 use crate::bst::Tree;
 use crate::control::{OuterLaw, ProblemLaw};
 use crate::geometry::Polytope;
@@ -796,6 +796,126 @@ pub(super) fn qp_banner(
             if m.outer_covers_domain { " The last controller's set contains the domain (checked by the generator), so status 4 does not occur in the domain." } else { "" }));
     }
     s.push("     Status 3 and 4 reset the warm start (the next call starts cold).".into());
+    s.push("Do not compile with -ffast-math: the NaN test relies on IEEE arithmetic.".into());
+    s
+}
+
+/// The banner of an implicit interpolation over the convex hull of invariant ellipsoids,
+/// decomposed online by the embedded barrier kernel.
+pub(super) fn ellipsoid_banner(
+    p: &Problem,
+    source: &[u8],
+    l: &ProblemLaw,
+    target: &str,
+    m: &EllipsoidEmission,
+) -> Vec<String> {
+    let mut s = implicit_header(p, source, l, "the decomposition (4.94)/(5.87)", target);
+    let safe = vector(&p.codegen.safe_input);
+    s.push(format!(
+        "Interpolation over the convex hull of {} invariant ellipsoids (Sect. 4.7 Alg. 4.4, robust 5.6 Alg. 5.5), in the units of law.toml:",
+        m.n_controllers
+    ));
+    if let Some(law) = &l.ellipsoid_interpolation {
+        for (i, c) in law.controllers.iter().enumerate() {
+            s.push(format!(
+                "  K_{} = {}{}{}",
+                i + 1,
+                matrix(&c.gain),
+                if c.saturated {
+                    " (saturated, u = sat(K x))"
+                } else {
+                    " (linear, u = K x)"
+                },
+                if i == 0 {
+                    " (controller 1: the performance controller)"
+                } else {
+                    ""
+                }
+            ));
+            s.push(format!(
+                "  P_{} = {} (E(P_{}) = {{x : x'P^-1 x <= 1}}, by ({}){})",
+                i + 1,
+                matrix(&c.p),
+                i + 1,
+                c.equation(),
+                if c.given { ", given and checked" } else { "" }
+            ));
+        }
+    }
+    s.push("Online: x = r_1 + ... + r_s, r_i in λ_i E(P_i), Σ λ_i = 1, λ_i >= 0, with the smallest λ_2 + ... + λ_s (the".into());
+    s.push("law's Lyapunov function, Theorem 4.14); input (4.90) u = Σ λ_i sat(K_i r_i / λ_i) (K_i r_i for a linear controller).".into());
+    s.push("Domain: the convex hull of the ellipsoids; inside E(P_1) λ_1 = 1 and u = sat(K_1 x) without iterations.".into());
+    s.push(String::new());
+    s.push(format!(
+        "Units: the tables are in icgen's normalised units x~ = x / S_x, u = S_u u~, S_x = {}, S_u = {} (powers of two: exact).",
+        list(&m.x_unit),
+        list(&m.u_unit)
+    ));
+    s.push(format!(
+        "Solver: a dual log-barrier method on (d, mu) in R^{} (max d'x~ + mu s.t. mu + sqrt(d'P_i d) <= c_i), from the strictly",
+        m.nx + 1
+    ));
+    s.push(format!(
+        "feasible (0, -1), damped Newton steps (1/(1+δ) when δ > 1/4), τ from {:e} by x{:e} at δ <= {:e} up to {:e}, centred",
+        m.tau_start, m.growth, m.centred, m.tau_max
+    ));
+    s.push(format!(
+        "there to δ <= {:e}; a dual point with d'x~ + mu > 1 + {:e} proves x outside the hull. Hull states sampled: {} needed",
+        m.final_centred, m.infeasible_margin, m.sample_states
+    ));
+    s.push(format!(
+        "at most {} Newton steps (mean {:.1}).",
+        m.sample_max_steps, m.sample_mean_steps
+    ));
+    s.push(format!(
+        "Work: at most {} Newton steps ({}_ICGEN_EL_MAX_STEPS), each O(s n² + n³): {} multiply-adds without halvings, {} more per",
+        m.max_steps, m.macro_prefix, m.step_multiply_adds, m.trial_multiply_adds
+    ));
+    s.push(format!(
+        "halving (at most {} per step, rounding only); at most {} multiply-adds per call; about {} bytes of stack; no workspace;",
+        m.max_halvings, m.worst_case_multiply_adds, m.stack_bytes
+    ));
+    s.push(format!("tables {} bytes.", m.table_bytes));
+    s.push(String::new());
+    s.push("Certificate: NONE. An implicit law has no regions whose vertices could be checked. What the code rests on:".into());
+    s.push("  1. each E(P_i) is invariant for its controller, for every model vertex, inside X with admissible inputs, by".into());
+    s.push("     the LMIs (2.29)/(2.55) that built it or the check of a given P_i (not re-checked independently);".into());
+    s.push("  2. then every decomposition gives u in U and a successor in the hull (Theorem 4.13), and at the optimum".into());
+    s.push("     λ_2 + ... + λ_s does not increase (Theorem 4.14);".into());
+    s.push(format!(
+        "  3. the kernel accepts only exact decompositions: r_1 = x~ - Σ r_i, λ_1 = 1 - Σ λ_i, |L_1^-1 r_1| <= λ_1; the weight is within 2s/τ_max = {:e} of the optimum.",
+        2.0 * m.n_controllers as f64 / m.tau_max
+    ));
+    s.push("icgen's tests check this numerically (closed loops through this code, u against the in-process method and".into());
+    s.push(
+        "Clarabel); they are not a proof. Rounding of double arithmetic is not bounded here."
+            .into(),
+    );
+    s.push(String::new());
+    let last = m.n_controllers;
+    let simple = format!(
+        "controller {last} alone ({}), clamped into U",
+        if m.saturated.last() == Some(&true) {
+            "sat(K_s x)"
+        } else {
+            "K_s x"
+        }
+    );
+    let outside = if m.out_of_domain_safe() {
+        format!("the safe input {safe}")
+    } else {
+        simple
+    };
+    s.push("Status (return value); every output is finite and lies in U:".into());
+    s.push("  0  x is in the hull: u from the decomposition (4.90), clamped into U as a last safety net.".into());
+    s.push(format!("  1  the barrier method proved x outside the hull (codegen.out_of_domain = \"{}\"): u = {outside}. No guarantee holds there.", m.out_of_domain.as_str()));
+    s.push(format!(
+        "  2  x has a NaN or an infinity: u = the safe input {safe}."
+    ));
+    s.push(format!("  3  solver fallback (step cap {}, a Hessian not positive definite, no step inside the cones, or a first", m.max_steps));
+    s.push("     piece that does not fit): x lies in E(P_j) for the first such j (|L_j^-1 x~| <= 1): u = sat(K_j x) (K_j x for a".into());
+    s.push("     linear controller), admissible and recursively feasible inside E(P_j); λ_2 + ... + λ_s may increase at such a step.".into());
+    s.push(format!("  4  solver fallback with x in no E(P_j): u = {outside} (as outside the hull); only u in U is guaranteed."));
     s.push("Do not compile with -ffast-math: the NaN test relies on IEEE arithmetic.".into());
     s
 }

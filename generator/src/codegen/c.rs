@@ -6,7 +6,7 @@
 use askama::Template;
 
 use super::emission::InputSet;
-use super::{CodegenError, Emission, EmittedFile, LpEmission, QpEmission};
+use super::{CodegenError, EllipsoidEmission, Emission, EmittedFile, LpEmission, QpEmission};
 
 /// The hand-written kernel, part of every emitted `.c` of an explicit law.
 pub(crate) const KERNEL: &str = include_str!("../../../runtime-c/icgen_kernel.c");
@@ -34,6 +34,23 @@ pub(crate) const LP_VERTEX_LAW: &str = include_str!("../../../runtime-c/icgen_lp
 
 /// The hand-written QP kernel, part of every emitted `.c` of an implicit QP law.
 pub(crate) const QP_KERNEL: &str = include_str!("../../../runtime-c/icgen_qp.c");
+
+/// The hand-written barrier kernel, part of every emitted `.c` of an interpolation over
+/// ellipsoids.
+pub(crate) const ELLIPSOID_KERNEL: &str = include_str!("../../../runtime-c/icgen_ellipsoid.c");
+
+#[derive(Template)]
+#[template(path = "c/ellipsoid_law.h")]
+struct EllipsoidHeader<'a> {
+    m: &'a EllipsoidEmission,
+}
+
+#[derive(Template)]
+#[template(path = "c/ellipsoid_law.c")]
+struct EllipsoidSource<'a> {
+    m: &'a EllipsoidEmission,
+    kernel: &'a str,
+}
 
 #[derive(Template)]
 #[template(path = "c/law.h")]
@@ -248,6 +265,18 @@ pub(super) fn render_qp(m: &QpEmission) -> Result<Vec<EmittedFile>, CodegenError
             kernel: QP_KERNEL,
         },
         "c/qp_law.c",
+    )?;
+    Ok(pair(&m.prefix, header, source))
+}
+
+pub(super) fn render_ellipsoid(m: &EllipsoidEmission) -> Result<Vec<EmittedFile>, CodegenError> {
+    let header = rendered(&EllipsoidHeader { m }, "c/ellipsoid_law.h")?;
+    let source = rendered(
+        &EllipsoidSource {
+            m,
+            kernel: ELLIPSOID_KERNEL,
+        },
+        "c/ellipsoid_law.c",
     )?;
     Ok(pair(&m.prefix, header, source))
 }

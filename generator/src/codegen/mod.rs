@@ -11,8 +11,9 @@
 //! followed by their outer controller, `icgen_lp_saturated.*` or `icgen_lp_vertex.*`
 //! (vertex control's LP (3.46) by a primal simplex method over the stored vertices);
 //! `runtime-c/icgen_qp.c`, `runtime-rust/icgen_qp.rs`, an embedded dual active-set QP
-//! method, for implicit MPC and QP-interpolation laws) plus `static const` tables. The
-//! steps:
+//! method, for implicit MPC and QP-interpolation laws; `runtime-c/icgen_ellipsoid.c`,
+//! `runtime-rust/icgen_ellipsoid.rs`, a dual log-barrier method, for the interpolation
+//! over ellipsoids) plus `static const` tables. The steps:
 //!
 //! 1. [`Emission::new`] / [`LpEmission::new`] / [`QpEmission::new`]: the target-neutral
 //!    model — every table
@@ -27,6 +28,7 @@
 
 mod banner;
 mod c;
+mod ellipsoid_emission;
 mod emission;
 mod implicit;
 mod literal;
@@ -36,6 +38,7 @@ mod qp_emission;
 mod rust;
 mod st;
 
+pub use ellipsoid_emission::{EllipsoidEmission, INFEASIBLE_MARGIN};
 pub use emission::{Emission, InputSet};
 pub use lp_emission::LpEmission;
 pub use output_feedback::OutputFeedback;
@@ -222,22 +225,28 @@ pub enum ImplicitSolver {
     Lp,
     /// The dual active-set method of `runtime-c/icgen_qp.c` (MPC, interpolation via QP).
     Qp,
+    /// The dual log-barrier method of `runtime-c/icgen_ellipsoid.c` (the decomposition
+    /// over ellipsoids (4.94)/(5.87)).
+    Ellipsoid,
 }
 
 impl ImplicitSolver {
-    /// `"LP"` or `"QP"`.
+    /// `"LP"`, `"QP"` or `"SOCP"`.
     pub fn problem(&self) -> &'static str {
         match self {
             ImplicitSolver::Lp => "LP",
             ImplicitSolver::Qp => "QP",
+            ImplicitSolver::Ellipsoid => "SOCP",
         }
     }
 
-    /// What the iteration cap counts: `"pivots"` or `"working-set changes"`.
+    /// What the iteration cap counts: `"pivots"`, `"working-set changes"` or `"Newton
+    /// steps"`.
     pub fn iterations(&self) -> &'static str {
         match self {
             ImplicitSolver::Lp => "pivots",
             ImplicitSolver::Qp => "working-set changes",
+            ImplicitSolver::Ellipsoid => "Newton steps",
         }
     }
 }
@@ -251,11 +260,12 @@ pub struct GeneratedLp {
     pub solver: ImplicitSolver,
     /// The emitted files in a fixed order, as for [`Generated`].
     pub files: Vec<EmittedFile>,
-    /// LP or QP rows.
+    /// LP or QP rows (the ellipsoid law: its cones, one per controller).
     pub n_rows: usize,
-    /// LP or QP variables.
+    /// LP or QP variables (the ellipsoid law: the dual variables (d, μ), nx + 1).
     pub nz: usize,
-    /// Pivots (LP) or working-set changes (QP, per solve) per call at most.
+    /// Pivots (LP), working-set changes (QP, per solve) or Newton steps (the ellipsoid
+    /// law) per call at most.
     pub iteration_cap: usize,
     /// A bound on the multiply-adds of one call.
     pub worst_case_multiply_adds: usize,
@@ -274,37 +284,41 @@ pub fn check_implicit_emittable(p: &Problem) -> Result<(), CodegenError> {
             what: what.to_string(),
         })
     };
-    let solver = match (&p.law.kind, &p.outer) {
-        (LawKind::InterpolatingLp, Some(OuterController::Saturated { .. })) => "LP",
-        (LawKind::InterpolatingLp, _) if p.system.u_box().is_none() => {
-            return refuse(
-                "with a vertex outer controller and a polytopic U (the embedded solver's \
+    let solver =
+        match (&p.law.kind, &p.outer) {
+            (LawKind::InterpolatingLp, Some(OuterController::Saturated { .. })) => "LP",
+            (LawKind::InterpolatingLp, _) if p.system.u_box().is_none() => {
+                return refuse(
+                    "with a vertex outer controller and a polytopic U (the embedded solver's \
                      safety net clamps into a box); give constraints.u as { lower, upper } or \
                      use law.explicit = true",
-            )
-        }
-        (LawKind::InterpolatingLp, _) => "LP",
-        (LawKind::Vertex, Some(OuterController::Vertex { .. })) => "LP",
-        (LawKind::Mpc { .. }, _) => "QP",
-        (LawKind::InterpolatingQp, _) if !p.controllers.is_empty() => "QP",
-        (LawKind::InterpolatingEllipsoids, _) => {
-            return refuse(
-                "(the interpolation over ellipsoids has no polyhedral explicit form, and its \
-                 embedded second-order cone solver is not written yet: no embedded solver in \
-                 this version); run it in process with icgen simulate",
-            )
-        }
-        _ => {
-            return refuse(
-                "(vertex, interpolating-lp, interpolating-qp and mpc have an embedded solver; \
-                 this law kind has none yet); use law.explicit = true",
-            )
-        }
-    };
+                )
+            }
+            (LawKind::InterpolatingLp, _) => "LP",
+            (LawKind::Vertex, Some(OuterController::Vertex { .. })) => "LP",
+            (LawKind::Mpc { .. }, _) => "QP",
+            (LawKind::InterpolatingQp, _) if !p.controllers.is_empty() => "QP",
+            (LawKind::InterpolatingEllipsoids, _) if p.realisation.is_some() => return refuse(
+                "for an input-output plant (the embedded barrier solver has no output-feedback \
+                 step function yet); give the plant in state-space form or run it in process \
+                 with icgen simulate",
+            ),
+            (LawKind::InterpolatingEllipsoids, _) => "SOCP",
+            _ => return refuse(
+                "(vertex, interpolating-lp, interpolating-qp, interpolating-ellipsoids and mpc \
+                 have an embedded solver; this law kind has none yet); use law.explicit = true",
+            ),
+        };
     if solver == "QP" && p.system.u_box().is_none() {
         return refuse(
             "with a polytopic U (the embedded QP solver's safety net and fallbacks clamp into a \
              box); give constraints.u as { lower, upper } or use law.explicit = true",
+        );
+    }
+    if solver == "SOCP" && p.system.u_box().is_none() {
+        return refuse(
+            "with a polytopic U (the embedded barrier solver's input (4.90) and safety net clamp \
+             into a box); give constraints.u as { lower, upper }",
         );
     }
     if p.codegen.real != Real::Double {
@@ -317,22 +331,32 @@ pub fn check_implicit_emittable(p: &Problem) -> Result<(), CodegenError> {
 }
 
 /// Whether the law of `p` can be emitted as `target` (checked before the sets are
-/// computed): [`check_implicit_emittable`] for an implicit law. Every target has every
-/// embedded solver (the Structured Text ones in `runtime-st/icgen_lp.st`,
-/// `runtime-st/icgen_lp_vertex_law.st` and `runtime-st/icgen_qp.st`), so the target
-/// refuses no implicit law of its own.
-pub fn check_emittable(p: &Problem, _target: Target) -> Result<(), CodegenError> {
+/// computed): [`check_implicit_emittable`] for an implicit law. C and Rust have every
+/// embedded solver; Structured Text has the LP and QP ones (`runtime-st/icgen_lp.st`,
+/// `runtime-st/icgen_lp_vertex_law.st` and `runtime-st/icgen_qp.st`) but not yet the
+/// barrier solver of the interpolation over ellipsoids, which it refuses.
+pub fn check_emittable(p: &Problem, target: Target) -> Result<(), CodegenError> {
     if p.law.explicit {
         return Ok(());
     }
-    check_implicit_emittable(p)
+    check_implicit_emittable(p)?;
+    if target == Target::St && p.law.kind == crate::spec::LawKind::InterpolatingEllipsoids {
+        return Err(CodegenError::TargetUnsupported {
+            target: target.as_str(),
+            what: "the embedded barrier solver of the interpolation over ellipsoids is written \
+                   for C and Rust only in this version; use --target c or --target rust"
+                .into(),
+        });
+    }
+    Ok(())
 }
 
 /// Emits `target` code for the implicit law `l` of `p`: interpolating control via LP
 /// (4.10) with a saturated outer controller or vertex control over C_N (its LP form
 /// (3.46) over the stored vertices), solved online by the embedded LP kernel, vertex
 /// control itself (`law.kind = "vertex"`: (3.46) at x, the same kernel),
-/// or MPC and interpolation via QP, solved online by the embedded QP kernel; `sets` are
+/// or MPC and interpolation via QP, solved online by the embedded QP kernel, or the
+/// interpolation over ellipsoids, decomposed online by the embedded barrier kernel; `sets` are
 /// the problem's sets (Ω_max and the units), `source` the law.toml text, hashed into the
 /// banner.
 pub fn generate_implicit(
@@ -356,6 +380,27 @@ pub fn generate_implicit(
                 table_bytes,
             }
         };
+    if l.ellipsoid_interpolation.is_some() {
+        let m = EllipsoidEmission::new(p, source, l, sets, target.as_str())?;
+        let files = match target {
+            Target::C => c::render_ellipsoid(&m)?,
+            Target::Rust => rust::render_ellipsoid(&m)?,
+            Target::St => {
+                return Err(CodegenError::Internal(
+                    "check_emittable accepted the ellipsoid law for Structured Text".into(),
+                ))
+            }
+        };
+        return Ok(generated(
+            ImplicitSolver::Ellipsoid,
+            files,
+            m.n_controllers,
+            m.nx + 1,
+            m.max_steps,
+            m.worst_case_multiply_adds,
+            m.table_bytes,
+        ));
+    }
     if l.mpc.is_some() || l.qp_interpolation.is_some() {
         let m = QpEmission::new(p, source, l, sets, target.as_str())?;
         let files = match target {

@@ -6,7 +6,7 @@
 use askama::Template;
 
 use super::emission::InputSet;
-use super::{CodegenError, Emission, EmittedFile, LpEmission, QpEmission};
+use super::{CodegenError, EllipsoidEmission, Emission, EmittedFile, LpEmission, QpEmission};
 
 /// The hand-written kernel, part of every emitted `.rs` of an explicit law.
 pub(crate) const KERNEL: &str = include_str!("../../../runtime-rust/icgen_kernel.rs");
@@ -31,6 +31,17 @@ pub(crate) const LP_VERTEX_LAW: &str = include_str!("../../../runtime-rust/icgen
 
 /// The hand-written QP kernel, part of every emitted `.rs` of an implicit QP law.
 pub(crate) const QP_KERNEL: &str = include_str!("../../../runtime-rust/icgen_qp.rs");
+
+/// The hand-written barrier kernel, part of every emitted `.rs` of an interpolation over
+/// ellipsoids.
+pub(crate) const ELLIPSOID_KERNEL: &str = include_str!("../../../runtime-rust/icgen_ellipsoid.rs");
+
+#[derive(Template)]
+#[template(path = "rust/ellipsoid_law.rs")]
+struct EllipsoidModule<'a> {
+    m: &'a EllipsoidEmission,
+    kernel: &'a str,
+}
 
 #[derive(Template)]
 #[template(path = "rust/law.rs")]
@@ -151,4 +162,13 @@ pub(super) fn render_lp(m: &LpEmission) -> Result<Vec<EmittedFile>, CodegenError
 pub(super) fn render_qp(m: &QpEmission) -> Result<Vec<EmittedFile>, CodegenError> {
     let kernel = QP_KERNEL.trim_end();
     module(&m.prefix, &QpModule { m, kernel }, "rust/qp_law.rs")
+}
+
+pub(super) fn render_ellipsoid(m: &EllipsoidEmission) -> Result<Vec<EmittedFile>, CodegenError> {
+    let kernel = ELLIPSOID_KERNEL.trim_end();
+    module(
+        &m.prefix,
+        &EllipsoidModule { m, kernel },
+        "rust/ellipsoid_law.rs",
+    )
 }
