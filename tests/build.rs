@@ -520,6 +520,11 @@ fn main() {
     let mut laws: Vec<Generated> = Vec::new();
     let mut lp_laws: Vec<GeneratedLp> = Vec::new();
     let mut qp_laws: Vec<GeneratedLp> = Vec::new();
+    // Interpolations over ellipsoids, their controller counts, and the ST target's
+    // reasons for refusing them.
+    let mut ellipsoid_laws: Vec<GeneratedLp> = Vec::new();
+    let mut ellipsoid_counts: Vec<usize> = Vec::new();
+    let mut ellipsoid_st_refused: Vec<(String, String)> = Vec::new();
     let mut skipped: Vec<(String, String)> = Vec::new();
     // Laws the Structured Text target refuses, with the reason (tests/tests/st.rs).
     let mut st_skipped: Vec<(String, String)> = Vec::new();
@@ -558,6 +563,42 @@ fn main() {
             let source = std::fs::read(path).unwrap();
             let dir = emitted.join(name);
             std::fs::create_dir_all(&dir).unwrap();
+            if p.law.kind == icgen::spec::LawKind::InterpolatingEllipsoids {
+                // C and Rust (tests/tests/ellipsoid.rs); the ST target refuses it, with
+                // the reason recorded apart from ST_SKIPPED.
+                for target in [Target::C, Target::Rust] {
+                    let g = generate_implicit(&p, &source, &law, &sets, target)
+                        .unwrap_or_else(|e| panic!("{name}: generate {}: {e}", target.as_str()));
+                    let again = generate_implicit(&p, &source, &law, &sets, target).unwrap();
+                    assert_eq!(g.files, again.files, "{name}: two renderings differ");
+                    assert_eq!(g.solver, ImplicitSolver::Ellipsoid, "{name}");
+                    for f in g.files {
+                        std::fs::write(dir.join(&f.name), f.contents).unwrap();
+                    }
+                }
+                let refused = check_emittable(&p, Target::St)
+                    .expect_err("the ST target has no barrier solver")
+                    .to_string();
+                ellipsoid_st_refused.push((name.clone(), refused));
+                ellipsoid_laws.push(GeneratedLp {
+                    name: name.clone(),
+                    prefix: p.codegen.prefix.clone(),
+                    toml: path.clone(),
+                    nx: p.nx(),
+                    nu: p.nu(),
+                    dir,
+                    capped: true,
+                    qp: false,
+                    vertex_outer: false,
+                    vertex_law: false,
+                });
+                ellipsoid_counts.push(
+                    law.ellipsoid_interpolation
+                        .as_ref()
+                        .map_or(0, |e| e.controllers.len()),
+                );
+                continue;
+            }
             let mut solver = ImplicitSolver::Lp;
             for target in [Target::C, Target::Rust] {
                 let g = generate_implicit(&p, &source, &law, &sets, target)
@@ -720,6 +761,32 @@ fn main() {
         )
         .unwrap();
     }
+    for l in &ellipsoid_laws {
+        let (p, up) = (&l.prefix, l.prefix.to_ascii_uppercase());
+        build.file(l.dir.join(format!("{p}.c")));
+        build.include(&l.dir);
+        let src = capped_dir.join(format!("{p}_cap1.c"));
+        std::fs::write(
+            &src,
+            format!(
+                "/* {p}.c with a cap of one Newton step and its public names renamed (a test build). */\n\
+                 #define {up}_ICGEN_EL_MAX_STEPS 1u\n\
+                 #define {p}_eval {p}_cap1_eval\n\
+                 #define {p}_eval_detail {p}_cap1_eval_detail\n\
+                 #include \"{p}.c\"\n"
+            ),
+        )
+        .unwrap();
+        build.file(&src);
+        capped_sources.push(src);
+        writeln!(
+            capped_header,
+            "#include \"{}\"\n\
+             int {p}_cap1_eval_detail(const {p}_real x[{up}_NX], {p}_real u[{up}_NU], {p}_real *lambda, unsigned *steps);",
+            l.dir.join(format!("{p}.h")).display(),
+        )
+        .unwrap();
+    }
     let lp_tests = [
         "lp_test_1d.c",
         "lp_test_1d_cap.c",
@@ -748,6 +815,7 @@ fn main() {
             lp_laws
                 .iter()
                 .chain(&qp_laws)
+                .chain(&ellipsoid_laws)
                 .map(|l| l.dir.join(format!("{}.c", l.prefix))),
         )
         .collect();
@@ -792,6 +860,7 @@ fn main() {
             lp_laws
                 .iter()
                 .chain(&qp_laws)
+                .chain(&ellipsoid_laws)
                 .map(|l| (&l.name, &l.prefix, &l.dir)),
         )
         .collect();
@@ -939,12 +1008,12 @@ fn main() {
         .header(wrapper_path.display().to_string())
         .clang_arg(format!("-I{}", kernel_tests.display()))
         .allowlist_function(
-            ".*_eval(_coefficient)?|.*_workspace_init|.*_step|.*_history_(init|set_input)|icgen_kernel_test_.*|icgen_lp_test_.*|icgen_qp_test_.*",
+            ".*_eval(_coefficient|_detail)?|.*_workspace_init|.*_step|.*_history_(init|set_input)|icgen_kernel_test_.*|icgen_lp_test_.*|icgen_qp_test_.*",
         )
         .allowlist_type(".*_real|.*_workspace|.*_history")
         .derive_default(true)
         .allowlist_var(
-            ".*_(NX|NU|NY|PAST|HISTORY_LEN|TREE_DEPTH|N_REGIONS|LP_NZ|LP_ROWS|LP_ITERATION_CAP|QP_NZ|QP_ROWS|QP_ITERATION_CAP|STATUS_[A-Z_]+)",
+            ".*_(NX|NU|NY|PAST|HISTORY_LEN|TREE_DEPTH|N_REGIONS|LP_NZ|LP_ROWS|LP_ITERATION_CAP|QP_NZ|QP_ROWS|QP_ITERATION_CAP|EL_S|EL_MAX_STEPS|STATUS_[A-Z_]+)",
         )
         .generate()
         .expect("bindgen failed on the emitted headers");
@@ -978,6 +1047,19 @@ fn main() {
             .unwrap_or_else(|| panic!("{p}.rs has no ITERATION_CAP line"))
             .to_string();
         let capped = text.replacen(&line, "pub const ITERATION_CAP: usize = 1;", 1);
+        let path = capped_dir.join(format!("{p}_cap1.rs"));
+        std::fs::write(&path, capped).unwrap();
+        rust_modules.push((format!("{}_cap1", l.name), format!("{p}_cap1"), path));
+    }
+    for l in &ellipsoid_laws {
+        let p = &l.prefix;
+        let text = std::fs::read_to_string(l.dir.join(format!("{p}.rs"))).unwrap();
+        let line = text
+            .lines()
+            .find(|line| line.starts_with("pub const MAX_STEPS: usize = "))
+            .unwrap_or_else(|| panic!("{p}.rs has no MAX_STEPS line"))
+            .to_string();
+        let capped = text.replacen(&line, "pub const MAX_STEPS: usize = 1;", 1);
         let path = capped_dir.join(format!("{p}_cap1.rs"));
         std::fs::write(&path, capped).unwrap();
         rust_modules.push((format!("{}_cap1", l.name), format!("{p}_cap1"), path));
@@ -1425,6 +1507,49 @@ fn main() {
              }}\n"
         )
         .unwrap();
+    }
+    // The interpolations over ellipsoids: adaptors of `<prefix>_eval_detail` and
+    // `eval_detail`, plain and capped.
+    reg += "/// Every generated interpolation over ellipsoids, in the order of `examples/`.\npub static ELLIPSOID_LAWS: &[EllipsoidLaw] = &[\n";
+    for (l, s) in ellipsoid_laws.iter().zip(&ellipsoid_counts) {
+        let p = &l.prefix;
+        writeln!(
+            reg,
+            "    EllipsoidLaw {{ name: {:?}, prefix: {p:?}, toml: {:?}, dir: {:?}, nx: {}, nu: {}, s: {s}, c_eval: c_el_eval_{p}, rust_eval: rust_el_eval_{p}, c_capped: c_el_eval_{p}_cap1, rust_capped: rust_el_eval_{p}_cap1, c_raw: crate::bindings::{p}_eval }},",
+            l.name,
+            l.toml.display().to_string(),
+            l.dir.display().to_string(),
+            l.nx,
+            l.nu,
+        )
+        .unwrap();
+    }
+    reg += "];\n\n/// The Structured Text target's reason for refusing each interpolation over ellipsoids.\npub static ELLIPSOID_ST_REFUSED: &[(&str, &str)] = &[\n";
+    for (n, why) in &ellipsoid_st_refused {
+        writeln!(reg, "    ({n:?}, {why:?}),").unwrap();
+    }
+    reg += "];\n\n";
+    for (l, s) in ellipsoid_laws.iter().zip(&ellipsoid_counts) {
+        let (p, nx, nu) = (&l.prefix, l.nx, l.nu);
+        for name in [p.clone(), format!("{p}_cap1")] {
+            writeln!(
+                reg,
+                "fn c_el_eval_{name}(state: &[f64]) -> EllipsoidOutput {{\n\
+                 \x20   let mut u = vec![0.0; {nu}];\n\
+                 \x20   let mut lambda = vec![0.0; {s}];\n\
+                 \x20   let mut steps: u32 = 0;\n\
+                 \x20   let status = unsafe {{ crate::bindings::{name}_eval_detail(state.as_ptr(), u.as_mut_ptr(), lambda.as_mut_ptr(), &mut steps) }};\n\
+                 \x20   EllipsoidOutput {{ status, u, lambda, steps }}\n\
+                 }}\n\
+                 fn rust_el_eval_{name}(state: &[f64]) -> EllipsoidOutput {{\n\
+                 \x20   let mut x = [0.0; {nx}];\n\
+                 \x20   x.copy_from_slice(&state[..{nx}]);\n\
+                 \x20   let e = crate::rust_laws::{name}::eval_detail(&x);\n\
+                 \x20   EllipsoidOutput {{ status: e.status as i32, u: e.u.to_vec(), lambda: e.lambda.to_vec(), steps: e.steps }}\n\
+                 }}\n"
+            )
+            .unwrap();
+        }
     }
     std::fs::write(out.join("registry.rs"), reg).unwrap();
 

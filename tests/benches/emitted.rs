@@ -17,8 +17,11 @@
 //! warm-started along nominal closed loops from random domain states and cold at random
 //! domain states, the slowest cold state, instructions per call (callgrind on the QP
 //! driver), and in the same run the in-process `PreparedQp` warm and cold.
+//! Then the interpolations over ellipsoids (Ex. 4.6, Ex. 5.6): the emitted C's barrier
+//! method per call at random states of the hull outside E(P_1) (every call iterates), its
+//! Newton steps, and in the same run the in-process barrier method and Clarabel.
 //! `ICGEN_BENCH_IMPLICIT_ONLY=1` runs only the implicit laws, `ICGEN_BENCH_QP_ONLY=1`
-//! only the QP laws.
+//! only the QP and ellipsoid laws, `ICGEN_BENCH_ELLIPSOID_ONLY=1` only the ellipsoid laws.
 
 use std::io::Write;
 use std::process::{Command, Stdio};
@@ -29,7 +32,8 @@ use icgen_equivalence::implicit::LpReference;
 use icgen_equivalence::implicit_qp::QpReference;
 use icgen_equivalence::points::{Reference, States};
 use icgen_equivalence::{
-    LpLaw, LpWarm, QpLaw, QpWarm, DRIVERS, LAWS, LP_DRIVERS, LP_LAWS, QP_DRIVERS, QP_LAWS,
+    LpLaw, LpWarm, QpLaw, QpWarm, DRIVERS, ELLIPSOID_LAWS, LAWS, LP_DRIVERS, LP_LAWS, QP_DRIVERS,
+    QP_LAWS,
 };
 use nalgebra::DVector;
 
@@ -65,6 +69,10 @@ fn instructions(program: &str, repeat: usize, input: &str) -> Option<f64> {
 }
 
 fn main() {
+    if std::env::var_os("ICGEN_BENCH_ELLIPSOID_ONLY").is_some() {
+        ellipsoid_laws();
+        return;
+    }
     let qp_only = std::env::var_os("ICGEN_BENCH_QP_ONLY").is_some();
     if std::env::var_os("ICGEN_BENCH_IMPLICIT_ONLY").is_none() && !qp_only {
         explicit_laws();
@@ -73,6 +81,84 @@ fn main() {
         implicit_laws();
     }
     implicit_qp_laws();
+    ellipsoid_laws();
+}
+
+/// The interpolations over ellipsoids: the emitted C per call at 2,000 random hull
+/// states outside E(P_1) (convex combinations of boundary points, pulled in by 0.999),
+/// median of the passes, next to the in-process barrier method and Clarabel.
+fn ellipsoid_laws() {
+    use icgen::control::ProblemLaw;
+    use icgen::model::Rescale;
+    use icgen::sets::{ProblemSets, Silent};
+    use icgen::testing::SplitMix64;
+    println!();
+    println!(
+        "| interpolation over ellipsoids | controllers s | emitted C, µs/call: median, fastest pass | Newton steps: mean, max | in-process barrier, µs/call | in-process Clarabel, µs/call |"
+    );
+    println!("|---|---:|---:|---:|---:|---:|");
+    for l in ELLIPSOID_LAWS {
+        let p = icgen::spec::load_problem(std::path::Path::new(l.toml)).unwrap();
+        let sets = ProblemSets::compute(&p, &Silent).unwrap();
+        let law = ProblemLaw::compute(&p, &sets).unwrap();
+        let e = law.ellipsoid_interpolation.expect("an ellipsoid law");
+        let scaled = e.rescale(&sets.units);
+        let factors: Vec<_> = e
+            .hull()
+            .shapes()
+            .iter()
+            .map(|m| m.clone().cholesky().unwrap().l())
+            .collect();
+        let mut rng = SplitMix64::new(0xe11);
+        let mut xs: Vec<DVector<f64>> = Vec::new();
+        while xs.len() < 2000 {
+            let w: Vec<f64> = factors
+                .iter()
+                .map(|_| -rng.uniform().max(1e-300).ln())
+                .collect();
+            let total: f64 = w.iter().sum();
+            let mut x = DVector::zeros(l.nx);
+            for (f, wi) in factors.iter().zip(&w) {
+                x += f * rng.unit_vector(l.nx) * (wi / total);
+            }
+            x *= 0.999;
+            if e.hull().gauge(0, &x) > 1.0 {
+                xs.push(x);
+            }
+        }
+        let steps: Vec<u32> = xs.iter().map(|x| (l.c_eval)(x.as_slice()).steps).collect();
+        let mean_steps = steps.iter().map(|s| f64::from(*s)).sum::<f64>() / steps.len() as f64;
+        let max_steps = steps.iter().copied().max().unwrap_or(0);
+        let mut u = vec![0.0; l.nu];
+        let passes: Vec<f64> = (0..PASSES)
+            .map(|_| {
+                let t0 = Instant::now();
+                for x in &xs {
+                    // SAFETY: x has NX entries and u has NU, as the prototype requires.
+                    let s = unsafe { (l.c_raw)(std::hint::black_box(x.as_ptr()), u.as_mut_ptr()) };
+                    std::hint::black_box((s, &u));
+                }
+                t0.elapsed().as_secs_f64() * 1e6 / xs.len() as f64
+            })
+            .collect();
+        let fastest = passes.iter().copied().fold(f64::INFINITY, f64::min);
+        let c_us = median(passes);
+        let t0 = Instant::now();
+        for x in &xs {
+            std::hint::black_box(scaled.control_barrier(&sets.units.state(x)).ok());
+        }
+        let barrier_us = t0.elapsed().as_secs_f64() * 1e6 / xs.len() as f64;
+        let some = &xs[..200];
+        let t0 = Instant::now();
+        for x in some {
+            std::hint::black_box(e.control(x, &p.tol).ok());
+        }
+        let clarabel_us = t0.elapsed().as_secs_f64() * 1e6 / some.len() as f64;
+        println!(
+            "| {} | {} | {c_us:.3}, {fastest:.3} | {mean_steps:.1}, {max_steps} | {barrier_us:.2} | {clarabel_us:.1} |",
+            l.name, l.s
+        );
+    }
 }
 
 /// The explicit laws.

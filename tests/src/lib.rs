@@ -201,21 +201,70 @@ pub struct QpLaw {
     pub c_run: fn(&[f64], &[bool], bool) -> f64,
 }
 
+/// What one evaluation of an emitted interpolation over ellipsoids returned
+/// (`<prefix>_eval_detail`, `eval_detail`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct EllipsoidOutput {
+    /// 0 in the hull, 1 outside (proved), 2 non-finite state, 3 solver fallback with x in
+    /// some E(P_j), 4 solver fallback with x in none.
+    pub status: i32,
+    pub u: Vec<f64>,
+    /// λ_1 … λ_s of the decomposition used.
+    pub lambda: Vec<f64>,
+    /// The Newton steps of the call.
+    pub steps: u32,
+}
+
+/// An emitted interpolation over ellipsoids called from Rust.
+pub type EllipsoidEvaluator = fn(&[f64]) -> EllipsoidOutput;
+
+/// One generated interpolation over ellipsoids and its emitted evaluators.
+pub struct EllipsoidLaw {
+    /// The example's file stem, or the variant's name.
+    pub name: &'static str,
+    pub prefix: &'static str,
+    /// The law.toml it was generated from.
+    pub toml: &'static str,
+    /// The folder holding its emitted files.
+    pub dir: &'static str,
+    pub nx: usize,
+    pub nu: usize,
+    /// The controllers (ellipsoids).
+    pub s: usize,
+    /// The emitted C, called through bindgen.
+    pub c_eval: EllipsoidEvaluator,
+    /// The emitted Rust.
+    pub rust_eval: EllipsoidEvaluator,
+    /// The same C and Rust built with a cap of one Newton step.
+    pub c_capped: EllipsoidEvaluator,
+    pub rust_capped: EllipsoidEvaluator,
+    /// The emitted C entry point itself (benchmarks call it directly).
+    pub c_raw: RawEval,
+}
+
+/// The interpolation over ellipsoids of `name` in the registry.
+pub fn ellipsoid_law(name: &str) -> &'static EllipsoidLaw {
+    ELLIPSOID_LAWS
+        .iter()
+        .find(|l| l.name == name)
+        .unwrap_or_else(|| panic!("no generated interpolation over ellipsoids named {name}"))
+}
+
 /// The registry written by `build.rs` (`LAWS`, `LP_LAWS`, `SKIPPED`, `ST_SKIPPED`, `UNDEFINED_SYMBOLS`,
 /// `DRIVERS`, `LP_DRIVERS`, `CLANG_CHECKED`). Its adaptors convert to and from the law's
 /// real type, which is `f64` for most laws.
 #[allow(clippy::unnecessary_cast, non_camel_case_types)]
 mod registry {
     use super::{
-        Driver, EmittedLaw, LpLaw, LpOutput, LpWarm, Output, OutputFeedbackLaw, OutputFeedbackLoop,
-        QpLaw, QpOutput, QpWarm,
+        Driver, EllipsoidLaw, EllipsoidOutput, EmittedLaw, LpLaw, LpOutput, LpWarm, Output,
+        OutputFeedbackLaw, OutputFeedbackLoop, QpLaw, QpOutput, QpWarm,
     };
     include!(concat!(env!("OUT_DIR"), "/registry.rs"));
 }
 pub use registry::{
-    CLANG_CHECKED, C_FLAGS, DRIVERS, LAWS, LP_DRIVERS, LP_LAWS, OUTPUT_FEEDBACK, QP_DRIVERS,
-    QP_LAWS, RUST_PANIC_SYMBOLS, SKIPPED, ST_SKIPPED, UNDEFINED_SYMBOLS, VERTEX_DRIVERS,
-    VERTEX_LAWS,
+    CLANG_CHECKED, C_FLAGS, DRIVERS, ELLIPSOID_LAWS, ELLIPSOID_ST_REFUSED, LAWS, LP_DRIVERS,
+    LP_LAWS, OUTPUT_FEEDBACK, QP_DRIVERS, QP_LAWS, RUST_PANIC_SYMBOLS, SKIPPED, ST_SKIPPED,
+    UNDEFINED_SYMBOLS, VERTEX_DRIVERS, VERTEX_LAWS,
 };
 
 /// `per_law_tests!(check)`: one `#[test]` per generated law, named after it, calling

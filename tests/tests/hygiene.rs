@@ -12,23 +12,17 @@ use icgen_equivalence::implicit::{LpReference, VertexReference};
 use icgen_equivalence::implicit_qp::QpReference;
 use icgen_equivalence::points::Reference;
 use icgen_equivalence::{
-    law, lp_law, qp_law, vertex_law, CLANG_CHECKED, C_FLAGS, LAWS, LP_LAWS, QP_LAWS,
-    RUST_PANIC_SYMBOLS, SKIPPED, UNDEFINED_SYMBOLS, VERTEX_LAWS,
+    law, lp_law, qp_law, vertex_law, CLANG_CHECKED, C_FLAGS, ELLIPSOID_LAWS, LAWS, LP_LAWS,
+    QP_LAWS, RUST_PANIC_SYMBOLS, SKIPPED, UNDEFINED_SYMBOLS, VERTEX_LAWS,
 };
 
 #[test]
 fn every_emittable_example_is_generated() {
     let skipped: Vec<&str> = SKIPPED.iter().map(|(n, _)| *n).collect();
-    // Every example has an emitted form: explicit laws, implicit LP laws (the truck) and
-    // implicit QP laws (sect7_2_mpc); all but the interpolation over ellipsoids, whose
-    // embedded conic solver is not written yet (issue 16), refused with that reason.
-    assert_eq!(skipped, ["ex4_6", "ex5_6"], "{SKIPPED:?}");
-    for (name, reason) in SKIPPED {
-        assert!(
-            reason.contains("interpolating-ellipsoids") && reason.contains("no embedded solver"),
-            "{name}: {reason}"
-        );
-    }
+    // Every example has an emitted form: explicit laws, implicit LP laws (the truck),
+    // implicit QP laws (sect7_2_mpc) and the interpolations over ellipsoids (Ex. 4.6,
+    // Ex. 5.6, the embedded barrier solver).
+    assert!(skipped.is_empty(), "{SKIPPED:?}");
     let examples = std::fs::read_dir(root().join("examples"))
         .unwrap()
         .filter(|e| {
@@ -45,6 +39,7 @@ fn every_emittable_example_is_generated() {
         .chain(LP_LAWS.iter().map(|l| l.toml))
         .chain(VERTEX_LAWS.iter().map(|l| l.toml))
         .chain(QP_LAWS.iter().map(|l| l.toml))
+        .chain(ELLIPSOID_LAWS.iter().map(|l| l.toml))
         .filter(|t| t.contains("/examples/"))
         .count();
     assert_eq!(generated_examples + skipped.len(), examples);
@@ -64,7 +59,7 @@ fn emitted_c_was_also_compiled_with_clang() {
 fn emitted_c_calls_no_library_function() {
     assert_eq!(
         UNDEFINED_SYMBOLS.len(),
-        LAWS.len() + LP_LAWS.len() + VERTEX_LAWS.len() + QP_LAWS.len()
+        LAWS.len() + LP_LAWS.len() + VERTEX_LAWS.len() + QP_LAWS.len() + ELLIPSOID_LAWS.len()
     );
     for (name, symbols) in UNDEFINED_SYMBOLS {
         assert!(symbols.is_empty(), "{name} needs {symbols:?}");
@@ -97,7 +92,12 @@ fn emitted_files_match_the_golden_files_and_are_deterministic() {
                 .iter()
                 .map(|l| (l.name, l.prefix, l.toml, l.dir)),
         )
-        .chain(QP_LAWS.iter().map(|l| (l.name, l.prefix, l.toml, l.dir)));
+        .chain(QP_LAWS.iter().map(|l| (l.name, l.prefix, l.toml, l.dir)))
+        .chain(
+            ELLIPSOID_LAWS
+                .iter()
+                .map(|l| (l.name, l.prefix, l.toml, l.dir)),
+        );
     for (name, prefix, toml, dir) in shipped {
         let whole = [
             "ex4_1",
@@ -255,7 +255,8 @@ fn every_law_compiles_into_one_translation_unit() {
         .map(|l| (l.dir, l.prefix))
         .chain(LP_LAWS.iter().map(|l| (l.dir, l.prefix)))
         .chain(VERTEX_LAWS.iter().map(|l| (l.dir, l.prefix)))
-        .chain(QP_LAWS.iter().map(|l| (l.dir, l.prefix)));
+        .chain(QP_LAWS.iter().map(|l| (l.dir, l.prefix)))
+        .chain(ELLIPSOID_LAWS.iter().map(|l| (l.dir, l.prefix)));
     let mut count = 1;
     for (law_dir, prefix) in dirs {
         add(PathBuf::from(law_dir).join(format!("{prefix}.c")), prefix);
@@ -291,7 +292,12 @@ fn every_law_compiles_into_one_translation_unit() {
 #[test]
 fn emitted_rust_has_no_panic_path_in_release() {
     assert!(
-        RUST_PANIC_SYMBOLS.len() >= LAWS.len() + LP_LAWS.len() + VERTEX_LAWS.len() + QP_LAWS.len(),
+        RUST_PANIC_SYMBOLS.len()
+            >= LAWS.len()
+                + LP_LAWS.len()
+                + VERTEX_LAWS.len()
+                + QP_LAWS.len()
+                + ELLIPSOID_LAWS.len(),
         "{} modules checked",
         RUST_PANIC_SYMBOLS.len()
     );
@@ -313,7 +319,8 @@ fn emitted_rust_is_clean_under_clippy_pedantic() {
         .map(|l| (l.dir, l.prefix))
         .chain(LP_LAWS.iter().map(|l| (l.dir, l.prefix)))
         .chain(VERTEX_LAWS.iter().map(|l| (l.dir, l.prefix)))
-        .chain(QP_LAWS.iter().map(|l| (l.dir, l.prefix)));
+        .chain(QP_LAWS.iter().map(|l| (l.dir, l.prefix)))
+        .chain(ELLIPSOID_LAWS.iter().map(|l| (l.dir, l.prefix)));
     for (law_dir, prefix) in modules {
         let path = PathBuf::from(law_dir).join(format!("{prefix}.rs"));
         lib += &format!(
