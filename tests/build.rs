@@ -520,11 +520,9 @@ fn main() {
     let mut laws: Vec<Generated> = Vec::new();
     let mut lp_laws: Vec<GeneratedLp> = Vec::new();
     let mut qp_laws: Vec<GeneratedLp> = Vec::new();
-    // Interpolations over ellipsoids, their controller counts, and the ST target's
-    // reasons for refusing them.
+    // Interpolations over ellipsoids and their controller counts.
     let mut ellipsoid_laws: Vec<GeneratedLp> = Vec::new();
     let mut ellipsoid_counts: Vec<usize> = Vec::new();
-    let mut ellipsoid_st_refused: Vec<(String, String)> = Vec::new();
     let mut skipped: Vec<(String, String)> = Vec::new();
     // Laws the Structured Text target refuses, with the reason (tests/tests/st.rs).
     let mut st_skipped: Vec<(String, String)> = Vec::new();
@@ -564,9 +562,9 @@ fn main() {
             let dir = emitted.join(name);
             std::fs::create_dir_all(&dir).unwrap();
             if p.law.kind == icgen::spec::LawKind::InterpolatingEllipsoids {
-                // C and Rust (tests/tests/ellipsoid.rs); the ST target refuses it, with
-                // the reason recorded apart from ST_SKIPPED.
-                for target in [Target::C, Target::Rust] {
+                // C and Rust (tests/tests/ellipsoid.rs) and Structured Text
+                // (tests/tests/st.rs).
+                for target in [Target::C, Target::Rust, Target::St] {
                     let g = generate_implicit(&p, &source, &law, &sets, target)
                         .unwrap_or_else(|e| panic!("{name}: generate {}: {e}", target.as_str()));
                     let again = generate_implicit(&p, &source, &law, &sets, target).unwrap();
@@ -576,10 +574,6 @@ fn main() {
                         std::fs::write(dir.join(&f.name), f.contents).unwrap();
                     }
                 }
-                let refused = check_emittable(&p, Target::St)
-                    .expect_err("the ST target has no barrier solver")
-                    .to_string();
-                ellipsoid_st_refused.push((name.clone(), refused));
                 ellipsoid_laws.push(GeneratedLp {
                     name: name.clone(),
                     prefix: p.codegen.prefix.clone(),
@@ -1523,10 +1517,6 @@ fn main() {
             l.nu,
         )
         .unwrap();
-    }
-    reg += "];\n\n/// The Structured Text target's reason for refusing each interpolation over ellipsoids.\npub static ELLIPSOID_ST_REFUSED: &[(&str, &str)] = &[\n";
-    for (n, why) in &ellipsoid_st_refused {
-        writeln!(reg, "    ({n:?}, {why:?}),").unwrap();
     }
     reg += "];\n\n";
     for (l, s) in ellipsoid_laws.iter().zip(&ellipsoid_counts) {

@@ -6,7 +6,8 @@
 //! convex combinations of boundary points of the ellipsoids, pulled in by 0.999), inside
 //! E(P_1), outside the hull (beyond its support function), and non-finite; the fallback
 //! of a one-step cap; closed loops from the book's x(0) that stay admissible with a
-//! non-increasing λ_2 + … + λ_s; and the ST target's refusal.
+//! non-increasing λ_2 + … + λ_s; and the ST target, which emits the law (its ST equals
+//! this C bit for bit: tests/tests/st.rs).
 
 use std::collections::HashMap;
 use std::path::Path;
@@ -17,9 +18,7 @@ use icgen::model::{Rescale, Scaling};
 use icgen::sets::{ProblemSets, Silent};
 use icgen::spec::{load_problem, OutOfDomain, Problem};
 use icgen::testing::SplitMix64;
-use icgen_equivalence::{
-    ellipsoid_law, EllipsoidLaw, EllipsoidOutput, ELLIPSOID_LAWS, ELLIPSOID_ST_REFUSED,
-};
+use icgen_equivalence::{ellipsoid_law, EllipsoidLaw, EllipsoidOutput, ELLIPSOID_LAWS};
 use nalgebra::{DMatrix, DVector};
 
 /// u of the emitted code against the kernels' method in process. The issue asked for
@@ -431,14 +430,30 @@ fn closed_loops_from_the_books_start_stay_admissible() {
     });
 }
 
+/// The ST target accepts the law and build.rs wrote its `<prefix>.st`: one function
+/// block named after the prefix, with the ellipsoid kernel as its body (executed against
+/// this C in tests/tests/st.rs).
 #[test]
-fn the_st_target_refuses_the_law_with_its_reason() {
-    let names: Vec<&str> = ELLIPSOID_ST_REFUSED.iter().map(|(n, _)| *n).collect();
+fn the_st_target_emits_the_law() {
+    use icgen::codegen::{check_emittable, Target};
+    let names: Vec<&str> = ELLIPSOID_LAWS.iter().map(|l| l.name).collect();
     assert_eq!(names, ["ex4_6", "ex5_6"]);
-    for (name, why) in ELLIPSOID_ST_REFUSED {
+    for l in ELLIPSOID_LAWS {
+        let p = load_problem(Path::new(l.toml)).unwrap();
+        check_emittable(&p, Target::St).unwrap_or_else(|e| panic!("{}: {e}", l.name));
+        let st = std::fs::read_to_string(Path::new(l.dir).join(format!("{}.st", l.prefix)))
+            .unwrap_or_else(|e| panic!("{}: no ST: {e}", l.name));
         assert!(
-            why.contains("--target st") && why.contains("barrier solver"),
-            "{name}: {why}"
+            st.contains(&format!("FUNCTION_BLOCK {}\n", l.prefix))
+                && st.contains("icgen runtime ellipsoid kernel, IEC 61131-3 Structured Text")
+                && st.ends_with("END_FUNCTION_BLOCK\n"),
+            "{}",
+            l.name
+        );
+        assert!(
+            st.contains(&format!("N_CONTROLLERS : DINT := {};", l.s)),
+            "{}",
+            l.name
         );
     }
     assert_eq!(ellipsoid_law("ex5_6").s, 2);
@@ -455,7 +470,7 @@ fn generation_is_deterministic_and_the_c_refuses_fast_math() {
         let sets = ProblemSets::compute(&p, &Silent).unwrap();
         let law = ProblemLaw::compute(&p, &sets).unwrap();
         let source = std::fs::read(l.toml).unwrap();
-        for target in [Target::C, Target::Rust] {
+        for target in [Target::C, Target::Rust, Target::St] {
             let g = generate_implicit(&p, &source, &law, &sets, target).unwrap();
             for f in &g.files {
                 let built = std::fs::read_to_string(Path::new(l.dir).join(&f.name)).unwrap();

@@ -331,24 +331,15 @@ pub fn check_implicit_emittable(p: &Problem) -> Result<(), CodegenError> {
 }
 
 /// Whether the law of `p` can be emitted as `target` (checked before the sets are
-/// computed): [`check_implicit_emittable`] for an implicit law. C and Rust have every
-/// embedded solver; Structured Text has the LP and QP ones (`runtime-st/icgen_lp.st`,
-/// `runtime-st/icgen_lp_vertex_law.st` and `runtime-st/icgen_qp.st`) but not yet the
-/// barrier solver of the interpolation over ellipsoids, which it refuses.
-pub fn check_emittable(p: &Problem, target: Target) -> Result<(), CodegenError> {
+/// computed): [`check_implicit_emittable`] for an implicit law. Every target has every
+/// embedded solver: C and Rust, and Structured Text with its LP, QP and barrier kernels
+/// (`runtime-st/icgen_lp.st`, `runtime-st/icgen_lp_vertex_law.st`,
+/// `runtime-st/icgen_qp.st` and `runtime-st/icgen_ellipsoid.st`).
+pub fn check_emittable(p: &Problem, _target: Target) -> Result<(), CodegenError> {
     if p.law.explicit {
         return Ok(());
     }
-    check_implicit_emittable(p)?;
-    if target == Target::St && p.law.kind == crate::spec::LawKind::InterpolatingEllipsoids {
-        return Err(CodegenError::TargetUnsupported {
-            target: target.as_str(),
-            what: "the embedded barrier solver of the interpolation over ellipsoids is written \
-                   for C and Rust only in this version; use --target c or --target rust"
-                .into(),
-        });
-    }
-    Ok(())
+    check_implicit_emittable(p)
 }
 
 /// Emits `target` code for the implicit law `l` of `p`: interpolating control via LP
@@ -385,11 +376,7 @@ pub fn generate_implicit(
         let files = match target {
             Target::C => c::render_ellipsoid(&m)?,
             Target::Rust => rust::render_ellipsoid(&m)?,
-            Target::St => {
-                return Err(CodegenError::Internal(
-                    "check_emittable accepted the ellipsoid law for Structured Text".into(),
-                ))
-            }
+            Target::St => st::render_ellipsoid(&m)?,
         };
         return Ok(generated(
             ImplicitSolver::Ellipsoid,

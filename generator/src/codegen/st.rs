@@ -21,7 +21,7 @@ use askama::Template;
 
 use super::emission::InputSet;
 use super::lp_emission::VertexOuter;
-use super::{CodegenError, Emission, EmittedFile, LpEmission, QpEmission};
+use super::{CodegenError, EllipsoidEmission, Emission, EmittedFile, LpEmission, QpEmission};
 
 /// The hand-written kernel, the body of every emitted explicit law's function block.
 pub(crate) const KERNEL: &str = include_str!("../../../runtime-st/icgen_kernel.st");
@@ -45,6 +45,10 @@ pub(crate) const LP_VERTEX_LAW: &str = include_str!("../../../runtime-st/icgen_l
 /// The hand-written QP kernel, the body of every emitted implicit MPC and
 /// QP-interpolation law's function block (`runtime-c/icgen_qp.c` step by step).
 pub(crate) const QP_KERNEL: &str = include_str!("../../../runtime-st/icgen_qp.st");
+
+/// The hand-written ellipsoid kernel, the body of every emitted interpolation over
+/// ellipsoids' function block (`runtime-c/icgen_ellipsoid.c` step by step).
+pub(crate) const ELLIPSOID_KERNEL: &str = include_str!("../../../runtime-st/icgen_ellipsoid.st");
 
 /// The line of [`LP_KERNEL`] that the outer controller's piece replaces (the place of the
 /// C's calls of `icgen_outer_part` / `icgen_outer_input`), and of [`LP_VERTEX_LAW`] that
@@ -383,6 +387,53 @@ const LOCAL_NAMES: &[&str] = &[
     "work",
     "perm",
     "m",
+    // The ellipsoid function block's own names.
+    "steps",
+    "el_solved",
+    "el_infeasible",
+    "el_failed",
+    "n1",
+    "max_steps",
+    "max_halvings",
+    "tau_start",
+    "growth",
+    "tau_max",
+    "centred",
+    "final_centred",
+    "infeasible_margin",
+    "el_p",
+    "el_l_inv",
+    "a",
+    "b",
+    "sk",
+    "newton",
+    "alone_j",
+    "gv",
+    "head",
+    "tau",
+    "ww",
+    "cw",
+    "factor",
+    "denom",
+    "coeff",
+    "dotv",
+    "decrement",
+    "alpha",
+    "do_barrier",
+    "do_alone",
+    "do_input",
+    "do_outside",
+    "positive",
+    "moved",
+    "at_centre",
+    "cand",
+    "dy",
+    "at_v",
+    "at_head",
+    "at_q",
+    "nt_v",
+    "nt_head",
+    "nt_q",
 ];
 
 /// IEC 61131-3 (3rd edition) keywords and standard type and function names that a prefix
@@ -752,6 +803,22 @@ fn st_banner(lines: &[String], workspace: &str) -> Vec<String> {
                 "  The function block takes the measured y(k) as its input y, builds x from it and the history it keeps, evaluates the law and records u in the history.".to_string()
             } else if line.starts_with("Workspace: ") {
                 workspace.to_string()
+            } else if line.starts_with("Work: at most ") && line.contains("_ICGEN_EL_MAX_STEPS)") {
+                // The ellipsoid kernel's C cap macro, `(<PREFIX>_ICGEN_EL_MAX_STEPS)`, is
+                // the ST's constant MAX_STEPS; the sentence goes on on the next line.
+                match (line.find("_ICGEN_EL_MAX_STEPS)"), line.find('(')) {
+                    (Some(end), Some(start)) if start < end => format!(
+                        "{}(MAX_STEPS){}",
+                        &line[..start],
+                        &line[end + "_ICGEN_EL_MAX_STEPS)".len()..]
+                    ),
+                    _ => line.clone(),
+                }
+            } else if line.starts_with("halving (at most ") && line.contains(" bytes of stack;") {
+                // The ellipsoid kernel's C stack: in ST the work variables are the
+                // function block's own.
+                line.split("; about ").next().unwrap_or_default().to_string()
+                    + "; no workspace (the work variables are the function block's own, rewritten by every call);"
             } else if line.starts_with("Work: at most ") {
                 // The C's cap macro, `(<PREFIX>_ICGEN_LP_ITERATION_CAP)` or
                 // `(<PREFIX>_ICGEN_QP_ITERATION_CAP)`, is the ST's constant ITERATION_CAP;
@@ -1308,6 +1375,96 @@ pub(super) fn render_qp(m: &QpEmission) -> Result<Vec<EmittedFile>, CodegenError
     }])
 }
 
+#[derive(Template)]
+#[template(path = "st/ellipsoid_law.st", escape = "none")]
+struct EllipsoidSource<'a> {
+    m: &'a EllipsoidEmission,
+    banner: Vec<String>,
+    tables: Vec<Table>,
+    /// The dual variables y = (d, mu): nx + 1.
+    n1: usize,
+    kernel: &'a str,
+}
+
+/// The tables of an interpolation over ellipsoids in the ellipsoid kernel's names and
+/// order (those of `templates/c/ellipsoid_law.c`).
+fn ellipsoid_tables(m: &EllipsoidEmission) -> Vec<Table> {
+    let real1 = |name, doc, v: &[f64]| Table {
+        name,
+        doc,
+        dims: vec![v.len()],
+        values: Values::Real(lines(v)),
+    };
+    let stacked = |name, doc, mats: &[Vec<Vec<f64>>], rows: usize, cols: usize| Table {
+        name,
+        doc,
+        dims: vec![m.n_controllers, rows, cols],
+        values: Values::Real(mats.iter().flatten().cloned().collect()),
+    };
+    vec![
+        stacked(
+            "el_p",
+            "The shapes P_i of E(P_i) = {x : x'P_i^-1 x <= 1} (normalised).",
+            &m.shapes,
+            m.nx,
+            m.nx,
+        ),
+        stacked(
+            "el_l_inv",
+            "L_i^-1 (lower triangular) with P_i = L_i L_i': the gauge of E(P_i) is |L_i^-1 x|.",
+            &m.whiteners,
+            m.nx,
+            m.nx,
+        ),
+        stacked(
+            "gains",
+            "The controllers' gains K_1 ... K_s (normalised).",
+            &m.gains,
+            m.nu,
+            m.nx,
+        ),
+        Table {
+            name: "saturated",
+            doc: "Per controller: 1 saturated, 0 linear.",
+            dims: vec![m.n_controllers],
+            values: Values::Index(1, lines(m.saturated_flags())),
+        },
+        real1(
+            "x_unit_inv",
+            "Units: x~ = x * x_unit_inv, u = u~ * u_unit (powers of two).",
+            &m.x_unit_inv,
+        ),
+        real1("u_unit", "u_unit.", &m.u_unit),
+        real1("u_lower", "The box U (normalised).", &m.u_lower),
+        real1("u_upper", "Upper bounds.", &m.u_upper),
+        real1(
+            "safe_input",
+            "The input for non-finite states (and outside the hull with the safe policy), in the user's units.",
+            &m.safe_input,
+        ),
+    ]
+}
+
+/// `<prefix>.st` of an interpolation over ellipsoids.
+pub(super) fn render_ellipsoid(m: &EllipsoidEmission) -> Result<Vec<EmittedFile>, CodegenError> {
+    check_prefix(&m.prefix)?;
+    let source = EllipsoidSource {
+        m,
+        banner: st_banner(&m.banner, ""),
+        tables: ellipsoid_tables(m),
+        n1: m.nx + 1,
+        kernel: ELLIPSOID_KERNEL.trim_end(),
+    };
+    let text = source.render().map_err(|e| CodegenError::Template {
+        template: "st/ellipsoid_law.st",
+        message: e.to_string(),
+    })?;
+    Ok(vec![EmittedFile {
+        name: format!("{}.st", m.prefix),
+        contents: text + "\n",
+    }])
+}
+
 /// `<prefix>.st` of an explicit law.
 pub(super) fn render(m: &Emission) -> Result<Vec<EmittedFile>, CodegenError> {
     check_prefix(&m.prefix)?;
@@ -1389,7 +1546,7 @@ mod tests {
         // Every identifier the kernel bodies assign or read is one the function block
         // declares, so a prefix cannot shadow it.
         let kernels = format!(
-            "{KERNEL}\n{}\n{}\n{}\n{QP_KERNEL}",
+            "{KERNEL}\n{}\n{}\n{}\n{QP_KERNEL}\n{ELLIPSOID_KERNEL}",
             lp_kernel(false),
             lp_kernel(true),
             vertex_law_kernel()

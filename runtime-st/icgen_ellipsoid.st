@@ -1,0 +1,700 @@
+(*
+ * icgen runtime ellipsoid kernel, IEC 61131-3 Structured Text: implicit interpolating
+ * control over the convex hull of invariant ellipsoids (Sect. 4.7, Alg. 4.4; robust:
+ * Sect. 5.6, Alg. 5.5), the decomposition (4.94)/(5.87) solved online by a dual
+ * log-barrier method. The statements of the function block body: no recursion, no
+ * pointers, no dynamic memory, no library calls; every FOR loop ends at a constant.
+ *
+ * Written once by hand and copied verbatim into every emitted <prefix>.st of an
+ * interpolation over ellipsoids. It is runtime-c/icgen_ellipsoid.c step by step, with
+ * the same operations in the same order (see that file for the problem, the method,
+ * every rule, the fallbacks and the status codes), so that the ST and the C give the
+ * same bits: the same gauges |L_i^-1 x~|, the same square root without a library, the
+ * same gradient, Hessian and Cholesky factorisation (in place, column by column), the
+ * same triangular solves and Newton decrement, the same growth of tau, damped steps
+ * and halvings, the same infeasibility proof, the same primal point, input (4.90),
+ * step cap, fallbacks and statuses 0 - 4. The differences, none of which changes a
+ * decision or a number:
+ *   - ST has no functions inside a function block, so the C's calls are inlined: the
+ *     square root at each of its five places (the gauge of E(P_1), the Cholesky pivot,
+ *     the Newton decrement, the gauge of the first piece, the fallback's gauges), the
+ *     cones' slacks at the start point and at each trial point, the primal point after
+ *     the step loop (the C computes it where the loop stops at the final centre, from
+ *     the same slacks and tau), controller j alone and the input (4.90) once at the end
+ *     for every path that uses them;
+ *   - the C's struct of slacks is the arrays at_v, at_head, at_q (and nt_v, nt_head,
+ *     nt_q for the trial point); the C's "at = next" copies them entry by entry (exact);
+ *   - the C's dy[b] += -coeff * h[b][a] is written dy[b] := dy[b] + (-coeff) * h[b, a],
+ *     the same operations.
+ * The work variables are the function block's own; every call writes each one before it
+ * reads it, so no result depends on an earlier call.
+ *
+ * The function block provides (REAL_T is LREAL: implicit laws are emitted in double):
+ *   VAR_INPUT  x : ARRAY[0..NX - 1] OF REAL_T
+ *   VAR_OUTPUT u : ARRAY[0..NU - 1] OF REAL_T; status : INT;
+ *              lambda : ARRAY[0..N_CONTROLLERS - 1] OF REAL_T (lambda_1 .. lambda_s of
+ *              the decomposition used: 0 for the safe input); steps : DINT (the Newton
+ *              steps of this call)
+ *   VAR CONSTANT
+ *     STATUS_IN_DOMAIN (0), STATUS_OUT_OF_DOMAIN (1), STATUS_NOT_FINITE (2),
+ *     STATUS_SOLVER_FALLBACK (3), STATUS_SOLVER_FALLBACK_INPUT_ONLY (4) : INT
+ *     EL_SOLVED (0), EL_INFEASIBLE (1), EL_FAILED (2) : DINT
+ *     NX, NU, N1 (= NX + 1, the dual variables y = (d, mu)), N_CONTROLLERS,
+ *     MAX_STEPS, MAX_HALVINGS : DINT
+ *     TAU_START, GROWTH, TAU_MAX, CENTRED, FINAL_CENTRED, INFEASIBLE_MARGIN, TWO_64,
+ *     TWO_M64, TWO_32, TWO_M32 : REAL_T
+ *     OUT_OF_DOMAIN_SAFE : BOOL
+ *     el_p[N_CONTROLLERS, NX, NX] (P_i, normalised), el_l_inv[N_CONTROLLERS, NX, NX]
+ *     (L_i^-1, P_i = L_i L_i'), gains[N_CONTROLLERS, NU, NX], saturated[N_CONTROLLERS]
+ *     (1 or 0), x_unit_inv[NX], u_unit[NU], u_lower[NU], u_upper[NU] (the box U,
+ *     normalised), safe_input[NU] (the user's units)
+ *   VAR (work variables)
+ *     i, j, k, a, b, ctl, sk, newton, run_result, alone_j : DINT
+ *     s, v, sv, sc, sy, sq, gv, c, head, q, tau, w, ww, cw, factor, denom, coeff, dotv,
+ *     decrement, alpha, outer, kr, lo, hi : REAL_T
+ *     not_finite, do_barrier, do_alone, do_input, do_outside, feasible, positive,
+ *     moved, at_centre, finished, found : BOOL
+ *     xs[NX], y[N1], cand[N1], g[N1], dy[N1], gi[N1], h[N1, N1], r[N_CONTROLLERS, NX],
+ *     at_v[N_CONTROLLERS, NX], at_head[N_CONTROLLERS], at_q[N_CONTROLLERS],
+ *     nt_v[N_CONTROLLERS, NX], nt_head[N_CONTROLLERS], nt_q[N_CONTROLLERS] : REAL_T
+ *
+ * Non-finite test: v - v is 0 for every finite v, NaN for NaN and both infinities.
+ * AND and OR evaluate both operands in IEC 61131-3: no condition below relies on
+ * short-circuit evaluation. Every comparison is written so that a NaN takes the failing
+ * branch, as in the C. The divisors are the positive slacks q_i and heads c_i - mu of
+ * strictly feasible cones, the positive pivots of the factorisation, tau * q_i, and in
+ * the square root positive numbers.
+ *)
+steps := 0;
+not_finite := FALSE;
+FOR i := 0 TO NX - 1 DO
+    IF NOT ((x[i] - x[i]) = 0.0) THEN
+        not_finite := TRUE;
+    END_IF;
+END_FOR;
+do_barrier := FALSE;
+do_alone := FALSE;
+do_input := FALSE;
+do_outside := FALSE;
+alone_j := 0;
+run_result := EL_FAILED;
+
+IF not_finite THEN
+    FOR k := 0 TO NU - 1 DO
+        u[k] := safe_input[k];
+    END_FOR;
+    FOR k := 0 TO N_CONTROLLERS - 1 DO
+        lambda[k] := 0.0;
+    END_FOR;
+    status := STATUS_NOT_FINITE;
+ELSE
+    FOR i := 0 TO NX - 1 DO
+        xs[i] := x[i] * x_unit_inv[i];
+    END_FOR;
+    (* Inside E(P_1) (|L_1^-1 x~| <= 1) the first controller alone, no iteration. *)
+    s := 0.0;
+    FOR a := 0 TO NX - 1 DO
+        v := 0.0;
+        FOR j := 0 TO NX - 1 DO
+            v := v + el_l_inv[0, a, j] * xs[j];
+        END_FOR;
+        s := s + v * v;
+    END_FOR;
+    sv := s;
+    (* gv := the square root of sv without a library: sv brought into [1/4, 4) by exact
+       powers of two, then six Newton steps from (1 + sv) / 2 (the C's icgen_sqrt); the
+       same statements at every square root below. *)
+    IF NOT (sv > 0.0) OR NOT ((sv - sv) = 0.0) THEN
+        IF sv = sv AND sv <= 0.0 THEN
+            sq := 0.0;
+        ELSE
+            sq := sv;
+        END_IF;
+    ELSE
+        sc := 1.0;
+        FOR sk := 0 TO 16 DO
+            IF NOT (sv >= TWO_64) THEN
+                EXIT;
+            END_IF;
+            sv := sv * TWO_M64;
+            sc := sc * TWO_32;
+        END_FOR;
+        FOR sk := 0 TO 17 DO
+            IF NOT (sv < TWO_M64) THEN
+                EXIT;
+            END_IF;
+            sv := sv * TWO_64;
+            sc := sc * TWO_M32;
+        END_FOR;
+        FOR sk := 0 TO 32 DO
+            IF NOT (sv >= 4.0) THEN
+                EXIT;
+            END_IF;
+            sv := sv * 0.25;
+            sc := sc * 2.0;
+        END_FOR;
+        FOR sk := 0 TO 32 DO
+            IF NOT (sv < 0.25) THEN
+                EXIT;
+            END_IF;
+            sv := sv * 4.0;
+            sc := sc * 0.5;
+        END_FOR;
+        sy := 0.5 * (1.0 + sv);
+        FOR sk := 0 TO 5 DO
+            sy := 0.5 * (sy + sv / sy);
+        END_FOR;
+        sq := sy * sc;
+    END_IF;
+    gv := sq;
+    IF gv <= 1.0 THEN
+        alone_j := 0;
+        do_alone := TRUE;
+        do_input := TRUE;
+        status := STATUS_IN_DOMAIN;
+    ELSE
+        do_barrier := TRUE;
+    END_IF;
+END_IF;
+
+(* The barrier method from the strictly feasible y = (0, -1). *)
+IF do_barrier THEN
+    tau := TAU_START;
+    at_centre := FALSE;
+    finished := FALSE;
+    FOR a := 0 TO N1 - 1 DO
+        IF a = NX THEN
+            y[a] := -1.0;
+        ELSE
+            y[a] := 0.0;
+        END_IF;
+    END_FOR;
+    (* The slacks at y: P_i d, c_i - mu and q_i = (c_i - mu)^2 - d'P_i d, as long as
+       every cone is strictly feasible (a NaN is not). *)
+    feasible := TRUE;
+    FOR i := 0 TO N_CONTROLLERS - 1 DO
+        IF i = 0 THEN
+            c := 0.0;
+        ELSE
+            c := 1.0;
+        END_IF;
+        FOR a := 0 TO NX - 1 DO
+            s := 0.0;
+            FOR j := 0 TO NX - 1 DO
+                s := s + el_p[i, a, j] * y[j];
+            END_FOR;
+            at_v[i, a] := s;
+        END_FOR;
+        head := c - y[NX];
+        s := 0.0;
+        FOR j := 0 TO NX - 1 DO
+            s := s + y[j] * at_v[i, j];
+        END_FOR;
+        q := head * head - s;
+        IF NOT (head > 0.0 AND q > 0.0) THEN
+            feasible := FALSE;
+            EXIT;
+        END_IF;
+        at_head[i] := head;
+        at_q[i] := q;
+    END_FOR;
+    IF NOT feasible THEN
+        run_result := EL_FAILED;
+        finished := TRUE;
+    END_IF;
+
+    FOR newton := 1 TO MAX_STEPS DO
+        IF finished THEN
+            EXIT;
+        END_IF;
+        (* Gradient and Hessian of f_tau. *)
+        FOR a := 0 TO NX - 1 DO
+            g[a] := -tau * xs[a];
+        END_FOR;
+        g[NX] := -tau;
+        FOR a := 0 TO N1 - 1 DO
+            FOR b := 0 TO N1 - 1 DO
+                h[a, b] := 0.0;
+            END_FOR;
+        END_FOR;
+        FOR i := 0 TO N_CONTROLLERS - 1 DO
+            w := 2.0 / at_q[i];
+            ww := w * w;
+            FOR a := 0 TO NX - 1 DO
+                g[a] := g[a] + w * at_v[i, a];
+                gi[a] := at_v[i, a] + 0.0;
+            END_FOR;
+            g[NX] := g[NX] + w * at_head[i];
+            gi[NX] := at_head[i] + 0.0;
+            FOR a := 0 TO NX - 1 DO
+                FOR b := 0 TO NX - 1 DO
+                    h[a, b] := h[a, b] + w * el_p[i, a, b];
+                END_FOR;
+            END_FOR;
+            h[NX, NX] := h[NX, NX] - w;
+            FOR b := 0 TO N1 - 1 DO
+                cw := ww * gi[b];
+                FOR a := 0 TO N1 - 1 DO
+                    h[a, b] := h[a, b] + cw * gi[a];
+                END_FOR;
+            END_FOR;
+        END_FOR;
+        (* H = L L' in place (the lower triangle), column by column. *)
+        positive := TRUE;
+        FOR b := 0 TO N1 - 1 DO
+            FOR k := 0 TO N1 - 1 DO
+                IF k >= b THEN
+                    EXIT;
+                END_IF;
+                factor := -h[b, k];
+                FOR a := b TO N1 - 1 DO
+                    h[a, b] := h[a, b] + factor * h[a, k];
+                END_FOR;
+            END_FOR;
+            IF NOT (h[b, b] > 0.0) THEN
+                positive := FALSE;
+                EXIT;
+            END_IF;
+            sv := h[b, b];
+            (* denom := the square root of sv (the C's icgen_sqrt). *)
+            IF NOT (sv > 0.0) OR NOT ((sv - sv) = 0.0) THEN
+                IF sv = sv AND sv <= 0.0 THEN
+                    sq := 0.0;
+                ELSE
+                    sq := sv;
+                END_IF;
+            ELSE
+                sc := 1.0;
+                FOR sk := 0 TO 16 DO
+                    IF NOT (sv >= TWO_64) THEN
+                        EXIT;
+                    END_IF;
+                    sv := sv * TWO_M64;
+                    sc := sc * TWO_32;
+                END_FOR;
+                FOR sk := 0 TO 17 DO
+                    IF NOT (sv < TWO_M64) THEN
+                        EXIT;
+                    END_IF;
+                    sv := sv * TWO_64;
+                    sc := sc * TWO_M32;
+                END_FOR;
+                FOR sk := 0 TO 32 DO
+                    IF NOT (sv >= 4.0) THEN
+                        EXIT;
+                    END_IF;
+                    sv := sv * 0.25;
+                    sc := sc * 2.0;
+                END_FOR;
+                FOR sk := 0 TO 32 DO
+                    IF NOT (sv < 0.25) THEN
+                        EXIT;
+                    END_IF;
+                    sv := sv * 4.0;
+                    sc := sc * 0.5;
+                END_FOR;
+                sy := 0.5 * (1.0 + sv);
+                FOR sk := 0 TO 5 DO
+                    sy := 0.5 * (sy + sv / sy);
+                END_FOR;
+                sq := sy * sc;
+            END_IF;
+            denom := sq;
+            h[b, b] := denom;
+            FOR a := b + 1 TO N1 - 1 DO
+                h[a, b] := h[a, b] / denom;
+            END_FOR;
+        END_FOR;
+        IF NOT positive THEN
+            steps := newton - 1;
+            run_result := EL_FAILED;
+            finished := TRUE;
+            EXIT;
+        END_IF;
+        (* The step -H^-1 g: L z = g by columns, then L' s = z, then negated. *)
+        FOR a := 0 TO N1 - 1 DO
+            dy[a] := g[a] + 0.0;
+        END_FOR;
+        FOR a := 0 TO N1 - 1 DO
+            coeff := dy[a] / h[a, a];
+            dy[a] := coeff;
+            FOR b := a + 1 TO N1 - 1 DO
+                dy[b] := dy[b] + (-coeff) * h[b, a];
+            END_FOR;
+        END_FOR;
+        FOR a := N1 - 1 TO 0 BY -1 DO
+            dotv := 0.0;
+            FOR b := a + 1 TO N1 - 1 DO
+                dotv := dotv + h[b, a] * dy[b];
+            END_FOR;
+            dy[a] := (dy[a] - dotv) / h[a, a];
+        END_FOR;
+        decrement := 0.0;
+        FOR a := 0 TO N1 - 1 DO
+            dy[a] := -dy[a];
+            decrement := decrement + g[a] * dy[a];
+        END_FOR;
+        decrement := -decrement;
+        IF decrement > 0.0 THEN
+            sv := decrement;
+        ELSE
+            sv := 0.0;
+        END_IF;
+        (* decrement := the square root of sv (the C's icgen_sqrt). *)
+        IF NOT (sv > 0.0) OR NOT ((sv - sv) = 0.0) THEN
+            IF sv = sv AND sv <= 0.0 THEN
+                sq := 0.0;
+            ELSE
+                sq := sv;
+            END_IF;
+        ELSE
+            sc := 1.0;
+            FOR sk := 0 TO 16 DO
+                IF NOT (sv >= TWO_64) THEN
+                    EXIT;
+                END_IF;
+                sv := sv * TWO_M64;
+                sc := sc * TWO_32;
+            END_FOR;
+            FOR sk := 0 TO 17 DO
+                IF NOT (sv < TWO_M64) THEN
+                    EXIT;
+                END_IF;
+                sv := sv * TWO_64;
+                sc := sc * TWO_M32;
+            END_FOR;
+            FOR sk := 0 TO 32 DO
+                IF NOT (sv >= 4.0) THEN
+                    EXIT;
+                END_IF;
+                sv := sv * 0.25;
+                sc := sc * 2.0;
+            END_FOR;
+            FOR sk := 0 TO 32 DO
+                IF NOT (sv < 0.25) THEN
+                    EXIT;
+                END_IF;
+                sv := sv * 4.0;
+                sc := sc * 0.5;
+            END_FOR;
+            sy := 0.5 * (1.0 + sv);
+            FOR sk := 0 TO 5 DO
+                sy := 0.5 * (sy + sv / sy);
+            END_FOR;
+            sq := sy * sc;
+        END_IF;
+        decrement := sq;
+        IF tau >= TAU_MAX AND decrement <= FINAL_CENTRED THEN
+            (* The final centre: the primal point below. *)
+            steps := newton - 1;
+            at_centre := TRUE;
+            finished := TRUE;
+            EXIT;
+        ELSIF tau < TAU_MAX AND decrement <= CENTRED THEN
+            (* Centred: tau grows, the step is not taken. *)
+            tau := tau * GROWTH;
+        ELSE
+            IF decrement > 0.25 THEN
+                alpha := 1.0 / (1.0 + decrement);
+            ELSE
+                alpha := 1.0;
+            END_IF;
+            moved := FALSE;
+            FOR k := 0 TO MAX_HALVINGS - 1 DO
+                FOR a := 0 TO N1 - 1 DO
+                    cand[a] := y[a] + dy[a] * alpha;
+                END_FOR;
+                (* The slacks at the trial point, as at the start point. *)
+                feasible := TRUE;
+                FOR i := 0 TO N_CONTROLLERS - 1 DO
+                    IF i = 0 THEN
+                        c := 0.0;
+                    ELSE
+                        c := 1.0;
+                    END_IF;
+                    FOR a := 0 TO NX - 1 DO
+                        s := 0.0;
+                        FOR j := 0 TO NX - 1 DO
+                            s := s + el_p[i, a, j] * cand[j];
+                        END_FOR;
+                        nt_v[i, a] := s;
+                    END_FOR;
+                    head := c - cand[NX];
+                    s := 0.0;
+                    FOR j := 0 TO NX - 1 DO
+                        s := s + cand[j] * nt_v[i, j];
+                    END_FOR;
+                    q := head * head - s;
+                    IF NOT (head > 0.0 AND q > 0.0) THEN
+                        feasible := FALSE;
+                        EXIT;
+                    END_IF;
+                    nt_head[i] := head;
+                    nt_q[i] := q;
+                END_FOR;
+                IF feasible THEN
+                    moved := TRUE;
+                    EXIT;
+                END_IF;
+                alpha := alpha * 0.5;
+            END_FOR;
+            IF NOT moved THEN
+                steps := newton;
+                run_result := EL_FAILED;
+                finished := TRUE;
+                EXIT;
+            END_IF;
+            FOR a := 0 TO N1 - 1 DO
+                y[a] := cand[a] + 0.0;
+            END_FOR;
+            FOR i := 0 TO N_CONTROLLERS - 1 DO
+                FOR a := 0 TO NX - 1 DO
+                    at_v[i, a] := nt_v[i, a];
+                END_FOR;
+                at_head[i] := nt_head[i];
+                at_q[i] := nt_q[i];
+            END_FOR;
+            (* A strictly dual-feasible point above the primal bound 1 proves x~
+               outside. *)
+            s := 0.0;
+            FOR j := 0 TO NX - 1 DO
+                s := s + y[j] * xs[j];
+            END_FOR;
+            IF s + y[NX] > 1.0 + INFEASIBLE_MARGIN THEN
+                steps := newton;
+                run_result := EL_INFEASIBLE;
+                finished := TRUE;
+                EXIT;
+            END_IF;
+        END_IF;
+    END_FOR;
+    IF NOT finished THEN
+        (* The step cap. *)
+        steps := MAX_STEPS;
+        run_result := EL_FAILED;
+    END_IF;
+
+    (* The primal point of the final centre, the first piece taking the residuals;
+       failed when it does not fit in lambda_1 E(P_1). *)
+    IF at_centre THEN
+        outer := 0.0;
+        FOR a := 0 TO NX - 1 DO
+            r[0, a] := xs[a] + 0.0;
+        END_FOR;
+        FOR i := 1 TO N_CONTROLLERS - 1 DO
+            head := at_head[i];
+            lambda[i] := 2.0 * head / (tau * at_q[i]);
+            FOR a := 0 TO NX - 1 DO
+                r[i, a] := at_v[i, a] * (lambda[i] / head);
+            END_FOR;
+            outer := outer + lambda[i];
+            FOR a := 0 TO NX - 1 DO
+                r[0, a] := r[0, a] - r[i, a];
+            END_FOR;
+        END_FOR;
+        lambda[0] := 1.0 - outer;
+        s := 0.0;
+        FOR a := 0 TO NX - 1 DO
+            v := 0.0;
+            FOR j := 0 TO NX - 1 DO
+                v := v + el_l_inv[0, a, j] * r[0, j];
+            END_FOR;
+            s := s + v * v;
+        END_FOR;
+        sv := s;
+        (* gv := the square root of sv (the C's icgen_sqrt). *)
+        IF NOT (sv > 0.0) OR NOT ((sv - sv) = 0.0) THEN
+            IF sv = sv AND sv <= 0.0 THEN
+                sq := 0.0;
+            ELSE
+                sq := sv;
+            END_IF;
+        ELSE
+            sc := 1.0;
+            FOR sk := 0 TO 16 DO
+                IF NOT (sv >= TWO_64) THEN
+                    EXIT;
+                END_IF;
+                sv := sv * TWO_M64;
+                sc := sc * TWO_32;
+            END_FOR;
+            FOR sk := 0 TO 17 DO
+                IF NOT (sv < TWO_M64) THEN
+                    EXIT;
+                END_IF;
+                sv := sv * TWO_64;
+                sc := sc * TWO_M32;
+            END_FOR;
+            FOR sk := 0 TO 32 DO
+                IF NOT (sv >= 4.0) THEN
+                    EXIT;
+                END_IF;
+                sv := sv * 0.25;
+                sc := sc * 2.0;
+            END_FOR;
+            FOR sk := 0 TO 32 DO
+                IF NOT (sv < 0.25) THEN
+                    EXIT;
+                END_IF;
+                sv := sv * 4.0;
+                sc := sc * 0.5;
+            END_FOR;
+            sy := 0.5 * (1.0 + sv);
+            FOR sk := 0 TO 5 DO
+                sy := 0.5 * (sy + sv / sy);
+            END_FOR;
+            sq := sy * sc;
+        END_IF;
+        gv := sq;
+        IF NOT (lambda[0] >= 0.0 AND gv <= lambda[0]) THEN
+            run_result := EL_FAILED;
+        ELSE
+            run_result := EL_SOLVED;
+        END_IF;
+    END_IF;
+
+    IF run_result = EL_SOLVED THEN
+        do_input := TRUE;
+        status := STATUS_IN_DOMAIN;
+    ELSIF run_result = EL_INFEASIBLE THEN
+        do_outside := TRUE;
+        status := STATUS_OUT_OF_DOMAIN;
+    ELSE
+        (* The fallback: the first controller j with x~ in E(P_j) alone. *)
+        found := FALSE;
+        FOR ctl := 0 TO N_CONTROLLERS - 1 DO
+            s := 0.0;
+            FOR a := 0 TO NX - 1 DO
+                v := 0.0;
+                FOR j := 0 TO NX - 1 DO
+                    v := v + el_l_inv[ctl, a, j] * xs[j];
+                END_FOR;
+                s := s + v * v;
+            END_FOR;
+            sv := s;
+            (* gv := the square root of sv (the C's icgen_sqrt). *)
+            IF NOT (sv > 0.0) OR NOT ((sv - sv) = 0.0) THEN
+                IF sv = sv AND sv <= 0.0 THEN
+                    sq := 0.0;
+                ELSE
+                    sq := sv;
+                END_IF;
+            ELSE
+                sc := 1.0;
+                FOR sk := 0 TO 16 DO
+                    IF NOT (sv >= TWO_64) THEN
+                        EXIT;
+                    END_IF;
+                    sv := sv * TWO_M64;
+                    sc := sc * TWO_32;
+                END_FOR;
+                FOR sk := 0 TO 17 DO
+                    IF NOT (sv < TWO_M64) THEN
+                        EXIT;
+                    END_IF;
+                    sv := sv * TWO_64;
+                    sc := sc * TWO_M32;
+                END_FOR;
+                FOR sk := 0 TO 32 DO
+                    IF NOT (sv >= 4.0) THEN
+                        EXIT;
+                    END_IF;
+                    sv := sv * 0.25;
+                    sc := sc * 2.0;
+                END_FOR;
+                FOR sk := 0 TO 32 DO
+                    IF NOT (sv < 0.25) THEN
+                        EXIT;
+                    END_IF;
+                    sv := sv * 4.0;
+                    sc := sc * 0.5;
+                END_FOR;
+                sy := 0.5 * (1.0 + sv);
+                FOR sk := 0 TO 5 DO
+                    sy := 0.5 * (sy + sv / sy);
+                END_FOR;
+                sq := sy * sc;
+            END_IF;
+            gv := sq;
+            IF gv <= 1.0 THEN
+                alone_j := ctl;
+                found := TRUE;
+                EXIT;
+            END_IF;
+        END_FOR;
+        IF found THEN
+            do_alone := TRUE;
+            do_input := TRUE;
+            status := STATUS_SOLVER_FALLBACK;
+        ELSE
+            do_outside := TRUE;
+            status := STATUS_SOLVER_FALLBACK_INPUT_ONLY;
+        END_IF;
+    END_IF;
+END_IF;
+
+(* Outside the hull (and status 4): the safe input, or the last controller alone. *)
+IF do_outside THEN
+    IF OUT_OF_DOMAIN_SAFE THEN
+        FOR k := 0 TO N_CONTROLLERS - 1 DO
+            lambda[k] := 0.0;
+        END_FOR;
+        FOR k := 0 TO NU - 1 DO
+            u[k] := safe_input[k];
+        END_FOR;
+    ELSE
+        alone_j := N_CONTROLLERS - 1;
+        do_alone := TRUE;
+        do_input := TRUE;
+    END_IF;
+END_IF;
+
+(* Controller alone_j alone at x~: lambda_j = 1, r_j = x~, the others 0. *)
+IF do_alone THEN
+    FOR i := 0 TO N_CONTROLLERS - 1 DO
+        IF i = alone_j THEN
+            lambda[i] := 1.0;
+        ELSE
+            lambda[i] := 0.0;
+        END_IF;
+        FOR a := 0 TO NX - 1 DO
+            IF i = alone_j THEN
+                r[i, a] := xs[a] + 0.0;
+            ELSE
+                r[i, a] := 0.0;
+            END_IF;
+        END_FOR;
+    END_FOR;
+END_IF;
+
+(* The input (4.90) of the decomposition, clamped into U, in the user's units. *)
+IF do_input THEN
+    FOR i := 0 TO NU - 1 DO
+        v := 0.0;
+        FOR ctl := 0 TO N_CONTROLLERS - 1 DO
+            kr := 0.0;
+            FOR j := 0 TO NX - 1 DO
+                kr := kr + gains[ctl, i, j] * r[ctl, j];
+            END_FOR;
+            IF saturated[ctl] <> 0 THEN
+                lo := lambda[ctl] * u_lower[i];
+                hi := lambda[ctl] * u_upper[i];
+                IF kr < lo THEN
+                    v := v + lo;
+                ELSIF kr > hi THEN
+                    v := v + hi;
+                ELSE
+                    v := v + kr;
+                END_IF;
+            ELSE
+                v := v + kr;
+            END_IF;
+        END_FOR;
+        IF v < u_lower[i] THEN
+            v := u_lower[i];
+        ELSIF v > u_upper[i] THEN
+            v := u_upper[i];
+        END_IF;
+        u[i] := v * u_unit[i];
+    END_FOR;
+END_IF;

@@ -1,0 +1,142 @@
+(*
+{%- for line in banner %}
+ *{% if !line.is_empty() %} {{ line }}{% endif %}
+{%- endfor %}
+ *)
+FUNCTION_BLOCK {{ m.prefix }}
+(*
+ * Interface. Call the instance once per sample: ctrl(x := state); then read ctrl.u and
+ * ctrl.status. Nothing is kept between calls (the work variables are rewritten by every
+ * call), so the result depends on x only.
+ *   x           the state (NX entries)
+ *   u           the input to apply (NU entries), written on every call
+ *   status      0 in the hull, 1 proved outside it, 2 a NaN or infinite state, 3 the
+ *               solver did not finish and x lies in some E(P_j) (controller j alone),
+ *               4 the solver did not finish and x lies in no E(P_j) (as outside the
+ *               hull); see the banner
+ *   lambda      lambda_1 .. lambda_s of the decomposition used (controller j alone:
+ *               lambda_j = 1; all 0 for the safe input)
+ *   steps       the Newton steps of this call
+ *)
+VAR_INPUT
+    x : ARRAY[0..{{ m.nx|last }}] OF {{ m.real|real_type }};
+END_VAR
+VAR_OUTPUT
+    u : ARRAY[0..{{ m.nu|last }}] OF {{ m.real|real_type }};
+    status : INT;
+    lambda : ARRAY[0..{{ m.n_controllers|last }}] OF {{ m.real|real_type }};
+    steps : DINT;
+END_VAR
+VAR CONSTANT
+    STATUS_IN_DOMAIN : INT := 0;
+    STATUS_OUT_OF_DOMAIN : INT := 1;
+    STATUS_NOT_FINITE : INT := 2;
+    STATUS_SOLVER_FALLBACK : INT := 3;
+    STATUS_SOLVER_FALLBACK_INPUT_ONLY : INT := 4;
+    (* Outcomes of one decomposition. *)
+    EL_SOLVED : DINT := 0;
+    EL_INFEASIBLE : DINT := 1;
+    EL_FAILED : DINT := 2;
+    NX : DINT := {{ m.nx }};
+    NU : DINT := {{ m.nu }};
+    (* The dual variables y = (d, mu). *)
+    N1 : DINT := {{ n1 }};
+    N_CONTROLLERS : DINT := {{ m.n_controllers }};
+    (* The banner's work bound is for this cap. *)
+    MAX_STEPS : DINT := {{ m.max_steps }};
+    MAX_HALVINGS : DINT := {{ m.max_halvings }};
+    TAU_START : {{ m.real|real_type }} := {{ m.tau_start|real(m.real) }};
+    GROWTH : {{ m.real|real_type }} := {{ m.growth|real(m.real) }};
+    TAU_MAX : {{ m.real|real_type }} := {{ m.tau_max|real(m.real) }};
+    CENTRED : {{ m.real|real_type }} := {{ m.centred|real(m.real) }};
+    FINAL_CENTRED : {{ m.real|real_type }} := {{ m.final_centred|real(m.real) }};
+    INFEASIBLE_MARGIN : {{ m.real|real_type }} := {{ m.infeasible_margin|real(m.real) }};
+    (* Exact powers of two for the square root: 2^64, 2^-64, 2^32, 2^-32. *)
+    TWO_64 : {{ m.real|real_type }} := 18446744073709551616.0;
+    TWO_M64 : {{ m.real|real_type }} := 5.421010862427522E-20;
+    TWO_32 : {{ m.real|real_type }} := 4294967296.0;
+    TWO_M32 : {{ m.real|real_type }} := 2.3283064365386963E-10;
+    OUT_OF_DOMAIN_SAFE : BOOL := {{ m.out_of_domain_safe()|boolean }};
+{%- for t in tables %}
+    (* {{ t.doc }} *)
+{%- match t.values %}
+{%- when Values::Real(rows) %}
+    {{ t.name }} : ARRAY[{{ t.dims|bounds }}] OF {{ m.real|real_type }} := [
+{%- for row in rows %}
+        {{ row|reals(m.real) }}{% if !loop.last %},{% endif %}
+{%- endfor %}
+    ];
+{%- when Values::Index(bytes, rows) %}
+    {{ t.name }} : ARRAY[{{ t.dims|bounds }}] OF {{ bytes|index_type }} := [
+{%- for row in rows %}
+        {{ row|indices }}{% if !loop.last %},{% endif %}
+{%- endfor %}
+    ];
+{%- endmatch %}
+{%- endfor %}
+END_VAR
+VAR
+    (* The work variables (nothing in them is read before this call writes it). *)
+    i : DINT;
+    j : DINT;
+    k : DINT;
+    a : DINT;
+    b : DINT;
+    ctl : DINT;
+    sk : DINT;
+    newton : DINT;
+    run_result : DINT;
+    alone_j : DINT;
+    s : {{ m.real|real_type }};
+    v : {{ m.real|real_type }};
+    sv : {{ m.real|real_type }};
+    sc : {{ m.real|real_type }};
+    sy : {{ m.real|real_type }};
+    sq : {{ m.real|real_type }};
+    gv : {{ m.real|real_type }};
+    c : {{ m.real|real_type }};
+    head : {{ m.real|real_type }};
+    q : {{ m.real|real_type }};
+    tau : {{ m.real|real_type }};
+    w : {{ m.real|real_type }};
+    ww : {{ m.real|real_type }};
+    cw : {{ m.real|real_type }};
+    factor : {{ m.real|real_type }};
+    denom : {{ m.real|real_type }};
+    coeff : {{ m.real|real_type }};
+    dotv : {{ m.real|real_type }};
+    decrement : {{ m.real|real_type }};
+    alpha : {{ m.real|real_type }};
+    outer : {{ m.real|real_type }};
+    kr : {{ m.real|real_type }};
+    lo : {{ m.real|real_type }};
+    hi : {{ m.real|real_type }};
+    not_finite : BOOL;
+    do_barrier : BOOL;
+    do_alone : BOOL;
+    do_input : BOOL;
+    do_outside : BOOL;
+    feasible : BOOL;
+    positive : BOOL;
+    moved : BOOL;
+    at_centre : BOOL;
+    finished : BOOL;
+    found : BOOL;
+    xs : ARRAY[0..{{ m.nx|last }}] OF {{ m.real|real_type }};
+    y : ARRAY[0..{{ m.nx }}] OF {{ m.real|real_type }};
+    cand : ARRAY[0..{{ m.nx }}] OF {{ m.real|real_type }};
+    g : ARRAY[0..{{ m.nx }}] OF {{ m.real|real_type }};
+    dy : ARRAY[0..{{ m.nx }}] OF {{ m.real|real_type }};
+    gi : ARRAY[0..{{ m.nx }}] OF {{ m.real|real_type }};
+    h : ARRAY[0..{{ m.nx }}, 0..{{ m.nx }}] OF {{ m.real|real_type }};
+    r : ARRAY[0..{{ m.n_controllers|last }}, 0..{{ m.nx|last }}] OF {{ m.real|real_type }};
+    (* The slacks P_i d, c_i - mu, q_i at y and at the trial point. *)
+    at_v : ARRAY[0..{{ m.n_controllers|last }}, 0..{{ m.nx|last }}] OF {{ m.real|real_type }};
+    at_head : ARRAY[0..{{ m.n_controllers|last }}] OF {{ m.real|real_type }};
+    at_q : ARRAY[0..{{ m.n_controllers|last }}] OF {{ m.real|real_type }};
+    nt_v : ARRAY[0..{{ m.n_controllers|last }}, 0..{{ m.nx|last }}] OF {{ m.real|real_type }};
+    nt_head : ARRAY[0..{{ m.n_controllers|last }}] OF {{ m.real|real_type }};
+    nt_q : ARRAY[0..{{ m.n_controllers|last }}] OF {{ m.real|real_type }};
+END_VAR
+{{ kernel }}
+END_FUNCTION_BLOCK
