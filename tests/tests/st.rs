@@ -10,7 +10,10 @@
 //! `runtime-st/icgen_lp.st`, `runtime-st/icgen_lp_vertex_law.st` and
 //! `runtime-st/icgen_qp.st`) equals their C bit for bit too, the iteration counts and
 //! the workspaces included, cold and warm-started, along closed loops and with the
-//! iteration cap of the capped C builds.
+//! iteration cap of the capped C builds; and so does the interpolation over ellipsoids'
+//! ST (the barrier method of `runtime-st/icgen_ellipsoid.st`: status, u, λ and the
+//! Newton steps), at hull states, inside E(P_1), outside the hull, NaN/infinities, along
+//! closed loops from the book's x(0), and with the step cap of the capped C builds.
 
 use std::path::PathBuf;
 
@@ -19,8 +22,9 @@ use icgen_equivalence::implicit_qp::QpReference;
 use icgen_equivalence::points::{Reference, States};
 use icgen_equivalence::st::{parse, Instance};
 use icgen_equivalence::{
-    EmittedLaw, LpEvaluator, LpLaw, LpOutput, LpWarm, Output, OutputFeedbackLoop, QpEvaluator,
-    QpLaw, QpOutput, QpWarm, LAWS, LP_LAWS, OUTPUT_FEEDBACK, QP_LAWS, ST_SKIPPED, VERTEX_LAWS,
+    EllipsoidLaw, EllipsoidOutput, EmittedLaw, LpEvaluator, LpLaw, LpOutput, LpWarm, Output,
+    OutputFeedbackLoop, QpEvaluator, QpLaw, QpOutput, QpWarm, ELLIPSOID_LAWS, LAWS, LP_LAWS,
+    OUTPUT_FEEDBACK, QP_LAWS, ST_SKIPPED, VERTEX_LAWS,
 };
 
 fn st_path(dir: &str, prefix: &str) -> PathBuf {
@@ -229,8 +233,9 @@ icgen_equivalence::include_per_law_tests!();
 per_law_tests!(st_equals_c);
 
 /// Every law of the registry has its ST: every explicit law, every implicit LP law,
-/// every implicit vertex control law (law.kind = "vertex") and every implicit QP law
-/// (MPC and interpolation via QP); the ST target refuses none of them.
+/// every implicit vertex control law (law.kind = "vertex"), every implicit QP law
+/// (MPC and interpolation via QP) and every interpolation over ellipsoids; the ST target
+/// refuses none of them.
 #[test]
 fn every_law_has_its_st() {
     assert!(
@@ -256,6 +261,12 @@ fn every_law_has_its_st() {
         ["ex3_4_implicit", "vertex_diamond", "random3_vertex_law"]
     );
     for l in VERTEX_LAWS {
+        assert!(st_path(l.dir, l.prefix).exists(), "{}: no ST", l.name);
+    }
+    // Each interpolation over ellipsoids has its ST and its test in `mod ellipsoid`.
+    let ellipsoid_laws: Vec<&str> = ELLIPSOID_LAWS.iter().map(|l| l.name).collect();
+    assert_eq!(ellipsoid_laws, ["ex4_6", "ex5_6"]);
+    for l in ELLIPSOID_LAWS {
         assert!(st_path(l.dir, l.prefix).exists(), "{}: no ST", l.name);
     }
     assert!(
@@ -366,7 +377,8 @@ fn expression_names(e: &iec61131::Expression, out: &mut Vec<String>) {
     }
 }
 
-/// Every emitted ST file (explicit, implicit LP, QP and vertex control laws) parses with
+/// Every emitted ST file (explicit, implicit LP, QP and vertex control laws, and the
+/// interpolations over ellipsoids) parses with
 /// `iec61131` (one FUNCTION_BLOCK named after the prefix), and its statements stay in the emitted subset: only assignments, IF, FOR and
 /// EXIT (no WHILE, REPEAT, CASE, RETURN, calls or pointers), every name declared, FOR
 /// bounds that are constants, no unreachable code, and a bounded nesting depth.
@@ -387,6 +399,10 @@ fn emitted_st_parses_with_iec61131() {
             (l.name, l.prefix, text)
         }))
         .chain(VERTEX_LAWS.iter().map(|l| {
+            let text = std::fs::read_to_string(st_path(l.dir, l.prefix)).unwrap();
+            (l.name, l.prefix, text)
+        }))
+        .chain(ELLIPSOID_LAWS.iter().map(|l| {
             let text = std::fs::read_to_string(st_path(l.dir, l.prefix)).unwrap();
             (l.name, l.prefix, text)
         }));
@@ -611,8 +627,9 @@ fn refuses_what_it_cannot_emit() {
 }
 
 /// The ST of Ex. 4.1 (double), of its float variant, of the implicit LP laws of Ex. 5.2
-/// and Ex. 4.1, of the implicit QP laws of Ex. 4.1's MPC and Ex. 4.4 and of the implicit
-/// vertex control laws of Ex. 3.4 and of the diamond plant is in tests/golden
+/// and Ex. 4.1, of the implicit QP laws of Ex. 4.1's MPC and Ex. 4.4, of the implicit
+/// vertex control laws of Ex. 3.4 and of the diamond plant, and of the interpolations
+/// over ellipsoids of Ex. 4.6 and Ex. 5.6 is in tests/golden
 /// (`ICGEN_BLESS=1` rewrites it after an intended change), and a second computation of
 /// every stage gives the bytes build.rs wrote.
 #[test]
@@ -721,6 +738,33 @@ fn emitted_st_matches_the_golden_files_and_is_deterministic() {
         let source = std::fs::read(l.toml).unwrap();
         let g = icgen::codegen::generate_implicit(&r.problem, &source, &law, &r.sets, Target::St)
             .unwrap();
+        assert_eq!(g.files[0].contents, emitted, "{name}: a second run differs");
+    }
+    // The interpolations over ellipsoids of Ex. 4.6 (three controllers) and Ex. 5.6 (two).
+    for name in ["ex4_6", "ex5_6"] {
+        let l = icgen_equivalence::ellipsoid_law(name);
+        let file = format!("{}.st", l.prefix);
+        let emitted = std::fs::read_to_string(st_path(l.dir, l.prefix)).unwrap();
+        assert!(emitted.ends_with('\n') && !emitted.contains('\r'), "{file}");
+        let golden = golden_dir.join(&file);
+        if bless {
+            std::fs::write(&golden, &emitted).unwrap();
+        } else {
+            let expected = std::fs::read_to_string(&golden)
+                .unwrap_or_else(|e| panic!("{}: {e} (ICGEN_BLESS=1 writes it)", golden.display()));
+            if let Err(diff) = icgen_equivalence::golden::same_up_to_rounding(&expected, &emitted) {
+                panic!(
+                    "{} differs from the emitted file ({diff}); if the change is intended, rerun with ICGEN_BLESS=1",
+                    golden.display()
+                );
+            }
+        }
+        let p = icgen::spec::load_problem(std::path::Path::new(l.toml)).unwrap();
+        let sets = icgen::sets::ProblemSets::compute(&p, &icgen::sets::Silent).unwrap();
+        let law = icgen::control::ProblemLaw::compute(&p, &sets).unwrap();
+        let source = std::fs::read(l.toml).unwrap();
+        let g = icgen::codegen::generate_implicit(&p, &source, &law, &sets, Target::St).unwrap();
+        assert_eq!(g.files.len(), 1);
         assert_eq!(g.files[0].contents, emitted, "{name}: a second run differs");
     }
 }
@@ -1551,4 +1595,295 @@ fn st_qp_equals_c(l: &QpLaw) {
 mod qp {
     use super::*;
     per_qp_law_tests!(st_qp_equals_c);
+}
+
+/// One call of an interpolation over ellipsoids' function block at `x`.
+fn st_el_eval(inst: &mut Instance, name: &str, x: &[f64]) -> EllipsoidOutput {
+    inst.set_reals("x", x).unwrap();
+    inst.call()
+        .unwrap_or_else(|e| panic!("{name}: at x = {x:?} the ST fails: {e}"));
+    EllipsoidOutput {
+        status: inst.int("status").unwrap() as i32,
+        u: inst.reals("u").unwrap(),
+        lambda: inst.reals("lambda").unwrap(),
+        steps: u32::try_from(inst.int("steps").unwrap()).expect("a count"),
+    }
+}
+
+fn same_el_bits(a: &EllipsoidOutput, b: &EllipsoidOutput) -> bool {
+    let bits = |p: &[f64], q: &[f64]| {
+        p.len() == q.len() && p.iter().zip(q).all(|(x, y)| x.to_bits() == y.to_bits())
+    };
+    a.status == b.status && a.steps == b.steps && bits(&a.u, &b.u) && bits(&a.lambda, &b.lambda)
+}
+
+/// The ST with its Newton step cap set to `cap` (the C's `ICGEN_EL_MAX_STEPS` override
+/// of the capped builds).
+fn with_el_cap(text: &str, cap: usize) -> String {
+    let line = text
+        .lines()
+        .find(|l| l.trim_start().starts_with("MAX_STEPS : DINT := "))
+        .expect("a MAX_STEPS line");
+    text.replacen(line, &format!("    MAX_STEPS : DINT := {cap};"), 1)
+}
+
+/// What the ellipsoid tests sample with: the Cholesky factors L_i of P_i (user units,
+/// L_i z for |z| = 1 on the boundary of E(P_i)), the shapes, the model vertices.
+struct ElSampler {
+    factors: Vec<nalgebra::DMatrix<f64>>,
+    shapes: Vec<nalgebra::DMatrix<f64>>,
+    vertices: Vec<(nalgebra::DMatrix<f64>, nalgebra::DMatrix<f64>)>,
+}
+
+fn el_sampler(toml: &str) -> ElSampler {
+    use icgen::sets::{ProblemSets, Silent};
+    let p = icgen::spec::load_problem(std::path::Path::new(toml)).unwrap();
+    let sets = ProblemSets::compute(&p, &Silent).unwrap();
+    let l = icgen::control::ProblemLaw::compute(&p, &sets).unwrap();
+    let law = l.ellipsoid_interpolation.expect("an ellipsoid law");
+    let shapes: Vec<nalgebra::DMatrix<f64>> = law.hull().shapes().to_vec();
+    ElSampler {
+        factors: shapes
+            .iter()
+            .map(|p| p.clone().cholesky().unwrap().l())
+            .collect(),
+        shapes,
+        vertices: p
+            .system
+            .model()
+            .vertices()
+            .iter()
+            .map(|v| (v.a.clone(), v.b.clone()))
+            .collect(),
+    }
+}
+
+/// Every interpolation over ellipsoids (Ex. 4.6: three controllers, Ex. 5.6: two): its
+/// ST (`runtime-st/icgen_ellipsoid.st`, the barrier method of
+/// `runtime-c/icgen_ellipsoid.c` step by step) equals its C (`<prefix>_eval_detail`) bit
+/// for bit — status, u, λ_1 … λ_s and the Newton steps — with one instance kept across
+/// all calls: at 400 random hull states (convex combinations of boundary points of the
+/// ellipsoids, pulled in by 0.999, as tests/tests/ellipsoid.rs samples them), 200 states
+/// inside E(P_1), 300 states outside the hull (k h(c) c, k from 1.001 to 1e3, h the
+/// hull's support function), NaN and infinities in each coordinate, extreme and signed
+/// zero states, and 5 closed loops of 80 steps from the book's x(0) (every step a random
+/// point of the model polytope, driven by the C's u); and with a cap of one Newton step
+/// against the C built with that cap, where the fallbacks (statuses 3 and 4) answer.
+fn st_ellipsoid_equals_c(l: &EllipsoidLaw) {
+    use icgen::testing::SplitMix64;
+    use nalgebra::DVector;
+    let text = std::fs::read_to_string(st_path(l.dir, l.prefix)).unwrap();
+    let r = el_sampler(l.toml);
+    let nx = l.nx;
+    let statuses = std::cell::RefCell::new([0usize; 5]);
+    let check = |inst: &mut Instance, capped: bool, x: &[f64], what: &str| {
+        let c = if capped {
+            (l.c_capped)(x)
+        } else {
+            (l.c_eval)(x)
+        };
+        let st = st_el_eval(inst, l.name, x);
+        assert!(
+            same_el_bits(&c, &st),
+            "{} ({what}): at x = {x:?} the ST returned {st:?}, the C {c:?}",
+            l.name
+        );
+        statuses.borrow_mut()[st.status as usize] += 1;
+        c
+    };
+    let mut rng = SplitMix64::new(0x5eed_e115);
+    let hull_point = |rng: &mut SplitMix64| {
+        let w: Vec<f64> = r
+            .factors
+            .iter()
+            .map(|_| -rng.uniform().max(1e-300).ln())
+            .collect();
+        let total: f64 = w.iter().sum();
+        let mut x = DVector::zeros(nx);
+        for (f, wi) in r.factors.iter().zip(&w) {
+            x += f * rng.unit_vector(nx) * (wi / total);
+        }
+        (x * 0.999).as_slice().to_vec()
+    };
+    let mut hull: Vec<Vec<f64>> = (0..400).map(|_| hull_point(&mut rng)).collect();
+    let inside: Vec<Vec<f64>> = (0..200)
+        .map(|_| {
+            let x = &r.factors[0] * rng.unit_vector(nx) * rng.range(0.0, 0.99);
+            x.as_slice().to_vec()
+        })
+        .collect();
+    let outside: Vec<Vec<f64>> = (0..300)
+        .map(|i| {
+            let k = [1.001, 1.01, 1.2, 3.0, 1e3][i % 5];
+            let c = rng.unit_vector(nx);
+            let h = r
+                .shapes
+                .iter()
+                .map(|p| c.dot(&(p * &c)).sqrt())
+                .fold(0.0, f64::max);
+            (c * (h * k)).as_slice().to_vec()
+        })
+        .collect();
+    let mut odd: Vec<Vec<f64>> = Vec::new();
+    for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+        for i in 0..nx {
+            let mut x = vec![0.0; nx];
+            x[i] = bad;
+            odd.push(x);
+        }
+    }
+    for v in [1e300, -1e300, f64::MAX, 1e-310, -0.0, 0.0] {
+        odd.push(vec![v; nx]);
+        let mut one = vec![0.0; nx];
+        one[nx - 1] = v;
+        odd.push(one);
+    }
+    let mut inst = instance(l.name, l.prefix, &text);
+    for (what, points) in [
+        ("hull", &hull),
+        ("inside E(P_1)", &inside),
+        ("outside", &outside),
+        ("non-finite and extreme", &odd),
+    ] {
+        for x in points {
+            check(&mut inst, false, x, what);
+        }
+    }
+    let met = *statuses.borrow();
+    assert!(
+        met[..3].iter().all(|&n| n > 0),
+        "{}: statuses 0, 1 and 2 are met: {met:?}",
+        l.name
+    );
+    // Closed loops from the book's x(0), the plant a random point of the model polytope.
+    let x0 = match l.name {
+        "ex4_6" => vec![-0.64, -2.8],
+        "ex5_6" => vec![-2.96, -8.08],
+        other => panic!("no book start for {other}"),
+    };
+    for run in 0..5 {
+        let mut x = DVector::from_column_slice(&x0);
+        for k in 0..80 {
+            let out = check(
+                &mut inst,
+                false,
+                x.as_slice(),
+                &format!("closed loop {run}, step {k}"),
+            );
+            assert_eq!(out.status, 0, "{}: closed loop {run}, step {k}", l.name);
+            let theta: Vec<f64> = r.vertices.iter().map(|_| rng.uniform()).collect();
+            let total: f64 = theta.iter().sum();
+            let u = DVector::from_vec(out.u.clone());
+            let mut next = DVector::zeros(nx);
+            for ((a, b), t) in r.vertices.iter().zip(&theta) {
+                next += (a * &x + b * &u) * (t / total);
+            }
+            x = next;
+        }
+    }
+    // With a cap of one Newton step: the fallbacks.
+    let before = *statuses.borrow();
+    let mut inst = instance(l.name, l.prefix, &with_el_cap(&text, 1));
+    hull.truncate(300);
+    for x in hull.iter().chain(&outside).chain(&odd) {
+        check(&mut inst, true, x, "cap 1");
+    }
+    let after = *statuses.borrow();
+    assert!(
+        after[3] > before[3] && after[4] > before[4],
+        "{}: the cap-1 build meets statuses 3 and 4: {after:?}",
+        l.name
+    );
+}
+
+mod ellipsoid {
+    use super::*;
+
+    #[test]
+    fn ex4_6() {
+        st_ellipsoid_equals_c(icgen_equivalence::ellipsoid_law("ex4_6"));
+    }
+
+    #[test]
+    fn ex5_6() {
+        st_ellipsoid_equals_c(icgen_equivalence::ellipsoid_law("ex5_6"));
+    }
+}
+
+/// The safe out-of-domain policy, which neither example uses (both keep the default
+/// "clamp"): Ex. 4.6 with `codegen.out_of_domain = "safe"` and a non-zero safe input,
+/// emitted as ST in this process. Where the C of the clamp policy answers with status 0
+/// or 2 (hull states, inside E(P_1), NaN) the policy plays no part and the ST equals it
+/// bit for bit, the safe input of status 2 aside; beyond the hull (status 1) and where
+/// the one-step cap finds x in no E(P_j) (status 4) it returns the safe input with
+/// λ = 0, with the C's status and steps.
+#[test]
+fn st_ellipsoid_safe_policy() {
+    use icgen::testing::SplitMix64;
+    let l = icgen_equivalence::ellipsoid_law("ex4_6");
+    let text = std::fs::read_to_string(l.toml).unwrap().replace(
+        "[codegen]\n",
+        "[codegen]\nout_of_domain = \"safe\"\nsafe_input = [0.25]\n",
+    );
+    assert!(
+        text.contains("out_of_domain = \"safe\""),
+        "no [codegen] table"
+    );
+    let dir = std::env::temp_dir().join(format!("icgen-st-ellipsoid-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let toml = dir.join("ex4_6_safe.toml");
+    std::fs::write(&toml, &text).unwrap();
+    let p = icgen::spec::load_problem(&toml).unwrap();
+    let sets = icgen::sets::ProblemSets::compute(&p, &icgen::sets::Silent).unwrap();
+    let law = icgen::control::ProblemLaw::compute(&p, &sets).unwrap();
+    let g = icgen::codegen::generate_implicit(
+        &p,
+        text.as_bytes(),
+        &law,
+        &sets,
+        icgen::codegen::Target::St,
+    )
+    .unwrap();
+    let st = &g.files[0].contents;
+    assert!(st.contains("OUT_OF_DOMAIN_SAFE : BOOL := TRUE;"));
+    let r = el_sampler(l.toml);
+    let mut rng = SplitMix64::new(0x5afe);
+    let mut points: Vec<Vec<f64>> = Vec::new();
+    for i in 0..200 {
+        let c = rng.unit_vector(l.nx);
+        let h = r
+            .shapes
+            .iter()
+            .map(|p| c.dot(&(p * &c)).sqrt())
+            .fold(0.0, f64::max);
+        let k = [0.3, 0.9, 0.999, 1.01, 3.0][i % 5];
+        points.push((c * (h * k)).as_slice().to_vec());
+    }
+    points.push(vec![f64::NAN; l.nx]);
+    for (capped, text) in [(false, st.clone()), (true, with_el_cap(st, 1))] {
+        let mut inst = instance(l.name, l.prefix, &text);
+        let mut met = [0usize; 5];
+        for x in &points {
+            let c = if capped {
+                (l.c_capped)(x)
+            } else {
+                (l.c_eval)(x)
+            };
+            let out = st_el_eval(&mut inst, l.name, x);
+            met[out.status as usize] += 1;
+            assert_eq!((out.status, out.steps), (c.status, c.steps), "at {x:?}");
+            match c.status {
+                1 | 2 | 4 => {
+                    assert_eq!(out.u, [0.25], "at {x:?}");
+                    assert!(out.lambda.iter().all(|v| *v == 0.0), "at {x:?}: {out:?}");
+                }
+                _ => assert!(same_el_bits(&c, &out), "at {x:?}: ST {out:?}, C {c:?}"),
+            }
+        }
+        assert!(met[0] > 0 && met[1] > 0 && met[2] > 0, "{met:?}");
+        if capped {
+            assert!(met[4] > 0, "cap 1: {met:?}");
+        }
+    }
+    std::fs::remove_dir_all(&dir).ok();
 }
