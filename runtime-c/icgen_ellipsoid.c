@@ -46,6 +46,27 @@
  * Failures (no strictly feasible step, a Hessian that is not positive definite, the
  * step cap ICGEN_EL_MAX_STEPS, or a first piece that does not fit) take the fallback.
  *
+ * For exactly two ellipsoids (ICGEN_EL_PAIR = 1) step 2 is instead a scalar
+ * root-finding on lambda = lambda_2, the method of icgen::opt::ellipsoid_pair (whose
+ * docs prove it): with L_1^-1 L_2 = U Sigma V' (offline), b = T x~ (T = U' L_1^-1) and
+ * r_2 = W v (W = L_2 V), lambda is feasible when f(lambda) = h(lambda) + lambda - 1 <= 0,
+ * h(lambda) = min { |b - Sigma v| : |v| <= lambda }, a convex function with f(0) > 0.
+ * Newton's method from lambda = 0 (f'(lambda) = 1 - mu lambda / h, f'(0) = 1 - |Sigma b|
+ * / |b|) rises monotonically to the smallest root; the tangent's least value on [0, 1]
+ * above ICGEN_EL_PAIR_MARGIN proves x~ outside; a slope that is not negative fails.
+ * Once a step Delta <= ICGEN_EL_CONVERGED, the weight lambda + 2 Delta + pad (at most
+ * 1) is tried and accepted when its decomposition passes the exact test lambda_2 =
+ * |L_2^-1 r_2|, lambda_1 = 1 - lambda_2 >= 0, |L_1^-1 (x~ - r_2)| <= lambda_1; pad
+ * starts at ICGEN_EL_PAD and grows by ICGEN_EL_PAD_GROWTH after a failed trial while
+ * below ICGEN_EL_PAD_MAX. A lambda where f is not positive is accepted when it passes
+ * the test, else it counts as a step Delta = 0.
+ * The inner problem: v = Sigma^-1 b when |v| <= lambda (h = 0), else the secular
+ * equation |v(mu)| = lambda, v(mu)_i = sigma_i b_i / (sigma_i^2 + mu), by Newton's method
+ * on 1/|v(mu)| from mu = 0, mu += (|v|/lambda - 1) |v|^2 / sum sigma_i^2 b_i^2 /
+ * (sigma_i^2 + mu)^3, while a step exceeds ICGEN_EL_SECULAR_TOL mu (at most
+ * ICGEN_EL_SECULAR_MAX_STEPS), v then scaled onto |v| = lambda. The cap
+ * ICGEN_EL_MAX_STEPS counts the Newton steps of lambda.
+ *
  * The input (4.90): u~ = sum_i u_i, u_i = clamp(K_i r_i, lambda_i u_lower, lambda_i
  * u_upper) (= lambda_i sat(K_i r_i / lambda_i)) for a saturated controller, K_i r_i for a
  * linear one; then clamped into the box U as a last safety net, and u = S_u u~.
@@ -68,6 +89,13 @@
  *   ICGEN_EL_MAX_STEPS, ICGEN_EL_MAX_HALVINGS, ICGEN_EL_TAU_START, ICGEN_EL_GROWTH,
  *   ICGEN_EL_TAU_MAX, ICGEN_EL_CENTRED, ICGEN_EL_FINAL_CENTRED,
  *   ICGEN_EL_INFEASIBLE_MARGIN    the method's constants (those of barrier_decompose)
+ *   ICGEN_EL_PAIR                 1: two ellipsoids, the scalar method; 0: the barrier
+ *   ICGEN_EL_SECULAR_MAX_STEPS, ICGEN_EL_SECULAR_TOL, ICGEN_EL_CONVERGED, ICGEN_EL_PAD,
+ *   ICGEN_EL_PAD_GROWTH, ICGEN_EL_PAD_MAX,
+ *   ICGEN_EL_PAIR_MARGIN          the scalar method's constants (those of ellipsoid_pair)
+ *   icgen_el_t[ICGEN_NX][ICGEN_NX], icgen_el_sigma[ICGEN_NX], icgen_el_w[ICGEN_NX][ICGEN_NX]
+ *                                 T, the singular values and W of the scalar method (all
+ *                                 0, and unused, when ICGEN_EL_PAIR is 0)
  *   ICGEN_OUT_OF_DOMAIN_SAFE      1: outside the domain icgen_safe_input; 0: the last
  *                                 controller alone, clamped into U
  *   icgen_el_p[ICGEN_EL_S][ICGEN_NX][ICGEN_NX]      P_i (normalised, symmetric)
@@ -371,6 +399,152 @@ static int icgen_el_barrier(const icgen_real xs[ICGEN_NX], icgen_real lambda[ICG
     return ICGEN_EL_FAILED;
 }
 
+/* |v| over the state dimension. */
+static icgen_real icgen_el_norm(const icgen_real v[ICGEN_NX])
+{
+    return icgen_sqrt(icgen_dot_nx(v, v));
+}
+
+/* The inner problem of the scalar method at lambda > 0 (header): a feasible minimiser
+ * v (|v| <= lambda) of |b - Sigma v|; returns h = |b - Sigma v| and *mu_lambda = mu
+ * lambda. */
+static icgen_real icgen_el_pair_inner(const icgen_real b[ICGEN_NX], icgen_real lambda, icgen_real v[ICGEN_NX], icgen_real *mu_lambda)
+{
+    icgen_real mu = (icgen_real)0;
+    icgen_real h = (icgen_real)0;
+    icgen_real nv;
+    unsigned i;
+    unsigned k;
+    for (i = 0u; i < ICGEN_NX; ++i) {
+        v[i] = b[i] / icgen_el_sigma[i];
+    }
+    if (icgen_el_norm(v) > lambda) {
+        for (k = 0u; k < ICGEN_EL_SECULAR_MAX_STEPS; ++k) {
+            icgen_real s3 = (icgen_real)0;
+            icgen_real step;
+            for (i = 0u; i < ICGEN_NX; ++i) {
+                const icgen_real s = icgen_el_sigma[i];
+                v[i] = s * b[i] / (s * s + mu);
+            }
+            nv = icgen_el_norm(v);
+            if (!(nv > lambda)) {
+                break;
+            }
+            for (i = 0u; i < ICGEN_NX; ++i) {
+                const icgen_real s = icgen_el_sigma[i];
+                const icgen_real d = s * s + mu;
+                s3 += s * s * b[i] * b[i] / (d * d * d);
+            }
+            step = (nv / lambda - (icgen_real)1) * (nv * nv) / s3;
+            if (!(step > (icgen_real)ICGEN_EL_SECULAR_TOL * mu)) {
+                break;
+            }
+            mu += step;
+        }
+        nv = icgen_el_norm(v);
+        if (nv > lambda) {
+            const icgen_real scale = lambda / nv;
+            for (i = 0u; i < ICGEN_NX; ++i) {
+                v[i] *= scale;
+            }
+        }
+    }
+    for (i = 0u; i < ICGEN_NX; ++i) {
+        const icgen_real res = b[i] - icgen_el_sigma[i] * v[i];
+        h += res * res;
+    }
+    *mu_lambda = mu * lambda;
+    return icgen_sqrt(h);
+}
+
+/* The exact test of the decomposition r_2 = W v of xs (header); fills lambda and r. */
+static int icgen_el_pair_accept(const icgen_real xs[ICGEN_NX], const icgen_real v[ICGEN_NX], icgen_real lambda[ICGEN_EL_S], icgen_real r[ICGEN_EL_S][ICGEN_NX])
+{
+    icgen_real g;
+    unsigned a;
+    for (a = 0u; a < ICGEN_NX; ++a) {
+        r[1][a] = icgen_dot_nx(icgen_el_w[a], v);
+    }
+    lambda[1] = icgen_el_gauge(1u, r[1]);
+    lambda[0] = (icgen_real)1 - lambda[1];
+    for (a = 0u; a < ICGEN_NX; ++a) {
+        r[0][a] = xs[a] - r[1][a];
+    }
+    g = icgen_el_gauge(0u, r[0]);
+    return lambda[0] >= (icgen_real)0 && g <= lambda[0];
+}
+
+/* The decomposition of xs (normalised, finite, outside E(P_1)) over two ellipsoids by
+ * the scalar method of the header; *steps receives the Newton steps of lambda. */
+static int icgen_el_pair(const icgen_real xs[ICGEN_NX], icgen_real lambda[ICGEN_EL_S], icgen_real r[ICGEN_EL_S][ICGEN_NX], unsigned *steps)
+{
+    icgen_real b[ICGEN_NX];
+    icgen_real sb[ICGEN_NX];
+    icgen_real v[ICGEN_NX];
+    icgen_real lam = (icgen_real)0;
+    icgen_real pad = (icgen_real)ICGEN_EL_PAD;
+    unsigned step;
+    unsigned a;
+
+    *steps = 0u;
+    for (a = 0u; a < ICGEN_NX; ++a) {
+        b[a] = icgen_dot_nx(icgen_el_t[a], xs);
+        sb[a] = icgen_el_sigma[a] * b[a];
+    }
+    for (step = 1u; step <= ICGEN_EL_MAX_STEPS; ++step) {
+        icgen_real h;
+        icgen_real mu_lambda;
+        icgen_real f;
+        icgen_real delta;
+        *steps = step;
+        if (lam > (icgen_real)0) {
+            h = icgen_el_pair_inner(b, lam, v, &mu_lambda);
+        } else {
+            for (a = 0u; a < ICGEN_NX; ++a) {
+                v[a] = (icgen_real)0;
+            }
+            h = icgen_el_norm(b);
+            mu_lambda = icgen_el_norm(sb);
+        }
+        f = h + lam - (icgen_real)1;
+        if (f > (icgen_real)0) {
+            const icgen_real slope = (icgen_real)1 - mu_lambda / h;
+            /* The tangent's least value on [0, 1] bounds f from below (f is convex). */
+            const icgen_real left = slope * ((icgen_real)1 - lam);
+            const icgen_real right = -slope * lam;
+            if (f + (left < right ? left : right) > (icgen_real)ICGEN_EL_PAIR_MARGIN) {
+                return ICGEN_EL_INFEASIBLE;
+            }
+            if (!(slope < (icgen_real)0)) {
+                return ICGEN_EL_FAILED;
+            }
+            delta = -f / slope;
+        } else {
+            if (icgen_el_pair_accept(xs, v, lambda, r)) {
+                return ICGEN_EL_SOLVED;
+            }
+            /* At the root to rounding, but the exact test fails: try past it. */
+            delta = (icgen_real)0;
+        }
+        if (delta <= (icgen_real)ICGEN_EL_CONVERGED) {
+            icgen_real trial = lam + (icgen_real)2 * delta + pad;
+            if (trial > (icgen_real)1) {
+                trial = (icgen_real)1;
+            }
+            (void)icgen_el_pair_inner(b, trial, v, &mu_lambda);
+            if (icgen_el_pair_accept(xs, v, lambda, r)) {
+                return ICGEN_EL_SOLVED;
+            }
+            if (pad < (icgen_real)ICGEN_EL_PAD_MAX) {
+                pad *= (icgen_real)ICGEN_EL_PAD_GROWTH;
+            }
+        }
+        lam += delta;
+    }
+    *steps = ICGEN_EL_MAX_STEPS;
+    return ICGEN_EL_FAILED;
+}
+
 /* The input (4.90) of a decomposition at the normalised state, clamped into U and in the
  * user's units (r is only read: it is not const because C99 does not convert a
  * two-dimensional array to a pointer to const rows). */
@@ -461,7 +635,7 @@ static int icgen_el_evaluate(const icgen_real x[ICGEN_NX], icgen_real u[ICGEN_NU
         icgen_el_input(lambda, r, u);
         return ICGEN_STATUS_IN_DOMAIN;
     }
-    run = icgen_el_barrier(xs, lambda, r, steps);
+    run = ICGEN_EL_PAIR ? icgen_el_pair(xs, lambda, r, steps) : icgen_el_barrier(xs, lambda, r, steps);
     if (run == ICGEN_EL_SOLVED) {
         icgen_el_input(lambda, r, u);
         return ICGEN_STATUS_IN_DOMAIN;

@@ -1,13 +1,13 @@
 // icgen runtime ellipsoid kernel (Rust): implicit interpolating control over the convex
 // hull of invariant ellipsoids, the decomposition (4.94)/(5.87) solved online by a dual
-// log-barrier method. `no_std`, no `unsafe`, no heap, no recursion, no global mutable
+// log-barrier method (or, for two ellipsoids, by a scalar root-finding on λ_2). `no_std`, no `unsafe`, no heap, no recursion, no global mutable
 // state, no workspace; every loop is bounded by a compile-time constant.
 //
 // This file is written once by hand and copied verbatim into every emitted `<prefix>.rs`
 // of an interpolation over ellipsoids, after the tables. It mirrors
 // `runtime-c/icgen_ellipsoid.c` step by step (same operations in the same order, so both
 // round alike); the header of that file explains the problem, the method (that of
-// icgen's in-process `EllipsoidHull::barrier_decompose`), the input and the fallbacks.
+// icgen's in-process `EllipsoidHull::embedded_decompose`), the input and the fallbacks.
 // The including module provides:
 //
 //   Real                      f64
@@ -21,13 +21,19 @@
 //   X_UNIT_INV, U_UNIT        1 / S_x and S_u
 //   U_LOWER, U_UPPER          the box U (normalised)
 //   SAFE_INPUT                in the user's units
+//   PAIR                      true: two ellipsoids, the scalar method of the C header
+//                             (icgen's `opt::ellipsoid_pair`); false: the barrier method
+//   SECULAR_MAX_STEPS, SECULAR_TOL, CONVERGED, PAD, PAD_GROWTH, PAD_MAX, PAIR_MARGIN
+//                             the scalar method's constants
+//   EL_T, EL_SIGMA, EL_W      T, the singular values and W of the scalar method (all 0,
+//                             and unused, when PAIR is false)
 
 /// What the call did; the banner above says which input each case gets.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Status {
     /// x is in the convex hull of the ellipsoids: u from the decomposition.
     InDomain = 0,
-    /// The barrier method proved x outside the hull: no guarantee.
+    /// The decomposition method proved x outside the hull: no guarantee.
     OutOfDomain = 1,
     /// x has a NaN or an infinity: the safe input.
     NotFinite = 2,
@@ -47,7 +53,7 @@ pub struct Evaluation {
     pub u: [Real; NU],
     /// λ_1 … λ_S of the decomposition used (all 0 for the safe input).
     pub lambda: [Real; S],
-    /// Newton steps of the barrier method (0 inside E(P_1)).
+    /// Newton steps of the decomposition (of λ_2 for two ellipsoids; 0 inside E(P_1)).
     pub steps: u32,
 }
 
@@ -210,10 +216,10 @@ fn barrier(xs: &[Real; NX], lambda: &mut [Real; S], r: &mut [[Real; NX]; S]) -> 
             let ww = w * w;
             for a in 0..NX {
                 g[a] += w * at.v[i][a];
-                gi[a] = at.v[i][a];
+                gi[a] = at.v[i][a] + 0.0;
             }
             g[NX] += w * at.head[i];
-            gi[NX] = at.head[i];
+            gi[NX] = at.head[i] + 0.0;
             for a in 0..NX {
                 for b in 0..NX {
                     h[a][b] += w * EL_P[i][a][b];
@@ -312,6 +318,140 @@ fn barrier(xs: &[Real; NX], lambda: &mut [Real; S], r: &mut [[Real; NX]; S]) -> 
     (Run::Failed, step - 1)
 }
 
+/// `|v|` over the state dimension.
+fn norm(v: &[Real; NX]) -> Real {
+    sqrt(dot(v, v))
+}
+
+/// The inner problem of the scalar method at λ > 0: a feasible minimiser v (`|v| <= λ`)
+/// of `|b - Σ v|`, `h = |b - Σ v|` and `μ λ`.
+#[allow(clippy::needless_range_loop)]
+fn pair_inner(b: &[Real; NX], lambda: Real, v: &mut [Real; NX]) -> (Real, Real) {
+    let mut mu: Real = 0.0;
+    for i in 0..NX {
+        v[i] = b[i] / EL_SIGMA[i];
+    }
+    if norm(v) > lambda {
+        for _ in 0..SECULAR_MAX_STEPS {
+            let mut s3: Real = 0.0;
+            for i in 0..NX {
+                let s = EL_SIGMA[i];
+                v[i] = s * b[i] / (s * s + mu);
+            }
+            let nv = norm(v);
+            let outside = nv > lambda;
+            if !outside {
+                break;
+            }
+            for i in 0..NX {
+                let s = EL_SIGMA[i];
+                let d = s * s + mu;
+                s3 += s * s * b[i] * b[i] / (d * d * d);
+            }
+            let step = (nv / lambda - 1.0) * (nv * nv) / s3;
+            let moving = step > SECULAR_TOL * mu;
+            if !moving {
+                break;
+            }
+            mu += step;
+        }
+        let nv = norm(v);
+        if nv > lambda {
+            let scale = lambda / nv;
+            for vi in v.iter_mut() {
+                *vi *= scale;
+            }
+        }
+    }
+    let mut h: Real = 0.0;
+    for i in 0..NX {
+        let res = b[i] - EL_SIGMA[i] * v[i];
+        h += res * res;
+    }
+    (sqrt(h), mu * lambda)
+}
+
+/// The exact test of the decomposition `r_2 = W v` of xs; fills lambda and r.
+#[allow(clippy::needless_range_loop)]
+fn pair_accept(
+    xs: &[Real; NX],
+    v: &[Real; NX],
+    lambda: &mut [Real; S],
+    r: &mut [[Real; NX]; S],
+) -> bool {
+    for a in 0..NX {
+        r[1][a] = dot(&EL_W[a], v);
+    }
+    lambda[1] = gauge(&EL_L_INV[1], &r[1]);
+    lambda[0] = 1.0 - lambda[1];
+    for a in 0..NX {
+        r[0][a] = xs[a] - r[1][a];
+    }
+    let g = gauge(&EL_L_INV[0], &r[0]);
+    lambda[0] >= 0.0 && g <= lambda[0]
+}
+
+/// The decomposition of xs (normalised, finite, outside E(P_1)) over two ellipsoids by
+/// the scalar method, and the Newton steps of λ.
+#[allow(clippy::needless_range_loop)]
+fn pair(xs: &[Real; NX], lambda: &mut [Real; S], r: &mut [[Real; NX]; S]) -> (Run, u32) {
+    let mut b = [0.0; NX];
+    let mut sb = [0.0; NX];
+    let mut v = [0.0; NX];
+    for a in 0..NX {
+        b[a] = dot(&EL_T[a], xs);
+        sb[a] = EL_SIGMA[a] * b[a];
+    }
+    let mut lam: Real = 0.0;
+    let mut pad: Real = PAD;
+    let mut step: u32 = 1;
+    while (step as usize) <= MAX_STEPS {
+        let (h, mu_lambda) = if lam > 0.0 {
+            pair_inner(&b, lam, &mut v)
+        } else {
+            v = [0.0; NX];
+            (norm(&b), norm(&sb))
+        };
+        let f = h + lam - 1.0;
+        let delta = if f > 0.0 {
+            let slope = 1.0 - mu_lambda / h;
+            // The tangent's least value on [0, 1] bounds f from below (f is convex).
+            let left = slope * (1.0 - lam);
+            let right = -slope * lam;
+            if f + (if left < right { left } else { right }) > PAIR_MARGIN {
+                return (Run::Infeasible, step);
+            }
+            let descending = slope < 0.0;
+            if !descending {
+                return (Run::Failed, step);
+            }
+            -f / slope
+        } else {
+            if pair_accept(xs, &v, lambda, r) {
+                return (Run::Solved, step);
+            }
+            // At the root to rounding, but the exact test fails: try past it.
+            0.0
+        };
+        if delta <= CONVERGED {
+            let mut trial = lam + 2.0 * delta + pad;
+            if trial > 1.0 {
+                trial = 1.0;
+            }
+            let _ = pair_inner(&b, trial, &mut v);
+            if pair_accept(xs, &v, lambda, r) {
+                return (Run::Solved, step);
+            }
+            if pad < PAD_MAX {
+                pad *= PAD_GROWTH;
+            }
+        }
+        lam += delta;
+        step += 1;
+    }
+    (Run::Failed, step - 1)
+}
+
 /// The input (4.90) of a decomposition, clamped into U and in the user's units.
 #[allow(clippy::needless_range_loop)]
 fn input(lambda: &[Real; S], r: &[[Real; NX]; S]) -> [Real; NU] {
@@ -392,7 +532,11 @@ fn el_evaluate(x: &[Real; NX]) -> Evaluation {
         let u = input(&lambda, &r);
         return done(Status::InDomain, u, lambda, 0);
     }
-    let (run, steps) = barrier(&xs, &mut lambda, &mut r);
+    let (run, steps) = if PAIR {
+        pair(&xs, &mut lambda, &mut r)
+    } else {
+        barrier(&xs, &mut lambda, &mut r)
+    };
     match run {
         Run::Solved => {
             let u = input(&lambda, &r);

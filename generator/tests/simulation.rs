@@ -136,7 +136,13 @@ fn every_example_from_every_vertex() {
     // truck runs from the book's x(0) direction below. The implicit MPC of Sect. 7.2 has
     // X as its domain (its QP decides feasibility, and from X's corners it is
     // infeasible); it runs from the book's x(0) in tests/comparison.rs.
-    let too_large = ["sect7_2.toml", "sect7_2_mpc.toml", "truck.toml"];
+    // The truck with ellipsoids runs through its emitted C in tests/tests/ellipsoid.rs.
+    let too_large = [
+        "sect7_2.toml",
+        "sect7_2_mpc.toml",
+        "truck.toml",
+        "truck_ellipsoids.toml",
+    ];
     for f in files
         .iter()
         .filter(|f| !covered.contains(&f.as_str()) && !too_large.contains(&f.as_str()))

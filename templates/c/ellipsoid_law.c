@@ -26,6 +26,14 @@ typedef {{ m.prefix }}_real icgen_real;
 #define ICGEN_EL_CENTRED {{ m.centred|real(m.real) }}
 #define ICGEN_EL_FINAL_CENTRED {{ m.final_centred|real(m.real) }}
 #define ICGEN_EL_INFEASIBLE_MARGIN {{ m.infeasible_margin|real(m.real) }}
+#define ICGEN_EL_PAIR {% if m.pair %}1{% else %}0{% endif %}
+#define ICGEN_EL_SECULAR_MAX_STEPS {{ m.secular_max_steps }}u
+#define ICGEN_EL_SECULAR_TOL {{ m.secular_tol|real(m.real) }}
+#define ICGEN_EL_CONVERGED {{ m.converged|real(m.real) }}
+#define ICGEN_EL_PAD {{ m.pad|real(m.real) }}
+#define ICGEN_EL_PAD_GROWTH {{ m.pad_growth|real(m.real) }}
+#define ICGEN_EL_PAD_MAX {{ m.pad_max|real(m.real) }}
+#define ICGEN_EL_PAIR_MARGIN {{ m.pair_margin|real(m.real) }}
 #define ICGEN_OUT_OF_DOMAIN_SAFE {% if m.out_of_domain_safe() %}1{% else %}0{% endif %}
 
 /* The shapes P_i of E(P_i) = {x : x'P_i^-1 x <= 1} (normalised). */
@@ -46,6 +54,20 @@ static const icgen_real icgen_el_l_inv[ICGEN_EL_S][ICGEN_NX][ICGEN_NX] = {
         { {{ row|reals(m.real) }} },
 {%- endfor %}
     },
+{%- endfor %}
+};
+
+/* The scalar method of two ellipsoids (all 0, and unused, for three or more):
+ * T = U' L_1^-1, the singular values of L_1^-1 L_2 = U Sigma V', and W = L_2 V. */
+static const icgen_real icgen_el_t[ICGEN_NX][ICGEN_NX] = {
+{%- for row in m.pair_t %}
+    { {{ row|reals(m.real) }} },
+{%- endfor %}
+};
+static const icgen_real icgen_el_sigma[ICGEN_NX] = { {{ m.pair_sigma|reals(m.real) }} };
+static const icgen_real icgen_el_w[ICGEN_NX][ICGEN_NX] = {
+{%- for row in m.pair_w %}
+    { {{ row|reals(m.real) }} },
 {%- endfor %}
 };
 

@@ -6,9 +6,9 @@
 // and without dependencies: `mod {{ m.prefix }};` it into your crate (as a module file:
 // it starts with an inner attribute, which `include!` does not take).
 //
-// The tables are followed by the ellipsoid kernel (the barrier method, the input, the
-// fallbacks), which is the same for every law: `runtime-rust/icgen_ellipsoid.rs`,
-// mirroring icgen's C kernel step by step. The tables allow clippy::approx_constant: a
+// The tables are followed by the ellipsoid kernel (the barrier method or, for two
+// ellipsoids, the scalar method; the input; the fallbacks), which is the same for
+// every law: `runtime-rust/icgen_ellipsoid.rs`, mirroring icgen's C kernel step by step. The tables allow clippy::approx_constant: a
 // coefficient may happen to be close to 1/√2.
 //
 // clippy::pedantic is allowed for the module: the tables' literals are the exact
@@ -34,6 +34,15 @@ const TAU_MAX: Real = {{ m.tau_max|real(m.real) }};
 const CENTRED: Real = {{ m.centred|real(m.real) }};
 const FINAL_CENTRED: Real = {{ m.final_centred|real(m.real) }};
 const INFEASIBLE_MARGIN: Real = {{ m.infeasible_margin|real(m.real) }};
+/// Two ellipsoids: the scalar method (else the barrier method).
+const PAIR: bool = {{ m.pair }};
+const SECULAR_MAX_STEPS: usize = {{ m.secular_max_steps }};
+const SECULAR_TOL: Real = {{ m.secular_tol|real(m.real) }};
+const CONVERGED: Real = {{ m.converged|real(m.real) }};
+const PAD: Real = {{ m.pad|real(m.real) }};
+const PAD_GROWTH: Real = {{ m.pad_growth|real(m.real) }};
+const PAD_MAX: Real = {{ m.pad_max|real(m.real) }};
+const PAIR_MARGIN: Real = {{ m.pair_margin|real(m.real) }};
 /// A state outside the hull gets `SAFE_INPUT` (true) or the last controller alone.
 const OUT_OF_DOMAIN_SAFE: bool = {{ m.out_of_domain_safe() }};
 
@@ -57,6 +66,22 @@ static EL_L_INV: [[[Real; NX]; NX]; S] = [
         [{{ row|reals(m.real) }}],
 {%- endfor %}
     ],
+{%- endfor %}
+];
+/// The scalar method of two ellipsoids (all 0, and unused, for three or more):
+/// `T = Uᵀ L_1⁻¹`, the singular values of `L_1⁻¹ L_2 = U Σ Vᵀ`, and `W = L_2 V`.
+#[allow(clippy::approx_constant)]
+static EL_T: [[Real; NX]; NX] = [
+{%- for row in m.pair_t %}
+    [{{ row|reals(m.real) }}],
+{%- endfor %}
+];
+#[allow(clippy::approx_constant)]
+static EL_SIGMA: [Real; NX] = [{{ m.pair_sigma|reals(m.real) }}];
+#[allow(clippy::approx_constant)]
+static EL_W: [[Real; NX]; NX] = [
+{%- for row in m.pair_w %}
+    [{{ row|reals(m.real) }}],
 {%- endfor %}
 ];
 /// The controllers' gains (normalised) and which are saturated.

@@ -17,9 +17,10 @@
 //! warm-started along nominal closed loops from random domain states and cold at random
 //! domain states, the slowest cold state, instructions per call (callgrind on the QP
 //! driver), and in the same run the in-process `PreparedQp` warm and cold.
-//! Then the interpolations over ellipsoids (Ex. 4.6, Ex. 5.6): the emitted C's barrier
-//! method per call at random states of the hull outside E(P_1) (every call iterates), its
-//! Newton steps, and in the same run the in-process barrier method and Clarabel.
+//! Then the interpolations over ellipsoids (Ex. 4.6, Ex. 5.6, the truck): the emitted
+//! C's decomposition method (the scalar root-finding of two ellipsoids, the barrier
+//! method of three) per call at random states of the hull outside E(P_1) (every call
+//! iterates), its Newton steps, and in the same run the in-process method and Clarabel.
 //! `ICGEN_BENCH_IMPLICIT_ONLY=1` runs only the implicit laws, `ICGEN_BENCH_QP_ONLY=1`
 //! only the QP and ellipsoid laws, `ICGEN_BENCH_ELLIPSOID_ONLY=1` only the ellipsoid laws.
 
@@ -86,7 +87,7 @@ fn main() {
 
 /// The interpolations over ellipsoids: the emitted C per call at 2,000 random hull
 /// states outside E(P_1) (convex combinations of boundary points, pulled in by 0.999),
-/// median of the passes, next to the in-process barrier method and Clarabel.
+/// median of the passes, next to the in-process method (`control_embedded`) and Clarabel.
 fn ellipsoid_laws() {
     use icgen::control::ProblemLaw;
     use icgen::model::Rescale;
@@ -94,9 +95,9 @@ fn ellipsoid_laws() {
     use icgen::testing::SplitMix64;
     println!();
     println!(
-        "| interpolation over ellipsoids | controllers s | emitted C, µs/call: median, fastest pass | Newton steps: mean, max | in-process barrier, µs/call | in-process Clarabel, µs/call |"
+        "| interpolation over ellipsoids | controllers s | emitted C, µs/call: median, fastest pass | method | Newton steps: mean, max | in-process method, µs/call | in-process Clarabel, µs/call |"
     );
-    println!("|---|---:|---:|---:|---:|---:|");
+    println!("|---|---:|---:|---|---:|---:|---:|");
     for l in ELLIPSOID_LAWS {
         let p = icgen::spec::load_problem(std::path::Path::new(l.toml)).unwrap();
         let sets = ProblemSets::compute(&p, &Silent).unwrap();
@@ -145,9 +146,9 @@ fn ellipsoid_laws() {
         let c_us = median(passes);
         let t0 = Instant::now();
         for x in &xs {
-            std::hint::black_box(scaled.control_barrier(&sets.units.state(x)).ok());
+            std::hint::black_box(scaled.control_embedded(&sets.units.state(x)).ok());
         }
-        let barrier_us = t0.elapsed().as_secs_f64() * 1e6 / xs.len() as f64;
+        let method_us = t0.elapsed().as_secs_f64() * 1e6 / xs.len() as f64;
         let some = &xs[..200];
         let t0 = Instant::now();
         for x in some {
@@ -155,8 +156,10 @@ fn ellipsoid_laws() {
         }
         let clarabel_us = t0.elapsed().as_secs_f64() * 1e6 / some.len() as f64;
         println!(
-            "| {} | {} | {c_us:.3}, {fastest:.3} | {mean_steps:.1}, {max_steps} | {barrier_us:.2} | {clarabel_us:.1} |",
-            l.name, l.s
+            "| {} | {} | {c_us:.3}, {fastest:.3} | {} | {mean_steps:.1}, {max_steps} | {method_us:.2} | {clarabel_us:.1} |",
+            l.name,
+            l.s,
+            if l.s == 2 { "scalar (two ellipsoids)" } else { "barrier" }
         );
     }
 }

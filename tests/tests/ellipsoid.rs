@@ -1,7 +1,9 @@
 //! The emitted interpolation over the convex hull of invariant ellipsoids (Ex. 4.6 and
 //! Ex. 5.6), C through bindgen and Rust, against the in-process law:
-//! [`EllipsoidInterpolation::control_barrier`] (the kernels' method,
-//! `EllipsoidHull::barrier_decompose`, in process: u within 1e-9) and the Clarabel-based
+//! [`EllipsoidInterpolation::control_embedded`] (the kernels' method in process: the
+//! barrier method of `EllipsoidHull::barrier_decompose` for Ex. 4.6's three
+//! ellipsoids, the scalar root-finding of `opt::ellipsoid_pair` for Ex. 5.6's two; u
+//! within 1e-8) and the Clarabel-based
 //! [`EllipsoidInterpolation::control`] (u within 1e-5), at states of the hull (random
 //! convex combinations of boundary points of the ellipsoids, pulled in by 0.999), inside
 //! E(P_1), outside the hull (beyond its support function), and non-finite; the fallback
@@ -83,7 +85,7 @@ struct Expected {
 
 fn oracle(r: &Reference, x: &DVector<f64>) -> Expected {
     let xs = r.units.state(x);
-    match r.scaled.control_barrier(&xs) {
+    match r.scaled.control_embedded(&xs) {
         Ok((step, steps)) => Expected {
             status: Some(0),
             u: step
@@ -216,14 +218,14 @@ fn check_point(l: &EllipsoidLaw, r: &Reference, x: &DVector<f64>) -> EllipsoidOu
 
 fn both_laws(check: impl Fn(&EllipsoidLaw, &Reference)) {
     let names: Vec<&str> = ELLIPSOID_LAWS.iter().map(|l| l.name).collect();
-    assert_eq!(names, ["ex4_6", "ex5_6"]);
+    assert_eq!(names, ["ex4_6", "ex5_6", "truck_ellipsoids"]);
     for l in ELLIPSOID_LAWS {
         check(l, reference(l.toml));
     }
 }
 
 #[test]
-fn hull_states_match_the_barrier_oracle_and_clarabel() {
+fn hull_states_match_the_kernels_method_and_clarabel() {
     both_laws(|l, r| {
         let mut rng = SplitMix64::new(0x5eed_e111);
         let mut solved = 0;
@@ -254,6 +256,11 @@ fn hull_states_match_the_barrier_oracle_and_clarabel() {
         }
         assert_eq!(solved, 400);
         assert!(max_steps > 0 && (max_steps as usize) < 200, "{max_steps}");
+        // Two ellipsoids take the scalar method: a few Newton steps of λ_2 (quadratic
+        // convergence from the left), not the barrier's tens.
+        if l.s == 2 {
+            assert!(max_steps <= 12, "{}: {max_steps} Newton steps", l.name);
+        }
     });
 }
 
@@ -380,14 +387,34 @@ fn the_step_cap_takes_the_documented_fallback() {
 }
 
 /// Closed loops of the emitted C from the book's x(0) (Ex. 4.6: [-0.64, -2.8]; Ex. 5.6:
-/// [-2.96, -8.08], every step a random point of the model polytope): status 0, u in U,
-/// x in X, and λ_2 + … + λ_s non-increasing within 1e-6.
+/// [-2.96, -8.08]; the truck: 0.99 of the largest multiple of Sect. 7.1's x(0) in the
+/// hull), every step a random point of the model polytope: status 0, u in U, x in X,
+/// and λ_2 + … + λ_s non-increasing within 1e-6, below 1e-6 at the end.
 #[test]
 fn closed_loops_from_the_books_start_stay_admissible() {
     both_laws(|l, r| {
-        let x0 = match l.name {
-            "ex4_6" => [-0.64, -2.8],
-            "ex5_6" => [-2.96, -8.08],
+        let (x0, steps) = match l.name {
+            "ex4_6" => (DVector::from_column_slice(&[-0.64, -2.8]), 80),
+            "ex5_6" => (DVector::from_column_slice(&[-2.96, -8.08]), 80),
+            // Sect. 7.1's x(0) lies outside the hull: start from 0.99 of its largest
+            // multiple inside (bisection on Clarabel's decomposition); the truck is slow.
+            "truck_ellipsoids" => {
+                let book = DVector::from_column_slice(&[
+                    -185.6830, 9.1019, 1.1120, 8.0000, -1.1019, -4.9729,
+                ]);
+                let hull = r.law.hull();
+                let (mut lo, mut hi) = (0.0, 1.0);
+                for _ in 0..40 {
+                    let mid = 0.5 * (lo + hi);
+                    if hull.decompose(&(&book * mid), &r.problem.tol).is_ok() {
+                        lo = mid;
+                    } else {
+                        hi = mid;
+                    }
+                }
+                assert!(lo > 0.05 && lo < 1.0, "truck: the hull holds {lo} x(0)");
+                (book * (0.99 * lo), 400)
+            }
             other => panic!("no book start for {other}"),
         };
         let model = r.problem.system.model();
@@ -395,9 +422,9 @@ fn closed_loops_from_the_books_start_stay_admissible() {
         let x_set = r.problem.system.x();
         let mut rng = SplitMix64::new(17);
         for run in 0..5 {
-            let mut x = DVector::from_column_slice(&x0);
+            let mut x = x0.clone();
             let mut last = f64::INFINITY;
-            for k in 0..80 {
+            for k in 0..steps {
                 let e = (l.c_eval)(x.as_slice());
                 assert_eq!(e.status, 0, "{} run {run} step {k}: {e:?} at {x:?}", l.name);
                 assert!(in_u(r, &e.u), "{}: {e:?}", l.name);
@@ -424,7 +451,7 @@ fn closed_loops_from_the_books_start_stay_admissible() {
             }
             assert!(
                 last < 1e-6,
-                "{} run {run}: λ_2 + … = {last} after 80 steps",
+                "{} run {run}: λ_2 + … = {last} after {steps} steps",
                 l.name
             );
         }
@@ -434,7 +461,7 @@ fn closed_loops_from_the_books_start_stay_admissible() {
 #[test]
 fn the_st_target_refuses_the_law_with_its_reason() {
     let names: Vec<&str> = ELLIPSOID_ST_REFUSED.iter().map(|(n, _)| *n).collect();
-    assert_eq!(names, ["ex4_6", "ex5_6"]);
+    assert_eq!(names, ["ex4_6", "ex5_6", "truck_ellipsoids"]);
     for (name, why) in ELLIPSOID_ST_REFUSED {
         assert!(
             why.contains("--target st") && why.contains("barrier solver"),
@@ -443,6 +470,7 @@ fn the_st_target_refuses_the_law_with_its_reason() {
     }
     assert_eq!(ellipsoid_law("ex5_6").s, 2);
     assert_eq!(ellipsoid_law("ex4_6").s, 3);
+    assert_eq!(ellipsoid_law("truck_ellipsoids").s, 2);
 }
 
 /// A second computation of every stage gives the bytes build.rs wrote, and the emitted C

@@ -851,30 +851,59 @@ pub(super) fn ellipsoid_banner(
         list(&m.x_unit),
         list(&m.u_unit)
     ));
-    s.push(format!(
-        "Solver: a dual log-barrier method on (d, mu) in R^{} (max d'x~ + mu s.t. mu + sqrt(d'P_i d) <= c_i), from the strictly",
-        m.nx + 1
-    ));
-    s.push(format!(
-        "feasible (0, -1), damped Newton steps (1/(1+δ) when δ > 1/4), τ from {:e} by x{:e} at δ <= {:e} up to {:e}, centred",
-        m.tau_start, m.growth, m.centred, m.tau_max
-    ));
-    s.push(format!(
-        "there to δ <= {:e}; a dual point with d'x~ + mu > 1 + {:e} proves x outside the hull. Hull states sampled: {} needed",
-        m.final_centred, m.infeasible_margin, m.sample_states
-    ));
-    s.push(format!(
-        "at most {} Newton steps (mean {:.1}).",
-        m.sample_max_steps, m.sample_mean_steps
-    ));
-    s.push(format!(
-        "Work: at most {} Newton steps ({}_ICGEN_EL_MAX_STEPS), each O(s n² + n³): {} multiply-adds without halvings, {} more per",
-        m.max_steps, m.macro_prefix, m.step_multiply_adds, m.trial_multiply_adds
-    ));
-    s.push(format!(
-        "halving (at most {} per step, rounding only); at most {} multiply-adds per call; about {} bytes of stack; no workspace;",
-        m.max_halvings, m.worst_case_multiply_adds, m.stack_bytes
-    ));
+    if m.pair {
+        s.push("Solver (two ellipsoids): Newton's method on the convex f(λ) = h(λ) + λ - 1 from λ = 0, h(λ) the least".into());
+        s.push("|L_1^-1 (x~ - r_2)| over r_2 in λ E(P_2) (a secular equation of the offline SVD of L_1^-1 L_2, solved by".into());
+        s.push(format!(
+            "Newton's method, at most {} steps); the iterates rise to the smallest root; a tangent above {:e} on [0, 1]",
+            m.secular_max_steps, m.pair_margin
+        ));
+        s.push(format!(
+            "proves x outside the hull; once a step is <= {:e}, the weight λ + 2Δ + pad (pad {:e}, x{:e} after a failed trial",
+            m.converged, m.pad, m.pad_growth
+        ));
+        s.push(format!(
+            "while below {:e}) is tried and accepted when its decomposition passes the exact test.",
+            m.pad_max
+        ));
+        s.push(format!(
+            "Hull states sampled: {} needed at most {} Newton steps (mean {:.1}).",
+            m.sample_states, m.sample_max_steps, m.sample_mean_steps
+        ));
+        s.push(format!(
+            "Work: at most {} Newton steps of λ ({}_ICGEN_EL_MAX_STEPS), each O(n) per secular step: {} multiply-adds at the",
+            m.max_steps, m.macro_prefix, m.step_multiply_adds
+        ));
+        s.push(format!(
+            "secular cap, {} more for a trial; at most {} multiply-adds per call; about {} bytes of stack; no workspace;",
+            m.trial_multiply_adds, m.worst_case_multiply_adds, m.stack_bytes
+        ));
+    } else {
+        s.push(format!(
+            "Solver: a dual log-barrier method on (d, mu) in R^{} (max d'x~ + mu s.t. mu + sqrt(d'P_i d) <= c_i), from the strictly",
+            m.nx + 1
+        ));
+        s.push(format!(
+            "feasible (0, -1), damped Newton steps (1/(1+δ) when δ > 1/4), τ from {:e} by x{:e} at δ <= {:e} up to {:e}, centred",
+            m.tau_start, m.growth, m.centred, m.tau_max
+        ));
+        s.push(format!(
+            "there to δ <= {:e}; a dual point with d'x~ + mu > 1 + {:e} proves x outside the hull. Hull states sampled: {} needed",
+            m.final_centred, m.infeasible_margin, m.sample_states
+        ));
+        s.push(format!(
+            "at most {} Newton steps (mean {:.1}).",
+            m.sample_max_steps, m.sample_mean_steps
+        ));
+        s.push(format!(
+            "Work: at most {} Newton steps ({}_ICGEN_EL_MAX_STEPS), each O(s n² + n³): {} multiply-adds without halvings, {} more per",
+            m.max_steps, m.macro_prefix, m.step_multiply_adds, m.trial_multiply_adds
+        ));
+        s.push(format!(
+            "halving (at most {} per step, rounding only); at most {} multiply-adds per call; about {} bytes of stack; no workspace;",
+            m.max_halvings, m.worst_case_multiply_adds, m.stack_bytes
+        ));
+    }
     s.push(format!("tables {} bytes.", m.table_bytes));
     s.push(String::new());
     s.push("Certificate: NONE. An implicit law has no regions whose vertices could be checked. What the code rests on:".into());
@@ -882,10 +911,17 @@ pub(super) fn ellipsoid_banner(
     s.push("     the LMIs (2.29)/(2.55) that built it or the check of a given P_i (not re-checked independently);".into());
     s.push("  2. then every decomposition gives u in U and a successor in the hull (Theorem 4.13), and at the optimum".into());
     s.push("     λ_2 + ... + λ_s does not increase (Theorem 4.14);".into());
-    s.push(format!(
-        "  3. the kernel accepts only exact decompositions: r_1 = x~ - Σ r_i, λ_1 = 1 - Σ λ_i, |L_1^-1 r_1| <= λ_1; the weight is within 2s/τ_max = {:e} of the optimum.",
-        2.0 * m.n_controllers as f64 / m.tau_max
-    ));
+    if m.pair {
+        s.push(format!(
+            "  3. the kernel accepts only exact decompositions: λ_2 = |L_2^-1 r_2|, r_1 = x~ - r_2, λ_1 = 1 - λ_2, |L_1^-1 r_1| <= λ_1; the weight is within 2Δ + pad <= {:e} of the optimum.",
+            2.0 * m.converged + m.pad_max * m.pad_growth
+        ));
+    } else {
+        s.push(format!(
+            "  3. the kernel accepts only exact decompositions: r_1 = x~ - Σ r_i, λ_1 = 1 - Σ λ_i, |L_1^-1 r_1| <= λ_1; the weight is within 2s/τ_max = {:e} of the optimum.",
+            2.0 * m.n_controllers as f64 / m.tau_max
+        ));
+    }
     s.push("icgen's tests check this numerically (closed loops through this code, u against the in-process method and".into());
     s.push(
         "Clarabel); they are not a proof. Rounding of double arithmetic is not bounded here."

@@ -20,6 +20,10 @@ use crate::opt::ellipsoid_hull::{
     BARRIER_CENTRED, BARRIER_FINAL_CENTRED, BARRIER_GROWTH, BARRIER_MAX_HALVINGS,
     BARRIER_MAX_STEPS, BARRIER_TAU_MAX, BARRIER_TAU_START,
 };
+use crate::opt::ellipsoid_pair::{
+    PAIR_CONVERGED, PAIR_INFEASIBLE_MARGIN, PAIR_MAX_STEPS, PAIR_PAD, PAIR_PAD_GROWTH,
+    PAIR_PAD_MAX, PAIR_SECULAR_MAX_STEPS, PAIR_SECULAR_TOL,
+};
 use crate::sets::ProblemSets;
 use crate::spec::{OutOfDomain, Problem, Real};
 use crate::testing::SplitMix64;
@@ -51,8 +55,31 @@ pub struct EllipsoidEmission {
     pub nu: usize,
     /// The controllers (ellipsoids) s.
     pub n_controllers: usize,
-    /// Newton steps per call at most.
+    /// Two ellipsoids: the scalar method of [`crate::opt::ellipsoid_pair`] instead of
+    /// the barrier method.
+    pub pair: bool,
+    /// Newton steps per call at most (of λ_2 for the scalar method).
     pub max_steps: usize,
+    /// The scalar method's secular steps per inner problem at most.
+    pub secular_max_steps: usize,
+    /// Its relative stopping rule of the secular steps.
+    pub secular_tol: f64,
+    /// Its Newton step of λ_2 that starts the trial of a feasible point.
+    pub converged: f64,
+    /// Its trial point's first distance beyond `λ + 2Δ`.
+    pub pad: f64,
+    /// The factor the distance grows by after a failed trial.
+    pub pad_growth: f64,
+    /// The distance grows while below this.
+    pub pad_max: f64,
+    /// Its margin of the infeasibility proof.
+    pub pair_margin: f64,
+    /// `T = Uᵀ L_1⁻¹` of the scalar method (zeros for s >= 3).
+    pub pair_t: Vec<Vec<f64>>,
+    /// The singular values of `L_1⁻¹ L_2` (zeros for s >= 3).
+    pub pair_sigma: Vec<f64>,
+    /// `W = L_2 V` (zeros for s >= 3).
+    pub pair_w: Vec<Vec<f64>>,
     /// Step halvings per Newton step at most.
     pub max_halvings: usize,
     /// The first barrier weight τ.
@@ -98,9 +125,11 @@ pub struct EllipsoidEmission {
     /// The mean.
     pub sample_mean_steps: f64,
     /// Multiply-adds of one Newton step without halvings (gradient and Hessian, the
-    /// factorisation, the two triangular solves, one trial point).
+    /// factorisation, the two triangular solves, one trial point); for the scalar
+    /// method, of one Newton step of λ_2 with its inner problem at the secular cap.
     pub step_multiply_adds: usize,
-    /// Multiply-adds of one trial point (a halving).
+    /// Multiply-adds of one trial point (a halving; for the scalar method, the trial
+    /// of a feasible point: an inner problem and the exact test).
     pub trial_multiply_adds: usize,
     /// A bound on the multiply-adds of one call (every step with every halving).
     pub worst_case_multiply_adds: usize,
@@ -174,7 +203,7 @@ impl EllipsoidEmission {
                 x += factor * rng.unit_vector(nx) * (w / total);
             }
             x *= SAMPLE_SHRINK;
-            if let Ok(b) = hull.barrier_decompose(&x) {
+            if let Ok(b) = hull.embedded_decompose(&x) {
                 steps.push(b.steps);
             }
         }
@@ -209,6 +238,56 @@ impl EllipsoidEmission {
         // y, the candidate, g, the step, g_i; H; two sets of slacks; r, λ, x~.
         let stack_bytes = 8 * (5 * n1 + n1 * n1 + 2 * s * (nx + 2) + s * nx + s + nx);
 
+        // The scalar method of two ellipsoids. An inner problem at the secular cap:
+        // v = Σ⁻¹b and its norm (2 nx), per secular step v, |v| and the cubic sum
+        // (8 nx), the scaling and h (4 nx). A Newton step of λ_2: one inner problem; the
+        // trial of a feasible point: one more and the exact test (W v and two gauges,
+        // 3 nx² + nx). A call: b = T x~ and Σ b (nx² + nx), the steps, the fallback's
+        // gauges and the input.
+        let pair = hull.pair_tables();
+        let (
+            max_steps,
+            step_multiply_adds,
+            trial_multiply_adds,
+            worst_case_multiply_adds,
+            stack_bytes,
+        ) = if pair.is_some() {
+            let inner = (6 + 8 * PAIR_SECULAR_MAX_STEPS) * nx;
+            let step = inner + 4;
+            let trial = inner + 3 * nx * nx + nx;
+            let worst = nx * nx
+                + nx
+                + nx * nx
+                + PAIR_MAX_STEPS * (step + trial)
+                + s * nx * nx
+                + s * nu * nx;
+            // x~, b, Σb, v; r and λ.
+            (
+                PAIR_MAX_STEPS,
+                step,
+                trial,
+                worst,
+                8 * (4 * nx + s * (nx + 1)),
+            )
+        } else {
+            (
+                BARRIER_MAX_STEPS,
+                step_multiply_adds,
+                trial_multiply_adds,
+                worst_case_multiply_adds,
+                stack_bytes,
+            )
+        };
+        let zeros = vec![vec![0.0; nx]; nx];
+        let (pair_t, pair_sigma, pair_w) = match pair {
+            Some(tables) => (
+                rows(&tables.t),
+                tables.sigma.iter().copied().collect(),
+                rows(&tables.w),
+            ),
+            None => (zeros.clone(), vec![0.0; nx], zeros),
+        };
+
         let mut m = EllipsoidEmission {
             prefix: p.codegen.prefix.clone(),
             macro_prefix: p.codegen.prefix.to_ascii_uppercase(),
@@ -216,7 +295,18 @@ impl EllipsoidEmission {
             nx,
             nu,
             n_controllers: s,
-            max_steps: BARRIER_MAX_STEPS,
+            pair: pair.is_some(),
+            max_steps,
+            secular_max_steps: PAIR_SECULAR_MAX_STEPS,
+            secular_tol: PAIR_SECULAR_TOL,
+            converged: PAIR_CONVERGED,
+            pad: PAIR_PAD,
+            pad_growth: PAIR_PAD_GROWTH,
+            pad_max: PAIR_PAD_MAX,
+            pair_margin: PAIR_INFEASIBLE_MARGIN,
+            pair_t,
+            pair_sigma,
+            pair_w,
             max_halvings: BARRIER_MAX_HALVINGS,
             tau_start: BARRIER_TAU_START,
             growth: BARRIER_GROWTH,
@@ -269,6 +359,9 @@ impl EllipsoidEmission {
         for g in &self.gains {
             out.rows("gains", g);
         }
+        out.rows("el_t", &self.pair_t);
+        out.list("el_sigma", &self.pair_sigma);
+        out.rows("el_w", &self.pair_w);
         out.list("x_unit_inv", &self.x_unit_inv);
         out.list("u_unit", &self.u_unit);
         out.list("u_lower", &self.u_lower);

@@ -103,12 +103,13 @@ impl EllipsoidInterpolation {
     }
 
     /// The law at `x` with the decomposition of the emitted kernels,
-    /// [`EllipsoidHull::barrier_decompose`] (their oracle), and its Newton steps:
-    /// [`LawError::OutsideDomain`] when the barrier proves x outside the hull,
+    /// [`EllipsoidHull::embedded_decompose`] (their oracle: the two-ellipsoid
+    /// root-finding for s = 2, the barrier method otherwise), and its Newton steps:
+    /// [`LawError::OutsideDomain`] when the method proves x outside the hull,
     /// [`LawError::EllipsoidDecomposition`] at the step cap or on a numerical failure
     /// (where the kernels take their fallback).
-    pub fn control_barrier(&self, x: &DVector<f64>) -> Result<(EllipsoidStep, usize), LawError> {
-        let b = self.hull.barrier_decompose(x).map_err(|e| match e {
+    pub fn control_embedded(&self, x: &DVector<f64>) -> Result<(EllipsoidStep, usize), LawError> {
+        let b = self.hull.embedded_decompose(x).map_err(|e| match e {
             SolverError::Infeasible => LawError::OutsideDomain {
                 x: x.iter().copied().collect(),
                 what: "it lies outside the convex hull of the controllers' ellipsoids".into(),

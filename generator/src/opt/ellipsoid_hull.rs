@@ -46,6 +46,7 @@
 use nalgebra::{DMatrix, DVector};
 
 use super::clarabel::{self, Cone, ConicProgram, QuadraticTerm, Settings};
+use super::ellipsoid_pair::{pair_decompose, PairTables};
 use super::SolverError;
 use crate::tol::INTERIOR_POINT_KTRATIO;
 use crate::Tol;
@@ -67,9 +68,9 @@ pub const BARRIER_MAX_STEPS: usize = 200;
 /// The cap on step halvings when rounding makes a damped step leave the cones.
 pub const BARRIER_MAX_HALVINGS: usize = 60;
 
-/// A decomposition by [`EllipsoidHull::barrier_decompose`], with its work.
+/// A decomposition by a method of the emitted kernels ([`EllipsoidHull::embedded_decompose`]), with its work.
 #[derive(Clone, Debug, PartialEq)]
-pub struct BarrierDecomposition {
+pub struct EmbeddedDecomposition {
     /// The decomposition.
     pub decomposition: HullDecomposition,
     /// Newton steps taken (0 inside E(P_1)).
@@ -83,6 +84,9 @@ pub struct EllipsoidHull {
     shapes: Vec<DMatrix<f64>>,
     /// `L_i⁻¹` with `P_i = L_i L_iᵀ` (lower triangular): `‖L_i⁻¹ r‖² = rᵀP_i⁻¹r`.
     whiteners: Vec<DMatrix<f64>>,
+    /// For exactly two ellipsoids, the tables of the scalar method
+    /// ([`super::ellipsoid_pair`]).
+    pair: Option<PairTables>,
 }
 
 /// A decomposition `x = r_1 + … + r_s`, `r_i ∈ λ_i E(P_i)`, `Σ λ_i = 1`, `λ_i >= 0`.
@@ -143,9 +147,14 @@ impl EllipsoidHull {
             whiteners.push(l_inv);
             sym.push(p);
         }
+        let pair = match whiteners.as_slice() {
+            [l1_inv, l2_inv] => Some(PairTables::new(l1_inv, l2_inv)?),
+            _ => None,
+        };
         Ok(EllipsoidHull {
             shapes: sym,
             whiteners,
+            pair,
         })
     }
 
@@ -162,6 +171,42 @@ impl EllipsoidHull {
     /// The shape matrices P_1 … P_s (symmetrised).
     pub fn shapes(&self) -> &[DMatrix<f64>] {
         &self.shapes
+    }
+
+    /// `L_1⁻¹ … L_s⁻¹` (lower triangular), `P_i = L_i L_iᵀ`.
+    pub fn whiteners(&self) -> &[DMatrix<f64>] {
+        &self.whiteners
+    }
+
+    /// The tables of the two-ellipsoid method (`Some` exactly when s = 2).
+    pub fn pair_tables(&self) -> Option<&PairTables> {
+        self.pair.as_ref()
+    }
+
+    /// The decomposition of `x` by the method of the emitted kernels: the scalar
+    /// root-finding of [`super::ellipsoid_pair`] for two ellipsoids, else
+    /// [`EllipsoidHull::barrier_decompose`]. The errors are those of the method.
+    pub fn embedded_decompose(
+        &self,
+        x: &DVector<f64>,
+    ) -> Result<EmbeddedDecomposition, SolverError> {
+        let Some(tables) = &self.pair else {
+            return self.barrier_decompose(x);
+        };
+        let n = self.dim();
+        if x.len() != n || x.iter().any(|v| !v.is_finite()) {
+            return Err(SolverError::BadData(format!(
+                "the state has {} entries (expected {n}) or a non-finite one",
+                x.len()
+            )));
+        }
+        if self.gauge(0, x) <= 1.0 {
+            return Ok(EmbeddedDecomposition {
+                decomposition: self.trivial(x),
+                steps: 0,
+            });
+        }
+        pair_decompose(&self.whiteners, tables, x)
     }
 
     /// `sqrt(xᵀ P_i⁻¹ x)`: the gauge of `E(P_i)` at x (<= 1 exactly inside).
@@ -204,7 +249,10 @@ impl EllipsoidHull {
     /// module docs): [`SolverError::Infeasible`] outside the hull (proved by a dual
     /// point), [`SolverError::Numerical`] at the step cap or when the first piece does
     /// not fit after the residuals (the kernels' fallback cases).
-    pub fn barrier_decompose(&self, x: &DVector<f64>) -> Result<BarrierDecomposition, SolverError> {
+    pub fn barrier_decompose(
+        &self,
+        x: &DVector<f64>,
+    ) -> Result<EmbeddedDecomposition, SolverError> {
         let (n, s) = (self.dim(), self.count());
         if x.len() != n || x.iter().any(|v| !v.is_finite()) {
             return Err(SolverError::BadData(format!(
@@ -213,7 +261,7 @@ impl EllipsoidHull {
             )));
         }
         if self.gauge(0, x) <= 1.0 {
-            return Ok(BarrierDecomposition {
+            return Ok(EmbeddedDecomposition {
                 decomposition: self.trivial(x),
                 steps: 0,
             });
@@ -309,7 +357,7 @@ impl EllipsoidHull {
         at: &[(DVector<f64>, f64, f64)],
         tau: f64,
         steps: usize,
-    ) -> Result<BarrierDecomposition, SolverError> {
+    ) -> Result<EmbeddedDecomposition, SolverError> {
         let s = self.count();
         let mut lambda = vec![0.0; s];
         let mut pieces = vec![DVector::zeros(x.len()); s];
@@ -334,7 +382,7 @@ impl EllipsoidHull {
             });
         }
         pieces[0] = first;
-        Ok(BarrierDecomposition {
+        Ok(EmbeddedDecomposition {
             decomposition: HullDecomposition { lambda, pieces },
             steps,
         })

@@ -19,7 +19,9 @@
 //!   redundancy removal of large polytopes);
 //! - [`ellipsoid_hull`]: the decomposition of a state over a convex hull of ellipsoids
 //!   (4.94), the online problem of interpolation over ellipsoids (second-order cones,
-//!   by Clarabel);
+//!   by Clarabel, and by the barrier method of the emitted kernels);
+//! - [`ellipsoid_pair`]: the same for two ellipsoids by a scalar Newton root-finding
+//!   on the weight λ_2 with a nested secular equation (the kernels' method for s = 2);
 //! - [`sdp`]: the LMI modeller of the book's ellipsoid designs;
 //! - `clarabel`: the one file that talks to Clarabel (data assembly, settings, the
 //!   mapping of its statuses onto [`SolverError`]).
@@ -29,6 +31,7 @@
 
 mod clarabel;
 pub mod ellipsoid_hull;
+pub mod ellipsoid_pair;
 pub mod embedded_lp;
 mod error;
 pub(crate) mod growing_lp;
