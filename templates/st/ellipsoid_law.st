@@ -51,6 +51,15 @@ VAR CONSTANT
     CENTRED : {{ m.real|real_type }} := {{ m.centred|real(m.real) }};
     FINAL_CENTRED : {{ m.real|real_type }} := {{ m.final_centred|real(m.real) }};
     INFEASIBLE_MARGIN : {{ m.real|real_type }} := {{ m.infeasible_margin|real(m.real) }};
+    (* Two ellipsoids: the scalar method on lambda_2 (MAX_STEPS counts its Newton steps). *)
+    EL_PAIR : BOOL := {% if m.pair %}TRUE{% else %}FALSE{% endif %};
+    SECULAR_MAX_STEPS : DINT := {{ m.secular_max_steps }};
+    SECULAR_TOL : {{ m.real|real_type }} := {{ m.secular_tol|real(m.real) }};
+    CONVERGED : {{ m.real|real_type }} := {{ m.converged|real(m.real) }};
+    PAD : {{ m.real|real_type }} := {{ m.pad|real(m.real) }};
+    PAD_GROWTH : {{ m.real|real_type }} := {{ m.pad_growth|real(m.real) }};
+    PAD_MAX : {{ m.real|real_type }} := {{ m.pad_max|real(m.real) }};
+    PAIR_MARGIN : {{ m.real|real_type }} := {{ m.pair_margin|real(m.real) }};
     (* Exact powers of two for the square root: 2^64, 2^-64, 2^32, 2^-32. *)
     TWO_64 : {{ m.real|real_type }} := 18446744073709551616.0;
     TWO_M64 : {{ m.real|real_type }} := 5.421010862427522E-20;
@@ -86,6 +95,7 @@ VAR
     sk : DINT;
     newton : DINT;
     run_result : DINT;
+    pass : DINT;
     alone_j : DINT;
     s : {{ m.real|real_type }};
     v : {{ m.real|real_type }};
@@ -111,6 +121,26 @@ VAR
     kr : {{ m.real|real_type }};
     lo : {{ m.real|real_type }};
     hi : {{ m.real|real_type }};
+    lam : {{ m.real|real_type }};
+    pad_now : {{ m.real|real_type }};
+    wt : {{ m.real|real_type }};
+    trial : {{ m.real|real_type }};
+    delta : {{ m.real|real_type }};
+    fv : {{ m.real|real_type }};
+    hv : {{ m.real|real_type }};
+    mu_lambda : {{ m.real|real_type }};
+    slope : {{ m.real|real_type }};
+    tl : {{ m.real|real_type }};
+    tr : {{ m.real|real_type }};
+    tmin : {{ m.real|real_type }};
+    mu : {{ m.real|real_type }};
+    nv : {{ m.real|real_type }};
+    s3 : {{ m.real|real_type }};
+    sg : {{ m.real|real_type }};
+    dd : {{ m.real|real_type }};
+    dmu : {{ m.real|real_type }};
+    scale : {{ m.real|real_type }};
+    res : {{ m.real|real_type }};
     not_finite : BOOL;
     do_barrier : BOOL;
     do_alone : BOOL;
@@ -122,6 +152,7 @@ VAR
     at_centre : BOOL;
     finished : BOOL;
     found : BOOL;
+    try_accept : BOOL;
     xs : ARRAY[0..{{ m.nx|last }}] OF {{ m.real|real_type }};
     y : ARRAY[0..{{ m.nx }}] OF {{ m.real|real_type }};
     cand : ARRAY[0..{{ m.nx }}] OF {{ m.real|real_type }};
@@ -137,6 +168,10 @@ VAR
     nt_v : ARRAY[0..{{ m.n_controllers|last }}, 0..{{ m.nx|last }}] OF {{ m.real|real_type }};
     nt_head : ARRAY[0..{{ m.n_controllers|last }}] OF {{ m.real|real_type }};
     nt_q : ARRAY[0..{{ m.n_controllers|last }}] OF {{ m.real|real_type }};
+    (* The scalar method's b = T x~, Sigma b and v. *)
+    bv : ARRAY[0..{{ m.nx|last }}] OF {{ m.real|real_type }};
+    sb : ARRAY[0..{{ m.nx|last }}] OF {{ m.real|real_type }};
+    vv : ARRAY[0..{{ m.nx|last }}] OF {{ m.real|real_type }};
 END_VAR
 {{ kernel }}
 END_FUNCTION_BLOCK

@@ -31,7 +31,7 @@
  * at most 68 Newton steps (mean 21.7).
  * Work: at most 200 Newton steps (MAX_STEPS), each O(s n² + n³): 108 multiply-adds without halvings, 21 more per
  * halving (at most 60 per step, rounding only); at most 269438 multiply-adds per call; no workspace (the work variables are the function block's own, rewritten by every call);
- * tables 291 bytes.
+ * tables 371 bytes.
  *
  * Certificate: NONE. An implicit law has no regions whose vertices could be checked. What the code rests on:
  *   1. each E(P_i) is invariant for its controller, for every model vertex, inside X with admissible inputs, by
@@ -100,6 +100,15 @@ VAR CONSTANT
     CENTRED : LREAL := 0.05;
     FINAL_CENTRED : LREAL := 1.0E-7;
     INFEASIBLE_MARGIN : LREAL := 1.0E-9;
+    (* Two ellipsoids: the scalar method on lambda_2 (MAX_STEPS counts its Newton steps). *)
+    EL_PAIR : BOOL := FALSE;
+    SECULAR_MAX_STEPS : DINT := 50;
+    SECULAR_TOL : LREAL := 1.0E-15;
+    CONVERGED : LREAL := 1.0E-10;
+    PAD : LREAL := 1.0E-12;
+    PAD_GROWTH : LREAL := 10.0;
+    PAD_MAX : LREAL := 1.0E-8;
+    PAIR_MARGIN : LREAL := 1.0E-9;
     (* Exact powers of two for the square root: 2^64, 2^-64, 2^32, 2^-32. *)
     TWO_64 : LREAL := 18446744073709551616.0;
     TWO_M64 : LREAL := 5.421010862427522E-20;
@@ -154,6 +163,20 @@ VAR CONSTANT
     safe_input : ARRAY[0..0] OF LREAL := [
         0.0
     ];
+    (* The scalar method of two ellipsoids (all 0, and unused, for three or more): T = U' L_1^-1, with L_1^-1 L_2 = U Sigma V'. *)
+    el_t : ARRAY[0..1, 0..1] OF LREAL := [
+        0.0, 0.0,
+        0.0, 0.0
+    ];
+    (* The singular values Sigma. *)
+    el_sigma : ARRAY[0..1] OF LREAL := [
+        0.0, 0.0
+    ];
+    (* W = L_2 V. *)
+    el_w : ARRAY[0..1, 0..1] OF LREAL := [
+        0.0, 0.0,
+        0.0, 0.0
+    ];
 END_VAR
 VAR
     (* The work variables (nothing in them is read before this call writes it). *)
@@ -166,6 +189,7 @@ VAR
     sk : DINT;
     newton : DINT;
     run_result : DINT;
+    pass : DINT;
     alone_j : DINT;
     s : LREAL;
     v : LREAL;
@@ -191,6 +215,26 @@ VAR
     kr : LREAL;
     lo : LREAL;
     hi : LREAL;
+    lam : LREAL;
+    pad_now : LREAL;
+    wt : LREAL;
+    trial : LREAL;
+    delta : LREAL;
+    fv : LREAL;
+    hv : LREAL;
+    mu_lambda : LREAL;
+    slope : LREAL;
+    tl : LREAL;
+    tr : LREAL;
+    tmin : LREAL;
+    mu : LREAL;
+    nv : LREAL;
+    s3 : LREAL;
+    sg : LREAL;
+    dd : LREAL;
+    dmu : LREAL;
+    scale : LREAL;
+    res : LREAL;
     not_finite : BOOL;
     do_barrier : BOOL;
     do_alone : BOOL;
@@ -202,6 +246,7 @@ VAR
     at_centre : BOOL;
     finished : BOOL;
     found : BOOL;
+    try_accept : BOOL;
     xs : ARRAY[0..1] OF LREAL;
     y : ARRAY[0..2] OF LREAL;
     cand : ARRAY[0..2] OF LREAL;
@@ -217,11 +262,16 @@ VAR
     nt_v : ARRAY[0..2, 0..1] OF LREAL;
     nt_head : ARRAY[0..2] OF LREAL;
     nt_q : ARRAY[0..2] OF LREAL;
+    (* The scalar method's b = T x~, Sigma b and v. *)
+    bv : ARRAY[0..1] OF LREAL;
+    sb : ARRAY[0..1] OF LREAL;
+    vv : ARRAY[0..1] OF LREAL;
 END_VAR
 (*
  * icgen runtime ellipsoid kernel, IEC 61131-3 Structured Text: implicit interpolating
  * control over the convex hull of invariant ellipsoids (Sect. 4.7, Alg. 4.4; robust:
- * Sect. 5.6, Alg. 5.5), the decomposition (4.94)/(5.87) solved online by a dual
+ * Sect. 5.6, Alg. 5.5), the decomposition (4.94)/(5.87) solved online: for exactly two
+ * ellipsoids by a scalar root-finding on lambda_2, for three or more by a dual
  * log-barrier method. The statements of the function block body: no recursion, no
  * pointers, no dynamic memory, no library calls; every FOR loop ends at a constant.
  *
@@ -229,19 +279,24 @@ END_VAR
  * interpolation over ellipsoids. It is runtime-c/icgen_ellipsoid.c step by step, with
  * the same operations in the same order (see that file for the problem, the method,
  * every rule, the fallbacks and the status codes), so that the ST and the C give the
- * same bits: the same gauges |L_i^-1 x~|, the same square root without a library, the
- * same gradient, Hessian and Cholesky factorisation (in place, column by column), the
- * same triangular solves and Newton decrement, the same growth of tau, damped steps
- * and halvings, the same infeasibility proof, the same primal point, input (4.90),
- * step cap, fallbacks and statuses 0 - 4. The differences, none of which changes a
- * decision or a number:
+ * same bits: the same gauges |L_i^-1 x~|, the same square root without a library;
+ * for two ellipsoids (EL_PAIR) the same Newton steps of lambda_2, inner problems
+ * (v = Sigma^-1 b or the secular equation, the scaling onto |v| = lambda), tangent test,
+ * trial weights with their growing pad and exact tests; for three or more the same
+ * gradient, Hessian and Cholesky factorisation (in place, column by column), the same
+ * triangular solves and Newton decrement, the same growth of tau, damped steps and
+ * halvings, the same infeasibility proof and primal point; the same input (4.90), step
+ * cap, fallbacks and statuses 0 - 4. The differences, none of which changes a decision
+ * or a number:
  *   - ST has no functions inside a function block, so the C's calls are inlined: the
- *     square root at each of its five places (the gauge of E(P_1), the Cholesky pivot,
- *     the Newton decrement, the gauge of the first piece, the fallback's gauges), the
- *     cones' slacks at the start point and at each trial point, the primal point after
- *     the step loop (the C computes it where the loop stops at the final centre, from
- *     the same slacks and tau), controller j alone and the input (4.90) once at the end
- *     for every path that uses them;
+ *     square root at each of its places (the gauges, the Cholesky pivot, the Newton
+ *     decrement, the norms of the scalar method), the cones' slacks at the start point
+ *     and at each trial point, the primal point after the step loop (the C computes it
+ *     where the loop stops at the final centre, from the same slacks and tau), the
+ *     scalar method's inner problem and exact test once each in a loop of two passes
+ *     per Newton step (pass 1 at lambda, pass 2 at the trial weight: the C's two calls
+ *     of each, in the same order), controller j alone and the input (4.90) once at the
+ *     end for every path that uses them;
  *   - the C's struct of slacks is the arrays at_v, at_head, at_q (and nt_v, nt_head,
  *     nt_q for the trial point); the C's "at = next" copies them entry by entry (exact);
  *   - the C's dy[b] += -coeff * h[b][a] is written dy[b] := dy[b] + (-coeff) * h[b, a],
@@ -260,30 +315,37 @@ END_VAR
  *     STATUS_SOLVER_FALLBACK (3), STATUS_SOLVER_FALLBACK_INPUT_ONLY (4) : INT
  *     EL_SOLVED (0), EL_INFEASIBLE (1), EL_FAILED (2) : DINT
  *     NX, NU, N1 (= NX + 1, the dual variables y = (d, mu)), N_CONTROLLERS,
- *     MAX_STEPS, MAX_HALVINGS : DINT
- *     TAU_START, GROWTH, TAU_MAX, CENTRED, FINAL_CENTRED, INFEASIBLE_MARGIN, TWO_64,
- *     TWO_M64, TWO_32, TWO_M32 : REAL_T
- *     OUT_OF_DOMAIN_SAFE : BOOL
+ *     MAX_STEPS, MAX_HALVINGS, SECULAR_MAX_STEPS : DINT
+ *     TAU_START, GROWTH, TAU_MAX, CENTRED, FINAL_CENTRED, INFEASIBLE_MARGIN,
+ *     SECULAR_TOL, CONVERGED, PAD, PAD_GROWTH, PAD_MAX, PAIR_MARGIN, TWO_64, TWO_M64,
+ *     TWO_32, TWO_M32 : REAL_T
+ *     EL_PAIR (two ellipsoids: the scalar method), OUT_OF_DOMAIN_SAFE : BOOL
  *     el_p[N_CONTROLLERS, NX, NX] (P_i, normalised), el_l_inv[N_CONTROLLERS, NX, NX]
  *     (L_i^-1, P_i = L_i L_i'), gains[N_CONTROLLERS, NU, NX], saturated[N_CONTROLLERS]
  *     (1 or 0), x_unit_inv[NX], u_unit[NU], u_lower[NU], u_upper[NU] (the box U,
- *     normalised), safe_input[NU] (the user's units)
+ *     normalised), safe_input[NU] (the user's units), el_t[NX, NX] (T = U' L_1^-1),
+ *     el_sigma[NX] (the singular values of L_1^-1 L_2 = U Sigma V'), el_w[NX, NX]
+ *     (W = L_2 V; the three all 0, and unused, for three or more ellipsoids)
  *   VAR (work variables)
- *     i, j, k, a, b, ctl, sk, newton, run_result, alone_j : DINT
+ *     i, j, k, a, b, ctl, sk, newton, pass, run_result, alone_j : DINT
  *     s, v, sv, sc, sy, sq, gv, c, head, q, tau, w, ww, cw, factor, denom, coeff, dotv,
- *     decrement, alpha, outer, kr, lo, hi : REAL_T
+ *     decrement, alpha, outer, kr, lo, hi; lam, pad_now, wt, trial, delta, fv, hv,
+ *     mu_lambda, slope, tl, tr, tmin, mu, nv, s3, sg, dd, dmu, scale, res : REAL_T
  *     not_finite, do_barrier, do_alone, do_input, do_outside, feasible, positive,
- *     moved, at_centre, finished, found : BOOL
+ *     moved, at_centre, finished, found, try_accept : BOOL
  *     xs[NX], y[N1], cand[N1], g[N1], dy[N1], gi[N1], h[N1, N1], r[N_CONTROLLERS, NX],
  *     at_v[N_CONTROLLERS, NX], at_head[N_CONTROLLERS], at_q[N_CONTROLLERS],
- *     nt_v[N_CONTROLLERS, NX], nt_head[N_CONTROLLERS], nt_q[N_CONTROLLERS] : REAL_T
+ *     nt_v[N_CONTROLLERS, NX], nt_head[N_CONTROLLERS], nt_q[N_CONTROLLERS]; bv[NX] (the
+ *     C's b), sb[NX], vv[NX] (the C's v) : REAL_T
  *
  * Non-finite test: v - v is 0 for every finite v, NaN for NaN and both infinities.
  * AND and OR evaluate both operands in IEC 61131-3: no condition below relies on
  * short-circuit evaluation. Every comparison is written so that a NaN takes the failing
  * branch, as in the C. The divisors are the positive slacks q_i and heads c_i - mu of
  * strictly feasible cones, the positive pivots of the factorisation, tau * q_i, and in
- * the square root positive numbers.
+ * the square root positive numbers; in the scalar method the singular values (positive),
+ * sigma_i^2 + mu >= sigma_i^2, the positive weight, the norm nv > wt, the sum s3 of
+ * positive terms, h and the negative slope (the C divides by the same numbers).
  *)
 steps := 0;
 not_finite := FALSE;
@@ -377,8 +439,9 @@ ELSE
     END_IF;
 END_IF;
 
-(* The barrier method from the strictly feasible y = (0, -1). *)
-IF do_barrier THEN
+(* Three or more ellipsoids: the barrier method from the strictly feasible y = (0, -1)
+   (the C's icgen_el_barrier). *)
+IF do_barrier AND NOT EL_PAIR THEN
     tau := TAU_START;
     at_centre := FALSE;
     finished := FALSE;
@@ -772,7 +835,556 @@ IF do_barrier THEN
             run_result := EL_SOLVED;
         END_IF;
     END_IF;
+END_IF;
 
+(* Two ellipsoids: the scalar method on lambda = lambda_2 (the C's icgen_el_pair), from
+   lambda = 0, b = T x~ and Sigma b. Each Newton step is one loop of two passes: pass 1
+   at lambda (the C's inner problem, or at lambda = 0 the norms of b and Sigma b; then
+   the tangent test, the Newton step Delta, or the exact test where f is not positive),
+   pass 2, when Delta <= CONVERGED, at the trial weight lambda + 2 Delta + pad (the inner
+   problem and the exact test), as the C calls them. *)
+IF do_barrier AND EL_PAIR THEN
+    finished := FALSE;
+    run_result := EL_FAILED;
+    FOR a := 0 TO NX - 1 DO
+        s := 0.0;
+        FOR j := 0 TO NX - 1 DO
+            s := s + el_t[a, j] * xs[j];
+        END_FOR;
+        bv[a] := s;
+        sb[a] := el_sigma[a] * bv[a];
+    END_FOR;
+    lam := 0.0;
+    pad_now := PAD;
+    FOR newton := 1 TO MAX_STEPS DO
+        steps := newton;
+        FOR pass := 1 TO 2 DO
+            IF pass = 2 THEN
+                IF NOT (delta <= CONVERGED) THEN
+                    EXIT;
+                END_IF;
+            END_IF;
+            IF pass = 1 THEN
+                wt := lam;
+            ELSE
+                trial := lam + 2.0 * delta + pad_now;
+                IF trial > 1.0 THEN
+                    trial := 1.0;
+                END_IF;
+                wt := trial;
+            END_IF;
+            IF pass = 2 OR lam > 0.0 THEN
+                (* The inner problem at wt > 0: v, h = |b - Sigma v| and mu wt. *)
+                mu := 0.0;
+                hv := 0.0;
+                FOR i := 0 TO NX - 1 DO
+                    vv[i] := bv[i] / el_sigma[i];
+                END_FOR;
+                s := 0.0;
+                FOR j := 0 TO NX - 1 DO
+                    s := s + vv[j] * vv[j];
+                END_FOR;
+                sv := s;
+                (* nv := the square root of sv (the C's icgen_sqrt). *)
+                IF NOT (sv > 0.0) OR NOT ((sv - sv) = 0.0) THEN
+                    IF sv = sv AND sv <= 0.0 THEN
+                        sq := 0.0;
+                    ELSE
+                        sq := sv;
+                    END_IF;
+                ELSE
+                    sc := 1.0;
+                    FOR sk := 0 TO 16 DO
+                        IF NOT (sv >= TWO_64) THEN
+                            EXIT;
+                        END_IF;
+                        sv := sv * TWO_M64;
+                        sc := sc * TWO_32;
+                    END_FOR;
+                    FOR sk := 0 TO 17 DO
+                        IF NOT (sv < TWO_M64) THEN
+                            EXIT;
+                        END_IF;
+                        sv := sv * TWO_64;
+                        sc := sc * TWO_M32;
+                    END_FOR;
+                    FOR sk := 0 TO 32 DO
+                        IF NOT (sv >= 4.0) THEN
+                            EXIT;
+                        END_IF;
+                        sv := sv * 0.25;
+                        sc := sc * 2.0;
+                    END_FOR;
+                    FOR sk := 0 TO 32 DO
+                        IF NOT (sv < 0.25) THEN
+                            EXIT;
+                        END_IF;
+                        sv := sv * 4.0;
+                        sc := sc * 0.5;
+                    END_FOR;
+                    sy := 0.5 * (1.0 + sv);
+                    FOR sk := 0 TO 5 DO
+                        sy := 0.5 * (sy + sv / sy);
+                    END_FOR;
+                    sq := sy * sc;
+                END_IF;
+                nv := sq;
+                IF nv > wt THEN
+                    FOR k := 0 TO SECULAR_MAX_STEPS - 1 DO
+                        s3 := 0.0;
+                        FOR i := 0 TO NX - 1 DO
+                            sg := el_sigma[i];
+                            vv[i] := sg * bv[i] / (sg * sg + mu);
+                        END_FOR;
+                        s := 0.0;
+                        FOR j := 0 TO NX - 1 DO
+                            s := s + vv[j] * vv[j];
+                        END_FOR;
+                        sv := s;
+                        (* nv := the square root of sv (the C's icgen_sqrt). *)
+                        IF NOT (sv > 0.0) OR NOT ((sv - sv) = 0.0) THEN
+                            IF sv = sv AND sv <= 0.0 THEN
+                                sq := 0.0;
+                            ELSE
+                                sq := sv;
+                            END_IF;
+                        ELSE
+                            sc := 1.0;
+                            FOR sk := 0 TO 16 DO
+                                IF NOT (sv >= TWO_64) THEN
+                                    EXIT;
+                                END_IF;
+                                sv := sv * TWO_M64;
+                                sc := sc * TWO_32;
+                            END_FOR;
+                            FOR sk := 0 TO 17 DO
+                                IF NOT (sv < TWO_M64) THEN
+                                    EXIT;
+                                END_IF;
+                                sv := sv * TWO_64;
+                                sc := sc * TWO_M32;
+                            END_FOR;
+                            FOR sk := 0 TO 32 DO
+                                IF NOT (sv >= 4.0) THEN
+                                    EXIT;
+                                END_IF;
+                                sv := sv * 0.25;
+                                sc := sc * 2.0;
+                            END_FOR;
+                            FOR sk := 0 TO 32 DO
+                                IF NOT (sv < 0.25) THEN
+                                    EXIT;
+                                END_IF;
+                                sv := sv * 4.0;
+                                sc := sc * 0.5;
+                            END_FOR;
+                            sy := 0.5 * (1.0 + sv);
+                            FOR sk := 0 TO 5 DO
+                                sy := 0.5 * (sy + sv / sy);
+                            END_FOR;
+                            sq := sy * sc;
+                        END_IF;
+                        nv := sq;
+                        IF NOT (nv > wt) THEN
+                            EXIT;
+                        END_IF;
+                        FOR i := 0 TO NX - 1 DO
+                            sg := el_sigma[i];
+                            dd := sg * sg + mu;
+                            s3 := s3 + sg * sg * bv[i] * bv[i] / (dd * dd * dd);
+                        END_FOR;
+                        dmu := (nv / wt - 1.0) * (nv * nv) / s3;
+                        IF NOT (dmu > SECULAR_TOL * mu) THEN
+                            EXIT;
+                        END_IF;
+                        mu := mu + dmu;
+                    END_FOR;
+                    s := 0.0;
+                    FOR j := 0 TO NX - 1 DO
+                        s := s + vv[j] * vv[j];
+                    END_FOR;
+                    sv := s;
+                    (* nv := the square root of sv (the C's icgen_sqrt). *)
+                    IF NOT (sv > 0.0) OR NOT ((sv - sv) = 0.0) THEN
+                        IF sv = sv AND sv <= 0.0 THEN
+                            sq := 0.0;
+                        ELSE
+                            sq := sv;
+                        END_IF;
+                    ELSE
+                        sc := 1.0;
+                        FOR sk := 0 TO 16 DO
+                            IF NOT (sv >= TWO_64) THEN
+                                EXIT;
+                            END_IF;
+                            sv := sv * TWO_M64;
+                            sc := sc * TWO_32;
+                        END_FOR;
+                        FOR sk := 0 TO 17 DO
+                            IF NOT (sv < TWO_M64) THEN
+                                EXIT;
+                            END_IF;
+                            sv := sv * TWO_64;
+                            sc := sc * TWO_M32;
+                        END_FOR;
+                        FOR sk := 0 TO 32 DO
+                            IF NOT (sv >= 4.0) THEN
+                                EXIT;
+                            END_IF;
+                            sv := sv * 0.25;
+                            sc := sc * 2.0;
+                        END_FOR;
+                        FOR sk := 0 TO 32 DO
+                            IF NOT (sv < 0.25) THEN
+                                EXIT;
+                            END_IF;
+                            sv := sv * 4.0;
+                            sc := sc * 0.5;
+                        END_FOR;
+                        sy := 0.5 * (1.0 + sv);
+                        FOR sk := 0 TO 5 DO
+                            sy := 0.5 * (sy + sv / sy);
+                        END_FOR;
+                        sq := sy * sc;
+                    END_IF;
+                    nv := sq;
+                    IF nv > wt THEN
+                        scale := wt / nv;
+                        FOR i := 0 TO NX - 1 DO
+                            vv[i] := vv[i] * scale;
+                        END_FOR;
+                    END_IF;
+                END_IF;
+                FOR i := 0 TO NX - 1 DO
+                    res := bv[i] - el_sigma[i] * vv[i];
+                    hv := hv + res * res;
+                END_FOR;
+                mu_lambda := mu * wt;
+                sv := hv;
+                (* hv := the square root of sv (the C's icgen_sqrt). *)
+                IF NOT (sv > 0.0) OR NOT ((sv - sv) = 0.0) THEN
+                    IF sv = sv AND sv <= 0.0 THEN
+                        sq := 0.0;
+                    ELSE
+                        sq := sv;
+                    END_IF;
+                ELSE
+                    sc := 1.0;
+                    FOR sk := 0 TO 16 DO
+                        IF NOT (sv >= TWO_64) THEN
+                            EXIT;
+                        END_IF;
+                        sv := sv * TWO_M64;
+                        sc := sc * TWO_32;
+                    END_FOR;
+                    FOR sk := 0 TO 17 DO
+                        IF NOT (sv < TWO_M64) THEN
+                            EXIT;
+                        END_IF;
+                        sv := sv * TWO_64;
+                        sc := sc * TWO_M32;
+                    END_FOR;
+                    FOR sk := 0 TO 32 DO
+                        IF NOT (sv >= 4.0) THEN
+                            EXIT;
+                        END_IF;
+                        sv := sv * 0.25;
+                        sc := sc * 2.0;
+                    END_FOR;
+                    FOR sk := 0 TO 32 DO
+                        IF NOT (sv < 0.25) THEN
+                            EXIT;
+                        END_IF;
+                        sv := sv * 4.0;
+                        sc := sc * 0.5;
+                    END_FOR;
+                    sy := 0.5 * (1.0 + sv);
+                    FOR sk := 0 TO 5 DO
+                        sy := 0.5 * (sy + sv / sy);
+                    END_FOR;
+                    sq := sy * sc;
+                END_IF;
+                hv := sq;
+            ELSE
+                (* lambda = 0: v = 0, h = |b|, mu lambda = |Sigma b|. *)
+                FOR a := 0 TO NX - 1 DO
+                    vv[a] := 0.0;
+                END_FOR;
+                s := 0.0;
+                FOR j := 0 TO NX - 1 DO
+                    s := s + bv[j] * bv[j];
+                END_FOR;
+                sv := s;
+                (* hv := the square root of sv (the C's icgen_sqrt). *)
+                IF NOT (sv > 0.0) OR NOT ((sv - sv) = 0.0) THEN
+                    IF sv = sv AND sv <= 0.0 THEN
+                        sq := 0.0;
+                    ELSE
+                        sq := sv;
+                    END_IF;
+                ELSE
+                    sc := 1.0;
+                    FOR sk := 0 TO 16 DO
+                        IF NOT (sv >= TWO_64) THEN
+                            EXIT;
+                        END_IF;
+                        sv := sv * TWO_M64;
+                        sc := sc * TWO_32;
+                    END_FOR;
+                    FOR sk := 0 TO 17 DO
+                        IF NOT (sv < TWO_M64) THEN
+                            EXIT;
+                        END_IF;
+                        sv := sv * TWO_64;
+                        sc := sc * TWO_M32;
+                    END_FOR;
+                    FOR sk := 0 TO 32 DO
+                        IF NOT (sv >= 4.0) THEN
+                            EXIT;
+                        END_IF;
+                        sv := sv * 0.25;
+                        sc := sc * 2.0;
+                    END_FOR;
+                    FOR sk := 0 TO 32 DO
+                        IF NOT (sv < 0.25) THEN
+                            EXIT;
+                        END_IF;
+                        sv := sv * 4.0;
+                        sc := sc * 0.5;
+                    END_FOR;
+                    sy := 0.5 * (1.0 + sv);
+                    FOR sk := 0 TO 5 DO
+                        sy := 0.5 * (sy + sv / sy);
+                    END_FOR;
+                    sq := sy * sc;
+                END_IF;
+                hv := sq;
+                s := 0.0;
+                FOR j := 0 TO NX - 1 DO
+                    s := s + sb[j] * sb[j];
+                END_FOR;
+                sv := s;
+                (* mu_lambda := the square root of sv (the C's icgen_sqrt). *)
+                IF NOT (sv > 0.0) OR NOT ((sv - sv) = 0.0) THEN
+                    IF sv = sv AND sv <= 0.0 THEN
+                        sq := 0.0;
+                    ELSE
+                        sq := sv;
+                    END_IF;
+                ELSE
+                    sc := 1.0;
+                    FOR sk := 0 TO 16 DO
+                        IF NOT (sv >= TWO_64) THEN
+                            EXIT;
+                        END_IF;
+                        sv := sv * TWO_M64;
+                        sc := sc * TWO_32;
+                    END_FOR;
+                    FOR sk := 0 TO 17 DO
+                        IF NOT (sv < TWO_M64) THEN
+                            EXIT;
+                        END_IF;
+                        sv := sv * TWO_64;
+                        sc := sc * TWO_M32;
+                    END_FOR;
+                    FOR sk := 0 TO 32 DO
+                        IF NOT (sv >= 4.0) THEN
+                            EXIT;
+                        END_IF;
+                        sv := sv * 0.25;
+                        sc := sc * 2.0;
+                    END_FOR;
+                    FOR sk := 0 TO 32 DO
+                        IF NOT (sv < 0.25) THEN
+                            EXIT;
+                        END_IF;
+                        sv := sv * 4.0;
+                        sc := sc * 0.5;
+                    END_FOR;
+                    sy := 0.5 * (1.0 + sv);
+                    FOR sk := 0 TO 5 DO
+                        sy := 0.5 * (sy + sv / sy);
+                    END_FOR;
+                    sq := sy * sc;
+                END_IF;
+                mu_lambda := sq;
+            END_IF;
+            try_accept := pass = 2;
+            IF pass = 1 THEN
+                fv := hv + lam - 1.0;
+                IF fv > 0.0 THEN
+                    slope := 1.0 - mu_lambda / hv;
+                    (* The tangent's least value on [0, 1] bounds f from below (f is
+                       convex). *)
+                    tl := slope * (1.0 - lam);
+                    tr := (-slope) * lam;
+                    IF tl < tr THEN
+                        tmin := tl;
+                    ELSE
+                        tmin := tr;
+                    END_IF;
+                    IF fv + tmin > PAIR_MARGIN THEN
+                        run_result := EL_INFEASIBLE;
+                        finished := TRUE;
+                        EXIT;
+                    END_IF;
+                    IF NOT (slope < 0.0) THEN
+                        run_result := EL_FAILED;
+                        finished := TRUE;
+                        EXIT;
+                    END_IF;
+                    delta := (-fv) / slope;
+                ELSE
+                    try_accept := TRUE;
+                END_IF;
+            END_IF;
+            IF try_accept THEN
+                (* The exact test of r_2 = W v: lambda_2 = |L_2^-1 r_2|, lambda_1 =
+                   1 - lambda_2 >= 0, |L_1^-1 (x~ - r_2)| <= lambda_1. *)
+                FOR a := 0 TO NX - 1 DO
+                    s := 0.0;
+                    FOR j := 0 TO NX - 1 DO
+                        s := s + el_w[a, j] * vv[j];
+                    END_FOR;
+                    r[1, a] := s;
+                END_FOR;
+                s := 0.0;
+                FOR a := 0 TO NX - 1 DO
+                    v := 0.0;
+                    FOR j := 0 TO NX - 1 DO
+                        v := v + el_l_inv[1, a, j] * r[1, j];
+                    END_FOR;
+                    s := s + v * v;
+                END_FOR;
+                sv := s;
+                (* lambda[1] := the square root of sv (the C's icgen_sqrt). *)
+                IF NOT (sv > 0.0) OR NOT ((sv - sv) = 0.0) THEN
+                    IF sv = sv AND sv <= 0.0 THEN
+                        sq := 0.0;
+                    ELSE
+                        sq := sv;
+                    END_IF;
+                ELSE
+                    sc := 1.0;
+                    FOR sk := 0 TO 16 DO
+                        IF NOT (sv >= TWO_64) THEN
+                            EXIT;
+                        END_IF;
+                        sv := sv * TWO_M64;
+                        sc := sc * TWO_32;
+                    END_FOR;
+                    FOR sk := 0 TO 17 DO
+                        IF NOT (sv < TWO_M64) THEN
+                            EXIT;
+                        END_IF;
+                        sv := sv * TWO_64;
+                        sc := sc * TWO_M32;
+                    END_FOR;
+                    FOR sk := 0 TO 32 DO
+                        IF NOT (sv >= 4.0) THEN
+                            EXIT;
+                        END_IF;
+                        sv := sv * 0.25;
+                        sc := sc * 2.0;
+                    END_FOR;
+                    FOR sk := 0 TO 32 DO
+                        IF NOT (sv < 0.25) THEN
+                            EXIT;
+                        END_IF;
+                        sv := sv * 4.0;
+                        sc := sc * 0.5;
+                    END_FOR;
+                    sy := 0.5 * (1.0 + sv);
+                    FOR sk := 0 TO 5 DO
+                        sy := 0.5 * (sy + sv / sy);
+                    END_FOR;
+                    sq := sy * sc;
+                END_IF;
+                lambda[1] := sq;
+                lambda[0] := 1.0 - lambda[1];
+                FOR a := 0 TO NX - 1 DO
+                    r[0, a] := xs[a] - r[1, a];
+                END_FOR;
+                s := 0.0;
+                FOR a := 0 TO NX - 1 DO
+                    v := 0.0;
+                    FOR j := 0 TO NX - 1 DO
+                        v := v + el_l_inv[0, a, j] * r[0, j];
+                    END_FOR;
+                    s := s + v * v;
+                END_FOR;
+                sv := s;
+                (* gv := the square root of sv (the C's icgen_sqrt). *)
+                IF NOT (sv > 0.0) OR NOT ((sv - sv) = 0.0) THEN
+                    IF sv = sv AND sv <= 0.0 THEN
+                        sq := 0.0;
+                    ELSE
+                        sq := sv;
+                    END_IF;
+                ELSE
+                    sc := 1.0;
+                    FOR sk := 0 TO 16 DO
+                        IF NOT (sv >= TWO_64) THEN
+                            EXIT;
+                        END_IF;
+                        sv := sv * TWO_M64;
+                        sc := sc * TWO_32;
+                    END_FOR;
+                    FOR sk := 0 TO 17 DO
+                        IF NOT (sv < TWO_M64) THEN
+                            EXIT;
+                        END_IF;
+                        sv := sv * TWO_64;
+                        sc := sc * TWO_M32;
+                    END_FOR;
+                    FOR sk := 0 TO 32 DO
+                        IF NOT (sv >= 4.0) THEN
+                            EXIT;
+                        END_IF;
+                        sv := sv * 0.25;
+                        sc := sc * 2.0;
+                    END_FOR;
+                    FOR sk := 0 TO 32 DO
+                        IF NOT (sv < 0.25) THEN
+                            EXIT;
+                        END_IF;
+                        sv := sv * 4.0;
+                        sc := sc * 0.5;
+                    END_FOR;
+                    sy := 0.5 * (1.0 + sv);
+                    FOR sk := 0 TO 5 DO
+                        sy := 0.5 * (sy + sv / sy);
+                    END_FOR;
+                    sq := sy * sc;
+                END_IF;
+                gv := sq;
+                IF lambda[0] >= 0.0 AND gv <= lambda[0] THEN
+                    run_result := EL_SOLVED;
+                    finished := TRUE;
+                    EXIT;
+                END_IF;
+                IF pass = 1 THEN
+                    (* At the root to rounding, but the exact test fails: try past it. *)
+                    delta := 0.0;
+                ELSIF pad_now < PAD_MAX THEN
+                    pad_now := pad_now * PAD_GROWTH;
+                END_IF;
+            END_IF;
+        END_FOR;
+        IF finished THEN
+            EXIT;
+        END_IF;
+        lam := lam + delta;
+    END_FOR;
+    IF NOT finished THEN
+        (* The step cap. *)
+        steps := MAX_STEPS;
+        run_result := EL_FAILED;
+    END_IF;
+END_IF;
+
+(* The outcome of the decomposition (the C's icgen_el_evaluate after its call). *)
+IF do_barrier THEN
     IF run_result = EL_SOLVED THEN
         do_input := TRUE;
         status := STATUS_IN_DOMAIN;

@@ -265,7 +265,7 @@ fn every_law_has_its_st() {
     }
     // Each interpolation over ellipsoids has its ST and its test in `mod ellipsoid`.
     let ellipsoid_laws: Vec<&str> = ELLIPSOID_LAWS.iter().map(|l| l.name).collect();
-    assert_eq!(ellipsoid_laws, ["ex4_6", "ex5_6"]);
+    assert_eq!(ellipsoid_laws, ["ex4_6", "ex5_6", "truck_ellipsoids"]);
     for l in ELLIPSOID_LAWS {
         assert!(st_path(l.dir, l.prefix).exists(), "{}: no ST", l.name);
     }
@@ -1658,15 +1658,17 @@ fn el_sampler(toml: &str) -> ElSampler {
     }
 }
 
-/// Every interpolation over ellipsoids (Ex. 4.6: three controllers, Ex. 5.6: two): its
-/// ST (`runtime-st/icgen_ellipsoid.st`, the barrier method of
-/// `runtime-c/icgen_ellipsoid.c` step by step) equals its C (`<prefix>_eval_detail`) bit
+/// Every interpolation over ellipsoids (Ex. 4.6: three controllers, the barrier method;
+/// Ex. 5.6 and the truck in 6-D: two, the scalar method): its ST
+/// (`runtime-st/icgen_ellipsoid.st`, `runtime-c/icgen_ellipsoid.c` step by step)
+/// equals its C (`<prefix>_eval_detail`) bit
 /// for bit — status, u, λ_1 … λ_s and the Newton steps — with one instance kept across
 /// all calls: at 400 random hull states (convex combinations of boundary points of the
 /// ellipsoids, pulled in by 0.999, as tests/tests/ellipsoid.rs samples them), 200 states
 /// inside E(P_1), 300 states outside the hull (k h(c) c, k from 1.001 to 1e3, h the
 /// hull's support function), NaN and infinities in each coordinate, extreme and signed
-/// zero states, and 5 closed loops of 80 steps from the book's x(0) (every step a random
+/// zero states, and 5 closed loops of 80 steps from the book's x(0) (the truck: 400 steps
+/// from 0.99 of the largest multiple of Sect. 7.1's x(0) in the hull; every step a random
 /// point of the model polytope, driven by the C's u); and with a cap of one Newton step
 /// against the C built with that cap, where the fallbacks (statuses 3 and 4) answer.
 fn st_ellipsoid_equals_c(l: &EllipsoidLaw) {
@@ -1756,14 +1758,31 @@ fn st_ellipsoid_equals_c(l: &EllipsoidLaw) {
         l.name
     );
     // Closed loops from the book's x(0), the plant a random point of the model polytope.
-    let x0 = match l.name {
-        "ex4_6" => vec![-0.64, -2.8],
-        "ex5_6" => vec![-2.96, -8.08],
+    let (x0, steps) = match l.name {
+        "ex4_6" => (vec![-0.64, -2.8], 80),
+        "ex5_6" => (vec![-2.96, -8.08], 80),
+        // Sect. 7.1's x(0) lies outside the hull: 0.99 of its largest multiple that the
+        // C decomposes (bisection on its status), as tests/tests/ellipsoid.rs starts.
+        "truck_ellipsoids" => {
+            let book = [-185.6830, 9.1019, 1.1120, 8.0000, -1.1019, -4.9729];
+            let (mut lo, mut hi) = (0.0, 1.0);
+            for _ in 0..40 {
+                let mid = 0.5 * (lo + hi);
+                let x: Vec<f64> = book.iter().map(|v| v * mid).collect();
+                if (l.c_eval)(&x).status == 0 {
+                    lo = mid;
+                } else {
+                    hi = mid;
+                }
+            }
+            assert!(lo > 0.05 && lo < 1.0, "truck: the hull holds {lo} x(0)");
+            (book.iter().map(|v| v * 0.99 * lo).collect(), 400)
+        }
         other => panic!("no book start for {other}"),
     };
     for run in 0..5 {
         let mut x = DVector::from_column_slice(&x0);
-        for k in 0..80 {
+        for k in 0..steps {
             let out = check(
                 &mut inst,
                 false,
@@ -1807,6 +1826,11 @@ mod ellipsoid {
     #[test]
     fn ex5_6() {
         st_ellipsoid_equals_c(icgen_equivalence::ellipsoid_law("ex5_6"));
+    }
+
+    #[test]
+    fn truck_ellipsoids() {
+        st_ellipsoid_equals_c(icgen_equivalence::ellipsoid_law("truck_ellipsoids"));
     }
 }
 

@@ -434,6 +434,40 @@ const LOCAL_NAMES: &[&str] = &[
     "nt_v",
     "nt_head",
     "nt_q",
+    "el_pair",
+    "secular_max_steps",
+    "secular_tol",
+    "converged",
+    "pad",
+    "pad_growth",
+    "pad_max",
+    "pair_margin",
+    "el_t",
+    "el_sigma",
+    "el_w",
+    "lam",
+    "pad_now",
+    "wt",
+    "trial",
+    "delta",
+    "fv",
+    "hv",
+    "mu_lambda",
+    "slope",
+    "tl",
+    "tr",
+    "tmin",
+    "mu",
+    "nv",
+    "s3",
+    "sg",
+    "dd",
+    "dmu",
+    "res",
+    "try_accept",
+    "bv",
+    "sb",
+    "vv",
 ];
 
 /// IEC 61131-3 (3rd edition) keywords and standard type and function names that a prefix
@@ -814,9 +848,9 @@ fn st_banner(lines: &[String], workspace: &str) -> Vec<String> {
                     ),
                     _ => line.clone(),
                 }
-            } else if line.starts_with("halving (at most ") && line.contains(" bytes of stack;") {
-                // The ellipsoid kernel's C stack: in ST the work variables are the
-                // function block's own.
+            } else if !line.starts_with("Work: ") && line.contains(" bytes of stack; no workspace;") {
+                // The ellipsoid kernel's C stack (the second line of its work bound): in
+                // ST the work variables are the function block's own.
                 line.split("; about ").next().unwrap_or_default().to_string()
                     + "; no workspace (the work variables are the function block's own, rewritten by every call);"
             } else if line.starts_with("Work: at most ") {
@@ -1442,6 +1476,19 @@ fn ellipsoid_tables(m: &EllipsoidEmission) -> Vec<Table> {
             "The input for non-finite states (and outside the hull with the safe policy), in the user's units.",
             &m.safe_input,
         ),
+        Table {
+            name: "el_t",
+            doc: "The scalar method of two ellipsoids (all 0, and unused, for three or more): T = U' L_1^-1, with L_1^-1 L_2 = U Sigma V'.",
+            dims: vec![m.nx, m.nx],
+            values: Values::Real(m.pair_t.clone()),
+        },
+        real1("el_sigma", "The singular values Sigma.", &m.pair_sigma),
+        Table {
+            name: "el_w",
+            doc: "W = L_2 V.",
+            dims: vec![m.nx, m.nx],
+            values: Values::Real(m.pair_w.clone()),
+        },
     ]
 }
 
