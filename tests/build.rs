@@ -1013,7 +1013,7 @@ fn main() {
         .allowlist_type(".*_real|.*_workspace|.*_history")
         .derive_default(true)
         .allowlist_var(
-            ".*_(NX|NU|NY|PAST|HISTORY_LEN|TREE_DEPTH|N_REGIONS|LP_NZ|LP_ROWS|LP_ITERATION_CAP|QP_NZ|QP_ROWS|QP_ITERATION_CAP|EL_S|EL_MAX_STEPS|STATUS_[A-Z_]+)",
+            ".*_(NX|NU|NY|PAST|HISTORY_LEN|TREE_DEPTH|N_REGIONS|LP_NZ|LP_ROWS|LP_ITERATION_CAP|QP_NZ|QP_ROWS|QP_ITERATION_CAP|EL_S|EL_MAX_STEPS|STATUS_[A-Z_]+|[XUY]_[A-Z0-9_]+)",
         )
         .generate()
         .expect("bindgen failed on the emitted headers");

@@ -1055,7 +1055,7 @@ fn init_writes_a_valid_commented_template() {
 }
 
 /// Bad `[signals]` are refused with the key named: a wrong count, a name that is not an
-/// identifier, a duplicate name, a unit with a quote, outputs without plant.C, and state
+/// identifier, a duplicate name (also one that differs only in case), a unit with a quote, outputs without plant.C, and state
 /// names for an input–output plant.
 #[test]
 fn bad_signals_are_named() {
@@ -1065,6 +1065,11 @@ fn bad_signals_are_named() {
         ("u = [{ name = \"2f\" }]", "signals.u[1].name"),
         (
             "x = [{ name = \"p\" }, { name = \"p\" }]",
+            "signals.x[2].name",
+        ),
+        // Upper-case index constants in the emitted code: names differ without case.
+        (
+            "x = [{ name = \"pos\" }, { name = \"Pos\" }]",
             "signals.x[2].name",
         ),
         (

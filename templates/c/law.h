@@ -13,7 +13,7 @@
 #define {{ m.macro_prefix }}_STATUS_IN_DOMAIN 0
 #define {{ m.macro_prefix }}_STATUS_OUT_OF_DOMAIN 1
 #define {{ m.macro_prefix }}_STATUS_NOT_FINITE 2
-
+{% include "c/signal_indices.h" %}
 #ifdef __cplusplus
 extern "C" {
 #endif

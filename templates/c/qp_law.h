@@ -18,7 +18,7 @@
 #define {{ m.macro_prefix }}_STATUS_NOT_FINITE 2
 #define {{ m.macro_prefix }}_STATUS_SOLVER_FALLBACK 3
 #define {{ m.macro_prefix }}_STATUS_SOLVER_FALLBACK_INPUT_ONLY 4
-
+{% include "c/signal_indices.h" %}
 #ifdef __cplusplus
 extern "C" {
 #endif

@@ -15,7 +15,7 @@
 #define {{ m.macro_prefix }}_STATUS_OUT_OF_DOMAIN 1
 #define {{ m.macro_prefix }}_STATUS_NOT_FINITE 2
 #define {{ m.macro_prefix }}_STATUS_SOLVER_FALLBACK 3
-
+{% include "c/signal_indices.h" %}
 #ifdef __cplusplus
 extern "C" {
 #endif

@@ -21,7 +21,7 @@ pub type Real = {{ m.real|real_type }};
 /// State dimension.
 pub const NX: usize = {{ m.nx }};
 /// Input dimension.
-pub const NU: usize = {{ m.nu }};
+pub const NU: usize = {{ m.nu }};{% include "rust/signal_indices.rs" %}
 /// The controllers (ellipsoids).
 pub const S: usize = {{ m.n_controllers }};
 /// Newton steps per call at most (then the fallback, `Status::SolverFallback`).

@@ -21,7 +21,7 @@ pub type Real = {{ m.real|real_type }};
 /// State dimension.
 pub const NX: usize = {{ m.nx }};
 /// Input dimension.
-pub const NU: usize = {{ m.nu }};
+pub const NU: usize = {{ m.nu }};{% include "rust/signal_indices.rs" %}
 /// Hyperplane tests on the longest path of the point-location tree.
 pub const TREE_DEPTH: usize = {{ m.depth }};
 /// Regions of the partition.

@@ -23,7 +23,7 @@ pub type Index = {{ m.index_bytes|index_type }};
 /// State dimension.
 pub const NX: usize = {{ m.nx }};
 /// Input dimension.
-pub const NU: usize = {{ m.nu }};
+pub const NU: usize = {{ m.nu }};{% include "rust/signal_indices.rs" %}
 /// LP variables `z = (r', c)`, NX + 1: the size of a basis.
 pub const NZ: usize = {{ m.nz }};
 /// LP rows.

@@ -22,7 +22,7 @@ pub type Real = {{ m.real|real_type }};
 /// State dimension.
 pub const NX: usize = {{ m.nx }};
 /// Input dimension.
-pub const NU: usize = {{ m.nu }};
+pub const NU: usize = {{ m.nu }};{% include "rust/signal_indices.rs" %}
 /// Rows of the domain C_N.
 const N_DOMAIN: usize = {{ m.n_domain }};
 /// A state outside the domain gets `SAFE_INPUT` (true) or vertex control.

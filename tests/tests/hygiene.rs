@@ -353,3 +353,28 @@ fn emitted_rust_is_clean_under_clippy_pedantic() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// `[signals]` names become index constants: `#define CSTR_CONTINUOUS_X_TEMPERATURE 1`
+/// in the header (read through bindgen) and `pub const X_TEMPERATURE: usize = 1;` in the
+/// Rust module, for states and inputs, in the order of law.toml.
+#[test]
+fn named_signals_become_index_constants() {
+    use icgen_equivalence::bindings as c;
+    use icgen_equivalence::rust_laws::cstr_continuous as rust;
+    assert_eq!(c::CSTR_CONTINUOUS_X_CONCENTRATION, 0);
+    assert_eq!(c::CSTR_CONTINUOUS_X_TEMPERATURE, 1);
+    assert_eq!(c::CSTR_CONTINUOUS_U_FEED_CONCENTRATION, 0);
+    assert_eq!(c::CSTR_CONTINUOUS_U_COOLANT_FLOW, 1);
+    assert_eq!(
+        [
+            rust::X_CONCENTRATION,
+            rust::X_TEMPERATURE,
+            rust::U_FEED_CONCENTRATION,
+            rust::U_COOLANT_FLOW,
+        ],
+        [0, 1, 0, 1]
+    );
+    // A law without [signals] gets none (the default names would add nothing).
+    let header = std::fs::read_to_string(PathBuf::from(law("cstr").dir).join("cstr.h")).unwrap();
+    assert!(!header.contains("CSTR_X_"), "{header}");
+}

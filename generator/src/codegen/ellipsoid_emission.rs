@@ -137,6 +137,8 @@ pub struct EllipsoidEmission {
     pub stack_bytes: usize,
     /// Comment lines at the top of every file.
     pub banner: Vec<String>,
+    /// The index constants of the named signals (empty without `[signals]`).
+    pub signal_indices: Vec<super::SignalIndex>,
     /// Bytes of the tables.
     pub table_bytes: usize,
 }
@@ -338,6 +340,7 @@ impl EllipsoidEmission {
             worst_case_multiply_adds,
             stack_bytes,
             banner: Vec::new(),
+            signal_indices: super::signal_indices(p),
             table_bytes: 0,
         };
         let entries = m.real_entries();

@@ -198,6 +198,8 @@ pub struct Emission {
     pub output_feedback: Option<OutputFeedback>,
     /// Comment lines (without comment markers) at the top of every file.
     pub banner: Vec<String>,
+    /// The index constants of the named signals (empty without `[signals]`).
+    pub signal_indices: Vec<super::SignalIndex>,
     /// Bytes of all emitted tables in the chosen real and index types.
     pub table_bytes: usize,
 }
@@ -347,6 +349,7 @@ impl Emission {
             emit_coefficient: law.coefficient_row,
             coefficient_max: l.kind.coefficient_max(),
             banner: Vec::new(),
+            signal_indices: super::signal_indices(p),
             table_bytes: 0,
         };
         m.check_representable()?;

@@ -139,6 +139,8 @@ pub struct LpEmission {
     pub output_feedback: Option<OutputFeedback>,
     /// Comment lines at the top of every file.
     pub banner: Vec<String>,
+    /// The index constants of the named signals (empty without `[signals]`).
+    pub signal_indices: Vec<super::SignalIndex>,
     /// Bytes of the tables.
     pub table_bytes: usize,
 }
@@ -365,6 +367,7 @@ impl LpEmission {
             stack_bytes,
             workspace_bytes,
             banner: Vec::new(),
+            signal_indices: super::signal_indices(p),
             table_bytes: 0,
         };
         m.check_finite()?;
@@ -507,6 +510,7 @@ impl LpEmission {
             workspace_bytes,
             vertex_outer: Some(v),
             banner: Vec::new(),
+            signal_indices: super::signal_indices(p),
             table_bytes: 0,
         };
         m.check_finite()?;

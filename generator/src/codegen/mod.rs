@@ -36,6 +36,7 @@ mod lp_emission;
 mod output_feedback;
 mod qp_emission;
 mod rust;
+mod signal_index;
 mod st;
 
 pub use ellipsoid_emission::{EllipsoidEmission, INFEASIBLE_MARGIN};
@@ -43,6 +44,7 @@ pub use emission::{Emission, InputSet};
 pub use lp_emission::LpEmission;
 pub use output_feedback::OutputFeedback;
 pub use qp_emission::{QpEmission, QpLawKind};
+pub use signal_index::{signal_indices, SignalIndex};
 
 use serde::Serialize;
 use thiserror::Error;

@@ -145,6 +145,8 @@ pub struct QpEmission {
     pub output_feedback: Option<OutputFeedback>,
     /// Comment lines at the top of every file.
     pub banner: Vec<String>,
+    /// The index constants of the named signals (empty without `[signals]`).
+    pub signal_indices: Vec<super::SignalIndex>,
     /// Bytes of the tables.
     pub table_bytes: usize,
 }
@@ -426,6 +428,7 @@ impl QpEmission {
             stack_bytes,
             workspace_bytes,
             banner: Vec::new(),
+            signal_indices: super::signal_indices(p),
             table_bytes: 0,
         };
         let entries = m.real_entries();

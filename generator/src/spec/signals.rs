@@ -148,10 +148,22 @@ pub(crate) fn signals(
             checked.push(signal(&format!("{key}[{}]", i + 1), s)?);
         }
         for (i, s) in checked.iter().enumerate() {
-            if checked[..i].iter().any(|t| t.name == s.name) {
+            if let Some(t) = checked[..i]
+                .iter()
+                .find(|t| t.name.eq_ignore_ascii_case(&s.name))
+            {
+                let why = if t.name == s.name {
+                    format!("\"{}\" names two signals", s.name)
+                } else {
+                    format!(
+                        "\"{}\" and \"{}\" differ only in case, but they become the same \
+                         upper-case index constant in the emitted code",
+                        t.name, s.name
+                    )
+                };
                 return Err(invalid(
                     format!("{key}[{}].name", i + 1),
-                    format!("\"{}\" names two signals; give each its own name", s.name),
+                    format!("{why}; give each its own name"),
                 ));
             }
         }
