@@ -62,8 +62,9 @@
  * the test, else it counts as a step Delta = 0.
  * The inner problem: v = Sigma^-1 b when |v| <= lambda (h = 0), else the secular
  * equation |v(mu)| = lambda, v(mu)_i = sigma_i b_i / (sigma_i^2 + mu), by Newton's method
- * on 1/|v(mu)| from mu = 0, mu += (|v|/lambda - 1) |v|^2 / sum sigma_i^2 b_i^2 /
- * (sigma_i^2 + mu)^3, while a step exceeds ICGEN_EL_SECULAR_TOL mu (at most
+ * on 1/|v(mu)| from mu = max(0, |Sigma b| / lambda - sigma_max^2) (below the root),
+ * mu += (|v|/lambda - 1) |v|^2 / sum v_i^2 / (sigma_i^2 + mu), while a step exceeds
+ * ICGEN_EL_SECULAR_TOL mu (at most
  * ICGEN_EL_SECULAR_MAX_STEPS), v then scaled onto |v| = lambda. The cap
  * ICGEN_EL_MAX_STEPS counts the Newton steps of lambda.
  *
@@ -132,10 +133,11 @@ static int icgen_is_finite(icgen_real v)
     return (v - v) == (icgen_real)0;
 }
 
-/* The square root without libm: the argument brought into [1/4, 4) by exact powers of
- * two, then six Newton steps from (1 + v) / 2, which lies above the root, so that they
- * converge from above to full precision (relative error 1/4 at most, squared by each
- * step). The Rust kernel computes the same operations, so both round alike. */
+/* The square root without libm: the argument brought into [1, 4) by exact powers of two,
+ * then from the quadratic c0 + c1 v + c2 v^2 (relative error at most 5.1e-3 on [1, 4),
+ * the minimax fit) three Newton steps, which square the error each (1.3e-5, 8.1e-11,
+ * then the rounding of double). The Rust kernel computes the same operations, so both
+ * round alike. */
 static icgen_real icgen_sqrt(icgen_real v)
 {
     const icgen_real two64 = (icgen_real)18446744073709551616.0;
@@ -159,12 +161,12 @@ static icgen_real icgen_sqrt(icgen_real v)
         v *= (icgen_real)0.25;
         scale *= (icgen_real)2;
     }
-    for (k = 0u; k < 33u && v < (icgen_real)0.25; ++k) {
+    for (k = 0u; k < 33u && v < (icgen_real)1; ++k) {
         v *= (icgen_real)4;
         scale *= (icgen_real)0.5;
     }
-    y = (icgen_real)0.5 * ((icgen_real)1 + v);
-    for (k = 0u; k < 6u; ++k) {
+    y = (icgen_real)0.5185571295045823 + v * ((icgen_real)0.5260112405011804 + v * (icgen_real)-0.03954130180070492);
+    for (k = 0u; k < 3u; ++k) {
         y = (icgen_real)0.5 * (y + v / y);
     }
     return y * scale;
@@ -407,33 +409,33 @@ static icgen_real icgen_el_norm(const icgen_real v[ICGEN_NX])
 
 /* The inner problem of the scalar method at lambda > 0 (header): a feasible minimiser
  * v (|v| <= lambda) of |b - Sigma v|; returns h = |b - Sigma v| and *mu_lambda = mu
- * lambda. */
-static icgen_real icgen_el_pair_inner(const icgen_real b[ICGEN_NX], icgen_real lambda, icgen_real v[ICGEN_NX], icgen_real *mu_lambda)
+ * lambda. The secular iteration starts from mu_start, a lower bound of the root (so the
+ * iterates still rise monotonically to it): |v(mu)| >= |Sigma b| / (sigma_max^2 + mu)
+ * gives mu* >= |Sigma b| / lambda - sigma_max^2. Its cubic sum is sum v_i^2 / d_i. */
+static icgen_real icgen_el_pair_inner(const icgen_real b[ICGEN_NX], icgen_real lambda, icgen_real mu_start, icgen_real v[ICGEN_NX], icgen_real *mu_lambda)
 {
     icgen_real mu = (icgen_real)0;
     icgen_real h = (icgen_real)0;
-    icgen_real nv;
     unsigned i;
     unsigned k;
     for (i = 0u; i < ICGEN_NX; ++i) {
         v[i] = b[i] / icgen_el_sigma[i];
     }
-    if (icgen_el_norm(v) > lambda) {
+    if (icgen_dot_nx(v, v) > lambda * lambda) {
+        icgen_real nv = lambda;
+        mu = mu_start;
         for (k = 0u; k < ICGEN_EL_SECULAR_MAX_STEPS; ++k) {
             icgen_real s3 = (icgen_real)0;
             icgen_real step;
             for (i = 0u; i < ICGEN_NX; ++i) {
                 const icgen_real s = icgen_el_sigma[i];
-                v[i] = s * b[i] / (s * s + mu);
+                const icgen_real inv = (icgen_real)1 / (s * s + mu);
+                v[i] = s * b[i] * inv;
+                s3 += v[i] * v[i] * inv;
             }
             nv = icgen_el_norm(v);
             if (!(nv > lambda)) {
                 break;
-            }
-            for (i = 0u; i < ICGEN_NX; ++i) {
-                const icgen_real s = icgen_el_sigma[i];
-                const icgen_real d = s * s + mu;
-                s3 += s * s * b[i] * b[i] / (d * d * d);
             }
             step = (nv / lambda - (icgen_real)1) * (nv * nv) / s3;
             if (!(step > (icgen_real)ICGEN_EL_SECULAR_TOL * mu)) {
@@ -441,7 +443,6 @@ static icgen_real icgen_el_pair_inner(const icgen_real b[ICGEN_NX], icgen_real l
             }
             mu += step;
         }
-        nv = icgen_el_norm(v);
         if (nv > lambda) {
             const icgen_real scale = lambda / nv;
             for (i = 0u; i < ICGEN_NX; ++i) {
@@ -455,6 +456,14 @@ static icgen_real icgen_el_pair_inner(const icgen_real b[ICGEN_NX], icgen_real l
     }
     *mu_lambda = mu * lambda;
     return icgen_sqrt(h);
+}
+
+/* The start of the secular iteration at lambda > 0: max(0, |Sigma b| / lambda -
+ * sigma_max^2). */
+static icgen_real icgen_el_mu_start(icgen_real sigma_b, icgen_real sigma_max2, icgen_real lambda)
+{
+    const icgen_real m = sigma_b / lambda - sigma_max2;
+    return m > (icgen_real)0 ? m : (icgen_real)0;
 }
 
 /* The exact test of the decomposition r_2 = W v of xs (header); fills lambda and r. */
@@ -483,14 +492,21 @@ static int icgen_el_pair(const icgen_real xs[ICGEN_NX], icgen_real lambda[ICGEN_
     icgen_real v[ICGEN_NX];
     icgen_real lam = (icgen_real)0;
     icgen_real pad = (icgen_real)ICGEN_EL_PAD;
+    icgen_real norm_b;
+    icgen_real norm_sb;
+    icgen_real sigma_max2 = (icgen_real)0;
     unsigned step;
     unsigned a;
 
     *steps = 0u;
     for (a = 0u; a < ICGEN_NX; ++a) {
+        const icgen_real s2 = icgen_el_sigma[a] * icgen_el_sigma[a];
         b[a] = icgen_dot_nx(icgen_el_t[a], xs);
         sb[a] = icgen_el_sigma[a] * b[a];
+        sigma_max2 = s2 > sigma_max2 ? s2 : sigma_max2;
     }
+    norm_b = icgen_el_norm(b);
+    norm_sb = icgen_el_norm(sb);
     for (step = 1u; step <= ICGEN_EL_MAX_STEPS; ++step) {
         icgen_real h;
         icgen_real mu_lambda;
@@ -498,13 +514,13 @@ static int icgen_el_pair(const icgen_real xs[ICGEN_NX], icgen_real lambda[ICGEN_
         icgen_real delta;
         *steps = step;
         if (lam > (icgen_real)0) {
-            h = icgen_el_pair_inner(b, lam, v, &mu_lambda);
+            h = icgen_el_pair_inner(b, lam, icgen_el_mu_start(norm_sb, sigma_max2, lam), v, &mu_lambda);
         } else {
             for (a = 0u; a < ICGEN_NX; ++a) {
                 v[a] = (icgen_real)0;
             }
-            h = icgen_el_norm(b);
-            mu_lambda = icgen_el_norm(sb);
+            h = norm_b;
+            mu_lambda = norm_sb;
         }
         f = h + lam - (icgen_real)1;
         if (f > (icgen_real)0) {
@@ -531,7 +547,7 @@ static int icgen_el_pair(const icgen_real xs[ICGEN_NX], icgen_real lambda[ICGEN_
             if (trial > (icgen_real)1) {
                 trial = (icgen_real)1;
             }
-            (void)icgen_el_pair_inner(b, trial, v, &mu_lambda);
+            (void)icgen_el_pair_inner(b, trial, icgen_el_mu_start(norm_sb, sigma_max2, trial), v, &mu_lambda);
             if (icgen_el_pair_accept(xs, v, lambda, r)) {
                 return ICGEN_EL_SOLVED;
             }

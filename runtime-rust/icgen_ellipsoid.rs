@@ -85,7 +85,8 @@ fn dot(a: &[Real], x: &[Real]) -> Real {
     s
 }
 
-/// The square root without `std`: the same operations as the C kernel's `icgen_sqrt`.
+/// The square root without `std`: the same operations as the C kernel's `icgen_sqrt`
+/// (reduction into [1, 4), a quadratic start, three Newton steps).
 fn sqrt(mut v: Real) -> Real {
     const TWO64: Real = 18446744073709551616.0;
     const TWO_M64: Real = 5.421010862427522e-20;
@@ -116,13 +117,13 @@ fn sqrt(mut v: Real) -> Real {
         k += 1;
     }
     k = 0;
-    while k < 33 && v < 0.25 {
+    while k < 33 && v < 1.0 {
         v *= 4.0;
         scale *= 0.5;
         k += 1;
     }
-    let mut y = 0.5 * (1.0 + v);
-    for _ in 0..6 {
+    let mut y = 0.5185571295045823 + v * (0.5260112405011804 + v * -0.03954130180070492);
+    for _ in 0..3 {
         y = 0.5 * (y + v / y);
     }
     y * scale
@@ -324,29 +325,29 @@ fn norm(v: &[Real; NX]) -> Real {
 }
 
 /// The inner problem of the scalar method at λ > 0: a feasible minimiser v (`|v| <= λ`)
-/// of `|b - Σ v|`, `h = |b - Σ v|` and `μ λ`.
+/// of `|b - Σ v|`, `h = |b - Σ v|` and `μ λ`; the secular iteration from `mu_start`, a
+/// lower bound of its root.
 #[allow(clippy::needless_range_loop)]
-fn pair_inner(b: &[Real; NX], lambda: Real, v: &mut [Real; NX]) -> (Real, Real) {
+fn pair_inner(b: &[Real; NX], lambda: Real, mu_start: Real, v: &mut [Real; NX]) -> (Real, Real) {
     let mut mu: Real = 0.0;
     for i in 0..NX {
         v[i] = b[i] / EL_SIGMA[i];
     }
-    if norm(v) > lambda {
+    if dot(v, v) > lambda * lambda {
+        let mut nv = lambda;
+        mu = mu_start;
         for _ in 0..SECULAR_MAX_STEPS {
             let mut s3: Real = 0.0;
             for i in 0..NX {
                 let s = EL_SIGMA[i];
-                v[i] = s * b[i] / (s * s + mu);
+                let inv = 1.0 / (s * s + mu);
+                v[i] = s * b[i] * inv;
+                s3 += v[i] * v[i] * inv;
             }
-            let nv = norm(v);
+            nv = norm(v);
             let outside = nv > lambda;
             if !outside {
                 break;
-            }
-            for i in 0..NX {
-                let s = EL_SIGMA[i];
-                let d = s * s + mu;
-                s3 += s * s * b[i] * b[i] / (d * d * d);
             }
             let step = (nv / lambda - 1.0) * (nv * nv) / s3;
             let moving = step > SECULAR_TOL * mu;
@@ -355,7 +356,6 @@ fn pair_inner(b: &[Real; NX], lambda: Real, v: &mut [Real; NX]) -> (Real, Real) 
             }
             mu += step;
         }
-        let nv = norm(v);
         if nv > lambda {
             let scale = lambda / nv;
             for vi in v.iter_mut() {
@@ -369,6 +369,16 @@ fn pair_inner(b: &[Real; NX], lambda: Real, v: &mut [Real; NX]) -> (Real, Real) 
         h += res * res;
     }
     (sqrt(h), mu * lambda)
+}
+
+/// The start of the secular iteration at λ > 0: `max(0, |Σ b| / λ - σ_max²)`.
+fn mu_start(sigma_b: Real, sigma_max2: Real, lambda: Real) -> Real {
+    let m = sigma_b / lambda - sigma_max2;
+    if m > 0.0 {
+        m
+    } else {
+        0.0
+    }
 }
 
 /// The exact test of the decomposition `r_2 = W v` of xs; fills lambda and r.
@@ -398,19 +408,24 @@ fn pair(xs: &[Real; NX], lambda: &mut [Real; S], r: &mut [[Real; NX]; S]) -> (Ru
     let mut b = [0.0; NX];
     let mut sb = [0.0; NX];
     let mut v = [0.0; NX];
+    let mut sigma_max2: Real = 0.0;
     for a in 0..NX {
+        let s2 = EL_SIGMA[a] * EL_SIGMA[a];
         b[a] = dot(&EL_T[a], xs);
         sb[a] = EL_SIGMA[a] * b[a];
+        sigma_max2 = if s2 > sigma_max2 { s2 } else { sigma_max2 };
     }
+    let norm_b = norm(&b);
+    let norm_sb = norm(&sb);
     let mut lam: Real = 0.0;
     let mut pad: Real = PAD;
     let mut step: u32 = 1;
     while (step as usize) <= MAX_STEPS {
         let (h, mu_lambda) = if lam > 0.0 {
-            pair_inner(&b, lam, &mut v)
+            pair_inner(&b, lam, mu_start(norm_sb, sigma_max2, lam), &mut v)
         } else {
             v = [0.0; NX];
-            (norm(&b), norm(&sb))
+            (norm_b, norm_sb)
         };
         let f = h + lam - 1.0;
         let delta = if f > 0.0 {
@@ -438,7 +453,7 @@ fn pair(xs: &[Real; NX], lambda: &mut [Real; S], r: &mut [[Real; NX]; S]) -> (Ru
             if trial > 1.0 {
                 trial = 1.0;
             }
-            let _ = pair_inner(&b, trial, &mut v);
+            let _ = pair_inner(&b, trial, mu_start(norm_sb, sigma_max2, trial), &mut v);
             if pair_accept(xs, &v, lambda, r) {
                 return (Run::Solved, step);
             }

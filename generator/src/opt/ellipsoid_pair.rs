@@ -44,11 +44,12 @@
 //! `|Σ⁻¹ b| <= λ`, v = Σ⁻¹ b and h = 0. Otherwise the minimiser is on the sphere,
 //! `v(μ) = (Σ² + μ I)⁻¹ Σ b` with the multiplier μ > 0 the root of `|v(μ)| = λ`, a
 //! secular equation of a diagonal matrix: Newton's method on the increasing concave
-//! function `χ(μ) = 1/|v(μ)| - 1/λ` (as for trust regions) from μ = 0, where χ < 0,
-//! stays left of the root and converges monotonically,
+//! function `χ(μ) = 1/|v(μ)| - 1/λ` (as for trust regions) from a lower bound of the
+//! root, `μ_0 = max(0, |Σ b|/λ - σ_max²)` (since `|v(μ)| >= |Σ b|/(σ_max² + μ)`), where
+//! χ <= 0, stays left of the root and converges monotonically,
 //!
 //! ```text
-//! μ ← μ + (|v|/λ - 1) |v|² / Σ_i σ_i² b_i² / (σ_i² + μ)³,
+//! μ ← μ + (|v|/λ - 1) |v|² / Σ_i v_i² / (σ_i² + μ),
 //! ```
 //!
 //! stopping when a step is no longer above `PAIR_SECULAR_TOL · μ` (or at
@@ -131,23 +132,24 @@ struct Inner {
     mu_lambda: f64,
 }
 
-fn inner(tables: &PairTables, b: &DVector<f64>, lambda: f64) -> Inner {
+fn inner(tables: &PairTables, b: &DVector<f64>, lambda: f64, mu_start: f64) -> Inner {
     let sigma = &tables.sigma;
     let n = b.len();
-    let free = DVector::from_fn(n, |i, _| b[i] / sigma[i]);
     let mut mu = 0.0;
-    let mut v = free;
-    if v.norm() > lambda {
+    let mut v = DVector::from_fn(n, |i, _| b[i] / sigma[i]);
+    if v.norm_squared() > lambda * lambda {
+        let mut nv = lambda;
+        mu = mu_start;
         for _ in 0..PAIR_SECULAR_MAX_STEPS {
-            v = DVector::from_fn(n, |i, _| sigma[i] * b[i] / (sigma[i] * sigma[i] + mu));
-            let nv = v.norm();
-            if !(nv > lambda) {
-                break;
-            }
             let mut s3 = 0.0;
             for i in 0..n {
-                let d = sigma[i] * sigma[i] + mu;
-                s3 += sigma[i] * sigma[i] * b[i] * b[i] / (d * d * d);
+                let inv = 1.0 / (sigma[i] * sigma[i] + mu);
+                v[i] = sigma[i] * b[i] * inv;
+                s3 += v[i] * v[i] * inv;
+            }
+            nv = v.norm();
+            if !(nv > lambda) {
+                break;
             }
             let step = (nv / lambda - 1.0) * (nv * nv) / s3;
             if !(step > PAIR_SECULAR_TOL * mu) {
@@ -155,7 +157,6 @@ fn inner(tables: &PairTables, b: &DVector<f64>, lambda: f64) -> Inner {
             }
             mu += step;
         }
-        let nv = v.norm();
         if nv > lambda {
             v *= lambda / nv;
         }
@@ -166,6 +167,13 @@ fn inner(tables: &PairTables, b: &DVector<f64>, lambda: f64) -> Inner {
         mu_lambda: mu * lambda,
         v,
     }
+}
+
+/// The start of the secular iteration: `|v(μ)| >= |Σ b| / (σ_max² + μ)` gives the root
+/// `μ* >= |Σ b| / λ - σ_max²`, so from `max(0, that)` the iterates still rise
+/// monotonically to it (and fewer are needed).
+fn mu_start(sigma_b: f64, sigma_max2: f64, lambda: f64) -> f64 {
+    (sigma_b / lambda - sigma_max2).max(0.0)
 }
 
 /// The exact test of the decomposition `r_2 = W v`: `λ_2 = |L_2⁻¹ r_2|`, `λ_1 = 1 - λ_2
@@ -198,17 +206,18 @@ pub(crate) fn pair_decompose(
     x: &DVector<f64>,
 ) -> Result<EmbeddedDecomposition, SolverError> {
     let b = &tables.t * x;
-    let sigma_b = DVector::from_fn(b.len(), |i, _| tables.sigma[i] * b[i]);
+    let sigma_b = DVector::from_fn(b.len(), |i, _| tables.sigma[i] * b[i]).norm();
+    let sigma_max2 = tables.sigma.iter().map(|s| s * s).fold(0.0, f64::max);
     let mut lambda = 0.0;
     let mut pad = PAIR_PAD;
     for step in 1..=PAIR_MAX_STEPS {
         let at = if lambda > 0.0 {
-            inner(tables, &b, lambda)
+            inner(tables, &b, lambda, mu_start(sigma_b, sigma_max2, lambda))
         } else {
             Inner {
                 v: DVector::zeros(b.len()),
                 h: b.norm(),
-                mu_lambda: sigma_b.norm(),
+                mu_lambda: sigma_b,
             }
         };
         let f = at.h + lambda - 1.0;
@@ -239,7 +248,7 @@ pub(crate) fn pair_decompose(
         };
         if delta <= PAIR_CONVERGED {
             let trial = (lambda + 2.0 * delta + pad).min(1.0);
-            let at = inner(tables, &b, trial);
+            let at = inner(tables, &b, trial, mu_start(sigma_b, sigma_max2, trial));
             if let Some(decomposition) = accept(whiteners, tables, x, &at.v) {
                 return Ok(EmbeddedDecomposition {
                     decomposition,
