@@ -55,6 +55,9 @@ pub struct ProblemSets {
     /// Controllers 1..s of an interpolation over ellipsoids, each with its invariant
     /// ellipsoid (empty for other laws).
     pub ellipsoids: Vec<ControllerEllipsoid>,
+    /// The `[[ellipsoid]]` designs of law.toml ((2.29), (2.30), (2.55), (2.58)), in
+    /// file order, in the units of law.toml (solved in [`ProblemSets::units`]).
+    pub designs: Vec<super::DesignedEllipsoid>,
     /// Optional figures that could not be computed, and why (the sets above are valid).
     pub notes: Vec<String>,
 }
@@ -162,6 +165,7 @@ impl ProblemSets {
             }
             other => other?,
         };
+        sets.designs = super::design_ellipsoids(p, &units)?;
         Ok(sets)
     }
 
@@ -368,6 +372,7 @@ impl ProblemSets {
             mrpi,
             controllers,
             ellipsoids: Vec::new(),
+            designs: Vec::new(),
             notes,
         })
     }
@@ -431,6 +436,10 @@ impl ProblemSets {
         if !self.ellipsoids.is_empty() {
             let list: Vec<Value> = self.ellipsoids.iter().map(|e| e.to_json()).collect();
             sets.insert("ellipsoids".into(), Value::Array(list));
+        }
+        if !self.designs.is_empty() {
+            let list: Vec<Value> = self.designs.iter().map(|d| d.to_json()).collect();
+            sets.insert("designs".into(), Value::Array(list));
         }
         if let Some(z) = &self.mrpi {
             let mut m = h_rep(&z.set)?;
@@ -544,6 +553,7 @@ impl Rescale for ProblemSets {
                 })
                 .collect(),
             ellipsoids: self.ellipsoids.iter().map(|e| e.rescale(s)).collect(),
+            designs: self.designs.iter().map(|d| d.rescale(s)).collect(),
             notes: self.notes.clone(),
         }
     }

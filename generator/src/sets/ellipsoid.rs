@@ -126,6 +126,27 @@ pub fn invariant_ellipsoid(
     contractive: bool,
     tol: &Tol,
 ) -> Result<LinearEllipsoid, SetError> {
+    let rate = if contractive {
+        1.0 - CONTRACTION_MARGIN
+    } else {
+        1.0
+    };
+    weighted_invariant_ellipsoid(sys, gain, rate, None, tol)
+}
+
+/// [`invariant_ellipsoid`] with a contraction rate and a trace weight: maximise
+/// `Σ_i w_i P_ii` (`weight = None`: trace P) subject to `A_c E(P) ⊆ rate · E(P)` for
+/// every closed-loop vertex (`rate = 1`: (2.25)/(2.29); `rate < 1`: the strict (2.30)
+/// with that margin), E(P) ⊆ X and K·E(P) ⊆ U. `trace` in the result is the optimal
+/// weighted trace. `0 < rate <= 1` and positive weights are the caller's to check.
+pub fn weighted_invariant_ellipsoid(
+    sys: &ConstrainedSystem,
+    gain: Option<&DMatrix<f64>>,
+    rate: f64,
+    weight: Option<&DVector<f64>>,
+    tol: &Tol,
+) -> Result<LinearEllipsoid, SetError> {
+    let contractive = rate < 1.0;
     let context = if contractive { "(2.30)" } else { "(2.29)" };
     let (model, x, u) = (sys.model().vertices(), sys.x(), sys.u());
     let (n, m) = (sys.nx(), sys.nu());
@@ -134,10 +155,11 @@ pub fn invariant_ellipsoid(
     if let Some(k) = gain {
         check_gain(k, n, m, "K", context)?;
     }
-    let lmis = LinearLmis::build(model, x, u, gain, contractive, n, m);
+    let lmis = LinearLmis::build(model, x, u, gain, 1.0 - rate, n, m);
     let (sol, trace, tie_break) = max_trace_then_log_det(
         &lmis.sdp,
         &lmis.p,
+        weight,
         tol,
         context,
         format!(
@@ -182,10 +204,27 @@ pub fn invariant_ellipsoid_margin(
     p: &DMatrix<f64>,
     y: &DMatrix<f64>,
 ) -> f64 {
+    let rate = if contractive {
+        1.0 - CONTRACTION_MARGIN
+    } else {
+        1.0
+    };
+    invariant_ellipsoid_rate_margin(sys, gain, rate, p, y)
+}
+
+/// [`invariant_ellipsoid_margin`] for the LMIs of [`weighted_invariant_ellipsoid`] with
+/// contraction rate `rate`.
+pub fn invariant_ellipsoid_rate_margin(
+    sys: &ConstrainedSystem,
+    gain: Option<&DMatrix<f64>>,
+    rate: f64,
+    p: &DMatrix<f64>,
+    y: &DMatrix<f64>,
+) -> f64 {
     let n = p.nrows();
     let m = y.nrows();
     let (model, x, u) = (sys.model().vertices(), sys.x(), sys.u());
-    let lmis = LinearLmis::build(model, x, u, gain, contractive, n, m);
+    let lmis = LinearLmis::build(model, x, u, gain, 1.0 - rate, n, m);
     let mut v = DVector::zeros(lmis.sdp.n_vars());
     lmis.p.assign(p, &mut v);
     if gain.is_none() {
@@ -205,6 +244,17 @@ pub fn saturated_ellipsoid(
     k: &DMatrix<f64>,
     tol: &Tol,
 ) -> Result<SaturatedEllipsoid, SetError> {
+    weighted_saturated_ellipsoid(sys, k, None, tol)
+}
+
+/// [`saturated_ellipsoid`] maximising the weighted trace `Σ_i w_i P_ii` (`weight =
+/// None`: trace P); `trace` in the result is the optimal weighted trace.
+pub fn weighted_saturated_ellipsoid(
+    sys: &ConstrainedSystem,
+    k: &DMatrix<f64>,
+    weight: Option<&DVector<f64>>,
+    tol: &Tol,
+) -> Result<SaturatedEllipsoid, SetError> {
     let context = "(2.55)";
     let (model, x) = (sys.model().vertices(), sys.x());
     let (n, m) = (sys.nx(), sys.nu());
@@ -215,6 +265,7 @@ pub fn saturated_ellipsoid(
     let (sol, trace, tie_break) = max_trace_then_log_det(
         &lmis.sdp,
         &lmis.p,
+        weight,
         tol,
         context,
         format!(
@@ -371,6 +422,77 @@ pub fn given_invariant_ellipsoid(
         p,
         tie_break: false,
     })
+}
+
+/// A given ellipsoid E(P) with a given auxiliary gain H for `u = sat(Kx)`: checked to
+/// satisfy (2.54) (invariance for every model vertex and saturation pattern, to
+/// [`INVARIANCE_CHECK_REL`]), E(P) ⊆ X and H·E(P) ⊆ U (U a box). Refused naming `key`
+/// otherwise. The result's `trace` is trace P, `tie_break` is `false`.
+pub fn given_saturated_pair(
+    sys: &ConstrainedSystem,
+    k: &DMatrix<f64>,
+    p: &DMatrix<f64>,
+    h: &DMatrix<f64>,
+    key: &str,
+) -> Result<SaturatedEllipsoid, SetError> {
+    let context = "(2.55)";
+    let (model, x) = (sys.model().vertices(), sys.x());
+    let (n, m) = (sys.nx(), sys.nu());
+    check_dim(x, n, "X", context)?;
+    check_gain(k, n, m, "K", context)?;
+    check_gain(h, n, m, "H", context)?;
+    let p = given_shape(p, n, key)?;
+    let u_poly = box_polytope(sys.u_box(), m, context)?;
+    check_given_inside(&p, &DMatrix::identity(n, n), x, "X", key)?;
+    check_given_inside(&p, h, &u_poly, "U (through H)", key)?;
+    certify_invariance(&p, &saturated_loops(model, k, h), context).map_err(|e| {
+        given(
+            key,
+            format!(
+                "E(P) is not invariant for u = sat(K x) with the given auxiliary gain H                  (2.54): {e}; give another P or H, or leave them out so that icgen designs                  them by (2.55)"
+            ),
+        )
+    })?;
+    Ok(SaturatedEllipsoid {
+        trace: p.trace(),
+        y: h * &p,
+        h: h.clone(),
+        k: k.clone(),
+        p,
+        tie_break: false,
+    })
+}
+
+/// The closed loops `A_i + B_i (E_j K + E_j⁻ H)` of `u = sat(Kx)` with the auxiliary
+/// gain H, over the model vertices i and the 2^m saturation patterns j.
+pub fn saturated_loops(
+    model: &[ModelVertex],
+    k: &DMatrix<f64>,
+    h: &DMatrix<f64>,
+) -> Vec<DMatrix<f64>> {
+    let m = k.nrows();
+    let mut loops = Vec::new();
+    for v in model {
+        for mask in 0..(1usize << m) {
+            let (e, e_minus) = saturation_pattern(mask, m);
+            loops.push(&v.a + &v.b * (&e * k + &e_minus * h));
+        }
+    }
+    loops
+}
+
+/// The factor by which the worst closed loop maps E(P) into itself,
+/// `max_i ‖L⁻¹ A_c,i L‖₂` with `P = L Lᵀ` (`A_c E(P) ⊆ factor · E(P)`; at most 1:
+/// invariant, below 1: contractive). `None` when P is not positive definite.
+pub fn contraction_factor(p: &DMatrix<f64>, loops: &[DMatrix<f64>]) -> Option<f64> {
+    let l = p.clone().cholesky()?.l();
+    let l_inv = l.clone().try_inverse()?;
+    Some(
+        loops
+            .iter()
+            .map(|a_c| (&l_inv * a_c * &l).singular_values().max())
+            .fold(0.0, f64::max),
+    )
 }
 
 /// A given P checked for its shape and for being symmetric positive definite;
@@ -556,7 +678,7 @@ impl LinearLmis {
         x: &Polytope,
         u: &Polytope,
         gain: Option<&DMatrix<f64>>,
-        contractive: bool,
+        margin: f64,
         n: usize,
         m: usize,
     ) -> Self {
@@ -570,7 +692,6 @@ impl LinearLmis {
                 (Some(y), y.expr())
             }
         };
-        let margin = if contractive { CONTRACTION_MARGIN } else { 0.0 };
         for v in model {
             // (2.25): [P, A P + B Y; (A P + B Y)ᵀ, P] ⪰ 0.
             let ap_by = pe.lmul(&v.a).add(&ye.lmul(&v.b));
@@ -630,7 +751,7 @@ impl SaturatedLmis {
     }
 }
 
-/// `[P, M; Mᵀ, P] ⪰ margin · diag(P, P)` with `M = A_c P`.
+/// `[P, M; Mᵀ, P] ⪰ margin · diag(P, P)` with `M = A_c P`: `A_c E(P) ⊆ (1 - margin) E(P)`.
 fn invariance_lmi(sdp: &mut Sdp, p: &Affine, acl_p: Affine, margin: f64) {
     let pm = p.scale(1.0 - margin);
     sdp.psd(Affine::block(&[
@@ -653,12 +774,13 @@ fn containment_lmis(sdp: &mut Sdp, p: &Affine, rows_of: &Affine, set: &Polytope)
     }
 }
 
-/// Stage 1: maximise trace P; stage 2: maximise log det P with the trace within
-/// `TRACE_TIE_REL` of its optimum. Returns the stage-2 point (the stage-1 point if
+/// Stage 1: maximise trace P (or `Σ_i w_i P_ii` with `weight`); stage 2: maximise
+/// log det P with that objective within `TRACE_TIE_REL` of its optimum. Returns the stage-2 point (the stage-1 point if
 /// stage 2 fails numerically), the stage-1 trace and whether stage 2 succeeded.
 fn max_trace_then_log_det(
     sdp: &Sdp,
     p: &SymVar,
+    weight: Option<&DVector<f64>>,
     tol: &Tol,
     context: &str,
     infeasible: String,
@@ -673,7 +795,10 @@ fn max_trace_then_log_det(
             },
         }
     };
-    let trace = p.expr().trace();
+    let trace = match weight {
+        Some(w) => p.expr().lmul(&DMatrix::from_diagonal(w)).trace(),
+        None => p.expr().trace(),
+    };
     let mut stage1 = sdp.clone();
     stage1.accept_reduced_accuracy(true);
     let s1 = stage1

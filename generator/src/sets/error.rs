@@ -107,6 +107,18 @@ pub enum SetError {
         /// What is wrong with the input.
         detail: String,
     },
+    /// The LMIs of an `[[ellipsoid]]` design have no solution (input error: the plant,
+    /// the constraints or the given gain admit no such ellipsoid).
+    #[error(
+        "{key}: no ellipsoid of this design exists: {detail}; check the gain (a stabilising \
+         gain, or none so that the LMI designs one), the design, or the constraints"
+    )]
+    InfeasibleDesign {
+        /// The law.toml key of the design table (`ellipsoid[1]`).
+        key: String,
+        /// Which LMIs were infeasible.
+        detail: String,
+    },
     /// A given ellipsoid (law.toml's `ellipsoid = [[...]]`) that is not what its
     /// controller needs: not invariant, not admissible, or not a valid P (input error).
     #[error("{key}: {detail}")]
@@ -127,6 +139,7 @@ impl SetError {
             SetError::NotStabilising { .. }
                 | SetError::Lqr(LqrError::NotStabilisable { .. })
                 | SetError::GivenEllipsoid { .. }
+                | SetError::InfeasibleDesign { .. }
         )
     }
 }

@@ -273,7 +273,12 @@ pub(crate) fn iss(
 }
 
 /// An m×n gain.
-fn gain(key: &str, raw: &[Vec<f64>], nx: usize, nu: usize) -> Result<DMatrix<f64>, SpecError> {
+pub(crate) fn gain(
+    key: &str,
+    raw: &[Vec<f64>],
+    nx: usize,
+    nu: usize,
+) -> Result<DMatrix<f64>, SpecError> {
     let k = to_matrix(key, &raw.to_vec())?;
     if k.nrows() != nu || k.ncols() != nx {
         return Err(dimension(

@@ -28,6 +28,7 @@
 
 mod check;
 mod controllers;
+mod designs;
 mod error;
 mod plant;
 mod problem;
@@ -43,8 +44,8 @@ use serde::Deserialize;
 pub(crate) use error::render as render_key_message;
 pub use error::SpecError;
 pub use problem::{
-    CodegenSettings, EllipsoidSettings, InnerController, IssSettings, LawKind, LawSettings,
-    OutOfDomain, OuterController, Problem, QpController, Real,
+    CodegenSettings, EllipsoidDesign, EllipsoidDesignKind, EllipsoidSettings, InnerController,
+    IssSettings, LawKind, LawSettings, OutOfDomain, OuterController, Problem, QpController, Real,
 };
 pub use raw::LawFile;
 pub use signals::{Signal, Signals};

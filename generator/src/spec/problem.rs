@@ -47,6 +47,8 @@ pub struct Problem {
     /// from `[inner]`, 2..s from `[[controller]]` (whose gains are in
     /// [`Problem::controllers`]).
     pub ellipsoids: Vec<EllipsoidSettings>,
+    /// The ellipsoidal designs of Ch. 2 to report (`[[ellipsoid]]`, in file order).
+    pub ellipsoid_designs: Vec<EllipsoidDesign>,
     /// The law to build.
     pub law: LawSettings,
     /// Options of the emitted code.
@@ -105,6 +107,11 @@ impl Rescale for Problem {
                     saturated: e.saturated,
                     given: e.given.as_ref().map(|p| s.state_shape(p)),
                 })
+                .collect(),
+            ellipsoid_designs: self
+                .ellipsoid_designs
+                .iter()
+                .map(|d| d.rescale(s))
                 .collect(),
             signals: self.signals.clone(),
             outer: self.outer.as_ref().map(|o| match o {
@@ -192,6 +199,79 @@ pub struct EllipsoidSettings {
     /// is checked (and, when saturated, given the auxiliary gain H_i that contracts it
     /// the most).
     pub given: Option<DMatrix<f64>>,
+}
+
+/// Which LMI design of Ch. 2 an `[[ellipsoid]]` table asks for.
+#[derive(Clone, Copy, Debug, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum EllipsoidDesignKind {
+    /// (2.29): the largest robustly invariant E(P) with `u = K x` (K given or designed).
+    Invariant,
+    /// (2.30): as (2.29), strictly contractive.
+    Contractive,
+    /// (2.55): the largest invariant E(P) of `u = sat(K x)`, with the auxiliary gain H.
+    Saturated,
+    /// (2.58): the saturated gain K that contracts a given (or (2.29)-designed) E(P)
+    /// the most.
+    SaturatedGain,
+}
+
+impl EllipsoidDesignKind {
+    /// The name used in law.toml.
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            EllipsoidDesignKind::Invariant => "invariant",
+            EllipsoidDesignKind::Contractive => "contractive",
+            EllipsoidDesignKind::Saturated => "saturated",
+            EllipsoidDesignKind::SaturatedGain => "saturated-gain",
+        }
+    }
+
+    /// The book's equation of the design: "2.29", "2.30", "2.55" or "2.58".
+    pub fn equation(&self) -> &'static str {
+        match self {
+            EllipsoidDesignKind::Invariant => "2.29",
+            EllipsoidDesignKind::Contractive => "2.30",
+            EllipsoidDesignKind::Saturated => "2.55",
+            EllipsoidDesignKind::SaturatedGain => "2.58",
+        }
+    }
+}
+
+/// One `[[ellipsoid]]` table after validation: an ellipsoidal design of Sects. 2.3.3
+/// and 2.4.3 that `icgen sets` reports (the law does not use it).
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct EllipsoidDesign {
+    /// The design.
+    pub kind: EllipsoidDesignKind,
+    /// The gain K (m×n): required for `saturated`, optional for `invariant` and
+    /// `contractive` (designed when `None`), `None` for `saturated-gain`.
+    pub gain: Option<DMatrix<f64>>,
+    /// A given P (n×n, symmetric positive definite), checked instead of designed.
+    pub given_p: Option<DMatrix<f64>>,
+    /// A given auxiliary gain H (m×n), only with `given_p` (`saturated`,
+    /// `saturated-gain`).
+    pub given_h: Option<DMatrix<f64>>,
+    /// The contraction rate λ: `A_c E(P) ⊆ λ E(P)` (1 for `invariant`, `saturated`,
+    /// `saturated-gain`; `0 < λ < 1` for `contractive`).
+    pub rate: f64,
+    /// The weights w of the objective `Σ w_i P_ii` (all 1: trace P), positive.
+    pub trace_weight: DVector<f64>,
+}
+
+impl Rescale for EllipsoidDesign {
+    fn rescale(&self, s: &Scaling) -> Self {
+        // Σ w_i P_ii = Σ w_i s_i² P̃_ii with P = S P̃ S: the objective is the same.
+        let sx = s.x();
+        EllipsoidDesign {
+            kind: self.kind,
+            gain: self.gain.as_ref().map(|k| s.gain(k)),
+            given_p: self.given_p.as_ref().map(|p| s.state_shape(p)),
+            given_h: self.given_h.as_ref().map(|h| s.gain(h)),
+            rate: self.rate,
+            trace_weight: self.trace_weight.component_mul(&sx.component_mul(sx)),
+        }
+    }
 }
 
 /// `[law.iss]` after validation: the weights of the ISS cost (5.67), the structure of

@@ -29,6 +29,10 @@ pub struct LawFile {
     /// the performance controller, is `[inner]`).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub controller: Vec<RawController>,
+    /// `[[ellipsoid]]`: ellipsoidal invariant-set designs of Ch. 2 ((2.29), (2.30),
+    /// (2.55), (2.58)) that `icgen sets` reports and draws; the law does not use them.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub ellipsoid: Vec<RawEllipsoidDesign>,
     /// `[law]`: which control law to build.
     pub law: RawLaw,
     /// `[codegen]`: options of the emitted code. Optional.
@@ -237,6 +241,33 @@ pub struct RawController {
     /// `ellipsoid`: for `law.kind = "interpolating-ellipsoids"`, a given n×n P_i of the
     /// invariant ellipsoid E(P_i) instead of the designed one.
     pub ellipsoid: Option<RawMatrix>,
+}
+
+/// `[[ellipsoid]]`: one ellipsoidal design of Sects. 2.3.3 and 2.4.3.
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct RawEllipsoidDesign {
+    /// `design`: `"invariant"` (2.29), `"contractive"` (2.30), `"saturated"` (2.55) or
+    /// `"saturated-gain"` (2.58).
+    pub design: String,
+    /// `gain`: the m×n gain K of `u = K x` (`invariant`, `contractive`: optional, designed
+    /// as `K = Y P⁻¹` when left out) or of `u = sat(K x)` (`saturated`: required); not
+    /// with `saturated-gain`, which designs K.
+    pub gain: Option<RawMatrix>,
+    /// `P`: a given n×n shape matrix of `E(P) = {x : xᵀP⁻¹x <= 1}`, checked instead of
+    /// designed (with `saturated-gain`: the E(P) of the first stage, with
+    /// `auxiliary_gain`).
+    #[serde(rename = "P")]
+    pub p: Option<RawMatrix>,
+    /// `auxiliary_gain`: a given m×n auxiliary gain H (Theorem 2.3) with a given `P`
+    /// (`saturated`, `saturated-gain`).
+    pub auxiliary_gain: Option<RawMatrix>,
+    /// `contraction_rate`: λ with `0 < λ < 1` (`contractive` only): every closed-loop
+    /// vertex maps E(P) into λ·E(P) (default `1 - 1e-6`, the strict (2.30)).
+    pub contraction_rate: Option<f64>,
+    /// `trace_weight`: n positive numbers w; the design maximises `Σ w_i P_ii` instead
+    /// of trace P (default all 1, the book's objective).
+    pub trace_weight: Option<Vec<f64>>,
 }
 
 /// `[outer]`.

@@ -241,6 +241,8 @@ impl TryFrom<&LawFile> for Problem {
             ));
         }
 
+        let ellipsoid_designs = super::designs::ellipsoid_designs(&file.ellipsoid, &system, &tol)?;
+
         Ok(Problem {
             name: file.name.clone(),
             system,
@@ -253,6 +255,7 @@ impl TryFrom<&LawFile> for Problem {
             signals,
             iss,
             ellipsoids,
+            ellipsoid_designs,
             law,
             codegen,
             tol,
