@@ -139,6 +139,7 @@ pub fn sets(
         );
     }
     text += &ellipsoid_lines(&s.ellipsoids);
+    text += &design_lines(&s.designs);
     if let Some(z) = &s.mrpi {
         text += &listing(
             &format!(
@@ -192,6 +193,85 @@ pub(crate) fn ellipsoid_lines(list: &[crate::sets::ControllerEllipsoid]) -> Stri
         if let Some(h) = &e.auxiliary_gain {
             text += &format!("    H = {}\n", fmt_row_matrix(h));
         }
+    }
+    text
+}
+
+/// The `[[ellipsoid]]` designs, one paragraph each (empty without designs): P, Y, the
+/// gains, the figures the design optimises and the LMI check margin.
+pub(crate) fn design_lines(list: &[crate::sets::DesignedEllipsoid]) -> String {
+    use crate::spec::EllipsoidDesignKind as D;
+    let mut text = String::new();
+    if list.is_empty() {
+        return text;
+    }
+    text += "ellipsoid designs ([[ellipsoid]]), E(P) = {x : x'P^-1 x <= 1}:\n";
+    for d in list {
+        let what = match d.kind {
+            D::Invariant => "largest robustly invariant ellipsoid, u = K x",
+            D::Contractive => "largest contractive ellipsoid, u = K x",
+            D::Saturated => "largest invariant ellipsoid of u = sat(K x)",
+            D::SaturatedGain => "saturated gain K contracting E(P) the most, u = sat(K x)",
+        };
+        let origin = match (d.given, d.kind) {
+            (true, D::SaturatedGain) => "E(P) and H given (first stage)",
+            (true, _) => "P given and checked",
+            (false, D::SaturatedGain) => "E(P) and H by (2.29) (first stage)",
+            (false, _) => "P designed",
+        };
+        text += &format!(
+            "  {} (design = \"{}\", LMI ({})): {what}; {origin}\n",
+            d.key,
+            d.kind.as_str(),
+            d.kind.equation()
+        );
+        text += &format!("    P = {}\n", fmt_row_matrix(&d.p));
+        let y_of = if d.auxiliary_gain.is_some() {
+            "H P"
+        } else {
+            "K P"
+        };
+        text += &format!("    Y = {y_of} = {}\n", fmt_row_matrix(&d.y));
+        let k_of = match d.kind {
+            D::SaturatedGain => "designed by (2.58)",
+            _ if d.gain_given => "given",
+            _ => "designed, Y P^-1",
+        };
+        text += &format!("    K = {} ({k_of})\n", fmt_row_matrix(&d.gain));
+        if let Some(h) = &d.auxiliary_gain {
+            text += &format!("    H = {}\n", fmt_row_matrix(h));
+        }
+        let objective = if (d.objective - d.trace).abs() > 1e-12 * d.trace.abs().max(1.0) {
+            format!(", weighted trace Σ w_i P_ii = {:.4}", d.objective)
+        } else {
+            String::new()
+        };
+        let tie = if d.tie_break {
+            "; P is the log-det maximiser among the trace optima"
+        } else {
+            ""
+        };
+        text += &format!(
+            "    trace P = {:.4}{objective}, log det P = {:.4}{tie}\n",
+            d.trace, d.log_det
+        );
+        if let Some(g) = d.g {
+            text += &format!(
+                "    g = {g:.6}: sat(K x) maps E(P) into sqrt(1 - g) E(P) = {:.6} E(P) when \
+                 some input is unsaturated (2.56)\n",
+                (1.0 - g).max(0.0).sqrt()
+            );
+        }
+        let rate = if d.rate < 1.0 {
+            format!(" (asked: at most {})", d.rate)
+        } else {
+            String::new()
+        };
+        text += &format!(
+            "    worst closed-loop vertex maps E(P) into {:.6} E(P){rate}; LMI check margin \
+             (smallest eigenvalue) {:.3e}\n",
+            d.contraction, d.margin
+        );
     }
     text
 }

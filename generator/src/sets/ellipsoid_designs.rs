@@ -40,6 +40,8 @@ pub struct DesignedEllipsoid {
     /// K: of `u = K x` (given or `Y P⁻¹`), of `u = sat(K x)` (given, `saturated`), or
     /// designed by (2.58) (`saturated-gain`).
     pub gain: DMatrix<f64>,
+    /// K was given in law.toml (`gain`), rather than designed (`Y P⁻¹` or (2.58)).
+    pub gain_given: bool,
     /// The auxiliary gain H of `u = sat(K x)` (`saturated`: `Y P⁻¹` or given;
     /// `saturated-gain`: the first stage's).
     pub auxiliary_gain: Option<DMatrix<f64>>,
@@ -77,6 +79,7 @@ impl DesignedEllipsoid {
             "P": rows_of(&self.p),
             "Y": rows_of(&self.y),
             "gain": rows_of(&self.gain),
+            "gain_given": self.gain_given,
             "auxiliary_gain": self.auxiliary_gain.as_ref().map(rows_of),
             "given": self.given,
             "trace": self.trace,
@@ -149,6 +152,7 @@ fn solve(
         p,
         y,
         gain,
+        gain_given: d.gain.is_some(),
         auxiliary_gain,
         given,
         trace: f64::NAN,
