@@ -162,32 +162,10 @@ pub fn set_layers(p: &Problem, s: &ProblemSets, axes: (usize, usize)) -> Result<
         let name = format!("E(P) of {} ({})", d.key, d.kind.equation());
         layers.push(Layer {
             name,
-            points: ellipse_outline(&d.p, axes),
+            points: crate::plot::ellipse_outline(&d.p, axes),
         });
     }
     Ok(layers)
-}
-
-/// Points on the outline of E(P) projected onto `axes`, counter-clockwise.
-const ELLIPSE_POINTS: usize = 180;
-
-/// The projection of `E(P) = {x : xᵀP⁻¹x <= 1}` onto the coordinates `axes` is the
-/// ellipse of the 2×2 block of P on those coordinates (its support function in a
-/// direction d of the plane is `sqrt(dᵀ P d)`): the image of the unit circle under a
-/// Cholesky factor L of that block, `P_block = L Lᵀ`.
-pub fn ellipse_outline(p: &nalgebra::DMatrix<f64>, (i, j): (usize, usize)) -> Vec<(f64, f64)> {
-    let block = nalgebra::Matrix2::new(p[(i, i)], p[(i, j)], p[(j, i)], p[(j, j)]);
-    let Some(c) = block.cholesky() else {
-        return Vec::new();
-    };
-    let l = c.l();
-    (0..ELLIPSE_POINTS)
-        .map(|k| {
-            let t = std::f64::consts::TAU * k as f64 / ELLIPSE_POINTS as f64;
-            let v = l * nalgebra::Vector2::new(t.cos(), t.sin());
-            (v[0], v[1])
-        })
-        .collect()
 }
 
 /// Rows of a box have one entry of magnitude above this (rows are unit-norm).

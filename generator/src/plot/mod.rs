@@ -19,7 +19,7 @@ use thiserror::Error;
 
 pub use hull::{convex_hull_2d, project_hull};
 pub use partition::{partition_svg, Slice};
-pub use planar::{polygon_area, slice_polygon};
+pub use planar::{ellipse_outline, polygon_area, slice_polygon};
 
 /// Why a picture could not be drawn.
 #[derive(Debug, Error)]

@@ -411,10 +411,7 @@ pub fn given_invariant_ellipsoid(
     check_given_inside(&p, &DMatrix::identity(n, n), x, "X", key)?;
     check_given_inside(&p, k, u, "U (through K)", key)?;
     let loops: Vec<DMatrix<f64>> = model.iter().map(|v| &v.a + &v.b * k).collect();
-    certify_invariance(&p, &loops, context).map_err(|e| SetError::GivenEllipsoid {
-        key: key.into(),
-        detail: format!("E(P) is not invariant for u = K x: {e}"),
-    })?;
+    given_invariance(&p, &loops, key, "u = K x", "(2.25)")?;
     Ok(LinearEllipsoid {
         trace: p.trace(),
         y: k * &p,
@@ -445,14 +442,13 @@ pub fn given_saturated_pair(
     let u_poly = box_polytope(sys.u_box(), m, context)?;
     check_given_inside(&p, &DMatrix::identity(n, n), x, "X", key)?;
     check_given_inside(&p, h, &u_poly, "U (through H)", key)?;
-    certify_invariance(&p, &saturated_loops(model, k, h), context).map_err(|e| {
-        given(
-            key,
-            format!(
-                "E(P) is not invariant for u = sat(K x) with the given auxiliary gain H                  (2.54): {e}; give another P or H, or leave them out so that icgen designs                  them by (2.55)"
-            ),
-        )
-    })?;
+    given_invariance(
+        &p,
+        &saturated_loops(model, k, h),
+        key,
+        "u = sat(K x) with the given auxiliary gain H",
+        "(2.54)",
+    )?;
     Ok(SaturatedEllipsoid {
         trace: p.trace(),
         y: h * &p,
@@ -461,6 +457,37 @@ pub fn given_saturated_pair(
         p,
         tie_break: false,
     })
+}
+
+/// A given P is invariant for every closed loop in `loops`, to
+/// [`INVARIANCE_CHECK_REL`]; refused naming `key` with the worst factor otherwise.
+fn given_invariance(
+    p: &DMatrix<f64>,
+    loops: &[DMatrix<f64>],
+    key: &str,
+    controller: &str,
+    equation: &str,
+) -> Result<(), SetError> {
+    let worst = loops
+        .iter()
+        .enumerate()
+        .map(|(i, a)| {
+            let f = contraction_factor(p, std::slice::from_ref(a)).unwrap_or(f64::NAN);
+            (i, if f.is_nan() { f64::INFINITY } else { f })
+        })
+        .max_by(|a, b| a.1.total_cmp(&b.1));
+    match worst {
+        Some((i, f)) if f > 1.0 + INVARIANCE_CHECK_REL => Err(given(
+            key,
+            format!(
+                "E(P) is not invariant for {controller} {equation}: closed-loop vertex {i} \
+                 maps E(P) into {f:.6}·E(P), more than 1 + {INVARIANCE_CHECK_REL:e} (a P \
+                 rounded from an optimum on the boundary of the LMIs can miss by its \
+                 rounding); give another P, or leave P out so that icgen designs it"
+            ),
+        )),
+        _ => Ok(()),
+    }
 }
 
 /// The closed loops `A_i + B_i (E_j K + E_j⁻ H)` of `u = sat(Kx)` with the auxiliary
