@@ -697,3 +697,211 @@ fn continuous_time_plant_keys_are_checked() {
     .replace("[constraints]\n", "[constraints]\nw = { lower = [-0.1], upper = [0.1] }\n"));
     assert_has(&m, &["plant.discretisation", "zero-order hold", "euler"]);
 }
+
+/// BASE with `[[ellipsoid]]` tables appended.
+fn with_design(tables: &str) -> String {
+    format!("{BASE}\n{tables}")
+}
+
+#[test]
+fn ellipsoid_design_names_and_keys_are_checked() {
+    let cases: [(&str, &str, &[&str]); 12] = [
+        (
+            "design = \"square\"",
+            "invalid",
+            &["ellipsoid[1].design", "\"invariant\" (2.29)", "found \"square\""],
+        ),
+        (
+            "design = \"saturated\"",
+            "missing",
+            &["ellipsoid[1].gain", "u = sat(K x)"],
+        ),
+        (
+            "design = \"saturated-gain\"\ngain = [[-0.5, -1.0]]",
+            "invalid",
+            &["ellipsoid[1].gain", "(2.58) designs the gain K; remove it"],
+        ),
+        (
+            "design = \"invariant\"\nauxiliary_gain = [[-0.5, -1.0]]",
+            "invalid",
+            &["ellipsoid[1].auxiliary_gain", "remove it"],
+        ),
+        (
+            "design = \"saturated\"\ngain = [[-0.5, -1.0]]\nauxiliary_gain = [[-0.5, -1.0]]",
+            "missing",
+            &["ellipsoid[1].P", "give P = [[...]] too"],
+        ),
+        (
+            "design = \"saturated-gain\"\nP = [[1.0, 0.0], [0.0, 1.0]]",
+            "missing",
+            &["ellipsoid[1].auxiliary_gain", "first stage"],
+        ),
+        (
+            "design = \"invariant\"\nP = [[1.0, 0.0], [0.0, 1.0]]",
+            "missing",
+            &["ellipsoid[1].gain", "needs gain = [[...]]"],
+        ),
+        (
+            "design = \"contractive\"\ncontraction_rate = 1.5",
+            "invalid",
+            &["ellipsoid[1].contraction_rate", "0 < λ < 1", "found 1.5"],
+        ),
+        (
+            "design = \"invariant\"\ncontraction_rate = 0.9",
+            "invalid",
+            &["ellipsoid[1].contraction_rate", "only used with design = \"contractive\""],
+        ),
+        (
+            "design = \"invariant\"\ntrace_weight = [1.0]",
+            "dimension",
+            &["ellipsoid[1].trace_weight has 1 numbers", "one positive weight per state"],
+        ),
+        (
+            "design = \"invariant\"\ntrace_weight = [1.0, -2.0]",
+            "invalid",
+            &["ellipsoid[1].trace_weight[1]", "positive weight", "found -2.0"],
+        ),
+        (
+            "design = \"invariant\"\ngain = [[-0.5, -1.0]]\nP = [[1.0, 0.0], [0.0, 1.0]]\ntrace_weight = [1.0, 1.0]",
+            "invalid",
+            &["ellipsoid[1].trace_weight", "remove one of them"],
+        ),
+    ];
+    for (table, kind, parts) in cases {
+        let (e, m) = reject(&with_design(&format!("[[ellipsoid]]\n{table}\n")));
+        let found = match e {
+            SpecError::Invalid { .. } => "invalid",
+            SpecError::Missing { .. } => "missing",
+            SpecError::Dimension { .. } => "dimension",
+            _ => "other",
+        };
+        assert_eq!(found, kind, "{table}: {e:?}");
+        assert_has(&m, parts);
+    }
+    // The key counts the tables from 1.
+    let (_, m) = reject(&with_design(
+        "[[ellipsoid]]\ndesign = \"invariant\"\n[[ellipsoid]]\ndesign = \"round\"\n",
+    ));
+    assert_has(&m, &["ellipsoid[2].design"]);
+}
+
+#[test]
+fn ellipsoid_design_matrices_are_checked() {
+    let gain = "design = \"invariant\"\ngain = [[-0.5, -1.0]]\n";
+    let (e, m) = reject(&with_design(&format!(
+        "[[ellipsoid]]\ndesign = \"invariant\"\ngain = [[-0.5, -1.0, 0.0]]\n"
+    )));
+    assert!(matches!(e, SpecError::Dimension { .. }), "{e:?}");
+    assert_has(&m, &["ellipsoid[1].gain", "is 1×3", "must be 1×2"]);
+    let (e, m) = reject(&with_design(&format!(
+        "[[ellipsoid]]\n{gain}P = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]\n"
+    )));
+    assert!(matches!(e, SpecError::Dimension { .. }), "{e:?}");
+    assert_has(&m, &["ellipsoid[1].P", "is 3×3", "must be 2×2"]);
+    let (e, m) = reject(&with_design(&format!(
+        "[[ellipsoid]]\n{gain}P = [[1.0, nan], [0.0, 1.0]]\n"
+    )));
+    assert!(matches!(e, SpecError::NonFinite { .. }), "{e:?}");
+    assert_has(&m, &["ellipsoid[1].P[0][1]", "finite"]);
+    let (e, m) = reject(&with_design(&format!(
+        "[[ellipsoid]]\n{gain}P = [[1.0, 0.5], [0.0, 1.0]]\n"
+    )));
+    assert!(matches!(e, SpecError::Matrix { .. }), "{e:?}");
+    assert_has(&m, &["ellipsoid[1].P", "symmetric"]);
+    let (e, m) = reject(&with_design(&format!(
+        "[[ellipsoid]]\n{gain}P = [[1.0, 2.0], [2.0, 1.0]]\n"
+    )));
+    assert!(matches!(e, SpecError::Matrix { .. }), "{e:?}");
+    assert_has(&m, &["ellipsoid[1].P", "positive definite"]);
+}
+
+#[test]
+fn ellipsoid_design_gains_must_stabilise_and_given_p_must_pass_its_lmi() {
+    let (e, m) = reject(&with_design(
+        "[[ellipsoid]]\ndesign = \"invariant\"\ngain = [[1.0, 1.0]]\n",
+    ));
+    assert!(matches!(e, SpecError::Invalid { .. }), "{e:?}");
+    assert_has(
+        &m,
+        &[
+            "ellipsoid[1].gain",
+            "does not stabilise model vertex 0",
+            "choose a stabilising gain",
+        ],
+    );
+    // A given P that leaves X (|x_1| <= 10, sqrt(P_11) = 20).
+    let (_, m) = reject(&with_design(
+        "[[ellipsoid]]\ndesign = \"invariant\"\ngain = [[-0.5, -1.0]]\nP = [[400.0, 0.0], [0.0, 1.0]]\n",
+    ));
+    assert_has(&m, &["ellipsoid[1].P", "E(P) is not admissible", "X"]);
+    // A given P that is not invariant for u = K x.
+    let (_, m) = reject(&with_design(
+        "[[ellipsoid]]\ndesign = \"invariant\"\ngain = [[-0.5, -1.0]]\nP = [[1.0, 0.0], [0.0, 0.01]]\n",
+    ));
+    assert_has(
+        &m,
+        &[
+            "ellipsoid[1].P",
+            "not invariant for u = K x",
+            "give another P",
+        ],
+    );
+}
+
+#[test]
+fn ellipsoid_designs_need_their_plant() {
+    // sat(K x) needs a box U.
+    let text = with(
+        "u = { lower = [-1], upper = [1] }",
+        "u = { F = [[1], [-1]], g = [1, 1] }",
+    );
+    let (_, m) = reject(&format!(
+        "{text}\n[[ellipsoid]]\ndesign = \"saturated\"\ngain = [[-0.5, -1.0]]\n"
+    ));
+    assert_has(&m, &["ellipsoid[1].design", "needs U as a box"]);
+    // No additive disturbance.
+    let text = with(
+        "B = [[[1.0], [0.3]]]",
+        "B = [[[1.0], [0.3]]]\nD = [[1.0], [0.0]]",
+    )
+    .replacen(
+        "u = { lower = [-1], upper = [1] }",
+        "u = { lower = [-1], upper = [1] }\nw = { lower = [-0.1], upper = [0.1] }",
+        1,
+    );
+    let (_, m) = reject(&format!("{text}\n[[ellipsoid]]\ndesign = \"invariant\"\n"));
+    assert_has(&m, &["ellipsoid[1]", "without additive disturbance"]);
+}
+
+/// Validates `text` (which must pass) and solves its `[[ellipsoid]]` designs,
+/// expecting an input error (exit 2); returns its message.
+fn reject_design(text: &str) -> String {
+    let p = parse_problem(text).unwrap_or_else(|e| panic!("{e}\n{text}"));
+    match icgen::sets::design_ellipsoids(&p, &p.scaling) {
+        Ok(_) => panic!("accepted an impossible design:\n{text}"),
+        Err(e) => {
+            let msg = e.to_string();
+            assert_eq!(Error::from(e).exit_code(), 2, "not an input error: {msg}");
+            msg
+        }
+    }
+}
+
+#[test]
+fn infeasible_designs_and_given_p_without_h_name_their_key() {
+    // Two vertices, each stable (spectral radius 0.5), switching between them is not:
+    // no common ellipsoid is invariant with u = 0.
+    let text = with(
+        "A = [[[1.0, 1.0], [0.0, 1.0]]]",
+        "A = [[[0.5, 10.0], [0.0, 0.5]], [[0.5, 0.0], [10.0, 0.5]]]",
+    );
+    let m = reject_design(&format!(
+        "{text}\n[[ellipsoid]]\ndesign = \"invariant\"\ngain = [[0.0, 0.0]]\n"
+    ));
+    assert_has(&m, &["ellipsoid[1]", "no ellipsoid of this design exists"]);
+    // A given P of sat(K x) that no auxiliary gain H makes invariant.
+    let m = reject_design(&with_design(
+        "[[ellipsoid]]\ndesign = \"saturated\"\ngain = [[-0.5, -1.0]]\nP = [[1.0, 0.0], [0.0, 0.01]]\n",
+    ));
+    assert_has(&m, &["ellipsoid[1].P", "not invariant for u = sat(K x)"]);
+}
