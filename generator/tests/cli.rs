@@ -220,8 +220,9 @@ fn sets_rejects_a_destabilising_gain_with_exit_2() {
 #[test]
 fn an_overflowing_gain_is_rejected() {
     let text = std::fs::read_to_string(example("ex2_4.toml")).unwrap();
-    // The second gain of the file is the outer one.
-    let start = text.rfind("gain = [[").unwrap();
+    // The gain of the [outer] table (the file's [[ellipsoid]] tables have gains too).
+    let outer = text.find("[outer]").unwrap();
+    let start = outer + text[outer..].find("gain = [[").unwrap();
     let end = start + text[start..].find('\n').unwrap();
     let text = format!("{}gain = [[1e155, 1e155]]{}", &text[..start], &text[end..]);
     let path = write_tmp("huge-gain.toml", &text);

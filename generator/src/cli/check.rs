@@ -332,6 +332,30 @@ pub fn summary(p: &Problem) -> Result<String, Error> {
             }
         );
     }
+    for (i, d) in p.ellipsoid_designs.iter().enumerate() {
+        use crate::spec::EllipsoidDesignKind as D;
+        let gain = match (&d.gain, d.kind) {
+            (Some(k), _) => format!(", K = {}", matrix_inline(k)),
+            (None, D::SaturatedGain) => ", K by (2.58)".to_string(),
+            (None, _) => ", K designed".to_string(),
+        };
+        let shape = match (&d.given_p, d.kind) {
+            (Some(pm), _) => format!(", given P = {}", matrix_inline(pm)),
+            (None, D::SaturatedGain) => ", E(P) and H by (2.29)".to_string(),
+            (None, _) => String::new(),
+        };
+        let rate = if d.kind == D::Contractive {
+            format!(", contraction rate {}", d.rate)
+        } else {
+            String::new()
+        };
+        s += &format!(
+            "ellipsoid[{}]: design \"{}\" (LMI ({})){gain}{shape}{rate} (icgen sets reports it)\n",
+            i + 1,
+            d.kind.as_str(),
+            d.kind.equation()
+        );
+    }
     s += &format!(
         "law: {} ({}, {})\n",
         p.law.kind.as_str(),
