@@ -788,9 +788,9 @@ fn ellipsoid_design_names_and_keys_are_checked() {
 #[test]
 fn ellipsoid_design_matrices_are_checked() {
     let gain = "design = \"invariant\"\ngain = [[-0.5, -1.0]]\n";
-    let (e, m) = reject(&with_design(&format!(
-        "[[ellipsoid]]\ndesign = \"invariant\"\ngain = [[-0.5, -1.0, 0.0]]\n"
-    )));
+    let (e, m) = reject(&with_design(
+        "[[ellipsoid]]\ndesign = \"invariant\"\ngain = [[-0.5, -1.0, 0.0]]\n",
+    ));
     assert!(matches!(e, SpecError::Dimension { .. }), "{e:?}");
     assert_has(&m, &["ellipsoid[1].gain", "is 1×3", "must be 1×2"]);
     let (e, m) = reject(&with_design(&format!(

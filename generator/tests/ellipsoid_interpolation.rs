@@ -163,7 +163,7 @@ fn example_5_6_book_numbers() {
         let c = t.c.as_ref().unwrap();
         assert!(c[0] > 0.99 && c[0] < 1.0, "λ_2(0) = {}", c[0]);
         assert!(
-            c.iter().any(|v| *v == 0.0),
+            c.contains(&0.0),
             "seed {seed}: λ_2 never reaches 0"
         );
     }

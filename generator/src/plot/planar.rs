@@ -122,6 +122,28 @@ pub fn inner_disc(poly: &[(f64, f64)]) -> Option<((f64, f64), f64)> {
     (r > 0.0).then_some((best, r))
 }
 
+/// Points on the outline of E(P) projected onto `axes`, counter-clockwise.
+const ELLIPSE_POINTS: usize = 180;
+
+/// The projection of `E(P) = {x : xᵀP⁻¹x <= 1}` onto the coordinates `axes` is the
+/// ellipse of the 2×2 block of P on those coordinates (its support function in a
+/// direction d of the plane is `sqrt(dᵀ P d)`): the image of the unit circle under a
+/// Cholesky factor L of that block, `P_block = L Lᵀ`.
+pub fn ellipse_outline(p: &nalgebra::DMatrix<f64>, (i, j): (usize, usize)) -> Vec<(f64, f64)> {
+    let block = nalgebra::Matrix2::new(p[(i, i)], p[(i, j)], p[(j, i)], p[(j, j)]);
+    let Some(c) = block.cholesky() else {
+        return Vec::new();
+    };
+    let l = c.l();
+    (0..ELLIPSE_POINTS)
+        .map(|k| {
+            let t = std::f64::consts::TAU * k as f64 / ELLIPSE_POINTS as f64;
+            let v = l * nalgebra::Vector2::new(t.cos(), t.sin());
+            (v[0], v[1])
+        })
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -187,26 +209,4 @@ mod tests {
         );
         assert!(inner_disc(&[(0.0, 0.0), (1.0, 0.0)]).is_none());
     }
-}
-
-/// Points on the outline of E(P) projected onto `axes`, counter-clockwise.
-const ELLIPSE_POINTS: usize = 180;
-
-/// The projection of `E(P) = {x : xᵀP⁻¹x <= 1}` onto the coordinates `axes` is the
-/// ellipse of the 2×2 block of P on those coordinates (its support function in a
-/// direction d of the plane is `sqrt(dᵀ P d)`): the image of the unit circle under a
-/// Cholesky factor L of that block, `P_block = L Lᵀ`.
-pub fn ellipse_outline(p: &nalgebra::DMatrix<f64>, (i, j): (usize, usize)) -> Vec<(f64, f64)> {
-    let block = nalgebra::Matrix2::new(p[(i, i)], p[(i, j)], p[(j, i)], p[(j, j)]);
-    let Some(c) = block.cholesky() else {
-        return Vec::new();
-    };
-    let l = c.l();
-    (0..ELLIPSE_POINTS)
-        .map(|k| {
-            let t = std::f64::consts::TAU * k as f64 / ELLIPSE_POINTS as f64;
-            let v = l * nalgebra::Vector2::new(t.cos(), t.sin());
-            (v[0], v[1])
-        })
-        .collect()
 }
