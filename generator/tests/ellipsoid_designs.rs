@@ -343,3 +343,43 @@ fn the_projection_of_a_3_state_design_is_the_2x2_block() {
     assert!((xmax - 2.0).abs() < 1e-3, "{xmax}");
     assert!((ymax - 1.0).abs() < 1e-3, "{ymax}");
 }
+
+/// Each vertex is stable (spectral radius 0.5) but switching between them is not, so no
+/// common ellipsoid is invariant with u = 0: through `icgen sets` (in the units of the
+/// sets, where the solver may stall, and again in others until infeasibility is proved)
+/// this is invalid input naming the table.
+#[test]
+fn an_infeasible_design_is_an_input_error_naming_its_table() {
+    let text = r#"name = "switching"
+[plant]
+A = [[[0.5, 10.0], [0.0, 0.5]], [[0.5, 0.0], [10.0, 0.5]]]
+B = [[[1.0], [0.3]]]
+[constraints]
+x = { lower = [-10, -5], upper = [10, 5] }
+u = { lower = [-1], upper = [1] }
+[inner]
+gain = [[0.0, 0.0]]
+[outer]
+kind = "vertex"
+horizon = 2
+[law]
+kind = "interpolating-lp"
+[[ellipsoid]]
+design = "invariant"
+gain = [[0.0, 0.0]]
+"#;
+    let dir = std::env::temp_dir().join(format!("icgen-designs-test-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("switching.toml");
+    std::fs::write(&path, text).unwrap();
+    let out = icgen()
+        .args(["sets", path.to_str().unwrap(), "--vertices", "never"])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("ellipsoid[1]: no ellipsoid of this design exists"),
+        "{err}"
+    );
+}

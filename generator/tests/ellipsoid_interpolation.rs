@@ -162,10 +162,7 @@ fn example_5_6_book_numbers() {
         assert_eq!(t.c_non_increasing, Some(true), "seed {seed}: {:?}", t.c);
         let c = t.c.as_ref().unwrap();
         assert!(c[0] > 0.99 && c[0] < 1.0, "λ_2(0) = {}", c[0]);
-        assert!(
-            c.contains(&0.0),
-            "seed {seed}: λ_2 never reaches 0"
-        );
+        assert!(c.contains(&0.0), "seed {seed}: λ_2 never reaches 0");
     }
 }
 

@@ -107,20 +107,38 @@ impl Rescale for DesignedEllipsoid {
     }
 }
 
-/// The designs of `p` (law.toml's units), solved in the units `units`.
+/// The designs of `p` (law.toml's units), solved in the units `units`. A design whose
+/// SDP stops for numerical reasons there is solved again in the units of
+/// [`Problem::scaling`] and then in law.toml's own (the same objective in each), and the
+/// first answer that is not a numerical failure stands: the interior-point method can
+/// stall on an infeasible problem in one scaling and prove it infeasible in another.
 pub fn design_ellipsoids(p: &Problem, units: &Scaling) -> Result<Vec<DesignedEllipsoid>, SetError> {
     if p.ellipsoid_designs.is_empty() {
         return Ok(Vec::new());
     }
-    let q = p.rescale(units);
-    let back = units.inverse();
-    q.ellipsoid_designs
-        .iter()
-        .enumerate()
-        .map(|(i, d)| {
+    let identity = Scaling::identity(p.nx(), p.nu(), p.nw());
+    let mut tries: Vec<&Scaling> = vec![units];
+    for s in [&p.scaling, &identity] {
+        if !tries.contains(&s) {
+            tries.push(s);
+        }
+    }
+    let problems: Vec<Problem> = tries.iter().map(|s| p.rescale(s)).collect();
+    (0..p.ellipsoid_designs.len())
+        .map(|i| {
             let key = format!("ellipsoid[{}]", i + 1);
-            let r = solve(&key, d, &q.system, &q.tol)?.rescale(&back);
-            Ok(figures(r, &p.ellipsoid_designs[i], &p.system))
+            let mut last = None;
+            for (s, q) in tries.iter().zip(&problems) {
+                match solve(&key, &q.ellipsoid_designs[i], &q.system, &q.tol) {
+                    Err(e @ SetError::Solver { .. }) => last = Some(e),
+                    Err(e) => return Err(e),
+                    Ok(r) => {
+                        let r = r.rescale(&s.inverse());
+                        return Ok(figures(r, &p.ellipsoid_designs[i], &p.system));
+                    }
+                }
+            }
+            Err(last.unwrap_or_else(|| internal(&key)))
         })
         .collect()
 }
