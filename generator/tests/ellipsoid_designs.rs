@@ -383,3 +383,49 @@ gain = [[0.0, 0.0]]
         "{err}"
     );
 }
+
+/// A 3-state plant: the design is drawn as the ellipse of the 2×2 block of P on the
+/// plotted states, and its extent along a plotted axis is sqrt(P_ii).
+#[test]
+fn a_3_state_design_is_drawn_projected() {
+    let text = r#"name = "three"
+[plant]
+A = [[0.9, 0.2, 0.0], [0.0, 0.8, 0.1], [0.0, 0.0, 0.7]]
+B = [[0.0], [0.0], [1.0]]
+[constraints]
+x = { lower = [-1, -2, -3], upper = [1, 2, 3] }
+u = { lower = [-1], upper = [1] }
+[inner]
+gain = [[0.0, 0.0, -0.3]]
+[outer]
+kind = "vertex"
+horizon = 2
+[law]
+kind = "interpolating-lp"
+[[ellipsoid]]
+design = "invariant"
+gain = [[0.0, 0.0, -0.3]]
+"#;
+    let p = parse_problem(text).unwrap();
+    let d = ProblemSets::compute(&p, &Silent).unwrap().designs;
+    assert_eq!(d.len(), 1);
+    assert_margin(&d[0]);
+    let dir = std::env::temp_dir().join(format!("icgen-designs-test-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let law = dir.join("three.toml");
+    std::fs::write(&law, text).unwrap();
+    let svg = dir.join("three.svg");
+    run_ok(&[
+        "sets",
+        law.to_str().unwrap(),
+        "--svg",
+        svg.to_str().unwrap(),
+        "--plot-axes",
+        "1,3",
+    ]);
+    let picture = std::fs::read_to_string(&svg).unwrap();
+    assert!(picture.contains(">\nE(P) of ellipsoid[1] (2.29)\n</text>"));
+    let outline = icgen::plot::ellipse_outline(&d[0].p, (0, 2));
+    let xmax = outline.iter().map(|q| q.0).fold(f64::MIN, f64::max);
+    assert!((xmax - d[0].p[(0, 0)].sqrt()).abs() < 1e-3 * xmax);
+}
