@@ -99,6 +99,19 @@ fn rescaled(text: &str, t: &[f64]) -> String {
             outer["gain"] = value(&(matrix(g) * &ti));
         }
     }
+    // The [[ellipsoid]] designs: gains K T⁻¹, shapes T P T.
+    if let Some(tables) = v.get_mut("ellipsoid").and_then(Value::as_array_mut) {
+        for d in tables {
+            for key in ["gain", "auxiliary_gain"] {
+                if let Some(g) = d.get(key) {
+                    d[key] = value(&(matrix(g) * &ti));
+                }
+            }
+            if let Some(p) = d.get("P") {
+                d["P"] = value(&(&tm * matrix(p) * &tm));
+            }
+        }
+    }
     toml::to_string(&v).unwrap()
 }
 
