@@ -141,7 +141,8 @@ impl ProblemSets {
     /// The sets are computed in normalised units ([`ProblemSets::units`]: those of
     /// [`Problem::scaling`] with the state axes refined to the box of Ω_max) and
     /// returned in the units of `p`; the (2.55) ellipsoid, whose trace objective depends
-    /// on the units, is designed in the units of `p`.
+    /// on the units, is designed in the units of `p`. The `[[ellipsoid]]` designs are
+    /// solved in the sets' units with the objective of `p`'s ([`super::design_ellipsoids`]).
     pub fn compute(p: &Problem, observer: &dyn Observer) -> Result<Self, SetError> {
         let (units, omega_in_units) = Self::computing_units(p);
         let mut sets =
