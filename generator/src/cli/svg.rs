@@ -1,5 +1,6 @@
 //! `--svg FILE` for `icgen sets`, `icgen law` and `icgen simulate`: the layers, limits
-//! and options (`--plot-axes`, `--slice-at`) of the pictures.
+//! and options (`--plot-axes`, `--slice-at`) of the pictures; the `[[ellipsoid]]`
+//! designs as ellipse outlines (projections of E(P)).
 
 use std::path::Path;
 
@@ -156,6 +157,13 @@ pub fn set_layers(p: &Problem, s: &ProblemSets, axes: (usize, usize)) -> Result<
     layers.push(layer("Ω_max", &s.omega_max.set)?);
     if let Some(z) = &s.mrpi {
         layers.push(layer("minimal RPI (outer)", &z.set)?);
+    }
+    for d in &s.designs {
+        let name = format!("E(P) of {} ({})", d.key, d.kind.equation());
+        layers.push(Layer {
+            name,
+            points: crate::plot::ellipse_outline(&d.p, axes),
+        });
     }
     Ok(layers)
 }
