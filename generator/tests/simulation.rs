@@ -1,8 +1,8 @@
 //! Closed-loop simulation (issue 4, item 8) and the SVG drawings (issue 3, item 7).
 //!
-//! Acceptance: from every vertex of the domain, 200 random model/disturbance sequences
-//! per example with zero constraint violations, and c* non-increasing without
-//! disturbances.
+//! Acceptance: from every vertex of the domain (for an interpolation over ellipsoids,
+//! boundary points of its ellipsoids), 200 random model/disturbance sequences per
+//! example with zero constraint violations, and c* non-increasing without disturbances.
 
 use std::path::PathBuf;
 use std::process::Command;
@@ -48,7 +48,24 @@ fn from_every_vertex(file: &str, form: Option<LawForm>, steps: usize) -> usize {
     if let Some(f) = form {
         assert_eq!(cl.form(), f);
     }
-    let vertices = cl.domain().vertices(&p.tol).unwrap();
+    // An interpolation over ellipsoids is defined on the convex hull of its ellipsoids,
+    // which has no vertices (its `domain()` is X): it starts from the boundary points
+    // 0.999 L_i (±e_j) of each E(P_i) instead (P_i = L_i L_iᵀ).
+    let vertices: Vec<DVector<f64>> = match &law.ellipsoid_interpolation {
+        Some(e) => {
+            let mut starts = Vec::new();
+            for shape in e.hull().shapes() {
+                let l = shape.clone().cholesky().unwrap().l();
+                for j in 0..p.nx() {
+                    for sign in [1.0, -1.0] {
+                        starts.push(l.column(j) * (0.999 * sign));
+                    }
+                }
+            }
+            starts
+        }
+        None => cl.domain().vertices(&p.tol).unwrap(),
+    };
     assert!(
         vertices.len() >= 3,
         "{file}: {} domain vertices",
