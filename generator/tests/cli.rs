@@ -220,8 +220,9 @@ fn sets_rejects_a_destabilising_gain_with_exit_2() {
 #[test]
 fn an_overflowing_gain_is_rejected() {
     let text = std::fs::read_to_string(example("ex2_4.toml")).unwrap();
-    // The second gain of the file is the outer one.
-    let start = text.rfind("gain = [[").unwrap();
+    // The gain of the [outer] table (the file's [[ellipsoid]] tables have gains too).
+    let outer = text.find("[outer]").unwrap();
+    let start = outer + text[outer..].find("gain = [[").unwrap();
     let end = start + text[start..].find('\n').unwrap();
     let text = format!("{}gain = [[1e155, 1e155]]{}", &text[..start], &text[end..]);
     let path = write_tmp("huge-gain.toml", &text);
@@ -1055,7 +1056,7 @@ fn init_writes_a_valid_commented_template() {
 }
 
 /// Bad `[signals]` are refused with the key named: a wrong count, a name that is not an
-/// identifier, a duplicate name, a unit with a quote, outputs without plant.C, and state
+/// identifier, a duplicate name (also one that differs only in case), a unit with a quote, outputs without plant.C, and state
 /// names for an input–output plant.
 #[test]
 fn bad_signals_are_named() {
@@ -1065,6 +1066,11 @@ fn bad_signals_are_named() {
         ("u = [{ name = \"2f\" }]", "signals.u[1].name"),
         (
             "x = [{ name = \"p\" }, { name = \"p\" }]",
+            "signals.x[2].name",
+        ),
+        // Upper-case index constants in the emitted code: names differ without case.
+        (
+            "x = [{ name = \"pos\" }, { name = \"Pos\" }]",
             "signals.x[2].name",
         ),
         (
