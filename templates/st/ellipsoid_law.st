@@ -141,6 +141,9 @@ VAR
     dmu : {{ m.real|real_type }};
     scale : {{ m.real|real_type }};
     res : {{ m.real|real_type }};
+    norm_b : {{ m.real|real_type }};
+    norm_sb : {{ m.real|real_type }};
+    sigma_max2 : {{ m.real|real_type }};
     not_finite : BOOL;
     do_barrier : BOOL;
     do_alone : BOOL;
