@@ -494,3 +494,39 @@ fn truck_region_of_attraction_against_c3() {
     );
     assert!(ratios.iter().all(|r| r.is_finite() && *r > 0.0));
 }
+
+/// `icgen sets --svg` draws the law's invariant ellipsoids E(P_1) … E(P_s), each as a
+/// smooth outline named after its controller and equation.
+#[test]
+fn sets_svg_draws_the_laws_ellipsoids() {
+    let dir = std::env::temp_dir().join(format!("icgen-ellipsoid-svg-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let svg = dir.join("ex4_6.svg");
+    let out = icgen()
+        .args(["sets", "--vertices", "never", "--svg"])
+        .arg(&svg)
+        .arg(example("ex4_6.toml"))
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let picture = std::fs::read_to_string(&svg).unwrap();
+    for name in ["E(P_1) (2.55)", "E(P_2) (2.55)", "E(P_3) (2.55)"] {
+        assert!(
+            picture.contains(&format!(">\n{name}\n</text>")),
+            "no legend {name:?}"
+        );
+    }
+    let outlines = picture
+        .split("<polygon")
+        .skip(1)
+        .filter(|poly| {
+            let end = poly.find("/>").unwrap_or(poly.len());
+            poly[..end].matches(',').count() >= 180
+        })
+        .count();
+    assert!(outlines >= 3, "{outlines} ellipse outlines");
+}

@@ -235,6 +235,9 @@ VAR
     dmu : LREAL;
     scale : LREAL;
     res : LREAL;
+    norm_b : LREAL;
+    norm_sb : LREAL;
+    sigma_max2 : LREAL;
     not_finite : BOOL;
     do_barrier : BOOL;
     do_alone : BOOL;
@@ -330,7 +333,8 @@ END_VAR
  *     i, j, k, a, b, ctl, sk, newton, pass, run_result, alone_j : DINT
  *     s, v, sv, sc, sy, sq, gv, c, head, q, tau, w, ww, cw, factor, denom, coeff, dotv,
  *     decrement, alpha, outer, kr, lo, hi; lam, pad_now, wt, trial, delta, fv, hv,
- *     mu_lambda, slope, tl, tr, tmin, mu, nv, s3, sg, dd, dmu, scale, res : REAL_T
+ *     mu_lambda, slope, tl, tr, tmin, mu, nv, s3, sg, dd, dmu, scale, res, norm_b,
+ *     norm_sb, sigma_max2 : REAL_T
  *     not_finite, do_barrier, do_alone, do_input, do_outside, feasible, positive,
  *     moved, at_centre, finished, found, try_accept : BOOL
  *     xs[NX], y[N1], cand[N1], g[N1], dy[N1], gi[N1], h[N1, N1], r[N_CONTROLLERS, NX],
@@ -383,9 +387,9 @@ ELSE
         s := s + v * v;
     END_FOR;
     sv := s;
-    (* gv := the square root of sv without a library: sv brought into [1/4, 4) by exact
-       powers of two, then six Newton steps from (1 + sv) / 2 (the C's icgen_sqrt); the
-       same statements at every square root below. *)
+    (* gv := the square root of sv without a library: sv brought into [1, 4) by exact
+       powers of two, then three Newton steps from the minimax quadratic c0 + c1 sv +
+       c2 sv^2 (the C's icgen_sqrt); the same statements at every square root below. *)
     IF NOT (sv > 0.0) OR NOT ((sv - sv) = 0.0) THEN
         IF sv = sv AND sv <= 0.0 THEN
             sq := 0.0;
@@ -416,14 +420,14 @@ ELSE
             sc := sc * 2.0;
         END_FOR;
         FOR sk := 0 TO 32 DO
-            IF NOT (sv < 0.25) THEN
+            IF NOT (sv < 1.0) THEN
                 EXIT;
             END_IF;
             sv := sv * 4.0;
             sc := sc * 0.5;
         END_FOR;
-        sy := 0.5 * (1.0 + sv);
-        FOR sk := 0 TO 5 DO
+        sy := 0.5185571295045823 + sv * (0.5260112405011804 + sv * (-0.03954130180070492));
+        FOR sk := 0 TO 2 DO
             sy := 0.5 * (sy + sv / sy);
         END_FOR;
         sq := sy * sc;
@@ -570,14 +574,14 @@ IF do_barrier AND NOT EL_PAIR THEN
                     sc := sc * 2.0;
                 END_FOR;
                 FOR sk := 0 TO 32 DO
-                    IF NOT (sv < 0.25) THEN
+                    IF NOT (sv < 1.0) THEN
                         EXIT;
                     END_IF;
                     sv := sv * 4.0;
                     sc := sc * 0.5;
                 END_FOR;
-                sy := 0.5 * (1.0 + sv);
-                FOR sk := 0 TO 5 DO
+                sy := 0.5185571295045823 + sv * (0.5260112405011804 + sv * (-0.03954130180070492));
+                FOR sk := 0 TO 2 DO
                     sy := 0.5 * (sy + sv / sy);
                 END_FOR;
                 sq := sy * sc;
@@ -654,14 +658,14 @@ IF do_barrier AND NOT EL_PAIR THEN
                 sc := sc * 2.0;
             END_FOR;
             FOR sk := 0 TO 32 DO
-                IF NOT (sv < 0.25) THEN
+                IF NOT (sv < 1.0) THEN
                     EXIT;
                 END_IF;
                 sv := sv * 4.0;
                 sc := sc * 0.5;
             END_FOR;
-            sy := 0.5 * (1.0 + sv);
-            FOR sk := 0 TO 5 DO
+            sy := 0.5185571295045823 + sv * (0.5260112405011804 + sv * (-0.03954130180070492));
+            FOR sk := 0 TO 2 DO
                 sy := 0.5 * (sy + sv / sy);
             END_FOR;
             sq := sy * sc;
@@ -816,14 +820,14 @@ IF do_barrier AND NOT EL_PAIR THEN
                 sc := sc * 2.0;
             END_FOR;
             FOR sk := 0 TO 32 DO
-                IF NOT (sv < 0.25) THEN
+                IF NOT (sv < 1.0) THEN
                     EXIT;
                 END_IF;
                 sv := sv * 4.0;
                 sc := sc * 0.5;
             END_FOR;
-            sy := 0.5 * (1.0 + sv);
-            FOR sk := 0 TO 5 DO
+            sy := 0.5185571295045823 + sv * (0.5260112405011804 + sv * (-0.03954130180070492));
+            FOR sk := 0 TO 2 DO
                 sy := 0.5 * (sy + sv / sy);
             END_FOR;
             sq := sy * sc;
@@ -846,14 +850,117 @@ END_IF;
 IF do_barrier AND EL_PAIR THEN
     finished := FALSE;
     run_result := EL_FAILED;
+    sigma_max2 := 0.0;
     FOR a := 0 TO NX - 1 DO
+        sv := el_sigma[a] * el_sigma[a];
         s := 0.0;
         FOR j := 0 TO NX - 1 DO
             s := s + el_t[a, j] * xs[j];
         END_FOR;
         bv[a] := s;
         sb[a] := el_sigma[a] * bv[a];
+        IF sv > sigma_max2 THEN
+            sigma_max2 := sv;
+        END_IF;
     END_FOR;
+    s := 0.0;
+    FOR j := 0 TO NX - 1 DO
+        s := s + bv[j] * bv[j];
+    END_FOR;
+    sv := s;
+    (* norm_b := the square root of sv (the C's icgen_sqrt). *)
+    IF NOT (sv > 0.0) OR NOT ((sv - sv) = 0.0) THEN
+        IF sv = sv AND sv <= 0.0 THEN
+            sq := 0.0;
+        ELSE
+            sq := sv;
+        END_IF;
+    ELSE
+        sc := 1.0;
+        FOR sk := 0 TO 16 DO
+            IF NOT (sv >= TWO_64) THEN
+                EXIT;
+            END_IF;
+            sv := sv * TWO_M64;
+            sc := sc * TWO_32;
+        END_FOR;
+        FOR sk := 0 TO 17 DO
+            IF NOT (sv < TWO_M64) THEN
+                EXIT;
+            END_IF;
+            sv := sv * TWO_64;
+            sc := sc * TWO_M32;
+        END_FOR;
+        FOR sk := 0 TO 32 DO
+            IF NOT (sv >= 4.0) THEN
+                EXIT;
+            END_IF;
+            sv := sv * 0.25;
+            sc := sc * 2.0;
+        END_FOR;
+        FOR sk := 0 TO 32 DO
+            IF NOT (sv < 1.0) THEN
+                EXIT;
+            END_IF;
+            sv := sv * 4.0;
+            sc := sc * 0.5;
+        END_FOR;
+        sy := 0.5185571295045823 + sv * (0.5260112405011804 + sv * (-0.03954130180070492));
+        FOR sk := 0 TO 2 DO
+            sy := 0.5 * (sy + sv / sy);
+        END_FOR;
+        sq := sy * sc;
+    END_IF;
+    norm_b := sq;
+    s := 0.0;
+    FOR j := 0 TO NX - 1 DO
+        s := s + sb[j] * sb[j];
+    END_FOR;
+    sv := s;
+    (* norm_sb := the square root of sv (the C's icgen_sqrt). *)
+    IF NOT (sv > 0.0) OR NOT ((sv - sv) = 0.0) THEN
+        IF sv = sv AND sv <= 0.0 THEN
+            sq := 0.0;
+        ELSE
+            sq := sv;
+        END_IF;
+    ELSE
+        sc := 1.0;
+        FOR sk := 0 TO 16 DO
+            IF NOT (sv >= TWO_64) THEN
+                EXIT;
+            END_IF;
+            sv := sv * TWO_M64;
+            sc := sc * TWO_32;
+        END_FOR;
+        FOR sk := 0 TO 17 DO
+            IF NOT (sv < TWO_M64) THEN
+                EXIT;
+            END_IF;
+            sv := sv * TWO_64;
+            sc := sc * TWO_M32;
+        END_FOR;
+        FOR sk := 0 TO 32 DO
+            IF NOT (sv >= 4.0) THEN
+                EXIT;
+            END_IF;
+            sv := sv * 0.25;
+            sc := sc * 2.0;
+        END_FOR;
+        FOR sk := 0 TO 32 DO
+            IF NOT (sv < 1.0) THEN
+                EXIT;
+            END_IF;
+            sv := sv * 4.0;
+            sc := sc * 0.5;
+        END_FOR;
+        sy := 0.5185571295045823 + sv * (0.5260112405011804 + sv * (-0.03954130180070492));
+        FOR sk := 0 TO 2 DO
+            sy := 0.5 * (sy + sv / sy);
+        END_FOR;
+        sq := sy * sc;
+    END_IF;
+    norm_sb := sq;
     lam := 0.0;
     pad_now := PAD;
     FOR newton := 1 TO MAX_STEPS DO
@@ -884,57 +991,23 @@ IF do_barrier AND EL_PAIR THEN
                 FOR j := 0 TO NX - 1 DO
                     s := s + vv[j] * vv[j];
                 END_FOR;
-                sv := s;
-                (* nv := the square root of sv (the C's icgen_sqrt). *)
-                IF NOT (sv > 0.0) OR NOT ((sv - sv) = 0.0) THEN
-                    IF sv = sv AND sv <= 0.0 THEN
-                        sq := 0.0;
+                IF s > wt * wt THEN
+                    nv := wt;
+                    (* mu starts at max(0, |Sigma b| / wt - sigma_max^2), a lower bound of the
+                       root (the C's icgen_el_mu_start). *)
+                    dmu := norm_sb / wt - sigma_max2;
+                    IF dmu > 0.0 THEN
+                        mu := dmu;
                     ELSE
-                        sq := sv;
+                        mu := 0.0;
                     END_IF;
-                ELSE
-                    sc := 1.0;
-                    FOR sk := 0 TO 16 DO
-                        IF NOT (sv >= TWO_64) THEN
-                            EXIT;
-                        END_IF;
-                        sv := sv * TWO_M64;
-                        sc := sc * TWO_32;
-                    END_FOR;
-                    FOR sk := 0 TO 17 DO
-                        IF NOT (sv < TWO_M64) THEN
-                            EXIT;
-                        END_IF;
-                        sv := sv * TWO_64;
-                        sc := sc * TWO_M32;
-                    END_FOR;
-                    FOR sk := 0 TO 32 DO
-                        IF NOT (sv >= 4.0) THEN
-                            EXIT;
-                        END_IF;
-                        sv := sv * 0.25;
-                        sc := sc * 2.0;
-                    END_FOR;
-                    FOR sk := 0 TO 32 DO
-                        IF NOT (sv < 0.25) THEN
-                            EXIT;
-                        END_IF;
-                        sv := sv * 4.0;
-                        sc := sc * 0.5;
-                    END_FOR;
-                    sy := 0.5 * (1.0 + sv);
-                    FOR sk := 0 TO 5 DO
-                        sy := 0.5 * (sy + sv / sy);
-                    END_FOR;
-                    sq := sy * sc;
-                END_IF;
-                nv := sq;
-                IF nv > wt THEN
                     FOR k := 0 TO SECULAR_MAX_STEPS - 1 DO
                         s3 := 0.0;
                         FOR i := 0 TO NX - 1 DO
                             sg := el_sigma[i];
-                            vv[i] := sg * bv[i] / (sg * sg + mu);
+                            dd := 1.0 / (sg * sg + mu);
+                            vv[i] := sg * bv[i] * dd;
+                            s3 := s3 + vv[i] * vv[i] * dd;
                         END_FOR;
                         s := 0.0;
                         FOR j := 0 TO NX - 1 DO
@@ -972,14 +1045,14 @@ IF do_barrier AND EL_PAIR THEN
                                 sc := sc * 2.0;
                             END_FOR;
                             FOR sk := 0 TO 32 DO
-                                IF NOT (sv < 0.25) THEN
+                                IF NOT (sv < 1.0) THEN
                                     EXIT;
                                 END_IF;
                                 sv := sv * 4.0;
                                 sc := sc * 0.5;
                             END_FOR;
-                            sy := 0.5 * (1.0 + sv);
-                            FOR sk := 0 TO 5 DO
+                            sy := 0.5185571295045823 + sv * (0.5260112405011804 + sv * (-0.03954130180070492));
+                            FOR sk := 0 TO 2 DO
                                 sy := 0.5 * (sy + sv / sy);
                             END_FOR;
                             sq := sy * sc;
@@ -988,66 +1061,12 @@ IF do_barrier AND EL_PAIR THEN
                         IF NOT (nv > wt) THEN
                             EXIT;
                         END_IF;
-                        FOR i := 0 TO NX - 1 DO
-                            sg := el_sigma[i];
-                            dd := sg * sg + mu;
-                            s3 := s3 + sg * sg * bv[i] * bv[i] / (dd * dd * dd);
-                        END_FOR;
                         dmu := (nv / wt - 1.0) * (nv * nv) / s3;
                         IF NOT (dmu > SECULAR_TOL * mu) THEN
                             EXIT;
                         END_IF;
                         mu := mu + dmu;
                     END_FOR;
-                    s := 0.0;
-                    FOR j := 0 TO NX - 1 DO
-                        s := s + vv[j] * vv[j];
-                    END_FOR;
-                    sv := s;
-                    (* nv := the square root of sv (the C's icgen_sqrt). *)
-                    IF NOT (sv > 0.0) OR NOT ((sv - sv) = 0.0) THEN
-                        IF sv = sv AND sv <= 0.0 THEN
-                            sq := 0.0;
-                        ELSE
-                            sq := sv;
-                        END_IF;
-                    ELSE
-                        sc := 1.0;
-                        FOR sk := 0 TO 16 DO
-                            IF NOT (sv >= TWO_64) THEN
-                                EXIT;
-                            END_IF;
-                            sv := sv * TWO_M64;
-                            sc := sc * TWO_32;
-                        END_FOR;
-                        FOR sk := 0 TO 17 DO
-                            IF NOT (sv < TWO_M64) THEN
-                                EXIT;
-                            END_IF;
-                            sv := sv * TWO_64;
-                            sc := sc * TWO_M32;
-                        END_FOR;
-                        FOR sk := 0 TO 32 DO
-                            IF NOT (sv >= 4.0) THEN
-                                EXIT;
-                            END_IF;
-                            sv := sv * 0.25;
-                            sc := sc * 2.0;
-                        END_FOR;
-                        FOR sk := 0 TO 32 DO
-                            IF NOT (sv < 0.25) THEN
-                                EXIT;
-                            END_IF;
-                            sv := sv * 4.0;
-                            sc := sc * 0.5;
-                        END_FOR;
-                        sy := 0.5 * (1.0 + sv);
-                        FOR sk := 0 TO 5 DO
-                            sy := 0.5 * (sy + sv / sy);
-                        END_FOR;
-                        sq := sy * sc;
-                    END_IF;
-                    nv := sq;
                     IF nv > wt THEN
                         scale := wt / nv;
                         FOR i := 0 TO NX - 1 DO
@@ -1092,122 +1111,26 @@ IF do_barrier AND EL_PAIR THEN
                         sc := sc * 2.0;
                     END_FOR;
                     FOR sk := 0 TO 32 DO
-                        IF NOT (sv < 0.25) THEN
+                        IF NOT (sv < 1.0) THEN
                             EXIT;
                         END_IF;
                         sv := sv * 4.0;
                         sc := sc * 0.5;
                     END_FOR;
-                    sy := 0.5 * (1.0 + sv);
-                    FOR sk := 0 TO 5 DO
+                    sy := 0.5185571295045823 + sv * (0.5260112405011804 + sv * (-0.03954130180070492));
+                    FOR sk := 0 TO 2 DO
                         sy := 0.5 * (sy + sv / sy);
                     END_FOR;
                     sq := sy * sc;
                 END_IF;
                 hv := sq;
             ELSE
-                (* lambda = 0: v = 0, h = |b|, mu lambda = |Sigma b|. *)
+                (* lambda = 0: v = 0, h = |b|, mu lambda = |Sigma b| (computed before the loop). *)
                 FOR a := 0 TO NX - 1 DO
                     vv[a] := 0.0;
                 END_FOR;
-                s := 0.0;
-                FOR j := 0 TO NX - 1 DO
-                    s := s + bv[j] * bv[j];
-                END_FOR;
-                sv := s;
-                (* hv := the square root of sv (the C's icgen_sqrt). *)
-                IF NOT (sv > 0.0) OR NOT ((sv - sv) = 0.0) THEN
-                    IF sv = sv AND sv <= 0.0 THEN
-                        sq := 0.0;
-                    ELSE
-                        sq := sv;
-                    END_IF;
-                ELSE
-                    sc := 1.0;
-                    FOR sk := 0 TO 16 DO
-                        IF NOT (sv >= TWO_64) THEN
-                            EXIT;
-                        END_IF;
-                        sv := sv * TWO_M64;
-                        sc := sc * TWO_32;
-                    END_FOR;
-                    FOR sk := 0 TO 17 DO
-                        IF NOT (sv < TWO_M64) THEN
-                            EXIT;
-                        END_IF;
-                        sv := sv * TWO_64;
-                        sc := sc * TWO_M32;
-                    END_FOR;
-                    FOR sk := 0 TO 32 DO
-                        IF NOT (sv >= 4.0) THEN
-                            EXIT;
-                        END_IF;
-                        sv := sv * 0.25;
-                        sc := sc * 2.0;
-                    END_FOR;
-                    FOR sk := 0 TO 32 DO
-                        IF NOT (sv < 0.25) THEN
-                            EXIT;
-                        END_IF;
-                        sv := sv * 4.0;
-                        sc := sc * 0.5;
-                    END_FOR;
-                    sy := 0.5 * (1.0 + sv);
-                    FOR sk := 0 TO 5 DO
-                        sy := 0.5 * (sy + sv / sy);
-                    END_FOR;
-                    sq := sy * sc;
-                END_IF;
-                hv := sq;
-                s := 0.0;
-                FOR j := 0 TO NX - 1 DO
-                    s := s + sb[j] * sb[j];
-                END_FOR;
-                sv := s;
-                (* mu_lambda := the square root of sv (the C's icgen_sqrt). *)
-                IF NOT (sv > 0.0) OR NOT ((sv - sv) = 0.0) THEN
-                    IF sv = sv AND sv <= 0.0 THEN
-                        sq := 0.0;
-                    ELSE
-                        sq := sv;
-                    END_IF;
-                ELSE
-                    sc := 1.0;
-                    FOR sk := 0 TO 16 DO
-                        IF NOT (sv >= TWO_64) THEN
-                            EXIT;
-                        END_IF;
-                        sv := sv * TWO_M64;
-                        sc := sc * TWO_32;
-                    END_FOR;
-                    FOR sk := 0 TO 17 DO
-                        IF NOT (sv < TWO_M64) THEN
-                            EXIT;
-                        END_IF;
-                        sv := sv * TWO_64;
-                        sc := sc * TWO_M32;
-                    END_FOR;
-                    FOR sk := 0 TO 32 DO
-                        IF NOT (sv >= 4.0) THEN
-                            EXIT;
-                        END_IF;
-                        sv := sv * 0.25;
-                        sc := sc * 2.0;
-                    END_FOR;
-                    FOR sk := 0 TO 32 DO
-                        IF NOT (sv < 0.25) THEN
-                            EXIT;
-                        END_IF;
-                        sv := sv * 4.0;
-                        sc := sc * 0.5;
-                    END_FOR;
-                    sy := 0.5 * (1.0 + sv);
-                    FOR sk := 0 TO 5 DO
-                        sy := 0.5 * (sy + sv / sy);
-                    END_FOR;
-                    sq := sy * sc;
-                END_IF;
-                mu_lambda := sq;
+                hv := norm_b;
+                mu_lambda := norm_sb;
             END_IF;
             try_accept := pass = 2;
             IF pass = 1 THEN
@@ -1288,14 +1211,14 @@ IF do_barrier AND EL_PAIR THEN
                         sc := sc * 2.0;
                     END_FOR;
                     FOR sk := 0 TO 32 DO
-                        IF NOT (sv < 0.25) THEN
+                        IF NOT (sv < 1.0) THEN
                             EXIT;
                         END_IF;
                         sv := sv * 4.0;
                         sc := sc * 0.5;
                     END_FOR;
-                    sy := 0.5 * (1.0 + sv);
-                    FOR sk := 0 TO 5 DO
+                    sy := 0.5185571295045823 + sv * (0.5260112405011804 + sv * (-0.03954130180070492));
+                    FOR sk := 0 TO 2 DO
                         sy := 0.5 * (sy + sv / sy);
                     END_FOR;
                     sq := sy * sc;
@@ -1345,14 +1268,14 @@ IF do_barrier AND EL_PAIR THEN
                         sc := sc * 2.0;
                     END_FOR;
                     FOR sk := 0 TO 32 DO
-                        IF NOT (sv < 0.25) THEN
+                        IF NOT (sv < 1.0) THEN
                             EXIT;
                         END_IF;
                         sv := sv * 4.0;
                         sc := sc * 0.5;
                     END_FOR;
-                    sy := 0.5 * (1.0 + sv);
-                    FOR sk := 0 TO 5 DO
+                    sy := 0.5185571295045823 + sv * (0.5260112405011804 + sv * (-0.03954130180070492));
+                    FOR sk := 0 TO 2 DO
                         sy := 0.5 * (sy + sv / sy);
                     END_FOR;
                     sq := sy * sc;
@@ -1435,14 +1358,14 @@ IF do_barrier THEN
                     sc := sc * 2.0;
                 END_FOR;
                 FOR sk := 0 TO 32 DO
-                    IF NOT (sv < 0.25) THEN
+                    IF NOT (sv < 1.0) THEN
                         EXIT;
                     END_IF;
                     sv := sv * 4.0;
                     sc := sc * 0.5;
                 END_FOR;
-                sy := 0.5 * (1.0 + sv);
-                FOR sk := 0 TO 5 DO
+                sy := 0.5185571295045823 + sv * (0.5260112405011804 + sv * (-0.03954130180070492));
+                FOR sk := 0 TO 2 DO
                     sy := 0.5 * (sy + sv / sy);
                 END_FOR;
                 sq := sy * sc;

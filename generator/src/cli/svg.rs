@@ -158,6 +158,14 @@ pub fn set_layers(p: &Problem, s: &ProblemSets, axes: (usize, usize)) -> Result<
     if let Some(z) = &s.mrpi {
         layers.push(layer("minimal RPI (outer)", &z.set)?);
     }
+    // The invariant ellipsoids of an interpolation over ellipsoids (its domain is their
+    // convex hull).
+    for (i, e) in s.ellipsoids.iter().enumerate() {
+        layers.push(Layer {
+            name: format!("E(P_{}) ({})", i + 1, e.equation()),
+            points: crate::plot::ellipse_outline(&e.p, axes),
+        });
+    }
     for d in &s.designs {
         let name = format!("E(P) of {} ({})", d.key, d.kind.equation());
         layers.push(Layer {
