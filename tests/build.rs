@@ -389,6 +389,13 @@ fn variants() -> Vec<(&'static str, &'static str, Edits)> {
             "ex5_5_full",
             vec![("law.iss.structure", Value::String("full".into()))],
         ),
+        // An operating point: the entry point in absolute signals of an implicit law
+        // (with a workspace); two_tanks itself is explicit.
+        (
+            "two_tanks",
+            "two_tanks_implicit",
+            vec![("law.explicit", Value::Boolean(false))],
+        ),
         // The two-level coefficient lies in [0, 2] (1 + c_1* on the outer level) and is
         // emitted as it is.
         (
@@ -1002,7 +1009,7 @@ fn main() {
         .header(wrapper_path.display().to_string())
         .clang_arg(format!("-I{}", kernel_tests.display()))
         .allowlist_function(
-            ".*_eval(_coefficient|_detail)?|.*_workspace_init|.*_step|.*_history_(init|set_input)|icgen_kernel_test_.*|icgen_lp_test_.*|icgen_qp_test_.*",
+            ".*_eval(_coefficient|_detail|_absolute)?|.*_workspace_init|.*_step|.*_history_(init|set_input)|icgen_kernel_test_.*|icgen_lp_test_.*|icgen_qp_test_.*",
         )
         .allowlist_type(".*_real|.*_workspace|.*_history")
         .derive_default(true)

@@ -114,4 +114,6 @@ int {{ m.prefix }}_eval_detail(const {{ m.prefix }}_real x[{{ m.macro_prefix }}_
         *steps = n;
     }
     return status;
-}
+}{%- if let Some(op) = m.operating_point %}
+{% include "c/operating_point.c" %}
+{%- endif %}

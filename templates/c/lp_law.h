@@ -66,6 +66,8 @@ int {{ m.prefix }}_eval_coefficient(const {{ m.prefix }}_real x[{{ m.macro_prefi
 
 {%- if let Some(of) = m.output_feedback %}
 {% include "c/output_feedback.h" %}
+{%- endif %}{%- if let Some(op) = m.operating_point %}
+{% include "c/operating_point.h" %}
 {%- endif %}
 
 #ifdef __cplusplus

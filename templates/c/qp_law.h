@@ -75,6 +75,8 @@ int {{ m.prefix }}_eval(const {{ m.prefix }}_real x[{{ m.macro_prefix }}_NX], {{
 
 {%- if let Some(of) = m.output_feedback %}
 {% include "c/output_feedback.h" %}
+{%- endif %}{%- if let Some(op) = m.operating_point %}
+{% include "c/operating_point.h" %}
 {%- endif %}
 
 #ifdef __cplusplus

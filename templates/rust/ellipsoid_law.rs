@@ -118,6 +118,8 @@ pub fn eval(x: &[Real; NX]) -> (Status, [Real; NU]) {
 #[must_use]
 pub fn eval_detail(x: &[Real; NX]) -> Evaluation {
     el_evaluate(x)
-}
+}{%- if let Some(op) = m.operating_point %}
+{% include "rust/operating_point.rs" %}
+{%- endif %}
 
 {{ kernel }}

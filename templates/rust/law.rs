@@ -145,6 +145,8 @@ pub fn eval_with_coefficient(x: &[Real; NX]) -> (Status, [Real; NU], Real) {
 
 {%- if let Some(of) = m.output_feedback %}
 {% include "rust/output_feedback.rs" %}
+{%- endif %}{%- if let Some(op) = m.operating_point %}
+{% include "rust/operating_point.rs" %}
 {%- endif %}
 
 {{ kernel }}

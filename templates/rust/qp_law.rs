@@ -168,6 +168,8 @@ pub fn eval(x: &[Real; NX], ws: &mut Workspace) -> (Status, [Real; NU]) {
 
 {%- if let Some(of) = m.output_feedback %}
 {% include "rust/output_feedback.rs" %}
+{%- endif %}{%- if let Some(op) = m.operating_point %}
+{% include "rust/operating_point.rs" %}
 {%- endif %}
 
 {{ kernel }}

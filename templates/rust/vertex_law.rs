@@ -111,6 +111,8 @@ pub fn eval_with_coefficient(x: &[Real; NX], ws: &mut Workspace) -> (Status, [Re
 
 {%- if let Some(of) = m.output_feedback %}
 {% include "rust/output_feedback.rs" %}
+{%- endif %}{%- if let Some(op) = m.operating_point %}
+{% include "rust/operating_point.rs" %}
 {%- endif %}
 
 {{ kernel }}

@@ -223,6 +223,22 @@ pub fn summary(p: &Problem) -> Result<String, Error> {
             }
         );
     }
+    if let Some(op) = &p.operating_point {
+        let list = |v: &nalgebra::DVector<f64>| {
+            let parts: Vec<String> = v.iter().map(|e| crate::text::significant(*e, 6)).collect();
+            format!("[{}]", parts.join(", "))
+        };
+        s += &format!(
+            "  operating point: x_eq = {}, u_eq = {} ({}); the constraints below are deviations from it\n",
+            list(&op.x),
+            list(&op.u),
+            match op.model {
+                crate::spec::OperatingModel::Deviation => "A and B act on deviations",
+                crate::spec::OperatingModel::Absolute =>
+                    "A and B act on absolute signals; an equilibrium of every model vertex",
+            }
+        );
+    }
     if let Some(r) = &p.realisation {
         s += &realisation(r, p.system.x(), &p.tol)?;
     }

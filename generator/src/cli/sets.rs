@@ -51,6 +51,17 @@ pub fn sets(
         p.name,
         fmt_row_matrix(&s.inner_gain)
     );
+    if let Some(op) = &p.operating_point {
+        let list = |v: &nalgebra::DVector<f64>| {
+            let parts: Vec<String> = v.iter().map(|e| crate::text::significant(*e, 6)).collect();
+            format!("[{}]", parts.join(", "))
+        };
+        text += &format!(
+            "(every set in deviations from the operating point x_eq = {}, u_eq = {}: add x_eq for absolute states)\n",
+            list(&op.x),
+            list(&op.u)
+        );
+    }
     text += &listing(
         &format!(
             "Ω_max ({})",

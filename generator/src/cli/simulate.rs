@@ -9,7 +9,7 @@
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-use nalgebra::DMatrix;
+use nalgebra::{DMatrix, DVector};
 
 use super::CliError;
 use crate::control::{LawError, OuterLaw, ProblemLaw};
@@ -110,7 +110,17 @@ impl Prepared {
     fn run(&self, x0: &[f64], o: &Options<'_>) -> Result<(Trajectory, EvaluationTimes), Error> {
         let cl = ClosedLoop::try_new(&self.p, &self.sets, &self.law, o.form)?;
         cl.run_timed(x0, o.steps, o.seed).map_err(|e| match e {
-            SimError::InitialState(m) => Error::from(CliError::usage("--x0", &m)),
+            SimError::InitialState(m) => Error::from(CliError::usage(
+                "--x0",
+                &match &self.p.operating_point {
+                    // The law's domain and x0 are compared as deviations.
+                    Some(op) => format!(
+                        "{m} (the state is x0 - x_eq, x_eq = {})",
+                        fmt_vec(op.x.as_slice())
+                    ),
+                    None => m,
+                },
+            )),
             e => e.into(),
         })
     }
@@ -222,7 +232,9 @@ pub fn simulate(path: &Path, o: &Options<'_>, out: &mut dyn Write) -> Result<(),
     let run = Prepared::load(path, o.form)?;
     let p = &run.p;
     let x0 = parse_x0(o.x0, p.nx())?;
-    let (t, times) = run.run(&x0, o)?;
+    // The run is in deviations (costs and settling read them); the CSV and the picture
+    // are in absolute signals.
+    let (t, times) = run.run(&deviation_of(p, &x0), o)?;
 
     let mut s = run
         .note
@@ -349,10 +361,14 @@ pub fn simulate(path: &Path, o: &Options<'_>, out: &mut dyn Write) -> Result<(),
     let _ = out.write_all(s.as_bytes());
 
     if let Some(target) = o.csv {
-        write(target, &t.to_csv_named(&p.signals))?;
+        write(
+            target,
+            &absolute_trajectory(p, t.clone()).to_csv_named(&p.signals),
+        )?;
     }
     if let Some(target) = o.svg {
-        write(target, &svg(p, &run.sets, &run.law, &t)?)?;
+        let absolute = absolute_trajectory(p, t.clone());
+        write(target, &svg(p, &run.sets, &run.law, &absolute)?)?;
     }
     if !t.admissible() {
         return Err(CliError::ClosedLoopViolations {
@@ -426,7 +442,7 @@ pub fn compare(
             }
         }
         let x0 = parse_x0(o.x0, run.p.nx()).map_err(|e| at(e.into()))?;
-        let (t, times) = run.run(&x0, o).map_err(at)?;
+        let (t, times) = run.run(&deviation_of(&run.p, &x0), o).map_err(at)?;
         runs.push((path.clone(), run, t, times));
     }
     let (first_path, first, first_t, _) = &runs[0];
@@ -501,8 +517,16 @@ pub fn compare(
     s += "(per-step times: the law's evaluation in process, domain check included)\n";
     let _ = out.write_all(s.as_bytes());
 
-    let named: Vec<(String, &Trajectory)> =
-        runs.iter().map(|(p, _, t, _)| (law_name(p), t)).collect();
+    // The CSV and the picture in absolute signals (with an operating point).
+    let absolute: Vec<Trajectory> = runs
+        .iter()
+        .map(|(_, run, t, _)| absolute_trajectory(&run.p, t.clone()))
+        .collect();
+    let named: Vec<(String, &Trajectory)> = runs
+        .iter()
+        .zip(&absolute)
+        .map(|((p, _, _, _), t)| (law_name(p), t))
+        .collect();
     if let Some(target) = o.csv {
         let mut doc = String::new();
         let signals = &runs[0].1.p.signals;
@@ -572,13 +596,13 @@ fn comparison_plot(
         for (path, run, _, _) in runs {
             layers.push(Layer::from_vertices(
                 &format!("domain of {}", law_name(path)),
-                &run.law.domain(&run.p).vertices(&run.p.tol)?,
+                &absolute_vertices(&run.p, run.law.domain(&run.p).vertices(&run.p.tol)?),
                 (0, 1),
             ));
         }
         layers.push(Layer::from_vertices(
             "Ω_max",
-            &first.sets.omega_max.set.vertices(&first.p.tol)?,
+            &absolute_vertices(&first.p, first.sets.omega_max.set.vertices(&first.p.tol)?),
             (0, 1),
         ));
     }
@@ -597,12 +621,56 @@ fn comparison_plot(
     )?)
 }
 
-/// The X and U limits of the time panels.
+/// The X and U limits of the time panels (absolute with an operating point).
 fn panel_limits(p: &crate::Problem) -> Result<PanelLimits, Error> {
+    let mut x = super::svg::limits(p.system.x(), "X", &p.tol)?;
+    let mut u = super::svg::limits(p.system.u(), "U", &p.tol)?;
+    if let Some(op) = &p.operating_point {
+        for (limits, eq) in [(&mut x, &op.x), (&mut u, &op.u)] {
+            for (interval, e) in limits.intervals.iter_mut().zip(eq.iter()) {
+                *interval = (interval.0 + e, interval.1 + e);
+            }
+        }
+    }
     Ok(PanelLimits {
-        x: Some(super::svg::limits(p.system.x(), "X", &p.tol)?),
-        u: Some(super::svg::limits(p.system.u(), "U", &p.tol)?),
+        x: Some(x),
+        u: Some(u),
     })
+}
+
+/// x0 as icgen computes with it: the deviation from the operating point (x0 itself
+/// without one).
+fn deviation_of(p: &crate::Problem, x0: &[f64]) -> Vec<f64> {
+    match &p.operating_point {
+        Some(op) => x0.iter().zip(op.x.iter()).map(|(x, e)| x - e).collect(),
+        None => x0.to_vec(),
+    }
+}
+
+/// The trajectory in absolute signals (x + x_eq, u + u_eq) with an operating point, for
+/// the report, the CSV and the pictures; the violation counts and c* are unchanged.
+fn absolute_trajectory(p: &crate::Problem, mut t: Trajectory) -> Trajectory {
+    if let Some(op) = &p.operating_point {
+        for x in &mut t.x {
+            for (xi, e) in x.iter_mut().zip(op.x.iter()) {
+                *xi += e;
+            }
+        }
+        for u in &mut t.u {
+            for (ui, e) in u.iter_mut().zip(op.u.iter()) {
+                *ui += e;
+            }
+        }
+    }
+    t
+}
+
+/// The vertices of a set of deviations, drawn in absolute signals.
+fn absolute_vertices(p: &crate::Problem, vertices: Vec<DVector<f64>>) -> Vec<DVector<f64>> {
+    match &p.operating_point {
+        Some(op) => vertices.into_iter().map(|v| v + &op.x).collect(),
+        None => vertices,
+    }
 }
 
 fn svg(
@@ -624,12 +692,12 @@ fn svg(
         };
         layers.push(Layer::from_vertices(
             &name,
-            &law.domain(p).vertices(&p.tol)?,
+            &absolute_vertices(p, law.domain(p).vertices(&p.tol)?),
             (0, 1),
         ));
         layers.push(Layer::from_vertices(
             "Ω_max",
-            &sets.omega_max.set.vertices(&p.tol)?,
+            &absolute_vertices(p, sets.omega_max.set.vertices(&p.tol)?),
             (0, 1),
         ));
     }

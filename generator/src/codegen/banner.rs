@@ -76,6 +76,16 @@ fn plant_lines(p: &Problem, s: &mut Vec<String>) {
         }
         s.push(line);
     }
+    if let Some(op) = &p.operating_point {
+        s.push(format!(
+            "Operating point: x_eq = {}, u_eq = {} (law.toml's [operating_point]). Everything below and \
+             every entry point but {}_eval_absolute (C; Rust: eval_absolute) is in deviations \
+             x - x_eq, u - u_eq; the Structured Text function block takes and returns deviations too.",
+            vector(&op.x),
+            vector(&op.u),
+            p.codegen.prefix
+        ));
+    }
     s.push("Constraints:".into());
     set_lines("X (state)", p.system.x(), s);
     match p.system.u_box() {

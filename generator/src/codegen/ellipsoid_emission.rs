@@ -139,6 +139,8 @@ pub struct EllipsoidEmission {
     pub banner: Vec<String>,
     /// The index constants of the named signals (empty without `[signals]`).
     pub signal_indices: Vec<super::SignalIndex>,
+    /// The entry point in absolute signals, with `[operating_point]`.
+    pub operating_point: Option<super::OperatingPointEmission>,
     /// Bytes of the tables.
     pub table_bytes: usize,
 }
@@ -341,6 +343,7 @@ impl EllipsoidEmission {
             stack_bytes,
             banner: Vec::new(),
             signal_indices: super::signal_indices(p),
+            operating_point: super::OperatingPointEmission::of(p, false)?,
             table_bytes: 0,
         };
         let entries = m.real_entries();

@@ -200,6 +200,8 @@ pub struct Emission {
     pub banner: Vec<String>,
     /// The index constants of the named signals (empty without `[signals]`).
     pub signal_indices: Vec<super::SignalIndex>,
+    /// The entry point in absolute signals, with `[operating_point]`.
+    pub operating_point: Option<super::OperatingPointEmission>,
     /// Bytes of all emitted tables in the chosen real and index types.
     pub table_bytes: usize,
 }
@@ -350,6 +352,7 @@ impl Emission {
             coefficient_max: l.kind.coefficient_max(),
             banner: Vec::new(),
             signal_indices: super::signal_indices(p),
+            operating_point: super::OperatingPointEmission::of(p, false)?,
             table_bytes: 0,
         };
         m.check_representable()?;

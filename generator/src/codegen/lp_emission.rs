@@ -141,6 +141,8 @@ pub struct LpEmission {
     pub banner: Vec<String>,
     /// The index constants of the named signals (empty without `[signals]`).
     pub signal_indices: Vec<super::SignalIndex>,
+    /// The entry point in absolute signals, with `[operating_point]`.
+    pub operating_point: Option<super::OperatingPointEmission>,
     /// Bytes of the tables.
     pub table_bytes: usize,
 }
@@ -368,6 +370,7 @@ impl LpEmission {
             workspace_bytes,
             banner: Vec::new(),
             signal_indices: super::signal_indices(p),
+            operating_point: super::OperatingPointEmission::of(p, true)?,
             table_bytes: 0,
         };
         m.check_finite()?;
@@ -511,6 +514,7 @@ impl LpEmission {
             vertex_outer: Some(v),
             banner: Vec::new(),
             signal_indices: super::signal_indices(p),
+            operating_point: super::OperatingPointEmission::of(p, true)?,
             table_bytes: 0,
         };
         m.check_finite()?;

@@ -147,6 +147,8 @@ pub struct QpEmission {
     pub banner: Vec<String>,
     /// The index constants of the named signals (empty without `[signals]`).
     pub signal_indices: Vec<super::SignalIndex>,
+    /// The entry point in absolute signals, with `[operating_point]`.
+    pub operating_point: Option<super::OperatingPointEmission>,
     /// Bytes of the tables.
     pub table_bytes: usize,
 }
@@ -429,6 +431,7 @@ impl QpEmission {
             workspace_bytes,
             banner: Vec::new(),
             signal_indices: super::signal_indices(p),
+            operating_point: super::OperatingPointEmission::of(p, true)?,
             table_bytes: 0,
         };
         let entries = m.real_entries();

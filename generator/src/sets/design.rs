@@ -462,6 +462,14 @@ impl ProblemSets {
             sets.insert("controllers".into(), Value::Array(list));
         }
         let mut doc = json!({ "state_dim": self.state_dim, "sets": Value::Object(sets), "notes": self.notes });
+        if let Some(op) = &p.operating_point {
+            // Every set above is in deviations x - x_eq (u - u_eq for U).
+            doc["operating_point"] = json!({
+                "x": op.x.as_slice(),
+                "u": op.u.as_slice(),
+                "model": op.model,
+            });
+        }
         if let Some(r) = &p.realisation {
             let x = &p.system.x();
             doc["realisation"] = json!({

@@ -30,6 +30,7 @@ mod check;
 mod controllers;
 mod designs;
 mod error;
+mod operating_point;
 mod plant;
 mod problem;
 pub mod raw;
@@ -43,6 +44,7 @@ use serde::Deserialize;
 
 pub(crate) use error::render as render_key_message;
 pub use error::SpecError;
+pub use operating_point::{OperatingModel, OperatingPoint};
 pub use problem::{
     CodegenSettings, EllipsoidDesign, EllipsoidDesignKind, EllipsoidSettings, InnerController,
     IssSettings, LawKind, LawSettings, OutOfDomain, OuterController, Problem, QpController, Real,

@@ -49,6 +49,10 @@ pub struct Problem {
     pub ellipsoids: Vec<EllipsoidSettings>,
     /// The ellipsoidal designs of Ch. 2 to report (`[[ellipsoid]]`, in file order).
     pub ellipsoid_designs: Vec<EllipsoidDesign>,
+    /// The operating point (`[operating_point]`), when given: the file's constraints were
+    /// absolute and [`Problem::system`] holds them as deviations from it. In the file's
+    /// units (the computing stages never read it; simulation and emission do).
+    pub operating_point: Option<super::OperatingPoint>,
     /// The law to build.
     pub law: LawSettings,
     /// Options of the emitted code.
@@ -114,6 +118,7 @@ impl Rescale for Problem {
                 .map(|d| d.rescale(s))
                 .collect(),
             signals: self.signals.clone(),
+            operating_point: self.operating_point.clone(),
             outer: self.outer.as_ref().map(|o| match o {
                 OuterController::Saturated {
                     gain,

@@ -41,6 +41,23 @@ pub struct LawFile {
     pub tolerances: Option<RawTolerances>,
     /// `[signals]`: names and units of the states, inputs and outputs. Optional.
     pub signals: Option<RawSignals>,
+    /// `[operating_point]`: the equilibrium the plant runs at, in absolute signals; with
+    /// it `[constraints]` and `codegen.safe_input` are absolute. Optional.
+    pub operating_point: Option<RawOperatingPoint>,
+}
+
+/// `[operating_point]`: `x` (x_eq), `u` (u_eq) and what the plant matrices act on.
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct RawOperatingPoint {
+    /// `x`: the operating state x_eq, one number per state.
+    pub x: Vec<f64>,
+    /// `u`: the operating input u_eq, one number per input.
+    pub u: Vec<f64>,
+    /// `model`: `"deviation"` (default: A, B act on x - x_eq and u - u_eq, as a
+    /// linearisation does) or `"absolute"` (A, B act on the absolute signals; then
+    /// x_eq = A_i x_eq + B_i u_eq is checked at every model vertex).
+    pub model: Option<String>,
 }
 
 /// `[signals]`: `x`, `u` and `y`, each a list of `{ name, unit }`, one per component.

@@ -5,12 +5,13 @@ use nalgebra::{DMatrix, DVector};
 use super::check::{bounded, c_identifier, finite, to_vector};
 use super::controllers::{ellipsoid_settings, inner, iss, law, outer, qp_controllers};
 use super::error::{invalid, missing, numerical, SpecError};
+use super::operating_point::{deviation_set, operating_point, OperatingPoint};
 use super::plant::plant;
 use super::problem::{
     CodegenSettings, InnerController, LawKind, OutOfDomain, OuterController, Problem, QpController,
     Real,
 };
-use super::raw::{LawFile, RawCodegen, RawTolerances};
+use super::raw::{LawFile, RawCodegen, RawConstraints, RawTolerances};
 use super::sets::set;
 use crate::geometry::{GeometryError, Polytope};
 use crate::model::{
@@ -38,10 +39,20 @@ impl TryFrom<&LawFile> for Problem {
 
         let plant = plant(&file.plant, file.constraints.w.is_some())?;
         let (nx, nu) = (plant.nx, plant.nu);
+        let operating_point = file
+            .operating_point
+            .as_ref()
+            .map(|raw| operating_point(raw, nx, nu, &plant.model, plant.realisation.is_some()))
+            .transpose()?;
+        // From here on the constraints are deviations from the operating point.
+        let constraints = match &operating_point {
+            Some(op) => deviation_constraints(&file.constraints, op, plant.c.as_ref())?,
+            None => file.constraints.clone(),
+        };
 
         let (u, u_box) = set(
             "constraints.u",
-            &file.constraints.u,
+            &constraints.u,
             nu,
             if plant.realisation.is_some() {
                 "the input dimension: columns of plant.io.N"
@@ -55,7 +66,7 @@ impl TryFrom<&LawFile> for Problem {
 
         let x = match &plant.realisation {
             Some(r) => realised_state_constraints(r, file, &u, &tol)?,
-            None => state_constraints(file, nx, plant.c.as_ref(), &tol)?,
+            None => state_constraints(&constraints, nx, plant.c.as_ref(), &tol)?,
         };
         let x_extent = bounded("constraints.x", &x, "x", &tol)?;
 
@@ -209,7 +220,14 @@ impl TryFrom<&LawFile> for Problem {
         };
         let signals =
             super::signals::signals(file.signals.as_ref(), nx, nu, ny, realisation.is_none())?;
-        let codegen = codegen(file.codegen.as_ref(), &file.name, nu, system.u(), &tol)?;
+        let codegen = codegen(
+            file.codegen.as_ref(),
+            &file.name,
+            nu,
+            system.u(),
+            operating_point.as_ref(),
+            &tol,
+        )?;
         if codegen.emit_coefficient && matches!(law.kind, LawKind::Mpc { .. }) {
             return Err(invalid(
                 "codegen.emit_coefficient",
@@ -256,6 +274,7 @@ impl TryFrom<&LawFile> for Problem {
             iss,
             ellipsoids,
             ellipsoid_designs,
+            operating_point,
             law,
             codegen,
             tol,
@@ -264,15 +283,42 @@ impl TryFrom<&LawFile> for Problem {
     }
 }
 
+/// `[constraints]` in deviations from the operating point: X, U and Y shifted (Y by
+/// y_eq = C x_eq), W as written.
+fn deviation_constraints(
+    raw: &RawConstraints,
+    op: &OperatingPoint,
+    c: Option<&DMatrix<f64>>,
+) -> Result<RawConstraints, SpecError> {
+    let shift =
+        |key: &str, set: &Option<super::raw::RawSet>, point: &DVector<f64>, point_key: &str| {
+            set.as_ref()
+                .map(|s| deviation_set(key, s, point, point_key))
+                .transpose()
+        };
+    let y = match (c, &raw.y) {
+        (Some(c), Some(_)) if c.ncols() == op.x.len() => {
+            shift("constraints.y", &raw.y, &(c * &op.x), "C·operating_point.x")?
+        }
+        _ => raw.y.clone(),
+    };
+    Ok(RawConstraints {
+        x: shift("constraints.x", &raw.x, &op.x, "operating_point.x")?,
+        u: deviation_set("constraints.u", &raw.u, &op.u, "operating_point.u")?,
+        w: raw.w.clone(),
+        y,
+    })
+}
+
 /// X of a state-space plant: `constraints.x` with the output constraints
 /// `F_y C x <= g_y` of `constraints.y` folded in.
 fn state_constraints(
-    file: &LawFile,
+    constraints: &RawConstraints,
     nx: usize,
     c: Option<&DMatrix<f64>>,
     tol: &Tol,
 ) -> Result<Polytope, SpecError> {
-    let rx = file.constraints.x.as_ref().ok_or_else(|| {
+    let rx = constraints.x.as_ref().ok_or_else(|| {
         missing(
             "constraints.x",
             "a state-space plant needs the state constraint set; add x = { lower = [...], upper = [...] }",
@@ -286,7 +332,7 @@ fn state_constraints(
         "x",
         tol,
     )?;
-    if let Some(ry) = &file.constraints.y {
+    if let Some(ry) = &constraints.y {
         let c = c.ok_or_else(|| {
             missing(
                 "constraints.y",
@@ -488,6 +534,7 @@ fn codegen(
     name: &str,
     nu: usize,
     u: &Polytope,
+    operating_point: Option<&OperatingPoint>,
     tol: &Tol,
 ) -> Result<CodegenSettings, SpecError> {
     let default = RawCodegen {
@@ -535,6 +582,11 @@ fn codegen(
                 nu,
                 "the input dimension: columns of plant.B",
             )?;
+            // Given in absolute values with an operating point; U is in deviations.
+            let s = match operating_point {
+                Some(op) => s - &op.u,
+                None => s,
+            };
             if !u.contains_point(&s, tol) {
                 return Err(invalid(
                     "codegen.safe_input",
