@@ -730,7 +730,8 @@ fn reports_read_as_written_by_hand() {
     assert!(!stdout.contains("+ -"), "{stdout}");
     assert!(!stdout.contains("-0.0000"), "{stdout}");
     assert!(stdout.contains("x - "), "{stdout}");
-    assert!(stdout.contains("<= 0 where the law holds"), "{stdout}");
+    // The margins are slacks: the text must say which sign is good, and say it right.
+    assert!(stdout.contains(">= 0 where the law holds"), "{stdout}");
     let out = icgen()
         .arg("simulate")
         .arg(example("ex5_2.toml"))

@@ -35,9 +35,11 @@ fn every_example_names_its_book_reference() {
     for f in example_files() {
         let text = std::fs::read_to_string(&f).unwrap();
         let header: String = text.lines().take_while(|l| l.starts_with('#')).collect();
+        // An example of a feature the book has no example for says so instead.
+        let from_book = header.contains("Example") && header.contains("Sect.");
         assert!(
-            header.contains("Example") && header.contains("Sect."),
-            "{}: the comment header must cite the book's example and section",
+            from_book || header.contains("Not from the book"),
+            "{}: the comment header must cite the book's example and section (or say \"Not from the book\")",
             f.display()
         );
     }

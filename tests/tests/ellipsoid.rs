@@ -51,7 +51,7 @@ struct Reference {
 fn reference(toml: &'static str) -> &'static Reference {
     static CACHE: OnceLock<Mutex<HashMap<&'static str, &'static Reference>>> = OnceLock::new();
     let mut cache = CACHE.get_or_init(Default::default).lock().unwrap();
-    *cache.entry(toml).or_insert_with(|| {
+    cache.entry(toml).or_insert_with(|| {
         let problem = load_problem(Path::new(toml)).unwrap();
         let sets = ProblemSets::compute(&problem, &Silent).unwrap();
         let l = ProblemLaw::compute(&problem, &sets).unwrap();

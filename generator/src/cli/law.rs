@@ -222,7 +222,7 @@ fn uncertified(c: &Certificate) -> Error {
 
 fn certificate_text(c: &Certificate) -> String {
     let mut s = format!(
-        "certificate: {} ({} vertex checks; worst input margin {:.3e}, worst domain margin {:.3e}: the largest excess of an input over U and of a successor over the domain, <= 0 where the law holds{})\n",
+        "certificate: {} ({} vertex checks; worst input margin {:.3e}, worst domain margin {:.3e}: the least slack of an input inside U and of a successor inside the domain, >= 0 where the law holds up to rounding, negative where it is violated{})\n",
         if c.holds() { "holds" } else { "FAILS" },
         c.checks,
         c.input_margin,

@@ -148,11 +148,14 @@ fn inner(tables: &PairTables, b: &DVector<f64>, lambda: f64, mu_start: f64) -> I
                 s3 += v[i] * v[i] * inv;
             }
             nv = v.norm();
-            if !(nv > lambda) {
+            // Written so that a NaN stops the iteration too.
+            let outside = nv > lambda;
+            if !outside {
                 break;
             }
             let step = (nv / lambda - 1.0) * (nv * nv) / s3;
-            if !(step > PAIR_SECULAR_TOL * mu) {
+            let moves = step > PAIR_SECULAR_TOL * mu;
+            if !moves {
                 break;
             }
             mu += step;
@@ -228,7 +231,8 @@ pub(crate) fn pair_decompose(
             if bound > PAIR_INFEASIBLE_MARGIN {
                 return Err(SolverError::Infeasible);
             }
-            if !(slope < 0.0) {
+            let descends = slope < 0.0;
+            if !descends {
                 return Err(SolverError::Numerical {
                     status: "the weight's function touches zero within the margin (x on \
                              the hull's boundary)"
