@@ -2,10 +2,11 @@
 #   make run    runs the main job on a shipped example
 #   make test   formatting, lints and the whole test suite (what CI runs)
 #   make bench  release-mode benchmarks; rewrites the README performance table
+#   make static a release binary without the OpenBLAS/gfortran shared libraries
 
 EXAMPLE ?= examples/ex4_1.toml
 
-.PHONY: run test bench deps deps-run
+.PHONY: run test bench static deps deps-run
 
 # What running needs (make run) and what testing needs (make test, make bench).
 deps-run:
@@ -32,3 +33,12 @@ test: deps
 
 bench: deps
 	scripts/bench-to-readme.sh
+
+# The binary with OpenBLAS, libgfortran and libquadmath linked in (feature static-blas);
+# fails when ldd still lists one of them.
+static:
+	@scripts/install-system-deps.sh static
+	cargo build --release --quiet -p icgen --features static-blas
+	@if ldd target/release/icgen | grep -E 'openblas|gfortran|quadmath'; then \
+		echo "target/release/icgen still links a shared BLAS/Fortran library" >&2; exit 1; \
+	else ls -l target/release/icgen; fi

@@ -31,7 +31,7 @@ out=$(mktemp)
     echo
     cargo bench --quiet -p icgen-equivalence --bench pipeline 2>/dev/null | grep '^|'
     echo
-    echo "The emitted C per call (gcc -O2, double; median over 10,000 random domain states × 51 passes; instructions counted by callgrind), next to the in-process sequential region search and the implicit LP; then the emitted implicit LP laws (the embedded dual simplex, warm along closed loops and cold, next to the in-process LP) the emitted implicit QP laws (the embedded dual active-set method, warm along nominal closed loops and cold, next to the in-process PreparedQp), and the emitted interpolations over ellipsoids (the embedded barrier method at random hull states outside E(P_1), next to the in-process barrier method and Clarabel):"
+    echo "The emitted C per call (gcc -O2, double; median over 10,000 random domain states × 51 passes; instructions counted by callgrind), next to the in-process sequential region search and the implicit LP; then the emitted implicit LP laws (the embedded dual simplex, warm along closed loops and cold, next to the in-process LP) the emitted implicit QP laws (the embedded dual active-set method, warm along nominal closed loops and cold, next to the in-process PreparedQp), and the emitted interpolations over ellipsoids (the embedded scalar method of two ellipsoids or the barrier method of three or more, at random hull states outside E(P_1), next to the same method in process and Clarabel):"
     echo
     cargo bench --quiet -p icgen-equivalence --bench emitted 2>/dev/null | awk '/^\|/ { print; blank = 0; next } NF == 0 && !blank { print; blank = 1 }'
     echo

@@ -3,7 +3,10 @@
 #   scripts/install-system-deps.sh run    what building and running icgen needs:
 #     libopenblas-dev  BLAS/LAPACK behind Clarabel's SDP solver (ellipsoidal sets,
 #                      the Lyapunov matrices of QP interpolation)
-#   scripts/install-system-deps.sh [test] that, and what the test suite needs:
+#   scripts/install-system-deps.sh static that, and the static Fortran run-time library
+#     libgfortran-12-dev for `cargo build --release --features static-blas` (a binary
+#                      that runs without the OpenBLAS and gfortran shared libraries)
+#   scripts/install-system-deps.sh [test] what running needs, and what the test suite needs:
 #     libclang-dev     libclang for bindgen (the tests bind the emitted C headers)
 #     clang            the emitted C must also compile warning-free with clang
 #     valgrind         the tests run every emitted law's driver under memcheck, and the
@@ -13,8 +16,9 @@ set -euo pipefail
 
 case "${1:-test}" in
     run) packages=(libopenblas-dev) ;;
+    static) packages=(libopenblas-dev libgfortran-12-dev) ;;
     test) packages=(libopenblas-dev libclang-dev clang valgrind) ;;
-    *) echo "usage: $0 [run|test]" >&2; exit 2 ;;
+    *) echo "usage: $0 [run|static|test]" >&2; exit 2 ;;
 esac
 missing=()
 for p in "${packages[@]}"; do

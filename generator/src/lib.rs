@@ -26,8 +26,17 @@ pub mod text;
 pub mod tol;
 
 // Clarabel's SDP support (feature `sdp`) calls BLAS/LAPACK; `blas-src`/`lapack-src`
-// leave the choice of library to us, and every binary links Debian's OpenBLAS.
+// leave the choice of library to us, and every binary links Debian's OpenBLAS: shared by
+// default, static with the feature `static-blas`. OpenBLAS's LAPACK is Fortran, so the
+// static build also takes gfortran's run-time libraries; "-bundle" leaves them to the
+// final link, whose compiler driver knows where its own libgfortran.a lives.
+#[cfg(not(feature = "static-blas"))]
 #[link(name = "openblas")]
+unsafe extern "C" {}
+#[cfg(feature = "static-blas")]
+#[link(name = "openblas", kind = "static", modifiers = "-bundle")]
+#[link(name = "gfortran", kind = "static", modifiers = "-bundle")]
+#[link(name = "quadmath", kind = "static", modifiers = "-bundle")]
 unsafe extern "C" {}
 
 pub use error::Error;
