@@ -8,7 +8,8 @@ FUNCTION_BLOCK {{ m.prefix }}
  * Interface. Call the instance once per sample: ctrl(x := state); then read ctrl.u and
  * ctrl.status. Nothing is kept between calls (the work variables are rewritten by every
  * call), so the result depends on x only.
- *   x           the state (NX entries)
+ *   x           the state (NX entries){% if m.operating_point.is_some() %}: as x_abs, the absolute state; the law
+ *               evaluates x = x_abs - x_eq and u is absolute ([operating_point]){% endif %}
  *   u           the input to apply (NU entries), written on every call
  *   status      0 in the hull, 1 proved outside it, 2 a NaN or infinite state, 3 the
  *               solver did not finish and x lies in some E(P_j) (controller j alone),
@@ -19,7 +20,11 @@ FUNCTION_BLOCK {{ m.prefix }}
  *   steps       the Newton steps of this call
  *)
 VAR_INPUT
+{%- if m.operating_point.is_some() %}
+    x_abs : ARRAY[0..{{ m.nx|last }}] OF {{ m.real|real_type }};
+{%- else %}
     x : ARRAY[0..{{ m.nx|last }}] OF {{ m.real|real_type }};
+{%- endif %}
 END_VAR
 VAR_OUTPUT
     u : ARRAY[0..{{ m.nu|last }}] OF {{ m.real|real_type }};
@@ -175,6 +180,39 @@ VAR
     bv : ARRAY[0..{{ m.nx|last }}] OF {{ m.real|real_type }};
     sb : ARRAY[0..{{ m.nx|last }}] OF {{ m.real|real_type }};
     vv : ARRAY[0..{{ m.nx|last }}] OF {{ m.real|real_type }};
+{%- if let Some(op) = m.operating_point %}
+    (* The deviation x - x_eq that the law evaluates ([operating_point]). *)
+    x : ARRAY[0..{{ m.nx|last }}] OF {{ m.real|real_type }};
+{%- endif %}
 END_VAR
+{%- if let Some(op) = m.operating_point %}
+VAR CONSTANT
+    (* The operating point ([operating_point]) in the user's units{% if op.u_box.is_some() %}, and the absolute box U{% endif %}. *)
+    x_eq : ARRAY[0..{{ m.nx|last }}] OF {{ m.real|real_type }} := [{{ op.x|reals(m.real) }}];
+    u_eq : ARRAY[0..{{ m.nu|last }}] OF {{ m.real|real_type }} := [{{ op.u|reals(m.real) }}];
+{%- if let Some(b) = op.u_box %}
+    u_abs_lower : ARRAY[0..{{ m.nu|last }}] OF {{ m.real|real_type }} := [{{ b.0|reals(m.real) }}];
+    u_abs_upper : ARRAY[0..{{ m.nu|last }}] OF {{ m.real|real_type }} := [{{ b.1|reals(m.real) }}];
+{%- endif %}
+END_VAR
+(* The law evaluates the deviation x = x_abs - x_eq. *)
+FOR i := 0 TO NX - 1 DO
+    x[i] := x_abs[i] - x_eq[i];
+END_FOR;
+{%- endif %}
 {{ kernel }}
+{%- if let Some(op) = m.operating_point %}
+(* Absolute signals: u = u_eq + the law's input{% if op.u_box.is_some() %}, clamped into the absolute box U (the addition may
+   round past its bound){% endif %}. *)
+FOR i := 0 TO NU - 1 DO
+    u[i] := u[i] + u_eq[i];
+{%- if op.u_box.is_some() %}
+    IF u[i] < u_abs_lower[i] THEN
+        u[i] := u_abs_lower[i];
+    ELSIF u[i] > u_abs_upper[i] THEN
+        u[i] := u_abs_upper[i];
+    END_IF;
+{%- endif %}
+END_FOR;
+{%- endif %}
 END_FUNCTION_BLOCK

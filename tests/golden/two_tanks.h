@@ -7,7 +7,7 @@
  *   A_1 = [[0.9, 0.0], [0.1, 0.8]]
  *   B_1 = [[0.1], [0.0]]
  * Signals: x[0] level_upper [m], x[1] level_lower [m]; u[0] inflow [m3/min]
- * Operating point: x_eq = [1.0, 0.5], u_eq = [1.0] (law.toml's [operating_point]). Everything below and every entry point but two_tanks_eval_absolute (C; Rust: eval_absolute) is in deviations x - x_eq, u - u_eq; the Structured Text function block takes and returns deviations too.
+ * Operating point: x_eq = [1.0, 0.5], u_eq = [1.0] (law.toml's [operating_point]). Everything below and every entry point but two_tanks_eval_absolute (C; Rust: eval_absolute) is in deviations x - x_eq, u - u_eq; the Structured Text function block takes the absolute state as x_abs and returns the absolute u.
  * Constraints:
  *   X (state): 4 rows a.x <= b
  *     [1.0, 0.0] . x <= 1.0

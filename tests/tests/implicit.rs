@@ -779,7 +779,7 @@ mod vertex_capped {
 }
 
 /// The implicit laws the suite generates: the truck, implicit variants of saturated
-/// examples (one of an input-output plant) and random plants.
+/// examples (one of an input-output plant, one with an operating point) and random plants.
 #[test]
 fn every_emittable_implicit_law_is_generated() {
     let names: Vec<&str> = icgen_equivalence::LP_LAWS.iter().map(|l| l.name).collect();
@@ -792,6 +792,7 @@ fn every_emittable_implicit_law_is_generated() {
             "ex4_1_implicit",
             "ex5_1_implicit",
             "ex6_2_implicit",
+            "two_tanks_implicit",
             "random3",
             "random4",
             "random3_vertex"

@@ -27,6 +27,11 @@ use icgen_equivalence::{
     OUTPUT_FEEDBACK, QP_LAWS, ST_SKIPPED, VERTEX_LAWS,
 };
 
+/// Laws with `[operating_point]`: their function block takes the absolute state `x_abs`
+/// and returns the absolute u, so the deviation tests below skip them and
+/// `st_in_absolute_signals_equals_the_c` compares them with `<prefix>_eval_absolute`.
+const ABSOLUTE: &[&str] = &["two_tanks", "two_tanks_implicit"];
+
 fn st_path(dir: &str, prefix: &str) -> PathBuf {
     PathBuf::from(dir).join(format!("{prefix}.st"))
 }
@@ -168,6 +173,9 @@ fn st_equals_c(law: &EmittedLaw) {
     };
     if OUTPUT_FEEDBACK.iter().any(|o| o.name == law.name) {
         // Its function block takes y, not x: `output_feedback_st_equals_c_step`.
+        return;
+    }
+    if ABSOLUTE.contains(&law.name) {
         return;
     }
     let mut inst = instance(law.name, law.prefix, &text);
@@ -953,6 +961,9 @@ fn st_lp_equals_c(l: &LpLaw) {
         // Its function block takes y, not x: `output_feedback_st_equals_c_step`.
         return;
     }
+    if ABSOLUTE.contains(&l.name) {
+        return;
+    }
     let text = std::fs::read_to_string(st_path(l.dir, l.prefix)).unwrap();
     let r = LpReference::get(l.toml);
     let mut statuses = [0usize; 4];
@@ -1312,6 +1323,10 @@ fn with_vertex_cap(text: &str, cap: usize) -> String {
 fn st_vertex_control_failure_paths() {
     let mut checked = 0;
     for l in LP_LAWS {
+        if ABSOLUTE.contains(&l.name) {
+            // Its function block takes x_abs (`st_in_absolute_signals_equals_the_c`).
+            continue;
+        }
         let r = LpReference::get(l.toml);
         let Some(v) = &r.emission.vertex_outer else {
             continue;
@@ -1910,4 +1925,66 @@ fn st_ellipsoid_safe_policy() {
         }
     }
     std::fs::remove_dir_all(&dir).ok();
+}
+
+/// The function blocks of `examples/two_tanks.toml` (explicit) and its implicit variant
+/// in absolute signals: at a grid of absolute states over and beyond X (the operating
+/// point, NaN and infinities included) status and u equal the C's
+/// `<prefix>_eval_absolute` bit for bit, the implicit one warm-started along the same
+/// sequence as the C's workspace.
+#[test]
+fn st_in_absolute_signals_equals_the_c() {
+    use icgen_equivalence::bindings;
+    let mut states: Vec<[f64; 2]> = Vec::new();
+    for i in 0..=40 {
+        for j in 0..=40 {
+            states.push([-0.5 + 3.0 * i as f64 / 40.0, -0.5 + 3.0 * j as f64 / 40.0]);
+        }
+    }
+    states.extend([[1.0, 0.5], [f64::NAN, 0.5], [1.0, f64::INFINITY]]);
+    let law = LAWS.iter().find(|l| l.name == "two_tanks").unwrap();
+    let mut inst = instance(law.name, law.prefix, &st_source(law).unwrap());
+    let mut statuses = [0usize; 3];
+    for x in &states {
+        inst.set_reals("x_abs", x).unwrap();
+        inst.call().unwrap();
+        let (st_status, st_u) = (inst.int("status").unwrap() as i32, inst.reals("u").unwrap());
+        let mut u = [0.0f64; 1];
+        // SAFETY: arrays of the emitted NX and NU entries.
+        let status = unsafe { bindings::two_tanks_eval_absolute(x.as_ptr(), u.as_mut_ptr()) };
+        assert_eq!(
+            (st_status, st_u[0].to_bits()),
+            (status, u[0].to_bits()),
+            "two_tanks at {x:?}"
+        );
+        statuses[status as usize] += 1;
+    }
+    assert!(statuses.iter().all(|&n| n > 0), "statuses {statuses:?}");
+
+    let l = LP_LAWS
+        .iter()
+        .find(|l| l.name == "two_tanks_implicit")
+        .unwrap();
+    let text = std::fs::read_to_string(st_path(l.dir, l.prefix)).unwrap();
+    let mut inst = instance(l.name, l.prefix, &text);
+    let mut ws = bindings::two_tanks_implicit_workspace::default();
+    // SAFETY: an owned workspace.
+    unsafe { bindings::two_tanks_implicit_workspace_init(&mut ws) };
+    for (k, x) in states.iter().enumerate() {
+        // Cold at the first state (the C's fresh workspace), warm after it.
+        inst.set_reals("x_abs", x).unwrap();
+        inst.set_bool("cold_start", k == 0).unwrap();
+        inst.call().unwrap();
+        let (st_status, st_u) = (inst.int("status").unwrap() as i32, inst.reals("u").unwrap());
+        let mut u = [0.0f64; 1];
+        // SAFETY: as above; the workspace is initialised.
+        let status = unsafe {
+            bindings::two_tanks_implicit_eval_absolute(x.as_ptr(), u.as_mut_ptr(), &mut ws)
+        };
+        assert_eq!(
+            (st_status, st_u[0].to_bits()),
+            (status, u[0].to_bits()),
+            "two_tanks_implicit at {x:?} (call {k})"
+        );
+    }
 }

@@ -225,8 +225,9 @@ fn certificate_text(c: &Certificate) -> String {
         "certificate: {} ({} vertex checks; worst input margin {:.3e}, worst domain margin {:.3e}: the least slack of an input inside U and of a successor inside the domain, >= 0 where the law holds up to rounding, negative where it is violated{})\n",
         if c.holds() { "holds" } else { "FAILS" },
         c.checks,
-        c.input_margin,
-        c.domain_margin,
+        // A zero slack is printed unsigned ("-0.000e0" reads as a violation).
+        c.input_margin + 0.0,
+        c.domain_margin + 0.0,
         match c.coefficient_increase {
             Some(v) => format!(", largest change of c* along a successor {v:.3e}"),
             None => String::new(),
@@ -258,7 +259,7 @@ fn certificate_json(c: &Certificate) -> Result<serde_json::Value, Error> {
     v["holds"] = serde_json::Value::Bool(c.holds());
     v["units"] = serde_json::Value::String(
         "margins, amounts and vertices in icgen's normalised units (Ω_max, U and W have \
-         unit-size bounding boxes up to a factor of two); a margin <= 0 means the check holds"
+         unit-size bounding boxes up to a factor of two); margins are least slacks: >= 0 (up to rounding) where the check holds, negative where it is violated"
             .into(),
     );
     Ok(v)

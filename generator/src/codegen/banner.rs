@@ -80,7 +80,8 @@ fn plant_lines(p: &Problem, s: &mut Vec<String>) {
         s.push(format!(
             "Operating point: x_eq = {}, u_eq = {} (law.toml's [operating_point]). Everything below and \
              every entry point but {}_eval_absolute (C; Rust: eval_absolute) is in deviations \
-             x - x_eq, u - u_eq; the Structured Text function block takes and returns deviations too.",
+             x - x_eq, u - u_eq; the Structured Text function block takes the absolute state as \
+             x_abs and returns the absolute u.",
             vector(&op.x),
             vector(&op.u),
             p.codegen.prefix
