@@ -1033,6 +1033,11 @@ fn init_writes_a_valid_commented_template() {
             "",
         ),
         ("a disturbance", "# w = { lower", "w = { lower"),
+        (
+            "an operating point",
+            "# [operating_point]\n# x = [0.0, 0.0]\n# u = [0.0]\n# model = \"deviation\"",
+            "[operating_point]\nx = [0.0, 0.0]\nu = [0.0]\nmodel = \"deviation\"",
+        ),
     ] {
         assert!(text.contains(from), "{what}: {from}");
         let mut edited = text.replace(from, to);

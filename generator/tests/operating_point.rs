@@ -203,3 +203,25 @@ fn input_output_plants_refuse_an_operating_point() {
         "{e}"
     );
 }
+
+#[test]
+fn a_comparison_needs_one_operating_point() {
+    let dir = std::env::temp_dir().join(format!("icgen-op-cmp-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let other = dir.join("two_tanks_moved.toml");
+    let text = two_tanks_text().replace(
+        "x = [1.0, 0.5]\nu = [1.0]\nmodel = \"absolute\"",
+        "x = [1.1, 0.5]\nu = [1.0]",
+    );
+    std::fs::write(&other, text).unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_icgen"))
+        .arg("simulate")
+        .arg(example("two_tanks.toml"))
+        .arg(&other)
+        .args(["--x0", "1.2,0.5", "--steps", "3"])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("another [operating_point]"), "{stderr}");
+}

@@ -190,6 +190,10 @@ pub fn law(
         e.laws.len(),
         e.lipschitz()
     ) + &lyapunov;
+    if p.operating_point.is_some() {
+        // The regions and laws below are those the deviation entry points evaluate.
+        s += "(x and u below are deviations from the operating point: x - x_eq, u - u_eq)\n";
+    }
     for (i, law) in e.laws.iter().enumerate() {
         let rows: Vec<String> = (0..law.f.nrows())
             .map(|r| {

@@ -400,6 +400,15 @@ fn plant_difference(first: &Problem, other: &Problem) -> Option<String> {
             m1.vertices().len()
         ));
     }
+    // x0 and the trajectories are absolute with an operating point: one point for all.
+    let point = |p: &Problem| {
+        p.operating_point
+            .as_ref()
+            .map(|op| (op.x.clone(), op.u.clone()))
+    };
+    if point(first) != point(other) {
+        return Some("has another [operating_point] than the first file".to_string());
+    }
     for (i, (v1, v2)) in m1.vertices().iter().zip(m2.vertices()).enumerate() {
         if v1.a != v2.a || v1.b != v2.b {
             return Some(format!(
