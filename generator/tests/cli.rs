@@ -119,6 +119,17 @@ fn sets_prints_the_book_sets_of_example_4_1() {
         "{s}"
     );
     assert!(s.contains("-10.0000,   3.8368"), "{s}");
+    // A recursion stationary before N says which C_i the listed C_N is.
+    let out = icgen()
+        .arg("sets")
+        .arg(example("ex3_4.toml"))
+        .output()
+        .unwrap();
+    let s = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        s.contains("C_10 = C_5 (C_5 = C_6: the maximal controlled invariant set)"),
+        "{s}"
+    );
 }
 
 #[test]

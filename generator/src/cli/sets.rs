@@ -100,12 +100,12 @@ pub fn sets(
             Some(i) => format!("C_{i} = C_{}: the maximal controlled invariant set", i + 1),
             None => format!("C_{} != C_{}", c.horizon, c.horizon + 1),
         };
-        text += &listing(
-            &format!("C_{} ({conv})", c.horizon),
-            &c.set,
-            (&p, &s.units),
-            omitted.as_deref(),
-        )?;
+        // Stationary before N: C_N is the set it became stationary at.
+        let title = match c.converged_at {
+            Some(i) if i < c.horizon => format!("C_{} = C_{i} ({conv})", c.horizon),
+            _ => format!("C_{} ({conv})", c.horizon),
+        };
+        text += &listing(&title, &c.set, (&p, &s.units), omitted.as_deref())?;
     }
     if let Some(c) = &s.c_s {
         let conv = match c.converged_at {
