@@ -91,6 +91,9 @@ fn the_explicit_law_in_absolute_signals_is_the_deviation_law_shifted() {
             assert_eq!(u_abs_c[0], U_EQ, "NaN state {x:?}");
         }
     }
+    // The module's constants are the operating point.
+    assert_eq!(two_tanks::OPERATING_STATE, X_EQ);
+    assert_eq!(two_tanks::OPERATING_INPUT, [U_EQ]);
     // The grid reaches inside and outside the domain.
     assert!(statuses.iter().all(|&n| n > 0), "statuses {statuses:?}");
     // At the operating point the law gives the operating input.
