@@ -57,9 +57,9 @@ impl OperatingPoint {
     }
 }
 
-/// Relative size of the equilibrium residual `|A_i x + B_i u − x|_∞` (against the size of
-/// its terms) that `model = "absolute"` accepts: rounding of a point computed elsewhere
-/// to about nine digits.
+/// Relative size of the equilibrium residual `A_i x + B_i u − x`, per state against the
+/// size `|A_i||x| + |B_i||u| + |x|` of that state's terms, that `model = "absolute"`
+/// accepts: rounding of a point computed elsewhere to about nine digits.
 const EQUILIBRIUM_TOL: f64 = 1e-9;
 
 /// `[operating_point]` checked against the plant: sizes, finiteness, the model form and,
@@ -101,9 +101,14 @@ pub(crate) fn operating_point(
             let ax = &v.a * &x;
             let bu = &v.b * &u;
             let residual = &ax + &bu - &x;
-            let size = 1.0 + ax.amax() + bu.amax() + x.amax();
+            // Per state, relative to the size of that state's own terms, so that the
+            // check reads the same in any units (a state in mm and another in km).
+            let size = (v.a.abs() * x.abs()) + (v.b.abs() * u.abs()) + x.abs();
             // A NaN residual fails too.
-            let balanced = residual.amax() <= EQUILIBRIUM_TOL * size;
+            let balanced = residual
+                .iter()
+                .zip(size.iter())
+                .all(|(r, s)| r.abs() <= EQUILIBRIUM_TOL * s);
             if !balanced {
                 return Err(assumption(
                     "operating_point",
@@ -214,6 +219,22 @@ mod tests {
         let dev = RawOperatingPoint { model: None, ..raw };
         assert!(operating_point(&dev, 2, 1, std::slice::from_ref(&good), false).is_ok());
         assert!(operating_point(&dev, 2, 1, &[good], true).is_err());
+    }
+
+    #[test]
+    fn the_equilibrium_check_reads_the_same_in_any_units() {
+        // The plant of the test above with x_1 in units 1e3 times smaller and x_2 in
+        // units 1e4 times larger (x' = T x, A' = T A T^-1, B' = T B).
+        let scaled = vertex(&[0.5, 0.0, 0.0, 0.5], &[1e3, 1e-4]);
+        let point = |x2: f64| RawOperatingPoint {
+            x: vec![2e3, x2],
+            u: vec![1.0],
+            model: Some("absolute".into()),
+        };
+        assert!(operating_point(&point(2e-4), 2, 1, std::slice::from_ref(&scaled), false).is_ok());
+        // 1e-6 off in the small state: refused although the large state dwarfs it.
+        let err = operating_point(&point(2e-4 * (1.0 + 1e-6)), 2, 1, &[scaled], false);
+        assert!(err.is_err());
     }
 
     #[test]
