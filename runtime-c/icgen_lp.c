@@ -68,7 +68,8 @@
  *
  * The input: u~ = u_part(r', c) + K (x~ - r'), the outer part 0 when c <= ICGEN_LP_C_ZERO
  * (as the generator's in-process law does); then clamped into the box U as a last safety
- * net, and u = S_u u~. The outer part is the outer controller's share of x~ in c C:
+ * net (a polytopic U: into its bounding box, then scaled radially into U), and
+ * u = S_u u~. The outer part is the outer controller's share of x~ in c C:
  * c sat(K_s r' / c) for the saturated controller, computed without a division as
  * clamp(K_s r', c u_lower, c u_upper) (the same number for c > 0); vertex control is
  * positively homogeneous and is evaluated at r' itself. When vertex control's LP fails
@@ -114,6 +115,11 @@
  *                                 unsigned type with a saturated outer controller)
  *   icgen_u_lower[ICGEN_NU], icgen_u_upper[ICGEN_NU]
  *                                 the box U (normalised), also the saturation bounds
+ *                                 (a polytopic U, vertex outer controller only: its
+ *                                 bounding box)
+ *   ICGEN_N_U_ROWS                rows of a polytopic U (0 for a box U), and when not 0
+ *                                 icgen_u_rows[ICGEN_N_U_ROWS][ICGEN_NU] and
+ *                                 icgen_u_rhs[ICGEN_N_U_ROWS] (normalised, unit norm)
  *   icgen_safe_input[ICGEN_NU]    in the user's units
  * and the outer controller's file, inserted after this one, defines the two functions
  * declared below (and reads its own tables, listed in its header). icgen_lp_base.c
@@ -530,7 +536,9 @@ static int icgen_lp_run(const icgen_real bp[ICGEN_LP_N_PARAM], icgen_index basis
     return ICGEN_LP_FAILED;
 }
 
-/* Clamps u (normalised) into the box U. */
+/* Clamps u (normalised) into the box U; a polytopic U (vertex outer controller only):
+ * into its bounding box, then scaled radially towards the origin (inside U) until every
+ * row of U holds, as the explicit laws' safety net does. */
 static void icgen_into_input_box(icgen_real u[ICGEN_NU])
 {
     unsigned i;
@@ -541,6 +549,29 @@ static void icgen_into_input_box(icgen_real u[ICGEN_NU])
             u[i] = icgen_u_upper[i];
         }
     }
+#if ICGEN_N_U_ROWS > 0
+    {
+        icgen_real scale = (icgen_real)1;
+        unsigned r;
+        for (r = 0u; r < ICGEN_N_U_ROWS; ++r) {
+            icgen_real s = (icgen_real)0;
+            for (i = 0u; i < ICGEN_NU; ++i) {
+                s += icgen_u_rows[r][i] * u[i];
+            }
+            if (s > icgen_u_rhs[r]) {
+                const icgen_real q = icgen_u_rhs[r] / s;
+                if (q < scale) {
+                    scale = q;
+                }
+            }
+        }
+        if (scale < (icgen_real)1) {
+            for (i = 0u; i < ICGEN_NU; ++i) {
+                u[i] *= scale;
+            }
+        }
+    }
+#endif
 }
 
 /* Scales the normalised input u into the user's units. */

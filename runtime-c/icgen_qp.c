@@ -63,8 +63,8 @@
  * The input: MPC u~ = z_0 (the first NU entries); interpolation
  * u~ = K_1 (x~ - sum r_i) + sum u_i, u_i = K_i r_i, or for a saturated controller
  * clamp(K_i r_i, lambda_i u_lower, lambda_i u_upper) (= lambda_i sat(K_i r_i / lambda_i)),
- * 0 when lambda_i <= ICGEN_QP_C_ZERO; then clamped into the box U as a last safety net,
- * and u = S_u u~.
+ * 0 when lambda_i <= ICGEN_QP_C_ZERO; then clamped into the box U as a last safety net
+ * (a polytopic U: into its bounding box, then scaled radially into U), and u = S_u u~.
  *
  * The including file provides:
  *   icgen_real, icgen_index       double; the smallest unsigned type holding every row
@@ -94,7 +94,12 @@
  *                                 the domain rows, their slack folded into b
  *   icgen_box_lower[ICGEN_NX], icgen_box_upper[ICGEN_NX]   the domain's bounding box
  *   icgen_x_unit_inv[ICGEN_NX], icgen_u_unit[ICGEN_NU]     1 / S_x and S_u
- *   icgen_u_lower[ICGEN_NU], icgen_u_upper[ICGEN_NU]       the box U (normalised)
+ *   icgen_u_lower[ICGEN_NU], icgen_u_upper[ICGEN_NU]       the box U (normalised; a
+ *                                 polytopic U: its bounding box), also the saturation
+ *                                 bounds (saturated controllers need a box U)
+ *   ICGEN_N_U_ROWS                rows of a polytopic U (0 for a box U), and when not 0
+ *                                 icgen_u_rows[ICGEN_N_U_ROWS][ICGEN_NU] and
+ *                                 icgen_u_rhs[ICGEN_N_U_ROWS] (normalised, unit norm)
  *   icgen_safe_input[ICGEN_NU]    in the user's units
  *   MPC: icgen_gain_k[ICGEN_NU][ICGEN_NX] (the terminal gain), icgen_tail_x[ICGEN_NU]
  *        [ICGEN_NX] and icgen_tail_z[ICGEN_NU][ICGEN_QP_NZ] (K x_N = tail_x x~ + tail_z z)
@@ -515,18 +520,44 @@ static int icgen_qp_feasible(const icgen_real z[ICGEN_QP_NZ], const icgen_real w
     return 1;
 }
 
-/* u~ clamped into the box U, then in the user's units. */
+/* u~ clamped into the box U (a polytopic U: into its bounding box, then scaled radially
+ * towards the origin, which lies inside U, until every row of U holds), then in the
+ * user's units. */
 static void icgen_qp_output(icgen_real u[ICGEN_NU])
 {
     unsigned i;
+#if ICGEN_N_U_ROWS > 0
+    icgen_real scale = (icgen_real)1;
+    unsigned r;
+#endif
     for (i = 0u; i < ICGEN_NU; ++i) {
-        icgen_real v = u[i];
-        if (v < icgen_u_lower[i]) {
-            v = icgen_u_lower[i];
-        } else if (v > icgen_u_upper[i]) {
-            v = icgen_u_upper[i];
+        if (u[i] < icgen_u_lower[i]) {
+            u[i] = icgen_u_lower[i];
+        } else if (u[i] > icgen_u_upper[i]) {
+            u[i] = icgen_u_upper[i];
         }
-        u[i] = v * icgen_u_unit[i];
+    }
+#if ICGEN_N_U_ROWS > 0
+    for (r = 0u; r < ICGEN_N_U_ROWS; ++r) {
+        icgen_real s = (icgen_real)0;
+        for (i = 0u; i < ICGEN_NU; ++i) {
+            s += icgen_u_rows[r][i] * u[i];
+        }
+        if (s > icgen_u_rhs[r]) {
+            const icgen_real q = icgen_u_rhs[r] / s;
+            if (q < scale) {
+                scale = q;
+            }
+        }
+    }
+    if (scale < (icgen_real)1) {
+        for (i = 0u; i < ICGEN_NU; ++i) {
+            u[i] *= scale;
+        }
+    }
+#endif
+    for (i = 0u; i < ICGEN_NU; ++i) {
+        u[i] *= icgen_u_unit[i];
     }
 }
 

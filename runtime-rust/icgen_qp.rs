@@ -23,7 +23,8 @@
 //   DOMAIN_A, DOMAIN_B        the domain rows, their slack folded into b
 //   BOX_LOWER, BOX_UPPER      the domain's bounding box (normalised)
 //   X_UNIT_INV, U_UNIT        1 / S_x and S_u
-//   U_LOWER, U_UPPER          the box U (normalised)
+//   U_LOWER, U_UPPER          the box U (normalised; a polytopic U: its bounding box)
+//   U_ROWS, U_RHS             the rows of a polytopic U (none for a box U), unit norm
 //   SAFE_INPUT                in the user's units
 //   mpc_gain(i), mpc_tail(i, xs, z)       MPC: row i of K x~ and of K x_N
 //   GAINS, SATURATED          interpolation: K_1 .. K_s and which are saturated
@@ -476,20 +477,37 @@ fn feasible(z: &[Real; NZ], w: &[Real; N_ROWS]) -> bool {
         .all(|(a, wk)| dot(a, z) - wk <= TOL_PRIMAL)
 }
 
-/// u~ clamped into the box U, then in the user's units.
+/// u~ clamped into the box U (a polytopic U: into its bounding box, then scaled
+/// radially towards the origin, which lies inside U, until every row of U holds), then
+/// in the user's units.
 fn output(u: &mut [Real; NU]) {
-    for ((v, (lo, hi)), s) in u
-        .iter_mut()
-        .zip(U_LOWER.iter().zip(U_UPPER.iter()))
-        .zip(U_UNIT.iter())
-    {
-        let mut c = *v;
-        if c < *lo {
-            c = *lo;
-        } else if c > *hi {
-            c = *hi;
+    for (v, (lo, hi)) in u.iter_mut().zip(U_LOWER.iter().zip(U_UPPER.iter())) {
+        if *v < *lo {
+            *v = *lo;
+        } else if *v > *hi {
+            *v = *hi;
         }
-        *v = c * s;
+    }
+    let mut scale: Real = 1.0;
+    for (row, rhs) in U_ROWS.iter().zip(U_RHS.iter()) {
+        let mut s: Real = 0.0;
+        for (a, v) in row.iter().zip(u.iter()) {
+            s += a * v;
+        }
+        if s > *rhs {
+            let q = *rhs / s;
+            if q < scale {
+                scale = q;
+            }
+        }
+    }
+    if scale < 1.0 {
+        for v in u.iter_mut() {
+            *v *= scale;
+        }
+    }
+    for (v, s) in u.iter_mut().zip(U_UNIT.iter()) {
+        *v *= s;
     }
 }
 

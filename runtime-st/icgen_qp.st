@@ -51,14 +51,16 @@
  *     QP_OPTIMAL (0), QP_INFEASIBLE (1), QP_FAILED (2) : DINT
  *     PHASE_WARM, PHASE_DUAL, PHASE_SCAN, PHASE_STEP; UPD_NONE, UPD_ADD, UPD_REMOVE;
  *     OUT_SAFE, OUT_POINT, OUT_SIMPLE : DINT
- *     NX, NU, NZ, N_ROWS, N_DOMAIN, ITERATION_CAP, N_CONTROLLERS : DINT
+ *     NX, NU, NZ, N_ROWS, N_DOMAIN, N_U_ROWS, ITERATION_CAP, N_CONTROLLERS : DINT
  *     TOL_PRIMAL, ZERO_PIVOT, C_ZERO, TWO_64, TWO_M64, TWO_32, TWO_M32 : REAL_T
  *     HAS_LINEAR, IS_MPC, OUT_OF_DOMAIN_SAFE : BOOL
  *     qp_a[N_ROWS, NZ], qp_b0[N_ROWS], qp_e[N_ROWS, NX], qp_f[NZ, NX], qp_j0[NZ, NZ],
  *     domain_a[N_DOMAIN, NX], domain_b[N_DOMAIN], box_lower[NX], box_upper[NX],
  *     x_unit_inv[NX], u_unit[NU], gain_k[NU, NX], tail_x[NU, NX], tail_z[NU, NZ],
  *     gains[N_CONTROLLERS, NU, NX], saturated[N_CONTROLLERS] (1 or 0), u_lower[NU],
- *     u_upper[NU], safe_input[NU]
+ *     u_upper[NU] (a polytopic U: its bounding box), u_rows[N_U_ROWS, NU],
+ *     u_rhs[N_U_ROWS] (a polytopic U's rows, normalised, unit norm; one unused entry
+ *     for a box U), safe_input[NU]
  *   VAR (work variables)
  *     i, j, k, col, ctl, attempt, ev, gi, g, phase, upd, out_mode, wi, kd, scans,
  *     changes, made, solve_made, run_result, n_warm, row, p, pos, rm_pos, pending_pos,
@@ -810,14 +812,32 @@ IF out_mode = OUT_SAFE THEN
         u[i] := safe_input[i];
     END_FOR;
 ELSE
-    (* Into the box U, then into the user's units. *)
+    (* Into the box U (a polytopic U: its bounding box, then scaled radially into U, the
+       C's icgen_qp_output), then into the user's units. *)
     FOR i := 0 TO NU - 1 DO
-        v := u[i];
-        IF v < u_lower[i] THEN
-            v := u_lower[i];
-        ELSIF v > u_upper[i] THEN
-            v := u_upper[i];
+        IF u[i] < u_lower[i] THEN
+            u[i] := u_lower[i];
+        ELSIF u[i] > u_upper[i] THEN
+            u[i] := u_upper[i];
         END_IF;
-        u[i] := v * u_unit[i];
+    END_FOR;
+    t := 1.0;
+    FOR k := 0 TO N_U_ROWS - 1 DO
+        s := 0.0;
+        FOR i := 0 TO NU - 1 DO
+            s := s + u_rows[k, i] * u[i];
+        END_FOR;
+        IF s > u_rhs[k] THEN
+            v := u_rhs[k] / s;
+            IF v < t THEN
+                t := v;
+            END_IF;
+        END_IF;
+    END_FOR;
+    FOR i := 0 TO NU - 1 DO
+        IF t < 1.0 THEN
+            u[i] := u[i] * t;
+        END_IF;
+        u[i] := u[i] * u_unit[i];
     END_FOR;
 END_IF;

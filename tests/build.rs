@@ -105,6 +105,7 @@ const CAPPED: &[&str] = &[
     "ex3_4_implicit",
     "random3_vertex_law",
     "vertex_diamond",
+    "interp_diamond",
 ];
 
 /// Seeded random plants with an implicit MPC (`law.horizon` N) or QP interpolation law,
@@ -241,11 +242,14 @@ kind = "interpolating-lp""#,
     ),
 ];
 
-/// Plants whose U is a polytope, not a box (the emitted safety net checks U's rows):
-/// (name, law.toml).
-const POLYTOPE_U_PLANTS: &[(&str, &str)] = &[(
-    "vertex_diamond",
-    r#"name = "vertex_diamond"
+/// Plants whose U is a polytope, not a box (the emitted safety net checks U's rows, or
+/// scales the input radially into U): implicit vertex control, interpolation via LP with
+/// a vertex outer controller, MPC and interpolation via QP, on one plant with two inputs
+/// and the diamond |u_1| + |u_2| <= 1: (name, law.toml).
+const POLYTOPE_U_PLANTS: &[(&str, &str)] = &[
+    (
+        "vertex_diamond",
+        r#"name = "vertex_diamond"
 [plant]
 A = [[1.0, 1.0], [0.0, 1.0]]
 B = [[1.0, 0.2], [0.3, 1.0]]
@@ -263,7 +267,68 @@ kind = "vertex"
 explicit = false
 [codegen]
 prefix = "vertex_diamond""#,
-)];
+    ),
+    (
+        "interp_diamond",
+        r#"name = "interp_diamond"
+[plant]
+A = [[1.0, 1.0], [0.0, 1.0]]
+B = [[1.0, 0.2], [0.3, 1.0]]
+[constraints]
+x = { lower = [-5, -5], upper = [5, 5] }
+u = { F = [[1, 1], [1, -1], [-1, 1], [-1, -1]], g = [1, 1, 1, 1] }
+w = { lower = [-0.02, -0.02], upper = [0.02, 0.02] }
+[inner]
+lqr = { Q = [[1, 0], [0, 1]], R = [[1, 0], [0, 1]] }
+[outer]
+kind = "vertex"
+horizon = 4
+[law]
+kind = "interpolating-lp"
+explicit = false
+[codegen]
+prefix = "interp_diamond""#,
+    ),
+    (
+        "mpc_diamond",
+        r#"name = "mpc_diamond"
+[plant]
+A = [[1.0, 1.0], [0.0, 1.0]]
+B = [[1.0, 0.2], [0.3, 1.0]]
+[constraints]
+x = { lower = [-5, -5], upper = [5, 5] }
+u = { F = [[1, 1], [1, -1], [-1, 1], [-1, -1]], g = [1, 1, 1, 1] }
+[inner]
+lqr = { Q = [[1, 0], [0, 1]], R = [[1, 0], [0, 1]] }
+[law]
+kind = "mpc"
+horizon = 4
+explicit = false
+[codegen]
+prefix = "mpc_diamond""#,
+    ),
+    (
+        "qpi_diamond",
+        r#"name = "qpi_diamond"
+[plant]
+A = [[1.0, 1.0], [0.0, 1.0]]
+B = [[1.0, 0.2], [0.3, 1.0]]
+[constraints]
+x = { lower = [-5, -5], upper = [5, 5] }
+u = { F = [[1, 1], [1, -1], [-1, 1], [-1, -1]], g = [1, 1, 1, 1] }
+w = { lower = [-0.02, -0.02], upper = [0.02, 0.02] }
+[inner]
+lqr = { Q = [[1, 0], [0, 1]], R = [[1, 0], [0, 1]] }
+[[controller]]
+lqr = { Q = [[1, 0], [0, 1]], R = [[30, 0], [0, 30]] }
+weights = { Q = [[1, 0], [0, 1]], R = [[1, 0], [0, 1]] }
+[law]
+kind = "interpolating-qp"
+explicit = false
+[codegen]
+prefix = "qpi_diamond""#,
+    ),
+];
 
 /// `(key path, value)` edits of a law.toml.
 type Edits = Vec<(&'static str, toml::Value)>;

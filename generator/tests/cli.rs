@@ -383,7 +383,8 @@ fn target_emits_an_implicit_saturated_law() {
 /// Implicit MPC and QP-interpolation laws are emitted with the embedded QP solver: the
 /// shipped implicit MPC of Sect. 7.2 in C, Ex. 4.4's implicit law in Rust, each summary
 /// and banner saying what the code rests on and what the fallbacks give; an implicit MPC
-/// with a polytopic U is refused before its sets, with advice.
+/// with a polytopic U is emitted too, its banner saying how the safety net brings an
+/// input into U.
 #[test]
 fn target_emits_implicit_qp_laws() {
     let dir = std::env::temp_dir().join(format!("icgen-cli-emit-qp-{}", std::process::id()));
@@ -441,18 +442,27 @@ fn target_emits_implicit_qp_laws() {
             "u = { F = [[1.0], [-1.0]], g = [1.0, 1.0] }",
         );
     let path = write_tmp("mpc-polytope-u.toml", &text);
-    let refused = dir.join("refused");
+    let polytope = dir.join("polytope");
     let out = icgen()
         .args(["--target", "c"])
         .arg(&path)
         .arg("-o")
-        .arg(&refused)
+        .arg(&polytope)
         .output()
         .unwrap();
-    assert_eq!(out.status.code(), Some(2));
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(stderr.contains("polytopic U"), "{stderr}");
-    assert!(!refused.exists(), "{} was created", refused.display());
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let h = std::fs::read_to_string(polytope.join("ex4_1_mpc.h")).unwrap();
+    assert!(h.contains("U is a polytope: \"clamped into U\""), "{h}");
+    let c = std::fs::read_to_string(polytope.join("ex4_1_mpc.c")).unwrap();
+    assert!(
+        c.contains("#define EX4_1_MPC_ICGEN_N_U_ROWS 2u"),
+        "the C has no rows of U"
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -516,8 +526,8 @@ fn target_c_and_rust_write_the_emitted_files() {
 #[test]
 fn target_refuses_implicit_laws_it_has_no_solver_for_and_needs_a_target() {
     // The implicit law with a vertex outer controller is emitted with vertex control's
-    // LP (3.46) over the stored vertices; with a polytopic U it is refused before the
-    // sets are computed, with advice, nothing written.
+    // LP (3.46) over the stored vertices, also with a polytopic U (its banner says how the
+    // safety net brings an input into U).
     let text = std::fs::read_to_string(example("ex4_1.toml"))
         .unwrap()
         .replace("explicit = true", "explicit = false");
@@ -559,14 +569,15 @@ fn target_refuses_implicit_laws_it_has_no_solver_for_and_needs_a_target() {
         .arg(&dir)
         .output()
         .unwrap();
-    assert_eq!(out.status.code(), Some(2));
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(
-        stderr.contains("vertex outer controller and a polytopic U"),
-        "{stderr}"
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
     );
-    assert!(stderr.contains("{ lower, upper }"), "{stderr}");
-    assert!(!dir.exists(), "{} was created", dir.display());
+    let h = std::fs::read_to_string(dir.join("ex4_1.h")).unwrap();
+    assert!(h.contains("U is a polytope: \"clamped into U\""), "{h}");
+    let _ = std::fs::remove_dir_all(&dir);
     // The truck's implicit law in float: refused before its sets (they take seconds).
     let text =
         std::fs::read_to_string(example("truck.toml")).unwrap() + "\n[codegen]\nreal = \"float\"\n";
@@ -724,6 +735,22 @@ fn input_output_plant_realisation_is_shown() {
         let f: Vec<&str> = line.split(',').collect();
         assert_eq!(f[1], f[3], "{line}");
     }
+    // `--csv -`: the same CSV on standard output in place of the summary, and no file
+    // named "-" (run in a fresh folder, where one would appear).
+    let dir = std::env::temp_dir().join(format!("icgen-cli-csv-stdout-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = icgen()
+        .current_dir(&dir)
+        .arg("simulate")
+        .arg(example("ex6_1.toml"))
+        .args(["--x0", "-0.1,7.4", "--steps", "5", "--csv", "-"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(0));
+    assert_eq!(String::from_utf8_lossy(&out.stdout), text);
+    assert!(!dir.join("-").exists(), "a file named - was written");
+    let _ = std::fs::remove_dir_all(&dir);
 }
 
 /// Wording of the reports: an affine law's negative offset reads `x - 2.2148`, never

@@ -60,4 +60,5 @@ static const icgen_real icgen_gain_k[ICGEN_NU][ICGEN_NX] = {{-0.8}};
 static const icgen_real icgen_gain_ks[ICGEN_NU][ICGEN_NX] = {{-0.3}};
 static const icgen_real icgen_u_lower[ICGEN_NU] = {-1.0};
 static const icgen_real icgen_u_upper[ICGEN_NU] = {1.0};
+#define ICGEN_N_U_ROWS 0u /* U is a box */
 static const icgen_real icgen_safe_input[ICGEN_NU] = {0.125};

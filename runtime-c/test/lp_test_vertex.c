@@ -64,6 +64,7 @@ static const icgen_real icgen_u_unit[ICGEN_NU] = {4.0};
 static const icgen_real icgen_gain_k[ICGEN_NU][ICGEN_NX] = {{-0.5, -0.4}};
 static const icgen_real icgen_u_lower[ICGEN_NU] = {-1.0};
 static const icgen_real icgen_u_upper[ICGEN_NU] = {1.0};
+#define ICGEN_N_U_ROWS 0u /* U is a box */
 static const icgen_real icgen_safe_input[ICGEN_NU] = {0.5};
 
 /* Vertex control over the square: vertices 0..3 = (2, 2), (-2, 2), (-2, -2), (2, -2),

@@ -71,4 +71,5 @@ static const icgen_real icgen_tail_x[ICGEN_NU][ICGEN_NX] = { { -0.5 } };
 static const icgen_real icgen_tail_z[ICGEN_NU][ICGEN_QP_NZ] = { { -0.5, -0.5 } };
 static const icgen_real icgen_u_lower[ICGEN_NU] = { -1.0 };
 static const icgen_real icgen_u_upper[ICGEN_NU] = { 1.0 };
+#define ICGEN_N_U_ROWS 0u /* U is a box */
 static const icgen_real icgen_safe_input[ICGEN_NU] = { 0.25 };

@@ -44,6 +44,9 @@ static GAIN_K: [[Real; NX]; NU] = [[-0.8]];
 static GAIN_KS: [[Real; NX]; NU] = [[-0.3]];
 static U_LOWER: [Real; NU] = [-1.0];
 static U_UPPER: [Real; NU] = [1.0];
+/// U is a box: no rows.
+static U_ROWS: [[Real; NU]; 0] = [];
+static U_RHS: [Real; 0] = [];
 static SAFE_INPUT: [Real; NU] = [0.125];
 
 /// The kernel's evaluation with a workspace at `basis`: status code, u, c, the basis

@@ -49,6 +49,9 @@ static U_UNIT: [Real; NU] = [4.0];
 static GAIN_K: [[Real; NX]; NU] = [[-0.5, -0.4]];
 static U_LOWER: [Real; NU] = [-1.0];
 static U_UPPER: [Real; NU] = [1.0];
+/// U is a box: no rows.
+static U_ROWS: [[Real; NU]; 0] = [];
+static U_RHS: [Real; 0] = [];
 static SAFE_INPUT: [Real; NU] = [0.5];
 
 type VIndex = u8;

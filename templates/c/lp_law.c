@@ -65,7 +65,7 @@ static const icgen_real icgen_x_unit_inv[ICGEN_NX] = { {{ m.x_unit_inv|reals(m.r
 static const icgen_real icgen_u_unit[ICGEN_NU] = { {{ m.u_unit|reals(m.real) }} };
 
 {%- if let Some(v) = m.vertex_outer %}
-/* Gains (normalised): inner K; the box U. */
+/* Gains (normalised): inner K. */
 static const icgen_real icgen_gain_k[ICGEN_NU][ICGEN_NX] = {
 {%- for row in m.gain_k %}
     { {{ row|reals(m.real) }} },
@@ -109,6 +109,17 @@ static const icgen_real icgen_gain_ks[ICGEN_NU][ICGEN_NX] = {
 {%- endif %}
 static const icgen_real icgen_u_lower[ICGEN_NU] = { {{ m.u_lower|reals(m.real) }} };
 static const icgen_real icgen_u_upper[ICGEN_NU] = { {{ m.u_upper|reals(m.real) }} };
+#define ICGEN_N_U_ROWS {{ m.u_rows.len() }}u
+{%- if !m.u_rows.is_empty() %}
+/* The rows of the polytope U (normalised, unit norm): the safety net scales the input
+ * radially into U after the clamp into its bounding box (icgen_u_lower, icgen_u_upper). */
+static const icgen_real icgen_u_rows[ICGEN_N_U_ROWS][ICGEN_NU] = {
+{%- for row in m.u_rows %}
+    { {{ row|reals(m.real) }} },
+{%- endfor %}
+};
+static const icgen_real icgen_u_rhs[ICGEN_N_U_ROWS] = { {{ m.u_rhs|reals(m.real) }} };
+{%- endif %}
 static const icgen_real icgen_safe_input[ICGEN_NU] = { {{ m.safe_input|reals(m.real) }} };
 
 {{ kernel }}

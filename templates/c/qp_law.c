@@ -104,9 +104,19 @@ static const icgen_real icgen_gains[ICGEN_QP_N_CONTROLLERS][ICGEN_NU][ICGEN_NX] 
 };
 static const unsigned char icgen_saturated[ICGEN_QP_N_CONTROLLERS] = { {{ m.saturated_flags()|indices }} };
 {%- endif %}
-/* The box U (normalised). */
+/* The box U (normalised; a polytopic U: its bounding box, and its rows, unit norm, into
+ * which the safety net scales the input radially). */
 static const icgen_real icgen_u_lower[ICGEN_NU] = { {{ m.u_lower|reals(m.real) }} };
 static const icgen_real icgen_u_upper[ICGEN_NU] = { {{ m.u_upper|reals(m.real) }} };
+#define ICGEN_N_U_ROWS {{ m.u_rows.len() }}u
+{%- if !m.u_rows.is_empty() %}
+static const icgen_real icgen_u_rows[ICGEN_N_U_ROWS][ICGEN_NU] = {
+{%- for row in m.u_rows %}
+    { {{ row|reals(m.real) }} },
+{%- endfor %}
+};
+static const icgen_real icgen_u_rhs[ICGEN_N_U_ROWS] = { {{ m.u_rhs|reals(m.real) }} };
+{%- endif %}
 static const icgen_real icgen_safe_input[ICGEN_NU] = { {{ m.safe_input|reals(m.real) }} };
 
 {{ kernel }}

@@ -122,11 +122,21 @@ static GAIN_KS: [[Real; NX]; NU] = [
 {%- endfor %}
 ];
 {%- endif %}
-/// The box U (normalised), also the saturation bounds.
+/// The box U (normalised), also the saturation bounds (a polytopic U: its bounding box).
 #[allow(clippy::approx_constant)]
 static U_LOWER: [Real; NU] = [{{ m.u_lower|reals(m.real) }}];
 #[allow(clippy::approx_constant)]
 static U_UPPER: [Real; NU] = [{{ m.u_upper|reals(m.real) }}];
+/// The rows of a polytopic U (normalised, unit norm; none for a box U): the safety net
+/// scales the input radially into U after the clamp into its bounding box.
+#[allow(clippy::approx_constant)]
+static U_ROWS: [[Real; NU]; {{ m.u_rows.len() }}] = [
+{%- for row in m.u_rows %}
+    [{{ row|reals(m.real) }}],
+{%- endfor %}
+];
+#[allow(clippy::approx_constant)]
+static U_RHS: [Real; {{ m.u_rows.len() }}] = [{{ m.u_rhs|reals(m.real) }}];
 #[allow(clippy::approx_constant)]
 static SAFE_INPUT: [Real; NU] = [{{ m.safe_input|reals(m.real) }}];
 

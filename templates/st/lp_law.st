@@ -69,6 +69,7 @@ VAR CONSTANT
     N_ROWS : DINT := {{ m.n_rows }};
     N_PARAM : DINT := {{ m.n_param }};
     N_DOMAIN : DINT := {{ m.n_domain }};
+    N_U_ROWS : DINT := {{ m.u_rows.len() }};
     (* The banner's work bound is for this cap. *)
     ITERATION_CAP : DINT := {{ m.iteration_cap }};
     DEGENERATE_RUN : DINT := {{ m.degenerate_run }};

@@ -73,6 +73,7 @@ VAR CONSTANT
     NZ : DINT := {{ m.nz }};
     N_ROWS : DINT := {{ m.n_rows }};
     N_DOMAIN : DINT := {{ m.n_domain }};
+    N_U_ROWS : DINT := {{ m.u_rows.len() }};
     N_CONTROLLERS : DINT := {{ m.n_controllers }};
     (* The banner's work bound is for this cap. *)
     ITERATION_CAP : DINT := {{ m.iteration_cap }};

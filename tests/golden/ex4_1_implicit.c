@@ -85,7 +85,7 @@ static const ex4_1_implicit_icgen_real ex4_1_implicit_icgen_box_upper[EX4_1_IMPL
 /* Units: x~ = x * x_unit_inv, u = u~ * u_unit (powers of two). */
 static const ex4_1_implicit_icgen_real ex4_1_implicit_icgen_x_unit_inv[EX4_1_IMPLICIT_ICGEN_NX] = { 0.25, 0.5 };
 static const ex4_1_implicit_icgen_real ex4_1_implicit_icgen_u_unit[EX4_1_IMPLICIT_ICGEN_NU] = { 1.0 };
-/* Gains (normalised): inner K; the box U. */
+/* Gains (normalised): inner K. */
 static const ex4_1_implicit_icgen_real ex4_1_implicit_icgen_gain_k[EX4_1_IMPLICIT_ICGEN_NU][EX4_1_IMPLICIT_ICGEN_NX] = {
     { -2.2436144975599475, -1.9516972471545722 },
 };
@@ -144,6 +144,7 @@ static const ex4_1_implicit_icgen_real ex4_1_implicit_icgen_vx_u[EX4_1_IMPLICIT_
 static const ex4_1_implicit_icgen_vindex ex4_1_implicit_icgen_vx_cold_basis[EX4_1_IMPLICIT_ICGEN_NX] = { 17, 16 };
 static const ex4_1_implicit_icgen_real ex4_1_implicit_icgen_u_lower[EX4_1_IMPLICIT_ICGEN_NU] = { -1.0 };
 static const ex4_1_implicit_icgen_real ex4_1_implicit_icgen_u_upper[EX4_1_IMPLICIT_ICGEN_NU] = { 1.0 };
+#define EX4_1_IMPLICIT_ICGEN_N_U_ROWS 0u
 static const ex4_1_implicit_icgen_real ex4_1_implicit_icgen_safe_input[EX4_1_IMPLICIT_ICGEN_NU] = { 0.0 };
 
 /*
@@ -315,7 +316,8 @@ static inline ex4_1_implicit_icgen_real ex4_1_implicit_icgen_dot_nx(const ex4_1_
  *
  * The input: u~ = u_part(r', c) + K (x~ - r'), the outer part 0 when c <= ICGEN_LP_C_ZERO
  * (as the generator's in-process law does); then clamped into the box U as a last safety
- * net, and u = S_u u~. The outer part is the outer controller's share of x~ in c C:
+ * net (a polytopic U: into its bounding box, then scaled radially into U), and
+ * u = S_u u~. The outer part is the outer controller's share of x~ in c C:
  * c sat(K_s r' / c) for the saturated controller, computed without a division as
  * clamp(K_s r', c u_lower, c u_upper) (the same number for c > 0); vertex control is
  * positively homogeneous and is evaluated at r' itself. When vertex control's LP fails
@@ -361,6 +363,11 @@ static inline ex4_1_implicit_icgen_real ex4_1_implicit_icgen_dot_nx(const ex4_1_
  *                                 unsigned type with a saturated outer controller)
  *   icgen_u_lower[ICGEN_NU], icgen_u_upper[ICGEN_NU]
  *                                 the box U (normalised), also the saturation bounds
+ *                                 (a polytopic U, vertex outer controller only: its
+ *                                 bounding box)
+ *   ICGEN_N_U_ROWS                rows of a polytopic U (0 for a box U), and when not 0
+ *                                 icgen_u_rows[ICGEN_N_U_ROWS][ICGEN_NU] and
+ *                                 icgen_u_rhs[ICGEN_N_U_ROWS] (normalised, unit norm)
  *   icgen_safe_input[ICGEN_NU]    in the user's units
  * and the outer controller's file, inserted after this one, defines the two functions
  * declared below (and reads its own tables, listed in its header). icgen_lp_base.c
@@ -777,7 +784,9 @@ static int ex4_1_implicit_icgen_lp_run(const ex4_1_implicit_icgen_real bp[EX4_1_
     return EX4_1_IMPLICIT_ICGEN_LP_FAILED;
 }
 
-/* Clamps u (normalised) into the box U. */
+/* Clamps u (normalised) into the box U; a polytopic U (vertex outer controller only):
+ * into its bounding box, then scaled radially towards the origin (inside U) until every
+ * row of U holds, as the explicit laws' safety net does. */
 static void ex4_1_implicit_icgen_into_input_box(ex4_1_implicit_icgen_real u[EX4_1_IMPLICIT_ICGEN_NU])
 {
     unsigned i;
@@ -788,6 +797,29 @@ static void ex4_1_implicit_icgen_into_input_box(ex4_1_implicit_icgen_real u[EX4_
             u[i] = ex4_1_implicit_icgen_u_upper[i];
         }
     }
+#if EX4_1_IMPLICIT_ICGEN_N_U_ROWS > 0
+    {
+        ex4_1_implicit_icgen_real scale = (ex4_1_implicit_icgen_real)1;
+        unsigned r;
+        for (r = 0u; r < EX4_1_IMPLICIT_ICGEN_N_U_ROWS; ++r) {
+            ex4_1_implicit_icgen_real s = (ex4_1_implicit_icgen_real)0;
+            for (i = 0u; i < EX4_1_IMPLICIT_ICGEN_NU; ++i) {
+                s += ex4_1_implicit_icgen_u_rows[r][i] * u[i];
+            }
+            if (s > ex4_1_implicit_icgen_u_rhs[r]) {
+                const ex4_1_implicit_icgen_real q = ex4_1_implicit_icgen_u_rhs[r] / s;
+                if (q < scale) {
+                    scale = q;
+                }
+            }
+        }
+        if (scale < (ex4_1_implicit_icgen_real)1) {
+            for (i = 0u; i < EX4_1_IMPLICIT_ICGEN_NU; ++i) {
+                u[i] *= scale;
+            }
+        }
+    }
+#endif
 }
 
 /* Scales the normalised input u into the user's units. */

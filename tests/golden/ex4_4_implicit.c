@@ -138,9 +138,11 @@ static const ex4_4_implicit_icgen_real ex4_4_implicit_icgen_gains[EX4_4_IMPLICIT
     },
 };
 static const unsigned char ex4_4_implicit_icgen_saturated[EX4_4_IMPLICIT_ICGEN_QP_N_CONTROLLERS] = { 0, 0 };
-/* The box U (normalised). */
+/* The box U (normalised; a polytopic U: its bounding box, and its rows, unit norm, into
+ * which the safety net scales the input radially). */
 static const ex4_4_implicit_icgen_real ex4_4_implicit_icgen_u_lower[EX4_4_IMPLICIT_ICGEN_NU] = { -1.0 };
 static const ex4_4_implicit_icgen_real ex4_4_implicit_icgen_u_upper[EX4_4_IMPLICIT_ICGEN_NU] = { 1.0 };
+#define EX4_4_IMPLICIT_ICGEN_N_U_ROWS 0u
 static const ex4_4_implicit_icgen_real ex4_4_implicit_icgen_safe_input[EX4_4_IMPLICIT_ICGEN_NU] = { 0.0 };
 
 /*
@@ -208,8 +210,8 @@ static const ex4_4_implicit_icgen_real ex4_4_implicit_icgen_safe_input[EX4_4_IMP
  * The input: MPC u~ = z_0 (the first NU entries); interpolation
  * u~ = K_1 (x~ - sum r_i) + sum u_i, u_i = K_i r_i, or for a saturated controller
  * clamp(K_i r_i, lambda_i u_lower, lambda_i u_upper) (= lambda_i sat(K_i r_i / lambda_i)),
- * 0 when lambda_i <= ICGEN_QP_C_ZERO; then clamped into the box U as a last safety net,
- * and u = S_u u~.
+ * 0 when lambda_i <= ICGEN_QP_C_ZERO; then clamped into the box U as a last safety net
+ * (a polytopic U: into its bounding box, then scaled radially into U), and u = S_u u~.
  *
  * The including file provides:
  *   icgen_real, icgen_index       double; the smallest unsigned type holding every row
@@ -239,7 +241,12 @@ static const ex4_4_implicit_icgen_real ex4_4_implicit_icgen_safe_input[EX4_4_IMP
  *                                 the domain rows, their slack folded into b
  *   icgen_box_lower[ICGEN_NX], icgen_box_upper[ICGEN_NX]   the domain's bounding box
  *   icgen_x_unit_inv[ICGEN_NX], icgen_u_unit[ICGEN_NU]     1 / S_x and S_u
- *   icgen_u_lower[ICGEN_NU], icgen_u_upper[ICGEN_NU]       the box U (normalised)
+ *   icgen_u_lower[ICGEN_NU], icgen_u_upper[ICGEN_NU]       the box U (normalised; a
+ *                                 polytopic U: its bounding box), also the saturation
+ *                                 bounds (saturated controllers need a box U)
+ *   ICGEN_N_U_ROWS                rows of a polytopic U (0 for a box U), and when not 0
+ *                                 icgen_u_rows[ICGEN_N_U_ROWS][ICGEN_NU] and
+ *                                 icgen_u_rhs[ICGEN_N_U_ROWS] (normalised, unit norm)
  *   icgen_safe_input[ICGEN_NU]    in the user's units
  *   MPC: icgen_gain_k[ICGEN_NU][ICGEN_NX] (the terminal gain), icgen_tail_x[ICGEN_NU]
  *        [ICGEN_NX] and icgen_tail_z[ICGEN_NU][ICGEN_QP_NZ] (K x_N = tail_x x~ + tail_z z)
@@ -660,18 +667,44 @@ static int ex4_4_implicit_icgen_qp_feasible(const ex4_4_implicit_icgen_real z[EX
     return 1;
 }
 
-/* u~ clamped into the box U, then in the user's units. */
+/* u~ clamped into the box U (a polytopic U: into its bounding box, then scaled radially
+ * towards the origin, which lies inside U, until every row of U holds), then in the
+ * user's units. */
 static void ex4_4_implicit_icgen_qp_output(ex4_4_implicit_icgen_real u[EX4_4_IMPLICIT_ICGEN_NU])
 {
     unsigned i;
+#if EX4_4_IMPLICIT_ICGEN_N_U_ROWS > 0
+    ex4_4_implicit_icgen_real scale = (ex4_4_implicit_icgen_real)1;
+    unsigned r;
+#endif
     for (i = 0u; i < EX4_4_IMPLICIT_ICGEN_NU; ++i) {
-        ex4_4_implicit_icgen_real v = u[i];
-        if (v < ex4_4_implicit_icgen_u_lower[i]) {
-            v = ex4_4_implicit_icgen_u_lower[i];
-        } else if (v > ex4_4_implicit_icgen_u_upper[i]) {
-            v = ex4_4_implicit_icgen_u_upper[i];
+        if (u[i] < ex4_4_implicit_icgen_u_lower[i]) {
+            u[i] = ex4_4_implicit_icgen_u_lower[i];
+        } else if (u[i] > ex4_4_implicit_icgen_u_upper[i]) {
+            u[i] = ex4_4_implicit_icgen_u_upper[i];
         }
-        u[i] = v * ex4_4_implicit_icgen_u_unit[i];
+    }
+#if EX4_4_IMPLICIT_ICGEN_N_U_ROWS > 0
+    for (r = 0u; r < EX4_4_IMPLICIT_ICGEN_N_U_ROWS; ++r) {
+        ex4_4_implicit_icgen_real s = (ex4_4_implicit_icgen_real)0;
+        for (i = 0u; i < EX4_4_IMPLICIT_ICGEN_NU; ++i) {
+            s += ex4_4_implicit_icgen_u_rows[r][i] * u[i];
+        }
+        if (s > ex4_4_implicit_icgen_u_rhs[r]) {
+            const ex4_4_implicit_icgen_real q = ex4_4_implicit_icgen_u_rhs[r] / s;
+            if (q < scale) {
+                scale = q;
+            }
+        }
+    }
+    if (scale < (ex4_4_implicit_icgen_real)1) {
+        for (i = 0u; i < EX4_4_IMPLICIT_ICGEN_NU; ++i) {
+            u[i] *= scale;
+        }
+    }
+#endif
+    for (i = 0u; i < EX4_4_IMPLICIT_ICGEN_NU; ++i) {
+        u[i] *= ex4_4_implicit_icgen_u_unit[i];
     }
 }
 

@@ -240,11 +240,18 @@ fn mpc_gain(_i: usize, _xs: &[Real; NX]) -> Real {
 fn mpc_tail(_i: usize, _xs: &[Real; NX], _z: &[Real; NZ]) -> Real {
     0.0
 }
-/// The box U (normalised).
+/// The box U (normalised; a polytopic U: its bounding box).
 #[allow(clippy::approx_constant)]
 static U_LOWER: [Real; NU] = [-1.0];
 #[allow(clippy::approx_constant)]
 static U_UPPER: [Real; NU] = [1.0];
+/// The rows of a polytopic U (normalised, unit norm; none for a box U): the safety net
+/// scales the input radially into U after the clamp into its bounding box.
+#[allow(clippy::approx_constant)]
+static U_ROWS: [[Real; NU]; 0] = [
+];
+#[allow(clippy::approx_constant)]
+static U_RHS: [Real; 0] = [];
 #[allow(clippy::approx_constant)]
 static SAFE_INPUT: [Real; NU] = [0.0];
 
@@ -279,7 +286,8 @@ pub fn eval(x: &[Real; NX], ws: &mut Workspace) -> (Status, [Real; NU]) {
 //   DOMAIN_A, DOMAIN_B        the domain rows, their slack folded into b
 //   BOX_LOWER, BOX_UPPER      the domain's bounding box (normalised)
 //   X_UNIT_INV, U_UNIT        1 / S_x and S_u
-//   U_LOWER, U_UPPER          the box U (normalised)
+//   U_LOWER, U_UPPER          the box U (normalised; a polytopic U: its bounding box)
+//   U_ROWS, U_RHS             the rows of a polytopic U (none for a box U), unit norm
 //   SAFE_INPUT                in the user's units
 //   mpc_gain(i), mpc_tail(i, xs, z)       MPC: row i of K x~ and of K x_N
 //   GAINS, SATURATED          interpolation: K_1 .. K_s and which are saturated
@@ -732,20 +740,37 @@ fn feasible(z: &[Real; NZ], w: &[Real; N_ROWS]) -> bool {
         .all(|(a, wk)| dot(a, z) - wk <= TOL_PRIMAL)
 }
 
-/// u~ clamped into the box U, then in the user's units.
+/// u~ clamped into the box U (a polytopic U: into its bounding box, then scaled
+/// radially towards the origin, which lies inside U, until every row of U holds), then
+/// in the user's units.
 fn output(u: &mut [Real; NU]) {
-    for ((v, (lo, hi)), s) in u
-        .iter_mut()
-        .zip(U_LOWER.iter().zip(U_UPPER.iter()))
-        .zip(U_UNIT.iter())
-    {
-        let mut c = *v;
-        if c < *lo {
-            c = *lo;
-        } else if c > *hi {
-            c = *hi;
+    for (v, (lo, hi)) in u.iter_mut().zip(U_LOWER.iter().zip(U_UPPER.iter())) {
+        if *v < *lo {
+            *v = *lo;
+        } else if *v > *hi {
+            *v = *hi;
         }
-        *v = c * s;
+    }
+    let mut scale: Real = 1.0;
+    for (row, rhs) in U_ROWS.iter().zip(U_RHS.iter()) {
+        let mut s: Real = 0.0;
+        for (a, v) in row.iter().zip(u.iter()) {
+            s += a * v;
+        }
+        if s > *rhs {
+            let q = *rhs / s;
+            if q < scale {
+                scale = q;
+            }
+        }
+    }
+    if scale < 1.0 {
+        for v in u.iter_mut() {
+            *v *= scale;
+        }
+    }
+    for (v, s) in u.iter_mut().zip(U_UNIT.iter()) {
+        *v *= s;
     }
 }
 

@@ -174,11 +174,18 @@ static GAIN_K: [[Real; NX]; NU] = [
 static GAIN_KS: [[Real; NX]; NU] = [
     [-0.7128, -1.041],
 ];
-/// The box U (normalised), also the saturation bounds.
+/// The box U (normalised), also the saturation bounds (a polytopic U: its bounding box).
 #[allow(clippy::approx_constant)]
 static U_LOWER: [Real; NU] = [-1.0];
 #[allow(clippy::approx_constant)]
 static U_UPPER: [Real; NU] = [1.0];
+/// The rows of a polytopic U (normalised, unit norm; none for a box U): the safety net
+/// scales the input radially into U after the clamp into its bounding box.
+#[allow(clippy::approx_constant)]
+static U_ROWS: [[Real; NU]; 0] = [
+];
+#[allow(clippy::approx_constant)]
+static U_RHS: [Real; 0] = [];
 #[allow(clippy::approx_constant)]
 static SAFE_INPUT: [Real; NU] = [0.0];
 
@@ -227,7 +234,9 @@ pub fn eval_with_coefficient(x: &[Real; NX], ws: &mut Workspace) -> (Status, [Re
 //   BOX_LOWER, BOX_UPPER      the domain's bounding box (normalised, with the slack)
 //   X_UNIT_INV, U_UNIT        1 / S_x and S_u
 //   GAIN_K                    the inner gain K (normalised)
-//   U_LOWER, U_UPPER          the box U (normalised), also the saturation bounds
+//   U_LOWER, U_UPPER          the box U (normalised), also the saturation bounds (a
+//                             polytopic U, vertex outer controller only: its bounding box)
+//   U_ROWS, U_RHS             the rows of a polytopic U (none for a box U), unit norm
 //   SAFE_INPUT                in the user's units
 // and the outer controller's file defines `OuterWorkspace` (its part of the workspace),
 // `outer_input(xs, ows)` (the outer controller alone) and `outer_part(z, c, ows)` (its
@@ -613,13 +622,33 @@ fn run(
     Run::Failed
 }
 
-/// Clamps u (normalised) into the box U.
+/// Clamps u (normalised) into the box U; a polytopic U (vertex outer controller only):
+/// into its bounding box, then scaled radially towards the origin (inside U) until every
+/// row of U holds, as the explicit laws' safety net does.
 fn into_input_box(u: &mut [Real; NU]) {
     for ((v, lower), upper) in u.iter_mut().zip(U_LOWER.iter()).zip(U_UPPER.iter()) {
         if *v < *lower {
             *v = *lower;
         } else if *v > *upper {
             *v = *upper;
+        }
+    }
+    let mut scale: Real = 1.0;
+    for (row, rhs) in U_ROWS.iter().zip(U_RHS.iter()) {
+        let mut s: Real = 0.0;
+        for (a, v) in row.iter().zip(u.iter()) {
+            s += a * v;
+        }
+        if s > *rhs {
+            let q = *rhs / s;
+            if q < scale {
+                scale = q;
+            }
+        }
+    }
+    if scale < 1.0 {
+        for v in u.iter_mut() {
+            *v *= scale;
         }
     }
 }

@@ -110,6 +110,7 @@ VAR CONSTANT
     N_ROWS : DINT := 18;
     N_PARAM : DINT := 4;
     N_DOMAIN : DINT := 12;
+    N_U_ROWS : DINT := 0;
     (* The banner's work bound is for this cap. *)
     ITERATION_CAP : DINT := 18;
     DEGENERATE_RUN : DINT := 8;
@@ -188,13 +189,21 @@ VAR CONSTANT
     gain_ks : ARRAY[0..0, 0..1] OF LREAL := [
         -0.7128, -1.041
     ];
-    (* The box U (normalised), also the saturation bounds. *)
+    (* The box U (normalised), the last safety net. *)
     u_lower : ARRAY[0..0] OF LREAL := [
         -1.0
     ];
     (* Upper bounds. *)
     u_upper : ARRAY[0..0] OF LREAL := [
         1.0
+    ];
+    (* Unused (U is a box). *)
+    u_rows : ARRAY[0..0, 0..0] OF LREAL := [
+        0.0
+    ];
+    (* Unused (U is a box). *)
+    u_rhs : ARRAY[0..0] OF LREAL := [
+        0.0
     ];
     (* The input for non-finite states (and outside the domain with the safe policy), in the user's units. *)
     safe_input : ARRAY[0..0] OF LREAL := [
@@ -295,13 +304,15 @@ END_VAR
  *     STATUS_IN_DOMAIN (0), STATUS_OUT_OF_DOMAIN (1), STATUS_NOT_FINITE (2),
  *     STATUS_SOLVER_FALLBACK (3) : INT
  *     LP_OPTIMAL (0), LP_BAD_START (1), LP_FAILED (2) : DINT
- *     NX, NU, NZ (= NX + 1), N_ROWS, N_PARAM, N_DOMAIN, ITERATION_CAP,
- *     DEGENERATE_RUN : DINT
+ *     NX, NU, NZ (= NX + 1), N_ROWS, N_PARAM, N_DOMAIN, N_U_ROWS (0 for a box U),
+ *     ITERATION_CAP, DEGENERATE_RUN : DINT
  *     TOL_PRIMAL, TOL_DUAL, TOL_PIVOT, TOL_SINGULAR, C_ZERO : REAL_T
  *     INNER_IN_DOMAIN, DOMAIN_IMPLIED, OUT_OF_DOMAIN_SAFE : BOOL
  *     lp_a[N_ROWS, NZ], lp_b0[N_ROWS], lp_e[N_PARAM, NX], domain_slack[N_DOMAIN],
  *     cold_basis[NZ], box_lower[NX], box_upper[NX], x_unit_inv[NX], u_unit[NU],
- *     gain_k[NU, NX], u_lower[NU], u_upper[NU], safe_input[NU]
+ *     gain_k[NU, NX], u_lower[NU], u_upper[NU] (a polytopic U: its bounding box),
+ *     u_rows[N_U_ROWS, NU], u_rhs[N_U_ROWS] (a polytopic U's rows, normalised, unit
+ *     norm; one unused entry for a box U), safe_input[NU]
  *   VAR (work variables)
  *     i, j, k, p, it, attempt, entering, leaving, degenerate, made, failure,
  *     run_result, swap : DINT
@@ -795,12 +806,31 @@ IF status = STATUS_OUT_OF_DOMAIN OR status = STATUS_SOLVER_FALLBACK THEN
     c := 1.0;
 END_IF;
 IF boxed THEN
-    (* Into the box U, then into the user's units. *)
+    (* Into the box U (a polytopic U: its bounding box, then scaled radially into U, the
+       C's icgen_into_input_box), then into the user's units. *)
     FOR i := 0 TO NU - 1 DO
         IF u[i] < u_lower[i] THEN
             u[i] := u_lower[i];
         ELSIF u[i] > u_upper[i] THEN
             u[i] := u_upper[i];
+        END_IF;
+    END_FOR;
+    t := 1.0;
+    FOR k := 0 TO N_U_ROWS - 1 DO
+        s := 0.0;
+        FOR i := 0 TO NU - 1 DO
+            s := s + u_rows[k, i] * u[i];
+        END_FOR;
+        IF s > u_rhs[k] THEN
+            v := u_rhs[k] / s;
+            IF v < t THEN
+                t := v;
+            END_IF;
+        END_IF;
+    END_FOR;
+    FOR i := 0 TO NU - 1 DO
+        IF t < 1.0 THEN
+            u[i] := u[i] * t;
         END_IF;
         u[i] := u[i] * u_unit[i];
     END_FOR;

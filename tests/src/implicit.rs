@@ -131,22 +131,17 @@ impl LpReference {
         self.lp.kernel_solve(self.normalise(x).as_slice(), warm)
     }
 
-    /// The box U in normalised units.
-    fn input_box(&self) -> (DVector<f64>, DVector<f64>) {
-        match &self.law_n.outer {
-            Some(OuterLaw::Saturated { lower, upper, .. }) => (lower.clone(), upper.clone()),
-            _ => {
-                let b = self
-                    .problem
-                    .system
-                    .u_box()
-                    .expect("emitted laws have a box U");
-                (
-                    self.sets.units.input(&b.lower),
-                    self.sets.units.input(&b.upper),
-                )
-            }
-        }
+    /// The kernels' safety net on the normalised input `u`: into the box U, a polytopic
+    /// U's bounding box and then its rows (the emission model's tables).
+    fn input_safety_net(&self, u: &mut DVector<f64>) {
+        let m = &self.emission;
+        crate::into_input_set(
+            u.as_mut_slice(),
+            &m.u_lower,
+            &m.u_upper,
+            &m.u_rows,
+            &m.u_rhs,
+        );
     }
 
     /// The generator's in-process version of vertex control's kernel at r (normalised)
@@ -192,7 +187,6 @@ impl LpReference {
         vertex_warm: Option<&[usize]>,
     ) -> Option<DVector<f64>> {
         let k = &self.law_n.inner_gain;
-        let (lower, upper) = self.input_box();
         let n = self.problem.nx();
         let xn = self.normalise(x);
         let r = DVector::from_column_slice(&z[..n]);
@@ -204,8 +198,9 @@ impl LpReference {
         };
         let mut u = DVector::zeros(k.nrows());
         for i in 0..u.len() {
-            u[i] = (outer[i] + (k.row(i) * (&xn - &r))[0]).clamp(lower[i], upper[i]);
+            u[i] = outer[i] + (k.row(i) * (&xn - &r))[0];
         }
+        self.input_safety_net(&mut u);
         Some(self.user_input(&u))
     }
 
@@ -213,7 +208,6 @@ impl LpReference {
     /// sat(K_s x), or vertex control from `vertex_warm` (the safe input when its LP
     /// fails, as the kernels do).
     pub fn outer_alone(&self, x: &DVector<f64>, vertex_warm: Option<&[usize]>) -> DVector<f64> {
-        let (lower, upper) = self.input_box();
         let xn = self.normalise(x);
         let mut u = match &self.law_n.outer {
             Some(OuterLaw::Saturated { gain, .. }) => gain * &xn,
@@ -222,9 +216,7 @@ impl LpReference {
                 _ => return self.problem.codegen.safe_input.clone(),
             },
         };
-        for i in 0..u.len() {
-            u[i] = u[i].clamp(lower[i], upper[i]);
-        }
+        self.input_safety_net(&mut u);
         self.user_input(&u)
     }
 

@@ -134,9 +134,13 @@ impl QpReference {
                 v
             }
         };
-        let clamped = DVector::from_iterator(
-            un.len(),
-            (0..un.len()).map(|i| un[i].clamp(m.u_lower[i], m.u_upper[i])),
+        let mut clamped = un.clone();
+        crate::into_input_set(
+            clamped.as_mut_slice(),
+            &m.u_lower,
+            &m.u_upper,
+            &m.u_rows,
+            &m.u_rhs,
         );
         self.user_input(&clamped)
     }

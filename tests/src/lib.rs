@@ -8,6 +8,39 @@ pub mod implicit_qp;
 pub mod points;
 pub mod st;
 
+/// The embedded LP and QP kernels' last safety net on a normalised input, in their
+/// operation order (so the result is bit for bit theirs): the clamp into the box
+/// `lower`, `upper` (a polytopic U: its bounding box), then, for a polytopic U, the
+/// scaling towards the origin by the smallest `rhs_r / (rows_r · u)` over the rows that
+/// `u` violates.
+pub fn into_input_set(u: &mut [f64], lower: &[f64], upper: &[f64], rows: &[Vec<f64>], rhs: &[f64]) {
+    for ((v, lo), hi) in u.iter_mut().zip(lower).zip(upper) {
+        if *v < *lo {
+            *v = *lo;
+        } else if *v > *hi {
+            *v = *hi;
+        }
+    }
+    let mut scale = 1.0;
+    for (row, b) in rows.iter().zip(rhs) {
+        let mut s = 0.0;
+        for (a, v) in row.iter().zip(u.iter()) {
+            s += a * v;
+        }
+        if s > *b {
+            let q = *b / s;
+            if q < scale {
+                scale = q;
+            }
+        }
+    }
+    if scale < 1.0 {
+        for v in u.iter_mut() {
+            *v *= scale;
+        }
+    }
+}
+
 /// `bindgen` output for every emitted header and the kernel's unit tests.
 #[allow(
     non_upper_case_globals,

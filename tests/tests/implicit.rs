@@ -793,6 +793,7 @@ fn every_emittable_implicit_law_is_generated() {
             "ex5_1_implicit",
             "ex6_2_implicit",
             "two_tanks_implicit",
+            "interp_diamond",
             "random3",
             "random4",
             "random3_vertex"
@@ -803,7 +804,7 @@ fn every_emittable_implicit_law_is_generated() {
             .iter()
             .filter(|l| l.c_capped.is_some())
             .count()
-            == 3
+            == 4
     );
     let vertex: Vec<&str> = icgen_equivalence::VERTEX_LAWS
         .iter()

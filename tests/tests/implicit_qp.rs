@@ -368,6 +368,8 @@ fn every_emittable_implicit_qp_law_is_generated() {
             "ex5_4_implicit",
             "ex5_5_full",
             "io_mpc",
+            "mpc_diamond",
+            "qpi_diamond",
             "random3_mpc",
             "random4_mpc",
             "random3_qpi"

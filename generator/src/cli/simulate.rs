@@ -67,8 +67,22 @@ fn parse_x0(text: &str, nx: usize) -> Result<Vec<f64>, CliError> {
     Ok(x)
 }
 
-fn write(target: &Path, doc: &str) -> Result<(), CliError> {
+/// Writes `doc` to the file `target`, or to `out` when `target` is `-` (standard output,
+/// as for `icgen sets --json -`; the summary is then not printed).
+fn write(target: &Path, doc: &str, out: &mut dyn Write) -> Result<(), CliError> {
+    if target == Path::new("-") {
+        let _ = out.write_all(doc.as_bytes());
+        return Ok(());
+    }
     std::fs::write(target, doc).map_err(CliError::io("write", target))
+}
+
+/// Whether `--csv -` or `--svg -` sends a document to standard output in place of the
+/// summary.
+fn document_to_stdout(o: &Options) -> bool {
+    [o.csv, o.svg]
+        .iter()
+        .any(|t| t.is_some_and(|t| t == Path::new("-")))
 }
 
 fn fmt_vec(v: &[f64]) -> String {
@@ -358,17 +372,20 @@ pub fn simulate(path: &Path, o: &Options<'_>, out: &mut dyn Write) -> Result<(),
         None => format!("did not enter Ω_max within {} steps\n", o.steps),
     };
     s += &performance_lines(&t, &times, &run.weights(), o.ball);
-    let _ = out.write_all(s.as_bytes());
+    if !document_to_stdout(o) {
+        let _ = out.write_all(s.as_bytes());
+    }
 
     if let Some(target) = o.csv {
         write(
             target,
             &absolute_trajectory(p, t.clone()).to_csv_named(&p.signals),
+            out,
         )?;
     }
     if let Some(target) = o.svg {
         let absolute = absolute_trajectory(p, t.clone());
-        write(target, &svg(p, &run.sets, &run.law, &absolute)?)?;
+        write(target, &svg(p, &run.sets, &run.law, &absolute)?, out)?;
     }
     if !t.admissible() {
         return Err(CliError::ClosedLoopViolations {
@@ -524,7 +541,9 @@ pub fn compare(
     }
     s += &table(&rows);
     s += "(per-step times: the law's evaluation in process, domain check included)\n";
-    let _ = out.write_all(s.as_bytes());
+    if !document_to_stdout(o) {
+        let _ = out.write_all(s.as_bytes());
+    }
 
     // The CSV and the picture in absolute signals (with an operating point).
     let absolute: Vec<Trajectory> = runs
@@ -548,11 +567,11 @@ pub fn compare(
                 }
             }
         }
-        write(target, &doc).map_err(|e| (None, e.into()))?;
+        write(target, &doc, out).map_err(|e| (None, e.into()))?;
     }
     if let Some(target) = o.svg {
         let doc = comparison_plot(&runs, &named).map_err(|e| (None, e))?;
-        write(target, &doc).map_err(|e| (None, e.into()))?;
+        write(target, &doc, out).map_err(|e| (None, e.into()))?;
     }
     let (states, inputs) = runs.iter().fold((0, 0), |(x, u), (_, _, t, _)| {
         (x + t.x_violations.count, u + t.u_violations.count)

@@ -254,6 +254,9 @@ pub(super) fn banner(
 }
 
 /// `[1.234e-7, 5e-8]`: bounds in scientific notation.
+/// How the safety net of an implicit LP or QP law brings an input into a polytopic U.
+const POLYTOPE_U_CLAMP: &str = "     U is a polytope: \"clamped into U\" is into its bounding box, then scaled radially towards the origin until every row of U holds.";
+
 fn vector_e(v: &[f64]) -> String {
     let parts: Vec<String> = v.iter().map(|x| format!("{x:.3e}")).collect();
     format!("[{}]", parts.join(", "))
@@ -422,6 +425,9 @@ pub(super) fn lp_banner(
     };
     s.push("Status (return value); every output is finite and lies in U:".into());
     s.push("  0  x is in the domain: u from the optimal split of LP (4.10), clamped into U as a last safety net; c* in [0, 1].".into());
+    if !m.u_rows.is_empty() {
+        s.push(POLYTOPE_U_CLAMP.into());
+    }
     s.push(format!(
         "  1  x is outside the domain: u = {outside}; c* = 1. No guarantee holds there."
     ));
@@ -786,6 +792,9 @@ pub(super) fn qp_banner(
         "  0  x is in the domain: u from the optimum of the QP ({}), clamped into U as a last safety net.",
         if m.is_mpc() { "u = u_0" } else { "u = K_1 r_1 + Σ u_i" }
     ));
+    if !m.u_rows.is_empty() {
+        s.push(POLYTOPE_U_CLAMP.into());
+    }
     s.push(format!("  1  x is outside the domain, or the QP is infeasible there: u = {outside}. No guarantee holds there."));
     s.push(format!(
         "  2  x has a NaN or an infinity: u = the safe input {safe}."

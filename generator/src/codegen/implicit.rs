@@ -1,7 +1,8 @@
 //! What the LP and QP emission models of implicit laws share: the domain test (the
 //! domain's bounding box, and the slack of each row relative to its own scale, as for
-//! explicit laws, [`super::Emission::slack_rel`]) and the list of real table entries
-//! that is checked finite and counted.
+//! explicit laws, [`super::Emission::slack_rel`]), the input set U as the kernels'
+//! safety net reads it, and the list of real table entries that is checked finite and
+//! counted.
 
 use nalgebra::DVector;
 
@@ -58,6 +59,49 @@ impl DomainExtent {
             .map(|(h, m)| h + slack_rel * m)
             .collect();
         (lower, upper)
+    }
+}
+
+/// The input set U in normalised units, as the kernels' safety net reads it: a box as its
+/// bounds (no rows), a polytope as its bounding box and its rows scaled to unit norm
+/// (`rows·u~ <= rhs`). The kernels clamp into the box and then scale a polytope's input
+/// radially towards the origin (which lies inside U) until every row holds.
+pub(super) struct InputSetTables {
+    pub(super) lower: Vec<f64>,
+    pub(super) upper: Vec<f64>,
+    pub(super) rows: Vec<Vec<f64>>,
+    pub(super) rhs: Vec<f64>,
+}
+
+impl InputSetTables {
+    pub(super) fn of(
+        p: &crate::spec::Problem,
+        units: &crate::model::Scaling,
+        tol: &Tol,
+    ) -> Result<InputSetTables, CodegenError> {
+        if let Some(b) = p.system.u_box() {
+            return Ok(InputSetTables {
+                lower: units.input(&b.lower).iter().copied().collect(),
+                upper: units.input(&b.upper).iter().copied().collect(),
+                rows: Vec::new(),
+                rhs: Vec::new(),
+            });
+        }
+        let u_set = p.system.u().in_units(units.u());
+        let (lower, upper) = DomainExtent::of(&u_set, tol)?.widened(0.0);
+        let mut rows = Vec::with_capacity(u_set.n_rows());
+        let mut rhs = Vec::with_capacity(u_set.n_rows());
+        for (f, g) in u_set.rows() {
+            let norm = f.norm();
+            rows.push(f.iter().map(|a| a / norm).collect());
+            rhs.push(g / norm);
+        }
+        Ok(InputSetTables {
+            lower,
+            upper,
+            rows,
+            rhs,
+        })
     }
 }
 

@@ -14,7 +14,7 @@ use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 
 use super::banner::lp_banner;
-use super::implicit::{DomainExtent, RealEntries};
+use super::implicit::{DomainExtent, InputSetTables, RealEntries};
 use super::output_feedback::OutputFeedback;
 use super::CodegenError;
 use crate::control::{InterpolationLp, OuterLaw, ProblemLaw, VertexControlLp};
@@ -101,14 +101,15 @@ pub struct LpEmission {
     pub gain_ks: Vec<Vec<f64>>,
     /// Vertex control's LP (3.46), with a vertex outer controller.
     pub vertex_outer: Option<VertexOuter>,
-    /// The box U in normalised units (also the saturation bounds); for the vertex law
-    /// with a polytopic U, the bounding box of U (the input is then also checked against
-    /// `u_rows`).
+    /// The box U in normalised units (also the saturation bounds); with a polytopic U
+    /// (vertex control, or a vertex outer controller), the bounding box of U (the input is
+    /// then also checked against `u_rows`: the vertex law fails over to the safe input,
+    /// the interpolating law scales it radially into U).
     pub u_lower: Vec<f64>,
     /// Upper bounds.
     pub u_upper: Vec<f64>,
     /// The rows of a polytopic U in normalised units, unit norm (`u_rows·u~ <= u_rhs`);
-    /// empty for a box U (the vertex law only).
+    /// empty for a box U.
     pub u_rows: Vec<Vec<f64>>,
     /// Their right-hand sides.
     pub u_rhs: Vec<f64>,
@@ -235,27 +236,31 @@ impl LpEmission {
         let law = l.rescale(units);
         // The outer controller: its set (the domain), K_s or vertex control's LP, and the
         // box U in normalised units.
-        let (set, gain, vertex_outer, lower, upper) = match &law.outer {
+        let (set, gain, vertex_outer, input_set) = match &law.outer {
             Some(OuterLaw::Saturated {
                 gain,
                 set,
                 lower,
                 upper,
-            }) => (set, rows_of(gain), None, list_of(lower), list_of(upper)),
+            }) => (
+                set,
+                rows_of(gain),
+                None,
+                InputSetTables {
+                    lower: list_of(lower),
+                    upper: list_of(upper),
+                    rows: Vec::new(),
+                    rhs: Vec::new(),
+                },
+            ),
             Some(OuterLaw::Vertex(vc)) => {
-                let u_box = p.system.u_box().ok_or_else(|| {
-                    CodegenError::Internal(
-                        "an emitted vertex outer controller needs a box U".into(),
-                    )
-                })?;
                 let vlp = VertexControlLp::try_new(vc, tol)
                     .map_err(|e| CodegenError::Internal(format!("vertex control's LP: {e}")))?;
                 (
                     &vc.set,
                     Vec::new(),
                     Some(VertexOuter::of(&vlp)),
-                    list_of(&units.input(&u_box.lower)),
-                    list_of(&units.input(&u_box.upper)),
+                    InputSetTables::of(p, units, tol)?,
                 )
             }
             None => {
@@ -354,10 +359,10 @@ impl LpEmission {
             gain_k: rows_of(&law.inner_gain),
             gain_ks: gain,
             vertex_outer,
-            u_lower: lower,
-            u_upper: upper,
-            u_rows: Vec::new(),
-            u_rhs: Vec::new(),
+            u_lower: input_set.lower,
+            u_upper: input_set.upper,
+            u_rows: input_set.rows,
+            u_rhs: input_set.rhs,
             tol_input: tol.feasibility(),
             safe_input: list_of(&p.codegen.safe_input),
             slack_rel,
@@ -401,27 +406,12 @@ impl LpEmission {
             ));
         };
         // The box U, or a polytopic U's bounding box and rows (normalised, unit norm).
-        let (u_lower, u_upper, u_rows, u_rhs) = match p.system.u_box() {
-            Some(b) => (
-                list_of(&units.input(&b.lower)),
-                list_of(&units.input(&b.upper)),
-                Vec::new(),
-                Vec::new(),
-            ),
-            None => {
-                let u_set = p.system.u().in_units(units.u());
-                let u_extent = DomainExtent::of(&u_set, tol)?;
-                let (lower, upper) = u_extent.widened(0.0);
-                let mut rows = Vec::with_capacity(u_set.n_rows());
-                let mut rhs = Vec::with_capacity(u_set.n_rows());
-                for (f, g) in u_set.rows() {
-                    let norm = f.norm();
-                    rows.push(f.iter().map(|a| a / norm).collect::<Vec<f64>>());
-                    rhs.push(g / norm);
-                }
-                (lower, upper, rows, rhs)
-            }
-        };
+        let InputSetTables {
+            lower: u_lower,
+            upper: u_upper,
+            rows: u_rows,
+            rhs: u_rhs,
+        } = InputSetTables::of(p, units, tol)?;
         let vlp = VertexControlLp::try_new(vc, tol)
             .map_err(|e| CodegenError::Internal(format!("vertex control's LP: {e}")))?;
         let v = VertexOuter::of(&vlp);

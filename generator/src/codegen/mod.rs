@@ -290,14 +290,6 @@ pub fn check_implicit_emittable(p: &Problem) -> Result<(), CodegenError> {
     };
     let solver =
         match (&p.law.kind, &p.outer) {
-            (LawKind::InterpolatingLp, Some(OuterController::Saturated { .. })) => "LP",
-            (LawKind::InterpolatingLp, _) if p.system.u_box().is_none() => {
-                return refuse(
-                    "with a vertex outer controller and a polytopic U (the embedded solver's \
-                     safety net clamps into a box); give constraints.u as { lower, upper } or \
-                     use law.explicit = true",
-                )
-            }
             (LawKind::InterpolatingLp, _) => "LP",
             (LawKind::Vertex, Some(OuterController::Vertex { .. })) => "LP",
             (LawKind::Mpc { .. }, _) => "QP",
@@ -313,12 +305,6 @@ pub fn check_implicit_emittable(p: &Problem) -> Result<(), CodegenError> {
                  have an embedded solver; this law kind has none yet); use law.explicit = true",
             ),
         };
-    if solver == "QP" && p.system.u_box().is_none() {
-        return refuse(
-            "with a polytopic U (the embedded QP solver's safety net and fallbacks clamp into a \
-             box); give constraints.u as { lower, upper } or use law.explicit = true",
-        );
-    }
     if solver == "SOCP" && p.system.u_box().is_none() {
         return refuse(
             "with a polytopic U (the embedded barrier solver's input (4.90) and safety net clamp \

@@ -10,7 +10,7 @@ use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 
 use super::banner::qp_banner;
-use super::implicit::{DomainExtent, RealEntries};
+use super::implicit::{DomainExtent, InputSetTables, RealEntries};
 use super::output_feedback::OutputFeedback;
 use super::CodegenError;
 use crate::control::{ray_samples, ProblemLaw};
@@ -115,10 +115,16 @@ pub struct QpEmission {
     pub saturated: Vec<bool>,
     /// The same as 1 and 0.
     pub saturated_flags: Vec<usize>,
-    /// The box U in normalised units.
+    /// The box U in normalised units (a polytopic U: its bounding box), also the
+    /// saturation bounds (saturated controllers need a box U).
     pub u_lower: Vec<f64>,
     /// Upper bounds.
     pub u_upper: Vec<f64>,
+    /// The rows of a polytopic U in normalised units, unit norm (`u_rows·u~ <= u_rhs`);
+    /// empty for a box U. The safety net scales the input radially into U.
+    pub u_rows: Vec<Vec<f64>>,
+    /// Their right-hand sides.
+    pub u_rhs: Vec<f64>,
     /// The input for non-finite states (user units).
     pub safe_input: Vec<f64>,
     /// The domain check's relative slack τ.
@@ -182,13 +188,12 @@ impl QpEmission {
         let law = l.rescale(units);
         let nx = p.nx();
         let nu = p.nu();
-        let Some(ub) = p.system.u_box() else {
-            return Err(CodegenError::Internal(
-                "validation accepted an implicit QP law without a box U".into(),
-            ));
-        };
-        let u_lower: Vec<f64> = units.input(&ub.lower).iter().copied().collect();
-        let u_upper: Vec<f64> = units.input(&ub.upper).iter().copied().collect();
+        let InputSetTables {
+            lower: u_lower,
+            upper: u_upper,
+            rows: u_rows,
+            rhs: u_rhs,
+        } = InputSetTables::of(p, units, tol)?;
         let rows = |m: &DMatrix<f64>| -> Vec<Vec<f64>> {
             (0..m.nrows())
                 .map(|i| m.row(i).iter().copied().collect())
@@ -419,6 +424,8 @@ impl QpEmission {
             saturated,
             u_lower,
             u_upper,
+            u_rows,
+            u_rhs,
             safe_input: p.codegen.safe_input.iter().copied().collect(),
             slack_rel,
             outer_covers_domain,
@@ -467,6 +474,8 @@ impl QpEmission {
         }
         out.list("u_lower", &self.u_lower);
         out.list("u_upper", &self.u_upper);
+        out.rows("u_rows", &self.u_rows);
+        out.list("u_rhs", &self.u_rhs);
         out.list("safe_input", &self.safe_input);
         out
     }

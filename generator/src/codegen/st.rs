@@ -915,25 +915,78 @@ fn lines<T: Clone>(v: &[T]) -> Vec<Vec<T>> {
 /// Entries per line of a one-dimensional table.
 const PER_LINE: usize = 8;
 
-/// The tables of `m` in the kernel's names and order.
-fn tables(m: &Emission) -> (Vec<Table>, usize) {
-    let nx = m.nx;
-    let nu = m.nu;
-    let real1 = |name, doc, v: &[f64]| Table {
+/// A one-dimensional real table (an empty one gets one unused entry: ST has no empty
+/// arrays).
+fn real1(name: &'static str, doc: &'static str, v: &[f64]) -> Table {
+    Table {
         name,
         doc,
         dims: vec![v.len().max(1)],
         values: Values::Real(lines(if v.is_empty() { &[0.0] } else { v })),
-    };
-    let real2 = |name, doc, rows: &[Vec<f64>], width: usize| {
-        let rows = padded_real(rows, width);
-        Table {
-            name,
-            doc,
-            dims: vec![rows.len(), width],
-            values: Values::Real(rows),
-        }
-    };
+    }
+}
+
+/// A two-dimensional real table of rows of `width` entries (an empty one gets one
+/// unused row).
+fn real2(name: &'static str, doc: &'static str, rows: &[Vec<f64>], width: usize) -> Table {
+    let rows = padded_real(rows, width);
+    Table {
+        name,
+        doc,
+        dims: vec![rows.len(), width],
+        values: Values::Real(rows),
+    }
+}
+
+/// The input set of an implicit law as its kernel reads it: `u_lower`, `u_upper` (a box
+/// U, also the saturation bounds; a polytopic U's bounding box), then `u_rows`, `u_rhs`
+/// (a polytopic U's rows; unused for a box U); `what` says what the rows do.
+fn input_set_tables(
+    lower: &[f64],
+    upper: &[f64],
+    rows: &[Vec<f64>],
+    rhs: &[f64],
+    nu: usize,
+    what: &'static str,
+) -> [Table; 4] {
+    let polytope = !rows.is_empty();
+    [
+        real1(
+            "u_lower",
+            if polytope {
+                "The bounding box of the polytope U (normalised), the last safety net."
+            } else {
+                "The box U (normalised), the last safety net."
+            },
+            lower,
+        ),
+        real1("u_upper", "Upper bounds.", upper),
+        real2(
+            "u_rows",
+            if polytope {
+                what
+            } else {
+                "Unused (U is a box)."
+            },
+            rows,
+            nu,
+        ),
+        real1(
+            "u_rhs",
+            if polytope {
+                "u_rhs."
+            } else {
+                "Unused (U is a box)."
+            },
+            rhs,
+        ),
+    ]
+}
+
+/// The tables of `m` in the kernel's names and order.
+fn tables(m: &Emission) -> (Vec<Table>, usize) {
+    let nx = m.nx;
+    let nu = m.nu;
     let index1 = |name, doc, v: &[usize]| Table {
         name,
         doc,
@@ -1025,21 +1078,6 @@ struct LpSource<'a> {
 
 /// The tables of an implicit LP law in the LP kernel's names and order.
 fn lp_tables(m: &LpEmission) -> Vec<Table> {
-    let real1 = |name, doc, v: &[f64]| Table {
-        name,
-        doc,
-        dims: vec![v.len().max(1)],
-        values: Values::Real(lines(if v.is_empty() { &[0.0] } else { v })),
-    };
-    let real2 = |name, doc, rows: &[Vec<f64>], width: usize| {
-        let rows = padded_real(rows, width);
-        Table {
-            name,
-            doc,
-            dims: vec![rows.len(), width],
-            values: Values::Real(rows),
-        }
-    };
     let mut t = vec![
         real2(
             "lp_a",
@@ -1102,13 +1140,15 @@ fn lp_tables(m: &LpEmission) -> Vec<Table> {
         }
         None => t.push(real2("gain_ks", "Outer K_s.", &m.gain_ks, m.nx)),
     }
+    t.extend(input_set_tables(
+        &m.u_lower,
+        &m.u_upper,
+        &m.u_rows,
+        &m.u_rhs,
+        m.nu,
+        "The rows of U: u_rows.u~ <= u_rhs (normalised, unit norm); the input is scaled radially into U.",
+    ));
     t.extend([
-        real1(
-            "u_lower",
-            "The box U (normalised), also the saturation bounds.",
-            &m.u_lower,
-        ),
-        real1("u_upper", "Upper bounds.", &m.u_upper),
         real1(
             "safe_input",
             "The input for non-finite states (and outside the domain with the safe policy), in the user's units.",
@@ -1155,23 +1195,8 @@ struct VertexSource<'a> {
 /// The tables of an implicit vertex control law in its kernel's names and order (those
 /// of `templates/c/vertex_law.c`); a box U's rows are one unused row of zeros.
 fn vertex_law_tables(m: &LpEmission, v: &VertexOuter) -> Vec<Table> {
-    let real1 = |name, doc, v: &[f64]| Table {
-        name,
-        doc,
-        dims: vec![v.len().max(1)],
-        values: Values::Real(lines(if v.is_empty() { &[0.0] } else { v })),
-    };
-    let real2 = |name, doc, rows: &[Vec<f64>], width: usize| {
-        let rows = padded_real(rows, width);
-        Table {
-            name,
-            doc,
-            dims: vec![rows.len(), width],
-            values: Values::Real(rows),
-        }
-    };
-    let polytope_u = !m.u_rows.is_empty();
-    vec![
+    let mut t = Vec::new();
+    t.extend([
         real2(
             "vx_v",
             "Vertex control's LP (3.46): the vertices of C_N (normalised).",
@@ -1209,41 +1234,23 @@ fn vertex_law_tables(m: &LpEmission, v: &VertexOuter) -> Vec<Table> {
             &m.x_unit_inv,
         ),
         real1("u_unit", "u_unit.", &m.u_unit),
-        real1(
-            "u_lower",
-            if polytope_u {
-                "The bounding box of the polytope U (normalised), the last safety net."
-            } else {
-                "The box U (normalised), the last safety net."
-            },
-            &m.u_lower,
-        ),
-        real1("u_upper", "Upper bounds.", &m.u_upper),
-        real2(
-            "u_rows",
-            if polytope_u {
-                "The rows of U: u_rows.u~ <= u_rhs (normalised, unit norm)."
-            } else {
-                "Unused (U is a box)."
-            },
-            &m.u_rows,
-            m.nu,
-        ),
-        real1(
-            "u_rhs",
-            if polytope_u {
-                "u_rhs."
-            } else {
-                "Unused (U is a box)."
-            },
-            &m.u_rhs,
-        ),
+    ]);
+    t.extend(input_set_tables(
+        &m.u_lower,
+        &m.u_upper,
+        &m.u_rows,
+        &m.u_rhs,
+        m.nu,
+        "The rows of U: u_rows.u~ <= u_rhs (normalised, unit norm).",
+    ));
+    t.push(
         real1(
             "safe_input",
             "The input for non-finite states (and outside the domain with the safe policy), in the user's units.",
             &m.safe_input,
         ),
-    ]
+    );
+    t
 }
 
 /// `<prefix>.st` of an implicit vertex control law (`law.kind = "vertex"`).
@@ -1286,24 +1293,15 @@ struct QpSource<'a> {
 /// gains beyond the terminal one; interpolation: the terminal gain and the tail of
 /// K x_N) and the linear term of an interpolation hold one row of zeros, never read.
 fn qp_tables(m: &QpEmission) -> Vec<Table> {
-    let real1 = |name, doc, v: &[f64]| Table {
-        name,
-        doc,
-        dims: vec![v.len().max(1)],
-        values: Values::Real(lines(if v.is_empty() { &[0.0] } else { v })),
-    };
-    let real2 = |name, doc, rows: &[Vec<f64>], width: usize| {
-        let rows = padded_real(rows, width);
-        Table {
-            name,
-            doc,
-            dims: vec![rows.len(), width],
-            values: Values::Real(rows),
-        }
-    };
     let gains: Vec<Vec<f64>> = m.gains.iter().flatten().cloned().collect();
-    vec![
-        real2("qp_a", "QP rows a.z <= b0 + e.x~, unit norm.", &m.qp_a, m.nz),
+    let mut t = Vec::new();
+    t.extend([
+        real2(
+            "qp_a",
+            "QP rows a.z <= b0 + e.x~, unit norm.",
+            &m.qp_a,
+            m.nz,
+        ),
         real1("qp_b0", "b0.", &m.qp_b0),
         real2("qp_e", "e.", &m.qp_e, m.nx),
         real2(
@@ -1387,14 +1385,21 @@ fn qp_tables(m: &QpEmission) -> Vec<Table> {
             dims: vec![m.n_controllers],
             values: Values::Index(1, lines(m.saturated_flags())),
         },
-        real1("u_lower", "The box U (normalised).", &m.u_lower),
-        real1("u_upper", "Upper bounds.", &m.u_upper),
-        real1(
-            "safe_input",
-            "The input for non-finite states (and outside the domain with the safe policy), in the user's units.",
-            &m.safe_input,
-        ),
-    ]
+    ]);
+    t.extend(input_set_tables(
+        &m.u_lower,
+        &m.u_upper,
+        &m.u_rows,
+        &m.u_rhs,
+        m.nu,
+        "The rows of U: u_rows.u~ <= u_rhs (normalised, unit norm); the input is scaled radially into U.",
+    ));
+    t.push(real1(
+        "safe_input",
+        "The input for non-finite states (and outside the domain with the safe policy), in the user's units.",
+        &m.safe_input,
+    ));
+    t
 }
 
 /// `<prefix>.st` of an implicit MPC or QP-interpolation law.
