@@ -103,7 +103,11 @@
  *   icgen_el_l_inv[ICGEN_EL_S][ICGEN_NX][ICGEN_NX]  L_i^-1 (lower triangular), P_i = L_i L_i'
  *   icgen_gains[ICGEN_EL_S][ICGEN_NU][ICGEN_NX], icgen_saturated[ICGEN_EL_S]
  *   icgen_x_unit_inv[ICGEN_NX], icgen_u_unit[ICGEN_NU]     1 / S_x and S_u
- *   icgen_u_lower[ICGEN_NU], icgen_u_upper[ICGEN_NU]       the box U (normalised)
+ *   icgen_u_lower[ICGEN_NU], icgen_u_upper[ICGEN_NU]       the box U (normalised; a
+ *                                 polytopic U, linear controllers only: its bounding box)
+ *   ICGEN_N_U_ROWS                rows of a polytopic U (0 for a box U), and when not 0
+ *                                 icgen_u_rows[ICGEN_N_U_ROWS][ICGEN_NU] and
+ *                                 icgen_u_rhs[ICGEN_N_U_ROWS] (normalised, unit norm)
  *   icgen_safe_input[ICGEN_NU]    in the user's units
  */
 
@@ -568,6 +572,10 @@ static void icgen_el_input(const icgen_real lambda[ICGEN_EL_S], icgen_real r[ICG
 {
     unsigned i;
     unsigned c;
+#if ICGEN_N_U_ROWS > 0
+    icgen_real scale = (icgen_real)1;
+    unsigned k;
+#endif
     for (i = 0u; i < ICGEN_NU; ++i) {
         icgen_real v = (icgen_real)0;
         for (c = 0u; c < ICGEN_EL_S; ++c) {
@@ -585,7 +593,31 @@ static void icgen_el_input(const icgen_real lambda[ICGEN_EL_S], icgen_real r[ICG
         } else if (v > icgen_u_upper[i]) {
             v = icgen_u_upper[i];
         }
-        u[i] = v * icgen_u_unit[i];
+        u[i] = v;
+    }
+#if ICGEN_N_U_ROWS > 0
+    /* A polytopic U (linear controllers only): scaled radially towards the origin until
+     * every row of U holds. */
+    for (k = 0u; k < ICGEN_N_U_ROWS; ++k) {
+        icgen_real s = (icgen_real)0;
+        for (i = 0u; i < ICGEN_NU; ++i) {
+            s += icgen_u_rows[k][i] * u[i];
+        }
+        if (s > icgen_u_rhs[k]) {
+            const icgen_real q = icgen_u_rhs[k] / s;
+            if (q < scale) {
+                scale = q;
+            }
+        }
+    }
+    if (scale < (icgen_real)1) {
+        for (i = 0u; i < ICGEN_NU; ++i) {
+            u[i] *= scale;
+        }
+    }
+#endif
+    for (i = 0u; i < ICGEN_NU; ++i) {
+        u[i] *= icgen_u_unit[i];
     }
 }
 

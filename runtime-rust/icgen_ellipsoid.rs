@@ -19,7 +19,8 @@
 //   EL_P, EL_L_INV            P_i and L_i⁻¹ (P_i = L_i L_iᵀ), normalised
 //   GAINS, SATURATED          K_1 .. K_S (normalised) and which are saturated
 //   X_UNIT_INV, U_UNIT        1 / S_x and S_u
-//   U_LOWER, U_UPPER          the box U (normalised)
+//   U_LOWER, U_UPPER          the box U (normalised; a polytopic U: its bounding box)
+//   U_ROWS, U_RHS             the rows of a polytopic U (none for a box U), unit norm
 //   SAFE_INPUT                in the user's units
 //   PAIR                      true: two ellipsoids, the scalar method of the C header
 //                             (icgen's `opt::ellipsoid_pair`); false: the barrier method
@@ -494,7 +495,30 @@ fn input(lambda: &[Real; S], r: &[[Real; NX]; S]) -> [Real; NU] {
         } else if v > U_UPPER[i] {
             v = U_UPPER[i];
         }
-        u[i] = v * U_UNIT[i];
+        u[i] = v;
+    }
+    // A polytopic U (linear controllers only): scaled radially towards the origin until
+    // every row of U holds.
+    let mut scale: Real = 1.0;
+    for (row, rhs) in U_ROWS.iter().zip(U_RHS.iter()) {
+        let mut s: Real = 0.0;
+        for (a, v) in row.iter().zip(u.iter()) {
+            s += a * v;
+        }
+        if s > *rhs {
+            let q = *rhs / s;
+            if q < scale {
+                scale = q;
+            }
+        }
+    }
+    if scale < 1.0 {
+        for v in u.iter_mut() {
+            *v *= scale;
+        }
+    }
+    for (v, s) in u.iter_mut().zip(U_UNIT.iter()) {
+        *v *= s;
     }
     u
 }

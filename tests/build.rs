@@ -178,7 +178,8 @@ const RANDOM_VERTEX_LAW_PLANTS: &[(&str, u64, usize, usize, usize)] =
 
 /// Input-output plants beyond the book's two (order 3, whose history shifts; an
 /// implicit MPC, through the QP solver; two outputs with s = 1, whose history is
-/// empty): (name, law.toml).
+/// empty; an interpolation over ellipsoids, through the barrier kernel): (name,
+/// law.toml).
 const IO_PLANTS: &[(&str, &str)] = &[
     (
         "io_order3",
@@ -239,6 +240,27 @@ kind = "vertex"
 horizon = 6
 [law]
 kind = "interpolating-lp""#,
+    ),
+    (
+        "io_ellipsoids",
+        r#"name = "io_ellipsoids"
+[plant]
+realisation = "nominal"
+[[plant.io]]
+E = [-1.6, 0.7]
+N = [0.3, 0.2]
+[constraints]
+y = { lower = [-3], upper = [3] }
+u = { lower = [-1], upper = [1] }
+[inner]
+lqr = { Q = [[1, 0], [0, 0.1]], R = [[1]] }
+[[controller]]
+lqr = { Q = [[1, 0], [0, 0.1]], R = [[30]] }
+saturated = true
+[law]
+kind = "interpolating-ellipsoids"
+[codegen]
+prefix = "io_ellipsoids""#,
     ),
 ];
 
@@ -327,6 +349,35 @@ kind = "interpolating-qp"
 explicit = false
 [codegen]
 prefix = "qpi_diamond""#,
+    ),
+    // The interpolation over ellipsoids with U given by rows: Ex. 5.6's plant with its
+    // gains linear and ellipsoids given, shrunk until K_i E(P_i) lies in U (checked by
+    // icgen: admissible and invariant).
+    (
+        "ellipsoid_interval",
+        r#"name = "ellipsoid_interval"
+[plant]
+A = [
+  [[1.0, 0.1], [0.0, 1.0]],
+  [[1.0, 0.2], [0.0, 1.0]],
+]
+B = [
+  [[0.0], [1.0]],
+  [[0.0], [1.5]],
+]
+[constraints]
+x = { lower = [-10, -10], upper = [10, 10] }
+u = { F = [[1.0], [-1.0]], g = [1.0, 1.0] }
+[inner]
+gain = [[-0.6451, -0.7740]]
+ellipsoid = [[2.5, -1.61], [-1.61, 2.5]]
+[[controller]]
+gain = [[-0.2416, -0.7824]]
+ellipsoid = [[1.6, -0.52], [-0.52, 1.6]]
+[law]
+kind = "interpolating-ellipsoids"
+[codegen]
+prefix = "ellipsoid_interval""#,
     ),
 ];
 
@@ -485,6 +536,16 @@ fn set_path(doc: &mut toml::Table, path: &str, value: toml::Value) {
     }
 }
 
+/// The `#define`s that rename the entry points a capped build may also have (the step
+/// function of an input-output plant and its history, the entry point in absolute
+/// signals), so that it links next to the uncapped build.
+fn renamed_entry_points(p: &str) -> String {
+    ["step", "history_init", "history_set_input", "eval_absolute"]
+        .iter()
+        .map(|f| format!("#define {p}_{f} {p}_cap1_{f}\n"))
+        .collect()
+}
+
 fn run(cmd: &mut Command, what: &str) {
     let out = cmd
         .output()
@@ -599,7 +660,7 @@ fn main() {
     // Laws the Structured Text target refuses, with the reason (tests/tests/st.rs).
     let mut st_skipped: Vec<(String, String)> = Vec::new();
     // Laws of input-output plants (double only): (name, prefix, toml, ny, nu, past,
-    // form: "explicit", "lp" or "qp").
+    // form: "explicit", "lp", "qp" or "ellipsoid").
     let mut output_feedback: Vec<(String, String, PathBuf, usize, usize, usize, &str)> = Vec::new();
     for (name, path) in &inputs {
         let p = load_problem(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
@@ -658,6 +719,7 @@ fn main() {
                     vertex_outer: false,
                     vertex_law: false,
                 });
+                output_feedback.extend(of("ellipsoid"));
                 ellipsoid_counts.push(
                     law.ellipsoid_interpolation
                         .as_ref()
@@ -810,7 +872,9 @@ fn main() {
                  #define {p}_eval {p}_cap1_eval\n\
                  #define {p}_eval_coefficient {p}_cap1_eval_coefficient\n\
                  #define {p}_workspace_init {p}_cap1_workspace_init\n\
-                 #include \"{p}.c\"\n"
+                 {RENAMED_ENTRY_POINTS}\
+                 #include \"{p}.c\"\n",
+                RENAMED_ENTRY_POINTS = renamed_entry_points(p)
             ),
         )
         .unwrap();
@@ -839,7 +903,9 @@ fn main() {
                  #define {up}_ICGEN_EL_MAX_STEPS 1u\n\
                  #define {p}_eval {p}_cap1_eval\n\
                  #define {p}_eval_detail {p}_cap1_eval_detail\n\
-                 #include \"{p}.c\"\n"
+                 {RENAMED_ENTRY_POINTS}\
+                 #include \"{p}.c\"\n",
+                RENAMED_ENTRY_POINTS = renamed_entry_points(p)
             ),
         )
         .unwrap();
@@ -1421,7 +1487,9 @@ fn main() {
     reg += "];\n\n";
     for (_, p, _, ny, nu, _, form) in &output_feedback {
         let (c_ws_field, c_ws_init, c_ws_arg, r_ws_field, r_ws_init, r_ws_arg) =
-            if *form != "explicit" {
+            // Only the LP and QP laws keep a workspace (explicit laws and the
+            // interpolation over ellipsoids are stateless).
+            if *form == "lp" || *form == "qp" {
                 (
                     format!(" ws: crate::bindings::{p}_workspace,"),
                     format!(" unsafe {{ crate::bindings::{p}_workspace_init(&mut l.ws) }};"),

@@ -530,3 +530,52 @@ fn sets_svg_draws_the_laws_ellipsoids() {
         .count();
     assert!(outlines >= 3, "{outlines} ellipse outlines");
 }
+
+/// An input–output plant's realised hull on which Clarabel stalls (AlmostSolved at a
+/// state well inside, found by the equivalence suite's `io_ellipsoids`): the law still
+/// decomposes it, by the second method (the emitted kernels' own), and the answer agrees
+/// with the support-function oracle and passes the exact test.
+#[test]
+fn a_hull_clarabel_stalls_on_is_decomposed_by_the_second_method() {
+    let p = parse_problem(
+        r#"name = "io_ellipsoids"
+[plant]
+realisation = "nominal"
+[[plant.io]]
+E = [-1.6, 0.7]
+N = [0.3, 0.2]
+[constraints]
+y = { lower = [-3], upper = [3] }
+u = { lower = [-1], upper = [1] }
+[inner]
+lqr = { Q = [[1, 0], [0, 0.1]], R = [[1]] }
+[[controller]]
+lqr = { Q = [[1, 0], [0, 0.1]], R = [[30]] }
+saturated = true
+[law]
+kind = "interpolating-ellipsoids"
+"#,
+    )
+    .unwrap();
+    let (_, law) = law_of(&p);
+    let law = ellipsoid_law(&law);
+    let x = DVector::from_column_slice(&[-2.1299975150641286, 2.2325154627742325]);
+    let step = law
+        .control(&x, &p.tol)
+        .unwrap_or_else(|e| panic!("a hull state is not decomposed: {e}"));
+    let oracle = oracle_outer_weight(law.hull().shapes(), &x);
+    assert!(
+        (step.outer_weight() - oracle).abs() <= 1e-6,
+        "λ_2 = {} against the oracle's {oracle}",
+        step.outer_weight()
+    );
+    let (embedded, _) = law.control_embedded(&x).unwrap();
+    for (a, b) in step.u.iter().zip(embedded.u.iter()) {
+        assert!(
+            (a - b).abs() <= 1e-9,
+            "u = {} against {}",
+            step.u,
+            embedded.u
+        );
+    }
+}

@@ -86,9 +86,19 @@ static const unsigned char icgen_saturated[ICGEN_EL_S] = { {{ m.saturated_flags(
 /* Units: x~ = x * x_unit_inv, u = u~ * u_unit (powers of two). */
 static const icgen_real icgen_x_unit_inv[ICGEN_NX] = { {{ m.x_unit_inv|reals(m.real) }} };
 static const icgen_real icgen_u_unit[ICGEN_NU] = { {{ m.u_unit|reals(m.real) }} };
-/* The box U (normalised). */
+/* The box U (normalised; a polytopic U: its bounding box, and its rows, unit norm, into
+ * which the safety net scales the input radially). */
 static const icgen_real icgen_u_lower[ICGEN_NU] = { {{ m.u_lower|reals(m.real) }} };
 static const icgen_real icgen_u_upper[ICGEN_NU] = { {{ m.u_upper|reals(m.real) }} };
+#define ICGEN_N_U_ROWS {{ m.u_rows.len() }}u
+{%- if !m.u_rows.is_empty() %}
+static const icgen_real icgen_u_rows[ICGEN_N_U_ROWS][ICGEN_NU] = {
+{%- for row in m.u_rows %}
+    { {{ row|reals(m.real) }} },
+{%- endfor %}
+};
+static const icgen_real icgen_u_rhs[ICGEN_N_U_ROWS] = { {{ m.u_rhs|reals(m.real) }} };
+{%- endif %}
 static const icgen_real icgen_safe_input[ICGEN_NU] = { {{ m.safe_input|reals(m.real) }} };
 
 {{ kernel }}
@@ -114,6 +124,9 @@ int {{ m.prefix }}_eval_detail(const {{ m.prefix }}_real x[{{ m.macro_prefix }}_
         *steps = n;
     }
     return status;
-}{%- if let Some(op) = m.operating_point %}
+}
+{%- if let Some(of) = m.output_feedback %}
+{% include "c/output_feedback.c" %}
+{%- endif %}{%- if let Some(op) = m.operating_point %}
 {% include "c/operating_point.c" %}
 {%- endif %}

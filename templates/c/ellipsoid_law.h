@@ -40,7 +40,10 @@ int {{ m.prefix }}_eval(const {{ m.prefix }}_real x[{{ m.macro_prefix }}_NX], {{
  * j alone for status 3, and with the "clamp" policy for statuses 1 and 4: lambda_j = 1;
  * all 0 for the safe input), steps the Newton steps taken. lambda and steps may be null.
  */
-int {{ m.prefix }}_eval_detail(const {{ m.prefix }}_real x[{{ m.macro_prefix }}_NX], {{ m.prefix }}_real u[{{ m.macro_prefix }}_NU], {{ m.prefix }}_real *lambda, unsigned *steps);{%- if let Some(op) = m.operating_point %}
+int {{ m.prefix }}_eval_detail(const {{ m.prefix }}_real x[{{ m.macro_prefix }}_NX], {{ m.prefix }}_real u[{{ m.macro_prefix }}_NU], {{ m.prefix }}_real *lambda, unsigned *steps);
+{%- if let Some(of) = m.output_feedback %}
+{% include "c/output_feedback.h" %}
+{%- endif %}{%- if let Some(op) = m.operating_point %}
 {% include "c/operating_point.h" %}
 {%- endif %}
 

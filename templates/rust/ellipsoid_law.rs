@@ -99,11 +99,21 @@ static SATURATED: [bool; S] = [{% for s in m.saturated %}{{ s }}, {% endfor %}];
 /// Units: `x~ = x * X_UNIT_INV`, `u = u~ * U_UNIT` (powers of two).
 static X_UNIT_INV: [Real; NX] = [{{ m.x_unit_inv|reals(m.real) }}];
 static U_UNIT: [Real; NU] = [{{ m.u_unit|reals(m.real) }}];
-/// The box U (normalised).
+/// The box U (normalised; a polytopic U: its bounding box).
 #[allow(clippy::approx_constant)]
 static U_LOWER: [Real; NU] = [{{ m.u_lower|reals(m.real) }}];
 #[allow(clippy::approx_constant)]
 static U_UPPER: [Real; NU] = [{{ m.u_upper|reals(m.real) }}];
+/// The rows of a polytopic U (normalised, unit norm; none for a box U): the safety net
+/// scales the input radially into U after the clamp into its bounding box.
+#[allow(clippy::approx_constant)]
+static U_ROWS: [[Real; NU]; {{ m.u_rows.len() }}] = [
+{%- for row in m.u_rows %}
+    [{{ row|reals(m.real) }}],
+{%- endfor %}
+];
+#[allow(clippy::approx_constant)]
+static U_RHS: [Real; {{ m.u_rows.len() }}] = [{{ m.u_rhs|reals(m.real) }}];
 #[allow(clippy::approx_constant)]
 static SAFE_INPUT: [Real; NU] = [{{ m.safe_input|reals(m.real) }}];
 
@@ -118,7 +128,10 @@ pub fn eval(x: &[Real; NX]) -> (Status, [Real; NU]) {
 #[must_use]
 pub fn eval_detail(x: &[Real; NX]) -> Evaluation {
     el_evaluate(x)
-}{%- if let Some(op) = m.operating_point %}
+}
+{%- if let Some(of) = m.output_feedback %}
+{% include "rust/output_feedback.rs" %}
+{%- endif %}{%- if let Some(op) = m.operating_point %}
 {% include "rust/operating_point.rs" %}
 {%- endif %}
 

@@ -5,11 +5,25 @@
  *)
 FUNCTION_BLOCK {{ m.prefix }}
 (*
- * Interface. Call the instance once per sample: ctrl(x := state); then read ctrl.u and
+ * Interface. Call the instance once per sample{% if m.output_feedback.is_some() %} with the newest measured output:
+ * ctrl(y := measured); then read ctrl.u and ctrl.status. The instance keeps only the
+ * history of outputs and inputs between calls (the work variables are rewritten by every
+ * call), so use one instance per control loop.
+{%- else %}: ctrl(x := state); then read ctrl.u and
  * ctrl.status. Nothing is kept between calls (the work variables are rewritten by every
  * call), so the result depends on x only.
+{%- endif %}
+{%- if let Some(of) = m.output_feedback %}
+ * The history: y(k-1) .. y(k-{{ of.past }}), u(k-1) .. u(k-{{ of.past }}).
+ *   y           the measured output y(k) (NY entries)
+ *   reset       TRUE: first set the history to y_init, u_init (row i: y(k-1-i),
+ *               u(k-1-i)), as after {{ of.past }} samples with those values
+ *   use_applied TRUE: first record u_applied as u(k-1) instead of the input this
+ *               instance returned (the actuator applied something else)
+{%- else %}
  *   x           the state (NX entries){% if m.operating_point.is_some() %}: as x_abs, the absolute state; the law
  *               evaluates x = x_abs - x_eq and u is absolute ([operating_point]){% endif %}
+{%- endif %}
  *   u           the input to apply (NU entries), written on every call
  *   status      0 in the hull, 1 proved outside it, 2 a NaN or infinite state, 3 the
  *               solver did not finish and x lies in some E(P_j) (controller j alone),
@@ -20,7 +34,16 @@ FUNCTION_BLOCK {{ m.prefix }}
  *   steps       the Newton steps of this call
  *)
 VAR_INPUT
+{%- if let Some(of) = m.output_feedback %}
+    y : ARRAY[0..{{ of.ny|last }}] OF {{ m.real|real_type }};
+    reset : BOOL;
+    y_init : ARRAY[0..{{ past_rows|last }}, 0..{{ of.ny|last }}] OF {{ m.real|real_type }};
+    u_init : ARRAY[0..{{ past_rows|last }}, 0..{{ m.nu|last }}] OF {{ m.real|real_type }};
+    use_applied : BOOL;
+    u_applied : ARRAY[0..{{ m.nu|last }}] OF {{ m.real|real_type }};
+{%- else %}
 {%- include "st/operating_point_input.st" %}
+{%- endif %}
 END_VAR
 VAR_OUTPUT
     u : ARRAY[0..{{ m.nu|last }}] OF {{ m.real|real_type }};
@@ -40,11 +63,23 @@ VAR CONSTANT
     EL_FAILED : DINT := 2;
     NX : DINT := {{ m.nx }};
     NU : DINT := {{ m.nu }};
+    N_U_ROWS : DINT := {{ m.u_rows.len() }};
     (* The dual variables y = (d, mu). *)
     N1 : DINT := {{ n1 }};
     N_CONTROLLERS : DINT := {{ m.n_controllers }};
     (* The banner's work bound is for this cap. *)
     MAX_STEPS : DINT := {{ m.max_steps }};
+{%- if let Some(of) = m.output_feedback %}
+    NY : DINT := {{ of.ny }};
+    PAST : DINT := {{ of.past }};
+    HISTORY_LEN : DINT := {{ of.nz }};
+    (* Output feedback ({{ of.kind }} realisation): x = T z. *)
+    of_t : ARRAY[0..{{ m.nx|last }}, 0..{{ of.nz|last }}] OF {{ m.real|real_type }} := [
+{%- for row in of.t %}
+        {{ row|reals(m.real) }}{% if !loop.last %},{% endif %}
+{%- endfor %}
+    ];
+{%- endif %}
     MAX_HALVINGS : DINT := {{ m.max_halvings }};
     TAU_START : {{ m.real|real_type }} := {{ m.tau_start|real(m.real) }};
     GROWTH : {{ m.real|real_type }} := {{ m.growth|real(m.real) }};
@@ -158,7 +193,7 @@ VAR
     found : BOOL;
     try_accept : BOOL;
     xs : ARRAY[0..{{ m.nx|last }}] OF {{ m.real|real_type }};
-    y : ARRAY[0..{{ m.nx }}] OF {{ m.real|real_type }};
+    yd : ARRAY[0..{{ m.nx }}] OF {{ m.real|real_type }};
     cand : ARRAY[0..{{ m.nx }}] OF {{ m.real|real_type }};
     g : ARRAY[0..{{ m.nx }}] OF {{ m.real|real_type }};
     dy : ARRAY[0..{{ m.nx }}] OF {{ m.real|real_type }};
@@ -176,7 +211,22 @@ VAR
     bv : ARRAY[0..{{ m.nx|last }}] OF {{ m.real|real_type }};
     sb : ARRAY[0..{{ m.nx|last }}] OF {{ m.real|real_type }};
     vv : ARRAY[0..{{ m.nx|last }}] OF {{ m.real|real_type }};
+{%- if let Some(of) = m.output_feedback %}
+    x : ARRAY[0..{{ m.nx|last }}] OF {{ m.real|real_type }};
+    history : ARRAY[0..{{ of.nz|last }}] OF {{ m.real|real_type }};
+END_VAR
+VAR
+    (* The history, kept between calls (row i: y(k-1-i), u(k-1-i)). *)
+    y_past : ARRAY[0..{{ past_rows|last }}, 0..{{ of.ny|last }}] OF {{ m.real|real_type }};
+    u_past : ARRAY[0..{{ past_rows|last }}, 0..{{ m.nu|last }}] OF {{ m.real|real_type }};
+{%- endif %}
 {%- include "st/operating_point_prologue.st" %}
+{%- if m.output_feedback.is_some() %}
+{% include "st/output_feedback_state.st" %}
+{%- endif %}
 {{ kernel }}
+{%- if m.output_feedback.is_some() %}
+{% include "st/output_feedback_record.st" %}
+{%- endif %}
 {%- include "st/operating_point_epilogue.st" %}
 END_FUNCTION_BLOCK

@@ -88,6 +88,7 @@ VAR CONSTANT
     EL_FAILED : DINT := 2;
     NX : DINT := 2;
     NU : DINT := 1;
+    N_U_ROWS : DINT := 0;
     (* The dual variables y = (d, mu). *)
     N1 : DINT := 3;
     N_CONTROLLERS : DINT := 3;
@@ -158,6 +159,14 @@ VAR CONSTANT
     (* Upper bounds. *)
     u_upper : ARRAY[0..0] OF LREAL := [
         1.0
+    ];
+    (* Unused (U is a box). *)
+    u_rows : ARRAY[0..0, 0..0] OF LREAL := [
+        0.0
+    ];
+    (* Unused (U is a box). *)
+    u_rhs : ARRAY[0..0] OF LREAL := [
+        0.0
     ];
     (* The input for non-finite states (and outside the hull with the safe policy), in the user's units. *)
     safe_input : ARRAY[0..0] OF LREAL := [
@@ -251,7 +260,7 @@ VAR
     found : BOOL;
     try_accept : BOOL;
     xs : ARRAY[0..1] OF LREAL;
-    y : ARRAY[0..2] OF LREAL;
+    yd : ARRAY[0..2] OF LREAL;
     cand : ARRAY[0..2] OF LREAL;
     g : ARRAY[0..2] OF LREAL;
     dy : ARRAY[0..2] OF LREAL;
@@ -337,7 +346,7 @@ END_VAR
  *     norm_sb, sigma_max2 : REAL_T
  *     not_finite, do_barrier, do_alone, do_input, do_outside, feasible, positive,
  *     moved, at_centre, finished, found, try_accept : BOOL
- *     xs[NX], y[N1], cand[N1], g[N1], dy[N1], gi[N1], h[N1, N1], r[N_CONTROLLERS, NX],
+ *     xs[NX], yd[N1], cand[N1], g[N1], dy[N1], gi[N1], h[N1, N1], r[N_CONTROLLERS, NX],
  *     at_v[N_CONTROLLERS, NX], at_head[N_CONTROLLERS], at_q[N_CONTROLLERS],
  *     nt_v[N_CONTROLLERS, NX], nt_head[N_CONTROLLERS], nt_q[N_CONTROLLERS]; bv[NX] (the
  *     C's b), sb[NX], vv[NX] (the C's v) : REAL_T
@@ -451,9 +460,9 @@ IF do_barrier AND NOT EL_PAIR THEN
     finished := FALSE;
     FOR a := 0 TO N1 - 1 DO
         IF a = NX THEN
-            y[a] := -1.0;
+            yd[a] := -1.0;
         ELSE
-            y[a] := 0.0;
+            yd[a] := 0.0;
         END_IF;
     END_FOR;
     (* The slacks at y: P_i d, c_i - mu and q_i = (c_i - mu)^2 - d'P_i d, as long as
@@ -468,14 +477,14 @@ IF do_barrier AND NOT EL_PAIR THEN
         FOR a := 0 TO NX - 1 DO
             s := 0.0;
             FOR j := 0 TO NX - 1 DO
-                s := s + el_p[i, a, j] * y[j];
+                s := s + el_p[i, a, j] * yd[j];
             END_FOR;
             at_v[i, a] := s;
         END_FOR;
-        head := c - y[NX];
+        head := c - yd[NX];
         s := 0.0;
         FOR j := 0 TO NX - 1 DO
-            s := s + y[j] * at_v[i, j];
+            s := s + yd[j] * at_v[i, j];
         END_FOR;
         q := head * head - s;
         IF NOT (head > 0.0 AND q > 0.0) THEN
@@ -689,7 +698,7 @@ IF do_barrier AND NOT EL_PAIR THEN
             moved := FALSE;
             FOR k := 0 TO MAX_HALVINGS - 1 DO
                 FOR a := 0 TO N1 - 1 DO
-                    cand[a] := y[a] + dy[a] * alpha;
+                    cand[a] := yd[a] + dy[a] * alpha;
                 END_FOR;
                 (* The slacks at the trial point, as at the start point. *)
                 feasible := TRUE;
@@ -732,7 +741,7 @@ IF do_barrier AND NOT EL_PAIR THEN
                 EXIT;
             END_IF;
             FOR a := 0 TO N1 - 1 DO
-                y[a] := cand[a] + 0.0;
+                yd[a] := cand[a] + 0.0;
             END_FOR;
             FOR i := 0 TO N_CONTROLLERS - 1 DO
                 FOR a := 0 TO NX - 1 DO
@@ -745,9 +754,9 @@ IF do_barrier AND NOT EL_PAIR THEN
                outside. *)
             s := 0.0;
             FOR j := 0 TO NX - 1 DO
-                s := s + y[j] * xs[j];
+                s := s + yd[j] * xs[j];
             END_FOR;
-            IF s + y[NX] > 1.0 + INFEASIBLE_MARGIN THEN
+            IF s + yd[NX] > 1.0 + INFEASIBLE_MARGIN THEN
                 steps := newton;
                 run_result := EL_INFEASIBLE;
                 finished := TRUE;
@@ -1450,7 +1459,28 @@ IF do_input THEN
         ELSIF v > u_upper[i] THEN
             v := u_upper[i];
         END_IF;
-        u[i] := v * u_unit[i];
+        u[i] := v;
+    END_FOR;
+    (* A polytopic U (linear controllers only): scaled radially towards the origin until
+       every row of U holds (hi: the scale, lo: one row's quotient). *)
+    hi := 1.0;
+    FOR k := 0 TO N_U_ROWS - 1 DO
+        s := 0.0;
+        FOR i := 0 TO NU - 1 DO
+            s := s + u_rows[k, i] * u[i];
+        END_FOR;
+        IF s > u_rhs[k] THEN
+            lo := u_rhs[k] / s;
+            IF lo < hi THEN
+                hi := lo;
+            END_IF;
+        END_IF;
+    END_FOR;
+    FOR i := 0 TO NU - 1 DO
+        IF hi < 1.0 THEN
+            u[i] := u[i] * hi;
+        END_IF;
+        u[i] := u[i] * u_unit[i];
     END_FOR;
 END_IF;
 END_FUNCTION_BLOCK

@@ -136,11 +136,13 @@ fn emitted(l: &EllipsoidLaw, x: &DVector<f64>, capped: bool) -> EllipsoidOutput 
     a
 }
 
+/// u in U (a box, or a polytope given by rows) up to rounding.
 fn in_u(r: &Reference, u: &[f64]) -> bool {
-    let b = r.problem.system.u_box().unwrap();
-    u.iter()
-        .enumerate()
-        .all(|(j, v)| *v >= b.lower[j] - ROUND && *v <= b.upper[j] + ROUND)
+    r.problem
+        .system
+        .u()
+        .max_violation(&DVector::from_column_slice(u))
+        <= ROUND
 }
 
 /// `0.999 Σ θ_i L_i z_i`: a state of the hull.
@@ -217,7 +219,16 @@ fn check_point(l: &EllipsoidLaw, r: &Reference, x: &DVector<f64>) -> EllipsoidOu
 
 fn both_laws(check: impl Fn(&EllipsoidLaw, &Reference)) {
     let names: Vec<&str> = ELLIPSOID_LAWS.iter().map(|l| l.name).collect();
-    assert_eq!(names, ["ex4_6", "ex5_6", "truck_ellipsoids"]);
+    assert_eq!(
+        names,
+        [
+            "ex4_6",
+            "ex5_6",
+            "truck_ellipsoids",
+            "io_ellipsoids",
+            "ellipsoid_interval"
+        ]
+    );
     for l in ELLIPSOID_LAWS {
         check(l, reference(l.toml));
     }
@@ -274,10 +285,10 @@ fn inside_the_first_ellipsoid_the_first_controller_acts_alone() {
             assert_eq!((e.status, e.steps), (0, 0), "{}: {e:?}", l.name);
             assert_eq!(e.lambda[0], 1.0);
             let c = &r.law.controllers[0];
-            let b = r.problem.system.u_box().unwrap();
             let k = &c.gain * &x;
             for j in 0..l.nu {
                 let want = if c.saturated {
+                    let b = r.problem.system.u_box().expect("saturation needs a box U");
                     k[j].clamp(b.lower[j], b.upper[j])
                 } else {
                     k[j]
@@ -338,7 +349,6 @@ fn non_finite_states_get_the_safe_input() {
 fn the_step_cap_takes_the_documented_fallback() {
     both_laws(|l, r| {
         let mut rng = SplitMix64::new(13);
-        let b = r.problem.system.u_box().unwrap();
         let (mut threes, mut fours) = (0, 0);
         for _ in 0..300 {
             let x = hull_point(r, &mut rng);
@@ -355,6 +365,7 @@ fn the_step_cap_takes_the_documented_fallback() {
                     let k = &c.gain * &x;
                     for i in 0..l.nu {
                         let want = if c.saturated {
+                            let b = r.problem.system.u_box().expect("saturation needs a box U");
                             k[i].clamp(b.lower[i], b.upper[i])
                         } else {
                             k[i]
@@ -414,6 +425,11 @@ fn closed_loops_from_the_books_start_stay_admissible() {
                 assert!(lo > 0.05 && lo < 1.0, "truck: the hull holds {lo} x(0)");
                 (book * (0.99 * lo), 400)
             }
+            // Not from the book (an input-output plant and a U given by rows,
+            // tests/build.rs): near the boundary of the last ellipsoid.
+            "io_ellipsoids" | "ellipsoid_interval" => {
+                (r.factors.last().unwrap().column(0) * 0.99, 80)
+            }
             other => panic!("no book start for {other}"),
         };
         let model = r.problem.system.model();
@@ -464,7 +480,16 @@ fn closed_loops_from_the_books_start_stay_admissible() {
 fn the_st_target_emits_the_law() {
     use icgen::codegen::{check_emittable, Target};
     let names: Vec<&str> = ELLIPSOID_LAWS.iter().map(|l| l.name).collect();
-    assert_eq!(names, ["ex4_6", "ex5_6", "truck_ellipsoids"]);
+    assert_eq!(
+        names,
+        [
+            "ex4_6",
+            "ex5_6",
+            "truck_ellipsoids",
+            "io_ellipsoids",
+            "ellipsoid_interval"
+        ]
+    );
     for l in ELLIPSOID_LAWS {
         let p = load_problem(Path::new(l.toml)).unwrap();
         check_emittable(&p, Target::St).unwrap_or_else(|e| panic!("{}: {e}", l.name));
@@ -486,6 +511,8 @@ fn the_st_target_emits_the_law() {
     assert_eq!(ellipsoid_law("ex5_6").s, 2);
     assert_eq!(ellipsoid_law("ex4_6").s, 3);
     assert_eq!(ellipsoid_law("truck_ellipsoids").s, 2);
+    assert_eq!(ellipsoid_law("io_ellipsoids").s, 2);
+    assert_eq!(ellipsoid_law("ellipsoid_interval").s, 2);
 }
 
 /// A second computation of every stage gives the bytes build.rs wrote, and the emitted C

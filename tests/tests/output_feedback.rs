@@ -12,15 +12,16 @@
 //!   in U, and the state the C builds stays in the law's domain.
 
 use icgen::codegen::OutputFeedback;
-use icgen::control::ray_samples;
-use icgen::model::Realisation;
+use icgen::control::{ray_samples, EllipsoidInterpolation};
+use icgen::model::{Realisation, Rescale};
 use icgen::testing::{Pipeline, SplitMix64};
 use icgen::Polytope;
 use icgen_equivalence::implicit::LpReference;
 use icgen_equivalence::implicit_qp::QpReference;
 use icgen_equivalence::points::Reference;
 use icgen_equivalence::{
-    law, lp_law, qp_law, Output, OutputFeedbackLaw, OutputFeedbackLoop, QpWarm, OUTPUT_FEEDBACK,
+    ellipsoid_law, law, lp_law, qp_law, Output, OutputFeedbackLaw, OutputFeedbackLoop, QpWarm,
+    OUTPUT_FEEDBACK,
 };
 use nalgebra::DVector;
 
@@ -34,7 +35,11 @@ struct Case {
     of: &'static OutputFeedbackLaw,
     realisation: Realisation,
     emission: OutputFeedback,
+    /// The law's domain, or (interpolation over ellipsoids) a polytope inside the hull of
+    /// its ellipsoids, to sample start states from.
     domain: Polytope,
+    /// Interpolation over ellipsoids: the law (user units), whose hull is the domain.
+    hull: Option<EllipsoidInterpolation>,
     /// Y and U (user units).
     y_set: Polytope,
     u_set: Polytope,
@@ -50,7 +55,7 @@ impl Case {
         let run = Pipeline::run(std::path::Path::new(of.toml));
         let p = &run.problem;
         let realisation = p.realisation.clone().expect("an input-output plant");
-        let emission = OutputFeedback::of(p, of.form != "explicit")
+        let emission = OutputFeedback::of(p, matches!(of.form, "lp" | "qp"))
             .unwrap()
             .expect("output feedback emitted");
         let tol = p.tol;
@@ -93,6 +98,34 @@ impl Case {
                     }),
                 )
             }
+            "ellipsoid" => {
+                // The kernels' own method in process, in the units they run in (as
+                // tests/tests/ellipsoid.rs checks the law).
+                let units = run.sets.units.clone();
+                let scaled = run
+                    .law
+                    .ellipsoid_interpolation
+                    .as_ref()
+                    .expect("an ellipsoid law")
+                    .rescale(&units);
+                let l = ellipsoid_law(of.name);
+                (
+                    Box::new(move |x| {
+                        let (step, _) = scaled
+                            .control_embedded(&units.state(x))
+                            .unwrap_or_else(|e| panic!("the kernels' method at {x}: {e}"));
+                        step.u.component_mul(units.u())
+                    }),
+                    Box::new(move |x| {
+                        let o = (l.c_eval)(x);
+                        Output {
+                            status: o.status,
+                            u: o.u,
+                            c: None,
+                        }
+                    }),
+                )
+            }
             _ => {
                 let r = Reference::compute(of.toml);
                 let l = law(of.name);
@@ -108,8 +141,21 @@ impl Case {
         };
         // An MPC's domain is X, where its QP may be infeasible: its tests start in the
         // terminal set Ω_max, from which the nominal closed loop stays feasible.
+        let hull = run.law.ellipsoid_interpolation.clone();
         let domain = if of.form == "qp" && run.law.mpc.is_some() {
             run.sets.omega_max.set.clone()
+        } else if let Some(law) = &hull {
+            // The hull of points on the ellipsoids' boundaries, L_i (±e_j) with
+            // P_i = L_i L_i', pulled in a little: inside the hull of the ellipsoids.
+            let mut points = Vec::new();
+            for p in law.hull().shapes() {
+                let l = p.clone().cholesky().expect("P_i is positive definite").l();
+                for j in 0..l.ncols() {
+                    points.push(l.column(j) * 0.999);
+                    points.push(l.column(j) * -0.999);
+                }
+            }
+            icgen::geometry::convex_hull(&points, &tol).unwrap()
         } else {
             domain
         };
@@ -118,11 +164,21 @@ impl Case {
             realisation,
             emission,
             domain,
+            hull,
             y_set,
             u_set,
             tol,
             reference,
             c_eval,
+        }
+    }
+
+    /// Whether x (user units) lies in the law's domain (interpolation over ellipsoids: in
+    /// the hull of the ellipsoids).
+    fn in_domain(&self, x: &DVector<f64>) -> bool {
+        match &self.hull {
+            Some(law) => law.control(x, &self.tol).is_ok(),
+            None => self.domain.contains_point(x, &self.tol),
         }
     }
 
@@ -218,6 +274,7 @@ fn every_input_output_example_is_emitted_with_a_step_function() {
         "io_order3",
         "io_mpc",
         "io_mimo",
+        "io_ellipsoids",
     ] {
         assert!(
             names.contains(&expected),
@@ -244,7 +301,7 @@ fn step_is_eval_at_the_realised_state() {
                 let x = case.emission.state(&z, icgen::spec::Real::Double);
                 let expected = (case.c_eval)(&x);
                 let xv = DVector::from_column_slice(&x);
-                let in_domain = case.domain.contains_point(&xv, &case.tol);
+                let in_domain = case.in_domain(&xv);
                 let mut outputs = Vec::new();
                 for (side, l) in loops.iter_mut() {
                     let out = l.step(&y);
@@ -388,7 +445,7 @@ fn closed_loop_on_the_input_output_plant_keeps_y_and_u_admissible() {
                 );
                 let x = case.realisation.state(&z);
                 assert!(
-                    case.domain.contains_point(&x, &case.tol),
+                    case.in_domain(&x),
                     "{} run {seed} step {k}: the state {x} left the law's domain",
                     of.name
                 );

@@ -273,7 +273,16 @@ fn every_law_has_its_st() {
     }
     // Each interpolation over ellipsoids has its ST and its test in `mod ellipsoid`.
     let ellipsoid_laws: Vec<&str> = ELLIPSOID_LAWS.iter().map(|l| l.name).collect();
-    assert_eq!(ellipsoid_laws, ["ex4_6", "ex5_6", "truck_ellipsoids"]);
+    assert_eq!(
+        ellipsoid_laws,
+        [
+            "ex4_6",
+            "ex5_6",
+            "truck_ellipsoids",
+            "io_ellipsoids",
+            "ellipsoid_interval"
+        ]
+    );
     for l in ELLIPSOID_LAWS {
         assert!(st_path(l.dir, l.prefix).exists(), "{}: no ST", l.name);
     }
@@ -805,13 +814,28 @@ fn output_feedback_st_equals_c_step() {
             let user =
                 |b: &[f64]| -> Vec<f64> { b.iter().zip(&e.x_unit).map(|(v, s)| v * s).collect() };
             (text, user(&e.box_lower), user(&e.box_upper))
-        } else {
+        } else if of.form == "qp" {
             let l = icgen_equivalence::qp_law(of.name);
             let text = std::fs::read_to_string(st_path(l.dir, l.prefix)).unwrap();
             let e = &QpReference::get(l.toml).emission;
             let user =
                 |b: &[f64]| -> Vec<f64> { b.iter().zip(&e.x_unit).map(|(v, s)| v * s).collect() };
             (text, user(&e.box_lower), user(&e.box_upper))
+        } else {
+            // An interpolation over ellipsoids: outputs from X's bounding box (the hull
+            // lies in X).
+            let l = icgen_equivalence::ellipsoid_law(of.name);
+            let text = std::fs::read_to_string(st_path(l.dir, l.prefix)).unwrap();
+            let p = icgen::spec::load_problem(std::path::Path::new(l.toml)).unwrap();
+            let vertices = p.system.x().vertices(&p.tol).unwrap();
+            let (lo, hi): (Vec<f64>, Vec<f64>) = (0..l.nx)
+                .map(|j| {
+                    vertices
+                        .iter()
+                        .fold((f64::MAX, f64::MIN), |(a, b), v| (a.min(v[j]), b.max(v[j])))
+                })
+                .unzip();
+            (text, lo, hi)
         };
         let mut rng = SplitMix64::new(0x57 ^ of.past as u64);
         let mut statuses = [0usize; 5];
@@ -1689,6 +1713,10 @@ fn el_sampler(toml: &str) -> ElSampler {
 fn st_ellipsoid_equals_c(l: &EllipsoidLaw) {
     use icgen::testing::SplitMix64;
     use nalgebra::DVector;
+    if OUTPUT_FEEDBACK.iter().any(|o| o.name == l.name) {
+        // Its function block takes y, not x: `output_feedback_st_equals_c_step`.
+        return;
+    }
     let text = std::fs::read_to_string(st_path(l.dir, l.prefix)).unwrap();
     let r = el_sampler(l.toml);
     let nx = l.nx;

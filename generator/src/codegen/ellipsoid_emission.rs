@@ -116,6 +116,11 @@ pub struct EllipsoidEmission {
     pub u_lower: Vec<f64>,
     /// Upper bounds.
     pub u_upper: Vec<f64>,
+    /// The rows of a polytopic U in normalised units, unit norm (`u_rows·u~ <= u_rhs`);
+    /// empty for a box U. Only with linear controllers (a saturated one needs a box).
+    pub u_rows: Vec<Vec<f64>>,
+    /// Their right-hand sides.
+    pub u_rhs: Vec<f64>,
     /// The input for non-finite states (user units).
     pub safe_input: Vec<f64>,
     /// Hull states sampled for the step counts (those the barrier decomposed).
@@ -139,6 +144,8 @@ pub struct EllipsoidEmission {
     pub banner: Vec<String>,
     /// The index constants of the named signals (empty without `[signals]`).
     pub signal_indices: Vec<super::SignalIndex>,
+    /// For an input–output plant: the step function's history and T.
+    pub output_feedback: Option<super::output_feedback::OutputFeedback>,
     /// The entry point in absolute signals, with `[operating_point]`.
     pub operating_point: Option<super::OperatingPointEmission>,
     /// Bytes of the tables.
@@ -170,11 +177,8 @@ impl EllipsoidEmission {
                 l.kind.as_str()
             )));
         };
-        let Some(ub) = p.system.u_box() else {
-            return Err(CodegenError::Internal(
-                "validation accepted an implicit ellipsoid law without a box U".into(),
-            ));
-        };
+        // The box U, or a polytopic U's bounding box and rows (linear controllers only).
+        let input_set = super::implicit::InputSetTables::of(p, units, &p.tol)?;
         let law: EllipsoidInterpolation = law.rescale(units);
         let (nx, nu) = (p.nx(), p.nu());
         let s = law.controllers.len();
@@ -331,8 +335,10 @@ impl EllipsoidEmission {
             x_unit_inv: units.x().iter().map(|v| 1.0 / v).collect(),
             u_unit: units.u().iter().copied().collect(),
             x_unit: units.x().iter().copied().collect(),
-            u_lower: units.input(&ub.lower).iter().copied().collect(),
-            u_upper: units.input(&ub.upper).iter().copied().collect(),
+            u_lower: input_set.lower,
+            u_upper: input_set.upper,
+            u_rows: input_set.rows,
+            u_rhs: input_set.rhs,
             safe_input: p.codegen.safe_input.iter().copied().collect(),
             sample_states: steps.len(),
             sample_max_steps,
@@ -343,12 +349,17 @@ impl EllipsoidEmission {
             stack_bytes,
             banner: Vec::new(),
             signal_indices: super::signal_indices(p),
+            output_feedback: super::output_feedback::OutputFeedback::of(p, false)?,
             operating_point: super::OperatingPointEmission::of(p, false)?,
             table_bytes: 0,
         };
         let entries = m.real_entries();
         entries.check_finite(m.real)?;
-        m.table_bytes = 8 * entries.0.len() + m.n_controllers;
+        m.table_bytes = 8 * entries.0.len()
+            + m.n_controllers
+            + m.output_feedback
+                .as_ref()
+                .map_or(0, |o| o.table_bytes(m.real));
         m.banner = ellipsoid_banner(p, source, l, target, &m);
         Ok(m)
     }
@@ -372,6 +383,8 @@ impl EllipsoidEmission {
         out.list("u_unit", &self.u_unit);
         out.list("u_lower", &self.u_lower);
         out.list("u_upper", &self.u_upper);
+        out.rows("u_rows", &self.u_rows);
+        out.list("u_rhs", &self.u_rhs);
         out.list("safe_input", &self.safe_input);
         out
     }

@@ -294,23 +294,12 @@ pub fn check_implicit_emittable(p: &Problem) -> Result<(), CodegenError> {
             (LawKind::Vertex, Some(OuterController::Vertex { .. })) => "LP",
             (LawKind::Mpc { .. }, _) => "QP",
             (LawKind::InterpolatingQp, _) if !p.controllers.is_empty() => "QP",
-            (LawKind::InterpolatingEllipsoids, _) if p.realisation.is_some() => return refuse(
-                "for an input-output plant (the embedded barrier solver has no output-feedback \
-                 step function yet); give the plant in state-space form or run it in process \
-                 with icgen simulate",
-            ),
             (LawKind::InterpolatingEllipsoids, _) => "SOCP",
             _ => return refuse(
                 "(vertex, interpolating-lp, interpolating-qp, interpolating-ellipsoids and mpc \
                  have an embedded solver; this law kind has none yet); use law.explicit = true",
             ),
         };
-    if solver == "SOCP" && p.system.u_box().is_none() {
-        return refuse(
-            "with a polytopic U (the embedded barrier solver's input (4.90) and safety net clamp \
-             into a box); give constraints.u as { lower, upper }",
-        );
-    }
     if p.codegen.real != Real::Double {
         return refuse(&format!(
             "with codegen.real = \"float\" (the embedded {solver} solver's tolerances are set for \

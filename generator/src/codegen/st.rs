@@ -476,6 +476,9 @@ const LOCAL_NAMES: &[&str] = &[
     "bv",
     "sb",
     "vv",
+    // The ellipsoid kernel's dual point (not `y`: that is the measured output of an
+    // input-output plant's function block).
+    "yd",
 ];
 
 /// IEC 61131-3 (3rd edition) keywords and standard type and function names that a prefix
@@ -1430,6 +1433,8 @@ struct EllipsoidSource<'a> {
     tables: Vec<Table>,
     /// The dual variables y = (d, mu): nx + 1.
     n1: usize,
+    /// Rows of the history arrays (the past, at least 1: ST has no empty arrays).
+    past_rows: usize,
     kernel: &'a str,
 }
 
@@ -1484,6 +1489,25 @@ fn ellipsoid_tables(m: &EllipsoidEmission) -> Vec<Table> {
         real1("u_unit", "u_unit.", &m.u_unit),
         real1("u_lower", "The box U (normalised).", &m.u_lower),
         real1("u_upper", "Upper bounds.", &m.u_upper),
+        self::real2(
+            "u_rows",
+            if m.u_rows.is_empty() {
+                "Unused (U is a box)."
+            } else {
+                "The rows of U: u_rows.u~ <= u_rhs (normalised, unit norm); the input is scaled radially into U."
+            },
+            &m.u_rows,
+            m.nu,
+        ),
+        self::real1(
+            "u_rhs",
+            if m.u_rows.is_empty() {
+                "Unused (U is a box)."
+            } else {
+                "u_rhs."
+            },
+            &m.u_rhs,
+        ),
         real1(
             "safe_input",
             "The input for non-finite states (and outside the hull with the safe policy), in the user's units.",
@@ -1513,6 +1537,7 @@ pub(super) fn render_ellipsoid(m: &EllipsoidEmission) -> Result<Vec<EmittedFile>
         banner: st_banner(&m.banner, ""),
         tables: ellipsoid_tables(m),
         n1: m.nx + 1,
+        past_rows: m.output_feedback.as_ref().map_or(1, |of| of.past.max(1)),
         kernel: ELLIPSOID_KERNEL.trim_end(),
     };
     let text = source.render().map_err(|e| CodegenError::Template {

@@ -228,7 +228,7 @@ impl EllipsoidHull {
         if self.gauge(0, x) <= 1.0 {
             return Ok(self.trivial(x));
         }
-        let sol = clarabel::solve_with_retry(
+        let sol = match clarabel::solve_with_retry(
             &self.program(x),
             &QuadraticTerm::default(),
             &Settings {
@@ -237,7 +237,20 @@ impl EllipsoidHull {
                 max_iter: None,
                 equilibrate: true,
             },
-        )?;
+        ) {
+            Ok(sol) => sol,
+            // Clarabel stalls on some hulls (AlmostSolved at states well inside, e.g. a
+            // thin E(P_1) of an input-output plant's realisation): the second method, the
+            // emitted kernels' own, decides then; its answer passes the same exact test.
+            Err(SolverError::Numerical { status }) => {
+                return match self.embedded_decompose(x) {
+                    Ok(b) => self.exact(x, b.decomposition.lambda, b.decomposition.pieces, tol),
+                    Err(SolverError::Infeasible) => Err(SolverError::Infeasible),
+                    Err(_) => Err(SolverError::Numerical { status }),
+                }
+            }
+            Err(e) => return Err(e),
+        };
         let lambda: Vec<f64> = sol.x[..s].to_vec();
         let pieces: Vec<DVector<f64>> = (0..s)
             .map(|i| DVector::from_column_slice(&sol.x[s + i * n..s + (i + 1) * n]))
