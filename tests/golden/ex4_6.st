@@ -317,7 +317,8 @@ END_VAR
  * reads it, so no result depends on an earlier call.
  *
  * The function block provides (REAL_T is LREAL: implicit laws are emitted in double):
- *   VAR_INPUT  x : ARRAY[0..NX - 1] OF REAL_T
+ *   VAR_INPUT  x : ARRAY[0..NX - 1] OF REAL_T (or, for an input-output plant, a VAR
+ *              computed from the history)
  *   VAR_OUTPUT u : ARRAY[0..NU - 1] OF REAL_T; status : INT;
  *              lambda : ARRAY[0..N_CONTROLLERS - 1] OF REAL_T (lambda_1 .. lambda_s of
  *              the decomposition used: 0 for the safe input); steps : DINT (the Newton
@@ -326,7 +327,8 @@ END_VAR
  *     STATUS_IN_DOMAIN (0), STATUS_OUT_OF_DOMAIN (1), STATUS_NOT_FINITE (2),
  *     STATUS_SOLVER_FALLBACK (3), STATUS_SOLVER_FALLBACK_INPUT_ONLY (4) : INT
  *     EL_SOLVED (0), EL_INFEASIBLE (1), EL_FAILED (2) : DINT
- *     NX, NU, N1 (= NX + 1, the dual variables y = (d, mu)), N_CONTROLLERS,
+ *     NX, NU, N_U_ROWS (0 for a box U), N1 (= NX + 1, the dual variables
+ *     y = (d, mu), the array yd), N_CONTROLLERS,
  *     MAX_STEPS, MAX_HALVINGS, SECULAR_MAX_STEPS : DINT
  *     TAU_START, GROWTH, TAU_MAX, CENTRED, FINAL_CENTRED, INFEASIBLE_MARGIN,
  *     SECULAR_TOL, CONVERGED, PAD, PAD_GROWTH, PAD_MAX, PAIR_MARGIN, TWO_64, TWO_M64,
@@ -335,7 +337,9 @@ END_VAR
  *     el_p[N_CONTROLLERS, NX, NX] (P_i, normalised), el_l_inv[N_CONTROLLERS, NX, NX]
  *     (L_i^-1, P_i = L_i L_i'), gains[N_CONTROLLERS, NU, NX], saturated[N_CONTROLLERS]
  *     (1 or 0), x_unit_inv[NX], u_unit[NU], u_lower[NU], u_upper[NU] (the box U,
- *     normalised), safe_input[NU] (the user's units), el_t[NX, NX] (T = U' L_1^-1),
+ *     normalised; a polytopic U: its bounding box), u_rows[N_U_ROWS, NU],
+ *     u_rhs[N_U_ROWS] (a polytopic U's rows, unit norm; one unused entry for a box U),
+ *     safe_input[NU] (the user's units), el_t[NX, NX] (T = U' L_1^-1),
  *     el_sigma[NX] (the singular values of L_1^-1 L_2 = U Sigma V'), el_w[NX, NX]
  *     (W = L_2 V; the three all 0, and unused, for three or more ellipsoids)
  *   VAR (work variables)
