@@ -264,98 +264,73 @@ prefix = "io_ellipsoids""#,
     ),
 ];
 
-/// Plants whose U is a polytope, not a box (the emitted safety net checks U's rows, or
-/// scales the input radially into U): implicit vertex control, interpolation via LP with
-/// a vertex outer controller, MPC and interpolation via QP, on one plant with two inputs
-/// and the diamond |u_1| + |u_2| <= 1: (name, law.toml).
-const POLYTOPE_U_PLANTS: &[(&str, &str)] = &[
-    (
-        "vertex_diamond",
-        r#"name = "vertex_diamond"
-[plant]
+/// The two-input plant of the polytope-U laws: U is the diamond |u_1| + |u_2| <= 1.
+const DIAMOND_PLANT: &str = r#"[plant]
 A = [[1.0, 1.0], [0.0, 1.0]]
 B = [[1.0, 0.2], [0.3, 1.0]]
 [constraints]
 x = { lower = [-5, -5], upper = [5, 5] }
 u = { F = [[1, 1], [1, -1], [-1, 1], [-1, -1]], g = [1, 1, 1, 1] }
-w = { lower = [-0.02, -0.02], upper = [0.02, 0.02] }
-[inner]
-lqr = { Q = [[1, 0], [0, 1]], R = [[1, 0], [0, 1]] }
-[outer]
-kind = "vertex"
-horizon = 4
-[law]
-kind = "vertex"
-explicit = false
-[codegen]
-prefix = "vertex_diamond""#,
+"#;
+
+/// The laws on [`DIAMOND_PLANT`]: (name, whether it has the disturbance |w_i| <= 0.02,
+/// the law.toml's controller and law sections). The LQR inner gain is shared.
+const DIAMOND_LAWS: &[(&str, bool, &str)] = &[
+    (
+        "vertex_diamond",
+        true,
+        "[outer]\nkind = \"vertex\"\nhorizon = 4\n[law]\nkind = \"vertex\"\nexplicit = false\n",
     ),
     (
         "interp_diamond",
-        r#"name = "interp_diamond"
-[plant]
-A = [[1.0, 1.0], [0.0, 1.0]]
-B = [[1.0, 0.2], [0.3, 1.0]]
-[constraints]
-x = { lower = [-5, -5], upper = [5, 5] }
-u = { F = [[1, 1], [1, -1], [-1, 1], [-1, -1]], g = [1, 1, 1, 1] }
-w = { lower = [-0.02, -0.02], upper = [0.02, 0.02] }
-[inner]
-lqr = { Q = [[1, 0], [0, 1]], R = [[1, 0], [0, 1]] }
-[outer]
-kind = "vertex"
-horizon = 4
-[law]
-kind = "interpolating-lp"
-explicit = false
-[codegen]
-prefix = "interp_diamond""#,
+        true,
+        "[outer]\nkind = \"vertex\"\nhorizon = 4\n[law]\nkind = \"interpolating-lp\"\nexplicit = false\n",
     ),
     (
         "mpc_diamond",
-        r#"name = "mpc_diamond"
-[plant]
-A = [[1.0, 1.0], [0.0, 1.0]]
-B = [[1.0, 0.2], [0.3, 1.0]]
-[constraints]
-x = { lower = [-5, -5], upper = [5, 5] }
-u = { F = [[1, 1], [1, -1], [-1, 1], [-1, -1]], g = [1, 1, 1, 1] }
-[inner]
-lqr = { Q = [[1, 0], [0, 1]], R = [[1, 0], [0, 1]] }
-[law]
-kind = "mpc"
-horizon = 4
-explicit = false
-[codegen]
-prefix = "mpc_diamond""#,
+        false,
+        "[law]\nkind = \"mpc\"\nhorizon = 4\nexplicit = false\n",
     ),
     (
         "qpi_diamond",
-        r#"name = "qpi_diamond"
-[plant]
-A = [[1.0, 1.0], [0.0, 1.0]]
-B = [[1.0, 0.2], [0.3, 1.0]]
-[constraints]
-x = { lower = [-5, -5], upper = [5, 5] }
-u = { F = [[1, 1], [1, -1], [-1, 1], [-1, -1]], g = [1, 1, 1, 1] }
-w = { lower = [-0.02, -0.02], upper = [0.02, 0.02] }
-[inner]
-lqr = { Q = [[1, 0], [0, 1]], R = [[1, 0], [0, 1]] }
-[[controller]]
-lqr = { Q = [[1, 0], [0, 1]], R = [[30, 0], [0, 30]] }
-weights = { Q = [[1, 0], [0, 1]], R = [[1, 0], [0, 1]] }
-[law]
-kind = "interpolating-qp"
-explicit = false
-[codegen]
-prefix = "qpi_diamond""#,
+        true,
+        "[[controller]]\nlqr = { Q = [[1, 0], [0, 1]], R = [[30, 0], [0, 30]] }\n\
+         weights = { Q = [[1, 0], [0, 1]], R = [[1, 0], [0, 1]] }\n\
+         [law]\nkind = \"interpolating-qp\"\nexplicit = false\n",
     ),
-    // The interpolation over ellipsoids with U given by rows: Ex. 5.6's plant with its
-    // gains linear and ellipsoids given, shrunk until K_i E(P_i) lies in U (checked by
-    // icgen: admissible and invariant).
-    (
-        "ellipsoid_interval",
-        r#"name = "ellipsoid_interval"
+];
+
+/// Plants whose U is a polytope, not a box (the emitted safety net checks U's rows, or
+/// scales the input radially into U): implicit vertex control, interpolation via LP with
+/// a vertex outer controller, MPC and interpolation via QP on [`DIAMOND_PLANT`], and an
+/// interpolation over ellipsoids: (name, law.toml).
+fn polytope_u_plants() -> Vec<(&'static str, String)> {
+    let mut plants: Vec<(&'static str, String)> = DIAMOND_LAWS
+        .iter()
+        .map(|&(name, disturbed, law)| {
+            let w = if disturbed {
+                "w = { lower = [-0.02, -0.02], upper = [0.02, 0.02] }\n"
+            } else {
+                ""
+            };
+            (
+                name,
+                format!(
+                    "name = \"{name}\"\n{DIAMOND_PLANT}{w}[inner]\n\
+                     lqr = {{ Q = [[1, 0], [0, 1]], R = [[1, 0], [0, 1]] }}\n\
+                     {law}[codegen]\nprefix = \"{name}\""
+                ),
+            )
+        })
+        .collect();
+    plants.push(("ellipsoid_interval", ELLIPSOID_INTERVAL.to_string()));
+    plants
+}
+
+/// The interpolation over ellipsoids with U given by rows: Ex. 5.6's plant with its
+/// gains linear and ellipsoids given, shrunk until K_i E(P_i) lies in U (checked by
+/// icgen: admissible and invariant).
+const ELLIPSOID_INTERVAL: &str = r#"name = "ellipsoid_interval"
 [plant]
 A = [
   [[1.0, 0.1], [0.0, 1.0]],
@@ -377,9 +352,7 @@ ellipsoid = [[1.6, -0.52], [-0.52, 1.6]]
 [law]
 kind = "interpolating-ellipsoids"
 [codegen]
-prefix = "ellipsoid_interval""#,
-    ),
-];
+prefix = "ellipsoid_interval""#;
 
 /// `(key path, value)` edits of a law.toml.
 type Edits = Vec<(&'static str, toml::Value)>;
@@ -605,7 +578,12 @@ fn main() {
         std::fs::write(&path, toml::to_string(&doc).unwrap()).unwrap();
         inputs.push((name.to_string(), path));
     }
-    for &(name, text) in IO_PLANTS.iter().chain(POLYTOPE_U_PLANTS) {
+    let polytope_u = polytope_u_plants();
+    for (name, text) in IO_PLANTS
+        .iter()
+        .copied()
+        .chain(polytope_u.iter().map(|(n, t)| (*n, t.as_str())))
+    {
         let path = variant_dir.join(format!("{name}.toml"));
         std::fs::write(&path, text).unwrap();
         inputs.push((name.to_string(), path));

@@ -1441,12 +1441,6 @@ struct EllipsoidSource<'a> {
 /// The tables of an interpolation over ellipsoids in the ellipsoid kernel's names and
 /// order (those of `templates/c/ellipsoid_law.c`).
 fn ellipsoid_tables(m: &EllipsoidEmission) -> Vec<Table> {
-    let real1 = |name, doc, v: &[f64]| Table {
-        name,
-        doc,
-        dims: vec![v.len()],
-        values: Values::Real(lines(v)),
-    };
     let stacked = |name, doc, mats: &[Vec<Vec<f64>>], rows: usize, cols: usize| Table {
         name,
         doc,
@@ -1489,7 +1483,7 @@ fn ellipsoid_tables(m: &EllipsoidEmission) -> Vec<Table> {
         real1("u_unit", "u_unit.", &m.u_unit),
         real1("u_lower", "The box U (normalised).", &m.u_lower),
         real1("u_upper", "Upper bounds.", &m.u_upper),
-        self::real2(
+        real2(
             "u_rows",
             if m.u_rows.is_empty() {
                 "Unused (U is a box)."
@@ -1499,7 +1493,7 @@ fn ellipsoid_tables(m: &EllipsoidEmission) -> Vec<Table> {
             &m.u_rows,
             m.nu,
         ),
-        self::real1(
+        real1(
             "u_rhs",
             if m.u_rows.is_empty() {
                 "Unused (U is a box)."
