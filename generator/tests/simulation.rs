@@ -566,3 +566,34 @@ fn truck_implicit_law_from_the_books_x0_direction() {
     let x_end = run.x.last().unwrap();
     assert!(x_end.iter().all(|v| v.abs() < 1e-6), "x(500) = {x_end:?}");
 }
+
+/// The implicit two-level law of Ex. 4.3 (LP (4.39) over C_14 and C_4, LP (4.40) over C_4
+/// and Ω_max, vertex control on both levels), as `icgen simulate --law implicit` runs it:
+/// from every vertex of C_14 with 200 sequences each, no violation and c* (in [0, 2])
+/// never increasing; and along the book's run from x(0) = (-2, 3.3284) its inputs and
+/// coefficients are the explicit law's (Fig. 4.14) to 1e-7.
+#[test]
+fn ex4_3_implicit_two_level_from_every_vertex_and_as_the_explicit_law() {
+    assert!(from_every_vertex("ex4_3.toml", Some(LawForm::Implicit), 20) >= 3 * 200);
+    let p = load_problem(&example("ex4_3.toml")).unwrap();
+    let sets = ProblemSets::compute(&p, &Silent).unwrap();
+    let law = ProblemLaw::compute(&p, &sets).unwrap();
+    let explicit = ClosedLoop::try_new(&p, &sets, &law, Some(LawForm::Explicit))
+        .unwrap()
+        .run(&[-2.0, 3.3284], 30, 1)
+        .unwrap();
+    let implicit = ClosedLoop::try_new(&p, &sets, &law, Some(LawForm::Implicit))
+        .unwrap()
+        .run(&[-2.0, 3.3284], 30, 1)
+        .unwrap();
+    assert_eq!(implicit.law, LawForm::Implicit);
+    let (ci, ce) = (implicit.c.unwrap(), explicit.c.unwrap());
+    assert!((ci[0] - 2.0).abs() < 1e-3, "c*(0) = {}", ci[0]);
+    assert!(ci.iter().any(|&c| c > 0.0 && c < 1.0));
+    for (k, (a, b)) in implicit.u.iter().zip(&explicit.u).enumerate() {
+        assert!((a[0] - b[0]).abs() < 1e-7, "u({k}): {} against {}", a[0], b[0]);
+    }
+    for (k, (a, b)) in ci.iter().zip(&ce).enumerate() {
+        assert!((a - b).abs() < 1e-7, "c*({k}): {a} against {b}");
+    }
+}

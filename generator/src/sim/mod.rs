@@ -11,7 +11,9 @@ use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 use thiserror::Error;
 
-use crate::control::{implicit_interpolating_control, LawError, OuterLaw, ProblemLaw};
+use crate::control::{
+    implicit_interpolating_control, implicit_two_level_control, LawError, OuterLaw, ProblemLaw,
+};
 use crate::geometry::{GeometryError, Polytope};
 use crate::model::Rescale;
 use crate::pwa::PwaLaw;
@@ -328,7 +330,10 @@ impl<'a> ClosedLoop<'a> {
             && !implicit_qp
             && !matches!(
                 law.kind,
-                LawKind::Vertex | LawKind::InterpolatingLp | LawKind::Mpc { .. }
+                LawKind::Vertex
+                    | LawKind::InterpolatingLp
+                    | LawKind::InterpolatingTwoLevel { .. }
+                    | LawKind::Mpc { .. }
             )
         {
             return Err(SimError::NotAvailable(format!(
@@ -491,6 +496,23 @@ impl<'a> ClosedLoop<'a> {
                             .eval(&xn, tol)
                             .ok_or_else(|| outside("no vertex-control cone contains it"))?;
                         Ok((user_input(&u), None))
+                    }
+                    (LawKind::InterpolatingTwoLevel { .. }, Some(OuterLaw::Vertex(vc)), _) => {
+                        let vc_s = law.intermediate.as_ref().ok_or_else(|| {
+                            SimError::NotAvailable(
+                                "bug in icgen: the two-level law has no intermediate set".into(),
+                            )
+                        })?;
+                        let s = implicit_two_level_control(
+                            vc,
+                            vc_s,
+                            omega_max,
+                            &law.inner_gain,
+                            &xn,
+                            tol,
+                        )
+                        .map_err(|source| SimError::Law { step: k, source })?;
+                        Ok((user_input(&s.u), Some(s.c)))
                     }
                     (_, Some(outer), _) => {
                         let s = implicit_interpolating_control(
