@@ -66,7 +66,8 @@
  * hence optimal (c >= 0), and the only optimum (Omega_s is bounded, so c = 0 forces
  * r' = 0): u = K x~ without a simplex iteration. The workspace is left as it is.
  *
- * The input: u~ = u_part(r', c) + K (x~ - r'), the outer part 0 when c <= ICGEN_LP_C_ZERO
+ * The input: u~ = u_part(r', c) + K (x~ - r') (K: the inner controller, see
+ * icgen_inner_part), the outer part 0 when c <= ICGEN_LP_C_ZERO
  * (as the generator's in-process law does); then clamped into the box U as a last safety
  * net (a polytopic U: into its bounding box, then scaled radially into U), and
  * u = S_u u~. The outer part is the outer controller's share of x~ in c C:
@@ -122,7 +123,11 @@
  *                                 icgen_u_rhs[ICGEN_N_U_ROWS] (normalised, unit norm)
  *   icgen_safe_input[ICGEN_NU]    in the user's units
  * and the outer controller's file, inserted after this one, defines the two functions
- * declared below (and reads its own tables, listed in its header). icgen_lp_base.c
+ * declared below (and reads its own tables, listed in its header); the inner
+ * controller's file after it defines icgen_inner_part (icgen_lp_inner_gain.c reads
+ * icgen_gain_k; on the upper level of a two-level law, where the state-dependent rows are
+ * those of C_s and the outer set is C_N, icgen_lp_two_level.c defines it as the lower
+ * level's vertex control over C_s). icgen_lp_base.c
  * (the status codes, icgen_is_finite, icgen_abs, icgen_dot_nx) comes before this file.
  */
 
@@ -137,6 +142,13 @@ static int icgen_outer_input(const icgen_real xs[ICGEN_NX], icgen_real u[ICGEN_N
 /* Its part at z = (r', c), c in (ICGEN_LP_C_ZERO, 1]: the input for r' in c C. */
 static int icgen_outer_part(const icgen_real z[ICGEN_LP_NZ], icgen_real coefficient, icgen_real u[ICGEN_NU],
                             icgen_vindex *vbasis, unsigned *vpivots);
+/* The inner controller, defined by the file that follows the outer controller's: the gain
+ * K (icgen_lp_inner_gain.c), or on the upper level of a two-level law vertex control
+ * over C_s (icgen_lp_two_level.c). Its input for r in (1 - c) times the inner set (the
+ * rows of the state-dependent right-hand sides), normalised, before the box; returns 1,
+ * or 0 when its own solver failed. It is positively homogeneous, so it is evaluated at r
+ * itself; at x~ in the inner set (c = 0) it is the inner controller alone. */
+static int icgen_inner_part(const icgen_real r[ICGEN_NX], icgen_real u[ICGEN_NU]);
 
 /* Outcomes of one simplex run. */
 #define ICGEN_LP_OPTIMAL 0
@@ -654,6 +666,8 @@ static int icgen_lp_evaluate(const icgen_real x[ICGEN_NX], icgen_real u[ICGEN_NU
     icgen_index work[ICGEN_LP_NZ];
     icgen_real coefficient;
     icgen_real outer[ICGEN_NU];
+    icgen_real inner[ICGEN_NU];
+    icgen_real rest[ICGEN_NX];
     unsigned made = 0u;
     unsigned i;
     unsigned k;
@@ -697,9 +711,11 @@ static int icgen_lp_evaluate(const icgen_real x[ICGEN_NX], icgen_real u[ICGEN_NU
         return ICGEN_STATUS_OUT_OF_DOMAIN;
     }
     if (in_omega_max) {
-        /* In Omega_max: z = 0 is the only optimum, u = K x~. */
-        for (i = 0u; i < ICGEN_NU; ++i) {
-            u[i] = icgen_dot_nx(icgen_gain_k[i], xs);
+        /* In Omega_max: z = 0 is the only optimum, u = K x~ (the inner controller alone). */
+        if (!icgen_inner_part(xs, u)) {
+            icgen_outer_alone(xs, u, vbasis, vpivots);
+            *c = (icgen_real)1;
+            return ICGEN_STATUS_SOLVER_FALLBACK;
         }
         icgen_into_input_box(u);
         icgen_to_user_input(u);
@@ -758,13 +774,17 @@ static int icgen_lp_evaluate(const icgen_real x[ICGEN_NX], icgen_real u[ICGEN_NU
         *c = (icgen_real)1;
         return ICGEN_STATUS_SOLVER_FALLBACK;
     }
+    /* The inner part at x~ - r' (K (x~ - r'), summed as icgen_dot_nx sums). */
+    for (i = 0u; i < ICGEN_NX; ++i) {
+        rest[i] = xs[i] - z[i];
+    }
+    if (!icgen_inner_part(rest, inner)) {
+        icgen_outer_alone(xs, u, vbasis, vpivots);
+        *c = (icgen_real)1;
+        return ICGEN_STATUS_SOLVER_FALLBACK;
+    }
     for (i = 0u; i < ICGEN_NU; ++i) {
-        icgen_real linear = (icgen_real)0;
-        unsigned j;
-        for (j = 0u; j < ICGEN_NX; ++j) {
-            linear += icgen_gain_k[i][j] * (xs[j] - z[j]);
-        }
-        u[i] = outer[i] + linear;
+        u[i] = outer[i] + inner[i];
     }
     icgen_into_input_box(u);
     icgen_to_user_input(u);

@@ -36,7 +36,9 @@
 // and the outer controller's file defines `OuterWorkspace` (its part of the workspace),
 // `outer_input(xs, ows)` (the outer controller alone) and `outer_part(z, c, ows)` (its
 // part for r' in c·C), both `Option<[Real; NU]>`, normalised, before the box: `None`
-// when the controller's own solver failed.
+// when the controller's own solver failed; and the inner controller's file after it defines
+// `inner_part(r)` (`icgen_lp_inner_gain.rs`: K r; on the upper level of a two-level law
+// the lower level's vertex control over C_s), `Option<[Real; NU]>` as well.
 //
 // Tables are read with `get` where an index comes from data (the workspace, the basis):
 // a corrupted workspace costs a cold start, never a panic. The row scans skip the rows
@@ -527,11 +529,10 @@ fn lp_evaluate(x: &[Real; NX], ws: &mut Workspace) -> (Status, [Real; NU], Real)
         return (Status::OutOfDomain, outside_output(&xs, &mut ws.outer), 1.0);
     }
     if in_omega_max {
-        // In Ω_max: z = 0 is the only optimum, u = K x~.
-        let mut u = [0.0; NU];
-        for (v, k) in u.iter_mut().zip(GAIN_K.iter()) {
-            *v = dot(k, &xs);
-        }
+        // In Ω_max: z = 0 is the only optimum, u = K x~ (the inner controller alone).
+        let Some(mut u) = inner_part(&xs) else {
+            return (Status::SolverFallback, outer_alone(&xs, &mut ws.outer), 1.0);
+        };
         into_input_box(&mut u);
         to_user_input(&mut u);
         return (Status::InDomain, u, 0.0);
@@ -570,15 +571,17 @@ fn lp_evaluate(x: &[Real; NX], ws: &mut Workspace) -> (Status, [Real; NU], Real)
             None => return (Status::SolverFallback, outer_alone(&xs, &mut ws.outer), 1.0),
         }
     }
+    // The inner part at x~ - r' (K (x~ - r'), summed as `dot` sums).
+    let mut rest = [0.0; NX];
+    for ((r, xj), zj) in rest.iter_mut().zip(xs.iter()).zip(z.iter()) {
+        *r = xj - zj;
+    }
+    let Some(inner) = inner_part(&rest) else {
+        return (Status::SolverFallback, outer_alone(&xs, &mut ws.outer), 1.0);
+    };
     let mut u = [0.0; NU];
-    for (i, v) in u.iter_mut().enumerate() {
-        let mut linear: Real = 0.0;
-        if let Some(k) = GAIN_K.get(i) {
-            for ((kj, xj), zj) in k.iter().zip(xs.iter()).zip(z.iter()) {
-                linear += kj * (xj - zj);
-            }
-        }
-        *v = outer.get(i).copied().unwrap_or(0.0) + linear;
+    for ((v, o), i) in u.iter_mut().zip(outer.iter()).zip(inner.iter()) {
+        *v = o + i;
     }
     into_input_box(&mut u);
     to_user_input(&mut u);

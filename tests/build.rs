@@ -431,6 +431,22 @@ fn variants() -> Vec<(&'static str, &'static str, Edits)> {
                 ("codegen.safe_input", arr(vec![f(-0.5)])),
             ],
         ),
+        // The implicit two-level law (LP (4.39) and LP (4.40)): Example 4.3.
+        (
+            "ex4_3",
+            "ex4_3_implicit",
+            vec![("law.explicit", Value::Boolean(false))],
+        ),
+        // And robust, on Example 5.1's plant (two model vertices), with C_3 as C_s.
+        (
+            "ex5_1",
+            "ex5_1_two_level",
+            vec![
+                ("law.explicit", Value::Boolean(false)),
+                ("law.kind", Value::String("interpolating-two-level".into())),
+                ("law.intermediate_horizon", Value::Integer(3)),
+            ],
+        ),
         // The implicit vertex control law (vertex control's LP (3.46) at x): Example 3.4.
         (
             "ex3_4",
@@ -634,6 +650,8 @@ fn main() {
     // Interpolations over ellipsoids and their controller counts.
     let mut ellipsoid_laws: Vec<GeneratedLp> = Vec::new();
     let mut ellipsoid_counts: Vec<usize> = Vec::new();
+    // Implicit two-level laws (Sect. 4.4): two LP levels in one file.
+    let mut two_level_laws: Vec<GeneratedLp> = Vec::new();
     let mut skipped: Vec<(String, String)> = Vec::new();
     // Laws the Structured Text target refuses, with the reason (tests/tests/st.rs).
     let mut st_skipped: Vec<(String, String)> = Vec::new();
@@ -703,6 +721,35 @@ fn main() {
                         .as_ref()
                         .map_or(0, |e| e.controllers.len()),
                 );
+                continue;
+            }
+            if let icgen::spec::LawKind::InterpolatingTwoLevel { .. } = p.law.kind {
+                // C and Rust (tests/tests/two_level.rs); the ST target refuses it (the
+                // reason is recorded, and tests/tests/st.rs checks it).
+                for target in [Target::C, Target::Rust] {
+                    let g = generate_implicit(&p, &source, &law, &sets, target)
+                        .unwrap_or_else(|e| panic!("{name}: generate {}: {e}", target.as_str()));
+                    let again = generate_implicit(&p, &source, &law, &sets, target).unwrap();
+                    assert_eq!(g.files, again.files, "{name}: two renderings differ");
+                    for f in g.files {
+                        std::fs::write(dir.join(&f.name), f.contents).unwrap();
+                    }
+                }
+                if let Err(e) = check_emittable(&p, Target::St) {
+                    st_skipped.push((name.clone(), e.to_string()));
+                }
+                two_level_laws.push(GeneratedLp {
+                    name: name.clone(),
+                    prefix: p.codegen.prefix.clone(),
+                    toml: path.clone(),
+                    nx: p.nx(),
+                    nu: p.nu(),
+                    dir,
+                    capped: true,
+                    qp: false,
+                    vertex_outer: true,
+                    vertex_law: false,
+                });
                 continue;
             }
             let mut solver = ImplicitSolver::Lp;
@@ -869,6 +916,39 @@ fn main() {
         )
         .unwrap();
     }
+    // The two-level laws, and each also with no pivot allowed on either level (every LP
+    // that needs a pivot falls back, status 3).
+    for l in &two_level_laws {
+        let (p, up) = (&l.prefix, l.prefix.to_ascii_uppercase());
+        build.file(l.dir.join(format!("{p}.c")));
+        build.include(&l.dir);
+        let src = capped_dir.join(format!("{p}_cap1.c"));
+        std::fs::write(
+            &src,
+            format!(
+                "/* {p}.c with an iteration cap of 0 on both levels and its public names renamed (a test build). */\n\
+                 #define {up}_ICGEN_LO_ICGEN_LP_ITERATION_CAP 0u\n\
+                 #define {up}_ICGEN_HI_ICGEN_LP_ITERATION_CAP 0u\n\
+                 #define {p}_eval {p}_cap1_eval\n\
+                 #define {p}_eval_coefficient {p}_cap1_eval_coefficient\n\
+                 #define {p}_workspace_init {p}_cap1_workspace_init\n\
+                 {RENAMED_ENTRY_POINTS}\
+                 #include \"{p}.c\"\n",
+                RENAMED_ENTRY_POINTS = renamed_entry_points(p)
+            ),
+        )
+        .unwrap();
+        build.file(&src);
+        capped_sources.push(src);
+        writeln!(
+            capped_header,
+            "#include \"{}\"\n\
+             int {p}_cap1_eval_coefficient(const {p}_real x[{up}_NX], {p}_real u[{up}_NU], {p}_real *c, {p}_workspace *ws);\n\
+             void {p}_cap1_workspace_init({p}_workspace *ws);",
+            l.dir.join(format!("{p}.h")).display(),
+        )
+        .unwrap();
+    }
     for l in &ellipsoid_laws {
         let (p, up) = (&l.prefix, l.prefix.to_ascii_uppercase());
         build.file(l.dir.join(format!("{p}.c")));
@@ -926,6 +1006,7 @@ fn main() {
                 .iter()
                 .chain(&qp_laws)
                 .chain(&ellipsoid_laws)
+                .chain(&two_level_laws)
                 .map(|l| l.dir.join(format!("{}.c", l.prefix))),
         )
         .collect();
@@ -971,6 +1052,7 @@ fn main() {
                 .iter()
                 .chain(&qp_laws)
                 .chain(&ellipsoid_laws)
+                .chain(&two_level_laws)
                 .map(|l| (&l.name, &l.prefix, &l.dir)),
         )
         .collect();
@@ -1622,6 +1704,19 @@ fn main() {
     }
     // The interpolations over ellipsoids: adaptors of `<prefix>_eval_detail` and
     // `eval_detail`, plain and capped.
+    reg += "/// Every generated implicit two-level law: (name, prefix, law.toml, emitted folder).\npub static TWO_LEVEL_LAWS: &[(&str, &str, &str, &str)] = &[\n";
+    for l in &two_level_laws {
+        writeln!(
+            reg,
+            "    ({:?}, {:?}, {:?}, {:?}),",
+            l.name,
+            l.prefix,
+            l.toml.display().to_string(),
+            l.dir.display().to_string()
+        )
+        .unwrap();
+    }
+    reg += "];\n\n";
     reg += "/// Every generated interpolation over ellipsoids, in the order of `examples/`.\npub static ELLIPSOID_LAWS: &[EllipsoidLaw] = &[\n";
     for (l, s) in ellipsoid_laws.iter().zip(&ellipsoid_counts) {
         let p = &l.prefix;

@@ -591,7 +591,12 @@ fn ex4_3_implicit_two_level_from_every_vertex_and_as_the_explicit_law() {
     assert!((ci[0] - 2.0).abs() < 1e-3, "c*(0) = {}", ci[0]);
     assert!(ci.iter().any(|&c| c > 0.0 && c < 1.0));
     for (k, (a, b)) in implicit.u.iter().zip(&explicit.u).enumerate() {
-        assert!((a[0] - b[0]).abs() < 1e-7, "u({k}): {} against {}", a[0], b[0]);
+        assert!(
+            (a[0] - b[0]).abs() < 1e-7,
+            "u({k}): {} against {}",
+            a[0],
+            b[0]
+        );
     }
     for (k, (a, b)) in ci.iter().zip(&ce).enumerate() {
         assert!((a - b).abs() < 1e-7, "c*({k}): {a} against {b}");

@@ -14,6 +14,7 @@
 #include "../icgen_lp_base.c"
 #include "../icgen_lp.c"
 #include "../icgen_lp_saturated.c"
+#include "../icgen_lp_inner_gain.c"
 
 static int near(icgen_real a, icgen_real b, icgen_real tol)
 {

@@ -80,6 +80,7 @@ static const icgen_real icgen_safe_input[ICGEN_NU] = {0.5};
 #include "../icgen_lp_base.c"
 #include "../icgen_lp.c"
 #include "../icgen_lp_saturated.c"
+#include "../icgen_lp_inner_gain.c"
 
 static int near(icgen_real a, icgen_real b)
 {

@@ -85,6 +85,7 @@ static const icgen_vindex icgen_vx_cold_basis[ICGEN_NX] = {0u, 3u};
 #include "../icgen_lp.c"
 #include "../icgen_lp_vertex.c"
 #include "../icgen_lp_vertex_outer.c"
+#include "../icgen_lp_inner_gain.c"
 
 static int near(icgen_real a, icgen_real b)
 {

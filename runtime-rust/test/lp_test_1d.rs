@@ -7,6 +7,7 @@ const ITERATION_CAP: usize = 8;
 include!("lp_test_1d_tables.rs");
 include!("../icgen_lp.rs");
 include!("../icgen_lp_saturated.rs");
+include!("../icgen_lp_inner_gain.rs");
 
 /// The failed checks of the C test's list, evaluated by this kernel.
 pub fn failures() -> Vec<String> {

@@ -58,6 +58,7 @@ static SAFE_INPUT: [Real; NU] = [0.5];
 
 include!("../icgen_lp.rs");
 include!("../icgen_lp_saturated.rs");
+include!("../icgen_lp_inner_gain.rs");
 
 /// The tables as the generator's in-process method reads them: A row-major, b0, E
 /// row-major (the first N_PARAM rows), the cold basis and the units of x.

@@ -69,6 +69,7 @@ const VX_COLD_BASIS: [VIndex; NX] = [0, 3];
 include!("../icgen_lp.rs");
 include!("../icgen_lp_vertex.rs");
 include!("../icgen_lp_vertex_outer.rs");
+include!("../icgen_lp_inner_gain.rs");
 
 /// The kernel's evaluation at x (user units) from the bases `basis` and `vertex_basis`:
 /// status code, u, c, the bases after the call and the pivots of both LPs.

@@ -314,7 +314,8 @@ static inline ex4_1_implicit_icgen_real ex4_1_implicit_icgen_dot_nx(const ex4_1_
  * hence optimal (c >= 0), and the only optimum (Omega_s is bounded, so c = 0 forces
  * r' = 0): u = K x~ without a simplex iteration. The workspace is left as it is.
  *
- * The input: u~ = u_part(r', c) + K (x~ - r'), the outer part 0 when c <= ICGEN_LP_C_ZERO
+ * The input: u~ = u_part(r', c) + K (x~ - r') (K: the inner controller, see
+ * icgen_inner_part), the outer part 0 when c <= ICGEN_LP_C_ZERO
  * (as the generator's in-process law does); then clamped into the box U as a last safety
  * net (a polytopic U: into its bounding box, then scaled radially into U), and
  * u = S_u u~. The outer part is the outer controller's share of x~ in c C:
@@ -370,7 +371,11 @@ static inline ex4_1_implicit_icgen_real ex4_1_implicit_icgen_dot_nx(const ex4_1_
  *                                 icgen_u_rhs[ICGEN_N_U_ROWS] (normalised, unit norm)
  *   icgen_safe_input[ICGEN_NU]    in the user's units
  * and the outer controller's file, inserted after this one, defines the two functions
- * declared below (and reads its own tables, listed in its header). icgen_lp_base.c
+ * declared below (and reads its own tables, listed in its header); the inner
+ * controller's file after it defines icgen_inner_part (icgen_lp_inner_gain.c reads
+ * icgen_gain_k; on the upper level of a two-level law, where the state-dependent rows are
+ * those of C_s and the outer set is C_N, icgen_lp_two_level.c defines it as the lower
+ * level's vertex control over C_s). icgen_lp_base.c
  * (the status codes, icgen_is_finite, icgen_abs, icgen_dot_nx) comes before this file.
  */
 
@@ -385,6 +390,13 @@ static int ex4_1_implicit_icgen_outer_input(const ex4_1_implicit_icgen_real xs[E
 /* Its part at z = (r', c), c in (ICGEN_LP_C_ZERO, 1]: the input for r' in c C. */
 static int ex4_1_implicit_icgen_outer_part(const ex4_1_implicit_icgen_real z[EX4_1_IMPLICIT_ICGEN_LP_NZ], ex4_1_implicit_icgen_real coefficient, ex4_1_implicit_icgen_real u[EX4_1_IMPLICIT_ICGEN_NU],
                             ex4_1_implicit_icgen_vindex *vbasis, unsigned *vpivots);
+/* The inner controller, defined by the file that follows the outer controller's: the gain
+ * K (icgen_lp_inner_gain.c), or on the upper level of a two-level law vertex control
+ * over C_s (icgen_lp_two_level.c). Its input for r in (1 - c) times the inner set (the
+ * rows of the state-dependent right-hand sides), normalised, before the box; returns 1,
+ * or 0 when its own solver failed. It is positively homogeneous, so it is evaluated at r
+ * itself; at x~ in the inner set (c = 0) it is the inner controller alone. */
+static int ex4_1_implicit_icgen_inner_part(const ex4_1_implicit_icgen_real r[EX4_1_IMPLICIT_ICGEN_NX], ex4_1_implicit_icgen_real u[EX4_1_IMPLICIT_ICGEN_NU]);
 
 /* Outcomes of one simplex run. */
 #define EX4_1_IMPLICIT_ICGEN_LP_OPTIMAL 0
@@ -902,6 +914,8 @@ static int ex4_1_implicit_icgen_lp_evaluate(const ex4_1_implicit_icgen_real x[EX
     ex4_1_implicit_icgen_index work[EX4_1_IMPLICIT_ICGEN_LP_NZ];
     ex4_1_implicit_icgen_real coefficient;
     ex4_1_implicit_icgen_real outer[EX4_1_IMPLICIT_ICGEN_NU];
+    ex4_1_implicit_icgen_real inner[EX4_1_IMPLICIT_ICGEN_NU];
+    ex4_1_implicit_icgen_real rest[EX4_1_IMPLICIT_ICGEN_NX];
     unsigned made = 0u;
     unsigned i;
     unsigned k;
@@ -945,9 +959,11 @@ static int ex4_1_implicit_icgen_lp_evaluate(const ex4_1_implicit_icgen_real x[EX
         return EX4_1_IMPLICIT_ICGEN_STATUS_OUT_OF_DOMAIN;
     }
     if (in_omega_max) {
-        /* In Omega_max: z = 0 is the only optimum, u = K x~. */
-        for (i = 0u; i < EX4_1_IMPLICIT_ICGEN_NU; ++i) {
-            u[i] = ex4_1_implicit_icgen_dot_nx(ex4_1_implicit_icgen_gain_k[i], xs);
+        /* In Omega_max: z = 0 is the only optimum, u = K x~ (the inner controller alone). */
+        if (!ex4_1_implicit_icgen_inner_part(xs, u)) {
+            ex4_1_implicit_icgen_outer_alone(xs, u, vbasis, vpivots);
+            *c = (ex4_1_implicit_icgen_real)1;
+            return EX4_1_IMPLICIT_ICGEN_STATUS_SOLVER_FALLBACK;
         }
         ex4_1_implicit_icgen_into_input_box(u);
         ex4_1_implicit_icgen_to_user_input(u);
@@ -1006,13 +1022,17 @@ static int ex4_1_implicit_icgen_lp_evaluate(const ex4_1_implicit_icgen_real x[EX
         *c = (ex4_1_implicit_icgen_real)1;
         return EX4_1_IMPLICIT_ICGEN_STATUS_SOLVER_FALLBACK;
     }
+    /* The inner part at x~ - r' (K (x~ - r'), summed as icgen_dot_nx sums). */
+    for (i = 0u; i < EX4_1_IMPLICIT_ICGEN_NX; ++i) {
+        rest[i] = xs[i] - z[i];
+    }
+    if (!ex4_1_implicit_icgen_inner_part(rest, inner)) {
+        ex4_1_implicit_icgen_outer_alone(xs, u, vbasis, vpivots);
+        *c = (ex4_1_implicit_icgen_real)1;
+        return EX4_1_IMPLICIT_ICGEN_STATUS_SOLVER_FALLBACK;
+    }
     for (i = 0u; i < EX4_1_IMPLICIT_ICGEN_NU; ++i) {
-        ex4_1_implicit_icgen_real linear = (ex4_1_implicit_icgen_real)0;
-        unsigned j;
-        for (j = 0u; j < EX4_1_IMPLICIT_ICGEN_NX; ++j) {
-            linear += ex4_1_implicit_icgen_gain_k[i][j] * (xs[j] - z[j]);
-        }
-        u[i] = outer[i] + linear;
+        u[i] = outer[i] + inner[i];
     }
     ex4_1_implicit_icgen_into_input_box(u);
     ex4_1_implicit_icgen_to_user_input(u);
@@ -1336,6 +1356,22 @@ static int ex4_1_implicit_icgen_outer_part(const ex4_1_implicit_icgen_real z[EX4
 {
     (void)coefficient;
     return ex4_1_implicit_icgen_vx_control(z, u, vbasis, vpivots);
+}
+
+/*
+ * icgen runtime LP kernel, the inner controller: the gain K of Omega_max. Inserted after
+ * the outer controller's file; defines icgen_inner_part, declared in icgen_lp.c. Reads
+ *   icgen_gain_k[ICGEN_NU][ICGEN_NX]   the inner gain K (normalised)
+ * Linear: it cannot fail.
+ */
+
+static int ex4_1_implicit_icgen_inner_part(const ex4_1_implicit_icgen_real r[EX4_1_IMPLICIT_ICGEN_NX], ex4_1_implicit_icgen_real u[EX4_1_IMPLICIT_ICGEN_NU])
+{
+    unsigned i;
+    for (i = 0u; i < EX4_1_IMPLICIT_ICGEN_NU; ++i) {
+        u[i] = ex4_1_implicit_icgen_dot_nx(ex4_1_implicit_icgen_gain_k[i], r);
+    }
+    return 1;
 }
 
 void ex4_1_implicit_workspace_init(ex4_1_implicit_workspace *ws)

@@ -241,7 +241,9 @@ pub fn eval_with_coefficient(x: &[Real; NX], ws: &mut Workspace) -> (Status, [Re
 // and the outer controller's file defines `OuterWorkspace` (its part of the workspace),
 // `outer_input(xs, ows)` (the outer controller alone) and `outer_part(z, c, ows)` (its
 // part for r' in c·C), both `Option<[Real; NU]>`, normalised, before the box: `None`
-// when the controller's own solver failed.
+// when the controller's own solver failed; and the inner controller's file after it defines
+// `inner_part(r)` (`icgen_lp_inner_gain.rs`: K r; on the upper level of a two-level law
+// the lower level's vertex control over C_s), `Option<[Real; NU]>` as well.
 //
 // Tables are read with `get` where an index comes from data (the workspace, the basis):
 // a corrupted workspace costs a cold start, never a panic. The row scans skip the rows
@@ -732,11 +734,10 @@ fn lp_evaluate(x: &[Real; NX], ws: &mut Workspace) -> (Status, [Real; NU], Real)
         return (Status::OutOfDomain, outside_output(&xs, &mut ws.outer), 1.0);
     }
     if in_omega_max {
-        // In Ω_max: z = 0 is the only optimum, u = K x~.
-        let mut u = [0.0; NU];
-        for (v, k) in u.iter_mut().zip(GAIN_K.iter()) {
-            *v = dot(k, &xs);
-        }
+        // In Ω_max: z = 0 is the only optimum, u = K x~ (the inner controller alone).
+        let Some(mut u) = inner_part(&xs) else {
+            return (Status::SolverFallback, outer_alone(&xs, &mut ws.outer), 1.0);
+        };
         into_input_box(&mut u);
         to_user_input(&mut u);
         return (Status::InDomain, u, 0.0);
@@ -775,15 +776,17 @@ fn lp_evaluate(x: &[Real; NX], ws: &mut Workspace) -> (Status, [Real; NU], Real)
             None => return (Status::SolverFallback, outer_alone(&xs, &mut ws.outer), 1.0),
         }
     }
+    // The inner part at x~ - r' (K (x~ - r'), summed as `dot` sums).
+    let mut rest = [0.0; NX];
+    for ((r, xj), zj) in rest.iter_mut().zip(xs.iter()).zip(z.iter()) {
+        *r = xj - zj;
+    }
+    let Some(inner) = inner_part(&rest) else {
+        return (Status::SolverFallback, outer_alone(&xs, &mut ws.outer), 1.0);
+    };
     let mut u = [0.0; NU];
-    for (i, v) in u.iter_mut().enumerate() {
-        let mut linear: Real = 0.0;
-        if let Some(k) = GAIN_K.get(i) {
-            for ((kj, xj), zj) in k.iter().zip(xs.iter()).zip(z.iter()) {
-                linear += kj * (xj - zj);
-            }
-        }
-        *v = outer.get(i).copied().unwrap_or(0.0) + linear;
+    for ((v, o), i) in u.iter_mut().zip(outer.iter()).zip(inner.iter()) {
+        *v = o + i;
     }
     into_input_box(&mut u);
     to_user_input(&mut u);
@@ -833,6 +836,19 @@ fn outer_part(z: &[Real; NZ], coefficient: Real, _ows: &mut OuterWorkspace) -> O
             part = hi;
         }
         *v = part;
+    }
+    Some(u)
+}
+
+// icgen runtime LP kernel (Rust), the inner controller: the gain K of Ω_max, mirroring
+// `runtime-c/icgen_lp_inner_gain.c`. Appended after the outer controller's file; reads
+// GAIN_K (normalised). Linear: it cannot fail.
+
+/// K r before the box.
+fn inner_part(r: &[Real; NX]) -> Option<[Real; NU]> {
+    let mut u = [0.0; NU];
+    for (v, k) in u.iter_mut().zip(GAIN_K.iter()) {
+        *v = dot(k, r);
     }
     Some(u)
 }

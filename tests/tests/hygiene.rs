@@ -13,7 +13,7 @@ use icgen_equivalence::implicit_qp::QpReference;
 use icgen_equivalence::points::Reference;
 use icgen_equivalence::{
     law, lp_law, qp_law, vertex_law, CLANG_CHECKED, C_FLAGS, ELLIPSOID_LAWS, LAWS, LP_LAWS,
-    QP_LAWS, RUST_PANIC_SYMBOLS, SKIPPED, UNDEFINED_SYMBOLS, VERTEX_LAWS,
+    QP_LAWS, RUST_PANIC_SYMBOLS, SKIPPED, TWO_LEVEL_LAWS, UNDEFINED_SYMBOLS, VERTEX_LAWS,
 };
 
 #[test]
@@ -59,7 +59,12 @@ fn emitted_c_was_also_compiled_with_clang() {
 fn emitted_c_calls_no_library_function() {
     assert_eq!(
         UNDEFINED_SYMBOLS.len(),
-        LAWS.len() + LP_LAWS.len() + VERTEX_LAWS.len() + QP_LAWS.len() + ELLIPSOID_LAWS.len()
+        LAWS.len()
+            + LP_LAWS.len()
+            + VERTEX_LAWS.len()
+            + QP_LAWS.len()
+            + ELLIPSOID_LAWS.len()
+            + TWO_LEVEL_LAWS.len()
     );
     for (name, symbols) in UNDEFINED_SYMBOLS {
         assert!(symbols.is_empty(), "{name} needs {symbols:?}");
@@ -81,8 +86,8 @@ fn emitted_files_match_the_golden_files_and_are_deterministic() {
     let bless = std::env::var_os("ICGEN_BLESS").is_some();
     // Every shipped example's header, and every file of Ex. 4.1, of the implicit laws of
     // Ex. 5.2 and Ex. 4.1 (the LP kernels and templates, with a saturated and with a
-    // vertex outer controller) and of the implicit law of Ex. 4.4 (the QP kernels and
-    // templates).
+    // vertex outer controller), of the implicit law of Ex. 4.4 (the QP kernels and
+    // templates) and of the implicit two-level law of Ex. 4.3 (two LP levels in one file).
     let shipped = LAWS
         .iter()
         .map(|l| (l.name, l.prefix, l.toml, l.dir))
@@ -97,7 +102,8 @@ fn emitted_files_match_the_golden_files_and_are_deterministic() {
             ELLIPSOID_LAWS
                 .iter()
                 .map(|l| (l.name, l.prefix, l.toml, l.dir)),
-        );
+        )
+        .chain(TWO_LEVEL_LAWS.iter().copied());
     for (name, prefix, toml, dir) in shipped {
         let whole = [
             "ex4_1",
@@ -105,6 +111,7 @@ fn emitted_files_match_the_golden_files_and_are_deterministic() {
             "ex4_1_implicit",
             "ex4_4_implicit",
             "ex3_4_implicit",
+            "ex4_3_implicit",
         ]
         .contains(&name);
         if !toml.contains("/examples/") && !whole {

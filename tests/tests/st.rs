@@ -243,13 +243,22 @@ per_law_tests!(st_equals_c);
 /// Every law of the registry has its ST: every explicit law, every implicit LP law,
 /// every implicit vertex control law (law.kind = "vertex"), every implicit QP law
 /// (MPC and interpolation via QP) and every interpolation over ellipsoids; the ST target
-/// refuses none of them.
+/// refuses none of them but the implicit two-level laws.
 #[test]
 fn every_law_has_its_st() {
-    assert!(
-        ST_SKIPPED.is_empty(),
-        "laws the ST target refuses: {ST_SKIPPED:?}"
-    );
+    // The one kind the ST target refuses: the implicit two-level law (its two LPs are
+    // emitted in C and Rust only), with the reason and the advice.
+    for (name, why) in ST_SKIPPED {
+        assert!(
+            icgen_equivalence::TWO_LEVEL_LAWS
+                .iter()
+                .any(|l| l.0 == *name)
+                && why.contains("as Structured Text")
+                && why.contains("--target c or rust"),
+            "the ST target refuses {name}: {why}"
+        );
+    }
+    assert_eq!(ST_SKIPPED.len(), icgen_equivalence::TWO_LEVEL_LAWS.len());
     let mut emitted = 0;
     for law in LAWS {
         if st_source(law).is_some() {

@@ -448,6 +448,153 @@ pub(super) fn lp_banner(
     s
 }
 
+/// The banner of the implicit two-level law (Sect. 4.4): `m` is the upper level (LP
+/// (4.39) over C_N and C_s), carrying the lower one (LP (4.40) over C_s and Ω_max).
+#[allow(clippy::too_many_arguments)]
+pub(super) fn two_level_banner(
+    p: &Problem,
+    source: &[u8],
+    l: &ProblemLaw,
+    sets: &ProblemSets,
+    c_n: &Polytope,
+    c_s: &Polytope,
+    target: &str,
+    m: &LpEmission,
+) -> Vec<String> {
+    let mut s = implicit_header(p, source, l, "LP (4.39) or LP (4.40)", target);
+    let Some(lo) = m.lower.as_deref() else {
+        return s;
+    };
+    let (Some(vn), Some(vs)) = (&m.vertex_outer, &lo.vertex_outer) else {
+        return s;
+    };
+    let c_s_name = sets
+        .c_s
+        .as_ref()
+        .map_or_else(|| "C_s".to_string(), |c| format!("C_{}", c.horizon));
+    let c_n_label = c_n_name(sets);
+    s.push("Controllers (in the units of law.toml):".into());
+    s.push(format!("  inner: u = K x, K = {}", matrix(&l.inner_gain)));
+    s.push(format!(
+        "  intermediate: vertex control over the {} vertices of C_s = {c_s_name} (Sect. 3.4), in its LP form (3.46);",
+        vs.n_vertices
+    ));
+    s.push(format!(
+        "  outer: vertex control over the {} vertices of {c_n_label}, in its LP form (3.46): u = Σ β_i u_i with",
+        vn.n_vertices
+    ));
+    s.push("    x = Σ β_i v_i, β >= 0, Σ β_i least (no triangulation: the tables hold the vertices v_i and the values u_i".into());
+    s.push("    of LP (3.40) at them).".into());
+    let omega = &sets.omega_max;
+    s.push(format!(
+        "  Ω_max of K: {} rows (Procedure 2.2, stationary after {}); C_s: {} rows; {c_n_label}: {} rows (Procedure 2.3).",
+        omega.set.n_rows(),
+        crate::text::count(omega.iterations, "iteration", "iterations"),
+        c_s.n_rows(),
+        c_n.n_rows()
+    ));
+    s.push(format!("Domain: {c_n_label}. A state is in the domain when it lies in its bounding box and every row holds with the slack below."));
+    if m.lists_domain_rows() {
+        set_lines("domain", &sets.units.inverse().state_set(c_n), &mut s);
+    } else {
+        s.push(format!(
+            "  ({} rows: too many to list here; they are rows {} .. {} of the upper level's table lp_a, in normalised units, z = (x~, 1).)",
+            m.n_domain,
+            m.n_param,
+            m.n_param + m.n_domain - 1
+        ));
+    }
+    s.push(String::new());
+    s.push(format!(
+        "Units: the tables are in icgen's normalised units x~ = x / S_x, u = S_u u~, S_x = {}, S_u = {} (powers of two: exact).",
+        list(&m.x_unit),
+        list(&m.u_unit)
+    ));
+    s.push("Law: a state in C_s (every row of C_s holds at x~ within the upper LP's primal tolerance) gets the lower".into());
+    s.push("level, LP (4.40): min c, x~ = r' + r, r' in c C_s, r in (1 - c) Ω_max, u = (vertex control over C_s)(r') + K r, c* = c;".into());
+    s.push("any other state (and one the lower level finds outside C_s, status 1 there) the upper level, LP (4.39):".into());
+    s.push(format!(
+        "min c, x~ = r' + r, r' in c {c_n_label}, r in (1 - c) C_s, u = (vertex control over {c_n_label})(r') + (vertex control over C_s)(r),"
+    ));
+    s.push("c* = 1 + c. Vertex control is positively homogeneous, so each part is evaluated at r' and r themselves.".into());
+    s.push(format!(
+        "LPs: {} variables z = (r', c); the lower level {} rows ({} of Ω_max, {} of C_s, c <= 1, -c <= 0), the upper level {}",
+        m.nz, lo.n_rows, lo.n_param, lo.n_domain, m.n_rows
+    ));
+    s.push(format!(
+        "rows ({} of C_s, {} of {c_n_label}, c <= 1, -c <= 0), unit norm; tables {} bytes.",
+        m.n_param, m.n_domain, m.table_bytes
+    ));
+    s.push(format!(
+        "Solver: the dense dual simplex of every implicit LP law on each level, warm-started from the workspace; cold starts over sampled domain states needed at most {} (lower) and {} (upper) pivots (mean {:.1}, {:.1}).",
+        lo.sample_max_pivots, m.sample_max_pivots, lo.sample_mean_pivots, m.sample_mean_pivots
+    ));
+    s.push(format!(
+        "Vertex control: dual of (3.46) by the primal simplex method, at most {} (C_s) and {} ({c_n_label}) pivots per solve; warm-started",
+        vs.iteration_cap, vn.iteration_cap
+    ));
+    s.push(
+        "from the workspace, except the upper level's part in C_s, solved from its cold basis."
+            .into(),
+    );
+    s.push(format!(
+        "Work: at most {} pivots in the lower level's LP ({}_ICGEN_LO_ICGEN_LP_ITERATION_CAP) and {} in the upper level's ({}_ICGEN_HI_ICGEN_LP_ITERATION_CAP); at most {} multiply-adds per call; about {} bytes of stack.",
+        lo.iteration_cap, m.macro_prefix, m.iteration_cap, m.macro_prefix, m.worst_case_multiply_adds, m.stack_bytes
+    ));
+    s.push(format!(
+        "Workspace: {}_workspace, {} bytes before padding (per level: the warm-start basis, the last call's pivots, scratch for the row scans, vertex control's basis and pivots), owned by the caller: one per control loop.",
+        m.prefix, m.workspace_bytes
+    ));
+    s.push(String::new());
+    s.push("Certificate: NONE (an implicit law has no regions to check; `icgen verify` has nothing to check). What the code rests on:".into());
+    s.push(format!("  1. Ω_max is invariant for u = K x, C_s and {c_n_label} for vertex control, for every model vertex (and every w in W),"));
+    s.push("     by the procedures that built them (not re-checked independently);".into());
+    s.push(format!("  2. then every feasible point of LP (4.40) gives u in U and a successor in C_s, every feasible point of LP (4.39) one in {c_n_label},"));
+    s.push("     and the optimal c* never increases (Sect. 4.4);".into());
+    s.push(format!(
+        "  3. the kernels return only LP points that satisfy every row within {:e} (normalised units, rows of unit norm), else",
+        m.tol_primal
+    ));
+    s.push("     status 3 and the outer controller of that level alone, which keeps its set invariant.".into());
+    s.push("icgen's tests check 2 and 3 numerically (closed loops through this code, c* against the in-process LPs); they are".into());
+    s.push("not a proof. Rounding of double arithmetic is not bounded here.".into());
+    s.push(format!(
+        "Tolerances: the domain check accepts a.x <= b + {:e}·Σ_j |a_j|·M_j on every row (M_j: the largest |x~_j| on the domain);",
+        m.slack_rel
+    ));
+    s.push(format!(
+        "LP: primal {:e}, dual {:e}, ratio test {:e}, singular pivot {:e}; Bland's rule after {} degenerate pivots in a row.",
+        m.tol_primal, m.tol_dual, m.tol_pivot, m.tol_singular, m.degenerate_run
+    ));
+    s.push(String::new());
+    let outside = if m.out_of_domain_safe() {
+        format!("the safe input {}", vector(&p.codegen.safe_input))
+    } else {
+        format!("vertex control over {c_n_label} alone at x, clamped into U (codegen.out_of_domain = \"clamp\")")
+    };
+    s.push("Status (return value); every output is finite and lies in U:".into());
+    s.push("  0  x is in the domain: u from the optimal split of the level's LP, clamped into U as a last safety net; c* in [0, 2].".into());
+    if !m.u_rows.is_empty() {
+        s.push(POLYTOPE_U_CLAMP.into());
+    }
+    s.push(format!(
+        "  1  x is outside the domain: u = {outside}; c* = 2. No guarantee holds there."
+    ));
+    s.push(format!(
+        "  2  x has a NaN or an infinity: u = the safe input {}; c* = 2.",
+        vector(&p.codegen.safe_input)
+    ));
+    s.push("  3  solver fallback (iteration cap, singular basis, or any numerical failure): u = the level's outer controller".into());
+    s.push(format!("     alone at x (in C_s vertex control over C_s, c* = 1; elsewhere over {c_n_label}, c* = 2), admissible at every state"));
+    s.push("     of its set; the level's workspace is reset to the cold basis. Should vertex control's own LP fail as well:".into());
+    s.push(format!(
+        "     u = the safe input {}, still status 3.",
+        vector(&p.codegen.safe_input)
+    ));
+    s.push("Do not compile with -ffast-math: the NaN test relies on IEEE arithmetic.".into());
+    s
+}
+
 /// The banner of the implicit vertex control law (`law.kind = "vertex"`): vertex
 /// control's LP (3.46) at x solved online by the embedded kernel.
 pub(super) fn vertex_law_banner(

@@ -32,6 +32,12 @@ pub(crate) const LP_VERTEX_OUTER: &str = include_str!("../../../runtime-c/icgen_
 /// [`LP_VERTEX`].
 pub(crate) const LP_VERTEX_LAW: &str = include_str!("../../../runtime-c/icgen_lp_vertex_law.c");
 
+/// The inner controller of LP (4.10), after the outer controller's file: the gain K.
+pub(crate) const LP_INNER_GAIN: &str = include_str!("../../../runtime-c/icgen_lp_inner_gain.c");
+
+/// The two-level law's join of its two levels, after both.
+pub(crate) const LP_TWO_LEVEL: &str = include_str!("../../../runtime-c/icgen_lp_two_level.c");
+
 /// The hand-written QP kernel, part of every emitted `.c` of an implicit QP law.
 pub(crate) const QP_KERNEL: &str = include_str!("../../../runtime-c/icgen_qp.c");
 
@@ -76,6 +82,28 @@ struct LpHeader<'a> {
 struct LpSource<'a> {
     m: &'a LpEmission,
     kernel: &'a str,
+}
+
+#[derive(Template)]
+#[template(path = "c/lp_tables.c")]
+struct LpTables<'a> {
+    m: &'a LpEmission,
+}
+
+#[derive(Template)]
+#[template(path = "c/two_level_law.h")]
+struct TwoLevelHeader<'a> {
+    m: &'a LpEmission,
+    lo: &'a LpEmission,
+}
+
+#[derive(Template)]
+#[template(path = "c/two_level_law.c")]
+struct TwoLevelSource<'a> {
+    m: &'a LpEmission,
+    lower: &'a str,
+    upper: &'a str,
+    glue: &'a str,
 }
 
 #[derive(Template)]
@@ -247,13 +275,42 @@ pub(super) fn render_lp(m: &LpEmission) -> Result<Vec<EmittedFile>, CodegenError
         let source = rendered(&VertexSource { m, kernel: &kernel }, "c/vertex_law.c")?;
         return Ok(pair(&m.prefix, header, source));
     }
+    if let Some(lo) = m.lower.as_deref() {
+        return render_two_level(m, lo);
+    }
     let header = rendered(&LpHeader { m }, "c/lp_law.h")?;
     let kernel = if m.vertex_outer.is_some() {
-        format!("{LP_BASE}\n{LP_KERNEL}\n{LP_VERTEX}\n{LP_VERTEX_OUTER}")
+        format!("{LP_BASE}\n{LP_KERNEL}\n{LP_VERTEX}\n{LP_VERTEX_OUTER}\n{LP_INNER_GAIN}")
     } else {
-        format!("{LP_BASE}\n{LP_KERNEL}\n{LP_SATURATED}")
+        format!("{LP_BASE}\n{LP_KERNEL}\n{LP_SATURATED}\n{LP_INNER_GAIN}")
     };
     let source = rendered(&LpSource { m, kernel: &kernel }, "c/lp_law.c")?;
+    Ok(pair(&m.prefix, header, source))
+}
+
+/// The two-level law: each level's tables and kernel files with its own prefix in front
+/// of the internal names (`icgen_lo_…`, `icgen_hi_…`; the law's prefix then goes in front
+/// of both, as for every law), joined by `icgen_lp_two_level.c`, which defines the upper
+/// level's inner controller.
+fn render_two_level(m: &LpEmission, lo: &LpEmission) -> Result<Vec<EmittedFile>, CodegenError> {
+    let level = |l: &LpEmission, inner: &str, name: &str| -> Result<String, CodegenError> {
+        let tables = rendered(&LpTables { m: l }, "c/lp_tables.c")?;
+        let text =
+            format!("{tables}\n{LP_BASE}\n{LP_KERNEL}\n{LP_VERTEX}\n{LP_VERTEX_OUTER}{inner}");
+        Ok(prefix_internal_names(&text, name))
+    };
+    let lower = level(lo, &format!("\n{LP_INNER_GAIN}"), "icgen_lo")?;
+    let upper = level(m, "", "icgen_hi")?;
+    let header = rendered(&TwoLevelHeader { m, lo }, "c/two_level_law.h")?;
+    let source = rendered(
+        &TwoLevelSource {
+            m,
+            lower: &lower,
+            upper: &upper,
+            glue: LP_TWO_LEVEL,
+        },
+        "c/two_level_law.c",
+    )?;
     Ok(pair(&m.prefix, header, source))
 }
 

@@ -13,14 +13,14 @@
 use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 
-use super::banner::lp_banner;
+use super::banner::{lp_banner, two_level_banner};
 use super::implicit::{DomainExtent, InputSetTables, RealEntries};
 use super::output_feedback::OutputFeedback;
 use super::CodegenError;
 use crate::control::{InterpolationLp, OuterLaw, ProblemLaw, VertexControlLp};
 use crate::model::Rescale;
 use crate::sets::ProblemSets;
-use crate::spec::{OutOfDomain, Problem, Real};
+use crate::spec::{LawKind, OutOfDomain, Problem, Real};
 
 /// Everything the LP templates need; names follow `runtime-c/icgen_lp.c`.
 #[derive(Clone, Debug, Serialize)]
@@ -101,6 +101,12 @@ pub struct LpEmission {
     pub gain_ks: Vec<Vec<f64>>,
     /// Vertex control's LP (3.46), with a vertex outer controller.
     pub vertex_outer: Option<VertexOuter>,
+    /// The two-level law (Sect. 4.4): its lower level, LP (4.40) between vertex control
+    /// over C_s and the gain K on C_s. `self` is then the upper level, LP (4.39) between
+    /// vertex control over C_N and vertex control over C_s (the lower level's, its inner
+    /// controller; `gain_k` is empty), on C_N outside C_s; the banner, the output feedback
+    /// and the sizes are the whole law's.
+    pub lower: Option<Box<LpEmission>>,
     /// The box U in normalised units (also the saturation bounds); with a polytopic U
     /// (vertex control, or a vertex outer controller), the bounding box of U (the input is
     /// then also checked against `u_rows`: the vertex law fails over to the safe input,
@@ -236,6 +242,10 @@ impl LpEmission {
         let law = l.rescale(units);
         // The outer controller: its set (the domain), K_s or vertex control's LP, and the
         // box U in normalised units.
+        let omega_max = units.state_set(&sets.omega_max.set);
+        if let LawKind::InterpolatingTwoLevel { .. } = l.kind {
+            return Self::two_level(p, source, l, &law, sets, &omega_max, target);
+        }
         let (set, gain, vertex_outer, input_set) = match &law.outer {
             Some(OuterLaw::Saturated {
                 gain,
@@ -270,8 +280,100 @@ impl LpEmission {
                 )))
             }
         };
-        let omega_max = units.state_set(&sets.omega_max.set);
-        let lp = InterpolationLp::try_new(set, &omega_max, tol)
+        let mut m = Self::level(
+            p,
+            sets,
+            set,
+            &omega_max,
+            rows_of(&law.inner_gain),
+            gain,
+            vertex_outer,
+            input_set,
+        )?;
+        m.banner = lp_banner(p, source, l, sets, set, target, &m);
+        Ok(m)
+    }
+
+    /// The model of the implicit two-level law of `p` (Sect. 4.4): the upper level, LP
+    /// (4.39) between vertex control over C_N and vertex control over C_s (its inner
+    /// controller, evaluated by the lower level's tables), carrying the lower level, LP
+    /// (4.40) between vertex control over C_s and the gain K, as [`LpEmission::lower`].
+    fn two_level(
+        p: &Problem,
+        source: &[u8],
+        l: &ProblemLaw,
+        law: &ProblemLaw,
+        sets: &ProblemSets,
+        omega_max: &crate::Polytope,
+        target: &str,
+    ) -> Result<LpEmission, CodegenError> {
+        let tol = &p.tol;
+        let (Some(OuterLaw::Vertex(vc_n)), Some(vc_s)) = (&law.outer, &law.intermediate) else {
+            return Err(CodegenError::Internal(
+                "the two-level law needs vertex control over C_N and over C_s".into(),
+            ));
+        };
+        let vertex_lp = |vc| {
+            VertexControlLp::try_new(vc, tol)
+                .map(|v| VertexOuter::of(&v))
+                .map_err(|e| CodegenError::Internal(format!("vertex control's LP: {e}")))
+        };
+        let lower = Self::level(
+            p,
+            sets,
+            &vc_s.set,
+            omega_max,
+            rows_of(&law.inner_gain),
+            Vec::new(),
+            Some(vertex_lp(vc_s)?),
+            InputSetTables::of(p, &sets.units, tol)?,
+        )?;
+        let mut m = Self::level(
+            p,
+            sets,
+            &vc_n.set,
+            &vc_s.set,
+            Vec::new(),
+            Vec::new(),
+            Some(vertex_lp(vc_n)?),
+            InputSetTables::of(p, &sets.units, tol)?,
+        )?;
+        // One call: the test of C_s, the lower level (and the upper one after a status 1
+        // of the lower level), and the upper level's inner part, vertex control over C_s
+        // from its cold basis.
+        let inner_vertex = lower
+            .vertex_outer
+            .as_ref()
+            .map_or(0, |v| v.worst_case_multiply_adds);
+        m.worst_case_multiply_adds +=
+            m.n_param * m.nx + lower.worst_case_multiply_adds + inner_vertex;
+        m.workspace_bytes += lower.workspace_bytes;
+        m.stack_bytes = m.stack_bytes.max(lower.stack_bytes);
+        m.table_bytes += lower.count_table_bytes();
+        m.lower = Some(Box::new(lower));
+        m.banner = two_level_banner(p, source, l, sets, &vc_n.set, &vc_s.set, target, &m);
+        Ok(m)
+    }
+
+    /// One level of an interpolating law: LP (4.10) between the outer controller over
+    /// `set` (the domain) and the inner controller over `inner` (Ω_max, or C_s on the
+    /// upper level of a two-level law), both normalised; `gain_k` is the inner gain
+    /// (normalised rows; empty when the inner controller is vertex control over C_s),
+    /// `gain_ks` the saturated outer gain (empty with vertex control). No banner.
+    #[allow(clippy::too_many_arguments)]
+    fn level(
+        p: &Problem,
+        sets: &ProblemSets,
+        set: &crate::Polytope,
+        inner: &crate::Polytope,
+        gain_k: Vec<Vec<f64>>,
+        gain: Vec<Vec<f64>>,
+        vertex_outer: Option<VertexOuter>,
+        input_set: InputSetTables,
+    ) -> Result<LpEmission, CodegenError> {
+        let units = &sets.units;
+        let tol = &p.tol;
+        let lp = InterpolationLp::try_new(set, inner, tol)
             .map_err(|e| CodegenError::Internal(format!("the interpolation LP: {e}")))?;
         let nx = p.nx();
         let nu = p.nu();
@@ -290,7 +392,7 @@ impl LpEmission {
             .collect();
         let (box_lower, box_upper) = extent.widened(slack_rel);
         let (inner_in_domain, domain_implied) =
-            domain_shortcuts(set, &omega_max, &lp, &domain_slack, tol)?;
+            domain_shortcuts(set, inner, &lp, &domain_slack, tol)?;
 
         let lp_a: Vec<Vec<f64>> = lp.a.chunks(nz).map(|r| r.to_vec()).collect();
         let domain_rows = lp_a[lp.n_param..lp.n_param + lp.n_domain].to_vec();
@@ -356,9 +458,10 @@ impl LpEmission {
             x_unit_inv: units.x().iter().map(|s| 1.0 / s).collect(),
             u_unit: list_of(units.u()),
             x_unit: list_of(units.x()),
-            gain_k: rows_of(&law.inner_gain),
+            gain_k,
             gain_ks: gain,
             vertex_outer,
+            lower: None,
             u_lower: input_set.lower,
             u_upper: input_set.upper,
             u_rows: input_set.rows,
@@ -383,7 +486,6 @@ impl LpEmission {
             + m.output_feedback
                 .as_ref()
                 .map_or(0, |o| o.table_bytes(m.real));
-        m.banner = lp_banner(p, source, l, sets, set, target, &m);
         Ok(m)
     }
 
@@ -502,6 +604,7 @@ impl LpEmission {
             stack_bytes,
             workspace_bytes,
             vertex_outer: Some(v),
+            lower: None,
             banner: Vec::new(),
             signal_indices: super::signal_indices(p),
             operating_point: super::OperatingPointEmission::of(p, true)?,

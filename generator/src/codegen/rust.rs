@@ -29,6 +29,12 @@ pub(crate) const LP_VERTEX_OUTER: &str =
 /// [`LP_VERTEX`].
 pub(crate) const LP_VERTEX_LAW: &str = include_str!("../../../runtime-rust/icgen_lp_vertex_law.rs");
 
+/// The inner controller of LP (4.10), after the outer controller's file: the gain K.
+pub(crate) const LP_INNER_GAIN: &str = include_str!("../../../runtime-rust/icgen_lp_inner_gain.rs");
+
+/// The two-level law's join of its two levels, in the upper level's module.
+pub(crate) const LP_TWO_LEVEL: &str = include_str!("../../../runtime-rust/icgen_lp_two_level.rs");
+
 /// The hand-written QP kernel, part of every emitted `.rs` of an implicit QP law.
 pub(crate) const QP_KERNEL: &str = include_str!("../../../runtime-rust/icgen_qp.rs");
 
@@ -48,6 +54,21 @@ struct EllipsoidModule<'a> {
 struct Module<'a> {
     m: &'a Emission,
     kernel: &'a str,
+}
+
+#[derive(Template)]
+#[template(path = "rust/lp_tables.rs")]
+struct LpTables<'a> {
+    m: &'a LpEmission,
+}
+
+#[derive(Template)]
+#[template(path = "rust/two_level_law.rs")]
+struct TwoLevelModule<'a> {
+    m: &'a LpEmission,
+    lo: &'a LpEmission,
+    lower: &'a str,
+    upper: &'a str,
 }
 
 #[derive(Template)]
@@ -133,18 +154,17 @@ pub(super) fn render(m: &Emission) -> Result<Vec<EmittedFile>, CodegenError> {
 }
 
 pub(super) fn render_lp(m: &LpEmission) -> Result<Vec<EmittedFile>, CodegenError> {
+    if let Some(lo) = m.lower.as_deref() {
+        return render_two_level(m, lo);
+    }
     let parts: &[&str] = if m.vertex_law {
         &[LP_VERTEX_LAW, LP_VERTEX]
     } else if m.vertex_outer.is_some() {
-        &[LP_KERNEL, LP_VERTEX, LP_VERTEX_OUTER]
+        &[LP_KERNEL, LP_VERTEX, LP_VERTEX_OUTER, LP_INNER_GAIN]
     } else {
-        &[LP_KERNEL, LP_SATURATED]
+        &[LP_KERNEL, LP_SATURATED, LP_INNER_GAIN]
     };
-    let kernel = parts
-        .iter()
-        .map(|p| p.trim_end())
-        .collect::<Vec<_>>()
-        .join("\n\n");
+    let kernel = joined(parts);
     if m.vertex_law {
         return module(
             &m.prefix,
@@ -156,6 +176,64 @@ pub(super) fn render_lp(m: &LpEmission) -> Result<Vec<EmittedFile>, CodegenError
         &m.prefix,
         &LpModule { m, kernel: &kernel },
         "rust/lp_law.rs",
+    )
+}
+
+/// Kernel files, one after the other.
+fn joined(parts: &[&str]) -> String {
+    parts
+        .iter()
+        .map(|p| p.trim_end())
+        .collect::<Vec<_>>()
+        .join("\n\n")
+}
+
+/// `text` with every non-empty line indented by `by` spaces (for a module's body; the
+/// kernels have no multi-line literals).
+fn indented(text: &str, by: usize) -> String {
+    let pad = " ".repeat(by);
+    text.lines()
+        .map(|l| {
+            if l.is_empty() {
+                String::new()
+            } else {
+                format!("{pad}{l}")
+            }
+        })
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+/// The two-level law: each level's tables and kernel files in a module of its own,
+/// `lower` and its child `upper`, where `icgen_lp_two_level.rs` joins them.
+fn render_two_level(m: &LpEmission, lo: &LpEmission) -> Result<Vec<EmittedFile>, CodegenError> {
+    let tables = |l| {
+        LpTables { m: l }
+            .render()
+            .map_err(|e| CodegenError::Template {
+                template: "rust/lp_tables.rs",
+                message: e.to_string(),
+            })
+    };
+    let lower = format!(
+        "{}\n\n{}",
+        tables(lo)?.trim_end(),
+        joined(&[LP_KERNEL, LP_VERTEX, LP_VERTEX_OUTER, LP_INNER_GAIN])
+    );
+    let upper = format!(
+        "{}\n\n{}",
+        tables(m)?.trim_end(),
+        joined(&[LP_KERNEL, LP_VERTEX, LP_VERTEX_OUTER, LP_TWO_LEVEL])
+    );
+    module(
+        &m.prefix,
+        &TwoLevelModule {
+            m,
+            lo,
+            lower: &indented(&lower, 4),
+            upper: &indented(&upper, 8),
+        },
+        "rust/two_level_law.rs",
     )
 }
 
