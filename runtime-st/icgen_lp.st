@@ -44,14 +44,24 @@
  *   VAR (work variables)
  *     i, j, k, p, it, attempt, entering, leaving, degenerate, made, failure,
  *     run_result, swap : DINT
- *     s, v, t, t_max, best, l, worst, coefficient, outer, linear : REAL_T
+ *     s, v, t, t_max, best, l, worst, coefficient, outer : REAL_T
  *     in_box, in_omega_max, outside, in_dom, bad, finished, singular, bland,
  *     better, not_finite : BOOL
  *     xs[NX], bp[N_PARAM], z[NZ], cost[NZ], mult[NZ], d[NZ], rhs[NZ], tv[NZ] : REAL_T
  *     work[NZ], perm[NZ] : DINT;  m[NZ, NZ] : REAL_T
  *     pass : DINT; lp_solved, run_outer, outer_part, outer_warm, outer_ok, alone_done,
  *     boxed : BOOL; ro[NX], uo[NU] : REAL_T
+ *     run_inner, inner_ok : BOOL; ri[NX], ui[NU] : REAL_T
  *   and the outer controller's piece its own (listed in its header).
+ *
+ * The inner controller (the C's icgen_inner_part) is the piece the generator puts in
+ * place of each of the two comment lines "icgen: the inner controller" below: the gain
+ * K (runtime-st/icgen_lp_inner_gain.st) or, on the upper level of a two-level law,
+ * vertex control over C_s from its cold basis (runtime-st/icgen_lp_vertex.st on the
+ * lower level's tables, see generator/src/codegen/st/two_level.rs). It reads ri
+ * (normalised; x~ in the inner set, x~ - r' after the LP) and run_inner (TRUE), and
+ * writes ui (the normalised input, before the box) and inner_ok (FALSE: its own solver
+ * failed).
  *
  * Non-finite test: v - v is 0 for every finite v, NaN for NaN and both infinities.
  * AND and OR evaluate both operands in IEC 61131-3: no condition below relies on
@@ -127,16 +137,23 @@ ELSE
     IF outside THEN
         status := STATUS_OUT_OF_DOMAIN;
     ELSIF in_omega_max THEN
-        (* In Omega_max: z = 0 is the only optimum, u = K x~. *)
-        FOR i := 0 TO NU - 1 DO
-            s := 0.0;
-            FOR j := 0 TO NX - 1 DO
-                s := s + gain_k[i, j] * xs[j];
-            END_FOR;
-            u[i] := s;
+        (* In Omega_max: z = 0 is the only optimum, u = K x~ (the inner controller alone,
+           the C's icgen_inner_part at x~; when it fails, status 3 and the outer
+           controller alone below). *)
+        FOR j := 0 TO NX - 1 DO
+            ri[j] := xs[j];
         END_FOR;
-        c := 0.0;
-        status := STATUS_IN_DOMAIN;
+        run_inner := TRUE;
+(* icgen: the inner controller *)
+        IF inner_ok THEN
+            FOR i := 0 TO NU - 1 DO
+                u[i] := ui[i];
+            END_FOR;
+            c := 0.0;
+            status := STATUS_IN_DOMAIN;
+        ELSE
+            status := STATUS_SOLVER_FALLBACK;
+        END_IF;
     ELSE
         (* The simplex: from the warm basis, and once more from the cold basis when the
            warm one is no valid start. *)
@@ -472,20 +489,29 @@ FOR pass := 1 TO 2 DO
             status := STATUS_SOLVER_FALLBACK;
         END_IF;
     END_IF;
+    IF pass = 1 AND lp_solved THEN
+        (* The inner controller's part at x~ - r' (the C's icgen_inner_part after the
+           outer part); when it fails, the outer controller alone on pass 2. *)
+        FOR j := 0 TO NX - 1 DO
+            ri[j] := xs[j] - z[j];
+        END_FOR;
+        run_inner := TRUE;
+(* icgen: the inner controller *)
+        IF NOT inner_ok THEN
+            lp_solved := FALSE;
+            status := STATUS_SOLVER_FALLBACK;
+        END_IF;
+    END_IF;
 END_FOR;
 
 IF lp_solved THEN
-    (* u~ = u_part(r', c) + K (x~ - r'), the part 0 when c <= C_ZERO. *)
+    (* u~ = u_part(r', c) + K (x~ - r') (the inner part ui), the part 0 when c <= C_ZERO. *)
     FOR i := 0 TO NU - 1 DO
         outer := 0.0;
         IF coefficient > C_ZERO THEN
             outer := uo[i];
         END_IF;
-        linear := 0.0;
-        FOR j := 0 TO NX - 1 DO
-            linear := linear + gain_k[i, j] * (xs[j] - z[j]);
-        END_FOR;
-        u[i] := outer + linear;
+        u[i] := outer + ui[i];
     END_FOR;
     c := coefficient;
 END_IF;

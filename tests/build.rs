@@ -724,9 +724,8 @@ fn main() {
                 continue;
             }
             if let icgen::spec::LawKind::InterpolatingTwoLevel { .. } = p.law.kind {
-                // C and Rust (tests/tests/two_level.rs); the ST target refuses it (the
-                // reason is recorded, and tests/tests/st.rs checks it).
-                for target in [Target::C, Target::Rust] {
+                // C, Rust and Structured Text (tests/tests/two_level.rs).
+                for target in [Target::C, Target::Rust, Target::St] {
                     let g = generate_implicit(&p, &source, &law, &sets, target)
                         .unwrap_or_else(|e| panic!("{name}: generate {}: {e}", target.as_str()));
                     let again = generate_implicit(&p, &source, &law, &sets, target).unwrap();
@@ -734,9 +733,6 @@ fn main() {
                     for f in g.files {
                         std::fs::write(dir.join(&f.name), f.contents).unwrap();
                     }
-                }
-                if let Err(e) = check_emittable(&p, Target::St) {
-                    st_skipped.push((name.clone(), e.to_string()));
                 }
                 two_level_laws.push(GeneratedLp {
                     name: name.clone(),
@@ -1176,6 +1172,19 @@ fn main() {
             )
         })
         .collect();
+    let two_level_driver_rows: String = two_level_laws
+        .iter()
+        .map(|l| {
+            build_drivers(
+                "lp_driver.c",
+                &l.name,
+                &l.prefix,
+                &l.dir,
+                "eval_coefficient",
+                true,
+            )
+        })
+        .collect();
     let qp_driver_rows: String = qp_laws
         .iter()
         .map(|l| build_drivers("qp_driver.c", &l.name, &l.prefix, &l.dir, "eval", true))
@@ -1433,6 +1442,9 @@ fn main() {
     }
         reg += "];\n\n";
     }
+    reg += "/// Per implicit two-level law: the driver executables for the memory checkers.\npub static TWO_LEVEL_DRIVERS: &[Driver] = &[\n";
+    reg += &two_level_driver_rows;
+    reg += "];\n\n";
     reg += "/// Per implicit interpolating LP law: the driver executables for the memory checkers.\npub static LP_DRIVERS: &[Driver] = &[\n";
     reg += &lp_driver_rows;
     reg += "];\n\n/// Per implicit vertex control law: the driver executables for the memory checkers.\npub static VERTEX_DRIVERS: &[Driver] = &[\n";

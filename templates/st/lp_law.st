@@ -148,7 +148,6 @@ VAR
     worst : {{ m.real|real_type }};
     coefficient : {{ m.real|real_type }};
     outer : {{ m.real|real_type }};
-    linear : {{ m.real|real_type }};
     lo : {{ m.real|real_type }};
     hi : {{ m.real|real_type }};
     in_box : BOOL;
@@ -182,6 +181,10 @@ VAR
     boxed : BOOL;
     ro : ARRAY[0..{{ m.nx|last }}] OF {{ m.real|real_type }};
     uo : ARRAY[0..{{ m.nu|last }}] OF {{ m.real|real_type }};
+    run_inner : BOOL;
+    inner_ok : BOOL;
+    ri : ARRAY[0..{{ m.nx|last }}] OF {{ m.real|real_type }};
+    ui : ARRAY[0..{{ m.nu|last }}] OF {{ m.real|real_type }};
 {%- if let Some(v) = m.vertex_outer %}
     (* Vertex control's workspace, kept between calls: its warm-start basis (rows of
        vx_v). *)

@@ -309,7 +309,6 @@ VAR
     worst : LREAL;
     coefficient : LREAL;
     outer : LREAL;
-    linear : LREAL;
     lo : LREAL;
     hi : LREAL;
     in_box : BOOL;
@@ -343,6 +342,10 @@ VAR
     boxed : BOOL;
     ro : ARRAY[0..1] OF LREAL;
     uo : ARRAY[0..0] OF LREAL;
+    run_inner : BOOL;
+    inner_ok : BOOL;
+    ri : ARRAY[0..1] OF LREAL;
+    ui : ARRAY[0..0] OF LREAL;
     (* Vertex control's workspace, kept between calls: its warm-start basis (rows of
        vx_v). *)
     vertex_basis : ARRAY[0..1] OF DINT := [17, 16];
@@ -415,14 +418,24 @@ END_VAR
  *   VAR (work variables)
  *     i, j, k, p, it, attempt, entering, leaving, degenerate, made, failure,
  *     run_result, swap : DINT
- *     s, v, t, t_max, best, l, worst, coefficient, outer, linear : REAL_T
+ *     s, v, t, t_max, best, l, worst, coefficient, outer : REAL_T
  *     in_box, in_omega_max, outside, in_dom, bad, finished, singular, bland,
  *     better, not_finite : BOOL
  *     xs[NX], bp[N_PARAM], z[NZ], cost[NZ], mult[NZ], d[NZ], rhs[NZ], tv[NZ] : REAL_T
  *     work[NZ], perm[NZ] : DINT;  m[NZ, NZ] : REAL_T
  *     pass : DINT; lp_solved, run_outer, outer_part, outer_warm, outer_ok, alone_done,
  *     boxed : BOOL; ro[NX], uo[NU] : REAL_T
+ *     run_inner, inner_ok : BOOL; ri[NX], ui[NU] : REAL_T
  *   and the outer controller's piece its own (listed in its header).
+ *
+ * The inner controller (the C's icgen_inner_part) is the piece the generator puts in
+ * place of each of the two comment lines "icgen: the inner controller" below: the gain
+ * K (runtime-st/icgen_lp_inner_gain.st) or, on the upper level of a two-level law,
+ * vertex control over C_s from its cold basis (runtime-st/icgen_lp_vertex.st on the
+ * lower level's tables, see generator/src/codegen/st/two_level.rs). It reads ri
+ * (normalised; x~ in the inner set, x~ - r' after the LP) and run_inner (TRUE), and
+ * writes ui (the normalised input, before the box) and inner_ok (FALSE: its own solver
+ * failed).
  *
  * Non-finite test: v - v is 0 for every finite v, NaN for NaN and both infinities.
  * AND and OR evaluate both operands in IEC 61131-3: no condition below relies on
@@ -498,16 +511,35 @@ ELSE
     IF outside THEN
         status := STATUS_OUT_OF_DOMAIN;
     ELSIF in_omega_max THEN
-        (* In Omega_max: z = 0 is the only optimum, u = K x~. *)
+        (* In Omega_max: z = 0 is the only optimum, u = K x~ (the inner controller alone,
+           the C's icgen_inner_part at x~; when it fails, status 3 and the outer
+           controller alone below). *)
+        FOR j := 0 TO NX - 1 DO
+            ri[j] := xs[j];
+        END_FOR;
+        run_inner := TRUE;
+        (* icgen runtime LP kernel, the inner controller: the gain K, ui = K ri (the C's
+           runtime-c/icgen_lp_inner_gain.c, the same operations in the same order). Put
+           by the generator in place of each comment line "icgen: the inner controller"
+           of runtime-st/icgen_lp.st, whose header explains the interface. Linear: it
+           cannot fail. *)
         FOR i := 0 TO NU - 1 DO
             s := 0.0;
             FOR j := 0 TO NX - 1 DO
-                s := s + gain_k[i, j] * xs[j];
+                s := s + gain_k[i, j] * ri[j];
             END_FOR;
-            u[i] := s;
+            ui[i] := s;
         END_FOR;
-        c := 0.0;
-        status := STATUS_IN_DOMAIN;
+        inner_ok := TRUE;
+        IF inner_ok THEN
+            FOR i := 0 TO NU - 1 DO
+                u[i] := ui[i];
+            END_FOR;
+            c := 0.0;
+            status := STATUS_IN_DOMAIN;
+        ELSE
+            status := STATUS_SOLVER_FALLBACK;
+        END_IF;
     ELSE
         (* The simplex: from the warm basis, and once more from the cold basis when the
            warm one is no valid start. *)
@@ -1170,20 +1202,41 @@ FOR pass := 1 TO 2 DO
             status := STATUS_SOLVER_FALLBACK;
         END_IF;
     END_IF;
+    IF pass = 1 AND lp_solved THEN
+        (* The inner controller's part at x~ - r' (the C's icgen_inner_part after the
+           outer part); when it fails, the outer controller alone on pass 2. *)
+        FOR j := 0 TO NX - 1 DO
+            ri[j] := xs[j] - z[j];
+        END_FOR;
+        run_inner := TRUE;
+        (* icgen runtime LP kernel, the inner controller: the gain K, ui = K ri (the C's
+           runtime-c/icgen_lp_inner_gain.c, the same operations in the same order). Put
+           by the generator in place of each comment line "icgen: the inner controller"
+           of runtime-st/icgen_lp.st, whose header explains the interface. Linear: it
+           cannot fail. *)
+        FOR i := 0 TO NU - 1 DO
+            s := 0.0;
+            FOR j := 0 TO NX - 1 DO
+                s := s + gain_k[i, j] * ri[j];
+            END_FOR;
+            ui[i] := s;
+        END_FOR;
+        inner_ok := TRUE;
+        IF NOT inner_ok THEN
+            lp_solved := FALSE;
+            status := STATUS_SOLVER_FALLBACK;
+        END_IF;
+    END_IF;
 END_FOR;
 
 IF lp_solved THEN
-    (* u~ = u_part(r', c) + K (x~ - r'), the part 0 when c <= C_ZERO. *)
+    (* u~ = u_part(r', c) + K (x~ - r') (the inner part ui), the part 0 when c <= C_ZERO. *)
     FOR i := 0 TO NU - 1 DO
         outer := 0.0;
         IF coefficient > C_ZERO THEN
             outer := uo[i];
         END_IF;
-        linear := 0.0;
-        FOR j := 0 TO NX - 1 DO
-            linear := linear + gain_k[i, j] * (xs[j] - z[j]);
-        END_FOR;
-        u[i] := outer + linear;
+        u[i] := outer + ui[i];
     END_FOR;
     c := coefficient;
 END_IF;

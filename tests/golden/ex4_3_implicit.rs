@@ -52,7 +52,7 @@
 // Solver: the dense dual simplex of every implicit LP law on each level, warm-started from the workspace; cold starts over sampled domain states needed at most 6 (lower) and 9 (upper) pivots (mean 1.9, 3.2).
 // Vertex control: dual of (3.46) by the primal simplex method, at most 18 (C_s) and 27 (C_14) pivots per solve; warm-started
 // from the workspace, except the upper level's part in C_s, solved from its cold basis.
-// Work: at most 27 pivots per LP solve (EX4_3_IMPLICIT_ICGEN_LO_ICGEN_LP_ITERATION_CAP, EX4_3_IMPLICIT_ICGEN_HI_ICGEN_LP_ITERATION_CAP); at most 22825 multiply-adds per call; about 512 bytes of stack.
+// Work: at most 18 pivots in the lower level's LP (EX4_3_IMPLICIT_ICGEN_LO_ICGEN_LP_ITERATION_CAP) and 27 in the upper level's (EX4_3_IMPLICIT_ICGEN_HI_ICGEN_LP_ITERATION_CAP); at most 22825 multiply-adds per call; about 512 bytes of stack.
 // Workspace: ex4_3_implicit_workspace, 442 bytes before padding (per level: the warm-start basis, the last call's pivots, scratch for the row scans, vertex control's basis and pivots), owned by the caller: one per control loop.
 //
 // Certificate: NONE (an implicit law has no regions to check; `icgen verify` has nothing to check). What the code rests on:

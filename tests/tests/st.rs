@@ -242,23 +242,15 @@ per_law_tests!(st_equals_c);
 
 /// Every law of the registry has its ST: every explicit law, every implicit LP law,
 /// every implicit vertex control law (law.kind = "vertex"), every implicit QP law
-/// (MPC and interpolation via QP) and every interpolation over ellipsoids; the ST target
-/// refuses none of them but the implicit two-level laws.
+/// (MPC and interpolation via QP), every interpolation over ellipsoids and every
+/// implicit two-level law (its ST checked in tests/two_level.rs); the ST target refuses
+/// none of them.
 #[test]
 fn every_law_has_its_st() {
-    // The one kind the ST target refuses: the implicit two-level law (its two LPs are
-    // emitted in C and Rust only), with the reason and the advice.
-    for (name, why) in ST_SKIPPED {
-        assert!(
-            icgen_equivalence::TWO_LEVEL_LAWS
-                .iter()
-                .any(|l| l.0 == *name)
-                && why.contains("as Structured Text")
-                && why.contains("--target c or rust"),
-            "the ST target refuses {name}: {why}"
-        );
-    }
-    assert_eq!(ST_SKIPPED.len(), icgen_equivalence::TWO_LEVEL_LAWS.len());
+    assert!(
+        ST_SKIPPED.is_empty(),
+        "laws the ST target refuses: {ST_SKIPPED:?}"
+    );
     let mut emitted = 0;
     for law in LAWS {
         if st_source(law).is_some() {
@@ -294,6 +286,9 @@ fn every_law_has_its_st() {
     );
     for l in ELLIPSOID_LAWS {
         assert!(st_path(l.dir, l.prefix).exists(), "{}: no ST", l.name);
+    }
+    for &(name, prefix, _, dir) in icgen_equivalence::TWO_LEVEL_LAWS {
+        assert!(st_path(dir, prefix).exists(), "{name}: no ST");
     }
     assert!(
         QP_LAWS.len() >= 9,
@@ -431,7 +426,15 @@ fn emitted_st_parses_with_iec61131() {
         .chain(ELLIPSOID_LAWS.iter().map(|l| {
             let text = std::fs::read_to_string(st_path(l.dir, l.prefix)).unwrap();
             (l.name, l.prefix, text)
-        }));
+        }))
+        .chain(
+            icgen_equivalence::TWO_LEVEL_LAWS
+                .iter()
+                .map(|&(name, prefix, _, dir)| {
+                    let text = std::fs::read_to_string(st_path(dir, prefix)).unwrap();
+                    (name, prefix, text)
+                }),
+        );
     for (name, prefix, text) in files {
         let law = Named { name, prefix };
         // The file as emitted fails exactly at its first array initialiser.

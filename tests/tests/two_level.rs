@@ -8,8 +8,10 @@
 //! successor in C_N); the C and the Rust module give the same bits, warm and cold; closed
 //! loops warm-started through the C stay in C_N with c* non-increasing and agree with the
 //! cold calls (c* to 1e-9, u to 1e-9 or admissible); the build without pivots falls back (status 3) to an admissible input; NaN and
-//! outside states get the documented statuses and c* = 2. Ex. 4.3 (nominal) and Ex. 5.1's
-//! plant with C_3 as C_s (two model vertices).
+//! outside states get the documented statuses and c* = 2; the Structured Text function
+//! block equals the C bit for bit (pivots and bases included); the C's driver is clean
+//! under ASan + UBSan and valgrind. Ex. 4.3 (nominal) and Ex. 5.1's plant with C_3 as
+//! C_s (two model vertices).
 
 use icgen::control::{implicit_two_level_control, ray_samples, OuterLaw, VertexControl};
 use icgen::testing::{Pipeline, SplitMix64};
@@ -302,6 +304,165 @@ macro_rules! two_level_suite {
                     }
                 }
                 assert!(fallbacks > 100, "{fallbacks} fallbacks");
+            }
+
+            /// The Structured Text function block (one instance, its workspace kept between
+            /// calls) equals the C with a workspace bit for bit, pivots included: along a
+            /// sequence of random states of C_N, closed loops, outside and non-finite
+            /// states, with cold starts in between.
+            #[test]
+            fn st_equals_c() {
+                use icgen_equivalence::st::{parse, Instance};
+                let r = reference();
+                let (_, prefix, _, dir) = *icgen_equivalence::TWO_LEVEL_LAWS
+                    .iter()
+                    .find(|l| l.0 == stringify!($name))
+                    .unwrap();
+                let text =
+                    std::fs::read_to_string(std::path::Path::new(dir).join(format!("{prefix}.st")))
+                        .unwrap();
+                let fbs =
+                    parse(&text).unwrap_or_else(|e| panic!("the ST interpreter rejects it: {e}"));
+                assert_eq!(fbs.len(), 1);
+                let mut inst = Instance::new(&fbs[0]).unwrap();
+                let mut ws = c_workspace();
+                let mut states: Vec<DVector<f64>> = ray_samples(r.domain(), 1_500, 29);
+                states.extend(ray_states(r.domain(), 50, 31, 1.0 + 1e-4));
+                states.extend(ray_states(r.domain(), 10, 37, 1e200));
+                // Closed loops through the C's inputs (the nominal first model vertex).
+                let model = &r.run.problem.system.model().vertices()[0];
+                for x0 in ray_samples(r.domain(), 10, 41) {
+                    let mut x = x0;
+                    for _ in 0..25 {
+                        states.push(x.clone());
+                        let out = c_eval(x.as_slice(), None);
+                        x = &model.a * &x + &model.b * DVector::from_vec(out.u);
+                    }
+                }
+                let mut nan = vec![0.5; law::NX];
+                nan[0] = f64::NAN;
+                states.push(DVector::from_vec(nan));
+                let (mut upper, mut lower) = (0, 0);
+                for (k, x) in states.iter().enumerate() {
+                    let cold = k % 97 == 0;
+                    if cold {
+                        unsafe { c::$init(&mut ws) };
+                    }
+                    let expected = c_eval(x.as_slice(), Some(&mut ws));
+                    inst.set_reals("x", x.as_slice()).unwrap();
+                    inst.set_bool("cold_start", cold).unwrap();
+                    inst.call()
+                        .unwrap_or_else(|e| panic!("{x}: the ST fails: {e}"));
+                    let got = Out {
+                        status: inst.int("status").unwrap() as i32,
+                        u: inst.reals("u").unwrap(),
+                        c: inst.reals("c").unwrap()[0],
+                    };
+                    assert_eq!(got, expected, "{x}: ST against C");
+                    let pivots = [
+                        inst.int("pivots").unwrap() as u32,
+                        inst.int("vertex_pivots").unwrap() as u32,
+                        inst.int("lower_pivots").unwrap() as u32,
+                        inst.int("lower_vertex_pivots").unwrap() as u32,
+                    ];
+                    assert_eq!(
+                        pivots,
+                        [
+                            ws.pivots,
+                            ws.vertex_pivots,
+                            ws.lower_pivots,
+                            ws.lower_vertex_pivots
+                        ],
+                        "{x}: pivots"
+                    );
+                    let basis: Vec<i64> = inst.ints("hi_basis").unwrap();
+                    assert_eq!(
+                        basis,
+                        ws.basis.iter().map(|&b| b as i64).collect::<Vec<_>>(),
+                        "{x}: the upper basis"
+                    );
+                    let basis: Vec<i64> = inst.ints("lo_basis").unwrap();
+                    assert_eq!(
+                        basis,
+                        ws.lower_basis.iter().map(|&b| b as i64).collect::<Vec<_>>(),
+                        "{x}: the lower basis"
+                    );
+                    if expected.status == 0 {
+                        if expected.c > 1.0 {
+                            upper += 1
+                        } else {
+                            lower += 1
+                        }
+                    }
+                }
+                assert!(upper > 100 && lower > 100, "{upper} upper, {lower} lower");
+            }
+
+            /// The driver (runtime-c/test/lp_driver.c on this law) under ASan + UBSan and
+            /// under valgrind memcheck, no report from either, prints what the C called in
+            /// process gives with the same warm starts: random states of C_N, a sequence
+            /// along a ray, outside and non-finite states.
+            #[test]
+            fn clean_under_the_memory_checkers() {
+                let r = reference();
+                let d = icgen_equivalence::TWO_LEVEL_DRIVERS
+                    .iter()
+                    .find(|d| d.name == stringify!($name))
+                    .unwrap();
+                let mut sequences: Vec<Vec<DVector<f64>>> = vec![ray_samples(r.domain(), 150, 43)];
+                sequences.push((0..40).map(|k| ray_states(r.domain(), 1, 47, 0.999 - 0.02 * k as f64)[0].clone()).collect());
+                let mut odd = ray_states(r.domain(), 20, 53, 1.0 + 1e-4);
+                odd.extend(ray_states(r.domain(), 5, 59, 1e200));
+                let mut nan = vec![0.5; law::NX];
+                nan[law::NX - 1] = f64::NAN;
+                odd.push(DVector::from_vec(nan));
+                let mut inf = vec![0.5; law::NX];
+                inf[0] = f64::NEG_INFINITY;
+                odd.push(DVector::from_vec(inf));
+                sequences.push(odd);
+                let text = |v: f64| if v.is_nan() { "nan".to_string() } else if v.is_infinite() { if v > 0.0 { "inf".into() } else { "-inf".into() } } else { format!("{v:e}") };
+                let input = sequences
+                    .iter()
+                    .map(|seq| seq.iter().map(|x| x.iter().map(|&v| text(v)).collect::<Vec<_>>().join(" ") + "\n").collect::<String>())
+                    .collect::<Vec<_>>()
+                    .join("\n");
+                let mut expected = String::new();
+                for seq in &sequences {
+                    let mut ws = c_workspace();
+                    for x in seq {
+                        let out = c_eval(x.as_slice(), Some(&mut ws));
+                        expected += &format!("{} {:.17e} {}", out.status, out.c, ws.pivots);
+                        for v in &out.u {
+                            expected += &format!(" {v:.17e}");
+                        }
+                        expected += "\n";
+                    }
+                }
+                let run = |program: &[&str]| {
+                    use std::io::Write;
+                    let mut child = std::process::Command::new(program[0])
+                        .args(&program[1..])
+                        .stdin(std::process::Stdio::piped())
+                        .stdout(std::process::Stdio::piped())
+                        .stderr(std::process::Stdio::piped())
+                        .spawn()
+                        .unwrap_or_else(|e| panic!("cannot run {program:?}: {e}"));
+                    child.stdin.take().unwrap().write_all(input.as_bytes()).unwrap();
+                    let out = child.wait_with_output().unwrap();
+                    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+                    assert!(out.status.success() && stderr.is_empty(), "{program:?}: {stderr}");
+                    String::from_utf8_lossy(&out.stdout).into_owned()
+                };
+                // The driver prints %.17g; compare the numbers, not their spelling.
+                let numbers = |s: &str| -> Vec<f64> { s.split_whitespace().map(|w| w.parse::<f64>().unwrap()).collect() };
+                let want = numbers(&expected);
+                assert_eq!(numbers(&run(&[d.sanitized])), want, "ASan/UBSan driver");
+                assert!(
+                    std::process::Command::new("valgrind").arg("--version").output().is_ok(),
+                    "valgrind is not installed; run scripts/install-system-deps.sh (make test does)"
+                );
+                let memcheck = run(&["valgrind", "--quiet", "--error-exitcode=99", "--leak-check=full", "--errors-for-leak-kinds=all", d.plain]);
+                assert_eq!(numbers(&memcheck), want, "valgrind");
             }
 
             /// NaN and infinities: status 2, the safe input, c* = 2; finite states outside

@@ -315,26 +315,11 @@ pub fn check_implicit_emittable(p: &Problem) -> Result<(), CodegenError> {
 /// embedded solver: C and Rust, and Structured Text with its LP, QP and barrier kernels
 /// (`runtime-st/icgen_lp.st`, `runtime-st/icgen_lp_vertex_law.st`,
 /// `runtime-st/icgen_qp.st` and `runtime-st/icgen_ellipsoid.st`).
-pub fn check_emittable(p: &Problem, target: Target) -> Result<(), CodegenError> {
+pub fn check_emittable(p: &Problem, _target: Target) -> Result<(), CodegenError> {
     if p.law.explicit {
         return Ok(());
     }
-    check_implicit_emittable(p)?;
-    if target == Target::St
-        && matches!(
-            p.law.kind,
-            crate::spec::LawKind::InterpolatingTwoLevel { .. }
-        )
-    {
-        return Err(CodegenError::ImplicitNotEmittable {
-            kind: p.law.kind.as_str().to_string(),
-            what:
-                "as Structured Text (its two LPs are emitted in C and Rust only in this version); \
-                   use --target c or rust, law.explicit = true, or law.kind = \"interpolating-lp\""
-                    .to_string(),
-        });
-    }
-    Ok(())
+    check_implicit_emittable(p)
 }
 
 /// Emits `target` code for the implicit law `l` of `p`: interpolating control via LP

@@ -23,6 +23,8 @@ use super::emission::InputSet;
 use super::lp_emission::VertexOuter;
 use super::{CodegenError, EllipsoidEmission, Emission, EmittedFile, LpEmission, QpEmission};
 
+mod two_level;
+
 /// The hand-written kernel, the body of every emitted explicit law's function block.
 pub(crate) const KERNEL: &str = include_str!("../../../runtime-st/icgen_kernel.st");
 
@@ -36,6 +38,9 @@ pub(crate) const LP_SATURATED: &str = include_str!("../../../runtime-st/icgen_lp
 /// The LP kernel's outer controller: vertex control's LP (3.46)
 /// (`runtime-c/icgen_lp_vertex.c`).
 pub(crate) const LP_VERTEX: &str = include_str!("../../../runtime-st/icgen_lp_vertex.st");
+
+/// The inner controller of the LP kernel: the gain K.
+pub(crate) const LP_INNER_GAIN: &str = include_str!("../../../runtime-st/icgen_lp_inner_gain.st");
 
 /// The hand-written kernel of the implicit vertex control law (`law.kind = "vertex"`),
 /// the body of its function block (`runtime-c/icgen_lp_vertex_law.c` step by step), with
@@ -65,11 +70,26 @@ fn with_piece(host: &str, file: &str, piece: &str) -> String {
     host.replacen(OUTER_MARKER, piece, 1).trim_end().to_string()
 }
 
+/// The lines of [`LP_KERNEL`] that the inner controller's piece replaces (the places of
+/// the C's calls of `icgen_inner_part`: in Ω_max, and after the LP).
+const INNER_MARKER: &str = "(* icgen: the inner controller *)\n";
+
+/// `kernel` (the LP kernel with its outer controller) with `piece` in place of both inner
+/// controller markers.
+fn with_inner_piece(kernel: &str, piece: &str) -> String {
+    assert_eq!(
+        kernel.matches(INNER_MARKER).count(),
+        2,
+        "bug in icgen: runtime-st/icgen_lp.st has not exactly two inner controller markers"
+    );
+    kernel.replace(INNER_MARKER, piece)
+}
+
 /// The body of an implicit LP law's function block: the LP kernel with the piece of its
-/// outer controller in place of the marker line.
+/// outer controller in place of the marker line and the gain K as its inner controller.
 fn lp_kernel(vertex: bool) -> String {
     let piece = if vertex { LP_VERTEX } else { LP_SATURATED };
-    with_piece(LP_KERNEL, "icgen_lp.st", piece)
+    with_inner_piece(&with_piece(LP_KERNEL, "icgen_lp.st", piece), LP_INNER_GAIN)
 }
 
 /// The body of an implicit vertex control law's function block: its kernel with vertex
@@ -192,6 +212,17 @@ const LOCAL_NAMES: &[&str] = &[
     "boxed",
     "ro",
     "uo",
+    // The inner controller's interface in the LP kernel.
+    "run_inner",
+    "inner_ok",
+    "ri",
+    "ui",
+    // The two-level law's function block (its levels' names start with lo_ and hi_).
+    "lower_pivots",
+    "lower_vertex_pivots",
+    "in_c_s",
+    "answered",
+    "xs_c_s",
     // Vertex control's LP (3.46).
     "vertex_pivots",
     "vertex_basis",
@@ -364,7 +395,6 @@ const LOCAL_NAMES: &[&str] = &[
     "worst",
     "coefficient",
     "outer",
-    "linear",
     "lo",
     "hi",
     "in_box",
@@ -1113,13 +1143,16 @@ fn lp_tables(m: &LpEmission) -> Vec<Table> {
             &m.x_unit_inv,
         ),
         real1("u_unit", "u_unit.", &m.u_unit),
-        real2(
+    ];
+    // Not on the upper level of a two-level law, whose inner controller is vertex control.
+    if !m.gain_k.is_empty() {
+        t.push(real2(
             "gain_k",
             "Gains (normalised): inner K.",
             &m.gain_k,
             m.nx,
-        ),
-    ];
+        ));
+    }
     match &m.vertex_outer {
         Some(v) => {
             t.push(real2(
@@ -1166,6 +1199,9 @@ pub(super) fn render_lp(m: &LpEmission) -> Result<Vec<EmittedFile>, CodegenError
     check_prefix(&m.prefix)?;
     if m.vertex_law {
         return render_vertex_law(m);
+    }
+    if let Some(lo) = m.lower.as_deref() {
+        return two_level::render_two_level(m, lo);
     }
     let kernel = lp_kernel(m.vertex_outer.is_some());
     let source = LpSource {
