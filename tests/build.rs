@@ -176,6 +176,11 @@ const RANDOM_VERTEX_PLANTS: &[(&str, u64, usize, usize, usize)] = &[("random3_ve
 const RANDOM_VERTEX_LAW_PLANTS: &[(&str, u64, usize, usize, usize)] =
     &[("random3_vertex_law", 2, 3, 1, 3)];
 
+/// The same plants with the implicit two-level law (C_1 as C_s): (name, seed, states,
+/// inputs, N).
+const RANDOM_TWO_LEVEL_PLANTS: &[(&str, u64, usize, usize, usize)] =
+    &[("random3_two_level", 2, 3, 1, 3)];
+
 /// Input-output plants beyond the book's two (order 3, whose history shifts; an
 /// implicit MPC, through the QP solver; two outputs with s = 1, whose history is
 /// empty; an interpolation over ellipsoids, through the barrier kernel): (name,
@@ -619,6 +624,11 @@ fn main() {
                 .iter()
                 .map(|&(a, b, c, d, e)| (a, b, c, d, e, "vertex")),
         )
+        .chain(
+            RANDOM_TWO_LEVEL_PLANTS
+                .iter()
+                .map(|&(a, b, c, d, e)| (a, b, c, d, e, "interpolating-two-level")),
+        )
     {
         let text = icgen::testing::random_saturated_law(name, seed, n, m, 1)
             .unwrap_or_else(|| panic!("{name}: the random plant of seed {seed} has no LQR gain"));
@@ -633,6 +643,13 @@ fn main() {
         w.insert("upper".into(), bound(0.005));
         set_path(&mut doc, "constraints.w", toml::Value::Table(w));
         set_path(&mut doc, "law.kind", toml::Value::String(law_kind.into()));
+        if law_kind == "interpolating-two-level" {
+            set_path(
+                &mut doc,
+                "law.intermediate_horizon",
+                toml::Value::Integer(1),
+            );
+        }
         let path = variant_dir.join(format!("{name}.toml"));
         std::fs::write(&path, toml::to_string(&doc).unwrap()).unwrap();
         inputs.push((name.to_string(), path));

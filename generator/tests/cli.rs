@@ -1151,3 +1151,63 @@ fn bad_signals_are_named() {
         "{err}"
     );
 }
+
+/// The implicit two-level law (Ex. 4.3 with `law.explicit = false`) is emitted for every
+/// target, the summary naming the law, and simulated in process: c*(0) is that of the
+/// explicit law's run, 1.9999.
+#[test]
+fn target_emits_and_simulate_runs_the_implicit_two_level_law() {
+    let text = std::fs::read_to_string(example("ex4_3.toml"))
+        .unwrap()
+        .replace("explicit = true", "explicit = false");
+    let path = write_tmp("ex4_3-implicit.toml", &text);
+    let dir = std::env::temp_dir().join(format!("icgen-cli-two-level-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    for (target, files) in [
+        ("c", vec!["ex4_3.h", "ex4_3.c"]),
+        ("rust", vec!["ex4_3.rs"]),
+        ("st", vec!["ex4_3.st"]),
+    ] {
+        let out = icgen()
+            .args(["--target", target])
+            .arg(&path)
+            .arg("-o")
+            .arg(&dir)
+            .output()
+            .unwrap();
+        let stdout = String::from_utf8_lossy(&out.stdout);
+        assert_eq!(
+            out.status.code(),
+            Some(0),
+            "{target}: {stdout}{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        assert!(
+            stdout.contains("implicit interpolating-two-level law"),
+            "{target}: {stdout}"
+        );
+        for f in files {
+            assert!(dir.join(f).is_file(), "{target}: no {f}");
+        }
+    }
+    let header = std::fs::read_to_string(dir.join("ex4_3.h")).unwrap();
+    assert!(header.contains("LP (4.39)") && header.contains("LP (4.40)"));
+    let out = icgen()
+        .args([
+            "simulate",
+            "--law",
+            "implicit",
+            "--x0",
+            "-2,3.3284",
+            "--steps",
+            "30",
+        ])
+        .arg(&path)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(out.status.code(), Some(0), "{stdout}");
+    assert!(stdout.contains("with the implicit law"), "{stdout}");
+    assert!(stdout.contains("c*(  0..): 1.9999"), "{stdout}");
+    assert!(stdout.contains("non-increasing"), "{stdout}");
+}

@@ -10,8 +10,9 @@
 //! cold calls (c* to 1e-9, u to 1e-9 or admissible); the build without pivots falls back (status 3) to an admissible input; NaN and
 //! outside states get the documented statuses and c* = 2; the Structured Text function
 //! block equals the C bit for bit (pivots and bases included); the C's driver is clean
-//! under ASan + UBSan and valgrind. Ex. 4.3 (nominal) and Ex. 5.1's plant with C_3 as
-//! C_s (two model vertices).
+//! under ASan + UBSan and valgrind. Ex. 4.3 (nominal), Ex. 5.1's plant with C_3 as C_s
+//! (two model vertices) and a random 3-state plant with a disturbance and C_1 as C_s
+//! (`icgen::testing::random_saturated_law`'s plant, seed 2, N = 3).
 
 use icgen::control::{implicit_two_level_control, ray_samples, OuterLaw, VertexControl};
 use icgen::testing::{Pipeline, SplitMix64};
@@ -517,6 +518,15 @@ two_level_suite!(
     ex5_1_two_level_cap1_eval_coefficient
 );
 
+two_level_suite!(
+    random3_two_level,
+    random3_two_level_workspace,
+    random3_two_level_workspace_init,
+    random3_two_level_eval_coefficient,
+    random3_two_level_cap1_workspace_init,
+    random3_two_level_cap1_eval_coefficient
+);
+
 /// The registry has exactly these two-level laws.
 #[test]
 fn the_two_level_laws() {
@@ -524,5 +534,8 @@ fn the_two_level_laws() {
         .iter()
         .map(|l| l.0)
         .collect();
-    assert_eq!(names, ["ex4_3_implicit", "ex5_1_two_level"]);
+    assert_eq!(
+        names,
+        ["ex4_3_implicit", "ex5_1_two_level", "random3_two_level"]
+    );
 }

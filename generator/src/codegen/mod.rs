@@ -264,12 +264,13 @@ pub struct GeneratedLp {
     pub solver: ImplicitSolver,
     /// The emitted files in a fixed order, as for [`Generated`].
     pub files: Vec<EmittedFile>,
-    /// LP or QP rows (the ellipsoid law: its cones, one per controller).
+    /// LP or QP rows (the ellipsoid law: its cones, one per controller; a two-level law:
+    /// the larger of its two LPs).
     pub n_rows: usize,
     /// LP or QP variables (the ellipsoid law: the dual variables (d, μ), nx + 1).
     pub nz: usize,
-    /// Pivots (LP), working-set changes (QP, per solve) or Newton steps (the ellipsoid
-    /// law) per call at most.
+    /// Pivots (LP; a two-level law: per LP, the larger level's), working-set changes (QP,
+    /// per solve) or Newton steps (the ellipsoid law) per call at most.
     pub iteration_cap: usize,
     /// A bound on the multiply-adds of one call.
     pub worst_case_multiply_adds: usize,
@@ -391,17 +392,22 @@ pub fn generate_implicit(
         Target::Rust => rust::render_lp(&m)?,
         Target::St => st::render_lp(&m)?,
     };
-    // The vertex law's LP is the dual of (3.46): one row v_j.y <= 1 per vertex of C_N.
-    let n_rows = match &m.vertex_outer {
-        Some(v) if m.vertex_law => v.n_vertices,
-        _ => m.n_rows,
+    // The vertex law's LP is the dual of (3.46): one row v_j.y <= 1 per vertex of C_N;
+    // a two-level law reports its larger level.
+    let (n_rows, iteration_cap) = match (&m.vertex_outer, m.lower.as_deref()) {
+        (Some(v), _) if m.vertex_law => (v.n_vertices, m.iteration_cap),
+        (_, Some(lo)) => (
+            m.n_rows.max(lo.n_rows),
+            m.iteration_cap.max(lo.iteration_cap),
+        ),
+        _ => (m.n_rows, m.iteration_cap),
     };
     Ok(generated(
         ImplicitSolver::Lp,
         files,
         n_rows,
         m.nz,
-        m.iteration_cap,
+        iteration_cap,
         m.worst_case_multiply_adds,
         m.table_bytes,
     ))
