@@ -267,6 +267,31 @@ kind = "interpolating-ellipsoids"
 [codegen]
 prefix = "io_ellipsoids""#,
     ),
+    (
+        "io_two_level",
+        r#"name = "io_two_level"
+[plant]
+realisation = "robust"
+[[plant.io]]
+E = [-1.99, 0.99]
+N = [0.0787, -0.0687]
+[[plant.io]]
+E = [-1.7, 0.7]
+N = [0.0787, -0.0687]
+[constraints]
+y = { lower = [-10], upper = [10] }
+u = { lower = [-5], upper = [5] }
+w = { lower = [-0.01], upper = [0.01] }
+[inner]
+gain = [[-22.7252, 10.7369, 0.8729]]
+[outer]
+kind = "vertex"
+horizon = 4
+[law]
+kind = "interpolating-two-level"
+intermediate_horizon = 2
+explicit = false"#,
+    ),
 ];
 
 /// The two-input plant of the polytope-U laws: U is the diamond |u_1| + |u_2| <= 1.
@@ -751,6 +776,7 @@ fn main() {
                         std::fs::write(dir.join(&f.name), f.contents).unwrap();
                     }
                 }
+                output_feedback.extend(of("two-level"));
                 two_level_laws.push(GeneratedLp {
                     name: name.clone(),
                     prefix: p.codegen.prefix.clone(),
@@ -1578,7 +1604,7 @@ fn main() {
         let (c_ws_field, c_ws_init, c_ws_arg, r_ws_field, r_ws_init, r_ws_arg) =
             // Only the LP and QP laws keep a workspace (explicit laws and the
             // interpolation over ellipsoids are stateless).
-            if *form == "lp" || *form == "qp" {
+            if *form == "lp" || *form == "qp" || *form == "two-level" {
                 (
                     format!(" ws: crate::bindings::{p}_workspace,"),
                     format!(" unsafe {{ crate::bindings::{p}_workspace_init(&mut l.ws) }};"),
@@ -1733,6 +1759,25 @@ fn main() {
     }
     // The interpolations over ellipsoids: adaptors of `<prefix>_eval_detail` and
     // `eval_detail`, plain and capped.
+    reg += "/// Per implicit two-level law: its emitted C at a state, from the cold bases.\npub static TWO_LEVEL_EVALS: &[(&str, fn(&[f64]) -> Output)] = &[\n";
+    for l in &two_level_laws {
+        writeln!(reg, "    ({:?}, c_two_level_eval_{}),", l.name, l.prefix).unwrap();
+    }
+    reg += "];\n\n";
+    for l in &two_level_laws {
+        let (p, nu) = (&l.prefix, l.nu);
+        writeln!(
+            reg,
+            "fn c_two_level_eval_{p}(state: &[f64]) -> Output {{\n\
+             \x20   let mut u = vec![0.0; {nu}];\n\
+             \x20   let mut c = 0.0;\n\
+             \x20   let status = unsafe {{ crate::bindings::{p}_eval_coefficient(state.as_ptr(), u.as_mut_ptr(), &mut c, std::ptr::null_mut()) }};\n\
+             \x20   let _ = c;\n\
+             \x20   Output {{ status, u, c: None }}\n\
+             }}\n"
+        )
+        .unwrap();
+    }
     reg += "/// Every generated implicit two-level law: (name, prefix, law.toml, emitted folder).\npub static TWO_LEVEL_LAWS: &[(&str, &str, &str, &str)] = &[\n";
     for l in &two_level_laws {
         writeln!(

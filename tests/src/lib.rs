@@ -181,7 +181,8 @@ pub struct OutputFeedbackLaw {
     pub nu: usize,
     /// Past outputs and inputs kept (the model's order minus one).
     pub past: usize,
-    /// `"explicit"` (an entry of `LAWS`), `"lp"` (of `LP_LAWS`) or `"qp"` (of `QP_LAWS`).
+    /// `"explicit"` (an entry of `LAWS`), `"lp"` (of `LP_LAWS`), `"qp"` (of `QP_LAWS`),
+    /// `"ellipsoid"` (of `ELLIPSOID_LAWS`) or `"two-level"` (of `TWO_LEVEL_LAWS`).
     pub form: &'static str,
     pub c_loop: OutputFeedbackStart,
     pub rust_loop: OutputFeedbackStart,
@@ -298,7 +299,7 @@ mod registry {
 pub use registry::{
     CLANG_CHECKED, C_FLAGS, DRIVERS, ELLIPSOID_LAWS, LAWS, LP_DRIVERS, LP_LAWS, OUTPUT_FEEDBACK,
     QP_DRIVERS, QP_LAWS, RUST_PANIC_SYMBOLS, SKIPPED, ST_SKIPPED, TWO_LEVEL_DRIVERS,
-    TWO_LEVEL_LAWS, UNDEFINED_SYMBOLS, VERTEX_DRIVERS, VERTEX_LAWS,
+    TWO_LEVEL_EVALS, TWO_LEVEL_LAWS, UNDEFINED_SYMBOLS, VERTEX_DRIVERS, VERTEX_LAWS,
 };
 
 /// `per_law_tests!(check)`: one `#[test]` per generated law, named after it, calling

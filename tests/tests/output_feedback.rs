@@ -12,7 +12,7 @@
 //!   in U, and the state the C builds stays in the law's domain.
 
 use icgen::codegen::OutputFeedback;
-use icgen::control::{ray_samples, EllipsoidInterpolation};
+use icgen::control::{implicit_two_level_control, ray_samples, EllipsoidInterpolation, OuterLaw};
 use icgen::model::{Realisation, Rescale};
 use icgen::testing::{Pipeline, SplitMix64};
 use icgen::Polytope;
@@ -48,6 +48,17 @@ struct Case {
     reference: InProcess,
     /// The emitted eval at a state.
     c_eval: EmittedEval,
+    /// Whether the law's input is unique at every state. Not for a two-level law: its
+    /// vertex control in 3-D has facets with more than nx vertices, where the kernel's
+    /// convex combination may differ from the in-process triangulation's (both
+    /// admissible), so its input is checked against the in-process law or for
+    /// admissibility.
+    unique: bool,
+    /// The state-space model's vertices (A_j, B_j), D and the vertices of W (or the zero
+    /// disturbance), for that admissibility check.
+    model: Vec<(nalgebra::DMatrix<f64>, nalgebra::DMatrix<f64>)>,
+    disturbance: Option<nalgebra::DMatrix<f64>>,
+    w_vertices: Vec<DVector<f64>>,
 }
 
 impl Case {
@@ -55,7 +66,7 @@ impl Case {
         let run = Pipeline::run(std::path::Path::new(of.toml));
         let p = &run.problem;
         let realisation = p.realisation.clone().expect("an input-output plant");
-        let emission = OutputFeedback::of(p, matches!(of.form, "lp" | "qp"))
+        let emission = OutputFeedback::of(p, matches!(of.form, "lp" | "qp" | "two-level"))
             .unwrap()
             .expect("output feedback emitted");
         let tol = p.tol;
@@ -96,6 +107,36 @@ impl Case {
                             c: None,
                         }
                     }),
+                )
+            }
+            "two-level" => {
+                // Both levels' LPs in process, in the units the sets were computed in.
+                let units = run.sets.units.clone();
+                let law_n = run.law.rescale(&units);
+                let omega_n = units.state_set(&run.sets.omega_max.set);
+                let t = tol;
+                let eval = icgen_equivalence::TWO_LEVEL_EVALS
+                    .iter()
+                    .find(|e| e.0 == of.name)
+                    .expect("a two-level law's eval")
+                    .1;
+                (
+                    Box::new(move |x| {
+                        let Some(OuterLaw::Vertex(vc_n)) = &law_n.outer else {
+                            panic!("no vertex control over C_N")
+                        };
+                        let s = implicit_two_level_control(
+                            vc_n,
+                            law_n.intermediate.as_ref().expect("C_s"),
+                            &omega_n,
+                            &law_n.inner_gain,
+                            &units.state(x),
+                            &t,
+                        )
+                        .unwrap_or_else(|e| panic!("the in-process law at {x}: {e}"));
+                        units.inverse().input(&s.u)
+                    }),
+                    Box::new(eval),
                 )
             }
             "ellipsoid" => {
@@ -159,6 +200,18 @@ impl Case {
         } else {
             domain
         };
+        let sys = &run.problem.system;
+        let model = sys
+            .model()
+            .vertices()
+            .iter()
+            .map(|v| (v.a.clone(), v.b.clone()))
+            .collect();
+        let disturbance = sys.model().disturbance().map(|d| d.d().clone());
+        let w_vertices = match sys.model().disturbance() {
+            Some(d) => d.w().vertices(&tol).unwrap(),
+            None => vec![DVector::zeros(1)],
+        };
         Case {
             of,
             realisation,
@@ -170,7 +223,36 @@ impl Case {
             tol,
             reference,
             c_eval,
+            unique: of.form != "two-level",
+            model,
+            disturbance,
+            w_vertices,
         }
+    }
+
+    /// Whether the emitted input u at x agrees with the in-process law's `reference`: to
+    /// `eps`, or (a law whose input need not be unique) u is admissible: in U, and every
+    /// successor (each model vertex, each vertex of W) in the domain within 1e-7.
+    fn agrees(&self, x: &DVector<f64>, u: &[f64], reference: &[f64], eps: f64) -> bool {
+        if close(u, reference, eps) {
+            return true;
+        }
+        if self.unique {
+            return false;
+        }
+        let u = DVector::from_column_slice(u);
+        if self.u_set.max_violation(&u) > 1e-9 {
+            return false;
+        }
+        self.model.iter().all(|(a, b)| {
+            self.w_vertices.iter().all(|w| {
+                let mut next = a * x + b * &u;
+                if let Some(d) = &self.disturbance {
+                    next += d * w;
+                }
+                self.domain.max_violation(&next) <= 1e-7
+            })
+        })
     }
 
     /// Whether x (user units) lies in the law's domain (interpolation over ellipsoids: in
@@ -275,6 +357,7 @@ fn every_input_output_example_is_emitted_with_a_step_function() {
         "io_mpc",
         "io_mimo",
         "io_ellipsoids",
+        "io_two_level",
     ] {
         assert!(
             names.contains(&expected),
@@ -329,7 +412,7 @@ fn step_is_eval_at_the_realised_state() {
                 if in_domain {
                     let r = (case.reference)(&xv);
                     assert!(
-                        close(&outputs[0], r.as_slice(), 1e-7),
+                        case.agrees(&xv, &outputs[0], r.as_slice(), 1e-7),
                         "{} step {k}: C gives {:?}, the in-process law {r} at {xv}",
                         of.name,
                         outputs[0]
@@ -452,7 +535,7 @@ fn closed_loop_on_the_input_output_plant_keeps_y_and_u_admissible() {
                 let out = c_loop.step(ys[0].as_slice());
                 let expected = (case.reference)(&x);
                 assert!(
-                    close(&out.u, expected.as_slice(), 1e-7),
+                    case.agrees(&x, &out.u, expected.as_slice(), 1e-7),
                     "{} run {seed} step {k}: C gives {:?}, the in-process law {expected} at {x}",
                     of.name,
                     out.u

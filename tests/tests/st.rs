@@ -798,7 +798,7 @@ fn emitted_st_matches_the_golden_files_and_is_deterministic() {
     }
 }
 
-/// The ST of an input-output plant's law (explicit, implicit LP or implicit QP) against
+/// The ST of an input-output plant's law (explicit, implicit LP, QP, ellipsoid or two-level) against
 /// the emitted C step function: along
 /// random output sequences (from a zero history, and from a given one), with NaN and
 /// infinite outputs (which poison the state for the next PAST steps), outputs beyond Y,
@@ -834,13 +834,22 @@ fn output_feedback_st_equals_c_step() {
                 |b: &[f64]| -> Vec<f64> { b.iter().zip(&e.x_unit).map(|(v, s)| v * s).collect() };
             (text, user(&e.box_lower), user(&e.box_upper))
         } else {
-            // An interpolation over ellipsoids: outputs from X's bounding box (the hull
-            // lies in X).
-            let l = icgen_equivalence::ellipsoid_law(of.name);
-            let text = std::fs::read_to_string(st_path(l.dir, l.prefix)).unwrap();
-            let p = icgen::spec::load_problem(std::path::Path::new(l.toml)).unwrap();
+            // An interpolation over ellipsoids (the hull lies in X) or a two-level law:
+            // outputs from X's bounding box.
+            let (dir, prefix, toml) = match icgen_equivalence::TWO_LEVEL_LAWS
+                .iter()
+                .find(|l| l.0 == of.name)
+            {
+                Some(&(_, prefix, toml, dir)) => (dir, prefix, toml),
+                None => {
+                    let l = icgen_equivalence::ellipsoid_law(of.name);
+                    (l.dir, l.prefix, l.toml)
+                }
+            };
+            let text = std::fs::read_to_string(st_path(dir, prefix)).unwrap();
+            let p = icgen::spec::load_problem(std::path::Path::new(toml)).unwrap();
             let vertices = p.system.x().vertices(&p.tol).unwrap();
-            let (lo, hi): (Vec<f64>, Vec<f64>) = (0..l.nx)
+            let (lo, hi): (Vec<f64>, Vec<f64>) = (0..p.nx())
                 .map(|j| {
                     vertices
                         .iter()

@@ -527,7 +527,8 @@ two_level_suite!(
     random3_two_level_cap1_eval_coefficient
 );
 
-/// The registry has exactly these two-level laws.
+/// The registry has exactly these two-level laws (`io_two_level`, of an input-output
+/// plant, is tested through its step function in tests/output_feedback.rs and st.rs).
 #[test]
 fn the_two_level_laws() {
     let names: Vec<&str> = icgen_equivalence::TWO_LEVEL_LAWS
@@ -536,6 +537,11 @@ fn the_two_level_laws() {
         .collect();
     assert_eq!(
         names,
-        ["ex4_3_implicit", "ex5_1_two_level", "random3_two_level"]
+        [
+            "ex4_3_implicit",
+            "ex5_1_two_level",
+            "io_two_level",
+            "random3_two_level"
+        ]
     );
 }
