@@ -1759,7 +1759,7 @@ fn main() {
     }
     // The interpolations over ellipsoids: adaptors of `<prefix>_eval_detail` and
     // `eval_detail`, plain and capped.
-    reg += "/// Per implicit two-level law: its emitted C at a state, from the cold bases.\npub static TWO_LEVEL_EVALS: &[(&str, fn(&[f64]) -> Output)] = &[\n";
+    reg += "/// Per implicit two-level law: its emitted C at a state, from the cold bases.\npub static TWO_LEVEL_EVALS: &[(&str, Evaluator)] = &[\n";
     for l in &two_level_laws {
         writeln!(reg, "    ({:?}, c_two_level_eval_{}),", l.name, l.prefix).unwrap();
     }

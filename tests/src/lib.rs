@@ -291,8 +291,8 @@ pub fn ellipsoid_law(name: &str) -> &'static EllipsoidLaw {
 #[allow(clippy::unnecessary_cast, non_camel_case_types)]
 mod registry {
     use super::{
-        Driver, EllipsoidLaw, EllipsoidOutput, EmittedLaw, LpLaw, LpOutput, LpWarm, Output,
-        OutputFeedbackLaw, OutputFeedbackLoop, QpLaw, QpOutput, QpWarm,
+        Driver, EllipsoidLaw, EllipsoidOutput, EmittedLaw, Evaluator, LpLaw, LpOutput, LpWarm,
+        Output, OutputFeedbackLaw, OutputFeedbackLoop, QpLaw, QpOutput, QpWarm,
     };
     include!(concat!(env!("OUT_DIR"), "/registry.rs"));
 }

@@ -240,12 +240,12 @@ impl LpEmission {
         let units = &sets.units;
         let tol = &p.tol;
         let law = l.rescale(units);
-        // The outer controller: its set (the domain), K_s or vertex control's LP, and the
-        // box U in normalised units.
         let omega_max = units.state_set(&sets.omega_max.set);
         if let LawKind::InterpolatingTwoLevel { .. } = l.kind {
             return Self::two_level(p, source, l, &law, sets, &omega_max, target);
         }
+        // The outer controller: its set (the domain), K_s or vertex control's LP, and the
+        // box U in normalised units.
         let (set, gain, vertex_outer, input_set) = match &law.outer {
             Some(OuterLaw::Saturated {
                 gain,
@@ -367,7 +367,7 @@ impl LpEmission {
         set: &crate::Polytope,
         inner: &crate::Polytope,
         gain_k: Vec<Vec<f64>>,
-        gain: Vec<Vec<f64>>,
+        gain_ks: Vec<Vec<f64>>,
         vertex_outer: Option<VertexOuter>,
         input_set: InputSetTables,
     ) -> Result<LpEmission, CodegenError> {
@@ -459,7 +459,7 @@ impl LpEmission {
             u_unit: list_of(units.u()),
             x_unit: list_of(units.x()),
             gain_k,
-            gain_ks: gain,
+            gain_ks,
             vertex_outer,
             lower: None,
             u_lower: input_set.lower,
