@@ -2731,11 +2731,12 @@ static int ex4_3_implicit_icgen_hi_icgen_outer_part(const ex4_3_implicit_icgen_h
  * This file follows both. C99, freestanding, everything `static`.
  *
  * A state in C_s (every row of C_s holds at x~ within the upper level's primal
- * tolerance: the upper level's own test, so a state the upper level would call inside
- * C_s never reaches it) gets the lower level, c* = c in [0, 1]; every other state, and a
- * state the lower level finds outside its domain (status 1: a state on the boundary of
- * C_s within the tolerance but beyond the lower level's slack), gets the upper level,
- * c* = 1 + c in [1, 2]. Both levels meet on the boundary of C_s: there the lower level's
+ * tolerance, computed as the upper level computes its own test of its inner set) gets
+ * the lower level, c* = c in [0, 1]; every other state, and a state the lower level
+ * finds outside its domain (status 1: a state on the boundary of C_s within the
+ * tolerance but beyond the lower level's slack), gets the upper level, c* = 1 + c in
+ * [1, 2]. So the upper level meets a state of C_s only after that status 1, and answers
+ * it with its inner part alone (c = 0). Both levels meet on the boundary of C_s: there the lower level's
  * c = 1 (vertex control over C_s alone) and the upper level's c = 0 (its inner part,
  * the same vertex control, alone), so c* = 1 and u is the same from either side.
  * The upper level's inner part solves vertex control over C_s from its cold basis: its
